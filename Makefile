@@ -1,0 +1,58 @@
+# Two commands do all the set-up on a fresh machine with Python 3.11, git and make:
+#   make run    creates .venv, installs omnibench, runs `omnibench run configs/sunny.yaml`
+#   make test   creates .venv with the dev extras, runs the test suite (slow suites included)
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+PIP := $(BIN)/python -m pip
+STAMP_RUN := $(VENV)/.installed-run
+STAMP_DEV := $(VENV)/.installed-dev
+CONFIG ?= configs/sunny.yaml
+PYTEST_ARGS ?=
+
+.PHONY: run test test-fast bench install dev lint lock clean
+
+$(BIN)/python:
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --upgrade "pip>=24"
+
+$(STAMP_RUN): $(BIN)/python pyproject.toml constraints.txt
+	$(PIP) install --quiet -c constraints.txt -e .
+	@touch $@
+
+# trackeval is installed without its dependencies: its metadata pulls opencv-python,
+# which would overwrite the contrib wheel's cv2 (see docs/packaging.md). It is only
+# used by the parity tests.
+$(STAMP_DEV): $(BIN)/python pyproject.toml constraints.txt
+	$(PIP) install --quiet -c constraints.txt -e ".[dev,dask]"
+	$(PIP) install --quiet --no-deps -c constraints.txt trackeval pycocotools
+	@touch $@ $(STAMP_RUN)
+
+install: $(STAMP_RUN)
+dev: $(STAMP_DEV)
+
+run: $(STAMP_RUN)
+	$(BIN)/omnibench run $(CONFIG)
+
+test: $(STAMP_DEV)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+test-fast: $(STAMP_DEV)
+	$(BIN)/python -m pytest -m "not slow" $(PYTEST_ARGS)
+
+bench: $(STAMP_DEV)
+	$(BIN)/python -m pytest benchmarks --benchmark-enable --benchmark-only $(PYTEST_ARGS)
+
+lint: $(STAMP_DEV)
+	$(BIN)/ruff check omnibench tests benchmarks
+
+# Regenerate constraints.txt from a fresh resolution (needs network to the package index).
+lock:
+	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/pip install --quiet -e ".[dev,dask]" && .venv-lock/bin/pip install --quiet --no-deps trackeval pycocotools
+	.venv-lock/bin/pip freeze --exclude-editable | grep -v '^-e' > constraints.txt
+	rm -rf .venv-lock
+
+clean:
+	rm -rf $(VENV) .pytest_cache .benchmarks

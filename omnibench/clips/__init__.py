@@ -1,0 +1,1 @@
+"""Clips: the clip model, frame sources, annotation formats, synthetic scenes."""

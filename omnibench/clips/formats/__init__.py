@@ -1,0 +1,1 @@
+"""Readers and writers of annotation formats (native, MOTChallenge, CDnet, COCO, CVAT)."""

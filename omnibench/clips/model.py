@@ -1,0 +1,157 @@
+"""The clip model: what every frame source and annotation format turns into.
+
+A :class:`Clip` is a stream of frames plus its ground truth. Frame indices are
+0-based everywhere inside omnibench (formats convert from their own numbering).
+Ground-truth boxes are in the clip's *reference frame* (:attr:`ClipInfo.reference_size`):
+the frame itself for ``equirect`` and ``perspective`` clips, and the ERP image the
+clip's annotations were made in for ``dual_fisheye`` clips. Evaluation rescales them to
+whatever resolution a detector worked at (see ``DetectorOutput.image_size``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from omnibench.camera.seam import Box
+
+Projection = Literal["dual_fisheye", "equirect", "perspective"]
+CANONICAL_CLASSES: tuple[str, ...] = ("vehicle", "pedestrian", "cyclist", "wheelchair", "other")
+
+
+@dataclass(frozen=True, slots=True)
+class GroundTruthObject:
+    """One annotated object in one frame.
+
+    Parameters
+    ----------
+    track_id : int or None
+        Identity across frames; None when the dataset has no identities (CDnet).
+    cls : str
+        Canonical class, one of :data:`CANONICAL_CLASSES`.
+    box : Box
+        Box of the visible part in the reference frame, periodic-x convention for ERP.
+    distance_m : float or None
+        Ground distance from the camera foot to the object's ground contact, metres;
+        None when unknown (never invented).
+    ground_xy : tuple of float or None
+        Ground-plane position ``(X, Z)`` in metres, camera foot at the origin.
+    visibility : float
+        Visible fraction in ``[0, 1]``.
+    group_id : int or None
+        Walking group ([P] Sec. V-A: a group may be detected as one object).
+    ignore : bool
+        Do-not-care object: it neither counts as missed nor makes a match a false positive.
+    subclass : str or None
+        Finer label (``car``, ``bus``, ``stroller`` ...).
+    full_box : Box or None
+        Box of the whole object including occluded parts, when known.
+    """
+
+    track_id: int | None
+    cls: str
+    box: Box
+    distance_m: float | None = None
+    ground_xy: tuple[float, float] | None = None
+    visibility: float = 1.0
+    group_id: int | None = None
+    ignore: bool = False
+    subclass: str | None = None
+    full_box: Box | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ClipInfo:
+    """Everything about a clip except its pixels and its annotations.
+
+    Parameters
+    ----------
+    clip_id : str
+        Unique name of the clip within a run.
+    fps : float
+        Frames per second.
+    frame_size : tuple of int
+        ``(width, height)`` of the source frames.
+    num_frames : int
+        Number of frames.
+    projection : {"dual_fisheye", "equirect", "perspective"}
+        Geometry of the source frames.
+    camera : mapping
+        Camera data block (height in metres, lens calibration, perspective calibration),
+        interpreted by :mod:`omnibench.camera`; empty when unknown.
+    reference_size : tuple of int
+        ``(width, height)`` of the frame the ground-truth boxes refer to.
+    evaluated_frames : tuple of int
+        Half-open ``[start, stop)`` range of scored frames (CDnet temporal ROI).
+    exhaustive : bool
+        True if every mover is annotated; false-positive metrics are computed only then.
+    has_track_ids : bool
+        True if ground truth carries identities (tracking metrics need them).
+    source : str
+        Where the clip came from (path or generator spec), for messages and manifests.
+    """
+
+    clip_id: str
+    fps: float
+    frame_size: tuple[int, int]
+    num_frames: int
+    projection: Projection
+    camera: Mapping[str, Any] = field(default_factory=dict)
+    reference_size: tuple[int, int] | None = None
+    evaluated_frames: tuple[int, int] | None = None
+    exhaustive: bool = True
+    has_track_ids: bool = True
+    source: str = ""
+
+    @property
+    def periodic(self) -> bool:
+        """True when frames (after ERP conversion) wrap around in x."""
+        return self.projection in ("dual_fisheye", "equirect")
+
+    @property
+    def ref_size(self) -> tuple[int, int]:
+        """Reference size, defaulting to the frame size."""
+        return self.reference_size or self.frame_size
+
+    @property
+    def scored_range(self) -> tuple[int, int]:
+        """The evaluated range, defaulting to all frames."""
+        return self.evaluated_frames or (0, self.num_frames)
+
+
+@dataclass
+class Clip:
+    """A clip: its info, a frame stream, and its ground truth.
+
+    Parameters
+    ----------
+    info : ClipInfo
+        Static description.
+    open_frames : callable
+        Returns a fresh iterator of BGR ``uint8`` frames, one at a time (memory does
+        not depend on clip length). Each call starts from frame 0.
+    ground_truth : mapping of int to tuple of GroundTruthObject
+        Objects per 0-based frame index; frames without objects may be absent.
+    label_mask : callable or None
+        ``label_mask(i)`` returns the CDnet-coded label image of frame ``i``
+        (0, 50, 85, 170, 255) in the reference frame, or None when there is none.
+    roi : ndarray or None
+        Region-of-interest mask (non-zero = evaluated) in the reference frame.
+    """
+
+    info: ClipInfo
+    open_frames: Callable[[], Iterator[np.ndarray]]
+    ground_truth: Mapping[int, tuple[GroundTruthObject, ...]] = field(default_factory=dict)
+    label_mask: Callable[[int], np.ndarray | None] | None = None
+    roi: np.ndarray | None = None
+
+    def frames(self) -> Iterator[np.ndarray]:
+        """Iterate over the frames from the first."""
+        return self.open_frames()
+
+    def objects(self, frame_index: int) -> tuple[GroundTruthObject, ...]:
+        """Ground-truth objects of one frame (empty tuple when none)."""
+        return tuple(self.ground_truth.get(frame_index, ()))

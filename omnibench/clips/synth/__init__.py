@@ -1,0 +1,1 @@
+"""Synthetic 360-degree intersection scenes with exact ground truth."""

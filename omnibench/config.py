@@ -1,0 +1,333 @@
+"""The typed run configuration, loaded from YAML.
+
+A config names the clips to run on, the detectors and trackers to run, how to
+evaluate and report, where to run (executor) and where to write (output). It is read
+with ``yaml.safe_load``, ``${VAR}`` / ``${VAR:-default}`` are replaced from the
+environment, and pydantic v2 models validate it: unknown keys are rejected with their
+full key path, component parameters are validated against the component's own
+signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
+becomes one :class:`~omnibench.errors.OmnibenchError` naming the file or key.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import pydantic
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from omnibench.errors import OmnibenchError
+
+_STRICT = ConfigDict(extra="forbid")
+_VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
+
+
+class ClipSpec(BaseModel):
+    """One clip entry: exactly one of ``synthetic``, ``manifest`` or ``path``.
+
+    ``synthetic`` names a preset (``sunny``, ``cloudy`` ...) or a scene YAML file;
+    ``manifest`` a clip manifest YAML (see ``annotations/``); ``path`` a video, image
+    folder or dataset folder read with ``format`` (auto-detected when omitted).
+    """
+
+    model_config = _STRICT
+    id: str | None = None
+    synthetic: str | None = None
+    manifest: str | None = None
+    path: str | None = None
+    format: str | None = None
+    seed: int = 0
+    seconds: Annotated[float, Field(gt=0)] | None = None
+    fps: Annotated[float, Field(gt=0)] | None = None
+    size: str | None = Field(default=None, pattern=r"^\d+x\d+$")
+    frames: Annotated[int, Field(gt=0)] | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one_source(self) -> ClipSpec:
+        given = [k for k in ("synthetic", "manifest", "path") if getattr(self, k)]
+        if len(given) != 1:
+            raise ValueError("a clip needs exactly one of 'synthetic', 'manifest' or 'path'"
+                             + (f" (got {', '.join(given)})" if given else ""))
+        return self
+
+
+class ComponentSpec(BaseModel):
+    """A detector or tracker entry: registered ``name``, its ``params``, an optional ``label``."""
+
+    model_config = _STRICT
+    name: str
+    params: dict[str, Any] = Field(default_factory=dict)
+    label: str | None = None
+
+    @property
+    def display_label(self) -> str:
+        """The label used in tables and reports (defaults to the name)."""
+        return self.label or self.name
+
+
+class TrackerSpec(ComponentSpec):
+    """A tracker entry; ``detectors`` lists the detector labels it runs on (default: all)."""
+
+    detectors: list[str] | None = None
+
+
+class EvaluationSettings(BaseModel):
+    """How detections and tracks are scored (spec ``algorithms.md`` §7).
+
+    Parameters
+    ----------
+    matching : {"centre_in_box", "centre_distance", "iou"}
+        Detection to ground-truth matching rule (§7.1), one-to-one by Hungarian assignment.
+    iou_threshold : float
+        Minimum IoU for ``iou`` matching.
+    distance_threshold_px : float or None
+        Maximum centre distance for ``centre_distance``; None = ``max(5, 0.5 * GT diagonal)``.
+    distance_bins_m : list of float
+        Edges of the ground-distance bins (5 m to 35 m by default, register item 11, RECON).
+    classes : list of str
+        Canonical classes reported.
+    object_fraction : float
+        Object-level detection: matched in at least this fraction of its frames in a bin.
+    group_rule : bool
+        [P] Sec. V-A: one detection may satisfy all members of a walking group (detection rate only).
+    bootstrap : int
+        Bootstrap resamples over objects for the confidence intervals (0 = none).
+    confidence : float
+        Confidence level of the intervals.
+    seed : int
+        Seed of the bootstrap.
+    warmup_frames : int
+        Frames at the start of each clip that are not scored (background learning), RECON.
+    timing_warmup_frames : int
+        Frames excluded from the timing statistics.
+    """
+
+    model_config = _STRICT
+    matching: Literal["centre_in_box", "centre_distance", "iou"] = "centre_in_box"
+    iou_threshold: Annotated[float, Field(gt=0, le=1)] = 0.5
+    distance_threshold_px: Annotated[float, Field(gt=0)] | None = None
+    distance_bins_m: list[float] = Field(default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0])
+    classes: list[Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]] = Field(
+        default_factory=lambda: ["vehicle", "pedestrian", "cyclist", "wheelchair"])
+    object_fraction: Annotated[float, Field(gt=0, le=1)] = 0.5
+    group_rule: bool = True
+    bootstrap: Annotated[int, Field(ge=0)] = 1000
+    confidence: Annotated[float, Field(gt=0, lt=1)] = 0.95
+    seed: int = 0
+    warmup_frames: Annotated[int, Field(ge=0)] = 50
+    timing_warmup_frames: Annotated[int, Field(ge=0)] = 10
+
+    @field_validator("distance_bins_m")
+    @classmethod
+    def _increasing(cls, v: list[float]) -> list[float]:
+        if len(v) < 2 or any(b <= a for a, b in zip(v, v[1:], strict=False)) or v[0] < 0:
+            raise ValueError("distance bin edges must be >= 0, at least two, strictly increasing")
+        return v
+
+
+class ReportSettings(BaseModel):
+    """Which report files a run writes."""
+
+    model_config = _STRICT
+    formats: list[Literal["html", "md"]] = Field(default_factory=lambda: ["html", "md"])
+    title: str | None = None
+
+
+class ExecutorSettings(BaseModel):
+    """Where jobs run: ``local`` process pool or a ``dask`` cluster.
+
+    Parameters
+    ----------
+    kind : {"local", "dask"}
+        Executor.
+    workers : int or None
+        Worker processes (default: the number of cores).
+    address : str or None
+        ``tcp://HOST:PORT`` of a running dask scheduler; None starts a LocalCluster.
+    chunk_frames : int or None
+        Split long clips into chunks of this many frames (None = whole clips).
+    chunk_warmup_frames : int
+        Frames replayed before each chunk to warm the background model up.
+    """
+
+    model_config = _STRICT
+    kind: Literal["local", "dask"] = "local"
+    workers: Annotated[int, Field(ge=1)] | None = None
+    address: str | None = None
+    chunk_frames: Annotated[int, Field(ge=1)] | None = None
+    chunk_warmup_frames: Annotated[int, Field(ge=0)] = 100
+
+
+class OutputSettings(BaseModel):
+    """Where run directories go."""
+
+    model_config = _STRICT
+    runs_dir: str = "runs"
+
+
+class Config(BaseModel):
+    """A whole run configuration (see ``configs/`` for examples)."""
+
+    model_config = _STRICT
+    name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.\-]+$")
+    description: str = ""
+    seed: int = 0
+    clips: list[ClipSpec] = Field(min_length=1)
+    detectors: list[ComponentSpec] = Field(min_length=1)
+    trackers: list[TrackerSpec] = Field(default_factory=list)
+    evaluation: EvaluationSettings = Field(default_factory=EvaluationSettings)
+    report: ReportSettings = Field(default_factory=ReportSettings)
+    executor: ExecutorSettings = Field(default_factory=ExecutorSettings)
+    output: OutputSettings = Field(default_factory=OutputSettings)
+
+
+class LoadedConfig(BaseModel):
+    """A validated config with where it came from and its hash."""
+
+    model_config = ConfigDict(arbitrary_types_allowed=True)
+    config: Config
+    source: str
+    base_dir: str
+    name: str
+    hash: str
+
+    def resolve_path(self, value: str) -> Path:
+        """A path from the config, relative paths taken from the config file's folder."""
+        p = Path(value).expanduser()
+        return p if p.is_absolute() else (Path(self.base_dir) / p)
+
+
+def json_schema() -> dict[str, Any]:
+    """The JSON Schema of :class:`Config`."""
+    return Config.model_json_schema()
+
+
+def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> LoadedConfig:
+    """Read, interpolate and validate a config file.
+
+    Parameters
+    ----------
+    path : str or Path
+        YAML file.
+    overrides : dict, optional
+        Top-level keys replacing those of the file (``omnibench.run(..., executor=...)``).
+
+    Raises
+    ------
+    OmnibenchError
+        For a missing file, YAML syntax error (with line), unknown key, wrong type,
+        unknown component or parameter, value out of range, unset variable, missing
+        referenced file or duplicate label.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise OmnibenchError(str(path), "config file not found")
+    try:
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
+    except UnicodeDecodeError:
+        raise OmnibenchError(str(path), "not a text file") from None
+    if not isinstance(raw, dict):
+        raise OmnibenchError(str(path), "a config must be a mapping of sections (clips, detectors, ...)")
+    raw = _interpolate(raw, str(path), "")
+    if overrides:
+        raw = {**raw, **overrides}
+    return validate_mapping(raw, source=str(path), base_dir=str(path.parent))
+
+
+def validate_mapping(raw: dict[str, Any], source: str, base_dir: str) -> LoadedConfig:
+    """Validate an already-parsed config mapping (see :func:`load_config`)."""
+    try:
+        cfg = Config.model_validate(raw)
+    except pydantic.ValidationError as exc:
+        err = exc.errors()[0]
+        key = _key_path(err["loc"])
+        msg = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif err["type"] == "missing":
+            msg = "required key is missing"
+        elif "input" in err and err["type"] not in ("too_short",):
+            msg = f"{msg} (got {err['input']!r})"
+        raise OmnibenchError(f"{source}: {key}" if key else source, msg) from None
+    loaded = LoadedConfig(config=cfg, source=source, base_dir=base_dir,
+                          name=cfg.name or Path(source).stem, hash=config_hash(cfg))
+    _check_semantics(loaded)
+    return loaded
+
+
+def config_hash(cfg: Config) -> str:
+    """SHA-256 of the resolved config (canonical JSON), hex."""
+    text = json.dumps(cfg.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _check_semantics(loaded: LoadedConfig) -> None:
+    from omnibench import registry
+
+    cfg, src = loaded.config, loaded.source
+    for i, clip in enumerate(cfg.clips):
+        for key in ("manifest", "path"):
+            value = getattr(clip, key)
+            if value and not loaded.resolve_path(value).exists():
+                raise OmnibenchError(f"{src}: clips[{i}].{key}", f"file not found: {loaded.resolve_path(value)}")
+        if clip.synthetic and clip.synthetic.endswith((".yaml", ".yml")) and not loaded.resolve_path(clip.synthetic).exists():
+            raise OmnibenchError(f"{src}: clips[{i}].synthetic", f"scene file not found: {loaded.resolve_path(clip.synthetic)}")
+    _unique([c.id for c in cfg.clips if c.id], src, "clips", "id")
+    for section, reg in (("detectors", registry.detectors), ("trackers", registry.trackers)):
+        entries = getattr(cfg, section)
+        for i, comp in enumerate(entries):
+            reg.validate(comp.name, comp.params, where=f"{src}: {section}[{i}].params")
+        _unique([c.display_label for c in entries], src, section, "label")
+    labels = {d.display_label for d in cfg.detectors}
+    for i, tr in enumerate(cfg.trackers):
+        for j, name in enumerate(tr.detectors or []):
+            if name not in labels:
+                raise OmnibenchError(f"{src}: trackers[{i}].detectors[{j}]", f"no detector labelled {name!r}")
+
+
+def _unique(values: list[str], src: str, section: str, key: str) -> None:
+    seen: set[str] = set()
+    for i, v in enumerate(values):
+        if v in seen:
+            raise OmnibenchError(f"{src}: {section}[{i}].{key}", f"duplicate {key} {v!r} (give each entry its own label)")
+        seen.add(v)
+
+
+def _interpolate(node: Any, source: str, key: str) -> Any:
+    if isinstance(node, dict):
+        return {k: _interpolate(v, source, f"{key}.{k}" if key else str(k)) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_interpolate(v, source, f"{key}[{i}]") for i, v in enumerate(node)]
+    if isinstance(node, str) and "${" in node:
+        def repl(m: re.Match) -> str:
+            name, default = m.group(1), m.group(2)
+            value = os.environ.get(name)
+            if value is None or (value == "" and default is not None):
+                if default is None:
+                    raise OmnibenchError(f"{source}: {key}", f"environment variable {name} is not set")
+                return default
+            return value
+
+        return _VAR.sub(repl, node)
+    return node
+
+
+def _key_path(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out

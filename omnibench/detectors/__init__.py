@@ -1,0 +1,1 @@
+"""Detectors: importing this package registers every built-in detector."""

@@ -1,0 +1,1 @@
+"""Evaluation: matching, detection rate vs distance, false positives, pixel and MOT metrics, timing."""

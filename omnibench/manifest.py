@@ -1,0 +1,98 @@
+"""The run manifest: what ran, with what, on what machine, and when.
+
+Written as ``manifest.json`` in every run directory (atomically); it holds the
+resolved config and its hash, the omnibench version, the git commit when available,
+the versions of the key packages, the CPU model and core count, and start/end times.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+from omnibench import storage
+from omnibench._version import __version__
+
+KEY_PACKAGES = ("numpy", "scipy", "opencv-contrib-python-headless", "pandas", "pyarrow", "matplotlib",
+                "scikit-image", "filterpy", "pydantic", "motmetrics", "dask", "distributed")
+
+
+@dataclass
+class Manifest:
+    """Contents of ``manifest.json``."""
+
+    config: dict[str, Any]
+    config_hash: str
+    config_source: str
+    omnibench_version: str = __version__
+    git_commit: str | None = None
+    packages: dict[str, str] = field(default_factory=dict)
+    python: str = platform.python_version()
+    platform: str = platform.platform()
+    cpu_model: str = ""
+    cpu_count: int = 0
+    started_utc: str = ""
+    finished_utc: str | None = None
+    status: str = "running"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def new(cls, config: dict[str, Any], config_hash: str, config_source: str) -> Manifest:
+        """A manifest for a run starting now, with the machine and package facts filled in."""
+        return cls(config=config, config_hash=config_hash, config_source=config_source,
+                   git_commit=git_commit(), packages=package_versions(), cpu_model=cpu_model(),
+                   cpu_count=os.cpu_count() or 0, started_utc=utc_now())
+
+    def save(self, run_dir: str | Path) -> Path:
+        """Write ``manifest.json`` atomically into ``run_dir``."""
+        return storage.write_json(Path(run_dir) / "manifest.json", asdict(self))
+
+    @classmethod
+    def load(cls, run_dir: str | Path) -> Manifest:
+        """Read ``manifest.json`` from ``run_dir``."""
+        data = json.loads((Path(run_dir) / "manifest.json").read_text(encoding="utf-8"))
+        return cls(**data)
+
+
+def utc_now() -> str:
+    """The current UTC time, ISO 8601 with seconds."""
+    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def git_commit() -> str | None:
+    """The commit of the omnibench source tree, when it is a git checkout."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of :data:`KEY_PACKAGES` (missing ones omitted)."""
+    found = {}
+    for name in KEY_PACKAGES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            continue
+    return found
+
+
+def cpu_model() -> str:
+    """The CPU model name (``/proc/cpuinfo`` on Linux, else ``platform.processor()``)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()

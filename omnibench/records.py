@@ -1,0 +1,93 @@
+"""Per-frame records: the tables a job writes and evaluation reads.
+
+A job (one clip through one detector, optionally one tracker) streams frames and
+appends one row per detection, per live track and per timed stage. The tables are
+stored as Parquet in the run directory; their columns are fixed here so that the
+runner, evaluation, reporting and notebooks agree on them.
+
+Coordinates are in the detector's image (``image_w`` x ``image_h``); ``periodic`` says
+whether x wraps at ``image_w``. Frame indices are 0-based.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from omnibench.detectors.base import DetectorOutput
+from omnibench.trackers.base import TrackState
+
+DETECTION_COLUMNS: dict[str, str] = {
+    "frame": "int32", "det": "int32",
+    "x": "float32", "y": "float32", "w": "float32", "h": "float32",
+    "cx": "float32", "cy": "float32", "bx": "float32", "by": "float32",
+    "contour_length": "int32", "area": "float32", "score": "float32",
+}
+TRACK_COLUMNS: dict[str, str] = {
+    "frame": "int32", "track_id": "int32",
+    "pred_x": "float32", "pred_y": "float32", "est_x": "float32", "est_y": "float32",
+    "vx": "float32", "vy": "float32", "det": "int32",
+    "var_x": "float32", "cov_xy": "float32", "var_y": "float32",
+    "age": "int32", "misses": "int32",
+    "x": "float32", "y": "float32", "w": "float32", "h": "float32",
+}
+TIMING_COLUMNS: dict[str, str] = {"frame": "int32", "stage": "string", "ms": "float64"}
+
+
+@dataclass
+class JobRecorder:
+    """Collects the rows of one job frame by frame (a few numbers per object, never pixels)."""
+
+    detections: list[tuple] = field(default_factory=list)
+    tracks: list[tuple] = field(default_factory=list)
+    timings: list[tuple] = field(default_factory=list)
+
+    def add_detections(self, out: DetectorOutput) -> None:
+        """Append the detections and stage times of one detector output."""
+        f = out.frame_index
+        for i, d in enumerate(out.detections):
+            b = d.box
+            self.detections.append(
+                (f, i, b.x, b.y, b.w, b.h, d.centre[0], d.centre[1], d.bottom_centre[0], d.bottom_centre[1],
+                 d.contour_length, d.area, d.score)
+            )
+        for stage, ms in out.stage_ms.items():
+            self.timings.append((f, stage, float(ms)))
+
+    def add_tracks(self, frame_index: int, states: Iterable[TrackState], tracking_ms: float | None = None) -> None:
+        """Append the live tracks of one frame (and the tracker's time, as stage ``tracking``)."""
+        nan = math.nan
+        for s in states:
+            px, py = s.predicted if s.predicted is not None else (nan, nan)
+            b = s.box
+            self.tracks.append(
+                (frame_index, s.track_id, px, py, s.estimated[0], s.estimated[1], s.velocity[0], s.velocity[1],
+                 -1 if s.detection_index is None else s.detection_index, *s.covariance, s.age, s.misses,
+                 *(b.as_tuple() if b is not None else (nan, nan, nan, nan)))
+            )
+        if tracking_ms is not None:
+            self.timings.append((frame_index, "tracking", float(tracking_ms)))
+
+    def detection_table(self) -> pd.DataFrame:
+        """The detections as a typed DataFrame (columns :data:`DETECTION_COLUMNS`)."""
+        return _frame(self.detections, DETECTION_COLUMNS)
+
+    def track_table(self) -> pd.DataFrame:
+        """The tracks as a typed DataFrame (columns :data:`TRACK_COLUMNS`)."""
+        return _frame(self.tracks, TRACK_COLUMNS)
+
+    def timing_table(self) -> pd.DataFrame:
+        """The stage times as a typed DataFrame (columns :data:`TIMING_COLUMNS`)."""
+        return _frame(self.timings, TIMING_COLUMNS)
+
+
+def _frame(rows: list[tuple], columns: dict[str, str]) -> pd.DataFrame:
+    if rows:
+        df = pd.DataFrame.from_records(rows, columns=list(columns))
+    else:
+        df = pd.DataFrame({c: np.array([], dtype=object) for c in columns})
+    return df.astype(columns)

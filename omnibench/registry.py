@@ -1,0 +1,221 @@
+"""Registries of components (detectors, trackers, metrics) by name.
+
+A component is a class whose ``__init__`` takes typed keyword parameters (ranges as
+``Annotated[int, Field(ge=1)]``) and whose numpydoc docstring documents them. The
+registry derives everything else from that: the one-line summary and the parameter
+table of ``omnibench list``, and the validation of ``params`` in a config, so a
+misspelt or out-of-range parameter is caught before anything runs.
+
+Third-party components arrive through the entry-point groups ``omnibench.detectors``
+and ``omnibench.trackers``; :meth:`Registry.load_entry_point` is the single path by
+which an entry point becomes a registered component (the tests use it directly).
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import inspect
+import re
+from dataclasses import dataclass
+from importlib.metadata import EntryPoint, entry_points
+from typing import Any, Generic, TypeVar, get_type_hints
+
+import pydantic
+
+from omnibench.errors import OmnibenchError
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    """One constructor parameter of a component."""
+
+    name: str
+    type_repr: str
+    default: Any
+    doc: str
+
+
+@dataclass(frozen=True)
+class ComponentInfo:
+    """A registered component: its class and what the registry read from it."""
+
+    name: str
+    cls: type
+    summary: str
+    params: tuple[ParamInfo, ...]
+    model: type[pydantic.BaseModel]
+    origin: str
+
+    @property
+    def display_name(self) -> str:
+        """The class's display name, or the registered name."""
+        return getattr(self.cls, "display_name", "") or self.name
+
+
+class Registry(Generic[T]):
+    """Components of one kind, by name.
+
+    Parameters
+    ----------
+    kind : str
+        ``detector``, ``tracker`` or ``metric`` (used in messages).
+    builtin_module : str
+        Module whose import registers the built-in components.
+    entry_point_group : str or None
+        Entry-point group searched for plugins.
+    """
+
+    def __init__(self, kind: str, builtin_module: str, entry_point_group: str | None) -> None:
+        self.kind = kind
+        self._builtin_module = builtin_module
+        self._group = entry_point_group
+        self._components: dict[str, ComponentInfo] = {}
+        self._loaded = False
+
+    def register(self, name: str):
+        """Class decorator registering a component under ``name``."""
+
+        def deco(cls: type) -> type:
+            self.add(name, cls, origin=cls.__module__)
+            return cls
+
+        return deco
+
+    def add(self, name: str, cls: type, origin: str) -> ComponentInfo:
+        """Register ``cls`` under ``name``; a second, different class for one name is an error."""
+        existing = self._components.get(name)
+        if existing is not None and existing.cls is not cls:
+            raise OmnibenchError(origin, f"{self.kind} name {name!r} is already taken by {existing.origin}")
+        info = _describe(name, cls, origin)
+        self._components[name] = info
+        return info
+
+    def load_entry_point(self, ep: EntryPoint) -> ComponentInfo:
+        """Load one entry point and register the class it names under the entry point's name."""
+        try:
+            cls = ep.load()
+        except Exception as exc:  # a broken plugin must not take the whole CLI down silently
+            raise OmnibenchError(f"entry point {ep.group}:{ep.name}", f"cannot load {ep.value}: {exc}") from exc
+        if not inspect.isclass(cls):
+            raise OmnibenchError(f"entry point {ep.group}:{ep.name}", f"{ep.value} is not a class")
+        return self.add(ep.name, cls, origin=f"plugin {ep.value}")
+
+    def _ensure_loaded(self) -> None:
+        if self._loaded:
+            return
+        self._loaded = True
+        importlib.import_module(self._builtin_module)
+        if self._group:
+            for ep in entry_points(group=self._group):
+                if ep.name not in self._components:
+                    self.load_entry_point(ep)
+
+    def names(self) -> list[str]:
+        """Registered names, sorted."""
+        self._ensure_loaded()
+        return sorted(self._components)
+
+    def infos(self) -> list[ComponentInfo]:
+        """Registered components, sorted by name."""
+        return [self._components[n] for n in self.names()]
+
+    def get(self, name: str, where: str = "") -> ComponentInfo:
+        """Look up a component; an unknown name raises with close matches."""
+        self._ensure_loaded()
+        try:
+            return self._components[name]
+        except KeyError:
+            close = difflib.get_close_matches(name, self._components, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(sorted(self._components))})"
+            raise OmnibenchError(where or self.kind, f"unknown {self.kind} {name!r}{hint}") from None
+
+    def validate(self, name: str, params: dict[str, Any], where: str = "") -> dict[str, Any]:
+        """Validate ``params`` against the component's signature; return them coerced.
+
+        Raises
+        ------
+        OmnibenchError
+            Naming ``<where>.<param>`` and the problem (unknown parameter with a
+            suggestion, wrong type, out of range).
+        """
+        info = self.get(name, where)
+        known = [p.name for p in info.params]
+        for key in params:
+            if key not in known:
+                close = difflib.get_close_matches(key, known, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else f" (parameters: {', '.join(known) or 'none'})"
+                raise OmnibenchError(f"{where}.{key}" if where else key, f"unknown parameter of {self.kind} {name!r}{hint}")
+        try:
+            model = info.model(**params)
+        except pydantic.ValidationError as exc:
+            err = exc.errors()[0]
+            loc = ".".join(str(p) for p in err["loc"])
+            raise OmnibenchError(f"{where}.{loc}" if where else loc, f"{err['msg']} (got {err.get('input')!r})") from None
+        return {k: getattr(model, k) for k in params}
+
+    def create(self, name: str, params: dict[str, Any] | None = None, where: str = "") -> T:
+        """Validate ``params`` and construct the component."""
+        params = self.validate(name, dict(params or {}), where)
+        return self.get(name).cls(**params)
+
+
+def _describe(name: str, cls: type, origin: str) -> ComponentInfo:
+    sig = inspect.signature(cls.__init__)
+    try:
+        hints = get_type_hints(cls.__init__, include_extras=True)
+    except Exception:
+        hints = {}
+    docs = _numpydoc_params(inspect.getdoc(cls) or "")
+    fields: dict[str, Any] = {}
+    params: list[ParamInfo] = []
+    for pname, p in sig.parameters.items():
+        if pname == "self" or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+            continue
+        ann = hints.get(pname, Any)
+        default = ... if p.default is inspect.Parameter.empty else p.default
+        fields[pname] = (ann, default)
+        params.append(ParamInfo(pname, _type_repr(ann), None if default is ... else default, docs.get(pname, "")))
+    model = pydantic.create_model(
+        f"{cls.__name__}Params", __config__=pydantic.ConfigDict(extra="forbid", arbitrary_types_allowed=True), **fields
+    )
+    summary = (inspect.getdoc(cls) or "").strip().splitlines()
+    return ComponentInfo(name, cls, summary[0] if summary else "", tuple(params), model, origin)
+
+
+def _type_repr(ann: Any) -> str:
+    text = getattr(ann, "__name__", None) if not hasattr(ann, "__metadata__") else None
+    if text is None:
+        text = repr(ann).replace("typing.", "")
+    text = re.sub(r"Annotated\[(.*?), FieldInfo\(.*?metadata=\[(.*?)\]\)\]", r"\1 [\2]", text)
+    return text
+
+
+def _numpydoc_params(doc: str) -> dict[str, str]:
+    """Parameter descriptions from the ``Parameters`` section of a numpydoc docstring."""
+    lines = doc.splitlines()
+    out: dict[str, str] = {}
+    try:
+        start = next(i for i, ln in enumerate(lines) if ln.strip() == "Parameters") + 2
+    except StopIteration:
+        return out
+    names: list[str] = []
+    body = lines[start:]
+    for i, ln in enumerate(body):
+        next_is_underline = i + 1 < len(body) and body[i + 1].strip() and set(body[i + 1].strip()) == {"-"}
+        if next_is_underline:
+            break  # the next section starts here
+        if ln and not ln.startswith(" "):
+            names = [n.strip() for n in ln.split(":")[0].split(",")]
+            out.update({n: "" for n in names})
+        elif ln.strip() and names:
+            for n in names:
+                out[n] = (out[n] + " " + ln.strip()).strip()
+    return out
+
+
+detectors: Registry = Registry("detector", "omnibench.detectors", "omnibench.detectors")
+trackers: Registry = Registry("tracker", "omnibench.trackers", "omnibench.trackers")
+metrics: Registry = Registry("metric", "omnibench.evaluation", None)

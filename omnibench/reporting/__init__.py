@@ -1,0 +1,1 @@
+"""Reporting: figures, HTML and Markdown reports, run comparison, overlay videos."""

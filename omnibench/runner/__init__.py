@@ -1,0 +1,1 @@
+"""The runner: jobs, cache, executors, progress."""

@@ -1,0 +1,1 @@
+"""Trackers: importing this package registers every built-in tracker."""

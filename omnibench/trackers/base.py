@@ -1,0 +1,68 @@
+"""The tracker interface and the per-frame track state it reports.
+
+[P] Sec. IV: a constant-velocity Kalman prediction, a search region around it, and an
+update from the associated detection. Every tracker reports, per frame and per live
+track, what the paper's tracking figures need (Figs. 14, 17, 18): the predicted
+position before the update, the estimated position after it, and the matched
+detection.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+from omnibench.camera.seam import Box
+from omnibench.clips.model import ClipInfo
+from omnibench.detectors.base import DetectorOutput
+
+
+@dataclass(frozen=True, slots=True)
+class TrackState:
+    """One live track in one frame.
+
+    Parameters
+    ----------
+    track_id : int
+        Identity, starting at 1 after every :meth:`Tracker.reset`.
+    predicted : tuple of float or None
+        ``p_pred``: position predicted before the update (None for a track born this frame).
+    estimated : tuple of float
+        ``p_est``: position after the update, x wrapped into ``[0, W)`` for ERP.
+    velocity : tuple of float
+        Estimated velocity, px/frame.
+    detection_index : int or None
+        Index into ``DetectorOutput.detections`` of the matched detection; None when coasting.
+    covariance : tuple of float
+        Position covariance ``(var_x, cov_xy, var_y)``, px².
+    age : int
+        Frames since birth (0 in the birth frame).
+    misses : int
+        Consecutive frames without a matched detection.
+    box : Box or None
+        Matched detection box, or the last box moved with the prediction when coasting.
+    """
+
+    track_id: int
+    predicted: tuple[float, float] | None
+    estimated: tuple[float, float]
+    velocity: tuple[float, float]
+    detection_index: int | None
+    covariance: tuple[float, float, float]
+    age: int
+    misses: int
+    box: Box | None = None
+
+
+class Tracker(ABC):
+    """Base class of all trackers (typed ``__init__`` parameters, numpydoc docstring)."""
+
+    display_name: str = ""
+
+    @abstractmethod
+    def reset(self, info: ClipInfo) -> None:
+        """Drop every track and restart ids at 1 for a new clip."""
+
+    @abstractmethod
+    def update(self, output: DetectorOutput) -> list[TrackState]:
+        """Advance one frame with the detector's output; return the live tracks."""
