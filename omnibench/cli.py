@@ -113,7 +113,9 @@ def main(argv: list[str] | None = None) -> None:
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
     try:
-        app(args=args, prog_name="omnibench", standalone_mode=False)
+        code = app(args=args, prog_name="omnibench", standalone_mode=False)
+        if isinstance(code, int) and code != 0:
+            sys.exit(code)
     except OmnibenchError as exc:
         if debug:
             traceback.print_exc()
