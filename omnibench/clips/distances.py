@@ -1,0 +1,63 @@
+"""Ground distance of ground-truth objects: annotated, else from a calibrated camera, else unknown.
+
+Issue 5 ("Clip model"): the ground distance comes from the annotation when present, else
+from the camera geometry when the camera is calibrated (spec ``algorithms.md`` §4.5: from
+the bottom centre of the box), else it stays None — it is never invented. The camera
+geometry is :func:`omnibench.camera.factory.geometry_for`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Mapping
+
+from omnibench.clips.model import ClipInfo, GroundTruthObject
+
+
+def with_ground_distances(info: ClipInfo, ground_truth: Mapping[int, tuple[GroundTruthObject, ...]]
+                          ) -> dict[int, tuple[GroundTruthObject, ...]]:
+    """Fill missing ``distance_m`` from the clip's camera geometry when it is calibrated.
+
+    Parameters
+    ----------
+    info : ClipInfo
+        The clip (its ``camera`` block and reference size select the geometry).
+    ground_truth : mapping
+        Objects per frame; annotated distances are kept as they are.
+
+    Returns
+    -------
+    dict
+        The same objects, with ``distance_m`` set where the geometry gives a finite
+        ground distance (boxes whose bottom lies at or above the horizon stay None).
+    """
+    out = dict(ground_truth)
+    if not any(o.distance_m is None for objs in ground_truth.values() for o in objs):
+        return out
+    geometry = _geometry(info)
+    if geometry is None:
+        return out
+    for frame, objs in ground_truth.items():
+        if any(o.distance_m is None for o in objs):
+            out[frame] = tuple(_with_distance(o, geometry) for o in objs)
+    return out
+
+
+def _geometry(info: ClipInfo):
+    """The clip's ground model at its reference size, or None when uncalibrated (or not available)."""
+    try:
+        factory = importlib.import_module("omnibench.camera.factory")
+    except ModuleNotFoundError:
+        return None
+    return factory.geometry_for(info, info.ref_size)
+
+
+def _with_distance(obj: GroundTruthObject, geometry) -> GroundTruthObject:
+    if obj.distance_m is not None:
+        return obj
+    d = geometry.box_distance(obj.box)
+    if d is None or not math.isfinite(d):
+        return obj
+    return GroundTruthObject(obj.track_id, obj.cls, obj.box, float(d), obj.ground_xy, obj.visibility,
+                             obj.group_id, obj.ignore, obj.subclass, obj.full_box)

@@ -1,0 +1,353 @@
+"""The native omnibench annotation file (``*.omnibench.json``), read and write.
+
+Schema (version :data:`SCHEMA_VERSION`, documented in ``docs/formats.md``)::
+
+    {
+      "format": "omnibench-clip",
+      "schema_version": 1,
+      "info": {"clip_id": ..., "fps": ..., "frame_size": [W, H], "num_frames": N,
+               "projection": ..., "camera": {...}, "reference_size": [W, H] | null,
+               "evaluated_frames": [start, stop] | null, "exhaustive": true,
+               "has_track_ids": true, "source": ...},
+      "frames": "frames.mkv",            # video file or image folder, relative to this file
+      "frame_pattern": null,             # optional glob / printf pattern for an image folder
+      "labels": "labels" | null,         # folder of CDnet-coded PNGs, 000000.png = frame 0
+      "roi": "roi.png" | null,           # region-of-interest mask, reference size
+      "objects": {"columns": ["frame", "track_id", "cls", "x", "y", "w", "h", ...],
+                  "rows": [[0, 1, "vehicle", 10.5, 20.0, 30.0, 15.0, ...], ...]}
+    }
+
+One object per row (0-based frame), columns named once: compact for long clips. Above
+:data:`PARQUET_ROWS` rows (or when asked) the rows go to a Parquet sidecar instead and
+``objects`` holds ``{"columns": [...], "parquet": "<name>.objects.parquet", "count": n}``.
+Optional columns absent from ``columns`` take their defaults. Reading keeps annotations in
+memory, never frames: frames are streamed by :mod:`omnibench.clips.sources` and label masks
+read per frame (issue 5 "Formats"; ``docs/internals.md`` "Clips").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+
+from omnibench import storage
+from omnibench.camera.seam import Box
+from omnibench.clips.distances import with_ground_distances
+from omnibench.clips.groundtruth import GroundTruthBuilder
+from omnibench.clips.labels import LabelFolder, check_size, read_gray
+from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.sources import open_source
+from omnibench.errors import OmnibenchError
+
+FORMAT_NAME = "omnibench-clip"
+SCHEMA_VERSION = 1
+SUFFIX = ".omnibench.json"
+PARQUET_ROWS = 200_000
+REQUIRED_COLUMNS: tuple[str, ...] = ("frame", "track_id", "cls", "x", "y", "w", "h")
+OPTIONAL_COLUMNS: dict[str, Any] = {
+    "distance_m": None, "ground_x": None, "ground_z": None, "visibility": 1.0, "group_id": None,
+    "ignore": False, "subclass": None, "full_x": None, "full_y": None, "full_w": None, "full_h": None,
+}
+_DECIMALS = 4  # box coordinates are stored to 1e-4 px
+
+
+def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
+                 frames: str | Path, labels: str | Path | None = None, roi: str | Path | np.ndarray | None = None,
+                 parquet: bool | None = None) -> Path:
+    """Write a native annotation file (atomically).
+
+    Parameters
+    ----------
+    path : str or Path
+        The annotation file, conventionally ``DIR/clip.omnibench.json``.
+    info : ClipInfo
+        The clip description.
+    ground_truth : mapping of int to iterable of GroundTruthObject
+        Objects per 0-based frame.
+    frames : str or Path
+        Video file or image folder; stored relative to the annotation file's folder.
+    labels : str or Path, optional
+        Folder of CDnet-coded label PNGs (``000000.png`` = frame 0).
+    roi : str, Path or ndarray, optional
+        ROI image file, or a mask array written as ``<stem>.roi.png`` next to ``path``.
+    parquet : bool, optional
+        Put the object rows in a Parquet sidecar; default: only above :data:`PARQUET_ROWS` rows.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    path = Path(path)
+    base = path.parent
+    stem = path.name.removesuffix(SUFFIX).removesuffix(".json")
+    rows = [_row(frame, obj) for frame in sorted(ground_truth) for obj in ground_truth[frame]]
+    columns = list(REQUIRED_COLUMNS) + [c for i, c in enumerate(OPTIONAL_COLUMNS, start=len(REQUIRED_COLUMNS))
+                                        if any(r[i] != OPTIONAL_COLUMNS[c] for r in rows)]
+    keep = [i for i, c in enumerate(_ALL_COLUMNS) if c in columns]
+    rows = [[r[i] for i in keep] for r in rows]
+    if isinstance(roi, np.ndarray):
+        ok, png = cv2.imencode(".png", roi.astype(np.uint8))
+        if not ok:
+            raise OmnibenchError(str(path), "cannot encode the ROI mask as PNG")
+        roi = storage.write_bytes(base / f"{stem}.roi.png", png.tobytes())
+    doc: dict[str, Any] = {
+        "format": FORMAT_NAME,
+        "schema_version": SCHEMA_VERSION,
+        "info": _info_to_json(info),
+        "frames": _relative(frames, base),
+        "frame_pattern": None,
+        "labels": _relative(labels, base) if labels is not None else None,
+        "roi": _relative(roi, base) if roi is not None else None,
+    }
+    if parquet or (parquet is None and len(rows) > PARQUET_ROWS):
+        sidecar = f"{stem}.objects.parquet"
+        storage.write_parquet(base / sidecar, pd.DataFrame.from_records(rows, columns=columns))
+        doc["objects"] = {"columns": columns, "parquet": sidecar, "count": len(rows)}
+    else:
+        doc["objects"] = {"columns": columns, "rows": rows}
+    return storage.write_text(path, _dump(doc))
+
+
+def read_native(path: str | Path) -> Clip:
+    """Read a native annotation file into a :class:`Clip` (frames streamed, masks lazy).
+
+    Raises
+    ------
+    OmnibenchError
+        For malformed JSON (with line), an unknown or newer schema version, a missing
+        key, missing frames, a frame count or size mismatch between the frames and the
+        annotation, or an invalid object row (``objects.rows[k]``, with its frame).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise OmnibenchError(str(path), "annotation file not found")
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise OmnibenchError(f"{path}:{exc.lineno}", f"malformed JSON: {exc.msg} (column {exc.colno})") from None
+    except UnicodeDecodeError:
+        raise OmnibenchError(str(path), "not a text file") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
+        raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
+    version = doc.get("schema_version")
+    if not isinstance(version, int) or version < 1 or version > SCHEMA_VERSION:
+        raise OmnibenchError(f"{path}: schema_version",
+                             f"unsupported schema version {version!r} (this omnibench reads 1..{SCHEMA_VERSION})")
+    base = path.parent
+    info = _info_from_json(_key(doc, "info", path, dict), path)
+    if not info.source:
+        info = replace(info, source=str(path))
+    source = open_source(base / _key(doc, "frames", path, str), doc.get("frame_pattern"), info.fps)
+    if len(source) != info.num_frames:
+        raise OmnibenchError(f"{source.path}", f"frame count mismatch: the frames hold {len(source)} frames, "
+                             f"the annotation {path.name} says {info.num_frames}")
+    if tuple(source.size) != tuple(info.frame_size):
+        raise OmnibenchError(f"{source.path}", f"frame size {source.size[0]}x{source.size[1]} does not match the "
+                             f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
+    labels = None
+    if doc.get("labels"):
+        labels = LabelFolder(base / doc["labels"], info.ref_size, info.num_frames)
+    roi = None
+    if doc.get("roi"):
+        roi_path = base / doc["roi"]
+        roi = read_gray(roi_path, str(roi_path), "ROI mask")
+        check_size(roi, info.ref_size, str(roi_path), "ROI mask")
+    ground_truth = _read_objects(_key(doc, "objects", path, dict), path, info)
+    return Clip(info=info, open_frames=source.__iter__, ground_truth=with_ground_distances(info, ground_truth),
+                label_mask=labels, roi=roi)
+
+
+_ALL_COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + tuple(OPTIONAL_COLUMNS)
+
+
+def _row(frame: int, o: GroundTruthObject) -> list[Any]:
+    gx, gz = o.ground_xy if o.ground_xy is not None else (None, None)
+    fb = o.full_box.as_tuple() if o.full_box is not None else (None, None, None, None)
+    return [int(frame), o.track_id, o.cls, *(_num(v) for v in o.box.as_tuple()),
+            _num(o.distance_m), _num(gx), _num(gz), float(o.visibility), o.group_id, bool(o.ignore), o.subclass,
+            *(_num(v) for v in fb)]
+
+
+def _num(v: float | None) -> float | None:
+    if v is None:
+        return None
+    return round(float(v), _DECIMALS)
+
+
+def _read_objects(objects: dict, path: Path, info: ClipInfo) -> dict[int, tuple[GroundTruthObject, ...]]:
+    columns = objects.get("columns")
+    if not isinstance(columns, list) or any(c not in _ALL_COLUMNS for c in columns) or \
+            any(c not in columns for c in REQUIRED_COLUMNS):
+        raise OmnibenchError(f"{path}: objects.columns",
+                             f"must list {', '.join(REQUIRED_COLUMNS)} and optionally {', '.join(OPTIONAL_COLUMNS)}")
+    if "parquet" in objects:
+        table_path = path.parent / str(objects["parquet"])
+        if not table_path.is_file():
+            raise OmnibenchError(f"{path}: objects.parquet", f"sidecar not found: {table_path}")
+        try:
+            df = pq.read_table(table_path, columns=columns).to_pandas()
+        except Exception as exc:  # pyarrow raises several types for corrupt files
+            raise OmnibenchError(str(table_path), f"cannot read Parquet sidecar: {exc}") from None
+        rows: Iterable[list[Any]] = (
+            [None if (isinstance(v, float) and math.isnan(v) and c not in ("x", "y", "w", "h")) else v
+             for c, v in zip(columns, r, strict=True)]
+            for r in df.itertuples(index=False, name=None))
+        row_key = f"{table_path}: row"
+    else:
+        rows = _key(objects, "rows", path, list, prefix="objects.")
+        row_key = f"{path}: objects.rows"
+    index = {c: i for i, c in enumerate(columns)}
+    builder = GroundTruthBuilder(info.num_frames, info.ref_size[0] if info.periodic else None)
+    for k, r in enumerate(rows):
+        where = f"{row_key}[{k}]"
+        if not isinstance(r, list | tuple) or len(r) != len(columns):
+            raise OmnibenchError(where, f"a row must be a list of {len(columns)} values ({', '.join(columns)})")
+        try:
+            frame, obj = _object(r, index)
+        except (TypeError, ValueError) as exc:
+            raise OmnibenchError(where, f"bad value in row: {exc}") from None
+        builder.add(frame, obj, f"{where} (frame {frame})")
+    return builder.build()
+
+
+def _object(r: list[Any], index: dict[str, int]) -> tuple[int, GroundTruthObject]:
+    def get(name: str) -> Any:
+        i = index.get(name)
+        return OPTIONAL_COLUMNS[name] if i is None else r[i]
+
+    frame = _int(r[index["frame"]], "frame")
+    track = r[index["track_id"]]
+    box = Box(*(_float(r[index[c]], c) for c in ("x", "y", "w", "h")))
+    gx, gz = get("ground_x"), get("ground_z")
+    full = [get(c) for c in ("full_x", "full_y", "full_w", "full_h")]
+    group = get("group_id")
+    obj = GroundTruthObject(
+        track_id=None if track is None else _int(track, "track_id"),
+        cls=str(r[index["cls"]]),
+        box=box,
+        distance_m=None if get("distance_m") is None else _float(get("distance_m"), "distance_m"),
+        ground_xy=None if gx is None or gz is None else (_float(gx, "ground_x"), _float(gz, "ground_z")),
+        visibility=_float(get("visibility"), "visibility"),
+        group_id=None if group is None else _int(group, "group_id"),
+        ignore=bool(get("ignore")),
+        subclass=None if get("subclass") is None else str(get("subclass")),
+        full_box=None if any(v is None for v in full) else Box(*(_float(v, "full box") for v in full)),
+    )
+    return frame, obj
+
+
+def _int(v: Any, name: str) -> int:
+    if isinstance(v, bool) or not float(v).is_integer():
+        raise ValueError(f"{name} must be an integer (got {v!r})")
+    return int(v)
+
+
+def _float(v: Any, name: str) -> float:
+    if v is None or isinstance(v, bool | str):
+        raise ValueError(f"{name} must be a number (got {v!r})")
+    return float(v)
+
+
+def _info_to_json(info: ClipInfo) -> dict[str, Any]:
+    return {
+        "clip_id": info.clip_id, "fps": float(info.fps), "frame_size": list(info.frame_size),
+        "num_frames": int(info.num_frames), "projection": info.projection, "camera": _plain(info.camera),
+        "reference_size": list(info.reference_size) if info.reference_size else None,
+        "evaluated_frames": list(info.evaluated_frames) if info.evaluated_frames else None,
+        "exhaustive": bool(info.exhaustive), "has_track_ids": bool(info.has_track_ids), "source": info.source,
+    }
+
+
+def _info_from_json(d: dict, path: Path) -> ClipInfo:
+    where = f"{path}: info"
+    try:
+        info = ClipInfo(
+            clip_id=str(_key(d, "clip_id", path, str, prefix="info.")),
+            fps=float(_key(d, "fps", path, (int, float), prefix="info.")),
+            frame_size=_pair(_key(d, "frame_size", path, list, prefix="info."), f"{where}.frame_size"),
+            num_frames=int(_key(d, "num_frames", path, int, prefix="info.")),
+            projection=_key(d, "projection", path, str, prefix="info."),
+            camera=dict(d.get("camera") or {}),
+            reference_size=_pair(d["reference_size"], f"{where}.reference_size") if d.get("reference_size") else None,
+            evaluated_frames=_pair(d["evaluated_frames"], f"{where}.evaluated_frames")
+            if d.get("evaluated_frames") else None,
+            exhaustive=bool(d.get("exhaustive", True)),
+            has_track_ids=bool(d.get("has_track_ids", True)),
+            source=str(d.get("source") or ""),
+        )
+    except (TypeError, ValueError) as exc:
+        raise OmnibenchError(where, f"bad value: {exc}") from None
+    if info.projection not in ("dual_fisheye", "equirect", "perspective"):
+        raise OmnibenchError(f"{where}.projection", f"unknown projection {info.projection!r} "
+                             "(dual_fisheye, equirect or perspective)")
+    if info.num_frames < 1 or info.fps <= 0:
+        raise OmnibenchError(where, "num_frames and fps must be positive")
+    start, stop = info.scored_range
+    if not 0 <= start < stop <= info.num_frames:
+        raise OmnibenchError(f"{where}.evaluated_frames", f"[{start}, {stop}) is not inside [0, {info.num_frames})")
+    return info
+
+
+def _pair(v: Any, where: str) -> tuple[int, int]:
+    if not isinstance(v, list | tuple) or len(v) != 2 or not all(isinstance(x, int) and not isinstance(x, bool)
+                                                               for x in v):
+        raise OmnibenchError(where, f"expected two integers, got {v!r}")
+    return int(v[0]), int(v[1])
+
+
+def _key(d: dict, key: str, path: Path, kind: type | tuple[type, ...], prefix: str = "") -> Any:
+    if key not in d:
+        raise OmnibenchError(f"{path}: {prefix}{key}", "required key is missing")
+    v = d[key]
+    if not isinstance(v, kind) or isinstance(v, bool):
+        raise OmnibenchError(f"{path}: {prefix}{key}", f"wrong type {type(v).__name__}")
+    return v
+
+
+def _relative(p: str | Path, base: Path) -> str:
+    p = Path(p)
+    if not p.is_absolute():
+        return p.as_posix()
+    try:
+        return Path(os.path.relpath(p, base)).as_posix()
+    except ValueError:  # another drive (Windows)
+        return p.as_posix()
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, Mapping):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_plain(x) for x in v]
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def _dump(doc: dict[str, Any]) -> str:
+    """JSON with one object row per line (readable, diffable, and errors point at a row)."""
+    objects = doc["objects"]
+    head = {k: v for k, v in doc.items() if k != "objects"}
+    text = json.dumps(head, indent=2, allow_nan=True)[:-2]
+    lines = [text + ",", '  "objects": {', f'    "columns": {json.dumps(objects["columns"])},']
+    if "rows" in objects:
+        rows = objects["rows"]
+        lines.append('    "rows": [')
+        lines.extend(f"      {json.dumps(r, allow_nan=True)}{',' if i < len(rows) - 1 else ''}" for i, r in enumerate(rows))
+        lines.append("    ]")
+    else:
+        lines.append(f'    "parquet": {json.dumps(objects["parquet"])},')
+        lines.append(f'    "count": {objects["count"]}')
+    lines += ["  }", "}", ""]
+    return "\n".join(lines)

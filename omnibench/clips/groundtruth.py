@@ -1,0 +1,89 @@
+"""Checked assembly of per-frame ground truth, shared by every annotation reader.
+
+Every reader turns its rows into :class:`~omnibench.clips.model.GroundTruthObject` values
+and hands them to a :class:`GroundTruthBuilder`, which enforces the invariants of the
+clip model (issue 5 "Clip model"; ``docs/internals.md`` "Conventions"):
+
+* the frame index lies in ``[0, num_frames)``;
+* the box is finite with non-negative width and height;
+* the class is canonical (:data:`~omnibench.clips.model.CANONICAL_CLASSES`);
+* a track id appears at most once per frame;
+* ERP boxes keep their whole width: ``x`` is wrapped into ``[0, W)`` and ``x + w`` may
+  exceed ``W`` (periodic convention of :mod:`omnibench.camera.seam`), never cut.
+
+A violation raises :class:`~omnibench.errors.OmnibenchError` with the *where* the reader
+gave for that row (``gt.txt:12``, ``annotations.xml:40``, ``clip.omnibench.json: objects.rows[7]``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+
+from omnibench.camera.seam import Box
+from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
+from omnibench.errors import OmnibenchError
+
+
+class GroundTruthBuilder:
+    """Collects validated objects frame by frame.
+
+    Parameters
+    ----------
+    num_frames : int or None
+        Frames of the clip; None skips the range check (the reader checks later).
+    periodic_width : float or None
+        Width ``W`` of the periodic (ERP) reference frame; None for perspective clips.
+    """
+
+    def __init__(self, num_frames: int | None, periodic_width: float | None) -> None:
+        self.num_frames = num_frames
+        self.periodic_width = periodic_width
+        self._frames: dict[int, list[GroundTruthObject]] = defaultdict(list)
+        self._ids: dict[int, set[int]] = defaultdict(set)
+
+    def add(self, frame: int, obj: GroundTruthObject, where: str) -> None:
+        """Validate ``obj`` and append it to ``frame``.
+
+        Raises
+        ------
+        OmnibenchError
+            At ``where`` for a frame out of range, a non-finite or negative box, a
+            non-canonical class, or a track id already present in the frame.
+        """
+        if self.num_frames is not None and not 0 <= frame < self.num_frames:
+            raise OmnibenchError(where, f"frame {frame} is outside the clip (0-based frames 0..{self.num_frames - 1})")
+        check_box(obj.box, where)
+        if obj.full_box is not None:
+            check_box(obj.full_box, where, "full box")
+        if obj.cls not in CANONICAL_CLASSES:
+            raise OmnibenchError(where, f"class {obj.cls!r} is not canonical (one of {', '.join(CANONICAL_CLASSES)})")
+        if obj.distance_m is not None and not (math.isfinite(obj.distance_m) and obj.distance_m >= 0):
+            raise OmnibenchError(where, f"distance {obj.distance_m!r} m must be finite and non-negative")
+        if not 0.0 <= obj.visibility <= 1.0:
+            raise OmnibenchError(where, f"visibility {obj.visibility!r} outside [0, 1]")
+        if obj.track_id is not None:
+            if obj.track_id in self._ids[frame]:
+                raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame}")
+            self._ids[frame].add(obj.track_id)
+        if self.periodic_width is not None and not 0 <= obj.box.x < self.periodic_width:
+            obj = _with_box(obj, obj.box.normalised(self.periodic_width))
+        self._frames[frame].append(obj)
+
+    def build(self) -> dict[int, tuple[GroundTruthObject, ...]]:
+        """The objects per frame, frames in increasing order."""
+        return {f: tuple(self._frames[f]) for f in sorted(self._frames) if self._frames[f]}
+
+
+def check_box(box: Box, where: str, what: str = "box") -> None:
+    """Raise at ``where`` unless ``box`` is finite with non-negative width and height."""
+    values = box.as_tuple()
+    if not all(math.isfinite(v) for v in values):
+        raise OmnibenchError(where, f"{what} {values} has a NaN or infinite coordinate")
+    if box.w < 0 or box.h < 0:
+        raise OmnibenchError(where, f"{what} {values} has a negative width or height")
+
+
+def _with_box(obj: GroundTruthObject, box: Box) -> GroundTruthObject:
+    return GroundTruthObject(obj.track_id, obj.cls, box, obj.distance_m, obj.ground_xy, obj.visibility,
+                             obj.group_id, obj.ignore, obj.subclass, obj.full_box)

@@ -1,0 +1,87 @@
+"""Lazily read per-frame label masks (CDnet codes) and ROI images.
+
+CDnet label images code each pixel as 0 static, 50 hard shadow, 85 outside the ROI,
+170 unknown motion, 255 motion (spec ``algorithms.md`` §7.2). :class:`LabelFolder`
+reads one frame's mask on demand, so a long clip never holds its masks in memory.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from omnibench.errors import OmnibenchError
+
+LABEL_CODES: tuple[int, ...] = (0, 50, 85, 170, 255)
+_VALID_CODE = np.zeros(256, dtype=bool)
+_VALID_CODE[list(LABEL_CODES)] = True
+
+
+class LabelFolder:
+    """Callable ``label_mask(i)`` over a folder of label PNGs.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder.
+    size : tuple of int
+        Expected ``(width, height)`` (the clip's reference size).
+    num_frames : int
+        Frames of the clip.
+    pattern : str
+        printf pattern of the file name of a frame number (``%06d.png``).
+    first_number : int
+        File number of frame 0 (0 for native labels, 1 for CDnet ``gt000001.png``).
+    """
+
+    def __init__(self, folder: Path, size: tuple[int, int], num_frames: int,
+                 pattern: str = "%06d.png", first_number: int = 0) -> None:
+        if not folder.is_dir():
+            raise OmnibenchError(str(folder), "label folder not found")
+        self.folder = folder
+        self.size = size
+        self.num_frames = num_frames
+        self.pattern = pattern
+        self.first_number = first_number
+
+    def path_of(self, index: int) -> Path:
+        """The label file of 0-based frame ``index``."""
+        return self.folder / (self.pattern % (index + self.first_number))
+
+    def __call__(self, index: int) -> np.ndarray:
+        """The ``uint8`` label mask of frame ``index``.
+
+        Raises
+        ------
+        OmnibenchError
+            ``<file> frame N`` when the file is missing or unreadable, has the wrong
+            size, or holds a value that is not a CDnet code.
+        """
+        if not 0 <= index < self.num_frames:
+            raise OmnibenchError(f"{self.folder} frame {index}", f"no such frame (clip has {self.num_frames})")
+        path = self.path_of(index)
+        where = f"{path} frame {index}"
+        mask = read_gray(path, where, "label mask")
+        check_size(mask, self.size, where, "label mask")
+        if not _VALID_CODE[mask].all():
+            bad = sorted(set(np.unique(mask).tolist()) - set(LABEL_CODES))
+            raise OmnibenchError(where, f"label mask has values {bad[:5]} that are not CDnet codes {LABEL_CODES}")
+        return mask
+
+
+def read_gray(path: Path, where: str, what: str) -> np.ndarray:
+    """Read an image as single-channel ``uint8`` (raise at ``where`` when missing or unreadable)."""
+    if not path.is_file():
+        raise OmnibenchError(where, f"{what} file not found")
+    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if img is None:
+        raise OmnibenchError(where, f"cannot read {what} (corrupt or not an image)")
+    return img
+
+
+def check_size(img: np.ndarray, size: tuple[int, int], where: str, what: str) -> None:
+    """Raise at ``where`` unless ``img`` is ``size = (width, height)``."""
+    if (img.shape[1], img.shape[0]) != tuple(size):
+        raise OmnibenchError(where, f"{what} is {img.shape[1]}x{img.shape[0]}, expected {size[0]}x{size[1]}")

@@ -1,0 +1,210 @@
+"""Frame sources: video files and image folders, streamed one frame at a time.
+
+Both sources know their length, frame rate and frame size before any frame is decoded,
+and every iteration starts a fresh decoder at frame 0, so memory does not depend on the
+clip's length (issue 5, "Frame sources"). A file that cannot be opened, an empty video,
+a video that ends early (truncated or corrupt), a gap in an image sequence or an image of
+the wrong size raises :class:`~omnibench.errors.OmnibenchError` naming the file and the
+0-based frame.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from omnibench.errors import OmnibenchError
+
+VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
+IMAGE_SUFFIXES: tuple[str, ...] = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
+_NUMBER = re.compile(r"(\d+)")
+
+
+class VideoSource:
+    """A video file decoded through OpenCV (mp4, avi, mkv ...).
+
+    Parameters
+    ----------
+    path : str or Path
+        The video file.
+
+    Raises
+    ------
+    OmnibenchError
+        When the file is missing, cannot be opened, or holds no frames.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise OmnibenchError(str(self.path), "video file not found")
+        cap = self._open()
+        try:
+            self._count = int(round(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0))
+            self._fps = float(cap.get(cv2.CAP_PROP_FPS) or 0.0)
+            self._size = (int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)))
+        finally:
+            cap.release()
+        if self._count <= 0 or self._size[0] <= 0 or self._size[1] <= 0:
+            raise OmnibenchError(str(self.path), "empty video: no frames")
+
+    def _open(self) -> cv2.VideoCapture:
+        cap = cv2.VideoCapture(str(self.path))
+        if not cap.isOpened():
+            cap.release()
+            raise OmnibenchError(str(self.path), "cannot open video (corrupt file or unsupported codec)")
+        return cap
+
+    def __len__(self) -> int:
+        return self._count
+
+    @property
+    def fps(self) -> float:
+        """Frame rate stored in the container (0.0 when the container has none)."""
+        return self._fps
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` of the frames."""
+        return self._size
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """Yield BGR ``uint8`` frames from frame 0.
+
+        Raises
+        ------
+        OmnibenchError
+            ``<file> frame N`` when frame ``N`` cannot be decoded before the container's
+            frame count is reached (truncated or corrupt video), or has the wrong size.
+        """
+        cap = self._open()
+        try:
+            for i in range(self._count):
+                ok, frame = cap.read()
+                if not ok or frame is None:
+                    raise OmnibenchError(f"{self.path} frame {i}",
+                                         f"cannot decode frame {i} of {self._count} (truncated or corrupt video)")
+                if (frame.shape[1], frame.shape[0]) != self._size:
+                    raise OmnibenchError(f"{self.path} frame {i}",
+                                         f"frame is {frame.shape[1]}x{frame.shape[0]}, expected "
+                                         f"{self._size[0]}x{self._size[1]}")
+                yield frame
+        finally:
+            cap.release()
+
+
+class ImageFolderSource:
+    """A folder of numbered images, one per frame.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder.
+    pattern : str, optional
+        Which files are frames: a glob (``in*.jpg``) or a printf pattern
+        (``in%06d.jpg``). Default: every image file in the folder. Frames are ordered by
+        the last number in the file name (ties by name); the numbers must be consecutive.
+    fps : float, optional
+        Frame rate (image folders carry none); 0.0 when unknown.
+
+    Raises
+    ------
+    OmnibenchError
+        When the folder is missing or empty, or a frame number is missing (naming the
+        first missing file).
+    """
+
+    def __init__(self, path: str | Path, pattern: str | None = None, fps: float | None = None) -> None:
+        self.path = Path(path)
+        self.pattern = pattern
+        if not self.path.is_dir():
+            raise OmnibenchError(str(self.path), "image folder not found")
+        self.files = _numbered_files(self.path, pattern)
+        self._fps = float(fps or 0.0)
+        first = _imread(self.files[0], 0)
+        self._size = (int(first.shape[1]), int(first.shape[0]))
+
+    def __len__(self) -> int:
+        return len(self.files)
+
+    @property
+    def fps(self) -> float:
+        """Frame rate given at construction (0.0 when unknown)."""
+        return self._fps
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` of the first image (all must match)."""
+        return self._size
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """Yield BGR ``uint8`` frames from frame 0.
+
+        Raises
+        ------
+        OmnibenchError
+            ``<file> frame N`` for an unreadable image or one of a different size.
+        """
+        for i, f in enumerate(self.files):
+            img = _imread(f, i)
+            if (img.shape[1], img.shape[0]) != self._size:
+                raise OmnibenchError(f"{f} frame {i}", f"image is {img.shape[1]}x{img.shape[0]}, expected "
+                                     f"{self._size[0]}x{self._size[1]} like the first frame")
+            yield img
+
+
+def open_source(path: str | Path, pattern: str | None = None, fps: float | None = None) -> VideoSource | ImageFolderSource:
+    """A :class:`VideoSource` for a file, an :class:`ImageFolderSource` for a folder."""
+    p = Path(path)
+    if p.is_dir():
+        return ImageFolderSource(p, pattern, fps)
+    if not p.exists():
+        raise OmnibenchError(str(p), "frames not found (expected a video file or an image folder)")
+    return VideoSource(p)
+
+
+def _imread(f: Path, index: int) -> np.ndarray:
+    img = cv2.imread(str(f), cv2.IMREAD_COLOR)
+    if img is None:
+        raise OmnibenchError(f"{f} frame {index}", "cannot read image (corrupt or not an image)")
+    return img
+
+
+def _numbered_files(folder: Path, pattern: str | None) -> list[Path]:
+    """Frame files of ``folder`` in frame order, checking that the numbering has no gaps."""
+    if pattern and "%" in pattern:
+        glob = re.sub(r"%0?\d*d", "*", pattern)
+    else:
+        glob = pattern
+    names = [p for p in folder.iterdir() if p.is_file()
+             and (fnmatch.fnmatch(p.name, glob) if glob else p.suffix.lower() in IMAGE_SUFFIXES)]
+    if not names:
+        raise OmnibenchError(str(folder), f"no frame images{f' matching {pattern!r}' if pattern else ''}")
+    numbered: list[tuple[int, str, Path]] = []
+    for p in names:
+        digits = _NUMBER.findall(p.stem)
+        if not digits:
+            raise OmnibenchError(str(p), "frame image name has no frame number")
+        numbered.append((int(digits[-1]), p.name, p))
+    numbered.sort()
+    for k in range(1, len(numbered)):
+        prev, cur = numbered[k - 1][0], numbered[k][0]
+        if cur == prev:
+            raise OmnibenchError(str(numbered[k][2]), f"frame number {cur} appears twice (also {numbered[k - 1][1]})")
+        if cur != prev + 1:
+            missing = _name_for(numbered[k - 1][1], prev, prev + 1)
+            raise OmnibenchError(str(folder / missing), f"missing frame {k} (numbers jump from {prev} to {cur})")
+    return [p for _, _, p in numbered]
+
+
+def _name_for(example: str, number: int, new_number: int) -> str:
+    """``example`` with its last number ``number`` replaced by ``new_number`` (same zero padding)."""
+    matches = list(_NUMBER.finditer(Path(example).stem))
+    m = matches[-1]
+    digits = str(new_number).zfill(len(m.group(1)))
+    return example[: m.start()] + digits + example[m.end():]
