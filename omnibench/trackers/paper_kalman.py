@@ -1,0 +1,203 @@
+"""The tracker of [P] Sec. IV: constant-velocity Kalman prediction, a rectangular search region, direction check.
+
+Spec ``algorithms.md`` §5.2 (algorithm) and §5.3 (filterpy mapping). What [P] leaves
+open is a parameter with a RECON default (register items 8-10, 16): gate size, heading
+window, noise, update style, track birth and death, conflicts between tracks, the seam.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+import pydantic
+
+from omnibench.camera.seam import wrapped_dx_array
+from omnibench.clips.model import ClipInfo
+from omnibench.detectors.base import DetectorOutput
+from omnibench.errors import OmnibenchError
+from omnibench.trackers import kalman
+from omnibench.trackers.assignment import assign
+from omnibench.trackers.base import Tracker, TrackState
+from omnibench.trackers.clock import FrameClock
+from omnibench.trackers.direction import CandidateRule, angles_to_heading, choose_candidate, heading
+from omnibench.trackers.geometry import FrameGeometry
+from omnibench.trackers.track import KalmanTrack
+
+Mode = Literal["paper", "kalman"]
+Assignment = Literal["greedy", "global"]
+
+
+class PaperKalmanTracker(Tracker):
+    """[P] Sec. IV tracker: filterpy constant-velocity Kalman, rectangular search region, direction check.
+
+    Per frame (spec §5.2): predict every track; gather the detections inside its search
+    region ``|wrap(x_i - x_pred)| <= g_x``, ``|y_i - y_pred| <= g_y``; with several
+    candidates apply ``candidate_rule``; update the track from the chosen detection;
+    unmatched detections start tracks; a track dies after more than ``max_misses``
+    consecutive misses. Gates are half-sizes given at W = 1280 and scaled with the width:
+    ``g = max(gate_px * W/1280, previous box size)`` (RECON), and ``birth_gate_px`` while a
+    track has fewer than two detections (velocity still 0 after [P]'s initialisation).
+
+    Parameters
+    ----------
+    mode : {"kalman", "paper"}
+        ``kalman``: standard Kalman correction with ``sigma_z`` and ``sigma_a``; ``paper``:
+        [P]'s literal update (Q = 0, position replaced by the detection, velocity by the
+        finite difference to the previous estimate).
+    candidate_rule : {"direction_veto", "paper_direction"}
+        Several candidates: drop those more than ``theta_max_deg`` off the heading and take
+        the nearest (default, RECON), or take the one best aligned with the heading ([P], literal).
+    assignment : {"greedy", "global"}
+        ``greedy``: tracks choose in turn, oldest first; ``global``: Hungarian assignment on
+        the gated, vetoed distance matrix (not in [P]; needs ``direction_veto``).
+    gate_px : float
+        Half-size of the search region at W = 1280, px (RECON, register item 8).
+    birth_gate_px : float
+        Half-size of the search region of tracks with fewer than two detections, px at W = 1280 (RECON).
+    heading_frames : int
+        ``k``: estimated positions back over which the heading is taken ([P] "a few"; RECON 3).
+    theta_max_deg : float
+        Veto angle of ``direction_veto``, degrees.
+    v_min : float
+        Mean speed over the heading window below which the heading is undefined, px/frame.
+    max_misses : int
+        A track is deleted after more than this many consecutive misses.
+    sigma_z : float
+        Detection noise, px (``kalman`` mode ``R``; initial position spread).
+    sigma_a : float
+        Acceleration noise, px/frame² (``kalman`` mode ``Q``; ``paper`` mode uses Q = 0).
+    sigma_v0 : float
+        Initial velocity spread, px/frame.
+    """
+
+    display_name = "paper Kalman tracker ([P] Sec. IV)"
+
+    def __init__(
+        self,
+        mode: Mode = "kalman",
+        candidate_rule: CandidateRule = "direction_veto",
+        assignment: Assignment = "greedy",
+        gate_px: Annotated[float, pydantic.Field(gt=0)] = 15.0,
+        birth_gate_px: Annotated[float, pydantic.Field(gt=0)] = 60.0,
+        heading_frames: Annotated[int, pydantic.Field(ge=1, le=30)] = 3,
+        theta_max_deg: Annotated[float, pydantic.Field(gt=0, le=180)] = 60.0,
+        v_min: Annotated[float, pydantic.Field(ge=0)] = 0.5,
+        max_misses: Annotated[int, pydantic.Field(ge=0)] = 5,
+        sigma_z: Annotated[float, pydantic.Field(gt=0)] = 1.5,
+        sigma_a: Annotated[float, pydantic.Field(ge=0)] = 2.0,
+        sigma_v0: Annotated[float, pydantic.Field(gt=0)] = 10.0,
+    ) -> None:
+        if assignment == "global" and candidate_rule != "direction_veto":
+            raise OmnibenchError("paper_kalman.assignment",
+                                 "'global' assignment needs candidate_rule 'direction_veto' (a cost matrix of distances)")
+        self.mode = mode
+        self.candidate_rule = candidate_rule
+        self.assignment = assignment
+        self.gate_px = gate_px
+        self.birth_gate_px = birth_gate_px
+        self.heading_frames = heading_frames
+        self.theta_max = math.radians(theta_max_deg)
+        self.v_min = v_min
+        self.max_misses = max_misses
+        self.sigma_z = sigma_z
+        self.sigma_a = 0.0 if mode == "paper" else sigma_a
+        self.sigma_v0 = sigma_v0
+        self._clock = FrameClock("paper_kalman")
+        self._tracks: list[KalmanTrack] = []
+        self._next_id = 1
+
+    def reset(self, info: ClipInfo) -> None:
+        """Drop every track and restart ids at 1."""
+        self._clock.reset()
+        self._tracks = []
+        self._next_id = 1
+
+    def update(self, output: DetectorOutput) -> list[TrackState]:
+        """Predict, associate, update, start and delete tracks; return every live track."""
+        geometry, dt = self._clock.advance(output)
+        dets = output.detections
+        for tr in self._tracks:
+            tr.predict(dt, self.sigma_a)
+        det_x = np.array([d.centre[0] for d in dets], dtype=float)
+        det_y = np.array([d.centre[1] for d in dets], dtype=float)
+        gated, dist, deltas = self._gate(geometry, det_x, det_y)
+        pairs = self._greedy(gated, dist, deltas) if self.assignment == "greedy" else self._global(gated, dist, deltas)
+        used = set()
+        for row, col in pairs:
+            self._correct(self._tracks[row], col, output, geometry, dt)
+            used.add(col)
+        matched_rows = {row for row, _ in pairs}
+        for row, tr in enumerate(self._tracks):
+            if row not in matched_rows:
+                tr.missed()
+            tr.settle()
+        self._tracks = [tr for tr in self._tracks if tr.misses <= self.max_misses]
+        for j, d in enumerate(dets):
+            if j not in used:
+                self._tracks.append(KalmanTrack.born(
+                    self._next_id, output.frame_index, j, d, geometry, window=self.heading_frames,
+                    sigma_z=self.sigma_z, sigma_a=self.sigma_a, sigma_v0=self.sigma_v0))
+                self._next_id += 1
+        return [tr.state(output.frame_index, geometry) for tr in self._tracks]
+
+    def _gate(
+        self, geometry: FrameGeometry, det_x: np.ndarray, det_y: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray | None]]:
+        """Search-region mask and distances (tracks x detections), and each track's angles to its heading."""
+        n_t, n_d = len(self._tracks), len(det_x)
+        gated = np.zeros((n_t, n_d), dtype=bool)
+        dist = np.full((n_t, n_d), np.inf)
+        deltas: list[np.ndarray | None] = []
+        for row, tr in enumerate(self._tracks):
+            px, py = tr.predicted
+            dx = wrapped_dx_array(det_x, px, geometry.period)
+            dy = det_y - py
+            half = (self.birth_gate_px if tr.hits < 2 else self.gate_px) * geometry.scale
+            gated[row] = (np.abs(dx) <= max(half, tr.shape.w)) & (np.abs(dy) <= max(half, tr.shape.h))
+            dist[row] = np.hypot(dx, dy)
+            head = heading(tr.history, self.v_min)
+            if head is None:
+                deltas.append(None)
+            else:
+                ex, ey = tr.last_estimate
+                deltas.append(angles_to_heading(wrapped_dx_array(det_x, ex, geometry.period), det_y - ey, head))
+        return gated, dist, deltas
+
+    def _order(self) -> list[int]:
+        """Track rows oldest first (birth frame, then id)."""
+        return sorted(range(len(self._tracks)), key=lambda r: (self._tracks[r].birth_frame, self._tracks[r].track_id))
+
+    def _greedy(self, gated: np.ndarray, dist: np.ndarray, deltas: list[np.ndarray | None]) -> list[tuple[int, int]]:
+        """Each track in turn (oldest first) takes its chosen candidate among the detections still free."""
+        free = np.ones(gated.shape[1], dtype=bool)
+        pairs = []
+        for row in self._order():
+            cand = np.flatnonzero(gated[row] & free)
+            d = deltas[row]
+            pick = choose_candidate(self.candidate_rule, dist[row, cand], None if d is None else d[cand], self.theta_max)
+            if pick is not None:
+                col = int(cand[pick])
+                free[col] = False
+                pairs.append((row, col))
+        return pairs
+
+    def _global(self, gated: np.ndarray, dist: np.ndarray, deltas: list[np.ndarray | None]) -> list[tuple[int, int]]:
+        """Hungarian assignment on distances; ``inf`` outside the gate and, for several candidates, beyond the veto."""
+        cost = np.where(gated, dist, np.inf)
+        for row, d in enumerate(deltas):
+            if d is not None and gated[row].sum() > 1:
+                cost[row, d > self.theta_max] = np.inf
+        return assign(cost)
+
+    def _correct(self, tr: KalmanTrack, col: int, output: DetectorOutput, geometry: FrameGeometry, dt: float) -> None:
+        """Update ``tr`` from detection ``col``: Kalman correction or [P]'s replacement."""
+        det = output.detections[col]
+        zx, zy = tr.measurement(det, geometry)
+        if self.mode == "kalman":
+            tr.kf.update(np.array([zx, zy]))
+        else:
+            ex, ey = tr.last_estimate
+            kalman.replace_state(tr.kf, zx, zy, (zx - ex) / dt, (zy - ey) / dt, self.sigma_z)
+        tr.matched(col, det, geometry)

@@ -1,0 +1,135 @@
+"""Synthetic detection streams with known identities, for checking trackers (spec §5.2, §10 item 7).
+
+Each scenario yields :class:`~omnibench.detectors.base.DetectorOutput` values whose
+detections come from point objects with known ids, plus the id of the object behind
+every detection, so a test (or a measurement) can say whether a tracker kept the
+identities. Seeded: the same seed gives the same stream.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from omnibench.camera.seam import Box, wrap_x
+from omnibench.detectors.base import Detection, DetectorOutput
+from omnibench.trackers.base import Tracker, TrackState
+
+EMPTY_MASK = np.zeros((1, 1), dtype=np.uint8)
+
+
+@dataclass(frozen=True, slots=True)
+class SyntheticFrame:
+    """One frame of a scenario: the detector output and the object id of each detection."""
+
+    output: DetectorOutput
+    object_ids: tuple[int, ...]
+
+
+def detection_at(x: float, y: float, w: float, h: float, width: int | None) -> Detection:
+    """A detection of a ``w x h`` box centred on ``(x, y)``; x wrapped into ``[0, width)`` when periodic."""
+    cx = x if width is None else wrap_x(x, width)
+    box = Box(cx - w / 2.0, y - h / 2.0, w, h)
+    if width is not None:
+        box = box.normalised(width)
+    return Detection(box=box, centre=(cx, y), bottom_centre=(cx, y + h / 2.0), contour_length=int(2 * (w + h)),
+                     area=w * h)
+
+
+def point_stream(
+    paths: dict[int, Callable[[int], tuple[float, float] | None]],
+    frames: int,
+    size: tuple[int, int] = (1280, 640),
+    periodic: bool = True,
+    noise_px: float = 0.0,
+    box_px: tuple[float, float] = (10.0, 10.0),
+    seed: int = 0,
+) -> Iterator[SyntheticFrame]:
+    """Detections of objects following ``paths`` (``t -> (x, y)`` or None when undetected), with Gaussian noise.
+
+    Parameters
+    ----------
+    paths : dict of int to callable
+        Object id -> position at frame ``t`` (x may be unwrapped; it is wrapped when periodic).
+    frames : int
+        Number of frames.
+    size : tuple of int
+        Image ``(width, height)``.
+    periodic : bool
+        ERP image (x wraps).
+    noise_px : float
+        Standard deviation of the detection noise on each axis, px.
+    box_px : tuple of float
+        Box ``(w, h)`` of every detection.
+    seed : int
+        Noise seed.
+    """
+    rng = np.random.default_rng(seed)
+    width = size[0] if periodic else None
+    for t in range(frames):
+        dets, ids = [], []
+        for oid in sorted(paths):
+            p = paths[oid](t)
+            if p is None:
+                continue
+            nx, ny = rng.normal(0.0, noise_px, 2) if noise_px > 0 else (0.0, 0.0)
+            dets.append(detection_at(p[0] + nx, p[1] + ny, box_px[0], box_px[1], width))
+            ids.append(oid)
+        yield SyntheticFrame(DetectorOutput(t, EMPTY_MASK, tuple(dets), size, periodic), tuple(ids))
+
+
+def run(tracker: Tracker, stream: Sequence[SyntheticFrame] | Iterator[SyntheticFrame]) -> list[list[TrackState]]:
+    """Feed a stream to ``tracker`` (already reset) and collect the states of every frame."""
+    return [tracker.update(f.output) for f in stream]
+
+
+def matched_ids(frames: Sequence[SyntheticFrame], states: Sequence[Sequence[TrackState]]) -> list[dict[int, int]]:
+    """Per frame: object id -> id of the track that took that object's detection this frame."""
+    out = []
+    for f, frame_states in zip(frames, states, strict=True):
+        out.append({f.object_ids[s.detection_index]: s.track_id for s in frame_states if s.detection_index is not None})
+    return out
+
+
+def head_on_scene(
+    seed: int, speed: float = 6.0, noise_px: float = 0.7, crossing_frame: int = 30, frames: int = 60,
+    size: tuple[int, int] = (1280, 640),
+) -> list[SyntheticFrame]:
+    """Two objects on one line meeting head-on at ``crossing_frame`` (spec §5.2 prototype scenario)."""
+    x_meet, y = size[0] / 2.0, size[1] / 2.0
+    paths = {
+        1: lambda t: (x_meet + speed * (t - crossing_frame), y),
+        2: lambda t: (x_meet - speed * (t - crossing_frame), y),
+    }
+    return list(point_stream(paths, frames, size=size, noise_px=noise_px, seed=seed))
+
+
+def identities_survive(frames: Sequence[SyntheticFrame], states: Sequence[Sequence[TrackState]],
+                       before: int, after: int) -> bool:
+    """True if each object keeps one track id over frames ``<= before`` and ``>= after``, ids distinct.
+
+    Frames strictly between ``before`` and ``after`` (the crossing itself) are not judged:
+    only lasting swaps count (spec §5.2).
+    """
+    per_frame = matched_ids(frames, states)
+    ids: dict[int, set[int]] = {}
+    for t, m in enumerate(per_frame):
+        if before < t < after:
+            continue
+        for oid in {o for f in frames for o in f.object_ids}:
+            ids.setdefault(oid, set()).add(m.get(oid, -1))
+    one_each = all(len(v) == 1 and -1 not in v for v in ids.values())
+    return one_each and len({next(iter(v)) for v in ids.values()}) == len(ids)
+
+
+def head_on_survival(make_tracker: Callable[[], Tracker], runs: int = 50, first_seed: int = 0) -> int:
+    """Number of seeded head-on runs (spec §5.2) in which both identities survive the crossing."""
+    kept = 0
+    for seed in range(first_seed, first_seed + runs):
+        frames = head_on_scene(seed)
+        tracker = make_tracker()
+        states = run(tracker, frames)
+        kept += identities_survive(frames, states, before=27, after=33)
+    return kept
