@@ -1,9 +1,45 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``)."""
+"""The ``omnibench run`` command."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from omnibench.errors import OmnibenchError
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add ``run`` to ``app``."""
+
+    @app.command()
+    def run(
+        config: Annotated[str | None, typer.Argument(help="Config YAML (omit with --resume).")] = None,
+        resume: Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")] = None,
+        force: Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")] = False,
+        workers: Annotated[int | None, typer.Option("--workers", min=1, help="Worker processes (default: cores).")] = None,
+        executor: Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")] = None,
+        address: Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")] = None,
+        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")] = False,
+    ) -> None:
+        """Run a config: generate clips, detect, track, evaluate, and write the report."""
+        from omnibench.config import load_config
+        from omnibench.runner.run import execute, load_for_resume
+        from omnibench.runner.summary import print_summary
+
+        if executor not in (None, "local", "dask"):
+            raise OmnibenchError("--executor", f"unknown executor {executor!r} (local or dask)")
+        if resume is not None:
+            if config is not None:
+                raise OmnibenchError("--resume", "give either a CONFIG or --resume RUN_DIR, not both")
+            loaded = load_for_resume(resume)
+        elif config is None:
+            raise OmnibenchError("run", "give a CONFIG file (for example configs/sunny.yaml) or --resume RUN_DIR")
+        else:
+            loaded = load_config(config)
+        outcome = execute(loaded, run_dir=resume, workers=workers, executor=executor, address=address,
+                          force=force, quiet=quiet)
+        print_summary(outcome)
+        if outcome.exit_code:
+            raise typer.Exit(outcome.exit_code)

@@ -1,0 +1,30 @@
+# The main job: [P] Sec. V on synthetic sunny intersection scenes (hard cast shadows, passing cloud shadows).
+# Two 60 s clips (seeds 1 and 2) through the proposed method, the three reconstructed comparison
+# methods and the OpenCV baselines, with the paper's Kalman tracker on the proposed detector.
+name: sunny
+description: "[P] reproduction on synthetic sunny scenes: proposed vs Con1-R/Con2-R/Con3-R and OpenCV baselines"
+clips:
+  - synthetic: sunny
+    seed: 1
+  - synthetic: sunny
+    seed: 2
+detectors:
+  - name: proposed
+  - name: con1
+  - name: con2
+  - name: con3
+  - name: mog2
+  - name: knn
+  - name: frame_difference
+  - name: mog
+  - name: cnt
+trackers:
+  - name: paper_kalman
+    detectors: [proposed]
+  - name: sort
+    detectors: [proposed]
+evaluation:
+  matching: centre_in_box
+  bootstrap: 1000
+report:
+  formats: [html, md]

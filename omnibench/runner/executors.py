@@ -1,0 +1,165 @@
+"""Executors: where jobs run. ``serial`` (in this process), ``local`` (process pool), ``dask``.
+
+All three take the same plain functions of :mod:`omnibench.runner.work` and return
+results as jobs finish. Results never depend on the executor or the number of workers:
+each job is deterministic and self-contained, and the runner combines results in job
+order, not completion order. Worker processes run OpenCV single-threaded so that two
+workers on two cores do not fight over threads.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any
+
+from omnibench.errors import OmnibenchError
+
+
+def _init_worker() -> None:
+    import cv2
+
+    cv2.setNumThreads(1)
+
+
+class SerialExecutor:
+    """Runs each job in this process when it is collected (``--workers 1``)."""
+
+    name = "serial"
+    workers = 1
+
+    def __init__(self) -> None:
+        self._pending: list[tuple[Any, Callable, tuple]] = []
+
+    def progress_queue(self) -> Any:
+        """A queue jobs can report frame progress into."""
+        import queue
+
+        return queue.SimpleQueue()
+
+    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+        """Queue ``fn(*args)`` under ``key``."""
+        self._pending.append((key, fn, args))
+
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
+        """Yield ``(key, result, error)`` for every submitted job."""
+        while self._pending:
+            key, fn, args = self._pending.pop(0)
+            try:
+                value = fn(*args)
+            except Exception as exc:
+                yield key, None, exc
+            else:
+                yield key, value, None
+            if poll:
+                poll()
+
+    def close(self, cancel: bool = False) -> None:
+        """Drop queued jobs."""
+        self._pending.clear()
+
+
+class LocalExecutor:
+    """A pool of worker processes on this machine (``spawn`` start method)."""
+
+    name = "local"
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        ctx = mp.get_context("spawn")
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker)
+        self._manager = ctx.Manager()
+        self._futures: dict[Future, Any] = {}
+
+    def progress_queue(self) -> Any:
+        """A queue shared with the workers for frame progress."""
+        return self._manager.Queue()
+
+    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+        """Start ``fn(*args)`` in a worker."""
+        self._futures[self._pool.submit(fn, *args)] = key
+
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
+        """Yield ``(key, result, error)`` as jobs finish (``poll`` runs between checks)."""
+        while self._futures:
+            done, _ = wait(list(self._futures), timeout=0.2, return_when=FIRST_COMPLETED)
+            if poll:
+                poll()
+            for fut in done:
+                key = self._futures.pop(fut)
+                exc = fut.exception()
+                yield key, (None if exc else fut.result()), exc
+
+    def close(self, cancel: bool = False) -> None:
+        """Shut the pool down (cancelling queued jobs when ``cancel``)."""
+        self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
+        self._manager.shutdown()
+
+
+class DaskExecutor:
+    """Jobs on a dask ``distributed`` cluster: a running scheduler, or a LocalCluster started here."""
+
+    name = "dask"
+
+    def __init__(self, workers: int, address: str | None) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise OmnibenchError("executor.kind", "dask is not installed: pip install 'omnibench[dask]'") from None
+        self._cluster = None
+        if address:
+            try:
+                self._client = Client(address, timeout="10s")
+            except OSError as exc:
+                raise OmnibenchError("executor.address", f"cannot reach the dask scheduler at {address}: {exc}") from None
+        else:
+            self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                         dashboard_address=None, silence_logs=40)
+            self._client = Client(self._cluster)
+        self._client.run(_init_worker)
+        self.workers = len(self._client.scheduler_info().get("workers", {})) or workers
+        self._futures: dict[Any, Any] = {}
+
+    def progress_queue(self) -> None:
+        """Frame progress is not streamed back from dask workers (job-level progress only)."""
+        return None
+
+    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+        """Submit ``fn(*args)`` to the cluster."""
+        fut = self._client.submit(fn, *args, pure=False)
+        self._futures[fut] = key
+
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
+        """Yield ``(key, result, error)`` as jobs finish."""
+        from distributed import as_completed
+
+        futures = list(self._futures)
+        self._futures = {f: self._futures[f] for f in futures}
+        for fut in as_completed(futures):
+            key = self._futures.pop(fut)
+            if poll:
+                poll()
+            if fut.status == "error":
+                yield key, None, fut.exception()
+            else:
+                yield key, fut.result(), None
+
+    def close(self, cancel: bool = False) -> None:
+        """Disconnect (and stop the LocalCluster this executor started)."""
+        if cancel and self._futures:
+            self._client.cancel(list(self._futures))
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_executor(kind: str, workers: int | None, address: str | None):
+    """The executor for a config's ``executor`` section (``workers`` defaults to the core count)."""
+    n = workers or os.cpu_count() or 1
+    if kind == "dask":
+        return DaskExecutor(n, address)
+    if n == 1:
+        return SerialExecutor()
+    return LocalExecutor(n)

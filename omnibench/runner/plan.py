@@ -1,0 +1,253 @@
+"""Expanding a config into jobs, each with a content hash as its identity.
+
+The data flow of a run (issue 10): (clip generation when synthetic) -> (clip x
+detector, optionally split into frame chunks, feeding every tracker attached to that
+detector in the same pass) -> evaluation per (clip x detector [x tracker]) -> combined
+metrics -> report.
+
+A job's identity is a SHA-256 of everything that determines its output: the clip's
+content key (for synthetic clips the scene, seed and generator version; for real clips
+a fingerprint of the files), the component names and validated parameters, the chunk,
+and the omnibench version. Equal identities mean equal outputs, which is what makes
+the cache and ``--resume`` safe.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from omnibench._version import __version__
+from omnibench.config import LoadedConfig
+from omnibench.errors import OmnibenchError
+
+
+def digest(obj: Any) -> str:
+    """SHA-256 (hex) of the canonical JSON of ``obj``."""
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class ClipRef:
+    """How a worker opens a clip: a native/real annotation path, or a manifest.
+
+    For synthetic clips ``path`` is the generated ``clip.omnibench.json`` in the cache
+    (filled in once the clip exists) and ``synthetic`` the generation request.
+    """
+
+    clip_id: str
+    key: str
+    kind: str  # "synthetic" | "manifest" | "path"
+    path: str
+    format: str | None = None
+    synthetic: dict[str, Any] | None = None
+    frames: int | None = None
+
+
+@dataclass(frozen=True)
+class ComponentRef:
+    """A configured component: registered name, validated params, label."""
+
+    name: str
+    params: dict[str, Any]
+    label: str
+
+    def identity(self) -> dict[str, Any]:
+        """What determines the component's behaviour (the label does not)."""
+        return {"name": self.name, "params": self.params}
+
+
+@dataclass(frozen=True)
+class DetectJob:
+    """One pass of one detector over one clip (or a chunk of it), feeding its trackers.
+
+    ``start``/``stop`` is the recorded frame range; frames from ``warmup_start`` are fed
+    to the detector and trackers first, to warm them up, and not recorded.
+    """
+
+    job_id: str
+    clip: ClipRef
+    detector: ComponentRef
+    trackers: tuple[ComponentRef, ...]
+    start: int
+    stop: int
+    warmup_start: int = 0
+    chunk_index: int = 0
+    chunks: int = 1
+
+    @property
+    def title(self) -> str:
+        """Short human description."""
+        chunk = f" [frames {self.start}-{self.stop}]" if self.chunks > 1 else ""
+        return f"{self.clip.clip_id} x {self.detector.label}{chunk}"
+
+
+@dataclass(frozen=True)
+class EvalJob:
+    """Evaluation of one clip x detector from its (merged) detect-job outputs."""
+
+    job_id: str
+    clip: ClipRef
+    detector: ComponentRef
+    trackers: tuple[ComponentRef, ...]
+    detect_jobs: tuple[str, ...]
+
+    @property
+    def title(self) -> str:
+        """Short human description."""
+        return f"evaluate {self.clip.clip_id} x {self.detector.label}"
+
+
+@dataclass
+class Plan:
+    """All jobs of a run."""
+
+    clips: list[ClipRef]
+    detect_jobs: list[DetectJob] = field(default_factory=list)
+    eval_jobs: list[EvalJob] = field(default_factory=list)
+
+
+def clip_refs(loaded: LoadedConfig) -> list[ClipRef]:
+    """Resolve the config's clip entries (synthetic requests are keyed, not yet generated)."""
+    from omnibench.clips.synth.generate import GENERATOR_VERSION
+    from omnibench.clips.synth.presets import scene_for
+
+    refs: list[ClipRef] = []
+    for i, spec in enumerate(loaded.config.clips):
+        where = f"{loaded.source}: clips[{i}]"
+        if spec.synthetic:
+            scene_arg = str(loaded.resolve_path(spec.synthetic)) if spec.synthetic.endswith((".yaml", ".yml")) else spec.synthetic
+            scene = scene_for(scene_arg)
+            request = {"scene": _scene_identity(scene), "seed": spec.seed, "seconds": spec.seconds, "fps": spec.fps,
+                       "size": spec.size, "generator": GENERATOR_VERSION}
+            key = digest(request)
+            base = Path(spec.synthetic).stem
+            clip_id = spec.id or f"{base}-s{spec.seed}"
+            refs.append(ClipRef(clip_id, key, "synthetic", "", None,
+                                {"scene": scene_arg, "seed": spec.seed, "seconds": spec.seconds, "fps": spec.fps,
+                                 "size": spec.size}, spec.frames))
+        else:
+            path = loaded.resolve_path(spec.manifest or spec.path or "")
+            kind = "manifest" if spec.manifest else "path"
+            clip_id = spec.id or path.stem.replace(".omnibench", "")
+            refs.append(ClipRef(clip_id, digest({"files": fingerprint(path, where)}), kind, str(path), spec.format,
+                                None, spec.frames))
+    seen: set[str] = set()
+    for ref in refs:
+        if ref.clip_id in seen:
+            raise OmnibenchError(f"{loaded.source}: clips", f"two clips are both called {ref.clip_id!r}; give them ids")
+        seen.add(ref.clip_id)
+    return refs
+
+
+def _scene_identity(scene: Any) -> Any:
+    for attr in ("to_mapping", "model_dump", "to_dict"):
+        if hasattr(scene, attr):
+            return getattr(scene, attr)()
+    if hasattr(scene, "__dataclass_fields__"):
+        from dataclasses import asdict
+
+        return asdict(scene)
+    return repr(scene)
+
+
+def fingerprint(path: Path, where: str) -> list[Any]:
+    """A cheap content fingerprint of a clip's files (names, sizes, first and last MiB).
+
+    Annotation and manifest files are small and hashed whole; large media files are
+    sampled, which detects every practical change (re-encode, truncation, edit).
+    """
+    if not path.exists():
+        raise OmnibenchError(where, f"file not found: {path}")
+    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+    if path.is_file() and path.suffix in (".yaml", ".yml"):
+        files += _manifest_targets(path)
+    out: list[Any] = []
+    for f in files:
+        size = f.stat().st_size
+        h = hashlib.sha256()
+        with open(f, "rb") as fh:
+            if size <= 2 << 20:
+                h.update(fh.read())
+            else:
+                h.update(fh.read(1 << 20))
+                fh.seek(-(1 << 20), 2)
+                h.update(fh.read())
+        out.append([f.name, size, h.hexdigest()])
+    return out
+
+
+def _manifest_targets(manifest: Path) -> list[Path]:
+    """The data files a clip manifest points to (for its fingerprint)."""
+    import os
+
+    import yaml
+
+    try:
+        data = yaml.safe_load(manifest.read_text(encoding="utf-8")) or {}
+    except (OSError, yaml.YAMLError):
+        return []
+    raw = str(data.get("path", "")) if isinstance(data, dict) else ""
+    if not raw:
+        return []
+    target = Path(os.path.expandvars(raw.replace("${OMNIBENCH_DATA}", os.environ.get("OMNIBENCH_DATA", "${OMNIBENCH_DATA}"))))
+    if not target.is_absolute():
+        target = manifest.parent / target
+    if target.is_dir():
+        return sorted(p for p in target.rglob("*") if p.is_file())
+    return [target] if target.is_file() else []
+
+
+def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[str, int]) -> Plan:
+    """Expand the config into detect and evaluation jobs.
+
+    Parameters
+    ----------
+    loaded : LoadedConfig
+        The validated config.
+    clips : list of ClipRef
+        Resolved clips (synthetic ones already generated, so their paths are set).
+    frame_counts : dict
+        Number of frames per clip id (for chunking).
+    """
+    from omnibench import registry
+
+    cfg = loaded.config
+    detectors = [ComponentRef(d.name, registry.detectors.validate(d.name, d.params), d.display_label) for d in cfg.detectors]
+    plan = Plan(clips=clips)
+    for clip in clips:
+        n = frame_counts[clip.clip_id]
+        for det in detectors:
+            trackers = tuple(
+                ComponentRef(t.name, registry.trackers.validate(t.name, t.params), t.display_label)
+                for t in cfg.trackers if t.detectors is None or det.label in t.detectors
+            )
+            chunks = _chunks(n, cfg.executor.chunk_frames, cfg.executor.chunk_warmup_frames)
+            ids = []
+            for ci, (start, stop, warm) in enumerate(chunks):
+                ident = {"clip": clip.key, "frames": clip.frames, "detector": det.identity(),
+                         "trackers": [t.identity() for t in trackers], "chunk": [start, stop, warm],
+                         "version": __version__}
+                job = DetectJob(digest(ident)[:20], clip, det, trackers, start, stop, warm, ci, len(chunks))
+                plan.detect_jobs.append(job)
+                ids.append(job.job_id)
+            eval_ident = {"detect": ids, "evaluation": cfg.evaluation.model_dump(mode="json"),
+                          "labels": [det.label, [t.label for t in trackers]], "version": __version__}
+            plan.eval_jobs.append(EvalJob(digest(eval_ident)[:20], clip, det, trackers, tuple(ids)))
+    return plan
+
+
+def _chunks(n: int, chunk: int | None, warmup: int) -> list[tuple[int, int, int]]:
+    """Frame ranges ``(start, stop, warmup_start)``; one whole-clip range without chunking.
+
+    Warm-up rule: chunk ``[s, e)`` is preceded by ``min(warmup, s)`` frames that are fed
+    to the detector and trackers but not recorded, so the background model has learnt
+    the scene by frame ``s`` (the first chunk starts cold, exactly like the unsplit run).
+    """
+    if not chunk or chunk >= n:
+        return [(0, n, 0)]
+    return [(s, min(s + chunk, n), max(0, s - warmup)) for s in range(0, n, chunk)]

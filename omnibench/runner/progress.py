@@ -1,0 +1,108 @@
+"""Progress of a run: rich bars on a terminal, plain log lines elsewhere (CI), nothing with ``--quiet``.
+
+On a TTY there is an overall bar and one bar per running job (frames, frames/s, ETA).
+When standard error is not a terminal, each finished job prints one line with its
+frame rate, so CI logs show steady progress without control characters.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+
+class RunProgress:
+    """Reports job and frame progress.
+
+    Parameters
+    ----------
+    quiet : bool
+        Print nothing but errors.
+    force_plain : bool
+        Plain lines even on a terminal.
+    """
+
+    def __init__(self, quiet: bool = False, force_plain: bool = False) -> None:
+        self.console = Console(stderr=True)
+        self.quiet = quiet
+        self.rich = not quiet and not force_plain and sys.stderr.isatty()
+        self._progress: Progress | None = None
+        self._overall: TaskID | None = None
+        self._tasks: dict[Any, tuple[TaskID | None, str, int, float]] = {}
+        self._total = 0
+        self._done = 0
+
+    def __enter__(self) -> RunProgress:
+        if self.rich:
+            self._progress = Progress(
+                TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TimeRemainingColumn(),
+                console=self.console, transient=False,
+            )
+            self._progress.start()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+    def stage(self, title: str, total: int) -> None:
+        """Start a stage of ``total`` jobs (generation, detection, evaluation)."""
+        self._total, self._done = total, 0
+        if self._progress is not None:
+            if self._overall is not None:
+                self._progress.remove_task(self._overall)
+            self._overall = self._progress.add_task(f"[bold]{title}", total=max(total, 1), rate="")
+        elif not self.quiet and total:
+            self.console.print(f"{title}: {total} jobs", highlight=False)
+
+    def job_started(self, key: Any, title: str, frames: int) -> None:
+        """A job began (``frames`` = frames it will process, 0 if unknown)."""
+        task = None
+        if self._progress is not None:
+            task = self._progress.add_task(f"  {title}", total=max(frames, 1), rate="")
+        self._tasks[key] = (task, title, frames, time.perf_counter())
+
+    def frames(self, key: Any, done: int) -> None:
+        """Frame progress of a running job."""
+        if key not in self._tasks or self._progress is None:
+            return
+        task, _, _, t0 = self._tasks[key]
+        rate = done / max(time.perf_counter() - t0, 1e-6)
+        if task is not None:
+            self._progress.update(task, completed=done, rate=f"{rate:5.1f} fr/s")
+
+    def job_finished(self, key: Any, ok: bool, note: str = "") -> None:
+        """A job ended (``ok`` False for a failure)."""
+        task, title, frames, t0 = self._tasks.pop(key, (None, str(key), 0, time.perf_counter()))
+        self._done += 1
+        seconds = time.perf_counter() - t0
+        if self._progress is not None:
+            if task is not None:
+                self._progress.remove_task(task)
+            if self._overall is not None:
+                self._progress.update(self._overall, completed=self._done)
+            if not ok:
+                self._progress.console.print(f"[red]failed[/red] {title}: {note}", highlight=False)
+        elif not self.quiet or not ok:
+            status = "done" if ok else "FAILED"
+            rate = f", {frames / seconds:.1f} frames/s" if ok and frames and seconds > 0 else ""
+            self.console.print(f"[{self._done}/{self._total}] {status} {title} ({seconds:.1f} s{rate}){' ' + note if note else ''}",
+                               highlight=False)
+
+    def log(self, message: str) -> None:
+        """A plain message (suppressed with ``--quiet``)."""
+        if not self.quiet:
+            (self._progress.console if self._progress is not None else self.console).print(message, highlight=False)

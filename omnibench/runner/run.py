@@ -1,0 +1,307 @@
+"""Running a config end to end: generate, detect, evaluate, combine, report.
+
+The run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` receives the
+manifest first, then one folder per finished job under ``jobs/`` (each renamed into
+place whole), then ``metrics.json`` and the report. Finished jobs are also kept in a
+content-addressed cache (``$OMNIBENCH_CACHE``, default ``~/.cache/omnibench``), so
+re-running the same config, or ``--resume RUN_DIR`` after a crash or Ctrl-C, skips every
+job that already finished; ``--force`` recomputes.
+
+A job that fails (corrupt clip, detector error) is reported with its clip and component;
+the others finish and the run ends with status ``failed`` (exit 1).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import shutil
+import traceback
+from dataclasses import dataclass, field, replace
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from omnibench import storage
+from omnibench.config import LoadedConfig, validate_mapping
+from omnibench.errors import OmnibenchError
+from omnibench.manifest import Manifest, utc_now
+from omnibench.runner import work
+from omnibench.runner.executors import make_executor
+from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs
+from omnibench.runner.progress import RunProgress
+
+
+@dataclass
+class Failure:
+    """A job that did not finish: where and why."""
+
+    job: str
+    clip: str
+    component: str
+    error: str
+
+
+@dataclass
+class RunOutcome:
+    """What a finished run produced."""
+
+    run_dir: Path
+    status: str
+    failures: list[Failure] = field(default_factory=list)
+    reused: int = 0
+    computed: int = 0
+    metrics: Any = None
+    report: Path | None = None
+
+    @property
+    def exit_code(self) -> int:
+        """0 when every job finished, 1 otherwise."""
+        return 0 if self.status == "finished" else 1
+
+
+def cache_root() -> Path:
+    """The cache directory (``$OMNIBENCH_CACHE`` or ``~/.cache/omnibench``)."""
+    env = os.environ.get("OMNIBENCH_CACHE")
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "omnibench"
+
+
+def new_run_dir(loaded: LoadedConfig) -> Path:
+    """A fresh run directory name under the config's runs directory."""
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    base = Path(loaded.config.output.runs_dir)
+    run_dir = base / f"{loaded.name}-{stamp}-{loaded.hash[:8]}"
+    k = 1
+    while run_dir.exists():
+        k += 1
+        run_dir = base / f"{loaded.name}-{stamp}-{loaded.hash[:8]}-{k}"
+    return run_dir
+
+
+def load_for_resume(run_dir: Path) -> LoadedConfig:
+    """The config a run directory was started with (from its manifest)."""
+    if not (run_dir / "manifest.json").is_file():
+        raise OmnibenchError(str(run_dir), "not a run directory (no manifest.json)")
+    m = Manifest.load(run_dir)
+    return validate_mapping(m.config, source=m.config_source, base_dir=m.extra.get("config_dir", "."))
+
+
+def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int | None = None, executor: str | None = None,
+            address: str | None = None, force: bool = False, quiet: bool = False, plain: bool = False) -> RunOutcome:
+    """Run ``loaded`` and return the outcome (see the module docstring)."""
+    exec_cfg = loaded.config.executor
+    kind = executor or exec_cfg.kind
+    n_workers = workers or exec_cfg.workers
+    run_dir = Path(run_dir) if run_dir is not None else new_run_dir(loaded)
+    resumed = (run_dir / "manifest.json").is_file()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    manifest = Manifest.load(run_dir) if resumed else Manifest.new(
+        loaded.config.model_dump(mode="json"), loaded.hash, loaded.source)
+    manifest.extra.update(config_dir=str(Path(loaded.base_dir).resolve()))
+    manifest.status, manifest.finished_utc = "running", None
+    manifest.save(run_dir)
+    cache = cache_root()
+    outcome = RunOutcome(run_dir, "running")
+    progress = RunProgress(quiet=quiet, force_plain=plain)
+    pool = make_executor(kind, n_workers, address or exec_cfg.address)
+    manifest.extra.update(executor=pool.name, workers=pool.workers)
+    try:
+        with progress:
+            progress.log(f"run directory: {run_dir}")
+            clips = _generate(loaded, pool, progress, cache / "clips", outcome)
+            counts = {c.clip_id: work.frame_count(c) for c in clips}
+            plan = build_plan(loaded, clips, counts)
+            failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
+            _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
+            outcome.metrics = _combine(loaded, plan, run_dir, outcome)
+            outcome.report = _report(loaded, run_dir, outcome, progress)
+    except KeyboardInterrupt:
+        pool.close(cancel=True)
+        manifest.status, manifest.finished_utc = "interrupted", utc_now()
+        manifest.save(run_dir)
+        raise
+    except BaseException:
+        pool.close(cancel=True)
+        manifest.status, manifest.finished_utc = "failed", utc_now()
+        manifest.save(run_dir)
+        raise
+    pool.close()
+    outcome.status = "failed" if outcome.failures else "finished"
+    manifest.status, manifest.finished_utc = outcome.status, utc_now()
+    manifest.extra.update(jobs_reused=outcome.reused, jobs_computed=outcome.computed,
+                          failures=[f.__dict__ for f in outcome.failures])
+    manifest.save(run_dir)
+    return outcome
+
+
+def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Path, outcome: RunOutcome) -> list[ClipRef]:
+    refs = clip_refs(loaded)
+    todo = [r for r in refs if r.kind == "synthetic" and not (clips_cache / r.key / "clip.omnibench.json").is_file()]
+    progress.stage("generating synthetic clips", len(todo))
+    queue = pool.progress_queue()
+    for ref in todo:
+        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", 0)
+        pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
+    for key, _, error in pool.results(lambda: _drain(queue, progress)):
+        if error is not None:
+            progress.job_finished(key, False, _describe(error))
+            raise error if isinstance(error, OmnibenchError) else OmnibenchError(f"clip {key}", _describe(error))
+        progress.job_finished(key, True)
+        outcome.computed += 1
+    return [replace(r, path=str(clips_cache / r.key / "clip.omnibench.json")) if r.kind == "synthetic" else r for r in refs]
+
+
+def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path, force: bool,
+            outcome: RunOutcome) -> set[str]:
+    todo = []
+    for job in plan.detect_jobs:
+        if not force and _reuse(job.job_id, jobs_cache, run_dir):
+            outcome.reused += 1
+        else:
+            todo.append(job)
+    progress.stage("detecting and tracking", len(todo))
+    queue = pool.progress_queue()
+    by_id = {j.job_id: j for j in todo}
+    for job in todo:
+        if force:
+            shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
+            shutil.rmtree(run_dir / "jobs" / job.job_id, ignore_errors=True)
+        frames = job.stop - job.warmup_start
+        progress.job_started(job.job_id, job.title, frames)
+        pool.submit(job.job_id, work.detect, job, str(jobs_cache / job.job_id), queue)
+    failed: set[str] = set()
+    for key, _, error in pool.results(lambda: _drain(queue, progress)):
+        job = by_id[key]
+        if error is not None:
+            failed.add(key)
+            outcome.failures.append(Failure(key, job.clip.clip_id, f"detector {job.detector.label}", _describe(error)))
+            progress.job_finished(key, False, _describe(error))
+            continue
+        _link_into_run(jobs_cache / key, run_dir / "jobs" / key)
+        outcome.computed += 1
+        progress.job_finished(key, True)
+    return failed
+
+
+def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path,
+              force: bool, outcome: RunOutcome, failed_detect: set[str]) -> None:
+    settings = loaded.config.evaluation.model_dump(mode="json")
+    todo = []
+    for job in plan.eval_jobs:
+        if failed_detect.intersection(job.detect_jobs):
+            continue
+        if not force and _reuse(job.job_id, jobs_cache, run_dir):
+            outcome.reused += 1
+        else:
+            todo.append(job)
+    progress.stage("evaluating", len(todo))
+    by_id = {j.job_id: j for j in todo}
+    for job in todo:
+        if force:
+            shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
+            shutil.rmtree(run_dir / "jobs" / job.job_id, ignore_errors=True)
+        progress.job_started(job.job_id, job.title, 0)
+        detect_dirs = [str(run_dir / "jobs" / d) for d in job.detect_jobs]
+        pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings)
+    for key, _, error in pool.results():
+        job = by_id[key]
+        if error is not None:
+            outcome.failures.append(Failure(key, job.clip.clip_id, f"evaluation of {job.detector.label}", _describe(error)))
+            progress.job_finished(key, False, _describe(error))
+            continue
+        _link_into_run(jobs_cache / key, run_dir / "jobs" / key)
+        outcome.computed += 1
+        progress.job_finished(key, True)
+
+
+def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome) -> Any:
+    from omnibench.evaluation.api import combine
+
+    evaluations = []
+    for job in plan.eval_jobs:  # plan order, never completion order: results do not depend on scheduling
+        path = run_dir / "jobs" / job.job_id / "evaluation.pkl"
+        if path.is_file():
+            evaluations.extend(pickle.loads(path.read_bytes()))
+    if not evaluations:
+        raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
+    result = combine(evaluations, loaded.config.evaluation)
+    result.save(run_dir / "metrics.json")
+    storage.write_json(run_dir / "jobs.json", {
+        "detect": [{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
+                    "trackers": [t.label for t in j.trackers], "chunk": j.chunk_index} for j in plan.detect_jobs],
+        "evaluate": [{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
+                      "detector_name": j.detector.name, "trackers": [t.label for t in j.trackers],
+                      "detect_jobs": list(j.detect_jobs)} for j in plan.eval_jobs],
+        "clips": [{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
+        "failures": [f.__dict__ for f in outcome.failures],
+    })
+    return result
+
+
+def _report(loaded: LoadedConfig, run_dir: Path, outcome: RunOutcome, progress: RunProgress) -> Path | None:
+    formats = loaded.config.report.formats
+    if not formats:
+        return None
+    from omnibench.reporting.report import build_report
+
+    try:
+        paths = build_report(run_dir, formats)
+    except OmnibenchError:
+        raise
+    except Exception as exc:
+        outcome.failures.append(Failure("report", "-", "report", _describe(exc)))
+        progress.log(f"report failed: {_describe(exc)}")
+        return None
+    return paths[0] if paths else None
+
+
+def _reuse(job_id: str, jobs_cache: Path, run_dir: Path) -> bool:
+    """True if a finished job is in the run directory already, or in the cache (then linked in)."""
+    if (run_dir / "jobs" / job_id / "job.json").is_file():
+        return True
+    if (jobs_cache / job_id / "job.json").is_file():
+        _link_into_run(jobs_cache / job_id, run_dir / "jobs" / job_id)
+        return True
+    return False
+
+
+def _link_into_run(src: Path, dst: Path) -> None:
+    """Place a cached job folder into the run directory (hard links when possible), atomically."""
+    if dst.is_dir():
+        return
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.parent / f".{dst.name}.tmp-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+
+    def link(s: str, d: str) -> None:
+        try:
+            os.link(s, d)
+        except OSError:
+            shutil.copy2(s, d)
+
+    shutil.copytree(src, tmp, copy_function=link)
+    try:
+        os.rename(tmp, dst)
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not dst.is_dir():
+            raise
+
+
+def _drain(queue: Any, progress: RunProgress) -> None:
+    if queue is None:
+        return
+    while True:
+        try:
+            key, done = queue.get_nowait()
+        except Exception:
+            return
+        progress.frames(key, done)
+
+
+def _describe(error: BaseException) -> str:
+    if isinstance(error, OmnibenchError):
+        return f"{error.where}: {error.what}"
+    tb = traceback.extract_tb(error.__traceback__)
+    where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
+    return f"{type(error).__name__}: {error}{where}"
