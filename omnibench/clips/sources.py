@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import fnmatch
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import cv2
@@ -98,33 +98,29 @@ class VideoSource:
             cap.release()
 
 
-class ImageFolderSource:
-    """A folder of numbered images, one per frame.
+class ImageListSource:
+    """An explicit list of image files, one per frame, in frame order.
 
     Parameters
     ----------
-    path : str or Path
-        The folder.
-    pattern : str, optional
-        Which files are frames: a glob (``in*.jpg``) or a printf pattern
-        (``in%06d.jpg``). Default: every image file in the folder. Frames are ordered by
-        the last number in the file name (ties by name); the numbers must be consecutive.
+    files : sequence of Path
+        The frame images.
     fps : float, optional
-        Frame rate (image folders carry none); 0.0 when unknown.
+        Frame rate (images carry none); 0.0 when unknown.
+    where : str
+        What to name when the list is empty.
 
     Raises
     ------
     OmnibenchError
-        When the folder is missing or empty, or a frame number is missing (naming the
-        first missing file).
+        When the list is empty or the first image cannot be read.
     """
 
-    def __init__(self, path: str | Path, pattern: str | None = None, fps: float | None = None) -> None:
-        self.path = Path(path)
-        self.pattern = pattern
-        if not self.path.is_dir():
-            raise OmnibenchError(str(self.path), "image folder not found")
-        self.files = _numbered_files(self.path, pattern)
+    def __init__(self, files: Sequence[Path], fps: float | None = None, where: str = "image list") -> None:
+        if not files:
+            raise OmnibenchError(where, "no frame images")
+        self.files = [Path(f) for f in files]
+        self.path = Path(where)
         self._fps = float(fps or 0.0)
         first = _imread(self.files[0], 0)
         self._size = (int(first.shape[1]), int(first.shape[0]))
@@ -148,7 +144,7 @@ class ImageFolderSource:
         Raises
         ------
         OmnibenchError
-            ``<file> frame N`` for an unreadable image or one of a different size.
+            ``<file> frame N`` for a missing or unreadable image or one of a different size.
         """
         for i, f in enumerate(self.files):
             img = _imread(f, i)
@@ -156,6 +152,35 @@ class ImageFolderSource:
                 raise OmnibenchError(f"{f} frame {i}", f"image is {img.shape[1]}x{img.shape[0]}, expected "
                                      f"{self._size[0]}x{self._size[1]} like the first frame")
             yield img
+
+
+class ImageFolderSource(ImageListSource):
+    """A folder of numbered images, one per frame.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder.
+    pattern : str, optional
+        Which files are frames: a glob (``in*.jpg``) or a printf pattern
+        (``in%06d.jpg``). Default: every image file in the folder. Frames are ordered by
+        the last number in the file name; the numbers must be consecutive.
+    fps : float, optional
+        Frame rate (image folders carry none); 0.0 when unknown.
+
+    Raises
+    ------
+    OmnibenchError
+        When the folder is missing or empty, or a frame number is missing (naming the
+        first missing file).
+    """
+
+    def __init__(self, path: str | Path, pattern: str | None = None, fps: float | None = None) -> None:
+        folder = Path(path)
+        self.pattern = pattern
+        if not folder.is_dir():
+            raise OmnibenchError(str(folder), "image folder not found")
+        super().__init__(_numbered_files(folder, pattern), fps, str(folder))
 
 
 def open_source(path: str | Path, pattern: str | None = None, fps: float | None = None) -> VideoSource | ImageFolderSource:
@@ -169,6 +194,8 @@ def open_source(path: str | Path, pattern: str | None = None, fps: float | None 
 
 
 def _imread(f: Path, index: int) -> np.ndarray:
+    if not f.is_file():
+        raise OmnibenchError(f"{f} frame {index}", "frame image not found")
     img = cv2.imread(str(f), cv2.IMREAD_COLOR)
     if img is None:
         raise OmnibenchError(f"{f} frame {index}", "cannot read image (corrupt or not an image)")

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -42,7 +41,7 @@ import pyarrow.parquet as pq
 
 from omnibench import storage
 from omnibench.camera.seam import Box
-from omnibench.clips.distances import with_ground_distances
+from omnibench.clips.formats.options import assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
 from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
@@ -105,10 +104,10 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
         "format": FORMAT_NAME,
         "schema_version": SCHEMA_VERSION,
         "info": _info_to_json(info),
-        "frames": _relative(frames, base),
+        "frames": relative_path(frames, base),
         "frame_pattern": None,
-        "labels": _relative(labels, base) if labels is not None else None,
-        "roi": _relative(roi, base) if roi is not None else None,
+        "labels": relative_path(labels, base) if labels is not None else None,
+        "roi": relative_path(roi, base) if roi is not None else None,
     }
     if parquet or (parquet is None and len(rows) > PARQUET_ROWS):
         sidecar = f"{stem}.objects.parquet"
@@ -149,12 +148,6 @@ def read_native(path: str | Path) -> Clip:
     if not info.source:
         info = replace(info, source=str(path))
     source = open_source(base / _key(doc, "frames", path, str), doc.get("frame_pattern"), info.fps)
-    if len(source) != info.num_frames:
-        raise OmnibenchError(f"{source.path}", f"frame count mismatch: the frames hold {len(source)} frames, "
-                             f"the annotation {path.name} says {info.num_frames}")
-    if tuple(source.size) != tuple(info.frame_size):
-        raise OmnibenchError(f"{source.path}", f"frame size {source.size[0]}x{source.size[1]} does not match the "
-                             f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
     labels = None
     if doc.get("labels"):
         labels = LabelFolder(base / doc["labels"], info.ref_size, info.num_frames)
@@ -164,8 +157,7 @@ def read_native(path: str | Path) -> Clip:
         roi = read_gray(roi_path, str(roi_path), "ROI mask")
         check_size(roi, info.ref_size, str(roi_path), "ROI mask")
     ground_truth = _read_objects(_key(doc, "objects", path, dict), path, info)
-    return Clip(info=info, open_frames=source.__iter__, ground_truth=with_ground_distances(info, ground_truth),
-                label_mask=labels, roi=roi)
+    return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi)
 
 
 _ALL_COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + tuple(OPTIONAL_COLUMNS)
@@ -313,16 +305,6 @@ def _key(d: dict, key: str, path: Path, kind: type | tuple[type, ...], prefix: s
     if not isinstance(v, kind) or isinstance(v, bool):
         raise OmnibenchError(f"{path}: {prefix}{key}", f"wrong type {type(v).__name__}")
     return v
-
-
-def _relative(p: str | Path, base: Path) -> str:
-    p = Path(p)
-    if not p.is_absolute():
-        return p.as_posix()
-    try:
-        return Path(os.path.relpath(p, base)).as_posix()
-    except ValueError:  # another drive (Windows)
-        return p.as_posix()
 
 
 def _plain(v: Any) -> Any:

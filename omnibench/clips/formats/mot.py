@@ -1,0 +1,350 @@
+"""MOTChallenge text files: ground truth (``gt/gt.txt`` + ``seqinfo.ini``) and tracker results.
+
+Layouts (spec ``algorithms.md`` §7.3, "MOTChallenge text format"; 1-based frames and ids,
+comma-separated):
+
+* ground truth ``frame, id, bb_left, bb_top, bb_width, bb_height, flag, class, visibility``
+  (``flag`` 0 = ignore); 6- and 7-column rows (no class) and 10-column MOT15 rows
+  ``..., conf, x, y, z`` are read too, their class being label ``-1``;
+* tracker results ``frame, id, bb_left, bb_top, bb_width, bb_height, conf, -1, -1, -1``
+  (what TrackEval's ``MotChallenge2DBox`` reads from ``<tracker>/data/<seq>.txt``);
+* ``seqinfo.ini`` ``[Sequence]`` with ``name, imDir, frameRate, seqLength, imWidth,
+  imHeight, imExt``. The writer adds an ``[omnibench]`` section (frames path, projection,
+  camera, evaluated range, exhaustive flag, class codes) that MOTChallenge tools ignore and
+  that lets a converted clip read back to the same clip.
+
+An id of ``-1`` means "no identity" (``track_id`` None). Boxes are written to 1e-3 px;
+ERP boxes keep ``x + w > W`` (periodic convention), never cut.
+"""
+
+from __future__ import annotations
+
+import configparser
+import io
+import json
+import math
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+import pandas as pd
+
+from omnibench import storage
+from omnibench.camera.seam import Box
+from omnibench.clips.classes import MOT17_LABELS, ClassMap
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.groundtruth import GroundTruthBuilder
+from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.sources import VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
+from omnibench.errors import OmnibenchError
+
+MOT_DEFAULT_LABELS: dict[str, str | None] = {**MOT17_LABELS, "-1": "pedestrian"}
+"""MOT17 class codes plus ``-1`` (rows without a class: MOT15 is pedestrians only)."""
+
+WRITE_CODES: dict[str, int] = {"pedestrian": 1, "cyclist": 2, "vehicle": 3, "other": 8, "wheelchair": 14}
+"""Class codes the writer uses (MOT17 codes where one exists; 14 = wheelchair, declared in seqinfo.ini)."""
+
+RESULT_COLUMNS: tuple[str, ...] = ("frame", "track_id", "x", "y", "w", "h", "conf")
+
+
+def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
+    """Read a MOTChallenge sequence folder, or a bare ground-truth text file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A sequence folder (``gt/gt.txt``, ``seqinfo.ini``, ``img1/`` or the frames named
+        in ``seqinfo.ini``) or a ground-truth ``.txt`` file (frames from ``options.frames``,
+        a ``seqinfo.ini`` beside it, or the only video beside it).
+    options : ReadOptions, optional
+        Facts the files do not carry (projection, camera, class map, exhaustive ...).
+
+    Raises
+    ------
+    OmnibenchError
+        For missing files, a malformed line (``gt.txt:LINE``), a frame beyond the
+        sequence, an unknown class code, a bad box, a duplicate id in one frame, or a
+        frame count mismatch between the frames and ``seqLength``.
+    """
+    options = options or ReadOptions()
+    path = Path(path)
+    if path.is_dir():
+        folder, gt_file = path, path / "gt" / "gt.txt"
+    else:
+        gt_file = path
+        folder = path.parent.parent if path.parent.name == "gt" else path.parent
+    if not gt_file.is_file():
+        raise OmnibenchError(str(gt_file), "MOTChallenge ground-truth file not found")
+    seqinfo = _read_seqinfo(folder / "seqinfo.ini")
+    extra = seqinfo.get("omnibench", {})
+    seq = seqinfo.get("Sequence", {})
+    source = _frames(folder, gt_file, seq, extra, options)
+    fps = options.fps or _float_key(seq, "framerate", folder / "seqinfo.ini") or source.fps
+    if not fps:
+        raise OmnibenchError(str(gt_file), "frame rate unknown: give fps (manifest or seqinfo.ini frameRate)")
+    num_frames = int(_float_key(seq, "seqlength", folder / "seqinfo.ini") or len(source))
+    projection = options.projection or extra.get("projection") or "perspective"
+    codes = extra.get("classes")
+    class_map = options.class_map or ClassMap(_parse_codes(codes, folder / "seqinfo.ini") if codes
+                                              else MOT_DEFAULT_LABELS, "MOTChallenge class codes")
+    size = source.size
+    periodic_width = size[0] if projection in ("dual_fisheye", "equirect") else None
+    ground_truth, has_ids = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width)
+    evaluated = tuple(int(v) for v in extra["evaluatedframes"].split()) if extra.get("evaluatedframes") else None
+    info = ClipInfo(
+        clip_id=options.clip_id or seq.get("name") or folder.name,
+        fps=float(fps), frame_size=size, num_frames=num_frames, projection=projection,
+        camera=dict(options.camera) or json.loads(extra.get("camera", "{}")),
+        evaluated_frames=evaluated,
+        exhaustive=options.exhaustive if options.exhaustive is not None else extra.get("exhaustive", "true") == "true",
+        has_track_ids=has_ids, source=str(path),
+    )
+    return assemble_clip(info, source, gt_file, ground_truth)
+
+
+def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None
+                          ) -> tuple[dict[int, tuple[GroundTruthObject, ...]], bool]:
+    """Parse a ground-truth text file into objects per 0-based frame.
+
+    Returns
+    -------
+    ground_truth : dict
+        Objects per frame.
+    has_track_ids : bool
+        False when every row has id ``-1``.
+    """
+    builder = GroundTruthBuilder(num_frames, periodic_width)
+    any_id = False
+    for lineno, fields in _lines(path):
+        where = f"{path}:{lineno}"
+        frame, track_id, box = _frame_id_box(fields, where)
+        n = len(fields)
+        flag = _number(fields[6], where, "flag") if n in (7, 9) or n > 10 else 1.0
+        label = _label(fields[7]) if n == 9 or n > 10 else "-1"
+        visibility = _number(fields[8], where, "visibility") if n == 9 or n > 10 else 1.0
+        cls = class_map.canonical(label, where)
+        if cls is None:
+            continue
+        any_id = any_id or track_id is not None
+        builder.add(frame, GroundTruthObject(track_id, cls, box, visibility=min(max(visibility, 0.0), 1.0),
+                                             ignore=flag == 0), f"{where} (frame {frame + 1})")
+    gt = builder.build()
+    if any_id and any(o.track_id is None for objs in gt.values() for o in objs):
+        raise OmnibenchError(str(path), "some rows have id -1 (no identity) and others an id: use one or the other")
+    return gt, any_id or not gt
+
+
+def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
+              frames: str | Path | None = None) -> Path:
+    """Write a MOTChallenge sequence folder: ``gt/gt.txt`` and ``seqinfo.ini``.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The sequence folder (created).
+    info : ClipInfo
+        The clip.
+    ground_truth : mapping
+        Objects per 0-based frame.
+    frames : str or Path, optional
+        The clip's video or image folder, recorded relative to ``folder`` in the
+        ``[omnibench]`` section (MOTChallenge's ``imDir`` stays ``img1``).
+
+    Returns
+    -------
+    Path
+        The ``gt/gt.txt`` path.
+    """
+    folder = Path(folder)
+    lines = []
+    for frame in sorted(ground_truth):
+        objs = sorted(ground_truth[frame], key=lambda o: (-1 if o.track_id is None else o.track_id))
+        for o in objs:
+            b = o.box
+            lines.append(f"{frame + 1},{-1 if o.track_id is None else o.track_id},{_fmt(b.x)},{_fmt(b.y)},"
+                         f"{_fmt(b.w)},{_fmt(b.h)},{0 if o.ignore else 1},{WRITE_CODES[o.cls]},{_fmt(o.visibility)}")
+    gt_path = storage.write_text(folder / "gt" / "gt.txt", "\n".join(lines) + ("\n" if lines else ""))
+    ini = configparser.ConfigParser()
+    ini.optionxform = str  # keep MOTChallenge's camelCase keys
+    ini["Sequence"] = {"name": info.clip_id, "imDir": "img1", "frameRate": _fmt(info.fps),
+                       "seqLength": str(info.num_frames), "imWidth": str(info.frame_size[0]),
+                       "imHeight": str(info.frame_size[1]), "imExt": ".jpg"}
+    extra = {"projection": info.projection, "exhaustive": "true" if info.exhaustive else "false",
+             "camera": json.dumps(dict(info.camera), sort_keys=True),
+             "classes": ",".join(f"{code}:{cls}" for cls, code in WRITE_CODES.items())}
+    if frames is not None:
+        extra["frames"] = relative_path(frames, folder)
+    if info.evaluated_frames:
+        extra["evaluatedFrames"] = f"{info.evaluated_frames[0]} {info.evaluated_frames[1]}"
+    ini["omnibench"] = extra
+    text = _ini_text(ini)
+    storage.write_text(folder / "seqinfo.ini", text)
+    return gt_path
+
+
+def write_mot_results(path: str | Path, table: pd.DataFrame) -> Path:
+    """Write a tracker result file for TrackEval / motmetrics.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``<trackers>/<name>/data/<seq>.txt``.
+    table : DataFrame
+        Columns ``frame`` (0-based), ``track_id``, ``x``, ``y``, ``w``, ``h`` and optionally
+        ``conf`` (default 1); rows without a box (NaN) are left out, as the format has no
+        way to say "track alive without a box".
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    missing = [c for c in ("frame", "track_id", "x", "y", "w", "h") if c not in table.columns]
+    if missing:
+        raise OmnibenchError(str(path), f"track table lacks columns {missing}")
+    df = table.dropna(subset=["x", "y", "w", "h"]).sort_values(["frame", "track_id"], kind="stable")
+    conf = df["conf"] if "conf" in df.columns else pd.Series(1.0, index=df.index)
+    lines = [f"{int(f) + 1},{int(t)},{_fmt(x)},{_fmt(y)},{_fmt(w)},{_fmt(h)},{_fmt(c)},-1,-1,-1"
+             for f, t, x, y, w, h, c in zip(df["frame"], df["track_id"], df["x"], df["y"], df["w"], df["h"], conf,
+                                            strict=True)]
+    return storage.write_text(path, "\n".join(lines) + ("\n" if lines else ""))
+
+
+def read_mot_results(path: str | Path) -> pd.DataFrame:
+    """Read a tracker result (or detection) file into a table with 0-based frames.
+
+    Returns
+    -------
+    DataFrame
+        Columns :data:`RESULT_COLUMNS`; ``conf`` is 1.0 for 6-column rows.
+
+    Raises
+    ------
+    OmnibenchError
+        ``<file>:LINE`` for a malformed line or a bad box.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise OmnibenchError(str(path), "tracker result file not found")
+    rows = []
+    for lineno, fields in _lines(path):
+        where = f"{path}:{lineno}"
+        frame, track_id, box = _frame_id_box(fields, where)
+        conf = _number(fields[6], where, "conf") if len(fields) > 6 else 1.0
+        rows.append((frame, -1 if track_id is None else track_id, box.x, box.y, box.w, box.h, conf))
+    df = pd.DataFrame.from_records(rows, columns=list(RESULT_COLUMNS))
+    return df.astype({"frame": "int32", "track_id": "int32", "x": "float64", "y": "float64", "w": "float64",
+                      "h": "float64", "conf": "float64"})
+
+
+def _lines(path: Path) -> Iterable[tuple[int, list[str]]]:
+    """Non-empty lines of a comma-separated file, with 1-based line numbers and stripped fields."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise OmnibenchError(str(path), "not a text file") from None
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        fields = [f.strip() for f in line.split(",")]
+        if len(fields) < 6:
+            raise OmnibenchError(f"{path}:{lineno}", f"malformed line: {len(fields)} fields, need at least 6 "
+                                 "(frame, id, bb_left, bb_top, bb_width, bb_height, ...)")
+        yield lineno, fields
+
+
+def _frame_id_box(fields: list[str], where: str) -> tuple[int, int | None, Box]:
+    frame = _integer(fields[0], where, "frame")
+    if frame < 1:
+        raise OmnibenchError(where, f"frame {frame} < 1 (MOTChallenge frames are 1-based)")
+    track = _integer(fields[1], where, "id")
+    box = Box(*(_number(v, where, name) for v, name in zip(fields[2:6], ("bb_left", "bb_top", "bb_width",
+                                                                            "bb_height"), strict=True)))
+    if not all(math.isfinite(v) for v in box.as_tuple()) or box.w < 0 or box.h < 0:
+        raise OmnibenchError(where, f"box {box.as_tuple()} has a NaN, infinite or negative value")
+    return frame - 1, (None if track == -1 else track), box
+
+
+def _number(text: str, where: str, name: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise OmnibenchError(where, f"malformed line: {name} {text!r} is not a number") from None
+
+
+def _integer(text: str, where: str, name: str) -> int:
+    v = _number(text, where, name)
+    if not v.is_integer():
+        raise OmnibenchError(where, f"malformed line: {name} {text!r} is not an integer")
+    return int(v)
+
+
+def _label(text: str) -> str:
+    """Class code as a label string (``1.0`` -> ``1``)."""
+    try:
+        v = float(text)
+    except ValueError:
+        return text
+    return str(int(v)) if v.is_integer() else text
+
+
+def _read_seqinfo(path: Path) -> dict[str, dict[str, str]]:
+    if not path.is_file():
+        return {}
+    ini = configparser.ConfigParser()
+    try:
+        ini.read_string(path.read_text(encoding="utf-8"), source=str(path))
+    except configparser.Error as exc:
+        line = getattr(exc, "lineno", None)
+        raise OmnibenchError(f"{path}:{line}" if line else str(path), f"malformed seqinfo.ini: "
+                             f"{exc.message.splitlines()[0]}") from None
+    return {s: {k.lower(): v for k, v in ini[s].items()} for s in ini.sections()}
+
+
+def _float_key(section: dict[str, str], key: str, path: Path) -> float | None:
+    if key not in section:
+        return None
+    try:
+        return float(section[key])
+    except ValueError:
+        raise OmnibenchError(f"{path}: {key}", f"not a number: {section[key]!r}") from None
+
+
+def _parse_codes(text: str, path: Path) -> dict[str, str]:
+    out = {}
+    for part in text.split(","):
+        code, sep, cls = part.partition(":")
+        if not sep:
+            raise OmnibenchError(f"{path}: classes", f"expected CODE:CLASS pairs, got {part!r}")
+        out[code.strip()] = cls.strip()
+    return out
+
+
+def _frames(folder: Path, gt_file: Path, seq: dict[str, str], extra: dict[str, str], options: ReadOptions
+            ) -> VideoSource | ImageFolderSource:
+    if options.frames is not None:
+        return open_source(options.frames, options.frame_pattern, options.fps)
+    if extra.get("frames"):
+        return open_source(folder / extra["frames"], options.frame_pattern, options.fps)
+    if seq.get("imdir") and (folder / seq["imdir"]).is_dir():
+        pattern = options.frame_pattern or (f"*{seq['imext']}" if seq.get("imext") else None)
+        return ImageFolderSource(folder / seq["imdir"], pattern, options.fps)
+    videos = sorted(p for p in folder.iterdir() if p.suffix.lower() in VIDEO_SUFFIXES)
+    if len(videos) == 1:
+        return VideoSource(videos[0])
+    raise OmnibenchError(str(gt_file), "cannot find the frames: no seqinfo.ini imDir folder and not exactly one "
+                         "video beside it (give frames in a manifest)")
+
+
+def _fmt(v: float) -> str:
+    """A number with at most 3 decimals and no trailing zeros (``12``, ``12.5``, ``12.125``)."""
+    v = float(v)
+    if not math.isfinite(v):
+        return str(v)
+    text = f"{v:.3f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def _ini_text(ini: configparser.ConfigParser) -> str:
+    buf = io.StringIO()
+    ini.write(buf, space_around_delimiters=False)
+    return buf.getvalue()

@@ -1,0 +1,98 @@
+"""What a reader of a foreign format needs besides the annotation itself.
+
+MOTChallenge, CDnet, COCO and CVAT files do not say everything the clip model needs
+(projection, camera height, class meanings, whether the annotation is exhaustive); a clip
+manifest (``annotations/*.yaml``) or the caller supplies the rest through
+:class:`ReadOptions`. :func:`assemble_clip` then checks the frames against the
+annotation and builds the :class:`~omnibench.clips.model.Clip` the same way for every format.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from omnibench.clips.classes import ClassMap
+from omnibench.clips.distances import with_ground_distances
+from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject, Projection
+from omnibench.clips.sources import ImageListSource, VideoSource
+from omnibench.errors import OmnibenchError
+
+
+@dataclass(frozen=True)
+class ReadOptions:
+    """Facts about a clip that its annotation format does not carry.
+
+    Parameters
+    ----------
+    clip_id : str, optional
+        Clip name (default: the folder or file name); selects the video in a
+        multi-video COCO file.
+    frames : Path, optional
+        Video file or image folder, overriding where the format says the frames are.
+    frame_pattern : str, optional
+        Glob or printf pattern of the frame images in an image folder.
+    fps : float, optional
+        Frame rate, overriding the one in the data (image sequences have none).
+    projection : {"dual_fisheye", "equirect", "perspective"}, optional
+        Geometry of the frames (default: what the format implies, else perspective).
+    camera : mapping
+        Camera block (``height_m``, lens calibration); empty when unknown.
+    class_map : ClassMap, optional
+        Dataset label -> canonical class (default: the format's own default map).
+    exhaustive : bool, optional
+        Whether every mover is annotated (default: True).
+    min_object_area_px : int
+        CDnet: smallest connected component of the motion label kept as an object.
+    """
+
+    clip_id: str | None = None
+    frames: Path | None = None
+    frame_pattern: str | None = None
+    fps: float | None = None
+    projection: Projection | None = None
+    camera: Mapping[str, Any] = field(default_factory=dict)
+    class_map: ClassMap | None = None
+    exhaustive: bool | None = None
+    min_object_area_px: int = 25
+
+
+def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,
+                  ground_truth: Mapping[int, tuple[GroundTruthObject, ...]], *,
+                  label_mask=None, roi: np.ndarray | None = None) -> Clip:
+    """Check the frames against ``info`` and build the clip (ground distances filled when calibrated).
+
+    Raises
+    ------
+    OmnibenchError
+        When the frame count or frame size of ``source`` differs from ``info``, or an
+        annotated frame lies beyond the last frame.
+    """
+    if len(source) != info.num_frames:
+        raise OmnibenchError(str(source.path), f"frame count mismatch: the frames hold {len(source)} frames, "
+                             f"the annotation {annotation.name} says {info.num_frames}")
+    if tuple(source.size) != tuple(info.frame_size):
+        raise OmnibenchError(str(source.path), f"frame size {source.size[0]}x{source.size[1]} does not match the "
+                             f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
+    last = max(ground_truth, default=-1)
+    if last >= info.num_frames:
+        raise OmnibenchError(f"{annotation} frame {last}",
+                             f"annotated frame {last} (0-based) is beyond the {info.num_frames} frames of {source.path}")
+    return Clip(info=info, open_frames=source.__iter__, ground_truth=with_ground_distances(info, ground_truth),
+                label_mask=label_mask, roi=roi)
+
+
+def relative_path(p: str | Path, base: Path) -> str:
+    """``p`` relative to ``base`` when ``p`` is absolute (as given otherwise), POSIX separators."""
+    p = Path(p)
+    if not p.is_absolute():
+        return p.as_posix()
+    try:
+        return Path(os.path.relpath(p, base.resolve() if not base.is_absolute() else base)).as_posix()
+    except ValueError:  # another drive (Windows)
+        return p.as_posix()
