@@ -1,0 +1,100 @@
+"""What a report says, independent of its format (HTML page or Markdown summary).
+
+The report builder assembles a :class:`ReportContent` from a run's stored results;
+:mod:`omnibench.reporting.html_page` and :mod:`omnibench.reporting.markdown` turn the
+same content into ``report.html`` and ``summary.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from omnibench.reporting.figures.common import RenderedFigure
+
+
+@dataclass(frozen=True)
+class TableBlock:
+    """A table with an HTML id (tests and links find it by id).
+
+    Columns whose name contains ``[P]`` hold the paper's values and are marked as
+    reference columns in every format.
+    """
+
+    table_id: str
+    title: str
+    frame: pd.DataFrame
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class ImageBlock:
+    """A PNG image that is not a matplotlib figure (the overlay strip)."""
+
+    name: str
+    title: str
+    caption: str
+    png: bytes
+
+
+@dataclass
+class Section:
+    """One section of the report: text, then its figures, images and tables."""
+
+    section_id: str
+    title: str
+    intro: str = ""
+    figures: list[RenderedFigure] = field(default_factory=list)
+    images: list[ImageBlock] = field(default_factory=list)
+    tables: list[TableBlock] = field(default_factory=list)
+
+    @property
+    def empty(self) -> bool:
+        """True when the section has nothing to show."""
+        return not (self.figures or self.images or self.tables)
+
+
+@dataclass
+class ReportContent:
+    """The whole report.
+
+    Parameters
+    ----------
+    title : str
+        Page title.
+    ran : list of (str, str)
+        What ran on what: (item, description) pairs for the headline.
+    headline : TableBlock
+        Key numbers beside the paper's reference values.
+    notes : list of str
+        What is a reconstruction, what could not be computed and why.
+    sections : list of Section
+        One per figure or table family.
+    config : dict
+        The resolved config.
+    manifest : dict
+        The run manifest without the config (it is shown separately).
+    """
+
+    title: str
+    ran: list[tuple[str, str]]
+    headline: TableBlock
+    notes: list[str]
+    sections: list[Section]
+    config: dict[str, Any]
+    manifest: dict[str, Any]
+
+    def figures(self) -> list[RenderedFigure]:
+        """Every figure of every section, in order."""
+        return [f for s in self.sections for f in s.figures]
+
+
+def format_cell(value: Any) -> str:
+    """A table cell as text: empty for missing values, 4 significant digits for floats."""
+    if value is None or (isinstance(value, float) and pd.isna(value)):
+        return ""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)

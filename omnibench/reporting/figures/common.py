@@ -1,0 +1,118 @@
+"""What every figure shares: the rendered figure value, column checks, class order.
+
+A figure function takes tidy DataFrames (one row per observation, columns documented
+on the function) and returns a :class:`RenderedFigure` holding the PNG and SVG bytes,
+so the same figure can be written to ``figures/`` and embedded in ``report.html``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+matplotlib.rcParams["svg.hashsalt"] = "omnibench"  # same figure, same SVG bytes
+
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from omnibench import storage  # noqa: E402
+from omnibench.clips.model import CANONICAL_CLASSES  # noqa: E402
+from omnibench.errors import OmnibenchError  # noqa: E402
+
+#: Dots per inch of the PNG files.
+PNG_DPI = 110
+#: Markers and line styles of the classes in single-method figures (greyscale-readable).
+CLASS_MARKERS = {"vehicle": "s", "pedestrian": "o", "cyclist": "^", "wheelchair": "D", "other": "x"}
+CLASS_LINESTYLES = {"vehicle": "-", "pedestrian": "--", "cyclist": "-.", "wheelchair": ":", "other": (0, (1, 1))}
+
+
+@dataclass(frozen=True)
+class RenderedFigure:
+    """A finished figure in both file formats.
+
+    Parameters
+    ----------
+    name : str
+        File stem (``detection_rate_proposed``), safe for file names.
+    title : str
+        Heading used in the reports.
+    caption : str
+        What the figure shows and which [P] figure it corresponds to.
+    png : bytes
+        PNG image.
+    svg : bytes
+        SVG image.
+    """
+
+    name: str
+    title: str
+    caption: str
+    png: bytes
+    svg: bytes
+
+    def save(self, folder: str | Path) -> tuple[Path, Path]:
+        """Write ``<name>.png`` and ``<name>.svg`` atomically into ``folder``."""
+        folder = Path(folder)
+        return (storage.write_bytes(folder / f"{self.name}.png", self.png),
+                storage.write_bytes(folder / f"{self.name}.svg", self.svg))
+
+
+def render(fig: plt.Figure, name: str, title: str, caption: str) -> RenderedFigure:
+    """Rasterise and vectorise a matplotlib figure, then close it."""
+    png, svg = io.BytesIO(), io.BytesIO()
+    try:
+        fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches="tight", metadata={"Software": None})
+        fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
+    finally:
+        plt.close(fig)
+    return RenderedFigure(name=name, title=title, caption=caption, png=png.getvalue(), svg=svg.getvalue())
+
+
+def require_columns(df: pd.DataFrame, columns: Iterable[str], what: str) -> None:
+    """Raise :class:`OmnibenchError` naming the missing columns of a tidy table."""
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise OmnibenchError(what, f"table lacks column(s) {', '.join(missing)}")
+
+
+def class_order(classes: Iterable[str]) -> list[str]:
+    """Classes in canonical order (:data:`CANONICAL_CLASSES`), unknown ones after, sorted."""
+    present = list(dict.fromkeys(classes))
+    known = [c for c in CANONICAL_CLASSES if c in present]
+    return known + sorted(c for c in present if c not in CANONICAL_CLASSES)
+
+
+def panel_grid(n: int, width_per: float = 3.6, height_per: float = 3.0) -> tuple[plt.Figure, Sequence[plt.Axes]]:
+    """A figure with ``n`` panels (up to 4 per row), extra panels hidden."""
+    cols = min(max(n, 1), 4)
+    rows = -(-max(n, 1) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(width_per * cols, height_per * rows), squeeze=False)
+    flat = list(axes.ravel())
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    return fig, flat[:max(n, 1)]
+
+
+def error_bars(values: pd.Series, lo: pd.Series, hi: pd.Series) -> list[list[float]]:
+    """Asymmetric ``yerr`` from interval bounds; a missing bound gives a zero-length bar."""
+    lower = (values - lo).clip(lower=0).fillna(0.0)
+    upper = (hi - values).clip(lower=0).fillna(0.0)
+    return [lower.tolist(), upper.tolist()]
+
+
+def slug(text: str) -> str:
+    """A file-name-safe version of a label (ASCII letters, digits, ``-``, ``_``).
+
+    Labels that needed changing get a short hash of the original, so two labels never
+    share a file name.
+    """
+    safe = "".join(ch if (ch.isascii() and ch.isalnum()) or ch in "-_" else "_" for ch in text)[:60]
+    if safe == text and safe:
+        return safe
+    return f"{safe}-{hashlib.sha1(text.encode()).hexdigest()[:6]}"

@@ -1,0 +1,157 @@
+"""Detection rate against ground distance: the analogues of [P] Fig. 16 and Fig. 19.
+
+[P] Fig. 16 plots, for the proposed method, the detection rate of each class
+(vehicle, pedestrian, cyclist, wheelchair) against the distance from the camera; Fig. 19
+compares the methods. The paper gives no numbers for either, only "very high detection
+rates at distances within 25 m" (Sec. V-B), which is drawn as a marked reference line,
+never as data. Bins and the rate definition are reconstructions (spec ``algorithms.md``
+§7.1, register items 11 and 12, RECON).
+
+Input table (tidy, one row per method x class x distance bin):
+
+========== ======================================================
+column     meaning
+========== ======================================================
+method     detector label
+cls        canonical class
+bin_lo_m   lower edge of the distance bin, metres
+bin_hi_m   upper edge, metres
+rate       detection rate in [0, 1] (NaN when the bin is empty)
+ci_lo      lower confidence bound of ``rate`` (NaN when unknown)
+ci_hi      upper confidence bound
+n          ground-truth instances (or objects) in the bin
+========== ======================================================
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from omnibench.reporting.figures.common import (
+    CLASS_LINESTYLES,
+    CLASS_MARKERS,
+    RenderedFigure,
+    class_order,
+    error_bars,
+    panel_grid,
+    render,
+    require_columns,
+    slug,
+)
+from omnibench.reporting.reference import PaperReference
+from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
+
+DR_COLUMNS = ("method", "cls", "bin_lo_m", "bin_hi_m", "rate", "ci_lo", "ci_hi", "n")
+
+
+def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyles, paper: PaperReference,
+                              level: str = "instance") -> RenderedFigure:
+    """[P] Fig. 16 analogue: detection rate vs distance per class for one method, with CI bars.
+
+    Parameters
+    ----------
+    dr : DataFrame
+        Tidy detection rates (columns :data:`DR_COLUMNS`).
+    method : str
+        The method to plot.
+    styles : MethodStyles
+        Report-wide method styles (the method's colour is used for every class).
+    paper : PaperReference
+        Supplies the qualitative "within 25 m" reference line.
+    level : str
+        ``instance`` (per frame) or ``object`` rates, named in the caption.
+    """
+    require_columns(dr, DR_COLUMNS, "detection-rate table")
+    rows = dr[dr["method"] == method]
+    classes = class_order(rows["cls"])
+    colour = styles[method].colour
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    offsets = _dodge(len(classes), _bin_width(rows))
+    for cls, dx in zip(classes, offsets, strict=True):
+        part = rows[rows["cls"] == cls].sort_values("bin_lo_m")
+        x = (part["bin_lo_m"] + part["bin_hi_m"]) / 2 + dx
+        ax.errorbar(x, part["rate"], yerr=error_bars(part["rate"], part["ci_lo"], part["ci_hi"]), capsize=3,
+                    color=colour, marker=CLASS_MARKERS.get(cls, "x"), linestyle=CLASS_LINESTYLES.get(cls, "-"),
+                    markerfacecolor="white", markeredgecolor=colour, linewidth=1.5, label=cls)
+    _paper_line(ax, paper)
+    _axes_labels(ax, rows)
+    ax.set_title(f"Detection rate by distance: {method}")
+    ax.legend(loc="lower left", fontsize=8)
+    caption = (f"Analogue of [P] Fig. 16 for {method} ({level}-level rates, bars: confidence intervals). "
+               f"Distance bins and the rate definition are reconstructions (spec section 7.1, RECON). "
+               f"The dotted grey line marks the paper's qualitative statement (reference, not a measurement).")
+    return render(fig, f"detection_rate_{slug(method)}", f"Detection rate vs distance: {method}", caption)
+
+
+def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: PaperReference,
+                               level: str = "instance") -> RenderedFigure:
+    """[P] Fig. 19 analogue: detection rate vs distance, every method, one panel per class.
+
+    Parameters
+    ----------
+    dr : DataFrame
+        Tidy detection rates (columns :data:`DR_COLUMNS`).
+    styles : MethodStyles
+        Report-wide method styles.
+    paper : PaperReference
+        Supplies the qualitative "within 25 m" reference line.
+    level : str
+        ``instance`` or ``object``, named in the caption.
+    """
+    require_columns(dr, DR_COLUMNS, "detection-rate table")
+    classes = class_order(dr["cls"])
+    methods = styles.ordered(list(dict.fromkeys(dr["method"])))
+    fig, axes = panel_grid(len(classes))
+    offsets = _dodge(len(methods), _bin_width(dr))
+    for ax, cls in zip(axes, classes, strict=False):
+        for method, dx in zip(methods, offsets, strict=True):
+            part = dr[(dr["cls"] == cls) & (dr["method"] == method)].sort_values("bin_lo_m")
+            if part.empty:
+                continue
+            x = (part["bin_lo_m"] + part["bin_hi_m"]) / 2 + dx
+            ax.errorbar(x, part["rate"], yerr=error_bars(part["rate"], part["ci_lo"], part["ci_hi"]), capsize=2,
+                        label=method, **styles[method].line_kwargs())
+        _paper_line(ax, paper)
+        _axes_labels(ax, dr)
+        ax.set_title(cls)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), fontsize=8,
+               bbox_to_anchor=(0.5, -0.02))
+    fig.suptitle("Detection rate by distance, all methods")
+    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
+    caption = (f"Analogue of [P] Fig. 19, one panel per class ({level}-level rates, bars: confidence intervals). "
+               f"The dotted grey line marks the paper's qualitative 'very high within "
+               f"{paper.detection_rate_within_m:g} m' (reference, not a measurement).")
+    return render(fig, "detection_rate_all_methods", "Detection rate vs distance: all methods", caption)
+
+
+def _paper_line(ax: plt.Axes, paper: PaperReference) -> None:
+    ax.axvline(paper.detection_rate_within_m, color=REFERENCE_COLOUR, linestyle=REFERENCE_LINESTYLE, linewidth=1.2,
+               label=f"[P] reference: {paper.detection_rate_qualitative.split(';')[0]}")
+
+
+def _axes_labels(ax: plt.Axes, rows: pd.DataFrame) -> None:
+    edges = sorted(set(rows["bin_lo_m"]) | set(rows["bin_hi_m"]))
+    if edges:
+        ax.set_xticks(edges)
+        ax.set_xlim(edges[0], edges[-1])
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel("distance from camera (m)")
+    ax.set_ylabel("detection rate")
+    ax.grid(True, color="#dddddd", linewidth=0.6)
+
+
+def _bin_width(rows: pd.DataFrame) -> float:
+    widths = (rows["bin_hi_m"] - rows["bin_lo_m"]).to_numpy(dtype=float)
+    return float(np.nanmin(widths)) if widths.size else 1.0
+
+
+def _dodge(n: int, bin_width: float) -> list[float]:
+    """Small x offsets so that the CI bars of several curves in one bin do not overlap."""
+    if n <= 1:
+        return [0.0] * n
+    span = 0.3 * bin_width
+    return list(np.linspace(-span / 2, span / 2, n))
+

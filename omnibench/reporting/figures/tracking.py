@@ -1,0 +1,132 @@
+"""Differences between estimated and detected positions: [P] Figs. 17 and 18, and their distribution.
+
+[P] Figs. 17-18 plot, for one vehicle, cyclist, pedestrian and wheelchair, the
+difference between the tracker's position and the detected position over time; Sec.
+V-B gives the mean over all tracks, 1.67 px. The harness's definition is the innovation
+size ``|p_pred - p_det|`` over matched (track, detection) pairs (spec ``algorithms.md``
+§7.1, register item 14, RECON). The paper's mean is drawn as a marked reference line.
+
+Input table (tidy, one row per matched track and frame):
+
+========= ====================================================
+column    meaning
+========= ====================================================
+method    detector label
+tracker   tracker label
+clip_id   clip
+track_id  track identity within the clip
+cls       class of the track's majority ground-truth object
+          (``unmatched`` when it never met one)
+frame     0-based frame index
+diff_px   ``|p_pred - p_det|`` in pixels (seam-aware for ERP)
+========= ====================================================
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from omnibench.reporting.figures.common import RenderedFigure, class_order, panel_grid, render, require_columns
+from omnibench.reporting.reference import PaperReference
+from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
+
+DIFF_COLUMNS = ("method", "tracker", "clip_id", "track_id", "cls", "frame", "diff_px")
+
+
+def example_tracks(diffs: pd.DataFrame) -> pd.DataFrame:
+    """The example track of each class and pipeline: the longest one (ties: first clip, lowest id).
+
+    Returns the rows of ``diffs`` that belong to the chosen tracks.
+    """
+    require_columns(diffs, DIFF_COLUMNS, "position-difference table")
+    keys = ["method", "tracker", "cls", "clip_id", "track_id"]
+    lengths = diffs.groupby(keys, sort=True, dropna=False).size().rename("length").reset_index()
+    lengths = lengths.sort_values(["method", "tracker", "cls", "length", "clip_id", "track_id"],
+                                  ascending=[True, True, True, False, True, True], kind="mergesort")
+    chosen = lengths.drop_duplicates(["method", "tracker", "cls"])[keys]
+    return diffs.merge(chosen, on=keys, how="inner")
+
+
+def position_difference_over_time(diffs: pd.DataFrame, styles: MethodStyles, paper: PaperReference) -> RenderedFigure:
+    """[P] Figs. 17-18 analogue: one panel per class, the example track of every pipeline over time.
+
+    Parameters
+    ----------
+    diffs : DataFrame
+        Tidy position differences (columns :data:`DIFF_COLUMNS`).
+    styles : MethodStyles
+        Report-wide method styles (colour by detector).
+    paper : PaperReference
+        Supplies the 1.67 px reference line.
+    """
+    examples = example_tracks(diffs)
+    classes = class_order(examples["cls"])
+    fig, axes = panel_grid(len(classes), width_per=4.0)
+    many_trackers = diffs["tracker"].nunique() > 1
+    for ax, cls in zip(axes, classes, strict=False):
+        part = examples[examples["cls"] == cls]
+        for (method, tracker), track in part.groupby(["method", "tracker"], sort=False):
+            track = track.sort_values("frame")
+            label = f"{method} + {tracker}" if many_trackers else method
+            kwargs = styles[method].line_kwargs()
+            kwargs["markersize"] = 3
+            first = track.iloc[0]
+            ax.plot(track["frame"] - track["frame"].iloc[0], track["diff_px"],
+                    label=f"{label} (clip {first['clip_id']}, track {int(first['track_id'])})", **kwargs)
+        _reference(ax, paper)
+        ax.set_title(cls)
+        ax.set_xlabel("frames since track start")
+        ax.set_ylabel("|p_pred - p_det| (px)")
+        ax.grid(True, color="#dddddd", linewidth=0.6)
+        ax.legend(fontsize=6, loc="upper right")
+    fig.suptitle("Estimated vs detected position, example tracks")
+    fig.tight_layout()
+    caption = ("Analogue of [P] Figs. 17 and 18: for each class, the longest track of every detector/tracker pair, "
+               "difference between predicted and detected position per frame (definition RECON, spec section 7.1). "
+               f"The dotted grey line is the paper's overall mean, {paper.mean_position_difference_px:g} px "
+               "(reference, not measured).")
+    return render(fig, "position_difference_examples", "Estimated vs detected position: example tracks", caption)
+
+
+def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
+                                     paper: PaperReference) -> RenderedFigure:
+    """Distribution of ``|p_pred - p_det|`` over all matched pairs, per pipeline (empirical CDF).
+
+    Parameters are those of :func:`position_difference_over_time`.
+    """
+    require_columns(diffs, DIFF_COLUMNS, "position-difference table")
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    many_trackers = diffs["tracker"].nunique() > 1
+    methods = styles.ordered(list(dict.fromkeys(diffs["method"])))
+    for method in methods:
+        for tracker, part in diffs[diffs["method"] == method].groupby("tracker", sort=True):
+            values = np.sort(part["diff_px"].to_numpy(dtype=float))
+            values = values[np.isfinite(values)]
+            if values.size == 0:
+                continue
+            label = f"{method} + {tracker}" if many_trackers else method
+            kwargs = styles[method].line_kwargs()
+            kwargs.update(marker=None, drawstyle="steps-post")
+            ax.plot(values, np.arange(1, values.size + 1) / values.size,
+                    label=f"{label}: mean {values.mean():.2f} px, n={values.size}", **kwargs)
+    _reference(ax, paper, vertical=True)
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_xlabel("|p_pred - p_det| (px)")
+    ax.set_ylabel("fraction of matched pairs")
+    ax.set_ylim(0, 1.02)
+    ax.grid(True, color="#dddddd", linewidth=0.6)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("Distribution over all tracks")
+    caption = ("Empirical distribution of the predicted-vs-detected difference over every matched pair of every track. "
+               f"Dotted grey: [P]'s mean, {paper.mean_position_difference_px:g} px (reference, not measured).")
+    return render(fig, "position_difference_distribution", "Estimated vs detected position: distribution", caption)
+
+
+def _reference(ax: plt.Axes, paper: PaperReference, vertical: bool = False) -> None:
+    """Draw [P]'s mean position difference as a marked reference line."""
+    value = paper.mean_position_difference_px
+    draw = ax.axvline if vertical else ax.axhline
+    draw(value, color=REFERENCE_COLOUR, linestyle=REFERENCE_LINESTYLE, linewidth=1.2,
+         label=f"[P] mean {value:g} px (reference)")

@@ -1,0 +1,54 @@
+"""``summary.md``: the report's text and tables for terminals and CI logs.
+
+Same content as ``report.html`` (:class:`~omnibench.reporting.content.ReportContent`),
+figures as links into ``figures/``; the resolved config and manifest are left to the
+HTML page and ``manifest.json``. Reference columns (the paper's values) keep their
+``[P]`` heading.
+"""
+
+from __future__ import annotations
+
+from omnibench.reporting.content import ReportContent, TableBlock, format_cell
+
+
+def md_text(value: object) -> str:
+    """Text safe inside a Markdown table cell or list item (pipes, newlines, HTML brackets)."""
+    text = format_cell(value)
+    return (text.replace("\\", "\\\\").replace("|", "\\|").replace("\r", " ").replace("\n", " ")
+            .replace("<", "&lt;").replace(">", "&gt;"))
+
+
+def table_markdown(block: TableBlock) -> str:
+    """A GitHub-style pipe table with its title (and note) above it."""
+    df = block.frame
+    lines = [f"**{md_text(block.title)}**", ""]
+    if block.note:
+        lines += [f"_{md_text(block.note)}_", ""]
+    lines.append("| " + " | ".join(md_text(c) for c in df.columns) + " |")
+    lines.append("|" + "|".join("---" for _ in df.columns) + "|")
+    for values in df.itertuples(index=False, name=None):
+        lines.append("| " + " | ".join(md_text(v) for v in values) + " |")
+    return "\n".join(lines)
+
+
+def render_markdown(content: ReportContent, figures_dir: str = "figures") -> str:
+    """The summary as Markdown text."""
+    out = [f"# {md_text(content.title)}", ""]
+    out += [f"- **{md_text(k)}**: {md_text(v)}" for k, v in content.ran]
+    out += ["", table_markdown(content.headline), ""]
+    out += [f"- {md_text(n)}" for n in content.notes]
+    for section in content.sections:
+        if section.empty:
+            continue
+        out += ["", f"## {md_text(section.title)}", ""]
+        if section.intro:
+            out += [md_text(section.intro), ""]
+        for fig in section.figures:
+            out.append(f"- figure: [{md_text(fig.title)}]({figures_dir}/{fig.name}.png) "
+                       f"([svg]({figures_dir}/{fig.name}.svg))")
+        for image in section.images:
+            out.append(f"- image: [{md_text(image.title)}]({figures_dir}/{image.name}.png)")
+        for table in section.tables:
+            out += ["", table_markdown(table)]
+    out.append("")
+    return "\n".join(out)
