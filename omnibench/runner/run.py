@@ -109,7 +109,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
         with progress:
             progress.log(f"run directory: {run_dir}")
             clips = _generate(loaded, pool, progress, cache / "clips", outcome)
-            counts = {c.clip_id: work.frame_count(c) for c in clips}
+            clips, counts = _open_clips(clips, outcome, progress)
             plan = build_plan(loaded, clips, counts)
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
@@ -149,6 +149,20 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
         progress.job_finished(key, True)
         outcome.computed += 1
     return [replace(r, path=str(clips_cache / r.key / "clip.omnibench.json")) if r.kind == "synthetic" else r for r in refs]
+
+
+def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress) -> tuple[list[ClipRef], dict[str, int]]:
+    """Open every clip once for its frame count; a clip that cannot be read fails its jobs, not the run."""
+    usable, counts = [], {}
+    for ref in clips:
+        try:
+            counts[ref.clip_id] = work.frame_count(ref)
+        except OmnibenchError as exc:
+            outcome.failures.append(Failure(f"clip {ref.clip_id}", ref.clip_id, "clip reader", _describe(exc)))
+            progress.log(f"clip {ref.clip_id} skipped: {_describe(exc)}")
+            continue
+        usable.append(ref)
+    return usable, counts
 
 
 def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path, force: bool,

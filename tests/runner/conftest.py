@@ -1,0 +1,63 @@
+"""Fixtures for runner tests: a tiny synthetic config and an isolated cache."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+from pathlib import Path
+
+import pytest
+
+TIMING_KEYS = ("timing", "seconds", "ms", "ms_per_frame", "fps")
+
+
+def tiny_config(tmp_path: Path, *, seconds: float = 4, extra: str = "", name: str = "tiny") -> Path:
+    """A config with one short low-resolution synthetic clip, two detectors and the paper's tracker."""
+    text = f"""
+    name: {name}
+    clips:
+      - synthetic: sunny
+        seed: 3
+        seconds: {seconds}
+        size: 640x320
+    detectors:
+      - name: proposed
+      - name: mog2
+    trackers:
+      - name: paper_kalman
+        detectors: [proposed]
+    evaluation:
+      bootstrap: 50
+      warmup_frames: 10
+    report:
+      formats: []
+    output:
+      runs_dir: {tmp_path / 'runs'}
+    {extra}
+    """
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def without_timing(obj):
+    """A metrics document with every timing field removed (they differ between runs)."""
+    if isinstance(obj, dict):
+        return {k: without_timing(v) for k, v in obj.items()
+                if not any(k == t or k.endswith("_" + t) for t in TIMING_KEYS)}
+    if isinstance(obj, list):
+        return [without_timing(v) for v in obj]
+    return obj
+
+
+def metrics_of(run_dir: Path):
+    """The run's metrics.json without timing fields."""
+    return without_timing(json.loads((Path(run_dir) / "metrics.json").read_text()))
+
+
+@pytest.fixture()
+def isolated_cache(tmp_path, monkeypatch):
+    """A fresh cache directory for this test."""
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("OMNIBENCH_CACHE", str(cache))
+    return cache
