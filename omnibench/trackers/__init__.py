@@ -7,7 +7,11 @@ across the ERP seam (spec §5.2).
 
 from omnibench import registry
 from omnibench.trackers.paper_kalman import PaperKalmanTracker
+from omnibench.trackers.s3_multi import S3MultiTracker
+from omnibench.trackers.sort import SortTracker
 
 registry.trackers.register("paper_kalman")(PaperKalmanTracker)
+registry.trackers.register("sort")(SortTracker)
+registry.trackers.register("s3_multi")(S3MultiTracker)
 
-__all__ = ["PaperKalmanTracker"]
+__all__ = ["PaperKalmanTracker", "S3MultiTracker", "SortTracker"]

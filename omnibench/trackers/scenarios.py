@@ -8,16 +8,19 @@ identities. Seeded: the same seed gives the same stream.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from omnibench.camera.seam import Box, wrap_x
+from omnibench.camera.seam import Box, iou, union_box, wrap_x
 from omnibench.detectors.base import Detection, DetectorOutput
 from omnibench.trackers.base import Tracker, TrackState
 
 EMPTY_MASK = np.zeros((1, 1), dtype=np.uint8)
+#: Object id of a detection covering several objects (see :func:`merging_stream`); never an identity.
+MERGED = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,6 +83,29 @@ def point_stream(
         yield SyntheticFrame(DetectorOutput(t, EMPTY_MASK, tuple(dets), size, periodic), tuple(ids))
 
 
+def merging_stream(frames: Sequence[SyntheticFrame], width: int | None) -> list[SyntheticFrame]:
+    """The same stream as seen by a blob detector: overlapping boxes become one detection of id :data:`MERGED`."""
+    out = []
+    for f in frames:
+        groups: list[list[int]] = []
+        for i, d in enumerate(f.output.detections):
+            hit = [g for g in groups if any(iou(d.box, f.output.detections[j].box, width) > 0 for j in g)]
+            merged = [i] + [j for g in hit for j in g]
+            groups = [g for g in groups if g not in hit] + [merged]
+        dets, ids = [], []
+        for g in sorted(groups, key=min):
+            if len(g) == 1:
+                dets.append(f.output.detections[g[0]])
+                ids.append(f.object_ids[g[0]])
+                continue
+            box = union_box([f.output.detections[j].box for j in g], width)
+            cx, cy = box.centre
+            dets.append(detection_at(cx, cy, box.w, box.h, width))
+            ids.append(MERGED)
+        out.append(SyntheticFrame(dataclasses.replace(f.output, detections=tuple(dets)), tuple(ids)))
+    return out
+
+
 def run(tracker: Tracker, stream: Sequence[SyntheticFrame] | Iterator[SyntheticFrame]) -> list[list[TrackState]]:
     """Feed a stream to ``tracker`` (already reset) and collect the states of every frame."""
     return [tracker.update(f.output) for f in stream]
@@ -110,18 +136,25 @@ def identities_survive(frames: Sequence[SyntheticFrame], states: Sequence[Sequen
                        before: int, after: int) -> bool:
     """True if each object keeps one track id over frames ``<= before`` and ``>= after``, ids distinct.
 
-    Frames strictly between ``before`` and ``after`` (the crossing itself) are not judged:
-    only lasting swaps count (spec §5.2).
+    Judging starts at the first frame in which every object is matched (trackers that
+    confirm tracks late report nothing at first) and must start by ``before``. Frames
+    strictly between ``before`` and ``after`` (the crossing itself) are not judged: only
+    lasting swaps count (spec §5.2). An unmatched object in a judged frame fails;
+    :data:`MERGED` detections belong to no object.
     """
     per_frame = matched_ids(frames, states)
-    ids: dict[int, set[int]] = {}
-    for t, m in enumerate(per_frame):
+    objects = sorted({o for f in frames for o in f.object_ids if o != MERGED})
+    start = next((t for t, m in enumerate(per_frame) if all(o in m for o in objects)), None)
+    if start is None or start > before:
+        return False
+    ids: dict[int, set[int]] = {o: set() for o in objects}
+    for t in range(start, len(per_frame)):
         if before < t < after:
             continue
-        for oid in {o for f in frames for o in f.object_ids}:
-            ids.setdefault(oid, set()).add(m.get(oid, -1))
+        for oid in objects:
+            ids[oid].add(per_frame[t].get(oid, -1))
     one_each = all(len(v) == 1 and -1 not in v for v in ids.values())
-    return one_each and len({next(iter(v)) for v in ids.values()}) == len(ids)
+    return one_each and len({next(iter(v)) for v in ids.values()}) == len(objects)
 
 
 def head_on_survival(make_tracker: Callable[[], Tracker], runs: int = 50, first_seed: int = 0) -> int:
