@@ -1,1 +1,11 @@
-"""Detectors: importing this package registers every built-in detector."""
+"""Detectors: importing this package registers every built-in detector.
+
+The paper's detector (``proposed``), the reconstructed comparison methods (``con1``,
+``con2``, ``con3``) and the baselines (``mog2``, ``knn``, ``frame_difference``, ``mog``,
+``gmg``, ``cnt``, ``gsoc``, ``lsbp``) all share :mod:`omnibench.detectors.frontend` and
+:mod:`omnibench.detectors.backend`.
+"""
+
+from omnibench.detectors import baselines, con1, con2, con3, proposed
+
+__all__ = ["baselines", "con1", "con2", "con3", "proposed"]

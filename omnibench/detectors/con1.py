@@ -1,0 +1,116 @@
+"""Con1-R: background subtraction OR frame subtraction (Xia, Ning, Shen, ICIMA 2010), reconstructed.
+
+[P] Sec. V-C compares against this method by citation only; spec ``algorithms.md``
+§2.1 reconstructs it (RECON, register item 15).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import cv2
+import numpy as np
+from pydantic import Field
+
+from omnibench import registry
+from omnibench.clips.model import ClipInfo
+from omnibench.detectors.pipeline import (
+    Gamma,
+    KernelSize,
+    MinContourLength,
+    MorphIterations,
+    PipelineDetector,
+    ProcessingWidth,
+    with_common_parameters,
+)
+from omnibench.detectors.temporal import (
+    MedianBackground,
+    background_difference,
+    binarise,
+    open_then_close,
+    selective_update,
+    to_gray,
+)
+
+GrayThreshold = Annotated[int, Field(ge=0, le=254)]
+
+
+@registry.detectors.register("con1")
+@with_common_parameters
+class Con1Detector(PipelineDetector):
+    """Con1-R (Xia 2010, reconstructed): median background OR frame difference, selective update.
+
+    Spec §2.1: ``B`` = median of the first ``init_frames`` grayscale frames (the
+    background term is empty until then); ``M = bin(|G_t - B_t|, T_b) OR bin(|G_t - G_{t-1}|, T_f)``;
+    ``B <- a G_t + (1 - a) B`` where the frame difference is 0; 3x3 opening then
+    closing replace the back end's erode/dilate (``morph_iterations`` and
+    ``kernel_size`` are unused); then the common ``C_p > T_h`` filter and boxes.
+
+    Parameters
+    ----------
+    init_frames : int
+        ``N0``: frames of the median background initialisation.
+    frame_threshold : int
+        ``T_f``: frame-difference threshold (gray levels).
+    background_threshold : int
+        ``T_b``: background-difference threshold (gray levels).
+    otsu : bool
+        Use Otsu's threshold instead of ``T_f`` and ``T_b``.
+    fuse : {"or", "and"}
+        Fusion of the two masks (``or`` recovers what the slow background misses,
+        ``and`` suppresses ghosts).
+    update_rate : float
+        ``a`` of the selective running average.
+    """
+
+    display_name = "Con1 (Xia 2010, reconstructed)"
+
+    def __init__(
+        self,
+        *,
+        init_frames: Annotated[int, Field(ge=1, le=500)] = 50,
+        frame_threshold: GrayThreshold = 25,
+        background_threshold: GrayThreshold = 25,
+        otsu: bool = False,
+        fuse: Literal["or", "and"] = "or",
+        update_rate: Annotated[float, Field(gt=0, le=1)] = 0.05,
+        gamma: Gamma = 1.5,
+        processing_width: ProcessingWidth = None,
+        grayscale: bool = False,
+        morph_iterations: MorphIterations = 1,
+        kernel_size: KernelSize = 3,
+        min_contour_length: MinContourLength = 7,
+    ) -> None:
+        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
+                         morph_iterations=morph_iterations, kernel_size=kernel_size,
+                         min_contour_length=min_contour_length)
+        self.init_frames = init_frames
+        self.frame_threshold, self.background_threshold, self.otsu = frame_threshold, background_threshold, otsu
+        self.fuse = fuse
+        self.update_rate = update_rate
+        self._init: MedianBackground | None = None
+        self._previous: np.ndarray | None = None
+
+    def start(self, info: ClipInfo) -> None:
+        """Forget the background and the previous frame."""
+        self._init = MedianBackground(self.init_frames)
+        self._previous = None
+
+    def morphology(self, mask: np.ndarray) -> np.ndarray:
+        """3x3 opening then closing (spec §2.1 step 6)."""
+        return open_then_close(mask)
+
+    def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int]:
+        """Fused background / frame-difference mask; empty while the background initialises."""
+        gray = to_gray(image)
+        previous, self._previous = self._previous, gray
+        moving = (np.zeros_like(gray) if previous is None
+                  else binarise(cv2.absdiff(gray, previous), self.frame_threshold, self.otsu))
+        background = self._init.background
+        if background is None:
+            self._init.add(gray)
+            return (moving if self.fuse == "or" else np.zeros_like(gray)), frame_index
+        changed = binarise(background_difference(gray, background), self.background_threshold, self.otsu)
+        mask = cv2.bitwise_or(changed, moving) if self.fuse == "or" else cv2.bitwise_and(changed, moving)
+        selective_update(background, gray, self.update_rate, moving)
+        return mask, frame_index

@@ -1,0 +1,146 @@
+"""The shared detector front end: gamma LUT, dual-fisheye -> ERP, processing size, grayscale.
+
+[P] Fig. 6, Secs. II-B and II-C; spec ``algorithms.md`` §1 steps 1–2 and §4.6. Every
+detector in omnibench (the paper's, the reconstructions and the baselines) sees its
+frames through this one front end, so that only the foreground extraction differs
+between them ([P] Sec. V-C, "similar experimental environments").
+"""
+
+from __future__ import annotations
+
+import time
+
+import cv2
+import numpy as np
+
+from omnibench.clips.model import ClipInfo
+from omnibench.errors import OmnibenchError
+
+#: Default ERP width of the processing image (spec §4.6, register item 2, RECON).
+DEFAULT_ERP_WIDTH = 1280
+
+
+def gamma_lut(gamma: float) -> np.ndarray:
+    """Return the 256-entry gamma-correction table of [P] Eq. 1–2.
+
+    ``I_o = 255 (I_i / 255) ** (1 / gamma)`` (spec §1 step 1); ``gamma > 1`` brightens.
+
+    Parameters
+    ----------
+    gamma : float
+        Gamma, ``> 0``. [P] gives no value; the harness default is 1.5 (RECON).
+
+    Returns
+    -------
+    ndarray
+        ``uint8`` array of shape ``(256,)``, monotone, with ``lut[0] = 0`` and ``lut[255] = 255``.
+    """
+    if not gamma > 0:
+        raise OmnibenchError("gamma", f"must be > 0 (got {gamma!r})")
+    levels = np.arange(256, dtype=np.float64) / 255.0
+    return np.clip(np.rint(255.0 * levels ** (1.0 / gamma)), 0, 255).astype(np.uint8)
+
+
+def _ms_since(start: float) -> float:
+    return (time.perf_counter() - start) * 1000.0
+
+
+class FrontEnd:
+    """Gamma correction, ERP conversion, resizing and optional grayscale, timed per stage.
+
+    [P] applies gamma to the original dual-fisheye image and then converts it to ERP
+    (Fig. 3 -> 4 -> 5); this class keeps that order. What happens after gamma depends
+    on the clip's projection:
+
+    * ``dual_fisheye``: one ``cv2.remap`` to an ERP image of ``processing_width x
+      processing_width / 2`` (default 1280 x 640) through
+      :class:`omnibench.camera.dualfisheye.ErpConverter`, with the clip's lens
+      calibration or the default Theta layout;
+    * ``equirect``: resized (``INTER_AREA``) to ``processing_width x processing_width / 2``
+      only when ``processing_width`` is given, else used as is;
+    * ``perspective``: used as is (not periodic).
+
+    Parameters
+    ----------
+    gamma : float
+        Gamma of the LUT ([P] Eq. 1–2); 1.0 skips the stage.
+    processing_width : int or None
+        ERP width of the processing image; None = 1280 for dual-fisheye clips and the
+        frame's own size for equirect clips.
+    grayscale : bool
+        Convert the processing image to one channel (``COLOR_BGR2GRAY``).
+    """
+
+    def __init__(self, gamma: float = 1.5, processing_width: int | None = None, grayscale: bool = False) -> None:
+        self.lut = gamma_lut(gamma)
+        self.apply_gamma = gamma != 1.0
+        self.processing_width = processing_width
+        self.grayscale = grayscale
+        self._converter = None
+        self._resize_to: tuple[int, int] | None = None
+        self._info: ClipInfo | None = None
+        self.image_size: tuple[int, int] = (0, 0)
+        self.periodic = False
+
+    def reset(self, info: ClipInfo) -> None:
+        """Prepare for a clip: build the ERP converter or the resize target from ``info``."""
+        self._info = info
+        self._converter = None
+        self._resize_to = None
+        self.periodic = info.periodic
+        fw, fh = info.frame_size
+        if info.projection == "dual_fisheye":
+            width = self.processing_width or DEFAULT_ERP_WIDTH
+            erp_size = (width, width // 2)
+            self._converter = _erp_converter(info, erp_size)
+            self.image_size = erp_size
+        elif info.projection == "equirect" and self.processing_width and self.processing_width != fw:
+            self._resize_to = (self.processing_width, self.processing_width // 2)
+            self.image_size = self._resize_to
+        else:
+            self.image_size = (fw, fh)
+
+    def prepare(self, frame: np.ndarray, frame_index: int) -> tuple[np.ndarray, dict[str, float]]:
+        """Return the processing image of one BGR frame and the time of each stage (ms).
+
+        Raises
+        ------
+        OmnibenchError
+            If the frame is not ``uint8`` of the clip's frame size.
+        """
+        info = self._info
+        if info is None:
+            raise OmnibenchError(f"frame {frame_index}", "detector used before reset(info)")
+        if frame.dtype != np.uint8 or frame.shape[1::-1] != tuple(info.frame_size):
+            raise OmnibenchError(
+                f"{info.source or info.clip_id} frame {frame_index}",
+                f"expected uint8 frames of {info.frame_size[0]}x{info.frame_size[1]}, "
+                f"got {frame.dtype} {frame.shape[1]}x{frame.shape[0]}",
+            )
+        times = {"gamma": 0.0, "erp": 0.0, "resize": 0.0}
+        start = time.perf_counter()
+        image = cv2.LUT(frame, self.lut) if self.apply_gamma else frame
+        times["gamma"] = _ms_since(start)
+        if self._converter is not None:
+            start = time.perf_counter()
+            image = self._converter.convert(image)
+            times["erp"] = _ms_since(start)
+        if self._resize_to is not None:
+            start = time.perf_counter()
+            image = cv2.resize(image, self._resize_to, interpolation=cv2.INTER_AREA)
+            times["resize"] = _ms_since(start)
+        if self.grayscale and image.ndim == 3:
+            start = time.perf_counter()
+            image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+            times["grayscale"] = _ms_since(start)
+        return image, times
+
+
+def _erp_converter(info: ClipInfo, erp_size: tuple[int, int]):
+    """The camera package's dual-fisheye -> ERP converter for a clip (spec §4.2)."""
+    from omnibench.camera.calibration import DualFisheyeCalibration
+    from omnibench.camera.dualfisheye import ErpConverter
+
+    lens = info.camera.get("lens") if info.camera else None
+    calib = DualFisheyeCalibration.from_mapping(lens) if lens else DualFisheyeCalibration.default(info.frame_size)
+    return ErpConverter(calib, erp_size)

@@ -1,0 +1,67 @@
+"""Building blocks of the reconstructed conventional detectors Con1-R, Con2-R, Con3-R.
+
+Spec ``algorithms.md`` §2 (common notation): grayscale ``G_t``, median-initialised
+background ``B``, ``bin(X, T) = 255 [X > T]`` with a fixed ``T`` or Otsu, selective
+running-average update, and the open/close morphology of the 2010–2011 methods. All
+whole-image OpenCV/numpy calls. RECON throughout (register item 15).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+_KERNEL_3X3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
+
+
+def to_gray(image: np.ndarray) -> np.ndarray:
+    """``G_t``: the ``uint8`` grayscale of a BGR (or already gray) image."""
+    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
+
+
+def binarise(difference: np.ndarray, threshold: int, otsu: bool = False) -> np.ndarray:
+    """``bin(X, T)``: 255 where the ``uint8`` difference exceeds ``T`` (or Otsu's threshold)."""
+    flags = cv2.THRESH_BINARY | (cv2.THRESH_OTSU if otsu else 0)
+    _, mask = cv2.threshold(difference, threshold, 255, flags)
+    return mask
+
+
+def background_difference(gray: np.ndarray, background: np.ndarray) -> np.ndarray:
+    """``|G_t - B_t|`` as ``uint8`` (rounded, saturated) for a ``float32`` background."""
+    return cv2.convertScaleAbs(cv2.absdiff(gray.astype(np.float32), background))
+
+
+def selective_update(background: np.ndarray, gray: np.ndarray, rate: float, moving: np.ndarray) -> None:
+    """Surendra-style update in place: ``B <- rate G + (1 - rate) B`` where ``moving == 0``."""
+    cv2.accumulateWeighted(gray, background, rate, mask=cv2.bitwise_not(moving))
+
+
+def open_then_close(mask: np.ndarray) -> np.ndarray:
+    """3x3 opening (noise) then 3x3 closing (holes): Con1-R and Con3-R morphology."""
+    return cv2.morphologyEx(cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL_3X3), cv2.MORPH_CLOSE, _KERNEL_3X3)
+
+
+def close_then_open(mask: np.ndarray) -> np.ndarray:
+    """3x3 closing (holes) then 3x3 opening: Con2-R morphology."""
+    return cv2.morphologyEx(cv2.morphologyEx(mask, cv2.MORPH_CLOSE, _KERNEL_3X3), cv2.MORPH_OPEN, _KERNEL_3X3)
+
+
+class MedianBackground:
+    """Background initialised as the per-pixel temporal median of the first ``frames`` frames.
+
+    Spec §2.1 step 1. Until ``frames`` frames were added, :attr:`background` is None.
+    """
+
+    def __init__(self, frames: int) -> None:
+        self.frames = frames
+        self._stack: list[np.ndarray] = []
+        self.background: np.ndarray | None = None
+
+    def add(self, gray: np.ndarray) -> None:
+        """Add one grayscale frame (ignored once the background exists)."""
+        if self.background is not None:
+            return
+        self._stack.append(gray)
+        if len(self._stack) == self.frames:
+            self.background = np.median(np.stack(self._stack), axis=0).astype(np.float32)
+            self._stack = []
