@@ -1,0 +1,132 @@
+"""Detection-to-ground-truth matching of a whole job, frame by frame (spec ``algorithms.md`` §7.1).
+
+The output is the per-frame *match table*: one row per ground-truth instance and one row
+per detection of the scored frames, saying what matched what. Detection rate, false
+positives and localisation are all computed from it.
+
+The [P] group rule (Sec. V-A: pedestrians walking together may be detected as one
+object) applies to the detection rate only: a member of a walking group counts as
+detected when another member of its group is matched in that frame, or when a detection
+left unmatched matches the union box of the group. It never changes true/false
+positives (and never the MOT metrics).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from omnibench.evaluation.matching import MatchRule, match_frame, pair_scores
+
+#: Status of a detection row in the match table.
+TP, FP, IGNORED = "tp", "fp", "ignored"
+
+
+def frame_slices(frames: np.ndarray) -> dict[int, slice]:
+    """Row slices of each frame in a table sorted by frame."""
+    if len(frames) == 0:
+        return {}
+    values, starts = np.unique(frames, return_index=True)
+    stops = np.append(starts[1:], len(frames))
+    return {int(v): slice(int(a), int(b)) for v, a, b in zip(values, starts, stops, strict=True)}
+
+
+def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule, width: float | None,
+                     frames: tuple[int, int]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Match the detections of the scored ``frames`` to the ground truth.
+
+    Parameters
+    ----------
+    gt : DataFrame
+        Ground-truth table (:func:`omnibench.evaluation.ground_truth.ground_truth_table`),
+        sorted by frame.
+    detections : DataFrame
+        Detection records (``omnibench.records.DETECTION_COLUMNS``).
+    rule : MatchRule
+        Matching rule.
+    width : float or None
+        Image width when periodic.
+    frames : tuple of int
+        Half-open range of scored frames.
+
+    Returns
+    -------
+    gt_matches : DataFrame
+        ``gt`` plus ``det`` (matched detection or -1), ``distance_px``, ``iou`` (NaN when
+        unmatched) and ``group_detected``.
+    det_matches : DataFrame
+        Scored detections plus ``gt`` (matched index within the frame or -1), ``object``
+        (matched object key or -1) and ``status`` (``tp``, ``fp`` or ``ignored``).
+    """
+    det = detections[(detections["frame"] >= frames[0]) & (detections["frame"] < frames[1])]
+    det = det.sort_values(["frame", "det"], kind="stable").reset_index(drop=True)
+    gt = gt.reset_index(drop=True)
+    g_frame = gt["frame"].to_numpy()
+    g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
+    g_ignore = gt["ignore"].to_numpy(bool)
+    g_group = gt["group_id"].to_numpy()
+    g_object = gt["object"].to_numpy()
+    g_index = gt["gt"].to_numpy()
+    d_boxes = det[["x", "y", "w", "h"]].to_numpy(float)
+    d_points = det[["cx", "cy"]].to_numpy(float)
+
+    g_det = np.full(len(gt), -1, dtype=np.int64)
+    g_px = np.full(len(gt), np.nan)
+    g_iou = np.full(len(gt), np.nan)
+    g_group_hit = np.zeros(len(gt), dtype=bool)
+    d_gt = np.full(len(det), -1, dtype=np.int64)
+    d_object = np.full(len(det), -1, dtype=np.int64)
+    d_status = np.full(len(det), FP, dtype=object)
+    d_index = det["det"].to_numpy()
+
+    g_slices = frame_slices(g_frame)
+    d_slices = frame_slices(det["frame"].to_numpy())
+    empty = slice(0, 0)
+    for f in sorted(g_slices.keys() | d_slices.keys()):
+        gs, ds = g_slices.get(f, empty), d_slices.get(f, empty)
+        if gs.stop == gs.start:
+            continue  # every detection of a frame without ground truth is a false positive
+        fm = match_frame(g_boxes[gs], g_ignore[gs], d_boxes[ds], d_points[ds], rule, width)
+        gi, di = fm.gt_rows + gs.start, fm.pred_cols + ds.start
+        g_det[gi] = d_index[di]
+        g_px[gi] = fm.scores.distance_px[fm.gt_rows, fm.pred_cols]
+        g_iou[gi] = fm.scores.iou[fm.gt_rows, fm.pred_cols]
+        d_gt[di] = g_index[gi]
+        d_object[di] = g_object[gi]
+        d_status[di] = TP
+        d_status[np.flatnonzero(fm.removed) + ds.start] = IGNORED
+        groups = g_group[gs]
+        if (groups >= 0).any():
+            free = np.flatnonzero(d_status[ds] == FP)
+            g_group_hit[gs] = _group_detected(groups, g_det[gs] >= 0, g_boxes[gs], d_boxes[ds][free],
+                                              d_points[ds][free], rule, width)
+    gt_matches = gt.assign(det=g_det, distance_px=g_px, iou=g_iou, group_detected=g_group_hit | (g_det >= 0))
+    det_matches = det.assign(gt=d_gt, object=d_object, status=pd.array(d_status, dtype="string"))
+    return gt_matches, det_matches
+
+
+def _group_detected(groups: np.ndarray, matched: np.ndarray, boxes: np.ndarray, free_boxes: np.ndarray,
+                    free_points: np.ndarray, rule: MatchRule, width: float | None) -> np.ndarray:
+    """Members of walking groups satisfied by a matched member or by one free detection of the whole group."""
+    hit = np.zeros(len(groups), dtype=bool)
+    for g in np.unique(groups[groups >= 0]):
+        members = groups == g
+        if matched[members].any():
+            hit |= members
+        elif len(free_boxes):
+            union = _union(boxes[members], width)
+            if pair_scores(union[None, :], free_boxes, free_points, rule, width).valid.any():
+                hit |= members
+    return hit
+
+
+def _union(boxes: np.ndarray, width: float | None) -> np.ndarray:
+    """Union box of ``boxes`` (rows ``x, y, w, h``), each aligned across the seam to the first."""
+    x = boxes[:, 0].copy()
+    if width is not None:
+        cx = x + boxes[:, 2] / 2.0
+        shift = np.round((cx[0] - cx) / width) * width
+        x = x + shift
+    x0, y0 = x.min(), boxes[:, 1].min()
+    x1, y1 = (x + boxes[:, 2]).max(), (boxes[:, 1] + boxes[:, 3]).max()
+    return np.array([x0, y0, x1 - x0, y1 - y0])

@@ -1,0 +1,81 @@
+"""The ground truth of a clip as one flat table in the detector's image (spec ``algorithms.md`` §7.1).
+
+Boxes are scaled from the clip's reference frame (``ClipInfo.ref_size``) to the image the
+detector worked in (``Box.scaled``); only scored frames are kept (the clip's evaluated
+range, minus the background-learning warm-up, RECON). The ground distance of an object
+is the annotated one, else the one the camera geometry gives from the box bottom centre
+(spec §4.5) when the clip's camera is calibrated, else unknown (NaN, never invented).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+from omnibench.clips.model import Clip, ClipInfo
+
+#: Columns of the ground-truth table.
+GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore")
+
+
+def scored_frames(info: ClipInfo, warmup_frames: int) -> tuple[int, int]:
+    """Half-open range of frames scored: the evaluated range without the first ``warmup_frames`` of the clip."""
+    start, stop = info.scored_range
+    return max(start, warmup_frames), stop
+
+
+def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[int, int]) -> pd.DataFrame:
+    """Flatten the clip's ground truth of ``frames`` into a table in the ``image_size`` image.
+
+    Parameters
+    ----------
+    clip : Clip
+        The clip (ground truth in ``info.ref_size`` coordinates).
+    image_size : tuple of int
+        ``(width, height)`` of the detector's image.
+    frames : tuple of int
+        Half-open range of frames kept.
+
+    Returns
+    -------
+    DataFrame
+        Columns :data:`GT_COLUMNS`: ``gt`` is the index within the frame, ``object`` a
+        clip-unique object key (the track id, or a fresh negative key per instance when
+        the dataset has no identities), ``track_id`` -1 when unknown, ``group_id`` -1
+        when none, ``distance_m`` NaN when unknown.
+    """
+    ref_w, ref_h = clip.info.ref_size
+    sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
+    geometry = geometry_at(clip.info, image_size)
+    rows = []
+    anonymous = 0
+    for f in sorted(k for k in clip.ground_truth if frames[0] <= k < frames[1]):
+        for i, obj in enumerate(clip.ground_truth[f]):
+            box = obj.box.scaled(sx, sy)
+            if obj.track_id is None:
+                anonymous -= 1
+                key = anonymous
+            else:
+                key = int(obj.track_id)
+            distance = obj.distance_m
+            if distance is None and geometry is not None:
+                distance = geometry.box_distance(box)
+            if distance is None or not math.isfinite(distance):
+                distance = math.nan
+            rows.append((f, i, -1 if obj.track_id is None else int(obj.track_id), key, obj.cls,
+                         box.x, box.y, box.w, box.h, float(distance),
+                         -1 if obj.group_id is None else int(obj.group_id), bool(obj.ignore)))
+    df = pd.DataFrame.from_records(rows, columns=list(GT_COLUMNS))
+    return df.astype({"frame": "int64", "gt": "int64", "track_id": "int64", "object": "int64", "cls": "object",
+                      "x": "float64", "y": "float64", "w": "float64", "h": "float64", "distance_m": "float64",
+                      "group_id": "int64", "ignore": "bool"})
+
+
+def geometry_at(info: ClipInfo, image_size: tuple[int, int]):
+    """The clip's ground model at ``image_size`` (``omnibench.camera.factory``), or None."""
+    try:
+        from omnibench.camera.factory import geometry_for
+    except ImportError:  # camera geometry not installed in this build: distances stay unknown
+        return None
+    return geometry_for(info, image_size)

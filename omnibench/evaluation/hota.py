@@ -1,0 +1,149 @@
+"""HOTA, DetA and AssA (Luiten et al., IJCV 2021; spec ``algorithms.md`` §7.3).
+
+An implementation of the published definition that reproduces TrackEval's
+``trackeval.metrics.HOTA`` (checked to 1e-6 by the parity tests):
+
+* per frame, each similarity ``S`` is turned into a soft IoU
+  ``S / (row sum + column sum - S)`` and accumulated per (gt id, tracker id) pair;
+  with the id counts this gives the global alignment score ``A``;
+* per frame, pairs are assigned by Hungarian assignment maximising ``A * S``; at each
+  localisation threshold ``alpha`` in ``0.05, 0.10, ..., 0.95`` the pairs with
+  ``S >= alpha`` are true positives;
+* ``DetA = TP / (TP + FN + FP)``, ``AssA = (1/TP) sum_c |TPA(c)| / (|TPA(c)| + |FNA(c)| + |FPA(c)|)``,
+  ``HOTA_alpha = sqrt(DetA * AssA)``, and HOTA is the mean over the 19 thresholds.
+
+Sequences combine as TrackEval does: TP, FN, FP are summed; AssA, AssRe, AssPr and LocA
+are averaged weighted by TP.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+#: The 19 localisation thresholds.
+ALPHAS = np.arange(0.05, 0.99, 0.05)
+_EPS = np.finfo(float).eps
+
+
+@dataclass(frozen=True, slots=True)
+class HotaFrame:
+    """One frame: ground-truth ids (rows), tracker ids (columns), similarity in ``[0, 1]``."""
+
+    gt_ids: np.ndarray
+    tracker_ids: np.ndarray
+    similarity: np.ndarray
+
+
+@dataclass
+class HotaCounts:
+    """Per-threshold counts of one sequence (or a combination), the state :func:`combine` sums.
+
+    Parameters
+    ----------
+    tp, fn, fp : ndarray, shape (19,)
+        Detection counts per threshold.
+    ass_a, ass_re, ass_pr, loc_a : ndarray, shape (19,)
+        Association accuracy, recall, precision and localisation accuracy per threshold.
+    """
+
+    tp: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
+    fn: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
+    fp: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
+    ass_a: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
+    ass_re: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
+    ass_pr: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
+    loc_a: np.ndarray = field(default_factory=lambda: np.ones(len(ALPHAS)))
+
+    def summary(self) -> dict[str, float]:
+        """HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA (means over thresholds) and counts at alpha 0.5."""
+        det_re = self.tp / np.maximum(1.0, self.tp + self.fn)
+        det_pr = self.tp / np.maximum(1.0, self.tp + self.fp)
+        det_a = self.tp / np.maximum(1.0, self.tp + self.fn + self.fp)
+        hota = np.sqrt(det_a * self.ass_a)
+        out = {"hota": hota, "deta": det_a, "assa": self.ass_a, "detre": det_re, "detpr": det_pr,
+               "assre": self.ass_re, "asspr": self.ass_pr, "loca": self.loc_a}
+        return {k: float(np.mean(v)) for k, v in out.items()}
+
+    def to_dict(self) -> dict[str, list[float]]:
+        """Arrays as lists (for JSON)."""
+        return {k: [float(x) for x in getattr(self, k)] for k in self.__dataclass_fields__}
+
+
+def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
+    """HOTA counts of one sequence (ids may be any integers; they are re-indexed here)."""
+    n_gt = sum(len(f.gt_ids) for f in frames)
+    n_tr = sum(len(f.tracker_ids) for f in frames)
+    res = HotaCounts()
+    if n_tr == 0:
+        res.fn[:] = n_gt
+        return res
+    if n_gt == 0:
+        res.fp[:] = n_tr
+        return res
+    gt_values, gt_index = _reindex([f.gt_ids for f in frames])
+    tr_values, tr_index = _reindex([f.tracker_ids for f in frames])
+    potential = np.zeros((len(gt_values), len(tr_values)))
+    gt_count = np.zeros((len(gt_values), 1))
+    tr_count = np.zeros((1, len(tr_values)))
+    for f, g, t in zip(frames, gt_index, tr_index, strict=True):
+        s = f.similarity
+        denom = s.sum(0)[None, :] + s.sum(1)[:, None] - s
+        soft = np.zeros_like(s)
+        ok = denom > _EPS
+        soft[ok] = s[ok] / denom[ok]
+        potential[g[:, None], t[None, :]] += soft
+        gt_count[g] += 1
+        tr_count[0, t] += 1
+    alignment = potential / (gt_count + tr_count - potential)
+    matches = np.zeros((len(ALPHAS),) + potential.shape)
+    loc = np.zeros(len(ALPHAS))
+    for f, g, t in zip(frames, gt_index, tr_index, strict=True):
+        if len(g) == 0:
+            res.fp += len(t)
+            continue
+        if len(t) == 0:
+            res.fn += len(g)
+            continue
+        s = f.similarity
+        rows, cols = linear_sum_assignment(-(alignment[g[:, None], t[None, :]] * s))
+        sims = s[rows, cols]
+        ok = sims[None, :] >= ALPHAS[:, None] - _EPS  # (alphas, pairs)
+        n = ok.sum(axis=1)
+        res.tp += n
+        res.fn += len(g) - n
+        res.fp += len(t) - n
+        loc += (ok * sims[None, :]).sum(axis=1)
+        matches[:, g[rows], t[cols]] += ok
+    union = np.maximum(1.0, gt_count[None] + tr_count[None] - matches)
+    tp = np.maximum(1.0, res.tp)
+    res.ass_a = np.sum(matches * (matches / union), axis=(1, 2)) / tp
+    res.ass_re = np.sum(matches * (matches / np.maximum(1.0, gt_count[None])), axis=(1, 2)) / tp
+    res.ass_pr = np.sum(matches * (matches / np.maximum(1.0, tr_count[None])), axis=(1, 2)) / tp
+    res.loc_a = np.maximum(1e-10, loc) / np.maximum(1e-10, res.tp)
+    return res
+
+
+def combine(parts: Iterable[HotaCounts]) -> HotaCounts:
+    """Combine sequences: sum TP/FN/FP, TP-weighted means of AssA, AssRe, AssPr and LocA."""
+    parts = list(parts)
+    out = HotaCounts()
+    if not parts:
+        return out
+    out.tp = sum(p.tp for p in parts)
+    out.fn = sum(p.fn for p in parts)
+    out.fp = sum(p.fp for p in parts)
+    for name in ("ass_a", "ass_re", "ass_pr"):
+        setattr(out, name, sum(getattr(p, name) * p.tp for p in parts) / np.maximum(1.0, out.tp))
+    out.loc_a = np.maximum(1e-10, sum(p.loc_a * p.tp for p in parts)) / np.maximum(1e-10, out.tp)
+    return out
+
+
+def _reindex(id_lists: list[np.ndarray]) -> tuple[np.ndarray, list[np.ndarray]]:
+    flat = np.concatenate([np.asarray(a, dtype=np.int64) for a in id_lists]) if id_lists else np.empty(0, np.int64)
+    values, inverse = np.unique(flat, return_inverse=True)
+    splits = np.cumsum([len(a) for a in id_lists])[:-1]
+    return values, np.split(inverse, splits)

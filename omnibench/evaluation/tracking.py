@@ -1,0 +1,170 @@
+"""Tracking metrics of one job (spec ``algorithms.md`` §7.1, §7.3).
+
+* [P]'s figures (RECON definitions, §7.1): the mean innovation ``|p_pred - p_det|`` in
+  pixels over (track, detection) associations (the paper's 1.67 px; a measure of the
+  motion model, not of accuracy against ground truth), and the *matching error rate*:
+  associations whose detection belongs to another ground-truth object than the track's
+  majority object, over all associations whose detection is matched to ground truth.
+* Position error of the estimate ``p_est`` against the ground-truth box centre, pixels,
+  and metres where the camera geometry gives a scale (``metres_per_pixel`` at the
+  object's ground distance, a local linearisation, RECON).
+* CLEAR-MOT and identity metrics (:mod:`omnibench.evaluation.clear`) and HOTA
+  (:mod:`omnibench.evaluation.hota`), with tracks matched to ground truth by the
+  configured rule; ignored ground truth is pre-processed as MOTChallenge does.
+
+HOTA needs a similarity in ``[0, 1]``: IoU for the ``iou`` rule, else
+``max(0, 1 - d / tau)`` with ``d`` the centre distance and ``tau`` the centre-distance
+threshold (``max(5, 0.5 * GT diagonal)`` by default), like TrackEval's Euclidean
+similarity (RECON for the centre rules).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from omnibench.camera.seam import wrapped_dx_array
+from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
+from omnibench.evaluation.detection import frame_slices
+from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
+from omnibench.evaluation.matching import MatchRule, match_frame
+
+
+@dataclass
+class TrackingCounts:
+    """Summable tracking state of one job.
+
+    Parameters
+    ----------
+    innovation_sum_px, innovation_pairs : float, int
+        Sum of ``|p_pred - p_det|`` and number of associations with a prediction.
+    wrong_associations, associations : int
+        Matching-error numerator and denominator.
+    position_sum_px, position_pairs : float, int
+        Sum of ``|p_est - GT centre|`` over matched (track, ground truth) pairs and their number.
+    position_sum_m, position_pairs_m : float, int
+        The same in metres, for pairs whose ground distance and camera scale are known.
+    clear : ClearCounts
+        CLEAR-MOT and identity counts.
+    hota : HotaCounts
+        HOTA per-threshold counts.
+    """
+
+    innovation_sum_px: float = 0.0
+    innovation_pairs: int = 0
+    wrong_associations: int = 0
+    associations: int = 0
+    position_sum_px: float = 0.0
+    position_pairs: int = 0
+    position_sum_m: float = 0.0
+    position_pairs_m: int = 0
+    clear: ClearCounts = field(default_factory=ClearCounts)
+    hota: HotaCounts = field(default_factory=HotaCounts)
+
+
+def innovation(tracks: pd.DataFrame, detections: pd.DataFrame, width: float | None) -> tuple[float, int]:
+    """Sum and count of ``|p_pred - p_det|`` over associations with a prediction (px)."""
+    assoc = tracks[(tracks["det"] >= 0) & tracks["pred_x"].notna()]
+    joined = assoc.merge(detections[["frame", "det", "cx", "cy"]], on=["frame", "det"], how="inner")
+    if joined.empty:
+        return 0.0, 0
+    dx = wrapped_dx_array(joined["pred_x"].to_numpy(float), joined["cx"].to_numpy(float), width)
+    dy = joined["pred_y"].to_numpy(float) - joined["cy"].to_numpy(float)
+    return float(np.hypot(dx, dy).sum()), len(joined)
+
+
+def matching_errors(tracks: pd.DataFrame, det_matches: pd.DataFrame) -> tuple[int, int]:
+    """Wrong associations and associations whose detection matched a ground-truth object."""
+    assoc = tracks.loc[tracks["det"] >= 0, ["frame", "track_id", "det"]]
+    joined = assoc.merge(det_matches[["frame", "det", "object", "status"]], on=["frame", "det"], how="inner")
+    joined = joined[joined["status"] == "tp"]
+    if joined.empty:
+        return 0, 0
+    per_pair = joined.groupby(["track_id", "object"]).size().rename("n").reset_index()
+    per_pair = per_pair.sort_values(["track_id", "n", "object"], ascending=[True, False, True], kind="stable")
+    majority = per_pair.drop_duplicates("track_id").set_index("track_id")["object"]
+    wrong = joined["object"].to_numpy() != majority.loc[joined["track_id"]].to_numpy()
+    return int(wrong.sum()), len(joined)
+
+
+def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
+                  rule: MatchRule, width: float | None, frames: tuple[int, int], metres_per_pixel=None) -> TrackingCounts:
+    """All tracking metrics of one job.
+
+    Parameters
+    ----------
+    gt : DataFrame
+        Ground-truth table of the scored frames, sorted by frame (``track_id`` needed).
+    tracks, detections : DataFrame
+        Track and detection records (``omnibench.records``).
+    det_matches : DataFrame
+        Detection match table (:func:`omnibench.evaluation.detection.match_detections`).
+    rule : MatchRule
+        Matching rule used between tracks and ground truth.
+    width : float or None
+        Image width when periodic.
+    frames : tuple of int
+        Half-open range of scored frames.
+    metres_per_pixel : callable, optional
+        ``metres_per_pixel(distance_m)`` of the camera geometry; None when uncalibrated.
+    """
+    tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
+    tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
+    out = TrackingCounts()
+    out.innovation_sum_px, out.innovation_pairs = innovation(tracks, detections, width)
+    out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
+
+    use_iou = rule.name == "iou"
+    acc = ClearAccumulator(iou_distances=use_iou)
+    hota_frames: list[HotaFrame] = []
+    g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
+    g_ids = gt["track_id"].to_numpy()
+    g_ignore = gt["ignore"].to_numpy(bool)
+    g_dist = gt["distance_m"].to_numpy(float)
+    t_boxes = tracks[["x", "y", "w", "h"]].to_numpy(float)
+    t_points = tracks[["est_x", "est_y"]].to_numpy(float)
+    t_ids = tracks["track_id"].to_numpy()
+    g_slices = frame_slices(gt["frame"].to_numpy())
+    t_slices = frame_slices(tracks["frame"].to_numpy())
+    empty = slice(0, 0)
+    for f in sorted(g_slices.keys() | t_slices.keys()):
+        gs, ts = g_slices.get(f, empty), t_slices.get(f, empty)
+        fm = match_frame(g_boxes[gs], g_ignore[gs], t_boxes[ts], t_points[ts], rule, width)
+        keep_g = ~g_ignore[gs]
+        keep_t = ~fm.removed
+        sc = fm.scores
+        valid = sc.valid[keep_g][:, keep_t]
+        if use_iou:
+            dist = np.where(valid, 1.0 - sc.iou[keep_g][:, keep_t], np.nan)
+            sim = sc.iou[keep_g][:, keep_t]
+        else:
+            dist = np.where(valid, sc.distance_px[keep_g][:, keep_t], np.nan)
+            sim = _point_similarity(sc.distance_px[keep_g][:, keep_t], g_boxes[gs][keep_g], rule)
+        gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
+        acc.update(f, gid, tid, dist)
+        hota_frames.append(HotaFrame(gid, tid, sim))
+        if len(fm.gt_rows):
+            d = sc.distance_px[fm.gt_rows, fm.pred_cols]
+            out.position_sum_px += float(d.sum())
+            out.position_pairs += len(d)
+            if metres_per_pixel is not None:
+                dm = g_dist[gs][fm.gt_rows]
+                for px, metres in zip(d, dm, strict=True):
+                    scale = metres_per_pixel(metres) if math.isfinite(metres) else None
+                    if scale is not None and math.isfinite(scale):
+                        out.position_sum_m += float(px * scale)
+                        out.position_pairs_m += 1
+    out.clear = acc.counts()
+    out.hota = hota_sequence(hota_frames)
+    return out
+
+
+def _point_similarity(distance: np.ndarray, gt_boxes: np.ndarray, rule: MatchRule) -> np.ndarray:
+    if rule.distance_threshold_px is not None:
+        tau = np.full((len(gt_boxes), 1), rule.distance_threshold_px)
+    else:
+        tau = np.maximum(5.0, 0.5 * np.hypot(gt_boxes[:, 2], gt_boxes[:, 3]))[:, None]
+    return np.clip(1.0 - distance / tau, 0.0, None)
