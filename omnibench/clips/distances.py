@@ -8,10 +8,10 @@ geometry is :func:`omnibench.camera.factory.geometry_for`.
 
 from __future__ import annotations
 
-import importlib
 import math
 from collections.abc import Mapping
 
+from omnibench.camera.factory import geometry_for
 from omnibench.clips.model import ClipInfo, GroundTruthObject
 
 
@@ -35,22 +35,13 @@ def with_ground_distances(info: ClipInfo, ground_truth: Mapping[int, tuple[Groun
     out = dict(ground_truth)
     if not any(o.distance_m is None for objs in ground_truth.values() for o in objs):
         return out
-    geometry = _geometry(info)
+    geometry = geometry_for(info, info.ref_size)
     if geometry is None:
         return out
     for frame, objs in ground_truth.items():
         if any(o.distance_m is None for o in objs):
             out[frame] = tuple(_with_distance(o, geometry) for o in objs)
     return out
-
-
-def _geometry(info: ClipInfo):
-    """The clip's ground model at its reference size, or None when uncalibrated (or not available)."""
-    try:
-        factory = importlib.import_module("omnibench.camera.factory")
-    except ModuleNotFoundError:
-        return None
-    return factory.geometry_for(info, info.ref_size)
 
 
 def _with_distance(obj: GroundTruthObject, geometry) -> GroundTruthObject:

@@ -63,6 +63,10 @@ class VideoSource:
     def __len__(self) -> int:
         return self._count
 
+    def __call__(self) -> Iterator[np.ndarray]:
+        """A fresh frame iterator from frame 0 (a source is a ``Clip.open_frames``)."""
+        return iter(self)
+
     @property
     def fps(self) -> float:
         """Frame rate stored in the container (0.0 when the container has none)."""
@@ -127,6 +131,10 @@ class ImageListSource:
 
     def __len__(self) -> int:
         return len(self.files)
+
+    def __call__(self) -> Iterator[np.ndarray]:
+        """A fresh frame iterator from frame 0 (a source is a ``Clip.open_frames``)."""
+        return iter(self)
 
     @property
     def fps(self) -> float:

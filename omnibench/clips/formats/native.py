@@ -62,7 +62,7 @@ _DECIMALS = 4  # box coordinates are stored to 1e-4 px
 
 def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
                  frames: str | Path, labels: str | Path | None = None, roi: str | Path | np.ndarray | None = None,
-                 parquet: bool | None = None) -> Path:
+                 frame_pattern: str | None = None, parquet: bool | None = None) -> Path:
     """Write a native annotation file (atomically).
 
     Parameters
@@ -79,6 +79,8 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
         Folder of CDnet-coded label PNGs (``000000.png`` = frame 0).
     roi : str, Path or ndarray, optional
         ROI image file, or a mask array written as ``<stem>.roi.png`` next to ``path``.
+    frame_pattern : str, optional
+        Glob or printf pattern selecting the frame images of an image folder.
     parquet : bool, optional
         Put the object rows in a Parquet sidecar; default: only above :data:`PARQUET_ROWS` rows.
 
@@ -105,7 +107,7 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
         "schema_version": SCHEMA_VERSION,
         "info": _info_to_json(info),
         "frames": relative_path(frames, base),
-        "frame_pattern": None,
+        "frame_pattern": frame_pattern,
         "labels": relative_path(labels, base) if labels is not None else None,
         "roi": relative_path(roi, base) if roi is not None else None,
     }

@@ -83,7 +83,7 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
     if last >= info.num_frames:
         raise OmnibenchError(f"{annotation} frame {last}",
                              f"annotated frame {last} (0-based) is beyond the {info.num_frames} frames of {source.path}")
-    return Clip(info=info, open_frames=source.__iter__, ground_truth=with_ground_distances(info, ground_truth),
+    return Clip(info=info, open_frames=source, ground_truth=with_ground_distances(info, ground_truth),
                 label_mask=label_mask, roi=roi)
 
 

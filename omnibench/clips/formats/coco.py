@@ -1,0 +1,255 @@
+"""COCO detection JSON for image sequences, read and write.
+
+A COCO file lists ``images`` (``id``, ``file_name``, ``width``, ``height``), ``categories``
+(``id``, ``name``) and ``annotations`` (``image_id``, ``category_id``, ``bbox = [x, y, w, h]``).
+For video (issue 5 "Formats"): the frame order comes from ``frame_id`` (and ``video_id``,
+COCO-VID style, with a ``videos`` list) when present, else from the number in the file
+name; track ids come from ``track_id`` or ``instance_id`` when present. ``iscrowd`` or
+``ignore`` marks do-not-care objects. Optional per-annotation keys the writer adds and the
+reader understands: ``visibility``, ``distance_m``, ``group_id``, ``subclass``.
+Category names go through the class map (default: common names such as ``car``, ``person``).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from omnibench import storage
+from omnibench.camera.seam import Box
+from omnibench.clips.classes import COMMON_LABELS, ClassMap
+from omnibench.clips.formats.options import ReadOptions, assemble_clip
+from omnibench.clips.groundtruth import GroundTruthBuilder
+from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.sources import ImageListSource
+from omnibench.errors import OmnibenchError
+
+_NUMBER = re.compile(r"(\d+)")
+
+
+def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
+    """Read a COCO detection file describing one image sequence.
+
+    Parameters
+    ----------
+    path : str or Path
+        The JSON file. Image ``file_name`` values are relative to ``options.frames``
+        when given, else to the JSON file's folder (or its ``images/`` subfolder).
+    options : ReadOptions, optional
+        ``clip_id`` selects the video (by name or id) of a multi-video file; ``fps``
+        (default 30, COCO has none), ``projection``, ``camera``, ``class_map``, ``exhaustive``.
+
+    Raises
+    ------
+    OmnibenchError
+        For malformed JSON (with line), missing keys, duplicate or missing frame
+        numbers, an annotation naming an unknown image or category, a bad ``bbox``, an
+        unknown class, a duplicate track id in one frame, or missing image files.
+    """
+    options = options or ReadOptions()
+    path = Path(path)
+    doc = _load(path)
+    images = _list(doc, "images", path)
+    annotations = _list(doc, "annotations", path)
+    categories = {c.get("id"): str(c.get("name")) for c in doc.get("categories") or [] if isinstance(c, dict)}
+    all_image_ids = {img.get("id") for img in images if isinstance(img, dict)}
+    images, video_name = _select_video(images, doc.get("videos") or [], options.clip_id, path)
+    ordered = _frame_order(images, path)
+    frame_of = {img["id"]: i for i, img in enumerate(ordered)}
+    sizes = {(int(img.get("width", 0)), int(img.get("height", 0))) for img in ordered}
+    if len(sizes) != 1 or min(next(iter(sizes))) <= 0:
+        raise OmnibenchError(f"{path}: images", f"images need one common positive width and height (got {sorted(sizes)})")
+    size = next(iter(sizes))
+    class_map = options.class_map or ClassMap(COMMON_LABELS, "COCO class map")
+    projection = options.projection or "perspective"
+    builder = GroundTruthBuilder(len(ordered), size[0] if projection in ("dual_fisheye", "equirect") else None)
+    any_id = False
+    for k, ann in enumerate(annotations):
+        if not isinstance(ann, dict):
+            raise OmnibenchError(f"{path}: annotations[{k}]", "an annotation must be an object")
+        if ann.get("image_id") not in frame_of:
+            if ann.get("image_id") in all_image_ids:
+                continue  # an image of another video in the file
+            raise OmnibenchError(f"{path}: annotations[{k}]", f"image_id {ann.get('image_id')!r} is not in images")
+        frame = frame_of[ann["image_id"]]
+        where = f"{path}: annotations[{k}] (frame {frame})"
+        obj = _object(ann, categories, class_map, where)
+        if obj is None:
+            continue
+        any_id = any_id or obj.track_id is not None
+        builder.add(frame, obj, where)
+    ground_truth = builder.build()
+    if any_id and any(o.track_id is None for objs in ground_truth.values() for o in objs):
+        raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other")
+    base = _image_base(path, ordered[0]["file_name"], options.frames)
+    source = ImageListSource([base / img["file_name"] for img in ordered], options.fps or 30.0, str(base))
+    info = ClipInfo(
+        clip_id=options.clip_id or video_name or path.stem, fps=source.fps, frame_size=size,
+        num_frames=len(ordered), projection=projection, camera=dict(options.camera),
+        exhaustive=True if options.exhaustive is None else options.exhaustive,
+        has_track_ids=any_id or not ground_truth, source=str(path),
+    )
+    return assemble_clip(info, source, path, ground_truth)
+
+
+def write_coco(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
+               image_files: Sequence[str] | None = None) -> Path:
+    """Write a COCO detection file (one video) for a clip's ground truth.
+
+    Parameters
+    ----------
+    path : str or Path
+        The JSON file.
+    info : ClipInfo
+        The clip.
+    ground_truth : mapping
+        Objects per 0-based frame.
+    image_files : sequence of str, optional
+        ``file_name`` of each frame, relative to the JSON file (default ``%06d.jpg``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    if image_files is not None and len(image_files) != info.num_frames:
+        raise OmnibenchError(str(path), f"{len(image_files)} image names for {info.num_frames} frames")
+    width, height = info.ref_size
+    names = list(image_files) if image_files is not None else [f"{i:06d}.jpg" for i in range(info.num_frames)]
+    images = [{"id": i + 1, "file_name": names[i], "width": width, "height": height, "frame_id": i, "video_id": 1}
+              for i in range(info.num_frames)]
+    category = {cls: i + 1 for i, cls in enumerate(CANONICAL_CLASSES)}
+    annotations = []
+    for frame in sorted(ground_truth):
+        for o in ground_truth[frame]:
+            b = o.box
+            ann: dict[str, Any] = {
+                "id": len(annotations) + 1, "image_id": frame + 1, "category_id": category[o.cls],
+                "bbox": [round(b.x, 3), round(b.y, 3), round(b.w, 3), round(b.h, 3)], "area": round(b.area, 3),
+                "iscrowd": 0,
+            }
+            if o.track_id is not None:
+                ann["track_id"] = o.track_id
+            if o.ignore:
+                ann["ignore"] = 1
+            if o.visibility != 1.0:
+                ann["visibility"] = o.visibility
+            if o.distance_m is not None:
+                ann["distance_m"] = o.distance_m
+            if o.group_id is not None:
+                ann["group_id"] = o.group_id
+            if o.subclass is not None:
+                ann["subclass"] = o.subclass
+            annotations.append(ann)
+    doc = {
+        "info": {"description": f"omnibench clip {info.clip_id}", "fps": info.fps},
+        "videos": [{"id": 1, "name": info.clip_id}],
+        "images": images,
+        "annotations": annotations,
+        "categories": [{"id": i, "name": cls} for cls, i in category.items()],
+    }
+    return storage.write_text(path, json.dumps(doc, separators=(",", ":")) + "\n")
+
+
+def _load(path: Path) -> dict:
+    if not path.is_file():
+        raise OmnibenchError(str(path), "COCO file not found")
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise OmnibenchError(f"{path}:{exc.lineno}", f"malformed JSON: {exc.msg} (column {exc.colno})") from None
+    except UnicodeDecodeError:
+        raise OmnibenchError(str(path), "not a text file") from None
+    if not isinstance(doc, dict):
+        raise OmnibenchError(str(path), "a COCO file must be a JSON object with images and annotations")
+    return doc
+
+
+def _list(doc: dict, key: str, path: Path) -> list:
+    v = doc.get(key)
+    if not isinstance(v, list):
+        raise OmnibenchError(f"{path}: {key}", "required list is missing")
+    return v
+
+
+def _select_video(images: list, videos: list, clip_id: str | None, path: Path) -> tuple[list, str | None]:
+    """The images of one video (all images when the file has at most one video)."""
+    video_ids = sorted({img.get("video_id") for img in images if isinstance(img, dict)} - {None}, key=str)
+    if len(video_ids) <= 1:
+        name = next((str(v.get("name")) for v in videos if isinstance(v, dict) and v.get("id") in video_ids), None)
+        return images, name
+    names = {v.get("id"): str(v.get("name")) for v in videos if isinstance(v, dict)}
+    if clip_id is None:
+        listed = ", ".join(names.get(v, str(v)) for v in video_ids)
+        raise OmnibenchError(str(path), f"the file holds {len(video_ids)} videos ({listed}): choose one by clip id")
+    chosen = [v for v in video_ids if names.get(v) == clip_id or str(v) == clip_id]
+    if not chosen:
+        raise OmnibenchError(str(path), f"no video named {clip_id!r} (videos: "
+                             f"{', '.join(names.get(v, str(v)) for v in video_ids)})")
+    return [img for img in images if img.get("video_id") == chosen[0]], names.get(chosen[0], str(chosen[0]))
+
+
+def _frame_order(images: list, path: Path) -> list[dict]:
+    """Images sorted by ``frame_id`` (or the number in ``file_name``), checked for gaps and duplicates."""
+    for k, img in enumerate(images):
+        if not isinstance(img, dict) or "id" not in img or not isinstance(img.get("file_name"), str):
+            raise OmnibenchError(f"{path}: images[{k}]", "an image needs an id and a file_name")
+    if not images:
+        raise OmnibenchError(f"{path}: images", "no images")
+    if all("frame_id" in img for img in images):
+        keyed = [(img["frame_id"], img) for img in images]
+        what = "frame_id"
+    else:
+        keyed = []
+        for k, img in enumerate(images):
+            digits = _NUMBER.findall(Path(img["file_name"]).stem)
+            if not digits:
+                raise OmnibenchError(f"{path}: images[{k}]", f"no frame_id and no number in file_name {img['file_name']!r}")
+            keyed.append((int(digits[-1]), img))
+        what = "file name number"
+    keyed.sort(key=lambda kv: kv[0])
+    for (a, _), (b, img) in zip(keyed, keyed[1:], strict=False):
+        if b == a:
+            raise OmnibenchError(f"{path}: image {img['file_name']}", f"{what} {b} appears twice")
+        if b != a + 1:
+            raise OmnibenchError(f"{path}: image {img['file_name']}", f"missing frames: {what} jumps from {a} to {b}")
+    return [img for _, img in keyed]
+
+
+def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> GroundTruthObject | None:
+    bbox = ann.get("bbox")
+    if not isinstance(bbox, list) or len(bbox) != 4 or not all(isinstance(v, int | float) and not isinstance(v, bool)
+                                                               for v in bbox):
+        raise OmnibenchError(where, f"bbox must be [x, y, w, h] numbers, got {bbox!r}")
+    cat = ann.get("category_id")
+    if cat not in categories:
+        raise OmnibenchError(where, f"category_id {cat!r} is not in categories")
+    cls = class_map.canonical(categories[cat], where)
+    if cls is None:
+        return None
+    track = ann.get("track_id", ann.get("instance_id"))
+    distance = ann.get("distance_m")
+    try:
+        return GroundTruthObject(
+            track_id=None if track is None else int(track), cls=cls, box=Box(*(float(v) for v in bbox)),
+            distance_m=None if distance is None else float(distance),
+            visibility=float(ann.get("visibility", 1.0)),
+            group_id=None if ann.get("group_id") is None else int(ann["group_id"]),
+            ignore=bool(ann.get("iscrowd", 0) or ann.get("ignore", 0)),
+            subclass=None if ann.get("subclass") is None else str(ann["subclass"]),
+        )
+    except (TypeError, ValueError) as exc:
+        raise OmnibenchError(where, f"bad value: {exc}") from None
+
+
+def _image_base(path: Path, first_name: str, frames: Path | None) -> Path:
+    if frames is not None:
+        return Path(frames)
+    for base in (path.parent, path.parent / "images"):
+        if (base / first_name).is_file():
+            return base
+    raise OmnibenchError(f"{path.parent / first_name} frame 0", "frame image not found (beside the COCO file or in "
+                         "images/; give frames in a manifest)")

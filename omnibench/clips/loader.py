@@ -1,0 +1,243 @@
+"""Open a clip from any supported format, or from a clip manifest.
+
+:func:`open_clip` auto-detects the format of a path (issue 5 "Formats"):
+
+* ``*.omnibench.json``, or a folder holding ``clip.omnibench.json`` -> ``native``;
+* a folder with ``input/`` and ``groundtruth/`` -> ``cdnet``;
+* a folder with ``gt/gt.txt`` or ``seqinfo.ini``, or a ``.txt`` file -> ``mot``;
+* a ``.json`` file with ``images`` and ``annotations`` -> ``coco``;
+* an ``.xml`` file -> ``cvat``;
+* a ``.yaml`` / ``.yml`` file -> a clip manifest (:func:`open_manifest`).
+
+A manifest (``annotations/*.yaml``, schema :class:`Manifest`) says what the files do not:
+format, class map, projection, camera height, exhaustive flag, and where the data is under
+the data root ``${OMNIBENCH_DATA}``; when the data root is unset or the data is missing,
+the error says where the data comes from.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from typing import Any, Literal
+
+import pydantic
+import yaml
+from pydantic import BaseModel, ConfigDict, Field
+
+from omnibench.clips.classes import ClassMap
+from omnibench.clips.formats.cdnet import is_cdnet_folder, read_cdnet
+from omnibench.clips.formats.coco import read_coco
+from omnibench.clips.formats.cvat import read_cvat
+from omnibench.clips.formats.mot import read_mot
+from omnibench.clips.formats.native import SUFFIX, read_native
+from omnibench.clips.formats.options import ReadOptions
+from omnibench.clips.model import Clip
+from omnibench.errors import OmnibenchError
+
+FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat")
+DATA_ROOT_VARIABLE = "OMNIBENCH_DATA"
+_VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
+
+
+class Manifest(BaseModel):
+    """A clip manifest: one real dataset clip and the facts its files do not carry.
+
+    Parameters
+    ----------
+    manifest_version : int
+        Schema version (1).
+    id : str
+        Clip id.
+    description : str
+        What the clip shows.
+    data_source : str
+        Where the data comes from (shown when the data is missing).
+    format : {"native", "mot", "cdnet", "coco", "cvat"}
+        Annotation format.
+    path : str
+        Dataset folder or annotation file, usually under ``${OMNIBENCH_DATA}``; relative
+        paths are taken from the manifest's folder.
+    annotation : str or None
+        Annotation file inside ``path`` (when ``path`` is a folder and the format's
+        default file is not the one).
+    frames : str or None
+        Video file or image folder inside ``path``, when the format cannot find it.
+    frame_pattern : str or None
+        Glob or printf pattern of frame images.
+    fps : float or None
+        Frame rate, when the data has none (image sequences) or it must be overridden.
+    projection : {"dual_fisheye", "equirect", "perspective"}
+        Geometry of the frames.
+    frame_size : list of int or None
+        Expected ``[width, height]`` (checked on opening).
+    camera : dict
+        Camera block (``height_m`` when known, lens calibration); empty when unknown.
+    class_map : dict
+        Dataset label -> canonical class (null = not an object).
+    exhaustive : bool
+        Whether every mover is annotated (false-positive metrics only then).
+    min_object_area_px : int
+        CDnet: smallest motion component kept as an object.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+    manifest_version: Literal[1] = 1
+    id: str
+    description: str = ""
+    data_source: str
+    format: Literal["native", "mot", "cdnet", "coco", "cvat"]
+    path: str
+    annotation: str | None = None
+    frames: str | None = None
+    frame_pattern: str | None = None
+    fps: float | None = Field(default=None, gt=0)
+    projection: Literal["dual_fisheye", "equirect", "perspective"]
+    frame_size: list[int] | None = Field(default=None, min_length=2, max_length=2)
+    camera: dict[str, Any] = Field(default_factory=dict)
+    class_map: dict[str, str | None] = Field(default_factory=dict)
+    exhaustive: bool
+    min_object_area_px: int = Field(default=25, ge=1)
+
+
+def open_clip(path: str | Path, format: str | None = None, clip_id: str | None = None,
+              options: ReadOptions | None = None) -> Clip:
+    """Open a clip, detecting its format when ``format`` is None.
+
+    Parameters
+    ----------
+    path : str or Path
+        Annotation file, dataset folder, or manifest YAML.
+    format : str, optional
+        One of :data:`FORMATS` (or ``manifest``).
+    clip_id : str, optional
+        Clip name (selects the video in a multi-video COCO file).
+    options : ReadOptions, optional
+        Further facts for foreign formats (``clip_id`` overrides its ``clip_id``).
+
+    Raises
+    ------
+    OmnibenchError
+        For a missing path, an undetectable or unknown format, or any reader error.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise OmnibenchError(str(path), "clip not found")
+    fmt = format or detect_format(path)
+    if fmt == "manifest":
+        return open_manifest(path)
+    if fmt not in FORMATS:
+        raise OmnibenchError(str(path), f"unknown format {fmt!r} (choose from {', '.join(FORMATS)})")
+    options = options or ReadOptions()
+    if clip_id is not None:
+        options = ReadOptions(**{**options.__dict__, "clip_id": clip_id})
+    return _read(fmt, path, options)
+
+
+def detect_format(path: Path) -> str:
+    """The format of ``path`` (see the module docstring), or an error saying what was looked for."""
+    name = path.name.lower()
+    if path.is_dir():
+        if (path / "clip.omnibench.json").is_file():
+            return "native"
+        if is_cdnet_folder(path):
+            return "cdnet"
+        if (path / "gt" / "gt.txt").is_file() or (path / "seqinfo.ini").is_file():
+            return "mot"
+        raise OmnibenchError(str(path), "cannot tell the format of this folder (no clip.omnibench.json, "
+                             "input/ + groundtruth/, or gt/gt.txt); give --format")
+    if name.endswith(SUFFIX):
+        return "native"
+    if name.endswith((".yaml", ".yml")):
+        return "manifest"
+    if name.endswith(".txt"):
+        return "mot"
+    if name.endswith(".xml"):
+        return "cvat"
+    if name.endswith(".json"):
+        with path.open("rb") as fh:
+            head = fh.read(4096)
+        return "native" if b'"omnibench-clip"' in head else "coco"
+    raise OmnibenchError(str(path), "cannot tell the format of this file; give --format "
+                         f"({', '.join(FORMATS)})")
+
+
+def load_manifest(path: str | Path) -> tuple[Manifest, Path]:
+    """Read and validate a manifest; return it with its data path resolved.
+
+    Raises
+    ------
+    OmnibenchError
+        For a missing file, YAML syntax error (with line), unknown or missing key,
+        bad value, unset data root or missing data (saying where the data comes from).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise OmnibenchError(str(path), "manifest not found")
+    try:
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {getattr(exc, 'problem', None) or exc}") from None
+    if not isinstance(raw, dict):
+        raise OmnibenchError(str(path), "a manifest must be a mapping (format, path, class_map, ...)")
+    try:
+        manifest = Manifest.model_validate(raw)
+    except pydantic.ValidationError as exc:
+        err = exc.errors()[0]
+        key = ".".join(str(p) for p in err["loc"])
+        msg = "unknown key" if err["type"] == "extra_forbidden" else (
+            "required key is missing" if err["type"] == "missing" else f"{err['msg']} (got {err.get('input')!r})")
+        raise OmnibenchError(f"{path}: {key}", msg) from None
+    data = _resolve_data_path(manifest, path)
+    return manifest, data
+
+
+def open_manifest(path: str | Path) -> Clip:
+    """Open the clip a manifest describes (see :class:`Manifest`)."""
+    path = Path(path)
+    manifest, data = load_manifest(path)
+    target = data / manifest.annotation if manifest.annotation else data
+    options = ReadOptions(
+        clip_id=manifest.id, frames=data / manifest.frames if manifest.frames else None,
+        frame_pattern=manifest.frame_pattern, fps=manifest.fps, projection=manifest.projection,
+        camera=manifest.camera, class_map=ClassMap(manifest.class_map, f"{path}: class_map"),
+        exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
+    )
+    clip = _read(manifest.format, target, options)
+    if manifest.frame_size and tuple(manifest.frame_size) != tuple(clip.info.frame_size):
+        raise OmnibenchError(f"{path}: frame_size", f"the manifest says {manifest.frame_size[0]}x"
+                             f"{manifest.frame_size[1]}, the frames are {clip.info.frame_size[0]}x{clip.info.frame_size[1]}")
+    return clip
+
+
+def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:
+    if fmt == "native":
+        return read_native(path / "clip.omnibench.json" if path.is_dir() else path)
+    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat}
+    return readers[fmt](path, options)
+
+
+def _resolve_data_path(manifest: Manifest, manifest_path: Path) -> Path:
+    names = [m.group(1) for m in _VAR.finditer(manifest.path)]
+
+    def repl(m: re.Match) -> str:
+        value = os.environ.get(m.group(1))
+        if not value:
+            if m.group(2) is not None:
+                return m.group(2)
+            raise OmnibenchError(f"{manifest_path}: path", f"the data root {m.group(1)} is not set; this clip is "
+                                 f"{manifest.data_source}; set {m.group(1)} to the folder that holds it "
+                                 f"({manifest.path})")
+        return value
+
+    resolved = Path(_VAR.sub(repl, manifest.path)).expanduser()
+    if not resolved.is_absolute():
+        resolved = manifest_path.parent / resolved
+    if not resolved.exists():
+        via = f" (from {', '.join(sorted(set(names)))})" if names else ""
+        raise OmnibenchError(f"{manifest_path}: path", f"data not found at {resolved}{via}; this clip is "
+                             f"{manifest.data_source}")
+    return resolved
