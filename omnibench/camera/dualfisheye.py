@@ -184,13 +184,22 @@ def _fixed_point(map_x: np.ndarray, map_y: np.ndarray) -> tuple[np.ndarray, np.n
     return map1, map2
 
 
-def _lens_map(d: np.ndarray, lens: LensCalibration, rear: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Source coordinates of ``d`` in one lens, :data:`_OUTSIDE` where that lens does not image it."""
+def _lens_map(
+    d: np.ndarray, lens: LensCalibration, other: LensCalibration, rear: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Source coordinates of ``d`` in one lens, :data:`_OUTSIDE` where that lens does not image it.
+
+    A lens does not image ``d`` past its ``theta_max_deg``, nor where the source point
+    would lie in the other lens's image circle (same rule as :func:`fisheye_to_direction`).
+    Returns ``x, y, theta, imaged``.
+    """
     x, y, theta = direction_to_lens_pixel(d, lens, rear)
-    outside = theta > math.radians(lens.theta_max_deg)
-    x[outside] = _OUTSIDE
-    y[outside] = _OUTSIDE
-    return x, y, theta
+    own = np.hypot(x - lens.cx, y - lens.cy) / lens.max_radius_px
+    foreign = np.hypot(x - other.cx, y - other.cy) / other.max_radius_px
+    imaged = (theta <= math.radians(lens.theta_max_deg)) & (own <= foreign)
+    x[~imaged] = _OUTSIDE
+    y[~imaged] = _OUTSIDE
+    return x, y, theta, imaged
 
 
 @lru_cache(maxsize=_MAP_CACHE_SIZE)
@@ -205,14 +214,16 @@ def _forward_maps(
     if rotation is not None:
         d = d @ rotation.T
     d = d.astype(np.float32)
-    xf, yf, theta_f = _lens_map(d, calib.front, rear=False)
-    xr, yr, theta_r = _lens_map(d, calib.rear, rear=True)
-    use_front = theta_f <= theta_r
+    xf, yf, theta_f, imaged_f = _lens_map(d, calib.front, calib.rear, rear=False)
+    xr, yr, theta_r, imaged_r = _lens_map(d, calib.rear, calib.front, rear=True)
+    # hard seam at 90°; a direction only one lens images goes to that lens
+    use_front = imaged_f & ((theta_f <= theta_r) | ~imaged_r)
     hard_x, hard_y = np.where(use_front, xf, xr), np.where(use_front, yf, yr)
     hard = _fixed_point(hard_x, hard_y)
     if blend_deg <= 0.0:
         return _ForwardMaps(hard)
-    weight_front = np.clip(0.5 + (theta_r - theta_f) / (2.0 * math.radians(blend_deg)), 0.0, 1.0)
+    ramp = np.clip(0.5 + (theta_r - theta_f) / (2.0 * math.radians(blend_deg)), 0.0, 1.0)
+    weight_front = np.where(imaged_f & imaged_r, ramp, use_front.astype(ramp.dtype))
     in_front = weight_front > 0.0
     in_rear = weight_front < 1.0
     front = _fixed_point(np.where(in_front, xf, hard_x), np.where(in_front, yf, hard_y))

@@ -73,13 +73,16 @@ class GroundGeometry:
             For a scalar ``v``: metres, or None at/above the horizon. For an array:
             float64 metres with ``inf`` at/above the horizon.
         """
-        beta = self.depression(v)
-        with np.errstate(divide="ignore"):
-            d = np.where(beta > 0, self.height_m / np.tan(np.where(beta > 0, beta, 1.0)), np.inf)
+        d = self._distances(v)
         if np.ndim(v) == 0:
             value = float(d)
             return None if math.isinf(value) else value
         return d
+
+    def _distances(self, v: np.ndarray | float) -> np.ndarray:
+        """:meth:`distance_at_row` as an array, ``inf`` at/above the horizon."""
+        beta = self.depression(v)
+        return np.where(beta > 0, self.height_m / np.tan(np.where(beta > 0, beta, 1.0)), np.inf)
 
     def pixel_to_ground(self, u: np.ndarray | float, v: np.ndarray | float):
         """Ground point ``(X, Z)`` (metres) seen at ERP pixel ``(u, v)``.
@@ -91,7 +94,7 @@ class GroundGeometry:
             float64 arrays with NaN at/above the horizon.
         """
         lon, _ = erp_to_lonlat(u, v, self.erp_size)
-        d = self.distance_at_row(np.asarray(v, dtype=np.float64))
+        d = self._distances(v)
         d = np.where(np.isinf(d), np.nan, d)
         x, z = d * np.sin(lon), d * np.cos(lon)
         if np.ndim(u) == 0 and np.ndim(v) == 0:
@@ -128,8 +131,7 @@ class GroundGeometry:
         d = np.asarray(distance_m, dtype=np.float64)
         if np.any(~(d > 0)):
             raise OmnibenchError("distance_m", "ground distances must be positive")
-        farther = self.distance_at_row(np.atleast_1d(self.row_of_distance(d) - 1.0)).reshape(d.shape)
-        out = farther - d
+        out = self._distances(self.row_of_distance(d) - 1.0) - d
         return float(out) if out.ndim == 0 else out
 
     def range_ring_rows(self, distances) -> np.ndarray:

@@ -88,7 +88,9 @@ def wrap_x(x: float, width: float) -> float:
 def wrapped_dx(a: float, b: float, width: float | None) -> float:
     """Signed difference ``a - b`` taken the short way round a period ``width``.
 
-    The result lies in ``[-width/2, width/2)``; with ``width`` None it is ``a - b``.
+    The result lies in ``[-width/2, width/2)`` (``width/2`` itself only through float
+    rounding), so ``|wrapped_dx(a, b)| == |wrapped_dx(b, a)| <= width/2``; with ``width``
+    None it is ``a - b``.
     """
     d = a - b
     if width is None:
@@ -129,33 +131,35 @@ def iou(a: Box, b: Box, width: float | None) -> float:
 
 
 def iou_matrix(gt: Sequence[Box], pred: Sequence[Box], width: float | None) -> np.ndarray:
-    """IoU of every ground-truth box (rows) with every predicted box (columns)."""
-    return _pairwise(gt, pred, width, iou)
-
-
-def centre_distance_matrix(gt: Sequence[Box], pred: Sequence[Box], width: float | None) -> np.ndarray:
-    """Centre distances (px) of every ground-truth box (rows) to every prediction (columns)."""
-    return _pairwise(gt, pred, width, centre_distance)
-
-
-def _pairwise(gt: Sequence[Box], pred: Sequence[Box], width: float | None, fn) -> np.ndarray:
+    """IoU of every ground-truth box (rows) with every predicted box (columns), seam-aware."""
     if not gt or not pred:
         return np.zeros((len(gt), len(pred)), dtype=float)
-    g = np.array([b.as_tuple() for b in gt], dtype=float)[:, None, :]
-    p = np.array([b.as_tuple() for b in pred], dtype=float)[None, :, :]
-    gcx, gcy = g[..., 0] + g[..., 2] / 2, g[..., 1] + g[..., 3] / 2
-    pcx, pcy = p[..., 0] + p[..., 2] / 2, p[..., 1] + p[..., 3] / 2
-    dx = wrapped_dx_array(pcx, gcx, width)
-    if fn is centre_distance:
-        return np.hypot(dx, pcy - gcy)
-    px = gcx + dx - p[..., 2] / 2  # predicted left edge, aligned to the ground truth
+    g, p, dx = _aligned_pairs(gt, pred, width)
+    px = g[..., 0] + g[..., 2] / 2 + dx - p[..., 2] / 2  # predicted left edge, aligned to the ground truth
     ix = np.clip(np.minimum(g[..., 0] + g[..., 2], px + p[..., 2]) - np.maximum(g[..., 0], px), 0, None)
     iy = np.clip(np.minimum(g[..., 1] + g[..., 3], p[..., 1] + p[..., 3]) - np.maximum(g[..., 1], p[..., 1]), 0, None)
     inter = ix * iy
     union = g[..., 2] * g[..., 3] + p[..., 2] * p[..., 3] - inter
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(union > 0, inter / union, 0.0)
-    return out
+        return np.where(union > 0, inter / union, 0.0)
+
+
+def centre_distance_matrix(gt: Sequence[Box], pred: Sequence[Box], width: float | None) -> np.ndarray:
+    """Centre distances (px) of every ground-truth box (rows) to every prediction (columns), seam-aware."""
+    if not gt or not pred:
+        return np.zeros((len(gt), len(pred)), dtype=float)
+    g, p, dx = _aligned_pairs(gt, pred, width)
+    return np.hypot(dx, (p[..., 1] + p[..., 3] / 2) - (g[..., 1] + g[..., 3] / 2))
+
+
+def _aligned_pairs(
+    gt: Sequence[Box], pred: Sequence[Box], width: float | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Box arrays ``(n, 1, 4)`` and ``(1, m, 4)`` and the wrapped centre x offsets pred − gt ``(n, m)``."""
+    g = np.array([b.as_tuple() for b in gt], dtype=float)[:, None, :]
+    p = np.array([b.as_tuple() for b in pred], dtype=float)[None, :, :]
+    dx = wrapped_dx_array(p[..., 0] + p[..., 2] / 2, g[..., 0] + g[..., 2] / 2, width)
+    return g, p, dx
 
 
 def centre_in_box(point: tuple[float, float], box: Box, width: float | None) -> bool:
