@@ -50,7 +50,7 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
     path : str or Path
         The folder (``input/``, ``groundtruth/``, ``ROI.bmp``, ``temporalROI.txt``).
     options : ReadOptions, optional
-        ``class_map`` must say what the motion label ``255`` is (default ``other``);
+        ``class_map`` says what the motion label ``255`` is (default ``other``; null = no objects);
         ``fps`` (CDnet folders do not record it; default 30, used only for time axes);
         ``min_object_area_px``; ``projection`` (default perspective) and ``camera``.
 
@@ -76,8 +76,8 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
     labels = LabelFolder(labels_folder, size, num_frames, LABEL_PATTERN, first_number=1)
     roi = _roi(folder / "ROI.bmp", size)
     evaluated = _temporal_roi(folder / "temporalROI.txt", num_frames)
-    class_map = options.class_map or ClassMap({}, "CDnet class map")
-    cls = class_map.canonical(str(MOTION), f"{folder}: class map (motion label {MOTION})") or "other"
+    class_map = options.class_map or ClassMap({str(MOTION): "other"}, "CDnet class map")
+    cls = class_map.canonical(str(MOTION), f"{folder}: class map (motion label {MOTION})")
     info = ClipInfo(
         clip_id=options.clip_id or folder.name, fps=float(source.fps), frame_size=size, num_frames=num_frames,
         projection=options.projection or "perspective", camera=dict(options.camera), evaluated_frames=evaluated,
@@ -86,7 +86,7 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
     )
     builder = GroundTruthBuilder(num_frames, size[0] if info.periodic else None)
     start, stop = info.scored_range
-    for i in range(start, stop):
+    for i in range(start, stop) if cls is not None else ():
         for box in motion_boxes(labels(i), options.min_object_area_px):
             builder.add(i, GroundTruthObject(None, cls, box), f"{labels.path_of(i)} frame {i}")
     return assemble_clip(info, source, folder, builder.build(), label_mask=labels, roi=roi)

@@ -1,0 +1,103 @@
+"""Convert a clip's annotation to another format (``omnibench clips convert``).
+
+The frames are never re-encoded or copied: the written annotation points at the source's
+video or image folder (native, MOT) or names its images (COCO). What each format cannot
+hold is lost, by design: MOT and CVAT keep boxes, ids, classes and ignore flags (MOT also
+visibility), COCO keeps every object field, CVAT requires track ids. CDnet label masks are
+rewritten as native ``labels/%06d.png`` (frame 0 = ``000000.png``) when converting to
+native; no writer is provided for the CDnet layout itself.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+
+from omnibench import storage
+from omnibench.clips.formats.coco import write_coco
+from omnibench.clips.formats.cvat import write_cvat
+from omnibench.clips.formats.mot import write_mot
+from omnibench.clips.formats.native import SUFFIX, write_native
+from omnibench.clips.formats.options import relative_path
+from omnibench.clips.model import Clip
+from omnibench.clips.sources import ImageFolderSource, ImageListSource, VideoSource
+from omnibench.errors import OmnibenchError
+
+TARGETS: tuple[str, ...] = ("native", "mot", "coco", "cvat")
+
+
+def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
+    """Write ``clip``'s annotation as format ``to`` at ``dst``.
+
+    Parameters
+    ----------
+    clip : Clip
+        A clip opened by :func:`omnibench.clips.loader.open_clip` (its frame source must
+        be a :mod:`omnibench.clips.sources` source).
+    dst : str or Path
+        native: the ``.omnibench.json`` file (or a folder, then ``clip.omnibench.json``);
+        mot: the sequence folder; coco: the ``.json`` file; cvat: the ``.xml`` file.
+    to : {"native", "mot", "coco", "cvat"}
+        Target format.
+
+    Returns
+    -------
+    Path
+        The main file written.
+
+    Raises
+    ------
+    OmnibenchError
+        For an unknown target, a clip without a file-backed frame source, COCO from a
+        video (COCO needs image files), or CVAT without track ids.
+    """
+    dst = Path(dst)
+    source = clip.open_frames
+    if not isinstance(source, VideoSource | ImageListSource):
+        raise OmnibenchError(str(dst), "the clip's frames are not a file-backed source; cannot point at them")
+    if to == "native":
+        return _to_native(clip, source, dst)
+    if to == "mot":
+        return write_mot(dst, clip.info, clip.ground_truth, frames=Path(source.path).resolve())
+    if to == "coco":
+        if isinstance(source, VideoSource):
+            raise OmnibenchError(str(dst), f"COCO names image files, but the frames are a video ({source.path}); "
+                                 "convert to native, mot or cvat instead")
+        names = [relative_path(f.resolve(), dst.parent.resolve()) for f in source.files]
+        return write_coco(dst, clip.info, clip.ground_truth, image_files=names)
+    if to == "cvat":
+        return write_cvat(dst, clip.info, clip.ground_truth)
+    raise OmnibenchError(str(dst), f"unknown target format {to!r} (choose from {', '.join(TARGETS)})")
+
+
+def _to_native(clip: Clip, source: VideoSource | ImageListSource, dst: Path) -> Path:
+    path = dst if dst.name.endswith(".json") else dst / "clip.omnibench.json"
+    if not path.name.endswith(SUFFIX):
+        raise OmnibenchError(str(dst), f"a native annotation file must end in {SUFFIX}")
+    frames, pattern = _frames_reference(source)
+    labels = None
+    if clip.label_mask is not None:
+        labels = path.parent / "labels"
+        for i in range(clip.info.num_frames):
+            ok, png = cv2.imencode(".png", clip.label_mask(i))
+            if not ok:
+                raise OmnibenchError(f"{labels} frame {i}", "cannot encode the label mask as PNG")
+            storage.write_bytes(labels / f"{i:06d}.png", png.tobytes())
+    return write_native(path, clip.info, clip.ground_truth, frames=frames, labels=labels, roi=clip.roi,
+                        frame_pattern=pattern)
+
+
+def _frames_reference(source: VideoSource | ImageListSource) -> tuple[Path, str | None]:
+    """The video file, or the image folder and pattern, that reproduce ``source``'s frame order."""
+    if isinstance(source, VideoSource):
+        return source.path.resolve(), None
+    if isinstance(source, ImageFolderSource):
+        return source.path.resolve(), source.pattern
+    folders = {f.parent.resolve() for f in source.files}
+    if len(folders) == 1:
+        folder = folders.pop()
+        if [f.resolve() for f in ImageFolderSource(folder).files] == [f.resolve() for f in source.files]:
+            return folder, None
+    raise OmnibenchError(str(source.path), "the frame images are not exactly the numbered images of one folder; "
+                         "the native format cannot list them one by one")
