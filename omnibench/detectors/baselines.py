@@ -267,6 +267,9 @@ class CntDetector(SubtractorDetector):
 class GsocDetector(SubtractorDetector):
     """OpenCV bgsegm GSOC (sample-based, Google Summer of Code 2017) without motion compensation.
 
+    Runs on one thread: its parallel loop draws from per-thread RNGs, so with several
+    threads two runs on the same frames differ.
+
     Parameters
     ----------
     n_samples : int
@@ -282,6 +285,7 @@ class GsocDetector(SubtractorDetector):
     """
 
     display_name = "GSOC (OpenCV bgsegm)"
+    single_threaded = True
 
     def __init__(
         self,
@@ -317,6 +321,8 @@ class GsocDetector(SubtractorDetector):
 class LsbpDetector(SubtractorDetector):
     """OpenCV bgsegm LSBP (Guo et al. 2016, local SVD binary patterns) without motion compensation.
 
+    Runs on one thread (per-thread RNGs, as GSOC).
+
     Parameters
     ----------
     n_samples : int
@@ -332,6 +338,7 @@ class LsbpDetector(SubtractorDetector):
     """
 
     display_name = "LSBP (OpenCV bgsegm)"
+    single_threaded = True
 
     def __init__(
         self,

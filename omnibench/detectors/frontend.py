@@ -137,10 +137,11 @@ class FrontEnd:
 
 
 def _erp_converter(info: ClipInfo, erp_size: tuple[int, int]):
-    """The camera package's dual-fisheye -> ERP converter for a clip (spec §4.2)."""
-    from omnibench.camera.calibration import DualFisheyeCalibration
-    from omnibench.camera.dualfisheye import ErpConverter
+    """The camera package's dual-fisheye -> ERP converter for a clip (spec §4.2).
 
-    lens = info.camera.get("lens") if info.camera else None
-    calib = DualFisheyeCalibration.from_mapping(lens) if lens else DualFisheyeCalibration.default(info.frame_size)
-    return ErpConverter(calib, erp_size)
+    Lens calibration from ``info.camera["lens"]`` (the THETA default layout when absent)
+    and the zenith rotation, both read by :func:`omnibench.camera.factory.converter_for`.
+    """
+    from omnibench.camera.factory import converter_for
+
+    return converter_for(info, erp_size)

@@ -28,6 +28,9 @@ class SubtractorDetector(PipelineDetector):
         Passed to ``apply``; None = the subtractor's automatic rate (``-1``).
     """
 
+    #: Sample-based subtractors draw from per-thread RNGs: run them on one thread.
+    single_threaded: bool = False
+
     def __init__(self, *, learning_rate: float | None = None, **common) -> None:
         super().__init__(**common)
         self.learning_rate = -1.0 if learning_rate is None else float(learning_rate)
@@ -44,4 +47,11 @@ class SubtractorDetector(PipelineDetector):
 
     def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int]:
         """The subtractor's mask of this frame."""
-        return self._subtractor.apply(image, learningRate=self.learning_rate), frame_index
+        if not self.single_threaded:
+            return self._subtractor.apply(image, learningRate=self.learning_rate), frame_index
+        threads = cv2.getNumThreads()
+        cv2.setNumThreads(1)
+        try:
+            return self._subtractor.apply(image, learningRate=self.learning_rate), frame_index
+        finally:
+            cv2.setNumThreads(threads)
