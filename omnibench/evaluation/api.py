@@ -178,9 +178,8 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     track_rows = pd.DataFrame()
     if tracker_label is not None and tracks is not None:
         if info.has_track_ids:
-            geometry = geometry_at(info, image_size)
-            scale = getattr(geometry, "metres_per_pixel", None) if geometry is not None else None
-            tracking = track_metrics(gt, tracks, detections, det_m, rule, width, frames, metres_per_pixel=scale)
+            tracking = track_metrics(gt, tracks, detections, det_m, rule, width, frames,
+                                     geometry=geometry_at(info, image_size))
         else:
             notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
         track_rows = _track_rows(tracks, det_m, frames)

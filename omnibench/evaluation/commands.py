@@ -1,9 +1,122 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``)."""
+"""CLI commands of this package (registered on the main app by ``omnibench.cli``).
+
+``omnibench evaluate --gt GT --pred PRED`` scores a MOTChallenge result file against
+annotations without a config: detection rate and localisation always, the
+false-positive rate only when the annotation is exhaustive (otherwise it says why not),
+CLEAR-MOT, IDF1 and HOTA when both sides carry identities.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import re
+from typing import Annotated, Literal
+
 import typer
+
+from omnibench.errors import OmnibenchError
+
+Matching = Literal["centre_in_box", "centre_distance", "iou"]
+ProjectionName = Literal["dual_fisheye", "equirect", "perspective"]
 
 
 def register(app: typer.Typer) -> None:
     """Add this package's commands to ``app``."""
+    app.command("evaluate")(evaluate)
+
+
+def evaluate(
+    gt: Annotated[str, typer.Option("--gt", help="Ground truth: a clip manifest, a MOT gt.txt or sequence folder, "
+                                                 "or any clip omnibench reads.")],
+    pred: Annotated[str, typer.Option("--pred", help="MOTChallenge result file (frame,id,x,y,w,h,conf,...).")],
+    format: Annotated[str | None, typer.Option("--format", help="Ground-truth format (native, mot, cdnet, coco, "
+                                                               "cvat, manifest); auto-detected when omitted.")] = None,
+    size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
+                                                           "without its frames.")] = None,
+    projection: Annotated[ProjectionName | None, typer.Option("--projection", help="Frame geometry "
+                                                             "(equirect = x wraps at the width).")] = None,
+    fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (with --size; default 30).")] = None,
+    exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
+                                                    help="Whether every mover is annotated (default: what the "
+                                                         "annotation says).")] = None,
+    matching: Annotated[Matching, typer.Option("--matching", help="Matching rule.")] = "iou",
+    warmup: Annotated[int, typer.Option("--warmup", min=0, help="Leading frames not scored.")] = 0,
+    output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
+) -> None:
+    """Score a result file against annotations (no config needed)."""
+    from omnibench.config import EvaluationSettings
+    from omnibench.evaluation.api import combine, evaluate_job
+    from omnibench.evaluation.files import prediction_tables
+
+    clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
+    settings = EvaluationSettings(matching=matching, warmup_frames=warmup, timing_warmup_frames=0)
+    image_size = clip.info.ref_size
+    dets, tracks, timings = prediction_tables(pred, image_size, clip.info.periodic)
+    job = evaluate_job(clip, dets, tracks, timings, image_size=image_size, periodic=clip.info.periodic,
+                       settings=settings, pixel=None, detector_label="pred",
+                       tracker_label=None if tracks is None else "tracks")
+    run = combine([job], settings)
+    if output:
+        run.save(output)
+    for line in summary_lines(run):
+        typer.echo(line)
+
+
+def _ground_truth(gt: str, format: str | None, size: str | None, projection: str | None, fps: float | None,
+                  exhaustive: bool | None):
+    from omnibench.clips.formats.options import ReadOptions
+    from omnibench.clips.loader import open_clip
+    from omnibench.evaluation.files import annotations_only_clip
+
+    if size is not None:
+        m = re.fullmatch(r"(\d+)x(\d+)", size)
+        if not m:
+            raise OmnibenchError("--size", f"expected WxH such as 1280x720, got {size!r}")
+        if format not in (None, "mot"):
+            raise OmnibenchError("--size", "reading annotations without frames works for MOT text files only")
+        return annotations_only_clip(gt, size=(int(m.group(1)), int(m.group(2))),
+                                     projection=projection or "perspective", fps=fps or 30.0,
+                                     exhaustive=True if exhaustive is None else exhaustive)
+    options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive)
+    clip = open_clip(gt, format=format, options=options)
+    if exhaustive is not None and clip.info.exhaustive != exhaustive:
+        clip.info = dataclasses.replace(clip.info, exhaustive=exhaustive)
+    return clip
+
+
+def summary_lines(run) -> list[str]:
+    """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
+    lines: list[str] = []
+    for label, m in run.methods.items():
+        lines.append(f"{label}: clips {', '.join(m.clips)}")
+        loc = m.localisation
+        lines.append(f"  recall {_pct(loc.recall)} ({loc.matches}/{loc.instances} instances); "
+                     f"mean centre error {loc.mean_centre_error_px:.2f} px; mean IoU {loc.mean_iou:.3f}")
+        for cls, bins in m.detection_rate.items():
+            cell = bins.get("all")
+            if cell is not None and cell.frame.total:
+                lines.append(f"  detection rate {cls}: {_pct(cell.frame.rate)} "
+                             f"[{_pct(cell.frame.low)}, {_pct(cell.frame.high)}] frame-level, "
+                             f"{_pct(cell.object.rate)} object-level ({cell.object.total} objects)")
+        fp = m.false_positives
+        if fp is None:
+            lines.extend(f"  {n}" for n in m.notes if "false-positive" in n)
+        else:
+            lines.append(f"  false positives: FP/(TP+FP) {_pct(fp.fp_rate)}, {fp.fp_per_frame:.3f}/frame, "
+                         f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
+            if fp.note:
+                lines.append(f"  note: {fp.note}")
+        t = m.tracking
+        if t is not None:
+            c, h = t.clear, t.hota
+            lines.append(f"  MOTA {_pct(c['mota'])}  MOTP {c['motp']:.3f} ({c['motp_unit']})  IDF1 {_pct(c['idf1'])}  "
+                         f"HOTA {_pct(h['hota'])} (DetA {_pct(h['deta'])}, AssA {_pct(h['assa'])})  "
+                         f"IDSW {c['idsw']}  Frag {c['frag']}  MT/PT/ML {c['mt']}/{c['pt']}/{c['ml']}")
+        elif m.tracker is not None or any("tracking" in n for n in m.notes):
+            lines.extend(f"  {n}" for n in m.notes if "tracking" in n)
+    return lines
+
+
+def _pct(v: float) -> str:
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{100.0 * v:.1f}%"

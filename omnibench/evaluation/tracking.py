@@ -5,9 +5,10 @@
   motion model, not of accuracy against ground truth), and the *matching error rate*:
   associations whose detection belongs to another ground-truth object than the track's
   majority object, over all associations whose detection is matched to ground truth.
-* Position error of the estimate ``p_est`` against the ground-truth box centre, pixels,
-  and metres where the camera geometry gives a scale (``metres_per_pixel`` at the
-  object's ground distance, a local linearisation, RECON).
+* Position error of the estimate ``p_est`` against the ground-truth box centre, pixels;
+  in metres where the clip's camera geometry exists, as the ground-plane distance
+  between the ground points of the two bottom centres (the track's bottom centre is
+  ``p_est`` moved down by half its box height; spec §4.5; RECON).
 * CLEAR-MOT and identity metrics (:mod:`omnibench.evaluation.clear`) and HOTA
   (:mod:`omnibench.evaluation.hota`), with tracks matched to ground truth by the
   configured rule; ignored ground truth is pre-processed as MOTChallenge does.
@@ -20,7 +21,6 @@ similarity (RECON for the centre rules).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -91,7 +91,7 @@ def matching_errors(tracks: pd.DataFrame, det_matches: pd.DataFrame) -> tuple[in
 
 
 def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
-                  rule: MatchRule, width: float | None, frames: tuple[int, int], metres_per_pixel=None) -> TrackingCounts:
+                  rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None) -> TrackingCounts:
     """All tracking metrics of one job.
 
     Parameters
@@ -108,8 +108,9 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         Image width when periodic.
     frames : tuple of int
         Half-open range of scored frames.
-    metres_per_pixel : callable, optional
-        ``metres_per_pixel(distance_m)`` of the camera geometry; None when uncalibrated.
+    geometry : GroundGeometry or PinholeCamera, optional
+        Ground model at the detector's image size (``omnibench.camera.factory.geometry_for``);
+        None when the camera is not calibrated.
     """
     tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
     tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
@@ -123,13 +124,13 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ids = gt["track_id"].to_numpy()
     g_ignore = gt["ignore"].to_numpy(bool)
-    g_dist = gt["distance_m"].to_numpy(float)
     t_boxes = tracks[["x", "y", "w", "h"]].to_numpy(float)
     t_points = tracks[["est_x", "est_y"]].to_numpy(float)
     t_ids = tracks["track_id"].to_numpy()
     g_slices = frame_slices(gt["frame"].to_numpy())
     t_slices = frame_slices(tracks["frame"].to_numpy())
     empty = slice(0, 0)
+    bottoms_gt, bottoms_track = [], []
     for f in sorted(g_slices.keys() | t_slices.keys()):
         gs, ts = g_slices.get(f, empty), t_slices.get(f, empty)
         fm = match_frame(g_boxes[gs], g_ignore[gs], t_boxes[ts], t_points[ts], rule, width)
@@ -150,16 +151,27 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
             d = sc.distance_px[fm.gt_rows, fm.pred_cols]
             out.position_sum_px += float(d.sum())
             out.position_pairs += len(d)
-            if metres_per_pixel is not None:
-                dm = g_dist[gs][fm.gt_rows]
-                for px, metres in zip(d, dm, strict=True):
-                    scale = metres_per_pixel(metres) if math.isfinite(metres) else None
-                    if scale is not None and math.isfinite(scale):
-                        out.position_sum_m += float(px * scale)
-                        out.position_pairs_m += 1
+            if geometry is not None:
+                gb, tb = g_boxes[gs][fm.gt_rows], t_boxes[ts][fm.pred_cols]
+                tp = t_points[ts][fm.pred_cols]
+                half_h = np.where(np.isfinite(tb[:, 3]), tb[:, 3], gb[:, 3]) / 2.0
+                bottoms_gt.append(np.column_stack([gb[:, 0] + gb[:, 2] / 2.0, gb[:, 1] + gb[:, 3]]))
+                bottoms_track.append(np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
+    if bottoms_gt:
+        out.position_sum_m, out.position_pairs_m = _ground_error(geometry, np.vstack(bottoms_gt),
+                                                                 np.vstack(bottoms_track))
     out.clear = acc.counts()
     out.hota = hota_sequence(hota_frames)
     return out
+
+
+def _ground_error(geometry, gt_bottoms: np.ndarray, track_bottoms: np.ndarray) -> tuple[float, int]:
+    """Sum and count of ground-plane distances (m) between paired bottom centres (pixel-centre convention)."""
+    gx, gz = geometry.pixel_to_ground(gt_bottoms[:, 0] - 0.5, gt_bottoms[:, 1] - 0.5)
+    tx, tz = geometry.pixel_to_ground(track_bottoms[:, 0] - 0.5, track_bottoms[:, 1] - 0.5)
+    err = np.hypot(np.asarray(gx) - np.asarray(tx), np.asarray(gz) - np.asarray(tz))
+    ok = np.isfinite(err)
+    return float(err[ok].sum()), int(ok.sum())
 
 
 def _point_similarity(distance: np.ndarray, gt_boxes: np.ndarray, rule: MatchRule) -> np.ndarray:

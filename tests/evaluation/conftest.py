@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -52,8 +53,15 @@ def record(per_frame_dets: dict[int, list[Box]], size, periodic=False,
 
 
 def frames_except(n: int, missing: Iterable[int]) -> list[int]:
+    """Frames ``0..n-1`` without ``missing``."""
     miss = set(missing)
     return [f for f in range(n) if f not in miss]
+
+
+@pytest.fixture
+def build():
+    """The builders above, for tests that make their own clips."""
+    return SimpleNamespace(make_clip=make_clip, record=record, detection=detection, frames_except=frames_except)
 
 
 @pytest.fixture
