@@ -105,7 +105,7 @@ class StaufferGrimsonModel:
         weight *= 1.0 - alpha
         weight += alpha * owner
         # Matched component: mean and variance with r = a / w.
-        rho = np.where(owner, alpha / np.maximum(weight, alpha), 0.0).astype(np.float32)
+        rho = np.where(owner, np.minimum(alpha / np.maximum(weight, np.float32(1e-6)), 1.0), 0.0).astype(np.float32)
         mean += rho[..., None] * diff
         var += rho * (dist2 - var)
         np.maximum(var, VAR_MIN, out=var)

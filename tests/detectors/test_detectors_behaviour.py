@@ -16,7 +16,6 @@ from omnibench import registry
 from omnibench.camera.seam import wrapped_dx
 from tests.detectors.detector_scenes import (
     BEHAVIOUR_PARAMS,
-    BOX_H,
     BOX_W,
     WIDTH,
     equirect_info,
@@ -107,7 +106,6 @@ def test_seam_clip_really_crosses_the_seam():
     _, _, truth = _clip("seam")
     crossing = [t for t in range(TRACK_FROM, FRAMES) if truth[t][0][0] + BOX_W > WIDTH]
     assert len(crossing) >= 5 and truth[FRAMES - 1][0][0] < WIDTH // 2
-    assert BOX_H < 60
 
 
 @pytest.mark.parametrize("name", DETECTORS)

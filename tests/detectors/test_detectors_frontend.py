@@ -1,0 +1,84 @@
+"""The shared front end: gamma LUT ([P] Eq. 1–2, spec §10 test 1), ERP conversion, sizes, errors."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from omnibench.camera.factory import converter_for
+from omnibench.clips.model import ClipInfo
+from omnibench.detectors.frontend import DEFAULT_ERP_WIDTH, FrontEnd, gamma_lut
+from omnibench.errors import OmnibenchError
+
+
+@pytest.mark.parametrize("gamma", [0.5, 1.0, 1.5, 2.0, 2.2])
+def test_gamma_lut_is_monotone_and_fixes_the_ends(gamma):
+    lut = gamma_lut(gamma)
+    assert lut.dtype == np.uint8 and lut.shape == (256,)
+    assert lut[0] == 0 and lut[255] == 255
+    assert np.all(np.diff(lut.astype(int)) >= 0)
+
+
+def test_gamma_lut_identity_at_one_and_brightens_above_one():
+    assert np.array_equal(gamma_lut(1.0), np.arange(256))
+    assert np.all(gamma_lut(1.5)[1:255] >= np.arange(1, 255)) and np.all(gamma_lut(1.5)[1:250] > np.arange(1, 250))
+    assert gamma_lut(2.0)[64] == round(255 * (64 / 255) ** 0.5)
+
+
+@pytest.mark.parametrize("gamma", [0.0, -1.0])
+def test_gamma_must_be_positive(gamma):
+    with pytest.raises(OmnibenchError, match="gamma"):
+        gamma_lut(gamma)
+
+
+def _frame(width, height, seed=0):
+    return np.random.default_rng(seed).integers(0, 256, (height, width, 3), dtype=np.uint8)
+
+
+def test_equirect_frames_are_used_as_is_unless_a_width_is_asked():
+    info = ClipInfo("e", 10.0, (320, 160), 1, "equirect")
+    frame = _frame(320, 160)
+    front = FrontEnd(gamma=1.0)
+    front.reset(info)
+    image, times = front.prepare(frame, 0)
+    assert image is frame and front.periodic and front.image_size == (320, 160)
+    assert set(times) == {"gamma", "erp", "resize"}
+    sized = FrontEnd(gamma=1.5, processing_width=160)
+    sized.reset(info)
+    image, _ = sized.prepare(frame, 0)
+    expected = cv2.resize(cv2.LUT(frame, gamma_lut(1.5)), (160, 80), interpolation=cv2.INTER_AREA)
+    assert np.array_equal(image, expected) and sized.image_size == (160, 80)
+
+
+def test_perspective_frames_are_never_resized_and_not_periodic():
+    front = FrontEnd(gamma=1.5, processing_width=64, grayscale=True)
+    front.reset(ClipInfo("p", 10.0, (120, 90), 1, "perspective"))
+    frame = _frame(120, 90)
+    image, times = front.prepare(frame, 0)
+    expected = cv2.cvtColor(cv2.LUT(frame, gamma_lut(1.5)), cv2.COLOR_BGR2GRAY)
+    assert np.array_equal(image, expected) and not front.periodic and "grayscale" in times
+
+
+def test_dual_fisheye_goes_through_the_camera_converter_after_gamma():
+    info = ClipInfo("df", 10.0, (640, 320), 1, "dual_fisheye")
+    frame = _frame(640, 320, seed=1)
+    front = FrontEnd(gamma=1.5)
+    front.reset(info)
+    image, times = front.prepare(frame, 0)
+    width = DEFAULT_ERP_WIDTH
+    expected = converter_for(info, (width, width // 2)).convert(cv2.LUT(frame, gamma_lut(1.5)))
+    assert image.shape == (width // 2, width, 3) and np.array_equal(image, expected)
+    assert front.periodic and times["erp"] > 0
+
+
+def test_wrong_frame_size_names_the_clip_and_frame():
+    front = FrontEnd()
+    front.reset(ClipInfo("e", 10.0, (320, 160), 1, "equirect", source="clips/e.mkv"))
+    with pytest.raises(OmnibenchError, match=r"clips/e.mkv frame 7"):
+        front.prepare(_frame(100, 50), 7)
+
+
+def test_prepare_before_reset_is_an_error():
+    with pytest.raises(OmnibenchError, match="reset"):
+        FrontEnd().prepare(_frame(10, 5), 0)
