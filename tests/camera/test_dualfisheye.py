@@ -211,3 +211,14 @@ def test_bad_input():
         ErpConverter(CALIB, (0, 640))
     with pytest.raises(OmnibenchError, match="rotation"):
         ErpConverter(CALIB, ERP, rotation=np.ones((3, 3)))
+
+
+@pytest.mark.data
+def test_round_trip_on_a_real_360_frame(data_root):
+    capture = cv2.VideoCapture(str(data_root / "mot360_demo" / "demo.mp4"))
+    ok, frame = capture.read()
+    capture.release()
+    assert ok, "could not read the first frame of mot360_demo/demo.mp4"
+    erp = cv2.resize(frame, ERP, interpolation=cv2.INTER_AREA)  # 1280x720 panorama -> 2:1
+    back = ErpConverter(CALIB, ERP).convert(erp_to_fisheye(erp, CALIB))
+    assert np.abs(back.astype(np.float64) - erp)[away_from_poles()].mean() < 2.0
