@@ -58,6 +58,7 @@ class _SortTrack:
     misses: int = 0
     predicted: tuple[float, float] | None = None
     detection_index: int | None = None
+    box: Box | None = None
 
 
 class SortTracker(Tracker):
@@ -66,6 +67,7 @@ class SortTracker(Tracker):
     State ``[cx, cy, a, b, vcx, vcy, va, vb]`` with ``(a, b) = (w, h)`` or, as in SORT,
     ``(area, aspect)`` with the aspect held constant (no ``vb``). Only confirmed tracks
     (``min_hits`` matches) are reported; their ids count from 1 in order of confirmation.
+    The reported box is the matched detection's, or the filter's box while coasting.
 
     Parameters
     ----------
@@ -191,7 +193,7 @@ class SortTracker(Tracker):
         size_var = np.diag(kf.R)[2:4]
         rate_var = 4.0 * size_var[: self._dim - 6]  # size rates start at 0 with twice the size spread
         kf.P = np.diag([*np.diag(kf.R), self.sigma_v0**2, self.sigma_v0**2, *rate_var])
-        return _SortTrack(kf, frame_index, detection_index=index)
+        return _SortTrack(kf, frame_index, detection_index=index, box=det.box)
 
     def _predict(self, tr: _SortTrack, dt: float) -> None:
         x = tr.kf.x
@@ -209,6 +211,7 @@ class SortTracker(Tracker):
         tr.hits += 1
         tr.misses = 0
         tr.detection_index = col
+        tr.box = det.box
 
     # -- boxes and costs ----------------------------------------------------------------------------------
     def _box(self, tr: _SortTrack) -> Box:
@@ -244,5 +247,5 @@ class SortTracker(Tracker):
             covariance=(float(p[0, 0]), float(p[0, 1]), float(p[1, 1])),
             age=frame_index - tr.birth_frame,
             misses=tr.misses,
-            box=self._box(tr).normalised(geometry.period),
+            box=(tr.box if tr.detection_index is not None else self._box(tr)).normalised(geometry.period),
         )

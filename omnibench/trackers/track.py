@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from filterpy.kalman import KalmanFilter
 
+from omnibench.camera.seam import Box
 from omnibench.detectors.base import Detection
 from omnibench.trackers import kalman
 from omnibench.trackers.base import TrackState
@@ -34,7 +35,9 @@ class KalmanTrack:
     history : deque of (x, y)
         Last estimated positions, oldest first (``maxlen`` = heading window + 1).
     shape : BoxShape
-        Last matched box relative to its centre.
+        Last matched box relative to its centre (moved with the track while it coasts).
+    box : Box
+        The matched detection's box (x in ``[0, W)``), reported in frames with a match.
     """
 
     track_id: int
@@ -42,6 +45,7 @@ class KalmanTrack:
     birth_frame: int
     history: deque
     shape: BoxShape
+    box: Box
     hits: int = 1
     misses: int = 0
     predicted: tuple[float, float] | None = None
@@ -58,7 +62,8 @@ class KalmanTrack:
         kf = kalman.constant_velocity_filter(x, y, sigma_z=sigma_z, sigma_a=sigma_a, sigma_v0=sigma_v0)
         history = deque([(x, y)] * (window + 1), maxlen=window + 1)
         shape = BoxShape.around(detection.box, detection.centre, geometry)
-        return cls(track_id, kf, frame_index, history, shape, detection_index=index)
+        return cls(track_id, kf, frame_index, history, shape, detection.box.normalised(geometry.period),
+                   detection_index=index)
 
     @property
     def last_estimate(self) -> tuple[float, float]:
@@ -82,6 +87,7 @@ class KalmanTrack:
         self.hits += 1
         self.misses = 0
         self.shape = BoxShape.around(detection.box, detection.centre, geometry)
+        self.box = detection.box.normalised(geometry.period)
 
     def missed(self) -> None:
         """Coast on the prediction for this frame."""
@@ -104,5 +110,5 @@ class KalmanTrack:
             covariance=kalman.position_covariance(self.kf),
             age=frame_index - self.birth_frame,
             misses=self.misses,
-            box=self.shape.at((x, y), geometry),
+            box=self.box if self.detection_index is not None else self.shape.at((x, y), geometry),
         )

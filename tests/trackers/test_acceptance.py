@@ -28,6 +28,7 @@ def test_straight_line_target_crossing_the_seam_keeps_one_id(make_tracker, width
         assert 0 <= s.estimated[0] < width
         assert abs(wrapped_dx(s.estimated[0], x0 + vx * t, width)) < 3.0
         assert 0 <= s.box.x < width
+        assert s.box == frames[t].output.detections[s.detection_index].box  # matched: the detection's box
 
 
 def test_non_periodic_image_does_not_wrap(make_tracker):
@@ -57,6 +58,7 @@ def test_track_that_loses_its_detections_dies_after_n_misses(make_tracker, track
         (s,) = states[19 + k]
         assert (s.track_id, s.misses, s.detection_index) == (1, k, None)
         assert s.estimated[0] == pytest.approx(500.0 + 3 * (19 + k), abs=1.0)  # coasting on the prediction
+        assert s.box.centre == pytest.approx(s.estimated, abs=1e-6)  # the box moves with the prediction
     assert all(frame == [] for frame in states[20 + n:])
 
 

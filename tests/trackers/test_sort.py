@@ -25,18 +25,22 @@ def test_single_spurious_detection_is_never_reported():
 
 
 @pytest.mark.parametrize("size_model", ["wh", "area_aspect"])
-def test_box_size_follows_a_growing_object(size_model):
+def test_filter_box_follows_a_growing_object_while_coasting(size_model):
     size = (1280, 640)
 
     def frame(t):
         w, h = 20.0 + t, 40.0 + 2 * t  # approaching object: grows, constant aspect 1:2
-        return DetectorOutput(t, EMPTY_MASK, (detection_at(600.0 + 3 * t, 300.0, w, h, size[0]),), size, True)
+        dets = (detection_at(600.0 + 3 * t, 300.0, w, h, size[0]),) if t < 30 else ()
+        return DetectorOutput(t, EMPTY_MASK, dets, size, True)
 
     tracker = SortTracker(size_model=size_model)
-    states = [tracker.update(frame(t)) for t in range(30)]
-    box = states[-1][0].box
-    assert box.w == pytest.approx(49.0, abs=1.5) and box.h == pytest.approx(98.0, abs=3.0)
-    assert box.centre[0] == pytest.approx(600.0 + 87, abs=1.0)
+    outputs = [frame(t) for t in range(32)]
+    states = [tracker.update(out) for out in outputs]
+    assert states[29][0].box == outputs[29].detections[0].box  # matched: the detection's box
+    coasting = states[31][0]
+    assert coasting.misses == 2
+    assert coasting.box.w == pytest.approx(51.0, abs=1.5) and coasting.box.h == pytest.approx(102.0, abs=3.0)
+    assert coasting.box.centre[0] == pytest.approx(600.0 + 93, abs=1.0)
 
 
 @pytest.mark.parametrize("cost", ["iou", "centre_distance"])
