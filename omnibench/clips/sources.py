@@ -57,7 +57,7 @@ class VideoSource:
         cap = cv2.VideoCapture(str(self.path))
         if not cap.isOpened():
             cap.release()
-            raise OmnibenchError(str(self.path), "cannot open video (corrupt file or unsupported codec)")
+            raise OmnibenchError(str(self.path), "cannot open video (empty, truncated or corrupt file, or unsupported codec)")
         return cap
 
     def __len__(self) -> int:

@@ -1,0 +1,102 @@
+"""Native annotation format: exact round trips, sidecar, streamed frames, lazy labels."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from omnibench.camera.seam import Box
+from omnibench.clips.formats.native import SCHEMA_VERSION, read_native, write_native
+from omnibench.clips.loader import open_clip
+from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.errors import OmnibenchError
+from tests.clips.clips_factory import moving_objects, native_clip, write_video
+
+
+def test_round_trip_preserves_every_field(tmp_path):
+    path = native_clip(tmp_path, num_frames=12)
+    clip = read_native(path)
+    expected = moving_objects(12, (160, 80), periodic=True)
+    assert clip.info.num_frames == 12 and clip.info.frame_size == (160, 80)
+    assert clip.info.evaluated_frames == (2, 12) and clip.info.projection == "equirect"
+    assert clip.ground_truth == expected  # every field, boxes stored to 1e-4 px and these are exact
+
+
+def test_schema_is_versioned_and_one_row_per_object(tmp_path):
+    path = native_clip(tmp_path, num_frames=5)
+    text = path.read_text()
+    doc = json.loads(text)
+    assert doc["schema_version"] == SCHEMA_VERSION == 1
+    rows = doc["objects"]["rows"]
+    assert len(rows) == sum(len(v) for v in moving_objects(5, (160, 80), True).values())
+    assert all(f"      {json.dumps(r)}" in text.splitlines() or f"      {json.dumps(r)}," in text.splitlines()
+               for r in rows)
+
+
+def test_parquet_sidecar_reads_back_the_same(tmp_path):
+    path = native_clip(tmp_path, num_frames=12)
+    clip = read_native(path)
+    side = write_native(tmp_path / "side.omnibench.json", clip.info, clip.ground_truth, frames="frames.mkv",
+                        parquet=True)
+    assert (tmp_path / "side.objects.parquet").is_file()
+    assert "rows" not in json.loads(side.read_text())["objects"]
+    assert read_native(side).ground_truth == clip.ground_truth
+
+
+def test_frames_stream_fresh_from_frame_zero(tmp_path):
+    clip = read_native(native_clip(tmp_path, num_frames=6))
+    first = [int(f[0, 0, 0]) for f in clip.frames()]
+    again = [int(f[0, 0, 0]) for f in clip.frames()]
+    assert first == again and len(first) == 6
+    assert first[3] - first[0] == pytest.approx(3, abs=2)  # grey level follows the frame index
+
+
+def test_image_folder_frames_and_label_masks_and_roi(tmp_path):
+    size = (64, 32)
+    native_clip(tmp_path, num_frames=4, size=size, frames="frames", projection="perspective")
+    labels = tmp_path / "labels"
+    labels.mkdir()
+    for i in range(4):
+        mask = np.zeros((32, 64), np.uint8)
+        mask[5:10, i * 10:i * 10 + 8] = 255
+        mask[0, :] = 85
+        cv2.imwrite(str(labels / f"{i:06d}.png"), mask)
+    roi = np.zeros((32, 64), np.uint8)
+    roi[:, 10:] = 255
+    clip = read_native(tmp_path / "clip.omnibench.json")
+    path = write_native(tmp_path / "clip.omnibench.json", clip.info, clip.ground_truth, frames="frames",
+                        labels="labels", roi=roi)
+    clip = read_native(path)
+    assert sum(1 for _ in clip.frames()) == 4
+    m = clip.label_mask(2)
+    assert m.shape == (32, 64) and m[6, 21] == 255 and m[0, 0] == 85 and m[6, 5] == 0
+    assert np.array_equal(clip.roi, roi)
+
+
+def test_seam_crossing_boxes_are_kept_whole(tmp_path):
+    write_video(tmp_path / "v.mkv", 3, (100, 50))
+    info = ClipInfo("seam", 10.0, (100, 50), 3, "equirect")
+    gt = {0: (GroundTruthObject(1, "pedestrian", Box(95.0, 10.0, 12.0, 20.0)),),
+          1: (GroundTruthObject(1, "pedestrian", Box(-3.0, 10.0, 12.0, 20.0)),)}  # left of 0: wraps to 97
+    clip = read_native(write_native(tmp_path / "c.omnibench.json", info, gt, frames="v.mkv"))
+    assert clip.ground_truth[0][0].box == Box(95.0, 10.0, 12.0, 20.0)
+    assert clip.ground_truth[1][0].box == Box(97.0, 10.0, 12.0, 20.0)
+    assert all(objs[0].box.crosses_seam(100) for objs in clip.ground_truth.values())
+
+
+def test_open_clip_detects_native_file_and_folder(tmp_path):
+    path = native_clip(tmp_path, num_frames=3)
+    assert open_clip(path).info.clip_id == "synthetic-test"
+    assert open_clip(tmp_path).info.num_frames == 3
+
+
+def test_newer_schema_is_refused(tmp_path):
+    path = native_clip(tmp_path, num_frames=3)
+    doc = json.loads(path.read_text())
+    doc["schema_version"] = SCHEMA_VERSION + 1
+    path.write_text(json.dumps(doc))
+    with pytest.raises(OmnibenchError, match="unsupported schema version 2"):
+        read_native(path)
