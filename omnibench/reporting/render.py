@@ -26,6 +26,7 @@ import pandas as pd
 from omnibench import storage
 from omnibench.clips.model import Clip, GroundTruthObject
 from omnibench.errors import OmnibenchError
+from omnibench.reporting.rundir import EvalJobEntry, RunDirectory
 
 DETECTION_BGR = (0, 200, 0)
 CENTRE_BGR = (0, 0, 255)
@@ -54,6 +55,13 @@ class OverlayTables:
     tracks: pd.DataFrame | None
     image_size: tuple[int, int]
     periodic: bool
+
+
+def load_overlay_tables(run: RunDirectory, entry: EvalJobEntry, tracker: str | None) -> OverlayTables:
+    """The stored tables of one clip x detector (and tracker) of a run directory."""
+    image_size, periodic = run.image_size(entry)
+    tracks = run.tracks(entry, tracker) if tracker is not None else None
+    return OverlayTables(run.detections(entry), tracks, image_size, periodic)
 
 
 def processing_frames(clip: Clip, image_size: tuple[int, int]) -> Iterator[np.ndarray]:
@@ -168,7 +176,7 @@ def render_strip(clip: Clip, tables: OverlayTables, frames: int = 4, start: int 
     """A PNG strip of ``frames`` evenly spaced overlay frames stacked vertically, for the HTML report.
 
     Frames are chosen among those with detections in ``[start, stop)`` (all frames when
-    there are none), evenly spaced; the strip is ``width`` pixels wide.
+    there are none), evenly spaced; the strip is at most ``width`` pixels wide (never upscaled).
     """
     stop = clip.info.num_frames if stop is None else min(stop, clip.info.num_frames)
     with_dets = sorted({int(f) for f in tables.detections["frame"] if start <= f < stop})
@@ -177,20 +185,21 @@ def render_strip(clip: Clip, tables: OverlayTables, frames: int = 4, start: int 
         raise OmnibenchError(clip.info.source or clip.info.clip_id, f"no frames in [{start}, {stop}) to draw")
     picks = sorted({pool[round(i)] for i in np.linspace(0, len(pool) - 1, min(frames, len(pool)))})
     images = []
-    for index, image in _overlays(clip, tables, picks[0], picks[-1] + 1):
-        if index in picks:
-            scale = width / image.shape[1]
-            small = cv2.resize(image, (width, max(1, round(image.shape[0] * scale))), interpolation=cv2.INTER_AREA)
-            cv2.putText(small, f"frame {index}", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 2,
-                        cv2.LINE_AA)
-            images.append(small)
+    for index, image in _overlays(clip, tables, picks[0], picks[-1] + 1, only=set(picks)):
+        out_w = min(width, image.shape[1])
+        scale = out_w / image.shape[1]
+        small = cv2.resize(image, (out_w, max(1, round(image.shape[0] * scale))), interpolation=cv2.INTER_AREA)
+        cv2.putText(small, f"frame {index}", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 2, cv2.LINE_AA)
+        images.append(small)
     ok, png = cv2.imencode(".png", np.vstack(images))
     if not ok:
         raise OmnibenchError(clip.info.clip_id, "PNG encoding of the overlay strip failed")
     return png.tobytes()
 
 
-def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int) -> Iterator[tuple[int, np.ndarray]]:
+def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
+              only: set[int] | None = None) -> Iterator[tuple[int, np.ndarray]]:
+    """Overlay frames ``[start, stop)`` (only those in ``only`` when given), with their index."""
     ref_w, ref_h = clip.info.ref_size
     w, h = tables.image_size
     scale = (w / ref_w, h / ref_h)
@@ -201,7 +210,7 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int) -> Itera
     for index, frame in enumerate(processing_frames(clip, tables.image_size)):
         if index >= stop:
             break
-        if index < start:
+        if index < start or (only is not None and index not in only):
             continue
         yield index, draw_overlay(frame, dets.get(index, empty_d),
                                   tracks.get(index, empty_t) if tables.tracks is not None else None,

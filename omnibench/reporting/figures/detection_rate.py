@@ -25,6 +25,8 @@ n          ground-truth instances (or objects) in the bin
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -47,7 +49,7 @@ DR_COLUMNS = ("method", "cls", "bin_lo_m", "bin_hi_m", "rate", "ci_lo", "ci_hi",
 
 
 def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyles, paper: PaperReference,
-                              level: str = "instance") -> RenderedFigure:
+                              level: str = "instance", edges: Sequence[float] | None = None) -> RenderedFigure:
     """[P] Fig. 16 analogue: detection rate vs distance per class for one method, with CI bars.
 
     Parameters
@@ -62,6 +64,8 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
         Supplies the qualitative "within 25 m" reference line.
     level : str
         ``instance`` (per frame) or ``object`` rates, named in the caption.
+    edges : sequence of float, optional
+        All bin edges of the evaluation (the x axis spans them even where bins are empty).
     """
     require_columns(dr, DR_COLUMNS, "detection-rate table")
     rows = dr[dr["method"] == method]
@@ -76,8 +80,8 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
                     color=colour, marker=CLASS_MARKERS.get(cls, "x"), linestyle=CLASS_LINESTYLES.get(cls, "-"),
                     markerfacecolor="white", markeredgecolor=colour, linewidth=1.5, label=cls)
     _paper_line(ax, paper)
-    _axes_labels(ax, rows)
-    ax.set_title(f"Detection rate by distance: {method}")
+    _axes_labels(ax, rows, edges)
+    ax.set_title(f"Detection rate by distance: {method} ({level} level)")
     ax.legend(loc="lower left", fontsize=8)
     caption = (f"Analogue of [P] Fig. 16 for {method} ({level}-level rates, bars: confidence intervals). "
                f"Distance bins and the rate definition are reconstructions (spec section 7.1, RECON). "
@@ -86,7 +90,7 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
 
 
 def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: PaperReference,
-                               level: str = "instance") -> RenderedFigure:
+                               level: str = "instance", edges: Sequence[float] | None = None) -> RenderedFigure:
     """[P] Fig. 19 analogue: detection rate vs distance, every method, one panel per class.
 
     Parameters
@@ -98,7 +102,9 @@ def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: Pa
     paper : PaperReference
         Supplies the qualitative "within 25 m" reference line.
     level : str
-        ``instance`` or ``object``, named in the caption.
+        ``instance`` or ``object``, named in the title and caption.
+    edges : sequence of float, optional
+        All bin edges of the evaluation (the x axis spans them even where bins are empty).
     """
     require_columns(dr, DR_COLUMNS, "detection-rate table")
     classes = class_order(dr["cls"])
@@ -114,12 +120,12 @@ def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: Pa
             ax.errorbar(x, part["rate"], yerr=error_bars(part["rate"], part["ci_lo"], part["ci_hi"]), capsize=2,
                         label=method, **styles[method].line_kwargs())
         _paper_line(ax, paper)
-        _axes_labels(ax, dr)
+        _axes_labels(ax, dr, edges)
         ax.set_title(cls)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), fontsize=8,
                bbox_to_anchor=(0.5, -0.02))
-    fig.suptitle("Detection rate by distance, all methods")
+    fig.suptitle(f"Detection rate by distance, all methods ({level} level)")
     fig.tight_layout(rect=(0, 0.06, 1, 0.97))
     caption = (f"Analogue of [P] Fig. 19, one panel per class ({level}-level rates, bars: confidence intervals). "
                f"The dotted grey line marks the paper's qualitative 'very high within "
@@ -132,8 +138,8 @@ def _paper_line(ax: plt.Axes, paper: PaperReference) -> None:
                label=f"[P] reference: {paper.detection_rate_qualitative.split(';')[0]}")
 
 
-def _axes_labels(ax: plt.Axes, rows: pd.DataFrame) -> None:
-    edges = sorted(set(rows["bin_lo_m"]) | set(rows["bin_hi_m"]))
+def _axes_labels(ax: plt.Axes, rows: pd.DataFrame, edges: Sequence[float] | None) -> None:
+    edges = sorted(set(edges or ()) | set(rows["bin_lo_m"]) | set(rows["bin_hi_m"]))
     if edges:
         ax.set_xticks(edges)
         ax.set_xlim(edges[0], edges[-1])

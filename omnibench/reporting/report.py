@@ -1,0 +1,69 @@
+"""``build_report``: write ``report.html``, ``summary.md`` and ``figures/`` of a run directory.
+
+Called by the runner at the end of a run and by ``omnibench report RUN_DIR``; it reads
+only the stored results (``metrics.json``, ``manifest.json``, ``jobs.json`` and the job
+tables), so a report can be rebuilt at any time without recomputing anything.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+from omnibench import storage
+from omnibench.errors import OmnibenchError
+from omnibench.reporting.assemble import assemble
+from omnibench.reporting.content import ReportContent
+from omnibench.reporting.html_page import render_html
+from omnibench.reporting.markdown import render_markdown
+from omnibench.reporting.rundir import RunDirectory
+
+FORMATS = ("html", "md")
+REPORT_FILES = {"html": "report.html", "md": "summary.md"}
+FIGURES_DIR = "figures"
+
+
+def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[Path]:
+    """Rebuild the report files of a run directory from its stored results.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        A finished run directory.
+    formats : iterable of {"html", "md"}
+        Files to write: ``report.html`` and/or ``summary.md``; the figures (PNG and
+        SVG) are always written to ``figures/``.
+
+    Returns
+    -------
+    list of Path
+        The report files written, in the order of ``formats``.
+
+    Raises
+    ------
+    OmnibenchError
+        An unknown format, or a directory that is not a finished run.
+    """
+    formats = list(dict.fromkeys(formats))
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown:
+        raise OmnibenchError("--format", f"unknown report format {unknown[0]!r} (html or md)")
+    run = RunDirectory(run_dir)
+    content = assemble(run)
+    write_figures(content, run.path / FIGURES_DIR)
+    written = []
+    for fmt in formats:
+        text = render_html(content) if fmt == "html" else render_markdown(content, FIGURES_DIR)
+        written.append(storage.write_text(run.path / REPORT_FILES[fmt], text))
+    return written
+
+
+def write_figures(content: ReportContent, folder: Path) -> list[Path]:
+    """Write every figure (PNG + SVG) and image (PNG) of the content into ``folder``."""
+    paths: list[Path] = []
+    for fig in content.figures():
+        paths += fig.save(folder)
+    for section in content.sections:
+        for image in section.images:
+            paths.append(storage.write_bytes(folder / f"{image.name}.png", image.png))
+    return paths
