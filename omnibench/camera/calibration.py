@@ -43,6 +43,7 @@ from omnibench.camera.lens import (
     check_model,
     normalised_radius,
 )
+from omnibench.camera.sizes import image_size
 from omnibench.errors import OmnibenchError
 
 FrontSide = Literal["left", "right"]
@@ -134,7 +135,7 @@ class DualFisheyeCalibration:
     @classmethod
     def default(cls, frame_size: tuple[int, int], front_side: FrontSide = "left") -> DualFisheyeCalibration:
         """Uncalibrated THETA S/V side-by-side layout for a ``(W, H)`` frame (module docstring)."""
-        width, height = _frame_size(frame_size, "lens.frame_size")
+        width, height = image_size(frame_size, "lens.frame_size")
         if front_side not in ("left", "right"):
             raise OmnibenchError("lens.front_side", f"must be 'left' or 'right', got {front_side!r}")
         cy = min(width / 4.0, height / 2.0)
@@ -150,7 +151,7 @@ class DualFisheyeCalibration:
 
     def scaled_to(self, frame_size: tuple[int, int]) -> DualFisheyeCalibration:
         """The same calibration for the frame resized to ``frame_size``."""
-        width, height = _frame_size(frame_size, "lens.frame_size")
+        width, height = image_size(frame_size, "lens.frame_size")
         sx, sy = width / self.frame_size[0], height / self.frame_size[1]
         return DualFisheyeCalibration(
             self.front.scaled(sx, sy), self.rear.scaled(sx, sy), (width, height), self.front_side
@@ -200,7 +201,7 @@ class DualFisheyeCalibration:
         own_size = mapping.get("frame_size", frame_size)
         if own_size is None:
             raise OmnibenchError(f"{where}.frame_size", "missing (no clip frame size to fall back to)")
-        own_size = _frame_size(own_size, f"{where}.frame_size")
+        own_size = image_size(own_size, f"{where}.frame_size")
         base = cls.default(own_size, mapping.get("front_side", "left"))
         model = mapping.get("model", "theta_table")
         if model not in LENS_MODELS:
@@ -227,17 +228,6 @@ class DualFisheyeCalibration:
         if frame_size is not None and tuple(frame_size) != own_size:
             calib = calib.scaled_to(frame_size)
         return calib
-
-
-def _frame_size(size: Any, where: str) -> tuple[int, int]:
-    try:
-        width, height = (int(size[0]), int(size[1]))
-        ok = len(size) == 2 and width == size[0] and height == size[1]
-    except (TypeError, ValueError, IndexError):
-        ok = False
-    if not ok or width <= 0 or height <= 0:
-        raise OmnibenchError(where, f"must be [width, height] in positive integers, got {size!r}")
-    return width, height
 
 
 def _number(value: Any, where: str) -> float:

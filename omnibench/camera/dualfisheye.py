@@ -31,6 +31,7 @@ import numpy as np
 from omnibench.camera.calibration import DualFisheyeCalibration, LensCalibration
 from omnibench.camera.erp import direction_to_erp, erp_to_direction
 from omnibench.camera.rotation import rotation_from_key, rotation_key
+from omnibench.camera.sizes import image_size
 from omnibench.errors import OmnibenchError
 
 #: Map coordinate used for "no source pixel": far enough outside the frame that
@@ -235,16 +236,6 @@ def _forward_maps(
     return _ForwardMaps(hard, front, rear, w_f, w_r)
 
 
-def _erp_size(erp_size: tuple[int, int]) -> tuple[int, int]:
-    try:
-        width, height = int(erp_size[0]), int(erp_size[1])
-    except (TypeError, ValueError, IndexError):
-        raise OmnibenchError("erp_size", f"must be (width, height), got {erp_size!r}") from None
-    if width <= 0 or height <= 0 or (width, height) != tuple(erp_size):
-        raise OmnibenchError("erp_size", f"must be positive integers (width, height), got {erp_size!r}")
-    return width, height
-
-
 class ErpConverter:
     """Dual-fisheye frame -> ERP image with maps built once (spec §4.2, §4.3).
 
@@ -269,13 +260,14 @@ class ErpConverter:
         rotation: np.ndarray | None = None,
     ) -> None:
         self.calib = calib
-        self.erp_size = _erp_size(erp_size)
+        self.erp_size = image_size(erp_size, "erp_size")
         limit = 2.0 * (min(calib.front.theta_max_deg, calib.rear.theta_max_deg) - 90.0)
         if not (math.isfinite(blend_deg) and 0.0 <= blend_deg <= limit):
             raise OmnibenchError("blend_deg", f"must lie in [0, {limit:g}] degrees for this lens, got {blend_deg}")
         self.blend_deg = float(blend_deg)
-        self.rotation = rotation_from_key(rotation_key(rotation))
-        self._maps = _forward_maps(calib, self.erp_size, self.blend_deg, rotation_key(rotation))
+        key = rotation_key(rotation)
+        self.rotation = rotation_from_key(key)
+        self._maps = _forward_maps(calib, self.erp_size, self.blend_deg, key)
         self._source_shape = (calib.frame_size[1], calib.frame_size[0])
 
     @property

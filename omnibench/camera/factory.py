@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from omnibench.camera import sizes
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter
 from omnibench.camera.ground import GroundGeometry
@@ -67,16 +68,6 @@ def _height(info: ClipInfo) -> float | None:
     return float(value)
 
 
-def _image_size(image_size: Any) -> tuple[int, int]:
-    try:
-        width, height = int(image_size[0]), int(image_size[1])
-    except (TypeError, ValueError, IndexError):
-        raise OmnibenchError("image_size", f"must be (width, height), got {image_size!r}") from None
-    if width <= 0 or height <= 0:
-        raise OmnibenchError("image_size", f"must be positive, got {image_size!r}")
-    return width, height
-
-
 def _pinhole(info: ClipInfo, height_m: float | None) -> PinholeCamera:
     block = _block(info).get("perspective") or {}
     if not isinstance(block, Mapping):
@@ -84,11 +75,9 @@ def _pinhole(info: ClipInfo, height_m: float | None) -> PinholeCamera:
     unknown = set(block) - _PERSPECTIVE_KEYS
     if unknown:
         raise OmnibenchError(_where(info, f"perspective.{sorted(unknown)[0]}"), "unknown key")
-    size = block.get("frame_size", info.frame_size)
-    if not isinstance(size, list | tuple) or len(size) != 2:
-        raise OmnibenchError(_where(info, "perspective.frame_size"), f"must be [width, height], got {size!r}")
+    size = sizes.image_size(block.get("frame_size", info.frame_size), _where(info, "perspective.frame_size"))
     try:
-        return PinholeCamera(tuple(size), block.get("focal_px"), height_m, block.get("tilt_deg"))
+        return PinholeCamera(size, block.get("focal_px"), height_m, block.get("tilt_deg"))
     except OmnibenchError as exc:
         raise OmnibenchError(f"{info.source or info.clip_id} {exc.where}", exc.what) from None
 
@@ -117,7 +106,7 @@ def geometry_for(info: ClipInfo, image_size: tuple[int, int]) -> GroundGeometry 
     OmnibenchError
         A malformed camera block (naming the clip and the key).
     """
-    size = _image_size(image_size)
+    size = sizes.image_size(image_size, "image_size")
     height_m = _height(info)
     if info.projection in ("dual_fisheye", "equirect"):
         return None if height_m is None else GroundGeometry(height_m, size)
@@ -145,4 +134,6 @@ def rotation_for(info: ClipInfo) -> np.ndarray | None:
 
 def converter_for(info: ClipInfo, erp_size: tuple[int, int], blend_deg: float = 0.0) -> ErpConverter:
     """The dual-fisheye -> ERP converter of a clip: its calibration and zenith rotation (spec §4.2–§4.3)."""
-    return ErpConverter(calibration_for(info), _image_size(erp_size), blend_deg=blend_deg, rotation=rotation_for(info))
+    return ErpConverter(
+        calibration_for(info), sizes.image_size(erp_size, "erp_size"), blend_deg=blend_deg, rotation=rotation_for(info)
+    )

@@ -23,6 +23,7 @@ import numpy as np
 
 from omnibench.camera.erp import erp_to_lonlat, lonlat_to_erp
 from omnibench.camera.seam import Box
+from omnibench.camera.sizes import image_size
 from omnibench.errors import OmnibenchError
 
 
@@ -44,11 +45,8 @@ class GroundGeometry:
             or not (math.isfinite(height_m) and height_m > 0)
         ):
             raise OmnibenchError("camera.height_m", f"must be a positive number of metres, got {height_m!r}")
-        width, height = int(erp_size[0]), int(erp_size[1])
-        if width <= 0 or height <= 0:
-            raise OmnibenchError("erp_size", f"must be positive (width, height), got {erp_size!r}")
         self.height_m = float(height_m)
-        self.erp_size = (width, height)
+        self.erp_size = image_size(erp_size, "erp_size")
 
     @property
     def periodic_width(self) -> float:

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from omnibench.camera.seam import Box
+from omnibench.camera.sizes import image_size
 from omnibench.errors import OmnibenchError
 
 
@@ -55,10 +56,7 @@ class PinholeCamera:
         height_m: float | None = None,
         tilt_deg: float | None = None,
     ) -> None:
-        width, height = int(frame_size[0]), int(frame_size[1])
-        if width <= 0 or height <= 0:
-            raise OmnibenchError("frame_size", f"must be positive (width, height), got {frame_size!r}")
-        self.frame_size = (width, height)
+        self.frame_size = image_size(frame_size, "frame_size")
         self.focal_px = _positive(focal_px, "camera.perspective.focal_px")
         self.height_m = _positive(height_m, "camera.height_m")
         if tilt_deg is not None and (

@@ -13,7 +13,9 @@ The camera's attitude is given by three angles (RECON convention, degrees):
   longitude 0.
 
 The camera axes in level coordinates are ``C = Ry(yaw) · Rx(pitch) · Rz(−roll)`` and
-``R = Cᵀ``. The data block ``ClipInfo.camera["zenith"]`` holds the three angles (see
+``R = Cᵀ``. The frame ``x`` right, ``y`` up, ``z`` forward is left-handed, so these
+matrices are not interchangeable with OpenCV's right-handed ``rvec``s without flipping
+``y`` (``tests/camera/test_perspective.py`` shows the conversion). The data block ``ClipInfo.camera["zenith"]`` holds the three angles (see
 :mod:`omnibench.camera.factory`).
 """
 
