@@ -1,9 +1,76 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``)."""
+"""CLI commands of this package (registered on the main app by ``omnibench.cli``): report, compare, render."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from omnibench.errors import OmnibenchError
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add ``report``, ``compare`` and ``render`` to ``app``."""
+
+    @app.command()
+    def report(
+        run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
+        format: Annotated[list[str] | None, typer.Option("--format", help="html and/or md (default: both).")] = None,
+    ) -> None:
+        """Rebuild report.html / summary.md and figures/ of a run from its stored results (nothing is recomputed)."""
+        from omnibench.reporting.report import FORMATS, build_report
+
+        for path in build_report(run_dir, format or FORMATS):
+            typer.echo(str(path))
+
+    @app.command()
+    def compare(
+        runs: Annotated[list[Path], typer.Argument(help="Two or more run directories; the first is the baseline.")],
+        out: Annotated[Path | None, typer.Option("--out", help="Output file (default compare.html or compare.md).")] = None,
+        format: Annotated[str, typer.Option("--format", help="html or md.")] = "html",
+    ) -> None:
+        """Compare runs: metrics side by side with deltas, deltas outside the CIs flagged, curves overlaid."""
+        from omnibench.reporting.compare import compare_runs, write_comparison
+
+        if format not in ("html", "md"):
+            raise OmnibenchError("--format", f"unknown format {format!r} (html or md)")
+        comparison = compare_runs(runs)
+        path = write_comparison(comparison, out or Path(f"compare.{format}"), format)
+        changed, flagged = comparison.changed(), comparison.flagged()
+        typer.echo(f"{path}: {len(changed)} of {len(comparison.metrics)} metrics changed, "
+                   f"{len(flagged)} outside the baseline's confidence interval")
+        delta_columns = [f"delta {label}" for label in comparison.runs[1:]]
+        for _, row in changed.head(20).iterrows():
+            deltas = ", ".join(f"{row[c]:+.4g}" for c in delta_columns)
+            typer.echo(f"  {row['method']}: {row['metric']}: delta {deltas}")
+        if len(changed) > 20:
+            typer.echo(f"  ... {len(changed) - 20} more in {path}")
+
+    @app.command()
+    def render(
+        run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
+        clip: Annotated[str, typer.Option("--clip", help="Clip id.")],
+        detector: Annotated[str, typer.Option("--detector", help="Detector label.")],
+        out: Annotated[Path, typer.Option("--out", help="Output .mp4 file.")],
+        tracker: Annotated[str | None, typer.Option("--tracker", help="Tracker label (draws estimates and ids).")] = None,
+        start: Annotated[int, typer.Option("--start", min=0, help="First frame.")] = 0,
+        frames: Annotated[int | None, typer.Option("--frames", min=1, help="Number of frames (default: to the end).")] = None,
+        strip: Annotated[Path | None, typer.Option("--strip", help="Also write a PNG strip of 4 frames here.")] = None,
+        clip_path: Annotated[Path | None, typer.Option("--clip-path", help="Read the clip from here instead.")] = None,
+    ) -> None:
+        """Write an overlay video as in [P] Fig. 14: detections, centres, estimates, track ids, ground truth."""
+        from omnibench import storage
+        from omnibench.reporting.render import load_overlay_tables, render_strip, render_video
+        from omnibench.reporting.rundir import RunDirectory
+
+        run = RunDirectory(run_dir)
+        entry = run.eval_job(clip, detector)
+        tables = load_overlay_tables(run, entry, tracker)
+        opened = run.open_clip(clip, clip_path)
+        stop = None if frames is None else start + frames
+        path = render_video(opened, tables, out, start=start, stop=stop)
+        typer.echo(str(path))
+        if strip is not None:
+            typer.echo(str(storage.write_bytes(strip, render_strip(opened, tables, start=start, stop=stop))))
+

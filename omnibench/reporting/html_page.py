@@ -43,23 +43,39 @@ def esc(value: Any) -> str:
 
 
 def render_html(content: ReportContent) -> str:
-    """The whole page as a string."""
-    parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f'<meta http-equiv="Content-Security-Policy" content="{esc(CSP)}">',
-        '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>{esc(content.title)}</title><style>{_STYLE}</style></head><body>",
-        f"<h1>{esc(content.title)}</h1>",
-        _summary(content),
-    ]
+    """The whole report page as a string."""
+    parts = [_summary(content)]
     parts += [_section(s) for s in content.sections if not s.empty]
     parts.append('<section id="config"><h2>Resolved config</h2>')
     parts.append(f"<pre>{esc(json.dumps(content.config, indent=2, sort_keys=True, default=str))}</pre></section>")
     parts.append('<section id="manifest"><h2>Manifest</h2>')
     parts.append(f"<pre>{esc(json.dumps(content.manifest, indent=2, sort_keys=True, default=str))}</pre></section>")
-    parts.append("</body></html>\n")
-    return "\n".join(parts)
+    return page(content.title, parts)
+
+
+def comparison_page(runs: list[str], tables: list[TableBlock], figures: list[RenderedFigure]) -> str:
+    """The page of ``omnibench compare``: the runs, the tables, the overlaid curves."""
+    items = "".join(f"<li>{esc(r)}</li>" for r in runs)
+    parts = [f'<section id="runs"><h2>Runs</h2><ol class="runs">{items}</ol>'
+             "<p>The first run is the baseline; deltas are run minus baseline.</p></section>"]
+    parts.append('<section id="compare-tables"><h2>Metrics</h2>' + "".join(table_html(t) for t in tables) + "</section>")
+    if figures:
+        parts.append('<section id="compare-figures"><h2>Curves</h2>' + "".join(figure_html(f) for f in figures)
+                     + "</section>")
+    return page("omnibench comparison: " + " vs ".join(r.split(": ", 1)[-1] for r in runs), parts)
+
+
+def page(title: str, body: list[str]) -> str:
+    """A complete self-contained HTML document around already-escaped ``body`` parts."""
+    head = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f'<meta http-equiv="Content-Security-Policy" content="{esc(CSP)}">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{esc(title)}</title><style>{_STYLE}</style></head><body>",
+        f"<h1>{esc(title)}</h1>",
+    ]
+    return "\n".join([*head, *body, "</body></html>\n"])
 
 
 def table_html(block: TableBlock) -> str:

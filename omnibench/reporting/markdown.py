@@ -52,3 +52,14 @@ def render_markdown(content: ReportContent, figures_dir: str = "figures") -> str
             out += ["", table_markdown(table)]
     out.append("")
     return "\n".join(out)
+
+
+def comparison_markdown(runs: list[str], tables: list[TableBlock]) -> str:
+    """The comparison as Markdown: the runs (baseline first) and the tables."""
+    out = ["# omnibench comparison", ""]
+    out += [f"{i}. {md_text(r)}" for i, r in enumerate(runs, start=1)]
+    out += ["", "The first run is the baseline; deltas are run minus baseline."]
+    for table in tables:
+        out += ["", table_markdown(table)]
+    out.append("")
+    return "\n".join(out)

@@ -1,0 +1,251 @@
+"""Side-by-side comparison of runs: metrics with deltas, deltas outside the intervals, overlaid curves.
+
+Every run is read from its stored ``metrics.json`` (nothing is recomputed). The first
+run is the baseline: for every other run and every metric the table gives the value,
+the delta to the baseline, and whether the run's value lies outside the baseline's
+confidence interval (detection rates: the evaluation's bootstrap interval; FP rate:
+the Wilson interval of :mod:`omnibench.reporting.tidy`). Metrics without an interval are
+marked changed or unchanged only. Timing is listed apart and never flagged: it depends
+on the machine and its load, not on the method.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from omnibench import storage
+from omnibench.errors import OmnibenchError
+from omnibench.evaluation.results import RunEvaluation
+from omnibench.reporting import tidy
+from omnibench.reporting.content import TableBlock
+from omnibench.reporting.figures.common import RenderedFigure, class_order, panel_grid, render
+from omnibench.reporting.rundir import RunDirectory
+from omnibench.reporting.style import MethodStyles
+
+#: Metrics compared (section, metric as in ``RunEvaluation.to_frame``), besides the detection rates.
+COMPARED_METRICS: tuple[tuple[str, str], ...] = (
+    ("false_positives", "fp_rate"), ("false_positives", "fp_per_frame"), ("false_positives", "fp"),
+    ("false_positives", "tp"),
+    ("localisation", "recall"), ("localisation", "mean_centre_error_px"), ("localisation", "mean_iou"),
+    ("tracking", "innovation_px"), ("tracking", "matching_error_rate"), ("tracking", "position_error_px"),
+    ("tracking", "position_error_m"), ("tracking", "clear.mota"), ("tracking", "clear.motp"),
+    ("tracking", "clear.idf1"), ("tracking", "clear.idsw"), ("tracking", "hota.hota"), ("tracking", "hota.deta"),
+    ("tracking", "hota.assa"),
+    ("pixel", "recall"), ("pixel", "precision"), ("pixel", "f_measure"), ("pixel", "fpr"), ("pixel", "fnr"),
+    ("pixel", "pwc"), ("pixel", "specificity"),
+)
+#: Relative tolerance under which two values count as equal (float round-off only).
+EQUAL_RTOL = 1e-9
+_RUN_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1)), (0, (1, 1)))
+_RUN_MARKERS = ("o", "s", "^", "D", "v", "P")
+
+
+@dataclass
+class Comparison:
+    """The comparison of a baseline run with one or more others.
+
+    Parameters
+    ----------
+    runs : list of str
+        Run labels (``A: <directory name>`` ...), baseline first.
+    metrics : DataFrame
+        One row per method x metric: ``method``, ``metric``, then per run ``<label>``
+        (value), ``<label> CI`` (interval text), and for every run after the first
+        ``delta <label>``, ``outside CI <label>`` and ``changed <label>``.
+    timing : DataFrame
+        Mean and median ms/frame per method and run (never flagged).
+    figures : list of RenderedFigure
+        Overlaid detection-rate curves.
+    """
+
+    runs: list[str]
+    metrics: pd.DataFrame
+    timing: pd.DataFrame
+    figures: list[RenderedFigure]
+
+    def changed(self) -> pd.DataFrame:
+        """Rows where any later run differs from the baseline."""
+        cols = [c for c in self.metrics.columns if c.startswith("changed ")]
+        if not cols or self.metrics.empty:
+            return self.metrics.iloc[0:0]
+        return self.metrics[self.metrics[cols].any(axis=1)]
+
+    def flagged(self) -> pd.DataFrame:
+        """Rows where any later run lies outside the baseline's interval."""
+        cols = [c for c in self.metrics.columns if c.startswith("outside CI ")]
+        if not cols or self.metrics.empty:
+            return self.metrics.iloc[0:0]
+        return self.metrics[self.metrics[cols].any(axis=1)]
+
+
+def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
+    """Compare runs (the first is the baseline) from their stored metrics.
+
+    Raises
+    ------
+    OmnibenchError
+        Fewer than two runs, or a directory that is not a finished run.
+    """
+    if len(run_dirs) < 2:
+        raise OmnibenchError("compare", "give at least two run directories")
+    runs = [RunDirectory(p) for p in run_dirs]
+    labels = [f"{chr(ord('A') + i) if i < 26 else i}: {r.path.name}" for i, r in enumerate(runs)]
+    evaluations = [r.evaluation for r in runs]
+    long = [_metric_values(ev) for ev in evaluations]
+    metrics = _side_by_side(long, labels)
+    components: dict[str, str] = {}
+    for r in runs:
+        for label, name in r.detector_components().items():
+            components.setdefault(label, name)
+    for ev in evaluations:
+        for m in ev.methods.values():
+            components.setdefault(m.detector, m.detector)
+    styles = MethodStyles(list(components.items()))
+    figures = [overlaid_detection_rates(evaluations, labels, styles)]
+    return Comparison(labels, metrics, _timing(evaluations, labels), [f for f in figures if f is not None])
+
+
+def _metric_values(ev: RunEvaluation) -> pd.DataFrame:
+    """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run."""
+    df = ev.to_frame()
+    rows = []
+    dr = df[df["section"].str.startswith("detection_rate.")]
+    for (method, section, cls, b), part in dr.groupby(["method", "section", "cls", "bin"], sort=False):
+        values = dict(zip(part["metric"], part["value"], strict=True))
+        level = section.split(".", 1)[1]
+        rows.append((method, f"detection rate ({level}) {cls} {b}", values.get("rate", math.nan),
+                     values.get("low", math.nan), values.get("high", math.nan)))
+    wanted = {pair: i for i, pair in enumerate(COMPARED_METRICS)}
+    rest = df[[(s, m) in wanted for s, m in zip(df["section"], df["metric"], strict=True)]]
+    fp_ci = {m.label: tidy.wilson_interval(m.false_positives.fp, m.false_positives.fp + m.false_positives.tp,
+                                           tidy.WILSON_CONFIDENCE)
+             for m in ev.methods.values() if m.false_positives is not None}
+    for r in rest.itertuples(index=False):
+        lo, hi = fp_ci.get(r.method, (math.nan, math.nan)) if (r.section, r.metric) == ("false_positives", "fp_rate") \
+            else (math.nan, math.nan)
+        rows.append((r.method, f"{r.section}: {r.metric}", r.value, lo, hi))
+    return pd.DataFrame(rows, columns=["method", "metric", "value", "ci_lo", "ci_hi"])
+
+
+def _side_by_side(long: list[pd.DataFrame], labels: list[str]) -> pd.DataFrame:
+    keys = pd.concat([d[["method", "metric"]] for d in long]).drop_duplicates().reset_index(drop=True)
+    out = keys.copy()
+    indexed = [d.set_index(["method", "metric"]) for d in long]
+    base = indexed[0].reindex(pd.MultiIndex.from_frame(keys))
+    for label, d in zip(labels, indexed, strict=True):
+        vals = d.reindex(pd.MultiIndex.from_frame(keys))
+        out[label] = vals["value"].to_numpy(float)
+        out[f"{label} CI"] = [_interval(lo, hi) for lo, hi in zip(vals["ci_lo"], vals["ci_hi"], strict=True)]
+        if label == labels[0]:
+            continue
+        value, ref = vals["value"].to_numpy(float), base["value"].to_numpy(float)
+        lo, hi = base["ci_lo"].to_numpy(float), base["ci_hi"].to_numpy(float)
+        out[f"delta {label}"] = value - ref
+        with np.errstate(invalid="ignore"):
+            outside = np.isfinite(lo) & np.isfinite(hi) & np.isfinite(value) & ((value < lo) | (value > hi))
+        out[f"outside CI {label}"] = outside
+        out[f"changed {label}"] = ~_same(value, ref)
+    return out
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    both_nan = np.isnan(a) & np.isnan(b)
+    with np.errstate(invalid="ignore"):
+        close = np.isclose(a, b, rtol=EQUAL_RTOL, atol=0.0)
+    return both_nan | close
+
+
+def _interval(lo: float, hi: float) -> str:
+    return f"[{lo:.4g}, {hi:.4g}]" if math.isfinite(lo) and math.isfinite(hi) else ""
+
+
+def _timing(evaluations: list[RunEvaluation], labels: list[str]) -> pd.DataFrame:
+    rows = []
+    for label, ev in zip(labels, evaluations, strict=True):
+        for m in ev.methods.values():
+            total = m.timing.stages.get(tidy.TOTAL_STAGE)
+            if total is not None:
+                rows.append({"run": label, "method": m.label, "mean ms/frame": total.mean_ms,
+                             "median ms/frame": total.median_ms, "CPU": m.timing.cpu})
+    return pd.DataFrame(rows)
+
+
+def overlaid_detection_rates(evaluations: list[RunEvaluation], labels: list[str],
+                             styles: MethodStyles) -> RenderedFigure | None:
+    """Detection rate vs distance of every run overlaid: one panel per class, colour by method, line by run."""
+    tables = [tidy.detection_rate_table(ev).assign(run=label) for ev, label in zip(evaluations, labels, strict=True)]
+    dr = pd.concat(tables, ignore_index=True)
+    if dr.empty:
+        return None
+    classes = class_order(dr["cls"])
+    fig, axes = panel_grid(len(classes))
+    methods = styles.ordered(list(dict.fromkeys(dr["method"])))
+    for ax, cls in zip(axes, classes, strict=False):
+        for method in methods:
+            for k, label in enumerate(labels):
+                part = dr[(dr["cls"] == cls) & (dr["method"] == method) & (dr["run"] == label)].sort_values("bin_lo_m")
+                if part.empty:
+                    continue
+                x = (part["bin_lo_m"] + part["bin_hi_m"]) / 2 + 0.25 * k
+                yerr = [(part["rate"] - part["ci_lo"]).clip(lower=0).fillna(0), (part["ci_hi"] - part["rate"]).clip(
+                    lower=0).fillna(0)]
+                colour = styles[method].colour
+                ax.errorbar(x, part["rate"], yerr=yerr, capsize=2, color=colour,
+                            linestyle=_RUN_LINESTYLES[k % len(_RUN_LINESTYLES)],
+                            marker=_RUN_MARKERS[k % len(_RUN_MARKERS)], markerfacecolor="white",
+                            markeredgecolor=colour, label=f"{method} [{label.split(':')[0]}]")
+        ax.set_title(cls)
+        ax.set_ylim(0, 1.05)
+        ax.set_xlabel("distance from camera (m)")
+        ax.set_ylabel("detection rate")
+        ax.grid(True, color="#dddddd", linewidth=0.6)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower center", ncol=min(len(names), 4), fontsize=8, bbox_to_anchor=(0.5, -0.04))
+    fig.suptitle("Detection rate by distance, runs overlaid")
+    fig.tight_layout(rect=(0, 0.08, 1, 0.96))
+    runs = "; ".join(labels)
+    return render(fig, "compare_detection_rate", "Detection rate vs distance, runs overlaid",
+                  f"Colour: method; line style and marker: run ({runs}); bars: confidence intervals.")
+
+
+def comparison_tables(comparison: Comparison) -> list[TableBlock]:
+    """The tables of a comparison report: changed metrics, all metrics, timing."""
+    changed = comparison.changed()
+    note = ("No metric differs between the runs." if changed.empty else
+            f"{len(changed)} metric(s) differ from the baseline {comparison.runs[0]}; "
+            f"{len(comparison.flagged())} lie outside the baseline's confidence interval.")
+    return [
+        TableBlock("changed-table", "Changed metrics (delta = run - baseline)", _display(changed), note),
+        TableBlock("metrics-table", "All compared metrics", _display(comparison.metrics)),
+        TableBlock("timing-table", "Time per frame (machine-dependent, never flagged)", comparison.timing),
+    ]
+
+
+def _display(df: pd.DataFrame) -> pd.DataFrame:
+    out = df.copy()
+    for c in out.columns:
+        if c.startswith(("outside CI ", "changed ")):
+            out[c] = np.where(out[c].astype(bool), "yes", "")
+    return out
+
+
+def write_comparison(comparison: Comparison, out: str | Path, fmt: str = "html") -> Path:
+    """Write the comparison as one self-contained HTML page or as Markdown."""
+    from omnibench.reporting.html_page import comparison_page
+    from omnibench.reporting.markdown import comparison_markdown
+
+    if fmt not in ("html", "md"):
+        raise OmnibenchError("--format", f"unknown format {fmt!r} (html or md)")
+    tables = comparison_tables(comparison)
+    if fmt == "html":
+        text = comparison_page(comparison.runs, tables, comparison.figures)
+    else:
+        text = comparison_markdown(comparison.runs, tables)
+    return storage.write_text(out, text)
+
