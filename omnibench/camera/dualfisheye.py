@@ -259,6 +259,8 @@ class ErpConverter:
         blend_deg: float = 0.0,
         rotation: np.ndarray | None = None,
     ) -> None:
+        calib.front.validate("lens.front")
+        calib.rear.validate("lens.rear")
         self.calib = calib
         self.erp_size = image_size(erp_size, "erp_size")
         limit = 2.0 * (min(calib.front.theta_max_deg, calib.rear.theta_max_deg) - 90.0)

@@ -5,6 +5,8 @@ import math
 import cv2
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from omnibench.camera.calibration import DualFisheyeCalibration, LensCalibration
 from omnibench.camera.dualfisheye import (
@@ -209,6 +211,8 @@ def test_bad_input():
         ErpConverter(CALIB, ERP, blend_deg=25.0)
     with pytest.raises(OmnibenchError, match="erp_size"):
         ErpConverter(CALIB, (0, 640))
+    with pytest.raises(OmnibenchError, match="r90"):
+        ErpConverter(DualFisheyeCalibration(LensCalibration("equidistant", 1, 1, -5.0), CALIB.rear, (1280, 640)), ERP)
     with pytest.raises(OmnibenchError, match="rotation"):
         ErpConverter(CALIB, ERP, rotation=np.ones((3, 3)))
 
@@ -222,3 +226,54 @@ def test_round_trip_on_a_real_360_frame(data_root):
     erp = cv2.resize(frame, ERP, interpolation=cv2.INTER_AREA)  # 1280x720 panorama -> 2:1
     back = ErpConverter(CALIB, ERP).convert(erp_to_fisheye(erp, CALIB))
     assert np.abs(back.astype(np.float64) - erp)[away_from_poles()].mean() < 2.0
+
+
+def spec_forward_map(u, v, erp_size, calib):
+    """The spec §4.2 pseudo-code, one pixel at a time with the math module (the reference)."""
+    width, height = erp_size
+    lon = ((u + 0.5) / width) * 2 * math.pi - math.pi
+    lat = math.pi / 2 - ((v + 0.5) / height) * math.pi
+    d = (math.cos(lat) * math.sin(lon), math.sin(lat), math.cos(lat) * math.cos(lon))
+    theta_f = math.acos(d[2])
+    theta_r = math.pi - theta_f
+    if theta_f <= theta_r:
+        lens, theta, psi = calib.front, theta_f, math.atan2(d[1], d[0]) + math.radians(calib.front.roll_deg)
+    else:
+        lens, theta, psi = calib.rear, theta_r, math.atan2(d[1], -d[0]) + math.radians(calib.rear.roll_deg)
+    r = float(lens.radius_px(theta))
+    return lens.cx + r * math.cos(psi), lens.cy - r * math.sin(psi)
+
+
+@pytest.mark.parametrize("model", ["theta_table", "equidistant", "kannala_brandt"])
+def test_maps_match_the_spec_pseudo_code(model):
+    calib = DualFisheyeCalibration(
+        LensCalibration(model, 330.0, 318.0, 280.0, roll_deg=2.0),
+        LensCalibration(model, 955.0, 322.0, 285.0, roll_deg=-1.0),
+        (1280, 640),
+    )
+    size = (96, 48)
+    map_x, map_y = cv2.convertMaps(*ErpConverter(calib, size).maps, cv2.CV_32FC1)
+    for v in range(size[1]):
+        for u in range(size[0]):
+            x, y = spec_forward_map(u, v, size, calib)
+            assert map_x[v, u] == pytest.approx(x, abs=1 / 32 + 1e-3)
+            assert map_y[v, u] == pytest.approx(y, abs=1 / 32 + 1e-3)
+
+
+@given(
+    st.floats(-math.pi, math.pi),
+    st.floats(-1.5, 1.5),
+    st.sampled_from(["theta_table", "equidistant", "kannala_brandt"]),
+    st.floats(-30.0, 30.0),
+)
+def test_direction_fisheye_direction_round_trip(lon, lat, model, roll):
+    calib = DualFisheyeCalibration(
+        LensCalibration(model, 320.0, 320.0, 282.0, roll_deg=roll),
+        LensCalibration(model, 960.0, 320.0, 282.0, roll_deg=-roll),
+        (1280, 640),
+    )
+    d = np.array([math.cos(lat) * math.sin(lon), math.sin(lat), math.cos(lat) * math.cos(lon)])
+    x, y, rear = direction_to_fisheye(d, calib)
+    back, valid = fisheye_to_direction(x, y, calib)
+    assert bool(valid) and bool(rear) == (d[2] < 0)
+    np.testing.assert_allclose(back, d, atol=1e-7)
