@@ -42,9 +42,9 @@ class Con1Detector(PipelineDetector):
 
     Spec §2.1: ``B`` = median of the first ``init_frames`` grayscale frames (the
     background term is empty until then); ``M = bin(|G_t - B_t|, T_b) OR bin(|G_t - G_{t-1}|, T_f)``;
-    ``B <- a G_t + (1 - a) B`` where the frame difference is 0; 3x3 opening then
-    closing replace the back end's erode/dilate (``morph_iterations`` and
-    ``kernel_size`` are unused); then the common ``C_p > T_h`` filter and boxes.
+    ``B <- a G_t + (1 - a) B`` where the frame difference is 0; an opening then
+    a closing (``morph_iterations`` times each, ``kernel_size`` square; spec: 3x3 once)
+    replace the back end's erode/dilate; then the common ``C_p > T_h`` filter and boxes.
 
     Parameters
     ----------
@@ -97,8 +97,8 @@ class Con1Detector(PipelineDetector):
         self._previous = None
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """3x3 opening then closing (spec §2.1 step 6)."""
-        return open_then_close(mask)
+        """Opening then closing (spec §2.1 step 6)."""
+        return open_then_close(mask, self.back.kernel, self.back.morph_iterations)
 
     def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int]:
         """Fused background / frame-difference mask; empty while the background initialises."""

@@ -47,8 +47,8 @@ class Con2Detector(PipelineDetector):
     Spec §2.2: ``M_3 = bin(|G_t - G_{t-1}|, T) AND bin(|G_{t+1} - G_t|, T)``,
     ``M_b = bin(|G_t - B_t|, T_b)`` with ``B`` the median of the first ``init_frames``
     frames (``M_b`` empty until then) updated by ``B <- a G_t + (1 - a) B`` where
-    ``M_3 = 0``; ``M = M_3 OR M_b``; 3x3 closing then opening replace the back end's
-    erode/dilate (``morph_iterations`` and ``kernel_size`` are unused). The output for
+    ``M_3 = 0``; ``M = M_3 OR M_b``; a closing then an opening (``morph_iterations`` times
+    each, ``kernel_size`` square; spec: 3x3 once) replace the back end's erode/dilate. The output for
     frame ``t`` is returned when frame ``t + 1`` is fed; :meth:`flush` returns the last
     frame's, whose three-frame term is empty (no next frame), as is frame 0's.
 
@@ -104,8 +104,8 @@ class Con2Detector(PipelineDetector):
         self._pending_ms = {}
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """3x3 closing then opening (spec §2.2 step 4)."""
-        return close_then_open(mask)
+        """Closing then opening (spec §2.2 step 4)."""
+        return close_then_open(mask, self.back.kernel, self.back.morph_iterations)
 
     def process(self, frame: np.ndarray, frame_index: int) -> DetectorOutput | None:
         """Feed frame ``t``; return the output of frame ``t - 1`` (None for the first frame)."""

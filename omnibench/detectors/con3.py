@@ -42,8 +42,8 @@ class Con3Detector(PipelineDetector):
     ``minmax`` (W4 style: outside ``[min_c - delta, max_c + delta]`` in any channel), or
     the long-memory ``running`` variant (``B <- (1 - a) B + a I`` on background pixels,
     initialised from the first frame). The first frame of a clip has an empty mask.
-    3x3 opening then closing replace the back end's erode/dilate (``morph_iterations``
-    and ``kernel_size`` are unused); blobs pass the common ``C_p > T_h`` filter (and
+    An opening then a closing (``morph_iterations`` times each, ``kernel_size`` square;
+    spec: 3x3 once) replace the back end's erode/dilate; blobs pass the common ``C_p > T_h`` filter (and
     optionally an area filter), then blobs whose boxes, grown by ``group_gap`` px,
     overlap are merged into one group = one detection (union-find, seam-aware).
 
@@ -103,8 +103,8 @@ class Con3Detector(PipelineDetector):
         self._periodic = info.periodic
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """3x3 opening then closing (spec §2.3 step 3)."""
-        return open_then_close(mask)
+        """Opening then closing (spec §2.3 step 3)."""
+        return open_then_close(mask, self.back.kernel, self.back.morph_iterations)
 
     def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int]:
         """Pixels differing by more than ``delta`` from the background in any channel."""

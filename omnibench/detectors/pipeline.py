@@ -13,6 +13,7 @@ import time
 from abc import abstractmethod
 from typing import Annotated
 
+import cv2
 import numpy as np
 from pydantic import Field
 
@@ -119,8 +120,8 @@ class PipelineDetector(Detector):
         if result is None:
             return None
         mask, index = result
-        if self.binarise_mask:
-            mask = np.where(mask == 255, np.uint8(255), np.uint8(0))
+        if self.binarise_mask:  # drop the shadow label (127): [P] Eq. 8 is binary
+            mask = cv2.threshold(mask, 254, 255, cv2.THRESH_BINARY)[1]
         stage_ms["background"] = (time.perf_counter() - start) * 1000.0
         return self._finish(mask, index, stage_ms)
 

@@ -11,8 +11,6 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-_KERNEL_3X3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
-
 
 def to_gray(image: np.ndarray) -> np.ndarray:
     """``G_t``: the ``uint8`` grayscale of a BGR (or already gray) image."""
@@ -36,14 +34,20 @@ def selective_update(background: np.ndarray, gray: np.ndarray, rate: float, movi
     cv2.accumulateWeighted(gray, background, rate, mask=cv2.bitwise_not(moving))
 
 
-def open_then_close(mask: np.ndarray) -> np.ndarray:
-    """3x3 opening (noise) then 3x3 closing (holes): Con1-R and Con3-R morphology."""
-    return cv2.morphologyEx(cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL_3X3), cv2.MORPH_CLOSE, _KERNEL_3X3)
+def open_then_close(mask: np.ndarray, kernel: np.ndarray, iterations: int) -> np.ndarray:
+    """Opening (noise) then closing (holes): Con1-R and Con3-R morphology (spec: 3x3, once)."""
+    if iterations == 0:
+        return mask
+    opened = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel, iterations=iterations)
+    return cv2.morphologyEx(opened, cv2.MORPH_CLOSE, kernel, iterations=iterations)
 
 
-def close_then_open(mask: np.ndarray) -> np.ndarray:
-    """3x3 closing (holes) then 3x3 opening: Con2-R morphology."""
-    return cv2.morphologyEx(cv2.morphologyEx(mask, cv2.MORPH_CLOSE, _KERNEL_3X3), cv2.MORPH_OPEN, _KERNEL_3X3)
+def close_then_open(mask: np.ndarray, kernel: np.ndarray, iterations: int) -> np.ndarray:
+    """Closing (holes) then opening: Con2-R morphology (spec: 3x3, once)."""
+    if iterations == 0:
+        return mask
+    closed = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel, iterations=iterations)
+    return cv2.morphologyEx(closed, cv2.MORPH_OPEN, kernel, iterations=iterations)
 
 
 class MedianBackground:
