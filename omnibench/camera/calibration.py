@@ -150,9 +150,22 @@ class DualFisheyeCalibration:
         return ((self.front, False), (self.rear, True))
 
     def scaled_to(self, frame_size: tuple[int, int]) -> DualFisheyeCalibration:
-        """The same calibration for the frame resized to ``frame_size``."""
+        """The same calibration for the frame resized to ``frame_size``.
+
+        Raises
+        ------
+        OmnibenchError
+            The aspect ratio changes by more than 0.5 %: the image circles would become
+            ellipses, which the lens models cannot describe.
+        """
         width, height = image_size(frame_size, "lens.frame_size")
         sx, sy = width / self.frame_size[0], height / self.frame_size[1]
+        if abs(sx / sy - 1.0) > 0.005:
+            raise OmnibenchError(
+                "lens.frame_size",
+                f"calibration for {self.frame_size[0]}x{self.frame_size[1]} cannot be rescaled to {width}x{height} "
+                "(different aspect ratio)",
+            )
         return DualFisheyeCalibration(
             self.front.scaled(sx, sy), self.rear.scaled(sx, sy), (width, height), self.front_side
         )
@@ -194,6 +207,8 @@ class DualFisheyeCalibration:
         OmnibenchError
             Unknown keys, wrong types, impossible values.
         """
+        if mapping is not None and not isinstance(mapping, Mapping):
+            raise OmnibenchError(where, f"must be a mapping, got {type(mapping).__name__}")
         mapping = dict(mapping or {})
         unknown = set(mapping) - {"frame_size", "model", "k", "theta_max_deg", "front_side", "front", "rear"}
         if unknown:
@@ -202,7 +217,10 @@ class DualFisheyeCalibration:
         if own_size is None:
             raise OmnibenchError(f"{where}.frame_size", "missing (no clip frame size to fall back to)")
         own_size = image_size(own_size, f"{where}.frame_size")
-        base = cls.default(own_size, mapping.get("front_side", "left"))
+        front_side = mapping.get("front_side", "left")
+        if front_side not in ("left", "right"):
+            raise OmnibenchError(f"{where}.front_side", f"must be 'left' or 'right', got {front_side!r}")
+        base = cls.default(own_size, front_side)
         model = mapping.get("model", "theta_table")
         if model not in LENS_MODELS:
             raise OmnibenchError(
@@ -226,7 +244,10 @@ class DualFisheyeCalibration:
             )
         calib = cls(lenses[0], lenses[1], own_size, base.front_side)
         if frame_size is not None and tuple(frame_size) != own_size:
-            calib = calib.scaled_to(frame_size)
+            try:
+                calib = calib.scaled_to(frame_size)
+            except OmnibenchError as exc:
+                raise OmnibenchError(f"{where}.frame_size", exc.what) from None
         return calib
 
 

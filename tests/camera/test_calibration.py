@@ -66,9 +66,16 @@ def test_radius_and_angle_are_inverse():
         ({"frame_size": [1280, 640], "model": "kannala_brandt", "k": [1, 2]}, "camera.lens.k"),
         ({"frame_size": [0, 640]}, "camera.lens.frame_size"),
         ({}, "camera.lens.frame_size"),
+        ({"frame_size": [1280, 640], "front_side": "up"}, "camera.lens.front_side"),
+        ([1, 2], "camera.lens"),
     ],
 )
 def test_bad_blocks_name_the_key(block, where):
     with pytest.raises(OmnibenchError) as info:
         DualFisheyeCalibration.from_mapping(block)
     assert info.value.where == where
+
+
+def test_rescaling_to_another_aspect_ratio_is_refused():
+    with pytest.raises(OmnibenchError, match="aspect ratio"):
+        DualFisheyeCalibration.default((1280, 640)).scaled_to((1280, 720))
