@@ -1,0 +1,52 @@
+"""The table ``omnibench run`` prints at the end: headline numbers per method, failures, the report path."""
+
+from __future__ import annotations
+
+import math
+
+from rich.console import Console
+from rich.table import Table
+
+from omnibench.runner.run import RunOutcome
+
+
+def _pct(x: float | None) -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f} %"
+
+
+def _num(x: float | None, fmt: str = "{:.2f}") -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else fmt.format(x)
+
+
+def headline_rows(metrics) -> list[list[str]]:
+    """One row per method: detection rate (all classes, all distances, frame level, with its CI),
+    false-positive rate, ms/frame (sum of stage medians), and MOTA / IDF1 / HOTA for trackers."""
+    rows = []
+    for label, m in metrics.methods.items():
+        cell = m.detection_rate.get("all", {}).get("all")
+        dr = "-" if cell is None else f"{_pct(cell.frame.rate)} [{_pct(cell.frame.low)}, {_pct(cell.frame.high)}]"
+        fp = "-" if m.false_positives is None else _pct(m.false_positives.fp_rate)
+        ms = sum(st.median_ms for st in m.timing.stages.values()) if m.timing.stages else float("nan")
+        tr = m.tracking
+        mota = "-" if tr is None else _num(tr.clear.get("mota"), "{:.3f}")
+        idf1 = "-" if tr is None else _num(tr.clear.get("idf1"), "{:.3f}")
+        hota = "-" if tr is None else _num(tr.hota.get("hota"), "{:.3f}")
+        rows.append([label, dr, fp, _num(ms, "{:.1f}"), mota, idf1, hota])
+    return rows
+
+
+def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
+    """Print the headline table, any failures, and where the run and its report are."""
+    console = console or Console()
+    if outcome.metrics is not None:
+        table = Table("method", "detection rate (95 % CI)", "FP rate", "ms/frame", "MOTA", "IDF1", "HOTA",
+                      title="headline numbers (all classes, 0-35 m, frame level)")
+        for row in headline_rows(outcome.metrics):
+            table.add_row(*row)
+        console.print(table)
+    for f in outcome.failures:
+        console.print(f"[red]failed[/red]: clip {f.clip}, {f.component}: {f.error}", highlight=False)
+    console.print(f"jobs: {outcome.computed} computed, {outcome.reused} reused from the cache", highlight=False)
+    console.print(f"run directory: {outcome.run_dir}", highlight=False)
+    if outcome.report is not None:
+        console.print(f"report: {outcome.report}", highlight=False)
