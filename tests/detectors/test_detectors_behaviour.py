@@ -108,16 +108,22 @@ def test_seam_clip_really_crosses_the_seam():
     assert len(crossing) >= 5 and truth[FRAMES - 1][0][0] < WIDTH // 2
 
 
+@functools.cache
+def _run_seam_then_box(detector_name: str):
+    """A second, fresh instance fed the seam clip, then (after reset) the box clip."""
+    detector = _create(detector_name)
+    info_a, frames_a, _ = _clip("seam")
+    info_b, frames_b, _ = _clip("box")
+    return run_detector(detector, info_a, frames_a), run_detector(detector, info_b, frames_b)
+
+
 @pytest.mark.parametrize("name", DETECTORS)
 def test_two_runs_give_identical_outputs(name):
-    info, frames, _ = _clip("seam")
-    assert _same(run_detector(_create(name), info, frames), _run(name, "seam"))
+    first_clip, _ = _run_seam_then_box(name)
+    assert _same(first_clip, _run(name, "seam"))
 
 
 @pytest.mark.parametrize("name", DETECTORS)
 def test_reset_clip_a_then_b_equals_b_alone(name):
-    detector = _create(name)
-    info_a, frames_a, _ = _clip("seam")
-    info_b, frames_b, _ = _clip("box")
-    run_detector(detector, info_a, frames_a)
-    assert _same(run_detector(detector, info_b, frames_b), _run(name, "box"))
+    _, second_clip = _run_seam_then_box(name)
+    assert _same(second_clip, _run(name, "box"))
