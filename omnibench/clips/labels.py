@@ -7,6 +7,7 @@ reads one frame's mask on demand, so a long clip never holds its masks in memory
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import cv2
@@ -61,7 +62,7 @@ class LabelFolder:
         """
         if not 0 <= index < self.num_frames:
             raise OmnibenchError(f"{self.folder} frame {index}", f"no such frame (clip has {self.num_frames})")
-        path = self.path_of(index)
+        path = os.path.join(self.folder, self.pattern % (index + self.first_number))  # no Path: pathlib interns names
         where = f"{path} frame {index}"
         mask = read_gray(path, where, "label mask")
         check_size(mask, self.size, where, "label mask")
@@ -71,11 +72,11 @@ class LabelFolder:
         return mask
 
 
-def read_gray(path: Path, where: str, what: str) -> np.ndarray:
+def read_gray(path: str | Path, where: str, what: str) -> np.ndarray:
     """Read an image as single-channel ``uint8`` (raise at ``where`` when missing or unreadable)."""
-    if not path.is_file():
+    if not os.path.isfile(path):
         raise OmnibenchError(where, f"{what} file not found")
-    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    img = cv2.imread(os.fspath(path), cv2.IMREAD_GRAYSCALE)
     if img is None:
         raise OmnibenchError(where, f"cannot read {what} (corrupt or not an image)")
     return img
