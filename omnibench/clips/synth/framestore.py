@@ -1,0 +1,130 @@
+"""Streaming writers for generated frames and label images (issue 4 "Renderer", acceptance 5).
+
+Frames go one at a time to a background writer thread through a short bounded queue, so
+a clip is never held in memory and encoding overlaps rendering. The default store is
+lossless and deterministic: FFV1 in Matroska (``frames.mkv``) when this OpenCV build can
+write it, else a folder of PNG files (``frames/000000.png``). ``lossy=True`` writes MPEG-4
+Part 2 (``frames.mp4``, OpenCV's ``mp4v``) instead, so that detectors see compression
+artefacts. Label images are PNG files ``labels/000000.png`` (frame 0).
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from pathlib import Path
+from types import TracebackType
+
+import cv2
+import numpy as np
+
+from omnibench.errors import OmnibenchError
+
+_QUEUE_DEPTH = 4
+_STOP = None
+
+
+def _open_video(path: Path, fourcc: str, fps: float, size: tuple[int, int]) -> cv2.VideoWriter | None:
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), float(fps), size)
+    if writer.isOpened():
+        return writer
+    writer.release()
+    path.unlink(missing_ok=True)
+    return None
+
+
+class FrameStore:
+    """Write frames (BGR ``uint8``) and label images of one clip, streamed.
+
+    Parameters
+    ----------
+    out_dir : Path
+        Clip folder.
+    fps : float
+        Frame rate.
+    size : tuple of int
+        ``(W, H)`` of the frames.
+    lossy : bool
+        Write ``frames.mp4`` (lossy) instead of the lossless store.
+    """
+
+    def __init__(self, out_dir: Path, fps: float, size: tuple[int, int], lossy: bool = False) -> None:
+        self.out_dir = Path(out_dir)
+        self.size = size
+        self.labels_dir = self.out_dir / "labels"
+        self.labels_dir.mkdir(parents=True, exist_ok=True)
+        self._video: cv2.VideoWriter | None = None
+        self._folder: Path | None = None
+        if lossy:
+            self._video = _open_video(self.out_dir / "frames.mp4", "mp4v", fps, size)
+            self.frames_name = "frames.mp4"
+        else:
+            self._video = _open_video(self.out_dir / "frames.mkv", "FFV1", fps, size)
+            self.frames_name = "frames.mkv"
+        if self._video is None:
+            if lossy:
+                raise OmnibenchError(str(self.out_dir / "frames.mp4"), "this OpenCV build cannot write mp4v video")
+            self._folder = self.out_dir / "frames"
+            self._folder.mkdir(parents=True, exist_ok=True)
+            self.frames_name = "frames"
+        self._queue: queue.Queue = queue.Queue(maxsize=_QUEUE_DEPTH)
+        self._error: BaseException | None = None
+        self._count = 0
+        self._thread = threading.Thread(target=self._drain, name="frame-writer", daemon=True)
+        self._thread.start()
+
+    def write(self, frame: np.ndarray, labels: np.ndarray | None) -> None:
+        """Queue one frame and its label image (blocks while the writer is behind)."""
+        if self._error is not None:
+            raise self._error
+        if frame.shape[:2] != (self.size[1], self.size[0]):
+            raise OmnibenchError(f"frame {self._count}", f"frame is {frame.shape[1]}x{frame.shape[0]}, "
+                                 f"the store was opened for {self.size[0]}x{self.size[1]}")
+        self._queue.put((self._count, frame, labels))
+        self._count += 1
+
+    def _drain(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is _STOP:
+                return
+            if self._error is not None:
+                continue
+            index, frame, labels = item
+            try:
+                if self._video is not None:
+                    self._video.write(frame)
+                else:
+                    self._imwrite(self._folder / f"{index:06d}.png", frame)
+                if labels is not None:
+                    self._imwrite(self.labels_dir / f"{index:06d}.png", labels)
+            except BaseException as exc:  # surfaced by write()/close() in the caller's thread
+                self._error = exc
+
+    @staticmethod
+    def _imwrite(path: Path, image: np.ndarray) -> None:
+        if not cv2.imwrite(str(path), image, [cv2.IMWRITE_PNG_COMPRESSION, 1]):
+            raise OmnibenchError(str(path), "cannot write PNG image")
+
+    def close(self) -> None:
+        """Flush the queue, finish the video and re-raise any writer error."""
+        if self._thread.is_alive():
+            self._queue.put(_STOP)
+            self._thread.join()
+        if self._video is not None:
+            self._video.release()
+            self._video = None
+        if self._error is not None:
+            raise self._error
+
+    @property
+    def count(self) -> int:
+        """Frames written so far."""
+        return self._count
+
+    def __enter__(self) -> FrameStore:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()

@@ -1,0 +1,158 @@
+"""Generate a synthetic clip: frames, exact ground truth and label images (issue 4).
+
+``generate_clip(scene, out_dir, seed)`` writes into ``out_dir``:
+
+* ``frames.mkv`` (FFV1, lossless; ``frames/`` PNGs when FFV1 is unavailable; ``frames.mp4``
+  when the scene asks for lossy encoding): raw dual-fisheye frames as a THETA delivers them;
+* ``labels/000000.png`` ...: CDnet-coded label images in the ERP reference frame;
+* ``clip.omnibench.roi.png``: the region of interest (ERP reference frame);
+* ``clip.omnibench.json``: the native annotation file (:mod:`omnibench.clips.formats.native`).
+
+The same scene, seed and :data:`GENERATOR_VERSION` give byte-identical annotations and
+identical frames. Seeds drive three independent streams (layout, traffic, rendering) of
+``numpy.random.SeedSequence(seed)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from omnibench.camera.calibration import DualFisheyeCalibration
+from omnibench.clips.formats.native import write_native
+from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.clips.synth.framestore import FrameStore
+from omnibench.clips.synth.layout import Intersection
+from omnibench.clips.synth.render import FrameRenderer, RenderedFrame
+from omnibench.clips.synth.rig import CameraRig
+from omnibench.clips.synth.spec import SceneSpec, scene_from_mapping
+from omnibench.clips.synth.traffic import Track, TrafficModel
+from omnibench.clips.synth.truth import frame_objects, label_image
+from omnibench.clips.synth.views import RayView
+from omnibench.errors import OmnibenchError
+
+#: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
+GENERATOR_VERSION = "synth-1.0"
+ANNOTATION_NAME = "clip.omnibench.json"
+
+
+class SceneRun:
+    """A scene instantiated for one seed: layout, camera, actors and renderer (no I/O).
+
+    Parameters
+    ----------
+    scene : SceneSpec
+        The scene (with its final ``seconds``, ``fps`` and sizes).
+    seed : int
+        Seed of all random choices.
+    tracks : list of Track, optional
+        Use these actors instead of simulating traffic (tests place actors by hand).
+    """
+
+    def __init__(self, scene: SceneSpec, seed: int, tracks: list[Track] | None = None) -> None:
+        if seed < 0:
+            raise OmnibenchError("seed", f"must be a non-negative integer, got {seed}")
+        self.scene, self.seed = scene, seed
+        layout_seq, traffic_seq, render_seq = np.random.SeedSequence(seed).spawn(3)
+        layout_rng, traffic_rng = np.random.default_rng(layout_seq), np.random.default_rng(traffic_seq)
+        render_rng = np.random.default_rng(render_seq)
+        self.site = Intersection(scene.layout, layout_rng)
+        self.rig = CameraRig(scene.camera, tuple(render_rng.uniform(0, 2 * np.pi, 2)))
+        self.num_frames = max(1, int(round(scene.seconds * scene.fps)))
+        if tracks is None:
+            tracks = TrafficModel(self.site, scene.traffic, traffic_rng).simulate(scene.seconds, scene.fps)
+        self.tracks = sorted(tracks, key=lambda t: (t.first_frame, t.track_id))
+        self.calib = DualFisheyeCalibration.default(scene.frame_size)
+        self.renderer = FrameRenderer(scene, self.site, self.rig, RayView.fisheye(self.calib, scene.erp_size),
+                                      RayView.erp(scene.erp_size), render_rng)
+
+    def frames(self) -> Iterator[tuple[int, RenderedFrame, tuple[GroundTruthObject, ...]]]:
+        """Render the clip frame by frame: ``(index, rendered frame, ground-truth objects)``."""
+        alive: list[Track] = []
+        pending = iter(self.tracks)
+        nxt = next(pending, None)
+        for k in range(self.num_frames):
+            while nxt is not None and nxt.first_frame <= k:
+                alive.append(nxt)
+                nxt = next(pending, None)
+            alive = [t for t in alive if t.last_frame >= k]
+            rendered = self.renderer.render(k, alive)
+            yield k, rendered, frame_objects(rendered, k, self.rig, self.scene.erp_size[0], self.scene.annotate_max_m)
+
+    def info(self, frames_name: str) -> ClipInfo:
+        """The clip description written into the annotation file."""
+        s = self.scene
+        return ClipInfo(
+            clip_id=f"{s.name}-seed{self.seed}",
+            fps=float(s.fps),
+            frame_size=tuple(s.frame_size),
+            num_frames=self.num_frames,
+            projection="dual_fisheye",
+            camera={"height_m": s.camera.height_m, "lens": self.calib.to_mapping(),
+                    "synthetic": {"scene": s.name, "seed": self.seed, "generator": GENERATOR_VERSION,
+                                  "tilt_deg": s.camera.tilt_deg, "sway_deg": s.camera.sway_deg}},
+            reference_size=tuple(s.erp_size),
+            exhaustive=True,
+            has_track_ids=True,
+            source=f"synthetic:{s.name}:seed={self.seed}:{GENERATOR_VERSION}:{frames_name}",
+        )
+
+
+def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, fps: float | None,
+                  size: tuple[int, int] | None) -> SceneSpec:
+    """Apply the per-generation overrides (``size`` sets the dual-fisheye and the ERP reference size)."""
+    if not isinstance(scene, SceneSpec):
+        scene = scene_from_mapping(scene, "scene")
+    changes: dict[str, Any] = {}
+    if seconds is not None:
+        changes["seconds"] = seconds
+    if fps is not None:
+        changes["fps"] = fps
+    if size is not None:
+        w, h = (int(v) for v in size)
+        if w != 2 * h:
+            raise OmnibenchError("size", f"dual-fisheye frames are 2:1 (W = 2H), got {w}x{h}")
+        changes["frame_size"] = (w, h)
+        changes["erp_size"] = (w, h)
+    return scene.with_overrides(**changes) if changes else scene
+
+
+def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, seed: int, seconds: float | None = None,
+                  fps: float | None = None, size: tuple[int, int] | None = None,
+                  progress: Callable[[int], None] | None = None) -> Path:
+    """Render a synthetic clip into ``out_dir`` and return the annotation file's path.
+
+    Parameters
+    ----------
+    scene : SceneSpec or mapping
+        The scene (a preset from :func:`omnibench.clips.synth.presets.scene_for`).
+    out_dir : str or Path
+        Folder to write (created; existing clip files are overwritten).
+    seed : int
+        Seed (non-negative).
+    seconds, fps : float, optional
+        Override the scene's length and frame rate.
+    size : tuple of int, optional
+        ``(W, H)`` of the dual-fisheye frames and of the ERP reference frame.
+    progress : callable, optional
+        Called with the number of frames done after each frame.
+    """
+    scene = resolve_scene(scene, seconds, fps, size)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    run = SceneRun(scene, int(seed))
+    ground_truth: dict[int, tuple[GroundTruthObject, ...]] = {}
+    roi = run.renderer.roi
+    with FrameStore(out, scene.fps, tuple(scene.frame_size), lossy=scene.sensor.lossy) as store:
+        for k, rendered, objects in run.frames():
+            if objects:
+                ground_truth[k] = objects
+            store.write(rendered.image, label_image(rendered, roi, tuple(scene.erp_size)))
+            if progress is not None:
+                progress(k + 1)
+    roi_mask = (roi.reshape(scene.erp_size[1], scene.erp_size[0]) * 255).astype(np.uint8)
+    return write_native(out / ANNOTATION_NAME, run.info(store.frames_name), ground_truth,
+                        frames=out / store.frames_name, labels=store.labels_dir, roi=roi_mask)

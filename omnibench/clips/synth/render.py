@@ -1,0 +1,314 @@
+"""Per-frame rendering: dual-fisheye pixels and the ERP ground-truth buffers (issue 4 "Renderer").
+
+Each frame starts from the static :class:`~omnibench.clips.synth.background.Background`
+(``A + c·S``: ambient plus direct sun times the moving cloud factor), then for every actor
+(only inside its projected footprint, :meth:`RayView.pixels_in`):
+
+1. cast shadow: ground pixels whose ray towards the sun hits the actor lose the direct sun
+   (hard shadows, [P] Sec. V sunny scenes);
+2. body: the actor's solids are ray-traced, depth-tested against the background and the
+   other actors, and Lambert-shaded.
+
+The same two steps run on the ERP reference view at ``erp_size``, where they fill an id
+buffer (which actor each pixel shows) and a shadow flag instead of colours: the ground
+truth is read from there exactly. Finally exposure, illumination drift, rain streaks and
+sensor noise turn radiance into an 8-bit BGR frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.ndimage import gaussian_filter
+
+from omnibench.clips.synth.background import GROUND, Lighting, render_background
+from omnibench.clips.synth.layout import Intersection
+from omnibench.clips.synth.rig import CameraRig
+from omnibench.clips.synth.shapes import Pose
+from omnibench.clips.synth.spec import SceneSpec
+from omnibench.clips.synth.traffic import Track
+from omnibench.clips.synth.views import RayView, box_points
+
+ROI_MAX_ELEVATION_DEG = 10.0
+_CLOUD_TEXTURE_PX = 512
+_CLOUD_M_PER_PX = 1.0
+_NOISE_PAD = 97
+
+
+@dataclass
+class ActorHits:
+    """Where one actor is in the ERP reference view of one frame."""
+
+    track: Track
+    index: int
+    full_pixels: np.ndarray  # flat ERP indices of every pixel of the actor, ignoring occluders
+    footprint: np.ndarray    # flat ERP indices searched (contains the visible pixels)
+
+
+@dataclass
+class RenderedFrame:
+    """One rendered frame: the dual-fisheye image, the ERP id buffer and shadow flags."""
+
+    image: np.ndarray   # uint8 (H, W, 3) BGR
+    ids: np.ndarray     # int32 (He*We,), 0 = background, i+1 = actors[i]
+    shadow: np.ndarray  # bool (He*We,), ground pixel in an actor's cast shadow
+    actors: list[ActorHits]
+
+
+class CloudField:
+    """Moving cloud shadows on the ground: a smooth periodic texture drifting with the wind."""
+
+    def __init__(self, rng: np.random.Generator, strength: float, speed_mps: float) -> None:
+        noise = rng.standard_normal((_CLOUD_TEXTURE_PX, _CLOUD_TEXTURE_PX)).astype(np.float32)
+        tex = gaussian_filter(noise, 18.0, mode="wrap")
+        tex = (tex - tex.mean()) / (tex.std() + 1e-9)
+        cover = 1.0 / (1.0 + np.exp(-(tex - 0.4) / 0.25))  # ~35 % cover, soft edges
+        self.texture = (1.0 - strength * cover).astype(np.float32)
+        self._tiled = np.tile(self.texture, (2, 2))
+        angle = rng.uniform(0, 2 * math.pi)
+        self.velocity = speed_mps * np.array((math.cos(angle), math.sin(angle)))
+
+    def static_maps(self, hit_xz: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+        """Texture coordinates of world hit points at ``t = 0``, at 1/4 resolution (clouds are smooth)."""
+        h, w = shape
+        xz = (np.nan_to_num(hit_xz) / _CLOUD_M_PER_PX) % _CLOUD_TEXTURE_PX
+        small = (w // 4, h // 4)
+        map_x = cv2.resize(xz[:, 0].reshape(shape).astype(np.float32), small, interpolation=cv2.INTER_NEAREST)
+        map_y = cv2.resize(xz[:, 1].reshape(shape).astype(np.float32), small, interpolation=cv2.INTER_NEAREST)
+        return map_x + _CLOUD_TEXTURE_PX, map_y + _CLOUD_TEXTURE_PX, (w, h)
+
+    def factor(self, maps: tuple[np.ndarray, np.ndarray, tuple[int, int]], t: float) -> np.ndarray:
+        """Sun factor ``(H*W,)`` in ``(0, 1]`` at the pixels of ``maps`` at time ``t``."""
+        off = (self.velocity * t / _CLOUD_M_PER_PX) % _CLOUD_TEXTURE_PX
+        small = cv2.remap(self._tiled, maps[0] - np.float32(off[0]), maps[1] - np.float32(off[1]),
+                          cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        return cv2.resize(small, maps[2], interpolation=cv2.INTER_LINEAR).reshape(-1)
+
+    def at(self, x: float, z: float, t: float) -> float:
+        """Sun factor at one ground point."""
+        off = self.velocity * t
+        i = int(((z - off[1]) / _CLOUD_M_PER_PX) % _CLOUD_TEXTURE_PX)
+        j = int(((x - off[0]) / _CLOUD_M_PER_PX) % _CLOUD_TEXTURE_PX)
+        return float(self.texture[i, j])
+
+
+class FrameRenderer:
+    """Render frames of one clip.
+
+    Parameters
+    ----------
+    scene : SceneSpec
+        The scene.
+    site : Intersection
+        Layout with buildings.
+    rig : CameraRig
+        Camera mounting.
+    fisheye_view, erp_view : RayView
+        Pixel rays of the output frame and of the ERP reference frame.
+    rng : numpy.random.Generator
+        Draws the cloud texture, drift phases and sensor noise seeds.
+    """
+
+    def __init__(self, scene: SceneSpec, site: Intersection, rig: CameraRig, fisheye_view: RayView,
+                 erp_view: RayView, rng: np.random.Generator) -> None:
+        self.scene, self.site, self.rig = scene, site, rig
+        self.df, self.erp = fisheye_view, erp_view
+        self.light = Lighting.from_scene(scene)
+        self.shadows = scene.lighting.sun > 0.05
+        self.clouds = (CloudField(rng, scene.lighting.cloud_shadows, scene.lighting.cloud_speed_mps)
+                       if scene.lighting.cloud_shadows > 0 else None)
+        self.drift_phase = rng.uniform(0, 2 * math.pi, 2)
+        self.noise_seed = int(rng.integers(2**31 - 1))
+        self._noise_bank = self._make_noise_bank(scene.sensor.noise_sigma, fisheye_view.shape)
+        self.rain_seed = int(rng.integers(2**31 - 1))
+        _, lat = _erp_latitudes(erp_view)
+        self.roi = lat <= math.radians(ROI_MAX_ELEVATION_DEG)
+        self._static: tuple | None = None
+        self._buildings_lo = np.array([(b.x0, 0.0, b.z0) for b in site.buildings])
+        self._buildings_hi = np.array([(b.x1, b.height, b.z1) for b in site.buildings])
+
+    # -- static layers -----------------------------------------------------------------
+    def _layers(self, t: float) -> tuple:
+        """Rotation, world rays and background of both views (cached unless the camera sways)."""
+        rotation = self.rig.rotation(t)
+        if self._static is not None and not self.rig.sways:
+            return (rotation, *self._static)
+        bg_df = render_background(self.df, self.rig, rotation, self.site, self.light, self.scene.sensor.vignetting)
+        bg_erp = render_background(self.erp, self.rig, rotation, self.site, self.light, 0.0)
+        maps = self.clouds.static_maps(bg_df.hit_xz, self.df.shape) if self.clouds is not None else None
+        layers = (self.df.dirs @ rotation.T, bg_df, self.erp.dirs @ rotation.T, bg_erp, maps)
+        if not self.rig.sways:
+            self._static = layers
+        return (rotation, *layers)
+
+    def drift(self, t: float) -> float:
+        """Global illumination factor at ``t`` (clouds thickening and thinning, [P] Sec. V cloudy)."""
+        amp = self.scene.lighting.drift
+        if amp <= 0:
+            return 1.0
+        w = 2 * math.pi / self.scene.lighting.drift_period_s
+        return 1.0 + amp * (0.65 * math.sin(w * t + self.drift_phase[0])
+                            + 0.35 * math.sin(2.7 * w * t + self.drift_phase[1]))
+
+    # -- one frame ---------------------------------------------------------------------
+    def render(self, frame_index: int, tracks: list[Track]) -> RenderedFrame:
+        """Render frame ``frame_index`` with the actors ``tracks`` (those alive in that frame)."""
+        t = frame_index / self.scene.fps
+        rotation, dirs_df, bg_df, dirs_erp, bg_erp, maps = self._layers(t)
+        light = self.light
+        cloud = self.clouds.factor(maps, t) if self.clouds is not None else None
+        rgb = bg_df.sun * cloud[:, None] if cloud is not None else bg_df.sun.copy()
+        rgb += bg_df.ambient
+        depth_df = bg_df.depth.copy()
+        depth_erp = bg_erp.depth.copy()
+        ids = np.zeros(self.erp.size, np.int32)
+        shadow = np.zeros(self.erp.size, bool)
+        poses = [_pose_at(tr, frame_index) for tr in tracks]
+        if self.shadows:
+            for tr, pose in zip(tracks, poses, strict=True):
+                pts = self._shadow_points(tr, pose)
+                near = self._around_foot(pts)
+                for view, bg, is_erp in ((self.df, bg_df, False), (self.erp, bg_erp, True)):
+                    idx = view.pixels_in(self.rig.to_camera(pts, rotation), around_foot=near)
+                    idx = idx[bg.kind[idx] == GROUND]
+                    if idx.size == 0:
+                        continue
+                    ground = np.zeros((idx.size, 3))
+                    ground[:, 0], ground[:, 2] = bg.hit_xz[idx, 0], bg.hit_xz[idx, 1]
+                    blocked = idx[tr.body.shape.blocks(pose, ground, light.sun_dir)]
+                    if is_erp:
+                        shadow[blocked] = True
+                    else:
+                        rgb[blocked] = bg_df.ambient[blocked]
+        hits: list[ActorHits] = []
+        for i, (tr, pose) in enumerate(zip(tracks, poses, strict=True)):
+            pts = self._body_points(tr, pose)
+            near = self._around_foot(pts)
+            cam_pts = self.rig.to_camera(pts, rotation)
+            idx = self.df.pixels_in(cam_pts, around_foot=near)
+            if idx.size:
+                tt, normal, albedo = tr.body.shape.trace(pose, self.rig.centre, dirs_df[idx])
+                nearer = tt < depth_df[idx]
+                sel = idx[nearer]
+                depth_df[sel] = tt[nearer]
+                rgb[sel] = self._shade(pose, tr, normal[nearer], albedo[nearer], bg_df.vignette[sel], t)
+            idx_e = self.erp.pixels_in(cam_pts, around_foot=near)
+            if idx_e.size == 0:
+                continue
+            tt, _, _ = tr.body.shape.trace(pose, self.rig.centre, dirs_erp[idx_e])
+            full = np.isfinite(tt)
+            if not full.any():
+                continue
+            nearer = tt < depth_erp[idx_e]
+            depth_erp[idx_e[nearer]] = tt[nearer]
+            ids[idx_e[nearer]] = i + 1
+            hits.append(ActorHits(tr, i + 1, idx_e[full], idx_e))
+        image = self._sensor(rgb, frame_index, t)
+        return RenderedFrame(image, ids, shadow, hits)
+
+    def _shade(self, pose: Pose, track: Track, normal: np.ndarray, albedo: np.ndarray, vignette: np.ndarray,
+               t: float) -> np.ndarray:
+        light = self.light
+        sun_vis = self._actor_sun(pose, track, t)
+        lambert = np.clip(normal @ light.sun_dir, 0.0, None)[:, None]
+        out = albedo * (light.ambient_rgb + sun_vis * lambert * light.sun_rgb)
+        if light.haze > 0:
+            dist = math.hypot(pose.x - self.rig.foot[0], pose.z - self.rig.foot[1])
+            k = light.haze * (1.0 - math.exp(-dist / 70.0))
+            out = out * (1 - k) + k * light.haze_rgb
+        return (out * vignette[:, None]).astype(np.float32)
+
+    def _actor_sun(self, pose: Pose, track: Track, t: float) -> float:
+        """Direct-sun visibility of an actor: building shadow at its centre times the cloud factor."""
+        if self.scene.lighting.sun <= 0:
+            return 0.0
+        height = track.body.shape.bounds[4]
+        origin = np.array((pose.x, 0.5 * height, pose.z))
+        sun = self.light.sun_dir
+        inv = 1.0 / np.where(np.abs(sun) < 1e-9, 1e-9, sun)
+        t1, t2 = (self._buildings_lo - origin) * inv, (self._buildings_hi - origin) * inv
+        t_in = np.minimum(t1, t2).max(axis=1)
+        t_out = np.maximum(t1, t2).min(axis=1)
+        vis = 0.0 if bool(np.any((t_in <= t_out) & (t_out > 0))) else 1.0
+        if self.clouds is not None:
+            vis *= self.clouds.at(pose.x, pose.z, t)
+        return vis
+
+    def _body_points(self, track: Track, pose: Pose) -> np.ndarray:
+        f0, f1, r0, r1, top = track.body.shape.bounds
+        local = box_points((f0, 0.0, r0), (f1, top, r1), n=5)
+        fwd, right = pose.axes()
+        return (np.array((pose.x, 0.0, pose.z)) + local[:, :1] * fwd + local[:, 2:3] * right
+                + local[:, 1:2] * np.array((0.0, 1.0, 0.0)))
+
+    def _shadow_points(self, track: Track, pose: Pose) -> np.ndarray:
+        body = self._body_points(track, pose)
+        s = self.light.sun_dir
+        ground = body - (body[:, 1:2] / max(s[1], 1e-3)) * s
+        return np.concatenate([body[body[:, 1] == 0.0], ground])
+
+    def _around_foot(self, pts: np.ndarray) -> bool:
+        """True when the sampled object's ground hull comes close to the camera's vertical axis."""
+        fx, fz = self.rig.foot
+        return bool(pts[:, 0].min() - 0.3 <= fx <= pts[:, 0].max() + 0.3
+                    and pts[:, 2].min() - 0.3 <= fz <= pts[:, 2].max() + 0.3)
+
+    def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> np.ndarray:
+        """Exposure and drift gain, rain streaks, Gaussian sensor noise, 8-bit BGR (saturating)."""
+        h, w = self.df.shape
+        sensor = self.scene.sensor
+        img = rgb.reshape(h, w, 3)
+        if self.scene.weather.rain > 0:
+            self._rain(img, frame_index)
+        gain = 255.0 * sensor.exposure * self.drift(t)
+        out = cv2.convertScaleAbs(img, alpha=gain)
+        if self._noise_bank is not None:
+            rng = np.random.default_rng((self.noise_seed, frame_index))
+            dy, dx = int(rng.integers(_NOISE_PAD)), int(rng.integers(_NOISE_PAD))
+            noise = self._noise_bank[dy:dy + h, dx:dx + w]
+            out = cv2.add(out, noise, dtype=cv2.CV_8U)  # the black border is noisy too, as on a real sensor
+        return cv2.cvtColor(out, cv2.COLOR_RGB2BGR)
+
+    def _make_noise_bank(self, sigma: float, shape: tuple[int, int]) -> np.ndarray | None:
+        """A noise image larger than the frame; each frame adds a window at a random offset.
+
+        Every pixel gets a different noise sample in every frame (the window moves), at the
+        cost of one array add instead of drawing ``H·W·3`` normals per frame.
+        """
+        if sigma <= 0:
+            return None
+        rng = np.random.default_rng(self.noise_seed)
+        bank = rng.normal(0.0, sigma, (shape[0] + _NOISE_PAD, shape[1] + _NOISE_PAD, 3))
+        return np.round(bank).astype(np.int16)
+
+    def _rain(self, img: np.ndarray, frame_index: int) -> None:
+        rain = self.scene.weather.rain
+        h, w = self.df.shape
+        rng = np.random.default_rng((self.rain_seed, frame_index))
+        n = int(350 * rain)
+        layer = np.zeros((h, w), np.float32)
+        xs, ys = rng.uniform(0, w, n), rng.uniform(0, h, n)
+        lengths = rng.uniform(6, 18, n)
+        angles = np.radians(rng.normal(100.0, 4.0, n))
+        for x, y, length, a in zip(xs, ys, lengths, angles, strict=True):
+            p1 = (int(x), int(y))
+            p2 = (int(x + length * math.cos(a)), int(y + length * math.sin(a)))
+            cv2.line(layer, p1, p2, 1.0, 1, cv2.LINE_AA)
+        layer *= self.df.valid.reshape(h, w)
+        alpha = (0.3 * layer)[..., None]
+        img *= 1.0 - alpha
+        img += alpha * (215.0 / (255.0 * self.scene.sensor.exposure))
+
+
+def _pose_at(track: Track, frame_index: int) -> Pose:
+    j = frame_index - track.first_frame
+    return Pose(float(track.x[j]), float(track.z[j]), float(track.heading[j]))
+
+
+def _erp_latitudes(view: RayView) -> tuple[np.ndarray, np.ndarray]:
+    from omnibench.camera.erp import direction_to_lonlat
+
+    return direction_to_lonlat(view.dirs)

@@ -1,0 +1,155 @@
+"""The scene description of a synthetic intersection clip (issue 4; [P] Sec. II-A, V-A).
+
+A :class:`SceneSpec` fixes everything that is not random: intersection layout, camera
+mounting, lighting, weather, sensor and traffic rates. The random parts (which actors,
+when, their colours and speeds) come from the seed given to
+:func:`omnibench.clips.synth.generate.generate_clip`. Scenes load from YAML mappings
+with the same keys (unknown keys are errors); presets live in
+:mod:`omnibench.clips.synth.presets`.
+
+All numbers are RECON: [P] describes its recording site only as a road intersection seen
+by a THETA camera about 3 m above the ground at one corner; dimensions here follow
+common urban design values (lane 3.5 m).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Annotated, Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from omnibench.errors import OmnibenchError
+
+_STRICT = ConfigDict(extra="forbid", frozen=True)
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+Unit = Annotated[float, Field(ge=0, le=1)]
+Colour = tuple[Unit, Unit, Unit]
+
+
+class CameraSpec(BaseModel):
+    """Camera mounting: height, corner position, heading, tilt and wind sway."""
+
+    model_config = _STRICT
+    height_m: Annotated[float, Field(gt=0.5, le=20)] = 3.0
+    corner_offset_m: Annotated[float, Field(ge=0)] = 9.75
+    yaw_deg: float = 45.0
+    tilt_deg: Annotated[float, Field(ge=-30, le=30)] = 0.0
+    sway_deg: Annotated[float, Field(ge=0, le=5)] = 0.0
+    sway_hz: Positive = 0.4
+
+
+class LayoutSpec(BaseModel):
+    """Intersection of two roads: lanes, sidewalks, crosswalks and corner buildings (metres)."""
+
+    model_config = _STRICT
+    lanes_per_direction: Annotated[int, Field(ge=1, le=3)] = 2
+    lane_width_m: Annotated[float, Field(ge=2.5, le=5)] = 3.5
+    sidewalk_m: Annotated[float, Field(ge=1.5, le=8)] = 3.5
+    crosswalk_m: Annotated[float, Field(ge=2, le=6)] = 3.0
+    arm_length_m: Annotated[float, Field(ge=40, le=400)] = 120.0
+    building_height_m: tuple[Positive, Positive] = (6.0, 22.0)
+
+
+class LightingSpec(BaseModel):
+    """Sun, sky and cloud illumination (Lambert shading, hard cast shadows)."""
+
+    model_config = _STRICT
+    sun_elevation_deg: Annotated[float, Field(gt=0, lt=90)] = 50.0
+    sun_azimuth_deg: float = 140.0
+    sun: NonNegative = 1.0
+    ambient: NonNegative = 0.45
+    sun_colour: Colour = (1.0, 0.97, 0.9)
+    sky_colour: Colour = (0.55, 0.7, 0.95)
+    cloud_shadows: Unit = 0.0
+    cloud_speed_mps: NonNegative = 4.0
+    drift: Unit = 0.0
+    drift_period_s: Positive = 40.0
+
+
+class WeatherSpec(BaseModel):
+    """Rain (streaks, haze, wet road)."""
+
+    model_config = _STRICT
+    rain: Unit = 0.0
+
+
+class SensorSpec(BaseModel):
+    """Exposure, vignetting, sensor noise and optional lossy encoding."""
+
+    model_config = _STRICT
+    exposure: Positive = 1.0
+    vignetting: Unit = 0.25
+    noise_sigma: NonNegative = 2.0
+    lossy: bool = False
+
+
+class TrafficSpec(BaseModel):
+    """Arrival rates (objects per minute over the whole intersection) and signal timing."""
+
+    model_config = _STRICT
+    vehicles_per_min: NonNegative = 18.0
+    pedestrians_per_min: NonNegative = 12.0
+    cyclists_per_min: NonNegative = 14.0
+    wheelchairs_per_min: NonNegative = 15.0
+    group_fraction: Unit = 0.3
+    bus_fraction: Unit = 0.1
+    van_fraction: Unit = 0.2
+    stroller_fraction: Unit = 0.4
+    green_s: Annotated[float, Field(ge=5, le=120)] = 18.0
+    all_red_s: Annotated[float, Field(ge=0, le=10)] = 3.0
+    max_vehicle_kmh: Annotated[float, Field(gt=5, le=70)] = 70.0
+
+
+class SceneSpec(BaseModel):
+    """A complete synthetic scene (issue 4); defaults give a sunny 60 s clip at 10 fps.
+
+    Parameters
+    ----------
+    name : str
+        Preset or scene name (used in clip ids and messages).
+    seconds, fps : float
+        Clip length and frame rate (overridable per generation).
+    frame_size : tuple of int
+        Dual-fisheye output frame ``(W, H)``.
+    erp_size : tuple of int
+        ERP reference frame of the ground truth ``(W, H)``.
+    annotate_max_m : float
+        Objects farther than this ground distance are marked ``ignore``.
+    """
+
+    model_config = _STRICT
+    name: str = "custom"
+    description: str = ""
+    seconds: Positive = 60.0
+    fps: Positive = 10.0
+    frame_size: tuple[Annotated[int, Field(ge=64)], Annotated[int, Field(ge=32)]] = (1280, 640)
+    erp_size: tuple[Annotated[int, Field(ge=64)], Annotated[int, Field(ge=32)]] = (1280, 640)
+    annotate_max_m: Positive = 60.0
+    camera: CameraSpec = CameraSpec()
+    layout: LayoutSpec = LayoutSpec()
+    lighting: LightingSpec = LightingSpec()
+    weather: WeatherSpec = WeatherSpec()
+    sensor: SensorSpec = SensorSpec()
+    traffic: TrafficSpec = TrafficSpec()
+
+    def to_mapping(self) -> dict[str, Any]:
+        """Plain-data form (the runner hashes it into the clip cache key)."""
+        return self.model_dump(mode="json")
+
+    def with_overrides(self, **changes: Any) -> SceneSpec:
+        """A copy with top-level fields replaced (validated)."""
+        return scene_from_mapping({**self.to_mapping(), **changes}, where=self.name)
+
+
+def scene_from_mapping(data: Mapping[str, Any], where: str) -> SceneSpec:
+    """Validate a scene mapping (from YAML); raise :class:`OmnibenchError` naming the first bad key."""
+    if not isinstance(data, Mapping):
+        raise OmnibenchError(where, "a scene must be a mapping of keys to values")
+    try:
+        return SceneSpec.model_validate(dict(data))
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        key = ".".join(str(p) for p in err["loc"])
+        raise OmnibenchError(f"{where}: {key}", err["msg"]) from None

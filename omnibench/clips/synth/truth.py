@@ -1,0 +1,78 @@
+"""Exact ground truth from the rendered ERP id buffer (issue 4 "Ground truth").
+
+Per actor and frame: the box of its visible pixels in the id buffer (seam-aware, periodic
+x convention of :mod:`omnibench.camera.seam`), the box of all its pixels ignoring
+occluders (``full_box``), the visible fraction, the ground distance from the camera foot to
+the actor's ground contact nearest the camera, its ground position in camera-foot
+coordinates and its walking group. Per pixel: CDnet codes 255 (object), 50 (cast shadow),
+85 (outside the region of interest) and 0 (static).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from omnibench.camera.seam import Box
+from omnibench.clips.model import GroundTruthObject
+from omnibench.clips.synth.render import RenderedFrame
+from omnibench.clips.synth.rig import CameraRig
+from omnibench.clips.synth.shapes import Pose
+
+LABEL_STATIC, LABEL_SHADOW, LABEL_OUTSIDE_ROI, LABEL_OBJECT = 0, 50, 85, 255
+
+
+def seam_box(pixels: np.ndarray, width: int) -> Box:
+    """Bounding box of flat ERP pixel indices, wrapping across the seam by the largest column gap.
+
+    The box starts right after the widest empty run of columns (circularly), so an object
+    that straddles the left/right edge gets ``0 <= x < W`` and ``x + w > W``.
+    """
+    cols = np.unique(pixels % width)
+    rows = pixels // width
+    if cols.size == width:
+        x0, span = 0, width
+    else:
+        gaps = np.diff(np.concatenate([cols, cols[:1] + width]))
+        g = int(np.argmax(gaps))
+        x0 = int(cols[(g + 1) % cols.size])
+        x1 = int(cols[g]) + (width if cols[g] < x0 else 0)
+        span = x1 - x0 + 1
+    y0, y1 = int(rows.min()), int(rows.max())
+    return Box(float(x0), float(y0), float(span), float(y1 - y0 + 1))
+
+
+def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp_width: int,
+                  annotate_max_m: float) -> tuple[GroundTruthObject, ...]:
+    """Ground-truth objects of one rendered frame, ordered by track id; invisible actors are left out."""
+    out: list[GroundTruthObject] = []
+    for hit in rendered.actors:
+        visible = hit.footprint[rendered.ids[hit.footprint] == hit.index]
+        if visible.size == 0:
+            continue
+        tr = hit.track
+        j = frame_index - tr.first_frame
+        pose = Pose(float(tr.x[j]), float(tr.z[j]), float(tr.heading[j]))
+        distance = tr.body.shape.nearest_ground_distance(pose, rig.foot)
+        out.append(GroundTruthObject(
+            track_id=tr.track_id,
+            cls=tr.body.cls,
+            box=seam_box(visible, erp_width),
+            distance_m=round(distance, 4),
+            ground_xy=tuple(round(v, 4) for v in rig.ground_xy(pose.x, pose.z)),
+            visibility=round(min(1.0, visible.size / hit.full_pixels.size), 4),
+            group_id=tr.group_id,
+            ignore=distance > annotate_max_m,
+            subclass=tr.body.subclass,
+            full_box=seam_box(hit.full_pixels, erp_width),
+        ))
+    out.sort(key=lambda o: o.track_id)
+    return tuple(out)
+
+
+def label_image(rendered: RenderedFrame, roi: np.ndarray, erp_size: tuple[int, int]) -> np.ndarray:
+    """CDnet-coded label image ``(H, W)`` uint8 of one frame in the ERP reference frame."""
+    labels = np.zeros(rendered.ids.shape, np.uint8)
+    labels[rendered.shadow] = LABEL_SHADOW
+    labels[rendered.ids > 0] = LABEL_OBJECT
+    labels[~roi] = LABEL_OUTSIDE_ROI
+    return labels.reshape(erp_size[1], erp_size[0])

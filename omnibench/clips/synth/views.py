@@ -1,0 +1,139 @@
+"""Pixel rays of a camera image and their spatial index (issue 4 "Renderer").
+
+A :class:`RayView` holds the camera-frame unit ray of every pixel of one image — the
+dual-fisheye frame (rays from :func:`omnibench.camera.dualfisheye.fisheye_directions`)
+or the ERP reference frame of the ground truth (rays from
+:func:`omnibench.camera.erp.erp_to_direction`) — and buckets the pixels by ERP cell, so
+that an actor is ray-traced only for the pixels inside its projected footprint
+(:meth:`RayView.pixels_in`), never for the whole image.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from omnibench.camera.calibration import DualFisheyeCalibration
+from omnibench.camera.dualfisheye import fisheye_directions
+from omnibench.camera.erp import direction_to_erp, direction_to_lonlat, erp_to_direction
+
+CELL_PX = 16  # side of an index cell in reference-ERP pixels
+
+
+class RayView:
+    """Rays of one image plus an ERP-cell index of its pixels.
+
+    Parameters
+    ----------
+    dirs : ndarray, shape (H*W, 3)
+        Camera-frame unit rays (rows of invalid pixels are ignored).
+    valid : ndarray, shape (H*W,)
+        Pixels that see the scene (inside an image circle).
+    shape : tuple of int
+        ``(H, W)`` of the image.
+    index_size : tuple of int
+        ``(W, H)`` of the ERP grid the cells are defined on.
+    """
+
+    def __init__(self, dirs: np.ndarray, valid: np.ndarray, shape: tuple[int, int],
+                 index_size: tuple[int, int]) -> None:
+        self.shape = shape
+        self.dirs = np.ascontiguousarray(dirs, np.float64)
+        self.valid = valid
+        self.index_size = index_size
+        self.n_cols = -(-index_size[0] // CELL_PX)
+        self.n_rows = -(-index_size[1] // CELL_PX)
+        pixels = np.flatnonzero(valid)
+        u, v = direction_to_erp(self.dirs[pixels], index_size)
+        col = np.clip(np.floor((u + 0.5) / CELL_PX).astype(np.int64) % self.n_cols, 0, self.n_cols - 1)
+        row = np.clip(np.floor((v + 0.5) / CELL_PX).astype(np.int64), 0, self.n_rows - 1)
+        cell = row * self.n_cols + col
+        order = np.argsort(cell, kind="stable")
+        self.sorted_pixels = pixels[order]
+        self.sorted_u = u[order].astype(np.float32)
+        self.sorted_v = v[order].astype(np.float32)
+        self.offsets = np.searchsorted(cell[order], np.arange(self.n_rows * self.n_cols + 1))
+
+    @classmethod
+    def fisheye(cls, calib: DualFisheyeCalibration, index_size: tuple[int, int]) -> RayView:
+        """Rays of a dual-fisheye frame (both image circles)."""
+        dirs, valid = fisheye_directions(calib)
+        h, w = dirs.shape[:2]
+        return cls(dirs.reshape(-1, 3), valid.reshape(-1), (h, w), index_size)
+
+    @classmethod
+    def erp(cls, erp_size: tuple[int, int]) -> RayView:
+        """Rays of an ERP image (every pixel valid)."""
+        w, h = erp_size
+        u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+        dirs = erp_to_direction(u, v, erp_size).reshape(-1, 3)
+        return cls(dirs, np.ones(w * h, bool), (h, w), erp_size)
+
+    @property
+    def size(self) -> int:
+        """Number of pixels ``H*W``."""
+        return self.shape[0] * self.shape[1]
+
+    def pixels_in(self, cam_points: np.ndarray, around_foot: bool = False) -> np.ndarray:
+        """Flat indices of the pixels whose rays can hit the convex hull of ``cam_points``.
+
+        Parameters
+        ----------
+        cam_points : ndarray, shape (n, 3)
+            Points in the camera frame (relative to the camera centre) sampling the object.
+        around_foot : bool
+            The object surrounds the camera's vertical axis: take every longitude.
+        """
+        lon, lat = direction_to_lonlat(cam_points)
+        w, h = self.index_size
+        rows_of = (np.pi / 2 - lat) / np.pi * h - 0.5
+        r0 = max(int(np.floor((rows_of.min() + 0.5) / CELL_PX)) - 1, 0)
+        r1 = min(int(np.floor((rows_of.max() + 0.5) / CELL_PX)) + 1, self.n_rows - 1)
+        if around_foot:
+            r1 = self.n_rows - 1
+            c0, c1 = 0, self.n_cols - 1
+        else:
+            centre = float(np.arctan2(np.sin(lon).mean(), np.cos(lon).mean()))
+            rel = (lon - centre + np.pi) % (2 * np.pi) - np.pi
+            u_lo = (centre + rel.min() + np.pi) / (2 * np.pi) * w - 0.5
+            u_hi = (centre + rel.max() + np.pi) / (2 * np.pi) * w - 0.5
+            c0 = int(np.floor((u_lo + 0.5) / CELL_PX)) - 1
+            c1 = int(np.floor((u_hi + 0.5) / CELL_PX)) + 1
+            if c1 - c0 + 1 >= self.n_cols:
+                c0, c1 = 0, self.n_cols - 1
+        spans = []
+        for r in range(r0, r1 + 1):
+            base = r * self.n_cols
+            for a, b in _column_runs(c0, c1, self.n_cols):
+                lo, hi = self.offsets[base + a], self.offsets[base + b + 1]
+                if hi > lo:
+                    spans.append(slice(lo, hi))
+        if not spans:
+            return np.empty(0, np.int64)
+        v = np.concatenate([self.sorted_v[sp] for sp in spans])
+        v_lo, v_hi = rows_of.min(), rows_of.max()
+        margin_v = 2.0 + 0.08 * (v_hi - v_lo)
+        keep = (v >= v_lo - margin_v) & (v <= v_hi + margin_v)
+        if not around_foot and c1 - c0 + 1 < self.n_cols:
+            u = np.concatenate([self.sorted_u[sp] for sp in spans])
+            margin_u = 2.0 + 0.08 * (u_hi - u_lo)
+            rel_u = (u - (u_lo - margin_u)) % w
+            keep &= rel_u <= (u_hi - u_lo) + 2 * margin_u
+        pixels = np.concatenate([self.sorted_pixels[sp] for sp in spans])
+        return pixels[keep]
+
+
+def _column_runs(c0: int, c1: int, n: int) -> list[tuple[int, int]]:
+    """Split the (possibly wrapping) cell-column range ``c0..c1`` into runs inside ``[0, n)``."""
+    if c0 >= 0 and c1 < n:
+        return [(c0, c1)]
+    if c0 < 0:
+        return [(c0 % n, n - 1), (0, c1)]
+    return [(c0, n - 1), (0, c1 % n)]
+
+
+def box_points(lo: np.ndarray | tuple[float, float, float], hi: np.ndarray | tuple[float, float, float],
+               n: int = 7) -> np.ndarray:
+    """A ``n×n×n`` grid of points spanning the box ``[lo, hi]`` (footprint samples; edges bulge in ERP)."""
+    axes = [np.linspace(a, b, n) for a, b in zip(lo, hi, strict=True)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    return grid.reshape(-1, 3)
