@@ -1,14 +1,28 @@
-"""CLEAR-MOT and identity metrics through motmetrics, fed with our own distance matrices (spec §7.3).
+"""CLEAR-MOT and identity metrics from our own distance matrices (spec ``algorithms.md`` §7.3).
 
-motmetrics 1.4.0's own ``iou_matrix`` is broken on numpy 2 (``np.asfarray``), so the
-distance of every (ground truth, track) pair is computed here (seam-aware, by the
-configured matching rule) and handed to ``MOTAccumulator.update`` with NaN for pairs
-that may not match. Distances are ``1 - IoU`` for the ``iou`` rule (MOTP is reported as
-the mean IoU, ``1 - motp``) and pixel centre distances for the centre rules (MOTP is
-the mean pixel distance, not its square: motmetrics issue #161).
+Bernardin & Stiefelhagen 2008 (CLEAR-MOT) and Ristani et al. 2016 (IDF1), computed with
+the event rules of motmetrics 1.4.0's ``MOTAccumulator`` (the parity tests check every
+count against motmetrics and MOTA/IDF1 against TrackEval):
 
-Per-sequence counts are kept so that a run combines by summing counts, never by
-averaging rates (as TrackEval's ``combine_sequences``).
+1. per frame, a ground-truth object keeps the track it was last matched to when that
+   track is present and still within the matching distance (objects in input order);
+2. the remaining pairs are assigned by Hungarian assignment on the distances (most
+   matches first, then least total distance); a match to another track than the
+   object's last one is an identity switch;
+3. unmatched objects are misses, unmatched tracks false positives.
+
+Fragmentations count, per object, the changes from tracked to missed between its first
+and last tracked frame; an object is mostly tracked when tracked in >= 80 % of its
+frames, mostly lost below 20 %. IDF1 takes the one-to-one assignment of object ids to
+track ids maximising the frames in which they are within the matching distance.
+
+motmetrics itself is not used at run time: its accumulator logs every event in pandas
+and its global id assignment builds a dense (objects + tracks)^2 matrix, which took
+about 21 s on the 3600-frame, 20-object benchmark run (budget 3.6 s).
+
+Distances are ``1 - IoU`` for the ``iou`` rule (MOTP reported as the mean IoU) and pixel
+centre distances for the centre rules (MOTP is the mean pixel distance, not its square:
+motmetrics issue #161). Counts sum across sequences (TrackEval's ``combine_sequences``).
 """
 
 from __future__ import annotations
@@ -16,12 +30,13 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 
-import motmetrics as mm
 import numpy as np
+from scipy.optimize import linear_sum_assignment
+from scipy.sparse import coo_matrix
 
-_COUNT_METRICS = ("num_objects", "num_predictions", "num_detections", "num_false_positives", "num_misses",
-                  "num_switches", "num_fragmentations", "mostly_tracked", "partially_tracked", "mostly_lost",
-                  "num_unique_objects", "idtp", "idfp", "idfn", "motp")
+#: Cost of pairs that may not match (larger than any frame's total distance).
+_INVALID = 1e12
+
 
 
 @dataclass
@@ -65,10 +80,10 @@ class ClearCounts:
         values = {k: getattr(self, k) + getattr(other, k) for k in self.__dataclass_fields__ if k != "iou_distances"}
         return ClearCounts(**values, iou_distances=self.iou_distances)
 
-    def summary(self) -> dict[str, float]:
-        """MOTA, MOTP, IDF1, IDP, IDR, recall, precision and the counts."""
-        mean_distance = self.distance_sum / self.matches if self.matches else float("nan")
-        out = {
+    def summary(self) -> dict[str, float | int | str]:
+        """MOTA, MOTP (``motp_unit`` iou or px), IDF1, IDP, IDR, recall, precision and the counts."""
+        mean_distance = _ratio(self.distance_sum, self.matches)
+        out: dict[str, float | int | str] = {
             "mota": 1.0 - (self.fn + self.fp + self.idsw) / self.gt if self.gt else float("nan"),
             "motp": (1.0 - mean_distance) if self.iou_distances else mean_distance,
             "motp_unit": "iou" if self.iou_distances else "px",
@@ -88,7 +103,7 @@ def _ratio(a: float, b: float) -> float:
 
 
 class ClearAccumulator:
-    """Feeds motmetrics frame by frame and reads the summable counts back.
+    """Accumulates one sequence frame by frame (module docstring for the rules).
 
     Parameters
     ----------
@@ -97,31 +112,102 @@ class ClearAccumulator:
     """
 
     def __init__(self, iou_distances: bool) -> None:
-        self._acc = mm.MOTAccumulator(auto_id=False)
         self._iou = iou_distances
-        self._frames = 0
+        self._last: dict[int, int] = {}  # object id -> track id it was last matched to
+        self._gt_ids: list[np.ndarray] = []  # per frame, for fragmentation and MT/PT/ML
+        self._tracked: list[np.ndarray] = []
+        self._pair_gt: list[np.ndarray] = []  # valid (object, track) co-occurrences for IDF1
+        self._pair_tr: list[np.ndarray] = []
+        self._predictions = 0
+        self._matches = 0
+        self._switches = 0
+        self._distance_sum = 0.0
 
     def update(self, frame: int, gt_ids: np.ndarray, track_ids: np.ndarray, distances: np.ndarray) -> None:
-        """One frame: ``distances[i, j]`` between ground truth ``i`` and track ``j``, NaN = may not match."""
-        self._acc.update(np.asarray(gt_ids).tolist(), np.asarray(track_ids).tolist(),
-                         np.asarray(distances, dtype=float), frameid=int(frame))
-        self._frames += 1
+        """One frame: ``distances[i, j]`` between object ``gt_ids[i]`` and track ``track_ids[j]``, NaN = may not match.
+
+        ``frame`` must increase from call to call.
+        """
+        gid = np.asarray(gt_ids, dtype=np.int64)
+        tid = np.asarray(track_ids, dtype=np.int64)
+        d = np.asarray(distances, dtype=float).reshape(len(gid), len(tid))
+        finite = np.isfinite(d)
+        tracked = np.zeros(len(gid), dtype=bool)
+        self._predictions += len(tid)
+        if finite.any():
+            vi, vj = np.nonzero(finite)
+            self._pair_gt.append(gid[vi])
+            self._pair_tr.append(tid[vj])
+            used_t = np.zeros(len(tid), dtype=bool)
+            column = {int(t): j for j, t in enumerate(tid)}
+            for i, o in enumerate(gid.tolist()):  # 1. keep established correspondences
+                prev = self._last.get(o)
+                j = column.get(prev) if prev is not None else None
+                if j is not None and not used_t[j] and finite[i, j]:
+                    tracked[i] = used_t[j] = True
+                    self._matches += 1
+                    self._distance_sum += float(d[i, j])
+            free = finite & ~tracked[:, None] & ~used_t[None, :]
+            if free.any():  # 2. Hungarian assignment of the rest
+                rows, cols = linear_sum_assignment(np.where(free, d, _INVALID))
+                ok = free[rows, cols]
+                for i, j in zip(rows[ok].tolist(), cols[ok].tolist(), strict=True):
+                    o, t = int(gid[i]), int(tid[j])
+                    if o in self._last and self._last[o] != t:
+                        self._switches += 1
+                    self._last[o] = t
+                    tracked[i] = True
+                    self._matches += 1
+                    self._distance_sum += float(d[i, j])
+        self._gt_ids.append(gid)
+        self._tracked.append(tracked)
 
     def counts(self) -> ClearCounts:
         """The counts of everything added so far."""
-        if self._frames == 0:
-            return ClearCounts(iou_distances=self._iou)
-        host = mm.metrics.create()
-        row = host.compute(self._acc, metrics=list(_COUNT_METRICS), name="seq").iloc[0]
-        matches = int(row["num_detections"])  # matches including switches (TrackEval CLR_TP)
-        motp = float(row["motp"])
+        gid = np.concatenate(self._gt_ids) if self._gt_ids else np.empty(0, np.int64)
+        tracked = np.concatenate(self._tracked) if self._tracked else np.empty(0, bool)
+        n_gt = len(gid)
+        objects, inverse = np.unique(gid, return_inverse=True)
+        frequency = np.bincount(inverse, minlength=len(objects))
+        ratio = np.bincount(inverse, weights=tracked, minlength=len(objects)) / np.maximum(frequency, 1)
+        idtp = self._identity_tp()
         return ClearCounts(
-            gt=int(row["num_objects"]), predictions=int(row["num_predictions"]), matches=matches,
-            fp=int(row["num_false_positives"]), fn=int(row["num_misses"]), idsw=int(row["num_switches"]),
-            frag=int(row["num_fragmentations"]), mt=int(row["mostly_tracked"]), pt=int(row["partially_tracked"]),
-            ml=int(row["mostly_lost"]), objects=int(row["num_unique_objects"]), idtp=int(row["idtp"]),
-            idfp=int(row["idfp"]), idfn=int(row["idfn"]),
-            distance_sum=motp * matches if matches else 0.0, iou_distances=self._iou)
+            gt=n_gt, predictions=self._predictions, matches=self._matches, fp=self._predictions - self._matches,
+            fn=n_gt - self._matches, idsw=self._switches, frag=_fragmentations(inverse, tracked),
+            mt=int((ratio >= 0.8).sum()), pt=int(((ratio >= 0.2) & (ratio < 0.8)).sum()), ml=int((ratio < 0.2).sum()),
+            objects=len(objects), idtp=idtp, idfp=self._predictions - idtp, idfn=n_gt - idtp,
+            distance_sum=self._distance_sum, iou_distances=self._iou)
+
+    def _identity_tp(self) -> int:
+        """IDTP of the best one-to-one object-id to track-id assignment."""
+        if not self._pair_gt:
+            return 0
+        g = np.concatenate(self._pair_gt)
+        t = np.concatenate(self._pair_tr)
+        gu, gi = np.unique(g, return_inverse=True)
+        tu, ti = np.unique(t, return_inverse=True)
+        co = coo_matrix((np.ones(len(g)), (gi, ti)), shape=(len(gu), len(tu))).toarray()
+        rows, cols = linear_sum_assignment(-co)
+        return int(co[rows, cols].sum())
+
+
+def _fragmentations(objects: np.ndarray, tracked: np.ndarray) -> int:
+    """Tracked-to-missed changes of each object between its first and last tracked instance.
+
+    ``objects`` gives the object of each instance, instances in frame order.
+    """
+    if len(objects) == 0:
+        return 0
+    order = np.argsort(objects, kind="stable")
+    obj, trk = objects[order], tracked[order].astype(np.int8)
+    same = obj[1:] == obj[:-1]
+    to_missed = same & (trk[:-1] == 1) & (trk[1:] == 0)
+    # a change counts only if the object is tracked again later (it lies before its last tracked instance)
+    last_tracked = np.full(obj.max() + 1, -1)
+    idx = np.flatnonzero(trk)
+    np.maximum.at(last_tracked, obj[idx], idx)
+    change_at = np.flatnonzero(to_missed) + 1
+    return int((change_at < last_tracked[obj[change_at]]).sum())
 
 
 def combine(parts: Iterable[ClearCounts]) -> ClearCounts:

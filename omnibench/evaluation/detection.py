@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from omnibench.evaluation.matching import MatchRule, match_frame, pair_scores
+from omnibench.evaluation.matching import FramePairs, MatchRule, box_iou, frame_pair_scores, match_frame
 
 #: Status of a detection row in the match table.
 TP, FP, IGNORED = "tp", "fp", "ignored"
@@ -71,6 +71,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     d_points = det[["cx", "cy"]].to_numpy(float)
 
     g_det = np.full(len(gt), -1, dtype=np.int64)
+    g_row = np.full(len(gt), -1, dtype=np.int64)  # matched row of the detection table
     g_px = np.full(len(gt), np.nan)
     g_iou = np.full(len(gt), np.nan)
     g_group_hit = np.zeros(len(gt), dtype=bool)
@@ -79,18 +80,15 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     d_status = np.full(len(det), FP, dtype=object)
     d_index = det["det"].to_numpy()
 
-    g_slices = frame_slices(g_frame)
-    d_slices = frame_slices(det["frame"].to_numpy())
-    empty = slice(0, 0)
-    for f in sorted(g_slices.keys() | d_slices.keys()):
-        gs, ds = g_slices.get(f, empty), d_slices.get(f, empty)
+    pairs = FramePairs(g_frame, det["frame"].to_numpy(), g_boxes, d_boxes, d_points, rule, width)
+    for _, gs, ds, scores in pairs.frames():
         if gs.stop == gs.start:
             continue  # every detection of a frame without ground truth is a false positive
-        fm = match_frame(g_boxes[gs], g_ignore[gs], d_boxes[ds], d_points[ds], rule, width)
+        fm = match_frame(scores, g_ignore[gs])
         gi, di = fm.gt_rows + gs.start, fm.pred_cols + ds.start
         g_det[gi] = d_index[di]
-        g_px[gi] = fm.scores.distance_px[fm.gt_rows, fm.pred_cols]
-        g_iou[gi] = fm.scores.iou[fm.gt_rows, fm.pred_cols]
+        g_row[gi] = di
+        g_px[gi] = scores.distance_px[fm.gt_rows, fm.pred_cols]
         d_gt[di] = g_index[gi]
         d_object[di] = g_object[gi]
         d_status[di] = TP
@@ -100,6 +98,8 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
             free = np.flatnonzero(d_status[ds] == FP)
             g_group_hit[gs] = _group_detected(groups, g_det[gs] >= 0, g_boxes[gs], d_boxes[ds][free],
                                               d_points[ds][free], rule, width)
+    matched = np.flatnonzero(g_row >= 0)
+    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width)
     gt_matches = gt.assign(det=g_det, distance_px=g_px, iou=g_iou, group_detected=g_group_hit | (g_det >= 0))
     det_matches = det.assign(gt=d_gt, object=d_object, status=pd.array(d_status, dtype="string"))
     return gt_matches, det_matches
@@ -115,7 +115,7 @@ def _group_detected(groups: np.ndarray, matched: np.ndarray, boxes: np.ndarray, 
             hit |= members
         elif len(free_boxes):
             union = _union(boxes[members], width)
-            if pair_scores(union[None, :], free_boxes, free_points, rule, width).valid.any():
+            if frame_pair_scores(union, free_boxes, free_points, rule, width).valid.any():
                 hit |= members
     return hit
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pandas as pd
 
 from omnibench.clips.model import Clip, ClipInfo
@@ -48,28 +49,42 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
     ref_w, ref_h = clip.info.ref_size
     sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
     geometry = geometry_at(clip.info, image_size)
-    rows = []
+    cols: dict[str, list] = {c: [] for c in GT_COLUMNS}
     anonymous = 0
     for f in sorted(k for k in clip.ground_truth if frames[0] <= k < frames[1]):
         for i, obj in enumerate(clip.ground_truth[f]):
-            box = obj.box.scaled(sx, sy)
+            b = obj.box
             if obj.track_id is None:
                 anonymous -= 1
-                key = anonymous
+                key, track = anonymous, -1
             else:
-                key = int(obj.track_id)
+                key = track = int(obj.track_id)
             distance = obj.distance_m
             if distance is None and geometry is not None:
-                distance = geometry.box_distance(box)
-            if distance is None or not math.isfinite(distance):
-                distance = math.nan
-            rows.append((f, i, -1 if obj.track_id is None else int(obj.track_id), key, obj.cls,
-                         box.x, box.y, box.w, box.h, float(distance),
-                         -1 if obj.group_id is None else int(obj.group_id), bool(obj.ignore)))
-    df = pd.DataFrame.from_records(rows, columns=list(GT_COLUMNS))
-    return df.astype({"frame": "int64", "gt": "int64", "track_id": "int64", "object": "int64", "cls": "object",
-                      "x": "float64", "y": "float64", "w": "float64", "h": "float64", "distance_m": "float64",
-                      "group_id": "int64", "ignore": "bool"})
+                distance = geometry.box_distance(b.scaled(sx, sy))
+            cols["frame"].append(f)
+            cols["gt"].append(i)
+            cols["track_id"].append(track)
+            cols["object"].append(key)
+            cols["cls"].append(obj.cls)
+            cols["x"].append(b.x)
+            cols["y"].append(b.y)
+            cols["w"].append(b.w)
+            cols["h"].append(b.h)
+            cols["distance_m"].append(math.nan if distance is None else distance)
+            cols["group_id"].append(-1 if obj.group_id is None else obj.group_id)
+            cols["ignore"].append(obj.ignore)
+    df = pd.DataFrame({
+        "frame": np.asarray(cols["frame"], dtype=np.int64), "gt": np.asarray(cols["gt"], dtype=np.int64),
+        "track_id": np.asarray(cols["track_id"], dtype=np.int64), "object": np.asarray(cols["object"], dtype=np.int64),
+        "cls": np.asarray(cols["cls"], dtype=object),
+        "x": np.asarray(cols["x"], dtype=float) * sx, "y": np.asarray(cols["y"], dtype=float) * sy,
+        "w": np.asarray(cols["w"], dtype=float) * sx, "h": np.asarray(cols["h"], dtype=float) * sy,
+        "distance_m": np.asarray(cols["distance_m"], dtype=float),
+        "group_id": np.asarray(cols["group_id"], dtype=np.int64), "ignore": np.asarray(cols["ignore"], dtype=bool),
+    })
+    df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
+    return df
 
 
 def geometry_at(info: ClipInfo, image_size: tuple[int, int]):

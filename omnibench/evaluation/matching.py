@@ -55,7 +55,10 @@ class MatchRule:
 
 @dataclass(frozen=True, slots=True)
 class PairScores:
-    """Pairwise scores of ``n`` ground-truth boxes (rows) and ``m`` predictions (columns).
+    """Scores of (ground truth, prediction) pairs, as arrays of one shape.
+
+    For one frame the shape is ``(n, m)`` (ground truth in rows, predictions in columns);
+    :class:`FramePairs` computes them for all frames at once as flat arrays.
 
     Parameters
     ----------
@@ -65,70 +68,159 @@ class PairScores:
         Assignment cost of each pair (lower is better; meaningful where valid).
     distance_px : ndarray of float
         Centre distance, seam-aware, pixels.
-    iou : ndarray of float
-        Seam-aware IoU (0 where a prediction has no box).
+    iou : ndarray of float or None
+        Seam-aware IoU (0 where a prediction has no box); None when not computed (the
+        centre rules do not need it; see :func:`box_iou` for matched pairs only).
+    inside : ndarray of bool
+        Prediction point inside the ground-truth box (seam-aware).
     """
 
     valid: np.ndarray
     cost: np.ndarray
     distance_px: np.ndarray
-    iou: np.ndarray
+    iou: np.ndarray | None
+    inside: np.ndarray
+
+    def block(self, sl: slice, shape: tuple[int, int]) -> PairScores:
+        """The ``shape`` matrix view of the flat pairs in ``sl``."""
+        return PairScores(*(_take(getattr(self, k), lambda a: a[sl].reshape(shape)) for k in self.__slots__))
+
+    def subset(self, rows: np.ndarray, cols: np.ndarray) -> PairScores:
+        """The scores of the selected rows and columns of a frame matrix."""
+        return PairScores(*(_take(getattr(self, k), lambda a: a[np.ix_(rows, cols)]) for k in self.__slots__))
+
+
+def _take(a: np.ndarray | None, fn) -> np.ndarray | None:
+    return None if a is None else fn(a)
 
 
 def pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray, rule: MatchRule,
-                width: float | None) -> PairScores:
-    """Score every ground-truth box against every prediction.
+                width: float | None, *, with_iou: bool | None = None) -> PairScores:
+    """Score ground-truth boxes against predictions, element-wise on broadcastable arrays.
 
     Parameters
     ----------
-    gt_boxes : ndarray, shape (n, 4)
+    gt_boxes : ndarray, shape (..., 4)
         Ground-truth ``(x, y, w, h)`` in the prediction's image.
-    pred_boxes : ndarray, shape (m, 4)
+    pred_boxes : ndarray, shape (..., 4)
         Predicted boxes (rows of NaN when a prediction has no box).
-    pred_points : ndarray, shape (m, 2)
+    pred_points : ndarray, shape (..., 2)
         Predicted positions (``p_det`` or ``p_est``), used by the centre rules.
     rule : MatchRule
         Matching rule.
     width : float or None
         Image width when x is periodic, else None.
+    with_iou : bool, optional
+        Compute the IoU of every pair (default: only for the ``iou`` rule).
     """
+    g = np.asarray(gt_boxes, dtype=float)
+    pts = np.asarray(pred_points, dtype=float)
+    gw, gh = g[..., 2], g[..., 3]
+    iou = box_iou(g, pred_boxes, width) if (with_iou or rule.name == "iou") else None
+    return _scores(g[..., 0] + gw / 2.0, g[..., 1] + gh / 2.0, gw, gh, pts[..., 0], pts[..., 1], iou, rule, width)
+
+
+def _scores(gcx: np.ndarray, gcy: np.ndarray, gw: np.ndarray, gh: np.ndarray, ptx: np.ndarray, pty: np.ndarray,
+            iou: np.ndarray | None, rule: MatchRule, width: float | None) -> PairScores:
+    """Pair scores from ground-truth centres and sizes and prediction points (broadcastable)."""
+    dx = wrapped_dx_array(ptx, gcx, width)
+    dy = pty - gcy
+    distance = np.hypot(dx, dy)
+    inside = (np.abs(dx) <= gw / 2.0) & (np.abs(dy) <= gh / 2.0)
+    if rule.name == "centre_in_box":
+        valid, cost = inside, distance
+    elif rule.name == "centre_distance":
+        tau = (rule.distance_threshold_px if rule.distance_threshold_px is not None
+               else np.maximum(5.0, 0.5 * np.hypot(gw, gh)))
+        valid, cost = distance <= tau, distance
+    elif rule.name == "iou":
+        valid, cost = iou >= rule.iou_threshold - _EPS, 1.0 - iou
+    else:
+        raise ValueError(f"unknown matching rule {rule.name!r}")
+    finite = np.isfinite(distance)
+    return PairScores(valid & np.isfinite(cost), cost, distance, iou, inside & finite)
+
+
+def box_iou(gt_boxes: np.ndarray, pred_boxes: np.ndarray, width: float | None) -> np.ndarray:
+    """Element-wise seam-aware IoU of broadcastable ``(..., 4)`` boxes (0 for NaN boxes).
+
+    The prediction is shifted by a multiple of ``width`` to the copy whose centre is
+    closest to the ground truth's before intersecting.
+    """
+    g = np.asarray(gt_boxes, dtype=float)
+    p = np.asarray(pred_boxes, dtype=float)
+    gx, gy, gw, gh = g[..., 0], g[..., 1], g[..., 2], g[..., 3]
+    pw, ph = p[..., 2], p[..., 3]
+    gcx = gx + gw / 2.0
+    px = gcx + wrapped_dx_array(p[..., 0] + pw / 2.0, gcx, width) - pw / 2.0
+    ix = np.minimum(gx + gw, px + pw) - np.maximum(gx, px)
+    iy = np.minimum(gy + gh, p[..., 1] + ph) - np.maximum(gy, p[..., 1])
+    inter = np.clip(ix, 0.0, None) * np.clip(iy, 0.0, None)
+    union = gw * gh + pw * ph - inter
+    ok = union > 0  # False for NaN boxes
+    return np.where(ok, inter / np.where(ok, union, 1.0), 0.0)
+
+
+def frame_pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray, rule: MatchRule,
+                      width: float | None) -> PairScores:
+    """Scores of ``n`` ground-truth boxes (rows) against ``m`` predictions (columns) of one frame."""
     g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)[:, None, :]
     p = np.asarray(pred_boxes, dtype=float).reshape(-1, 4)[None, :, :]
     pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)[None, :, :]
-    gcx, gcy = g[..., 0] + g[..., 2] / 2.0, g[..., 1] + g[..., 3] / 2.0
-    dx = wrapped_dx_array(pts[..., 0], gcx, width)
-    dy = pts[..., 1] - gcy
-    distance = np.hypot(dx, dy)
-    iou = _iou(g, p, width)
-    if rule.name == "centre_in_box":
-        valid = (np.abs(dx) <= g[..., 2] / 2.0) & (np.abs(dy) <= g[..., 3] / 2.0)
-        cost = distance
-    elif rule.name == "centre_distance":
-        tau = (np.full(g.shape[:1] + (1,), rule.distance_threshold_px) if rule.distance_threshold_px is not None
-               else np.maximum(5.0, 0.5 * np.hypot(g[..., 2], g[..., 3])))
-        valid = distance <= tau
-        cost = distance
-    elif rule.name == "iou":
-        valid = iou >= rule.iou_threshold - _EPS
-        cost = 1.0 - iou
-    else:
-        raise ValueError(f"unknown matching rule {rule.name!r}")
-    valid = valid & np.isfinite(cost)
-    return PairScores(valid, cost, distance, iou)
+    return pair_scores(g, p, pts, rule, width)
 
 
-def _iou(g: np.ndarray, p: np.ndarray, width: float | None) -> np.ndarray:
-    """Seam-aware IoU of broadcast ``(n, 1, 4)`` and ``(1, m, 4)`` boxes (0 for NaN boxes)."""
-    gcx = g[..., 0] + g[..., 2] / 2.0
-    pcx = p[..., 0] + p[..., 2] / 2.0
-    px = gcx + wrapped_dx_array(pcx, gcx, width) - p[..., 2] / 2.0
-    ix = np.minimum(g[..., 0] + g[..., 2], px + p[..., 2]) - np.maximum(g[..., 0], px)
-    iy = np.minimum(g[..., 1] + g[..., 3], p[..., 1] + p[..., 3]) - np.maximum(g[..., 1], p[..., 1])
-    inter = np.clip(ix, 0.0, None) * np.clip(iy, 0.0, None)
-    union = g[..., 2] * g[..., 3] + p[..., 2] * p[..., 3] - inter
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(union > 0, inter / union, 0.0)
-    return np.nan_to_num(out, nan=0.0)
+class FramePairs:
+    """All same-frame (ground truth, prediction) pairs of two frame-sorted tables, scored at once.
+
+    The hot path of evaluation: one vectorised :func:`pair_scores` over every pair of
+    every frame instead of one call per frame; :meth:`frames` then yields each frame's
+    matrix as a view.
+
+    Parameters
+    ----------
+    gt_frames, pred_frames : ndarray of int
+        Frame of each ground-truth and prediction row, both sorted.
+    gt_boxes, pred_boxes, pred_points : ndarray
+        Rows ``(x, y, w, h)`` and ``(x, y)``.
+    rule : MatchRule
+        Matching rule.
+    width : float or None
+        Image width when periodic.
+    """
+
+    def __init__(self, gt_frames: np.ndarray, pred_frames: np.ndarray, gt_boxes: np.ndarray, pred_boxes: np.ndarray,
+                 pred_points: np.ndarray, rule: MatchRule, width: float | None) -> None:
+        gt_frames = np.asarray(gt_frames, dtype=np.int64)
+        pred_frames = np.asarray(pred_frames, dtype=np.int64)
+        frames = np.union1d(gt_frames, pred_frames)
+        g_start = np.searchsorted(gt_frames, frames, side="left")
+        p_start = np.searchsorted(pred_frames, frames, side="left")
+        n = np.searchsorted(gt_frames, frames, side="right") - g_start
+        m = np.searchsorted(pred_frames, frames, side="right") - p_start
+        # pairs frame by frame, ground-truth row by row, prediction by prediction
+        frame_of_gt = np.searchsorted(frames, gt_frames)
+        m_row = m[frame_of_gt]
+        row_off = np.concatenate([[0], np.cumsum(m_row)])
+        gi = np.repeat(np.arange(len(gt_frames)), m_row)
+        pj = np.repeat(p_start[frame_of_gt] - row_off[:-1], m_row) + np.arange(row_off[-1])
+        g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)
+        pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)
+        gw, gh = g[:, 2], g[:, 3]
+        iou = (box_iou(g[gi], np.asarray(pred_boxes, dtype=float).reshape(-1, 4)[pj], width)
+               if rule.name == "iou" else None)
+        self.scores = _scores((g[:, 0] + gw / 2.0)[gi], (g[:, 1] + gh / 2.0)[gi], gw[gi], gh[gi],
+                              pts[pj, 0], pts[pj, 1], iou, rule, width)
+        self._frames, self._g, self._p, self._n, self._m = frames, g_start, p_start, n, m
+        self._off = np.concatenate([[0], np.cumsum(n * m)])
+
+    def frames(self):
+        """Yield ``(frame, gt_slice, pred_slice, scores)`` for every frame with rows on either side."""
+        for k, f in enumerate(self._frames):
+            n, m = int(self._n[k]), int(self._m[k])
+            gs = slice(int(self._g[k]), int(self._g[k]) + n)
+            ps = slice(int(self._p[k]), int(self._p[k]) + m)
+            yield int(f), gs, ps, self.scores.block(slice(int(self._off[k]), int(self._off[k + 1])), (n, m))
 
 
 def assign(scores: PairScores) -> tuple[np.ndarray, np.ndarray]:
@@ -163,10 +255,8 @@ class FrameMatch:
     scores: PairScores
 
 
-def match_frame(gt_boxes: np.ndarray, gt_ignore: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray,
-                rule: MatchRule, width: float | None) -> FrameMatch:
-    """Match one frame, handling ignored ground truth as MOTChallenge does (module docstring)."""
-    scores = pair_scores(gt_boxes, pred_boxes, pred_points, rule, width)
+def match_frame(scores: PairScores, gt_ignore: np.ndarray) -> FrameMatch:
+    """Match one frame from its ``(n, m)`` scores, handling ignored ground truth as MOTChallenge does."""
     rows, cols = assign(scores)
     ignore = np.asarray(gt_ignore, dtype=bool)
     m = scores.valid.shape[1]
@@ -175,16 +265,7 @@ def match_frame(gt_boxes: np.ndarray, gt_ignore: np.ndarray, pred_boxes: np.ndar
         removed[cols[ignore[rows]]] = True
         keep = ~ignore[rows]
         rows, cols = rows[keep], cols[keep]
-        inside_ignored = _points_inside(gt_boxes[ignore], pred_points, width).any(axis=0)
         unmatched = np.ones(m, dtype=bool)
         unmatched[cols] = False
-        removed |= inside_ignored & unmatched
+        removed |= scores.inside[ignore].any(axis=0) & unmatched
     return FrameMatch(rows, cols, removed, scores)
-
-
-def _points_inside(boxes: np.ndarray, points: np.ndarray, width: float | None) -> np.ndarray:
-    b = np.asarray(boxes, dtype=float).reshape(-1, 4)[:, None, :]
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)[None, :, :]
-    dx = wrapped_dx_array(pts[..., 0], b[..., 0] + b[..., 2] / 2.0, width)
-    dy = pts[..., 1] - (b[..., 1] + b[..., 3] / 2.0)
-    return (np.abs(dx) <= b[..., 2] / 2.0) & (np.abs(dy) <= b[..., 3] / 2.0)

@@ -28,9 +28,8 @@ import pandas as pd
 
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
-from omnibench.evaluation.detection import frame_slices
 from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
-from omnibench.evaluation.matching import MatchRule, match_frame
+from omnibench.evaluation.matching import FramePairs, MatchRule, match_frame
 
 
 @dataclass
@@ -127,39 +126,34 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     t_boxes = tracks[["x", "y", "w", "h"]].to_numpy(float)
     t_points = tracks[["est_x", "est_y"]].to_numpy(float)
     t_ids = tracks["track_id"].to_numpy()
-    g_slices = frame_slices(gt["frame"].to_numpy())
-    t_slices = frame_slices(tracks["frame"].to_numpy())
-    empty = slice(0, 0)
-    bottoms_gt, bottoms_track = [], []
-    for f in sorted(g_slices.keys() | t_slices.keys()):
-        gs, ts = g_slices.get(f, empty), t_slices.get(f, empty)
-        fm = match_frame(g_boxes[gs], g_ignore[gs], t_boxes[ts], t_points[ts], rule, width)
-        keep_g = ~g_ignore[gs]
-        keep_t = ~fm.removed
-        sc = fm.scores
-        valid = sc.valid[keep_g][:, keep_t]
+    matched_gt, matched_track, matched_px = [], [], []
+    pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), g_boxes, t_boxes, t_points, rule, width)
+    for f, gs, ts, sc in pairs.frames():
+        fm = match_frame(sc, g_ignore[gs])
+        keep_g, keep_t = ~g_ignore[gs], ~fm.removed
+        kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
         if use_iou:
-            dist = np.where(valid, 1.0 - sc.iou[keep_g][:, keep_t], np.nan)
-            sim = sc.iou[keep_g][:, keep_t]
+            dist = np.where(kept.valid, 1.0 - kept.iou, np.nan)
+            sim = kept.iou
         else:
-            dist = np.where(valid, sc.distance_px[keep_g][:, keep_t], np.nan)
-            sim = _point_similarity(sc.distance_px[keep_g][:, keep_t], g_boxes[gs][keep_g], rule)
+            dist = np.where(kept.valid, kept.distance_px, np.nan)
+            sim = _point_similarity(kept.distance_px, g_boxes[gs][keep_g], rule)
         gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
         acc.update(f, gid, tid, dist)
         hota_frames.append(HotaFrame(gid, tid, sim))
         if len(fm.gt_rows):
-            d = sc.distance_px[fm.gt_rows, fm.pred_cols]
-            out.position_sum_px += float(d.sum())
-            out.position_pairs += len(d)
-            if geometry is not None:
-                gb, tb = g_boxes[gs][fm.gt_rows], t_boxes[ts][fm.pred_cols]
-                tp = t_points[ts][fm.pred_cols]
-                half_h = np.where(np.isfinite(tb[:, 3]), tb[:, 3], gb[:, 3]) / 2.0
-                bottoms_gt.append(np.column_stack([gb[:, 0] + gb[:, 2] / 2.0, gb[:, 1] + gb[:, 3]]))
-                bottoms_track.append(np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
-    if bottoms_gt:
-        out.position_sum_m, out.position_pairs_m = _ground_error(geometry, np.vstack(bottoms_gt),
-                                                                 np.vstack(bottoms_track))
+            matched_gt.append(fm.gt_rows + gs.start)
+            matched_track.append(fm.pred_cols + ts.start)
+            matched_px.append(sc.distance_px[fm.gt_rows, fm.pred_cols])
+    if matched_gt:
+        mg, mt, d = np.concatenate(matched_gt), np.concatenate(matched_track), np.concatenate(matched_px)
+        out.position_sum_px, out.position_pairs = float(d.sum()), len(d)
+        if geometry is not None:
+            gb, tb, tp = g_boxes[mg], t_boxes[mt], t_points[mt]
+            half_h = np.where(np.isfinite(tb[:, 3]), tb[:, 3], gb[:, 3]) / 2.0
+            out.position_sum_m, out.position_pairs_m = _ground_error(
+                geometry, np.column_stack([gb[:, 0] + gb[:, 2] / 2.0, gb[:, 1] + gb[:, 3]]),
+                np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
     out.clear = acc.counts()
     out.hota = hota_sequence(hota_frames)
     return out
