@@ -1,9 +1,93 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``)."""
+"""CLI commands of this package (registered on the main app by ``omnibench.cli``).
+
+* ``omnibench generate PRESET_OR_SCENE.yaml --out DIR [--seed S] [--seconds T] [--fps F] [--size WxH] [--summary]``
+* ``omnibench generate-sheet --out sheet.png [--preset NAME ...] [--seed S] [--seconds T] [--frames N] [--size WxH]``
+* ``omnibench generate-summary CLIP.omnibench.json ...`` (objects per class and 5 m bin of existing clips)
+"""
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from omnibench.errors import OmnibenchError
+
+_SIZE = re.compile(r"^(\d+)x(\d+)$")
+
+
+def _parse_size(text: str | None, where: str = "--size") -> tuple[int, int] | None:
+    if text is None:
+        return None
+    m = _SIZE.match(text.strip())
+    if not m:
+        raise OmnibenchError(where, f"expected WxH (for example 1280x640), got {text!r}")
+    return int(m.group(1)), int(m.group(2))
+
+
+def generate(
+    scene: Annotated[str, typer.Argument(help="Preset name (omnibench list presets) or scene YAML file.")],
+    out: Annotated[Path, typer.Option("--out", help="Output folder of the clip.")],
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice.")] = 0,
+    seconds: Annotated[float | None, typer.Option("--seconds", help="Clip length (default: the scene's).")] = None,
+    fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (default: the scene's).")] = None,
+    size: Annotated[str | None, typer.Option("--size", help="Dual-fisheye and ERP reference size WxH.")] = None,
+    summary: Annotated[bool, typer.Option("--summary", help="Print objects per class and 5 m distance bin.")] = False,
+) -> None:
+    """Render a synthetic 360-degree intersection clip: frames, annotations and label images."""
+    from rich.progress import Progress
+
+    from omnibench.clips.formats.native import read_native
+    from omnibench.clips.synth.generate import generate_clip, resolve_scene
+    from omnibench.clips.synth.presets import scene_for
+    from omnibench.clips.synth.summary import format_summary, summarise
+
+    if seconds is not None and seconds <= 0:
+        raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
+    if fps is not None and fps <= 0:
+        raise OmnibenchError("--fps", f"must be positive, got {fps}")
+    spec = resolve_scene(scene_for(scene), seconds, fps, _parse_size(size))
+    total = max(1, int(round(spec.seconds * spec.fps)))
+    with Progress(transient=True) as bar:
+        task = bar.add_task(f"{spec.name} seed {seed}", total=total)
+        path = generate_clip(spec, out, seed, progress=lambda done: bar.update(task, completed=done))
+    typer.echo(f"{path}: {total} frames")
+    if summary:
+        typer.echo(format_summary(summarise(read_native(path).ground_truth)))
+
+
+def generate_sheet(
+    out: Annotated[Path, typer.Option("--out", help="PNG file to write.")],
+    preset: Annotated[list[str] | None, typer.Option("--preset", help="Preset or scene file (repeat; default: all).")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every scene.")] = 1,
+    seconds: Annotated[float, typer.Option("--seconds", help="Stretch of each scene to sample.")] = 4.0,
+    frames: Annotated[int, typer.Option("--frames", help="Frames per preset.")] = 2,
+    size: Annotated[str, typer.Option("--size", help="Tile size WxH (dual-fisheye and ERP).")] = "640x320",
+) -> None:
+    """Render a contact sheet of a few frames of each preset (dual-fisheye and ERP with GT boxes)."""
+    from omnibench.clips.synth.sheet import contact_sheet
+
+    if seconds <= 0:
+        raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
+    path = contact_sheet(out, preset, seed=seed, seconds=seconds, frames=frames, size=_parse_size(size))
+    typer.echo(str(path))
+
+
+def generate_summary(
+    clips: Annotated[list[Path], typer.Argument(help="Native annotation files (clip.omnibench.json).")],
+) -> None:
+    """Print distinct objects per class and 5 m distance bin, summed over the given clips."""
+    from omnibench.clips.formats.native import read_native
+    from omnibench.clips.synth.summary import add_summaries, format_summary, summarise
+
+    parts = [summarise(read_native(p).ground_truth) for p in clips]
+    typer.echo(format_summary(add_summaries(parts)))
 
 
 def register(app: typer.Typer) -> None:
     """Add this package's commands to ``app``."""
+    app.command("generate")(generate)
+    app.command("generate-sheet")(generate_sheet)
+    app.command("generate-summary")(generate_summary)

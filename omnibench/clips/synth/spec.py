@@ -89,10 +89,10 @@ class TrafficSpec(BaseModel):
     """Arrival rates (objects per minute over the whole intersection) and signal timing."""
 
     model_config = _STRICT
-    vehicles_per_min: NonNegative = 18.0
+    vehicles_per_min: NonNegative = 26.0
     pedestrians_per_min: NonNegative = 12.0
-    cyclists_per_min: NonNegative = 14.0
-    wheelchairs_per_min: NonNegative = 15.0
+    cyclists_per_min: NonNegative = 16.0
+    wheelchairs_per_min: NonNegative = 16.0
     group_fraction: Unit = 0.3
     bus_fraction: Unit = 0.1
     van_fraction: Unit = 0.2

@@ -31,7 +31,10 @@ from omnibench.clips.synth.spec import TrafficSpec
 
 ARMS: dict[str, tuple[float, float]] = {"S": (0.0, -1.0), "N": (0.0, 1.0), "W": (-1.0, 0.0), "E": (1.0, 0.0)}
 PREROLL_S = 90.0
-_ACCEL, _BRAKE, _TURN_SPEED, _MIN_GAP = 2.0, 3.5, 5.5, 2.0
+#: Vehicles and cyclists enter and leave this far from the centre (beyond it they would be
+#: ignored by the ground truth anyway: ``SceneSpec.annotate_max_m``).
+SPAWN_DISTANCE_M = 75.0
+_ACCEL, _BRAKE, _TURN_SPEED, _MIN_GAP, _YIELD_S = 2.0, 3.5, 5.5, 2.0, 10.0
 
 
 @dataclass
@@ -132,7 +135,7 @@ class TrafficModel:
         a = np.array(ARMS[arm])
         f = -a
         r = np.array((f[1], -f[0]))
-        hw, length = site.half_width, site.arm_length
+        hw, length = site.half_width, min(site.arm_length, SPAWN_DISTANCE_M)
         start, entry = a * length + offset * r, a * hw + offset * r
         if turn == "straight":
             exit_pt, end, exit_arm, pts = -a * hw + offset * r, -a * length + offset * r, _arm_of(-a), None
@@ -288,7 +291,7 @@ class TrafficModel:
                             wait_index += 1
                 s += step
                 for s_w, arm, cross_len in walk.waits:
-                    if s_w - 0.5 <= s <= s_w + cross_len + 0.5:
+                    if s_w + 1e-6 < s <= s_w + cross_len + 0.5:  # stepped onto the zebra (not waiting)
                         occupied[arm][k - k0] = True
                 ks.append(k)
                 ss.append(s)
@@ -304,7 +307,7 @@ class TrafficModel:
             lanes.setdefault(m.route.key, []).append(m)
         for k in steps:
             t = k * dt
-            phase, _ = self.signal.phase(t)
+            phase, since = self.signal.phase(t)
             for queue in lanes.values():
                 leader: _Mover | None = None
                 for m in queue:
@@ -314,7 +317,7 @@ class TrafficModel:
                         if t < m.spawn_t or (leader is not None and leader.s - _half(leader) < _half(m) * 2 + 8.0):
                             break
                         m.active, m.v = True, m.body.speed
-                    self._advance_mover(m, leader, phase, occupied, k - k0, dt)
+                    self._advance_mover(m, leader, phase, since, occupied, k - k0, dt)
                     m.steps.append(k)
                     m.s_log.append(m.s)
                     if m.s >= m.route.path.length:
@@ -322,8 +325,13 @@ class TrafficModel:
                     else:
                         leader = m
 
-    def _advance_mover(self, m: _Mover, leader: _Mover | None, phase: str | None,
+    def _advance_mover(self, m: _Mover, leader: _Mover | None, phase: str | None, since: float,
                        occupied: dict[str, np.ndarray], step_index: int, dt: float) -> None:
+        """One time step of a vehicle or cyclist: cruise, turn speed, stop line, signal, crosswalks, leader.
+
+        Turning traffic yields to pedestrians on the crosswalk it turns across only for the
+        first :data:`_YIELD_S` seconds of its green (pedestrians walk at the start of the phase).
+        """
         route = m.route
         half = _half(m)
         front = m.s + half
@@ -331,7 +339,9 @@ class TrafficModel:
         if route.turn is not None and m.s < route.turn[1]:
             limit = min(limit, float(np.sqrt(_TURN_SPEED**2 + 2 * _BRAKE * max(0.0, route.turn[0] - front))))
         if front < route.s_stop:
-            clear = phase == route.phase and not any(occupied[a][step_index] for a in route.crosswalks)
+            approach, exit_arm = route.crosswalks
+            clear = (phase == route.phase and not occupied[approach][step_index]
+                     and not (occupied[exit_arm][step_index] and since < _YIELD_S))
             gap = route.s_stop - front - 0.3
             cannot_stop = gap > 0 and m.v**2 / (2 * gap) > 7.0
             if not clear and not cannot_stop:
