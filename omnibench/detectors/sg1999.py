@@ -35,6 +35,10 @@ WEIGHT_INIT = 0.05
 class StaufferGrimsonModel:
     """Per-pixel mixture of ``n_mixtures`` isotropic Gaussians (see the module docstring).
 
+    State arrays put the component first (``weight[k]`` and ``var[k]`` are ``H x W``,
+    ``mean[k]`` is ``C x H x W``) so that every step is a whole-image operation on
+    contiguous planes, looped over the K (<= 8) components only.
+
     Parameters
     ----------
     n_mixtures : int
@@ -53,8 +57,8 @@ class StaufferGrimsonModel:
                  background_ratio: float = 0.7, learning_rate: float | None = None) -> None:
         self.k = n_mixtures
         self.history = history
-        self.var_threshold = var_threshold
-        self.background_ratio = background_ratio
+        self.var_threshold = np.float32(var_threshold)
+        self.background_ratio = np.float32(background_ratio)
         self.learning_rate = learning_rate
         self.frames = 0
         self.weight: np.ndarray | None = None
@@ -70,65 +74,68 @@ class StaufferGrimsonModel:
             ``uint8`` mask, 255 = foreground.
         """
         x = image.astype(np.float32)
-        if x.ndim == 2:
-            x = x[..., None]
-        if self.weight is None or self.mean.shape[:2] != x.shape[:2] or self.mean.shape[3] != x.shape[2]:
+        x = x[None] if x.ndim == 2 else np.ascontiguousarray(np.moveaxis(x, 2, 0))   # C x H x W
+        if self.weight is None or self.mean.shape[1:] != x.shape:
             self._initialise(x)
-            return np.zeros(x.shape[:2], np.uint8)
+            return np.zeros(x.shape[1:], np.uint8)
         self.frames += 1
         alpha = self.learning_rate if self.learning_rate is not None else 1.0 / min(self.frames + 1, self.history)
         return self._step(x, np.float32(alpha))
 
     def _initialise(self, x: np.ndarray) -> None:
-        h, w, c = x.shape
+        channels, h, w = x.shape
         self.frames = 0
-        self.weight = np.zeros((h, w, self.k), np.float32)
-        self.weight[..., 0] = 1.0
-        self.mean = np.zeros((h, w, self.k, c), np.float32)
-        self.mean[..., 0, :] = x
-        self.var = np.full((h, w, self.k), VAR_INIT, np.float32)
+        self.weight = np.zeros((self.k, h, w), np.float32)
+        self.weight[0] = 1.0
+        self.mean = np.zeros((self.k, channels, h, w), np.float32)
+        self.mean[0] = x
+        self.var = np.full((self.k, h, w), VAR_INIT, np.float32)
+        # Work buffers, allocated once: fresh large arrays every frame cost page faults.
+        self._diff = np.empty_like(self.mean)
+        self._dist2 = np.empty_like(self.var)
+        self._square = np.empty_like(self.var)
 
     def _step(self, x: np.ndarray, alpha: np.float32) -> np.ndarray:
         weight, mean, var = self.weight, self.mean, self.var
-        diff = x[:, :, None, :] - mean                        # (H, W, K, C)
-        dist2 = np.einsum("hwkc,hwkc->hwk", diff, diff)       # squared distance per component
-        fitness = weight / np.sqrt(var)                       # SG's w / sigma
+        diff = np.subtract(x[None], mean, out=self._diff)      # K x C x H x W
+        dist2 = np.square(diff[:, 0], out=self._dist2)         # squared distance per component
+        for c in range(1, diff.shape[1]):
+            dist2 += np.square(diff[:, c], out=self._square)
+        fitness = weight / np.sqrt(var)                        # SG's w / sigma
         matches = (dist2 < self.var_threshold * var) & (weight > 0)
-        matched_any = matches.any(axis=2)
-        best = np.argmax(np.where(matches, fitness, -1.0), axis=2)   # (H, W)
-        background = self._background_components(weight, fitness)
-        is_background = np.take_along_axis(background, best[..., None], axis=2)[..., 0] & matched_any
+        # The matching component of largest fitness owns the pixel.
+        best = np.full(x.shape[1:], -1, np.int8)
+        best_fitness = np.full(x.shape[1:], -1.0, np.float32)
+        for k in range(self.k):
+            better = matches[k] & (fitness[k] > best_fitness)
+            np.copyto(best, np.int8(k), where=better)
+            np.copyto(best_fitness, fitness[k], where=better)
+        matched = best >= 0
+        # Background iff the weight of the fitter components is below T (SG's B rule).
+        fitter_weight = np.zeros_like(best_fitness)
+        for k in range(self.k):
+            np.add(fitter_weight, weight[k], out=fitter_weight, where=fitness[k] > best_fitness)
+        is_background = matched & (fitter_weight < self.background_ratio)
 
-        # Weight update: w <- (1 - a) w + a M.
-        owner = np.zeros_like(matches)
-        np.put_along_axis(owner, best[..., None], matched_any[..., None], axis=2)
-        weight *= 1.0 - alpha
-        weight += alpha * owner
-        # Matched component: mean and variance with r = a / w.
-        rho = np.where(owner, np.minimum(alpha / np.maximum(weight, np.float32(1e-6)), 1.0), 0.0).astype(np.float32)
-        mean += rho[..., None] * diff
-        var += rho * (dist2 - var)
+        for k in range(self.k):
+            owner = best == k
+            weight[k] *= np.float32(1) - alpha
+            np.add(weight[k], alpha, out=weight[k], where=owner)
+            rho = np.zeros_like(best_fitness)
+            np.divide(alpha, weight[k], out=rho, where=owner)   # owners have weight >= alpha > 0
+            np.minimum(rho, np.float32(1), out=rho)
+            mean[k] += np.multiply(diff[k], rho[None], out=diff[k])
+            var[k] += rho * (dist2[k] - var[k])
         np.maximum(var, VAR_MIN, out=var)
-        # No match: replace the least probable component by a new one at X.
-        self._replace_least_probable(x, ~matched_any, fitness)
-        weight /= weight.sum(axis=2, keepdims=True)
+        self._replace_least_probable(x, ~matched, fitness)
+        weight /= weight.sum(axis=0, keepdims=True)
         return np.where(is_background, np.uint8(0), np.uint8(255))
-
-    def _background_components(self, weight: np.ndarray, fitness: np.ndarray) -> np.ndarray:
-        """Boolean ``(H, W, K)``: component belongs to SG's background set B."""
-        order = np.argsort(-fitness, axis=2, kind="stable")
-        sorted_w = np.take_along_axis(weight, order, axis=2)
-        cum_before = np.cumsum(sorted_w, axis=2) - sorted_w
-        in_b_sorted = (cum_before < self.background_ratio) & (sorted_w > 0)
-        in_b = np.empty_like(in_b_sorted)
-        np.put_along_axis(in_b, order, in_b_sorted, axis=2)
-        return in_b
 
     def _replace_least_probable(self, x: np.ndarray, unmatched: np.ndarray, fitness: np.ndarray) -> None:
         if not unmatched.any():
             return
         rows, cols = np.nonzero(unmatched)
-        worst = np.argmin(np.where(self.weight > 0, fitness, -1.0)[rows, cols], axis=1)
-        self.weight[rows, cols, worst] = WEIGHT_INIT
-        self.mean[rows, cols, worst] = x[rows, cols]
-        self.var[rows, cols, worst] = VAR_INIT
+        worst = np.argmin(np.where(self.weight[:, rows, cols] > 0, fitness[:, rows, cols], -1.0), axis=0)
+        self.weight[worst, rows, cols] = WEIGHT_INIT
+        self.mean[worst, :, rows, cols] = x[:, rows, cols].T
+        self.var[worst, rows, cols] = VAR_INIT

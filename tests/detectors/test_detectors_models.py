@@ -82,7 +82,7 @@ class TestStaufferGrimson:
         image = background_image()
         for _ in range(20):
             assert not model.apply(image).any()
-        assert np.allclose(model.weight.sum(axis=2), 1.0, atol=1e-5)
+        assert np.allclose(model.weight.sum(axis=0), 1.0, atol=1e-5)
 
     def test_new_value_is_foreground_until_it_becomes_background(self):
         model = StaufferGrimsonModel(n_mixtures=3, history=20, background_ratio=0.7)
