@@ -1,0 +1,80 @@
+"""``omnibench evaluate --gt GT --pred PRED`` (issue 8 acceptance 4)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from omnibench.cli import main
+from omnibench.evaluation.results import RunEvaluation
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def write_toy_mot(tmp_path: Path) -> tuple[Path, Path]:
+    """Two pedestrians over 10 frames; the result misses one box, adds a false positive, switches an id."""
+    gt = tmp_path / "seq" / "gt" / "gt.txt"
+    gt.parent.mkdir(parents=True)
+    gt.write_text("".join(f"{f},1,100,100,20,40,1,1,1\n{f},2,300,100,20,40,1,1,1\n" for f in range(1, 11)))
+    rows = []
+    for f in range(1, 11):
+        if f != 4:
+            rows.append(f"{f},1,101,100,20,40,1,-1,-1,-1")
+        rows.append(f"{f},{2 if f < 6 else 9},300,101,20,40,1,-1,-1,-1")
+    rows.append("7,50,700,300,20,40,1,-1,-1,-1")
+    pred = tmp_path / "trk.txt"
+    pred.write_text("\n".join(rows) + "\n")
+    return gt, pred
+
+
+def test_evaluate_two_files_without_frames(tmp_path, capsys):
+    gt, pred = write_toy_mot(tmp_path)
+    out = tmp_path / "metrics.json"
+    main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "-o", str(out)])
+    text = capsys.readouterr().out
+    assert "recall 95.0% (19/20 instances)" in text
+    assert "FP/(TP+FP) 5.0%" in text  # 1 / (19 + 1)
+    assert "MOTA 85.0%" in text       # 1 - (1 FN + 1 FP + 1 IDSW) / 20
+    run = RunEvaluation.load(out)
+    m = run.methods["pred+tracks"]
+    assert m.tracking.clear["idsw"] == 1 and m.false_positives.fp == 1
+
+
+def test_malformed_result_file_is_one_line_error(tmp_path, capsys):
+    gt, pred = write_toy_mot(tmp_path)
+    pred.write_text("1,1,100,100,20,40,1,-1,-1,-1\n2,1,abc,100,20,40,1,-1,-1,-1\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {pred}:2") and "\n" not in err
+
+
+def test_bad_size_is_reported(tmp_path, capsys):
+    gt, pred = write_toy_mot(tmp_path)
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "big"])
+    assert "error: --size: expected WxH" in capsys.readouterr().err
+
+
+@pytest.mark.data
+def test_mot360_is_not_exhaustive_so_no_false_positive_rate(tmp_path, capsys):
+    root = os.environ.get("OMNIBENCH_DATA")
+    if not root:
+        pytest.skip("OMNIBENCH_DATA is not set (real mot360 clip unavailable)")
+    gt_file = Path(root) / "mot360_demo" / "gt_mot.txt"
+    rows = []
+    for line in gt_file.read_text().splitlines():
+        f, _, x, y, w, h = line.split(",")[:6]
+        if int(f) % 10:  # every tenth frame missed
+            rows.append(f"{f},1,{(float(x) + 2) % 1280},{y},{w},{h},1,-1,-1,-1")
+    pred = tmp_path / "pred.txt"
+    pred.write_text("\n".join(rows) + "\n")
+    main(["evaluate", "--gt", str(REPO / "annotations" / "mot360_demo.yaml"), "--pred", str(pred)])
+    text = capsys.readouterr().out
+    assert "false-positive rate not reported: annotation is not exhaustive" in text
+    assert "FP/(TP+FP)" not in text
+    assert "recall 90.2% (405/449 instances)" in text  # 44 frames dropped; boxes moved across the seam match
+    assert "mean centre error 2.00 px" in text
