@@ -12,7 +12,8 @@ kept in a small module-level LRU keyed by (calibration, ERP size, blend, rotatio
 Stitching (spec §4.3): a hard seam at θ = 90° by default — the ERP is then exactly one
 ``cv2.remap`` of the dual-fisheye frame; with ``blend_deg = β > 0`` the overlap is
 feathered with the spec's linear ramp ``w_f = clip(0.5 + (θ_r − θ_f)/(2β), 0, 1)``
-(two remaps and one ``cv2.blendLinear``). Pixels no lens images come out 0.
+(the hard-seam remap, then both lenses remapped and ``cv2.blendLinear``-ed over the
+band pixels only). Pixels no lens images come out 0.
 
 Inverse (spec §4.4): :func:`fisheye_directions` gives the camera-frame ray of every
 dual-fisheye pixel (the synthetic renderer casts them) and :func:`erp_to_fisheye`
@@ -38,6 +39,7 @@ from omnibench.errors import OmnibenchError
 #: bilinear interpolation with ``BORDER_CONSTANT`` returns exactly 0.
 _OUTSIDE = -16.0
 _MAP_CACHE_SIZE = 8
+_BAND_COLUMNS = 1024
 
 
 def direction_to_lens_pixel(
@@ -161,28 +163,35 @@ def fisheye_directions(calib: DualFisheyeCalibration) -> tuple[np.ndarray, np.nd
     width, height = calib.frame_size
     x, y = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
     d, valid = fisheye_to_direction(x, y, calib)
-    dirs = d.astype(np.float32)
-    dirs.setflags(write=False)
-    valid.setflags(write=False)
-    return dirs, valid
+    return _read_only(d.astype(np.float32)), _read_only(valid)
 
 
 @dataclass(frozen=True)
 class _ForwardMaps:
-    """Fixed-point maps of one (calibration, ERP size, blend, rotation)."""
+    """Fixed-point maps of one (calibration, ERP size, blend, rotation).
+
+    ``hard`` covers the whole ERP. With feathering, the pixels of the overlap band
+    (both weights strictly between 0 and 1) are listed in ``band_index`` (flat ERP
+    indices) with maps into each lens and the lens weights, all laid out as blocks
+    of :data:`_BAND_COLUMNS` columns (padded at the end).
+    """
 
     hard: tuple[np.ndarray, np.ndarray]
-    front: tuple[np.ndarray, np.ndarray] | None = None
-    rear: tuple[np.ndarray, np.ndarray] | None = None
-    weight_front: np.ndarray | None = None
-    weight_rear: np.ndarray | None = None
+    band_index: np.ndarray | None = None
+    band_front: tuple[np.ndarray, np.ndarray] | None = None
+    band_rear: tuple[np.ndarray, np.ndarray] | None = None
+    band_weight_front: np.ndarray | None = None
+    band_weight_rear: np.ndarray | None = None
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
 
 
 def _fixed_point(map_x: np.ndarray, map_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     map1, map2 = cv2.convertMaps(map_x.astype(np.float32), map_y.astype(np.float32), cv2.CV_16SC2)
-    map1.setflags(write=False)
-    map2.setflags(write=False)
-    return map1, map2
+    return _read_only(map1), _read_only(map2)
 
 
 def _lens_map(
@@ -224,16 +233,25 @@ def _forward_maps(
     if blend_deg <= 0.0:
         return _ForwardMaps(hard)
     ramp = np.clip(0.5 + (theta_r - theta_f) / (2.0 * math.radians(blend_deg)), 0.0, 1.0)
-    weight_front = np.where(imaged_f & imaged_r, ramp, use_front.astype(ramp.dtype))
-    in_front = weight_front > 0.0
-    in_rear = weight_front < 1.0
-    front = _fixed_point(np.where(in_front, xf, hard_x), np.where(in_front, yf, hard_y))
-    rear = _fixed_point(np.where(in_rear, xr, hard_x), np.where(in_rear, yr, hard_y))
-    w_f = weight_front.astype(np.float32)
-    w_r = (1.0 - weight_front).astype(np.float32)
-    w_f.setflags(write=False)
-    w_r.setflags(write=False)
-    return _ForwardMaps(hard, front, rear, w_f, w_r)
+    # outside the band one weight is 1 and the hard map is already right
+    band = imaged_f & imaged_r & (ramp > 0.0) & (ramp < 1.0)
+    weight = _as_block(ramp[band], 0.0).astype(np.float32)
+    return _ForwardMaps(
+        hard,
+        _read_only(np.flatnonzero(band)),
+        _fixed_point(_as_block(xf[band], _OUTSIDE), _as_block(yf[band], _OUTSIDE)),
+        _fixed_point(_as_block(xr[band], _OUTSIDE), _as_block(yr[band], _OUTSIDE)),
+        _read_only(weight),
+        _read_only(1.0 - weight),
+    )
+
+
+def _as_block(values: np.ndarray, fill: float) -> np.ndarray:
+    """A 1-D list of band values as a ``rows × _BAND_COLUMNS`` image (``cv2.remap`` sizes are < 32767)."""
+    rows = max(1, -(-values.size // _BAND_COLUMNS))
+    block = np.full(rows * _BAND_COLUMNS, fill, dtype=values.dtype)
+    block[: values.size] = values
+    return block.reshape(rows, _BAND_COLUMNS)
 
 
 class ErpConverter:
@@ -292,11 +310,15 @@ class ErpConverter:
                 f"{self._source_shape[1]}x{self._source_shape[0]}",
             )
         maps = self._maps
-        if maps.front is None:
-            return cv2.remap(frame, maps.hard[0], maps.hard[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
-        front = cv2.remap(frame, maps.front[0], maps.front[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
-        rear = cv2.remap(frame, maps.rear[0], maps.rear[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
-        return cv2.blendLinear(front, rear, maps.weight_front, maps.weight_rear)
+        erp = cv2.remap(frame, maps.hard[0], maps.hard[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+        if maps.band_index is None or maps.band_index.size == 0:
+            return erp
+        front = cv2.remap(frame, *maps.band_front, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+        rear = cv2.remap(frame, *maps.band_rear, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+        blended = cv2.blendLinear(front, rear, maps.band_weight_front, maps.band_weight_rear)
+        channels = erp.shape[2] if erp.ndim == 3 else 1
+        erp.reshape(-1, channels)[maps.band_index] = blended.reshape(-1, channels)[: maps.band_index.size]
+        return erp
 
 
 @lru_cache(maxsize=_MAP_CACHE_SIZE)
