@@ -47,6 +47,8 @@ MATCH_COLUMNS = ("kind", "frame", "gt", "object", "cls", "distance_m", "bin", "d
 NOT_EXHAUSTIVE = ("annotation is not exhaustive (not every mover is labelled), so unmatched detections "
                   "cannot be called false positives")
 NO_IDENTITIES = "ground truth has no track identities, so tracking metrics are undefined"
+TRACKING_NOT_EXHAUSTIVE = ("annotation is not exhaustive: CLEAR FP and MOTA, IDF1, HOTA count tracks on unlabelled "
+                           "movers as false, read them as lower bounds")
 
 
 @dataclass
@@ -180,6 +182,8 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
         if info.has_track_ids:
             tracking = track_metrics(gt, tracks, detections, det_m, rule, width, frames,
                                      geometry=geometry_at(info, image_size))
+            if not info.exhaustive:
+                notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE}")
         else:
             notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
         track_rows = _track_rows(tracks, det_m, frames)

@@ -113,8 +113,7 @@ def summary_lines(run) -> list[str]:
             lines.append(f"  MOTA {_pct(c['mota'])}  MOTP {c['motp']:.3f} ({c['motp_unit']})  IDF1 {_pct(c['idf1'])}  "
                          f"HOTA {_pct(h['hota'])} (DetA {_pct(h['deta'])}, AssA {_pct(h['assa'])})  "
                          f"IDSW {c['idsw']}  Frag {c['frag']}  MT/PT/ML {c['mt']}/{c['pt']}/{c['ml']}")
-        elif m.tracker is not None or any("tracking" in n for n in m.notes):
-            lines.extend(f"  {n}" for n in m.notes if "tracking" in n)
+        lines.extend(f"  {n}" for n in m.notes if "tracking" in n)
     return lines
 
 
