@@ -28,7 +28,6 @@ read per frame (issue 5 "Formats"; ``docs/internals.md`` "Clips").
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -41,6 +40,7 @@ import pyarrow.parquet as pq
 
 from omnibench import storage
 from omnibench.camera.seam import Box
+from omnibench.clips.formats.object_table import objects_from_columns
 from omnibench.clips.formats.options import assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
@@ -190,25 +190,35 @@ def _read_objects(objects: dict, path: Path, info: ClipInfo) -> dict[int, tuple[
         if not table_path.is_file():
             raise OmnibenchError(f"{path}: objects.parquet", f"sidecar not found: {table_path}")
         try:
-            df = pq.read_table(table_path, columns=columns).to_pandas()
+            table = pq.read_table(table_path, columns=columns)
         except Exception as exc:  # pyarrow raises several types for corrupt files
             raise OmnibenchError(str(table_path), f"cannot read Parquet sidecar: {exc}") from None
-        rows: Iterable[list[Any]] = (
-            [None if (isinstance(v, float) and math.isnan(v) and c not in ("x", "y", "w", "h")) else v
-             for c, v in zip(columns, r, strict=True)]
-            for r in df.itertuples(index=False, name=None))
+        data = {c: table.column(c).to_pylist() for c in columns}
         row_key = f"{table_path}: row"
     else:
         rows = _key(objects, "rows", path, list, prefix="objects.")
         row_key = f"{path}: objects.rows"
+        for k, r in enumerate(rows):
+            if type(r) is not list or len(r) != len(columns):
+                raise OmnibenchError(f"{row_key}[{k}]", f"a row must be a list of {len(columns)} values "
+                                     f"({', '.join(columns)})")
+        data = dict(zip(columns, zip(*rows, strict=True), strict=True)) if rows else {c: () for c in columns}
+    periodic_width = info.ref_size[0] if info.periodic else None
+    fast = objects_from_columns(data, OPTIONAL_COLUMNS, info.num_frames, periodic_width)
+    if fast is not None:
+        return fast
+    return _checked_rows(data, columns, row_key, info.num_frames, periodic_width)
+
+
+def _checked_rows(data: dict[str, Any], columns: list[str], row_key: str, num_frames: int,
+                  periodic_width: float | None) -> dict[int, tuple[GroundTruthObject, ...]]:
+    """Row-by-row reading that names the first invalid row (the slow path of :func:`_read_objects`)."""
     index = {c: i for i, c in enumerate(columns)}
-    builder = GroundTruthBuilder(info.num_frames, info.ref_size[0] if info.periodic else None)
-    for k, r in enumerate(rows):
+    builder = GroundTruthBuilder(num_frames, periodic_width)
+    for k, r in enumerate(zip(*(data[c] for c in columns), strict=True)):
         where = f"{row_key}[{k}]"
-        if not isinstance(r, list | tuple) or len(r) != len(columns):
-            raise OmnibenchError(where, f"a row must be a list of {len(columns)} values ({', '.join(columns)})")
         try:
-            frame, obj = _object(r, index)
+            frame, obj = _object(list(r), index)
         except (TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"bad value in row: {exc}") from None
         builder.add(frame, obj, f"{where} (frame {frame})")
