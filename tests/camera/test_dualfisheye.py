@@ -116,6 +116,8 @@ def test_feathered_seam_is_a_linear_ramp():
     expected = 100.0 + 100.0 * np.clip(0.5 + (math.pi - 2.0 * theta_f) / (2.0 * math.radians(beta)), 0.0, 1.0)
     np.testing.assert_allclose(erp[319], expected, atol=1.01)
     assert len(np.unique(erp[319])) > 10  # really a ramp, not a step
+    colour = ErpConverter(CALIB, ERP, blend_deg=beta).convert(np.dstack([two_tone_frame()] * 3))
+    np.testing.assert_array_equal(colour, np.dstack([erp.astype(np.uint8)] * 3))
     # outside the band the feathered image equals the hard seam exactly
     frame = erp_to_fisheye(textured_erp(), CALIB)
     hard = ErpConverter(CALIB, ERP).convert(frame)
