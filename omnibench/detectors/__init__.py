@@ -6,6 +6,6 @@ The paper's detector (``proposed``), the reconstructed comparison methods (``con
 :mod:`omnibench.detectors.backend`.
 """
 
-from omnibench.detectors import baselines, con1, con2, con3, proposed
+from omnibench.detectors import baselines, con1, con2, con3, proposed, s3_flow
 
-__all__ = ["baselines", "con1", "con2", "con3", "proposed"]
+__all__ = ["baselines", "con1", "con2", "con3", "proposed", "s3_flow"]
