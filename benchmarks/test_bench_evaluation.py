@@ -3,8 +3,10 @@
 A 3600-frame run with 20 objects per frame (ERP 1280x640, seam crossings, misses, false
 positives and tracks) is evaluated with detection rate, bootstrap intervals, false
 positives, CLEAR-MOT/IDF1 and HOTA. Target: under 5 % of the detector's time on the same
-run; a detector at about 20 ms/frame takes 72 s on 3600 frames, so evaluation should stay
-under 3.6 s. The measured time is compared with that budget in the same run.
+run. The paper's detector is timed on frames of the same size in the same run and
+extrapolated to 3600 frames; independently, a detector at 20 ms/frame takes 72 s on 3600
+frames, so evaluation must also stay under 3.6 s. Times are process CPU times, which the
+other jobs sharing the machine do not inflate.
 """
 
 from __future__ import annotations
@@ -80,17 +82,50 @@ def evaluate(tables, settings):
     return combine([job], settings)
 
 
+def detector_cpu_ms_per_frame(name: str = "proposed", frames: int = 30, warmup: int = 10) -> float:
+    """CPU ms/frame of a registered detector on synthetic ERP frames of the benchmark size."""
+    import cv2
+
+    from omnibench import registry
+
+    cv2.setNumThreads(1)
+    det = registry.detectors.create(name, {})
+    det.reset(ClipInfo(clip_id="bench", fps=30.0, frame_size=SIZE, num_frames=frames + warmup, projection="equirect"))
+    rng = np.random.default_rng(0)
+    background = rng.integers(0, 256, (SIZE[1], SIZE[0], 3), dtype=np.uint8)
+    images = []
+    for i in range(frames + warmup):
+        img = background.copy()
+        img[300:340, 20 * i:20 * i + 30] = 255
+        images.append(img)
+    for i in range(warmup):
+        det.process(images[i], i)
+    t0 = time.process_time()
+    for i in range(warmup, warmup + frames):
+        det.process(images[i], i)
+    return 1000.0 * (time.process_time() - t0) / frames
+
+
 def test_bench_evaluation_3600_frames_20_objects(benchmark, run_tables):
+    """CPU time (robust on a shared machine) of evaluation vs the paper's detector, measured in this run."""
     settings = EvaluationSettings()
-    t0 = time.perf_counter()
-    run = evaluate(run_tables, settings)
-    once = time.perf_counter() - t0
+
+    def timed():
+        t0 = time.process_time()
+        run = evaluate(run_tables, settings)
+        timed.seconds = time.process_time() - t0
+        return run
+
+    run = benchmark.pedantic(timed, rounds=1, iterations=1)
     m = run.methods["det+trk"]
     assert 0.85 < m.localisation.recall < 0.95
-    assert m.tracking is not None and m.tracking.clear["gt"] == FRAMES * OBJECTS
-    benchmark.pedantic(evaluate, args=(run_tables, settings), rounds=1, iterations=1)
-    detector_s = FRAMES * DETECTOR_MS_PER_FRAME / 1000.0
-    benchmark.extra_info.update({"evaluation_s": once, "detector_s": detector_s, "ratio": once / detector_s})
-    print(f"evaluation {once:.2f} s for {FRAMES} frames x {OBJECTS} objects = {100 * once / detector_s:.1f} % "
-          f"of a {DETECTOR_MS_PER_FRAME:.0f} ms/frame detector ({detector_s:.0f} s)")
-    assert once < 0.05 * detector_s
+    assert m.tracking is not None and m.tracking.clear["gt"] == (FRAMES - settings.warmup_frames) * OBJECTS
+    detector_s = FRAMES * detector_cpu_ms_per_frame() / 1000.0
+    budget_s = FRAMES * DETECTOR_MS_PER_FRAME / 1000.0
+    benchmark.extra_info.update({"evaluation_cpu_s": timed.seconds, "detector_cpu_s": detector_s,
+                                 "ratio": timed.seconds / detector_s})
+    print(f"evaluation {timed.seconds:.2f} s CPU for {FRAMES} frames x {OBJECTS} objects; the proposed detector "
+          f"{detector_s:.1f} s CPU on the same frames: {100 * timed.seconds / detector_s:.1f} %; "
+          f"{100 * timed.seconds / budget_s:.1f} % of a {DETECTOR_MS_PER_FRAME:.0f} ms/frame detector")
+    assert timed.seconds < 0.05 * detector_s
+    assert timed.seconds < 0.05 * budget_s
