@@ -12,11 +12,12 @@ import math
 from collections.abc import Mapping
 
 from omnibench.camera.factory import geometry_for
+from omnibench.clips.formats.object_table import FrameTable
 from omnibench.clips.model import ClipInfo, GroundTruthObject
 
 
 def with_ground_distances(info: ClipInfo, ground_truth: Mapping[int, tuple[GroundTruthObject, ...]]
-                          ) -> dict[int, tuple[GroundTruthObject, ...]]:
+                          ) -> Mapping[int, tuple[GroundTruthObject, ...]]:
     """Fill missing ``distance_m`` from the clip's camera geometry when it is calibrated.
 
     Parameters
@@ -28,10 +29,14 @@ def with_ground_distances(info: ClipInfo, ground_truth: Mapping[int, tuple[Groun
 
     Returns
     -------
-    dict
+    mapping
         The same objects, with ``distance_m`` set where the geometry gives a finite
-        ground distance (boxes whose bottom lies at or above the horizon stay None).
+        ground distance (boxes whose bottom lies at or above the horizon stay None); a
+        :class:`~omnibench.clips.formats.object_table.FrameTable` stays one and fills them on lookup.
     """
+    if isinstance(ground_truth, FrameTable):
+        geometry = geometry_for(info, info.ref_size)
+        return ground_truth if geometry is None else ground_truth.with_geometry(geometry)
     out = dict(ground_truth)
     if not any(o.distance_m is None for objs in ground_truth.values() for o in objs):
         return out

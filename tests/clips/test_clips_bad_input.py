@@ -16,7 +16,7 @@ from omnibench.clips.formats.cdnet import read_cdnet
 from omnibench.clips.formats.coco import read_coco, write_coco
 from omnibench.clips.formats.cvat import read_cvat
 from omnibench.clips.formats.mot import read_mot, read_mot_results
-from omnibench.clips.formats.native import read_native
+from omnibench.clips.formats.native import read_native, write_native
 from omnibench.clips.formats.options import ReadOptions
 from omnibench.clips.loader import open_manifest
 from omnibench.clips.model import ClipInfo
@@ -130,6 +130,8 @@ CASES = [
      r"clip\.omnibench\.json: objects\.rows\[4\] \(frame 1\)", "negative width"),
     ("NaN box", lambda t, m: _native(t, lambda d: _row(d, 2, "y", float("nan"))),
      r"clip\.omnibench\.json: objects\.rows\[2\] \(frame 0\)", "NaN"),
+    ("negative box in the Parquet sidecar", lambda t, m: _parquet_negative(t),
+     r"p\.objects\.parquet: row\[5\] \(frame 1\)", "negative width or height"),
     ("duplicate id in a frame", lambda t, m: _native(t, lambda d: _row(d, 1, "track_id", 1)),
      r"objects\.rows\[1\] \(frame 0\)", "duplicate track id 1 in frame 0"),
     ("non-canonical class (native)", lambda t, m: _native(t, lambda d: _row(d, 0, "cls", "car")),
@@ -185,6 +187,18 @@ def _bad_json(tmp: Path) -> Callable[[], object]:
     lines = path.read_text().splitlines()
     lines[2] = lines[2].replace(",", "")  # "schema_version": 1 without its comma: noticed on line 4
     path.write_text("\n".join(lines))
+    return lambda: read_native(path)
+
+
+def _parquet_negative(tmp: Path) -> Callable[[], object]:
+    import pandas as pd
+
+    clip = read_native(native_clip(tmp, num_frames=4))
+    path = write_native(tmp / "p.omnibench.json", clip.info, clip.ground_truth, frames="frames.mkv", parquet=True)
+    table = tmp / "p.objects.parquet"
+    df = pd.read_parquet(table)
+    df.loc[5, "h"] = -1.0
+    df.to_parquet(table)
     return lambda: read_native(path)
 
 

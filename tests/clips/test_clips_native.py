@@ -100,3 +100,41 @@ def test_newer_schema_is_refused(tmp_path):
     path.write_text(json.dumps(doc))
     with pytest.raises(OmnibenchError, match="unsupported schema version 2"):
         read_native(path)
+
+
+@pytest.mark.parametrize("via", ["native", "mot"])
+def test_distance_from_calibrated_camera_only_when_not_annotated(tmp_path, via):
+    from omnibench.camera.ground import GroundGeometry
+    from omnibench.clips.convert import convert_clip
+
+    write_video(tmp_path / "v.mkv", 2, (160, 80))
+    info = ClipInfo("calibrated", 10.0, (160, 80), 2, "equirect", camera={"height_m": 3.0})
+    below = Box(10.0, 50.0, 8.0, 12.0)  # bottom at row 62 of 80: below the horizon
+    above = Box(30.0, 10.0, 8.0, 12.0)  # bottom at row 22: above the horizon, no ground point
+    gt = {0: (GroundTruthObject(1, "pedestrian", below), GroundTruthObject(2, "pedestrian", above),
+              GroundTruthObject(3, "vehicle", below, distance_m=99.0))}
+    clip = read_native(write_native(tmp_path / "c.omnibench.json", info, gt, frames="v.mkv"))
+    if via == "mot":
+        clip = open_clip(convert_clip(clip, tmp_path / "mot", "mot").parent.parent)
+    objs = {o.track_id: o for o in clip.objects(0)}
+    expected = GroundGeometry(3.0, (160, 80)).box_distance(below)
+    assert expected is not None and 0 < expected < 30
+    assert objs[1].distance_m == pytest.approx(expected)
+    assert objs[2].distance_m is None
+    if via == "native":
+        assert objs[3].distance_m == 99.0  # annotated distance wins (MOT cannot carry it)
+
+
+def test_uncalibrated_camera_leaves_distance_unknown(tmp_path):
+    clip = read_native(native_clip(tmp_path, num_frames=3))
+    assert {o.distance_m for o in clip.objects(1) if o.track_id != 1} == {None}
+
+
+def test_ground_truth_table_behaves_as_a_mapping(tmp_path):
+    clip = read_native(native_clip(tmp_path, num_frames=5))
+    gt = clip.ground_truth
+    expected = moving_objects(5, (160, 80), periodic=True)
+    assert len(gt) == 5 and list(gt) == [0, 1, 2, 3, 4] and 3 in gt and 9 not in gt
+    assert dict(gt.items()) == expected and gt.get(9) is None and clip.objects(9) == ()
+    with pytest.raises(KeyError):
+        gt[9]

@@ -28,6 +28,7 @@ read per frame (issue 5 "Formats"; ``docs/internals.md`` "Clips").
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -193,7 +194,7 @@ def _read_objects(objects: dict, path: Path, info: ClipInfo) -> dict[int, tuple[
             table = pq.read_table(table_path, columns=columns)
         except Exception as exc:  # pyarrow raises several types for corrupt files
             raise OmnibenchError(str(table_path), f"cannot read Parquet sidecar: {exc}") from None
-        data = {c: table.column(c).to_pylist() for c in columns}
+        data = {c: table.column(c).to_numpy() for c in columns}  # nulls become NaN (numbers) or None
         row_key = f"{table_path}: row"
     else:
         rows = _key(objects, "rows", path, list, prefix="objects.")
@@ -217,8 +218,10 @@ def _checked_rows(data: dict[str, Any], columns: list[str], row_key: str, num_fr
     builder = GroundTruthBuilder(num_frames, periodic_width)
     for k, r in enumerate(zip(*(data[c] for c in columns), strict=True)):
         where = f"{row_key}[{k}]"
+        values = [None if c not in ("x", "y", "w", "h") and isinstance(v, float) and math.isnan(v) else v
+                  for c, v in zip(columns, r, strict=True)]  # Parquet nulls arrive as NaN
         try:
-            frame, obj = _object(list(r), index)
+            frame, obj = _object(values, index)
         except (TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"bad value in row: {exc}") from None
         builder.add(frame, obj, f"{where} (frame {frame})")

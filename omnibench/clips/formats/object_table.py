@@ -1,8 +1,8 @@
 """Fast construction of ground truth from a column table (the native format's object rows).
 
 A long clip has millions of object rows (110 min x 15 fps x 30 objects is about 3 million),
-so the native reader validates whole columns with numpy and builds the objects with
-``map`` instead of checking row by row. :func:`objects_from_columns` applies the same
+so the native reader validates whole columns with numpy instead of checking row by row,
+and keeps them as columns (:class:`FrameTable`): a frame's objects are built when looked up. :func:`objects_from_columns` applies the same
 invariants as :class:`~omnibench.clips.groundtruth.GroundTruthBuilder` (frame range,
 finite non-negative boxes, canonical classes, visibility in ``[0, 1]``, non-negative
 distances, one track id per frame, ERP ``x`` wrapped into ``[0, W)``) and returns None
@@ -24,8 +24,8 @@ _FULL = ("full_x", "full_y", "full_w", "full_h")
 
 
 def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping[str, Any], num_frames: int,
-                         periodic_width: float | None) -> dict[int, tuple[GroundTruthObject, ...]] | None:
-    """Objects per frame from columns of equal length, or None if a row is invalid.
+                         periodic_width: float | None) -> FrameTable | dict | None:
+    """Objects per frame (a :class:`FrameTable`) from columns of equal length, or None if a row is invalid.
 
     Parameters
     ----------
@@ -99,29 +99,92 @@ def _has_duplicate_ids(frames: np.ndarray, ids: np.ndarray) -> bool:
     return bool(np.any((fs[1:] == fs[:-1]) & (ts[1:] == ts[:-1])))
 
 
-def _build(columns, defaults, frame, track, box, numeric, n) -> dict[int, tuple[GroundTruthObject, ...]]:
-    def column(name: str) -> list[Any]:
-        return list(columns[name]) if name in columns else [defaults[name]] * n
+class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
+    """Ground truth per frame held as columns; a frame's objects are built when it is looked up.
 
-    tracks = [None if t != t else int(t) for t in track.tolist()]  # NaN != NaN
-    boxes = list(map(Box, *box.tolist()))
-    distance = [None if v is None else float(v) for v in column("distance_m")]
-    gx, gz = column("ground_x"), column("ground_z")
-    ground = [None if a is None or b is None else (float(a), float(b)) for a, b in zip(gx, gz, strict=True)]
-    visibility = [float(v) for v in column("visibility")]
-    group = [None if v is None else int(v) for v in column("group_id")]
-    ignore = [bool(v) for v in column("ignore")]
-    subclass = [None if v is None else str(v) for v in column("subclass")]
-    if all(c in columns for c in _FULL):
-        full = [None if any(v is None for v in vals) else Box(*map(float, vals))
-                for vals in zip(*(columns[c] for c in _FULL), strict=True)]
-    else:
-        full = [None] * n
-    objects = list(map(GroundTruthObject, tracks, map(str, columns["cls"]), boxes, distance, ground, visibility,
-                       group, ignore, subclass, full))
+    Holding a 3-million-row clip as numpy columns takes a fraction of the memory of 3 million
+    objects, and opening the clip does not wait for them to be built. It behaves as the
+    ``Mapping[int, tuple[GroundTruthObject, ...]]`` of :attr:`Clip.ground_truth` (frames
+    without objects are absent), and is immutable.
+
+    Parameters
+    ----------
+    columns : mapping of str to array
+        Validated columns sorted by frame (stable), ``x`` already wrapped for ERP.
+    starts : dict of int to (int, int)
+        Row range ``[start, stop)`` of each frame with objects.
+    geometry : object, optional
+        Ground model with ``box_distance(box)`` filling unknown distances (spec §4.5).
+    """
+
+    def __init__(self, columns: Mapping[str, np.ndarray], starts: dict[int, tuple[int, int]], geometry=None) -> None:
+        self._c = columns
+        self._starts = starts
+        self.geometry = geometry
+
+    def with_geometry(self, geometry) -> FrameTable:
+        """The same table, unknown distances filled from ``geometry`` on lookup."""
+        return FrameTable(self._c, self._starts, geometry)
+
+    def __getitem__(self, frame: int) -> tuple[GroundTruthObject, ...]:
+        a, b = self._starts[frame]
+        c = self._c
+        tracks = [None if t != t else int(t) for t in c["track_id"][a:b].tolist()]  # NaN != NaN
+        boxes = list(map(Box, *c["box"][:, a:b].tolist()))
+        distance = [None if d != d else d for d in c["distance_m"][a:b].tolist()]
+        if self.geometry is not None:
+            distance = [_distance(self.geometry, box) if d is None else d for d, box in zip(distance, boxes, strict=True)]
+        ground = [None if x != x or z != z else (x, z) for x, z in zip(c["ground_x"][a:b].tolist(),
+                                                                       c["ground_z"][a:b].tolist(), strict=True)]
+        group = [None if g != g else int(g) for g in c["group_id"][a:b].tolist()]
+        full = [None if v[0] != v[0] else Box(*v) for v in c["full"][:, a:b].T.tolist()]
+        return tuple(map(GroundTruthObject, tracks, [CANONICAL_CLASSES[k] for k in c["cls"][a:b].tolist()], boxes,
+                         distance, ground, c["visibility"][a:b].tolist(), group, c["ignore"][a:b].tolist(),
+                         c["subclass"][a:b].tolist(), full))
+
+    def __iter__(self):
+        return iter(self._starts)
+
+    def __len__(self) -> int:
+        return len(self._starts)
+
+    def __contains__(self, frame: object) -> bool:
+        return frame in self._starts
+
+    @property
+    def num_objects(self) -> int:
+        """Object rows in the table."""
+        return int(self._c["track_id"].size)
+
+
+def _distance(geometry, box: Box) -> float | None:
+    d = geometry.box_distance(box)
+    return None if d is None or not np.isfinite(d) else float(d)
+
+
+def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
+    def floats(name: str) -> np.ndarray:
+        if name in numeric:
+            return numeric[name]
+        value = defaults.get(name)
+        return np.full(n, np.nan if value is None else float(value))
+
     order = np.argsort(frame, kind="stable")
+    cls_code = {c: i for i, c in enumerate(CANONICAL_CLASSES)}
+    full = np.stack([floats(c) for c in _FULL]) if all(c in columns for c in _FULL) else np.full((4, n), np.nan)
+    full[:, np.isnan(full).any(axis=0)] = np.nan  # a full box needs all four values
+    subclass = np.asarray([None if v is None else str(v) for v in columns["subclass"]], dtype=object) \
+        if "subclass" in columns else np.full(n, None, dtype=object)
+    ignore = np.asarray([bool(v) for v in columns["ignore"]]) if "ignore" in columns else np.zeros(n, bool)
+    table = {
+        "track_id": track[order], "box": box[:, order],
+        "cls": np.fromiter((cls_code[v] for v in columns["cls"]), dtype=np.int8, count=n)[order],
+        "distance_m": floats("distance_m")[order], "ground_x": floats("ground_x")[order],
+        "ground_z": floats("ground_z")[order], "visibility": floats("visibility")[order],
+        "group_id": floats("group_id")[order], "ignore": ignore[order], "subclass": subclass[order],
+        "full": full[:, order],
+    }
     sorted_frames = frame[order]
     starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])
     stops = np.r_[starts[1:], n]
-    idx = order.tolist()
-    return {int(sorted_frames[a]): tuple(objects[i] for i in idx[a:b]) for a, b in zip(starts, stops, strict=True)}
+    return FrameTable(table, {int(sorted_frames[a]): (int(a), int(b)) for a, b in zip(starts, stops, strict=True)})
