@@ -72,7 +72,7 @@ def read_back(rows):
     return [(i, float(f"{x:.6f}"), float(f"{y:.6f}"), float(f"{w:.6f}"), float(f"{h:.6f}")) for i, x, y, w, h in rows]
 
 
-def ours(build, name, gt, tr, frames):
+def ours(build, name, gt, tr, frames, settings=SETTINGS):
     objects = {f: [GroundTruthObject(i, "pedestrian", Box(x, y, w, h)) for i, x, y, w, h in read_back(rows)]
                for f, rows in gt.items()}
     clip = build.make_clip(objects, num_frames=frames, size=SIZE, clip_id=name)
@@ -81,7 +81,7 @@ def ours(build, name, gt, tr, frames):
               for f, rows in tr.items()}
     rec = build.record(dets, SIZE, per_frame_tracks=tracks)
     return evaluate_job(clip, rec.detection_table(), rec.track_table(), rec.timing_table(), image_size=SIZE,
-                        periodic=False, settings=SETTINGS, pixel=None, detector_label="d", tracker_label="t")
+                        periodic=False, settings=settings, pixel=None, detector_label="d", tracker_label="t")
 
 
 def run_trackeval(tmp_path, seqs):
@@ -127,25 +127,43 @@ def test_hota_mota_idf1_equal_trackeval_on_three_sequences(tmp_path, build, sequ
     assert combined.clear["idf1"] == pytest.approx(ref["Identity"]["IDF1"], abs=1e-6)
 
 
-def test_clear_equals_motmetrics_on_the_same_input(build, sequences):
-    frames, gt, tr = sequences["seq1"]
-    job = ours(build, "seq1", gt, tr, frames)
+@pytest.mark.parametrize("name", ["seq0", "seq1", "seq2"])
+@pytest.mark.parametrize("rule", ["iou", "centre_distance"])
+def test_clear_equals_motmetrics_on_the_same_input(build, sequences, name, rule):
+    frames, gt, tr = sequences[name]
+    settings = SETTINGS.model_copy(update={"matching": rule, "distance_threshold_px": 12.0})
+    job = ours(build, name, gt, tr, frames, settings)
     acc = mm.MOTAccumulator(auto_id=True)
     for f in range(frames):
         g, t = read_back(gt.get(f, [])), read_back(tr.get(f, []))
         a = np.array([r[1:] for r in g]).reshape(-1, 4)
         b = np.array([r[1:] for r in t], dtype=np.float32).reshape(-1, 4).astype(float)  # records are float32
-        acc.update([r[0] for r in g], [r[0] for r in t], _iou_distance(a, b))
-    ref = mm.metrics.create().compute(acc, metrics=["mota", "motp", "idf1", "num_switches", "num_fragmentations",
-                                                    "mostly_tracked", "partially_tracked", "mostly_lost",
-                                                    "num_false_positives", "num_misses"], name="x").iloc[0]
-    c = combine([job], SETTINGS).methods["d+t"].tracking.clear
+        if rule == "iou":
+            d = _iou_distance(a, b)
+        else:
+            b64 = np.array([r[1:] for r in t]).reshape(-1, 4)
+            centre = (b64[:, :2] + b64[:, 2:] / 2).astype(np.float32).astype(float)  # p_det as recorded
+            d = np.sqrt(mm.distances.norm2squared_matrix(a[:, :2] + a[:, 2:] / 2, centre, max_d2=12.0**2))
+        acc.update([r[0] for r in g], [r[0] for r in t], d)
+    ref = mm.metrics.create().compute(acc, metrics=["mota", "motp", "idf1", "idp", "idr", "num_switches",
+                                                    "num_fragmentations", "mostly_tracked", "partially_tracked",
+                                                    "mostly_lost", "num_false_positives", "num_misses"],
+                                      name="x").iloc[0]
+    c = combine([job], settings).methods["d+t"].tracking.clear
     assert c["mota"] == pytest.approx(ref["mota"], abs=1e-9)
-    assert c["motp"] == pytest.approx(1.0 - ref["motp"], abs=1e-9)
-    assert c["idf1"] == pytest.approx(ref["idf1"], abs=1e-9)
+    assert c["motp"] == pytest.approx(1.0 - ref["motp"] if rule == "iou" else ref["motp"], abs=1e-6)
+    for k in ("idf1", "idp", "idr"):
+        assert c[k] == pytest.approx(ref[k], abs=1e-9)
     assert (c["idsw"], c["frag"], c["mt"], c["pt"], c["ml"], c["fp"], c["fn"]) == (
         ref["num_switches"], ref["num_fragmentations"], ref["mostly_tracked"], ref["partially_tracked"],
         ref["mostly_lost"], ref["num_false_positives"], ref["num_misses"])
+
+
+def test_hota_of_perfect_tracking_is_one(build, sequences):
+    frames, gt, _ = sequences["seq0"]
+    job = ours(build, "seq0", gt, gt, frames)
+    h = combine([job], SETTINGS).methods["d+t"].tracking.hota
+    assert h["hota"] == pytest.approx(1.0) and h["assa"] == pytest.approx(1.0)
 
 
 def _iou_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:

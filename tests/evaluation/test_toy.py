@@ -14,6 +14,7 @@ IDFN 30 - 24, IDF1 = 48/58.
 
 from __future__ import annotations
 
+import math
 import pickle
 
 import pytest
@@ -92,3 +93,38 @@ def test_metrics_json_round_trip(toy, tmp_path):
     assert back.methods["det+kf"].false_positives == run.methods["det+kf"].false_positives
     assert back.to_frame().shape == run.to_frame().shape
     assert back.methods["det+kf"].timing.stages["background"].median_ms == 2.0
+
+
+def test_match_table_writes_as_parquet(toy, tmp_path):
+    import pandas as pd
+
+    from omnibench import storage
+
+    job, _ = _run(toy)
+    path = storage.write_parquet(tmp_path / "matches-0.parquet", job.match_table())
+    back = pd.read_parquet(path)
+    assert len(back) == len(job.match_table()) and list(back.columns) == list(job.match_table().columns)
+
+
+def test_empty_sides(build):
+    from omnibench.camera.seam import Box
+    from omnibench.clips.model import GroundTruthObject
+
+    objects = {f: [GroundTruthObject(1, "vehicle", Box(10, 10, 20, 20), distance_m=4.0)] for f in range(3)}
+    no_dets = build.record({}, (1000, 500))
+    clip = build.make_clip(objects, num_frames=3)
+    job = evaluate_job(clip, no_dets.detection_table(), None, no_dets.timing_table(), image_size=(1000, 500),
+                       periodic=False, settings=SETTINGS, pixel=None, detector_label="d")
+    m = combine([job], SETTINGS).methods["d"]
+    assert m.detection_rate["vehicle"]["0-5"].frame.rate == 0.0
+    assert m.false_positives.fp == 0 and math.isnan(m.false_positives.fp_rate)
+    only_dets = build.record({0: [Box(1, 1, 5, 5)]}, (1000, 500),
+                             per_frame_tracks={0: [(1, 0, Box(1, 1, 5, 5), None)]})
+    empty = build.make_clip({}, num_frames=3)
+    job = evaluate_job(empty, only_dets.detection_table(), only_dets.track_table(), only_dets.timing_table(),
+                       image_size=(1000, 500), periodic=False, settings=SETTINGS, pixel=None, detector_label="d",
+                       tracker_label="t")
+    m = combine([job], SETTINGS).methods["d+t"]
+    assert m.false_positives.fp == 1 and m.false_positives.fp_rate == 1.0
+    assert math.isnan(m.detection_rate["all"]["all"].frame.rate)
+    assert m.tracking.clear["fp"] == 1 and m.tracking.hota["hota"] == 0.0
