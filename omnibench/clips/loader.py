@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -131,7 +132,7 @@ def open_clip(path: str | Path, format: str | None = None, clip_id: str | None =
         raise OmnibenchError(str(path), f"unknown format {fmt!r} (choose from {', '.join(FORMATS)})")
     options = options or ReadOptions()
     if clip_id is not None:
-        options = ReadOptions(**{**options.__dict__, "clip_id": clip_id})
+        options = replace(options, clip_id=clip_id)
     return _read(fmt, path, options)
 
 

@@ -59,7 +59,10 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     images, video_name = _select_video(images, doc.get("videos") or [], options.clip_id, path)
     ordered = _frame_order(images, path)
     frame_of = {img["id"]: i for i, img in enumerate(ordered)}
-    sizes = {(int(img.get("width", 0)), int(img.get("height", 0))) for img in ordered}
+    try:
+        sizes = {(int(img.get("width", 0)), int(img.get("height", 0))) for img in ordered}
+    except (TypeError, ValueError):
+        raise OmnibenchError(f"{path}: images", "image width and height must be integers") from None
     if len(sizes) != 1 or min(next(iter(sizes))) <= 0:
         raise OmnibenchError(f"{path}: images", f"images need one common positive width and height (got {sorted(sizes)})")
     size = next(iter(sizes))

@@ -118,14 +118,14 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
         where = f"{path}:{node.line}"
         track_id = _int(node.attrs.get("id", ""), where, "track id")
         cls = class_map.canonical(node.attrs.get("label", ""), where)
-        group = node.attrs.get("group_id")
+        group = _int(node.attrs["group_id"], where, "group_id") if node.attrs.get("group_id") else 0
         shapes = _shapes(node, path, start, num_frames)
         if cls is None:
             continue
         for frame, shape, box in _present(shapes, num_frames, periodic_width):
             builder.add(frame, GroundTruthObject(
                 track_id, cls, box, distance_m=shape.distance_m,
-                group_id=int(group) if group not in (None, "", "0") else None, ignore=shape.ignore,
+                group_id=group or None, ignore=shape.ignore,
                 subclass=shape.subclass), f"{path}:{shape.line} (track {track_id}, frame {frame})")
     info = ClipInfo(
         clip_id=options.clip_id or _child_text(task, "name", path, path.stem), fps=options.fps or source.fps or 30.0,

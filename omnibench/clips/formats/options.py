@@ -70,8 +70,8 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
     Raises
     ------
     OmnibenchError
-        When the frame count or frame size of ``source`` differs from ``info``, or an
-        annotated frame lies beyond the last frame.
+        When the frame count or frame size of ``source`` differs from ``info`` (the readers
+        have already checked every annotated frame against ``info.num_frames``).
     """
     if len(source) != info.num_frames:
         raise OmnibenchError(str(source.path), f"frame count mismatch: the frames hold {len(source)} frames, "
@@ -79,10 +79,6 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
     if tuple(source.size) != tuple(info.frame_size):
         raise OmnibenchError(str(source.path), f"frame size {source.size[0]}x{source.size[1]} does not match the "
                              f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
-    last = max(ground_truth, default=-1)
-    if last >= info.num_frames:
-        raise OmnibenchError(f"{annotation} frame {last}",
-                             f"annotated frame {last} (0-based) is beyond the {info.num_frames} frames of {source.path}")
     return Clip(info=info, open_frames=source, ground_truth=with_ground_distances(info, ground_truth),
                 label_mask=label_mask, roi=roi)
 
