@@ -55,10 +55,9 @@ def _person(rng: np.random.Generator, centre_f: float = 0.0, seated: bool = Fals
         head = Solid(centre_f, 0.0, base + 0.55, base + 0.8, skin, radius=0.1)
         return [torso, head]
     hip, neck = 0.5 * height, 0.85 * height
-    legs = Solid(centre_f, 0.0, 0.0, hip, trousers, radius=0.16)
-    torso = Solid(centre_f, 0.0, hip, neck, shirt, radius=0.21)
+    body = Solid(centre_f, 0.0, 0.0, neck, shirt, radius=0.2, bands=(Band(0.0, hip, trousers),))
     head = Solid(centre_f, 0.0, neck, height, skin, radius=0.1, bands=(Band(height - 0.06, height, (0.1, 0.08, 0.06)),))
-    return [legs, torso, head]
+    return [body, head]
 
 
 def make_vehicle(rng: np.random.Generator, subclass: str, max_kmh: float) -> ActorBody:

@@ -2,7 +2,7 @@
 
 * ``omnibench generate PRESET_OR_SCENE.yaml --out DIR [--seed S] [--seconds T] [--fps F] [--size WxH] [--summary]``
 * ``omnibench generate-sheet --out sheet.png [--preset NAME ...] [--seed S] [--seconds T] [--frames N] [--size WxH]``
-* ``omnibench generate-summary CLIP.omnibench.json ...`` (objects per class and 5 m bin of existing clips)
+* ``omnibench generate-summary CLIP.omnibench.json | PRESET:SEED ...`` (objects per class and 5 m bin)
 """
 
 from __future__ import annotations
@@ -76,13 +76,25 @@ def generate_sheet(
 
 
 def generate_summary(
-    clips: Annotated[list[Path], typer.Argument(help="Native annotation files (clip.omnibench.json).")],
+    clips: Annotated[list[str], typer.Argument(
+        help="Annotation files (clip.omnibench.json) or PRESET_OR_SCENE:SEED (ground truth computed without frames).")],
+    seconds: Annotated[float | None, typer.Option("--seconds", help="Length for PRESET:SEED items.")] = None,
 ) -> None:
-    """Print distinct objects per class and 5 m distance bin, summed over the given clips."""
+    """Print distinct objects per class and 5 m distance bin, summed over clips or scenes."""
     from omnibench.clips.formats.native import read_native
+    from omnibench.clips.synth.generate import scene_ground_truth
+    from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import add_summaries, format_summary, summarise
 
-    parts = [summarise(read_native(p).ground_truth) for p in clips]
+    parts = []
+    for item in clips:
+        if item.endswith(".json"):
+            parts.append(summarise(read_native(item).ground_truth))
+            continue
+        name, _, seed = item.rpartition(":")
+        if not name or not seed.isdigit():
+            raise OmnibenchError(item, "expected an annotation file or PRESET_OR_SCENE:SEED (for example sunny:1)")
+        parts.append(summarise(scene_ground_truth(scene_for(name), int(seed), seconds=seconds)))
     typer.echo(format_summary(add_summaries(parts)))
 
 

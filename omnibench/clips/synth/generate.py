@@ -69,8 +69,12 @@ class SceneRun:
         self.renderer = FrameRenderer(scene, self.site, self.rig, RayView.fisheye(self.calib, scene.erp_size),
                                       RayView.erp(scene.erp_size), render_rng)
 
-    def frames(self) -> Iterator[tuple[int, RenderedFrame, tuple[GroundTruthObject, ...]]]:
-        """Render the clip frame by frame: ``(index, rendered frame, ground-truth objects)``."""
+    def frames(self, truth_only: bool = False) -> Iterator[tuple[int, RenderedFrame, tuple[GroundTruthObject, ...]]]:
+        """Render the clip frame by frame: ``(index, rendered frame, ground-truth objects)``.
+
+        ``truth_only`` renders only what the objects' ground truth needs (no image, no
+        shadows); the objects are identical to a full render's.
+        """
         alive: list[Track] = []
         pending = iter(self.tracks)
         nxt = next(pending, None)
@@ -79,7 +83,7 @@ class SceneRun:
                 alive.append(nxt)
                 nxt = next(pending, None)
             alive = [t for t in alive if t.last_frame >= k]
-            rendered = self.renderer.render(k, alive)
+            rendered = self.renderer.render(k, alive, truth_only=truth_only)
             yield k, rendered, frame_objects(rendered, k, self.rig, self.scene.erp_size[0], self.scene.annotate_max_m)
 
     def info(self, frames_name: str) -> ClipInfo:
@@ -156,3 +160,11 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
     roi_mask = (roi.reshape(scene.erp_size[1], scene.erp_size[0]) * 255).astype(np.uint8)
     return write_native(out / ANNOTATION_NAME, run.info(store.frames_name), ground_truth,
                         frames=out / store.frames_name, labels=store.labels_dir, roi=roi_mask)
+
+
+def scene_ground_truth(scene: SceneSpec | Mapping[str, Any], seed: int, seconds: float | None = None,
+                       fps: float | None = None, size: tuple[int, int] | None = None
+                       ) -> dict[int, tuple[GroundTruthObject, ...]]:
+    """The objects :func:`generate_clip` would annotate, without rendering or writing frames."""
+    run = SceneRun(resolve_scene(scene, seconds, fps, size), int(seed))
+    return {k: objects for k, _, objects in run.frames(truth_only=True) if objects}

@@ -52,7 +52,7 @@ class ActorHits:
 class RenderedFrame:
     """One rendered frame: the dual-fisheye image, the ERP id buffer and shadow flags."""
 
-    image: np.ndarray   # uint8 (H, W, 3) BGR
+    image: np.ndarray | None  # uint8 (H, W, 3) BGR; None when rendered for the ground truth only
     ids: np.ndarray     # int32 (He*We,), 0 = background, i+1 = actors[i]
     shadow: np.ndarray  # bool (He*We,), ground pixel in an actor's cast shadow
     actors: list[ActorHits]
@@ -154,23 +154,29 @@ class FrameRenderer:
                             + 0.35 * math.sin(2.7 * w * t + self.drift_phase[1]))
 
     # -- one frame ---------------------------------------------------------------------
-    def render(self, frame_index: int, tracks: list[Track]) -> RenderedFrame:
-        """Render frame ``frame_index`` with the actors ``tracks`` (those alive in that frame)."""
+    def render(self, frame_index: int, tracks: list[Track], truth_only: bool = False) -> RenderedFrame:
+        """Render frame ``frame_index`` with the actors ``tracks`` (those alive in that frame).
+
+        ``truth_only`` skips the dual-fisheye image and the shadow flags: the id buffer (and
+        so the objects' ground truth) is the same, at a fraction of the cost (summaries).
+        """
         t = frame_index / self.scene.fps
         rotation, dirs_df, bg_df, dirs_erp, bg_erp, maps = self._layers(t)
         light = self.light
-        cloud = self.clouds.factor(maps, t) if self.clouds is not None else None
-        rgb = bg_df.sun * cloud[:, None] if cloud is not None else bg_df.sun.copy()
-        rgb += bg_df.ambient
-        depth_df = bg_df.depth.copy()
+        rgb = depth_df = None
+        if not truth_only:
+            cloud = self.clouds.factor(maps, t) if self.clouds is not None else None
+            rgb = bg_df.sun * cloud[:, None] if cloud is not None else bg_df.sun.copy()
+            rgb += bg_df.ambient
+            depth_df = bg_df.depth.copy()
         depth_erp = bg_erp.depth.copy()
         ids = np.zeros(self.erp.size, np.int32)
         shadow = np.zeros(self.erp.size, bool)
         poses = [_pose_at(tr, frame_index) for tr in tracks]
-        if self.shadows:
+        if self.shadows and not truth_only:
             for tr, pose in zip(tracks, poses, strict=True):
                 pts = self._shadow_points(tr, pose)
-                near = self._around_foot(pts)
+                near = self._around_foot(tr, pose, shadow=True)
                 for view, bg, is_erp in ((self.df, bg_df, False), (self.erp, bg_erp, True)):
                     idx = view.pixels_in(self.rig.to_camera(pts, rotation), around_foot=near)
                     idx = idx[bg.kind[idx] == GROUND]
@@ -186,10 +192,10 @@ class FrameRenderer:
         hits: list[ActorHits] = []
         for i, (tr, pose) in enumerate(zip(tracks, poses, strict=True)):
             pts = self._body_points(tr, pose)
-            near = self._around_foot(pts)
+            near = self._around_foot(tr, pose)
             cam_pts = self.rig.to_camera(pts, rotation)
-            idx = self.df.pixels_in(cam_pts, around_foot=near)
-            if idx.size:
+            idx = self.df.pixels_in(cam_pts, around_foot=near) if not truth_only else None
+            if idx is not None and idx.size:
                 tt, normal, albedo = tr.body.shape.trace(pose, self.rig.centre, dirs_df[idx])
                 nearer = tt < depth_df[idx]
                 sel = idx[nearer]
@@ -206,7 +212,7 @@ class FrameRenderer:
             depth_erp[idx_e[nearer]] = tt[nearer]
             ids[idx_e[nearer]] = i + 1
             hits.append(ActorHits(tr, i + 1, idx_e[full], idx_e))
-        image = self._sensor(rgb, frame_index, t)
+        image = self._sensor(rgb, frame_index, t) if rgb is not None else None
         return RenderedFrame(image, ids, shadow, hits)
 
     def _shade(self, pose: Pose, track: Track, normal: np.ndarray, albedo: np.ndarray, vignette: np.ndarray,
@@ -250,11 +256,24 @@ class FrameRenderer:
         ground = body - (body[:, 1:2] / max(s[1], 1e-3)) * s
         return np.concatenate([body[body[:, 1] == 0.0], ground])
 
-    def _around_foot(self, pts: np.ndarray) -> bool:
-        """True when the sampled object's ground hull comes close to the camera's vertical axis."""
-        fx, fz = self.rig.foot
-        return bool(pts[:, 0].min() - 0.3 <= fx <= pts[:, 0].max() + 0.3
-                    and pts[:, 2].min() - 0.3 <= fz <= pts[:, 2].max() + 0.3)
+    def _around_foot(self, track: Track, pose: Pose, shadow: bool = False) -> bool:
+        """True when the actor (or its shadow) covers the ground within 0.3 m of the camera's foot.
+
+        Only then can it surround the camera's vertical axis and span every ERP longitude.
+        """
+        f0, f1, r0, r1, top = track.body.shape.bounds
+        fwd, right = pose.axes()
+        rel = np.array((self.rig.foot[0] - pose.x, 0.0, self.rig.foot[1] - pose.z))
+        reach = np.zeros(3)
+        if shadow:
+            s = self.light.sun_dir
+            reach = -(top / max(s[1], 1e-3)) * s
+        for lam in np.linspace(0.0, 1.0, 11 if shadow else 1):
+            p = rel - lam * reach
+            pf, pr = float(p @ fwd), float(p @ right)
+            if f0 - 0.3 <= pf <= f1 + 0.3 and r0 - 0.3 <= pr <= r1 + 0.3:
+                return True
+        return False
 
     def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> np.ndarray:
         """Exposure and drift gain, rain streaks, Gaussian sensor noise, 8-bit BGR (saturating)."""

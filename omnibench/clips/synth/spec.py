@@ -33,7 +33,7 @@ class CameraSpec(BaseModel):
 
     model_config = _STRICT
     height_m: Annotated[float, Field(gt=0.5, le=20)] = 3.0
-    corner_offset_m: Annotated[float, Field(ge=0)] = 9.75
+    corner_offset_m: Annotated[float, Field(ge=0)] = 10.25
     yaw_deg: float = 45.0
     tilt_deg: Annotated[float, Field(ge=-30, le=30)] = 0.0
     sway_deg: Annotated[float, Field(ge=0, le=5)] = 0.0
@@ -91,8 +91,8 @@ class TrafficSpec(BaseModel):
     model_config = _STRICT
     vehicles_per_min: NonNegative = 26.0
     pedestrians_per_min: NonNegative = 12.0
-    cyclists_per_min: NonNegative = 16.0
-    wheelchairs_per_min: NonNegative = 16.0
+    cyclists_per_min: NonNegative = 20.0
+    wheelchairs_per_min: NonNegative = 18.0
     group_fraction: Unit = 0.3
     bus_fraction: Unit = 0.1
     van_fraction: Unit = 0.2

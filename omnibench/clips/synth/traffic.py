@@ -221,7 +221,7 @@ class TrafficModel:
                     speed = float(rng.uniform(1.2, 1.6))
                     walk = self._walk_route(rng.uniform(-0.6, 0.6, 2))
                     for m in range(size):
-                        member = _Walk(Path2D(walk.path.points + rng.uniform(-0.5, 0.5, 2)), walk.waits)
+                        member = _Walk(Path2D(walk.path.points + rng.uniform(-0.4, 0.4, 2)), walk.waits)
                         walkers.append((make_pedestrian(rng, speed), member, float(t) + m * float(rng.uniform(0.3, 0.9)),
                                         group_counter))
                     continue

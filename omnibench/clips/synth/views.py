@@ -10,6 +10,8 @@ that an actor is ray-traced only for the pixels inside its projected footprint
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from omnibench.camera.calibration import DualFisheyeCalibration
@@ -54,15 +56,17 @@ class RayView:
         self.offsets = np.searchsorted(cell[order], np.arange(self.n_rows * self.n_cols + 1))
 
     @classmethod
+    @lru_cache(maxsize=2)
     def fisheye(cls, calib: DualFisheyeCalibration, index_size: tuple[int, int]) -> RayView:
-        """Rays of a dual-fisheye frame (both image circles)."""
+        """Rays of a dual-fisheye frame (both image circles; cached, treat as read-only)."""
         dirs, valid = fisheye_directions(calib)
         h, w = dirs.shape[:2]
         return cls(dirs.reshape(-1, 3), valid.reshape(-1), (h, w), index_size)
 
     @classmethod
+    @lru_cache(maxsize=2)
     def erp(cls, erp_size: tuple[int, int]) -> RayView:
-        """Rays of an ERP image (every pixel valid)."""
+        """Rays of an ERP image (every pixel valid; cached, treat as read-only)."""
         w, h = erp_size
         u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
         dirs = erp_to_direction(u, v, erp_size).reshape(-1, 3)
