@@ -199,11 +199,12 @@ def _read_objects(objects: dict, path: Path, info: ClipInfo) -> dict[int, tuple[
     else:
         rows = _key(objects, "rows", path, list, prefix="objects.")
         row_key = f"{path}: objects.rows"
-        for k, r in enumerate(rows):
-            if type(r) is not list or len(r) != len(columns):
-                raise OmnibenchError(f"{row_key}[{k}]", f"a row must be a list of {len(columns)} values "
-                                     f"({', '.join(columns)})")
-        data = dict(zip(columns, zip(*rows, strict=True), strict=True)) if rows else {c: () for c in columns}
+        try:
+            data = dict(zip(columns, zip(*rows, strict=True), strict=True)) if rows else {c: () for c in columns}
+        except (TypeError, ValueError):  # a row that is not a list, or of another length: name it
+            k = next(k for k, r in enumerate(rows) if type(r) is not list or len(r) != len(columns))
+            raise OmnibenchError(f"{row_key}[{k}]", f"a row must be a list of {len(columns)} values "
+                                 f"({', '.join(columns)})") from None
     periodic_width = info.ref_size[0] if info.periodic else None
     fast = objects_from_columns(data, OPTIONAL_COLUMNS, info.num_frames, periodic_width)
     if fast is not None:
