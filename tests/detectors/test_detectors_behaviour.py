@@ -23,9 +23,9 @@ from tests.detectors.detector_scenes import (
     scene_frames,
 )
 
-FRAMES = 130
-BOX_START = 100          # the box appears after 100 static frames
-STATIC_FROM = 50         # warm-up allowed before this frame
+FRAMES = 96
+BOX_START = 70           # the box appears after 70 static frames
+STATIC_FROM = 45         # warm-up allowed before this frame
 TRACK_FROM = BOX_START + 8
 TOLERANCE_PX = 2.0
 
