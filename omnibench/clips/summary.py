@@ -86,7 +86,7 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         f"source      {info.source}",
         f"frames      {info.num_frames}",
         f"size        {info.frame_size[0]}x{info.frame_size[1]}"
-        + (f" (boxes refer to {info.ref_size[0]}x{info.ref_size[1]})" if info.reference_size else ""),
+        + (f" (boxes refer to {info.ref_size[0]}x{info.ref_size[1]})" if info.ref_size != info.frame_size else ""),
         f"fps         {info.fps:.2f}",
         f"projection  {info.projection}" + (" (x periodic)" if info.periodic else ""),
         f"evaluated   frames {start + 1}-{stop} (1-based, inclusive; 0-based [{start}, {stop}))"
@@ -95,7 +95,7 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         f"track ids   {'yes' if info.has_track_ids else 'no (tracking metrics are off)'}",
         f"label masks {'yes' if clip.label_mask is not None else 'no'}"
         + (f"; ROI {100.0 * (clip.roi > 0).mean():.1f} % of the frame" if clip.roi is not None else ""),
-        f"camera      {dict(info.camera) if info.camera else 'uncalibrated (distances unknown)'}",
+        f"camera      {_camera(info.camera)}",
         f"annotated   {summary.annotated_frames} frames",
         "objects     " + (", ".join(
             f"{cls}: {n} boxes" + (f" in {summary.tracks[cls]} track{'' if summary.tracks[cls] == 1 else 's'}"
@@ -111,3 +111,15 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         lines.append(f"seam        {summary.seam_crossing} boxes cross the left/right seam (kept whole, x + w > "
                      f"{info.ref_size[0]})")
     return lines
+
+
+def _camera(camera) -> str:
+    """One-line description of a camera block (height, lens model, perspective calibration)."""
+    parts = []
+    if camera.get("height_m") is not None:
+        parts.append(f"height {camera['height_m']} m")
+    if isinstance(camera.get("lens"), dict):
+        parts.append(f"lens {camera['lens'].get('model', 'default')}")
+    if isinstance(camera.get("perspective"), dict):
+        parts.append("perspective " + ", ".join(f"{k} {v}" for k, v in camera["perspective"].items()))
+    return "; ".join(parts) if parts else "uncalibrated (distances unknown unless annotated)"
