@@ -74,7 +74,12 @@ class HotaCounts:
 
 
 def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
-    """HOTA counts of one sequence (ids may be any integers; they are re-indexed here)."""
+    """HOTA counts of one sequence (ids may be any integers; they are re-indexed here).
+
+    (gt id, tracker id) pairs are kept sparse (only pairs that ever have a positive
+    similarity), so memory grows with the pairs that occur, not with the product of
+    the id counts of a long clip.
+    """
     n_gt = sum(len(f.gt_ids) for f in frames)
     n_tr = sum(len(f.tracker_ids) for f in frames)
     res = HotaCounts()
@@ -86,20 +91,26 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
         return res
     gt_values, gt_index = _reindex([f.gt_ids for f in frames])
     tr_values, tr_index = _reindex([f.tracker_ids for f in frames])
-    potential = np.zeros((len(gt_values), len(tr_values)))
-    gt_count = np.zeros((len(gt_values), 1))
-    tr_count = np.zeros((1, len(tr_values)))
+    n_t = len(tr_values)
+    gt_count = np.bincount(np.concatenate(gt_index), minlength=len(gt_values)).astype(float)
+    tr_count = np.bincount(np.concatenate(tr_index), minlength=n_t).astype(float)
+    # pass 1: soft IoU of every frame, summed per (gt id, tracker id) pair
+    keys, values = [], []
     for f, g, t in zip(frames, gt_index, tr_index, strict=True):
         s = f.similarity
+        if s.size == 0:
+            continue
         denom = s.sum(0)[None, :] + s.sum(1)[:, None] - s
-        soft = np.zeros_like(s)
-        ok = denom > _EPS
-        soft[ok] = s[ok] / denom[ok]
-        potential[g[:, None], t[None, :]] += soft
-        gt_count[g] += 1
-        tr_count[0, t] += 1
-    alignment = potential / (gt_count + tr_count - potential)
-    matches = np.zeros((len(ALPHAS),) + potential.shape)
+        ok = (denom > _EPS) & (s > 0)
+        i, j = np.nonzero(ok)
+        keys.append(g[i] * n_t + t[j])
+        values.append(s[i, j] / denom[i, j])
+    pair_keys, inverse = np.unique(np.concatenate(keys) if keys else np.empty(0, np.int64), return_inverse=True)
+    potential = np.bincount(inverse, weights=np.concatenate(values) if values else None, minlength=len(pair_keys))
+    pair_g, pair_t = pair_keys // n_t, pair_keys % n_t
+    alignment = potential / (gt_count[pair_g] + tr_count[pair_t] - potential)
+    # pass 2: per frame, Hungarian assignment on alignment x similarity, then the thresholds
+    matched_pairs, matched_ok = [], []
     loc = np.zeros(len(ALPHAS))
     for f, g, t in zip(frames, gt_index, tr_index, strict=True):
         if len(g) == 0:
@@ -109,7 +120,10 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
             res.fn += len(g)
             continue
         s = f.similarity
-        rows, cols = linear_sum_assignment(-(alignment[g[:, None], t[None, :]] * s))
+        frame_keys = g[:, None] * n_t + t[None, :]
+        pos = np.minimum(np.searchsorted(pair_keys, frame_keys), max(len(pair_keys) - 1, 0))
+        a = np.where(pair_keys[pos] == frame_keys, alignment[pos], 0.0) if len(pair_keys) else np.zeros_like(s)
+        rows, cols = linear_sum_assignment(-(a * s))
         sims = s[rows, cols]
         ok = sims[None, :] >= ALPHAS[:, None] - _EPS  # (alphas, pairs)
         n = ok.sum(axis=1)
@@ -117,12 +131,18 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
         res.fn += len(g) - n
         res.fp += len(t) - n
         loc += (ok * sims[None, :]).sum(axis=1)
-        matches[:, g[rows], t[cols]] += ok
-    union = np.maximum(1.0, gt_count[None] + tr_count[None] - matches)
-    tp = np.maximum(1.0, res.tp)
-    res.ass_a = np.sum(matches * (matches / union), axis=(1, 2)) / tp
-    res.ass_re = np.sum(matches * (matches / np.maximum(1.0, gt_count[None])), axis=(1, 2)) / tp
-    res.ass_pr = np.sum(matches * (matches / np.maximum(1.0, tr_count[None])), axis=(1, 2)) / tp
+        matched_pairs.append(frame_keys[rows, cols])
+        matched_ok.append(ok)
+    if matched_pairs:
+        mk = np.concatenate(matched_pairs)
+        mok = np.concatenate(matched_ok, axis=1)
+        uk, inv = np.unique(mk, return_inverse=True)
+        counts = np.stack([np.bincount(inv, weights=row, minlength=len(uk)) for row in mok])  # (alphas, pairs)
+        gc, tc = gt_count[uk // n_t][None, :], tr_count[uk % n_t][None, :]
+        tp = np.maximum(1.0, res.tp)
+        res.ass_a = np.sum(counts * counts / np.maximum(1.0, gc + tc - counts), axis=1) / tp
+        res.ass_re = np.sum(counts * counts / np.maximum(1.0, gc), axis=1) / tp
+        res.ass_pr = np.sum(counts * counts / np.maximum(1.0, tc), axis=1) / tp
     res.loc_a = np.maximum(1e-10, loc) / np.maximum(1e-10, res.tp)
     return res
 
