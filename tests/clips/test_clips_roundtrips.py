@@ -52,15 +52,16 @@ def test_native_to_cvat_to_native(tmp_path):
 def test_coco_written_reads_back_to_the_same_objects(tmp_path):
     size = (96, 48)
     write_images(tmp_path / "img", 6, size, pattern="frame_%04d.jpg", first=1)
-    info = ClipInfo("coco-test", 10.0, size, 6, "perspective")
+    info = ClipInfo("coco-test", 12.5, size, 6, "perspective", evaluated_frames=(1, 6))
     gt = {0: (GroundTruthObject(3, "vehicle", Box(1.5, 2.25, 10.0, 5.0), distance_m=7.5, visibility=0.5),
               GroundTruthObject(4, "pedestrian", Box(50.0, 10.0, 4.0, 12.0), ignore=True, group_id=2)),
           5: (GroundTruthObject(3, "wheelchair", Box(60.125, 30.0, 8.0, 9.0), subclass="power"),)}
     names = [f"img/frame_{i + 1:04d}.jpg" for i in range(6)]
     path = write_coco(tmp_path / "instances.json", info, gt, image_files=names)
-    clip = read_coco(path, ReadOptions(fps=10.0))
+    clip = read_coco(path)
     assert clip.ground_truth == gt
     assert clip.info.num_frames == 6 and clip.info.frame_size == size and clip.info.clip_id == "coco-test"
+    assert clip.info.fps == 12.5 and clip.info.evaluated_frames == (1, 6)
     assert open_clip(path).ground_truth == gt  # detected as COCO
 
 

@@ -7,7 +7,8 @@ COCO-VID style, with a ``videos`` list) when present, else from the number in th
 name; track ids come from ``track_id`` or ``instance_id`` when present. ``iscrowd`` or
 ``ignore`` marks do-not-care objects. Optional per-annotation keys the writer adds and the
 reader understands: ``visibility``, ``distance_m``, ``group_id``, ``subclass``.
-Category names go through the class map (default: common names such as ``car``, ``person``).
+The writer also records ``info.fps`` and ``info.evaluated_frames`` (0-based half-open), which
+the reader uses when present. Category names go through the class map (default: common names such as ``car``, ``person``).
 """
 
 from __future__ import annotations
@@ -88,10 +89,12 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     if any_id and any(o.track_id is None for objs in ground_truth.values() for o in objs):
         raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other")
     base = _image_base(path, ordered[0]["file_name"], options.frames)
-    source = ImageListSource([base / img["file_name"] for img in ordered], options.fps or 30.0, str(base))
+    meta = doc.get("info") if isinstance(doc.get("info"), dict) else {}
+    source = ImageListSource([base / img["file_name"] for img in ordered], options.fps or _fps(meta, path), str(base))
     info = ClipInfo(
         clip_id=options.clip_id or video_name or path.stem, fps=source.fps, frame_size=size,
         num_frames=len(ordered), projection=projection, camera=dict(options.camera),
+        evaluated_frames=_evaluated(meta, len(ordered), path),
         exhaustive=True if options.exhaustive is None else options.exhaustive,
         has_track_ids=any_id or not ground_truth, source=str(path),
     )
@@ -148,7 +151,8 @@ def write_coco(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iter
                 ann["subclass"] = o.subclass
             annotations.append(ann)
     doc = {
-        "info": {"description": f"omnibench clip {info.clip_id}", "fps": info.fps},
+        "info": {"description": f"omnibench clip {info.clip_id}", "fps": info.fps,
+                 "evaluated_frames": list(info.evaluated_frames) if info.evaluated_frames else None},
         "videos": [{"id": 1, "name": info.clip_id}],
         "images": images,
         "annotations": annotations,
@@ -246,6 +250,24 @@ def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> Gro
         )
     except (TypeError, ValueError) as exc:
         raise OmnibenchError(where, f"bad value: {exc}") from None
+
+
+def _fps(meta: dict, path: Path) -> float:
+    """``info.fps`` written by :func:`write_coco`, else 30 (COCO has no frame rate)."""
+    fps = meta.get("fps", 30.0)
+    if not isinstance(fps, int | float) or isinstance(fps, bool) or fps <= 0:
+        raise OmnibenchError(f"{path}: info.fps", f"must be a positive number, got {fps!r}")
+    return float(fps)
+
+
+def _evaluated(meta: dict, num_frames: int, path: Path) -> tuple[int, int] | None:
+    """``info.evaluated_frames`` written by :func:`write_coco` (0-based half-open), if any."""
+    v = meta.get("evaluated_frames")
+    if v is None:
+        return None
+    if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, int) for x in v) and 0 <= v[0] < v[1] <= num_frames):
+        raise OmnibenchError(f"{path}: info.evaluated_frames", f"expected [start, stop) inside [0, {num_frames}], got {v!r}")
+    return v[0], v[1]
 
 
 def _image_base(path: Path, first_name: str, frames: Path | None) -> Path:
