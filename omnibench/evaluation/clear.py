@@ -33,6 +33,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 #: Cost of pairs that may not match (larger than any frame's total distance).
 _INVALID = 1e12
@@ -179,16 +180,33 @@ class ClearAccumulator:
             distance_sum=self._distance_sum, iou_distances=self._iou)
 
     def _identity_tp(self) -> int:
-        """IDTP of the best one-to-one object-id to track-id assignment."""
+        """IDTP of the best one-to-one object-id to track-id assignment.
+
+        The co-occurrence graph is split into connected components and each is
+        assigned on its own (same optimum, small problems even on long clips).
+        """
         if not self._pair_gt:
             return 0
         g = np.concatenate(self._pair_gt)
         t = np.concatenate(self._pair_tr)
         gu, gi = np.unique(g, return_inverse=True)
         tu, ti = np.unique(t, return_inverse=True)
-        co = coo_matrix((np.ones(len(g)), (gi, ti)), shape=(len(gu), len(tu))).toarray()
-        rows, cols = linear_sum_assignment(-co)
-        return int(co[rows, cols].sum())
+        ng, nt = len(gu), len(tu)
+        co = coo_matrix((np.ones(len(g)), (gi, ti)), shape=(ng, nt)).tocsr()
+        co.sum_duplicates()
+        graph = coo_matrix((np.ones(len(g)), (gi, ng + ti)), shape=(ng + nt, ng + nt))
+        _, label = connected_components(graph, directed=False)
+        order_g = np.argsort(label[:ng], kind="stable")
+        order_t = np.argsort(label[ng:], kind="stable")
+        comp_g = np.split(order_g, np.flatnonzero(np.diff(label[:ng][order_g])) + 1)
+        comp_t = {int(label[ng + c[0]]): c for c in np.split(order_t, np.flatnonzero(np.diff(label[ng:][order_t])) + 1)}
+        total = 0
+        for rows_g in comp_g:
+            cols_t = comp_t[int(label[rows_g[0]])]
+            block = co[rows_g][:, cols_t].toarray()
+            r, c = linear_sum_assignment(-block)
+            total += int(block[r, c].sum())
+        return total
 
 
 def _fragmentations(objects: np.ndarray, tracked: np.ndarray) -> int:
