@@ -111,14 +111,14 @@ def draw_overlay(frame: np.ndarray, detections: pd.DataFrame, tracks: pd.DataFra
         b = obj.box.scaled(*gt_scale)
         _box(out, (b.x, b.y, b.w, b.h), GROUND_TRUTH_BGR, thick, width)
         _label(out, obj.cls, (b.x, b.y + b.h + 12 * thick), GROUND_TRUTH_BGR, thick, width)
-    for r in detections.itertuples(index=False):
-        _box(out, (r.x, r.y, r.w, r.h), DETECTION_BGR, thick, width)
-        cv2.circle(out, (round(r.cx), round(r.cy)), 2 + thick, CENTRE_BGR, -1, cv2.LINE_AA)
+    for x, y, w, h, cx, cy in _columns(detections, ("x", "y", "w", "h", "cx", "cy")):
+        _box(out, (x, y, w, h), DETECTION_BGR, thick, width)
+        cv2.circle(out, (round(cx), round(cy)), 2 + thick, CENTRE_BGR, -1, cv2.LINE_AA)
     if tracks is not None:
-        for r in tracks.itertuples(index=False):
-            x, y = round(r.est_x), round(r.est_y)
-            cv2.drawMarker(out, (x, y), ESTIMATE_BGR, cv2.MARKER_CROSS, 8 + 4 * thick, thick, cv2.LINE_AA)
-            _label(out, str(int(r.track_id)), (r.est_x + 4 * thick, r.est_y - 4 * thick), TRACK_ID_BGR, thick, width)
+        for track_id, ex, ey in _columns(tracks, ("track_id", "est_x", "est_y")):
+            cv2.drawMarker(out, (round(ex), round(ey)), ESTIMATE_BGR, cv2.MARKER_CROSS, 8 + 4 * thick, thick,
+                           cv2.LINE_AA)
+            _label(out, str(int(track_id)), (ex + 4 * thick, ey - 4 * thick), TRACK_ID_BGR, thick, width)
     return out
 
 
@@ -222,13 +222,20 @@ def _by_frame(table: pd.DataFrame, start: int, stop: int) -> Mapping[int, pd.Dat
     return {int(f): rows for f, rows in part.groupby("frame", sort=True)}
 
 
+def _columns(table: pd.DataFrame, names: tuple[str, ...]) -> np.ndarray:
+    """Rows of ``names`` as a float array (one Series access per column, no intermediate DataFrame)."""
+    if len(table) == 0:
+        return np.empty((0, len(names)))
+    return np.column_stack([table[n].to_numpy(dtype=float) for n in names])
+
+
 def _box(img: np.ndarray, box: tuple[float, float, float, float], colour: tuple[int, int, int], thick: int,
          width: int | None) -> None:
     x, y, w, h = box
     if width is not None:
         x %= width
     for dx in _copies(x, w, width):
-        cv2.rectangle(img, (round(x + dx), round(y)), (round(x + dx + w), round(y + h)), colour, thick, cv2.LINE_AA)
+        cv2.rectangle(img, (round(x + dx), round(y)), (round(x + dx + w), round(y + h)), colour, thick, cv2.LINE_8)
 
 
 def _label(img: np.ndarray, text: str, at: tuple[float, float], colour: tuple[int, int, int], thick: int,
