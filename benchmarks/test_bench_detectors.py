@@ -4,7 +4,8 @@
 * the per-stage split of ``proposed`` (``extra_info`` and printed);
 * ``proposed`` against the sum of its stock OpenCV calls on the same frames, measured
   in the same run and interleaved frame by frame (LUT + remap + MOG2.apply + erode +
-  dilate + findContours): the harness may add at most 15 %.
+  dilate + findContours): the harness may add at most 15 %. That ratio uses the process's
+  CPU time (``time.process_time``), which other jobs on a shared machine do not inflate.
 
 Run: ``pytest benchmarks/test_bench_detectors.py --benchmark-enable --benchmark-only -s``.
 """
@@ -122,18 +123,18 @@ def test_bench_proposed_overhead_over_stock_opencv(benchmark):
 
     def interleaved():
         for i, frame in enumerate(frames):
-            start = time.perf_counter()
+            start = time.process_time()
             out = detector.process(frame, i)
-            ours.append(time.perf_counter() - start)
-            start = time.perf_counter()
+            ours.append(time.process_time() - start)
+            start = time.process_time()
             contours = stock(frame)
-            theirs.append(time.perf_counter() - start)
+            theirs.append(time.process_time() - start)
             assert len(out.detections) <= len(contours)
 
     benchmark.pedantic(interleaved, rounds=3, iterations=1)
     ratio = statistics.median(ours) / statistics.median(theirs)
     benchmark.extra_info.update(proposed_ms=1000 * statistics.median(ours),
                                 stock_ms=1000 * statistics.median(theirs), ratio=ratio)
-    print(f"\nproposed {1000 * statistics.median(ours):.2f} ms/frame, stock OpenCV calls "
-          f"{1000 * statistics.median(theirs):.2f} ms/frame, ratio {ratio:.3f}")
+    print(f"\nproposed {1000 * statistics.median(ours):.2f} ms/frame CPU, stock OpenCV calls "
+          f"{1000 * statistics.median(theirs):.2f} ms/frame CPU, ratio {ratio:.3f}")
     assert ratio <= MAX_OVERHEAD
