@@ -85,11 +85,9 @@ class PipelineDetector(Detector):
         self.front = FrontEnd(gamma=gamma, processing_width=processing_width, grayscale=grayscale)
         self.back = BackEnd(morph_iterations=morph_iterations, kernel_size=kernel_size,
                             min_contour_length=min_contour_length)
-        self._info: ClipInfo | None = None
 
     def reset(self, info: ClipInfo) -> None:
         """Start a clip: rebuild the front end and a fresh foreground model."""
-        self._info = info
         self.front.reset(info)
         self.start(info)
 
