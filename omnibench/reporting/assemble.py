@@ -109,8 +109,8 @@ def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
     machine = (f"{man.get('cpu_model', '')} ({man.get('cpu_count', '?')} cores), Python {man.get('python', '')}, "
                f"omnibench {man.get('omnibench_version', '')}, commit {str(man.get('git_commit') or 'unknown')[:12]}")
     return [
-        ("run", f"{run.name}: {cfg.get('description') or 'no description'} (status {man.get('status')}, "
-                f"{man.get('started_utc')} to {man.get('finished_utc')})"),
+        ("run", f"{run.name}: {cfg.get('description') or 'no description'} (started {man.get('started_utc')}"
+                + (f", {man.get('status')} {man.get('finished_utc')})" if man.get("finished_utc") else ")")),
         ("clips", "; ".join(clips) or "none"),
         ("detectors", "; ".join(detectors) or "none"),
         ("trackers", "; ".join(trackers) or "none"),
@@ -245,9 +245,8 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
 
 
 def _tables_section(section_id: str, title: str, intro: str, tables: list[tuple[str, str, pd.DataFrame]]) -> Section:
-    section = Section(section_id, title, intro)
-    section.tables += [TableBlock(tid, t, df) for tid, t, df in tables if not df.empty]
-    return section
+    blocks = [TableBlock(tid, t, df) for tid, t, df in tables if not df.empty]
+    return Section(section_id, title, intro if blocks else "", tables=blocks)
 
 
 def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: list[str]) -> Section:
@@ -271,7 +270,7 @@ def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: 
     section.images.append(ImageBlock(
         "overlay_strip", f"Overlay: {who} on {entry.clip_id}",
         "Green: detection boxes; red dots: detected centres (p_det); white crosses: estimated positions (p_est) with "
-        "track ids; yellow: ground-truth boxes with class. Write the full video with: omnibench render RUN_DIR "
+        "track ids; small grey crosses: coasting tracks; yellow: ground-truth boxes with class. Write the full video with: omnibench render RUN_DIR "
         f"--clip {entry.clip_id} --detector {primary}{' --tracker ' + tracker if tracker else ''} --out overlay.mp4",
         png))
     return section

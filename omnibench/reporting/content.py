@@ -52,8 +52,8 @@ class Section:
 
     @property
     def empty(self) -> bool:
-        """True when the section has nothing to show."""
-        return not (self.figures or self.images or self.tables)
+        """True when the section has nothing to show (not even a sentence saying why)."""
+        return not (self.intro or self.figures or self.images or self.tables)
 
 
 @dataclass

@@ -3,7 +3,9 @@
 [P] Fig. 14 (Sec. IV-B): green circumscribing rectangles of the detected objects, red
 dots at their centres (the detected positions ``p_det``) and white crosses at the
 estimated positions ``p_est``. The overlay adds the track ids and the ground-truth
-boxes (yellow, with class), so a viewer can see misses and false positives.
+boxes (yellow, with class), so a viewer can see misses and false positives. Tracks that
+are coasting (no detection associated in that frame) get a small grey cross without id,
+so that many coasting tracks do not hide the associated ones.
 
 Frames are brought to the detector's processing image first: dual-fisheye frames are
 converted to ERP with :class:`omnibench.camera.dualfisheye.ErpConverter` (the clip's
@@ -33,6 +35,7 @@ CENTRE_BGR = (0, 0, 255)
 ESTIMATE_BGR = (255, 255, 255)
 GROUND_TRUTH_BGR = (0, 215, 255)
 TRACK_ID_BGR = (255, 255, 255)
+COASTING_BGR = (160, 160, 160)
 
 
 @dataclass(frozen=True)
@@ -115,7 +118,11 @@ def draw_overlay(frame: np.ndarray, detections: pd.DataFrame, tracks: pd.DataFra
         _box(out, (x, y, w, h), DETECTION_BGR, thick, width)
         cv2.circle(out, (round(cx), round(cy)), 2 + thick, CENTRE_BGR, -1, cv2.LINE_AA)
     if tracks is not None:
-        for track_id, ex, ey in _columns(tracks, ("track_id", "est_x", "est_y")):
+        for track_id, ex, ey, det in _columns(tracks, ("track_id", "est_x", "est_y", "det")):
+            if det < 0:  # coasting: no detection this frame; a small grey cross, no id
+                cv2.drawMarker(out, (round(ex), round(ey)), COASTING_BGR, cv2.MARKER_CROSS, 4 + 2 * thick, 1,
+                               cv2.LINE_AA)
+                continue
             cv2.drawMarker(out, (round(ex), round(ey)), ESTIMATE_BGR, cv2.MARKER_CROSS, 8 + 4 * thick, thick,
                            cv2.LINE_AA)
             _label(out, str(int(track_id)), (ex + 4 * thick, ey - 4 * thick), TRACK_ID_BGR, thick, width)

@@ -15,6 +15,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.records import DETECTION_COLUMNS, TRACK_COLUMNS
 from omnibench.reporting.render import (
     CENTRE_BGR,
+    COASTING_BGR,
     DETECTION_BGR,
     ESTIMATE_BGR,
     GROUND_TRUTH_BGR,
@@ -38,13 +39,15 @@ def _near(image: np.ndarray, x: int, y: int, colour: tuple[int, int, int], radiu
 def test_overlay_draws_box_centre_estimate_and_ground_truth_where_they_are():
     frame = np.full((100, 200, 3), 90, np.uint8)
     dets = _table([{"frame": 0, "det": 0, "x": 40, "y": 30, "w": 30, "h": 20, "cx": 55, "cy": 40}], DETECTION_COLUMNS)
-    tracks = _table([{"frame": 0, "track_id": 7, "est_x": 120, "est_y": 70, "det": 0}], TRACK_COLUMNS)
+    tracks = _table([{"frame": 0, "track_id": 7, "est_x": 120, "est_y": 70, "det": 0},
+                     {"frame": 0, "track_id": 8, "est_x": 160, "est_y": 20, "det": -1}], TRACK_COLUMNS)
     gt = (GroundTruthObject(1, "vehicle", Box(5, 5, 20, 10)),)
     out = draw_overlay(frame, dets, tracks, gt, (1.0, 1.0), periodic=False)
     assert _near(out, 40, 40, DETECTION_BGR)  # left edge of the detection box
     assert _near(out, 55, 40, CENTRE_BGR)  # red dot at the detected centre
     assert _near(out, 120, 70, ESTIMATE_BGR, 0) and _near(out, 124, 70, ESTIMATE_BGR, 0)  # white cross arms
     assert _near(out, 5, 10, GROUND_TRUTH_BGR)
+    assert _near(out, 160, 20, COASTING_BGR, 0) and not _near(out, 160, 20, ESTIMATE_BGR, 3)  # coasting: grey
     assert (frame == 90).all()  # the input frame is not modified
 
 
