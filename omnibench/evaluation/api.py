@@ -254,7 +254,7 @@ def _combine_method(label: str, jobs: list[JobEvaluation], settings: EvaluationS
     counts = pd.concat([j.object_counts for j in jobs], ignore_index=True)
     rates = detection_rates(counts, edges=settings.distance_bins_m, classes=settings.classes,
                             object_fraction=settings.object_fraction, resamples=settings.bootstrap,
-                            confidence=settings.confidence, seed=settings.seed, label=label)
+                            confidence=settings.confidence, seed=settings.seed)
     instances = sum(j.instances for j in jobs)
     matches = sum(j.matches for j in jobs)
     localisation = LocalisationSummary(

@@ -100,15 +100,16 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
 
 
 def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], object_fraction: float,
-                    resamples: int, confidence: float, seed: int,
-                    label: str = "") -> dict[str, dict[str, DetectionRateCell]]:
+                    resamples: int, confidence: float, seed: int) -> dict[str, dict[str, DetectionRateCell]]:
     """Detection rate with bootstrap intervals for every class (and ``all``) x bin (and ``all``).
 
     Returns
     -------
     dict
         ``class -> bin -> DetectionRateCell``; cells without instances are left out,
-        except the ``all`` bin of every reported class, always present.
+        except the ``all`` bin of every reported class, always present. The bootstrap of
+        a cell is seeded by ``seed`` and the cell's class, bin and level, so identical
+        counts give identical intervals whatever the method label.
     """
     out: dict[str, dict[str, DetectionRateCell]] = {}
     for cls in [*classes, ALL]:
@@ -122,7 +123,7 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
             inst = per_object["instances"].to_numpy(np.int64)
             det = per_object["detected"].to_numpy(np.int64)
             obj_hit = (det >= object_fraction * inst).astype(np.int64)
-            key = f"{label}|{cls}|{b}"
+            key = f"{cls}|{b}"
             cells[b] = DetectionRateCell(
                 frame=_rate(det, inst, resamples, confidence, cell_rng(seed, key + "|frame")),
                 object=_rate(obj_hit, np.ones_like(obj_hit), resamples, confidence, cell_rng(seed, key + "|object")),

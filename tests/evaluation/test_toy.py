@@ -128,3 +128,16 @@ def test_empty_sides(build):
     assert m.false_positives.fp == 1 and m.false_positives.fp_rate == 1.0
     assert math.isnan(m.detection_rate["all"]["all"].frame.rate)
     assert m.tracking.clear["fp"] == 1 and m.tracking.hota["hota"] == 0.0
+
+
+def test_detector_and_tracker_labels_share_detection_rates(toy):
+    _, run = _run(toy, SETTINGS.model_copy(update={"bootstrap": 300}))
+    clip, rec = toy
+    alone = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
+                         periodic=False, settings=SETTINGS.model_copy(update={"bootstrap": 300}), pixel=None,
+                         detector_label="det")
+    both = combine([alone, _run(toy, SETTINGS.model_copy(update={"bootstrap": 300}))[0]],
+                   SETTINGS.model_copy(update={"bootstrap": 300}))
+    assert set(both.methods) == {"det", "det+kf"}
+    assert both.methods["det"].detection_rate == both.methods["det+kf"].detection_rate
+    assert both.methods["det"].tracking is None and both.methods["det+kf"].tracking is not None
