@@ -8,8 +8,9 @@ are coasting (no detection associated in that frame) get a small grey cross with
 so that many coasting tracks do not hide the associated ones.
 
 Frames are brought to the detector's processing image first: dual-fisheye frames are
-converted to ERP with :class:`omnibench.camera.dualfisheye.ErpConverter` (the clip's
-lens calibration), then every frame is resized to the job's ``image_size``. Ground-truth
+converted to ERP with the clip's :class:`omnibench.camera.dualfisheye.ErpConverter`
+(lens calibration and zenith rotation, :func:`omnibench.camera.factory.converter_for`,
+as the detectors' front end does), then every frame is resized to the job's ``image_size``. Ground-truth
 boxes are scaled from the clip's reference frame to that size. Boxes that cross the ERP
 seam are drawn at both edges.
 """
@@ -71,12 +72,9 @@ def processing_frames(clip: Clip, image_size: tuple[int, int]) -> Iterator[np.nd
     """The clip's frames as the detector saw them: ERP-converted when dual-fisheye, resized to ``image_size``."""
     converter = None
     if clip.info.projection == "dual_fisheye":
-        from omnibench.camera.calibration import DualFisheyeCalibration
-        from omnibench.camera.dualfisheye import ErpConverter
+        from omnibench.camera.factory import converter_for
 
-        calib = DualFisheyeCalibration.from_mapping(clip.info.camera.get("lens"), clip.info.frame_size,
-                                                    where=f"{clip.info.source}: camera.lens")
-        converter = ErpConverter(calib, tuple(image_size))
+        converter = converter_for(clip.info, tuple(image_size))
     for frame in clip.frames():
         if converter is not None:
             frame = converter.convert(frame)
