@@ -139,5 +139,5 @@ def test_detector_and_tracker_labels_share_detection_rates(toy):
     both = combine([alone, _run(toy, SETTINGS.model_copy(update={"bootstrap": 300}))[0]],
                    SETTINGS.model_copy(update={"bootstrap": 300}))
     assert set(both.methods) == {"det", "det+kf"}
-    assert both.methods["det"].detection_rate == both.methods["det+kf"].detection_rate
+    assert repr(both.methods["det"].detection_rate) == repr(both.methods["det+kf"].detection_rate)  # NaN-safe
     assert both.methods["det"].tracking is None and both.methods["det+kf"].tracking is not None
