@@ -44,16 +44,17 @@ def test_bench_tracker_ms_per_frame_30_detections(benchmark, name):
 
 
 def _ms_per_frame(name, outputs, repeats=3):
+    """Best-of-``repeats`` process CPU time per frame (robust to other jobs on the machine)."""
     best = np.inf
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         _run(name, outputs)
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     return best * 1000.0 / len(outputs)
 
 
 @pytest.mark.parametrize("name", ["paper_kalman", "sort", "s3_multi"])
 def test_tracking_time_grows_about_linearly_with_the_detection_count(name):
     small, large = _ms_per_frame(name, _lanes(10)), _ms_per_frame(name, _lanes(30))
-    print(f"\n{name}: {small:.2f} ms/frame at 10 detections, {large:.2f} ms/frame at 30 detections")
+    print(f"\n{name}: {small:.2f} ms/frame CPU at 10 detections, {large:.2f} ms/frame CPU at 30 detections")
     assert large / small < 6.0  # 3x the objects: well below the 9x of a quadratic blow-up
