@@ -131,13 +131,11 @@ def test_empty_sides(build):
 
 
 def test_detector_and_tracker_labels_share_detection_rates(toy):
-    _, run = _run(toy, SETTINGS.model_copy(update={"bootstrap": 300}))
+    settings = SETTINGS.model_copy(update={"bootstrap": 300})
     clip, rec = toy
     alone = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
-                         periodic=False, settings=SETTINGS.model_copy(update={"bootstrap": 300}), pixel=None,
-                         detector_label="det")
-    both = combine([alone, _run(toy, SETTINGS.model_copy(update={"bootstrap": 300}))[0]],
-                   SETTINGS.model_copy(update={"bootstrap": 300}))
+                         periodic=False, settings=settings, pixel=None, detector_label="det")
+    both = combine([alone, _run(toy, settings)[0]], settings)
     assert set(both.methods) == {"det", "det+kf"}
     assert repr(both.methods["det"].detection_rate) == repr(both.methods["det+kf"].detection_rate)  # NaN-safe
     assert both.methods["det"].tracking is None and both.methods["det+kf"].tracking is not None
