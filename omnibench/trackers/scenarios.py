@@ -1,4 +1,4 @@
-"""Synthetic detection streams with known identities, for checking trackers (spec §5.2, §10 item 7).
+"""Detection streams with known identities, for checking trackers (spec §5.2, §10 item 7).
 
 Each scenario yields :class:`~omnibench.detectors.base.DetectorOutput` values whose
 detections come from point objects with known ids, plus the id of the object behind
@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from omnibench.camera.seam import Box, iou, union_box, wrap_x
+from omnibench.clips.model import Clip
 from omnibench.detectors.base import Detection, DetectorOutput
 from omnibench.trackers.base import Tracker, TrackState
 
@@ -81,6 +82,23 @@ def point_stream(
             dets.append(detection_at(p[0] + nx, p[1] + ny, box_px[0], box_px[1], width))
             ids.append(oid)
         yield SyntheticFrame(DetectorOutput(t, EMPTY_MASK, tuple(dets), size, periodic), tuple(ids))
+
+
+def ground_truth_stream(clip: Clip, min_visibility: float = 0.0, min_height: float = 0.0) -> Iterator[SyntheticFrame]:
+    """A clip's ground-truth boxes as detections (a perfect detector), to test a tracker on real motion.
+
+    Ignored objects, objects with ``visibility < min_visibility`` (or no visible part) and
+    boxes lower than ``min_height`` px are left out. Boxes are in the clip's reference frame;
+    ``object_ids`` are the ground-truth identities.
+    """
+    size = clip.info.ref_size
+    width = size[0] if clip.info.periodic else None
+    for f in range(clip.info.num_frames):
+        objs = [o for o in clip.objects(f) if not o.ignore and o.visibility >= min_visibility
+                and o.visibility > 0 and o.box.w > 0 and o.box.h >= min_height]
+        dets = tuple(detection_at(*o.box.centre, o.box.w, o.box.h, width) for o in objs)
+        yield SyntheticFrame(DetectorOutput(f, EMPTY_MASK, dets, size, clip.info.periodic),
+                             tuple(o.track_id for o in objs))
 
 
 def merging_stream(frames: Sequence[SyntheticFrame], width: int | None) -> list[SyntheticFrame]:

@@ -8,8 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from omnibench.detectors.base import Detection, DetectorOutput
-from omnibench.trackers.scenarios import EMPTY_MASK
+from omnibench.trackers.scenarios import ground_truth_stream, matched_ids
 
 pytestmark = pytest.mark.data
 MANIFEST = Path(__file__).resolve().parents[2] / "annotations" / "mot360_demo.yaml"
@@ -24,18 +23,6 @@ def demo_clip():
     return open_manifest(MANIFEST)
 
 
-def _outputs(clip):
-    width = clip.info.frame_size[0]
-    for f in range(clip.info.num_frames):
-        dets = []
-        for obj in clip.objects(f):
-            b = obj.box.normalised(width)
-            cx, cy = b.centre
-            dets.append(Detection(box=b, centre=(cx % width, cy), bottom_centre=(cx % width, b.y + b.h),
-                                  contour_length=int(2 * (b.w + b.h)), area=b.area))
-        yield DetectorOutput(f, EMPTY_MASK, tuple(dets), clip.info.frame_size, True)
-
-
 def test_annotated_pedestrian_keeps_one_id_across_the_seam(demo_clip, make_tracker):
     width = demo_clip.info.frame_size[0]
     seam_frames = [f for f in range(demo_clip.info.num_frames)
@@ -43,9 +30,9 @@ def test_annotated_pedestrian_keeps_one_id_across_the_seam(demo_clip, make_track
     assert len(seam_frames) >= 10
     tracker = make_tracker()
     tracker.reset(demo_clip.info)
-    ids = []
-    for out in _outputs(demo_clip):
-        states = tracker.update(out)
-        ids.append({s.track_id for s in states if s.detection_index is not None})
-    judged = ids[3:]  # sort confirms after min_hits
-    assert all(m == {1} for m in judged)
+    frames = list(ground_truth_stream(demo_clip))
+    assert all(f.object_ids == (1,) for f in frames)
+    states = [tracker.update(f.output) for f in frames]
+    ids = matched_ids(frames, states)
+    assert all(m == {1: 1} for m in ids[3:])  # sort confirms after min_hits
+    assert all(len(s) == 1 for s in states[3:])
