@@ -38,6 +38,14 @@ class KalmanTrack:
         Last matched box relative to its centre (moved with the track while it coasts).
     box : Box
         The matched detection's box (x in ``[0, W)``), reported in frames with a match.
+    hits, misses : int
+        Matched frames since birth; consecutive frames without a match.
+    predicted : tuple of float or None
+        This frame's prediction ``p_pred`` (x unwrapped); None in the birth frame.
+    detection_index : int or None
+        This frame's matched detection.
+    occluded : bool
+        Coasting through a merge of blobs (``s3_multi`` only).
     """
 
     track_id: int
