@@ -96,7 +96,7 @@ def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
         keys = ("seed", "seconds", "fps", "size", "frames") if kind == "synthetic" else ("frames",)
         extra = ", ".join(f"{k} {spec[k]}" for k in keys if spec.get(k) is not None)
         clip_id = spec.get("id") or (run.jobs["clips"][i]["clip_id"] if i < len(run.jobs["clips"]) else "")
-        clips.append(f"{clip_id} ({kind} {source}{'; ' + extra if extra else ''})")
+        clips.append(f"{clip_id} ({kind} {source}{'; ' + extra if extra else ''}; {_clip_facts(run, clip_id)})")
     detectors = [f"{d.get('label') or d['name']} = {_display(d['name'])} {d.get('params') or {}}"
                  for d in cfg.get("detectors", [])]
     trackers = [f"{t.get('label') or t['name']} = {t['name']} {t.get('params') or {}} on "
@@ -276,12 +276,29 @@ def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: 
     return section
 
 
+def _clip_facts(run: RunDirectory, clip_id: str) -> str:
+    """Projection, size, length and annotation of a clip, read from its annotation (frames are not decoded)."""
+    try:
+        info = run.open_clip(clip_id).info
+    except OmnibenchError as exc:
+        return f"clip files not available: {exc.what}"
+    w, h = info.frame_size
+    return (f"{info.projection} {w}x{h}, {info.num_frames} frames at {info.fps:g} fps, "
+            f"{'exhaustive' if info.exhaustive else 'not exhaustive'} annotation, "
+            f"{'with' if info.has_track_ids else 'without'} track ids")
+
+
 def _component_notes(run: RunDirectory) -> list[str]:
     out = []
     for d in run.config.get("detectors", []):
         display = _display(d["name"])
         if "reconstruct" in display.lower() or "recon" in display.lower():
             out.append(f"Detector {d.get('label') or d['name']} is a reconstruction: {display} (spec section 2, RECON).")
+    for t in run.config.get("trackers", []):
+        display = _display(t["name"], "trackers")
+        if "[P]" in display:
+            out.append(f"Tracker {t.get('label') or t['name']} ({display}): gate size, noise model and dt are "
+                       "reconstructions (spec section 5, register items 8-10, RECON).")
     return out
 
 
@@ -301,11 +318,11 @@ def _failure_notes(run: RunDirectory) -> list[str]:
     return [f"failed: {f.get('what', '')} on {f.get('clip_id', '')}: {f.get('error', '')}" for f in failures]
 
 
-def _display(name: str) -> str:
+def _display(name: str, kind: str = "detectors") -> str:
     from omnibench import registry
 
     try:
-        return registry.detectors.get(name).display_name
+        return getattr(registry, kind).get(name).display_name
     except OmnibenchError:
         return name
 
