@@ -27,6 +27,7 @@ from omnibench.trackers.track import KalmanTrack
 
 Mode = Literal["paper", "kalman"]
 Assignment = Literal["greedy", "global"]
+GateShape = Literal["rectangle", "ellipse"]
 
 
 class PaperKalmanTracker(Tracker):
@@ -52,6 +53,12 @@ class PaperKalmanTracker(Tracker):
     assignment : {"greedy", "global"}
         ``greedy``: tracks choose in turn, oldest first; ``global``: Hungarian assignment on
         the gated, vetoed distance matrix (not in [P]; needs ``direction_veto``).
+    gate_shape : {"rectangle", "ellipse"}
+        ``rectangle``: [P]'s search region (Fig. 13) with the half-sizes below; ``ellipse``:
+        the Kalman validation gate ``(z - Hx)ᵀ S⁻¹ (z - Hx) <= gate_chi2``, ``S = H P⁻ Hᵀ + R``
+        (spec §5.2 alternative, not in [P]).
+    gate_chi2 : float
+        Threshold of the elliptical gate (9.21: χ², 2 degrees of freedom, 99 %).
     gate_px : float
         Half-size of the search region at W = 1280, px (RECON, register item 8).
     birth_gate_px : float
@@ -79,6 +86,8 @@ class PaperKalmanTracker(Tracker):
         mode: Mode = "kalman",
         candidate_rule: CandidateRule = "direction_veto",
         assignment: Assignment = "greedy",
+        gate_shape: GateShape = "rectangle",
+        gate_chi2: Annotated[float, pydantic.Field(gt=0)] = 9.21,
         gate_px: Annotated[float, pydantic.Field(gt=0)] = 15.0,
         birth_gate_px: Annotated[float, pydantic.Field(gt=0)] = 60.0,
         heading_frames: Annotated[int, pydantic.Field(ge=1, le=30)] = 3,
@@ -95,6 +104,8 @@ class PaperKalmanTracker(Tracker):
         self.mode = mode
         self.candidate_rule = candidate_rule
         self.assignment = assignment
+        self.gate_shape = gate_shape
+        self.gate_chi2 = gate_chi2
         self.gate_px = gate_px
         self.birth_gate_px = birth_gate_px
         self.heading_frames = heading_frames
@@ -154,8 +165,8 @@ class PaperKalmanTracker(Tracker):
             px, py = tr.predicted
             dx = wrapped_dx_array(det_x, px, geometry.period)
             dy = det_y - py
-            half = (self.birth_gate_px if tr.hits < 2 else self.gate_px) * geometry.scale
-            gated[row] = (np.abs(dx) <= max(half, tr.shape.w)) & (np.abs(dy) <= max(half, tr.shape.h))
+            gated[row] = self._inside_ellipse(tr, dx, dy) if self.gate_shape == "ellipse" else \
+                self._inside_rectangle(tr, dx, dy, geometry)
             dist[row] = np.hypot(dx, dy)
             head = heading(tr.history, self.v_min)
             if head is None:
@@ -164,6 +175,18 @@ class PaperKalmanTracker(Tracker):
                 ex, ey = tr.last_estimate
                 deltas.append(angles_to_heading(wrapped_dx_array(det_x, ex, geometry.period), det_y - ey, head))
         return gated, dist, deltas
+
+    def _inside_rectangle(self, tr: KalmanTrack, dx: np.ndarray, dy: np.ndarray, geometry: FrameGeometry) -> np.ndarray:
+        """``|dx| <= g_x`` and ``|dy| <= g_y``, ``g = max(gate * W/1280, previous box size)`` (spec §5.2)."""
+        half = (self.birth_gate_px if tr.hits < 2 else self.gate_px) * geometry.scale
+        return (np.abs(dx) <= max(half, tr.shape.w)) & (np.abs(dy) <= max(half, tr.shape.h))
+
+    def _inside_ellipse(self, tr: KalmanTrack, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+        """Squared Mahalanobis distance of the innovations within ``gate_chi2`` (spec §5.2)."""
+        h = tr.kf.H
+        s_inv = np.linalg.inv(h @ tr.kf.P @ h.T + tr.kf.R)
+        d2 = s_inv[0, 0] * dx * dx + 2.0 * s_inv[0, 1] * dx * dy + s_inv[1, 1] * dy * dy
+        return d2 <= self.gate_chi2
 
     def _order(self) -> list[int]:
         """Track rows oldest first (birth frame, then id)."""

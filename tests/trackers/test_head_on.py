@@ -8,10 +8,12 @@ from omnibench.trackers.paper_kalman import PaperKalmanTracker
 from omnibench.trackers.scenarios import head_on_scene, head_on_survival, identities_survive, run
 
 
+@pytest.mark.parametrize("gate_shape", ["rectangle", "ellipse"])
 @pytest.mark.parametrize("mode", ["kalman", "paper"])
 @pytest.mark.parametrize("assignment", ["greedy", "global"])
-def test_direction_veto_keeps_identities_in_49_of_50_runs(mode, assignment):
-    kept = head_on_survival(lambda: PaperKalmanTracker(mode=mode, assignment=assignment, gate_px=15.0))
+def test_direction_veto_keeps_identities_in_49_of_50_runs(mode, assignment, gate_shape):
+    kept = head_on_survival(
+        lambda: PaperKalmanTracker(mode=mode, assignment=assignment, gate_shape=gate_shape, gate_px=15.0))
     assert kept >= 49
 
 

@@ -160,3 +160,28 @@ def test_noisy_stream_reports_every_live_track_every_frame():
     states = run(PaperKalmanTracker(), frames)
     assert all(sorted(s.track_id for s in frame) == [1, 2] for frame in states)
     assert all(s.detection_index is not None and s.misses == 0 for frame in states for s in frame)
+
+
+def test_elliptical_gate_follows_the_filter_uncertainty():
+    def last(per_frame):
+        return [(s.track_id, s.misses) for s in _feed(PaperKalmanTracker(gate_shape="ellipse"), per_frame)[-1]]
+
+    static = [[(400.0, 200.0)]] * 10
+    # a settled static track (sigma_z 1.5, sigma_a 2): S = H P- H' + R is about 11 I px², radius about 10 px
+    assert last([*static, [(408.0, 200.0)]]) == [(1, 0)]
+    assert last([*static, [(413.0, 200.0)]]) == [(1, 1), (2, 0)]
+    # a new track is uncertain about its velocity (sigma_v0 = 10 px/frame): a 25 px step is inside
+    assert last([[(400.0, 200.0)], [(425.0, 200.0)]]) == [(1, 0)]
+    assert last([[(400.0, 200.0)], [(460.0, 200.0)]]) == [(1, 1), (2, 0)]
+
+
+def test_elliptical_gate_threshold_is_the_squared_mahalanobis_distance():
+    tracker = PaperKalmanTracker(gate_shape="ellipse", sigma_a=0.0, sigma_v0=1e-6, sigma_z=2.0)
+    tracker.update(_frame(0, [(400.0, 200.0)]))
+    # P- = diag(4, ., 4, .) (no process noise, no velocity spread), R = 4 I: S = 8 I, gate radius sqrt(9.21 * 8) = 8.58
+    inside = tracker.update(_frame(1, [(400.0 + 8.5, 200.0)]))
+    assert [(s.track_id, s.misses) for s in inside] == [(1, 0)]
+    tracker = PaperKalmanTracker(gate_shape="ellipse", sigma_a=0.0, sigma_v0=1e-6, sigma_z=2.0)
+    tracker.update(_frame(0, [(400.0, 200.0)]))
+    outside = tracker.update(_frame(1, [(400.0 + 6.1, 200.0 + 6.1)]))  # radius 8.63
+    assert [(s.track_id, s.misses) for s in outside] == [(1, 1), (2, 0)]
