@@ -162,20 +162,23 @@ def box_iou(gt_boxes: np.ndarray, pred_boxes: np.ndarray, width: float | None) -
 
 
 def frame_pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray, rule: MatchRule,
-                      width: float | None) -> PairScores:
+                      width: float | None, *, with_iou: bool | None = None) -> PairScores:
     """Scores of ``n`` ground-truth boxes (rows) against ``m`` predictions (columns) of one frame."""
     g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)[:, None, :]
     p = np.asarray(pred_boxes, dtype=float).reshape(-1, 4)[None, :, :]
     pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)[None, :, :]
-    return pair_scores(g, p, pts, rule, width)
+    return pair_scores(g, p, pts, rule, width, with_iou=with_iou)
 
 
 class FramePairs:
     """All same-frame (ground truth, prediction) pairs of two frame-sorted tables, scored at once.
 
-    The hot path of evaluation: one vectorised :func:`pair_scores` over every pair of
-    every frame instead of one call per frame; :meth:`frames` then yields each frame's
-    matrix as a view.
+    The hot path of evaluation. Only *candidate* pairs are scored, in one vectorised
+    pass over all frames: pairs whose horizontal offset (seam-aware) is within a gate
+    that every pair able to match, or to have a positive HOTA similarity, satisfies
+    (``max(w/2, tau)`` for the centre rules, half the summed box widths for ``iou``);
+    the other pairs of a frame get the scores of an impossible pair (not valid,
+    distance ``inf``, IoU 0). :meth:`frames` then yields each frame's matrix as a view.
 
     Parameters
     ----------
@@ -193,26 +196,33 @@ class FramePairs:
                  pred_points: np.ndarray, rule: MatchRule, width: float | None) -> None:
         gt_frames = np.asarray(gt_frames, dtype=np.int64)
         pred_frames = np.asarray(pred_frames, dtype=np.int64)
+        g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)
+        pb = np.asarray(pred_boxes, dtype=float).reshape(-1, 4)
+        pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)
         frames = np.union1d(gt_frames, pred_frames)
         g_start = np.searchsorted(gt_frames, frames, side="left")
         p_start = np.searchsorted(pred_frames, frames, side="left")
         n = np.searchsorted(gt_frames, frames, side="right") - g_start
         m = np.searchsorted(pred_frames, frames, side="right") - p_start
-        # pairs frame by frame, ground-truth row by row, prediction by prediction
-        frame_of_gt = np.searchsorted(frames, gt_frames)
-        m_row = m[frame_of_gt]
-        row_off = np.concatenate([[0], np.cumsum(m_row)])
-        gi = np.repeat(np.arange(len(gt_frames)), m_row)
-        pj = np.repeat(p_start[frame_of_gt] - row_off[:-1], m_row) + np.arange(row_off[-1])
-        g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)
-        pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)
-        gw, gh = g[:, 2], g[:, 3]
-        iou = (box_iou(g[gi], np.asarray(pred_boxes, dtype=float).reshape(-1, 4)[pj], width)
-               if rule.name == "iou" else None)
-        self.scores = _scores((g[:, 0] + gw / 2.0)[gi], (g[:, 1] + gh / 2.0)[gi], gw[gi], gh[gi],
-                              pts[pj, 0], pts[pj, 1], iou, rule, width)
         self._frames, self._g, self._p, self._n, self._m = frames, g_start, p_start, n, m
         self._off = np.concatenate([[0], np.cumsum(n * m)])
+
+        gi, pj = _candidates(gt_frames, pred_frames, g, pb, pts, rule, width)
+        gw, gh = g[:, 2], g[:, 3]
+        iou = box_iou(g[gi], pb[pj], width) if rule.name == "iou" else None
+        cand = _scores((g[:, 0] + gw / 2.0)[gi], (g[:, 1] + gh / 2.0)[gi], gw[gi], gh[gi], pts[pj, 0], pts[pj, 1],
+                       iou, rule, width)
+        # scatter the candidates into the dense per-frame matrices (frame-major, gt rows, predictions)
+        k = np.searchsorted(frames, gt_frames[gi])
+        flat = self._off[k] + (gi - g_start[k]) * m[k] + (pj - p_start[k])
+        total = int(self._off[-1])
+        dense = PairScores(np.zeros(total, bool), np.full(total, np.inf), np.full(total, np.inf),
+                           None if iou is None else np.zeros(total), np.zeros(total, bool))
+        for name in PairScores.__slots__:
+            target = getattr(dense, name)
+            if target is not None:
+                target[flat] = getattr(cand, name)
+        self.scores = dense
 
     def frames(self):
         """Yield ``(frame, gt_slice, pred_slice, scores)`` for every frame with rows on either side."""
@@ -221,6 +231,64 @@ class FramePairs:
             gs = slice(int(self._g[k]), int(self._g[k]) + n)
             ps = slice(int(self._p[k]), int(self._p[k]) + m)
             yield int(f), gs, ps, self.scores.block(slice(int(self._off[k]), int(self._off[k + 1])), (n, m))
+
+
+def _candidates(gt_frames: np.ndarray, pred_frames: np.ndarray, g: np.ndarray, pb: np.ndarray, pts: np.ndarray,
+                rule: MatchRule, width: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Same-frame (gt row, prediction row) pairs whose seam-aware x offset is within the gate."""
+    if len(gt_frames) == 0 or len(pred_frames) == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64)
+    gcx = g[:, 0] + g[:, 2] / 2.0
+    px = pts[:, 0]
+    if rule.name == "iou":
+        widths = pb[:, 2][np.isfinite(pb[:, 2])]
+        offset = np.abs(pb[:, 0] + pb[:, 2] / 2.0 - px)
+        offset = offset[np.isfinite(offset)]
+        gate = (g[:, 2] + (widths.max() if len(widths) else 0.0)) / 2.0 + (offset.max() if len(offset) else 0.0)
+    else:
+        tau = (np.full(len(g), rule.distance_threshold_px) if rule.distance_threshold_px is not None
+               else np.maximum(5.0, 0.5 * np.hypot(g[:, 2], g[:, 3])))
+        gate = np.maximum(g[:, 2] / 2.0, tau)
+    gate = gate + 1e-6
+    finite_p = np.isfinite(px)
+    if width is not None:
+        if not np.all(gate < width / 2.0):
+            return _all_pairs(gt_frames, pred_frames)  # gates as wide as the image: every pair is a candidate
+        rows = np.flatnonzero(finite_p)
+        # each prediction also at x - W and x + W, so that a window around any centre sees its nearest copy
+        rows = np.concatenate([rows, rows, rows])
+        xs = np.concatenate([px[finite_p] - width, px[finite_p], px[finite_p] + width])
+    else:
+        rows = np.flatnonzero(finite_p)
+        xs = px[finite_p]
+    if len(rows) == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64)
+    lo_x = min(float(xs.min()), float(np.nanmin(gcx - gate)))
+    span = max(float(xs.max()), float(np.nanmax(gcx + gate))) - lo_x + 1.0
+    keys = pred_frames[rows] * span + (xs - lo_x)
+    order = np.argsort(keys, kind="stable")
+    keys, rows = keys[order], rows[order]
+    base = gt_frames * span - lo_x
+    lo = np.searchsorted(keys, base + gcx - gate, side="left")
+    hi = np.searchsorted(keys, base + gcx + gate, side="right")
+    counts = np.where(np.isfinite(gcx), hi - lo, 0)
+    gi = np.repeat(np.arange(len(g)), counts)
+    start = np.concatenate([[0], np.cumsum(counts)])
+    pj = rows[np.repeat(lo, counts) + np.arange(start[-1]) - np.repeat(start[:-1], counts)]
+    return gi, pj
+
+
+def _all_pairs(gt_frames: np.ndarray, pred_frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every same-frame pair (frame by frame, ground-truth row by row)."""
+    frames = np.union1d(gt_frames, pred_frames)
+    p_start = np.searchsorted(pred_frames, frames, side="left")
+    m = np.searchsorted(pred_frames, frames, side="right") - p_start
+    frame_of_gt = np.searchsorted(frames, gt_frames)
+    m_row = m[frame_of_gt]
+    row_off = np.concatenate([[0], np.cumsum(m_row)])
+    gi = np.repeat(np.arange(len(gt_frames)), m_row)
+    pj = np.repeat(p_start[frame_of_gt] - row_off[:-1], m_row) + np.arange(row_off[-1])
+    return gi, pj
 
 
 def assign(scores: PairScores) -> tuple[np.ndarray, np.ndarray]:

@@ -49,20 +49,28 @@ def test_seam_crossing_box_matches_detection_on_the_other_side():
     assert frame_pair_scores(gt, pred, pts, MatchRule("iou"), width).iou[0, 0] == pytest.approx(12 * 40 / (30 * 40))
 
 
-def test_frame_pairs_equal_per_frame_scores():
+@pytest.mark.parametrize("rule", [MatchRule("iou", iou_threshold=0.1), MatchRule("centre_in_box"),
+                                  MatchRule("centre_distance"), MatchRule("centre_distance", distance_threshold_px=40)])
+@pytest.mark.parametrize("width", [1000.0, None])
+def test_frame_pairs_equal_per_frame_scores(rule, width):
     rng = np.random.default_rng(3)
-    gf = np.sort(rng.integers(0, 6, 25))
-    pf = np.sort(rng.integers(0, 6, 30))
-    gb = np.column_stack([rng.uniform(0, 900, 25), rng.uniform(0, 400, 25), rng.uniform(5, 80, (25, 2))])
-    pb = np.column_stack([rng.uniform(0, 900, 30), rng.uniform(0, 400, 30), rng.uniform(5, 80, (30, 2))])
-    pts = pb[:, :2] + pb[:, 2:] / 2
-    rule = MatchRule("iou", iou_threshold=0.1)
+    gf = np.sort(rng.integers(0, 6, 60))
+    pf = np.sort(rng.integers(0, 6, 80))
+    gb = np.column_stack([rng.uniform(0, 990, 60), rng.uniform(0, 400, 60), rng.uniform(5, 80, (60, 2))])
+    pb = np.column_stack([rng.uniform(0, 990, 80), rng.uniform(0, 400, 80), rng.uniform(5, 80, (80, 2))])
+    pts = pb[:, :2] + pb[:, 2:] / 2 + rng.normal(0, 2, (80, 2))
     seen = 0
-    for f, gs, ps, sc in FramePairs(gf, pf, gb, pb, pts, rule, 1000.0).frames():
-        ref = frame_pair_scores(gb[gs], pb[ps], pts[ps], rule, 1000.0)
-        np.testing.assert_allclose(sc.distance_px, ref.distance_px)
-        np.testing.assert_allclose(sc.iou, ref.iou)
-        assert (sc.valid == ref.valid).all()
+    for f, gs, ps, sc in FramePairs(gf, pf, gb, pb, pts, rule, width).frames():
+        ref = frame_pair_scores(gb[gs], pb[ps], pts[ps], rule, width, with_iou=True)
+        assert (sc.valid == ref.valid).all() and (sc.inside == ref.inside).all()
+        scored = np.isfinite(sc.distance_px)  # candidates; the others cannot match nor overlap
+        np.testing.assert_allclose(sc.distance_px[scored], ref.distance_px[scored])
+        if rule.name == "iou":  # a pair left out never overlaps
+            assert (ref.iou[~scored] == 0).all()
+            np.testing.assert_allclose(sc.iou, ref.iou)
+        else:  # a pair left out is beyond tau: zero HOTA similarity
+            tau = 40.0 if rule.distance_threshold_px else np.maximum(5, 0.5 * np.hypot(gb[gs, 2], gb[gs, 3]))[:, None]
+            assert (ref.distance_px[~scored] > np.broadcast_to(tau, ref.distance_px.shape)[~scored]).all()
         assert (gf[gs] == f).all() and (pf[ps] == f).all()
         seen += 1
     assert seen == len(np.union1d(gf, pf))
