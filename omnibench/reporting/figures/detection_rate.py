@@ -82,7 +82,7 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
     _paper_line(ax, paper)
     _axes_labels(ax, rows, edges)
     ax.set_title(f"Detection rate by distance: {method} ({level} level)")
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     caption = (f"Analogue of [P] Fig. 16 for {method} ({level}-level rates, bars: confidence intervals). "
                f"Distance bins and the rate definition are reconstructions (spec section 7.1, RECON). "
                f"The dotted grey line marks the paper's qualitative statement (reference, not a measurement).")
