@@ -36,6 +36,7 @@ _COMMAND_MODULES = (
     "omnibench.clips.synth.commands",
     "omnibench.evaluation.commands",
     "omnibench.reporting.commands",
+    "omnibench.trackers.commands",
 )
 _LIST_KINDS = ("detectors", "trackers", "metrics", "presets")
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
-import re
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint, entry_points
 from typing import Any, Generic, TypeVar, get_type_hints
@@ -186,11 +185,30 @@ def _describe(name: str, cls: type, origin: str) -> ComponentInfo:
 
 
 def _type_repr(ann: Any) -> str:
-    text = getattr(ann, "__name__", None) if not hasattr(ann, "__metadata__") else None
-    if text is None:
-        text = repr(ann).replace("typing.", "")
-    text = re.sub(r"Annotated\[(.*?), FieldInfo\(.*?metadata=\[(.*?)\]\)\]", r"\1 [\2]", text)
-    return text
+    """A short readable type: ``int >= 1``, ``'a' | 'b'``, ``float > 0 | None``."""
+    import types
+    import typing
+
+    origin = typing.get_origin(ann)
+    if origin is typing.Annotated:
+        base, *meta = typing.get_args(ann)
+        bounds = []
+        for m in meta:
+            for c in getattr(m, "metadata", [m]):
+                for attr, sym in (("ge", ">="), ("gt", ">"), ("le", "<="), ("lt", "<")):
+                    if getattr(c, attr, None) is not None:
+                        bounds.append(f"{sym} {getattr(c, attr)}")
+        return _type_repr(base) + (f" ({', '.join(bounds)})" if bounds else "")
+    if origin is typing.Literal:
+        return " | ".join(repr(a) for a in typing.get_args(ann))
+    if origin in (typing.Union, types.UnionType):
+        return " | ".join(_type_repr(a) for a in typing.get_args(ann))
+    if ann is type(None):
+        return "None"
+    if origin is not None:
+        args = ", ".join(_type_repr(a) for a in typing.get_args(ann))
+        return f"{getattr(origin, '__name__', str(origin))}[{args}]"
+    return getattr(ann, "__name__", repr(ann).replace("typing.", ""))
 
 
 def _numpydoc_params(doc: str) -> dict[str, str]:

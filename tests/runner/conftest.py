@@ -11,7 +11,8 @@ import pytest
 TIMING_KEYS = ("timing", "seconds", "ms", "ms_per_frame", "fps")
 
 
-def tiny_config(tmp_path: Path, *, seconds: float = 4, extra: str = "", name: str = "tiny") -> Path:
+def tiny_config(tmp_path: Path, *, seconds: float = 6, extra: str = "", name: str = "tiny",
+                second_detector: str = "mog2") -> Path:
     """A config with one short low-resolution synthetic clip, two detectors and the paper's tracker."""
     text = f"""
     name: {name}
@@ -22,7 +23,9 @@ def tiny_config(tmp_path: Path, *, seconds: float = 4, extra: str = "", name: st
         size: 640x320
     detectors:
       - name: proposed
-      - name: mog2
+        params: {{processing_width: 640}}
+      - name: {second_detector}
+        params: {{processing_width: 640}}
     trackers:
       - name: paper_kalman
         detectors: [proposed]
@@ -55,9 +58,16 @@ def metrics_of(run_dir: Path):
     return without_timing(json.loads((Path(run_dir) / "metrics.json").read_text()))
 
 
-@pytest.fixture()
-def isolated_cache(tmp_path, monkeypatch):
-    """A fresh cache directory for this test."""
-    cache = tmp_path / "cache"
-    monkeypatch.setenv("OMNIBENCH_CACHE", str(cache))
-    return cache
+@pytest.fixture(scope="session")
+def shared_cache(tmp_path_factory):
+    """One cache directory for the runner tests of a session (the tiny clip is rendered once)."""
+    import os
+
+    cache = tmp_path_factory.mktemp("omnibench-cache")
+    old = os.environ.get("OMNIBENCH_CACHE")
+    os.environ["OMNIBENCH_CACHE"] = str(cache)
+    yield cache
+    if old is None:
+        os.environ.pop("OMNIBENCH_CACHE", None)
+    else:
+        os.environ["OMNIBENCH_CACHE"] = old
