@@ -67,5 +67,6 @@ def test_ci_covers_true_detection_rate_in_at_least_90_of_100_trials(build):
         cell = dropping_detector_run(build, 1000 + trial, p_object, 60, frames_object,
                                      settings.model_copy(update={"seed": trial}))
         covered_object += cell.object.low <= truth_object <= cell.object.high
+    print(f"95 % interval coverage in 100 trials: frame level {covered_frame}, object level {covered_object}")
     assert covered_frame >= 90, covered_frame
     assert covered_object >= 90, covered_object
