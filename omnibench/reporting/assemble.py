@@ -89,14 +89,8 @@ def primary_detector(components: dict[str, str]) -> str:
 
 def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
     cfg, man = run.config, run.manifest
-    clips = []
-    for i, spec in enumerate(cfg.get("clips", [])):
-        source = spec.get("synthetic") or spec.get("manifest") or spec.get("path")
-        kind = "synthetic" if spec.get("synthetic") else ("manifest" if spec.get("manifest") else "path")
-        keys = ("seed", "seconds", "fps", "size", "frames") if kind == "synthetic" else ("frames",)
-        extra = ", ".join(f"{k} {spec[k]}" for k in keys if spec.get(k) is not None)
-        clip_id = spec.get("id") or (run.jobs["clips"][i]["clip_id"] if i < len(run.jobs["clips"]) else "")
-        clips.append(f"{clip_id} ({kind} {source}{'; ' + extra if extra else ''}; {_clip_facts(run, clip_id)})")
+    clips = [f"{entry['clip_id']} ({_clip_source(entry, spec)}; {_clip_facts(run, entry['clip_id'])})"
+             for entry, spec in _clip_specs(run)]
     detectors = [f"{d.get('label') or d['name']} = {_display(d['name'])} {d.get('params') or {}}"
                  for d in cfg.get("detectors", [])]
     trackers = [f"{t.get('label') or t['name']} = {t['name']} {t.get('params') or {}} on "
@@ -276,6 +270,28 @@ def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: 
     return section
 
 
+def _clip_specs(run: RunDirectory) -> list[tuple[dict[str, Any], dict[str, Any] | None]]:
+    """The run's clips (``jobs.json``) with their config entries when they line up one to one.
+
+    The runner keeps the config's clip order; when a clip failed to open it is missing
+    from ``jobs.json`` and its config entry can no longer be told apart, so none is given.
+    """
+    entries, specs = run.jobs["clips"], run.config.get("clips", [])
+    if len(entries) == len(specs):
+        return list(zip(entries, specs, strict=True))
+    return [(entry, None) for entry in entries]
+
+
+def _clip_source(entry: dict[str, Any], spec: dict[str, Any] | None) -> str:
+    if spec is None:
+        return f"{entry.get('kind')} {entry.get('path')}"
+    kind = "synthetic" if spec.get("synthetic") else ("manifest" if spec.get("manifest") else "path")
+    source = spec.get("synthetic") or spec.get("manifest") or spec.get("path")
+    keys = ("seed", "seconds", "fps", "size", "frames") if kind == "synthetic" else ("frames",)
+    extra = ", ".join(f"{k} {spec[k]}" for k in keys if spec.get(k) is not None)
+    return f"{kind} {source}{'; ' + extra if extra else ''}"
+
+
 def _clip_facts(run: RunDirectory, clip_id: str) -> str:
     """Projection, size, length and annotation of a clip, read from its annotation (frames are not decoded)."""
     try:
@@ -315,7 +331,8 @@ def _evaluation_notes(ev: RunEvaluation) -> list[str]:
 
 def _failure_notes(run: RunDirectory) -> list[str]:
     failures = run.jobs["failures"] or run.manifest.get("extra", {}).get("failures", [])
-    return [f"failed: {f.get('what', '')} on {f.get('clip_id', '')}: {f.get('error', '')}" for f in failures]
+    return [f"failed: {f.get('component', '')} on clip {f.get('clip', '')} (job {f.get('job', '')}): {f.get('error', '')}"
+            for f in failures]
 
 
 def _display(name: str, kind: str = "detectors") -> str:

@@ -128,3 +128,12 @@ def test_report_command(built):
     result = CliRunner().invoke(app, ["report", str(built), "--format", "md"])
     assert result.exit_code == 0, result.output
     assert result.output.strip().endswith("summary.md")
+
+
+
+def test_report_of_a_run_with_a_failed_clip_names_the_failure(failed_run):
+    build_report(failed_run, ["md"])
+    md = (failed_run / "summary.md").read_text(encoding="utf-8")
+    assert "failed: clip reader on clip broken" in md
+    clips = next(line for line in md.splitlines() if line.startswith("- **clips**"))
+    assert clips.count("scene (path ") == 1 and "broken.mp4" not in clips  # only the clip that ran
