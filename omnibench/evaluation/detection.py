@@ -22,15 +22,6 @@ from omnibench.evaluation.matching import FramePairs, MatchRule, box_iou, frame_
 TP, FP, IGNORED = "tp", "fp", "ignored"
 
 
-def frame_slices(frames: np.ndarray) -> dict[int, slice]:
-    """Row slices of each frame in a table sorted by frame."""
-    if len(frames) == 0:
-        return {}
-    values, starts = np.unique(frames, return_index=True)
-    stops = np.append(starts[1:], len(frames))
-    return {int(v): slice(int(a), int(b)) for v, a, b in zip(values, starts, stops, strict=True)}
-
-
 def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule, width: float | None,
                      frames: tuple[int, int]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Match the detections of the scored ``frames`` to the ground truth.

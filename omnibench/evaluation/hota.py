@@ -68,10 +68,6 @@ class HotaCounts:
                "assre": self.ass_re, "asspr": self.ass_pr, "loca": self.loc_a}
         return {k: float(np.mean(v)) for k, v in out.items()}
 
-    def to_dict(self) -> dict[str, list[float]]:
-        """Arrays as lists (for JSON)."""
-        return {k: [float(x) for x in getattr(self, k)] for k in self.__dataclass_fields__}
-
 
 def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
     """HOTA counts of one sequence (ids may be any integers; they are re-indexed here).
