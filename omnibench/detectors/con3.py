@@ -117,8 +117,9 @@ class Con3Detector(PipelineDetector):
         if self._count == 0:
             mask = np.zeros(pixels.shape[:2], np.uint8)
         elif self.model == "mean":
-            mean = self._sum.astype(np.float32) / min(self._count, self.group_frames)
-            mask = _any_channel_above(np.abs(pixels.astype(np.float32) - mean), self.delta)
+            mean = self._sum.astype(np.float32)
+            mean *= np.float32(1.0 / min(self._count, self.group_frames))
+            mask = _any_channel_above(cv2.absdiff(pixels.astype(np.float32), mean), self.delta)
         else:
             group = self._ring[: min(self._count, self.group_frames)]
             low = group.min(axis=0).astype(np.int16) - self.delta
@@ -137,7 +138,7 @@ class Con3Detector(PipelineDetector):
         if self._running is None:
             self._running = pixels.astype(np.float32)
             return np.zeros(pixels.shape[:2], np.uint8)
-        mask = _any_channel_above(np.abs(pixels.astype(np.float32) - self._running), self.delta)
+        mask = _any_channel_above(cv2.absdiff(pixels.astype(np.float32), self._running), self.delta)
         cv2.accumulateWeighted(pixels.astype(np.float32), self._running, self.running_rate,
                                mask=cv2.bitwise_not(mask))
         return mask
@@ -151,7 +152,12 @@ class Con3Detector(PipelineDetector):
 
 
 def _any_channel_above(difference: np.ndarray, delta: int) -> np.ndarray:
-    return np.where(difference.max(axis=2) > delta, np.uint8(255), np.uint8(0))
+    """255 where ``max_c difference_c > delta`` (``float32`` ``H x W x C``, or ``H x W`` for one channel)."""
+    largest = difference
+    if difference.ndim == 3 and difference.shape[2] > 1:
+        height, width, channels = difference.shape
+        largest = cv2.reduce(difference.reshape(-1, channels), 1, cv2.REDUCE_MAX).reshape(height, width)
+    return cv2.threshold(largest, delta, 255, cv2.THRESH_BINARY)[1].astype(np.uint8)
 
 
 def group_detections(detections: list[Detection], gap: int, width: int | None) -> list[Detection]:

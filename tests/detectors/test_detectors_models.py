@@ -149,3 +149,29 @@ def test_con3_groups_blobs_whose_grown_boxes_overlap():
     apart = run_detector(registry.detectors.create("con3", {"gamma": 1.0, "group_gap": None}), info, frames)[-1]
     assert [(d.box.x, d.box.w) for d in grouped.detections] == [(100, 24)]
     assert len(apart.detections) == 2
+
+
+@pytest.mark.parametrize("model", ["mean", "running"])
+@pytest.mark.parametrize("grayscale", [False, True])
+def test_con3_background_models_find_the_box_leading_edge(model, grayscale):
+    frames, truth = scene_frames(40, boxes=[(20, 100, 60, 2)])
+    outputs = run_detector(registry.detectors.create("con3", {"model": model, "grayscale": grayscale}),
+                           equirect_info(n=40), frames)
+    x, y, w, h = truth[39][0]
+    right_edges = [d.box.x + d.box.w for d in outputs[39].detections]
+    assert any(abs(edge - (x + w)) <= 2 for edge in right_edges)
+
+
+@pytest.mark.parametrize("grayscale", [False, True])
+def test_con3_minmax_flags_only_values_outside_the_group_range(grayscale):
+    frames, truth = scene_frames(30, boxes=[(20, 100, 60, 2)])
+    detector = registry.detectors.create("con3", {"model": "minmax", "gamma": 1.0, "grayscale": grayscale})
+    detector.reset(equirect_info(n=30))
+    for i, frame in enumerate(frames):
+        image, _ = detector.front.prepare(frame, i)
+        mask, _ = detector.foreground(image, i)
+    x, y, w, h = truth[29][0]
+    assert mask[y:y + h, x + w - 2:x + w].all()       # the 2 px the box just entered
+    assert not mask[:, :x - 20].any()                  # the static background
+    # inside the box both stripe colours are in the 8-frame group: not foreground
+    assert not mask[y + 2:y + h - 2, x + 4:x + w - 6].any()
