@@ -27,8 +27,8 @@ def _frames(path: Path) -> list[np.ndarray]:
 
 def test_same_seed_gives_byte_identical_annotations(clips: dict[str, Path]) -> None:
     assert clips["a"].read_bytes() == clips["b"].read_bytes()
-    assert (clips["a"].parent / "clip.omnibench.roi.png").read_bytes() == \
-        (clips["b"].parent / "clip.omnibench.roi.png").read_bytes()
+    assert (clips["a"].parent / "clip.roi.png").read_bytes() == \
+        (clips["b"].parent / "clip.roi.png").read_bytes()
 
 
 def test_same_seed_gives_identical_frames_and_labels(clips: dict[str, Path]) -> None:
@@ -66,3 +66,14 @@ def test_clip_reads_back_as_a_dual_fisheye_clip(clips: dict[str, Path]) -> None:
         x, y, w, h = (int(v) for v in o.box.as_tuple())
         cols = [c % 256 for c in range(x, x + w)]
         assert np.any(labels[y:y + h][:, cols] == 255)
+
+
+def test_ground_truth_only_pass_matches_the_written_clip(clips: dict[str, Path]) -> None:
+    from omnibench.clips.synth.generate import scene_ground_truth
+
+    truth = scene_ground_truth(scene_for("sunny"), 7, **SMALL)
+    written = read_native(clips["a"]).ground_truth
+    assert sorted(truth) == sorted(written)
+    for k, objects in truth.items():
+        assert [(o.track_id, o.cls, o.box, o.distance_m) for o in objects] == \
+            [(o.track_id, o.cls, o.box, o.distance_m) for o in written[k]]

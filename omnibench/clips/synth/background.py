@@ -12,12 +12,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
+from omnibench.camera.erp import direction_to_erp
 from omnibench.clips.synth.layout import WINDOW, Building, Intersection
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.spec import SceneSpec
-from omnibench.clips.synth.views import RayView, box_points
+from omnibench.clips.synth.views import RayView, box_points, dot3, rotate
 
 SKY, GROUND, BUILDING = 0, 1, 2
 _HAZE_RANGE_M = 70.0
@@ -95,7 +97,7 @@ def render_background(view: RayView, rig: CameraRig, rotation: np.ndarray, site:
                       vignetting: float = 0.0) -> Background:
     """Trace the static scene for every pixel of ``view`` with camera-to-world ``rotation``."""
     n = view.size
-    dirs_w = view.dirs @ rotation.T
+    dirs_w = rotate(view.dirs, rotation)
     origin = rig.centre
     depth = np.full(n, np.inf)
     kind = np.zeros(n, np.uint8)
@@ -136,13 +138,10 @@ def render_background(view: RayView, rig: CameraRig, rotation: np.ndarray, site:
         centre = np.array(((b.x0 + b.x1) / 2, b.height / 2, (b.z0 + b.z1) / 2))
         rows = np.arange(sel.size)
         normal[rows, ax] = np.sign(p[rows, ax] - centre[ax])
-        lambert[sel] = np.clip(normal @ light.sun_dir, 0.0, None)
+        lambert[sel] = np.clip(dot3(normal, light.sun_dir), 0.0, None)
     lit = unshadowed(origin + np.nan_to_num(depth)[:, None] * dirs_w, surface & (lambert > 0), site, light.sun_dir)
     lambert[~lit] = 0.0
-    vignette = np.ones(n, np.float32)
-    if vignetting > 0:
-        theta = np.arccos(np.clip(np.abs(view.dirs[:, 2]), 0.0, 1.0)) / np.radians(100.0)
-        vignette = (1.0 - vignetting * np.clip(theta, 0, 1) ** 3).astype(np.float32)
+    vignette = vignette_of(view, vignetting)
     haze = np.zeros(n, np.float32)
     if light.haze > 0:
         haze = (light.haze * (1.0 - np.exp(-np.nan_to_num(depth, posinf=1e6) / _HAZE_RANGE_M))).astype(np.float32)
@@ -161,6 +160,48 @@ def render_background(view: RayView, rig: CameraRig, rotation: np.ndarray, site:
     ambient[~valid] = 0.0
     sun[~valid] = 0.0
     return Background(depth, kind, hit_xz, ambient.astype(np.float32), sun.astype(np.float32), vignette)
+
+
+def vignette_of(view: RayView, strength: float) -> np.ndarray:
+    """Lens fall-off ``1 − k·(θ/100°)³`` by angle ``θ`` from the nearer lens axis (RECON), ``(N,)``."""
+    if strength <= 0:
+        return np.ones(view.size, np.float32)
+    theta = np.arccos(np.clip(np.abs(view.dirs[:, 2]), 0.0, 1.0)) / np.radians(100.0)
+    return (1.0 - strength * np.clip(theta, 0, 1) ** 3).astype(np.float32)
+
+
+def resample_background(panorama: Background, pano_size: tuple[int, int], view: RayView, rotation: np.ndarray,
+                        vignette: np.ndarray) -> Background:
+    """The background of ``view`` under camera-to-world ``rotation``, looked up in a world-frame panorama.
+
+    A swaying camera only rotates about its centre, so every static layer is a function
+    of the world direction alone: each pixel samples the panorama (rendered once at a
+    finer angular resolution by :func:`render_background` with the identity rotation)
+    at its rotated ray — radiance bilinearly, depth, kind and hit point from the nearest
+    sample. Used for the ``wind`` preset ([S2] moving camera).
+    """
+    w, h = pano_size
+    u, v = direction_to_erp(rotate(view.dirs, rotation), pano_size)
+    shape = view.shape
+    map_x = u.reshape(shape).astype(np.float32)
+    map_y = v.reshape(shape).astype(np.float32)
+
+    def sample(layer: np.ndarray, channels: int, interp: int) -> np.ndarray:
+        img = layer.reshape(h, w, channels) if channels > 1 else layer.reshape(h, w)
+        out = cv2.remap(img, map_x, map_y, interp, borderMode=cv2.BORDER_WRAP)
+        return out.reshape(view.size, channels) if channels > 1 else out.reshape(view.size)
+
+    ambient = sample(panorama.ambient, 3, cv2.INTER_LINEAR) * vignette[:, None]
+    sun = sample(panorama.sun, 3, cv2.INTER_LINEAR) * vignette[:, None]
+    depth = sample(panorama.depth.astype(np.float32), 1, cv2.INTER_NEAREST).astype(np.float64)
+    kind = sample(panorama.kind, 1, cv2.INTER_NEAREST)
+    hit_xz = sample(panorama.hit_xz, 2, cv2.INTER_NEAREST)
+    invalid = ~view.valid
+    ambient[invalid] = 0.0
+    sun[invalid] = 0.0
+    depth[invalid] = np.inf
+    kind[invalid] = SKY
+    return Background(depth, kind, hit_xz, ambient, sun, vignette)
 
 
 def unshadowed(points: np.ndarray, candidates: np.ndarray, site: Intersection, sun_dir: np.ndarray) -> np.ndarray:

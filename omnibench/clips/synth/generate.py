@@ -5,7 +5,7 @@
 * ``frames.mkv`` (FFV1, lossless; ``frames/`` PNGs when FFV1 is unavailable; ``frames.mp4``
   when the scene asks for lossy encoding): raw dual-fisheye frames as a THETA delivers them;
 * ``labels/000000.png`` ...: CDnet-coded label images in the ERP reference frame;
-* ``clip.omnibench.roi.png``: the region of interest (ERP reference frame);
+* ``clip.roi.png``: the region of interest (ERP reference frame);
 * ``clip.omnibench.json``: the native annotation file (:mod:`omnibench.clips.formats.native`).
 
 The same scene, seed and :data:`GENERATOR_VERSION` give byte-identical annotations and

@@ -44,9 +44,9 @@ PRESETS: dict[str, dict[str, Any]] = {
     "dusk": {
         "name": "dusk",
         "description": "low warm sun, dim light and higher relative noise (where gamma correction matters)",
-        "lighting": {"sun": 0.35, "ambient": 0.16, "sun_elevation_deg": 5.0, "sun_azimuth_deg": 250.0,
-                     "sun_colour": (1.0, 0.62, 0.35), "sky_colour": (0.32, 0.3, 0.42)},
-        "sensor": {"exposure": 0.6, "noise_sigma": 3.0, "vignetting": 0.35},
+        "lighting": {"sun": 0.5, "ambient": 0.3, "sun_elevation_deg": 6.0, "sun_azimuth_deg": 250.0,
+                     "sun_colour": (1.0, 0.62, 0.35), "sky_colour": (0.5, 0.42, 0.55)},
+        "sensor": {"exposure": 0.75, "noise_sigma": 3.0, "vignetting": 0.35},
     },
     "rain": {
         "name": "rain",

@@ -24,18 +24,26 @@ import cv2
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
-from omnibench.clips.synth.background import GROUND, Lighting, render_background
+from omnibench.clips.synth.background import (
+    GROUND,
+    Background,
+    Lighting,
+    render_background,
+    resample_background,
+    vignette_of,
+)
 from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.shapes import Pose
 from omnibench.clips.synth.spec import SceneSpec
 from omnibench.clips.synth.traffic import Track
-from omnibench.clips.synth.views import RayView, box_points
+from omnibench.clips.synth.views import RayView, box_points, dot3, rotate
 
 ROI_MAX_ELEVATION_DEG = 10.0
 _CLOUD_TEXTURE_PX = 512
 _CLOUD_M_PER_PX = 1.0
 _NOISE_PAD = 97
+_PANORAMA_SIZE = (2560, 1280)  # world-frame background of a swaying camera (about 0.14 deg per pixel)
 
 
 @dataclass
@@ -127,6 +135,9 @@ class FrameRenderer:
         _, lat = _erp_latitudes(erp_view)
         self.roi = lat <= math.radians(ROI_MAX_ELEVATION_DEG)
         self._static: tuple | None = None
+        self._panorama: Background | None = None
+        self._samples: dict[int, np.ndarray] = {}  # per track: footprint sample points in the actor frame
+        self._vignette: np.ndarray | None = None
         self._buildings_lo = np.array([(b.x0, 0.0, b.z0) for b in site.buildings])
         self._buildings_hi = np.array([(b.x1, b.height, b.z1) for b in site.buildings])
 
@@ -136,10 +147,19 @@ class FrameRenderer:
         rotation = self.rig.rotation(t)
         if self._static is not None and not self.rig.sways:
             return (rotation, *self._static)
-        bg_df = render_background(self.df, self.rig, rotation, self.site, self.light, self.scene.sensor.vignetting)
-        bg_erp = render_background(self.erp, self.rig, rotation, self.site, self.light, 0.0)
+        if self.rig.sways:
+            if self._panorama is None:
+                pano = RayView.erp(_PANORAMA_SIZE)
+                self._panorama = render_background(pano, self.rig, np.eye(3), self.site, self.light, 0.0)
+                self._vignette = vignette_of(self.df, self.scene.sensor.vignetting)
+            bg_df = resample_background(self._panorama, _PANORAMA_SIZE, self.df, rotation, self._vignette)
+            bg_erp = resample_background(self._panorama, _PANORAMA_SIZE, self.erp, rotation,
+                                         np.ones(self.erp.size, np.float32))
+        else:
+            bg_df = render_background(self.df, self.rig, rotation, self.site, self.light, self.scene.sensor.vignetting)
+            bg_erp = render_background(self.erp, self.rig, rotation, self.site, self.light, 0.0)
         maps = self.clouds.static_maps(bg_df.hit_xz, self.df.shape) if self.clouds is not None else None
-        layers = (self.df.dirs @ rotation.T, bg_df, self.erp.dirs @ rotation.T, bg_erp, maps)
+        layers = (rotate(self.df.dirs, rotation), bg_df, rotate(self.erp.dirs, rotation), bg_erp, maps)
         if not self.rig.sways:
             self._static = layers
         return (rotation, *layers)
@@ -219,7 +239,7 @@ class FrameRenderer:
                t: float) -> np.ndarray:
         light = self.light
         sun_vis = self._actor_sun(pose, track, t)
-        lambert = np.clip(normal @ light.sun_dir, 0.0, None)[:, None]
+        lambert = np.clip(dot3(normal, light.sun_dir), 0.0, None)[:, None]
         out = albedo * (light.ambient_rgb + sun_vis * lambert * light.sun_rgb)
         if light.haze > 0:
             dist = math.hypot(pose.x - self.rig.foot[0], pose.z - self.rig.foot[1])
@@ -244,8 +264,10 @@ class FrameRenderer:
         return vis
 
     def _body_points(self, track: Track, pose: Pose) -> np.ndarray:
-        f0, f1, r0, r1, top = track.body.shape.bounds
-        local = box_points((f0, 0.0, r0), (f1, top, r1), n=5)
+        local = self._samples.get(track.track_id)
+        if local is None:
+            f0, f1, r0, r1, top = track.body.shape.bounds
+            local = self._samples[track.track_id] = box_points((f0, 0.0, r0), (f1, top, r1), n=5)
         fwd, right = pose.axes()
         return (np.array((pose.x, 0.0, pose.z)) + local[:, :1] * fwd + local[:, 2:3] * right
                 + local[:, 1:2] * np.array((0.0, 1.0, 0.0)))
@@ -264,16 +286,11 @@ class FrameRenderer:
         f0, f1, r0, r1, top = track.body.shape.bounds
         fwd, right = pose.axes()
         rel = np.array((self.rig.foot[0] - pose.x, 0.0, self.rig.foot[1] - pose.z))
-        reach = np.zeros(3)
-        if shadow:
-            s = self.light.sun_dir
-            reach = -(top / max(s[1], 1e-3)) * s
-        for lam in np.linspace(0.0, 1.0, 11 if shadow else 1):
-            p = rel - lam * reach
-            pf, pr = float(p @ fwd), float(p @ right)
-            if f0 - 0.3 <= pf <= f1 + 0.3 and r0 - 0.3 <= pr <= r1 + 0.3:
-                return True
-        return False
+        lam = np.linspace(0.0, 1.0, 11)[:, None] if shadow else np.zeros((1, 1))
+        reach = -(top / max(self.light.sun_dir[1], 1e-3)) * self.light.sun_dir if shadow else np.zeros(3)
+        p = rel - lam * reach
+        pf, pr = p @ fwd, p @ right
+        return bool(np.any((pf >= f0 - 0.3) & (pf <= f1 + 0.3) & (pr >= r0 - 0.3) & (pr <= r1 + 0.3)))
 
     def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> np.ndarray:
         """Exposure and drift gain, rain streaks, Gaussian sensor noise, 8-bit BGR (saturating)."""

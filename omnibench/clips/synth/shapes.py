@@ -9,7 +9,7 @@ returns per-ray hit distances (``inf`` where missed), world normals and albedo.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -157,13 +157,13 @@ class ActorShape:
     """The solids of one actor and its overall bounds in the actor frame."""
 
     solids: tuple[Solid, ...]
+    bounds: tuple[float, float, float, float, float] = field(init=False, compare=False)
 
-    @property
-    def bounds(self) -> tuple[float, float, float, float, float]:
-        """``(f0, f1, r0, r1, height)`` enclosing every solid."""
+    def __post_init__(self) -> None:
+        """Compute :attr:`bounds`, ``(f0, f1, r0, r1, height)`` enclosing every solid."""
         ext = np.array([s.extent() for s in self.solids])
-        return (float(ext[:, 0].min()), float(ext[:, 1].max()), float(ext[:, 2].min()), float(ext[:, 3].max()),
-                max(s.y1 for s in self.solids))
+        object.__setattr__(self, "bounds", (float(ext[:, 0].min()), float(ext[:, 1].max()), float(ext[:, 2].min()),
+                                            float(ext[:, 3].max()), max(s.y1 for s in self.solids)))
 
     def corners(self, pose: Pose, height: float | None = None) -> np.ndarray:
         """World points ``(8, 3)`` of the actor's bounding box (for footprints)."""
@@ -195,11 +195,30 @@ class ActorShape:
             best = min(best, dist)
         return best
 
-    def trace(self, pose: Pose, origin: np.ndarray, directions: np.ndarray
+    def _bounds_hit(self, o: Rays, d: Rays) -> np.ndarray | None:
+        """Rays that meet the bounding box (None when culling would not pay: few rays)."""
+        if len(d[0]) < 2048:
+            return None
+        f0, f1, r0, r1, top = self.bounds
+        box = Solid(0.5 * (f0 + f1), 0.5 * (r0 + r1), 0.0, top, (0.0, 0.0, 0.0),
+                    half_f=0.5 * (f1 - f0), half_r=0.5 * (r1 - r0))
+        t, *_ = box.intersect(o, d)
+        return np.isfinite(t)
+
+    def trace(self, pose: Pose, origin: np.ndarray, directions: np.ndarray, _bounded: bool = False
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Nearest hit of rays from one world ``origin``: distance ``(N,)``, world normal ``(N, 3)``, albedo ``(N, 3)``."""
-        o, d = pose.to_local(origin, directions)
         n = len(directions)
+        o, d = pose.to_local(origin, directions)
+        hit = None if _bounded else self._bounds_hit(o, d)
+        if hit is not None:  # trace the solids only on rays through the actor's bounding box
+            full_t = np.full(n, np.inf)
+            full_n = np.zeros((n, 3))
+            full_a = np.zeros((n, 3), np.float32)
+            if hit.any():
+                sub_t, sub_n, sub_a = self.trace(pose, origin, directions[hit], _bounded=True)
+                full_t[hit], full_n[hit], full_a[hit] = sub_t, sub_n, sub_a
+            return full_t, full_n, full_a
         t_best = np.full(n, np.inf)
         nf, ny, nr = np.zeros(n), np.zeros(n), np.zeros(n)
         albedo = np.zeros((n, 3), np.float32)
@@ -214,10 +233,15 @@ class ActorShape:
             albedo[closer] = solid.albedo(y_hit, sy[closer])
         return t_best, pose.to_world_normals(nf, ny, nr), albedo
 
-    def blocks(self, pose: Pose, origins: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    def blocks(self, pose: Pose, origins: np.ndarray, direction: np.ndarray, _bounded: bool = False) -> np.ndarray:
         """True for each ray ``origins[i] + t·direction`` (``t > 0``) that hits a solid (shadow rays)."""
         o, d = pose.to_local(origins, np.broadcast_to(direction, origins.shape))
         blocked = np.zeros(len(origins), bool)
+        hit = None if _bounded else self._bounds_hit(o, d)
+        if hit is not None:
+            if hit.any():
+                blocked[hit] = self.blocks(pose, origins[hit], direction, _bounded=True)
+            return blocked
         for solid in self.solids:
             t, *_ = solid.intersect(o, d)
             blocked |= np.isfinite(t)

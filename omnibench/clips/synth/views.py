@@ -141,3 +141,19 @@ def box_points(lo: np.ndarray | tuple[float, float, float], hi: np.ndarray | tup
     axes = [np.linspace(a, b, n) for a, b in zip(lo, hi, strict=True)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     return grid.reshape(-1, 3)
+
+
+def rotate(dirs: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """``dirs @ rotation.T`` for ``(N, 3)`` rays, as three fused multiply-adds.
+
+    Written out instead of a BLAS matrix product, which is slow on a machine whose cores
+    are shared (BLAS thread start-up and contention dominate a 3×3 product).
+    """
+    r = np.asarray(rotation, np.float64)
+    x, y, z = dirs[:, 0:1], dirs[:, 1:2], dirs[:, 2:3]
+    return x * r[:, 0] + y * r[:, 1] + z * r[:, 2]
+
+
+def dot3(vectors: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise dot product of ``(N, 3)`` vectors with one 3-vector (no BLAS call)."""
+    return vectors[:, 0] * v[0] + vectors[:, 1] * v[1] + vectors[:, 2] * v[2]

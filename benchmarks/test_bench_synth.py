@@ -1,0 +1,69 @@
+"""Synthetic-scene rendering speed (issue 4 acceptance 5): one 1280x640 dual-fisheye frame plus its
+1280x640 ERP ground truth with 20 actors in view, and the ground-truth-only pass of the same frame.
+
+The target is >= 15 frames/s per core. Times are CPU time of this process (``time.process_time``)
+with OpenCV on one thread, best of several rounds, so that other work on a shared machine inflates
+them as little as possible. The numbers (and whether the target is met) go to ``extra_info``.
+"""
+
+import time
+
+import cv2
+import numpy as np
+import pytest
+
+from omnibench.clips.synth.generate import SceneRun, resolve_scene
+from omnibench.clips.synth.presets import scene_for
+
+TARGET_FPS = 15.0
+FRAME = 20
+
+
+@pytest.fixture(autouse=True)
+def one_opencv_thread():
+    before = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    yield
+    cv2.setNumThreads(before)
+
+
+@pytest.fixture(scope="module")
+def scene_and_actors():
+    run = SceneRun(resolve_scene(scene_for("sunny"), 3.0, None, (1280, 640)), seed=1)
+    alive = [t for t in run.tracks if t.first_frame <= FRAME <= t.last_frame]
+    rendered = run.renderer.render(FRAME, alive, truth_only=True)
+    visible = [h.track for h in rendered.actors if np.any(rendered.ids[h.footprint] == h.index)]
+    foot = run.rig.foot
+
+    def distance(t):
+        j = FRAME - t.first_frame
+        return float(np.hypot(t.x[j] - foot[0], t.z[j] - foot[1]))
+
+    ranked = sorted(visible, key=distance)
+    picks = [ranked[int(i)] for i in np.linspace(0, len(ranked) - 1, 20).round()]  # spread over 1..60 m
+    assert len({t.track_id for t in picks}) == 20
+    return run, picks
+
+
+def _best_cpu_ms(fn, repeats):
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best * 1000.0
+
+
+def test_render_frame_with_20_actors(benchmark, scene_and_actors):
+    run, actors = scene_and_actors
+    render = lambda: run.renderer.render(FRAME, actors)  # noqa: E731
+    render()
+    benchmark.pedantic(render, rounds=3, iterations=1)
+    full_ms = _best_cpu_ms(render, 5)
+    truth_ms = _best_cpu_ms(lambda: run.renderer.render(FRAME, actors, truth_only=True), 5)
+    benchmark.extra_info.update({
+        "cpu_ms_per_frame": round(full_ms, 1), "fps_per_core": round(1000.0 / full_ms, 2),
+        "truth_only_cpu_ms": round(truth_ms, 1), "target_fps": TARGET_FPS,
+        "meets_target": 1000.0 / full_ms >= TARGET_FPS,
+    })
+    assert truth_ms < full_ms  # the ground-truth-only pass skips the image and the shadows
