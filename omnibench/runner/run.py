@@ -114,6 +114,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
+            _finish(manifest, run_dir, outcome)
             outcome.report = _report(loaded, run_dir, outcome, progress)
     except KeyboardInterrupt:
         pool.close(cancel=True)
@@ -126,12 +127,18 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
         manifest.save(run_dir)
         raise
     pool.close()
+    if outcome.failures and outcome.status != "failed":  # the report itself failed
+        _finish(manifest, run_dir, outcome)
+    return outcome
+
+
+def _finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome) -> None:
+    """Record the run's end in its manifest (before the report, which shows it)."""
     outcome.status = "failed" if outcome.failures else "finished"
     manifest.status, manifest.finished_utc = outcome.status, utc_now()
     manifest.extra.update(jobs_reused=outcome.reused, jobs_computed=outcome.computed,
                           failures=[f.__dict__ for f in outcome.failures])
     manifest.save(run_dir)
-    return outcome
 
 
 def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Path, outcome: RunOutcome) -> list[ClipRef]:
