@@ -40,8 +40,21 @@ def _car_ahead(scene: SceneSpec, distance: float, heading: float = 0.0, behind: 
                  np.array([heading]))
 
 
+_RUNS: dict[float, SceneRun] = {}
+
+
+def _run(scene: SceneSpec, tracks: list[Track]) -> SceneRun:
+    """One scene instance per lighting (the static background is traced once), with ``tracks`` placed."""
+    sun = scene.lighting.sun
+    if sun not in _RUNS:
+        _RUNS[sun] = SceneRun(scene, seed=0, tracks=[])
+    run = _RUNS[sun]
+    run.tracks = list(tracks)
+    return run
+
+
 def _render(scene: SceneSpec, track: Track):
-    run = SceneRun(scene, seed=0, tracks=[track])
+    run = _run(scene, [track])
     _, rendered, objects = next(run.frames())
     return run, rendered, objects
 
@@ -137,8 +150,7 @@ def test_visibility_drops_when_occluded() -> None:
     f0, f1, *_ = far_body.shape.bounds
     foot = -scene.camera.corner_offset_m
     far = Track(2, far_body, None, 0, np.array([foot]), np.array([foot + 14.0 + (f1 - f0) / 2]), np.array([0.0]))
-    run = SceneRun(scene, seed=0, tracks=[near, far])
-    _, rendered, objects = next(run.frames())
+    _, rendered, objects = next(_run(scene, [near, far]).frames())
     by_id = {o.track_id: o for o in objects}
     assert by_id[1].visibility == 1.0
     assert 0.0 < by_id[2].visibility < 1.0

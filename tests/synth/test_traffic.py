@@ -101,3 +101,16 @@ def test_signal_phases() -> None:
     assert s.phase(19.0)[0] is None
     assert s.phase(22.0) == ("B", 1.0)
     assert s.phase(42.0 + 5.0) == ("A", 5.0)
+
+
+def test_weather_presets_draw_their_own_traffic() -> None:
+    """Same seed: sunny and cloudy hold different actors, wind replays sunny's (isolates the sway)."""
+    from omnibench.clips.synth.generate import SceneRun, resolve_scene
+
+    def first_actors(name: str) -> list[tuple[str, float]]:
+        run = SceneRun(resolve_scene(scene_for(name), 2.0, None, (128, 64)), seed=4)
+        return [(t.body.subclass, round(float(t.x[0]), 3)) for t in run.tracks[:10]]
+
+    sunny = first_actors("sunny")
+    assert first_actors("wind") == sunny
+    assert first_actors("cloudy") != sunny

@@ -35,7 +35,7 @@ from omnibench.clips.synth.views import RayView
 from omnibench.errors import OmnibenchError
 
 #: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
-GENERATOR_VERSION = "synth-1.0"
+GENERATOR_VERSION = "synth-1.1"
 ANNOTATION_NAME = "clip.omnibench.json"
 
 
@@ -57,6 +57,8 @@ class SceneRun:
             raise OmnibenchError("seed", f"must be a non-negative integer, got {seed}")
         self.scene, self.seed = scene, seed
         layout_seq, traffic_seq, render_seq = np.random.SeedSequence(seed).spawn(3)
+        if scene.traffic.stream:
+            traffic_seq = np.random.SeedSequence(seed, spawn_key=(1, scene.traffic.stream))
         layout_rng, traffic_rng = np.random.default_rng(layout_seq), np.random.default_rng(traffic_seq)
         render_rng = np.random.default_rng(render_seq)
         self.site = Intersection(scene.layout, layout_rng)

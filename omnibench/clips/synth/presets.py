@@ -39,6 +39,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "description": "overcast: no hard shadows, low contrast, illumination drifting as clouds move ([P] Sec. V)",
         "lighting": {"sun": 0.0, "ambient": 0.95, "sky_colour": (0.72, 0.74, 0.78), "drift": 0.18,
                      "drift_period_s": 35.0},
+        "traffic": {"stream": 1},
         "sensor": {"exposure": 0.85, "noise_sigma": 2.0},
     },
     "dusk": {
@@ -46,6 +47,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "description": "low warm sun, dim light and higher relative noise (where gamma correction matters)",
         "lighting": {"sun": 0.5, "ambient": 0.3, "sun_elevation_deg": 6.0, "sun_azimuth_deg": 250.0,
                      "sun_colour": (1.0, 0.62, 0.35), "sky_colour": (0.5, 0.42, 0.55)},
+        "traffic": {"stream": 2},
         "sensor": {"exposure": 0.75, "noise_sigma": 3.0, "vignetting": 0.35},
     },
     "rain": {
@@ -53,6 +55,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "description": "rain streaks, haze, darker wet road with sky reflections, no hard shadows",
         "lighting": {"sun": 0.0, "ambient": 0.8, "sky_colour": (0.6, 0.62, 0.66), "drift": 0.08},
         "weather": {"rain": 0.8},
+        "traffic": {"stream": 3},
         "sensor": {"exposure": 0.85, "noise_sigma": 2.5},
     },
     "wind": {
@@ -67,7 +70,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "description": "sunny rush hour: dense traffic and crowds, frequent occlusions",
         "lighting": _SUNNY["lighting"],
         "traffic": {"vehicles_per_min": 34.0, "pedestrians_per_min": 26.0, "cyclists_per_min": 20.0,
-                    "wheelchairs_per_min": 16.0, "group_fraction": 0.45},
+                    "wheelchairs_per_min": 16.0, "group_fraction": 0.45, "stream": 4},
         "sensor": _SUNNY["sensor"],
     },
     "paper": {
@@ -76,7 +79,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "seconds": 6600.0,
         "lighting": _SUNNY["lighting"],
         "traffic": {"vehicles_per_min": 3.6, "pedestrians_per_min": 2.4, "cyclists_per_min": 3.6,
-                    "wheelchairs_per_min": 3.6},
+                    "wheelchairs_per_min": 3.6, "stream": 5},
         "sensor": _SUNNY["sensor"],
     },
 }
@@ -123,11 +126,11 @@ def load_scene_file(path: str | Path) -> SceneSpec:
         raise OmnibenchError(str(path), "a scene file must hold a mapping of keys to values")
     base_name = data.get("base")
     data = {k: v for k, v in data.items() if k != "base"}
+    data.setdefault("name", path.stem.removesuffix(".scene"))
     if base_name is not None:
         if base_name not in PRESETS:
             raise OmnibenchError(f"{path}: base", f"unknown preset {base_name!r} (choose from {', '.join(PRESETS)})")
         data = _merge(PRESETS[base_name], data)
-    data.setdefault("name", path.stem.removesuffix(".scene"))
     return scene_from_mapping(data, str(path))
 
 

@@ -86,7 +86,13 @@ class SensorSpec(BaseModel):
 
 
 class TrafficSpec(BaseModel):
-    """Arrival rates (objects per minute over the whole intersection) and signal timing."""
+    """Arrival rates (objects per minute over the whole intersection), signal timing, traffic stream.
+
+    ``stream`` selects which traffic a seed produces: scenes with different ``stream`` give
+    different actors for the same seed (the weather presets differ, so that sunny and
+    cloudy clips of seeds 1 and 2 hold distinct objects); equal streams give the same
+    actors (``wind`` replays ``sunny`` traffic to isolate the camera sway).
+    """
 
     model_config = _STRICT
     vehicles_per_min: NonNegative = 26.0
@@ -100,6 +106,7 @@ class TrafficSpec(BaseModel):
     green_s: Annotated[float, Field(ge=5, le=120)] = 18.0
     all_red_s: Annotated[float, Field(ge=0, le=10)] = 3.0
     max_vehicle_kmh: Annotated[float, Field(gt=5, le=70)] = 70.0
+    stream: Annotated[int, Field(ge=0)] = 0
 
 
 class SceneSpec(BaseModel):

@@ -1,0 +1,32 @@
+"""Memory does not grow with clip length: frames stream to the encoder (issue 4 acceptance 5)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+_SCRIPT = """
+import resource, sys
+from omnibench.clips.synth.generate import generate_clip
+from omnibench.clips.synth.presets import scene_for
+generate_clip(scene_for("cloudy"), sys.argv[1], seed=3, seconds=float(sys.argv[2]), fps=10, size=(640, 320))
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def _peak_rss_kib(out: Path, seconds: float) -> int:
+    done = subprocess.run([sys.executable, "-c", _SCRIPT, str(out), str(seconds)], check=True,
+                          capture_output=True, text=True)
+    return int(done.stdout.split()[-1])
+
+
+@pytest.mark.slow
+def test_peak_memory_does_not_grow_with_clip_length(tmp_path: Path) -> None:
+    short = _peak_rss_kib(tmp_path / "short", 1.0)
+    long = _peak_rss_kib(tmp_path / "long", 6.0)
+    assert len(list((tmp_path / "long" / "labels").iterdir())) == 60
+    # 6x the frames (50 more frames of 640x320x3 would be ~30 MiB if they were held)
+    assert long - short < 15 * 1024, (short, long)
