@@ -117,11 +117,6 @@ class FrameStore:
         if self._error is not None:
             raise self._error
 
-    @property
-    def count(self) -> int:
-        """Frames written so far."""
-        return self._count
-
     def __enter__(self) -> FrameStore:
         return self
 

@@ -326,13 +326,12 @@ class FrameRenderer:
         rng = np.random.default_rng((self.rain_seed, frame_index))
         n = int(350 * rain)
         layer = np.zeros((h, w), np.float32)
-        xs, ys = rng.uniform(0, w, n), rng.uniform(0, h, n)
+        start = np.stack([rng.uniform(0, w, n), rng.uniform(0, h, n)], axis=1)
         lengths = rng.uniform(6, 18, n)
         angles = np.radians(rng.normal(100.0, 4.0, n))
-        for x, y, length, a in zip(xs, ys, lengths, angles, strict=True):
-            p1 = (int(x), int(y))
-            p2 = (int(x + length * math.cos(a)), int(y + length * math.sin(a)))
-            cv2.line(layer, p1, p2, 1.0, 1, cv2.LINE_AA)
+        end = start + lengths[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        segments = np.stack([start, end], axis=1).round().astype(np.int32)
+        cv2.polylines(layer, list(segments), False, 1.0, 1, cv2.LINE_AA)
         layer *= self.df.valid.reshape(h, w)
         alpha = (0.3 * layer)[..., None]
         img *= 1.0 - alpha

@@ -97,7 +97,6 @@ class _Mover:
     body: ActorBody
     route: _Route
     spawn_t: float
-    group_id: int | None = None
     s: float = 0.0
     v: float = 0.0
     active: bool = False
