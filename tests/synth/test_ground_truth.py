@@ -156,3 +156,24 @@ def test_visibility_drops_when_occluded() -> None:
     assert 0.0 < by_id[2].visibility < 1.0
     assert by_id[2].full_box.h > by_id[2].box.h
     assert math.isclose(by_id[2].distance_m, 14.0, abs_tol=1e-3)
+
+
+def test_swaying_camera_moves_the_ground_truth_with_the_image() -> None:
+    """wind: the box of a parked car follows the camera's pitch, and the background sways with it."""
+    base = _scene()
+    scene = base.model_copy(update={"camera": base.camera.model_copy(update={"sway_deg": 1.0, "sway_hz": 0.25}),
+                                    "seconds": 2.0, "erp_size": (640, 320), "frame_size": (640, 320)})
+    track = _car_ahead(scene, 10.0)
+    frames = 20
+    track = Track(1, track.body, None, 0, np.repeat(track.x, frames), np.repeat(track.z, frames),
+                  np.repeat(track.heading, frames))
+    run = SceneRun(scene, seed=0, tracks=[track])
+    rows, images = [], []
+    for _, rendered, objects in run.frames():
+        rows.append(objects[0].box.y + objects[0].box.h)
+        images.append(rendered.image.astype(int))
+        ids = rendered.ids.reshape(320, 640)
+        r, c = np.nonzero(ids == 1)
+        assert (objects[0].box.y, objects[0].box.h) == (r.min(), r.max() - r.min() + 1)
+    assert max(rows) - min(rows) >= 2  # 1 degree of pitch is ~1.8 px at H = 320
+    assert np.abs(images[0] - images[5]).mean() > 1.0

@@ -43,7 +43,7 @@ ROI_MAX_ELEVATION_DEG = 10.0
 _CLOUD_TEXTURE_PX = 512
 _CLOUD_M_PER_PX = 1.0
 _NOISE_PAD = 97
-_PANORAMA_SIZE = (2560, 1280)  # world-frame background of a swaying camera (about 0.14 deg per pixel)
+_PANORAMA_SCALE = 2  # world-frame background of a swaying camera: twice the ERP reference resolution
 
 
 @dataclass
@@ -148,12 +148,13 @@ class FrameRenderer:
         if self._static is not None and not self.rig.sways:
             return (rotation, *self._static)
         if self.rig.sways:
+            pano_size = (_PANORAMA_SCALE * self.erp.shape[1], _PANORAMA_SCALE * self.erp.shape[0])
             if self._panorama is None:
-                pano = RayView.erp(_PANORAMA_SIZE)
+                pano = RayView.erp(pano_size)
                 self._panorama = render_background(pano, self.rig, np.eye(3), self.site, self.light, 0.0)
                 self._vignette = vignette_of(self.df, self.scene.sensor.vignetting)
-            bg_df = resample_background(self._panorama, _PANORAMA_SIZE, self.df, rotation, self._vignette)
-            bg_erp = resample_background(self._panorama, _PANORAMA_SIZE, self.erp, rotation,
+            bg_df = resample_background(self._panorama, pano_size, self.df, rotation, self._vignette)
+            bg_erp = resample_background(self._panorama, pano_size, self.erp, rotation,
                                          np.ones(self.erp.size, np.float32))
         else:
             bg_df = render_background(self.df, self.rig, rotation, self.site, self.light, self.scene.sensor.vignetting)
