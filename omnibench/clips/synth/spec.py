@@ -97,7 +97,7 @@ class TrafficSpec(BaseModel):
     model_config = _STRICT
     vehicles_per_min: NonNegative = 26.0
     pedestrians_per_min: NonNegative = 12.0
-    cyclists_per_min: NonNegative = 20.0
+    cyclists_per_min: NonNegative = 23.0
     wheelchairs_per_min: NonNegative = 18.0
     group_fraction: Unit = 0.3
     bus_fraction: Unit = 0.1
