@@ -53,6 +53,8 @@ class FrameStore:
         self.size = size
         self.labels_dir = self.out_dir / "labels"
         self.labels_dir.mkdir(parents=True, exist_ok=True)
+        for stale in (*self.labels_dir.glob("*.png"), *(self.out_dir / "frames").glob("*.png")):
+            stale.unlink()  # a previous, longer clip in the same folder must not leave frames behind
         self._video: cv2.VideoWriter | None = None
         self._folder: Path | None = None
         if lossy:
