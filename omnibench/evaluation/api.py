@@ -8,11 +8,13 @@
   pooling objects (never by averaging rates, as TrackEval combines sequences), and
   returns the typed :class:`~omnibench.evaluation.results.RunEvaluation` that is saved as
   ``metrics.json`` (schema: ``docs/metrics.md``).
+
+Both call the registered metric families (:mod:`omnibench.evaluation.families`), built
+from the run's :class:`~omnibench.config.EvaluationSettings` through ``registry.metrics``.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -21,34 +23,20 @@ import pandas as pd
 
 from omnibench.clips.model import Clip
 from omnibench.config import EvaluationSettings
-from omnibench.evaluation import clear as clear_mod
-from omnibench.evaluation import hota as hota_mod
-from omnibench.evaluation import timing as timing_mod
 from omnibench.evaluation.detection import IGNORED, TP, match_detections
-from omnibench.evaluation.detection_rate import assign_bins, detection_rates, object_counts
+from omnibench.evaluation.detection_rate import assign_bins
+from omnibench.evaluation.families import family
 from omnibench.evaluation.ground_truth import geometry_at, ground_truth_table, scored_frames
 from omnibench.evaluation.matching import MatchRule
-from omnibench.evaluation.pixel import PixelConfusion, average_metrics
-from omnibench.evaluation.results import (
-    FalsePositiveSummary,
-    LocalisationSummary,
-    MethodEvaluation,
-    PixelSummary,
-    RunEvaluation,
-    TimingSummary,
-    TrackingSummary,
-)
+from omnibench.evaluation.notes import NO_IDENTITIES, NOT_EXHAUSTIVE, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
+from omnibench.evaluation.pixel import PixelConfusion
+from omnibench.evaluation.results import MethodEvaluation, RunEvaluation, TrackingSummary
 from omnibench.evaluation.tracking import TrackingCounts, track_metrics
 
 #: Columns of the per-frame match table (:meth:`JobEvaluation.match_table`).
 MATCH_COLUMNS = ("kind", "frame", "gt", "object", "cls", "distance_m", "bin", "det", "track_id",
                  "x", "y", "w", "h", "distance_px", "iou", "status")
 
-NOT_EXHAUSTIVE = ("annotation is not exhaustive (not every mover is labelled), so unmatched detections "
-                  "cannot be called false positives")
-NO_IDENTITIES = "ground truth has no track identities, so tracking metrics are undefined"
-TRACKING_NOT_EXHAUSTIVE = ("annotation is not exhaustive: CLEAR FP and MOTA, IDF1, HOTA count tracks on unlabelled "
-                           "movers as false, read them as lower bounds")
 
 
 @dataclass
@@ -168,10 +156,8 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     gt_m, det_m = match_detections(gt, detections, rule, width, frames)
     notes: list[str] = []
 
-    counts = object_counts(gt_m, edges=settings.distance_bins_m, classes=settings.classes,
-                           group_rule=settings.group_rule, object_prefix=info.clip_id)
-    reported = gt_m[~gt_m["ignore"] & gt_m["cls"].isin(list(settings.classes))]
-    matched = reported[reported["det"] >= 0]
+    counts = family("detection_rate", settings).object_counts(gt_m, info.clip_id)
+    localisation = family("localisation", settings).count(gt_m)
     status = det_m["status"].to_numpy()
     if not info.exhaustive:
         notes.append(f"{info.clip_id}: false-positive rate not reported: {NOT_EXHAUSTIVE}")
@@ -181,7 +167,8 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     if tracker_label is not None and tracks is not None:
         if info.has_track_ids:
             tracking = track_metrics(gt, tracks, detections, det_m, rule, width, frames,
-                                     geometry=geometry_at(info, image_size))
+                                     geometry=geometry_at(info, image_size), clear_mot=family("clear_mot", settings),
+                                     hota=family("hota", settings))
             if not info.exhaustive:
                 notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE}")
         else:
@@ -193,10 +180,9 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
         image_size=(int(image_size[0]), int(image_size[1])), periodic=periodic, exhaustive=info.exhaustive,
         has_track_ids=info.has_track_ids, fps=float(info.fps), frames=frames, object_counts=counts,
         tp=int((status == TP).sum()), fp=int((status == "fp").sum()), ignored=int((status == IGNORED).sum()),
-        instances=len(reported), matches=len(matched),
-        centre_error_sum_px=float(matched["distance_px"].sum()), iou_sum=float(matched["iou"].sum()),
-        pixel=pixel, tracking=tracking,
-        timing=timing_mod.stage_samples(timings, settings.timing_warmup_frames),
+        instances=localisation.instances, matches=localisation.matches,
+        centre_error_sum_px=localisation.centre_error_sum_px, iou_sum=localisation.iou_sum,
+        pixel=pixel, tracking=tracking, timing=family("timing", settings).samples(timings),
         matches_frame=_match_table(gt_m, det_m, track_rows, settings), notes=notes,
     )
 
@@ -241,7 +227,11 @@ def _match_table(gt_m: pd.DataFrame, det_m: pd.DataFrame, track_rows: pd.DataFra
 
 
 def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings) -> RunEvaluation:
-    """Pool jobs per method label by summing counts and pooling objects (module docstring)."""
+    """Pool jobs per method label by summing counts and pooling objects (module docstring).
+
+    Every section comes from the registered metric family of that name
+    (:mod:`omnibench.evaluation.families`), built from ``settings``.
+    """
     by_label: dict[str, list[JobEvaluation]] = {}
     for job in jobs:
         by_label.setdefault(job.method_label, []).append(job)
@@ -251,72 +241,26 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings) -> RunE
 
 def _combine_method(label: str, jobs: list[JobEvaluation], settings: EvaluationSettings) -> MethodEvaluation:
     notes = [n for j in jobs for n in j.notes]
-    counts = pd.concat([j.object_counts for j in jobs], ignore_index=True)
-    rates = detection_rates(counts, edges=settings.distance_bins_m, classes=settings.classes,
-                            object_fraction=settings.object_fraction, resamples=settings.bootstrap,
-                            confidence=settings.confidence, seed=settings.seed)
-    instances = sum(j.instances for j in jobs)
-    matches = sum(j.matches for j in jobs)
-    localisation = LocalisationSummary(
-        instances=instances, matches=matches, recall=_ratio(matches, instances),
-        mean_centre_error_px=_ratio(sum(j.centre_error_sum_px for j in jobs), matches),
-        mean_iou=_ratio(sum(j.iou_sum for j in jobs), matches))
-    timing = TimingSummary(stages=timing_mod.summarise(timing_mod.pool(j.timing for j in jobs)),
-                           image_sizes=sorted([list(s) for s in {j.image_size for j in jobs}]),
-                           cpu=timing_mod.cpu_model(), warmup_frames=settings.timing_warmup_frames)
+    tracking = _tracking(jobs, settings)
+    if tracking is not None:
+        notes.append(TRACKING_ALL_CLASSES)
     return MethodEvaluation(
         label=label, detector=jobs[0].detector_label, tracker=jobs[0].tracker_label,
-        clips=[j.clip_id for j in jobs], detection_rate=rates, false_positives=_false_positives(jobs),
-        localisation=localisation, pixel=_pixel(jobs), tracking=_tracking(jobs), timing=timing, notes=notes)
+        clips=[j.clip_id for j in jobs], detection_rate=family("detection_rate", settings).summarise(jobs),
+        false_positives=family("false_positives", settings).summarise(jobs),
+        localisation=family("localisation", settings).summarise(jobs),
+        pixel=family("cdnet_pixel", settings).summarise(jobs), tracking=tracking,
+        timing=family("timing", settings).summarise(jobs), notes=notes)
 
 
-def _false_positives(jobs: list[JobEvaluation]) -> FalsePositiveSummary | None:
-    exhaustive = [j for j in jobs if j.exhaustive]
-    skipped = [j.clip_id for j in jobs if not j.exhaustive]
-    note = f"skipped {', '.join(skipped)}: {NOT_EXHAUSTIVE}" if skipped else ""
-    if not exhaustive:
-        return None
-    tp = sum(j.tp for j in exhaustive)
-    fp = sum(j.fp for j in exhaustive)
-    frames = sum(j.scored_frame_count for j in exhaustive)
-    minutes = sum(j.scored_frame_count / j.fps / 60.0 for j in exhaustive if j.fps > 0)
-    return FalsePositiveSummary(tp=tp, fp=fp, ignored=sum(j.ignored for j in exhaustive), frames=frames,
-                                minutes=minutes, fp_rate=_ratio(fp, tp + fp), fp_per_frame=_ratio(fp, frames),
-                                fp_per_minute=_ratio(fp, minutes), skipped_clips=skipped, note=note)
-
-
-def _pixel(jobs: list[JobEvaluation]) -> PixelSummary | None:
-    with_pixels = [j for j in jobs if j.pixel is not None and j.pixel.frames > 0]
-    if not with_pixels:
-        return None
-    total = PixelConfusion()
-    for j in with_pixels:
-        total = total + j.pixel
-    per_clip = {j.clip_id: j.pixel.metrics() for j in with_pixels}
-    return PixelSummary(confusion=total, per_clip=per_clip, mean=average_metrics(per_clip.values()))
-
-
-def _tracking(jobs: list[JobEvaluation]) -> TrackingSummary | None:
+def _tracking(jobs: list[JobEvaluation], settings: EvaluationSettings) -> TrackingSummary | None:
     if jobs[0].tracker_label is None:
         return None
-    tracked = [j.tracking for j in jobs if j.tracking is not None]
     skipped = [j.clip_id for j in jobs if j.tracking is None]
-    if not tracked:
+    if len(skipped) == len(jobs):
         return None
-    s = {k: sum(getattr(t, k) for t in tracked) for k in (
-        "innovation_sum_px", "innovation_pairs", "wrong_associations", "associations",
-        "position_sum_px", "position_pairs", "position_sum_m", "position_pairs_m")}
+    clear = family("clear_mot", settings).summarise(jobs)
+    clear.update(family("identity", settings).summarise(jobs))
     return TrackingSummary(
-        innovation_px=_ratio(s["innovation_sum_px"], s["innovation_pairs"]), innovation_pairs=s["innovation_pairs"],
-        matching_error_rate=_ratio(s["wrong_associations"], s["associations"]),
-        wrong_associations=s["wrong_associations"], associations=s["associations"],
-        position_error_px=_ratio(s["position_sum_px"], s["position_pairs"]),
-        position_error_m=_ratio(s["position_sum_m"], s["position_pairs_m"]),
-        position_pairs=s["position_pairs"], position_pairs_m=s["position_pairs_m"],
-        clear=clear_mod.combine(t.clear for t in tracked).summary(),
-        hota=hota_mod.combine(t.hota for t in tracked).summary(),
+        **family("paper_tracking", settings).summarise(jobs), clear=clear, hota=family("hota", settings).summarise(jobs),
         skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "")
-
-
-def _ratio(a: float, b: float) -> float:
-    return float(a) / float(b) if b else math.nan

@@ -103,7 +103,8 @@ def summary_lines(run) -> list[str]:
         if fp is None:
             lines.extend(f"  {n}" for n in m.notes if "false-positive" in n)
         else:
-            lines.append(f"  false positives: FP/(TP+FP) {_pct(fp.fp_rate)}, {fp.fp_per_frame:.3f}/frame, "
+            lines.append(f"  false positives: FP/(TP+FP) {_pct(fp.fp_rate)} [{_pct(fp.fp_rate_low)}, "
+                         f"{_pct(fp.fp_rate_high)}] (frames resampled), {fp.fp_per_frame:.3f}/frame, "
                          f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
             if fp.note:
                 lines.append(f"  note: {fp.note}")

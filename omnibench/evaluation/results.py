@@ -49,6 +49,10 @@ class FalsePositiveSummary:
         Clips left out because their annotation is not exhaustive.
     note : str
         Why something was skipped (empty when nothing was).
+    fp_rate_low, fp_rate_high : float
+        Percentile bootstrap interval of ``fp_rate`` resampling scored frames (the
+        detections of one frame are correlated), at the settings' ``confidence``;
+        NaN without resamples or detections, and in files written before it existed.
     """
 
     tp: int
@@ -61,6 +65,8 @@ class FalsePositiveSummary:
     fp_per_minute: float
     skipped_clips: list[str] = field(default_factory=list)
     note: str = ""
+    fp_rate_low: float = math.nan
+    fp_rate_high: float = math.nan
 
 
 @dataclass(frozen=True, slots=True)

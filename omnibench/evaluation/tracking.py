@@ -28,6 +28,7 @@ import pandas as pd
 
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
+from omnibench.evaluation.families import ClearMot, Hota
 from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
 from omnibench.evaluation.matching import FramePairs, MatchRule, match_frame
 
@@ -90,7 +91,8 @@ def matching_errors(tracks: pd.DataFrame, det_matches: pd.DataFrame) -> tuple[in
 
 
 def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
-                  rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None) -> TrackingCounts:
+                  rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None, *,
+                  clear_mot: ClearMot | None = None, hota: Hota | None = None) -> TrackingCounts:
     """All tracking metrics of one job.
 
     Parameters
@@ -110,6 +112,9 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     geometry : GroundGeometry or PinholeCamera, optional
         Ground model at the detector's image size (``omnibench.camera.factory.geometry_for``);
         None when the camera is not calibrated.
+    clear_mot, hota : ClearMot, Hota, optional
+        The metric families giving each frame's CLEAR distances and HOTA similarities;
+        by default built for ``rule``.
     """
     tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
     tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
@@ -117,8 +122,9 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     out.innovation_sum_px, out.innovation_pairs = innovation(tracks, detections, width)
     out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
 
-    use_iou = rule.name == "iou"
-    acc = ClearAccumulator(iou_distances=use_iou)
+    clear_mot = clear_mot or ClearMot(matching=rule.name)
+    hota = hota or Hota(matching=rule.name, distance_threshold_px=rule.distance_threshold_px)
+    acc = ClearAccumulator(iou_distances=clear_mot.iou_distances)
     hota_frames: list[HotaFrame] = []
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ids = gt["track_id"].to_numpy()
@@ -132,15 +138,9 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         fm = match_frame(sc, g_ignore[gs])
         keep_g, keep_t = ~g_ignore[gs], ~fm.removed
         kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
-        if use_iou:
-            dist = np.where(kept.valid, 1.0 - kept.iou, np.nan)
-            sim = kept.iou
-        else:
-            dist = np.where(kept.valid, kept.distance_px, np.nan)
-            sim = _point_similarity(kept.distance_px, g_boxes[gs][keep_g], rule)
         gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
-        acc.update(f, gid, tid, dist)
-        hota_frames.append(HotaFrame(gid, tid, sim))
+        acc.update(f, gid, tid, clear_mot.distances(kept))
+        hota_frames.append(HotaFrame(gid, tid, hota.similarity(kept, g_boxes[gs][keep_g])))
         if len(fm.gt_rows):
             matched_gt.append(fm.gt_rows + gs.start)
             matched_track.append(fm.pred_cols + ts.start)
@@ -166,11 +166,3 @@ def _ground_error(geometry, gt_bottoms: np.ndarray, track_bottoms: np.ndarray) -
     err = np.hypot(np.asarray(gx) - np.asarray(tx), np.asarray(gz) - np.asarray(tz))
     ok = np.isfinite(err)
     return float(err[ok].sum()), int(ok.sum())
-
-
-def _point_similarity(distance: np.ndarray, gt_boxes: np.ndarray, rule: MatchRule) -> np.ndarray:
-    if rule.distance_threshold_px is not None:
-        tau = np.full((len(gt_boxes), 1), rule.distance_threshold_px)
-    else:
-        tau = np.maximum(5.0, 0.5 * np.hypot(gt_boxes[:, 2], gt_boxes[:, 3]))[:, None]
-    return np.clip(1.0 - distance / tau, 0.0, None)

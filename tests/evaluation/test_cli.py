@@ -35,7 +35,7 @@ def test_evaluate_two_files_without_frames(tmp_path, capsys):
     main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "-o", str(out)])
     text = capsys.readouterr().out
     assert "recall 95.0% (19/20 instances)" in text
-    assert "FP/(TP+FP) 5.0%" in text  # 1 / (19 + 1)
+    assert "FP/(TP+FP) 5.0% [0.0%, " in text  # 1 / (19 + 1); 35 % of frame resamples miss frame 7
     assert "MOTA 85.0%" in text       # 1 - (1 FN + 1 FP + 1 IDSW) / 20
     run = RunEvaluation.load(out)
     m = run.methods["pred+tracks"]

@@ -1,0 +1,188 @@
+"""The registered metric families (issue 2 registry of metrics) and the FP-rate interval over frames."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from omnibench import registry
+from omnibench.camera.seam import Box
+from omnibench.cli import main
+from omnibench.clips.model import GroundTruthObject
+from omnibench.config import EvaluationSettings
+from omnibench.evaluation import families
+from omnibench.evaluation.api import combine, evaluate_job
+from omnibench.evaluation.notes import TRACKING_ALL_CLASSES
+from omnibench.evaluation.results import RunEvaluation
+
+SETTINGS = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=500)
+
+
+def _run(toy, settings=SETTINGS, tracker: str | None = "kf"):
+    clip, rec = toy
+    job = evaluate_job(clip, rec.detection_table(), rec.track_table() if tracker else None, rec.timing_table(),
+                       image_size=(1000, 500), periodic=False, settings=settings, pixel=None, detector_label="det",
+                       tracker_label=tracker)
+    return combine([job], settings)
+
+
+def test_every_family_is_registered():
+    assert registry.metrics.names() == sorted(families.FAMILIES)
+
+
+def test_list_metrics_shows_every_family_with_its_parameters(capsys):
+    main(["list", "metrics"])
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    for info in registry.metrics.infos():
+        assert any(line.startswith(info.name) for line in lines), info.name
+        assert info.summary and info.summary in out.replace("\n  ", " "), info.name
+        assert "spec §7" in info.summary, info.name
+        for p in info.params:
+            assert any(line.startswith(p.name + " ") and repr(p.default)[:20] in line for line in lines), (info.name,
+                                                                                                          p.name)
+    params = {info.name: [p.name for p in info.params] for info in registry.metrics.infos()}
+    assert params["detection_rate"] == ["distance_bins_m", "classes", "object_fraction", "group_rule", "bootstrap",
+                                        "confidence", "seed"]
+    assert params["false_positives"] == ["bootstrap", "confidence", "seed"]
+    assert params["timing"] == ["timing_warmup_frames"]
+
+
+def test_family_parameters_are_the_evaluation_settings_with_their_defaults():
+    defaults = EvaluationSettings()
+    for info in registry.metrics.infos():
+        for p in info.params:
+            assert p.name in EvaluationSettings.model_fields, (info.name, p.name)
+            expected = getattr(defaults, p.name)
+            got = list(p.default) if isinstance(p.default, tuple) else p.default
+            assert got == expected, (info.name, p.name)
+            assert p.doc, (info.name, p.name)
+
+
+def test_family_is_built_from_the_settings_through_the_registry():
+    settings = SETTINGS.model_copy(update={"seed": 7, "bootstrap": 33, "classes": ["vehicle"], "matching": "iou"})
+    assert families.family("false_positives", settings).seed == 7
+    assert families.family("detection_rate", settings).bootstrap == 33
+    assert families.family("localisation", settings).classes == ["vehicle"]
+    assert families.family("clear_mot", settings).iou_distances
+
+
+def test_bad_family_parameter_is_one_clear_error():
+    from omnibench.errors import OmnibenchError
+
+    with pytest.raises(OmnibenchError, match="confidence"):
+        registry.metrics.create("false_positives", {"confidence": 1.5})
+    with pytest.raises(OmnibenchError, match="distance_bins_m"):
+        registry.metrics.create("detection_rate", {"distance_bins_m": [5.0, 0.0]})
+
+
+@pytest.mark.parametrize("name", ["localisation", "false_positives", "hota", "identity"])
+def test_combine_goes_through_the_registered_family(toy, monkeypatch, name):
+    cls = registry.metrics.get(name).cls
+
+    def replaced(self, jobs):
+        raise RuntimeError(f"{name} family called")
+
+    monkeypatch.setattr(cls, "summarise", replaced)
+    with pytest.raises(RuntimeError, match=f"{name} family called"):
+        _run(toy)
+
+
+def test_tracking_sections_come_from_four_families(toy):
+    run = _run(toy)
+    t = run.methods["det+kf"].tracking
+    assert set(families.IDENTITY_KEYS) <= set(t.clear)
+    assert {"mota", "motp", "motp_unit", "idsw", "frag", "mt"} <= set(t.clear)
+    assert t.clear["idf1"] == pytest.approx(48 / 58)
+    assert t.clear["mota"] == pytest.approx(1 - 5 / 30)
+    assert set(t.hota) == {"hota", "deta", "assa", "detre", "detpr", "assre", "asspr", "loca"}
+
+
+def test_per_class_tracking_note_is_in_metrics_json(toy, tmp_path):
+    run = _run(toy)
+    path = run.save(tmp_path / "metrics.json")
+    loaded = RunEvaluation.load(path)
+    assert TRACKING_ALL_CLASSES in loaded.methods["det+kf"].notes
+    assert "tracks carry no class" in path.read_text()
+    assert TRACKING_ALL_CLASSES not in _run(toy, tracker=None).methods["det"].notes
+
+
+def test_fp_interval_on_the_toy_is_seeded_and_brackets_the_rate(toy):
+    fp = _run(toy).methods["det+kf"].false_positives
+    assert fp.fp_rate == pytest.approx(1 / 28)
+    # one of the 10 frames holds the only false positive: 0.9 ** 10 = 35 % of resamples miss it
+    assert fp.fp_rate_low == 0.0
+    assert 1 / 28 < fp.fp_rate_high < 1.0
+    again = _run(toy).methods["det+kf"].false_positives
+    assert (again.fp_rate_low, again.fp_rate_high) == (fp.fp_rate_low, fp.fp_rate_high)
+    other = _run(toy, SETTINGS.model_copy(update={"seed": 3})).methods["det+kf"].false_positives
+    assert other.fp_rate_high != fp.fp_rate_high
+    none = _run(toy, SETTINGS.model_copy(update={"bootstrap": 0})).methods["det+kf"].false_positives
+    assert math.isnan(none.fp_rate_low) and math.isnan(none.fp_rate_high)
+
+
+def fp_clip(build, per_frame_fp: list[int], objects: int, seed: int = 0, clip_id: str = "fp"):
+    """``objects`` ground-truth boxes in every frame; frame ``f`` has ``per_frame_fp[f]`` of its
+    ``objects`` detection slots replaced by a false positive in an empty row (the rest are TP)."""
+    boxes = [Box(30.0 * k, 20.0, 20, 40) for k in range(objects)]
+    frames = len(per_frame_fp)
+    gt = {f: [GroundTruthObject(k + 1, "pedestrian", b, distance_m=7.0) for k, b in enumerate(boxes)]
+          for f in range(frames)}
+    clip = build.make_clip(gt, num_frames=frames, size=(1000, 500), clip_id=clip_id)
+    rng = np.random.default_rng(seed)
+    dets = {}
+    for f, n_fp in enumerate(per_frame_fp):
+        false = set(rng.choice(objects, size=n_fp, replace=False).tolist())
+        dets[f] = [Box(30.0 * k, 300.0, 20, 40) if k in false else b for k, b in enumerate(boxes)]
+    return clip, build.record(dets, (1000, 500))
+
+
+def _fp_summary(build, per_frame_fp, objects, settings, seed=0):
+    clip, rec = fp_clip(build, per_frame_fp, objects, seed)
+    job = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
+                       periodic=False, settings=settings, pixel=None, detector_label="d")
+    return combine([job], settings).methods["d"].false_positives
+
+
+def test_fp_interval_resamples_frames_not_detections(build):
+    # frame 0: five false positives, frame 1: five true positives. Resampling the two frames gives
+    # rates 0, 1/2 or 1; resampling the 10 detections as independent would give about 0.5 +- 0.3.
+    fp = _fp_summary(build, [5, 0], 5, SETTINGS.model_copy(update={"bootstrap": 2000}))
+    assert (fp.tp, fp.fp, fp.fp_rate) == (5, 5, 0.5)
+    assert (fp.fp_rate_low, fp.fp_rate_high) == (0.0, 1.0)
+
+
+def test_fp_interval_round_trips_and_old_files_load(build, tmp_path):
+    settings = SETTINGS.model_copy(update={"bootstrap": 300})
+    clip, rec = fp_clip(build, [1, 0, 2, 0, 0, 3], 4)
+    job = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
+                       periodic=False, settings=settings, pixel=None, detector_label="d")
+    run = combine([job], settings)
+    fp = run.methods["d"].false_positives
+    assert fp.fp == 6 and fp.tp == 18 and fp.fp_rate_low < 0.25 < fp.fp_rate_high
+    loaded = RunEvaluation.load(run.save(tmp_path / "metrics.json"))
+    assert loaded.methods["d"].false_positives == fp
+    old = run.to_json()
+    for key in ("fp_rate_low", "fp_rate_high"):
+        del old["methods"]["d"]["false_positives"][key]
+    legacy = RunEvaluation.from_json(old).methods["d"].false_positives
+    assert math.isnan(legacy.fp_rate_low) and math.isnan(legacy.fp_rate_high)
+    assert legacy.fp_rate == fp.fp_rate
+
+
+@pytest.mark.slow
+def test_fp_interval_covers_a_known_fp_probability_in_at_least_90_of_100_trials(build):
+    # Each of 8 detections per frame is false with probability q_f, and q_f itself varies from frame
+    # to frame (Beta(2, 6), mean 0.25): detections of a frame are correlated, the truth is E[q_f] = 0.25.
+    settings = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=1000)
+    truth, objects, frames = 0.25, 8, 40
+    covered = 0
+    for trial in range(100):
+        rng = np.random.default_rng(trial)
+        per_frame_fp = rng.binomial(objects, rng.beta(2.0, 6.0, size=frames)).tolist()
+        fp = _fp_summary(build, per_frame_fp, objects, settings.model_copy(update={"seed": trial}), seed=trial)
+        covered += fp.fp_rate_low <= truth <= fp.fp_rate_high
+    print(f"FP-rate 95 % interval coverage in 100 trials: {covered}")
+    assert covered >= 90, covered
