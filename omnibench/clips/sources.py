@@ -1,4 +1,4 @@
-"""Frame sources: video files and image folders, streamed one frame at a time.
+"""Frame sources: video files, image folders and raw frame arrays, streamed one frame at a time.
 
 Both sources know their length, frame rate and frame size before any frame is decoded,
 and every iteration starts a fresh decoder at frame 0, so memory does not depend on the
@@ -21,6 +21,7 @@ import numpy as np
 from omnibench.errors import OmnibenchError
 
 VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
+ARRAY_SUFFIX = ".npy"
 IMAGE_SUFFIXES: tuple[str, ...] = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 _NUMBER = re.compile(r"(\d+)")
 
@@ -191,13 +192,92 @@ class ImageFolderSource(ImageListSource):
         super().__init__(_numbered_files(folder, pattern), fps, str(folder))
 
 
-def open_source(path: str | Path, pattern: str | None = None, fps: float | None = None) -> VideoSource | ImageFolderSource:
-    """A :class:`VideoSource` for a file, an :class:`ImageFolderSource` for a folder."""
+class ArraySource:
+    """Raw frames in one ``.npy`` file of shape ``(N, H, W, 3)``, ``uint8``, read frame by frame.
+
+    The lossless store of synthetic clips: reading a frame is one ``readinto`` (well under a
+    millisecond at 1280x640), where decoding a lossless video of the same noisy frames costs
+    more than most detectors. Frames are read with plain file reads, not a memory map, so
+    the process holds one frame at a time whatever the clip's length.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.npy`` file.
+    fps : float, optional
+        Frame rate (the array carries none); 0.0 when unknown.
+
+    Raises
+    ------
+    OmnibenchError
+        When the file is missing, has no valid ``.npy`` header, does not hold ``uint8`` frames
+        of shape ``(N, H, W, 3)`` with ``N > 0``, or is shorter than its header says
+        (truncated; the error names the first missing frame).
+    """
+
+    def __init__(self, path: str | Path, fps: float | None = None) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise OmnibenchError(str(self.path), "frame array not found")
+        try:
+            with open(self.path, "rb") as fh:
+                version = np.lib.format.read_magic(fh)
+                read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                               else np.lib.format.read_array_header_2_0)
+                shape, fortran, dtype = read_header(fh)
+                self._offset = fh.tell()
+        except (ValueError, OSError, EOFError, SyntaxError) as exc:
+            raise OmnibenchError(str(self.path), f"not a .npy frame array: {exc}") from None
+        if dtype != np.uint8 or len(shape) != 4 or shape[3] != 3 or shape[0] == 0 or fortran:
+            raise OmnibenchError(str(self.path), f"expected uint8 frames of shape (N, H, W, 3), got {dtype} {shape}")
+        self._count = int(shape[0])
+        self._shape = tuple(int(v) for v in shape[1:])
+        self._size = (self._shape[1], self._shape[0])
+        self._fps = float(fps or 0.0)
+        frame_bytes = int(np.prod(self._shape))
+        available = (self.path.stat().st_size - self._offset) // frame_bytes
+        self._complete = min(self._count, int(available))
+
+    def __len__(self) -> int:
+        return self._count
+
+    def __call__(self) -> Iterator[np.ndarray]:
+        """A fresh frame iterator from frame 0 (a source is a ``Clip.open_frames``)."""
+        return iter(self)
+
+    @property
+    def fps(self) -> float:
+        """Frame rate given at construction (0.0 when unknown)."""
+        return self._fps
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` of the frames."""
+        return self._size
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """Yield BGR ``uint8`` frames from frame 0 (each a fresh array)."""
+        with open(self.path, "rb", buffering=0) as fh:
+            fh.seek(self._offset)
+            for i in range(self._count):
+                frame = np.empty(self._shape, dtype=np.uint8)
+                if i >= self._complete or fh.readinto(memoryview(frame).cast("B")) != frame.nbytes:
+                    raise OmnibenchError(f"{self.path} frame {i}",
+                                         f"the array ends before frame {i} of {self._count} (truncated file)")
+                yield frame
+
+
+def open_source(path: str | Path, pattern: str | None = None,
+                fps: float | None = None) -> VideoSource | ImageFolderSource | ArraySource:
+    """A :class:`VideoSource` for a video file, an :class:`ArraySource` for a ``.npy`` frame array,
+    an :class:`ImageFolderSource` for a folder."""
     p = Path(path)
     if p.is_dir():
         return ImageFolderSource(p, pattern, fps)
     if not p.exists():
-        raise OmnibenchError(str(p), "frames not found (expected a video file or an image folder)")
+        raise OmnibenchError(str(p), "frames not found (expected a video file, a .npy frame array or an image folder)")
+    if p.suffix.lower() == ARRAY_SUFFIX:
+        return ArraySource(p, fps)
     return VideoSource(p)
 
 
