@@ -154,6 +154,7 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
         storage.write_parquet(tmp / "pixels.parquet", pd.DataFrame(pixel_rows, columns=list(PIXEL_COLUMNS), dtype="int64"))
         for tr_ref, trec in zip(job.trackers, track_recs, strict=True):
             storage.write_parquet(tmp / f"tracks-{_safe(tr_ref.label)}.parquet", trec.track_table())
+            storage.write_parquet(tmp / f"timings-{_safe(tr_ref.label)}.parquet", trec.timing_table())
         seconds = time.perf_counter() - t_start
         storage.write_json(tmp / "job.json", {
             "kind": "detect", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
@@ -176,6 +177,7 @@ def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> dict[
         "timings": pd.concat([pd.read_parquet(d / "timings.parquet") for d in job_dirs], ignore_index=True),
         "pixels": pd.concat([pd.read_parquet(d / "pixels.parquet") for d in job_dirs], ignore_index=True),
         "tracks": {},
+        "tracker_timings": {},
         "meta": metas[0],
         "detect_seconds": sum(m["seconds"] for m in metas),
     }
@@ -186,6 +188,8 @@ def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> dict[
             t["track_id"] = t["track_id"] + m["chunk"] * 1_000_000  # chunks restart ids; keep them distinct
             parts.append(t)
         tables["tracks"][label] = pd.concat(parts, ignore_index=True)
+        tables["tracker_timings"][label] = pd.concat(
+            [pd.read_parquet(d / f"timings-{_safe(label)}.parquet") for d in job_dirs], ignore_index=True)
     return tables
 
 
@@ -205,7 +209,10 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     results = []
     for tracker_label in [None] + [t.label for t in job.trackers]:
         tracks = tables["tracks"][tracker_label] if tracker_label else None
-        results.append(evaluate_job(clip, tables["detections"], tracks, tables["timings"], image_size=image_size,
+        timings = tables["timings"]
+        if tracker_label:  # a detector + tracker method is timed by both
+            timings = pd.concat([timings, tables["tracker_timings"][tracker_label]], ignore_index=True)
+        results.append(evaluate_job(clip, tables["detections"], tracks, timings, image_size=image_size,
                                     periodic=periodic, settings=cfg, pixel=pixel if tracker_label is None else None,
                                     detector_label=job.detector.label, tracker_label=tracker_label))
     final = Path(out_dir)
