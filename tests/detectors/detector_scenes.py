@@ -69,7 +69,11 @@ def equirect_info(clip_id: str = "synthetic", n: int = 100) -> ClipInfo:
 #: what they are (see the tests of their defaults in test_detectors_models.py):
 #: GMG at its default decision threshold 0.8 loses the body of a striped object, and
 #: Con3-R's default 8-frame group background leaves a trailing ghost of ~ 7 v px.
+#: [S1]'s verification step as written keeps only runs of exactly three possible
+#: boundary blocks, which a step edge between two constant motions never makes (see
+#: test_detectors_block_motion.py), so the behaviour tests run S1 without it.
 BEHAVIOUR_PARAMS = {
+    "s1_block_motion": {"verification": "none"},
     "gmg": {"initialization_frames": 20, "decision_threshold": 0.6},
     "con1": {"init_frames": 20},
     "con2": {"init_frames": 20},

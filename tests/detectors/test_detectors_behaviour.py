@@ -143,3 +143,18 @@ def test_two_runs_give_identical_outputs(name):
 def test_reset_clip_a_then_b_equals_b_alone(name):
     _, second_clip = _run_seam_then_box(name)
     assert _same(second_clip, _run(name, "box"))
+
+
+#: [S1] edge tolerance: the background a box uncovers in one frame (its speed, 2 px)
+#: is explained by the box's motion as well as by none, plus half the 5-px residual
+#: window of the fine boundary (2 px): 4 px; one more for the rounding of the median vector.
+S1_TOLERANCE_PX = 5.0
+
+
+@pytest.mark.parametrize("clip", ["box", "seam"])
+def test_s1_block_motion_box_is_one_detection_within_its_tolerance(clip):
+    _, _, truth = _clip(clip)
+    for out in _run("s1_block_motion", clip)[TRACK_FROM:]:
+        (true_box,) = truth[out.frame_index]
+        assert len(out.detections) == 1, f"frame {out.frame_index}: {out.detections}"
+        assert _edge_errors(out.detections[0].box, true_box) <= S1_TOLERANCE_PX, f"frame {out.frame_index}"
