@@ -12,9 +12,10 @@ rim, i.e. the closed curve itself, and its possible boundary blocks: where [S1]'
 margin, i.e. is foreground iff
 ``box(|G_t(x) - G_{t-1}(x - v_in)|) + margin < box(|G_t(x) - G_{t-1}(x - v_out)|)``.
 
-Modes: ``blocks`` (the above, spec default); ``dense`` (the inside candidate is the
-bilinear dense field of [S1] Sec. II, "this refined dense motion field is used to
-define detail boundaries in each boundary block"); ``none`` (the filled blocks as is).
+Modes: ``blocks`` (the above, as spec §6.1 step 5 suggests); ``dense`` (the inside
+candidate is the bilinear dense field of [S1] Sec. II, "this refined dense motion field
+is used to define detail boundaries in each boundary block"); ``none`` (the filled
+blocks as is).
 """
 
 from __future__ import annotations

@@ -72,8 +72,11 @@ class S1BlockMotionDetector(PipelineDetector):
         neither written rule accepts).
     fine_boundary : {"blocks", "dense", "none"}
         Pixel refinement of the rim and possible boundary blocks of each filled curve
-        (RECON, spec §6.1 step 5): inside vs outside block vector, [S1]'s dense field vs
-        outside vector, or none (the filled blocks).
+        (RECON, spec §6.1 step 5): inside vs outside block vector (spec); [S1]'s dense
+        field vs outside vector ("this refined dense motion field is used to define detail
+        boundaries in each boundary block": higher pixel F-measure on CDnet highway, but
+        the blended vectors at an uncovered edge leave small extra blobs); or none (the
+        filled blocks).
     residual_window : int
         Box filter side on the residuals of the refinement (RECON).
     """

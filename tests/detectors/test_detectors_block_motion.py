@@ -7,14 +7,17 @@ import numpy as np
 import pytest
 
 from omnibench import registry
+from omnibench.clips.formats.cdnet import read_cdnet
 from omnibench.clips.model import ClipInfo
-from omnibench.detectors.block_motion import block_motion, block_sums, dense_field, search_offsets
+from omnibench.detectors.block_motion import PaddedFrame, block_motion, block_sums, dense_field, search_offsets
+from omnibench.detectors.fine_boundary import fine_boundary
 from omnibench.detectors.motion_boundary import (
     closed_regions,
     possible_boundary_blocks,
     verified_boundary_blocks,
 )
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.pixel import PixelConfusion
 
 B, S = 16, 7
 
@@ -159,7 +162,7 @@ def test_dense_field_interpolates_between_block_centres():
     assert np.allclose(dense_field(grid, 4, (14, 9))[8, 12:, 1], 2)   # pixels past the last block: nearest
 
 
-def _textured_object_clip(verification: str):
+def _textured_object_clip(verification: str, fine: str):
     """A randomly textured 96x64 object moving 3 px/frame over a textured background."""
     rng = np.random.default_rng(3)
     width, height = 320, 160
@@ -175,21 +178,69 @@ def _textured_object_clip(verification: str):
         frames.append(cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR))
         truth.append((x, 40, 96, 64))
     info = ClipInfo(clip_id="s1", fps=10.0, frame_size=(width, height), num_frames=12, projection="equirect")
-    detector = registry.detectors.create("s1_block_motion", {"verification": verification, "gamma": 1.0})
+    detector = registry.detectors.create("s1_block_motion",
+                                         {"verification": verification, "fine_boundary": fine, "gamma": 1.0})
     detector.reset(info)
     return [detector.process(frame, i) for i, frame in enumerate(frames)], truth
 
 
-def test_a_textured_object_is_one_detection_within_half_a_block():
-    """Without verification the filled curve is the object's blocks; its rim is refined to pixels.
+@pytest.mark.parametrize("fine", ["blocks", "dense"])
+def test_a_textured_object_is_found_within_a_few_pixels(fine):
+    """Without verification the filled curve is the object's blocks plus a ring; rim refined to pixels.
 
-    The inside blocks of a filled curve are taken whole, so an edge may lie up to half
-    a block (8 px) off; the rim refinement keeps it there.
+    Tolerance 5 px: the background uncovered in one frame (3 px, the speed) is explained
+    by the object's motion as well as by none, plus half the 5-px residual window. The
+    block refinement gives exactly one detection; the dense field, whose vectors blend
+    the two motions at the uncovered edge, may add small blobs there (inside the object's box).
     """
-    outputs, truth = _textured_object_clip("none")
+    outputs, truth = _textured_object_clip("none", fine)
     assert outputs[0].detections == ()
-    for out in outputs[2:]:
-        (det,) = out.detections
+    for out in outputs[1:]:
         x, y, w, h = truth[out.frame_index]
-        errors = (det.box.x - x, det.box.y - y, det.box.x + det.box.w - x - w, det.box.y + det.box.h - y - h)
-        assert max(map(abs, errors)) <= B / 2, (out.frame_index, det.box, truth[out.frame_index])
+        if fine == "blocks":
+            assert len(out.detections) == 1
+        largest = max(out.detections, key=lambda d: d.area)
+        errors = (largest.box.x - x, largest.box.y - y, largest.box.x + largest.box.w - x - w,
+                  largest.box.y + largest.box.h - y - h)
+        assert max(map(abs, errors)) <= 5, (out.frame_index, largest.box, truth[out.frame_index])
+        for det in out.detections:
+            assert x - 5 <= det.box.x and det.box.x + det.box.w <= x + w + 5
+            assert y - 5 <= det.box.y and det.box.y + det.box.h <= y + h + 5
+
+
+def test_a_closed_curve_without_motion_is_dropped():
+    current = _texture((64, 96))
+    vectors = np.zeros((4, 6, 2), np.int32)
+    ring = np.zeros((4, 6), np.uint8)
+    ring[1:3, 1:4] = 255
+    padded = PaddedFrame.of(current, S, False)
+    for mode in ("dense", "blocks", "none"):
+        assert not fine_boundary(ring, ring > 0, vectors, padded, current, B, mode).any()
+    vectors[1:3, 1:4] = (2, 0)
+    assert fine_boundary(ring, ring > 0, vectors, padded, current, B, "none").sum() == 255 * 2 * 3 * B * B
+
+
+def _highway_f_measure(data_root, params: dict):
+    clip = read_cdnet(data_root / "cdnet_highway")
+    start, stop = clip.info.evaluated_frames or (469, 1700)
+    detector = registry.detectors.create("s1_block_motion", params)
+    detector.reset(clip.info)
+    confusion = PixelConfusion()
+    for i, frame in enumerate(clip.frames()):
+        out = detector.process(frame, i)
+        if start <= i < stop:
+            confusion.add(out.mask, clip.label_mask(i), clip.roi, where=f"{clip.info.source} frame {i}")
+    return confusion.metrics()
+
+
+@pytest.mark.slow
+@pytest.mark.data
+def test_cdnet_highway_pixel_f_measure_of_s1(data_root):
+    """Real video: S1 without verification segments the cars; the written rule keeps few, correct, blocks."""
+    results = {label: _highway_f_measure(data_root, params) for label, params in
+               [("as_written", {}), ("none", {"verification": "none"})]}
+    for label, m in results.items():
+        print(f"\nCDnet highway s1_block_motion verification={label}: F-measure {m.f_measure:.4f} "
+              f"precision {m.precision:.4f} recall {m.recall:.4f}")
+    assert results["none"].f_measure > 0.65 and results["none"].precision > 0.7
+    assert results["as_written"].precision > 0.6 and results["as_written"].recall < results["none"].recall / 5
