@@ -35,7 +35,7 @@ from omnibench.clips.synth.views import RayView
 from omnibench.errors import OmnibenchError
 
 #: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
-GENERATOR_VERSION = "synth-1.2"
+GENERATOR_VERSION = "synth-1.3"
 ANNOTATION_NAME = "clip.omnibench.json"
 
 

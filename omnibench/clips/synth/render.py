@@ -203,7 +203,7 @@ class FrameRenderer:
                     idx = idx[bg.kind[idx] == GROUND]
                     if idx.size == 0:
                         continue
-                    ground = np.zeros((idx.size, 3))
+                    ground = np.zeros((idx.size, 3), np.float32)
                     ground[:, 0], ground[:, 2] = bg.hit_xz[idx, 0], bg.hit_xz[idx, 1]
                     blocked = idx[tr.body.shape.blocks(pose, ground, light.sun_dir)]
                     if is_erp:

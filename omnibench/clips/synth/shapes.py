@@ -31,12 +31,14 @@ class Pose:
 
     def to_local(self, points: np.ndarray, directions: np.ndarray) -> tuple[Rays, Rays]:
         """World points and directions in the actor frame, as ``(f, y, r)`` component arrays."""
-        fwd, right = self.axes()
-        p = np.asarray(points, np.float64) - np.array((self.x, 0.0, self.z))
+        s, c = float(np.sin(self.heading)), float(np.cos(self.heading))  # forward (s, 0, c), right (c, 0, -s)
+        p = np.asarray(points) - np.array((self.x, 0.0, self.z), np.asarray(points).dtype)
         px, py, pz = (p[..., 0], p[..., 1], p[..., 2])
         dx, dy, dz = directions[:, 0], directions[:, 1], directions[:, 2]
-        o = (px * fwd[0] + pz * fwd[2], py, px * right[0] + pz * right[2])
-        d = (dx * fwd[0] + dz * fwd[2], dy, dx * right[0] + dz * right[2])
+        o = (px * s + pz * c, py, px * c - pz * s)
+        if p.ndim == 1:  # one origin: plain floats keep the per-ray arithmetic in the rays' dtype
+            o = tuple(float(v) for v in o)
+        d = (dx * s + dz * c, dy, dx * c - dz * s)
         return o, d
 
     def to_world_normals(self, nf: np.ndarray, ny: np.ndarray, nr: np.ndarray) -> np.ndarray:
@@ -219,8 +221,9 @@ class ActorShape:
                 sub_t, sub_n, sub_a = self.trace(pose, origin, directions[hit], _bounded=True)
                 full_t[hit], full_n[hit], full_a[hit] = sub_t, sub_n, sub_a
             return full_t, full_n, full_a
-        t_best = np.full(n, np.inf)
-        nf, ny, nr = np.zeros(n), np.zeros(n), np.zeros(n)
+        dt = directions.dtype
+        t_best = np.full(n, np.inf, dt)
+        nf, ny, nr = np.zeros(n, dt), np.zeros(n, dt), np.zeros(n, dt)
         albedo = np.zeros((n, 3), np.float32)
         for solid in self.solids:
             t, sf, sy, sr = solid.intersect(o, d)
@@ -235,7 +238,7 @@ class ActorShape:
 
     def blocks(self, pose: Pose, origins: np.ndarray, direction: np.ndarray, _bounded: bool = False) -> np.ndarray:
         """True for each ray ``origins[i] + t·direction`` (``t > 0``) that hits a solid (shadow rays)."""
-        o, d = pose.to_local(origins, np.broadcast_to(direction, origins.shape))
+        o, d = pose.to_local(origins, np.broadcast_to(np.asarray(direction, origins.dtype), origins.shape))
         blocked = np.zeros(len(origins), bool)
         hit = None if _bounded else self._bounds_hit(o, d)
         if hit is not None:

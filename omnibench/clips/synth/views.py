@@ -39,7 +39,7 @@ class RayView:
     def __init__(self, dirs: np.ndarray, valid: np.ndarray, shape: tuple[int, int],
                  index_size: tuple[int, int]) -> None:
         self.shape = shape
-        self.dirs = np.ascontiguousarray(dirs, np.float64)
+        self.dirs = np.ascontiguousarray(dirs, np.float32)  # float32: half the memory traffic of ray math
         self.valid = valid
         self.index_size = index_size
         self.n_cols = -(-index_size[0] // CELL_PX)
@@ -104,26 +104,25 @@ class RayView:
             c1 = int(np.floor((u_hi + 0.5) / CELL_PX)) + 1
             if c1 - c0 + 1 >= self.n_cols:
                 c0, c1 = 0, self.n_cols - 1
-        spans = []
-        for r in range(r0, r1 + 1):
-            base = r * self.n_cols
-            for a, b in _column_runs(c0, c1, self.n_cols):
-                lo, hi = self.offsets[base + a], self.offsets[base + b + 1]
-                if hi > lo:
-                    spans.append(slice(lo, hi))
-        if not spans:
+        base = np.arange(r0, r1 + 1) * self.n_cols
+        starts = np.concatenate([self.offsets[base + a] for a, _ in _column_runs(c0, c1, self.n_cols)])
+        ends = np.concatenate([self.offsets[base + b + 1] for _, b in _column_runs(c0, c1, self.n_cols)])
+        lengths = ends - starts
+        total = int(lengths.sum())
+        if total == 0:
             return np.empty(0, np.int64)
-        v = np.concatenate([self.sorted_v[sp] for sp in spans])
+        # positions in the cell-sorted arrays of every pixel of every (row, column-run) span
+        pos = np.arange(total) + np.repeat(starts - (np.cumsum(lengths) - lengths), lengths)
+        v = self.sorted_v[pos]
         v_lo, v_hi = rows_of.min(), rows_of.max()
         margin_v = 2.0 + 0.08 * (v_hi - v_lo)
         keep = (v >= v_lo - margin_v) & (v <= v_hi + margin_v)
         if not around_foot and c1 - c0 + 1 < self.n_cols:
-            u = np.concatenate([self.sorted_u[sp] for sp in spans])
+            u = self.sorted_u[pos]
             margin_u = 2.0 + 0.08 * (u_hi - u_lo)
             rel_u = (u - (u_lo - margin_u)) % w
             keep &= rel_u <= (u_hi - u_lo) + 2 * margin_u
-        pixels = np.concatenate([self.sorted_pixels[sp] for sp in spans])
-        return pixels[keep]
+        return self.sorted_pixels[pos[keep]]
 
 
 def _column_runs(c0: int, c1: int, n: int) -> list[tuple[int, int]]:
@@ -149,7 +148,7 @@ def rotate(dirs: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     Written out instead of a BLAS matrix product, which is slow on a machine whose cores
     are shared (BLAS thread start-up and contention dominate a 3×3 product).
     """
-    r = np.asarray(rotation, np.float64)
+    r = np.asarray(rotation, dirs.dtype)
     x, y, z = dirs[:, 0:1], dirs[:, 1:2], dirs[:, 2:3]
     return x * r[:, 0] + y * r[:, 1] + z * r[:, 2]
 
