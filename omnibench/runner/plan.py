@@ -24,6 +24,10 @@ from omnibench._version import __version__
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
 
+#: Layout of a job's output folder; part of every job identity, so a cache written by an
+#: older layout is never mistaken for a finished job.
+JOB_FORMAT = 2
+
 
 def digest(obj: Any) -> str:
     """SHA-256 (hex) of the canonical JSON of ``obj``."""
@@ -231,12 +235,13 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
             for ci, (start, stop, warm) in enumerate(chunks):
                 ident = {"clip": clip.key, "frames": clip.frames, "detector": det.identity(),
                          "trackers": [t.identity() for t in trackers], "chunk": [start, stop, warm],
-                         "version": __version__}
+                         "version": __version__, "format": JOB_FORMAT}
                 job = DetectJob(digest(ident)[:20], clip, det, trackers, start, stop, warm, ci, len(chunks))
                 plan.detect_jobs.append(job)
                 ids.append(job.job_id)
             eval_ident = {"detect": ids, "evaluation": cfg.evaluation.model_dump(mode="json"),
-                          "labels": [det.label, [t.label for t in trackers]], "version": __version__}
+                          "labels": [det.label, [t.label for t in trackers]], "version": __version__,
+                          "format": JOB_FORMAT}
             plan.eval_jobs.append(EvalJob(digest(eval_ident)[:20], clip, det, trackers, tuple(ids)))
     return plan
 
