@@ -20,6 +20,8 @@ from typing import Literal
 import cv2
 import numpy as np
 
+from omnibench.errors import OmnibenchError
+
 #: Verification rules of Alg. 1 step 3 (spec §6.1 step 2).
 Verification = Literal["as_written", "symmetric", "none"]
 
@@ -106,7 +108,7 @@ def verified_boundary_blocks(possible: np.ndarray, rule: Verification = "as_writ
         ``bool`` ``(rows, cols)``.
     """
     if rule not in ("as_written", "symmetric", "none"):
-        raise ValueError(f"unknown verification rule {rule!r}")
+        raise OmnibenchError("verification", f"unknown rule {rule!r} (as_written, symmetric or none)")
     if rule == "none":
         return possible.copy()
     last = 3 if rule == "symmetric" else 2

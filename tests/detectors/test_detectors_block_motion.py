@@ -129,6 +129,11 @@ def test_written_rule_is_asymmetric_and_symmetric_variant_is_not():
     assert not verified_boundary_blocks(mirrored, "as_written").any()   # one clear point on its left only
 
 
+def test_unknown_verification_rule_is_an_error():
+    with pytest.raises(OmnibenchError):
+        verified_boundary_blocks(np.zeros((3, 9), bool), "majority")
+
+
 def test_edges_are_tested_only_where_the_critical_points_exist_or_wrap():
     field = _row_field([3, 0, 0, 0, 0, 0, 0, 0])
     assert not possible_boundary_blocks(field, 1.0)[2, 0]              # no left neighbour
@@ -244,3 +249,18 @@ def test_cdnet_highway_pixel_f_measure_of_s1(data_root):
               f"precision {m.precision:.4f} recall {m.recall:.4f}")
     assert results["none"].f_measure > 0.65 and results["none"].precision > 0.7
     assert results["as_written"].precision > 0.6 and results["as_written"].recall < results["none"].recall / 5
+
+
+@pytest.mark.parametrize("projection", ["equirect", "perspective"])
+def test_frames_that_are_not_whole_blocks_give_full_size_masks(projection):
+    """338 x 170: the last 2 columns and 10 rows are outside every block; the ERP grid does not wrap."""
+    previous = cv2.cvtColor(_texture((170, 338)), cv2.COLOR_GRAY2BGR)
+    current = previous.copy()
+    current[40:104, 150:246] = np.roll(previous[40:104, 150:246], 3, axis=1)
+    info = ClipInfo(clip_id="odd", fps=10.0, frame_size=(338, 170), num_frames=2, projection=projection)
+    detector = registry.detectors.create("s1_block_motion", {"verification": "none"})
+    detector.reset(info)
+    outputs = [detector.process(frame, i) for i, frame in enumerate([previous, current])]
+    assert all(o.mask.shape == (170, 338) for o in outputs)
+    assert outputs[0].detections == () and len(outputs[1].detections) >= 1
+    assert not outputs[1].mask[:, 320:].any() and not outputs[1].mask[160:].any()
