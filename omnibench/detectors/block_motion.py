@@ -52,11 +52,8 @@ class PaddedFrame:
     @classmethod
     def of(cls, gray: np.ndarray, margin: int, periodic: bool) -> PaddedFrame:
         """Pad ``gray``: wrapped in x when ``periodic`` (ERP seam), replicated otherwise."""
-        padded = np.pad(gray, ((margin, margin), (0, 0)), mode="edge")
-        if periodic:
-            padded = np.concatenate([padded[:, -margin:], padded, padded[:, :margin]], axis=1) if margin else padded
-        else:
-            padded = np.pad(padded, ((0, 0), (margin, margin)), mode="edge")
+        rows = np.pad(gray, ((margin, margin), (0, 0)), mode="edge")
+        padded = np.pad(rows, ((0, 0), (margin, margin)), mode="wrap" if periodic else "edge")
         return cls(np.ascontiguousarray(padded), margin)
 
     def shifted(self, dx: int, dy: int, shape: tuple[int, int]) -> np.ndarray:

@@ -95,9 +95,8 @@ def fine_boundary(regions: np.ndarray, possible: np.ndarray, vectors: np.ndarray
         ``uint8`` ``H x W`` mask in ``{0, 255}``.
     """
     shape = current.shape
-    mask = np.zeros(shape, np.uint8)
     if not regions.any():
-        return mask
+        return np.zeros(shape, np.uint8)
     shift = seam_column(regions > 0) if periodic else 0      # label an object across the seam as one
     count, labels = cv2.connectedComponents(np.roll(regions, -shift, axis=1), connectivity=8)
     labels = np.roll(labels, shift, axis=1)

@@ -264,3 +264,32 @@ def test_frames_that_are_not_whole_blocks_give_full_size_masks(projection):
     assert all(o.mask.shape == (170, 338) for o in outputs)
     assert outputs[0].detections == () and len(outputs[1].detections) >= 1
     assert not outputs[1].mask[:, 320:].any() and not outputs[1].mask[160:].any()
+
+
+@pytest.mark.parametrize("verification", ["as_written", "symmetric"])
+def test_the_written_rules_find_a_one_block_wide_bar(verification):
+    """A textured 16 x 80 bar in one block column, moving 2 px/frame along itself.
+
+    Along the rows its column is a one-block strip (runs of three possible blocks), so
+    both written rules verify it and the closed curve is the bar's own blocks. Edges
+    within 5 px (speed 2 + half the residual window 2 + 1), x exactly.
+    """
+    rng = np.random.default_rng(4)
+    width, height = 320, 160
+    background = cv2.resize(rng.integers(0, 256, (height // 4, width // 4), dtype=np.uint8), (width, height),
+                            interpolation=cv2.INTER_CUBIC)
+    bar = rng.integers(0, 256, (80, 16), dtype=np.uint8)
+    info = ClipInfo(clip_id="bar", fps=10.0, frame_size=(width, height), num_frames=10, projection="perspective")
+    detector = registry.detectors.create("s1_block_motion", {"verification": verification})
+    detector.reset(info)
+    for t in range(10):
+        frame = background.copy()
+        frame[30 + 2 * t:110 + 2 * t, 160:176] = bar
+        frame = np.clip(frame + rng.normal(0, 2, frame.shape), 0, 255).astype(np.uint8)
+        out = detector.process(cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR), t)
+        if t == 0:
+            assert out.detections == ()
+            continue
+        (det,) = out.detections
+        assert (det.box.x, det.box.w) == (160, 16)
+        assert abs(det.box.y - (30 + 2 * t)) <= 5 and abs(det.box.y + det.box.h - (110 + 2 * t)) <= 5
