@@ -17,6 +17,7 @@ from typing import Annotated
 import click
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from omnibench._version import __version__
@@ -95,12 +96,13 @@ def list_components(
         return
     reg = {"detectors": registry.detectors, "trackers": registry.trackers, "metrics": registry.metrics}[kind]
     for info in reg.infos():
-        console.print(f"[bold]{info.name}[/bold]  {info.display_name if info.display_name != info.name else ''}")
-        console.print(f"  {info.summary}")
+        shown = info.display_name if info.display_name != info.name else ""
+        console.print(f"[bold]{escape(info.name)}[/bold]  {escape(shown)}")
+        console.print(f"  {escape(info.summary)}")
         if info.params:
             table = Table("parameter", "type", "default", "description", show_edge=False, pad_edge=False)
             for p in info.params:
-                table.add_row(p.name, p.type_repr, repr(p.default), p.doc)
+                table.add_row(escape(p.name), escape(p.type_repr), escape(repr(p.default)), escape(p.doc))
             console.print(table)
         console.print()
 
