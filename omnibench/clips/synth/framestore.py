@@ -2,8 +2,11 @@
 
 Frames go one at a time to a background writer thread through a short bounded queue, so
 a clip is never held in memory and encoding overlaps rendering. The default store is
-lossless and deterministic: FFV1 in Matroska (``frames.mkv``) when this OpenCV build can
-write it, else a folder of PNG files (``frames/000000.png``). ``lossy=True`` writes MPEG-4
+lossless and deterministic: raw frames in one ``.npy`` array (``frames.npy``, shape
+``(N, H, W, 3)``), appended frame by frame and read back by
+:class:`omnibench.clips.sources.ArraySource` in well under a millisecond per frame
+(decoding a lossless FFV1 video of the same noisy frames took ~100 ms per 1280x640 frame,
+more than any detector, so it would have dominated every run). ``lossy=True`` writes MPEG-4
 Part 2 (``frames.mp4``, OpenCV's ``mp4v``) instead, so that detectors see compression
 artefacts. Label images are PNG files ``labels/000000.png`` (frame 0).
 """
@@ -22,6 +25,32 @@ from omnibench.errors import OmnibenchError
 
 _QUEUE_DEPTH = 4
 _STOP = None
+_NPY_HEADER_BYTES = 128  # fixed, so the final frame count can be written over the placeholder
+
+
+def _npy_header(count: int, size: tuple[int, int]) -> bytes:
+    """A version-1.0 ``.npy`` header for ``count`` BGR ``uint8`` frames of ``size``, padded to a fixed length."""
+    text = f"{{'descr': '|u1', 'fortran_order': False, 'shape': ({count}, {size[1]}, {size[0]}, 3), }}"
+    body = text.ljust(_NPY_HEADER_BYTES - 10 - 1) + "\n"
+    return b"\x93NUMPY\x01\x00" + len(body).to_bytes(2, "little") + body.encode("latin1")
+
+
+class _ArrayWriter:
+    """Appends frames to a ``.npy`` file; the header's frame count is fixed up on release."""
+
+    def __init__(self, path: Path, size: tuple[int, int]) -> None:
+        self.path, self.size, self.count = path, size, 0
+        self._fh = open(path, "wb")
+        self._fh.write(_npy_header(0, size))
+
+    def write(self, frame: np.ndarray) -> None:
+        self._fh.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+        self.count += 1
+
+    def release(self) -> None:
+        self._fh.seek(0)
+        self._fh.write(_npy_header(self.count, self.size))
+        self._fh.close()
 
 
 def _open_video(path: Path, fourcc: str, fps: float, size: tuple[int, int]) -> cv2.VideoWriter | None:
@@ -53,22 +82,17 @@ class FrameStore:
         self.size = size
         self.labels_dir = self.out_dir / "labels"
         self.labels_dir.mkdir(parents=True, exist_ok=True)
-        for stale in (*self.labels_dir.glob("*.png"), *(self.out_dir / "frames").glob("*.png")):
-            stale.unlink()  # a previous, longer clip in the same folder must not leave frames behind
-        self._video: cv2.VideoWriter | None = None
-        self._folder: Path | None = None
+        for stale in (*self.labels_dir.glob("*.png"), self.out_dir / "frames.npy", self.out_dir / "frames.mp4"):
+            stale.unlink(missing_ok=True)  # a previous, longer clip in the same folder must not leave frames behind
+        self._video: cv2.VideoWriter | _ArrayWriter | None = None
         if lossy:
             self._video = _open_video(self.out_dir / "frames.mp4", "mp4v", fps, size)
             self.frames_name = "frames.mp4"
-        else:
-            self._video = _open_video(self.out_dir / "frames.mkv", "FFV1", fps, size)
-            self.frames_name = "frames.mkv"
-        if self._video is None:
-            if lossy:
+            if self._video is None:
                 raise OmnibenchError(str(self.out_dir / "frames.mp4"), "this OpenCV build cannot write mp4v video")
-            self._folder = self.out_dir / "frames"
-            self._folder.mkdir(parents=True, exist_ok=True)
-            self.frames_name = "frames"
+        else:
+            self._video = _ArrayWriter(self.out_dir / "frames.npy", size)
+            self.frames_name = "frames.npy"
         self._queue: queue.Queue = queue.Queue(maxsize=_QUEUE_DEPTH)
         self._error: BaseException | None = None
         self._count = 0
@@ -94,10 +118,7 @@ class FrameStore:
                 continue
             index, frame, labels = item
             try:
-                if self._video is not None:
-                    self._video.write(frame)
-                else:
-                    self._imwrite(self._folder / f"{index:06d}.png", frame)
+                self._video.write(frame)
                 if labels is not None:
                     self._imwrite(self.labels_dir / f"{index:06d}.png", labels)
             except BaseException as exc:  # surfaced by write()/close() in the caller's thread

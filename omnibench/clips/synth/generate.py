@@ -2,8 +2,8 @@
 
 ``generate_clip(scene, out_dir, seed)`` writes into ``out_dir``:
 
-* ``frames.mkv`` (FFV1, lossless; ``frames/`` PNGs when FFV1 is unavailable; ``frames.mp4``
-  when the scene asks for lossy encoding): raw dual-fisheye frames as a THETA delivers them;
+* ``frames.npy`` (raw, lossless; ``frames.mp4`` when the scene asks for lossy encoding):
+  dual-fisheye frames as a THETA delivers them;
 * ``labels/000000.png`` ...: CDnet-coded label images in the ERP reference frame;
 * ``clip.roi.png``: the region of interest (ERP reference frame);
 * ``clip.omnibench.json``: the native annotation file (:mod:`omnibench.clips.formats.native`).
@@ -35,7 +35,7 @@ from omnibench.clips.synth.views import RayView
 from omnibench.errors import OmnibenchError
 
 #: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
-GENERATOR_VERSION = "synth-1.3"
+GENERATOR_VERSION = "synth-1.4"
 ANNOTATION_NAME = "clip.omnibench.json"
 
 
