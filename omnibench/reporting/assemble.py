@@ -30,8 +30,8 @@ RECON_NOTES = (
     "The [P] columns and grey dotted lines are the values the paper reports for its own recordings "
     "(Sec. V); they are references, never measurements of this run.",
     "Detection rate by distance: bins and the rate definition are reconstructions (spec 7.1, register items 11-12, RECON).",
-    "False-positive rate = FP/(TP+FP): the paper gives no denominator (register item 13, RECON); its interval here is a "
-    "Wilson score interval that treats detections as independent (approximate).",
+    "False-positive rate = FP/(TP+FP): the paper gives no denominator (register item 13, RECON); its 95 % interval is a "
+    "bootstrap over frames (detections of one frame are correlated).",
     "Tracking numbers (mean |p_pred - p_det|, matching error rate) follow the reconstructed definitions of spec 7.1 "
     "(register item 14, RECON).",
 )

@@ -4,7 +4,7 @@ Every run is read from its stored ``metrics.json`` (nothing is recomputed). The 
 run is the baseline: for every other run and every metric the table gives the value,
 the delta to the baseline, and whether the run's value lies outside the baseline's
 confidence interval (detection rates: the evaluation's bootstrap interval; FP rate:
-the Wilson interval of :mod:`omnibench.reporting.tidy`). Metrics without an interval are
+the FP-rate interval of :func:`omnibench.reporting.tidy.fp_interval`). Metrics without an interval are
 marked changed or unchanged only. Timing is listed apart and never flagged: it depends
 on the machine and its load, not on the method.
 """
@@ -123,9 +123,7 @@ def _metric_values(ev: RunEvaluation) -> pd.DataFrame:
                      values.get("low", math.nan), values.get("high", math.nan)))
     wanted = {pair: i for i, pair in enumerate(COMPARED_METRICS)}
     rest = df[[(s, m) in wanted for s, m in zip(df["section"], df["metric"], strict=True)]]
-    fp_ci = {m.label: tidy.wilson_interval(m.false_positives.fp, m.false_positives.fp + m.false_positives.tp,
-                                           tidy.WILSON_CONFIDENCE)
-             for m in ev.methods.values() if m.false_positives is not None}
+    fp_ci = {m.label: tidy.fp_interval(m.false_positives) for m in ev.methods.values() if m.false_positives is not None}
     for r in rest.itertuples(index=False):
         lo, hi = fp_ci.get(r.method, (math.nan, math.nan)) if (r.section, r.metric) == ("false_positives", "fp_rate") \
             else (math.nan, math.nan)

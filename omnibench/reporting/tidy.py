@@ -2,9 +2,9 @@
 
 Nothing is recomputed from detections here: every number is read from
 :class:`omnibench.evaluation.results.RunEvaluation`; the only derived values are
-pooled rates over several distance bins (``sum(hits) / sum(total)``) and the Wilson
-interval of the FP rate, which ``metrics.json`` does not carry (approximate: it treats
-detections as independent; labelled so wherever it is shown).
+pooled rates over several distance bins (``sum(hits) / sum(total)``), and, for
+``metrics.json`` files written before the FP-rate bootstrap interval existed, a Wilson
+interval of the FP rate (approximate: it treats detections as independent).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from omnibench.reporting.figures.timing import TIMING_COLUMNS
 _BIN = re.compile(r"^(?P<lo>\d+(?:\.\d+)?)-(?P<hi>\d+(?:\.\d+)?)$")
 #: Name of the per-frame total in the timing summaries (not a stage).
 TOTAL_STAGE = "total"
-#: Confidence level of the Wilson interval of the FP rate.
+#: Confidence level of the Wilson fallback interval of the FP rate.
 WILSON_CONFIDENCE = 0.95
 
 
@@ -83,16 +83,24 @@ def pooled_rate_within(method: MethodEvaluation, max_m: float, cls: str = "all",
 
 
 def false_positive_frame(ev: RunEvaluation) -> pd.DataFrame:
-    """FP rate per detector with a Wilson interval (columns :data:`FP_COLUMNS`); detectors without FP data are left out."""
+    """FP rate per detector with its interval (columns :data:`FP_COLUMNS`); detectors without FP data are left out."""
     rows = []
     for m in detector_methods(ev):
         fp = m.false_positives
         if fp is None:
             continue
-        lo, hi = wilson_interval(fp.fp, fp.tp + fp.fp, WILSON_CONFIDENCE)
+        lo, hi = fp_interval(fp)
         rows.append({"method": m.label, "fp_rate": fp.fp_rate, "ci_lo": lo, "ci_hi": hi, "fp": fp.fp, "tp": fp.tp,
                      "fp_per_frame": fp.fp_per_frame})
     return pd.DataFrame(rows, columns=list(FP_COLUMNS))
+
+
+def fp_interval(fp) -> tuple[float, float]:
+    """The FP rate's 95 % interval: evaluation's bootstrap over frames, or a Wilson interval for older files."""
+    lo, hi = getattr(fp, "fp_rate_low", math.nan), getattr(fp, "fp_rate_high", math.nan)
+    if math.isfinite(lo) and math.isfinite(hi):
+        return lo, hi
+    return wilson_interval(fp.fp, fp.fp + fp.tp, WILSON_CONFIDENCE)
 
 
 def wilson_interval(hits: int, total: int, confidence: float) -> tuple[float, float]:
