@@ -84,11 +84,12 @@ class RunProgress:
         if task is not None:
             self._progress.update(task, completed=done, rate=f"{rate:5.1f} fr/s")
 
-    def job_finished(self, key: Any, ok: bool, note: str = "") -> None:
-        """A job ended (``ok`` False for a failure)."""
+    def job_finished(self, key: Any, ok: bool, note: str = "", seconds: float | None = None) -> None:
+        """A job ended (``ok`` False for a failure); ``seconds`` is the job's own run time when known
+        (otherwise the time since it was queued)."""
         task, title, frames, t0 = self._tasks.pop(key, (None, str(key), 0, time.perf_counter()))
         self._done += 1
-        seconds = time.perf_counter() - t0
+        seconds = time.perf_counter() - t0 if seconds is None else seconds
         if self._progress is not None:
             if task is not None:
                 self._progress.remove_task(task)

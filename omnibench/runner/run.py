@@ -149,11 +149,11 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
     for ref in todo:
         progress.job_started(ref.clip_id, f"generate {ref.clip_id}", 0)
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
-    for key, _, error in pool.results(lambda: _drain(queue, progress)):
+    for key, done, error in pool.results(lambda: _drain(queue, progress)):
         if error is not None:
             progress.job_finished(key, False, _describe(error))
             raise error if isinstance(error, OmnibenchError) else OmnibenchError(f"clip {key}", _describe(error))
-        progress.job_finished(key, True)
+        progress.job_finished(key, True, seconds=done.seconds)
         outcome.computed += 1
     return [replace(r, path=str(clips_cache / r.key / "clip.omnibench.json")) if r.kind == "synthetic" else r for r in refs]
 
@@ -191,7 +191,7 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
         progress.job_started(job.job_id, job.title, frames)
         pool.submit(job.job_id, work.detect, job, str(jobs_cache / job.job_id), queue)
     failed: set[str] = set()
-    for key, _, error in pool.results(lambda: _drain(queue, progress)):
+    for key, done, error in pool.results(lambda: _drain(queue, progress)):
         job = by_id[key]
         if error is not None:
             failed.add(key)
@@ -200,7 +200,7 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
             continue
         _link_into_run(jobs_cache / key, run_dir / "jobs" / key)
         outcome.computed += 1
-        progress.job_finished(key, True)
+        progress.job_finished(key, True, seconds=done.seconds)
     return failed
 
 
@@ -224,7 +224,7 @@ def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, job
         progress.job_started(job.job_id, job.title, 0)
         detect_dirs = [str(run_dir / "jobs" / d) for d in job.detect_jobs]
         pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings)
-    for key, _, error in pool.results():
+    for key, done, error in pool.results():
         job = by_id[key]
         if error is not None:
             outcome.failures.append(Failure(key, job.clip.clip_id, f"evaluation of {job.detector.label}", _describe(error)))
@@ -232,7 +232,7 @@ def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, job
             continue
         _link_into_run(jobs_cache / key, run_dir / "jobs" / key)
         outcome.computed += 1
-        progress.job_finished(key, True)
+        progress.job_finished(key, True, seconds=done.seconds)
 
 
 def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome) -> Any:

@@ -59,15 +59,15 @@ def frame_count(ref: ClipRef) -> int:
     return min(n, ref.frames) if ref.frames else n
 
 
-def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> str:
+def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
     """Generate a synthetic clip into the cache (once; content-addressed by ``ref.key``)."""
     from omnibench.clips.synth.generate import generate_clip
     from omnibench.clips.synth.presets import scene_for
 
+    t0 = time.perf_counter()
     final = Path(clips_cache) / ref.key
-    done = final / "clip.omnibench.json"
-    if done.is_file():
-        return str(done)
+    if (final / "clip.omnibench.json").is_file():
+        return JobDone(ref.clip_id, "generate", 0, 0.0)
     req = ref.synthetic or {}
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{ref.key[:12]}.", dir=final.parent))
@@ -79,7 +79,7 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> str:
         _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return str(done)
+    return JobDone(ref.clip_id, "generate", 0, time.perf_counter() - t0)
 
 
 def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
