@@ -23,7 +23,7 @@ import pandas as pd
 
 from omnibench.clips.model import Clip
 from omnibench.config import EvaluationSettings
-from omnibench.evaluation.detection import IGNORED, TP, match_detections
+from omnibench.evaluation.detection import DUPLICATE, IGNORED, TP, match_detections
 from omnibench.evaluation.detection_rate import assign_bins
 from omnibench.evaluation.families import family
 from omnibench.evaluation.ground_truth import geometry_at, ground_truth_table, scored_frames
@@ -59,6 +59,9 @@ class JobEvaluation:
         Per (object, class, bin) instance and detection counts (bootstrap units).
     tp, fp, ignored : int
         Detection outcomes.
+    duplicates : int
+        Detections left over by the one-to-one assignment on an object that is there
+        (fragments, second detections); not false positives of [P]'s rate.
     instances, matches : int
         Non-ignored ground-truth instances of reported classes and those matched.
     centre_error_sum_px, iou_sum : float
@@ -97,6 +100,7 @@ class JobEvaluation:
     timing: dict[str, np.ndarray]
     matches_frame: pd.DataFrame
     notes: list[str] = field(default_factory=list)
+    duplicates: int = 0
 
     @property
     def method_label(self) -> str:
@@ -180,6 +184,7 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
         image_size=(int(image_size[0]), int(image_size[1])), periodic=periodic, exhaustive=info.exhaustive,
         has_track_ids=info.has_track_ids, fps=float(info.fps), frames=frames, object_counts=counts,
         tp=int((status == TP).sum()), fp=int((status == "fp").sum()), ignored=int((status == IGNORED).sum()),
+        duplicates=int((status == DUPLICATE).sum()),
         instances=localisation.instances, matches=localisation.matches,
         centre_error_sum_px=localisation.centre_error_sum_px, iou_sum=localisation.iou_sum,
         pixel=pixel, tracking=tracking, timing=family("timing", settings).samples(timings),

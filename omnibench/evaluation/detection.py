@@ -9,6 +9,14 @@ object) applies to the detection rate only: a member of a walking group counts a
 detected when another member of its group is matched in that frame, or when a detection
 left unmatched matches the union box of the group. It never changes true/false
 positives (and never the MOT metrics).
+
+A detection left over by the one-to-one assignment that still satisfies the matching rule
+with a (non-ignored) ground-truth object of its frame is a *duplicate*: a fragment or a
+second detection of an object that is there (a car split into two blobs by a window, a
+pedestrian and its attached shadow). [P] counts false positives as detections of no
+moving object (Table 1); duplicates are therefore kept apart from false positives and
+reported on their own, and the strict one-to-one rate counts them as false (RECON,
+register item 13).
 """
 
 from __future__ import annotations
@@ -19,7 +27,7 @@ import pandas as pd
 from omnibench.evaluation.matching import FramePairs, MatchRule, box_iou, frame_pair_scores, match_frame
 
 #: Status of a detection row in the match table.
-TP, FP, IGNORED = "tp", "fp", "ignored"
+TP, FP, IGNORED, DUPLICATE = "tp", "fp", "ignored", "duplicate"
 
 
 def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule, width: float | None,
@@ -47,7 +55,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
         unmatched) and ``group_detected``.
     det_matches : DataFrame
         Scored detections plus ``gt`` (matched index within the frame or -1), ``object``
-        (matched object key or -1) and ``status`` (``tp``, ``fp`` or ``ignored``).
+        (matched object key or -1) and ``status`` (``tp``, ``fp``, ``duplicate`` or ``ignored``).
     """
     det = detections[(detections["frame"] >= frames[0]) & (detections["frame"] < frames[1])]
     det = det.sort_values(["frame", "det"], kind="stable").reset_index(drop=True)
@@ -89,6 +97,10 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
             free = np.flatnonzero(d_status[ds] == FP)
             g_group_hit[gs] = _group_detected(groups, g_det[gs] >= 0, g_boxes[gs], d_boxes[ds][free],
                                               d_points[ds][free], rule, width)
+        left = np.flatnonzero(d_status[ds] == FP)
+        if len(left):
+            on_object = scores.valid[~g_ignore[gs]][:, left].any(axis=0)
+            d_status[left[on_object] + ds.start] = DUPLICATE
     matched = np.flatnonzero(g_row >= 0)
     g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width)
     gt_matches = gt.assign(det=g_det, distance_px=g_px, iou=g_iou, group_detected=g_group_hit | (g_det >= 0))

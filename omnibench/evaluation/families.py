@@ -29,7 +29,7 @@ from omnibench.evaluation import clear as clear_mod
 from omnibench.evaluation import hota as hota_mod
 from omnibench.evaluation import timing as timing_mod
 from omnibench.evaluation.bootstrap import cell_rng, ratio_interval
-from omnibench.evaluation.detection import FP, TP
+from omnibench.evaluation.detection import DUPLICATE, FP, TP
 from omnibench.evaluation.detection_rate import DetectionRateCell, detection_rates, object_counts
 from omnibench.evaluation.matching import PairScores
 from omnibench.evaluation.notes import NOT_EXHAUSTIVE
@@ -130,7 +130,9 @@ class DetectionRate:
 class FalsePositives:
     """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (spec §7.1).
 
-    [P] Table 1's "false positive rate" with the RECON denominator ``TP + FP``. Only
+    [P] Table 1's "false positive rate" with the RECON denominator ``TP + FP``, where a
+    true positive is any detection on an annotated object (duplicates of a matched object
+    included; the strict one-to-one rate is reported beside it as ``fp_rate_one_to_one``). Only
     exhaustively annotated clips count (elsewhere an unmatched detection may be an
     unlabelled mover). The interval is a percentile bootstrap that resamples the scored
     *frames* of those clips, each carrying its FP and TP + FP counts, because the
@@ -157,14 +159,14 @@ class FalsePositives:
 
     @staticmethod
     def frame_counts(job: JobEvaluation) -> tuple[np.ndarray, np.ndarray]:
-        """Per scored frame of ``job``: its true-positive and false-positive detections (from the match table)."""
+        """Per scored frame of ``job``: its detections on an object (matched or duplicate) and its false positives."""
         first, stop = job.frames
         n = max(0, stop - first)
         table = job.match_table()
         dets = table[table["kind"] == "det"]
         frame = dets["frame"].to_numpy(np.int64) - first
         status = dets["status"].to_numpy(str)
-        tp = np.bincount(frame[status == TP], minlength=n)[:n]
+        tp = np.bincount(frame[(status == TP) | (status == DUPLICATE)], minlength=n)[:n]
         fp = np.bincount(frame[status == FP], minlength=n)[:n]
         return tp.astype(np.int64), fp.astype(np.int64)
 
@@ -181,13 +183,14 @@ class FalsePositives:
                                    confidence=self.confidence, rng=cell_rng(self.seed, self.CELL))
         tp = sum(j.tp for j in exhaustive)
         fp = sum(j.fp for j in exhaustive)
+        dup = sum(getattr(j, "duplicates", 0) for j in exhaustive)
         frames = sum(j.scored_frame_count for j in exhaustive)
         minutes = sum(j.scored_frame_count / j.fps / 60.0 for j in exhaustive if j.fps > 0)
         return FalsePositiveSummary(
             tp=tp, fp=fp, ignored=sum(j.ignored for j in exhaustive), frames=frames, minutes=minutes,
-            fp_rate=_ratio(fp, tp + fp), fp_per_frame=_ratio(fp, frames), fp_per_minute=_ratio(fp, minutes),
+            fp_rate=_ratio(fp, tp + dup + fp), fp_per_frame=_ratio(fp, frames), fp_per_minute=_ratio(fp, minutes),
             skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NOT_EXHAUSTIVE}" if skipped else "",
-            fp_rate_low=low, fp_rate_high=high)
+            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=_ratio(fp + dup, tp + dup + fp))
 
 
 class LocalisationCounts(NamedTuple):

@@ -33,16 +33,21 @@ SCHEMA = "omnibench.metrics/1"
 class FalsePositiveSummary:
     """False positives of the exhaustively annotated clips ([P] Table 1, RECON ``FP / (TP + FP)``).
 
+    A detection is a true positive when it lies on an annotated object (matched one-to-one,
+    or a *duplicate*: a fragment or second detection of an object already matched) and a
+    false positive when it lies on none (RECON, register item 13; see
+    :mod:`omnibench.evaluation.detection`).
+
     Parameters
     ----------
     tp, fp, ignored : int
-        True-positive, false-positive and removed (ignored-object) detections.
+        One-to-one matched, false-positive and removed (ignored-object) detections.
     frames : int
         Scored frames.
     minutes : float
         Scored duration.
     fp_rate : float
-        ``FP / (TP + FP)`` (NaN when skipped).
+        ``FP / (TP + duplicates + FP)``: detections on no object over all detections (NaN when skipped).
     fp_per_frame, fp_per_minute : float
         ``FP / frames`` and ``FP / minutes``.
     skipped_clips : list of str
@@ -53,6 +58,10 @@ class FalsePositiveSummary:
         Percentile bootstrap interval of ``fp_rate`` resampling scored frames (the
         detections of one frame are correlated), at the settings' ``confidence``;
         NaN without resamples or detections, and in files written before it existed.
+    duplicates : int
+        Detections on an object that another detection already matched.
+    fp_rate_one_to_one : float
+        The strict rate ``(FP + duplicates) / (TP + duplicates + FP)`` of one-to-one matching.
     """
 
     tp: int
@@ -67,6 +76,8 @@ class FalsePositiveSummary:
     note: str = ""
     fp_rate_low: float = math.nan
     fp_rate_high: float = math.nan
+    duplicates: int = 0
+    fp_rate_one_to_one: float = math.nan
 
 
 @dataclass(frozen=True, slots=True)

@@ -26,7 +26,7 @@ from omnibench.errors import OmnibenchError
 
 #: Layout of a job's output folder; part of every job identity, so a cache written by an
 #: older layout is never mistaken for a finished job.
-JOB_FORMAT = 2
+JOB_FORMAT = 3
 
 
 def digest(obj: Any) -> str:

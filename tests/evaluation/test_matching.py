@@ -135,3 +135,20 @@ def test_distance_from_camera_geometry_and_metres_position_error(build):
     assert t.position_error_px == pytest.approx(4.0)
     # 4 px of longitude at 12 m: 4 / 1280 * 2 pi * 12 m, about 0.236 m (chord ~ arc)
     assert t.position_error_m == pytest.approx(4 / 1280 * 2 * np.pi * 12.0, rel=1e-3)
+
+
+def test_fragments_of_a_detected_object_are_duplicates_not_false_positives(build):
+    car = Box(100, 100, 60, 30)
+    objects = {f: [GroundTruthObject(1, "vehicle", car, distance_m=12.0)] for f in range(5)}
+    clip = build.make_clip(objects, num_frames=5)
+    # per frame: the car in two blobs (both centres inside its box) and one blob on empty road
+    dets = {f: [Box(100, 100, 28, 30), Box(132, 100, 28, 30), Box(400, 300, 10, 10)] for f in range(5)}
+    rec = build.record(dets, (1000, 500))
+    job = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
+                       periodic=False, settings=SETTINGS, pixel=None, detector_label="d")
+    fp = combine([job], SETTINGS).methods["d"].false_positives
+    assert (fp.tp, fp.duplicates, fp.fp) == (5, 5, 5)
+    assert fp.fp_rate == pytest.approx(5 / 15)  # detections on no object over all detections
+    assert fp.fp_rate_one_to_one == pytest.approx(10 / 15)  # strict one-to-one: the fragment is false too
+    statuses = job.match_table().query("kind == 'det'")["status"].value_counts().to_dict()
+    assert statuses == {"tp": 5, "duplicate": 5, "fp": 5}
