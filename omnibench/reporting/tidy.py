@@ -91,8 +91,9 @@ def false_positive_frame(ev: RunEvaluation) -> pd.DataFrame:
             continue
         lo, hi = fp_interval(fp)
         rows.append({"method": m.label, "fp_rate": fp.fp_rate, "ci_lo": lo, "ci_hi": hi, "fp": fp.fp, "tp": fp.tp,
-                     "fp_per_frame": fp.fp_per_frame})
-    return pd.DataFrame(rows, columns=list(FP_COLUMNS))
+                     "fp_per_frame": fp.fp_per_frame, "duplicates": fp.duplicates,
+                     "fp_rate_one_to_one": fp.fp_rate_one_to_one})
+    return pd.DataFrame(rows, columns=[*FP_COLUMNS, "duplicates", "fp_rate_one_to_one"])
 
 
 def fp_interval(fp) -> tuple[float, float]:

@@ -77,8 +77,9 @@ def test_numbers_come_from_metrics_json(built):
     metrics = json.loads((built / "metrics.json").read_text())["methods"]
     cells = _cells(built).cells
     fp_rows = [c for c in cells if c[0] == "fp-table"]
-    header = [text for _, _, text in fp_rows[:8]]
-    body = [fp_rows[i:i + 8] for i in range(8, len(fp_rows), 8)]
+    ncol = 10  # method, paper method, rate, CI, FP, TP, FP/frame, duplicates, one-to-one rate, [P] column
+    header = [text for _, _, text in fp_rows[:ncol]]
+    body = [fp_rows[i:i + ncol] for i in range(ncol, len(fp_rows), ncol)]
     assert len(body) == 2  # proposed and mog2: one row per detector
     rate_col = header.index("FP rate (%)")
     for row in body:

@@ -54,7 +54,9 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
     -------
     DataFrame
         Columns ``method``, ``paper method``, ``FP rate (%)``, ``CI (%)``, ``FP``, ``TP``,
-        ``FP / frame`` and :data:`PAPER_COLUMN` (empty for methods the paper lacks).
+        ``FP / frame``, ``duplicates`` and ``one-to-one FP rate (%)`` (when the tidy frame has
+        them: detections on an already matched object, and the strict rate counting them as
+        false) and :data:`PAPER_COLUMN` (empty for methods the paper lacks).
     """
     require_columns(fp, FP_COLUMNS, "false-positive table")
     rows = []
@@ -69,10 +71,12 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
             "FP": _int(r["fp"]),
             "TP": _int(r["tp"]),
             "FP / frame": "" if pd.isna(r["fp_per_frame"]) else f"{float(r['fp_per_frame']):.3f}",
+            "duplicates": _int(r["duplicates"]) if "duplicates" in r else "",
+            "one-to-one FP rate (%)": _pct(r["fp_rate_one_to_one"]) if "fp_rate_one_to_one" in r else "",
             PAPER_COLUMN: f"{paper.fp_rate_percent[key]:.1f}" if key else "",
         })
     return pd.DataFrame(rows, columns=["method", "paper method", "FP rate (%)", "CI (%)", "FP", "TP", "FP / frame",
-                                       PAPER_COLUMN])
+                                       "duplicates", "one-to-one FP rate (%)", PAPER_COLUMN])
 
 
 def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper: PaperReference,
