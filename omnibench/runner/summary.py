@@ -20,7 +20,8 @@ def _num(x: float | None, fmt: str = "{:.2f}") -> str:
 
 def headline_rows(metrics) -> list[list[str]]:
     """One row per method: detection rate (all classes, all distances, frame level, with its CI),
-    false-positive rate, ms/frame (sum of stage medians), and MOTA / IDF1 / HOTA for trackers."""
+    false-positive rate, CDnet pixel F-measure, ms/frame (sum of stage medians), and MOTA / IDF1 / HOTA
+    for trackers."""
     rows = []
     for label, m in metrics.methods.items():
         cell = m.detection_rate.get("all", {}).get("all")
@@ -31,16 +32,17 @@ def headline_rows(metrics) -> list[list[str]]:
         mota = "-" if tr is None else _num(tr.clear.get("mota"), "{:.3f}")
         idf1 = "-" if tr is None else _num(tr.clear.get("idf1"), "{:.3f}")
         hota = "-" if tr is None else _num(tr.hota.get("hota"), "{:.3f}")
-        rows.append([label, dr, fp, _num(ms, "{:.1f}"), mota, idf1, hota])
+        f1 = "-" if m.pixel is None else _num(m.pixel.mean.f_measure, "{:.3f}")
+        rows.append([label, dr, fp, f1, _num(ms, "{:.1f}"), mota, idf1, hota])
     return rows
 
 
 def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
     """Print the headline table, any failures, and where the run and its report are."""
-    console = console or Console()
+    console = console or Console(width=max(120, Console().width))
     if outcome.metrics is not None:
-        table = Table("method", "detection rate (95 % CI)", "FP rate", "ms/frame", "MOTA", "IDF1", "HOTA",
-                      title="headline numbers (all classes, 0-35 m, frame level)")
+        table = Table("method", "detection rate (95 % CI)", "FP rate", "pixel F", "ms/frame", "MOTA", "IDF1", "HOTA",
+                      title="headline numbers (all classes and distances, frame level)")
         for row in headline_rows(outcome.metrics):
             table.add_row(*row)
         console.print(table)
