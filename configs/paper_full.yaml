@@ -7,7 +7,7 @@ clips:
   - synthetic: paper
     id: paper-sunny
     seed: 1
-  - synthetic: paper_cloudy
+  - synthetic: scenes/paper_cloudy.yaml
     id: paper-cloudy
     seed: 2
 detectors:

@@ -11,6 +11,7 @@ becomes one :class:`~omnibench.errors.OmnibenchError` naming the file or key.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import os
@@ -281,8 +282,8 @@ def _check_semantics(loaded: LoadedConfig) -> None:
             value = getattr(clip, key)
             if value and not loaded.resolve_path(value).exists():
                 raise OmnibenchError(f"{src}: clips[{i}].{key}", f"file not found: {loaded.resolve_path(value)}")
-        if clip.synthetic and clip.synthetic.endswith((".yaml", ".yml")) and not loaded.resolve_path(clip.synthetic).exists():
-            raise OmnibenchError(f"{src}: clips[{i}].synthetic", f"scene file not found: {loaded.resolve_path(clip.synthetic)}")
+        if clip.synthetic:
+            _check_scene(clip.synthetic, loaded, f"{src}: clips[{i}].synthetic")
     _unique([c.id for c in cfg.clips if c.id], src, "clips", "id")
     for section, reg in (("detectors", registry.detectors), ("trackers", registry.trackers)):
         entries = getattr(cfg, section)
@@ -294,6 +295,24 @@ def _check_semantics(loaded: LoadedConfig) -> None:
         for j, name in enumerate(tr.detectors or []):
             if name not in labels:
                 raise OmnibenchError(f"{src}: trackers[{i}].detectors[{j}]", f"no detector labelled {name!r}")
+
+
+def _check_scene(value: str, loaded: LoadedConfig, where: str) -> None:
+    """A synthetic clip names a preset or a scene YAML file that exists and parses."""
+    from omnibench.clips.synth.presets import PRESETS, scene_for
+
+    if value.endswith((".yaml", ".yml")):
+        path = loaded.resolve_path(value)
+        if not path.exists():
+            raise OmnibenchError(where, f"scene file not found: {path}")
+        try:
+            scene_for(str(path))
+        except OmnibenchError as exc:
+            raise OmnibenchError(where, f"{exc.where}: {exc.what}") from None
+    elif value not in PRESETS:
+        close = difflib.get_close_matches(value, list(PRESETS), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else f" (presets: {', '.join(PRESETS)})"
+        raise OmnibenchError(where, f"unknown scene preset {value!r}{hint}")
 
 
 def _unique(values: list[str], src: str, section: str, key: str) -> None:

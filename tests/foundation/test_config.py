@@ -129,3 +129,22 @@ def test_schema_is_json_schema(capsys):
 def test_version(capsys):
     main(["--version"])
     assert capsys.readouterr().out.startswith("omnibench ")
+
+
+def test_every_shipped_config_validates(monkeypatch, tmp_path):
+    from pathlib import Path
+
+    monkeypatch.setenv("OMNIBENCH_DATA", str(tmp_path))  # the real-data configs only need the variable set
+    configs = sorted((Path(__file__).resolve().parents[2] / "configs").glob("*.yaml"))
+    assert {p.stem for p in configs} >= {"sunny", "cloudy", "quick", "paper_full", "cdnet_highway", "mot360_demo"}
+    for path in configs:
+        loaded = load_config(path)
+        assert loaded.config.detectors, path
+
+
+def test_unknown_scene_preset_is_caught_before_running(tmp_path, capsys):
+    path = write(tmp_path, VALID.replace("synthetic: sunny", "synthetic: sunnny"))
+    with pytest.raises(SystemExit) as e:
+        main(["validate", str(path)])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "clips[0].synthetic" in err and "did you mean 'sunny'" in err
