@@ -8,8 +8,9 @@ machine runs them:
 * harness overhead (decode, records, evaluation, writing) over the detector's own compute (target <= 15 %);
 * peak memory of a detect job on a 10-minute clip over a 1-minute clip (target <= 1.2x).
 
-The clips are plain equirect videos with moving boxes written here (fast to make, so the
-benchmarks measure the runner, not the scene renderer).
+The clips are plain equirect clips with moving boxes written here as raw ``.npy`` frame arrays,
+the store synthetic clips use (fast to make, so the benchmarks measure the runner, not the
+scene renderer).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ def make_clip(folder: Path, frames: int, fps: float = 10.0, objects: int = 6) ->
     rng = np.random.default_rng(0)
     w, h = SIZE
     background = cv2.GaussianBlur(rng.integers(40, 200, (h, w, 3), dtype=np.uint8), (0, 0), 3)
-    writer = cv2.VideoWriter(str(folder / "frames.mkv"), cv2.VideoWriter_fourcc(*"FFV1"), fps, SIZE)
+    store = np.lib.format.open_memmap(folder / "frames.npy", mode="w+", dtype=np.uint8, shape=(frames, h, w, 3))
     gt: dict[int, tuple[GroundTruthObject, ...]] = {}
     speeds = rng.uniform(1.0, 4.0, objects)
     rows = rng.uniform(h * 0.45, h * 0.8, objects)
@@ -57,10 +58,11 @@ def make_clip(folder: Path, frames: int, fps: float = 10.0, objects: int = 6) ->
             cv2.rectangle(img, (int(x), int(y)), (int(x) + 16, int(y) + 24), (20 + 30 * k, 240 - 30 * k, 90), -1)
             objs.append(GroundTruthObject(k + 1, "pedestrian", Box(float(int(x)), float(int(y)), 17.0, 25.0)))
         gt[f] = tuple(objs)
-        writer.write(img)
-    writer.release()
+        store[f] = img
+    store.flush()
+    del store
     info = ClipInfo(clip_id=folder.name, fps=fps, frame_size=SIZE, num_frames=frames, projection="equirect")
-    return write_native(folder / "clip.omnibench.json", info, gt, frames=folder / "frames.mkv")
+    return write_native(folder / "clip.omnibench.json", info, gt, frames=folder / "frames.npy")
 
 
 def detect_job(clip_path: Path, clip_id: str, detector: str = "proposed", trackers=()) -> DetectJob:
