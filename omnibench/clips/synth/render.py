@@ -36,8 +36,9 @@ from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.shapes import Pose
 from omnibench.clips.synth.spec import SceneSpec
+from omnibench.clips.synth.tracing import ActorTable, pack_shape
 from omnibench.clips.synth.traffic import Track
-from omnibench.clips.synth.views import RayView, box_points, dot3, rotate
+from omnibench.clips.synth.views import FootprintWindows, RayView, box_points, dot3, rotate
 
 ROI_MAX_ELEVATION_DEG = 10.0
 _CLOUD_TEXTURE_PX = 512
@@ -137,6 +138,7 @@ class FrameRenderer:
         self._static: tuple | None = None
         self._panorama: Background | None = None
         self._samples: dict[int, np.ndarray] = {}  # per track: footprint sample points in the actor frame
+        self._packed: dict[int, np.ndarray] = {}   # per track: its solids packed for ActorTable
         self._vignette: np.ndarray | None = None
         self._buildings_lo = np.array([(b.x0, 0.0, b.z0) for b in site.buildings])
         self._buildings_hi = np.array([(b.x1, b.height, b.z1) for b in site.buildings])
@@ -194,58 +196,59 @@ class FrameRenderer:
         ids = np.zeros(self.erp.size, np.int32)
         shadow = np.zeros(self.erp.size, bool)
         poses = [_pose_at(tr, frame_index) for tr in tracks]
-        if self.shadows and not truth_only:
-            for tr, pose in zip(tracks, poses, strict=True):
-                pts = self._shadow_points(tr, pose)
-                near = self._around_foot(tr, pose, shadow=True)
-                for view, bg, is_erp in ((self.df, bg_df, False), (self.erp, bg_erp, True)):
-                    idx = view.pixels_in(self.rig.to_camera(pts, rotation), around_foot=near)
-                    idx = idx[bg.kind[idx] == GROUND]
-                    if idx.size == 0:
-                        continue
-                    ground = np.zeros((idx.size, 3), np.float32)
-                    ground[:, 0], ground[:, 2] = bg.hit_xz[idx, 0], bg.hit_xz[idx, 1]
-                    blocked = idx[tr.body.shape.blocks(pose, ground, light.sun_dir)]
-                    if is_erp:
-                        shadow[blocked] = True
-                    else:
-                        rgb[blocked] = bg_df.ambient[blocked]
+        table = ActorTable([tr.body.shape for tr in tracks], [self._packed_shape(tr) for tr in tracks], poses)
+        body = self._body_points(tracks, table)
+        if self.shadows and not truth_only and tracks:
+            windows = self._windows(self._shadow_points(body), self._around_foot(tracks, table, shadow=True),
+                                    rotation)
+            for view, bg, is_erp in ((self.df, bg_df, False), (self.erp, bg_erp, True)):
+                idx, owner = view.pixels_in_many(windows[view.index_size])
+                on_ground = bg.kind[idx] == GROUND
+                idx, owner = idx[on_ground], owner[on_ground]
+                ground = np.zeros((idx.size, 3), np.float32)
+                ground[:, 0], ground[:, 2] = bg.hit_xz[idx, 0], bg.hit_xz[idx, 1]
+                blocked = idx[table.blocks(ground, owner, light.sun_dir)]
+                if is_erp:
+                    shadow[blocked] = True
+                else:
+                    rgb[blocked] = bg_df.ambient[blocked]
         hits: list[ActorHits] = []
-        for i, (tr, pose) in enumerate(zip(tracks, poses, strict=True)):
-            pts = self._body_points(tr, pose)
-            near = self._around_foot(tr, pose)
-            cam_pts = self.rig.to_camera(pts, rotation)
-            idx = self.df.pixels_in(cam_pts, around_foot=near) if not truth_only else None
-            if idx is not None and idx.size:
-                tt, normal, albedo = tr.body.shape.trace(pose, self.rig.centre, dirs_df[idx])
-                nearer = tt < depth_df[idx]
-                sel = idx[nearer]
-                depth_df[sel] = tt[nearer]
-                rgb[sel] = self._shade(pose, tr, normal[nearer], albedo[nearer], bg_df.vignette[sel], t)
-            idx_e = self.erp.pixels_in(cam_pts, around_foot=near)
-            if idx_e.size == 0:
-                continue
-            tt, _, _ = tr.body.shape.trace(pose, self.rig.centre, dirs_erp[idx_e])
-            full = np.isfinite(tt)
-            if not full.any():
-                continue
-            nearer = tt < depth_erp[idx_e]
-            depth_erp[idx_e[nearer]] = tt[nearer]
-            ids[idx_e[nearer]] = i + 1
-            hits.append(ActorHits(tr, i + 1, idx_e[full], idx_e))
+        if tracks:
+            windows = self._windows(body, self._around_foot(tracks, table), rotation)
+            if not truth_only:
+                idx, owner = self.df.pixels_in_many(windows[self.df.index_size])
+                tt, normal, albedo = table.trace(self.rig.centre, owner, dirs_df[idx])
+                sel = _nearest_hits(idx, owner, tt, depth_df)
+                pix = idx[sel]
+                rgb[pix] = self._shade(owner[sel], tracks, poses, normal[sel], albedo[sel], bg_df.vignette[pix], t)
+            idx_e, owner_e = self.erp.pixels_in_many(windows[self.erp.index_size])
+            tt_e, _, _ = table.trace(self.rig.centre, owner_e, dirs_erp[idx_e], surfaces=False)
+            sel = _nearest_hits(idx_e, owner_e, tt_e, depth_erp)
+            ids[idx_e[sel]] = owner_e[sel] + 1
+            full = np.isfinite(tt_e)
+            bounds = np.searchsorted(owner_e, np.arange(len(tracks) + 1))
+            for i, tr in enumerate(tracks):
+                a, b = bounds[i], bounds[i + 1]
+                if a < b and full[a:b].any():
+                    hits.append(ActorHits(tr, i + 1, idx_e[a:b][full[a:b]], idx_e[a:b]))
         image = self._sensor(rgb, frame_index, t) if rgb is not None else None
         return RenderedFrame(image, ids, shadow, hits)
 
-    def _shade(self, pose: Pose, track: Track, normal: np.ndarray, albedo: np.ndarray, vignette: np.ndarray,
-               t: float) -> np.ndarray:
+    def _shade(self, owner: np.ndarray, tracks: list[Track], poses: list[Pose], normal: np.ndarray,
+               albedo: np.ndarray, vignette: np.ndarray, t: float) -> np.ndarray:
+        """Lambert shading of actor pixels (actor ``owner[i]`` at pixel ``i``), haze and vignetting."""
         light = self.light
-        sun_vis = self._actor_sun(pose, track, t)
+        shown = np.unique(owner)
+        sun_vis = np.zeros(len(tracks))
+        sun_vis[shown] = [self._actor_sun(poses[a], tracks[a], t) for a in shown]
         lambert = np.clip(dot3(normal, light.sun_dir), 0.0, None)[:, None]
-        out = albedo * (light.ambient_rgb + sun_vis * lambert * light.sun_rgb)
+        out = albedo * (light.ambient_rgb + sun_vis[owner, None] * lambert * light.sun_rgb)
         if light.haze > 0:
-            dist = math.hypot(pose.x - self.rig.foot[0], pose.z - self.rig.foot[1])
-            k = light.haze * (1.0 - math.exp(-dist / 70.0))
-            out = out * (1 - k) + k * light.haze_rgb
+            k = np.zeros(len(tracks))
+            k[shown] = [light.haze * (1.0 - math.exp(-math.hypot(poses[a].x - self.rig.foot[0],
+                                                                  poses[a].z - self.rig.foot[1]) / 70.0))
+                        for a in shown]
+            out = out * (1 - k[owner, None]) + k[owner, None] * light.haze_rgb
         return (out * vignette[:, None]).astype(np.float32)
 
     def _actor_sun(self, pose: Pose, track: Track, t: float) -> float:
@@ -264,34 +267,55 @@ class FrameRenderer:
             vis *= self.clouds.at(pose.x, pose.z, t)
         return vis
 
-    def _body_points(self, track: Track, pose: Pose) -> np.ndarray:
+    def _packed_shape(self, track: Track) -> np.ndarray:
+        packed = self._packed.get(track.track_id)
+        if packed is None:
+            packed = self._packed[track.track_id] = pack_shape(track.body.shape)
+        return packed
+
+    def _body_points(self, tracks: list[Track], table: ActorTable) -> np.ndarray:
+        """World sample points ``(A, P, 3)`` of every actor's bounding box (footprint samples)."""
+        local = np.stack([self._local_samples(tr) for tr in tracks]) if tracks else np.zeros((0, 1, 3))
+        s, c = table.sin[:, None, None], table.cos[:, None, None]
+        fwd = np.concatenate([s, np.zeros_like(s), c], axis=2)
+        right = np.concatenate([c, np.zeros_like(s), -s], axis=2)
+        base = np.stack([table.x, np.zeros(table.count), table.z], axis=1)[:, None, :]
+        return base + local[..., :1] * fwd + local[..., 2:3] * right + local[..., 1:2] * np.array((0.0, 1.0, 0.0))
+
+    def _local_samples(self, track: Track) -> np.ndarray:
         local = self._samples.get(track.track_id)
         if local is None:
             f0, f1, r0, r1, top = track.body.shape.bounds
             local = self._samples[track.track_id] = box_points((f0, 0.0, r0), (f1, top, r1), n=5)
-        fwd, right = pose.axes()
-        return (np.array((pose.x, 0.0, pose.z)) + local[:, :1] * fwd + local[:, 2:3] * right
-                + local[:, 1:2] * np.array((0.0, 1.0, 0.0)))
+        return local
 
-    def _shadow_points(self, track: Track, pose: Pose) -> np.ndarray:
-        body = self._body_points(track, pose)
+    def _shadow_points(self, body: np.ndarray) -> np.ndarray:
+        """Footprint samples of the actors' cast shadows: their ground points and their shadow on the ground."""
         s = self.light.sun_dir
-        ground = body - (body[:, 1:2] / max(s[1], 1e-3)) * s
-        return np.concatenate([body[body[:, 1] == 0.0], ground])
+        ground = body - (body[..., 1:2] / max(s[1], 1e-3)) * s
+        return np.concatenate([body[:, body[0, :, 1] == 0.0], ground], axis=1)
 
-    def _around_foot(self, track: Track, pose: Pose, shadow: bool = False) -> bool:
-        """True when the actor (or its shadow) covers the ground within 0.3 m of the camera's foot.
+    def _around_foot(self, tracks: list[Track], table: ActorTable, shadow: bool = False) -> np.ndarray:
+        """Per actor: True when it (or its shadow) covers the ground within 0.3 m of the camera's foot.
 
         Only then can it surround the camera's vertical axis and span every ERP longitude.
         """
-        f0, f1, r0, r1, top = track.body.shape.bounds
-        fwd, right = pose.axes()
-        rel = np.array((self.rig.foot[0] - pose.x, 0.0, self.rig.foot[1] - pose.z))
-        lam = np.linspace(0.0, 1.0, 11)[:, None] if shadow else np.zeros((1, 1))
-        reach = -(top / max(self.light.sun_dir[1], 1e-3)) * self.light.sun_dir if shadow else np.zeros(3)
-        p = rel - lam * reach
-        pf, pr = p @ fwd, p @ right
-        return bool(np.any((pf >= f0 - 0.3) & (pf <= f1 + 0.3) & (pr >= r0 - 0.3) & (pr <= r1 + 0.3)))
+        f0, f1, r0, r1, top = (b[:, None] for b in table.bounds.T)
+        rel_x, rel_z = self.rig.foot[0] - table.x, self.rig.foot[1] - table.z
+        lam = np.linspace(0.0, 1.0, 11) if shadow else np.zeros(1)
+        reach = -(self.light.sun_dir / max(self.light.sun_dir[1], 1e-3))
+        px = rel_x[:, None] - lam * (top * reach[0] if shadow else 0.0)
+        pz = rel_z[:, None] - lam * (top * reach[2] if shadow else 0.0)
+        s, c = table.sin[:, None], table.cos[:, None]
+        pf, pr = px * s + pz * c, px * c - pz * s
+        inside = (pf >= f0 - 0.3) & (pf <= f1 + 0.3) & (pr >= r0 - 0.3) & (pr <= r1 + 0.3)
+        return inside.any(axis=1)
+
+    def _windows(self, points: np.ndarray, around_foot: np.ndarray, rotation: np.ndarray
+                 ) -> dict[tuple[int, int], FootprintWindows]:
+        """Footprint windows of world sample points ``(A, P, 3)`` on the index grid of each view."""
+        cam = self.rig.to_camera(points.reshape(-1, 3), rotation).reshape(points.shape)
+        return {size: FootprintWindows(cam, around_foot, size) for size in {self.df.index_size, self.erp.index_size}}
 
     def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> np.ndarray:
         """Exposure and drift gain, rain streaks, Gaussian sensor noise, 8-bit BGR (saturating)."""
@@ -337,6 +361,25 @@ class FrameRenderer:
         alpha = (0.3 * layer)[..., None]
         img *= 1.0 - alpha
         img += alpha * (215.0 / (255.0 * self.scene.sensor.exposure))
+
+
+def _nearest_hits(pixels: np.ndarray, owner: np.ndarray, t: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Positions of the hits that a pixel shows, and write their distance into ``depth``.
+
+    A hit is shown when it is nearer than the background and than every other actor's hit
+    on the same pixel; on a tie the actor listed first wins (a depth test run actor by
+    actor in list order gives the same). ``pixels`` and ``owner`` give each hit's pixel and
+    actor.
+    """
+    candidates = np.flatnonzero(t < depth[pixels])
+    shared = np.bincount(pixels[candidates], minlength=depth.size)[pixels[candidates]] > 1
+    alone, contested = candidates[~shared], candidates[shared]
+    order = contested[np.lexsort((owner[contested], t[contested], pixels[contested]))]
+    first = np.ones(order.size, bool)
+    first[1:] = pixels[order[1:]] != pixels[order[:-1]]
+    shown = np.concatenate([alone, order[first]])
+    depth[pixels[shown]] = t[shown]
+    return shown
 
 
 def _pose_at(track: Track, frame_index: int) -> Pose:

@@ -87,51 +87,87 @@ class RayView:
         around_foot : bool
             The object surrounds the camera's vertical axis: take every longitude.
         """
-        lon, lat = direction_to_lonlat(cam_points)
-        w, h = self.index_size
-        rows_of = (np.pi / 2 - lat) / np.pi * h - 0.5
-        r0 = max(int(np.floor((rows_of.min() + 0.5) / CELL_PX)) - 1, 0)
-        r1 = min(int(np.floor((rows_of.max() + 0.5) / CELL_PX)) + 1, self.n_rows - 1)
-        if around_foot:
-            r1 = self.n_rows - 1
-            c0, c1 = 0, self.n_cols - 1
-        else:
-            centre = float(np.arctan2(np.sin(lon).mean(), np.cos(lon).mean()))
-            rel = (lon - centre + np.pi) % (2 * np.pi) - np.pi
-            u_lo = (centre + rel.min() + np.pi) / (2 * np.pi) * w - 0.5
-            u_hi = (centre + rel.max() + np.pi) / (2 * np.pi) * w - 0.5
-            c0 = int(np.floor((u_lo + 0.5) / CELL_PX)) - 1
-            c1 = int(np.floor((u_hi + 0.5) / CELL_PX)) + 1
-            if c1 - c0 + 1 >= self.n_cols:
-                c0, c1 = 0, self.n_cols - 1
-        base = np.arange(r0, r1 + 1) * self.n_cols
-        starts = np.concatenate([self.offsets[base + a] for a, _ in _column_runs(c0, c1, self.n_cols)])
-        ends = np.concatenate([self.offsets[base + b + 1] for _, b in _column_runs(c0, c1, self.n_cols)])
+        pixels, _ = self.pixels_in_many(FootprintWindows(cam_points[None], np.array([around_foot]), self.index_size))
+        return pixels
+
+    def pixels_in_many(self, windows: FootprintWindows) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels of every object's footprint at once: flat indices and the object each belongs to.
+
+        One whole-array gather for all objects (no per-object Python work); the result is
+        grouped by object in increasing order, each object's pixels unique.
+        """
+        win = windows
+        n = self.n_cols
+        wraps = (win.c0 < 0) | (win.c1 >= n)
+        # cell-column runs: one per object, a second one when the range wraps across the seam
+        run_obj = np.concatenate([np.arange(win.count), np.flatnonzero(wraps)])
+        run_a = np.concatenate([win.c0 % n, np.zeros(int(wraps.sum()), np.int64)])
+        run_b = np.concatenate([np.where(wraps, n - 1, win.c1), win.c1[wraps] % n])
+        order = np.argsort(run_obj, kind="stable")
+        run_obj, run_a, run_b = run_obj[order], run_a[order], run_b[order]
+        n_rows = win.r1[run_obj] - win.r0[run_obj] + 1
+        span_run = np.repeat(np.arange(run_obj.size), n_rows)
+        row = win.r0[run_obj][span_run] + (np.arange(span_run.size) - np.repeat(np.cumsum(n_rows) - n_rows, n_rows))
+        starts = self.offsets[row * n + run_a[span_run]]
+        ends = self.offsets[row * n + run_b[span_run] + 1]
         lengths = ends - starts
         total = int(lengths.sum())
         if total == 0:
-            return np.empty(0, np.int64)
+            return np.empty(0, np.int64), np.empty(0, np.int64)
         # positions in the cell-sorted arrays of every pixel of every (row, column-run) span
         pos = np.arange(total) + np.repeat(starts - (np.cumsum(lengths) - lengths), lengths)
-        v = self.sorted_v[pos]
-        v_lo, v_hi = rows_of.min(), rows_of.max()
+        owner = np.repeat(run_obj[span_run], lengths)
+        v = self.sorted_v[pos].astype(np.float64)
+        keep = (v >= win.v_keep_lo[owner]) & (v <= win.v_keep_hi[owner])
+        if win.u_limited.any():
+            u = self.sorted_u[pos].astype(np.float64)
+            rel_u = (u - win.u_keep_lo[owner]) % self.index_size[0]
+            keep &= ~win.u_limited[owner] | (rel_u <= win.u_keep_span[owner])
+        return self.sorted_pixels[pos[keep]], owner[keep]
+
+
+class FootprintWindows:
+    """Per-object search windows in the ERP cell grid, from sample points of each object.
+
+    A window is a block of cells (rows ``r0..r1``, possibly wrapping columns ``c0..c1``)
+    plus pixel-exact limits with a margin of 2 px + 8 % of the object's extent (edges of
+    boxes bulge in ERP). Objects around the camera's vertical axis take every longitude
+    and every row below their top.
+
+    Parameters
+    ----------
+    cam_points : ndarray, shape (A, P, 3)
+        ``P`` camera-frame sample points of each of ``A`` objects.
+    around_foot : ndarray of bool, shape (A,)
+        Objects that surround the camera's vertical axis.
+    index_size : tuple of int
+        ``(W, H)`` of the ERP grid the cells are defined on.
+    """
+
+    def __init__(self, cam_points: np.ndarray, around_foot: np.ndarray, index_size: tuple[int, int]) -> None:
+        w, h = index_size
+        n_cols, n_rows = -(-w // CELL_PX), -(-h // CELL_PX)
+        self.count = len(cam_points)
+        lon, lat = direction_to_lonlat(cam_points)
+        rows_of = (np.pi / 2 - lat) / np.pi * h - 0.5
+        v_lo, v_hi = rows_of.min(axis=1), rows_of.max(axis=1)
+        self.r0 = np.maximum(np.floor((v_lo + 0.5) / CELL_PX).astype(np.int64) - 1, 0)
+        self.r1 = np.minimum(np.floor((v_hi + 0.5) / CELL_PX).astype(np.int64) + 1, n_rows - 1)
+        centre = np.arctan2(np.sin(lon).mean(axis=1), np.cos(lon).mean(axis=1))
+        rel = (lon - centre[:, None] + np.pi) % (2 * np.pi) - np.pi
+        u_lo = (centre + rel.min(axis=1) + np.pi) / (2 * np.pi) * w - 0.5
+        u_hi = (centre + rel.max(axis=1) + np.pi) / (2 * np.pi) * w - 0.5
+        self.c0 = np.floor((u_lo + 0.5) / CELL_PX).astype(np.int64) - 1
+        self.c1 = np.floor((u_hi + 0.5) / CELL_PX).astype(np.int64) + 1
+        every_column = around_foot | (self.c1 - self.c0 + 1 >= n_cols)
+        self.r1[around_foot] = n_rows - 1
+        self.c0[every_column], self.c1[every_column] = 0, n_cols - 1
         margin_v = 2.0 + 0.08 * (v_hi - v_lo)
-        keep = (v >= v_lo - margin_v) & (v <= v_hi + margin_v)
-        if not around_foot and c1 - c0 + 1 < self.n_cols:
-            u = self.sorted_u[pos]
-            margin_u = 2.0 + 0.08 * (u_hi - u_lo)
-            rel_u = (u - (u_lo - margin_u)) % w
-            keep &= rel_u <= (u_hi - u_lo) + 2 * margin_u
-        return self.sorted_pixels[pos[keep]]
-
-
-def _column_runs(c0: int, c1: int, n: int) -> list[tuple[int, int]]:
-    """Split the (possibly wrapping) cell-column range ``c0..c1`` into runs inside ``[0, n)``."""
-    if c0 >= 0 and c1 < n:
-        return [(c0, c1)]
-    if c0 < 0:
-        return [(c0 % n, n - 1), (0, c1)]
-    return [(c0, n - 1), (0, c1 % n)]
+        self.v_keep_lo, self.v_keep_hi = v_lo - margin_v, v_hi + margin_v
+        margin_u = 2.0 + 0.08 * (u_hi - u_lo)
+        self.u_limited = ~every_column
+        self.u_keep_lo = u_lo - margin_u
+        self.u_keep_span = (u_hi - u_lo) + 2 * margin_u
 
 
 def box_points(lo: np.ndarray | tuple[float, float, float], hi: np.ndarray | tuple[float, float, float],
