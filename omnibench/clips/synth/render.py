@@ -1,13 +1,14 @@
 """Per-frame rendering: dual-fisheye pixels and the ERP ground-truth buffers (issue 4 "Renderer").
 
 Each frame starts from the static :class:`~omnibench.clips.synth.background.Background`
-(``A + c·S``: ambient plus direct sun times the moving cloud factor), then for every actor
-(only inside its projected footprint, :meth:`RayView.pixels_in`):
+(``A + c·S``: ambient plus direct sun times the moving cloud factor), then for all actors
+at once (only inside their projected footprints, :meth:`RayView.pixels_in_many`; the ray
+tests of every actor of a view in whole-array operations, :mod:`~omnibench.clips.synth.tracing`):
 
-1. cast shadow: ground pixels whose ray towards the sun hits the actor lose the direct sun
+1. cast shadow: ground pixels whose ray towards the sun hits an actor lose the direct sun
    (hard shadows, [P] Sec. V sunny scenes);
-2. body: the actor's solids are ray-traced, depth-tested against the background and the
-   other actors, and Lambert-shaded.
+2. body: the actors' solids are ray-traced, depth-tested against the background and each
+   other (the nearest hit shows; on a tie the actor listed first), and Lambert-shaded.
 
 The same two steps run on the ERP reference view at ``erp_size``, where they fill an id
 buffer (which actor each pixel shows) and a shadow flag instead of colours: the ground
@@ -139,6 +140,7 @@ class FrameRenderer:
         self._panorama: Background | None = None
         self._samples: dict[int, np.ndarray] = {}  # per track: footprint sample points in the actor frame
         self._packed: dict[int, np.ndarray] = {}   # per track: its solids packed for ActorTable
+        self._rgb: np.ndarray | None = None  # radiance buffer of the dual-fisheye frame
         self._vignette: np.ndarray | None = None
         self._buildings_lo = np.array([(b.x0, 0.0, b.z0) for b in site.buildings])
         self._buildings_hi = np.array([(b.x1, b.height, b.z1) for b in site.buildings])
@@ -186,13 +188,17 @@ class FrameRenderer:
         t = frame_index / self.scene.fps
         rotation, dirs_df, bg_df, dirs_erp, bg_erp, maps = self._layers(t)
         light = self.light
-        rgb = depth_df = None
+        rgb = None
         if not truth_only:
             cloud = self.clouds.factor(maps, t) if self.clouds is not None else None
-            rgb = bg_df.sun * cloud[:, None] if cloud is not None else bg_df.sun.copy()
+            if self._rgb is None or self._rgb.shape != bg_df.sun.shape:
+                self._rgb = np.empty_like(bg_df.sun)
+            rgb = self._rgb  # reused frame to frame: the sensor step copies it into the 8-bit image
+            if cloud is not None:
+                np.multiply(bg_df.sun, cloud[:, None], out=rgb)
+            else:
+                rgb[:] = bg_df.sun
             rgb += bg_df.ambient
-            depth_df = bg_df.depth.copy()
-        depth_erp = bg_erp.depth.copy()
         ids = np.zeros(self.erp.size, np.int32)
         shadow = np.zeros(self.erp.size, bool)
         poses = [_pose_at(tr, frame_index) for tr in tracks]
@@ -218,12 +224,12 @@ class FrameRenderer:
             if not truth_only:
                 idx, owner = self.df.pixels_in_many(windows[self.df.index_size])
                 tt, normal, albedo = table.trace(self.rig.centre, owner, dirs_df[idx])
-                sel = _nearest_hits(idx, owner, tt, depth_df)
+                sel = _nearest_hits(idx, owner, tt, bg_df.depth)
                 pix = idx[sel]
                 rgb[pix] = self._shade(owner[sel], tracks, poses, normal[sel], albedo[sel], bg_df.vignette[pix], t)
             idx_e, owner_e = self.erp.pixels_in_many(windows[self.erp.index_size])
             tt_e, _, _ = table.trace(self.rig.centre, owner_e, dirs_erp[idx_e], surfaces=False)
-            sel = _nearest_hits(idx_e, owner_e, tt_e, depth_erp)
+            sel = _nearest_hits(idx_e, owner_e, tt_e, bg_erp.depth)
             ids[idx_e[sel]] = owner_e[sel] + 1
             full = np.isfinite(tt_e)
             bounds = np.searchsorted(owner_e, np.arange(len(tracks) + 1))
@@ -364,7 +370,7 @@ class FrameRenderer:
 
 
 def _nearest_hits(pixels: np.ndarray, owner: np.ndarray, t: np.ndarray, depth: np.ndarray) -> np.ndarray:
-    """Positions of the hits that a pixel shows, and write their distance into ``depth``.
+    """Positions of the hits that a pixel shows (``depth``: the background's distances, not modified).
 
     A hit is shown when it is nearer than the background and than every other actor's hit
     on the same pixel; on a tie the actor listed first wins (a depth test run actor by
@@ -377,9 +383,7 @@ def _nearest_hits(pixels: np.ndarray, owner: np.ndarray, t: np.ndarray, depth: n
     order = contested[np.lexsort((owner[contested], t[contested], pixels[contested]))]
     first = np.ones(order.size, bool)
     first[1:] = pixels[order[1:]] != pixels[order[:-1]]
-    shown = np.concatenate([alone, order[first]])
-    depth[pixels[shown]] = t[shown]
-    return shown
+    return np.concatenate([alone, order[first]])
 
 
 def _pose_at(track: Track, frame_index: int) -> Pose:

@@ -5,6 +5,8 @@ Actors are unions of oriented boxes and vertical cylinders standing in an actor 
 ground position. Every function takes ``N`` rays at once (origins ``(3,)`` or ``(N, 3)``,
 unit directions ``(N, 3)``, world frame of :mod:`omnibench.clips.synth.layout`) and
 returns per-ray hit distances (``inf`` where missed), world normals and albedo.
+These per-actor methods define the arithmetic; the renderer runs the same operations for
+all actors of a view at once (:mod:`omnibench.clips.synth.tracing`, tested bit-identical).
 """
 
 from __future__ import annotations

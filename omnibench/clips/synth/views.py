@@ -19,6 +19,7 @@ from omnibench.camera.dualfisheye import fisheye_directions
 from omnibench.camera.erp import direction_to_erp, direction_to_lonlat, erp_to_direction
 
 CELL_PX = 16  # side of an index cell in reference-ERP pixels
+_SAFE = 1e-6  # pixels: a cell counts as inside the limits only with this much to spare (rounding)
 
 
 class RayView:
@@ -98,31 +99,45 @@ class RayView:
         """
         win = windows
         n = self.n_cols
-        wraps = (win.c0 < 0) | (win.c1 >= n)
-        # cell-column runs: one per object, a second one when the range wraps across the seam
-        run_obj = np.concatenate([np.arange(win.count), np.flatnonzero(wraps)])
-        run_a = np.concatenate([win.c0 % n, np.zeros(int(wraps.sum()), np.int64)])
-        run_b = np.concatenate([np.where(wraps, n - 1, win.c1), win.c1[wraps] % n])
-        order = np.argsort(run_obj, kind="stable")
-        run_obj, run_a, run_b = run_obj[order], run_a[order], run_b[order]
-        n_rows = win.r1[run_obj] - win.r0[run_obj] + 1
-        span_run = np.repeat(np.arange(run_obj.size), n_rows)
-        row = win.r0[run_obj][span_run] + (np.arange(span_run.size) - np.repeat(np.cumsum(n_rows) - n_rows, n_rows))
-        starts = self.offsets[row * n + run_a[span_run]]
-        ends = self.offsets[row * n + run_b[span_run] + 1]
-        lengths = ends - starts
+        # every cell of every window, row by row, columns c0..c1 wrapping across the seam
+        n_wide = win.c1 - win.c0 + 1
+        n_cells = (win.r1 - win.r0 + 1) * n_wide
+        obj = np.repeat(np.arange(win.count), n_cells)
+        local = np.arange(obj.size) - np.repeat(np.cumsum(n_cells) - n_cells, n_cells)
+        row = win.r0[obj] + local // n_wide[obj]
+        col = (win.c0[obj] + local % n_wide[obj]) % n
+        # a pixel of cell (row, col) has CELL_PX*row - 0.5 <= v <= CELL_PX*(row + 1) - 0.5 (same
+        # for u): cells wholly inside the pixel-exact limits need no per-pixel test, cells wholly
+        # outside them hold no pixel of the footprint
+        top = CELL_PX * row - 0.5
+        v_lo, v_hi = win.v_keep_lo[obj], win.v_keep_hi[obj]
+        rel0 = (CELL_PX * col - 0.5 - win.u_keep_lo[obj]) % self.index_size[0]
+        span, limited = win.u_keep_span[obj], win.u_limited[obj]
+        outside = (top + CELL_PX < v_lo - _SAFE) | (top > v_hi + _SAFE)
+        outside |= limited & (rel0 > span + _SAFE) & (rel0 + CELL_PX < self.index_size[0] - _SAFE)
+        inside = (top >= v_lo) & (top + CELL_PX <= v_hi)
+        inside &= ~limited | ((rel0 >= _SAFE) & (rel0 + CELL_PX <= span - _SAFE))
+        used = np.flatnonzero(~outside)
+        obj, cell, inside = obj[used], (row * n + col)[used], inside[used]
+        starts = self.offsets[cell]
+        lengths = self.offsets[cell + 1] - starts
         total = int(lengths.sum())
         if total == 0:
             return np.empty(0, np.int64), np.empty(0, np.int64)
-        # positions in the cell-sorted arrays of every pixel of every (row, column-run) span
+        # positions in the cell-sorted arrays of every pixel of every cell
         pos = np.arange(total) + np.repeat(starts - (np.cumsum(lengths) - lengths), lengths)
-        owner = np.repeat(run_obj[span_run], lengths)
-        v = self.sorted_v[pos].astype(np.float64)
-        keep = (v >= win.v_keep_lo[owner]) & (v <= win.v_keep_hi[owner])
-        if win.u_limited.any():
-            u = self.sorted_u[pos].astype(np.float64)
-            rel_u = (u - win.u_keep_lo[owner]) % self.index_size[0]
-            keep &= ~win.u_limited[owner] | (rel_u <= win.u_keep_span[owner])
+        owner = np.repeat(obj, lengths)
+        test = np.flatnonzero(np.repeat(~inside, lengths))
+        p, o = pos[test], owner[test]
+        v = self.sorted_v[p].astype(np.float64)
+        ok = (v >= win.v_keep_lo[o]) & (v <= win.v_keep_hi[o])
+        limited = win.u_limited[o]
+        if limited.any():
+            u = self.sorted_u[p].astype(np.float64)
+            rel_u = (u - win.u_keep_lo[o]) % self.index_size[0]
+            ok &= ~limited | (rel_u <= win.u_keep_span[o])
+        keep = np.ones(total, bool)
+        keep[test[~ok]] = False
         return self.sorted_pixels[pos[keep]], owner[keep]
 
 
