@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from omnibench.clips.synth.actors import make_cyclist, make_pedestrian, make_vehicle, make_wheeled
-from omnibench.clips.synth.render import _nearest_hits
+from omnibench.clips.synth.render import _NO_HIT, _nearest_hits
 from omnibench.clips.synth.shapes import Pose
 from omnibench.clips.synth.tracing import ActorTable, pack_shape
 from omnibench.clips.synth.views import FootprintWindows, RayView, box_points
@@ -113,7 +113,9 @@ def test_nearest_hit_wins_and_ties_go_to_the_first_actor():
     pixels = np.array([0, 1, 2, 0, 1, 3, 2])
     owner = np.array([0, 0, 0, 1, 1, 1, 2])
     t = np.array([5.0, 4.0, 12.0, 3.0, 4.0, 7.0, 9.0], np.float32)
-    shown = _nearest_hits(pixels, owner, t, depth)
+    scratch = np.full(depth.size, _NO_HIT, np.int64)
+    shown = _nearest_hits(pixels, owner, t, depth, scratch)
+    assert np.all(scratch == _NO_HIT)
     got = {int(pixels[i]): int(owner[i]) for i in shown}
     assert got == {0: 1, 1: 0, 2: 2, 3: 1}  # nearer wins; equal distance: first listed; farther than background: none
     assert len(shown) == 4

@@ -45,6 +45,7 @@ ROI_MAX_ELEVATION_DEG = 10.0
 _CLOUD_TEXTURE_PX = 512
 _CLOUD_M_PER_PX = 1.0
 _NOISE_PAD = 97
+_NO_HIT = np.iinfo(np.int64).max  # empty slot of the depth-test scratch buffers
 _PANORAMA_SCALE = 2  # world-frame background of a swaying camera: twice the ERP reference resolution
 
 
@@ -141,6 +142,7 @@ class FrameRenderer:
         self._samples: dict[int, np.ndarray] = {}  # per track: footprint sample points in the actor frame
         self._packed: dict[int, np.ndarray] = {}   # per track: its solids packed for ActorTable
         self._rgb: np.ndarray | None = None  # radiance buffer of the dual-fisheye frame
+        self._scratches: dict[int, np.ndarray] = {}  # per image size: depth-test buffer (_nearest_hits)
         self._vignette: np.ndarray | None = None
         self._buildings_lo = np.array([(b.x0, 0.0, b.z0) for b in site.buildings])
         self._buildings_hi = np.array([(b.x1, b.height, b.z1) for b in site.buildings])
@@ -224,12 +226,12 @@ class FrameRenderer:
             if not truth_only:
                 idx, owner = self.df.pixels_in_many(windows[self.df.index_size])
                 tt, normal, albedo = table.trace(self.rig.centre, owner, dirs_df[idx])
-                sel = _nearest_hits(idx, owner, tt, bg_df.depth)
+                sel = _nearest_hits(idx, owner, tt, bg_df.depth, self._scratch(bg_df.depth.size))
                 pix = idx[sel]
                 rgb[pix] = self._shade(owner[sel], tracks, poses, normal[sel], albedo[sel], bg_df.vignette[pix], t)
             idx_e, owner_e = self.erp.pixels_in_many(windows[self.erp.index_size])
             tt_e, _, _ = table.trace(self.rig.centre, owner_e, dirs_erp[idx_e], surfaces=False)
-            sel = _nearest_hits(idx_e, owner_e, tt_e, bg_erp.depth)
+            sel = _nearest_hits(idx_e, owner_e, tt_e, bg_erp.depth, self._scratch(bg_erp.depth.size))
             ids[idx_e[sel]] = owner_e[sel] + 1
             full = np.isfinite(tt_e)
             bounds = np.searchsorted(owner_e, np.arange(len(tracks) + 1))
@@ -272,6 +274,12 @@ class FrameRenderer:
         if self.clouds is not None:
             vis *= self.clouds.at(pose.x, pose.z, t)
         return vis
+
+    def _scratch(self, size: int) -> np.ndarray:
+        buf = self._scratches.get(size)
+        if buf is None:
+            buf = self._scratches[size] = np.full(size, _NO_HIT, np.int64)
+        return buf
 
     def _packed_shape(self, track: Track) -> np.ndarray:
         packed = self._packed.get(track.track_id)
@@ -369,21 +377,24 @@ class FrameRenderer:
         img += alpha * (215.0 / (255.0 * self.scene.sensor.exposure))
 
 
-def _nearest_hits(pixels: np.ndarray, owner: np.ndarray, t: np.ndarray, depth: np.ndarray) -> np.ndarray:
+def _nearest_hits(pixels: np.ndarray, owner: np.ndarray, t: np.ndarray, depth: np.ndarray,
+                  scratch: np.ndarray) -> np.ndarray:
     """Positions of the hits that a pixel shows (``depth``: the background's distances, not modified).
 
     A hit is shown when it is nearer than the background and than every other actor's hit
     on the same pixel; on a tie the actor listed first wins (a depth test run actor by
     actor in list order gives the same). ``pixels`` and ``owner`` give each hit's pixel and
-    actor.
+    actor (an actor's pixels are distinct). ``scratch`` is an int64 array of ``depth.size``
+    holding ``_NO_HIT`` everywhere; it is left so.
     """
     candidates = np.flatnonzero(t < depth[pixels])
-    shared = np.bincount(pixels[candidates], minlength=depth.size)[pixels[candidates]] > 1
-    alone, contested = candidates[~shared], candidates[shared]
-    order = contested[np.lexsort((owner[contested], t[contested], pixels[contested]))]
-    first = np.ones(order.size, bool)
-    first[1:] = pixels[order[1:]] != pixels[order[:-1]]
-    return np.concatenate([alone, order[first]])
+    pix = pixels[candidates]
+    # distance then actor in one integer: positive float32 bit patterns sort like the floats
+    key = (t[candidates].view(np.int32).astype(np.int64) << 32) | owner[candidates]
+    np.minimum.at(scratch, pix, key)
+    shown = candidates[scratch[pix] == key]
+    scratch[pix] = _NO_HIT
+    return shown
 
 
 def _pose_at(track: Track, frame_index: int) -> Pose:
