@@ -1,7 +1,9 @@
 """Synthetic-scene rendering speed (issue 4 acceptance 5): one 1280x640 dual-fisheye frame plus its
-1280x640 ERP ground truth with 20 actors in view, and the ground-truth-only pass of the same frame.
+1280x640 ERP ground truth with 20 actors in view, and the ground-truth-only pass of the same frame;
+and consecutive frames of the real sunny preset with every actor of the scene (~70, most far away).
 
-The target is >= 15 frames/s per core. Times are CPU time of this process (``time.process_time``)
+The targets are >= 15 frames/s per core with 20 actors and >= 10 frames/s per core for the real
+preset (a 600-frame sunny clip in <= 60 s, half of the main job's budget). Times are CPU time of this process (``time.process_time``)
 with OpenCV on one thread, best of several rounds, so that other work on a shared machine inflates
 them as little as possible. The numbers (and whether the target is met) go to ``extra_info``.
 """
@@ -16,7 +18,9 @@ from omnibench.clips.synth.generate import SceneRun, resolve_scene
 from omnibench.clips.synth.presets import scene_for
 
 TARGET_FPS = 15.0
+TARGET_PRESET_FPS = 10.0
 FRAME = 20
+PRESET_FRAMES = range(40, 50)
 
 
 @pytest.fixture(autouse=True)
@@ -67,3 +71,22 @@ def test_render_frame_with_20_actors(benchmark, scene_and_actors):
         "meets_target": 1000.0 / full_ms >= TARGET_FPS,
     })
     assert truth_ms < full_ms  # the ground-truth-only pass skips the image and the shadows
+
+
+def test_render_real_sunny_frames(benchmark):
+    run = SceneRun(resolve_scene(scene_for("sunny"), 6.0, None, (1280, 640)), seed=1)
+    frames = [(k, [t for t in run.tracks if t.first_frame <= k <= t.last_frame]) for k in PRESET_FRAMES]
+    assert min(len(alive) for _, alive in frames) >= 50  # the real load: the whole scene, not a chosen few
+
+    def render_all():
+        for k, alive in frames:
+            run.renderer.render(k, alive)
+
+    render_all()
+    benchmark.pedantic(render_all, rounds=1, iterations=1)
+    ms = _best_cpu_ms(render_all, 2) / len(frames)
+    benchmark.extra_info.update({
+        "cpu_ms_per_frame": round(ms, 1), "fps_per_core": round(1000.0 / ms, 2),
+        "actors_per_frame": round(float(np.mean([len(a) for _, a in frames])), 1),
+        "target_fps": TARGET_PRESET_FPS, "meets_target": 1000.0 / ms >= TARGET_PRESET_FPS,
+    })

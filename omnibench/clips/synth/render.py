@@ -219,18 +219,19 @@ class FrameRenderer:
                 if is_erp:
                     shadow[blocked] = True
                 else:
-                    rgb[blocked] = bg_df.ambient[blocked]
+                    rgb[blocked] = np.take(bg_df.ambient, blocked, axis=0)
         hits: list[ActorHits] = []
         if tracks:
             windows = self._windows(body, self._around_foot(tracks, table), rotation)
             if not truth_only:
                 idx, owner = self.df.pixels_in_many(windows[self.df.index_size])
-                tt, normal, albedo = table.trace(self.rig.centre, owner, dirs_df[idx])
+                tt, normal, albedo = table.trace(self.rig.centre, owner, np.take(dirs_df, idx, axis=0))
                 sel = _nearest_hits(idx, owner, tt, bg_df.depth, self._scratch(bg_df.depth.size))
                 pix = idx[sel]
-                rgb[pix] = self._shade(owner[sel], tracks, poses, normal[sel], albedo[sel], bg_df.vignette[pix], t)
+                rgb[pix] = self._shade(owner[sel], tracks, poses, np.take(normal, sel, axis=0), np.take(albedo, sel, axis=0),
+                                       bg_df.vignette[pix], t)
             idx_e, owner_e = self.erp.pixels_in_many(windows[self.erp.index_size])
-            tt_e, _, _ = table.trace(self.rig.centre, owner_e, dirs_erp[idx_e], surfaces=False)
+            tt_e, _, _ = table.trace(self.rig.centre, owner_e, np.take(dirs_erp, idx_e, axis=0), surfaces=False)
             sel = _nearest_hits(idx_e, owner_e, tt_e, bg_erp.depth, self._scratch(bg_erp.depth.size))
             ids[idx_e[sel]] = owner_e[sel] + 1
             full = np.isfinite(tt_e)

@@ -75,11 +75,11 @@ class ActorTable:
 
     def _albedo(self, owner: np.ndarray, k: int, y_hit: np.ndarray, normal_y: np.ndarray) -> np.ndarray:
         """Albedo ``(N, 3)`` of the ``k``-th solids of actors ``owner`` (as ``Solid.albedo``: bands on the sides only)."""
-        out = self.colour[owner, k]
+        out = np.take(self.colour[:, k], owner, axis=0)  # np.take: rows gathered far faster than by indexing
         side = np.abs(normal_y) < 0.5
         for b in range(_MAX_BANDS):
             inside = np.flatnonzero(side & (y_hit >= self.band_y0[owner, k, b]) & (y_hit < self.band_y1[owner, k, b]))
-            out[inside] = self.band_colour[owner[inside], k, b]
+            out[inside] = np.take(self.band_colour[:, k, b], owner[inside], axis=0)
         return out
 
     # -- frames --------------------------------------------------------------------
