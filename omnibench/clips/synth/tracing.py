@@ -123,7 +123,7 @@ class ActorTable:
         """
         px, py, pz = origin[0] - self.x, origin[1], origin[2] - self.z
         o = (px * self.sin + pz * self.cos, float(py), px * self.cos - pz * self.sin)  # float64 per actor
-        d = self._local_dirs(owner, dirs)
+        d = _ray_terms(self._local_dirs(owner, dirs))
         n = len(owner)
         t_best = np.full(n, np.inf, np.float32)
         nf, ny, nr = np.zeros(n, np.float32), np.zeros(n, np.float32), np.zeros(n, np.float32)
@@ -167,7 +167,7 @@ class ActorTable:
         px, py, pz = points[:, 0] - x, points[:, 1], points[:, 2] - z
         o = (px * s + pz * c, py, px * c - pz * s)
         dirs = np.broadcast_to(np.asarray(direction, np.float32), (n, 3))
-        d = self._local_dirs(owner, dirs)
+        d = _ray_terms(self._local_dirs(owner, dirs))
         blocked = np.zeros(n, bool)
         live = self._in_bounds(owner, d, o, per_actor=False)
         for k in range(self.slots):
@@ -195,13 +195,14 @@ class ActorTable:
               per_actor: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Hits of rays ``rays`` with the ``k``-th solid of their actors (``k = -1``: bounding boxes).
 
+        ``d`` holds the per-ray terms of :func:`_ray_terms` for all rays.
+
         ``o`` is the local ray origin: float64 per actor (``per_actor``, camera rays; the
         origin-relative constants are formed in float64 and rounded once, as with the scalar
         origin of ``Solid.intersect``) or float32 per ray in ``rays`` (shadow rays).
         """
         solids = self._bounds_rows() if k < 0 else self.solids[:, k]
         own = owner[rays]
-        dr = tuple(a[rays] for a in d)
         t = np.full(rays.size, np.inf, np.float32)
         nf, ny, nr = np.zeros(rays.size, np.float32), np.zeros(rays.size, np.float32), np.zeros(rays.size, np.float32)
         cyl = solids[own, _CYL] > 0
@@ -215,8 +216,20 @@ class ActorTable:
             else:
                 consts = _ray_relative(tuple(v[who] for v in _solid_constants(solids, is_cyl)),
                                        tuple(a[part] for a in o), is_cyl)
-            t[part], nf[part], ny[part], nr[part] = kernel(consts, tuple(a[part] for a in dr))
+            sel = rays[part]
+            t[part], nf[part], ny[part], nr[part] = kernel(consts, tuple(a[sel] for a in d))
         return t, nf, ny, nr
+
+
+def _ray_terms(d: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """Per-ray float32 terms shared by every solid (formed once per call, not once per solid).
+
+    ``(df, dy, dr)``, the slab divisors ``where(|d| < eps, eps, d)`` (also the cylinder caps'),
+    the slab normal signs ``-sign(divisor)``, and the cylinder's ``a = df² + dr²``, ``2a``, ``4a``.
+    """
+    divisors = tuple(np.where(np.abs(x) < _EPS, _EPS, x) for x in d)
+    a = d[0] * d[0] + d[2] * d[2]
+    return (*d, *divisors, *(-np.sign(x) for x in divisors), a, 2 * a, 4 * a)
 
 
 def _origin_relative(solids: np.ndarray, o: tuple, is_cyl: bool) -> tuple[np.ndarray, ...]:
@@ -262,14 +275,13 @@ def _ray_relative(consts: tuple[np.ndarray, ...], o: tuple[np.ndarray, ...], is_
 
 def _box_hits(consts: tuple[np.ndarray, ...], d: tuple[np.ndarray, ...]
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Slab test (as ``Solid._box``) from ``lo - o`` and ``hi - o`` per ray."""
-    near, far, signs = [], [], []
+    """Slab test (as ``Solid._box``) from ``lo - o`` and ``hi - o`` per ray and :func:`_ray_terms`."""
+    near, far, signs = [], [], d[6:9]
     for a in range(3):
-        da = np.where(np.abs(d[a]) < _EPS, _EPS, d[a])
+        da = d[3 + a]
         t1, t2 = consts[a] / da, consts[3 + a] / da
         near.append(np.minimum(t1, t2))
         far.append(np.maximum(t1, t2))
-        signs.append(-np.sign(da))
     t_near = np.maximum(np.maximum(near[0], near[1]), near[2])
     t_far = np.minimum(np.minimum(far[0], far[1]), far[2])
     hit = (t_near <= t_far) & (t_near > _EPS)
@@ -282,12 +294,11 @@ def _cylinder_hits(consts: tuple[np.ndarray, ...], d: tuple[np.ndarray, ...]
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Vertical cylinder with caps (as ``Solid._cylinder``) from per-ray origin-relative constants."""
     of, oy, orr, c, top_rel, bottom_rel, y0, y1, r, rr = consts
-    df, dy, dr = d
-    a = df * df + dr * dr
+    df, dy, dr, safe_dy, a, two_a, four_a = d[0], d[1], d[2], d[4], d[9], d[10], d[11]
     b = 2.0 * (of * df + orr * dr)
-    disc = b * b - 4 * a * c
+    disc = b * b - four_a * c
     with np.errstate(invalid="ignore", divide="ignore"):
-        t_side = (-b - np.sqrt(np.maximum(disc, 0.0))) / (2 * a)
+        t_side = (-b - np.sqrt(np.maximum(disc, 0.0))) / two_a
     y_side = oy + t_side * dy
     side_ok = (disc >= 0) & (a > _EPS) & (t_side > _EPS) & (y_side >= y0) & (y_side <= y1)
     best = np.where(side_ok, t_side, np.inf)
@@ -295,7 +306,6 @@ def _cylinder_hits(consts: tuple[np.ndarray, ...], d: tuple[np.ndarray, ...]
         nf = np.where(side_ok, (of + best * df) / r, 0.0)
         nr = np.where(side_ok, (orr + best * dr) / r, 0.0)
     ny = np.zeros_like(best)
-    safe_dy = np.where(np.abs(dy) < _EPS, _EPS, dy)
     for cap_rel, up in ((top_rel, 1.0), (bottom_rel, -1.0)):
         t_cap = cap_rel / safe_dy
         pf, pr = of + t_cap * df, orr + t_cap * dr
