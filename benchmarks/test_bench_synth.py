@@ -1,6 +1,7 @@
 """Synthetic-scene rendering speed (issue 4 acceptance 5): one 1280x640 dual-fisheye frame plus its
 1280x640 ERP ground truth with 20 actors in view, and the ground-truth-only pass of the same frame;
-and consecutive frames of the real sunny preset with every actor of the scene (~70, most far away).
+and consecutive frames of the real sunny preset with every actor of the scene (~70, most far away;
+actors that stand still reuse their ray results from the previous frame, as in a real run).
 
 The targets are >= 15 frames/s per core with 20 actors and >= 10 frames/s per core for the real
 preset (a 600-frame sunny clip in <= 60 s, half of the main job's budget). Times are CPU time of this process (``time.process_time``)
@@ -60,6 +61,7 @@ def _best_cpu_ms(fn, repeats):
 
 def test_render_frame_with_20_actors(benchmark, scene_and_actors):
     run, actors = scene_and_actors
+    run.renderer.still.enabled = False  # the same frame again and again: measure the full ray work, not reuse
     render = lambda: run.renderer.render(FRAME, actors)  # noqa: E731
     render()
     benchmark.pedantic(render, rounds=3, iterations=1)

@@ -37,6 +37,7 @@ from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.shapes import Pose
 from omnibench.clips.synth.spec import SceneSpec
+from omnibench.clips.synth.stillcache import StillActors, split_by_owner
 from omnibench.clips.synth.tracing import ActorTable, pack_shape
 from omnibench.clips.synth.traffic import Track
 from omnibench.clips.synth.views import FootprintWindows, RayView, box_points, dot3, rotate
@@ -142,6 +143,8 @@ class FrameRenderer:
         self._samples: dict[int, np.ndarray] = {}  # per track: footprint sample points in the actor frame
         self._packed: dict[int, np.ndarray] = {}   # per track: its solids packed for ActorTable
         self._rgb: np.ndarray | None = None  # radiance buffer of the dual-fisheye frame
+        #: ray results of actors that did not move since the last frame (a fixed camera only)
+        self.still = StillActors(enabled=not rig.sways)
         self._scratches: dict[int, np.ndarray] = {}  # per image size: depth-test buffer (_nearest_hits)
         self._vignette: np.ndarray | None = None
         self._buildings_lo = np.array([(b.x0, 0.0, b.z0) for b in site.buildings])
@@ -189,7 +192,6 @@ class FrameRenderer:
         """
         t = frame_index / self.scene.fps
         rotation, dirs_df, bg_df, dirs_erp, bg_erp, maps = self._layers(t)
-        light = self.light
         rgb = None
         if not truth_only:
             cloud = self.clouds.factor(maps, t) if self.clouds is not None else None
@@ -206,32 +208,29 @@ class FrameRenderer:
         poses = [_pose_at(tr, frame_index) for tr in tracks]
         table = ActorTable([tr.body.shape for tr in tracks], [self._packed_shape(tr) for tr in tracks], poses)
         body = self._body_points(tracks, table)
+        self.still.next_frame()
         if self.shadows and not truth_only and tracks:
-            windows = self._windows(self._shadow_points(body), self._around_foot(tracks, table, shadow=True),
-                                    rotation)
+            shadow_points = self._shadow_points(body)
+            around = self._around_foot(tracks, table, shadow=True)
             for view, bg, is_erp in ((self.df, bg_df, False), (self.erp, bg_erp, True)):
-                idx, owner = view.pixels_in_many(windows[view.index_size])
-                on_ground = bg.kind[idx] == GROUND
-                idx, owner = idx[on_ground], owner[on_ground]
-                ground = np.zeros((idx.size, 3), np.float32)
-                ground[:, 0], ground[:, 2] = bg.hit_xz[idx, 0], bg.hit_xz[idx, 1]
-                blocked = idx[table.blocks(ground, owner, light.sun_dir)]
+                blocked = self._shadowed(view, bg, "shadow-erp" if is_erp else "shadow-df", tracks, poses, table,
+                                         shadow_points, around, rotation)
                 if is_erp:
                     shadow[blocked] = True
                 else:
                     rgb[blocked] = np.take(bg_df.ambient, blocked, axis=0)
         hits: list[ActorHits] = []
         if tracks:
-            windows = self._windows(body, self._around_foot(tracks, table), rotation)
+            around = self._around_foot(tracks, table)
             if not truth_only:
-                idx, owner = self.df.pixels_in_many(windows[self.df.index_size])
-                tt, normal, albedo = table.trace(self.rig.centre, owner, np.take(dirs_df, idx, axis=0))
+                idx, owner, tt, normal, albedo = self._traced(self.df, "body-df", tracks, poses, table, body, around,
+                                                              rotation, dirs_df, surfaces=True)
                 sel = _nearest_hits(idx, owner, tt, bg_df.depth, self._scratch(bg_df.depth.size))
                 pix = idx[sel]
                 rgb[pix] = self._shade(owner[sel], tracks, poses, np.take(normal, sel, axis=0), np.take(albedo, sel, axis=0),
                                        bg_df.vignette[pix], t)
-            idx_e, owner_e = self.erp.pixels_in_many(windows[self.erp.index_size])
-            tt_e, _, _ = table.trace(self.rig.centre, owner_e, np.take(dirs_erp, idx_e, axis=0), surfaces=False)
+            idx_e, owner_e, tt_e = self._traced(self.erp, "body-erp", tracks, poses, table, body, around, rotation,
+                                                dirs_erp, surfaces=False)
             sel = _nearest_hits(idx_e, owner_e, tt_e, bg_erp.depth, self._scratch(bg_erp.depth.size))
             ids[idx_e[sel]] = owner_e[sel] + 1
             full = np.isfinite(tt_e)
@@ -242,6 +241,43 @@ class FrameRenderer:
                     hits.append(ActorHits(tr, i + 1, idx_e[a:b][full[a:b]], idx_e[a:b]))
         image = self._sensor(rgb, frame_index, t) if rgb is not None else None
         return RenderedFrame(image, ids, shadow, hits)
+
+    def _shadowed(self, view: RayView, bg: Background, part: str, tracks: list[Track], poses: list[Pose],
+                  table: ActorTable, points: np.ndarray, around: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+        """Ground pixels of ``view`` in some actor's cast shadow (still actors' from the last frame)."""
+        fresh, kept = self.still.lookup(part, tracks, poses)
+        new: dict[int, tuple[np.ndarray, ...]] = {}
+        if fresh.size:
+            idx, sub = view.pixels_in_many(self._windows(points[fresh], around[fresh], rotation, view.index_size))
+            on_ground = bg.kind[idx] == GROUND
+            idx, owner = idx[on_ground], fresh[sub[on_ground]]
+            ground = np.zeros((idx.size, 3), np.float32)
+            ground[:, 0], ground[:, 2] = bg.hit_xz[idx, 0], bg.hit_xz[idx, 1]
+            blocked = table.blocks(ground, owner, self.light.sun_dir)
+            new = split_by_owner(owner[blocked], fresh, idx[blocked])
+            self.still.store(part, tracks, poses, new)
+        return np.concatenate([np.empty(0, np.int64)] + [v[0] for v in (*kept.values(), *new.values())])
+
+    def _traced(self, view: RayView, part: str, tracks: list[Track], poses: list[Pose], table: ActorTable,
+                points: np.ndarray, around: np.ndarray, rotation: np.ndarray, dirs: np.ndarray, surfaces: bool
+                ) -> tuple[np.ndarray, ...]:
+        """Footprint pixels of every actor in ``view`` (grouped by actor) with their ray hits.
+
+        Returns pixels, actor, distance and, with ``surfaces``, world normal and albedo; still
+        actors' from the last frame.
+        """
+        fresh, kept = self.still.lookup(part, tracks, poses)
+        new: dict[int, tuple[np.ndarray, ...]] = {}
+        if fresh.size:
+            idx, sub = view.pixels_in_many(self._windows(points[fresh], around[fresh], rotation, view.index_size))
+            owner = fresh[sub]
+            hit = table.trace(self.rig.centre, owner, np.take(dirs, idx, axis=0), surfaces=surfaces)
+            new = split_by_owner(owner, fresh, idx, *(hit if surfaces else hit[:1]))
+            self.still.store(part, tracks, poses, new)
+        per_actor = [kept[i] if i in kept else new[i] for i in range(len(tracks))]
+        columns = list(zip(*per_actor, strict=True))
+        owner = np.repeat(np.arange(len(tracks)), [len(v[0]) for v in per_actor])
+        return (np.concatenate(columns[0]), owner, *(np.concatenate(c) for c in columns[1:]))
 
     def _shade(self, owner: np.ndarray, tracks: list[Track], poses: list[Pose], normal: np.ndarray,
                albedo: np.ndarray, vignette: np.ndarray, t: float) -> np.ndarray:
@@ -326,11 +362,11 @@ class FrameRenderer:
         inside = (pf >= f0 - 0.3) & (pf <= f1 + 0.3) & (pr >= r0 - 0.3) & (pr <= r1 + 0.3)
         return inside.any(axis=1)
 
-    def _windows(self, points: np.ndarray, around_foot: np.ndarray, rotation: np.ndarray
-                 ) -> dict[tuple[int, int], FootprintWindows]:
-        """Footprint windows of world sample points ``(A, P, 3)`` on the index grid of each view."""
+    def _windows(self, points: np.ndarray, around_foot: np.ndarray, rotation: np.ndarray, size: tuple[int, int]
+                 ) -> FootprintWindows:
+        """Footprint windows of world sample points ``(A, P, 3)`` on an index grid of ``size``."""
         cam = self.rig.to_camera(points.reshape(-1, 3), rotation).reshape(points.shape)
-        return {size: FootprintWindows(cam, around_foot, size) for size in {self.df.index_size, self.erp.index_size}}
+        return FootprintWindows(cam, around_foot, size)
 
     def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> np.ndarray:
         """Exposure and drift gain, rain streaks, Gaussian sensor noise, 8-bit BGR (saturating)."""
