@@ -13,7 +13,9 @@ tests of every actor of a view in whole-array operations, :mod:`~omnibench.clips
 The same two steps run on the ERP reference view at ``erp_size``, where they fill an id
 buffer (which actor each pixel shows) and a shadow flag instead of colours: the ground
 truth is read from there exactly. Finally exposure, illumination drift, rain streaks and
-sensor noise turn radiance into an 8-bit BGR frame.
+sensor noise turn radiance into an 8-bit BGR frame. Actors that have not moved since the
+previous frame reuse their ray results (:mod:`~omnibench.clips.synth.stillcache`; exact
+with a fixed camera).
 """
 
 from __future__ import annotations
