@@ -1,6 +1,7 @@
 # The main job: [P] Sec. V on synthetic sunny intersection scenes (hard cast shadows, passing cloud shadows).
 # Two 60 s clips (seeds 1 and 2) through the proposed method, the three reconstructed comparison
-# methods and the OpenCV baselines, with the paper's Kalman tracker on the proposed detector.
+# methods and three OpenCV baselines (configs/baselines.yaml runs all of them), with the paper's Kalman
+# tracker and a SORT baseline on the proposed detector.
 name: sunny
 description: "[P] reproduction on synthetic sunny scenes: proposed vs Con1-R/Con2-R/Con3-R and OpenCV baselines"
 clips:
@@ -14,9 +15,7 @@ detectors:
   - name: con2
   - name: con3
   - name: mog2
-  - name: knn
   - name: frame_difference
-  - name: mog
   - name: cnt
 trackers:
   - name: paper_kalman
