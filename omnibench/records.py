@@ -38,13 +38,40 @@ TRACK_COLUMNS: dict[str, str] = {
 TIMING_COLUMNS: dict[str, str] = {"frame": "int32", "stage": "string", "ms": "float64"}
 
 
+#: Rows kept as Python tuples before they are packed into a typed table chunk.
+_CHUNK_ROWS = 20_000
+
+
+@dataclass
+class _Table:
+    """Rows of one table: recent rows as tuples, older ones packed into typed DataFrame chunks.
+
+    Packing keeps a job's memory nearly flat in clip length (a few bytes per number in
+    the chunks instead of a Python object per number).
+    """
+
+    columns: dict[str, str]
+    rows: list[tuple] = field(default_factory=list)
+    chunks: list[pd.DataFrame] = field(default_factory=list)
+
+    def append(self, row: tuple) -> None:
+        self.rows.append(row)
+        if len(self.rows) >= _CHUNK_ROWS:
+            self.chunks.append(_frame(self.rows, self.columns))
+            self.rows = []
+
+    def frame(self) -> pd.DataFrame:
+        parts = [*self.chunks, _frame(self.rows, self.columns)]
+        return pd.concat(parts, ignore_index=True) if len(parts) > 1 else parts[0]
+
+
 @dataclass
 class JobRecorder:
     """Collects the rows of one job frame by frame (a few numbers per object, never pixels)."""
 
-    detections: list[tuple] = field(default_factory=list)
-    tracks: list[tuple] = field(default_factory=list)
-    timings: list[tuple] = field(default_factory=list)
+    detections: _Table = field(default_factory=lambda: _Table(DETECTION_COLUMNS))
+    tracks: _Table = field(default_factory=lambda: _Table(TRACK_COLUMNS))
+    timings: _Table = field(default_factory=lambda: _Table(TIMING_COLUMNS))
 
     def add_detections(self, out: DetectorOutput) -> None:
         """Append the detections and stage times of one detector output."""
@@ -74,15 +101,15 @@ class JobRecorder:
 
     def detection_table(self) -> pd.DataFrame:
         """The detections as a typed DataFrame (columns :data:`DETECTION_COLUMNS`)."""
-        return _frame(self.detections, DETECTION_COLUMNS)
+        return self.detections.frame()
 
     def track_table(self) -> pd.DataFrame:
         """The tracks as a typed DataFrame (columns :data:`TRACK_COLUMNS`)."""
-        return _frame(self.tracks, TRACK_COLUMNS)
+        return self.tracks.frame()
 
     def timing_table(self) -> pd.DataFrame:
         """The stage times as a typed DataFrame (columns :data:`TIMING_COLUMNS`)."""
-        return _frame(self.timings, TIMING_COLUMNS)
+        return self.timings.frame()
 
 
 def _frame(rows: list[tuple], columns: dict[str, str]) -> pd.DataFrame:
