@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -60,11 +59,8 @@ def test_bad_size_is_reported(tmp_path, capsys):
 
 
 @pytest.mark.data
-def test_mot360_is_not_exhaustive_so_no_false_positive_rate(tmp_path, capsys):
-    root = os.environ.get("OMNIBENCH_DATA")
-    if not root:
-        pytest.skip("OMNIBENCH_DATA is not set (real mot360 clip unavailable)")
-    gt_file = Path(root) / "mot360_demo" / "gt_mot.txt"
+def test_mot360_is_not_exhaustive_so_no_false_positive_rate(tmp_path, capsys, data_root):
+    gt_file = data_root / "mot360_demo" / "gt_mot.txt"
     rows = []
     for line in gt_file.read_text().splitlines():
         f, _, x, y, w, h = line.split(",")[:6]

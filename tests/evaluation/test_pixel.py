@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -89,11 +87,8 @@ def test_average_is_per_category_then_over_categories():
 
 
 @pytest.mark.data
-def test_cdnet_highway_ground_truth_as_mask_is_perfect():
-    root = os.environ.get("OMNIBENCH_DATA")
-    if not root:
-        pytest.skip("OMNIBENCH_DATA is not set (real CDnet clip unavailable)")
-    clip = Path(root) / "cdnet_highway"
+def test_cdnet_highway_ground_truth_as_mask_is_perfect(data_root):
+    clip = data_root / "cdnet_highway"
     roi = cv2.imread(str(clip / "ROI.bmp"), cv2.IMREAD_GRAYSCALE)
     conf = PixelConfusion()
     for i in (800, 1000, 1200):

@@ -3,7 +3,6 @@
 The ground-truth boxes stand in for the detections, so only the tracker is under test.
 """
 
-import os
 from pathlib import Path
 
 import pytest
@@ -15,9 +14,7 @@ MANIFEST = Path(__file__).resolve().parents[2] / "annotations" / "mot360_demo.ya
 
 
 @pytest.fixture(scope="module")
-def demo_clip():
-    if not os.environ.get("OMNIBENCH_DATA"):
-        pytest.skip("OMNIBENCH_DATA is not set (the real MOT360 demo clip lives there)")
+def demo_clip(data_root):
     from omnibench.clips.loader import open_manifest
 
     return open_manifest(MANIFEST)
