@@ -26,7 +26,39 @@ IMAGE_SUFFIXES: tuple[str, ...] = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".ti
 _NUMBER = re.compile(r"(\d+)")
 
 
-class VideoSource:
+class FrameSource:
+    """What every frame source shares: its length, frame rate and frame size known before
+    decoding, and a call that starts a fresh iterator (so a source is a ``Clip.open_frames``).
+
+    Subclasses set ``_count``, ``_fps`` and ``_size`` and implement ``__iter__``.
+    """
+
+    _count: int
+    _fps: float
+    _size: tuple[int, int]
+
+    def __len__(self) -> int:
+        return self._count
+
+    def __call__(self) -> Iterator[np.ndarray]:
+        """A fresh frame iterator from frame 0."""
+        return iter(self)
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        raise NotImplementedError
+
+    @property
+    def fps(self) -> float:
+        """Frame rate (0.0 when unknown)."""
+        return self._fps
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` of the frames."""
+        return self._size
+
+
+class VideoSource(FrameSource):
     """A video file decoded through OpenCV (mp4, avi, mkv ...).
 
     Parameters
@@ -61,23 +93,6 @@ class VideoSource:
             raise OmnibenchError(str(self.path), "cannot open video (empty, truncated or corrupt file, or unsupported codec)")
         return cap
 
-    def __len__(self) -> int:
-        return self._count
-
-    def __call__(self) -> Iterator[np.ndarray]:
-        """A fresh frame iterator from frame 0 (a source is a ``Clip.open_frames``)."""
-        return iter(self)
-
-    @property
-    def fps(self) -> float:
-        """Frame rate stored in the container (0.0 when the container has none)."""
-        return self._fps
-
-    @property
-    def size(self) -> tuple[int, int]:
-        """``(width, height)`` of the frames."""
-        return self._size
-
     def __iter__(self) -> Iterator[np.ndarray]:
         """Yield BGR ``uint8`` frames from frame 0.
 
@@ -103,7 +118,7 @@ class VideoSource:
             cap.release()
 
 
-class ImageListSource:
+class ImageListSource(FrameSource):
     """An explicit list of image files, one per frame, in frame order.
 
     Parameters
@@ -132,20 +147,6 @@ class ImageListSource:
 
     def __len__(self) -> int:
         return len(self.files)
-
-    def __call__(self) -> Iterator[np.ndarray]:
-        """A fresh frame iterator from frame 0 (a source is a ``Clip.open_frames``)."""
-        return iter(self)
-
-    @property
-    def fps(self) -> float:
-        """Frame rate given at construction (0.0 when unknown)."""
-        return self._fps
-
-    @property
-    def size(self) -> tuple[int, int]:
-        """``(width, height)`` of the first image (all must match)."""
-        return self._size
 
     def __iter__(self) -> Iterator[np.ndarray]:
         """Yield BGR ``uint8`` frames from frame 0.
@@ -192,7 +193,7 @@ class ImageFolderSource(ImageListSource):
         super().__init__(_numbered_files(folder, pattern), fps, str(folder))
 
 
-class ArraySource:
+class ArraySource(FrameSource):
     """Raw frames in one ``.npy`` file of shape ``(N, H, W, 3)``, ``uint8``, read frame by frame.
 
     The lossless store of synthetic clips: reading a frame is one ``readinto`` (well under a
@@ -237,23 +238,6 @@ class ArraySource:
         frame_bytes = int(np.prod(self._shape))
         available = (self.path.stat().st_size - self._offset) // frame_bytes
         self._complete = min(self._count, int(available))
-
-    def __len__(self) -> int:
-        return self._count
-
-    def __call__(self) -> Iterator[np.ndarray]:
-        """A fresh frame iterator from frame 0 (a source is a ``Clip.open_frames``)."""
-        return iter(self)
-
-    @property
-    def fps(self) -> float:
-        """Frame rate given at construction (0.0 when unknown)."""
-        return self._fps
-
-    @property
-    def size(self) -> tuple[int, int]:
-        """``(width, height)`` of the frames."""
-        return self._size
 
     def __iter__(self) -> Iterator[np.ndarray]:
         """Yield BGR ``uint8`` frames from frame 0 (each a fresh array)."""
