@@ -17,6 +17,8 @@ from tests.foundation.dummy_plugin import DummyDetector
 def dummy_registered():
     registry.detectors.names()  # load the built-ins first
     registry.detectors.add("dummy", DummyDetector, origin="tests")
+    yield
+    registry.detectors._components.pop("dummy", None)
 
 
 VALID = """

@@ -8,6 +8,8 @@ from omnibench.detectors.base import Detector
 class FailingDetector(Detector):
     """Raise on the fifth frame (test component)."""
 
+    display_name = "Failing detector (test component)"
+
     def reset(self, info) -> None:
         self.n = 0
 

@@ -55,12 +55,13 @@ def test_quick_config_identical_across_workers_and_executors(tmp_path, shared_ca
     assert metrics_of(a.run_dir) == metrics_of(b.run_dir) == metrics_of(c.run_dir)
 
 
-def test_unreadable_clip_and_failing_detector_are_reported_while_other_jobs_finish(tmp_path, shared_cache):
+def test_unreadable_clip_and_failing_detector_are_reported_while_other_jobs_finish(tmp_path, shared_cache, request):
     from omnibench import registry
     from tests.runner.failing_detector import FailingDetector
 
     registry.detectors.names()
     registry.detectors.add("failing_test_detector", FailingDetector, origin="tests")
+    request.addfinalizer(lambda: registry.detectors._components.pop("failing_test_detector", None))
     bad = tmp_path / "broken.mp4"
     bad.write_bytes(b"not a video at all")
     cfg = tiny_config(tmp_path)
