@@ -66,3 +66,26 @@ class Tracker(ABC):
     @abstractmethod
     def update(self, output: DetectorOutput) -> list[TrackState]:
         """Advance one frame with the detector's output; return the live tracks."""
+
+
+class TrackListTracker(Tracker):
+    """A tracker that keeps a list of tracks, a frame clock and the next free id.
+
+    Holds the bookkeeping every built-in tracker shares: ``_tracks``, ``_next_id`` (ids
+    restart at 1) and a :class:`~omnibench.trackers.clock.FrameClock` named after the tracker,
+    all cleared by :meth:`reset`.
+    """
+
+    def _start_tracking(self, name: str) -> None:
+        """Set up the bookkeeping (call from ``__init__``)."""
+        from omnibench.trackers.clock import FrameClock
+
+        self._clock = FrameClock(name)
+        self._tracks: list = []
+        self._next_id = 1
+
+    def reset(self, info: ClipInfo) -> None:
+        """Drop every track and restart ids at 1."""
+        self._clock.reset()
+        self._tracks = []
+        self._next_id = 1

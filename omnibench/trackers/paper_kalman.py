@@ -14,13 +14,11 @@ import numpy as np
 import pydantic
 
 from omnibench.camera.seam import wrapped_dx_array
-from omnibench.clips.model import ClipInfo
 from omnibench.detectors.base import DetectorOutput
 from omnibench.errors import OmnibenchError
 from omnibench.trackers import kalman
 from omnibench.trackers.assignment import assign
-from omnibench.trackers.base import Tracker, TrackState
-from omnibench.trackers.clock import FrameClock
+from omnibench.trackers.base import TrackListTracker, TrackState
 from omnibench.trackers.direction import CandidateRule, angles_to_heading, choose_candidate, heading
 from omnibench.trackers.geometry import FrameGeometry
 from omnibench.trackers.track import KalmanTrack
@@ -30,7 +28,7 @@ Assignment = Literal["greedy", "global"]
 GateShape = Literal["rectangle", "ellipse"]
 
 
-class PaperKalmanTracker(Tracker):
+class PaperKalmanTracker(TrackListTracker):
     """[P] Sec. IV tracker: filterpy constant-velocity Kalman, rectangular search region, direction check.
 
     Per frame (spec §5.2): predict every track; gather the detections inside its search
@@ -115,15 +113,7 @@ class PaperKalmanTracker(Tracker):
         self.sigma_z = sigma_z
         self.sigma_a = 0.0 if mode == "paper" else sigma_a
         self.sigma_v0 = sigma_v0
-        self._clock = FrameClock("paper_kalman")
-        self._tracks: list[KalmanTrack] = []
-        self._next_id = 1
-
-    def reset(self, info: ClipInfo) -> None:
-        """Drop every track and restart ids at 1."""
-        self._clock.reset()
-        self._tracks = []
-        self._next_id = 1
+        self._start_tracking("paper_kalman")
 
     def update(self, output: DetectorOutput) -> list[TrackState]:
         """Predict, associate, update, start and delete tracks; return every live track."""

@@ -19,16 +19,14 @@ import numpy as np
 import pydantic
 
 from omnibench.camera.seam import centre_in_box, iou, wrapped_dx_array
-from omnibench.clips.model import ClipInfo
 from omnibench.detectors.base import DetectorOutput
 from omnibench.trackers.assignment import assign
-from omnibench.trackers.base import Tracker, TrackState
-from omnibench.trackers.clock import FrameClock
+from omnibench.trackers.base import TrackListTracker, TrackState
 from omnibench.trackers.geometry import FrameGeometry
 from omnibench.trackers.track import KalmanTrack
 
 
-class S3MultiTracker(Tracker):
+class S3MultiTracker(TrackListTracker):
     """[S3] multi-object Kalman tracker: new id per new object, erased on leaving, coasting through merges.
 
     Per frame: predict every track; assign tracks to detections by Hungarian assignment
@@ -70,15 +68,7 @@ class S3MultiTracker(Tracker):
         self.sigma_z = sigma_z
         self.sigma_a = sigma_a
         self.sigma_v0 = sigma_v0
-        self._clock = FrameClock("s3_multi")
-        self._tracks: list[KalmanTrack] = []
-        self._next_id = 1
-
-    def reset(self, info: ClipInfo) -> None:
-        """Drop every track and restart ids at 1."""
-        self._clock.reset()
-        self._tracks = []
-        self._next_id = 1
+        self._start_tracking("s3_multi")
 
     def update(self, output: DetectorOutput) -> list[TrackState]:
         """Predict, detect merges, assign, correct, erase and start tracks; return every live track."""

@@ -18,11 +18,9 @@ import pydantic
 from filterpy.kalman import KalmanFilter
 
 from omnibench.camera.seam import Box, centre_distance_matrix, iou_matrix
-from omnibench.clips.model import ClipInfo
 from omnibench.detectors.base import Detection, DetectorOutput
 from omnibench.trackers.assignment import assign
-from omnibench.trackers.base import Tracker, TrackState
-from omnibench.trackers.clock import FrameClock
+from omnibench.trackers.base import TrackListTracker, TrackState
 from omnibench.trackers.geometry import FrameGeometry
 
 SizeModel = Literal["wh", "area_aspect"]
@@ -61,7 +59,7 @@ class _SortTrack:
     box: Box | None = None
 
 
-class SortTracker(Tracker):
+class SortTracker(TrackListTracker):
     """SORT-style baseline: Kalman on box centre and size, Hungarian assignment on IoU or centre distance.
 
     State ``[cx, cy, a, b, vcx, vcy, va, vb]`` with ``(a, b) = (w, h)`` or, as in SORT,
@@ -124,15 +122,7 @@ class SortTracker(Tracker):
         self.sigma_size_rate = sigma_size_rate
         self.sigma_v0 = sigma_v0
         self._dim = 8 if size_model == "wh" else 7
-        self._clock = FrameClock("sort")
-        self._tracks: list[_SortTrack] = []
-        self._next_id = 1
-
-    def reset(self, info: ClipInfo) -> None:
-        """Drop every track and restart ids at 1."""
-        self._clock.reset()
-        self._tracks = []
-        self._next_id = 1
+        self._start_tracking("sort")
 
     def update(self, output: DetectorOutput) -> list[TrackState]:
         """Predict, assign, update, confirm, start and delete tracks; return the confirmed ones."""
