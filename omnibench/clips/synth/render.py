@@ -3,7 +3,7 @@
 Each frame starts from the static :class:`~omnibench.clips.synth.background.Background`
 (``A + c·S``: ambient plus direct sun times the moving cloud factor), then for all actors
 at once (only inside their projected footprints, :meth:`RayView.pixels_in_many`; the ray
-tests of every actor of a view in whole-array operations, :mod:`~omnibench.clips.synth.tracing`):
+tests of every actor of a view in one compiled loop, :mod:`~omnibench.clips.synth.tracing`):
 
 1. cast shadow: ground pixels whose ray towards the sun hits an actor lose the direct sun
    (hard shadows, [P] Sec. V sunny scenes);

@@ -1,23 +1,23 @@
-"""Ray tests of all actors of one view in whole-array operations (issue 4 "Renderer").
+"""Ray tests of all actors of one view at once (issue 4 "Renderer").
 
 :meth:`ActorShape.trace <omnibench.clips.synth.shapes.ActorShape.trace>` and
 :meth:`~omnibench.clips.synth.shapes.ActorShape.blocks` test the rays of one actor; a
 frame holds a hundred actors or more, most of them far away with a few dozen pixels each,
 so per-actor calls spend their time in Python and numpy call overhead. Here the rays of
-every actor of a view are concatenated (each ray tagged with its actor) and the solids are
-tested slot by slot (the k-th solid of every actor at once) with per-ray parameters
-gathered from an :class:`ActorTable`. The arithmetic is the per-actor arithmetic, operation
-for operation and in the same precision (float32 rays, float64 per-actor constants), so the
-results are bit-identical to the per-actor path.
+every actor of a view are concatenated (each ray tagged with its actor) and tested in one
+compiled loop (:mod:`~omnibench.clips.synth.raykernels`) against per-actor constants
+gathered in an :class:`ActorTable`. The constants are formed as the per-actor path forms
+them (float64 per actor, rounded once to float32) and the kernels repeat its float32
+arithmetic operation for operation, so the results are bit-identical to the per-actor path.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from omnibench.clips.synth import raykernels
 from omnibench.clips.synth.shapes import ActorShape, Pose
 
-_EPS = 1e-6
 _MAX_BANDS = 2
 _BOUNDS_MIN_RAYS = 2048  # ActorShape culls by its bounding box from this many rays on
 # columns of a packed solid
@@ -42,6 +42,7 @@ def pack_shape(shape: ActorShape) -> np.ndarray:
     return rows
 
 
+
 class ActorTable:
     """Poses and packed solids of the actors of one frame.
 
@@ -59,10 +60,10 @@ class ActorTable:
         self.count = len(shapes)
         self.slots = max((len(p) for p in packed), default=0)
         self.solids = np.zeros((self.count, self.slots, _FIELDS))
-        self.has = np.zeros((self.count, self.slots), bool)
+        self.kind = np.zeros((self.count, self.slots), np.int8)
         for a, rows in enumerate(packed):
             self.solids[a, :len(rows)] = rows
-            self.has[a, :len(rows)] = True
+            self.kind[a, :len(rows)] = np.where(rows[:, _CYL] > 0, raykernels.CYLINDER, raykernels.BOX)
         self.x = np.array([p.x for p in poses])
         self.z = np.array([p.z for p in poses])
         heading = np.array([p.heading for p in poses])
@@ -70,24 +71,9 @@ class ActorTable:
         self.bounds = np.array([s.bounds for s in shapes]).reshape(-1, 5)
         self.colour = self.solids[:, :, _COL:_COL + 3].astype(np.float32)
         bands = self.solids[:, :, _BAND:].reshape(self.count, self.slots, _MAX_BANDS, 5)
-        self.band_y0, self.band_y1 = bands[..., 0].astype(np.float32), bands[..., 1].astype(np.float32)
-        self.band_colour = bands[..., 2:].astype(np.float32)
-
-    def _albedo(self, owner: np.ndarray, k: int, y_hit: np.ndarray, normal_y: np.ndarray) -> np.ndarray:
-        """Albedo ``(N, 3)`` of the ``k``-th solids of actors ``owner`` (as ``Solid.albedo``: bands on the sides only)."""
-        out = np.take(self.colour[:, k], owner, axis=0)  # np.take: rows gathered far faster than by indexing
-        side = np.abs(normal_y) < 0.5
-        for b in range(_MAX_BANDS):
-            inside = np.flatnonzero(side & (y_hit >= self.band_y0[owner, k, b]) & (y_hit < self.band_y1[owner, k, b]))
-            out[inside] = np.take(self.band_colour[:, k, b], owner[inside], axis=0)
-        return out
-
-    # -- frames --------------------------------------------------------------------
-    def _local_dirs(self, owner: np.ndarray, dirs: np.ndarray) -> tuple[np.ndarray, ...]:
-        """World directions in each ray's actor frame ``(f, y, r)``, float32 (as ``Pose.to_local``)."""
-        s, c = self.sin.astype(np.float32)[owner], self.cos.astype(np.float32)[owner]
-        dx, dy, dz = dirs[:, 0], dirs[:, 1], dirs[:, 2]
-        return dx * s + dz * c, dy, dx * c - dz * s
+        self.band_y0 = np.ascontiguousarray(bands[..., 0], np.float32)
+        self.band_y1 = np.ascontiguousarray(bands[..., 1], np.float32)
+        self.band_colour = np.ascontiguousarray(bands[..., 2:], np.float32)
 
     def _bounds_rows(self) -> np.ndarray:
         """The bounding box of each actor as a packed box (the solid ``ActorShape._bounds_hit`` tests)."""
@@ -96,6 +82,13 @@ class ActorTable:
         rows[:, _CF], rows[:, _CR], rows[:, _Y1] = 0.5 * (f0 + f1), 0.5 * (r0 + r1), top
         rows[:, _HF], rows[:, _HR] = 0.5 * (f1 - f0), 0.5 * (r1 - r0)
         return rows
+
+    def _cull(self, owner: np.ndarray) -> np.ndarray:
+        """Actors whose solids are tested only on rays through their bounding box (as ``ActorShape._bounds_hit``)."""
+        return np.bincount(owner, minlength=self.count) >= _BOUNDS_MIN_RAYS
+
+    def _f32(self, values: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(values, np.float32)
 
     # -- camera rays ----------------------------------------------------------------
     def trace(self, origin: np.ndarray, owner: np.ndarray, dirs: np.ndarray, surfaces: bool = True
@@ -121,32 +114,18 @@ class ActorTable:
             World normal.
         albedo : ndarray, float32 (N, 3), or None
         """
-        px, py, pz = origin[0] - self.x, origin[1], origin[2] - self.z
-        o = (px * self.sin + pz * self.cos, float(py), px * self.cos - pz * self.sin)  # float64 per actor
-        d = _ray_terms(self._local_dirs(owner, dirs))
-        n = len(owner)
-        t_best = np.full(n, np.inf, np.float32)
-        nf, ny, nr = np.zeros(n, np.float32), np.zeros(n, np.float32), np.zeros(n, np.float32)
-        albedo = np.zeros((n, 3), np.float32)
-        oy32 = np.float32(o[1])
-        live = self._in_bounds(owner, d, o, per_actor=True)
-        for k in range(self.slots):
-            rays = live[self.has[owner[live], k]]
-            if rays.size == 0:
-                continue
-            t, sf, sy, sr = self._slot(k, owner, rays, d, o, per_actor=True)
-            closer = t < t_best[rays]
-            sel = rays[closer]
-            t_best[sel] = t[closer]
-            if surfaces:
-                nf[sel], ny[sel], nr[sel] = sf[closer], sy[closer], sr[closer]
-                y_hit = oy32 + t[closer] * d[1][sel]
-                albedo[sel] = self._albedo(owner[sel], k, y_hit, sy[closer])
-        if not surfaces:
-            return t_best, None, None
-        s, c = self.sin[owner], self.cos[owner]  # forward (s, 0, c), right (c, 0, -s), float64
-        normal = np.stack([nf * s + nr * c, ny.astype(np.float64), nf * c + nr * -s], axis=1)
-        return t_best, normal, albedo
+        px, py, pz = origin[0] - self.x, float(origin[1]), origin[2] - self.z
+        o = (px * self.sin + pz * self.cos, py, px * self.cos - pz * self.sin)  # float64 per actor
+        consts = np.zeros((self.count, self.slots, 10))
+        boxes, cylinders = self.kind == raykernels.BOX, self.kind == raykernels.CYLINDER
+        consts[boxes, :6] = _origin_relative(self.solids, o, is_cyl=False)[boxes]
+        consts[cylinders] = _origin_relative(self.solids, o, is_cyl=True)[cylinders]
+        bounds = _origin_relative(self._bounds_rows()[:, None], o, is_cyl=False)[:, 0]
+        t, normal, albedo = raykernels.trace_rays(
+            np.ascontiguousarray(owner, np.int64), self._f32(dirs), self._f32(self.sin), self._f32(self.cos),
+            self.sin, self.cos, self.kind, self._f32(consts), self._f32(bounds), self._cull(owner), np.float32(py),
+            self.colour, self.band_y0, self.band_y1, self.band_colour, surfaces)
+        return (t, normal, albedo) if surfaces else (t, None, None)
 
     # -- shadow rays ----------------------------------------------------------------
     def blocks(self, points: np.ndarray, owner: np.ndarray, direction: np.ndarray) -> np.ndarray:
@@ -161,155 +140,47 @@ class ActorTable:
         direction : ndarray, shape (3,)
             Common direction (towards the sun).
         """
-        n = len(owner)
-        x, z = self.x.astype(np.float32)[owner], self.z.astype(np.float32)[owner]
-        s, c = self.sin.astype(np.float32)[owner], self.cos.astype(np.float32)[owner]
-        px, py, pz = points[:, 0] - x, points[:, 1], points[:, 2] - z
-        o = (px * s + pz * c, py, px * c - pz * s)
-        dirs = np.broadcast_to(np.asarray(direction, np.float32), (n, 3))
-        d = _ray_terms(self._local_dirs(owner, dirs))
-        blocked = np.zeros(n, bool)
-        live = self._in_bounds(owner, d, o, per_actor=False)
-        for k in range(self.slots):
-            rays = live[self.has[owner[live], k]]
-            if rays.size:
-                t, *_ = self._slot(k, owner, rays, d, tuple(a[rays] for a in o), per_actor=False)
-                blocked[rays[np.isfinite(t)]] = True
-        return blocked
-
-    def _in_bounds(self, owner: np.ndarray, d: tuple[np.ndarray, ...], o: tuple, per_actor: bool) -> np.ndarray:
-        """Rays worth testing against the solids: all rays of actors with few rays, and the rays
-        of the other actors that meet the actor's bounding box (``ActorShape._bounds_hit``)."""
-        counts = np.bincount(owner, minlength=self.count)
-        big = np.flatnonzero((counts >= _BOUNDS_MIN_RAYS)[owner])
-        if big.size == 0:
-            return np.arange(len(owner))
-        ray_o = o if per_actor else tuple(a[big] for a in o)
-        t, *_ = self._slot(-1, owner, big, d, ray_o, per_actor=per_actor)
-        keep = np.ones(len(owner), bool)
-        keep[big[~np.isfinite(t)]] = False
-        return np.flatnonzero(keep)
-
-    # -- one solid of every actor -----------------------------------------------------
-    def _slot(self, k: int, owner: np.ndarray, rays: np.ndarray, d: tuple[np.ndarray, ...], o: tuple,
-              per_actor: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Hits of rays ``rays`` with the ``k``-th solid of their actors (``k = -1``: bounding boxes).
-
-        ``d`` holds the per-ray terms of :func:`_ray_terms` for all rays.
-
-        ``o`` is the local ray origin: float64 per actor (``per_actor``, camera rays; the
-        origin-relative constants are formed in float64 and rounded once, as with the scalar
-        origin of ``Solid.intersect``) or float32 per ray in ``rays`` (shadow rays).
-        """
-        solids = self._bounds_rows() if k < 0 else self.solids[:, k]
-        own = owner[rays]
-        t = np.full(rays.size, np.inf, np.float32)
-        nf, ny, nr = np.zeros(rays.size, np.float32), np.zeros(rays.size, np.float32), np.zeros(rays.size, np.float32)
-        cyl = solids[own, _CYL] > 0
-        for is_cyl, kernel in ((False, _box_hits), (True, _cylinder_hits)):
-            part = np.flatnonzero(cyl) if is_cyl else np.flatnonzero(~cyl)
-            if part.size == 0:
-                continue
-            who = own[part]
-            if per_actor:
-                consts = tuple(v[who] for v in _origin_relative(solids, o, is_cyl))
-            else:
-                consts = _ray_relative(tuple(v[who] for v in _solid_constants(solids, is_cyl)),
-                                       tuple(a[part] for a in o), is_cyl)
-            sel = rays[part]
-            t[part], nf[part], ny[part], nr[part] = kernel(consts, tuple(a[sel] for a in d))
-        return t, nf, ny, nr
+        consts = np.zeros((self.count, self.slots, 6))
+        boxes, cylinders = self.kind == raykernels.BOX, self.kind == raykernels.CYLINDER
+        consts[boxes] = _solid_constants(self.solids, is_cyl=False)[boxes]
+        consts[cylinders] = _solid_constants(self.solids, is_cyl=True)[cylinders]
+        bounds = _solid_constants(self._bounds_rows(), is_cyl=False)
+        return raykernels.shadow_rays(
+            np.ascontiguousarray(owner, np.int64), self._f32(points), self._f32(direction),
+            self._f32(self.x), self._f32(self.z), self._f32(self.sin), self._f32(self.cos),
+            self.kind, self._f32(consts), self._f32(bounds), self._cull(owner))
 
 
-def _ray_terms(d: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
-    """Per-ray float32 terms shared by every solid (formed once per call, not once per solid).
+def _origin_relative(solids: np.ndarray, o: tuple, is_cyl: bool) -> np.ndarray:
+    """Solid constants relative to a per-actor float64 origin, rounded once to float32 (``(..., 6)`` or ``(..., 10)``).
 
-    ``(df, dy, dr)``, the slab divisors ``where(|d| < eps, eps, d)`` (also the cylinder caps'),
-    the slab normal signs ``-sign(divisor)``, and the cylinder's ``a = df² + dr²``, ``2a``, ``4a``.
+    ``solids`` is ``(A, S, fields)``; ``o`` holds ``(A,)`` arrays (the origin's local ``f`` and
+    ``r``) and the common local height. Box: ``lo - o, hi - o``; cylinder: ``rel_f, oy, rel_r,
+    c, y1 - oy, y0 - oy, y0, y1, r, r²``, all formed in float64 as ``Solid.intersect`` does.
     """
-    divisors = tuple(np.where(np.abs(x) < _EPS, _EPS, x) for x in d)
-    a = d[0] * d[0] + d[2] * d[2]
-    return (*d, *divisors, *(-np.sign(x) for x in divisors), a, 2 * a, 4 * a)
-
-
-def _origin_relative(solids: np.ndarray, o: tuple, is_cyl: bool) -> tuple[np.ndarray, ...]:
-    """Per-actor float32 constants of a solid relative to a per-actor float64 origin."""
-    of, oy, orr = o
-    cf, cr, y0, y1 = solids[:, _CF], solids[:, _CR], solids[:, _Y0], solids[:, _Y1]
-    f32 = np.float32
+    of, oy, orr = o[0][:, None], o[1], o[2][:, None]
+    cf, cr, y0, y1 = solids[..., _CF], solids[..., _CR], solids[..., _Y0], solids[..., _Y1]
     if not is_cyl:
-        hf, hr = solids[:, _HF], solids[:, _HR]
-        lo = ((cf - hf) - of, y0 - oy, (cr - hr) - orr)
-        hi = ((cf + hf) - of, y1 - oy, (cr + hr) - orr)
-        return tuple(v.astype(f32) for v in (*lo, *hi))
-    r = solids[:, _RAD]
-    rel_f, rel_r = of - cf, orr - cr
-    c = rel_f * rel_f + rel_r * rel_r - r * r
-    oy_arr = np.full(len(cf), oy)
-    return tuple(v.astype(f32) for v in (rel_f, oy_arr, rel_r, c, y1 - oy, y0 - oy, y0, y1, r, r * r))
+        hf, hr = solids[..., _HF], solids[..., _HR]
+        parts = ((cf - hf) - of, y0 - oy, (cr - hr) - orr, (cf + hf) - of, y1 - oy, (cr + hr) - orr)
+    else:
+        r = solids[..., _RAD]
+        rel_f, rel_r = of - cf, orr - cr
+        c = rel_f * rel_f + rel_r * rel_r - r * r
+        parts = (rel_f, np.full_like(cf, oy), rel_r, c, y1 - oy, y0 - oy, y0, y1, r, r * r)
+    return np.stack([np.asarray(v, np.float32) for v in parts], axis=-1)
 
 
-def _solid_constants(solids: np.ndarray, is_cyl: bool) -> tuple[np.ndarray, ...]:
-    """Per-actor float32 constants of a solid, each rounded once from float64 (as Python floats are)."""
-    f32 = np.float32
-    cf, cr, y0, y1 = solids[:, _CF], solids[:, _CR], solids[:, _Y0], solids[:, _Y1]
+def _solid_constants(solids: np.ndarray, is_cyl: bool) -> np.ndarray:
+    """Solid constants for rays with their own origins, each rounded once from float64 to float32.
+
+    Box: ``lo, hi`` (``(..., 6)``); cylinder: ``cf, cr, y0, y1, r, r²``.
+    """
+    cf, cr, y0, y1 = solids[..., _CF], solids[..., _CR], solids[..., _Y0], solids[..., _Y1]
     if not is_cyl:
-        hf, hr = solids[:, _HF], solids[:, _HR]
-        return tuple(v.astype(f32) for v in (cf - hf, y0, cr - hr, cf + hf, y1, cr + hr))
-    r = solids[:, _RAD]
-    return tuple(v.astype(f32) for v in (cf, cr, y0, y1, r, r * r))
-
-
-def _ray_relative(consts: tuple[np.ndarray, ...], o: tuple[np.ndarray, ...], is_cyl: bool
-                  ) -> tuple[np.ndarray, ...]:
-    """Per-ray float32 constants of a solid relative to float32 per-ray origins (shadow rays)."""
-    of, oy, orr = o
-    if not is_cyl:
-        lo_f, lo_y, lo_r, hi_f, hi_y, hi_r = consts
-        return lo_f - of, lo_y - oy, lo_r - orr, hi_f - of, hi_y - oy, hi_r - orr
-    cf, cr, y0, y1, r, rr = consts
-    rel_f, rel_r = of - cf, orr - cr
-    c = rel_f * rel_f + rel_r * rel_r - rr
-    return rel_f, oy, rel_r, c, y1 - oy, y0 - oy, y0, y1, r, rr
-
-
-def _box_hits(consts: tuple[np.ndarray, ...], d: tuple[np.ndarray, ...]
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Slab test (as ``Solid._box``) from ``lo - o`` and ``hi - o`` per ray and :func:`_ray_terms`."""
-    near, far, signs = [], [], d[6:9]
-    for a in range(3):
-        da = d[3 + a]
-        t1, t2 = consts[a] / da, consts[3 + a] / da
-        near.append(np.minimum(t1, t2))
-        far.append(np.maximum(t1, t2))
-    t_near = np.maximum(np.maximum(near[0], near[1]), near[2])
-    t_far = np.minimum(np.minimum(far[0], far[1]), far[2])
-    hit = (t_near <= t_far) & (t_near > _EPS)
-    t = np.where(hit, t_near, np.inf)
-    normals = [np.where(near[a] == t_near, signs[a], 0.0) for a in range(3)]
-    return t, normals[0], normals[1], normals[2]
-
-
-def _cylinder_hits(consts: tuple[np.ndarray, ...], d: tuple[np.ndarray, ...]
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Vertical cylinder with caps (as ``Solid._cylinder``) from per-ray origin-relative constants."""
-    of, oy, orr, c, top_rel, bottom_rel, y0, y1, r, rr = consts
-    df, dy, dr, safe_dy, a, two_a, four_a = d[0], d[1], d[2], d[4], d[9], d[10], d[11]
-    b = 2.0 * (of * df + orr * dr)
-    disc = b * b - four_a * c
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t_side = (-b - np.sqrt(np.maximum(disc, 0.0))) / two_a
-    y_side = oy + t_side * dy
-    side_ok = (disc >= 0) & (a > _EPS) & (t_side > _EPS) & (y_side >= y0) & (y_side <= y1)
-    best = np.where(side_ok, t_side, np.inf)
-    with np.errstate(invalid="ignore"):
-        nf = np.where(side_ok, (of + best * df) / r, 0.0)
-        nr = np.where(side_ok, (orr + best * dr) / r, 0.0)
-    ny = np.zeros_like(best)
-    for cap_rel, up in ((top_rel, 1.0), (bottom_rel, -1.0)):
-        t_cap = cap_rel / safe_dy
-        pf, pr = of + t_cap * df, orr + t_cap * dr
-        ok = (t_cap > _EPS) & (pf * pf + pr * pr <= rr) & (t_cap < best)
-        best = np.where(ok, t_cap, best)
-        nf, nr, ny = np.where(ok, 0.0, nf), np.where(ok, 0.0, nr), np.where(ok, up, ny)
-    return best, nf, ny, nr
+        hf, hr = solids[..., _HF], solids[..., _HR]
+        parts = (cf - hf, y0, cr - hr, cf + hf, y1, cr + hr)
+    else:
+        r = solids[..., _RAD]
+        parts = (cf, cr, y0, y1, r, r * r)
+    return np.stack([np.asarray(v, np.float32) for v in parts], axis=-1)

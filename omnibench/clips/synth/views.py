@@ -13,6 +13,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import fisheye_directions
@@ -94,51 +95,68 @@ class RayView:
     def pixels_in_many(self, windows: FootprintWindows) -> tuple[np.ndarray, np.ndarray]:
         """Pixels of every object's footprint at once: flat indices and the object each belongs to.
 
-        One whole-array gather for all objects (no per-object Python work); the result is
+        One compiled pass over the windows' cells (:func:`_footprint_pixels`); the result is
         grouped by object in increasing order, each object's pixels unique.
         """
-        win = windows
-        n = self.n_cols
-        # every cell of every window, row by row, columns c0..c1 wrapping across the seam
-        n_wide = win.c1 - win.c0 + 1
-        n_cells = (win.r1 - win.r0 + 1) * n_wide
-        obj = np.repeat(np.arange(win.count), n_cells)
-        local = np.arange(obj.size) - np.repeat(np.cumsum(n_cells) - n_cells, n_cells)
-        row = win.r0[obj] + local // n_wide[obj]
-        col = (win.c0[obj] + local % n_wide[obj]) % n
-        # a pixel of cell (row, col) has CELL_PX*row - 0.5 <= v <= CELL_PX*(row + 1) - 0.5 (same
-        # for u): cells wholly inside the pixel-exact limits need no per-pixel test, cells wholly
-        # outside them hold no pixel of the footprint
-        top = CELL_PX * row - 0.5
-        v_lo, v_hi = win.v_keep_lo[obj], win.v_keep_hi[obj]
-        rel0 = (CELL_PX * col - 0.5 - win.u_keep_lo[obj]) % self.index_size[0]
-        span, limited = win.u_keep_span[obj], win.u_limited[obj]
-        outside = (top + CELL_PX < v_lo - _SAFE) | (top > v_hi + _SAFE)
-        outside |= limited & (rel0 > span + _SAFE) & (rel0 + CELL_PX < self.index_size[0] - _SAFE)
-        inside = (top >= v_lo) & (top + CELL_PX <= v_hi)
-        inside &= ~limited | ((rel0 >= _SAFE) & (rel0 + CELL_PX <= span - _SAFE))
-        used = np.flatnonzero(~outside)
-        obj, cell, inside = obj[used], (row * n + col)[used], inside[used]
-        starts = self.offsets[cell]
-        lengths = self.offsets[cell + 1] - starts
-        total = int(lengths.sum())
-        if total == 0:
-            return np.empty(0, np.int64), np.empty(0, np.int64)
-        # positions in the cell-sorted arrays of every pixel of every cell
-        pos = np.arange(total) + np.repeat(starts - (np.cumsum(lengths) - lengths), lengths)
-        owner = np.repeat(obj, lengths)
-        test = np.flatnonzero(np.repeat(~inside, lengths))
-        p, o = pos[test], owner[test]
-        v = self.sorted_v[p].astype(np.float64)
-        ok = (v >= win.v_keep_lo[o]) & (v <= win.v_keep_hi[o])
-        limited = win.u_limited[o]
-        if limited.any():
-            u = self.sorted_u[p].astype(np.float64)
-            rel_u = (u - win.u_keep_lo[o]) % self.index_size[0]
-            ok &= ~limited | (rel_u <= win.u_keep_span[o])
-        keep = np.ones(total, bool)
-        keep[test[~ok]] = False
-        return self.sorted_pixels[pos[keep]], owner[keep]
+        w = windows
+        return _footprint_pixels(w.r0, w.r1, w.c0, w.c1, w.v_keep_lo, w.v_keep_hi, w.u_keep_lo, w.u_keep_span,
+                                 w.u_limited, self.offsets, self.sorted_pixels, self.sorted_u, self.sorted_v,
+                                 self.n_cols, float(self.index_size[0]))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _footprint_pixels(r0, r1, c0, c1, v_lo, v_hi, u_lo, u_span, u_limited, offsets, sorted_pixels, sorted_u,
+                      sorted_v, n_cols, width):
+    """Pixels inside each object's window (cells row by row, columns ``c0..c1`` wrapping across the seam).
+
+    A pixel of cell ``(row, col)`` has ``CELL_PX*row - 0.5 <= v <= CELL_PX*(row + 1) - 0.5`` (the
+    same for ``u``): cells wholly inside the pixel-exact limits need no per-pixel test, cells
+    wholly outside them hold no pixel of the footprint. Within a cell, pixels keep the index's
+    order.
+    """
+    cap = 0
+    for o in range(r0.shape[0]):  # first pass: room for every pixel of every cell not wholly outside
+        for row in range(r0[o], r1[o] + 1):
+            for c in range(c0[o], c1[o] + 1):
+                col = c % n_cols
+                if not _cell_outside(row, col, v_lo[o], v_hi[o], u_lo[o], u_span[o], u_limited[o], width):
+                    cell = row * n_cols + col
+                    cap += offsets[cell + 1] - offsets[cell]
+    pixels = np.empty(cap, np.int64)
+    owner = np.empty(cap, np.int64)
+    m = 0
+    for o in range(r0.shape[0]):
+        for row in range(r0[o], r1[o] + 1):
+            top = CELL_PX * row - 0.5
+            for c in range(c0[o], c1[o] + 1):
+                col = c % n_cols
+                if _cell_outside(row, col, v_lo[o], v_hi[o], u_lo[o], u_span[o], u_limited[o], width):
+                    continue
+                rel0 = (CELL_PX * col - 0.5 - u_lo[o]) % width
+                inside = top >= v_lo[o] and top + CELL_PX <= v_hi[o]
+                inside = inside and (not u_limited[o] or (rel0 >= _SAFE and rel0 + CELL_PX <= u_span[o] - _SAFE))
+                cell = row * n_cols + col
+                for p in range(offsets[cell], offsets[cell + 1]):
+                    if not inside:
+                        v = np.float64(sorted_v[p])
+                        if v < v_lo[o] or v > v_hi[o]:
+                            continue
+                        if u_limited[o] and (np.float64(sorted_u[p]) - u_lo[o]) % width > u_span[o]:
+                            continue
+                    pixels[m] = sorted_pixels[p]
+                    owner[m] = o
+                    m += 1
+    return pixels[:m].copy(), owner[:m].copy()
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _cell_outside(row, col, v_lo, v_hi, u_lo, u_span, u_limited, width):
+    """True when cell ``(row, col)`` holds no pixel within the window's limits."""
+    top = CELL_PX * row - 0.5
+    if top + CELL_PX < v_lo - _SAFE or top > v_hi + _SAFE:
+        return True
+    rel0 = (CELL_PX * col - 0.5 - u_lo) % width
+    return u_limited and rel0 > u_span + _SAFE and rel0 + CELL_PX < width - _SAFE
 
 
 class FootprintWindows:
