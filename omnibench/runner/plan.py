@@ -8,8 +8,9 @@ metrics -> report.
 A job's identity is a SHA-256 of everything that determines its output: the clip's
 content key (for synthetic clips the scene, seed and generator version; for real clips
 a fingerprint of the files), the component names and validated parameters, the chunk,
-and the omnibench version. Equal identities mean equal outputs, which is what makes
-the cache and ``--resume`` safe.
+the omnibench version and a fingerprint of the code that computes jobs
+(:mod:`~omnibench.runner.fingerprint`). Equal identities mean equal outputs, which is
+what makes the cache and ``--resume`` safe.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 from omnibench._version import __version__
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
+from omnibench.runner.fingerprint import code_fingerprint
 
 #: Layout of a job's output folder; part of every job identity, so a cache written by an
 #: older layout is never mistaken for a finished job.
@@ -223,6 +225,7 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
     cfg = loaded.config
     detectors = [ComponentRef(d.name, registry.detectors.validate(d.name, d.params), d.display_label) for d in cfg.detectors]
     plan = Plan(clips=clips)
+    code = code_fingerprint()
     for clip in clips:
         n = frame_counts[clip.clip_id]
         for det in detectors:
@@ -235,13 +238,13 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
             for ci, (start, stop, warm) in enumerate(chunks):
                 ident = {"clip": clip.key, "frames": clip.frames, "detector": det.identity(),
                          "trackers": [t.identity() for t in trackers], "chunk": [start, stop, warm],
-                         "version": __version__, "format": JOB_FORMAT}
+                         "version": __version__, "code": code, "format": JOB_FORMAT}
                 job = DetectJob(digest(ident)[:20], clip, det, trackers, start, stop, warm, ci, len(chunks))
                 plan.detect_jobs.append(job)
                 ids.append(job.job_id)
             eval_ident = {"detect": ids, "evaluation": cfg.evaluation.model_dump(mode="json"),
                           "labels": [det.label, [t.label for t in trackers]], "version": __version__,
-                          "format": JOB_FORMAT}
+                          "code": code, "format": JOB_FORMAT}
             plan.eval_jobs.append(EvalJob(digest(eval_ident)[:20], clip, det, trackers, tuple(ids)))
     return plan
 
