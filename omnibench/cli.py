@@ -37,6 +37,7 @@ _COMMAND_MODULES = (
     "omnibench.clips.synth.commands",
     "omnibench.evaluation.commands",
     "omnibench.reporting.commands",
+    "omnibench.gate.commands",
     "omnibench.trackers.commands",
 )
 _LIST_KINDS = ("detectors", "trackers", "metrics", "presets")

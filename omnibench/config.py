@@ -227,17 +227,7 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> Lo
         referenced file or duplicate label.
     """
     path = Path(path)
-    if not path.is_file():
-        raise OmnibenchError(str(path), "config file not found")
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
-    except UnicodeDecodeError:
-        raise OmnibenchError(str(path), "not a text file") from None
+    raw = read_yaml(path, "config file")
     if not isinstance(raw, dict):
         raise OmnibenchError(str(path), "a config must be a mapping of sections (clips, detectors, ...)")
     raw = _interpolate(raw, str(path), "")
@@ -251,16 +241,7 @@ def validate_mapping(raw: dict[str, Any], source: str, base_dir: str) -> LoadedC
     try:
         cfg = Config.model_validate(raw)
     except pydantic.ValidationError as exc:
-        err = exc.errors()[0]
-        key = _key_path(err["loc"])
-        msg = err["msg"].removeprefix("Value error, ")
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
-        elif "input" in err and err["type"] not in ("too_short",):
-            msg = f"{msg} (got {err['input']!r})"
-        raise OmnibenchError(f"{source}: {key}" if key else source, msg) from None
+        raise validation_error(exc, source) from None
     loaded = LoadedConfig(config=cfg, source=source, base_dir=base_dir,
                           name=cfg.name or Path(source).stem, hash=config_hash(cfg))
     _check_semantics(loaded)
@@ -340,6 +321,35 @@ def _interpolate(node: Any, source: str, key: str) -> Any:
 
         return _VAR.sub(repl, node)
     return node
+
+
+def read_yaml(path: Path, kind: str) -> Any:
+    """Parse a YAML file; a missing file, a syntax error (with its line) or binary content is an OmnibenchError."""
+    if not path.is_file():
+        raise OmnibenchError(str(path), f"{kind} not found")
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
+    except UnicodeDecodeError:
+        raise OmnibenchError(str(path), "not a text file") from None
+
+
+def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchError:
+    """The first problem of a pydantic validation as one ``<source>: <key>: <what>`` error."""
+    err = exc.errors()[0]
+    key = _key_path(err["loc"])
+    msg = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif "input" in err and err["type"] not in ("too_short",):
+        msg = f"{msg} (got {err['input']!r})"
+    return OmnibenchError(f"{source}: {key}" if key else source, msg)
 
 
 def _key_path(loc: tuple) -> str:

@@ -1,4 +1,4 @@
-"""Shared test fixtures: the data root of the real clips, and a dummy component for registry tests."""
+"""Shared test fixtures: the data root of the real clips, and finished runs of a small hand-made clip."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import os
 from pathlib import Path
 
 import pytest
+
+from tests.reporting.scene_runs import make_run
 
 
 @pytest.fixture(scope="session")
@@ -15,3 +17,16 @@ def data_root() -> Path:
     if not root or not Path(root).is_dir():
         pytest.skip("real clips not available: set OMNIBENCH_DATA to the data root (CI uses ../shared/data)")
     return Path(root)
+
+
+@pytest.fixture(scope="session")
+def scene_run(tmp_path_factory) -> Path:
+    """A finished run of the scene clip (proposed + paper_kalman, mog2)."""
+    return make_run(tmp_path_factory.mktemp("scene_run"))
+
+
+@pytest.fixture(scope="session")
+def scene_run_variant(tmp_path_factory) -> Path:
+    """The same run with a different ``proposed`` parameter (stronger erosion/dilation)."""
+    return make_run(tmp_path_factory.mktemp("scene_run_variant"), name="scene_variant",
+                    proposed_params="{morph_iterations: 3}")

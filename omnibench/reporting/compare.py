@@ -97,7 +97,7 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
     runs = [RunDirectory(p) for p in run_dirs]
     labels = [f"{chr(ord('A') + i) if i < 26 else i}: {r.path.name}" for i, r in enumerate(runs)]
     evaluations = [r.evaluation for r in runs]
-    long = [_metric_values(ev) for ev in evaluations]
+    long = [metric_values(ev) for ev in evaluations]
     metrics = _side_by_side(long, labels)
     components: dict[str, str] = {}
     for r in runs:
@@ -111,8 +111,8 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
     return Comparison(labels, metrics, _timing(evaluations, labels), [f for f in figures if f is not None])
 
 
-def _metric_values(ev: RunEvaluation) -> pd.DataFrame:
-    """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run."""
+def metric_values(ev: RunEvaluation) -> pd.DataFrame:
+    """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run (also the gate's metrics)."""
     df = ev.to_frame()
     rows = []
     dr = df[df["section"].str.startswith("detection_rate.")]

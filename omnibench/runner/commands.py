@@ -22,6 +22,8 @@ def register(app: typer.Typer) -> None:
         executor: Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")] = None,
         address: Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")] = None,
         quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")] = False,
+        run_dir: Annotated[Path | None, typer.Option("--run-dir", help="Write the run here (default: a new "
+                                                     "<name>-<UTC>-<hash> folder under the config's runs_dir).")] = None,
     ) -> None:
         """Run a config: generate clips, detect, track, evaluate, and write the report."""
         from omnibench.config import load_config
@@ -38,7 +40,13 @@ def register(app: typer.Typer) -> None:
             raise OmnibenchError("run", "give a CONFIG file (for example configs/sunny.yaml) or --resume RUN_DIR")
         else:
             loaded = load_config(config)
-        outcome = execute(loaded, run_dir=resume, workers=workers, executor=executor, address=address,
+        if run_dir is not None:
+            if resume is not None:
+                raise OmnibenchError("--run-dir", "give either --run-dir or --resume RUN_DIR, not both")
+            if (run_dir / "manifest.json").exists():
+                raise OmnibenchError(str(run_dir), "already holds a run (finish it with --resume, or choose another "
+                                                   "--run-dir)")
+        outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
                           force=force, quiet=quiet)
         print_summary(outcome)
         if outcome.exit_code:

@@ -102,3 +102,13 @@ def test_chunked_run_matches_the_unsplit_run(tmp_path, shared_cache):
     assert ra.total == rb.total and abs(ra.rate - rb.rate) <= 0.05
     tracks = b.table("sunny-s3", "proposed", "tracks", tracker="paper_kalman")
     assert tracks["frame"].is_monotonic_increasing and tracks["frame"].max() == 59
+
+
+def test_run_dir_option_refuses_a_directory_that_holds_a_run(tmp_path, scene_run, capsys):
+    from omnibench.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", str(tiny_config(tmp_path)), "--run-dir", str(scene_run)])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err.strip() == (f"error: {scene_run}: already holds a run (finish it with --resume, "
+                                               "or choose another --run-dir)")

@@ -1,0 +1,154 @@
+"""A stored baseline: the gated metrics of one finished run, with their direction (``docs/gate.md``).
+
+Values are those of the run's ``metrics.json`` as the comparison reads them
+(:func:`omnibench.reporting.compare.metric_values`): detection rates per class and
+distance bin with their bootstrap intervals, false positives, localisation, pixel and
+tracking metrics. Timing is not kept: it depends on the machine. The clips the run
+used are kept too, so that a run on other clips is refused instead of compared.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from omnibench import storage
+from omnibench.errors import OmnibenchError
+from omnibench.evaluation.results import RunEvaluation
+from omnibench.gate.rules import direction_of
+from omnibench.reporting.compare import metric_values
+from omnibench.reporting.rundir import RunDirectory
+
+BASELINE_FORMAT = "omnibench-baseline/1"
+
+
+@dataclass(frozen=True, slots=True)
+class GatedValue:
+    """One metric of one method in a baseline.
+
+    Parameters
+    ----------
+    method, metric : str
+        Method label and metric name (as in ``omnibench compare``).
+    value : float
+        The value (NaN when the run could not compute it).
+    ci_lo, ci_hi : float
+        Its confidence interval (NaN when it has none).
+    direction : str
+        ``higher`` or ``lower`` is better.
+    """
+
+    method: str
+    metric: str
+    value: float
+    ci_lo: float
+    ci_hi: float
+    direction: str
+
+
+@dataclass(frozen=True)
+class Baseline:
+    """The gated metrics of one run and what they were measured on.
+
+    Parameters
+    ----------
+    source_run : str
+        The run directory's name.
+    config_name, config_hash : str
+        The run's config.
+    clips : list of str
+        Clip ids of the run (a later run must use the same clips).
+    created_utc, omnibench_version, git_commit : str
+        Provenance.
+    values : list of GatedValue
+    """
+
+    source_run: str
+    config_name: str
+    config_hash: str
+    clips: list[str]
+    created_utc: str
+    omnibench_version: str
+    git_commit: str
+    values: list[GatedValue]
+
+    @classmethod
+    def from_run(cls, run_dir: str | Path) -> Baseline:
+        """The baseline of a finished run directory."""
+        run = RunDirectory(run_dir)
+        manifest = run.manifest
+        return cls(source_run=run.path.name, config_name=run.name, config_hash=str(manifest.get("config_hash", "")),
+                   clips=run_clip_ids(run), created_utc=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+                   omnibench_version=str(manifest.get("omnibench_version", "")),
+                   git_commit=str(manifest.get("git_commit") or ""), values=gated_values(run.evaluation))
+
+    def save(self, path: str | Path) -> Path:
+        """Write the baseline as JSON (atomically; NaN written as null)."""
+        data = asdict(self)
+        data["format"] = BASELINE_FORMAT
+        data["values"] = [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
+                          for row in data["values"]]
+        return storage.write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Baseline:
+        """Read a baseline file.
+
+        Raises
+        ------
+        OmnibenchError
+            Missing or unreadable file, or not a baseline of this format.
+        """
+        p = Path(path)
+        if not p.is_file():
+            raise OmnibenchError(str(p), "baseline file not found")
+        try:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise OmnibenchError(str(p), f"not a readable JSON baseline ({exc})") from None
+        if not isinstance(data, dict) or data.get("format") != BASELINE_FORMAT:
+            raise OmnibenchError(str(p), f"not an omnibench baseline (expected \"format\": \"{BASELINE_FORMAT}\"; "
+                                         "write one with omnibench baseline RUN --out FILE)")
+        try:
+            values = [_gated_value(row) for row in data["values"]]
+            return cls(source_run=str(data["source_run"]), config_name=str(data["config_name"]),
+                       config_hash=str(data["config_hash"]), clips=[str(c) for c in data["clips"]],
+                       created_utc=str(data["created_utc"]), omnibench_version=str(data["omnibench_version"]),
+                       git_commit=str(data["git_commit"]), values=values)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise OmnibenchError(str(p), f"malformed baseline ({type(exc).__name__}: {exc})") from None
+
+
+def _gated_value(row: dict[str, Any]) -> GatedValue:
+    direction = str(row["direction"])
+    if direction not in ("higher", "lower"):
+        raise ValueError(f"direction must be higher or lower, got {direction!r}")
+
+    def number(key: str) -> float:
+        v = row[key]
+        return math.nan if v is None else float(v)
+
+    return GatedValue(str(row["method"]), str(row["metric"]), number("value"), number("ci_lo"), number("ci_hi"),
+                      direction)
+
+
+def gated_values(ev: RunEvaluation) -> list[GatedValue]:
+    """The gated metrics of an evaluation, each with its direction (MOTP's follows its unit)."""
+    out = []
+    for r in metric_values(ev).itertuples(index=False):
+        unit = None
+        tracking = ev.methods[r.method].tracking if r.method in ev.methods else None
+        if tracking is not None:
+            unit = tracking.clear.get("motp_unit")
+        out.append(GatedValue(r.method, r.metric, float(r.value), float(r.ci_lo), float(r.ci_hi),
+                              direction_of(r.metric, motp_unit=unit)))
+    return out
+
+
+def run_clip_ids(run: RunDirectory) -> list[str]:
+    """The clip ids of a run, sorted."""
+    return sorted(str(c["clip_id"]) for c in run.jobs["clips"])

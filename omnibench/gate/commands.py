@@ -1,0 +1,55 @@
+"""CLI commands of this package (registered on the main app by ``omnibench.cli``): baseline, check."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``baseline`` and ``check`` to ``app``."""
+
+    @app.command()
+    def baseline(
+        run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
+        out: Annotated[Path, typer.Option("--out", help="Baseline file to write (JSON).")],
+    ) -> None:
+        """Store a run's metrics as the baseline later runs are gated against (omnibench check)."""
+        from omnibench.gate.baseline import Baseline
+
+        made = Baseline.from_run(run_dir)
+        path = made.save(out)
+        typer.echo(f"{path}: {len(made.values)} metrics of {len({v.method for v in made.values})} methods "
+                   f"from {made.source_run} ({len(made.clips)} clips)")
+
+    @app.command()
+    def check(
+        run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
+        baseline: Annotated[Path, typer.Option("--baseline", help="Baseline file (omnibench baseline).")],
+        rules: Annotated[Path | None, typer.Option("--rules", help="Rules YAML (tolerances; docs/gate.md).")] = None,
+        out: Annotated[Path | None, typer.Option("--out", help="Write the result here as Markdown, and as JSON "
+                                                 "beside it (default: gate.md and gate.json in the run).")] = None,
+    ) -> None:
+        """Gate a run against a baseline: exit 1 when a metric got worse by more than its tolerance."""
+        from omnibench import storage
+        from omnibench.gate.check import check_run
+        from omnibench.gate.rules import GateRules
+
+        result = check_run(run_dir, baseline, GateRules.load(rules) if rules is not None else None)
+        md_path = out or Path(run_dir) / "gate.md"
+        storage.write_text(md_path, result.to_markdown() + "\n")
+        result.save(md_path.with_suffix(".json"))
+        for note in result.notes:
+            typer.echo(f"note: {note}")
+        for row in result.problems().itertuples(index=False):
+            if row.status == "missing":
+                typer.echo(f"  missing: {row.method}: {row.metric} (baseline {row.baseline:.4g})")
+            else:
+                typer.echo(f"  regressed: {row.method}: {row.metric}: {row.baseline:.4g} -> {row.value:.4g} "
+                           f"({row.delta:+.4g}; {row.direction} is better, tolerance {row.allowed:.4g})")
+        typer.echo(result.headline())
+        typer.echo(str(md_path))
+        if not result.passed:
+            raise typer.Exit(1)
