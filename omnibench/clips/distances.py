@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import replace
 
 from omnibench.camera.factory import geometry_for
 from omnibench.clips.formats.object_table import FrameTable
@@ -55,5 +56,4 @@ def _with_distance(obj: GroundTruthObject, geometry) -> GroundTruthObject:
     d = geometry.box_distance(obj.box)
     if d is None or not math.isfinite(d):
         return obj
-    return GroundTruthObject(obj.track_id, obj.cls, obj.box, float(d), obj.ground_xy, obj.visibility,
-                             obj.group_id, obj.ignore, obj.subclass, obj.full_box)
+    return replace(obj, distance_m=float(d))

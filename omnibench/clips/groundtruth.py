@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from dataclasses import replace
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
@@ -85,5 +86,4 @@ def check_box(box: Box, where: str, what: str = "box") -> None:
 
 
 def _with_box(obj: GroundTruthObject, box: Box) -> GroundTruthObject:
-    return GroundTruthObject(obj.track_id, obj.cls, box, obj.distance_m, obj.ground_xy, obj.visibility,
-                             obj.group_id, obj.ignore, obj.subclass, obj.full_box)
+    return replace(obj, box=box)

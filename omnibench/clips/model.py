@@ -49,6 +49,9 @@ class GroundTruthObject:
         Finer label (``car``, ``bus``, ``stroller`` ...).
     full_box : Box or None
         Box of the whole object including occluded parts, when known.
+    ground_velocity : tuple of float or None
+        Ground-plane velocity ``(VX, VZ)`` in m/s on the axes of ``ground_xy``, when known
+        (synthetic scenes).
     """
 
     track_id: int | None
@@ -61,6 +64,7 @@ class GroundTruthObject:
     ignore: bool = False
     subclass: str | None = None
     full_box: Box | None = None
+    ground_velocity: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)

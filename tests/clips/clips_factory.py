@@ -42,7 +42,8 @@ def moving_objects(num_frames: int, size: tuple[int, int], periodic: bool, seed:
     gt: dict[int, list[GroundTruthObject]] = {}
     for i in range(num_frames):
         objs = [GroundTruthObject(1, "vehicle", Box(10.25 + 2.5 * i, h * 0.5, 30.5, 15.125),
-                                  distance_m=round(12.0 - 0.1 * i, 3), visibility=0.75),
+                                  distance_m=round(12.0 - 0.1 * i, 3), visibility=0.75,
+                                  ground_velocity=(1.5, -0.25 * i)),
                 GroundTruthObject(7, "pedestrian", Box(round(float(rng.uniform(0, w / 2)), 3), 5.5, 6.0, 18.0),
                                   group_id=3, subclass="adult")]
         if i % 3 != 2:  # a track with gaps: present two frames out of three

@@ -177,3 +177,24 @@ def test_swaying_camera_moves_the_ground_truth_with_the_image() -> None:
         assert (objects[0].box.y, objects[0].box.h) == (r.min(), r.max() - r.min() + 1)
     assert max(rows) - min(rows) >= 2  # 1 degree of pitch is ~1.8 px at H = 320
     assert np.abs(images[0] - images[5]).mean() > 1.0
+
+
+def test_ground_velocity_of_a_car_driving_at_known_speed() -> None:
+    """A car driving straight away from the camera at 8 m/s: GT velocity (8, 0) rotated into the foot axes."""
+    scene = _scene()
+    start = _car_ahead(scene, 10.0)
+    frames = 5
+    step = 8.0 / scene.fps
+    z = start.z[0] + step * np.arange(frames)
+    track = Track(1, start.body, None, 0, np.full(frames, start.x[0]), z, np.zeros(frames))
+    run = _run(scene.with_overrides(seconds=frames / scene.fps), [track])
+    run.num_frames = frames
+    objects = [objs for _, _, objs in run.frames()]
+    for k, objs in enumerate(objects):
+        (car,) = objs
+        vx, vz = car.ground_velocity
+        assert math.hypot(vx, vz) == pytest.approx(8.0, abs=1e-3)
+        if 0 < k < frames - 1:  # the velocity points along the motion in the ground coordinates of ground_xy
+            before, after = objects[k - 1][0].ground_xy, objects[k + 1][0].ground_xy
+            expected = ((after[0] - before[0]) * scene.fps / 2, (after[1] - before[1]) * scene.fps / 2)
+            assert (vx, vz) == pytest.approx(expected, abs=2e-3)

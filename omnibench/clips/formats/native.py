@@ -57,6 +57,7 @@ REQUIRED_COLUMNS: tuple[str, ...] = ("frame", "track_id", "cls", "x", "y", "w", 
 OPTIONAL_COLUMNS: dict[str, Any] = {
     "distance_m": None, "ground_x": None, "ground_z": None, "visibility": 1.0, "group_id": None,
     "ignore": False, "subclass": None, "full_x": None, "full_y": None, "full_w": None, "full_h": None,
+    "velocity_x": None, "velocity_z": None,
 }
 _DECIMALS = 4  # box coordinates are stored to 1e-4 px
 
@@ -169,9 +170,10 @@ _ALL_COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + tuple(OPTIONAL_COLUMNS)
 def _row(frame: int, o: GroundTruthObject) -> list[Any]:
     gx, gz = o.ground_xy if o.ground_xy is not None else (None, None)
     fb = o.full_box.as_tuple() if o.full_box is not None else (None, None, None, None)
+    vx, vz = o.ground_velocity if o.ground_velocity is not None else (None, None)
     return [int(frame), o.track_id, o.cls, *(_num(v) for v in o.box.as_tuple()),
             _num(o.distance_m), _num(gx), _num(gz), float(o.visibility), o.group_id, bool(o.ignore), o.subclass,
-            *(_num(v) for v in fb)]
+            *(_num(v) for v in fb), _num(vx), _num(vz)]
 
 
 def _num(v: float | None) -> float | None:
@@ -238,6 +240,7 @@ def _object(r: list[Any], index: dict[str, int]) -> tuple[int, GroundTruthObject
     track = r[index["track_id"]]
     box = Box(*(_float(r[index[c]], c) for c in ("x", "y", "w", "h")))
     gx, gz = get("ground_x"), get("ground_z")
+    vx, vz = get("velocity_x"), get("velocity_z")
     full = [get(c) for c in ("full_x", "full_y", "full_w", "full_h")]
     group = get("group_id")
     obj = GroundTruthObject(
@@ -251,6 +254,7 @@ def _object(r: list[Any], index: dict[str, int]) -> tuple[int, GroundTruthObject
         ignore=bool(get("ignore")),
         subclass=None if get("subclass") is None else str(get("subclass")),
         full_box=None if any(v is None for v in full) else Box(*(_float(v, "full box") for v in full)),
+        ground_velocity=None if vx is None or vz is None else (_float(vx, "velocity_x"), _float(vz, "velocity_z")),
     )
     return frame, obj
 

@@ -21,6 +21,7 @@ from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
 
 _BOX = ("x", "y", "w", "h")
 _FULL = ("full_x", "full_y", "full_w", "full_h")
+_VELOCITY = ("velocity_x", "velocity_z")
 
 
 def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping[str, Any], num_frames: int,
@@ -46,7 +47,8 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
         track = np.asarray(columns["track_id"], dtype=float)  # None -> NaN
         box = np.stack([np.asarray(columns[c], dtype=float) for c in _BOX])
         numeric = {c: np.asarray(columns[c], dtype=float) for c in ("distance_m", "visibility", "group_id",
-                                                                     "ground_x", "ground_z", *_FULL) if c in columns}
+                                                                     "ground_x", "ground_z", *_FULL, *_VELOCITY)
+                   if c in columns}
     except (TypeError, ValueError):
         return None
     if not (np.all(np.isfinite(frame)) and np.all(frame == np.round(frame)) and frame.min() >= 0
@@ -138,9 +140,11 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
                                                                        c["ground_z"][a:b].tolist(), strict=True)]
         group = [None if g != g else int(g) for g in c["group_id"][a:b].tolist()]
         full = [None if v[0] != v[0] else Box(*v) for v in c["full"][:, a:b].T.tolist()]
+        velocity = [None if x != x or z != z else (x, z) for x, z in zip(c["velocity_x"][a:b].tolist(),
+                                                                         c["velocity_z"][a:b].tolist(), strict=True)]
         return tuple(map(GroundTruthObject, tracks, [CANONICAL_CLASSES[k] for k in c["cls"][a:b].tolist()], boxes,
                          distance, ground, c["visibility"][a:b].tolist(), group, c["ignore"][a:b].tolist(),
-                         c["subclass"][a:b].tolist(), full))
+                         c["subclass"][a:b].tolist(), full, velocity))
 
     def __iter__(self):
         return iter(self._starts)
@@ -182,7 +186,7 @@ def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
         "distance_m": floats("distance_m")[order], "ground_x": floats("ground_x")[order],
         "ground_z": floats("ground_z")[order], "visibility": floats("visibility")[order],
         "group_id": floats("group_id")[order], "ignore": ignore[order], "subclass": subclass[order],
-        "full": full[:, order],
+        "full": full[:, order], "velocity_x": floats("velocity_x")[order], "velocity_z": floats("velocity_z")[order],
     }
     sorted_frames = frame[order]
     starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])

@@ -35,7 +35,7 @@ from omnibench.clips.synth.views import RayView
 from omnibench.errors import OmnibenchError
 
 #: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
-GENERATOR_VERSION = "synth-1.4"
+GENERATOR_VERSION = "synth-1.5"
 ANNOTATION_NAME = "clip.omnibench.json"
 
 
@@ -86,7 +86,8 @@ class SceneRun:
                 nxt = next(pending, None)
             alive = [t for t in alive if t.last_frame >= k]
             rendered = self.renderer.render(k, alive, truth_only=truth_only)
-            yield k, rendered, frame_objects(rendered, k, self.rig, self.scene.erp_size[0], self.scene.annotate_max_m)
+            yield k, rendered, frame_objects(rendered, k, self.rig, self.scene.erp_size[0], self.scene.annotate_max_m,
+                                             self.scene.fps)
 
     def info(self, frames_name: str) -> ClipInfo:
         """The clip description written into the annotation file."""

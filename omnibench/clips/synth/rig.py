@@ -69,7 +69,10 @@ class CameraRig:
 
     def ground_xy(self, x: float, z: float) -> tuple[float, float]:
         """World ground point -> camera-foot ground coordinates ``(X, Z)`` (``X = d sin λ``, ``Z = d cos λ``)."""
-        dx, dz = x - self.foot[0], z - self.foot[1]
+        return self.ground_vector(x - self.foot[0], z - self.foot[1])
+
+    def ground_vector(self, dx: float, dz: float) -> tuple[float, float]:
+        """World ground vector (a displacement or a velocity) -> camera-foot ground axes."""
         s, c = math.sin(self.yaw), math.cos(self.yaw)
         return (dx * c - dz * s, dx * s + dz * c)
 

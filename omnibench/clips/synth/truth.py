@@ -3,8 +3,8 @@
 Per actor and frame: the box of its visible pixels in the id buffer (seam-aware, periodic
 x convention of :mod:`omnibench.camera.seam`), the box of all its pixels ignoring
 occluders (``full_box``), the visible fraction, the ground distance from the camera foot to
-the actor's ground contact nearest the camera, its ground position in camera-foot
-coordinates and its walking group. Per pixel: CDnet codes 255 (object), 50 (cast shadow),
+the actor's ground contact nearest the camera, its ground position and velocity in
+camera-foot coordinates and its walking group. Per pixel: CDnet codes 255 (object), 50 (cast shadow),
 85 (outside the region of interest) and 0 (static).
 """
 
@@ -17,6 +17,7 @@ from omnibench.clips.model import GroundTruthObject
 from omnibench.clips.synth.render import RenderedFrame
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.shapes import Pose
+from omnibench.clips.synth.traffic import Track
 
 LABEL_STATIC, LABEL_SHADOW, LABEL_OUTSIDE_ROI, LABEL_OBJECT = 0, 50, 85, 255
 
@@ -41,8 +42,22 @@ def seam_box(pixels: np.ndarray, width: int) -> Box:
     return Box(float(x0), float(y0), float(span), float(y1 - y0 + 1))
 
 
+def ground_velocity(track: Track, j: int, fps: float) -> tuple[float, float]:
+    """World ground velocity ``(vx, vz)`` in m/s of ``track`` at its ``j``-th frame.
+
+    Central difference of the simulated positions (one-sided at the track's ends; zero for
+    a one-frame track): exact where the velocity is constant over the three frames,
+    second-order accurate where the actor accelerates or turns.
+    """
+    a, b = max(j - 1, 0), min(j + 1, len(track.x) - 1)
+    if b == a:
+        return 0.0, 0.0
+    dt = (b - a) / fps
+    return float(track.x[b] - track.x[a]) / dt, float(track.z[b] - track.z[a]) / dt
+
+
 def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp_width: int,
-                  annotate_max_m: float) -> tuple[GroundTruthObject, ...]:
+                  annotate_max_m: float, fps: float) -> tuple[GroundTruthObject, ...]:
     """Ground-truth objects of one rendered frame, ordered by track id; invisible actors are left out."""
     out: list[GroundTruthObject] = []
     for hit in rendered.actors:
@@ -64,6 +79,7 @@ def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp
             ignore=distance > annotate_max_m,
             subclass=tr.body.subclass,
             full_box=seam_box(hit.full_pixels, erp_width),
+            ground_velocity=tuple(round(v, 4) for v in rig.ground_vector(*ground_velocity(tr, j, fps))),
         ))
     out.sort(key=lambda o: o.track_id)
     return tuple(out)
