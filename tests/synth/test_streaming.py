@@ -30,3 +30,24 @@ def test_peak_memory_does_not_grow_with_clip_length(tmp_path: Path) -> None:
     assert len(list((tmp_path / "long" / "labels").iterdir())) == 60
     # 6x the frames (50 more frames of 640x320x3 would be ~30 MiB if they were held)
     assert long - short < 15 * 1024, (short, long)
+
+
+def test_a_clip_that_cannot_fit_on_the_disk_is_refused_before_anything_is_written(tmp_path: Path, monkeypatch) -> None:
+    import shutil as shutil_module
+
+    from omnibench.clips.synth import framestore
+    from omnibench.clips.synth.generate import generate_clip
+    from omnibench.clips.synth.presets import scene_for
+    from omnibench.errors import OmnibenchError
+
+    real = shutil_module.disk_usage
+    frames = 20  # 2 s at 10 fps of 320x160: 3 MB of raw frames
+    needed = framestore.raw_store_bytes(frames, (320, 160))
+    assert needed == 128 + frames * 320 * 160 * 3
+    monkeypatch.setattr(framestore.shutil, "disk_usage", lambda p: real(p)._replace(free=needed - 1))
+    with pytest.raises(OmnibenchError, match=r"need 0\.0 GiB but only 0\.0 GiB are free .*sensor\.lossy"):
+        generate_clip(scene_for("sunny"), tmp_path / "clip", seed=1, seconds=2, fps=10, size=(320, 160))
+    assert not (tmp_path / "clip" / "frames.npy").exists() and not (tmp_path / "clip" / "labels").exists()
+    monkeypatch.setattr(framestore.shutil, "disk_usage", lambda p: real(p)._replace(free=needed))
+    generate_clip(scene_for("sunny"), tmp_path / "clip", seed=1, seconds=2, fps=10, size=(320, 160))
+    assert (tmp_path / "clip" / "frames.npy").stat().st_size == needed

@@ -9,11 +9,17 @@ lossless and deterministic: raw frames in one ``.npy`` array (``frames.npy``, sh
 more than any detector, so it would have dominated every run). ``lossy=True`` writes MPEG-4
 Part 2 (``frames.mp4``, OpenCV's ``mp4v``) instead, so that detectors see compression
 artefacts. Label images are PNG files ``labels/000000.png`` (frame 0).
+
+The lossless store takes ``W·H·3`` bytes a frame (2.5 MB at 1280x640; 165 GB for the
+110-minute ``paper`` preset), so a store that knows its frame count checks the free disk
+space first and refuses, in one line, a clip that cannot fit instead of failing when
+the disk is full.
 """
 
 from __future__ import annotations
 
 import queue
+import shutil
 import threading
 from pathlib import Path
 from types import TracebackType
@@ -53,6 +59,25 @@ class _ArrayWriter:
         self._fh.close()
 
 
+def raw_store_bytes(num_frames: int, size: tuple[int, int]) -> int:
+    """Bytes of the lossless store for ``num_frames`` frames of ``size`` ``(W, H)``."""
+    return _NPY_HEADER_BYTES + num_frames * size[0] * size[1] * 3
+
+
+def check_room(out_dir: Path, needed: int) -> None:
+    """Raise when ``needed`` bytes (the frames a store will write) do not fit in ``out_dir``'s free space.
+
+    The frames a previous clip left in the folder count as free: the store replaces them.
+    """
+    old = out_dir / "frames.npy"
+    free = shutil.disk_usage(out_dir).free + (old.stat().st_size if old.is_file() else 0)
+    if needed > free:
+        gib = 1024 ** 3
+        raise OmnibenchError(str(out_dir), f"the clip's lossless frames need {needed / gib:.1f} GiB but only "
+                             f"{free / gib:.1f} GiB are free (free space, move $OMNIBENCH_CACHE to a larger disk, "
+                             "generate fewer seconds or a smaller --size, or set sensor.lossy: true)")
+
+
 def _open_video(path: Path, fourcc: str, fps: float, size: tuple[int, int]) -> cv2.VideoWriter | None:
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), float(fps), size)
     if writer.isOpened():
@@ -75,11 +100,17 @@ class FrameStore:
         ``(W, H)`` of the frames.
     lossy : bool
         Write ``frames.mp4`` (lossy) instead of the lossless store.
+    num_frames : int, optional
+        Frames to come: the lossless store checks that they fit on the disk.
     """
 
-    def __init__(self, out_dir: Path, fps: float, size: tuple[int, int], lossy: bool = False) -> None:
+    def __init__(self, out_dir: Path, fps: float, size: tuple[int, int], lossy: bool = False,
+                 num_frames: int | None = None) -> None:
         self.out_dir = Path(out_dir)
         self.size = size
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if num_frames is not None and not lossy:
+            check_room(self.out_dir, raw_store_bytes(num_frames, size))
         self.labels_dir = self.out_dir / "labels"
         self.labels_dir.mkdir(parents=True, exist_ok=True)
         for stale in (*self.labels_dir.glob("*.png"), self.out_dir / "frames.npy", self.out_dir / "frames.mp4"):

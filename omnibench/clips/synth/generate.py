@@ -153,7 +153,8 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
     run = SceneRun(scene, int(seed))
     ground_truth: dict[int, tuple[GroundTruthObject, ...]] = {}
     roi = run.renderer.roi
-    with FrameStore(out, scene.fps, tuple(scene.frame_size), lossy=scene.sensor.lossy) as store:
+    with FrameStore(out, scene.fps, tuple(scene.frame_size), lossy=scene.sensor.lossy,
+                    num_frames=run.num_frames) as store:
         for k, rendered, objects in run.frames():
             if objects:
                 ground_truth[k] = objects
