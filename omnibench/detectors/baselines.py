@@ -8,7 +8,7 @@ are OpenCV's own unless stated.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import cv2
 import numpy as np
@@ -17,12 +17,7 @@ from pydantic import Field
 from omnibench import registry
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.subtractor import SubtractorDetector
@@ -62,16 +57,9 @@ class Mog2Detector(SubtractorDetector):
         var_threshold: Annotated[float, Field(gt=0)] = 16.0,
         detect_shadows: bool = True,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.history, self.var_threshold, self.detect_shadows = history, var_threshold, detect_shadows
 
     def create_subtractor(self):
@@ -108,16 +96,9 @@ class KnnDetector(SubtractorDetector):
         dist2_threshold: Annotated[float, Field(gt=0)] = 400.0,
         detect_shadows: bool = True,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.history, self.dist2_threshold, self.detect_shadows = history, dist2_threshold, detect_shadows
 
     def create_subtractor(self):
@@ -156,16 +137,9 @@ class BgsegmMogDetector(SubtractorDetector):
         background_ratio: Ratio = 0.7,
         noise_sigma: Annotated[float, Field(ge=0)] = 0.0,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.history, self.n_mixtures = history, n_mixtures
         self.background_ratio, self.noise_sigma = background_ratio, noise_sigma
 
@@ -200,16 +174,9 @@ class GmgDetector(SubtractorDetector):
         initialization_frames: Annotated[int, Field(ge=1)] = 120,
         decision_threshold: Annotated[float, Field(gt=0, lt=1)] = 0.8,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.initialization_frames, self.decision_threshold = initialization_frames, decision_threshold
 
     def create_subtractor(self):
@@ -243,16 +210,9 @@ class CntDetector(SubtractorDetector):
         use_history: bool = True,
         max_pixel_stability: Annotated[int, Field(ge=1)] = 15 * 60,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.min_pixel_stability, self.use_history = min_pixel_stability, use_history
         self.max_pixel_stability = max_pixel_stability
 
@@ -295,16 +255,9 @@ class GsocDetector(SubtractorDetector):
         propagation_rate: Ratio = 0.01,
         hits_threshold: Annotated[int, Field(ge=1)] = 32,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.n_samples, self.replace_rate = n_samples, replace_rate
         self.propagation_rate, self.hits_threshold = propagation_rate, hits_threshold
 
@@ -348,16 +301,9 @@ class LsbpDetector(SubtractorDetector):
         lsbp_threshold: Annotated[int, Field(ge=0)] = 8,
         min_count: Annotated[int, Field(ge=1)] = 2,
         learning_rate: LearningRate = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(learning_rate=learning_rate, gamma=gamma, processing_width=processing_width,
-                         grayscale=grayscale, morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(learning_rate=learning_rate, **common)
         self.n_samples, self.lsbp_radius = n_samples, lsbp_radius
         self.lsbp_threshold, self.min_count = lsbp_threshold, min_count
 
@@ -388,16 +334,9 @@ class FrameDifferenceDetector(PipelineDetector):
         self,
         *,
         threshold: Annotated[int, Field(ge=0, le=254)] = 25,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.threshold = threshold
         self._previous: np.ndarray | None = None
 

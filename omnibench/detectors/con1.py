@@ -6,7 +6,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import cv2
 import numpy as np
@@ -15,12 +15,7 @@ from pydantic import Field
 from omnibench import registry
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.temporal import (
@@ -74,16 +69,9 @@ class Con1Detector(PipelineDetector):
         otsu: bool = False,
         fuse: Literal["or", "and"] = "or",
         update_rate: Annotated[float, Field(gt=0, le=1)] = 0.05,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.init_frames = init_frames
         self.frame_threshold, self.background_threshold, self.otsu = frame_threshold, background_threshold, otsu
         self.fuse = fuse

@@ -9,7 +9,7 @@ output carries the index (and front-end times) of the frame it describes.
 from __future__ import annotations
 
 import time
-from typing import Annotated
+from typing import Annotated, Any
 
 import cv2
 import numpy as np
@@ -19,12 +19,7 @@ from omnibench import registry
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.base import DetectorOutput
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.temporal import (
@@ -77,16 +72,9 @@ class Con2Detector(PipelineDetector):
         background_threshold: GrayThreshold = 20,
         otsu: bool = False,
         update_rate: Annotated[float, Field(gt=0, le=1)] = 0.05,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.init_frames = init_frames
         self.difference_threshold, self.background_threshold = difference_threshold, background_threshold
         self.otsu = otsu

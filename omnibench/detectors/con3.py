@@ -8,7 +8,7 @@ item 15; partly SRC).
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import cv2
 import numpy as np
@@ -19,12 +19,7 @@ from omnibench.camera.seam import Box, align_to, union_box, wrap_x
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.base import Detection
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.temporal import open_then_close
@@ -74,16 +69,9 @@ class Con3Detector(PipelineDetector):
         running_rate: Annotated[float, Field(gt=0, le=1)] = 0.02,
         min_area: Annotated[int, Field(ge=0)] = 0,
         group_gap: Annotated[int, Field(ge=0)] | None = 3,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.model = model
         self.group_frames = group_frames
         self.delta = delta

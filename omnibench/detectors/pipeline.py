@@ -9,9 +9,10 @@ seam merge and the per-stage timing — happens here, identically for all of the
 
 from __future__ import annotations
 
+import inspect
 import time
 from abc import abstractmethod
-from typing import Annotated
+from typing import Annotated, get_type_hints
 
 import cv2
 import numpy as np
@@ -22,7 +23,7 @@ from omnibench.detectors.backend import BackEnd
 from omnibench.detectors.base import Detection, Detector, DetectorOutput
 from omnibench.detectors.frontend import FrontEnd
 
-# Typed parameters shared by every detector (the registry reads them from each __init__).
+# Typed parameters shared by every detector (PipelineDetector.__init__; see with_common_parameters).
 Gamma = Annotated[float, Field(gt=0, le=10)]
 ProcessingWidth = Annotated[int, Field(ge=16, le=16384, multiple_of=2)] | None
 MorphIterations = Annotated[int, Field(ge=0, le=10)]
@@ -49,14 +50,31 @@ min_contour_length : int
 
 
 def with_common_parameters(cls: type) -> type:
-    """Class decorator: append the shared parameters to the ``Parameters`` section."""
+    """Class decorator: the shared parameters join ``cls.__init__``'s signature and docstring.
+
+    A detector's ``__init__`` declares only its own keyword parameters and hands
+    ``**common`` on to :class:`PipelineDetector`. The registry reads a component's
+    parameters from its ``__init__`` signature and type hints, so the decorator gives
+    ``__init__`` the flat signature (own parameters, then :class:`PipelineDetector`'s
+    typed shared ones with their defaults) and appends :data:`COMMON_PARAMETERS_DOC` to
+    the class docstring.
+    """
     doc = cls.__doc__ or ""
     marker = "    Parameters\n    ----------\n"
     if marker not in doc:
         raise TypeError(f"{cls.__name__} docstring needs a numpydoc Parameters section")
+    init = cls.__dict__.get("__init__")
+    own = inspect.signature(init) if init is not None else None
+    if own is None or not any(p.kind is p.VAR_KEYWORD for p in own.parameters.values()):
+        raise TypeError(f"{cls.__name__}.__init__ must take its own parameters and pass **common on")
     head, tail = doc.split(marker, 1)
-    common = "".join(f"    {line}\n" if line else "\n" for line in COMMON_PARAMETERS_DOC.splitlines())
-    cls.__doc__ = head + marker + tail.rstrip() + "\n" + common
+    common_doc = "".join(f"    {line}\n" if line else "\n" for line in COMMON_PARAMETERS_DOC.splitlines())
+    cls.__doc__ = head + marker + tail.rstrip() + "\n" + common_doc
+    shared = [p for name, p in inspect.signature(PipelineDetector.__init__).parameters.items() if name != "self"]
+    mine = [p for p in own.parameters.values() if p.kind is not p.VAR_KEYWORD]
+    init.__signature__ = own.replace(parameters=mine + shared)
+    hints = get_type_hints(PipelineDetector.__init__, include_extras=True)
+    init.__annotations__ = {**init.__annotations__, **{p.name: hints[p.name] for p in shared}}
     return cls
 
 
@@ -75,12 +93,12 @@ class PipelineDetector(Detector):
     def __init__(
         self,
         *,
-        gamma: float = 1.5,
-        processing_width: int | None = None,
+        gamma: Gamma = 1.5,
+        processing_width: ProcessingWidth = None,
         grayscale: bool = False,
-        morph_iterations: int = 1,
-        kernel_size: int = 3,
-        min_contour_length: int = 7,
+        morph_iterations: MorphIterations = 1,
+        kernel_size: KernelSize = 3,
+        min_contour_length: MinContourLength = 7,
     ) -> None:
         self.front = FrontEnd(gamma=gamma, processing_width=processing_width, grayscale=grayscale)
         self.back = BackEnd(morph_iterations=morph_iterations, kernel_size=kernel_size,

@@ -13,7 +13,7 @@ items 1–6 (§8). The GMM is a parameter:
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import cv2
 import numpy as np
@@ -22,12 +22,7 @@ from pydantic import Field
 from omnibench import registry
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.sg1999 import StaufferGrimsonModel
@@ -92,16 +87,9 @@ class ProposedDetector(PipelineDetector):
         detect_shadows: bool = False,
         shadow_threshold: Annotated[float, Field(gt=0, lt=1)] = 0.5,
         learning_rate: Annotated[float, Field(ge=0, le=1)] | None = None,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         defaults = VARIANT_DEFAULTS[gmm]
         if gmm == "kb2001" and var_threshold not in (None, 6.25):
             raise OmnibenchError("var_threshold", "kb2001 (OpenCV bgsegm MOG) has a fixed 2.5^2 match threshold")

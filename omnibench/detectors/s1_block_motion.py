@@ -11,7 +11,7 @@ filter and box centres.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 from pydantic import Field
@@ -27,12 +27,7 @@ from omnibench.detectors.motion_boundary import (
     verified_boundary_blocks,
 )
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.temporal import to_gray
@@ -94,16 +89,9 @@ class S1BlockMotionDetector(PipelineDetector):
         verification: Verification = "as_written",
         fine_boundary: FineBoundary = "blocks",
         residual_window: Annotated[int, Field(ge=1, le=31)] = 5,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.block_size, self.search_range = block_size, search_range
         self.epsilon, self.still_px, self.zero_bias = epsilon, still_px, zero_bias
         self.verification, self.fine_boundary, self.residual_window = verification, fine_boundary, residual_window

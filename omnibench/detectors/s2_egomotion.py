@@ -8,7 +8,7 @@ frame. [S2]'s SVM and Kalman stages are not part of detection and are not used h
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import cv2
 import numpy as np
@@ -18,12 +18,7 @@ from omnibench import registry
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.egomotion import apply_bilinear, fit_bilinear, track_features
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.temporal import to_gray
@@ -75,16 +70,9 @@ class S2EgomotionMogDetector(PipelineDetector):
         n_mixtures: Annotated[int, Field(ge=1, le=8)] = 5,
         background_ratio: Annotated[float, Field(gt=0, le=1)] = 0.7,
         noise_sigma: Annotated[float, Field(ge=0)] = 0.0,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.max_corners, self.quality_level, self.inlier_px = max_corners, quality_level, inlier_px
         self.history, self.n_mixtures = history, n_mixtures
         self.background_ratio, self.noise_sigma = background_ratio, noise_sigma

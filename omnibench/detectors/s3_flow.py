@@ -7,7 +7,7 @@ Spec ``algorithms.md`` §6.3 (the MATLAB "track cars using optical flow" pattern
 from __future__ import annotations
 
 from collections import deque
-from typing import Annotated
+from typing import Annotated, Any
 
 import cv2
 import numpy as np
@@ -17,12 +17,7 @@ from omnibench import registry
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.horn_schunck import horn_schunck
 from omnibench.detectors.pipeline import (
-    Gamma,
-    KernelSize,
-    MinContourLength,
-    MorphIterations,
     PipelineDetector,
-    ProcessingWidth,
     with_common_parameters,
 )
 from omnibench.detectors.temporal import to_gray
@@ -77,16 +72,9 @@ class S3HornSchunckDetector(PipelineDetector):
         iterations: Annotated[int, Field(ge=1, le=500)] = 10,
         threshold_factor: Annotated[float, Field(gt=0)] = 0.5,
         min_flow_sq: Annotated[float, Field(ge=0)] = 1e-4,
-        gamma: Gamma = 1.5,
-        processing_width: ProcessingWidth = None,
-        grayscale: bool = False,
-        morph_iterations: MorphIterations = 1,
-        kernel_size: KernelSize = 3,
-        min_contour_length: MinContourLength = 7,
+        **common: Any,
     ) -> None:
-        super().__init__(gamma=gamma, processing_width=processing_width, grayscale=grayscale,
-                         morph_iterations=morph_iterations, kernel_size=kernel_size,
-                         min_contour_length=min_contour_length)
+        super().__init__(**common)
         self.ref_delay = ref_delay
         self.alpha = alpha
         self.iterations = iterations
