@@ -7,6 +7,8 @@ The targets are >= 15 frames/s per core with 20 actors and >= 10 frames/s per co
 preset (a 600-frame sunny clip in <= 60 s, half of the main job's budget). Times are CPU time of this process (``time.process_time``)
 with OpenCV on one thread, best of several rounds, so that other work on a shared machine inflates
 them as little as possible. The numbers (and whether the target is met) go to ``extra_info``.
+The ray tests run in compiled kernels (:mod:`omnibench.clips.synth.raykernels`); the last
+benchmark measures them against the per-actor numpy path they reproduce, on the same rays.
 """
 
 import time
@@ -92,3 +94,31 @@ def test_render_real_sunny_frames(benchmark):
         "actors_per_frame": round(float(np.mean([len(a) for _, a in frames])), 1),
         "target_fps": TARGET_PRESET_FPS, "meets_target": 1000.0 / ms >= TARGET_PRESET_FPS,
     })
+
+
+def test_compiled_ray_kernels_against_the_numpy_reference(benchmark, scene_and_actors):
+    """The compiled camera-ray kernel against the per-actor numpy path it reproduces bit for bit (same rays)."""
+    from omnibench.clips.synth.shapes import Pose
+    from omnibench.clips.synth.tracing import ActorTable, pack_shape
+
+    run, actors = scene_and_actors
+    poses = [Pose(float(t.x[FRAME - t.first_frame]), float(t.z[FRAME - t.first_frame]),
+                  float(t.heading[FRAME - t.first_frame])) for t in actors]
+    shapes = [t.body.shape for t in actors]
+    table = ActorTable(shapes, [pack_shape(s) for s in shapes], poses)
+    rendered = run.renderer.render(FRAME, actors, truth_only=True)
+    owner = np.concatenate([np.full(h.footprint.size, h.index - 1) for h in rendered.actors])
+    dirs = np.take(run.renderer.erp.dirs, np.concatenate([h.footprint for h in rendered.actors]), axis=0)
+    origin = run.rig.centre
+
+    def reference():
+        for a, (shape, pose) in enumerate(zip(shapes, poses, strict=True)):
+            shape.trace(pose, origin, dirs[owner == a])
+
+    kernel = lambda: table.trace(origin, owner, dirs)  # noqa: E731
+    kernel()
+    benchmark.pedantic(kernel, rounds=5, iterations=1)
+    kernel_ms, reference_ms = _best_cpu_ms(kernel, 5), _best_cpu_ms(reference, 3)
+    benchmark.extra_info.update({"rays": int(owner.size), "kernel_cpu_ms": round(kernel_ms, 2),
+                                 "numpy_reference_cpu_ms": round(reference_ms, 2),
+                                 "speed_up": round(reference_ms / kernel_ms, 1)})

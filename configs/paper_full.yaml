@@ -1,6 +1,9 @@
 # The paper's scale ([P] Sec. V-A: 110 minutes of video per condition, about 400 objects per class),
 # meant for a cluster: point executor.address at a running dask scheduler, or drop it to start a
 # LocalCluster. Long clips are split into 2-minute chunks with a 100-frame warm-up each.
+# Disk: the lossless synthetic frames take 2.5 MB each, about 151 GiB per 110-minute clip at 1280x640
+# (two clips: ~302 GiB under $OMNIBENCH_CACHE, which every worker must reach). Generation refuses, in
+# one line, a clip that does not fit; a scene with `sensor: {lossy: true}` stores MPEG-4 instead.
 name: paper_full
 description: "[P] Sec. V at full scale: 110 min sunny + 110 min cloudy"
 clips:
