@@ -111,12 +111,18 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
                      f"{baseline.config_hash[:8]}): expected when an algorithm or parameter changed")
     if run.manifest.get("omnibench_version") != baseline.omnibench_version:
         notes.append(f"omnibench {run.manifest.get('omnibench_version')} against baseline's {baseline.omnibench_version}")
+    known = sorted({v.method for v in baseline.values})
+    unknown = [m for m in rules.methods or [] if m not in known]
+    if unknown:
+        raise OmnibenchError("rules: methods", f"{', '.join(map(repr, unknown))} not in the baseline "
+                                               f"(it has {', '.join(known)})")
     now = {(v.method, v.metric): v for v in gated_values(run.evaluation)}
-    rows, skipped, seen = [], 0, set()
+    rows, skipped, seen, used = [], 0, set(), set()
     for ref in baseline.values:
         key = (ref.method, ref.metric)
         seen.add(key)
         rule = rules.rule_for(*key)
+        used.add(id(rule))
         if rule.skip or not rules.gates(ref.method):
             skipped += 1
             continue
@@ -125,6 +131,10 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
     for key, value in now.items():
         if key not in seen and rules.gates(value.method) and not rules.rule_for(*key).skip:
             rows.append([value.method, value.metric, value.direction, math.nan, value.value, math.nan, math.nan, "new"])
+    if not rows:
+        raise OmnibenchError(str(baseline_path), "the rules leave no metric to gate")
+    notes += [f"rule {k} (match {r.match!r}, method {r.method!r}) applies to no metric of the baseline"
+              for k, r in enumerate(rules.rules) if id(r) not in used]
     table = pd.DataFrame(rows, columns=_COLUMNS)
     return GateResult(str(run.path), str(baseline_path), table, skipped, notes)
 

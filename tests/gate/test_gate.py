@@ -190,3 +190,18 @@ def test_bad_rules_file_is_one_line_error(tmp_path, rules, message):
     with pytest.raises(OmnibenchError, match=message) as err:
         GateRules.load(path)
     assert str(path) in err.value.one_line()
+
+
+def test_rules_that_gate_nothing_are_errors_and_unused_rules_are_noted(scene_run, baseline_file, tmp_path):
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("methods: [propsed]\n")
+    with pytest.raises(OmnibenchError, match=r"rules: methods: 'propsed' not in the baseline \(it has mog2, proposed"):
+        check_run(scene_run, baseline_file, GateRules.load(typo))
+    everything = tmp_path / "all.yaml"
+    everything.write_text('rules:\n  - match: "*"\n    skip: true\n')
+    with pytest.raises(OmnibenchError, match="the rules leave no metric to gate"):
+        check_run(scene_run, baseline_file, GateRules.load(everything))
+    unused = tmp_path / "unused.yaml"
+    unused.write_text('rules:\n  - match: "detection rate (frame) bicycle *"\n    abs: 0.5\n')
+    result = check_run(scene_run, baseline_file, GateRules.load(unused))
+    assert result.passed and any("rule 0 (match 'detection rate (frame) bicycle *'" in n for n in result.notes)
