@@ -17,12 +17,7 @@ ERP = (1280, 640)
 CALIB = DualFisheyeCalibration.default(SOURCE)
 
 
-@pytest.fixture(autouse=True)
-def one_opencv_thread():
-    before = cv2.getNumThreads()
-    cv2.setNumThreads(1)
-    yield
-    cv2.setNumThreads(before)
+pytestmark = pytest.mark.usefixtures("one_opencv_thread")
 
 
 @pytest.fixture(scope="module")

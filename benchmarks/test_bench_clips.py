@@ -22,12 +22,7 @@ OBJECTS_PER_FRAME = 30
 ANNOTATED_FRAMES = 200_000 // OBJECTS_PER_FRAME
 
 
-@pytest.fixture(autouse=True)
-def one_opencv_thread():
-    before = cv2.getNumThreads()
-    cv2.setNumThreads(1)
-    yield
-    cv2.setNumThreads(before)
+pytestmark = pytest.mark.usefixtures("one_opencv_thread")
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,6 @@ benchmark measures them against the per-actor numpy path they reproduce, on the 
 
 import time
 
-import cv2
 import numpy as np
 import pytest
 
@@ -26,12 +25,7 @@ FRAME = 20
 PRESET_FRAMES = range(40, 50)
 
 
-@pytest.fixture(autouse=True)
-def one_opencv_thread():
-    before = cv2.getNumThreads()
-    cv2.setNumThreads(1)
-    yield
-    cv2.setNumThreads(before)
+pytestmark = pytest.mark.usefixtures("one_opencv_thread")
 
 
 @pytest.fixture(scope="module")
