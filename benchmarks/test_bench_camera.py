@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
+from benchmarks.timing import best_ms
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter, erp_to_fisheye
 
@@ -27,15 +28,6 @@ def frame():
     return erp_to_fisheye(erp, CALIB)
 
 
-def _best_ms(fn, repeats=40):
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best * 1000.0
-
-
 def test_bench_convert_costs_at_most_1_2x_a_bare_remap(benchmark, frame):
     converter = ErpConverter(CALIB, ERP)
     map1, map2 = converter.maps
@@ -47,8 +39,8 @@ def test_bench_convert_costs_at_most_1_2x_a_bare_remap(benchmark, frame):
     # the ratio: both measured here, interleaved, best of many (least disturbed by other load)
     convert_ms, bare_ms = [], []
     for _ in range(5):
-        convert_ms.append(_best_ms(lambda: converter.convert(frame)))
-        bare_ms.append(_best_ms(bare))
+        convert_ms.append(best_ms(lambda: converter.convert(frame), 40))
+        bare_ms.append(best_ms(bare, 40))
     ratio = min(convert_ms) / min(bare_ms)
     benchmark.extra_info.update(convert_ms=min(convert_ms), bare_remap_ms=min(bare_ms), ratio=ratio)
     print(f"\nconvert {min(convert_ms):.2f} ms, bare cv2.remap {min(bare_ms):.2f} ms, ratio {ratio:.3f}")

@@ -4,13 +4,12 @@ costs less than encoding that frame with the mp4v writer the renderer uses, so t
 
 from __future__ import annotations
 
-import time
-
 import cv2
 import numpy as np
 import pandas as pd
 import pytest
 
+from benchmarks.timing import best_ms
 from omnibench.camera.seam import Box
 from omnibench.clips.model import GroundTruthObject
 from omnibench.records import DETECTION_COLUMNS, TRACK_COLUMNS
@@ -37,15 +36,6 @@ def scene():
     return frame, dets, tracks, gt
 
 
-def _best_ms(fn, repeats=30):
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best * 1000.0
-
-
 def test_bench_overlay_costs_less_than_encoding_the_frame(benchmark, scene, tmp_path):
     frame, dets, tracks, gt = scene
     writer = cv2.VideoWriter(str(tmp_path / "bench.mp4"), cv2.VideoWriter_fourcc(*"mp4v"), 25.0, (W, H))
@@ -57,8 +47,8 @@ def test_bench_overlay_costs_less_than_encoding_the_frame(benchmark, scene, tmp_
     benchmark.pedantic(overlay, rounds=30, iterations=1, warmup_rounds=3)
     draw_ms, encode_ms = [], []
     for _ in range(5):
-        draw_ms.append(_best_ms(overlay))
-        encode_ms.append(_best_ms(lambda: writer.write(frame)))
+        draw_ms.append(best_ms(overlay, 30))
+        encode_ms.append(best_ms(lambda: writer.write(frame), 30))
     writer.release()
     ratio = min(draw_ms) / min(encode_ms)
     benchmark.extra_info.update(overlay_ms=min(draw_ms), encode_ms=min(encode_ms), ratio=ratio)

@@ -16,6 +16,7 @@ import time
 import numpy as np
 import pytest
 
+from benchmarks.timing import best_ms
 from omnibench.clips.synth.generate import SceneRun, resolve_scene
 from omnibench.clips.synth.presets import scene_for
 
@@ -47,12 +48,7 @@ def scene_and_actors():
 
 
 def _best_cpu_ms(fn, repeats):
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.process_time()
-        fn()
-        best = min(best, time.process_time() - t0)
-    return best * 1000.0
+    return best_ms(fn, repeats, clock=time.process_time)
 
 
 def test_render_frame_with_20_actors(benchmark, scene_and_actors):
