@@ -1,6 +1,7 @@
 # Two commands do all the set-up on a fresh machine with Python 3.11, git and make:
 #   make run    creates .venv, installs omnibench, runs `omnibench run configs/sunny.yaml`
 #   make test   creates .venv with the dev extras, runs the test suite (slow suites included)
+#   make run-check  proves the run path in a throw-away base-install venv (CI runs it before the tests)
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
@@ -10,7 +11,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 CONFIG ?= configs/sunny.yaml
 PYTEST_ARGS ?=
 
-.PHONY: run test test-fast bench install dev lint lock clean
+.PHONY: run run-check test test-fast bench install dev lint lock clean
 
 $(BIN)/python:
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
@@ -34,6 +35,20 @@ dev: $(STAMP_DEV)
 
 run: $(STAMP_RUN)
 	$(BIN)/omnibench run $(CONFIG)
+
+# The README's run path, proven on a short clip: a throw-away venv installed exactly as `make run` installs
+# (no extras), then `omnibench validate` of the main config and `omnibench run configs/quick.yaml` into a
+# temporary run directory and cache. CI runs it before the tests: the dev extras bring packages the base
+# install lacks, so a green test suite alone says nothing about `make run`.
+run-check:
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	$(MAKE) --no-print-directory install VENV="$$tmp/venv"; \
+	export OMNIBENCH_CACHE="$$tmp/cache"; \
+	"$$tmp/venv/bin/omnibench" validate $(CONFIG); \
+	"$$tmp/venv/bin/omnibench" run configs/quick.yaml --run-dir "$$tmp/run"; \
+	test -s "$$tmp/run/report.html"; \
+	echo "run-check: the base install ran configs/quick.yaml"
 
 test: $(STAMP_DEV)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)

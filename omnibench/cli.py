@@ -2,7 +2,10 @@
 
 Conventions every command follows: input problems print ONE line
 ``error: <file or key>: <what is wrong>`` to stderr and exit 2; ``--debug`` (anywhere
-on the command line) shows the traceback instead. Commands of the sub-packages are
+on the command line) shows the traceback instead. Usage errors (a missing or unknown
+option or argument) print the command's usage line before that one line, also exit 2.
+Only typer's public API is used (typer vendors its own click since 0.26, so ``click``
+is not a dependency). Commands of the sub-packages are
 added by each package's ``commands.register(app)``.
 """
 
@@ -14,7 +17,6 @@ import sys
 import traceback
 from typing import Annotated
 
-import click
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -112,6 +114,21 @@ for _module in _COMMAND_MODULES:
     importlib.import_module(_module).register(app)
 
 
+def _print_usage_error(exc: typer.TyperException, args: list[str]) -> None:
+    """Print a command-line usage error: the command's usage line, then one ``error:`` line.
+
+    ``exc.ctx`` (present on usage errors) knows the command whose usage to show; other
+    Typer exceptions have only their message.
+    """
+    context = getattr(exc, "ctx", None)
+    if context is not None:
+        print(context.get_usage(), file=sys.stderr)
+        where = context.command_path
+    else:
+        where = " ".join(["omnibench", *args[:1]])
+    print(f"error: {where}: {exc.format_message()}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the console script: run the app, turning errors into one line and exit 2."""
     args = list(sys.argv[1:] if argv is None else argv)
@@ -125,14 +142,14 @@ def main(argv: list[str] | None = None) -> None:
             traceback.print_exc()
         print(exc.one_line(), file=sys.stderr)
         sys.exit(2)
-    except click.exceptions.Exit as exc:
+    except typer.Exit as exc:
         sys.exit(exc.exit_code)
-    except click.ClickException as exc:
+    except typer.TyperException as exc:  # usage errors: missing or bad options and arguments
         if debug:
             traceback.print_exc()
-        print(f"error: {' '.join(args[:1]) or 'omnibench'}: {exc.format_message()}", file=sys.stderr)
+        _print_usage_error(exc, args)
         sys.exit(2)
-    except click.exceptions.Abort:
+    except typer.Abort:
         print("error: interrupted", file=sys.stderr)
         sys.exit(130)
     except KeyboardInterrupt:
