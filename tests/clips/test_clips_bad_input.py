@@ -55,6 +55,27 @@ def _cvat(tmp: Path, body: str) -> Callable[[], object]:
     return lambda: read_cvat(tmp / "a.xml")
 
 
+_LAUGHS = ('<?xml version="1.0"?>\n<!DOCTYPE lolz [\n <!ENTITY lol "lol">\n'
+           + "".join(f' <!ENTITY lol{k} "{("&lol" + (str(k - 1) if k > 1 else "") + ";") * 10}">\n'
+                     for k in range(1, 10))
+           + ']>\n<annotations><version>&lol9;</version></annotations>\n')
+
+
+def _cvat_raw(tmp: Path, text: str) -> Callable[[], object]:
+    write_video(tmp / "v.avi", 5, (64, 32))
+    (tmp / "a.xml").write_text(text)
+    return lambda: read_cvat(tmp / "a.xml")
+
+
+def _cvat_oversized(tmp: Path, monkeypatch) -> Callable[[], object]:
+    from omnibench.clips.formats import xmltree
+
+    thunk = _cvat(tmp, "")
+    monkeypatch.setattr(xmltree, "MAX_XML_BYTES", 64)
+    monkeypatch.setattr(xmltree.parse_xml, "__defaults__", (64,))
+    return thunk
+
+
 def _coco(tmp: Path, edit: Callable[[dict], None]) -> Callable[[], object]:
     write_images(tmp / "img", 3, (32, 16))
     from omnibench.camera.seam import Box
@@ -152,6 +173,12 @@ CASES = [
     ("tracker result malformed line", lambda t, m: _results(t), r"res\.txt:2\b", "malformed line"),
     ("CVAT malformed XML", lambda t, m: _cvat(t, '<track id="1" label="car">\n<box frame="0"</track>'),
      r"a\.xml:6\b", "malformed XML"),
+    ("CVAT with a DOCTYPE", lambda t, m: _cvat_raw(t, '<?xml version="1.0"?>\n<!DOCTYPE annotations>\n'
+                                                  '<annotations></annotations>\n'), r"a\.xml:2\b",
+     "DOCTYPE or entity declaration is refused"),
+    ("CVAT billion laughs", lambda t, m: _cvat_raw(t, _LAUGHS), r"a\.xml:\d+", "DOCTYPE or entity declaration"),
+    ("CVAT larger than the limit", lambda t, m: _cvat_oversized(t, m), r"a\.xml$", "MiB an annotation file may have"),
+    ("CVAT empty file", lambda t, m: _cvat_raw(t, ""), r"a\.xml:1\b", "malformed XML: no element found"),
     ("CVAT unknown label", lambda t, m: _cvat(t, '<track id="1" label="zeppelin">\n</track>'), r"a\.xml:5\b",
      "unknown class label 'zeppelin'"),
     ("CVAT negative box", lambda t, m: _cvat(

@@ -25,9 +25,8 @@ frames with an ``outside`` box.
 
 from __future__ import annotations
 
-import xml.parsers.expat
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -35,27 +34,11 @@ from omnibench import storage
 from omnibench.camera.seam import Box, wrapped_dx
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip
+from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
 from omnibench.clips.sources import VIDEO_SUFFIXES, open_source
 from omnibench.errors import OmnibenchError
-
-
-@dataclass
-class _Node:
-    """An XML element with the line it starts on."""
-
-    tag: str
-    attrs: dict[str, str]
-    line: int
-    children: list[_Node] = field(default_factory=list)
-    text: str = ""
-
-    def find(self, tag: str) -> _Node | None:
-        return next((c for c in self.children if c.tag == tag), None)
-
-    def findall(self, tag: str) -> list[_Node]:
-        return [c for c in self.children if c.tag == tag]
 
 
 @dataclass(frozen=True)
@@ -90,7 +73,7 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
     """
     options = options or ReadOptions()
     path = Path(path)
-    root = _parse(path)
+    root = parse_xml(path, "CVAT XML")
     if root.tag != "annotations":
         raise OmnibenchError(f"{path}:{root.line}", f"root element is <{root.tag}>, expected <annotations>")
     version = root.find("version")
@@ -196,38 +179,7 @@ def _escape(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def _parse(path: Path) -> _Node:
-    """Parse XML into :class:`_Node` trees that remember their line numbers."""
-    if not path.is_file():
-        raise OmnibenchError(str(path), "CVAT XML file not found")
-    parser = xml.parsers.expat.ParserCreate()
-    stack: list[_Node] = []
-    roots: list[_Node] = []
-
-    def start(tag: str, attrs: dict[str, str]) -> None:
-        node = _Node(tag, attrs, parser.CurrentLineNumber)
-        (stack[-1].children if stack else roots).append(node)
-        stack.append(node)
-
-    def end(tag: str) -> None:
-        stack.pop()
-
-    def chars(data: str) -> None:
-        if stack:
-            stack[-1].text += data
-
-    parser.StartElementHandler = start
-    parser.EndElementHandler = end
-    parser.CharacterDataHandler = chars
-    try:
-        parser.Parse(path.read_bytes(), True)
-    except xml.parsers.expat.ExpatError as exc:
-        raise OmnibenchError(f"{path}:{exc.lineno}", f"malformed XML: {xml.parsers.expat.ErrorString(exc.code)} "
-                             f"(column {exc.offset + 1})") from None
-    return roots[0]
-
-
-def _task(root: _Node, path: Path) -> _Node:
+def _task(root: XmlNode, path: Path) -> XmlNode:
     meta = root.find("meta")
     task = None
     if meta is not None:
@@ -237,7 +189,7 @@ def _task(root: _Node, path: Path) -> _Node:
     return task
 
 
-def _child_text(node: _Node, tag: str, path: Path, default: str | None = None) -> str:
+def _child_text(node: XmlNode, tag: str, path: Path, default: str | None = None) -> str:
     child = node.find(tag)
     if child is None:
         if default is not None:
@@ -262,7 +214,7 @@ def _float(attrs: dict[str, str], key: str, where: str) -> float:
         raise OmnibenchError(where, f"box {key}={attrs[key]!r} is not a number") from None
 
 
-def _shapes(track: _Node, path: Path, start: int, num_frames: int) -> list[_Shape]:
+def _shapes(track: XmlNode, path: Path, start: int, num_frames: int) -> list[_Shape]:
     shapes: dict[int, _Shape] = {}
     for node in track.children:
         where = f"{path}:{node.line}"
