@@ -13,6 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from omnibench.clips.imagefiles import read_image
 from omnibench.errors import OmnibenchError
 
 LABEL_CODES: tuple[int, ...] = (0, 50, 85, 170, 255)
@@ -74,12 +75,7 @@ class LabelFolder:
 
 def read_gray(path: str | Path, where: str, what: str) -> np.ndarray:
     """Read an image as single-channel ``uint8`` (raise at ``where`` when missing or unreadable)."""
-    if not os.path.isfile(path):
-        raise OmnibenchError(where, f"{what} file not found")
-    img = cv2.imread(os.fspath(path), cv2.IMREAD_GRAYSCALE)
-    if img is None:
-        raise OmnibenchError(where, f"cannot read {what} (corrupt or not an image)")
-    return img
+    return read_image(path, cv2.IMREAD_GRAYSCALE, where, f"{what} file")
 
 
 def check_size(img: np.ndarray, size: tuple[int, int], where: str, what: str) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from omnibench.clips.imagefiles import opencv_path, printable, read_image
 from omnibench.errors import OmnibenchError
 
 VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
@@ -87,7 +88,7 @@ class VideoSource(FrameSource):
             raise OmnibenchError(str(self.path), "empty video: no frames")
 
     def _open(self) -> cv2.VideoCapture:
-        cap = cv2.VideoCapture(str(self.path))
+        cap = cv2.VideoCapture(opencv_path(self.path, "video"))
         if not cap.isOpened():
             cap.release()
             raise OmnibenchError(str(self.path), "cannot open video (empty, truncated or corrupt file, or unsupported codec)")
@@ -266,12 +267,7 @@ def open_source(path: str | Path, pattern: str | None = None,
 
 
 def _imread(f: Path, index: int) -> np.ndarray:
-    if not f.is_file():
-        raise OmnibenchError(f"{f} frame {index}", "frame image not found")
-    img = cv2.imread(str(f), cv2.IMREAD_COLOR)
-    if img is None:
-        raise OmnibenchError(f"{f} frame {index}", "cannot read image (corrupt or not an image)")
-    return img
+    return read_image(f, cv2.IMREAD_COLOR, printable(f"{f} frame {index}"), "frame image")
 
 
 def _numbered_files(folder: Path, pattern: str | None) -> list[Path]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 from collections.abc import Callable
 from pathlib import Path
@@ -201,7 +202,7 @@ CASES = [
     ("empty video", lambda t, m: _empty_video(t), r"empty\.avi", "empty video"),
     ("truncated video", lambda t, m: _truncated_video(t), r"t\.mkv frame \d+", "truncated or corrupt video"),
     ("missing image in a folder", lambda t, m: _missing_image(t), r"000002\.png", "missing frame 2"),
-    ("corrupt image", lambda t, m: _corrupt_image(t), r"000001\.png frame 1", "cannot read image"),
+    ("corrupt image", lambda t, m: _corrupt_image(t), r"000001\.png frame 1", "cannot read frame image"),
     ("data root unset", lambda t, m: _manifest(t, _MANIFEST, m), r"m\.yaml: path",
      "OMNIBENCH_DATA is not set; this clip is the X dataset (example.org)"),
     ("manifest unknown key", lambda t, m: _manifest(t, _MANIFEST + "exhaustiv: true\n", m), r"m\.yaml: exhaustiv",
@@ -247,3 +248,26 @@ def test_bad_input_gives_one_line_naming_file_and_place(tmp_path, monkeypatch, b
 
 def test_there_are_at_least_fifteen_cases():
     assert len(CASES) >= 15
+
+
+def _non_utf8(tmp: Path) -> Path:
+    folder = write_images(tmp / "frames", 3, (32, 16))
+    return folder.rename(tmp / os.fsdecode(b"frames-\xff"))
+
+
+def test_image_folder_with_a_non_utf8_name_is_read_not_crashed(tmp_path):
+    """OpenCV segfaults on such names; images are decoded from their bytes instead."""
+    source = ImageFolderSource(_non_utf8(tmp_path), fps=10)
+    frames = list(source)
+    assert len(frames) == 3 and frames[0].shape == (16, 32, 3)
+
+
+def test_video_with_a_non_utf8_name_is_refused_in_one_line(tmp_path):
+    path = tmp_path / os.fsdecode(b"video-\xfe.avi")
+    write_video(tmp_path / "v.avi", 3, (32, 16))
+    (tmp_path / "v.avi").rename(path)
+    with pytest.raises(OmnibenchError) as info:
+        VideoSource(path)
+    assert "path is not valid UTF-8" in info.value.what
+    assert "\\xfe" in info.value.where
+    info.value.one_line().encode("utf-8")  # printable
