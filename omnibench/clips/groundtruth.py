@@ -8,6 +8,8 @@ clip model (issue 5 "Clip model"; ``docs/internals.md`` "Conventions"):
 * the box is finite with non-negative width and height;
 * the class is canonical (:data:`~omnibench.clips.model.CANONICAL_CLASSES`);
 * a track id appears at most once per frame;
+* when the reader knows the annotated image size, the box overlaps the image (a box
+  entirely outside it is an annotation error; a box cut by the border is fine);
 * ERP boxes keep their whole width: ``x`` is wrapped into ``[0, W)`` and ``x + w`` may
   exceed ``W`` (periodic convention of :mod:`omnibench.camera.seam`), never cut.
 
@@ -20,6 +22,8 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from dataclasses import replace
+
+import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
@@ -35,11 +39,15 @@ class GroundTruthBuilder:
         Frames of the clip; None skips the range check (the reader checks later).
     periodic_width : float or None
         Width ``W`` of the periodic (ERP) reference frame; None for perspective clips.
+    image_size : tuple of int, optional
+        ``(width, height)`` of the annotated images; boxes must overlap them.
     """
 
-    def __init__(self, num_frames: int | None, periodic_width: float | None) -> None:
+    def __init__(self, num_frames: int | None, periodic_width: float | None,
+                 image_size: tuple[int, int] | None = None) -> None:
         self.num_frames = num_frames
         self.periodic_width = periodic_width
+        self.image_size = image_size
         self._frames: dict[int, list[GroundTruthObject]] = defaultdict(list)
         self._ids: dict[int, set[int]] = defaultdict(set)
 
@@ -55,6 +63,10 @@ class GroundTruthBuilder:
         if self.num_frames is not None and not 0 <= frame < self.num_frames:
             raise OmnibenchError(where, f"frame {frame} is outside the clip (0-based frames 0..{self.num_frames - 1})")
         check_box(obj.box, where)
+        if self.image_size is not None and outside_image(
+                obj.box.x, obj.box.y, obj.box.w, obj.box.h, self.image_size, self.periodic_width is not None):
+            raise OmnibenchError(where, f"box {obj.box.as_tuple()} lies entirely outside the "
+                                 f"{self.image_size[0]}x{self.image_size[1]} image")
         if obj.full_box is not None:
             check_box(obj.full_box, where, "full box")
         if obj.cls not in CANONICAL_CLASSES:
@@ -83,6 +95,19 @@ def check_box(box: Box, where: str, what: str = "box") -> None:
         raise OmnibenchError(where, f"{what} {values} has a NaN or infinite coordinate")
     if box.w < 0 or box.h < 0:
         raise OmnibenchError(where, f"{what} {values} has a negative width or height")
+
+
+def outside_image(x, y, w, h, image_size: tuple[int, int], periodic: bool):
+    """Whether boxes ``(x, y, w, h)`` (scalars or arrays) lie entirely outside the image.
+
+    A box touching the image only along an edge counts as outside. On a periodic (ERP) image
+    x wraps, so only the rows are checked.
+    """
+    width, height = image_size
+    rows_out = (np.asarray(y) + np.asarray(h) <= 0) | (np.asarray(y) >= height)
+    if periodic:
+        return rows_out
+    return rows_out | (np.asarray(x) + np.asarray(w) <= 0) | (np.asarray(x) >= width)
 
 
 def _with_box(obj: GroundTruthObject, box: Box) -> GroundTruthObject:

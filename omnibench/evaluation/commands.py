@@ -52,7 +52,7 @@ def evaluate(
     clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
     settings = EvaluationSettings(matching=matching, warmup_frames=warmup, timing_warmup_frames=0)
     image_size = clip.info.ref_size
-    dets, tracks, timings = prediction_tables(pred, image_size, clip.info.periodic)
+    dets, tracks, timings = prediction_tables(pred, image_size, clip.info.periodic, clip.info.num_frames)
     job = evaluate_job(clip, dets, tracks, timings, image_size=image_size, periodic=clip.info.periodic,
                        settings=settings, pixel=None, detector_label="pred",
                        tracker_label=None if tracks is None else "tracks")

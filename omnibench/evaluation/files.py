@@ -16,6 +16,7 @@ import pandas as pd
 
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.mot import MOT_DEFAULT_LABELS, read_mot_ground_truth, read_mot_results
+from omnibench.clips.groundtruth import outside_image
 from omnibench.clips.model import Clip, ClipInfo, Projection
 from omnibench.errors import OmnibenchError
 from omnibench.records import DETECTION_COLUMNS, TIMING_COLUMNS, TRACK_COLUMNS
@@ -45,7 +46,7 @@ def annotations_only_clip(gt_file: str | Path, *, size: tuple[int, int], project
         raise OmnibenchError(str(path), "ground-truth file not found")
     periodic = size[0] if projection in ("dual_fisheye", "equirect") else None
     gt, has_ids = read_mot_ground_truth(path, ClassMap(MOT_DEFAULT_LABELS, "MOTChallenge class codes"),
-                                        num_frames, periodic)
+                                        num_frames, periodic, size)
     frames = num_frames if num_frames is not None else (max(gt) + 1 if gt else 0)
     info = ClipInfo(clip_id=path.parent.parent.name if path.parent.name == "gt" else path.stem, fps=fps,
                     frame_size=size, num_frames=frames, projection=projection, exhaustive=exhaustive,
@@ -53,19 +54,39 @@ def annotations_only_clip(gt_file: str | Path, *, size: tuple[int, int], project
     return Clip(info=info, open_frames=lambda: iter(()), ground_truth=gt)
 
 
-def prediction_tables(pred_file: str | Path, image_size: tuple[int, int], periodic: bool
+def _check_rows(res: pd.DataFrame, pred_file: str | Path, image_size: tuple[int, int], periodic: bool,
+                num_frames: int) -> None:
+    late = res["frame"].to_numpy() >= num_frames
+    if late.any():
+        frames = res["frame"].to_numpy()[late] + 1
+        raise OmnibenchError(str(pred_file), f"{int(late.sum())} rows are past the clip's last frame {num_frames} "
+                             f"(frames {int(frames.min())}..{int(frames.max())}, 1-based): they cannot be scored; "
+                             "give the ground truth's full length (seqinfo.ini seqLength) or cut the file")
+    out = outside_image(*(res[c].to_numpy(float) for c in ("x", "y", "w", "h")), image_size, periodic)
+    if out.any():
+        first = res.iloc[int(np.flatnonzero(out)[0])]
+        raise OmnibenchError(str(pred_file), f"{int(out.sum())} boxes lie entirely outside the {image_size[0]}x"
+                             f"{image_size[1]} image (first: frame {int(first['frame']) + 1}, box "
+                             f"{first['x']:g},{first['y']:g},{first['w']:g},{first['h']:g})")
+
+
+def prediction_tables(pred_file: str | Path, image_size: tuple[int, int], periodic: bool, num_frames: int
                       ) -> tuple[pd.DataFrame, pd.DataFrame | None, pd.DataFrame]:
     """Detection, track (None without ids) and (empty) timing tables from a MOT result file.
 
     Boxes are put in the periodic convention (``0 <= x < W``) when ``periodic``; centres
-    are box centres, x wrapped likewise.
+    are box centres, x wrapped likewise. Rows are never dropped quietly: a row past the
+    clip's last frame, or a box entirely outside the image, is refused (it would otherwise
+    be scored as nothing, neither a match nor a false positive).
 
     Raises
     ------
     OmnibenchError
-        For a malformed file, a mix of rows with and without ids, or an id repeated in one frame.
+        For a malformed file, a row past the clip's ``num_frames``, a box outside the image,
+        a mix of rows with and without ids, or an id repeated in one frame.
     """
     res = read_mot_results(pred_file).sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
+    _check_rows(res, pred_file, image_size, periodic, num_frames)
     x, y, w, h = (res[c].to_numpy(float) for c in ("x", "y", "w", "h"))
     cx = x + w / 2.0
     if periodic:

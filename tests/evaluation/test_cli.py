@@ -74,3 +74,30 @@ def test_mot360_is_not_exhaustive_so_no_false_positive_rate(tmp_path, capsys, da
     assert "FP/(TP+FP)" not in text
     assert "recall 90.2% (405/449 instances)" in text  # 44 frames dropped; boxes moved across the seam match
     assert "mean centre error 2.00 px" in text
+
+
+@pytest.mark.parametrize(("extra_row", "message"), [
+    ("11,1,101,100,20,40,1,-1,-1,-1", "1 rows are past the clip's last frame 10 (frames 11..11, 1-based)"),
+    ("5,1,99999,100,20,40,1,-1,-1,-1", "1 boxes lie entirely outside the 1000x500 image (first: frame 5, box 99999"),
+    ("5,1,10,-90,20,40,1,-1,-1,-1", "1 boxes lie entirely outside the 1000x500 image"),
+])
+def test_result_rows_that_cannot_be_scored_are_refused_not_dropped(tmp_path, capsys, extra_row, message):
+    """Before, such rows vanished and the metrics equalled those of a file without them."""
+    gt, pred = write_toy_mot(tmp_path)
+    pred.write_text(pred.read_text() + extra_row + "\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {pred}: ") and message in err and "\n" not in err
+
+
+def test_a_ground_truth_box_outside_the_image_names_its_line(tmp_path, capsys):
+    gt, pred = write_toy_mot(tmp_path)
+    gt.write_text(gt.read_text() + "3,7,5000,100,20,40,1,1,1\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {gt}:21 (frame 3): box (5000.0, 100.0, 20.0, 40.0) lies entirely outside the "
+                          "1000x500 image")

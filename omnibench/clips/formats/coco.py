@@ -69,7 +69,7 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     size = next(iter(sizes))
     class_map = options.class_map or ClassMap(COMMON_LABELS, "COCO class map")
     projection = options.projection or "perspective"
-    builder = GroundTruthBuilder(len(ordered), size[0] if projection in ("dual_fisheye", "equirect") else None)
+    builder = GroundTruthBuilder(len(ordered), size[0] if projection in ("dual_fisheye", "equirect") else None, size)
     any_id = False
     for k, ann in enumerate(annotations):
         if not isinstance(ann, dict):

@@ -91,7 +91,7 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
     projection = options.projection or "perspective"
     periodic_width = float(size[0]) if projection in ("dual_fisheye", "equirect") else None
     class_map = options.class_map or ClassMap(COMMON_LABELS, "CVAT class map")
-    builder = GroundTruthBuilder(num_frames, periodic_width)
+    builder = GroundTruthBuilder(num_frames, periodic_width, size)
     for node in root.children:
         if node.tag == "image":
             raise OmnibenchError(f"{path}:{node.line}", "this is a CVAT for images file (<image>); export "

@@ -88,7 +88,7 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
                                               else MOT_DEFAULT_LABELS, "MOTChallenge class codes")
     size = source.size
     periodic_width = size[0] if projection in ("dual_fisheye", "equirect") else None
-    ground_truth, has_ids = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width)
+    ground_truth, has_ids = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size)
     evaluated = tuple(int(v) for v in extra["evaluatedframes"].split()) if extra.get("evaluatedframes") else None
     info = ClipInfo(
         clip_id=options.clip_id or seq.get("name") or folder.name,
@@ -101,9 +101,12 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     return assemble_clip(info, source, gt_file, ground_truth)
 
 
-def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None
+def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None,
+                          image_size: tuple[int, int] | None = None
                           ) -> tuple[dict[int, tuple[GroundTruthObject, ...]], bool]:
     """Parse a ground-truth text file into objects per 0-based frame.
+
+    A box entirely outside ``image_size`` (when given) is an error naming its line.
 
     Returns
     -------
@@ -112,7 +115,7 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
     has_track_ids : bool
         False when every row has id ``-1``.
     """
-    builder = GroundTruthBuilder(num_frames, periodic_width)
+    builder = GroundTruthBuilder(num_frames, periodic_width, image_size)
     any_id = False
     for lineno, fields in _lines(path):
         where = f"{path}:{lineno}"
