@@ -8,7 +8,10 @@ items 1–6 (§8). The GMM is a parameter:
   ``setNMixtures(K)``, ``setBackgroundRatio(TB)``;
 * ``kb2001``: OpenCV bgsegm MOG ([P] ref. [24]; diagonal covariance, fixed 2.5² match);
 * ``sg1999``: our vectorised Stauffer–Grimson ([P] ref. [25]),
-  :class:`~omnibench.detectors.sg1999.StaufferGrimsonModel`.
+  :class:`~omnibench.detectors.sg1999.StaufferGrimsonModel`;
+* ``fast``: the ``zivkovic`` model compiled with numba,
+  :class:`~omnibench.detectors.zivkovic.ZivkovicGMM` (issue 19): the same update, order of
+  operations and float32 arithmetic as OpenCV's MOG2, hence the same masks, on one thread.
 """
 
 from __future__ import annotations
@@ -26,13 +29,15 @@ from omnibench.detectors.pipeline import (
     with_common_parameters,
 )
 from omnibench.detectors.sg1999 import StaufferGrimsonModel
+from omnibench.detectors.zivkovic import ZivkovicGMM
 from omnibench.errors import OmnibenchError
 
-GmmVariant = Literal["zivkovic", "kb2001", "sg1999"]
+GmmVariant = Literal["zivkovic", "fast", "kb2001", "sg1999"]
 
 #: Per-variant defaults of history, Tb and TB (spec §3.2–§3.4; sg1999 values RECON).
 VARIANT_DEFAULTS: dict[str, dict[str, float]] = {
     "zivkovic": {"history": 500, "var_threshold": 16.0, "background_ratio": 0.9},
+    "fast": {"history": 500, "var_threshold": 16.0, "background_ratio": 0.9},
     "kb2001": {"history": 200, "var_threshold": 6.25, "background_ratio": 0.7},
     "sg1999": {"history": 500, "var_threshold": 6.25, "background_ratio": 0.7},
 }
@@ -50,24 +55,25 @@ class ProposedDetector(PipelineDetector):
 
     Parameters
     ----------
-    gmm : {"zivkovic", "kb2001", "sg1999"}
-        Background model: OpenCV MOG2, OpenCV bgsegm MOG, or our Stauffer–Grimson.
+    gmm : {"zivkovic", "fast", "kb2001", "sg1999"}
+        Background model: OpenCV MOG2, our compiled MOG2 (same masks), OpenCV bgsegm MOG,
+        or our Stauffer–Grimson.
     n_mixtures : int
         K, Gaussians per pixel ([P]: 3 to 5).
     history : int or None
-        History / window length; None = the variant's default (500, 200, 500).
+        History / window length; None = the variant's default (500, 500, 200, 500).
     var_threshold : float or None
         ``Tb``: squared distance to a component in units of its variance (MOG2 16,
         SG 6.25 = 2.5 sigma); None = the variant's default. Fixed at 6.25 in kb2001.
     background_ratio : float or None
         ``TB``: cumulative weight of the background components; None = the variant's
-        default (0.9, 0.7, 0.7).
+        default (0.9, 0.9, 0.7, 0.7).
     noise_sigma : float
         kb2001 only: variance floor as a standard deviation (0 = OpenCV's automatic 15).
     detect_shadows : bool
-        zivkovic only: MOG2 shadow detection (shadows then count as background).
+        zivkovic and fast only: MOG2 shadow detection (shadows then count as background).
     shadow_threshold : float
-        zivkovic only: MOG2 ``tau``, darkest shadow relative to the background.
+        zivkovic and fast only: MOG2 ``tau``, darkest shadow relative to the background.
     learning_rate : float or None
         Fixed learning rate; None = automatic (MOG2 ``1/min(2n, history)``, KB and SG
         ``1/min(n, history)``).
@@ -93,7 +99,7 @@ class ProposedDetector(PipelineDetector):
         defaults = VARIANT_DEFAULTS[gmm]
         if gmm == "kb2001" and var_threshold not in (None, 6.25):
             raise OmnibenchError("var_threshold", "kb2001 (OpenCV bgsegm MOG) has a fixed 2.5^2 match threshold")
-        if detect_shadows and gmm != "zivkovic":
+        if detect_shadows and gmm not in ("zivkovic", "fast"):
             raise OmnibenchError("detect_shadows", f"only the zivkovic GMM models shadows, not {gmm}")
         self.gmm = gmm
         self.n_mixtures = n_mixtures
@@ -119,6 +125,9 @@ class ProposedDetector(PipelineDetector):
             model.setBackgroundRatio(self.background_ratio)
             model.setShadowThreshold(self.shadow_threshold)
             return model
+        if self.gmm == "fast":
+            return ZivkovicGMM(self.history, self.var_threshold, self.detect_shadows, n_mixtures=self.n_mixtures,
+                               background_ratio=self.background_ratio, shadow_threshold=self.shadow_threshold)
         if self.gmm == "kb2001":
             return cv2.bgsegm.createBackgroundSubtractorMOG(self.history, self.n_mixtures, self.background_ratio,
                                                             self.noise_sigma)
@@ -130,4 +139,6 @@ class ProposedDetector(PipelineDetector):
         if self.gmm == "sg1999":
             return self._model.apply(image), frame_index
         rate = -1.0 if self.learning_rate is None else self.learning_rate
+        if self.gmm == "fast":
+            return self._model.apply(image, rate), frame_index
         return self._model.apply(image, learningRate=rate), frame_index

@@ -1,0 +1,190 @@
+"""Compiled per-pixel update of Zivkovic's adaptive GMM, the same arithmetic as OpenCV's MOG2.
+
+[P] refs [46], [47]; spec ``algorithms.md`` §3.3. One call of :func:`update` runs one frame
+of the recursive update of Zivkovic & van der Heijden (2006) over every pixel, in the
+order, precision and with the quirks of ``cv::BackgroundSubtractorMOG2`` (OpenCV 5,
+``modules/video/src/bgfg_gaussmix2.cpp``, CPU path), so that its masks equal OpenCV's:
+
+* modes are visited in stored order (kept sorted by weight, heaviest first); every
+  weight decays, ``w <- (1 - alpha) w - alpha c_T``; the *first* mode with
+  ``d² < Tg·var`` owns the sample (``w += alpha``; ``mean -= (alpha/w) d``;
+  ``var += (alpha/w)(d² - var)`` clamped to ``[varMin, varMax]``) and bubbles up past the
+  lighter modes before it; the later modes only decay;
+* the pixel is background iff some mode visited while the cumulative weight of the
+  modes before it (this frame's, decayed, not yet renormalised) is ``< TB`` has
+  ``d² < Tb·var``;
+* a mode whose decayed weight falls below ``alpha c_T`` is set to weight 0 and the
+  mode count drops by one *during* the visit (so the last mode is then not visited:
+  OpenCV's loop bound shrinks; reproduced, RECON: Zivkovic's paper removes exactly
+  the negative-weight component);
+* weights are renormalised to sum 1; with no owner and ``alpha > 0`` a mode with mean
+  ``x``, variance ``varInit`` and weight ``alpha`` (1 for the first mode) is appended,
+  or replaces the last one when all ``K`` are used, the others scaled by ``1 - alpha``,
+  and it bubbles up past the modes not heavier than ``alpha``;
+* shadow test (Prati et al. 2003, OpenCV's form, not in [46]/[47]): over the modes in
+  order until their cumulative weight exceeds ``TB``, a pixel ``x`` is shadow if
+  ``tau <= a = x·m / m·m <= 1`` and ``|a m - x|² < Tb var a²`` for one of them.
+
+The distance is summed over channels against one isotropic variance per mode ([P]
+Eq. 7). Everything is float32 with float32 constants and no fused multiply-add
+(numba's default strict IEEE mode), in OpenCV's order of operations. State is
+structure of arrays: ``weight``, ``variance`` ``(K, P)`` and ``mean`` ``(K, P, C)``
+planes, with ``P`` pixels in row-major order, and ``used`` ``(P,)`` the number of
+modes of each pixel. Compiled on first use and cached on disk by numba (``cache=True``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_F32 = np.float32
+_ZERO, _ONE = _F32(0.0), _F32(1.0)
+FOREGROUND, BACKGROUND = np.uint8(255), np.uint8(0)
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
+
+
+@njit(**_JIT)
+def _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
+    """OpenCV's ``detectShadowGMM`` for pixel ``p`` of ``image`` ``(P, C)``."""
+    channels = mean.shape[2]
+    total = _ZERO
+    for m in range(nmodes):
+        num = _ZERO
+        den = _ZERO
+        for c in range(channels):
+            mc = mean[m, p, c]
+            num += _F32(image[p, c]) * mc
+            den += mc * mc
+        if den == _ZERO:
+            return False
+        if num <= den and num >= tau * den:
+            a = num / den
+            dist2a = _ZERO
+            for c in range(channels):
+                dd = a * mean[m, p, c] - _F32(image[p, c])
+                dist2a += dd * dd
+            if dist2a < tb * variance[m, p] * a * a:
+                return True
+        total += weight[m, p]
+        if total > big_tb:
+            return False
+    return False
+
+
+@njit(**_JIT)
+def _swap(m, n, p, weight, variance, mean):
+    """Exchange modes ``m`` and ``n`` of pixel ``p`` (weight, variance and mean)."""
+    weight[m, p], weight[n, p] = weight[n, p], weight[m, p]
+    variance[m, p], variance[n, p] = variance[n, p], variance[m, p]
+    for c in range(mean.shape[2]):
+        mean[m, p, c], mean[n, p, c] = mean[n, p, c], mean[m, p, c]
+
+
+@njit(**_JIT)
+def update(image, weight, variance, mean, used, mask, alpha, prune, tb, big_tb, tg,
+           var_init, var_min, var_max, shadows, tau, shadow_value):
+    """One frame of the MOG2 update and classification, in place.
+
+    Parameters
+    ----------
+    image : ndarray
+        ``(P, C)`` uint8 or float32 samples, pixels in row-major order.
+    weight, variance : ndarray
+        ``(K, P)`` float32 mode weights and variances (updated in place).
+    mean : ndarray
+        ``(K, P, C)`` float32 mode means (updated in place).
+    used : ndarray
+        ``(P,)`` uint8 number of modes in use per pixel (updated in place).
+    mask : ndarray
+        ``(P,)`` uint8 output: 0 background, 255 foreground, ``shadow_value`` shadow.
+    alpha, prune, tb, big_tb, tg, var_init, var_min, var_max, tau : float32
+        Learning rate, ``-alpha c_T``, ``Tb``, ``TB``, ``Tg``, ``varInit``, ``varMin``,
+        ``varMax`` (``varMin <= varMax``) and the shadow threshold ``tau``.
+    shadows : bool
+        Run the shadow test on foreground pixels.
+    shadow_value : uint8
+        Mask value of shadow pixels.
+    """
+    n_mix, n_pix = weight.shape
+    colour = mean.shape[2] == 3
+    alpha1 = _ONE - alpha
+    x1 = x2 = d1 = d2 = _ZERO
+    for p in range(n_pix):
+        x0 = _F32(image[p, 0])
+        if colour:
+            x1 = _F32(image[p, 1])
+            x2 = _F32(image[p, 2])
+        background = False
+        fits = False
+        nmodes = np.int64(used[p])
+        total = _ZERO
+        m = 0
+        while m < nmodes:
+            w = alpha1 * weight[m, p] + prune
+            swaps = 0
+            if not fits:
+                var = variance[m, p]
+                d0 = mean[m, p, 0] - x0
+                if colour:
+                    d1 = mean[m, p, 1] - x1
+                    d2 = mean[m, p, 2] - x2
+                    dist2 = d0 * d0 + d1 * d1 + d2 * d2
+                else:
+                    dist2 = d0 * d0
+                if total < big_tb and dist2 < tb * var:
+                    background = True
+                if dist2 < tg * var:
+                    fits = True
+                    w += alpha
+                    k = alpha / w
+                    mean[m, p, 0] -= k * d0
+                    if colour:
+                        mean[m, p, 1] -= k * d1
+                        mean[m, p, 2] -= k * d2
+                    var_new = var + k * (dist2 - var)
+                    var_new = max(var_new, var_min)
+                    var_new = min(var_new, var_max)
+                    variance[m, p] = var_new
+                    i = m
+                    while i > 0 and not w < weight[i - 1, p]:
+                        _swap(i, i - 1, p, weight, variance, mean)
+                        swaps += 1
+                        i -= 1
+            if w < -prune:
+                w = _ZERO
+                nmodes -= 1
+            weight[m - swaps, p] = w
+            total += w
+            m += 1
+        inv = _ONE / total
+        for j in range(nmodes):
+            weight[j, p] *= inv
+        if not fits and alpha > _ZERO:
+            if nmodes == n_mix:
+                new = n_mix - 1
+            else:
+                new = nmodes
+                nmodes += 1
+            if nmodes == 1:
+                weight[new, p] = _ONE
+            else:
+                weight[new, p] = alpha
+                for j in range(nmodes - 1):
+                    weight[j, p] *= alpha1
+            mean[new, p, 0] = x0
+            if colour:
+                mean[new, p, 1] = x1
+                mean[new, p, 2] = x2
+            variance[new, p] = var_init
+            i = nmodes - 1
+            while i > 0 and not alpha < weight[i - 1, p]:
+                _swap(i, i - 1, p, weight, variance, mean)
+                i -= 1
+        used[p] = np.uint8(nmodes)
+        if background:
+            mask[p] = BACKGROUND
+        elif shadows and _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
+            mask[p] = shadow_value
+        else:
+            mask[p] = FOREGROUND
