@@ -92,7 +92,7 @@ class ZivkovicGMM:
         self._shape, self._dtype = image.shape, image.dtype
         self.weight = np.zeros((self.n_mixtures, pixels), _F32)
         self.variance = np.zeros((self.n_mixtures, pixels), _F32)
-        self.mean = np.zeros((self.n_mixtures, channels, pixels), _F32)
+        self.mean = np.zeros((self.n_mixtures, pixels, channels), _F32)
         self.used = np.zeros(pixels, np.uint8)
         self._mask = np.empty(pixels, np.uint8)
         self.nframes = 0
