@@ -2,7 +2,7 @@
 
 * ms/frame of every registered detector (its whole ``process``: front end, model, back end);
 * the per-stage split of ``proposed`` (``extra_info`` and printed);
-* ``proposed`` against the sum of its stock OpenCV calls on the same frames, measured
+* ``proposed`` with ``gmm: zivkovic`` against the sum of its stock OpenCV calls on the same frames, measured
   in the same run and interleaved frame by frame (LUT + remap + MOG2.apply + erode +
   dilate + findContours): the harness may add at most 15 %. That ratio uses the process's
   CPU time (``time.process_time``), which other jobs on a shared machine do not inflate.
@@ -113,7 +113,7 @@ def _stock_pipeline(info: ClipInfo):
 
 def test_bench_proposed_overhead_over_stock_opencv(benchmark):
     info, frames = _clip()
-    detector = registry.detectors.create("proposed")
+    detector = registry.detectors.create("proposed", {"gmm": "zivkovic"})
     detector.reset(info)
     stock = _stock_pipeline(info)
     for i, frame in enumerate(frames[:WARMUP]):

@@ -3,15 +3,22 @@
 [P] Fig. 6, Secs. II-B..III-C; spec ``algorithms.md`` §1 and §3; ambiguity register
 items 1–6 (§8). The GMM is a parameter:
 
-* ``zivkovic`` (default): OpenCV MOG2, the isotropic ``sigma^2 I`` of [P] Eq. 7, [P] refs
-  [46], [47]; ``cv2.createBackgroundSubtractorMOG2(history, Tb, detectShadows)`` and
+* ``fast`` (default): Zivkovic's GMM ([P] refs [46], [47]) compiled with numba,
+  :class:`~omnibench.detectors.zivkovic.ZivkovicGMM` (issue 19): OpenCV MOG2's update, order
+  of operations and float32 arithmetic, hence OpenCV's masks, on one thread;
+* ``zivkovic``: OpenCV MOG2 itself, the isotropic ``sigma^2 I`` of [P] Eq. 7;
+  ``cv2.createBackgroundSubtractorMOG2(history, Tb, detectShadows)`` and
   ``setNMixtures(K)``, ``setBackgroundRatio(TB)``;
 * ``kb2001``: OpenCV bgsegm MOG ([P] ref. [24]; diagonal covariance, fixed 2.5² match);
 * ``sg1999``: our vectorised Stauffer–Grimson ([P] ref. [25]),
-  :class:`~omnibench.detectors.sg1999.StaufferGrimsonModel`;
-* ``fast``: the ``zivkovic`` model compiled with numba,
-  :class:`~omnibench.detectors.zivkovic.ZivkovicGMM` (issue 19): the same update, order of
-  operations and float32 arithmetic as OpenCV's MOG2, hence the same masks, on one thread.
+  :class:`~omnibench.detectors.sg1999.StaufferGrimsonModel`.
+
+``fast`` follows OpenCV where OpenCV departs from the papers (its variance clamps
+``[4, 75]``, its shadow test, its in-loop pruning; see :mod:`omnibench.detectors.zivkovic_kernel`).
+It is the default since issue 19 (register entry in ``docs/gmm.md``): its masks equal MOG2's
+on every pixel of every frame of the sunny and cloudy scenes and of CDnet highway, and the
+main job's metrics are identical; on one core it costs 0.5-0.9x MOG2's time per frame, the
+less the fewer pixels hold more than one mode.
 """
 
 from __future__ import annotations
@@ -32,7 +39,7 @@ from omnibench.detectors.sg1999 import StaufferGrimsonModel
 from omnibench.detectors.zivkovic import ZivkovicGMM
 from omnibench.errors import OmnibenchError
 
-GmmVariant = Literal["zivkovic", "fast", "kb2001", "sg1999"]
+GmmVariant = Literal["fast", "zivkovic", "kb2001", "sg1999"]
 
 #: Per-variant defaults of history, Tb and TB (spec §3.2–§3.4; sg1999 values RECON).
 VARIANT_DEFAULTS: dict[str, dict[str, float]] = {
@@ -55,13 +62,14 @@ class ProposedDetector(PipelineDetector):
 
     Parameters
     ----------
-    gmm : {"zivkovic", "fast", "kb2001", "sg1999"}
-        Background model: OpenCV MOG2, our compiled MOG2 (same masks), OpenCV bgsegm MOG,
-        or our Stauffer–Grimson.
+    gmm : {"fast", "zivkovic", "kb2001", "sg1999"}
+        Background model: our compiled MOG2 (OpenCV's masks), OpenCV MOG2, OpenCV bgsegm
+        MOG, or our Stauffer–Grimson.
     n_mixtures : int
         K, Gaussians per pixel ([P]: 3 to 5).
     history : int or None
-        History / window length; None = the variant's default (500, 500, 200, 500).
+        History / window length; None = the variant's default (500, 500, 200, 500 in the
+        order above).
     var_threshold : float or None
         ``Tb``: squared distance to a component in units of its variance (MOG2 16,
         SG 6.25 = 2.5 sigma); None = the variant's default. Fixed at 6.25 in kb2001.
@@ -84,7 +92,7 @@ class ProposedDetector(PipelineDetector):
     def __init__(
         self,
         *,
-        gmm: GmmVariant = "zivkovic",
+        gmm: GmmVariant = "fast",
         n_mixtures: Annotated[int, Field(ge=1, le=8)] = 5,
         history: Annotated[int, Field(ge=1)] | None = None,
         var_threshold: Annotated[float, Field(gt=0)] | None = None,

@@ -7,6 +7,7 @@ import pytest
 
 from omnibench import registry
 from omnibench.detectors.sg1999 import StaufferGrimsonModel
+from omnibench.detectors.zivkovic import ZivkovicGMM
 from omnibench.errors import OmnibenchError
 from tests.detectors.detector_scenes import (
     background_image,
@@ -22,17 +23,26 @@ def _model(name: str, **params):
     return detector._model if hasattr(detector, "_model") else detector._subtractor
 
 
-def test_proposed_default_is_mog2_with_the_spec_defaults():
-    mog2 = _model("proposed")
+def test_proposed_zivkovic_is_mog2_with_the_spec_defaults():
+    mog2 = _model("proposed", gmm="zivkovic")
     assert (mog2.getHistory(), mog2.getVarThreshold(), mog2.getNMixtures()) == (500, 16.0, 5)
     assert mog2.getBackgroundRatio() == pytest.approx(0.9)
     assert mog2.getDetectShadows() is False
 
 
+def test_proposed_default_is_the_compiled_zivkovic_gmm_with_the_same_defaults():
+    model = _model("proposed")
+    assert isinstance(model, ZivkovicGMM)
+    assert (model.history, model.var_threshold, model.n_mixtures, model.background_ratio) == (500, 16.0, 5, 0.9)
+    assert model.detect_shadows is False and model.shadow_threshold == 0.5
+
+
 def test_both_readings_of_th_reach_mog2():
-    mog2 = _model("proposed", var_threshold=25.0, background_ratio=0.7, n_mixtures=3)
+    mog2 = _model("proposed", gmm="zivkovic", var_threshold=25.0, background_ratio=0.7, n_mixtures=3)
     assert mog2.getVarThreshold() == 25.0 and mog2.getBackgroundRatio() == pytest.approx(0.7)
     assert mog2.getNMixtures() == 3
+    fast = _model("proposed", var_threshold=25.0, background_ratio=0.7, n_mixtures=3)
+    assert (fast.var_threshold, fast.background_ratio, fast.n_mixtures) == (25.0, 0.7, 3)
 
 
 def test_kb2001_is_bgsegm_mog_with_its_defaults():
