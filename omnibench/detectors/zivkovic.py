@@ -98,8 +98,11 @@ class ZivkovicGMM:
         self.nframes = 0
 
     def learning_rate(self, requested: float) -> float:
-        """The rate OpenCV uses at the current frame: ``requested`` if ``>= 0`` (not on the first frame),
-        else ``1 / min(2 nframes, history)``."""
+        """The learning rate OpenCV uses at the current frame.
+
+        ``requested`` if it is ``>= 0`` and this is not the first frame, else
+        ``1 / min(2 nframes, history)``.
+        """
         if requested >= 0 and self.nframes > 1:
             return float(requested)
         return 1.0 / min(2 * self.nframes, self.history)
@@ -110,7 +113,8 @@ class ZivkovicGMM:
         Parameters
         ----------
         image : ndarray
-            ``(H, W)`` or ``(H, W, C)`` uint8 or float32 (float values in [0, 255], unscaled).
+            ``(H, W)``, ``(H, W, 1)`` or ``(H, W, 3)`` uint8 or float32 (float values in
+            [0, 255], used unscaled as by OpenCV).
         learning_rate : float
             Negative = automatic; 0 = no update; ``>= 1`` = restart from this frame.
 
@@ -121,6 +125,8 @@ class ZivkovicGMM:
         """
         if image.dtype not in (np.uint8, np.float32):
             raise OmnibenchError("image", f"expected uint8 or float32 frames, got {image.dtype}")
+        if not (image.ndim == 2 or (image.ndim == 3 and image.shape[2] in (1, 3))):
+            raise OmnibenchError("image", f"expected a grey or 3-channel frame, got shape {image.shape}")
         if self.nframes == 0 or learning_rate >= 1 or image.shape != self._shape or image.dtype != self._dtype:
             self._initialise(image)
         self.nframes += 1

@@ -204,9 +204,16 @@ def test_learning_rate_schedule_and_restart_on_new_size():
     assert model.nframes == 1 and (mask == 255).all()
 
 
+def test_float_frames_equal_opencv():
+    reference, ours = _pair(3, history=40)
+    _assert_same([f.astype(np.float32) * np.float32(0.75) for f in churn(3, 40)], reference, ours)
+
+
 def test_unsupported_inputs_are_errors():
     with pytest.raises(OmnibenchError, match="image"):
         ZivkovicGMM().apply(np.zeros((4, 4), np.float64))
+    with pytest.raises(OmnibenchError, match="shape"):
+        ZivkovicGMM().apply(np.zeros((4, 4, 4), np.uint8))
     with pytest.raises(OmnibenchError, match="n_mixtures"):
         ZivkovicGMM(n_mixtures=0)
 
