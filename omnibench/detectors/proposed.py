@@ -3,12 +3,22 @@
 [P] Fig. 6, Secs. II-B..III-C; spec ``algorithms.md`` §1 and §3; ambiguity register
 items 1–6 (§8). The GMM is a parameter:
 
-* ``zivkovic`` (default): OpenCV MOG2, the isotropic ``sigma^2 I`` of [P] Eq. 7, [P] refs
-  [46], [47]; ``cv2.createBackgroundSubtractorMOG2(history, Tb, detectShadows)`` and
+* ``fast`` (default): Zivkovic's GMM ([P] refs [46], [47]) compiled with numba,
+  :class:`~omnibench.detectors.zivkovic.ZivkovicGMM` (issue 19): OpenCV MOG2's update, order
+  of operations and float32 arithmetic, hence OpenCV's masks, on one thread;
+* ``zivkovic``: OpenCV MOG2 itself, the isotropic ``sigma^2 I`` of [P] Eq. 7;
+  ``cv2.createBackgroundSubtractorMOG2(history, Tb, detectShadows)`` and
   ``setNMixtures(K)``, ``setBackgroundRatio(TB)``;
 * ``kb2001``: OpenCV bgsegm MOG ([P] ref. [24]; diagonal covariance, fixed 2.5² match);
 * ``sg1999``: our vectorised Stauffer–Grimson ([P] ref. [25]),
   :class:`~omnibench.detectors.sg1999.StaufferGrimsonModel`.
+
+``fast`` follows OpenCV where OpenCV departs from the papers (its variance clamps
+``[4, 75]``, its shadow test, its in-loop pruning; see :mod:`omnibench.detectors.zivkovic_kernel`).
+It is the default since issue 19 (register entry in ``docs/gmm.md``): its masks equal MOG2's
+on every pixel of every frame of the sunny and cloudy scenes and of CDnet highway, and the
+main job's metrics are identical; on one core it costs 0.5-0.9x MOG2's time per frame, the
+less the fewer pixels hold more than one mode.
 """
 
 from __future__ import annotations
@@ -26,13 +36,15 @@ from omnibench.detectors.pipeline import (
     with_common_parameters,
 )
 from omnibench.detectors.sg1999 import StaufferGrimsonModel
+from omnibench.detectors.zivkovic import ZivkovicGMM
 from omnibench.errors import OmnibenchError
 
-GmmVariant = Literal["zivkovic", "kb2001", "sg1999"]
+GmmVariant = Literal["fast", "zivkovic", "kb2001", "sg1999"]
 
 #: Per-variant defaults of history, Tb and TB (spec §3.2–§3.4; sg1999 values RECON).
 VARIANT_DEFAULTS: dict[str, dict[str, float]] = {
     "zivkovic": {"history": 500, "var_threshold": 16.0, "background_ratio": 0.9},
+    "fast": {"history": 500, "var_threshold": 16.0, "background_ratio": 0.9},
     "kb2001": {"history": 200, "var_threshold": 6.25, "background_ratio": 0.7},
     "sg1999": {"history": 500, "var_threshold": 6.25, "background_ratio": 0.7},
 }
@@ -50,24 +62,26 @@ class ProposedDetector(PipelineDetector):
 
     Parameters
     ----------
-    gmm : {"zivkovic", "kb2001", "sg1999"}
-        Background model: OpenCV MOG2, OpenCV bgsegm MOG, or our Stauffer–Grimson.
+    gmm : {"fast", "zivkovic", "kb2001", "sg1999"}
+        Background model: our compiled MOG2 (OpenCV's masks), OpenCV MOG2, OpenCV bgsegm
+        MOG, or our Stauffer–Grimson.
     n_mixtures : int
         K, Gaussians per pixel ([P]: 3 to 5).
     history : int or None
-        History / window length; None = the variant's default (500, 200, 500).
+        History / window length; None = the variant's default (500, 500, 200, 500 in the
+        order above).
     var_threshold : float or None
         ``Tb``: squared distance to a component in units of its variance (MOG2 16,
         SG 6.25 = 2.5 sigma); None = the variant's default. Fixed at 6.25 in kb2001.
     background_ratio : float or None
         ``TB``: cumulative weight of the background components; None = the variant's
-        default (0.9, 0.7, 0.7).
+        default (0.9, 0.9, 0.7, 0.7).
     noise_sigma : float
         kb2001 only: variance floor as a standard deviation (0 = OpenCV's automatic 15).
     detect_shadows : bool
-        zivkovic only: MOG2 shadow detection (shadows then count as background).
+        zivkovic and fast only: MOG2 shadow detection (shadows then count as background).
     shadow_threshold : float
-        zivkovic only: MOG2 ``tau``, darkest shadow relative to the background.
+        zivkovic and fast only: MOG2 ``tau``, darkest shadow relative to the background.
     learning_rate : float or None
         Fixed learning rate; None = automatic (MOG2 ``1/min(2n, history)``, KB and SG
         ``1/min(n, history)``).
@@ -78,7 +92,7 @@ class ProposedDetector(PipelineDetector):
     def __init__(
         self,
         *,
-        gmm: GmmVariant = "zivkovic",
+        gmm: GmmVariant = "fast",
         n_mixtures: Annotated[int, Field(ge=1, le=8)] = 5,
         history: Annotated[int, Field(ge=1)] | None = None,
         var_threshold: Annotated[float, Field(gt=0)] | None = None,
@@ -93,7 +107,7 @@ class ProposedDetector(PipelineDetector):
         defaults = VARIANT_DEFAULTS[gmm]
         if gmm == "kb2001" and var_threshold not in (None, 6.25):
             raise OmnibenchError("var_threshold", "kb2001 (OpenCV bgsegm MOG) has a fixed 2.5^2 match threshold")
-        if detect_shadows and gmm != "zivkovic":
+        if detect_shadows and gmm not in ("zivkovic", "fast"):
             raise OmnibenchError("detect_shadows", f"only the zivkovic GMM models shadows, not {gmm}")
         self.gmm = gmm
         self.n_mixtures = n_mixtures
@@ -119,6 +133,9 @@ class ProposedDetector(PipelineDetector):
             model.setBackgroundRatio(self.background_ratio)
             model.setShadowThreshold(self.shadow_threshold)
             return model
+        if self.gmm == "fast":
+            return ZivkovicGMM(self.history, self.var_threshold, self.detect_shadows, n_mixtures=self.n_mixtures,
+                               background_ratio=self.background_ratio, shadow_threshold=self.shadow_threshold)
         if self.gmm == "kb2001":
             return cv2.bgsegm.createBackgroundSubtractorMOG(self.history, self.n_mixtures, self.background_ratio,
                                                             self.noise_sigma)
@@ -130,4 +147,6 @@ class ProposedDetector(PipelineDetector):
         if self.gmm == "sg1999":
             return self._model.apply(image), frame_index
         rate = -1.0 if self.learning_rate is None else self.learning_rate
+        if self.gmm == "fast":
+            return self._model.apply(image, rate), frame_index
         return self._model.apply(image, learningRate=rate), frame_index
