@@ -9,10 +9,9 @@ seam merge and the per-stage timing — happens here, identically for all of the
 
 from __future__ import annotations
 
-import inspect
 import time
 from abc import abstractmethod
-from typing import Annotated, get_type_hints
+from typing import Annotated
 
 import cv2
 import numpy as np
@@ -22,6 +21,7 @@ from omnibench.clips.model import ClipInfo
 from omnibench.detectors.backend import BackEnd
 from omnibench.detectors.base import Detection, Detector, DetectorOutput
 from omnibench.detectors.frontend import FrontEnd
+from omnibench.shared_parameters import share_parameters
 
 # Typed parameters shared by every detector (PipelineDetector.__init__; see with_common_parameters).
 Gamma = Annotated[float, Field(gt=0, le=10)]
@@ -59,23 +59,7 @@ def with_common_parameters(cls: type) -> type:
     typed shared ones with their defaults) and appends :data:`COMMON_PARAMETERS_DOC` to
     the class docstring.
     """
-    doc = cls.__doc__ or ""
-    marker = "    Parameters\n    ----------\n"
-    if marker not in doc:
-        raise TypeError(f"{cls.__name__} docstring needs a numpydoc Parameters section")
-    init = cls.__dict__.get("__init__")
-    own = inspect.signature(init) if init is not None else None
-    if own is None or not any(p.kind is p.VAR_KEYWORD for p in own.parameters.values()):
-        raise TypeError(f"{cls.__name__}.__init__ must take its own parameters and pass **common on")
-    head, tail = doc.split(marker, 1)
-    common_doc = "".join(f"    {line}\n" if line else "\n" for line in COMMON_PARAMETERS_DOC.splitlines())
-    cls.__doc__ = head + marker + tail.rstrip() + "\n" + common_doc
-    shared = [p for name, p in inspect.signature(PipelineDetector.__init__).parameters.items() if name != "self"]
-    mine = [p for p in own.parameters.values() if p.kind is not p.VAR_KEYWORD]
-    init.__signature__ = own.replace(parameters=mine + shared)
-    hints = get_type_hints(PipelineDetector.__init__, include_extras=True)
-    init.__annotations__ = {**init.__annotations__, **{p.name: hints[p.name] for p in shared}}
-    return cls
+    return share_parameters(cls, PipelineDetector.__init__, COMMON_PARAMETERS_DOC, "common")
 
 
 class PipelineDetector(Detector):

@@ -314,7 +314,8 @@ def _component_notes(run: RunDirectory) -> list[str]:
         display = _display(t["name"], "trackers")
         if "[P]" in display:
             out.append(f"Tracker {t.get('label') or t['name']} ({display}): gate size, noise model and dt are "
-                       "reconstructions (spec section 5, register items 8-10, RECON).")
+                       "reconstructions (spec section 5, register items 8-10, RECON); tracks are reported once "
+                       "confirmed by n_init associations and deleted after max_coast misses (RECON).")
     return out
 
 

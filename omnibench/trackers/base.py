@@ -11,6 +11,9 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Annotated
+
+from pydantic import Field
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import ClipInfo
@@ -68,6 +71,51 @@ class Tracker(ABC):
         """Advance one frame with the detector's output; return the live tracks."""
 
 
+#: ``n_init``: associations (the birth detection included) before a track is confirmed and reported.
+NInit = Annotated[int, Field(ge=1, le=30)]
+#: ``max_coast``: frames a confirmed track may coast on its prediction without an association.
+MaxCoast = Annotated[int, Field(ge=0, le=300)]
+
+@dataclass(frozen=True, slots=True)
+class Lifecycle:
+    """When a track is confirmed (reported) and when it is deleted (RECON; [P] Sec. IV says neither).
+
+    Spec ``algorithms.md`` §5.2 starts a track on every unassociated detection and deletes
+    it after ``N_miss`` misses, but reports every track from its birth: on cluttered
+    foreground (noise, shadows, light changes) every false detection then shows as a
+    track that coasts for ``N_miss`` frames. Deviation from the spec (RECON): a new track
+    is *tentative* until it has ``n_init`` associations and is deleted at its first miss
+    while tentative; only confirmed tracks are reported (and so evaluated), and they are
+    deleted after more than ``max_coast`` consecutive misses. A clutter detection is
+    reported only if clutter falls into the new track's search region in ``n_init - 1``
+    consecutive frames.
+
+    Parameters
+    ----------
+    n_init : int
+        Associations (birth detection included) that confirm a track.
+    max_coast : int
+        Consecutive misses a confirmed track survives.
+    """
+
+    n_init: int
+    max_coast: int
+
+    def confirmed(self, hits: int) -> bool:
+        """True once a track with ``hits`` associations is confirmed."""
+        return hits >= self.n_init
+
+    def alive(self, hits: int, misses: int, max_coast: int | None = None) -> bool:
+        """True if a track with ``hits`` associations and ``misses`` consecutive misses is kept.
+
+        ``max_coast`` overrides the lifecycle's own allowance for confirmed tracks
+        (``s3_multi`` lets tracks hidden in a merge coast longer).
+        """
+        if not self.confirmed(hits):
+            return misses == 0
+        return misses <= (self.max_coast if max_coast is None else max_coast)
+
+
 class TrackListTracker(Tracker):
     """A tracker that keeps a list of tracks, a frame clock and the next free id.
 
@@ -89,3 +137,13 @@ class TrackListTracker(Tracker):
         self._clock.reset()
         self._tracks = []
         self._next_id = 1
+
+    def _confirm(self, n_init: int) -> None:
+        """Give the next ids, in list (birth) order, to tracks that reached ``n_init`` associations.
+
+        The tracks must have ``track_id`` (None while tentative) and ``hits`` attributes.
+        """
+        for tr in self._tracks:
+            if tr.track_id is None and tr.hits >= n_init:
+                tr.track_id = self._next_id
+                self._next_id += 1

@@ -7,8 +7,9 @@ window, noise, update style, track birth and death, conflicts between tracks, th
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pydantic
@@ -18,9 +19,10 @@ from omnibench.detectors.base import DetectorOutput
 from omnibench.errors import OmnibenchError
 from omnibench.trackers import kalman
 from omnibench.trackers.assignment import assign
-from omnibench.trackers.base import TrackListTracker, TrackState
+from omnibench.trackers.base import Lifecycle, MaxCoast, NInit, TrackListTracker, TrackState
 from omnibench.trackers.direction import CandidateRule, angles_to_heading, choose_candidate, heading
 from omnibench.trackers.geometry import FrameGeometry
+from omnibench.trackers.noise import kalman_noise, with_noise_parameters
 from omnibench.trackers.track import KalmanTrack
 
 Mode = Literal["paper", "kalman"]
@@ -28,14 +30,17 @@ Assignment = Literal["greedy", "global"]
 GateShape = Literal["rectangle", "ellipse"]
 
 
+@with_noise_parameters
 class PaperKalmanTracker(TrackListTracker):
     """[P] Sec. IV tracker: filterpy constant-velocity Kalman, rectangular search region, direction check.
 
     Per frame (spec §5.2): predict every track; gather the detections inside its search
     region ``|wrap(x_i - x_pred)| <= g_x``, ``|y_i - y_pred| <= g_y``; with several
     candidates apply ``candidate_rule``; update the track from the chosen detection;
-    unmatched detections start tracks; a track dies after more than ``max_misses``
-    consecutive misses. Gates are half-sizes given at W = 1280 and scaled with the width:
+    unmatched detections start tentative tracks, reported from their ``n_init``-th
+    association on; a confirmed track dies after more than ``max_coast`` consecutive
+    misses, a tentative one at its first (:class:`~omnibench.trackers.base.Lifecycle`,
+    RECON). Gates are half-sizes given at W = 1280 and scaled with the width:
     ``g = max(gate_px * W/1280, previous box size)`` (RECON), and ``birth_gate_px`` while a
     track has fewer than two detections (velocity still 0 after [P]'s initialisation).
 
@@ -67,14 +72,12 @@ class PaperKalmanTracker(TrackListTracker):
         Veto angle of ``direction_veto``, degrees.
     v_min : float
         Mean speed over the heading window below which the heading is undefined, px/frame.
-    max_misses : int
-        A track is deleted after more than this many consecutive misses.
-    sigma_z : float
-        Detection noise, px (``kalman`` mode ``R``; initial position spread).
-    sigma_a : float
-        Acceleration noise, px/frame² (``kalman`` mode ``Q``; ``paper`` mode uses Q = 0).
-    sigma_v0 : float
-        Initial velocity spread, px/frame.
+    n_init : int
+        Associations (birth detection included) before a track is confirmed, given an id
+        and reported (RECON, spec §5.1 leaves track birth open; 1 reports every track from its birth).
+    max_coast : int
+        A confirmed track is deleted after more than this many consecutive misses (spec §5.2
+        ``N_miss``); a tentative one at its first miss (RECON).
     """
 
     display_name = "paper Kalman tracker ([P] Sec. IV)"
@@ -91,10 +94,9 @@ class PaperKalmanTracker(TrackListTracker):
         heading_frames: Annotated[int, pydantic.Field(ge=1, le=30)] = 3,
         theta_max_deg: Annotated[float, pydantic.Field(gt=0, le=180)] = 60.0,
         v_min: Annotated[float, pydantic.Field(ge=0)] = 0.5,
-        max_misses: Annotated[int, pydantic.Field(ge=0)] = 5,
-        sigma_z: Annotated[float, pydantic.Field(gt=0)] = 1.5,
-        sigma_a: Annotated[float, pydantic.Field(ge=0)] = 2.0,
-        sigma_v0: Annotated[float, pydantic.Field(gt=0)] = 10.0,
+        n_init: NInit = 3,
+        max_coast: MaxCoast = 5,
+        **noise: Any,
     ) -> None:
         if assignment == "global" and candidate_rule != "direction_veto":
             raise OmnibenchError("paper_kalman.assignment",
@@ -109,18 +111,18 @@ class PaperKalmanTracker(TrackListTracker):
         self.heading_frames = heading_frames
         self.theta_max = math.radians(theta_max_deg)
         self.v_min = v_min
-        self.max_misses = max_misses
-        self.sigma_z = sigma_z
-        self.sigma_a = 0.0 if mode == "paper" else sigma_a
-        self.sigma_v0 = sigma_v0
+        self.lifecycle = Lifecycle(n_init, max_coast)
+        self.noise = kalman_noise(**noise)
+        if mode == "paper":  # [P]: the prediction is noise-free (w_t = 0)
+            self.noise = dataclasses.replace(self.noise, sigma_a=0.0)
         self._start_tracking("paper_kalman")
 
     def update(self, output: DetectorOutput) -> list[TrackState]:
-        """Predict, associate, update, start and delete tracks; return every live track."""
+        """Predict, associate, update, start, confirm and delete tracks; return the confirmed ones."""
         geometry, dt = self._clock.advance(output)
         dets = output.detections
         for tr in self._tracks:
-            tr.predict(dt, self.sigma_a)
+            tr.predict(dt, self.noise.sigma_a)
         det_x = np.array([d.centre[0] for d in dets], dtype=float)
         det_y = np.array([d.centre[1] for d in dets], dtype=float)
         gated, dist, deltas = self._gate(geometry, det_x, det_y)
@@ -134,14 +136,13 @@ class PaperKalmanTracker(TrackListTracker):
             if row not in matched_rows:
                 tr.missed()
             tr.settle()
-        self._tracks = [tr for tr in self._tracks if tr.misses <= self.max_misses]
+        self._tracks = [tr for tr in self._tracks if self.lifecycle.alive(tr.hits, tr.misses)]
         for j, d in enumerate(dets):
             if j not in used:
-                self._tracks.append(KalmanTrack.born(
-                    self._next_id, output.frame_index, j, d, geometry, window=self.heading_frames,
-                    sigma_z=self.sigma_z, sigma_a=self.sigma_a, sigma_v0=self.sigma_v0))
-                self._next_id += 1
-        return [tr.state(output.frame_index, geometry) for tr in self._tracks]
+                self._tracks.append(KalmanTrack.born(output.frame_index, j, d, geometry, window=self.heading_frames,
+                                                     noise=self.noise))
+        self._confirm(self.lifecycle.n_init)
+        return [tr.state(output.frame_index, geometry) for tr in self._tracks if tr.track_id is not None]
 
     def _gate(
         self, geometry: FrameGeometry, det_x: np.ndarray, det_y: np.ndarray
@@ -178,15 +179,11 @@ class PaperKalmanTracker(TrackListTracker):
         d2 = s_inv[0, 0] * dx * dx + 2.0 * s_inv[0, 1] * dx * dy + s_inv[1, 1] * dy * dy
         return d2 <= self.gate_chi2
 
-    def _order(self) -> list[int]:
-        """Track rows oldest first (birth frame, then id)."""
-        return sorted(range(len(self._tracks)), key=lambda r: (self._tracks[r].birth_frame, self._tracks[r].track_id))
-
     def _greedy(self, gated: np.ndarray, dist: np.ndarray, deltas: list[np.ndarray | None]) -> list[tuple[int, int]]:
-        """Each track in turn (oldest first) takes its chosen candidate among the detections still free."""
+        """Each track in turn (oldest first, tentative ones included) takes its chosen candidate among the detections still free."""
         free = np.ones(gated.shape[1], dtype=bool)
         pairs = []
-        for row in self._order():
+        for row in range(len(self._tracks)):  # the list is in birth order
             cand = np.flatnonzero(gated[row] & free)
             d = deltas[row]
             pick = choose_candidate(self.candidate_rule, dist[row, cand], None if d is None else d[cand], self.theta_max)
@@ -212,5 +209,5 @@ class PaperKalmanTracker(TrackListTracker):
             tr.kf.update(np.array([zx, zy]))
         else:
             ex, ey = tr.last_estimate
-            kalman.replace_state(tr.kf, zx, zy, (zx - ex) / dt, (zy - ey) / dt, self.sigma_z)
+            kalman.replace_state(tr.kf, zx, zy, (zx - ex) / dt, (zy - ey) / dt, self.noise.sigma_z)
         tr.matched(col, det, geometry)

@@ -8,12 +8,14 @@ detection assigned to one track also holds the predicted centre of an unassigned
 whose predicted box overlaps the first one's, the detection is a merge; those tracks
 coast on their predictions (no correction, no new track for the merged blob) for up to
 ``max_occluded`` frames and pick up their own detections again when the blob splits. Filter as in spec §5.3 (``kalman``
-mode); positions compared across the ERP seam (spec §5.2).
+mode); positions compared across the ERP seam (spec §5.2). [S3] gives every new object an id at once; here a new
+track is tentative until ``n_init`` associations and only confirmed tracks are reported, can hide in a merge and get
+an id (:class:`~omnibench.trackers.base.Lifecycle`, RECON).
 """
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import pydantic
@@ -21,34 +23,35 @@ import pydantic
 from omnibench.camera.seam import centre_in_box, iou, wrapped_dx_array
 from omnibench.detectors.base import DetectorOutput
 from omnibench.trackers.assignment import assign
-from omnibench.trackers.base import TrackListTracker, TrackState
+from omnibench.trackers.base import Lifecycle, MaxCoast, NInit, TrackListTracker, TrackState
 from omnibench.trackers.geometry import FrameGeometry
+from omnibench.trackers.noise import kalman_noise, with_noise_parameters
 from omnibench.trackers.track import KalmanTrack
 
 
+@with_noise_parameters
 class S3MultiTracker(TrackListTracker):
     """[S3] multi-object Kalman tracker: new id per new object, erased on leaving, coasting through merges.
 
     Per frame: predict every track; assign tracks to detections by Hungarian assignment
     on the centre distance (gated); a detection whose box also holds the predicted centre
-    of an unassigned track overlapping the assigned one is a merge, and all those tracks
-    coast; correct the other matched tracks; erase tracks that left the image or missed
-    too often; give every unassigned detection a new id.
+    of an unassigned confirmed track overlapping the assigned one is a merge, and all those
+    tracks coast; correct the other matched tracks; erase tracks that left the image or
+    missed too often; start a tentative track on every unassigned detection; give the
+    next id to every track that reached ``n_init`` associations; report the confirmed ones.
 
     Parameters
     ----------
     max_distance_px : float
         Largest distance from a prediction to its detection, px at W = 1280 (scaled with the width).
-    max_misses : int
-        A track that is not occluded is erased after more than this many consecutive misses.
+    n_init : int
+        Associations (birth detection included) before a track is confirmed, given an id
+        and reported (RECON; 1 gives [S3]'s id for every new detection at once).
+    max_coast : int
+        A confirmed track that is not occluded is erased after more than this many
+        consecutive misses; a tentative one at its first miss (RECON).
     max_occluded : int
-        A track coasting through a merge is erased after more than this many consecutive misses.
-    sigma_z : float
-        Detection noise, px.
-    sigma_a : float
-        Acceleration noise, px/frame².
-    sigma_v0 : float
-        Initial velocity spread, px/frame.
+        A confirmed track coasting through a merge is erased after more than this many consecutive misses.
     """
 
     display_name = "[S3] multi-object Kalman tracker"
@@ -56,26 +59,23 @@ class S3MultiTracker(TrackListTracker):
     def __init__(
         self,
         max_distance_px: Annotated[float, pydantic.Field(gt=0)] = 30.0,
-        max_misses: Annotated[int, pydantic.Field(ge=0)] = 5,
-        max_occluded: Annotated[int, pydantic.Field(ge=0)] = 30,
-        sigma_z: Annotated[float, pydantic.Field(gt=0)] = 1.5,
-        sigma_a: Annotated[float, pydantic.Field(ge=0)] = 2.0,
-        sigma_v0: Annotated[float, pydantic.Field(gt=0)] = 10.0,
+        n_init: NInit = 3,
+        max_coast: MaxCoast = 5,
+        max_occluded: MaxCoast = 30,
+        **noise: Any,
     ) -> None:
         self.max_distance_px = max_distance_px
-        self.max_misses = max_misses
+        self.lifecycle = Lifecycle(n_init, max_coast)
         self.max_occluded = max_occluded
-        self.sigma_z = sigma_z
-        self.sigma_a = sigma_a
-        self.sigma_v0 = sigma_v0
+        self.noise = kalman_noise(**noise)
         self._start_tracking("s3_multi")
 
     def update(self, output: DetectorOutput) -> list[TrackState]:
-        """Predict, detect merges, assign, correct, erase and start tracks; return every live track."""
+        """Predict, detect merges, assign, correct, erase, start and confirm tracks; return the confirmed ones."""
         geometry, dt = self._clock.advance(output)
         dets = output.detections
         for tr in self._tracks:
-            tr.predict(dt, self.sigma_a)
+            tr.predict(dt, self.noise.sigma_a)
         pairs = assign(self._cost(output, geometry))
         merged_tracks, merged_dets = self._merges(pairs, output, geometry)
         pairs = [(row, col) for row, col in pairs if col not in merged_dets]
@@ -95,23 +95,22 @@ class S3MultiTracker(TrackListTracker):
         used = merged_dets | {col for _, col in pairs}
         for j, d in enumerate(dets):
             if j not in used:
-                self._tracks.append(KalmanTrack.born(
-                    self._next_id, output.frame_index, j, d, geometry, window=1,
-                    sigma_z=self.sigma_z, sigma_a=self.sigma_a, sigma_v0=self.sigma_v0))
-                self._next_id += 1
-        return [tr.state(output.frame_index, geometry) for tr in self._tracks]
+                self._tracks.append(KalmanTrack.born(output.frame_index, j, d, geometry, window=1, noise=self.noise))
+        self._confirm(self.lifecycle.n_init)
+        return [tr.state(output.frame_index, geometry) for tr in self._tracks if tr.track_id is not None]
 
     def _merges(
         self, pairs: list[tuple[int, int]], output: DetectorOutput, geometry: FrameGeometry
     ) -> tuple[set[int], set[int]]:
         """Rows of the tracks coasting through a merge this frame, and the merged detections.
 
-        A detection assigned to track ``U`` is a merge when an unassigned track's predicted
-        centre lies inside it and that track's predicted box overlaps ``U``'s.
+        A detection assigned to track ``U`` is a merge when an unassigned confirmed track's
+        predicted centre lies inside it and that track's predicted box overlaps ``U``'s (a
+        tentative track, often clutter, never hides an object's detection).
         """
         period = geometry.period
         assigned = {row for row, _ in pairs}
-        free = [r for r in range(len(self._tracks)) if r not in assigned]
+        free = [r for r, tr in enumerate(self._tracks) if r not in assigned and tr.track_id is not None]
         boxes = [tr.shape.at(tr.predicted, geometry) for tr in self._tracks]
         merged_tracks: set[int] = set()
         merged_dets: set[int] = set()
@@ -140,4 +139,4 @@ class S3MultiTracker(TrackListTracker):
         x, y = tr.kf.x[0], tr.kf.x[2]
         if not geometry.contains(float(x), float(y)):
             return False
-        return tr.misses <= (self.max_occluded if tr.occluded else self.max_misses)
+        return self.lifecycle.alive(tr.hits, tr.misses, self.max_occluded if tr.occluded else None)

@@ -22,6 +22,8 @@ from omnibench.trackers.base import Tracker, TrackState
 EMPTY_MASK = np.zeros((1, 1), dtype=np.uint8)
 #: Object id of a detection covering several objects (see :func:`merging_stream`); never an identity.
 MERGED = 0
+#: Object id of a clutter detection, on no object (see :func:`with_clutter`); never an identity.
+CLUTTER = -1
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +123,27 @@ def merging_stream(frames: Sequence[SyntheticFrame], width: int | None) -> list[
             dets.append(detection_at(cx, cy, box.w, box.h, width))
             ids.append(MERGED)
         out.append(SyntheticFrame(dataclasses.replace(f.output, detections=tuple(dets)), tuple(ids)))
+    return out
+
+
+def with_clutter(
+    frames: Sequence[SyntheticFrame], per_frame: int, box_px: tuple[float, float] = (10.0, 10.0), seed: int = 0,
+) -> list[SyntheticFrame]:
+    """The same stream plus ``per_frame`` clutter detections per frame, uniform over the image, id :data:`CLUTTER`.
+
+    Clutter centres are independent from frame to frame (noise blobs, flicker), with
+    ``y`` kept ``box_px[1] / 2`` away from the top and bottom rows.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for f in frames:
+        width, height = f.output.image_size
+        period = width if f.output.periodic else None
+        xs = rng.uniform(0.0, width, per_frame)
+        ys = rng.uniform(box_px[1] / 2.0, height - box_px[1] / 2.0, per_frame)
+        clutter = tuple(detection_at(x, y, box_px[0], box_px[1], period) for x, y in zip(xs, ys, strict=True))
+        out.append(SyntheticFrame(dataclasses.replace(f.output, detections=f.output.detections + clutter),
+                                  f.object_ids + (CLUTTER,) * per_frame))
     return out
 
 

@@ -11,7 +11,7 @@ seam (spec §5.2); IoU is seam-aware (:func:`omnibench.camera.seam.iou_matrix`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pydantic
@@ -22,6 +22,7 @@ from omnibench.detectors.base import Detection, DetectorOutput
 from omnibench.trackers.assignment import assign
 from omnibench.trackers.base import TrackListTracker, TrackState
 from omnibench.trackers.geometry import FrameGeometry
+from omnibench.trackers.noise import kalman_noise, with_noise_parameters
 
 SizeModel = Literal["wh", "area_aspect"]
 Cost = Literal["iou", "centre_distance"]
@@ -59,6 +60,7 @@ class _SortTrack:
     box: Box | None = None
 
 
+@with_noise_parameters
 class SortTracker(TrackListTracker):
     """SORT-style baseline: Kalman on box centre and size, Hungarian assignment on IoU or centre distance.
 
@@ -82,16 +84,10 @@ class SortTracker(TrackListTracker):
         Matches before a track is confirmed and reported.
     max_age : int
         A track is deleted after more than this many consecutive misses.
-    sigma_z : float
-        Centre measurement noise, px.
-    sigma_a : float
-        Centre acceleration noise, px/frame².
     sigma_size : float
         Side-length measurement noise, px.
     sigma_size_rate : float
         Side-length rate noise, px/frame.
-    sigma_v0 : float
-        Initial spread of the centre velocity, px/frame.
     """
 
     display_name = "SORT-style baseline"
@@ -104,11 +100,9 @@ class SortTracker(TrackListTracker):
         max_distance_px: Annotated[float, pydantic.Field(gt=0)] = 40.0,
         min_hits: Annotated[int, pydantic.Field(ge=1)] = 3,
         max_age: Annotated[int, pydantic.Field(ge=0)] = 5,
-        sigma_z: Annotated[float, pydantic.Field(gt=0)] = 1.5,
-        sigma_a: Annotated[float, pydantic.Field(ge=0)] = 2.0,
         sigma_size: Annotated[float, pydantic.Field(gt=0)] = 2.0,
         sigma_size_rate: Annotated[float, pydantic.Field(ge=0)] = 0.5,
-        sigma_v0: Annotated[float, pydantic.Field(gt=0)] = 10.0,
+        **noise: Any,
     ) -> None:
         self.size_model = size_model
         self.cost = cost
@@ -116,11 +110,9 @@ class SortTracker(TrackListTracker):
         self.max_distance_px = max_distance_px
         self.min_hits = min_hits
         self.max_age = max_age
-        self.sigma_z = sigma_z
-        self.sigma_a = sigma_a
         self.sigma_size = sigma_size
         self.sigma_size_rate = sigma_size_rate
-        self.sigma_v0 = sigma_v0
+        self.noise = kalman_noise(**noise)
         self._dim = 8 if size_model == "wh" else 7
         self._start_tracking("sort")
 
@@ -142,10 +134,7 @@ class SortTracker(TrackListTracker):
         for j, d in enumerate(dets):
             if j not in used:
                 self._tracks.append(self._born(output.frame_index, j, d))
-        for tr in self._tracks:
-            if tr.track_id is None and tr.hits >= self.min_hits:
-                tr.track_id = self._next_id
-                self._next_id += 1
+        self._confirm(self.min_hits)
         return [self._state(tr, output.frame_index, geometry) for tr in self._tracks if tr.track_id is not None]
 
     # -- filter -------------------------------------------------------------------------------------------
@@ -158,7 +147,7 @@ class SortTracker(TrackListTracker):
     def _process_noise(self, tr: _SortTrack, dt: float) -> np.ndarray:
         """White-acceleration noise on the centre, white-rate noise on the sizes (a random walk on the aspect)."""
         q = np.zeros((self._dim, self._dim))
-        a2 = self.sigma_a**2
+        a2 = self.noise.sigma_a**2
         for p, v in ((0, 4), (1, 5)):
             q[p, p], q[p, v], q[v, p], q[v, v] = a2 * dt**4 / 4, a2 * dt**3 / 2, a2 * dt**3 / 2, a2 * dt**2
         r1, r2 = _size_noise(tr.kf.x[2], tr.kf.x[3], self.sigma_size_rate, self.size_model)
@@ -171,7 +160,7 @@ class SortTracker(TrackListTracker):
 
     def _measurement_noise(self, s1: float, s2: float) -> np.ndarray:
         n1, n2 = _size_noise(s1, s2, self.sigma_size, self.size_model)
-        return np.diag([self.sigma_z**2, self.sigma_z**2, n1**2, n2**2])
+        return np.diag([self.noise.sigma_z**2, self.noise.sigma_z**2, n1**2, n2**2])
 
     def _born(self, frame_index: int, index: int, det: Detection) -> _SortTrack:
         kf = KalmanFilter(dim_x=self._dim, dim_z=4)
@@ -182,7 +171,7 @@ class SortTracker(TrackListTracker):
         kf.R = self._measurement_noise(s1, s2)
         size_var = np.diag(kf.R)[2:4]
         rate_var = 4.0 * size_var[: self._dim - 6]  # size rates start at 0 with twice the size spread
-        kf.P = np.diag([*np.diag(kf.R), self.sigma_v0**2, self.sigma_v0**2, *rate_var])
+        kf.P = np.diag([*np.diag(kf.R), self.noise.sigma_v0**2, self.noise.sigma_v0**2, *rate_var])
         return _SortTrack(kf, frame_index, detection_index=index, box=det.box)
 
     def _predict(self, tr: _SortTrack, dt: float) -> None:

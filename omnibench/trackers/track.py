@@ -3,7 +3,8 @@
 A track holds a filterpy filter in unwrapped x (spec §5.2), the last ``k + 1`` estimated
 positions for the heading ([P] Sec. IV-A: "estimated positions in a few previous frames",
 pre-filled with the first detection), the shape of its last box, and the counters a
-:class:`~omnibench.trackers.base.TrackState` reports.
+:class:`~omnibench.trackers.base.TrackState` reports. It has no id while it is tentative
+(see :class:`~omnibench.trackers.base.Lifecycle`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from omnibench.detectors.base import Detection
 from omnibench.trackers import kalman
 from omnibench.trackers.base import TrackState
 from omnibench.trackers.geometry import BoxShape, FrameGeometry
+from omnibench.trackers.noise import KalmanNoise
 
 
 @dataclass
@@ -26,8 +28,6 @@ class KalmanTrack:
 
     Parameters
     ----------
-    track_id : int
-        Identity.
     kf : KalmanFilter
         State ``[x, vx, y, vy]``, x unwrapped.
     birth_frame : int
@@ -46,9 +46,10 @@ class KalmanTrack:
         This frame's matched detection.
     occluded : bool
         Coasting through a merge of blobs (``s3_multi`` only).
+    track_id : int or None
+        Identity, given on confirmation; None while the track is tentative.
     """
 
-    track_id: int
     kf: KalmanFilter
     birth_frame: int
     history: deque
@@ -59,19 +60,20 @@ class KalmanTrack:
     predicted: tuple[float, float] | None = None
     detection_index: int | None = None
     occluded: bool = False
+    track_id: int | None = None
 
     @classmethod
     def born(
-        cls, track_id: int, frame_index: int, index: int, detection: Detection, geometry: FrameGeometry,
-        *, window: int, sigma_z: float, sigma_a: float, sigma_v0: float,
+        cls, frame_index: int, index: int, detection: Detection, geometry: FrameGeometry,
+        *, window: int, noise: KalmanNoise,
     ) -> KalmanTrack:
-        """A new track on detection ``index``, velocity 0, history pre-filled with its centre."""
+        """A new tentative track on detection ``index``, velocity 0, history pre-filled with its centre."""
         x, y = detection.centre
-        kf = kalman.constant_velocity_filter(x, y, sigma_z=sigma_z, sigma_a=sigma_a, sigma_v0=sigma_v0)
+        kf = kalman.constant_velocity_filter(x, y, sigma_z=noise.sigma_z, sigma_a=noise.sigma_a,
+                                             sigma_v0=noise.sigma_v0)
         history = deque([(x, y)] * (window + 1), maxlen=window + 1)
         shape = BoxShape.around(detection.box, detection.centre, geometry)
-        return cls(track_id, kf, frame_index, history, shape, detection.box.normalised(geometry.period),
-                   detection_index=index)
+        return cls(kf, frame_index, history, shape, detection.box.normalised(geometry.period), detection_index=index)
 
     @property
     def last_estimate(self) -> tuple[float, float]:
@@ -106,7 +108,9 @@ class KalmanTrack:
         self.history.append(kalman.position(self.kf))
 
     def state(self, frame_index: int, geometry: FrameGeometry) -> TrackState:
-        """The :class:`TrackState` of this frame, x wrapped into ``[0, W)`` for ERP images."""
+        """The :class:`TrackState` of this frame, x wrapped into ``[0, W)`` for ERP images (confirmed tracks only)."""
+        if self.track_id is None:
+            raise ValueError("a tentative track has no state to report")
         x, y = kalman.position(self.kf)
         pred = None if self.predicted is None else (geometry.wrap(self.predicted[0]), self.predicted[1])
         return TrackState(

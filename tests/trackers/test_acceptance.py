@@ -50,7 +50,7 @@ def test_pedestrian_standing_still_for_100_frames_keeps_its_id(make_tracker):
 
 def test_track_that_loses_its_detections_dies_after_n_misses(make_tracker, tracker_name):
     n = 5
-    key = "max_age" if tracker_name == "sort" else "max_misses"
+    key = "max_age" if tracker_name == "sort" else "max_coast"
     frames = list(point_stream({1: lambda t: (500.0 + 3 * t, 300.0) if t < 20 else None}, 40, box_px=(16, 16)))
     states = run(make_tracker(**{key: n}), frames)
     assert [s.misses for s in states[19]] == [0]

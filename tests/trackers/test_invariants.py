@@ -16,11 +16,16 @@ points = st.tuples(st.floats(0, WIDTH - 1e-3), st.floats(5, HEIGHT - 5), st.floa
 streams = st.lists(st.lists(points, max_size=6), min_size=1, max_size=12)
 
 
-@pytest.mark.parametrize("name", ["paper_kalman", "sort", "s3_multi"])
+#: Parameters under which each tracker is checked, and the associations a reported track needs.
+CASES = [("paper_kalman", {}, 3), ("paper_kalman", {"n_init": 1}, 1), ("sort", {}, 3), ("s3_multi", {}, 3),
+         ("s3_multi", {"n_init": 1}, 1)]
+
+
+@pytest.mark.parametrize(("name", "params", "n_init"), CASES)
 @settings(max_examples=40, deadline=None)
 @given(stream=streams, periodic=st.booleans())
-def test_states_are_consistent_on_any_stream(name, stream, periodic):
-    tracker = registry.trackers.create(name)
+def test_states_are_consistent_on_any_stream(name, params, n_init, stream, periodic):
+    tracker = registry.trackers.create(name, params)
     tracker.reset(INFO)
     seen_ages: dict[int, tuple[int, int]] = {}
     dead: set[int] = set()
@@ -39,7 +44,8 @@ def test_states_are_consistent_on_any_stream(name, stream, periodic):
                 frame, age = seen_ages[s.track_id]
                 assert s.age == age + (t - frame)
             else:
-                assert s.track_id > max_id  # new ids count up
+                assert s.track_id == max_id + 1  # ids count up in order of confirmation, without gaps
+                assert s.age >= n_init - 1 and s.misses == 0  # reported only once confirmed, at an association
             max_id = max(max_id, s.track_id)
             seen_ages[s.track_id] = (t, s.age)
             assert (s.predicted is None) == (s.age == 0)
@@ -51,7 +57,4 @@ def test_states_are_consistent_on_any_stream(name, stream, periodic):
         dead |= {i for i in seen_ages if i not in ids}
     tracker.reset(INFO)
     states = tracker.update(DetectorOutput(0, EMPTY_MASK, (detection_at(10, 10, 5, 5, WIDTH),), (WIDTH, HEIGHT), True))
-    if name != "sort":  # sort reports a track only after min_hits matches
-        assert [s.track_id for s in states] == [1]
-    else:
-        assert states == []
+    assert [s.track_id for s in states] == ([1] if n_init == 1 else [])  # a track is reported after n_init matches

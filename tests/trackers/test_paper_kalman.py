@@ -21,7 +21,7 @@ def _feed(tracker, per_frame, **kw):
 
 
 def test_paper_mode_replaces_position_and_takes_finite_difference_velocity():
-    states = _feed(PaperKalmanTracker(mode="paper"), [[(100.0 + 5 * t, 200.0)] for t in range(6)])
+    states = _feed(PaperKalmanTracker(mode="paper", n_init=1), [[(100.0 + 5 * t, 200.0)] for t in range(6)])
     born = states[0][0]
     assert (born.predicted, born.estimated, born.velocity, born.age, born.detection_index) == (
         None, (100.0, 200.0), (0.0, 0.0), 0, 0)
@@ -38,7 +38,7 @@ def test_paper_mode_replaces_position_and_takes_finite_difference_velocity():
 def test_kalman_mode_matches_the_textbook_filter():
     rng = np.random.default_rng(5)
     zs = [(300.0 + 4 * t + rng.normal(0, 1), 150.0 - 2 * t + rng.normal(0, 1)) for t in range(12)]
-    states = _feed(PaperKalmanTracker(mode="kalman", sigma_z=1.5, sigma_a=2.0, sigma_v0=10.0), [[z] for z in zs])
+    states = _feed(PaperKalmanTracker(mode="kalman", n_init=1, sigma_z=1.5, sigma_a=2.0, sigma_v0=10.0), [[z] for z in zs])
     f = np.array([[1, 1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1], [0, 0, 0, 1]], float)
     h = np.array([[1, 0, 0, 0], [0, 0, 1, 0]], float)
     q = Q_discrete_white_noise(dim=2, dt=1.0, var=4.0, block_size=2)
@@ -60,7 +60,7 @@ def test_kalman_mode_matches_the_textbook_filter():
 
 def _static_then_jump(width, jump, box=10.0):
     size = (width, width // 2)
-    tracker = PaperKalmanTracker()
+    tracker = PaperKalmanTracker(n_init=1)  # every track reported: the new track on a jump shows
     per_frame = [[(400.0, 200.0)]] * 5 + [[(400.0 + jump, 200.0)]]
     return _feed(tracker, per_frame, size=size, box=(box, box))[-1]
 
@@ -76,8 +76,8 @@ def test_search_region_is_at_least_the_previous_box_size():
 
 
 def test_young_tracks_use_the_birth_gate():
-    near = _feed(PaperKalmanTracker(), [[(400.0, 200.0)], [(455.0, 200.0)]])[-1]
-    far = _feed(PaperKalmanTracker(), [[(400.0, 200.0)], [(465.0, 200.0)]])[-1]
+    near = _feed(PaperKalmanTracker(n_init=1), [[(400.0, 200.0)], [(455.0, 200.0)]])[-1]
+    far = _feed(PaperKalmanTracker(n_init=1), [[(400.0, 200.0)], [(465.0, 200.0)]])[-1]
     assert [(s.track_id, s.misses) for s in near] == [(1, 0)]
     assert [(s.track_id, s.misses) for s in far] == [(1, 1), (2, 0)]
 
@@ -109,8 +109,8 @@ def test_undefined_heading_takes_the_nearest_candidate():
 def test_global_assignment_removes_the_track_order_dependence():
     static = [[(100.0, 300.0), (118.0, 300.0)]] * 5
     last = [(108.0, 300.0), (88.0, 300.0)]
-    greedy = _feed(PaperKalmanTracker(assignment="greedy"), [*static, last], box=(8, 8))[-1]
-    glob = _feed(PaperKalmanTracker(assignment="global"), [*static, last], box=(8, 8))[-1]
+    greedy = _feed(PaperKalmanTracker(assignment="greedy", n_init=1), [*static, last], box=(8, 8))[-1]
+    glob = _feed(PaperKalmanTracker(assignment="global", n_init=1), [*static, last], box=(8, 8))[-1]
     # greedy: the older track 1 takes its nearest (108), track 2 is left without, 88 starts track 3
     assert [(s.track_id, s.detection_index) for s in greedy] == [(1, 0), (2, None), (3, 1)]
     assert [(s.track_id, s.detection_index) for s in glob] == [(1, 1), (2, 0)]
@@ -133,12 +133,12 @@ def test_same_input_gives_the_same_states():
 def test_registered_with_typed_parameters_and_summary():
     info = registry.trackers.get("paper_kalman")
     assert info.summary.startswith("[P] Sec. IV tracker")
-    assert {p.name for p in info.params} >= {"mode", "candidate_rule", "assignment", "gate_px", "max_misses"}
+    assert {p.name for p in info.params} >= {"mode", "candidate_rule", "assignment", "gate_px", "n_init", "max_coast"}
     assert all(p.doc for p in info.params)
     with pytest.raises(OmnibenchError, match="gate_px"):
         registry.trackers.create("paper_kalman", {"gate_px": 0}, where="trackers[0].params")
-    with pytest.raises(OmnibenchError, match="did you mean 'max_misses'"):
-        registry.trackers.create("paper_kalman", {"max_miss": 3}, where="trackers[0].params")
+    with pytest.raises(OmnibenchError, match="did you mean 'max_coast'"):
+        registry.trackers.create("paper_kalman", {"max_coas": 3}, where="trackers[0].params")
     with pytest.raises(OmnibenchError, match="assignment"):
         PaperKalmanTracker(candidate_rule="paper_direction", assignment="global")
 
@@ -158,13 +158,14 @@ def test_noisy_stream_reports_every_live_track_every_frame():
     frames = list(point_stream({1: lambda t: (200.0 + 2 * t, 100.0), 2: lambda t: (900.0, 500.0 - 3 * t)}, 30,
                                noise_px=0.7, seed=2))
     states = run(PaperKalmanTracker(), frames)
-    assert all(sorted(s.track_id for s in frame) == [1, 2] for frame in states)
+    assert states[:2] == [[], []]  # tentative until the third association (n_init = 3)
+    assert all(sorted(s.track_id for s in frame) == [1, 2] for frame in states[2:])
     assert all(s.detection_index is not None and s.misses == 0 for frame in states for s in frame)
 
 
 def test_elliptical_gate_follows_the_filter_uncertainty():
     def last(per_frame):
-        return [(s.track_id, s.misses) for s in _feed(PaperKalmanTracker(gate_shape="ellipse"), per_frame)[-1]]
+        return [(s.track_id, s.misses) for s in _feed(PaperKalmanTracker(gate_shape="ellipse", n_init=1), per_frame)[-1]]
 
     static = [[(400.0, 200.0)]] * 10
     # a settled static track (sigma_z 1.5, sigma_a 2): S = H P- H' + R is about 11 I px², radius about 10 px
@@ -176,12 +177,12 @@ def test_elliptical_gate_follows_the_filter_uncertainty():
 
 
 def test_elliptical_gate_threshold_is_the_squared_mahalanobis_distance():
-    tracker = PaperKalmanTracker(gate_shape="ellipse", sigma_a=0.0, sigma_v0=1e-6, sigma_z=2.0)
+    tracker = PaperKalmanTracker(gate_shape="ellipse", n_init=1, sigma_a=0.0, sigma_v0=1e-6, sigma_z=2.0)
     tracker.update(_frame(0, [(400.0, 200.0)]))
     # P- = diag(4, ., 4, .) (no process noise, no velocity spread), R = 4 I: S = 8 I, gate radius sqrt(9.21 * 8) = 8.58
     inside = tracker.update(_frame(1, [(400.0 + 8.5, 200.0)]))
     assert [(s.track_id, s.misses) for s in inside] == [(1, 0)]
-    tracker = PaperKalmanTracker(gate_shape="ellipse", sigma_a=0.0, sigma_v0=1e-6, sigma_z=2.0)
+    tracker = PaperKalmanTracker(gate_shape="ellipse", n_init=1, sigma_a=0.0, sigma_v0=1e-6, sigma_z=2.0)
     tracker.update(_frame(0, [(400.0, 200.0)]))
     outside = tracker.update(_frame(1, [(400.0 + 6.1, 200.0 + 6.1)]))  # radius 8.63
     assert [(s.track_id, s.misses) for s in outside] == [(1, 1), (2, 0)]

@@ -25,9 +25,10 @@ def test_overlapping_tracks_coast_through_a_merge_and_keep_their_ids():
     kept = 0
     for seed in range(20):
         frames, first, last = _merge_scene(seed)
-        states = run(S3MultiTracker(max_misses=3), frames)  # the merge outlasts max_misses
+        states = run(S3MultiTracker(max_coast=3), frames)  # the merge outlasts max_coast
         kept += identities_survive(frames, states, before=first - 1, after=last + 1)
-        assert all(sorted(s.track_id for s in f) == [1, 2] for f in states)  # no id for the merged blob
+        assert states[:2] == [[], []]  # tentative until the third association (n_init = 3)
+        assert all(sorted(s.track_id for s in f) == [1, 2] for f in states[2:])  # no id for the merged blob
         # both coast while the blobs are merged (in the last merged frame the blob may already be taken by one)
         assert all(s.detection_index is None for f in states[first:last] for s in f)
     assert kept >= 19
@@ -45,8 +46,8 @@ def test_leaving_the_image_erases_the_track_and_re_entry_gets_a_new_id():
         1276.0 - 4 * (t - 20), 300.0) if t >= 20 else None}, 35, periodic=False, box_px=(20, 20)))
     states = run(S3MultiTracker(), frames)
     alive = [[s.track_id for s in f] for f in states]
-    assert alive[:7] == [[1]] * 7
+    assert alive[:7] == [[], []] + [[1]] * 5  # reported from its third association (n_init = 3)
     gone = next(t for t in range(7, 20) if not alive[t])
-    assert gone <= 9  # erased as soon as the prediction leaves the image, not after max_misses
+    assert gone <= 9  # erased as soon as the prediction leaves the image, not after max_coast
     ids = matched_ids(frames, states)
-    assert {ids[t][1] for t in range(20, 35)} == {2}
+    assert {ids[t][1] for t in range(22, 35)} == {2}  # confirmed at its third detection
