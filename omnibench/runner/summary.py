@@ -7,6 +7,7 @@ import math
 from rich.console import Console
 from rich.table import Table
 
+from omnibench.evaluation.timing import TOTAL
 from omnibench.runner.run import RunOutcome
 
 
@@ -19,15 +20,21 @@ def _num(x: float | None, fmt: str = "{:.2f}") -> str:
 
 
 def headline_rows(metrics) -> list[list[str]]:
-    """One row per method: detection rate (all classes, all distances, frame level, with its CI),
-    false-positive rate, CDnet pixel F-measure, ms/frame (sum of stage medians), and MOTA / IDF1 / HOTA
-    for trackers."""
+    """One row per method of the console table.
+
+    Detection rate (all classes, all distances, frame level, with its CI), false-positive
+    rate, CDnet pixel F-measure, ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
+    the median of the ``total`` stage (the per-frame sum of all stages, spec §7.1 "Speed",
+    ``timing.stages.total.median_ms`` of ``metrics.json``); a sum of the stage medians
+    would count every stage twice, since ``total`` is one of them.
+    """
     rows = []
     for label, m in metrics.methods.items():
         cell = m.detection_rate.get("all", {}).get("all")
         dr = "-" if cell is None else f"{_pct(cell.frame.rate)} [{_pct(cell.frame.low)}, {_pct(cell.frame.high)}]"
         fp = "-" if m.false_positives is None else _pct(m.false_positives.fp_rate)
-        ms = sum(st.median_ms for st in m.timing.stages.values()) if m.timing.stages else float("nan")
+        total = m.timing.stages.get(TOTAL)
+        ms = float("nan") if total is None else total.median_ms
         tr = m.tracking
         mota = "-" if tr is None else _num(tr.clear.get("mota"), "{:.3f}")
         idf1 = "-" if tr is None else _num(tr.clear.get("idf1"), "{:.3f}")
