@@ -2,6 +2,18 @@
 
 [P] Sec. V-C compares against this method by citation only; spec ``algorithms.md``
 §2.1 reconstructs it (RECON, register item 15).
+
+Audit against spec §2.1 (issue 15 item 7): steps 1-6 are implemented as written (median of
+the first 50 frames, ``T_f = T_b = 25``, OR fusion, selective update ``a = 0.05`` where
+``M_f = 0``, opening then closing). On a static textured scene with sensor noise sigma = 2
+the raw foreground after initialisation covers no pixel (measured; the test allows 1e-5,
+``tests/detectors/test_con_static_noise.py``): noise is not its false-positive source. On
+the sunny scene (seed 1, frames 50-299) 69 % of its false positives lie within 8 px of an
+annotated object without their centre on it (the frame difference ``M_f`` also marks
+where an object *was*: trails, plus fragments and attached shadows), 17 % on places an
+object held during the 50-frame median initialisation (ghosts), 10 % on cast shadows and
+under 5 % elsewhere on the static background (1 % in lighting events). That is the method
+as reconstructed, kept.
 """
 
 from __future__ import annotations

@@ -4,6 +4,15 @@
 (RGB background model with a sensitivity parameter, morphology, blob labelling and
 grouping), spec ``algorithms.md`` §2.3 reconstructs the formulas (RECON, register
 item 15; partly SRC).
+
+Audit against spec §2.3 (issue 15 item 7): steps 1-5 are implemented as written. On a
+static textured scene with sensor noise sigma = 2 the raw foreground after the 8-frame
+group covers 3e-7 of the pixels (the test allows 1e-5) and nothing survives the back end
+(``tests/detectors/test_con_static_noise.py``). On the sunny scene (seed 1, frames 10-299)
+90 % of its false positives lie within 8 px of an annotated object without their centre on
+it: the short group background leaves a ghost trailing every moving object by about
+``N v`` px (spec §2.3 note), 6 % are cast shadows, 5 % the static background. Kept as
+reconstructed; ``model = running`` is the long-memory variant.
 """
 
 from __future__ import annotations
