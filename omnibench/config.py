@@ -21,9 +21,10 @@ from typing import Annotated, Any, Literal
 
 import pydantic
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.settings import EvaluationSettings
 
 _STRICT = ConfigDict(extra="forbid")
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
@@ -76,60 +77,6 @@ class TrackerSpec(ComponentSpec):
     """A tracker entry; ``detectors`` lists the detector labels it runs on (default: all)."""
 
     detectors: list[str] | None = None
-
-
-class EvaluationSettings(BaseModel):
-    """How detections and tracks are scored (spec ``algorithms.md`` §7).
-
-    Parameters
-    ----------
-    matching : {"centre_in_box", "centre_distance", "iou"}
-        Detection to ground-truth matching rule (§7.1), one-to-one by Hungarian assignment.
-    iou_threshold : float
-        Minimum IoU for ``iou`` matching.
-    distance_threshold_px : float or None
-        Maximum centre distance for ``centre_distance``; None = ``max(5, 0.5 * GT diagonal)``.
-    distance_bins_m : list of float
-        Edges of the ground-distance bins (5 m to 35 m by default, register item 11, RECON).
-    classes : list of str
-        Canonical classes reported.
-    object_fraction : float
-        Object-level detection: matched in at least this fraction of its frames in a bin.
-    group_rule : bool
-        [P] Sec. V-A: one detection may satisfy all members of a walking group (detection rate only).
-    bootstrap : int
-        Bootstrap resamples over objects for the confidence intervals (0 = none).
-    confidence : float
-        Confidence level of the intervals.
-    seed : int
-        Seed of the bootstrap.
-    warmup_frames : int
-        Frames at the start of each clip that are not scored (background learning), RECON.
-    timing_warmup_frames : int
-        Frames excluded from the timing statistics.
-    """
-
-    model_config = _STRICT
-    matching: Literal["centre_in_box", "centre_distance", "iou"] = "centre_in_box"
-    iou_threshold: Annotated[float, Field(gt=0, le=1)] = 0.5
-    distance_threshold_px: Annotated[float, Field(gt=0)] | None = None
-    distance_bins_m: list[float] = Field(default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0])
-    classes: list[Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]] = Field(
-        default_factory=lambda: ["vehicle", "pedestrian", "cyclist", "wheelchair"])
-    object_fraction: Annotated[float, Field(gt=0, le=1)] = 0.5
-    group_rule: bool = True
-    bootstrap: Annotated[int, Field(ge=0)] = 1000
-    confidence: Annotated[float, Field(gt=0, lt=1)] = 0.95
-    seed: int = 0
-    warmup_frames: Annotated[int, Field(ge=0)] = 50
-    timing_warmup_frames: Annotated[int, Field(ge=0)] = 10
-
-    @field_validator("distance_bins_m")
-    @classmethod
-    def _increasing(cls, v: list[float]) -> list[float]:
-        if len(v) < 2 or any(b <= a for a, b in zip(v, v[1:], strict=False)) or v[0] < 0:
-            raise ValueError("distance bin edges must be >= 0, at least two, strictly increasing")
-        return v
 
 
 class ReportSettings(BaseModel):

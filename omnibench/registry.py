@@ -1,10 +1,14 @@
 """Registries of components (detectors, trackers, metrics) by name.
 
-A component is a class whose ``__init__`` takes typed keyword parameters (ranges as
-``Annotated[int, Field(ge=1)]``) and whose numpydoc docstring documents them. The
-registry derives everything else from that: the one-line summary and the parameter
-table of ``omnibench list``, and the validation of ``params`` in a config, so a
-misspelt or out-of-range parameter is caught before anything runs.
+Every kind of component registers the same way: ``@registry.<kind>.register("name")``
+on the class, in a module of the kind's built-in package; every module of that package
+is imported when the registry is first used, so there is no import list to keep. A
+component is a class whose ``__init__`` takes typed keyword parameters (ranges as
+``Annotated[int, Field(ge=1)]``), or that declares them as a pydantic model ``Params``
+(the metric families), and whose numpydoc docstring documents them. The registry
+derives everything else from that: the one-line summary and the parameter table of
+``omnibench list``, and the validation of ``params`` in a config, so a misspelt or
+out-of-range parameter is caught before anything runs.
 
 Third-party components arrive through the entry-point groups ``omnibench.detectors``
 and ``omnibench.trackers``; :meth:`Registry.load_entry_point` is the single path by
@@ -16,6 +20,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
+import pkgutil
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint, entry_points
 from typing import Any, Generic, TypeVar, get_type_hints
@@ -62,7 +67,7 @@ class Registry(Generic[T]):
     kind : str
         ``detector``, ``tracker`` or ``metric`` (used in messages).
     builtin_module : str
-        Module whose import registers the built-in components.
+        Package whose modules (all of them, found by walking it) register the built-in components.
     entry_point_group : str or None
         Entry-point group searched for plugins.
     """
@@ -106,7 +111,8 @@ class Registry(Generic[T]):
         if self._loaded:
             return
         self._loaded = True
-        importlib.import_module(self._builtin_module)
+        for module in builtin_modules(self._builtin_module):
+            importlib.import_module(module)
         if self._group:
             for ep in entry_points(group=self._group):
                 if ep.name not in self._components:
@@ -161,7 +167,17 @@ class Registry(Generic[T]):
         return self.get(name).cls(**params)
 
 
+def builtin_modules(package: str) -> list[str]:
+    """The package and every module below it, sorted (what a registry imports to find its built-ins)."""
+    pkg = importlib.import_module(package)
+    found = [m.name for m in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=f"{package}.")]
+    return [package, *sorted(found)]
+
+
 def _describe(name: str, cls: type, origin: str) -> ComponentInfo:
+    declared = getattr(cls, "Params", None)
+    if isinstance(declared, type) and issubclass(declared, pydantic.BaseModel):
+        return _describe_model(name, cls, declared, origin)
     sig = inspect.signature(cls.__init__)
     try:
         hints = get_type_hints(cls.__init__, include_extras=True)
@@ -182,6 +198,15 @@ def _describe(name: str, cls: type, origin: str) -> ComponentInfo:
     )
     summary = (inspect.getdoc(cls) or "").strip().splitlines()
     return ComponentInfo(name, cls, summary[0] if summary else "", tuple(params), model, origin)
+
+
+def _describe_model(name: str, cls: type, model: type[pydantic.BaseModel], origin: str) -> ComponentInfo:
+    """A component whose parameters are the fields of its pydantic ``Params`` model."""
+    docs = _numpydoc_params(inspect.getdoc(cls) or "")
+    params = tuple(ParamInfo(pname, _type_repr(f.rebuild_annotation()), f.get_default(call_default_factory=True),
+                             docs.get(pname, f.description or "")) for pname, f in model.model_fields.items())
+    summary = (inspect.getdoc(cls) or "").strip().splitlines()
+    return ComponentInfo(name, cls, summary[0] if summary else "", params, model, origin)
 
 
 def _type_repr(ann: Any) -> str:
@@ -236,4 +261,4 @@ def _numpydoc_params(doc: str) -> dict[str, str]:
 
 detectors: Registry = Registry("detector", "omnibench.detectors", "omnibench.detectors")
 trackers: Registry = Registry("tracker", "omnibench.trackers", "omnibench.trackers")
-metrics: Registry = Registry("metric", "omnibench.evaluation", None)
+metrics: Registry = Registry("metric", "omnibench.evaluation.families", None)

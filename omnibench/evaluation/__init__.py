@@ -1,9 +1,14 @@
-"""Evaluation: matching, detection rate vs distance, false positives, pixel and MOT metrics, timing.
+"""Evaluation: matching, detection rate vs distance, false positives, pixel and MOT metrics, timing (spec §7).
 
-Importing the package registers the metric families (:mod:`omnibench.evaluation.families`)
-in ``omnibench.registry.metrics``.
+The metrics come in families, one module each under :mod:`omnibench.evaluation.families`
+(contract: :mod:`omnibench.evaluation.family`); :func:`evaluate_job` scores one job and
+:func:`combine` pools a run's jobs into the :class:`RunEvaluation` saved as ``metrics.json``.
 """
 
-from omnibench.evaluation import families
+from omnibench.evaluation.api import JobEvaluation, combine, evaluate_job
+from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, metric_table
+from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
+from omnibench.evaluation.settings import EvaluationSettings
 
-__all__ = ["families"]
+__all__ = ["EvaluationSettings", "JobEvaluation", "JobInput", "MethodEvaluation", "Metric", "MetricFamily",
+           "ReportTable", "RunEvaluation", "combine", "evaluate_job", "metric_table"]

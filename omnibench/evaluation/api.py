@@ -9,29 +9,30 @@
   returns the typed :class:`~omnibench.evaluation.results.RunEvaluation` that is saved as
   ``metrics.json`` (schema: ``docs/metrics.md``).
 
-Both call the registered metric families (:mod:`omnibench.evaluation.families`), built
-from the run's :class:`~omnibench.config.EvaluationSettings` through ``registry.metrics``.
+Both loop over the registered metric families (contract: :mod:`omnibench.evaluation.family`),
+built from the run's :class:`~omnibench.evaluation.settings.EvaluationSettings`: a job
+keeps each family's counts under its section, and each method's ``metrics.json`` section
+is that family's combination of them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from omnibench.clips.model import Clip
-from omnibench.config import EvaluationSettings
-from omnibench.evaluation.detection import DUPLICATE, IGNORED, TP, match_detections
+from omnibench.evaluation.detection import TP, match_detections
 from omnibench.evaluation.detection_rate import assign_bins
-from omnibench.evaluation.families import family
-from omnibench.evaluation.ground_truth import geometry_at, ground_truth_table, scored_frames
+from omnibench.evaluation.family import JobInput, build
+from omnibench.evaluation.ground_truth import ground_truth_table, scored_frames
 from omnibench.evaluation.matching import MatchRule
-from omnibench.evaluation.notes import NO_IDENTITIES, NOT_EXHAUSTIVE, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
 from omnibench.evaluation.pixel import PixelConfusion
-from omnibench.evaluation.results import MethodEvaluation, RunEvaluation, TrackingSummary
-from omnibench.evaluation.tracking import TrackingCounts, track_metrics
+from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
+from omnibench.evaluation.settings import EvaluationSettings
 
 #: Columns of the per-frame match table (:meth:`JobEvaluation.match_table`).
 MATCH_COLUMNS = ("kind", "frame", "gt", "object", "cls", "distance_m", "bin", "det", "track_id",
@@ -52,26 +53,11 @@ class JobEvaluation:
     periodic, exhaustive, has_track_ids : bool
         Clip properties that decide which metrics exist.
     fps : float
-        Frame rate (for FP per minute).
+        Frame rate.
     frames : tuple of int
         Half-open range of scored frames.
-    object_counts : DataFrame
-        Per (object, class, bin) instance and detection counts (bootstrap units).
-    tp, fp, ignored : int
-        Detection outcomes.
-    duplicates : int
-        Detections left over by the one-to-one assignment on an object that is there
-        (fragments, second detections); not false positives of [P]'s rate.
-    instances, matches : int
-        Non-ignored ground-truth instances of reported classes and those matched.
-    centre_error_sum_px, iou_sum : float
-        Sums over those matches (localisation).
-    pixel : PixelConfusion or None
-        Pixel confusion fed by the runner.
-    tracking : TrackingCounts or None
-        Tracking counts when a tracker ran and identities exist.
-    timing : dict of str to ndarray
-        Per-stage ms samples after the timing warm-up.
+    counts : dict
+        Each metric family's counts of the job, under the family's section.
     matches_frame : DataFrame
         The per-frame match table (:data:`MATCH_COLUMNS`).
     notes : list of str
@@ -87,20 +73,9 @@ class JobEvaluation:
     has_track_ids: bool
     fps: float
     frames: tuple[int, int]
-    object_counts: pd.DataFrame
-    tp: int
-    fp: int
-    ignored: int
-    instances: int
-    matches: int
-    centre_error_sum_px: float
-    iou_sum: float
-    pixel: PixelConfusion | None
-    tracking: TrackingCounts | None
-    timing: dict[str, np.ndarray]
+    counts: dict[str, Any]
     matches_frame: pd.DataFrame
     notes: list[str] = field(default_factory=list)
-    duplicates: int = 0
 
     @property
     def method_label(self) -> str:
@@ -158,38 +133,17 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     rule = rule_from(settings)
     gt = ground_truth_table(clip, image_size, frames)
     gt_m, det_m = match_detections(gt, detections, rule, width, frames)
-    notes: list[str] = []
-
-    counts = family("detection_rate", settings).object_counts(gt_m, info.clip_id)
-    localisation = family("localisation", settings).count(gt_m)
-    status = det_m["status"].to_numpy()
-    if not info.exhaustive:
-        notes.append(f"{info.clip_id}: false-positive rate not reported: {NOT_EXHAUSTIVE}")
-
-    tracking = None
-    track_rows = pd.DataFrame()
-    if tracker_label is not None and tracks is not None:
-        if info.has_track_ids:
-            tracking = track_metrics(gt, tracks, detections, det_m, rule, width, frames,
-                                     geometry=geometry_at(info, image_size), clear_mot=family("clear_mot", settings),
-                                     hota=family("hota", settings))
-            if not info.exhaustive:
-                notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE}")
-        else:
-            notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
-        track_rows = _track_rows(tracks, det_m, frames)
-
+    with_tracks = tracker_label is not None and tracks is not None
+    job = JobInput(clip=clip, gt=gt, gt_matches=gt_m, det_matches=det_m, detections=detections,
+                   tracks=tracks if with_tracks else None, timings=timings, pixel=pixel, rule=rule, width=width,
+                   frames=frames, image_size=(int(image_size[0]), int(image_size[1])),
+                   tracker_label=tracker_label)
+    counts = {fam.section: fam.compute(job) for fam in build(settings)}
+    track_rows = _track_rows(tracks, det_m, frames) if with_tracks else pd.DataFrame()
     return JobEvaluation(
-        clip_id=info.clip_id, detector_label=detector_label, tracker_label=tracker_label,
-        image_size=(int(image_size[0]), int(image_size[1])), periodic=periodic, exhaustive=info.exhaustive,
-        has_track_ids=info.has_track_ids, fps=float(info.fps), frames=frames, object_counts=counts,
-        tp=int((status == TP).sum()), fp=int((status == "fp").sum()), ignored=int((status == IGNORED).sum()),
-        duplicates=int((status == DUPLICATE).sum()),
-        instances=localisation.instances, matches=localisation.matches,
-        centre_error_sum_px=localisation.centre_error_sum_px, iou_sum=localisation.iou_sum,
-        pixel=pixel, tracking=tracking, timing=family("timing", settings).samples(timings),
-        matches_frame=_match_table(gt_m, det_m, track_rows, settings), notes=notes,
-    )
+        clip_id=info.clip_id, detector_label=detector_label, tracker_label=tracker_label, image_size=job.image_size,
+        periodic=periodic, exhaustive=info.exhaustive, has_track_ids=info.has_track_ids, fps=float(info.fps),
+        frames=frames, counts=counts, matches_frame=_match_table(gt_m, det_m, track_rows, settings), notes=job.notes)
 
 
 def _track_rows(tracks: pd.DataFrame, det_m: pd.DataFrame, frames: tuple[int, int]) -> pd.DataFrame:
@@ -234,38 +188,18 @@ def _match_table(gt_m: pd.DataFrame, det_m: pd.DataFrame, track_rows: pd.DataFra
 def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings) -> RunEvaluation:
     """Pool jobs per method label by summing counts and pooling objects (module docstring).
 
-    Every section comes from the registered metric family of that name
-    (:mod:`omnibench.evaluation.families`), built from ``settings``.
+    Every section comes from the registered metric family that declares it, built from ``settings``.
     """
+    families = build(settings)
     by_label: dict[str, list[JobEvaluation]] = {}
     for job in jobs:
         by_label.setdefault(job.method_label, []).append(job)
-    methods = {label: _combine_method(label, group, settings) for label, group in by_label.items()}
+    methods = {}
+    for label, group in by_label.items():
+        sections = {fam.section: fam.combine(group) for fam in families}
+        notes = [n for j in group for n in j.notes]
+        notes += [n for fam in families for n in fam.method_notes(sections[fam.section])]
+        methods[label] = MethodEvaluation(label=label, detector=group[0].detector_label,
+                                          tracker=group[0].tracker_label, clips=[j.clip_id for j in group],
+                                          sections=sections, notes=notes)
     return RunEvaluation(methods=methods, settings=settings.model_dump(mode="json"))
-
-
-def _combine_method(label: str, jobs: list[JobEvaluation], settings: EvaluationSettings) -> MethodEvaluation:
-    notes = [n for j in jobs for n in j.notes]
-    tracking = _tracking(jobs, settings)
-    if tracking is not None:
-        notes.append(TRACKING_ALL_CLASSES)
-    return MethodEvaluation(
-        label=label, detector=jobs[0].detector_label, tracker=jobs[0].tracker_label,
-        clips=[j.clip_id for j in jobs], detection_rate=family("detection_rate", settings).summarise(jobs),
-        false_positives=family("false_positives", settings).summarise(jobs),
-        localisation=family("localisation", settings).summarise(jobs),
-        pixel=family("cdnet_pixel", settings).summarise(jobs), tracking=tracking,
-        timing=family("timing", settings).summarise(jobs), notes=notes)
-
-
-def _tracking(jobs: list[JobEvaluation], settings: EvaluationSettings) -> TrackingSummary | None:
-    if jobs[0].tracker_label is None:
-        return None
-    skipped = [j.clip_id for j in jobs if j.tracking is None]
-    if len(skipped) == len(jobs):
-        return None
-    clear = family("clear_mot", settings).summarise(jobs)
-    clear.update(family("identity", settings).summarise(jobs))
-    return TrackingSummary(
-        **family("paper_tracking", settings).summarise(jobs), clear=clear, hota=family("hota", settings).summarise(jobs),
-        skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "")

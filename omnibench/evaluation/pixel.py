@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass
 
 import cv2
 import numpy as np
+import pandas as pd
 
 from omnibench.errors import OmnibenchError
 
@@ -252,3 +253,21 @@ def _fit(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     if (image.shape[1], image.shape[0]) == size:
         return image
     return cv2.resize(np.ascontiguousarray(image), size, interpolation=cv2.INTER_NEAREST)
+
+
+#: Columns of the per-frame confusion table a detect job records (``pixels.parquet``).
+PIXEL_COLUMNS = ("frame", "tp", "fp", "fn", "tn", "shadow_errors", "shadow_pixels")
+
+
+def frame_confusion(frame: int, mask: np.ndarray, labels: np.ndarray, roi: np.ndarray | None,
+                    where: str) -> tuple[int, ...]:
+    """One row of the per-frame confusion table (:data:`PIXEL_COLUMNS`): ``mask`` against ``labels`` in ``roi``."""
+    pc = PixelConfusion()
+    pc.add(mask, labels, roi, where=where)
+    return (frame, pc.tp, pc.fp, pc.fn, pc.tn, pc.shadow_errors, pc.shadow_pixels)
+
+
+def confusion_of_frames(pixels: pd.DataFrame, start: int, stop: int) -> PixelConfusion:
+    """The confusion summed over the rows of a per-frame table with ``start <= frame < stop``."""
+    rows = pixels[(pixels["frame"] >= start) & (pixels["frame"] < stop)]
+    return PixelConfusion(frames=len(rows), **{c: int(rows[c].sum()) for c in PIXEL_COLUMNS[1:]})

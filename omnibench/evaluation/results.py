@@ -1,9 +1,10 @@
 """Typed evaluation results of a run and their ``metrics.json`` form (schema: ``docs/metrics.md``).
 
 A :class:`RunEvaluation` holds one :class:`MethodEvaluation` per method label (a detector,
-or a detector + tracker pair). Every value is a dataclass of plain numbers, so the JSON
-form is a direct mapping (NaN written as null and read back as NaN) and
-:meth:`RunEvaluation.load` rebuilds the same objects.
+or a detector + tracker pair), whose sections come from the metric families
+(:mod:`omnibench.evaluation.family`). Every section is a dataclass of plain numbers, so
+the JSON form is a direct mapping (NaN written as null and read back as NaN) and
+:meth:`RunEvaluation.load` rebuilds the same objects from each family's ``Summary`` type.
 """
 
 from __future__ import annotations
@@ -21,153 +22,20 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.detection_rate import DetectionRateCell, RateCI
-from omnibench.evaluation.pixel import CdnetMetrics, PixelConfusion
-from omnibench.evaluation.timing import StageTiming
+from omnibench.evaluation.family import family_classes, to_plain
 
 #: Identifier and version of the ``metrics.json`` layout.
 SCHEMA = "omnibench.metrics/1"
 
 
 @dataclass(frozen=True, slots=True)
-class FalsePositiveSummary:
-    """False positives of the exhaustively annotated clips ([P] Table 1, RECON ``FP / (TP + FP)``).
-
-    A detection is a true positive when it lies on an annotated object (matched one-to-one,
-    or a *duplicate*: a fragment or second detection of an object already matched) and a
-    false positive when it lies on none (RECON, register item 13; see
-    :mod:`omnibench.evaluation.detection`).
-
-    Parameters
-    ----------
-    tp, fp, ignored : int
-        One-to-one matched, false-positive and removed (ignored-object) detections.
-    frames : int
-        Scored frames.
-    minutes : float
-        Scored duration.
-    fp_rate : float
-        ``FP / (TP + duplicates + FP)``: detections on no object over all detections (NaN when skipped).
-    fp_per_frame, fp_per_minute : float
-        ``FP / frames`` and ``FP / minutes``.
-    skipped_clips : list of str
-        Clips left out because their annotation is not exhaustive.
-    note : str
-        Why something was skipped (empty when nothing was).
-    fp_rate_low, fp_rate_high : float
-        Percentile bootstrap interval of ``fp_rate`` resampling scored frames (the
-        detections of one frame are correlated), at the settings' ``confidence``;
-        NaN without resamples or detections, and in files written before it existed.
-    duplicates : int
-        Detections on an object that another detection already matched.
-    fp_rate_one_to_one : float
-        The strict rate ``(FP + duplicates) / (TP + duplicates + FP)`` of one-to-one matching.
-    """
-
-    tp: int
-    fp: int
-    ignored: int
-    frames: int
-    minutes: float
-    fp_rate: float
-    fp_per_frame: float
-    fp_per_minute: float
-    skipped_clips: list[str] = field(default_factory=list)
-    note: str = ""
-    fp_rate_low: float = math.nan
-    fp_rate_high: float = math.nan
-    duplicates: int = 0
-    fp_rate_one_to_one: float = math.nan
-
-
-@dataclass(frozen=True, slots=True)
-class LocalisationSummary:
-    """Recall and localisation of matched detections (all reported classes, all distances).
-
-    Parameters
-    ----------
-    instances, matches : int
-        Ground-truth instances and those matched one-to-one (no group rule).
-    recall : float
-        ``matches / instances``.
-    mean_centre_error_px : float
-        Mean seam-aware distance from the detection centre to the ground-truth box centre.
-    mean_iou : float
-        Mean IoU of the matched pairs.
-    """
-
-    instances: int
-    matches: int
-    recall: float
-    mean_centre_error_px: float
-    mean_iou: float
-
-
-@dataclass(frozen=True, slots=True)
-class PixelSummary:
-    """CDnet pixel metrics: summed confusion, metrics per clip and their CDnet average."""
-
-    confusion: PixelConfusion
-    per_clip: dict[str, CdnetMetrics]
-    mean: CdnetMetrics
-
-
-@dataclass(frozen=True, slots=True)
-class TrackingSummary:
-    """Tracking metrics (spec §7.1, §7.3).
-
-    Parameters
-    ----------
-    innovation_px : float
-        [P]'s mean ``|p_pred - p_det|`` over associations (px).
-    innovation_pairs : int
-        Associations with a prediction.
-    matching_error_rate : float
-        Wrong associations over associations with a matched detection (RECON).
-    wrong_associations, associations : int
-        Its numerator and denominator.
-    position_error_px, position_error_m : float
-        Mean ``|p_est - GT centre|`` over matched pairs, pixels and metres (NaN without geometry).
-    position_pairs, position_pairs_m : int
-        Pairs behind each mean.
-    clear : dict
-        MOTA, MOTP (with ``motp_unit``), IDF1, IDP, IDR and the CLEAR/identity counts.
-    hota : dict
-        HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA.
-    skipped_clips : list of str
-        Clips without ground-truth identities (no tracking metrics).
-    note : str
-        Why clips were skipped.
-    """
-
-    innovation_px: float
-    innovation_pairs: int
-    matching_error_rate: float
-    wrong_associations: int
-    associations: int
-    position_error_px: float
-    position_error_m: float
-    position_pairs: int
-    position_pairs_m: int
-    clear: dict[str, Any]
-    hota: dict[str, float]
-    skipped_clips: list[str] = field(default_factory=list)
-    note: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class TimingSummary:
-    """Per-stage ms/frame with the CPU and the processing size."""
-
-    stages: dict[str, StageTiming]
-    image_sizes: list[list[int]]
-    cpu: str
-    warmup_frames: int
-
-
-@dataclass(frozen=True, slots=True)
 class MethodEvaluation:
     """Everything measured for one method label over the clips of a run.
+
+    The sections are those of the metric families (:mod:`omnibench.evaluation.family`),
+    keyed by each family's ``section`` and also readable as attributes
+    (``m.false_positives``, ``m.tracking`` ...); a section is None where its family has
+    nothing to report (no exhaustive clip, no label images, no tracker).
 
     Parameters
     ----------
@@ -177,18 +45,8 @@ class MethodEvaluation:
         Component labels.
     clips : list of str
         Clips evaluated.
-    detection_rate : dict
-        ``class -> bin -> DetectionRateCell``.
-    false_positives : FalsePositiveSummary or None
-        None when no clip is exhaustively annotated (see ``notes``).
-    localisation : LocalisationSummary
-        Recall and localisation.
-    pixel : PixelSummary or None
-        CDnet metrics when label images exist.
-    tracking : TrackingSummary or None
-        Tracking metrics for detector + tracker labels.
-    timing : TimingSummary
-        Stage times.
+    sections : dict
+        Family section -> its combined value.
     notes : list of str
         Human-readable notes (skipped metrics and why).
     """
@@ -197,13 +55,33 @@ class MethodEvaluation:
     detector: str
     tracker: str | None
     clips: list[str]
-    detection_rate: dict[str, dict[str, DetectionRateCell]]
-    false_positives: FalsePositiveSummary | None
-    localisation: LocalisationSummary
-    pixel: PixelSummary | None
-    tracking: TrackingSummary | None
-    timing: TimingSummary
+    sections: dict[str, Any]
     notes: list[str] = field(default_factory=list)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return object.__getattribute__(self, "sections")[name]
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no section {name!r}") from None
+
+    def to_json(self) -> dict[str, Any]:
+        """The method's ``metrics.json`` mapping: label, components, clips, one key per section, notes."""
+        head = {"label": self.label, "detector": self.detector, "tracker": self.tracker, "clips": list(self.clips)}
+        return {**head, **{k: to_plain(v) for k, v in self.sections.items()}, "notes": list(self.notes)}
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> MethodEvaluation:
+        """Inverse of :meth:`to_json`; a section no registered family declares is kept as read."""
+        head = ("label", "detector", "tracker", "clips", "notes")
+        sections: dict[str, Any] = {}
+        for fam in family_classes():
+            if fam.section in data:
+                sections[fam.section] = _from_plain(fam.Summary, data[fam.section])
+        sections.update({k: v for k, v in data.items() if k not in head and k not in sections})
+        return cls(label=str(data["label"]), detector=str(data["detector"]),
+                   tracker=None if data["tracker"] is None else str(data["tracker"]),
+                   clips=[str(c) for c in data["clips"]], sections=sections,
+                   notes=[str(n) for n in data.get("notes", [])])
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,7 +94,8 @@ class RunEvaluation:
 
     def to_json(self) -> dict[str, Any]:
         """The ``metrics.json`` mapping (NaN kept as float NaN; :meth:`save` writes them as null)."""
-        return _to_plain(self)
+        return {"methods": {k: m.to_json() for k, m in self.methods.items()}, "settings": to_plain(self.settings),
+                "schema": self.schema}
 
     def save(self, path: str | Path) -> Path:
         """Write ``metrics.json`` atomically."""
@@ -241,53 +120,17 @@ class RunEvaluation:
             found = data.get("schema") if isinstance(data, dict) else type(data).__name__
             raise OmnibenchError(where, f"not an omnibench metrics file (schema {found!r}, expected {SCHEMA!r})")
         try:
-            return _from_plain(cls, data)
+            return cls(methods={str(k): MethodEvaluation.from_json(v) for k, v in data["methods"].items()},
+                       settings=dict(data["settings"]), schema=SCHEMA)
         except (KeyError, TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"malformed metrics file: {exc}") from None
 
     def to_frame(self) -> pd.DataFrame:
-        """A long table ``method, section, cls, bin, metric, value`` of every number."""
-        rows: list[tuple] = []
-        for label, m in self.methods.items():
-            for cls, bins in m.detection_rate.items():
-                for b, cell in bins.items():
-                    for level in ("frame", "object"):
-                        rc: RateCI = getattr(cell, level)
-                        for k in ("rate", "low", "high", "hits", "total"):
-                            rows.append((label, f"detection_rate.{level}", cls, b, k, float(getattr(rc, k))))
-            sections = {"false_positives": m.false_positives, "localisation": m.localisation}
-            for name, obj in sections.items():
-                if obj is not None:
-                    rows.extend((label, name, "", "", k, v) for k, v in _numbers(_to_plain(obj)))
-            if m.pixel is not None:
-                rows.extend((label, "pixel", "", "", k, v) for k, v in _numbers(_to_plain(m.pixel.mean)))
-            if m.tracking is not None:
-                rows.extend((label, "tracking", "", "", k, v) for k, v in _numbers(_to_plain(m.tracking)))
-            for stage, st in m.timing.stages.items():
-                rows.extend((label, "timing", "", stage, k, v) for k, v in _numbers(_to_plain(st)))
+        """A long table ``method, section, cls, bin, metric, value`` of every number (each family gives its rows)."""
+        families = [cls() for cls in family_classes()]
+        rows = [(label, *row) for label, m in self.methods.items() for fam in families
+                for row in fam.rows(m.sections.get(fam.section))]
         return pd.DataFrame.from_records(rows, columns=["method", "section", "cls", "bin", "metric", "value"])
-
-
-def _numbers(d: dict[str, Any], prefix: str = "") -> list[tuple[str, float]]:
-    out = []
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.extend(_numbers(v, f"{prefix}{k}."))
-        elif isinstance(v, bool):
-            continue
-        elif isinstance(v, int | float):
-            out.append((prefix + k, float(v)))
-    return out
-
-
-def _to_plain(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: _to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-    if isinstance(obj, dict):
-        return {str(k): _to_plain(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_to_plain(v) for v in obj]
-    return obj
 
 
 def _from_plain(tp: Any, value: Any) -> Any:

@@ -22,15 +22,15 @@ similarity (RECON for the centre rules).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import pandas as pd
 
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
-from omnibench.evaluation.families import ClearMot, Hota
 from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
-from omnibench.evaluation.matching import FramePairs, MatchRule, match_frame
+from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, match_frame
 
 
 @dataclass
@@ -90,9 +90,23 @@ def matching_errors(tracks: pd.DataFrame, det_matches: pd.DataFrame) -> tuple[in
     return int(wrong.sum()), len(joined)
 
 
+class PairScorer(Protocol):
+    """What turns one frame's pair scores into CLEAR distances and HOTA similarities."""
+
+    @property
+    def iou_distances(self) -> bool:
+        """True when the distances are ``1 - IoU``."""
+
+    def distances(self, scores: PairScores) -> np.ndarray:
+        """Distance matrix, NaN where a pair may not match."""
+
+    def similarity(self, scores: PairScores, gt_boxes: np.ndarray) -> np.ndarray:
+        """Similarity matrix in ``[0, 1]``."""
+
+
 def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
                   rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None, *,
-                  clear_mot: ClearMot | None = None, hota: Hota | None = None) -> TrackingCounts:
+                  scorer: PairScorer) -> TrackingCounts:
     """All tracking metrics of one job.
 
     Parameters
@@ -112,9 +126,8 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     geometry : GroundGeometry or PinholeCamera, optional
         Ground model at the detector's image size (``omnibench.camera.factory.geometry_for``);
         None when the camera is not calibrated.
-    clear_mot, hota : ClearMot, Hota, optional
-        The metric families giving each frame's CLEAR distances and HOTA similarities;
-        by default built for ``rule``.
+    scorer : PairScorer
+        Gives each frame's CLEAR distances and HOTA similarities (the tracking metric family).
     """
     tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
     tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
@@ -122,9 +135,7 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     out.innovation_sum_px, out.innovation_pairs = innovation(tracks, detections, width)
     out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
 
-    clear_mot = clear_mot or ClearMot(matching=rule.name)
-    hota = hota or Hota(matching=rule.name, distance_threshold_px=rule.distance_threshold_px)
-    acc = ClearAccumulator(iou_distances=clear_mot.iou_distances)
+    acc = ClearAccumulator(iou_distances=scorer.iou_distances)
     hota_frames: list[HotaFrame] = []
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ids = gt["track_id"].to_numpy()
@@ -139,8 +150,8 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         keep_g, keep_t = ~g_ignore[gs], ~fm.removed
         kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
         gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
-        acc.update(f, gid, tid, clear_mot.distances(kept))
-        hota_frames.append(HotaFrame(gid, tid, hota.similarity(kept, g_boxes[gs][keep_g])))
+        acc.update(f, gid, tid, scorer.distances(kept))
+        hota_frames.append(HotaFrame(gid, tid, scorer.similarity(kept, g_boxes[gs][keep_g])))
         if len(fm.gt_rows):
             matched_gt.append(fm.gt_rows + gs.start)
             matched_track.append(fm.pred_cols + ts.start)

@@ -1,7 +1,7 @@
 """A stored baseline: the gated metrics of one finished run, with their direction (``docs/gate.md``).
 
 Values are those of the run's ``metrics.json`` as the comparison reads them
-(:func:`omnibench.reporting.compare.metric_values`): detection rates per class and
+(:func:`omnibench.evaluation.family.metric_table`): detection rates per class and
 distance bin with their bootstrap intervals, false positives, localisation, pixel and
 tracking metrics. Timing is not kept: it depends on the machine. The clips the run
 used are kept too, so that a run on other clips is refused instead of compared.
@@ -18,9 +18,8 @@ from typing import Any
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.family import metric_table
 from omnibench.evaluation.results import RunEvaluation
-from omnibench.gate.rules import direction_of
-from omnibench.reporting.compare import metric_values
 from omnibench.reporting.rundir import RunDirectory
 
 BASELINE_FORMAT = "omnibench-baseline/1"
@@ -137,16 +136,9 @@ def _gated_value(row: dict[str, Any]) -> GatedValue:
 
 
 def gated_values(ev: RunEvaluation) -> list[GatedValue]:
-    """The gated metrics of an evaluation, each with its direction (MOTP's follows its unit)."""
-    out = []
-    for r in metric_values(ev).itertuples(index=False):
-        unit = None
-        tracking = ev.methods[r.method].tracking if r.method in ev.methods else None
-        if tracking is not None:
-            unit = tracking.clear.get("motp_unit")
-        out.append(GatedValue(r.method, r.metric, float(r.value), float(r.ci_lo), float(r.ci_hi),
-                              direction_of(r.metric, motp_unit=unit)))
-    return out
+    """The gated metrics of an evaluation, each with the direction its family declares (MOTP's follows its unit)."""
+    return [GatedValue(r.method, r.metric, float(r.value), float(r.ci_lo), float(r.ci_hi), str(r.direction))
+            for r in metric_table(ev).itertuples(index=False)]
 
 
 def run_clip_ids(run: RunDirectory) -> list[str]:

@@ -3,9 +3,11 @@
 A metric regresses when its new value is worse than the baseline's by more than
 ``abs + rel·|baseline|`` (worse: lower for a ``higher``-is-better metric, higher for a
 ``lower``-is-better one); with ``use_ci`` it must also lie outside the baseline's
-confidence interval where the metric has one. A rules file adds rules in front of the
-defaults (:data:`DEFAULT_RULES`): the first rule whose ``match`` (and ``method``) pattern
-fits a metric gives its tolerance, or ``skip`` drops the metric from the gate::
+confidence interval where the metric has one. Each metric family declares the direction
+and default tolerance of its metrics (:class:`omnibench.evaluation.family.Metric`; 5 %
+for a metric no family declares). A rules file adds rules in front of those defaults:
+the first rule whose ``match`` (and ``method``) pattern fits a metric gives its
+tolerance, or ``skip`` drops the metric from the gate::
 
     use_ci: false
     methods: [proposed, proposed+paper_kalman]   # gate only these (default: every method of the baseline)
@@ -29,16 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from omnibench.config import read_yaml, validation_error
 from omnibench.errors import OmnibenchError
-
-#: Metrics (``fnmatch`` patterns) for which a lower value is better; all others: higher is better.
-LOWER_IS_BETTER: tuple[str, ...] = (
-    "false_positives: fp", "false_positives: fp_rate", "false_positives: fp_per_frame",
-    "localisation: mean_centre_error_px", "pixel: fpr", "pixel: fnr", "pixel: pwc",
-    "tracking: innovation_px", "tracking: matching_error_rate", "tracking: position_error_px",
-    "tracking: position_error_m", "tracking: clear.idsw",
-)
-#: Metrics whose direction is not fixed by their name.
-MOTP = "tracking: clear.motp"
+from omnibench.evaluation.family import tolerance_of
 
 
 class Rule(BaseModel):
@@ -55,24 +48,6 @@ class Rule(BaseModel):
     def fits(self, method: str, metric: str) -> bool:
         """True when this rule applies to ``metric`` of ``method``."""
         return fnmatchcase(metric, self.match) and fnmatchcase(method, self.method)
-
-
-#: Built-in tolerances: one point for rates and fractions, 5 % for pixel errors and counts.
-DEFAULT_RULES: tuple[Rule, ...] = (
-    Rule(match="detection rate *", abs=0.01),
-    Rule(match="false_positives: fp_rate", abs=0.01),
-    Rule(match="false_positives: *", rel=0.05),
-    Rule(match="localisation: mean_centre_error_px", rel=0.05),
-    Rule(match="localisation: *", abs=0.01),
-    Rule(match="pixel: pwc", rel=0.05),
-    Rule(match="pixel: *", abs=0.01),
-    Rule(match="tracking: matching_error_rate", abs=0.01),
-    Rule(match="tracking: clear.mota", abs=0.01),
-    Rule(match="tracking: clear.idf1", abs=0.01),
-    Rule(match="tracking: hota.*", abs=0.01),
-    Rule(match="tracking: *", rel=0.05),
-    Rule(match="*", rel=0.05),
-)
 
 
 class GateRules(BaseModel):
@@ -99,19 +74,13 @@ class GateRules(BaseModel):
             raise validation_error(exc, str(p)) from None
 
     def rule_for(self, method: str, metric: str) -> Rule:
-        """The first rule (the file's, then the defaults) that applies."""
-        for rule in (*self.rules, *DEFAULT_RULES):
+        """The first rule of the file that applies, else the metric's default tolerance (its family's)."""
+        for rule in self.rules:
             if rule.fits(method, metric):
                 return rule
-        raise AssertionError("the last default rule matches every metric")
+        tol_abs, tol_rel = tolerance_of(metric)
+        return Rule(match=metric, abs=tol_abs, rel=tol_rel)
 
     def gates(self, method: str) -> bool:
         """True when ``method`` is gated."""
         return self.methods is None or method in self.methods
-
-
-def direction_of(metric: str, motp_unit: str | None = None) -> str:
-    """``higher`` or ``lower``: which way ``metric`` improves (MOTP: IoU higher, pixel distance lower)."""
-    if metric == MOTP:
-        return "lower" if motp_unit == "px" else "higher"
-    return "lower" if any(fnmatchcase(metric, p) for p in LOWER_IS_BETTER) else "higher"

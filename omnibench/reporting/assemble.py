@@ -15,6 +15,7 @@ from typing import Any
 import pandas as pd
 
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.family import family_classes
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
 from omnibench.reporting.content import ImageBlock, ReportContent, Section, TableBlock
@@ -62,14 +63,7 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
         _false_positive_section(ev, components, styles, paper),
         _tracking_section(run, ev, styles, paper, notes),
         _timing_section(run, ev, styles, paper),
-        _tables_section("localisation", "Recall and localisation", "One-to-one matches, all reported classes and distances.",
-                        [("localisation-table", "Recall and localisation per detector", tidy.localisation_table(ev))]),
-        _tables_section("pixel", "CDnet pixel metrics", "Per-pixel metrics against the CDnet-coded label images "
-                        "(spec 7.2); clips without label images are not included.",
-                        [("cdnet-table", "CDnet metrics per detector and clip", tidy.pixel_table(ev))]),
-        _tables_section("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
-                        "tracker pair on clips with ground-truth identities.",
-                        [("mot-table", "MOT metrics per detector + tracker", tidy.mot_table(ev))]),
+        *_family_sections(ev),
     ]
     if with_strip:
         sections.append(_overlay_section(run, ev, primary, notes))
@@ -238,9 +232,18 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     return section
 
 
-def _tables_section(section_id: str, title: str, intro: str, tables: list[tuple[str, str, pd.DataFrame]]) -> Section:
-    blocks = [TableBlock(tid, t, df) for tid, t, df in tables if not df.empty]
-    return Section(section_id, title, intro if blocks else "", tables=blocks)
+def _family_sections(ev: RunEvaluation) -> list[Section]:
+    """The section and table each metric family declares (``report``), in family order; intro only with a table."""
+    methods = list(ev.methods.values())
+    sections = []
+    for cls in family_classes():
+        spec = cls.report
+        if spec is None:
+            continue
+        frame = cls().table(methods)
+        blocks = [TableBlock(spec.table_id, spec.table_title, frame)] if not frame.empty else []
+        sections.append(Section(spec.section_id, spec.section_title, spec.intro if blocks else "", tables=blocks))
+    return sections
 
 
 def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: list[str]) -> Section:

@@ -4,7 +4,8 @@ Every run is read from its stored ``metrics.json`` (nothing is recomputed). The 
 run is the baseline: for every other run and every metric the table gives the value,
 the delta to the baseline, and whether the run's value lies outside the baseline's
 confidence interval (detection rates: the evaluation's bootstrap interval; FP rate:
-the FP-rate interval of :func:`omnibench.reporting.tidy.fp_interval`). Metrics without an interval are
+the FP-rate interval of :func:`omnibench.evaluation.families.false_positives.fp_interval`).
+The compared metrics are those the metric families declare. Metrics without an interval are
 marked changed or unchanged only. Timing is listed apart and never flagged: it depends
 on the machine and its load, not on the method.
 """
@@ -21,6 +22,7 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.family import metric_table
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
 from omnibench.reporting.content import TableBlock
@@ -28,18 +30,6 @@ from omnibench.reporting.figures.common import RenderedFigure, class_order, pane
 from omnibench.reporting.rundir import RunDirectory
 from omnibench.reporting.style import MethodStyles
 
-#: Metrics compared (section, metric as in ``RunEvaluation.to_frame``), besides the detection rates.
-COMPARED_METRICS: tuple[tuple[str, str], ...] = (
-    ("false_positives", "fp_rate"), ("false_positives", "fp_per_frame"), ("false_positives", "fp"),
-    ("false_positives", "tp"),
-    ("localisation", "recall"), ("localisation", "mean_centre_error_px"), ("localisation", "mean_iou"),
-    ("tracking", "innovation_px"), ("tracking", "matching_error_rate"), ("tracking", "position_error_px"),
-    ("tracking", "position_error_m"), ("tracking", "clear.mota"), ("tracking", "clear.motp"),
-    ("tracking", "clear.idf1"), ("tracking", "clear.idsw"), ("tracking", "hota.hota"), ("tracking", "hota.deta"),
-    ("tracking", "hota.assa"),
-    ("pixel", "recall"), ("pixel", "precision"), ("pixel", "f_measure"), ("pixel", "fpr"), ("pixel", "fnr"),
-    ("pixel", "pwc"), ("pixel", "specificity"),
-)
 #: Relative tolerance under which two values count as equal (float round-off only).
 EQUAL_RTOL = 1e-9
 _RUN_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1)), (0, (1, 1)))
@@ -112,23 +102,11 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
 
 
 def metric_values(ev: RunEvaluation) -> pd.DataFrame:
-    """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run (also the gate's metrics)."""
-    df = ev.to_frame()
-    rows = []
-    dr = df[df["section"].str.startswith("detection_rate.")]
-    for (method, section, cls, b), part in dr.groupby(["method", "section", "cls", "bin"], sort=False):
-        values = dict(zip(part["metric"], part["value"], strict=True))
-        level = section.split(".", 1)[1]
-        rows.append((method, f"detection rate ({level}) {cls} {b}", values.get("rate", math.nan),
-                     values.get("low", math.nan), values.get("high", math.nan)))
-    wanted = {pair: i for i, pair in enumerate(COMPARED_METRICS)}
-    rest = df[[(s, m) in wanted for s, m in zip(df["section"], df["metric"], strict=True)]]
-    fp_ci = {m.label: tidy.fp_interval(m.false_positives) for m in ev.methods.values() if m.false_positives is not None}
-    for r in rest.itertuples(index=False):
-        lo, hi = fp_ci.get(r.method, (math.nan, math.nan)) if (r.section, r.metric) == ("false_positives", "fp_rate") \
-            else (math.nan, math.nan)
-        rows.append((r.method, f"{r.section}: {r.metric}", r.value, lo, hi))
-    return pd.DataFrame(rows, columns=["method", "metric", "value", "ci_lo", "ci_hi"])
+    """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run (also the gate's metrics).
+
+    The metrics are those the metric families declare (:func:`omnibench.evaluation.family.metric_table`).
+    """
+    return metric_table(ev)[["method", "metric", "value", "ci_lo", "ci_hi"]]
 
 
 def _side_by_side(long: list[pd.DataFrame], labels: list[str]) -> pd.DataFrame:

@@ -2,20 +2,21 @@
 
 Nothing is recomputed from detections here: every number is read from
 :class:`omnibench.evaluation.results.RunEvaluation`; the only derived values are
-pooled rates over several distance bins (``sum(hits) / sum(total)``), and, for
-``metrics.json`` files written before the FP-rate bootstrap interval existed, a Wilson
-interval of the FP rate (approximate: it treats detections as independent).
+pooled rates over several distance bins (``sum(hits) / sum(total)``). The plain tables
+of a metric family (localisation, CDnet, MOT) are the family's own
+(:meth:`omnibench.evaluation.family.MetricFamily.table`); these are the ones the
+report's figures need.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
 
+from omnibench.evaluation.families.false_positives import fp_interval
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.reporting.figures.detection_rate import DR_COLUMNS
 from omnibench.reporting.figures.false_positives import FP_COLUMNS
@@ -24,8 +25,6 @@ from omnibench.reporting.figures.timing import TIMING_COLUMNS
 _BIN = re.compile(r"^(?P<lo>\d+(?:\.\d+)?)-(?P<hi>\d+(?:\.\d+)?)$")
 #: Name of the per-frame total in the timing summaries (not a stage).
 TOTAL_STAGE = "total"
-#: Confidence level of the Wilson fallback interval of the FP rate.
-WILSON_CONFIDENCE = 0.95
 
 
 def detector_methods(ev: RunEvaluation) -> list[MethodEvaluation]:
@@ -96,26 +95,6 @@ def false_positive_frame(ev: RunEvaluation) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=[*FP_COLUMNS, "duplicates", "fp_rate_one_to_one"])
 
 
-def fp_interval(fp) -> tuple[float, float]:
-    """The FP rate's 95 % interval: evaluation's bootstrap over frames, or a Wilson interval for older files."""
-    lo, hi = getattr(fp, "fp_rate_low", math.nan), getattr(fp, "fp_rate_high", math.nan)
-    if math.isfinite(lo) and math.isfinite(hi):
-        return lo, hi
-    return wilson_interval(fp.fp, fp.fp + fp.tp, WILSON_CONFIDENCE)
-
-
-def wilson_interval(hits: int, total: int, confidence: float) -> tuple[float, float]:
-    """Wilson score interval of ``hits / total`` (NaN, NaN when ``total`` is 0)."""
-    if total <= 0:
-        return math.nan, math.nan
-    z = NormalDist().inv_cdf(0.5 + confidence / 2)
-    p = hits / total
-    denom = 1 + z * z / total
-    centre = (p + z * z / (2 * total)) / denom
-    half = z * math.sqrt(p * (1 - p) / total + z * z / (4 * total * total)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
 def timing_frame(ev: RunEvaluation) -> pd.DataFrame:
     """Mean ms/frame per method label and stage, the per-frame total left out (columns :data:`TIMING_COLUMNS`)."""
     rows = [{"method": m.label, "stage": stage, "ms_per_frame": st.mean_ms}
@@ -137,25 +116,6 @@ def timing_summary_table(ev: RunEvaluation) -> pd.DataFrame:
             "image size": ", ".join(f"{w}x{h}" for w, h in m.timing.image_sizes),
             "CPU": m.timing.cpu,
         })
-    return pd.DataFrame(rows)
-
-
-def localisation_table(ev: RunEvaluation) -> pd.DataFrame:
-    """Recall and localisation per detector (one-to-one matches, no group rule)."""
-    rows = [{"method": m.label, "instances": m.localisation.instances, "matches": m.localisation.matches,
-             "recall": m.localisation.recall, "mean centre error (px)": m.localisation.mean_centre_error_px,
-             "mean IoU": m.localisation.mean_iou} for m in detector_methods(ev)]
-    return pd.DataFrame(rows)
-
-
-def pixel_table(ev: RunEvaluation) -> pd.DataFrame:
-    """CDnet metrics per detector and clip, plus the CDnet mean over clips (empty without label images)."""
-    rows = []
-    for m in detector_methods(ev):
-        if m.pixel is None:
-            continue
-        for clip, metrics in [*m.pixel.per_clip.items(), ("mean of clips", m.pixel.mean)]:
-            rows.append({"method": m.label, "clip": clip, **{k: v for k, v in metrics.to_dict().items()}})
     return pd.DataFrame(rows)
 
 
@@ -181,22 +141,3 @@ def tracking_table(ev: RunEvaluation) -> pd.DataFrame:
             "position error vs GT (m)": t.position_error_m,
         })
     return pd.DataFrame(rows)
-
-
-def mot_table(ev: RunEvaluation) -> pd.DataFrame:
-    """CLEAR MOT, identity and HOTA metrics per detector + tracker (spec §7.3; empty when no clip has identities)."""
-    rows = []
-    for m in tracker_methods(ev):
-        t = m.tracking
-        if t is None or not t.clear:
-            continue
-        row: dict[str, object] = {"method": m.label}
-        row.update({title: t.clear.get(key, math.nan) for key, title in _CLEAR_COLUMNS})
-        row.update({title: t.hota.get(key, math.nan) for key, title in _HOTA_COLUMNS})
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-_CLEAR_COLUMNS = (("mota", "MOTA"), ("motp", "MOTP"), ("motp_unit", "MOTP unit"), ("idf1", "IDF1"), ("idp", "IDP"),
-                  ("idr", "IDR"), ("idsw", "IDSW"), ("frag", "Frag"), ("mt", "MT"), ("pt", "PT"), ("ml", "ML"))
-_HOTA_COLUMNS = (("hota", "HOTA"), ("deta", "DetA"), ("assa", "AssA"), ("loca", "LocA"))

@@ -22,10 +22,8 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.clips.model import Clip
+from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.runner.plan import ClipRef, DetectJob, EvalJob
-
-DETECT_FILES = ("detections.parquet", "timings.parquet", "pixels.parquet", "job.json")
-PIXEL_COLUMNS = ("frame", "tp", "fp", "fn", "tn", "shadow_errors", "shadow_pixels")
 
 
 @dataclass(frozen=True)
@@ -87,7 +85,7 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
     import cv2
 
     from omnibench import registry
-    from omnibench.evaluation.pixel import PixelConfusion
+    from omnibench.evaluation.pixel import frame_confusion
     from omnibench.records import JobRecorder
 
     cv2.setNumThreads(1)
@@ -115,9 +113,7 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
             rec.add_detections(out)
             labels = label_mask(f) if label_mask is not None else None
             if labels is not None:
-                pc = PixelConfusion()
-                pc.add(out.mask, labels, clip.roi, where=f"{clip.info.source} frame {f}")
-                pixel_rows.append((f, pc.tp, pc.fp, pc.fn, pc.tn, pc.shadow_errors, pc.shadow_pixels))
+                pixel_rows.append(frame_confusion(f, out.mask, labels, clip.roi, f"{clip.info.source} frame {f}"))
         for tr, trec in zip(trackers, track_recs, strict=True):
             t0 = time.perf_counter()
             states = tr.update(out)
@@ -151,7 +147,8 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
     try:
         storage.write_parquet(tmp / "detections.parquet", rec.detection_table())
         storage.write_parquet(tmp / "timings.parquet", rec.timing_table())
-        storage.write_parquet(tmp / "pixels.parquet", pd.DataFrame(pixel_rows, columns=list(PIXEL_COLUMNS), dtype="int64"))
+        storage.write_parquet(tmp / "pixels.parquet", pd.DataFrame(pixel_rows, columns=list(PIXEL_COLUMNS),
+                                                                          dtype="int64"))
         for tr_ref, trec in zip(job.trackers, track_recs, strict=True):
             storage.write_parquet(tmp / f"tracks-{_safe(tr_ref.label)}.parquet", trec.track_table())
             storage.write_parquet(tmp / f"timings-{_safe(tr_ref.label)}.parquet", trec.timing_table())
@@ -195,8 +192,9 @@ def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> dict[
 
 def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[str, Any]) -> JobDone:
     """Evaluate one clip x detector (and each of its trackers); write the evaluations and match tables."""
-    from omnibench.config import EvaluationSettings
     from omnibench.evaluation.api import evaluate_job
+    from omnibench.evaluation.pixel import confusion_of_frames
+    from omnibench.evaluation.settings import EvaluationSettings
 
     t0 = time.perf_counter()
     cfg = EvaluationSettings.model_validate(settings)
@@ -205,7 +203,9 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     meta = tables["meta"]
     image_size = tuple(meta["image_size"]) if meta.get("image_size") else clip.info.ref_size
     periodic = bool(meta["periodic"]) if meta.get("periodic") is not None else clip.info.periodic
-    pixel = _pixel_confusion(tables["pixels"], clip, cfg.warmup_frames) if meta.get("has_pixel_labels") else None
+    start, stop = clip.info.scored_range
+    pixel = confusion_of_frames(tables["pixels"], max(start, cfg.warmup_frames), stop) \
+        if meta.get("has_pixel_labels") else None
     results = []
     for tracker_label in [None] + [t.label for t in job.trackers]:
         tracks = tables["tracks"][tracker_label] if tracker_label else None
@@ -232,15 +232,6 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return JobDone(job.job_id, "evaluate", 0, time.perf_counter() - t0)
-
-
-def _pixel_confusion(pixels: pd.DataFrame, clip: Clip, warmup: int) -> Any:
-    from omnibench.evaluation.pixel import PixelConfusion
-
-    start, stop = clip.info.scored_range
-    rows = pixels[(pixels["frame"] >= max(start, warmup)) & (pixels["frame"] < stop)]
-    sums = {c: int(rows[c].sum()) for c in PIXEL_COLUMNS[1:]}
-    return PixelConfusion(frames=len(rows), **sums)
 
 
 def storage_json(path: Path) -> dict[str, Any]:

@@ -11,9 +11,10 @@ from omnibench import registry
 from omnibench.camera.seam import Box
 from omnibench.cli import main
 from omnibench.clips.model import GroundTruthObject
-from omnibench.config import EvaluationSettings
-from omnibench.evaluation import families
+from omnibench.config import EvaluationSettings, validate_mapping
 from omnibench.evaluation.api import combine, evaluate_job
+from omnibench.evaluation.families.tracking import IDENTITY_KEYS
+from omnibench.evaluation.family import family, family_classes
 from omnibench.evaluation.notes import TRACKING_ALL_CLASSES
 from omnibench.evaluation.results import RunEvaluation
 
@@ -28,8 +29,11 @@ def _run(toy, settings=SETTINGS, tracker: str | None = "kf"):
     return combine([job], settings)
 
 
-def test_every_family_is_registered():
-    assert registry.metrics.names() == sorted(families.FAMILIES)
+def test_every_family_module_registers_its_family():
+    modules = {info.cls.__module__.rsplit(".", 1)[1] for info in registry.metrics.infos()}
+    assert modules == {"detection_rate", "false_positives", "localisation", "cdnet_pixel", "tracking", "timing"}
+    assert [c.section for c in family_classes()] == ["detection_rate", "false_positives", "localisation", "pixel",
+                                                      "tracking", "timing"]
 
 
 def test_list_metrics_shows_every_family_with_its_parameters(capsys):
@@ -43,11 +47,12 @@ def test_list_metrics_shows_every_family_with_its_parameters(capsys):
         for p in info.params:
             assert any(line.startswith(p.name + " ") and repr(p.default)[:20] in line for line in lines), (info.name,
                                                                                                           p.name)
-    params = {info.name: [p.name for p in info.params] for info in registry.metrics.infos()}
-    assert params["detection_rate"] == ["distance_bins_m", "classes", "object_fraction", "group_rule", "bootstrap",
-                                        "confidence", "seed"]
-    assert params["false_positives"] == ["bootstrap", "confidence", "seed"]
-    assert params["timing"] == ["timing_warmup_frames"]
+    params = {info.name: {p.name for p in info.params} for info in registry.metrics.infos()}
+    assert params["detection_rate"] == {"distance_bins_m", "classes", "object_fraction", "group_rule", "bootstrap",
+                                        "confidence", "seed"}
+    assert params["false_positives"] == {"bootstrap", "confidence", "seed"}
+    assert params["timing"] == {"timing_warmup_frames"}
+    assert params["cdnet_pixel"] == set()
 
 
 def test_family_parameters_are_the_evaluation_settings_with_their_defaults():
@@ -55,18 +60,18 @@ def test_family_parameters_are_the_evaluation_settings_with_their_defaults():
     for info in registry.metrics.infos():
         for p in info.params:
             assert p.name in EvaluationSettings.model_fields, (info.name, p.name)
-            expected = getattr(defaults, p.name)
-            got = list(p.default) if isinstance(p.default, tuple) else p.default
-            assert got == expected, (info.name, p.name)
+            assert p.default == getattr(defaults, p.name), (info.name, p.name)
             assert p.doc, (info.name, p.name)
+            # one declaration: the settings field is the family's own field
+            assert EvaluationSettings.model_fields[p.name].annotation == info.model.model_fields[p.name].annotation
 
 
 def test_family_is_built_from_the_settings_through_the_registry():
     settings = SETTINGS.model_copy(update={"seed": 7, "bootstrap": 33, "classes": ["vehicle"], "matching": "iou"})
-    assert families.family("false_positives", settings).seed == 7
-    assert families.family("detection_rate", settings).bootstrap == 33
-    assert families.family("localisation", settings).classes == ["vehicle"]
-    assert families.family("clear_mot", settings).iou_distances
+    assert family("false_positives", settings).params.seed == 7
+    assert family("detection_rate", settings).params.bootstrap == 33
+    assert family("localisation", settings).params.classes == ["vehicle"]
+    assert family("tracking", settings).iou_distances
 
 
 def test_bad_family_parameter_is_one_clear_error():
@@ -76,28 +81,32 @@ def test_bad_family_parameter_is_one_clear_error():
         registry.metrics.create("false_positives", {"confidence": 1.5})
     with pytest.raises(OmnibenchError, match="distance_bins_m"):
         registry.metrics.create("detection_rate", {"distance_bins_m": [5.0, 0.0]})
+    with pytest.raises(OmnibenchError, match="evaluation.distance_bins_m"):
+        validate_mapping({"clips": [{"synthetic": "sunny"}], "detectors": [{"name": "mog2"}],
+                          "evaluation": {"distance_bins_m": [5.0, 0.0]}}, source="cfg.yaml", base_dir=".")
 
 
-@pytest.mark.parametrize("name", ["localisation", "false_positives", "hota", "identity"])
+@pytest.mark.parametrize("name", ["localisation", "false_positives", "tracking", "detection_rate"])
 def test_combine_goes_through_the_registered_family(toy, monkeypatch, name):
     cls = registry.metrics.get(name).cls
 
     def replaced(self, jobs):
         raise RuntimeError(f"{name} family called")
 
-    monkeypatch.setattr(cls, "summarise", replaced)
+    monkeypatch.setattr(cls, "combine", replaced)
     with pytest.raises(RuntimeError, match=f"{name} family called"):
         _run(toy)
 
 
-def test_tracking_sections_come_from_four_families(toy):
+def test_tracking_section_holds_paper_clear_identity_and_hota(toy):
     run = _run(toy)
     t = run.methods["det+kf"].tracking
-    assert set(families.IDENTITY_KEYS) <= set(t.clear)
+    assert set(IDENTITY_KEYS) <= set(t.clear)
     assert {"mota", "motp", "motp_unit", "idsw", "frag", "mt"} <= set(t.clear)
     assert t.clear["idf1"] == pytest.approx(48 / 58)
     assert t.clear["mota"] == pytest.approx(1 - 5 / 30)
     assert set(t.hota) == {"hota", "deta", "assa", "detre", "detpr", "assre", "asspr", "loca"}
+    assert _run(toy, tracker=None).methods["det"].tracking is None
 
 
 def test_per_class_tracking_note_is_in_metrics_json(toy, tmp_path):

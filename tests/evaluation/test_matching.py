@@ -110,7 +110,8 @@ def test_ground_truth_is_scaled_to_the_detector_image(build):
     rec = build.record({0: [Box(100, 50, 20, 10)]}, (500, 250))
     job = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(500, 250), periodic=False,
                        settings=SETTINGS.model_copy(update={"matching": "iou"}), pixel=None, detector_label="d")
-    assert job.matches == 1 and job.iou_sum == pytest.approx(1.0)
+    loc = job.counts["localisation"]
+    assert loc.matches == 1 and loc.iou_sum == pytest.approx(1.0)
 
 
 def test_distance_from_camera_geometry_and_metres_position_error(build):

@@ -74,7 +74,8 @@ def test_toy_tracking_mota_idf1_and_paper_figures(toy):
 def test_job_is_picklable_and_match_table_is_complete(toy):
     job, _ = _run(toy)
     again = pickle.loads(pickle.dumps(job))
-    assert again.tp == job.tp and again.object_counts.equals(job.object_counts)
+    assert again.counts["false_positives"].tp == job.counts["false_positives"].tp
+    assert again.counts["detection_rate"].equals(job.counts["detection_rate"])
     table = job.match_table()
     assert (table["kind"] == "gt").sum() == 30
     assert (table["kind"] == "det").sum() == 28

@@ -5,15 +5,17 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from typer.testing import CliRunner
 
 from omnibench.cli import app, main
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.family import family_classes
 from omnibench.gate.baseline import Baseline
 from omnibench.gate.check import check_run
-from omnibench.gate.rules import GateRules, direction_of
+from omnibench.gate.rules import GateRules
 
 DR_ALL = "detection rate (frame) all all"
 
@@ -129,7 +131,10 @@ def test_real_parameter_change_is_judged_metric_by_metric(scene_run_variant, bas
     ("pixel: f_measure", None, "higher"), ("pixel: pwc", None, "lower"),
 ])
 def test_metric_directions(metric, unit, expected):
-    assert direction_of(metric, motp_unit=unit) == expected
+    owners = [cls for cls in family_classes() if cls.spec_for(metric) is not None]
+    assert len(owners) == 1, metric  # every gated metric is declared by exactly one family
+    summary = SimpleNamespace(clear={"motp_unit": unit})
+    assert owners[0]().direction(metric, summary) == expected
 
 
 def test_baseline_round_trip_keeps_values_and_nans(baseline_file, tmp_path):

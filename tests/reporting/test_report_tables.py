@@ -8,9 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from omnibench.evaluation.families.false_positives import wilson_interval
 from omnibench.records import DETECTION_COLUMNS, TRACK_COLUMNS
 from omnibench.reporting.positions import UNMATCHED, position_differences, track_classes
-from omnibench.reporting.tidy import bin_edges, wilson_interval
+from omnibench.reporting.tidy import bin_edges
 
 
 @pytest.mark.parametrize(("hits", "total", "expected"), [

@@ -1,0 +1,113 @@
+"""Detection rate per class x ground-distance bin, frame and object level, with bootstrap intervals (spec §7.1)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Annotated, Any
+
+import pandas as pd
+from pydantic import Field, field_validator
+
+from omnibench import registry
+from omnibench.evaluation.detection_rate import DetectionRateCell, RateCI, detection_rates, object_counts
+from omnibench.evaluation.family import JobInput, Metric, MetricFamily
+from omnibench.evaluation.params import BootstrapParams, ClassParams
+
+#: Levels of the rate: ground-truth instances (frames) and objects.
+LEVELS = ("frame", "object")
+
+
+class DetectionRateParams(ClassParams, BootstrapParams):
+    """Parameters of the detection rate (register items 11 and 12, RECON).
+
+    Parameters
+    ----------
+    distance_bins_m : list of float
+        Edges of the ground-distance bins, metres (increasing, >= 0; 5 m to 35 m by default, RECON).
+    object_fraction : float
+        Object-level detection: detected in at least this fraction of its frames in a bin.
+    group_rule : bool
+        [P] Sec. V-A: one detection may satisfy all members of a walking group.
+    """
+
+    distance_bins_m: list[float] = Field(default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0],
+                                         description="edges of the ground-distance bins (m)")
+    object_fraction: Annotated[float, Field(gt=0, le=1)] = Field(
+        0.5, description="object level: detected in at least this fraction of its frames in a bin")
+    group_rule: bool = Field(True, description="[P] Sec. V-A: one detection may satisfy a walking group")
+
+    @field_validator("distance_bins_m")
+    @classmethod
+    def _increasing(cls, v: list[float]) -> list[float]:
+        if len(v) < 2 or any(b <= a for a, b in zip(v, v[1:], strict=False)) or v[0] < 0:
+            raise ValueError("distance bin edges must be >= 0, at least two, strictly increasing")
+        return v
+
+
+@registry.metrics.register("detection_rate")
+class DetectionRate(MetricFamily):
+    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (spec §7.1, [P] Fig. 16).
+
+    RECON definitions (register items 11 and 12; :mod:`omnibench.evaluation.detection_rate`):
+    frame level = detected ground-truth instances / instances, object level = objects
+    detected in at least ``object_fraction`` of their frames in the bin / objects; the
+    intervals resample objects (their frames are correlated), pooled over the clips of a
+    method label. Its figures are drawn by the report's detection-rate section.
+
+    Parameters
+    ----------
+    distance_bins_m : list of float
+        Edges of the ground-distance bins, metres.
+    classes : list of str
+        Reported classes (``all`` pools them).
+    object_fraction : float
+        Object-level detection threshold.
+    group_rule : bool
+        [P]'s walking-group rule.
+    bootstrap : int
+        Resamples over objects (0 = no interval).
+    confidence : float
+        Confidence level of the intervals.
+    seed : int
+        Seed of the bootstrap.
+    """
+
+    section = "detection_rate"
+    order = 10
+    Params = DetectionRateParams
+    Summary = dict[str, dict[str, DetectionRateCell]]
+    metrics = (Metric("detection rate *", "higher", abs=0.01, title="detection rate", fmt=".1%"),)
+
+    def compute(self, job: JobInput) -> pd.DataFrame:
+        """Per (object, class, bin) instance and detection counts of one job (the bootstrap units)."""
+        p = self.params
+        return object_counts(job.gt_matches, edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
+                             object_prefix=job.clip.info.clip_id)
+
+    def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, DetectionRateCell]]:
+        """``class -> bin -> DetectionRateCell`` of the objects of all ``jobs`` pooled."""
+        p = self.params
+        counts = pd.concat([j.counts[self.section] for j in jobs], ignore_index=True)
+        return detection_rates(counts, edges=p.distance_bins_m, classes=p.classes, object_fraction=p.object_fraction,
+                               resamples=p.bootstrap, confidence=p.confidence, seed=p.seed)
+
+    def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
+        """``detection rate (<level>) <class> <bin>`` with its bootstrap interval, class by class, bin by bin."""
+        out = []
+        for cls, bins in (summary or {}).items():
+            for b, cell in bins.items():
+                for level in LEVELS:
+                    rc: RateCI = getattr(cell, level)
+                    out.append((f"detection rate ({level}) {cls} {b}", float(rc.rate), float(rc.low), float(rc.high)))
+        return out
+
+    def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
+        """Rate, interval and counts per class, bin and level."""
+        out = []
+        for cls, bins in (summary or {}).items():
+            for b, cell in bins.items():
+                for level in LEVELS:
+                    rc = getattr(cell, level)
+                    out.extend((f"detection_rate.{level}", cls, b, k, float(getattr(rc, k)))
+                               for k in ("rate", "low", "high", "hits", "total"))
+        return out

@@ -1,0 +1,192 @@
+"""False-positive rate FP / (TP + FP) with a bootstrap interval over frames, FP per frame and per minute (spec §7.1)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from statistics import NormalDist
+from typing import Any
+
+import numpy as np
+
+from omnibench import registry
+from omnibench.evaluation.bootstrap import cell_rng, ratio_interval
+from omnibench.evaluation.detection import DUPLICATE, FP, IGNORED, TP
+from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ratio
+from omnibench.evaluation.notes import NOT_EXHAUSTIVE
+from omnibench.evaluation.params import BootstrapParams
+
+#: Confidence level of the Wilson fallback interval (``metrics.json`` written before the bootstrap existed).
+WILSON_CONFIDENCE = 0.95
+
+
+@dataclass(frozen=True, slots=True)
+class FalsePositiveCounts:
+    """One job's detection outcomes and, per scored frame, its detections on an object and its false positives."""
+
+    exhaustive: bool
+    tp: int
+    fp: int
+    ignored: int
+    duplicates: int
+    frames: int
+    minutes: float
+    tp_frames: np.ndarray
+    fp_frames: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class FalsePositiveSummary:
+    """False positives of the exhaustively annotated clips ([P] Table 1, RECON ``FP / (TP + FP)``).
+
+    A detection is a true positive when it lies on an annotated object (matched one-to-one,
+    or a *duplicate*: a fragment or second detection of an object already matched) and a
+    false positive when it lies on none (RECON, register item 13; see
+    :mod:`omnibench.evaluation.detection`).
+
+    Parameters
+    ----------
+    tp, fp, ignored : int
+        One-to-one matched, false-positive and removed (ignored-object) detections.
+    frames : int
+        Scored frames.
+    minutes : float
+        Scored duration.
+    fp_rate : float
+        ``FP / (TP + duplicates + FP)``: detections on no object over all detections (NaN when skipped).
+    fp_per_frame, fp_per_minute : float
+        ``FP / frames`` and ``FP / minutes``.
+    skipped_clips : list of str
+        Clips left out because their annotation is not exhaustive.
+    note : str
+        Why something was skipped (empty when nothing was).
+    fp_rate_low, fp_rate_high : float
+        Percentile bootstrap interval of ``fp_rate`` resampling scored frames (the
+        detections of one frame are correlated), at the settings' ``confidence``;
+        NaN without resamples or detections, and in files written before it existed.
+    duplicates : int
+        Detections on an object that another detection already matched.
+    fp_rate_one_to_one : float
+        The strict rate ``(FP + duplicates) / (TP + duplicates + FP)`` of one-to-one matching.
+    """
+
+    tp: int
+    fp: int
+    ignored: int
+    frames: int
+    minutes: float
+    fp_rate: float
+    fp_per_frame: float
+    fp_per_minute: float
+    skipped_clips: list[str] = field(default_factory=list)
+    note: str = ""
+    fp_rate_low: float = math.nan
+    fp_rate_high: float = math.nan
+    duplicates: int = 0
+    fp_rate_one_to_one: float = math.nan
+
+
+@registry.metrics.register("false_positives")
+class FalsePositives(MetricFamily):
+    """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (spec §7.1).
+
+    [P] Table 1's "false positive rate" with the RECON denominator ``TP + FP``, where a
+    true positive is any detection on an annotated object (duplicates of a matched object
+    included; the strict one-to-one rate is reported beside it as ``fp_rate_one_to_one``). Only
+    exhaustively annotated clips count (elsewhere an unmatched detection may be an
+    unlabelled mover). The interval is a percentile bootstrap that resamples the scored
+    *frames* of those clips, each carrying its FP and TP + FP counts, because the
+    detections of one frame are correlated (one background flicker gives several);
+    seeded by ``seed`` and the name ``false_positives|fp_rate``. Its figure and table are
+    drawn by the report's false-positive section.
+
+    Parameters
+    ----------
+    bootstrap : int
+        Resamples over frames (0 = no interval).
+    confidence : float
+        Confidence level of the interval.
+    seed : int
+        Seed of the bootstrap.
+    """
+
+    section = "false_positives"
+    order = 20
+    Params = BootstrapParams
+    Summary = FalsePositiveSummary | None
+    metrics = (
+        Metric("false_positives: fp_rate", "lower", abs=0.01, title="false-positive rate", fmt=".1%"),
+        Metric("false_positives: fp_per_frame", "lower", rel=0.05, title="FP per frame"),
+        Metric("false_positives: fp", "lower", rel=0.05, title="false positives", fmt="d"),
+        Metric("false_positives: tp", "higher", rel=0.05, title="true positives", fmt="d"),
+    )
+    #: Name mixed into the bootstrap seed.
+    CELL = "false_positives|fp_rate"
+
+    def compute(self, job: JobInput) -> FalsePositiveCounts:
+        """Outcome counts of one job and its per-frame TP + duplicate and FP counts."""
+        info = job.clip.info
+        if not info.exhaustive:
+            job.notes.append(f"{info.clip_id}: false-positive rate not reported: {NOT_EXHAUSTIVE}")
+        first, stop = job.frames
+        n = max(0, stop - first)
+        status = job.det_matches["status"].to_numpy(str)
+        frame = job.det_matches["frame"].to_numpy(np.int64) - first
+        tp = np.bincount(frame[(status == TP) | (status == DUPLICATE)], minlength=n)[:n]
+        fp = np.bincount(frame[status == FP], minlength=n)[:n]
+        return FalsePositiveCounts(
+            exhaustive=info.exhaustive, tp=int((status == TP).sum()), fp=int((status == FP).sum()),
+            ignored=int((status == IGNORED).sum()), duplicates=int((status == DUPLICATE).sum()), frames=n,
+            minutes=n / float(info.fps) / 60.0 if info.fps > 0 else 0.0,
+            tp_frames=tp.astype(np.int64), fp_frames=fp.astype(np.int64))
+
+    def combine(self, jobs: Sequence[Any]) -> FalsePositiveSummary | None:
+        """The summary over the exhaustive clips of ``jobs``; None when there is none."""
+        counts = [j.counts[self.section] for j in jobs]
+        exhaustive = [c for c in counts if c.exhaustive]
+        skipped = [j.clip_id for j, c in zip(jobs, counts, strict=True) if not c.exhaustive]
+        if not exhaustive:
+            return None
+        tp_frames = np.concatenate([c.tp_frames for c in exhaustive])
+        fp_frames = np.concatenate([c.fp_frames for c in exhaustive])
+        p = self.params
+        low, high = ratio_interval(fp_frames, tp_frames + fp_frames, resamples=p.bootstrap, confidence=p.confidence,
+                                   rng=cell_rng(p.seed, self.CELL))
+        tp, fp = sum(c.tp for c in exhaustive), sum(c.fp for c in exhaustive)
+        dup = sum(c.duplicates for c in exhaustive)
+        frames = sum(c.frames for c in exhaustive)
+        minutes = sum(c.minutes for c in exhaustive)
+        return FalsePositiveSummary(
+            tp=tp, fp=fp, ignored=sum(c.ignored for c in exhaustive), frames=frames, minutes=minutes,
+            fp_rate=ratio(fp, tp + dup + fp), fp_per_frame=ratio(fp, frames), fp_per_minute=ratio(fp, minutes),
+            skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NOT_EXHAUSTIVE}" if skipped else "",
+            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp))
+
+    def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
+        """The declared metrics; ``fp_rate`` with its interval (:func:`fp_interval`)."""
+        out = super().values(summary)
+        if summary is None:
+            return out
+        lo, hi = fp_interval(summary)
+        return [(n, v, lo, hi) if n == "false_positives: fp_rate" else (n, v, a, b) for n, v, a, b in out]
+
+
+def fp_interval(fp: Any) -> tuple[float, float]:
+    """The FP rate's 95 % interval: evaluation's bootstrap over frames, or a Wilson interval for older files."""
+    lo, hi = getattr(fp, "fp_rate_low", math.nan), getattr(fp, "fp_rate_high", math.nan)
+    if math.isfinite(lo) and math.isfinite(hi):
+        return lo, hi
+    return wilson_interval(fp.fp, fp.fp + fp.tp, WILSON_CONFIDENCE)
+
+
+def wilson_interval(hits: int, total: int, confidence: float) -> tuple[float, float]:
+    """Wilson score interval of ``hits / total`` (NaN, NaN when ``total`` is 0)."""
+    if total <= 0:
+        return math.nan, math.nan
+    z = NormalDist().inv_cdf(0.5 + confidence / 2)
+    p = hits / total
+    denom = 1 + z * z / total
+    centre = (p + z * z / (2 * total)) / denom
+    half = z * math.sqrt(p * (1 - p) / total + z * z / (4 * total * total)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)

@@ -1,0 +1,210 @@
+"""Tracking metrics: [P]'s figures, CLEAR-MOT, identity (IDF1) and HOTA, from one pass over a job's tracks (spec §7.1, §7.3)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from omnibench import registry
+from omnibench.evaluation import clear as clear_mod
+from omnibench.evaluation import hota as hota_mod
+from omnibench.evaluation.family import Direction, JobInput, Metric, MetricFamily, ReportTable, ratio
+from omnibench.evaluation.ground_truth import geometry_at
+from omnibench.evaluation.matching import PairScores
+from omnibench.evaluation.notes import NO_IDENTITIES, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
+from omnibench.evaluation.params import ScoringParams
+from omnibench.evaluation.tracking import TrackingCounts, track_metrics
+
+#: Keys of the ``clear`` mapping that are identity metrics (Ristani et al. 2016).
+IDENTITY_KEYS = ("idf1", "idp", "idr", "idtp", "idfp", "idfn")
+#: Sums of :class:`TrackingCounts` behind [P]'s figures and the position errors.
+PAPER_SUMS = ("innovation_sum_px", "innovation_pairs", "wrong_associations", "associations", "position_sum_px",
+              "position_pairs", "position_sum_m", "position_pairs_m")
+#: MOT table columns: ``(section key, title)`` of the CLEAR / identity and HOTA mappings.
+CLEAR_COLUMNS = (("mota", "MOTA"), ("motp", "MOTP"), ("motp_unit", "MOTP unit"), ("idf1", "IDF1"), ("idp", "IDP"),
+                 ("idr", "IDR"), ("idsw", "IDSW"), ("frag", "Frag"), ("mt", "MT"), ("pt", "PT"), ("ml", "ML"))
+HOTA_COLUMNS = (("hota", "HOTA"), ("deta", "DetA"), ("assa", "AssA"), ("loca", "LocA"))
+MOTP = "tracking: clear.motp"
+
+
+@dataclass(frozen=True, slots=True)
+class TrackingSummary:
+    """Tracking metrics (spec §7.1, §7.3).
+
+    Parameters
+    ----------
+    innovation_px : float
+        [P]'s mean ``|p_pred - p_det|`` over associations (px).
+    innovation_pairs : int
+        Associations with a prediction.
+    matching_error_rate : float
+        Wrong associations over associations with a matched detection (RECON).
+    wrong_associations, associations : int
+        Its numerator and denominator.
+    position_error_px, position_error_m : float
+        Mean ``|p_est - GT centre|`` over matched pairs, pixels and metres (NaN without geometry).
+    position_pairs, position_pairs_m : int
+        Pairs behind each mean.
+    clear : dict
+        MOTA, MOTP (with ``motp_unit``), IDF1, IDP, IDR and the CLEAR/identity counts.
+    hota : dict
+        HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA.
+    skipped_clips : list of str
+        Clips without ground-truth identities (no tracking metrics).
+    note : str
+        Why clips were skipped.
+    """
+
+    innovation_px: float
+    innovation_pairs: int
+    matching_error_rate: float
+    wrong_associations: int
+    associations: int
+    position_error_px: float
+    position_error_m: float
+    position_pairs: int
+    position_pairs_m: int
+    clear: dict[str, Any]
+    hota: dict[str, float]
+    skipped_clips: list[str] = field(default_factory=list)
+    note: str = ""
+
+
+@registry.metrics.register("tracking")
+class Tracking(MetricFamily):
+    """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (spec §7.1, §7.3).
+
+    * [P] (RECON, register item 14): ``innovation_px`` is the mean innovation over
+      (track, detection) associations with a prediction (the paper's 1.67 px);
+      ``matching_error_rate`` the associations whose detection belongs to another
+      ground-truth object than the track's majority object, over associations whose
+      detection matched ground truth (the paper's 1.8 %); ``position_error_px`` / ``_m``
+      the mean distance of ``p_est`` to the matched ground-truth centre (metres on the
+      ground plane where the camera is calibrated).
+    * CLEAR-MOT (Bernardin & Stiefelhagen 2008, motmetrics 1.4.0's event rules) and
+      identity (Ristani et al. 2016): pairs may match when the configured rule accepts
+      them; the distance is ``1 - IoU`` for the ``iou`` rule (MOTP reported as the mean
+      IoU) and the centre distance in pixels otherwise (MOTP in px).
+    * HOTA (Luiten et al. 2021, TrackEval 1.3.0): the similarity is the IoU for the
+      ``iou`` rule, else ``max(0, 1 - d / tau)`` with ``tau = distance_threshold_px``
+      (``max(5, 0.5 * GT diagonal)`` when None; RECON, like TrackEval's Euclidean similarity).
+
+    Counts sum over clips (HOTA combines sequences as TrackEval does); clips without
+    ground-truth identities are skipped with a note.
+
+    Parameters
+    ----------
+    matching : {"centre_in_box", "centre_distance", "iou"}
+        Matching rule of tracks to ground truth; decides the CLEAR distance, MOTP's unit and the HOTA similarity.
+    iou_threshold : float
+        Minimum IoU for ``iou`` matching.
+    distance_threshold_px : float or None
+        Centre-distance threshold and HOTA's ``tau``, px.
+    warmup_frames : int
+        Frames at the start of each clip that are not scored.
+    """
+
+    section = "tracking"
+    order = 50
+    Params = ScoringParams
+    Summary = TrackingSummary | None
+    metrics = (
+        Metric("tracking: innovation_px", "lower", rel=0.05, title="mean |p_pred - p_det| (px)", fmt=".2f"),
+        Metric("tracking: matching_error_rate", "lower", abs=0.01, title="matching error rate", fmt=".1%"),
+        Metric("tracking: position_error_px", "lower", rel=0.05, title="position error (px)", fmt=".2f"),
+        Metric("tracking: position_error_m", "lower", rel=0.05, title="position error (m)", fmt=".2f"),
+        Metric("tracking: clear.mota", "higher", abs=0.01, title="MOTA", fmt=".3f"),
+        Metric(MOTP, "higher", rel=0.05, title="MOTP", fmt=".3f"),
+        Metric("tracking: clear.idf1", "higher", abs=0.01, title="IDF1", fmt=".3f"),
+        Metric("tracking: clear.idsw", "lower", rel=0.05, title="IDSW", fmt="d"),
+        Metric("tracking: hota.hota", "higher", abs=0.01, title="HOTA", fmt=".3f"),
+        Metric("tracking: hota.deta", "higher", abs=0.01, title="DetA", fmt=".3f"),
+        Metric("tracking: hota.assa", "higher", abs=0.01, title="AssA", fmt=".3f"),
+    )
+    report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
+                         "tracker pair on clips with ground-truth identities.", "mot-table",
+                         "MOT metrics per detector + tracker")
+
+    @property
+    def iou_distances(self) -> bool:
+        """True when the CLEAR distances are ``1 - IoU``."""
+        return self.params.matching == "iou"
+
+    def distances(self, scores: PairScores) -> np.ndarray:
+        """The CLEAR distance matrix of one frame: ``1 - IoU`` or pixels, NaN where the pair may not match."""
+        value = 1.0 - scores.iou if self.iou_distances else scores.distance_px
+        return np.where(scores.valid, value, np.nan)
+
+    def similarity(self, scores: PairScores, gt_boxes: np.ndarray) -> np.ndarray:
+        """The HOTA similarity matrix in ``[0, 1]`` of one frame (rows: ``gt_boxes`` ``x, y, w, h``)."""
+        if self.params.matching == "iou":
+            return scores.iou
+        if self.params.distance_threshold_px is not None:
+            tau = np.full((len(gt_boxes), 1), self.params.distance_threshold_px)
+        else:
+            tau = np.maximum(5.0, 0.5 * np.hypot(gt_boxes[:, 2], gt_boxes[:, 3]))[:, None]
+        return np.clip(1.0 - scores.distance_px / tau, 0.0, None)
+
+    def compute(self, job: JobInput) -> TrackingCounts | None:
+        """All tracking counts of a detector + tracker job on a clip with identities, else None (with a note)."""
+        info = job.clip.info
+        if job.tracker_label is None or job.tracks is None:
+            return None
+        if not info.has_track_ids:
+            job.notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
+            return None
+        if not info.exhaustive:
+            job.notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE}")
+        return track_metrics(job.gt, job.tracks, job.detections, job.det_matches, job.rule, job.width, job.frames,
+                             geometry=geometry_at(info, job.image_size), scorer=self)
+
+    def combine(self, jobs: Sequence[Any]) -> TrackingSummary | None:
+        """The summary of detector + tracker jobs; None for a detector alone or when no clip has identities."""
+        if jobs[0].tracker_label is None:
+            return None
+        tracked = [j.counts[self.section] for j in jobs if j.counts[self.section] is not None]
+        skipped = [j.clip_id for j in jobs if j.counts[self.section] is None]
+        if not tracked:
+            return None
+        s = {k: sum(getattr(t, k) for t in tracked) for k in PAPER_SUMS}
+        counts = clear_mod.combine([t.clear for t in tracked]).summary()
+        clear = {k: v for k, v in counts.items() if k not in IDENTITY_KEYS}
+        clear.update({k: counts[k] for k in IDENTITY_KEYS})
+        return TrackingSummary(
+            innovation_px=ratio(s["innovation_sum_px"], s["innovation_pairs"]), innovation_pairs=s["innovation_pairs"],
+            matching_error_rate=ratio(s["wrong_associations"], s["associations"]),
+            wrong_associations=s["wrong_associations"], associations=s["associations"],
+            position_error_px=ratio(s["position_sum_px"], s["position_pairs"]),
+            position_error_m=ratio(s["position_sum_m"], s["position_pairs_m"]),
+            position_pairs=s["position_pairs"], position_pairs_m=s["position_pairs_m"], clear=clear,
+            hota=hota_mod.combine(t.hota for t in tracked).summary(), skipped_clips=skipped,
+            note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "")
+
+    def method_notes(self, summary: TrackingSummary | None) -> list[str]:
+        """Tracking metrics pool all classes."""
+        return [] if summary is None else [TRACKING_ALL_CLASSES]
+
+    def direction(self, name: str, summary: Any) -> Direction:
+        """MOTP improves downwards in pixels and upwards as an IoU; the rest as declared."""
+        if name == MOTP:
+            unit = summary.clear.get("motp_unit") if summary is not None else None
+            return "lower" if unit == "px" else "higher"
+        return super().direction(name, summary)
+
+    def table(self, methods: Sequence[Any]) -> pd.DataFrame:
+        """CLEAR MOT, identity and HOTA metrics per detector + tracker (empty when no clip has identities)."""
+        rows = []
+        for m in methods:
+            t = m.tracking
+            if m.tracker is None or t is None or not t.clear:
+                continue
+            row: dict[str, object] = {"method": m.label}
+            row.update({title: t.clear.get(key, math.nan) for key, title in CLEAR_COLUMNS})
+            row.update({title: t.hota.get(key, math.nan) for key, title in HOTA_COLUMNS})
+            rows.append(row)
+        return pd.DataFrame(rows)

@@ -1,0 +1,288 @@
+"""The metric-family contract: one module declares everything about a family of metrics (spec ``algorithms.md`` §7).
+
+A family is a class registered with ``@registry.metrics.register("name")`` in its own
+module under :mod:`omnibench.evaluation.families` (modules there are found without an
+import list). It declares, in one place:
+
+* ``Params``: a pydantic model of its parameters; the ``evaluation`` section of a config
+  is composed of every built-in family's model (:mod:`omnibench.evaluation.settings`);
+* :meth:`MetricFamily.compute`: its counts for one job (a clip through one method),
+  kept in :attr:`JobEvaluation.counts` under its ``section``;
+* :meth:`MetricFamily.combine`: its section of ``metrics.json`` for one method label
+  from the counts of all its jobs (sum counts, then rates; never average rates);
+  ``Summary`` is the section's type, from which ``metrics.json`` is read back;
+* ``metrics``: its flat metric names (``"<section>: <key>"`` patterns) with direction,
+  default gate tolerance, display title and format, which ``omnibench compare`` and the
+  regression gate read through :func:`metric_table`;
+* ``report`` and :meth:`MetricFamily.table`: the report section and table it adds.
+
+:func:`build` makes a run's families from its settings; the evaluation, ``metrics.json``,
+the report tables, ``compare`` and the gate loop over them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from fnmatch import fnmatchcase
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
+
+import pandas as pd
+from pydantic import BaseModel
+
+from omnibench import registry
+from omnibench.evaluation.params import Parameters
+
+if TYPE_CHECKING:
+    from omnibench.clips.model import Clip
+    from omnibench.evaluation.matching import MatchRule
+    from omnibench.evaluation.pixel import PixelConfusion
+    from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
+
+Direction = Literal["higher", "lower"]
+#: Columns of :func:`metric_table`.
+METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel")
+#: Tolerance of a metric that no family declares (5 % of the baseline).
+FALLBACK_REL = 0.05
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A flat metric of a family: name pattern, which way is better, default gate tolerance, display.
+
+    Parameters
+    ----------
+    name : str
+        ``fnmatch`` pattern of the flat names (``"false_positives: fp_rate"``, ``"detection rate *"``).
+    direction : {"higher", "lower"}
+        Which way the metric improves.
+    abs, rel : float
+        Default gate tolerance: ``abs + rel * |baseline|`` in the metric's unit (``docs/gate.md``).
+    title : str
+        Display name.
+    fmt : str
+        Format specification of its values.
+    """
+
+    name: str
+    direction: Direction = "higher"
+    abs: float = 0.0
+    rel: float = 0.0
+    title: str = ""
+    fmt: str = ".4g"
+
+
+@dataclass(frozen=True)
+class ReportTable:
+    """The report section and table a family contributes (ids are HTML anchors)."""
+
+    section_id: str
+    section_title: str
+    intro: str
+    table_id: str
+    table_title: str
+
+
+@dataclass
+class JobInput:
+    """What a family sees of one job: the clip, the record tables and the match tables.
+
+    Parameters
+    ----------
+    clip : Clip
+        The clip (ground truth in ``info.ref_size`` coordinates).
+    gt : DataFrame
+        Ground truth of the scored frames at the processing size.
+    gt_matches, det_matches : DataFrame
+        Ground-truth and detection match tables (:func:`omnibench.evaluation.detection.match_detections`).
+    detections, tracks, timings : DataFrame
+        Record tables; ``tracks`` None without a tracker.
+    pixel : PixelConfusion or None
+        Summed pixel confusion of the scored frames, when label images exist.
+    rule : MatchRule
+        Matching rule.
+    width : float or None
+        Image width when x wraps (ERP).
+    frames : tuple of int
+        Half-open range of scored frames.
+    image_size : tuple of int
+        Processing size ``(width, height)``.
+    tracker_label : str or None
+        The tracker, for detector + tracker methods.
+    notes : list of str
+        Families append what they skipped and why.
+    """
+
+    clip: Clip
+    gt: pd.DataFrame
+    gt_matches: pd.DataFrame
+    det_matches: pd.DataFrame
+    detections: pd.DataFrame
+    tracks: pd.DataFrame | None
+    timings: pd.DataFrame
+    pixel: PixelConfusion | None
+    rule: MatchRule
+    width: float | None
+    frames: tuple[int, int]
+    image_size: tuple[int, int]
+    tracker_label: str | None = None
+    notes: list[str] = field(default_factory=list)
+
+
+class MetricFamily:
+    """Base of the metric families (module docstring); subclasses set the class attributes.
+
+    Parameters
+    ----------
+    **params
+        Values of the fields of ``Params`` (validated; defaults for the rest).
+    """
+
+    #: Key of the family's section in ``metrics.json`` and in :attr:`JobEvaluation.counts`.
+    section: ClassVar[str]
+    #: Prefix of the flat metric names (defaults to ``section``).
+    label: ClassVar[str] = ""
+    #: Position among the families (``metrics.json`` sections and report order).
+    order: ClassVar[int] = 100
+    #: The family's parameters.
+    Params: ClassVar[type[BaseModel]] = Parameters
+    #: Type of the combined section (None allowed: the section is absent), for reading ``metrics.json``.
+    Summary: ClassVar[Any] = Any
+    #: Compared and gated metrics.
+    metrics: ClassVar[tuple[Metric, ...]] = ()
+    #: The report section and table, or None.
+    report: ClassVar[ReportTable | None] = None
+
+    def __init__(self, **params: Any) -> None:
+        self.params = self.Params(**params)
+
+    @classmethod
+    def prefix(cls) -> str:
+        """Prefix of the family's flat metric names."""
+        return cls.label or cls.section
+
+    def compute(self, job: JobInput) -> Any:
+        """The family's counts of one job (picklable; ``None`` when it has nothing to count)."""
+        raise NotImplementedError
+
+    def combine(self, jobs: Sequence[Any]) -> Any:
+        """The family's section for the jobs of one method label (their ``counts[self.section]``)."""
+        raise NotImplementedError
+
+    def method_notes(self, summary: Any) -> list[str]:
+        """Notes the section adds to its method (none by default)."""
+        return []
+
+    def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
+        """``(flat name, value, ci_lo, ci_hi)`` of the declared metrics in a section.
+
+        By default every number of the section's plain form (nested keys joined by ``.``,
+        named ``"<prefix>: <key>"``) that a :attr:`metrics` pattern matches, without interval.
+        """
+        if summary is None:
+            return []
+        out = []
+        for key, value in numbers(to_plain(summary)):
+            name = f"{self.prefix()}: {key}"
+            if self.spec_for(name) is not None:
+                out.append((name, value, math.nan, math.nan))
+        return out
+
+    def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
+        """``(section, cls, bin, metric, value)`` rows of :meth:`RunEvaluation.to_frame`: every number of the section."""
+        if summary is None:
+            return []
+        return [(self.section, "", "", k, v) for k, v in numbers(to_plain(summary))]
+
+    def table(self, methods: Sequence[MethodEvaluation]) -> pd.DataFrame:
+        """The family's report table over a run's methods (empty by default)."""
+        return pd.DataFrame()
+
+    @classmethod
+    def spec_for(cls, name: str) -> Metric | None:
+        """The declared metric a flat name belongs to, or None."""
+        return next((m for m in cls.metrics if fnmatchcase(name, m.name)), None)
+
+    def direction(self, name: str, summary: Any) -> Direction:
+        """Which way ``name`` improves (``summary`` decides where a unit does)."""
+        spec = self.spec_for(name)
+        return spec.direction if spec is not None else "higher"
+
+
+def family_classes() -> list[type[MetricFamily]]:
+    """The registered families in their declared order."""
+    classes = [info.cls for info in registry.metrics.infos()]
+    return sorted(classes, key=lambda c: (c.order, c.section))
+
+
+def build(settings: BaseModel) -> list[MetricFamily]:
+    """Every registered family with its parameters taken from ``settings`` (defaults for fields it lacks)."""
+    given = settings.model_dump()
+    return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in family_classes()]
+
+
+def family(name: str, settings: BaseModel) -> MetricFamily:
+    """The family registered as ``name``, built from ``settings``."""
+    cls = registry.metrics.get(name, where="metrics").cls
+    given = settings.model_dump()
+    return cls(**{k: given[k] for k in cls.Params.model_fields if k in given})
+
+
+def metric_table(ev: RunEvaluation) -> pd.DataFrame:
+    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel``.
+
+    The rows of ``omnibench compare`` and the regression gate; each family names its
+    metrics and gives their direction and default tolerance.
+    """
+    fams = [cls() for cls in family_classes()]
+    rows = []
+    for label, method in ev.methods.items():
+        for fam in fams:
+            summary = method.sections.get(fam.section)
+            for name, value, lo, hi in fam.values(summary):
+                spec = fam.spec_for(name)
+                rows.append((label, name, value, lo, hi, fam.direction(name, summary),
+                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL))
+    frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
+    # values before directions: a method whose sections are all empty still yields typed columns
+    return frame.astype({"value": float, "ci_lo": float, "ci_hi": float}) if not frame.empty else frame
+
+
+def tolerance_of(name: str) -> tuple[float, float]:
+    """Default gate tolerance ``(abs, rel)`` of a flat metric name (5 % when no family declares it)."""
+    for cls in family_classes():
+        spec = cls.spec_for(name)
+        if spec is not None:
+            return spec.abs, spec.rel
+    return 0.0, FALLBACK_REL
+
+
+def ratio(a: float, b: float) -> float:
+    """``a / b`` as float, NaN when ``b`` is 0."""
+    return float(a) / float(b) if b else float("nan")
+
+
+def numbers(d: dict[str, Any], prefix: str = "") -> list[tuple[str, float]]:
+    """The numbers of a nested mapping as ``(dotted key, float)`` (booleans and text left out)."""
+    out = []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.extend(numbers(v, f"{prefix}{k}."))
+        elif isinstance(v, bool):
+            continue
+        elif isinstance(v, int | float):
+            out.append((prefix + k, float(v)))
+    return out
+
+
+def to_plain(obj: Any) -> Any:
+    """Dataclasses, mappings and sequences as plain JSON-ready values."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, dict):
+        return {str(k): to_plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [to_plain(v) for v in obj]
+    return obj

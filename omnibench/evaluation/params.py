@@ -1,0 +1,77 @@
+"""Evaluation parameters that several metric families share, each declared once (spec ``algorithms.md`` §7).
+
+A metric family's ``Params`` model inherits the pieces it uses, so a parameter such as
+``classes`` or ``bootstrap`` has one type, one default and one description wherever it
+appears; :mod:`omnibench.evaluation.settings` composes the families' models into the
+``evaluation`` section of a config.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+#: Matching rules of ground truth to detections and tracks (spec §7.1).
+MatchingName = Literal["centre_in_box", "centre_distance", "iou"]
+#: Classes an evaluation may report (the canonical classes of ``omnibench.clips.model``).
+ClassName = Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]
+
+
+class Parameters(BaseModel):
+    """Base of every parameter model: unknown keys are errors."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class ScoringParams(Parameters):
+    """What every score depends on: the matching rule and the frames that are scored (spec §7.1).
+
+    Parameters
+    ----------
+    matching : {"centre_in_box", "centre_distance", "iou"}
+        Detection to ground-truth matching rule, one-to-one by Hungarian assignment.
+    iou_threshold : float
+        Minimum IoU for ``iou`` matching.
+    distance_threshold_px : float or None
+        Maximum centre distance for ``centre_distance``; None = ``max(5, 0.5 * GT diagonal)``.
+    warmup_frames : int
+        Frames at the start of each clip that are not scored (background learning), RECON.
+    """
+
+    matching: MatchingName = Field("centre_in_box", description="matching rule of detections and tracks to ground truth")
+    iou_threshold: Annotated[float, Field(gt=0, le=1)] = Field(0.5, description="minimum IoU for iou matching")
+    distance_threshold_px: Annotated[float, Field(gt=0)] | None = Field(
+        None, description="maximum centre distance (px) for centre_distance; None = max(5, 0.5 * GT diagonal)")
+    warmup_frames: Annotated[int, Field(ge=0)] = Field(50, description="frames at the start of each clip not scored")
+
+
+class ClassParams(Parameters):
+    """The reported classes.
+
+    Parameters
+    ----------
+    classes : list of str
+        Canonical classes reported (``all`` pools them).
+    """
+
+    classes: list[ClassName] = Field(default_factory=lambda: ["vehicle", "pedestrian", "cyclist", "wheelchair"],
+                                     description="reported classes")
+
+
+class BootstrapParams(Parameters):
+    """Percentile-bootstrap intervals.
+
+    Parameters
+    ----------
+    bootstrap : int
+        Resamples (0 = no interval).
+    confidence : float
+        Confidence level of the intervals.
+    seed : int
+        Seed of the bootstrap (combined with each cell's name).
+    """
+
+    bootstrap: Annotated[int, Field(ge=0)] = Field(1000, description="bootstrap resamples (0 = no interval)")
+    confidence: Annotated[float, Field(gt=0, lt=1)] = Field(0.95, description="confidence level of the intervals")
+    seed: int = Field(0, description="seed of the bootstrap")

@@ -1,0 +1,32 @@
+"""The ``evaluation`` section of a config, composed of the parameter models of the metric families (spec §7).
+
+:class:`EvaluationSettings` is :class:`~omnibench.evaluation.params.ScoringParams`
+(matching rule, scored frames) joined with the ``Params`` of every built-in family
+(:mod:`omnibench.evaluation.families`): a family's parameter is declared once, in its
+module, and appears here with the same name, type, default and validation. The keys stay
+flat (``evaluation.bootstrap``, not ``evaluation.detection_rate.bootstrap``) because
+families share some of them (one ``bootstrap`` serves every interval).
+"""
+
+from __future__ import annotations
+
+from pydantic import create_model
+
+from omnibench.evaluation.family import family_classes
+from omnibench.evaluation.params import ScoringParams
+
+
+def _compose() -> type[ScoringParams]:
+    bases: list[type] = [ScoringParams]
+    for cls in family_classes():
+        if cls.Params not in bases and not any(issubclass(b, cls.Params) for b in bases):
+            bases.append(cls.Params)
+    model = create_model("EvaluationSettings", __base__=tuple(bases), __module__=__name__)
+    model.__doc__ = ("How detections and tracks are scored (spec ``algorithms.md`` §7): the matching rule, the scored "
+                     "frames and the parameters of every metric family (" +
+                     ", ".join(c.__name__ for c in family_classes()) + ").")
+    return model
+
+
+#: The ``evaluation`` section of a config (see the module docstring).
+EvaluationSettings = _compose()
