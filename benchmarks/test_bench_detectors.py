@@ -23,7 +23,7 @@ import pytest
 
 from omnibench import registry
 from omnibench.camera.dualfisheye import erp_to_fisheye
-from omnibench.camera.factory import calibration_for, converter_for
+from omnibench.clips.camera import calibration_for, converter_for
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.frontend import gamma_lut
 

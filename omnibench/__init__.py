@@ -18,14 +18,14 @@ __all__ = ["__version__", "open_run", "run"]
 
 
 def run(config_or_path: Any, **overrides: Any):
-    """Run a config (path, mapping or loaded config); see :func:`omnibench.runner.api.run`."""
-    from omnibench.runner.api import run as _run
+    """Run a config (path, mapping or loaded config); see :func:`omnibench.api.run`."""
+    from omnibench.api import run as _run
 
     return _run(config_or_path, **overrides)
 
 
 def open_run(run_dir: Any):
-    """Open a finished run directory; see :func:`omnibench.runner.api.open_run`."""
-    from omnibench.runner.api import open_run as _open_run
+    """Open a finished run directory; see :func:`omnibench.api.open_run`."""
+    from omnibench.api import open_run as _open_run
 
     return _open_run(run_dir)

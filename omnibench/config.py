@@ -2,7 +2,7 @@
 
 A config names the clips to run on, the detectors and trackers to run, how to
 evaluate and report, where to run (executor) and where to write (output). It is read
-with ``yaml.safe_load``, ``${VAR}`` / ``${VAR:-default}`` are replaced from the
+with :func:`omnibench.storage.read_yaml`, ``${VAR}`` / ``${VAR:-default}`` are replaced from the
 environment, and pydantic v2 models validate it: unknown keys are rejected with their
 full key path, component parameters are validated against the component's own
 signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
@@ -20,9 +20,9 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import pydantic
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.settings import EvaluationSettings
 
@@ -174,7 +174,7 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> Lo
         referenced file or duplicate label.
     """
     path = Path(path)
-    raw = read_yaml(path, "config file")
+    raw = storage.read_yaml(path, "config file")
     if not isinstance(raw, dict):
         raise OmnibenchError(str(path), "a config must be a mapping of sections (clips, detectors, ...)")
     raw = _interpolate(raw, str(path), "")
@@ -268,21 +268,6 @@ def _interpolate(node: Any, source: str, key: str) -> Any:
 
         return _VAR.sub(repl, node)
     return node
-
-
-def read_yaml(path: Path, kind: str) -> Any:
-    """Parse a YAML file; a missing file, a syntax error (with its line) or binary content is an OmnibenchError."""
-    if not path.is_file():
-        raise OmnibenchError(str(path), f"{kind} not found")
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
-    except UnicodeDecodeError:
-        raise OmnibenchError(str(path), "not a text file") from None
 
 
 def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchError:

@@ -7,7 +7,6 @@ the versions of the key packages, the CPU model and core count, and start/end ti
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import subprocess
@@ -57,7 +56,7 @@ class Manifest:
     @classmethod
     def load(cls, run_dir: str | Path) -> Manifest:
         """Read ``manifest.json`` from ``run_dir``."""
-        data = json.loads((Path(run_dir) / "manifest.json").read_text(encoding="utf-8"))
+        data = storage.read_json(Path(run_dir) / "manifest.json", "run manifest")
         return cls(**data)
 
 

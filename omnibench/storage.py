@@ -1,8 +1,13 @@
-"""Atomic file writes: every file in a run directory appears whole or not at all.
+"""Atomic file writes, and the one reader of YAML and of JSON files.
 
 Each writer writes to a temporary file in the destination folder, flushes it to disk,
 then renames it over the destination (``os.replace`` is atomic on POSIX), so a run
 killed at any moment leaves no partial file behind (issue: run directory; resume).
+
+:func:`read_yaml` and :func:`read_json` read every config, manifest, scene, rules,
+annotation, metrics and run-directory file, so a missing file, a syntax error (with
+its line) or binary content is the same one-line :class:`~omnibench.errors.OmnibenchError`
+whatever the file.
 """
 
 from __future__ import annotations
@@ -15,6 +20,9 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import yaml
+
+from omnibench.errors import OmnibenchError
 
 
 def _umask() -> int:
@@ -85,3 +93,35 @@ def _jsonable(obj: Any) -> Any:
     if isinstance(obj, Path):
         return str(obj)
     return obj
+
+
+def read_text(path: str | Path, kind: str = "file") -> str:
+    """The text of ``path``; a missing file (``<kind> not found``) or binary content is an OmnibenchError."""
+    path = Path(path)
+    if not path.is_file():
+        raise OmnibenchError(str(path), f"{kind} not found")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise OmnibenchError(str(path), "not a text file") from None
+
+
+def read_yaml(path: str | Path, kind: str = "file") -> Any:
+    """Parse a YAML file; a missing file, a syntax error (``<path>:<line>``) or binary content is an OmnibenchError."""
+    text = read_text(path, kind)
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
+
+
+def read_json(path: str | Path, kind: str = "file") -> Any:
+    """Parse a JSON file; a missing file, a syntax error (``<path>:<line>``) or binary content is an OmnibenchError."""
+    text = read_text(path, kind)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise OmnibenchError(f"{path}:{exc.lineno}", f"malformed JSON: {exc.msg} (column {exc.colno})") from None

@@ -16,7 +16,7 @@ The camera axes in level coordinates are ``C = Ry(yaw) · Rx(pitch) · Rz(−rol
 ``R = Cᵀ``. The frame ``x`` right, ``y`` up, ``z`` forward is left-handed, so these
 matrices are not interchangeable with OpenCV's right-handed ``rvec``s without flipping
 ``y`` (``tests/camera/test_perspective.py`` shows the conversion). The data block ``ClipInfo.camera["zenith"]`` holds the three angles (see
-:mod:`omnibench.camera.factory`).
+:mod:`omnibench.clips.camera`).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Issue 5 ("Clip model"): the ground distance comes from the annotation when present, else
 from the camera geometry when the camera is calibrated (spec ``algorithms.md`` §4.5: from
 the bottom centre of the box), else it stays None — it is never invented. The camera
-geometry is :func:`omnibench.camera.factory.geometry_for`.
+geometry is :func:`omnibench.clips.camera.geometry_for`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import replace
 
-from omnibench.camera.factory import geometry_for
+from omnibench.clips.camera import geometry_for
 from omnibench.clips.formats.object_table import FrameTable
 from omnibench.clips.model import ClipInfo, GroundTruthObject
 

@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
-import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
+from omnibench import storage
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.cdnet import is_cdnet_folder, read_cdnet
 from omnibench.clips.formats.coco import read_coco
@@ -174,14 +174,7 @@ def load_manifest(path: str | Path) -> tuple[Manifest, Path]:
         bad value, unset data root or missing data (saying where the data comes from).
     """
     path = Path(path)
-    if not path.is_file():
-        raise OmnibenchError(str(path), "manifest not found")
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {getattr(exc, 'problem', None) or exc}") from None
+    raw = storage.read_yaml(path, "manifest")
     if not isinstance(raw, dict):
         raise OmnibenchError(str(path), "a manifest must be a mapping (format, path, class_map, ...)")
     try:
@@ -242,3 +235,11 @@ def _resolve_data_path(manifest: Manifest, manifest_path: Path) -> Path:
         raise OmnibenchError(f"{manifest_path}: path", f"data not found at {resolved}{via}; this clip is "
                              f"{manifest.data_source}")
     return resolved
+
+
+def open_source(kind: str, path: str | Path, format: str | None, clip_id: str) -> Clip:
+    """Open a clip as a run refers to it: a ``manifest`` YAML or a ``path`` (native, real formats), under ``clip_id``."""
+    clip = open_manifest(path) if kind == "manifest" else open_clip(path, format=format)
+    if clip.info.clip_id == clip_id:
+        return clip
+    return Clip(replace(clip.info, clip_id=clip_id), clip.open_frames, clip.ground_truth, clip.label_mask, clip.roi)

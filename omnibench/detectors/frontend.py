@@ -140,8 +140,8 @@ def _erp_converter(info: ClipInfo, erp_size: tuple[int, int]):
     """The camera package's dual-fisheye -> ERP converter for a clip (spec §4.2).
 
     Lens calibration from ``info.camera["lens"]`` (the THETA default layout when absent)
-    and the zenith rotation, both read by :func:`omnibench.camera.factory.converter_for`.
+    and the zenith rotation, both read by :func:`omnibench.clips.camera.converter_for`.
     """
-    from omnibench.camera.factory import converter_for
+    from omnibench.clips.camera import converter_for
 
     return converter_for(info, erp_size)

@@ -6,8 +6,8 @@ The metrics come in families, one module each under :mod:`omnibench.evaluation.f
 """
 
 from omnibench.evaluation.api import JobEvaluation, combine, evaluate_job
-from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, metric_table
-from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
+from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
+from omnibench.evaluation.results import MethodEvaluation, RunEvaluation, metric_table
 from omnibench.evaluation.settings import EvaluationSettings
 
 __all__ = ["EvaluationSettings", "JobEvaluation", "JobInput", "MethodEvaluation", "Metric", "MetricFamily",

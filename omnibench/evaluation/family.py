@@ -17,7 +17,8 @@ import list). It declares, in one place:
 * ``report`` and :meth:`MetricFamily.table`: the report section and table it adds.
 
 :func:`build` makes a run's families from its settings; the evaluation, ``metrics.json``,
-the report tables, ``compare`` and the gate loop over them.
+the report tables, ``compare`` and the gate loop over them
+(:func:`omnibench.evaluation.results.metric_table` gives the compared and gated rows).
 """
 
 from __future__ import annotations
@@ -39,11 +40,8 @@ if TYPE_CHECKING:
     from omnibench.clips.model import Clip
     from omnibench.evaluation.matching import MatchRule
     from omnibench.evaluation.pixel import PixelConfusion
-    from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 
 Direction = Literal["higher", "lower"]
-#: Columns of :func:`metric_table`.
-METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel")
 #: Tolerance of a metric that no family declares (5 % of the baseline).
 FALLBACK_REL = 0.05
 
@@ -196,8 +194,8 @@ class MetricFamily:
             return []
         return [(self.section, "", "", k, v) for k, v in numbers(to_plain(summary))]
 
-    def table(self, methods: Sequence[MethodEvaluation]) -> pd.DataFrame:
-        """The family's report table over a run's methods (empty by default)."""
+    def table(self, methods: Sequence[Any]) -> pd.DataFrame:
+        """The family's report table over a run's methods (``MethodEvaluation``; empty by default)."""
         return pd.DataFrame()
 
     @classmethod
@@ -228,26 +226,6 @@ def family(name: str, settings: BaseModel) -> MetricFamily:
     cls = registry.metrics.get(name, where="metrics").cls
     given = settings.model_dump()
     return cls(**{k: given[k] for k in cls.Params.model_fields if k in given})
-
-
-def metric_table(ev: RunEvaluation) -> pd.DataFrame:
-    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel``.
-
-    The rows of ``omnibench compare`` and the regression gate; each family names its
-    metrics and gives their direction and default tolerance.
-    """
-    fams = [cls() for cls in family_classes()]
-    rows = []
-    for label, method in ev.methods.items():
-        for fam in fams:
-            summary = method.sections.get(fam.section)
-            for name, value, lo, hi in fam.values(summary):
-                spec = fam.spec_for(name)
-                rows.append((label, name, value, lo, hi, fam.direction(name, summary),
-                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL))
-    frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
-    # values before directions: a method whose sections are all empty still yields typed columns
-    return frame.astype({"value": float, "ci_lo": float, "ci_hi": float}) if not frame.empty else frame
 
 
 def tolerance_of(name: str) -> tuple[float, float]:

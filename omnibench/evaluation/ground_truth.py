@@ -88,9 +88,9 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
 
 
 def geometry_at(info: ClipInfo, image_size: tuple[int, int]):
-    """The clip's ground model at ``image_size`` (``omnibench.camera.factory``), or None."""
+    """The clip's ground model at ``image_size`` (``omnibench.clips.camera``), or None."""
     try:
-        from omnibench.camera.factory import geometry_for
+        from omnibench.clips.camera import geometry_for
     except ImportError:  # camera geometry not installed in this build: distances stay unknown
         return None
     return geometry_for(info, image_size)

@@ -10,7 +10,6 @@ the JSON form is a direct mapping (NaN written as null and read back as NaN) and
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import types
 import typing
@@ -22,10 +21,12 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.family import family_classes, to_plain
+from omnibench.evaluation.family import FALLBACK_REL, family_classes, to_plain
 
 #: Identifier and version of the ``metrics.json`` layout.
 SCHEMA = "omnibench.metrics/1"
+#: Columns of :func:`metric_table`.
+METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel")
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,14 +105,7 @@ class RunEvaluation:
     @classmethod
     def load(cls, path: str | Path) -> RunEvaluation:
         """Read a ``metrics.json`` written by :meth:`save`."""
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise OmnibenchError(str(path), "metrics file not found") from None
-        except json.JSONDecodeError as exc:
-            raise OmnibenchError(f"{path}:{exc.lineno}", f"not valid JSON: {exc.msg}") from None
-        return cls.from_json(data, where=str(path))
+        return cls.from_json(storage.read_json(path, "metrics file"), where=str(path))
 
     @classmethod
     def from_json(cls, data: dict[str, Any], where: str = "metrics.json") -> RunEvaluation:
@@ -131,6 +125,26 @@ class RunEvaluation:
         rows = [(label, *row) for label, m in self.methods.items() for fam in families
                 for row in fam.rows(m.sections.get(fam.section))]
         return pd.DataFrame.from_records(rows, columns=["method", "section", "cls", "bin", "metric", "value"])
+
+
+def metric_table(ev: RunEvaluation) -> pd.DataFrame:
+    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel``.
+
+    The rows of ``omnibench compare`` and the regression gate; each family names its
+    metrics and gives their direction and default tolerance.
+    """
+    fams = [cls() for cls in family_classes()]
+    rows = []
+    for label, method in ev.methods.items():
+        for fam in fams:
+            summary = method.sections.get(fam.section)
+            for name, value, lo, hi in fam.values(summary):
+                spec = fam.spec_for(name)
+                rows.append((label, name, value, lo, hi, fam.direction(name, summary),
+                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL))
+    frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
+    # values before directions: a method whose sections are all empty still yields typed columns
+    return frame.astype({"value": float, "ci_lo": float, "ci_hi": float}) if not frame.empty else frame
 
 
 def _from_plain(tp: Any, value: Any) -> Any:

@@ -124,7 +124,7 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     frames : tuple of int
         Half-open range of scored frames.
     geometry : GroundGeometry or PinholeCamera, optional
-        Ground model at the detector's image size (``omnibench.camera.factory.geometry_for``);
+        Ground model at the detector's image size (``omnibench.clips.camera.geometry_for``);
         None when the camera is not calibrated.
     scorer : PairScorer
         Gives each frame's CLEAR distances and HOTA similarities (the tracking metric family).

@@ -1,7 +1,7 @@
 """A stored baseline: the gated metrics of one finished run, with their direction (``docs/gate.md``).
 
 Values are those of the run's ``metrics.json`` as the comparison reads them
-(:func:`omnibench.evaluation.family.metric_table`): detection rates per class and
+(:func:`omnibench.evaluation.results.metric_table`): detection rates per class and
 distance bin with their bootstrap intervals, false positives, localisation, pixel and
 tracking metrics. Timing is not kept: it depends on the machine. The clips the run
 used are kept too, so that a run on other clips is refused instead of compared.
@@ -18,9 +18,8 @@ from typing import Any
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.family import metric_table
-from omnibench.evaluation.results import RunEvaluation
-from omnibench.reporting.rundir import RunDirectory
+from omnibench.evaluation.results import RunEvaluation, metric_table
+from omnibench.rundir import RunDirectory
 
 BASELINE_FORMAT = "omnibench-baseline/1"
 
@@ -103,12 +102,7 @@ class Baseline:
             Missing or unreadable file, or not a baseline of this format.
         """
         p = Path(path)
-        if not p.is_file():
-            raise OmnibenchError(str(p), "baseline file not found")
-        try:
-            data = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise OmnibenchError(str(p), f"not a readable JSON baseline ({exc})") from None
+        data = storage.read_json(p, "baseline file")
         if not isinstance(data, dict) or data.get("format") != BASELINE_FORMAT:
             raise OmnibenchError(str(p), f"not an omnibench baseline (expected \"format\": \"{BASELINE_FORMAT}\"; "
                                          "write one with omnibench baseline RUN --out FILE)")

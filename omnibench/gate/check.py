@@ -21,7 +21,7 @@ from omnibench.gate.baseline import Baseline, GatedValue, gated_values, run_clip
 from omnibench.gate.rules import GateRules
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.markdown import md_text, table_markdown
-from omnibench.reporting.rundir import RunDirectory
+from omnibench.rundir import RunDirectory
 
 STATUSES = ("regressed", "missing", "improved", "new", "ok")
 _COLUMNS = ["method", "metric", "direction", "baseline", "value", "delta", "allowed", "status"]

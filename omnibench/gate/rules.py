@@ -29,9 +29,10 @@ from pathlib import Path
 import pydantic
 from pydantic import BaseModel, ConfigDict, Field
 
-from omnibench.config import read_yaml, validation_error
+from omnibench.config import validation_error
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.family import tolerance_of
+from omnibench.storage import read_yaml
 
 
 class Rule(BaseModel):

@@ -23,8 +23,8 @@ from omnibench.reporting.figures import detection_rate, false_positives, timing,
 from omnibench.reporting.figures.common import RenderedFigure, class_order
 from omnibench.reporting.positions import position_differences, with_labels
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
-from omnibench.reporting.rundir import RunDirectory
 from omnibench.reporting.style import MethodStyles
+from omnibench.rundir import RunDirectory
 
 #: The notes every report carries (spec ``algorithms.md`` §7.1 and §8).
 RECON_NOTES = (

@@ -62,7 +62,7 @@ def register(app: typer.Typer) -> None:
         """Write an overlay video as in [P] Fig. 14: detections, centres, estimates, track ids, ground truth."""
         from omnibench import storage
         from omnibench.reporting.render import load_overlay_tables, render_strip, render_video
-        from omnibench.reporting.rundir import RunDirectory
+        from omnibench.rundir import RunDirectory
 
         run = RunDirectory(run_dir)
         entry = run.eval_job(clip, detector)

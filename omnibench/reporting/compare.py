@@ -22,13 +22,12 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.family import metric_table
-from omnibench.evaluation.results import RunEvaluation
+from omnibench.evaluation.results import RunEvaluation, metric_table
 from omnibench.reporting import tidy
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.figures.common import RenderedFigure, class_order, panel_grid, render
-from omnibench.reporting.rundir import RunDirectory
 from omnibench.reporting.style import MethodStyles
+from omnibench.rundir import RunDirectory
 
 #: Relative tolerance under which two values count as equal (float round-off only).
 EQUAL_RTOL = 1e-9
@@ -104,7 +103,7 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
 def metric_values(ev: RunEvaluation) -> pd.DataFrame:
     """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run (also the gate's metrics).
 
-    The metrics are those the metric families declare (:func:`omnibench.evaluation.family.metric_table`).
+    The metrics are those the metric families declare (:func:`omnibench.evaluation.results.metric_table`).
     """
     return metric_table(ev)[["method", "metric", "value", "ci_lo", "ci_hi"]]
 

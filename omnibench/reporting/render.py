@@ -9,7 +9,7 @@ so that many coasting tracks do not hide the associated ones.
 
 Frames are brought to the detector's processing image first: dual-fisheye frames are
 converted to ERP with the clip's :class:`omnibench.camera.dualfisheye.ErpConverter`
-(lens calibration and zenith rotation, :func:`omnibench.camera.factory.converter_for`,
+(lens calibration and zenith rotation, :func:`omnibench.clips.camera.converter_for`,
 as the detectors' front end does), then every frame is resized to the job's ``image_size``. Ground-truth
 boxes are scaled from the clip's reference frame to that size. Boxes that cross the ERP
 seam are drawn at both edges.
@@ -29,7 +29,7 @@ import pandas as pd
 from omnibench import storage
 from omnibench.clips.model import Clip, GroundTruthObject
 from omnibench.errors import OmnibenchError
-from omnibench.reporting.rundir import EvalJobEntry, RunDirectory
+from omnibench.rundir import EvalJobEntry, RunDirectory
 
 DETECTION_BGR = (0, 200, 0)
 CENTRE_BGR = (0, 0, 255)
@@ -72,7 +72,7 @@ def processing_frames(clip: Clip, image_size: tuple[int, int]) -> Iterator[np.nd
     """The clip's frames as the detector saw them: ERP-converted when dual-fisheye, resized to ``image_size``."""
     converter = None
     if clip.info.projection == "dual_fisheye":
-        from omnibench.camera.factory import converter_for
+        from omnibench.clips.camera import converter_for
 
         converter = converter_for(clip.info, tuple(image_size))
     for frame in clip.frames():

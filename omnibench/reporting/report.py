@@ -16,7 +16,7 @@ from omnibench.reporting.assemble import assemble
 from omnibench.reporting.content import ReportContent
 from omnibench.reporting.html_page import render_html
 from omnibench.reporting.markdown import render_markdown
-from omnibench.reporting.rundir import RunDirectory
+from omnibench.rundir import RunDirectory
 
 FORMATS = ("html", "md")
 REPORT_FILES = {"html": "report.html", "md": "summary.md"}

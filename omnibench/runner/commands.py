@@ -1,4 +1,4 @@
-"""The ``omnibench run`` command."""
+"""The ``omnibench run`` command (CLI layer: executes the config, then writes the report)."""
 
 from __future__ import annotations
 
@@ -26,8 +26,10 @@ def register(app: typer.Typer) -> None:
                                                      "<name>-<UTC>-<hash> folder under the config's runs_dir).")] = None,
     ) -> None:
         """Run a config: generate clips, detect, track, evaluate, and write the report."""
+        from omnibench import rundir
+        from omnibench.api import report
         from omnibench.config import load_config
-        from omnibench.runner.run import execute, load_for_resume
+        from omnibench.runner.run import execute
         from omnibench.runner.summary import print_summary
 
         if executor not in (None, "local", "dask"):
@@ -35,7 +37,7 @@ def register(app: typer.Typer) -> None:
         if resume is not None:
             if config is not None:
                 raise OmnibenchError("--resume", "give either a CONFIG or --resume RUN_DIR, not both")
-            loaded = load_for_resume(resume)
+            loaded = rundir.resume_config(resume)
         elif config is None:
             raise OmnibenchError("run", "give a CONFIG file (for example configs/sunny.yaml) or --resume RUN_DIR")
         else:
@@ -43,11 +45,10 @@ def register(app: typer.Typer) -> None:
         if run_dir is not None:
             if resume is not None:
                 raise OmnibenchError("--run-dir", "give either --run-dir or --resume RUN_DIR, not both")
-            if (run_dir / "manifest.json").exists():
-                raise OmnibenchError(str(run_dir), "already holds a run (finish it with --resume, or choose another "
-                                                   "--run-dir)")
+            rundir.require_new(run_dir)
         outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
                           force=force, quiet=quiet)
+        report(loaded, outcome)
         print_summary(outcome)
         if outcome.exit_code:
             raise typer.Exit(outcome.exit_code)

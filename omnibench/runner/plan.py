@@ -21,14 +21,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from omnibench import storage
 from omnibench._version import __version__
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
+from omnibench.rundir import JOB_LAYOUT_VERSION
 from omnibench.runner.fingerprint import code_fingerprint
-
-#: Layout of a job's output folder; part of every job identity, so a cache written by an
-#: older layout is never mistaken for a finished job.
-JOB_FORMAT = 3
 
 
 def digest(obj: Any) -> str:
@@ -191,11 +189,9 @@ def _manifest_targets(manifest: Path) -> list[Path]:
     """The data files a clip manifest points to (for its fingerprint)."""
     import os
 
-    import yaml
-
     try:
-        data = yaml.safe_load(manifest.read_text(encoding="utf-8")) or {}
-    except (OSError, yaml.YAMLError):
+        data = storage.read_yaml(manifest, "manifest") or {}
+    except OmnibenchError:
         return []
     raw = str(data.get("path", "")) if isinstance(data, dict) else ""
     if not raw:
@@ -238,13 +234,13 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
             for ci, (start, stop, warm) in enumerate(chunks):
                 ident = {"clip": clip.key, "frames": clip.frames, "detector": det.identity(),
                          "trackers": [t.identity() for t in trackers], "chunk": [start, stop, warm],
-                         "version": __version__, "code": code, "format": JOB_FORMAT}
+                         "version": __version__, "code": code, "format": JOB_LAYOUT_VERSION}
                 job = DetectJob(digest(ident)[:20], clip, det, trackers, start, stop, warm, ci, len(chunks))
                 plan.detect_jobs.append(job)
                 ids.append(job.job_id)
             eval_ident = {"detect": ids, "evaluation": cfg.evaluation.model_dump(mode="json"),
                           "labels": [det.label, [t.label for t in trackers]], "version": __version__,
-                          "code": code, "format": JOB_FORMAT}
+                          "code": code, "format": JOB_LAYOUT_VERSION}
             plan.eval_jobs.append(EvalJob(digest(eval_ident)[:20], clip, det, trackers, tuple(ids)))
     return plan
 

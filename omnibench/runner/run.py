@@ -1,8 +1,9 @@
-"""Running a config end to end: generate, detect, evaluate, combine, report.
+"""Running a config end to end: generate, detect, evaluate, combine (the report is the caller's next step).
 
-The run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` receives the
-manifest first, then one folder per finished job under ``jobs/`` (each renamed into
-place whole), then ``metrics.json`` and the report. Finished jobs are also kept in a
+The run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` (layout:
+:mod:`omnibench.rundir`) receives the manifest first, then one folder per finished job
+under ``jobs/`` (each renamed into place whole), then ``metrics.json``; the CLI and the
+API write the report after :func:`execute`. Finished jobs are also kept in a
 content-addressed cache (``$OMNIBENCH_CACHE``, default ``~/.cache/omnibench``), so
 re-running the same config, or ``--resume RUN_DIR`` after a crash or Ctrl-C, skips every
 job that already finished; ``--force`` recomputes.
@@ -14,7 +15,6 @@ the others finish and the run ends with status ``failed`` (exit 1).
 from __future__ import annotations
 
 import os
-import pickle
 import shutil
 import traceback
 from dataclasses import dataclass, field, replace
@@ -22,8 +22,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from omnibench import storage
-from omnibench.config import LoadedConfig, validate_mapping
+from omnibench import rundir
+from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
@@ -78,14 +78,6 @@ def new_run_dir(loaded: LoadedConfig) -> Path:
     return run_dir
 
 
-def load_for_resume(run_dir: Path) -> LoadedConfig:
-    """The config a run directory was started with (from its manifest)."""
-    if not (run_dir / "manifest.json").is_file():
-        raise OmnibenchError(str(run_dir), "not a run directory (no manifest.json)")
-    m = Manifest.load(run_dir)
-    return validate_mapping(m.config, source=m.config_source, base_dir=m.extra.get("config_dir", "."))
-
-
 def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int | None = None, executor: str | None = None,
             address: str | None = None, force: bool = False, quiet: bool = False, plain: bool = False) -> RunOutcome:
     """Run ``loaded`` and return the outcome (see the module docstring)."""
@@ -93,7 +85,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     kind = executor or exec_cfg.kind
     n_workers = workers or exec_cfg.workers
     run_dir = Path(run_dir) if run_dir is not None else new_run_dir(loaded)
-    resumed = (run_dir / "manifest.json").is_file()
+    resumed = rundir.is_run(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     manifest = Manifest.load(run_dir) if resumed else Manifest.new(
         loaded.config.model_dump(mode="json"), loaded.hash, loaded.source)
@@ -114,8 +106,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
-            _finish(manifest, run_dir, outcome)
-            outcome.report = _report(loaded, run_dir, outcome, progress)
+            finish(manifest, run_dir, outcome)
     except KeyboardInterrupt:
         pool.close(cancel=True)
         manifest.status, manifest.finished_utc = "interrupted", utc_now()
@@ -127,13 +118,11 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
         manifest.save(run_dir)
         raise
     pool.close()
-    if outcome.failures and outcome.status != "failed":  # the report itself failed
-        _finish(manifest, run_dir, outcome)
     return outcome
 
 
-def _finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome) -> None:
-    """Record the run's end in its manifest (before the report, which shows it)."""
+def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome) -> None:
+    """Record the run's end in its manifest (before the report, which shows it; again when the report fails)."""
     outcome.status = "failed" if outcome.failures else "finished"
     manifest.status, manifest.finished_utc = outcome.status, utc_now()
     manifest.extra.update(jobs_reused=outcome.reused, jobs_computed=outcome.computed,
@@ -151,8 +140,8 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         if error is not None:
-            progress.job_finished(key, False, _describe(error))
-            raise error if isinstance(error, OmnibenchError) else OmnibenchError(f"clip {key}", _describe(error))
+            progress.job_finished(key, False, describe(error))
+            raise error if isinstance(error, OmnibenchError) else OmnibenchError(f"clip {key}", describe(error))
         progress.job_finished(key, True, seconds=done.seconds)
         outcome.computed += 1
     return [replace(r, path=str(clips_cache / r.key / "clip.omnibench.json")) if r.kind == "synthetic" else r for r in refs]
@@ -165,8 +154,8 @@ def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress
         try:
             counts[ref.clip_id] = work.frame_count(ref)
         except OmnibenchError as exc:
-            outcome.failures.append(Failure(f"clip {ref.clip_id}", ref.clip_id, "clip reader", _describe(exc)))
-            progress.log(f"clip {ref.clip_id} skipped: {_describe(exc)}")
+            outcome.failures.append(Failure(f"clip {ref.clip_id}", ref.clip_id, "clip reader", describe(exc)))
+            progress.log(f"clip {ref.clip_id} skipped: {describe(exc)}")
             continue
         usable.append(ref)
     return usable, counts
@@ -186,7 +175,7 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
     for job in todo:
         if force:
             shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
-            shutil.rmtree(run_dir / "jobs" / job.job_id, ignore_errors=True)
+            shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
         frames = job.stop - job.warmup_start
         progress.job_started(job.job_id, job.title, frames)
         pool.submit(job.job_id, work.detect, job, str(jobs_cache / job.job_id), queue)
@@ -195,10 +184,10 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
         job = by_id[key]
         if error is not None:
             failed.add(key)
-            outcome.failures.append(Failure(key, job.clip.clip_id, f"detector {job.detector.label}", _describe(error)))
-            progress.job_finished(key, False, _describe(error))
+            outcome.failures.append(Failure(key, job.clip.clip_id, f"detector {job.detector.label}", describe(error)))
+            progress.job_finished(key, False, describe(error))
             continue
-        _link_into_run(jobs_cache / key, run_dir / "jobs" / key)
+        rundir.place_job(jobs_cache / key, rundir.job_dir(run_dir, key))
         outcome.computed += 1
         progress.job_finished(key, True, seconds=done.seconds)
     return failed
@@ -220,17 +209,17 @@ def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, job
     for job in todo:
         if force:
             shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
-            shutil.rmtree(run_dir / "jobs" / job.job_id, ignore_errors=True)
+            shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
         progress.job_started(job.job_id, job.title, 0)
-        detect_dirs = [str(run_dir / "jobs" / d) for d in job.detect_jobs]
+        detect_dirs = [str(rundir.job_dir(run_dir, d)) for d in job.detect_jobs]
         pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings)
     for key, done, error in pool.results():
         job = by_id[key]
         if error is not None:
-            outcome.failures.append(Failure(key, job.clip.clip_id, f"evaluation of {job.detector.label}", _describe(error)))
-            progress.job_finished(key, False, _describe(error))
+            outcome.failures.append(Failure(key, job.clip.clip_id, f"evaluation of {job.detector.label}", describe(error)))
+            progress.job_finished(key, False, describe(error))
             continue
-        _link_into_run(jobs_cache / key, run_dir / "jobs" / key)
+        rundir.place_job(jobs_cache / key, rundir.job_dir(run_dir, key))
         outcome.computed += 1
         progress.job_finished(key, True, seconds=done.seconds)
 
@@ -238,75 +227,32 @@ def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, job
 def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome) -> Any:
     from omnibench.evaluation.api import combine
 
-    evaluations = []
-    for job in plan.eval_jobs:  # plan order, never completion order: results do not depend on scheduling
-        path = run_dir / "jobs" / job.job_id / "evaluation.pkl"
-        if path.is_file():
-            evaluations.extend(pickle.loads(path.read_bytes()))
+    # plan order, never completion order: results do not depend on scheduling
+    evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
     result = combine(evaluations, loaded.config.evaluation)
-    result.save(run_dir / "metrics.json")
-    storage.write_json(run_dir / "jobs.json", {
-        "detect": [{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
-                    "trackers": [t.label for t in j.trackers], "chunk": j.chunk_index} for j in plan.detect_jobs],
-        "evaluate": [{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
-                      "detector_name": j.detector.name, "trackers": [t.label for t in j.trackers],
-                      "detect_jobs": list(j.detect_jobs)} for j in plan.eval_jobs],
-        "clips": [{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
-        "failures": [f.__dict__ for f in outcome.failures],
-    })
+    rundir.write_metrics(run_dir, result)
+    rundir.write_index(
+        run_dir,
+        detect=[{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
+                 "trackers": [t.label for t in j.trackers], "chunk": j.chunk_index} for j in plan.detect_jobs],
+        evaluate=[{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
+                   "detector_name": j.detector.name, "trackers": [t.label for t in j.trackers],
+                   "detect_jobs": list(j.detect_jobs)} for j in plan.eval_jobs],
+        clips=[{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
+        failures=[f.__dict__ for f in outcome.failures])
     return result
 
 
-def _report(loaded: LoadedConfig, run_dir: Path, outcome: RunOutcome, progress: RunProgress) -> Path | None:
-    formats = loaded.config.report.formats
-    if not formats:
-        return None
-    from omnibench.reporting.report import build_report
-
-    try:
-        paths = build_report(run_dir, formats)
-    except OmnibenchError:
-        raise
-    except Exception as exc:
-        outcome.failures.append(Failure("report", "-", "report", _describe(exc)))
-        progress.log(f"report failed: {_describe(exc)}")
-        return None
-    return paths[0] if paths else None
-
-
 def _reuse(job_id: str, jobs_cache: Path, run_dir: Path) -> bool:
-    """True if a finished job is in the run directory already, or in the cache (then linked in)."""
-    if (run_dir / "jobs" / job_id / "job.json").is_file():
+    """True if a finished job is in the run directory already, or in the cache (then placed in)."""
+    if rundir.is_finished_job(rundir.job_dir(run_dir, job_id)):
         return True
-    if (jobs_cache / job_id / "job.json").is_file():
-        _link_into_run(jobs_cache / job_id, run_dir / "jobs" / job_id)
+    if rundir.is_finished_job(jobs_cache / job_id):
+        rundir.place_job(jobs_cache / job_id, rundir.job_dir(run_dir, job_id))
         return True
     return False
-
-
-def _link_into_run(src: Path, dst: Path) -> None:
-    """Place a cached job folder into the run directory (hard links when possible), atomically."""
-    if dst.is_dir():
-        return
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    tmp = dst.parent / f".{dst.name}.tmp-{os.getpid()}"
-    shutil.rmtree(tmp, ignore_errors=True)
-
-    def link(s: str, d: str) -> None:
-        try:
-            os.link(s, d)
-        except OSError:
-            shutil.copy2(s, d)
-
-    shutil.copytree(src, tmp, copy_function=link)
-    try:
-        os.rename(tmp, dst)
-    except OSError:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if not dst.is_dir():
-            raise
 
 
 def _drain(queue: Any, progress: RunProgress) -> None:
@@ -320,7 +266,8 @@ def _drain(queue: Any, progress: RunProgress) -> None:
         progress.frames(key, done)
 
 
-def _describe(error: BaseException) -> str:
+def describe(error: BaseException) -> str:
+    """One line saying what went wrong (and where, for an unexpected exception)."""
     if isinstance(error, OmnibenchError):
         return f"{error.where}: {error.what}"
     tb = traceback.extract_tb(error.__traceback__)

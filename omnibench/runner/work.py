@@ -20,7 +20,7 @@ from typing import Any
 
 import pandas as pd
 
-from omnibench import storage
+from omnibench import rundir, storage
 from omnibench.clips.model import Clip
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.runner.plan import ClipRef, DetectJob, EvalJob
@@ -38,17 +38,9 @@ class JobDone:
 
 def open_ref(ref: ClipRef) -> Clip:
     """Open the clip a :class:`ClipRef` points to, with its configured id."""
-    from omnibench.clips.loader import open_clip, open_manifest
+    from omnibench.clips.loader import open_source
 
-    if ref.kind == "manifest":
-        clip = open_manifest(ref.path)
-    else:
-        clip = open_clip(ref.path, format=ref.format)
-    if clip.info.clip_id != ref.clip_id:
-        from dataclasses import replace
-
-        clip = Clip(replace(clip.info, clip_id=ref.clip_id), clip.open_frames, clip.ground_truth, clip.label_mask, clip.roi)
-    return clip
+    return open_source(ref.kind, ref.path, ref.format, ref.clip_id)
 
 
 def frame_count(ref: ClipRef) -> int:
@@ -145,15 +137,14 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
     try:
-        storage.write_parquet(tmp / "detections.parquet", rec.detection_table())
-        storage.write_parquet(tmp / "timings.parquet", rec.timing_table())
-        storage.write_parquet(tmp / "pixels.parquet", pd.DataFrame(pixel_rows, columns=list(PIXEL_COLUMNS),
-                                                                          dtype="int64"))
+        storage.write_parquet(tmp / rundir.DETECTIONS, rec.detection_table())
+        storage.write_parquet(tmp / rundir.TIMINGS, rec.timing_table())
+        storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(pixel_rows, columns=list(PIXEL_COLUMNS), dtype="int64"))
         for tr_ref, trec in zip(job.trackers, track_recs, strict=True):
-            storage.write_parquet(tmp / f"tracks-{_safe(tr_ref.label)}.parquet", trec.track_table())
-            storage.write_parquet(tmp / f"timings-{_safe(tr_ref.label)}.parquet", trec.timing_table())
+            storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
+            storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
         seconds = time.perf_counter() - t_start
-        storage.write_json(tmp / "job.json", {
+        storage.write_json(tmp / rundir.JOB_META, {
             "kind": "detect", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
             "detector_name": job.detector.name, "detector_params": job.detector.params,
             "trackers": [t.label for t in job.trackers], "frames": [job.start, stop], "warmup_start": job.warmup_start,
@@ -166,30 +157,6 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
     return JobDone(job.job_id, "detect", stop - job.start, seconds)
 
 
-def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> dict[str, Any]:
-    """Concatenate the tables of a clip's detect chunks (in chunk order)."""
-    metas = [storage_json(d / "job.json") for d in job_dirs]
-    tables: dict[str, Any] = {
-        "detections": pd.concat([pd.read_parquet(d / "detections.parquet") for d in job_dirs], ignore_index=True),
-        "timings": pd.concat([pd.read_parquet(d / "timings.parquet") for d in job_dirs], ignore_index=True),
-        "pixels": pd.concat([pd.read_parquet(d / "pixels.parquet") for d in job_dirs], ignore_index=True),
-        "tracks": {},
-        "tracker_timings": {},
-        "meta": metas[0],
-        "detect_seconds": sum(m["seconds"] for m in metas),
-    }
-    for label in tracker_labels:
-        parts = []
-        for m, d in zip(metas, job_dirs, strict=True):
-            t = pd.read_parquet(d / f"tracks-{_safe(label)}.parquet")
-            t["track_id"] = t["track_id"] + m["chunk"] * 1_000_000  # chunks restart ids; keep them distinct
-            parts.append(t)
-        tables["tracks"][label] = pd.concat(parts, ignore_index=True)
-        tables["tracker_timings"][label] = pd.concat(
-            [pd.read_parquet(d / f"timings-{_safe(label)}.parquet") for d in job_dirs], ignore_index=True)
-    return tables
-
-
 def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[str, Any]) -> JobDone:
     """Evaluate one clip x detector (and each of its trackers); write the evaluations and match tables."""
     from omnibench.evaluation.api import evaluate_job
@@ -199,7 +166,7 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     t0 = time.perf_counter()
     cfg = EvaluationSettings.model_validate(settings)
     clip = open_ref(job.clip)
-    tables = load_detect_tables([Path(d) for d in detect_dirs], [t.label for t in job.trackers])
+    tables = rundir.load_detect_tables([Path(d) for d in detect_dirs], [t.label for t in job.trackers])
     meta = tables["meta"]
     image_size = tuple(meta["image_size"]) if meta.get("image_size") else clip.info.ref_size
     periodic = bool(meta["periodic"]) if meta.get("periodic") is not None else clip.info.periodic
@@ -220,9 +187,9 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
     try:
         for k, res in enumerate(results):
-            storage.write_parquet(tmp / f"matches-{k}.parquet", res.match_table())
-        storage.write_bytes(tmp / "evaluation.pkl", pickle.dumps(results))
-        storage.write_json(tmp / "job.json", {
+            storage.write_parquet(tmp / rundir.matches_file(k), res.match_table())
+        storage.write_bytes(tmp / rundir.EVALUATIONS, pickle.dumps(results))
+        storage.write_json(tmp / rundir.JOB_META, {
             "kind": "evaluate", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
             "trackers": [t.label for t in job.trackers], "detect_jobs": list(job.detect_jobs),
             "detect_seconds": tables["detect_seconds"], "seconds": time.perf_counter() - t0, "status": "finished",
@@ -232,17 +199,6 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return JobDone(job.job_id, "evaluate", 0, time.perf_counter() - t0)
-
-
-def storage_json(path: Path) -> dict[str, Any]:
-    """Read a JSON file written by :mod:`omnibench.storage`."""
-    import json
-
-    return json.loads(Path(path).read_text(encoding="utf-8"))
-
-
-def _safe(label: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in label)
 
 
 def _commit_dir(tmp: Path, final: Path) -> None:

@@ -10,8 +10,8 @@ import pytest
 
 from omnibench import registry
 from omnibench.camera.dualfisheye import erp_to_fisheye
-from omnibench.camera.factory import calibration_for
 from omnibench.camera.seam import wrapped_dx
+from omnibench.clips.camera import calibration_for
 from omnibench.clips.model import ClipInfo
 from tests.detectors.detector_scenes import background_image, run_detector
 

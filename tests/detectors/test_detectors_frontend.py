@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from omnibench.camera.factory import converter_for
+from omnibench.clips.camera import converter_for
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.frontend import DEFAULT_ERP_WIDTH, FrontEnd, gamma_lut
 from omnibench.errors import OmnibenchError

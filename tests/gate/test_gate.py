@@ -156,7 +156,7 @@ def test_baseline_command(scene_run, tmp_path):
 
 @pytest.mark.parametrize(("content", "message"), [
     (None, "baseline file not found"),
-    ("{not json", "not a readable JSON baseline"),
+    ("{not json", "malformed JSON"),
     ('{"values": []}', "not an omnibench baseline"),
     ('{"format": "omnibench-baseline/1", "values": []}', "malformed baseline"),
 ])
@@ -170,7 +170,7 @@ def test_bad_baseline_file_is_one_line_error(scene_run, tmp_path, capsys, conten
         main(["check", str(scene_run), "--baseline", str(path)])
     assert exit_.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"error: {path}: ") and "\n" not in err
+    assert err.startswith(f"error: {path}") and "\n" not in err  # JSON syntax errors add the line: path:1
     assert not (scene_run / "gate.md").exists()  # nothing written
 
 

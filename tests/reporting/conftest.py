@@ -18,7 +18,7 @@ def xss_run(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def failed_run(tmp_path_factory) -> Path:
     """A run with the scene clip and an unreadable video: the runner finishes the rest and records the failure."""
-    from omnibench.runner.api import run
+    from omnibench.api import run
 
     folder = tmp_path_factory.mktemp("failed_run")
     broken = folder / "broken.mp4"

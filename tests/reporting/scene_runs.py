@@ -106,7 +106,7 @@ def cache_at(path: Path) -> Iterator[None]:
 
 def make_run(folder: Path, **config) -> Path:
     """Run the scene config with the runner (one worker) and return the run directory."""
-    from omnibench.runner.api import run
+    from omnibench.api import run
 
     clip = write_scene_clip(folder / "clip", clip_id=config.get("clip_id", "scene"))
     with cache_at(folder / "cache"):

@@ -24,7 +24,7 @@ from omnibench.reporting.render import (
     render_strip,
     render_video,
 )
-from omnibench.reporting.rundir import RunDirectory
+from omnibench.rundir import RunDirectory
 
 
 def _table(rows: list[dict], columns: dict[str, str]) -> pd.DataFrame:

@@ -16,7 +16,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.data]
 
 
 def test_report_of_a_non_exhaustive_real_clip_explains_the_missing_fp_rate(data_root, tmp_path, monkeypatch):
-    from omnibench.runner.api import run
+    from omnibench.api import run
 
     monkeypatch.setenv("OMNIBENCH_CACHE", str(tmp_path / "cache"))
     monkeypatch.setenv("OMNIBENCH_DATA", str(data_root))

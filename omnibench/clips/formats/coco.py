@@ -162,14 +162,7 @@ def write_coco(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iter
 
 
 def _load(path: Path) -> dict:
-    if not path.is_file():
-        raise OmnibenchError(str(path), "COCO file not found")
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise OmnibenchError(f"{path}:{exc.lineno}", f"malformed JSON: {exc.msg} (column {exc.colno})") from None
-    except UnicodeDecodeError:
-        raise OmnibenchError(str(path), "not a text file") from None
+    doc = storage.read_json(path, "COCO file")
     if not isinstance(doc, dict):
         raise OmnibenchError(str(path), "a COCO file must be a JSON object with images and annotations")
     return doc

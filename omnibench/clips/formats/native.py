@@ -133,14 +133,7 @@ def read_native(path: str | Path) -> Clip:
         annotation, or an invalid object row (``objects.rows[k]``, with its frame).
     """
     path = Path(path)
-    if not path.is_file():
-        raise OmnibenchError(str(path), "annotation file not found")
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise OmnibenchError(f"{path}:{exc.lineno}", f"malformed JSON: {exc.msg} (column {exc.colno})") from None
-    except UnicodeDecodeError:
-        raise OmnibenchError(str(path), "not a text file") from None
+    doc = storage.read_json(path, "annotation file")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
         raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
     version = doc.get("schema_version")

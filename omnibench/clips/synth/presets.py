@@ -19,8 +19,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from omnibench import storage
 from omnibench.clips.synth.spec import SceneSpec, scene_from_mapping
 from omnibench.errors import OmnibenchError
 
@@ -114,14 +113,7 @@ def describe() -> dict[str, str]:
 def load_scene_file(path: str | Path) -> SceneSpec:
     """Load a scene YAML file (optionally ``base: <preset>`` plus overrides)."""
     path = Path(path)
-    if not path.is_file():
-        raise OmnibenchError(str(path), "scene file not found")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        raise OmnibenchError(where, f"malformed YAML: {getattr(exc, 'problem', exc)}") from None
+    data = storage.read_yaml(path, "scene file")
     if not isinstance(data, Mapping):
         raise OmnibenchError(str(path), "a scene file must hold a mapping of keys to values")
     base_name = data.get("base")

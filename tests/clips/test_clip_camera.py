@@ -5,11 +5,11 @@ import pytest
 
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter
-from omnibench.camera.factory import calibration_for, converter_for, geometry_for, rotation_for
 from omnibench.camera.ground import GroundGeometry
 from omnibench.camera.perspective import PinholeCamera
 from omnibench.camera.rotation import zenith_rotation
 from omnibench.camera.seam import Box
+from omnibench.clips.camera import calibration_for, converter_for, geometry_for, rotation_for
 from omnibench.clips.model import ClipInfo
 from omnibench.errors import OmnibenchError
 

@@ -1,0 +1,333 @@
+"""The run directory: its layout and version, writing and reading it, resume state and its error messages.
+
+A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
+
+    manifest.json          what ran, with what, where, when (omnibench.manifest.Manifest)
+    jobs.json              the detect and evaluate jobs, the clips, the failures, the layout version
+    metrics.json           the combined evaluation (omnibench.evaluation.results.RunEvaluation)
+    jobs/<job_id>/         one folder per finished job, placed whole (job.json last):
+        detect jobs:       detections.parquet, timings.parquet, pixels.parquet,
+                           tracks-<tracker>.parquet, timings-<tracker>.parquet
+        evaluate jobs:     evaluation.pkl, matches-<k>.parquet (k = 0: the detector alone,
+                           k = 1, 2 ...: its trackers in jobs.json order)
+    report.html, summary.md, figures/   the report (omnibench.reporting)
+
+The runner writes through this module, reporting and the gate read through
+:class:`RunDirectory`; nothing here computes a result.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import shutil
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from omnibench import storage
+from omnibench.clips.loader import open_source
+from omnibench.clips.model import Clip
+from omnibench.config import LoadedConfig, validate_mapping
+from omnibench.errors import OmnibenchError
+from omnibench.evaluation.results import RunEvaluation
+from omnibench.manifest import Manifest
+
+#: Version of the run-directory layout, written into ``jobs.json`` (runs without one are layout 1).
+LAYOUT_VERSION = 1
+#: Version of a job folder's layout; part of every job identity, so a cache written by an older layout is never
+#: mistaken for a finished job.
+JOB_LAYOUT_VERSION = 3
+
+MANIFEST = "manifest.json"
+JOBS_INDEX = "jobs.json"
+METRICS = "metrics.json"
+JOBS_DIR = "jobs"
+JOB_META = "job.json"
+DETECTIONS = "detections.parquet"
+TIMINGS = "timings.parquet"
+PIXELS = "pixels.parquet"
+EVALUATIONS = "evaluation.pkl"
+
+NOT_A_RUN = "not a run directory (no manifest.json)"
+NOT_FINISHED = "the run has no metrics.json (not finished? resume it with omnibench run --resume)"
+ALREADY_A_RUN = "already holds a run (finish it with --resume, or choose another --run-dir)"
+
+
+def safe_label(label: str) -> str:
+    """A component label as it appears in file names."""
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in label)
+
+
+def tracks_file(tracker: str) -> str:
+    """File name of a tracker's track table in a detect job."""
+    return f"tracks-{safe_label(tracker)}.parquet"
+
+
+def tracker_timings_file(tracker: str) -> str:
+    """File name of a tracker's timing table in a detect job."""
+    return f"timings-{safe_label(tracker)}.parquet"
+
+
+def matches_file(k: int) -> str:
+    """File name of an evaluate job's k-th match table (0: the detector alone)."""
+    return f"matches-{k}.parquet"
+
+
+def is_run(path: Path) -> bool:
+    """True when ``path`` holds a run (its manifest)."""
+    return (Path(path) / MANIFEST).is_file()
+
+
+def require_run(path: Path) -> Path:
+    """``path`` when it is a run directory, else the one-line error."""
+    if not is_run(path):
+        raise OmnibenchError(str(path), NOT_A_RUN)
+    return Path(path)
+
+
+def require_finished(path: Path) -> Path:
+    """``path`` when it is a finished run directory (manifest and metrics), else the one-line error."""
+    require_run(path)
+    if not (Path(path) / METRICS).is_file():
+        raise OmnibenchError(str(path), NOT_FINISHED)
+    return Path(path)
+
+
+def require_new(path: Path) -> Path:
+    """``path`` when no run is there yet, else the one-line error."""
+    if is_run(path):
+        raise OmnibenchError(str(path), ALREADY_A_RUN)
+    return Path(path)
+
+
+def resume_config(run_dir: Path) -> LoadedConfig:
+    """The config a run directory was started with (from its manifest), to resume it."""
+    m = Manifest.load(require_run(run_dir))
+    return validate_mapping(m.config, source=m.config_source, base_dir=m.extra.get("config_dir", "."))
+
+
+def job_dir(run_dir: Path, job_id: str) -> Path:
+    """The folder of a job in a run directory."""
+    return Path(run_dir) / JOBS_DIR / job_id
+
+
+def is_finished_job(folder: Path) -> bool:
+    """True when a job folder is complete (its ``job.json`` is written last)."""
+    return (Path(folder) / JOB_META).is_file()
+
+
+def place_job(src: Path, dst: Path) -> None:
+    """Place a finished job folder (from the cache) into a run directory, hard-linked when possible, atomically."""
+    if dst.is_dir():
+        return
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.parent / f".{dst.name}.tmp-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+
+    def link(s: str, d: str) -> None:
+        try:
+            os.link(s, d)
+        except OSError:
+            shutil.copy2(s, d)
+
+    shutil.copytree(src, tmp, copy_function=link)
+    try:
+        os.rename(tmp, dst)
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not dst.is_dir():
+            raise
+
+
+def write_index(run_dir: Path, *, detect: list[dict[str, Any]], evaluate: list[dict[str, Any]],
+                clips: list[dict[str, Any]], failures: list[dict[str, Any]]) -> Path:
+    """Write ``jobs.json``: the jobs in plan order, the clips, the failures and the layout version."""
+    return storage.write_json(Path(run_dir) / JOBS_INDEX, {"detect": detect, "evaluate": evaluate, "clips": clips,
+                                                            "failures": failures, "layout": LAYOUT_VERSION})
+
+
+def write_metrics(run_dir: Path, evaluation: RunEvaluation) -> Path:
+    """Write ``metrics.json``."""
+    return evaluation.save(Path(run_dir) / METRICS)
+
+
+def job_evaluations(run_dir: Path, job_ids: list[str]) -> list[Any]:
+    """The pickled job evaluations of the finished evaluate jobs among ``job_ids``, in that order."""
+    out: list[Any] = []
+    for job_id in job_ids:
+        path = job_dir(run_dir, job_id) / EVALUATIONS
+        if path.is_file():
+            out.extend(pickle.loads(path.read_bytes()))
+    return out
+
+
+def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> dict[str, Any]:
+    """Concatenate the tables of a clip's detect chunks (in chunk order)."""
+    metas = [storage.read_json(Path(d) / JOB_META, "job record") for d in job_dirs]
+    tables: dict[str, Any] = {
+        "detections": pd.concat([pd.read_parquet(Path(d) / DETECTIONS) for d in job_dirs], ignore_index=True),
+        "timings": pd.concat([pd.read_parquet(Path(d) / TIMINGS) for d in job_dirs], ignore_index=True),
+        "pixels": pd.concat([pd.read_parquet(Path(d) / PIXELS) for d in job_dirs], ignore_index=True),
+        "tracks": {},
+        "tracker_timings": {},
+        "meta": metas[0],
+        "detect_seconds": sum(m["seconds"] for m in metas),
+    }
+    for label in tracker_labels:
+        parts = []
+        for m, d in zip(metas, job_dirs, strict=True):
+            t = pd.read_parquet(Path(d) / tracks_file(label))
+            t["track_id"] = t["track_id"] + m["chunk"] * 1_000_000  # chunks restart ids; keep them distinct
+            parts.append(t)
+        tables["tracks"][label] = pd.concat(parts, ignore_index=True)
+        tables["tracker_timings"][label] = pd.concat(
+            [pd.read_parquet(Path(d) / tracker_timings_file(label)) for d in job_dirs], ignore_index=True)
+    return tables
+
+
+@dataclass(frozen=True)
+class EvalJobEntry:
+    """One evaluate job of ``jobs.json``: a clip x detector and the trackers that ran on it."""
+
+    job_id: str
+    clip_id: str
+    detector: str
+    detector_name: str
+    trackers: tuple[str, ...]
+    detect_jobs: tuple[str, ...]
+
+
+class RunDirectory:
+    """A finished run directory, opened for reading (reports, comparisons, overlays, the gate, notebooks).
+
+    Parameters
+    ----------
+    path : str or Path
+        The run directory.
+
+    Raises
+    ------
+    OmnibenchError
+        When ``manifest.json`` or ``metrics.json`` is missing, or the layout is newer than this omnibench's.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = require_finished(Path(path))
+        layout = self.jobs["layout"]
+        if layout > LAYOUT_VERSION:
+            raise OmnibenchError(str(self.path / JOBS_INDEX), f"run-directory layout {layout} is newer than this "
+                                                              f"omnibench reads ({LAYOUT_VERSION})")
+
+    @cached_property
+    def manifest(self) -> dict[str, Any]:
+        """``manifest.json`` as a mapping (resolved config under ``config``)."""
+        return storage.read_json(self.path / MANIFEST, "run manifest")
+
+    @cached_property
+    def evaluation(self) -> RunEvaluation:
+        """The stored evaluation (``metrics.json``)."""
+        return RunEvaluation.load(self.path / METRICS)
+
+    @cached_property
+    def jobs(self) -> dict[str, Any]:
+        """``jobs.json`` (empty lists, layout 1, when the run directory has none)."""
+        path = self.path / JOBS_INDEX
+        data = storage.read_json(path, "job index") if path.is_file() else {}
+        return {"detect": data.get("detect", []), "evaluate": data.get("evaluate", []), "clips": data.get("clips", []),
+                "failures": data.get("failures", []), "layout": int(data.get("layout", 1))}
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The resolved config the run was started with."""
+        return dict(self.manifest.get("config", {}))
+
+    @property
+    def name(self) -> str:
+        """The run's name (config name, else the directory name)."""
+        return str(self.config.get("name") or self.path.name)
+
+    def detector_components(self) -> dict[str, str]:
+        """Detector label -> registered name, in config order."""
+        return {d.get("label") or d["name"]: d["name"] for d in self.config.get("detectors", [])}
+
+    def eval_jobs(self) -> list[EvalJobEntry]:
+        """The evaluate jobs, in plan order."""
+        return [EvalJobEntry(e["job_id"], e["clip_id"], e["detector"], e.get("detector_name", e["detector"]),
+                             tuple(e.get("trackers", [])), tuple(e.get("detect_jobs", []))) for e in self.jobs["evaluate"]]
+
+    def eval_job(self, clip_id: str, detector: str) -> EvalJobEntry:
+        """The evaluate job of one clip x detector."""
+        for entry in self.eval_jobs():
+            if entry.clip_id == clip_id and entry.detector == detector:
+                return entry
+        known = sorted({(e.clip_id, e.detector) for e in self.eval_jobs()})
+        raise OmnibenchError(str(self.path), f"no job for clip {clip_id!r} and detector {detector!r} "
+                                             f"(jobs: {', '.join(f'{c} x {d}' for c, d in known) or 'none'})")
+
+    def job_meta(self, job_id: str) -> dict[str, Any]:
+        """``jobs/<job_id>/job.json``."""
+        return storage.read_json(job_dir(self.path, job_id) / JOB_META, "job record")
+
+    def image_size(self, entry: EvalJobEntry) -> tuple[tuple[int, int], bool]:
+        """Processing size ``(w, h)`` and periodicity of a job's tables."""
+        meta = self.job_meta(entry.job_id)
+        size = meta.get("image_size")
+        if not size:
+            raise OmnibenchError(str(job_dir(self.path, entry.job_id) / JOB_META), "no image_size recorded")
+        return (int(size[0]), int(size[1])), bool(meta.get("periodic"))
+
+    def detections(self, entry: EvalJobEntry) -> pd.DataFrame:
+        """The detection table of a clip x detector (chunks concatenated)."""
+        return self.detect_tables(entry, [])["detections"]
+
+    def tracks(self, entry: EvalJobEntry, tracker: str) -> pd.DataFrame:
+        """The track table of one tracker on a clip x detector (chunk-distinct track ids)."""
+        if tracker not in entry.trackers:
+            raise OmnibenchError(str(self.path), f"tracker {tracker!r} did not run on detector {entry.detector!r} "
+                                                 f"(trackers: {', '.join(entry.trackers) or 'none'})")
+        return self.detect_tables(entry, [tracker])["tracks"][tracker]
+
+    def matches(self, entry: EvalJobEntry, tracker: str | None = None) -> pd.DataFrame:
+        """The evaluation's per-frame match table of the detector alone or of one of its trackers."""
+        k = 0 if tracker is None else 1 + entry.trackers.index(tracker)
+        path = job_dir(self.path, entry.job_id) / matches_file(k)
+        if not path.is_file():
+            raise OmnibenchError(str(path), "match table not found")
+        return pd.read_parquet(path)
+
+    def clip_entry(self, clip_id: str) -> dict[str, Any]:
+        """The ``jobs.json`` entry of a clip (kind, path, format)."""
+        for c in self.jobs["clips"]:
+            if c["clip_id"] == clip_id:
+                return c
+        known = ", ".join(c["clip_id"] for c in self.jobs["clips"]) or "none"
+        raise OmnibenchError(str(self.path), f"no clip {clip_id!r} in this run (clips: {known})")
+
+    def open_clip(self, clip_id: str, path: str | Path | None = None) -> Clip:
+        """Open a clip of the run (frames and ground truth), or the clip at ``path`` under that id.
+
+        Raises
+        ------
+        OmnibenchError
+            When the clip's files are gone (a synthetic clip whose cache was cleared).
+        """
+        entry = self.clip_entry(clip_id)
+        target = Path(path) if path is not None else Path(entry["path"])
+        if not target.exists():
+            raise OmnibenchError(str(target), f"the files of clip {clip_id!r} are gone (regenerate with omnibench run "
+                                              f"--resume, or pass the clip's path)")
+        kind = entry["kind"] if path is None else ("manifest" if target.suffix in (".yaml", ".yml") else "path")
+        return open_source("manifest" if kind == "manifest" else "path", target,
+                           entry.get("format") if path is None else None, clip_id)
+
+    def detect_tables(self, entry: EvalJobEntry, trackers: list[str]) -> dict[str, Any]:
+        """The detect-job tables of a clip x detector (:func:`load_detect_tables`)."""
+        dirs = [job_dir(self.path, j) for j in entry.detect_jobs]
+        missing = [d for d in dirs if not is_finished_job(d)]
+        if missing:
+            raise OmnibenchError(str(missing[0]), "detect job output not found")
+        return load_detect_tables(dirs, trackers)
