@@ -125,7 +125,6 @@ class Config(BaseModel):
     model_config = _STRICT
     name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.\-]+$")
     description: str = ""
-    seed: int = 0
     clips: list[ClipSpec] = Field(min_length=1)
     detectors: list[ComponentSpec] = Field(min_length=1)
     trackers: list[TrackerSpec] = Field(default_factory=list)

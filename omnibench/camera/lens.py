@@ -25,13 +25,11 @@ Models (config ``lens.model``):
 from __future__ import annotations
 
 import math
-from typing import Literal
 
 import numpy as np
 
 from omnibench.errors import OmnibenchError
 
-LensModelName = Literal["theta_table", "equidistant", "kannala_brandt"]
 LENS_MODELS: tuple[str, ...] = ("theta_table", "equidistant", "kannala_brandt")
 
 #: Ricoh THETA V (= S/SC/SC2) design image height in mm at half-angle 0°, 1°, ..., 100°

@@ -75,7 +75,3 @@ class ClassMap:
             return self._map[key]
         known = ", ".join(sorted(k for k in self._map if k not in CANONICAL_CLASSES)) or "none"
         raise OmnibenchError(where, f"unknown class label {key!r}: not in the class map (mapped labels: {known})")
-
-    def as_dict(self) -> dict[str, str | None]:
-        """The map as a plain dict (dataset labels only, not the canonical identities)."""
-        return {k: v for k, v in self._map.items() if not (k in CANONICAL_CLASSES and v == k)}

@@ -38,7 +38,6 @@ from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 
 FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat")
-DATA_ROOT_VARIABLE = "OMNIBENCH_DATA"
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
 
 

@@ -11,11 +11,15 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import ClipInfo
+
+#: What a detector or tracker is (:attr:`Detector.method_kind`).
+MethodKind = Literal["paper", "reconstruction", "baseline", "other"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,6 +91,9 @@ class Detector(ABC):
 
     #: Display name used in reports (reconstructions say so).
     display_name: str = ""
+    #: What the method is: ``paper`` ([P]'s own), ``reconstruction`` (a method rebuilt from its paper, spec §2 and
+    #: §6, RECON), ``baseline`` (an off-the-shelf method); ``other`` for components from other packages.
+    method_kind: MethodKind = "other"
     #: Frames of look-ahead: ``process`` for frame t returns the output of frame t - latency.
     latency: int = 0
 

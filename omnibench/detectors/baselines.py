@@ -48,6 +48,7 @@ class Mog2Detector(SubtractorDetector):
     """
 
     display_name = "MOG2 (OpenCV)"
+    method_kind = "baseline"
     binarise_mask = True
 
     def __init__(
@@ -87,6 +88,7 @@ class KnnDetector(SubtractorDetector):
     """
 
     display_name = "KNN (OpenCV)"
+    method_kind = "baseline"
     binarise_mask = True
 
     def __init__(
@@ -128,6 +130,7 @@ class BgsegmMogDetector(SubtractorDetector):
     """
 
     display_name = "MOG (OpenCV bgsegm, KB2001)"
+    method_kind = "baseline"
 
     def __init__(
         self,
@@ -167,6 +170,7 @@ class GmgDetector(SubtractorDetector):
     """
 
     display_name = "GMG (OpenCV bgsegm)"
+    method_kind = "baseline"
 
     def __init__(
         self,
@@ -202,6 +206,7 @@ class CntDetector(SubtractorDetector):
     """
 
     display_name = "CNT (OpenCV bgsegm)"
+    method_kind = "baseline"
 
     def __init__(
         self,
@@ -245,6 +250,7 @@ class GsocDetector(SubtractorDetector):
     """
 
     display_name = "GSOC (OpenCV bgsegm)"
+    method_kind = "baseline"
     single_threaded = True
 
     def __init__(
@@ -291,6 +297,7 @@ class LsbpDetector(SubtractorDetector):
     """
 
     display_name = "LSBP (OpenCV bgsegm)"
+    method_kind = "baseline"
     single_threaded = True
 
     def __init__(
@@ -329,6 +336,7 @@ class FrameDifferenceDetector(PipelineDetector):
     """
 
     display_name = "Frame difference"
+    method_kind = "baseline"
 
     def __init__(
         self,

@@ -59,6 +59,7 @@ class Con1Detector(PipelineDetector):
     """
 
     display_name = "Con1 (Xia 2010, reconstructed)"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

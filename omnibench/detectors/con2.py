@@ -62,6 +62,7 @@ class Con2Detector(PipelineDetector):
     """
 
     display_name = "Con2 (Chen 2010, reconstructed)"
+    method_kind = "reconstruction"
     latency = 1
 
     def __init__(

@@ -59,6 +59,7 @@ class Con3Detector(PipelineDetector):
     """
 
     display_name = "Con3 (Kim 2011, reconstructed)"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

@@ -74,6 +74,7 @@ class ProposedDetector(PipelineDetector):
     """
 
     display_name = "Proposed (GMM, Premachandra 2020)"
+    method_kind = "paper"
 
     def __init__(
         self,

@@ -77,6 +77,7 @@ class S1BlockMotionDetector(PipelineDetector):
     """
 
     display_name = "S1 block motion vectors (reconstructed)"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

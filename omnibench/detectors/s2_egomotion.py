@@ -59,6 +59,7 @@ class S2EgomotionMogDetector(PipelineDetector):
     """
 
     display_name = "S2 ego-motion + MoG (reconstructed)"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

@@ -63,6 +63,7 @@ class S3HornSchunckDetector(PipelineDetector):
     """
 
     display_name = "S3 Horn-Schunck flow (reconstructed)"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
@@ -129,7 +130,7 @@ class JobInput:
     notes: list[str] = field(default_factory=list)
 
 
-class MetricFamily:
+class MetricFamily(ABC):
     """Base of the metric families (module docstring); subclasses set the class attributes.
 
     Parameters
@@ -161,13 +162,13 @@ class MetricFamily:
         """Prefix of the family's flat metric names."""
         return cls.label or cls.section
 
+    @abstractmethod
     def compute(self, job: JobInput) -> Any:
         """The family's counts of one job (picklable; ``None`` when it has nothing to count)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def combine(self, jobs: Sequence[Any]) -> Any:
         """The family's section for the jobs of one method label (their ``counts[self.section]``)."""
-        raise NotImplementedError
 
     def method_notes(self, summary: Any) -> list[str]:
         """Notes the section adds to its method (none by default)."""

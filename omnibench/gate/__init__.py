@@ -6,3 +6,10 @@ compares a later run of the same clips with it under tolerance rules
 (:mod:`~omnibench.gate.rules`) and exits 1 when a metric got worse by more than its
 tolerance (:mod:`~omnibench.gate.check`). See ``docs/gate.md``.
 """
+
+from omnibench._lazy import attach
+
+__all__, __getattr__, __dir__ = attach(__name__, {
+    "Baseline": "baseline", "GatedValue": "baseline", "check_run": "check", "GateResult": "check", "GateRules": "rules",
+    "Rule": "rules",
+})

@@ -14,6 +14,7 @@ from typing import Any
 
 import pandas as pd
 
+from omnibench import registry
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.family import family_classes
 from omnibench.evaluation.results import RunEvaluation
@@ -310,14 +311,13 @@ def _clip_facts(run: RunDirectory, clip_id: str) -> str:
 def _component_notes(run: RunDirectory) -> list[str]:
     out = []
     for d in run.config.get("detectors", []):
-        display = _display(d["name"])
-        if "reconstruct" in display.lower() or "recon" in display.lower():
-            out.append(f"Detector {d.get('label') or d['name']} is a reconstruction: {display} (spec section 2, RECON).")
+        if _method_kind(d["name"]) == "reconstruction":
+            out.append(f"Detector {d.get('label') or d['name']} is a reconstruction: {_display(d['name'])} "
+                       "(spec section 2, RECON).")
     for t in run.config.get("trackers", []):
-        display = _display(t["name"], "trackers")
-        if "[P]" in display:
-            out.append(f"Tracker {t.get('label') or t['name']} ({display}): gate size, noise model and dt are "
-                       "reconstructions (spec section 5, register items 8-10, RECON).")
+        if _method_kind(t["name"], "trackers") == "paper":
+            out.append(f"Tracker {t.get('label') or t['name']} ({_display(t['name'], 'trackers')}): gate size, noise "
+                       "model and dt are reconstructions (spec section 5, register items 8-10, RECON).")
     return out
 
 
@@ -339,12 +339,18 @@ def _failure_notes(run: RunDirectory) -> list[str]:
 
 
 def _display(name: str, kind: str = "detectors") -> str:
-    from omnibench import registry
-
     try:
         return getattr(registry, kind).get(name).display_name
     except OmnibenchError:
         return name
+
+
+def _method_kind(name: str, kind: str = "detectors") -> str:
+    """``paper``, ``reconstruction``, ``baseline`` or ``other`` (a component no longer registered: ``other``)."""
+    try:
+        return str(getattr(getattr(registry, kind).get(name).cls, "method_kind", "other"))
+    except OmnibenchError:
+        return "other"
 
 
 def _dr_wide(dr: pd.DataFrame, styles: MethodStyles) -> pd.DataFrame:

@@ -1,17 +1,10 @@
-"""Trackers: importing this package registers every built-in tracker.
+"""Trackers: ``paper_kalman`` ([P] Sec. IV, spec §5), ``sort`` (a SORT-style baseline), ``s3_multi`` ([S3] Sec. 5.4).
 
-``paper_kalman`` ([P] Sec. IV, spec §5), ``sort`` (a SORT-style baseline) and
-``s3_multi`` ([S3] Sec. 5.4) all keep their state in unwrapped x and compare positions
-across the ERP seam (spec §5.2).
+All keep their state in unwrapped x and compare positions across the ERP seam (spec
+§5.2). Each registers itself with ``@registry.trackers.register``; the registry imports
+every module of this package, so there is no import list.
 """
 
-from omnibench import registry
-from omnibench.trackers.paper_kalman import PaperKalmanTracker
-from omnibench.trackers.s3_multi import S3MultiTracker
-from omnibench.trackers.sort import SortTracker
+from omnibench.trackers.base import Tracker, TrackListTracker, TrackState
 
-registry.trackers.register("paper_kalman")(PaperKalmanTracker)
-registry.trackers.register("sort")(SortTracker)
-registry.trackers.register("s3_multi")(S3MultiTracker)
-
-__all__ = ["PaperKalmanTracker", "S3MultiTracker", "SortTracker"]
+__all__ = ["TrackListTracker", "TrackState", "Tracker"]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import ClipInfo
-from omnibench.detectors.base import DetectorOutput
+from omnibench.detectors.base import DetectorOutput, MethodKind
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +58,8 @@ class Tracker(ABC):
     """Base class of all trackers (typed ``__init__`` parameters, numpydoc docstring)."""
 
     display_name: str = ""
+    #: ``paper``, ``reconstruction``, ``baseline`` or ``other`` (:attr:`omnibench.detectors.base.Detector.method_kind`).
+    method_kind: MethodKind = "other"
 
     @abstractmethod
     def reset(self, info: ClipInfo) -> None:

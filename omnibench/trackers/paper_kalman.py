@@ -13,6 +13,7 @@ from typing import Annotated, Literal
 import numpy as np
 import pydantic
 
+from omnibench import registry
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.detectors.base import DetectorOutput
 from omnibench.errors import OmnibenchError
@@ -28,6 +29,7 @@ Assignment = Literal["greedy", "global"]
 GateShape = Literal["rectangle", "ellipse"]
 
 
+@registry.trackers.register("paper_kalman")
 class PaperKalmanTracker(TrackListTracker):
     """[P] Sec. IV tracker: filterpy constant-velocity Kalman, rectangular search region, direction check.
 
@@ -78,6 +80,7 @@ class PaperKalmanTracker(TrackListTracker):
     """
 
     display_name = "paper Kalman tracker ([P] Sec. IV)"
+    method_kind = "paper"
 
     def __init__(
         self,

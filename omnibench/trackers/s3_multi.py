@@ -18,6 +18,7 @@ from typing import Annotated
 import numpy as np
 import pydantic
 
+from omnibench import registry
 from omnibench.camera.seam import centre_in_box, iou, wrapped_dx_array
 from omnibench.detectors.base import DetectorOutput
 from omnibench.trackers.assignment import assign
@@ -26,6 +27,7 @@ from omnibench.trackers.geometry import FrameGeometry
 from omnibench.trackers.track import KalmanTrack
 
 
+@registry.trackers.register("s3_multi")
 class S3MultiTracker(TrackListTracker):
     """[S3] multi-object Kalman tracker: new id per new object, erased on leaving, coasting through merges.
 
@@ -52,6 +54,7 @@ class S3MultiTracker(TrackListTracker):
     """
 
     display_name = "[S3] multi-object Kalman tracker"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

@@ -17,6 +17,7 @@ import numpy as np
 import pydantic
 from filterpy.kalman import KalmanFilter
 
+from omnibench import registry
 from omnibench.camera.seam import Box, centre_distance_matrix, iou_matrix
 from omnibench.detectors.base import Detection, DetectorOutput
 from omnibench.trackers.assignment import assign
@@ -59,6 +60,7 @@ class _SortTrack:
     box: Box | None = None
 
 
+@registry.trackers.register("sort")
 class SortTracker(TrackListTracker):
     """SORT-style baseline: Kalman on box centre and size, Hungarian assignment on IoU or centre distance.
 
@@ -95,6 +97,7 @@ class SortTracker(TrackListTracker):
     """
 
     display_name = "SORT-style baseline"
+    method_kind = "baseline"
 
     def __init__(
         self,

@@ -4,6 +4,7 @@ cycle and never imports from a higher layer (docs/internals.md, Layers)."""
 from __future__ import annotations
 
 import ast
+import importlib
 from pathlib import Path
 
 import pytest
@@ -15,7 +16,7 @@ ROOT = Path(omnibench.__file__).parent
 #: The layers, lowest first; a module imports only from its own layer or lower ones. Each entry lists module
 #: prefixes; every ``omnibench.<package>.commands`` module is part of the command-line layer.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("omnibench._version", "omnibench.errors"),
+    ("omnibench._version", "omnibench.errors", "omnibench._lazy"),
     ("omnibench.storage", "omnibench.registry", "omnibench.manifest"),
     ("omnibench.camera",),
     ("omnibench.clips",),
@@ -74,6 +75,14 @@ def imported_modules(module: str, path: Path) -> set[str]:
 
 
 GRAPH = {m: imported_modules(m, p) for m, p in MODULES.items()}
+
+
+@pytest.mark.parametrize("package", sorted(m for m, p in MODULES.items() if p.name == "__init__.py"))
+def test_every_package_names_its_public_face(package):
+    module = importlib.import_module(package)
+    assert isinstance(getattr(module, "__all__", None), list), f"{package} has no __all__"
+    for name in module.__all__:
+        assert getattr(module, name) is not None, (package, name)
 
 
 def test_every_module_has_a_layer():

@@ -33,7 +33,6 @@ from omnibench.clips.sources import ImageFolderSource
 from omnibench.errors import OmnibenchError
 
 MOTION = 255
-FRAME_PATTERN = "in%06d.jpg"
 LABEL_PATTERN = "gt%06d.png"
 
 

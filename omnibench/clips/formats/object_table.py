@@ -155,11 +155,6 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
     def __contains__(self, frame: object) -> bool:
         return frame in self._starts
 
-    @property
-    def num_objects(self) -> int:
-        """Object rows in the table."""
-        return int(self._c["track_id"].size)
-
 
 def _distance(geometry, box: Box) -> float | None:
     d = geometry.box_distance(box)
