@@ -1,19 +1,21 @@
 """Public faces of packages: names a package offers, imported from their modules on first use (as scikit-image does).
 
-A package ``__init__`` lists what it offers as ``{name: module}`` and gets ``__all__``,
-a module ``__getattr__`` and ``__dir__``; nothing is imported until a name is used, so a
+A package ``__init__`` lists what it offers, module by module
+(``attach(__name__, seam="Box iou", erp="erp_to_lonlat")``), and gets ``__all__``, a
+module ``__getattr__`` and ``__dir__``; nothing is imported until a name is used, so a
 package's face costs nothing and cannot create an import cycle.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from typing import Any
 
 
-def attach(package: str, names: Mapping[str, str]) -> tuple[list[str], Callable[[str], Any], Callable[[], list[str]]]:
-    """``(__all__, __getattr__, __dir__)`` of ``package`` offering ``names`` (name -> module below the package)."""
+def attach(package: str, **modules: str) -> tuple[list[str], Callable[[str], Any], Callable[[], list[str]]]:
+    """``(__all__, __getattr__, __dir__)`` of ``package``; ``modules`` maps a module below it to its names (spaced)."""
+    names = {name: module for module, listed in modules.items() for name in listed.split()}
 
     def __getattr__(name: str) -> Any:
         if name not in names:

@@ -1,30 +1,10 @@
-"""Camera geometry: lens models, dual-fisheye <-> ERP maps, ground distance, the periodic seam (spec §4).
-
-The names below are the package's public face (imported from their modules on first use).
-"""
+"""Camera geometry: lens models, dual-fisheye <-> ERP maps, ground distance, the periodic seam (spec §4)."""
 
 from omnibench._lazy import attach
 
-__all__, __getattr__, __dir__ = attach(__name__, {
-    "Box": "seam",
-    "wrap_x": "seam",
-    "wrapped_dx": "seam",
-    "iou": "seam",
-    "iou_matrix": "seam",
-    "centre_distance": "seam",
-    "centre_distance_matrix": "seam",
-    "centre_in_box": "seam",
-    "align_to": "seam",
-    "union_box": "seam",
-    "erp_to_direction": "erp",
-    "direction_to_erp": "erp",
-    "erp_to_lonlat": "erp",
-    "lonlat_to_erp": "erp",
-    "LensCalibration": "calibration",
-    "DualFisheyeCalibration": "calibration",
-    "ErpConverter": "dualfisheye",
-    "fisheye_directions": "dualfisheye",
-    "erp_to_fisheye": "dualfisheye",
-    "GroundGeometry": "ground",
-    "PinholeCamera": "perspective",
-})
+__all__, __getattr__, __dir__ = attach(
+    __name__,
+    seam="Box wrap_x wrapped_dx iou iou_matrix centre_distance centre_distance_matrix centre_in_box align_to union_box",
+    erp="erp_to_direction direction_to_erp erp_to_lonlat lonlat_to_erp",
+    calibration="LensCalibration DualFisheyeCalibration", dualfisheye="ErpConverter fisheye_directions erp_to_fisheye",
+    ground="GroundGeometry", perspective="PinholeCamera")

@@ -9,7 +9,5 @@ tolerance (:mod:`~omnibench.gate.check`). See ``docs/gate.md``.
 
 from omnibench._lazy import attach
 
-__all__, __getattr__, __dir__ = attach(__name__, {
-    "Baseline": "baseline", "GatedValue": "baseline", "check_run": "check", "GateResult": "check", "GateRules": "rules",
-    "Rule": "rules",
-})
+__all__, __getattr__, __dir__ = attach(__name__, baseline="Baseline GatedValue", check="check_run GateResult",
+                                       rules="GateRules Rule")

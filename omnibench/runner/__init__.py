@@ -1,15 +1,6 @@
-"""The runner: jobs, cache, executors, progress.
-
-The names below are the package's public face (imported from their modules on first use).
-"""
+"""The runner: jobs, cache, executors, progress (the run directory itself is omnibench.rundir)."""
 
 from omnibench._lazy import attach
 
-__all__, __getattr__, __dir__ = attach(__name__, {
-    "execute": "run",
-    "RunOutcome": "run",
-    "Failure": "run",
-    "build_plan": "plan",
-    "Plan": "plan",
-    "make_executor": "executors",
-})
+__all__, __getattr__, __dir__ = attach(__name__, run="execute RunOutcome Failure", plan="build_plan Plan",
+                                       executors="make_executor")
