@@ -222,13 +222,6 @@ def build(settings: BaseModel) -> list[MetricFamily]:
     return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in family_classes()]
 
 
-def family(name: str, settings: BaseModel) -> MetricFamily:
-    """The family registered as ``name``, built from ``settings``."""
-    cls = registry.metrics.get(name, where="metrics").cls
-    given = settings.model_dump()
-    return cls(**{k: given[k] for k in cls.Params.model_fields if k in given})
-
-
 def tolerance_of(name: str) -> tuple[float, float]:
     """Default gate tolerance ``(abs, rel)`` of a flat metric name (5 % when no family declares it)."""
     for cls in family_classes():

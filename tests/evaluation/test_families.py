@@ -14,7 +14,7 @@ from omnibench.clips.model import GroundTruthObject
 from omnibench.config import EvaluationSettings, validate_mapping
 from omnibench.evaluation.api import combine, evaluate_job
 from omnibench.evaluation.families.tracking import IDENTITY_KEYS
-from omnibench.evaluation.family import family, family_classes
+from omnibench.evaluation.family import build, family_classes
 from omnibench.evaluation.notes import TRACKING_ALL_CLASSES
 from omnibench.evaluation.results import RunEvaluation
 
@@ -68,10 +68,11 @@ def test_family_parameters_are_the_evaluation_settings_with_their_defaults():
 
 def test_family_is_built_from_the_settings_through_the_registry():
     settings = SETTINGS.model_copy(update={"seed": 7, "bootstrap": 33, "classes": ["vehicle"], "matching": "iou"})
-    assert family("false_positives", settings).params.seed == 7
-    assert family("detection_rate", settings).params.bootstrap == 33
-    assert family("localisation", settings).params.classes == ["vehicle"]
-    assert family("tracking", settings).iou_distances
+    built = {f.section: f for f in build(settings)}
+    assert built["false_positives"].params.seed == 7
+    assert built["detection_rate"].params.bootstrap == 33
+    assert built["localisation"].params.classes == ["vehicle"]
+    assert built["tracking"].iou_distances
 
 
 def test_bad_family_parameter_is_one_clear_error():
