@@ -2,7 +2,7 @@
 
 A config names the clips to run on, the detectors and trackers to run, how to
 evaluate and report, where to run (executor) and where to write (output). It is read
-with ``yaml.safe_load``, ``${VAR}`` / ``${VAR:-default}`` are replaced from the
+with :func:`omnibench.storage.read_yaml`, ``${VAR}`` / ``${VAR:-default}`` are replaced from the
 environment, and pydantic v2 models validate it: unknown keys are rejected with their
 full key path, component parameters are validated against the component's own
 signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
@@ -20,10 +20,11 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import pydantic
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from omnibench import storage
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.settings import EvaluationSettings
 
 _STRICT = ConfigDict(extra="forbid")
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
@@ -78,60 +79,6 @@ class TrackerSpec(ComponentSpec):
     detectors: list[str] | None = None
 
 
-class EvaluationSettings(BaseModel):
-    """How detections and tracks are scored (spec ``algorithms.md`` §7).
-
-    Parameters
-    ----------
-    matching : {"centre_in_box", "centre_distance", "iou"}
-        Detection to ground-truth matching rule (§7.1), one-to-one by Hungarian assignment.
-    iou_threshold : float
-        Minimum IoU for ``iou`` matching.
-    distance_threshold_px : float or None
-        Maximum centre distance for ``centre_distance``; None = ``max(5, 0.5 * GT diagonal)``.
-    distance_bins_m : list of float
-        Edges of the ground-distance bins (5 m to 35 m by default, register item 11, RECON).
-    classes : list of str
-        Canonical classes reported.
-    object_fraction : float
-        Object-level detection: matched in at least this fraction of its frames in a bin.
-    group_rule : bool
-        [P] Sec. V-A: one detection may satisfy all members of a walking group (detection rate only).
-    bootstrap : int
-        Bootstrap resamples over objects for the confidence intervals (0 = none).
-    confidence : float
-        Confidence level of the intervals.
-    seed : int
-        Seed of the bootstrap.
-    warmup_frames : int
-        Frames at the start of each clip that are not scored (background learning), RECON.
-    timing_warmup_frames : int
-        Frames excluded from the timing statistics.
-    """
-
-    model_config = _STRICT
-    matching: Literal["centre_in_box", "centre_distance", "iou"] = "centre_in_box"
-    iou_threshold: Annotated[float, Field(gt=0, le=1)] = 0.5
-    distance_threshold_px: Annotated[float, Field(gt=0)] | None = None
-    distance_bins_m: list[float] = Field(default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0])
-    classes: list[Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]] = Field(
-        default_factory=lambda: ["vehicle", "pedestrian", "cyclist", "wheelchair"])
-    object_fraction: Annotated[float, Field(gt=0, le=1)] = 0.5
-    group_rule: bool = True
-    bootstrap: Annotated[int, Field(ge=0)] = 1000
-    confidence: Annotated[float, Field(gt=0, lt=1)] = 0.95
-    seed: int = 0
-    warmup_frames: Annotated[int, Field(ge=0)] = 50
-    timing_warmup_frames: Annotated[int, Field(ge=0)] = 10
-
-    @field_validator("distance_bins_m")
-    @classmethod
-    def _increasing(cls, v: list[float]) -> list[float]:
-        if len(v) < 2 or any(b <= a for a, b in zip(v, v[1:], strict=False)) or v[0] < 0:
-            raise ValueError("distance bin edges must be >= 0, at least two, strictly increasing")
-        return v
-
-
 class ReportSettings(BaseModel):
     """Which report files a run writes."""
 
@@ -178,7 +125,6 @@ class Config(BaseModel):
     model_config = _STRICT
     name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.\-]+$")
     description: str = ""
-    seed: int = 0
     clips: list[ClipSpec] = Field(min_length=1)
     detectors: list[ComponentSpec] = Field(min_length=1)
     trackers: list[TrackerSpec] = Field(default_factory=list)
@@ -227,7 +173,7 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> Lo
         referenced file or duplicate label.
     """
     path = Path(path)
-    raw = read_yaml(path, "config file")
+    raw = storage.read_yaml(path, "config file")
     if not isinstance(raw, dict):
         raise OmnibenchError(str(path), "a config must be a mapping of sections (clips, detectors, ...)")
     raw = _interpolate(raw, str(path), "")
@@ -321,21 +267,6 @@ def _interpolate(node: Any, source: str, key: str) -> Any:
 
         return _VAR.sub(repl, node)
     return node
-
-
-def read_yaml(path: Path, kind: str) -> Any:
-    """Parse a YAML file; a missing file, a syntax error (with its line) or binary content is an OmnibenchError."""
-    if not path.is_file():
-        raise OmnibenchError(str(path), f"{kind} not found")
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
-    except UnicodeDecodeError:
-        raise OmnibenchError(str(path), "not a text file") from None
 
 
 def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchError:

@@ -14,7 +14,9 @@ from typing import Any
 
 import pandas as pd
 
+from omnibench import registry
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.family import family_classes
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
 from omnibench.reporting.content import ImageBlock, ReportContent, Section, TableBlock
@@ -22,8 +24,8 @@ from omnibench.reporting.figures import detection_rate, false_positives, timing,
 from omnibench.reporting.figures.common import RenderedFigure, class_order
 from omnibench.reporting.positions import position_differences, with_labels
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
-from omnibench.reporting.rundir import RunDirectory
 from omnibench.reporting.style import MethodStyles
+from omnibench.rundir import RunDirectory
 
 #: The notes every report carries (spec ``algorithms.md`` §7.1 and §8).
 RECON_NOTES = (
@@ -62,14 +64,7 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
         _false_positive_section(ev, components, styles, paper),
         _tracking_section(run, ev, styles, paper, notes),
         _timing_section(run, ev, styles, paper),
-        _tables_section("localisation", "Recall and localisation", "One-to-one matches, all reported classes and distances.",
-                        [("localisation-table", "Recall and localisation per detector", tidy.localisation_table(ev))]),
-        _tables_section("pixel", "CDnet pixel metrics", "Per-pixel metrics against the CDnet-coded label images "
-                        "(spec 7.2); clips without label images are not included.",
-                        [("cdnet-table", "CDnet metrics per detector and clip", tidy.pixel_table(ev))]),
-        _tables_section("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
-                        "tracker pair on clips with ground-truth identities.",
-                        [("mot-table", "MOT metrics per detector + tracker", tidy.mot_table(ev))]),
+        *_family_sections(ev),
     ]
     if with_strip:
         sections.append(_overlay_section(run, ev, primary, notes))
@@ -238,9 +233,18 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     return section
 
 
-def _tables_section(section_id: str, title: str, intro: str, tables: list[tuple[str, str, pd.DataFrame]]) -> Section:
-    blocks = [TableBlock(tid, t, df) for tid, t, df in tables if not df.empty]
-    return Section(section_id, title, intro if blocks else "", tables=blocks)
+def _family_sections(ev: RunEvaluation) -> list[Section]:
+    """The section and table each metric family declares (``report``), in family order; intro only with a table."""
+    methods = list(ev.methods.values())
+    sections = []
+    for cls in family_classes():
+        spec = cls.report
+        if spec is None:
+            continue
+        frame = cls().table(methods)
+        blocks = [TableBlock(spec.table_id, spec.table_title, frame)] if not frame.empty else []
+        sections.append(Section(spec.section_id, spec.section_title, spec.intro if blocks else "", tables=blocks))
+    return sections
 
 
 def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: list[str]) -> Section:
@@ -307,15 +311,14 @@ def _clip_facts(run: RunDirectory, clip_id: str) -> str:
 def _component_notes(run: RunDirectory) -> list[str]:
     out = []
     for d in run.config.get("detectors", []):
-        display = _display(d["name"])
-        if "reconstruct" in display.lower() or "recon" in display.lower():
-            out.append(f"Detector {d.get('label') or d['name']} is a reconstruction: {display} (spec section 2, RECON).")
+        if _method_kind(d["name"]) == "reconstruction":
+            out.append(f"Detector {d.get('label') or d['name']} is a reconstruction: {_display(d['name'])} "
+                       "(spec section 2, RECON).")
     for t in run.config.get("trackers", []):
-        display = _display(t["name"], "trackers")
-        if "[P]" in display:
-            out.append(f"Tracker {t.get('label') or t['name']} ({display}): gate size, noise model and dt are "
-                       "reconstructions (spec section 5, register items 8-10, RECON); tracks are reported once "
-                       "confirmed by n_init associations and deleted after max_coast misses (RECON).")
+        if _method_kind(t["name"], "trackers") == "paper":
+            out.append(f"Tracker {t.get('label') or t['name']} ({_display(t['name'], 'trackers')}): gate size, noise "
+                       "model and dt are reconstructions (spec section 5, register items 8-10, RECON); tracks are "
+                       "reported once confirmed by n_init associations and deleted after max_coast misses (RECON).")
     return out
 
 
@@ -337,12 +340,18 @@ def _failure_notes(run: RunDirectory) -> list[str]:
 
 
 def _display(name: str, kind: str = "detectors") -> str:
-    from omnibench import registry
-
     try:
         return getattr(registry, kind).get(name).display_name
     except OmnibenchError:
         return name
+
+
+def _method_kind(name: str, kind: str = "detectors") -> str:
+    """``paper``, ``reconstruction``, ``baseline`` or ``other`` (a component no longer registered: ``other``)."""
+    try:
+        return str(getattr(getattr(registry, kind).get(name).cls, "method_kind", "other"))
+    except OmnibenchError:
+        return "other"
 
 
 def _dr_wide(dr: pd.DataFrame, styles: MethodStyles) -> pd.DataFrame:

@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import pydantic
 
+from omnibench import registry
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.detectors.base import DetectorOutput
 from omnibench.errors import OmnibenchError
@@ -30,6 +31,7 @@ Assignment = Literal["greedy", "global"]
 GateShape = Literal["rectangle", "ellipse"]
 
 
+@registry.trackers.register("paper_kalman")
 @with_noise_parameters
 class PaperKalmanTracker(TrackListTracker):
     """[P] Sec. IV tracker: filterpy constant-velocity Kalman, rectangular search region, direction check.
@@ -81,6 +83,7 @@ class PaperKalmanTracker(TrackListTracker):
     """
 
     display_name = "paper Kalman tracker ([P] Sec. IV)"
+    method_kind = "paper"
 
     def __init__(
         self,

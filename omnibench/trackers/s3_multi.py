@@ -20,6 +20,7 @@ from typing import Annotated, Any
 import numpy as np
 import pydantic
 
+from omnibench import registry
 from omnibench.camera.seam import centre_in_box, iou, wrapped_dx_array
 from omnibench.detectors.base import DetectorOutput
 from omnibench.trackers.assignment import assign
@@ -29,6 +30,7 @@ from omnibench.trackers.noise import kalman_noise, with_noise_parameters
 from omnibench.trackers.track import KalmanTrack
 
 
+@registry.trackers.register("s3_multi")
 @with_noise_parameters
 class S3MultiTracker(TrackListTracker):
     """[S3] multi-object Kalman tracker: new id per new object, erased on leaving, coasting through merges.
@@ -55,6 +57,7 @@ class S3MultiTracker(TrackListTracker):
     """
 
     display_name = "[S3] multi-object Kalman tracker"
+    method_kind = "reconstruction"
 
     def __init__(
         self,

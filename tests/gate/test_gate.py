@@ -5,15 +5,17 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from typer.testing import CliRunner
 
 from omnibench.cli import app, main
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.family import family_classes
 from omnibench.gate.baseline import Baseline
 from omnibench.gate.check import check_run
-from omnibench.gate.rules import GateRules, direction_of
+from omnibench.gate.rules import GateRules
 
 DR_ALL = "detection rate (frame) all all"
 
@@ -129,7 +131,10 @@ def test_real_parameter_change_is_judged_metric_by_metric(scene_run_variant, bas
     ("pixel: f_measure", None, "higher"), ("pixel: pwc", None, "lower"),
 ])
 def test_metric_directions(metric, unit, expected):
-    assert direction_of(metric, motp_unit=unit) == expected
+    owners = [cls for cls in family_classes() if cls.spec_for(metric) is not None]
+    assert len(owners) == 1, metric  # every gated metric is declared by exactly one family
+    summary = SimpleNamespace(clear={"motp_unit": unit})
+    assert owners[0]().direction(metric, summary) == expected
 
 
 def test_baseline_round_trip_keeps_values_and_nans(baseline_file, tmp_path):
@@ -151,7 +156,7 @@ def test_baseline_command(scene_run, tmp_path):
 
 @pytest.mark.parametrize(("content", "message"), [
     (None, "baseline file not found"),
-    ("{not json", "not a readable JSON baseline"),
+    ("{not json", "malformed JSON"),
     ('{"values": []}', "not an omnibench baseline"),
     ('{"format": "omnibench-baseline/1", "values": []}', "malformed baseline"),
 ])
@@ -165,7 +170,7 @@ def test_bad_baseline_file_is_one_line_error(scene_run, tmp_path, capsys, conten
         main(["check", str(scene_run), "--baseline", str(path)])
     assert exit_.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"error: {path}: ") and "\n" not in err
+    assert err.startswith(f"error: {path}") and "\n" not in err  # JSON syntax errors add the line: path:1
     assert not (scene_run / "gate.md").exists()  # nothing written
 
 
