@@ -17,7 +17,7 @@ ROOT = Path(omnibench.__file__).parent
 #: prefixes; every ``omnibench.<package>.commands`` module is part of the command-line layer.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench._version", "omnibench.errors", "omnibench._lazy"),
-    ("omnibench.storage", "omnibench.registry", "omnibench.manifest"),
+    ("omnibench.storage", "omnibench.registry", "omnibench.manifest", "omnibench.shared_parameters"),
     ("omnibench.camera",),
     ("omnibench.clips",),
     ("omnibench.detectors",),
