@@ -85,7 +85,7 @@ def _to_native(clip: Clip, source: VideoSource | ImageListSource, dst: Path) -> 
                 raise OmnibenchError(f"{labels} frame {i}", "cannot encode the label mask as PNG")
             storage.write_bytes(labels / f"{i:06d}.png", png.tobytes())
     return write_native(path, clip.info, clip.ground_truth, frames=frames, labels=labels, roi=clip.roi,
-                        frame_pattern=pattern)
+                        frame_pattern=pattern, frame_conditions=clip.frame_conditions)
 
 
 def _frames_reference(source: VideoSource | ImageListSource) -> tuple[Path, str | None]:

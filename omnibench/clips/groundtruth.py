@@ -63,6 +63,8 @@ class GroundTruthBuilder:
             raise OmnibenchError(where, f"distance {obj.distance_m!r} m must be finite and non-negative")
         if not 0.0 <= obj.visibility <= 1.0:
             raise OmnibenchError(where, f"visibility {obj.visibility!r} outside [0, 1]")
+        if obj.waiting_s is not None and not (math.isfinite(obj.waiting_s) and obj.waiting_s >= 0):
+            raise OmnibenchError(where, f"waiting time {obj.waiting_s!r} s must be finite and non-negative")
         if obj.track_id is not None:
             if obj.track_id in self._ids[frame]:
                 raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame}")

@@ -52,6 +52,12 @@ class GroundTruthObject:
     ground_velocity : tuple of float or None
         Ground-plane velocity ``(VX, VZ)`` in m/s on the axes of ``ground_xy``, when known
         (synthetic scenes).
+    moving : bool or None
+        Whether the object moves in this frame (:mod:`omnibench.clips.motion`: ground speed
+        above :data:`~omnibench.clips.motion.MOVING_SPEED_MPS` in synthetic scenes, box motion
+        for real clips with track ids); None when unknown (clips without identities).
+    waiting_s : float or None
+        Seconds the object has stood still so far (0 while it moves); None when unknown.
     """
 
     track_id: int | None
@@ -65,6 +71,43 @@ class GroundTruthObject:
     subclass: str | None = None
     full_box: Box | None = None
     ground_velocity: tuple[float, float] | None = None
+    moving: bool | None = None
+    waiting_s: float | None = None
+
+
+@dataclass(frozen=True)
+class FrameConditions:
+    """Per-frame scene conditions of a clip (the renderer's lighting record, issue 15 item 3).
+
+    [P] Sec. III-A argues that the GMM background model is robust to light that "sometimes
+    changes sharply following the changes of cloud conditions"; this record marks the frames
+    where that happens so that metrics can be split into steady and lighting-event frames.
+
+    Parameters
+    ----------
+    light_change : ndarray of float
+        One value per frame: mean over the ground of the relative change of its
+        illumination over the last ``window_frames`` frames (``|L_k / L_{k-n} - 1|``; the
+        window is clipped at frame 0). Definition in :mod:`omnibench.clips.synth.lightmeter`.
+    lighting_event : ndarray of bool
+        One value per frame: ``light_change > threshold``.
+    window_frames : int
+        The window ``n`` in frames.
+    threshold : float
+        The relative change above which a frame is inside a lighting event.
+    """
+
+    light_change: np.ndarray
+    lighting_event: np.ndarray
+    window_frames: int
+    threshold: float
+
+    def __post_init__(self) -> None:
+        if self.light_change.shape != self.lighting_event.shape or self.light_change.ndim != 1:
+            raise ValueError("light_change and lighting_event must be 1-D arrays of one value per frame")
+
+    def __len__(self) -> int:
+        return int(self.light_change.size)
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,6 +187,9 @@ class Clip:
         (0, 50, 85, 170, 255) in the reference frame, or None when there is none.
     roi : ndarray or None
         Region-of-interest mask (non-zero = evaluated) in the reference frame.
+    frame_conditions : FrameConditions or None
+        Per-frame lighting record (synthetic clips); None when the clip does not carry one
+        (real clips).
     """
 
     info: ClipInfo
@@ -151,6 +197,7 @@ class Clip:
     ground_truth: Mapping[int, tuple[GroundTruthObject, ...]] = field(default_factory=dict)
     label_mask: Callable[[int], np.ndarray | None] | None = None
     roi: np.ndarray | None = None
+    frame_conditions: FrameConditions | None = None
 
     def frames(self) -> Iterator[np.ndarray]:
         """Iterate over the frames from the first."""

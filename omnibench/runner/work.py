@@ -49,7 +49,7 @@ def open_ref(ref: ClipRef) -> Clip:
     if clip.info.clip_id != ref.clip_id:
         from dataclasses import replace
 
-        clip = Clip(replace(clip.info, clip_id=ref.clip_id), clip.open_frames, clip.ground_truth, clip.label_mask, clip.roi)
+        clip = replace(clip, info=replace(clip.info, clip_id=ref.clip_id))
     return clip
 
 

@@ -12,6 +12,7 @@ from omnibench.camera.seam import Box
 from omnibench.clips.formats.native import SCHEMA_VERSION, read_native, write_native
 from omnibench.clips.loader import open_clip
 from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.clips.motion import with_motion_state
 from omnibench.errors import OmnibenchError
 from tests.clips.clips_factory import moving_objects, native_clip, write_video
 
@@ -19,10 +20,14 @@ from tests.clips.clips_factory import moving_objects, native_clip, write_video
 def test_round_trip_preserves_every_field(tmp_path):
     path = native_clip(tmp_path, num_frames=12)
     clip = read_native(path)
-    expected = moving_objects(12, (160, 80), periodic=True)
+    written = moving_objects(12, (160, 80), periodic=True)
     assert clip.info.num_frames == 12 and clip.info.frame_size == (160, 80)
     assert clip.info.evaluated_frames == (2, 12) and clip.info.projection == "equirect"
-    assert clip.ground_truth == expected  # every field, boxes stored to 1e-4 px and these are exact
+    # every field, boxes stored to 1e-4 px and these are exact; the file has no motion state, so
+    # reading fills it by the box rule (tracks with ids)
+    assert all(o.moving is None for objs in written.values() for o in objs)
+    assert clip.ground_truth == with_motion_state(clip.info, written)
+    assert all(o.moving is not None for objs in clip.ground_truth.values() for o in objs)
 
 
 def test_schema_is_versioned_and_one_row_per_object(tmp_path):
@@ -133,7 +138,7 @@ def test_uncalibrated_camera_leaves_distance_unknown(tmp_path):
 def test_ground_truth_table_behaves_as_a_mapping(tmp_path):
     clip = read_native(native_clip(tmp_path, num_frames=5))
     gt = clip.ground_truth
-    expected = moving_objects(5, (160, 80), periodic=True)
+    expected = with_motion_state(clip.info, moving_objects(5, (160, 80), periodic=True))
     assert len(gt) == 5 and list(gt) == [0, 1, 2, 3, 4] and 3 in gt and 9 not in gt
     assert dict(gt.items()) == expected and gt.get(9) is None and clip.objects(9) == ()
     with pytest.raises(KeyError):

@@ -14,6 +14,7 @@ from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.mot import MOT_DEFAULT_LABELS, read_mot_ground_truth, write_mot
 from omnibench.clips.formats.native import read_native, write_native
 from omnibench.clips.model import CANONICAL_CLASSES, ClipInfo, GroundTruthObject
+from omnibench.clips.motion import with_motion_state
 from tests.clips.clips_factory import same_objects, write_video
 
 W, H, N = 200, 100, 8
@@ -36,7 +37,7 @@ def test_native_and_mot_round_trips(video, gt, projection):
     info = ClipInfo("p", 10.0, (W, H), N, projection)
     with tempfile.TemporaryDirectory(dir=video.parent) as d:
         native = read_native(write_native(Path(d) / "c.omnibench.json", info, gt, frames=video))
-        assert dict(native.ground_truth.items()) == gt
+        assert dict(native.ground_truth.items()) == with_motion_state(info, gt)
         gt_txt = write_mot(Path(d) / "mot", info, gt)
         back, has_ids = read_mot_ground_truth(gt_txt, ClassMap({**MOT_DEFAULT_LABELS, "14": "wheelchair"}), N,
                                               W if projection == "equirect" else None)

@@ -17,6 +17,7 @@ from omnibench.clips.formats.native import read_native
 from omnibench.clips.formats.options import ReadOptions
 from omnibench.clips.loader import open_clip
 from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.clips.motion import with_motion_state
 from omnibench.errors import OmnibenchError
 from tests.clips.clips_factory import native_clip, same_objects, write_images, write_video
 
@@ -59,6 +60,7 @@ def test_coco_written_reads_back_to_the_same_objects(tmp_path):
     names = [f"img/frame_{i + 1:04d}.jpg" for i in range(6)]
     path = write_coco(tmp_path / "instances.json", info, gt, image_files=names)
     clip = read_coco(path)
+    gt = with_motion_state(info, gt)  # ids without a motion state: reading fills it by the box rule
     assert clip.ground_truth == gt
     assert clip.info.num_frames == 6 and clip.info.frame_size == size and clip.info.clip_id == "coco-test"
     assert clip.info.fps == 12.5 and clip.info.evaluated_frames == (1, 6)

@@ -1,4 +1,8 @@
-"""Actor speeds, vehicle speed cap, groups and sizing of the traffic model (issue 4 acceptance 3)."""
+"""Actor speeds, vehicle speed cap, groups, sizing and calibrated rates of the traffic model.
+
+Issue 4 acceptance 3 (behaviour, checked on the dense ``busy`` scene where every rule gets
+exercised in 60 s) and issue 15 item 1 (the ``sunny`` rates follow [P] Sec. V-A).
+"""
 
 from __future__ import annotations
 
@@ -12,17 +16,22 @@ from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.presets import scene_for
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.shapes import Pose
+from omnibench.clips.synth.spec import PAPER_RATE_PER_MIN
 from omnibench.clips.synth.traffic import Signal, Track, TrafficModel
 
 FPS = 10.0
 
 
+def _simulate(preset: str, seconds: float, seed: int = 11) -> list[Track]:
+    scene = scene_for(preset)
+    rng = np.random.default_rng(seed)
+    site = Intersection(scene.layout, rng)
+    return TrafficModel(site, scene.traffic, rng).simulate(seconds, FPS)
+
+
 @pytest.fixture(scope="module")
 def tracks() -> list[Track]:
-    scene = scene_for("sunny")
-    rng = np.random.default_rng(11)
-    site = Intersection(scene.layout, rng)
-    return TrafficModel(site, scene.traffic, rng).simulate(60.0, FPS)
+    return _simulate("busy", 60.0)
 
 
 def _speeds(track: Track) -> np.ndarray:
@@ -114,3 +123,16 @@ def test_weather_presets_draw_their_own_traffic() -> None:
     sunny = first_actors("sunny")
     assert first_actors("wind") == sunny
     assert first_actors("cloudy") != sunny
+
+
+def test_sunny_arrivals_follow_the_paper_rates() -> None:
+    """[P] Sec. V-A: 400 objects per class in 110 min = 3.64 arrivals per class and minute, a group counted once."""
+    minutes = 20.0
+    arrivals: dict[str, set] = defaultdict(set)
+    for t in _simulate("sunny", minutes * 60.0, seed=3):
+        if t.first_frame > 0:  # entered during the clip (not left over from the pre-roll)
+            arrivals[t.body.cls].add(("group", t.group_id) if t.group_id is not None else ("track", t.track_id))
+    expected = PAPER_RATE_PER_MIN * minutes
+    for cls in ("vehicle", "pedestrian", "cyclist", "wheelchair"):
+        n = len(arrivals[cls])
+        assert abs(n - expected) <= 4 * np.sqrt(expected), (cls, n, expected)  # Poisson, 4 sigma

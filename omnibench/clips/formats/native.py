@@ -14,7 +14,10 @@ Schema (version :data:`SCHEMA_VERSION`, documented in ``docs/formats.md``)::
       "labels": "labels" | null,         # folder of CDnet-coded PNGs, 000000.png = frame 0
       "roi": "roi.png" | null,           # region-of-interest mask, reference size
       "objects": {"columns": ["frame", "track_id", "cls", "x", "y", "w", "h", ...],
-                  "rows": [[0, 1, "vehicle", 10.5, 20.0, 30.0, 15.0, ...], ...]}
+                  "rows": [[0, 1, "vehicle", 10.5, 20.0, 30.0, 15.0, ...], ...]},
+      "frame_conditions": {"window_frames": 10, "threshold": 0.02,     # optional
+                           "columns": ["frame", "light_change", "lighting_event"],
+                           "rows": [[0, 0.0, false], ...]}           # one row per frame
     }
 
 One object per row (0-based frame), columns named once: compact for long clips. Above
@@ -45,7 +48,7 @@ from omnibench.clips.formats.object_table import objects_from_columns
 from omnibench.clips.formats.options import assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
-from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.model import Clip, ClipInfo, FrameConditions, GroundTruthObject
 from omnibench.clips.sources import open_source
 from omnibench.errors import OmnibenchError
 
@@ -57,14 +60,16 @@ REQUIRED_COLUMNS: tuple[str, ...] = ("frame", "track_id", "cls", "x", "y", "w", 
 OPTIONAL_COLUMNS: dict[str, Any] = {
     "distance_m": None, "ground_x": None, "ground_z": None, "visibility": 1.0, "group_id": None,
     "ignore": False, "subclass": None, "full_x": None, "full_y": None, "full_w": None, "full_h": None,
-    "velocity_x": None, "velocity_z": None,
+    "velocity_x": None, "velocity_z": None, "moving": None, "waiting_s": None,
 }
+CONDITION_COLUMNS: tuple[str, ...] = ("frame", "light_change", "lighting_event")
 _DECIMALS = 4  # box coordinates are stored to 1e-4 px
 
 
 def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
                  frames: str | Path, labels: str | Path | None = None, roi: str | Path | np.ndarray | None = None,
-                 frame_pattern: str | None = None, parquet: bool | None = None) -> Path:
+                 frame_pattern: str | None = None, parquet: bool | None = None,
+                 frame_conditions: FrameConditions | None = None) -> Path:
     """Write a native annotation file (atomically).
 
     Parameters
@@ -85,6 +90,8 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
         Glob or printf pattern selecting the frame images of an image folder.
     parquet : bool, optional
         Put the object rows in a Parquet sidecar; default: only above :data:`PARQUET_ROWS` rows.
+    frame_conditions : FrameConditions, optional
+        Per-frame lighting record (synthetic clips), one row per frame of ``info``.
 
     Returns
     -------
@@ -119,6 +126,10 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
         doc["objects"] = {"columns": columns, "parquet": sidecar, "count": len(rows)}
     else:
         doc["objects"] = {"columns": columns, "rows": rows}
+    if frame_conditions is not None:
+        if len(frame_conditions) != info.num_frames:
+            raise ValueError(f"frame conditions hold {len(frame_conditions)} frames, the clip {info.num_frames}")
+        doc["frame_conditions"] = _conditions_to_json(frame_conditions)
     return storage.write_text(path, _dump(doc))
 
 
@@ -161,7 +172,9 @@ def read_native(path: str | Path) -> Clip:
         roi = read_gray(roi_path, str(roi_path), "ROI mask")
         check_size(roi, info.ref_size, str(roi_path), "ROI mask")
     ground_truth = _read_objects(_key(doc, "objects", path, dict), path, info)
-    return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi)
+    conditions = _conditions_from_json(doc["frame_conditions"], path, info) \
+        if doc.get("frame_conditions") is not None else None
+    return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi, frame_conditions=conditions)
 
 
 _ALL_COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + tuple(OPTIONAL_COLUMNS)
@@ -173,7 +186,8 @@ def _row(frame: int, o: GroundTruthObject) -> list[Any]:
     vx, vz = o.ground_velocity if o.ground_velocity is not None else (None, None)
     return [int(frame), o.track_id, o.cls, *(_num(v) for v in o.box.as_tuple()),
             _num(o.distance_m), _num(gx), _num(gz), float(o.visibility), o.group_id, bool(o.ignore), o.subclass,
-            *(_num(v) for v in fb), _num(vx), _num(vz)]
+            *(_num(v) for v in fb), _num(vx), _num(vz), None if o.moving is None else bool(o.moving),
+            _num(o.waiting_s)]
 
 
 def _num(v: float | None) -> float | None:
@@ -255,6 +269,8 @@ def _object(r: list[Any], index: dict[str, int]) -> tuple[int, GroundTruthObject
         subclass=None if get("subclass") is None else str(get("subclass")),
         full_box=None if any(v is None for v in full) else Box(*(_float(v, "full box") for v in full)),
         ground_velocity=None if vx is None or vz is None else (_float(vx, "velocity_x"), _float(vz, "velocity_z")),
+        moving=None if get("moving") is None else _bool(get("moving"), "moving"),
+        waiting_s=None if get("waiting_s") is None else _float(get("waiting_s"), "waiting_s"),
     )
     return frame, obj
 
@@ -269,6 +285,47 @@ def _float(v: Any, name: str) -> float:
     if v is None or isinstance(v, bool | str):
         raise ValueError(f"{name} must be a number (got {v!r})")
     return float(v)
+
+
+def _bool(v: Any, name: str) -> bool:
+    if isinstance(v, bool | np.bool_) or (isinstance(v, int | float) and v in (0, 1)):
+        return bool(v)
+    raise ValueError(f"{name} must be true or false (got {v!r})")
+
+
+def _conditions_to_json(c: FrameConditions) -> dict[str, Any]:
+    rows = [[k, _num(v), bool(e)] for k, (v, e) in enumerate(zip(c.light_change.tolist(), c.lighting_event.tolist(),
+                                                                  strict=True))]
+    return {"window_frames": int(c.window_frames), "threshold": float(c.threshold),
+            "columns": list(CONDITION_COLUMNS), "rows": rows}
+
+
+def _conditions_from_json(d: Any, path: Path, info: ClipInfo) -> FrameConditions:
+    """The ``frame_conditions`` table: one row per frame, in frame order."""
+    where = f"{path}: frame_conditions"
+    if not isinstance(d, dict):
+        raise OmnibenchError(where, "must be an object with window_frames, threshold, columns and rows")
+    window, threshold = d.get("window_frames"), d.get("threshold")
+    if not isinstance(window, int) or isinstance(window, bool) or window < 1:
+        raise OmnibenchError(f"{where}.window_frames", f"must be a positive integer, got {window!r}")
+    if not isinstance(threshold, int | float) or isinstance(threshold, bool) or not threshold >= 0:
+        raise OmnibenchError(f"{where}.threshold", f"must be a non-negative number, got {threshold!r}")
+    if d.get("columns") != list(CONDITION_COLUMNS):
+        raise OmnibenchError(f"{where}.columns", f"must be {list(CONDITION_COLUMNS)}")
+    rows = d.get("rows")
+    if not isinstance(rows, list) or len(rows) != info.num_frames:
+        n = len(rows) if isinstance(rows, list) else "no"
+        raise OmnibenchError(f"{where}.rows", f"must hold one row per frame ({info.num_frames}), got {n}")
+    change = np.empty(len(rows))
+    event = np.empty(len(rows), bool)
+    for k, r in enumerate(rows):
+        ok = (type(r) is list and len(r) == 3 and r[0] == k and not isinstance(r[0], bool)
+              and isinstance(r[1], int | float) and not isinstance(r[1], bool) and math.isfinite(r[1]) and r[1] >= 0
+              and isinstance(r[2], bool))
+        if not ok:
+            raise OmnibenchError(f"{where}.rows[{k}]", f"expected [{k}, light change >= 0, true|false], got {r!r}")
+        change[k], event[k] = r[1], r[2]
+    return FrameConditions(change, event, window, float(threshold))
 
 
 def _info_to_json(info: ClipInfo) -> dict[str, Any]:
@@ -340,7 +397,7 @@ def _plain(v: Any) -> Any:
 def _dump(doc: dict[str, Any]) -> str:
     """JSON with one object row per line (readable, diffable, and errors point at a row)."""
     objects = doc["objects"]
-    head = {k: v for k, v in doc.items() if k != "objects"}
+    head = {k: v for k, v in doc.items() if k not in ("objects", "frame_conditions")}
     text = json.dumps(head, indent=2, allow_nan=True)[:-2]
     lines = [text + ",", '  "objects": {', f'    "columns": {json.dumps(objects["columns"])},']
     if "rows" in objects:
@@ -351,5 +408,14 @@ def _dump(doc: dict[str, Any]) -> str:
     else:
         lines.append(f'    "parquet": {json.dumps(objects["parquet"])},')
         lines.append(f'    "count": {objects["count"]}')
-    lines += ["  }", "}", ""]
+    conditions = doc.get("frame_conditions")
+    if conditions is None:
+        lines += ["  }", "}", ""]
+        return "\n".join(lines)
+    lines += ["  },", '  "frame_conditions": {']
+    lines += [f"    {json.dumps(k)}: {json.dumps(conditions[k])}," for k in ("window_frames", "threshold", "columns")]
+    rows = conditions["rows"]
+    lines.append('    "rows": [')
+    lines.extend(f"      {json.dumps(r)}{',' if i < len(rows) - 1 else ''}" for i, r in enumerate(rows))
+    lines += ["    ]", "  }", "}", ""]
     return "\n".join(lines)

@@ -5,7 +5,8 @@ so the native reader validates whole columns with numpy instead of checking row 
 and keeps them as columns (:class:`FrameTable`): a frame's objects are built when looked up. :func:`objects_from_columns` applies the same
 invariants as :class:`~omnibench.clips.groundtruth.GroundTruthBuilder` (frame range,
 finite non-negative boxes, canonical classes, visibility in ``[0, 1]``, non-negative
-distances, one track id per frame, ERP ``x`` wrapped into ``[0, W)``) and returns None
+distances, one track id per frame, ERP ``x`` wrapped into ``[0, W)``; motion state true,
+false or null, waiting times non-negative) and returns None
 when any row breaks one; the caller then re-reads row by row to name the offending row.
 """
 
@@ -47,7 +48,8 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
         track = np.asarray(columns["track_id"], dtype=float)  # None -> NaN
         box = np.stack([np.asarray(columns[c], dtype=float) for c in _BOX])
         numeric = {c: np.asarray(columns[c], dtype=float) for c in ("distance_m", "visibility", "group_id",
-                                                                     "ground_x", "ground_z", *_FULL, *_VELOCITY)
+                                                                     "ground_x", "ground_z", *_FULL, *_VELOCITY,
+                                                                     "moving", "waiting_s")
                    if c in columns}
     except (TypeError, ValueError):
         return None
@@ -83,6 +85,12 @@ def _optional_ok(numeric: Mapping[str, np.ndarray]) -> bool:
         return False
     g = numeric.get("group_id")
     if g is not None and not np.all(np.isnan(g) | (g == np.round(g))):
+        return False
+    m = numeric.get("moving")
+    if m is not None and not np.all(np.isnan(m) | (m == 0) | (m == 1)):
+        return False
+    w = numeric.get("waiting_s")
+    if w is not None and not np.all(np.isnan(w) | (np.isfinite(w) & (w >= 0))):
         return False
     full = [numeric[c] for c in _FULL if c in numeric]
     if full and len(full) == 4:
@@ -142,9 +150,11 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
         full = [None if v[0] != v[0] else Box(*v) for v in c["full"][:, a:b].T.tolist()]
         velocity = [None if x != x or z != z else (x, z) for x, z in zip(c["velocity_x"][a:b].tolist(),
                                                                          c["velocity_z"][a:b].tolist(), strict=True)]
+        moving = [None if m != m else m == 1.0 for m in c["moving"][a:b].tolist()]
+        waiting = [None if w != w else w for w in c["waiting_s"][a:b].tolist()]
         return tuple(map(GroundTruthObject, tracks, [CANONICAL_CLASSES[k] for k in c["cls"][a:b].tolist()], boxes,
                          distance, ground, c["visibility"][a:b].tolist(), group, c["ignore"][a:b].tolist(),
-                         c["subclass"][a:b].tolist(), full, velocity))
+                         c["subclass"][a:b].tolist(), full, velocity, moving, waiting))
 
     def __iter__(self):
         return iter(self._starts)
@@ -154,6 +164,22 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
 
     def __contains__(self, frame: object) -> bool:
         return frame in self._starts
+
+    @property
+    def has_motion_state(self) -> bool:
+        """True when some row carries a motion state (``moving`` not null)."""
+        return bool(np.any(~np.isnan(self._c["moving"])))
+
+    def row_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Frame, track id (NaN = none) and box ``(n, 4)`` of every row, in table order."""
+        frames = np.empty(self.num_objects, np.int64)
+        for frame, (a, b) in self._starts.items():
+            frames[a:b] = frame
+        return frames, self._c["track_id"], self._c["box"].T
+
+    def with_motion_state(self, moving: np.ndarray, waiting_s: np.ndarray) -> FrameTable:
+        """The same table with the ``moving`` (1/0/NaN) and ``waiting_s`` columns replaced (rows in table order)."""
+        return FrameTable({**self._c, "moving": moving, "waiting_s": waiting_s}, self._starts, self.geometry)
 
     @property
     def num_objects(self) -> int:
@@ -187,6 +213,7 @@ def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
         "ground_z": floats("ground_z")[order], "visibility": floats("visibility")[order],
         "group_id": floats("group_id")[order], "ignore": ignore[order], "subclass": subclass[order],
         "full": full[:, order], "velocity_x": floats("velocity_x")[order], "velocity_z": floats("velocity_z")[order],
+        "moving": floats("moving")[order], "waiting_s": floats("waiting_s")[order],
     }
     sorted_frames = frame[order]
     starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])

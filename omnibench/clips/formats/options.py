@@ -19,7 +19,8 @@ import numpy as np
 
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.distances import with_ground_distances
-from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject, Projection
+from omnibench.clips.model import Clip, ClipInfo, FrameConditions, GroundTruthObject, Projection
+from omnibench.clips.motion import with_motion_state
 from omnibench.clips.sources import ImageListSource, VideoSource
 from omnibench.errors import OmnibenchError
 
@@ -64,8 +65,14 @@ class ReadOptions:
 
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,
                   ground_truth: Mapping[int, tuple[GroundTruthObject, ...]], *,
-                  label_mask=None, roi: np.ndarray | None = None) -> Clip:
-    """Check the frames against ``info`` and build the clip (ground distances filled when calibrated).
+                  label_mask=None, roi: np.ndarray | None = None,
+                  frame_conditions: FrameConditions | None = None) -> Clip:
+    """Check the frames against ``info`` and build the clip.
+
+    Ground distances are filled when the camera is calibrated
+    (:func:`~omnibench.clips.distances.with_ground_distances`), and the motion state of
+    clips with track ids that do not carry one by the box rule
+    (:func:`~omnibench.clips.motion.with_motion_state`).
 
     Raises
     ------
@@ -79,8 +86,9 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
     if tuple(source.size) != tuple(info.frame_size):
         raise OmnibenchError(str(source.path), f"frame size {source.size[0]}x{source.size[1]} does not match the "
                              f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
-    return Clip(info=info, open_frames=source, ground_truth=with_ground_distances(info, ground_truth),
-                label_mask=label_mask, roi=roi)
+    ground_truth = with_ground_distances(info, with_motion_state(info, ground_truth))
+    return Clip(info=info, open_frames=source, ground_truth=ground_truth, label_mask=label_mask, roi=roi,
+                frame_conditions=frame_conditions)
 
 
 def relative_path(p: str | Path, base: Path) -> str:

@@ -42,7 +42,7 @@ def generate(
     from omnibench.clips.formats.native import read_native
     from omnibench.clips.synth.generate import generate_clip, resolve_scene
     from omnibench.clips.synth.presets import scene_for
-    from omnibench.clips.synth.summary import format_summary, summarise
+    from omnibench.clips.synth.summary import density, format_density, format_summary, summarise
 
     if seconds is not None and seconds <= 0:
         raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
@@ -55,7 +55,14 @@ def generate(
         path = generate_clip(spec, out, seed, progress=lambda done: bar.update(task, completed=done))
     typer.echo(f"{path}: {total} frames")
     if summary:
-        typer.echo(format_summary(summarise(read_native(path).ground_truth)))
+        clip = read_native(path)
+        typer.echo(format_summary(summarise(clip.ground_truth)))
+        typer.echo(format_density(density(clip.ground_truth, clip.info.num_frames, clip.info.fps)))
+        if clip.frame_conditions is not None:
+            c = clip.frame_conditions
+            typer.echo(f"lighting events: {int(c.lighting_event.sum())} of {len(c)} frames "
+                       f"(light change over {c.window_frames} frames > {c.threshold:g}; "
+                       f"largest {float(c.light_change.max()):.4f})")
 
 
 def generate_sheet(

@@ -6,7 +6,9 @@
   dual-fisheye frames as a THETA delivers them;
 * ``labels/000000.png`` ...: CDnet-coded label images in the ERP reference frame;
 * ``clip.roi.png``: the region of interest (ERP reference frame);
-* ``clip.omnibench.json``: the native annotation file (:mod:`omnibench.clips.formats.native`).
+* ``clip.omnibench.json``: the native annotation file (:mod:`omnibench.clips.formats.native`),
+  with the motion state of every object and the per-frame lighting record
+  (``frame_conditions``: light change of the ground and lighting events).
 
 The same scene, seed and :data:`GENERATOR_VERSION` give byte-identical annotations and
 identical frames. Seeds drive three independent streams (layout, traffic, rendering) of
@@ -35,7 +37,7 @@ from omnibench.clips.synth.views import RayView
 from omnibench.errors import OmnibenchError
 
 #: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
-GENERATOR_VERSION = "synth-1.5"
+GENERATOR_VERSION = "synth-1.6"
 ANNOTATION_NAME = "clip.omnibench.json"
 
 
@@ -163,7 +165,8 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
                 progress(k + 1)
     roi_mask = (roi.reshape(scene.erp_size[1], scene.erp_size[0]) * 255).astype(np.uint8)
     return write_native(out / ANNOTATION_NAME, run.info(store.frames_name), ground_truth,
-                        frames=out / store.frames_name, labels=store.labels_dir, roi=roi_mask)
+                        frames=out / store.frames_name, labels=store.labels_dir, roi=roi_mask,
+                        frame_conditions=run.renderer.frame_conditions(run.num_frames))
 
 
 def scene_ground_truth(scene: SceneSpec | Mapping[str, Any], seed: int, seconds: float | None = None,

@@ -1,12 +1,36 @@
-"""Named scenes (issue 4 "Presets"; [P] Sec. V sunny and cloudy, future-work stress cases).
+"""Named scenes: the paper's conditions and stress conditions (issue 4 "Presets", issue 15 item 1).
 
-* ``sunny``: hard cast shadows, passing cloud shadows, strong contrast ([P] Sec. V).
-* ``cloudy``: no hard shadows, low contrast, illumination drifting as clouds move ([P] Sec. V).
+Paper conditions ([P] Sec. V-A), calibrated to what the paper *states* about its videos,
+never to its results:
+
+* ``sunny``: clear sky, hard cast shadows, strong contrast, slow daylight drift (2 %
+  amplitude over a 240 s period, at most about 0.1 % per second), no cloud transits.
+* ``cloudy``: overcast, no hard shadows, low contrast, illumination drifting slowly as the
+  cloud deck thickens and thins (8 % over 150 s, at most about 0.5 % per second).
+* ``paper``: the sunny scene for 110 minutes, the paper's scale (~400 objects per class).
+
+Both use the traffic of :class:`~omnibench.clips.synth.spec.TrafficSpec`'s defaults:
+"400 objects at each [class]" in "110 min" of sunny and cloudy video is 400 / 110 = 3.64
+arrivals per class and minute (vehicles, pedestrians, cyclists, wheelchairs; a walking group
+of 2-4 is one pedestrian arrival, 20 % of them), "not very crowded", "without traffic jams",
+vehicles at most 70 km/h, and signals with a 66 s cycle at which traffic queues and
+pedestrians wait as at a real intersection.
+
+Stress conditions (:data:`STRESS_PRESETS`), each changing one thing the paper does not test
+or only asserts:
+
+* ``sunny_clouds``: the sunny scene with sharp cloud-shadow transits (the ground dims by
+  about a third within seconds; [P] Sec. III-A claims the GMM is robust to light that
+  "sometimes changes sharply following the changes of cloud conditions"). Same traffic as
+  ``sunny`` for the same seed.
+* ``busy``: sunny light with dense traffic and crowds (the density the sunny preset had
+  before it was calibrated: 26 vehicles, 12 pedestrian arrivals, 23 cyclists, 18 wheelchairs
+  per minute, 30 % groups), many occlusions.
+* ``wind``: the sunny scene with the camera swaying by a fraction of a degree (the
+  moving-camera case of [S2]); same traffic as ``sunny`` (isolates the sway).
+* ``rain``: streaks, haze (lower contrast), darker wet road with sky reflections ([P]
+  Sec. VI future work).
 * ``dusk``: low, warm sun and little light: dark frames where gamma correction matters.
-* ``rain``: streaks, haze (lower contrast), darker wet road with sky reflections.
-* ``wind``: the camera sways by a fraction of a degree (the moving-camera case of [S2]).
-* ``busy``: dense traffic and crowds, many occlusions.
-* ``paper``: the sunny scene for 110 minutes, about the paper's scale (~400 objects per class).
 
 Lighting values are RECON. A scene YAML file holds a mapping with the keys of
 :class:`~omnibench.clips.synth.spec.SceneSpec`, optionally ``base: <preset>`` to start
@@ -21,68 +45,84 @@ from typing import Any
 
 import yaml
 
-from omnibench.clips.synth.spec import SceneSpec, scene_from_mapping
+from omnibench.clips.synth.spec import (
+    PAPER_OBJECTS_PER_CLASS,
+    PAPER_RATE_PER_MIN,
+    PAPER_VIDEO_MIN,
+    SceneSpec,
+    scene_from_mapping,
+)
 from omnibench.errors import OmnibenchError
 
-_SUNNY: dict[str, Any] = {
-    "name": "sunny",
-    "description": "clear sky, hard cast shadows, passing cloud shadows, strong contrast ([P] Sec. V)",
-    "lighting": {"sun": 1.0, "ambient": 0.42, "sun_elevation_deg": 48.0, "sun_azimuth_deg": 150.0,
-                 "cloud_shadows": 0.55, "cloud_speed_mps": 5.0},
-    "sensor": {"exposure": 0.95, "noise_sigma": 2.0},
-}
+_PAPER = (f"[P] Sec. V-A conditions: {PAPER_OBJECTS_PER_CLASS} objects per class in {PAPER_VIDEO_MIN:g} min "
+          f"(= {PAPER_RATE_PER_MIN:g} arrivals per class and minute), not crowded, no jams, vehicles <= 70 km/h")
+_SUNNY_LIGHT: dict[str, Any] = {"sun": 1.0, "ambient": 0.42, "sun_elevation_deg": 48.0, "sun_azimuth_deg": 150.0,
+                                "drift": 0.02, "drift_period_s": 240.0}
+_SUNNY_SENSOR: dict[str, Any] = {"exposure": 0.95, "noise_sigma": 2.0}
 
 PRESETS: dict[str, dict[str, Any]] = {
-    "sunny": _SUNNY,
+    "sunny": {
+        "name": "sunny",
+        "description": f"clear sky, hard cast shadows, strong contrast, slow daylight drift, no cloud transits; {_PAPER}",
+        "lighting": _SUNNY_LIGHT,
+        "sensor": _SUNNY_SENSOR,
+    },
     "cloudy": {
         "name": "cloudy",
-        "description": "overcast: no hard shadows, low contrast, illumination drifting as clouds move ([P] Sec. V)",
-        "lighting": {"sun": 0.0, "ambient": 0.95, "sky_colour": (0.72, 0.74, 0.78), "drift": 0.18,
-                     "drift_period_s": 35.0},
+        "description": f"overcast: no hard shadows, low contrast, illumination drifting slowly; {_PAPER}",
+        "lighting": {"sun": 0.0, "ambient": 0.95, "sky_colour": (0.72, 0.74, 0.78), "drift": 0.08,
+                     "drift_period_s": 150.0},
         "traffic": {"stream": 1},
         "sensor": {"exposure": 0.85, "noise_sigma": 2.0},
     },
-    "dusk": {
-        "name": "dusk",
-        "description": "low warm sun, dim light and higher relative noise (where gamma correction matters)",
-        "lighting": {"sun": 0.5, "ambient": 0.3, "sun_elevation_deg": 6.0, "sun_azimuth_deg": 250.0,
-                     "sun_colour": (1.0, 0.62, 0.35), "sky_colour": (0.5, 0.42, 0.55)},
-        "traffic": {"stream": 2},
-        "sensor": {"exposure": 0.75, "noise_sigma": 3.0, "vignetting": 0.35},
+    "sunny_clouds": {
+        "name": "sunny_clouds",
+        "description": "stress: the sunny scene with sharp cloud-shadow transits (ground -30 % within seconds)",
+        "lighting": {**_SUNNY_LIGHT, "cloud_shadows": 0.55, "cloud_speed_mps": 5.0},
+        "sensor": _SUNNY_SENSOR,
+    },
+    "busy": {
+        "name": "busy",
+        "description": "stress: sunny rush hour, dense traffic and crowds, frequent occlusions",
+        "lighting": _SUNNY_LIGHT,
+        "traffic": {"vehicles_per_min": 26.0, "pedestrians_per_min": 12.0, "cyclists_per_min": 23.0,
+                    "wheelchairs_per_min": 18.0, "group_fraction": 0.3, "stream": 4},
+        "sensor": _SUNNY_SENSOR,
+    },
+    "wind": {
+        "name": "wind",
+        "description": "stress: the sunny scene with the camera swaying by a fraction of a degree (moving camera, [S2])",
+        "lighting": _SUNNY_LIGHT,
+        "camera": {"sway_deg": 0.35, "sway_hz": 0.4},
+        "sensor": _SUNNY_SENSOR,
     },
     "rain": {
         "name": "rain",
-        "description": "rain streaks, haze, darker wet road with sky reflections, no hard shadows",
+        "description": "stress: rain streaks, haze, darker wet road with sky reflections, no hard shadows",
         "lighting": {"sun": 0.0, "ambient": 0.8, "sky_colour": (0.6, 0.62, 0.66), "drift": 0.08},
         "weather": {"rain": 0.8},
         "traffic": {"stream": 3},
         "sensor": {"exposure": 0.85, "noise_sigma": 2.5},
     },
-    "wind": {
-        "name": "wind",
-        "description": "sunny scene with the camera swaying by a fraction of a degree (moving camera, [S2])",
-        "lighting": _SUNNY["lighting"],
-        "camera": {"sway_deg": 0.35, "sway_hz": 0.4},
-        "sensor": _SUNNY["sensor"],
-    },
-    "busy": {
-        "name": "busy",
-        "description": "sunny rush hour: dense traffic and crowds, frequent occlusions",
-        "lighting": _SUNNY["lighting"],
-        "traffic": {"vehicles_per_min": 34.0, "pedestrians_per_min": 26.0, "cyclists_per_min": 20.0,
-                    "wheelchairs_per_min": 16.0, "group_fraction": 0.45, "stream": 4},
-        "sensor": _SUNNY["sensor"],
+    "dusk": {
+        "name": "dusk",
+        "description": "stress: low warm sun, dim light and higher relative noise (where gamma correction matters)",
+        "lighting": {"sun": 0.5, "ambient": 0.3, "sun_elevation_deg": 6.0, "sun_azimuth_deg": 250.0,
+                     "sun_colour": (1.0, 0.62, 0.35), "sky_colour": (0.5, 0.42, 0.55)},
+        "traffic": {"stream": 2},
+        "sensor": {"exposure": 0.75, "noise_sigma": 3.0, "vignetting": 0.35},
     },
     "paper": {
         "name": "paper",
-        "description": "sunny scene for 110 minutes at the paper's scale (~400 objects per class; for clusters)",
+        "description": f"the sunny scene for 110 minutes at the paper's scale (for clusters); {_PAPER}",
         "seconds": 6600.0,
-        "lighting": _SUNNY["lighting"],
-        "traffic": {"vehicles_per_min": 3.6, "pedestrians_per_min": 2.4, "cyclists_per_min": 3.6,
-                    "wheelchairs_per_min": 3.6, "stream": 5},
-        "sensor": _SUNNY["sensor"],
+        "lighting": _SUNNY_LIGHT,
+        "traffic": {"stream": 5},
+        "sensor": _SUNNY_SENSOR,
     },
 }
+#: The presets of ``configs/stress.yaml``: conditions harder than the paper's.
+STRESS_PRESETS: tuple[str, ...] = ("sunny_clouds", "busy", "wind", "rain", "dusk")
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -103,11 +143,17 @@ def preset(name: str) -> SceneSpec:
 
 
 def describe() -> dict[str, str]:
-    """One-line summary per preset name (``omnibench list presets``)."""
+    """One-line summary per preset name (``omnibench list presets``): conditions, traffic rates, clip size."""
     out = {}
     for name in PRESETS:
         s = preset(name)
-        out[name] = f"{s.description} [{s.seconds:g} s at {s.fps:g} fps, {s.frame_size[0]}x{s.frame_size[1]}]"
+        t = s.traffic
+        cycle = 2 * (t.green_s + t.all_red_s)
+        traffic = (f"traffic per minute: {t.vehicles_per_min:g} vehicles, {t.pedestrians_per_min:g} pedestrians "
+                   f"({t.group_fraction:.0%} walking groups of 2-4, a group counts once), {t.cyclists_per_min:g} "
+                   f"cyclists, {t.wheelchairs_per_min:g} wheelchairs; signal cycle {cycle:g} s")
+        out[name] = (f"{s.description}. {traffic} "
+                     f"[{s.seconds:g} s at {s.fps:g} fps, {s.frame_size[0]}x{s.frame_size[1]}]")
     return out
 
 

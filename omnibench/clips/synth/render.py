@@ -13,7 +13,9 @@ tests of every actor of a view in one compiled loop, :mod:`~omnibench.clips.synt
 The same two steps run on the ERP reference view at ``erp_size``, where they fill an id
 buffer (which actor each pixel shows) and a shadow flag instead of colours: the ground
 truth is read from there exactly. Finally exposure, illumination drift, rain streaks and
-sensor noise turn radiance into an 8-bit BGR frame. Actors that have not moved since the
+sensor noise turn radiance into an 8-bit BGR frame. :meth:`FrameRenderer.frame_conditions`
+records how fast the light on the ground changes, frame by frame (lighting events,
+:mod:`~omnibench.clips.synth.lightmeter`). Actors that have not moved since the
 previous frame reuse their ray results (:mod:`~omnibench.clips.synth.stillcache`; exact
 with a fixed camera).
 """
@@ -27,6 +29,7 @@ import cv2
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
+from omnibench.clips.model import FrameConditions
 from omnibench.clips.synth.background import (
     GROUND,
     Background,
@@ -36,6 +39,7 @@ from omnibench.clips.synth.background import (
     vignette_of,
 )
 from omnibench.clips.synth.layout import Intersection
+from omnibench.clips.synth.lightmeter import GroundLightMeter
 from omnibench.clips.synth.rig import CameraRig
 from omnibench.clips.synth.shapes import Pose
 from omnibench.clips.synth.spec import SceneSpec
@@ -100,6 +104,14 @@ class CloudField:
         small = cv2.remap(self._tiled, maps[0] - np.float32(off[0]), maps[1] - np.float32(off[1]),
                           cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         return cv2.resize(small, maps[2], interpolation=cv2.INTER_LINEAR).reshape(-1)
+
+    def sample(self, xz: np.ndarray, t: float) -> np.ndarray:
+        """Sun factor ``(N,)`` at world ground points ``xz`` (N, 2) at time ``t`` (bilinear, as :meth:`factor`)."""
+        off = (self.velocity * t / _CLOUD_M_PER_PX) % _CLOUD_TEXTURE_PX
+        tex = (np.nan_to_num(xz) / _CLOUD_M_PER_PX) % _CLOUD_TEXTURE_PX + _CLOUD_TEXTURE_PX
+        map_x = (tex[:, 0] - off[0]).astype(np.float32)[None, :]
+        map_y = (tex[:, 1] - off[1]).astype(np.float32)[None, :]
+        return cv2.remap(self._tiled, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
     def at(self, x: float, z: float, t: float) -> float:
         """Sun factor at one ground point."""
@@ -184,6 +196,12 @@ class FrameRenderer:
         w = 2 * math.pi / self.scene.lighting.drift_period_s
         return 1.0 + amp * (0.65 * math.sin(w * t + self.drift_phase[0])
                             + 0.35 * math.sin(2.7 * w * t + self.drift_phase[1]))
+
+    def frame_conditions(self, num_frames: int) -> FrameConditions:
+        """Per-frame light change of the ground and lighting events (:mod:`~omnibench.clips.synth.lightmeter`)."""
+        bg_erp = self._layers(0.0)[4]
+        meter = GroundLightMeter(bg_erp, self.drift, self.clouds.sample if self.clouds is not None else None)
+        return meter.conditions(num_frames, self.scene.fps)
 
     # -- one frame ---------------------------------------------------------------------
     def render(self, frame_index: int, tracks: list[Track], truth_only: bool = False) -> RenderedFrame:

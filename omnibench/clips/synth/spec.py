@@ -21,6 +21,13 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from omnibench.errors import OmnibenchError
 
+#: [P] Sec. V-A: detection rates "calculated for 400 objects at each [class]" over "110 min" of sunny
+#: and cloudy video, "not very crowded", "without traffic jams".
+PAPER_OBJECTS_PER_CLASS = 400
+PAPER_VIDEO_MIN = 110.0
+#: Arrivals per class and minute under the paper's conditions: 400 / 110 = 3.64.
+PAPER_RATE_PER_MIN = round(PAPER_OBJECTS_PER_CLASS / PAPER_VIDEO_MIN, 2)
+
 _STRICT = ConfigDict(extra="forbid", frozen=True)
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
@@ -88,6 +95,17 @@ class SensorSpec(BaseModel):
 class TrafficSpec(BaseModel):
     """Arrival rates (objects per minute over the whole intersection), signal timing, traffic stream.
 
+    The defaults are [P] Sec. V-A's conditions, not its results: 400 objects per class in
+    110 minutes of video is :data:`PAPER_RATE_PER_MIN` = 3.64 arrivals per class and minute
+    (the paper gives no split between sunny and cloudy, so both get the same rate, and no
+    split between classes beyond "400 at each"). A walking group is one pedestrian arrival,
+    because [P] counts "such clusters as a pedestrian"; "in some cases" is read as
+    ``group_fraction`` = 0.2 of the pedestrian arrivals (RECON), groups of 2-4.
+    Signals: a fixed-time two-phase cycle of 2 x (30 s green + 3 s all-red) = 66 s (RECON:
+    urban fixed-time cycles run 60-120 s), so that vehicles queue at red and pedestrians
+    wait at the kerb as at a real intersection. Vehicles never exceed 70 km/h ([P] Sec. V-A,
+    the roads' maximum).
+
     ``stream`` selects which traffic a seed produces: scenes with different ``stream`` give
     different actors for the same seed (the weather presets differ, so that sunny and
     cloudy clips of seeds 1 and 2 hold distinct objects); equal streams give the same
@@ -95,15 +113,15 @@ class TrafficSpec(BaseModel):
     """
 
     model_config = _STRICT
-    vehicles_per_min: NonNegative = 26.0
-    pedestrians_per_min: NonNegative = 12.0
-    cyclists_per_min: NonNegative = 23.0
-    wheelchairs_per_min: NonNegative = 18.0
-    group_fraction: Unit = 0.3
+    vehicles_per_min: NonNegative = PAPER_RATE_PER_MIN
+    pedestrians_per_min: NonNegative = PAPER_RATE_PER_MIN
+    cyclists_per_min: NonNegative = PAPER_RATE_PER_MIN
+    wheelchairs_per_min: NonNegative = PAPER_RATE_PER_MIN
+    group_fraction: Unit = 0.2
     bus_fraction: Unit = 0.1
     van_fraction: Unit = 0.2
     stroller_fraction: Unit = 0.4
-    green_s: Annotated[float, Field(ge=5, le=120)] = 18.0
+    green_s: Annotated[float, Field(ge=5, le=120)] = 30.0
     all_red_s: Annotated[float, Field(ge=0, le=10)] = 3.0
     max_vehicle_kmh: Annotated[float, Field(gt=5, le=70)] = 70.0
     stream: Annotated[int, Field(ge=0)] = 0

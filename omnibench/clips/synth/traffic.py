@@ -7,9 +7,12 @@ they must pass, queue behind their leader, slow down for turns, and leave along 
 arm (straight, right turn from the outer lane, left turn from the inner lane).
 Pedestrians, wheelchairs and strollers walk along sidewalks, wait at the kerb for their
 walk phase (parallel to the green traffic) and cross on the zebras; a fraction arrive in
-groups that share a ``group_id``. Arrivals are Poisson per class, simulated from a
-pre-roll before frame 0 so that the scene is already populated. Everything is drawn from
-one ``numpy.random.Generator`` (deterministic). Behaviour rules are RECON.
+groups that share a ``group_id`` ([P] Sec. V-A: people walking together may be detected
+as one object and are counted as one pedestrian; a group is one arrival of the pedestrian
+rate). Arrivals are Poisson per class, simulated from a pre-roll before frame 0 so that
+the scene is already populated; how long an actor had already stood still when the clip
+begins is kept (:attr:`Track.still_before_s`) for its waiting time. Everything is drawn
+from one ``numpy.random.Generator`` (deterministic). Behaviour rules are RECON.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from omnibench.clips.motion import ground_motion_state
 from omnibench.clips.synth.actors import (
     ActorBody,
     make_cyclist,
@@ -41,7 +45,9 @@ _ACCEL, _BRAKE, _TURN_SPEED, _MIN_GAP, _YIELD_S = 2.0, 3.5, 5.5, 2.0, 10.0
 class Track:
     """One actor's life: identity, body and its ground pose at every frame it exists.
 
-    ``x``, ``z`` and ``heading`` hold one value per frame from :attr:`first_frame`.
+    ``x``, ``z`` and ``heading`` hold one value per frame from :attr:`first_frame`;
+    ``still_before_s`` is how long the actor had stood still just before its first frame
+    (simulated before the clip began; 0 for actors placed by hand).
     """
 
     track_id: int
@@ -51,6 +57,16 @@ class Track:
     x: np.ndarray
     z: np.ndarray
     heading: np.ndarray
+    still_before_s: float = 0.0
+    _motion: dict[float, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, init=False, repr=False,
+                                                                compare=False)
+
+    def motion_state(self, fps: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(moving, waiting_s)`` per frame by the ground rule of :mod:`omnibench.clips.motion` (cached)."""
+        state = self._motion.get(fps)
+        if state is None:
+            state = self._motion[fps] = ground_motion_state(self.x, self.z, fps, self.still_before_s)
+        return state
 
     @property
     def last_frame(self) -> int:
@@ -255,7 +271,7 @@ class TrafficModel:
             else:
                 mv = movers[i]
                 body, gid, ks, ss, path = mv.body, None, mv.steps, mv.s_log, mv.route.path
-            track = _to_track(next_id, body, gid, path, np.asarray(ks, np.int64), np.asarray(ss), n_frames)
+            track = _to_track(next_id, body, gid, path, np.asarray(ks, np.int64), np.asarray(ss), n_frames, fps)
             if track is not None:
                 tracks.append(track)
                 next_id += 1
@@ -373,11 +389,18 @@ def _length(points: list[np.ndarray]) -> float:
 
 
 def _to_track(track_id: int, body: ActorBody, group_id: int | None, path: Path2D, ks: np.ndarray, ss: np.ndarray,
-              n_frames: int) -> Track | None:
+              n_frames: int, fps: float) -> Track | None:
+    """The part of a simulated life inside frames ``[0, n_frames)``, with the stand-still time before it."""
     keep = (ks >= 0) & (ks < n_frames)
     if not keep.any():
         return None
+    first = int(np.argmax(keep))
+    still_before = 0.0
+    if first > 0:  # the actor lived in the pre-roll: how long had it stood when the clip began?
+        full = path.position(ss[:first + 1])
+        moving, waiting = ground_motion_state(full[:, 0], full[:, 1], fps)
+        still_before = 0.0 if moving[first] else max(0.0, float(waiting[first]) - 1.0 / fps)
     ks, ss = ks[keep], ss[keep]
     pos = path.position(ss)
     heading = path.heading(ss)
-    return Track(track_id, body, group_id, int(ks[0]), pos[:, 0], pos[:, 1], heading)
+    return Track(track_id, body, group_id, int(ks[0]), pos[:, 0], pos[:, 1], heading, still_before)

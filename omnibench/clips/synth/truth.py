@@ -4,7 +4,8 @@ Per actor and frame: the box of its visible pixels in the id buffer (seam-aware,
 x convention of :mod:`omnibench.camera.seam`), the box of all its pixels ignoring
 occluders (``full_box``), the visible fraction, the ground distance from the camera foot to
 the actor's ground contact nearest the camera, its ground position and velocity in
-camera-foot coordinates and its walking group. Per pixel: CDnet codes 255 (object), 50 (cast shadow),
+camera-foot coordinates, its walking group, and its motion state (moving, seconds waited
+so far: the ground rule of :mod:`omnibench.clips.motion`). Per pixel: CDnet codes 255 (object), 50 (cast shadow),
 85 (outside the region of interest) and 0 (static).
 """
 
@@ -68,6 +69,7 @@ def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp
         j = frame_index - tr.first_frame
         pose = Pose(float(tr.x[j]), float(tr.z[j]), float(tr.heading[j]))
         distance = tr.body.shape.nearest_ground_distance(pose, rig.foot)
+        moving, waiting = tr.motion_state(fps)
         out.append(GroundTruthObject(
             track_id=tr.track_id,
             cls=tr.body.cls,
@@ -80,6 +82,8 @@ def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp
             subclass=tr.body.subclass,
             full_box=seam_box(hit.full_pixels, erp_width),
             ground_velocity=tuple(round(v, 4) for v in rig.ground_vector(*ground_velocity(tr, j, fps))),
+            moving=bool(moving[j]),
+            waiting_s=round(float(waiting[j]), 4),
         ))
     out.sort(key=lambda o: o.track_id)
     return tuple(out)
