@@ -1,4 +1,5 @@
-# The main job: [P] Sec. V on synthetic cloudy intersection scenes (no hard shadows, low contrast, drifting illumination).
+# The main job: [P] Sec. V on synthetic cloudy intersection scenes under the paper's conditions (Sec. V-A
+# traffic as in configs/sunny.yaml; no hard shadows, low contrast, slowly drifting illumination).
 # Two 60 s clips (seeds 1 and 2) through the proposed method, the three reconstructed comparison
 # methods and three OpenCV baselines (configs/baselines.yaml runs all of them), with the paper's Kalman
 # tracker and a SORT baseline on the proposed detector.

@@ -1,4 +1,6 @@
-# The main job: [P] Sec. V on synthetic sunny intersection scenes (hard cast shadows, passing cloud shadows).
+# The main job: [P] Sec. V on synthetic sunny intersection scenes under the paper's conditions (Sec. V-A:
+# 400 objects per class in 110 min = 3.64 arrivals per class and minute, not crowded, no jams, vehicles
+# <= 70 km/h; hard cast shadows, slow daylight drift, no cloud transits: those are configs/stress.yaml).
 # Two 60 s clips (seeds 1 and 2) through the proposed method, the three reconstructed comparison
 # methods and three OpenCV baselines (configs/baselines.yaml runs all of them), with the paper's Kalman
 # tracker and a SORT baseline on the proposed detector.

@@ -11,7 +11,7 @@ import pytest
 from omnibench.camera.seam import Box
 from omnibench.clips.formats.native import SCHEMA_VERSION, read_native, write_native
 from omnibench.clips.loader import open_clip
-from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.clips.model import ClipInfo, FrameConditions, GroundTruthObject
 from omnibench.clips.motion import with_motion_state
 from omnibench.errors import OmnibenchError
 from tests.clips.clips_factory import moving_objects, native_clip, write_video
@@ -143,3 +143,53 @@ def test_ground_truth_table_behaves_as_a_mapping(tmp_path):
     assert dict(gt.items()) == expected and gt.get(9) is None and clip.objects(9) == ()
     with pytest.raises(KeyError):
         gt[9]
+
+
+def _motion_and_conditions(tmp_path, parquet: bool):
+    write_video(tmp_path / "frames.mkv", 4, (160, 80))
+    info = ClipInfo("motion", 15.0, (160, 80), 4, "equirect")
+    gt = {k: (GroundTruthObject(1, "pedestrian", Box(10.0, 20.0, 6.0, 18.0), moving=k < 2,
+                                waiting_s=0.0 if k < 2 else round((k - 1) / 15.0, 4)),
+              GroundTruthObject(2, "vehicle", Box(50.0, 30.0, 20.0, 10.0))) for k in range(4)}
+    conditions = FrameConditions(np.array([0.0, 0.0125, 0.031, 0.0]), np.array([False, False, True, False]), 2, 0.02)
+    path = write_native(tmp_path / "m.omnibench.json", info, gt, frames="frames.mkv", parquet=parquet,
+                        frame_conditions=conditions)
+    return path, gt, conditions
+
+
+@pytest.mark.parametrize("parquet", [False, True])
+def test_motion_state_and_frame_conditions_round_trip(tmp_path, parquet):
+    path, gt, conditions = _motion_and_conditions(tmp_path, parquet)
+    clip = read_native(path)
+    assert dict(clip.ground_truth.items()) == gt  # carried state is kept, unknown (track 2) stays None
+    assert clip.objects(3)[0].moving is False and clip.objects(3)[0].waiting_s == pytest.approx(0.1333)
+    assert clip.objects(3)[1].moving is None and clip.objects(3)[1].waiting_s is None
+    got = clip.frame_conditions
+    assert got is not None and (got.window_frames, got.threshold) == (2, 0.02)
+    assert got.light_change.tolist() == conditions.light_change.tolist()
+    assert got.lighting_event.tolist() == [False, False, True, False]
+    doc = json.loads(path.read_text())
+    assert doc["frame_conditions"]["columns"] == ["frame", "light_change", "lighting_event"]
+    assert doc["frame_conditions"]["rows"][2] == [2, 0.031, True]
+
+
+def test_clip_without_frame_conditions_has_none(tmp_path):
+    assert read_native(native_clip(tmp_path, num_frames=3)).frame_conditions is None
+
+
+@pytest.mark.parametrize(("change", "match"), [
+    (lambda d: d["frame_conditions"]["rows"].pop(), r"frame_conditions\.rows: must hold one row per frame \(4\)"),
+    (lambda d: d["frame_conditions"]["rows"][1].__setitem__(1, -0.5), r"frame_conditions\.rows\[1\]"),
+    (lambda d: d["frame_conditions"]["rows"][3].__setitem__(2, "yes"), r"frame_conditions\.rows\[3\]"),
+    (lambda d: d["frame_conditions"].__setitem__("window_frames", 0), r"frame_conditions\.window_frames"),
+    (lambda d: d["objects"]["rows"][0].__setitem__(-2, "maybe"), r"objects\.rows\[0\].*moving"),
+    (lambda d: d["objects"]["rows"][2].__setitem__(-1, -1.0), r"objects\.rows\[2\].*waiting time"),
+])
+def test_bad_motion_or_conditions_is_one_clear_error(tmp_path, change, match):
+    path, _, _ = _motion_and_conditions(tmp_path, parquet=False)
+    doc = json.loads(path.read_text())
+    assert doc["objects"]["columns"][-2:] == ["moving", "waiting_s"]
+    change(doc)
+    path.write_text(json.dumps(doc))
+    with pytest.raises(OmnibenchError, match=match):
+        read_native(path)
