@@ -1,10 +1,12 @@
 """Synthetic-scene rendering speed (issue 4 acceptance 5): one 1280x640 dual-fisheye frame plus its
 1280x640 ERP ground truth with 20 actors in view, and the ground-truth-only pass of the same frame;
-and consecutive frames of the real sunny preset with every actor of the scene (~70, most far away;
-actors that stand still reuse their ray results from the previous frame, as in a real run).
+and consecutive frames of the dense ``busy`` preset with every actor of the scene (~70, most far away;
+actors that stand still reuse their ray results from the previous frame, as in a real run). ``busy``
+holds the density the sunny preset had before it was calibrated to [P] Sec. V-A (about ten times the
+paper's traffic), so it is the worst case of the shipped scenes.
 
-The targets are >= 15 frames/s per core with 20 actors and >= 10 frames/s per core for the real
-preset (a 600-frame sunny clip in <= 60 s, half of the main job's budget). Times are CPU time of this process (``time.process_time``)
+The targets are >= 15 frames/s per core with 20 actors and >= 10 frames/s per core for the dense
+preset (a 600-frame clip in <= 60 s, half of the main job's budget). Times are CPU time of this process (``time.process_time``)
 with OpenCV on one thread, best of several rounds, so that other work on a shared machine inflates
 them as little as possible. The numbers (and whether the target is met) go to ``extra_info``.
 The ray tests run in compiled kernels (:mod:`omnibench.clips.synth.raykernels`); the last
@@ -31,7 +33,7 @@ pytestmark = pytest.mark.usefixtures("one_opencv_thread")
 
 @pytest.fixture(scope="module")
 def scene_and_actors():
-    run = SceneRun(resolve_scene(scene_for("sunny"), 3.0, None, (1280, 640)), seed=1)
+    run = SceneRun(resolve_scene(scene_for("busy"), 3.0, None, (1280, 640)), seed=1)
     alive = [t for t in run.tracks if t.first_frame <= FRAME <= t.last_frame]
     rendered = run.renderer.render(FRAME, alive, truth_only=True)
     visible = [h.track for h in rendered.actors if np.any(rendered.ids[h.footprint] == h.index)]
@@ -67,8 +69,8 @@ def test_render_frame_with_20_actors(benchmark, scene_and_actors):
     assert truth_ms < full_ms  # the ground-truth-only pass skips the image and the shadows
 
 
-def test_render_real_sunny_frames(benchmark):
-    run = SceneRun(resolve_scene(scene_for("sunny"), 6.0, None, (1280, 640)), seed=1)
+def test_render_dense_preset_frames(benchmark):
+    run = SceneRun(resolve_scene(scene_for("busy"), 6.0, None, (1280, 640)), seed=1)
     frames = [(k, [t for t in run.tracks if t.first_frame <= k <= t.last_frame]) for k in PRESET_FRAMES]
     assert min(len(alive) for _, alive in frames) >= 50  # the real load: the whole scene, not a chosen few
 
