@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from collections import defaultdict
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from omnibench.clips.formats.native import read_native
-from omnibench.clips.motion import MOVING_SPEED_MPS
+from omnibench.clips.model import ClipInfo
+from omnibench.clips.motion import MOVING_SPEED_MPS, with_motion_state
 from omnibench.clips.synth.generate import generate_clip, scene_ground_truth
 from omnibench.clips.synth.lightmeter import EVENT_THRESHOLD
 from omnibench.clips.synth.presets import PRESETS, STRESS_PRESETS, describe, scene_for
@@ -72,3 +74,16 @@ def test_lighting_events_during_cloud_transits_and_none_in_sunny(tmp_path: Path)
         if name == "sunny":
             assert float(c.light_change.max()) < EVENT_THRESHOLD / 5  # slow daylight drift only
     assert counts["sunny"] == 0 and counts["sunny_clouds"] >= 5
+
+
+@pytest.mark.slow
+def test_box_rule_agrees_with_the_ground_rule_on_synthetic_truth() -> None:
+    """The rule for real clips (box motion) reproduces the simulation's state on most boxes (full resolution)."""
+    truth = scene_ground_truth(scene_for("sunny"), 2, seconds=30.0)
+    stripped = {f: tuple(replace(o, moving=None, waiting_s=None) for o in objs) for f, objs in truth.items()}
+    derived = with_motion_state(ClipInfo("s", FPS, (1280, 640), 300, "equirect"), stripped)
+    pairs = [(a.moving, b.moving) for f in truth for a, b in zip(truth[f], derived[f], strict=True)
+             if not a.ignore and b.moving is not None]
+    assert len(pairs) > 1000
+    assert {a for a, _ in pairs} == {True, False}  # both states occur
+    assert np.mean([a == b for a, b in pairs]) >= 0.9
