@@ -69,7 +69,7 @@ def waiting_times(frames: np.ndarray, moving: np.ndarray, fps: float, still_befo
     frames = np.asarray(frames, dtype=np.int64)
     moving = np.asarray(moving, dtype=bool)
     idx = np.arange(frames.size)
-    last_moving = np.maximum.accumulate(np.where(moving, idx, -1)) if frames.size else idx
+    last_moving = np.maximum.accumulate(np.where(moving, idx, -1))
     out = np.zeros(frames.size)
     standing = ~moving
     after_move = standing & (last_moving >= 0)

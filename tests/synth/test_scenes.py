@@ -67,3 +67,23 @@ def test_cli_generate_with_summary(tmp_path: Path) -> None:
     header = next(line for line in result.output.splitlines() if line.startswith("class"))
     assert "0-5" in header and "30-35" in header and ">=35" in header
     assert any(line.startswith("pedestrian") for line in result.output.splitlines())
+    assert any(line.startswith("objects: ") and "per minute of clip" in line and "boxes per frame" in line
+               for line in result.output.splitlines())
+    assert any(line.startswith("lighting events: 0 of 2 frames") for line in result.output.splitlines())
+
+
+def test_density_counts_groups_once_and_objects_entering() -> None:
+    from omnibench.camera.seam import Box
+    from omnibench.clips.model import GroundTruthObject
+    from omnibench.clips.synth.summary import density
+
+    def ped(track: int, group: int | None = None, ignore: bool = False) -> GroundTruthObject:
+        return GroundTruthObject(track, "pedestrian", Box(0.0, 0.0, 2.0, 4.0), group_id=group, ignore=ignore)
+
+    # 30 s at 10 fps: a pair walking together from frame 0, one walker entering at frame 100, one far (ignored)
+    gt = {0: (ped(1, 7), ped(2, 7), ped(9, ignore=True)), 100: (ped(1, 7), ped(3)), 299: (ped(3),)}
+    d = density(gt, num_frames=300, fps=10.0)
+    assert d["objects"] == 3 and d["objects_per_min"] == 6.0
+    assert d["units_per_min"] == 4.0  # the pair counts once
+    assert d["entering_per_min"] == 2.0  # track 3 only
+    assert d["boxes_per_frame"] == 5 / 300
