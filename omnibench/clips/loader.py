@@ -241,4 +241,4 @@ def open_source(kind: str, path: str | Path, format: str | None, clip_id: str) -
     clip = open_manifest(path) if kind == "manifest" else open_clip(path, format=format)
     if clip.info.clip_id == clip_id:
         return clip
-    return Clip(replace(clip.info, clip_id=clip_id), clip.open_frames, clip.ground_truth, clip.label_mask, clip.roi)
+    return replace(clip, info=replace(clip.info, clip_id=clip_id))
