@@ -64,7 +64,11 @@ class Measured:
 
 @dataclass(frozen=True, slots=True)
 class Claim:
-    """One claim of [P] with its computed verdict (a row of ``metrics.json``'s ``claims``)."""
+    """One claim of [P] with its computed verdict (a row of ``metrics.json``'s ``claims``).
+
+    ``timing`` marks a claim decided by measured time, which varies between machines and runs
+    (every other verdict is a function of the config and seed alone).
+    """
 
     id: str
     claim: str
@@ -72,6 +76,7 @@ class Claim:
     verdict: Verdict
     reason: str
     measured: list[Measured] = field(default_factory=list)
+    timing: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (NaN kept; the writer turns it into null)."""
@@ -83,7 +88,7 @@ class Claim:
         measured = [Measured(**{k: (math.nan if v is None and k in ("value", "low", "high") else v)
                                 for k, v in m.items()}) for m in data.get("measured", [])]
         return cls(id=data["id"], claim=data["claim"], source=data["source"], verdict=data["verdict"],
-                   reason=data["reason"], measured=measured)
+                   reason=data["reason"], measured=measured, timing=bool(data.get("timing", False)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -210,7 +215,7 @@ def _separated_below(a: Measured, b: Measured) -> bool:
 
 
 def _replace_reason(claim: Claim, reason: str) -> Claim:
-    return Claim(claim.id, claim.claim, claim.source, claim.verdict, reason, claim.measured)
+    return Claim(claim.id, claim.claim, claim.source, claim.verdict, reason, claim.measured, claim.timing)
 
 
 def _bin_edges(name: str) -> tuple[float, float] | None:
@@ -395,19 +400,20 @@ def _real_time(index: _MethodIndex, context: ClaimContext) -> Claim:
     source = "[P] Sec. V-B"
     found = _paper_tracker(index) or index.detector("proposed")
     if found is None:
-        return Claim("secVB_real_time", text, source, "not_testable", "proposed not in this run")
+        return Claim("secVB_real_time", text, source, "not_testable", "proposed not in this run",
+                     timing=True)
     total = (((found[1].get("timing") or {}).get("stages") or {}).get("total") or {})
     median = total.get("median_ms")
     if median is None or context.frame_interval_ms is None:
         why = "no timing" if median is None else "the clips have different or unknown frame rates"
-        return Claim("secVB_real_time", text, source, "not_testable", why)
+        return Claim("secVB_real_time", text, source, "not_testable", why, timing=True)
     measured = [Measured(f"{found[0]} median time per frame", float(median), unit="ms", n=total.get("frames")),
                 Measured("frame interval", context.frame_interval_ms, unit="ms")]
     verdict: Verdict = "holds" if median < context.frame_interval_ms else "does_not_hold"
     relation = "below" if verdict == "holds" else "not below"
     return Claim("secVB_real_time", text, source, verdict,
                  f"median {median:.1f} ms {relation} the {context.frame_interval_ms:.1f} ms frame interval "
-                 f"(this machine, one process; [P]: 28 ms on a 3.4 GHz i7 at 640x480)", measured)
+                 f"(this machine, one process; [P]: 28 ms on a 3.4 GHz i7 at 640x480)", measured, timing=True)
 
 
 def _robust_to_light(index: _MethodIndex) -> Claim:

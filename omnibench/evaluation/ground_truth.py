@@ -17,7 +17,8 @@ import pandas as pd
 from omnibench.clips.model import Clip, ClipInfo
 
 #: Columns of the ground-truth table.
-GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore")
+GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore",
+              "moving", "waiting_s")
 
 
 def scored_frames(info: ClipInfo, warmup_frames: int) -> tuple[int, int]:
@@ -44,7 +45,9 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         Columns :data:`GT_COLUMNS`: ``gt`` is the index within the frame, ``object`` a
         clip-unique object key (the track id, or a fresh negative key per instance when
         the dataset has no identities), ``track_id`` -1 when unknown, ``group_id`` -1
-        when none, ``distance_m`` NaN when unknown.
+        when none, ``distance_m`` NaN when unknown, ``moving`` 1.0 / 0.0 / NaN (moving,
+        standing still, unknown: :mod:`omnibench.clips.motion`) and ``waiting_s`` the seconds
+        stood still so far (NaN when unknown).
     """
     ref_w, ref_h = clip.info.ref_size
     sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
@@ -74,6 +77,8 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
             cols["distance_m"].append(math.nan if distance is None else distance)
             cols["group_id"].append(-1 if obj.group_id is None else obj.group_id)
             cols["ignore"].append(obj.ignore)
+            cols["moving"].append(math.nan if obj.moving is None else float(obj.moving))
+            cols["waiting_s"].append(math.nan if obj.waiting_s is None else float(obj.waiting_s))
     df = pd.DataFrame({
         "frame": np.asarray(cols["frame"], dtype=np.int64), "gt": np.asarray(cols["gt"], dtype=np.int64),
         "track_id": np.asarray(cols["track_id"], dtype=np.int64), "object": np.asarray(cols["object"], dtype=np.int64),
@@ -82,6 +87,7 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         "w": np.asarray(cols["w"], dtype=float) * sx, "h": np.asarray(cols["h"], dtype=float) * sy,
         "distance_m": np.asarray(cols["distance_m"], dtype=float),
         "group_id": np.asarray(cols["group_id"], dtype=np.int64), "ignore": np.asarray(cols["ignore"], dtype=bool),
+        "moving": np.asarray(cols["moving"], dtype=float), "waiting_s": np.asarray(cols["waiting_s"], dtype=float),
     })
     df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
     return df

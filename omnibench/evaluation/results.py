@@ -21,6 +21,7 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.claims import Claim
 from omnibench.evaluation.family import FALLBACK_REL, family_classes, to_plain
 
 #: Identifier and version of the ``metrics.json`` layout.
@@ -87,15 +88,34 @@ class MethodEvaluation:
 
 @dataclass(frozen=True, slots=True)
 class RunEvaluation:
-    """The evaluation of a run: method label -> :class:`MethodEvaluation`, with the settings used."""
+    """The evaluation of a run: method label -> :class:`MethodEvaluation`, with the settings used.
+
+    Parameters
+    ----------
+    methods : dict
+        Method label -> its evaluation over all clips of the run.
+    settings : dict
+        The evaluation settings used.
+    schema : str
+        Layout identifier of ``metrics.json``.
+    claims : list of Claim
+        [P]'s claims with the verdicts this run's numbers give (:mod:`omnibench.evaluation.claims`).
+    by_clip : dict
+        Clip id -> method label -> its evaluation on that clip alone, when the run has more than
+        one clip (per-condition numbers of ``configs/stress.yaml``, seed-to-seed spread otherwise).
+    """
 
     methods: dict[str, MethodEvaluation]
     settings: dict[str, Any]
     schema: str = SCHEMA
+    claims: list[Claim] = field(default_factory=list)
+    by_clip: dict[str, dict[str, MethodEvaluation]] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         """The ``metrics.json`` mapping (NaN kept as float NaN; :meth:`save` writes them as null)."""
-        return {"methods": {k: m.to_json() for k, m in self.methods.items()}, "settings": to_plain(self.settings),
+        return {"claims": [c.to_dict() for c in self.claims],
+                "methods": {k: m.to_json() for k, m in self.methods.items()}, "settings": to_plain(self.settings),
+                "by_clip": {clip: {k: m.to_json() for k, m in methods.items()} for clip, methods in self.by_clip.items()},
                 "schema": self.schema}
 
     def save(self, path: str | Path) -> Path:
@@ -115,7 +135,10 @@ class RunEvaluation:
             raise OmnibenchError(where, f"not an omnibench metrics file (schema {found!r}, expected {SCHEMA!r})")
         try:
             return cls(methods={str(k): MethodEvaluation.from_json(v) for k, v in data["methods"].items()},
-                       settings=dict(data["settings"]), schema=SCHEMA)
+                       settings=dict(data["settings"]), schema=SCHEMA,
+                       claims=[Claim.from_dict(c) for c in data.get("claims", [])],
+                       by_clip={str(clip): {str(k): MethodEvaluation.from_json(v) for k, v in methods.items()}
+                                for clip, methods in data.get("by_clip", {}).items()})
         except (KeyError, TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"malformed metrics file: {exc}") from None
 

@@ -19,9 +19,11 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.family import family_classes
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
+from omnibench.reporting.claims_table import claims_section
 from omnibench.reporting.content import ImageBlock, ReportContent, Section, TableBlock
 from omnibench.reporting.figures import detection_rate, false_positives, timing, tracking
 from omnibench.reporting.figures.common import RenderedFigure, class_order
+from omnibench.reporting.per_clip import per_clip_section
 from omnibench.reporting.positions import position_differences, with_labels
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
 from omnibench.reporting.style import MethodStyles
@@ -65,13 +67,15 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
         _tracking_section(run, ev, styles, paper, notes),
         _timing_section(run, ev, styles, paper),
         *_family_sections(ev),
+        per_clip_section(ev),
     ]
     if with_strip:
         sections.append(_overlay_section(run, ev, primary, notes))
     title = run.config.get("report", {}).get("title") or f"omnibench report: {run.name}"
     manifest = {k: v for k, v in run.manifest.items() if k != "config"}
     return ReportContent(title=str(title), ran=_what_ran(run, ev), headline=_headline(ev, components, paper, primary),
-                         notes=list(dict.fromkeys(notes)), sections=sections, config=run.config, manifest=manifest)
+                         notes=list(dict.fromkeys(notes)), sections=sections, config=run.config, manifest=manifest,
+                         claims=claims_section(ev))
 
 
 def primary_detector(components: dict[str, str]) -> str:

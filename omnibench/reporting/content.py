@@ -76,6 +76,8 @@ class ReportContent:
         The resolved config.
     manifest : dict
         The run manifest without the config (it is shown separately).
+    claims : Section or None
+        [P]'s claims with their computed verdicts; the report opens with it.
     """
 
     title: str
@@ -85,6 +87,7 @@ class ReportContent:
     sections: list[Section]
     config: dict[str, Any]
     manifest: dict[str, Any]
+    claims: Section | None = None
 
     def figures(self) -> list[RenderedFigure]:
         """Every figure of every section, in order."""

@@ -44,7 +44,8 @@ def esc(value: Any) -> str:
 
 def render_html(content: ReportContent) -> str:
     """The whole report page as a string."""
-    parts = [_summary(content)]
+    parts = [_section(content.claims)] if content.claims is not None and not content.claims.empty else []
+    parts.append(_summary(content))
     parts += [_section(s) for s in content.sections if not s.empty]
     parts.append('<section id="config"><h2>Resolved config</h2>')
     parts.append(f"<pre>{esc(json.dumps(content.config, indent=2, sort_keys=True, default=str))}</pre></section>")

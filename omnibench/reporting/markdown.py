@@ -8,7 +8,7 @@ HTML page and ``manifest.json``. Reference columns (the paper's values) keep the
 
 from __future__ import annotations
 
-from omnibench.reporting.content import ReportContent, TableBlock, format_cell
+from omnibench.reporting.content import ReportContent, Section, TableBlock, format_cell
 
 
 def md_text(value: object) -> str:
@@ -34,24 +34,32 @@ def table_markdown(block: TableBlock) -> str:
 def render_markdown(content: ReportContent, figures_dir: str = "figures") -> str:
     """The summary as Markdown text."""
     out = [f"# {md_text(content.title)}", ""]
+    if content.claims is not None and not content.claims.empty:
+        out += _section_markdown(content.claims, figures_dir) + [""]
     out += [f"- **{md_text(k)}**: {md_text(v)}" for k, v in content.ran]
     out += ["", table_markdown(content.headline), ""]
     out += [f"- {md_text(n)}" for n in content.notes]
     for section in content.sections:
         if section.empty:
             continue
-        out += ["", f"## {md_text(section.title)}", ""]
-        if section.intro:
-            out += [md_text(section.intro), ""]
-        for fig in section.figures:
-            out.append(f"- figure: [{md_text(fig.title)}]({figures_dir}/{fig.name}.png) "
-                       f"([svg]({figures_dir}/{fig.name}.svg))")
-        for image in section.images:
-            out.append(f"- image: [{md_text(image.title)}]({figures_dir}/{image.name}.png)")
-        for table in section.tables:
-            out += ["", table_markdown(table)]
+        out += [""] + _section_markdown(section, figures_dir)
     out.append("")
     return "\n".join(out)
+
+
+def _section_markdown(section: Section, figures_dir: str) -> list[str]:
+    """A section: its heading, intro, figure and image links, and tables."""
+    out = [f"## {md_text(section.title)}", ""]
+    if section.intro:
+        out += [md_text(section.intro), ""]
+    for fig in section.figures:
+        out.append(f"- figure: [{md_text(fig.title)}]({figures_dir}/{fig.name}.png) "
+                   f"([svg]({figures_dir}/{fig.name}.svg))")
+    for image in section.images:
+        out.append(f"- image: [{md_text(image.title)}]({figures_dir}/{image.name}.png)")
+    for table in section.tables:
+        out += ["", table_markdown(table)]
+    return out
 
 
 def comparison_markdown(runs: list[str], tables: list[TableBlock]) -> str:

@@ -22,8 +22,8 @@ def _num(x: float | None, fmt: str = "{:.2f}") -> str:
 def headline_rows(metrics) -> list[list[str]]:
     """One row per method of the console table.
 
-    Detection rate (all classes, all distances, frame level, with its CI), false-positive
-    rate, CDnet pixel F-measure, ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
+    Detection rate of moving objects (all classes and distances, frame level; ``-`` when the
+    clips carry no motion state) and of all objects (with its CI), false-positive rate, CDnet pixel F-measure, ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
     the median of the ``total`` stage (the per-frame sum of all stages, spec §7.1 "Speed",
     ``timing.stages.total.median_ms`` of ``metrics.json``); a sum of the stage medians
     would count every stage twice, since ``total`` is one of them.
@@ -32,6 +32,8 @@ def headline_rows(metrics) -> list[list[str]]:
     for label, m in metrics.methods.items():
         cell = m.detection_rate.get("all", {}).get("all")
         dr = "-" if cell is None else f"{_pct(cell.frame.rate)} [{_pct(cell.frame.low)}, {_pct(cell.frame.high)}]"
+        moving = ((m.sections.get("motion_detection_rate") or {}).get("moving") or {}).get("all", {}).get("all")
+        dr_moving = "-" if moving is None or not moving.frame.total else _pct(moving.frame.rate)
         fp = "-" if m.false_positives is None else _pct(m.false_positives.fp_rate)
         total = m.timing.stages.get(TOTAL)
         ms = float("nan") if total is None else total.median_ms
@@ -40,7 +42,7 @@ def headline_rows(metrics) -> list[list[str]]:
         idf1 = "-" if tr is None else _num(tr.clear.get("idf1"), "{:.3f}")
         hota = "-" if tr is None else _num(tr.hota.get("hota"), "{:.3f}")
         f1 = "-" if m.pixel is None else _num(m.pixel.mean.f_measure, "{:.3f}")
-        rows.append([label, dr, fp, f1, _num(ms, "{:.1f}"), mota, idf1, hota])
+        rows.append([label, dr_moving, dr, fp, f1, _num(ms, "{:.1f}"), mota, idf1, hota])
     return rows
 
 
@@ -48,11 +50,16 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
     """Print the headline table, any failures, and where the run and its report are."""
     console = console or Console(width=max(120, Console().width))
     if outcome.metrics is not None:
-        table = Table("method", "detection rate (95 % CI)", "FP rate", "pixel F", "ms/frame", "MOTA", "IDF1", "HOTA",
-                      title="headline numbers (all classes and distances, frame level)")
+        table = Table("method", "DR moving", "detection rate, all (95 % CI)", "FP rate", "pixel F", "ms/frame", "MOTA",
+                      "IDF1", "HOTA", title="headline numbers (all classes and distances, frame level)")
         for row in headline_rows(outcome.metrics):
             table.add_row(*row)
         console.print(table)
+        if outcome.metrics.claims:
+            claims = Table("claim", "verdict", "why", title="claims of [P] (details: the report's first table)")
+            for c in outcome.metrics.claims:
+                claims.add_row(c.id, c.verdict, c.reason)
+            console.print(claims)
     for f in outcome.failures:
         console.print(f"[red]failed[/red]: clip {f.clip}, {f.component}: {f.error}", highlight=False)
     console.print(f"jobs: {outcome.computed} computed, {outcome.reused} reused from the cache", highlight=False)

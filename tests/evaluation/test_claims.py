@@ -144,7 +144,7 @@ def test_waiting_pedestrians_compare_background_with_frame_subtraction():
 @pytest.mark.parametrize("claim", evaluate_claims(paper_run(), ClaimContext(33.3)), ids=lambda c: c.id)
 def test_claims_round_trip_through_their_json_form(claim):
     data = claim.to_dict()
-    assert set(data) == {"id", "claim", "source", "verdict", "reason", "measured"}
+    assert set(data) == {"id", "claim", "source", "verdict", "reason", "measured", "timing"}
     assert data["verdict"] in ("holds", "does_not_hold", "not_testable")
     back = Claim.from_dict({**data, "measured": [{k: (None if isinstance(v, float) and math.isnan(v) else v)
                                                    for k, v in m.items()} for m in data["measured"]]})

@@ -31,9 +31,10 @@ def _run(toy, settings=SETTINGS, tracker: str | None = "kf"):
 
 def test_every_family_module_registers_its_family():
     modules = {info.cls.__module__.rsplit(".", 1)[1] for info in registry.metrics.infos()}
-    assert modules == {"detection_rate", "false_positives", "localisation", "cdnet_pixel", "tracking", "timing"}
-    assert [c.section for c in family_classes()] == ["detection_rate", "false_positives", "localisation", "pixel",
-                                                      "tracking", "timing"]
+    assert modules == {"detection_rate", "motion", "false_positives", "lighting", "localisation", "cdnet_pixel",
+                       "tracking", "timing"}
+    assert [c.section for c in family_classes()] == ["detection_rate", "motion_detection_rate", "false_positives",
+                                                      "lighting", "localisation", "pixel", "tracking", "timing"]
 
 
 def test_list_metrics_shows_every_family_with_its_parameters(capsys):

@@ -44,12 +44,12 @@ def tiny_config(tmp_path: Path, *, seconds: float = 6, extra: str = "", name: st
 
 
 def without_timing(obj):
-    """A metrics document with every timing field removed (they differ between runs)."""
+    """A metrics document with every timing field and claim decided by timing removed (they differ between runs)."""
     if isinstance(obj, dict):
         return {k: without_timing(v) for k, v in obj.items()
                 if not any(k == t or k.endswith("_" + t) for t in TIMING_KEYS)}
     if isinstance(obj, list):
-        return [without_timing(v) for v in obj]
+        return [without_timing(v) for v in obj if not (isinstance(v, dict) and v.get("timing") is True)]
     return obj
 
 

@@ -7,7 +7,7 @@ import json
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.runner.summary import headline_rows
 
-MS_COLUMN = 4
+MS_COLUMN = 5
 
 
 def test_console_ms_per_frame_is_the_total_stage_median_of_metrics_json_for_every_method(scene_run):

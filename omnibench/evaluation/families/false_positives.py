@@ -34,6 +34,7 @@ class FalsePositiveCounts:
     minutes: float
     tp_frames: np.ndarray
     fp_frames: np.ndarray
+    dup_frames: np.ndarray
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,6 +70,12 @@ class FalsePositiveSummary:
         Detections on an object that another detection already matched.
     fp_rate_one_to_one : float
         The strict rate ``(FP + duplicates) / (TP + duplicates + FP)`` of one-to-one matching.
+    fp_rate_one_to_one_low, fp_rate_one_to_one_high : float
+        Its bootstrap interval over the same frames (issue 15 item 5: a detector that breaks
+        objects into fragments scores well on the paper reading and badly on this one).
+    detections_per_match : float
+        ``(TP + duplicates) / TP``: detections on an object per matched object (1 = no
+        fragmentation), NaN without matches.
     """
 
     tp: int
@@ -85,6 +92,9 @@ class FalsePositiveSummary:
     fp_rate_high: float = math.nan
     duplicates: int = 0
     fp_rate_one_to_one: float = math.nan
+    fp_rate_one_to_one_low: float = math.nan
+    fp_rate_one_to_one_high: float = math.nan
+    detections_per_match: float = math.nan
 
 
 @registry.metrics.register("false_positives")
@@ -117,12 +127,16 @@ class FalsePositives(MetricFamily):
     Summary = FalsePositiveSummary | None
     metrics = (
         Metric("false_positives: fp_rate", "lower", abs=0.01, title="false-positive rate", fmt=".1%"),
+        Metric("false_positives: fp_rate_one_to_one", "lower", abs=0.01, title="false-positive rate (one-to-one)",
+               fmt=".1%"),
+        Metric("false_positives: detections_per_match", "lower", rel=0.05, title="detections per matched object"),
         Metric("false_positives: fp_per_frame", "lower", rel=0.05, title="FP per frame"),
         Metric("false_positives: fp", "lower", rel=0.05, title="false positives", fmt="d"),
         Metric("false_positives: tp", "higher", rel=0.05, title="true positives", fmt="d"),
     )
-    #: Name mixed into the bootstrap seed.
+    #: Names mixed into the bootstrap seeds of the paper and the strict rate.
     CELL = "false_positives|fp_rate"
+    STRICT_CELL = "false_positives|fp_rate_one_to_one"
 
     def compute(self, job: JobInput) -> FalsePositiveCounts:
         """Outcome counts of one job and its per-frame TP + duplicate and FP counts."""
@@ -135,11 +149,12 @@ class FalsePositives(MetricFamily):
         frame = job.det_matches["frame"].to_numpy(np.int64) - first
         tp = np.bincount(frame[(status == TP) | (status == DUPLICATE)], minlength=n)[:n]
         fp = np.bincount(frame[status == FP], minlength=n)[:n]
+        dup = np.bincount(frame[status == DUPLICATE], minlength=n)[:n]
         return FalsePositiveCounts(
             exhaustive=info.exhaustive, tp=int((status == TP).sum()), fp=int((status == FP).sum()),
             ignored=int((status == IGNORED).sum()), duplicates=int((status == DUPLICATE).sum()), frames=n,
             minutes=n / float(info.fps) / 60.0 if info.fps > 0 else 0.0,
-            tp_frames=tp.astype(np.int64), fp_frames=fp.astype(np.int64))
+            tp_frames=tp.astype(np.int64), fp_frames=fp.astype(np.int64), dup_frames=dup.astype(np.int64))
 
     def combine(self, jobs: Sequence[Any]) -> FalsePositiveSummary | None:
         """The summary over the exhaustive clips of ``jobs``; None when there is none."""
@@ -150,9 +165,12 @@ class FalsePositives(MetricFamily):
             return None
         tp_frames = np.concatenate([c.tp_frames for c in exhaustive])
         fp_frames = np.concatenate([c.fp_frames for c in exhaustive])
+        dup_frames = np.concatenate([c.dup_frames for c in exhaustive])
         p = self.params
         low, high = ratio_interval(fp_frames, tp_frames + fp_frames, resamples=p.bootstrap, confidence=p.confidence,
                                    rng=cell_rng(p.seed, self.CELL))
+        strict_low, strict_high = ratio_interval(fp_frames + dup_frames, tp_frames + fp_frames, resamples=p.bootstrap,
+                                                 confidence=p.confidence, rng=cell_rng(p.seed, self.STRICT_CELL))
         tp, fp = sum(c.tp for c in exhaustive), sum(c.fp for c in exhaustive)
         dup = sum(c.duplicates for c in exhaustive)
         frames = sum(c.frames for c in exhaustive)
@@ -161,7 +179,9 @@ class FalsePositives(MetricFamily):
             tp=tp, fp=fp, ignored=sum(c.ignored for c in exhaustive), frames=frames, minutes=minutes,
             fp_rate=ratio(fp, tp + dup + fp), fp_per_frame=ratio(fp, frames), fp_per_minute=ratio(fp, minutes),
             skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NOT_EXHAUSTIVE}" if skipped else "",
-            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp))
+            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp),
+            fp_rate_one_to_one_low=strict_low, fp_rate_one_to_one_high=strict_high,
+            detections_per_match=ratio(tp + dup, tp))
 
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
         """The declared metrics; ``fp_rate`` with its interval (:func:`fp_interval`)."""
@@ -169,7 +189,9 @@ class FalsePositives(MetricFamily):
         if summary is None:
             return out
         lo, hi = fp_interval(summary)
-        return [(n, v, lo, hi) if n == "false_positives: fp_rate" else (n, v, a, b) for n, v, a, b in out]
+        strict = (summary.fp_rate_one_to_one_low, summary.fp_rate_one_to_one_high)
+        intervals = {"false_positives: fp_rate": (lo, hi), "false_positives: fp_rate_one_to_one": strict}
+        return [(n, v, *intervals.get(n, (a, b))) for n, v, a, b in out]
 
 
 def fp_interval(fp: Any) -> tuple[float, float]:

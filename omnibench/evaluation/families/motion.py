@@ -1,0 +1,154 @@
+"""Detection rate of moving and of waiting objects (issue 15 item 2; [P] Figs. 16 and 19, Sec. III-A).
+
+[P] evaluates the detection of *moving* objects, and argues (Sec. III-A) that background
+subtraction was chosen over frame subtraction because the latter cannot detect pedestrians
+waiting at the intersection. Objects that stand at a kerb or a red light are therefore
+scored apart: ``moving`` is the headline analogue of Figs. 16 and 19 (class x distance bin),
+the ``waiting`` states (all waiting objects, and by the time stood still so far: under 3 s,
+3-10 s, over 10 s) are reported per class over all distances.
+
+The motion state of each ground-truth instance comes from the clip
+(:mod:`omnibench.clips.motion`: the ground rule for synthetic scenes, the box rule for real
+clips with track ids); instances of unknown state (clips without identities) are in no
+state here and only in the ``detection_rate`` family's ``all`` population. The rates,
+object-level rule and bootstrap over objects are those of
+:mod:`omnibench.evaluation.families.detection_rate` (spec §7.1, RECON register items 11-12),
+applied to the instances of each state; an object that moves and waits counts in both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from omnibench import registry
+from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, detection_rates, object_counts
+from omnibench.evaluation.families.detection_rate import LEVELS, DetectionRateParams
+from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
+
+#: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
+WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
+#: The states reported, in order: moving (per distance bin), waiting overall and by waiting time (all distances).
+STATES = ("moving", "waiting", *(name for name, _, _ in WAITING_BUCKETS))
+#: Bin label given to instances of the states reported over all distances only.
+_NO_BIN = "-"
+
+
+def state_masks(moving: np.ndarray, waiting_s: np.ndarray) -> dict[str, np.ndarray]:
+    """Boolean masks of the instances in each of :data:`STATES` (unknown state: in none)."""
+    masks = {"moving": moving == 1.0, "waiting": moving == 0.0}
+    for name, low, high in WAITING_BUCKETS:
+        masks[name] = masks["waiting"] & (waiting_s >= low) & (waiting_s < high)
+    return masks
+
+
+@registry.metrics.register("motion_detection_rate")
+class MotionDetectionRate(MetricFamily):
+    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (spec §7.1, [P] Fig. 16).
+
+    Parameters
+    ----------
+    distance_bins_m, classes, object_fraction, group_rule, bootstrap, confidence, seed
+        As for the ``detection_rate`` family (the same settings).
+    """
+
+    section = "motion_detection_rate"
+    label = "motion detection rate"
+    order = 12
+    Params = DetectionRateParams
+    Summary = dict[str, dict[str, dict[str, DetectionRateCell]]] | None
+    metrics = (Metric("motion detection rate *", "higher", abs=0.01, title="detection rate by motion state", fmt=".1%"),)
+    report = ReportTable(
+        "motion", "Moving and waiting objects ([P] Figs. 16 and 19, Sec. III-A)",
+        "Detection rate (frame level, 95 % bootstrap interval over objects) of moving objects, the analogue of the "
+        "paper's figures, and of objects standing still by how long they have waited (motion state from the clip's "
+        "ground truth; RECON rules in docs/formats.md).",
+        "motion-table", "Detection rate by motion state, all classes")
+
+    def compute(self, job: JobInput) -> pd.DataFrame | None:
+        """Per (state, object, class, bin) instance and detection counts; None when no instance has a motion state."""
+        gt = job.gt_matches
+        moving = gt["moving"].to_numpy(float)
+        if not np.isfinite(moving).any():
+            return None
+        p = self.params
+        parts = []
+        for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float)).items():
+            counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
+                                   object_prefix=job.clip.info.clip_id)
+            if state != "moving":
+                counts = counts.assign(bin=_NO_BIN).groupby(["object", "cls", "bin"], as_index=False).sum()
+            parts.append(counts.assign(state=state))
+        return pd.concat(parts, ignore_index=True)
+
+    def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, dict[str, DetectionRateCell]]] | None:
+        """``state -> class -> bin -> cell`` over the jobs whose clips carry a motion state; None when none does."""
+        counts = [c for c in (j.counts[self.section] for j in jobs) if c is not None]
+        if not counts:
+            return None
+        pooled = pd.concat(counts, ignore_index=True)
+        p = self.params
+        out = {}
+        for state in STATES:
+            sub = pooled[pooled["state"] == state].drop(columns="state")
+            out[state] = detection_rates(sub, edges=p.distance_bins_m, classes=p.classes,
+                                         object_fraction=p.object_fraction, resamples=p.bootstrap,
+                                         confidence=p.confidence, seed=p.seed + STATES.index(state))
+        return out
+
+    def method_notes(self, summary: Any) -> list[str]:
+        """Say when no clip of the method carries a motion state."""
+        if summary is None:
+            return ["motion state: no clip carries one (clips without track ids); moving and waiting objects are "
+                    "not scored apart"]
+        return []
+
+    def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
+        """``motion detection rate (<level>) <state> <class> <bin>`` with its interval."""
+        out = []
+        for state, classes in (summary or {}).items():
+            for cls, bins in classes.items():
+                for b, cell in bins.items():
+                    for level in LEVELS:
+                        rc = getattr(cell, level)
+                        out.append((f"motion detection rate ({level}) {state} {cls} {b}", float(rc.rate),
+                                    float(rc.low), float(rc.high)))
+        return out
+
+    def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
+        """Rate, interval and counts per state, class, bin and level."""
+        out = []
+        for state, classes in (summary or {}).items():
+            for cls, bins in classes.items():
+                for b, cell in bins.items():
+                    for level in LEVELS:
+                        rc = getattr(cell, level)
+                        out.extend((f"{self.section}.{state}.{level}", cls, b, k, float(getattr(rc, k)))
+                                   for k in ("rate", "low", "high", "hits", "total"))
+        return out
+
+    def table(self, methods: Sequence[Any]) -> pd.DataFrame:
+        """Per detector: the frame-level rate of every state, all classes and distances, with its interval."""
+        rows = []
+        for m in methods:
+            summary = m.sections.get(self.section)
+            if m.tracker is not None or not summary:
+                continue
+            row: dict[str, Any] = {"method": m.label}
+            for state in STATES:
+                cell = (summary.get(state) or {}).get(ALL, {}).get(ALL)
+                row[state] = _cell_text(cell)
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+def _cell_text(cell: DetectionRateCell | None) -> str:
+    """``rate [low, high] (n instances)`` of a frame-level cell, ``-`` without instances."""
+    if cell is None or not cell.frame.total:
+        return "-"
+    f = cell.frame
+    interval = "" if not (np.isfinite(f.low) and np.isfinite(f.high)) else f" [{100 * f.low:.1f}, {100 * f.high:.1f}]"
+    return f"{100 * f.rate:.1f} %{interval} (n = {f.total})"
