@@ -46,9 +46,9 @@ def test_confirmation_carries_fewer_live_tracks_than_reporting_every_track(exces
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the current sunny preset's cloud-shadow transit (frames ~85-120 of seed 1) "
-                   "makes proposed itself detect several times 2 x annotated + 10 blobs; the paper-conditions "
-                   "preset of issue 15 item 1 has no transit: remove this mark when it lands")
+@pytest.mark.xfail(strict=True, reason="on the paper-conditions sunny preset (seed 1, 12 s) the bound is still exceeded "
+                   "by 5 live tracks at frame 51 (fragments of detected objects confirmed as tracks); with the old "
+                   "preset's cloud transit it was 351. Remove this mark when the bound holds")
 def test_live_tracks_stay_within_twice_the_annotated_objects_plus_ten(excess):
     worst = excess["paper_kalman"]
     assert worst.max() <= 0, f"live tracks exceed 2 x annotated + 10 by {worst.max()} at frame {worst.argmax()}"
