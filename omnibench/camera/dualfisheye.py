@@ -36,8 +36,8 @@ from omnibench.camera.sizes import image_size
 from omnibench.errors import OmnibenchError
 
 #: Map coordinate used for "no source pixel": far enough outside the frame that
-#: bilinear interpolation with ``BORDER_CONSTANT`` returns exactly 0.
-_OUTSIDE = -16.0
+#: bilinear interpolation with ``BORDER_CONSTANT`` returns exactly 0 (shared with :mod:`omnibench.camera.fisheye`).
+OUTSIDE = -16.0
 _MAP_CACHE_SIZE = 8
 _BAND_COLUMNS = 1024
 
@@ -189,7 +189,8 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
-def _fixed_point(map_x: np.ndarray, map_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def fixed_point_maps(map_x: np.ndarray, map_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Float source-coordinate maps as read-only fixed-point ``cv2.remap`` maps (``CV_16SC2`` + ``CV_16UC1``)."""
     map1, map2 = cv2.convertMaps(map_x.astype(np.float32), map_y.astype(np.float32), cv2.CV_16SC2)
     return _read_only(map1), _read_only(map2)
 
@@ -197,7 +198,7 @@ def _fixed_point(map_x: np.ndarray, map_y: np.ndarray) -> tuple[np.ndarray, np.n
 def _lens_map(
     d: np.ndarray, lens: LensCalibration, other: LensCalibration, rear: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Source coordinates of ``d`` in one lens, :data:`_OUTSIDE` where that lens does not image it.
+    """Source coordinates of ``d`` in one lens, :data:`OUTSIDE` where that lens does not image it.
 
     A lens does not image ``d`` past its ``theta_max_deg``, nor where the source point
     would lie in the other lens's image circle (same rule as :func:`fisheye_to_direction`).
@@ -207,8 +208,8 @@ def _lens_map(
     own = np.hypot(x - lens.cx, y - lens.cy) / lens.max_radius_px
     foreign = np.hypot(x - other.cx, y - other.cy) / other.max_radius_px
     imaged = (theta <= math.radians(lens.theta_max_deg)) & (own <= foreign)
-    x[~imaged] = _OUTSIDE
-    y[~imaged] = _OUTSIDE
+    x[~imaged] = OUTSIDE
+    y[~imaged] = OUTSIDE
     return x, y, theta, imaged
 
 
@@ -229,7 +230,7 @@ def _forward_maps(
     # hard seam at 90°; a direction only one lens images goes to that lens
     use_front = imaged_f & ((theta_f <= theta_r) | ~imaged_r)
     hard_x, hard_y = np.where(use_front, xf, xr), np.where(use_front, yf, yr)
-    hard = _fixed_point(hard_x, hard_y)
+    hard = fixed_point_maps(hard_x, hard_y)
     if blend_deg <= 0.0:
         return _ForwardMaps(hard)
     ramp = np.clip(0.5 + (theta_r - theta_f) / (2.0 * math.radians(blend_deg)), 0.0, 1.0)
@@ -239,8 +240,8 @@ def _forward_maps(
     return _ForwardMaps(
         hard,
         _read_only(np.flatnonzero(band)),
-        _fixed_point(_as_block(xf[band], _OUTSIDE), _as_block(yf[band], _OUTSIDE)),
-        _fixed_point(_as_block(xr[band], _OUTSIDE), _as_block(yr[band], _OUTSIDE)),
+        fixed_point_maps(_as_block(xf[band], OUTSIDE), _as_block(yf[band], OUTSIDE)),
+        fixed_point_maps(_as_block(xr[band], OUTSIDE), _as_block(yr[band], OUTSIDE)),
         _read_only(weight),
         _read_only(1.0 - weight),
     )
@@ -333,9 +334,9 @@ def _inverse_maps(
     u, v = direction_to_erp(d, erp_size)
     u += pad
     v += pad
-    u[~valid] = _OUTSIDE
-    v[~valid] = _OUTSIDE
-    return _fixed_point(u, v)
+    u[~valid] = OUTSIDE
+    v[~valid] = OUTSIDE
+    return fixed_point_maps(u, v)
 
 
 def erp_to_fisheye(

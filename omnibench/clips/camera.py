@@ -20,12 +20,24 @@ The block (YAML/JSON in a clip's metadata) has these keys, all optional::
         focal_px: 800.0      # focal length in pixels at frame_size
         tilt_deg: 12.0       # downward tilt of the optical axis
         frame_size: [320, 240]   # size focal_px refers to (default: the clip's frame size)
+      fisheye:               # one downward fisheye lens instead, omnibench.camera.fisheye
+        model: equidistant   # equidistant | equisolid | stereographic | orthographic | table
+        cx: 639.5            # image-circle centre (default: the frame centre)
+        cy: 479.5
+        radius_px: 480.0     # image-circle radius at theta_max_deg (default: min(W, H)/2)
+        theta_max_deg: 90.0
+        table: [[0, 0], [45, 0.8], [90, 1.5]]   # table model only: [theta_deg, radius] rows
+        tilt_deg: 0.0        # 0 = straight down, 90 = horizontal
+        roll_deg: 0.0
+        frame_size: [1280, 960]  # size the numbers refer to (default: the clip's frame size)
 
 Other top-level keys are left to other packages. ``lens`` and ``zenith`` apply to
 ``dual_fisheye`` clips (an ``equirect`` clip is taken to be level already);
-``perspective`` applies to ``perspective`` clips. A distance is only ever computed from a
+``perspective`` and ``fisheye`` (one or the other) apply to ``perspective`` clips — RECON: a
+single-fisheye clip is a ``perspective`` clip (plain, non-periodic frames that detectors read
+as they are) whose block says the lens is a fisheye. A distance is only ever computed from a
 calibrated camera: without ``height_m`` (and, for pinhole clips, ``focal_px`` and
-``tilt_deg``) the geometry is None and distances stay unknown.
+``tilt_deg``; a fisheye needs only the height) the geometry is None and distances stay unknown.
 """
 
 from __future__ import annotations
@@ -39,6 +51,7 @@ import numpy as np
 from omnibench.camera import sizes
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter
+from omnibench.camera.fisheye import FisheyeCamera, FisheyeConverter
 from omnibench.camera.ground import GroundGeometry
 from omnibench.camera.perspective import PinholeCamera
 from omnibench.camera.rotation import rotation_from_mapping
@@ -82,7 +95,36 @@ def _pinhole(info: ClipInfo, height_m: float | None) -> PinholeCamera:
         raise OmnibenchError(f"{info.source or info.clip_id} {exc.where}", exc.what) from None
 
 
-def geometry_for(info: ClipInfo, image_size: tuple[int, int]) -> GroundGeometry | PinholeCamera | None:
+def fisheye_for(info: ClipInfo) -> FisheyeCamera | None:
+    """The single-fisheye camera of a clip (its ``camera.fisheye`` block) at its frame size, or None without one.
+
+    Raises
+    ------
+    OmnibenchError
+        A malformed block, a block on a 360° clip, or both ``fisheye`` and ``perspective``.
+    """
+    block = _block(info)
+    if "fisheye" not in block:
+        return None
+    if info.projection != "perspective":
+        raise OmnibenchError(_where(info, "fisheye"), f"a single-fisheye camera needs projection perspective "
+                             f"(plain frames), not {info.projection}")
+    if "perspective" in block:
+        raise OmnibenchError(_where(info, "fisheye"), "give either a perspective or a fisheye block, not both")
+    return FisheyeCamera.from_mapping(block["fisheye"], info.frame_size, _height(info), _where(info, "fisheye"))
+
+
+def fisheye_converter_for(info: ClipInfo, out_size: tuple[int, int], view: str = "erp",
+                          focal_px: float | None = None, tilt_deg: float | None = None) -> FisheyeConverter:
+    """The fisheye -> ERP / pinhole converter of a single-fisheye clip (spec §4.2; issue 21)."""
+    camera = fisheye_for(info)
+    if camera is None:
+        raise OmnibenchError(_where(info, "fisheye"), "this clip has no fisheye camera block")
+    return FisheyeConverter(camera, out_size, view, focal_px, tilt_deg)
+
+
+def geometry_for(info: ClipInfo, image_size: tuple[int, int]
+                 ) -> GroundGeometry | PinholeCamera | FisheyeCamera | None:
     """Ground model of a clip at a given image resolution, or None when uncalibrated.
 
     Parameters
@@ -96,10 +138,11 @@ def geometry_for(info: ClipInfo, image_size: tuple[int, int]) -> GroundGeometry 
 
     Returns
     -------
-    GroundGeometry or PinholeCamera or None
+    GroundGeometry or PinholeCamera or FisheyeCamera or None
         :class:`GroundGeometry` for 360° clips with ``height_m``; a calibrated
         :class:`PinholeCamera` for perspective clips with ``height_m``, ``focal_px`` and
-        ``tilt_deg``; otherwise None (distance unknown, never invented).
+        ``tilt_deg``; a :class:`FisheyeCamera` for perspective clips with a ``fisheye``
+        block and ``height_m``; otherwise None (distance unknown, never invented).
 
     Raises
     ------
@@ -108,6 +151,9 @@ def geometry_for(info: ClipInfo, image_size: tuple[int, int]) -> GroundGeometry 
     """
     size = sizes.image_size(image_size, "image_size")
     height_m = _height(info)
+    fisheye = fisheye_for(info)
+    if fisheye is not None:
+        return fisheye.scaled_to(size) if fisheye.calibrated else None
     if info.projection in ("dual_fisheye", "equirect"):
         return None if height_m is None else GroundGeometry(height_m, size)
     camera = _pinhole(info, height_m)

@@ -114,7 +114,7 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
 
 
 def _camera(camera) -> str:
-    """One-line description of a camera block (height, lens model, perspective calibration)."""
+    """One-line description of a camera block (height, lens model, perspective or fisheye calibration)."""
     parts = []
     if camera.get("height_m") is not None:
         parts.append(f"height {camera['height_m']} m")
@@ -122,4 +122,6 @@ def _camera(camera) -> str:
         parts.append(f"lens {camera['lens'].get('model', 'default')}")
     if isinstance(camera.get("perspective"), dict):
         parts.append("perspective " + ", ".join(f"{k} {v}" for k, v in camera["perspective"].items()))
+    if isinstance(camera.get("fisheye"), dict):
+        parts.append("fisheye " + ", ".join(f"{k} {v}" for k, v in camera["fisheye"].items()))
     return "; ".join(parts) if parts else "uncalibrated (distances unknown unless annotated)"

@@ -77,3 +77,37 @@ def test_converter_for_applies_the_zenith_block():
     expected = ErpConverter(DualFisheyeCalibration.default((1280, 640)), (640, 320), rotation=zenith_rotation(3.0, 1.0))
     assert converter.maps[0] is expected.maps[0]
     assert rotation_for(clip("dual_fisheye", {})) is None
+
+
+def test_a_fisheye_block_gives_perspective_clips_a_fisheye_ground_model():
+    from omnibench.camera.fisheye import FisheyeCamera
+    from omnibench.clips.camera import fisheye_converter_for, fisheye_for
+    from omnibench.clips.distances import with_ground_distances
+    from omnibench.clips.model import GroundTruthObject
+
+    block = {"height_m": 6.0, "fisheye": {"radius_px": 480.0, "frame_size": [960, 960]}}
+    info = clip("perspective", block, (960, 960))
+    camera = geometry_for(info, (480, 480))
+    assert isinstance(camera, FisheyeCamera) and camera.radius_px == 240.0 and camera.height_m == 6.0
+    # a pole 6 m to the right of the camera foot: r = 240 px, theta = 45 deg, d = h tan 45 = 6 m
+    gt = {0: (GroundTruthObject(1, "pedestrian", Box(720.0, 470.0, 4.0, 20.0)),)}
+    assert with_ground_distances(info, gt)[0][0].distance_m == pytest.approx(6.0, rel=1e-3)
+    assert geometry_for(clip("perspective", {"fisheye": {}}, (960, 960)), (960, 960)) is None
+    assert fisheye_for(clip("perspective", {}, (960, 960))) is None
+    assert fisheye_converter_for(info, (640, 320)).convert(np.zeros((960, 960, 3), np.uint8)).shape == (320, 640, 3)
+
+
+@pytest.mark.parametrize(
+    ("projection", "block", "where"),
+    [
+        ("equirect", {"fisheye": {}}, "clips/c1.json camera.fisheye"),
+        ("perspective", {"fisheye": {}, "perspective": {}}, "clips/c1.json camera.fisheye"),
+        ("perspective", {"fisheye": {"tilt_deg": -5}}, "clips/c1.json camera.fisheye.tilt_deg"),
+        ("perspective", {"fisheye": {"lens": "x"}}, "clips/c1.json camera.fisheye.lens"),
+        ("perspective", {"fisheye": []}, "clips/c1.json camera.fisheye"),
+    ],
+)
+def test_bad_fisheye_blocks_name_the_key(projection, block, where):
+    with pytest.raises(OmnibenchError) as exc:
+        geometry_for(clip(projection, block, (960, 960)), (960, 960))
+    assert exc.value.where == where
