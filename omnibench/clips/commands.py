@@ -16,7 +16,7 @@ clips_app = typer.Typer(name="clips", help="Inspect and convert annotated clips.
 @clips_app.command("inspect")
 def inspect_clip(
     path: Annotated[str, typer.Argument(help="Annotation file, dataset folder, or manifest YAML.")],
-    format: Annotated[str | None, typer.Option("--format", help="native, mot, cdnet, coco or cvat (default: detect).")
+    format: Annotated[str | None, typer.Option("--format", help="native, mot, cdnet, coco, cvat, yolo or voc (default: detect).")
                       ] = None,
 ) -> None:
     """Print frames, size, fps, evaluated range, objects per class and distance bin, seam-crossing boxes."""
@@ -31,8 +31,8 @@ def inspect_clip(
 @clips_app.command("convert")
 def convert(
     src: Annotated[str, typer.Argument(help="Source annotation file, dataset folder, or manifest YAML.")],
-    dst: Annotated[str, typer.Argument(help="Destination file (native/coco/cvat) or folder (mot).")],
-    to: Annotated[str, typer.Option("--to", help="Target format: native, mot, coco or cvat.")],
+    dst: Annotated[str, typer.Argument(help="Destination file (native/coco/cvat) or folder (mot/yolo/voc).")],
+    to: Annotated[str, typer.Option("--to", help="Target format: native, mot, coco, cvat, yolo or voc.")],
     format: Annotated[str | None, typer.Option("--format", help="Source format (default: detect).")] = None,
 ) -> None:
     """Convert a clip's annotation to another format (frames are referenced, not copied)."""

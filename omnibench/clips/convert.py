@@ -1,9 +1,10 @@
 """Convert a clip's annotation to another format (``omnibench clips convert``).
 
 The frames are never re-encoded or copied: the written annotation points at the source's
-video or image folder (native, MOT) or names its images (COCO). What each format cannot
+video or image folder (native, MOT) or names its images (COCO, YOLO, VOC). What each format cannot
 hold is lost, by design: MOT and CVAT keep boxes, ids, classes and ignore flags (MOT also
-visibility), COCO keeps every object field, CVAT requires track ids. CDnet label masks are
+visibility), COCO keeps every object field, CVAT requires track ids, YOLO keeps boxes and classes only and
+VOC boxes, classes, ignore (``difficult``) and partial visibility (``truncated``). CDnet label masks are
 rewritten as native ``labels/%06d.png`` (frame 0 = ``000000.png``) when converting to
 native; no writer is provided for the CDnet layout itself.
 """
@@ -20,11 +21,13 @@ from omnibench.clips.formats.cvat import write_cvat
 from omnibench.clips.formats.mot import write_mot
 from omnibench.clips.formats.native import SUFFIX, write_native
 from omnibench.clips.formats.options import relative_path
+from omnibench.clips.formats.voc import write_voc
+from omnibench.clips.formats.yolo import write_yolo
 from omnibench.clips.model import Clip
 from omnibench.clips.sources import ImageFolderSource, ImageListSource, VideoSource
 from omnibench.errors import OmnibenchError
 
-TARGETS: tuple[str, ...] = ("native", "mot", "coco", "cvat")
+TARGETS: tuple[str, ...] = ("native", "mot", "coco", "cvat", "yolo", "voc")
 
 
 def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
@@ -37,8 +40,9 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
         be a :mod:`omnibench.clips.sources` source).
     dst : str or Path
         native: the ``.omnibench.json`` file (or a folder, then ``clip.omnibench.json``);
-        mot: the sequence folder; coco: the ``.json`` file; cvat: the ``.xml`` file.
-    to : {"native", "mot", "coco", "cvat"}
+        mot: the sequence folder; coco: the ``.json`` file; cvat: the ``.xml`` file; yolo, voc: the
+        dataset folder (labels only; the images stay where they are).
+    to : {"native", "mot", "coco", "cvat", "yolo", "voc"}
         Target format.
 
     Returns
@@ -50,7 +54,7 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
     ------
     OmnibenchError
         For an unknown target, a clip without a file-backed frame source, COCO from a
-        video (COCO needs image files), or CVAT without track ids.
+        video (COCO, YOLO and VOC need image files), or CVAT without track ids.
     """
     dst = Path(dst)
     source = clip.open_frames
@@ -60,10 +64,14 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
         return _to_native(clip, source, dst)
     if to == "mot":
         return write_mot(dst, clip.info, clip.ground_truth, frames=Path(source.path).resolve())
+    if to in ("coco", "yolo", "voc") and isinstance(source, VideoSource):
+        raise OmnibenchError(str(dst), f"{to.upper()} names image files, but the frames are a video "
+                             f"({source.path}); convert to native, mot or cvat instead")
+    if to == "yolo":
+        return write_yolo(dst, clip.info, clip.ground_truth, image_files=source.files)
+    if to == "voc":
+        return write_voc(dst, clip.info, clip.ground_truth, image_files=source.files)
     if to == "coco":
-        if isinstance(source, VideoSource):
-            raise OmnibenchError(str(dst), f"COCO names image files, but the frames are a video ({source.path}); "
-                                 "convert to native, mot or cvat instead")
         names = [relative_path(f.resolve(), dst.parent.resolve()) for f in source.files]
         return write_coco(dst, clip.info, clip.ground_truth, image_files=names)
     if to == "cvat":

@@ -7,6 +7,8 @@
 * a folder with ``gt/gt.txt`` or ``seqinfo.ini``, or a ``.txt`` file -> ``mot``;
 * a ``.json`` file with ``images`` and ``annotations`` -> ``coco``;
 * an ``.xml`` file -> ``cvat``;
+* a folder with ``labels/`` and ``images/``, ``classes.txt`` or ``data.yaml`` -> ``yolo``;
+* a folder with ``Annotations/`` -> ``voc``;
 * a ``.yaml`` / ``.yml`` file -> a clip manifest (:func:`open_manifest`).
 
 A manifest (``annotations/*.yaml``, schema :class:`Manifest`) says what the files do not:
@@ -34,10 +36,12 @@ from omnibench.clips.formats.cvat import read_cvat
 from omnibench.clips.formats.mot import read_mot
 from omnibench.clips.formats.native import SUFFIX, read_native
 from omnibench.clips.formats.options import ReadOptions
+from omnibench.clips.formats.voc import is_voc_folder, read_voc
+from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
 from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 
-FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat")
+FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "yolo", "voc")
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
 
 
@@ -54,7 +58,7 @@ class Manifest(BaseModel):
         What the clip shows.
     data_source : str
         Where the data comes from (shown when the data is missing).
-    format : {"native", "mot", "cdnet", "coco", "cvat"}
+    format : {"native", "mot", "cdnet", "coco", "cvat", "yolo", "voc"}
         Annotation format.
     path : str
         Dataset folder or annotation file, usually under ``${OMNIBENCH_DATA}``; relative
@@ -80,6 +84,8 @@ class Manifest(BaseModel):
         Whether every mover is annotated (false-positive metrics only then).
     min_object_area_px : int
         CDnet: smallest motion component kept as an object.
+    unlabelled_frames : {"error", "empty"}
+        YOLO / VOC: whether a frame without a label file is an error or has no objects.
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -87,7 +93,7 @@ class Manifest(BaseModel):
     id: str
     description: str = ""
     data_source: str
-    format: Literal["native", "mot", "cdnet", "coco", "cvat"]
+    format: Literal["native", "mot", "cdnet", "coco", "cvat", "yolo", "voc"]
     path: str
     annotation: str | None = None
     frames: str | None = None
@@ -99,6 +105,7 @@ class Manifest(BaseModel):
     class_map: dict[str, str | None] = Field(default_factory=dict)
     exhaustive: bool
     min_object_area_px: int = Field(default=25, ge=1)
+    unlabelled_frames: Literal["error", "empty"] = "error"
 
 
 def open_clip(path: str | Path, format: str | None = None, clip_id: str | None = None,
@@ -145,8 +152,12 @@ def detect_format(path: Path) -> str:
             return "cdnet"
         if (path / "gt" / "gt.txt").is_file() or (path / "seqinfo.ini").is_file():
             return "mot"
+        if is_yolo_folder(path):
+            return "yolo"
+        if is_voc_folder(path):
+            return "voc"
         raise OmnibenchError(str(path), "cannot tell the format of this folder (no clip.omnibench.json, "
-                             "input/ + groundtruth/, or gt/gt.txt); give --format")
+                             "input/ + groundtruth/, gt/gt.txt, labels/ or Annotations/); give --format")
     if name.endswith(SUFFIX):
         return "native"
     if name.endswith((".yaml", ".yml")):
@@ -198,6 +209,7 @@ def open_manifest(path: str | Path) -> Clip:
         frame_pattern=manifest.frame_pattern, fps=manifest.fps, projection=manifest.projection,
         camera=manifest.camera, class_map=ClassMap(manifest.class_map, f"{path}: class_map"),
         exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
+        unlabelled_empty=manifest.unlabelled_frames == "empty",
     )
     clip = _read(manifest.format, target, options)
     if manifest.frame_size and tuple(manifest.frame_size) != tuple(clip.info.frame_size):
@@ -209,7 +221,8 @@ def open_manifest(path: str | Path) -> Clip:
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:
     if fmt == "native":
         return read_native(path / "clip.omnibench.json" if path.is_dir() else path)
-    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat}
+    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat, "yolo": read_yolo,
+               "voc": read_voc}
     return readers[fmt](path, options)
 
 

@@ -1,6 +1,6 @@
 """What a reader of a foreign format needs besides the annotation itself.
 
-MOTChallenge, CDnet, COCO and CVAT files do not say everything the clip model needs
+MOTChallenge, CDnet, COCO, CVAT, YOLO and VOC files do not say everything the clip model needs
 (projection, camera height, class meanings, whether the annotation is exhaustive); a clip
 manifest (``annotations/*.yaml``) or the caller supplies the rest through
 :class:`ReadOptions`. :func:`assemble_clip` then checks the frames against the
@@ -50,6 +50,8 @@ class ReadOptions:
         Whether every mover is annotated (default: True).
     min_object_area_px : int
         CDnet: smallest connected component of the motion label kept as an object.
+    unlabelled_empty : bool
+        YOLO / VOC: a frame without a label file has no objects (default: an error).
     """
 
     clip_id: str | None = None
@@ -61,6 +63,7 @@ class ReadOptions:
     class_map: ClassMap | None = None
     exhaustive: bool | None = None
     min_object_area_px: int = 25
+    unlabelled_empty: bool = False
 
 
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,
