@@ -195,3 +195,23 @@ def test_bad_voc_files_name_file_and_line(tmp_path, old, new, what):
     with pytest.raises(OmnibenchError, match=what) as exc:
         read_voc(root)
     assert str(xml) in exc.value.where and ":" in exc.value.where.replace(str(xml), "", 1)
+
+
+def test_evaluate_bins_detection_rate_by_fisheye_ground_distance(tmp_path):
+    import json
+
+    yolo_folder(tmp_path / "cam")
+    manifest = tmp_path / "cam.yaml"
+    manifest.write_text(
+        "manifest_version: 1\nid: cam\ndata_source: test data\nformat: yolo\npath: cam\nprojection: perspective\n"
+        "exhaustive: true\ncamera: {height_m: 6.0, fisheye: {radius_px: 160.0, model: equisolid}}\n"
+        "class_map: {car: vehicle, person: pedestrian, bicycle: cyclist}\n")
+    clip = open_manifest(manifest)
+    pred = _pred_file(tmp_path / "pred.txt", clip, range(0, 4), range(0))
+    res = CliRunner().invoke(app, ["evaluate", "--gt", str(manifest), "--pred", str(pred), "-o", str(tmp_path / "m.json")])
+    assert res.exit_code == 0, res.output
+    rates = json.loads((tmp_path / "m.json").read_text())["methods"]["pred"]["detection_rate"]["all"]
+    bins = {k: v["object"]["total"] for k, v in rates.items() if k != "all"}
+    expected = Counter(f"{5 * int(o.distance_m // 5)}-{5 * int(o.distance_m // 5) + 5}"
+                       for objs in clip.ground_truth.values() for o in objs)
+    assert bins == dict(expected) and sum(bins.values()) == 3 * FRAMES
