@@ -111,8 +111,10 @@ class FisheyeCamera:
         if not 0.0 <= self.tilt_deg <= 90.0:
             raise OmnibenchError("camera.fisheye.tilt_deg", f"must lie in [0, 90] degrees (0 = straight down), "
                                  f"got {self.tilt_deg}")
-        if self.height_m is not None and not (_number(self.height_m, "camera.height_m") > 0):
-            raise OmnibenchError("camera.height_m", f"must be a positive number of metres, got {self.height_m!r}")
+        if self.height_m is not None:
+            if not _number(self.height_m, "camera.height_m") > 0:
+                raise OmnibenchError("camera.height_m", f"must be a positive number of metres, got {self.height_m!r}")
+            object.__setattr__(self, "height_m", float(self.height_m))
 
     @classmethod
     def from_mapping(cls, block: Mapping[str, Any] | None, frame_size: tuple[int, int],
