@@ -10,8 +10,9 @@ RECON definitions ([P] gives values only in its figure; register items 11 and 12
   matched one-to-one, or satisfied through the [P] group rule when enabled;
 * object-level: an object counts as detected in a bin if detected in at least
   ``object_fraction`` of its frames in that bin; ``DR = detected objects / objects``;
-* 95 % intervals by bootstrap over objects (:mod:`omnibench.evaluation.bootstrap`),
-  because the frames of one object are not independent.
+* 95 % intervals over objects (:mod:`omnibench.evaluation.intervals`), because the frames of
+  one object are not independent: a bootstrap of objects at frame level, the exact binomial
+  interval at object level, none below ``MIN_UNITS`` objects.
 
 The per-object counts (object, class, bin, instances, detected) are what a job keeps,
 so a run pools objects of all its clips before resampling.
@@ -25,7 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from omnibench.evaluation.bootstrap import cell_rng, ratio_interval
+from omnibench.evaluation.bootstrap import cell_rng
+from omnibench.evaluation.intervals import unit_interval, units_of
 
 ALL = "all"
 UNKNOWN = "unknown"
@@ -34,13 +36,19 @@ OBJECT_COUNT_COLUMNS = ("object", "cls", "bin", "instances", "detected")
 
 @dataclass(frozen=True, slots=True)
 class RateCI:
-    """A rate with its confidence interval and counts (``rate = hits / total``; NaN when ``total`` is 0)."""
+    """A rate with its confidence interval and counts (``rate = hits / total``; NaN when ``total`` is 0).
+
+    ``units`` is the number of independent units behind the interval (objects); ``low`` and
+    ``high`` are NaN below :data:`omnibench.evaluation.intervals.MIN_UNITS` (0 in files
+    written before it existed).
+    """
 
     rate: float
     low: float
     high: float
     hits: int
     total: int
+    units: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,5 +142,5 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
 
 def _rate(hits: np.ndarray, totals: np.ndarray, resamples: int, confidence: float, rng: np.random.Generator) -> RateCI:
     h, t = int(hits.sum()), int(totals.sum())
-    low, high = ratio_interval(hits, totals, resamples=resamples, confidence=confidence, rng=rng)
-    return RateCI(h / t if t else float("nan"), low, high, h, t)
+    low, high = unit_interval(hits, totals, resamples=resamples, confidence=confidence, rng=rng)
+    return RateCI(h / t if t else float("nan"), low, high, h, t, units_of(totals))

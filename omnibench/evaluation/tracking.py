@@ -11,7 +11,13 @@
   ``p_est`` moved down by half its box height; spec §4.5; RECON).
 * CLEAR-MOT and identity metrics (:mod:`omnibench.evaluation.clear`) and HOTA
   (:mod:`omnibench.evaluation.hota`), with tracks matched to ground truth by the
-  configured rule; ignored ground truth is pre-processed as MOTChallenge does.
+  configured rule; ignored ground truth is pre-processed as MOTChallenge does. On a clip
+  whose annotation is not exhaustive (``annotated_only``), a track that overlaps no
+  annotated object of its frame (ignored ones included: their ignore regions) is dropped
+  from that frame before CLEAR-MOT, identity and HOTA, as partially annotated benchmarks
+  do: it may follow an unlabelled mover and can be called neither right nor wrong. Overlap
+  = the boxes intersect (seam-aware), or, for a track without a box, its point lies inside
+  the object's box (RECON).
 
 HOTA needs a similarity in ``[0, 1]``: IoU for the ``iou`` rule, else
 ``max(0, 1 - d / tau)`` with ``d`` the centre distance and ``tau`` the centre-distance
@@ -30,7 +36,7 @@ import pandas as pd
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
 from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
-from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, match_frame
+from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, box_iou, match_frame
 
 
 @dataclass
@@ -51,6 +57,10 @@ class TrackingCounts:
         CLEAR-MOT and identity counts.
     hota : HotaCounts
         HOTA per-threshold counts.
+    annotated_only : bool
+        CLEAR-MOT, identity and HOTA scored only tracks on annotated objects (module docstring).
+    dropped_predictions : int
+        Track boxes (track x frame) dropped for that reason.
     """
 
     innovation_sum_px: float = 0.0
@@ -63,6 +73,8 @@ class TrackingCounts:
     position_pairs_m: int = 0
     clear: ClearCounts = field(default_factory=ClearCounts)
     hota: HotaCounts = field(default_factory=HotaCounts)
+    annotated_only: bool = False
+    dropped_predictions: int = 0
 
 
 def innovation(tracks: pd.DataFrame, detections: pd.DataFrame, width: float | None) -> tuple[float, int]:
@@ -106,7 +118,7 @@ class PairScorer(Protocol):
 
 def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
                   rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None, *,
-                  scorer: PairScorer) -> TrackingCounts:
+                  scorer: PairScorer, annotated_only: bool = False) -> TrackingCounts:
     """All tracking metrics of one job.
 
     Parameters
@@ -128,10 +140,13 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         None when the camera is not calibrated.
     scorer : PairScorer
         Gives each frame's CLEAR distances and HOTA similarities (the tracking metric family).
+    annotated_only : bool
+        Drop tracks that overlap no annotated object of their frame before CLEAR-MOT, identity
+        and HOTA (a clip whose annotation is not exhaustive; module docstring).
     """
     tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
     tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
-    out = TrackingCounts()
+    out = TrackingCounts(annotated_only=annotated_only)
     out.innovation_sum_px, out.innovation_pairs = innovation(tracks, detections, width)
     out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
 
@@ -148,6 +163,10 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     for f, gs, ts, sc in pairs.frames():
         fm = match_frame(sc, g_ignore[gs])
         keep_g, keep_t = ~g_ignore[gs], ~fm.removed
+        if annotated_only:
+            outside = keep_t & ~_overlaps_annotation(g_boxes[gs], t_boxes[ts], sc, width)
+            out.dropped_predictions += int(outside.sum())
+            keep_t = keep_t & ~outside
         kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
         gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
         acc.update(f, gid, tid, scorer.distances(kept))
@@ -168,6 +187,15 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     out.clear = acc.counts()
     out.hota = hota_sequence(hota_frames)
     return out
+
+
+def _overlaps_annotation(gt_boxes: np.ndarray, track_boxes: np.ndarray, scores: PairScores,
+                         width: float | None) -> np.ndarray:
+    """Per track of one frame: its box intersects an annotated box, or its point lies inside one (seam-aware)."""
+    if len(gt_boxes) == 0:
+        return np.zeros(len(track_boxes), dtype=bool)
+    inter = box_iou(gt_boxes[:, None, :], track_boxes[None, :, :], width) > 0.0
+    return (inter | scores.inside | scores.valid).any(axis=0)
 
 
 def _ground_error(geometry, gt_bottoms: np.ndarray, track_bottoms: np.ndarray) -> tuple[float, int]:

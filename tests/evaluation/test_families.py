@@ -13,6 +13,7 @@ from omnibench.cli import main
 from omnibench.clips.model import GroundTruthObject
 from omnibench.config import EvaluationSettings, validate_mapping
 from omnibench.evaluation.api import combine, evaluate_job
+from omnibench.evaluation.families.false_positives import fp_interval
 from omnibench.evaluation.families.tracking import IDENTITY_KEYS
 from omnibench.evaluation.family import build, family_classes
 from omnibench.evaluation.notes import TRACKING_ALL_CLASSES
@@ -157,11 +158,20 @@ def _fp_summary(build, per_frame_fp, objects, settings, seed=0):
 
 
 def test_fp_interval_resamples_frames_not_detections(build):
-    # frame 0: five false positives, frame 1: five true positives. Resampling the two frames gives
-    # rates 0, 1/2 or 1; resampling the 10 detections as independent would give about 0.5 +- 0.3.
-    fp = _fp_summary(build, [5, 0], 5, SETTINGS.model_copy(update={"bootstrap": 2000}))
-    assert (fp.tp, fp.fp, fp.fp_rate) == (5, 5, 0.5)
-    assert (fp.fp_rate_low, fp.fp_rate_high) == (0.0, 1.0)
+    # frames 0-2: five false positives each, frames 3-5: five true positives each. Resampling the six
+    # frames gives k/6 with k ~ Binomial(6, 1/2): P(k <= 0) = 1/64 < 2.5 % < P(k <= 1) = 7/64, so the
+    # interval is [1/6, 5/6]; resampling the 30 detections as independent would give about 0.5 +- 0.18.
+    fp = _fp_summary(build, [5, 5, 5, 0, 0, 0], 5, SETTINGS.model_copy(update={"bootstrap": 4000}))
+    assert (fp.tp, fp.fp, fp.fp_rate, fp.fp_rate_units) == (15, 15, 0.5, 6)
+    assert (fp.fp_rate_low, fp.fp_rate_high) == pytest.approx((1 / 6, 5 / 6))
+
+
+@pytest.mark.parametrize("frames", [1, 2, 4])
+def test_fp_interval_is_undefined_below_the_minimum_of_frames(build, frames):
+    fp = _fp_summary(build, [5, 0, 5, 0][:frames], 5, SETTINGS.model_copy(update={"bootstrap": 500}))
+    assert fp.fp_rate_units == frames and math.isfinite(fp.fp_rate)
+    assert math.isnan(fp.fp_rate_low) and math.isnan(fp.fp_rate_high)
+    assert all(map(math.isnan, fp_interval(fp)))  # no Wilson fallback: the file records its units
 
 
 def test_fp_interval_round_trips_and_old_files_load(build, tmp_path):

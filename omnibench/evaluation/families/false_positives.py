@@ -5,15 +5,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from statistics import NormalDist
 from typing import Any
 
 import numpy as np
 
 from omnibench import registry
-from omnibench.evaluation.bootstrap import cell_rng, ratio_interval
+from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.detection import DUPLICATE, FP, IGNORED, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ratio
+from omnibench.evaluation.intervals import unit_interval, units_of, wilson_interval
 from omnibench.evaluation.notes import NOT_EXHAUSTIVE
 from omnibench.evaluation.params import BootstrapParams
 
@@ -64,11 +64,15 @@ class FalsePositiveSummary:
     fp_rate_low, fp_rate_high : float
         Percentile bootstrap interval of ``fp_rate`` resampling scored frames (the
         detections of one frame are correlated), at the settings' ``confidence``;
-        NaN without resamples or detections, and in files written before it existed.
+        NaN without resamples, with fewer than ``MIN_UNITS`` frames with detections
+        (:mod:`omnibench.evaluation.intervals`), and in files written before it existed.
     duplicates : int
         Detections on an object that another detection already matched.
     fp_rate_one_to_one : float
         The strict rate ``(FP + duplicates) / (TP + duplicates + FP)`` of one-to-one matching.
+    fp_rate_units : int
+        Scored frames with at least one detection: the independent units of the interval
+        (0 in files written before it existed).
     """
 
     tp: int
@@ -85,6 +89,7 @@ class FalsePositiveSummary:
     fp_rate_high: float = math.nan
     duplicates: int = 0
     fp_rate_one_to_one: float = math.nan
+    fp_rate_units: int = 0
 
 
 @registry.metrics.register("false_positives")
@@ -151,8 +156,8 @@ class FalsePositives(MetricFamily):
         tp_frames = np.concatenate([c.tp_frames for c in exhaustive])
         fp_frames = np.concatenate([c.fp_frames for c in exhaustive])
         p = self.params
-        low, high = ratio_interval(fp_frames, tp_frames + fp_frames, resamples=p.bootstrap, confidence=p.confidence,
-                                   rng=cell_rng(p.seed, self.CELL))
+        low, high = unit_interval(fp_frames, tp_frames + fp_frames, resamples=p.bootstrap, confidence=p.confidence,
+                                  rng=cell_rng(p.seed, self.CELL))
         tp, fp = sum(c.tp for c in exhaustive), sum(c.fp for c in exhaustive)
         dup = sum(c.duplicates for c in exhaustive)
         frames = sum(c.frames for c in exhaustive)
@@ -161,7 +166,8 @@ class FalsePositives(MetricFamily):
             tp=tp, fp=fp, ignored=sum(c.ignored for c in exhaustive), frames=frames, minutes=minutes,
             fp_rate=ratio(fp, tp + dup + fp), fp_per_frame=ratio(fp, frames), fp_per_minute=ratio(fp, minutes),
             skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NOT_EXHAUSTIVE}" if skipped else "",
-            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp))
+            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp),
+            fp_rate_units=units_of(tp_frames + fp_frames))
 
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
         """The declared metrics; ``fp_rate`` with its interval (:func:`fp_interval`)."""
@@ -173,20 +179,12 @@ class FalsePositives(MetricFamily):
 
 
 def fp_interval(fp: Any) -> tuple[float, float]:
-    """The FP rate's 95 % interval: evaluation's bootstrap over frames, or a Wilson interval for older files."""
+    """The FP rate's 95 % interval: evaluation's (NaN when it has none), or a Wilson interval for older files.
+
+    A file written before ``fp_rate_units`` existed has no record of its units: it gets
+    the Wilson interval of ``FP / (TP + FP)``; a newer one keeps a NaN interval (too few frames).
+    """
     lo, hi = getattr(fp, "fp_rate_low", math.nan), getattr(fp, "fp_rate_high", math.nan)
-    if math.isfinite(lo) and math.isfinite(hi):
+    if (math.isfinite(lo) and math.isfinite(hi)) or getattr(fp, "fp_rate_units", 0) > 0:
         return lo, hi
     return wilson_interval(fp.fp, fp.fp + fp.tp, WILSON_CONFIDENCE)
-
-
-def wilson_interval(hits: int, total: int, confidence: float) -> tuple[float, float]:
-    """Wilson score interval of ``hits / total`` (NaN, NaN when ``total`` is 0)."""
-    if total <= 0:
-        return math.nan, math.nan
-    z = NormalDist().inv_cdf(0.5 + confidence / 2)
-    p = hits / total
-    denom = 1 + z * z / total
-    centre = (p + z * z / (2 * total)) / denom
-    half = z * math.sqrt(p * (1 - p) / total + z * z / (4 * total * total)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)

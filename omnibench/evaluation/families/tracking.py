@@ -58,6 +58,13 @@ class TrackingSummary:
         Clips without ground-truth identities (no tracking metrics).
     note : str
         Why clips were skipped.
+    tracking_scope : {"all", "annotated_only", "mixed"}
+        Which tracks CLEAR-MOT, identity and HOTA score: every track (exhaustive annotation),
+        only tracks on annotated objects (no clip is exhaustive), or each clip by its own rule.
+    annotated_only_clips : list of str
+        Clips scored ``annotated_only`` (annotation not exhaustive).
+    dropped_predictions : int
+        Track boxes (track x frame) of those clips that overlap no annotated object, left out.
     """
 
     innovation_px: float
@@ -73,6 +80,9 @@ class TrackingSummary:
     hota: dict[str, float]
     skipped_clips: list[str] = field(default_factory=list)
     note: str = ""
+    tracking_scope: str = "all"
+    annotated_only_clips: list[str] = field(default_factory=list)
+    dropped_predictions: int = 0
 
 
 @registry.metrics.register("tracking")
@@ -95,7 +105,11 @@ class Tracking(MetricFamily):
       (``max(5, 0.5 * GT diagonal)`` when None; RECON, like TrackEval's Euclidean similarity).
 
     Counts sum over clips (HOTA combines sequences as TrackEval does); clips without
-    ground-truth identities are skipped with a note.
+    ground-truth identities are skipped with a note. On a clip whose annotation is not
+    exhaustive, tracks that overlap no annotated object (or ignore region) of their frame
+    are dropped before CLEAR-MOT, identity and HOTA (``tracking_scope: annotated_only``,
+    :mod:`omnibench.evaluation.tracking`): otherwise every track of an unlabelled mover would
+    count as a false positive and dominate MOTA, IDF1 and HOTA.
 
     Parameters
     ----------
@@ -158,10 +172,13 @@ class Tracking(MetricFamily):
         if not info.has_track_ids:
             job.notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
             return None
-        if not info.exhaustive:
-            job.notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE}")
-        return track_metrics(job.gt, job.tracks, job.detections, job.det_matches, job.rule, job.width, job.frames,
-                             geometry=geometry_at(info, job.image_size), scorer=self)
+        counts = track_metrics(job.gt, job.tracks, job.detections, job.det_matches, job.rule, job.width, job.frames,
+                               geometry=geometry_at(info, job.image_size), scorer=self,
+                               annotated_only=not info.exhaustive)
+        if counts.annotated_only:
+            job.notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE} "
+                             f"({counts.dropped_predictions} track boxes dropped)")
+        return counts
 
     def combine(self, jobs: Sequence[Any]) -> TrackingSummary | None:
         """The summary of detector + tracker jobs; None for a detector alone or when no clip has identities."""
@@ -171,6 +188,8 @@ class Tracking(MetricFamily):
         skipped = [j.clip_id for j in jobs if j.counts[self.section] is None]
         if not tracked:
             return None
+        partial = [j.clip_id for j in jobs if j.counts[self.section] is not None and j.counts[self.section].annotated_only]
+        scope = "all" if not partial else ("annotated_only" if len(partial) == len(tracked) else "mixed")
         s = {k: sum(getattr(t, k) for t in tracked) for k in PAPER_SUMS}
         counts = clear_mod.combine([t.clear for t in tracked]).summary()
         clear = {k: v for k, v in counts.items() if k not in IDENTITY_KEYS}
@@ -183,7 +202,8 @@ class Tracking(MetricFamily):
             position_error_m=ratio(s["position_sum_m"], s["position_pairs_m"]),
             position_pairs=s["position_pairs"], position_pairs_m=s["position_pairs_m"], clear=clear,
             hota=hota_mod.combine(t.hota for t in tracked).summary(), skipped_clips=skipped,
-            note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "")
+            note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "", tracking_scope=scope,
+            annotated_only_clips=partial, dropped_predictions=sum(t.dropped_predictions for t in tracked))
 
     def method_notes(self, summary: TrackingSummary | None) -> list[str]:
         """Tracking metrics pool all classes."""
