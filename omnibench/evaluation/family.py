@@ -13,7 +13,8 @@ import list). It declares, in one place:
   ``Summary`` is the section's type, from which ``metrics.json`` is read back;
 * ``metrics``: its flat metric names (``"<section>: <key>"`` patterns) with direction,
   default gate tolerance, display title and format, which ``omnibench compare`` and the
-  regression gate read through :func:`metric_table`;
+  regression gate read through :func:`metric_table`; :meth:`MetricFamily.withheld` names
+  those it does not report on a run's clips, with the reason (the gate: not testable);
 * ``report`` and :meth:`MetricFamily.table`: the report section and table it adds.
 
 :func:`build` makes a run's families from its settings; the evaluation, ``metrics.json``,
@@ -188,6 +189,16 @@ class MetricFamily(ABC):
             if self.spec_for(name) is not None:
                 out.append((name, value, math.nan, math.nan))
         return out
+
+    def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
+        """``(flat name, reason)`` of the declared metrics the section withholds (none by default).
+
+        A metric is *withheld* when the clips do not support it (e.g. a false-positive rate
+        on clips whose annotation is not exhaustive), as opposed to lost: the gate reports
+        it as not testable instead of missing (``docs/gate.md``). ``tracker`` is the method's
+        tracker label (None for a detector alone).
+        """
+        return []
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
         """``(section, cls, bin, metric, value)`` rows of :meth:`RunEvaluation.to_frame`: every number of the section."""

@@ -26,7 +26,7 @@ from omnibench.evaluation.family import FALLBACK_REL, family_classes, to_plain
 #: Identifier and version of the ``metrics.json`` layout.
 SCHEMA = "omnibench.metrics/1"
 #: Columns of :func:`metric_table`.
-METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel")
+METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel", "withheld")
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,10 +128,12 @@ class RunEvaluation:
 
 
 def metric_table(ev: RunEvaluation) -> pd.DataFrame:
-    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel``.
+    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel, withheld``.
 
     The rows of ``omnibench compare`` and the regression gate; each family names its
-    metrics and gives their direction and default tolerance.
+    metrics and gives their direction and default tolerance. A metric a family withholds on
+    the run's clips (:meth:`~omnibench.evaluation.family.MetricFamily.withheld`) is a row
+    with NaN value and interval and its reason in ``withheld`` (empty for the others).
     """
     fams = [cls() for cls in family_classes()]
     rows = []
@@ -141,7 +143,11 @@ def metric_table(ev: RunEvaluation) -> pd.DataFrame:
             for name, value, lo, hi in fam.values(summary):
                 spec = fam.spec_for(name)
                 rows.append((label, name, value, lo, hi, fam.direction(name, summary),
-                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL))
+                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL, ""))
+            for name, reason in fam.withheld(summary, method.tracker):
+                spec = fam.spec_for(name)
+                rows.append((label, name, math.nan, math.nan, math.nan, fam.direction(name, summary),
+                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL, reason))
     frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
     # values before directions: a method whose sections are all empty still yields typed columns
     return frame.astype({"value": float, "ci_lo": float, "ci_hi": float}) if not frame.empty else frame

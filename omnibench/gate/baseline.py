@@ -38,6 +38,9 @@ class GatedValue:
         Its confidence interval (NaN when it has none).
     direction : str
         ``higher`` or ``lower`` is better.
+    withheld : str
+        Why the run does not report the metric on its clips (empty when it does): the gate
+        calls it not testable rather than missing.
     """
 
     method: str
@@ -46,6 +49,7 @@ class GatedValue:
     ci_lo: float
     ci_hi: float
     direction: str
+    withheld: str = ""
 
 
 @dataclass(frozen=True)
@@ -126,13 +130,16 @@ def _gated_value(row: dict[str, Any]) -> GatedValue:
         return math.nan if v is None else float(v)
 
     return GatedValue(str(row["method"]), str(row["metric"]), number("value"), number("ci_lo"), number("ci_hi"),
-                      direction)
+                      direction, str(row.get("withheld") or ""))
 
 
 def gated_values(ev: RunEvaluation) -> list[GatedValue]:
-    """The gated metrics of an evaluation, each with the direction its family declares (MOTP's follows its unit)."""
-    return [GatedValue(r.method, r.metric, float(r.value), float(r.ci_lo), float(r.ci_hi), str(r.direction))
-            for r in metric_table(ev).itertuples(index=False)]
+    """The gated metrics of an evaluation, each with the direction its family declares (MOTP's follows its unit).
+
+    Metrics withheld on the run's clips are kept, NaN, with the reason.
+    """
+    return [GatedValue(r.method, r.metric, float(r.value), float(r.ci_lo), float(r.ci_hi), str(r.direction),
+                       str(r.withheld)) for r in metric_table(ev).itertuples(index=False)]
 
 
 def run_clip_ids(run: RunDirectory) -> list[str]:

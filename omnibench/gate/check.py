@@ -3,7 +3,9 @@
 A metric of the baseline that the run lacks (a method removed, or a value that became
 NaN) counts as *missing* and fails the gate like a regression: a gate must not pass
 because a result disappeared. Metrics the run has and the baseline lacks are *new* and
-pass.
+pass. A metric the run *withholds* with a reason (its clips do not support it, e.g. a
+false-positive rate without exhaustive annotation) is *not testable*: it neither passes
+as a value nor fails as missing, and the gate lists it with the reason.
 """
 
 from __future__ import annotations
@@ -23,8 +25,8 @@ from omnibench.reporting.content import TableBlock
 from omnibench.reporting.markdown import md_text, table_markdown
 from omnibench.rundir import RunDirectory
 
-STATUSES = ("regressed", "missing", "improved", "new", "ok")
-_COLUMNS = ["method", "metric", "direction", "baseline", "value", "delta", "allowed", "status"]
+STATUSES = ("regressed", "missing", "improved", "new", "ok", "not_testable")
+_COLUMNS = ["method", "metric", "direction", "baseline", "value", "delta", "allowed", "status", "reason"]
 
 
 @dataclass
@@ -37,7 +39,8 @@ class GateResult:
         The run directory and the baseline file.
     rows : DataFrame
         One row per gated metric: ``method, metric, direction, baseline, value, delta,
-        allowed`` (the tolerated worsening) and ``status`` (:data:`STATUSES`).
+        allowed`` (the tolerated worsening), ``status`` (:data:`STATUSES`) and ``reason``
+        (why a metric is not testable; empty otherwise).
     skipped : int
         Metrics left out by the rules.
     notes : list of str
@@ -76,7 +79,9 @@ class GateResult:
                  f"**{self.headline()}**", ""]
         lines += [f"- {md_text(n)}" for n in self.notes] + ([""] if self.notes else [])
         for key, title, part in (("regressed", "Regressed or missing", self.problems()),
-                                 ("improved", "Improved", self.rows[self.rows["status"] == "improved"])):
+                                 ("improved", "Improved", self.rows[self.rows["status"] == "improved"]),
+                                 ("not-testable", "Not testable on these clips",
+                                  self.rows[self.rows["status"] == "not_testable"])):
             block = TableBlock(f"gate-{key}", f"{title} ({len(part)})", _printable(part))
             lines += [table_markdown(block), ""] if len(part) else [f"**{block.title}**", "", "none", ""]
         return "\n".join(lines)
@@ -130,7 +135,9 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
                            else 0.0, rules.use_ci))
     for key, value in now.items():
         if key not in seen and rules.gates(value.method) and not rules.rule_for(*key).skip:
-            rows.append([value.method, value.metric, value.direction, math.nan, value.value, math.nan, math.nan, "new"])
+            status = "not_testable" if value.withheld else "new"
+            rows.append([value.method, value.metric, value.direction, math.nan, value.value, math.nan, math.nan, status,
+                         value.withheld])
     if not rows:
         raise OmnibenchError(str(baseline_path), "the rules leave no metric to gate")
     notes += [f"rule {k} (match {r.match!r}, method {r.method!r}) applies to no metric of the baseline"
@@ -140,17 +147,21 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
 
 
 def _judge(ref: GatedValue, new: GatedValue | None, allowed: float, use_ci: bool) -> list:
-    """One row of the gate table."""
+    """One row of the gate table (``status``, then ``reason``)."""
     value = new.value if new is not None else math.nan
     row = [ref.method, ref.metric, ref.direction, ref.value, value, value - ref.value, allowed]
+    if new is not None and new.withheld:
+        return row + ["not_testable", new.withheld]
+    if ref.withheld:
+        return row + ["new" if new is not None else "missing", ""]
     if not math.isfinite(ref.value):
-        return row + ["ok" if new is not None else "missing"]
+        return row + ["ok" if new is not None else "missing", ""]
     if not math.isfinite(value):
-        return row + ["missing"]
+        return row + ["missing", ""]
     worse = ref.value - value if ref.direction == "higher" else value - ref.value
     if worse > allowed and not (use_ci and _inside(value, ref)):
-        return row + ["regressed"]
-    return row + ["improved" if worse < -allowed else "ok"]
+        return row + ["regressed", ""]
+    return row + ["improved" if worse < -allowed else "ok", ""]
 
 
 def _inside(value: float, ref: GatedValue) -> bool:
@@ -159,7 +170,7 @@ def _inside(value: float, ref: GatedValue) -> bool:
 
 
 def _printable(part: pd.DataFrame) -> pd.DataFrame:
-    out = part[["method", "metric", "baseline", "value", "delta", "allowed", "status"]].copy()
+    out = part[["method", "metric", "baseline", "value", "delta", "allowed", "status", "reason"]].copy()
     for col in ("baseline", "value", "delta", "allowed"):
         out[col] = [f"{v:.4g}" if math.isfinite(v) else "" for v in out[col]]
     return out

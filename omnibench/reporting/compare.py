@@ -103,9 +103,11 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
 def metric_values(ev: RunEvaluation) -> pd.DataFrame:
     """``method, metric, value, ci_lo, ci_hi`` of the compared metrics of one run (also the gate's metrics).
 
-    The metrics are those the metric families declare (:func:`omnibench.evaluation.results.metric_table`).
+    The metrics are those the metric families declare (:func:`omnibench.evaluation.results.metric_table`);
+    metrics withheld on the run's clips are left out (the gate reads them from ``metric_table``).
     """
-    return metric_table(ev)[["method", "metric", "value", "ci_lo", "ci_hi"]]
+    table = metric_table(ev)
+    return table.loc[table["withheld"] == "", ["method", "metric", "value", "ci_lo", "ci_hi"]]
 
 
 def _side_by_side(long: list[pd.DataFrame], labels: list[str]) -> pd.DataFrame:

@@ -210,3 +210,29 @@ def test_rules_that_gate_nothing_are_errors_and_unused_rules_are_noted(scene_run
     unused.write_text('rules:\n  - match: "detection rate (frame) bicycle *"\n    abs: 0.5\n')
     result = check_run(scene_run, baseline_file, GateRules.load(unused))
     assert result.passed and any("rule 0 (match 'detection rate (frame) bicycle *'" in n for n in result.notes)
+
+
+def _withhold(methods):
+    methods["proposed"]["false_positives"] = None          # as on clips whose annotation is not exhaustive
+    methods["proposed+paper_kalman"]["tracking"] = None    # as on clips without ground-truth identities
+
+
+def test_withheld_metrics_are_not_testable_not_missing(scene_run, baseline_file, tmp_path):
+    from omnibench.evaluation.notes import NO_IDENTITIES, NOT_EXHAUSTIVE
+
+    withheld = edited_copy(scene_run, tmp_path, _withhold)
+    result = check_run(withheld, baseline_file)
+    assert result.passed, result.problems()
+    row = _status(result, "proposed", "false_positives: fp_rate")
+    assert (row["status"], row["reason"]) == ("not_testable", NOT_EXHAUSTIVE)
+    row = _status(result, "proposed+paper_kalman", "tracking: clear.mota")
+    assert (row["status"], row["reason"]) == ("not_testable", NO_IDENTITIES)
+    # a detector alone has no tracking metrics to withhold; what was computed is still judged
+    assert not result.rows["metric"][result.rows["method"] == "proposed"].str.startswith("tracking").any()
+    assert _status(result, "proposed", DR_ALL)["status"] == "ok"
+    assert result.count("not_testable") == 4 + 11 and "not_testable" in result.headline()
+    assert "Not testable on these clips (15)" in result.to_markdown()
+    # a baseline that withheld them: the run that computes them again has new values, not regressions
+    stored = Baseline.from_run(withheld).save(tmp_path / "withheld.json")
+    assert _status(check_run(scene_run, stored), "proposed", "false_positives: fp_rate")["status"] == "new"
+    assert check_run(scene_run, stored).passed

@@ -169,6 +169,10 @@ class FalsePositives(MetricFamily):
             fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp),
             fp_rate_units=units_of(tp_frames + fp_frames))
 
+    def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
+        """Every declared metric when no clip is exhaustively annotated (the section is None)."""
+        return [] if summary is not None else [(m.name, NOT_EXHAUSTIVE) for m in self.metrics]
+
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
         """The declared metrics; ``fp_rate`` with its interval (:func:`fp_interval`)."""
         out = super().values(summary)

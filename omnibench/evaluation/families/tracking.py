@@ -205,6 +205,12 @@ class Tracking(MetricFamily):
             note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "", tracking_scope=scope,
             annotated_only_clips=partial, dropped_predictions=sum(t.dropped_predictions for t in tracked))
 
+    def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
+        """Every declared metric of a detector + tracker method when no clip has ground-truth identities."""
+        if summary is not None or tracker is None:
+            return []
+        return [(m.name, NO_IDENTITIES) for m in self.metrics]
+
     def method_notes(self, summary: TrackingSummary | None) -> list[str]:
         """Tracking metrics pool all classes."""
         return [] if summary is None else [TRACKING_ALL_CLASSES]
