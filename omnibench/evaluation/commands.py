@@ -3,7 +3,9 @@
 ``omnibench evaluate --gt GT --pred PRED`` scores a MOTChallenge result file against
 annotations without a config: detection rate and localisation always, the
 false-positive rate only when the annotation is exhaustive (otherwise it says why not),
-CLEAR-MOT, IDF1 and HOTA when both sides carry identities.
+CLEAR-MOT, IDF1 and HOTA when both sides carry identities (on annotated objects only when
+the annotation is not exhaustive). Intervals follow :mod:`omnibench.evaluation.intervals`:
+none below its minimum of independent units, whose number is shown instead.
 """
 
 from __future__ import annotations
@@ -87,6 +89,8 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: str
 
 def summary_lines(run) -> list[str]:
     """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
+    from omnibench.evaluation.intervals import rate_text
+
     lines: list[str] = []
     for label, m in run.methods.items():
         lines.append(f"{label}: clips {', '.join(m.clips)}")
@@ -96,15 +100,15 @@ def summary_lines(run) -> list[str]:
         for cls, bins in m.detection_rate.items():
             cell = bins.get("all")
             if cell is not None and cell.frame.total:
-                lines.append(f"  detection rate {cls}: {_pct(cell.frame.rate)} "
-                             f"[{_pct(cell.frame.low)}, {_pct(cell.frame.high)}] frame-level, "
-                             f"{_pct(cell.object.rate)} object-level ({cell.object.total} objects)")
+                f, o = cell.frame, cell.object
+                lines.append(f"  detection rate {cls}: {rate_text(f.rate, f.low, f.high, f.units, 'object')} "
+                             f"frame-level, {rate_text(o.rate, o.low, o.high, o.units, 'object')} object-level")
         fp = m.false_positives
         if fp is None:
             lines.extend(f"  {n}" for n in m.notes if "false-positive" in n)
         else:
-            lines.append(f"  false positives: FP/(TP+FP) {_pct(fp.fp_rate)} [{_pct(fp.fp_rate_low)}, "
-                         f"{_pct(fp.fp_rate_high)}] (frames resampled), {fp.fp_per_frame:.3f}/frame, "
+            rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame")
+            lines.append(f"  false positives: FP/(TP+FP) {rate} (frames resampled), {fp.fp_per_frame:.3f}/frame, "
                          f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
             if fp.note:
                 lines.append(f"  note: {fp.note}")
@@ -114,6 +118,9 @@ def summary_lines(run) -> list[str]:
             lines.append(f"  MOTA {_pct(c['mota'])}  MOTP {c['motp']:.3f} ({c['motp_unit']})  IDF1 {_pct(c['idf1'])}  "
                          f"HOTA {_pct(h['hota'])} (DetA {_pct(h['deta'])}, AssA {_pct(h['assa'])})  "
                          f"IDSW {c['idsw']}  Frag {c['frag']}  MT/PT/ML {c['mt']}/{c['pt']}/{c['ml']}")
+            lines.append(f"  tracking_scope: {t.tracking_scope}"
+                         + (f" ({t.dropped_predictions} track boxes on no annotated object left out)"
+                            if t.tracking_scope != "all" else ""))
         lines.extend(f"  {n}" for n in m.notes if "tracking" in n)
     return lines
 

@@ -44,7 +44,7 @@ def bin_edges(label: str) -> tuple[float, float] | None:
 
 
 def detection_rate_table(ev: RunEvaluation, level: str = "frame") -> pd.DataFrame:
-    """Detection rate per detector, class and finite distance bin (columns :data:`DR_COLUMNS`).
+    """Detection rate per detector, class and finite distance bin (columns :data:`DR_COLUMNS` and ``units``, objects).
 
     Parameters
     ----------
@@ -64,8 +64,8 @@ def detection_rate_table(ev: RunEvaluation, level: str = "frame") -> pd.DataFram
                     continue
                 rc = getattr(cell, level)
                 rows.append({"method": m.label, "cls": cls, "bin_lo_m": edges[0], "bin_hi_m": edges[1],
-                             "rate": rc.rate, "ci_lo": rc.low, "ci_hi": rc.high, "n": rc.total})
-    return pd.DataFrame(rows, columns=list(DR_COLUMNS))
+                             "rate": rc.rate, "ci_lo": rc.low, "ci_hi": rc.high, "n": rc.total, "units": rc.units})
+    return pd.DataFrame(rows, columns=[*DR_COLUMNS, "units"])
 
 
 def pooled_rate_within(method: MethodEvaluation, max_m: float, cls: str = "all", level: str = "frame") -> tuple[float, int]:
@@ -91,8 +91,8 @@ def false_positive_frame(ev: RunEvaluation) -> pd.DataFrame:
         lo, hi = fp_interval(fp)
         rows.append({"method": m.label, "fp_rate": fp.fp_rate, "ci_lo": lo, "ci_hi": hi, "fp": fp.fp, "tp": fp.tp,
                      "fp_per_frame": fp.fp_per_frame, "duplicates": fp.duplicates,
-                     "fp_rate_one_to_one": fp.fp_rate_one_to_one})
-    return pd.DataFrame(rows, columns=[*FP_COLUMNS, "duplicates", "fp_rate_one_to_one"])
+                     "fp_rate_one_to_one": fp.fp_rate_one_to_one, "units": fp.fp_rate_units})
+    return pd.DataFrame(rows, columns=[*FP_COLUMNS, "duplicates", "fp_rate_one_to_one", "units"])
 
 
 def timing_frame(ev: RunEvaluation) -> pd.DataFrame:

@@ -7,6 +7,7 @@ import math
 from rich.console import Console
 from rich.table import Table
 
+from omnibench.evaluation.intervals import rate_text
 from omnibench.evaluation.timing import TOTAL
 from omnibench.runner.run import RunOutcome
 
@@ -22,8 +23,9 @@ def _num(x: float | None, fmt: str = "{:.2f}") -> str:
 def headline_rows(metrics) -> list[list[str]]:
     """One row per method of the console table.
 
-    Detection rate (all classes, all distances, frame level, with its CI), false-positive
-    rate, CDnet pixel F-measure, ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
+    Detection rate (all classes, all distances, frame level, with its CI, or with its number
+    of objects when too few give none), false-positive rate, CDnet pixel F-measure,
+    ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
     the median of the ``total`` stage (the per-frame sum of all stages, spec §7.1 "Speed",
     ``timing.stages.total.median_ms`` of ``metrics.json``); a sum of the stage medians
     would count every stage twice, since ``total`` is one of them.
@@ -31,7 +33,8 @@ def headline_rows(metrics) -> list[list[str]]:
     rows = []
     for label, m in metrics.methods.items():
         cell = m.detection_rate.get("all", {}).get("all")
-        dr = "-" if cell is None else f"{_pct(cell.frame.rate)} [{_pct(cell.frame.low)}, {_pct(cell.frame.high)}]"
+        dr = "-" if cell is None else rate_text(cell.frame.rate, cell.frame.low, cell.frame.high, cell.frame.units,
+                                                "object")
         fp = "-" if m.false_positives is None else _pct(m.false_positives.fp_rate)
         total = m.timing.stages.get(TOTAL)
         ms = float("nan") if total is None else total.median_ms
@@ -44,6 +47,17 @@ def headline_rows(metrics) -> list[list[str]]:
     return rows
 
 
+def scope_lines(metrics) -> list[str]:
+    """One line per tracker method whose MOTA / IDF1 / HOTA score annotated objects only (``tracking_scope``)."""
+    out = []
+    for label, m in metrics.methods.items():
+        tr = m.tracking
+        if tr is not None and tr.tracking_scope != "all":
+            out.append(f"{label}: MOTA, IDF1, HOTA on annotated objects only ({', '.join(tr.annotated_only_clips)}: "
+                       f"annotation not exhaustive; {tr.dropped_predictions} track boxes elsewhere left out)")
+    return out
+
+
 def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
     """Print the headline table, any failures, and where the run and its report are."""
     console = console or Console(width=max(120, Console().width))
@@ -53,6 +67,8 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
         for row in headline_rows(outcome.metrics):
             table.add_row(*row)
         console.print(table)
+        for line in scope_lines(outcome.metrics):
+            console.print(line, highlight=False)
     for f in outcome.failures:
         console.print(f"[red]failed[/red]: clip {f.clip}, {f.component}: {f.error}", highlight=False)
     console.print(f"jobs: {outcome.computed} computed, {outcome.reused} reused from the cache", highlight=False)

@@ -34,11 +34,30 @@ def test_evaluate_two_files_without_frames(tmp_path, capsys):
     main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "-o", str(out)])
     text = capsys.readouterr().out
     assert "recall 95.0% (19/20 instances)" in text
-    assert "FP/(TP+FP) 5.0% [0.0%, " in text  # 1 / (19 + 1); 35 % of frame resamples miss frame 7
+    assert "FP/(TP+FP) 5.0 % [0.0 %, " in text  # 1 / (19 + 1); 35 % of frame resamples miss frame 7
     assert "MOTA 85.0%" in text       # 1 - (1 FN + 1 FP + 1 IDSW) / 20
+    assert "tracking_scope: all" in text
+    # two objects are too few for an interval: the rate is shown with n
+    assert "detection rate pedestrian: 95.0 % (n = 2 objects) frame-level, 100.0 % (n = 2 objects) object-level" \
+        in text
     run = RunEvaluation.load(out)
     m = run.methods["pred+tracks"]
     assert m.tracking.clear["idsw"] == 1 and m.false_positives.fp == 1
+
+
+def test_evaluate_on_a_partial_annotation_scores_annotated_objects_only(tmp_path, capsys):
+    """The toy's two pedestrians plus three unannotated movers tracked in every frame (ids 60-62)."""
+    gt, pred = write_toy_mot(tmp_path)
+    movers = [f"{f},{60 + k},{500 + 100 * k},350,20,40,1,-1,-1,-1" for f in range(1, 11) for k in range(3)]
+    pred.write_text(pred.read_text() + "\n".join(movers) + "\n")
+    out = tmp_path / "metrics.json"
+    main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "--not-exhaustive", "-o", str(out)])
+    text = capsys.readouterr().out
+    assert "MOTA 90.0%" in text   # 1 - (1 FN + 0 FP + 1 IDSW) / 20: the 31 boxes on no annotated object left out
+    assert "tracking_scope: annotated_only (31 track boxes on no annotated object left out)" in text
+    assert "false-positive rate not reported" in text
+    tracking = RunEvaluation.load(out).methods["pred+tracks"].tracking
+    assert (tracking.tracking_scope, tracking.dropped_predictions, tracking.clear["fp"]) == ("annotated_only", 31, 0)
 
 
 def test_malformed_result_file_is_one_line_error(tmp_path, capsys):

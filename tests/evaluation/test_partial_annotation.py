@@ -81,3 +81,18 @@ def test_scope_round_trips_through_metrics_json(build, tmp_path):
     back = loaded.methods["det+kf"].tracking
     assert (back.tracking_scope, back.annotated_only_clips, back.dropped_predictions, back.clear) == \
         ("annotated_only", ["partial"], 30, run.methods["det+kf"].tracking.clear)
+
+
+def test_console_table_shows_n_and_the_scope(build):
+    from omnibench.runner.summary import headline_rows, scope_lines
+
+    clip, rec = scene(build, exhaustive=False)
+    settings = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=200)
+    job = evaluate_job(clip, rec.detection_table(), rec.track_table(), rec.timing_table(), image_size=(1000, 500),
+                       periodic=False, settings=settings, pixel=None, detector_label="det", tracker_label="kf")
+    run = combine([job], settings)
+    row = next(r for r in headline_rows(run) if r[0] == "det+kf")
+    assert row[1] == "90.0 % (n = 2 objects)"          # 18 of 20 instances; two objects give no interval
+    assert row[5] == "0.850"                            # MOTA on the annotated objects
+    assert scope_lines(run) == ["det+kf: MOTA, IDF1, HOTA on annotated objects only (partial: annotation not "
+                                "exhaustive; 30 track boxes elsewhere left out)"]

@@ -30,6 +30,9 @@ CLEAR_COLUMNS = (("mota", "MOTA"), ("motp", "MOTP"), ("motp_unit", "MOTP unit"),
                  ("idr", "IDR"), ("idsw", "IDSW"), ("frag", "Frag"), ("mt", "MT"), ("pt", "PT"), ("ml", "ML"))
 HOTA_COLUMNS = (("hota", "HOTA"), ("deta", "DetA"), ("assa", "AssA"), ("loca", "LocA"))
 MOTP = "tracking: clear.motp"
+#: Report wording of ``tracking_scope``.
+SCOPE_TITLES = {"all": "all tracks", "annotated_only": "annotated objects only",
+                "mixed": "annotated objects only on non-exhaustive clips"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,7 +144,9 @@ class Tracking(MetricFamily):
         Metric("tracking: hota.assa", "higher", abs=0.01, title="AssA", fmt=".3f"),
     )
     report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
-                         "tracker pair on clips with ground-truth identities.", "mot-table",
+                         "tracker pair on clips with ground-truth identities; on clips whose annotation is not "
+                         "exhaustive only tracks that overlap an annotated object are scored (scope column).",
+                         "mot-table",
                          "MOT metrics per detector + tracker")
 
     @property
@@ -223,7 +228,11 @@ class Tracking(MetricFamily):
         return super().direction(name, summary)
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
-        """CLEAR MOT, identity and HOTA metrics per detector + tracker (empty when no clip has identities)."""
+        """CLEAR MOT, identity and HOTA metrics per detector + tracker (empty when no clip has identities).
+
+        ``scope`` says which tracks they score and ``tracks left out`` how many track boxes on no
+        annotated object were dropped (clips whose annotation is not exhaustive).
+        """
         rows = []
         for m in methods:
             t = m.tracking
@@ -232,5 +241,7 @@ class Tracking(MetricFamily):
             row: dict[str, object] = {"method": m.label}
             row.update({title: t.clear.get(key, math.nan) for key, title in CLEAR_COLUMNS})
             row.update({title: t.hota.get(key, math.nan) for key, title in HOTA_COLUMNS})
+            row["scope"] = SCOPE_TITLES.get(t.tracking_scope, t.tracking_scope)
+            row["tracks left out"] = t.dropped_predictions
             rows.append(row)
         return pd.DataFrame(rows)

@@ -56,7 +56,8 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
         Columns ``method``, ``paper method``, ``FP rate (%)``, ``CI (%)``, ``FP``, ``TP``,
         ``FP / frame``, ``duplicates`` and ``one-to-one FP rate (%)`` (when the tidy frame has
         them: detections on an already matched object, and the strict rate counting them as
-        false) and :data:`PAPER_COLUMN` (empty for methods the paper lacks).
+        false) and :data:`PAPER_COLUMN` (empty for methods the paper lacks). ``CI (%)`` reads
+        ``none (n = k frames)`` when too few frames with detections give no interval.
     """
     require_columns(fp, FP_COLUMNS, "false-positive table")
     rows = []
@@ -67,7 +68,7 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
             "method": method,
             "paper method": paper_method_label(key) if key else "",
             "FP rate (%)": _pct(r["fp_rate"]),
-            "CI (%)": _interval(r["ci_lo"], r["ci_hi"]),
+            "CI (%)": _interval(r["ci_lo"], r["ci_hi"], r.get("units")),
             "FP": _int(r["fp"]),
             "TP": _int(r["tp"]),
             "FP / frame": "" if pd.isna(r["fp_per_frame"]) else f"{float(r['fp_per_frame']):.3f}",
@@ -119,9 +120,10 @@ def _pct(value: float) -> str:
     return "" if pd.isna(value) else f"{100 * float(value):.1f}"
 
 
-def _interval(lo: float, hi: float) -> str:
+def _interval(lo: float, hi: float, units: float | None = None) -> str:
+    """``lo to hi`` in percent; without an interval, its number of frames when known (too few: none)."""
     if pd.isna(lo) or pd.isna(hi):
-        return ""
+        return "" if units is None or pd.isna(units) or units <= 0 else f"none (n = {int(units)} frames)"
     return f"{100 * float(lo):.1f} to {100 * float(hi):.1f}"
 
 
