@@ -28,7 +28,11 @@ from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
+from omnibench.evaluation.intervals import MIN_UNITS
+
 Verdict = Literal["holds", "does_not_hold", "not_testable"]
+#: Why a measured value has no interval (``docs/metrics.md``, Intervals).
+NO_INTERVAL = f"no interval (bootstrap 0, or fewer than {MIN_UNITS} independent units)"
 
 #: "very high detection rates" ([P] Sec. V-B, Fig. 16), RECON: a detection rate of at least 90 %.
 VERY_HIGH = 0.90
@@ -252,7 +256,7 @@ def _fp_ordering(index: _MethodIndex, key: str, reading: str) -> Claim:
         measured.append(Measured(found[0], value, _num(fp.get(f"{key}_low")), _num(fp.get(f"{key}_high")), "%"))
     pairs = list(zip(measured, measured[1:], strict=False))
     if not all(_has_interval(m) for m in measured):
-        return Claim(claim_id, text, "[P] Table 1", "not_testable", "no bootstrap interval (bootstrap: 0?)", measured)
+        return Claim(claim_id, text, "[P] Table 1", "not_testable", NO_INTERVAL, measured)
     failed = [f"{a.what} !< {b.what}" for a, b in pairs if not _separated_below(a, b)]
     if not failed:
         return Claim(claim_id, text, "[P] Table 1", "holds", "every step of the order separates", measured)
@@ -299,7 +303,7 @@ def _level_claim(claim_id: str, text: str, source: str, measured: Iterable[Measu
     if not measured:
         return Claim(claim_id, text, source, "not_testable", "no ground truth in these bins and classes")
     if any(not _has_interval(m) for m in measured):
-        return Claim(claim_id, text, source, "not_testable", "no bootstrap interval (bootstrap: 0?)", measured)
+        return Claim(claim_id, text, source, "not_testable", NO_INTERVAL, measured)
     below = [m.what for m in measured if m.high < threshold]
     unsure = [m.what for m in measured if m.low < threshold <= m.high]
     level = f"{100 * threshold:.0f} %"
@@ -426,7 +430,7 @@ def _robust_to_light(index: _MethodIndex) -> Claim:
     b = Measured(f"{found[0]} FP rate, lighting events", _num(event.get("fp_rate")), _num(event.get("fp_rate_low")),
                  _num(event.get("fp_rate_high")), "%", n=event.get("frames"))
     if not (_has_interval(a) and _has_interval(b)):
-        return Claim("secIIIA_light_changes", text, source, "not_testable", "no bootstrap interval", [a, b])
+        return Claim("secIIIA_light_changes", text, source, "not_testable", NO_INTERVAL, [a, b])
     if b.low > a.high:
         return Claim("secIIIA_light_changes", text, source, "does_not_hold",
                      "the FP rate during lighting events is above the steady one (intervals separate)", [a, b])

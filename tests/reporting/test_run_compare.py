@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from omnibench.cli import app
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.intervals import MIN_UNITS
 from omnibench.reporting.compare import compare_runs, write_comparison
 
 
@@ -26,9 +27,12 @@ def test_changed_proposed_parameter_lists_changed_metrics_with_deltas(scene_run,
     expected = b["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"] - \
         a["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"]
     assert row[f"delta {other}"] == pytest.approx(expected)
-    low, high = (a["proposed"]["detection_rate"]["all"]["all"]["frame"][k] for k in ("low", "high"))
+    cell = a["proposed"]["detection_rate"]["all"]["all"]["frame"]
+    low, high = cell["low"], cell["high"]
     value = b["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"]
-    assert bool(row[f"outside CI {other}"]) == (not low <= value <= high)
+    # too few objects give no interval (null), and nothing lies outside a missing interval
+    assert (low is None) == (cell["units"] < MIN_UNITS)
+    assert bool(row[f"outside CI {other}"]) == (low is not None and not low <= value <= high)
     html = write_comparison(comparison, tmp_path / "compare.html").read_text()
     assert 'id="changed-table"' in html and "<img" in html and "<script" not in html
     md = write_comparison(comparison, tmp_path / "compare.md", "md").read_text()
