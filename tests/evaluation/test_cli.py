@@ -93,6 +93,7 @@ def test_mot360_is_not_exhaustive_so_no_false_positive_rate(tmp_path, capsys, da
     assert "FP/(TP+FP)" not in text
     assert "recall 90.2% (405/449 instances)" in text  # 44 frames dropped; boxes moved across the seam match
     assert "mean centre error 2.00 px" in text
+    assert "detection rate pedestrian: 90.2 % (n = 1 object) frame-level" in text  # one object: no interval
 
 
 @pytest.mark.parametrize(("extra_row", "message"), [
