@@ -163,8 +163,10 @@ def _from_plain(tp: Any, value: Any) -> Any:
         return _from_plain(args[0], value)
     if dataclasses.is_dataclass(tp):
         hints = typing.get_type_hints(tp)
+        required = {f.name for f in dataclasses.fields(tp)
+                    if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
         kwargs = {f.name: _from_plain(hints[f.name], value[f.name])
-                  for f in dataclasses.fields(tp) if f.name in value or f.default is dataclasses.MISSING}
+                  for f in dataclasses.fields(tp) if f.name in value or f.name in required}
         return tp(**kwargs)
     if origin is dict:
         _, vt = typing.get_args(tp)

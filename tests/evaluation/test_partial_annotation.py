@@ -96,3 +96,19 @@ def test_console_table_shows_n_and_the_scope(build):
     assert row[5] == "0.850"                            # MOTA on the annotated objects
     assert scope_lines(run) == ["det+kf: MOTA, IDF1, HOTA on annotated objects only (partial: annotation not "
                                 "exhaustive; 30 track boxes elsewhere left out)"]
+
+
+def test_metrics_written_before_the_scope_existed_load_as_all_tracks(build):
+    clip, rec = scene(build, exhaustive=True)
+    settings = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=0)
+    job = evaluate_job(clip, rec.detection_table(), rec.track_table(), rec.timing_table(), image_size=(1000, 500),
+                       periodic=False, settings=settings, pixel=None, detector_label="det", tracker_label="kf")
+    data = combine([job], settings).to_json()
+    for key in ("tracking_scope", "annotated_only_clips", "dropped_predictions"):
+        del data["methods"]["det+kf"]["tracking"][key]
+    for level in ("frame", "object"):
+        del data["methods"]["det+kf"]["detection_rate"]["all"]["all"][level]["units"]
+    old = RunEvaluation.from_json(data).methods["det+kf"]
+    assert (old.tracking.tracking_scope, old.tracking.annotated_only_clips, old.tracking.dropped_predictions) == \
+        ("all", [], 0)
+    assert old.detection_rate["all"]["all"].frame.units == 0
