@@ -151,7 +151,7 @@ def _judge(ref: GatedValue, new: GatedValue | None, allowed: float, use_ci: bool
     value = new.value if new is not None else math.nan
     row = [ref.method, ref.metric, ref.direction, ref.value, value, value - ref.value, allowed]
     if new is not None and new.withheld:
-        return row + ["not_testable", new.withheld]
+        return [*row[:6], math.nan, "not_testable", new.withheld]  # nothing is allowed or judged
     if ref.withheld:
         return row + ["new" if new is not None else "missing", ""]
     if not math.isfinite(ref.value):
