@@ -25,7 +25,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import RunEvaluation, metric_table
 from omnibench.reporting import tidy
 from omnibench.reporting.content import TableBlock
-from omnibench.reporting.figures.common import RenderedFigure, class_order, panel_grid, render
+from omnibench.reporting.figures.common import RenderedFigure, class_order, error_bars, panel_grid, render
 from omnibench.reporting.style import MethodStyles
 from omnibench.rundir import RunDirectory
 
@@ -170,8 +170,7 @@ def overlaid_detection_rates(evaluations: list[RunEvaluation], labels: list[str]
                 if part.empty:
                     continue
                 x = (part["bin_lo_m"] + part["bin_hi_m"]) / 2 + 0.25 * k
-                yerr = [(part["rate"] - part["ci_lo"]).clip(lower=0).fillna(0), (part["ci_hi"] - part["rate"]).clip(
-                    lower=0).fillna(0)]
+                yerr = error_bars(part["rate"], part["ci_lo"], part["ci_hi"])
                 colour = styles[method].colour
                 ax.errorbar(x, part["rate"], yerr=yerr, capsize=2, color=colour,
                             linestyle=_RUN_LINESTYLES[k % len(_RUN_LINESTYLES)],

@@ -63,8 +63,8 @@ def test_error_bars_are_distances_to_the_bounds():
     lo = pd.Series([0.4, np.nan, np.nan])
     hi = pd.Series([0.7, 1.0, np.nan])
     lower, upper = error_bars(rate, lo, hi)
-    assert lower == pytest.approx([0.1, 0.0, 0.0])
-    assert upper == pytest.approx([0.2, 0.1, 0.0])
+    assert lower == pytest.approx([0.1, np.nan, np.nan], nan_ok=True)  # no interval: no bar, not a zero-width one
+    assert upper == pytest.approx([0.2, np.nan, np.nan], nan_ok=True)
 
 
 def test_missing_column_is_one_clear_error(styles):

@@ -100,9 +100,14 @@ def panel_grid(n: int, width_per: float = 3.6, height_per: float = 3.0) -> tuple
 
 
 def error_bars(values: pd.Series, lo: pd.Series, hi: pd.Series) -> list[list[float]]:
-    """Asymmetric ``yerr`` from interval bounds; a missing bound gives a zero-length bar."""
-    lower = (values - lo).clip(lower=0).fillna(0.0)
-    upper = (hi - values).clip(lower=0).fillna(0.0)
+    """Asymmetric ``yerr`` from interval bounds; NaN (no bar, no cap) where the interval is missing.
+
+    A zero-length bar would draw a cap on the point and read as a zero-width interval
+    (too few units give none, ``docs/metrics.md``).
+    """
+    missing = lo.isna() | hi.isna()
+    lower = (values - lo).clip(lower=0).mask(missing)
+    upper = (hi - values).clip(lower=0).mask(missing)
     return [lower.tolist(), upper.tolist()]
 
 

@@ -96,10 +96,11 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
         r = fp[fp["method"] == method].iloc[0]
         st = styles[method]
         rate = 100 * float(r["fp_rate"]) if pd.notna(r["fp_rate"]) else np.nan
-        lo = rate - 100 * float(r["ci_lo"]) if pd.notna(r["ci_lo"]) else 0.0
-        hi = 100 * float(r["ci_hi"]) - rate if pd.notna(r["ci_hi"]) else 0.0
-        ax.bar(x[i] - width / 2, rate, width, color=st.colour, edgecolor="black", hatch=st.hatch,
-               yerr=[[max(lo, 0.0)], [max(hi, 0.0)]], capsize=3)
+        interval = pd.notna(r["ci_lo"]) and pd.notna(r["ci_hi"])  # none: no bar (not a zero-width one)
+        yerr = [[max(rate - 100 * float(r["ci_lo"]), 0.0)], [max(100 * float(r["ci_hi"]) - rate, 0.0)]] if interval \
+            else None
+        ax.bar(x[i] - width / 2, rate, width, color=st.colour, edgecolor="black", hatch=st.hatch, yerr=yerr,
+               capsize=3)
         key = paper_method_key(components.get(method, method))
         if key:
             ax.bar(x[i] + width / 2, paper.fp_rate_percent[key], width, color="white", edgecolor=REFERENCE_COLOUR,
