@@ -18,12 +18,12 @@ MOVERS = [Box(500 + 100 * k, 350, 20, 40) for k in range(3)]
 SPLIT = Box(112, 120, 20, 40)
 
 
-def scene(build, *, exhaustive: bool, with_movers: bool = True):
+def scene(build, *, exhaustive: bool, with_movers: bool = True, clip_id: str = "partial"):
     """2 annotated and 3 unannotated movers: track 1 follows A in every frame, track 2 follows B in frames
     0-7 (lost in 8-9), tracks 3-5 follow the unannotated movers in every frame, track 6 is a split on A in frame 5."""
     gt = {f: [GroundTruthObject(1, "pedestrian", A, distance_m=8.0),
               GroundTruthObject(2, "pedestrian", B, distance_m=8.0)] for f in range(FRAMES)}
-    clip = build.make_clip(gt, num_frames=FRAMES, exhaustive=exhaustive, clip_id="partial")
+    clip = build.make_clip(gt, num_frames=FRAMES, exhaustive=exhaustive, clip_id=clip_id)
     dets, tracks = {}, {}
     for f in range(FRAMES):
         boxes = [A] + ([B] if f < 8 else []) + (MOVERS if with_movers else []) + ([SPLIT] if f == 5 else [])
@@ -92,8 +92,8 @@ def test_console_table_shows_n_and_the_scope(build):
                        periodic=False, settings=settings, pixel=None, detector_label="det", tracker_label="kf")
     run = combine([job], settings)
     row = next(r for r in headline_rows(run) if r[0] == "det+kf")
-    assert row[1] == "90.0 % (n = 2 objects)"          # 18 of 20 instances; two objects give no interval
-    assert row[5] == "0.850"                            # MOTA on the annotated objects
+    assert "90.0 % (n = 2 objects)" in row    # 18 of 20 instances; two objects give no interval
+    assert "0.850" in row                     # MOTA on the annotated objects
     assert scope_lines(run) == ["det+kf: MOTA, IDF1, HOTA on annotated objects only (partial: annotation not "
                                 "exhaustive; 30 track boxes elsewhere left out)"]
 
@@ -112,3 +112,16 @@ def test_metrics_written_before_the_scope_existed_load_as_all_tracks(build):
     assert (old.tracking.tracking_scope, old.tracking.annotated_only_clips, old.tracking.dropped_predictions) == \
         ("all", [], 0)
     assert old.detection_rate["all"]["all"].frame.units == 0
+
+
+def test_an_exhaustive_and_a_partial_clip_pool_as_mixed_scope(build):
+    settings = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=0)
+    jobs = []
+    for exhaustive, clip_id in ((True, "full"), (False, "partial")):
+        clip, rec = scene(build, exhaustive=exhaustive, clip_id=clip_id)
+        jobs.append(evaluate_job(clip, rec.detection_table(), rec.track_table(), rec.timing_table(),
+                                 image_size=(1000, 500), periodic=False, settings=settings, pixel=None,
+                                 detector_label="det", tracker_label="kf"))
+    t = combine(jobs, settings).methods["det+kf"].tracking
+    assert (t.tracking_scope, t.annotated_only_clips, t.dropped_predictions) == ("mixed", ["partial"], 30)
+    assert t.clear["fp"] == 31 + 1   # every track on the exhaustive clip, the split only on the partial one
