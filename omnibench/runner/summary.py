@@ -7,6 +7,7 @@ import math
 from rich.console import Console
 from rich.table import Table
 
+from omnibench.evaluation.intervals import rate_text
 from omnibench.evaluation.timing import TOTAL
 from omnibench.runner.run import RunOutcome
 
@@ -23,7 +24,9 @@ def headline_rows(metrics) -> list[list[str]]:
     """One row per method of the console table.
 
     Detection rate of moving objects (all classes and distances, frame level; ``-`` when the
-    clips carry no motion state) and of all objects (with its CI), false-positive rate, CDnet pixel F-measure, ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
+    clips carry no motion state) and of all objects (with its CI, or with its number of
+    objects when too few give none), false-positive rate, CDnet pixel F-measure,
+    ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
     the median of the ``total`` stage (the per-frame sum of all stages, spec §7.1 "Speed",
     ``timing.stages.total.median_ms`` of ``metrics.json``); a sum of the stage medians
     would count every stage twice, since ``total`` is one of them.
@@ -31,7 +34,8 @@ def headline_rows(metrics) -> list[list[str]]:
     rows = []
     for label, m in metrics.methods.items():
         cell = m.detection_rate.get("all", {}).get("all")
-        dr = "-" if cell is None else f"{_pct(cell.frame.rate)} [{_pct(cell.frame.low)}, {_pct(cell.frame.high)}]"
+        dr = "-" if cell is None else rate_text(cell.frame.rate, cell.frame.low, cell.frame.high, cell.frame.units,
+                                                "object")
         moving = ((m.sections.get("motion_detection_rate") or {}).get("moving") or {}).get("all", {}).get("all")
         dr_moving = "-" if moving is None or not moving.frame.total else _pct(moving.frame.rate)
         fp = "-" if m.false_positives is None else _pct(m.false_positives.fp_rate)
@@ -46,6 +50,17 @@ def headline_rows(metrics) -> list[list[str]]:
     return rows
 
 
+def scope_lines(metrics) -> list[str]:
+    """One line per tracker method whose MOTA / IDF1 / HOTA score annotated objects only (``tracking_scope``)."""
+    out = []
+    for label, m in metrics.methods.items():
+        tr = m.tracking
+        if tr is not None and tr.tracking_scope != "all":
+            out.append(f"{label}: MOTA, IDF1, HOTA on annotated objects only ({', '.join(tr.annotated_only_clips)}: "
+                       f"annotation not exhaustive; {tr.dropped_predictions} track boxes elsewhere left out)")
+    return out
+
+
 def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
     """Print the headline table, any failures, and where the run and its report are."""
     console = console or Console(width=max(120, Console().width))
@@ -55,6 +70,8 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
         for row in headline_rows(outcome.metrics):
             table.add_row(*row)
         console.print(table)
+        for line in scope_lines(outcome.metrics):
+            console.print(line, highlight=False)
         if outcome.metrics.claims:
             claims = Table("claim", "verdict", "why", title="claims of [P] (details: the report's first table)")
             for c in outcome.metrics.claims:

@@ -24,9 +24,10 @@ import numpy as np
 import pandas as pd
 
 from omnibench import registry
-from omnibench.evaluation.bootstrap import cell_rng, ratio_interval
+from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.detection import DUPLICATE, FP, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, ratio
+from omnibench.evaluation.intervals import unit_interval
 from omnibench.evaluation.params import BootstrapParams, ClassParams
 
 #: The two frame populations, in report order.
@@ -164,9 +165,9 @@ class Lighting(MetricFamily):
         per_object = objects.groupby("object", sort=True)[["hits", "instances"]].sum()
         hits, inst = per_object["hits"].to_numpy(np.int64), per_object["instances"].to_numpy(np.int64)
         name = CONDITIONS[int(event)]
-        fp_low, fp_high = ratio_interval(fp, tp + fp, resamples=p.bootstrap, confidence=p.confidence,
+        fp_low, fp_high = unit_interval(fp, tp + fp, resamples=p.bootstrap, confidence=p.confidence,
                                          rng=cell_rng(p.seed, f"lighting|{name}|fp_rate"))
-        dr_low, dr_high = ratio_interval(hits, inst, resamples=p.bootstrap, confidence=p.confidence,
+        dr_low, dr_high = unit_interval(hits, inst, resamples=p.bootstrap, confidence=p.confidence,
                                          rng=cell_rng(p.seed, f"lighting|{name}|detection_rate"))
         n_tp, n_fp = int(tp.sum()), int(fp.sum())
         return LightingCell(frames=frames, tp=n_tp, fp=n_fp, fp_rate=ratio(n_fp, n_tp + n_fp), fp_rate_low=fp_low,

@@ -30,6 +30,9 @@ CLEAR_COLUMNS = (("mota", "MOTA"), ("motp", "MOTP"), ("motp_unit", "MOTP unit"),
                  ("idr", "IDR"), ("idsw", "IDSW"), ("frag", "Frag"), ("mt", "MT"), ("pt", "PT"), ("ml", "ML"))
 HOTA_COLUMNS = (("hota", "HOTA"), ("deta", "DetA"), ("assa", "AssA"), ("loca", "LocA"))
 MOTP = "tracking: clear.motp"
+#: Report wording of ``tracking_scope``.
+SCOPE_TITLES = {"all": "all tracks", "annotated_only": "annotated objects only",
+                "mixed": "annotated objects only on non-exhaustive clips"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +61,13 @@ class TrackingSummary:
         Clips without ground-truth identities (no tracking metrics).
     note : str
         Why clips were skipped.
+    tracking_scope : {"all", "annotated_only", "mixed"}
+        Which tracks CLEAR-MOT, identity and HOTA score: every track (exhaustive annotation),
+        only tracks on annotated objects (no clip is exhaustive), or each clip by its own rule.
+    annotated_only_clips : list of str
+        Clips scored ``annotated_only`` (annotation not exhaustive).
+    dropped_predictions : int
+        Track boxes (track x frame) of those clips that overlap no annotated object, left out.
     """
 
     innovation_px: float
@@ -73,6 +83,9 @@ class TrackingSummary:
     hota: dict[str, float]
     skipped_clips: list[str] = field(default_factory=list)
     note: str = ""
+    tracking_scope: str = "all"
+    annotated_only_clips: list[str] = field(default_factory=list)
+    dropped_predictions: int = 0
 
 
 @registry.metrics.register("tracking")
@@ -95,7 +108,11 @@ class Tracking(MetricFamily):
       (``max(5, 0.5 * GT diagonal)`` when None; RECON, like TrackEval's Euclidean similarity).
 
     Counts sum over clips (HOTA combines sequences as TrackEval does); clips without
-    ground-truth identities are skipped with a note.
+    ground-truth identities are skipped with a note. On a clip whose annotation is not
+    exhaustive, tracks that overlap no annotated object (or ignore region) of their frame
+    are dropped before CLEAR-MOT, identity and HOTA (``tracking_scope: annotated_only``,
+    :mod:`omnibench.evaluation.tracking`): otherwise every track of an unlabelled mover would
+    count as a false positive and dominate MOTA, IDF1 and HOTA.
 
     Parameters
     ----------
@@ -127,7 +144,9 @@ class Tracking(MetricFamily):
         Metric("tracking: hota.assa", "higher", abs=0.01, title="AssA", fmt=".3f"),
     )
     report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
-                         "tracker pair on clips with ground-truth identities.", "mot-table",
+                         "tracker pair on clips with ground-truth identities; on clips whose annotation is not "
+                         "exhaustive only tracks that overlap an annotated object are scored (scope column).",
+                         "mot-table",
                          "MOT metrics per detector + tracker")
 
     @property
@@ -158,10 +177,13 @@ class Tracking(MetricFamily):
         if not info.has_track_ids:
             job.notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
             return None
-        if not info.exhaustive:
-            job.notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE}")
-        return track_metrics(job.gt, job.tracks, job.detections, job.det_matches, job.rule, job.width, job.frames,
-                             geometry=geometry_at(info, job.image_size), scorer=self)
+        counts = track_metrics(job.gt, job.tracks, job.detections, job.det_matches, job.rule, job.width, job.frames,
+                               geometry=geometry_at(info, job.image_size), scorer=self,
+                               annotated_only=not info.exhaustive)
+        if counts.annotated_only:
+            job.notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE} "
+                             f"({counts.dropped_predictions} track boxes dropped)")
+        return counts
 
     def combine(self, jobs: Sequence[Any]) -> TrackingSummary | None:
         """The summary of detector + tracker jobs; None for a detector alone or when no clip has identities."""
@@ -171,6 +193,8 @@ class Tracking(MetricFamily):
         skipped = [j.clip_id for j in jobs if j.counts[self.section] is None]
         if not tracked:
             return None
+        partial = [j.clip_id for j in jobs if j.counts[self.section] is not None and j.counts[self.section].annotated_only]
+        scope = "all" if not partial else ("annotated_only" if len(partial) == len(tracked) else "mixed")
         s = {k: sum(getattr(t, k) for t in tracked) for k in PAPER_SUMS}
         counts = clear_mod.combine([t.clear for t in tracked]).summary()
         clear = {k: v for k, v in counts.items() if k not in IDENTITY_KEYS}
@@ -183,7 +207,14 @@ class Tracking(MetricFamily):
             position_error_m=ratio(s["position_sum_m"], s["position_pairs_m"]),
             position_pairs=s["position_pairs"], position_pairs_m=s["position_pairs_m"], clear=clear,
             hota=hota_mod.combine(t.hota for t in tracked).summary(), skipped_clips=skipped,
-            note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "")
+            note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "", tracking_scope=scope,
+            annotated_only_clips=partial, dropped_predictions=sum(t.dropped_predictions for t in tracked))
+
+    def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
+        """Every declared metric of a detector + tracker method when no clip has ground-truth identities."""
+        if summary is not None or tracker is None:
+            return []
+        return [(m.name, NO_IDENTITIES) for m in self.metrics]
 
     def method_notes(self, summary: TrackingSummary | None) -> list[str]:
         """Tracking metrics pool all classes."""
@@ -197,7 +228,11 @@ class Tracking(MetricFamily):
         return super().direction(name, summary)
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
-        """CLEAR MOT, identity and HOTA metrics per detector + tracker (empty when no clip has identities)."""
+        """CLEAR MOT, identity and HOTA metrics per detector + tracker (empty when no clip has identities).
+
+        ``scope`` says which tracks they score and ``tracks left out`` how many track boxes on no
+        annotated object were dropped (clips whose annotation is not exhaustive).
+        """
         rows = []
         for m in methods:
             t = m.tracking
@@ -206,5 +241,7 @@ class Tracking(MetricFamily):
             row: dict[str, object] = {"method": m.label}
             row.update({title: t.clear.get(key, math.nan) for key, title in CLEAR_COLUMNS})
             row.update({title: t.hota.get(key, math.nan) for key, title in HOTA_COLUMNS})
+            row["scope"] = SCOPE_TITLES.get(t.tracking_scope, t.tracking_scope)
+            row["tracks left out"] = t.dropped_predictions
             rows.append(row)
         return pd.DataFrame(rows)

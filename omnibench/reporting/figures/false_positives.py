@@ -56,7 +56,8 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
         Columns ``method``, ``paper method``, ``FP rate (%)``, ``CI (%)``, ``FP``, ``TP``,
         ``FP / frame``, ``duplicates`` and ``one-to-one FP rate (%)`` (when the tidy frame has
         them: detections on an already matched object, and the strict rate counting them as
-        false) and :data:`PAPER_COLUMN` (empty for methods the paper lacks).
+        false) and :data:`PAPER_COLUMN` (empty for methods the paper lacks). ``CI (%)`` reads
+        ``none (n = k frames)`` when too few frames with detections give no interval.
     """
     require_columns(fp, FP_COLUMNS, "false-positive table")
     rows = []
@@ -67,7 +68,7 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
             "method": method,
             "paper method": paper_method_label(key) if key else "",
             "FP rate (%)": _pct(r["fp_rate"]),
-            "CI (%)": _interval(r["ci_lo"], r["ci_hi"]),
+            "CI (%)": _interval(r["ci_lo"], r["ci_hi"], r.get("units")),
             "FP": _int(r["fp"]),
             "TP": _int(r["tp"]),
             "FP / frame": "" if pd.isna(r["fp_per_frame"]) else f"{float(r['fp_per_frame']):.3f}",
@@ -95,10 +96,11 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
         r = fp[fp["method"] == method].iloc[0]
         st = styles[method]
         rate = 100 * float(r["fp_rate"]) if pd.notna(r["fp_rate"]) else np.nan
-        lo = rate - 100 * float(r["ci_lo"]) if pd.notna(r["ci_lo"]) else 0.0
-        hi = 100 * float(r["ci_hi"]) - rate if pd.notna(r["ci_hi"]) else 0.0
-        ax.bar(x[i] - width / 2, rate, width, color=st.colour, edgecolor="black", hatch=st.hatch,
-               yerr=[[max(lo, 0.0)], [max(hi, 0.0)]], capsize=3)
+        interval = pd.notna(r["ci_lo"]) and pd.notna(r["ci_hi"])  # none: no bar (not a zero-width one)
+        yerr = [[max(rate - 100 * float(r["ci_lo"]), 0.0)], [max(100 * float(r["ci_hi"]) - rate, 0.0)]] if interval \
+            else None
+        ax.bar(x[i] - width / 2, rate, width, color=st.colour, edgecolor="black", hatch=st.hatch, yerr=yerr,
+               capsize=3)
         key = paper_method_key(components.get(method, method))
         if key:
             ax.bar(x[i] + width / 2, paper.fp_rate_percent[key], width, color="white", edgecolor=REFERENCE_COLOUR,
@@ -119,9 +121,10 @@ def _pct(value: float) -> str:
     return "" if pd.isna(value) else f"{100 * float(value):.1f}"
 
 
-def _interval(lo: float, hi: float) -> str:
+def _interval(lo: float, hi: float, units: float | None = None) -> str:
+    """``lo to hi`` in percent; without an interval, its number of frames when known (too few: none)."""
     if pd.isna(lo) or pd.isna(hi):
-        return ""
+        return "" if units is None or pd.isna(units) or units <= 0 else f"none (n = {int(units)} frames)"
     return f"{100 * float(lo):.1f} to {100 * float(hi):.1f}"
 
 
