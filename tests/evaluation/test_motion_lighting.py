@@ -88,10 +88,14 @@ def test_lighting_splits_frames_into_steady_and_event():
     assert (steady.tp, steady.fp) == (10 + 5 + 10 + 5, 0)
     assert (event.tp, event.fp) == (5, 10)
     assert event.fp_rate == 10 / 15
-    assert math.isclose(steady.fp_rate, 0.0) and steady.fp_rate_high == 0.0
+    # no FP in any of 15 steady frames: the bootstrap would give zero width, so frames count as trials
+    # (exact Clopper-Pearson upper bound of 0/15 at 95 %: 1 - 0.025 ** (1 / 15))
+    assert steady.fp_rate == 0.0 and steady.fp_rate_low == 0.0
+    assert math.isclose(steady.fp_rate_high, 1 - 0.025 ** (1 / 15), rel_tol=1e-9)
     assert event.detection_rate == 5 / 15                      # 3 objects x 5 frames, only the walker detected
     assert steady.detection_rate == (15 + 5 + 10) / 45
     assert event.fp_rate_low <= event.fp_rate <= event.fp_rate_high
+    assert math.isnan(event.detection_rate_low)                 # 3 objects: fewer than 5 units, no interval
 
 
 def test_clips_without_a_lighting_record_have_no_lighting_section():
