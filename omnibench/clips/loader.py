@@ -6,7 +6,7 @@
 * a folder with ``input/`` and ``groundtruth/`` -> ``cdnet``;
 * a folder with ``gt/gt.txt`` or ``seqinfo.ini``, or a ``.txt`` file -> ``mot``;
 * a ``.json`` file with ``images`` and ``annotations`` -> ``coco``;
-* an ``.xml`` file -> ``cvat``;
+* an ``.xml`` file whose root is ``<sequence>`` -> ``detrac``, another ``.xml`` file -> ``cvat``;
 * a ``.yaml`` / ``.yml`` file -> a clip manifest (:func:`open_manifest`).
 
 A manifest (``annotations/*.yaml``, schema :class:`Manifest`) says what the files do not:
@@ -31,13 +31,14 @@ from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.cdnet import is_cdnet_folder, read_cdnet
 from omnibench.clips.formats.coco import read_coco
 from omnibench.clips.formats.cvat import read_cvat
+from omnibench.clips.formats.detrac import is_detrac_xml, read_detrac
 from omnibench.clips.formats.mot import read_mot
 from omnibench.clips.formats.native import SUFFIX, read_native
 from omnibench.clips.formats.options import ReadOptions
 from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 
-FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat")
+FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac")
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
 
 
@@ -54,7 +55,7 @@ class Manifest(BaseModel):
         What the clip shows.
     data_source : str
         Where the data comes from (shown when the data is missing).
-    format : {"native", "mot", "cdnet", "coco", "cvat"}
+    format : {"native", "mot", "cdnet", "coco", "cvat", "detrac"}
         Annotation format.
     path : str
         Dataset folder or annotation file, usually under ``${OMNIBENCH_DATA}``; relative
@@ -87,7 +88,7 @@ class Manifest(BaseModel):
     id: str
     description: str = ""
     data_source: str
-    format: Literal["native", "mot", "cdnet", "coco", "cvat"]
+    format: Literal["native", "mot", "cdnet", "coco", "cvat", "detrac"]
     path: str
     annotation: str | None = None
     frames: str | None = None
@@ -154,7 +155,7 @@ def detect_format(path: Path) -> str:
     if name.endswith(".txt"):
         return "mot"
     if name.endswith(".xml"):
-        return "cvat"
+        return "detrac" if is_detrac_xml(path) else "cvat"
     if name.endswith(".json"):
         with path.open("rb") as fh:
             head = fh.read(4096)
@@ -209,7 +210,7 @@ def open_manifest(path: str | Path) -> Clip:
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:
     if fmt == "native":
         return read_native(path / "clip.omnibench.json" if path.is_dir() else path)
-    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat}
+    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat, "detrac": read_detrac}
     return readers[fmt](path, options)
 
 

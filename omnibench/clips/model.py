@@ -20,6 +20,8 @@ from omnibench.camera.seam import Box
 
 Projection = Literal["dual_fisheye", "equirect", "perspective"]
 CANONICAL_CLASSES: tuple[str, ...] = ("vehicle", "pedestrian", "cyclist", "wheelchair", "other")
+IgnoreRule = Literal["region", "match", "none"]
+IGNORE_RULES: tuple[str, ...] = ("region", "match", "none")
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,7 +46,7 @@ class GroundTruthObject:
     group_id : int or None
         Walking group ([P] Sec. V-A: a group may be detected as one object).
     ignore : bool
-        Do-not-care object: it neither counts as missed nor makes a match a false positive.
+        Not scored: the object never counts as missed; what it does to predictions is ``ignore_rule``.
     subclass : str or None
         Finer label (``car``, ``bus``, ``stroller`` ...).
     full_box : Box or None
@@ -58,6 +60,12 @@ class GroundTruthObject:
         for real clips with track ids); None when unknown (clips without identities).
     waiting_s : float or None
         Seconds the object has stood still so far (0 while it moves); None when unknown.
+    ignore_rule : {"region", "match", "none"}
+        For an ignored object, the predictions it removes from scoring (neither true nor false
+        positives): ``region`` the one matched to it and every unmatched one whose centre lies in
+        its box (an ignore region: DETRAC, COCO crowds); ``match`` only the one matched to it
+        (MOTChallenge distractors, as TrackEval); ``none`` none (MOTChallenge flag-0 rows of other
+        classes: a prediction on it stays a false positive, as TrackEval). Unused when not ignored.
     """
 
     track_id: int | None
@@ -73,6 +81,7 @@ class GroundTruthObject:
     ground_velocity: tuple[float, float] | None = None
     moving: bool | None = None
     waiting_s: float | None = None
+    ignore_rule: IgnoreRule = "region"
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,8 @@ class ClipSummary:
     Parameters
     ----------
     instances, tracks, ignored : dict of str to int
-        Per canonical class: object-frames, distinct track ids, do-not-care object-frames.
+        Per canonical class: object-frames, distinct track ids of scored (not ignored) objects,
+        ignored object-frames.
     annotated_frames : int
         Frames with at least one object.
     distance_bins : dict of str to int
@@ -55,7 +56,7 @@ def summarize(clip: Clip, bin_m: float = DEFAULT_BIN_M) -> ClipSummary:
             instances[o.cls] += 1
             if o.ignore:
                 ignored[o.cls] += 1
-            if o.track_id is not None:
+            if o.track_id is not None and not o.ignore:
                 ids.setdefault(o.cls, set()).add(o.track_id)
             if o.distance_m is None:
                 unknown += 1

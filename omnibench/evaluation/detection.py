@@ -63,6 +63,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     g_frame = gt["frame"].to_numpy()
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ignore = gt["ignore"].to_numpy(bool)
+    g_rule = gt["ignore_rule"].to_numpy(object)
     g_group = gt["group_id"].to_numpy()
     g_object = gt["object"].to_numpy()
     g_index = gt["gt"].to_numpy()
@@ -83,7 +84,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     for _, gs, ds, scores in pairs.frames():
         if gs.stop == gs.start:
             continue  # every detection of a frame without ground truth is a false positive
-        fm = match_frame(scores, g_ignore[gs])
+        fm = match_frame(scores, g_ignore[gs], g_rule[gs])
         gi, di = fm.gt_rows + gs.start, fm.pred_cols + ds.start
         g_det[gi] = d_index[di]
         g_row[gi] = di

@@ -13,11 +13,13 @@ of valid matches is maximised first, then the total cost minimised). On periodic
 images the prediction is shifted by a multiple of the width to the copy closest to the
 ground truth before any comparison (register item 16, RECON).
 
-Ignored ground truth (``GroundTruthObject.ignore``) is handled as MOTChallenge does:
-predictions are matched against all ground truth, predictions matched to an ignored
-object are removed (neither true nor false positives), and the ignored objects are
-removed; in addition a prediction whose centre lies inside an ignored box (an ignore
-region) is removed.
+Ignored ground truth (``GroundTruthObject.ignore``) is handled as TrackEval pre-processes
+MOTChallenge ground truth: predictions are matched against all ground truth, then the ignored
+objects are removed, with what their ``ignore_rule`` says: ``match`` and ``region`` remove the
+prediction matched to them (neither true nor false positive; TrackEval's distractors),
+``region`` also every other prediction whose centre lies inside the box (an ignore region),
+``none`` removes nothing (a MOTChallenge flag-0 row: the prediction stays, and is matched
+again against the scored ground truth).
 """
 
 from __future__ import annotations
@@ -323,17 +325,34 @@ class FrameMatch:
     scores: PairScores
 
 
-def match_frame(scores: PairScores, gt_ignore: np.ndarray) -> FrameMatch:
-    """Match one frame from its ``(n, m)`` scores, handling ignored ground truth as MOTChallenge does."""
+def match_frame(scores: PairScores, gt_ignore: np.ndarray, gt_rule: np.ndarray | None = None) -> FrameMatch:
+    """Match one frame from its ``(n, m)`` scores, handling ignored ground truth as TrackEval does.
+
+    Parameters
+    ----------
+    scores : PairScores
+        The frame's ``(n, m)`` scores.
+    gt_ignore : ndarray of bool, shape (n,)
+        Ignored ground truth.
+    gt_rule : ndarray of str, shape (n,), optional
+        Each object's ``ignore_rule`` (module docstring); None = ``region`` for all.
+    """
     rows, cols = assign(scores)
     ignore = np.asarray(gt_ignore, dtype=bool)
     m = scores.valid.shape[1]
     removed = np.zeros(m, dtype=bool)
     if ignore.any():
-        removed[cols[ignore[rows]]] = True
+        rule = np.full(len(ignore), "region", dtype=object) if gt_rule is None else np.asarray(gt_rule, dtype=object)
+        removes = ignore & (rule != "none")
+        removed[cols[removes[rows]]] = True
+        freed = (ignore & ~removes)[rows].any()
         keep = ~ignore[rows]
         rows, cols = rows[keep], cols[keep]
         unmatched = np.ones(m, dtype=bool)
         unmatched[cols] = False
-        removed |= scores.inside[ignore].any(axis=0) & unmatched
+        removed |= scores.inside[ignore & (rule == "region")].any(axis=0) & unmatched
+        if freed:  # predictions taken by rows that remove nothing compete again for the scored ground truth
+            g, p = np.flatnonzero(~ignore), np.flatnonzero(~removed)
+            r, c = assign(scores.subset(g, p))
+            rows, cols = g[r], p[c]
     return FrameMatch(rows, cols, removed, scores)

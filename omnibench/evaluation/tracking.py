@@ -140,13 +140,14 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ids = gt["track_id"].to_numpy()
     g_ignore = gt["ignore"].to_numpy(bool)
+    g_rule = gt["ignore_rule"].to_numpy(object)
     t_boxes = tracks[["x", "y", "w", "h"]].to_numpy(float)
     t_points = tracks[["est_x", "est_y"]].to_numpy(float)
     t_ids = tracks["track_id"].to_numpy()
     matched_gt, matched_track, matched_px = [], [], []
     pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), g_boxes, t_boxes, t_points, rule, width)
     for f, gs, ts, sc in pairs.frames():
-        fm = match_frame(sc, g_ignore[gs])
+        fm = match_frame(sc, g_ignore[gs], g_rule[gs])
         keep_g, keep_t = ~g_ignore[gs], ~fm.removed
         kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
         gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]

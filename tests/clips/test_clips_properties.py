@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import ClassMap
-from omnibench.clips.formats.mot import MOT_DEFAULT_LABELS, read_mot_ground_truth, write_mot
+from omnibench.clips.formats.mot import RULE_OFFSETS, WRITE_CODES, read_mot_ground_truth, write_mot
 from omnibench.clips.formats.native import read_native, write_native
 from omnibench.clips.model import CANONICAL_CLASSES, ClipInfo, GroundTruthObject
 from omnibench.clips.motion import with_motion_state
@@ -39,7 +39,9 @@ def test_native_and_mot_round_trips(video, gt, projection):
         native = read_native(write_native(Path(d) / "c.omnibench.json", info, gt, frames=video))
         assert dict(native.ground_truth.items()) == with_motion_state(info, gt)
         gt_txt = write_mot(Path(d) / "mot", info, gt)
-        back, has_ids = read_mot_ground_truth(gt_txt, ClassMap({**MOT_DEFAULT_LABELS, "14": "wheelchair"}), N,
-                                              W if projection == "equirect" else None)
-        same_objects(gt, back, tol=1e-3, fields=("track_id", "cls", "ignore"))
+        codes = {str(code + off): (cls, rule) for rule, off in RULE_OFFSETS.items() for cls, code in WRITE_CODES.items()}
+        labels = {**{str(code): cls for cls, code in WRITE_CODES.items()}, **{c: v[0] for c, v in codes.items()}}
+        back, has_ids = read_mot_ground_truth(gt_txt, ClassMap(labels), N, W if projection == "equirect" else None,
+                                              rules={c: v[1] for c, v in codes.items()})
+        same_objects(gt, back, tol=1e-3, fields=("track_id", "cls", "ignore", "ignore_rule"))
         assert has_ids

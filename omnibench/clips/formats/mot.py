@@ -15,6 +15,16 @@ comma-separated):
 
 An id of ``-1`` means "no identity" (``track_id`` None). Boxes are written to 1e-3 px;
 ERP boxes keep ``x + w > W`` (periodic convention), never cut.
+
+Ignore rules (TrackEval's ``MotChallenge2DBox`` pre-processing, MOT16/17/20): rows of the
+distractor classes (2 person on vehicle, 7 static person, 8 distractor, 12 reflection; also 6
+non-motorized vehicle when the sequence name starts with ``MOT20``) are ignored objects whose
+matched prediction is removed (``ignore_rule="match"``), whatever their flag; every other row with
+flag 0, and the occluders 9-11, are ignored objects that remove nothing (``ignore_rule="none"``:
+a prediction on them stays a false positive). These rules apply to the MOT17 class codes (no
+class map given); rows that are ignored may have id ``-1`` beside rows with ids. The writer
+keeps what MOTChallenge cannot say in its own class codes, declared in ``[omnibench] classes``
+as ``CODE:CLASS:RULE`` (``103:vehicle:match``, ``208:other:region``).
 """
 
 from __future__ import annotations
@@ -33,15 +43,27 @@ from omnibench.camera.seam import Box
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
-from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
-from omnibench.clips.sources import VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
+from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.sources import IMAGE_SUFFIXES, VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
 from omnibench.errors import OmnibenchError
 
-MOT_DEFAULT_LABELS: dict[str, str | None] = {**MOT17_LABELS, "-1": "pedestrian"}
-"""MOT17 class codes plus ``-1`` (rows without a class: MOT15 is pedestrians only)."""
+MOT_DEFAULT_LABELS: dict[str, str | None] = {**MOT17_LABELS, "9": "other", "10": "other", "11": "other",
+                                              "12": "other", "-1": "pedestrian"}
+"""MOT17 class codes plus ``-1`` (rows without a class: MOT15 is pedestrians only); occluders and
+reflections are kept as ignored objects (module docstring), as TrackEval matches against them."""
 
 WRITE_CODES: dict[str, int] = {"pedestrian": 1, "cyclist": 2, "vehicle": 3, "other": 8, "wheelchair": 14}
 """Class codes the writer uses (MOT17 codes where one exists; 14 = wheelchair, declared in seqinfo.ini)."""
+
+DISTRACTOR_CODES: frozenset[str] = frozenset({"2", "7", "8", "12"})
+"""MOT16/17 classes whose matched predictions TrackEval removes (person on vehicle, static person,
+distractor, reflection); MOT20 adds 6 (non-motorized vehicle)."""
+
+OCCLUDER_CODES: frozenset[str] = frozenset({"9", "10", "11"})
+"""MOT16/17 occluders: never scored, removing nothing (TrackEval drops them after its matching)."""
+
+RULE_OFFSETS: dict[str, int] = {"match": 100, "region": 200}
+"""Writer: class code offset of ignored objects with these rules (``none`` keeps the plain code and flag 0)."""
 
 RESULT_COLUMNS: tuple[str, ...] = ("frame", "track_id", "x", "y", "w", "h", "conf")
 
@@ -84,14 +106,20 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     num_frames = int(_float_key(seq, "seqlength", folder / "seqinfo.ini") or len(source))
     projection = options.projection or extra.get("projection") or "perspective"
     codes = extra.get("classes")
-    class_map = options.class_map or ClassMap(_parse_codes(codes, folder / "seqinfo.ini") if codes
-                                              else MOT_DEFAULT_LABELS, "MOTChallenge class codes")
+    name = options.clip_id or seq.get("name") or folder.name
+    if codes:
+        labels, rules = _parse_codes(codes, folder / "seqinfo.ini")
+    elif options.class_map is None:
+        labels, rules = MOT_DEFAULT_LABELS, mot_rules(seq.get("name") or folder.name)
+    else:
+        labels, rules = {}, {}
+    class_map = options.class_map or ClassMap(labels, "MOTChallenge class codes")
     size = source.size
     periodic_width = size[0] if projection in ("dual_fisheye", "equirect") else None
-    ground_truth, has_ids = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size)
+    ground_truth, has_ids = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size, rules)
     evaluated = tuple(int(v) for v in extra["evaluatedframes"].split()) if extra.get("evaluatedframes") else None
     info = ClipInfo(
-        clip_id=options.clip_id or seq.get("name") or folder.name,
+        clip_id=name,
         fps=float(fps), frame_size=size, num_frames=num_frames, projection=projection,
         camera=dict(options.camera) or json.loads(extra.get("camera", "{}")),
         evaluated_frames=evaluated,
@@ -101,22 +129,35 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     return assemble_clip(info, source, gt_file, ground_truth)
 
 
+def mot_rules(sequence: str) -> dict[str, str]:
+    """Ignore rules of the MOT17 class codes (module docstring) for a sequence of this name."""
+    distractors = DISTRACTOR_CODES | ({"6"} if sequence.upper().startswith("MOT20") else set())
+    return {**{c: "none" for c in OCCLUDER_CODES}, **{c: "match" for c in distractors}}
+
+
 def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None,
-                          image_size: tuple[int, int] | None = None
+                          image_size: tuple[int, int] | None = None, rules: Mapping[str, str] | None = None
                           ) -> tuple[dict[int, tuple[GroundTruthObject, ...]], bool]:
     """Parse a ground-truth text file into objects per 0-based frame.
 
     A box entirely outside ``image_size`` (when given) is an error naming its line.
+
+    Parameters
+    ----------
+    rules : mapping of str to str, optional
+        Class code -> ignore rule of the rows of that code (ignored whatever their flag);
+        rows of other codes are ignored with rule ``none`` when their flag is 0.
 
     Returns
     -------
     ground_truth : dict
         Objects per frame.
     has_track_ids : bool
-        False when every row has id ``-1``.
+        False when every scored (not ignored) row has id ``-1``.
     """
+    rules = rules or {}
     builder = GroundTruthBuilder(num_frames, periodic_width, image_size)
-    any_id = False
+    any_id = anonymous = False
     for lineno, fields in _lines(path):
         where = f"{path}:{lineno}"
         frame, track_id, box = _frame_id_box(fields, where)
@@ -127,13 +168,17 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
         cls = class_map.canonical(label, where)
         if cls is None:
             continue
-        any_id = any_id or track_id is not None
+        rule = rules.get(label, "none" if flag == 0 else None)
+        if rule is None:
+            any_id = any_id or track_id is not None
+            anonymous = anonymous or track_id is None
         builder.add(frame, GroundTruthObject(track_id, cls, box, visibility=min(max(visibility, 0.0), 1.0),
-                                             ignore=flag == 0), f"{where} (frame {frame + 1})")
-    gt = builder.build()
-    if any_id and any(o.track_id is None for objs in gt.values() for o in objs):
-        raise OmnibenchError(str(path), "some rows have id -1 (no identity) and others an id: use one or the other")
-    return gt, any_id or not gt
+                                             ignore=rule is not None, ignore_rule=rule or "region"),
+                    f"{where} (frame {frame + 1})")
+    if any_id and anonymous:
+        raise OmnibenchError(str(path), "some scored rows have id -1 (no identity) and others an id: use one or the "
+                             "other (ignored rows, flag 0, may have id -1)")
+    return builder.build(), any_id or not anonymous
 
 
 def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
@@ -150,7 +195,8 @@ def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Ite
         Objects per 0-based frame.
     frames : str or Path, optional
         The clip's video or image folder, recorded relative to ``folder`` in the
-        ``[omnibench]`` section (MOTChallenge's ``imDir`` stays ``img1``).
+        ``[omnibench]`` section; an image folder is also MOTChallenge's ``imDir`` (with its
+        ``imExt``), a video leaves both out (MOTChallenge has no video).
 
     Returns
     -------
@@ -159,21 +205,32 @@ def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Ite
     """
     folder = Path(folder)
     lines = []
+    used: set[int] = set()
     for frame in sorted(ground_truth):
         objs = sorted(ground_truth[frame], key=lambda o: (-1 if o.track_id is None else o.track_id))
         for o in objs:
             b = o.box
+            code = WRITE_CODES[o.cls] + (RULE_OFFSETS.get(o.ignore_rule, 0) if o.ignore else 0)
+            used.add(code)
             lines.append(f"{frame + 1},{-1 if o.track_id is None else o.track_id},{_fmt(b.x)},{_fmt(b.y)},"
-                         f"{_fmt(b.w)},{_fmt(b.h)},{0 if o.ignore else 1},{WRITE_CODES[o.cls]},{_fmt(o.visibility)}")
+                         f"{_fmt(b.w)},{_fmt(b.h)},{0 if o.ignore else 1},{code},{_fmt(o.visibility)}")
     gt_path = storage.write_text(folder / "gt" / "gt.txt", "\n".join(lines) + ("\n" if lines else ""))
     ini = configparser.ConfigParser()
     ini.optionxform = str  # keep MOTChallenge's camelCase keys
-    ini["Sequence"] = {"name": info.clip_id, "imDir": "img1", "frameRate": _fmt(info.fps),
-                       "seqLength": str(info.num_frames), "imWidth": str(info.frame_size[0]),
-                       "imHeight": str(info.frame_size[1]), "imExt": ".jpg"}
+    sequence = {"name": info.clip_id, "frameRate": _fmt(info.fps), "seqLength": str(info.num_frames),
+                "imWidth": str(info.frame_size[0]), "imHeight": str(info.frame_size[1])}
+    image_dir = Path(frames) if frames is not None and Path(frames).is_dir() else None
+    if image_dir is not None:
+        suffixes = sorted({f.suffix.lower() for f in image_dir.iterdir() if f.suffix.lower() in IMAGE_SUFFIXES})
+        sequence["imDir"] = relative_path(image_dir.resolve(), folder.resolve())
+        if len(suffixes) == 1:
+            sequence["imExt"] = suffixes[0]
+    ini["Sequence"] = sequence
     extra = {"projection": info.projection, "exhaustive": "true" if info.exhaustive else "false",
              "camera": json.dumps(dict(info.camera), sort_keys=True),
-             "classes": ",".join(f"{code}:{cls}" for cls, code in WRITE_CODES.items())}
+             "classes": ",".join([f"{code}:{cls}" for cls, code in WRITE_CODES.items()]
+                                 + [f"{code + off}:{cls}:{rule}" for rule, off in RULE_OFFSETS.items()
+                                    for cls, code in WRITE_CODES.items() if code + off in used])}
     if frames is not None:
         extra["frames"] = relative_path(frames, folder)
     if info.evaluated_frames:
@@ -312,14 +369,18 @@ def _float_key(section: dict[str, str], key: str, path: Path) -> float | None:
         raise OmnibenchError(f"{path}: {key}", f"not a number: {section[key]!r}") from None
 
 
-def _parse_codes(text: str, path: Path) -> dict[str, str]:
-    out = {}
+def _parse_codes(text: str, path: Path) -> tuple[dict[str, str], dict[str, str]]:
+    """``CODE:CLASS[:RULE]`` items -> (code -> class, code -> ignore rule)."""
+    labels, rules = {}, {}
     for part in text.split(","):
-        code, sep, cls = part.partition(":")
-        if not sep:
-            raise OmnibenchError(f"{path}: classes", f"expected CODE:CLASS pairs, got {part!r}")
-        out[code.strip()] = cls.strip()
-    return out
+        items = [v.strip() for v in part.split(":")]
+        if len(items) not in (2, 3) or (len(items) == 3 and items[2] not in IGNORE_RULES):
+            raise OmnibenchError(f"{path}: classes", f"expected CODE:CLASS or CODE:CLASS:RULE items (RULE one of "
+                                 f"{', '.join(IGNORE_RULES)}), got {part!r}")
+        labels[items[0]] = items[1]
+        if len(items) == 3:
+            rules[items[0]] = items[2]
+    return labels, rules
 
 
 def _frames(folder: Path, gt_file: Path, seq: dict[str, str], extra: dict[str, str], options: ReadOptions

@@ -48,7 +48,7 @@ from omnibench.clips.formats.object_table import objects_from_columns
 from omnibench.clips.formats.options import assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
-from omnibench.clips.model import Clip, ClipInfo, FrameConditions, GroundTruthObject
+from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, FrameConditions, GroundTruthObject
 from omnibench.clips.sources import open_source
 from omnibench.errors import OmnibenchError
 
@@ -60,7 +60,7 @@ REQUIRED_COLUMNS: tuple[str, ...] = ("frame", "track_id", "cls", "x", "y", "w", 
 OPTIONAL_COLUMNS: dict[str, Any] = {
     "distance_m": None, "ground_x": None, "ground_z": None, "visibility": 1.0, "group_id": None,
     "ignore": False, "subclass": None, "full_x": None, "full_y": None, "full_w": None, "full_h": None,
-    "velocity_x": None, "velocity_z": None, "moving": None, "waiting_s": None,
+    "velocity_x": None, "velocity_z": None, "moving": None, "waiting_s": None, "ignore_rule": "region",
 }
 CONDITION_COLUMNS: tuple[str, ...] = ("frame", "light_change", "lighting_event")
 _DECIMALS = 4  # box coordinates are stored to 1e-4 px
@@ -180,7 +180,7 @@ def _row(frame: int, o: GroundTruthObject) -> list[Any]:
     return [int(frame), o.track_id, o.cls, *(_num(v) for v in o.box.as_tuple()),
             _num(o.distance_m), _num(gx), _num(gz), float(o.visibility), o.group_id, bool(o.ignore), o.subclass,
             *(_num(v) for v in fb), _num(vx), _num(vz), None if o.moving is None else bool(o.moving),
-            _num(o.waiting_s)]
+            _num(o.waiting_s), o.ignore_rule]
 
 
 def _num(v: float | None) -> float | None:
@@ -264,8 +264,15 @@ def _object(r: list[Any], index: dict[str, int]) -> tuple[int, GroundTruthObject
         ground_velocity=None if vx is None or vz is None else (_float(vx, "velocity_x"), _float(vz, "velocity_z")),
         moving=None if get("moving") is None else _bool(get("moving"), "moving"),
         waiting_s=None if get("waiting_s") is None else _float(get("waiting_s"), "waiting_s"),
+        ignore_rule=_rule(get("ignore_rule")),
     )
     return frame, obj
+
+
+def _rule(v: Any) -> str:
+    if v not in IGNORE_RULES:
+        raise ValueError(f"ignore_rule must be one of {', '.join(IGNORE_RULES)} (got {v!r})")
+    return v
 
 
 def _int(v: Any, name: str) -> int:

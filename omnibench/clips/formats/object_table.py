@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from omnibench.camera.seam import Box
-from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
+from omnibench.clips.model import CANONICAL_CLASSES, IGNORE_RULES, GroundTruthObject
 
 _BOX = ("x", "y", "w", "h")
 _FULL = ("full_x", "full_y", "full_w", "full_h")
@@ -63,6 +63,8 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
         return None
     try:
         if not set(columns["cls"]) <= set(CANONICAL_CLASSES):
+            return None
+        if "ignore_rule" in columns and not set(columns["ignore_rule"]) <= set(IGNORE_RULES):
             return None
     except TypeError:  # an unhashable class value
         return None
@@ -154,7 +156,8 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
         waiting = [None if w != w else w for w in c["waiting_s"][a:b].tolist()]
         return tuple(map(GroundTruthObject, tracks, [CANONICAL_CLASSES[k] for k in c["cls"][a:b].tolist()], boxes,
                          distance, ground, c["visibility"][a:b].tolist(), group, c["ignore"][a:b].tolist(),
-                         c["subclass"][a:b].tolist(), full, velocity, moving, waiting))
+                         c["subclass"][a:b].tolist(), full, velocity, moving, waiting,
+                         [IGNORE_RULES[k] for k in c["ignore_rule"][a:b].tolist()]))
 
     def __iter__(self):
         return iter(self._starts)
@@ -206,6 +209,9 @@ def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
     subclass = np.asarray([None if v is None else str(v) for v in columns["subclass"]], dtype=object) \
         if "subclass" in columns else np.full(n, None, dtype=object)
     ignore = np.asarray([bool(v) for v in columns["ignore"]]) if "ignore" in columns else np.zeros(n, bool)
+    rule_code = {r: i for i, r in enumerate(IGNORE_RULES)}
+    rules = np.fromiter((rule_code[v] for v in columns["ignore_rule"]), dtype=np.int8, count=n) \
+        if "ignore_rule" in columns else np.full(n, rule_code[defaults.get("ignore_rule", "region")], np.int8)
     table = {
         "track_id": track[order], "box": box[:, order],
         "cls": np.fromiter((cls_code[v] for v in columns["cls"]), dtype=np.int8, count=n)[order],
@@ -213,7 +219,7 @@ def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
         "ground_z": floats("ground_z")[order], "visibility": floats("visibility")[order],
         "group_id": floats("group_id")[order], "ignore": ignore[order], "subclass": subclass[order],
         "full": full[:, order], "velocity_x": floats("velocity_x")[order], "velocity_z": floats("velocity_z")[order],
-        "moving": floats("moving")[order], "waiting_s": floats("waiting_s")[order],
+        "moving": floats("moving")[order], "waiting_s": floats("waiting_s")[order], "ignore_rule": rules[order],
     }
     sorted_frames = frame[order]
     starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])
