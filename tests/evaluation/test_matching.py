@@ -87,6 +87,31 @@ def test_ignored_ground_truth_removes_matches_and_false_positives():
     assert fm.removed.tolist() == [False, True, True, False]
 
 
+@pytest.mark.parametrize(("rule", "removed", "matched"), [
+    ("region", [False, True, True, False], [0]),
+    ("match", [False, True, False, False], [0]),
+    ("none", [False, False, False, False], [0]),
+])
+def test_ignore_rules_decide_what_an_ignored_object_removes(rule, removed, matched):
+    gt = np.array([[0, 0, 20, 20], [100, 0, 40, 40]], float)
+    pred = np.array([[0, 0, 20, 20], [100, 0, 40, 40], [130, 30, 4, 4], [500, 0, 10, 10]], float)
+    pts = pred[:, :2] + pred[:, 2:] / 2
+    fm = match_frame(frame_pair_scores(gt, pred, pts, MatchRule("centre_in_box"), None), np.array([False, True]),
+                     np.array(["region", rule], dtype=object))
+    assert fm.removed.tolist() == removed and fm.pred_cols.tolist() == matched
+
+
+def test_a_prediction_freed_by_a_rule_none_row_matches_scored_ground_truth_again():
+    # one prediction between a flag-0 row (rule none) it overlaps best and a scored object
+    gt = np.array([[0, 0, 20, 20], [4, 0, 20, 20]], float)
+    pred = np.array([[3, 0, 20, 20]], float)
+    pts = pred[:, :2] + pred[:, 2:] / 2
+    scores = frame_pair_scores(gt, pred, pts, MatchRule("iou"), None)
+    assert assign(scores)[0].tolist() == [1]  # the ignored row takes it first
+    fm = match_frame(scores, np.array([False, True]), np.array(["region", "none"], dtype=object))
+    assert (fm.gt_rows.tolist(), fm.pred_cols.tolist(), fm.removed.tolist()) == ([0], [0], [False])
+
+
 def test_group_rule_counts_for_detection_rate_only(build):
     a, b = Box(100, 100, 20, 40), Box(125, 100, 20, 40)
     objects = {f: [GroundTruthObject(1, "pedestrian", a, distance_m=8.0, group_id=7),
