@@ -1,7 +1,8 @@
 """CLI commands of this package (registered on the main app by ``omnibench.cli``).
 
-``omnibench clips inspect PATH_OR_MANIFEST [--format F]`` and
-``omnibench clips convert SRC DST --to FORMAT [--format F]`` (issue 5 "CLI").
+``omnibench clips inspect PATH_OR_MANIFEST [--format F]``,
+``omnibench clips convert SRC DST --to FORMAT [--format F]`` (issue 5 "CLI") and
+``omnibench clips add ANNOTATION --frames DIR_OR_VIDEO --out MANIFEST [...]`` (issue 17).
 """
 
 from __future__ import annotations
@@ -42,6 +43,37 @@ def convert(
     clip = open_clip(src, format=format)
     written = convert_clip(clip, dst, to)
     typer.echo(f"{src} -> {written} ({to})")
+
+
+@clips_app.command("add")
+def add(
+    annotation: Annotated[str, typer.Argument(help="Annotation file (gt.txt, COCO .json, CVAT/DETRAC .xml) or folder.")],
+    frames: Annotated[str, typer.Option("--frames", help="Video file or image folder of the clip.")],
+    out: Annotated[str, typer.Option("--out", help="Manifest YAML to write.")],
+    fps: Annotated[float | None, typer.Option("--fps", min=0.001, help="Frame rate (image folders have none).")
+                   ] = None,
+    format: Annotated[str | None, typer.Option("--format", help="mot, cdnet, coco, cvat or detrac (default: detect).")
+                      ] = None,
+    class_map: Annotated[list[str] | None, typer.Option(
+        "--class-map", help="LABEL=CLASS (repeatable; CLASS null = not an object); default: the format's map.")] = None,
+    projection: Annotated[str, typer.Option("--projection", help="perspective, equirect or dual_fisheye.")
+                          ] = "perspective",
+    clip_id: Annotated[str | None, typer.Option("--id", help="Clip id (default: from the annotation).")] = None,
+    exhaustive: Annotated[bool | None, typer.Option(
+        "--exhaustive/--not-exhaustive", help="Whether every mover is annotated (default: yes).")] = None,
+) -> None:
+    """Check a foreign clip (format, frame count and size) and write a manifest that run and evaluate accept."""
+    from omnibench.clips.register import add_clip, parse_class_map
+    from omnibench.errors import OmnibenchError
+
+    if projection not in ("perspective", "equirect", "dual_fisheye"):
+        raise OmnibenchError("--projection", f"{projection!r} is not perspective, equirect or dual_fisheye")
+    written, clip = add_clip(annotation, frames, out, fps=fps, format=format,
+                             class_map=parse_class_map(class_map) if class_map else None, projection=projection,
+                             clip_id=clip_id, exhaustive=exhaustive)
+    info = clip.info
+    typer.echo(f"{written}: clip {info.clip_id} ({info.num_frames} frames {info.frame_size[0]}x{info.frame_size[1]} "
+               f"at {info.fps:g} fps)")
 
 
 def register(app: typer.Typer) -> None:

@@ -76,7 +76,7 @@ class Manifest(BaseModel):
     camera : dict
         Camera block (``height_m`` when known, lens calibration); empty when unknown.
     class_map : dict
-        Dataset label -> canonical class (null = not an object).
+        Dataset label -> canonical class (null = not an object); empty = the format's default map.
     exhaustive : bool
         Whether every mover is annotated (false-positive metrics only then).
     min_object_area_px : int
@@ -197,7 +197,8 @@ def open_manifest(path: str | Path) -> Clip:
     options = ReadOptions(
         clip_id=manifest.id, frames=data / manifest.frames if manifest.frames else None,
         frame_pattern=manifest.frame_pattern, fps=manifest.fps, projection=manifest.projection,
-        camera=manifest.camera, class_map=ClassMap(manifest.class_map, f"{path}: class_map"),
+        camera=manifest.camera,
+        class_map=ClassMap(manifest.class_map, f"{path}: class_map") if manifest.class_map else None,
         exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
     )
     clip = _read(manifest.format, target, options)
