@@ -1,7 +1,7 @@
 """Convert a clip's annotation to another format (``omnibench clips convert``).
 
 The frames are never re-encoded or copied: the written annotation points at the source's
-video or image folder (native, MOT) or names its images (COCO). What each format cannot
+video or image folder (native, MOT, CVAT) or names its images (COCO). What each format cannot
 hold is lost, by design: MOT and CVAT keep boxes, ids, classes and ignore flags (MOT also
 visibility), COCO keeps every object field, CVAT requires track ids. CDnet label masks are
 rewritten as native ``labels/%06d.png`` (frame 0 = ``000000.png``) when converting to
@@ -67,7 +67,8 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
         names = [relative_path(f.resolve(), dst.parent.resolve()) for f in source.files]
         return write_coco(dst, clip.info, clip.ground_truth, image_files=names)
     if to == "cvat":
-        return write_cvat(dst, clip.info, clip.ground_truth)
+        frames, pattern = _frames_reference(source)
+        return write_cvat(dst, clip.info, clip.ground_truth, frames=frames, frame_pattern=pattern)
     raise OmnibenchError(str(dst), f"unknown target format {to!r} (choose from {', '.join(TARGETS)})")
 
 

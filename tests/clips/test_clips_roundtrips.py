@@ -152,3 +152,18 @@ def test_cli_convert_and_inspect(tmp_path):
     assert "frames      6" in res.output and "160x80" in res.output
     assert "evaluated   frames 3-6 (1-based, inclusive; 0-based [2, 6))" in res.output
     assert "vehicle: 6 boxes in 1 track" in res.output and "seam        " in res.output
+
+
+@pytest.mark.parametrize("frames", ["frames.mkv", "frames"])
+def test_cvat_written_by_convert_reads_back_without_a_manifest(tmp_path, frames):
+    src = read_native(native_clip(tmp_path / "src", num_frames=12, frames=frames))  # equirect, evaluated 2..12
+    result = CliRunner().invoke(app, ["clips", "convert", str(tmp_path / "src" / "clip.omnibench.json"),
+                                      str(tmp_path / "elsewhere" / "tracks.xml"), "--to", "cvat"])
+    assert result.exit_code == 0, result.output
+    back = open_clip(tmp_path / "elsewhere" / "tracks.xml")  # frames are not beside the XML
+    a, b = src.info, back.info
+    assert (a.num_frames, a.frame_size, a.fps, a.projection, a.evaluated_frames, a.exhaustive, dict(a.camera)) == \
+           (b.num_frames, b.frame_size, b.fps, b.projection, b.evaluated_frames, b.exhaustive, dict(b.camera))
+    same_objects(src.ground_truth, back.ground_truth, tol=0.0101,
+                 fields=("track_id", "cls", "ignore", "ignore_rule", "group_id", "subclass", "distance_m"))
+    assert sum(1 for _ in back.frames()) == 12

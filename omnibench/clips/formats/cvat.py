@@ -21,10 +21,17 @@ from ``start_frame``. Attributes ``ignore``, ``distance_m`` and ``subclass`` are
 when present. Errors name the file and XML line. The writer stores every frame as a
 keyframe (exact round trip, coordinates to 1e-2 px like CVAT) and closes each run of
 frames with an ``outside`` box.
+
+What CVAT has no place for is written in an ``<omnibench>`` element of ``<meta>`` (CVAT ignores
+it): the frames (video or image folder, relative to the XML, with the folder's image pattern),
+fps, projection, camera block (JSON), evaluated frames and exhaustive flag, and the ignore rule
+of ignored boxes as an attribute ``ignore_rule``. A file written by ``clips convert`` therefore
+reads back as it is, without a manifest; ``ReadOptions`` still override each fact.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,10 +40,10 @@ from xml.sax.saxutils import quoteattr
 from omnibench import storage
 from omnibench.camera.seam import Box, wrapped_dx
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
 from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
-from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, GroundTruthObject
 from omnibench.clips.sources import VIDEO_SUFFIXES, open_source
 from omnibench.errors import OmnibenchError
 
@@ -48,6 +55,7 @@ class _Shape:
     outside: bool
     line: int
     ignore: bool
+    ignore_rule: str
     distance_m: float | None
     subclass: str | None
 
@@ -83,12 +91,15 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
     num_frames = _int(_child_text(task, "size", path), f"{path}:{task.line}", "size")
     start = int(_child_text(task, "start_frame", path, "0"))
     size_node = task.find("original_size")
-    source = _frames(path, options)
+    extra = _extra(root, path)
+    source = _frames(path, options, extra)
     size = source.size
     if size_node is not None:
         size = (_int(_child_text(size_node, "width", path), f"{path}:{size_node.line}", "width"),
                 _int(_child_text(size_node, "height", path), f"{path}:{size_node.line}", "height"))
-    projection = options.projection or "perspective"
+    projection = options.projection or extra.get("projection") or "perspective"
+    if projection not in ("dual_fisheye", "equirect", "perspective"):
+        raise OmnibenchError(f"{path}: meta.omnibench.projection", f"unknown projection {projection!r}")
     periodic_width = float(size[0]) if projection in ("dual_fisheye", "equirect") else None
     class_map = options.class_map or ClassMap(COMMON_LABELS, "CVAT class map")
     builder = GroundTruthBuilder(num_frames, periodic_width, size)
@@ -108,19 +119,36 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
         for frame, shape, box in _present(shapes, num_frames, periodic_width):
             builder.add(frame, GroundTruthObject(
                 track_id, cls, box, distance_m=shape.distance_m,
-                group_id=group or None, ignore=shape.ignore,
+                group_id=group or None, ignore=shape.ignore, ignore_rule=shape.ignore_rule,
                 subclass=shape.subclass), f"{path}:{shape.line} (track {track_id}, frame {frame})")
+    exhaustive = extra.get("exhaustive", "true") == "true" if options.exhaustive is None else options.exhaustive
     info = ClipInfo(
-        clip_id=options.clip_id or _child_text(task, "name", path, path.stem), fps=options.fps or source.fps or 30.0,
-        frame_size=tuple(source.size), num_frames=num_frames, projection=projection, camera=dict(options.camera),
+        clip_id=options.clip_id or _child_text(task, "name", path, path.stem),
+        fps=options.fps or _extra_float(extra, "fps", path) or source.fps or 30.0,
+        frame_size=tuple(source.size), num_frames=num_frames, projection=projection,
+        camera=dict(options.camera) or _extra_camera(extra, path),
         reference_size=size if size != tuple(source.size) else None,
-        exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=True, source=str(path),
+        evaluated_frames=_extra_range(extra, path), exhaustive=exhaustive, has_track_ids=True, source=str(path),
     )
     return assemble_clip(info, source, path, builder.build())
 
 
-def write_cvat(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]]) -> Path:
+def write_cvat(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
+               frames: str | Path | None = None, frame_pattern: str | None = None) -> Path:
     """Write CVAT for video 1.1 XML: one ``<track>`` per track id, every frame a keyframe.
+
+    Parameters
+    ----------
+    path : str or Path
+        The XML file.
+    info : ClipInfo
+        The clip; what CVAT cannot hold goes into ``<meta><omnibench>`` (module docstring).
+    ground_truth : mapping
+        Objects per 0-based frame.
+    frames : str or Path, optional
+        The clip's video or image folder, recorded relative to the XML file.
+    frame_pattern : str, optional
+        Pattern of the images in an image folder.
 
     Raises
     ------
@@ -142,7 +170,8 @@ def write_cvat(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iter
            f"      <stop_frame>{info.num_frames - 1}</stop_frame>", "      <labels>"]
     out += [f"        <label><name>{_escape(cls)}</name><type>rectangle</type></label>" for cls in labels]
     out += ["      </labels>", "      <original_size>", f"        <width>{width}</width>",
-            f"        <height>{height}</height>", "      </original_size>", "    </task>", "  </meta>"]
+            f"        <height>{height}</height>", "      </original_size>", "    </task>"]
+    out += _extra_xml(Path(path), info, frames, frame_pattern) + ["  </meta>"]
     for track_id in sorted(tracks):
         items = tracks[track_id]
         labels_of = {o.cls for _, o in items}
@@ -166,6 +195,8 @@ def _box_xml(frame: int, o: GroundTruthObject, outside: bool) -> str:
     attrs = []
     if o.ignore:
         attrs.append('<attribute name="ignore">true</attribute>')
+        if o.ignore_rule != "region":
+            attrs.append(f'<attribute name="ignore_rule">{o.ignore_rule}</attribute>')
     if o.distance_m is not None:
         attrs.append(f'<attribute name="distance_m">{o.distance_m:.3f}</attribute>')
     if o.subclass is not None:
@@ -231,8 +262,11 @@ def _shapes(track: XmlNode, path: Path, start: int, num_frames: int) -> list[_Sh
             distance = float(attrs["distance_m"]) if attrs.get("distance_m") else None
         except ValueError:
             raise OmnibenchError(where, f"distance_m {attrs['distance_m']!r} is not a number") from None
+        rule = attrs.get("ignore_rule", "region")
+        if rule not in IGNORE_RULES:
+            raise OmnibenchError(where, f"ignore_rule {rule!r} is not one of {', '.join(IGNORE_RULES)}")
         shapes[frame] = _Shape(frame, Box(xtl, ytl, xbr - xtl, ybr - ytl), node.attrs.get("outside", "0") == "1",
-                               node.line, attrs.get("ignore", "false").lower() in ("true", "1"), distance,
+                               node.line, attrs.get("ignore", "false").lower() in ("true", "1"), rule, distance,
                                attrs.get("subclass") or None)
     return [shapes[f] for f in sorted(shapes)]
 
@@ -260,9 +294,62 @@ def _interpolate(a: Box, b: Box, t: float, periodic_width: float | None) -> Box:
     return Box(a.x + t * dx, a.y + t * (b.y - a.y), a.w + t * (b.w - a.w), a.h + t * (b.h - a.h))
 
 
-def _frames(path: Path, options: ReadOptions):
+def _extra_xml(path: Path, info: ClipInfo, frames: str | Path | None, frame_pattern: str | None) -> list[str]:
+    """The ``<omnibench>`` element: the facts of ``info`` that CVAT has no place for."""
+    items = {"fps": repr(float(info.fps)), "projection": info.projection,
+             "camera": json.dumps(dict(info.camera), sort_keys=True),
+             "exhaustive": "true" if info.exhaustive else "false"}
+    if frames is not None:
+        items["frames"] = relative_path(frames, path.parent)
+    if frame_pattern:
+        items["frame_pattern"] = frame_pattern
+    if info.evaluated_frames:
+        items["evaluated_frames"] = f"{info.evaluated_frames[0]} {info.evaluated_frames[1]}"
+    return ["    <omnibench>", *(f"      <{k}>{_escape(v)}</{k}>" for k, v in items.items()), "    </omnibench>"]
+
+
+def _extra(root: XmlNode, path: Path) -> dict[str, str]:
+    meta = root.find("meta")
+    node = meta.find("omnibench") if meta is not None else None
+    return {} if node is None else {c.tag: c.text.strip() for c in node.children}
+
+
+def _extra_float(extra: dict[str, str], key: str, path: Path) -> float | None:
+    if not extra.get(key):
+        return None
+    try:
+        return float(extra[key])
+    except ValueError:
+        raise OmnibenchError(f"{path}: meta.omnibench.{key}", f"not a number: {extra[key]!r}") from None
+
+
+def _extra_camera(extra: dict[str, str], path: Path) -> dict:
+    try:
+        camera = json.loads(extra.get("camera") or "{}")
+    except json.JSONDecodeError:
+        raise OmnibenchError(f"{path}: meta.omnibench.camera", "malformed JSON") from None
+    if not isinstance(camera, dict):
+        raise OmnibenchError(f"{path}: meta.omnibench.camera", "must be a JSON object")
+    return camera
+
+
+def _extra_range(extra: dict[str, str], path: Path) -> tuple[int, int] | None:
+    if not extra.get("evaluated_frames"):
+        return None
+    try:
+        start, stop = (int(v) for v in extra["evaluated_frames"].split())
+    except ValueError:
+        raise OmnibenchError(f"{path}: meta.omnibench.evaluated_frames",
+                             f"expected two integers, got {extra['evaluated_frames']!r}") from None
+    return start, stop
+
+
+def _frames(path: Path, options: ReadOptions, extra: dict[str, str]):
     if options.frames is not None:
         return open_source(options.frames, options.frame_pattern, options.fps)
+    if extra.get("frames"):
+        return open_source(path.parent / extra["frames"], options.frame_pattern or extra.get("frame_pattern"),
+                           options.fps)
     candidates = sorted(p for p in path.parent.iterdir() if p.suffix.lower() in VIDEO_SUFFIXES)
     if (path.parent / "images").is_dir():
         candidates.append(path.parent / "images")
