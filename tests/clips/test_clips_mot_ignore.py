@@ -64,3 +64,18 @@ def test_writer_names_an_existing_image_folder_as_imdir_and_omits_it_for_a_video
     ini = configparser.ConfigParser()
     ini.read(tmp_path / "b_mot" / "seqinfo.ini")
     assert "imDir" not in ini["Sequence"] and "imExt" not in ini["Sequence"]
+
+
+def test_ignore_rules_survive_mot_to_native_to_mot(tmp_path):
+    rows = ["1,1,10,10,8,20,1,1,1", "1,2,30,10,8,20,0,3,1", "1,-1,70,10,8,20,0,7,1", "2,1,12,10,8,20,1,1,1"]
+    src = read_mot(mot_folder(tmp_path / "src", rows))
+    native = read_native(convert_clip(src, tmp_path / "n.omnibench.json", "native"))
+    convert_clip(native, tmp_path / "mot_again", "mot")
+    mot = read_mot(tmp_path / "mot_again")
+
+    def rules(clip):
+        return sorted((f, o.track_id or -1, o.cls, o.ignore, o.ignore_rule) for f, objs in clip.ground_truth.items()
+                      for o in objs)
+
+    assert rules(native) == rules(src) == rules(mot)
+    assert {r[4] for r in rules(src) if r[3]} == {"none", "match"}
