@@ -149,3 +149,17 @@ def test_detrac_without_frames_says_where_it_looked(tmp_path):
     path.write_text('<sequence name="MVI_1"></sequence>')
     with pytest.raises(OmnibenchError, match="cannot find the frames: no folder MVI_1/"):
         read_detrac(path)
+
+
+@pytest.mark.parametrize(("head", "detrac"), [
+    ('<?xml version="1.0" encoding="utf-8"?>\n<sequence name="a">', True),
+    ("\ufeff<!-- exported -->\n<!-- twice -->\n<sequence>", True),
+    ("<sequence/>", True),
+    ('<?xml version="1.0"?>\n<annotations><version>1.1</version>', False),
+    ("<!-- an unterminated comment <sequence>", False),
+    ("<sequences>", False),
+])
+def test_detrac_files_are_told_from_cvat_by_their_root(tmp_path, head, detrac):
+    path = tmp_path / "a.xml"
+    path.write_text(head, encoding="utf-8")
+    assert detect_format(path) == ("detrac" if detrac else "cvat")

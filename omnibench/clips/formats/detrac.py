@@ -39,6 +39,7 @@ Errors name the file and XML line.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -62,16 +63,16 @@ IGNORED_REGION = "ignored_region"
 """``subclass`` of the ignored objects made from ``<ignored_region>`` boxes."""
 
 
+_ROOT_SEQUENCE = re.compile(rb"(?:\xef\xbb\xbf)?\s*(?:<\?xml[^>]*\?>)?\s*(?:<!--.*?-->\s*)*<sequence[\s>/]", re.S)
+
+
 def is_detrac_xml(path: Path) -> bool:
     """Whether ``path`` is an XML file whose root element is ``<sequence>`` (read from its first 4 KiB)."""
     if path.suffix.lower() != ".xml" or not path.is_file():
         return False
     with path.open("rb") as fh:
         head = fh.read(4096)
-    start = head.find(b"<", head.find(b"?>") + 1 if head.lstrip().startswith(b"<?xml") else 0)
-    while head[start:start + 4] == b"<!--":
-        start = head.find(b"<", head.find(b"-->", start) + 3)
-    return head[start:start + 9] == b"<sequence"
+    return _ROOT_SEQUENCE.match(head) is not None
 
 
 def read_detrac(path: str | Path, options: ReadOptions | None = None) -> Clip:
