@@ -31,7 +31,7 @@ def evaluate(
                                                  "or any clip omnibench reads.")],
     pred: Annotated[str, typer.Option("--pred", help="MOTChallenge result file (frame,id,x,y,w,h,conf,...).")],
     format: Annotated[str | None, typer.Option("--format", help="Ground-truth format (native, mot, cdnet, coco, "
-                                                               "cvat, manifest); auto-detected when omitted.")] = None,
+                                                               "cvat, detrac, manifest); auto-detected when omitted.")] = None,
     size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
                                                            "without its frames.")] = None,
     projection: Annotated[ProjectionName | None, typer.Option("--projection", help="Frame geometry "

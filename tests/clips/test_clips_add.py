@@ -95,6 +95,15 @@ output:
     metrics = json.loads((tmp_path / "runs" / "added" / "metrics.json").read_text())
     assert sorted(metrics["methods"]["mog2"]["clips"]) == ["street", "walkers"]
 
+    pred = tmp_path / "pred.txt"  # the ground truth itself as a tracker result: perfect tracking
+    pred.write_text("".join(line.rsplit(",", 3)[0] + ",1,-1,-1,-1\n"
+                            for line in (tmp_path / "mot" / "labels" / "gt.txt").read_text().splitlines()))
+    code, _, err = cli(["evaluate", "--gt", str(tmp_path / "m" / "walkers.yaml"), "--pred", str(pred), "-o",
+                        str(tmp_path / "eval.json")], capsys)
+    assert code == 0, err
+    scored = json.loads((tmp_path / "eval.json").read_text())["methods"]["pred+tracks"]["tracking"]["clear"]
+    assert (scored["mota"], scored["gt"]) == (1.0, 2 * FRAMES)
+
 
 def test_add_refuses_frames_that_do_not_match_the_annotation(tmp_path, capsys):
     mot = mot_clip(tmp_path)
