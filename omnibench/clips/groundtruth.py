@@ -73,6 +73,8 @@ class GroundTruthBuilder:
             raise OmnibenchError(where, f"class {obj.cls!r} is not canonical (one of {', '.join(CANONICAL_CLASSES)})")
         if obj.distance_m is not None and not (math.isfinite(obj.distance_m) and obj.distance_m >= 0):
             raise OmnibenchError(where, f"distance {obj.distance_m!r} m must be finite and non-negative")
+        if not math.isfinite(obj.angle_deg):
+            raise OmnibenchError(where, f"box angle {obj.angle_deg!r} is not finite")
         if not 0.0 <= obj.visibility <= 1.0:
             raise OmnibenchError(where, f"visibility {obj.visibility!r} outside [0, 1]")
         if obj.waiting_s is not None and not (math.isfinite(obj.waiting_s) and obj.waiting_s >= 0):

@@ -60,6 +60,10 @@ class GroundTruthObject:
         for real clips with track ids); None when unknown (clips without identities).
     waiting_s : float or None
         Seconds the object has stood still so far (0 while it moves); None when unknown.
+    angle_deg : float
+        Rotation of ``box`` about its centre, degrees clockwise on the image (rotated boxes of
+        fisheye sets, ``[cx, cy, w, h, angle]``); 0 for an axis-aligned box. Matching uses the
+        rotated box; distances, motion and overlays use ``box`` (RECON).
     ignore_rule : {"region", "match", "none"}
         For an ignored object, the predictions it removes from scoring (neither true nor false
         positives): ``region`` the one matched to it and every unmatched one whose centre lies in
@@ -82,6 +86,7 @@ class GroundTruthObject:
     moving: bool | None = None
     waiting_s: float | None = None
     ignore_rule: IgnoreRule = "region"
+    angle_deg: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,8 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     d_status = np.full(len(det), FP, dtype=object)
     d_index = det["det"].to_numpy()
 
-    pairs = FramePairs(g_frame, det["frame"].to_numpy(), g_boxes, d_boxes, d_points, rule, width)
+    g_angle = gt["angle_deg"].to_numpy(float)
+    pairs = FramePairs(g_frame, det["frame"].to_numpy(), g_boxes, d_boxes, d_points, rule, width, g_angle)
     for _, gs, ds, scores in pairs.frames():
         if gs.stop == gs.start:
             continue  # every detection of a frame without ground truth is a false positive
@@ -103,7 +104,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
             on_object = scores.valid[~g_ignore[gs]][:, left].any(axis=0)
             d_status[left[on_object] + ds.start] = DUPLICATE
     matched = np.flatnonzero(g_row >= 0)
-    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width)
+    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width, g_angle[matched])
     gt_matches = gt.assign(det=g_det, distance_px=g_px, iou=g_iou, group_detected=g_group_hit | (g_det >= 0))
     det_matches = det.assign(gt=d_gt, object=d_object, status=pd.array(d_status, dtype="string"))
     return gt_matches, det_matches

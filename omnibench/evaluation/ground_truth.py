@@ -18,7 +18,7 @@ from omnibench.clips.model import Clip, ClipInfo
 
 #: Columns of the ground-truth table.
 GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore",
-              "ignore_rule")
+              "ignore_rule", "angle_deg")
 
 
 def scored_frames(info: ClipInfo, warmup_frames: int) -> tuple[int, int]:
@@ -45,7 +45,7 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         Columns :data:`GT_COLUMNS`: ``gt`` is the index within the frame, ``object`` a
         clip-unique object key (the track id, or a fresh negative key per instance when
         the dataset has no identities), ``track_id`` -1 when unknown, ``ignore_rule`` what an
-        ignored object removes (``GroundTruthObject.ignore_rule``), ``group_id`` -1
+        ignored object removes (``GroundTruthObject.ignore_rule``), ``angle_deg`` the box rotation, ``group_id`` -1
         when none, ``distance_m`` NaN when unknown.
     """
     ref_w, ref_h = clip.info.ref_size
@@ -77,6 +77,7 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
             cols["group_id"].append(-1 if obj.group_id is None else obj.group_id)
             cols["ignore"].append(obj.ignore)
             cols["ignore_rule"].append(obj.ignore_rule)
+            cols["angle_deg"].append(obj.angle_deg)
     df = pd.DataFrame({
         "frame": np.asarray(cols["frame"], dtype=np.int64), "gt": np.asarray(cols["gt"], dtype=np.int64),
         "track_id": np.asarray(cols["track_id"], dtype=np.int64), "object": np.asarray(cols["object"], dtype=np.int64),
@@ -86,6 +87,7 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         "distance_m": np.asarray(cols["distance_m"], dtype=float),
         "group_id": np.asarray(cols["group_id"], dtype=np.int64), "ignore": np.asarray(cols["ignore"], dtype=bool),
         "ignore_rule": np.asarray(cols["ignore_rule"], dtype=object),
+        "angle_deg": np.asarray(cols["angle_deg"], dtype=float),
     })
     df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
     return df

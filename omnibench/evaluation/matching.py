@@ -11,7 +11,9 @@ Three rules (``EvaluationSettings.matching``):
 Pairs are assigned one-to-one with ``scipy.optimize.linear_sum_assignment`` (the number
 of valid matches is maximised first, then the total cost minimised). On periodic (ERP)
 images the prediction is shifted by a multiple of the width to the copy closest to the
-ground truth before any comparison (register item 16, RECON).
+ground truth before any comparison (register item 16, RECON). Rotated ground truth
+(``GroundTruthObject.angle_deg``) is compared as rotated: its IoU by polygon clipping
+(:mod:`omnibench.camera.rotated`) and "inside" in its own axes; predictions are axis-aligned.
 
 Ignored ground truth (``GroundTruthObject.ignore``) is handled as TrackEval pre-processes
 MOTChallenge ground truth: predictions are matched against all ground truth, then the ignored
@@ -29,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from omnibench.camera import rotated
 from omnibench.camera.seam import wrapped_dx_array
 
 #: Cost given to invalid pairs: larger than any sum of valid costs in one frame.
@@ -97,7 +100,8 @@ def _take(a: np.ndarray | None, fn) -> np.ndarray | None:
 
 
 def pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray, rule: MatchRule,
-                width: float | None, *, with_iou: bool | None = None) -> PairScores:
+                width: float | None, *, with_iou: bool | None = None, gt_angles: np.ndarray | None = None
+                ) -> PairScores:
     """Score ground-truth boxes against predictions, element-wise on broadcastable arrays.
 
     Parameters
@@ -114,21 +118,28 @@ def pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.nd
         Image width when x is periodic, else None.
     with_iou : bool, optional
         Compute the IoU of every pair (default: only for the ``iou`` rule).
+    gt_angles : ndarray, shape (...), optional
+        Rotation of each ground-truth box in degrees (None = none is rotated).
     """
     g = np.asarray(gt_boxes, dtype=float)
     pts = np.asarray(pred_points, dtype=float)
     gw, gh = g[..., 2], g[..., 3]
-    iou = box_iou(g, pred_boxes, width) if (with_iou or rule.name == "iou") else None
-    return _scores(g[..., 0] + gw / 2.0, g[..., 1] + gh / 2.0, gw, gh, pts[..., 0], pts[..., 1], iou, rule, width)
+    iou = box_iou(g, pred_boxes, width, gt_angles) if (with_iou or rule.name == "iou") else None
+    return _scores(g[..., 0] + gw / 2.0, g[..., 1] + gh / 2.0, gw, gh, pts[..., 0], pts[..., 1], iou, rule, width,
+                   gt_angles)
 
 
 def _scores(gcx: np.ndarray, gcy: np.ndarray, gw: np.ndarray, gh: np.ndarray, ptx: np.ndarray, pty: np.ndarray,
-            iou: np.ndarray | None, rule: MatchRule, width: float | None) -> PairScores:
-    """Pair scores from ground-truth centres and sizes and prediction points (broadcastable)."""
+            iou: np.ndarray | None, rule: MatchRule, width: float | None,
+            gangle: np.ndarray | None = None) -> PairScores:
+    """Pair scores from ground-truth centres, sizes (and rotations) and prediction points (broadcastable)."""
     dx = wrapped_dx_array(ptx, gcx, width)
     dy = pty - gcy
     distance = np.hypot(dx, dy)
-    inside = (np.abs(dx) <= gw / 2.0) & (np.abs(dy) <= gh / 2.0)
+    if gangle is not None and np.any(np.asarray(gangle) != 0):
+        inside = rotated.inside(dx, dy, gw, gh, gangle)
+    else:
+        inside = (np.abs(dx) <= gw / 2.0) & (np.abs(dy) <= gh / 2.0)
     if rule.name == "centre_in_box":
         valid, cost = inside, distance
     elif rule.name == "centre_distance":
@@ -143,11 +154,13 @@ def _scores(gcx: np.ndarray, gcy: np.ndarray, gw: np.ndarray, gh: np.ndarray, pt
     return PairScores(valid & np.isfinite(cost), cost, distance, iou, inside & finite)
 
 
-def box_iou(gt_boxes: np.ndarray, pred_boxes: np.ndarray, width: float | None) -> np.ndarray:
+def box_iou(gt_boxes: np.ndarray, pred_boxes: np.ndarray, width: float | None,
+            gt_angles: np.ndarray | None = None) -> np.ndarray:
     """Element-wise seam-aware IoU of broadcastable ``(..., 4)`` boxes (0 for NaN boxes).
 
     The prediction is shifted by a multiple of ``width`` to the copy whose centre is
-    closest to the ground truth's before intersecting.
+    closest to the ground truth's before intersecting. Ground-truth boxes with a non-zero
+    ``gt_angles`` (degrees, broadcastable to the result) are intersected as rotated boxes.
     """
     g = np.asarray(gt_boxes, dtype=float)
     p = np.asarray(pred_boxes, dtype=float)
@@ -160,16 +173,30 @@ def box_iou(gt_boxes: np.ndarray, pred_boxes: np.ndarray, width: float | None) -
     inter = np.clip(ix, 0.0, None) * np.clip(iy, 0.0, None)
     union = gw * gh + pw * ph - inter
     ok = union > 0  # False for NaN boxes
-    return np.where(ok, inter / np.where(ok, union, 1.0), 0.0)
+    out = np.where(ok, inter / np.where(ok, union, 1.0), 0.0)
+    if gt_angles is not None:
+        angle = np.broadcast_to(np.asarray(gt_angles, dtype=float), out.shape)
+        turned = np.flatnonzero(angle != 0)
+        if len(turned):
+            gb = [np.broadcast_to(v, out.shape).ravel() for v in (gx, gy, gw, gh)]
+            pb = [np.broadcast_to(v, out.shape).ravel() for v in (px, p[..., 1], pw, ph)]
+            flat, angles = out.ravel(), angle.ravel()
+            for k in turned:
+                flat[k] = rotated.rotated_iou((gb[0][k], gb[1][k], gb[2][k], gb[3][k], angles[k]),
+                                              (pb[0][k], pb[1][k], pb[2][k], pb[3][k], 0.0))
+            out = flat.reshape(out.shape)
+    return out
 
 
 def frame_pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray, rule: MatchRule,
-                      width: float | None, *, with_iou: bool | None = None) -> PairScores:
+                      width: float | None, *, with_iou: bool | None = None,
+                      gt_angles: np.ndarray | None = None) -> PairScores:
     """Scores of ``n`` ground-truth boxes (rows) against ``m`` predictions (columns) of one frame."""
     g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)[:, None, :]
     p = np.asarray(pred_boxes, dtype=float).reshape(-1, 4)[None, :, :]
     pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)[None, :, :]
-    return pair_scores(g, p, pts, rule, width, with_iou=with_iou)
+    angles = None if gt_angles is None else np.asarray(gt_angles, dtype=float).reshape(-1, 1)
+    return pair_scores(g, p, pts, rule, width, with_iou=with_iou, gt_angles=angles)
 
 
 class FramePairs:
@@ -192,10 +219,13 @@ class FramePairs:
         Matching rule.
     width : float or None
         Image width when periodic.
+    gt_angles : ndarray, optional
+        Rotation of each ground-truth box in degrees (None = none is rotated).
     """
 
     def __init__(self, gt_frames: np.ndarray, pred_frames: np.ndarray, gt_boxes: np.ndarray, pred_boxes: np.ndarray,
-                 pred_points: np.ndarray, rule: MatchRule, width: float | None) -> None:
+                 pred_points: np.ndarray, rule: MatchRule, width: float | None,
+                 gt_angles: np.ndarray | None = None) -> None:
         gt_frames = np.asarray(gt_frames, dtype=np.int64)
         pred_frames = np.asarray(pred_frames, dtype=np.int64)
         g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)
@@ -209,11 +239,18 @@ class FramePairs:
         self._frames, self._g, self._p, self._n, self._m = frames, g_start, p_start, n, m
         self._off = np.concatenate([[0], np.cumsum(n * m)])
 
-        gi, pj = _candidates(gt_frames, pred_frames, g, pb, pts, rule, width)
+        angles = None
+        gate_boxes = g
+        if gt_angles is not None and np.any(np.asarray(gt_angles) != 0):
+            angles = np.asarray(gt_angles, dtype=float).reshape(-1)
+            aw, ah = rotated.aabb_size(g[:, 2], g[:, 3], angles)  # gate on the box around each rotated one
+            gate_boxes = np.column_stack([g[:, 0] + (g[:, 2] - aw) / 2.0, g[:, 1] + (g[:, 3] - ah) / 2.0, aw, ah])
+        gi, pj = _candidates(gt_frames, pred_frames, gate_boxes, pb, pts, rule, width)
         gw, gh = g[:, 2], g[:, 3]
-        iou = box_iou(g[gi], pb[pj], width) if rule.name == "iou" else None
+        ga = None if angles is None else angles[gi]
+        iou = box_iou(g[gi], pb[pj], width, ga) if rule.name == "iou" else None
         cand = _scores((g[:, 0] + gw / 2.0)[gi], (g[:, 1] + gh / 2.0)[gi], gw[gi], gh[gi], pts[pj, 0], pts[pj, 1],
-                       iou, rule, width)
+                       iou, rule, width, ga)
         # scatter the candidates into the dense per-frame matrices (frame-major, gt rows, predictions)
         k = np.searchsorted(frames, gt_frames[gi])
         flat = self._off[k] + (gi - g_start[k]) * m[k] + (pj - p_start[k])

@@ -145,7 +145,8 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     t_points = tracks[["est_x", "est_y"]].to_numpy(float)
     t_ids = tracks["track_id"].to_numpy()
     matched_gt, matched_track, matched_px = [], [], []
-    pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), g_boxes, t_boxes, t_points, rule, width)
+    pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), g_boxes, t_boxes, t_points, rule, width,
+                       gt["angle_deg"].to_numpy(float))
     for f, gs, ts, sc in pairs.frames():
         fm = match_frame(sc, g_ignore[gs], g_rule[gs])
         keep_g, keep_t = ~g_ignore[gs], ~fm.removed

@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from omnibench import storage
+from omnibench.camera import rotated
 from omnibench.clips.model import Clip, GroundTruthObject
 from omnibench.errors import OmnibenchError
 from omnibench.rundir import EvalJobEntry, RunDirectory
@@ -110,7 +111,7 @@ def draw_overlay(frame: np.ndarray, detections: pd.DataFrame, tracks: pd.DataFra
         if obj.ignore:
             continue
         b = obj.box.scaled(*gt_scale)
-        _box(out, (b.x, b.y, b.w, b.h), GROUND_TRUTH_BGR, thick, width)
+        _box(out, (b.x, b.y, b.w, b.h), GROUND_TRUTH_BGR, thick, width, obj.angle_deg)
         _label(out, obj.cls, (b.x, b.y + b.h + 12 * thick), GROUND_TRUTH_BGR, thick, width)
     for x, y, w, h, cx, cy in _columns(detections, ("x", "y", "w", "h", "cx", "cy")):
         _box(out, (x, y, w, h), DETECTION_BGR, thick, width)
@@ -235,12 +236,17 @@ def _columns(table: pd.DataFrame, names: tuple[str, ...]) -> np.ndarray:
 
 
 def _box(img: np.ndarray, box: tuple[float, float, float, float], colour: tuple[int, int, int], thick: int,
-         width: int | None) -> None:
+         width: int | None, angle_deg: float = 0.0) -> None:
+    """Draw a box (rotated by ``angle_deg`` about its centre when non-zero), at both edges across the seam."""
     x, y, w, h = box
     if width is not None:
         x %= width
     for dx in _copies(x, w, width):
-        cv2.rectangle(img, (round(x + dx), round(y)), (round(x + dx + w), round(y + h)), colour, thick, cv2.LINE_8)
+        if angle_deg:
+            points = np.round(rotated.corners(x + dx, y, w, h, angle_deg)).astype(np.int32)
+            cv2.polylines(img, [points], True, colour, thick, cv2.LINE_8)
+        else:
+            cv2.rectangle(img, (round(x + dx), round(y)), (round(x + dx + w), round(y + h)), colour, thick, cv2.LINE_8)
 
 
 def _label(img: np.ndarray, text: str, at: tuple[float, float], colour: tuple[int, int, int], thick: int,

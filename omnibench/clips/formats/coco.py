@@ -1,7 +1,9 @@
 """COCO detection JSON for image sequences, read and write.
 
 A COCO file lists ``images`` (``id``, ``file_name``, ``width``, ``height``), ``categories``
-(``id``, ``name``) and ``annotations`` (``image_id``, ``category_id``, ``bbox = [x, y, w, h]``).
+(``id``, ``name``) and ``annotations`` (``image_id``, ``category_id``, ``bbox = [x, y, w, h]``, or the
+rotated ``[cx, cy, w, h, angle]`` of the fisheye people sets CEPDOF, HABBOF and WEPDTOF: centre, size and
+degrees clockwise, kept as ``GroundTruthObject.angle_deg``; the writer writes rotated boxes so).
 For video (issue 5 "Formats"): the frame order comes from ``frame_id`` (and ``video_id``,
 COCO-VID style, with a ``videos`` list) when present, else from the number in the file
 name; track ids come from ``track_id`` or ``instance_id`` when present. ``iscrowd`` or
@@ -132,10 +134,11 @@ def write_coco(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iter
     for frame in sorted(ground_truth):
         for o in ground_truth[frame]:
             b = o.box
+            bbox = [round(b.x, 3), round(b.y, 3), round(b.w, 3), round(b.h, 3)] if o.angle_deg == 0 else \
+                [round(b.x + b.w / 2, 3), round(b.y + b.h / 2, 3), round(b.w, 3), round(b.h, 3), round(o.angle_deg, 3)]
             ann: dict[str, Any] = {
                 "id": len(annotations) + 1, "image_id": frame + 1, "category_id": category[o.cls],
-                "bbox": [round(b.x, 3), round(b.y, 3), round(b.w, 3), round(b.h, 3)], "area": round(b.area, 3),
-                "iscrowd": 0,
+                "bbox": bbox, "area": round(b.area, 3), "iscrowd": 0,
             }
             if o.track_id is not None:
                 ann["track_id"] = o.track_id
@@ -221,9 +224,12 @@ def _frame_order(images: list, path: Path) -> list[dict]:
 
 def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> GroundTruthObject | None:
     bbox = ann.get("bbox")
-    if not isinstance(bbox, list) or len(bbox) != 4 or not all(isinstance(v, int | float) and not isinstance(v, bool)
-                                                               for v in bbox):
-        raise OmnibenchError(where, f"bbox must be [x, y, w, h] numbers, got {bbox!r}")
+    if not isinstance(bbox, list) or len(bbox) not in (4, 5) or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in bbox):
+        raise OmnibenchError(where, f"bbox must be [x, y, w, h] or rotated [cx, cy, w, h, angle] numbers, got {bbox!r}")
+    box, angle = (Box(*(float(v) for v in bbox)), 0.0) if len(bbox) == 4 else (
+        Box(float(bbox[0]) - bbox[2] / 2.0, float(bbox[1]) - bbox[3] / 2.0, float(bbox[2]), float(bbox[3])),
+        float(bbox[4]))
     cat = ann.get("category_id")
     if cat not in categories:
         raise OmnibenchError(where, f"category_id {cat!r} is not in categories")
@@ -234,7 +240,7 @@ def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> Gro
     distance = ann.get("distance_m")
     try:
         return GroundTruthObject(
-            track_id=None if track is None else int(track), cls=cls, box=Box(*(float(v) for v in bbox)),
+            track_id=None if track is None else int(track), cls=cls, box=box, angle_deg=angle,
             distance_m=None if distance is None else float(distance),
             visibility=float(ann.get("visibility", 1.0)),
             group_id=None if ann.get("group_id") is None else int(ann["group_id"]),

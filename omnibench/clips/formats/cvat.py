@@ -17,7 +17,8 @@ Reading follows CVAT's track semantics: a track is present from its first box; b
 boxes the position is interpolated linearly (for ERP clips the short way round the seam);
 a box with ``outside="1"`` ends the track until its next box; after the last box that is
 not outside the track continues, unchanged, to the end of the task. ``frame`` is counted
-from ``start_frame``. Attributes ``ignore``, ``distance_m`` and ``subclass`` are read
+from ``start_frame``. A box's ``rotation`` (degrees clockwise about its centre) is its
+``angle_deg``, interpolated the short way round. Attributes ``ignore``, ``distance_m`` and ``subclass`` are read
 when present. Errors name the file and XML line. The writer stores every frame as a
 keyframe (exact round trip, coordinates to 1e-2 px like CVAT) and closes each run of
 frames with an ``outside`` box.
@@ -58,6 +59,7 @@ class _Shape:
     ignore_rule: str
     distance_m: float | None
     subclass: str | None
+    angle: float
 
 
 def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
@@ -116,11 +118,11 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
         shapes = _shapes(node, path, start, num_frames)
         if cls is None:
             continue
-        for frame, shape, box in _present(shapes, num_frames, periodic_width):
+        for frame, shape, box, angle in _present(shapes, num_frames, periodic_width):
             builder.add(frame, GroundTruthObject(
                 track_id, cls, box, distance_m=shape.distance_m,
                 group_id=group or None, ignore=shape.ignore, ignore_rule=shape.ignore_rule,
-                subclass=shape.subclass), f"{path}:{shape.line} (track {track_id}, frame {frame})")
+                subclass=shape.subclass, angle_deg=angle), f"{path}:{shape.line} (track {track_id}, frame {frame})")
     exhaustive = extra.get("exhaustive", "true") == "true" if options.exhaustive is None else options.exhaustive
     info = ClipInfo(
         clip_id=options.clip_id or _child_text(task, "name", path, path.stem),
@@ -202,7 +204,8 @@ def _box_xml(frame: int, o: GroundTruthObject, outside: bool) -> str:
     if o.subclass is not None:
         attrs.append(f"<attribute name=\"subclass\">{_escape(o.subclass)}</attribute>")
     head = (f'    <box frame="{frame}" outside="{int(outside)}" occluded="0" keyframe="1" xtl="{b.x:.2f}" '
-            f'ytl="{b.y:.2f}" xbr="{b.x + b.w:.2f}" ybr="{b.y + b.h:.2f}" z_order="0"')
+            f'ytl="{b.y:.2f}" xbr="{b.x + b.w:.2f}" ybr="{b.y + b.h:.2f}" z_order="0"'
+            + (f' rotation="{o.angle_deg:.2f}"' if o.angle_deg else ""))
     return head + (">" + "".join(attrs) + "</box>" if attrs else "></box>")
 
 
@@ -267,25 +270,28 @@ def _shapes(track: XmlNode, path: Path, start: int, num_frames: int) -> list[_Sh
             raise OmnibenchError(where, f"ignore_rule {rule!r} is not one of {', '.join(IGNORE_RULES)}")
         shapes[frame] = _Shape(frame, Box(xtl, ytl, xbr - xtl, ybr - ytl), node.attrs.get("outside", "0") == "1",
                                node.line, attrs.get("ignore", "false").lower() in ("true", "1"), rule, distance,
-                               attrs.get("subclass") or None)
+                               attrs.get("subclass") or None,
+                               _float(node.attrs, "rotation", where) if "rotation" in node.attrs else 0.0)
     return [shapes[f] for f in sorted(shapes)]
 
 
 def _present(shapes: list[_Shape], num_frames: int, periodic_width: float | None
-             ) -> Iterable[tuple[int, _Shape, Box]]:
-    """``(frame, shape, box)`` for every frame the track is inside the image (interpolated between boxes)."""
+             ) -> Iterable[tuple[int, _Shape, Box, float]]:
+    """``(frame, shape, box, angle)`` for every frame the track is inside the image (interpolated between boxes;
+    the rotation the short way round)."""
     for k, shape in enumerate(shapes):
         if shape.outside:
             continue
-        yield shape.frame, shape, shape.box
+        yield shape.frame, shape, shape.box, shape.angle
         nxt = shapes[k + 1] if k + 1 < len(shapes) else None
         stop = nxt.frame if nxt is not None else num_frames
+        turn = 0.0 if nxt is None else (nxt.angle - shape.angle + 180.0) % 360.0 - 180.0
         for f in range(shape.frame + 1, stop):
             if nxt is None:
-                yield f, shape, shape.box
+                yield f, shape, shape.box, shape.angle
             else:
-                yield f, shape, _interpolate(shape.box, nxt.box, (f - shape.frame) / (nxt.frame - shape.frame),
-                                             periodic_width)
+                t = (f - shape.frame) / (nxt.frame - shape.frame)
+                yield f, shape, _interpolate(shape.box, nxt.box, t, periodic_width), shape.angle + t * turn
 
 
 def _interpolate(a: Box, b: Box, t: float, periodic_width: float | None) -> Box:

@@ -202,8 +202,16 @@ def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Ite
     -------
     Path
         The ``gt/gt.txt`` path.
+
+    Raises
+    ------
+    OmnibenchError
+        When the clip has rotated boxes (MOTChallenge files have no angle).
     """
     folder = Path(folder)
+    if any(o.angle_deg for objs in ground_truth.values() for o in objs):
+        raise OmnibenchError(str(folder), "the clip has rotated boxes, which MOTChallenge files cannot hold "
+                             "(convert to native, coco or cvat instead)")
     lines = []
     used: set[int] = set()
     for frame in sorted(ground_truth):

@@ -61,6 +61,7 @@ OPTIONAL_COLUMNS: dict[str, Any] = {
     "distance_m": None, "ground_x": None, "ground_z": None, "visibility": 1.0, "group_id": None,
     "ignore": False, "subclass": None, "full_x": None, "full_y": None, "full_w": None, "full_h": None,
     "velocity_x": None, "velocity_z": None, "moving": None, "waiting_s": None, "ignore_rule": "region",
+    "angle_deg": 0.0,
 }
 CONDITION_COLUMNS: tuple[str, ...] = ("frame", "light_change", "lighting_event")
 _DECIMALS = 4  # box coordinates are stored to 1e-4 px
@@ -180,7 +181,7 @@ def _row(frame: int, o: GroundTruthObject) -> list[Any]:
     return [int(frame), o.track_id, o.cls, *(_num(v) for v in o.box.as_tuple()),
             _num(o.distance_m), _num(gx), _num(gz), float(o.visibility), o.group_id, bool(o.ignore), o.subclass,
             *(_num(v) for v in fb), _num(vx), _num(vz), None if o.moving is None else bool(o.moving),
-            _num(o.waiting_s), o.ignore_rule]
+            _num(o.waiting_s), o.ignore_rule, _num(o.angle_deg)]
 
 
 def _num(v: float | None) -> float | None:
@@ -265,6 +266,7 @@ def _object(r: list[Any], index: dict[str, int]) -> tuple[int, GroundTruthObject
         moving=None if get("moving") is None else _bool(get("moving"), "moving"),
         waiting_s=None if get("waiting_s") is None else _float(get("waiting_s"), "waiting_s"),
         ignore_rule=_rule(get("ignore_rule")),
+        angle_deg=_float(get("angle_deg"), "angle_deg"),
     )
     return frame, obj
 

@@ -49,7 +49,7 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
         box = np.stack([np.asarray(columns[c], dtype=float) for c in _BOX])
         numeric = {c: np.asarray(columns[c], dtype=float) for c in ("distance_m", "visibility", "group_id",
                                                                      "ground_x", "ground_z", *_FULL, *_VELOCITY,
-                                                                     "moving", "waiting_s")
+                                                                     "moving", "waiting_s", "angle_deg")
                    if c in columns}
     except (TypeError, ValueError):
         return None
@@ -90,6 +90,9 @@ def _optional_ok(numeric: Mapping[str, np.ndarray]) -> bool:
         return False
     m = numeric.get("moving")
     if m is not None and not np.all(np.isnan(m) | (m == 0) | (m == 1)):
+        return False
+    a = numeric.get("angle_deg")
+    if a is not None and not np.all(np.isfinite(a)):
         return False
     w = numeric.get("waiting_s")
     if w is not None and not np.all(np.isnan(w) | (np.isfinite(w) & (w >= 0))):
@@ -157,7 +160,7 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
         return tuple(map(GroundTruthObject, tracks, [CANONICAL_CLASSES[k] for k in c["cls"][a:b].tolist()], boxes,
                          distance, ground, c["visibility"][a:b].tolist(), group, c["ignore"][a:b].tolist(),
                          c["subclass"][a:b].tolist(), full, velocity, moving, waiting,
-                         [IGNORE_RULES[k] for k in c["ignore_rule"][a:b].tolist()]))
+                         [IGNORE_RULES[k] for k in c["ignore_rule"][a:b].tolist()], c["angle_deg"][a:b].tolist()))
 
     def __iter__(self):
         return iter(self._starts)
@@ -220,6 +223,7 @@ def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
         "group_id": floats("group_id")[order], "ignore": ignore[order], "subclass": subclass[order],
         "full": full[:, order], "velocity_x": floats("velocity_x")[order], "velocity_z": floats("velocity_z")[order],
         "moving": floats("moving")[order], "waiting_s": floats("waiting_s")[order], "ignore_rule": rules[order],
+        "angle_deg": floats("angle_deg")[order],
     }
     sorted_frames = frame[order]
     starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])
