@@ -18,15 +18,14 @@ boxes the position is interpolated linearly (for ERP clips the short way round t
 a box with ``outside="1"`` ends the track until its next box; after the last box that is
 not outside the track continues, unchanged, to the end of the task. ``frame`` is counted
 from ``start_frame``. A box's ``rotation`` (degrees clockwise about its centre) is its
-``angle_deg``, interpolated the short way round. Attributes ``ignore``, ``distance_m`` and ``subclass`` are read
-when present. Errors name the file and XML line. The writer stores every frame as a
+``angle_deg``, interpolated the short way round. Attributes ``ignore``, ``ignore_rule``,
+``distance_m`` and ``subclass`` are read when present. Errors name the file and XML line. The writer stores every frame as a
 keyframe (exact round trip, coordinates to 1e-2 px like CVAT) and closes each run of
 frames with an ``outside`` box.
 
 What CVAT has no place for is written in an ``<omnibench>`` element of ``<meta>`` (CVAT ignores
 it): the frames (video or image folder, relative to the XML, with the folder's image pattern),
-fps, projection, camera block (JSON), evaluated frames and exhaustive flag, and the ignore rule
-of ignored boxes as an attribute ``ignore_rule``. A file written by ``clips convert`` therefore
+fps, projection, camera block (JSON), evaluated frames and exhaustive flag. A file written by ``clips convert`` therefore
 reads back as it is, without a manifest; ``ReadOptions`` still override each fact.
 """
 
