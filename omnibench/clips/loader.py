@@ -6,7 +6,7 @@
 * a folder with ``input/`` and ``groundtruth/`` -> ``cdnet``;
 * a folder with ``gt/gt.txt`` or ``seqinfo.ini``, or a ``.txt`` file -> ``mot``;
 * a ``.json`` file with ``images`` and ``annotations`` -> ``coco``;
-* an ``.xml`` file -> ``cvat``;
+* an ``.xml`` file whose root is ``<sequence>`` -> ``detrac``, another ``.xml`` file -> ``cvat``;
 * a folder with ``labels/`` and ``images/``, ``classes.txt`` or ``data.yaml`` -> ``yolo``;
 * a folder with ``Annotations/`` -> ``voc``;
 * a ``.yaml`` / ``.yml`` file -> a clip manifest (:func:`open_manifest`).
@@ -33,6 +33,7 @@ from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.cdnet import is_cdnet_folder, read_cdnet
 from omnibench.clips.formats.coco import read_coco
 from omnibench.clips.formats.cvat import read_cvat
+from omnibench.clips.formats.detrac import is_detrac_xml, read_detrac
 from omnibench.clips.formats.mot import read_mot
 from omnibench.clips.formats.native import SUFFIX, read_native
 from omnibench.clips.formats.options import ReadOptions
@@ -41,7 +42,7 @@ from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
 from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 
-FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "yolo", "voc")
+FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc")
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
 
 
@@ -58,7 +59,7 @@ class Manifest(BaseModel):
         What the clip shows.
     data_source : str
         Where the data comes from (shown when the data is missing).
-    format : {"native", "mot", "cdnet", "coco", "cvat", "yolo", "voc"}
+    format : {"native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc"}
         Annotation format.
     path : str
         Dataset folder or annotation file, usually under ``${OMNIBENCH_DATA}``; relative
@@ -79,7 +80,7 @@ class Manifest(BaseModel):
     camera : dict
         Camera block (``height_m`` when known, lens calibration); empty when unknown.
     class_map : dict
-        Dataset label -> canonical class (null = not an object).
+        Dataset label -> canonical class (null = not an object); empty = the format's default map.
     exhaustive : bool
         Whether every mover is annotated (false-positive metrics only then).
     min_object_area_px : int
@@ -93,7 +94,7 @@ class Manifest(BaseModel):
     id: str
     description: str = ""
     data_source: str
-    format: Literal["native", "mot", "cdnet", "coco", "cvat", "yolo", "voc"]
+    format: Literal["native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc"]
     path: str
     annotation: str | None = None
     frames: str | None = None
@@ -165,7 +166,7 @@ def detect_format(path: Path) -> str:
     if name.endswith(".txt"):
         return "mot"
     if name.endswith(".xml"):
-        return "cvat"
+        return "detrac" if is_detrac_xml(path) else "cvat"
     if name.endswith(".json"):
         with path.open("rb") as fh:
             head = fh.read(4096)
@@ -207,7 +208,8 @@ def open_manifest(path: str | Path) -> Clip:
     options = ReadOptions(
         clip_id=manifest.id, frames=data / manifest.frames if manifest.frames else None,
         frame_pattern=manifest.frame_pattern, fps=manifest.fps, projection=manifest.projection,
-        camera=manifest.camera, class_map=ClassMap(manifest.class_map, f"{path}: class_map"),
+        camera=manifest.camera,
+        class_map=ClassMap(manifest.class_map, f"{path}: class_map") if manifest.class_map else None,
         exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
         unlabelled_empty=manifest.unlabelled_frames == "empty",
     )
@@ -221,8 +223,8 @@ def open_manifest(path: str | Path) -> Clip:
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:
     if fmt == "native":
         return read_native(path / "clip.omnibench.json" if path.is_dir() else path)
-    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat, "yolo": read_yolo,
-               "voc": read_voc}
+    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat, "detrac": read_detrac,
+               "yolo": read_yolo, "voc": read_voc}
     return readers[fmt](path, options)
 
 

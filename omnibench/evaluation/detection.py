@@ -63,6 +63,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     g_frame = gt["frame"].to_numpy()
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ignore = gt["ignore"].to_numpy(bool)
+    g_rule = gt["ignore_rule"].to_numpy(object)
     g_group = gt["group_id"].to_numpy()
     g_object = gt["object"].to_numpy()
     g_index = gt["gt"].to_numpy()
@@ -79,11 +80,12 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     d_status = np.full(len(det), FP, dtype=object)
     d_index = det["det"].to_numpy()
 
-    pairs = FramePairs(g_frame, det["frame"].to_numpy(), g_boxes, d_boxes, d_points, rule, width)
+    g_angle = gt["angle_deg"].to_numpy(float)
+    pairs = FramePairs(g_frame, det["frame"].to_numpy(), g_boxes, d_boxes, d_points, rule, width, g_angle)
     for _, gs, ds, scores in pairs.frames():
         if gs.stop == gs.start:
             continue  # every detection of a frame without ground truth is a false positive
-        fm = match_frame(scores, g_ignore[gs])
+        fm = match_frame(scores, g_ignore[gs], g_rule[gs])
         gi, di = fm.gt_rows + gs.start, fm.pred_cols + ds.start
         g_det[gi] = d_index[di]
         g_row[gi] = di
@@ -102,7 +104,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
             on_object = scores.valid[~g_ignore[gs]][:, left].any(axis=0)
             d_status[left[on_object] + ds.start] = DUPLICATE
     matched = np.flatnonzero(g_row >= 0)
-    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width)
+    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width, g_angle[matched])
     gt_matches = gt.assign(det=g_det, distance_px=g_px, iou=g_iou, group_detected=g_group_hit | (g_det >= 0))
     det_matches = det.assign(gt=d_gt, object=d_object, status=pd.array(d_status, dtype="string"))
     return gt_matches, det_matches

@@ -18,7 +18,7 @@ from omnibench.clips.model import Clip, ClipInfo
 
 #: Columns of the ground-truth table.
 GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore",
-              "moving", "waiting_s")
+              "moving", "waiting_s", "ignore_rule", "angle_deg")
 
 
 def scored_frames(info: ClipInfo, warmup_frames: int) -> tuple[int, int]:
@@ -46,8 +46,9 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         clip-unique object key (the track id, or a fresh negative key per instance when
         the dataset has no identities), ``track_id`` -1 when unknown, ``group_id`` -1
         when none, ``distance_m`` NaN when unknown, ``moving`` 1.0 / 0.0 / NaN (moving,
-        standing still, unknown: :mod:`omnibench.clips.motion`) and ``waiting_s`` the seconds
-        stood still so far (NaN when unknown).
+        standing still, unknown: :mod:`omnibench.clips.motion`), ``waiting_s`` the seconds
+        stood still so far (NaN when unknown), ``ignore_rule`` what an ignored object removes
+        (``GroundTruthObject.ignore_rule``) and ``angle_deg`` the box rotation.
     """
     ref_w, ref_h = clip.info.ref_size
     sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
@@ -79,6 +80,8 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
             cols["ignore"].append(obj.ignore)
             cols["moving"].append(math.nan if obj.moving is None else float(obj.moving))
             cols["waiting_s"].append(math.nan if obj.waiting_s is None else float(obj.waiting_s))
+            cols["ignore_rule"].append(obj.ignore_rule)
+            cols["angle_deg"].append(obj.angle_deg)
     df = pd.DataFrame({
         "frame": np.asarray(cols["frame"], dtype=np.int64), "gt": np.asarray(cols["gt"], dtype=np.int64),
         "track_id": np.asarray(cols["track_id"], dtype=np.int64), "object": np.asarray(cols["object"], dtype=np.int64),
@@ -88,6 +91,8 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         "distance_m": np.asarray(cols["distance_m"], dtype=float),
         "group_id": np.asarray(cols["group_id"], dtype=np.int64), "ignore": np.asarray(cols["ignore"], dtype=bool),
         "moving": np.asarray(cols["moving"], dtype=float), "waiting_s": np.asarray(cols["waiting_s"], dtype=float),
+        "ignore_rule": np.asarray(cols["ignore_rule"], dtype=object),
+        "angle_deg": np.asarray(cols["angle_deg"], dtype=float),
     })
     df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
     return df
