@@ -307,14 +307,17 @@ def _level_claim(claim_id: str, text: str, source: str, measured: Iterable[Measu
     measured = list(measured)
     if not measured:
         return Claim(claim_id, text, source, "not_testable", "no ground truth in these bins and classes")
-    if any(not _has_interval(m) for m in measured):
-        return Claim(claim_id, text, source, "not_testable", NO_INTERVAL, measured)
-    below = [m.what for m in measured if m.high < threshold]
-    unsure = [m.what for m in measured if m.low < threshold <= m.high]
+    with_interval = [m for m in measured if _has_interval(m)]
+    below = [m.what for m in with_interval if m.high < threshold]
+    unsure = [m.what for m in with_interval if m.low < threshold <= m.high]
     level = f"{100 * threshold:.0f} %"
     if below:
         return Claim(claim_id, text, source, "does_not_hold",
                      f"upper bound below {level} (RECON threshold) for {', '.join(below[:4])} ({scope})", measured)
+    if len(with_interval) < len(measured):
+        missing = [m.what for m in measured if not _has_interval(m)]
+        return Claim(claim_id, text, source, "not_testable",
+                     f"{NO_INTERVAL} for {', '.join(missing[:4])}", measured)
     if unsure:
         return Claim(claim_id, text, source, "not_testable",
                      f"inconclusive: interval straddles {level} for {', '.join(unsure[:4])} ({scope})", measured)

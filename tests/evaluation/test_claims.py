@@ -149,3 +149,14 @@ def test_claims_round_trip_through_their_json_form(claim):
     back = Claim.from_dict({**data, "measured": [{k: (None if isinstance(v, float) and math.isnan(v) else v)
                                                    for k, v in m.items()} for m in data["measured"]]})
     assert back.id == claim.id and back.verdict == claim.verdict and len(back.measured) == len(claim.measured)
+
+
+def test_a_level_fails_on_a_bin_below_the_threshold_even_when_another_bin_has_no_interval():
+    rates = {"vehicle": {"0-5": cell(0.5, 0.4, 0.6), "5-10": {"frame": {"rate": 1.0, "low": None, "high": None,
+                                                                           "hits": 2, "total": 2}}}}
+    claims = by_id(paper_run(proposed=detector("proposed", fp=(0.05, 0.04, 0.06), rates=rates)))
+    assert claims["fig16_very_high_25m"].verdict == "does_not_hold"
+    rates["vehicle"]["0-5"] = cell(0.97, 0.95, 0.99)
+    claims = by_id(paper_run(proposed=detector("proposed", fp=(0.05, 0.04, 0.06), rates=rates)))
+    assert claims["fig16_very_high_25m"].verdict == "not_testable"
+    assert "proposed vehicle 5-10 m" in claims["fig16_very_high_25m"].reason
