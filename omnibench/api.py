@@ -73,6 +73,7 @@ def report(loaded: LoadedConfig, outcome: RunOutcome) -> Path | None:
         finish(Manifest.load(outcome.run_dir), outcome.run_dir, outcome)
         return None
     outcome.report = paths[0] if paths else None
+    finish(Manifest.load(outcome.run_dir), outcome.run_dir, outcome)
     return outcome.report
 
 

@@ -20,13 +20,30 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.settings import EvaluationSettings
 
-_STRICT = ConfigDict(extra="forbid")
+_STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+#: Bounds of a clip entry: longer, faster or larger clips are refused by ``validate`` before anything renders.
+MAX_SECONDS = 3600.0
+MAX_FPS = 240.0
+MIN_SIDE, MAX_SIDE = 16, 8192
+MAX_FRAMES = 10_000_000
+
+
+def check_size(text: str) -> tuple[int, int]:
+    """``(w, h)`` of a ``WxH`` frame size, each side within ``MIN_SIDE..MAX_SIDE``; else ValueError."""
+    match = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not match:
+        raise ValueError(f"size must be WxH (for example 1280x640), got {text!r}")
+    w, h = int(match.group(1)), int(match.group(2))
+    if not (MIN_SIDE <= w <= MAX_SIDE and MIN_SIDE <= h <= MAX_SIDE):
+        raise ValueError(f"size {text} is outside {MIN_SIDE}..{MAX_SIDE} pixels per side")
+    return w, h
 _VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
 
 
@@ -45,10 +62,17 @@ class ClipSpec(BaseModel):
     path: str | None = None
     format: str | None = None
     seed: int = 0
-    seconds: Annotated[float, Field(gt=0)] | None = None
-    fps: Annotated[float, Field(gt=0)] | None = None
-    size: str | None = Field(default=None, pattern=r"^\d+x\d+$")
-    frames: Annotated[int, Field(gt=0)] | None = None
+    seconds: Annotated[float, Field(gt=0, le=MAX_SECONDS)] | None = None
+    fps: Annotated[float, Field(gt=0, le=MAX_FPS)] | None = None
+    size: str | None = None
+    frames: Annotated[int, Field(gt=0, le=MAX_FRAMES)] | None = None
+
+    @field_validator("size")
+    @classmethod
+    def _size(cls, v: str | None) -> str | None:
+        if v is not None:
+            check_size(v)
+        return v
 
     @model_validator(mode="after")
     def _exactly_one_source(self) -> ClipSpec:
@@ -106,7 +130,7 @@ class ExecutorSettings(BaseModel):
 
     model_config = _STRICT
     kind: Literal["local", "dask"] = "local"
-    workers: Annotated[int, Field(ge=1)] | None = None
+    workers: Annotated[int, Field(ge=1, le=1024)] | None = None
     address: str | None = None
     chunk_frames: Annotated[int, Field(ge=1)] | None = None
     chunk_warmup_frames: Annotated[int, Field(ge=0)] = 100

@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import platform
 import subprocess
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -18,6 +18,7 @@ from typing import Any
 
 from omnibench import storage
 from omnibench._version import __version__
+from omnibench.errors import OmnibenchError
 
 KEY_PACKAGES = ("numpy", "scipy", "opencv-contrib-python-headless", "pandas", "pyarrow", "matplotlib",
                 "scikit-image", "filterpy", "pydantic", "motmetrics", "dask", "distributed")
@@ -55,8 +56,20 @@ class Manifest:
 
     @classmethod
     def load(cls, run_dir: str | Path) -> Manifest:
-        """Read ``manifest.json`` from ``run_dir``."""
-        data = storage.read_json(Path(run_dir) / "manifest.json", "run manifest")
+        """Read ``manifest.json`` from ``run_dir``; one that is not a manifest is an OmnibenchError."""
+        path = Path(run_dir) / "manifest.json"
+        data = storage.read_json(path, "run manifest")
+        if not isinstance(data, dict):
+            raise OmnibenchError(str(path), f"a run manifest is a JSON object, not {type(data).__name__}")
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise OmnibenchError(str(path), f"unknown key {unknown[0]!r} in the run manifest")
+        missing = [k for k in ("config", "config_hash", "config_source") if k not in data]
+        if missing:
+            raise OmnibenchError(str(path), f"{missing[0]}: missing from the run manifest")
+        if not isinstance(data["config"], dict) or not isinstance(data.get("extra", {}), dict):
+            raise OmnibenchError(str(path), "config and extra of a run manifest are JSON objects")
         return cls(**data)
 
 

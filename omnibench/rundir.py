@@ -8,8 +8,10 @@ A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
     jobs/<job_id>/         one folder per finished job, placed whole (job.json last):
         detect jobs:       detections.parquet, timings.parquet, pixels.parquet,
                            tracks-<tracker>.parquet, timings-<tracker>.parquet
-        evaluate jobs:     evaluation.pkl, matches-<k>.parquet (k = 0: the detector alone,
+        evaluate jobs:     evaluation.json, matches-<k>.parquet (k = 0: the detector alone,
                            k = 1, 2 ...: its trackers in jobs.json order)
+    job.json records the SHA-256, size and (Parquet) row count of every other file of its folder;
+    a cached or placed job is verified against them before it is reused.
     report.html, summary.md, figures/   the report (omnibench.reporting)
 
 The runner writes through this module, reporting and the gate read through
@@ -18,8 +20,8 @@ The runner writes through this module, reporting and the gate read through
 
 from __future__ import annotations
 
+import hashlib
 import os
-import pickle
 import shutil
 from dataclasses import dataclass
 from functools import cached_property
@@ -27,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow.parquet as pq
 
 from omnibench import storage
 from omnibench.clips.loader import open_source
@@ -34,13 +37,14 @@ from omnibench.clips.model import Clip
 from omnibench.config import LoadedConfig, validate_mapping
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import RunEvaluation
+from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
 
 #: Version of the run-directory layout, written into ``jobs.json`` (runs without one are layout 1).
 LAYOUT_VERSION = 1
 #: Version of a job folder's layout; part of every job identity, so a cache written by an older layout is never
 #: mistaken for a finished job.
-JOB_LAYOUT_VERSION = 3
+JOB_LAYOUT_VERSION = 4
 
 MANIFEST = "manifest.json"
 JOBS_INDEX = "jobs.json"
@@ -50,10 +54,11 @@ JOB_META = "job.json"
 DETECTIONS = "detections.parquet"
 TIMINGS = "timings.parquet"
 PIXELS = "pixels.parquet"
-EVALUATIONS = "evaluation.pkl"
+EVALUATIONS = "evaluation.json"
 
 NOT_A_RUN = "not a run directory (no manifest.json)"
 NOT_FINISHED = "the run has no metrics.json (not finished? resume it with omnibench run --resume)"
+UNFINISHED = "the run is not finished (status {status!r}; resume it with omnibench run --resume)"
 ALREADY_A_RUN = "already holds a run (finish it with --resume, or choose another --run-dir)"
 
 
@@ -97,16 +102,34 @@ def require_finished(path: Path) -> Path:
     return Path(path)
 
 
+def require_complete(path: Path) -> Path:
+    """``path`` when its run ended (manifest status ``finished`` or ``failed``, metrics written), else the error."""
+    require_finished(path)
+    manifest = storage.read_json(Path(path) / MANIFEST, "run manifest")
+    status = manifest.get("status") if isinstance(manifest, dict) else None
+    if status not in ("finished", "failed"):
+        raise OmnibenchError(str(Path(path) / MANIFEST), UNFINISHED.format(status=status))
+    return Path(path)
+
+
 def require_new(path: Path) -> Path:
-    """``path`` when no run is there yet, else the one-line error."""
+    """``path`` when no run is there yet and nothing else either (absent, or an empty folder), else the error."""
+    path = Path(path)
     if is_run(path):
         raise OmnibenchError(str(path), ALREADY_A_RUN)
-    return Path(path)
+    if path.exists() and not path.is_dir():
+        raise OmnibenchError(str(path), "is a file, not a folder for a run directory")
+    if path.is_dir() and any(path.iterdir()):
+        raise OmnibenchError(str(path), "is a non-empty folder that is not a run directory (choose an empty or new "
+                                        "--run-dir)")
+    return path
 
 
 def resume_config(run_dir: Path) -> LoadedConfig:
     """The config a run directory was started with (from its manifest), to resume it."""
     m = Manifest.load(require_run(run_dir))
+    if not isinstance(m.config, dict) or not m.config:
+        raise OmnibenchError(str(Path(run_dir) / MANIFEST), "holds no config to resume")
     return validate_mapping(m.config, source=m.config_source, base_dir=m.extra.get("config_dir", "."))
 
 
@@ -120,21 +143,59 @@ def is_finished_job(folder: Path) -> bool:
     return (Path(folder) / JOB_META).is_file()
 
 
+def _file_record(path: Path) -> dict[str, Any]:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    record: dict[str, Any] = {"sha256": digest.hexdigest(), "bytes": path.stat().st_size}
+    if path.suffix == ".parquet":
+        record["rows"] = pq.read_metadata(path).num_rows
+    return record
+
+
+def seal_job(folder: Path, meta: dict[str, Any]) -> Path:
+    """Write ``job.json`` (``meta`` plus the record of every other file of ``folder``), last."""
+    files = {p.name: _file_record(p) for p in sorted(Path(folder).iterdir()) if p.is_file() and p.name != JOB_META}
+    return storage.write_json(Path(folder) / JOB_META, {**meta, "files": files})
+
+
+def job_problem(folder: Path) -> str | None:
+    """Why a finished job folder cannot be trusted (a file missing, changed or truncated), or None when it can."""
+    folder = Path(folder)
+    try:
+        meta = storage.read_json(folder / JOB_META, "job record")
+    except OmnibenchError as exc:
+        return exc.what
+    files = meta.get("files") if isinstance(meta, dict) else None
+    if not isinstance(files, dict) or not files:
+        return "job.json records no file checksums"
+    for name, expected in sorted(files.items()):
+        path = folder / name
+        if not path.is_file():
+            return f"{name} is missing"
+        try:
+            actual = _file_record(path)
+        except Exception as exc:  # an unreadable Parquet footer is a corrupt file
+            return f"{name} is unreadable ({type(exc).__name__})"
+        for key in ("bytes", "rows", "sha256"):
+            if key in expected and actual.get(key) != expected[key]:
+                return f"{name}: {key} {actual.get(key)} != recorded {expected[key]}" if key != "sha256" \
+                    else f"{name}: SHA-256 differs from the recorded one"
+    return None
+
+
 def place_job(src: Path, dst: Path) -> None:
-    """Place a finished job folder (from the cache) into a run directory, hard-linked when possible, atomically."""
+    """Place a finished job folder (from the cache) into a run directory as a copy, atomically.
+
+    A copy, never a hard link: editing or truncating a run's file must not change the cache.
+    """
     if dst.is_dir():
         return
     dst.parent.mkdir(parents=True, exist_ok=True)
     tmp = dst.parent / f".{dst.name}.tmp-{os.getpid()}"
     shutil.rmtree(tmp, ignore_errors=True)
-
-    def link(s: str, d: str) -> None:
-        try:
-            os.link(s, d)
-        except OSError:
-            shutil.copy2(s, d)
-
-    shutil.copytree(src, tmp, copy_function=link)
+    shutil.copytree(src, tmp, copy_function=shutil.copy2)
     try:
         os.rename(tmp, dst)
     except OSError:
@@ -156,12 +217,12 @@ def write_metrics(run_dir: Path, evaluation: RunEvaluation) -> Path:
 
 
 def job_evaluations(run_dir: Path, job_ids: list[str]) -> list[Any]:
-    """The pickled job evaluations of the finished evaluate jobs among ``job_ids``, in that order."""
+    """The stored job evaluations of the finished evaluate jobs among ``job_ids``, in that order."""
     out: list[Any] = []
     for job_id in job_ids:
         path = job_dir(run_dir, job_id) / EVALUATIONS
         if path.is_file():
-            out.extend(pickle.loads(path.read_bytes()))
+            out.extend(read_evaluations(path))
     return out
 
 

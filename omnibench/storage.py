@@ -106,11 +106,41 @@ def read_text(path: str | Path, kind: str = "file") -> str:
         raise OmnibenchError(str(path), "not a text file") from None
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key: Any, first: int, second: int) -> None:
+        super().__init__(key)
+        self.key, self.first, self.second = key, first, second
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """The safe loader, refusing a mapping that repeats a key (YAML itself keeps the last one silently)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                first = seen.get(key)
+            except TypeError:  # an unhashable key: the base loader reports it
+                continue
+            line = key_node.start_mark.line + 1
+            if first is not None:
+                raise _DuplicateKey(key, first, line)
+            seen[key] = line
+        return super().construct_mapping(node, deep=deep)
+
+
 def read_yaml(path: str | Path, kind: str = "file") -> Any:
-    """Parse a YAML file; a missing file, a syntax error (``<path>:<line>``) or binary content is an OmnibenchError."""
+    """Parse a YAML file; a missing file, a syntax error (``<path>:<line>``), a key given twice in one mapping
+    (both lines named) or binary content is an OmnibenchError."""
     text = read_text(path, kind)
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+    except _DuplicateKey as dup:
+        raise OmnibenchError(f"{path}:{dup.second}", f"duplicate key {dup.key!r} (lines {dup.first} and "
+                                                     f"{dup.second}; YAML would keep only the last)") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""

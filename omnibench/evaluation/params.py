@@ -19,9 +19,9 @@ ClassName = Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]
 
 
 class Parameters(BaseModel):
-    """Base of every parameter model: unknown keys are errors."""
+    """Base of every parameter model: unknown keys and non-finite numbers (``.inf``, ``.nan``) are errors."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class ScoringParams(Parameters):

@@ -21,7 +21,7 @@ from omnibench.gate.baseline import Baseline, GatedValue, gated_values, run_clip
 from omnibench.gate.rules import GateRules
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.markdown import md_text, table_markdown
-from omnibench.rundir import RunDirectory
+from omnibench.rundir import RunDirectory, require_complete
 
 STATUSES = ("regressed", "missing", "improved", "new", "ok")
 _COLUMNS = ["method", "metric", "direction", "baseline", "value", "delta", "allowed", "status"]
@@ -100,7 +100,7 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
     """
     rules = rules or GateRules()
     baseline = Baseline.load(baseline_path)
-    run = RunDirectory(run_dir)
+    run = RunDirectory(require_complete(Path(run_dir)))
     clips = run_clip_ids(run)
     if clips != baseline.clips:
         raise OmnibenchError(str(run.path), f"ran on clips {clips}, the baseline {baseline_path} on {baseline.clips}: "

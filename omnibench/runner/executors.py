@@ -11,17 +11,45 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.managers import SyncManager
 from typing import Any
 
 from omnibench.errors import OmnibenchError
 
+#: Seconds between a worker's checks that the process that started it is still alive.
+PARENT_POLL_SECONDS = 0.5
 
-def _init_worker() -> None:
+
+class WorkerDied(RuntimeError):
+    """The worker process running a job ended without a result (killed by a signal, out of memory)."""
+
+
+def _init_worker(parent: int | None = None) -> None:
     import cv2
 
     cv2.setNumThreads(1)
+    if parent is not None:
+        exit_with_parent(parent)
+
+
+def exit_with_parent(parent: int) -> None:
+    """Make this process exit as soon as ``parent`` is gone (a killed run leaves no worker behind)."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="omnibench-parent-watch", daemon=True).start()
+
+
+def _init_manager(parent: int) -> None:
+    exit_with_parent(parent)
 
 
 class SerialExecutor:
@@ -62,16 +90,27 @@ class SerialExecutor:
 
 
 class LocalExecutor:
-    """A pool of worker processes on this machine (``spawn`` start method)."""
+    """A pool of worker processes on this machine (``spawn`` start method).
+
+    Workers exit when this process dies. When a worker dies mid-job the pool breaks and every
+    job it held fails with it; those jobs are then rerun one at a time, each in a fresh
+    one-worker pool, so only the job whose worker dies again is reported (:class:`WorkerDied`).
+    """
 
     name = "local"
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
-        ctx = mp.get_context("spawn")
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker)
-        self._manager = ctx.Manager()
+        self._ctx = mp.get_context("spawn")
+        self._pool = self._new_pool(workers)
+        self._manager = SyncManager(ctx=self._ctx)
+        self._manager.start(_init_manager, (os.getpid(),))
         self._futures: dict[Future, Any] = {}
+        self._calls: dict[Any, tuple[Callable, tuple]] = {}
+
+    def _new_pool(self, workers: int) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=workers, mp_context=self._ctx, initializer=_init_worker,
+                                   initargs=(os.getpid(),))
 
     def progress_queue(self) -> Any:
         """A queue shared with the workers for frame progress."""
@@ -79,6 +118,7 @@ class LocalExecutor:
 
     def submit(self, key: Any, fn: Callable, *args: Any) -> None:
         """Start ``fn(*args)`` in a worker."""
+        self._calls[key] = (fn, args)
         self._futures[self._pool.submit(fn, *args)] = key
 
     def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
@@ -87,10 +127,38 @@ class LocalExecutor:
             done, _ = wait(list(self._futures), timeout=0.2, return_when=FIRST_COMPLETED)
             if poll:
                 poll()
+            broken = []
             for fut in done:
                 key = self._futures.pop(fut)
                 exc = fut.exception()
+                if isinstance(exc, BrokenProcessPool):
+                    broken.append(key)
+                    continue
+                self._calls.pop(key, None)
                 yield key, (None if exc else fut.result()), exc
+            if broken:
+                yield from self._recover(broken)
+
+    def _recover(self, broken: list[Any]) -> Iterator[tuple[Any, Any, BaseException | None]]:
+        """Rerun the jobs of a broken pool one by one, then carry on in a fresh pool."""
+        held = broken + list(self._futures.values())
+        self._futures.clear()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for key in held:
+            fn, args = self._calls.pop(key)
+            alone = self._new_pool(1)
+            try:
+                value = alone.submit(fn, *args).result()
+            except BrokenProcessPool:
+                yield key, None, WorkerDied("the worker process running this job died (killed by a signal or out "
+                                            "of memory)")
+            except Exception as exc:
+                yield key, None, exc
+            else:
+                yield key, value, None
+            finally:
+                alone.shutdown(wait=True)
+        self._pool = self._new_pool(self.workers)
 
     def close(self, cancel: bool = False) -> None:
         """Shut the pool down (cancelling queued jobs when ``cancel``)."""

@@ -107,3 +107,8 @@ class RunProgress:
         """A plain message (suppressed with ``--quiet``)."""
         if not self.quiet:
             (self._progress.console if self._progress is not None else self.console).print(message, highlight=False)
+
+    def warn(self, message: str) -> None:
+        """Print ``warning: <message>`` on one line, even when quiet."""
+        (self._progress.console if self._progress is not None else self.console).print(
+            f"warning: {message}", highlight=False, markup=False, soft_wrap=True)

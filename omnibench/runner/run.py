@@ -95,25 +95,30 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     cache = cache_root()
     outcome = RunOutcome(run_dir, "running")
     progress = RunProgress(quiet=quiet, force_plain=plain)
-    pool = make_executor(kind, n_workers, address or exec_cfg.address)
-    manifest.extra.update(executor=pool.name, workers=pool.workers)
+    pool = None
     try:
+        pool = make_executor(kind, n_workers, address or exec_cfg.address)
+        manifest.extra.update(executor=pool.name, workers=pool.workers)
         with progress:
             progress.log(f"run directory: {run_dir}")
+            for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
+                progress.log(f"removed the temporary folder of a killed job: {stale}")
             clips = _generate(loaded, pool, progress, cache / "clips", outcome)
             clips, counts = _open_clips(clips, outcome, progress)
             plan = build_plan(loaded, clips, counts)
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
-            finish(manifest, run_dir, outcome)
+            finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
     except KeyboardInterrupt:
-        pool.close(cancel=True)
+        if pool is not None:
+            pool.close(cancel=True)
         manifest.status, manifest.finished_utc = "interrupted", utc_now()
         manifest.save(run_dir)
         raise
     except BaseException:
-        pool.close(cancel=True)
+        if pool is not None:
+            pool.close(cancel=True)
         manifest.status, manifest.finished_utc = "failed", utc_now()
         manifest.save(run_dir)
         raise
@@ -121,10 +126,15 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     return outcome
 
 
-def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome) -> None:
-    """Record the run's end in its manifest (before the report, which shows it; again when the report fails)."""
+def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome, final: bool = True) -> None:
+    """Record the run's end in its manifest.
+
+    With ``final`` false (a report is still to be written) the status is ``reporting``: a run is
+    ``finished`` or ``failed`` only once every output exists (the report writer calls this again).
+    """
     outcome.status = "failed" if outcome.failures else "finished"
-    manifest.status, manifest.finished_utc = outcome.status, utc_now()
+    manifest.status = outcome.status if final else "reporting"
+    manifest.finished_utc = utc_now()
     manifest.extra.update(jobs_reused=outcome.reused, jobs_computed=outcome.computed,
                           failures=[f.__dict__ for f in outcome.failures])
     manifest.save(run_dir)
@@ -165,7 +175,7 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
             outcome: RunOutcome) -> set[str]:
     todo = []
     for job in plan.detect_jobs:
-        if not force and _reuse(job.job_id, jobs_cache, run_dir):
+        if not force and _reuse(job.job_id, jobs_cache, run_dir, progress):
             outcome.reused += 1
         else:
             todo.append(job)
@@ -200,7 +210,7 @@ def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, job
     for job in plan.eval_jobs:
         if failed_detect.intersection(job.detect_jobs):
             continue
-        if not force and _reuse(job.job_id, jobs_cache, run_dir):
+        if not force and _reuse(job.job_id, jobs_cache, run_dir, progress):
             outcome.reused += 1
         else:
             todo.append(job)
@@ -245,13 +255,24 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     return result
 
 
-def _reuse(job_id: str, jobs_cache: Path, run_dir: Path) -> bool:
-    """True if a finished job is in the run directory already, or in the cache (then placed in)."""
-    if rundir.is_finished_job(rundir.job_dir(run_dir, job_id)):
-        return True
-    if rundir.is_finished_job(jobs_cache / job_id):
-        rundir.place_job(jobs_cache / job_id, rundir.job_dir(run_dir, job_id))
-        return True
+def _reuse(job_id: str, jobs_cache: Path, run_dir: Path, progress: RunProgress) -> bool:
+    """True if a verified finished job is in the run directory already, or in the cache (then copied in).
+
+    A job folder whose files do not match the checksums and row counts of its ``job.json`` is
+    removed with a one-line warning naming the job, and the job is recomputed.
+    """
+    placed = rundir.job_dir(run_dir, job_id)
+    for folder in (placed, jobs_cache / job_id):
+        if not rundir.is_finished_job(folder):
+            continue
+        problem = rundir.job_problem(folder)
+        if problem is None:
+            if folder != placed:
+                rundir.place_job(folder, placed)
+            return True
+        progress.warn(f"job {job_id}: {folder} is corrupt ({problem}); recomputing it")
+        shutil.rmtree(folder, ignore_errors=True)
+    shutil.rmtree(placed, ignore_errors=True)
     return False
 
 

@@ -10,7 +10,6 @@ looks finished.
 from __future__ import annotations
 
 import os
-import pickle
 import shutil
 import tempfile
 import time
@@ -23,6 +22,7 @@ import pandas as pd
 from omnibench import rundir, storage
 from omnibench.clips.model import Clip
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
+from omnibench.evaluation.stored import write_evaluations
 from omnibench.runner.plan import ClipRef, DetectJob, EvalJob
 
 
@@ -60,7 +60,7 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
         return JobDone(ref.clip_id, "generate", 0, 0.0)
     req = ref.synthetic or {}
     final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{ref.key[:12]}.", dir=final.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(ref.key[:12]), dir=final.parent))
     try:
         size = tuple(int(v) for v in req["size"].split("x")) if req.get("size") else None
         callback = _progress_callback(progress, ref.clip_id)
@@ -135,7 +135,7 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
 
     final = Path(out_dir)
     final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
     try:
         storage.write_parquet(tmp / rundir.DETECTIONS, rec.detection_table())
         storage.write_parquet(tmp / rundir.TIMINGS, rec.timing_table())
@@ -144,7 +144,7 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
             storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
             storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
         seconds = time.perf_counter() - t_start
-        storage.write_json(tmp / rundir.JOB_META, {
+        rundir.seal_job(tmp, {
             "kind": "detect", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
             "detector_name": job.detector.name, "detector_params": job.detector.params,
             "trackers": [t.label for t in job.trackers], "frames": [job.start, stop], "warmup_start": job.warmup_start,
@@ -184,12 +184,12 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
                                     detector_label=job.detector.label, tracker_label=tracker_label))
     final = Path(out_dir)
     final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
     try:
         for k, res in enumerate(results):
             storage.write_parquet(tmp / rundir.matches_file(k), res.match_table())
-        storage.write_bytes(tmp / rundir.EVALUATIONS, pickle.dumps(results))
-        storage.write_json(tmp / rundir.JOB_META, {
+        write_evaluations(tmp / rundir.EVALUATIONS, results)
+        rundir.seal_job(tmp, {
             "kind": "evaluate", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
             "trackers": [t.label for t in job.trackers], "detect_jobs": list(job.detect_jobs),
             "detect_seconds": tables["detect_seconds"], "seconds": time.perf_counter() - t0, "status": "finished",
@@ -199,6 +199,40 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return JobDone(job.job_id, "evaluate", 0, time.perf_counter() - t0)
+
+
+TEMP_MARK = ".tmp-"
+
+
+def temp_prefix(name: str) -> str:
+    """Prefix of the temporary folder a job writes before it is renamed into place (names this process)."""
+    return f".{name}{TEMP_MARK}{os.getpid()}-"
+
+
+def clean_stale_temp(folder: Path) -> list[Path]:
+    """Remove the temporary folders under ``folder`` left by processes that are gone (killed jobs); return them."""
+    removed = []
+    if not Path(folder).is_dir():
+        return removed
+    for path in sorted(Path(folder).iterdir()):
+        if not (path.name.startswith(".") and TEMP_MARK in path.name and path.is_dir()):
+            continue
+        pid_text = path.name.split(TEMP_MARK, 1)[1].split("-", 1)[0]
+        if pid_text.isdigit() and _alive(int(pid_text)):
+            continue
+        shutil.rmtree(path, ignore_errors=True)
+        removed.append(path)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _commit_dir(tmp: Path, final: Path) -> None:

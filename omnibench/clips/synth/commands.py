@@ -24,7 +24,12 @@ def _parse_size(text: str | None, where: str = "--size") -> tuple[int, int] | No
     m = _SIZE.match(text.strip())
     if not m:
         raise OmnibenchError(where, f"expected WxH (for example 1280x640), got {text!r}")
-    return int(m.group(1)), int(m.group(2))
+    from omnibench.config import check_size
+
+    try:
+        return check_size(f"{m.group(1)}x{m.group(2)}")
+    except ValueError as exc:
+        raise OmnibenchError(where, str(exc)) from None
 
 
 def generate(
@@ -44,10 +49,12 @@ def generate(
     from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import format_summary, summarise
 
-    if seconds is not None and seconds <= 0:
-        raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
-    if fps is not None and fps <= 0:
-        raise OmnibenchError("--fps", f"must be positive, got {fps}")
+    from omnibench.config import MAX_FPS, MAX_SECONDS
+
+    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
+        raise OmnibenchError("--seconds", f"must be in (0, {MAX_SECONDS:g}], got {seconds}")
+    if fps is not None and not 0 < fps <= MAX_FPS:
+        raise OmnibenchError("--fps", f"must be in (0, {MAX_FPS:g}], got {fps}")
     spec = resolve_scene(scene_for(scene), seconds, fps, _parse_size(size))
     total = max(1, int(round(spec.seconds * spec.fps)))
     with Progress(transient=True) as bar:
