@@ -28,5 +28,7 @@ class OmnibenchError(Exception):
         self.what = what
 
     def one_line(self) -> str:
-        """Return the message as printed by the CLI (newlines folded)."""
-        return f"error: {self.where}: {self.what}".replace("\n", " ")
+        """Return the message as printed by the CLI (newlines folded; bytes of a path that are not UTF-8 shown
+        as ``\\xNN`` escapes, so the line can always be printed)."""
+        line = f"error: {self.where}: {self.what}".replace("\n", " ")
+        return line.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")

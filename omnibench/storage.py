@@ -132,12 +132,31 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+#: Most values a YAML file may expand to (aliases counted each time they are used): refuses alias bombs.
+MAX_YAML_VALUES = 1_000_000
+
+
+def _count_values(data: Any, limit: int) -> int:
+    """Values of ``data`` with aliases expanded, counting stops just past ``limit`` (so it is cheap on a bomb)."""
+    count, stack = 0, [data]
+    while stack and count <= limit:
+        item = stack.pop()
+        count += 1
+        if isinstance(item, dict):
+            stack.extend(item.values())
+            count += len(item)
+        elif isinstance(item, list):
+            stack.extend(item)
+    return count
+
+
 def read_yaml(path: str | Path, kind: str = "file") -> Any:
     """Parse a YAML file; a missing file, a syntax error (``<path>:<line>``), a key given twice in one mapping
-    (both lines named) or binary content is an OmnibenchError."""
+    (both lines named), aliases expanding past :data:`MAX_YAML_VALUES` values or binary content is an
+    OmnibenchError."""
     text = read_text(path, kind)
     try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
     except _DuplicateKey as dup:
         raise OmnibenchError(f"{path}:{dup.second}", f"duplicate key {dup.key!r} (lines {dup.first} and "
                                                      f"{dup.second}; YAML would keep only the last)") from None
@@ -146,6 +165,9 @@ def read_yaml(path: str | Path, kind: str = "file") -> Any:
         line = f":{mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise OmnibenchError(f"{path}{line}", f"YAML syntax error: {problem}") from None
+    if _count_values(data, MAX_YAML_VALUES) > MAX_YAML_VALUES:
+        raise OmnibenchError(str(path), f"expands to more than {MAX_YAML_VALUES} values through its aliases (refused)")
+    return data
 
 
 def read_json(path: str | Path, kind: str = "file") -> Any:

@@ -48,7 +48,6 @@ def generate(
     from omnibench.clips.synth.generate import generate_clip, resolve_scene
     from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import format_summary, summarise
-
     from omnibench.config import MAX_FPS, MAX_SECONDS
 
     if seconds is not None and not 0 < seconds <= MAX_SECONDS:
