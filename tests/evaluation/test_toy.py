@@ -14,9 +14,11 @@ IDFN 30 - 24, IDF1 = 48/58.
 
 from __future__ import annotations
 
+import json
 import math
 import pickle
 
+import numpy as np
 import pytest
 
 from omnibench.config import EvaluationSettings
@@ -140,3 +142,21 @@ def test_detector_and_tracker_labels_share_detection_rates(toy):
     assert set(both.methods) == {"det", "det+kf"}
     assert repr(both.methods["det"].detection_rate) == repr(both.methods["det+kf"].detection_rate)  # NaN-safe
     assert both.methods["det"].tracking is None and both.methods["det+kf"].tracking is not None
+
+
+def test_stored_job_evaluation_round_trips_exactly(toy, tmp_path):
+    """The JSON store (evaluation.json) gives back the same counts and match table, to the bit."""
+    from omnibench.evaluation.stored import read_evaluations, write_evaluations
+
+    job, run = _run(toy)
+    path = write_evaluations(tmp_path / "evaluation.json", [job])
+    (again,) = read_evaluations(path)
+    assert "pickle" not in path.read_text()
+    assert again.counts.keys() == job.counts.keys()
+    assert again.counts["detection_rate"].equals(job.counts["detection_rate"])
+    fp, fp_again = job.counts["false_positives"], again.counts["false_positives"]
+    assert fp_again.tp == fp.tp and np.array_equal(fp_again.fp_frames, fp.fp_frames)
+    assert again.match_table().equals(job.match_table())
+    assert (again.image_size, again.frames, again.notes) == (job.image_size, job.frames, job.notes)
+    as_text = lambda r: json.dumps(r.to_json(), sort_keys=True)  # noqa: E731 (NaN compares equal as text)
+    assert as_text(combine([again], SETTINGS)) == as_text(run)
