@@ -54,6 +54,8 @@ JOB_META = "job.json"
 DETECTIONS = "detections.parquet"
 TIMINGS = "timings.parquet"
 PIXELS = "pixels.parquet"
+#: The file record of a cached synthetic clip (its files' SHA-256, size and row counts; written last).
+CLIP_RECORD = "files.json"
 EVALUATIONS = "evaluation.json"
 
 NOT_A_RUN = "not a run directory (no manifest.json)"
@@ -154,22 +156,25 @@ def _file_record(path: Path) -> dict[str, Any]:
     return record
 
 
-def seal_job(folder: Path, meta: dict[str, Any]) -> Path:
-    """Write ``job.json`` (``meta`` plus the record of every other file of ``folder``), last."""
-    files = {p.name: _file_record(p) for p in sorted(Path(folder).iterdir()) if p.is_file() and p.name != JOB_META}
-    return storage.write_json(Path(folder) / JOB_META, {**meta, "files": files})
+def seal_job(folder: Path, meta: dict[str, Any], record: str = JOB_META) -> Path:
+    """Write ``record`` (``meta`` plus the record of every other file under ``folder``), last."""
+    folder = Path(folder)
+    files = {p.relative_to(folder).as_posix(): _file_record(p) for p in sorted(folder.rglob("*"))
+             if p.is_file() and p.name != record}
+    return storage.write_json(folder / record, {**meta, "files": files})
 
 
-def job_problem(folder: Path) -> str | None:
-    """Why a finished job folder cannot be trusted (a file missing, changed or truncated), or None when it can."""
+def job_problem(folder: Path, record: str = JOB_META) -> str | None:
+    """Why a finished job (or cached clip) folder cannot be trusted (a file missing, changed or truncated, per its
+    ``record``), or None when it can."""
     folder = Path(folder)
     try:
-        meta = storage.read_json(folder / JOB_META, "job record")
+        meta = storage.read_json(folder / record, "file record")
     except OmnibenchError as exc:
         return exc.what
     files = meta.get("files") if isinstance(meta, dict) else None
     if not isinstance(files, dict) or not files:
-        return "job.json records no file checksums"
+        return f"{record} records no file checksums"
     for name, expected in sorted(files.items()):
         path = folder / name
         if not path.is_file():

@@ -142,7 +142,7 @@ def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome, final: bool =
 
 def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Path, outcome: RunOutcome) -> list[ClipRef]:
     refs = clip_refs(loaded)
-    todo = [r for r in refs if r.kind == "synthetic" and not (clips_cache / r.key / "clip.omnibench.json").is_file()]
+    todo = [r for r in refs if r.kind == "synthetic" and not _reuse_clip(r, clips_cache, progress)]
     progress.stage("generating synthetic clips", len(todo))
     queue = pool.progress_queue()
     for ref in todo:
@@ -253,6 +253,19 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
         clips=[{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
         failures=[f.__dict__ for f in outcome.failures])
     return result
+
+
+def _reuse_clip(ref: ClipRef, clips_cache: Path, progress: RunProgress) -> bool:
+    """True if the cached synthetic clip of ``ref`` is complete and verified; a damaged one is removed with a warning."""
+    folder = clips_cache / ref.key
+    if not folder.exists():
+        return False
+    problem = rundir.job_problem(folder, rundir.CLIP_RECORD)
+    if problem is None:
+        return True
+    progress.warn(f"clip {ref.clip_id}: {folder} is corrupt or incomplete ({problem}); generating it again")
+    shutil.rmtree(folder, ignore_errors=True)
+    return False
 
 
 def _reuse(job_id: str, jobs_cache: Path, run_dir: Path, progress: RunProgress) -> bool:

@@ -56,7 +56,7 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
 
     t0 = time.perf_counter()
     final = Path(clips_cache) / ref.key
-    if (final / "clip.omnibench.json").is_file():
+    if (final / rundir.CLIP_RECORD).is_file():
         return JobDone(ref.clip_id, "generate", 0, 0.0)
     req = ref.synthetic or {}
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -66,6 +66,7 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
         callback = _progress_callback(progress, ref.clip_id)
         generate_clip(scene_for(req["scene"]), tmp, seed=req["seed"], seconds=req.get("seconds"), fps=req.get("fps"),
                       size=size, progress=callback)
+        rundir.seal_job(tmp, {"kind": "generate", "clip_id": ref.clip_id, "key": ref.key}, record=rundir.CLIP_RECORD)
         _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

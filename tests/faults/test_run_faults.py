@@ -101,6 +101,25 @@ def test_damaged_cache_file_is_recomputed_with_a_warning(clean, tmp_path, monkey
     assert rundir.job_problem(folder) is None
 
 
+CLIP_CASES = [("clip.omnibench.json", "truncated"), ("frames.npy", "64 zero bytes"), ("labels/000003.png", "deleted"),
+              ("files.json", "deleted")]
+
+
+@pytest.mark.parametrize(("name", "damage"), CLIP_CASES, ids=[f"clip {f} {d}" for f, d in CLIP_CASES])
+def test_damaged_cached_clip_is_generated_again_with_a_warning(clean, tmp_path, monkeypatch, capsys, name, damage):
+    _copy(clean, tmp_path, monkeypatch)
+    (folder,) = list((tmp_path / "cache" / "clips").iterdir())
+    assert (folder / name).is_file()
+    DAMAGES[damage](folder / name)
+    code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--workers", "1",
+                            "--quiet"], capsys)
+    assert code == 0, err
+    warnings = [line for line in err.splitlines() if line.startswith("warning:")]
+    assert len(warnings) == 1 and "clip " in warnings[0] and "generating it again" in warnings[0], err
+    assert rundir.job_problem(folder, rundir.CLIP_RECORD) is None
+    assert metrics_of(tmp_path / "run") == metrics_of(clean["run"])
+
+
 @pytest.mark.parametrize("edit", ["no checksums", "malformed"])
 def test_damaged_job_record_is_recomputed(clean, tmp_path, monkeypatch, capsys, edit):
     jobs = _copy(clean, tmp_path, monkeypatch)
