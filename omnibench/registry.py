@@ -193,9 +193,8 @@ def _describe(name: str, cls: type, origin: str) -> ComponentInfo:
         default = ... if p.default is inspect.Parameter.empty else p.default
         fields[pname] = (ann, default)
         params.append(ParamInfo(pname, _type_repr(ann), None if default is ... else default, docs.get(pname, "")))
-    model = pydantic.create_model(
-        f"{cls.__name__}Params", __config__=pydantic.ConfigDict(extra="forbid", arbitrary_types_allowed=True), **fields
-    )
+    config = pydantic.ConfigDict(extra="forbid", arbitrary_types_allowed=True, allow_inf_nan=False)
+    model = pydantic.create_model(f"{cls.__name__}Params", __config__=config, **fields)
     summary = (inspect.getdoc(cls) or "").strip().splitlines()
     return ComponentInfo(name, cls, summary[0] if summary else "", tuple(params), model, origin)
 

@@ -23,3 +23,7 @@ def test_fault(case: Case, tmp_path, monkeypatch, capsys):
 
 def test_case_ids_are_unique():
     assert len({c.id for c in CASES}) == len(CASES)
+
+
+def test_catalogue_holds_at_least_sixty_cases():
+    assert len(CASES) >= 60
