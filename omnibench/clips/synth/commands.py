@@ -32,6 +32,16 @@ def _parse_size(text: str | None, where: str = "--size") -> tuple[int, int] | No
         raise OmnibenchError(where, str(exc)) from None
 
 
+def _check_bounds(seconds: float | None, fps: float | None) -> None:
+    """Refuse a clip length or frame rate past the config's bounds (``inf`` and ``nan`` included)."""
+    from omnibench.config import MAX_FPS, MAX_SECONDS
+
+    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
+        raise OmnibenchError("--seconds", f"must be in (0, {MAX_SECONDS:g}], got {seconds}")
+    if fps is not None and not 0 < fps <= MAX_FPS:
+        raise OmnibenchError("--fps", f"must be in (0, {MAX_FPS:g}], got {fps}")
+
+
 def generate(
     scene: Annotated[str, typer.Argument(help="Preset name (omnibench list presets) or scene YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output folder of the clip.")],
@@ -48,12 +58,11 @@ def generate(
     from omnibench.clips.synth.generate import generate_clip, resolve_scene
     from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import format_summary, summarise
-    from omnibench.config import MAX_FPS, MAX_SECONDS
-
-    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
-        raise OmnibenchError("--seconds", f"must be in (0, {MAX_SECONDS:g}], got {seconds}")
-    if fps is not None and not 0 < fps <= MAX_FPS:
-        raise OmnibenchError("--fps", f"must be in (0, {MAX_FPS:g}], got {fps}")
+    if seconds is not None and seconds <= 0:
+        raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
+    if fps is not None and fps <= 0:
+        raise OmnibenchError("--fps", f"must be positive, got {fps}")
+    _check_bounds(seconds, fps)
     spec = resolve_scene(scene_for(scene), seconds, fps, _parse_size(size))
     total = max(1, int(round(spec.seconds * spec.fps)))
     with Progress(transient=True) as bar:
