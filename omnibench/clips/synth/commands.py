@@ -58,6 +58,7 @@ def generate(
     from omnibench.clips.synth.generate import generate_clip, resolve_scene
     from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import format_summary, summarise
+
     if seconds is not None and seconds <= 0:
         raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
     if fps is not None and fps <= 0:
