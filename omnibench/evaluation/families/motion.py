@@ -108,27 +108,13 @@ class MotionDetectionRate(MetricFamily):
 
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
         """``motion detection rate (<level>) <state> <class> <bin>`` with its interval."""
-        out = []
-        for state, classes in (summary or {}).items():
-            for cls, bins in classes.items():
-                for b, cell in bins.items():
-                    for level in LEVELS:
-                        rc = getattr(cell, level)
-                        out.append((f"motion detection rate ({level}) {state} {cls} {b}", float(rc.rate),
-                                    float(rc.low), float(rc.high)))
-        return out
+        return [(f"motion detection rate ({level}) {state} {cls} {b}", float(rc.rate), float(rc.low), float(rc.high))
+                for state, cls, b, level, rc in _cells(summary)]
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
         """Rate, interval and counts per state, class, bin and level."""
-        out = []
-        for state, classes in (summary or {}).items():
-            for cls, bins in classes.items():
-                for b, cell in bins.items():
-                    for level in LEVELS:
-                        rc = getattr(cell, level)
-                        out.extend((f"{self.section}.{state}.{level}", cls, b, k, float(getattr(rc, k)))
-                                   for k in ("rate", "low", "high", "hits", "total"))
-        return out
+        return [(f"{self.section}.{state}.{level}", cls, b, k, float(getattr(rc, k)))
+                for state, cls, b, level, rc in _cells(summary) for k in ("rate", "low", "high", "hits", "total")]
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """Per detector: the frame-level rate of every state, all classes and distances, with its interval."""
@@ -143,6 +129,15 @@ class MotionDetectionRate(MetricFamily):
                 row[state] = _cell_text(cell)
             rows.append(row)
         return pd.DataFrame(rows)
+
+
+def _cells(summary: Any):
+    """``(state, class, bin, level, RateCI)`` of every cell of a section, in order."""
+    for state, classes in (summary or {}).items():
+        for cls, bins in classes.items():
+            for b, cell in bins.items():
+                for level in LEVELS:
+                    yield state, cls, b, level, getattr(cell, level)
 
 
 def _cell_text(cell: DetectionRateCell | None) -> str:
