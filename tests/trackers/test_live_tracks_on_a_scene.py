@@ -1,4 +1,4 @@
-"""Issue-15 acceptance on a short clip of the main job's scene (sunny, seed 1, 12 s): live tracks of
+"""Issue-15 acceptance on a clip of the main job (``configs/sunny.yaml``: sunny, seed 1, 60 s): live tracks of
 proposed + paper_kalman against 2 x the annotated objects + 10 (tests/trackers/live_tracks.py)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from omnibench.clips.synth.generate import scene_ground_truth
 from omnibench.clips.synth.presets import scene_for
 from tests.trackers.live_tracks import annotated_counts, live_track_excess
 
-SEED, SECONDS = 1, 12.0
+SEED, SECONDS = 1, 60.0
 CONFIG = {
     "name": "live_tracks",
     "clips": [{"synthetic": "sunny", "seed": SEED, "seconds": SECONDS}],
@@ -46,9 +46,6 @@ def test_confirmation_carries_fewer_live_tracks_than_reporting_every_track(exces
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="on the paper-conditions sunny preset (seed 1, 12 s) the bound is still exceeded "
-                   "by 5 live tracks at frame 51 (fragments of detected objects confirmed as tracks); with the old "
-                   "preset's cloud transit it was 351. Remove this mark when the bound holds")
 def test_live_tracks_stay_within_twice_the_annotated_objects_plus_ten(excess):
     worst = excess["paper_kalman"]
     assert worst.max() <= 0, f"live tracks exceed 2 x annotated + 10 by {worst.max()} at frame {worst.argmax()}"
