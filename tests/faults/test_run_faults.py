@@ -69,8 +69,10 @@ def _zero_head(path: Path) -> None:
 
 
 def _half_rows(path: Path) -> None:
+    """Keep the first half of the rows (none of a one-row table): a valid Parquet file that lost rows."""
     df = pd.read_parquet(path)
-    df.iloc[: max(1, len(df) // 2)].to_parquet(path, index=False)
+    assert len(df) >= 1, f"{path.name} has no rows to lose"
+    df.iloc[: len(df) // 2].to_parquet(path, index=False)
 
 
 def _truncate(path: Path) -> None:
