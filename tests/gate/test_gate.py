@@ -230,8 +230,11 @@ def test_withheld_metrics_are_not_testable_not_missing(scene_run, baseline_file,
     # a detector alone has no tracking metrics to withhold; what was computed is still judged
     assert not result.rows["metric"][result.rows["method"] == "proposed"].str.startswith("tracking").any()
     assert _status(result, "proposed", DR_ALL)["status"] == "ok"
-    assert result.count("not_testable") == 4 + 11 and "not_testable" in result.headline()
-    assert "Not testable on these clips (15)" in result.to_markdown()
+    from omnibench.evaluation.families.false_positives import FalsePositives
+
+    withheld_fp = len(FalsePositives.metrics)  # every declared FP metric of each detector-only method (one here)
+    assert result.count("not_testable") == withheld_fp + 11 and "not_testable" in result.headline()
+    assert f"Not testable on these clips ({withheld_fp + 11})" in result.to_markdown()
     # a baseline that withheld them: the run that computes them again has new values, not regressions
     stored = Baseline.from_run(withheld).save(tmp_path / "withheld.json")
     assert _status(check_run(scene_run, stored), "proposed", "false_positives: fp_rate")["status"] == "new"
