@@ -380,24 +380,26 @@ def _paper_tracker(index: _MethodIndex) -> tuple[str, Mapping[str, Any]] | None:
     return index.tracker_on("proposed", "paper_kalman")
 
 
-def _position_difference(index: _MethodIndex) -> Claim:
-    text = "mean |p_pred - p_det| of the tracker is about 1.67 px"
+def _tracker_figure(index: _MethodIndex, key: str, count_key: str, what: str, unit: str) -> Measured | None:
+    """A ``tracking`` figure of proposed+paper_kalman as a measured value, None when the run has none."""
     found = _paper_tracker(index)
     tracking = (found[1].get("tracking") if found else None) or {}
-    value = tracking.get("innovation_px")
-    measured = Measured(f"{found[0]} mean innovation", _num(value), unit="px",
-                        n=tracking.get("innovation_pairs")) if found and value is not None else None
+    value = tracking.get(key)
+    if found is None or value is None:
+        return None
+    return Measured(f"{found[0]} {what}", _num(value), unit=unit, n=tracking.get(count_key))
+
+
+def _position_difference(index: _MethodIndex) -> Claim:
+    text = "mean |p_pred - p_det| of the tracker is about 1.67 px"
+    measured = _tracker_figure(index, "innovation_px", "innovation_pairs", "mean innovation", "px")
     return _tolerance_claim("secVB_position_difference", text, "[P] Sec. V-B, Figs. 17-18", measured, 1.67,
                             "proposed+paper_kalman has no tracking metrics in this run")
 
 
 def _matching_error(index: _MethodIndex) -> Claim:
     text = "the matching error rate of detected and estimated positions is about 1.8 %"
-    found = _paper_tracker(index)
-    tracking = (found[1].get("tracking") if found else None) or {}
-    value = tracking.get("matching_error_rate")
-    measured = Measured(f"{found[0]} matching error rate", _num(value), unit="%",
-                        n=tracking.get("associations")) if found and value is not None else None
+    measured = _tracker_figure(index, "matching_error_rate", "associations", "matching error rate", "%")
     return _tolerance_claim("secVB_matching_error", text, "[P] Sec. V-B", measured, 0.018,
                             "proposed+paper_kalman has no tracking metrics with ground-truth ids in this run")
 
