@@ -163,9 +163,14 @@ def render_background(view: RayView, rig: CameraRig, rotation: np.ndarray, site:
 
 
 def vignette_of(view: RayView, strength: float) -> np.ndarray:
-    """Lens fall-off ``1 − k·(θ/100°)³`` by angle ``θ`` from the nearer lens axis (RECON), ``(N,)``."""
+    """Lens fall-off ``1 − k·(θ/100°)³`` by angle ``θ`` from the nearer lens axis (RECON), ``(N,)``.
+
+    A single fisheye lens (``view.off_axis`` given) falls off as ``1 − k·(θ/θmax)³`` instead.
+    """
     if strength <= 0:
         return np.ones(view.size, np.float32)
+    if view.off_axis is not None:
+        return (1.0 - strength * np.clip(view.off_axis, 0, 1) ** 3).astype(np.float32)
     theta = np.arccos(np.clip(np.abs(view.dirs[:, 2]), 0.0, 1.0)) / np.radians(100.0)
     return (1.0 - strength * np.clip(theta, 0, 1) ** 3).astype(np.float32)
 

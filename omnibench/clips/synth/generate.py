@@ -3,9 +3,11 @@
 ``generate_clip(scene, out_dir, seed)`` writes into ``out_dir``:
 
 * ``frames.npy`` (raw, lossless; ``frames.mp4`` when the scene asks for lossy encoding):
-  dual-fisheye frames as a THETA delivers them;
-* ``labels/000000.png`` ...: CDnet-coded label images in the ERP reference frame;
-* ``clip.roi.png``: the region of interest (ERP reference frame);
+  dual-fisheye frames as a THETA delivers them, or the frames of one downward fisheye lens
+  when the scene has a ``rig`` (issue 21; :mod:`~omnibench.clips.synth.fisheye_rig`);
+* ``labels/000000.png`` ...: CDnet-coded label images in the reference frame of the ground
+  truth (the ERP image for the THETA, the fisheye frame itself for the fisheye rig);
+* ``clip.roi.png``: the region of interest (reference frame);
 * ``clip.omnibench.json``: the native annotation file (:mod:`omnibench.clips.formats.native`),
   with the motion state of every object and the per-frame lighting record
   (``frame_conditions``: light change of the ground and lighting events).
@@ -26,6 +28,7 @@ import numpy as np
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.clips.formats.native import write_native
 from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.clips.synth.fisheye_rig import rig_lens, rig_mounting
 from omnibench.clips.synth.framestore import FrameStore
 from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.render import FrameRenderer, RenderedFrame
@@ -64,14 +67,23 @@ class SceneRun:
         layout_rng, traffic_rng = np.random.default_rng(layout_seq), np.random.default_rng(traffic_seq)
         render_rng = np.random.default_rng(render_seq)
         self.site = Intersection(scene.layout, layout_rng)
-        self.rig = CameraRig(scene.camera, tuple(render_rng.uniform(0, 2 * np.pi, 2)))
+        sway_phase = tuple(render_rng.uniform(0, 2 * np.pi, 2))
         self.num_frames = max(1, int(round(scene.seconds * scene.fps)))
         if tracks is None:
             tracks = TrafficModel(self.site, scene.traffic, traffic_rng).simulate(scene.seconds, scene.fps)
         self.tracks = sorted(tracks, key=lambda t: (t.first_frame, t.track_id))
-        self.calib = DualFisheyeCalibration.default(scene.frame_size)
-        self.renderer = FrameRenderer(scene, self.site, self.rig, RayView.fisheye(self.calib, scene.erp_size),
-                                      RayView.erp(scene.erp_size), render_rng)
+        if scene.rig is None:  # the THETA: dual-fisheye frames, ground truth in the ERP reference frame
+            self.rig = CameraRig(scene.camera, sway_phase)
+            self.calib = DualFisheyeCalibration.default(scene.frame_size)
+            self.lens = None
+            out_view, truth_view = RayView.fisheye(self.calib, scene.erp_size), RayView.erp(scene.erp_size)
+            self.frame_size, self.truth_size = tuple(scene.frame_size), tuple(scene.erp_size)
+        else:  # one fisheye lens: its frame is the reference frame of the ground truth
+            self.rig = CameraRig(rig_mounting(scene.camera, scene.rig), sway_phase)
+            self.lens = rig_lens(scene.rig)
+            out_view = truth_view = RayView.single_fisheye(self.lens, scene.erp_size)
+            self.frame_size = self.truth_size = tuple(scene.rig.image_size)
+        self.renderer = FrameRenderer(scene, self.site, self.rig, out_view, truth_view, render_rng)
 
     def frames(self, truth_only: bool = False) -> Iterator[tuple[int, RenderedFrame, tuple[GroundTruthObject, ...]]]:
         """Render the clip frame by frame: ``(index, rendered frame, ground-truth objects)``.
@@ -88,22 +100,29 @@ class SceneRun:
                 nxt = next(pending, None)
             alive = [t for t in alive if t.last_frame >= k]
             rendered = self.renderer.render(k, alive, truth_only=truth_only)
-            yield k, rendered, frame_objects(rendered, k, self.rig, self.scene.erp_size[0], self.scene.annotate_max_m,
-                                             self.scene.fps)
+            yield k, rendered, frame_objects(rendered, k, self.rig, self.truth_size[0], self.scene.annotate_max_m,
+                                             self.scene.fps, periodic=self.lens is None)
 
     def info(self, frames_name: str) -> ClipInfo:
         """The clip description written into the annotation file."""
         s = self.scene
+        synthetic = {"scene": s.name, "seed": self.seed, "generator": GENERATOR_VERSION,
+                     "tilt_deg": s.camera.tilt_deg, "sway_deg": s.camera.sway_deg}
+        if self.lens is None:
+            projection = "dual_fisheye"
+            camera = {"height_m": s.camera.height_m, "lens": self.calib.to_mapping(), "synthetic": synthetic}
+        else:  # a single-fisheye clip is a perspective clip with a fisheye block (omnibench.clips.camera)
+            projection = "perspective"
+            synthetic = {**synthetic, "rig": "fisheye", "tilt_deg": self.lens.tilt_deg}
+            camera = {"height_m": self.lens.height_m, "fisheye": self.lens.to_mapping(), "synthetic": synthetic}
         return ClipInfo(
             clip_id=f"{s.name}-seed{self.seed}",
             fps=float(s.fps),
-            frame_size=tuple(s.frame_size),
+            frame_size=self.frame_size,
             num_frames=self.num_frames,
-            projection="dual_fisheye",
-            camera={"height_m": s.camera.height_m, "lens": self.calib.to_mapping(),
-                    "synthetic": {"scene": s.name, "seed": self.seed, "generator": GENERATOR_VERSION,
-                                  "tilt_deg": s.camera.tilt_deg, "sway_deg": s.camera.sway_deg}},
-            reference_size=tuple(s.erp_size),
+            projection=projection,
+            camera=camera,
+            reference_size=self.truth_size,
             exhaustive=True,
             has_track_ids=True,
             source=f"synthetic:{s.name}:seed={self.seed}:{GENERATOR_VERSION}:{frames_name}",
@@ -112,7 +131,12 @@ class SceneRun:
 
 def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, fps: float | None,
                   size: tuple[int, int] | None) -> SceneSpec:
-    """Apply the per-generation overrides (``size`` sets the dual-fisheye and the ERP reference size)."""
+    """Apply the per-generation overrides.
+
+    ``size`` sets the dual-fisheye and the ERP reference size, or, for the fisheye rig, the
+    fisheye frame (any aspect; the image circle keeps its default radius ``min(W, H)/2``
+    unless the rig gives one).
+    """
     if not isinstance(scene, SceneSpec):
         scene = scene_from_mapping(scene, "scene")
     changes: dict[str, Any] = {}
@@ -120,7 +144,9 @@ def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, f
         changes["seconds"] = seconds
     if fps is not None:
         changes["fps"] = fps
-    if size is not None:
+    if size is not None and scene.rig is not None:
+        changes["rig"] = {**scene.rig.model_dump(mode="json"), "image_size": tuple(int(v) for v in size)}
+    elif size is not None:
         w, h = (int(v) for v in size)
         if w != 2 * h:
             raise OmnibenchError("size", f"dual-fisheye frames are 2:1 (W = 2H), got {w}x{h}")
@@ -145,7 +171,8 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
     seconds, fps : float, optional
         Override the scene's length and frame rate.
     size : tuple of int, optional
-        ``(W, H)`` of the dual-fisheye frames and of the ERP reference frame.
+        ``(W, H)`` of the dual-fisheye frames and of the ERP reference frame (of the fisheye
+        frames for the fisheye rig).
     progress : callable, optional
         Called with the number of frames done after each frame.
     """
@@ -155,15 +182,15 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
     run = SceneRun(scene, int(seed))
     ground_truth: dict[int, tuple[GroundTruthObject, ...]] = {}
     roi = run.renderer.roi
-    with FrameStore(out, scene.fps, tuple(scene.frame_size), lossy=scene.sensor.lossy,
+    with FrameStore(out, scene.fps, run.frame_size, lossy=scene.sensor.lossy,
                     num_frames=run.num_frames) as store:
         for k, rendered, objects in run.frames():
             if objects:
                 ground_truth[k] = objects
-            store.write(rendered.image, label_image(rendered, roi, tuple(scene.erp_size)))
+            store.write(rendered.image, label_image(rendered, roi, run.truth_size))
             if progress is not None:
                 progress(k + 1)
-    roi_mask = (roi.reshape(scene.erp_size[1], scene.erp_size[0]) * 255).astype(np.uint8)
+    roi_mask = (roi.reshape(run.truth_size[1], run.truth_size[0]) * 255).astype(np.uint8)
     return write_native(out / ANNOTATION_NAME, run.info(store.frames_name), ground_truth,
                         frames=out / store.frames_name, labels=store.labels_dir, roi=roi_mask,
                         frame_conditions=run.renderer.frame_conditions(run.num_frames))

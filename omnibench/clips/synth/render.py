@@ -133,7 +133,8 @@ class FrameRenderer:
     rig : CameraRig
         Camera mounting.
     fisheye_view, erp_view : RayView
-        Pixel rays of the output frame and of the ERP reference frame.
+        Pixel rays of the output frame and of the reference frame of the ground truth (the
+        ERP image for the THETA; the output frame itself for a single fisheye lens).
     rng : numpy.random.Generator
         Draws the cloud texture, drift phases and sensor noise seeds.
     """
@@ -151,7 +152,7 @@ class FrameRenderer:
         self._noise_bank = self._make_noise_bank(scene.sensor.noise_sigma, fisheye_view.shape)
         self.rain_seed = int(rng.integers(2**31 - 1))
         _, lat = _erp_latitudes(erp_view)
-        self.roi = lat <= math.radians(ROI_MAX_ELEVATION_DEG)
+        self.roi = (lat <= math.radians(ROI_MAX_ELEVATION_DEG)) & erp_view.valid  # a fisheye's rim is outside
         self._static: tuple | None = None
         self._panorama: Background | None = None
         self._samples: dict[int, np.ndarray] = {}  # per track: footprint sample points in the actor frame

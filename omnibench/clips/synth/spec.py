@@ -15,9 +15,9 @@ common urban design values (lane 3.5 m).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from omnibench.errors import OmnibenchError
 
@@ -45,6 +45,40 @@ class CameraSpec(BaseModel):
     tilt_deg: Annotated[float, Field(ge=-30, le=30)] = 0.0
     sway_deg: Annotated[float, Field(ge=0, le=5)] = 0.0
     sway_hz: Positive = 0.4
+
+
+class FisheyeRigSpec(BaseModel):
+    """The single downward fisheye rig (issue 21): one lens on a pole instead of the THETA.
+
+    The lens is a :class:`~omnibench.camera.fisheye.FisheyeCamera` with its image circle
+    centred in a ``image_size`` frame, radius ``circle_radius_px`` (default ``min(W, H)/2``)
+    at the rim half-angle ``fov_deg / 2``. It stands where the THETA stands
+    (``camera.corner_offset_m``), its image "up" towards ``camera.yaw_deg``, swaying as
+    ``camera.sway_deg`` says; ``height_m``, ``tilt_deg`` (0 = straight down, 90 = the horizon)
+    and ``roll_deg`` replace the THETA's ``camera.height_m`` and ``camera.tilt_deg``.
+
+    Defaults (RECON, docs/fisheye.md): a 180° equidistant lens, 1024 x 1024 frames, 8 m up,
+    looking straight down. [P]'s 3 m would put 25 m at ``θ = atan(25/3) = 83°``, where an
+    equidistant 1024 px circle resolves about 0.9 m of ground per pixel radially; overhead
+    intersection cameras stand on signal and lighting poles of 6-12 m, and at 8 m 25 m lies at
+    ``θ = 72°`` with about 0.25 m per radial pixel (finer than the THETA's ERP at 25 m).
+    """
+
+    model_config = _STRICT
+    kind: Literal["fisheye"] = "fisheye"
+    model: Literal["equidistant", "equisolid", "stereographic", "orthographic"] = "equidistant"
+    fov_deg: Annotated[float, Field(gt=0, lt=360)] = 180.0
+    image_size: tuple[Annotated[int, Field(ge=64)], Annotated[int, Field(ge=64)]] = (1024, 1024)
+    circle_radius_px: Positive | None = None
+    height_m: Annotated[float, Field(gt=0.5, le=30)] = 8.0
+    tilt_deg: Annotated[float, Field(ge=0, le=90)] = 0.0
+    roll_deg: Annotated[float, Field(ge=-180, le=180)] = 0.0
+
+    @model_validator(mode="after")
+    def _lens(self) -> FisheyeRigSpec:
+        if self.model == "orthographic" and self.fov_deg > 180:
+            raise ValueError("an orthographic lens images at most 90 degrees off axis (fov_deg <= 180)")
+        return self
 
 
 class LayoutSpec(BaseModel):
@@ -142,6 +176,11 @@ class SceneSpec(BaseModel):
         ERP reference frame of the ground truth ``(W, H)``.
     annotate_max_m : float
         Objects farther than this ground distance are marked ``ignore``.
+    rig : FisheyeRigSpec or None
+        None: the THETA dual-fisheye of [P] (``frame_size``, ``erp_size``, ``camera``). A
+        :class:`FisheyeRigSpec` (YAML ``rig: fisheye`` or a ``rig:`` mapping): one downward
+        fisheye lens whose frames are also the ground truth's reference frame
+        (``frame_size`` and ``erp_size`` then only size the renderer's ray index).
     """
 
     model_config = _STRICT
@@ -158,10 +197,28 @@ class SceneSpec(BaseModel):
     weather: WeatherSpec = WeatherSpec()
     sensor: SensorSpec = SensorSpec()
     traffic: TrafficSpec = TrafficSpec()
+    rig: FisheyeRigSpec | None = None
+
+    @field_validator("rig", mode="before")
+    @classmethod
+    def _rig_name(cls, value: Any) -> Any:
+        """``rig: fisheye`` is the default fisheye rig, ``rig: dual_fisheye`` the THETA (None)."""
+        if value == "fisheye":
+            return {}
+        if value == "dual_fisheye":
+            return None
+        return value
 
     def to_mapping(self) -> dict[str, Any]:
-        """Plain-data form (the runner hashes it into the clip cache key)."""
-        return self.model_dump(mode="json")
+        """Plain-data form (the runner hashes it into the clip cache key).
+
+        The THETA rig (``rig`` None) leaves the key out, so that dual-fisheye scenes keep
+        the mapping, and so the clip keys, they had before the fisheye rig existed.
+        """
+        out = self.model_dump(mode="json")
+        if out["rig"] is None:
+            del out["rig"]
+        return out
 
     def with_overrides(self, **changes: Any) -> SceneSpec:
         """A copy with top-level fields replaced (validated)."""

@@ -43,6 +43,13 @@ def seam_box(pixels: np.ndarray, width: int) -> Box:
     return Box(float(x0), float(y0), float(span), float(y1 - y0 + 1))
 
 
+def plain_box(pixels: np.ndarray, width: int) -> Box:
+    """Bounding box of flat pixel indices of a non-periodic image (a single fisheye frame)."""
+    cols, rows = pixels % width, pixels // width
+    x0, y0 = int(cols.min()), int(rows.min())
+    return Box(float(x0), float(y0), float(int(cols.max()) - x0 + 1), float(int(rows.max()) - y0 + 1))
+
+
 def ground_velocity(track: Track, j: int, fps: float) -> tuple[float, float]:
     """World ground velocity ``(vx, vz)`` in m/s of ``track`` at its ``j``-th frame.
 
@@ -58,8 +65,13 @@ def ground_velocity(track: Track, j: int, fps: float) -> tuple[float, float]:
 
 
 def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp_width: int,
-                  annotate_max_m: float, fps: float) -> tuple[GroundTruthObject, ...]:
-    """Ground-truth objects of one rendered frame, ordered by track id; invisible actors are left out."""
+                  annotate_max_m: float, fps: float, periodic: bool = True) -> tuple[GroundTruthObject, ...]:
+    """Ground-truth objects of one rendered frame, ordered by track id; invisible actors are left out.
+
+    ``erp_width`` is the width of the reference frame; ``periodic`` False (a single fisheye
+    frame) gives plain boxes instead of seam-aware ones.
+    """
+    box_of = seam_box if periodic else plain_box
     out: list[GroundTruthObject] = []
     for hit in rendered.actors:
         visible = hit.footprint[rendered.ids[hit.footprint] == hit.index]
@@ -73,14 +85,14 @@ def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp
         out.append(GroundTruthObject(
             track_id=tr.track_id,
             cls=tr.body.cls,
-            box=seam_box(visible, erp_width),
+            box=box_of(visible, erp_width),
             distance_m=round(distance, 4),
             ground_xy=tuple(round(v, 4) for v in rig.ground_xy(pose.x, pose.z)),
             visibility=round(min(1.0, visible.size / hit.full_pixels.size), 4),
             group_id=tr.group_id,
             ignore=distance > annotate_max_m,
             subclass=tr.body.subclass,
-            full_box=seam_box(hit.full_pixels, erp_width),
+            full_box=box_of(hit.full_pixels, erp_width),
             ground_velocity=tuple(round(v, 4) for v in rig.ground_vector(*ground_velocity(tr, j, fps))),
             moving=bool(moving[j]),
             waiting_s=round(float(waiting[j]), 4),
@@ -90,7 +102,7 @@ def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp
 
 
 def label_image(rendered: RenderedFrame, roi: np.ndarray, erp_size: tuple[int, int]) -> np.ndarray:
-    """CDnet-coded label image ``(H, W)`` uint8 of one frame in the ERP reference frame."""
+    """CDnet-coded label image ``(H, W)`` uint8 of one frame in the reference frame ``erp_size``."""
     labels = np.zeros(rendered.ids.shape, np.uint8)
     labels[rendered.shadow] = LABEL_SHADOW
     labels[rendered.ids > 0] = LABEL_OBJECT

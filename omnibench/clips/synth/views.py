@@ -1,9 +1,10 @@
 """Pixel rays of a camera image and their spatial index (issue 4 "Renderer").
 
 A :class:`RayView` holds the camera-frame unit ray of every pixel of one image — the
-dual-fisheye frame (rays from :func:`omnibench.camera.dualfisheye.fisheye_directions`)
-or the ERP reference frame of the ground truth (rays from
-:func:`omnibench.camera.erp.erp_to_direction`) — and buckets the pixels by ERP cell, so
+dual-fisheye frame (rays from :func:`omnibench.camera.dualfisheye.fisheye_directions`),
+the ERP reference frame of the ground truth (rays from
+:func:`omnibench.camera.erp.erp_to_direction`) or the frame of a single fisheye lens (rays
+from :meth:`omnibench.camera.fisheye.FisheyeCamera.pixel_to_direction`, issue 21) — and buckets the pixels by ERP cell, so
 that an actor is ray-traced only for the pixels inside its projected footprint
 (:meth:`RayView.pixels_in`), never for the whole image.
 """
@@ -18,6 +19,7 @@ from numba import njit
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import fisheye_directions
 from omnibench.camera.erp import direction_to_erp, direction_to_lonlat, erp_to_direction
+from omnibench.camera.fisheye import FisheyeCamera
 
 CELL_PX = 16  # side of an index cell in reference-ERP pixels
 _SAFE = 1e-6  # pixels: a cell counts as inside the limits only with this much to spare (rounding)
@@ -36,11 +38,15 @@ class RayView:
         ``(H, W)`` of the image.
     index_size : tuple of int
         ``(W, H)`` of the ERP grid the cells are defined on.
+    off_axis : ndarray, shape (H*W,), optional
+        Angle of each ray from its lens's optical axis as a fraction of the rim angle (the
+        vignetting of a single fisheye lens); None for the THETA and ERP views.
     """
 
     def __init__(self, dirs: np.ndarray, valid: np.ndarray, shape: tuple[int, int],
-                 index_size: tuple[int, int]) -> None:
+                 index_size: tuple[int, int], off_axis: np.ndarray | None = None) -> None:
         self.shape = shape
+        self.off_axis = off_axis
         self.dirs = np.ascontiguousarray(dirs, np.float32)  # float32: half the memory traffic of ray math
         self.valid = valid
         self.index_size = index_size
@@ -64,6 +70,18 @@ class RayView:
         dirs, valid = fisheye_directions(calib)
         h, w = dirs.shape[:2]
         return cls(dirs.reshape(-1, 3), valid.reshape(-1), (h, w), index_size)
+
+    @classmethod
+    @lru_cache(maxsize=2)
+    def single_fisheye(cls, camera: FisheyeCamera, index_size: tuple[int, int]) -> RayView:
+        """Rays of a single fisheye lens's frame in its level frame (tilt and roll included; cached, read-only)."""
+        w, h = camera.frame_size
+        u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+        dirs, inside = camera.pixel_to_direction(u, v)
+        axis, _ = camera.pixel_to_direction(camera.cx, camera.cy)
+        dirs = dirs.reshape(-1, 3)
+        off_axis = np.arccos(np.clip(dirs @ axis, -1.0, 1.0)) / np.radians(camera.theta_max_deg)
+        return cls(dirs, inside.reshape(-1), (h, w), index_size, off_axis.astype(np.float32))
 
     @classmethod
     @lru_cache(maxsize=2)
