@@ -1,6 +1,7 @@
 """CLI commands of this package (registered on the main app by ``omnibench.cli``).
 
-* ``omnibench generate PRESET_OR_SCENE.yaml --out DIR [--seed S] [--seconds T] [--fps F] [--size WxH] [--summary]``
+* ``omnibench generate PRESET_OR_SCENE.yaml --out DIR [--seed S] [--seconds T] [--fps F] [--size WxH] [--summary]
+  [--rig dual_fisheye|fisheye] [--height M] [--tilt DEG] [--lens MODEL] [--fov DEG]``
 * ``omnibench generate-sheet --out sheet.png [--preset NAME ...] [--seed S] [--seconds T] [--frames N] [--size WxH]``
 * ``omnibench generate-summary CLIP.omnibench.json | PRESET:SEED ...`` (objects per class and 5 m bin)
 """
@@ -9,11 +10,14 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from omnibench.errors import OmnibenchError
+
+if TYPE_CHECKING:
+    from omnibench.clips.synth.spec import SceneSpec
 
 _SIZE = re.compile(r"^(\d+)x(\d+)$")
 
@@ -42,6 +46,40 @@ def _check_bounds(seconds: float | None, fps: float | None) -> None:
         raise OmnibenchError("--fps", f"must be in (0, {MAX_FPS:g}], got {fps}")
 
 
+def with_rig(spec: SceneSpec, rig: str | None, height: float | None, tilt: float | None, lens: str | None,
+             fov: float | None) -> SceneSpec:
+    """The scene with the ``--rig`` and fisheye-lens options applied (issue 21).
+
+    ``--rig fisheye`` gives the scene the default fisheye rig unless it already has one,
+    ``--rig dual_fisheye`` removes it; ``--height``, ``--tilt``, ``--lens`` and ``--fov``
+    change the fisheye rig and are refused for the THETA.
+
+    Raises
+    ------
+    OmnibenchError
+        An unknown rig, a lens option without the fisheye rig, or an invalid value.
+    """
+    if rig not in (None, "dual_fisheye", "fisheye"):
+        raise OmnibenchError("--rig", f"must be dual_fisheye or fisheye, got {rig!r}")
+    current = spec.rig.model_dump(mode="json") if spec.rig is not None else None
+    if rig == "fisheye" and current is None:
+        current = {}
+    elif rig == "dual_fisheye":
+        current = None
+    flags = {"height_m": "--height", "tilt_deg": "--tilt", "model": "--lens", "fov_deg": "--fov"}
+    options = {"height_m": height, "tilt_deg": tilt, "model": lens, "fov_deg": fov}
+    given = {k: v for k, v in options.items() if v is not None}
+    if given and current is None:
+        raise OmnibenchError(flags[next(iter(given))], "applies to the fisheye rig only (add --rig fisheye)")
+    if rig is None and not given:
+        return spec
+    try:
+        return spec.with_overrides(rig=None if current is None else {**current, **given})
+    except OmnibenchError as exc:
+        key = exc.where.rsplit(".", 1)[-1]
+        raise OmnibenchError(flags.get(key, exc.where), exc.what) from None
+
+
 def generate(
     scene: Annotated[str, typer.Argument(help="Preset name (omnibench list presets) or scene YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output folder of the clip.")],
@@ -50,8 +88,15 @@ def generate(
     fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (default: the scene's).")] = None,
     size: Annotated[str | None, typer.Option("--size", help="Dual-fisheye and ERP reference size WxH.")] = None,
     summary: Annotated[bool, typer.Option("--summary", help="Print objects per class and 5 m distance bin.")] = False,
+    rig: Annotated[str | None, typer.Option("--rig", help="dual_fisheye (the THETA, default) or fisheye "
+                                            "(one downward lens).")] = None,
+    height: Annotated[float | None, typer.Option("--height", help="Fisheye rig: pole height, metres.")] = None,
+    tilt: Annotated[float | None, typer.Option("--tilt", help="Fisheye rig: tilt, degrees (0 = straight down).")] = None,
+    lens: Annotated[str | None, typer.Option("--lens", help="Fisheye rig: equidistant, equisolid, stereographic "
+                                             "or orthographic.")] = None,
+    fov: Annotated[float | None, typer.Option("--fov", help="Fisheye rig: full field of view, degrees.")] = None,
 ) -> None:
-    """Render a synthetic 360-degree intersection clip: frames, annotations and label images."""
+    """Render a synthetic intersection clip (THETA dual-fisheye or one downward fisheye): frames, annotations, labels."""
     from rich.progress import Progress
 
     from omnibench.clips.formats.native import read_native
@@ -64,7 +109,7 @@ def generate(
     if fps is not None and fps <= 0:
         raise OmnibenchError("--fps", f"must be positive, got {fps}")
     _check_bounds(seconds, fps)
-    spec = resolve_scene(scene_for(scene), seconds, fps, _parse_size(size))
+    spec = resolve_scene(with_rig(scene_for(scene), rig, height, tilt, lens, fov), seconds, fps, _parse_size(size))
     total = max(1, int(round(spec.seconds * spec.fps)))
     with Progress(transient=True) as bar:
         task = bar.add_task(f"{spec.name} seed {seed}", total=total)
