@@ -196,3 +196,52 @@ def test_cli_rig_options() -> None:
     with pytest.raises(OmnibenchError) as err:
         with_rig(sunny, "pinhole", None, None, None, None)
     assert err.value.where == "--rig"
+
+
+def test_cli_generate_fisheye(tmp_path, capsys) -> None:
+    """``omnibench generate sunny --rig fisheye``: square fisheye frames; a lens option alone is one error line."""
+    from typer.testing import CliRunner
+
+    from omnibench.cli import app, main
+
+    out = tmp_path / "f"
+    result = CliRunner().invoke(app, ["generate", "sunny", "--rig", "fisheye", "--height", "10", "--out", str(out),
+                                      "--seconds", "0.4", "--fps", "5", "--size", "160x160"])
+    assert result.exit_code == 0, result.output
+    info = read_native(out / "clip.omnibench.json").info
+    assert info.frame_size == (160, 160) and info.camera["height_m"] == 10.0
+    assert np.load(out / "frames.npy", mmap_mode="r").shape[1:] == (160, 160, 3)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as code:
+        main(["generate", "sunny", "--tilt", "10", "--out", str(tmp_path / "g")])
+    assert code.value.code == 2
+    assert capsys.readouterr().err.strip() == "error: --tilt: applies to the fisheye rig only (add --rig fisheye)"
+    assert not (tmp_path / "g").exists()
+
+
+def test_clip_key_tells_the_rigs_apart(tmp_path) -> None:
+    """A config's clip of the fisheye scene file gets another cache key than the same preset on the THETA."""
+    from omnibench.config import load_config
+    from omnibench.runner.plan import clip_refs
+
+    (tmp_path / "f.yaml").write_text("base: sunny\nrig: fisheye\n")
+    (tmp_path / "c.yaml").write_text("name: t\nclips:\n  - synthetic: sunny\n    seed: 1\n"
+                                     "  - synthetic: f.yaml\n    seed: 1\ndetectors:\n  - name: mog2\n")
+    refs = clip_refs(load_config(tmp_path / "c.yaml"))
+    assert len({r.key for r in refs}) == 2
+
+
+def test_front_end_reads_fisheye_frames_as_they_are(tmp_path) -> None:
+    """The detectors' front end takes a fisheye clip as a plain (non-periodic) image at its frame size."""
+    from omnibench.clips.loader import open_clip
+    from omnibench.detectors.frontend import FrontEnd
+
+    path = generate_clip(scene_for("sunny").with_overrides(rig="fisheye"), tmp_path / "clip", seed=1,
+                         seconds=0.2, fps=5.0, size=(128, 128))
+    clip = open_clip(path)
+    front = FrontEnd(processing_width=640)
+    front.reset(clip.info)
+    assert front.image_size == (128, 128) and not front.periodic
+    frame = next(iter(clip.open_frames()))
+    image, _ = front.prepare(frame, 0)
+    assert image.shape == (128, 128, 3)
