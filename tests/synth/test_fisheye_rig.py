@@ -245,3 +245,18 @@ def test_front_end_reads_fisheye_frames_as_they_are(tmp_path) -> None:
     frame = next(iter(clip.open_frames()))
     image, _ = front.prepare(frame, 0)
     assert image.shape == (128, 128, 3)
+
+
+def test_contact_sheet_with_a_fisheye_scene(tmp_path) -> None:
+    """A fisheye-rig scene gets a row of the contact sheet as wide as a THETA row."""
+    import cv2
+
+    from omnibench.clips.synth.sheet import contact_sheet
+
+    (tmp_path / "f.yaml").write_text("base: sunny\nrig: fisheye\n")
+    path = contact_sheet(tmp_path / "s.png", ["sunny", str(tmp_path / "f.yaml")], seconds=0.2, frames=1,
+                         size=(128, 64))
+    sheet = cv2.imread(str(path))
+    assert sheet.shape == (128, 256, 3)
+    fisheye_row = sheet[64:]
+    assert fisheye_row[30:, :30].max() == 0 and fisheye_row[20:44, 40:88].mean() > 20  # centred, black beside (below the caption)
