@@ -58,10 +58,11 @@ class FisheyeRigSpec(BaseModel):
     and ``roll_deg`` replace the THETA's ``camera.height_m`` and ``camera.tilt_deg``.
 
     Defaults (RECON, docs/fisheye.md): a 180° equidistant lens, 1024 x 1024 frames, 8 m up,
-    looking straight down. [P]'s 3 m would put 25 m at ``θ = atan(25/3) = 83°``, where an
-    equidistant 1024 px circle resolves about 0.9 m of ground per pixel radially; overhead
-    intersection cameras stand on signal and lighting poles of 6-12 m, and at 8 m 25 m lies at
-    ``θ = 72°`` with about 0.25 m per radial pixel (finer than the THETA's ERP at 25 m).
+    looking straight down. [P]'s 3 m would put 25 m at ``θ = atan(25/3) = 83°``, near the rim,
+    where the 1024 px circle resolves 0.65 m of ground per radial pixel and an object's width
+    outweighs its radial extent twelve times; overhead cameras stand higher, on signal and
+    lighting poles (mounting guides for traffic-analytics cameras ask for 4-7 m up to 8-20 m).
+    At 8 m, 25 m lies at ``θ = 72°`` with 0.26 m per radial pixel (the THETA's ERP: 1.0 m).
     """
 
     model_config = _STRICT
