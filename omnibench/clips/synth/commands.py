@@ -86,7 +86,8 @@ def generate(
     seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice.")] = 0,
     seconds: Annotated[float | None, typer.Option("--seconds", help="Clip length (default: the scene's).")] = None,
     fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (default: the scene's).")] = None,
-    size: Annotated[str | None, typer.Option("--size", help="Dual-fisheye and ERP reference size WxH.")] = None,
+    size: Annotated[str | None, typer.Option("--size", help="Dual-fisheye and ERP reference size WxH "
+                                             "(the fisheye frame with --rig fisheye).")] = None,
     summary: Annotated[bool, typer.Option("--summary", help="Print objects per class and 5 m distance bin.")] = False,
     rig: Annotated[str | None, typer.Option("--rig", help="dual_fisheye (the THETA, default) or fisheye "
                                             "(one downward lens).")] = None,
