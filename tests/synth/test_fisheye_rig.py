@@ -260,3 +260,20 @@ def test_contact_sheet_with_a_fisheye_scene(tmp_path) -> None:
     assert sheet.shape == (128, 256, 3)
     fisheye_row = sheet[64:]
     assert fisheye_row[30:, :30].max() == 0 and fisheye_row[20:44, 40:88].mean() > 20  # centred, black beside (below the caption)
+
+
+@pytest.mark.parametrize("azimuth", [0.0, 90.0, 270.0])
+def test_tilted_lens_box_distances_forward_and_sideways(azimuth: float) -> None:
+    """A lens tilted 40° towards the pole's heading: the contact rule still gives the renderer's distances.
+
+    Pedestrians (thin, so their boxes lose little to their width) straight ahead and to the
+    sides, within 2 % inside 25 m: the nadir pixel and the tilted ground geometry of the clip's
+    camera model match the renderer's.
+    """
+    scene = _empty_scene(tilt_deg=40.0)
+    foot = _objects(scene, [])[0].rig.foot
+    body = make_pedestrian(np.random.default_rng(2))
+    for d in DISTANCES:
+        run, objects = _objects(scene, [_placed(body, foot, d, azimuth, radial=True)])
+        assert len(objects) == 1
+        assert run.lens.box_distance(objects[0].box) == pytest.approx(d, rel=0.02), (azimuth, d, objects[0].box)
