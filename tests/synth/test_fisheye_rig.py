@@ -9,7 +9,9 @@ and the scene/CLI plumbing that must leave the THETA scenes as they were.
 from __future__ import annotations
 
 import itertools
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -277,3 +279,32 @@ def test_tilted_lens_box_distances_forward_and_sideways(azimuth: float) -> None:
         run, objects = _objects(scene, [_placed(body, foot, d, azimuth, radial=True)])
         assert len(objects) == 1
         assert run.lens.box_distance(objects[0].box) == pytest.approx(d, rel=0.02), (azimuth, d, objects[0].box)
+
+
+def test_run_fills_detection_rate_by_distance(tmp_path, monkeypatch) -> None:
+    """Acceptance 1, end to end: a fisheye-rig clip through the runner gets detection rates per distance bin.
+
+    Every bin the ground truth reaches has a cell whose counts are the ground truth's, and
+    bins it does not reach have none (empty, not a zero rate).
+    """
+    from omnibench import api
+    from omnibench.clips.synth.generate import scene_ground_truth
+    from omnibench.evaluation.detection_rate import assign_bins
+
+    monkeypatch.setenv("OMNIBENCH_CACHE", str(tmp_path / "cache"))
+    (tmp_path / "f.yaml").write_text("base: sunny\nrig: fisheye\n")
+    config = {"name": "fish", "clips": [{"synthetic": str(tmp_path / "f.yaml"), "seed": 1, "seconds": 5,
+                                         "size": "192x192"}],
+              "detectors": [{"name": "mog2"}], "evaluation": {"bootstrap": 0, "warmup_frames": 10},
+              "report": {"formats": ["md"]}}
+    outcome = api.run(config, run_dir=str(tmp_path / "run"))
+    metrics = json.loads((Path(outcome.run_dir) / "metrics.json").read_text())
+    rates = metrics["methods"]["mog2"]["detection_rate"]["all"]
+    truth = scene_ground_truth(scene_for(str(tmp_path / "f.yaml")), 1, seconds=5.0, size=(192, 192))
+    kept = [o for k, objs in truth.items() if k >= 10 for o in objs if not o.ignore]
+    edges = [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0]
+    expected = {b: int(n) for b, n in zip(*np.unique(assign_bins(np.array([o.distance_m for o in kept]), edges),
+                                                     return_counts=True), strict=True)}
+    got = {b: cell["frame"]["total"] for b, cell in rates.items() if b != "all"}
+    assert got == expected
+    assert sum(1 for b in got if "-" in b) >= 5  # the distance bins inside 35 m are filled
