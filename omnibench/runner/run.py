@@ -30,6 +30,7 @@ from omnibench.runner import work
 from omnibench.runner.executors import make_executor
 from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs
 from omnibench.runner.progress import RunProgress
+from omnibench.sweeps.results import write_sweep_results
 
 
 @dataclass
@@ -109,6 +110,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
+            write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
             finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
     except KeyboardInterrupt:
         if pool is not None:

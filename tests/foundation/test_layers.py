@@ -26,6 +26,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench.evaluation",),
     ("omnibench.config",),
     ("omnibench.rundir",),
+    ("omnibench.sweeps",),
     ("omnibench.runner",),
     ("omnibench.reporting",),
     ("omnibench.gate",),
