@@ -2,8 +2,8 @@
 
 The headline says what ran on what, puts the key numbers beside [P]'s reported values
 (in marked reference columns) and lists what is a reconstruction; then one section per
-figure or table family ([P] Figs. 16-19, Table 1, timing, CDnet and MOT tables, an
-overlay strip as in [P] Fig. 14).
+figure or table family ([P] Figs. 16-19, Table 1, the operating curves of a sweep run,
+timing, CDnet and MOT tables, an overlay strip as in [P] Fig. 14).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from omnibench.reporting.claims_table import claims_section
 from omnibench.reporting.content import ImageBlock, ReportContent, Section, TableBlock
 from omnibench.reporting.figures import detection_rate, false_positives, timing, tracking
 from omnibench.reporting.figures.common import RenderedFigure, class_order
+from omnibench.reporting.operating_curves import operating_curves_section
 from omnibench.reporting.per_clip import per_clip_section
 from omnibench.reporting.positions import position_differences, with_labels
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
@@ -64,6 +65,7 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
     sections = [
         _detection_rate_section(ev, styles, paper, primary),
         _false_positive_section(ev, components, styles, paper),
+        *([oc] if (oc := operating_curves_section(run.path, paper)) is not None else []),
         _tracking_section(run, ev, styles, paper, notes),
         _timing_section(run, ev, styles, paper),
         *_family_sections(ev),
