@@ -1,6 +1,7 @@
 """Side-by-side comparison of runs: metrics with deltas, deltas outside the intervals, overlaid curves.
 
-Every run is read from its stored ``metrics.json`` (nothing is recomputed). The first
+Every run is read from its stored ``metrics.json`` (nothing is recomputed); when every run has
+sweep points, their Pareto fronts are overlaid and their rates at [P]'s FP rates tabled. The first
 run is the baseline: for every other run and every metric the table gives the value,
 the delta to the baseline, and whether the run's value lies outside the baseline's
 confidence interval (detection rates: the evaluation's bootstrap interval; FP rate:
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +27,13 @@ from omnibench.evaluation.results import RunEvaluation, metric_table
 from omnibench.reporting import tidy
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.figures.common import RenderedFigure, class_order, error_bars, panel_grid, render
+from omnibench.reporting.figures.operating_curves import operating_curve_figure
+from omnibench.reporting.operating_curves import levels_table, paper_levels, sweep_styles
+from omnibench.reporting.reference import load_paper_reference
 from omnibench.reporting.style import MethodStyles
 from omnibench.rundir import RunDirectory
+from omnibench.sweeps.operating_points import rates_at_levels
+from omnibench.sweeps.results import sweep_results
 
 #: Relative tolerance under which two values count as equal (float round-off only).
 EQUAL_RTOL = 1e-9
@@ -50,13 +56,17 @@ class Comparison:
     timing : DataFrame
         Mean and median ms/frame per method and run (never flagged).
     figures : list of RenderedFigure
-        Overlaid detection-rate curves.
+        Overlaid detection-rate curves and, when every run has sweep points, their (FP rate, DR) fronts.
+    fronts : DataFrame
+        When every run has sweep points: per run and method, the detection rate at [P] Table 1's FP
+        rates read off its front (``run``, ``method``, one column per level); empty otherwise.
     """
 
     runs: list[str]
     metrics: pd.DataFrame
     timing: pd.DataFrame
     figures: list[RenderedFigure]
+    fronts: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def changed(self) -> pd.DataFrame:
         """Rows where any later run differs from the baseline."""
@@ -97,7 +107,28 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
             components.setdefault(m.detector, m.detector)
     styles = MethodStyles(list(components.items()))
     figures = [overlaid_detection_rates(evaluations, labels, styles)]
-    return Comparison(labels, metrics, _timing(evaluations, labels), [f for f in figures if f is not None])
+    fronts_figure, fronts = overlaid_fronts(runs, labels)
+    figures.append(fronts_figure)
+    return Comparison(labels, metrics, _timing(evaluations, labels), [f for f in figures if f is not None], fronts)
+
+
+def overlaid_fronts(runs: list[RunDirectory], labels: list[str]) -> tuple[RenderedFigure | None, pd.DataFrame]:
+    """The (FP rate, DR) fronts of every run in one figure and the rates at [P]'s FP rates; none unless all sweep.
+
+    The sweep tables are read from the runs (built in memory where a run has none stored; the
+    run directories are not written).
+    """
+    tables = [sweep_results(r.path, write_missing=False) for r in runs]
+    if any(t is None for t in tables):
+        return None, pd.DataFrame()
+    paper = load_paper_reference()
+    levels = paper_levels(paper)
+    combined = pd.concat([t.assign(run=label) for t, label in zip(tables, labels, strict=True)], ignore_index=True)
+    figure = operating_curve_figure(combined, sweep_styles(combined), "fp", references=levels, run_labels=labels)
+    parts = [levels_table(rates_at_levels(t, levels)).assign(run=label)
+             for t, label in zip(tables, labels, strict=True)]
+    fronts = pd.concat(parts, ignore_index=True)
+    return figure, fronts[["run", *[c for c in fronts.columns if c != "run"]]]
 
 
 def metric_values(ev: RunEvaluation) -> pd.DataFrame:
@@ -196,11 +227,16 @@ def comparison_tables(comparison: Comparison) -> list[TableBlock]:
     note = ("No metric differs between the runs." if changed.empty else
             f"{len(changed)} metric(s) differ from the baseline {comparison.runs[0]}; "
             f"{len(comparison.flagged())} lie outside the baseline's confidence interval.")
-    return [
+    tables = [
         TableBlock("changed-table", "Changed metrics (delta = run - baseline)", _display(changed), note),
         TableBlock("metrics-table", "All compared metrics", _display(comparison.metrics)),
         TableBlock("timing-table", "Time per frame (machine-dependent, never flagged)", comparison.timing),
     ]
+    if not comparison.fronts.empty:
+        tables.append(TableBlock("fronts-table", "Detection rate at [P] Table 1's FP rates, each run's fronts",
+                                 comparison.fronts, "Read off each method's (FP rate, DR) Pareto front by linear "
+                                 "interpolation (docs/sweeps.md); not reached outside the front's FP range."))
+    return tables
 
 
 def _display(df: pd.DataFrame) -> pd.DataFrame:

@@ -50,11 +50,22 @@ def write_sweep_results(run_dir: str | Path) -> list[Path]:
             storage.write_text(run_dir / SWEEP_CSV, table.to_csv(index=False))]
 
 
-def sweep_results(run_dir: str | Path) -> pd.DataFrame | None:
-    """The stored sweep table of a run (written first when missing); None when the run has no sweep points."""
+def sweep_results(run_dir: str | Path, *, write_missing: bool = True) -> pd.DataFrame | None:
+    """The stored sweep table of a run; None when the run has no sweep points.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        A finished run directory.
+    write_missing : bool
+        When the table is missing, write it first (``omnibench report``); False builds it in memory
+        and leaves the directory as it is (``omnibench compare``).
+    """
     run_dir = Path(run_dir)
     if not load_points(run_dir):
         return None
     if not (run_dir / SWEEP_TABLE).is_file():
+        if not write_missing:
+            return build_sweep_table(run_dir)
         write_sweep_results(run_dir)
     return pd.read_parquet(run_dir / SWEEP_TABLE)
