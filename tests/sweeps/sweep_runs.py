@@ -3,7 +3,7 @@
 The run is the runner's, on the hand-made scene clip of :mod:`tests.reporting.scene_runs` (96 frames,
 480x240): the proposed detector at four contour-length thresholds ``T_h`` and Con1 at two frame-difference
 thresholds, each entry with a label of its own, as a sweep expands (issue 20). ``sweep_points.json`` is
-written with :func:`omnibench.sweeps.points.save_points`, as the sweep engine does.
+written with :func:`omnibench.sweeps.points.save_points` into the run directory before the run starts.
 """
 
 from __future__ import annotations
@@ -57,17 +57,20 @@ def points() -> list[SweepPoint]:
     return [SweepPoint(label, method, component, "detector", dict(params)) for label, method, component, params in POINTS]
 
 
-def make_sweep_run(folder: Path, *, formats: str = "[]") -> Path:
-    """Run the sweep config (one worker), write its ``sweep_points.json``; return the run directory.
+def make_sweep_run(folder: Path, *, formats: str = "[]", name: str = "sweep") -> Path:
+    """Run the sweep config (one worker) into a run directory holding its ``sweep_points.json``; return it.
 
-    The points are written after the run, so the run itself wrote no sweep results; tests that
-    need them call :func:`omnibench.sweeps.results.write_sweep_results` or ``omnibench report``.
+    The points are written into the (new) run directory before the run, as the sweep engine does,
+    so the runner writes ``sweep.parquet`` and ``sweep.csv`` after ``metrics.json``.
     """
     from omnibench.api import run
 
     clip = write_scene_clip(folder / "clip")
+    run_dir = folder / "runs" / name
+    run_dir.mkdir(parents=True)
+    save_points(run_dir, points())
     with cache_at(folder / "cache"):
-        outcome = run(sweep_config(folder, clip, formats=formats), workers=1, executor="local")
+        outcome = run(sweep_config(folder, clip, name=name, formats=formats), run_dir=run_dir, workers=1,
+                      executor="local")
     assert outcome.status == "finished", outcome.failures
-    save_points(outcome.run_dir, points())
     return Path(outcome.run_dir)
