@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from tests.reporting.scene_runs import make_run
+from tests.sweeps.sweep_runs import make_sweep_run
 
 
 @pytest.fixture(scope="session")
@@ -30,3 +31,9 @@ def scene_run_variant(tmp_path_factory) -> Path:
     """The same run with a different ``proposed`` parameter (stronger erosion/dilation)."""
     return make_run(tmp_path_factory.mktemp("scene_run_variant"), name="scene_variant",
                     proposed_params="{morph_iterations: 3}")
+
+
+@pytest.fixture(scope="session")
+def sweep_run(tmp_path_factory) -> Path:
+    """A finished sweep run (proposed at four ``T_h``, Con1 at two thresholds) with report.html and summary.md."""
+    return make_sweep_run(tmp_path_factory.mktemp("sweep_run"), formats="[html, md]")
