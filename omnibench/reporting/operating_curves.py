@@ -56,13 +56,14 @@ def operating_curves_section(run_dir: Path, paper: PaperReference) -> Section | 
         "oc-levels-table", "Detection rate at [P] Table 1's FP rates, read off each method's front",
         levels_table(rates_at_levels(table, levels)),
         "Linear interpolation between the two front points that bracket the FP rate; the interval interpolates "
-        "their interval bounds (RECON). Outside a front's FP range: not reached (no extrapolation)."))
+        "their interval bounds (RECON). Outside a front's FP range: not reached (no extrapolation). Best point: "
+        "the measured point with the highest detection rate at an FP rate at most the level."))
     section.tables.append(TableBlock("oc-points-table", "Sweep points", points_table(table)))
     return section
 
 
 def levels_table(rates: pd.DataFrame) -> pd.DataFrame:
-    """One row per method, one column per FP level: ``rate [low, high]`` or why there is none."""
+    """One row per method, one column per FP level: ``rate [low, high]`` or why there is none, and the best point."""
     rows: dict[str, dict[str, Any]] = {}
     for r in rates.itertuples(index=False):
         row = rows.setdefault(r.method, {"method": r.method})
@@ -71,12 +72,17 @@ def levels_table(rates: pd.DataFrame) -> pd.DataFrame:
 
 
 def _level_cell(r: Any) -> str:
+    """The interpolated rate (or why there is none), then the best measured point at that FP rate."""
     if r.status in (AT_POINT, INTERPOLATED):
         ci = f" [{r.dr_low:.3f}, {r.dr_high:.3f}]" if math.isfinite(r.dr_low) and math.isfinite(r.dr_high) else ""
-        return f"{r.dr:.3f}{ci} ({r.status})"
-    if math.isfinite(r.fp_min):
-        return f"{r.status} (front FP {100 * r.fp_min:.1f} to {100 * r.fp_max:.1f} %)"
-    return r.status
+        text = f"{r.dr:.3f}{ci} ({r.status})"
+    elif math.isfinite(r.fp_min):
+        text = f"{r.status} (front FP {100 * r.fp_min:.1f} to {100 * r.fp_max:.1f} %)"
+    else:
+        text = r.status
+    if isinstance(r.best_label, str):
+        text += f"; best point {r.best_label}: {r.best_dr:.3f} at {100 * r.best_fp_rate:.1f} % FP"
+    return text
 
 
 def points_table(table: pd.DataFrame) -> pd.DataFrame:

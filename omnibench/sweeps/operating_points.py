@@ -28,7 +28,8 @@ from omnibench.sweeps.pareto import front
 #: ``status`` of a level: on a front point, between two, outside the front's FP range, no front at all.
 AT_POINT, INTERPOLATED, NOT_REACHED, NO_FRONT = "at a point", "interpolated", "not reached", "no front"
 #: Columns of :func:`rates_at_levels`.
-LEVEL_COLUMNS = ("method", "level", "fp_target", "dr", "dr_low", "dr_high", "status", "fp_min", "fp_max")
+LEVEL_COLUMNS = ("method", "level", "fp_target", "dr", "dr_low", "dr_high", "status", "fp_min", "fp_max",
+                 "best_label", "best_dr", "best_fp_rate")
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,8 @@ def rates_at_levels(table: pd.DataFrame, levels: Sequence[tuple[str, float]]) ->
     Parameters
     ----------
     table : DataFrame
-        A sweep table (:func:`omnibench.sweeps.table.sweep_table`).
+        A sweep table (:func:`omnibench.sweeps.table.sweep_table`; columns ``method``, ``label``,
+        ``fp_rate``, ``dr``, ``dr_low``, ``dr_high``).
     levels : sequence of (str, float)
         Name and FP rate (a fraction) of each level, e.g. ``("Proposed (Table 1)", 0.058)``.
 
@@ -106,12 +108,20 @@ def rates_at_levels(table: pd.DataFrame, levels: Sequence[tuple[str, float]]) ->
     -------
     DataFrame
         Columns :data:`LEVEL_COLUMNS`, one row per method (table order) and level (given order).
+        Besides the interpolated rate, ``best_*`` name the method's best measured point at the
+        level: the highest detection rate among its points with an FP rate at most the level (a
+        front point; empty when every point lies above it).
     """
     rows = []
     for method in dict.fromkeys(table["method"]):
         f = front(table, method, "fp")
         for name, target in levels:
             r = rate_at(f["fp_rate"], f["dr"], f["dr_low"], f["dr_high"], target)
+            within = f[f["fp_rate"] <= target]
+            best = within.sort_values("dr", kind="stable").iloc[-1] if not within.empty else None
             rows.append({"method": method, "level": name, "fp_target": target, "dr": r.dr, "dr_low": r.dr_low,
-                         "dr_high": r.dr_high, "status": r.status, "fp_min": r.fp_min, "fp_max": r.fp_max})
+                         "dr_high": r.dr_high, "status": r.status, "fp_min": r.fp_min, "fp_max": r.fp_max,
+                         "best_label": None if best is None else str(best["label"]),
+                         "best_dr": math.nan if best is None else float(best["dr"]),
+                         "best_fp_rate": math.nan if best is None else float(best["fp_rate"])})
     return pd.DataFrame(rows, columns=list(LEVEL_COLUMNS))

@@ -96,6 +96,7 @@ def test_rates_at_levels_use_the_front_only():
     # a's dominated points (0.04, 0.5) and (0.08, 0.7) would change both answers if they were kept
     table = pd.DataFrame({
         "method": ["a"] * 5 + ["b"],
+        "label": ["a1", "a2", "a3", "a4", "a5", "b1"],
         "fp_rate": [0.02, 0.04, 0.06, 0.10, 0.08, 0.113],
         "dr": [0.6, 0.5, 0.8, 0.9, 0.7, 0.75],
         "dr_low": [0.5, 0.4, 0.7, 0.85, 0.6, 0.7],
@@ -108,6 +109,9 @@ def test_rates_at_levels_use_the_front_only():
     assert out["dr"].iloc[0] == pytest.approx(0.79)
     assert out["dr"].iloc[2] == pytest.approx(0.85)
     assert out["dr"].iloc[4] == pytest.approx(0.75)
+    # the best measured point at each level: the highest rate at an FP rate at most the level
+    assert out["best_label"].fillna("").tolist() == ["a1", "a4", "a3", "", "b1", ""]
+    assert out["best_dr"].fillna(-1).tolist() == [0.6, 0.9, 0.8, -1, 0.75, -1]
 
 
 def test_sensitivity_averages_the_other_parameters():
