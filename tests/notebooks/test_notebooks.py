@@ -43,7 +43,6 @@ def test_notebooks_are_committed_without_outputs(name):
             assert cell.outputs == [] and cell.execution_count is None, f"{name}: clear the outputs before committing"
 
 
-@pytest.mark.slow
 def test_explore_run_runs(scene_run, monkeypatch):
     nb = run_notebook("explore_run.ipynb", scene_run, monkeypatch)
     outputs = text_outputs(nb)
@@ -51,7 +50,6 @@ def test_explore_run_runs(scene_run, monkeypatch):
     assert "proposed" in outputs[1] and "mog2" in outputs[1]  # the detection-rate pivot has one row per method
 
 
-@pytest.mark.slow
 def test_operating_curves_runs(sweep_run, monkeypatch):
     nb = run_notebook("operating_curves.ipynb", sweep_run, monkeypatch)
     table, _, rates, picks, sens = text_outputs(nb)
