@@ -74,10 +74,10 @@ def operating_curve_figure(table: pd.DataFrame, styles: MethodStyles, name: str 
             f = front(rows, method, name)
             ax.plot(f[cost] * scale, f["dr"], color=st.colour, linestyle=run_styles[k % len(run_styles)],
                     linewidth=1.6, label=f"{tag} front")
-    for text, position in references:
+    for k, (text, position) in enumerate(sorted(references, key=lambda r: r[1])):
         ax.axvline(position * scale, color=REFERENCE_COLOUR, linestyle=REFERENCE_LINESTYLE, linewidth=1.1)
-        ax.annotate(text, (position * scale, 1.02), rotation=90, fontsize=7, color=REFERENCE_COLOUR, ha="right",
-                    va="top", xycoords=("data", "axes fraction"))
+        ax.annotate(text, (position * scale, 0.99 - 0.3 * (k % 2)), rotation=90, fontsize=7, color=REFERENCE_COLOUR,
+                    ha="right", va="top", xycoords=("data", "axes fraction"))  # neighbours staggered: 5.8 and 6.2 %
     ax.set_xlabel(xlabel)
     ax.set_ylabel("detection rate (frame level, all classes)")
     ax.set_ylim(0, 1.05)
