@@ -125,3 +125,18 @@ def test_bad_sweep_points_give_one_error_line(sweep_run, tmp_path, capsys, conte
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and "sweep_points.json" in lines[0] and what in lines[0]
+
+
+def test_a_tracker_point_gives_a_row_per_detector_it_follows(scene_run):
+    from omnibench.sweeps.points import SweepPoint
+
+    ev = RunEvaluation.load(scene_run / "metrics.json")
+    point = SweepPoint("paper_kalman", "paper_kalman", "paper_kalman", "tracker", {"n_init": 3})
+    table = sweep_table(ev, [point])
+    m = ev.methods["proposed+paper_kalman"]
+    assert table["label"].tolist() == ["proposed+paper_kalman"] and table["kind"].tolist() == ["tracker"]
+    row = table.iloc[0]
+    assert row["mota"] == m.tracking.clear["mota"] and row["hota"] == m.tracking.hota["hota"]
+    assert row["dr"] == m.detection_rate["all"]["all"].frame.rate  # a tracker repeats its detector's detections
+    assert row["fp_rate"] == m.false_positives.fp_rate
+    assert sweep_table(ev, points()[:1])["status"].tolist() == [NO_RESULT]  # no such label in this run
