@@ -4,7 +4,8 @@
 annotations without a config: detection rate and localisation always, the
 false-positive rate only when the annotation is exhaustive (otherwise it says why not),
 CLEAR-MOT, IDF1 and HOTA when both sides carry identities (on annotated objects only when
-the annotation is not exhaustive). Intervals follow :mod:`omnibench.evaluation.intervals`:
+the annotation is not exhaustive). Whatever it skips (metrics the annotation does not
+support, predictions in frames that are not scored) is one ``note:`` line. Intervals follow :mod:`omnibench.evaluation.intervals`:
 none below its minimum of independent units, whose number is shown instead.
 """
 
@@ -58,6 +59,7 @@ def evaluate(
     job = evaluate_job(clip, dets, tracks, timings, image_size=image_size, periodic=clip.info.periodic,
                        settings=settings, pixel=None, detector_label="pred",
                        tracker_label=None if tracks is None else "tracks")
+    job.notes.extend(skipped_predictions(dets, job.frames, clip.info.clip_id))
     run = combine([job], settings)
     if output:
         run.save(output)
@@ -87,6 +89,16 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: str
     return clip
 
 
+def skipped_predictions(dets, frames: tuple[int, int], clip_id: str) -> list[str]:
+    """A note on the prediction rows in frames that are not scored (warm-up, outside the evaluated range)."""
+    frame = dets["frame"].to_numpy()
+    outside = (frame < frames[0]) | (frame >= frames[1])
+    if not outside.any():
+        return []
+    return [f"{clip_id}: {int(outside.sum())} predictions in frames outside the scored frames {frames[0] + 1}.."
+            f"{frames[1]} (1-based; warm-up and the annotation's evaluated range) not scored"]
+
+
 def summary_lines(run) -> list[str]:
     """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
     from omnibench.evaluation.intervals import rate_text
@@ -101,12 +113,13 @@ def summary_lines(run) -> list[str]:
             cell = bins.get("all")
             if cell is not None and cell.frame.total:
                 f, o = cell.frame, cell.object
-                lines.append(f"  detection rate {cls}: {rate_text(f.rate, f.low, f.high, f.units, 'object')} "
-                             f"frame-level, {rate_text(o.rate, o.low, o.high, o.units, 'object')} object-level")
+                unit = "object" if not f.frame_blocks else ("frame block" if f.frame_blocks == f.units else "unit")
+                level = ("no object level (no track ids)" if cell.object_level_withheld else
+                         f"{rate_text(o.rate, o.low, o.high, o.units, 'object')} object-level")
+                lines.append(f"  detection rate {cls}: {rate_text(f.rate, f.low, f.high, f.units, unit)} "
+                             f"frame-level, {level}")
         fp = m.false_positives
-        if fp is None:
-            lines.extend(f"  {n}" for n in m.notes if "false-positive" in n)
-        else:
+        if fp is not None:
             rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame")
             lines.append(f"  false positives: FP/(TP+FP) {rate} (frames resampled), {fp.fp_per_frame:.3f}/frame, "
                          f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
@@ -114,6 +127,11 @@ def summary_lines(run) -> list[str]:
                 lines.append(f"  note: {fp.note}")
         t = m.tracking
         if t is not None:
+            innovation = (f"; mean |p_pred - p_det| {_num(t.innovation_px, '.2f')} px over {t.innovation_pairs} "
+                          "associations" if t.innovation_pairs else "")
+            lines.append(f"  position error {_num(t.position_error_px, '.2f')} px over {t.position_pairs} matched "
+                         f"track boxes{innovation}")
+        if t is not None and t.clear:
             c, h = t.clear, t.hota
             lines.append(f"  MOTA {_pct(c['mota'])}  MOTP {c['motp']:.3f} ({c['motp_unit']})  IDF1 {_pct(c['idf1'])}  "
                          f"HOTA {_pct(h['hota'])} (DetA {_pct(h['deta'])}, AssA {_pct(h['assa'])})  "
@@ -121,8 +139,12 @@ def summary_lines(run) -> list[str]:
             lines.append(f"  tracking_scope: {t.tracking_scope}"
                          + (f" ({t.dropped_predictions} track boxes on no annotated object left out)"
                             if t.tracking_scope != "all" else ""))
-        lines.extend(f"  {n}" for n in m.notes if "tracking" in n)
+        lines.extend(f"  note: {n}" for n in m.notes)
     return lines
+
+
+def _num(v: float, fmt: str) -> str:
+    return "n/a" if v is None or not math.isfinite(v) else format(v, fmt)
 
 
 def _pct(v: float) -> str:

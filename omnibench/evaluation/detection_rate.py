@@ -12,35 +12,41 @@ RECON definitions ([P] gives values only in its figure; register items 11 and 12
   ``object_fraction`` of its frames in that bin; ``DR = detected objects / objects``;
 * 95 % intervals over objects (:mod:`omnibench.evaluation.intervals`), because the frames of
   one object are not independent: a bootstrap of objects at frame level, the exact binomial
-  interval at object level, none below ``MIN_UNITS`` objects.
+  interval at object level, none below ``MIN_UNITS`` objects;
+* on a clip without track ids (every box its own "object") the units are blocks of
+  consecutive frames instead (:mod:`omnibench.evaluation.units`, RECON), and its instances
+  count at frame level only: an object-level rate needs objects (issue 17 item 4).
 
-The per-object counts (object, class, bin, instances, detected) are what a job keeps,
-so a run pools objects of all its clips before resampling.
+The per-unit counts (unit key, unit kind, class, bin, instances, detected) are what a job
+keeps, so a run pools the units of all its clips before resampling.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.intervals import unit_interval, units_of
+from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
 
 ALL = "all"
 UNKNOWN = "unknown"
-OBJECT_COUNT_COLUMNS = ("object", "cls", "bin", "instances", "detected")
+OBJECT_COUNT_COLUMNS = ("object", "unit", "cls", "bin", "instances", "detected")
 
 
 @dataclass(frozen=True, slots=True)
 class RateCI:
     """A rate with its confidence interval and counts (``rate = hits / total``; NaN when ``total`` is 0).
 
-    ``units`` is the number of independent units behind the interval (objects); ``low`` and
-    ``high`` are NaN below :data:`omnibench.evaluation.intervals.MIN_UNITS` (0 in files
-    written before it existed).
+    ``units`` is the number of independent units behind the interval (objects, and blocks of
+    frames of clips without track ids); ``low`` and ``high`` are NaN below
+    :data:`omnibench.evaluation.intervals.MIN_UNITS` (0 in files written before it existed).
+    ``frame_blocks`` is how many of those units are blocks of frames
+    (:mod:`omnibench.evaluation.units`; 0 when every unit is an object).
     """
 
     rate: float
@@ -49,6 +55,7 @@ class RateCI:
     hits: int
     total: int
     units: int = 0
+    frame_blocks: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,6 +64,11 @@ class DetectionRateCell:
 
     frame: RateCI
     object: RateCI
+
+    @property
+    def object_level_withheld(self) -> bool:
+        """True when the cell has instances but no object with a real identity (clips without track ids only)."""
+        return self.object.total == 0 and self.frame.total > 0 and self.frame.frame_blocks > 0
 
 
 def bin_labels(edges: Sequence[float]) -> list[str]:
@@ -77,8 +89,8 @@ def assign_bins(distance_m: np.ndarray, edges: Sequence[float]) -> np.ndarray:
 
 
 def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], group_rule: bool,
-                  object_prefix: str) -> pd.DataFrame:
-    """Per (object, bin) instance and detection counts of the reported classes.
+                  object_prefix: str, block: int | None = None, first_frame: int = 0) -> pd.DataFrame:
+    """Per (unit, bin) instance and detection counts of the reported classes.
 
     Parameters
     ----------
@@ -92,18 +104,30 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     group_rule : bool
         Count group-rule detections as detected.
     object_prefix : str
-        Prefix making object keys unique across clips (the clip id).
+        Prefix making unit keys unique across clips (the clip id).
+    block : int or None
+        Frames per unit on a clip without track ids (:func:`omnibench.evaluation.units.block_frames`);
+        None: the units are the objects.
+    first_frame : int
+        First scored frame (blocks are counted from it).
+
+    Returns
+    -------
+    DataFrame
+        Columns :data:`OBJECT_COUNT_COLUMNS`; ``unit`` is ``object`` or ``frames``.
     """
     kept = gt_matches[~gt_matches["ignore"] & gt_matches["cls"].isin(list(classes))]
     detected = kept["group_detected"] if group_rule else kept["det"] >= 0
+    keys, kind = unit_keys(kept["frame"].to_numpy(np.int64), kept["object"].to_numpy(), object_prefix, block,
+                           first_frame)
     df = pd.DataFrame({
-        "object": object_prefix + "/" + kept["object"].astype(str),
+        "object": keys, "unit": kind,
         "cls": kept["cls"].astype(str),
         "bin": assign_bins(kept["distance_m"].to_numpy(float), edges),
         "detected": detected.to_numpy(bool).astype(np.int64),
     })
-    out = df.groupby(["object", "cls", "bin"], sort=True).agg(instances=("detected", "size"),
-                                                               detected=("detected", "sum")).reset_index()
+    out = df.groupby(["object", "unit", "cls", "bin"], sort=True).agg(instances=("detected", "size"),
+                                                                       detected=("detected", "sum")).reset_index()
     return out.astype({"instances": "int64", "detected": "int64"})[list(OBJECT_COUNT_COLUMNS)]
 
 
@@ -117,7 +141,9 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         ``class -> bin -> DetectionRateCell``; cells without instances are left out,
         except the ``all`` bin of every reported class, always present. The bootstrap of
         a cell is seeded by ``seed`` and the cell's class, bin and level, so identical
-        counts give identical intervals whatever the method label.
+        counts give identical intervals whatever the method label. The frame level pools
+        every unit (objects and blocks of frames); the object level only the objects
+        (its ``total`` is 0 when the cell has none).
     """
     out: dict[str, dict[str, DetectionRateCell]] = {}
     for cls in [*classes, ALL]:
@@ -127,13 +153,15 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
             cell = sub if b == ALL else sub[sub["bin"] == b]
             if cell.empty and b != ALL:
                 continue
-            per_object = cell.groupby("object", sort=True)[["instances", "detected"]].sum()
-            inst = per_object["instances"].to_numpy(np.int64)
-            det = per_object["detected"].to_numpy(np.int64)
-            obj_hit = (det >= object_fraction * inst).astype(np.int64)
+            per_unit = cell.groupby(["object", "unit"], sort=True)[["instances", "detected"]].sum().reset_index()
+            inst = per_unit["instances"].to_numpy(np.int64)
+            det = per_unit["detected"].to_numpy(np.int64)
+            is_object = per_unit["unit"].to_numpy(object) == OBJECT
+            obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
+            frame = _rate(det, inst, resamples, confidence, cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
-                frame=_rate(det, inst, resamples, confidence, cell_rng(seed, key + "|frame")),
+                frame=replace(frame, frame_blocks=int((per_unit["unit"] == FRAMES).sum())),
                 object=_rate(obj_hit, np.ones_like(obj_hit), resamples, confidence, cell_rng(seed, key + "|object")),
             )
         out[cls] = cells

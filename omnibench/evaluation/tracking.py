@@ -18,6 +18,11 @@
   do: it may follow an unlabelled mover and can be called neither right nor wrong. Overlap
   = the boxes intersect (seam-aware), or, for a track without a box, its point lies inside
   the object's box (RECON).
+* On a clip without track ids (``identities`` False) only what needs no ground-truth
+  identity is computed: the innovation and the position errors (each frame's one-to-one
+  match of tracks to ground truth). The matching error rate needs the object behind each
+  detection, CLEAR-MOT counts identity switches, IDF1 and HOTA's AssA score identities, and
+  CLEAR's and HOTA's matching depend on them: none of these is computed (issue 17 item 4).
 
 HOTA needs a similarity in ``[0, 1]``: IoU for the ``iou`` rule, else
 ``max(0, 1 - d / tau)`` with ``d`` the centre distance and ``tau`` the centre-distance
@@ -61,6 +66,8 @@ class TrackingCounts:
         CLEAR-MOT, identity and HOTA scored only tracks on annotated objects (module docstring).
     dropped_predictions : int
         Track boxes (track x frame) dropped for that reason.
+    identities : bool
+        The ground truth had track ids: matching errors, CLEAR-MOT, identity and HOTA were computed.
     """
 
     innovation_sum_px: float = 0.0
@@ -75,6 +82,7 @@ class TrackingCounts:
     hota: HotaCounts = field(default_factory=HotaCounts)
     annotated_only: bool = False
     dropped_predictions: int = 0
+    identities: bool = True
 
 
 def innovation(tracks: pd.DataFrame, detections: pd.DataFrame, width: float | None) -> tuple[float, int]:
@@ -118,7 +126,7 @@ class PairScorer(Protocol):
 
 def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
                   rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None, *,
-                  scorer: PairScorer, annotated_only: bool = False) -> TrackingCounts:
+                  scorer: PairScorer, annotated_only: bool = False, identities: bool = True) -> TrackingCounts:
     """All tracking metrics of one job.
 
     Parameters
@@ -143,12 +151,16 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     annotated_only : bool
         Drop tracks that overlap no annotated object of their frame before CLEAR-MOT, identity
         and HOTA (a clip whose annotation is not exhaustive; module docstring).
+    identities : bool
+        The ground truth carries track ids; False computes only the innovation and the
+        position errors (module docstring).
     """
     tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
     tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
-    out = TrackingCounts(annotated_only=annotated_only)
+    out = TrackingCounts(annotated_only=annotated_only and identities, identities=identities)
     out.innovation_sum_px, out.innovation_pairs = innovation(tracks, detections, width)
-    out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
+    if identities:
+        out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
 
     acc = ClearAccumulator(iou_distances=scorer.iou_distances)
     hota_frames: list[HotaFrame] = []
@@ -164,8 +176,14 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
                        gt["angle_deg"].to_numpy(float))
     for f, gs, ts, sc in pairs.frames():
         fm = match_frame(sc, g_ignore[gs], g_rule[gs])
+        if len(fm.gt_rows):
+            matched_gt.append(fm.gt_rows + gs.start)
+            matched_track.append(fm.pred_cols + ts.start)
+            matched_px.append(sc.distance_px[fm.gt_rows, fm.pred_cols])
+        if not identities:
+            continue
         keep_g, keep_t = ~g_ignore[gs], ~fm.removed
-        if annotated_only:
+        if out.annotated_only:
             outside = keep_t & ~_overlaps_annotation(g_boxes[gs], t_boxes[ts], sc, width)
             out.dropped_predictions += int(outside.sum())
             keep_t = keep_t & ~outside
@@ -173,10 +191,6 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
         acc.update(f, gid, tid, scorer.distances(kept))
         hota_frames.append(HotaFrame(gid, tid, scorer.similarity(kept, g_boxes[gs][keep_g])))
-        if len(fm.gt_rows):
-            matched_gt.append(fm.gt_rows + gs.start)
-            matched_track.append(fm.pred_cols + ts.start)
-            matched_px.append(sc.distance_px[fm.gt_rows, fm.pred_cols])
     if matched_gt:
         mg, mt, d = np.concatenate(matched_gt), np.concatenate(matched_track), np.concatenate(matched_px)
         out.position_sum_px, out.position_pairs = float(d.sum()), len(d)
@@ -186,8 +200,9 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
             out.position_sum_m, out.position_pairs_m = _ground_error(
                 geometry, np.column_stack([gb[:, 0] + gb[:, 2] / 2.0, gb[:, 1] + gb[:, 3]]),
                 np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
-    out.clear = acc.counts()
-    out.hota = hota_sequence(hota_frames)
+    if identities:
+        out.clear = acc.counts()
+        out.hota = hota_sequence(hota_frames)
     return out
 
 

@@ -211,7 +211,31 @@ def test_evaluate_bins_detection_rate_by_fisheye_ground_distance(tmp_path):
     res = CliRunner().invoke(app, ["evaluate", "--gt", str(manifest), "--pred", str(pred), "-o", str(tmp_path / "m.json")])
     assert res.exit_code == 0, res.output
     rates = json.loads((tmp_path / "m.json").read_text())["methods"]["pred"]["detection_rate"]["all"]
-    bins = {k: v["object"]["total"] for k, v in rates.items() if k != "all"}
+    bins = {k: v["frame"]["total"] for k, v in rates.items() if k != "all"}  # instances (no ids: no objects)
     expected = Counter(f"{5 * int(o.distance_m // 5)}-{5 * int(o.distance_m // 5) + 5}"
                        for objs in clip.ground_truth.values() for o in objs)
     assert bins == dict(expected) and sum(bins.values()) == 3 * FRAMES
+
+
+def test_evaluate_tracks_on_a_clip_without_ids_says_what_it_skipped(tmp_path):
+    """YOLO has no track ids: the position error is scored, identity metrics and object-level rates are not."""
+    src = yolo_folder(tmp_path / "src")
+    clip = open_clip(src)
+    rows = [f"{f + 1},{k + 1},{o.box.x + 1.0},{o.box.y},{o.box.w},{o.box.h},0.9,-1,-1,-1"
+            for f in range(FRAMES) for k, o in enumerate(clip.ground_truth[f])]
+    pred = tmp_path / "trk.txt"
+    pred.write_text("\n".join(rows) + "\n")
+    res = CliRunner().invoke(app, ["evaluate", "--gt", str(src), "--pred", str(pred), "--warmup", "2",
+                                   "-o", str(tmp_path / "m.json")])
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    # every box is one pixel right of its ground truth: 1 px over the 3 x 8 scored track boxes
+    assert "  position error 1.00 px over 24 matched track boxes" in lines
+    assert not any(line.startswith(("  MOTA", "  tracking_scope")) for line in lines)
+    notes = [line for line in lines if line.startswith("  note: ")]
+    assert any("src: tracking: ground truth has no track identities" in n for n in notes)
+    assert any("object-level detection rate not reported" in n for n in notes)
+    assert "  note: src: 6 predictions in frames outside the scored frames 3..10 (1-based; warm-up and the " \
+           "annotation's evaluated range) not scored" in lines
+    # 10 frames at 30 fps, 8 scored: one 1 s block of frames, too few units for an interval
+    assert "  detection rate all: 100.0 % (n = 1 frame block) frame-level, no object level (no track ids)" in lines

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from fnmatch import fnmatchcase
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -214,11 +215,12 @@ def test_rules_that_gate_nothing_are_errors_and_unused_rules_are_noted(scene_run
 
 def _withhold(methods):
     methods["proposed"]["false_positives"] = None          # as on clips whose annotation is not exhaustive
-    methods["proposed+paper_kalman"]["tracking"] = None    # as on clips without ground-truth identities
+    tracking = methods["proposed+paper_kalman"]["tracking"]  # as on clips without ground-truth identities
+    tracking.update(clear={}, hota={}, matching_error_rate=None)
 
 
 def test_withheld_metrics_are_not_testable_not_missing(scene_run, baseline_file, tmp_path):
-    from omnibench.evaluation.notes import NO_IDENTITIES, NOT_EXHAUSTIVE
+    from omnibench.evaluation.notes import IDENTITY_METRICS, NOT_EXHAUSTIVE
 
     withheld = edited_copy(scene_run, tmp_path, _withhold)
     result = check_run(withheld, baseline_file)
@@ -226,15 +228,20 @@ def test_withheld_metrics_are_not_testable_not_missing(scene_run, baseline_file,
     row = _status(result, "proposed", "false_positives: fp_rate")
     assert (row["status"], row["reason"]) == ("not_testable", NOT_EXHAUSTIVE)
     row = _status(result, "proposed+paper_kalman", "tracking: clear.mota")
-    assert (row["status"], row["reason"]) == ("not_testable", NO_IDENTITIES)
+    assert (row["status"], row["reason"]) == ("not_testable", IDENTITY_METRICS)
+    # |p_pred - p_det| and the position errors need no identities: still judged
+    assert _status(result, "proposed+paper_kalman", "tracking: innovation_px")["status"] == "ok"
     # a detector alone has no tracking metrics to withhold; what was computed is still judged
     assert not result.rows["metric"][result.rows["method"] == "proposed"].str.startswith("tracking").any()
     assert _status(result, "proposed", DR_ALL)["status"] == "ok"
     from omnibench.evaluation.families.false_positives import FalsePositives
+    from omnibench.evaluation.families.tracking import IDENTITY_PATTERNS, Tracking
 
     withheld_fp = len(FalsePositives.metrics)  # every declared FP metric of each detector-only method (one here)
-    assert result.count("not_testable") == withheld_fp + 11 and "not_testable" in result.headline()
-    assert f"Not testable on these clips ({withheld_fp + 11})" in result.to_markdown()
+    withheld_ids = sum(any(fnmatchcase(m.name, p) for p in IDENTITY_PATTERNS) for m in Tracking.metrics)
+    assert withheld_ids == 8  # matching error rate, MOTA, MOTP, IDF1, IDSW, HOTA, DetA, AssA
+    assert result.count("not_testable") == withheld_fp + withheld_ids and "not_testable" in result.headline()
+    assert f"Not testable on these clips ({withheld_fp + withheld_ids})" in result.to_markdown()
     # a baseline that withheld them: the run that computes them again has new values, not regressions
     stored = Baseline.from_run(withheld).save(tmp_path / "withheld.json")
     assert _status(check_run(scene_run, stored), "proposed", "false_positives: fp_rate")["status"] == "new"

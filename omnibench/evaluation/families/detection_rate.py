@@ -11,7 +11,9 @@ from pydantic import Field, field_validator
 from omnibench import registry
 from omnibench.evaluation.detection_rate import DetectionRateCell, RateCI, detection_rates, object_counts
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily
+from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
 from omnibench.evaluation.params import BootstrapParams, ClassParams
+from omnibench.evaluation.units import block_frames
 
 #: Levels of the rate: ground-truth instances (frames) and objects.
 LEVELS = ("frame", "object")
@@ -44,6 +46,11 @@ class DetectionRateParams(ClassParams, BootstrapParams):
         return v
 
 
+def reported_levels(cell: DetectionRateCell) -> tuple[str, ...]:
+    """The levels a cell reports: both, or the frame level alone when its object level is withheld."""
+    return LEVELS[:1] if cell.object_level_withheld else LEVELS
+
+
 @registry.metrics.register("detection_rate")
 class DetectionRate(MetricFamily):
     """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (spec §7.1, [P] Fig. 16).
@@ -52,7 +59,9 @@ class DetectionRate(MetricFamily):
     frame level = detected ground-truth instances / instances, object level = objects
     detected in at least ``object_fraction`` of their frames in the bin / objects; the
     intervals resample objects (their frames are correlated), pooled over the clips of a
-    method label. Its figures are drawn by the report's detection-rate section.
+    method label. On clips without track ids the units are blocks of consecutive frames and
+    the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; issue 17).
+    Its figures are drawn by the report's detection-rate section.
 
     Parameters
     ----------
@@ -79,10 +88,14 @@ class DetectionRate(MetricFamily):
     metrics = (Metric("detection rate *", "higher", abs=0.01, title="detection rate", fmt=".1%"),)
 
     def compute(self, job: JobInput) -> pd.DataFrame:
-        """Per (object, class, bin) instance and detection counts of one job (the bootstrap units)."""
+        """Per (unit, class, bin) instance and detection counts of one job (the bootstrap units)."""
         p = self.params
+        info = job.clip.info
+        block = block_frames(info)
+        if block is not None:
+            job.notes.append(f"{info.clip_id}: object-level detection rate not reported: {NO_OBJECTS}")
         return object_counts(job.gt_matches, edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
-                             object_prefix=job.clip.info.clip_id)
+                             object_prefix=info.clip_id, block=block, first_frame=job.frames[0])
 
     def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, DetectionRateCell]]:
         """``class -> bin -> DetectionRateCell`` of the objects of all ``jobs`` pooled."""
@@ -92,21 +105,35 @@ class DetectionRate(MetricFamily):
                                resamples=p.bootstrap, confidence=p.confidence, seed=p.seed)
 
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
-        """``detection rate (<level>) <class> <bin>`` with its bootstrap interval, class by class, bin by bin."""
+        """``detection rate (<level>) <class> <bin>`` with its bootstrap interval, class by class, bin by bin.
+
+        An object level the cell withholds (:meth:`withheld`) is left out.
+        """
         out = []
         for cls, bins in (summary or {}).items():
             for b, cell in bins.items():
-                for level in LEVELS:
+                for level in reported_levels(cell):
                     rc: RateCI = getattr(cell, level)
                     out.append((f"detection rate ({level}) {cls} {b}", float(rc.rate), float(rc.low), float(rc.high)))
         return out
 
+    def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
+        """The object level of every cell whose instances all come from clips without track ids."""
+        return [(f"detection rate (object) {cls} {b}", NO_OBJECTS) for cls, bins in (summary or {}).items()
+                for b, cell in bins.items() if cell.object_level_withheld]
+
+    def method_notes(self, summary: Any) -> list[str]:
+        """Say when some units are blocks of frames (clips without track ids)."""
+        if any(cell.frame.frame_blocks for bins in (summary or {}).values() for cell in bins.values()):
+            return [f"detection rate: {FRAME_BLOCK_UNITS}"]
+        return []
+
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
-        """Rate, interval and counts per class, bin and level."""
+        """Rate, interval and counts per class, bin and level (a withheld object level left out)."""
         out = []
         for cls, bins in (summary or {}).items():
             for b, cell in bins.items():
-                for level in LEVELS:
+                for level in reported_levels(cell):
                     rc = getattr(cell, level)
                     out.extend((f"detection_rate.{level}", cls, b, k, float(getattr(rc, k)))
                                for k in ("rate", "low", "high", "hits", "total"))

@@ -9,7 +9,8 @@ each, the false-positive rate of the paper reading (``FP / (TP + duplicates + FP
 ``false_positives`` family) with a bootstrap interval over frames (the detections of one
 frame are correlated), and the frame-level detection rate of the annotated objects with a
 bootstrap interval over objects (an object's frames are correlated; an object seen in both
-populations is a unit of each). Clips without a lighting record (real footage) are left out
+populations is a unit of each; on a clip without track ids, blocks of frames,
+:mod:`omnibench.evaluation.units`). Clips without a lighting record (real footage) are left out
 and named; only exhaustively annotated clips give FP rates.
 """
 
@@ -29,6 +30,7 @@ from omnibench.evaluation.detection import DUPLICATE, FP, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, ratio
 from omnibench.evaluation.intervals import unit_interval
 from omnibench.evaluation.params import BootstrapParams, ClassParams
+from omnibench.evaluation.units import block_frames, unit_keys
 
 #: The two frame populations, in report order.
 CONDITIONS = ("steady", "event")
@@ -134,9 +136,12 @@ class Lighting(MetricFamily):
         gt = job.gt_matches
         kept = gt[~gt["ignore"].to_numpy(bool) & gt["cls"].isin(list(self.params.classes)).to_numpy(bool)]
         event = np.asarray(conditions.lighting_event, dtype=bool)
+        frames = kept["frame"].to_numpy(np.int64)
+        units, _ = unit_keys(frames, kept["object"].to_numpy(), job.clip.info.clip_id, block_frames(job.clip.info),
+                             first)
         objects = pd.DataFrame({
-            "event": event[kept["frame"].to_numpy(np.int64)],
-            "object": job.clip.info.clip_id + "/" + kept["object"].astype(str),
+            "event": event[frames],
+            "object": units,
             "detected": kept["group_detected"].to_numpy(bool).astype(np.int64),
         }).groupby(["event", "object"], as_index=False).agg(instances=("detected", "size"), hits=("detected", "sum"))
         return LightingCounts(

@@ -26,8 +26,10 @@ import pandas as pd
 
 from omnibench import registry
 from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, detection_rates, object_counts
-from omnibench.evaluation.families.detection_rate import LEVELS, DetectionRateParams
+from omnibench.evaluation.families.detection_rate import DetectionRateParams, reported_levels
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
+from omnibench.evaluation.notes import NO_OBJECTS
+from omnibench.evaluation.units import block_frames
 
 #: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
@@ -76,11 +78,12 @@ class MotionDetectionRate(MetricFamily):
             return None
         p = self.params
         parts = []
+        block = block_frames(job.clip.info)
         for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float)).items():
             counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
-                                   object_prefix=job.clip.info.clip_id)
+                                   object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
             if state != "moving":
-                counts = counts.assign(bin=_NO_BIN).groupby(["object", "cls", "bin"], as_index=False).sum()
+                counts = counts.assign(bin=_NO_BIN).groupby(["object", "unit", "cls", "bin"], as_index=False).sum()
             parts.append(counts.assign(state=state))
         return pd.concat(parts, ignore_index=True)
 
@@ -106,8 +109,14 @@ class MotionDetectionRate(MetricFamily):
                     "not scored apart"]
         return []
 
+    def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
+        """The object level of every cell whose instances all come from clips without track ids."""
+        return [(f"motion detection rate (object) {state} {cls} {b}", NO_OBJECTS)
+                for state, classes in (summary or {}).items() for cls, bins in classes.items()
+                for b, cell in bins.items() if cell.object_level_withheld]
+
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
-        """``motion detection rate (<level>) <state> <class> <bin>`` with its interval."""
+        """``motion detection rate (<level>) <state> <class> <bin>`` with its interval (withheld levels left out)."""
         return [(f"motion detection rate ({level}) {state} {cls} {b}", float(rc.rate), float(rc.low), float(rc.high))
                 for state, cls, b, level, rc in _cells(summary)]
 
@@ -132,11 +141,11 @@ class MotionDetectionRate(MetricFamily):
 
 
 def _cells(summary: Any):
-    """``(state, class, bin, level, RateCI)`` of every cell of a section, in order."""
+    """``(state, class, bin, level, RateCI)`` of every reported level of every cell of a section, in order."""
     for state, classes in (summary or {}).items():
         for cls, bins in classes.items():
             for b, cell in bins.items():
-                for level in LEVELS:
+                for level in reported_levels(cell):
                     yield state, cls, b, level, getattr(cell, level)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from fnmatch import fnmatchcase
 from typing import Any
 
 import numpy as np
@@ -16,7 +17,7 @@ from omnibench.evaluation import hota as hota_mod
 from omnibench.evaluation.family import Direction, JobInput, Metric, MetricFamily, ReportTable, ratio
 from omnibench.evaluation.ground_truth import geometry_at
 from omnibench.evaluation.matching import PairScores
-from omnibench.evaluation.notes import NO_IDENTITIES, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
+from omnibench.evaluation.notes import IDENTITY_METRICS, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
 from omnibench.evaluation.params import ScoringParams
 from omnibench.evaluation.tracking import TrackingCounts, track_metrics
 
@@ -25,6 +26,8 @@ IDENTITY_KEYS = ("idf1", "idp", "idr", "idtp", "idfp", "idfn")
 #: Sums of :class:`TrackingCounts` behind [P]'s figures and the position errors.
 PAPER_SUMS = ("innovation_sum_px", "innovation_pairs", "wrong_associations", "associations", "position_sum_px",
               "position_pairs", "position_sum_m", "position_pairs_m")
+#: Declared metrics that need ground-truth identities (withheld when no clip of a method has them).
+IDENTITY_PATTERNS = ("tracking: matching_error_rate", "tracking: clear.*", "tracking: hota.*")
 #: MOT table columns: ``(section key, title)`` of the CLEAR / identity and HOTA mappings.
 CLEAR_COLUMNS = (("mota", "MOTA"), ("motp", "MOTP"), ("motp_unit", "MOTP unit"), ("idf1", "IDF1"), ("idp", "IDP"),
                  ("idr", "IDR"), ("idsw", "IDSW"), ("frag", "Frag"), ("mt", "MT"), ("pt", "PT"), ("ml", "ML"))
@@ -58,7 +61,8 @@ class TrackingSummary:
     hota : dict
         HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA.
     skipped_clips : list of str
-        Clips without ground-truth identities (no tracking metrics).
+        Clips without ground-truth identities: only the innovation and the position errors
+        count them (the matching error rate, CLEAR-MOT, identity and HOTA leave them out).
     note : str
         Why clips were skipped.
     tracking_scope : {"all", "annotated_only", "mixed"}
@@ -88,6 +92,10 @@ class TrackingSummary:
     dropped_predictions: int = 0
 
 
+def _needs_identities(name: str) -> bool:
+    return any(fnmatchcase(name, p) for p in IDENTITY_PATTERNS)
+
+
 @registry.metrics.register("tracking")
 class Tracking(MetricFamily):
     """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (spec §7.1, §7.3).
@@ -107,8 +115,10 @@ class Tracking(MetricFamily):
       ``iou`` rule, else ``max(0, 1 - d / tau)`` with ``tau = distance_threshold_px``
       (``max(5, 0.5 * GT diagonal)`` when None; RECON, like TrackEval's Euclidean similarity).
 
-    Counts sum over clips (HOTA combines sequences as TrackEval does); clips without
-    ground-truth identities are skipped with a note. On a clip whose annotation is not
+    Counts sum over clips (HOTA combines sequences as TrackEval does). Clips without
+    ground-truth identities give the innovation and the position errors only (they need no
+    identity); the matching error rate, CLEAR-MOT, identity and HOTA leave them out, with a
+    note, and are withheld when no clip of a method has identities (issue 17 item 4). On a clip whose annotation is not
     exhaustive, tracks that overlap no annotated object (or ignore region) of their frame
     are dropped before CLEAR-MOT, identity and HOTA (``tracking_scope: annotated_only``,
     :mod:`omnibench.evaluation.tracking`): otherwise every track of an unlabelled mover would
@@ -170,35 +180,45 @@ class Tracking(MetricFamily):
         return np.clip(1.0 - scores.distance_px / tau, 0.0, None)
 
     def compute(self, job: JobInput) -> TrackingCounts | None:
-        """All tracking counts of a detector + tracker job on a clip with identities, else None (with a note)."""
+        """The tracking counts of a detector + tracker job (None for a detector alone).
+
+        On a clip without identities only the innovation and the position errors (with a note).
+        """
         info = job.clip.info
         if job.tracker_label is None or job.tracks is None:
             return None
         if not info.has_track_ids:
-            job.notes.append(f"{info.clip_id}: tracking metrics not reported: {NO_IDENTITIES}")
-            return None
+            job.notes.append(f"{info.clip_id}: tracking: {IDENTITY_METRICS}")
         counts = track_metrics(job.gt, job.tracks, job.detections, job.det_matches, job.rule, job.width, job.frames,
                                geometry=geometry_at(info, job.image_size), scorer=self,
-                               annotated_only=not info.exhaustive)
+                               annotated_only=not info.exhaustive, identities=info.has_track_ids)
         if counts.annotated_only:
             job.notes.append(f"{info.clip_id}: tracking: {TRACKING_NOT_EXHAUSTIVE} "
                              f"({counts.dropped_predictions} track boxes dropped)")
         return counts
 
     def combine(self, jobs: Sequence[Any]) -> TrackingSummary | None:
-        """The summary of detector + tracker jobs; None for a detector alone or when no clip has identities."""
+        """The summary of detector + tracker jobs; None for a detector alone.
+
+        ``clear`` and ``hota`` are empty, and the matching error rate NaN, when no clip has identities.
+        """
         if jobs[0].tracker_label is None:
             return None
         tracked = [j.counts[self.section] for j in jobs if j.counts[self.section] is not None]
-        skipped = [j.clip_id for j in jobs if j.counts[self.section] is None]
         if not tracked:
             return None
+        identified = [t for t in tracked if t.identities]
+        skipped = [j.clip_id for j in jobs if j.counts[self.section] is not None and not j.counts[self.section].identities]
         partial = [j.clip_id for j in jobs if j.counts[self.section] is not None and j.counts[self.section].annotated_only]
-        scope = "all" if not partial else ("annotated_only" if len(partial) == len(tracked) else "mixed")
+        scope = "all" if not partial else ("annotated_only" if len(partial) == len(identified) else "mixed")
         s = {k: sum(getattr(t, k) for t in tracked) for k in PAPER_SUMS}
-        counts = clear_mod.combine([t.clear for t in tracked]).summary()
-        clear = {k: v for k, v in counts.items() if k not in IDENTITY_KEYS}
-        clear.update({k: counts[k] for k in IDENTITY_KEYS})
+        clear: dict[str, Any] = {}
+        hota: dict[str, float] = {}
+        if identified:
+            counts = clear_mod.combine([t.clear for t in identified]).summary()
+            clear = {k: v for k, v in counts.items() if k not in IDENTITY_KEYS}
+            clear.update({k: counts[k] for k in IDENTITY_KEYS})
+            hota = hota_mod.combine(t.hota for t in identified).summary()
         return TrackingSummary(
             innovation_px=ratio(s["innovation_sum_px"], s["innovation_pairs"]), innovation_pairs=s["innovation_pairs"],
             matching_error_rate=ratio(s["wrong_associations"], s["associations"]),
@@ -206,15 +226,20 @@ class Tracking(MetricFamily):
             position_error_px=ratio(s["position_sum_px"], s["position_pairs"]),
             position_error_m=ratio(s["position_sum_m"], s["position_pairs_m"]),
             position_pairs=s["position_pairs"], position_pairs_m=s["position_pairs_m"], clear=clear,
-            hota=hota_mod.combine(t.hota for t in tracked).summary(), skipped_clips=skipped,
-            note=f"skipped {', '.join(skipped)}: {NO_IDENTITIES}" if skipped else "", tracking_scope=scope,
+            hota=hota, skipped_clips=skipped,
+            note=f"no identities in {', '.join(skipped)}: {IDENTITY_METRICS}" if skipped else "", tracking_scope=scope,
             annotated_only_clips=partial, dropped_predictions=sum(t.dropped_predictions for t in tracked))
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
-        """Every declared metric of a detector + tracker method when no clip has ground-truth identities."""
-        if summary is not None or tracker is None:
+        """The identity metrics (matching error, CLEAR-MOT, HOTA) of a method none of whose clips has identities."""
+        if summary is None or summary.clear:
             return []
-        return [(m.name, NO_IDENTITIES) for m in self.metrics]
+        return [(m.name, IDENTITY_METRICS) for m in self.metrics if _needs_identities(m.name)]
+
+    def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
+        """The declared metrics, without those :meth:`withheld` names."""
+        held = {name for name, _ in self.withheld(summary, None)}
+        return [v for v in super().values(summary) if not any(fnmatchcase(v[0], h) for h in held)]
 
     def method_notes(self, summary: TrackingSummary | None) -> list[str]:
         """Tracking metrics pool all classes."""
