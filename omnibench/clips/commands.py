@@ -20,11 +20,16 @@ def inspect_clip(
     format: Annotated[str | None, typer.Option("--format", help="native, mot, cdnet, coco, cvat, yolo or voc (default: detect).")
                       ] = None,
 ) -> None:
-    """Print frames, size, fps, evaluated range, objects per class and distance bin, seam-crossing boxes."""
+    """Print frames, size, fps, evaluated range, objects per class and distance bin, seam-crossing boxes.
+
+    The reader's warnings (``Clip.warnings``) go to stderr first, one ``warning:`` line each.
+    """
     from omnibench.clips.loader import open_clip
     from omnibench.clips.summary import describe, summarize
 
     clip = open_clip(path, format=format)
+    for line in clip.warnings:
+        typer.echo(f"warning: {line}", err=True)
     for line in describe(clip, summarize(clip)):
         typer.echo(line)
 

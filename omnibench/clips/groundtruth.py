@@ -7,7 +7,10 @@ clip model (issue 5 "Clip model"; ``docs/internals.md`` "Conventions"):
 * the frame index lies in ``[0, num_frames)``;
 * the box is finite with non-negative width and height;
 * the class is canonical (:data:`~omnibench.clips.model.CANONICAL_CLASSES`);
-* a track id appears at most once per frame;
+* a track id appears at most once per frame (or, with ``duplicate_ids="drop"``, every row
+  of an id that appears twice in a frame is taken out of scoring: kept as an ignore region,
+  neither a miss nor a false positive, counted in one warning; issue 17: real fisheye samples
+  have such faults);
 * when the reader knows the annotated image size, the box overlaps the image (a box
   entirely outside it is an annotation error; a box cut by the border is fine);
 * ERP boxes keep their whole width: ``x`` is wrapped into ``[0, W)`` and ``x + w`` may
@@ -22,12 +25,20 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from dataclasses import replace
+from typing import Literal
 
 import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
 from omnibench.errors import OmnibenchError
+
+#: What a reader does with a track id that appears twice in one frame (manifest key ``duplicate_ids``).
+DuplicateIds = Literal["error", "drop"]
+DUPLICATE_ID_POLICIES: tuple[str, ...] = ("error", "drop")
+#: How to get past the refusal (named in its message).
+DUPLICATE_HINT = ("set duplicate_ids: drop in the clip's manifest to take such rows out of scoring, with a "
+                  "warning")
 
 
 class GroundTruthBuilder:
@@ -41,15 +52,23 @@ class GroundTruthBuilder:
         Width ``W`` of the periodic (ERP) reference frame; None for perspective clips.
     image_size : tuple of int, optional
         ``(width, height)`` of the annotated images; boxes must overlap them.
+    duplicate_ids : {"error", "drop"}
+        A track id twice in one frame: refused, or its rows of that frame taken out of
+        scoring (module docstring; :meth:`warnings` says how many).
     """
 
     def __init__(self, num_frames: int | None, periodic_width: float | None,
-                 image_size: tuple[int, int] | None = None) -> None:
+                 image_size: tuple[int, int] | None = None, duplicate_ids: DuplicateIds = "error") -> None:
+        if duplicate_ids not in DUPLICATE_ID_POLICIES:
+            raise ValueError(f"duplicate_ids must be one of {DUPLICATE_ID_POLICIES}, not {duplicate_ids!r}")
         self.num_frames = num_frames
         self.periodic_width = periodic_width
         self.image_size = image_size
+        self.duplicate_ids = duplicate_ids
         self._frames: dict[int, list[GroundTruthObject]] = defaultdict(list)
         self._ids: dict[int, set[int]] = defaultdict(set)
+        self._duplicates: dict[int, set[int]] = defaultdict(set)
+        self._first_duplicate = ""
 
     def add(self, frame: int, obj: GroundTruthObject, where: str) -> None:
         """Validate ``obj`` and append it to ``frame``.
@@ -58,7 +77,8 @@ class GroundTruthBuilder:
         ------
         OmnibenchError
             At ``where`` for a frame out of range, a non-finite or negative box, a
-            non-canonical class, or a track id already present in the frame.
+            non-canonical class, or a track id already present in the frame (unless
+            ``duplicate_ids`` is ``drop``).
         """
         if self.num_frames is not None and not 0 <= frame < self.num_frames:
             raise OmnibenchError(where, f"frame {frame} is outside the clip (0-based frames 0..{self.num_frames - 1})")
@@ -81,15 +101,34 @@ class GroundTruthBuilder:
             raise OmnibenchError(where, f"waiting time {obj.waiting_s!r} s must be finite and non-negative")
         if obj.track_id is not None:
             if obj.track_id in self._ids[frame]:
-                raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame}")
+                if self.duplicate_ids == "error":
+                    raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame} ({DUPLICATE_HINT})")
+                self._duplicates[frame].add(obj.track_id)
+                self._first_duplicate = self._first_duplicate or f"{where}: track id {obj.track_id}"
             self._ids[frame].add(obj.track_id)
         if self.periodic_width is not None and not 0 <= obj.box.x < self.periodic_width:
             obj = _with_box(obj, obj.box.normalised(self.periodic_width))
         self._frames[frame].append(obj)
 
     def build(self) -> dict[int, tuple[GroundTruthObject, ...]]:
-        """The objects per frame, frames in increasing order."""
-        return {f: tuple(self._frames[f]) for f in sorted(self._frames) if self._frames[f]}
+        """The objects per frame, frames in increasing order (duplicated ids as ignore regions when dropped)."""
+        out = {}
+        for f in sorted(self._frames):
+            dup = self._duplicates.get(f)
+            objs = self._frames[f] if not dup else [_dropped(o) if o.track_id in dup else o for o in self._frames[f]]
+            if objs:
+                out[f] = tuple(objs)
+        return out
+
+    def warnings(self, source: str) -> tuple[str, ...]:
+        """One line on the rows dropped for duplicated track ids (none when nothing was dropped)."""
+        if not self._duplicates:
+            return ()
+        rows = sum(1 for f, ids in self._duplicates.items() for o in self._frames[f] if o.track_id in ids)
+        frames = len(self._duplicates)
+        return (f"{source}: duplicate_ids: drop: {rows} rows in {frames} frame{'' if frames == 1 else 's'} where a "
+                f"track id appears more than once in the frame were taken out of scoring (kept as ignore regions; "
+                f"first at {self._first_duplicate})",)
 
 
 def check_box(box: Box, where: str, what: str = "box") -> None:
@@ -116,3 +155,8 @@ def outside_image(x, y, w, h, image_size: tuple[int, int], periodic: bool):
 
 def _with_box(obj: GroundTruthObject, box: Box) -> GroundTruthObject:
     return replace(obj, box=box)
+
+
+def _dropped(obj: GroundTruthObject) -> GroundTruthObject:
+    """A row of a duplicated id: no identity, an ignore region (neither missed nor a false positive when detected)."""
+    return replace(obj, track_id=None, ignore=True, ignore_rule="region")

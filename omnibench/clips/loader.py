@@ -87,6 +87,10 @@ class Manifest(BaseModel):
         CDnet: smallest motion component kept as an object.
     unlabelled_frames : {"error", "empty"}
         YOLO / VOC: whether a frame without a label file is an error or has no objects.
+    duplicate_ids : {"error", "drop"}
+        MOT, COCO, CVAT, DETRAC: a track id that appears twice in one frame is refused
+        (``error``), or every row of that id in that frame is taken out of scoring (kept as an
+        ignore region) and counted in one warning (``drop``; issue 17).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -107,6 +111,7 @@ class Manifest(BaseModel):
     exhaustive: bool
     min_object_area_px: int = Field(default=25, ge=1)
     unlabelled_frames: Literal["error", "empty"] = "error"
+    duplicate_ids: Literal["error", "drop"] = "error"
 
 
 def open_clip(path: str | Path, format: str | None = None, clip_id: str | None = None,
@@ -211,7 +216,7 @@ def open_manifest(path: str | Path) -> Clip:
         camera=manifest.camera,
         class_map=ClassMap(manifest.class_map, f"{path}: class_map") if manifest.class_map else None,
         exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
-        unlabelled_empty=manifest.unlabelled_frames == "empty",
+        unlabelled_empty=manifest.unlabelled_frames == "empty", duplicate_ids=manifest.duplicate_ids,
     )
     clip = _read(manifest.format, target, options)
     if manifest.frame_size and tuple(manifest.frame_size) != tuple(clip.info.frame_size):

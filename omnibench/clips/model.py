@@ -204,6 +204,10 @@ class Clip:
     frame_conditions : FrameConditions or None
         Per-frame lighting record (synthetic clips); None when the clip does not carry one
         (real clips).
+    warnings : tuple of str
+        What the reader changed in or doubted about the annotation, one line each
+        (e.g. rows dropped by ``duplicate_ids: drop``); ``clips inspect``, ``evaluate`` and
+        ``run`` print them and a run's notes keep them (issue 17).
     """
 
     info: ClipInfo
@@ -212,6 +216,7 @@ class Clip:
     label_mask: Callable[[int], np.ndarray | None] | None = None
     roi: np.ndarray | None = None
     frame_conditions: FrameConditions | None = None
+    warnings: tuple[str, ...] = ()
 
     def frames(self) -> Iterator[np.ndarray]:
         """Iterate over the frames from the first."""

@@ -62,7 +62,7 @@ class JobEvaluation:
     matches_frame : DataFrame
         The per-frame match table (:data:`MATCH_COLUMNS`).
     notes : list of str
-        What was skipped and why.
+        What was skipped and why, after the clip reader's warnings (``Clip.warnings``).
     """
 
     clip_id: str
@@ -138,7 +138,7 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     job = JobInput(clip=clip, gt=gt, gt_matches=gt_m, det_matches=det_m, detections=detections,
                    tracks=tracks if with_tracks else None, timings=timings, pixel=pixel, rule=rule, width=width,
                    frames=frames, image_size=(int(image_size[0]), int(image_size[1])),
-                   tracker_label=tracker_label)
+                   tracker_label=tracker_label, notes=[f"{info.clip_id}: {w}" for w in clip.warnings])
     counts = {fam.section: fam.compute(job) for fam in build(settings)}
     track_rows = _track_rows(tracks, det_m, frames) if with_tracks else pd.DataFrame()
     return JobEvaluation(

@@ -53,6 +53,8 @@ def evaluate(
     from omnibench.evaluation.files import prediction_tables
 
     clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
+    for line in clip.warnings:
+        typer.echo(f"warning: {line}", err=True)
     settings = EvaluationSettings(matching=matching, warmup_frames=warmup, timing_warmup_frames=0)
     image_size = clip.info.ref_size
     dets, tracks, timings = prediction_tables(pred, image_size, clip.info.periodic, clip.info.num_frames)

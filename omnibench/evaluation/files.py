@@ -45,13 +45,13 @@ def annotations_only_clip(gt_file: str | Path, *, size: tuple[int, int], project
     if not path.is_file():
         raise OmnibenchError(str(path), "ground-truth file not found")
     periodic = size[0] if projection in ("dual_fisheye", "equirect") else None
-    gt, has_ids = read_mot_ground_truth(path, ClassMap(MOT_DEFAULT_LABELS, "MOTChallenge class codes"),
+    gt, has_ids, warnings = read_mot_ground_truth(path, ClassMap(MOT_DEFAULT_LABELS, "MOTChallenge class codes"),
                                         num_frames, periodic, size)
     frames = num_frames if num_frames is not None else (max(gt) + 1 if gt else 0)
     info = ClipInfo(clip_id=path.parent.parent.name if path.parent.name == "gt" else path.stem, fps=fps,
                     frame_size=size, num_frames=frames, projection=projection, exhaustive=exhaustive,
                     has_track_ids=has_ids, source=str(path))
-    return Clip(info=info, open_frames=lambda: iter(()), ground_truth=gt)
+    return Clip(info=info, open_frames=lambda: iter(()), ground_truth=gt, warnings=warnings)
 
 
 def _check_rows(res: pd.DataFrame, pred_file: str | Path, image_size: tuple[int, int], periodic: bool,

@@ -158,11 +158,14 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
 
 
 def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress) -> tuple[list[ClipRef], dict[str, int]]:
-    """Open every clip once for its frame count; a clip that cannot be read fails its jobs, not the run."""
+    """Open every clip once for its frame count (printing its reader's warnings); a clip that cannot be read fails
+    its jobs, not the run."""
     usable, counts = [], {}
     for ref in clips:
         try:
-            counts[ref.clip_id] = work.frame_count(ref)
+            counts[ref.clip_id], warnings = work.frame_count(ref)
+            for line in warnings:
+                progress.warn(line)
         except OmnibenchError as exc:
             outcome.failures.append(Failure(f"clip {ref.clip_id}", ref.clip_id, "clip reader", describe(exc)))
             progress.log(f"clip {ref.clip_id} skipped: {describe(exc)}")

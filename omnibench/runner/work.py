@@ -43,10 +43,11 @@ def open_ref(ref: ClipRef) -> Clip:
     return open_source(ref.kind, ref.path, ref.format, ref.clip_id)
 
 
-def frame_count(ref: ClipRef) -> int:
-    """Frames the run uses from a clip (the clip's length, capped by the config's ``frames``)."""
-    n = open_ref(ref).info.num_frames
-    return min(n, ref.frames) if ref.frames else n
+def frame_count(ref: ClipRef) -> tuple[int, tuple[str, ...]]:
+    """Frames the run uses from a clip (its length, capped by the config's ``frames``) and the reader's warnings."""
+    clip = open_ref(ref)
+    n = clip.info.num_frames
+    return (min(n, ref.frames) if ref.frames else n), clip.warnings
 
 
 def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:

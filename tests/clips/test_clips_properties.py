@@ -41,7 +41,7 @@ def test_native_and_mot_round_trips(video, gt, projection):
         gt_txt = write_mot(Path(d) / "mot", info, gt)
         codes = {str(code + off): (cls, rule) for rule, off in RULE_OFFSETS.items() for cls, code in WRITE_CODES.items()}
         labels = {**{str(code): cls for cls, code in WRITE_CODES.items()}, **{c: v[0] for c, v in codes.items()}}
-        back, has_ids = read_mot_ground_truth(gt_txt, ClassMap(labels), N, W if projection == "equirect" else None,
+        back, has_ids, _ = read_mot_ground_truth(gt_txt, ClassMap(labels), N, W if projection == "equirect" else None,
                                               rules={c: v[1] for c, v in codes.items()})
         same_objects(gt, back, tol=1e-3, fields=("track_id", "cls", "ignore", "ignore_rule"))
         assert has_ids

@@ -71,7 +71,8 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     size = next(iter(sizes))
     class_map = options.class_map or ClassMap(COMMON_LABELS, "COCO class map")
     projection = options.projection or "perspective"
-    builder = GroundTruthBuilder(len(ordered), size[0] if projection in ("dual_fisheye", "equirect") else None, size)
+    builder = GroundTruthBuilder(len(ordered), size[0] if projection in ("dual_fisheye", "equirect") else None, size,
+                                 duplicate_ids=options.duplicate_ids)
     any_id = False
     for k, ann in enumerate(annotations):
         if not isinstance(ann, dict):
@@ -88,8 +89,9 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
         any_id = any_id or obj.track_id is not None
         builder.add(frame, obj, where)
     ground_truth = builder.build()
-    if any_id and any(o.track_id is None for objs in ground_truth.values() for o in objs):
-        raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other")
+    if any_id and any(o.track_id is None and not o.ignore for objs in ground_truth.values() for o in objs):
+        raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other "
+                             "(ignored ones, iscrowd or ignore, may have none)")
     base = _image_base(path, ordered[0]["file_name"], options.frames)
     meta = doc.get("info") if isinstance(doc.get("info"), dict) else {}
     source = ImageListSource([base / img["file_name"] for img in ordered], options.fps or _fps(meta, path), str(base))
@@ -100,7 +102,7 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
         exhaustive=True if options.exhaustive is None else options.exhaustive,
         has_track_ids=any_id or not ground_truth, source=str(path),
     )
-    return assemble_clip(info, source, path, ground_truth)
+    return assemble_clip(info, source, path, ground_truth, warnings=builder.warnings(str(path)))
 
 
 def write_coco(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,

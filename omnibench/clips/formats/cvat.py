@@ -103,7 +103,7 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
         raise OmnibenchError(f"{path}: meta.omnibench.projection", f"unknown projection {projection!r}")
     periodic_width = float(size[0]) if projection in ("dual_fisheye", "equirect") else None
     class_map = options.class_map or ClassMap(COMMON_LABELS, "CVAT class map")
-    builder = GroundTruthBuilder(num_frames, periodic_width, size)
+    builder = GroundTruthBuilder(num_frames, periodic_width, size, duplicate_ids=options.duplicate_ids)
     for node in root.children:
         if node.tag == "image":
             raise OmnibenchError(f"{path}:{node.line}", "this is a CVAT for images file (<image>); export "
@@ -131,7 +131,7 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
         reference_size=size if size != tuple(source.size) else None,
         evaluated_frames=_extra_range(extra, path), exhaustive=exhaustive, has_track_ids=True, source=str(path),
     )
-    return assemble_clip(info, source, path, builder.build())
+    return assemble_clip(info, source, path, builder.build(), warnings=builder.warnings(str(path)))
 
 
 def write_cvat(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,

@@ -105,7 +105,7 @@ def read_detrac(path: str | Path, options: ReadOptions | None = None) -> Clip:
     projection = options.projection or "perspective"
     periodic_width = float(source.size[0]) if projection in ("dual_fisheye", "equirect") else None
     class_map = options.class_map or ClassMap(DETRAC_LABELS, "UA-DETRAC class map")
-    builder = GroundTruthBuilder(num_frames, periodic_width, tuple(source.size))
+    builder = GroundTruthBuilder(num_frames, periodic_width, tuple(source.size), duplicate_ids=options.duplicate_ids)
     regions = [(_box(b, path), b.line) for node in root.findall("ignored_region") for b in node.findall("box")]
     for node in root.findall("frame"):
         where = f"{path}:{node.line}"
@@ -126,7 +126,7 @@ def read_detrac(path: str | Path, options: ReadOptions | None = None) -> Clip:
         num_frames=num_frames, projection=projection, camera=dict(options.camera),
         exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=True, source=str(path),
     )
-    return assemble_clip(info, source, path, builder.build())
+    return assemble_clip(info, source, path, builder.build(), warnings=builder.warnings(str(path)))
 
 
 def _target(node: XmlNode, path: Path, class_map: ClassMap) -> GroundTruthObject | None:

@@ -42,7 +42,7 @@ from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
-from omnibench.clips.groundtruth import GroundTruthBuilder
+from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, GroundTruthObject
 from omnibench.clips.sources import IMAGE_SUFFIXES, VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
 from omnibench.errors import OmnibenchError
@@ -116,7 +116,8 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     class_map = options.class_map or ClassMap(labels, "MOTChallenge class codes")
     size = source.size
     periodic_width = size[0] if projection in ("dual_fisheye", "equirect") else None
-    ground_truth, has_ids = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size, rules)
+    ground_truth, has_ids, warnings = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size,
+                                                            rules, duplicate_ids=options.duplicate_ids)
     evaluated = tuple(int(v) for v in extra["evaluatedframes"].split()) if extra.get("evaluatedframes") else None
     info = ClipInfo(
         clip_id=name,
@@ -126,7 +127,7 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
         exhaustive=options.exhaustive if options.exhaustive is not None else extra.get("exhaustive", "true") == "true",
         has_track_ids=has_ids, source=str(path),
     )
-    return assemble_clip(info, source, gt_file, ground_truth)
+    return assemble_clip(info, source, gt_file, ground_truth, warnings=warnings)
 
 
 def mot_rules(sequence: str) -> dict[str, str]:
@@ -136,8 +137,9 @@ def mot_rules(sequence: str) -> dict[str, str]:
 
 
 def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None,
-                          image_size: tuple[int, int] | None = None, rules: Mapping[str, str] | None = None
-                          ) -> tuple[dict[int, tuple[GroundTruthObject, ...]], bool]:
+                          image_size: tuple[int, int] | None = None, rules: Mapping[str, str] | None = None, *,
+                          duplicate_ids: DuplicateIds = "error"
+                          ) -> tuple[dict[int, tuple[GroundTruthObject, ...]], bool, tuple[str, ...]]:
     """Parse a ground-truth text file into objects per 0-based frame.
 
     A box entirely outside ``image_size`` (when given) is an error naming its line.
@@ -147,6 +149,9 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
     rules : mapping of str to str, optional
         Class code -> ignore rule of the rows of that code (ignored whatever their flag);
         rows of other codes are ignored with rule ``none`` when their flag is 0.
+    duplicate_ids : {"error", "drop"}
+        An id twice in one frame: refused, or its rows of that frame taken out of scoring
+        (:class:`~omnibench.clips.groundtruth.GroundTruthBuilder`).
 
     Returns
     -------
@@ -154,9 +159,11 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
         Objects per frame.
     has_track_ids : bool
         False when every scored (not ignored) row has id ``-1``.
+    warnings : tuple of str
+        The rows dropped for duplicated ids, when any (one line).
     """
     rules = rules or {}
-    builder = GroundTruthBuilder(num_frames, periodic_width, image_size)
+    builder = GroundTruthBuilder(num_frames, periodic_width, image_size, duplicate_ids=duplicate_ids)
     any_id = anonymous = False
     for lineno, fields in _lines(path):
         where = f"{path}:{lineno}"
@@ -178,7 +185,7 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
     if any_id and anonymous:
         raise OmnibenchError(str(path), "some scored rows have id -1 (no identity) and others an id: use one or the "
                              "other (ignored rows, flag 0, may have id -1)")
-    return builder.build(), any_id or not anonymous
+    return builder.build(), any_id or not anonymous, builder.warnings(str(path))
 
 
 def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,

@@ -19,6 +19,7 @@ import numpy as np
 
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.distances import with_ground_distances
+from omnibench.clips.groundtruth import DuplicateIds
 from omnibench.clips.model import Clip, ClipInfo, FrameConditions, GroundTruthObject, Projection
 from omnibench.clips.motion import with_motion_state
 from omnibench.clips.sources import ImageListSource, VideoSource
@@ -52,6 +53,10 @@ class ReadOptions:
         CDnet: smallest connected component of the motion label kept as an object.
     unlabelled_empty : bool
         YOLO / VOC: a frame without a label file has no objects (default: an error).
+    duplicate_ids : {"error", "drop"}
+        MOT, COCO, CVAT, DETRAC: a track id twice in one frame is refused (default), or its
+        rows of that frame are taken out of scoring with a warning
+        (:class:`~omnibench.clips.groundtruth.GroundTruthBuilder`).
     """
 
     clip_id: str | None = None
@@ -64,18 +69,20 @@ class ReadOptions:
     exhaustive: bool | None = None
     min_object_area_px: int = 25
     unlabelled_empty: bool = False
+    duplicate_ids: DuplicateIds = "error"
 
 
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,
                   ground_truth: Mapping[int, tuple[GroundTruthObject, ...]], *,
                   label_mask=None, roi: np.ndarray | None = None,
-                  frame_conditions: FrameConditions | None = None) -> Clip:
+                  frame_conditions: FrameConditions | None = None, warnings: tuple[str, ...] = ()) -> Clip:
     """Check the frames against ``info`` and build the clip.
 
     Ground distances are filled when the camera is calibrated
     (:func:`~omnibench.clips.distances.with_ground_distances`), and the motion state of
     clips with track ids that do not carry one by the box rule
-    (:func:`~omnibench.clips.motion.with_motion_state`).
+    (:func:`~omnibench.clips.motion.with_motion_state`). ``warnings`` are the reader's
+    (:attr:`Clip.warnings`).
 
     Raises
     ------
@@ -91,7 +98,7 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
                              f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
     ground_truth = with_ground_distances(info, with_motion_state(info, ground_truth))
     return Clip(info=info, open_frames=source, ground_truth=ground_truth, label_mask=label_mask, roi=roi,
-                frame_conditions=frame_conditions)
+                frame_conditions=frame_conditions, warnings=tuple(warnings))
 
 
 def relative_path(p: str | Path, base: Path) -> str:
