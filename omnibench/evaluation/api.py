@@ -17,7 +17,7 @@ is that family's combination of them.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +34,7 @@ from omnibench.evaluation.matching import MatchRule
 from omnibench.evaluation.pixel import PixelConfusion
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.evaluation.settings import EvaluationSettings
+from omnibench.evaluation.short_clips import short_clip_notes
 
 #: Columns of the per-frame match table (:meth:`JobEvaluation.match_table`).
 MATCH_COLUMNS = ("kind", "frame", "gt", "object", "cls", "distance_m", "bin", "det", "track_id",
@@ -104,7 +105,8 @@ def rule_from(settings: EvaluationSettings) -> MatchRule:
 def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | None, timings: pd.DataFrame, *,
                  image_size: tuple[int, int], periodic: bool, settings: EvaluationSettings,
                  pixel: PixelConfusion | None, detector_label: str,
-                 tracker_label: str | None = None) -> JobEvaluation:
+                 tracker_label: str | None = None, detector: str | None = None,
+                 detector_params: Mapping[str, Any] | None = None) -> JobEvaluation:
     """Score one job from its record tables.
 
     Parameters
@@ -123,6 +125,9 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
         The pixel confusion the runner accumulated, when label images exist.
     detector_label, tracker_label : str, str or None
         Method labels.
+    detector, detector_params : str and mapping, optional
+        Registered name and parameters of the detector, for the note on an initialisation
+        longer than the clip (:mod:`omnibench.evaluation.short_clips`).
 
     Returns
     -------
@@ -139,6 +144,10 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
                    tracks=tracks if with_tracks else None, timings=timings, pixel=pixel, rule=rule, width=width,
                    frames=frames, image_size=(int(image_size[0]), int(image_size[1])),
                    tracker_label=tracker_label, notes=[f"{info.clip_id}: {w}" for w in clip.warnings])
+    processed = int(timings["frame"].nunique()) if not timings.empty else info.num_frames
+    job.notes.extend(short_clip_notes(info.clip_id, processed, detector=detector, detector_label=detector_label,
+                                      detector_params=detector_params, warmup_frames=settings.warmup_frames,
+                                      timing_warmup_frames=settings.timing_warmup_frames if not timings.empty else 0))
     counts = {fam.section: fam.compute(job) for fam in build(settings)}
     track_rows = _track_rows(tracks, det_m, frames) if with_tracks else pd.DataFrame()
     return JobEvaluation(

@@ -227,7 +227,10 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     section = Section("timing", "Time per frame by stage")
     frame = tidy.timing_frame(ev)
     if frame.empty:
-        section.intro = "No stage times were recorded."
+        warmup = ev.settings.get("timing_warmup_frames")
+        section.intro = ("No stage times were recorded: every clip is shorter than the timing warm-up "
+                         f"(evaluation.timing_warmup_frames = {warmup}); see the notes." if warmup else
+                         "No stage times were recorded.")
         return section
     sizes = {m.label: tuple(m.timing.image_sizes[0]) for m in ev.methods.values() if m.timing.image_sizes}
     detector_of = {m.label: m.detector for m in ev.methods.values()}

@@ -25,6 +25,7 @@ from typing import Any
 from omnibench import rundir
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
 from omnibench.runner.executors import make_executor
@@ -106,6 +107,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
             clips = _generate(loaded, pool, progress, cache / "clips", outcome)
             clips, counts = _open_clips(clips, outcome, progress)
             plan = build_plan(loaded, clips, counts)
+            _warn_short_clips(loaded, plan, counts, progress)
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
@@ -172,6 +174,21 @@ def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress
             continue
         usable.append(ref)
     return usable, counts
+
+
+def _warn_short_clips(loaded: LoadedConfig, plan: Plan, counts: dict[str, int], progress: RunProgress) -> None:
+    """One ``warning:`` line for each warm-up or detector initialisation a clip is too short for (issue 17)."""
+    settings = loaded.config.evaluation
+    seen = set()
+    for job in plan.eval_jobs:
+        clip = job.clip.clip_id
+        lines = short_clip_notes(clip, counts[clip], detector=job.detector.name, detector_label=job.detector.label,
+                                 detector_params=job.detector.params, warmup_frames=settings.warmup_frames,
+                                 timing_warmup_frames=settings.timing_warmup_frames)
+        for line in lines:
+            if line not in seen:
+                seen.add(line)
+                progress.warn(line)
 
 
 def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path, force: bool,

@@ -183,7 +183,8 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
             timings = pd.concat([timings, tables["tracker_timings"][tracker_label]], ignore_index=True)
         results.append(evaluate_job(clip, tables["detections"], tracks, timings, image_size=image_size,
                                     periodic=periodic, settings=cfg, pixel=pixel if tracker_label is None else None,
-                                    detector_label=job.detector.label, tracker_label=tracker_label))
+                                    detector_label=job.detector.label, tracker_label=tracker_label,
+                                    detector=job.detector.name, detector_params=job.detector.params))
     final = Path(out_dir)
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
