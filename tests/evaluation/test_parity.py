@@ -147,7 +147,8 @@ def test_clear_equals_motmetrics_on_the_same_input(build, sequences, name, rule)
         acc.update([r[0] for r in g], [r[0] for r in t], d)
     ref = mm.metrics.create().compute(acc, metrics=["mota", "motp", "idf1", "idp", "idr", "num_switches",
                                                     "num_fragmentations", "mostly_tracked", "partially_tracked",
-                                                    "mostly_lost", "num_false_positives", "num_misses"],
+                                                    "mostly_lost", "num_false_positives", "num_misses",
+                                                    "num_matches"],
                                       name="x").iloc[0]
     c = combine([job], settings).methods["d+t"].tracking.clear
     assert c["mota"] == pytest.approx(ref["mota"], abs=1e-9)
@@ -157,6 +158,8 @@ def test_clear_equals_motmetrics_on_the_same_input(build, sequences, name, rule)
     assert (c["idsw"], c["frag"], c["mt"], c["pt"], c["ml"], c["fp"], c["fn"]) == (
         ref["num_switches"], ref["num_fragmentations"], ref["mostly_tracked"], ref["partially_tracked"],
         ref["mostly_lost"], ref["num_false_positives"], ref["num_misses"])
+    # omnibench's matches are every matched pair (TrackEval's CLR_TP); motmetrics' num_matches leaves switches out
+    assert c["matches"] == ref["num_matches"] + ref["num_switches"] and c["idsw"] > 0
 
 
 def test_hota_of_perfect_tracking_is_one(build, sequences):
