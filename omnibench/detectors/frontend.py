@@ -58,15 +58,18 @@ class FrontEnd:
       calibration or the default Theta layout;
     * ``equirect``: resized (``INTER_AREA``) to ``processing_width x processing_width / 2``
       only when ``processing_width`` is given, else used as is;
-    * ``perspective``: used as is (not periodic).
+    * ``perspective``: resized (``INTER_AREA``) to ``processing_width`` wide, keeping the
+      frame's aspect ratio (height rounded), only when ``processing_width`` is given, else
+      used as is; not periodic (issue 17: the width was ignored before; evaluation scales
+      the ground truth and the camera model to the processing size).
 
     Parameters
     ----------
     gamma : float
         Gamma of the LUT ([P] Eq. 1–2); 1.0 skips the stage.
     processing_width : int or None
-        ERP width of the processing image; None = 1280 for dual-fisheye clips and the
-        frame's own size for equirect clips.
+        Width of the processing image; None = 1280 for dual-fisheye clips and the frame's
+        own size for equirect and perspective clips.
     grayscale : bool
         Convert the processing image to one channel (``COLOR_BGR2GRAY``).
     """
@@ -96,6 +99,9 @@ class FrontEnd:
             self.image_size = erp_size
         elif info.projection == "equirect" and self.processing_width and self.processing_width != fw:
             self._resize_to = (self.processing_width, self.processing_width // 2)
+            self.image_size = self._resize_to
+        elif info.projection == "perspective" and self.processing_width and self.processing_width != fw:
+            self._resize_to = (self.processing_width, max(1, round(fh * self.processing_width / fw)))
             self.image_size = self._resize_to
         else:
             self.image_size = (fw, fh)

@@ -35,8 +35,9 @@ COMMON_PARAMETERS_DOC = """\
 gamma : float
     Gamma of the front-end LUT ([P] Eq. 1–2; not given in [P], RECON default 1.5).
 processing_width : int or None
-    ERP width of the processing image (height = width / 2); None = 1280 for dual-fisheye
-    clips (spec §4.6, RECON) and the frame's own size for equirect clips.
+    Width of the processing image (ERP: height = width / 2; perspective: the frame's aspect
+    ratio); None = 1280 for dual-fisheye clips (spec §4.6, RECON) and the frame's own size
+    for equirect and perspective clips.
 grayscale : bool
     Convert the processing image to grayscale before foreground extraction.
 morph_iterations : int

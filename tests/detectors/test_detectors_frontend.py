@@ -51,13 +51,22 @@ def test_equirect_frames_are_used_as_is_unless_a_width_is_asked():
     assert np.array_equal(image, expected) and sized.image_size == (160, 80)
 
 
-def test_perspective_frames_are_never_resized_and_not_periodic():
-    front = FrontEnd(gamma=1.5, processing_width=64, grayscale=True)
-    front.reset(ClipInfo("p", 10.0, (120, 90), 1, "perspective"))
+def test_perspective_frames_are_resized_to_the_processing_width_keeping_their_aspect():
+    info = ClipInfo("p", 10.0, (120, 90), 1, "perspective")
     frame = _frame(120, 90)
-    image, times = front.prepare(frame, 0)
+    plain = FrontEnd(gamma=1.5, grayscale=True)
+    plain.reset(info)
+    image, times = plain.prepare(frame, 0)
     expected = cv2.cvtColor(cv2.LUT(frame, gamma_lut(1.5)), cv2.COLOR_BGR2GRAY)
-    assert np.array_equal(image, expected) and not front.periodic and "grayscale" in times
+    assert np.array_equal(image, expected) and not plain.periodic and "grayscale" in times
+    assert plain.image_size == (120, 90)
+    front = FrontEnd(gamma=1.5, processing_width=64, grayscale=True)
+    front.reset(info)
+    image, _ = front.prepare(frame, 0)
+    expected = cv2.cvtColor(cv2.resize(cv2.LUT(frame, gamma_lut(1.5)), (64, 48), interpolation=cv2.INTER_AREA),
+                            cv2.COLOR_BGR2GRAY)
+    assert image.shape == (48, 64) and front.image_size == (64, 48) and not front.periodic
+    assert np.array_equal(image, expected)
 
 
 def test_dual_fisheye_goes_through_the_camera_converter_after_gamma():
