@@ -124,7 +124,7 @@ def _headline(ev: RunEvaluation, components: dict[str, str], paper: PaperReferen
     if primary in detectors:
         rate, n = tidy.pooled_rate_within(detectors[primary], paper.detection_rate_within_m)
         add(f"detection rate within {paper.detection_rate_within_m:g} m, {primary} (all classes, per frame)",
-            _pct_or(rate, f"no ground truth within {paper.detection_rate_within_m:g} m", f" (n={n})"),
+            _pct_or(rate, _no_rate_within(detectors[primary], paper.detection_rate_within_m), f" (n={n})"),
             paper.detection_rate_qualitative.split(";")[0] + " (qualitative)", paper.section("detection_rate"))
     for label, m in detectors.items():
         key = paper_method_key(components.get(label, label))
@@ -380,6 +380,16 @@ def _cell_rate(rate: float, lo: float, hi: float, n: int, units: int) -> str:
     if math.isfinite(lo) and math.isfinite(hi):
         return f"{rate:.2f} [{lo:.2f}, {hi:.2f}] ({int(n)})"
     return f"{rate:.2f} ({int(n)}; no CI: n = {int(units)} object{'' if units == 1 else 's'})"
+
+
+def _no_rate_within(method, max_m: float) -> str:
+    """Why there is no detection rate within ``max_m``: no distances at all (uncalibrated camera), or none that near."""
+    bins = method.detection_rate.get("all", {})
+    total, unknown = bins.get("all"), bins.get("unknown")
+    if total is not None and total.frame.total and unknown is not None and unknown.frame.total == total.frame.total:
+        return ("distances unknown (no camera calibration: give the clip's manifest a camera block with height_m "
+                "and a calibration, docs/formats.md)")
+    return f"no ground truth within {max_m:g} m"
 
 
 def _pct_or(value: float, missing: str, suffix: str = "") -> str:
