@@ -16,6 +16,10 @@ from omnibench.clips.model import CANONICAL_CLASSES, Clip
 
 DEFAULT_BIN_M = 5.0
 
+#: What ``inspect`` says of a clip without track ids (issue 17: what is and is not scored there).
+NO_IDS = ("no (identity metrics and object-level rates are not computed; detection-rate intervals resample blocks "
+          "of consecutive frames)")
+
 
 @dataclass(frozen=True)
 class ClipSummary:
@@ -93,7 +97,7 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         f"evaluated   frames {start + 1}-{stop} (1-based, inclusive; 0-based [{start}, {stop}))"
         + ("" if info.evaluated_frames else ", all frames"),
         f"exhaustive  {'yes' if info.exhaustive else 'no (false-positive metrics are not computed)'}",
-        f"track ids   {'yes' if info.has_track_ids else 'no (tracking metrics are off)'}",
+        f"track ids   {'yes' if info.has_track_ids else NO_IDS}",
         f"label masks {'yes' if clip.label_mask is not None else 'no'}"
         + (f"; ROI {100.0 * (clip.roi > 0).mean():.1f} % of the frame" if clip.roi is not None else ""),
         f"camera      {_camera(info.camera)}",

@@ -103,6 +103,7 @@ def skipped_predictions(dets, frames: tuple[int, int], clip_id: str) -> list[str
 
 def summary_lines(run) -> list[str]:
     """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
+    from omnibench.evaluation.detection_rate import unit_name
     from omnibench.evaluation.intervals import rate_text
 
     lines: list[str] = []
@@ -115,7 +116,7 @@ def summary_lines(run) -> list[str]:
             cell = bins.get("all")
             if cell is not None and cell.frame.total:
                 f, o = cell.frame, cell.object
-                unit = "object" if not f.frame_blocks else ("frame block" if f.frame_blocks == f.units else "unit")
+                unit = unit_name(f)
                 level = ("no object level (no track ids)" if cell.object_level_withheld else
                          f"{rate_text(o.rate, o.low, o.high, o.units, 'object')} object-level")
                 lines.append(f"  detection rate {cls}: {rate_text(f.rate, f.low, f.high, f.units, unit)} "

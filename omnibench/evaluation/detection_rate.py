@@ -58,6 +58,13 @@ class RateCI:
     frame_blocks: int = 0
 
 
+def unit_name(rc: RateCI) -> str:
+    """What the units of a rate are, for ``n = ...`` texts: ``object``, ``frame block``, or ``unit`` when mixed."""
+    if not rc.frame_blocks:
+        return "object"
+    return "frame block" if rc.frame_blocks == rc.units else "unit"
+
+
 @dataclass(frozen=True, slots=True)
 class DetectionRateCell:
     """Detection rate of one class x bin: ``frame`` (instances) and ``object`` (objects) level."""

@@ -368,18 +368,18 @@ def _dr_wide(dr: pd.DataFrame, styles: MethodStyles) -> pd.DataFrame:
         for cls in class_order(part["cls"]):
             row: dict[str, Any] = {"method": method, "class": cls}
             for r in part[part["cls"] == cls].sort_values("bin_lo_m").itertuples(index=False):
-                row[f"{r.bin_lo_m:g}-{r.bin_hi_m:g} m"] = _cell_rate(r.rate, r.ci_lo, r.ci_hi, r.n, r.units)
+                row[f"{r.bin_lo_m:g}-{r.bin_hi_m:g} m"] = _cell_rate(r.rate, r.ci_lo, r.ci_hi, r.n, r.units, r.unit)
             rows.append(row)
     return pd.DataFrame(rows)
 
 
-def _cell_rate(rate: float, lo: float, hi: float, n: int, units: int) -> str:
-    """``rate [lo, hi] (instances)``; without an interval (too few objects) its number of objects instead."""
+def _cell_rate(rate: float, lo: float, hi: float, n: int, units: int, unit: str) -> str:
+    """``rate [lo, hi] (instances)``; without an interval (too few units) its number of units instead."""
     if n == 0 or not math.isfinite(rate):
         return ""
     if math.isfinite(lo) and math.isfinite(hi):
         return f"{rate:.2f} [{lo:.2f}, {hi:.2f}] ({int(n)})"
-    return f"{rate:.2f} ({int(n)}; no CI: n = {int(units)} object{'' if units == 1 else 's'})"
+    return f"{rate:.2f} ({int(n)}; no CI: n = {int(units)} {unit}{'' if units == 1 else 's'})"
 
 
 def _no_rate_within(method, max_m: float) -> str:

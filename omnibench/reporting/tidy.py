@@ -16,6 +16,7 @@ import re
 import numpy as np
 import pandas as pd
 
+from omnibench.evaluation.detection_rate import unit_name
 from omnibench.evaluation.families.false_positives import fp_interval
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.reporting.figures.detection_rate import DR_COLUMNS
@@ -44,7 +45,10 @@ def bin_edges(label: str) -> tuple[float, float] | None:
 
 
 def detection_rate_table(ev: RunEvaluation, level: str = "frame") -> pd.DataFrame:
-    """Detection rate per detector, class and finite distance bin (columns :data:`DR_COLUMNS` and ``units``, objects).
+    """Detection rate per detector, class and finite distance bin (columns :data:`DR_COLUMNS`, ``units`` and ``unit``).
+
+    ``units`` counts the independent units of the interval and ``unit`` names them (``object``,
+    ``frame block`` on clips without track ids, ``unit`` when mixed).
 
     Parameters
     ----------
@@ -64,8 +68,9 @@ def detection_rate_table(ev: RunEvaluation, level: str = "frame") -> pd.DataFram
                     continue
                 rc = getattr(cell, level)
                 rows.append({"method": m.label, "cls": cls, "bin_lo_m": edges[0], "bin_hi_m": edges[1],
-                             "rate": rc.rate, "ci_lo": rc.low, "ci_hi": rc.high, "n": rc.total, "units": rc.units})
-    return pd.DataFrame(rows, columns=[*DR_COLUMNS, "units"])
+                             "rate": rc.rate, "ci_lo": rc.low, "ci_hi": rc.high, "n": rc.total, "units": rc.units,
+                             "unit": unit_name(rc)})
+    return pd.DataFrame(rows, columns=[*DR_COLUMNS, "units", "unit"])
 
 
 def pooled_rate_within(method: MethodEvaluation, max_m: float, cls: str = "all", level: str = "frame") -> tuple[float, int]:

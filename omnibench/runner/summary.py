@@ -7,6 +7,7 @@ import math
 from rich.console import Console
 from rich.table import Table
 
+from omnibench.evaluation.detection_rate import unit_name
 from omnibench.evaluation.intervals import rate_text
 from omnibench.evaluation.timing import TOTAL
 from omnibench.runner.run import RunOutcome
@@ -35,7 +36,7 @@ def headline_rows(metrics) -> list[list[str]]:
     for label, m in metrics.methods.items():
         cell = m.detection_rate.get("all", {}).get("all")
         dr = "-" if cell is None else rate_text(cell.frame.rate, cell.frame.low, cell.frame.high, cell.frame.units,
-                                                "object")
+                                                unit_name(cell.frame))
         moving = ((m.sections.get("motion_detection_rate") or {}).get("moving") or {}).get("all", {}).get("all")
         dr_moving = "-" if moving is None or not moving.frame.total else _pct(moving.frame.rate)
         fp = "-" if m.false_positives is None else _pct(m.false_positives.fp_rate)

@@ -11,7 +11,7 @@ The temporal ROI ``470 1700`` becomes ``evaluated_frames = (469, 1700)`` (0-base
 half-open). Label masks are read lazily per frame. CDnet has no object boxes: object ground
 truth is derived from the 8-connected components of the motion label (255) in each scored
 frame, keeping components of at least ``min_object_area_px`` pixels; the objects have no
-identities (``has_track_ids`` False: tracking metrics are off) and the class the class map
+identities (``has_track_ids`` False: identity metrics and object-level rates are off) and the class the class map
 gives the motion label (key ``255``, e.g. ``vehicle`` for "highway"). The camera is a
 perspective camera without ground calibration, so distances stay unknown.
 """
