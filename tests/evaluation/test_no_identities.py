@@ -104,23 +104,24 @@ def test_clips_with_ids_keep_object_units(build):
     assert not cell.object_level_withheld
 
 
-def _toy_without_ids(toy, build):
+def _toy_without_ids(toy, build, clip_id="toy"):
     clip, rec = toy
     gt = {f: [GroundTruthObject(None, o.cls, o.box, distance_m=o.distance_m) for o in objs]
           for f, objs in clip.ground_truth.items()}
-    return build.make_clip(gt, num_frames=clip.info.num_frames, has_track_ids=False), rec
+    return build.make_clip(gt, num_frames=clip.info.num_frames, has_track_ids=False, clip_id=clip_id), rec
 
 
-def _tracked(clip, rec):
-    settings = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=0)
-    job = evaluate_job(clip, rec.detection_table(), rec.track_table(), rec.timing_table(), image_size=(1000, 500),
-                       periodic=False, settings=settings, pixel=None, detector_label="d", tracker_label="t")
-    return combine([job], settings)
+def _tracked(*clips_and_records, bootstrap=0):
+    settings = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=bootstrap)
+    jobs = [evaluate_job(clip, rec.detection_table(), rec.track_table(), rec.timing_table(), image_size=(1000, 500),
+                         periodic=False, settings=settings, pixel=None, detector_label="d", tracker_label="t")
+            for clip, rec in clips_and_records]
+    return combine(jobs, settings)
 
 
 def test_tracking_without_ids_keeps_the_innovation_and_position_errors(toy, build):
-    with_ids = _tracked(*toy).methods["d+t"].tracking
-    run = _tracked(*_toy_without_ids(toy, build))
+    with_ids = _tracked(toy).methods["d+t"].tracking
+    run = _tracked(_toy_without_ids(toy, build))
     t = run.methods["d+t"].tracking
     # |p_pred - p_det| and |p_est - GT centre| need no identities: the same numbers as with ids
     assert t.innovation_px == pytest.approx(with_ids.innovation_px) and t.innovation_pairs == with_ids.innovation_pairs
@@ -136,3 +137,19 @@ def test_tracking_without_ids_keeps_the_innovation_and_position_errors(toy, buil
                  "tracking: matching_error_rate"):
         assert rows.loc[name, "withheld"] == IDENTITY_METRICS and math.isnan(rows.loc[name, "value"])
     assert rows.index.is_unique
+
+
+def test_a_clip_without_ids_beside_one_with_ids(toy, build):
+    """Identity metrics come from the clip with ids alone; the innovation and object-free units pool both."""
+    alone = _tracked(toy, bootstrap=100).methods["d+t"]
+    mixed = _tracked(toy, _toy_without_ids(toy, build, clip_id="noids"), bootstrap=100).methods["d+t"]
+    t = mixed.tracking
+    assert t.clear == alone.tracking.clear and t.hota == alone.tracking.hota
+    assert t.matching_error_rate == alone.tracking.matching_error_rate and t.skipped_clips == ["noids"]
+    assert t.innovation_pairs == 2 * alone.tracking.innovation_pairs
+    assert t.position_pairs == 2 * alone.tracking.position_pairs
+    cell = mixed.detection_rate["all"]["all"]
+    # 3 objects of the clip with ids, one 1 s block (10 frames at 10 fps) of the other; object level: the 3 objects
+    assert (cell.frame.units, cell.frame.frame_blocks, cell.object.total) == (4, 1, 3)
+    assert cell.frame.total == 2 * alone.detection_rate["all"]["all"].frame.total
+    assert cell.object == alone.detection_rate["all"]["all"].object and not cell.object_level_withheld

@@ -93,6 +93,7 @@ class TrackingSummary:
 
 
 def _needs_identities(name: str) -> bool:
+    """Whether a declared tracking metric needs ground-truth identities (:data:`IDENTITY_PATTERNS`)."""
     return any(fnmatchcase(name, p) for p in IDENTITY_PATTERNS)
 
 
@@ -118,8 +119,8 @@ class Tracking(MetricFamily):
     Counts sum over clips (HOTA combines sequences as TrackEval does). Clips without
     ground-truth identities give the innovation and the position errors only (they need no
     identity); the matching error rate, CLEAR-MOT, identity and HOTA leave them out, with a
-    note, and are withheld when no clip of a method has identities (issue 17 item 4). On a clip whose annotation is not
-    exhaustive, tracks that overlap no annotated object (or ignore region) of their frame
+    note, and are withheld when no clip of a method has identities (issue 17 item 4). On a
+    clip whose annotation is not exhaustive, tracks that overlap no annotated object (or ignore region) of their frame
     are dropped before CLEAR-MOT, identity and HOTA (``tracking_scope: annotated_only``,
     :mod:`omnibench.evaluation.tracking`): otherwise every track of an unlabelled mover would
     count as a false positive and dominate MOTA, IDF1 and HOTA.
@@ -208,8 +209,9 @@ class Tracking(MetricFamily):
         if not tracked:
             return None
         identified = [t for t in tracked if t.identities]
-        skipped = [j.clip_id for j in jobs if j.counts[self.section] is not None and not j.counts[self.section].identities]
-        partial = [j.clip_id for j in jobs if j.counts[self.section] is not None and j.counts[self.section].annotated_only]
+        by_clip = [(j.clip_id, j.counts[self.section]) for j in jobs if j.counts[self.section] is not None]
+        skipped = [clip for clip, c in by_clip if not c.identities]
+        partial = [clip for clip, c in by_clip if c.annotated_only]
         scope = "all" if not partial else ("annotated_only" if len(partial) == len(identified) else "mixed")
         s = {k: sum(getattr(t, k) for t in tracked) for k in PAPER_SUMS}
         clear: dict[str, Any] = {}
@@ -226,8 +228,8 @@ class Tracking(MetricFamily):
             position_error_px=ratio(s["position_sum_px"], s["position_pairs"]),
             position_error_m=ratio(s["position_sum_m"], s["position_pairs_m"]),
             position_pairs=s["position_pairs"], position_pairs_m=s["position_pairs_m"], clear=clear,
-            hota=hota, skipped_clips=skipped,
-            note=f"no identities in {', '.join(skipped)}: {IDENTITY_METRICS}" if skipped else "", tracking_scope=scope,
+            hota=hota, skipped_clips=skipped, tracking_scope=scope,
+            note=f"no identities in {', '.join(skipped)}: {IDENTITY_METRICS}" if skipped else "",
             annotated_only_clips=partial, dropped_predictions=sum(t.dropped_predictions for t in tracked))
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
