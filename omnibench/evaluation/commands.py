@@ -62,6 +62,9 @@ def evaluate(
                        settings=settings, pixel=None, detector_label="pred",
                        tracker_label=None if tracks is None else "tracks")
     job.notes.extend(skipped_predictions(dets, job.frames, clip.info.clip_id))
+    if tracks is not None:
+        job.notes.append(f"{clip.info.clip_id}: tracking: mean |p_pred - p_det| not computed: a MOTChallenge result "
+                         "file carries no predicted positions")
     run = combine([job], settings)
     if output:
         run.save(output)

@@ -235,6 +235,8 @@ def test_evaluate_tracks_on_a_clip_without_ids_says_what_it_skipped(tmp_path):
     notes = [line for line in lines if line.startswith("  note: ")]
     assert any("src: tracking: ground truth has no track identities" in n for n in notes)
     assert any("object-level detection rate not reported" in n for n in notes)
+    assert "  note: src: tracking: mean |p_pred - p_det| not computed: a MOTChallenge result file carries no " \
+           "predicted positions" in lines
     assert "  note: src: 6 predictions in frames outside the scored frames 3..10 (1-based; warm-up and the " \
            "annotation's evaluated range) not scored" in lines
     # 10 frames at 30 fps, 8 scored: one 1 s block of frames, too few units for an interval
