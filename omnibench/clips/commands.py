@@ -66,6 +66,9 @@ def add(
     clip_id: Annotated[str | None, typer.Option("--id", help="Clip id (default: from the annotation).")] = None,
     exhaustive: Annotated[bool | None, typer.Option(
         "--exhaustive/--not-exhaustive", help="Whether every mover is annotated (default: yes).")] = None,
+    duplicate_ids: Annotated[str, typer.Option(
+        "--duplicate-ids", help="A track id twice in one frame: error, or drop its rows from scoring with a warning.")
+                             ] = "error",
 ) -> None:
     """Check a foreign clip (format, frame count and size) and write a manifest that run and evaluate accept."""
     from omnibench.clips.register import add_clip, parse_class_map
@@ -73,9 +76,13 @@ def add(
 
     if projection not in ("perspective", "equirect", "dual_fisheye"):
         raise OmnibenchError("--projection", f"{projection!r} is not perspective, equirect or dual_fisheye")
+    if duplicate_ids not in ("error", "drop"):
+        raise OmnibenchError("--duplicate-ids", f"{duplicate_ids!r} is not error or drop")
     written, clip = add_clip(annotation, frames, out, fps=fps, format=format,
                              class_map=parse_class_map(class_map) if class_map else None, projection=projection,
-                             clip_id=clip_id, exhaustive=exhaustive)
+                             clip_id=clip_id, exhaustive=exhaustive, duplicate_ids=duplicate_ids)
+    for line in clip.warnings:
+        typer.echo(f"warning: {line}", err=True)
     info = clip.info
     typer.echo(f"{written}: clip {info.clip_id} ({info.num_frames} frames {info.frame_size[0]}x{info.frame_size[1]} "
                f"at {info.fps:g} fps)")

@@ -37,8 +37,8 @@ from omnibench.errors import OmnibenchError
 DuplicateIds = Literal["error", "drop"]
 DUPLICATE_ID_POLICIES: tuple[str, ...] = ("error", "drop")
 #: How to get past the refusal (named in its message).
-DUPLICATE_HINT = ("set duplicate_ids: drop in the clip's manifest to take such rows out of scoring, with a "
-                  "warning")
+DUPLICATE_HINT = ("set duplicate_ids: drop in the clip's manifest, or clips add --duplicate-ids drop, to take such "
+                  "rows out of scoring with a warning")
 
 
 class GroundTruthBuilder:

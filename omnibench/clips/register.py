@@ -17,6 +17,7 @@ import yaml
 from omnibench import storage
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.options import ReadOptions, relative_path
+from omnibench.clips.groundtruth import DuplicateIds
 from omnibench.clips.loader import FORMATS, detect_format, open_clip
 from omnibench.clips.model import Clip, Projection
 from omnibench.errors import OmnibenchError
@@ -45,7 +46,7 @@ def parse_class_map(pairs: list[str]) -> dict[str, str | None]:
 def add_clip(annotation: str | Path, frames: str | Path, out: str | Path, *, fps: float | None = None,
              format: str | None = None, class_map: dict[str, str | None] | None = None,
              projection: Projection = "perspective", clip_id: str | None = None,
-             exhaustive: bool | None = None) -> tuple[Path, Clip]:
+             exhaustive: bool | None = None, duplicate_ids: DuplicateIds = "error") -> tuple[Path, Clip]:
     """Check a foreign clip and write its manifest.
 
     Parameters
@@ -68,6 +69,9 @@ def add_clip(annotation: str | Path, frames: str | Path, out: str | Path, *, fps
         Clip id (default: what the annotation says, else its name).
     exhaustive : bool, optional
         Whether every mover is annotated (default: the format's default, True).
+    duplicate_ids : {"error", "drop"}
+        A track id twice in one frame: refused, or its rows taken out of scoring with a warning
+        (:class:`~omnibench.clips.groundtruth.GroundTruthBuilder`); written into the manifest.
 
     Returns
     -------
@@ -90,7 +94,8 @@ def add_clip(annotation: str | Path, frames: str | Path, out: str | Path, *, fps
                              if fmt == "native" else f"unknown format {fmt!r} (choose from "
                              f"{', '.join(f for f in FORMATS if f != 'native')})")
     options = ReadOptions(clip_id=clip_id, frames=frames, fps=fps, projection=projection,
-                          class_map=ClassMap(class_map, "--class-map") if class_map else None, exhaustive=exhaustive)
+                          class_map=ClassMap(class_map, "--class-map") if class_map else None, exhaustive=exhaustive,
+                          duplicate_ids=duplicate_ids)
     clip = open_clip(annotation, format=fmt, options=options)
     info = clip.info
     base = annotation.parent.resolve()
@@ -102,7 +107,7 @@ def add_clip(annotation: str | Path, frames: str | Path, out: str | Path, *, fps
         "format": fmt, "path": _location(base, out.parent.resolve()), "annotation": annotation.name,
         "frames": relative_path(frames.resolve(), base), "projection": info.projection,
         "frame_size": list(info.frame_size), "fps": fps, "camera": {}, "class_map": class_map or {},
-        "exhaustive": info.exhaustive,
+        "exhaustive": info.exhaustive, "duplicate_ids": duplicate_ids,
     }
     text = yaml.safe_dump(manifest, sort_keys=False, allow_unicode=True)
     return storage.write_text(out, text), clip

@@ -119,6 +119,7 @@ def test_add_refuses_frames_that_do_not_match_the_annotation(tmp_path, capsys):
     (["--class-map", "car"], "error: --class-map: expected LABEL=CLASS, got 'car'"),
     (["--class-map", "car=tram"], "error: --class-map.car: 'tram' is not a canonical class"),
     (["--projection", "fisheye"], "error: --projection: 'fisheye' is not perspective, equirect or dual_fisheye"),
+    (["--duplicate-ids", "keep"], "error: --duplicate-ids: 'keep' is not error or drop"),
 ])
 def test_add_bad_options_give_one_error_line(tmp_path, capsys, args, what):
     mot = mot_clip(tmp_path)
@@ -136,3 +137,17 @@ def test_add_writes_paths_under_the_data_root_through_the_variable(tmp_path, cap
     manifest = yaml.safe_load((tmp_path / "manifests" / "m.yaml").read_text())
     assert (manifest["path"], manifest["frames"]) == ("${OMNIBENCH_DATA}/mot/labels", "../clip.mkv")
     assert open_manifest(tmp_path / "manifests" / "m.yaml").info.num_frames == FRAMES
+
+
+def test_add_with_a_duplicated_id_refuses_then_drops_with_a_warning(tmp_path, capsys):
+    mot = mot_clip(tmp_path)
+    with mot.open("a") as f:
+        f.write("3,2,70,40,8,20,1,1,1\n")  # id 2 a second time in frame 3
+    args = ["clips", "add", str(mot), "--frames", str(tmp_path / "clip.mkv"), "--out", str(tmp_path / "m.yaml")]
+    code, _, err = cli(args, capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "clips add --duplicate-ids drop" in err
+    code, _, err = cli([*args, "--duplicate-ids", "drop"], capsys)
+    assert code == 0, err
+    assert err.startswith("warning: ") and "duplicate_ids: drop: 2 rows in 1 frame" in err
+    assert yaml.safe_load((tmp_path / "m.yaml").read_text())["duplicate_ids"] == "drop"
+    assert len(open_manifest(tmp_path / "m.yaml").warnings) == 1
