@@ -126,7 +126,7 @@ def _headline(ev: RunEvaluation, components: dict[str, str], paper: PaperReferen
     if primary in detectors:
         rate, n = tidy.pooled_rate_within(detectors[primary], paper.detection_rate_within_m)
         add(f"detection rate within {paper.detection_rate_within_m:g} m, {primary} (all classes, per frame)",
-            _pct_or(rate, f"no ground truth within {paper.detection_rate_within_m:g} m", f" (n={n})"),
+            _pct_or(rate, _no_rate_within(detectors[primary], paper.detection_rate_within_m), f" (n={n})"),
             paper.detection_rate_qualitative.split(";")[0] + " (qualitative)", paper.section("detection_rate"))
     for label, m in detectors.items():
         key = paper_method_key(components.get(label, label))
@@ -229,7 +229,10 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     section = Section("timing", "Time per frame by stage")
     frame = tidy.timing_frame(ev)
     if frame.empty:
-        section.intro = "No stage times were recorded."
+        warmup = ev.settings.get("timing_warmup_frames")
+        section.intro = ("No stage times were recorded: every clip is shorter than the timing warm-up "
+                         f"(evaluation.timing_warmup_frames = {warmup}); see the notes." if warmup else
+                         "No stage times were recorded.")
         return section
     sizes = {m.label: tuple(m.timing.image_sizes[0]) for m in ev.methods.values() if m.timing.image_sizes}
     detector_of = {m.label: m.detector for m in ev.methods.values()}
@@ -367,18 +370,28 @@ def _dr_wide(dr: pd.DataFrame, styles: MethodStyles) -> pd.DataFrame:
         for cls in class_order(part["cls"]):
             row: dict[str, Any] = {"method": method, "class": cls}
             for r in part[part["cls"] == cls].sort_values("bin_lo_m").itertuples(index=False):
-                row[f"{r.bin_lo_m:g}-{r.bin_hi_m:g} m"] = _cell_rate(r.rate, r.ci_lo, r.ci_hi, r.n, r.units)
+                row[f"{r.bin_lo_m:g}-{r.bin_hi_m:g} m"] = _cell_rate(r.rate, r.ci_lo, r.ci_hi, r.n, r.units, r.unit)
             rows.append(row)
     return pd.DataFrame(rows)
 
 
-def _cell_rate(rate: float, lo: float, hi: float, n: int, units: int) -> str:
-    """``rate [lo, hi] (instances)``; without an interval (too few objects) its number of objects instead."""
+def _cell_rate(rate: float, lo: float, hi: float, n: int, units: int, unit: str) -> str:
+    """``rate [lo, hi] (instances)``; without an interval (too few units) its number of units instead."""
     if n == 0 or not math.isfinite(rate):
         return ""
     if math.isfinite(lo) and math.isfinite(hi):
         return f"{rate:.2f} [{lo:.2f}, {hi:.2f}] ({int(n)})"
-    return f"{rate:.2f} ({int(n)}; no CI: n = {int(units)} object{'' if units == 1 else 's'})"
+    return f"{rate:.2f} ({int(n)}; no CI: n = {int(units)} {unit}{'' if units == 1 else 's'})"
+
+
+def _no_rate_within(method, max_m: float) -> str:
+    """Why there is no detection rate within ``max_m``: no distances at all (uncalibrated camera), or none that near."""
+    bins = method.detection_rate.get("all", {})
+    total, unknown = bins.get("all"), bins.get("unknown")
+    if total is not None and total.frame.total and unknown is not None and unknown.frame.total == total.frame.total:
+        return ("distances unknown (no camera calibration: give the clip's manifest a camera block with height_m "
+                "and a calibration, docs/formats.md)")
+    return f"no ground truth within {max_m:g} m"
 
 
 def _pct_or(value: float, missing: str, suffix: str = "") -> str:

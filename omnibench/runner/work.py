@@ -43,10 +43,11 @@ def open_ref(ref: ClipRef) -> Clip:
     return open_source(ref.kind, ref.path, ref.format, ref.clip_id)
 
 
-def frame_count(ref: ClipRef) -> int:
-    """Frames the run uses from a clip (the clip's length, capped by the config's ``frames``)."""
-    n = open_ref(ref).info.num_frames
-    return min(n, ref.frames) if ref.frames else n
+def frame_count(ref: ClipRef) -> tuple[int, tuple[str, ...]]:
+    """Frames the run uses from a clip (its length, capped by the config's ``frames``) and the reader's warnings."""
+    clip = open_ref(ref)
+    n = clip.info.num_frames
+    return (min(n, ref.frames) if ref.frames else n), clip.warnings
 
 
 def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
@@ -182,7 +183,8 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
             timings = pd.concat([timings, tables["tracker_timings"][tracker_label]], ignore_index=True)
         results.append(evaluate_job(clip, tables["detections"], tracks, timings, image_size=image_size,
                                     periodic=periodic, settings=cfg, pixel=pixel if tracker_label is None else None,
-                                    detector_label=job.detector.label, tracker_label=tracker_label))
+                                    detector_label=job.detector.label, tracker_label=tracker_label,
+                                    detector=job.detector.name, detector_params=job.detector.params))
     final = Path(out_dir)
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
