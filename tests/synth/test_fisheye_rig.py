@@ -234,19 +234,21 @@ def test_clip_key_tells_the_rigs_apart(tmp_path) -> None:
 
 
 def test_front_end_reads_fisheye_frames_as_they_are(tmp_path) -> None:
-    """The detectors' front end takes a fisheye clip as a plain (non-periodic) image at its frame size."""
+    """The detectors' front end takes a fisheye clip as a plain (non-periodic) image: at its frame size, or
+    resized to ``processing_width`` (aspect kept) when one is given, as for any perspective clip."""
     from omnibench.clips.loader import open_clip
     from omnibench.detectors.frontend import FrontEnd
 
     path = generate_clip(scene_for("sunny").with_overrides(rig="fisheye"), tmp_path / "clip", seed=1,
                          seconds=0.2, fps=5.0, size=(128, 128))
     clip = open_clip(path)
-    front = FrontEnd(processing_width=640)
-    front.reset(clip.info)
-    assert front.image_size == (128, 128) and not front.periodic
     frame = next(iter(clip.open_frames()))
-    image, _ = front.prepare(frame, 0)
-    assert image.shape == (128, 128, 3)
+    for width, expected in ((None, (128, 128)), (64, (64, 64))):
+        front = FrontEnd(processing_width=width)
+        front.reset(clip.info)
+        assert front.image_size == expected and not front.periodic
+        image, _ = front.prepare(frame, 0)
+        assert image.shape == (*expected[::-1], 3)
 
 
 def test_contact_sheet_with_a_fisheye_scene(tmp_path) -> None:
