@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from omnibench.detectors.zivkovic_kernel import update
+from omnibench.detectors.zivkovic_kernel import BLOCK, update
 from omnibench.errors import OmnibenchError
 
 _F32 = np.float32
@@ -92,9 +92,10 @@ class ZivkovicGMM:
         self._shape, self._dtype = image.shape, image.dtype
         self.weight = np.zeros((self.n_mixtures, pixels), _F32)
         self.variance = np.zeros((self.n_mixtures, pixels), _F32)
-        self.mean = np.zeros((self.n_mixtures, pixels, channels), _F32)
+        self.mean = np.zeros((self.n_mixtures, channels, pixels), _F32)
         self.used = np.zeros(pixels, np.uint8)
         self._mask = np.empty(pixels, np.uint8)
+        self._full = np.empty(BLOCK, np.uint8)
         self.nframes = 0
 
     def learning_rate(self, requested: float) -> float:
@@ -131,8 +132,8 @@ class ZivkovicGMM:
             self._initialise(image)
         self.nframes += 1
         alpha = self.learning_rate(learning_rate)
-        samples = np.ascontiguousarray(image).reshape(self.used.shape[0], -1)
-        update(samples, self.weight, self.variance, self.mean, self.used, self._mask,
+        samples = np.ascontiguousarray(image).reshape(-1)
+        update(samples, self.weight, self.variance, self.mean, self.used, self._mask, self._full,
                _F32(alpha), _F32(-alpha * float(_F32(self.complexity_reduction))), _F32(self.var_threshold),
                _F32(self.background_ratio), _F32(self.var_threshold_gen), _F32(self.var_init),
                _F32(self.var_min), _F32(self.var_max), self.detect_shadows, _F32(self.shadow_threshold),

@@ -28,17 +28,20 @@ order, precision and with the quirks of ``cv::BackgroundSubtractorMOG2`` (OpenCV
 The distance is summed over channels against one isotropic variance per mode ([P]
 Eq. 7). Everything is float32 with float32 constants and no fused multiply-add
 (numba's default strict IEEE mode), in OpenCV's order of operations. State is
-structure of arrays: ``weight``, ``variance`` ``(K, P)`` and ``mean`` ``(K, P, C)``
-planes, with ``P`` pixels in row-major order, and ``used`` ``(P,)`` the number of
-modes of each pixel.
+structure of arrays: ``weight``, ``variance`` ``(K, P)`` and ``mean`` ``(K, C, P)``
+planes (one plane per mode and channel), with ``P`` pixels in row-major order, and
+``used`` ``(P,)`` the number of modes of each pixel. The image is the flat ``(P C,)``
+array of the interleaved samples (OpenCV's own layout, no copy).
 
 Speed (issue 19): most pixels of a scene have one mode that explains the new sample.
 For them the update above reduces to a few branch-free operations on the first plane
 of each array, which :func:`_one_mode_colour` / :func:`_one_mode_grey` run over a
 block of pixels as one branch-free loop (selects instead of branches, the same IEEE
-operations in the same order, so the results do not change; LLVM vectorises the grey
-one); the other pixels of the block then take the full update (:func:`_full_update`). Compiled on first use and cached on disk by
-numba (``cache=True``).
+operations in the same order, so the results do not change). With the mean planes
+contiguous per channel and the samples read from the flat image (stride ``C``), LLVM
+vectorises both loops (8 pixels per AVX2 instruction); the other pixels of the block
+then take the full update (:func:`_full_update`). Compiled on first use and cached on
+disk by numba (``cache=True``).
 """
 
 from __future__ import annotations
@@ -56,15 +59,15 @@ BLOCK = 2048
 
 @njit(**_JIT)
 def _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
-    """OpenCV's ``detectShadowGMM`` for pixel ``p`` of ``image`` ``(P, C)``."""
-    channels = mean.shape[2]
+    """OpenCV's ``detectShadowGMM`` for pixel ``p`` of the flat ``image`` ``(P C,)``."""
+    channels = mean.shape[1]
     total = _ZERO
     for m in range(nmodes):
         num = _ZERO
         den = _ZERO
         for c in range(channels):
-            mc = mean[m, p, c]
-            num += _F32(image[p, c]) * mc
+            mc = mean[m, c, p]
+            num += _F32(image[channels * p + c]) * mc
             den += mc * mc
         if den == _ZERO:
             return False
@@ -72,7 +75,7 @@ def _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
             a = num / den
             dist2a = _ZERO
             for c in range(channels):
-                dd = a * mean[m, p, c] - _F32(image[p, c])
+                dd = a * mean[m, c, p] - _F32(image[channels * p + c])
                 dist2a += dd * dd
             if dist2a < tb * variance[m, p] * a * a:
                 return True
@@ -87,26 +90,27 @@ def _swap(m, n, p, weight, variance, mean):
     """Exchange modes ``m`` and ``n`` of pixel ``p`` (weight, variance and mean)."""
     weight[m, p], weight[n, p] = weight[n, p], weight[m, p]
     variance[m, p], variance[n, p] = variance[n, p], variance[m, p]
-    for c in range(mean.shape[2]):
-        mean[m, p, c], mean[n, p, c] = mean[n, p, c], mean[m, p, c]
+    for c in range(mean.shape[1]):
+        mean[m, c, p], mean[n, c, p] = mean[n, c, p], mean[m, c, p]
 
 
 @njit(**_JIT)
-def _one_mode_colour(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, var_min, var_max,
+def _one_mode_colour(image, w0, v0, m0, m1, m2, used, mask, full, alpha, prune, tb, tg, var_min, var_max,
                      first_is_background):
     """The update of the pixels of a block whose one mode owns the sample (3 channels, branch-free).
 
-    Arguments are the block's views: ``image`` ``(n, 3)``, the first planes ``w0``, ``v0``
-    ``(n,)`` and ``m0`` ``(n, 3)``, ``used``, ``mask`` and ``full`` ``(n,)``. Pixels with one mode and
-    ``d² < Tg var`` (and a weight that survives pruning) are updated exactly as the full
-    update would (one mode: total weight = own weight, renormalised ``w (1 / w)``) and get
-    their mask; every other pixel is left as it was and marked ``full[i] = 1``.
+    Arguments are the block's views: ``image`` ``(3 n,)`` (interleaved samples), the
+    first planes ``w0``, ``v0`` and ``m0``, ``m1``, ``m2`` (mean of channels 0, 1, 2),
+    ``used``, ``mask`` and ``full`` ``(n,)``. Pixels with one mode and ``d² < Tg var``
+    (and a weight that survives pruning) are updated exactly as the full update would
+    (one mode: total weight = own weight, renormalised ``w (1 / w)``) and get their
+    mask; every other pixel is left as it was and marked ``full[i] = 1``.
     """
     alpha1 = _ONE - alpha
     for i in range(used.shape[0]):
-        x0, x1, x2 = _F32(image[i, 0]), _F32(image[i, 1]), _F32(image[i, 2])
+        x0, x1, x2 = _F32(image[3 * i]), _F32(image[3 * i + 1]), _F32(image[3 * i + 2])
         w_old, var = w0[i], v0[i]
-        a0, a1, a2 = m0[i, 0], m0[i, 1], m0[i, 2]
+        a0, a1, a2 = m0[i], m1[i], m2[i]
         d0, d1, d2 = a0 - x0, a1 - x1, a2 - x2
         dist2 = d0 * d0 + d1 * d1 + d2 * d2
         w = alpha1 * w_old + prune + alpha
@@ -115,9 +119,9 @@ def _one_mode_colour(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, 
         owned = (used[i] == 1) & (dist2 < tg * var) & (w >= -prune)
         w0[i] = w * (_ONE / w) if owned else w_old
         v0[i] = var_new if owned else var
-        m0[i, 0] = a0 - k * d0 if owned else a0
-        m0[i, 1] = a1 - k * d1 if owned else a1
-        m0[i, 2] = a2 - k * d2 if owned else a2
+        m0[i] = a0 - k * d0 if owned else a0
+        m1[i] = a1 - k * d1 if owned else a1
+        m2[i] = a2 - k * d2 if owned else a2
         mask[i] = BACKGROUND if first_is_background & (dist2 < tb * var) else FOREGROUND
         full[i] = 0 if owned else 1
 
@@ -125,11 +129,11 @@ def _one_mode_colour(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, 
 @njit(**_JIT)
 def _one_mode_grey(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, var_min, var_max,
                    first_is_background):
-    """:func:`_one_mode_colour` for one channel."""
+    """:func:`_one_mode_colour` for one channel (``image`` ``(n,)``, mean plane ``m0``)."""
     alpha1 = _ONE - alpha
     for i in range(used.shape[0]):
-        x0 = _F32(image[i, 0])
-        w_old, var, a0 = w0[i], v0[i], m0[i, 0]
+        x0 = _F32(image[i])
+        w_old, var, a0 = w0[i], v0[i], m0[i]
         d0 = a0 - x0
         dist2 = d0 * d0
         w = alpha1 * w_old + prune + alpha
@@ -138,7 +142,7 @@ def _one_mode_grey(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, va
         owned = (used[i] == 1) & (dist2 < tg * var) & (w >= -prune)
         w0[i] = w * (_ONE / w) if owned else w_old
         v0[i] = var_new if owned else var
-        m0[i, 0] = a0 - k * d0 if owned else a0
+        m0[i] = a0 - k * d0 if owned else a0
         mask[i] = BACKGROUND if first_is_background & (dist2 < tb * var) else FOREGROUND
         full[i] = 0 if owned else 1
 
@@ -148,11 +152,11 @@ def _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb,
                  var_init, var_min, var_max, shadows, tau, shadow_value):
     """The whole per-pixel update of OpenCV's MOG2 for pixel ``p`` (any number of modes)."""
     n_mix = weight.shape[0]
-    colour = mean.shape[2] == 3
+    colour = mean.shape[1] == 3
     alpha1 = _ONE - alpha
-    x0 = _F32(image[p, 0])
-    x1 = _F32(image[p, 1]) if colour else _ZERO
-    x2 = _F32(image[p, 2]) if colour else _ZERO
+    x0 = _F32(image[3 * p]) if colour else _F32(image[p])
+    x1 = _F32(image[3 * p + 1]) if colour else _ZERO
+    x2 = _F32(image[3 * p + 2]) if colour else _ZERO
     d1 = d2 = _ZERO
     background = False
     fits = False
@@ -164,10 +168,10 @@ def _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb,
         swaps = 0
         if not fits:
             var = variance[m, p]
-            d0 = mean[m, p, 0] - x0
+            d0 = mean[m, 0, p] - x0
             if colour:
-                d1 = mean[m, p, 1] - x1
-                d2 = mean[m, p, 2] - x2
+                d1 = mean[m, 1, p] - x1
+                d2 = mean[m, 2, p] - x2
                 dist2 = d0 * d0 + d1 * d1 + d2 * d2
             else:
                 dist2 = d0 * d0
@@ -177,10 +181,10 @@ def _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb,
                 fits = True
                 w += alpha
                 k = alpha / w
-                mean[m, p, 0] -= k * d0
+                mean[m, 0, p] -= k * d0
                 if colour:
-                    mean[m, p, 1] -= k * d1
-                    mean[m, p, 2] -= k * d2
+                    mean[m, 1, p] -= k * d1
+                    mean[m, 2, p] -= k * d2
                 var_new = var + k * (dist2 - var)
                 var_new = max(var_new, var_min)
                 var_new = min(var_new, var_max)
@@ -211,10 +215,10 @@ def _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb,
             weight[new, p] = alpha
             for j in range(nmodes - 1):
                 weight[j, p] *= alpha1
-        mean[new, p, 0] = x0
+        mean[new, 0, p] = x0
         if colour:
-            mean[new, p, 1] = x1
-            mean[new, p, 2] = x2
+            mean[new, 1, p] = x1
+            mean[new, 2, p] = x2
         variance[new, p] = var_init
         i = nmodes - 1
         while i > 0 and not alpha < weight[i - 1, p]:
@@ -230,22 +234,25 @@ def _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb,
 
 
 @njit(**_JIT)
-def update(image, weight, variance, mean, used, mask, alpha, prune, tb, big_tb, tg,
+def update(image, weight, variance, mean, used, mask, full, alpha, prune, tb, big_tb, tg,
            var_init, var_min, var_max, shadows, tau, shadow_value):
     """One frame of the MOG2 update and classification, in place.
 
     Parameters
     ----------
     image : ndarray
-        ``(P, C)`` uint8 or float32 samples (``C`` = 1 or 3), pixels in row-major order.
+        ``(P C,)`` uint8 or float32 samples (``C`` = 1 or 3 interleaved channels), pixels
+        in row-major order.
     weight, variance : ndarray
         ``(K, P)`` float32 mode weights and variances (updated in place).
     mean : ndarray
-        ``(K, P, C)`` float32 mode means (updated in place).
+        ``(K, C, P)`` float32 mode means, one plane per mode and channel (updated in place).
     used : ndarray
         ``(P,)`` uint8 number of modes in use per pixel (updated in place).
     mask : ndarray
         ``(P,)`` uint8 output: 0 background, 255 foreground, ``shadow_value`` shadow.
+    full : ndarray
+        ``(BLOCK,)`` uint8 scratch: the pixels of a block that need the full update.
     alpha, prune, tb, big_tb, tg, var_init, var_min, var_max, tau : float32
         Learning rate, ``-alpha c_T``, ``Tb``, ``TB``, ``Tg``, ``varInit``, ``varMin``,
         ``varMax`` (``varMin <= varMax``) and the shadow threshold ``tau``.
@@ -255,18 +262,18 @@ def update(image, weight, variance, mean, used, mask, alpha, prune, tb, big_tb, 
         Mask value of shadow pixels.
     """
     n_pix = used.shape[0]
-    colour = mean.shape[2] == 3
+    colour = mean.shape[1] == 3
     first_is_background = _ZERO < big_tb
-    full = np.empty(BLOCK, np.uint8)
     for start in range(0, n_pix, BLOCK):
         stop = min(start + BLOCK, n_pix)
         if colour:
-            _one_mode_colour(image[start:stop], weight[0, start:stop], variance[0, start:stop],
-                             mean[0, start:stop], used[start:stop], mask[start:stop], full, alpha, prune, tb, tg, var_min, var_max,
+            _one_mode_colour(image[3 * start:3 * stop], weight[0, start:stop], variance[0, start:stop],
+                             mean[0, 0, start:stop], mean[0, 1, start:stop], mean[0, 2, start:stop],
+                             used[start:stop], mask[start:stop], full, alpha, prune, tb, tg, var_min, var_max,
                              first_is_background)
         else:
             _one_mode_grey(image[start:stop], weight[0, start:stop], variance[0, start:stop],
-                           mean[0, start:stop], used[start:stop], mask[start:stop], full, alpha, prune, tb,
+                           mean[0, 0, start:stop], used[start:stop], mask[start:stop], full, alpha, prune, tb,
                            tg, var_min, var_max, first_is_background)
         for p in range(start, stop):
             if full[p - start]:

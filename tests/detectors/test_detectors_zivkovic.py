@@ -130,7 +130,7 @@ def _background_image(model: ZivkovicGMM) -> np.ndarray:
         acc = np.zeros(3, np.float32)
         total = np.float32(0)
         for m in range(model.used[p]):
-            acc += model.weight[m, p] * model.mean[m, p]
+            acc += model.weight[m, p] * model.mean[m, :, p]
             total += model.weight[m, p]
             if total > np.float32(model.background_ratio):
                 break
