@@ -40,7 +40,7 @@ block of pixels as one branch-free loop (selects instead of branches, the same I
 operations in the same order, so the results do not change). With the mean planes
 contiguous per channel and the samples read from the flat image (stride ``C``), LLVM
 vectorises both loops (8 pixels per AVX2 instruction); the other pixels of the block
-then take the full update (:func:`_full_update`). Compiled on first use and cached on
+then take the full update (:func:`_full_updates`). Compiled on first use and cached on
 disk by numba (``cache=True``).
 """
 
@@ -83,15 +83,6 @@ def _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
         if total > big_tb:
             return False
     return False
-
-
-@njit(**_JIT)
-def _swap(m, n, p, weight, variance, mean):
-    """Exchange modes ``m`` and ``n`` of pixel ``p`` (weight, variance and mean)."""
-    weight[m, p], weight[n, p] = weight[n, p], weight[m, p]
-    variance[m, p], variance[n, p] = variance[n, p], variance[m, p]
-    for c in range(mean.shape[1]):
-        mean[m, c, p], mean[n, c, p] = mean[n, c, p], mean[m, c, p]
 
 
 @njit(**_JIT)
@@ -148,89 +139,123 @@ def _one_mode_grey(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, va
 
 
 @njit(**_JIT)
-def _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb, big_tb, tg,
-                 var_init, var_min, var_max, shadows, tau, shadow_value):
-    """The whole per-pixel update of OpenCV's MOG2 for pixel ``p`` (any number of modes)."""
+def _any_marked(full):
+    """Whether some pixel of a block is marked for the full update (a vectorised OR of the flags)."""
+    found = np.uint8(0)
+    for i in range(full.shape[0]):
+        found |= full[i]
+    return found != 0
+
+
+@njit(**_JIT)
+def _full_updates(image, start, full, weight, variance, mean, used, mask, alpha, prune, tb, big_tb, tg,
+                  var_init, var_min, var_max, shadows, tau, shadow_value):
+    """The whole per-pixel update of OpenCV's MOG2 (any number of modes) for the marked pixels of a block.
+
+    Pixel ``start + i`` is updated where ``full[i]`` is set. One call per block, not per
+    pixel: the arrays are passed (and reference-counted) once.
+    """
     n_mix = weight.shape[0]
-    colour = mean.shape[1] == 3
+    channels = mean.shape[1]
+    colour = channels == 3
     alpha1 = _ONE - alpha
-    x0 = _F32(image[3 * p]) if colour else _F32(image[p])
-    x1 = _F32(image[3 * p + 1]) if colour else _ZERO
-    x2 = _F32(image[3 * p + 2]) if colour else _ZERO
-    d1 = d2 = _ZERO
-    background = False
-    fits = False
-    nmodes = np.int64(used[p])
-    total = _ZERO
-    m = 0
-    while m < nmodes:
-        w = alpha1 * weight[m, p] + prune
-        swaps = 0
-        if not fits:
-            var = variance[m, p]
-            d0 = mean[m, 0, p] - x0
-            if colour:
-                d1 = mean[m, 1, p] - x1
-                d2 = mean[m, 2, p] - x2
-                dist2 = d0 * d0 + d1 * d1 + d2 * d2
-            else:
-                dist2 = d0 * d0
-            if total < big_tb and dist2 < tb * var:
-                background = True
-            if dist2 < tg * var:
-                fits = True
-                w += alpha
-                k = alpha / w
-                mean[m, 0, p] -= k * d0
+    for i in range(full.shape[0]):
+        if not full[i]:
+            continue
+        p = start + i
+        x0 = _F32(image[3 * p]) if colour else _F32(image[p])
+        x1 = _F32(image[3 * p + 1]) if colour else _ZERO
+        x2 = _F32(image[3 * p + 2]) if colour else _ZERO
+        d1 = d2 = _ZERO
+        background = False
+        fits = False
+        nmodes = np.int64(used[p])
+        total = _ZERO
+        m = 0
+        while m < nmodes:
+            w = alpha1 * weight[m, p] + prune
+            swaps = 0
+            if not fits:
+                var = variance[m, p]
+                d0 = mean[m, 0, p] - x0
                 if colour:
-                    mean[m, 1, p] -= k * d1
-                    mean[m, 2, p] -= k * d2
-                var_new = var + k * (dist2 - var)
-                var_new = max(var_new, var_min)
-                var_new = min(var_new, var_max)
-                variance[m, p] = var_new
-                i = m
-                while i > 0 and not w < weight[i - 1, p]:
-                    _swap(i, i - 1, p, weight, variance, mean)
-                    swaps += 1
-                    i -= 1
-        if w < -prune:
-            w = _ZERO
-            nmodes -= 1
-        weight[m - swaps, p] = w
-        total += w
-        m += 1
-    inv = _ONE / total
-    for j in range(nmodes):
-        weight[j, p] *= inv
-    if not fits and alpha > _ZERO:
-        if nmodes == n_mix:
-            new = n_mix - 1
+                    d1 = mean[m, 1, p] - x1
+                    d2 = mean[m, 2, p] - x2
+                    dist2 = d0 * d0 + d1 * d1 + d2 * d2
+                else:
+                    dist2 = d0 * d0
+                if total < big_tb and dist2 < tb * var:
+                    background = True
+                if dist2 < tg * var:
+                    fits = True
+                    w += alpha
+                    k = alpha / w
+                    mean[m, 0, p] -= k * d0
+                    if colour:
+                        mean[m, 1, p] -= k * d1
+                        mean[m, 2, p] -= k * d2
+                    var_new = var + k * (dist2 - var)
+                    var_new = max(var_new, var_min)
+                    var_new = min(var_new, var_max)
+                    variance[m, p] = var_new
+                    q = m
+                    while q > 0 and not w < weight[q - 1, p]:
+                        weight[q, p], weight[q - 1, p] = weight[q - 1, p], weight[q, p]
+                        variance[q, p], variance[q - 1, p] = variance[q - 1, p], variance[q, p]
+                        for c in range(channels):
+                            mean[q, c, p], mean[q - 1, c, p] = mean[q - 1, c, p], mean[q, c, p]
+                        swaps += 1
+                        q -= 1
+            if w < -prune:
+                w = _ZERO
+                nmodes -= 1
+            weight[m - swaps, p] = w
+            total += w
+            m += 1
+        inv = _ONE / total
+        for j in range(nmodes):
+            weight[j, p] *= inv
+        if not fits and alpha > _ZERO:
+            if nmodes == n_mix:
+                new = n_mix - 1
+            else:
+                new = nmodes
+                nmodes += 1
+            if nmodes == 1:
+                weight[new, p] = _ONE
+            else:
+                weight[new, p] = alpha
+                for j in range(nmodes - 1):
+                    weight[j, p] *= alpha1
+            mean[new, 0, p] = x0
+            if colour:
+                mean[new, 1, p] = x1
+                mean[new, 2, p] = x2
+            variance[new, p] = var_init
+            q = nmodes - 1
+            while q > 0 and not alpha < weight[q - 1, p]:
+                weight[q, p], weight[q - 1, p] = weight[q - 1, p], weight[q, p]
+                variance[q, p], variance[q - 1, p] = variance[q - 1, p], variance[q, p]
+                for c in range(channels):
+                    mean[q, c, p], mean[q - 1, c, p] = mean[q - 1, c, p], mean[q, c, p]
+                q -= 1
+        used[p] = np.uint8(nmodes)
+        if background:
+            mask[p] = BACKGROUND
+        elif shadows and _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
+            mask[p] = shadow_value
         else:
-            new = nmodes
-            nmodes += 1
-        if nmodes == 1:
-            weight[new, p] = _ONE
-        else:
-            weight[new, p] = alpha
-            for j in range(nmodes - 1):
-                weight[j, p] *= alpha1
-        mean[new, 0, p] = x0
-        if colour:
-            mean[new, 1, p] = x1
-            mean[new, 2, p] = x2
-        variance[new, p] = var_init
-        i = nmodes - 1
-        while i > 0 and not alpha < weight[i - 1, p]:
-            _swap(i, i - 1, p, weight, variance, mean)
-            i -= 1
-    used[p] = np.uint8(nmodes)
-    if background:
-        mask[p] = BACKGROUND
-    elif shadows and _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
-        mask[p] = shadow_value
-    else:
-        mask[p] = FOREGROUND
+            mask[p] = FOREGROUND
+
+
+@njit(**_JIT)
+def _one_mode_shadows(image, start, full, weight, variance, mean, mask, tb, big_tb, tau, shadow_value):
+    """The shadow test of the foreground pixels of a block that the one-mode pass updated."""
+    for i in range(full.shape[0]):
+        p = start + i
+        if not full[i] and mask[p] == FOREGROUND and _is_shadow(image, p, 1, weight, variance, mean, tb, big_tb,
+                                                                tau):
+            mask[p] = shadow_value
 
 
 @njit(**_JIT)
@@ -275,10 +300,9 @@ def update(image, weight, variance, mean, used, mask, full, alpha, prune, tb, bi
             _one_mode_grey(image[start:stop], weight[0, start:stop], variance[0, start:stop],
                            mean[0, 0, start:stop], used[start:stop], mask[start:stop], full, alpha, prune, tb,
                            tg, var_min, var_max, first_is_background)
-        for p in range(start, stop):
-            if full[p - start]:
-                _full_update(image, p, weight, variance, mean, used, mask, alpha, prune, tb, big_tb, tg,
-                             var_init, var_min, var_max, shadows, tau, shadow_value)
-            elif shadows and mask[p] == FOREGROUND and _is_shadow(image, p, 1, weight, variance, mean, tb,
-                                                                 big_tb, tau):
-                mask[p] = shadow_value
+        if _any_marked(full[:stop - start]):
+            _full_updates(image, start, full[:stop - start], weight, variance, mean, used, mask, alpha, prune, tb,
+                          big_tb, tg, var_init, var_min, var_max, shadows, tau, shadow_value)
+        if shadows:
+            _one_mode_shadows(image, start, full[:stop - start], weight, variance, mean, mask, tb, big_tb, tau,
+                              shadow_value)
