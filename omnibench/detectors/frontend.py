@@ -12,6 +12,7 @@ import time
 
 import cv2
 import numpy as np
+from numba import njit
 
 from omnibench.clips.model import ClipInfo
 from omnibench.errors import OmnibenchError
@@ -39,6 +40,63 @@ def gamma_lut(gamma: float) -> np.ndarray:
         raise OmnibenchError("gamma", f"must be > 0 (got {gamma!r})")
     levels = np.arange(256, dtype=np.float64) / 255.0
     return np.clip(np.rint(255.0 * levels ** (1.0 / gamma)), 0, 255).astype(np.uint8)
+
+
+def pair_lut(lut: np.ndarray) -> np.ndarray:
+    """The 65536-entry table that applies a 256-entry ``uint8`` LUT to two bytes at once (issue 19).
+
+    ``pair_lut(lut)[v]`` holds ``lut`` of both bytes of the ``uint16`` code ``v`` in place
+    (``lut[v & 255] | lut[v >> 8] << 8``), so reading two neighbouring bytes as one
+    ``uint16``, looking that up and writing it back gives ``lut`` of each byte, whatever
+    the byte order. Half as many lookups as :func:`cv2.LUT`, whose 8-bit path is a
+    scalar loop; the 128 KiB table stays in the L2 cache.
+
+    Parameters
+    ----------
+    lut : ndarray
+        ``uint8`` array of shape ``(256,)``, e.g. :func:`gamma_lut`.
+
+    Returns
+    -------
+    ndarray
+        ``uint16`` array of shape ``(65536,)``.
+    """
+    codes = np.arange(65536)
+    return lut[codes & 0xFF].astype(np.uint16) | (lut[codes >> 8].astype(np.uint16) << 8)
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _lookup(src, table, dst):
+    for i in range(src.shape[0]):
+        dst[i] = table[src[i]]
+
+
+def apply_lut(frame: np.ndarray, lut: np.ndarray, pairs: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``cv2.LUT(frame, lut)`` (the same bytes) through the two-byte table ``pairs = pair_lut(lut)``.
+
+    Parameters
+    ----------
+    frame : ndarray
+        ``uint8`` image of any shape.
+    lut, pairs : ndarray
+        The 256-entry table and its :func:`pair_lut`.
+    out : ndarray or None
+        ``uint8`` C-contiguous array of ``frame``'s shape to write into; None = a new one.
+
+    Returns
+    -------
+    ndarray
+        ``out`` (or the new array) holding ``lut[frame]``.
+    """
+    flat = np.ascontiguousarray(frame).reshape(-1)
+    if out is None:
+        out = np.empty(frame.shape, np.uint8)
+    dst = out.reshape(-1)
+    even = flat.size - flat.size % 2
+    _lookup(flat[:even].view(np.uint16), pairs, dst[:even].view(np.uint16))
+    if even < flat.size:
+        dst[-1] = lut[flat[-1]]
+    return out
 
 
 def _ms_since(start: float) -> float:
@@ -74,6 +132,8 @@ class FrontEnd:
     def __init__(self, gamma: float = 1.5, processing_width: int | None = None, grayscale: bool = False) -> None:
         self.lut = gamma_lut(gamma)
         self.apply_gamma = gamma != 1.0
+        self._pairs = pair_lut(self.lut) if self.apply_gamma else None
+        self._corrected: np.ndarray | None = None
         self.processing_width = processing_width
         self.grayscale = grayscale
         self._converter = None
@@ -87,6 +147,7 @@ class FrontEnd:
         self._info = info
         self._converter = None
         self._resize_to = None
+        self._corrected = None
         self.periodic = info.periodic
         fw, fh = info.frame_size
         if info.projection == "dual_fisheye":
@@ -119,7 +180,7 @@ class FrontEnd:
             )
         times = {"gamma": 0.0, "erp": 0.0, "resize": 0.0}
         start = time.perf_counter()
-        image = cv2.LUT(frame, self.lut) if self.apply_gamma else frame
+        image = self._gamma(frame) if self.apply_gamma else frame
         times["gamma"] = _ms_since(start)
         if self._converter is not None:
             start = time.perf_counter()
@@ -134,6 +195,19 @@ class FrontEnd:
             image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
             times["grayscale"] = _ms_since(start)
         return image, times
+
+    def _gamma(self, frame: np.ndarray) -> np.ndarray:
+        """The gamma-corrected frame ([P] Eq. 1–2), equal to ``cv2.LUT(frame, self.lut)``.
+
+        When a remap or resize follows, the result goes into one buffer kept for the clip
+        (no allocation per frame); when the corrected frame is itself the processing image,
+        it is a new array, since a detector may keep it (look-ahead buffers).
+        """
+        if self._converter is None and self._resize_to is None:
+            return apply_lut(frame, self.lut, self._pairs)
+        if self._corrected is None or self._corrected.shape != frame.shape:
+            self._corrected = np.empty(frame.shape, np.uint8)
+        return apply_lut(frame, self.lut, self._pairs, self._corrected)
 
 
 def _erp_converter(info: ClipInfo, erp_size: tuple[int, int]):

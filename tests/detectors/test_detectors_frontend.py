@@ -8,7 +8,7 @@ import pytest
 
 from omnibench.clips.camera import converter_for
 from omnibench.clips.model import ClipInfo
-from omnibench.detectors.frontend import DEFAULT_ERP_WIDTH, FrontEnd, gamma_lut
+from omnibench.detectors.frontend import DEFAULT_ERP_WIDTH, FrontEnd, apply_lut, gamma_lut, pair_lut
 from omnibench.errors import OmnibenchError
 
 
@@ -30,6 +30,37 @@ def test_gamma_lut_identity_at_one_and_brightens_above_one():
 def test_gamma_must_be_positive(gamma):
     with pytest.raises(OmnibenchError, match="gamma"):
         gamma_lut(gamma)
+
+
+@pytest.mark.parametrize("gamma", [0.5, 1.5, 2.2])
+@pytest.mark.parametrize("shape", [(48, 64, 3), (7, 5, 3), (9, 11), (1, 1)])
+def test_two_byte_lut_gives_the_bytes_of_cv2_lut(gamma, shape):
+    rng = np.random.default_rng(len(shape) + shape[0])
+    frame = rng.integers(0, 256, shape, dtype=np.uint8)
+    lut = gamma_lut(gamma)
+    expected = cv2.LUT(frame, lut)
+    got = apply_lut(frame, lut, pair_lut(lut))
+    assert got.shape == frame.shape and got.dtype == np.uint8 and np.array_equal(got, expected)
+    out = np.zeros(shape, np.uint8)
+    assert apply_lut(frame, lut, pair_lut(lut), out) is out and np.array_equal(out, expected)
+
+
+def test_two_byte_lut_reads_strided_frames_and_covers_every_pair():
+    lut = gamma_lut(1.5)
+    codes = np.arange(65536, dtype=np.uint16).view(np.uint8).reshape(256, 256, 2)
+    assert np.array_equal(apply_lut(codes, lut, pair_lut(lut)), lut[codes])
+    strided = np.random.default_rng(9).integers(0, 256, (40, 60, 3), dtype=np.uint8)[::2, 1::3]
+    assert np.array_equal(apply_lut(strided, lut, pair_lut(lut)), cv2.LUT(strided, lut))
+
+
+def test_a_gamma_corrected_processing_image_is_new_at_every_frame():
+    """Look-ahead detectors keep processing images: a frame used as is must not share a buffer."""
+    front = FrontEnd(gamma=1.5)
+    front.reset(ClipInfo("p", 10.0, (40, 30), 2, "perspective"))
+    first, _ = front.prepare(_frame(40, 30, seed=1), 0)
+    kept = first.copy()
+    second, _ = front.prepare(_frame(40, 30, seed=2), 1)
+    assert second is not first and np.array_equal(first, kept)
 
 
 def _frame(width, height, seed=0):
@@ -70,6 +101,9 @@ def test_dual_fisheye_goes_through_the_camera_converter_after_gamma():
     expected = converter_for(info, (width, width // 2)).convert(cv2.LUT(frame, gamma_lut(1.5)))
     assert image.shape == (width // 2, width, 3) and np.array_equal(image, expected)
     assert front.periodic and times["erp"] > 0
+    kept = image.copy()
+    later, _ = front.prepare(_frame(640, 320, seed=2), 1)
+    assert later is not image and np.array_equal(image, kept)
 
 
 def test_wrong_frame_size_names_the_clip_and_frame():
