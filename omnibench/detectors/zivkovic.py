@@ -94,7 +94,6 @@ class ZivkovicGMM:
         self.variance = np.zeros((self.n_mixtures, pixels), _F32)
         self.mean = np.zeros((self.n_mixtures, channels, pixels), _F32)
         self.used = np.zeros(pixels, np.uint8)
-        self._mask = np.empty(pixels, np.uint8)
         self._full = np.empty(BLOCK, np.uint8)
         self.nframes = 0
 
@@ -133,9 +132,10 @@ class ZivkovicGMM:
         self.nframes += 1
         alpha = self.learning_rate(learning_rate)
         samples = np.ascontiguousarray(image).reshape(-1)
-        update(samples, self.weight, self.variance, self.mean, self.used, self._mask, self._full,
+        mask = np.empty(image.shape[:2], np.uint8)  # a new array per frame, as OpenCV's apply returns
+        update(samples, self.weight, self.variance, self.mean, self.used, mask.reshape(-1), self._full,
                _F32(alpha), _F32(-alpha * float(_F32(self.complexity_reduction))), _F32(self.var_threshold),
                _F32(self.background_ratio), _F32(self.var_threshold_gen), _F32(self.var_init),
                _F32(self.var_min), _F32(self.var_max), self.detect_shadows, _F32(self.shadow_threshold),
                np.uint8(self.shadow_value))
-        return self._mask.reshape(image.shape[:2]).copy()
+        return mask
