@@ -5,6 +5,8 @@
 * whole detector (acceptance 1): ``proposed(gmm=fast)`` against the stock OpenCV composition
   (LUT + remap + MOG2 + erode/dilate + findContours, same parameters and frames, one thread,
   CPU time, interleaved frame by frame as in ``test_bench_detectors.py``): ratio <= 0.5;
+* per-stage split of both sides (front end = gamma + ERP remap, GMM, morphology, contours),
+  CPU time, the same frames interleaved: where the whole-detector ratio comes from;
 * agreement (acceptance 1): the two masks per frame on the front-end images of a sunny and a
   cloudy synthetic clip and of CDnet highway (``OMNIBENCH_DATA``), after the warm-up:
   every frame >= 99.5 % equal pixels; the distribution is printed.
@@ -26,10 +28,11 @@ import pytest
 
 from benchmarks.test_bench_detectors import FRAMES, SIZE, WARMUP, _clip, _stock_pipeline
 from omnibench import registry
+from omnibench.clips.camera import converter_for
 from omnibench.clips.loader import open_clip, open_manifest
 from omnibench.clips.synth.generate import GENERATOR_VERSION, generate_clip
 from omnibench.clips.synth.presets import scene_for
-from omnibench.detectors.frontend import FrontEnd
+from omnibench.detectors.frontend import FrontEnd, gamma_lut
 from omnibench.detectors.zivkovic import ZivkovicGMM
 from omnibench.runner.run import cache_root
 
@@ -112,6 +115,73 @@ def test_bench_proposed_fast_over_stock_opencv(benchmark, one_opencv_thread, ben
                  f"{1000 * statistics.median(theirs):.2f} ms/frame CPU, ratio {ratio:.3f} "
                  f"({FRAMES} frames x 3 rounds, colour K=5 {SIZE[0]}x{SIZE[1]}, one thread)")
     assert ratio <= MAX_RATIO
+
+
+def _timed(times: dict[str, float], name: str, step, *args):
+    start = time.process_time()
+    value = step(*args)
+    times[name] = 1000 * (time.process_time() - start)
+    return value
+
+
+def _stock_stages(info):
+    """The calls of :func:`_stock_pipeline`, each stage's CPU time (ms) recorded."""
+    lut = gamma_lut(1.5)
+    map1, map2 = converter_for(info, SIZE).maps
+    mog2 = _mog2(5)
+    kernel = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
+
+    def run(frame: np.ndarray) -> dict[str, float]:
+        times: dict[str, float] = {}
+        erp = _timed(times, "front end", lambda: cv2.remap(cv2.LUT(frame, lut), map1, map2, cv2.INTER_LINEAR,
+                                                           borderMode=cv2.BORDER_CONSTANT))
+        mask = _timed(times, "background", mog2.apply, erp, None, -1.0)
+        mask = _timed(times, "morphology", lambda: cv2.dilate(cv2.erode(mask, kernel), kernel))
+        _timed(times, "contours", cv2.findContours, mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+        return times
+
+    return run
+
+
+def _proposed_stages(detector):
+    """The stages of ``PipelineDetector.process`` called one by one, each stage's CPU time (ms) recorded."""
+
+    def run(frame: np.ndarray, index: int) -> dict[str, float]:
+        times: dict[str, float] = {}
+        image, _ = _timed(times, "front end", detector.front.prepare, frame, index)
+        mask, _ = _timed(times, "background", detector.foreground, image, index)
+        mask = _timed(times, "morphology", detector.morphology, mask)
+        _timed(times, "contours", detector.back.detections, mask, detector.front.periodic)
+        return times
+
+    return run
+
+
+STAGES = ("front end", "background", "morphology", "contours")
+
+
+def test_bench_proposed_fast_stage_split(benchmark, one_opencv_thread, bench_report):
+    info, frames = _clip()
+    detector = registry.detectors.create("proposed", {"gmm": "fast"})
+    detector.reset(info)
+    ours_stages, stock = _proposed_stages(detector), _stock_stages(info)
+    for i, frame in enumerate(frames[:WARMUP]):
+        ours_stages(frame, i)
+        stock(frame)
+    ours: list[dict[str, float]] = []
+    theirs: list[dict[str, float]] = []
+
+    def interleaved():
+        for i, frame in enumerate(frames):
+            ours.append(ours_stages(frame, i))
+            theirs.append(stock(frame))
+
+    benchmark.pedantic(interleaved, rounds=3, iterations=1)
+    split = {k: (statistics.median(o[k] for o in ours), statistics.median(t[k] for t in theirs)) for k in STAGES}
+    benchmark.extra_info.update({f"{k}_ms": {"fast": a, "stock": b} for k, (a, b) in split.items()})
+    bench_report("stage split, median CPU ms (proposed fast / stock): "
+                 + ", ".join(f"{k} {a:.2f} / {b:.2f}" for k, (a, b) in split.items()))
+    assert split["background"][0] < split["background"][1]
 
 
 def _synthetic(scene: str, seed: int = 1):
