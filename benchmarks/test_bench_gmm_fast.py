@@ -85,8 +85,8 @@ def test_bench_fast_gmm_kernel_ms_per_megapixel_per_mode(benchmark, one_opencv_t
     assert min(equal) == 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 19 acceptance 1 not met yet: 0.67 measured (docs/gmm.md); the "
-                                       "kernel is near the memory traffic of its state, the front end is OpenCV's")
+@pytest.mark.xfail(strict=True, reason="issue 19 acceptance 1 not met yet: 0.52-0.53 measured (docs/gmm.md); "
+                                       "the GMM is at 0.27x MOG2, the front end's remap is OpenCV's on both sides")
 def test_bench_proposed_fast_over_stock_opencv(benchmark, one_opencv_thread, bench_report):
     info, frames = _clip()
     detector = registry.detectors.create("proposed", {"gmm": "fast"})

@@ -17,8 +17,10 @@ items 1–6 (§8). The GMM is a parameter:
 ``[4, 75]``, its shadow test, its in-loop pruning; see :mod:`omnibench.detectors.zivkovic_kernel`).
 It is the default since issue 19 (register entry in ``docs/gmm.md``): its masks equal MOG2's
 on every pixel of every frame of the sunny and cloudy scenes and of CDnet highway, and the
-main job's metrics are identical; on one core it costs 0.5-0.9x MOG2's time per frame, the
-less the fewer pixels hold more than one mode.
+main job's metrics are identical. On one core the GMM costs 0.27x MOG2's time per frame on
+the detector benchmark's frames (0.4x on the sunny scene, where more pixels hold several
+modes), and the whole detector 0.52-0.53x the stock OpenCV composition, most of it the
+front end's remap, which is OpenCV's on both sides (``docs/gmm.md``).
 """
 
 from __future__ import annotations
