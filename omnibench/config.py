@@ -7,6 +7,11 @@ environment, and pydantic v2 models validate it: unknown keys are rejected with 
 full key path, component parameters are validated against the component's own
 signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
 becomes one :class:`~omnibench.errors.OmnibenchError` naming the file or key.
+
+A ``sweep:`` section (issue 20; :mod:`omnibench.sweeps.expand`) is expanded here: the
+run's entries (:attr:`LoadedConfig.detectors`, :attr:`LoadedConfig.trackers`) are the
+config's with each swept entry replaced by one ordinary entry per point, and
+:attr:`LoadedConfig.points` lists the points. A config without a sweep runs its own entries.
 """
 
 from __future__ import annotations
@@ -25,6 +30,8 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.settings import EvaluationSettings
+from omnibench.sweeps.expand import MAX_POINTS, SweepEntry, expand_entry
+from omnibench.sweeps.points import SweepPoint
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 
@@ -156,10 +163,17 @@ class Config(BaseModel):
     report: ReportSettings = Field(default_factory=ReportSettings)
     executor: ExecutorSettings = Field(default_factory=ExecutorSettings)
     output: OutputSettings = Field(default_factory=OutputSettings)
+    #: Detector or tracker label -> its sweep (:mod:`omnibench.sweeps.expand`).
+    sweep: dict[str, SweepEntry] | None = None
 
 
 class LoadedConfig(BaseModel):
-    """A validated config with where it came from and its hash."""
+    """A validated config with where it came from, its hash and the entries the run runs.
+
+    ``detectors`` and ``trackers`` are the config's own entries, or, with a ``sweep:``
+    section, its entries with every swept one replaced by its points; ``points`` are those
+    points (empty without a sweep).
+    """
 
     model_config = ConfigDict(arbitrary_types_allowed=True)
     config: Config
@@ -167,6 +181,9 @@ class LoadedConfig(BaseModel):
     base_dir: str
     name: str
     hash: str
+    detectors: list[ComponentSpec] = Field(default_factory=list)
+    trackers: list[TrackerSpec] = Field(default_factory=list)
+    points: list[SweepPoint] = Field(default_factory=list)
 
     def resolve_path(self, value: str) -> Path:
         """A path from the config, relative paths taken from the config file's folder."""
@@ -212,16 +229,93 @@ def validate_mapping(raw: dict[str, Any], source: str, base_dir: str) -> LoadedC
         cfg = Config.model_validate(raw)
     except pydantic.ValidationError as exc:
         raise validation_error(exc, source) from None
-    loaded = LoadedConfig(config=cfg, source=source, base_dir=base_dir,
-                          name=cfg.name or Path(source).stem, hash=config_hash(cfg))
+    loaded = LoadedConfig(config=cfg, source=source, base_dir=base_dir, name=cfg.name or Path(source).stem,
+                          hash=config_hash(cfg), detectors=list(cfg.detectors), trackers=list(cfg.trackers))
     _check_semantics(loaded)
+    if cfg.sweep:
+        loaded = _expand_sweep(loaded)
     return loaded
 
 
 def config_hash(cfg: Config) -> str:
-    """SHA-256 of the resolved config (canonical JSON), hex."""
-    text = json.dumps(cfg.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    """SHA-256 of the resolved config (canonical JSON), hex; a config without a sweep hashes as it did before sweeps."""
+    dumped = cfg.model_dump(mode="json")
+    if dumped.get("sweep") is None:
+        dumped.pop("sweep", None)
+    text = json.dumps(dumped, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _expand_sweep(loaded: LoadedConfig) -> LoadedConfig:
+    """The run's entries with every swept entry replaced by its points (module docstring; issue 20)."""
+    from omnibench import registry
+
+    cfg, src = loaded.config, loaded.source
+    sweep = cfg.sweep or {}
+    detector_labels = [d.display_label for d in cfg.detectors]
+    tracker_labels = [t.display_label for t in cfg.trackers]
+    total = sum(e.size() for e in sweep.values())
+    if total > MAX_POINTS:
+        raise OmnibenchError(f"{src}: sweep", f"{total} points are more than the {MAX_POINTS} one config may sweep; "
+                             "sweep fewer values or sample the space")
+    points: dict[str, list[SweepPoint]] = {}
+    for label, entry in sweep.items():
+        where = f"{src}: sweep.{label}"
+        if label in detector_labels and label in tracker_labels:
+            raise OmnibenchError(where, f"both a detector and a tracker are labelled {label!r}; give them labels")
+        if label in detector_labels:
+            spec: ComponentSpec = cfg.detectors[detector_labels.index(label)]
+            reg = registry.detectors
+        elif label in tracker_labels:
+            if entry.trackers:
+                raise OmnibenchError(f"{where}.trackers", "only a detector's sweep can take its trackers along")
+            spec = cfg.trackers[tracker_labels.index(label)]
+            reg = registry.trackers
+        else:
+            close = difflib.get_close_matches(label, detector_labels + tracker_labels, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else \
+                f" (labels: {', '.join(detector_labels + tracker_labels)})"
+            raise OmnibenchError(where, f"no detector or tracker is labelled {label!r}{hint}")
+        points[label] = expand_entry(entry, label, spec.name, spec.params, reg, where)
+
+    def replaced(entries: list, labels: list[str]) -> list:
+        out = []
+        for spec, label in zip(entries, labels, strict=True):
+            if label not in points or sweep[label].include_base:
+                out.append(spec)
+            out.extend(spec.model_copy(update={"params": {**spec.params, **p.params}, "label": p.label})
+                       for p in points.get(label, []))
+        return out
+
+    detectors = replaced(cfg.detectors, detector_labels)
+    trackers = [_retarget(t, detector_labels, sweep, points) for t in replaced(cfg.trackers, tracker_labels)]
+    for section, entries in (("detectors", detectors), ("trackers", trackers)):
+        seen: dict[str, str] = {}
+        for e in entries:
+            name = storage.safe_label(e.display_label)
+            if name in seen:
+                raise OmnibenchError(f"{src}: sweep", f"the {section} {seen[name]!r} and {e.display_label!r} have the "
+                                     f"same file name {name!r}; label them apart")
+            seen[name] = e.display_label
+    every = [p for label in sweep for p in points[label]]
+    return loaded.model_copy(update={"detectors": detectors, "trackers": trackers, "points": every})
+
+
+def _retarget(tracker: TrackerSpec, detector_labels: list[str], sweep: dict[str, SweepEntry],
+              points: dict[str, list[SweepPoint]]) -> TrackerSpec:
+    """A tracker's detectors after a sweep: a swept detector's points when its sweep takes trackers along."""
+    if not any(label in points for label in detector_labels):
+        return tracker
+    targets: list[str] = []
+    for label in tracker.detectors if tracker.detectors is not None else detector_labels:
+        if label not in points:
+            targets.append(label)
+            continue
+        if sweep[label].include_base:
+            targets.append(label)
+        if sweep[label].trackers:
+            targets.extend(p.label for p in points[label])
+    return tracker.model_copy(update={"detectors": targets})
 
 
 def _check_semantics(loaded: LoadedConfig) -> None:

@@ -39,6 +39,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
+from omnibench.storage import safe_label
 
 #: Version of the run-directory layout, written into ``jobs.json`` (runs without one are layout 1).
 LAYOUT_VERSION = 1
@@ -62,11 +63,6 @@ NOT_A_RUN = "not a run directory (no manifest.json)"
 NOT_FINISHED = "the run has no metrics.json (not finished? resume it with omnibench run --resume)"
 UNFINISHED = "the run is not finished (status {status!r}; resume it with omnibench run --resume)"
 ALREADY_A_RUN = "already holds a run (finish it with --resume, or choose another --run-dir)"
-
-
-def safe_label(label: str) -> str:
-    """A component label as it appears in file names."""
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in label)
 
 
 def tracks_file(tracker: str) -> str:

@@ -25,6 +25,11 @@ import yaml
 from omnibench.errors import OmnibenchError
 
 
+def safe_label(label: str) -> str:
+    """A component label as it appears in file names (``omnibench.rundir``; checked unique by the config)."""
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in label)
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -96,6 +96,10 @@ class Detector(ABC):
     method_kind: MethodKind = "other"
     #: Frames of look-ahead: ``process`` for frame t returns the output of frame t - latency.
     latency: int = 0
+    #: Parameters that act only after the foreground mask (issue 20, shared foreground pass): detectors of one
+    #: class whose parameters differ only in these can share one front end and foreground model per frame
+    #: (:meth:`omnibench.detectors.pipeline.PipelineDetector.foreground_pass`). Empty: nothing is shared.
+    backend_parameters: ClassVar[frozenset[str]] = frozenset()
 
     @abstractmethod
     def reset(self, info: ClipInfo) -> None:

@@ -25,8 +25,8 @@ from pydantic import Field
 
 from omnibench import registry
 from omnibench.clips.model import ClipInfo
-from omnibench.detectors.base import DetectorOutput
 from omnibench.detectors.pipeline import (
+    Foreground,
     PipelineDetector,
     with_common_parameters,
 )
@@ -104,8 +104,8 @@ class Con2Detector(PipelineDetector):
         """Closing then opening (spec §2.2 step 4)."""
         return close_then_open(mask, self.back.kernel, self.back.morph_iterations)
 
-    def process(self, frame: np.ndarray, frame_index: int) -> DetectorOutput | None:
-        """Feed frame ``t``; return the output of frame ``t - 1`` (None for the first frame)."""
+    def foreground_pass(self, frame: np.ndarray, frame_index: int) -> Foreground | None:
+        """Feed frame ``t``; return the foreground of frame ``t - 1`` (None for the first frame)."""
         image, stage_ms = self.front.prepare(frame, frame_index)
         start = time.perf_counter()
         result = self.foreground(image, frame_index)
@@ -113,17 +113,17 @@ class Con2Detector(PipelineDetector):
         if result is None:
             return None
         previous_ms["background"] = (time.perf_counter() - start) * 1000.0
-        return self._finish(*result, previous_ms)
+        return Foreground(*result, previous_ms)
 
-    def flush(self) -> list[DetectorOutput]:
-        """The output of the clip's last frame (no look-ahead available)."""
+    def flush_foreground(self) -> list[Foreground]:
+        """The foreground of the clip's last frame (no look-ahead available)."""
         if self._pending is None:
             return []
         start = time.perf_counter()
         mask, index = self._pair(None)
         stage_ms, self._pending_ms = self._pending_ms, {}
         stage_ms["background"] = (time.perf_counter() - start) * 1000.0
-        return [self._finish(mask, index, stage_ms)]
+        return [Foreground(mask, index, stage_ms)]
 
     def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int] | None:
         """Buffer frame ``t`` and return the mask of frame ``t - 1`` (None for the first frame)."""

@@ -28,6 +28,7 @@ from omnibench.camera.seam import Box, align_to, union_box, wrap_x
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.base import Detection
 from omnibench.detectors.pipeline import (
+    BACKEND_PARAMETERS,
     PipelineDetector,
     with_common_parameters,
 )
@@ -69,6 +70,8 @@ class Con3Detector(PipelineDetector):
 
     display_name = "Con3 (Kim 2011, reconstructed)"
     method_kind = "reconstruction"
+    #: The area filter and the grouping act on the back end's detections (:meth:`refine`).
+    backend_parameters = BACKEND_PARAMETERS | {"min_area", "group_gap"}
 
     def __init__(
         self,

@@ -5,13 +5,22 @@ extraction differs"). A concrete detector implements :meth:`PipelineDetector.sta
 (new clip) and :meth:`PipelineDetector.foreground` (one processing image -> mask);
 everything else — gamma, ERP conversion, morphology, the ``C_p > T_h`` filter, boxes,
 seam merge and the per-stage timing — happens here, identically for all of them.
+
+A frame passes in two halves (issue 20): :meth:`PipelineDetector.foreground_pass` (front
+end and foreground model: the stateful, costly part) returns a :class:`Foreground`, and
+:meth:`PipelineDetector.backend_pass` (morphology, contours, refinement: stateless) turns it
+into the frame's :class:`~omnibench.detectors.base.DetectorOutput`. Detectors of one class
+whose parameters differ only in :attr:`PipelineDetector.backend_parameters` compute the same
+foreground, so a parameter sweep runs the first half once per frame and the second half
+once per variant (``omnibench.runner.work``).
 """
 
 from __future__ import annotations
 
 import time
 from abc import abstractmethod
-from typing import Annotated
+from dataclasses import dataclass, field
+from typing import Annotated, ClassVar
 
 import cv2
 import numpy as np
@@ -49,6 +58,29 @@ min_contour_length : int
 """
 
 
+#: The shared parameters that act only on the foreground mask (the back end, [P] Secs. III-B and III-C).
+BACKEND_PARAMETERS: frozenset[str] = frozenset({"morph_iterations", "kernel_size", "min_contour_length"})
+
+
+@dataclass(frozen=True)
+class Foreground:
+    """The first half of a frame's pass: the foreground mask and the times of the stages that made it.
+
+    Parameters
+    ----------
+    mask : ndarray
+        Binary ``uint8`` foreground mask of the processing image (never written to afterwards).
+    frame_index : int
+        The frame the mask belongs to (earlier than the frame just fed for a look-ahead detector).
+    stage_ms : dict
+        Wall times (ms) of the front-end stages and of ``background``.
+    """
+
+    mask: np.ndarray
+    frame_index: int
+    stage_ms: dict[str, float] = field(default_factory=dict)
+
+
 def with_common_parameters(cls: type) -> type:
     """Class decorator: the shared parameters join ``cls.__init__``'s signature and docstring.
 
@@ -73,6 +105,9 @@ class PipelineDetector(Detector):
 
     #: Subclasses whose masks may hold values other than 0 and 255 (shadows) set this.
     binarise_mask: bool = False
+    #: Morphology and the ``C_p > T_h`` filter act on the mask only; a subclass whose :meth:`refine` or
+    #: :meth:`morphology` reads parameters of its own adds them (see :attr:`Detector.backend_parameters`).
+    backend_parameters: ClassVar[frozenset[str]] = BACKEND_PARAMETERS
 
     def __init__(
         self,
@@ -114,6 +149,15 @@ class PipelineDetector(Detector):
 
     def process(self, frame: np.ndarray, frame_index: int) -> DetectorOutput | None:
         """Run the whole pipeline on one BGR frame (see :class:`~omnibench.detectors.base.Detector`)."""
+        result = self.foreground_pass(frame, frame_index)
+        return None if result is None else self.backend_pass(result)
+
+    def flush(self) -> list[DetectorOutput]:
+        """Outputs of the frames a look-ahead detector still holds at the end of a clip."""
+        return [self.backend_pass(result) for result in self.flush_foreground()]
+
+    def foreground_pass(self, frame: np.ndarray, frame_index: int) -> Foreground | None:
+        """Front end and foreground model on one BGR frame; None while a look-ahead detector fills up."""
         image, stage_ms = self.front.prepare(frame, frame_index)
         start = time.perf_counter()
         result = self.foreground(image, frame_index)
@@ -123,7 +167,20 @@ class PipelineDetector(Detector):
         if self.binarise_mask:  # drop the shadow label (127): [P] Eq. 8 is binary
             mask = cv2.threshold(mask, 254, 255, cv2.THRESH_BINARY)[1]
         stage_ms["background"] = (time.perf_counter() - start) * 1000.0
-        return self._finish(mask, index, stage_ms)
+        return Foreground(mask, index, stage_ms)
+
+    def flush_foreground(self) -> list[Foreground]:
+        """Foregrounds still pending at the end of a clip (look-ahead detectors override this)."""
+        return []
+
+    def backend_pass(self, result: Foreground) -> DetectorOutput:
+        """Morphology, contours and refinement of a foreground; ``result`` is left as it was.
+
+        Its stage times are copied into the output, so each detector sharing one foreground
+        reports the front-end and ``background`` times of the pass it was given plus its own
+        back-end times (issue 20: what the configuration costs per frame).
+        """
+        return self._finish(result.mask, result.frame_index, dict(result.stage_ms))
 
     def _finish(self, mask: np.ndarray, frame_index: int, stage_ms: dict[str, float]) -> DetectorOutput:
         start = time.perf_counter()
