@@ -219,7 +219,8 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
     from omnibench import registry
 
     cfg = loaded.config
-    detectors = [ComponentRef(d.name, registry.detectors.validate(d.name, d.params), d.display_label) for d in cfg.detectors]
+    detectors = [ComponentRef(d.name, registry.detectors.validate(d.name, d.params), d.display_label)
+                 for d in loaded.detectors]
     plan = Plan(clips=clips)
     code = code_fingerprint()
     for clip in clips:
@@ -227,7 +228,7 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
         for det in detectors:
             trackers = tuple(
                 ComponentRef(t.name, registry.trackers.validate(t.name, t.params), t.display_label)
-                for t in cfg.trackers if t.detectors is None or det.label in t.detectors
+                for t in loaded.trackers if t.detectors is None or det.label in t.detectors
             )
             chunks = _chunks(n, cfg.executor.chunk_frames, cfg.executor.chunk_warmup_frames)
             ids = []
@@ -243,6 +244,63 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
                           "code": code, "format": JOB_LAYOUT_VERSION}
             plan.eval_jobs.append(EvalJob(digest(eval_ident)[:20], clip, det, trackers, tuple(ids)))
     return plan
+
+
+@dataclass(frozen=True)
+class SharedPass:
+    """Detect jobs that share one front end and foreground model per frame (issue 20).
+
+    The jobs run over the same clip and frame range with detectors of one class whose
+    parameters differ only in the class's ``backend_parameters``; the first job's detector
+    computes the foreground, every job's detector its own back end. Each job still writes
+    its own ordinary job folder (:func:`omnibench.runner.work.detect_shared`).
+    """
+
+    jobs: tuple[DetectJob, ...]
+
+    @property
+    def key(self) -> str:
+        """The work unit's key: its first job's id."""
+        return self.jobs[0].job_id
+
+    @property
+    def title(self) -> str:
+        """Short human description."""
+        more = len(self.jobs) - 1
+        return self.jobs[0].title + (f" (+{more} back-end variant{'s' * (more > 1)} on its foreground)" if more else "")
+
+
+def shared_passes(jobs: list[DetectJob]) -> list[SharedPass]:
+    """Group detect jobs into shared passes, in plan order (a job whose detector shares nothing is alone).
+
+    Two jobs share a pass when they have the same clip, frame range and detector class and
+    their detectors' parameters, defaults filled in, are equal except for the class's declared
+    ``backend_parameters`` (:attr:`omnibench.detectors.base.Detector.backend_parameters`).
+    """
+    groups: dict[str, list[DetectJob]] = {}
+    for job in jobs:
+        front = _front_identity(job.detector)
+        key = digest({"clip": job.clip.key, "frames": job.clip.frames,
+                      "chunk": [job.start, job.stop, job.warmup_start], "front": front if front else job.job_id})
+        group = groups.setdefault(key, [])
+        if all(j.job_id != job.job_id for j in group):
+            group.append(job)
+    return [SharedPass(tuple(group)) for group in groups.values()]
+
+
+def _front_identity(detector: ComponentRef) -> dict[str, Any] | None:
+    """What a detector's foreground depends on: its name and every parameter that is not back-end only.
+
+    None for a class that declares no back-end parameters (its jobs never share a pass).
+    """
+    from omnibench import registry
+
+    info = registry.detectors.get(detector.name)
+    backend = getattr(info.cls, "backend_parameters", frozenset())
+    if not backend:
+        return None
+    full = info.model(**detector.params).model_dump(mode="json")
+    return {"name": detector.name, "params": {k: v for k, v in full.items() if k not in backend}}
 
 
 def _chunks(n: int, chunk: int | None, warmup: int) -> list[tuple[int, int, int]]:

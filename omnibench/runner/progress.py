@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -58,21 +59,22 @@ class RunProgress:
         if self._progress is not None:
             self._progress.stop()
 
-    def stage(self, title: str, total: int) -> None:
-        """Start a stage of ``total`` jobs (generation, detection, evaluation)."""
+    def stage(self, title: str, total: int, unit: str = "jobs") -> None:
+        """Start a stage of ``total`` work units (generation, detection, evaluation); ``unit`` names them."""
         self._total, self._done = total, 0
         if self._progress is not None:
             if self._overall is not None:
                 self._progress.remove_task(self._overall)
-            self._overall = self._progress.add_task(f"[bold]{title}", total=max(total, 1), rate="")
+            shown = "" if unit == "jobs" else f" ({unit})"
+            self._overall = self._progress.add_task(f"[bold]{title}{shown}", total=max(total, 1), rate="")
         elif not self.quiet and total:
-            self.console.print(f"{title}: {total} jobs", highlight=False)
+            self.console.print(f"{title}: {total} {unit}", highlight=False)
 
     def job_started(self, key: Any, title: str, frames: int) -> None:
         """A job began (``frames`` = frames it will process, 0 if unknown)."""
         task = None
         if self._progress is not None:
-            task = self._progress.add_task(f"  {title}", total=max(frames, 1), rate="")
+            task = self._progress.add_task(f"  {escape(title)}", total=max(frames, 1), rate="")
         self._tasks[key] = (task, title, frames, time.perf_counter())
 
     def frames(self, key: Any, done: int) -> None:
@@ -96,17 +98,18 @@ class RunProgress:
             if self._overall is not None:
                 self._progress.update(self._overall, completed=self._done)
             if not ok:
-                self._progress.console.print(f"[red]failed[/red] {title}: {note}", highlight=False)
+                self._progress.console.print(f"[red]failed[/red] {escape(title)}: {escape(note)}", highlight=False)
         elif not self.quiet or not ok:
             status = "done" if ok else "FAILED"
             rate = f", {frames / seconds:.1f} frames/s" if ok and frames and seconds > 0 else ""
             self.console.print(f"[{self._done}/{self._total}] {status} {title} ({seconds:.1f} s{rate}){' ' + note if note else ''}",
-                               highlight=False)
+                               highlight=False, markup=False)
 
     def log(self, message: str) -> None:
         """A plain message (suppressed with ``--quiet``)."""
         if not self.quiet:
-            (self._progress.console if self._progress is not None else self.console).print(message, highlight=False)
+            (self._progress.console if self._progress is not None else self.console).print(message, highlight=False,
+                                                                                           markup=False)
 
     def warn(self, message: str) -> None:
         """Print ``warning: <message>`` on one line, even when quiet."""

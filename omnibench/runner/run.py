@@ -28,8 +28,9 @@ from omnibench.errors import OmnibenchError
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
 from omnibench.runner.executors import make_executor
-from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs
+from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs, shared_passes
 from omnibench.runner.progress import RunProgress
+from omnibench.sweeps.points import save_points
 
 
 @dataclass
@@ -106,6 +107,10 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
             clips = _generate(loaded, pool, progress, cache / "clips", outcome)
             clips, counts = _open_clips(clips, outcome, progress)
             plan = build_plan(loaded, clips, counts)
+            if loaded.points:
+                save_points(run_dir, loaded.points)
+                progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
+                             f"{len(plan.eval_jobs)} evaluation jobs")
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
@@ -179,27 +184,33 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
             outcome.reused += 1
         else:
             todo.append(job)
-    progress.stage("detecting and tracking", len(todo))
+    passes = shared_passes(todo)  # only the jobs still to compute share passes (issue 20)
+    unit = f"passes for {len(todo)} jobs (back-end variants share a foreground)" if len(passes) < len(todo) else "jobs"
+    progress.stage("detecting and tracking", len(passes), unit)
     queue = pool.progress_queue()
-    by_id = {j.job_id: j for j in todo}
-    for job in todo:
-        if force:
-            shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
-            shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
-        frames = job.stop - job.warmup_start
-        progress.job_started(job.job_id, job.title, frames)
-        pool.submit(job.job_id, work.detect, job, str(jobs_cache / job.job_id), queue)
+    by_key = {unit.key: unit for unit in passes}
+    for unit in passes:
+        for job in unit.jobs:
+            if force:
+                shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
+                shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
+        first = unit.jobs[0]
+        progress.job_started(unit.key, unit.title, first.stop - first.warmup_start)
+        pool.submit(unit.key, work.detect_shared, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
     failed: set[str] = set()
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
-        job = by_id[key]
+        unit = by_key[key]
         if error is not None:
-            failed.add(key)
-            outcome.failures.append(Failure(key, job.clip.clip_id, f"detector {job.detector.label}", describe(error)))
+            for job in unit.jobs:
+                failed.add(job.job_id)
+                outcome.failures.append(Failure(job.job_id, job.clip.clip_id, f"detector {job.detector.label}",
+                                                describe(error)))
             progress.job_finished(key, False, describe(error))
             continue
-        rundir.place_job(jobs_cache / key, rundir.job_dir(run_dir, key))
-        outcome.computed += 1
-        progress.job_finished(key, True, seconds=done.seconds)
+        for job in unit.jobs:
+            rundir.place_job(jobs_cache / job.job_id, rundir.job_dir(run_dir, job.job_id))
+            outcome.computed += 1
+        progress.job_finished(key, True, seconds=done[0].seconds)
     return failed
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from omnibench.evaluation.intervals import rate_text
@@ -68,17 +69,18 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
         table = Table("method", "DR moving", "detection rate, all (95 % CI)", "FP rate", "pixel F", "ms/frame", "MOTA",
                       "IDF1", "HOTA", title="headline numbers (all classes and distances, frame level)")
         for row in headline_rows(outcome.metrics):
-            table.add_row(*row)
+            table.add_row(*(escape(cell) for cell in row))  # sweep labels hold [...]
         console.print(table)
         for line in scope_lines(outcome.metrics):
-            console.print(line, highlight=False)
+            console.print(line, highlight=False, markup=False)
         if outcome.metrics.claims:
             claims = Table("claim", "verdict", "why", title="claims of [P] (details: the report's first table)")
             for c in outcome.metrics.claims:
                 claims.add_row(c.id, c.verdict, c.reason)
             console.print(claims)
     for f in outcome.failures:
-        console.print(f"[red]failed[/red]: clip {f.clip}, {f.component}: {f.error}", highlight=False)
+        console.print(f"[red]failed[/red]: clip {escape(f.clip)}, {escape(f.component)}: {escape(f.error)}",
+                      highlight=False)
     console.print(f"jobs: {outcome.computed} computed, {outcome.reused} reused from the cache", highlight=False)
     console.print(f"run directory: {outcome.run_dir}", highlight=False)
     if outcome.report is not None:

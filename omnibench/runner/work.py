@@ -13,6 +13,7 @@ import os
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,7 +24,7 @@ from omnibench import rundir, storage
 from omnibench.clips.model import Clip
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.evaluation.stored import write_evaluations
-from omnibench.runner.plan import ClipRef, DetectJob, EvalJob
+from omnibench.runner.plan import ClipRef, DetectJob, EvalJob, SharedPass
 
 
 @dataclass(frozen=True)
@@ -73,89 +74,160 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
     return JobDone(ref.clip_id, "generate", 0, time.perf_counter() - t0)
 
 
-def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
-    """Run one detector (and its trackers) over one clip or chunk; write the record tables."""
-    import cv2
+class _Variant:
+    """One detect job of a pass: its detector, trackers and what it records."""
 
-    from omnibench import registry
-    from omnibench.evaluation.pixel import frame_confusion
-    from omnibench.records import JobRecorder
+    def __init__(self, job: DetectJob, clip: Clip, stop: int) -> None:
+        from omnibench import registry
+        from omnibench.records import JobRecorder
 
-    cv2.setNumThreads(1)
-    t_start = time.perf_counter()
-    clip = open_ref(job.clip)
-    n = min(clip.info.num_frames, job.clip.frames or clip.info.num_frames)
-    stop = min(job.stop, n)
-    detector = registry.detectors.create(job.detector.name, job.detector.params)
-    trackers = [registry.trackers.create(t.name, t.params) for t in job.trackers]
-    detector.reset(clip.info)
-    for tr in trackers:
-        tr.reset(clip.info)
-    rec = JobRecorder()
-    track_recs = [JobRecorder() for _ in trackers]
-    pixel_rows: list[tuple] = []
-    meta: dict[str, Any] = {}
-    label_mask = clip.label_mask
+        self.job, self.clip, self.stop = job, clip, stop
+        self.detector = registry.detectors.create(job.detector.name, job.detector.params)
+        self.trackers = [registry.trackers.create(t.name, t.params) for t in job.trackers]
+        self.rec = JobRecorder()
+        self.track_recs = [JobRecorder() for _ in self.trackers]
+        self.pixel_rows: list[tuple] = []
+        self.meta: dict[str, Any] = {}
 
-    def handle(out) -> None:
+    def reset(self) -> None:
+        self.detector.reset(self.clip.info)
+        for tr in self.trackers:
+            tr.reset(self.clip.info)
+
+    def handle(self, out, label_mask: Callable[[int], Any] | None) -> None:
+        from omnibench.evaluation.pixel import frame_confusion
+
         f = out.frame_index
-        record = job.start <= f < stop
-        if not meta:
-            meta.update(image_size=list(out.image_size), periodic=bool(out.periodic))
+        record = self.job.start <= f < self.stop
+        if not self.meta:
+            self.meta.update(image_size=list(out.image_size), periodic=bool(out.periodic))
         if record:
-            rec.add_detections(out)
+            self.rec.add_detections(out)
             labels = label_mask(f) if label_mask is not None else None
             if labels is not None:
-                pixel_rows.append(frame_confusion(f, out.mask, labels, clip.roi, f"{clip.info.source} frame {f}"))
-        for tr, trec in zip(trackers, track_recs, strict=True):
+                self.pixel_rows.append(frame_confusion(f, out.mask, labels, self.clip.roi,
+                                                       f"{self.clip.info.source} frame {f}"))
+        for tr, trec in zip(self.trackers, self.track_recs, strict=True):
             t0 = time.perf_counter()
             states = tr.update(out)
             ms = (time.perf_counter() - t0) * 1000.0
             if record:
                 trec.add_tracks(f, states, ms)
 
-    callback = _progress_callback(progress, job.job_id)
+
+def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
+    """Run one detector (and its trackers) over one clip or chunk; write the record tables."""
+    return detect_shared(SharedPass((job,)), [out_dir], progress)[0]
+
+
+def detect_shared(unit: SharedPass, out_dirs: list[str], progress: Any = None) -> list[JobDone]:
+    """Run the detect jobs of a shared pass over their clip or chunk; write one ordinary job folder each.
+
+    A pass of one job runs its detector's ``process``. A pass of several (issue 20; jobs
+    grouped by :func:`omnibench.runner.plan.shared_passes`) runs the first detector's front end
+    and foreground model once per frame (``foreground_pass``) and every detector's back end on
+    that foreground (``backend_pass``), then each job's trackers on its own output. The files
+    of each job are those it writes alone, with the same detections. Timing rule: every job's
+    timing table holds, per frame, the shared stages' times (what the stages cost for that
+    configuration) and its own back-end times; each ``job.json`` records the pass's wall time
+    as ``seconds`` and the pass's jobs as ``shared_pass``.
+    """
+    import cv2
+
+    cv2.setNumThreads(1)
+    t_start = time.perf_counter()
+    first = unit.jobs[0]
+    clip = open_ref(first.clip)
+    n = min(clip.info.num_frames, first.clip.frames or clip.info.num_frames)
+    stop = min(first.stop, n)
+    variants = [_Variant(job, clip, stop) for job in unit.jobs]
+    for variant in variants[::-1]:  # the first detector, whose model is used, is reset last
+        variant.reset()
+    primary = variants[0].detector
+    shared = len(variants) > 1
+    label_mask = _last_frame_memo(clip.label_mask) if shared and clip.label_mask is not None else clip.label_mask
+
+    def step(frame, i: int) -> None:
+        if not shared:
+            out = primary.process(frame, i)
+            if out is not None:
+                variants[0].handle(out, label_mask)
+            return
+        result = primary.foreground_pass(frame, i)
+        if result is not None:
+            for variant in variants:
+                variant.handle(variant.detector.backend_pass(result), label_mask)
+
+    callback = _progress_callback(progress, unit.key)
     fed = 0
-    feed_stop = min(n, stop + detector.latency)  # a look-ahead detector reports frame stop-1 one frame later
+    feed_stop = min(n, stop + primary.latency)  # a look-ahead detector reports frame stop-1 one frame later
     for i, frame in enumerate(clip.frames()):
         if i >= feed_stop:
             break
-        if i < job.warmup_start:
+        if i < first.warmup_start:
             continue
-        out = detector.process(frame, i)
-        if out is not None:
-            handle(out)
+        step(frame, i)
         fed += 1
         if callback is not None and fed % 25 == 0:
             callback(fed)
     if feed_stop >= n:
-        for out in detector.flush():
-            handle(out)
+        if shared:
+            for result in primary.flush_foreground():
+                for variant in variants:
+                    variant.handle(variant.detector.backend_pass(result), label_mask)
+        else:
+            for out in primary.flush():
+                variants[0].handle(out, label_mask)
     if callback is not None:
         callback(fed)
+    seconds = time.perf_counter() - t_start
+    pass_ids = [job.job_id for job in unit.jobs] if shared else None
+    for variant, out_dir in zip(variants, out_dirs, strict=True):
+        _write_detect_job(variant, Path(out_dir), seconds, pass_ids)
+    return [JobDone(job.job_id, "detect", stop - job.start, seconds) for job in unit.jobs]
 
-    final = Path(out_dir)
+
+def _last_frame_memo(label_mask: Callable[[int], Any]) -> Callable[[int], Any]:
+    """``label_mask`` reading each frame's label image once for all the jobs of a pass."""
+    last: dict[int, Any] = {}
+
+    def read(frame: int) -> Any:
+        if frame not in last:
+            last.clear()
+            last[frame] = label_mask(frame)
+        return last[frame]
+
+    return read
+
+
+def _write_detect_job(variant: _Variant, final: Path, seconds: float, pass_ids: list[str] | None) -> None:
+    """Write one job's tables and seal its folder (atomically)."""
+    job = variant.job
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
     try:
-        storage.write_parquet(tmp / rundir.DETECTIONS, rec.detection_table())
-        storage.write_parquet(tmp / rundir.TIMINGS, rec.timing_table())
-        storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(pixel_rows, columns=list(PIXEL_COLUMNS), dtype="int64"))
-        for tr_ref, trec in zip(job.trackers, track_recs, strict=True):
+        storage.write_parquet(tmp / rundir.DETECTIONS, variant.rec.detection_table())
+        storage.write_parquet(tmp / rundir.TIMINGS, variant.rec.timing_table())
+        storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(variant.pixel_rows, columns=list(PIXEL_COLUMNS),
+                                                                dtype="int64"))
+        for tr_ref, trec in zip(job.trackers, variant.track_recs, strict=True):
             storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
             storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
-        seconds = time.perf_counter() - t_start
-        rundir.seal_job(tmp, {
+        meta = {
             "kind": "detect", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
             "detector_name": job.detector.name, "detector_params": job.detector.params,
-            "trackers": [t.label for t in job.trackers], "frames": [job.start, stop], "warmup_start": job.warmup_start,
-            "chunk": job.chunk_index, "has_pixel_labels": label_mask is not None, "seconds": seconds,
-            "image_size": meta.get("image_size"), "periodic": meta.get("periodic"), "status": "finished",
-        })
+            "trackers": [t.label for t in job.trackers], "frames": [job.start, variant.stop],
+            "warmup_start": job.warmup_start, "chunk": job.chunk_index,
+            "has_pixel_labels": variant.clip.label_mask is not None, "seconds": seconds,
+            "image_size": variant.meta.get("image_size"), "periodic": variant.meta.get("periodic"),
+            "status": "finished",
+        }
+        if pass_ids is not None:
+            meta["shared_pass"] = pass_ids
+        rundir.seal_job(tmp, meta)
         _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return JobDone(job.job_id, "detect", stop - job.start, seconds)
 
 
 def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[str, Any]) -> JobDone:
