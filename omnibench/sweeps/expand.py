@@ -55,25 +55,39 @@ FLOAT_DIGITS = 4
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
-class NumberRange(BaseModel):
-    """A numeric parameter's range in a sampled space: ``low <= value <= high``, uniform (or log-uniform)."""
+class Dimension(BaseModel):
+    """One parameter of a sampled space: a numeric range ``{low, high, log}`` or a list of values.
+
+    A range is uniform in ``[low, high]`` (in the logarithm with ``log``, which needs
+    ``low > 0``); a list (written as a YAML list) is chosen from uniformly.
+    """
 
     model_config = _STRICT
-    low: float
-    high: float
+    low: float | None = None
+    high: float | None = None
     log: bool = False
+    values: list[Any] | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_list(cls, data: Any) -> Any:
+        return {"values": data} if isinstance(data, list) else data
 
     @model_validator(mode="after")
-    def _ordered(self) -> NumberRange:
+    def _range_or_values(self) -> Dimension:
+        if self.values is not None:
+            if self.low is not None or self.high is not None or self.log:
+                raise ValueError("give a range (low, high, log) or a list of values, not both")
+            if not self.values:
+                raise ValueError("a list of values needs at least one value")
+            return self
+        if self.low is None or self.high is None:
+            raise ValueError("a range needs low and high (or give a list of values)")
         if not self.low < self.high:
             raise ValueError(f"low must be below high (got {self.low} and {self.high})")
         if self.log and self.low <= 0:
             raise ValueError(f"a log range needs low > 0 (got {self.low})")
         return self
-
-
-#: A parameter of a sampled space: a numeric range or the values to choose from.
-Dimension = NumberRange | Annotated[list[Any], Field(min_length=1)]
 
 
 class SweepEntry(BaseModel):
@@ -225,19 +239,18 @@ def _sample(entry: SweepEntry, reg: Registry, component: str, model: type[pydant
             u = (rng.permutation(n) + rng.random(n)) / n
         else:
             u = rng.random(n)
-        if isinstance(dim, NumberRange):
+        if dim.values is None:
+            low, high = float(dim.low or 0.0), float(dim.high or 0.0)
             integer = _numeric_kind(model, name, f"{where}.{name}")
-            for end in ("low", "high"):
-                bound = getattr(dim, end)
+            for end, bound in (("low", low), ("high", high)):
                 _validated(reg, component, name, int(bound) if integer and bound == int(bound) else bound,
                            f"{where}.{name}.{end}")
-            raw = (np.exp(np.log(dim.low) + u * (np.log(dim.high) - np.log(dim.low))) if dim.log
-                   else dim.low + u * (dim.high - dim.low))
-            values = [min(max(_rounded(float(v), integer), dim.low), dim.high) for v in raw]
+            raw = np.exp(np.log(low) + u * (np.log(high) - np.log(low))) if dim.log else low + u * (high - low)
+            values = [min(max(_rounded(float(v), integer), low), high) for v in raw]
             columns.append([_validated(reg, component, name, int(v) if integer else v, f"{where}.{name}")
                             for v in values])
         else:
-            choices = [_validated(reg, component, name, v, f"{where}.{name}[{i}]") for i, v in enumerate(dim)]
+            choices = [_validated(reg, component, name, v, f"{where}.{name}[{i}]") for i, v in enumerate(dim.values)]
             columns.append([choices[min(int(x * len(choices)), len(choices) - 1)] for x in u])
     return list(zip(*columns, strict=True))
 
