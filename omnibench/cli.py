@@ -77,6 +77,12 @@ def validate(
     cfg = loaded.config
     typer.echo(f"{config}: valid ({len(cfg.clips)} clips, {len(cfg.detectors)} detectors, "
                f"{len(cfg.trackers)} trackers; hash {loaded.hash[:8]})")
+    if loaded.points:
+        per = ", ".join(f"{label} {sum(p.method == label for p in loaded.points)}" for label in cfg.sweep or {})
+        jobs = len(cfg.clips) * len(loaded.detectors)
+        chunked = " (each split into frame chunks)" if cfg.executor.chunk_frames else ""
+        typer.echo(f"sweep: {len(loaded.points)} points ({per}); the run has {len(loaded.detectors)} detectors and "
+                   f"{len(loaded.trackers)} trackers: {jobs} detect jobs{chunked} and {jobs} evaluation jobs")
 
 
 @app.command("list")

@@ -1,4 +1,4 @@
-"""The ``omnibench run`` command (CLI layer: executes the config, then writes the report)."""
+"""The ``omnibench run`` and ``omnibench sweep`` commands (CLI layer: execute the config, then write the report)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from omnibench.errors import OmnibenchError
 
 
 def register(app: typer.Typer) -> None:
-    """Add ``run`` to ``app``."""
+    """Add ``run`` and ``sweep`` to ``app``."""
 
     @app.command()
     def run(
@@ -26,29 +26,52 @@ def register(app: typer.Typer) -> None:
                                                      "<name>-<UTC>-<hash> folder under the config's runs_dir).")] = None,
     ) -> None:
         """Run a config: generate clips, detect, track, evaluate, and write the report."""
-        from omnibench import rundir
-        from omnibench.api import report
-        from omnibench.config import load_config
-        from omnibench.runner.run import execute
-        from omnibench.runner.summary import print_summary
+        _run(config, resume, force, workers, executor, address, quiet, run_dir, sweep_only=False)
 
-        if executor not in (None, "local", "dask"):
-            raise OmnibenchError("--executor", f"unknown executor {executor!r} (local or dask)")
+    @app.command()
+    def sweep(
+        config: Annotated[str | None, typer.Argument(help="Config YAML with a sweep: section (omit with --resume).")]
+        = None,
+        resume: Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")] = None,
+        force: Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")] = False,
+        workers: Annotated[int | None, typer.Option("--workers", min=1, help="Worker processes (default: cores).")] = None,
+        executor: Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")] = None,
+        address: Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")] = None,
+        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")] = False,
+        run_dir: Annotated[Path | None, typer.Option("--run-dir", help="Write the run here (default: a new "
+                                                     "<name>-<UTC>-<hash> folder under the config's runs_dir).")] = None,
+    ) -> None:
+        """Run a config's parameter sweep (``run`` for a config with a sweep: section; issue 20)."""
+        _run(config, resume, force, workers, executor, address, quiet, run_dir, sweep_only=True)
+
+
+def _run(config: str | None, resume: Path | None, force: bool, workers: int | None, executor: str | None,
+         address: str | None, quiet: bool, run_dir: Path | None, sweep_only: bool) -> None:
+    from omnibench import rundir
+    from omnibench.api import report
+    from omnibench.config import load_config
+    from omnibench.runner.run import execute
+    from omnibench.runner.summary import print_summary
+
+    if executor not in (None, "local", "dask"):
+        raise OmnibenchError("--executor", f"unknown executor {executor!r} (local or dask)")
+    if resume is not None:
+        if config is not None:
+            raise OmnibenchError("--resume", "give either a CONFIG or --resume RUN_DIR, not both")
+        loaded = rundir.resume_config(resume)
+    elif config is None:
+        raise OmnibenchError("run", "give a CONFIG file (for example configs/sunny.yaml) or --resume RUN_DIR")
+    else:
+        loaded = load_config(config)
+    if sweep_only and not loaded.points:
+        raise OmnibenchError(loaded.source, "has no sweep: section (run it with omnibench run)")
+    if run_dir is not None:
         if resume is not None:
-            if config is not None:
-                raise OmnibenchError("--resume", "give either a CONFIG or --resume RUN_DIR, not both")
-            loaded = rundir.resume_config(resume)
-        elif config is None:
-            raise OmnibenchError("run", "give a CONFIG file (for example configs/sunny.yaml) or --resume RUN_DIR")
-        else:
-            loaded = load_config(config)
-        if run_dir is not None:
-            if resume is not None:
-                raise OmnibenchError("--run-dir", "give either --run-dir or --resume RUN_DIR, not both")
-            rundir.require_new(run_dir)
-        outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
-                          force=force, quiet=quiet)
-        report(loaded, outcome)
-        print_summary(outcome)
-        if outcome.exit_code:
-            raise typer.Exit(outcome.exit_code)
+            raise OmnibenchError("--run-dir", "give either --run-dir or --resume RUN_DIR, not both")
+        rundir.require_new(run_dir)
+    outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
+                      force=force, quiet=quiet)
+    report(loaded, outcome)
+    print_summary(outcome)
+    if outcome.exit_code:
+        raise typer.Exit(outcome.exit_code)
