@@ -80,3 +80,16 @@ def test_the_sweep_command_refuses_a_config_without_a_sweep(capsys):
         main(["sweep", str(quick)])
     err = capsys.readouterr().err.strip().splitlines()
     assert exit_info.value.code == 2 and err == [f"error: {quick}: has no sweep: section (run it with omnibench run)"]
+
+
+def test_a_sweep_run_resumes_from_its_manifest_with_the_same_points(tmp_path, shared_cache):
+    from omnibench import rundir
+
+    first = execute(load_config(sweep_config(tmp_path)), workers=1, quiet=True)
+    points = (first.run_dir / "sweep_points.json").read_text()
+    metrics = metrics_of(first.run_dir)
+    (first.run_dir / "sweep_points.json").unlink()
+    (first.run_dir / "metrics.json").unlink()
+    resumed = execute(rundir.resume_config(first.run_dir), run_dir=first.run_dir, workers=1, quiet=True)
+    assert resumed.status == "finished" and resumed.computed == 0 and resumed.reused == 14
+    assert (first.run_dir / "sweep_points.json").read_text() == points and metrics_of(first.run_dir) == metrics

@@ -146,3 +146,18 @@ def test_the_shared_pass_gives_each_job_the_tables_it_gives_alone(tmp_path, clip
             background.append(timings[timings["stage"] == "background"].reset_index(drop=True))
         # timing rule: every job of a pass reports the shared stages' times of that pass (what they cost it)
         assert all(b.equals(background[0]) for b in background) and (background[0]["ms"] > 0).all()
+
+
+def test_every_detector_declares_back_end_parameters_it_has_and_can_share():
+    from omnibench import registry
+
+    sharing = []
+    for info in registry.detectors.infos():
+        declared = info.cls.backend_parameters
+        assert declared <= {p.name for p in info.params}, info.name
+        if declared:
+            sharing.append(info.name)
+            assert all(callable(getattr(info.cls, m, None))
+                       for m in ("foreground_pass", "flush_foreground", "backend_pass")), info.name
+    assert {"proposed", "con1", "con2", "con3", "mog2"} <= set(sharing)
+    assert registry.detectors.get("con3").cls.backend_parameters >= {"min_area", "group_gap", "min_contour_length"}
