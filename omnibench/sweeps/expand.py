@@ -55,6 +55,14 @@ FLOAT_DIGITS = 4
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
+def _range_or_list_schema(schema: dict[str, Any]) -> None:
+    """JSON Schema of a :class:`Dimension`: the range mapping, or the plain list of values it also accepts."""
+    mapping = dict(schema)
+    schema.clear()
+    schema.update(title=mapping.pop("title", "Dimension"), description=mapping.pop("description", ""),
+                  anyOf=[mapping, {"type": "array", "minItems": 1}])
+
+
 class Dimension(BaseModel):
     """One parameter of a sampled space: a numeric range ``{low, high, log}`` or a list of values.
 
@@ -62,7 +70,7 @@ class Dimension(BaseModel):
     ``low > 0``); a list (written as a YAML list) is chosen from uniformly.
     """
 
-    model_config = _STRICT
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra=_range_or_list_schema)
     low: float | None = None
     high: float | None = None
     log: bool = False
