@@ -6,7 +6,7 @@ import math
 
 from rich.console import Console
 from rich.markup import escape
-from rich.table import Table
+from rich.table import Column, Table
 
 from omnibench.evaluation.intervals import rate_text
 from omnibench.evaluation.timing import TOTAL
@@ -66,8 +66,9 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
     """Print the headline table, any failures, and where the run and its report are."""
     console = console or Console(width=max(120, Console().width))
     if outcome.metrics is not None:
-        table = Table("method", "DR moving", "detection rate, all (95 % CI)", "FP rate", "pixel F", "ms/frame", "MOTA",
-                      "IDF1", "HOTA", title="headline numbers (all classes and distances, frame level)")
+        table = Table(Column("method", overflow="fold"), "DR moving", "detection rate, all (95 % CI)", "FP rate",
+                      "pixel F", "ms/frame", "MOTA", "IDF1", "HOTA",
+                      title="headline numbers (all classes and distances, frame level)")  # a long label folds whole
         for row in headline_rows(outcome.metrics):
             table.add_row(*(escape(cell) for cell in row))  # sweep labels hold [...]
         console.print(table)
