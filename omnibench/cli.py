@@ -78,7 +78,8 @@ def validate(
     typer.echo(f"{config}: valid ({len(cfg.clips)} clips, {len(cfg.detectors)} detectors, "
                f"{len(cfg.trackers)} trackers; hash {loaded.hash[:8]})")
     if loaded.points:
-        per = ", ".join(f"{label} {sum(p.method == label for p in loaded.points)}" for label in cfg.sweep or {})
+        methods = list(dict.fromkeys(p.method for p in loaded.points))
+        per = ", ".join(f"{label} {sum(p.method == label for p in loaded.points)}" for label in methods)
         jobs = len(cfg.clips) * len(loaded.detectors)
         chunked = " (each split into frame chunks)" if cfg.executor.chunk_frames else ""
         typer.echo(f"sweep: {len(loaded.points)} points ({per}); the run has {len(loaded.detectors)} detectors and "

@@ -297,7 +297,7 @@ def _expand_sweep(loaded: LoadedConfig) -> LoadedConfig:
                 raise OmnibenchError(f"{src}: sweep", f"the {section} {seen[name]!r} and {e.display_label!r} have the "
                                      f"same file name {name!r}; label them apart")
             seen[name] = e.display_label
-    every = [p for label in sweep for p in points[label]]
+    every = [p for label in detector_labels + tracker_labels if label in points for p in points[label]]  # entry order
     return loaded.model_copy(update={"detectors": detectors, "trackers": trackers, "points": every})
 
 

@@ -1,8 +1,8 @@
 """The ``sweep:`` section of a config and its expansion into points (issue 20).
 
 A sweep names config entries by label and, for each, the values of some of its
-parameters: a ``grid`` (every combination of the listed values, in the order written,
-the last parameter varying fastest) or a seeded ``sample`` of ``points`` points over a
+parameters: a ``grid`` (every combination of the listed values, parameters taken in the
+order of their names, the last varying fastest) or a seeded ``sample`` of ``points`` points over a
 ``space`` (``random``: independent uniform draws; ``latin_hypercube``: each parameter's
 range cut into ``points`` equal strata, one draw per stratum, the strata paired at random).
 A numeric parameter of a space is a range ``{low, high, log}`` (``log``: uniform in the
@@ -16,9 +16,11 @@ RECON (the issue leaves these open; our choices):
   float to 4 significant digits, so that a label shows exactly the value that ran; points
   that coincide after rounding are run once (the first is kept), so a sample may have
   fewer than ``points`` points.
-* A point's label is ``<entry label>[<name>=<value>,...]`` in the order of the sweep's
-  parameters (``proposed[var_threshold=8,min_contour_length=15]``): readable, unique
-  within the entry, the same on every expansion.
+* A point's label is ``<entry label>[<name>=<value>,...]`` with the parameters sorted by
+  name (``proposed[min_contour_length=15,var_threshold=8]``): readable, unique within the
+  entry, and the same on every expansion, also of the config a run directory's manifest
+  holds (JSON with sorted keys; the sample's draws follow the same order), so ``--resume``
+  gives the same points.
 * The swept entry itself does not run, unless ``include_base: true``: its default values
   are normally one point of the grid, and running it twice would cost a job for nothing.
 * Trackers attached to a swept detector do not follow its points unless the detector's
@@ -142,8 +144,8 @@ class SweepEntry(BaseModel):
 
     @property
     def names(self) -> list[str]:
-        """The swept parameters, in the order written."""
-        return list(self.grid if self.grid is not None else self.space or {})
+        """The swept parameters, sorted by name (a mapping's order does not survive the run manifest)."""
+        return sorted(self.grid if self.grid is not None else self.space or {})
 
     def size(self) -> int:
         """Points before duplicates are dropped (a grid's product, or ``points``)."""
@@ -186,8 +188,7 @@ def expand_entry(entry: SweepEntry, label: str, component: str, params: dict[str
             hint = f" (did you mean {close[0]!r}?)" if close else f" (parameters: {', '.join(known) or 'none'})"
             raise OmnibenchError(f"{where}.{section}.{name}", f"unknown parameter of {reg.kind} {component!r}{hint}")
     if entry.grid is not None:
-        columns = [_grid_values(reg, component, name, values, f"{where}.grid.{name}")
-                   for name, values in entry.grid.items()]
+        columns = [_grid_values(reg, component, name, entry.grid[name], f"{where}.grid.{name}") for name in entry.names]
         combos = list(itertools.product(*columns))
     else:
         combos = _sample(entry, reg, component, info.model, f"{where}.space")
@@ -242,7 +243,8 @@ def _sample(entry: SweepEntry, reg: Registry, component: str, model: type[pydant
     n = int(entry.points or 0)
     rng = np.random.default_rng(entry.seed)
     columns: list[list[Any]] = []
-    for name, dim in space.items():
+    for name in entry.names:
+        dim = space[name]
         if entry.sample == "latin_hypercube":
             u = (rng.permutation(n) + rng.random(n)) / n
         else:

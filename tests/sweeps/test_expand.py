@@ -46,11 +46,13 @@ def test_a_grid_replaces_its_entry_by_every_combination_in_order(tmp_path):
         grid: {var_threshold: [8, 16], detect_shadows: [false, true], min_contour_length: [7, 30]}
     """))
     labels = [d.display_label for d in loaded.detectors]
-    assert labels[:2] == ["proposed[var_threshold=8,detect_shadows=false,min_contour_length=7]",
-                          "proposed[var_threshold=8,detect_shadows=false,min_contour_length=30]"]
+    # parameters by name (detect_shadows, min_contour_length, var_threshold), the last varying fastest
+    assert labels[:3] == ["proposed[detect_shadows=false,min_contour_length=7,var_threshold=8]",
+                          "proposed[detect_shadows=false,min_contour_length=7,var_threshold=16]",
+                          "proposed[detect_shadows=false,min_contour_length=30,var_threshold=8]"]
     assert labels[-1] == "con1" and "proposed" not in labels and len(labels) == 9
-    third = loaded.detectors[2]
-    assert third.name == "proposed" and third.params == {"var_threshold": 8.0, "detect_shadows": True,
+    fifth = loaded.detectors[4]
+    assert fifth.name == "proposed" and fifth.params == {"var_threshold": 8.0, "detect_shadows": True,
                                                          "min_contour_length": 7}
     assert [p.label for p in loaded.points] == labels[:8]
     assert {p.method for p in loaded.points} == {"proposed"} and {p.kind for p in loaded.points} == {"detector"}
@@ -120,8 +122,11 @@ def test_latin_hypercube_is_seeded_stratified_typed_and_bounded(tmp_path):
     assert strata == list(range(8))
     assert all(len(f"{r:.4g}") >= len(str(r)) for r in rates)  # 4 significant digits, exactly what the label says
     assert sorted(p.params["fuse"] for p in a) == ["and"] * 4 + ["or"] * 4
-    assert a[0].label == (f"con1[update_rate={a[0].params['update_rate']:g},"
-                          f"background_threshold={thresholds[0]},fuse={a[0].params['fuse']}]")
+    assert a[0].label == (f"con1[background_threshold={thresholds[0]},fuse={a[0].params['fuse']},"
+                          f"update_rate={a[0].params['update_rate']:g}]")
+    reordered = LHS.format(seed=3).replace("      fuse: [or, and]\n", "").replace("    space:\n",
+                                                                                "    space:\n      fuse: [or, and]\n")
+    assert [p.params for p in load_config(config(tmp_path, reordered)).points] == [p.params for p in a]
 
 
 def test_random_sample_drops_points_that_coincide(tmp_path):
