@@ -24,6 +24,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench.trackers",),
     ("omnibench.records",),
     ("omnibench.evaluation",),
+    ("omnibench.sweeps.points", "omnibench.sweeps.expand"),
     ("omnibench.config",),
     ("omnibench.rundir",),
     ("omnibench.sweeps",),
