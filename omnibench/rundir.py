@@ -36,7 +36,7 @@ from omnibench.clips.loader import open_source
 from omnibench.clips.model import Clip
 from omnibench.config import LoadedConfig, validate_mapping
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.results import RunEvaluation
+from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
 from omnibench.storage import safe_label
@@ -49,7 +49,7 @@ JOB_LAYOUT_VERSION = 4
 
 MANIFEST = "manifest.json"
 JOBS_INDEX = "jobs.json"
-METRICS = "metrics.json"
+METRICS = METRICS_FILE
 JOBS_DIR = "jobs"
 JOB_META = "job.json"
 DETECTIONS = "detections.parquet"

@@ -26,6 +26,8 @@ from omnibench.evaluation.family import FALLBACK_REL, family_classes, to_plain
 
 #: Identifier and version of the ``metrics.json`` layout.
 SCHEMA = "omnibench.metrics/1"
+#: File name of a run's stored evaluation in its run directory.
+METRICS_FILE = "metrics.json"
 #: Columns of :func:`metric_table`.
 METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel", "withheld")
 

@@ -17,8 +17,7 @@ import pandas as pd
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.results import RunEvaluation
-from omnibench.rundir import METRICS, NOT_FINISHED
+from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.sweeps.pareto import with_fronts
 from omnibench.sweeps.points import load_points
 from omnibench.sweeps.table import sweep_table
@@ -34,9 +33,9 @@ def build_sweep_table(run_dir: str | Path) -> pd.DataFrame | None:
     points = load_points(run_dir)
     if not points:
         return None
-    metrics = run_dir / METRICS
+    metrics = run_dir / METRICS_FILE
     if not metrics.is_file():
-        raise OmnibenchError(str(run_dir), NOT_FINISHED)
+        raise OmnibenchError(str(run_dir), f"the run has no {METRICS_FILE} (not finished?)")
     return with_fronts(sweep_table(RunEvaluation.load(metrics), points))
 
 
