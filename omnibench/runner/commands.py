@@ -9,6 +9,16 @@ import typer
 
 from omnibench.errors import OmnibenchError
 
+#: The options ``run`` and ``sweep`` share.
+Resume = Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")]
+Force = Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")]
+Workers = Annotated[int | None, typer.Option("--workers", min=1, help="Worker processes (default: cores).")]
+Executor = Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")]
+Address = Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")]
+Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")]
+RunDir = Annotated[Path | None, typer.Option("--run-dir", help="Write the run here (default: a new "
+                                             "<name>-<UTC>-<hash> folder under the config's runs_dir).")]
+
 
 def register(app: typer.Typer) -> None:
     """Add ``run`` and ``sweep`` to ``app``."""
@@ -16,14 +26,8 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def run(
         config: Annotated[str | None, typer.Argument(help="Config YAML (omit with --resume).")] = None,
-        resume: Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")] = None,
-        force: Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")] = False,
-        workers: Annotated[int | None, typer.Option("--workers", min=1, help="Worker processes (default: cores).")] = None,
-        executor: Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")] = None,
-        address: Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")] = None,
-        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")] = False,
-        run_dir: Annotated[Path | None, typer.Option("--run-dir", help="Write the run here (default: a new "
-                                                     "<name>-<UTC>-<hash> folder under the config's runs_dir).")] = None,
+        resume: Resume = None, force: Force = False, workers: Workers = None, executor: Executor = None,
+        address: Address = None, quiet: Quiet = False, run_dir: RunDir = None,
     ) -> None:
         """Run a config: generate clips, detect, track, evaluate, and write the report."""
         _run(config, resume, force, workers, executor, address, quiet, run_dir, sweep_only=False)
@@ -32,14 +36,8 @@ def register(app: typer.Typer) -> None:
     def sweep(
         config: Annotated[str | None, typer.Argument(help="Config YAML with a sweep: section (omit with --resume).")]
         = None,
-        resume: Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")] = None,
-        force: Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")] = False,
-        workers: Annotated[int | None, typer.Option("--workers", min=1, help="Worker processes (default: cores).")] = None,
-        executor: Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")] = None,
-        address: Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")] = None,
-        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")] = False,
-        run_dir: Annotated[Path | None, typer.Option("--run-dir", help="Write the run here (default: a new "
-                                                     "<name>-<UTC>-<hash> folder under the config's runs_dir).")] = None,
+        resume: Resume = None, force: Force = False, workers: Workers = None, executor: Executor = None,
+        address: Address = None, quiet: Quiet = False, run_dir: RunDir = None,
     ) -> None:
         """Run a config's parameter sweep (``run`` for a config with a sweep: section; issue 20)."""
         _run(config, resume, force, workers, executor, address, quiet, run_dir, sweep_only=True)
