@@ -46,7 +46,7 @@ def position_differences(tracks: pd.DataFrame, detections: pd.DataFrame, matches
     out = pd.DataFrame({"frame": joined["frame"].to_numpy(np.int64), "track_id": joined["track_id"].to_numpy(np.int64),
                         "diff_px": np.hypot(dx, dy)})
     classes = track_classes(matches)
-    out["cls"] = out["track_id"].map(classes).fillna(UNMATCHED).astype(str)
+    out["cls"] = [str(classes.get(t, UNMATCHED)) for t in out["track_id"]]
     return out.sort_values(["track_id", "frame"], kind="stable").reset_index(drop=True)
 
 
