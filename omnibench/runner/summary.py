@@ -63,6 +63,20 @@ def scope_lines(metrics) -> list[str]:
     return out
 
 
+def print_claims(claims, console: Console) -> None:
+    """The claims of [P] as a table; one line when none is testable (a sweep runs its entries under point labels)."""
+    if not claims:
+        return
+    if all(c.verdict == "not_testable" for c in claims):
+        console.print(f"claims of [P]: none of the {len(claims)} is testable in this run ({claims[0].reason}; "
+                      "details: the report's first table)", highlight=False, markup=False)
+        return
+    table = Table("claim", "verdict", "why", title="claims of [P] (details: the report's first table)")
+    for c in claims:
+        table.add_row(c.id, c.verdict, c.reason)
+    console.print(table)
+
+
 def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
     """Print the headline table, any failures, and where the run and its report are."""
     console = console or Console(width=max(120, Console().width))
@@ -75,11 +89,7 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
         console.print(table)
         for line in scope_lines(outcome.metrics):
             console.print(line, highlight=False, markup=False)
-        if outcome.metrics.claims:
-            claims = Table("claim", "verdict", "why", title="claims of [P] (details: the report's first table)")
-            for c in outcome.metrics.claims:
-                claims.add_row(c.id, c.verdict, c.reason)
-            console.print(claims)
+        print_claims(outcome.metrics.claims, console)
     for f in outcome.failures:
         console.print(f"[red]failed[/red]: clip {escape(f.clip)}, {escape(f.component)}: {escape(f.error)}",
                       highlight=False)
