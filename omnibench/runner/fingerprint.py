@@ -5,7 +5,7 @@ tracker or metric edited between two runs of the same config would otherwise be
 "reused" and a regression gate (``omnibench check``) would pass on stale numbers. The
 fingerprint is a SHA-256 over the paths and contents of the package's Python sources,
 leaving out the parts that cannot change a job's output: reports, the gate, the command
-line, the synthetic-scene renderer (clips are keyed by their own
+line and the console's progress and summary, the synthetic-scene renderer (clips are keyed by their own
 ``GENERATOR_VERSION``) and the sweeps (a point's parameters are part of its job
 identity; the sweep table, fronts and operating points are read from finished runs).
 Components loaded from other packages (entry points) are not covered: bump their
@@ -20,7 +20,8 @@ from pathlib import Path
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 #: Sources (relative to the package root, POSIX paths) that never change a job's output.
-EXCLUDED_PREFIXES: tuple[str, ...] = ("reporting/", "gate/", "clips/synth/", "sweeps/", "cli.py")
+EXCLUDED_PREFIXES: tuple[str, ...] = ("reporting/", "gate/", "clips/synth/", "sweeps/", "runner/summary.py",
+                                      "runner/progress.py", "cli.py")
 EXCLUDED_NAMES: tuple[str, ...] = ("commands.py",)
 
 
