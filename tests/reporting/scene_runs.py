@@ -62,32 +62,38 @@ def write_scene_clip(folder: Path, clip_id: str = "scene") -> Path:
                         labels=folder / "labels")
 
 
+def settings_block(folder: Path, formats: str = "[]") -> str:
+    """The evaluation, report and output sections the scene configs share (runs go under ``folder/runs``)."""
+    return textwrap.dedent(f"""\
+        evaluation:
+          bootstrap: 50
+          warmup_frames: 10
+          timing_warmup_frames: 2
+        report:
+          formats: {formats}
+        output:
+          runs_dir: {folder / 'runs'}
+        """)
+
+
 def scene_config(folder: Path, clip: Path, *, name: str = "scene", clip_id: str = "scene",
                  proposed_params: str = "{}", formats: str = "[]") -> Path:
     """A config running the proposed detector (with the paper's tracker) and MOG2 on the clip."""
-    text = f"""
-    name: {name}
-    clips:
-      - path: {clip}
-        id: {clip_id!r}
-    detectors:
-      - name: proposed
-        params: {proposed_params}
-      - name: mog2
-    trackers:
-      - name: paper_kalman
-        detectors: [proposed]
-    evaluation:
-      bootstrap: 50
-      warmup_frames: 10
-      timing_warmup_frames: 2
-    report:
-      formats: {formats}
-    output:
-      runs_dir: {folder / 'runs'}
-    """
+    text = textwrap.dedent(f"""\
+        name: {name}
+        clips:
+          - path: {clip}
+            id: {clip_id!r}
+        detectors:
+          - name: proposed
+            params: {proposed_params}
+          - name: mog2
+        trackers:
+          - name: paper_kalman
+            detectors: [proposed]
+        """) + settings_block(folder, formats)
     path = folder / f"{name}.yaml"
-    path.write_text(textwrap.dedent(text))
+    path.write_text(text)
     return path
 
 

@@ -12,7 +12,7 @@ import textwrap
 from pathlib import Path
 
 from omnibench.sweeps.points import SweepPoint, save_points
-from tests.reporting.scene_runs import cache_at, write_scene_clip
+from tests.reporting.scene_runs import cache_at, settings_block, write_scene_clip
 
 #: (label, method, component, swept parameters) of every point.
 POINTS = (
@@ -37,16 +37,7 @@ def sweep_config(folder: Path, clip: Path, *, name: str = "sweep", formats: str 
           - path: {clip}
             id: scene
         detectors:
-        """) + "\n".join(entries) + textwrap.dedent(f"""
-        evaluation:
-          bootstrap: 50
-          warmup_frames: 10
-          timing_warmup_frames: 2
-        report:
-          formats: {formats}
-        output:
-          runs_dir: {folder / 'runs'}
-        """)
+        """) + "\n".join(entries) + "\n" + settings_block(folder, formats)
     path = folder / f"{name}.yaml"
     path.write_text(text)
     return path
