@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from benchmarks.timing import best_ms
+from omnibench.camera.bilinear import FixedPointRemap
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter, erp_to_fisheye
 
@@ -45,6 +46,24 @@ def test_bench_convert_costs_at_most_1_2x_a_bare_remap(benchmark, frame):
     benchmark.extra_info.update(convert_ms=min(convert_ms), bare_remap_ms=min(bare_ms), ratio=ratio)
     print(f"\nconvert {min(convert_ms):.2f} ms, bare cv2.remap {min(bare_ms):.2f} ms, ratio {ratio:.3f}")
     assert ratio <= 1.2
+
+
+def test_bench_compiled_remap_against_cv2_remap(benchmark, frame):
+    """The compiled bilinear loop (issue 19) against ``cv2.remap`` with the same maps: the same bytes, its cost ratio."""
+    converter = ErpConverter(CALIB, ERP)
+    map1, map2 = converter.maps
+    remap = FixedPointRemap(map1, map2, frame.shape[:2])
+    assert np.array_equal(remap(frame), cv2.remap(frame, map1, map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT))
+    benchmark.pedantic(remap, args=(frame,), rounds=30, iterations=1, warmup_rounds=3)
+    compiled_ms, opencv_ms = [], []
+    for _ in range(5):
+        compiled_ms.append(best_ms(lambda: remap(frame), 40))
+        opencv_ms.append(best_ms(lambda: cv2.remap(frame, map1, map2, cv2.INTER_LINEAR,
+                                                   borderMode=cv2.BORDER_CONSTANT), 40))
+    ratio = min(compiled_ms) / min(opencv_ms)
+    benchmark.extra_info.update(compiled_ms=min(compiled_ms), cv2_remap_ms=min(opencv_ms), ratio=ratio)
+    print(f"\ncompiled remap {min(compiled_ms):.2f} ms, cv2.remap {min(opencv_ms):.2f} ms, ratio {ratio:.3f}")
+    assert ratio < 1.0
 
 
 def test_bench_bare_remap(benchmark, frame):

@@ -6,7 +6,9 @@
   (LUT + remap + MOG2 + erode/dilate + findContours, same parameters and frames, one thread,
   CPU time, interleaved frame by frame as in ``test_bench_detectors.py``): ratio <= 0.5;
 * per-stage split of both sides (front end = gamma + ERP remap, GMM, morphology, contours),
-  CPU time, the same frames interleaved: where the whole-detector ratio comes from;
+  CPU time, the same frames interleaved: where the whole-detector ratio comes from (the
+  front end's remap is :class:`~omnibench.camera.bilinear.FixedPointRemap` on our side,
+  ``cv2.remap`` on the stock side: the same bytes);
 * agreement (acceptance 1): the two masks per frame on the front-end images of a sunny and a
   cloudy synthetic clip and of CDnet highway (``OMNIBENCH_DATA``), after the warm-up:
   every frame >= 99.5 % equal pixels; the distribution is printed.
@@ -85,8 +87,6 @@ def test_bench_fast_gmm_kernel_ms_per_megapixel_per_mode(benchmark, one_opencv_t
     assert min(equal) == 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 19 acceptance 1 not met yet: 0.52-0.53 measured (docs/gmm.md); "
-                                       "the GMM is at 0.27x MOG2, the front end's remap is OpenCV's on both sides")
 def test_bench_proposed_fast_over_stock_opencv(benchmark, one_opencv_thread, bench_report):
     info, frames = _clip()
     detector = registry.detectors.create("proposed", {"gmm": "fast"})

@@ -29,6 +29,7 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
+from omnibench.camera.bilinear import FixedPointRemap
 from omnibench.camera.calibration import DualFisheyeCalibration, LensCalibration
 from omnibench.camera.erp import direction_to_erp, erp_to_direction
 from omnibench.camera.rotation import rotation_from_key, rotation_key
@@ -247,6 +248,15 @@ def _forward_maps(
     )
 
 
+@lru_cache(maxsize=_MAP_CACHE_SIZE)
+def _hard_remap(
+    calib: DualFisheyeCalibration, erp_size: tuple[int, int], blend_deg: float, rot_key: tuple[float, ...] | None
+) -> FixedPointRemap:
+    """The hard-seam ``cv2.remap`` of 8-bit BGR frames as a compiled loop (same bytes, issue 19)."""
+    map1, map2 = _forward_maps(calib, erp_size, blend_deg, rot_key).hard
+    return FixedPointRemap(map1, map2, (calib.frame_size[1], calib.frame_size[0]))
+
+
 def _as_block(values: np.ndarray, fill: float) -> np.ndarray:
     """A 1-D list of band values as a ``rows × _BAND_COLUMNS`` image (``cv2.remap`` sizes are < 32767)."""
     rows = max(1, -(-values.size // _BAND_COLUMNS))
@@ -289,6 +299,7 @@ class ErpConverter:
         key = rotation_key(rotation)
         self.rotation = rotation_from_key(key)
         self._maps = _forward_maps(calib, self.erp_size, self.blend_deg, key)
+        self._hard_remap = _hard_remap(calib, self.erp_size, self.blend_deg, key)
         self._source_shape = (calib.frame_size[1], calib.frame_size[0])
 
     @property
@@ -298,6 +309,9 @@ class ErpConverter:
 
     def convert(self, frame: np.ndarray) -> np.ndarray:
         """Resample one dual-fisheye frame (``H×W`` or ``H×W×C``, any ``cv2.remap`` dtype) to ERP.
+
+        8-bit BGR frames go through :class:`omnibench.camera.bilinear.FixedPointRemap`
+        (``cv2.remap``'s bytes from a compiled loop), other frames through ``cv2.remap``.
 
         Raises
         ------
@@ -311,7 +325,7 @@ class ErpConverter:
                 f"{self._source_shape[1]}x{self._source_shape[0]}",
             )
         maps = self._maps
-        erp = cv2.remap(frame, maps.hard[0], maps.hard[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+        erp = self._hard_remap(frame)
         if maps.band_index is None or maps.band_index.size == 0:
             return erp
         front = cv2.remap(frame, *maps.band_front, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)

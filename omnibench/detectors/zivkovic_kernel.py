@@ -54,6 +54,8 @@ from numba import njit
 
 _F32 = np.float32
 _ZERO, _ONE = _F32(0.0), _F32(1.0)
+#: The float32 just below 1: with 1.0 the only value of a renormalised single weight ``w * (1 / w)``.
+BELOW_ONE = np.nextafter(_ONE, _ZERO)
 FOREGROUND, BACKGROUND = np.uint8(255), np.uint8(0)
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 #: Pixels per block of the one-mode pass (its arrays stay in the L1/L2 caches for the full update).
@@ -89,7 +91,7 @@ def _is_shadow(image, p, nmodes, weight, variance, mean, tb, big_tb, tau):
 
 
 @njit(**_JIT)
-def _one_mode_colour(image, w0, v0, m0, m1, m2, used, mask, full, alpha, prune, tb, tg, var_min, var_max,
+def _one_mode_colour(image, w0, v0, m0, m1, m2, used, mask, full, steps, prune, tb, tg, var_min, var_max,
                      first_is_background):
     """The update of the pixels of a block whose one mode owns the sample (3 channels, branch-free).
 
@@ -98,20 +100,22 @@ def _one_mode_colour(image, w0, v0, m0, m1, m2, used, mask, full, alpha, prune, 
     ``used``, ``mask`` and ``full`` ``(n,)``. Pixels with one mode and ``d² < Tg var``
     (and a weight that survives pruning) are updated exactly as the full update would
     (one mode: total weight = own weight, renormalised ``w (1 / w)``) and get their
-    mask; every other pixel is left as it was and marked ``full[i] = 1``.
+    mask; every other pixel is left as it was and marked ``full[i] = 1``. ``steps`` are the
+    frame's :func:`_single_mode_steps`.
     """
-    alpha1 = _ONE - alpha
+    w_one, k_one, n_one, w_below, k_below, n_below = steps
     for i in range(used.shape[0]):
         x0, x1, x2 = _F32(image[3 * i]), _F32(image[3 * i + 1]), _F32(image[3 * i + 2])
         w_old, var = w0[i], v0[i]
         a0, a1, a2 = m0[i], m1[i], m2[i]
         d0, d1, d2 = a0 - x0, a1 - x1, a2 - x2
         dist2 = d0 * d0 + d1 * d1 + d2 * d2
-        w = alpha1 * w_old + prune + alpha
-        k = alpha / w
+        one = w_old == _ONE
+        w = w_one if one else w_below
+        k = k_one if one else k_below
         var_new = min(max(var + k * (dist2 - var), var_min), var_max)
-        owned = (used[i] == 1) & (dist2 < tg * var) & (w >= -prune)
-        w0[i] = w * (_ONE / w) if owned else w_old
+        owned = (used[i] == 1) & (one | (w_old == BELOW_ONE)) & (dist2 < tg * var) & (w >= -prune)
+        w0[i] = (n_one if one else n_below) if owned else w_old
         v0[i] = var_new if owned else var
         m0[i] = a0 - k * d0 if owned else a0
         m1[i] = a1 - k * d1 if owned else a1
@@ -121,24 +125,45 @@ def _one_mode_colour(image, w0, v0, m0, m1, m2, used, mask, full, alpha, prune, 
 
 
 @njit(**_JIT)
-def _one_mode_grey(image, w0, v0, m0, used, mask, full, alpha, prune, tb, tg, var_min, var_max,
+def _one_mode_grey(image, w0, v0, m0, used, mask, full, steps, prune, tb, tg, var_min, var_max,
                    first_is_background):
     """:func:`_one_mode_colour` for one channel (``image`` ``(n,)``, mean plane ``m0``)."""
-    alpha1 = _ONE - alpha
+    w_one, k_one, n_one, w_below, k_below, n_below = steps
     for i in range(used.shape[0]):
         x0 = _F32(image[i])
         w_old, var, a0 = w0[i], v0[i], m0[i]
         d0 = a0 - x0
         dist2 = d0 * d0
-        w = alpha1 * w_old + prune + alpha
-        k = alpha / w
+        one = w_old == _ONE
+        w = w_one if one else w_below
+        k = k_one if one else k_below
         var_new = min(max(var + k * (dist2 - var), var_min), var_max)
-        owned = (used[i] == 1) & (dist2 < tg * var) & (w >= -prune)
-        w0[i] = w * (_ONE / w) if owned else w_old
+        owned = (used[i] == 1) & (one | (w_old == BELOW_ONE)) & (dist2 < tg * var) & (w >= -prune)
+        w0[i] = (n_one if one else n_below) if owned else w_old
         v0[i] = var_new if owned else var
         m0[i] = a0 - k * d0 if owned else a0
         mask[i] = BACKGROUND if first_is_background & (dist2 < tb * var) else FOREGROUND
         full[i] = 0 if owned else 1
+
+
+@njit(**_JIT)
+def _single_mode_steps(alpha, prune):
+    """The owner's update terms of a one-mode pixel, for both weights such a pixel can hold.
+
+    A pixel left with one mode holds the weight ``w (1 / w)`` (or exactly 1 when the mode
+    is new), and in IEEE float32 that product is 1 or :data:`BELOW_ONE` for every ``w``
+    (``tests/detectors/test_detectors_zivkovic.py`` checks all float32 mantissas). So the
+    decayed and reinforced weight ``w = (1 - alpha) w_old - alpha c_T + alpha``, the
+    mean/variance step ``alpha / w`` and the renormalised weight take one of two values
+    per frame: computed here once, with the per-pixel formula's operations in its
+    order, instead of two divisions per pixel. Returns ``(w, alpha / w, w (1 / w))`` for
+    ``w_old = 1`` and then for ``w_old = BELOW_ONE``; a pixel holding any other weight
+    takes the full update.
+    """
+    alpha1 = _ONE - alpha
+    w_one = alpha1 * _ONE + prune + alpha
+    w_below = alpha1 * BELOW_ONE + prune + alpha
+    return (w_one, alpha / w_one, w_one * (_ONE / w_one), w_below, alpha / w_below, w_below * (_ONE / w_below))
 
 
 @njit(**_JIT)
@@ -292,16 +317,17 @@ def update(image, weight, variance, mean, used, mask, full, alpha, prune, tb, bi
     n_pix = used.shape[0]
     colour = mean.shape[1] == 3
     first_is_background = _ZERO < big_tb
+    steps = _single_mode_steps(alpha, prune)
     for start in range(0, n_pix, BLOCK):
         stop = min(start + BLOCK, n_pix)
         if colour:
             _one_mode_colour(image[3 * start:3 * stop], weight[0, start:stop], variance[0, start:stop],
                              mean[0, 0, start:stop], mean[0, 1, start:stop], mean[0, 2, start:stop],
-                             used[start:stop], mask[start:stop], full, alpha, prune, tb, tg, var_min, var_max,
+                             used[start:stop], mask[start:stop], full, steps, prune, tb, tg, var_min, var_max,
                              first_is_background)
         else:
             _one_mode_grey(image[start:stop], weight[0, start:stop], variance[0, start:stop],
-                           mean[0, 0, start:stop], used[start:stop], mask[start:stop], full, alpha, prune, tb,
+                           mean[0, 0, start:stop], used[start:stop], mask[start:stop], full, steps, prune, tb,
                            tg, var_min, var_max, first_is_background)
         if _any_marked(full[:stop - start]):
             _full_updates(image, start, full[:stop - start], weight, variance, mean, used, mask, alpha, prune, tb,

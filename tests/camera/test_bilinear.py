@@ -1,0 +1,114 @@
+"""The compiled bilinear remap returns ``cv2.remap``'s bytes (issue 19, spec §4.2).
+
+:class:`omnibench.camera.bilinear.FixedPointRemap` must equal
+``cv2.remap(src, map1, map2, INTER_LINEAR, BORDER_CONSTANT)`` on every pixel: every
+fraction code, neighbours outside the image on each side, the image's last row and
+column, output sizes that are not a multiple of the vector width, and the front end's
+own dual-fisheye maps.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from omnibench.camera import bilinear
+from omnibench.camera.bilinear import LANES, FixedPointRemap, compiled_loop
+from omnibench.camera.calibration import DualFisheyeCalibration
+from omnibench.camera.dualfisheye import ErpConverter
+from omnibench.camera.rotation import zenith_rotation
+
+
+def _reference(src: np.ndarray, map1: np.ndarray, map2: np.ndarray) -> np.ndarray:
+    return cv2.remap(src, map1, map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+
+
+def _random_maps(rng, out_shape, src_shape, spill: float = 3.0):
+    height, width = src_shape
+    map_x = rng.uniform(-spill, width - 1 + spill, out_shape).astype(np.float32)
+    map_y = rng.uniform(-spill, height - 1 + spill, out_shape).astype(np.float32)
+    return cv2.convertMaps(map_x, map_y, cv2.CV_16SC2)
+
+
+def test_the_compiled_loop_builds_here():
+    """CI runs on the pinned llvmlite: the fast path must be the one under test, not the fallback."""
+    assert compiled_loop() is not None
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize(("src_shape", "out_shape"), [
+    ((37, 53), (29, 41)), ((64, 64), (64, 64)), ((5, 7), (3, 3)), ((480, 640), (333, 517)), ((2, 2), (9, 13)),
+])
+def test_random_maps_equal_cv2_remap(seed, src_shape, out_shape):
+    rng = np.random.default_rng(seed)
+    src = rng.integers(0, 256, (*src_shape, 3), dtype=np.uint8)
+    map1, map2 = _random_maps(rng, out_shape, src_shape)
+    assert np.array_equal(FixedPointRemap(map1, map2, src_shape)(src), _reference(src, map1, map2))
+
+
+def test_every_fraction_code_equals_cv2_remap():
+    rng = np.random.default_rng(7)
+    src = rng.integers(0, 256, (40, 40, 3), dtype=np.uint8)
+    codes = np.arange(1024, dtype=np.uint16).reshape(32, 32)
+    map1 = rng.integers(0, 39, (32, 32, 2)).astype(np.int16)
+    assert np.array_equal(FixedPointRemap(map1, codes, (40, 40))(src), _reference(src, map1, codes))
+
+
+def test_extreme_values_round_like_opencv():
+    """All-255 and alternating 0/255 neighbours: the sums reach 255 * 1024 and every rounding case."""
+    rng = np.random.default_rng(3)
+    for src in (np.full((16, 16, 3), 255, np.uint8),
+                (np.indices((16, 16)).sum(axis=0) % 2 * 255).astype(np.uint8)[..., None].repeat(3, axis=2)):
+        map1, map2 = _random_maps(rng, (24, 24), (16, 16), spill=1.0)
+        assert np.array_equal(FixedPointRemap(map1, map2, (16, 16))(src), _reference(src, map1, map2))
+
+
+def test_the_last_row_and_column_of_the_source_are_read_like_opencv():
+    rng = np.random.default_rng(11)
+    src = rng.integers(0, 256, (20, 30, 3), dtype=np.uint8)
+    xs, ys = np.meshgrid(np.linspace(27.5, 29.99, 16), np.linspace(17.5, 19.99, 16))
+    map1, map2 = cv2.convertMaps(xs.astype(np.float32), ys.astype(np.float32), cv2.CV_16SC2)
+    assert np.array_equal(FixedPointRemap(map1, map2, (20, 30))(src), _reference(src, map1, map2))
+
+
+@pytest.mark.parametrize("rotation", [None, zenith_rotation(4.0, -2.5)])
+def test_front_end_dual_fisheye_maps_equal_cv2_remap(rotation):
+    calib = DualFisheyeCalibration.default((1280, 640))
+    converter = ErpConverter(calib, (1280, 640), rotation=rotation)
+    frame = np.random.default_rng(5).integers(0, 256, (640, 1280, 3), dtype=np.uint8)
+    erp = converter.convert(frame)
+    assert erp.flags.c_contiguous and erp.shape == (640, 1280, 3)
+    assert np.array_equal(erp, _reference(frame, *converter.maps))
+
+
+def test_each_call_returns_a_new_image():
+    rng = np.random.default_rng(2)
+    src = rng.integers(0, 256, (30, 30, 3), dtype=np.uint8)
+    remap = FixedPointRemap(*_random_maps(rng, (16, 16), (30, 30)), (30, 30))
+    first = remap(src)
+    second = remap(255 - src)
+    assert not np.shares_memory(first, second)
+    assert np.array_equal(first, remap(src))
+
+
+def test_non_contiguous_sources_and_other_types_give_cv2_remap_results():
+    rng = np.random.default_rng(4)
+    wide = rng.integers(0, 256, (30, 60, 3), dtype=np.uint8)
+    map1, map2 = _random_maps(rng, (17, 19), (30, 30))
+    remap = FixedPointRemap(map1, map2, (30, 30))
+    view = wide[:, ::2]
+    assert np.array_equal(remap(view), _reference(np.ascontiguousarray(view), map1, map2))
+    grey = wide[:, :30, 0].copy()
+    assert np.array_equal(remap(grey), _reference(grey, map1, map2))
+    floats = wide[:, :30].astype(np.float32)
+    assert np.array_equal(remap(floats), _reference(floats, map1, map2))
+
+
+def test_without_the_compiled_loop_the_result_is_cv2_remap(monkeypatch):
+    rng = np.random.default_rng(9)
+    src = rng.integers(0, 256, (33, 47, 3), dtype=np.uint8)
+    map1, map2 = _random_maps(rng, (21, 8 * LANES + 3), (33, 47))
+    fast = FixedPointRemap(map1, map2, (33, 47))(src)
+    monkeypatch.setattr(bilinear, "compiled_loop", lambda: None)
+    assert np.array_equal(FixedPointRemap(map1, map2, (33, 47))(src), fast)
