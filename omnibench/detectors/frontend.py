@@ -110,10 +110,11 @@ class FrontEnd:
     (Fig. 3 -> 4 -> 5); this class keeps that order. What happens after gamma depends
     on the clip's projection:
 
-    * ``dual_fisheye``: one ``cv2.remap`` to an ERP image of ``processing_width x
+    * ``dual_fisheye``: one bilinear remap to an ERP image of ``processing_width x
       processing_width / 2`` (default 1280 x 640) through
       :class:`omnibench.camera.dualfisheye.ErpConverter`, with the clip's lens
-      calibration or the default Theta layout;
+      calibration or the default Theta layout (``cv2.remap``'s bytes; 8-bit BGR frames
+      through the compiled :class:`omnibench.camera.bilinear.FixedPointRemap`, issue 19);
     * ``equirect``: resized (``INTER_AREA``) to ``processing_width x processing_width / 2``
       only when ``processing_width`` is given, else used as is;
     * ``perspective``: resized (``INTER_AREA``) to ``processing_width`` wide, keeping the

@@ -17,10 +17,11 @@ items 1–6 (§8). The GMM is a parameter:
 ``[4, 75]``, its shadow test, its in-loop pruning; see :mod:`omnibench.detectors.zivkovic_kernel`).
 It is the default since issue 19 (register entry in ``docs/gmm.md``): its masks equal MOG2's
 on every pixel of every frame of the sunny and cloudy scenes and of CDnet highway, and the
-main job's metrics are identical. On one core the GMM costs 0.27x MOG2's time per frame on
-the detector benchmark's frames (0.4x on the sunny scene, where more pixels hold several
-modes), and the whole detector 0.52-0.53x the stock OpenCV composition, most of it the
-front end's remap, which is OpenCV's on both sides (``docs/gmm.md``).
+main job's metrics are identical. On one core the GMM costs 0.24-0.26x MOG2's time per frame
+on the detector benchmark's frames (0.36-0.39x on the sunny scene, where more pixels hold
+several modes), and the whole detector 0.41-0.44x the stock OpenCV composition, with the
+front end's remap compiled (:class:`omnibench.camera.bilinear.FixedPointRemap`, the bytes of
+``cv2.remap``; ``docs/gmm.md``).
 """
 
 from __future__ import annotations

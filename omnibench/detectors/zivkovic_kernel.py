@@ -39,8 +39,8 @@ of each array, which :func:`_one_mode_colour` / :func:`_one_mode_grey` run over 
 block of pixels as one branch-free loop (selects instead of branches, the same IEEE
 operations in the same order, so the results do not change). With the mean planes
 contiguous per channel and the samples read from the flat image (stride ``C``), LLVM
-vectorises both loops (8 pixels per AVX2 instruction); that pass is bound by the
-memory traffic of the state (about 45 bytes read and written per pixel). The other
+vectorises both loops (8 pixels per AVX2 instruction). Such a pixel's weight is 1 or
+:data:`BELOW_ONE` (:func:`_single_mode_steps`), so its update needs no division. The other
 pixels of the block then take the full update (:func:`_full_updates`), in one call per
 block that has any: numba reference-counts every array argument at every call, which
 cost more than the update itself when it was called once per pixel. Compiled on first

@@ -14,6 +14,7 @@ import pytest
 
 from omnibench import registry
 from omnibench.detectors.zivkovic import ZivkovicGMM
+from omnibench.detectors.zivkovic_kernel import BELOW_ONE, _one_mode_colour, _single_mode_steps
 from omnibench.errors import OmnibenchError
 from tests.detectors.detector_scenes import equirect_info, scene_frames
 
@@ -230,3 +231,30 @@ def test_proposed_fast_detects_what_proposed_zivkovic_detects(grayscale):
         assert np.array_equal(ours.mask, theirs.mask)
         assert ours.detections == theirs.detections
     assert sum(len(o.detections) for o in outputs["fast"][10:]) >= 30
+
+
+def test_a_renormalised_single_weight_is_one_or_the_float32_below_one():
+    """``w * (1 / w)`` in float32 is 1 or :data:`BELOW_ONE` for every mantissa (so for every normal ``w``).
+
+    The one-mode pass of the kernel relies on it (``_single_mode_steps``); scaling ``w`` by a
+    power of two scales ``1 / w`` inversely and leaves the product unchanged, so the 2**23
+    mantissas of [1, 2) cover every normal weight.
+    """
+    w = (np.arange(2**23, dtype=np.uint32) | np.uint32(0x3F800000)).view(np.float32)
+    assert set(np.unique(w * (np.float32(1.0) / w)).tolist()) == {float(BELOW_ONE), 1.0}
+
+
+def test_weights_that_are_neither_one_nor_below_one_are_left_to_the_full_update():
+    """The one-mode pass updates a one-mode pixel only if its weight is 1 or BELOW_ONE; any other goes to the full path."""
+    f32 = np.float32
+    weights = np.array([1.0, BELOW_ONE, 0.75], f32)
+    image = np.full(9, 100, np.uint8)
+    variance, means = np.full(3, 10.0, f32), [np.full(3, 100.5, f32) for _ in range(3)]
+    used, mask, full = np.ones(3, np.uint8), np.zeros(3, np.uint8), np.zeros(3, np.uint8)
+    alpha = f32(0.01)
+    prune = f32(-alpha * f32(0.05))
+    _one_mode_colour(image, weights, variance, *means, used, mask, full, _single_mode_steps(alpha, prune), prune,
+                     f32(16.0), f32(9.0), f32(4.0), f32(75.0), True)
+    assert full.tolist() == [0, 0, 1]
+    assert weights[2] == f32(0.75) and variance[2] == f32(10.0) and means[0][2] == f32(100.5)
+    assert weights[0] in (f32(1.0), BELOW_ONE) and means[0][0] < f32(100.5)
