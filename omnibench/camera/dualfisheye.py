@@ -337,6 +337,15 @@ class ErpConverter:
 
 
 @lru_cache(maxsize=_MAP_CACHE_SIZE)
+def _inverse_remap(
+    calib: DualFisheyeCalibration, erp_size: tuple[int, int], rot_key: tuple[float, ...] | None, pad: int
+) -> FixedPointRemap:
+    """The ERP -> dual-fisheye ``cv2.remap`` of a padded ERP image (8-bit BGR through the compiled loop)."""
+    width, height = erp_size
+    return FixedPointRemap(*_inverse_maps(calib, erp_size, rot_key, pad), (height + 2 * pad, width + 2 * pad))
+
+
+@lru_cache(maxsize=_MAP_CACHE_SIZE)
 def _inverse_maps(
     calib: DualFisheyeCalibration, erp_size: tuple[int, int], rot_key: tuple[float, ...] | None, pad: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -359,7 +368,8 @@ def erp_to_fisheye(
     """Resample an ERP image into a dual-fisheye frame of ``calib.frame_size`` (spec §4.4).
 
     The ERP is wrapped horizontally (longitude is periodic) and edge-replicated
-    vertically before one ``cv2.remap``; pixels outside both image circles are 0.
+    vertically before one bilinear remap (``cv2.remap``'s bytes; 8-bit BGR images through
+    :class:`~omnibench.camera.bilinear.FixedPointRemap`); pixels outside both image circles are 0.
 
     Parameters
     ----------
@@ -379,7 +389,7 @@ def erp_to_fisheye(
         raise OmnibenchError("erp_image", f"must be an HxW or HxWxC image, got shape {erp_image.shape}")
     pad = 2
     erp_size = (erp_image.shape[1], erp_image.shape[0])
-    map1, map2 = _inverse_maps(calib, erp_size, rotation_key(rotation), pad)
+    remap = _inverse_remap(calib, erp_size, rotation_key(rotation), pad)
     padded = cv2.copyMakeBorder(erp_image, 0, 0, pad, pad, cv2.BORDER_WRAP)
     padded = cv2.copyMakeBorder(padded, pad, pad, 0, 0, cv2.BORDER_REPLICATE)
-    return cv2.remap(padded, map1, map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+    return remap(padded)

@@ -29,7 +29,7 @@ the image centre and the rule gives a point of the bottom edge, near its centre,
 bottom-centre rule of the ERP and pinhole cameras (spec §4.5).
 
 Re-projection (spec §4.2): :class:`FisheyeConverter` resamples fisheye frames into a
-level ERP image or a virtual pinhole view with one ``cv2.remap`` of fixed-point maps,
+level ERP image or a virtual pinhole view with one bilinear remap of fixed-point maps (``cv2.remap``'s bytes),
 built once per (camera, view) like the dual-fisheye converter's.
 """
 
@@ -41,9 +41,9 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
-import cv2
 import numpy as np
 
+from omnibench.camera.bilinear import FixedPointRemap
 from omnibench.camera.dualfisheye import OUTSIDE, fixed_point_maps
 from omnibench.camera.erp import erp_to_direction
 from omnibench.camera.fisheye_lens import Table, check_fisheye_model, fisheye_angle, fisheye_radius
@@ -300,6 +300,12 @@ def _maps(camera: FisheyeCamera, view: tuple) -> tuple[np.ndarray, np.ndarray]:
     return fixed_point_maps(u, v)
 
 
+@lru_cache(maxsize=_MAP_CACHE_SIZE)
+def _remap(camera: FisheyeCamera, view: tuple) -> FixedPointRemap:
+    """The view's ``cv2.remap`` (8-bit BGR frames through the compiled loop, the same bytes)."""
+    return FixedPointRemap(*_maps(camera, view), (camera.frame_size[1], camera.frame_size[0]))
+
+
 class FisheyeConverter:
     """Fisheye frame -> level ERP image or virtual pinhole view, maps built once (spec §4.2; issue 21).
 
@@ -334,6 +340,7 @@ class FisheyeConverter:
         self.out_size = size
         self._maps = _maps(camera, key)
         self._source_shape = (camera.frame_size[1], camera.frame_size[0])
+        self._remap = _remap(camera, key)
 
     def convert(self, frame: np.ndarray) -> np.ndarray:
         """Resample one fisheye frame (``H×W`` or ``H×W×C``); pixels the lens does not image are 0.
@@ -346,4 +353,4 @@ class FisheyeConverter:
         if frame.shape[:2] != self._source_shape:
             raise OmnibenchError("frame", f"fisheye frame is {frame.shape[1]}x{frame.shape[0]} but the camera is "
                                  f"calibrated for {self._source_shape[1]}x{self._source_shape[0]}")
-        return cv2.remap(frame, *self._maps, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+        return self._remap(frame)

@@ -13,11 +13,12 @@ import cv2
 import numpy as np
 import pytest
 
-from omnibench.camera import bilinear
+from omnibench.camera import bilinear, dualfisheye
 from omnibench.camera.bilinear import LANES, FixedPointRemap, compiled_loop
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter
-from omnibench.camera.rotation import zenith_rotation
+from omnibench.camera.fisheye import FisheyeCamera, FisheyeConverter
+from omnibench.camera.rotation import rotation_key, zenith_rotation
 
 
 def _reference(src: np.ndarray, map1: np.ndarray, map2: np.ndarray) -> np.ndarray:
@@ -112,3 +113,23 @@ def test_without_the_compiled_loop_the_result_is_cv2_remap(monkeypatch):
     fast = FixedPointRemap(map1, map2, (33, 47))(src)
     monkeypatch.setattr(bilinear, "compiled_loop", lambda: None)
     assert np.array_equal(FixedPointRemap(map1, map2, (33, 47))(src), fast)
+
+
+@pytest.mark.parametrize("rotation", [None, zenith_rotation(3.0, 2.0)])
+def test_erp_to_fisheye_equals_cv2_remap_of_the_padded_erp(rotation):
+    """The renderer's ERP -> dual-fisheye resampling keeps its bytes (the synthetic clips do not change)."""
+    calib = DualFisheyeCalibration.default((1280, 640))
+    erp = np.random.default_rng(6).integers(0, 256, (320, 640, 3), dtype=np.uint8)
+    pad = 2
+    padded = cv2.copyMakeBorder(cv2.copyMakeBorder(erp, 0, 0, pad, pad, cv2.BORDER_WRAP), pad, pad, 0, 0,
+                                cv2.BORDER_REPLICATE)
+    maps = dualfisheye._inverse_maps(calib, (640, 320), rotation_key(rotation), pad)
+    assert np.array_equal(dualfisheye.erp_to_fisheye(erp, calib, rotation), _reference(padded, *maps))
+
+
+@pytest.mark.parametrize(("view", "options"), [("erp", {}), ("perspective", {"focal_px": 300.0, "tilt_deg": 20.0})])
+def test_fisheye_converter_equals_cv2_remap(view, options):
+    camera = FisheyeCamera((960, 960), 479.5, 479.5, 480.0, height_m=6.0)
+    converter = FisheyeConverter(camera, (800, 400), view=view, **options)
+    frame = np.random.default_rng(8).integers(0, 256, (960, 960, 3), dtype=np.uint8)
+    assert np.array_equal(converter.convert(frame), _reference(frame, *converter._maps))
