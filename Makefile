@@ -1,6 +1,6 @@
 # Two commands do all the set-up on a fresh machine with Python 3.11, git and make:
 #   make run    creates .venv, installs omnibench, runs `omnibench run configs/sunny.yaml`
-#   make test   creates .venv with the dev extras, runs the test suite (slow suites included)
+#   make test   creates .venv with the dev extras, runs the test suite (slow suites with OMNIBENCH_SLOW_TESTS=1)
 #   make run-check  proves the run path in a throw-away base-install venv (CI runs it before the tests)
 PYTHON ?= python3.11
 VENV := .venv
@@ -11,7 +11,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 CONFIG ?= configs/sunny.yaml
 PYTEST_ARGS ?=
 
-.PHONY: run run-check test test-fast bench install dev lint lock clean
+.PHONY: run run-check test test-all bench install dev lint lock clean
 
 $(BIN)/python:
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
@@ -50,11 +50,14 @@ run-check:
 	test -s "$$tmp/run/report.html"; \
 	echo "run-check: the base install ran configs/quick.yaml"
 
+# The README's test command. It leaves out the tests marked slow (SIGKILL-and-resume, the gate, the real-clip
+# accuracy runs: about half of the suite's 13 minutes on 2 cores) unless OMNIBENCH_SLOW_TESTS=1, which .ci/run
+# sets, so CI runs every test. `make test-all` runs them all locally.
 test: $(STAMP_DEV)
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(BIN)/python -m pytest $(if $(filter 1,$(OMNIBENCH_SLOW_TESTS)),,-m "not slow") $(PYTEST_ARGS)
 
-test-fast: $(STAMP_DEV)
-	$(BIN)/python -m pytest -m "not slow" $(PYTEST_ARGS)
+test-all: $(STAMP_DEV)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
 bench: $(STAMP_DEV)
 	$(BIN)/python -m pytest benchmarks --benchmark-enable --benchmark-only $(PYTEST_ARGS)
