@@ -35,6 +35,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import logging
+import sys
 
 import cv2
 import numpy as np
@@ -136,7 +137,12 @@ _LOOP_TYPE = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_v
 
 @functools.cache
 def compiled_loop():
-    """The compiled ``remap_bgr`` loop (a ctypes function, GIL released), or None if llvmlite cannot build it."""
+    """The compiled ``remap_bgr`` loop (a ctypes function, GIL released), or None if llvmlite cannot build it.
+
+    None on big-endian machines too: the loop reads a pixel's bytes as a little-endian word.
+    """
+    if sys.byteorder != "little":
+        return None
     try:
         import llvmlite.binding as llvm
 
