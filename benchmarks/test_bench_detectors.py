@@ -111,9 +111,14 @@ def _stock_pipeline(info: ClipInfo):
     return run
 
 
-def test_bench_proposed_overhead_over_stock_opencv(benchmark):
+def interleaved_with_stock(benchmark, params: dict) -> tuple[float, float]:
+    """Median CPU seconds per frame of ``proposed(**params)`` and of :func:`_stock_pipeline`, interleaved frame by frame.
+
+    Both see the same frames after the same warm-up; each frame is timed on one side and then
+    on the other, 3 rounds of :data:`FRAMES` frames.
+    """
     info, frames = _clip()
-    detector = registry.detectors.create("proposed", {"gmm": "zivkovic"})
+    detector = registry.detectors.create("proposed", params)
     detector.reset(info)
     stock = _stock_pipeline(info)
     for i, frame in enumerate(frames[:WARMUP]):
@@ -132,9 +137,13 @@ def test_bench_proposed_overhead_over_stock_opencv(benchmark):
             assert len(out.detections) <= len(contours)
 
     benchmark.pedantic(interleaved, rounds=3, iterations=1)
-    ratio = statistics.median(ours) / statistics.median(theirs)
-    benchmark.extra_info.update(proposed_ms=1000 * statistics.median(ours),
-                                stock_ms=1000 * statistics.median(theirs), ratio=ratio)
-    print(f"\nproposed {1000 * statistics.median(ours):.2f} ms/frame CPU, stock OpenCV calls "
-          f"{1000 * statistics.median(theirs):.2f} ms/frame CPU, ratio {ratio:.3f}")
+    return statistics.median(ours), statistics.median(theirs)
+
+
+def test_bench_proposed_overhead_over_stock_opencv(benchmark):
+    ours, theirs = interleaved_with_stock(benchmark, {"gmm": "zivkovic"})
+    ratio = ours / theirs
+    benchmark.extra_info.update(proposed_ms=1000 * ours, stock_ms=1000 * theirs, ratio=ratio)
+    print(f"\nproposed {1000 * ours:.2f} ms/frame CPU, stock OpenCV calls {1000 * theirs:.2f} ms/frame CPU, "
+          f"ratio {ratio:.3f}")
     assert ratio <= MAX_OVERHEAD

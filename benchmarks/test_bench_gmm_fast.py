@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 import pytest
 
-from benchmarks.test_bench_detectors import FRAMES, SIZE, WARMUP, _clip, _stock_pipeline
+from benchmarks.test_bench_detectors import FRAMES, SIZE, WARMUP, _clip, interleaved_with_stock
 from omnibench import registry
 from omnibench.clips.camera import converter_for
 from omnibench.clips.loader import open_clip, open_manifest
@@ -88,31 +88,11 @@ def test_bench_fast_gmm_kernel_ms_per_megapixel_per_mode(benchmark, one_opencv_t
 
 
 def test_bench_proposed_fast_over_stock_opencv(benchmark, one_opencv_thread, bench_report):
-    info, frames = _clip()
-    detector = registry.detectors.create("proposed", {"gmm": "fast"})
-    detector.reset(info)
-    stock = _stock_pipeline(info)
-    for i, frame in enumerate(frames[:WARMUP]):
-        detector.process(frame, i)
-        stock(frame)
-    ours, theirs = [], []
-
-    def interleaved():
-        for i, frame in enumerate(frames):
-            start = time.process_time()
-            out = detector.process(frame, i)
-            ours.append(time.process_time() - start)
-            start = time.process_time()
-            contours = stock(frame)
-            theirs.append(time.process_time() - start)
-            assert len(out.detections) <= len(contours)
-
-    benchmark.pedantic(interleaved, rounds=3, iterations=1)
-    ratio = statistics.median(ours) / statistics.median(theirs)
-    benchmark.extra_info.update(proposed_fast_ms=1000 * statistics.median(ours),
-                                stock_ms=1000 * statistics.median(theirs), ratio=ratio)
-    bench_report(f"proposed(gmm=fast) {1000 * statistics.median(ours):.2f} ms/frame CPU, stock OpenCV composition "
-                 f"{1000 * statistics.median(theirs):.2f} ms/frame CPU, ratio {ratio:.3f} "
+    ours, theirs = interleaved_with_stock(benchmark, {"gmm": "fast"})
+    ratio = ours / theirs
+    benchmark.extra_info.update(proposed_fast_ms=1000 * ours, stock_ms=1000 * theirs, ratio=ratio)
+    bench_report(f"proposed(gmm=fast) {1000 * ours:.2f} ms/frame CPU, stock OpenCV composition "
+                 f"{1000 * theirs:.2f} ms/frame CPU, ratio {ratio:.3f} "
                  f"({FRAMES} frames x 3 rounds, colour K=5 {SIZE[0]}x{SIZE[1]}, one thread)")
     assert ratio <= MAX_RATIO
 
