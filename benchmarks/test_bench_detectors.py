@@ -6,6 +6,9 @@
   in the same run and interleaved frame by frame (LUT + remap + MOG2.apply + erode +
   dilate + findContours): the harness may add at most 15 %. That ratio uses the process's
   CPU time (``time.process_time``), which other jobs on a shared machine do not inflate.
+  Since issue 19 the detector's remap is the compiled
+  :class:`~omnibench.camera.bilinear.FixedPointRemap` (the same bytes as ``cv2.remap``, about
+  1.5 ms cheaper), so the ratio is below 1 and bounds the harness overhead from above.
 
 Run: ``pytest benchmarks/test_bench_detectors.py --benchmark-enable --benchmark-only -s``.
 """
