@@ -20,8 +20,8 @@ from omnibench import storage
 from omnibench._version import __version__
 from omnibench.errors import OmnibenchError
 
-KEY_PACKAGES = ("numpy", "scipy", "opencv-contrib-python-headless", "pandas", "pyarrow", "matplotlib",
-                "scikit-image", "filterpy", "pydantic", "motmetrics", "dask", "distributed")
+KEY_PACKAGES = ("numpy", "scipy", "opencv-contrib-python-headless", "numba", "llvmlite", "pandas", "pyarrow",
+                "matplotlib", "scikit-image", "filterpy", "pydantic", "motmetrics", "dask", "distributed")
 
 
 @dataclass

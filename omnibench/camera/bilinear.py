@@ -27,21 +27,20 @@ checks equality with ``cv2.remap`` on random maps and on the front end's.
 
 If the loop cannot be compiled (an llvmlite without the IR features used here),
 :func:`compiled_loop` returns None and :class:`FixedPointRemap` calls ``cv2.remap``: the
-same bytes, at OpenCV's speed.
+same bytes, at OpenCV's speed. :func:`unavailable_reason` says why; a run writes it into its
+manifest and prints a warning, since the timing tables then measure ``cv2.remap``.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import logging
 import sys
+from typing import Any
 
 import cv2
 import numpy as np
 from numba import njit
-
-log = logging.getLogger(__name__)
 
 #: Pixels per step of the compiled loop (one AVX2 register of 32-bit lanes).
 LANES = 8
@@ -136,13 +135,10 @@ _LOOP_TYPE = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_v
 
 
 @functools.cache
-def compiled_loop():
-    """The compiled ``remap_bgr`` loop (a ctypes function, GIL released), or None if llvmlite cannot build it.
-
-    None on big-endian machines too: the loop reads a pixel's bytes as a little-endian word.
-    """
+def _built_loop() -> tuple[Any, str | None]:
+    """The compiled loop and None, or None and why it could not be built (built once per process)."""
     if sys.byteorder != "little":
-        return None
+        return None, "this machine is big-endian and the loop reads pixels as little-endian words"
     try:
         import llvmlite.binding as llvm
 
@@ -156,10 +152,26 @@ def compiled_loop():
         engine.finalize_object()
         loop = _LOOP_TYPE(engine.get_function_address("remap_bgr"))
     except Exception as error:  # noqa: BLE001 - any failure means: use cv2.remap (the same result)
-        log.debug("compiled remap loop unavailable (%s); using cv2.remap", error)
-        return None
+        return None, f"llvmlite could not build it ({type(error).__name__}: {error})"
     loop.engine = engine  # keeps the machine code alive with the function
-    return loop
+    return loop, None
+
+
+def compiled_loop():
+    """The compiled ``remap_bgr`` loop (a ctypes function, GIL released), or None if it cannot be built here.
+
+    None on big-endian machines too: the loop reads a pixel's bytes as a little-endian word.
+    """
+    return _built_loop()[0]
+
+
+def unavailable_reason() -> str | None:
+    """Why :func:`compiled_loop` is None on this machine, or None when the loop is built.
+
+    The results are the same either way; the timing is not (the front end then runs at ``cv2.remap``'s
+    speed), so a run records this in its manifest and warns about it.
+    """
+    return _built_loop()[1]
 
 
 @njit(cache=True, nogil=True, boundscheck=False)

@@ -103,6 +103,8 @@ def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
                   f"warm-up {settings.get('warmup_frames')} frames")
     machine = (f"{man.get('cpu_model', '')} ({man.get('cpu_count', '?')} cores), Python {man.get('python', '')}, "
                f"omnibench {man.get('omnibench_version', '')}, commit {str(man.get('git_commit') or 'unknown')[:12]}")
+    remap = (man.get("extra") or {}).get("remap")
+    machine += f", front-end remap {remap}" if remap else ""
     return [
         ("run", f"{run.name}: {cfg.get('description') or 'no description'} (started {man.get('started_utc')}"
                 + (f", {man.get('status')} {man.get('finished_utc')})" if man.get("finished_utc") else ")")),

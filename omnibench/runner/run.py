@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from omnibench import rundir
+from omnibench.camera import bilinear
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.short_clips import short_clip_notes
@@ -104,6 +105,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
         manifest.extra.update(executor=pool.name, workers=pool.workers)
         with progress:
             progress.log(f"run directory: {run_dir}")
+            manifest.extra.update(remap=_remap_path(progress))
             for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
                 progress.log(f"removed the temporary folder of a killed job: {stale}")
             clips = _generate(loaded, pool, progress, cache / "clips", outcome)
@@ -181,6 +183,20 @@ def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress
             continue
         usable.append(ref)
     return usable, counts
+
+
+def _remap_path(progress: RunProgress) -> str:
+    """``compiled`` when the front end's compiled remap loop builds here, else a warning and the reason.
+
+    Detections are the same either way (``omnibench/camera/bilinear.py``); the timing tables are not, so the
+    manifest records which remap this machine's timing measured.
+    """
+    reason = bilinear.unavailable_reason()
+    if reason is None:
+        return "compiled"
+    progress.warn(f"the compiled remap loop is unavailable ({reason}); the front end uses cv2.remap: the same "
+                  "detections, slower timing")
+    return f"cv2.remap: {reason}"
 
 
 def _warn_short_clips(loaded: LoadedConfig, plan: Plan, counts: dict[str, int], progress: RunProgress) -> None:

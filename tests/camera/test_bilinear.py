@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from omnibench.camera import bilinear, dualfisheye
-from omnibench.camera.bilinear import LANES, FixedPointRemap, compiled_loop
+from omnibench.camera.bilinear import LANES, FixedPointRemap, compiled_loop, unavailable_reason
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.camera.dualfisheye import ErpConverter
 from omnibench.camera.fisheye import FisheyeCamera, FisheyeConverter
@@ -35,6 +35,7 @@ def _random_maps(rng, out_shape, src_shape, spill: float = 3.0):
 def test_the_compiled_loop_builds_here():
     """CI runs on the pinned llvmlite: the fast path must be the one under test, not the fallback."""
     assert compiled_loop() is not None
+    assert unavailable_reason() is None
 
 
 @pytest.mark.parametrize("seed", range(6))
