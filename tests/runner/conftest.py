@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.clips.clips_factory import native_clip
+
 TIMING_KEYS = ("timing", "seconds", "ms", "ms_per_frame", "fps")
 
 
@@ -37,6 +39,33 @@ def tiny_config(tmp_path: Path, *, seconds: float = 6, extra: str = "", name: st
     output:
       runs_dir: {tmp_path / 'runs'}
     {extra}
+    """
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def native_clip_config(tmp_path: Path, *, name: str, detector: str, num_frames: int,
+                       evaluation: str = "") -> Path:
+    """A config running one detector on a small native perspective clip (no tracker, Markdown report only).
+
+    ``evaluation`` holds extra ``evaluation:`` lines (for example ``timing_warmup_frames: 10``).
+    """
+    clip = native_clip(tmp_path / "clip", num_frames=num_frames, size=(160, 80), projection="perspective")
+    extra = "".join(f"\n      {line.strip()}" for line in evaluation.strip().splitlines())
+    text = f"""
+    name: {name}
+    clips:
+      - path: {clip}
+    detectors:
+      - name: {detector}
+    evaluation:
+      bootstrap: 0
+      warmup_frames: 0{extra}
+    report:
+      formats: [md]
+    output:
+      runs_dir: {tmp_path / 'runs'}
     """
     path = tmp_path / f"{name}.yaml"
     path.write_text(textwrap.dedent(text))

@@ -3,30 +3,14 @@
 from __future__ import annotations
 
 import json
-import textwrap
 
 import omnibench
 from omnibench.camera import bilinear
-from tests.clips.clips_factory import native_clip
+from tests.runner.conftest import native_clip_config
 
 
 def _small_run(tmp_path):
-    clip = native_clip(tmp_path / "clip", num_frames=12, size=(160, 80), projection="perspective")
-    cfg = tmp_path / "remap.yaml"
-    cfg.write_text(textwrap.dedent(f"""
-        name: remap
-        clips:
-          - path: {clip}
-        detectors:
-          - name: mog2
-        evaluation:
-          bootstrap: 0
-          warmup_frames: 0
-        report:
-          formats: [md]
-        output:
-          runs_dir: {tmp_path / 'runs'}
-        """))
+    cfg = native_clip_config(tmp_path, name="remap", detector="mog2", num_frames=12)
     outcome = omnibench.run(cfg, workers=1)
     assert outcome.status == "finished"
     return outcome, json.loads((outcome.run_dir / "manifest.json").read_text())

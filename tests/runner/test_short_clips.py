@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-import textwrap
 
 import omnibench
 from omnibench.evaluation.short_clips import initialisation_frames, short_clip_notes
-from tests.clips.clips_factory import native_clip
+from tests.runner.conftest import native_clip_config
 
 
 def test_notes_name_each_warm_up_the_clip_is_too_short_for():
@@ -29,23 +28,8 @@ def test_notes_name_each_warm_up_the_clip_is_too_short_for():
 
 
 def test_a_run_on_a_short_clip_warns_and_its_notes_and_report_say_why(tmp_path, shared_cache, capsys):
-    clip = native_clip(tmp_path / "clip", num_frames=9, size=(160, 80), projection="perspective")
-    cfg = tmp_path / "short.yaml"
-    cfg.write_text(textwrap.dedent(f"""
-        name: short
-        clips:
-          - path: {clip}
-        detectors:
-          - name: con1
-        evaluation:
-          bootstrap: 0
-          warmup_frames: 0
-          timing_warmup_frames: 10
-        report:
-          formats: [md]
-        output:
-          runs_dir: {tmp_path / 'runs'}
-        """))
+    cfg = native_clip_config(tmp_path, name="short", detector="con1", num_frames=9,
+                             evaluation="timing_warmup_frames: 10")
     outcome = omnibench.run(cfg, workers=1)
     assert outcome.status == "finished"
     captured = capsys.readouterr()
