@@ -1,0 +1,7 @@
+"""[P] as data: its claims as declared specs, the verdict rules, the readings they are re-decided under.
+
+The claims of Premachandra et al. 2020 ([P]) are declared in :mod:`omnibench.paper.claims`, decided by
+one engine (:mod:`omnibench.paper.engine`) with the rules of :mod:`omnibench.paper.verdicts`, and
+re-decided under the readings of :mod:`omnibench.paper.readings` (``docs/robustness.md``). The package
+sits above evaluation: it reads typed evaluation results and knows no runner.
+"""
