@@ -24,6 +24,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench.trackers",),
     ("omnibench.records",),
     ("omnibench.evaluation",),
+    ("omnibench.paper",),
     ("omnibench.sweeps",),
     ("omnibench.config",),
     ("omnibench.rundir",),
