@@ -5,3 +5,8 @@ one engine (:mod:`omnibench.paper.engine`) with the rules of :mod:`omnibench.pap
 re-decided under the readings of :mod:`omnibench.paper.readings` (``docs/robustness.md``). The package
 sits above evaluation: it reads typed evaluation results and knows no runner.
 """
+
+from omnibench._lazy import attach
+
+__all__, __getattr__, __dir__ = attach(
+    __name__, readings="Reading READINGS DEFAULT reading rescoring_readings rerun_readings")
