@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.settings import EvaluationSettings
+from omnibench.paper.roles import MethodRoles
 from omnibench.sweeps.expand import MAX_POINTS, SweepEntry, expand_entry
 from omnibench.sweeps.points import SweepPoint
 
@@ -165,6 +166,8 @@ class Config(BaseModel):
     output: OutputSettings = Field(default_factory=OutputSettings)
     #: Detector or tracker label -> its sweep (:mod:`omnibench.sweeps.expand`).
     sweep: dict[str, SweepEntry] | None = None
+    #: Which labels play the methods of [P]'s claims (``docs/robustness.md``).
+    paper_roles: MethodRoles = Field(default_factory=MethodRoles)
 
 
 class LoadedConfig(BaseModel):

@@ -25,7 +25,6 @@ import numpy as np
 import pandas as pd
 
 from omnibench.clips.model import Clip
-from omnibench.evaluation.claims import ClaimContext, evaluate_claims
 from omnibench.evaluation.detection import TP, match_detections
 from omnibench.evaluation.detection_rate import assign_bins
 from omnibench.evaluation.family import JobInput, build
@@ -200,17 +199,14 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings) -> RunE
 
     Every section comes from the registered metric family that declares it, built from ``settings``.
     With more than one clip, each clip is also combined on its own (``RunEvaluation.by_clip``).
-    The claims of [P] are tested on the pooled numbers (:func:`omnibench.evaluation.claims.evaluate_claims`).
+    The claims of [P] are decided on the result by :func:`omnibench.paper.engine.decide` (above evaluation).
     """
     families = build(settings)
     methods = _combine_methods(jobs, families)
     clips = list(dict.fromkeys(j.clip_id for j in jobs))
     by_clip = {clip: _combine_methods([j for j in jobs if j.clip_id == clip], families)
                for clip in clips} if len(clips) > 1 else {}
-    rates = {j.fps for j in jobs}
-    context = ClaimContext(frame_interval_ms=1000.0 / rates.pop() if len(rates) == 1 and min(rates) > 0 else None)
-    claims = evaluate_claims({k: m.to_json() for k, m in methods.items()}, context)
-    return RunEvaluation(methods=methods, settings=settings.model_dump(mode="json"), claims=claims, by_clip=by_clip)
+    return RunEvaluation(methods=methods, settings=settings.model_dump(mode="json"), by_clip=by_clip)
 
 
 def _combine_methods(jobs: Sequence[JobEvaluation], families: list) -> dict[str, MethodEvaluation]:

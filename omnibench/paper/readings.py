@@ -29,6 +29,9 @@ from typing import Any, Literal
 
 #: Which stored level decides a detection-rate claim: objects ([P] Sec. V-B counts objects) or frames.
 Level = Literal["object", "frame"]
+#: Which false-positive rate decides [P] Table 1: [P]'s reading (fragments of a detected object are not
+#: false positives) or the strict one-to-one reading.
+FpRateReading = Literal["paper", "one_to_one"]
 #: What a reading needs: re-scoring the stored detections, or a run of its own.
 ReadingKind = Literal["rescore", "rerun"]
 
@@ -51,6 +54,8 @@ class Reading:
         Overrides of the ``evaluation`` section (re-scoring readings).
     level : {"object", "frame"}
         The level that decides detection-rate claims.
+    fp_rate : {"paper", "one_to_one"}
+        The false-positive rate that decides [P] Table 1.
     clip_fps : float or None
         Frame rate the synthetic clips are rendered at (re-run).
     processing_width : int or None
@@ -66,6 +71,7 @@ class Reading:
     kind: ReadingKind = "rescore"
     evaluation: Mapping[str, Any] = field(default_factory=dict)
     level: Level = "object"
+    fp_rate: FpRateReading = "paper"
     clip_fps: float | None = None
     processing_width: int | None = None
     tune_thresholds: bool = False
@@ -99,6 +105,10 @@ READINGS: tuple[Reading, ...] = (
             "[P]'s Fig. 16 can also be read as the share of frames in which an object is detected, which "
             "weighs long-visible objects more",
             level="frame"),
+    Reading("fp_one_to_one", "FP rate one-to-one",
+            "[P] does not say whether a second box on a detected object is a false positive; the strict "
+            "reading of detection benchmarks counts every detection beyond one per object as one",
+            fp_rate="one_to_one"),
     Reading("fps_25", "clips at 25 fps", "the Ricoh Theta records at 25-30 fps and [P] processes online below "
             "25 fps (Sec. V-B); 10 fps is this project's default for speed", kind="rerun", clip_fps=25.0),
     Reading("width_640", "processing width 640 px",

@@ -29,6 +29,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
+from omnibench.runner.claims import decide_claims
 from omnibench.runner.executors import make_executor
 from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs, shared_passes
 from omnibench.runner.progress import RunProgress
@@ -117,6 +118,9 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
                 progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
                              f"{len(plan.eval_jobs)} evaluation jobs")
             failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
+            if outcome.computed:
+                manifest.extra.update(load_average=round(os.getloadavg()[0], 2), cpus=os.cpu_count())
+                manifest.save(run_dir)
             _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
             outcome.metrics = _combine(loaded, plan, run_dir, outcome)
             write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
@@ -291,6 +295,7 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
     result = combine(evaluations, loaded.config.evaluation)
+    result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
     rundir.write_metrics(run_dir, result)
     rundir.write_index(
         run_dir,
@@ -302,6 +307,13 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
         clips=[{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
         failures=[f.__dict__ for f in outcome.failures])
     return result
+
+
+def _load_of(run_dir: Path) -> tuple[float | None, int | None]:
+    """The load average and CPU count the manifest recorded after the detectors ran (None, None if not)."""
+    extra = Manifest.load(run_dir).extra
+    load, cpus = extra.get("load_average"), extra.get("cpus")
+    return (float(load) if isinstance(load, int | float) else None, int(cpus) if isinstance(cpus, int) else None)
 
 
 def _reuse_clip(ref: ClipRef, clips_cache: Path, progress: RunProgress) -> bool:

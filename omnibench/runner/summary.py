@@ -11,6 +11,7 @@ from rich.table import Column, Table
 from omnibench.evaluation.detection_rate import unit_name
 from omnibench.evaluation.intervals import rate_text
 from omnibench.evaluation.timing import TOTAL
+from omnibench.paper.quantities import run_sample, sample_text
 from omnibench.runner.run import RunOutcome
 
 
@@ -71,9 +72,11 @@ def print_claims(claims, console: Console) -> None:
         console.print(f"claims of [P]: none of the {len(claims)} is testable in this run ({claims[0].reason}; "
                       "details: the report's first table)", highlight=False, markup=False)
         return
-    table = Table("claim", "verdict", "why", title="claims of [P] (details: the report's first table)")
+    robust = any(c.readings for c in claims)
+    table = Table("claim", "verdict", *(["robustness"] if robust else []), "why",
+                  title="claims of [P] (details: the report's first table)")
     for c in claims:
-        table.add_row(c.id, c.verdict, c.reason)
+        table.add_row(c.id, c.verdict, *([c.robustness_text()] if robust else []), c.reason)
     console.print(table)
 
 
@@ -89,6 +92,9 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
         console.print(table)
         for line in scope_lines(outcome.metrics):
             console.print(line, highlight=False, markup=False)
+        sample = sample_text(run_sample(outcome.metrics))
+        if sample:
+            console.print(f"sample behind the claims: {sample}", highlight=False, markup=False)
         print_claims(outcome.metrics.claims, console)
     for f in outcome.failures:
         console.print(f"[red]failed[/red]: clip {escape(f.clip)}, {escape(f.component)}: {escape(f.error)}",

@@ -33,17 +33,29 @@ from omnibench.evaluation.units import block_frames
 
 #: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
-#: The states reported, in order: moving (per distance bin), waiting overall and by waiting time (all distances).
-STATES = ("moving", "waiting", *(name for name, _, _ in WAITING_BUCKETS))
+#: Ranges over which moving objects are also pooled ([P] Sec. V-B: "within 25 m", Fig. 19: to 30 m), metres.
+WITHIN_M = (25.0, 30.0)
+#: The population of moving objects nearer than ``d`` metres (pooled over their distance bins).
+def within_state(distance_m: float) -> str:
+    """The state name of moving objects nearer than ``distance_m`` (``moving within 25 m``)."""
+    return f"moving within {distance_m:g} m"
+
+
+#: The states reported, in order: moving (per distance bin), waiting overall and by waiting time (all distances),
+#: then moving objects pooled within each of :data:`WITHIN_M` (all distances below it, one bin).
+STATES = ("moving", "waiting", *(name for name, _, _ in WAITING_BUCKETS), *(within_state(d) for d in WITHIN_M))
 #: Bin label given to instances of the states reported over all distances only.
 _NO_BIN = "-"
 
 
-def state_masks(moving: np.ndarray, waiting_s: np.ndarray) -> dict[str, np.ndarray]:
-    """Boolean masks of the instances in each of :data:`STATES` (unknown state: in none)."""
+def state_masks(moving: np.ndarray, waiting_s: np.ndarray, distance_m: np.ndarray) -> dict[str, np.ndarray]:
+    """Boolean masks of the instances in each of :data:`STATES` (unknown state or distance: in none)."""
     masks = {"moving": moving == 1.0, "waiting": moving == 0.0}
     for name, low, high in WAITING_BUCKETS:
         masks[name] = masks["waiting"] & (waiting_s >= low) & (waiting_s < high)
+    with np.errstate(invalid="ignore"):
+        for d in WITHIN_M:
+            masks[within_state(d)] = masks["moving"] & (distance_m < d)
     return masks
 
 
@@ -79,7 +91,8 @@ class MotionDetectionRate(MetricFamily):
         p = self.params
         parts = []
         block = block_frames(job.clip.info)
-        for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float)).items():
+        for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float),
+                                               gt["distance_m"].to_numpy(float)).items():
             counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
                                    object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
             if state != "moving":
