@@ -115,9 +115,11 @@ class Claim:
         return sum(v == "holds" for v in self.readings.values()), len(self.readings)
 
     def robustness_text(self) -> str:
-        """``holds in 4 of 6 readings``; empty when no reading was made."""
+        """``holds in 4 of 6 readings``; empty when no reading was made or none could test the claim."""
         k, n = self.holds_in
-        return f"holds in {k} of {n} readings" if n else ""
+        if not n or all(v == "not_testable" for v in self.readings.values()):
+            return ""
+        return f"holds in {k} of {n} readings"
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (NaN kept; the writer turns it into null)."""

@@ -175,7 +175,8 @@ def tracker_figure(view: RunView, method: MethodEvaluation, figure: Literal["inn
     if len(counts) >= MIN_CLIPS and resamples > 0:
         low, high = ratio_interval(np.asarray(sums, float), np.asarray(counts, float), resamples=resamples,
                                    confidence=confidence, rng=cell_rng(seed, f"paper|{figure}"))
-    return Measured(f"{method.label} {what}", float(value), low, high, unit, n=len(counts))
+    clips = len(counts) if counts else len(method.clips)
+    return Measured(f"{method.label} {what} (over clips)", float(value), low, high, unit, n=clips)
 
 
 def median_frame_ms(method: MethodEvaluation) -> tuple[float, int] | None:

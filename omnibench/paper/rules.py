@@ -210,8 +210,9 @@ class Tolerance:
             return Decision("not_testable", f"{method.label} has no {needs} in this run")
         limit = self.paper_value * self.factor
         step = at_most(value, limit)
-        note = (f"[P]: {q_format(self.paper_value, value.unit)}; tolerance {self.factor:g}x, RECON; "
-                f"interval over {value.n} clips")
+        over = (f"interval over {value.n} clips" if value.has_interval
+                else f"{value.n} clip{'' if value.n == 1 else 's'}, an interval needs {q.MIN_CLIPS}")
+        note = f"[P]: {q_format(self.paper_value, value.unit)}; tolerance {self.factor:g}x, RECON; {over}"
         verdict, reason = combine([step], shown=note, reversed_=note, unresolved=note)
         return Decision(verdict, reason, [value])
 

@@ -38,7 +38,7 @@ class Step:
 
 def _no_interval(m: Measured) -> str:
     units = "" if m.n is None else f" (n = {m.n})"
-    return f"{m.what} has no interval{units}"
+    return f"{m.what} {m.value_text()} has no interval{units}"
 
 
 def compare(a: Measured, b: Measured, claimed: Literal["below", "above"]) -> Step:
