@@ -12,7 +12,7 @@ whether x wraps at ``image_w``. Frame indices are 0-based.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,7 +35,11 @@ TRACK_COLUMNS: dict[str, str] = {
     "age": "int32", "misses": "int32",
     "x": "float32", "y": "float32", "w": "float32", "h": "float32",
 }
-TIMING_COLUMNS: dict[str, str] = {"frame": "int32", "stage": "string", "ms": "float64"}
+TIMING_COLUMNS: dict[str, str] = {"frame": "int32", "stage": "string", "ms": "float64", "shared_by": "int32"}
+#: ``shared_by`` of a stage timed for this job alone. A larger value: the stage ran once for that many jobs of one
+#: pass over the clip (a shared front end or foreground) and every one of their tables holds this same measurement
+#: (``docs/internals.md``, Runner; ``docs/metrics.md``, timing).
+UNSHARED = 1
 
 
 #: Rows kept as Python tuples before they are packed into a typed table chunk.
@@ -73,8 +77,13 @@ class JobRecorder:
     tracks: _Table = field(default_factory=lambda: _Table(TRACK_COLUMNS))
     timings: _Table = field(default_factory=lambda: _Table(TIMING_COLUMNS))
 
-    def add_detections(self, out: DetectorOutput) -> None:
-        """Append the detections and stage times of one detector output."""
+    def add_detections(self, out: DetectorOutput, shared_by: Mapping[str, int] | None = None) -> None:
+        """Append the detections and stage times of one detector output.
+
+        ``shared_by`` gives, per stage, the number of jobs whose tables hold the same measurement
+        (stages it does not name: :data:`UNSHARED`).
+        """
+        shared_by = shared_by or {}
         f = out.frame_index
         for i, d in enumerate(out.detections):
             b = d.box
@@ -83,7 +92,7 @@ class JobRecorder:
                  d.contour_length, d.area, d.score)
             )
         for stage, ms in out.stage_ms.items():
-            self.timings.append((f, stage, float(ms)))
+            self.timings.append((f, stage, float(ms), int(shared_by.get(stage, UNSHARED))))
 
     def add_tracks(self, frame_index: int, states: Iterable[TrackState], tracking_ms: float | None = None) -> None:
         """Append the live tracks of one frame (and the tracker's time, as stage ``tracking``)."""
@@ -97,7 +106,7 @@ class JobRecorder:
                  *(b.as_tuple() if b is not None else (nan, nan, nan, nan)))
             )
         if tracking_ms is not None:
-            self.timings.append((frame_index, "tracking", float(tracking_ms)))
+            self.timings.append((frame_index, "tracking", float(tracking_ms), UNSHARED))
 
     def detection_table(self) -> pd.DataFrame:
         """The detections as a typed DataFrame (columns :data:`DETECTION_COLUMNS`)."""

@@ -11,12 +11,15 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import ClipInfo
+
+if TYPE_CHECKING:
+    from omnibench.detectors.frontend import FrontEndSettings, PreparedFrame
 
 #: What a detector or tracker is (:attr:`Detector.method_kind`).
 MethodKind = Literal["paper", "reconstruction", "baseline", "other"]
@@ -108,6 +111,25 @@ class Detector(ABC):
     @abstractmethod
     def process(self, frame: np.ndarray, frame_index: int) -> DetectorOutput | None:
         """Process one BGR ``uint8`` frame; None while a look-ahead detector is filling up."""
+
+    @property
+    def front_end_settings(self) -> FrontEndSettings | None:
+        """The settings of the shared front end this detector reads its frames through ([P] Fig. 6).
+
+        None (the default): the detector reads raw frames (:meth:`process`). A detector that
+        returns settings also implements :meth:`process_prepared`, and the runner may hand it a
+        front-end image computed once for every detector of a pass with equal settings
+        (``docs/internals.md``, Runner).
+        """
+        return None
+
+    def process_prepared(self, prepared: PreparedFrame) -> DetectorOutput | None:
+        """:meth:`process` for a frame whose front-end image is computed already (same output).
+
+        Only called when :attr:`front_end_settings` is not None and equals ``prepared.settings``;
+        ``prepared.image`` is shared with other detectors and must not be written to.
+        """
+        raise NotImplementedError(f"{type(self).__name__} reads raw frames (front_end_settings is None)")
 
     def flush(self) -> list[DetectorOutput]:
         """Outputs still pending at the end of a clip (look-ahead detectors only)."""

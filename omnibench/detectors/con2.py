@@ -25,6 +25,7 @@ from pydantic import Field
 
 from omnibench import registry
 from omnibench.clips.model import ClipInfo
+from omnibench.detectors.frontend import PreparedFrame
 from omnibench.detectors.pipeline import (
     Foreground,
     PipelineDetector,
@@ -104,11 +105,11 @@ class Con2Detector(PipelineDetector):
         """Closing then opening (spec §2.2 step 4)."""
         return close_then_open(mask, self.back.kernel, self.back.morph_iterations)
 
-    def foreground_pass(self, frame: np.ndarray, frame_index: int) -> Foreground | None:
-        """Feed frame ``t``; return the foreground of frame ``t - 1`` (None for the first frame)."""
-        image, stage_ms = self.front.prepare(frame, frame_index)
+    def foreground_of(self, prepared: PreparedFrame) -> Foreground | None:
+        """Feed frame ``t``; return the foreground of frame ``t - 1`` with its front-end times (None for the first)."""
+        stage_ms = dict(prepared.stage_ms)
         start = time.perf_counter()
-        result = self.foreground(image, frame_index)
+        result = self.foreground(prepared.image, prepared.frame_index)
         previous_ms, self._pending_ms = self._pending_ms, stage_ms
         if result is None:
             return None

@@ -9,6 +9,8 @@ between them ([P] Sec. V-C, "similar experimental environments").
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -19,6 +21,56 @@ from omnibench.errors import OmnibenchError
 
 #: Default ERP width of the processing image (spec §4.6, register item 2, RECON).
 DEFAULT_ERP_WIDTH = 1280
+
+#: The stages :meth:`FrontEnd.prepare` times (``grayscale`` only when it converts).
+FRONT_END_STAGES: frozenset[str] = frozenset({"gamma", "erp", "resize", "grayscale"})
+
+
+@dataclass(frozen=True, slots=True)
+class FrontEndSettings:
+    """Everything the front end reads: two detectors with equal settings see the same processing image.
+
+    [P] Fig. 6 and Secs. II-B, II-C; ``docs/internals.md`` (Detectors, Runner). A detector
+    exposes its settings as :attr:`omnibench.detectors.base.Detector.front_end_settings`; the
+    runner computes one :class:`PreparedFrame` per frame and distinct settings and hands it
+    to every detector of the pass with those settings.
+
+    Parameters
+    ----------
+    gamma : float
+        Gamma of the LUT ([P] Eq. 1–2); 1.0 skips the stage.
+    processing_width : int or None
+        Width of the processing image (see :class:`FrontEnd`).
+    grayscale : bool
+        Convert the processing image to one channel.
+    """
+
+    gamma: float = 1.5
+    processing_width: int | None = None
+    grayscale: bool = False
+
+
+@dataclass(frozen=True)
+class PreparedFrame:
+    """The front end's output for one frame: the processing image and the time of each stage.
+
+    Parameters
+    ----------
+    image : ndarray
+        The processing image (``uint8``, BGR or one channel). Readers never write to it: one
+        prepared frame may feed several detectors.
+    frame_index : int
+        The frame it was made from.
+    stage_ms : mapping
+        Wall time (ms) of each front-end stage (:data:`FRONT_END_STAGES`); readers copy it.
+    settings : FrontEndSettings
+        The settings that made it.
+    """
+
+    image: np.ndarray
+    frame_index: int
+    stage_ms: Mapping[str, float] = field(default_factory=dict)
+    settings: FrontEndSettings = FrontEndSettings()
 
 
 def gamma_lut(gamma: float) -> np.ndarray:
@@ -134,6 +186,7 @@ class FrontEnd:
     """
 
     def __init__(self, gamma: float = 1.5, processing_width: int | None = None, grayscale: bool = False) -> None:
+        self.settings = FrontEndSettings(gamma, processing_width, grayscale)
         self.lut = gamma_lut(gamma)
         self.apply_gamma = gamma != 1.0
         self._pairs = pair_lut(self.lut) if self.apply_gamma else None
@@ -145,6 +198,11 @@ class FrontEnd:
         self._info: ClipInfo | None = None
         self.image_size: tuple[int, int] = (0, 0)
         self.periodic = False
+
+    @classmethod
+    def of(cls, settings: FrontEndSettings) -> FrontEnd:
+        """A front end with ``settings`` (the runner's one per distinct setting of a pass)."""
+        return cls(gamma=settings.gamma, processing_width=settings.processing_width, grayscale=settings.grayscale)
 
     def reset(self, info: ClipInfo) -> None:
         """Prepare for a clip: build the ERP converter or the resize target from ``info``."""
@@ -202,6 +260,11 @@ class FrontEnd:
             image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
             times["grayscale"] = _ms_since(start)
         return image, times
+
+    def prepare_frame(self, frame: np.ndarray, frame_index: int) -> PreparedFrame:
+        """:meth:`prepare` as a :class:`PreparedFrame` (what a detector's ``foreground_of`` reads)."""
+        image, times = self.prepare(frame, frame_index)
+        return PreparedFrame(image, frame_index, times, self.settings)
 
     def _gamma(self, frame: np.ndarray) -> np.ndarray:
         """The gamma-corrected frame ([P] Eq. 1–2), equal to ``cv2.LUT(frame, self.lut)``.

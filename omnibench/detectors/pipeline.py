@@ -6,13 +6,17 @@ extraction differs"). A concrete detector implements :meth:`PipelineDetector.sta
 everything else — gamma, ERP conversion, morphology, the ``C_p > T_h`` filter, boxes,
 seam merge and the per-stage timing — happens here, identically for all of them.
 
-A frame passes in two halves (issue 20): :meth:`PipelineDetector.foreground_pass` (front
-end and foreground model: the stateful, costly part) returns a :class:`Foreground`, and
-:meth:`PipelineDetector.backend_pass` (morphology, contours, refinement: stateless) turns it
-into the frame's :class:`~omnibench.detectors.base.DetectorOutput`. Detectors of one class
-whose parameters differ only in :attr:`PipelineDetector.backend_parameters` compute the same
-foreground, so a parameter sweep runs the first half once per frame and the second half
-once per variant (``omnibench.runner.work``).
+A frame passes in three steps: the front end (:meth:`FrontEnd.prepare_frame`, a
+:class:`~omnibench.detectors.frontend.PreparedFrame`), the foreground model
+(:meth:`PipelineDetector.foreground_of`: the stateful, costly part, a :class:`Foreground`) and
+the back end (:meth:`PipelineDetector.backend_pass`: morphology, contours, refinement; stateless),
+which gives the frame's :class:`~omnibench.detectors.base.DetectorOutput`;
+:meth:`PipelineDetector.foreground_pass` is the first two. Detectors whose
+:attr:`PipelineDetector.front_end_settings` are equal see the same processing image, so a run
+prepares each frame once per distinct setting; detectors of one class whose parameters differ
+only in :attr:`PipelineDetector.backend_parameters` compute the same foreground, so a parameter
+sweep runs the foreground model once per frame and the back end once per variant
+(``omnibench.runner.clip_pass``, ``docs/internals.md``).
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from pydantic import Field
 from omnibench.clips.model import ClipInfo
 from omnibench.detectors.backend import BackEnd
 from omnibench.detectors.base import Detection, Detector, DetectorOutput
-from omnibench.detectors.frontend import FrontEnd
+from omnibench.detectors.frontend import FrontEnd, FrontEndSettings, PreparedFrame
 from omnibench.shared_parameters import share_parameters
 
 # Typed parameters shared by every detector (PipelineDetector.__init__; see with_common_parameters).
@@ -148,9 +152,25 @@ class PipelineDetector(Detector):
         """Post-process the back end's detections (Con3 groups them); identity by default."""
         return detections
 
+    @property
+    def front_end_settings(self) -> FrontEndSettings | None:
+        """The settings of this detector's front end (gamma, processing width, grayscale; [P] Fig. 6).
+
+        None for a subclass that replaces :meth:`process` or :meth:`foreground_pass` (it reads raw
+        frames its own way, so it is never handed a shared front-end image).
+        """
+        cls = type(self)
+        if cls.process is not PipelineDetector.process or cls.foreground_pass is not PipelineDetector.foreground_pass:
+            return None
+        return self.front.settings
+
     def process(self, frame: np.ndarray, frame_index: int) -> DetectorOutput | None:
         """Run the whole pipeline on one BGR frame (see :class:`~omnibench.detectors.base.Detector`)."""
-        result = self.foreground_pass(frame, frame_index)
+        return self.process_prepared(self.front.prepare_frame(frame, frame_index))
+
+    def process_prepared(self, prepared: PreparedFrame) -> DetectorOutput | None:
+        """Foreground model and back end on a prepared frame (the output :meth:`process` gives for it)."""
+        result = self.foreground_of(prepared)
         return None if result is None else self.backend_pass(result)
 
     def flush(self) -> list[DetectorOutput]:
@@ -159,9 +179,18 @@ class PipelineDetector(Detector):
 
     def foreground_pass(self, frame: np.ndarray, frame_index: int) -> Foreground | None:
         """Front end and foreground model on one BGR frame; None while a look-ahead detector fills up."""
-        image, stage_ms = self.front.prepare(frame, frame_index)
+        return self.foreground_of(self.front.prepare_frame(frame, frame_index))
+
+    def foreground_of(self, prepared: PreparedFrame) -> Foreground | None:
+        """The foreground model on a prepared frame; None while a look-ahead detector fills up.
+
+        ``prepared`` may come from this detector's front end or from one the runner shares between
+        detectors with equal :attr:`front_end_settings`; it is left as it was (its stage times are copied).
+        """
+        stage_ms = dict(prepared.stage_ms)
+        frame_index = prepared.frame_index
         start = time.perf_counter()
-        result = self.foreground(image, frame_index)
+        result = self.foreground(prepared.image, frame_index)
         if result is None:
             return None
         mask, index = result
@@ -178,8 +207,9 @@ class PipelineDetector(Detector):
         """Morphology, contours and refinement of a foreground; ``result`` is left as it was.
 
         Its stage times are copied into the output, so each detector sharing one foreground
-        reports the front-end and ``background`` times of the pass it was given plus its own
-        back-end times (issue 20: what the configuration costs per frame).
+        reports the front-end and ``background`` times of the foreground it was given plus its own
+        back-end times: what the configuration costs per frame (timing rule: ``docs/internals.md``,
+        Runner).
         """
         return self._finish(result.mask, result.frame_index, dict(result.stage_ms))
 

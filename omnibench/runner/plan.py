@@ -248,12 +248,12 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
 
 @dataclass(frozen=True)
 class SharedPass:
-    """Detect jobs that share one front end and foreground model per frame (issue 20).
+    """Detect jobs that share one foreground model per frame: a foreground group of a :class:`ClipPass`.
 
     The jobs run over the same clip and frame range with detectors of one class whose
     parameters differ only in the class's ``backend_parameters``; the first job's detector
     computes the foreground, every job's detector its own back end. Each job still writes
-    its own ordinary job folder (:func:`omnibench.runner.work.detect_shared`).
+    its own ordinary job folder (:func:`omnibench.runner.work.detect_pass`).
     """
 
     jobs: tuple[DetectJob, ...]
@@ -286,6 +286,69 @@ def shared_passes(jobs: list[DetectJob]) -> list[SharedPass]:
         if all(j.job_id != job.job_id for j in group):
             group.append(job)
     return [SharedPass(tuple(group)) for group in groups.values()]
+
+
+#: Most foreground groups one pass feeds: each holds a background model (a GMM at 1280 x 640 is about 80 MB), so
+#: a larger set of groups of one clip is fed from several passes.
+MAX_PASS_GROUPS = 12
+
+
+@dataclass(frozen=True)
+class ClipPass:
+    """Detect jobs fed from one pass over the frames of one clip or chunk ([P] Fig. 6; ``docs/internals.md``, Runner).
+
+    The frames are read once and handed to every foreground group; the front end runs once per
+    frame and distinct front-end settings; each job keeps its identity, job folder, timing table
+    and failures (:func:`omnibench.runner.work.detect_pass`).
+    """
+
+    groups: tuple[SharedPass, ...]
+
+    @property
+    def jobs(self) -> tuple[DetectJob, ...]:
+        """Every job of the pass, group by group (plan order)."""
+        return tuple(job for group in self.groups for job in group.jobs)
+
+    @property
+    def key(self) -> str:
+        """The work unit's key: its first job's id."""
+        return self.groups[0].key
+
+    @property
+    def title(self) -> str:
+        """Short human description."""
+        first = self.groups[0].jobs[0]
+        if len(self.groups) == 1:
+            return self.groups[0].title
+        chunk = f" [frames {first.start}-{first.stop}]" if first.chunks > 1 else ""
+        return f"{first.clip.clip_id}{chunk}: one pass for {len(self.jobs)} detectors"
+
+
+def clip_passes(jobs: list[DetectJob], workers: int = 1, max_groups: int = MAX_PASS_GROUPS) -> list[ClipPass]:
+    """Group detect jobs into passes over their clips, in plan order.
+
+    Every foreground group (:func:`shared_passes`) of one clip and frame range (chunk) joins one
+    pass, of at most ``max_groups`` groups. While there are fewer passes than ``workers``, the pass
+    with the most groups is split in two (the first half of its groups, the rest), so every worker
+    has a pass to run. Outputs do not depend on the grouping (each detector gives the tables it
+    gives alone), only the work shared between them does.
+    """
+    buckets: dict[str, list[SharedPass]] = {}
+    for group in shared_passes(jobs):
+        job = group.jobs[0]
+        key = digest({"clip": job.clip.key, "frames": job.clip.frames, "chunk": [job.start, job.stop, job.warmup_start]})
+        buckets.setdefault(key, []).append(group)
+    passes: list[list[SharedPass]] = []
+    for groups in buckets.values():
+        passes.extend(groups[k:k + max_groups] for k in range(0, len(groups), max_groups))
+    while len(passes) < workers:
+        widest = max(range(len(passes)), key=lambda k: (len(passes[k]), -k), default=None)
+        if widest is None or len(passes[widest]) < 2:
+            break
+        groups = passes[widest]
+        half = (len(groups) + 1) // 2
+        passes[widest:widest + 1] = [groups[:half], groups[half:]]
+    return [ClipPass(tuple(groups)) for groups in passes]
 
 
 def _front_identity(detector: ComponentRef) -> dict[str, Any] | None:

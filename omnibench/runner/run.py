@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import traceback
 from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -30,7 +29,8 @@ from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
 from omnibench.runner.executors import make_executor
-from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs, shared_passes
+from omnibench.runner.failures import describe
+from omnibench.runner.plan import ClipPass, ClipRef, Plan, build_plan, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress
 from omnibench.sweeps.points import save_points
 from omnibench.sweeps.results import write_sweep_results
@@ -222,8 +222,8 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
             outcome.reused += 1
         else:
             todo.append(job)
-    passes = shared_passes(todo)  # only the jobs still to compute share passes (issue 20)
-    unit = f"passes for {len(todo)} jobs (back-end variants share a foreground)" if len(passes) < len(todo) else "jobs"
+    passes = clip_passes(todo, pool.workers)  # only the jobs still to compute share passes
+    unit = f"passes over the clips for {len(todo)} jobs" if len(passes) < len(todo) else "jobs"
     progress.stage("detecting and tracking", len(passes), unit)
     queue = pool.progress_queue()
     by_key = {unit.key: unit for unit in passes}
@@ -234,22 +234,36 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
                 shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
         first = unit.jobs[0]
         progress.job_started(unit.key, unit.title, first.stop - first.warmup_start)
-        pool.submit(unit.key, work.detect_shared, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
+        pool.submit(unit.key, work.detect_pass, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
     failed: set[str] = set()
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         unit = by_key[key]
-        if error is not None:
-            for job in unit.jobs:
+        results = [work.JobFailed(job.job_id, "detect", describe(error)) for job in unit.jobs] if error is not None \
+            else done
+        for job, result in zip(unit.jobs, results, strict=True):
+            if isinstance(result, work.JobFailed):
                 failed.add(job.job_id)
                 outcome.failures.append(Failure(job.job_id, job.clip.clip_id, f"detector {job.detector.label}",
-                                                describe(error)))
-            progress.job_finished(key, False, describe(error))
-            continue
-        for job in unit.jobs:
+                                                result.error))
+                continue
             rundir.place_job(jobs_cache / job.job_id, rundir.job_dir(run_dir, job.job_id))
             outcome.computed += 1
-        progress.job_finished(key, True, seconds=done[0].seconds)
+        progress.job_finished(key, not any(isinstance(r, work.JobFailed) for r in results), _pass_note(unit, results),
+                              seconds=next((r.seconds for r in results if isinstance(r, work.JobDone)), None))
     return failed
+
+
+def _pass_note(unit: ClipPass, results: list[work.JobDone | work.JobFailed]) -> str:
+    """What failed in a pass, one line: the error when every job failed with it, else each failed detector's."""
+    errors = [(job.detector.label, r.error) for job, r in zip(unit.jobs, results, strict=True)
+              if isinstance(r, work.JobFailed)]
+    if not errors:
+        return ""
+    if len(errors) == len(results) and len({e for _, e in errors}) == 1:
+        return errors[0][1]
+    finished = len(results) - len(errors)
+    listed = "; ".join(f"{label}: {error}" for label, error in errors)
+    return listed + (f" (the other {finished} jobs finished)" if finished else "")
 
 
 def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path,
@@ -347,12 +361,3 @@ def _drain(queue: Any, progress: RunProgress) -> None:
         except Exception:
             return
         progress.frames(key, done)
-
-
-def describe(error: BaseException) -> str:
-    """One line saying what went wrong (and where, for an unexpected exception)."""
-    if isinstance(error, OmnibenchError):
-        return f"{error.where}: {error.what}"
-    tb = traceback.extract_tb(error.__traceback__)
-    where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
-    return f"{type(error).__name__}: {error}{where}"

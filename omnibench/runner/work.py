@@ -13,7 +13,6 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,9 +21,11 @@ import pandas as pd
 
 from omnibench import rundir, storage
 from omnibench.clips.model import Clip
+from omnibench.errors import OmnibenchError
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.evaluation.stored import write_evaluations
-from omnibench.runner.plan import ClipRef, DetectJob, EvalJob, SharedPass
+from omnibench.runner.clip_pass import Member, run_pass
+from omnibench.runner.plan import ClipPass, ClipRef, DetectJob, EvalJob, SharedPass
 
 
 @dataclass(frozen=True)
@@ -75,63 +76,52 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
     return JobDone(ref.clip_id, "generate", 0, time.perf_counter() - t0)
 
 
-class _Variant:
-    """One detect job of a pass: its detector, trackers and what it records."""
+@dataclass(frozen=True)
+class JobFailed:
+    """A job of a pass that failed while the others went on: which job and why (one line)."""
 
-    def __init__(self, job: DetectJob, clip: Clip, stop: int) -> None:
-        from omnibench import registry
-        from omnibench.records import JobRecorder
-
-        self.job, self.clip, self.stop = job, clip, stop
-        self.detector = registry.detectors.create(job.detector.name, job.detector.params)
-        self.trackers = [registry.trackers.create(t.name, t.params) for t in job.trackers]
-        self.rec = JobRecorder()
-        self.track_recs = [JobRecorder() for _ in self.trackers]
-        self.pixel_rows: list[tuple] = []
-        self.meta: dict[str, Any] = {}
-
-    def reset(self) -> None:
-        self.detector.reset(self.clip.info)
-        for tr in self.trackers:
-            tr.reset(self.clip.info)
-
-    def handle(self, out, label_mask: Callable[[int], Any] | None) -> None:
-        from omnibench.evaluation.pixel import frame_confusion
-
-        f = out.frame_index
-        record = self.job.start <= f < self.stop
-        if not self.meta:
-            self.meta.update(image_size=list(out.image_size), periodic=bool(out.periodic))
-        if record:
-            self.rec.add_detections(out)
-            labels = label_mask(f) if label_mask is not None else None
-            if labels is not None:
-                self.pixel_rows.append(frame_confusion(f, out.mask, labels, self.clip.roi,
-                                                       f"{self.clip.info.source} frame {f}"))
-        for tr, trec in zip(self.trackers, self.track_recs, strict=True):
-            t0 = time.perf_counter()
-            states = tr.update(out)
-            ms = (time.perf_counter() - t0) * 1000.0
-            if record:
-                trec.add_tracks(f, states, ms)
+    job_id: str
+    kind: str
+    error: str
 
 
 def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
-    """Run one detector (and its trackers) over one clip or chunk; write the record tables."""
-    return detect_shared(SharedPass((job,)), [out_dir], progress)[0]
+    """Run one detector (and its trackers) over one clip or chunk; write the record tables.
+
+    Raises
+    ------
+    OmnibenchError
+        When the job fails (its one-line description).
+    """
+    result = detect_pass(ClipPass((SharedPass((job,)),)), [out_dir], progress)[0]
+    if isinstance(result, JobFailed):
+        raise OmnibenchError(f"detect job {job.title}", result.error)
+    return result
 
 
-def detect_shared(unit: SharedPass, out_dirs: list[str], progress: Any = None) -> list[JobDone]:
-    """Run the detect jobs of a shared pass over their clip or chunk; write one ordinary job folder each.
+def detect_shared(unit: SharedPass, out_dirs: list[str], progress: Any = None) -> list[JobDone | JobFailed]:
+    """Run the jobs of one foreground group (:func:`detect_pass` with a single group)."""
+    return detect_pass(ClipPass((unit,)), out_dirs, progress)
 
-    A pass of one job runs its detector's ``process``. A pass of several (issue 20; jobs
-    grouped by :func:`omnibench.runner.plan.shared_passes`) runs the first detector's front end
-    and foreground model once per frame (``foreground_pass``) and every detector's back end on
-    that foreground (``backend_pass``), then each job's trackers on its own output. The files
-    of each job are those it writes alone, with the same detections. Timing rule: every job's
-    timing table holds, per frame, the shared stages' times (what the stages cost for that
-    configuration) and its own back-end times; each ``job.json`` records the pass's wall time
-    as ``seconds`` and the pass's jobs as ``shared_pass``.
+
+def detect_pass(unit: ClipPass, out_dirs: list[str], progress: Any = None) -> list[JobDone | JobFailed]:
+    """Run the detect jobs of a pass over their clip or chunk; write one ordinary job folder each.
+
+    The frames are read once for every job (:mod:`omnibench.runner.clip_pass`): the front end
+    runs once per frame and distinct front-end settings, a foreground group's model once per
+    frame, each job's back end and trackers on its own. The files of each job are those it
+    writes alone, with the same detections, tracks and pixel rows. Timing rule
+    (``docs/internals.md``, Runner): every job's timing table holds, per frame, the times of
+    the stages it used, shared ones included, with ``shared_by`` the number of jobs that used
+    that very measurement; ``job.json`` records the pass's wall time as ``seconds``, the job's
+    own calls plus its equal share of the shared ones as ``share_seconds``, and the pass's jobs
+    as ``shared_pass`` (and ``shared_foreground`` for a foreground group).
+
+    Returns
+    -------
+    list
+        Per job, in ``unit.jobs`` order: :class:`JobDone`, or :class:`JobFailed` for a job that
+        raised (the others finish). An error reading the clip raises: every job fails with it.
     """
     import cv2
 
@@ -141,90 +131,52 @@ def detect_shared(unit: SharedPass, out_dirs: list[str], progress: Any = None) -
     clip = open_ref(first.clip)
     n = min(clip.info.num_frames, first.clip.frames or clip.info.num_frames)
     stop = min(first.stop, n)
-    variants = [_Variant(job, clip, stop) for job in unit.jobs]
-    for variant in variants[::-1]:  # the first detector, whose model is used, is reset last
-        variant.reset()
-    primary = variants[0].detector
-    shared = len(variants) > 1
-    label_mask = _last_frame_memo(clip.label_mask) if shared and clip.label_mask is not None else clip.label_mask
-
-    def step(frame, i: int) -> None:
-        if not shared:
-            out = primary.process(frame, i)
-            if out is not None:
-                variants[0].handle(out, label_mask)
-            return
-        result = primary.foreground_pass(frame, i)
-        if result is not None:
-            for variant in variants:
-                variant.handle(variant.detector.backend_pass(result), label_mask)
-
-    callback = _progress_callback(progress, unit.key)
-    fed = 0
-    feed_stop = min(n, stop + primary.latency)  # a look-ahead detector reports frame stop-1 one frame later
-    for i, frame in enumerate(clip.frames()):
-        if i >= feed_stop:
-            break
-        if i < first.warmup_start:
-            continue
-        step(frame, i)
-        fed += 1
-        if callback is not None and fed % 25 == 0:
-            callback(fed)
-    if feed_stop >= n:
-        if shared:
-            for result in primary.flush_foreground():
-                for variant in variants:
-                    variant.handle(variant.detector.backend_pass(result), label_mask)
-        else:
-            for out in primary.flush():
-                variants[0].handle(out, label_mask)
-    if callback is not None:
-        callback(fed)
+    members = run_pass(unit, clip, stop, n, clip.frames(), _progress_callback(progress, unit.key))
     seconds = time.perf_counter() - t_start
-    pass_ids = [job.job_id for job in unit.jobs] if shared else None
-    for variant, out_dir in zip(variants, out_dirs, strict=True):
-        _write_detect_job(variant, Path(out_dir), seconds, pass_ids)
-    return [JobDone(job.job_id, "detect", stop - job.start, seconds) for job in unit.jobs]
+    many = len(members) > 1
+    pass_ids = [job.job_id for job in unit.jobs] if many else None
+    group_of = {job.job_id: [j.job_id for j in g.jobs] for g in unit.groups for job in g.jobs}
+    results: list[JobDone | JobFailed] = []
+    for member, out_dir in zip(members, out_dirs, strict=True):
+        job = member.job
+        if member.alive:
+            try:
+                sharing = {"shared_pass": pass_ids} if many else {}
+                if len(group_of[job.job_id]) > 1:
+                    sharing["shared_foreground"] = group_of[job.job_id]
+                _write_detect_job(member, Path(out_dir), seconds, sharing)
+            except Exception as exc:
+                member.fail(exc)
+        if member.alive:
+            results.append(JobDone(job.job_id, "detect", stop - job.start, seconds))
+        else:
+            results.append(JobFailed(job.job_id, "detect", member.error))
+    return results
 
 
-def _last_frame_memo(label_mask: Callable[[int], Any]) -> Callable[[int], Any]:
-    """``label_mask`` reading each frame's label image once for all the jobs of a pass."""
-    last: dict[int, Any] = {}
-
-    def read(frame: int) -> Any:
-        if frame not in last:
-            last.clear()
-            last[frame] = label_mask(frame)
-        return last[frame]
-
-    return read
-
-
-def _write_detect_job(variant: _Variant, final: Path, seconds: float, pass_ids: list[str] | None) -> None:
+def _write_detect_job(member: Member, final: Path, seconds: float, sharing: dict[str, list[str]]) -> None:
     """Write one job's tables and seal its folder (atomically)."""
-    job = variant.job
+    job = member.job
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
     try:
-        storage.write_parquet(tmp / rundir.DETECTIONS, variant.rec.detection_table())
-        storage.write_parquet(tmp / rundir.TIMINGS, variant.rec.timing_table())
-        storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(variant.pixel_rows, columns=list(PIXEL_COLUMNS),
+        storage.write_parquet(tmp / rundir.DETECTIONS, member.rec.detection_table())
+        storage.write_parquet(tmp / rundir.TIMINGS, member.rec.timing_table())
+        storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(member.pixel_rows, columns=list(PIXEL_COLUMNS),
                                                                 dtype="int64"))
-        for tr_ref, trec in zip(job.trackers, variant.track_recs, strict=True):
+        for tr_ref, trec in zip(job.trackers, member.track_recs, strict=True):
             storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
             storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
         meta = {
             "kind": "detect", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
             "detector_name": job.detector.name, "detector_params": job.detector.params,
-            "trackers": [t.label for t in job.trackers], "frames": [job.start, variant.stop],
+            "trackers": [t.label for t in job.trackers], "frames": [job.start, member.stop],
             "warmup_start": job.warmup_start, "chunk": job.chunk_index,
-            "has_pixel_labels": variant.clip.label_mask is not None, "seconds": seconds,
-            "image_size": variant.meta.get("image_size"), "periodic": variant.meta.get("periodic"),
-            "status": "finished",
+            "has_pixel_labels": member.clip.label_mask is not None, "seconds": seconds,
+            "share_seconds": member.share_seconds,
+            "image_size": member.meta.get("image_size"), "periodic": member.meta.get("periodic"),
+            "status": "finished", **sharing,
         }
-        if pass_ids is not None:
-            meta["shared_pass"] = pass_ids
         rundir.seal_job(tmp, meta)
         _commit_dir(tmp, final)
     finally:
