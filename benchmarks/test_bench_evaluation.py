@@ -66,7 +66,7 @@ def synthetic_run(seed: int = 0):
     stages = ["gamma", "erp", "background", "morphology", "contours", "tracking"]
     timings = pd.DataFrame({"frame": np.repeat(np.arange(FRAMES), len(stages)),
                             "stage": np.tile(stages, FRAMES),
-                            "ms": rng.gamma(4.0, 1.0, FRAMES * len(stages))}).astype(TIMING_COLUMNS)
+                            "ms": rng.gamma(4.0, 1.0, FRAMES * len(stages)), "shared_by": 1}).astype(TIMING_COLUMNS)
     return clip, dets, tracks, timings
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Annotated, Any
 
 import numpy as np
@@ -13,7 +13,7 @@ from omnibench import registry
 from omnibench.evaluation import timing as timing_mod
 from omnibench.evaluation.family import JobInput, MetricFamily, numbers, to_plain
 from omnibench.evaluation.params import Parameters
-from omnibench.evaluation.timing import StageTiming
+from omnibench.evaluation.timing import SharedStage, StageTiming
 
 
 class TimingParams(Parameters):
@@ -29,13 +29,27 @@ class TimingParams(Parameters):
 
 
 @dataclass(frozen=True, slots=True)
+class TimingCounts:
+    """One job's timed samples per stage, and ``shared_by`` of the stages it shared (aligned with them)."""
+
+    samples: dict[str, np.ndarray]
+    shared_by: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
 class TimingSummary:
-    """Per-stage ms/frame with the CPU and the processing size."""
+    """Per-stage ms/frame with the CPU and the processing size.
+
+    ``shared``: the stages measured once for several jobs of a pass over a clip, with their
+    amortised cost (``docs/metrics.md``, timing; ``docs/internals.md``, Runner); their full time
+    is in ``stages``.
+    """
 
     stages: dict[str, StageTiming]
     image_sizes: list[list[int]]
     cpu: str
     warmup_frames: int
+    shared: dict[str, SharedStage] = field(default_factory=dict)
 
 
 @registry.metrics.register("timing")
@@ -56,17 +70,24 @@ class Timing(MetricFamily):
     Params = TimingParams
     Summary = TimingSummary
 
-    def compute(self, job: JobInput) -> dict[str, np.ndarray]:
-        """Per-stage ms samples of one job's timing table after the warm-up, plus ``total``."""
-        return timing_mod.stage_samples(job.timings, self.params.timing_warmup_frames)
+    def compute(self, job: JobInput) -> TimingCounts:
+        """Per-stage ms samples of one job's timing table after the warm-up, plus ``total``, and their sharing."""
+        warmup = self.params.timing_warmup_frames
+        return TimingCounts(timing_mod.stage_samples(job.timings, warmup), timing_mod.shared_samples(job.timings, warmup))
 
     def combine(self, jobs: Sequence[Any]) -> TimingSummary:
-        """Samples pooled over ``jobs``, then summarised stage by stage."""
-        return TimingSummary(stages=timing_mod.summarise(timing_mod.pool(j.counts[self.section] for j in jobs)),
+        """Samples pooled over ``jobs``, then summarised stage by stage (shared stages also amortised)."""
+        counts = [j.counts[self.section] for j in jobs]
+        samples = timing_mod.pool(c.samples for c in counts)
+        shared = timing_mod.pool_shared((c.samples, c.shared_by) for c in counts)
+        return TimingSummary(stages=timing_mod.summarise(samples),
                              image_sizes=sorted([list(s) for s in {j.image_size for j in jobs}]),
-                             cpu=timing_mod.cpu_model(), warmup_frames=self.params.timing_warmup_frames)
+                             cpu=timing_mod.cpu_model(), warmup_frames=self.params.timing_warmup_frames,
+                             shared=timing_mod.summarise_shared(samples, shared))
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
-        """The statistics of every stage (the stage in the ``bin`` column)."""
+        """The statistics of every stage (the stage in the ``bin`` column), then ``shared.*`` of the shared ones."""
         return [(self.section, "", stage, k, v) for stage, st in summary.stages.items()
-                for k, v in numbers(to_plain(st))]
+                for k, v in numbers(to_plain(st))] + \
+            [(self.section, "", stage, f"shared.{k}", v) for stage, sh in summary.shared.items()
+             for k, v in numbers(to_plain(sh))]
