@@ -240,7 +240,11 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     detector_of = {m.label: m.detector for m in ev.methods.values()}
     section.figures.append(timing.timing_figure(frame, paper, str(run.manifest.get("cpu_model", "")), sizes, styles,
                                                 detector_of))
-    section.tables.append(TableBlock("timing-table", "Per-frame total time", tidy.timing_summary_table(ev)))
+    table = tidy.timing_summary_table(ev)
+    note = ("Shared stages ran once per frame for several detectors of one pass over the clip (x: jobs per "
+            "measurement); each method's times hold their full cost.") \
+        if "shared stages" in table and table["shared stages"].astype(bool).any() else ""
+    section.tables.append(TableBlock("timing-table", "Per-frame total time", table, note))
     return section
 
 

@@ -108,7 +108,11 @@ def timing_frame(ev: RunEvaluation) -> pd.DataFrame:
 
 
 def timing_summary_table(ev: RunEvaluation) -> pd.DataFrame:
-    """Per method: median, p95 and mean of the per-frame total, frames, processing sizes and CPU."""
+    """Per method: median, p95 and mean of the per-frame total, frames, processing sizes, CPU and shared stages.
+
+    ``shared stages``: the stages measured once per frame for several jobs of a pass over a clip, with the mean
+    number of jobs per measurement (their full time is in the total: ``docs/metrics.md``, timing).
+    """
     rows = []
     for m in ev.methods.values():
         total = m.timing.stages.get(TOTAL_STAGE)
@@ -120,6 +124,7 @@ def timing_summary_table(ev: RunEvaluation) -> pd.DataFrame:
             "frames": total.frames if total else 0,
             "image size": ", ".join(f"{w}x{h}" for w, h in m.timing.image_sizes),
             "CPU": m.timing.cpu,
+            "shared stages": ", ".join(f"{stage} (x{sh.jobs_mean:.1f})" for stage, sh in m.timing.shared.items()),
         })
     return pd.DataFrame(rows)
 

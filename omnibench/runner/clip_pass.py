@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator
+from functools import partial
 from typing import Any
 
 from omnibench.clips.model import Clip
@@ -151,9 +152,13 @@ class Group:
         for m in self.members:
             m.fail(reason)
 
-    def step(self, frame: Any, frame_index: int, prepared: PreparedFrame | None, front_users: int,
+    def step(self, frame: Any, frame_index: int, prepared: PreparedFrame | None, front_users: Callable[[int], int],
              label_mask: Callable[[int], Any] | None) -> None:
-        """Feed one frame (``prepared`` for a group with settings) and hand the outputs to the members."""
+        """Feed one frame (``prepared`` for a group with settings) and hand the outputs to the members.
+
+        ``front_users(f)`` is the number of jobs that read the prepared frame ``f`` (an output may be
+        of an earlier frame than the one fed: look-ahead).
+        """
         if len(self.members) == 1:
             member = self.members[0]
             t0 = time.perf_counter()
@@ -161,7 +166,7 @@ class Group:
                 out = member.detector.process(frame, frame_index) if prepared is None \
                     else member.detector.process_prepared(prepared)
                 if out is not None:
-                    member.handle(out, self._front_shared(out, front_users), label_mask)
+                    member.handle(out, self._front_shared(out, front_users(out.frame_index)), label_mask)
             except Exception as exc:
                 member.fail(exc)
             member.share_seconds += time.perf_counter() - t0
@@ -194,7 +199,7 @@ class Group:
             return
         seconds = (time.perf_counter() - t0) / max(1, len(results))
         for result in results:
-            self._backends(result, seconds, front_users(result.frame_index), label_mask)
+            self._backends(result, seconds, front_users, label_mask)
 
     def _foreground(self, frame: Any, frame_index: int, prepared: PreparedFrame | None) -> Foreground | None:
         primary = self.primary
@@ -202,7 +207,7 @@ class Group:
             return primary.foreground_of(prepared)
         return primary.foreground_pass(frame, frame_index)
 
-    def _backends(self, result: Foreground | None, foreground_seconds: float, front_users: int,
+    def _backends(self, result: Foreground | None, foreground_seconds: float, front_users: Callable[[int], int],
                   label_mask: Callable[[int], Any] | None) -> None:
         live = self.live
         for member in live:
@@ -211,7 +216,7 @@ class Group:
             return
         shared_by = dict.fromkeys(result.stage_ms, len(live))
         if self.settings is not None:
-            shared_by.update(dict.fromkeys(FRONT_END_STAGES & set(result.stage_ms), front_users))
+            shared_by.update(dict.fromkeys(FRONT_END_STAGES & set(result.stage_ms), front_users(result.frame_index)))
         for member in live:
             t0 = time.perf_counter()
             try:
@@ -357,13 +362,13 @@ def run_pass(unit: ClipPass, clip: Clip, stop: int, n: int, frames: Iterator[Any
         for g in fed_groups:
             if g.settings is not None and g.settings not in prepared:
                 continue  # its front end failed this frame (the group failed with it)
-            g.step(frame, i, prepared.get(g.settings), fronts.users(g.settings, i), label_mask)
+            g.step(frame, i, prepared.get(g.settings), partial(fronts.users, g.settings), label_mask)
         fed += 1
         if progress is not None and fed % 25 == 0:
             progress(fed)
     for g in groups:
         if g.feed_stop >= n and any(m.alive for m in g.members):
-            g.flush(lambda f, g=g: fronts.users(g.settings, f), label_mask)
+            g.flush(partial(fronts.users, g.settings), label_mask)
     if progress is not None:
         progress(fed)
     return members

@@ -1,10 +1,11 @@
 """The work a job does, as plain functions that run in any process (local pool or dask worker).
 
 Each function takes a picklable job description, opens the clip itself, streams its
-frames one at a time (decoder -> detector -> trackers -> records: nothing holds a
-whole clip), and writes its outputs atomically: the files go into a temporary folder
-that is renamed into place only when complete, so a killed job leaves nothing that
-looks finished.
+frames one at a time (decoder -> detectors -> trackers -> records: nothing holds a
+whole clip; a detect pass hands each frame to every detect job of its clip,
+:mod:`omnibench.runner.clip_pass`), and writes its outputs atomically: the files go into
+a temporary folder that is renamed into place only when complete, so a killed job leaves
+nothing that looks finished.
 """
 
 from __future__ import annotations
@@ -97,11 +98,6 @@ def detect(job: DetectJob, out_dir: str, progress: Any = None) -> JobDone:
     if isinstance(result, JobFailed):
         raise OmnibenchError(f"detect job {job.title}", result.error)
     return result
-
-
-def detect_shared(unit: SharedPass, out_dirs: list[str], progress: Any = None) -> list[JobDone | JobFailed]:
-    """Run the jobs of one foreground group (:func:`detect_pass` with a single group)."""
-    return detect_pass(ClipPass((unit,)), out_dirs, progress)
 
 
 def detect_pass(unit: ClipPass, out_dirs: list[str], progress: Any = None) -> list[JobDone | JobFailed]:
