@@ -6,7 +6,7 @@ A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
     jobs.json              the detect and evaluate jobs, the clips, the failures, the layout version
     metrics.json           the combined evaluation (omnibench.evaluation.results.RunEvaluation)
     jobs/<job_id>/         one folder per finished job, placed whole (job.json last):
-        detect jobs:       detections.parquet, timings.parquet, pixels.parquet,
+        detect jobs:       detections.parquet, timings.parquet (frame, stage, ms, shared_by), pixels.parquet,
                            tracks-<tracker>.parquet, timings-<tracker>.parquet
         evaluate jobs:     evaluation.json, matches-<k>.parquet (k = 0: the detector alone,
                            k = 1, 2 ...: its trackers in jobs.json order)
@@ -45,7 +45,7 @@ from omnibench.storage import safe_label
 LAYOUT_VERSION = 1
 #: Version of a job folder's layout; part of every job identity, so a cache written by an older layout is never
 #: mistaken for a finished job.
-JOB_LAYOUT_VERSION = 4
+JOB_LAYOUT_VERSION = 5
 
 MANIFEST = "manifest.json"
 JOBS_INDEX = "jobs.json"
