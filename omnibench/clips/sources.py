@@ -1,4 +1,4 @@
-"""Frame sources: video files, image folders and raw frame arrays, streamed one frame at a time.
+"""Frame sources: video files, image folders, raw frame arrays and packed frame stores, streamed one frame at a time.
 
 Both sources know their length, frame rate and frame size before any frame is decoded,
 and every iteration starts a fresh decoder at frame 0, so memory does not depend on the
@@ -19,6 +19,7 @@ import cv2
 import numpy as np
 
 from omnibench.clips.imagefiles import opencv_path, printable, read_image
+from omnibench.clips.packed.layout import STORE_SUFFIX
 from omnibench.errors import OmnibenchError
 
 VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
@@ -252,17 +253,60 @@ class ArraySource(FrameSource):
                 yield frame
 
 
+class PackedSource(FrameSource):
+    """The packed frame store of a synthetic clip (``frames.obf``, ``docs/frames.md``), read frame by frame.
+
+    The frames are the renderer's, byte for byte: noise-free frames stored as keyframes
+    and frame differences, the clip's stored sensor noise added back on reading. Reading a
+    1280x640 frame takes about a millisecond and a half; :meth:`frame` reads one frame
+    alone.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.obf`` file.
+    fps : float, optional
+        Frame rate (the store carries none); 0.0 when unknown.
+
+    Raises
+    ------
+    OmnibenchError
+        When the file is missing, not a frame store, or damaged (one line naming the file,
+        and the frame when one block is damaged).
+    """
+
+    def __init__(self, path: str | Path, fps: float | None = None) -> None:
+        from omnibench.clips.packed.reader import PackedReader
+
+        self.path = Path(path)
+        self._reader = PackedReader(self.path)
+        self._count = len(self._reader)
+        self._size = self._reader.size
+        self._fps = float(fps or 0.0)
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """Yield BGR ``uint8`` frames from frame 0 (each a fresh array)."""
+        return iter(self._reader)
+
+    def frame(self, i: int) -> np.ndarray:
+        """Frame ``i`` (0-based) alone."""
+        return self._reader.frame(i)
+
+
 def open_source(path: str | Path, pattern: str | None = None,
-                fps: float | None = None) -> VideoSource | ImageFolderSource | ArraySource:
+                fps: float | None = None) -> VideoSource | ImageFolderSource | ArraySource | PackedSource:
     """A :class:`VideoSource` for a video file, an :class:`ArraySource` for a ``.npy`` frame array,
-    an :class:`ImageFolderSource` for a folder."""
+    a :class:`PackedSource` for a packed frame store (``.obf``), an :class:`ImageFolderSource` for a folder."""
     p = Path(path)
     if p.is_dir():
         return ImageFolderSource(p, pattern, fps)
     if not p.exists():
-        raise OmnibenchError(str(p), "frames not found (expected a video file, a .npy frame array or an image folder)")
+        raise OmnibenchError(str(p), "frames not found (expected a video file, a .npy frame array, a .obf frame "
+                             "store or an image folder)")
     if p.suffix.lower() == ARRAY_SUFFIX:
         return ArraySource(p, fps)
+    if p.suffix.lower() == STORE_SUFFIX:
+        return PackedSource(p, fps)
     return VideoSource(p)
 
 

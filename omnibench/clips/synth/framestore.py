@@ -1,19 +1,24 @@
-"""Streaming writers for generated frames and label images (issue 4 "Renderer", acceptance 5).
+"""Streaming writers for generated frames and label images.
 
 Frames go one at a time to a background writer thread through a short bounded queue, so
-a clip is never held in memory and encoding overlaps rendering. The default store is
-lossless and deterministic: raw frames in one ``.npy`` array (``frames.npy``, shape
-``(N, H, W, 3)``), appended frame by frame and read back by
-:class:`omnibench.clips.sources.ArraySource` in well under a millisecond per frame
-(decoding a lossless FFV1 video of the same noisy frames took ~100 ms per 1280x640 frame,
-more than any detector, so it would have dominated every run). ``lossy=True`` writes MPEG-4
-Part 2 (``frames.mp4``, OpenCV's ``mp4v``) instead, so that detectors see compression
-artefacts. Label images are PNG files ``labels/000000.png`` (frame 0).
+a clip is never held in memory and encoding overlaps rendering. Three stores:
 
-The lossless store takes ``W·H·3`` bytes a frame (2.5 MB at 1280x640; 165 GB for the
-110-minute ``paper`` preset), so a store that knows its frame count checks the free disk
-space first and refuses, in one line, a clip that cannot fit instead of failing when
-the disk is full.
+* the default, lossless and deterministic: the packed frame store ``frames.obf``
+  (:mod:`omnibench.clips.packed`, ``docs/frames.md``): the noise-free frames as keyframes
+  and frame differences (Zstandard), the clip's sensor-noise bank and each frame's noise
+  offset; read back by :class:`omnibench.clips.sources.PackedSource`, byte for byte the
+  frames the renderer produced, in about 1.5 ms per 1280x640 frame. About 25-40 MB per
+  minute of a sunny or cloudy clip at 1280x640 and 10 fps;
+* ``raw=True``: the same frames raw in one ``.npy`` array (``frames.npy``, shape
+  ``(N, H, W, 3)``, ``W·H·3`` bytes a frame: 1.4 GB a minute at 1280x640 and 10 fps), read
+  by :class:`omnibench.clips.sources.ArraySource`; the reference the packed store is tested
+  against;
+* ``lossy=True`` (``sensor.lossy: true``): MPEG-4 Part 2 (``frames.mp4``, OpenCV's ``mp4v``)
+  of the noisy frames, so that detectors see compression artefacts.
+
+Label images are PNG files ``labels/000000.png`` (frame 0). A lossless store that knows
+its frame count checks the free disk space first (with the size estimate of its kind)
+and refuses, in one line, a clip that cannot fit instead of failing when the disk is full.
 """
 
 from __future__ import annotations
@@ -27,11 +32,17 @@ from types import TracebackType
 import cv2
 import numpy as np
 
+from omnibench.clips.packed.layout import STORE_SUFFIX
+from omnibench.clips.packed.noise import SensorFrame
+from omnibench.clips.packed.writer import PackedWriter, estimated_store_bytes
 from omnibench.errors import OmnibenchError
 
 _QUEUE_DEPTH = 4
 _STOP = None
 _NPY_HEADER_BYTES = 128  # fixed, so the final frame count can be written over the placeholder
+PACKED_NAME = f"frames{STORE_SUFFIX}"
+RAW_NAME = "frames.npy"
+LOSSY_NAME = "frames.mp4"
 
 
 def _npy_header(count: int, size: tuple[int, int]) -> bytes:
@@ -60,8 +71,13 @@ class _ArrayWriter:
 
 
 def raw_store_bytes(num_frames: int, size: tuple[int, int]) -> int:
-    """Bytes of the lossless store for ``num_frames`` frames of ``size`` ``(W, H)``."""
+    """Bytes of the raw ``.npy`` store for ``num_frames`` frames of ``size`` ``(W, H)``."""
     return _NPY_HEADER_BYTES + num_frames * size[0] * size[1] * 3
+
+
+def packed_store_bytes(num_frames: int, size: tuple[int, int], bank_shape: tuple[int, int] | None) -> int:
+    """Upper estimate of the packed store's bytes (:func:`omnibench.clips.packed.writer.estimated_store_bytes`)."""
+    return estimated_store_bytes(num_frames, size, bank_shape)
 
 
 def check_room(out_dir: Path, needed: int) -> None:
@@ -69,8 +85,8 @@ def check_room(out_dir: Path, needed: int) -> None:
 
     The frames a previous clip left in the folder count as free: the store replaces them.
     """
-    old = out_dir / "frames.npy"
-    free = shutil.disk_usage(out_dir).free + (old.stat().st_size if old.is_file() else 0)
+    old = [out_dir / name for name in (PACKED_NAME, RAW_NAME)]
+    free = shutil.disk_usage(out_dir).free + sum(p.stat().st_size for p in old if p.is_file())
     if needed > free:
         gib = 1024 ** 3
         raise OmnibenchError(str(out_dir), f"the clip's lossless frames need {needed / gib:.1f} GiB but only "
@@ -99,43 +115,61 @@ class FrameStore:
     size : tuple of int
         ``(W, H)`` of the frames.
     lossy : bool
-        Write ``frames.mp4`` (lossy) instead of the lossless store.
+        Write ``frames.mp4`` (lossy) instead of a lossless store.
     num_frames : int, optional
-        Frames to come: the lossless store checks that they fit on the disk.
+        Frames to come: a lossless store checks that they fit on the disk.
+    raw : bool
+        Write the raw ``frames.npy`` array instead of the packed store ``frames.obf``.
+    bank_shape : tuple of int, optional
+        ``(Hb, Wb)`` of the clip's noise bank (None: no sensor noise), for the packed
+        store's size estimate.
     """
 
     def __init__(self, out_dir: Path, fps: float, size: tuple[int, int], lossy: bool = False,
-                 num_frames: int | None = None) -> None:
+                 num_frames: int | None = None, raw: bool = False,
+                 bank_shape: tuple[int, int] | None = None) -> None:
         self.out_dir = Path(out_dir)
         self.size = size
         self.out_dir.mkdir(parents=True, exist_ok=True)
         if num_frames is not None and not lossy:
-            check_room(self.out_dir, raw_store_bytes(num_frames, size))
+            check_room(self.out_dir, raw_store_bytes(num_frames, size) if raw
+                       else packed_store_bytes(num_frames, size, bank_shape))
         self.labels_dir = self.out_dir / "labels"
         self.labels_dir.mkdir(parents=True, exist_ok=True)
-        for stale in (*self.labels_dir.glob("*.png"), self.out_dir / "frames.npy", self.out_dir / "frames.mp4"):
+        for stale in (*self.labels_dir.glob("*.png"), *(self.out_dir / n for n in (PACKED_NAME, RAW_NAME, LOSSY_NAME))):
             stale.unlink(missing_ok=True)  # a previous, longer clip in the same folder must not leave frames behind
-        self._video: cv2.VideoWriter | _ArrayWriter | None = None
+        self._video: cv2.VideoWriter | _ArrayWriter | PackedWriter | None = None
+        self._packed = not lossy and not raw
         if lossy:
-            self._video = _open_video(self.out_dir / "frames.mp4", "mp4v", fps, size)
-            self.frames_name = "frames.mp4"
+            self._video = _open_video(self.out_dir / LOSSY_NAME, "mp4v", fps, size)
+            self.frames_name = LOSSY_NAME
             if self._video is None:
-                raise OmnibenchError(str(self.out_dir / "frames.mp4"), "this OpenCV build cannot write mp4v video")
+                raise OmnibenchError(str(self.out_dir / LOSSY_NAME), "this OpenCV build cannot write mp4v video")
+        elif raw:
+            self._video = _ArrayWriter(self.out_dir / RAW_NAME, size)
+            self.frames_name = RAW_NAME
         else:
-            self._video = _ArrayWriter(self.out_dir / "frames.npy", size)
-            self.frames_name = "frames.npy"
+            self._video = PackedWriter(self.out_dir / PACKED_NAME, size)
+            self.frames_name = PACKED_NAME
         self._queue: queue.Queue = queue.Queue(maxsize=_QUEUE_DEPTH)
         self._error: BaseException | None = None
         self._count = 0
         self._thread = threading.Thread(target=self._drain, name="frame-writer", daemon=True)
         self._thread.start()
 
-    def write(self, frame: np.ndarray, labels: np.ndarray | None) -> None:
-        """Queue one frame and its label image (blocks while the writer is behind)."""
+    def write(self, frame: SensorFrame | np.ndarray, labels: np.ndarray | None) -> None:
+        """Queue one frame and its label image (blocks while the writer is behind).
+
+        ``frame`` is a :class:`SensorFrame` (the packed store keeps its noise-free image and
+        noise window, the others its noisy image) or a final BGR frame without a noise model.
+        """
         if self._error is not None:
             raise self._error
-        if frame.shape[:2] != (self.size[1], self.size[0]):
-            raise OmnibenchError(f"frame {self._count}", f"frame is {frame.shape[1]}x{frame.shape[0]}, "
+        if not isinstance(frame, SensorFrame):
+            frame = SensorFrame(np.asarray(frame))
+        shape = frame.clean.shape
+        if shape[:2] != (self.size[1], self.size[0]):
+            raise OmnibenchError(f"frame {self._count}", f"frame is {shape[1]}x{shape[0]}, "
                                  f"the store was opened for {self.size[0]}x{self.size[1]}")
         self._queue.put((self._count, frame, labels))
         self._count += 1
@@ -149,7 +183,7 @@ class FrameStore:
                 continue
             index, frame, labels = item
             try:
-                self._video.write(frame)
+                self._video.write(frame if self._packed else frame.image)
                 if labels is not None:
                     self._imwrite(self.labels_dir / f"{index:06d}.png", labels)
             except BaseException as exc:  # surfaced by write()/close() in the caller's thread

@@ -2,9 +2,10 @@
 
 ``generate_clip(scene, out_dir, seed)`` writes into ``out_dir``:
 
-* ``frames.npy`` (raw, lossless; ``frames.mp4`` when the scene asks for lossy encoding):
+* ``frames.obf`` (the packed lossless store, ``docs/frames.md``; ``frames.npy`` raw with
+  ``raw_frames=True``; ``frames.mp4`` when the scene asks for lossy encoding):
   dual-fisheye frames as a THETA delivers them, or the frames of one downward fisheye lens
-  when the scene has a ``rig`` (issue 21; :mod:`~omnibench.clips.synth.fisheye_rig`);
+  when the scene has a ``rig`` (:mod:`~omnibench.clips.synth.fisheye_rig`);
 * ``labels/000000.png`` ...: CDnet-coded label images in the reference frame of the ground
   truth (the ERP image for the THETA, the fisheye frame itself for the fisheye rig);
 * ``clip.roi.png``: the region of interest (reference frame);
@@ -12,8 +13,8 @@
   with the motion state of every object and the per-frame lighting record
   (``frame_conditions``: light change of the ground and lighting events).
 
-The same scene, seed and :data:`GENERATOR_VERSION` give byte-identical annotations and
-identical frames. Seeds drive three independent streams (layout, traffic, rendering) of
+The same scene, seed and :data:`GENERATOR_VERSION` give byte-identical annotations,
+frame stores and frames (the packed and the raw store hold the same frames). Seeds drive three independent streams (layout, traffic, rendering) of
 ``numpy.random.SeedSequence(seed)``.
 """
 
@@ -40,7 +41,7 @@ from omnibench.clips.synth.views import RayView
 from omnibench.errors import OmnibenchError
 
 #: Part of the runner's clip cache key: bump whenever output for a given (scene, seed) changes.
-GENERATOR_VERSION = "synth-1.6"
+GENERATOR_VERSION = "synth-1.7"  # 1.7: frames in the packed store frames.obf (the frames themselves unchanged)
 ANNOTATION_NAME = "clip.omnibench.json"
 
 
@@ -157,7 +158,7 @@ def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, f
 
 def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, seed: int, seconds: float | None = None,
                   fps: float | None = None, size: tuple[int, int] | None = None,
-                  progress: Callable[[int], None] | None = None) -> Path:
+                  progress: Callable[[int], None] | None = None, raw_frames: bool = False) -> Path:
     """Render a synthetic clip into ``out_dir`` and return the annotation file's path.
 
     Parameters
@@ -175,6 +176,9 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
         frames for the fisheye rig).
     progress : callable, optional
         Called with the number of frames done after each frame.
+    raw_frames : bool
+        Write the raw ``frames.npy`` array (``W·H·3`` bytes a frame) instead of the packed
+        store ``frames.obf``; the same frames (ignored for a lossy scene).
     """
     scene = resolve_scene(scene, seconds, fps, size)
     out = Path(out_dir)
@@ -182,12 +186,13 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
     run = SceneRun(scene, int(seed))
     ground_truth: dict[int, tuple[GroundTruthObject, ...]] = {}
     roi = run.renderer.roi
-    with FrameStore(out, scene.fps, run.frame_size, lossy=scene.sensor.lossy,
-                    num_frames=run.num_frames) as store:
+    bank = run.renderer.noise.bank
+    with FrameStore(out, scene.fps, run.frame_size, lossy=scene.sensor.lossy, num_frames=run.num_frames,
+                    raw=raw_frames, bank_shape=bank.shape if bank is not None else None) as store:
         for k, rendered, objects in run.frames():
             if objects:
                 ground_truth[k] = objects
-            store.write(rendered.image, label_image(rendered, roi, run.truth_size))
+            store.write(rendered.sensor, label_image(rendered, roi, run.truth_size))
             if progress is not None:
                 progress(k + 1)
     roi_mask = (roi.reshape(run.truth_size[1], run.truth_size[0]) * 255).astype(np.uint8)

@@ -13,7 +13,9 @@ tests of every actor of a view in one compiled loop, :mod:`~omnibench.clips.synt
 The same two steps run on the ERP reference view at ``erp_size``, where they fill an id
 buffer (which actor each pixel shows) and a shadow flag instead of colours: the ground
 truth is read from there exactly. Finally exposure, illumination drift, rain streaks and
-sensor noise turn radiance into an 8-bit BGR frame. :meth:`FrameRenderer.frame_conditions`
+sensor noise turn radiance into an 8-bit BGR frame: a :class:`~omnibench.clips.packed.noise.SensorFrame`
+holding the noise-free frame, the last deterministic stage, and its window of the clip's
+noise bank (:mod:`~omnibench.clips.synth.sensor`; ``docs/frames.md``). :meth:`FrameRenderer.frame_conditions`
 records how fast the light on the ground changes, frame by frame (lighting events,
 :mod:`~omnibench.clips.synth.lightmeter`). Actors that have not moved since the
 previous frame reuse their ray results (:mod:`~omnibench.clips.synth.stillcache`; exact
@@ -30,6 +32,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter
 
 from omnibench.clips.model import FrameConditions
+from omnibench.clips.packed.noise import SensorFrame
 from omnibench.clips.synth.background import (
     GROUND,
     Background,
@@ -41,6 +44,7 @@ from omnibench.clips.synth.background import (
 from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.lightmeter import GroundLightMeter
 from omnibench.clips.synth.rig import CameraRig
+from omnibench.clips.synth.sensor import SensorNoise
 from omnibench.clips.synth.shapes import Pose
 from omnibench.clips.synth.spec import SceneSpec
 from omnibench.clips.synth.stillcache import StillActors, split_by_owner
@@ -51,7 +55,6 @@ from omnibench.clips.synth.views import FootprintWindows, RayView, box_points, d
 ROI_MAX_ELEVATION_DEG = 10.0
 _CLOUD_TEXTURE_PX = 512
 _CLOUD_M_PER_PX = 1.0
-_NOISE_PAD = 97
 _NO_HIT = np.iinfo(np.int64).max  # empty slot of the depth-test scratch buffers
 _PANORAMA_SCALE = 2  # world-frame background of a swaying camera: twice the ERP reference resolution
 
@@ -68,12 +71,17 @@ class ActorHits:
 
 @dataclass
 class RenderedFrame:
-    """One rendered frame: the dual-fisheye image, the ERP id buffer and shadow flags."""
+    """One rendered frame: the dual-fisheye image at the sensor, the ERP id buffer and shadow flags."""
 
-    image: np.ndarray | None  # uint8 (H, W, 3) BGR; None when rendered for the ground truth only
+    sensor: SensorFrame | None  # noise-free frame and noise window; None when rendered for the ground truth only
     ids: np.ndarray     # int32 (He*We,), 0 = background, i+1 = actors[i]
     shadow: np.ndarray  # bool (He*We,), ground pixel in an actor's cast shadow
     actors: list[ActorHits]
+
+    @property
+    def image(self) -> np.ndarray | None:
+        """The frame the detectors see: ``uint8`` ``(H, W, 3)`` BGR with sensor noise; None for the ground truth only."""
+        return self.sensor.image if self.sensor is not None else None
 
 
 class CloudField:
@@ -149,7 +157,7 @@ class FrameRenderer:
                        if scene.lighting.cloud_shadows > 0 else None)
         self.drift_phase = rng.uniform(0, 2 * math.pi, 2)
         self.noise_seed = int(rng.integers(2**31 - 1))
-        self._noise_bank = self._make_noise_bank(scene.sensor.noise_sigma, fisheye_view.shape)
+        self.noise = SensorNoise(self.noise_seed, scene.sensor.noise_sigma, fisheye_view.shape)
         self.rain_seed = int(rng.integers(2**31 - 1))
         _, lat = _erp_latitudes(erp_view)
         self.roi = (lat <= math.radians(ROI_MAX_ELEVATION_DEG)) & erp_view.valid  # a fisheye's rim is outside
@@ -260,8 +268,8 @@ class FrameRenderer:
                 a, b = bounds[i], bounds[i + 1]
                 if a < b and full[a:b].any():
                     hits.append(ActorHits(tr, i + 1, idx_e[a:b][full[a:b]], idx_e[a:b]))
-        image = self._sensor(rgb, frame_index, t) if rgb is not None else None
-        return RenderedFrame(image, ids, shadow, hits)
+        sensor = self._sensor(rgb, frame_index, t) if rgb is not None else None
+        return RenderedFrame(sensor, ids, shadow, hits)
 
     def _shadowed(self, view: RayView, bg: Background, part: str, tracks: list[Track], poses: list[Pose],
                   table: ActorTable, points: np.ndarray, around: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -389,33 +397,20 @@ class FrameRenderer:
         cam = self.rig.to_camera(points.reshape(-1, 3), rotation).reshape(points.shape)
         return FootprintWindows(cam, around_foot, size)
 
-    def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> np.ndarray:
-        """Exposure and drift gain, rain streaks, Gaussian sensor noise, 8-bit BGR (saturating)."""
+    def _sensor(self, rgb: np.ndarray, frame_index: int, t: float) -> SensorFrame:
+        """Rain streaks, exposure and drift gain, 8-bit BGR (saturating), then the frame's sensor-noise window.
+
+        Vignetting is already in the radiance (:mod:`~omnibench.clips.synth.background`).
+        The 8-bit frame before the noise is the last deterministic stage: the packed frame
+        store keeps it and adds the noise back on reading (``docs/frames.md``).
+        """
         h, w = self.df.shape
-        sensor = self.scene.sensor
         img = rgb.reshape(h, w, 3)
         if self.scene.weather.rain > 0:
             self._rain(img, frame_index)
-        gain = 255.0 * sensor.exposure * self.drift(t)
-        out = cv2.convertScaleAbs(img, alpha=gain)
-        if self._noise_bank is not None:
-            rng = np.random.default_rng((self.noise_seed, frame_index))
-            dy, dx = int(rng.integers(_NOISE_PAD)), int(rng.integers(_NOISE_PAD))
-            noise = self._noise_bank[dy:dy + h, dx:dx + w]
-            out = cv2.add(out, noise, dtype=cv2.CV_8U)  # the black border is noisy too, as on a real sensor
-        return cv2.cvtColor(out, cv2.COLOR_RGB2BGR)
-
-    def _make_noise_bank(self, sigma: float, shape: tuple[int, int]) -> np.ndarray | None:
-        """A noise image larger than the frame; each frame adds a window at a random offset.
-
-        Every pixel gets a different noise sample in every frame (the window moves), at the
-        cost of one array add instead of drawing ``H·W·3`` normals per frame.
-        """
-        if sigma <= 0:
-            return None
-        rng = np.random.default_rng(self.noise_seed)
-        bank = rng.normal(0.0, sigma, (shape[0] + _NOISE_PAD, shape[1] + _NOISE_PAD, 3))
-        return np.round(bank).astype(np.int16)
+        gain = 255.0 * self.scene.sensor.exposure * self.drift(t)
+        clean = cv2.cvtColor(cv2.convertScaleAbs(img, alpha=gain), cv2.COLOR_RGB2BGR)
+        return self.noise.frame(clean, frame_index)
 
     def _rain(self, img: np.ndarray, frame_index: int) -> None:
         rain = self.scene.weather.rain
