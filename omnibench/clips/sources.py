@@ -198,7 +198,8 @@ class ImageFolderSource(ImageListSource):
 class ArraySource(FrameSource):
     """Raw frames in one ``.npy`` file of shape ``(N, H, W, 3)``, ``uint8``, read frame by frame.
 
-    The lossless store of synthetic clips: reading a frame is one ``readinto`` (well under a
+    The raw store of synthetic clips (``generate_clip(..., raw_frames=True)``; the default is
+    the packed store, :class:`PackedSource`): reading a frame is one ``readinto`` (well under a
     millisecond at 1280x640), where decoding a lossless video of the same noisy frames costs
     more than most detectors. Frames are read with plain file reads, not a memory map, so
     the process holds one frame at a time whatever the clip's length.

@@ -103,7 +103,7 @@ def test_damaged_cache_file_is_recomputed_with_a_warning(clean, tmp_path, monkey
     assert rundir.job_problem(folder) is None
 
 
-CLIP_CASES = [("clip.omnibench.json", "truncated"), ("frames.npy", "64 zero bytes"), ("labels/000003.png", "deleted"),
+CLIP_CASES = [("clip.omnibench.json", "truncated"), ("frames.obf", "64 zero bytes"), ("labels/000003.png", "deleted"),
               ("files.json", "deleted")]
 
 

@@ -205,6 +205,7 @@ def test_cli_generate_fisheye(tmp_path, capsys) -> None:
     from typer.testing import CliRunner
 
     from omnibench.cli import app, main
+    from omnibench.clips.sources import PackedSource
 
     out = tmp_path / "f"
     result = CliRunner().invoke(app, ["generate", "sunny", "--rig", "fisheye", "--height", "10", "--out", str(out),
@@ -212,7 +213,7 @@ def test_cli_generate_fisheye(tmp_path, capsys) -> None:
     assert result.exit_code == 0, result.output
     info = read_native(out / "clip.omnibench.json").info
     assert info.frame_size == (160, 160) and info.camera["height_m"] == 10.0
-    assert np.load(out / "frames.npy", mmap_mode="r").shape[1:] == (160, 160, 3)
+    assert PackedSource(out / "frames.obf").frame(0).shape == (160, 160, 3)
     capsys.readouterr()
     with pytest.raises(SystemExit) as code:
         main(["generate", "sunny", "--tilt", "10", "--out", str(tmp_path / "g")])
