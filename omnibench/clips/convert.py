@@ -1,7 +1,9 @@
 """Convert a clip's annotation to another format (``omnibench clips convert``).
 
 The frames are never re-encoded or copied: the written annotation points at the source's
-video or image folder (native, MOT, CVAT) or names its images (COCO, YOLO, VOC). What each format cannot
+video or image folder (native, MOT, CVAT) or names its images (COCO, YOLO, VOC). The frame
+stores of synthetic clips (``frames.obf``, ``frames.npy``; ``docs/frames.md``) only omnibench
+reads, so a clip stored in one converts to native only. What each format cannot
 hold is lost, by design: MOT and CVAT keep boxes, ids, classes and ignore flags (MOT also
 visibility), COCO keeps every object field, CVAT requires track ids, YOLO keeps boxes and classes only and
 VOC boxes, classes, ignore (``difficult``) and partial visibility (``truncated``). CDnet label masks are
@@ -24,7 +26,7 @@ from omnibench.clips.formats.options import relative_path
 from omnibench.clips.formats.voc import write_voc
 from omnibench.clips.formats.yolo import write_yolo
 from omnibench.clips.model import Clip
-from omnibench.clips.sources import ImageFolderSource, ImageListSource, VideoSource
+from omnibench.clips.sources import ArraySource, ImageFolderSource, ImageListSource, PackedSource, VideoSource
 from omnibench.errors import OmnibenchError
 
 TARGETS: tuple[str, ...] = ("native", "mot", "coco", "cvat", "yolo", "voc")
@@ -58,6 +60,8 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
     """
     dst = Path(dst)
     source = clip.open_frames
+    if isinstance(source, PackedSource | ArraySource):
+        return _store_to_native(clip, source, dst, to)
     if not isinstance(source, VideoSource | ImageListSource):
         raise OmnibenchError(str(dst), "the clip's frames are not a file-backed source; cannot point at them")
     if to == "native":
@@ -85,16 +89,34 @@ def _to_native(clip: Clip, source: VideoSource | ImageListSource, dst: Path) -> 
     if not path.name.endswith(SUFFIX):
         raise OmnibenchError(str(dst), f"a native annotation file must end in {SUFFIX}")
     frames, pattern = _frames_reference(source)
-    labels = None
-    if clip.label_mask is not None:
-        labels = path.parent / "labels"
-        for i in range(clip.info.num_frames):
-            ok, png = cv2.imencode(".png", clip.label_mask(i))
-            if not ok:
-                raise OmnibenchError(f"{labels} frame {i}", "cannot encode the label mask as PNG")
-            storage.write_bytes(labels / f"{i:06d}.png", png.tobytes())
-    return write_native(path, clip.info, clip.ground_truth, frames=frames, labels=labels, roi=clip.roi,
+    return write_native(path, clip.info, clip.ground_truth, frames=frames, labels=_labels(clip, path), roi=clip.roi,
                         frame_pattern=pattern, frame_conditions=clip.frame_conditions)
+
+
+def _labels(clip: Clip, path: Path) -> Path | None:
+    """Write the clip's label masks as ``labels/%06d.png`` next to ``path`` (None when it has none)."""
+    if clip.label_mask is None:
+        return None
+    labels = path.parent / "labels"
+    for i in range(clip.info.num_frames):
+        ok, png = cv2.imencode(".png", clip.label_mask(i))
+        if not ok:
+            raise OmnibenchError(f"{labels} frame {i}", "cannot encode the label mask as PNG")
+        storage.write_bytes(labels / f"{i:06d}.png", png.tobytes())
+    return labels
+
+
+def _store_to_native(clip: Clip, source: PackedSource | ArraySource, dst: Path, to: str) -> Path:
+    """A clip whose frames are an omnibench frame store: a native annotation pointing at the store."""
+    if to != "native":
+        raise OmnibenchError(str(dst), f"the frames are an omnibench frame store ({source.path}) that {to.upper()} "
+                             "tools cannot read; convert to native, or generate the clip with sensor.lossy: true "
+                             "for a video")
+    path = dst if dst.name.endswith(".json") else dst / "clip.omnibench.json"
+    if not path.name.endswith(SUFFIX):
+        raise OmnibenchError(str(dst), f"a native annotation file must end in {SUFFIX}")
+    return write_native(path, clip.info, clip.ground_truth, frames=source.path.resolve(), labels=_labels(clip, path),
+                        roi=clip.roi, frame_conditions=clip.frame_conditions)
 
 
 def _frames_reference(source: VideoSource | ImageListSource) -> tuple[Path, str | None]:
