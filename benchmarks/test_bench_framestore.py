@@ -9,6 +9,8 @@ on a sunny and a cloudy clip at 1280x640 and 10 fps (``FRAMES`` frames each):
   to the renderer's, byte for byte;
 * the default store against the raw one, end to end and back to back: ``generate_clip`` into
   each (generation time per frame), then reading every frame back (median and p95 per frame).
+  Its size per minute is that of a one-minute clip: the frames' bytes scaled to 600 frames
+  plus the noise bank, which a clip stores once (the candidates' sizes leave the bank out).
 
 Targets: at most 150 MB per minute of clip, at most 5 ms to read a frame. Read times are
 given twice: wall time (``perf_counter``, inflated by whatever else the machine runs) and
@@ -31,7 +33,9 @@ import pytest
 
 from omnibench.clips.formats.native import read_native
 from omnibench.clips.packed import codec
+from omnibench.clips.packed.layout import BANK_BLOCKS
 from omnibench.clips.packed.noise import SensorFrame
+from omnibench.clips.packed.reader import PackedReader
 from omnibench.clips.synth.generate import SceneRun, generate_clip, resolve_scene
 from omnibench.clips.synth.presets import scene_for
 
@@ -71,6 +75,11 @@ def _bytes_codec(compress: Callable[[bytes], bytes], decompress: Callable[[bytes
             lambda b: np.frombuffer(decompress(b), np.uint8).reshape(shape))
 
 
+def _pyarrow(c, shape: tuple[int, int, int]) -> tuple[Encode, Decode]:
+    return (lambda a: c.compress(np.ascontiguousarray(a), asbytes=True),
+            lambda b: np.frombuffer(c.decompress(b, int(np.prod(shape)), asbytes=True), np.uint8).reshape(shape))
+
+
 def _candidates() -> dict[str, tuple[Encode, Decode]]:
     import pyarrow as pa
 
@@ -79,11 +88,11 @@ def _candidates() -> dict[str, tuple[Encode, Decode]]:
     return {
         "zlib 1": _bytes_codec(lambda b: zlib.compress(b, 1), zlib.decompress),
         "lzma 0": _bytes_codec(lambda b: lzma.compress(b, preset=0), lzma.decompress),
-        "lz4": (lambda a: lz4.compress(np.ascontiguousarray(a), asbytes=True),
-                lambda b: np.frombuffer(lz4.decompress(b, int(np.prod(shape)), asbytes=True), np.uint8).reshape(shape)),
+        "lz4": _pyarrow(lz4, shape),
         "png 1": _png(1),
         "png 3": _png(3),
-        "zstd 3": (codec.compress, lambda b: codec.decompress(b, shape)),
+        "zstd 3": _pyarrow(pa.Codec("zstd", compression_level=3), shape),
+        f"zstd {codec.LEVEL} (the store's)": (codec.compress, lambda b: codec.decompress(b, shape)),
     }
 
 
@@ -122,7 +131,7 @@ def test_store_candidates(benchmark, preset):
     frames = _sensor_frames(preset)
     rows: dict[str, dict[str, float]] = {}
     for name, (encode, decode) in _candidates().items():
-        if name in ("zlib 1", "png 1", "zstd 3"):
+        if name in ("zlib 1", "png 1", "zstd 3"):  # the noisy frames: a few codecs show that noise does not compress
             rows[f"noisy, {name}"] = _measure(frames, encode, decode, "noisy", delta=False)
         rows[f"noise-free, {name}"] = _measure(frames, encode, decode, "clean", delta=False)
         rows[f"noise-free differences, {name}"] = _measure(frames, encode, decode, "clean", delta=True)
@@ -167,17 +176,20 @@ def test_default_store_against_raw(benchmark, tmp_path, preset):
             w, c = _read(tmp_path / kind / "clip.omnibench.json")
             wall[kind] += w
             cpu[kind] += c
+    bank = int(PackedReader(files["packed"]).layout.index["length"][:BANK_BLOCKS].sum())
+    once = {"raw": 0, "packed": bank}  # bytes a clip stores once, whatever its length (the noise bank)
     rows = {}
     for kind in ("raw", "packed"):
         med, p95 = _stats(wall[kind])
         cpu_med, cpu_p95 = _stats(cpu[kind])
-        rows[kind] = {"mb_per_min": _per_minute(files[kind].stat().st_size, FRAMES), "read_ms": med,
+        size = files[kind].stat().st_size
+        rows[kind] = {"mb_per_min": (_per_minute(size - once[kind], FRAMES) * 1e6 + once[kind]) / 1e6, "read_ms": med,
                       "read_p95_ms": p95, "read_cpu_ms": cpu_med, "read_cpu_p95_ms": cpu_p95,
                       "generate_ms": float(np.median(generate_ms[kind]))}
     ratio = {k: rows["packed"][k] / max(rows["raw"][k], 1e-9) for k in rows["raw"]}
     benchmark.extra_info.update({"preset": preset, "rows": rows, "packed_over_raw": ratio})
-    print(f"\n{preset}, {SIZE[0]}x{SIZE[1]}, {FRAMES} frames: MB/min | read ms median | p95 | read CPU ms median | "
-          "p95 | generate ms/frame")
+    print(f"\n{preset}, {SIZE[0]}x{SIZE[1]}, {FRAMES} frames: MB per minute of a 1-minute clip | read ms median | p95 | "
+          "read CPU ms median | p95 | generate ms/frame")
     for kind, r in {**rows, "packed / raw": ratio}.items():
         print(f"| {kind} | {r['mb_per_min']:.3g} | {r['read_ms']:.3g} | {r['read_p95_ms']:.3g} | "
               f"{r['read_cpu_ms']:.3g} | {r['read_cpu_p95_ms']:.3g} | {r['generate_ms']:.3g} |")

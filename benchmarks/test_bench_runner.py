@@ -8,9 +8,9 @@ machine runs them:
 * harness overhead (decode, records, evaluation, writing) over the detector's own compute (target <= 15 %);
 * peak memory of a detect job on a 10-minute clip over a 1-minute clip (target <= 1.2x).
 
-The clips are plain equirect clips with moving boxes written here as raw ``.npy`` frame arrays,
-the store synthetic clips use (fast to make, so the benchmarks measure the runner, not the
-scene renderer).
+The clips are plain equirect clips with moving boxes written here as raw ``.npy`` frame arrays
+(the raw store of synthetic clips; fast to make and to read, so the benchmarks measure the
+runner, not the scene renderer or the frame store, docs/frames.md).
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """Block compression of the packed frame store: Zstandard through pyarrow (already a dependency, no new one).
 
-Measured against zlib, LZMA, LZ4 and PNG in ``docs/frames.md``: Zstandard decodes a
-1280x640 keyframe in about a millisecond and a frame difference in well under one, and
-its output is the same bytes for the same input in every process.
+Measured against zlib, LZMA, LZ4 and PNG in ``docs/frames.md``: Zstandard gives the
+smallest store among the codecs that decode a 1280x640 frame difference in about a
+millisecond, and its output is the same bytes for the same input in every process.
+Compression runs with the GIL released, so the store's writer thread overlaps rendering.
 """
 
 from __future__ import annotations
@@ -11,8 +12,10 @@ from functools import lru_cache
 
 import numpy as np
 
-#: Zstandard level of every block (the library's default; higher levels gain little on these frames).
-LEVEL = 3
+#: Zstandard level of every block. Against the library's default (3), level 6 stores 8-12 % less
+#: and decodes the differences of a swaying camera (``wind``) about a third faster, for 5-20 ms
+#: more compression per frame on the writer thread (docs/frames.md).
+LEVEL = 6
 
 
 @lru_cache(maxsize=1)

@@ -24,8 +24,6 @@ KEYFRAME_INTERVAL = 30
 #: Upper estimate of a frame's share of its raw size ``W·H·3``, keyframes included: the
 #: largest measured preset (``wind``, a swaying camera) stores about 1/10 (``docs/frames.md``).
 FRAME_SHARE = 1 / 8
-#: Upper estimate of the noise bank's share of its raw size (measured about 1/5 at sigma 3).
-BANK_SHARE = 1 / 3
 
 
 def estimated_store_bytes(num_frames: int, size: tuple[int, int], bank_shape: tuple[int, int] | None) -> int:
@@ -34,7 +32,8 @@ def estimated_store_bytes(num_frames: int, size: tuple[int, int], bank_shape: tu
     For the disk-space check before a clip is generated (``docs/frames.md``, "Disk space").
     """
     w, h = size
-    bank = 0 if bank_shape is None else int(BANK_BLOCKS * bank_shape[0] * bank_shape[1] * 3 * BANK_SHARE)
+    # the bank at its raw size: it compresses to about a third at sigma 2-3, to more for louder noise
+    bank = 0 if bank_shape is None else BANK_BLOCKS * (bank_shape[0] * bank_shape[1] * 3 + 1024)
     per_frame = int(w * h * 3 * FRAME_SHARE) + INDEX_DTYPE.itemsize
     return 4096 + bank + num_frames * per_frame + END_BYTES
 
