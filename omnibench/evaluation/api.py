@@ -29,7 +29,7 @@ from omnibench.evaluation.claims import ClaimContext, evaluate_claims
 from omnibench.evaluation.detection import TP, match_detections
 from omnibench.evaluation.detection_rate import assign_bins
 from omnibench.evaluation.family import JobInput, build
-from omnibench.evaluation.ground_truth import ground_truth_table, scored_frames
+from omnibench.evaluation.ground_truth import ground_truth_table, grow_boxes, scored_frames
 from omnibench.evaluation.matching import MatchRule
 from omnibench.evaluation.pixel import PixelConfusion
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
@@ -137,7 +137,7 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     width = float(image_size[0]) if periodic else None
     frames = scored_frames(info, settings.warmup_frames)
     rule = rule_from(settings)
-    gt = ground_truth_table(clip, image_size, frames)
+    gt = grow_boxes(ground_truth_table(clip, image_size, frames), settings.gt_margin_px, image_size, periodic)
     gt_m, det_m = match_detections(gt, detections, rule, width, frames)
     with_tracks = tracker_label is not None and tracks is not None
     job = JobInput(clip=clip, gt=gt, gt_matches=gt_m, det_matches=det_m, detections=detections,

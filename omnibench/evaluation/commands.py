@@ -19,8 +19,8 @@ from typing import Annotated, Literal
 import typer
 
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.params import MatchingName
 
-Matching = Literal["centre_in_box", "centre_distance", "iou"]
 ProjectionName = Literal["dual_fisheye", "equirect", "perspective"]
 
 
@@ -43,7 +43,7 @@ def evaluate(
     exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
                                                     help="Whether every mover is annotated (default: what the "
                                                          "annotation says).")] = None,
-    matching: Annotated[Matching, typer.Option("--matching", help="Matching rule.")] = "iou",
+    matching: Annotated[MatchingName, typer.Option("--matching", help="Matching rule.")] = "iou",
     warmup: Annotated[int, typer.Option("--warmup", min=0, help="Leading frames not scored.")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
 ) -> None:

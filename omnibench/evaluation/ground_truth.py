@@ -5,6 +5,8 @@ detector worked in (``Box.scaled``); only scored frames are kept (the clip's eva
 range, minus the background-learning warm-up, RECON). The ground distance of an object
 is the annotated one, else the one the camera geometry gives from the box bottom centre
 (spec §4.5) when the clip's camera is calibrated, else unknown (NaN, never invented).
+:func:`grow_boxes` widens every box by ``EvaluationSettings.gt_margin_px`` before matching
+(``docs/metrics.md``, Matching).
 """
 
 from __future__ import annotations
@@ -105,3 +107,58 @@ def geometry_at(info: ClipInfo, image_size: tuple[int, int]):
     except ImportError:  # camera geometry not installed in this build: distances stay unknown
         return None
     return geometry_for(info, image_size)
+
+
+def grow_boxes(gt: pd.DataFrame, margin_px: float, image_size: tuple[int, int], periodic: bool) -> pd.DataFrame:
+    """The ground-truth table with every box grown by ``margin_px`` on each side (``gt_margin_px``).
+
+    Annotated boxes are tight around the object, while a foreground blob also covers its
+    shadow and a halo of a few pixels ([P] Sec. V-A): the margin forgives that offset for every
+    matching rule (``docs/metrics.md``, Matching). Rules, in the pixels of ``image_size``:
+
+    * vertically a box is clipped to the image ``[0, H]``, never below its annotated extent;
+    * on a periodic (ERP) image the box stays periodic: its left edge is wrapped into ``[0, W)``
+      (``omnibench.camera.seam``'s convention, ``x + w`` may exceed ``W``) and its width is at
+      most ``W``; on other images it is clipped to ``[0, W]`` like vertically;
+    * a rotated box (``angle_deg`` not 0) grows in its own axes about its centre, unclipped;
+    * ``distance_m`` and every other column are unchanged (distances were computed from the
+      annotated box).
+
+    Parameters
+    ----------
+    gt : DataFrame
+        Ground-truth table (:func:`ground_truth_table`).
+    margin_px : float
+        Pixels added on each side (0 returns ``gt`` itself).
+    image_size : tuple of int
+        ``(width, height)`` of the image the boxes are in.
+    periodic : bool
+        True when x wraps at the width (ERP).
+
+    Returns
+    -------
+    DataFrame
+    """
+    if margin_px <= 0 or gt.empty:
+        return gt
+    width, height = float(image_size[0]), float(image_size[1])
+    x, y, w, h = (gt[c].to_numpy(float) for c in ("x", "y", "w", "h"))
+    turned = gt["angle_deg"].to_numpy(float) != 0
+    top = np.minimum(y, np.maximum(0.0, y - margin_px))
+    bottom = np.maximum(y + h, np.minimum(height, y + h + margin_px))
+    if periodic:
+        new_w = np.minimum(w + 2.0 * margin_px, np.maximum(w, width))
+        new_x = np.mod(x + w / 2.0 - new_w / 2.0, width)
+    else:
+        left = np.minimum(x, np.maximum(0.0, x - margin_px))
+        right = np.maximum(x + w, np.minimum(width, x + w + margin_px))
+        new_x, new_w = left, right - left
+    new_y, new_h = top, bottom - top
+    new_x = np.where(turned, x - margin_px, new_x)
+    if periodic:
+        new_x = np.mod(new_x, width)
+        new_x = np.where(new_x >= width, 0.0, new_x)  # a tiny negative wraps to W through rounding
+    new_w = np.where(turned, w + 2.0 * margin_px, new_w)
+    new_y = np.where(turned, y - margin_px, new_y)
+    new_h = np.where(turned, h + 2.0 * margin_px, new_h)
+    return gt.assign(x=new_x, y=new_y, w=new_w, h=new_h)

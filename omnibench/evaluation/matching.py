@@ -1,12 +1,14 @@
 """Per-frame one-to-one matching of predictions to ground truth (spec ``algorithms.md`` §7.1).
 
-Three rules (``EvaluationSettings.matching``):
+Four rules (``EvaluationSettings.matching``; ``docs/metrics.md``, Matching):
 
 * ``centre_in_box``: the prediction's centre lies inside the ground-truth box (lenient,
   suits tiny far objects); among valid pairs the closest centres are preferred;
 * ``centre_distance``: centre distance ``<= tau`` pixels, ``tau`` the configured
   threshold or ``max(5, 0.5 * GT diagonal)``;
-* ``iou``: IoU ``>= iou_threshold``; among valid pairs the highest IoU is preferred.
+* ``iou``: IoU ``>= iou_threshold``; among valid pairs the highest IoU is preferred;
+* ``box_overlap``: the two boxes overlap at all (IoU ``> 0``, [P] Figs. 14-15 draw a detection's
+  box over its object); among valid pairs the highest IoU is preferred.
 
 Pairs are assigned one-to-one with ``scipy.optimize.linear_sum_assignment`` (the number
 of valid matches is maximised first, then the total cost minimised). On periodic (ERP)
@@ -37,6 +39,13 @@ from omnibench.camera.seam import wrapped_dx_array
 #: Cost given to invalid pairs: larger than any sum of valid costs in one frame.
 _INVALID = 1e12
 _EPS = np.finfo(float).eps
+#: The rules decided by the IoU of the two boxes (their pairs are scored by IoU, their CLEAR distance is ``1 - IoU``).
+IOU_RULES = frozenset({"iou", "box_overlap"})
+
+
+def uses_iou(name: str) -> bool:
+    """True when the matching rule ``name`` is decided by box IoU (:data:`IOU_RULES`)."""
+    return name in IOU_RULES
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,7 +54,7 @@ class MatchRule:
 
     Parameters
     ----------
-    name : {"centre_in_box", "centre_distance", "iou"}
+    name : {"centre_in_box", "centre_distance", "iou", "box_overlap"}
         Rule.
     iou_threshold : float
         Minimum IoU for ``iou``.
@@ -124,7 +133,7 @@ def pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.nd
     g = np.asarray(gt_boxes, dtype=float)
     pts = np.asarray(pred_points, dtype=float)
     gw, gh = g[..., 2], g[..., 3]
-    iou = box_iou(g, pred_boxes, width, gt_angles) if (with_iou or rule.name == "iou") else None
+    iou = box_iou(g, pred_boxes, width, gt_angles) if (with_iou or uses_iou(rule.name)) else None
     return _scores(g[..., 0] + gw / 2.0, g[..., 1] + gh / 2.0, gw, gh, pts[..., 0], pts[..., 1], iou, rule, width,
                    gt_angles)
 
@@ -148,6 +157,8 @@ def _scores(gcx: np.ndarray, gcy: np.ndarray, gw: np.ndarray, gh: np.ndarray, pt
         valid, cost = distance <= tau, distance
     elif rule.name == "iou":
         valid, cost = iou >= rule.iou_threshold - _EPS, 1.0 - iou
+    elif rule.name == "box_overlap":
+        valid, cost = iou > 0.0, 1.0 - iou
     else:
         raise ValueError(f"unknown matching rule {rule.name!r}")
     finite = np.isfinite(distance)
@@ -205,7 +216,7 @@ class FramePairs:
     The hot path of evaluation. Only *candidate* pairs are scored, in one vectorised
     pass over all frames: pairs whose horizontal offset (seam-aware) is within a gate
     that every pair able to match, or to have a positive HOTA similarity, satisfies
-    (``max(w/2, tau)`` for the centre rules, half the summed box widths for ``iou``);
+    (``max(w/2, tau)`` for the centre rules, half the summed box widths for ``iou`` and ``box_overlap``);
     the other pairs of a frame get the scores of an impossible pair (not valid,
     distance ``inf``, IoU 0). :meth:`frames` then yields each frame's matrix as a view.
 
@@ -248,7 +259,7 @@ class FramePairs:
         gi, pj = _candidates(gt_frames, pred_frames, gate_boxes, pb, pts, rule, width)
         gw, gh = g[:, 2], g[:, 3]
         ga = None if angles is None else angles[gi]
-        iou = box_iou(g[gi], pb[pj], width, ga) if rule.name == "iou" else None
+        iou = box_iou(g[gi], pb[pj], width, ga) if uses_iou(rule.name) else None
         cand = _scores((g[:, 0] + gw / 2.0)[gi], (g[:, 1] + gh / 2.0)[gi], gw[gi], gh[gi], pts[pj, 0], pts[pj, 1],
                        iou, rule, width, ga)
         # scatter the candidates into the dense per-frame matrices (frame-major, gt rows, predictions)
@@ -279,7 +290,7 @@ def _candidates(gt_frames: np.ndarray, pred_frames: np.ndarray, g: np.ndarray, p
         return np.empty(0, np.int64), np.empty(0, np.int64)
     gcx = g[:, 0] + g[:, 2] / 2.0
     px = pts[:, 0]
-    if rule.name == "iou":
+    if uses_iou(rule.name):
         widths = pb[:, 2][np.isfinite(pb[:, 2])]
         offset = np.abs(pb[:, 0] + pb[:, 2] / 2.0 - px)
         offset = offset[np.isfinite(offset)]

@@ -13,7 +13,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 #: Matching rules of ground truth to detections and tracks (spec §7.1).
-MatchingName = Literal["centre_in_box", "centre_distance", "iou"]
+MatchingName = Literal["centre_in_box", "centre_distance", "iou", "box_overlap"]
 #: Classes an evaluation may report (the canonical classes of ``omnibench.clips.model``).
 ClassName = Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]
 
@@ -29,14 +29,20 @@ class ScoringParams(Parameters):
 
     Parameters
     ----------
-    matching : {"centre_in_box", "centre_distance", "iou"}
-        Detection to ground-truth matching rule, one-to-one by Hungarian assignment.
+    matching : {"centre_in_box", "centre_distance", "iou", "box_overlap"}
+        Detection to ground-truth matching rule, one-to-one by Hungarian assignment
+        (``box_overlap``: the boxes overlap at all, IoU > 0; ``docs/metrics.md``, Matching).
     iou_threshold : float
         Minimum IoU for ``iou`` matching.
     distance_threshold_px : float or None
         Maximum centre distance for ``centre_distance``; None = ``max(5, 0.5 * GT diagonal)``.
     warmup_frames : int
         Frames at the start of each clip that are not scored (background learning), RECON.
+    gt_margin_px : float
+        Every ground-truth box is grown by this many pixels of the processed image on each side
+        before matching, whatever the rule (clipped to the image vertically, periodic across the ERP
+        seam; the object's distance is unchanged): annotated boxes are tight, a foreground blob
+        carries a shadow and a halo ([P] Sec. V-A; :func:`omnibench.evaluation.ground_truth.grow_boxes`).
     """
 
     matching: MatchingName = Field("centre_in_box", description="matching rule of detections and tracks to ground truth")
@@ -44,6 +50,8 @@ class ScoringParams(Parameters):
     distance_threshold_px: Annotated[float, Field(gt=0)] | None = Field(
         None, description="maximum centre distance (px) for centre_distance; None = max(5, 0.5 * GT diagonal)")
     warmup_frames: Annotated[int, Field(ge=0)] = Field(50, description="frames at the start of each clip not scored")
+    gt_margin_px: Annotated[float, Field(ge=0)] = Field(
+        0.0, description="pixels every ground-truth box is grown by on each side before matching (0 = as annotated)")
 
 
 class ClassParams(Parameters):

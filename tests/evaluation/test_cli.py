@@ -121,3 +121,18 @@ def test_a_ground_truth_box_outside_the_image_names_its_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"error: {gt}:21 (frame 3): box (5000.0, 100.0, 20.0, 40.0) lies entirely outside the "
                           "1000x500 image")
+
+
+def test_evaluate_accepts_every_matching_rule_of_the_settings(tmp_path, capsys):
+    from typing import get_args
+
+    from omnibench.evaluation.params import MatchingName
+
+    gt, pred = write_toy_mot(tmp_path)
+    assert "box_overlap" in get_args(MatchingName)
+    for rule in get_args(MatchingName):
+        out = tmp_path / f"{rule}.json"
+        main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "--matching", rule,
+              "-o", str(out)])
+        assert RunEvaluation.load(out).settings["matching"] == rule
+    capsys.readouterr()

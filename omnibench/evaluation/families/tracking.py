@@ -16,7 +16,7 @@ from omnibench.evaluation import clear as clear_mod
 from omnibench.evaluation import hota as hota_mod
 from omnibench.evaluation.family import Direction, JobInput, Metric, MetricFamily, ReportTable, ratio
 from omnibench.evaluation.ground_truth import geometry_at
-from omnibench.evaluation.matching import PairScores
+from omnibench.evaluation.matching import PairScores, uses_iou
 from omnibench.evaluation.notes import IDENTITY_METRICS, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
 from omnibench.evaluation.params import ScoringParams
 from omnibench.evaluation.tracking import TrackingCounts, track_metrics
@@ -110,10 +110,10 @@ class Tracking(MetricFamily):
       ground plane where the camera is calibrated).
     * CLEAR-MOT (Bernardin & Stiefelhagen 2008, motmetrics 1.4.0's event rules) and
       identity (Ristani et al. 2016): pairs may match when the configured rule accepts
-      them; the distance is ``1 - IoU`` for the ``iou`` rule (MOTP reported as the mean
-      IoU) and the centre distance in pixels otherwise (MOTP in px).
+      them; the distance is ``1 - IoU`` for the ``iou`` and ``box_overlap`` rules (MOTP reported
+      as the mean IoU) and the centre distance in pixels otherwise (MOTP in px).
     * HOTA (Luiten et al. 2021, TrackEval 1.3.0): the similarity is the IoU for the
-      ``iou`` rule, else ``max(0, 1 - d / tau)`` with ``tau = distance_threshold_px``
+      ``iou`` and ``box_overlap`` rules, else ``max(0, 1 - d / tau)`` with ``tau = distance_threshold_px``
       (``max(5, 0.5 * GT diagonal)`` when None; RECON, like TrackEval's Euclidean similarity).
 
     Counts sum over clips (HOTA combines sequences as TrackEval does). Clips without
@@ -127,7 +127,7 @@ class Tracking(MetricFamily):
 
     Parameters
     ----------
-    matching : {"centre_in_box", "centre_distance", "iou"}
+    matching : {"centre_in_box", "centre_distance", "iou", "box_overlap"}
         Matching rule of tracks to ground truth; decides the CLEAR distance, MOTP's unit and the HOTA similarity.
     iou_threshold : float
         Minimum IoU for ``iou`` matching.
@@ -163,7 +163,7 @@ class Tracking(MetricFamily):
     @property
     def iou_distances(self) -> bool:
         """True when the CLEAR distances are ``1 - IoU``."""
-        return self.params.matching == "iou"
+        return uses_iou(self.params.matching)
 
     def distances(self, scores: PairScores) -> np.ndarray:
         """The CLEAR distance matrix of one frame: ``1 - IoU`` or pixels, NaN where the pair may not match."""
@@ -172,7 +172,7 @@ class Tracking(MetricFamily):
 
     def similarity(self, scores: PairScores, gt_boxes: np.ndarray) -> np.ndarray:
         """The HOTA similarity matrix in ``[0, 1]`` of one frame (rows: ``gt_boxes`` ``x, y, w, h``)."""
-        if self.params.matching == "iou":
+        if uses_iou(self.params.matching):
             return scores.iou
         if self.params.distance_threshold_px is not None:
             tau = np.full((len(gt_boxes), 1), self.params.distance_threshold_px)
