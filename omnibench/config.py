@@ -143,6 +143,68 @@ class ExecutorSettings(BaseModel):
     chunk_warmup_frames: Annotated[int, Field(ge=0)] = 100
 
 
+class TuneEntry(BaseModel):
+    """The tuned threshold of one comparison method: its parameters and their candidate values.
+
+    Parameters
+    ----------
+    parameters : list of str
+        Parameter names of the method's detector, all set to each candidate value together (Con1-R's
+        and Con2-R's frame and background thresholds are one threshold of two masks; a single name
+        may be given as a string).
+    values : list
+        Candidate values, each validated against the detector's parameter types.
+    """
+
+    model_config = _STRICT
+    parameters: list[str] = Field(min_length=1)
+    values: list[Any] = Field(min_length=1)
+
+    @field_validator("parameters", mode="before")
+    @classmethod
+    def _one_name(cls, v: Any) -> Any:
+        return [v] if isinstance(v, str) else v
+
+
+class TuneSettings(BaseModel):
+    """How the ``tuned_thresholds`` reading tunes the comparison methods (``omnibench.runner.tuning``).
+
+    Parameters
+    ----------
+    target : str
+        Label of the detector whose detection rate the others are tuned to ([P]'s proposed method).
+    methods : dict
+        Detector label -> its :class:`TuneEntry`.
+    """
+
+    model_config = _STRICT
+    target: str = "proposed"
+    methods: dict[str, TuneEntry] = Field(min_length=1)
+
+
+class RobustnessSettings(BaseModel):
+    """Which reasonable readings of [P] a run makes (``omnibench.paper.readings``, ``docs/robustness.md``).
+
+    Parameters
+    ----------
+    rescore : bool
+        Re-score the run's detections under every re-scoring reading (default true).
+    readings : list of str
+        Ids of the re-run readings to make, each a run of its own inside the run directory.
+    calibration : ClipSpec or None
+        The clip the ``tuned_thresholds`` reading tunes on; never one of the scored clips (its seed
+        differs from every scored synthetic clip's).
+    tune : TuneSettings or None
+        The target and the tuned parameters of ``tuned_thresholds``.
+    """
+
+    model_config = _STRICT
+    rescore: bool = True
+    readings: list[str] = Field(default_factory=list)
+    calibration: ClipSpec | None = None
+    tune: TuneSettings | None = None
+
+
 class OutputSettings(BaseModel):
     """Where run directories go."""
 
@@ -165,6 +227,13 @@ class Config(BaseModel):
     output: OutputSettings = Field(default_factory=OutputSettings)
     #: Detector or tracker label -> its sweep (:mod:`omnibench.sweeps.expand`).
     sweep: dict[str, SweepEntry] | None = None
+    #: The readings the run makes (None: every re-scoring reading, no re-run reading).
+    robustness: RobustnessSettings | None = None
+
+    @property
+    def robustness_settings(self) -> RobustnessSettings:
+        """The ``robustness`` section, its defaults when the config has none."""
+        return self.robustness or RobustnessSettings()
 
 
 class LoadedConfig(BaseModel):
@@ -238,10 +307,12 @@ def validate_mapping(raw: dict[str, Any], source: str, base_dir: str) -> LoadedC
 
 
 def config_hash(cfg: Config) -> str:
-    """SHA-256 of the resolved config (canonical JSON), hex; a config without a sweep hashes as it did before sweeps."""
+    """SHA-256 of the resolved config (canonical JSON), hex; a config without a sweep or a robustness section hashes
+    as it did before those sections existed."""
     dumped = cfg.model_dump(mode="json")
-    if dumped.get("sweep") is None:
-        dumped.pop("sweep", None)
+    for optional in ("sweep", "robustness"):  # a config without them hashes as it did before they existed
+        if dumped.get(optional) is None:
+            dumped.pop(optional, None)
     text = json.dumps(dumped, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -323,12 +394,7 @@ def _check_semantics(loaded: LoadedConfig) -> None:
 
     cfg, src = loaded.config, loaded.source
     for i, clip in enumerate(cfg.clips):
-        for key in ("manifest", "path"):
-            value = getattr(clip, key)
-            if value and not loaded.resolve_path(value).exists():
-                raise OmnibenchError(f"{src}: clips[{i}].{key}", f"file not found: {loaded.resolve_path(value)}")
-        if clip.synthetic:
-            _check_scene(clip.synthetic, loaded, f"{src}: clips[{i}].synthetic")
+        _check_clip(clip, loaded, f"{src}: clips[{i}]")
     _unique([c.id for c in cfg.clips if c.id], src, "clips", "id")
     for section, reg in (("detectors", registry.detectors), ("trackers", registry.trackers)):
         entries = getattr(cfg, section)
@@ -340,6 +406,70 @@ def _check_semantics(loaded: LoadedConfig) -> None:
         for j, name in enumerate(tr.detectors or []):
             if name not in labels:
                 raise OmnibenchError(f"{src}: trackers[{i}].detectors[{j}]", f"no detector labelled {name!r}")
+    if cfg.robustness is not None:
+        _check_robustness(cfg.robustness, loaded)
+
+
+def _check_clip(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
+    """A clip entry's referenced file exists, its synthetic scene is a preset or a scene file that parses."""
+    for key in ("manifest", "path"):
+        value = getattr(clip, key)
+        if value and not loaded.resolve_path(value).exists():
+            raise OmnibenchError(f"{where}.{key}", f"file not found: {loaded.resolve_path(value)}")
+    if clip.synthetic:
+        _check_scene(clip.synthetic, loaded, f"{where}.synthetic")
+
+
+def _check_robustness(rob: RobustnessSettings, loaded: LoadedConfig) -> None:
+    """The ``robustness`` section: known re-run reading ids, a calibration clip never scored, a valid tune section."""
+    from omnibench import registry
+    from omnibench.paper.readings import READINGS, rerun_readings
+
+    cfg, where = loaded.config, f"{loaded.source}: robustness"
+    rerun = [r.id for r in rerun_readings()]
+    seen: set[str] = set()
+    for i, rid in enumerate(rob.readings):
+        key = f"{where}.readings[{i}]"
+        if rid not in rerun:
+            if rid in {r.id for r in READINGS}:
+                raise OmnibenchError(key, f"{rid!r} is a re-scoring reading, which every run makes (readings lists "
+                                          f"re-run readings: {', '.join(rerun)})")
+            close = difflib.get_close_matches(rid, rerun, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (re-run readings: {', '.join(rerun)})"
+            raise OmnibenchError(key, f"unknown re-run reading {rid!r}{hint}")
+        if rid in seen:
+            raise OmnibenchError(key, f"reading {rid!r} is listed twice")
+        seen.add(rid)
+    if rob.calibration is not None:
+        _check_clip(rob.calibration, loaded, f"{where}.calibration")
+        scored = {c.seed for c in cfg.clips if c.synthetic}
+        if rob.calibration.synthetic and rob.calibration.seed in scored:
+            raise OmnibenchError(f"{where}.calibration.seed", f"seed {rob.calibration.seed} is also a scored clip's "
+                                 "seed; the calibration clip must never be scored (choose another seed)")
+    if "tuned_thresholds" in rob.readings:
+        for key in ("calibration", "tune"):
+            if getattr(rob, key) is None:
+                raise OmnibenchError(f"{where}.{key}", f"the tuned_thresholds reading needs a {key} section")
+    if rob.tune is None:
+        return
+    detectors = {d.display_label: d for d in cfg.detectors}
+
+    def known(label: str, key: str) -> ComponentSpec:
+        if label not in detectors:
+            close = difflib.get_close_matches(label, list(detectors), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (detectors: {', '.join(detectors)})"
+            raise OmnibenchError(key, f"no detector labelled {label!r}{hint}")
+        return detectors[label]
+
+    known(rob.tune.target, f"{where}.tune.target")
+    for label, entry in rob.tune.methods.items():
+        key = f"{where}.tune.methods.{label}"
+        spec = known(label, key)
+        if label == rob.tune.target:
+            raise OmnibenchError(key, f"{label!r} is the target; it cannot be tuned to itself")
+        for j, value in enumerate(entry.values):
+            registry.detectors.validate(spec.name, {**spec.params, **{p: value for p in entry.parameters}},
+                                        where=f"{key}.values[{j}]")
 
 
 def _check_scene(value: str, loaded: LoadedConfig, where: str) -> None:

@@ -5,6 +5,8 @@ A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
     manifest.json          what ran, with what, where, when (omnibench.manifest.Manifest)
     jobs.json              the detect and evaluate jobs, the clips, the failures, the layout version
     metrics.json           the combined evaluation (omnibench.evaluation.results.RunEvaluation)
+    readings.json          the readings of [P] the run made (omnibench.paper.reading_record.ReadingsRecord),
+    readings/<id>/         each reading's metrics.json; a re-run reading's own run directory
     jobs/<job_id>/         one folder per finished job, placed whole (job.json last):
         detect jobs:       detections.parquet, timings.parquet, pixels.parquet,
                            tracks-<tracker>.parquet, timings-<tracker>.parquet
@@ -39,6 +41,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
+from omnibench.paper.reading_record import READINGS_FILE, ReadingsRecord
 from omnibench.storage import safe_label
 
 #: Version of the run-directory layout, written into ``jobs.json`` (runs without one are layout 1).
@@ -293,6 +296,24 @@ class RunDirectory:
     def evaluation(self) -> RunEvaluation:
         """The stored evaluation (``metrics.json``)."""
         return RunEvaluation.load(self.path / METRICS)
+
+    @cached_property
+    def readings(self) -> ReadingsRecord | None:
+        """``readings.json``: the readings of [P] the run made, None when it made none."""
+        return ReadingsRecord.load(self.path) if (self.path / READINGS_FILE).is_file() else None
+
+    def reading_evaluation(self, reading_id: str) -> RunEvaluation:
+        """The combined metrics of one reading the run made (the run's own for the default and level readings)."""
+        record = self.readings
+        if record is None:
+            raise OmnibenchError(str(self.path), "the run made no reading (no readings.json)")
+        try:
+            result = record.get(reading_id)
+        except KeyError as exc:
+            raise OmnibenchError(str(self.path / READINGS_FILE), str(exc.args[0])) from None
+        if result.metrics is None:
+            raise OmnibenchError(str(self.path / READINGS_FILE), f"reading {reading_id!r} failed: {result.reason}")
+        return RunEvaluation.load(self.path / result.metrics)
 
     @cached_property
     def jobs(self) -> dict[str, Any]:

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pydantic import BaseModel
+
 from omnibench import storage
 from omnibench._version import __version__
 from omnibench.config import LoadedConfig
@@ -239,11 +241,29 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
                 job = DetectJob(digest(ident)[:20], clip, det, trackers, start, stop, warm, ci, len(chunks))
                 plan.detect_jobs.append(job)
                 ids.append(job.job_id)
-            eval_ident = {"detect": ids, "evaluation": cfg.evaluation.model_dump(mode="json"),
-                          "labels": [det.label, [t.label for t in trackers]], "version": __version__,
-                          "code": code, "format": JOB_LAYOUT_VERSION}
-            plan.eval_jobs.append(EvalJob(digest(eval_ident)[:20], clip, det, trackers, tuple(ids)))
+            plan.eval_jobs.append(EvalJob(eval_job_id(ids, cfg.evaluation, det, trackers, code), clip, det, trackers,
+                                          tuple(ids)))
     return plan
+
+
+def eval_job_id(detect_ids: list[str] | tuple[str, ...], settings: BaseModel, detector: ComponentRef,
+                trackers: tuple[ComponentRef, ...], code: str) -> str:
+    """The identity of the evaluation of ``detect_ids`` under ``settings`` (the ``evaluation`` section)."""
+    ident = {"detect": list(detect_ids), "evaluation": settings.model_dump(mode="json"),
+             "labels": [detector.label, [t.label for t in trackers]], "version": __version__, "code": code,
+             "format": JOB_LAYOUT_VERSION}
+    return digest(ident)[:20]
+
+
+def evaluation_jobs(plan: Plan, settings: BaseModel) -> list[EvalJob]:
+    """The evaluation jobs of ``plan``'s detect jobs under other evaluation ``settings``, in plan order.
+
+    The detect jobs, hence their identities and outputs, are those of the plan; only the
+    evaluation identities change with the settings, so each set of settings is its own cached job.
+    """
+    code = code_fingerprint()
+    return [EvalJob(eval_job_id(job.detect_jobs, settings, job.detector, job.trackers, code), job.clip, job.detector,
+                    job.trackers, job.detect_jobs) for job in plan.eval_jobs]
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,7 @@ from __future__ import annotations
 
 import os
 import shutil
-import traceback
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -26,42 +25,19 @@ from omnibench import rundir
 from omnibench.camera import bilinear
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
 from omnibench.runner.executors import make_executor
-from omnibench.runner.plan import ClipRef, Plan, build_plan, clip_refs, shared_passes
+from omnibench.runner.outcome import Failure, RunOutcome, describe
+from omnibench.runner.plan import ClipRef, EvalJob, Plan, build_plan, clip_refs, shared_passes
 from omnibench.runner.progress import RunProgress
+from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
 from omnibench.sweeps.points import save_points
 from omnibench.sweeps.results import write_sweep_results
 
-
-@dataclass
-class Failure:
-    """A job that did not finish: where and why."""
-
-    job: str
-    clip: str
-    component: str
-    error: str
-
-
-@dataclass
-class RunOutcome:
-    """What a finished run produced."""
-
-    run_dir: Path
-    status: str
-    failures: list[Failure] = field(default_factory=list)
-    reused: int = 0
-    computed: int = 0
-    metrics: Any = None
-    report: Path | None = None
-
-    @property
-    def exit_code(self) -> int:
-        """0 when every job finished, 1 otherwise."""
-        return 0 if self.status == "finished" else 1
+__all__ = ["Failure", "RunOutcome", "cache_root", "describe", "execute", "finish", "new_run_dir"]
 
 
 def cache_root() -> Path:
@@ -89,6 +65,29 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     kind = executor or exec_cfg.kind
     n_workers = workers or exec_cfg.workers
     run_dir = Path(run_dir) if run_dir is not None else new_run_dir(loaded)
+    manifest = _open_manifest(loaded, run_dir)
+    progress = RunProgress(quiet=quiet, force_plain=plain)
+    pool = None
+    try:
+        pool = make_executor(kind, n_workers, address or exec_cfg.address)
+        with progress:
+            outcome = _execute_in(loaded, run_dir, manifest, pool, progress, force)
+    except KeyboardInterrupt:
+        if pool is not None:
+            pool.close(cancel=True)
+        _stop(manifest, run_dir, "interrupted")
+        raise
+    except BaseException:
+        if pool is not None:
+            pool.close(cancel=True)
+        _stop(manifest, run_dir, "failed")
+        raise
+    pool.close()
+    return outcome
+
+
+def _open_manifest(loaded: LoadedConfig, run_dir: Path) -> Manifest:
+    """The run directory's manifest, new or resumed, saved with status ``running``."""
     resumed = rundir.is_run(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     manifest = Manifest.load(run_dir) if resumed else Manifest.new(
@@ -96,45 +95,65 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     manifest.extra.update(config_dir=str(Path(loaded.base_dir).resolve()))
     manifest.status, manifest.finished_utc = "running", None
     manifest.save(run_dir)
+    return manifest
+
+
+def _stop(manifest: Manifest, run_dir: Path, status: str) -> None:
+    manifest.status, manifest.finished_utc = status, utc_now()
+    manifest.save(run_dir)
+
+
+def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, progress: RunProgress,
+                force: bool) -> RunOutcome:
+    """Every stage of a run on an executor that is already running (the run's own, or its parent's for a reading)."""
     cache = cache_root()
     outcome = RunOutcome(run_dir, "running")
-    progress = RunProgress(quiet=quiet, force_plain=plain)
-    pool = None
+    manifest.extra.update(executor=pool.name, workers=pool.workers)
+    progress.log(f"run directory: {run_dir}")
+    manifest.extra.update(remap=_remap_path(progress))
+    for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
+        progress.log(f"removed the temporary folder of a killed job: {stale}")
+    clips = _generate(loaded, pool, progress, cache / "clips", outcome)
+    clips, counts = _open_clips(clips, outcome, progress)
+    plan = build_plan(loaded, clips, counts)
+    _warn_short_clips(loaded, plan, counts, progress)
+    if loaded.points:
+        save_points(run_dir, loaded.points)
+        progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
+                     f"{len(plan.eval_jobs)} evaluation jobs")
+    failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
+    _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
+              failed_detect)
+    outcome.metrics = _combine(loaded, plan, run_dir, outcome)
+    write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
+    stages = ReadingStages(
+        evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
+                                                                force, into, failed_detect, title),
+        combine=lambda requests: _combine_readings(requests, pool, progress, run_dir),
+        run=lambda sub, sub_dir: _sub_run(sub, sub_dir, pool, progress, force),
+        log=progress.log, warn=progress.warn)
+    make_readings(loaded, plan, run_dir, outcome, stages)
+    finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
+    return outcome
+
+
+def _sub_run(loaded: LoadedConfig, run_dir: Path, pool, progress: RunProgress, force: bool) -> RunOutcome:
+    """A run of its own inside the run directory (a re-run reading), on the parent's executor and cache.
+
+    Its manifest says ``failed`` or ``interrupted`` when it ends by an exception; jobs it left in
+    the executor are collected first, so the parent's next stage starts with an empty executor.
+    """
+    manifest = _open_manifest(loaded, run_dir)
     try:
-        pool = make_executor(kind, n_workers, address or exec_cfg.address)
-        manifest.extra.update(executor=pool.name, workers=pool.workers)
-        with progress:
-            progress.log(f"run directory: {run_dir}")
-            manifest.extra.update(remap=_remap_path(progress))
-            for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
-                progress.log(f"removed the temporary folder of a killed job: {stale}")
-            clips = _generate(loaded, pool, progress, cache / "clips", outcome)
-            clips, counts = _open_clips(clips, outcome, progress)
-            plan = build_plan(loaded, clips, counts)
-            _warn_short_clips(loaded, plan, counts, progress)
-            if loaded.points:
-                save_points(run_dir, loaded.points)
-                progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
-                             f"{len(plan.eval_jobs)} evaluation jobs")
-            failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
-            _evaluate(loaded, plan, pool, progress, cache / "jobs", run_dir, force, outcome, failed_detect)
-            outcome.metrics = _combine(loaded, plan, run_dir, outcome)
-            write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
-            finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
+        return _execute_in(loaded, run_dir, manifest, pool, progress, force)
     except KeyboardInterrupt:
-        if pool is not None:
-            pool.close(cancel=True)
-        manifest.status, manifest.finished_utc = "interrupted", utc_now()
-        manifest.save(run_dir)
+        _stop(manifest, run_dir, "interrupted")
         raise
     except BaseException:
-        if pool is not None:
-            pool.close(cancel=True)
-        manifest.status, manifest.finished_utc = "failed", utc_now()
-        manifest.save(run_dir)
+        _stop(manifest, run_dir, "failed")
+        for _ in pool.results():  # jobs a failed stage left running
+            pass
         raise
-    pool.close()
-    return outcome
 
 
 def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome, final: bool = True) -> None:
@@ -252,18 +271,20 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
     return failed
 
 
-def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path,
-              force: bool, outcome: RunOutcome, failed_detect: set[str]) -> None:
-    settings = loaded.config.evaluation.model_dump(mode="json")
+def _evaluate(settings: EvaluationSettings, jobs: list[EvalJob], pool, progress: RunProgress, jobs_cache: Path,
+              run_dir: Path, force: bool, outcome: RunOutcome, failed_detect: set[str],
+              title: str = "evaluating") -> None:
+    """Evaluate ``jobs`` under ``settings`` into the run directory; counts and failures go to ``outcome``."""
+    settings_json = settings.model_dump(mode="json")
     todo = []
-    for job in plan.eval_jobs:
+    for job in jobs:
         if failed_detect.intersection(job.detect_jobs):
             continue
         if not force and _reuse(job.job_id, jobs_cache, run_dir, progress):
             outcome.reused += 1
         else:
             todo.append(job)
-    progress.stage("evaluating", len(todo))
+    progress.stage(title, len(todo))
     by_id = {j.job_id: j for j in todo}
     for job in todo:
         if force:
@@ -271,7 +292,7 @@ def _evaluate(loaded: LoadedConfig, plan: Plan, pool, progress: RunProgress, job
             shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
         progress.job_started(job.job_id, job.title, 0)
         detect_dirs = [str(rundir.job_dir(run_dir, d)) for d in job.detect_jobs]
-        pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings)
+        pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings_json)
     for key, done, error in pool.results():
         job = by_id[key]
         if error is not None:
@@ -302,6 +323,20 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
         clips=[{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
         failures=[f.__dict__ for f in outcome.failures])
     return result
+
+
+def _combine_readings(requests: list[CombineRequest], pool, progress: RunProgress, run_dir: Path) -> dict[str, str | None]:
+    """Combine each reading's evaluations into its ``metrics.json`` on the executor; reading id -> error or None."""
+    progress.stage("combining readings", len(requests))
+    for req in requests:
+        progress.job_started(req.reading, f"combine reading {req.reading}", 0)
+        pool.submit(req.reading, work.combine_evaluations, str(run_dir), list(req.jobs),
+                    req.settings.model_dump(mode="json"), str(req.out_dir))
+    errors: dict[str, str | None] = {}
+    for key, seconds, error in pool.results():
+        errors[key] = None if error is None else describe(error)
+        progress.job_finished(key, error is None, errors[key] or "", seconds=seconds)
+    return errors
 
 
 def _reuse_clip(ref: ClipRef, clips_cache: Path, progress: RunProgress) -> bool:
@@ -347,12 +382,3 @@ def _drain(queue: Any, progress: RunProgress) -> None:
         except Exception:
             return
         progress.frames(key, done)
-
-
-def describe(error: BaseException) -> str:
-    """One line saying what went wrong (and where, for an unexpected exception)."""
-    if isinstance(error, OmnibenchError):
-        return f"{error.where}: {error.what}"
-    tb = traceback.extract_tb(error.__traceback__)
-    where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
-    return f"{type(error).__name__}: {error}{where}"

@@ -22,6 +22,7 @@ import pandas as pd
 
 from omnibench import rundir, storage
 from omnibench.clips.model import Clip
+from omnibench.errors import OmnibenchError
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.evaluation.stored import write_evaluations
 from omnibench.runner.plan import ClipRef, DetectJob, EvalJob, SharedPass
@@ -330,3 +331,20 @@ def _progress_callback(progress: Any, key: str):
             pass
 
     return cb
+
+
+def combine_evaluations(run_dir: str, job_ids: list[str], settings: dict[str, Any], out_dir: str) -> float:
+    """Combine the stored evaluations of ``job_ids`` (plan order) under ``settings``; write ``out_dir/metrics.json``.
+
+    A reading's combination (``omnibench.runner.readings``), run on the executor like any job;
+    returns its seconds.
+    """
+    from omnibench.evaluation.api import combine
+    from omnibench.evaluation.settings import EvaluationSettings
+
+    t0 = time.perf_counter()
+    evaluations = rundir.job_evaluations(Path(run_dir), job_ids)
+    if not evaluations:
+        raise OmnibenchError(run_dir, "no evaluation job of the reading finished; nothing to combine")
+    rundir.write_metrics(Path(out_dir), combine(evaluations, EvaluationSettings.model_validate(settings)))
+    return time.perf_counter() - t0

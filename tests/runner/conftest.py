@@ -13,9 +13,18 @@ from tests.clips.clips_factory import native_clip
 TIMING_KEYS = ("timing", "seconds", "ms", "ms_per_frame", "fps")
 
 
+#: The ``robustness`` lines of a test config that makes no reading (tests of other things stay fast).
+NO_READINGS = "robustness:\n      rescore: false"
+
+
 def tiny_config(tmp_path: Path, *, seconds: float = 6, extra: str = "", name: str = "tiny",
-                second_detector: str = "mog2") -> Path:
-    """A config with one short low-resolution synthetic clip, two detectors and the paper's tracker."""
+                second_detector: str = "mog2", readings: bool = False) -> Path:
+    """A config with one short low-resolution synthetic clip, two detectors and the paper's tracker.
+
+    Without ``readings`` (or a ``robustness:`` section in ``extra``) the run makes no reading of [P].
+    """
+    if not readings and "robustness:" not in extra:
+        extra = f"{extra}\n    {NO_READINGS}"
     text = f"""
     name: {name}
     clips:
@@ -46,10 +55,11 @@ def tiny_config(tmp_path: Path, *, seconds: float = 6, extra: str = "", name: st
 
 
 def native_clip_config(tmp_path: Path, *, name: str, detector: str, num_frames: int,
-                       evaluation: str = "") -> Path:
+                       evaluation: str = "", readings: bool = False) -> Path:
     """A config running one detector on a small native perspective clip (no tracker, Markdown report only).
 
-    ``evaluation`` holds extra ``evaluation:`` lines (for example ``timing_warmup_frames: 10``).
+    ``evaluation`` holds extra ``evaluation:`` lines (for example ``timing_warmup_frames: 10``); without
+    ``readings`` the run makes no reading of [P].
     """
     clip = native_clip(tmp_path / "clip", num_frames=num_frames, size=(160, 80), projection="perspective")
     extra = "".join(f"\n      {line.strip()}" for line in evaluation.strip().splitlines())
@@ -66,6 +76,7 @@ def native_clip_config(tmp_path: Path, *, name: str, detector: str, num_frames: 
       formats: [md]
     output:
       runs_dir: {tmp_path / 'runs'}
+    {"" if readings else NO_READINGS}
     """
     path = tmp_path / f"{name}.yaml"
     path.write_text(textwrap.dedent(text))

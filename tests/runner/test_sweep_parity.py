@@ -44,6 +44,8 @@ def sweep_config(folder: Path) -> Path:
       formats: []
     output:
       runs_dir: {folder / 'runs'}
+    robustness:
+      rescore: false
     """
     path = folder / "sweep.yaml"
     path.write_text(textwrap.dedent(text))

@@ -50,6 +50,8 @@ def sweep_config(folder: Path, clip: Path, more: str = "", grid: str = "") -> Pa
       formats: []
     output:
       runs_dir: {folder / 'runs'}
+    robustness:
+      rescore: false
     """
     sweep = grid or SWEEP.format(more=more)
     path = folder / "shared.yaml"

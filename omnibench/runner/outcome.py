@@ -1,0 +1,47 @@
+"""What a run produced: its failures, job counts and metrics (:class:`RunOutcome`), and one-line error texts."""
+
+from __future__ import annotations
+
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from omnibench.errors import OmnibenchError
+
+
+@dataclass
+class Failure:
+    """A job that did not finish: where and why."""
+
+    job: str
+    clip: str
+    component: str
+    error: str
+
+
+@dataclass
+class RunOutcome:
+    """What a finished run produced."""
+
+    run_dir: Path
+    status: str
+    failures: list[Failure] = field(default_factory=list)
+    reused: int = 0
+    computed: int = 0
+    metrics: Any = None
+    report: Path | None = None
+
+    @property
+    def exit_code(self) -> int:
+        """0 when every job finished, 1 otherwise."""
+        return 0 if self.status == "finished" else 1
+
+
+def describe(error: BaseException) -> str:
+    """One line saying what went wrong (and where, for an unexpected exception)."""
+    if isinstance(error, OmnibenchError):
+        return f"{error.where}: {error.what}"
+    tb = traceback.extract_tb(error.__traceback__)
+    where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
+    return f"{type(error).__name__}: {error}{where}"
