@@ -77,6 +77,7 @@ def validate(
     cfg = loaded.config
     typer.echo(f"{config}: valid ({len(cfg.clips)} clips, {len(cfg.detectors)} detectors, "
                f"{len(cfg.trackers)} trackers; hash {loaded.hash[:8]})")
+    typer.echo(_readings_line(cfg))
     if loaded.points:
         methods = list(dict.fromkeys(p.method for p in loaded.points))
         per = ", ".join(f"{label} {sum(p.method == label for p in loaded.points)}" for label in methods)
@@ -84,6 +85,16 @@ def validate(
         chunked = " (each split into frame chunks)" if cfg.executor.chunk_frames else ""
         typer.echo(f"sweep: {len(loaded.points)} points ({per}); the run has {len(loaded.detectors)} detectors and "
                    f"{len(loaded.trackers)} trackers: {jobs} detect jobs{chunked} and {jobs} evaluation jobs")
+
+
+def _readings_line(cfg) -> str:
+    """What readings of [P] a run of ``cfg`` makes (``omnibench.paper.readings``, ``robustness:`` section)."""
+    from omnibench.paper.readings import DEFAULT, rescoring_readings
+
+    rob = cfg.robustness_settings
+    rescore = [r.id for r in rescoring_readings() if r.id != DEFAULT.id] if rob.rescore else []
+    rerun = ", ".join(rob.readings) or "none"
+    return f"readings of [P]: re-scoring: {', '.join(rescore) or 'none'}; re-run: {rerun}"
 
 
 @app.command("list")

@@ -468,6 +468,8 @@ def _check_robustness(rob: RobustnessSettings, loaded: LoadedConfig) -> None:
         if label == rob.tune.target:
             raise OmnibenchError(key, f"{label!r} is the target; it cannot be tuned to itself")
         for j, value in enumerate(entry.values):
+            if value in entry.values[:j]:
+                raise OmnibenchError(f"{key}.values[{j}]", f"value {value!r} is listed twice")
             registry.detectors.validate(spec.name, {**spec.params, **{p: value for p in entry.parameters}},
                                         where=f"{key}.values[{j}]")
 
