@@ -77,7 +77,6 @@ def validate(
     cfg = loaded.config
     typer.echo(f"{config}: valid ({len(cfg.clips)} clips, {len(cfg.detectors)} detectors, "
                f"{len(cfg.trackers)} trackers; hash {loaded.hash[:8]})")
-    typer.echo(_readings_line(cfg))
     if loaded.points:
         methods = list(dict.fromkeys(p.method for p in loaded.points))
         per = ", ".join(f"{label} {sum(p.method == label for p in loaded.points)}" for label in methods)
@@ -85,6 +84,7 @@ def validate(
         chunked = " (each split into frame chunks)" if cfg.executor.chunk_frames else ""
         typer.echo(f"sweep: {len(loaded.points)} points ({per}); the run has {len(loaded.detectors)} detectors and "
                    f"{len(loaded.trackers)} trackers: {jobs} detect jobs{chunked} and {jobs} evaluation jobs")
+    typer.echo(_readings_line(cfg))
 
 
 def _readings_line(cfg) -> str:
