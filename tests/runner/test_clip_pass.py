@@ -84,6 +84,8 @@ def write_config(folder: Path, clips: dict[str, Path], detectors: str, trackers:
           formats: []
         output:
           runs_dir: {folder / 'runs'}
+        robustness:
+          rescore: false
         """)
     path = folder / "onepass.yaml"
     path.write_text(text)

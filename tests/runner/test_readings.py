@@ -53,7 +53,11 @@ def test_rescoring_readings_equal_runs_with_their_settings_cached_and_worker_ind
         assert alone.computed == 4 and not (alone.run_dir / "readings.json").exists()
         assert [e["job_id"] for e in json.loads((alone.run_dir / "jobs.json").read_text())["evaluate"]] \
             == list(by_id[reading_id].jobs)  # the same job identities: a reading is cached like any run
-        assert reading_metrics(first.run_dir, reading_id) == metrics_of(alone.run_dir), reading_id
+        alone_metrics = metrics_of(alone.run_dir)
+        alone_claims = {c["id"]: c["verdict"] for c in alone_metrics.pop("claims")}
+        assert reading_metrics(first.run_dir, reading_id) == {**alone_metrics, "claims": []}, reading_id
+        # the run's claims carry, for this reading, the verdicts a run with its settings decides
+        assert {c["id"]: c["readings"][reading_id] for c in metrics_of(first.run_dir)["claims"]} == alone_claims
 
     jobs = 2 + 2 + 2 * sum(bool(r.evaluation) for r in rescoring_readings())  # detect, evaluate, readings' evaluate
     two = omnibench.run(cfg, workers=2, force=True)
