@@ -1,19 +1,33 @@
-"""Bootstrap confidence intervals of a ratio over independent units (objects).
+"""Bootstrap confidence intervals of a ratio over independent units, and over clips of units.
 
 Frames of one object are strongly correlated (an object missed at 30 m is likely missed
-in the next frame too), so intervals resample *objects* with replacement, each carrying
-its own hit and total counts, and take the percentile interval of the pooled ratio
-``sum(hits) / sum(totals)`` (issue 8; Efron & Tibshirani's percentile bootstrap).
-Seeds are derived from the settings' seed and the cell's name, so results do not depend
-on evaluation order.
+in the next frame too), so a clip's intervals resample *units* (objects, or blocks of
+frames: :mod:`omnibench.evaluation.units`) with replacement, each carrying its own hit and
+total counts, and take the percentile interval of the pooled ratio ``sum(hits) / sum(totals)``
+(:func:`ratio_interval`; Efron & Tibshirani's percentile bootstrap).
+
+The units of one clip share its scene (its light, traffic, camera height, background), so
+across clips they are not independent either: the same method on two seeds of one scene
+gives per-clip false-positive rates whose unit intervals do not overlap. A run's pooled
+intervals therefore resample *clips* first and then the units within each drawn clip
+(:func:`clustered_ratio_interval`: the two-stage bootstrap of Davison & Hinkley, 1997,
+Sec. 3.8, their strategy 2), so that the interval carries the scene-to-scene variance.
+It is vectorised: if clip ``c`` is drawn ``m`` times, its ``m`` within-clip resamples of
+``n_c`` units add up to weights ``Multinomial(m * n_c, uniform)`` over its units, and only
+the weighted sums enter the pooled ratio.
+
+Seeds are derived from the settings' seed and the cell's name (:func:`cell_rng`), so
+results do not depend on evaluation order.
 """
 
 from __future__ import annotations
 
 import math
 import zlib
+from statistics import NormalDist
 
 import numpy as np
+from scipy.stats import t as student_t
 
 #: Largest number of resample x unit entries drawn at once (memory bound).
 _CHUNK = 4_000_000
@@ -57,10 +71,117 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
         idx = rng.integers(0, n, size=(b, n))
         num = hits[idx].sum(axis=1)
         den = totals[idx].sum(axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratios.append(np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan))
+        ratios.append(_ratios(num, den))
         done += b
-    r = np.concatenate(ratios)
+    return _percentile(np.concatenate(ratios), confidence)
+
+
+def expansion(clusters: int, confidence: float) -> float:
+    """Factor by which the clustered interval's arms are widened: ``sqrt(C / (C - 1)) * t_(C-1) / z``.
+
+    The percentile bootstrap of ``C`` clusters has the spread of the plug-in variance, smaller
+    than the unbiased one by ``(C - 1) / C``, and normal tails where the mean of ``C`` clusters
+    has Student tails with ``C - 1`` degrees of freedom. Hesterberg's *expanded percentile
+    interval* (Hesterberg, 2015, "What teachers should know about the bootstrap", Sec. 5)
+    corrects both by reading the bootstrap quantiles at the level whose normal quantile is
+    ``sqrt(C / (C - 1)) * t_(C-1, 1-alpha/2)``; the same factor applied to the arms about the
+    estimate (as here) needs no extreme quantiles and so stays stable with a few hundred
+    resamples. 1.0 when ``clusters`` is below 2. At 95 %: 1.58 for 5 clusters, 1.22 for 10,
+    1.10 for 20.
+
+    Parameters
+    ----------
+    clusters : int
+        Number of clusters ``C``.
+    confidence : float
+        Confidence level.
+    """
+    if clusters < 2:
+        return 1.0
+    q = 0.5 + confidence / 2.0
+    return math.sqrt(clusters / (clusters - 1.0)) * float(student_t.ppf(q, clusters - 1)) / NormalDist().inv_cdf(q)
+
+
+def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.ndarray, *, resamples: int,
+                             confidence: float, rng: np.random.Generator,
+                             expand: bool = True) -> tuple[float, float]:
+    """Two-stage bootstrap interval of ``sum(hits) / sum(totals)``: clusters, then units within them.
+
+    Every resample draws as many clusters as there are, with replacement, and within every
+    drawn cluster as many of its units as it has, with replacement (module docstring); the
+    interval is the percentile interval of the pooled ratio over the resamples, its arms
+    about the estimate widened by :func:`expansion` (``expand``), clipped to ``[0, 1]``
+    when the ratios are rates (``hits <= totals``).
+
+    Parameters
+    ----------
+    hits, totals : ndarray
+        Per-unit counts (``hits <= totals``).
+    clusters : ndarray
+        Cluster (clip) label of every unit; any sortable labels.
+    resamples : int
+        Bootstrap resamples; 0 gives ``(nan, nan)``.
+    confidence : float
+        Confidence level, e.g. 0.95.
+    rng : Generator
+        Random source (see :func:`cell_rng`); clusters are visited in sorted label order, so
+        the result does not depend on the order of the units.
+    expand : bool
+        Apply the small-sample expansion (:func:`expansion`); False gives the plain percentile interval.
+
+    Returns
+    -------
+    tuple of float
+        ``(low, high)``; ``(nan, nan)`` without units or resamples.
+    """
+    hits = np.asarray(hits, dtype=float)
+    totals = np.asarray(totals, dtype=float)
+    clusters = np.asarray(clusters)
+    if len(hits) == 0 or resamples <= 0 or totals.sum() == 0:
+        return math.nan, math.nan
+    _, code = np.unique(clusters, return_inverse=True)
+    code = code.reshape(-1)
+    order = np.argsort(code, kind="stable")
+    sizes = np.bincount(code)
+    bounds = np.cumsum(sizes)[:-1]
+    h_parts = np.split(hits[order], bounds)
+    t_parts = np.split(totals[order], bounds)
+    n_clusters = len(sizes)
+    per_chunk = max(1, _CHUNK // int(sizes.max()))
+    cluster_p = np.full(n_clusters, 1.0 / n_clusters)
+    ratios = []
+    done = 0
+    while done < resamples:
+        b = min(per_chunk, resamples - done)
+        drawn = rng.multinomial(n_clusters, cluster_p, size=b)          # (b, C): times each cluster is drawn
+        num = np.zeros(b)
+        den = np.zeros(b)
+        for c, n_c in enumerate(sizes.tolist()):
+            if n_c == 1:
+                weights = drawn[:, c:c + 1]
+            else:                                                       # (b, n_c): times each unit is drawn
+                weights = rng.multinomial(drawn[:, c] * n_c, np.full(n_c, 1.0 / n_c))
+            num += weights @ h_parts[c]
+            den += weights @ t_parts[c]
+        ratios.append(_ratios(num, den))
+        done += b
+    low, high = _percentile(np.concatenate(ratios), confidence)
+    if not expand:
+        return low, high
+    estimate = hits.sum() / totals.sum()
+    factor = expansion(n_clusters, confidence)
+    low, high = estimate - factor * (estimate - low), estimate + factor * (high - estimate)
+    if (hits <= totals).all() and (hits >= 0).all():
+        low, high = max(0.0, low), min(1.0, high)
+    return float(low), float(high)
+
+
+def _ratios(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan)
+
+
+def _percentile(ratios: np.ndarray, confidence: float) -> tuple[float, float]:
     alpha = (1.0 - confidence) / 2.0
-    low, high = np.nanquantile(r, [alpha, 1.0 - alpha])
+    low, high = np.nanquantile(ratios, [alpha, 1.0 - alpha])
     return float(low), float(high)

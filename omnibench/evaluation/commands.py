@@ -126,8 +126,10 @@ def summary_lines(run) -> list[str]:
                              f"frame-level, {level}")
         fp = m.false_positives
         if fp is not None:
-            rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame")
-            lines.append(f"  false positives: FP/(TP+FP) {rate} (frames resampled), {fp.fp_per_frame:.3f}/frame, "
+            rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame block")
+            how = {"clustered": f" (interval over {fp.fp_rate_clusters} clips and their 1 s frame blocks)",
+                   "units": " (interval over 1 s frame blocks)"}.get(fp.fp_rate_interval, "")
+            lines.append(f"  false positives: FP/(TP+FP) {rate}{how}, {fp.fp_per_frame:.3f}/frame, "
                          f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
             if fp.note:
                 lines.append(f"  note: {fp.note}")

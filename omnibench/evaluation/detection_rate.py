@@ -11,14 +11,16 @@ RECON definitions ([P] gives values only in its figure; register items 11 and 12
 * object-level: an object counts as detected in a bin if detected in at least
   ``object_fraction`` of its frames in that bin; ``DR = detected objects / objects``;
 * 95 % intervals over objects (:mod:`omnibench.evaluation.intervals`), because the frames of
-  one object are not independent: a bootstrap of objects at frame level, the exact binomial
-  interval at object level, none below ``MIN_UNITS`` objects;
+  one object are not independent, and over clips when a run has at least ``MIN_CLUSTERS`` of
+  them, because the objects of one scene are not independent either: the two-stage bootstrap
+  of clips and their objects at both levels; with fewer clips a bootstrap of objects at frame
+  level and the exact binomial interval at object level; none below ``MIN_UNITS`` objects;
 * on a clip without track ids (every box its own "object") the units are blocks of
   consecutive frames instead (:mod:`omnibench.evaluation.units`, RECON), and its instances
   count at frame level only: an object-level rate needs objects (issue 17 item 4).
 
-The per-unit counts (unit key, unit kind, class, bin, instances, detected) are what a job
-keeps, so a run pools the units of all its clips before resampling.
+The per-unit counts (clip, unit key, unit kind, class, bin, instances, detected) are what a
+job keeps, so a run pools the units of all its clips, grouped by clip, before resampling.
 """
 
 from __future__ import annotations
@@ -30,12 +32,14 @@ import numpy as np
 import pandas as pd
 
 from omnibench.evaluation.bootstrap import cell_rng
-from omnibench.evaluation.intervals import unit_interval, units_of
+from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
 from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
 
 ALL = "all"
 UNKNOWN = "unknown"
-OBJECT_COUNT_COLUMNS = ("object", "unit", "cls", "bin", "instances", "detected")
+OBJECT_COUNT_COLUMNS = ("clip", "object", "unit", "cls", "bin", "instances", "detected")
+#: Columns that identify a unit of :data:`OBJECT_COUNT_COLUMNS` (its clip, key and kind).
+UNIT_COLUMNS = ["clip", "object", "unit"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,7 +50,13 @@ class RateCI:
     frames of clips without track ids); ``low`` and ``high`` are NaN below
     :data:`omnibench.evaluation.intervals.MIN_UNITS` (0 in files written before it existed).
     ``frame_blocks`` is how many of those units are blocks of frames
-    (:mod:`omnibench.evaluation.units`; 0 when every unit is an object).
+    (:mod:`omnibench.evaluation.units`; 0 when every unit is an object). ``clusters`` is the
+    number of clips the units come from (0 in files written before it existed) and
+    ``interval`` how the interval was made (:data:`omnibench.evaluation.intervals.IntervalKind`):
+    ``clustered`` (clips and their units resampled, at least ``MIN_CLUSTERS`` clips),
+    ``units`` (over the units of fewer clips: no scene-to-scene variance in it; also what
+    files written before it existed read) or ``none`` (no interval; always when ``low`` or
+    ``high`` is NaN).
     """
 
     rate: float
@@ -56,6 +66,11 @@ class RateCI:
     total: int
     units: int = 0
     frame_blocks: int = 0
+    clusters: int = 0
+    interval: IntervalKind = UNITS
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "interval", checked_kind(self.interval, self.low, self.high))
 
 
 def unit_name(rc: RateCI) -> str:
@@ -111,7 +126,7 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     group_rule : bool
         Count group-rule detections as detected.
     object_prefix : str
-        Prefix making unit keys unique across clips (the clip id).
+        The clip id: the ``clip`` column, and the prefix making unit keys unique across clips.
     block : int or None
         Frames per unit on a clip without track ids (:func:`omnibench.evaluation.units.block_frames`);
         None: the units are the objects.
@@ -121,19 +136,19 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     Returns
     -------
     DataFrame
-        Columns :data:`OBJECT_COUNT_COLUMNS`; ``unit`` is ``object`` or ``frames``.
+        Columns :data:`OBJECT_COUNT_COLUMNS`; ``clip`` is ``object_prefix``, ``unit`` is ``object`` or ``frames``.
     """
     kept = gt_matches[~gt_matches["ignore"] & gt_matches["cls"].isin(list(classes))]
     detected = kept["group_detected"] if group_rule else kept["det"] >= 0
     keys, kind = unit_keys(kept["frame"].to_numpy(np.int64), kept["object"].to_numpy(), object_prefix, block,
                            first_frame)
     df = pd.DataFrame({
-        "object": keys, "unit": kind,
+        "clip": str(object_prefix), "object": keys, "unit": kind,
         "cls": kept["cls"].astype(str),
         "bin": assign_bins(kept["distance_m"].to_numpy(float), edges),
         "detected": detected.to_numpy(bool).astype(np.int64),
     })
-    out = df.groupby(["object", "unit", "cls", "bin"], sort=True).agg(instances=("detected", "size"),
+    out = df.groupby([*UNIT_COLUMNS, "cls", "bin"], sort=True).agg(instances=("detected", "size"),
                                                                        detected=("detected", "sum")).reset_index()
     return out.astype({"instances": "int64", "detected": "int64"})[list(OBJECT_COUNT_COLUMNS)]
 
@@ -150,7 +165,9 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         a cell is seeded by ``seed`` and the cell's class, bin and level, so identical
         counts give identical intervals whatever the method label. The frame level pools
         every unit (objects and blocks of frames); the object level only the objects
-        (its ``total`` is 0 when the cell has none).
+        (its ``total`` is 0 when the cell has none). Both resample the clips (``clip``) and
+        their units when the cell's units come from at least ``MIN_CLUSTERS`` clips
+        (:func:`omnibench.evaluation.intervals.rate_interval`).
     """
     out: dict[str, dict[str, DetectionRateCell]] = {}
     for cls in [*classes, ALL]:
@@ -160,22 +177,26 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
             cell = sub if b == ALL else sub[sub["bin"] == b]
             if cell.empty and b != ALL:
                 continue
-            per_unit = cell.groupby(["object", "unit"], sort=True)[["instances", "detected"]].sum().reset_index()
+            per_unit = cell.groupby(UNIT_COLUMNS, sort=True)[["instances", "detected"]].sum().reset_index()
             inst = per_unit["instances"].to_numpy(np.int64)
             det = per_unit["detected"].to_numpy(np.int64)
+            clips = per_unit["clip"].to_numpy(str)
             is_object = per_unit["unit"].to_numpy(object) == OBJECT
             obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
-            frame = _rate(det, inst, resamples, confidence, cell_rng(seed, key + "|frame"))
+            frame = _rate(det, inst, clips, resamples, confidence, cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
                 frame=replace(frame, frame_blocks=int((per_unit["unit"] == FRAMES).sum())),
-                object=_rate(obj_hit, np.ones_like(obj_hit), resamples, confidence, cell_rng(seed, key + "|object")),
+                object=_rate(obj_hit, np.ones_like(obj_hit), clips[is_object], resamples, confidence,
+                             cell_rng(seed, key + "|object")),
             )
         out[cls] = cells
     return out
 
 
-def _rate(hits: np.ndarray, totals: np.ndarray, resamples: int, confidence: float, rng: np.random.Generator) -> RateCI:
+def _rate(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray, resamples: int, confidence: float,
+          rng: np.random.Generator) -> RateCI:
     h, t = int(hits.sum()), int(totals.sum())
-    low, high = unit_interval(hits, totals, resamples=resamples, confidence=confidence, rng=rng)
-    return RateCI(h / t if t else float("nan"), low, high, h, t, units_of(totals))
+    ci = rate_interval(hits, totals, clips, resamples=resamples, confidence=confidence, rng=rng)
+    return RateCI(h / t if t else float("nan"), ci.low, ci.high, h, t, ci.units, clusters=ci.clusters,
+                  interval=ci.kind)

@@ -1,7 +1,7 @@
-"""The independent units behind the intervals of detection rates: objects, or blocks of frames (issue 17 item 4).
+"""The independent units behind the intervals of rates: objects, or blocks of frames.
 
-A detection-rate interval resamples units that are independent of each other
-(:mod:`omnibench.evaluation.intervals`). Where the ground truth carries real track ids
+A rate's interval resamples units that are independent of each other within a clip, and,
+with enough clips, the clips they belong to (:mod:`omnibench.evaluation.intervals`). Where the ground truth carries real track ids
 (``ClipInfo.has_track_ids``: synthetic clips, MOTChallenge, UA-DETRAC, CVAT tracks, COCO with
 track ids) the unit is the *object*: the frames of one object are correlated. Where it does
 not (COCO without track ids, YOLO, VOC, CDnet), every box is its own "object"; resampling
@@ -18,6 +18,10 @@ is the shortest time in which the scene's objects move on by more than their own
 intersection speeds, and keeps enough blocks for an interval on clips of a few seconds (a
 177-frame clip at 30 fps has 6 blocks; :data:`~omnibench.evaluation.intervals.MIN_UNITS` is 5).
 Correlation longer than a block (an object hidden for several seconds) is not captured.
+
+The false-positive rate has no objects at all (a false positive lies on none): its units are
+the same blocks of scored frames on every clip (:func:`frame_blocks`), since one gust of
+wind or one light change gives false positives in several consecutive frames.
 """
 
 from __future__ import annotations
@@ -33,11 +37,37 @@ OBJECT = "object"
 FRAMES = "frames"
 
 
+def frames_per_block(fps: float) -> int:
+    """Frames in a block of :data:`BLOCK_SECONDS` at ``fps`` (at least 1; 1 when the rate is unknown)."""
+    return max(1, int(round(BLOCK_SECONDS * fps))) if fps > 0 else 1
+
+
 def block_frames(info: ClipInfo) -> int | None:
     """Frames per block of a clip without track ids (at least 1); None when its ids are real (units are objects)."""
     if info.has_track_ids:
         return None
-    return max(1, int(round(BLOCK_SECONDS * info.fps))) if info.fps > 0 else 1
+    return frames_per_block(info.fps)
+
+
+def frame_blocks(counts: np.ndarray, block: int) -> np.ndarray:
+    """Per-frame counts summed over non-overlapping blocks of ``block`` frames, counted from the first.
+
+    Parameters
+    ----------
+    counts : ndarray
+        One count per scored frame, in order.
+    block : int
+        Frames per block (:func:`frames_per_block`); the last block may be shorter.
+
+    Returns
+    -------
+    ndarray
+        One sum per block (int64).
+    """
+    counts = np.asarray(counts, dtype=np.int64)
+    if len(counts) == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.add.reduceat(counts, np.arange(0, len(counts), max(1, int(block)))).astype(np.int64)
 
 
 def unit_keys(frame: np.ndarray, obj: np.ndarray, prefix: str, block: int | None,

@@ -34,7 +34,8 @@ def test_evaluate_two_files_without_frames(tmp_path, capsys):
     main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "-o", str(out)])
     text = capsys.readouterr().out
     assert "recall 95.0% (19/20 instances)" in text
-    assert "FP/(TP+FP) 5.0 % [0.0 %, " in text  # 1 / (19 + 1); 35 % of frame resamples miss frame 7
+    # 1 / (19 + 1); the 10 frames at the default 30 fps are one block of 1 s: one unit, no interval
+    assert "FP/(TP+FP) 5.0 % (n = 1 frame block), " in text
     assert "MOTA 85.0%" in text       # 1 - (1 FN + 1 FP + 1 IDSW) / 20
     assert "tracking_scope: all" in text
     # two objects are too few for an interval: the rate is shown with n
@@ -43,6 +44,11 @@ def test_evaluate_two_files_without_frames(tmp_path, capsys):
     run = RunEvaluation.load(out)
     m = run.methods["pred+tracks"]
     assert m.tracking.clear["idsw"] == 1 and m.false_positives.fp == 1
+    # at 1 fps every frame is a block: 35 % of the resamples of the 10 blocks miss frame 7
+    main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "--fps", "1", "-o", str(out)])
+    assert "FP/(TP+FP) 5.0 % [0.0 %, " in capsys.readouterr().out
+    fp = RunEvaluation.load(out).methods["pred+tracks"].false_positives
+    assert (fp.fp_rate_units, fp.fp_rate_clusters, fp.fp_rate_interval) == (10, 1, "units")
 
 
 def test_evaluate_on_a_partial_annotation_scores_annotated_objects_only(tmp_path, capsys):

@@ -1,7 +1,8 @@
-"""The registered metric families (issue 2 registry of metrics) and the FP-rate interval over frames."""
+"""The registered metric families (issue 2 registry of metrics) and the FP-rate interval over blocks of frames."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -122,27 +123,38 @@ def test_per_class_tracking_note_is_in_metrics_json(toy, tmp_path):
 
 
 def test_fp_interval_on_the_toy_is_seeded_and_brackets_the_rate(toy):
+    # the toy's 10 frames at 10 fps are one block of 1 s: one unit, no interval
     fp = _run(toy).methods["det+kf"].false_positives
     assert fp.fp_rate == pytest.approx(1 / 28)
-    # one of the 10 frames holds the only false positive: 0.9 ** 10 = 35 % of resamples miss it
+    assert (fp.fp_rate_units, fp.fp_rate_clusters, fp.fp_rate_interval) == (1, 1, "none")
+    assert math.isnan(fp.fp_rate_low) and math.isnan(fp.fp_rate_high)
+    # at 1 fps every frame is a block: one of the 10 holds the only false positive, 0.9 ** 10 = 35 % of
+    # resamples miss it; one clip, so the interval is over its blocks and says so
+    clip, rec = toy
+    slow = (dataclasses.replace(clip, info=dataclasses.replace(clip.info, fps=1.0)), rec)
+    fp = _run(slow).methods["det+kf"].false_positives
+    assert (fp.fp_rate_units, fp.fp_rate_clusters, fp.fp_rate_interval) == (10, 1, "units")
     assert fp.fp_rate_low == 0.0
     assert 1 / 28 < fp.fp_rate_high < 1.0
-    again = _run(toy).methods["det+kf"].false_positives
+    again = _run(slow).methods["det+kf"].false_positives
     assert (again.fp_rate_low, again.fp_rate_high) == (fp.fp_rate_low, fp.fp_rate_high)
-    other = _run(toy, SETTINGS.model_copy(update={"seed": 3})).methods["det+kf"].false_positives
+    other = _run(slow, SETTINGS.model_copy(update={"seed": 3})).methods["det+kf"].false_positives
     assert other.fp_rate_high != fp.fp_rate_high
-    none = _run(toy, SETTINGS.model_copy(update={"bootstrap": 0})).methods["det+kf"].false_positives
+    none = _run(slow, SETTINGS.model_copy(update={"bootstrap": 0})).methods["det+kf"].false_positives
     assert math.isnan(none.fp_rate_low) and math.isnan(none.fp_rate_high)
+    assert none.fp_rate_interval == "none"
 
 
-def fp_clip(build, per_frame_fp: list[int], objects: int, seed: int = 0, clip_id: str = "fp"):
+def fp_clip(build, per_frame_fp: list[int], objects: int, seed: int = 0, clip_id: str = "fp", fps: float = 1.0):
     """``objects`` ground-truth boxes in every frame; frame ``f`` has ``per_frame_fp[f]`` of its
-    ``objects`` detection slots replaced by a false positive in an empty row (the rest are TP)."""
+    ``objects`` detection slots replaced by a false positive in an empty row (the rest are TP).
+
+    At the default 1 fps every frame is a block of 1 s (a unit of the FP-rate interval)."""
     boxes = [Box(30.0 * k, 20.0, 20, 40) for k in range(objects)]
     frames = len(per_frame_fp)
     gt = {f: [GroundTruthObject(k + 1, "pedestrian", b, distance_m=7.0) for k, b in enumerate(boxes)]
           for f in range(frames)}
-    clip = build.make_clip(gt, num_frames=frames, size=(1000, 500), clip_id=clip_id)
+    clip = build.make_clip(gt, num_frames=frames, size=(1000, 500), clip_id=clip_id, fps=fps)
     rng = np.random.default_rng(seed)
     dets = {}
     for f, n_fp in enumerate(per_frame_fp):
@@ -151,19 +163,30 @@ def fp_clip(build, per_frame_fp: list[int], objects: int, seed: int = 0, clip_id
     return clip, build.record(dets, (1000, 500))
 
 
-def _fp_summary(build, per_frame_fp, objects, settings, seed=0):
-    clip, rec = fp_clip(build, per_frame_fp, objects, seed)
+def _fp_summary(build, per_frame_fp, objects, settings, seed=0, fps=1.0):
+    clip, rec = fp_clip(build, per_frame_fp, objects, seed, fps=fps)
     job = evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
                        periodic=False, settings=settings, pixel=None, detector_label="d")
     return combine([job], settings).methods["d"].false_positives
 
 
 def test_fp_interval_resamples_frames_not_detections(build):
-    # frames 0-2: five false positives each, frames 3-5: five true positives each. Resampling the six
-    # frames gives k/6 with k ~ Binomial(6, 1/2): P(k <= 0) = 1/64 < 2.5 % < P(k <= 1) = 7/64, so the
-    # interval is [1/6, 5/6]; resampling the 30 detections as independent would give about 0.5 +- 0.18.
+    # frames 0-2: five false positives each, frames 3-5: five true positives each (1 fps: a block is a
+    # frame). Resampling the six blocks gives k/6 with k ~ Binomial(6, 1/2): P(k <= 0) = 1/64 < 2.5 % <
+    # P(k <= 1) = 7/64, so the interval is [1/6, 5/6]; resampling the 30 detections as independent would
+    # give about 0.5 +- 0.18.
     fp = _fp_summary(build, [5, 5, 5, 0, 0, 0], 5, SETTINGS.model_copy(update={"bootstrap": 4000}))
     assert (fp.tp, fp.fp, fp.fp_rate, fp.fp_rate_units) == (15, 15, 0.5, 6)
+    assert (fp.fp_rate_low, fp.fp_rate_high) == pytest.approx((1 / 6, 5 / 6))
+    assert (fp.fp_rate_clusters, fp.fp_rate_interval) == (1, "units")
+
+
+def test_fp_interval_resamples_blocks_of_1_s_not_frames(build):
+    # the same at 2 fps with every frame doubled: 6 blocks of 2 frames, the same interval [1/6, 5/6].
+    # Resampling the 12 frames would give k/12, P(k <= 2) = 79/4096 < 2.5 % < P(k <= 3) = 299/4096:
+    # [1/4, 3/4].
+    fp = _fp_summary(build, [5] * 6 + [0] * 6, 5, SETTINGS.model_copy(update={"bootstrap": 4000}), fps=2.0)
+    assert (fp.tp, fp.fp, fp.fp_rate, fp.fp_rate_units) == (30, 30, 0.5, 6)
     assert (fp.fp_rate_low, fp.fp_rate_high) == pytest.approx((1 / 6, 5 / 6))
 
 
@@ -172,7 +195,43 @@ def test_fp_interval_is_undefined_below_the_minimum_of_frames(build, frames):
     fp = _fp_summary(build, [5, 0, 5, 0][:frames], 5, SETTINGS.model_copy(update={"bootstrap": 500}))
     assert fp.fp_rate_units == frames and math.isfinite(fp.fp_rate)
     assert math.isnan(fp.fp_rate_low) and math.isnan(fp.fp_rate_high)
+    assert fp.fp_rate_interval == fp.fp_rate_one_to_one_interval == "none"
     assert all(map(math.isnan, fp_interval(fp)))  # no Wilson fallback: the file records its units
+
+
+def test_fp_interval_is_undefined_below_the_minimum_of_blocks(build):
+    # 40 frames with detections at 10 fps are 4 blocks of 1 s: fewer than MIN_UNITS, no interval
+    fp = _fp_summary(build, [2, 0, 1, 3] * 10, 5, SETTINGS.model_copy(update={"bootstrap": 500}), fps=10.0)
+    assert fp.fp_rate_units == 4 and fp.frames == 40
+    assert math.isnan(fp.fp_rate_low) and fp.fp_rate_interval == "none"
+    fp = _fp_summary(build, [2, 0, 1, 3] * 13, 5, SETTINGS.model_copy(update={"bootstrap": 500}), fps=10.0)
+    assert fp.fp_rate_units == 6 and fp.fp_rate_interval == "units"
+    assert fp.fp_rate_low < fp.fp_rate < fp.fp_rate_high
+
+
+def test_fp_interval_resamples_clips_with_enough_of_them(build, tmp_path):
+    # 6 exhaustive clips of 10 s at 1 fps whose FP rates differ (0.1 ... 0.6, each frame 10 detections):
+    # the clustered interval carries that spread, each clip alone has its within-clip interval
+    settings = SETTINGS.model_copy(update={"bootstrap": 1000})
+    jobs = []
+    for k in range(6):
+        per_frame = [k + 1] * 10
+        clip, rec = fp_clip(build, per_frame, 10, seed=k, clip_id=f"clip{k}")
+        jobs.append(evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
+                                 periodic=False, settings=settings, pixel=None, detector_label="d"))
+    run = combine(jobs, settings)
+    fp = run.methods["d"].false_positives
+    assert fp.fp_rate == pytest.approx(0.35)
+    assert (fp.fp_rate_units, fp.fp_rate_clusters, fp.fp_rate_interval) == (60, 6, "clustered")
+    # standard error of the mean of 6 clip rates (sd 0.187) is 0.076; t(5) makes the 95 % arm about 0.2
+    assert fp.fp_rate_high - fp.fp_rate_low > 0.25
+    for k in range(6):
+        alone = run.by_clip[f"clip{k}"]["d"].false_positives
+        assert (alone.fp_rate_clusters, alone.fp_rate_interval) == (1, "units")
+        # every frame of a clip has the same ratio: no spread, each block one trial (Wilson, n = 10)
+        assert alone.fp_rate_low < alone.fp_rate < alone.fp_rate_high
+    loaded = RunEvaluation.load(run.save(tmp_path / "metrics.json"))
+    assert loaded.methods["d"].false_positives == fp
 
 
 def test_fp_interval_round_trips_and_old_files_load(build, tmp_path):
@@ -185,11 +244,18 @@ def test_fp_interval_round_trips_and_old_files_load(build, tmp_path):
     assert fp.fp == 6 and fp.tp == 18 and fp.fp_rate_low < 0.25 < fp.fp_rate_high
     loaded = RunEvaluation.load(run.save(tmp_path / "metrics.json"))
     assert loaded.methods["d"].false_positives == fp
+    assert loaded.methods["d"].false_positives.fp_rate_interval == "units"
     old = run.to_json()
+    for key in ("fp_rate_clusters", "fp_rate_interval", "fp_rate_one_to_one_interval"):
+        del old["methods"]["d"]["false_positives"][key]
+    before_kinds = RunEvaluation.from_json(old).methods["d"].false_positives
+    assert (before_kinds.fp_rate_clusters, before_kinds.fp_rate_interval) == (0, "units")  # their intervals were over units
+    assert (before_kinds.fp_rate_low, before_kinds.fp_rate_high) == (fp.fp_rate_low, fp.fp_rate_high)
     for key in ("fp_rate_low", "fp_rate_high"):
         del old["methods"]["d"]["false_positives"][key]
     legacy = RunEvaluation.from_json(old).methods["d"].false_positives
     assert math.isnan(legacy.fp_rate_low) and math.isnan(legacy.fp_rate_high)
+    assert legacy.fp_rate_interval == "none"
     assert legacy.fp_rate == fp.fp_rate
 
 

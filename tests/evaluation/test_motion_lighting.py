@@ -73,9 +73,10 @@ def test_without_motion_state_the_family_is_absent_and_says_why():
 
 
 def _lit_clip(events: slice):
+    """A clip with lighting events in ``events``, at 1 fps: every frame a block of 1 s (a unit of FP intervals)."""
     flags = np.zeros(N, bool)
     flags[events] = True
-    clip = make_clip(_objects(True), num_frames=N)
+    clip = make_clip(_objects(True), num_frames=N, fps=1.0)
     return dataclasses.replace(clip, frame_conditions=FrameConditions(
         light_change=flags * 0.05, lighting_event=flags, window_frames=10, threshold=0.02))
 
@@ -88,14 +89,26 @@ def test_lighting_splits_frames_into_steady_and_event():
     assert (steady.tp, steady.fp) == (10 + 5 + 10 + 5, 0)
     assert (event.tp, event.fp) == (5, 10)
     assert event.fp_rate == 10 / 15
-    # no FP in any of 15 steady frames: the bootstrap would give zero width, so frames count as trials
-    # (exact Clopper-Pearson upper bound of 0/15 at 95 %: 1 - 0.025 ** (1 / 15))
+    # no FP in any of 15 steady frames (blocks): the bootstrap would give zero width, so blocks count as
+    # trials (exact Clopper-Pearson upper bound of 0/15 at 95 %: 1 - 0.025 ** (1 / 15))
     assert steady.fp_rate == 0.0 and steady.fp_rate_low == 0.0
     assert math.isclose(steady.fp_rate_high, 1 - 0.025 ** (1 / 15), rel_tol=1e-9)
     assert event.detection_rate == 5 / 15                      # 3 objects x 5 frames, only the walker detected
     assert steady.detection_rate == (15 + 5 + 10) / 45
     assert event.fp_rate_low <= event.fp_rate <= event.fp_rate_high
     assert math.isnan(event.detection_rate_low)                 # 3 objects: fewer than 5 units, no interval
+    # one clip: intervals over its units, marked as such
+    assert (steady.fp_rate_interval, steady.fp_rate_clusters, event.fp_rate_interval) == ("units", 1, "units")
+    assert (event.detection_rate_interval, event.detection_rate_clusters) == ("none", 1)
+
+
+def test_lighting_event_frames_of_one_block_share_a_unit():
+    # at 10 fps the 20 frames are 2 blocks: the 5 event frames lie in the second; 1 unit, no interval
+    clip = _lit_clip(slice(10, 15))
+    clip = dataclasses.replace(clip, info=dataclasses.replace(clip.info, fps=10.0))
+    event = _run(clip, _detections(), extra_fp={f: 2 for f in range(10, 15)}).lighting.event
+    assert (event.tp, event.fp) == (5, 10)
+    assert math.isnan(event.fp_rate_low) and event.fp_rate_interval == "none"
 
 
 def test_clips_without_a_lighting_record_have_no_lighting_section():
@@ -103,7 +116,7 @@ def test_clips_without_a_lighting_record_have_no_lighting_section():
 
 
 def test_strict_reading_counts_fragments_and_reports_detections_per_match():
-    m = _run(make_clip(_objects(True), num_frames=N), _detections(), fragments={f: 2 for f in range(N)})
+    m = _run(make_clip(_objects(True), num_frames=N, fps=1.0), _detections(), fragments={f: 2 for f in range(N)})
     fp = m.false_positives
     assert fp.duplicates == 40 and fp.fp == 0
     assert fp.fp_rate == 0.0                                     # paper reading: fragments are not FPs

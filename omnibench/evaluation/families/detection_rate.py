@@ -58,8 +58,9 @@ class DetectionRate(MetricFamily):
     RECON definitions (register items 11 and 12; :mod:`omnibench.evaluation.detection_rate`):
     frame level = detected ground-truth instances / instances, object level = objects
     detected in at least ``object_fraction`` of their frames in the bin / objects; the
-    intervals resample objects (their frames are correlated), pooled over the clips of a
-    method label. On clips without track ids the units are blocks of consecutive frames and
+    intervals resample objects (their frames are correlated) and, when the units of a cell
+    come from at least ``MIN_CLUSTERS`` clips, the clips first (their scenes differ;
+    docs/metrics.md, Intervals). On clips without track ids the units are blocks of consecutive frames and
     the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; issue 17).
     Its figures are drawn by the report's detection-rate section.
 
@@ -74,7 +75,7 @@ class DetectionRate(MetricFamily):
     group_rule : bool
         [P]'s walking-group rule.
     bootstrap : int
-        Resamples over objects (0 = no interval).
+        Resamples (0 = no interval).
     confidence : float
         Confidence level of the intervals.
     seed : int

@@ -1,4 +1,7 @@
-"""False-positive rate FP / (TP + FP) with a bootstrap interval over frames, FP per frame and per minute (spec §7.1)."""
+"""False-positive rate FP / (TP + FP) with a bootstrap interval over clips and blocks of frames, FP per frame and per minute.
+
+Intervals: docs/metrics.md, Intervals; units: :mod:`omnibench.evaluation.units`.
+"""
 
 from __future__ import annotations
 
@@ -13,9 +16,10 @@ from omnibench import registry
 from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.detection import DUPLICATE, FP, IGNORED, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ratio
-from omnibench.evaluation.intervals import unit_interval, units_of, wilson_interval
+from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval, wilson_interval
 from omnibench.evaluation.notes import NOT_EXHAUSTIVE
 from omnibench.evaluation.params import BootstrapParams
+from omnibench.evaluation.units import frame_blocks, frames_per_block
 
 #: Confidence level of the Wilson fallback interval (``metrics.json`` written before the bootstrap existed).
 WILSON_CONFIDENCE = 0.95
@@ -23,7 +27,12 @@ WILSON_CONFIDENCE = 0.95
 
 @dataclass(frozen=True, slots=True)
 class FalsePositiveCounts:
-    """One job's detection outcomes and, per scored frame, its detections on an object and its false positives."""
+    """One job's detection outcomes and, per scored frame, its detections on an object and its false positives.
+
+    The per-frame arrays are in scored-frame order; a run's combination keeps them grouped by
+    the job's clip (``JobEvaluation.clip_id``) and cuts them into blocks of 1 s at the job's
+    frame rate (:func:`omnibench.evaluation.units.frame_blocks`).
+    """
 
     exhaustive: bool
     tp: int
@@ -63,23 +72,33 @@ class FalsePositiveSummary:
     note : str
         Why something was skipped (empty when nothing was).
     fp_rate_low, fp_rate_high : float
-        Percentile bootstrap interval of ``fp_rate`` resampling scored frames (the
-        detections of one frame are correlated), at the settings' ``confidence``;
-        NaN without resamples, with fewer than ``MIN_UNITS`` frames with detections
-        (:mod:`omnibench.evaluation.intervals`), and in files written before it existed.
+        Interval of ``fp_rate`` at the settings' ``confidence``
+        (:func:`omnibench.evaluation.intervals.rate_interval`): with at least ``MIN_CLUSTERS``
+        exhaustive clips with detections, the two-stage bootstrap of those clips and of the
+        blocks of 1 s of scored frames within them (the detections of one frame and of
+        neighbouring frames are correlated, and so are the frames of one scene); with fewer,
+        the percentile bootstrap of the blocks alone. NaN without resamples, with fewer than
+        ``MIN_UNITS`` blocks with detections, and in files written before it existed.
     duplicates : int
         Detections on an object that another detection already matched.
     fp_rate_one_to_one : float
         The strict rate ``(FP + duplicates) / (TP + duplicates + FP)`` of one-to-one matching.
     fp_rate_one_to_one_low, fp_rate_one_to_one_high : float
-        Its bootstrap interval over the same frames (issue 15 item 5: a detector that breaks
-        objects into fragments scores well on the paper reading and badly on this one).
+        Its interval over the same clips and blocks (a detector that breaks objects into
+        fragments scores well on the paper reading and badly on this one).
     detections_per_match : float
         ``(TP + duplicates) / TP``: detections on an object per matched object (1 = no
         fragmentation), NaN without matches.
     fp_rate_units : int
-        Scored frames with at least one detection: the independent units of the interval
-        (0 in files written before it existed).
+        Blocks of 1 s of scored frames with at least one detection: the units of the interval
+        (0 in files written before it existed; single frames in files written before the
+        blocks).
+    fp_rate_clusters : int
+        Clips those blocks come from (0 in files written before it existed).
+    fp_rate_interval, fp_rate_one_to_one_interval : {"clustered", "units", "none"}
+        How each interval was made (:data:`omnibench.evaluation.intervals.IntervalKind`):
+        over clips and their blocks, over the blocks of fewer than ``MIN_CLUSTERS`` clips
+        (what files written before it existed read), or none (NaN bounds).
     """
 
     tp: int
@@ -100,6 +119,16 @@ class FalsePositiveSummary:
     fp_rate_one_to_one_high: float = math.nan
     detections_per_match: float = math.nan
     fp_rate_units: int = 0
+    fp_rate_clusters: int = 0
+    fp_rate_interval: IntervalKind = UNITS
+    fp_rate_one_to_one_interval: IntervalKind = UNITS
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fp_rate_interval", checked_kind(self.fp_rate_interval, self.fp_rate_low,
+                                                                  self.fp_rate_high))
+        object.__setattr__(self, "fp_rate_one_to_one_interval",
+                           checked_kind(self.fp_rate_one_to_one_interval, self.fp_rate_one_to_one_low,
+                                        self.fp_rate_one_to_one_high))
 
 
 @registry.metrics.register("false_positives")
@@ -110,16 +139,17 @@ class FalsePositives(MetricFamily):
     true positive is any detection on an annotated object (duplicates of a matched object
     included; the strict one-to-one rate is reported beside it as ``fp_rate_one_to_one``). Only
     exhaustively annotated clips count (elsewhere an unmatched detection may be an
-    unlabelled mover). The interval is a percentile bootstrap that resamples the scored
-    *frames* of those clips, each carrying its FP and TP + FP counts, because the
-    detections of one frame are correlated (one background flicker gives several);
-    seeded by ``seed`` and the name ``false_positives|fp_rate``. Its figure and table are
-    drawn by the report's false-positive section.
+    unlabelled mover). The interval resamples *blocks of 1 s* of scored frames of those
+    clips, each carrying its FP and TP + FP counts, because the detections of one frame and
+    of neighbouring frames are correlated (one background flicker gives several), and, with
+    at least ``MIN_CLUSTERS`` clips, the clips first (their scenes differ): docs/metrics.md,
+    Intervals. Seeded by ``seed`` and the name ``false_positives|fp_rate``. Its figure and
+    table are drawn by the report's false-positive section.
 
     Parameters
     ----------
     bootstrap : int
-        Resamples over frames (0 = no interval).
+        Resamples (0 = no interval).
     confidence : float
         Confidence level of the interval.
     seed : int
@@ -162,31 +192,44 @@ class FalsePositives(MetricFamily):
             tp_frames=tp.astype(np.int64), fp_frames=fp.astype(np.int64), dup_frames=dup.astype(np.int64))
 
     def combine(self, jobs: Sequence[Any]) -> FalsePositiveSummary | None:
-        """The summary over the exhaustive clips of ``jobs``; None when there is none."""
+        """The summary over the exhaustive clips of ``jobs``; None when there is none.
+
+        The per-frame counts of each job are summed over blocks of 1 s at the job's frame rate
+        and labelled with its clip, the clusters of the interval.
+        """
         counts = [j.counts[self.section] for j in jobs]
-        exhaustive = [c for c in counts if c.exhaustive]
+        exhaustive = [(j, c) for j, c in zip(jobs, counts, strict=True) if c.exhaustive]
         skipped = [j.clip_id for j, c in zip(jobs, counts, strict=True) if not c.exhaustive]
         if not exhaustive:
             return None
-        tp_frames = np.concatenate([c.tp_frames for c in exhaustive])
-        fp_frames = np.concatenate([c.fp_frames for c in exhaustive])
-        dup_frames = np.concatenate([c.dup_frames for c in exhaustive])
+        tp_blocks, fp_blocks, dup_blocks, clips = [], [], [], []
+        for j, c in exhaustive:
+            block = frames_per_block(j.fps)
+            tp_blocks.append(frame_blocks(c.tp_frames, block))
+            fp_blocks.append(frame_blocks(c.fp_frames, block))
+            dup_blocks.append(frame_blocks(c.dup_frames, block))
+            clips.append(np.full(len(tp_blocks[-1]), str(j.clip_id)))
+        tp_b, fp_b, dup_b = (np.concatenate(x) for x in (tp_blocks, fp_blocks, dup_blocks))
+        clip_of = np.concatenate(clips)
         p = self.params
-        low, high = unit_interval(fp_frames, tp_frames + fp_frames, resamples=p.bootstrap, confidence=p.confidence,
-                                  rng=cell_rng(p.seed, self.CELL))
-        strict_low, strict_high = unit_interval(fp_frames + dup_frames, tp_frames + fp_frames, resamples=p.bootstrap,
-                                                confidence=p.confidence, rng=cell_rng(p.seed, self.STRICT_CELL))
-        tp, fp = sum(c.tp for c in exhaustive), sum(c.fp for c in exhaustive)
-        dup = sum(c.duplicates for c in exhaustive)
-        frames = sum(c.frames for c in exhaustive)
-        minutes = sum(c.minutes for c in exhaustive)
+        paper = rate_interval(fp_b, tp_b + fp_b, clip_of, resamples=p.bootstrap, confidence=p.confidence,
+                              rng=cell_rng(p.seed, self.CELL))
+        strict = rate_interval(fp_b + dup_b, tp_b + fp_b, clip_of, resamples=p.bootstrap, confidence=p.confidence,
+                               rng=cell_rng(p.seed, self.STRICT_CELL))
+        kept = [c for _, c in exhaustive]
+        tp, fp = sum(c.tp for c in kept), sum(c.fp for c in kept)
+        dup = sum(c.duplicates for c in kept)
+        frames = sum(c.frames for c in kept)
+        minutes = sum(c.minutes for c in kept)
         return FalsePositiveSummary(
-            tp=tp, fp=fp, ignored=sum(c.ignored for c in exhaustive), frames=frames, minutes=minutes,
+            tp=tp, fp=fp, ignored=sum(c.ignored for c in kept), frames=frames, minutes=minutes,
             fp_rate=ratio(fp, tp + dup + fp), fp_per_frame=ratio(fp, frames), fp_per_minute=ratio(fp, minutes),
             skipped_clips=skipped, note=f"skipped {', '.join(skipped)}: {NOT_EXHAUSTIVE}" if skipped else "",
-            fp_rate_low=low, fp_rate_high=high, duplicates=dup, fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp),
-            fp_rate_one_to_one_low=strict_low, fp_rate_one_to_one_high=strict_high,
-            detections_per_match=ratio(tp + dup, tp), fp_rate_units=units_of(tp_frames + fp_frames))
+            fp_rate_low=paper.low, fp_rate_high=paper.high, duplicates=dup,
+            fp_rate_one_to_one=ratio(fp + dup, tp + dup + fp), fp_rate_one_to_one_low=strict.low,
+            fp_rate_one_to_one_high=strict.high, detections_per_match=ratio(tp + dup, tp),
+            fp_rate_units=paper.units, fp_rate_clusters=paper.clusters, fp_rate_interval=paper.kind,
+            fp_rate_one_to_one_interval=strict.kind)
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
         """Every declared metric when no clip is exhaustively annotated (the section is None)."""

@@ -1,4 +1,4 @@
-"""False positives and detection in steady light and during lighting events ([P] Sec. III-A; issue 15 item 3).
+"""False positives and detection in steady light and during lighting events ([P] Sec. III-A).
 
 [P] Sec. III-A chose the GMM because outdoor light "sometimes changes sharply following the
 changes of cloud conditions" and claims it is robust to that. Synthetic clips record, per
@@ -6,12 +6,14 @@ frame, whether the ground's illumination is changing sharply (``Clip.frame_condi
 :mod:`omnibench.clips.synth.lightmeter`: a RECON measure with its threshold); this family
 splits the scored frames of such clips into *steady* and *event* frames and reports, for
 each, the false-positive rate of the paper reading (``FP / (TP + duplicates + FP)``, as the
-``false_positives`` family) with a bootstrap interval over frames (the detections of one
-frame are correlated), and the frame-level detection rate of the annotated objects with a
-bootstrap interval over objects (an object's frames are correlated; an object seen in both
-populations is a unit of each; on a clip without track ids, blocks of frames,
-:mod:`omnibench.evaluation.units`). Clips without a lighting record (real footage) are left out
-and named; only exhaustively annotated clips give FP rates.
+``false_positives`` family) with an interval over blocks of 1 s of frames (the detections of
+one frame and of neighbouring frames are correlated; a block with frames of both populations
+gives a unit to each), and the frame-level detection rate of the annotated objects with an
+interval over objects (an object's frames are correlated; an object seen in both populations
+is a unit of each; on a clip without track ids, blocks of frames,
+:mod:`omnibench.evaluation.units`). With at least ``MIN_CLUSTERS`` clips behind a rate its
+interval resamples the clips first (docs/metrics.md, Intervals). Clips without a lighting
+record (real footage) are left out and named; only exhaustively annotated clips give FP rates.
 """
 
 from __future__ import annotations
@@ -28,9 +30,9 @@ from omnibench import registry
 from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.detection import DUPLICATE, FP, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, ratio
-from omnibench.evaluation.intervals import unit_interval
+from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
 from omnibench.evaluation.params import BootstrapParams, ClassParams
-from omnibench.evaluation.units import block_frames, unit_keys
+from omnibench.evaluation.units import block_frames, frames_per_block, unit_keys
 
 #: The two frame populations, in report order.
 CONDITIONS = ("steady", "event")
@@ -42,7 +44,10 @@ class LightingParams(ClassParams, BootstrapParams):
 
 @dataclass(frozen=True, slots=True)
 class LightingCounts:
-    """One job's per-frame counts and lighting flags (frames in scored order)."""
+    """One job's per-frame counts and lighting flags (frames in scored order), and its per-unit detection counts.
+
+    ``objects`` has the columns ``event``, ``clip``, ``object`` (unit key), ``instances`` and ``hits``.
+    """
 
     exhaustive: bool
     event: np.ndarray
@@ -62,11 +67,17 @@ class LightingCell:
     tp, fp : int
         Detections on an annotated object (duplicates included) and on none (exhaustive clips only).
     fp_rate, fp_rate_low, fp_rate_high : float
-        ``fp / (tp + fp)`` and its bootstrap interval over frames (NaN without detections or exhaustive clips).
+        ``fp / (tp + fp)`` and its interval over blocks of frames, and over clips with enough of
+        them (NaN without detections or exhaustive clips).
     instances, hits : int
         Annotated instances of the reported classes and those detected (one-to-one or by the group rule).
     detection_rate, detection_rate_low, detection_rate_high : float
-        ``hits / instances`` and its bootstrap interval over objects.
+        ``hits / instances`` and its interval over objects, and over clips with enough of them.
+    fp_rate_clusters, detection_rate_clusters : int
+        Clips behind each rate's units (0 in files written before they existed).
+    fp_rate_interval, detection_rate_interval : {"clustered", "units", "none"}
+        How each interval was made (:data:`omnibench.evaluation.intervals.IntervalKind`; ``units``
+        in files written before they existed, ``none`` whenever the bounds are NaN).
     """
 
     frames: int
@@ -80,6 +91,17 @@ class LightingCell:
     detection_rate: float
     detection_rate_low: float
     detection_rate_high: float
+    fp_rate_clusters: int = 0
+    detection_rate_clusters: int = 0
+    fp_rate_interval: IntervalKind = UNITS
+    detection_rate_interval: IntervalKind = UNITS
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fp_rate_interval", checked_kind(self.fp_rate_interval, self.fp_rate_low,
+                                                                  self.fp_rate_high))
+        object.__setattr__(self, "detection_rate_interval",
+                           checked_kind(self.detection_rate_interval, self.detection_rate_low,
+                                        self.detection_rate_high))
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,7 +122,7 @@ class Lighting(MetricFamily):
     classes : list of str
         Reported classes (the detection rate pools them).
     bootstrap : int
-        Resamples over frames (0 = no interval).
+        Resamples (0 = no interval).
     confidence : float
         Confidence level of the intervals.
     seed : int
@@ -119,7 +141,8 @@ class Lighting(MetricFamily):
         "lighting", "Steady light and lighting events ([P] Sec. III-A)",
         "The paper claims its GMM is robust to sharp light changes. Frames inside a lighting event (the ground's "
         "illumination changing faster than the clip's recorded threshold, RECON) against steady frames; intervals "
-        "are bootstraps over frames. configs/stress.yaml's sunny_clouds clip has such events; the paper-condition "
+        "are bootstraps over blocks of 1 s of frames (FP rate) and objects (detection rate), and over clips when "
+        "there are at least 5. configs/stress.yaml's sunny_clouds clip has such events; the paper-condition "
         "scenes have none.",
         "lighting-table", "False positives and detection by lighting condition")
 
@@ -141,9 +164,11 @@ class Lighting(MetricFamily):
                              first)
         objects = pd.DataFrame({
             "event": event[frames],
+            "clip": str(job.clip.info.clip_id),
             "object": units,
             "detected": kept["group_detected"].to_numpy(bool).astype(np.int64),
-        }).groupby(["event", "object"], as_index=False).agg(instances=("detected", "size"), hits=("detected", "sum"))
+        }).groupby(["event", "clip", "object"], as_index=False).agg(instances=("detected", "size"),
+                                                                    hits=("detected", "sum"))
         return LightingCounts(
             exhaustive=job.clip.info.exhaustive, event=event[first:stop],
             tp=np.bincount(frame[(status == TP) | (status == DUPLICATE)], minlength=n)[:n].astype(np.int64),
@@ -152,33 +177,46 @@ class Lighting(MetricFamily):
     def combine(self, jobs: Sequence[Any]) -> LightingSummary | None:
         """Steady and event cells pooled over the jobs with a lighting record; None when no job has one."""
         counts = [(j.clip_id, j.counts[self.section]) for j in jobs]
-        recorded = [c for _, c in counts if c is not None]
+        recorded = [(j, j.counts[self.section]) for j in jobs if j.counts[self.section] is not None]
         if not recorded:
             return None
         skipped = [clip for clip, c in counts if c is None]
         cells = {name: self._cell(recorded, name == "event") for name in CONDITIONS}
         return LightingSummary(steady=cells["steady"], event=cells["event"], skipped_clips=skipped)
 
-    def _cell(self, counts: list[LightingCounts], event: bool) -> LightingCell:
+    def _cell(self, recorded: list[tuple[Any, LightingCounts]], event: bool) -> LightingCell:
+        """One population's cell from ``(job, counts)`` pairs; FP units are blocks of 1 s at each job's frame rate."""
         p = self.params
-        pick = [c.event == event for c in counts]
-        frames = int(sum(m.sum() for m in pick))
-        exhaustive = [(c, m) for c, m in zip(counts, pick, strict=True) if c.exhaustive]
-        tp = np.concatenate([c.tp[m] for c, m in exhaustive]) if exhaustive else np.zeros(0, np.int64)
-        fp = np.concatenate([c.fp[m] for c, m in exhaustive]) if exhaustive else np.zeros(0, np.int64)
-        objects = pd.concat([c.objects[c.objects["event"] == event] for c in counts], ignore_index=True)
-        per_object = objects.groupby("object", sort=True)[["hits", "instances"]].sum()
+        frames = 0
+        tp_parts, fp_parts, clip_parts = [], [], []
+        for job, c in recorded:
+            pick = c.event == event
+            frames += int(pick.sum())
+            if not c.exhaustive:
+                continue
+            block = np.arange(len(pick)) // frames_per_block(job.fps)
+            n_blocks = int(block[-1]) + 1 if len(block) else 0
+            tp_parts.append(np.bincount(block[pick], weights=c.tp[pick], minlength=n_blocks).astype(np.int64))
+            fp_parts.append(np.bincount(block[pick], weights=c.fp[pick], minlength=n_blocks).astype(np.int64))
+            clip_parts.append(np.full(n_blocks, str(job.clip_id)))
+        tp = np.concatenate(tp_parts) if tp_parts else np.zeros(0, np.int64)
+        fp = np.concatenate(fp_parts) if fp_parts else np.zeros(0, np.int64)
+        fp_clips = np.concatenate(clip_parts) if clip_parts else np.zeros(0, str)
+        objects = pd.concat([c.objects[c.objects["event"] == event] for _, c in recorded], ignore_index=True)
+        per_object = objects.groupby(["clip", "object"], sort=True)[["hits", "instances"]].sum().reset_index()
         hits, inst = per_object["hits"].to_numpy(np.int64), per_object["instances"].to_numpy(np.int64)
         name = CONDITIONS[int(event)]
-        fp_low, fp_high = unit_interval(fp, tp + fp, resamples=p.bootstrap, confidence=p.confidence,
-                                         rng=cell_rng(p.seed, f"lighting|{name}|fp_rate"))
-        dr_low, dr_high = unit_interval(hits, inst, resamples=p.bootstrap, confidence=p.confidence,
-                                         rng=cell_rng(p.seed, f"lighting|{name}|detection_rate"))
+        fp_ci = rate_interval(fp, tp + fp, fp_clips, resamples=p.bootstrap, confidence=p.confidence,
+                              rng=cell_rng(p.seed, f"lighting|{name}|fp_rate"))
+        dr_ci = rate_interval(hits, inst, per_object["clip"].to_numpy(str), resamples=p.bootstrap,
+                              confidence=p.confidence, rng=cell_rng(p.seed, f"lighting|{name}|detection_rate"))
         n_tp, n_fp = int(tp.sum()), int(fp.sum())
-        return LightingCell(frames=frames, tp=n_tp, fp=n_fp, fp_rate=ratio(n_fp, n_tp + n_fp), fp_rate_low=fp_low,
-                            fp_rate_high=fp_high, instances=int(inst.sum()), hits=int(hits.sum()),
-                            detection_rate=ratio(int(hits.sum()), int(inst.sum())), detection_rate_low=dr_low,
-                            detection_rate_high=dr_high)
+        return LightingCell(frames=frames, tp=n_tp, fp=n_fp, fp_rate=ratio(n_fp, n_tp + n_fp), fp_rate_low=fp_ci.low,
+                            fp_rate_high=fp_ci.high, instances=int(inst.sum()), hits=int(hits.sum()),
+                            detection_rate=ratio(int(hits.sum()), int(inst.sum())), detection_rate_low=dr_ci.low,
+                            detection_rate_high=dr_ci.high, fp_rate_clusters=fp_ci.clusters,
+                            detection_rate_clusters=dr_ci.clusters, fp_rate_interval=fp_ci.kind,
+                            detection_rate_interval=dr_ci.kind)
 
     def method_notes(self, summary: Any) -> list[str]:
         """Name the clips without a lighting record."""

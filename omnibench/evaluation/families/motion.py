@@ -11,8 +11,8 @@ The motion state of each ground-truth instance comes from the clip
 (:mod:`omnibench.clips.motion`: the ground rule for synthetic scenes, the box rule for real
 clips with track ids); instances of unknown state (clips without identities) are in no
 state here and only in the ``detection_rate`` family's ``all`` population. The rates,
-object-level rule and bootstrap over objects are those of
-:mod:`omnibench.evaluation.families.detection_rate` (spec §7.1, RECON register items 11-12),
+object-level rule and intervals (over objects, and over clips with enough of them:
+docs/metrics.md, Intervals) are those of :mod:`omnibench.evaluation.families.detection_rate`,
 applied to the instances of each state; an object that moves and waits counts in both.
 """
 
@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from omnibench import registry
-from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, detection_rates, object_counts
+from omnibench.evaluation.detection_rate import ALL, UNIT_COLUMNS, DetectionRateCell, detection_rates, object_counts
 from omnibench.evaluation.families.detection_rate import DetectionRateParams, reported_levels
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
 from omnibench.evaluation.notes import NO_OBJECTS
@@ -83,7 +83,7 @@ class MotionDetectionRate(MetricFamily):
             counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
                                    object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
             if state != "moving":
-                counts = counts.assign(bin=_NO_BIN).groupby(["object", "unit", "cls", "bin"], as_index=False).sum()
+                counts = counts.assign(bin=_NO_BIN).groupby([*UNIT_COLUMNS, "cls", "bin"], as_index=False).sum()
             parts.append(counts.assign(state=state))
         return pd.concat(parts, ignore_index=True)
 
