@@ -14,7 +14,9 @@ intervals therefore resample *clips* first and then the units within each drawn 
 Sec. 3.8, their strategy 2), so that the interval carries the scene-to-scene variance.
 It is vectorised: if clip ``c`` is drawn ``m`` times, its ``m`` within-clip resamples of
 ``n_c`` units add up to weights ``Multinomial(m * n_c, uniform)`` over its units, and only
-the weighted sums enter the pooled ratio.
+the weighted sums enter the pooled ratio; those weights are drawn as the counts of
+``m * n_c`` uniform unit indices (the same distribution, and several times faster than
+``Generator.multinomial`` with many units), for all resamples of a chunk at once.
 
 Seeds are derived from the settings' seed and the cell's name (:func:`cell_rng`), so
 results do not depend on evaluation order.
@@ -157,12 +159,13 @@ def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.
         num = np.zeros(b)
         den = np.zeros(b)
         for c, n_c in enumerate(sizes.tolist()):
-            if n_c == 1:
-                weights = drawn[:, c:c + 1]
-            else:                                                       # (b, n_c): times each unit is drawn
-                weights = rng.multinomial(drawn[:, c] * n_c, np.full(n_c, 1.0 / n_c))
-            num += weights @ h_parts[c]
-            den += weights @ t_parts[c]
+            # resample r draws drawn[r, c] * n_c of the clip's units: the counts of these uniform draws
+            # are its Multinomial(drawn[r, c] * n_c, uniform) weights; only their weighted sums are kept
+            draws = drawn[:, c] * n_c
+            unit = rng.integers(0, n_c, size=int(draws.sum()))
+            owner = np.repeat(np.arange(b), draws)
+            num += np.bincount(owner, weights=h_parts[c][unit], minlength=b)
+            den += np.bincount(owner, weights=t_parts[c][unit], minlength=b)
         ratios.append(_ratios(num, den))
         done += b
     low, high = _percentile(np.concatenate(ratios), confidence)

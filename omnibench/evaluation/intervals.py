@@ -33,9 +33,9 @@ of them (:func:`rate_interval`):
 :data:`MIN_UNITS` is 5 (RECON: 5 units give 126 distinct bootstrap resamples, 4 only 35, too
 few for 2.5 % tails; at 5 the exact 95 % interval of an all-hit rate is ``[0.478, 1]``).
 :data:`MIN_CLUSTERS` is 5 for the same count of distinct resamples of the clips (126 at 5,
-35 at 4, 10 at 3); the small-sample expansion brings the coverage of 5 clips to nominal
-(measured in ``tests/evaluation/test_clustered_coverage.py`` and docs/metrics.md: the plain
-percentile interval of 5 clips covers 86-88 % of the time at 95 %, the expanded one 95-97 %).
+35 at 4, 10 at 3), and the small-sample expansion makes 5 clips usable: in the simulation of
+``tests/evaluation/test_clustered_coverage.py`` (docs/metrics.md, Intervals) the plain percentile
+interval of 5 clips covered the true rate in 86.1 % of runs at 95 %, the expanded one in 96.8 %.
 Below it the clip-level spread cannot be estimated at all with 1 clip and hardly with 2-4,
 and the within-clip interval is reported, marked ``units``.
 """

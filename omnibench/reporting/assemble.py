@@ -36,7 +36,8 @@ RECON_NOTES = (
     "(Sec. V); they are references, never measurements of this run.",
     "Detection rate by distance: bins and the rate definition are reconstructions (spec 7.1, register items 11-12, RECON).",
     "False-positive rate = FP/(TP+FP): the paper gives no denominator (register item 13, RECON); its 95 % interval is a "
-    "bootstrap over frames (detections of one frame are correlated).",
+    "bootstrap over 1 s blocks of frames (detections of one frame and of neighbouring frames are correlated), and over "
+    "the clips as well when there are at least 5 (scenes differ; docs/metrics.md, Intervals).",
     "Tracking numbers (mean |p_pred - p_det|, matching error rate) follow the reconstructed definitions of spec 7.1 "
     "(register item 14, RECON).",
 )

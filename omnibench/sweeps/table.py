@@ -2,7 +2,7 @@
 
 Every number is read from the run's stored evaluation (``metrics.json``, schema in
 ``docs/metrics.md``); nothing is recomputed. The headline detection rate is the frame-level
-rate of class ``all`` in distance bin ``all`` with its bootstrap interval over objects: it is
+rate of class ``all`` in distance bin ``all`` with its bootstrap interval: it is
 the only pooled detection rate the ``detection_rate`` family stores with an interval. The
 family keeps no cell "within 25 m" (the scope of [P] Fig. 16's "very high" statement), so
 that rate is given beside it as a pooled ratio of the bins that end at or before 25 m, without

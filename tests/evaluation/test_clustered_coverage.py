@@ -22,7 +22,7 @@ from omnibench.evaluation.intervals import CLUSTERED, MIN_CLUSTERS, UNITS, rate_
 P = 0.3
 KAPPA = 30.0                # Beta(P * KAPPA, (1 - P) * KAPPA): sd of a clip's rate sqrt(P (1 - P) / (KAPPA + 1))
 CLIPS = 10
-SIMULATIONS = 500
+SIMULATIONS = 1000
 RESAMPLES = 400
 CONFIDENCE = 0.95
 

@@ -65,9 +65,9 @@ class MotionDetectionRate(MetricFamily):
     metrics = (Metric("motion detection rate *", "higher", abs=0.01, title="detection rate by motion state", fmt=".1%"),)
     report = ReportTable(
         "motion", "Moving and waiting objects ([P] Figs. 16 and 19, Sec. III-A)",
-        "Detection rate (frame level, 95 % bootstrap interval over objects) of moving objects, the analogue of the "
-        "paper's figures, and of objects standing still by how long they have waited (motion state from the clip's "
-        "ground truth; RECON rules in docs/formats.md).",
+        "Detection rate (frame level, 95 % bootstrap interval over objects, and over clips with at least 5) of moving "
+        "objects, the analogue of the paper's figures, and of objects standing still by how long they have waited "
+        "(motion state from the clip's ground truth; RECON rules in docs/formats.md).",
         "motion-table", "Detection rate by motion state, all classes")
 
     def compute(self, job: JobInput) -> pd.DataFrame | None:

@@ -57,7 +57,7 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
         ``FP / frame``, ``duplicates`` and ``one-to-one FP rate (%)`` (when the tidy frame has
         them: detections on an already matched object, and the strict rate counting them as
         false) and :data:`PAPER_COLUMN` (empty for methods the paper lacks). ``CI (%)`` reads
-        ``none (n = k frames)`` when too few frames with detections give no interval.
+        ``none (n = k frame blocks)`` when too few blocks of 1 s with detections give no interval.
     """
     require_columns(fp, FP_COLUMNS, "false-positive table")
     rows = []
@@ -122,9 +122,11 @@ def _pct(value: float) -> str:
 
 
 def _interval(lo: float, hi: float, units: float | None = None) -> str:
-    """``lo to hi`` in percent; without an interval, its number of frames when known (too few: none)."""
+    """``lo to hi`` in percent; without an interval, its number of units (1 s frame blocks) when known (too few: none)."""
     if pd.isna(lo) or pd.isna(hi):
-        return "" if units is None or pd.isna(units) or units <= 0 else f"none (n = {int(units)} frames)"
+        if units is None or pd.isna(units) or units <= 0:
+            return ""
+        return f"none (n = {int(units)} frame block{'' if int(units) == 1 else 's'})"
     return f"{100 * float(lo):.1f} to {100 * float(hi):.1f}"
 
 
