@@ -1,4 +1,5 @@
-"""Intervals need enough independent units (issue 22 acceptance 3): none below the minimum, exact where units are."""
+"""Intervals need enough independent units (issue 22 acceptance 3): none below the minimum, exact where units are;
+over clips with enough of them, marked how they were made."""
 
 from __future__ import annotations
 
@@ -12,7 +13,9 @@ from omnibench.clips.model import GroundTruthObject
 from omnibench.config import EvaluationSettings
 from omnibench.evaluation.api import combine, evaluate_job
 from omnibench.evaluation.bootstrap import cell_rng
+from omnibench.evaluation.detection_rate import RateCI
 from omnibench.evaluation.intervals import MIN_UNITS, clopper_pearson, rate_text, unit_interval
+from omnibench.evaluation.results import RunEvaluation
 
 SETTINGS = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=500)
 
@@ -79,3 +82,55 @@ def test_detection_rate_of_enough_objects_has_a_proper_interval(build):
     # every object has the same ratio 19/20: exact interval over the 8 objects, not [0.95, 0.95]
     assert cell.frame.low < cell.frame.rate < cell.frame.high
     assert (cell.object.low, cell.object.high) == pytest.approx(clopper_pearson(8, 8, 0.95))
+
+
+def _clip_job(build, k: int, objects: int = 6, frames: int = 20):
+    """Clip ``c<k>``: ``objects`` pedestrians, all detected from frame ``3 k`` on (frame-level rate ``1 - 3k/20``)."""
+    boxes = [Box(60.0 * j, 100.0, 20, 40) for j in range(objects)]
+    gt = {f: [GroundTruthObject(j + 1, "pedestrian", b, distance_m=7.0) for j, b in enumerate(boxes)]
+          for f in range(frames)}
+    clip = build.make_clip(gt, num_frames=frames, clip_id=f"c{k}")
+    rec = build.record({f: boxes if f >= 3 * k else [] for f in range(frames)}, (1000, 500))
+    return evaluate_job(clip, rec.detection_table(), None, rec.timing_table(), image_size=(1000, 500),
+                        periodic=False, settings=SETTINGS, pixel=None, detector_label="d")
+
+
+def test_detection_rate_over_enough_clips_resamples_the_clips(build, tmp_path):
+    jobs = [_clip_job(build, k) for k in range(5)]
+    counts = jobs[2].counts["detection_rate"]
+    assert list(counts.columns[:3]) == ["clip", "object", "unit"] and set(counts["clip"]) == {"c2"}
+    run = combine(jobs, SETTINGS)
+    cell = run.methods["d"].detection_rate["pedestrian"]["all"]
+    # clip rates 1, 0.85, 0.7, 0.55, 0.4 (every object of a clip alike): their mean 0.7 has a standard error
+    # of 0.106, so a 95 % interval of about +/- 0.29 (t with 4 df); the 30 objects pooled as independent
+    # units would give about +/- 0.08
+    assert cell.frame.rate == pytest.approx(0.7)
+    assert (cell.frame.units, cell.frame.clusters, cell.frame.interval) == (30, 5, "clustered")
+    assert cell.frame.high - cell.frame.low > 0.4
+    pooled_units = unit_interval(np.repeat([20, 17, 14, 11, 8], 6), np.full(30, 20), resamples=500, confidence=0.95,
+                                 rng=cell_rng(0, "pooled"))
+    assert pooled_units[1] - pooled_units[0] < 0.2
+    # object level (detected in at least half of its frames): clips 0-3 all, clip 4 none; also clustered
+    assert (cell.object.hits, cell.object.total, cell.object.interval) == (24, 30, "clustered")
+    assert cell.object.low < 0.8 < cell.object.high
+    # each clip alone: its 6 objects, marked as within the clip
+    alone = run.by_clip["c1"]["d"].detection_rate["pedestrian"]["all"]
+    assert (alone.frame.clusters, alone.frame.interval, alone.object.interval) == (1, "units", "units")
+    # four clips are too few to resample: the interval over their objects, marked so
+    four = combine(jobs[:4], SETTINGS).methods["d"].detection_rate["pedestrian"]["all"]
+    assert (four.frame.clusters, four.frame.interval) == (4, "units")
+    # metrics.json keeps the marks; files written before them read "units" (or "none" without an interval)
+    loaded = RunEvaluation.load(run.save(tmp_path / "metrics.json"))
+    assert loaded.methods["d"].detection_rate["pedestrian"]["all"] == cell
+    old = run.to_json()
+    for rc in old["methods"]["d"]["detection_rate"]["pedestrian"]["all"].values():
+        del rc["clusters"], rc["interval"]
+    legacy = RunEvaluation.from_json(old).methods["d"].detection_rate["pedestrian"]["all"]
+    assert (legacy.frame.clusters, legacy.frame.interval) == (0, "units")
+    assert (legacy.frame.low, legacy.frame.high) == (cell.frame.low, cell.frame.high)
+
+
+def test_a_rate_without_an_interval_is_marked_none(build):
+    cell = _cell(build, 2)
+    assert cell.frame.interval == cell.object.interval == "none"
+    assert RateCI(0.5, math.nan, math.nan, 1, 2, 2, interval="clustered").interval == "none"
