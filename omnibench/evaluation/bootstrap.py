@@ -84,8 +84,8 @@ def expansion(clusters: int, confidence: float) -> float:
     The percentile bootstrap of ``C`` clusters has the spread of the plug-in variance, smaller
     than the unbiased one by ``(C - 1) / C``, and normal tails where the mean of ``C`` clusters
     has Student tails with ``C - 1`` degrees of freedom. Hesterberg's *expanded percentile
-    interval* (Hesterberg, 2015, "What teachers should know about the bootstrap", Sec. 5)
-    corrects both by reading the bootstrap quantiles at the level whose normal quantile is
+    interval* (Hesterberg, 2015, "What teachers should know about the bootstrap", The American
+    Statistician 69) corrects both by reading the bootstrap quantiles at the level whose normal quantile is
     ``sqrt(C / (C - 1)) * t_(C-1, 1-alpha/2)``; the same factor applied to the arms about the
     estimate (as here) needs no extreme quantiles and so stays stable with a few hundred
     resamples. 1.0 when ``clusters`` is below 2. At 95 %: 1.58 for 5 clusters, 1.22 for 10,

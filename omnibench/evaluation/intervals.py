@@ -95,8 +95,9 @@ def checked_kind(kind: str, low: float, high: float) -> IntervalKind:
     Files written before the kind existed read the default ``units`` (their intervals were
     over units); this gives ``none`` where they have no interval.
     """
-    finite = low is not None and high is not None and math.isfinite(low) and math.isfinite(high)
-    return kind if finite and kind in (CLUSTERED, UNITS) else NONE  # type: ignore[return-value]
+    if low is None or high is None or not (math.isfinite(low) and math.isfinite(high)):
+        return NONE
+    return CLUSTERED if kind == CLUSTERED else UNITS if kind == UNITS else NONE
 
 
 def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]:
@@ -151,8 +152,8 @@ def unit_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, confi
 
     Notes
     -----
-    Leaving the empty units out of the resampling (they used to be drawn, carrying nothing)
-    leaves the interval unchanged to first order: a ratio's bootstrap variance is
+    Leaving the empty units out of the resampling, rather than drawing them with nothing to
+    count, leaves the interval unchanged to first order: a ratio's bootstrap variance is
     ``sum((h - r t)^2) / sum(t)^2`` either way.
     """
     hits = np.asarray(hits, dtype=np.int64)
