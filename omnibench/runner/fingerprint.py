@@ -21,8 +21,7 @@ from pathlib import Path
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 #: Sources (relative to the package root, POSIX paths) that never change a job's output.
 EXCLUDED_PREFIXES: tuple[str, ...] = ("reporting/", "gate/", "clips/synth/", "sweeps/", "runner/summary.py",
-                                      "runner/progress.py", "cli.py")
-EXCLUDED_NAMES: tuple[str, ...] = ("commands.py",)
+                                      "runner/progress.py", "cli/")
 
 
 def code_fingerprint(root: Path | None = None) -> str:
@@ -39,7 +38,7 @@ def _hash_sources(root: Path) -> str:
     h = hashlib.sha256()
     for path in sorted(root.rglob("*.py")):
         rel = path.relative_to(root).as_posix()
-        if rel.startswith(EXCLUDED_PREFIXES) or path.name in EXCLUDED_NAMES:
+        if rel.startswith(EXCLUDED_PREFIXES):
             continue
         h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()

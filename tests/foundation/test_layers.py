@@ -14,7 +14,7 @@ import omnibench
 ROOT = Path(omnibench.__file__).parent
 
 #: The layers, lowest first; a module imports only from its own layer or lower ones. Each entry lists module
-#: prefixes; every ``omnibench.<package>.commands`` module is part of the command-line layer.
+#: prefixes; the command line (``omnibench.cli`` and every module below it) is the top layer.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench._version", "omnibench.errors", "omnibench._lazy"),
     ("omnibench.storage", "omnibench.registry", "omnibench.manifest", "omnibench.shared_parameters"),
@@ -33,7 +33,6 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench.gate",),
     ("omnibench.api", "omnibench.cli", "omnibench.__main__", "omnibench"),
 )
-COMMAND_LAYER = len(LAYERS) - 1
 
 
 def module_name(path: Path) -> str:
@@ -45,8 +44,6 @@ MODULES = {module_name(p): p for p in sorted(ROOT.rglob("*.py"))}
 
 
 def layer_of(module: str) -> int:
-    if module.endswith(".commands"):
-        return COMMAND_LAYER
     best = None
     for index, prefixes in enumerate(LAYERS):
         for prefix in prefixes:
@@ -107,8 +104,6 @@ def package_of(module: str) -> str:
 def test_no_cycle_between_packages():
     edges: dict[str, set[str]] = {}
     for module, targets in GRAPH.items():
-        if module.endswith(".commands") or module == "omnibench":
-            continue  # command modules and the package's lazy public face sit on top of everything
         src = package_of(module)
         edges.setdefault(src, set()).update(package_of(t) for t in targets if package_of(t) != src)
     cycle = _find_cycle(edges)

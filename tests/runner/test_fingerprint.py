@@ -9,7 +9,7 @@ from omnibench.runner.fingerprint import PACKAGE_ROOT, code_fingerprint
 
 def _tree(root: Path) -> Path:
     for rel in ("detectors/proposed.py", "evaluation/clear.py", "reporting/report.py", "gate/check.py",
-                "clips/synth/render.py", "clips/model.py", "detectors/commands.py", "cli.py", "sweeps/pareto.py",
+                "clips/synth/render.py", "clips/model.py", "cli/run.py", "cli/root.py", "sweeps/pareto.py",
                 "runner/summary.py"):
         (root / rel).parent.mkdir(parents=True, exist_ok=True)
         (root / rel).write_text(f"# {rel}\n")
@@ -19,7 +19,7 @@ def _tree(root: Path) -> Path:
 def test_job_code_changes_the_fingerprint_and_other_code_does_not(tmp_path):
     root = _tree(tmp_path / "a")
     first = code_fingerprint(root)
-    for rel in ("reporting/report.py", "gate/check.py", "clips/synth/render.py", "detectors/commands.py", "cli.py",
+    for rel in ("reporting/report.py", "gate/check.py", "clips/synth/render.py", "cli/run.py", "cli/root.py",
                 "sweeps/pareto.py", "runner/summary.py"):
         (root / rel).write_text("# edited\n")
         assert code_fingerprint(root) == first, rel

@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 from omnibench.camera.fisheye import FisheyeCamera
+from omnibench.cli.generate import with_rig
 from omnibench.clips.camera import geometry_for
 from omnibench.clips.formats.native import read_native
 from omnibench.clips.synth.actors import make_pedestrian, make_vehicle, make_wheeled
-from omnibench.clips.synth.commands import with_rig
 from omnibench.clips.synth.generate import SceneRun, generate_clip, resolve_scene
 from omnibench.clips.synth.presets import preset, scene_for
 from omnibench.clips.synth.spec import SceneSpec

@@ -3,14 +3,14 @@
 import typer
 from typer.testing import CliRunner
 
-from omnibench.trackers import commands
+from omnibench.cli import trackers
 from omnibench.trackers.paper_kalman import PaperKalmanTracker
 from omnibench.trackers.scenarios import head_on_survival
 
 
 def _app():
     app = typer.Typer()
-    commands.register(app)
+    trackers.register(app)
     app.command("noop")(lambda: None)  # a second command keeps typer's sub-command layout
     return app
 

@@ -1,4 +1,4 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``).
+"""The ``omnibench evaluate`` command (registered on the app by :mod:`omnibench.cli.root`).
 
 ``omnibench evaluate --gt GT --pred PRED`` scores a MOTChallenge result file against
 annotations without a config: detection rate and localisation always, the
@@ -14,14 +14,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated
 
 import typer
 
+from omnibench.clips.model import Projection
 from omnibench.errors import OmnibenchError
-
-Matching = Literal["centre_in_box", "centre_distance", "iou"]
-ProjectionName = Literal["dual_fisheye", "equirect", "perspective"]
+from omnibench.evaluation.params import MatchingName
 
 
 def register(app: typer.Typer) -> None:
@@ -37,13 +36,13 @@ def evaluate(
                                                                "cvat, detrac, yolo, voc, manifest); auto-detected when omitted.")] = None,
     size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
                                                            "without its frames.")] = None,
-    projection: Annotated[ProjectionName | None, typer.Option("--projection", help="Frame geometry "
+    projection: Annotated[Projection | None, typer.Option("--projection", help="Frame geometry "
                                                              "(equirect = x wraps at the width).")] = None,
     fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (with --size; default 30).")] = None,
     exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
                                                     help="Whether every mover is annotated (default: what the "
                                                          "annotation says).")] = None,
-    matching: Annotated[Matching, typer.Option("--matching", help="Matching rule.")] = "iou",
+    matching: Annotated[MatchingName, typer.Option("--matching", help="Matching rule.")] = "iou",
     warmup: Annotated[int, typer.Option("--warmup", min=0, help="Leading frames not scored.")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
 ) -> None:

@@ -1,8 +1,8 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``).
+"""The ``omnibench clips`` command group (registered on the app by :mod:`omnibench.cli.root`).
 
 ``omnibench clips inspect PATH_OR_MANIFEST [--format F]``,
-``omnibench clips convert SRC DST --to FORMAT [--format F]`` (issue 5 "CLI") and
-``omnibench clips add ANNOTATION --frames DIR_OR_VIDEO --out MANIFEST [...]`` (issue 17).
+``omnibench clips convert SRC DST --to FORMAT [--format F]`` and
+``omnibench clips add ANNOTATION --frames DIR_OR_VIDEO --out MANIFEST [...]``.
 """
 
 from __future__ import annotations
@@ -89,5 +89,5 @@ def add(
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add the ``clips`` group to ``app``."""
     app.add_typer(clips_app, name="clips")

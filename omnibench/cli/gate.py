@@ -1,4 +1,4 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``): baseline, check."""
+"""The ``baseline`` and ``check`` commands (registered on the app by :mod:`omnibench.cli.root`)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""CLI commands of the trackers package (registered on the main app by ``omnibench.cli``)."""
+"""The ``tracker-head-on`` command (registered on the app by :mod:`omnibench.cli.root`)."""
 
 from __future__ import annotations
 

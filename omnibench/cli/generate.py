@@ -1,4 +1,4 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``).
+"""The synthetic-clip commands (registered on the app by :mod:`omnibench.cli.root`).
 
 * ``omnibench generate PRESET_OR_SCENE.yaml --out DIR [--seed S] [--seconds T] [--fps F] [--size WxH] [--summary]
   [--rig dual_fisheye|fisheye] [--height M] [--tilt DEG] [--lens MODEL] [--fov DEG]``
@@ -48,7 +48,7 @@ def _check_bounds(seconds: float | None, fps: float | None) -> None:
 
 def with_rig(spec: SceneSpec, rig: str | None, height: float | None, tilt: float | None, lens: str | None,
              fov: float | None) -> SceneSpec:
-    """The scene with the ``--rig`` and fisheye-lens options applied (issue 21).
+    """The scene with the ``--rig`` and fisheye-lens options applied.
 
     ``--rig fisheye`` gives the scene the default fisheye rig unless it already has one,
     ``--rig dual_fisheye`` removes it; ``--height``, ``--tilt``, ``--lens`` and ``--fov``
@@ -168,7 +168,7 @@ def generate_summary(
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add ``generate``, ``generate-sheet`` and ``generate-summary`` to ``app``."""
     app.command("generate")(generate)
     app.command("generate-sheet")(generate_sheet)
     app.command("generate-summary")(generate_summary)
