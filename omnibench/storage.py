@@ -17,12 +17,14 @@ import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
 import yaml
 
 from omnibench.errors import OmnibenchError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def safe_label(label: str) -> str:

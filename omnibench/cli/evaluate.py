@@ -18,9 +18,9 @@ from typing import Annotated
 
 import typer
 
-from omnibench.clips.model import Projection
+from omnibench.clips.choices import Projection
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.params import MatchingName
+from omnibench.evaluation.choices import MatchingName
 
 
 def register(app: typer.Typer) -> None:

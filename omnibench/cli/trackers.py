@@ -6,9 +6,7 @@ from typing import Annotated
 
 import typer
 
-from omnibench.trackers.direction import CandidateRule
-from omnibench.trackers.paper_kalman import Assignment, Mode, PaperKalmanTracker
-from omnibench.trackers.scenarios import head_on_survival
+from omnibench.trackers.choices import Assignment, CandidateRule, Mode
 
 
 def head_on(
@@ -19,6 +17,9 @@ def head_on(
     runs: Annotated[int, typer.Option(min=1, help="Seeded runs (seeds 0 .. runs-1).")] = 50,
 ) -> None:
     """Head-on crossing check of spec §5.2: in how many seeded runs paper_kalman keeps both identities."""
+    from omnibench.trackers.paper_kalman import PaperKalmanTracker
+    from omnibench.trackers.scenarios import head_on_survival
+
     kept = head_on_survival(
         lambda: PaperKalmanTracker(mode=mode, candidate_rule=rule, assignment=assignment, gate_px=gate_px), runs=runs)
     typer.echo(f"head-on crossing (6 px/frame, 0.7 px noise, gate {gate_px:g} px), paper_kalman mode={mode} "
@@ -26,5 +27,5 @@ def head_on(
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add ``tracker-head-on`` to ``app``."""
     app.command("tracker-head-on")(head_on)

@@ -17,8 +17,8 @@ from typing import Any, Literal
 import numpy as np
 
 from omnibench.camera.seam import Box
+from omnibench.clips.choices import Projection
 
-Projection = Literal["dual_fisheye", "equirect", "perspective"]
 CANONICAL_CLASSES: tuple[str, ...] = ("vehicle", "pedestrian", "cyclist", "wheelchair", "other")
 IgnoreRule = Literal["region", "match", "none"]
 IGNORE_RULES: tuple[str, ...] = ("region", "match", "none")

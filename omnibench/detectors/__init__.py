@@ -10,7 +10,7 @@ module of this package, so there is no import list. Each says what it is in
 ``method_kind``.
 """
 
-from omnibench.detectors.base import Detection, Detector, DetectorOutput, MethodKind
-from omnibench.detectors.pipeline import PipelineDetector, with_common_parameters
+from omnibench._lazy import attach
 
-__all__ = ["Detection", "Detector", "DetectorOutput", "MethodKind", "PipelineDetector", "with_common_parameters"]
+__all__, __getattr__, __dir__ = attach(__name__, base="Detection Detector DetectorOutput MethodKind",
+                                       pipeline="PipelineDetector with_common_parameters")

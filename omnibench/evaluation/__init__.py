@@ -5,10 +5,8 @@ The metrics come in families, one module each under :mod:`omnibench.evaluation.f
 :func:`combine` pools a run's jobs into the :class:`RunEvaluation` saved as ``metrics.json``.
 """
 
-from omnibench.evaluation.api import JobEvaluation, combine, evaluate_job
-from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
-from omnibench.evaluation.results import MethodEvaluation, RunEvaluation, metric_table
-from omnibench.evaluation.settings import EvaluationSettings
+from omnibench._lazy import attach
 
-__all__ = ["EvaluationSettings", "JobEvaluation", "JobInput", "MethodEvaluation", "Metric", "MetricFamily",
-           "ReportTable", "RunEvaluation", "combine", "evaluate_job", "metric_table"]
+__all__, __getattr__, __dir__ = attach(
+    __name__, api="JobEvaluation combine evaluate_job", family="JobInput Metric MetricFamily ReportTable",
+    results="MethodEvaluation RunEvaluation metric_table", settings="EvaluationSettings")

@@ -31,9 +31,6 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 #: Cost of pairs that may not match (larger than any frame's total distance).
 _INVALID = 1e12
@@ -129,6 +126,8 @@ class ClearAccumulator:
 
         ``frame`` must increase from call to call.
         """
+        from scipy.optimize import linear_sum_assignment
+
         gid = np.asarray(gt_ids, dtype=np.int64)
         tid = np.asarray(track_ids, dtype=np.int64)
         d = np.asarray(distances, dtype=float).reshape(len(gid), len(tid))
@@ -185,6 +184,10 @@ class ClearAccumulator:
         The co-occurrence graph is split into connected components and each is
         assigned on its own (same optimum, small problems even on long clips).
         """
+        from scipy.optimize import linear_sum_assignment
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
         if not self._pair_gt:
             return 0
         g = np.concatenate(self._pair_gt)

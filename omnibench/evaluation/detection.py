@@ -21,10 +21,14 @@ register item 13).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from omnibench.evaluation.matching import FramePairs, MatchRule, box_iou, frame_pair_scores, match_frame
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Status of a detection row in the match table.
 TP, FP, IGNORED, DUPLICATE = "tp", "fp", "ignored", "duplicate"
@@ -57,6 +61,8 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
         Scored detections plus ``gt`` (matched index within the frame or -1), ``object``
         (matched object key or -1) and ``status`` (``tp``, ``fp``, ``duplicate`` or ``ignored``).
     """
+    import pandas as pd
+
     det = detections[(detections["frame"] >= frames[0]) & (detections["frame"] < frames[1])]
     det = det.sort_values(["frame", "det"], kind="stable").reset_index(drop=True)
     gt = gt.reset_index(drop=True)

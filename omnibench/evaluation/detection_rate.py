@@ -25,13 +25,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.intervals import unit_interval, units_of
 from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 ALL = "all"
 UNKNOWN = "unknown"
@@ -123,6 +126,8 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     DataFrame
         Columns :data:`OBJECT_COUNT_COLUMNS`; ``unit`` is ``object`` or ``frames``.
     """
+    import pandas as pd
+
     kept = gt_matches[~gt_matches["ignore"] & gt_matches["cls"].isin(list(classes))]
     detected = kept["group_detected"] if group_rule else kept["det"] >= 0
     keys, kind = unit_keys(kept["frame"].to_numpy(np.int64), kept["object"].to_numpy(), object_prefix, block,

@@ -32,13 +32,14 @@ from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
-import pandas as pd
 from pydantic import BaseModel
 
 from omnibench import registry
 from omnibench.evaluation.params import Parameters
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from omnibench.clips.model import Clip
     from omnibench.evaluation.matching import MatchRule
     from omnibench.evaluation.pixel import PixelConfusion
@@ -208,6 +209,8 @@ class MetricFamily(ABC):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """The family's report table over a run's methods (``MethodEvaluation``; empty by default)."""
+        import pandas as pd
+
         return pd.DataFrame()
 
     @classmethod

@@ -10,11 +10,14 @@ is the annotated one, else the one the camera geometry gives from the box bottom
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from omnibench.clips.model import Clip, ClipInfo
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Columns of the ground-truth table.
 GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore",
@@ -50,6 +53,8 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         stood still so far (NaN when unknown), ``ignore_rule`` what an ignored object removes
         (``GroundTruthObject.ignore_rule``) and ``angle_deg`` the box rotation.
     """
+    import pandas as pd
+
     ref_w, ref_h = clip.info.ref_size
     sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
     geometry = geometry_at(clip.info, image_size)

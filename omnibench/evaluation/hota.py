@@ -22,7 +22,6 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 #: The 19 localisation thresholds.
 ALPHAS = np.arange(0.05, 0.99, 0.05)
@@ -76,6 +75,8 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
     similarity), so memory grows with the pairs that occur, not with the product of
     the id counts of a long clip.
     """
+    from scipy.optimize import linear_sum_assignment
+
     n_gt = sum(len(f.gt_ids) for f in frames)
     n_tr = sum(len(f.tracker_ids) for f in frames)
     res = HotaCounts()

@@ -25,7 +25,6 @@ import math
 from statistics import NormalDist
 
 import numpy as np
-from scipy.stats import beta
 
 from omnibench.evaluation.bootstrap import ratio_interval
 
@@ -43,6 +42,8 @@ def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]
     confidence : float
         Confidence level, e.g. 0.95.
     """
+    from scipy.stats import beta  # scipy.stats costs a second to import; only intervals need it
+
     if n <= 0:
         return math.nan, math.nan
     alpha = 1.0 - confidence

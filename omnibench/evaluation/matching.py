@@ -29,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from omnibench.camera import rotated
 from omnibench.camera.seam import wrapped_dx_array
@@ -332,6 +331,8 @@ def _all_pairs(gt_frames: np.ndarray, pred_frames: np.ndarray) -> tuple[np.ndarr
 
 def assign(scores: PairScores) -> tuple[np.ndarray, np.ndarray]:
     """One-to-one assignment among valid pairs: ``(gt_rows, pred_cols)``."""
+    from scipy.optimize import linear_sum_assignment
+
     n, m = scores.valid.shape
     if n == 0 or m == 0 or not scores.valid.any():
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)

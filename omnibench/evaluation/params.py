@@ -12,8 +12,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-#: Matching rules of ground truth to detections and tracks (spec §7.1).
-MatchingName = Literal["centre_in_box", "centre_distance", "iou"]
+from omnibench.evaluation.choices import MatchingName
+
 #: Classes an evaluation may report (the canonical classes of ``omnibench.clips.model``).
 ClassName = Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]
 

@@ -21,12 +21,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
-import cv2
 import numpy as np
-import pandas as pd
 
 from omnibench.errors import OmnibenchError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: CDnet label codes.
 LABEL_STATIC = 0
@@ -250,6 +252,8 @@ def _single_channel(image: np.ndarray, where: str) -> np.ndarray:
 
 def _fit(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     """Resize ``image`` to ``size = (w, h)`` with nearest neighbour (no-op when equal)."""
+    import cv2
+
     if (image.shape[1], image.shape[0]) == size:
         return image
     return cv2.resize(np.ascontiguousarray(image), size, interpolation=cv2.INTER_NEAREST)

@@ -33,15 +33,17 @@ similarity (RECON for the centre rules).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
-import pandas as pd
 
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
 from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
 from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, box_iou, match_frame
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass

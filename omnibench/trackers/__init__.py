@@ -5,6 +5,6 @@ All keep their state in unwrapped x and compare positions across the ERP seam (s
 every module of this package, so there is no import list.
 """
 
-from omnibench.trackers.base import Tracker, TrackListTracker, TrackState
+from omnibench._lazy import attach
 
-__all__ = ["TrackListTracker", "TrackState", "Tracker"]
+__all__, __getattr__, __dir__ = attach(__name__, base="Tracker TrackListTracker TrackState")

@@ -9,7 +9,6 @@ assignment among allowed pairs is then the minimum-cost one with the most pairs.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 
 def assign(cost: np.ndarray) -> list[tuple[int, int]]:
@@ -20,6 +19,8 @@ def assign(cost: np.ndarray) -> list[tuple[int, int]]:
     cost : ndarray
         ``tracks x detections`` costs; ``inf`` (or NaN) marks a forbidden pair.
     """
+    from scipy.optimize import linear_sum_assignment
+
     cost = np.asarray(cost, dtype=float)
     if cost.size == 0:
         return []

@@ -17,11 +17,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Literal
 
 import numpy as np
 
-CandidateRule = Literal["paper_direction", "direction_veto"]
+from omnibench.trackers.choices import CandidateRule
 
 
 def heading(history: Sequence[tuple[float, float]], v_min: float) -> tuple[float, float] | None:

@@ -8,9 +8,12 @@ positions. ``x`` is unwrapped: the caller aligns every measurement next to the p
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from filterpy.common import Q_discrete_white_noise
-from filterpy.kalman import KalmanFilter
+
+if TYPE_CHECKING:  # filterpy imports scipy.stats (a second): loaded when a filter is first made
+    from filterpy.kalman import KalmanFilter
 
 _H = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
 
@@ -24,6 +27,8 @@ def process_noise(dt: float, sigma_a: float) -> np.ndarray:
     """Piecewise white-acceleration ``Q`` (block diagonal for ``[x, vx, y, vy]``); zero when ``sigma_a`` is 0."""
     if sigma_a == 0.0:
         return np.zeros((4, 4))
+    from filterpy.common import Q_discrete_white_noise
+
     return Q_discrete_white_noise(dim=2, dt=dt, var=sigma_a**2, block_size=2, order_by_dim=True)
 
 
@@ -41,6 +46,8 @@ def constant_velocity_filter(x: float, y: float, *, sigma_z: float, sigma_a: flo
     sigma_v0 : float
         Initial velocity spread, px/frame.
     """
+    from filterpy.kalman import KalmanFilter
+
     kf = KalmanFilter(dim_x=4, dim_z=2)
     kf.x = np.array([x, 0.0, y, 0.0])
     kf.F = transition(1.0)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 import numpy as np
 import pydantic
@@ -21,14 +21,11 @@ from omnibench.errors import OmnibenchError
 from omnibench.trackers import kalman
 from omnibench.trackers.assignment import assign
 from omnibench.trackers.base import Lifecycle, MaxCoast, NInit, TrackListTracker, TrackState
-from omnibench.trackers.direction import CandidateRule, angles_to_heading, choose_candidate, heading
+from omnibench.trackers.choices import Assignment, CandidateRule, GateShape, Mode
+from omnibench.trackers.direction import angles_to_heading, choose_candidate, heading
 from omnibench.trackers.geometry import FrameGeometry
 from omnibench.trackers.noise import kalman_noise, with_noise_parameters
 from omnibench.trackers.track import KalmanTrack
-
-Mode = Literal["paper", "kalman"]
-Assignment = Literal["greedy", "global"]
-GateShape = Literal["rectangle", "ellipse"]
 
 
 @registry.trackers.register("paper_kalman")

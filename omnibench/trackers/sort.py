@@ -11,11 +11,10 @@ seam (spec §5.2); IoU is seam-aware (:func:`omnibench.camera.seam.iou_matrix`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 import pydantic
-from filterpy.kalman import KalmanFilter
 
 from omnibench import registry
 from omnibench.camera.seam import Box, centre_distance_matrix, iou_matrix
@@ -24,6 +23,9 @@ from omnibench.trackers.assignment import assign
 from omnibench.trackers.base import TrackListTracker, TrackState
 from omnibench.trackers.geometry import FrameGeometry
 from omnibench.trackers.noise import kalman_noise, with_noise_parameters
+
+if TYPE_CHECKING:
+    from filterpy.kalman import KalmanFilter
 
 SizeModel = Literal["wh", "area_aspect"]
 Cost = Literal["iou", "centre_distance"]
@@ -166,6 +168,8 @@ class SortTracker(TrackListTracker):
         return np.diag([self.noise.sigma_z**2, self.noise.sigma_z**2, n1**2, n2**2])
 
     def _born(self, frame_index: int, index: int, det: Detection) -> _SortTrack:
+        from filterpy.kalman import KalmanFilter  # filterpy imports scipy.stats: loaded with the first track
+
         kf = KalmanFilter(dim_x=self._dim, dim_z=4)
         s1, s2 = _size_measurement(det.box, self.size_model)
         kf.x = np.zeros(self._dim)

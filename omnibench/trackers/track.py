@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
-
-from filterpy.kalman import KalmanFilter
+from typing import TYPE_CHECKING
 
 from omnibench.camera.seam import Box
 from omnibench.detectors.base import Detection
@@ -20,6 +19,9 @@ from omnibench.trackers import kalman
 from omnibench.trackers.base import TrackState
 from omnibench.trackers.geometry import BoxShape, FrameGeometry
 from omnibench.trackers.noise import KalmanNoise
+
+if TYPE_CHECKING:
+    from filterpy.kalman import KalmanFilter
 
 
 @dataclass

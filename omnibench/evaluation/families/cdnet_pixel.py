@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from omnibench import registry
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, numbers, to_plain
 from omnibench.evaluation.pixel import CdnetMetrics, PixelConfusion, average_metrics
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,6 +74,8 @@ class CdnetPixel(MetricFamily):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """CDnet metrics per detector and clip, plus the CDnet mean over clips (empty without label images)."""
+        import pandas as pd
+
         rows = []
         for m in methods:
             if m.tracker is not None or m.pixel is None:

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
-import pandas as pd
 from pydantic import Field, field_validator
 
 from omnibench import registry
@@ -14,6 +13,9 @@ from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
 from omnibench.evaluation.params import BootstrapParams, ClassParams
 from omnibench.evaluation.units import block_frames
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Levels of the rate: ground-truth instances (frames) and objects.
 LEVELS = ("frame", "object")
@@ -99,6 +101,8 @@ class DetectionRate(MetricFamily):
 
     def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, DetectionRateCell]]:
         """``class -> bin -> DetectionRateCell`` of the objects of all ``jobs`` pooled."""
+        import pandas as pd
+
         p = self.params
         counts = pd.concat([j.counts[self.section] for j in jobs], ignore_index=True)
         return detection_rates(counts, edges=p.distance_bins_m, classes=p.classes, object_fraction=p.object_fraction,

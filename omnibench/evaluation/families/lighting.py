@@ -19,10 +19,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from omnibench import registry
 from omnibench.evaluation.bootstrap import cell_rng
@@ -31,6 +30,9 @@ from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTa
 from omnibench.evaluation.intervals import unit_interval
 from omnibench.evaluation.params import BootstrapParams, ClassParams
 from omnibench.evaluation.units import block_frames, unit_keys
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: The two frame populations, in report order.
 CONDITIONS = ("steady", "event")
@@ -125,6 +127,8 @@ class Lighting(MetricFamily):
 
     def compute(self, job: JobInput) -> LightingCounts | None:
         """Per-frame TP, FP, instances and hits of one job; None when its clip has no lighting record."""
+        import pandas as pd
+
         conditions = job.clip.frame_conditions
         if conditions is None:
             return None
@@ -160,6 +164,8 @@ class Lighting(MetricFamily):
         return LightingSummary(steady=cells["steady"], event=cells["event"], skipped_clips=skipped)
 
     def _cell(self, counts: list[LightingCounts], event: bool) -> LightingCell:
+        import pandas as pd
+
         p = self.params
         pick = [c.event == event for c in counts]
         frames = int(sum(m.sum() for m in pick))
@@ -200,6 +206,8 @@ class Lighting(MetricFamily):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """Per detector and population: frames, FP rate and detection rate with intervals."""
+        import pandas as pd
+
         rows = []
         for m in methods:
             summary = m.sections.get(self.section)

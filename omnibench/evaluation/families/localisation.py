@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from omnibench import registry
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, ratio
 from omnibench.evaluation.params import ClassParams
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,6 +94,8 @@ class Localisation(MetricFamily):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """Recall and localisation per detector (one-to-one matches, no group rule)."""
+        import pandas as pd
+
         return pd.DataFrame([{"method": m.label, "instances": m.localisation.instances,
                               "matches": m.localisation.matches, "recall": m.localisation.recall,
                               "mean centre error (px)": m.localisation.mean_centre_error_px,

@@ -19,10 +19,9 @@ applied to the instances of each state; an object that moves and waits counts in
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from omnibench import registry
 from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, detection_rates, object_counts
@@ -30,6 +29,9 @@ from omnibench.evaluation.families.detection_rate import DetectionRateParams, re
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
 from omnibench.evaluation.notes import NO_OBJECTS
 from omnibench.evaluation.units import block_frames
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
@@ -84,6 +86,8 @@ class MotionDetectionRate(MetricFamily):
 
     def compute(self, job: JobInput) -> pd.DataFrame | None:
         """Per (state, object, class, bin) instance and detection counts; None when no instance has a motion state."""
+        import pandas as pd
+
         gt = job.gt_matches
         moving = gt["moving"].to_numpy(float)
         if not np.isfinite(moving).any():
@@ -102,6 +106,8 @@ class MotionDetectionRate(MetricFamily):
 
     def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, dict[str, DetectionRateCell]]] | None:
         """``state -> class -> bin -> cell`` over the jobs whose clips carry a motion state; None when none does."""
+        import pandas as pd
+
         counts = [c for c in (j.counts[self.section] for j in jobs) if c is not None]
         if not counts:
             return None
@@ -140,6 +146,8 @@ class MotionDetectionRate(MetricFamily):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """Per detector: the frame-level rate of every state, all classes and distances, with its interval."""
+        import pandas as pd
+
         rows = []
         for m in methods:
             summary = m.sections.get(self.section)

@@ -6,10 +6,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from omnibench import registry
 from omnibench.evaluation import clear as clear_mod
@@ -20,6 +19,9 @@ from omnibench.evaluation.matching import PairScores
 from omnibench.evaluation.notes import IDENTITY_METRICS, TRACKING_ALL_CLASSES, TRACKING_NOT_EXHAUSTIVE
 from omnibench.evaluation.params import ScoringParams
 from omnibench.evaluation.tracking import TrackingCounts, track_metrics
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Keys of the ``clear`` mapping that are identity metrics (Ristani et al. 2016).
 IDENTITY_KEYS = ("idf1", "idp", "idr", "idtp", "idfp", "idfn")
@@ -260,6 +262,8 @@ class Tracking(MetricFamily):
         ``scope`` says which tracks they score and ``tracks left out`` how many track boxes on no
         annotated object were dropped (clips whose annotation is not exhaustive).
         """
+        import pandas as pd
+
         rows = []
         for m in methods:
             t = m.tracking

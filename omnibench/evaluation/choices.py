@@ -1,0 +1,12 @@
+"""The named choices of the evaluation, as ``Literal`` types in a module that imports nothing.
+
+:mod:`omnibench.evaluation.params` uses them (and offers them under the same names); the
+command line names them without importing pydantic.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+#: Matching rules of ground truth to detections and tracks.
+MatchingName = Literal["centre_in_box", "centre_distance", "iou"]
