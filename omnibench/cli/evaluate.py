@@ -24,7 +24,7 @@ from omnibench.evaluation.choices import MatchingName
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add ``evaluate`` to ``app``."""
     app.command("evaluate")(evaluate)
 
 
