@@ -48,7 +48,6 @@ from statistics import NormalDist
 from typing import Literal
 
 import numpy as np
-from scipy.stats import beta
 
 from omnibench.evaluation.bootstrap import clustered_ratio_interval, ratio_interval
 
@@ -110,6 +109,8 @@ def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]
     confidence : float
         Confidence level, e.g. 0.95.
     """
+    from scipy.stats import beta  # scipy.stats costs a second to import; only intervals need it
+
     if n <= 0:
         return math.nan, math.nan
     alpha = 1.0 - confidence

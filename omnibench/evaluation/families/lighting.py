@@ -21,10 +21,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from omnibench import registry
 from omnibench.evaluation.bootstrap import cell_rng
@@ -33,6 +32,9 @@ from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTa
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
 from omnibench.evaluation.params import BootstrapParams, ClassParams
 from omnibench.evaluation.units import block_frames, frames_per_block, unit_keys
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: The two frame populations, in report order.
 CONDITIONS = ("steady", "event")
@@ -148,6 +150,8 @@ class Lighting(MetricFamily):
 
     def compute(self, job: JobInput) -> LightingCounts | None:
         """Per-frame TP, FP, instances and hits of one job; None when its clip has no lighting record."""
+        import pandas as pd
+
         conditions = job.clip.frame_conditions
         if conditions is None:
             return None
@@ -186,6 +190,8 @@ class Lighting(MetricFamily):
 
     def _cell(self, recorded: list[tuple[Any, LightingCounts]], event: bool) -> LightingCell:
         """One population's cell from ``(job, counts)`` pairs; FP units are blocks of 1 s at each job's frame rate."""
+        import pandas as pd
+
         p = self.params
         frames = 0
         tp_parts, fp_parts, clip_parts = [], [], []
@@ -238,6 +244,8 @@ class Lighting(MetricFamily):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """Per detector and population: frames, FP rate and detection rate with intervals."""
+        import pandas as pd
+
         rows = []
         for m in methods:
             summary = m.sections.get(self.section)
