@@ -333,6 +333,8 @@ def clip_passes(jobs: list[DetectJob], workers: int = 1, max_groups: int = MAX_P
     has a pass to run. Outputs do not depend on the grouping (each detector gives the tables it
     gives alone), only the work shared between them does.
     """
+    if max_groups < 1:
+        raise OmnibenchError("clip passes", f"a pass holds at least one foreground group (max_groups = {max_groups})")
     buckets: dict[str, list[SharedPass]] = {}
     for group in shared_passes(jobs):
         job = group.jobs[0]
