@@ -1,12 +1,14 @@
 """Frame stores of synthetic clips (docs/frames.md): bytes per minute, write and read time per frame.
 
-Run with ``pytest benchmarks/test_bench_framestore.py --benchmark-enable -s``. Two benchmarks,
-on a sunny and a cloudy clip at 1280x640 and 10 fps (``FRAMES`` frames each):
+Run with ``pytest benchmarks/test_bench_framestore.py --benchmark-enable -s``. Three benchmarks,
+on clips at 1280x640 and 10 fps (sunny and cloudy, ``FRAMES`` frames each):
 
 * the candidate stores, on the same rendered frames: lossless codecs on the
   noisy frames, and the noise-free frames compressed (on their own or as frame differences)
   with the noise added back on reading; each candidate's decoded frames are checked equal
   to the renderer's, byte for byte;
+* the Zstandard level of the store's layout, on sunny, cloudy and the swaying camera of
+  ``wind`` (CPU times);
 * the default store against the raw one, end to end and back to back: ``generate_clip`` into
   each (generation time per frame), then reading every frame back (median and p95 per frame).
   Its size per minute is that of a one-minute clip: the frames' bytes scaled to 600 frames
@@ -194,4 +196,41 @@ def test_default_store_against_raw(benchmark, tmp_path, preset):
         print(f"| {kind} | {r['mb_per_min']:.3g} | {r['read_ms']:.3g} | {r['read_p95_ms']:.3g} | "
               f"{r['read_cpu_ms']:.3g} | {r['read_cpu_p95_ms']:.3g} | {r['generate_ms']:.3g} |")
     assert rows["packed"]["mb_per_min"] <= TARGET_MB_PER_MIN
+    benchmark.pedantic(lambda: None, rounds=1)
+
+
+@pytest.mark.parametrize(("preset", "frames"), [("sunny", 100), ("cloudy", 100), ("wind", 50)])
+def test_zstd_levels(benchmark, preset, frames):
+    """The store's layout (keyframes every 30 frames, differences between) at Zstandard levels 3, 6 and 9: size,
+    CPU ms to compress a block (median), CPU ms to read a frame with its noise (median, p95)."""
+    import pyarrow as pa
+
+    scene = resolve_scene(scene_for(preset), frames / FPS, FPS, SIZE)
+    sensor = [rendered.sensor for _, rendered, _ in SceneRun(scene, seed=1).frames()]
+    shape = sensor[0].clean.shape
+    rows = {}
+    for level in (3, 6, 9):
+        c = pa.Codec("zstd", compression_level=level)
+        blobs, write_ms = [], []
+        for k, f in enumerate(sensor):
+            c0 = time.process_time()
+            payload = f.clean if k % 30 == 0 else np.subtract(f.clean, sensor[k - 1].clean)
+            blobs.append(c.compress(payload, asbytes=True))
+            write_ms.append((time.process_time() - c0) * 1000)
+        read_ms, previous = [], None
+        for k, (f, blob) in enumerate(zip(sensor, blobs, strict=True)):
+            c0 = time.process_time()
+            block = np.frombuffer(c.decompress(blob, decompressed_size=int(np.prod(shape))), np.uint8).reshape(shape)
+            previous = block if k % 30 == 0 else np.add(previous, block)
+            image = f.bank.add_to(previous, f.offset)
+            read_ms.append((time.process_time() - c0) * 1000)
+            assert np.array_equal(image, f.image)
+        med, p95 = _stats(read_ms)
+        rows[level] = {"mb_per_min": _per_minute(sum(map(len, blobs)), len(sensor)),
+                       "write_cpu_ms": float(np.median(write_ms)), "read_cpu_ms": med, "read_cpu_p95_ms": p95}
+    benchmark.extra_info.update({"preset": preset, "rows": rows})
+    print(f"\n{preset}: level | MB/min (no bank) | write CPU ms | read CPU ms median | p95")
+    for level, r in rows.items():
+        print(f"| {level} | {r['mb_per_min']:.0f} | {r['write_cpu_ms']:.1f} | {r['read_cpu_ms']:.2f} | "
+              f"{r['read_cpu_p95_ms']:.2f} |")
     benchmark.pedantic(lambda: None, rounds=1)

@@ -259,8 +259,7 @@ class PackedSource(FrameSource):
 
     The frames are the renderer's, byte for byte: noise-free frames stored as keyframes
     and frame differences, the clip's stored sensor noise added back on reading. Reading a
-    1280x640 frame takes about a millisecond and a half; :meth:`frame` reads one frame
-    alone.
+    1280x640 frame takes 1.3-2 ms (CPU); :meth:`frame` reads one frame alone.
 
     Parameters
     ----------

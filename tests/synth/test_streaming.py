@@ -44,7 +44,7 @@ def test_a_clip_that_cannot_fit_on_the_disk_is_refused_before_anything_is_writte
     real = shutil_module.disk_usage
     frames = 20  # 2 s at 10 fps of 320x160
     needed = framestore.packed_store_bytes(frames, (320, 160), (160 + NOISE_PAD, 320 + NOISE_PAD))
-    assert needed < framestore.raw_store_bytes(frames, (320, 160)) / 4
+    assert needed < framestore.raw_store_bytes(frames, (320, 160)) / 2  # the noise bank counts at its raw size
     monkeypatch.setattr(framestore.shutil, "disk_usage", lambda p: real(p)._replace(free=needed - 1))
     with pytest.raises(OmnibenchError, match=r"need 0\.0 GiB but only 0\.0 GiB are free .*sensor\.lossy"):
         generate_clip(scene_for("sunny"), tmp_path / "clip", seed=1, seconds=2, fps=10, size=(320, 160))

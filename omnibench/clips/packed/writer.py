@@ -2,7 +2,7 @@
 
 A synthetic clip's noise-free frames change little from one frame to the next (the
 background is static and most actors cover a small part of the image), so the
-difference of consecutive frames is mostly zeros and compresses about tenfold better than
+difference of consecutive frames is mostly zeros and compresses five to ten times better than
 a frame on its own; a keyframe every :data:`KEYFRAME_INTERVAL` frames bounds the work of
 reading frame ``i`` alone. Measurements and the choice: ``docs/frames.md``.
 """

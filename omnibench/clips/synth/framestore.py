@@ -7,8 +7,8 @@ a clip is never held in memory and encoding overlaps rendering. Three stores:
   (:mod:`omnibench.clips.packed`, ``docs/frames.md``): the noise-free frames as keyframes
   and frame differences (Zstandard), the clip's sensor-noise bank and each frame's noise
   offset; read back by :class:`omnibench.clips.sources.PackedSource`, byte for byte the
-  frames the renderer produced, in about 1.5 ms per 1280x640 frame. About 25-40 MB per
-  minute of a sunny or cloudy clip at 1280x640 and 10 fps;
+  frames the renderer produced, in 1.3-2 ms per 1280x640 frame; 16-30 MB per minute of a
+  sunny or cloudy clip at 1280x640 and 10 fps (at most 135 MB for the swaying ``wind`` camera);
 * ``raw=True``: the same frames raw in one ``.npy`` array (``frames.npy``, shape
   ``(N, H, W, 3)``, ``W·H·3`` bytes a frame: 1.4 GB a minute at 1280x640 and 10 fps), read
   by :class:`omnibench.clips.sources.ArraySource`; the reference the packed store is tested
