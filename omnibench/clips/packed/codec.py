@@ -13,8 +13,8 @@ from functools import lru_cache
 import numpy as np
 
 #: Zstandard level of every block. Against the library's default (3), level 6 stores 8-12 % less
-#: and decodes the differences of a swaying camera (``wind``) about a third faster, for 5-20 ms
-#: more compression per frame on the writer thread (docs/frames.md).
+#: and decodes the differences of a swaying camera (``wind``) faster (0.1-1.7 ms of 3-4 ms), for
+#: 5-20 ms more compression per frame on the writer thread (docs/frames.md).
 LEVEL = 6
 
 
