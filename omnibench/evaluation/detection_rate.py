@@ -175,28 +175,58 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         (:func:`omnibench.evaluation.intervals.rate_interval`).
     """
     out: dict[str, dict[str, DetectionRateCell]] = {}
+    units = _UnitIndex(counts)
+    cls_of = counts["cls"].to_numpy(object)
+    bin_of = counts["bin"].to_numpy(object)
+    everywhere = np.ones(len(counts), dtype=bool)
     for cls in [*classes, ALL]:
-        sub = counts if cls == ALL else counts[counts["cls"] == cls]
+        in_class = everywhere if cls == ALL else cls_of == cls
         cells: dict[str, DetectionRateCell] = {}
         for b in [*bin_labels(edges), ALL]:
-            cell = sub if b == ALL else sub[sub["bin"] == b]
-            if cell.empty and b != ALL:
+            rows = in_class if b == ALL else in_class & (bin_of == b)
+            if b != ALL and not rows.any():
                 continue
-            per_unit = cell.groupby(UNIT_COLUMNS, sort=True)[["instances", "detected"]].sum().reset_index()
-            inst = per_unit["instances"].to_numpy(np.int64)
-            det = per_unit["detected"].to_numpy(np.int64)
-            clips = per_unit["clip"].to_numpy(str)
-            is_object = per_unit["unit"].to_numpy(object) == OBJECT
+            present, inst, det = units.sums(rows)
+            clips = units.clip[present]
+            kinds = units.kind[present]
+            is_object = kinds == OBJECT
             obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
             frame = _rate(det, inst, clips, resamples, confidence, cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
-                frame=replace(frame, frame_blocks=int((per_unit["unit"] == FRAMES).sum())),
+                frame=replace(frame, frame_blocks=int((kinds == FRAMES).sum())),
                 object=_rate(obj_hit, np.ones_like(obj_hit), clips[is_object], resamples, confidence,
                              cell_rng(seed, key + "|object")),
             )
         out[cls] = cells
     return out
+
+
+class _UnitIndex:
+    """The units of a per-unit count table, numbered in sorted (clip, object, unit) order, for sums per cell.
+
+    Summing a cell's rows per unit with ``bincount`` gives the units in the same order, and the same
+    sums, as grouping the cell's rows by :data:`UNIT_COLUMNS` with sorting, at a fraction of the cost.
+    """
+
+    def __init__(self, counts: pd.DataFrame) -> None:
+        self.ids = counts.groupby(UNIT_COLUMNS, sort=True).ngroup().to_numpy(np.int64) if len(counts) else \
+            np.zeros(0, np.int64)
+        self.n = int(self.ids.max()) + 1 if len(self.ids) else 0
+        first = np.full(self.n, -1, dtype=np.int64)
+        first[self.ids[::-1]] = np.arange(len(self.ids))[::-1]  # the first row of every unit
+        self.clip = counts["clip"].to_numpy(str)[first] if self.n else np.zeros(0, str)
+        self.kind = counts["unit"].to_numpy(object)[first] if self.n else np.zeros(0, object)
+        self.instances = counts["instances"].to_numpy(np.int64)
+        self.detected = counts["detected"].to_numpy(np.int64)
+
+    def sums(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(units present, instances, detected)`` of the rows ``rows`` (a boolean mask), per present unit."""
+        ids = self.ids[rows]
+        present = np.bincount(ids, minlength=self.n) > 0
+        inst = np.bincount(ids, weights=self.instances[rows], minlength=self.n)[present]
+        det = np.bincount(ids, weights=self.detected[rows], minlength=self.n)[present]
+        return present, inst.astype(np.int64), det.astype(np.int64)
 
 
 def _rate(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray, resamples: int, confidence: float,
