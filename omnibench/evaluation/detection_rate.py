@@ -152,27 +152,49 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         every unit (objects and blocks of frames); the object level only the objects
         (its ``total`` is 0 when the cell has none).
     """
+    units, kinds = _unit_codes(counts)
+    n_units = len(kinds)
+    cls_of = counts["cls"].to_numpy(dtype=object)
+    bin_of = counts["bin"].to_numpy(dtype=object)
+    instances = counts["instances"].to_numpy(np.int64)
+    detected = counts["detected"].to_numpy(np.int64)
     out: dict[str, dict[str, DetectionRateCell]] = {}
     for cls in [*classes, ALL]:
-        sub = counts if cls == ALL else counts[counts["cls"] == cls]
+        in_cls = np.ones(len(counts), dtype=bool) if cls == ALL else cls_of == cls
         cells: dict[str, DetectionRateCell] = {}
         for b in [*bin_labels(edges), ALL]:
-            cell = sub if b == ALL else sub[sub["bin"] == b]
-            if cell.empty and b != ALL:
+            rows = in_cls if b == ALL else in_cls & (bin_of == b)
+            if not rows.any() and b != ALL:
                 continue
-            per_unit = cell.groupby(["object", "unit"], sort=True)[["instances", "detected"]].sum().reset_index()
-            inst = per_unit["instances"].to_numpy(np.int64)
-            det = per_unit["detected"].to_numpy(np.int64)
-            is_object = per_unit["unit"].to_numpy(object) == OBJECT
+            # the cell's units in sorted (object, unit) order, as a sorted groupby gives them
+            present = np.bincount(units[rows], minlength=n_units) > 0
+            inst = np.bincount(units[rows], weights=instances[rows], minlength=n_units)[present].astype(np.int64)
+            det = np.bincount(units[rows], weights=detected[rows], minlength=n_units)[present].astype(np.int64)
+            kind = kinds[present]
+            is_object = kind == OBJECT
             obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
             frame = _rate(det, inst, resamples, confidence, cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
-                frame=replace(frame, frame_blocks=int((per_unit["unit"] == FRAMES).sum())),
+                frame=replace(frame, frame_blocks=int((kind == FRAMES).sum())),
                 object=_rate(obj_hit, np.ones_like(obj_hit), resamples, confidence, cell_rng(seed, key + "|object")),
             )
         out[cls] = cells
     return out
+
+
+def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's unit as an index into the units sorted by (object key, unit kind), and each unit's kind.
+
+    One factorisation for all cells: a cell's per-unit sums are then counts of these indices, in
+    the order a sorted ``groupby(["object", "unit"])`` gives (the bootstrap resamples units in
+    that order, so the intervals do not depend on how the sums are taken).
+    """
+    if counts.empty:
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=object)
+    pairs = pd.MultiIndex.from_arrays([counts["object"].to_numpy(dtype=object), counts["unit"].to_numpy(dtype=object)])
+    codes, uniques = pd.factorize(pairs, sort=True)
+    return codes.astype(np.int64), np.asarray(uniques.get_level_values(1), dtype=object)
 
 
 def _rate(hits: np.ndarray, totals: np.ndarray, resamples: int, confidence: float, rng: np.random.Generator) -> RateCI:
