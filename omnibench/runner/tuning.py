@@ -15,7 +15,8 @@ Comparison methods run with their default thresholds may simply be set less sens
    holds a few dozen objects, so object-level rates move in steps of a few per cent and tie often,
    while frame-level rates rank the candidates finely); equal distances go to the value nearest the
    method's configured value, then to the first listed;
-3. the reading's run is the config with those values.
+3. the reading's run is the config with those values (a value equal to the method's own is left
+   unwritten, so its detect jobs are the run's, from the cache).
 """
 
 from __future__ import annotations
@@ -188,6 +189,7 @@ def tuned_config(loaded: LoadedConfig, plan: CalibrationPlan, chosen: dict[str, 
         if m is None:
             continue
         for p in m.parameters:
-            raw["detectors"][i]["params"][p] = chosen[m.label]
+            if chosen[m.label] != m.default[p]:  # a default left unwritten keeps the job identities: cached
+                raw["detectors"][i]["params"][p] = chosen[m.label]
             changes.append(Change(f"detectors[{i}].params.{p}", m.default[p], chosen[m.label]))
     return DerivedConfig(sub_config(loaded, raw, suffix), tuple(changes), ())
