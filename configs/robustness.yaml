@@ -8,7 +8,7 @@
 # One sunny and one cloudy clip of 30 s (the main job's 60 s clips would make the 25 fps re-run alone about as long
 # as the whole job). Cost: this config with 8 s clips and an 8 s calibration clip took 4 min 16 s on 2 workers of a
 # machine shared with other work (load 5-7; 156 jobs); scaled by frames to these clips it is about 20 min under
-# that load, about a third less on 2 idle cores. Most of it is the 25 fps re-run (37 %) and the 16 detectors of the
+# that load (shorter on idle cores; not measured). Most of it is the 25 fps re-run (37 %) and the 16 detectors of the
 # calibration clip (38 %): a 30 s calibration clip saves about a fifth. More or longer clips tighten every interval.
 name: robustness
 description: "[P]'s claims under the declared readings: re-scored, at 25 fps, at 640 px, with tuned Con1-Con3"
