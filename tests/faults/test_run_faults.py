@@ -158,20 +158,41 @@ def test_run_directories_hold_copies_not_links_of_cache_files(clean):
             assert path.stat().st_nlink == 1 and not os.path.samefile(path, cached), path
 
 
-def test_a_forged_evaluation_runs_no_code(clean, tmp_path, monkeypatch, capsys):
-    """A consistent forgery (file and checksums rewritten) naming a callable is refused in one line; nothing runs."""
-    jobs = _copy(clean, tmp_path, monkeypatch)
-    folder = _job_with(jobs, "evaluation.json")
-    marker = tmp_path / "marker"
+def _forge(folder: Path, marker: Path) -> None:
+    """Rewrite a job's ``evaluation.json`` to name a callable, and its checksums to match (a consistent forgery)."""
     forged = {"schema": 1, "evaluations": [{"$": "dataclass", "cls": "os:system", "v": {"command": f"touch {marker}"}}]}
     (folder / "evaluation.json").write_text(json.dumps(forged))
     meta = json.loads((folder / rundir.JOB_META).read_text())
     rundir.seal_job(folder, {k: v for k, v in meta.items() if k != "files"})
+
+
+def test_a_forged_evaluation_runs_no_code(clean, tmp_path, monkeypatch, capsys):
+    """A consistent forgery (file and checksums rewritten) naming a callable is refused in one line; nothing runs."""
+    jobs = _copy(clean, tmp_path, monkeypatch)
+    marker = tmp_path / "marker"
+    _forge(jobs / json.loads((clean["run"] / rundir.JOBS_INDEX).read_text())["evaluate"][0]["job_id"], marker)
     code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--workers", "1",
                             "--quiet"], capsys)
     check_outcome(Case("forged", lambda t, m: None, [], 2, r"evaluation\.json$", "is not a dataclass"), code, err)
     assert not marker.exists()
     assert not (tmp_path / "run" / rundir.METRICS).exists()
+
+
+def test_a_forged_evaluation_of_a_reading_fails_that_reading_and_runs_no_code(clean, tmp_path, monkeypatch, capsys):
+    """The same forgery in a re-scoring reading's job: that reading fails with the reason, the run's metrics stand."""
+    from omnibench.paper.reading_record import ReadingsRecord
+
+    jobs = _copy(clean, tmp_path, monkeypatch)
+    marker = tmp_path / "marker"
+    reading = ReadingsRecord.load(clean["run"]).get("box_overlap")
+    _forge(jobs / reading.jobs[0], marker)
+    code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--workers", "1",
+                            "--quiet"], capsys)
+    assert code == 1 and "Traceback" not in err and not marker.exists()
+    record = ReadingsRecord.load(tmp_path / "run")
+    failed = [r for r in record.readings if r.status == "failed"]
+    assert [r.id for r in failed] == ["box_overlap"] and "is not a dataclass" in failed[0].reason
+    assert (tmp_path / "run" / rundir.METRICS).is_file() and record.get("iou_0.5").status == "done"
 
 
 @pytest.mark.parametrize(("text", "what"), [
