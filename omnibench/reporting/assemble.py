@@ -36,7 +36,8 @@ RECON_NOTES = (
     "(Sec. V); they are references, never measurements of this run.",
     "Detection rate by distance: bins and the rate definition are reconstructions (spec 7.1, register items 11-12, RECON).",
     "False-positive rate = FP/(TP+FP): the paper gives no denominator (register item 13, RECON); its 95 % interval is a "
-    "bootstrap over frames (detections of one frame are correlated).",
+    "bootstrap over 1 s blocks of frames (detections of one frame and of neighbouring frames are correlated), and over "
+    "the clips as well when there are at least 5 (scenes differ; docs/metrics.md, Intervals).",
     "Tracking numbers (mean |p_pred - p_det|, matching error rate) follow the reconstructed definitions of spec 7.1 "
     "(register item 14, RECON).",
 )
@@ -240,7 +241,11 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     detector_of = {m.label: m.detector for m in ev.methods.values()}
     section.figures.append(timing.timing_figure(frame, paper, str(run.manifest.get("cpu_model", "")), sizes, styles,
                                                 detector_of))
-    section.tables.append(TableBlock("timing-table", "Per-frame total time", tidy.timing_summary_table(ev)))
+    table = tidy.timing_summary_table(ev)
+    note = ("Shared stages ran once per frame for several detectors of one pass over the clip (x: jobs per "
+            "measurement); each method's times hold their full cost.") \
+        if "shared stages" in table and table["shared stages"].astype(bool).any() else ""
+    section.tables.append(TableBlock("timing-table", "Per-frame total time", table, note))
     return section
 
 

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from omnibench.errors import OmnibenchError
+from omnibench.runner.failures import describe
+
+__all__ = ["Failure", "RunOutcome", "describe"]
 
 
 @dataclass
@@ -37,11 +38,3 @@ class RunOutcome:
         """0 when every job finished, 1 otherwise."""
         return 0 if self.status == "finished" else 1
 
-
-def describe(error: BaseException) -> str:
-    """One line saying what went wrong (and where, for an unexpected exception)."""
-    if isinstance(error, OmnibenchError):
-        return f"{error.where}: {error.what}"
-    tb = traceback.extract_tb(error.__traceback__)
-    where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
-    return f"{type(error).__name__}: {error}{where}"

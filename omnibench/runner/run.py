@@ -29,9 +29,10 @@ from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
 from omnibench.runner import work
+from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.executors import make_executor
 from omnibench.runner.outcome import Failure, RunOutcome, describe
-from omnibench.runner.plan import ClipRef, EvalJob, Plan, build_plan, clip_refs, shared_passes
+from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
 from omnibench.sweeps.points import save_points
@@ -122,6 +123,9 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
                      f"{len(plan.eval_jobs)} evaluation jobs")
     failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
+    if outcome.computed:  # the load the detectors ran under (the real-time claim reports it)
+        manifest.extra.update(load_average=round(os.getloadavg()[0], 2), cpus=os.cpu_count())
+        manifest.save(run_dir)
     _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
               failed_detect)
     outcome.metrics = _combine(loaded, plan, run_dir, outcome)
@@ -132,7 +136,11 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         combine=lambda requests: _combine_readings(requests, pool, progress, run_dir),
         run=lambda sub, sub_dir: _sub_run(sub, sub_dir, pool, progress, force),
         log=progress.log, warn=progress.warn)
-    make_readings(loaded, plan, run_dir, outcome, stages)
+    record = make_readings(loaded, plan, run_dir, outcome, stages)
+    if record is not None and outcome.metrics is not None:
+        outcome.metrics = with_made_readings(outcome.metrics, record, run_dir, loaded.config.paper_roles,
+                                             _load_of(run_dir))
+        rundir.write_metrics(run_dir, outcome.metrics)
     finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
     return outcome
 
@@ -241,8 +249,8 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
             outcome.reused += 1
         else:
             todo.append(job)
-    passes = shared_passes(todo)  # only the jobs still to compute share passes (issue 20)
-    unit = f"passes for {len(todo)} jobs (back-end variants share a foreground)" if len(passes) < len(todo) else "jobs"
+    passes = clip_passes(todo, pool.workers)  # only the jobs still to compute share passes
+    unit = f"passes over the clips for {len(todo)} jobs" if len(passes) < len(todo) else "jobs"
     progress.stage("detecting and tracking", len(passes), unit)
     queue = pool.progress_queue()
     by_key = {unit.key: unit for unit in passes}
@@ -253,22 +261,36 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
                 shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
         first = unit.jobs[0]
         progress.job_started(unit.key, unit.title, first.stop - first.warmup_start)
-        pool.submit(unit.key, work.detect_shared, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
+        pool.submit(unit.key, work.detect_pass, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
     failed: set[str] = set()
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         unit = by_key[key]
-        if error is not None:
-            for job in unit.jobs:
+        results = [work.JobFailed(job.job_id, "detect", describe(error)) for job in unit.jobs] if error is not None \
+            else done
+        for job, result in zip(unit.jobs, results, strict=True):
+            if isinstance(result, work.JobFailed):
                 failed.add(job.job_id)
                 outcome.failures.append(Failure(job.job_id, job.clip.clip_id, f"detector {job.detector.label}",
-                                                describe(error)))
-            progress.job_finished(key, False, describe(error))
-            continue
-        for job in unit.jobs:
+                                                result.error))
+                continue
             rundir.place_job(jobs_cache / job.job_id, rundir.job_dir(run_dir, job.job_id))
             outcome.computed += 1
-        progress.job_finished(key, True, seconds=done[0].seconds)
+        progress.job_finished(key, not any(isinstance(r, work.JobFailed) for r in results), _pass_note(unit, results),
+                              seconds=next((r.seconds for r in results if isinstance(r, work.JobDone)), None))
     return failed
+
+
+def _pass_note(unit: ClipPass, results: list[work.JobDone | work.JobFailed]) -> str:
+    """What failed in a pass, one line: the error when every job failed with it, else each failed detector's."""
+    errors = [(job.detector.label, r.error) for job, r in zip(unit.jobs, results, strict=True)
+              if isinstance(r, work.JobFailed)]
+    if not errors:
+        return ""
+    if len(errors) == len(results) and len({e for _, e in errors}) == 1:
+        return errors[0][1]
+    finished = len(results) - len(errors)
+    listed = "; ".join(f"{label}: {error}" for label, error in errors)
+    return listed + (f" (the other {finished} jobs finished)" if finished else "")
 
 
 def _evaluate(settings: EvaluationSettings, jobs: list[EvalJob], pool, progress: RunProgress, jobs_cache: Path,
@@ -312,6 +334,7 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
     result = combine(evaluations, loaded.config.evaluation)
+    result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
     rundir.write_metrics(run_dir, result)
     rundir.write_index(
         run_dir,
@@ -325,6 +348,11 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     return result
 
 
+def _load_of(run_dir: Path) -> tuple[float | None, int | None]:
+    """The load average and CPU count the manifest recorded after the detectors ran (None, None if not)."""
+    extra = Manifest.load(run_dir).extra
+    load, cpus = extra.get("load_average"), extra.get("cpus")
+    return (float(load) if isinstance(load, int | float) else None, int(cpus) if isinstance(cpus, int) else None)
 def _combine_readings(requests: list[CombineRequest], pool, progress: RunProgress, run_dir: Path) -> dict[str, str | None]:
     """Combine each reading's evaluations into its ``metrics.json`` on the executor; reading id -> error or None."""
     progress.stage("combining readings", len(requests))

@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 from omnibench.camera.fisheye import FisheyeCamera
+from omnibench.cli.generate import with_rig
 from omnibench.clips.camera import geometry_for
 from omnibench.clips.formats.native import read_native
 from omnibench.clips.synth.actors import make_pedestrian, make_vehicle, make_wheeled
-from omnibench.clips.synth.commands import with_rig
 from omnibench.clips.synth.generate import SceneRun, generate_clip, resolve_scene
 from omnibench.clips.synth.presets import preset, scene_for
 from omnibench.clips.synth.spec import SceneSpec
@@ -205,6 +205,7 @@ def test_cli_generate_fisheye(tmp_path, capsys) -> None:
     from typer.testing import CliRunner
 
     from omnibench.cli import app, main
+    from omnibench.clips.sources import PackedSource
 
     out = tmp_path / "f"
     result = CliRunner().invoke(app, ["generate", "sunny", "--rig", "fisheye", "--height", "10", "--out", str(out),
@@ -212,7 +213,7 @@ def test_cli_generate_fisheye(tmp_path, capsys) -> None:
     assert result.exit_code == 0, result.output
     info = read_native(out / "clip.omnibench.json").info
     assert info.frame_size == (160, 160) and info.camera["height_m"] == 10.0
-    assert np.load(out / "frames.npy", mmap_mode="r").shape[1:] == (160, 160, 3)
+    assert PackedSource(out / "frames.obf").frame(0).shape == (160, 160, 3)
     capsys.readouterr()
     with pytest.raises(SystemExit) as code:
         main(["generate", "sunny", "--tilt", "10", "--out", str(tmp_path / "g")])

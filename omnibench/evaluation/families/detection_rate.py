@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
-import pandas as pd
 from pydantic import Field, field_validator
 
 from omnibench import registry
@@ -14,6 +13,9 @@ from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
 from omnibench.evaluation.params import BootstrapParams, ClassParams
 from omnibench.evaluation.units import block_frames
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Levels of the rate: ground-truth instances (frames) and objects.
 LEVELS = ("frame", "object")
@@ -58,8 +60,9 @@ class DetectionRate(MetricFamily):
     RECON definitions (register items 11 and 12; :mod:`omnibench.evaluation.detection_rate`):
     frame level = detected ground-truth instances / instances, object level = objects
     detected in at least ``object_fraction`` of their frames in the bin / objects; the
-    intervals resample objects (their frames are correlated), pooled over the clips of a
-    method label. On clips without track ids the units are blocks of consecutive frames and
+    intervals resample objects (their frames are correlated) and, when the units of a cell
+    come from at least ``MIN_CLUSTERS`` clips, the clips first (their scenes differ;
+    docs/metrics.md, Intervals). On clips without track ids the units are blocks of consecutive frames and
     the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; issue 17).
     Its figures are drawn by the report's detection-rate section.
 
@@ -74,7 +77,7 @@ class DetectionRate(MetricFamily):
     group_rule : bool
         [P]'s walking-group rule.
     bootstrap : int
-        Resamples over objects (0 = no interval).
+        Resamples (0 = no interval).
     confidence : float
         Confidence level of the intervals.
     seed : int
@@ -99,6 +102,8 @@ class DetectionRate(MetricFamily):
 
     def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, DetectionRateCell]]:
         """``class -> bin -> DetectionRateCell`` of the objects of all ``jobs`` pooled."""
+        import pandas as pd
+
         p = self.params
         counts = pd.concat([j.counts[self.section] for j in jobs], ignore_index=True)
         return detection_rates(counts, edges=p.distance_bins_m, classes=p.classes, object_fraction=p.object_fraction,

@@ -11,39 +11,53 @@ The motion state of each ground-truth instance comes from the clip
 (:mod:`omnibench.clips.motion`: the ground rule for synthetic scenes, the box rule for real
 clips with track ids); instances of unknown state (clips without identities) are in no
 state here and only in the ``detection_rate`` family's ``all`` population. The rates,
-object-level rule and bootstrap over objects are those of
-:mod:`omnibench.evaluation.families.detection_rate` (spec §7.1, RECON register items 11-12),
+object-level rule and intervals (over objects, and over clips with enough of them:
+docs/metrics.md, Intervals) are those of :mod:`omnibench.evaluation.families.detection_rate`,
 applied to the instances of each state; an object that moves and waits counts in both.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from omnibench import registry
-from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, detection_rates, object_counts
+from omnibench.evaluation.detection_rate import ALL, UNIT_COLUMNS, DetectionRateCell, detection_rates, object_counts
 from omnibench.evaluation.families.detection_rate import DetectionRateParams, reported_levels
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
 from omnibench.evaluation.notes import NO_OBJECTS
 from omnibench.evaluation.units import block_frames
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 #: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
-#: The states reported, in order: moving (per distance bin), waiting overall and by waiting time (all distances).
-STATES = ("moving", "waiting", *(name for name, _, _ in WAITING_BUCKETS))
+#: Ranges over which moving objects are also pooled ([P] Sec. V-B: "within 25 m", Fig. 19: to 30 m), metres.
+WITHIN_M = (25.0, 30.0)
+#: The population of moving objects nearer than ``d`` metres (pooled over their distance bins).
+def within_state(distance_m: float) -> str:
+    """The state name of moving objects nearer than ``distance_m`` (``moving within 25 m``)."""
+    return f"moving within {distance_m:g} m"
+
+
+#: The states reported, in order: moving (per distance bin), waiting overall and by waiting time (all distances),
+#: then moving objects pooled within each of :data:`WITHIN_M` (all distances below it, one bin).
+STATES = ("moving", "waiting", *(name for name, _, _ in WAITING_BUCKETS), *(within_state(d) for d in WITHIN_M))
 #: Bin label given to instances of the states reported over all distances only.
 _NO_BIN = "-"
 
 
-def state_masks(moving: np.ndarray, waiting_s: np.ndarray) -> dict[str, np.ndarray]:
-    """Boolean masks of the instances in each of :data:`STATES` (unknown state: in none)."""
+def state_masks(moving: np.ndarray, waiting_s: np.ndarray, distance_m: np.ndarray) -> dict[str, np.ndarray]:
+    """Boolean masks of the instances in each of :data:`STATES` (unknown state or distance: in none)."""
     masks = {"moving": moving == 1.0, "waiting": moving == 0.0}
     for name, low, high in WAITING_BUCKETS:
         masks[name] = masks["waiting"] & (waiting_s >= low) & (waiting_s < high)
+    with np.errstate(invalid="ignore"):
+        for d in WITHIN_M:
+            masks[within_state(d)] = masks["moving"] & (distance_m < d)
     return masks
 
 
@@ -65,13 +79,15 @@ class MotionDetectionRate(MetricFamily):
     metrics = (Metric("motion detection rate *", "higher", abs=0.01, title="detection rate by motion state", fmt=".1%"),)
     report = ReportTable(
         "motion", "Moving and waiting objects ([P] Figs. 16 and 19, Sec. III-A)",
-        "Detection rate (frame level, 95 % bootstrap interval over objects) of moving objects, the analogue of the "
-        "paper's figures, and of objects standing still by how long they have waited (motion state from the clip's "
-        "ground truth; RECON rules in docs/formats.md).",
+        "Detection rate (frame level, 95 % bootstrap interval over objects, and over clips with at least 5) of moving "
+        "objects, the analogue of the paper's figures, and of objects standing still by how long they have waited "
+        "(motion state from the clip's ground truth; RECON rules in docs/formats.md).",
         "motion-table", "Detection rate by motion state, all classes")
 
     def compute(self, job: JobInput) -> pd.DataFrame | None:
         """Per (state, object, class, bin) instance and detection counts; None when no instance has a motion state."""
+        import pandas as pd
+
         gt = job.gt_matches
         moving = gt["moving"].to_numpy(float)
         if not np.isfinite(moving).any():
@@ -79,16 +95,19 @@ class MotionDetectionRate(MetricFamily):
         p = self.params
         parts = []
         block = block_frames(job.clip.info)
-        for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float)).items():
+        for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float),
+                                               gt["distance_m"].to_numpy(float)).items():
             counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
                                    object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
             if state != "moving":
-                counts = counts.assign(bin=_NO_BIN).groupby(["object", "unit", "cls", "bin"], as_index=False).sum()
+                counts = counts.assign(bin=_NO_BIN).groupby([*UNIT_COLUMNS, "cls", "bin"], as_index=False).sum()
             parts.append(counts.assign(state=state))
         return pd.concat(parts, ignore_index=True)
 
     def combine(self, jobs: Sequence[Any]) -> dict[str, dict[str, dict[str, DetectionRateCell]]] | None:
         """``state -> class -> bin -> cell`` over the jobs whose clips carry a motion state; None when none does."""
+        import pandas as pd
+
         counts = [c for c in (j.counts[self.section] for j in jobs) if c is not None]
         if not counts:
             return None
@@ -127,6 +146,8 @@ class MotionDetectionRate(MetricFamily):
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
         """Per detector: the frame-level rate of every state, all classes and distances, with its interval."""
+        import pandas as pd
+
         rows = []
         for m in methods:
             summary = m.sections.get(self.section)

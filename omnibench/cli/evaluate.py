@@ -1,4 +1,4 @@
-"""CLI commands of this package (registered on the main app by ``omnibench.cli``).
+"""The ``omnibench evaluate`` command (registered on the app by :mod:`omnibench.cli.root`).
 
 ``omnibench evaluate --gt GT --pred PRED`` scores a MOTChallenge result file against
 annotations without a config: detection rate and localisation always, the
@@ -14,18 +14,17 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated
 
 import typer
 
+from omnibench.clips.choices import Projection
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.params import MatchingName
-
-ProjectionName = Literal["dual_fisheye", "equirect", "perspective"]
+from omnibench.evaluation.choices import MatchingName
 
 
 def register(app: typer.Typer) -> None:
-    """Add this package's commands to ``app``."""
+    """Add ``evaluate`` to ``app``."""
     app.command("evaluate")(evaluate)
 
 
@@ -37,7 +36,7 @@ def evaluate(
                                                                "cvat, detrac, yolo, voc, manifest); auto-detected when omitted.")] = None,
     size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
                                                            "without its frames.")] = None,
-    projection: Annotated[ProjectionName | None, typer.Option("--projection", help="Frame geometry "
+    projection: Annotated[Projection | None, typer.Option("--projection", help="Frame geometry "
                                                              "(equirect = x wraps at the width).")] = None,
     fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (with --size; default 30).")] = None,
     exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
@@ -126,8 +125,10 @@ def summary_lines(run) -> list[str]:
                              f"frame-level, {level}")
         fp = m.false_positives
         if fp is not None:
-            rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame")
-            lines.append(f"  false positives: FP/(TP+FP) {rate} (frames resampled), {fp.fp_per_frame:.3f}/frame, "
+            rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame block")
+            how = {"clustered": f" (interval over {fp.fp_rate_clusters} clips and their 1 s frame blocks)",
+                   "units": " (interval over 1 s frame blocks)"}.get(fp.fp_rate_interval, "")
+            lines.append(f"  false positives: FP/(TP+FP) {rate}{how}, {fp.fp_per_frame:.3f}/frame, "
                          f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
             if fp.note:
                 lines.append(f"  note: {fp.note}")
