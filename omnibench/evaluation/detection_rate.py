@@ -174,27 +174,31 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         their units when the cell's units come from at least ``MIN_CLUSTERS`` clips
         (:func:`omnibench.evaluation.intervals.rate_interval`).
     """
+    units, unit_clip, unit_kind = _unit_codes(counts)
+    n_units = len(unit_kind)
+    cls_of = counts["cls"].to_numpy(dtype=object)
+    bin_of = counts["bin"].to_numpy(dtype=object)
+    instances = counts["instances"].to_numpy(np.int64)
+    detected = counts["detected"].to_numpy(np.int64)
     out: dict[str, dict[str, DetectionRateCell]] = {}
-    units = _UnitIndex(counts)
-    cls_of = counts["cls"].to_numpy(object)
-    bin_of = counts["bin"].to_numpy(object)
-    everywhere = np.ones(len(counts), dtype=bool)
     for cls in [*classes, ALL]:
-        in_class = everywhere if cls == ALL else cls_of == cls
+        in_cls = np.ones(len(counts), dtype=bool) if cls == ALL else cls_of == cls
         cells: dict[str, DetectionRateCell] = {}
         for b in [*bin_labels(edges), ALL]:
-            rows = in_class if b == ALL else in_class & (bin_of == b)
-            if b != ALL and not rows.any():
+            rows = in_cls if b == ALL else in_cls & (bin_of == b)
+            if not rows.any() and b != ALL:
                 continue
-            present, inst, det = units.sums(rows)
-            clips = units.clip[present]
-            kinds = units.kind[present]
-            is_object = kinds == OBJECT
+            # the cell's units in sorted (clip, object, unit) order, as a sorted groupby gives them
+            present = np.bincount(units[rows], minlength=n_units) > 0
+            inst = np.bincount(units[rows], weights=instances[rows], minlength=n_units)[present].astype(np.int64)
+            det = np.bincount(units[rows], weights=detected[rows], minlength=n_units)[present].astype(np.int64)
+            clips, kind = unit_clip[present], unit_kind[present]
+            is_object = kind == OBJECT
             obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
             frame = _rate(det, inst, clips, resamples, confidence, cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
-                frame=replace(frame, frame_blocks=int((kinds == FRAMES).sum())),
+                frame=replace(frame, frame_blocks=int((kind == FRAMES).sum())),
                 object=_rate(obj_hit, np.ones_like(obj_hit), clips[is_object], resamples, confidence,
                              cell_rng(seed, key + "|object")),
             )
@@ -202,31 +206,22 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
     return out
 
 
-class _UnitIndex:
-    """The units of a per-unit count table, numbered in sorted (clip, object, unit) order, for sums per cell.
+def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each row's unit as an index into the units sorted by :data:`UNIT_COLUMNS`, and each unit's clip and kind.
 
-    Summing a cell's rows per unit with ``bincount`` gives the units in the same order, and the same
-    sums, as grouping the cell's rows by :data:`UNIT_COLUMNS` with sorting, at a fraction of the cost.
+    One factorisation for all cells: a cell's per-unit sums are then counts of these indices, in
+    the order a sorted ``groupby(UNIT_COLUMNS)`` gives (the bootstrap resamples units in that
+    order, so the intervals do not depend on how the sums are taken).
     """
+    import pandas as pd
 
-    def __init__(self, counts: pd.DataFrame) -> None:
-        self.ids = counts.groupby(UNIT_COLUMNS, sort=True).ngroup().to_numpy(np.int64) if len(counts) else \
-            np.zeros(0, np.int64)
-        self.n = int(self.ids.max()) + 1 if len(self.ids) else 0
-        first = np.full(self.n, -1, dtype=np.int64)
-        first[self.ids[::-1]] = np.arange(len(self.ids))[::-1]  # the first row of every unit
-        self.clip = counts["clip"].to_numpy(str)[first] if self.n else np.zeros(0, str)
-        self.kind = counts["unit"].to_numpy(object)[first] if self.n else np.zeros(0, object)
-        self.instances = counts["instances"].to_numpy(np.int64)
-        self.detected = counts["detected"].to_numpy(np.int64)
-
-    def sums(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(units present, instances, detected)`` of the rows ``rows`` (a boolean mask), per present unit."""
-        ids = self.ids[rows]
-        present = np.bincount(ids, minlength=self.n) > 0
-        inst = np.bincount(ids, weights=self.instances[rows], minlength=self.n)[present]
-        det = np.bincount(ids, weights=self.detected[rows], minlength=self.n)[present]
-        return present, inst.astype(np.int64), det.astype(np.int64)
+    if counts.empty:
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=str), np.empty(0, dtype=object)
+    keys = pd.MultiIndex.from_arrays([counts[c].to_numpy(dtype=object) for c in UNIT_COLUMNS])
+    codes, uniques = pd.factorize(keys, sort=True)
+    clip_at, unit_at = UNIT_COLUMNS.index("clip"), UNIT_COLUMNS.index("unit")
+    return (codes.astype(np.int64), np.asarray(uniques.get_level_values(clip_at), dtype=str),
+            np.asarray(uniques.get_level_values(unit_at), dtype=object))
 
 
 def _rate(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray, resamples: int, confidence: float,
