@@ -16,7 +16,7 @@ def head_on(
     gate_px: Annotated[float, typer.Option(min=0.1, help="Search-region half-size at W = 1280, px.")] = 15.0,
     runs: Annotated[int, typer.Option(min=1, help="Seeded runs (seeds 0 .. runs-1).")] = 50,
 ) -> None:
-    """Head-on crossing check of spec §5.2: in how many seeded runs paper_kalman keeps both identities."""
+    """Head-on crossing check of the paper tracker ([P] Sec. IV): in how many seeded runs paper_kalman keeps both identities."""
     from omnibench.trackers.paper_kalman import PaperKalmanTracker
     from omnibench.trackers.scenarios import head_on_survival
 
