@@ -17,7 +17,7 @@ is that family's combination of them.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -194,17 +194,21 @@ def _match_table(gt_m: pd.DataFrame, det_m: pd.DataFrame, track_rows: pd.DataFra
     return table.astype(types).sort_values(["frame", "kind"], kind="stable").reset_index(drop=True)
 
 
-def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings) -> RunEvaluation:
+def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
+            by_clip_sections: Collection[str] | None = None) -> RunEvaluation:
     """Pool jobs per method label by summing counts and pooling objects (module docstring).
 
     Every section comes from the registered metric family that declares it, built from ``settings``.
-    With more than one clip, each clip is also combined on its own (``RunEvaluation.by_clip``).
+    With more than one clip, each clip is also combined on its own (``RunEvaluation.by_clip``), with
+    every section, or only those of ``by_clip_sections`` when given (a reading of [P] needs per clip
+    only what its claims read, ``omnibench.paper.quantities.BY_CLIP_SECTIONS``).
     The claims of [P] are decided on the result by :func:`omnibench.paper.engine.decide` (above evaluation).
     """
     families = build(settings)
     methods = _combine_methods(jobs, families)
     clips = list(dict.fromkeys(j.clip_id for j in jobs))
-    by_clip = {clip: _combine_methods([j for j in jobs if j.clip_id == clip], families)
+    per_clip = families if by_clip_sections is None else [f for f in families if f.section in by_clip_sections]
+    by_clip = {clip: _combine_methods([j for j in jobs if j.clip_id == clip], per_clip)
                for clip in clips} if len(clips) > 1 else {}
     return RunEvaluation(methods=methods, settings=settings.model_dump(mode="json"), by_clip=by_clip)
 

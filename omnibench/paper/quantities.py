@@ -27,6 +27,8 @@ from omnibench.evaluation.families.tracking import TrackingSummary
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.paper.readings import FpRateReading, Level
 
+#: The sections the claims read clip by clip (a reading's evaluation combines only these per clip).
+BY_CLIP_SECTIONS = ("tracking",)
 #: Fewest clips with which a tracking figure gets an interval over clips (as for units, ``docs/metrics.md``).
 MIN_CLIPS = 5
 #: Which false-positive rate a reading decides Table 1 on (``omnibench.paper.readings``).

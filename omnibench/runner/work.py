@@ -283,15 +283,17 @@ def _progress_callback(progress: Any, key: str):
 def combine_evaluations(run_dir: str, job_ids: list[str], settings: dict[str, Any], out_dir: str) -> float:
     """Combine the stored evaluations of ``job_ids`` (plan order) under ``settings``; write ``out_dir/metrics.json``.
 
-    A reading's combination (``omnibench.runner.readings``), run on the executor like any job;
-    returns its seconds.
+    A reading's combination (``omnibench.runner.readings``), run on the executor like any job; its
+    clip-by-clip part holds only the sections the claims read per clip; returns its seconds.
     """
     from omnibench.evaluation.api import combine
     from omnibench.evaluation.settings import EvaluationSettings
+    from omnibench.paper.quantities import BY_CLIP_SECTIONS
 
     t0 = time.perf_counter()
     evaluations = rundir.job_evaluations(Path(run_dir), job_ids)
     if not evaluations:
         raise OmnibenchError(run_dir, "no evaluation job of the reading finished; nothing to combine")
-    rundir.write_metrics(Path(out_dir), combine(evaluations, EvaluationSettings.model_validate(settings)))
+    result = combine(evaluations, EvaluationSettings.model_validate(settings), by_clip_sections=BY_CLIP_SECTIONS)
+    rundir.write_metrics(Path(out_dir), result)
     return time.perf_counter() - t0
