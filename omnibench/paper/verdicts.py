@@ -61,7 +61,11 @@ def compare(a: Measured, b: Measured, claimed: Literal["below", "above"]) -> Ste
         return Step("shown", f"{values}: the intervals separate in the claimed order")
     if (claimed == "below" and above) or (claimed == "above" and below):
         return Step("reversed", f"{values}: the intervals separate in the reverse order")
-    return Step("unresolved", f"{values}: the intervals overlap")
+    return Step("unresolved", f"{values}: the intervals overlap ({_bounds(a)} and {_bounds(b)})")
+
+
+def _bounds(m: Measured) -> str:
+    return f"[{format_value(m.low, m.unit)}, {format_value(m.high, m.unit)}]"
 
 
 def at_least(m: Measured, threshold: float) -> Step:

@@ -104,7 +104,7 @@ def test_overlapping_intervals_are_inconclusive_not_refuted():
     claims = by_id(run(con3=detector("con3", fp(0.055, 0.045, 0.07))))
     order = claims["table1_fp_order"]
     assert order.verdict == "inconclusive"
-    assert order.reason == "proposed 5.0 % < con3 5.5 %: the intervals overlap"
+    assert order.reason == "proposed 5.0 % < con3 5.5 %: the intervals overlap ([4.0 %, 6.0 %] and [4.5 %, 7.0 %])"
     assert claims["table1_fp_below_conventional"].verdict == "inconclusive"
 
 
