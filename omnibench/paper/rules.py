@@ -71,6 +71,11 @@ def _role(roles: MethodRoles, name: RoleName) -> str:
     return str(getattr(roles, name))
 
 
+def _absent(label: str) -> Decision:
+    """The decision on a claim whose method ``label`` the run does not have."""
+    return Decision("not_testable", f"{label} not in this run")
+
+
 def _missing(view: RunView, labels: Sequence[str]) -> list[str]:
     return [label for label in labels if view.detector(label) is None]
 
@@ -174,7 +179,7 @@ class Reaches:
         label = _role(roles, self.method)
         method = view.detector(label)
         if method is None:
-            return Decision("not_testable", f"{label} not in this run")
+            return _absent(label)
         names = q.classes(method) if self.classes == "each" else [self.population.cls]
         steps, measured = [], []
         for cls in names:
@@ -236,7 +241,7 @@ class RealTime:
     def decide(self, view: RunView, roles: MethodRoles, facts: Facts) -> Decision:
         method = view.detector(roles.proposed)
         if method is None:
-            return Decision("not_testable", f"{roles.proposed} not in this run")
+            return _absent(roles.proposed)
         timed = q.median_frame_ms(method)
         if timed is None:
             return Decision("not_testable", f"{method.label} has no timing")
@@ -269,7 +274,7 @@ class NoRiseInLight:
     def decide(self, view: RunView, roles: MethodRoles, facts: Facts) -> Decision:
         method = view.detector(roles.proposed)
         if method is None:
-            return Decision("not_testable", f"{roles.proposed} not in this run")
+            return _absent(roles.proposed)
         cells = q.lighting_cells(method)
         if cells is None or not cells[1].frames:
             return Decision("not_testable", "no frame of this run is inside a lighting event "
