@@ -30,16 +30,16 @@ from omnibench.reporting.reference import PaperReference, load_paper_reference, 
 from omnibench.reporting.style import MethodStyles
 from omnibench.rundir import RunDirectory
 
-#: The notes every report carries (spec ``algorithms.md`` §7.1 and §8).
+#: The notes every report carries (definitions in ``docs/metrics.md``).
 RECON_NOTES = (
     "The [P] columns and grey dotted lines are the values the paper reports for its own recordings "
     "(Sec. V); they are references, never measurements of this run.",
-    "Detection rate by distance: bins and the rate definition are reconstructions (spec 7.1, register items 11-12, RECON).",
-    "False-positive rate = FP/(TP+FP): the paper gives no denominator (register item 13, RECON); its 95 % interval is a "
+    "Detection rate by distance: bins and the rate definition are reconstructions ([P] Sec. V-B, Fig. 16; RECON, docs/metrics.md).",
+    "False-positive rate = FP/(TP+FP): the paper gives no denominator ([P] Table 1; RECON, docs/metrics.md); its 95 % interval is a "
     "bootstrap over 1 s blocks of frames (detections of one frame and of neighbouring frames are correlated), and over "
     "the clips as well when there are at least 5 (scenes differ; docs/metrics.md, Intervals).",
-    "Tracking numbers (mean |p_pred - p_det|, matching error rate) follow the reconstructed definitions of spec 7.1 "
-    "(register item 14, RECON).",
+    "Tracking numbers (mean |p_pred - p_det|, matching error rate) follow reconstructed definitions "
+    "([P] Sec. V-B; RECON, docs/metrics.md).",
 )
 #: Frames after the scoring warm-up from which the overlay strip is drawn.
 STRIP_SPAN_FRAMES = 300
