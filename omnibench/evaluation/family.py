@@ -30,7 +30,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, Literal, Protocol, TypeVar, cast
 
 from pydantic import BaseModel
 
@@ -45,6 +45,8 @@ if TYPE_CHECKING:
     from omnibench.evaluation.pixel import PixelConfusion
 
 Direction = Literal["higher", "lower"]
+#: Type of a family's combined section (its ``Summary``).
+S = TypeVar("S")
 #: Tolerance of a metric that no family declares (5 % of the baseline).
 FALLBACK_REL = 0.05
 
@@ -132,8 +134,18 @@ class JobInput:
     notes: list[str] = field(default_factory=list)
 
 
-class MetricFamily(ABC):
+class HasSections(Protocol):
+    """What holds family sections: a method's evaluation (``MethodEvaluation``), keyed by each family's ``section``."""
+
+    @property
+    def sections(self) -> dict[str, Any]: ...
+
+
+class MetricFamily(ABC, Generic[S]):
     """Base of the metric families (module docstring); subclasses set the class attributes.
+
+    A family is generic in its ``Summary`` type (``class Tracking(MetricFamily[TrackingSummary | None])``), so
+    :meth:`of` reads its section of a method's evaluation as that type.
 
     Parameters
     ----------
@@ -158,6 +170,11 @@ class MetricFamily(ABC):
 
     def __init__(self, **params: Any) -> None:
         self.params = self.Params(**params)
+
+    @classmethod
+    def of(cls: type[MetricFamily[S]], method: HasSections) -> S:
+        """This family's section of ``method`` (its ``Summary``; None when the method has no such section)."""
+        return cast(S, method.sections.get(cls.section))
 
     @classmethod
     def prefix(cls) -> str:

@@ -22,6 +22,14 @@ import pandas as pd
 from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.claims import Claim
+from omnibench.evaluation.families.cdnet_pixel import CdnetPixel, PixelSummary
+from omnibench.evaluation.families.detection_rate import DetectionRate, DetectionRateSummary
+from omnibench.evaluation.families.false_positives import FalsePositives, FalsePositiveSummary
+from omnibench.evaluation.families.lighting import Lighting, LightingSummary
+from omnibench.evaluation.families.localisation import Localisation, LocalisationSummary
+from omnibench.evaluation.families.motion import MotionDetectionRate, MotionSummary
+from omnibench.evaluation.families.timing import Timing, TimingSummary
+from omnibench.evaluation.families.tracking import Tracking, TrackingSummary
 from omnibench.evaluation.family import FALLBACK_REL, family_classes, to_plain
 
 #: Identifier and version of the ``metrics.json`` layout.
@@ -37,9 +45,10 @@ class MethodEvaluation:
     """Everything measured for one method label over the clips of a run.
 
     The sections are those of the metric families (:mod:`omnibench.evaluation.family`),
-    keyed by each family's ``section`` and also readable as attributes
-    (``m.false_positives``, ``m.tracking`` ...); a section is None where its family has
-    nothing to report (no exhaustive clip, no label images, no tracker).
+    keyed by each family's ``section``; the built-in ones are typed properties
+    (``m.false_positives``, ``m.tracking`` ...), any family's section is ``Family.of(m)``.
+    A section is None where its family has nothing to report (no exhaustive clip, no label
+    images, no tracker).
 
     Parameters
     ----------
@@ -62,11 +71,46 @@ class MethodEvaluation:
     sections: dict[str, Any]
     notes: list[str] = field(default_factory=list)
 
-    def __getattr__(self, name: str) -> Any:
-        try:
-            return object.__getattribute__(self, "sections")[name]
-        except KeyError:
-            raise AttributeError(f"{type(self).__name__} has no section {name!r}") from None
+    # The built-in families' sections, typed; a family of one's own reads its section with ``Family.of(method)``.
+    @property
+    def detection_rate(self) -> DetectionRateSummary:
+        """Detection rate per class and distance bin (:mod:`omnibench.evaluation.families.detection_rate`)."""
+        return DetectionRate.of(self) or {}
+
+    @property
+    def motion_detection_rate(self) -> MotionSummary:
+        """Detection rate per motion state, class and bin, or None (:mod:`omnibench.evaluation.families.motion`)."""
+        return MotionDetectionRate.of(self)
+
+    @property
+    def false_positives(self) -> FalsePositiveSummary | None:
+        """False-positive counts and rate, or None without an exhaustive clip."""
+        return FalsePositives.of(self)
+
+    @property
+    def tracking(self) -> TrackingSummary | None:
+        """Tracking accuracy, or None for a detector alone."""
+        return Tracking.of(self)
+
+    @property
+    def timing(self) -> TimingSummary:
+        """Stage times per frame."""
+        return Timing.of(self)
+
+    @property
+    def localisation(self) -> LocalisationSummary:
+        """Box localisation of the matched detections."""
+        return Localisation.of(self)
+
+    @property
+    def pixel(self) -> PixelSummary | None:
+        """CDnet pixel metrics, or None without label images."""
+        return CdnetPixel.of(self)
+
+    @property
+    def lighting(self) -> LightingSummary | None:
+        """Detection and false-positive rates per lighting change, or None."""
+        return Lighting.of(self)
 
     def to_json(self) -> dict[str, Any]:
         """The method's ``metrics.json`` mapping: label, components, clips, one key per section, notes."""

@@ -33,7 +33,7 @@ class DetectionsPerFrame:
     per_frame: float
 
 
-class DetectionsPerFrameFamily(MetricFamily):
+class DetectionsPerFrameFamily(MetricFamily[DetectionsPerFrame]):
     """Detections per scored frame (a test-only family of the recipe in docs/internals.md, spec §7).
 
     Parameters
@@ -59,7 +59,7 @@ class DetectionsPerFrameFamily(MetricFamily):
         return DetectionsPerFrame(detections, frames, ratio(detections, frames))
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
-        return pd.DataFrame([{"method": m.label, "detections per frame": m.detections_per_frame.per_frame}
+        return pd.DataFrame([{"method": m.label, "detections per frame": DetectionsPerFrameFamily.of(m).per_frame}
                              for m in methods])
 
 
@@ -78,7 +78,7 @@ def test_family_section_is_in_metrics_json_and_round_trips(family_runs):
     section = data["methods"]["mog2"]["detections_per_frame"]
     assert section["detections"] > 0 and section["per_frame"] == pytest.approx(section["detections"] / section["frames"])
     loaded = RunEvaluation.load(family_runs[0] / "metrics.json")
-    assert loaded.methods["mog2"].detections_per_frame == DetectionsPerFrame(**section)
+    assert DetectionsPerFrameFamily.of(loaded.methods["mog2"]) == DetectionsPerFrame(**section)
     assert set(loaded.to_frame()["section"]) >= {"detections_per_frame"}
 
 

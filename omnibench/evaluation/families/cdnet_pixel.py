@@ -24,7 +24,7 @@ class PixelSummary:
 
 
 @registry.metrics.register("cdnet_pixel")
-class CdnetPixel(MetricFamily):
+class CdnetPixel(MetricFamily[PixelSummary | None]):
     """CDnet per-pixel Recall, Specificity, FPR, FNR, PWC, Precision, F-measure as the official scripts (spec §7.2).
 
     The per-frame confusion (:class:`~omnibench.evaluation.pixel.PixelConfusion`: 170,

@@ -53,8 +53,12 @@ def reported_levels(cell: DetectionRateCell) -> tuple[str, ...]:
     return LEVELS[:1] if cell.object_level_withheld else LEVELS
 
 
+#: The detection-rate section: class -> distance bin label (``DistanceBin.label``, ``all``, ``unknown``) -> cell.
+DetectionRateSummary = dict[str, dict[str, DetectionRateCell]]
+
+
 @registry.metrics.register("detection_rate")
-class DetectionRate(MetricFamily):
+class DetectionRate(MetricFamily[DetectionRateSummary]):
     """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (spec §7.1, [P] Fig. 16).
 
     RECON definitions (register items 11 and 12; :mod:`omnibench.evaluation.detection_rate`):
@@ -87,7 +91,7 @@ class DetectionRate(MetricFamily):
     section = "detection_rate"
     order = 10
     Params = DetectionRateParams
-    Summary = dict[str, dict[str, DetectionRateCell]]
+    Summary = DetectionRateSummary
     metrics = (Metric("detection rate *", "higher", abs=0.01, title="detection rate", fmt=".1%"),)
 
     def compute(self, job: JobInput) -> pd.DataFrame:

@@ -132,7 +132,7 @@ class FalsePositiveSummary:
 
 
 @registry.metrics.register("false_positives")
-class FalsePositives(MetricFamily):
+class FalsePositives(MetricFamily[FalsePositiveSummary | None]):
     """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (spec §7.1).
 
     [P] Table 1's "false positive rate" with the RECON denominator ``TP + FP``, where a

@@ -48,7 +48,7 @@ class LocalisationSummary:
 
 
 @registry.metrics.register("localisation")
-class Localisation(MetricFamily):
+class Localisation(MetricFamily[LocalisationSummary]):
     """Recall, mean centre error (px) and mean IoU of one-to-one matches, every clip (spec §7.1 matching).
 
     Counted over the non-ignored ground truth of the reported classes, all distances,

@@ -61,8 +61,12 @@ def state_masks(moving: np.ndarray, waiting_s: np.ndarray, distance_m: np.ndarra
     return masks
 
 
+#: The motion section: motion state -> class -> distance bin label -> cell (None: no track ids to tell motion).
+MotionSummary = dict[str, dict[str, dict[str, DetectionRateCell]]] | None
+
+
 @registry.metrics.register("motion_detection_rate")
-class MotionDetectionRate(MetricFamily):
+class MotionDetectionRate(MetricFamily[MotionSummary]):
     """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (spec §7.1, [P] Fig. 16).
 
     Parameters
@@ -75,7 +79,7 @@ class MotionDetectionRate(MetricFamily):
     label = "motion detection rate"
     order = 12
     Params = DetectionRateParams
-    Summary = dict[str, dict[str, dict[str, DetectionRateCell]]] | None
+    Summary = MotionSummary
     metrics = (Metric("motion detection rate *", "higher", abs=0.01, title="detection rate by motion state", fmt=".1%"),)
     report = ReportTable(
         "motion", "Moving and waiting objects ([P] Figs. 16 and 19, Sec. III-A)",

@@ -53,7 +53,7 @@ class TimingSummary:
 
 
 @registry.metrics.register("timing")
-class Timing(MetricFamily):
+class Timing(MetricFamily[TimingSummary]):
     """Per-stage ms/frame (median, p95, mean) after a warm-up, with the CPU and the processing size (spec §7.1 Speed).
 
     Timing depends on the machine and its load, so it declares no compared or gated

@@ -100,7 +100,7 @@ def _needs_identities(name: str) -> bool:
 
 
 @registry.metrics.register("tracking")
-class Tracking(MetricFamily):
+class Tracking(MetricFamily[TrackingSummary | None]):
     """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (spec §7.1, §7.3).
 
     * [P] (RECON, register item 14): ``innovation_px`` is the mean innovation over
