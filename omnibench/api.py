@@ -105,7 +105,7 @@ class RunResults:
     @cached_property
     def jobs(self) -> pd.DataFrame:
         """One row per evaluation job: clip, detector, trackers, detect job ids."""
-        return pd.DataFrame(self.directory.jobs["evaluate"])
+        return pd.DataFrame([e.to_json() for e in self.directory.jobs.evaluate])
 
     def table(self, clip_id: str, detector: str, kind: str = "detections", tracker: str | None = None) -> pd.DataFrame:
         """A per-frame table of one clip x detector: ``detections``, ``timings``, ``pixels`` or ``tracks`` (give ``tracker``)."""
@@ -114,7 +114,8 @@ class RunResults:
         entry = self.directory.eval_job(clip_id, detector)
         if kind == "tracks":
             return self.directory.tracks(entry, str(tracker))
-        return self.directory.detect_tables(entry, [])[kind]
+        tables = self.directory.detect_tables(entry, [])
+        return {"detections": tables.detections, "timings": tables.timings, "pixels": tables.pixels}[kind]
 
 
 def open_run(run_dir: str | Path) -> RunResults:

@@ -83,10 +83,10 @@ class Baseline:
         """The baseline of a finished run directory."""
         run = RunDirectory(run_dir)
         manifest = run.manifest
-        return cls(source_run=run.path.name, config_name=run.name, config_hash=str(manifest.get("config_hash", "")),
+        return cls(source_run=run.path.name, config_name=run.name, config_hash=manifest.config_hash,
                    clips=run_clip_ids(run), created_utc=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-                   omnibench_version=str(manifest.get("omnibench_version", "")),
-                   git_commit=str(manifest.get("git_commit") or ""), values=gated_values(run.evaluation))
+                   omnibench_version=manifest.omnibench_version, git_commit=manifest.git_commit or "",
+                   values=gated_values(run.evaluation))
 
     def save(self, path: str | Path) -> Path:
         """Write the baseline as JSON (atomically; NaN written as null)."""
@@ -144,4 +144,4 @@ def gated_values(ev: RunEvaluation) -> list[GatedValue]:
 
 def run_clip_ids(run: RunDirectory) -> list[str]:
     """The clip ids of a run, sorted."""
-    return sorted(str(c["clip_id"]) for c in run.jobs["clips"])
+    return sorted(c.clip_id for c in run.jobs.clips)

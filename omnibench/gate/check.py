@@ -111,11 +111,11 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
         raise OmnibenchError(str(run.path), f"ran on clips {clips}, the baseline {baseline_path} on {baseline.clips}: "
                                             "not comparable (make a baseline of this config)")
     notes = []
-    if run.manifest.get("config_hash") != baseline.config_hash:
+    if run.manifest.config_hash != baseline.config_hash:
         notes.append(f"config differs from the baseline's ({baseline.config_name}, "
                      f"{baseline.config_hash[:8]}): expected when an algorithm or parameter changed")
-    if run.manifest.get("omnibench_version") != baseline.omnibench_version:
-        notes.append(f"omnibench {run.manifest.get('omnibench_version')} against baseline's {baseline.omnibench_version}")
+    if run.manifest.omnibench_version != baseline.omnibench_version:
+        notes.append(f"omnibench {run.manifest.omnibench_version} against baseline's {baseline.omnibench_version}")
     known = sorted({v.method for v in baseline.values})
     unknown = [m for m in rules.methods or [] if m not in known]
     if unknown:

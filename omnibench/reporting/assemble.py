@@ -9,12 +9,13 @@ timing, CDnet and MOT tables, an overlay strip as in [P] Fig. 14).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import asdict, replace
 from typing import Any
 
 import pandas as pd
 
 from omnibench import registry
+from omnibench.config import ClipSpec
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.family import family_classes
 from omnibench.evaluation.results import RunEvaluation
@@ -28,7 +29,7 @@ from omnibench.reporting.per_clip import per_clip_section
 from omnibench.reporting.positions import position_differences, with_labels
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
 from omnibench.reporting.style import MethodStyles
-from omnibench.rundir import RunDirectory
+from omnibench.rundir import ClipEntry, RunDirectory
 
 #: The notes every report carries (definitions in ``docs/metrics.md``).
 RECON_NOTES = (
@@ -74,10 +75,11 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
     ]
     if with_strip:
         sections.append(_overlay_section(run, ev, primary, notes))
-    title = run.config.get("report", {}).get("title") or f"omnibench report: {run.name}"
-    manifest = {k: v for k, v in run.manifest.items() if k != "config"}
-    return ReportContent(title=str(title), ran=_what_ran(run, ev), headline=_headline(ev, components, paper, primary),
-                         notes=list(dict.fromkeys(notes)), sections=sections, config=run.config, manifest=manifest,
+    title = run.config.report.title or f"omnibench report: {run.name}"
+    manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"}
+    return ReportContent(title=title, ran=_what_ran(run, ev), headline=_headline(ev, components, paper, primary),
+                         notes=list(dict.fromkeys(notes)), sections=sections, config=run.config_mapping,
+                         manifest=manifest,
                          claims=claims_section(ev))
 
 
@@ -91,24 +93,23 @@ def primary_detector(components: dict[str, str]) -> str:
 
 def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
     cfg, man = run.config, run.manifest
-    clips = [f"{entry['clip_id']} ({_clip_source(entry, spec)}; {_clip_facts(run, entry['clip_id'])})"
+    clips = [f"{entry.clip_id} ({_clip_source(entry, spec)}; {_clip_facts(run, entry.clip_id)})"
              for entry, spec in _clip_specs(run)]
-    detectors = [f"{d.get('label') or d['name']} = {_display(d['name'])} {d.get('params') or {}}"
-                 for d in cfg.get("detectors", [])]
-    trackers = [f"{t.get('label') or t['name']} = {t['name']} {t.get('params') or {}} on "
-                f"{', '.join(t.get('detectors') or ['all detectors'])}" for t in cfg.get("trackers", [])]
+    detectors = [f"{d.display_label} = {_display(d.name)} {d.params}" for d in cfg.detectors]
+    trackers = [f"{t.display_label} = {t.name} {t.params} on {', '.join(t.detectors or ['all detectors'])}"
+                for t in cfg.trackers]
     sizes = sorted({f"{w}x{h}" for m in ev.methods.values() for w, h in m.timing.image_sizes})
     settings = ev.settings
     evaluation = (f"matching {settings.get('matching')}, distance bins {settings.get('distance_bins_m')} m, "
                   f"bootstrap {settings.get('bootstrap')} at {settings.get('confidence')}, "
                   f"warm-up {settings.get('warmup_frames')} frames")
-    machine = (f"{man.get('cpu_model', '')} ({man.get('cpu_count', '?')} cores), Python {man.get('python', '')}, "
-               f"omnibench {man.get('omnibench_version', '')}, commit {str(man.get('git_commit') or 'unknown')[:12]}")
-    remap = (man.get("extra") or {}).get("remap")
+    machine = (f"{man.cpu_model} ({man.cpu_count} cores), Python {man.python}, "
+               f"omnibench {man.omnibench_version}, commit {(man.git_commit or 'unknown')[:12]}")
+    remap = man.extra.get("remap")
     machine += f", front-end remap {remap}" if remap else ""
     return [
-        ("run", f"{run.name}: {cfg.get('description') or 'no description'} (started {man.get('started_utc')}"
-                + (f", {man.get('status')} {man.get('finished_utc')})" if man.get("finished_utc") else ")")),
+        ("run", f"{run.name}: {cfg.description or 'no description'} (started {man.started_utc}"
+                + (f", {man.status} {man.finished_utc})" if man.finished_utc else ")")),
         ("clips", "; ".join(clips) or "none"),
         ("detectors", "; ".join(detectors) or "none"),
         ("trackers", "; ".join(trackers) or "none"),
@@ -239,7 +240,7 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
         return section
     sizes = {m.label: tuple(m.timing.image_sizes[0]) for m in ev.methods.values() if m.timing.image_sizes}
     detector_of = {m.label: m.detector for m in ev.methods.values()}
-    section.figures.append(timing.timing_figure(frame, paper, str(run.manifest.get("cpu_model", "")), sizes, styles,
+    section.figures.append(timing.timing_figure(frame, paper, run.manifest.cpu_model, sizes, styles,
                                                 detector_of))
     table = tidy.timing_summary_table(ev)
     note = ("Shared stages ran once per frame for several detectors of one pass over the clip (x: jobs per "
@@ -290,25 +291,25 @@ def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: 
     return section
 
 
-def _clip_specs(run: RunDirectory) -> list[tuple[dict[str, Any], dict[str, Any] | None]]:
+def _clip_specs(run: RunDirectory) -> list[tuple[ClipEntry, ClipSpec | None]]:
     """The run's clips (``jobs.json``) with their config entries when they line up one to one.
 
     The runner keeps the config's clip order; when a clip failed to open it is missing
     from ``jobs.json`` and its config entry can no longer be told apart, so none is given.
     """
-    entries, specs = run.jobs["clips"], run.config.get("clips", [])
+    entries, specs = run.jobs.clips, run.config.clips
     if len(entries) == len(specs):
         return list(zip(entries, specs, strict=True))
     return [(entry, None) for entry in entries]
 
 
-def _clip_source(entry: dict[str, Any], spec: dict[str, Any] | None) -> str:
+def _clip_source(entry: ClipEntry, spec: ClipSpec | None) -> str:
     if spec is None:
-        return f"{entry.get('kind')} {entry.get('path')}"
-    kind = "synthetic" if spec.get("synthetic") else ("manifest" if spec.get("manifest") else "path")
-    source = spec.get("synthetic") or spec.get("manifest") or spec.get("path")
+        return f"{entry.kind} {entry.path}"
+    kind = "synthetic" if spec.synthetic else ("manifest" if spec.manifest else "path")
+    source = spec.synthetic or spec.manifest or spec.path
     keys = ("seed", "seconds", "fps", "size", "frames") if kind == "synthetic" else ("frames",)
-    extra = ", ".join(f"{k} {spec[k]}" for k in keys if spec.get(k) is not None)
+    extra = ", ".join(f"{k} {getattr(spec, k)}" for k in keys if getattr(spec, k) is not None)
     return f"{kind} {source}{'; ' + extra if extra else ''}"
 
 
@@ -326,13 +327,13 @@ def _clip_facts(run: RunDirectory, clip_id: str) -> str:
 
 def _component_notes(run: RunDirectory) -> list[str]:
     out = []
-    for d in run.config.get("detectors", []):
-        if _method_kind(d["name"]) == "reconstruction":
-            out.append(f"Detector {d.get('label') or d['name']} is a reconstruction: {_display(d['name'])} "
+    for d in run.config.detectors:
+        if _method_kind(d.name) == "reconstruction":
+            out.append(f"Detector {d.display_label} is a reconstruction: {_display(d.name)} "
                        "(spec section 2, RECON).")
-    for t in run.config.get("trackers", []):
-        if _method_kind(t["name"], "trackers") == "paper":
-            out.append(f"Tracker {t.get('label') or t['name']} ({_display(t['name'], 'trackers')}): gate size, noise "
+    for t in run.config.trackers:
+        if _method_kind(t.name, "trackers") == "paper":
+            out.append(f"Tracker {t.display_label} ({_display(t.name, 'trackers')}): gate size, noise "
                        "model and dt are reconstructions (spec section 5, register items 8-10, RECON); tracks are "
                        "reported once confirmed by n_init associations and deleted after max_coast misses (RECON).")
     return out
@@ -350,9 +351,7 @@ def _evaluation_notes(ev: RunEvaluation) -> list[str]:
 
 
 def _failure_notes(run: RunDirectory) -> list[str]:
-    failures = run.jobs["failures"] or run.manifest.get("extra", {}).get("failures", [])
-    return [f"failed: {f.get('component', '')} on clip {f.get('clip', '')} (job {f.get('job', '')}): {f.get('error', '')}"
-            for f in failures]
+    return [f"failed: {f.component} on clip {f.clip} (job {f.job}): {f.error}" for f in run.failures]
 
 
 def _display(name: str, kind: str = "detectors") -> str:

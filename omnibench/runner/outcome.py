@@ -6,19 +6,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from omnibench.rundir.records import Failure
 from omnibench.runner.failures import describe
 
 __all__ = ["Failure", "RunOutcome", "describe"]
-
-
-@dataclass
-class Failure:
-    """A job that did not finish: where and why."""
-
-    job: str
-    clip: str
-    component: str
-    error: str
 
 
 @dataclass

@@ -28,6 +28,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
+from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.executors import make_executor
@@ -174,7 +175,7 @@ def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome, final: bool =
     manifest.status = outcome.status if final else "reporting"
     manifest.finished_utc = utc_now()
     manifest.extra.update(jobs_reused=outcome.reused, jobs_computed=outcome.computed,
-                          failures=[f.__dict__ for f in outcome.failures])
+                          failures=[f.to_json() for f in outcome.failures])
     manifest.save(run_dir)
 
 
@@ -338,13 +339,12 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     rundir.write_metrics(run_dir, result)
     rundir.write_index(
         run_dir,
-        detect=[{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
-                 "trackers": [t.label for t in j.trackers], "chunk": j.chunk_index} for j in plan.detect_jobs],
-        evaluate=[{"job_id": j.job_id, "clip_id": j.clip.clip_id, "detector": j.detector.label,
-                   "detector_name": j.detector.name, "trackers": [t.label for t in j.trackers],
-                   "detect_jobs": list(j.detect_jobs)} for j in plan.eval_jobs],
-        clips=[{"clip_id": c.clip_id, "kind": c.kind, "path": c.path, "format": c.format} for c in plan.clips],
-        failures=[f.__dict__ for f in outcome.failures])
+        detect=[DetectEntry(j.job_id, j.clip.clip_id, j.detector.label, tuple(t.label for t in j.trackers),
+                            j.chunk_index) for j in plan.detect_jobs],
+        evaluate=[EvalJobEntry(j.job_id, j.clip.clip_id, j.detector.label, j.detector.name,
+                               tuple(t.label for t in j.trackers), tuple(j.detect_jobs)) for j in plan.eval_jobs],
+        clips=[ClipEntry(c.clip_id, c.kind, c.path, c.format) for c in plan.clips],
+        failures=list(outcome.failures))
     return result
 
 

@@ -25,6 +25,7 @@ from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.evaluation.stored import write_evaluations
+from omnibench.rundir.records import DetectJobRecord, EvalJobRecord
 from omnibench.runner.clip_pass import Member, run_pass
 from omnibench.runner.plan import ClipPass, ClipRef, DetectJob, EvalJob, SharedPass
 
@@ -137,10 +138,8 @@ def detect_pass(unit: ClipPass, out_dirs: list[str], progress: Any = None) -> li
         job = member.job
         if member.alive:
             try:
-                sharing = {"shared_pass": pass_ids} if many else {}
-                if len(group_of[job.job_id]) > 1:
-                    sharing["shared_foreground"] = group_of[job.job_id]
-                _write_detect_job(member, Path(out_dir), seconds, sharing)
+                foreground = group_of[job.job_id] if len(group_of[job.job_id]) > 1 else []
+                _write_detect_job(member, Path(out_dir), seconds, tuple(pass_ids or ()), tuple(foreground))
             except Exception as exc:
                 member.fail(exc)
         if member.alive:
@@ -150,7 +149,8 @@ def detect_pass(unit: ClipPass, out_dirs: list[str], progress: Any = None) -> li
     return results
 
 
-def _write_detect_job(member: Member, final: Path, seconds: float, sharing: dict[str, list[str]]) -> None:
+def _write_detect_job(member: Member, final: Path, seconds: float, shared_pass: tuple[str, ...],
+                      shared_foreground: tuple[str, ...]) -> None:
     """Write one job's tables and seal its folder (atomically)."""
     job = member.job
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -163,17 +163,17 @@ def _write_detect_job(member: Member, final: Path, seconds: float, sharing: dict
         for tr_ref, trec in zip(job.trackers, member.track_recs, strict=True):
             storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
             storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
-        meta = {
-            "kind": "detect", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
-            "detector_name": job.detector.name, "detector_params": job.detector.params,
-            "trackers": [t.label for t in job.trackers], "frames": [job.start, member.stop],
-            "warmup_start": job.warmup_start, "chunk": job.chunk_index,
-            "has_pixel_labels": member.clip.label_mask is not None, "seconds": seconds,
-            "share_seconds": member.share_seconds,
-            "image_size": member.meta.get("image_size"), "periodic": member.meta.get("periodic"),
-            "status": "finished", **sharing,
-        }
-        rundir.seal_job(tmp, meta)
+        size = member.meta.get("image_size")
+        periodic = member.meta.get("periodic")
+        record = DetectJobRecord(
+            job_id=job.job_id, clip_id=job.clip.clip_id, detector=job.detector.label, detector_name=job.detector.name,
+            detector_params=job.detector.params, trackers=tuple(t.label for t in job.trackers),
+            frames=(job.start, member.stop), warmup_start=job.warmup_start, chunk=job.chunk_index,
+            has_pixel_labels=member.clip.label_mask is not None, seconds=seconds, share_seconds=member.share_seconds,
+            image_size=(int(size[0]), int(size[1])) if size else None,
+            periodic=None if periodic is None else bool(periodic),
+            shared_pass=shared_pass, shared_foreground=shared_foreground)
+        rundir.seal_job(tmp, record.to_json())
         _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -189,19 +189,19 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
     cfg = EvaluationSettings.model_validate(settings)
     clip = open_ref(job.clip)
     tables = rundir.load_detect_tables([Path(d) for d in detect_dirs], [t.label for t in job.trackers])
-    meta = tables["meta"]
-    image_size = tuple(meta["image_size"]) if meta.get("image_size") else clip.info.ref_size
-    periodic = bool(meta["periodic"]) if meta.get("periodic") is not None else clip.info.periodic
+    record = tables.record
+    image_size = record.image_size or clip.info.ref_size
+    periodic = record.periodic if record.periodic is not None else clip.info.periodic
     start, stop = clip.info.scored_range
-    pixel = confusion_of_frames(tables["pixels"], max(start, cfg.warmup_frames), stop) \
-        if meta.get("has_pixel_labels") else None
+    pixel = confusion_of_frames(tables.pixels, max(start, cfg.warmup_frames), stop) \
+        if record.has_pixel_labels else None
     results = []
     for tracker_label in [None] + [t.label for t in job.trackers]:
-        tracks = tables["tracks"][tracker_label] if tracker_label else None
-        timings = tables["timings"]
+        tracks = tables.tracks[tracker_label] if tracker_label else None
+        timings = tables.timings
         if tracker_label:  # a detector + tracker method is timed by both
-            timings = pd.concat([timings, tables["tracker_timings"][tracker_label]], ignore_index=True)
-        results.append(evaluate_job(clip, tables["detections"], tracks, timings, image_size=image_size,
+            timings = pd.concat([timings, tables.tracker_timings[tracker_label]], ignore_index=True)
+        results.append(evaluate_job(clip, tables.detections, tracks, timings, image_size=image_size,
                                     periodic=periodic, settings=cfg, pixel=pixel if tracker_label is None else None,
                                     detector_label=job.detector.label, tracker_label=tracker_label,
                                     detector=job.detector.name, detector_params=job.detector.params))
@@ -212,12 +212,11 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
         for k, res in enumerate(results):
             storage.write_parquet(tmp / rundir.matches_file(k), res.match_table())
         write_evaluations(tmp / rundir.EVALUATIONS, results)
-        rundir.seal_job(tmp, {
-            "kind": "evaluate", "job_id": job.job_id, "clip_id": job.clip.clip_id, "detector": job.detector.label,
-            "trackers": [t.label for t in job.trackers], "detect_jobs": list(job.detect_jobs),
-            "detect_seconds": tables["detect_seconds"], "seconds": time.perf_counter() - t0, "status": "finished",
-            "image_size": list(image_size), "periodic": periodic,
-        })
+        rundir.seal_job(tmp, EvalJobRecord(
+            job_id=job.job_id, clip_id=job.clip.clip_id, detector=job.detector.label,
+            trackers=tuple(t.label for t in job.trackers), detect_jobs=tuple(job.detect_jobs),
+            detect_seconds=tables.detect_seconds, seconds=time.perf_counter() - t0,
+            image_size=(int(image_size[0]), int(image_size[1])), periodic=bool(periodic)).to_json())
         _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -103,11 +103,11 @@ def test_a_robustness_config_makes_every_rerun_reading(tmp_path, shared_cache):
         "detectors[0].params.processing_width": (640, 640), "detectors[1].params.processing_width": (640, 640)}
     for r in (fps, width, tuned):
         run = RunDirectory(outcome.run_dir / r.run)
-        assert run.manifest["status"] == "finished" and not (outcome.run_dir / r.run / "report.html").exists()
+        assert run.manifest.status == "finished" and not (outcome.run_dir / r.run / "report.html").exists()
         assert (outcome.run_dir / r.metrics).is_file() and run.readings is None
     fps_run = RunDirectory(outcome.run_dir / fps.run)
     assert fps_run.evaluation.methods["proposed"].clips == ["sunny-s3"]
-    assert fps_run.config["clips"][0]["fps"] == 25.0
+    assert fps_run.config.clips[0].fps == 25.0
     cal = tuned.calibration
     assert cal.clip == "sunny-s904" and cal.target == "proposed" and 0 <= cal.target_rate <= 1
     (con1,) = cal.methods
@@ -117,6 +117,6 @@ def test_a_robustness_config_makes_every_rerun_reading(tmp_path, shared_cache):
     assert {c.key: c.after for c in tuned.changes} == {"detectors[1].params.frame_threshold": best,
                                                       "detectors[1].params.background_threshold": best}
     calibration_run = RunDirectory(outcome.run_dir / cal.run)
-    assert [c["clip_id"] for c in calibration_run.jobs["clips"]] == ["sunny-s904"]  # never a scored clip
+    assert [c.clip_id for c in calibration_run.jobs.clips] == ["sunny-s904"]  # never a scored clip
     again = omnibench.run(cfg, workers=1)
     assert again.computed == 0

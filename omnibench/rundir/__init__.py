@@ -16,7 +16,8 @@ A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
     a cached or placed job is verified against them before it is reused.
     report.html, summary.md, figures/   the report (omnibench.reporting)
 
-The runner writes through this module, reporting and the gate read through
+The JSON files are typed records (:mod:`omnibench.rundir.records`): the runner builds and
+writes them through this package, reporting, the gate and resume read them back through
 :class:`RunDirectory`; nothing here computes a result.
 """
 
@@ -25,24 +26,43 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 import pyarrow.parquet as pq
+import pydantic
 
 from omnibench import storage
 from omnibench.clips.loader import open_source
 from omnibench.clips.model import Clip
-from omnibench.config import LoadedConfig, validate_mapping
+from omnibench.config import Config, LoadedConfig, validate_mapping, validation_error
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
 from omnibench.paper.reading_record import READINGS_FILE, ReadingsRecord
+from omnibench.rundir.records import (
+    ClipEntry,
+    DetectEntry,
+    DetectJobRecord,
+    EvalJobEntry,
+    EvalJobRecord,
+    Failure,
+    JobIndex,
+)
 from omnibench.storage import safe_label
+
+__all__ = ["ALREADY_A_RUN", "CLIP_RECORD", "DETECTIONS", "EVALUATIONS", "JOBS_DIR", "JOBS_INDEX", "JOB_LAYOUT_VERSION",
+           "JOB_META", "LAYOUT_VERSION", "MANIFEST", "METRICS", "NOT_A_RUN", "NOT_FINISHED", "PIXELS", "TIMINGS",
+           "UNFINISHED", "ClipEntry", "DetectEntry", "DetectJobRecord", "DetectTables", "EvalJobEntry",
+           "EvalJobRecord", "Failure", "JobIndex", "RunDirectory", "is_finished_job", "is_run", "job_dir",
+           "job_evaluations", "job_problem", "load_detect_tables", "matches_file", "place_job", "read_detect_record",
+           "require_complete",
+           "require_finished", "require_new", "require_run", "resume_config", "seal_job", "tracker_timings_file",
+           "tracks_file", "write_index", "write_metrics"]
 
 #: Version of the run-directory layout, written into ``jobs.json`` (runs without one are layout 1).
 LAYOUT_VERSION = 1
@@ -106,8 +126,7 @@ def require_finished(path: Path) -> Path:
 def require_complete(path: Path) -> Path:
     """``path`` when its run ended (manifest status ``finished`` or ``failed``, metrics written), else the error."""
     require_finished(path)
-    manifest = storage.read_json(Path(path) / MANIFEST, "run manifest")
-    status = manifest.get("status") if isinstance(manifest, dict) else None
+    status = Manifest.load(path).status
     if status not in ("finished", "failed"):
         raise OmnibenchError(str(Path(path) / MANIFEST), UNFINISHED.format(status=status))
     return Path(path)
@@ -208,11 +227,12 @@ def place_job(src: Path, dst: Path) -> None:
             raise
 
 
-def write_index(run_dir: Path, *, detect: list[dict[str, Any]], evaluate: list[dict[str, Any]],
-                clips: list[dict[str, Any]], failures: list[dict[str, Any]]) -> Path:
-    """Write ``jobs.json``: the jobs in plan order, the clips, the failures and the layout version."""
-    return storage.write_json(Path(run_dir) / JOBS_INDEX, {"detect": detect, "evaluate": evaluate, "clips": clips,
-                                                            "failures": failures, "layout": LAYOUT_VERSION})
+def write_index(run_dir: Path, *, detect: list[DetectEntry], evaluate: list[EvalJobEntry], clips: list[ClipEntry],
+                failures: list[Failure]) -> Path:
+    """Write ``jobs.json`` (a :class:`JobIndex` of this layout): the jobs in plan order, the clips, the failures."""
+    index = JobIndex(detect=tuple(detect), evaluate=tuple(evaluate), clips=tuple(clips), failures=tuple(failures),
+                     layout=LAYOUT_VERSION)
+    return storage.write_json(Path(run_dir) / JOBS_INDEX, index.to_json())
 
 
 def write_metrics(run_dir: Path, evaluation: RunEvaluation) -> Path:
@@ -230,40 +250,55 @@ def job_evaluations(run_dir: Path, job_ids: list[str]) -> list[Any]:
     return out
 
 
-def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> dict[str, Any]:
-    """Concatenate the tables of a clip's detect chunks (in chunk order)."""
-    metas = [storage.read_json(Path(d) / JOB_META, "job record") for d in job_dirs]
-    tables: dict[str, Any] = {
-        "detections": pd.concat([pd.read_parquet(Path(d) / DETECTIONS) for d in job_dirs], ignore_index=True),
-        "timings": pd.concat([pd.read_parquet(Path(d) / TIMINGS) for d in job_dirs], ignore_index=True),
-        "pixels": pd.concat([pd.read_parquet(Path(d) / PIXELS) for d in job_dirs], ignore_index=True),
-        "tracks": {},
-        "tracker_timings": {},
-        "meta": metas[0],
-        "detect_seconds": sum(m["seconds"] for m in metas),
-    }
-    for label in tracker_labels:
-        parts = []
-        for m, d in zip(metas, job_dirs, strict=True):
-            t = pd.read_parquet(Path(d) / tracks_file(label))
-            t["track_id"] = t["track_id"] + m["chunk"] * 1_000_000  # chunks restart ids; keep them distinct
-            parts.append(t)
-        tables["tracks"][label] = pd.concat(parts, ignore_index=True)
-        tables["tracker_timings"][label] = pd.concat(
-            [pd.read_parquet(Path(d) / tracker_timings_file(label)) for d in job_dirs], ignore_index=True)
-    return tables
+def read_detect_record(folder: Path) -> DetectJobRecord:
+    """The ``job.json`` of a finished detect job folder."""
+    path = Path(folder) / JOB_META
+    return DetectJobRecord.from_json(storage.read_json(path, "job record"), where=str(path))
 
 
 @dataclass(frozen=True)
-class EvalJobEntry:
-    """One evaluate job of ``jobs.json``: a clip x detector and the trackers that ran on it."""
+class DetectTables:
+    """The tables of a clip x detector's detect chunks, concatenated in chunk order.
 
-    job_id: str
-    clip_id: str
-    detector: str
-    detector_name: str
-    trackers: tuple[str, ...]
-    detect_jobs: tuple[str, ...]
+    Parameters
+    ----------
+    detections, timings, pixels : DataFrame
+        The detector's detection, stage-time and pixel-confusion tables.
+    tracks, tracker_timings : dict
+        Tracker label -> its track table (chunk-distinct track ids) and its timing table.
+    record : DetectJobRecord
+        The first chunk's ``job.json`` (image size, periodicity, pixel labels are the same in every chunk).
+    detect_seconds : float
+        Summed wall time of the chunks.
+    """
+
+    detections: pd.DataFrame
+    timings: pd.DataFrame
+    pixels: pd.DataFrame
+    record: DetectJobRecord
+    detect_seconds: float
+    tracks: dict[str, pd.DataFrame] = field(default_factory=dict)
+    tracker_timings: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+
+def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> DetectTables:
+    """Concatenate the tables of a clip's detect chunks (in chunk order)."""
+    records = [read_detect_record(Path(d)) for d in job_dirs]
+    tables = DetectTables(
+        detections=pd.concat([pd.read_parquet(Path(d) / DETECTIONS) for d in job_dirs], ignore_index=True),
+        timings=pd.concat([pd.read_parquet(Path(d) / TIMINGS) for d in job_dirs], ignore_index=True),
+        pixels=pd.concat([pd.read_parquet(Path(d) / PIXELS) for d in job_dirs], ignore_index=True),
+        record=records[0], detect_seconds=sum(r.seconds for r in records))
+    for label in tracker_labels:
+        parts = []
+        for r, d in zip(records, job_dirs, strict=True):
+            t = pd.read_parquet(Path(d) / tracks_file(label))
+            t["track_id"] = t["track_id"] + r.chunk * 1_000_000  # chunks restart ids; keep them distinct
+            parts.append(t)
+        tables.tracks[label] = pd.concat(parts, ignore_index=True)
+        tables.tracker_timings[label] = pd.concat(
+            [pd.read_parquet(Path(d) / tracker_timings_file(label)) for d in job_dirs], ignore_index=True)
+    return tables
 
 
 class RunDirectory:
@@ -282,15 +317,15 @@ class RunDirectory:
 
     def __init__(self, path: str | Path) -> None:
         self.path = require_finished(Path(path))
-        layout = self.jobs["layout"]
+        layout = self.jobs.layout
         if layout > LAYOUT_VERSION:
             raise OmnibenchError(str(self.path / JOBS_INDEX), f"run-directory layout {layout} is newer than this "
                                                               f"omnibench reads ({LAYOUT_VERSION})")
 
     @cached_property
-    def manifest(self) -> dict[str, Any]:
-        """``manifest.json`` as a mapping (resolved config under ``config``)."""
-        return storage.read_json(self.path / MANIFEST, "run manifest")
+    def manifest(self) -> Manifest:
+        """``manifest.json`` (the resolved config as a mapping under ``config``; typed: :attr:`config`)."""
+        return Manifest.load(self.path)
 
     @cached_property
     def evaluation(self) -> RunEvaluation:
@@ -316,31 +351,46 @@ class RunDirectory:
         return RunEvaluation.load(self.path / result.metrics)
 
     @cached_property
-    def jobs(self) -> dict[str, Any]:
-        """``jobs.json`` (empty lists, layout 1, when the run directory has none)."""
+    def jobs(self) -> JobIndex:
+        """``jobs.json`` (no jobs, layout 1, when the run directory has none)."""
         path = self.path / JOBS_INDEX
-        data = storage.read_json(path, "job index") if path.is_file() else {}
-        return {"detect": data.get("detect", []), "evaluate": data.get("evaluate", []), "clips": data.get("clips", []),
-                "failures": data.get("failures", []), "layout": int(data.get("layout", 1))}
+        if not path.is_file():
+            return JobIndex()
+        return JobIndex.from_json(storage.read_json(path, "job index"), where=str(path))
+
+    @cached_property
+    def config(self) -> Config:
+        """The resolved config the run was started with, validated."""
+        try:
+            return Config.model_validate(self.manifest.config)
+        except pydantic.ValidationError as exc:
+            raise validation_error(exc, str(self.path / MANIFEST)) from None
 
     @property
-    def config(self) -> dict[str, Any]:
-        """The resolved config the run was started with."""
-        return dict(self.manifest.get("config", {}))
+    def config_mapping(self) -> dict[str, Any]:
+        """The resolved config as stored in ``manifest.json`` (shown in reports as written)."""
+        return dict(self.manifest.config)
+
+    @property
+    def failures(self) -> list[Failure]:
+        """The jobs that did not finish (``jobs.json``; a run stopped before it wrote one: its manifest)."""
+        if self.jobs.failures:
+            return list(self.jobs.failures)
+        stored = self.manifest.extra.get("failures", [])
+        return [Failure.from_json(f) for f in stored if isinstance(f, dict)] if isinstance(stored, list) else []
 
     @property
     def name(self) -> str:
         """The run's name (config name, else the directory name)."""
-        return str(self.config.get("name") or self.path.name)
+        return self.config.name or self.path.name
 
     def detector_components(self) -> dict[str, str]:
         """Detector label -> registered name, in config order."""
-        return {d.get("label") or d["name"]: d["name"] for d in self.config.get("detectors", [])}
+        return {d.display_label: d.name for d in self.config.detectors}
 
     def eval_jobs(self) -> list[EvalJobEntry]:
         """The evaluate jobs, in plan order."""
-        return [EvalJobEntry(e["job_id"], e["clip_id"], e["detector"], e.get("detector_name", e["detector"]),
-                             tuple(e.get("trackers", [])), tuple(e.get("detect_jobs", []))) for e in self.jobs["evaluate"]]
+        return list(self.jobs.evaluate)
 
     def eval_job(self, clip_id: str, detector: str) -> EvalJobEntry:
         """The evaluate job of one clip x detector."""
@@ -351,28 +401,26 @@ class RunDirectory:
         raise OmnibenchError(str(self.path), f"no job for clip {clip_id!r} and detector {detector!r} "
                                              f"(jobs: {', '.join(f'{c} x {d}' for c, d in known) or 'none'})")
 
-    def job_meta(self, job_id: str) -> dict[str, Any]:
-        """``jobs/<job_id>/job.json``."""
-        return storage.read_json(job_dir(self.path, job_id) / JOB_META, "job record")
+    def eval_record(self, entry: EvalJobEntry) -> EvalJobRecord:
+        """``jobs/<job_id>/job.json`` of an evaluate job."""
+        path = job_dir(self.path, entry.job_id) / JOB_META
+        return EvalJobRecord.from_json(storage.read_json(path, "job record"), where=str(path))
 
     def image_size(self, entry: EvalJobEntry) -> tuple[tuple[int, int], bool]:
         """Processing size ``(w, h)`` and periodicity of a job's tables."""
-        meta = self.job_meta(entry.job_id)
-        size = meta.get("image_size")
-        if not size:
-            raise OmnibenchError(str(job_dir(self.path, entry.job_id) / JOB_META), "no image_size recorded")
-        return (int(size[0]), int(size[1])), bool(meta.get("periodic"))
+        record = self.eval_record(entry)
+        return record.image_size, record.periodic
 
     def detections(self, entry: EvalJobEntry) -> pd.DataFrame:
         """The detection table of a clip x detector (chunks concatenated)."""
-        return self.detect_tables(entry, [])["detections"]
+        return self.detect_tables(entry, []).detections
 
     def tracks(self, entry: EvalJobEntry, tracker: str) -> pd.DataFrame:
         """The track table of one tracker on a clip x detector (chunk-distinct track ids)."""
         if tracker not in entry.trackers:
             raise OmnibenchError(str(self.path), f"tracker {tracker!r} did not run on detector {entry.detector!r} "
                                                  f"(trackers: {', '.join(entry.trackers) or 'none'})")
-        return self.detect_tables(entry, [tracker])["tracks"][tracker]
+        return self.detect_tables(entry, [tracker]).tracks[tracker]
 
     def matches(self, entry: EvalJobEntry, tracker: str | None = None) -> pd.DataFrame:
         """The evaluation's per-frame match table of the detector alone or of one of its trackers."""
@@ -382,12 +430,12 @@ class RunDirectory:
             raise OmnibenchError(str(path), "match table not found")
         return pd.read_parquet(path)
 
-    def clip_entry(self, clip_id: str) -> dict[str, Any]:
+    def clip_entry(self, clip_id: str) -> ClipEntry:
         """The ``jobs.json`` entry of a clip (kind, path, format)."""
-        for c in self.jobs["clips"]:
-            if c["clip_id"] == clip_id:
+        for c in self.jobs.clips:
+            if c.clip_id == clip_id:
                 return c
-        known = ", ".join(c["clip_id"] for c in self.jobs["clips"]) or "none"
+        known = ", ".join(c.clip_id for c in self.jobs.clips) or "none"
         raise OmnibenchError(str(self.path), f"no clip {clip_id!r} in this run (clips: {known})")
 
     def open_clip(self, clip_id: str, path: str | Path | None = None) -> Clip:
@@ -399,15 +447,15 @@ class RunDirectory:
             When the clip's files are gone (a synthetic clip whose cache was cleared).
         """
         entry = self.clip_entry(clip_id)
-        target = Path(path) if path is not None else Path(entry["path"])
+        target = Path(path) if path is not None else Path(entry.path)
         if not target.exists():
             raise OmnibenchError(str(target), f"the files of clip {clip_id!r} are gone (regenerate with omnibench run "
                                               f"--resume, or pass the clip's path)")
-        kind = entry["kind"] if path is None else ("manifest" if target.suffix in (".yaml", ".yml") else "path")
+        kind = entry.kind if path is None else ("manifest" if target.suffix in (".yaml", ".yml") else "path")
         return open_source("manifest" if kind == "manifest" else "path", target,
-                           entry.get("format") if path is None else None, clip_id)
+                           entry.format if path is None else None, clip_id)
 
-    def detect_tables(self, entry: EvalJobEntry, trackers: list[str]) -> dict[str, Any]:
+    def detect_tables(self, entry: EvalJobEntry, trackers: list[str]) -> DetectTables:
         """The detect-job tables of a clip x detector (:func:`load_detect_tables`)."""
         dirs = [job_dir(self.path, j) for j in entry.detect_jobs]
         missing = [d for d in dirs if not is_finished_job(d)]
