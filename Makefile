@@ -23,7 +23,7 @@ $(STAMP_RUN): $(BIN)/python pyproject.toml constraints.txt
 	@touch $@
 
 # trackeval is installed without its dependencies: its metadata pulls opencv-python,
-# which would overwrite the contrib wheel's cv2 (see docs/packaging.md). It is only
+# which would overwrite the contrib wheel's cv2 (see README.md, Packaging notes). It is only
 # used by the parity tests.
 $(STAMP_DEV): $(BIN)/python pyproject.toml constraints.txt
 	$(PIP) install --quiet -c constraints.txt -e ".[dev,dask]"
