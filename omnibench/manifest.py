@@ -43,6 +43,30 @@ class Manifest:
     status: str = "running"
     extra: dict[str, Any] = field(default_factory=dict)
 
+    # What the runner records under ``extra`` as it goes, read typed (absent in runs that stopped earlier).
+    @property
+    def remap(self) -> str | None:
+        """How the front end remapped frames (``docs/frames.md``), when a detector pass ran."""
+        value = self.extra.get("remap")
+        return None if value is None else str(value)
+
+    @property
+    def config_dir(self) -> str:
+        """The folder relative config paths were taken from."""
+        return str(self.extra.get("config_dir", "."))
+
+    @property
+    def load_average(self) -> float | None:
+        """The 1-minute load average after the detectors ran."""
+        value = self.extra.get("load_average")
+        return None if value is None else float(value)
+
+    @property
+    def cpus(self) -> int | None:
+        """The CPU count beside :attr:`load_average`."""
+        value = self.extra.get("cpus")
+        return None if value is None else int(value)
+
     @classmethod
     def new(cls, config: dict[str, Any], config_hash: str, config_source: str) -> Manifest:
         """A manifest for a run starting now, with the machine and package facts filled in."""

@@ -210,7 +210,7 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     per_clip = families if by_clip_sections is None else [f for f in families if f.section in by_clip_sections]
     by_clip = {clip: _combine_methods([j for j in jobs if j.clip_id == clip], per_clip)
                for clip in clips} if len(clips) > 1 else {}
-    return RunEvaluation(methods=methods, settings=settings.model_dump(mode="json"), by_clip=by_clip)
+    return RunEvaluation(methods=methods, settings=settings, by_clip=by_clip)
 
 
 def _combine_methods(jobs: Sequence[JobEvaluation], families: list) -> dict[str, MethodEvaluation]:

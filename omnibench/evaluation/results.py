@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pydantic
 
 from omnibench import storage
 from omnibench.errors import OmnibenchError
@@ -31,6 +32,7 @@ from omnibench.evaluation.families.motion import MotionDetectionRate, MotionSumm
 from omnibench.evaluation.families.timing import Timing, TimingSummary
 from omnibench.evaluation.families.tracking import Tracking, TrackingSummary
 from omnibench.evaluation.family import FALLBACK_REL, family_classes, to_plain
+from omnibench.evaluation.settings import EvaluationSettings
 
 #: Identifier and version of the ``metrics.json`` layout.
 SCHEMA = "omnibench.metrics/1"
@@ -140,8 +142,8 @@ class RunEvaluation:
     ----------
     methods : dict
         Method label -> its evaluation over all clips of the run.
-    settings : dict
-        The evaluation settings used.
+    settings : EvaluationSettings
+        The evaluation settings used (``metrics.json`` holds their JSON form).
     schema : str
         Layout identifier of ``metrics.json``.
     claims : list of Claim
@@ -152,7 +154,7 @@ class RunEvaluation:
     """
 
     methods: dict[str, MethodEvaluation]
-    settings: dict[str, Any]
+    settings: EvaluationSettings
     schema: str = SCHEMA
     claims: list[Claim] = field(default_factory=list)
     by_clip: dict[str, dict[str, MethodEvaluation]] = field(default_factory=dict)
@@ -160,7 +162,7 @@ class RunEvaluation:
     def to_json(self) -> dict[str, Any]:
         """The ``metrics.json`` mapping (NaN kept as float NaN; :meth:`save` writes them as null)."""
         return {"claims": [c.to_dict() for c in self.claims],
-                "methods": {k: m.to_json() for k, m in self.methods.items()}, "settings": to_plain(self.settings),
+                "methods": {k: m.to_json() for k, m in self.methods.items()}, "settings": self.settings.model_dump(mode="json"),
                 "by_clip": {clip: {k: m.to_json() for k, m in methods.items()} for clip, methods in self.by_clip.items()},
                 "schema": self.schema}
 
@@ -181,10 +183,14 @@ class RunEvaluation:
             raise OmnibenchError(where, f"not an omnibench metrics file (schema {found!r}, expected {SCHEMA!r})")
         try:
             return cls(methods={str(k): MethodEvaluation.from_json(v) for k, v in data["methods"].items()},
-                       settings=dict(data["settings"]), schema=SCHEMA,
+                       settings=EvaluationSettings.model_validate(data["settings"]), schema=SCHEMA,
                        claims=[Claim.from_dict(c) for c in data.get("claims", [])],
                        by_clip={str(clip): {str(k): MethodEvaluation.from_json(v) for k, v in methods.items()}
                                 for clip, methods in data.get("by_clip", {}).items()})
+        except pydantic.ValidationError as exc:
+            first = exc.errors()[0]
+            key = ".".join(str(k) for k in first["loc"])
+            raise OmnibenchError(f"{where}: settings.{key}", str(first["msg"])) from None
         except (KeyError, TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"malformed metrics file: {exc}") from None
 

@@ -65,7 +65,7 @@ class RunView:
     def bootstrap(self) -> tuple[int, float, int]:
         """``(resamples, confidence, seed)`` of the run's evaluation settings."""
         settings = self.evaluation.settings
-        return int(settings["bootstrap"]), float(settings["confidence"]), int(settings["seed"])
+        return settings.bootstrap, settings.confidence, settings.seed
 
 
 def _section(method: MethodEvaluation, name: str) -> object | None:

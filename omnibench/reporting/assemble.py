@@ -100,12 +100,12 @@ def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
                 for t in cfg.trackers]
     sizes = sorted({f"{w}x{h}" for m in ev.methods.values() for w, h in m.timing.image_sizes})
     settings = ev.settings
-    evaluation = (f"matching {settings.get('matching')}, distance bins {settings.get('distance_bins_m')} m, "
-                  f"bootstrap {settings.get('bootstrap')} at {settings.get('confidence')}, "
-                  f"warm-up {settings.get('warmup_frames')} frames")
+    evaluation = (f"matching {settings.matching}, distance bins {settings.distance_bins_m} m, "
+                  f"bootstrap {settings.bootstrap} at {settings.confidence}, "
+                  f"warm-up {settings.warmup_frames} frames")
     machine = (f"{man.cpu_model} ({man.cpu_count} cores), Python {man.python}, "
                f"omnibench {man.omnibench_version}, commit {(man.git_commit or 'unknown')[:12]}")
-    remap = man.extra.get("remap")
+    remap = man.remap
     machine += f", front-end remap {remap}" if remap else ""
     return [
         ("run", f"{run.name}: {cfg.description or 'no description'} (started {man.started_utc}"
@@ -167,7 +167,7 @@ def _detection_rate_section(ev: RunEvaluation, styles: MethodStyles, paper: Pape
     if dr.empty or dr["n"].sum() == 0:
         section.intro = "No ground truth with a known distance: detection rate by distance cannot be shown."
         return section
-    edges = ev.settings.get("distance_bins_m")
+    edges = ev.settings.distance_bins_m
     if primary in set(dr["method"]):
         section.figures.append(detection_rate.detection_rate_one_method(dr, primary, styles, paper, "instance", edges))
     section.figures.append(detection_rate.detection_rate_all_methods(dr, styles, paper, "instance", edges))
@@ -233,7 +233,7 @@ def _timing_section(run: RunDirectory, ev: RunEvaluation, styles: MethodStyles, 
     section = Section("timing", "Time per frame by stage")
     frame = tidy.timing_frame(ev)
     if frame.empty:
-        warmup = ev.settings.get("timing_warmup_frames")
+        warmup = ev.settings.timing_warmup_frames
         section.intro = ("No stage times were recorded: every clip is shorter than the timing warm-up "
                          f"(evaluation.timing_warmup_frames = {warmup}); see the notes." if warmup else
                          "No stage times were recorded.")
@@ -276,7 +276,7 @@ def _overlay_section(run: RunDirectory, ev: RunEvaluation, primary: str, notes: 
     try:
         clip = run.open_clip(entry.clip_id)
         tables = load_overlay_tables(run, entry, tracker)
-        start = min(int(ev.settings.get("warmup_frames", 0)), max(clip.info.num_frames - 1, 0))
+        start = min(ev.settings.warmup_frames, max(clip.info.num_frames - 1, 0))
         png = render_strip(clip, tables, frames=4, start=start, stop=start + STRIP_SPAN_FRAMES)
     except OmnibenchError as exc:
         notes.append(f"overlay strip not drawn: {exc.where}: {exc.what}")

@@ -150,7 +150,7 @@ def resume_config(run_dir: Path) -> LoadedConfig:
     m = Manifest.load(require_run(run_dir))
     if not isinstance(m.config, dict) or not m.config:
         raise OmnibenchError(str(Path(run_dir) / MANIFEST), "holds no config to resume")
-    return validate_mapping(m.config, source=m.config_source, base_dir=m.extra.get("config_dir", "."))
+    return validate_mapping(m.config, source=m.config_source, base_dir=m.config_dir)
 
 
 def job_dir(run_dir: Path, job_id: str) -> Path:

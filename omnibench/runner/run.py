@@ -350,9 +350,10 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
 
 def _load_of(run_dir: Path) -> tuple[float | None, int | None]:
     """The load average and CPU count the manifest recorded after the detectors ran (None, None if not)."""
-    extra = Manifest.load(run_dir).extra
-    load, cpus = extra.get("load_average"), extra.get("cpus")
-    return (float(load) if isinstance(load, int | float) else None, int(cpus) if isinstance(cpus, int) else None)
+    manifest = Manifest.load(run_dir)
+    return manifest.load_average, manifest.cpus
+
+
 def _combine_readings(requests: list[CombineRequest], pool, progress: RunProgress, run_dir: Path) -> dict[str, str | None]:
     """Combine each reading's evaluations into its ``metrics.json`` on the executor; reading id -> error or None."""
     progress.stage("combining readings", len(requests))

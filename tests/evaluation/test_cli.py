@@ -140,5 +140,5 @@ def test_evaluate_accepts_every_matching_rule_of_the_settings(tmp_path, capsys):
         out = tmp_path / f"{rule}.json"
         main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "--matching", rule,
               "-o", str(out)])
-        assert RunEvaluation.load(out).settings["matching"] == rule
+        assert RunEvaluation.load(out).settings.matching == rule
     capsys.readouterr()

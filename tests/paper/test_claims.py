@@ -12,12 +12,13 @@ from omnibench.evaluation.families.false_positives import FalsePositiveSummary
 from omnibench.evaluation.families.timing import TimingSummary
 from omnibench.evaluation.families.tracking import TrackingSummary
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
+from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.timing import StageTiming
 from omnibench.paper import MethodRoles, decide, reading
 from omnibench.paper.claims import CLAIMS
 from omnibench.paper.engine import with_readings
 
-SETTINGS = {"bootstrap": 200, "confidence": 0.95, "seed": 0}
+SETTINGS = EvaluationSettings(bootstrap=200, confidence=0.95, seed=0)
 
 
 def rate(value, low, high, total=100):

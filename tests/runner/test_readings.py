@@ -40,7 +40,7 @@ def test_rescoring_readings_equal_runs_with_their_settings_cached_and_worker_ind
                                                                   "box_overlap")]
     assert set(box.jobs).isdisjoint(by_id["default"].jobs)  # evaluation jobs of their own, in the run's jobs/
     assert all((first.run_dir / "jobs" / j / "job.json").is_file() for j in box.jobs)
-    assert RunDirectory(first.run_dir).reading_evaluation("box_overlap").settings["matching"] == "box_overlap"
+    assert RunDirectory(first.run_dir).reading_evaluation("box_overlap").settings.matching == "box_overlap"
 
     # the numbers of a reading are those of a run made with its settings, computed afresh (force)
     for reading_id, lines in SETTINGS.items():
