@@ -15,7 +15,8 @@ from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.timing import StageTiming
 from omnibench.paper import MethodRoles, decide, reading
-from omnibench.paper.claims import CLAIMS
+from omnibench.paper.claims import CLAIMS, ClaimSpec
+from omnibench.paper.rules import Ordering
 from omnibench.paper.engine import with_readings
 
 SETTINGS = EvaluationSettings(bootstrap=200, confidence=0.95, seed=0)
@@ -215,3 +216,19 @@ def test_claims_round_trip_through_json():
 @pytest.mark.parametrize("spec", CLAIMS, ids=lambda s: s.id)
 def test_every_claim_cites_papers_section(spec):
     assert spec.source.startswith("[P] ")
+
+
+def test_a_claim_is_one_spec_entry_decided_by_the_engine_and_shown_in_the_report():
+    """The recipe of CONTRIBUTING.md: a new claim is one ClaimSpec (here: Con3 below Con1 in Table 1) and this test."""
+    from omnibench.reporting.claims_table import claims_frame
+
+    spec = ClaimSpec("table1_con3_below_con1", "Con3 has fewer false positives than Con1", "[P] Table 1",
+                     Ordering(("con3", "con1"), "below", "first"))
+    claims = decide(run(), specs=(*CLAIMS, spec))
+    assert [c.id for c in claims] == [*(s.id for s in CLAIMS), spec.id]
+    added = claims[-1]
+    assert added.verdict == "holds" and "con3 8.0 % < con1 14.0 %" in added.reason
+    reversed_run = run(con3=detector("con3", fp(0.30, 0.28, 0.32)))
+    assert decide(reversed_run, specs=(spec,))[0].verdict == "does_not_hold"
+    shown = claims_frame(claims)
+    assert shown["verdict"].iloc[-1] == "holds" and "Con3 has fewer false positives" in shown["claim"].iloc[-1]
