@@ -3,7 +3,10 @@
 A package ``__init__`` lists what it offers, module by module
 (``attach(__name__, seam="Box iou", erp="erp_to_lonlat")``), and gets ``__all__``, a
 module ``__getattr__`` and ``__dir__``; nothing is imported until a name is used, so a
-package's face costs nothing and cannot create an import cycle.
+package's face costs nothing and cannot create an import cycle. The type checker does not run
+``attach``: the ``__init__`` imports the same names under ``if TYPE_CHECKING:`` (``from .seam import Box
+as Box``), and calls ``attach`` in its ``else`` branch, so a name the package does not offer is an error
+(``docs/internals.md``).
 """
 
 from __future__ import annotations

@@ -10,7 +10,17 @@ module of this package, so there is no import list. Each says what it is in
 ``method_kind``.
 """
 
+from typing import TYPE_CHECKING
+
 from omnibench._lazy import attach
 
-__all__, __getattr__, __dir__ = attach(__name__, base="Detection Detector DetectorOutput MethodKind",
-                                       pipeline="PipelineDetector with_common_parameters")
+if TYPE_CHECKING:  # the names attach() offers, for the type checker (tests/foundation/test_lazy_faces.py)
+    from omnibench.detectors.base import Detection as Detection
+    from omnibench.detectors.base import Detector as Detector
+    from omnibench.detectors.base import DetectorOutput as DetectorOutput
+    from omnibench.detectors.base import MethodKind as MethodKind
+    from omnibench.detectors.pipeline import PipelineDetector as PipelineDetector
+    from omnibench.detectors.pipeline import with_common_parameters as with_common_parameters
+else:
+    __all__, __getattr__, __dir__ = attach(__name__, base="Detection Detector DetectorOutput MethodKind",
+                                           pipeline="PipelineDetector with_common_parameters")
