@@ -12,6 +12,7 @@ Canonical names always map to themselves.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 from omnibench.clips.model import CANONICAL_CLASSES
 from omnibench.errors import OmnibenchError
@@ -52,7 +53,7 @@ class ClassMap:
         When a value is not a canonical class.
     """
 
-    def __init__(self, mapping: Mapping[object, str | None], where: str = "class map") -> None:
+    def __init__(self, mapping: Mapping[Any, str | None], where: str = "class map") -> None:
         self._map: dict[str, str | None] = {}
         for label, cls in mapping.items():
             if cls is not None and cls not in CANONICAL_CLASSES:

@@ -27,7 +27,7 @@ import pandas as pd
 from omnibench.clips.model import Clip
 from omnibench.evaluation.detection import TP, match_detections
 from omnibench.evaluation.detection_rate import assign_bins
-from omnibench.evaluation.family import JobInput, build
+from omnibench.evaluation.family import JobInput, MetricFamily, build
 from omnibench.evaluation.ground_truth import ground_truth_table, grow_boxes, scored_frames
 from omnibench.evaluation.matching import MatchRule
 from omnibench.evaluation.pixel import PixelConfusion
@@ -138,9 +138,9 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     rule = rule_from(settings)
     gt = grow_boxes(ground_truth_table(clip, image_size, frames), settings.gt_margin_px, image_size, periodic)
     gt_m, det_m = match_detections(gt, detections, rule, width, frames)
-    with_tracks = tracker_label is not None and tracks is not None
+    scored_tracks = tracks if tracker_label is not None else None  # a detector alone has no tracks to score
     job = JobInput(clip=clip, gt=gt, gt_matches=gt_m, det_matches=det_m, detections=detections,
-                   tracks=tracks if with_tracks else None, timings=timings, pixel=pixel, rule=rule, width=width,
+                   tracks=scored_tracks, timings=timings, pixel=pixel, rule=rule, width=width,
                    frames=frames, image_size=(int(image_size[0]), int(image_size[1])),
                    tracker_label=tracker_label, notes=[f"{info.clip_id}: {w}" for w in clip.warnings])
     processed = int(timings["frame"].nunique()) if not timings.empty else info.num_frames
@@ -148,7 +148,7 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
                                       detector_params=detector_params, warmup_frames=settings.warmup_frames,
                                       timing_warmup_frames=settings.timing_warmup_frames if not timings.empty else 0))
     counts = {fam.section: fam.compute(job) for fam in build(settings)}
-    track_rows = _track_rows(tracks, det_m, frames) if with_tracks else pd.DataFrame()
+    track_rows = _track_rows(scored_tracks, det_m, frames) if scored_tracks is not None else pd.DataFrame()
     return JobEvaluation(
         clip_id=info.clip_id, detector_label=detector_label, tracker_label=tracker_label, image_size=job.image_size,
         periodic=periodic, exhaustive=info.exhaustive, has_track_ids=info.has_track_ids, fps=float(info.fps),
@@ -213,7 +213,7 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     return RunEvaluation(methods=methods, settings=settings.model_dump(mode="json"), by_clip=by_clip)
 
 
-def _combine_methods(jobs: Sequence[JobEvaluation], families: list) -> dict[str, MethodEvaluation]:
+def _combine_methods(jobs: Sequence[JobEvaluation], families: list[MetricFamily[Any]]) -> dict[str, MethodEvaluation]:
     by_label: dict[str, list[JobEvaluation]] = {}
     for job in jobs:
         by_label.setdefault(job.method_label, []).append(job)

@@ -128,9 +128,15 @@ class Claim:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Claim:
         """Rebuild a claim from :meth:`to_dict` output (nulls read back as NaN)."""
-        measured = [Measured(**{k: (math.nan if v is None and k in ("value", "low", "high") else v)
-                                for k, v in m.items()}) for m in data.get("measured", [])]
+        measured = [_measured_from(m) for m in data.get("measured", [])]
         readings = {str(k): v for k, v in (data.get("readings") or {}).items()}
         return cls(id=data["id"], claim=data["claim"], source=data["source"], verdict=data["verdict"],
                    reason=data["reason"], measured=measured, timing=bool(data.get("timing", False)),
                    readings=readings)
+
+
+def _measured_from(data: Mapping[str, Any]) -> Measured:
+    """A :class:`Measured` from its JSON form (a null value or bound read back as NaN)."""
+    fields: dict[str, Any] = {k: (math.nan if v is None and k in ("value", "low", "high") else v)
+                              for k, v in data.items()}
+    return Measured(**fields)

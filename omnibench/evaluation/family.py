@@ -169,7 +169,8 @@ class MetricFamily(ABC, Generic[S]):
     report: ClassVar[ReportTable | None] = None
 
     def __init__(self, **params: Any) -> None:
-        self.params = self.Params(**params)
+        #: The validated parameters (a family narrows the type to its ``Params``: ``params: DetectionRateParams``).
+        self.params: BaseModel = self.Params(**params)
 
     @classmethod
     def of(cls: type[MetricFamily[S]], method: HasSections) -> S:
@@ -241,13 +242,14 @@ class MetricFamily(ABC, Generic[S]):
         return spec.direction if spec is not None else "higher"
 
 
-def family_classes() -> list[type[MetricFamily]]:
+def family_classes() -> list[type[MetricFamily[Any]]]:
     """The registered families in their declared order."""
-    classes = [info.cls for info in registry.metrics.infos()]
+    # the registry keeps its classes as ``type``; the metrics registry holds MetricFamily subclasses only
+    classes = [cast("type[MetricFamily[Any]]", info.cls) for info in registry.metrics.infos()]
     return sorted(classes, key=lambda c: (c.order, c.section))
 
 
-def build(settings: BaseModel) -> list[MetricFamily]:
+def build(settings: BaseModel) -> list[MetricFamily[Any]]:
     """Every registered family with its parameters taken from ``settings`` (defaults for fields it lacks)."""
     given = settings.model_dump()
     return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in family_classes()]

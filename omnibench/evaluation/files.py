@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from omnibench.clips.choices import Projection
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.mot import MOT_DEFAULT_LABELS, read_mot_ground_truth, read_mot_results
 from omnibench.clips.groundtruth import outside_image
-from omnibench.clips.model import Clip, ClipInfo, Projection
+from omnibench.clips.model import Clip, ClipInfo
 from omnibench.errors import OmnibenchError
 from omnibench.records import DETECTION_COLUMNS, TIMING_COLUMNS, TRACK_COLUMNS
 
@@ -62,7 +63,8 @@ def _check_rows(res: pd.DataFrame, pred_file: str | Path, image_size: tuple[int,
         raise OmnibenchError(str(pred_file), f"{int(late.sum())} rows are past the clip's last frame {num_frames} "
                              f"(frames {int(frames.min())}..{int(frames.max())}, 1-based): they cannot be scored; "
                              "give the ground truth's full length (seqinfo.ini seqLength) or cut the file")
-    out = outside_image(*(res[c].to_numpy(float) for c in ("x", "y", "w", "h")), image_size, periodic)
+    x, y, w, h = (res[c].to_numpy(float) for c in ("x", "y", "w", "h"))
+    out = outside_image(x, y, w, h, image_size, periodic)
     if out.any():
         first = res.iloc[int(np.flatnonzero(out)[0])]
         raise OmnibenchError(str(pred_file), f"{int(out.sum())} boxes lie entirely outside the {image_size[0]}x"

@@ -12,7 +12,7 @@ is the annotated one, else the one the camera geometry gives from the box bottom
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 
@@ -20,6 +20,13 @@ from omnibench.clips.model import Clip, ClipInfo
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from omnibench.camera.fisheye import FisheyeCamera
+    from omnibench.camera.ground import GroundGeometry
+    from omnibench.camera.perspective import PinholeCamera
+
+    #: A clip's ground model (:func:`omnibench.clips.camera.geometry_for`).
+    GroundModel: TypeAlias = GroundGeometry | PinholeCamera | FisheyeCamera
 
 #: Columns of the ground-truth table.
 GT_COLUMNS = ("frame", "gt", "track_id", "object", "cls", "x", "y", "w", "h", "distance_m", "group_id", "ignore",
@@ -60,7 +67,7 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
     ref_w, ref_h = clip.info.ref_size
     sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
     geometry = geometry_at(clip.info, image_size)
-    cols: dict[str, list] = {c: [] for c in GT_COLUMNS}
+    cols: dict[str, list[Any]] = {c: [] for c in GT_COLUMNS}
     anonymous = 0
     for f in sorted(k for k in clip.ground_truth if frames[0] <= k < frames[1]):
         for i, obj in enumerate(clip.ground_truth[f]):
@@ -105,7 +112,7 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
     return df
 
 
-def geometry_at(info: ClipInfo, image_size: tuple[int, int]):
+def geometry_at(info: ClipInfo, image_size: tuple[int, int]) -> GroundModel | None:
     """The clip's ground model at ``image_size`` (``omnibench.clips.camera``), or None."""
     try:
         from omnibench.clips.camera import geometry_for

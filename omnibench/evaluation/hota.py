@@ -150,9 +150,9 @@ def combine(parts: Iterable[HotaCounts]) -> HotaCounts:
     out = HotaCounts()
     if not parts:
         return out
-    out.tp = sum(p.tp for p in parts)
-    out.fn = sum(p.fn for p in parts)
-    out.fp = sum(p.fp for p in parts)
+    out.tp = sum((p.tp for p in parts), np.zeros(len(ALPHAS)))
+    out.fn = sum((p.fn for p in parts), np.zeros(len(ALPHAS)))
+    out.fp = sum((p.fp for p in parts), np.zeros(len(ALPHAS)))
     for name in ("ass_a", "ass_re", "ass_pr"):
         setattr(out, name, sum(getattr(p, name) * p.tp for p in parts) / np.maximum(1.0, out.tp))
     out.loc_a = np.maximum(1e-10, sum(p.loc_a * p.tp for p in parts)) / np.maximum(1e-10, out.tp)

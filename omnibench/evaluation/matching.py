@@ -28,6 +28,7 @@ again against the scored ground truth).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,15 +97,22 @@ class PairScores:
 
     def block(self, sl: slice, shape: tuple[int, int]) -> PairScores:
         """The ``shape`` matrix view of the flat pairs in ``sl``."""
-        return PairScores(*(_take(getattr(self, k), lambda a: a[sl].reshape(shape)) for k in self.__slots__))
+        return self._map(lambda a: a[sl].reshape(shape))
 
     def subset(self, rows: np.ndarray, cols: np.ndarray) -> PairScores:
         """The scores of the selected rows and columns of a frame matrix."""
-        return PairScores(*(_take(getattr(self, k), lambda a: a[np.ix_(rows, cols)]) for k in self.__slots__))
+        return self._map(lambda a: a[np.ix_(rows, cols)])
 
+    def computed_iou(self) -> np.ndarray:
+        """``iou``, which the IoU rules always compute (ValueError when it was not computed)."""
+        if self.iou is None:
+            raise ValueError("the IoU of these pairs was not computed (a centre rule scored them)")
+        return self.iou
 
-def _take(a: np.ndarray | None, fn) -> np.ndarray | None:
-    return None if a is None else fn(a)
+    def _map(self, fn: Callable[[np.ndarray], np.ndarray]) -> PairScores:
+        """``fn`` applied to every array (an absent ``iou`` stays absent)."""
+        return PairScores(fn(self.valid), fn(self.cost), fn(self.distance_px),
+                          None if self.iou is None else fn(self.iou), fn(self.inside))
 
 
 def pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points: np.ndarray, rule: MatchRule,
@@ -148,16 +156,18 @@ def _scores(gcx: np.ndarray, gcy: np.ndarray, gw: np.ndarray, gh: np.ndarray, pt
         inside = rotated.inside(dx, dy, gw, gh, gangle)
     else:
         inside = (np.abs(dx) <= gw / 2.0) & (np.abs(dy) <= gh / 2.0)
+    valid: np.ndarray
     if rule.name == "centre_in_box":
         valid, cost = inside, distance
     elif rule.name == "centre_distance":
         tau = (rule.distance_threshold_px if rule.distance_threshold_px is not None
                else np.maximum(5.0, 0.5 * np.hypot(gw, gh)))
         valid, cost = distance <= tau, distance
-    elif rule.name == "iou":
-        valid, cost = iou >= rule.iou_threshold - _EPS, 1.0 - iou
-    elif rule.name == "box_overlap":
-        valid, cost = iou > 0.0, 1.0 - iou
+    elif rule.name in IOU_RULES:
+        if iou is None:
+            raise ValueError(f"the {rule.name!r} rule scores pairs by their IoU, which was not computed")
+        valid = iou >= rule.iou_threshold - _EPS if rule.name == "iou" else iou > 0.0
+        cost = 1.0 - iou
     else:
         raise ValueError(f"unknown matching rule {rule.name!r}")
     finite = np.isfinite(distance)
@@ -273,7 +283,7 @@ class FramePairs:
                 target[flat] = getattr(cand, name)
         self.scores = dense
 
-    def frames(self):
+    def frames(self) -> Iterator[tuple[int, slice, slice, PairScores]]:
         """Yield ``(frame, gt_slice, pred_slice, scores)`` for every frame with rows on either side."""
         for k, f in enumerate(self._frames):
             n, m = int(self._n[k]), int(self._m[k])

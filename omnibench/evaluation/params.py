@@ -54,6 +54,11 @@ class ScoringParams(Parameters):
         0.0, description="pixels every ground-truth box is grown by on each side before matching (0 = as annotated)")
 
 
+def _reported_classes() -> list[ClassName]:
+    """The classes reported by default: every canonical class but ``other``."""
+    return ["vehicle", "pedestrian", "cyclist", "wheelchair"]
+
+
 class ClassParams(Parameters):
     """The reported classes.
 
@@ -63,8 +68,7 @@ class ClassParams(Parameters):
         Canonical classes reported (``all`` pools them).
     """
 
-    classes: list[ClassName] = Field(default_factory=lambda: ["vehicle", "pedestrian", "cyclist", "wheelchair"],
-                                     description="reported classes")
+    classes: list[ClassName] = Field(default_factory=_reported_classes, description="reported classes")
 
 
 class BootstrapParams(Parameters):

@@ -236,7 +236,8 @@ def _foreground(mask: np.ndarray, where: str) -> np.ndarray:
         raise OmnibenchError(where, f"foreground mask must be a 2-D image, got shape {mask.shape}")
     if mask.dtype == bool:
         return mask
-    return mask == LABEL_MOTION
+    motion: np.ndarray = mask == LABEL_MOTION
+    return motion
 
 
 def _single_channel(image: np.ndarray, where: str) -> np.ndarray:

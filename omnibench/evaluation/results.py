@@ -230,7 +230,7 @@ def _from_plain(tp: Any, value: Any) -> Any:
         if value is None:
             return math.nan if float in args else None
         return _from_plain(args[0], value)
-    if dataclasses.is_dataclass(tp):
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         hints = typing.get_type_hints(tp)
         required = {f.name for f in dataclasses.fields(tp)
                     if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}

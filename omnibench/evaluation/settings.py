@@ -10,6 +10,8 @@ families share some of them (one ``bootstrap`` serves every interval).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 from pydantic import create_model
 
 from omnibench.evaluation.family import family_classes
@@ -21,12 +23,23 @@ def _compose() -> type[ScoringParams]:
     for cls in family_classes():
         if cls.Params not in bases and not any(issubclass(b, cls.Params) for b in bases):
             bases.append(cls.Params)
-    model = create_model("EvaluationSettings", __base__=tuple(bases), __module__=__name__)
+    # create_model types a model made from a tuple of bases as a BaseModel; its first base is ScoringParams
+    model = cast("type[ScoringParams]", create_model("EvaluationSettings", __base__=tuple(bases), __module__=__name__))
     model.__doc__ = ("How detections and tracks are scored (spec ``algorithms.md`` §7): the matching rule, the scored "
                      "frames and the parameters of every metric family (" +
                      ", ".join(c.__name__ for c in family_classes()) + ").")
     return model
 
 
-#: The ``evaluation`` section of a config (see the module docstring).
-EvaluationSettings = _compose()
+if TYPE_CHECKING:
+    from omnibench.evaluation.families.detection_rate import DetectionRateParams
+    from omnibench.evaluation.families.lighting import LightingParams
+    from omnibench.evaluation.families.timing import TimingParams
+
+    class EvaluationSettings(ScoringParams, DetectionRateParams, LightingParams, TimingParams):
+        """What the type checker sees of the composed model: the same bases, in the same order
+        (``tests/evaluation/test_settings.py`` keeps them equal)."""
+
+else:
+    #: The ``evaluation`` section of a config (see the module docstring).
+    EvaluationSettings = _compose()

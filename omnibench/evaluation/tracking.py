@@ -45,6 +45,8 @@ from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, box
 if TYPE_CHECKING:
     import pandas as pd
 
+    from omnibench.evaluation.ground_truth import GroundModel
+
 
 @dataclass
 class TrackingCounts:
@@ -127,7 +129,7 @@ class PairScorer(Protocol):
 
 
 def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFrame, det_matches: pd.DataFrame,
-                  rule: MatchRule, width: float | None, frames: tuple[int, int], geometry=None, *,
+                  rule: MatchRule, width: float | None, frames: tuple[int, int], geometry: GroundModel | None = None, *,
                   scorer: PairScorer, annotated_only: bool = False, identities: bool = True) -> TrackingCounts:
     """All tracking metrics of one job.
 
@@ -214,10 +216,11 @@ def _overlaps_annotation(gt_boxes: np.ndarray, track_boxes: np.ndarray, scores: 
     if len(gt_boxes) == 0:
         return np.zeros(len(track_boxes), dtype=bool)
     inter = box_iou(gt_boxes[:, None, :], track_boxes[None, :, :], width) > 0.0
-    return (inter | scores.inside | scores.valid).any(axis=0)
+    overlaps: np.ndarray = (inter | scores.inside | scores.valid).any(axis=0)
+    return overlaps
 
 
-def _ground_error(geometry, gt_bottoms: np.ndarray, track_bottoms: np.ndarray) -> tuple[float, int]:
+def _ground_error(geometry: GroundModel, gt_bottoms: np.ndarray, track_bottoms: np.ndarray) -> tuple[float, int]:
     """Sum and count of ground-plane distances (m) between paired bottom centres (pixel-centre convention)."""
     gx, gz = geometry.pixel_to_ground(gt_bottoms[:, 0] - 0.5, gt_bottoms[:, 1] - 0.5)
     tx, tz = geometry.pixel_to_ground(track_bottoms[:, 0] - 0.5, track_bottoms[:, 1] - 0.5)

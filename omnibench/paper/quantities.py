@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -101,12 +101,8 @@ def detection(method: MethodEvaluation, state: str, cls: str, bin_name: str, lev
         return frame, None
     obj = _from_rate(f"{what} (objects)", cell.object)
     if level == "object":
-        return obj, Measured(**{**_fields(frame), "role": "detail"})
-    return frame, Measured(**{**_fields(obj), "role": "detail"})
-
-
-def _fields(m: Measured) -> dict[str, object]:
-    return {"what": m.what, "value": m.value, "low": m.low, "high": m.high, "unit": m.unit, "n": m.n}
+        return obj, replace(frame, role="detail")
+    return frame, replace(obj, role="detail")
 
 
 def distance_bins(method: MethodEvaluation, state: str = "moving", cls: str = "all") -> list[str]:

@@ -91,6 +91,7 @@ class DetectionRate(MetricFamily[DetectionRateSummary]):
     section = "detection_rate"
     order = 10
     Params = DetectionRateParams
+    params: DetectionRateParams
     Summary = DetectionRateSummary
     metrics = (Metric("detection rate *", "higher", abs=0.01, title="detection rate", fmt=".1%"),)
 
@@ -139,7 +140,7 @@ class DetectionRate(MetricFamily[DetectionRateSummary]):
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
         """Rate, interval and counts per class, bin and level (a withheld object level left out)."""
-        out = []
+        out: list[tuple[str, str, str, str, float]] = []
         for cls, bins in (summary or {}).items():
             for b, cell in bins.items():
                 for level in reported_levels(cell):

@@ -159,6 +159,7 @@ class FalsePositives(MetricFamily[FalsePositiveSummary | None]):
     section = "false_positives"
     order = 20
     Params = BootstrapParams
+    params: BootstrapParams
     Summary = FalsePositiveSummary | None
     metrics = (
         Metric("false_positives: fp_rate", "lower", abs=0.01, title="false-positive rate", fmt=".1%"),

@@ -134,6 +134,7 @@ class Lighting(MetricFamily[LightingSummary | None]):
     section = "lighting"
     order = 25
     Params = LightingParams
+    params: LightingParams
     Summary = LightingSummary | None
     metrics = (
         Metric("lighting: *.fp_rate", "lower", abs=0.01, title="FP rate by lighting", fmt=".1%"),

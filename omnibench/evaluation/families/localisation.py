@@ -64,6 +64,7 @@ class Localisation(MetricFamily[LocalisationSummary]):
     section = "localisation"
     order = 30
     Params = ClassParams
+    params: ClassParams
     Summary = LocalisationSummary
     metrics = (
         Metric("localisation: recall", "higher", abs=0.01, title="recall", fmt=".3f"),

@@ -18,7 +18,7 @@ applied to the instances of each state; an object that moves and waits counts in
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -32,6 +32,8 @@ from omnibench.evaluation.units import block_frames
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from omnibench.evaluation.detection_rate import RateCI
 
 #: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
@@ -79,6 +81,7 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
     label = "motion detection rate"
     order = 12
     Params = DetectionRateParams
+    params: DetectionRateParams
     Summary = MotionSummary
     metrics = (Metric("motion detection rate *", "higher", abs=0.01, title="detection rate by motion state", fmt=".1%"),)
     report = ReportTable(
@@ -165,7 +168,7 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         return pd.DataFrame(rows)
 
 
-def _cells(summary: Any):
+def _cells(summary: Any) -> Iterator[tuple[str, str, str, str, RateCI]]:
     """``(state, class, bin, level, RateCI)`` of every reported level of every cell of a section, in order."""
     for state, classes in (summary or {}).items():
         for cls, bins in classes.items():

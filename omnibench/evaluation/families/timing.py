@@ -68,6 +68,7 @@ class Timing(MetricFamily[TimingSummary]):
     section = "timing"
     order = 60
     Params = TimingParams
+    params: TimingParams
     Summary = TimingSummary
 
     def compute(self, job: JobInput) -> TimingCounts:

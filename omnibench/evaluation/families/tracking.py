@@ -142,6 +142,7 @@ class Tracking(MetricFamily[TrackingSummary | None]):
     section = "tracking"
     order = 50
     Params = ScoringParams
+    params: ScoringParams
     Summary = TrackingSummary | None
     metrics = (
         Metric("tracking: innovation_px", "lower", rel=0.05, title="mean |p_pred - p_det| (px)", fmt=".2f"),
@@ -169,18 +170,19 @@ class Tracking(MetricFamily[TrackingSummary | None]):
 
     def distances(self, scores: PairScores) -> np.ndarray:
         """The CLEAR distance matrix of one frame: ``1 - IoU`` or pixels, NaN where the pair may not match."""
-        value = 1.0 - scores.iou if self.iou_distances else scores.distance_px
+        value = 1.0 - scores.computed_iou() if self.iou_distances else scores.distance_px
         return np.where(scores.valid, value, np.nan)
 
     def similarity(self, scores: PairScores, gt_boxes: np.ndarray) -> np.ndarray:
         """The HOTA similarity matrix in ``[0, 1]`` of one frame (rows: ``gt_boxes`` ``x, y, w, h``)."""
         if uses_iou(self.params.matching):
-            return scores.iou
+            return scores.computed_iou()
         if self.params.distance_threshold_px is not None:
             tau = np.full((len(gt_boxes), 1), self.params.distance_threshold_px)
         else:
             tau = np.maximum(5.0, 0.5 * np.hypot(gt_boxes[:, 2], gt_boxes[:, 3]))[:, None]
-        return np.clip(1.0 - scores.distance_px / tau, 0.0, None)
+        similarity: np.ndarray = np.clip(1.0 - scores.distance_px / tau, 0.0, None)
+        return similarity
 
     def compute(self, job: JobInput) -> TrackingCounts | None:
         """The tracking counts of a detector + tracker job (None for a detector alone).
