@@ -7,9 +7,18 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
+
+from omnibench.errors import OmnibenchError
+
+if TYPE_CHECKING:
+    from omnibench.clips.choices import Projection
+    from omnibench.clips.groundtruth import DuplicateIds
+
+#: A named choice of an option (a ``Literal`` string).
+C = TypeVar("C", bound=str)
 
 clips_app = typer.Typer(name="clips", help="Inspect and convert annotated clips.", no_args_is_help=True)
 
@@ -72,20 +81,25 @@ def add(
 ) -> None:
     """Check a foreign clip (format, frame count and size) and write a manifest that run and evaluate accept."""
     from omnibench.clips.register import add_clip, parse_class_map
-    from omnibench.errors import OmnibenchError
 
-    if projection not in ("perspective", "equirect", "dual_fisheye"):
-        raise OmnibenchError("--projection", f"{projection!r} is not perspective, equirect or dual_fisheye")
-    if duplicate_ids not in ("error", "drop"):
-        raise OmnibenchError("--duplicate-ids", f"{duplicate_ids!r} is not error or drop")
+    kind: Projection = _one_of(projection, ("perspective", "equirect", "dual_fisheye"), "--projection")
+    duplicates: DuplicateIds = _one_of(duplicate_ids, ("error", "drop"), "--duplicate-ids")
     written, clip = add_clip(annotation, frames, out, fps=fps, format=format,
-                             class_map=parse_class_map(class_map) if class_map else None, projection=projection,
-                             clip_id=clip_id, exhaustive=exhaustive, duplicate_ids=duplicate_ids)
+                             class_map=parse_class_map(class_map) if class_map else None, projection=kind,
+                             clip_id=clip_id, exhaustive=exhaustive, duplicate_ids=duplicates)
     for line in clip.warnings:
         typer.echo(f"warning: {line}", err=True)
     info = clip.info
     typer.echo(f"{written}: clip {info.clip_id} ({info.num_frames} frames {info.frame_size[0]}x{info.frame_size[1]} "
                f"at {info.fps:g} fps)")
+
+
+def _one_of(value: str, choices: tuple[C, ...], option: str) -> C:
+    """``value`` as the choice it names; an error naming ``option`` and the choices when it names none."""
+    for choice in choices:
+        if value == choice:
+            return choice
+    raise OmnibenchError(option, f"{value!r} is not {', '.join(choices[:-1])} or {choices[-1]}")
 
 
 def register(app: typer.Typer) -> None:

@@ -14,13 +14,19 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from omnibench.clips.choices import Projection
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.choices import MatchingName
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from omnibench.clips.model import Clip
+    from omnibench.evaluation.results import RunEvaluation
 
 
 def register(app: typer.Typer) -> None:
@@ -47,9 +53,9 @@ def evaluate(
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
 ) -> None:
     """Score a result file against annotations (no config needed)."""
-    from omnibench.config import EvaluationSettings
     from omnibench.evaluation.api import combine, evaluate_job
     from omnibench.evaluation.files import prediction_tables
+    from omnibench.evaluation.settings import EvaluationSettings
 
     clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
     for line in clip.warnings:
@@ -71,8 +77,8 @@ def evaluate(
         typer.echo(line)
 
 
-def _ground_truth(gt: str, format: str | None, size: str | None, projection: str | None, fps: float | None,
-                  exhaustive: bool | None):
+def _ground_truth(gt: str, format: str | None, size: str | None, projection: Projection | None, fps: float | None,
+                  exhaustive: bool | None) -> Clip:
     from omnibench.clips.formats.options import ReadOptions
     from omnibench.clips.loader import open_clip
     from omnibench.evaluation.files import annotations_only_clip
@@ -93,7 +99,7 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: str
     return clip
 
 
-def skipped_predictions(dets, frames: tuple[int, int], clip_id: str) -> list[str]:
+def skipped_predictions(dets: pd.DataFrame, frames: tuple[int, int], clip_id: str) -> list[str]:
     """A note on the prediction rows in frames that are not scored (warm-up, outside the evaluated range)."""
     frame = dets["frame"].to_numpy()
     outside = (frame < frames[0]) | (frame >= frames[1])
@@ -103,7 +109,7 @@ def skipped_predictions(dets, frames: tuple[int, int], clip_id: str) -> list[str
             f"{frames[1]} (1-based; warm-up and the annotation's evaluated range) not scored"]
 
 
-def summary_lines(run) -> list[str]:
+def summary_lines(run: RunEvaluation) -> list[str]:
     """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
     from omnibench.evaluation.detection_rate import unit_name
     from omnibench.evaluation.intervals import rate_text

@@ -22,9 +22,7 @@ if TYPE_CHECKING:
 _SIZE = re.compile(r"^(\d+)x(\d+)$")
 
 
-def _parse_size(text: str | None, where: str = "--size") -> tuple[int, int] | None:
-    if text is None:
-        return None
+def _parse_size(text: str, where: str = "--size") -> tuple[int, int]:
     m = _SIZE.match(text.strip())
     if not m:
         raise OmnibenchError(where, f"expected WxH (for example 1280x640), got {text!r}")
@@ -110,7 +108,8 @@ def generate(
     if fps is not None and fps <= 0:
         raise OmnibenchError("--fps", f"must be positive, got {fps}")
     _check_bounds(seconds, fps)
-    spec = resolve_scene(with_rig(scene_for(scene), rig, height, tilt, lens, fov), seconds, fps, _parse_size(size))
+    spec = resolve_scene(with_rig(scene_for(scene), rig, height, tilt, lens, fov), seconds, fps,
+                         None if size is None else _parse_size(size))
     total = max(1, int(round(spec.seconds * spec.fps)))
     with Progress(transient=True) as bar:
         task = bar.add_task(f"{spec.name} seed {seed}", total=total)

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from omnibench.errors import OmnibenchError
+
+if TYPE_CHECKING:
+    from omnibench.config import Config
 
 
 def register(app: typer.Typer) -> None:
@@ -41,7 +44,7 @@ def validate(
     typer.echo(_readings_line(cfg))
 
 
-def _readings_line(cfg) -> str:
+def _readings_line(cfg: Config) -> str:
     """What readings of [P] a run of ``cfg`` makes (``omnibench.paper.readings``, ``robustness:`` section)."""
     from omnibench.paper.readings import DEFAULT, rescoring_readings
 
