@@ -1,10 +1,11 @@
 """Executors: where jobs run. ``serial`` (in this process), ``local`` (process pool), ``dask``.
 
 All three take the same plain functions of :mod:`omnibench.runner.work` and return
-results as jobs finish. Results never depend on the executor or the number of workers:
-each job is deterministic and self-contained, and the runner combines results in job
-order, not completion order. Worker processes run OpenCV single-threaded so that two
-workers on two cores do not fight over threads.
+results as jobs finish; :class:`Executor` is what the runner calls on them. Results never
+depend on the executor or the number of workers: each job is deterministic and
+self-contained, and the runner combines results in job order, not completion order.
+Worker processes run OpenCV single-threaded so that two workers on two cores do not fight
+over threads.
 """
 
 from __future__ import annotations
@@ -17,12 +18,54 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing.managers import SyncManager
-from typing import Any
+from typing import Any, Protocol, TypeAlias
 
 from omnibench.errors import OmnibenchError
 
 #: Seconds between a worker's checks that the process that started it is still alive.
 PARENT_POLL_SECONDS = 0.5
+#: A plain function a job runs (a function of :mod:`omnibench.runner.work`: picklable, self-contained).
+Job: TypeAlias = Callable[..., Any]
+#: ``(key, result, error)`` of a finished job: its result and None, or None and the exception it raised.
+JobResult: TypeAlias = tuple[str, Any, BaseException | None]
+
+
+class ProgressQueue(Protocol):
+    """Where jobs report frame progress: a job puts ``(key, frames done)``, the runner takes them without waiting."""
+
+    def put(self, item: tuple[str, int], /) -> None:
+        """Report ``(key, frames done)``."""
+
+    def get_nowait(self) -> tuple[str, int]:
+        """The next report (an exception when there is none)."""
+
+
+class Executor(Protocol):
+    """What the runner calls on an executor (:class:`SerialExecutor`, :class:`LocalExecutor`, :class:`DaskExecutor`).
+
+    A job is submitted under a key and its result comes back under that key, in completion order;
+    :func:`make_executor` picks the executor of a config's ``executor`` section.
+    """
+
+    @property
+    def name(self) -> str:
+        """``serial``, ``local`` or ``dask`` (recorded in the run's manifest)."""
+
+    @property
+    def workers(self) -> int:
+        """How many jobs run at once."""
+
+    def progress_queue(self) -> ProgressQueue | None:
+        """A queue the jobs can report frame progress into, or None when progress is not streamed back."""
+
+    def submit(self, key: str, fn: Job, *args: Any) -> None:
+        """Run ``fn(*args)`` under ``key``."""
+
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
+        """Yield the :data:`JobResult` of every submitted job as it finishes (``poll`` runs between checks)."""
+
+    def close(self, cancel: bool = False) -> None:
+        """Release the executor (dropping the jobs not started when ``cancel``)."""
 
 
 class WorkerDied(RuntimeError):
@@ -59,19 +102,19 @@ class SerialExecutor:
     workers = 1
 
     def __init__(self) -> None:
-        self._pending: list[tuple[Any, Callable, tuple]] = []
+        self._pending: list[tuple[str, Job, tuple[Any, ...]]] = []
 
-    def progress_queue(self) -> Any:
+    def progress_queue(self) -> ProgressQueue:
         """A queue jobs can report frame progress into."""
         import queue
 
-        return queue.SimpleQueue()
+        return queue.SimpleQueue[tuple[str, int]]()
 
-    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+    def submit(self, key: str, fn: Job, *args: Any) -> None:
         """Queue ``fn(*args)`` under ``key``."""
         self._pending.append((key, fn, args))
 
-    def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
         """Yield ``(key, result, error)`` for every submitted job."""
         while self._pending:
             key, fn, args = self._pending.pop(0)
@@ -105,29 +148,30 @@ class LocalExecutor:
         self._pool = self._new_pool(workers)
         self._manager = SyncManager(ctx=self._ctx)
         self._manager.start(_init_manager, (os.getpid(),))
-        self._futures: dict[Future, Any] = {}
-        self._calls: dict[Any, tuple[Callable, tuple]] = {}
+        self._futures: dict[Future[Any], str] = {}
+        self._calls: dict[str, tuple[Job, tuple[Any, ...]]] = {}
 
     def _new_pool(self, workers: int) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=workers, mp_context=self._ctx, initializer=_init_worker,
                                    initargs=(os.getpid(),))
 
-    def progress_queue(self) -> Any:
+    def progress_queue(self) -> ProgressQueue:
         """A queue shared with the workers for frame progress."""
-        return self._manager.Queue()
+        queue: ProgressQueue = self._manager.Queue()
+        return queue
 
-    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+    def submit(self, key: str, fn: Job, *args: Any) -> None:
         """Start ``fn(*args)`` in a worker."""
         self._calls[key] = (fn, args)
         self._futures[self._pool.submit(fn, *args)] = key
 
-    def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
         """Yield ``(key, result, error)`` as jobs finish (``poll`` runs between checks)."""
         while self._futures:
             done, _ = wait(list(self._futures), timeout=0.2, return_when=FIRST_COMPLETED)
             if poll:
                 poll()
-            broken = []
+            broken: list[str] = []
             for fut in done:
                 key = self._futures.pop(fut)
                 exc = fut.exception()
@@ -139,7 +183,7 @@ class LocalExecutor:
             if broken:
                 yield from self._recover(broken)
 
-    def _recover(self, broken: list[Any]) -> Iterator[tuple[Any, Any, BaseException | None]]:
+    def _recover(self, broken: list[str]) -> Iterator[JobResult]:
         """Rerun the jobs of a broken pool one by one, then carry on in a fresh pool."""
         held = broken + list(self._futures.values())
         self._futures.clear()
@@ -188,18 +232,18 @@ class DaskExecutor:
             self._client = Client(self._cluster)
         self._client.run(_init_worker)
         self.workers = len(self._client.scheduler_info().get("workers", {})) or workers
-        self._futures: dict[Any, Any] = {}
+        self._futures: dict[Any, str] = {}  # distributed.Future -> key
 
     def progress_queue(self) -> None:
         """Frame progress is not streamed back from dask workers (job-level progress only)."""
         return None
 
-    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+    def submit(self, key: str, fn: Job, *args: Any) -> None:
         """Submit ``fn(*args)`` to the cluster."""
         fut = self._client.submit(fn, *args, pure=False)
         self._futures[fut] = key
 
-    def results(self, poll: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any, BaseException | None]]:
+    def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
         """Yield ``(key, result, error)`` as jobs finish."""
         from distributed import as_completed
 
@@ -223,7 +267,7 @@ class DaskExecutor:
             self._cluster.close()
 
 
-def make_executor(kind: str, workers: int | None, address: str | None):
+def make_executor(kind: str, workers: int | None, address: str | None) -> Executor:
     """The executor for a config's ``executor`` section (``workers`` defaults to the core count)."""
     n = workers or os.cpu_count() or 1
     if kind == "dask":
