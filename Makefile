@@ -11,7 +11,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 CONFIG ?= configs/sunny.yaml
 PYTEST_ARGS ?=
 
-.PHONY: run run-check test test-all bench install dev lint lock clean
+.PHONY: run run-check test test-all bench install dev lint typecheck lock clean
 
 $(BIN)/python:
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
@@ -65,6 +65,11 @@ bench: $(STAMP_DEV)
 lint: $(STAMP_DEV)
 	$(BIN)/ruff check omnibench tests benchmarks
 
+# mypy, strict on the packages of the strict list of pyproject.toml's [tool.mypy] (others: read for their types).
+TYPED := omnibench/evaluation omnibench/cli omnibench/paper omnibench/runner/executors.py
+typecheck: $(STAMP_DEV)
+	$(BIN)/mypy $(TYPED)
+
 # Regenerate constraints.txt from a fresh resolution (needs network to the package index).
 lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
@@ -73,4 +78,4 @@ lock:
 	rm -rf .venv-lock
 
 clean:
-	rm -rf $(VENV) .pytest_cache .benchmarks
+	rm -rf $(VENV) .pytest_cache .benchmarks .mypy_cache
