@@ -66,7 +66,8 @@ lint: $(STAMP_DEV)
 	$(BIN)/ruff check omnibench tests benchmarks
 
 # mypy, strict on the packages of the strict list of pyproject.toml's [tool.mypy] (others: read for their types).
-TYPED := omnibench/evaluation omnibench/cli omnibench/paper omnibench/runner/executors.py
+TYPED := omnibench/evaluation omnibench/cli omnibench/paper omnibench/rundir omnibench/gate omnibench/manifest.py \
+	omnibench/runner/executors.py
 typecheck: $(STAMP_DEV)
 	$(BIN)/mypy $(TYPED)
 

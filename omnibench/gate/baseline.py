@@ -138,8 +138,13 @@ def gated_values(ev: RunEvaluation) -> list[GatedValue]:
 
     Metrics withheld on the run's clips are kept, NaN, with the reason.
     """
-    return [GatedValue(r.method, r.metric, float(r.value), float(r.ci_lo), float(r.ci_hi), str(r.direction),
-                       str(r.withheld)) for r in metric_table(ev).itertuples(index=False)]
+    table = metric_table(ev)
+    if table.empty:
+        return []
+    return [GatedValue(str(method), str(metric), float(value), float(lo), float(hi), str(direction), str(withheld))
+            for method, metric, value, lo, hi, direction, withheld in zip(
+                table["method"], table["metric"], table["value"], table["ci_lo"], table["ci_hi"], table["direction"],
+                table["withheld"], strict=True)]
 
 
 def run_clip_ids(run: RunDirectory) -> list[str]:

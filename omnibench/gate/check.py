@@ -14,6 +14,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -146,7 +147,7 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
     return GateResult(str(run.path), str(baseline_path), table, skipped, notes)
 
 
-def _judge(ref: GatedValue, new: GatedValue | None, allowed: float, use_ci: bool) -> list:
+def _judge(ref: GatedValue, new: GatedValue | None, allowed: float, use_ci: bool) -> list[Any]:
     """One row of the gate table (``status``, then ``reason``)."""
     value = new.value if new is not None else math.nan
     row = [ref.method, ref.metric, ref.direction, ref.value, value, value - ref.value, allowed]

@@ -16,8 +16,8 @@ from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.timing import StageTiming
 from omnibench.paper import MethodRoles, decide, reading
 from omnibench.paper.claims import CLAIMS, ClaimSpec
-from omnibench.paper.rules import Ordering
 from omnibench.paper.engine import with_readings
+from omnibench.paper.rules import Ordering
 
 SETTINGS = EvaluationSettings(bootstrap=200, confidence=0.95, seed=0)
 
