@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from omnibench.evaluation.bins import bins_of
 from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
 from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
@@ -97,8 +98,11 @@ class DetectionRateCell:
 
 
 def bin_labels(edges: Sequence[float]) -> list[str]:
-    """Bin names for ``edges``: ``"0-5"``, ..., ``">=35"``, ``"<e0"`` when the first edge is above 0, ``unknown``."""
-    labels = [f"{a:g}-{b:g}" for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    """Bin names for ``edges``: ``"0-5"``, ..., ``">=35"``, ``"<e0"`` when the first edge is above 0, ``unknown``.
+
+    The finite bins are named by :attr:`omnibench.evaluation.bins.DistanceBin.label`.
+    """
+    labels = [b.label for b in bins_of(edges)]
     below = [f"<{edges[0]:g}"] if edges[0] > 0 else []
     return below + labels + [f">={edges[-1]:g}", UNKNOWN]
 

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Annotated, Any
+import math
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import Field, field_validator
 
 from omnibench import registry
-from omnibench.evaluation.detection_rate import DetectionRateCell, RateCI, detection_rates, object_counts
+from omnibench.evaluation.bins import DistanceBin
+from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, RateCI, detection_rates, object_counts
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
 from omnibench.evaluation.params import BootstrapParams, ClassParams
@@ -55,6 +57,34 @@ def reported_levels(cell: DetectionRateCell) -> tuple[str, ...]:
 
 #: The detection-rate section: class -> distance bin label (``DistanceBin.label``, ``all``, ``unknown``) -> cell.
 DetectionRateSummary = dict[str, dict[str, DetectionRateCell]]
+#: A level of the rate (:data:`LEVELS`).
+Level = Literal["frame", "object"]
+
+
+def class_bins(summary: DetectionRateSummary, cls: str = ALL) -> dict[str, DetectionRateCell]:
+    """The cells of class ``cls`` by bin label (empty when the section has no such class)."""
+    return summary[cls] if cls in summary else {}
+
+
+def cell_at(summary: DetectionRateSummary, cls: str = ALL, bin_label: str = ALL) -> DetectionRateCell | None:
+    """The cell of class ``cls`` and bin ``bin_label`` (``DistanceBin.label``, ``all``, ``unknown``), or None."""
+    bins = class_bins(summary, cls)
+    return bins[bin_label] if bin_label in bins else None
+
+
+def pooled_within(bins: Mapping[str, DetectionRateCell], max_m: float, level: Level = "frame") -> tuple[float, int]:
+    """``sum(hits) / sum(total)`` over the finite bins ending at or before ``max_m``: ``(rate, instances)``.
+
+    ``bins`` are the cells of one class (:func:`class_bins`); NaN rate when those bins hold nothing.
+    """
+    hits = total = 0
+    for label, cell in bins.items():
+        found = DistanceBin.parse(label)
+        if found is not None and found.hi_m <= max_m:
+            rc: RateCI = getattr(cell, level)
+            hits += rc.hits
+            total += rc.total
+    return (hits / total if total else math.nan), total
 
 
 @registry.metrics.register("detection_rate")

@@ -25,7 +25,7 @@ import numpy as np
 
 from omnibench import registry
 from omnibench.evaluation.detection_rate import ALL, UNIT_COLUMNS, DetectionRateCell, detection_rates, object_counts
-from omnibench.evaluation.families.detection_rate import DetectionRateParams, reported_levels
+from omnibench.evaluation.families.detection_rate import DetectionRateParams, DetectionRateSummary, reported_levels
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
 from omnibench.evaluation.notes import NO_OBJECTS
 from omnibench.evaluation.units import block_frames
@@ -63,6 +63,14 @@ def state_masks(moving: np.ndarray, waiting_s: np.ndarray, distance_m: np.ndarra
 
 #: The motion section: motion state -> class -> distance bin label -> cell (None: no track ids to tell motion).
 MotionSummary = dict[str, dict[str, dict[str, DetectionRateCell]]] | None
+
+
+def state_cells(summary: MotionSummary, state: str) -> DetectionRateSummary:
+    """The ``class -> bin -> cell`` of motion state ``state`` (empty without a motion section or that state).
+
+    Read its cells with :func:`~omnibench.evaluation.families.detection_rate.cell_at`.
+    """
+    return summary[state] if summary is not None and state in summary else {}
 
 
 @registry.metrics.register("motion_detection_rate")
