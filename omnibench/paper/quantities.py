@@ -17,13 +17,14 @@ from typing import Literal
 
 import numpy as np
 
+from omnibench.evaluation.bins import DistanceBin
 from omnibench.evaluation.bootstrap import cell_rng, ratio_interval
 from omnibench.evaluation.claims import Measured
-from omnibench.evaluation.detection_rate import DetectionRateCell, RateCI
-from omnibench.evaluation.families.false_positives import FalsePositiveSummary
-from omnibench.evaluation.families.lighting import LightingCell, LightingSummary
+from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, RateCI
+from omnibench.evaluation.families.detection_rate import cell_at, class_bins
+from omnibench.evaluation.families.lighting import LightingCell
+from omnibench.evaluation.families.motion import state_cells, within_state
 from omnibench.evaluation.families.timing import TimingSummary
-from omnibench.evaluation.families.tracking import TrackingSummary
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.paper.readings import FpRateReading, Level
 
@@ -68,21 +69,13 @@ class RunView:
         return int(settings["bootstrap"]), float(settings["confidence"]), int(settings["seed"])
 
 
-def _section(method: MethodEvaluation, name: str) -> object | None:
-    return method.sections[name] if name in method.sections else None
-
-
 def _from_rate(what: str, rc: RateCI, *, role: Literal["decides", "detail"] = "decides") -> Measured:
     return Measured(what, rc.rate, rc.low, rc.high, "%", n=rc.units or rc.total, role=role)
 
 
 def motion_cell(method: MethodEvaluation, state: str, cls: str, bin_name: str) -> DetectionRateCell | None:
     """The detection-rate cell of a motion state (``moving``, ``moving within 25 m``, ``waiting``) of ``method``."""
-    summary = _section(method, "motion_detection_rate")
-    if not isinstance(summary, dict) or state not in summary:
-        return None
-    cells = summary[state].get(cls) or {}
-    cell = cells[bin_name] if bin_name in cells else None
+    cell = cell_at(state_cells(method.motion_detection_rate, state), cls, bin_name)
     return cell if cell is not None and cell.frame.total else None
 
 
@@ -111,31 +104,20 @@ def _fields(m: Measured) -> dict[str, object]:
 
 def distance_bins(method: MethodEvaluation, state: str = "moving", cls: str = "all") -> list[str]:
     """The finite distance bins (``"0-5"`` ...) of a motion state of ``method``, nearest first."""
-    summary = _section(method, "motion_detection_rate")
-    if not isinstance(summary, dict) or state not in summary:
-        return []
-    edges = [(_bin_edges(b), b) for b in (summary[state].get(cls) or {})]
-    return [b for e, b in sorted((e, b) for e, b in edges if e is not None)]
-
-
-def _bin_edges(name: str) -> tuple[float, float] | None:
-    low, sep, high = name.partition("-")
-    try:
-        return (float(low), float(high)) if sep else None
-    except ValueError:
-        return None
+    labels = class_bins(state_cells(method.motion_detection_rate, state), cls)
+    found = [(b, label) for label in labels if (b := DistanceBin.parse(label)) is not None]
+    return [label for _, label in sorted(found)]
 
 
 def classes(method: MethodEvaluation) -> list[str]:
     """The reported classes of ``method`` (``all`` left out)."""
-    summary = _section(method, "detection_rate")
-    return [c for c in summary if c != "all"] if isinstance(summary, dict) else []
+    return [c for c in method.detection_rate if c != ALL]
 
 
 def fp_rate(method: MethodEvaluation, reading: FpReading) -> Measured | None:
     """The false-positive rate of ``method`` in [P]'s reading or the one-to-one one (None when not reported)."""
-    fp = _section(method, "false_positives")
-    if not isinstance(fp, FalsePositiveSummary) or not math.isfinite(fp.fp_rate):
+    fp = method.false_positives
+    if fp is None or not math.isfinite(fp.fp_rate):
         return None
     if reading == "paper":
         return Measured(method.label, fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, "%", n=fp.fp_rate_units)
@@ -152,8 +134,8 @@ def tracker_figure(view: RunView, method: MethodEvaluation, figure: Literal["inn
     value is the run's own; the interval resamples clips, each carrying its sum and count, and is
     NaN with fewer than :data:`MIN_CLIPS` clips.
     """
-    tracking = _section(method, "tracking")
-    if not isinstance(tracking, TrackingSummary):
+    tracking = method.tracking
+    if tracking is None:
         return None
     if figure == "innovation":
         value, unit, what = tracking.innovation_px, "px", "mean innovation"
@@ -163,8 +145,8 @@ def tracker_figure(view: RunView, method: MethodEvaluation, figure: Literal["inn
         return None
     sums, counts = [], []
     for clip_method in view.per_clip(method.label):
-        t = _section(clip_method, "tracking")
-        if not isinstance(t, TrackingSummary):
+        t = clip_method.tracking
+        if t is None:
             continue
         if figure == "innovation" and t.innovation_pairs and math.isfinite(t.innovation_px):
             sums.append(t.innovation_px * t.innovation_pairs)
@@ -183,8 +165,8 @@ def tracker_figure(view: RunView, method: MethodEvaluation, figure: Literal["inn
 
 def median_frame_ms(method: MethodEvaluation) -> tuple[float, int] | None:
     """The median time per frame of ``method`` over all its stages and its number of timed frames."""
-    timing = _section(method, "timing")
-    if not isinstance(timing, TimingSummary) or "total" not in timing.stages:
+    timing: TimingSummary | None = method.timing  # None: a method evaluated without the timing family
+    if timing is None or "total" not in timing.stages:
         return None
     total = timing.stages["total"]
     if total.median_ms is None or not math.isfinite(total.median_ms):
@@ -194,8 +176,8 @@ def median_frame_ms(method: MethodEvaluation) -> tuple[float, int] | None:
 
 def lighting_cells(method: MethodEvaluation) -> tuple[LightingCell, LightingCell] | None:
     """The steady-light and lighting-event frame populations of ``method`` (None without a lighting record)."""
-    lighting = _section(method, "lighting")
-    if not isinstance(lighting, LightingSummary):
+    lighting = method.lighting
+    if lighting is None:
         return None
     return lighting.steady, lighting.event
 
@@ -206,13 +188,10 @@ def moving_objects_within(method: MethodEvaluation, distance_m: float = 25.0) ->
     Counted from the object level of the ``moving within <d> m`` population (objects with a real
     identity only; empty when the run has no such population).
     """
-    summary = _section(method, "motion_detection_rate")
-    state = f"moving within {distance_m:g} m"
-    if not isinstance(summary, dict) or state not in summary:
-        return {}
+    cells = state_cells(method.motion_detection_rate, within_state(distance_m))
     out = {}
-    for cls, bins in summary[state].items():
-        cell = bins["all"] if "all" in bins else None
+    for cls in cells:
+        cell = cell_at(cells, cls)
         if cell is not None:
             out[cls] = int(cell.object.total)
     return out

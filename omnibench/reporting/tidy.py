@@ -11,19 +11,19 @@ report's figures need.
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 import pandas as pd
 
-from omnibench.evaluation.detection_rate import unit_name
+from omnibench.evaluation.bins import DistanceBin
+from omnibench.evaluation.detection_rate import ALL, unit_name
+from omnibench.evaluation.families.detection_rate import Level, class_bins, pooled_within
 from omnibench.evaluation.families.false_positives import fp_interval
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.reporting.figures.detection_rate import DR_COLUMNS
 from omnibench.reporting.figures.false_positives import FP_COLUMNS
 from omnibench.reporting.figures.timing import TIMING_COLUMNS
 
-_BIN = re.compile(r"^(?P<lo>\d+(?:\.\d+)?)-(?P<hi>\d+(?:\.\d+)?)$")
 #: Name of the per-frame total in the timing summaries (not a stage).
 TOTAL_STAGE = "total"
 
@@ -38,13 +38,7 @@ def tracker_methods(ev: RunEvaluation) -> list[MethodEvaluation]:
     return [m for m in ev.methods.values() if m.tracker is not None]
 
 
-def bin_edges(label: str) -> tuple[float, float] | None:
-    """``(lo, hi)`` of a finite distance bin label ``"5-10"``; None for ``>=35``, ``all``, ``unknown`` ..."""
-    match = _BIN.match(label)
-    return None if match is None else (float(match["lo"]), float(match["hi"]))
-
-
-def detection_rate_table(ev: RunEvaluation, level: str = "frame") -> pd.DataFrame:
+def detection_rate_table(ev: RunEvaluation, level: Level = "frame") -> pd.DataFrame:
     """Detection rate per detector, class and finite distance bin (columns :data:`DR_COLUMNS`, ``units`` and ``unit``).
 
     ``units`` counts the independent units of the interval and ``unit`` names them (``object``,
@@ -60,30 +54,23 @@ def detection_rate_table(ev: RunEvaluation, level: str = "frame") -> pd.DataFram
     rows = []
     for m in detector_methods(ev):
         for cls, bins in m.detection_rate.items():
-            if cls == "all":
+            if cls == ALL:
                 continue
             for label, cell in bins.items():
-                edges = bin_edges(label)
-                if edges is None:
+                found = DistanceBin.parse(label)
+                if found is None:
                     continue
                 rc = getattr(cell, level)
-                rows.append({"method": m.label, "cls": cls, "bin_lo_m": edges[0], "bin_hi_m": edges[1],
+                rows.append({"method": m.label, "cls": cls, "bin_lo_m": found.lo_m, "bin_hi_m": found.hi_m,
                              "rate": rc.rate, "ci_lo": rc.low, "ci_hi": rc.high, "n": rc.total, "units": rc.units,
                              "unit": unit_name(rc)})
     return pd.DataFrame(rows, columns=[*DR_COLUMNS, "units", "unit"])
 
 
-def pooled_rate_within(method: MethodEvaluation, max_m: float, cls: str = "all", level: str = "frame") -> tuple[float, int]:
+def pooled_rate_within(method: MethodEvaluation, max_m: float, cls: str = ALL, level: Level = "frame"
+                       ) -> tuple[float, int]:
     """Pooled detection rate over the finite bins ending at or before ``max_m``: ``(rate, instances)``."""
-    bins = method.detection_rate.get(cls, {})
-    hits = total = 0
-    for label, cell in bins.items():
-        edges = bin_edges(label)
-        if edges is not None and edges[1] <= max_m:
-            rc = getattr(cell, level)
-            hits += rc.hits
-            total += rc.total
-    return (hits / total if total else math.nan), total
+    return pooled_within(class_bins(method.detection_rate, cls), max_m, level)
 
 
 def false_positive_frame(ev: RunEvaluation) -> pd.DataFrame:

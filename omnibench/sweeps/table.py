@@ -18,6 +18,7 @@ from typing import Any
 
 import pandas as pd
 
+from omnibench.evaluation.families.detection_rate import cell_at, class_bins, pooled_within
 from omnibench.evaluation.families.false_positives import fp_interval
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.sweeps.points import SweepPoint
@@ -96,11 +97,11 @@ def _metrics(m: MethodEvaluation | None, near_m: float) -> dict[str, float]:
     out = dict.fromkeys(METRIC_COLUMNS, math.nan)
     if m is None:
         return out
-    cell = m.detection_rate.get("all", {}).get("all")
+    cell = cell_at(m.detection_rate)
     if cell is not None:
         out.update(dr=cell.frame.rate, dr_low=cell.frame.low, dr_high=cell.frame.high, dr_units=cell.frame.units,
                    dr_instances=cell.frame.total)
-    out["dr_near"], out["dr_near_instances"] = _pooled_within(m, near_m)
+    out["dr_near"], out["dr_near_instances"] = pooled_within(class_bins(m.detection_rate), near_m)
     fp = m.false_positives
     if fp is not None:
         lo, hi = fp_interval(fp)
@@ -108,29 +109,11 @@ def _metrics(m: MethodEvaluation | None, near_m: float) -> dict[str, float]:
     total = m.timing.stages.get("total")
     if total is not None:
         out.update(ms_per_frame=total.mean_ms, ms_per_frame_median=total.median_ms)
-    t = m.sections.get("tracking")
+    t = m.tracking
     if t is not None:
         out.update(mota=t.clear.get("mota", math.nan), idf1=t.clear.get("idf1", math.nan),
                    hota=t.hota.get("hota", math.nan))
     return {k: (math.nan if v is None else float(v)) for k, v in out.items()}
-
-
-def _pooled_within(m: MethodEvaluation, max_m: float) -> tuple[float, float]:
-    """``sum(hits) / sum(total)`` of the finite ``all``-class bins ``a-b`` with ``b <= max_m`` (frame level)."""
-    hits = total = 0
-    for label, cell in m.detection_rate.get("all", {}).items():
-        lo, sep, hi = label.partition("-")
-        if not sep:
-            continue
-        try:
-            edge = float(hi)
-            float(lo)
-        except ValueError:
-            continue
-        if edge <= max_m:
-            hits += cell.frame.hits
-            total += cell.frame.total
-    return (hits / total if total else math.nan), float(total)
 
 
 def _uniform(column: pd.Series) -> pd.Series:

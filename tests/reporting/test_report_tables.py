@@ -11,7 +11,6 @@ import pytest
 from omnibench.evaluation.families.false_positives import wilson_interval
 from omnibench.records import DETECTION_COLUMNS, TRACK_COLUMNS
 from omnibench.reporting.positions import UNMATCHED, position_differences, track_classes
-from omnibench.reporting.tidy import bin_edges
 
 
 @pytest.mark.parametrize(("hits", "total", "expected"), [
@@ -26,12 +25,6 @@ def test_wilson_interval_known_answers(hits, total, expected):
 
 def test_wilson_interval_of_nothing_is_nan():
     assert all(math.isnan(v) for v in wilson_interval(0, 0, 0.95))
-
-
-@pytest.mark.parametrize(("label", "edges"), [("0-5", (0.0, 5.0)), ("12.5-15", (12.5, 15.0)), (">=35", None),
-                                              ("<5", None), ("all", None), ("unknown", None)])
-def test_bin_edges(label, edges):
-    assert bin_edges(label) == edges
 
 
 def _tables():

@@ -68,7 +68,7 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
             "method": method,
             "paper method": paper_method_label(key) if key else "",
             "FP rate (%)": _pct(r["fp_rate"]),
-            "CI (%)": _interval(r["ci_lo"], r["ci_hi"], r.get("units")),
+            "CI (%)": _interval(r["ci_lo"], r["ci_hi"], r["units"] if "units" in fp.columns else None),
             "FP": _int(r["fp"]),
             "TP": _int(r["tp"]),
             "FP / frame": "" if pd.isna(r["fp_per_frame"]) else f"{float(r['fp_per_frame']):.3f}",
