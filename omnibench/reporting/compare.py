@@ -28,8 +28,8 @@ from omnibench.reporting import tidy
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.figures.common import RenderedFigure, class_order, error_bars, panel_grid, render
 from omnibench.reporting.figures.operating_curves import operating_curve_figure
-from omnibench.reporting.operating_curves import levels_table, paper_levels, sweep_styles
 from omnibench.reporting.reference import load_paper_reference
+from omnibench.reporting.sections.operating_curves import levels_table, paper_levels, sweep_styles
 from omnibench.reporting.style import MethodStyles
 from omnibench.rundir import RunDirectory
 from omnibench.sweeps.operating_points import rates_at_levels

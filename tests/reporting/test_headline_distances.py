@@ -6,7 +6,7 @@ from omnibench.camera.seam import Box
 from omnibench.clips.model import GroundTruthObject
 from omnibench.config import EvaluationSettings
 from omnibench.evaluation.api import combine, evaluate_job
-from omnibench.reporting.assemble import _no_rate_within
+from omnibench.reporting.sections.detection_rate import no_rate_within
 from tests.evaluation.conftest import make_clip, record
 
 SETTINGS = EvaluationSettings(warmup_frames=0, timing_warmup_frames=0, bootstrap=0)
@@ -23,9 +23,9 @@ def _method(distance_m):
 
 
 def test_no_distances_points_to_the_camera_block():
-    text = _no_rate_within(_method(None), 25.0)  # a clip without camera: every instance in the unknown bin
+    text = no_rate_within(_method(None), 25.0)  # a clip without camera: every instance in the unknown bin
     assert text.startswith("distances unknown (no camera calibration") and "camera block with height_m" in text
 
 
 def test_distances_beyond_the_range_say_so():
-    assert _no_rate_within(_method(40.0), 25.0) == "no ground truth within 25 m"
+    assert no_rate_within(_method(40.0), 25.0) == "no ground truth within 25 m"

@@ -1,20 +1,23 @@
-"""Per-clip rows of a run with several clips: each condition of ``configs/stress.yaml`` on its own (issue 15 item 1).
+"""The report's per-clip section: each clip on its own, for a run of several clips (one condition each).
 
 Every clip is combined on its own by evaluation (``RunEvaluation.by_clip``); this table shows
-each detector's headline numbers clip by clip, so a stress condition (cloud transits, dense
-traffic, camera sway, rain, dusk) is read apart from the others and from the paper-condition
-reference, and seed-to-seed spread is visible in the main job.
+each detector's headline numbers clip by clip, so a stress condition of ``configs/stress.yaml``
+(cloud transits, dense traffic, camera sway, rain, dusk) is read apart from the others and from
+the paper-condition reference, and the spread from seed to seed is visible in the main job.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import pandas as pd
 
+from omnibench.evaluation.detection_rate import RateCI
+from omnibench.evaluation.families.detection_rate import cell_at
+from omnibench.evaluation.families.motion import state_cells
 from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.reporting.content import Section, TableBlock
+from omnibench.reporting.sections.contract import RunSection, SectionContext, section_of
 
 
 def per_clip_frame(ev: RunEvaluation) -> pd.DataFrame:
@@ -27,10 +30,11 @@ def per_clip_frame(ev: RunEvaluation) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def per_clip_section(ev: RunEvaluation) -> Section:
+@section_of(RunSection.PER_CLIP, order=70)
+def per_clip_section(ctx: SectionContext) -> Section:
     """The per-clip section; empty for a run of one clip."""
     section = Section("per-clip", "Per clip (per condition)")
-    frame = per_clip_frame(ev)
+    frame = per_clip_frame(ctx.evaluation)
     if frame.empty:
         return section
     section.intro = ("Each clip evaluated on its own (frame-level detection rate, 95 % bootstrap intervals). In "
@@ -39,21 +43,20 @@ def per_clip_section(ev: RunEvaluation) -> Section:
     return section
 
 
-def _numbers(m: MethodEvaluation) -> dict[str, Any]:
-    motion = m.sections.get("motion_detection_rate") or {}
-    moving = ((motion.get("moving") or {}).get("all") or {}).get("all")
-    everything = ((m.sections.get("detection_rate") or {}).get("all") or {}).get("all")
-    fp = m.sections.get("false_positives")
+def _numbers(m: MethodEvaluation) -> dict[str, str]:
+    moving = cell_at(state_cells(m.motion_detection_rate, "moving"))
+    everything = cell_at(m.detection_rate)
+    fp = m.false_positives
     return {
-        "detection rate, moving": _rate(moving.frame) if moving else "-",
-        "detection rate, all": _rate(everything.frame) if everything else "-",
-        "FP rate": _text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high) if fp else "-",
+        "detection rate, moving": _rate(moving.frame) if moving is not None else "-",
+        "detection rate, all": _rate(everything.frame) if everything is not None else "-",
+        "FP rate": _text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high) if fp is not None else "-",
         "FP rate (one-to-one)": _text(fp.fp_rate_one_to_one, fp.fp_rate_one_to_one_low,
-                                      fp.fp_rate_one_to_one_high) if fp else "-",
+                                      fp.fp_rate_one_to_one_high) if fp is not None else "-",
     }
 
 
-def _rate(cell: Any) -> str:
+def _rate(cell: RateCI) -> str:
     return _text(cell.rate, cell.low, cell.high) if cell.total else "-"
 
 

@@ -1,6 +1,6 @@
 """The report's "Operating curves" section: a sweep run's fronts, its rates at [P]'s FP rates, its sensitivities.
 
-Present only in the report of a run with sweep points (``sweep_points.json``, issue 20); it
+Present only in the report of a run with sweep points (``sweep_points.json``, ``docs/sweeps.md``); it
 reads the stored sweep table (``sweep.parquet``, written first when missing) and draws
 :mod:`omnibench.reporting.figures.operating_curves`. The FP levels are [P] Table 1's, each
 named by the paper method it belongs to (``paper_reference.json``).
@@ -17,6 +17,7 @@ import pandas as pd
 from omnibench.reporting.content import Section, TableBlock
 from omnibench.reporting.figures.operating_curves import operating_curve_figure, sensitivity_figure
 from omnibench.reporting.reference import PAPER_METHODS, PaperReference, paper_method_label
+from omnibench.reporting.sections.contract import RunSection, SectionContext, section_of
 from omnibench.reporting.style import MethodStyles
 from omnibench.sweeps.operating_points import AT_POINT, INTERPOLATED, rates_at_levels
 from omnibench.sweeps.results import sweep_results
@@ -35,6 +36,12 @@ def paper_levels(paper: PaperReference) -> list[tuple[str, float]]:
 def sweep_styles(table: pd.DataFrame) -> MethodStyles:
     """One style per swept method, the paper's methods in their fixed slots (by component name)."""
     return MethodStyles(list(dict.fromkeys(zip(table["method"], table["component"], strict=True))))
+
+
+@section_of(RunSection.OPERATING_CURVES, order=30)
+def operating_curves_hook(ctx: SectionContext) -> Section | None:
+    """The section of a sweep run (:func:`operating_curves_section`); None for any other run."""
+    return operating_curves_section(ctx.run.path, ctx.paper)
 
 
 def operating_curves_section(run_dir: Path, paper: PaperReference) -> Section | None:
