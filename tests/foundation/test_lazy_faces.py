@@ -38,7 +38,7 @@ def static_names(path: Path) -> dict[str, str]:
 
 
 #: Faces not given their block yet (packages outside the strict list of pyproject.toml's [tool.mypy]).
-PENDING = {"omnibench.reporting"}
+PENDING: set[str] = set()
 
 
 @pytest.mark.parametrize("package", sorted(set(_faces()) - PENDING))
