@@ -26,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -43,6 +44,7 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
+from omnibench.outputs import claim_output
 from omnibench.paper.reading_record import READINGS_FILE, ReadingsRecord
 from omnibench.rundir.records import (
     ClipEntry,
@@ -132,17 +134,14 @@ def require_complete(path: Path) -> Path:
     return Path(path)
 
 
-def require_new(path: Path) -> Path:
-    """``path`` when no run is there yet and nothing else either (absent, or an empty folder), else the error."""
+def require_new(path: Path, inputs: Iterable[str | Path | None] = ()) -> Path:
+    """``path`` when no run is there yet and nothing else either (absent, or an empty folder), and it is none of
+    ``inputs`` (the rule of :mod:`omnibench.outputs`; a run directory is never replaced), else the error."""
     path = Path(path)
     if is_run(path):
         raise OmnibenchError(str(path), ALREADY_A_RUN)
-    if path.exists() and not path.is_dir():
-        raise OmnibenchError(str(path), "is a file, not a folder for a run directory")
-    if path.is_dir() and any(path.iterdir()):
-        raise OmnibenchError(str(path), "is a non-empty folder that is not a run directory (choose an empty or new "
-                                        "--run-dir)")
-    return path
+    return claim_output(path, "a run directory", kind="folder", inputs=inputs, option=None,
+                        hint="choose an empty or new --run-dir")
 
 
 def resume_config(run_dir: Path) -> LoadedConfig:
