@@ -21,15 +21,53 @@ from omnibench import storage
 from omnibench.clips.formats.coco import write_coco
 from omnibench.clips.formats.cvat import write_cvat
 from omnibench.clips.formats.mot import write_mot
-from omnibench.clips.formats.native import SUFFIX, write_native
+from omnibench.clips.formats.native import PARQUET_ROWS, SUFFIX, write_native
 from omnibench.clips.formats.options import relative_path
 from omnibench.clips.formats.voc import write_voc
 from omnibench.clips.formats.yolo import write_yolo
 from omnibench.clips.model import Clip
 from omnibench.clips.sources import ArraySource, ImageFolderSource, ImageListSource, PackedSource, VideoSource
 from omnibench.errors import OmnibenchError
+from omnibench.outputs import OutputTarget
 
 TARGETS: tuple[str, ...] = ("native", "mot", "coco", "cvat", "yolo", "voc")
+
+
+def output_targets(clip: Clip, dst: str | Path, to: str) -> tuple[OutputTarget, ...]:
+    """What :func:`convert_clip` writes for ``clip`` at ``dst`` as format ``to``: each file, and each folder it fills.
+
+    A command claims them (:func:`omnibench.outputs.claim_outputs`) before converting. Only what the writer
+    writes is named, not the folder ``dst`` of MOT, YOLO and VOC: converting next to a dataset's images is
+    allowed, writing over its files is not.
+
+    Raises
+    ------
+    OmnibenchError
+        For an unknown target format.
+    """
+    dst = Path(dst)
+    if to == "native":
+        path = _native_path(dst)
+        stem = path.name.removesuffix(SUFFIX)
+        targets = [OutputTarget(path, "the native annotation")]
+        if clip.roi is not None:
+            targets.append(OutputTarget(path.parent / f"{stem}.roi.png", "the ROI mask"))
+        if sum(len(v) for v in clip.ground_truth.values()) > PARQUET_ROWS:
+            targets.append(OutputTarget(path.parent / f"{stem}.objects.parquet", "the object table"))
+        if clip.label_mask is not None:
+            targets.append(OutputTarget(path.parent / "labels", "the label masks", "folder"))
+        return tuple(targets)
+    if to == "mot":
+        return (OutputTarget(dst / "gt" / "gt.txt", "the MOT annotation"),
+                OutputTarget(dst / "seqinfo.ini", "the MOT sequence information"))
+    if to in ("coco", "cvat"):
+        return (OutputTarget(dst, f"the {to.upper()} annotation"),)
+    if to == "yolo":
+        return (OutputTarget(dst / "labels", "the YOLO labels", "folder"),
+                OutputTarget(dst / "data.yaml", "the YOLO dataset file"))
+    if to == "voc":
+        return (OutputTarget(dst / "Annotations", "the VOC annotations", "folder"),)
+    raise OmnibenchError(str(dst), f"unknown target format {to!r} (choose from {', '.join(TARGETS)})")
 
 
 def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
@@ -84,10 +122,16 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
     raise OmnibenchError(str(dst), f"unknown target format {to!r} (choose from {', '.join(TARGETS)})")
 
 
-def _to_native(clip: Clip, source: VideoSource | ImageListSource, dst: Path) -> Path:
+def _native_path(dst: Path) -> Path:
+    """The native annotation file for ``dst`` (a ``.omnibench.json`` file, or a folder: its ``clip.omnibench.json``)."""
     path = dst if dst.name.endswith(".json") else dst / "clip.omnibench.json"
     if not path.name.endswith(SUFFIX):
         raise OmnibenchError(str(dst), f"a native annotation file must end in {SUFFIX}")
+    return path
+
+
+def _to_native(clip: Clip, source: VideoSource | ImageListSource, dst: Path) -> Path:
+    path = _native_path(dst)
     frames, pattern = _frames_reference(source)
     return write_native(path, clip.info, clip.ground_truth, frames=frames, labels=_labels(clip, path), roi=clip.roi,
                         frame_pattern=pattern, frame_conditions=clip.frame_conditions)
@@ -112,9 +156,7 @@ def _store_to_native(clip: Clip, source: PackedSource | ArraySource, dst: Path, 
         raise OmnibenchError(str(dst), f"the frames are an omnibench frame store ({source.path}) that {to.upper()} "
                              "tools cannot read; convert to native, or generate the clip with sensor.lossy: true "
                              "for a video")
-    path = dst if dst.name.endswith(".json") else dst / "clip.omnibench.json"
-    if not path.name.endswith(SUFFIX):
-        raise OmnibenchError(str(dst), f"a native annotation file must end in {SUFFIX}")
+    path = _native_path(dst)
     return write_native(path, clip.info, clip.ground_truth, frames=source.path.resolve(), labels=_labels(clip, path),
                         roi=clip.roi, frame_conditions=clip.frame_conditions)
 

@@ -24,6 +24,7 @@ and refuses, in one line, a clip that cannot fit instead of failing when the dis
 from __future__ import annotations
 
 import queue
+import re
 import shutil
 import threading
 from pathlib import Path
@@ -43,6 +44,8 @@ _NPY_HEADER_BYTES = 128  # fixed, so the final frame count can be written over t
 PACKED_NAME = f"frames{STORE_SUFFIX}"
 RAW_NAME = "frames.npy"
 LOSSY_NAME = "frames.mp4"
+#: The name of a label image the store writes (frame 0 = ``000000.png``); only such files are removed as stale.
+_LABEL_NAME = re.compile(r"\d{6,}\.png")
 
 
 def _npy_header(count: int, size: tuple[int, int]) -> bytes:
@@ -136,8 +139,10 @@ class FrameStore:
                        else packed_store_bytes(num_frames, size, bank_shape))
         self.labels_dir = self.out_dir / "labels"
         self.labels_dir.mkdir(parents=True, exist_ok=True)
-        for stale in (*self.labels_dir.glob("*.png"), *(self.out_dir / n for n in (PACKED_NAME, RAW_NAME, LOSSY_NAME))):
-            stale.unlink(missing_ok=True)  # a previous, longer clip in the same folder must not leave frames behind
+        # a previous, longer clip in the same folder must not leave frames behind; only the names a clip writes
+        numbered = (p for p in self.labels_dir.glob("*.png") if _LABEL_NAME.fullmatch(p.name))
+        for stale in (*numbered, *(self.out_dir / n for n in (PACKED_NAME, RAW_NAME, LOSSY_NAME))):
+            stale.unlink(missing_ok=True)
         self._video: cv2.VideoWriter | _ArrayWriter | PackedWriter | None = None
         self._packed = not lossy and not raw
         if lossy:
