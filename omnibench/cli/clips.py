@@ -1,8 +1,8 @@
 """The ``omnibench clips`` command group (registered on the app by :mod:`omnibench.cli.root`).
 
 ``omnibench clips inspect PATH_OR_MANIFEST [--format F]``,
-``omnibench clips convert SRC DST --to FORMAT [--format F]`` and
-``omnibench clips add ANNOTATION --frames DIR_OR_VIDEO --out MANIFEST [...]``.
+``omnibench clips convert SRC DST --to FORMAT [--format F] [--overwrite]`` and
+``omnibench clips add ANNOTATION --frames DIR_OR_VIDEO --out MANIFEST [--overwrite] [...]``.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
 
+from omnibench.cli.options import overwrite_option
 from omnibench.errors import OmnibenchError
 
 if TYPE_CHECKING:
@@ -49,12 +50,22 @@ def convert(
     dst: Annotated[str, typer.Argument(help="Destination file (native/coco/cvat) or folder (mot/yolo/voc).")],
     to: Annotated[str, typer.Option("--to", help="Target format: native, mot, coco, cvat, yolo or voc.")],
     format: Annotated[str | None, typer.Option("--format", help="Source format (default: detect).")] = None,
+    overwrite: Annotated[bool, overwrite_option("existing files of the same names (native: also its labels/, "
+                                                "MOT: gt/gt.txt and seqinfo.ini, YOLO: labels/ and data.yaml, "
+                                                "VOC: Annotations/)")] = False,
 ) -> None:
-    """Convert a clip's annotation to another format (frames are referenced, not copied)."""
-    from omnibench.clips.convert import convert_clip
+    """Convert a clip's annotation to another format (frames are referenced, not copied).
+
+    An existing file or non-empty folder it would write is refused unless --overwrite; the source's own
+    files (annotation, manifest data, frames, label masks) are refused always.
+    """
+    from omnibench.clips.clip_files import clip_files
+    from omnibench.clips.convert import convert_clip, output_targets
     from omnibench.clips.loader import open_clip
+    from omnibench.outputs import claim_outputs
 
     clip = open_clip(src, format=format)
+    claim_outputs(output_targets(clip, dst, to), inputs=clip_files(clip, src), overwrite=overwrite)
     written = convert_clip(clip, dst, to)
     typer.echo(f"{src} -> {written} ({to})")
 
@@ -78,10 +89,16 @@ def add(
     duplicate_ids: Annotated[str, typer.Option(
         "--duplicate-ids", help="A track id twice in one frame: error, or drop its rows from scoring with a warning.")
                              ] = "error",
+    overwrite: Annotated[bool, overwrite_option("an existing --out file")] = False,
 ) -> None:
-    """Check a foreign clip (format, frame count and size) and write a manifest that run and evaluate accept."""
-    from omnibench.clips.register import add_clip, parse_class_map
+    """Check a foreign clip (format, frame count and size) and write a manifest that run and evaluate accept.
 
+    An existing --out file is refused unless --overwrite; the annotation and the frames are refused always.
+    """
+    from omnibench.clips.register import add_clip, parse_class_map
+    from omnibench.outputs import claim_output
+
+    claim_output(out, "the manifest", inputs=(annotation, frames), overwrite=overwrite)
     kind: Projection = _one_of(projection, ("perspective", "equirect", "dual_fisheye"), "--projection")
     duplicates: DuplicateIds = _one_of(duplicate_ids, ("error", "drop"), "--duplicate-ids")
     written, clip = add_clip(annotation, frames, out, fps=fps, format=format,

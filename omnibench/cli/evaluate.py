@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from omnibench.cli.options import overwrite_option
 from omnibench.clips.choices import Projection
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.choices import MatchingName
@@ -51,13 +52,21 @@ def evaluate(
     matching: Annotated[MatchingName, typer.Option("--matching", help="Matching rule.")] = "iou",
     warmup: Annotated[int, typer.Option("--warmup", min=0, help="Leading frames not scored.")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
+    overwrite: Annotated[bool, overwrite_option("an existing --output file")] = False,
 ) -> None:
-    """Score a result file against annotations (no config needed)."""
+    """Score a result file against annotations (no config needed).
+
+    An existing --output file is refused unless --overwrite; the ground truth's files and --pred are refused always.
+    """
+    from omnibench.clips.clip_files import clip_files
     from omnibench.evaluation.api import combine, evaluate_job
     from omnibench.evaluation.files import prediction_tables
     from omnibench.evaluation.settings import EvaluationSettings
+    from omnibench.outputs import claim_output
 
     clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
+    if output:
+        claim_output(output, "the metrics", inputs=(*clip_files(clip, gt), pred), overwrite=overwrite)
     for line in clip.warnings:
         typer.echo(f"warning: {line}", err=True)
     settings = EvaluationSettings(matching=matching, warmup_frames=warmup, timing_warmup_frames=0)

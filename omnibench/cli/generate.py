@@ -1,8 +1,9 @@
 """The synthetic-clip commands (registered on the app by :mod:`omnibench.cli.root`).
 
 * ``omnibench generate PRESET_OR_SCENE.yaml --out DIR [--seed S] [--seconds T] [--fps F] [--size WxH] [--summary]
-  [--rig dual_fisheye|fisheye] [--height M] [--tilt DEG] [--lens MODEL] [--fov DEG]``
-* ``omnibench generate-sheet --out sheet.png [--preset NAME ...] [--seed S] [--seconds T] [--frames N] [--size WxH]``
+  [--rig dual_fisheye|fisheye] [--height M] [--tilt DEG] [--lens MODEL] [--fov DEG] [--overwrite]``
+* ``omnibench generate-sheet --out sheet.png [--preset NAME ...] [--seed S] [--seconds T] [--frames N] [--size WxH]
+  [--overwrite]``
 * ``omnibench generate-summary CLIP.omnibench.json | PRESET:SEED ...`` (objects per class and 5 m bin)
 """
 
@@ -14,6 +15,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from omnibench.cli.options import overwrite_option
 from omnibench.errors import OmnibenchError
 
 if TYPE_CHECKING:
@@ -94,14 +96,21 @@ def generate(
     lens: Annotated[str | None, typer.Option("--lens", help="Fisheye rig: equidistant, equisolid, stereographic "
                                              "or orthographic.")] = None,
     fov: Annotated[float | None, typer.Option("--fov", help="Fisheye rig: full field of view, degrees.")] = None,
+    overwrite: Annotated[bool, overwrite_option("the clip files of a non-empty --out folder (clip.omnibench.json, "
+                                                "its sidecars, frames.*, labels/NNNNNN.png; other files are kept)")
+                         ] = False,
 ) -> None:
-    """Render a synthetic intersection clip (THETA dual-fisheye or one downward fisheye): frames, annotations, labels."""
+    """Render a synthetic intersection clip (THETA dual-fisheye or one downward fisheye): frames, annotations, labels.
+
+    --out must be a new or empty folder unless --overwrite; a folder holding the scene file is refused always.
+    """
     from rich.progress import Progress
 
     from omnibench.clips.formats.native import read_native
     from omnibench.clips.synth.generate import generate_clip, resolve_scene
     from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import density, format_density, format_summary, summarise
+    from omnibench.outputs import claim_output
 
     if seconds is not None and seconds <= 0:
         raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
@@ -110,6 +119,7 @@ def generate(
     _check_bounds(seconds, fps)
     spec = resolve_scene(with_rig(scene_for(scene), rig, height, tilt, lens, fov), seconds, fps,
                          None if size is None else _parse_size(size))
+    claim_output(out, "the clip", kind="folder", inputs=(Path(scene),), overwrite=overwrite)
     total = max(1, int(round(spec.seconds * spec.fps)))
     with Progress(transient=True) as bar:
         task = bar.add_task(f"{spec.name} seed {seed}", total=total)
@@ -133,12 +143,18 @@ def generate_sheet(
     seconds: Annotated[float, typer.Option("--seconds", help="Stretch of each scene to sample.")] = 4.0,
     frames: Annotated[int, typer.Option("--frames", help="Frames per preset.")] = 2,
     size: Annotated[str, typer.Option("--size", help="Tile size WxH (dual-fisheye and ERP).")] = "640x320",
+    overwrite: Annotated[bool, overwrite_option("an existing --out file")] = False,
 ) -> None:
-    """Render a contact sheet of a few frames of each preset (dual-fisheye and ERP with GT boxes)."""
+    """Render a contact sheet of a few frames of each preset (dual-fisheye and ERP with GT boxes).
+
+    An existing --out file is refused unless --overwrite; a scene file given as --preset is refused always.
+    """
     from omnibench.clips.synth.sheet import contact_sheet
+    from omnibench.outputs import claim_output
 
     if seconds <= 0:
         raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
+    claim_output(out, "the contact sheet", inputs=[Path(p) for p in preset or ()], overwrite=overwrite)
     path = contact_sheet(out, preset, seed=seed, seconds=seconds, frames=frames, size=_parse_size(size))
     typer.echo(str(path))
 

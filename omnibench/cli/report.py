@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from omnibench.cli.options import overwrite_option
 from omnibench.errors import OmnibenchError
 
 
@@ -29,14 +30,20 @@ def register(app: typer.Typer) -> None:
         runs: Annotated[list[Path], typer.Argument(help="Two or more run directories; the first is the baseline.")],
         out: Annotated[Path | None, typer.Option("--out", help="Output file (default compare.html or compare.md).")] = None,
         format: Annotated[str, typer.Option("--format", help="html or md.")] = "html",
+        overwrite: Annotated[bool, overwrite_option("an existing output file")] = False,
     ) -> None:
-        """Compare runs: metrics side by side with deltas, deltas outside the CIs flagged, curves overlaid."""
+        """Compare runs: metrics side by side with deltas, deltas outside the CIs flagged, curves overlaid.
+
+        An existing output file is refused unless --overwrite; a file of the runs is refused always.
+        """
+        from omnibench.outputs import claim_output
         from omnibench.reporting.compare import compare_runs, write_comparison
 
         if format not in ("html", "md"):
             raise OmnibenchError("--format", f"unknown format {format!r} (html or md)")
+        target = claim_output(out or Path(f"compare.{format}"), "the comparison", inputs=runs, overwrite=overwrite)
         comparison = compare_runs(runs)
-        path = write_comparison(comparison, out or Path(f"compare.{format}"), format)
+        path = write_comparison(comparison, target, format)
         changed, flagged = comparison.changed(), comparison.flagged()
         typer.echo(f"{path}: {len(changed)} of {len(comparison.metrics)} metrics changed, "
                    f"{len(flagged)} outside the baseline's confidence interval")
@@ -58,9 +65,16 @@ def register(app: typer.Typer) -> None:
         frames: Annotated[int | None, typer.Option("--frames", min=1, help="Number of frames (default: to the end).")] = None,
         strip: Annotated[Path | None, typer.Option("--strip", help="Also write a PNG strip of 4 frames here.")] = None,
         clip_path: Annotated[Path | None, typer.Option("--clip-path", help="Read the clip from here instead.")] = None,
+        overwrite: Annotated[bool, overwrite_option("existing --out and --strip files")] = False,
     ) -> None:
-        """Write an overlay video as in [P] Fig. 14: detections, centres, estimates, track ids, ground truth."""
+        """Write an overlay video as in [P] Fig. 14: detections, centres, estimates, track ids, ground truth.
+
+        Existing --out and --strip files are refused unless --overwrite; the run's files and the clip's are refused
+        always.
+        """
         from omnibench import storage
+        from omnibench.clips.clip_files import clip_files
+        from omnibench.outputs import OutputTarget, claim_outputs
         from omnibench.reporting.render import load_overlay_tables, render_strip, render_video
         from omnibench.rundir import RunDirectory
 
@@ -68,6 +82,11 @@ def register(app: typer.Typer) -> None:
         entry = run.eval_job(clip, detector)
         tables = load_overlay_tables(run, entry, tracker)
         opened = run.open_clip(clip, clip_path)
+        targets = [OutputTarget(out, "the overlay video")]
+        if strip is not None:
+            targets.append(OutputTarget(strip, "the strip of frames"))
+        source = clip_path if clip_path is not None else Path(run.clip_entry(clip).path)
+        claim_outputs(targets, inputs=(run_dir, *clip_files(opened, source)), overwrite=overwrite)
         stop = None if frames is None else start + frames
         path = render_video(opened, tables, out, start=start, stop=stop)
         typer.echo(str(path))

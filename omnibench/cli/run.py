@@ -66,7 +66,7 @@ def _run(config: str | None, resume: Path | None, force: bool, workers: int | No
     if run_dir is not None:
         if resume is not None:
             raise OmnibenchError("--run-dir", "give either --run-dir or --resume RUN_DIR, not both")
-        rundir.require_new(run_dir)
+        rundir.require_new(run_dir, inputs=(config,))
     outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
                       force=force, quiet=quiet)
     report(loaded, outcome)

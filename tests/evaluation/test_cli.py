@@ -45,7 +45,8 @@ def test_evaluate_two_files_without_frames(tmp_path, capsys):
     m = run.methods["pred+tracks"]
     assert m.tracking.clear["idsw"] == 1 and m.false_positives.fp == 1
     # at 1 fps every frame is a block: 35 % of the resamples of the 10 blocks miss frame 7
-    main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "--fps", "1", "-o", str(out)])
+    main(["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "1000x500", "--fps", "1", "-o", str(out),
+          "--overwrite"])
     assert "FP/(TP+FP) 5.0 % [0.0 %, " in capsys.readouterr().out
     fp = RunEvaluation.load(out).methods["pred+tracks"].false_positives
     assert (fp.fp_rate_units, fp.fp_rate_clusters, fp.fp_rate_interval) == (10, 1, "units")
