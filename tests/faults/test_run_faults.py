@@ -57,8 +57,11 @@ def _copy(clean: dict[str, Path], tmp: Path, monkeypatch) -> Path:
     return tmp / "cache" / "jobs"
 
 
-def _job_with(jobs: Path, name: str) -> Path:
-    (folder,) = [d for d in sorted(jobs.iterdir()) if (d / name).is_file()][:1]
+def _job_with(jobs: Path, name: str, rows: bool = False) -> Path:
+    """The first job folder holding ``name``; with ``rows``, the first whose table has rows to lose (job ids, and
+    so their order, change with the code fingerprint)."""
+    (folder,) = [d for d in sorted(jobs.iterdir()) if (d / name).is_file()
+                 and (not rows or len(pd.read_parquet(d / name)) >= 1)][:1]
     return folder
 
 
@@ -91,7 +94,7 @@ CACHE_CASES = [(f, d) for f in STORED for d in DAMAGES
 @pytest.mark.parametrize(("name", "damage"), CACHE_CASES, ids=[f"{f} {d}" for f, d in CACHE_CASES])
 def test_damaged_cache_file_is_recomputed_with_a_warning(clean, tmp_path, monkeypatch, capsys, name, damage):
     jobs = _copy(clean, tmp_path, monkeypatch)
-    folder = _job_with(jobs, name)
+    folder = _job_with(jobs, name, rows=damage == "half its rows")
     DAMAGES[damage](folder / name)
     code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--workers", "1",
                             "--quiet"], capsys)
