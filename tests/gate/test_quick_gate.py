@@ -2,7 +2,7 @@
 
 Runs the CI smoke config end to end through the command line (``omnibench run --run-dir``,
 then ``omnibench check``), as a user's CI would. After an intended change of results,
-rewrite the baseline with ``omnibench baseline RUN --out baselines/quick.json`` and commit it
+rewrite the baseline with ``omnibench baseline RUN --out baselines/quick.json --overwrite`` and commit it
 with the change (docs/gate.md).
 """
 
