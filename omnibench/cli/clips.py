@@ -50,9 +50,10 @@ def convert(
     dst: Annotated[str, typer.Argument(help="Destination file (native/coco/cvat) or folder (mot/yolo/voc).")],
     to: Annotated[str, typer.Option("--to", help="Target format: native, mot, coco, cvat, yolo or voc.")],
     format: Annotated[str | None, typer.Option("--format", help="Source format (default: detect).")] = None,
-    overwrite: Annotated[bool, overwrite_option("existing files of the same names (native: also its labels/, "
-                                                "MOT: gt/gt.txt and seqinfo.ini, YOLO: labels/ and data.yaml, "
-                                                "VOC: Annotations/)")] = False,
+    overwrite: Annotated[bool, overwrite_option("what it writes when that exists (native: the annotation, its "
+                                                "sidecars and labels/; MOT: gt/gt.txt and seqinfo.ini; YOLO: "
+                                                "labels/ and data.yaml; VOC: Annotations/; COCO, CVAT: the file)")
+                         ] = False,
 ) -> None:
     """Convert a clip's annotation to another format (frames are referenced, not copied).
 

@@ -13,4 +13,4 @@ from omnibench.outputs import OVERWRITE
 
 def overwrite_option(replaces: str) -> Any:
     """The ``--overwrite`` option, its help saying what it replaces (``an existing baseline file``)."""
-    return typer.Option(OVERWRITE, help=f"Replace {replaces} (never one of the command's inputs).")
+    return typer.Option(OVERWRITE, help=f"Replace {replaces}; never one of the command's inputs.")
