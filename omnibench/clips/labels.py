@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 
 from omnibench.clips.imagefiles import read_image
+from omnibench.clips.model import ClipInput
 from omnibench.errors import OmnibenchError
 
 LABEL_CODES: tuple[int, ...] = (0, 50, 85, 170, 255)
@@ -51,6 +52,10 @@ class LabelFolder:
     def path_of(self, index: int) -> Path:
         """The label file of 0-based frame ``index``."""
         return self.folder / (self.pattern % (index + self.first_number))
+
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """The label image of every frame, in frame order (:attr:`omnibench.clips.model.Clip.inputs`)."""
+        return tuple(ClipInput("label image", self.path_of(i)) for i in range(self.num_frames))
 
     def __call__(self, index: int) -> np.ndarray:
         """The ``uint8`` label mask of frame ``index``.

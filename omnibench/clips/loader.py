@@ -39,7 +39,7 @@ from omnibench.clips.formats.native import SUFFIX, read_native
 from omnibench.clips.formats.options import ReadOptions
 from omnibench.clips.formats.voc import is_voc_folder, read_voc
 from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
-from omnibench.clips.model import Clip
+from omnibench.clips.model import Clip, ClipInput
 from omnibench.errors import OmnibenchError
 
 FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc")
@@ -222,7 +222,7 @@ def open_manifest(path: str | Path) -> Clip:
     if manifest.frame_size and tuple(manifest.frame_size) != tuple(clip.info.frame_size):
         raise OmnibenchError(f"{path}: frame_size", f"the manifest says {manifest.frame_size[0]}x"
                              f"{manifest.frame_size[1]}, the frames are {clip.info.frame_size[0]}x{clip.info.frame_size[1]}")
-    return clip
+    return replace(clip, inputs=(ClipInput("manifest", path), *clip.inputs))
 
 
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -22,6 +23,7 @@ from omnibench.clips.choices import Projection
 CANONICAL_CLASSES: tuple[str, ...] = ("vehicle", "pedestrian", "cyclist", "wheelchair", "other")
 IgnoreRule = Literal["region", "match", "none"]
 IGNORE_RULES: tuple[str, ...] = ("region", "match", "none")
+InputRole = Literal["manifest", "annotation", "video", "frame image", "frame store", "label image", "ROI image"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,6 +185,23 @@ class ClipInfo:
         return self.evaluated_frames or (0, self.num_frames)
 
 
+@dataclass(frozen=True, slots=True)
+class ClipInput:
+    """One file a clip is read from.
+
+    Parameters
+    ----------
+    role : {"manifest", "annotation", "video", "frame image", "frame store", "label image", "ROI image"}
+        What the file holds (``annotation`` covers every file of the ground truth and its metadata: a
+        MOTChallenge ``gt.txt`` and ``seqinfo.ini``, a native file and its Parquet sidecar, YOLO label files ...).
+    path : Path
+        The file, as the reader opened it.
+    """
+
+    role: InputRole
+    path: Path
+
+
 @dataclass
 class Clip:
     """A clip: its info, a frame stream, and its ground truth.
@@ -208,6 +227,10 @@ class Clip:
         What the reader changed in or doubted about the annotation, one line each
         (e.g. rows dropped by ``duplicate_ids: drop``); ``clips inspect``, ``evaluate`` and
         ``run`` print them and a run's notes keep them (issue 17).
+    inputs : tuple of ClipInput
+        Every file the clip is read from (manifest, annotation files, frames, label and ROI images), each once;
+        the runner fingerprints them into the identity of the clip's jobs (``docs/guarantees.md``, "A changed
+        input is noticed").
     """
 
     info: ClipInfo
@@ -217,6 +240,7 @@ class Clip:
     roi: np.ndarray | None = None
     frame_conditions: FrameConditions | None = None
     warnings: tuple[str, ...] = ()
+    inputs: tuple[ClipInput, ...] = ()
 
     def frames(self) -> Iterator[np.ndarray]:
         """Iterate over the frames from the first."""

@@ -19,6 +19,7 @@ import cv2
 import numpy as np
 
 from omnibench.clips.imagefiles import opencv_path, printable, read_image
+from omnibench.clips.model import ClipInput
 from omnibench.clips.packed.layout import STORE_SUFFIX
 from omnibench.errors import OmnibenchError
 
@@ -47,6 +48,10 @@ class FrameSource:
         return iter(self)
 
     def __iter__(self) -> Iterator[np.ndarray]:
+        raise NotImplementedError
+
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """The files the frames are read from (:attr:`omnibench.clips.model.Clip.inputs`)."""
         raise NotImplementedError
 
     @property
@@ -87,6 +92,10 @@ class VideoSource(FrameSource):
             cap.release()
         if self._count <= 0 or self._size[0] <= 0 or self._size[1] <= 0:
             raise OmnibenchError(str(self.path), "empty video: no frames")
+
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """The video file."""
+        return (ClipInput("video", self.path),)
 
     def _open(self) -> cv2.VideoCapture:
         cap = cv2.VideoCapture(opencv_path(self.path, "video"))
@@ -149,6 +158,10 @@ class ImageListSource(FrameSource):
 
     def __len__(self) -> int:
         return len(self.files)
+
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """The frame images, in frame order."""
+        return tuple(ClipInput("frame image", f) for f in self.files)
 
     def __iter__(self) -> Iterator[np.ndarray]:
         """Yield BGR ``uint8`` frames from frame 0.
@@ -242,6 +255,10 @@ class ArraySource(FrameSource):
         available = (self.path.stat().st_size - self._offset) // frame_bytes
         self._complete = min(self._count, int(available))
 
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """The ``.npy`` file."""
+        return (ClipInput("frame store", self.path),)
+
     def __iter__(self) -> Iterator[np.ndarray]:
         """Yield BGR ``uint8`` frames from frame 0 (each a fresh array)."""
         with open(self.path, "rb", buffering=0) as fh:
@@ -283,6 +300,10 @@ class PackedSource(FrameSource):
         self._count = len(self._reader)
         self._size = self._reader.size
         self._fps = float(fps or 0.0)
+
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """The ``.obf`` file."""
+        return (ClipInput("frame store", self.path),)
 
     def __iter__(self) -> Iterator[np.ndarray]:
         """Yield BGR ``uint8`` frames from frame 0 (each a fresh array)."""

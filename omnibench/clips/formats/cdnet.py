@@ -28,7 +28,7 @@ from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
-from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.model import Clip, ClipInfo, ClipInput, GroundTruthObject
 from omnibench.clips.sources import ImageFolderSource
 from omnibench.errors import OmnibenchError
 
@@ -88,7 +88,9 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
     for i in range(start, stop) if cls is not None else ():
         for box in motion_boxes(labels(i), options.min_object_area_px):
             builder.add(i, GroundTruthObject(None, cls, box), f"{labels.path_of(i)} frame {i}")
-    return assemble_clip(info, source, folder, builder.build(), label_mask=labels, roi=roi)
+    inputs = [ClipInput("annotation", folder / "temporalROI.txt"), ClipInput("ROI image", folder / "ROI.bmp")]
+    return assemble_clip(info, source, folder, builder.build(), label_mask=labels, roi=roi,
+                         inputs=[item for item in inputs if item.path.exists()])
 
 
 def motion_boxes(label_mask: np.ndarray, min_area_px: int) -> list[Box]:

@@ -43,7 +43,7 @@ from omnibench.camera.seam import Box
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
 from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder
-from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, GroundTruthObject
 from omnibench.clips.sources import IMAGE_SUFFIXES, VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
 from omnibench.errors import OmnibenchError
 
@@ -127,7 +127,9 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
         exhaustive=options.exhaustive if options.exhaustive is not None else extra.get("exhaustive", "true") == "true",
         has_track_ids=has_ids, source=str(path),
     )
-    return assemble_clip(info, source, gt_file, ground_truth, warnings=warnings)
+    seqinfo_file = folder / "seqinfo.ini"
+    inputs = [ClipInput("annotation", seqinfo_file)] if seqinfo_file.is_file() else []
+    return assemble_clip(info, source, gt_file, ground_truth, warnings=warnings, inputs=inputs)
 
 
 def mot_rules(sequence: str) -> dict[str, str]:

@@ -48,7 +48,7 @@ from omnibench.clips.formats.object_table import objects_from_columns
 from omnibench.clips.formats.options import assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
-from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, FrameConditions, GroundTruthObject
+from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject
 from omnibench.clips.sources import open_source
 from omnibench.errors import OmnibenchError
 
@@ -161,14 +161,20 @@ def read_native(path: str | Path) -> Clip:
     if doc.get("labels"):
         labels = LabelFolder(base / doc["labels"], info.ref_size, info.num_frames)
     roi = None
+    inputs: list[ClipInput] = []
     if doc.get("roi"):
         roi_path = base / doc["roi"]
         roi = read_gray(roi_path, str(roi_path), "ROI mask")
         check_size(roi, info.ref_size, str(roi_path), "ROI mask")
-    ground_truth = _read_objects(_key(doc, "objects", path, dict), path, info)
+        inputs.append(ClipInput("ROI image", roi_path))
+    objects = _key(doc, "objects", path, dict)
+    ground_truth = _read_objects(objects, path, info)
+    if "parquet" in objects:
+        inputs.append(ClipInput("annotation", path.parent / str(objects["parquet"])))
     conditions = _conditions_from_json(doc["frame_conditions"], path, info) \
         if doc.get("frame_conditions") is not None else None
-    return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi, frame_conditions=conditions)
+    return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi, frame_conditions=conditions,
+                         inputs=inputs)
 
 
 _ALL_COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + tuple(OPTIONAL_COLUMNS)

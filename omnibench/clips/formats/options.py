@@ -10,7 +10,7 @@ annotation and builds the :class:`~omnibench.clips.model.Clip` the same way for 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +20,8 @@ import numpy as np
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.distances import with_ground_distances
 from omnibench.clips.groundtruth import DuplicateIds
-from omnibench.clips.model import Clip, ClipInfo, FrameConditions, GroundTruthObject, Projection
+from omnibench.clips.labels import LabelFolder
+from omnibench.clips.model import Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject, Projection
 from omnibench.clips.motion import with_motion_state
 from omnibench.clips.sources import ImageListSource, VideoSource
 from omnibench.errors import OmnibenchError
@@ -75,14 +76,17 @@ class ReadOptions:
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,
                   ground_truth: Mapping[int, tuple[GroundTruthObject, ...]], *,
                   label_mask=None, roi: np.ndarray | None = None,
-                  frame_conditions: FrameConditions | None = None, warnings: tuple[str, ...] = ()) -> Clip:
+                  frame_conditions: FrameConditions | None = None, warnings: tuple[str, ...] = (),
+                  inputs: Iterable[ClipInput] = ()) -> Clip:
     """Check the frames against ``info`` and build the clip.
 
     Ground distances are filled when the camera is calibrated
     (:func:`~omnibench.clips.distances.with_ground_distances`), and the motion state of
     clips with track ids that do not carry one by the box rule
     (:func:`~omnibench.clips.motion.with_motion_state`). ``warnings`` are the reader's
-    (:attr:`Clip.warnings`).
+    (:attr:`Clip.warnings`). The clip's :attr:`~omnibench.clips.model.Clip.inputs` are ``annotation``
+    (when it is a file), the reader's further ``inputs`` (files it read besides the annotation and the
+    frames), the frames of ``source`` and the label images of a :class:`~omnibench.clips.labels.LabelFolder`.
 
     Raises
     ------
@@ -97,8 +101,21 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
         raise OmnibenchError(str(source.path), f"frame size {source.size[0]}x{source.size[1]} does not match the "
                              f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
     ground_truth = with_ground_distances(info, with_motion_state(info, ground_truth))
+    files = [ClipInput("annotation", annotation)] if annotation.is_file() else []
+    files += [*inputs, *source.inputs(), *(label_mask.inputs() if isinstance(label_mask, LabelFolder) else ())]
     return Clip(info=info, open_frames=source, ground_truth=ground_truth, label_mask=label_mask, roi=roi,
-                frame_conditions=frame_conditions, warnings=tuple(warnings))
+                frame_conditions=frame_conditions, warnings=tuple(warnings), inputs=unique_inputs(files))
+
+
+def unique_inputs(inputs: Iterable[ClipInput]) -> tuple[ClipInput, ...]:
+    """``inputs`` in order, each file once (its first role kept)."""
+    seen: set[Path] = set()
+    out = []
+    for item in inputs:
+        if item.path not in seen:
+            seen.add(item.path)
+            out.append(item)
+    return tuple(out)
 
 
 def relative_path(p: str | Path, base: Path) -> str:

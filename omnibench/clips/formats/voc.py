@@ -34,7 +34,7 @@ from omnibench.clips.classes import COMMON_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
 from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
-from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.model import Clip, ClipInfo, ClipInput, GroundTruthObject
 from omnibench.clips.sources import ImageFolderSource, ImageListSource
 from omnibench.errors import OmnibenchError
 
@@ -94,7 +94,8 @@ def read_voc(path: str | Path, options: ReadOptions | None = None) -> Clip:
         exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=False,
         source=str(folder),
     )
-    return assemble_clip(info, source, annotations, builder.build())
+    inputs = [ClipInput("annotation", f) for f in xml_files]
+    return assemble_clip(info, source, annotations, builder.build(), inputs=inputs)
 
 
 def write_voc(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,

@@ -33,7 +33,7 @@ from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
-from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, GroundTruthObject
+from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, ClipInput, GroundTruthObject
 from omnibench.clips.sources import ImageFolderSource, ImageListSource
 from omnibench.errors import OmnibenchError
 
@@ -68,6 +68,8 @@ def read_yolo(path: str | Path, options: ReadOptions | None = None) -> Clip:
     builder = GroundTruthBuilder(len(source), float(width) if projection in ("dual_fisheye", "equirect") else None,
                                  (width, height))
     stems = {f.stem: i for i, f in enumerate(source.files)}
+    inputs = [ClipInput("annotation", folder / name) for name in ("data.yaml", "classes.txt")
+              if (folder / name).is_file()]
     for label_file in sorted((folder / "labels").glob("*.txt")):
         if label_file.stem not in stems:
             raise OmnibenchError(str(label_file), f"label file of no frame image (no {label_file.stem}.* in "
@@ -79,6 +81,7 @@ def read_yolo(path: str | Path, options: ReadOptions | None = None) -> Clip:
                 continue
             raise OmnibenchError(str(label_file), f"label file missing for frame {i} ({image.name}); set "
                                  "unlabelled_frames: empty in the manifest if unlabelled frames have no objects")
+        inputs.append(ClipInput("annotation", label_file))
         for line_no, line in enumerate(storage.read_text(label_file, "YOLO label file").splitlines(), start=1):
             if not line.strip():
                 continue
@@ -92,7 +95,7 @@ def read_yolo(path: str | Path, options: ReadOptions | None = None) -> Clip:
         exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=False,
         source=str(folder),
     )
-    return assemble_clip(info, source, folder / "labels", builder.build())
+    return assemble_clip(info, source, folder / "labels", builder.build(), inputs=inputs)
 
 
 def write_yolo(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
