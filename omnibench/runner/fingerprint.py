@@ -1,4 +1,4 @@
-"""A fingerprint of the code that computes jobs, part of every job identity (issue 10, cache).
+"""A fingerprint of the code that computes jobs, part of every job identity (``docs/internals.md``, Runner).
 
 The job cache must never hand back results of code that has since changed: a detector,
 tracker or metric edited between two runs of the same config would otherwise be

@@ -1,16 +1,16 @@
 """Expanding a config into jobs, each with a content hash as its identity.
 
-The data flow of a run (issue 10): (clip generation when synthetic) -> (clip x
+The data flow of a run (``docs/internals.md``, Runner): (clip generation when synthetic) -> (clip x
 detector, optionally split into frame chunks, feeding every tracker attached to that
 detector in the same pass) -> evaluation per (clip x detector [x tracker]) -> combined
 metrics -> report.
 
 A job's identity is a SHA-256 of everything that determines its output: the clip's
 content key (for synthetic clips the scene, seed and generator version; for real clips
-a fingerprint of the files), the component names and validated parameters, the chunk,
-the omnibench version and a fingerprint of the code that computes jobs
-(:mod:`~omnibench.runner.fingerprint`). Equal identities mean equal outputs, which is
-what makes the cache and ``--resume`` safe.
+the fingerprints of every file the clip is read from, :mod:`~omnibench.runner.inputs`), the
+component names and validated parameters, the chunk, the omnibench version and a fingerprint
+of the code that computes jobs (:mod:`~omnibench.runner.fingerprint`). Equal identities mean
+equal outputs, which is what makes the cache and ``--resume`` safe (``docs/guarantees.md``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,6 @@ from typing import Any
 
 from pydantic import BaseModel
 
-from omnibench import storage
 from omnibench._version import __version__
 from omnibench.config import LoadedConfig
 from omnibench.errors import OmnibenchError
@@ -42,7 +41,10 @@ class ClipRef:
     """How a worker opens a clip: a native/real annotation path, or a manifest.
 
     For synthetic clips ``path`` is the generated ``clip.omnibench.json`` in the cache
-    (filled in once the clip exists) and ``synthetic`` the generation request.
+    (filled in once the clip exists), ``synthetic`` the generation request and ``key`` its
+    digest. For real clips ``key`` is first a digest of the entry (kind, path, format); the
+    runner replaces it by the digest of the clip's input fingerprints once it has opened the
+    clip (:func:`omnibench.runner.inputs.check_inputs`), before planning its jobs.
     """
 
     clip_id: str
@@ -138,10 +140,12 @@ def clip_refs(loaded: LoadedConfig) -> list[ClipRef]:
                                  "size": spec.size}, spec.frames))
         else:
             path = loaded.resolve_path(spec.manifest or spec.path or "")
+            if not path.exists():
+                raise OmnibenchError(where, f"file not found: {path}")
             kind = "manifest" if spec.manifest else "path"
             clip_id = spec.id or path.stem.replace(".omnibench", "")
-            refs.append(ClipRef(clip_id, digest({"files": fingerprint(path, where)}), kind, str(path), spec.format,
-                                None, spec.frames))
+            refs.append(ClipRef(clip_id, digest({"kind": kind, "path": str(path), "format": spec.format}), kind,
+                                str(path), spec.format, None, spec.frames))
     seen: set[str] = set()
     for ref in refs:
         if ref.clip_id in seen:
@@ -159,51 +163,6 @@ def _scene_identity(scene: Any) -> Any:
 
         return asdict(scene)
     return repr(scene)
-
-
-def fingerprint(path: Path, where: str) -> list[Any]:
-    """A cheap content fingerprint of a clip's files (names, sizes, first and last MiB).
-
-    Annotation and manifest files are small and hashed whole; large media files are
-    sampled, which detects every practical change (re-encode, truncation, edit).
-    """
-    if not path.exists():
-        raise OmnibenchError(where, f"file not found: {path}")
-    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
-    if path.is_file() and path.suffix in (".yaml", ".yml"):
-        files += _manifest_targets(path)
-    out: list[Any] = []
-    for f in files:
-        size = f.stat().st_size
-        h = hashlib.sha256()
-        with open(f, "rb") as fh:
-            if size <= 2 << 20:
-                h.update(fh.read())
-            else:
-                h.update(fh.read(1 << 20))
-                fh.seek(-(1 << 20), 2)
-                h.update(fh.read())
-        out.append([f.name, size, h.hexdigest()])
-    return out
-
-
-def _manifest_targets(manifest: Path) -> list[Path]:
-    """The data files a clip manifest points to (for its fingerprint)."""
-    import os
-
-    try:
-        data = storage.read_yaml(manifest, "manifest") or {}
-    except OmnibenchError:
-        return []
-    raw = str(data.get("path", "")) if isinstance(data, dict) else ""
-    if not raw:
-        return []
-    target = Path(os.path.expandvars(raw.replace("${OMNIBENCH_DATA}", os.environ.get("OMNIBENCH_DATA", "${OMNIBENCH_DATA}"))))
-    if not target.is_absolute():
-        target = manifest.parent / target
-    if target.is_dir():
-        return sorted(p for p in target.rglob("*") if p.is_file())
-    return [target] if target.is_file() else []
 
 
 def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[str, int]) -> Plan:

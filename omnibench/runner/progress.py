@@ -106,10 +106,10 @@ class RunProgress:
                                highlight=False, markup=False)
 
     def log(self, message: str) -> None:
-        """A plain message (suppressed with ``--quiet``)."""
+        """A plain message on one line (suppressed with ``--quiet``)."""
         if not self.quiet:
-            (self._progress.console if self._progress is not None else self.console).print(message, highlight=False,
-                                                                                           markup=False)
+            (self._progress.console if self._progress is not None else self.console).print(
+                message, highlight=False, markup=False, soft_wrap=True)
 
     def warn(self, message: str) -> None:
         """Print ``warning: <message>`` on one line, even when quiet."""

@@ -32,6 +32,7 @@ from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.executors import make_executor
+from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress
@@ -116,14 +117,14 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
         progress.log(f"removed the temporary folder of a killed job: {stale}")
     clips = _generate(loaded, pool, progress, cache / "clips", outcome)
-    clips, counts = _open_clips(clips, outcome, progress)
+    clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
     plan = build_plan(loaded, clips, counts)
     _warn_short_clips(loaded, plan, counts, progress)
     if loaded.points:
         save_points(run_dir, loaded.points)
         progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
                      f"{len(plan.eval_jobs)} evaluation jobs")
-    failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome)
+    failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome, changed)
     if outcome.computed:  # the load the detectors ran under (the real-time claim reports it)
         manifest.extra.update(load_average=round(os.getloadavg()[0], 2), cpus=os.cpu_count())
         manifest.save(run_dir)
@@ -196,21 +197,27 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
     return [replace(r, path=str(clips_cache / r.key / "clip.omnibench.json")) if r.kind == "synthetic" else r for r in refs]
 
 
-def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress) -> tuple[list[ClipRef], dict[str, int]]:
-    """Open every clip once for its frame count (printing its reader's warnings); a clip that cannot be read fails
-    its jobs, not the run."""
-    usable, counts = [], {}
+def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress,
+                inputs_store: Path) -> tuple[list[ClipRef], dict[str, int], dict[str, str]]:
+    """Open every clip once for its frame count (printing its reader's warnings) and fingerprint the input files of
+    each real clip into its key (:mod:`omnibench.runner.inputs`); a clip that cannot be read fails its jobs, not the
+    run. Also returns, by clip id, which inputs changed since the last run of the clip."""
+    usable, counts, changed = [], {}, {}
     for ref in clips:
         try:
-            counts[ref.clip_id], warnings = work.frame_count(ref)
-            for line in warnings:
+            found = work.survey(ref)
+            for line in found.warnings:
                 progress.warn(line)
+            ref, change = keyed_ref(ref, found.inputs, inputs_store)
+            if change is not None:
+                changed[ref.clip_id] = change
         except OmnibenchError as exc:
             outcome.failures.append(Failure(f"clip {ref.clip_id}", ref.clip_id, "clip reader", describe(exc)))
             progress.log(f"clip {ref.clip_id} skipped: {describe(exc)}")
             continue
+        counts[ref.clip_id] = found.frames
         usable.append(ref)
-    return usable, counts
+    return usable, counts, changed
 
 
 def _remap_path(progress: RunProgress) -> str:
@@ -243,13 +250,18 @@ def _warn_short_clips(loaded: LoadedConfig, plan: Plan, counts: dict[str, int], 
 
 
 def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: Path, force: bool,
-            outcome: RunOutcome) -> set[str]:
+            outcome: RunOutcome, changed: dict[str, str]) -> set[str]:
+    """Run the detect jobs not reused; ``changed`` says, by clip id, which inputs changed since the clip's last
+    run (one line per clip whose jobs are then computed)."""
     todo = []
     for job in plan.detect_jobs:
         if not force and _reuse(job.job_id, jobs_cache, run_dir, progress):
             outcome.reused += 1
         else:
             todo.append(job)
+    for clip_id in dict.fromkeys(job.clip.clip_id for job in todo):
+        if clip_id in changed:
+            progress.log(f"clip {clip_id}: {changed[clip_id]} since the cached run; recomputing")
     passes = clip_passes(todo, pool.workers)  # only the jobs still to compute share passes
     unit = f"passes over the clips for {len(todo)} jobs" if len(passes) < len(todo) else "jobs"
     progress.stage("detecting and tracking", len(passes), unit)

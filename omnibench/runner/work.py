@@ -21,7 +21,7 @@ from typing import Any
 import pandas as pd
 
 from omnibench import rundir, storage
-from omnibench.clips.model import Clip
+from omnibench.clips.model import Clip, ClipInput
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.evaluation.stored import write_evaluations
@@ -47,11 +47,30 @@ def open_ref(ref: ClipRef) -> Clip:
     return open_source(ref.kind, ref.path, ref.format, ref.clip_id)
 
 
-def frame_count(ref: ClipRef) -> tuple[int, tuple[str, ...]]:
-    """Frames the run uses from a clip (its length, capped by the config's ``frames``) and the reader's warnings."""
+@dataclass(frozen=True)
+class ClipSurvey:
+    """What the runner learns from opening a clip before planning its jobs.
+
+    Parameters
+    ----------
+    frames : int
+        Frames the run uses (the clip's length, capped by the config's ``frames``).
+    warnings : tuple of str
+        The reader's warnings.
+    inputs : tuple of ClipInput
+        The files the clip is read from (fingerprinted into its jobs' identities, :mod:`omnibench.runner.inputs`).
+    """
+
+    frames: int
+    warnings: tuple[str, ...]
+    inputs: tuple[ClipInput, ...]
+
+
+def survey(ref: ClipRef) -> ClipSurvey:
+    """Open a clip for its frame count, reader warnings and input files."""
     clip = open_ref(ref)
     n = clip.info.num_frames
-    return (min(n, ref.frames) if ref.frames else n), clip.warnings
+    return ClipSurvey(min(n, ref.frames) if ref.frames else n, clip.warnings, clip.inputs)
 
 
 def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:

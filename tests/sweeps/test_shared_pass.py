@@ -127,9 +127,12 @@ def test_the_shared_pass_gives_each_job_the_tables_it_gives_alone(tmp_path, clip
     jobs = sorted(p for p in (outcome.run_dir / rundir.JOBS_DIR).iterdir()
                   if (p / rundir.DETECTIONS).is_file())
     assert len(jobs) == 16
+    from omnibench.runner.inputs import keyed_ref
     from omnibench.runner.plan import build_plan, clip_refs
 
-    plan = build_plan(loaded, clip_refs(loaded), {"scene": FRAMES})
+    # the run's job ids: its real clip keyed by the fingerprints of its files, as the runner keys it
+    refs = [keyed_ref(ref, work.survey(ref).inputs, tmp_path / "inputs")[0] for ref in clip_refs(loaded)]
+    plan = build_plan(loaded, refs, {"scene": FRAMES})
     shared = [p for p in shared_passes(plan.detect_jobs) if len(p.jobs) > 1]
     assert len(shared) == 5
     for unit in shared:
