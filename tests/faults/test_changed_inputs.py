@@ -442,3 +442,20 @@ def test_every_reader_lists_the_files_it_reads(tmp_path, monkeypatch):
     seq = _camera_file(tmp_path / "m")
     assert [(i.role, i.path.name) for i in open_clip(seq.split(": ", 1)[1]).inputs][:3] == \
         [("annotation", "gt.txt"), ("annotation", "seqinfo.ini"), ("frame image", "000001.png")]
+
+
+@pytest.mark.parametrize(("fmt", "dst", "annotations"), [
+    ("cvat", "a.xml", ["a.xml"]), ("coco", "c.json", ["c.json"]), ("mot", "seq", ["gt.txt", "seqinfo.ini"]),
+    ("yolo", "yolo", ["data.yaml", "000000.txt", "000001.txt", "000002.txt", "000003.txt"]),
+    ("voc", "voc", ["000000.xml", "000001.xml", "000002.xml", "000003.xml"])])
+def test_the_converted_formats_list_their_annotation_files_and_frames(tmp_path, fmt, dst, annotations):
+    from omnibench.clips.convert import convert_clip
+    from omnibench.clips.formats.native import read_native
+    from omnibench.clips.loader import open_clip
+    from tests.clips.clips_factory import native_clip
+
+    src = read_native(native_clip(tmp_path / "src", num_frames=4, projection="perspective", frames="img"))
+    written = convert_clip(src, tmp_path / fmt / dst, fmt)
+    clip = open_clip(tmp_path / fmt / dst if fmt in ("mot", "yolo", "voc") else written)
+    assert [(i.role, i.path.name) for i in clip.inputs] == \
+        [("annotation", name) for name in annotations] + [("frame image", f"{k:06d}.png") for k in range(4)]
