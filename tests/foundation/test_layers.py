@@ -17,6 +17,7 @@ ROOT = Path(omnibench.__file__).parent
 #: prefixes; the command line (``omnibench.cli`` and every module below it) is the top layer.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench._version", "omnibench.errors", "omnibench._lazy"),
+    ("omnibench.containment",),
     ("omnibench.storage", "omnibench.registry", "omnibench.manifest", "omnibench.shared_parameters"),
     ("omnibench.camera",),
     ("omnibench.clips",),
