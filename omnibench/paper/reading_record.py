@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from omnibench import storage
+from omnibench.containment import plain_name, relative_inside
 from omnibench.errors import OmnibenchError
 
 #: File name of the record in a run directory.
@@ -208,6 +209,14 @@ class ReadingResult:
         status, kind = data["status"], data["kind"]
         if status not in ("done", "failed") or kind not in ("rescore", "rerun"):
             raise ValueError(f"reading {data.get('id')!r}: status {status!r}, kind {kind!r}")
+        for key in ("metrics", "run"):  # paths inside the run directory, never out of it
+            if data.get(key) is not None and not relative_inside(data[key]):
+                raise ValueError(f"reading {data.get('id')!r}: {key} {data[key]!r} is not a path inside the run "
+                                 "directory (refused)")
+        for job in data.get("jobs", []):
+            if not plain_name(job):
+                raise ValueError(f"reading {data.get('id')!r}: job id {job!r} is not a plain folder name of jobs/ "
+                                 "(refused)")
         cal = data.get("calibration")
         return cls(id=str(data["id"]), kind=kind, level=str(data["level"]), status=status,
                    reason=str(data.get("reason", "")),

@@ -39,6 +39,7 @@ from omnibench import storage
 from omnibench.clips.loader import open_source
 from omnibench.clips.model import Clip
 from omnibench.config import Config, LoadedConfig, validate_mapping, validation_error
+from omnibench.containment import inside, plain_name, relative_inside
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
@@ -154,8 +155,20 @@ def resume_config(run_dir: Path) -> LoadedConfig:
 
 
 def job_dir(run_dir: Path, job_id: str) -> Path:
-    """The folder of a job in a run directory."""
-    return Path(run_dir) / JOBS_DIR / job_id
+    """The folder of a job in a run directory.
+
+    Raises
+    ------
+    OmnibenchError
+        Naming ``jobs.json`` when ``job_id`` is not a plain folder name or its folder leads out of ``jobs/``
+        (a link): no path read from a run-directory file leaves the run directory.
+    """
+    jobs = Path(run_dir) / JOBS_DIR
+    folder = jobs / job_id if plain_name(job_id) else None
+    if folder is None or not inside(folder, jobs, strict=True):
+        raise OmnibenchError(str(Path(run_dir) / JOBS_INDEX), f"job {job_id!r} is not a folder of the run's jobs/ "
+                                                               "(refused: it leads outside the run directory)")
+    return folder
 
 
 def is_finished_job(folder: Path) -> bool:
@@ -194,6 +207,8 @@ def job_problem(folder: Path, record: str = JOB_META) -> str | None:
     if not isinstance(files, dict) or not files:
         return f"{record} records no file checksums"
     for name, expected in sorted(files.items()):
+        if not relative_inside(name):
+            return f"{record} names a file outside its folder ({name!r})"
         path = folder / name
         if not path.is_file():
             return f"{name} is missing"

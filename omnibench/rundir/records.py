@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from omnibench.containment import plain_name
 from omnibench.errors import OmnibenchError
 
 __all__ = ["ClipEntry", "DetectEntry", "DetectJobRecord", "EvalJobEntry", "EvalJobRecord", "Failure", "JobIndex",
@@ -136,13 +137,23 @@ class JobIndex:
         if not isinstance(data, dict):
             raise OmnibenchError(where, f"a job index is a JSON object, not {type(data).__name__}")
         try:
-            return cls(detect=tuple(DetectEntry.from_json(e) for e in data.get("detect", [])),
-                       evaluate=tuple(EvalJobEntry.from_json(e) for e in data.get("evaluate", [])),
-                       clips=tuple(ClipEntry.from_json(c) for c in data.get("clips", [])),
-                       failures=tuple(Failure.from_json(f) for f in data.get("failures", [])),
-                       layout=int(data.get("layout", 1)))
+            index = cls(detect=tuple(DetectEntry.from_json(e) for e in data.get("detect", [])),
+                        evaluate=tuple(EvalJobEntry.from_json(e) for e in data.get("evaluate", [])),
+                        clips=tuple(ClipEntry.from_json(c) for c in data.get("clips", [])),
+                        failures=tuple(Failure.from_json(f) for f in data.get("failures", [])),
+                        layout=int(data.get("layout", 1)))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise malformed(where, exc) from None
+        for job_id in index.job_ids():
+            if not plain_name(job_id):
+                raise OmnibenchError(where, f"job id {job_id!r} is not a plain folder name of jobs/ (refused: it "
+                                            "leads outside the run directory)")
+        return index
+
+    def job_ids(self) -> list[str]:
+        """Every job id the index names (detect jobs, evaluate jobs and the detect jobs of each), in order."""
+        return [*(e.job_id for e in self.detect),
+                *(i for e in self.evaluate for i in (e.job_id, *e.detect_jobs))]
 
 
 @dataclass(frozen=True)
