@@ -45,7 +45,8 @@ def run(config_or_path: str | Path | dict | LoadedConfig, **overrides: Any) -> R
     if isinstance(config_or_path, LoadedConfig):
         loaded = config_or_path
         if overrides:
-            loaded = validate_mapping({**loaded.config.model_dump(mode="json"), **overrides}, loaded.source, loaded.base_dir)
+            loaded = validate_mapping({**loaded.config.model_dump(mode="json"), **overrides}, loaded.source, loaded.base_dir,
+                                      references=loaded.references)
     elif isinstance(config_or_path, dict):
         loaded = validate_mapping({**config_or_path, **overrides}, source="<mapping>", base_dir=".")
     else:

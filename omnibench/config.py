@@ -3,7 +3,8 @@
 A config names the clips to run on, the detectors and trackers to run, how to
 evaluate and report, where to run (executor) and where to write (output). It is read
 with :func:`omnibench.storage.read_yaml`, ``${VAR}`` / ``${VAR:-default}`` are replaced from the
-environment, and pydantic v2 models validate it: unknown keys are rejected with their
+environment (:mod:`omnibench.containment.variables`; :meth:`LoadedConfig.record` keeps them as written, so a run
+records a variable by name, never its value), and pydantic v2 models validate it: unknown keys are rejected with their
 full key path, component parameters are validated against the component's own
 signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
 becomes one :class:`~omnibench.errors.OmnibenchError` naming the file or key.
@@ -19,7 +20,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
-import os
 import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -28,6 +28,7 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from omnibench import storage
+from omnibench.containment.variables import Reference, expand_tree, settled, unchanged, written_tree
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.paper.roles import MethodRoles
@@ -52,8 +53,6 @@ def check_size(text: str) -> tuple[int, int]:
     if not (MIN_SIDE <= w <= MAX_SIDE and MIN_SIDE <= h <= MAX_SIDE):
         raise ValueError(f"size {text} is outside {MIN_SIDE}..{MAX_SIDE} pixels per side")
     return w, h
-_VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
-
 
 class ClipSpec(BaseModel):
     """One clip entry: exactly one of ``synthetic``, ``manifest`` or ``path``.
@@ -256,6 +255,17 @@ class LoadedConfig(BaseModel):
     detectors: list[ComponentSpec] = Field(default_factory=list)
     trackers: list[TrackerSpec] = Field(default_factory=list)
     points: list[SweepPoint] = Field(default_factory=list)
+    #: The values taken from the environment (``${VAR}``), with their text as written.
+    references: tuple[Reference, ...] = ()
+
+    def record(self) -> dict[str, Any]:
+        """The config as a run records it (``manifest.json``, the report): the validated config's JSON form with
+        every value taken from the environment put back as its ``${VAR}`` text."""
+        return written_tree(self.config.model_dump(mode="json"), self.references)
+
+    def written_at(self, *key: str | int) -> str | None:
+        """The text as written of the value at ``key`` (``"clips", 0, "path"``) when it came from the environment."""
+        return next((r.text for r in self.references if r.key == key), None)
 
     def resolve_path(self, value: str) -> Path:
         """A path from the config, relative paths taken from the config file's folder."""
@@ -289,20 +299,48 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> Lo
     raw = storage.read_yaml(path, "config file")
     if not isinstance(raw, dict):
         raise OmnibenchError(str(path), "a config must be a mapping of sections (clips, detectors, ...)")
-    raw = _interpolate(raw, str(path), "")
+    raw, refs = interpolate(raw, str(path))
     if overrides:
         raw = {**raw, **overrides}
-    return validate_mapping(raw, source=str(path), base_dir=str(path.parent))
+        refs = tuple(r for r in refs if r.key[0] not in overrides)
+    return with_references(validate_mapping(raw, source=str(path), base_dir=str(path.parent)), refs)
 
 
-def validate_mapping(raw: dict[str, Any], source: str, base_dir: str) -> LoadedConfig:
-    """Validate an already-parsed config mapping (see :func:`load_config`)."""
+def interpolate(raw: dict[str, Any], source: str) -> tuple[dict[str, Any], tuple[Reference, ...]]:
+    """``raw`` with every ``${VAR}`` / ``${VAR:-default}`` replaced from the environment, and where they were.
+
+    Raises
+    ------
+    OmnibenchError
+        ``<source>: <key>`` for a variable that is unset and has no default.
+    """
+    def missing(key: str, name: str) -> str:
+        raise OmnibenchError(f"{source}: {key}", f"environment variable {name} is not set")
+
+    return expand_tree(raw, missing)
+
+
+def with_references(loaded: LoadedConfig, refs: tuple[Reference, ...]) -> LoadedConfig:
+    """``loaded`` knowing which of its values came from the environment (``refs`` of :func:`interpolate`)."""
+    if not refs:
+        return loaded
+    return loaded.model_copy(update={"references": settled(loaded.config.model_dump(mode="json"), refs)})
+
+
+def validate_mapping(raw: dict[str, Any], source: str, base_dir: str,
+                     references: tuple[Reference, ...] = ()) -> LoadedConfig:
+    """Validate an already-parsed config mapping (see :func:`load_config`).
+
+    ``references`` are those of a config ``raw`` is derived from (:attr:`LoadedConfig.references`); the ones whose
+    value ``raw`` still holds are kept, so a derived config records them by name too.
+    """
     try:
         cfg = Config.model_validate(raw)
     except pydantic.ValidationError as exc:
         raise validation_error(exc, source) from None
     loaded = LoadedConfig(config=cfg, source=source, base_dir=base_dir, name=cfg.name or Path(source).stem,
-                          hash=config_hash(cfg), detectors=list(cfg.detectors), trackers=list(cfg.trackers))
+                          hash=config_hash(cfg), detectors=list(cfg.detectors), trackers=list(cfg.trackers),
+                          references=unchanged(cfg.model_dump(mode="json"), references) if references else ())
     _check_semantics(loaded)
     if cfg.sweep:
         loaded = _expand_sweep(loaded)
@@ -501,25 +539,6 @@ def _unique(values: list[str], src: str, section: str, key: str) -> None:
         if v in seen:
             raise OmnibenchError(f"{src}: {section}[{i}].{key}", f"duplicate {key} {v!r} (give each entry its own label)")
         seen.add(v)
-
-
-def _interpolate(node: Any, source: str, key: str) -> Any:
-    if isinstance(node, dict):
-        return {k: _interpolate(v, source, f"{key}.{k}" if key else str(k)) for k, v in node.items()}
-    if isinstance(node, list):
-        return [_interpolate(v, source, f"{key}[{i}]") for i, v in enumerate(node)]
-    if isinstance(node, str) and "${" in node:
-        def repl(m: re.Match) -> str:
-            name, default = m.group(1), m.group(2)
-            value = os.environ.get(name)
-            if value is None or (value == "" and default is not None):
-                if default is None:
-                    raise OmnibenchError(f"{source}: {key}", f"environment variable {name} is not set")
-                return default
-            return value
-
-        return _VAR.sub(repl, node)
-    return node
 
 
 def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchError:

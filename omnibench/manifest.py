@@ -1,7 +1,8 @@
 """The run manifest: what ran, with what, on what machine, and when.
 
 Written as ``manifest.json`` in every run directory (atomically); it holds the
-resolved config and its hash, the omnibench version, the git commit when available,
+config as written (``${VAR}`` references kept, never their values: ``docs/guarantees.md``, Containment) and the
+hash of the resolved config, the omnibench version, the git commit when available,
 the versions of the key packages, the CPU model and core count, and start/end times.
 """
 

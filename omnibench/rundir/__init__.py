@@ -38,8 +38,8 @@ import pydantic
 from omnibench import storage
 from omnibench.clips.loader import open_source
 from omnibench.clips.model import Clip
-from omnibench.config import Config, LoadedConfig, validate_mapping, validation_error
-from omnibench.containment import inside, plain_name, relative_inside
+from omnibench.config import Config, LoadedConfig, validate_mapping, validation_error, with_references
+from omnibench.containment import Reference, expand, expand_tree, inside, plain_name, relative_inside
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
@@ -147,11 +147,25 @@ def require_new(path: Path) -> Path:
 
 
 def resume_config(run_dir: Path) -> LoadedConfig:
-    """The config a run directory was started with (from its manifest), to resume it."""
+    """The config a run directory was started with (from its manifest), to resume it.
+
+    The manifest records the config as written: a value that came from the environment (``${VAR}``) is
+    taken from the environment again, now.
+    """
     m = Manifest.load(require_run(run_dir))
     if not isinstance(m.config, dict) or not m.config:
         raise OmnibenchError(str(Path(run_dir) / MANIFEST), "holds no config to resume")
-    return validate_mapping(m.config, source=m.config_source, base_dir=m.config_dir)
+    raw, refs = recorded_config(m.config, str(Path(run_dir) / MANIFEST))
+    return with_references(validate_mapping(raw, source=m.config_source, base_dir=m.config_dir), refs)
+
+
+def recorded_config(record: dict[str, Any], where: str) -> tuple[dict[str, Any], tuple[Reference, ...]]:
+    """A recorded config (``manifest.json``) with its ``${VAR}`` references taken from the environment again."""
+    def missing(key: str, name: str) -> str:
+        raise OmnibenchError(f"{where}: config.{key}", f"environment variable {name} is not set (the run recorded "
+                                                        "it by name; set it again to read the run)")
+
+    return expand_tree(record, missing)
 
 
 def job_dir(run_dir: Path, job_id: str) -> Path:
@@ -339,7 +353,7 @@ class RunDirectory:
 
     @cached_property
     def manifest(self) -> Manifest:
-        """``manifest.json`` (the resolved config as a mapping under ``config``; typed: :attr:`config`)."""
+        """``manifest.json`` (the config as written, a mapping under ``config``; typed: :attr:`config`)."""
         return Manifest.load(self.path)
 
     @cached_property
@@ -375,15 +389,27 @@ class RunDirectory:
 
     @cached_property
     def config(self) -> Config:
-        """The resolved config the run was started with, validated."""
+        """The config the run was started with, validated.
+
+        Taken as recorded (``${VAR}`` texts kept, so a report shows them by name); when a number or a flag was
+        given by a variable, the recorded config is validated with its variables taken from the environment again.
+        """
+        where = str(self.path / MANIFEST)
         try:
             return Config.model_validate(self.manifest.config)
         except pydantic.ValidationError as exc:
-            raise validation_error(exc, str(self.path / MANIFEST)) from None
+            first = exc
+        raw, refs = recorded_config(self.manifest.config, where)
+        if refs:
+            try:
+                return Config.model_validate(raw)
+            except pydantic.ValidationError:
+                pass
+        raise validation_error(first, where) from None
 
     @property
     def config_mapping(self) -> dict[str, Any]:
-        """The resolved config as stored in ``manifest.json`` (shown in reports as written)."""
+        """The config as ``manifest.json`` records it: as written, ``${VAR}`` kept (shown in reports)."""
         return dict(self.manifest.config)
 
     @property
@@ -453,6 +479,20 @@ class RunDirectory:
         known = ", ".join(c.clip_id for c in self.jobs.clips) or "none"
         raise OmnibenchError(str(self.path), f"no clip {clip_id!r} in this run (clips: {known})")
 
+    def clip_path(self, entry: ClipEntry) -> Path:
+        """Where a clip's files are: its ``jobs.json`` path, with a ``${VAR}`` it records by name taken from the
+        environment again (a relative result from the config's folder)."""
+        if "${" not in entry.path:
+            return Path(entry.path)
+
+        def missing(name: str) -> str:
+            raise OmnibenchError(str(self.path / JOBS_INDEX), f"clip {entry.clip_id!r}: environment variable {name} "
+                                 "is not set (the run recorded the clip's path by name; set it again, or pass the "
+                                 "clip's path)")
+
+        target = Path(expand(entry.path, missing)).expanduser()
+        return target if target.is_absolute() else Path(self.manifest.config_dir) / target
+
     def open_clip(self, clip_id: str, path: str | Path | None = None) -> Clip:
         """Open a clip of the run (frames and ground truth), or the clip at ``path`` under that id.
 
@@ -462,7 +502,7 @@ class RunDirectory:
             When the clip's files are gone (a synthetic clip whose cache was cleared).
         """
         entry = self.clip_entry(clip_id)
-        target = Path(path) if path is not None else Path(entry.path)
+        target = Path(path) if path is not None else self.clip_path(entry)
         if not target.exists():
             raise OmnibenchError(str(target), f"the files of clip {clip_id!r} are gone (regenerate with omnibench run "
                                               f"--resume, or pass the clip's path)")

@@ -74,7 +74,7 @@ def sub_config(loaded: LoadedConfig, raw: dict[str, Any], suffix: str) -> Loaded
            "report": {**raw.get("report", {}), "formats": []}}
     if raw.get("sweep") is None:
         raw.pop("sweep", None)
-    return validate_mapping(raw, source=loaded.source, base_dir=loaded.base_dir)
+    return validate_mapping(raw, source=loaded.source, base_dir=loaded.base_dir, references=loaded.references)
 
 
 def rerun_config(loaded: LoadedConfig, reading: Reading) -> DerivedConfig:

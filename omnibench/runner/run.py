@@ -92,8 +92,7 @@ def _open_manifest(loaded: LoadedConfig, run_dir: Path) -> Manifest:
     """The run directory's manifest, new or resumed, saved with status ``running``."""
     resumed = rundir.is_run(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    manifest = Manifest.load(run_dir) if resumed else Manifest.new(
-        loaded.config.model_dump(mode="json"), loaded.hash, loaded.source)
+    manifest = Manifest.load(run_dir) if resumed else Manifest.new(loaded.record(), loaded.hash, loaded.source)
     manifest.extra.update(config_dir=str(Path(loaded.base_dir).resolve()))
     manifest.status, manifest.finished_utc = "running", None
     manifest.save(run_dir)
@@ -116,6 +115,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
         progress.log(f"removed the temporary folder of a killed job: {stale}")
     clips = _generate(loaded, pool, progress, cache / "clips", outcome)
+    recorded = _recorded_paths(loaded, clips)
     clips, counts = _open_clips(clips, outcome, progress)
     plan = build_plan(loaded, clips, counts)
     _warn_short_clips(loaded, plan, counts, progress)
@@ -129,7 +129,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         manifest.save(run_dir)
     _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
               failed_detect)
-    outcome.metrics = _combine(loaded, plan, run_dir, outcome)
+    outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded)
     write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
     stages = ReadingStages(
         evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
@@ -327,7 +327,19 @@ def _evaluate(settings: EvaluationSettings, jobs: list[EvalJob], pool, progress:
         progress.job_finished(key, True, seconds=done.seconds)
 
 
-def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome) -> Any:
+def _recorded_paths(loaded: LoadedConfig, clips: list[ClipRef]) -> dict[str, str]:
+    """Clip id -> its path as the config writes it, for the clips whose path came from the environment (``jobs.json``
+    records it by name: ``docs/guarantees.md``, Containment); ``clips`` are in config order."""
+    out = {}
+    for i, ref in enumerate(clips):
+        text = loaded.written_at("clips", i, ref.kind) if ref.kind in ("manifest", "path") else None
+        if text is not None:
+            out[ref.clip_id] = text
+    return out
+
+
+def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome,
+             recorded: dict[str, str] | None = None) -> Any:
     from omnibench.evaluation.api import combine
 
     # plan order, never completion order: results do not depend on scheduling
@@ -343,7 +355,7 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
                             j.chunk_index) for j in plan.detect_jobs],
         evaluate=[EvalJobEntry(j.job_id, j.clip.clip_id, j.detector.label, j.detector.name,
                                tuple(t.label for t in j.trackers), tuple(j.detect_jobs)) for j in plan.eval_jobs],
-        clips=[ClipEntry(c.clip_id, c.kind, c.path, c.format) for c in plan.clips],
+        clips=[ClipEntry(c.clip_id, c.kind, (recorded or {}).get(c.clip_id, c.path), c.format) for c in plan.clips],
         failures=list(outcome.failures))
     return result
 
