@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
@@ -28,15 +29,18 @@ def inspect_clip(
     path: Annotated[str, typer.Argument(help="Annotation file, dataset folder, or manifest YAML.")],
     format: Annotated[str | None, typer.Option("--format", help="native, mot, cdnet, coco, cvat, yolo or voc (default: detect).")
                       ] = None,
+    allow_outside: Annotated[bool, typer.Option(
+        "--allow-outside", help="Read paths the clip's files name outside its folder and the data root too.")] = False,
 ) -> None:
     """Print frames, size, fps, evaluated range, objects per class and distance bin, seam-crossing boxes.
 
-    The reader's warnings (``Clip.warnings``) go to stderr first, one ``warning:`` line each.
+    The reader's warnings (``Clip.warnings``) go to stderr first, one ``warning:`` line each; among them the
+    paths read outside the clip's folder and the data root, when allowed (docs/formats.md).
     """
     from omnibench.clips.loader import open_clip
     from omnibench.clips.summary import describe, summarize
 
-    clip = open_clip(path, format=format)
+    clip = open_clip(path, format=format, allow_outside=allow_outside)
     for line in clip.warnings:
         typer.echo(f"warning: {line}", err=True)
     for line in describe(clip, summarize(clip)):
@@ -49,14 +53,19 @@ def convert(
     dst: Annotated[str, typer.Argument(help="Destination file (native/coco/cvat) or folder (mot/yolo/voc).")],
     to: Annotated[str, typer.Option("--to", help="Target format: native, mot, coco, cvat, yolo or voc.")],
     format: Annotated[str | None, typer.Option("--format", help="Source format (default: detect).")] = None,
+    allow_outside: Annotated[bool, typer.Option(
+        "--allow-outside", help="Read paths the source names outside its folder and the data root too.")] = False,
 ) -> None:
     """Convert a clip's annotation to another format (frames are referenced, not copied)."""
     from omnibench.clips.convert import convert_clip
     from omnibench.clips.loader import open_clip
 
-    clip = open_clip(src, format=format)
+    clip = open_clip(src, format=format, allow_outside=allow_outside)
     written = convert_clip(clip, dst, to)
     typer.echo(f"{src} -> {written} ({to})")
+    note = _outside_note(Path(dst), getattr(clip.open_frames, "path", None))
+    if note:
+        typer.echo(note)
 
 
 @clips_app.command("add")
@@ -92,6 +101,21 @@ def add(
     info = clip.info
     typer.echo(f"{written}: clip {info.clip_id} ({info.num_frames} frames {info.frame_size[0]}x{info.frame_size[1]} "
                f"at {info.fps:g} fps)")
+
+
+def _outside_note(dst: Path, frames: Path | None) -> str | None:
+    """The note of a converted annotation naming frames outside its folder and the data root (reading it back then
+    needs the user's say: docs/formats.md)."""
+    from omnibench.clips.formats.paths import data_root
+    from omnibench.containment import escapes
+
+    if frames is None:
+        return None
+    folder, root = (dst if dst.is_dir() else dst.parent), data_root()
+    if not escapes(frames.resolve(), [folder.resolve(), *([root.resolve()] if root is not None else [])]):
+        return None
+    return (f"note: {dst} names frames outside its folder ({frames}); read it back with --allow-outside of clips "
+            "inspect, or register it with omnibench clips add")
 
 
 def _one_of(value: str, choices: tuple[C, ...], option: str) -> C:

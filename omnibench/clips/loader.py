@@ -15,12 +15,14 @@ A manifest (``annotations/*.yaml``, schema :class:`Manifest`) says what the file
 format, class map, projection, camera height, exhaustive flag, and where the data is under
 the data root ``${OMNIBENCH_DATA}``; when the data root is unset or the data is missing,
 the error says where the data comes from.
+
+Every path a manifest or an annotation names must lie under the data root, the manifest's folder or the
+dataset's own folder unless the user allows it (:mod:`omnibench.clips.formats.paths`); a clip read with paths
+outside carries one warning naming them.
 """
 
 from __future__ import annotations
 
-import os
-import re
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Literal
@@ -37,13 +39,14 @@ from omnibench.clips.formats.detrac import is_detrac_xml, read_detrac
 from omnibench.clips.formats.mot import read_mot
 from omnibench.clips.formats.native import SUFFIX, read_native
 from omnibench.clips.formats.options import ReadOptions
+from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.formats.voc import is_voc_folder, read_voc
 from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
 from omnibench.clips.model import Clip
+from omnibench.containment import expand, references
 from omnibench.errors import OmnibenchError
 
 FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc")
-_VAR = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-(.*?))?\}")
 
 
 class Manifest(BaseModel):
@@ -91,6 +94,9 @@ class Manifest(BaseModel):
         MOT, COCO, CVAT, DETRAC: a track id that appears twice in one frame is refused
         (``error``), or every row of that id in that frame is taken out of scoring (kept as an
         ignore region) and counted in one warning (``drop``; issue 17).
+    allow_outside : bool
+        Read ``path``, ``annotation``, ``frames`` and the paths the annotation names also when they lie outside
+        the data root and the manifest's folder (default: refused; :mod:`omnibench.clips.formats.paths`).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -112,10 +118,11 @@ class Manifest(BaseModel):
     min_object_area_px: int = Field(default=25, ge=1)
     unlabelled_frames: Literal["error", "empty"] = "error"
     duplicate_ids: Literal["error", "drop"] = "error"
+    allow_outside: bool = False
 
 
 def open_clip(path: str | Path, format: str | None = None, clip_id: str | None = None,
-              options: ReadOptions | None = None) -> Clip:
+              options: ReadOptions | None = None, allow_outside: bool = False) -> Clip:
     """Open a clip, detecting its format when ``format`` is None.
 
     Parameters
@@ -127,25 +134,33 @@ def open_clip(path: str | Path, format: str | None = None, clip_id: str | None =
     clip_id : str, optional
         Clip name (selects the video in a multi-video COCO file).
     options : ReadOptions, optional
-        Further facts for foreign formats (``clip_id`` overrides its ``clip_id``).
+        Further facts for foreign formats (``clip_id`` overrides its ``clip_id``); its ``frames`` may lie
+        anywhere (the caller named them).
+    allow_outside : bool
+        Read paths the annotation names outside the dataset folder and the data root too (a manifest: also
+        outside its folder), with a warning.
 
     Raises
     ------
     OmnibenchError
-        For a missing path, an undetectable or unknown format, or any reader error.
+        For a missing path, an undetectable or unknown format, a path outside where it may lie, or any reader
+        error.
     """
     path = Path(path)
     if not path.exists():
         raise OmnibenchError(str(path), "clip not found")
     fmt = format or detect_format(path)
     if fmt == "manifest":
-        return open_manifest(path)
+        return open_manifest(path, allow_outside=allow_outside)
     if fmt not in FORMATS:
         raise OmnibenchError(str(path), f"unknown format {fmt!r} (choose from {', '.join(FORMATS)})")
     options = options or ReadOptions()
     if clip_id is not None:
         options = replace(options, clip_id=clip_id)
-    return _read(fmt, path, options)
+    named = (path if path.is_dir() else path.parent, *([options.frames] if options.frames is not None else []))
+    rule = replace(options.paths, folders=(*options.paths.folders, *named),
+                   allow_outside=allow_outside or options.paths.allow_outside, outside=[])
+    return _noted(_read(fmt, path, replace(options, paths=rule)), rule)
 
 
 def detect_format(path: Path) -> str:
@@ -205,48 +220,55 @@ def load_manifest(path: str | Path) -> tuple[Manifest, Path]:
     return manifest, data
 
 
-def open_manifest(path: str | Path) -> Clip:
-    """Open the clip a manifest describes (see :class:`Manifest`)."""
+def open_manifest(path: str | Path, allow_outside: bool = False) -> Clip:
+    """Open the clip a manifest describes (see :class:`Manifest`).
+
+    ``path``, ``annotation``, ``frames`` and the paths the annotation names must lie under the data root or the
+    manifest's folder unless the manifest says ``allow_outside: true`` (or ``allow_outside`` is given).
+    """
     path = Path(path)
     manifest, data = load_manifest(path)
-    target = data / manifest.annotation if manifest.annotation else data
+    rule = PathRule(folders=(path.parent,), allow_outside=allow_outside or manifest.allow_outside, manifest=path)
+    rule.check(data, f"{path}: path")
+    target = rule.check(data / manifest.annotation, f"{path}: annotation") if manifest.annotation else data
+    frames = rule.check(data / manifest.frames, f"{path}: frames") if manifest.frames else None
     options = ReadOptions(
-        clip_id=manifest.id, frames=data / manifest.frames if manifest.frames else None,
+        clip_id=manifest.id, frames=frames,
         frame_pattern=manifest.frame_pattern, fps=manifest.fps, projection=manifest.projection,
         camera=manifest.camera,
         class_map=ClassMap(manifest.class_map, f"{path}: class_map") if manifest.class_map else None,
         exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
-        unlabelled_empty=manifest.unlabelled_frames == "empty", duplicate_ids=manifest.duplicate_ids,
+        unlabelled_empty=manifest.unlabelled_frames == "empty", duplicate_ids=manifest.duplicate_ids, paths=rule,
     )
-    clip = _read(manifest.format, target, options)
+    clip = _noted(_read(manifest.format, target, options), rule)
     if manifest.frame_size and tuple(manifest.frame_size) != tuple(clip.info.frame_size):
         raise OmnibenchError(f"{path}: frame_size", f"the manifest says {manifest.frame_size[0]}x"
                              f"{manifest.frame_size[1]}, the frames are {clip.info.frame_size[0]}x{clip.info.frame_size[1]}")
     return clip
 
 
+def _noted(clip: Clip, rule: PathRule) -> Clip:
+    """``clip`` with the warning of the paths outside its rule allowed, if any."""
+    note = rule.note()
+    return clip if note is None else replace(clip, warnings=(*clip.warnings, note))
+
+
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:
     if fmt == "native":
-        return read_native(path / "clip.omnibench.json" if path.is_dir() else path)
+        return read_native(path / "clip.omnibench.json" if path.is_dir() else path, options)
     readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat, "detrac": read_detrac,
                "yolo": read_yolo, "voc": read_voc}
     return readers[fmt](path, options)
 
 
 def _resolve_data_path(manifest: Manifest, manifest_path: Path) -> Path:
-    names = [m.group(1) for m in _VAR.finditer(manifest.path)]
+    names = references(manifest.path)
 
-    def repl(m: re.Match) -> str:
-        value = os.environ.get(m.group(1))
-        if not value:
-            if m.group(2) is not None:
-                return m.group(2)
-            raise OmnibenchError(f"{manifest_path}: path", f"the data root {m.group(1)} is not set; this clip is "
-                                 f"{manifest.data_source}; set {m.group(1)} to the folder that holds it "
-                                 f"({manifest.path})")
-        return value
+    def missing(name: str) -> str:
+        raise OmnibenchError(f"{manifest_path}: path", f"the data root {name} is not set; this clip is "
+                             f"{manifest.data_source}; set {name} to the folder that holds it ({manifest.path})")
 
-    resolved = Path(_VAR.sub(repl, manifest.path)).expanduser()
+    resolved = Path(expand(manifest.path, missing, empty_is_unset=True)).expanduser()
     if not resolved.is_absolute():
         resolved = manifest_path.parent / resolved
     if not resolved.exists():

@@ -3,12 +3,14 @@
 The annotation is read with the given frames exactly as the manifest will read it (format
 detected, frame count and size checked against the annotation), so a manifest is only written
 for a clip that opens. Paths in the manifest are relative to the manifest's folder, or under
-``${OMNIBENCH_DATA}`` when the annotation lies below that data root.
+``${OMNIBENCH_DATA}`` when the annotation lies below that data root. When the annotation or the frames lie
+outside both, the files were named on the command line: the manifest says ``allow_outside: true``
+(:mod:`omnibench.clips.formats.paths`) and the clip carries a warning saying so.
 """
 
 from __future__ import annotations
 
-import os
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -17,12 +19,14 @@ import yaml
 from omnibench import storage
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.options import ReadOptions, relative_path
+from omnibench.clips.formats.paths import DATA_ROOT, data_root
 from omnibench.clips.groundtruth import DuplicateIds
 from omnibench.clips.loader import FORMATS, detect_format, open_clip
 from omnibench.clips.model import Clip, Projection
+from omnibench.containment import escapes
 from omnibench.errors import OmnibenchError
 
-DATA_ROOT = "OMNIBENCH_DATA"
+__all__ = ["DATA_ROOT", "add_clip", "parse_class_map"]
 
 
 def parse_class_map(pairs: list[str]) -> dict[str, str | None]:
@@ -109,16 +113,23 @@ def add_clip(annotation: str | Path, frames: str | Path, out: str | Path, *, fps
         "frame_size": list(info.frame_size), "fps": fps, "camera": {}, "class_map": class_map or {},
         "exhaustive": info.exhaustive, "duplicate_ids": duplicate_ids,
     }
+    root = data_root()
+    roots = [out.parent.resolve(), *([root.resolve()] if root is not None else [])]
+    outside = [str(p) for p in (base, frames.resolve()) if escapes(p, roots)]
+    if outside:
+        manifest["allow_outside"] = True
+        clip = replace(clip, warnings=(*clip.warnings, f"{', '.join(outside)} lie outside the manifest's folder and "
+                                       "the data root; the manifest allows it (allow_outside: true)"))
     text = yaml.safe_dump(manifest, sort_keys=False, allow_unicode=True)
     return storage.write_text(out, text), clip
 
 
 def _location(folder: Path, manifest_dir: Path) -> str:
     """``folder`` as ``${OMNIBENCH_DATA}/...`` when under the data root, else relative to the manifest's folder."""
-    root = os.environ.get(DATA_ROOT)
-    if root:
+    root = data_root()
+    if root is not None:
         try:
-            inside = folder.relative_to(Path(root).resolve())
+            inside = folder.relative_to(root.resolve())
         except ValueError:
             pass
         else:

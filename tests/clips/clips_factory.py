@@ -9,7 +9,15 @@ import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.formats.native import write_native
+from omnibench.clips.formats.options import ReadOptions
+from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.model import ClipInfo, GroundTruthObject
+
+
+def outside_allowed(**options) -> ReadOptions:
+    """Read options letting a clip's files name paths outside its folder (a converted file names the frames of its
+    source, beside it; docs/formats.md)."""
+    return ReadOptions(paths=PathRule(allow_outside=True), **options)
 
 
 def write_video(path: Path, num_frames: int, size: tuple[int, int], fps: float = 15.0, seed: int = 0) -> Path:

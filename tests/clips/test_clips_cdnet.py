@@ -11,6 +11,7 @@ from omnibench.clips.convert import convert_clip
 from omnibench.clips.formats.cdnet import motion_boxes, read_cdnet
 from omnibench.clips.formats.native import read_native
 from omnibench.clips.formats.options import ReadOptions
+from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.loader import open_clip
 from tests.clips.clips_factory import write_images
 
@@ -56,7 +57,7 @@ def test_detected_by_layout_and_converted_to_native_with_labels(tmp_path):
     assert {o.cls for objs in clip.ground_truth.values() for o in objs} == {"other"}
     written = convert_clip(clip, tmp_path / "native" / "clip.omnibench.json", "native")
     assert (tmp_path / "native" / "labels" / "000005.png").is_file()
-    native = read_native(written)
+    native = read_native(written, ReadOptions(paths=PathRule(allow_outside=True)))  # the frames are in the CDnet folder
     assert native.ground_truth == clip.ground_truth
     assert native.info.evaluated_frames == (2, 6) and native.info.has_track_ids is False
     for i in range(6):

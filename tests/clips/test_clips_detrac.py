@@ -104,7 +104,7 @@ def test_detrac_to_mot_and_back_keeps_every_count(tmp_path):
     result = CliRunner().invoke(app, ["clips", "convert", str(tmp_path / "MVI_00001.xml"), str(tmp_path / "mot"),
                                       "--to", "mot"])
     assert result.exit_code == 0, result.output
-    mot = open_clip(tmp_path / "mot")
+    mot = open_clip(tmp_path / "mot", allow_outside=True)  # converted: the frames stay beside the XML
     back = open_clip(convert_clip(mot, tmp_path / "back.omnibench.json", "native"))
     for clip in (mot, back):
         assert summarize(clip) == summarize(src)

@@ -11,7 +11,7 @@ from omnibench.clips.formats.mot import read_mot
 from omnibench.clips.formats.native import read_native
 from omnibench.clips.summary import describe, summarize
 from omnibench.errors import OmnibenchError
-from tests.clips.clips_factory import native_clip, write_images
+from tests.clips.clips_factory import native_clip, outside_allowed, write_images
 
 SIZE = (96, 64)
 
@@ -71,7 +71,7 @@ def test_ignore_rules_survive_mot_to_native_to_mot(tmp_path):
     src = read_mot(mot_folder(tmp_path / "src", rows))
     native = read_native(convert_clip(src, tmp_path / "n.omnibench.json", "native"))
     convert_clip(native, tmp_path / "mot_again", "mot")
-    mot = read_mot(tmp_path / "mot_again")
+    mot = read_mot(tmp_path / "mot_again", outside_allowed())  # its frames are those of src/
 
     def rules(clip):
         return sorted((f, o.track_id or -1, o.cls, o.ignore, o.ignore_rule) for f, objs in clip.ground_truth.items()

@@ -120,7 +120,7 @@ def test_distance_from_calibrated_camera_only_when_not_annotated(tmp_path, via):
               GroundTruthObject(3, "vehicle", below, distance_m=99.0))}
     clip = read_native(write_native(tmp_path / "c.omnibench.json", info, gt, frames="v.mkv"))
     if via == "mot":
-        clip = open_clip(convert_clip(clip, tmp_path / "mot", "mot").parent.parent)
+        clip = open_clip(convert_clip(clip, tmp_path / "mot", "mot").parent.parent, allow_outside=True)
     objs = {o.track_id: o for o in clip.objects(0)}
     expected = GroundGeometry(3.0, (160, 80)).box_distance(below)
     assert expected is not None and 0 < expected < 30

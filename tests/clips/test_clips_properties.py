@@ -15,7 +15,7 @@ from omnibench.clips.formats.mot import RULE_OFFSETS, WRITE_CODES, read_mot_grou
 from omnibench.clips.formats.native import read_native, write_native
 from omnibench.clips.model import CANONICAL_CLASSES, ClipInfo, GroundTruthObject
 from omnibench.clips.motion import with_motion_state
-from tests.clips.clips_factory import same_objects, write_video
+from tests.clips.clips_factory import outside_allowed, same_objects, write_video
 
 W, H, N = 200, 100, 8
 coord = st.floats(min_value=0, max_value=W - 0.001, allow_nan=False).map(lambda v: round(v, 3))
@@ -36,7 +36,7 @@ def test_native_and_mot_round_trips(video, gt, projection):
     gt = {f: tuple(objs) for f, objs in gt.items() if objs}
     info = ClipInfo("p", 10.0, (W, H), N, projection)
     with tempfile.TemporaryDirectory(dir=video.parent) as d:
-        native = read_native(write_native(Path(d) / "c.omnibench.json", info, gt, frames=video))
+        native = read_native(write_native(Path(d) / "c.omnibench.json", info, gt, frames=video), outside_allowed())
         assert dict(native.ground_truth.items()) == with_motion_state(info, gt)
         gt_txt = write_mot(Path(d) / "mot", info, gt)
         codes = {str(code + off): (cls, rule) for rule, off in RULE_OFFSETS.items() for cls, code in WRITE_CODES.items()}

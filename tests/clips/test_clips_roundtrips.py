@@ -19,7 +19,7 @@ from omnibench.clips.loader import open_clip
 from omnibench.clips.model import ClipInfo, GroundTruthObject
 from omnibench.clips.motion import with_motion_state
 from omnibench.errors import OmnibenchError
-from tests.clips.clips_factory import native_clip, same_objects, write_images, write_video
+from tests.clips.clips_factory import native_clip, outside_allowed, same_objects, write_images, write_video
 
 
 @pytest.mark.parametrize("projection", ["equirect", "perspective"])
@@ -27,9 +27,9 @@ def test_native_to_mot_to_native(tmp_path, projection):
     src = read_native(native_clip(tmp_path / "src", num_frames=12, projection=projection))
     gt_txt = convert_clip(src, tmp_path / "mot", "mot")
     assert gt_txt == tmp_path / "mot" / "gt" / "gt.txt"
-    mot = open_clip(tmp_path / "mot")  # detected from gt/gt.txt + seqinfo.ini
+    mot = open_clip(tmp_path / "mot", allow_outside=True)  # detected from gt/gt.txt + seqinfo.ini; frames in src/
     same_objects(src.ground_truth, mot.ground_truth, tol=1e-3, fields=("track_id", "cls", "ignore", "visibility"))
-    back = read_native(convert_clip(mot, tmp_path / "back" / "clip.omnibench.json", "native"))
+    back = read_native(convert_clip(mot, tmp_path / "back" / "clip.omnibench.json", "native"), outside_allowed())
     same_objects(src.ground_truth, back.ground_truth, tol=1e-3, fields=("track_id", "cls", "ignore", "visibility"))
     for a, b in ((src.info, mot.info), (src.info, back.info)):
         assert (a.num_frames, a.frame_size, a.fps, a.projection, a.evaluated_frames, a.exhaustive) == \
@@ -147,7 +147,8 @@ def test_cli_convert_and_inspect(tmp_path):
     runner = CliRunner()
     res = runner.invoke(app, ["clips", "convert", str(tmp_path / "src"), str(tmp_path / "seq"), "--to", "mot"])
     assert res.exit_code == 0, res.output
-    res = runner.invoke(app, ["clips", "inspect", str(tmp_path / "seq"), "--format", "mot"])
+    assert "note: " in res.output and "names frames outside its folder" in res.output
+    res = runner.invoke(app, ["clips", "inspect", str(tmp_path / "seq"), "--format", "mot", "--allow-outside"])
     assert res.exit_code == 0, res.output
     assert "frames      6" in res.output and "160x80" in res.output
     assert "evaluated   frames 3-6 (1-based, inclusive; 0-based [2, 6))" in res.output
@@ -160,7 +161,10 @@ def test_cvat_written_by_convert_reads_back_without_a_manifest(tmp_path, frames)
     result = CliRunner().invoke(app, ["clips", "convert", str(tmp_path / "src" / "clip.omnibench.json"),
                                       str(tmp_path / "elsewhere" / "tracks.xml"), "--to", "cvat"])
     assert result.exit_code == 0, result.output
-    back = open_clip(tmp_path / "elsewhere" / "tracks.xml")  # frames are not beside the XML
+    with pytest.raises(OmnibenchError, match="lies outside the dataset folder"):  # frames are not beside the XML
+        open_clip(tmp_path / "elsewhere" / "tracks.xml")
+    back = open_clip(tmp_path / "elsewhere" / "tracks.xml", allow_outside=True)  # read when the user says so
+    assert any("lie outside the dataset folder" in w for w in back.warnings)
     a, b = src.info, back.info
     assert (a.num_frames, a.frame_size, a.fps, a.projection, a.evaluated_frames, a.exhaustive, dict(a.camera)) == \
            (b.num_frames, b.frame_size, b.fps, b.projection, b.evaluated_frames, b.exhaustive, dict(b.camera))

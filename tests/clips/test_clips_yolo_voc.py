@@ -16,7 +16,7 @@ from omnibench.clips.formats.voc import read_voc
 from omnibench.clips.formats.yolo import read_yolo
 from omnibench.clips.loader import detect_format, open_clip, open_manifest
 from omnibench.errors import OmnibenchError
-from tests.clips.clips_factory import write_images
+from tests.clips.clips_factory import outside_allowed, write_images
 
 SIZE = (320, 240)
 FRAMES = 10
@@ -82,11 +82,11 @@ def test_convert_to_native_and_back_keeps_every_count(tmp_path, fmt):
     src = yolo_folder(tmp_path / "src") if fmt == "yolo" else voc_folder(tmp_path / "src")
     clip = open_clip(src)
     native = convert_clip(clip, tmp_path / "native", "native")
-    middle = read_native(native)
+    middle = read_native(native, outside_allowed())  # converted files name the frames of src/
     assert counts(middle) == counts(clip)
     back_dir = convert_clip(middle, tmp_path / "back", fmt)
     assert back_dir.exists()
-    back = open_clip(tmp_path / "back")
+    back = open_clip(tmp_path / "back", allow_outside=True)
     assert counts(back) == counts(clip) and back.info.num_frames == FRAMES
     for f in clip.ground_truth:
         for a, b in zip(clip.ground_truth[f], back.ground_truth[f], strict=True):
@@ -101,7 +101,7 @@ def test_cli_convert_between_yolo_and_voc_and_inspect(tmp_path):
     runner = CliRunner()
     res = runner.invoke(app, ["clips", "convert", str(tmp_path / "y"), str(tmp_path / "v"), "--to", "voc"])
     assert res.exit_code == 0, res.output
-    res = runner.invoke(app, ["clips", "inspect", str(tmp_path / "v")])
+    res = runner.invoke(app, ["clips", "inspect", str(tmp_path / "v"), "--allow-outside"])  # the images are in y/
     assert res.exit_code == 0, res.output
     assert "frames      10" in res.output and "320x240" in res.output and "cyclist" in res.output
 

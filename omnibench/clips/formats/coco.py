@@ -40,7 +40,8 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     ----------
     path : str or Path
         The JSON file. Image ``file_name`` values are relative to ``options.frames``
-        when given, else to the JSON file's folder (or its ``images/`` subfolder).
+        when given, else to the JSON file's folder (or its ``images/`` subfolder); each must lie where
+        ``options.paths`` lets it (:mod:`omnibench.clips.formats.paths`).
     options : ReadOptions, optional
         ``clip_id`` selects the video (by name or id) of a multi-video file; ``fps``
         (default 30, COCO has none), ``projection``, ``camera``, ``class_map``, ``exhaustive``.
@@ -50,7 +51,8 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     OmnibenchError
         For malformed JSON (with line), missing keys, duplicate or missing frame
         numbers, an annotation naming an unknown image or category, a bad ``bbox``, an
-        unknown class, a duplicate track id in one frame, or missing image files.
+        unknown class, a duplicate track id in one frame, missing image files, or an image outside where it
+        may lie.
     """
     options = options or ReadOptions()
     path = Path(path)
@@ -92,9 +94,11 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     if any_id and any(o.track_id is None and not o.ignore for objs in ground_truth.values() for o in objs):
         raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other "
                              "(ignored ones, iscrowd or ignore, may have none)")
-    base = _image_base(path, ordered[0]["file_name"], options.frames)
+    base = _image_base(path, ordered[0]["file_name"], options)
     meta = doc.get("info") if isinstance(doc.get("info"), dict) else {}
-    source = ImageListSource([base / img["file_name"] for img in ordered], options.fps or _fps(meta, path), str(base))
+    files = [options.paths.check(base / img["file_name"], f"{path}: image {img['id']!r} file_name", base=path.parent)
+             for img in ordered]
+    source = ImageListSource(files, options.fps or _fps(meta, path), str(base))
     info = ClipInfo(
         clip_id=options.clip_id or video_name or path.stem, fps=source.fps, frame_size=size,
         num_frames=len(ordered), projection=projection, camera=dict(options.camera),
@@ -271,9 +275,10 @@ def _evaluated(meta: dict, num_frames: int, path: Path) -> tuple[int, int] | Non
     return v[0], v[1]
 
 
-def _image_base(path: Path, first_name: str, frames: Path | None) -> Path:
-    if frames is not None:
-        return Path(frames)
+def _image_base(path: Path, first_name: str, options: ReadOptions) -> Path:
+    if options.frames is not None:
+        return Path(options.frames)
+    options.paths.check(path.parent / first_name, f"{path}: image 1 file_name", base=path.parent)  # before a probe
     for base in (path.parent, path.parent / "images"):
         if (base / first_name).is_file():
             return base

@@ -353,8 +353,8 @@ def _frames(path: Path, options: ReadOptions, extra: dict[str, str]):
     if options.frames is not None:
         return open_source(options.frames, options.frame_pattern, options.fps)
     if extra.get("frames"):
-        return open_source(path.parent / extra["frames"], options.frame_pattern or extra.get("frame_pattern"),
-                           options.fps)
+        frames = options.paths.check(path.parent / extra["frames"], f"{path}: meta.omnibench.frames", base=path.parent)
+        return open_source(frames, options.frame_pattern or extra.get("frame_pattern"), options.fps)
     candidates = sorted(p for p in path.parent.iterdir() if p.suffix.lower() in VIDEO_SUFFIXES)
     if (path.parent / "images").is_dir():
         candidates.append(path.parent / "images")

@@ -203,6 +203,8 @@ def _frames(path: Path, name: str, options: ReadOptions) -> VideoSource | ImageL
         return open_source(options.frames, options.frame_pattern, options.fps)
     for candidate in (path.parent / name, path.parent / path.stem, path.parent / "images"):
         if candidate.is_dir():
-            return open_source(candidate, options.frame_pattern, options.fps)
+            where = f"{path}: sequence name" if candidate == path.parent / name else str(path)
+            return open_source(options.paths.check(candidate, where, base=path.parent), options.frame_pattern,
+                               options.fps)
     raise OmnibenchError(str(path), f"cannot find the frames: no folder {name}/, {path.stem}/ or images/ beside it "
                          "(give frames in a manifest)")

@@ -402,11 +402,14 @@ def _frames(folder: Path, gt_file: Path, seq: dict[str, str], extra: dict[str, s
             ) -> VideoSource | ImageFolderSource:
     if options.frames is not None:
         return open_source(options.frames, options.frame_pattern, options.fps)
+    seqinfo = folder / "seqinfo.ini"
     if extra.get("frames"):
-        return open_source(folder / extra["frames"], options.frame_pattern, options.fps)
+        frames = options.paths.check(folder / extra["frames"], f"{seqinfo}: omnibench.frames", base=folder)
+        return open_source(frames, options.frame_pattern, options.fps)
     if seq.get("imdir") and (folder / seq["imdir"]).is_dir():
         pattern = options.frame_pattern or (f"*{seq['imext']}" if seq.get("imext") else None)
-        return ImageFolderSource(folder / seq["imdir"], pattern, options.fps)
+        images = options.paths.check(folder / seq["imdir"], f"{seqinfo}: Sequence.imDir", base=folder)
+        return ImageFolderSource(images, pattern, options.fps)
     videos = sorted(p for p in folder.iterdir() if p.suffix.lower() in VIDEO_SUFFIXES)
     if len(videos) == 1:
         return VideoSource(videos[0])

@@ -45,7 +45,8 @@ import pyarrow.parquet as pq
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.formats.object_table import objects_from_columns
-from omnibench.clips.formats.options import assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, FrameConditions, GroundTruthObject
@@ -134,17 +135,27 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
     return storage.write_text(path, _dump(doc))
 
 
-def read_native(path: str | Path) -> Clip:
+def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
     """Read a native annotation file into a :class:`Clip` (frames streamed, masks lazy).
+
+    Parameters
+    ----------
+    path : str or Path
+        The annotation file.
+    options : ReadOptions, optional
+        Only its ``paths`` is used: where the ``frames``, ``labels``, ``roi`` and Parquet sidecar it names may
+        lie (default: its own folder and the data root; :mod:`omnibench.clips.formats.paths`).
 
     Raises
     ------
     OmnibenchError
         For malformed JSON (with line), an unknown or newer schema version, a missing
         key, missing frames, a frame count or size mismatch between the frames and the
-        annotation, or an invalid object row (``objects.rows[k]``, with its frame).
+        annotation, an invalid object row (``objects.rows[k]``, with its frame), or a path outside
+        where it may lie.
     """
     path = Path(path)
+    rule = (options or ReadOptions()).paths
     doc = storage.read_json(path, "annotation file")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
         raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
@@ -152,23 +163,31 @@ def read_native(path: str | Path) -> Clip:
     if not isinstance(version, int) or version < 1 or version > SCHEMA_VERSION:
         raise OmnibenchError(f"{path}: schema_version",
                              f"unsupported schema version {version!r} (this omnibench reads 1..{SCHEMA_VERSION})")
-    base = path.parent
     info = _info_from_json(_key(doc, "info", path, dict), path)
     if not info.source:
         info = replace(info, source=str(path))
-    source = open_source(base / _key(doc, "frames", path, str), doc.get("frame_pattern"), info.fps)
+    source = open_source(_named(doc, "frames", path, rule), doc.get("frame_pattern"), info.fps)
     labels = None
     if doc.get("labels"):
-        labels = LabelFolder(base / doc["labels"], info.ref_size, info.num_frames)
+        labels = LabelFolder(_named(doc, "labels", path, rule), info.ref_size, info.num_frames)
     roi = None
     if doc.get("roi"):
-        roi_path = base / doc["roi"]
+        roi_path = _named(doc, "roi", path, rule)
         roi = read_gray(roi_path, str(roi_path), "ROI mask")
         check_size(roi, info.ref_size, str(roi_path), "ROI mask")
-    ground_truth = _read_objects(_key(doc, "objects", path, dict), path, info)
+    objects = _key(doc, "objects", path, dict)
+    if "parquet" in objects:
+        _named(objects, "parquet", path, rule, prefix="objects.")
+    ground_truth = _read_objects(objects, path, info)
     conditions = _conditions_from_json(doc["frame_conditions"], path, info) \
         if doc.get("frame_conditions") is not None else None
     return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi, frame_conditions=conditions)
+
+
+def _named(doc: dict, key: str, path: Path, rule: PathRule, prefix: str = "") -> Path:
+    """The file or folder ``doc[key]`` names, relative to the annotation's folder, where ``rule`` lets it lie."""
+    value = _key(doc, key, path, str, prefix=prefix)
+    return rule.check(path.parent / value, f"{path}: {prefix}{key}", base=path.parent)
 
 
 _ALL_COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + tuple(OPTIONAL_COLUMNS)

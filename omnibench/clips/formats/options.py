@@ -19,6 +19,7 @@ import numpy as np
 
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.distances import with_ground_distances
+from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.groundtruth import DuplicateIds
 from omnibench.clips.model import Clip, ClipInfo, FrameConditions, GroundTruthObject, Projection
 from omnibench.clips.motion import with_motion_state
@@ -57,6 +58,9 @@ class ReadOptions:
         MOT, COCO, CVAT, DETRAC: a track id twice in one frame is refused (default), or its
         rows of that frame are taken out of scoring with a warning
         (:class:`~omnibench.clips.groundtruth.GroundTruthBuilder`).
+    paths : PathRule
+        Where the paths the clip's files name may lie (:mod:`omnibench.clips.formats.paths`); the default allows
+        the dataset's own folder and the data root.
     """
 
     clip_id: str | None = None
@@ -70,6 +74,7 @@ class ReadOptions:
     min_object_area_px: int = 25
     unlabelled_empty: bool = False
     duplicate_ids: DuplicateIds = "error"
+    paths: PathRule = field(default_factory=PathRule)
 
 
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,

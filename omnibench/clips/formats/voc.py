@@ -146,7 +146,8 @@ def _frames(folder: Path, xml_files: list[Path], options: ReadOptions) -> ImageL
             image = Path(node.text.strip())
             image = image if image.is_absolute() else xml_files[0].parent / image
             if image.parent.is_dir():
-                return ImageFolderSource(image.parent, options.frame_pattern)
+                images = options.paths.check(image.parent, f"{xml_files[0]}: path", base=folder)
+                return ImageFolderSource(images, options.frame_pattern)
     raise OmnibenchError(str(folder), "no frame images: expected JPEGImages/ or images/, an XML <path>, or frames "
                          "in a manifest")
 

@@ -170,7 +170,8 @@ def _frames(folder: Path, config: dict, options: ReadOptions) -> ImageListSource
     train = config.get("train")
     if isinstance(train, str):
         base = folder / str(config.get("path", "."))
-        return ImageFolderSource(base / train, options.frame_pattern)
+        images = options.paths.check(base / train, f"{folder / 'data.yaml'}: path and train", base=folder)
+        return ImageFolderSource(images, options.frame_pattern)
     if (folder / "images").is_dir():
         return ImageFolderSource(folder / "images", options.frame_pattern)
     raise OmnibenchError(str(folder), "no frame images: expected images/, data.yaml 'train', or frames in a manifest")
