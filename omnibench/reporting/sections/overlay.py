@@ -6,6 +6,7 @@ The strip needs the clip's frames; when they are gone the section stays empty an
 
 from __future__ import annotations
 
+from omnibench.containment import command_line
 from omnibench.errors import OmnibenchError
 from omnibench.reporting.content import ImageBlock, Section
 from omnibench.reporting.sections.contract import RunSection, SectionContext, section_of
@@ -37,10 +38,11 @@ def overlay_section(ctx: SectionContext) -> Section | None:
         notes.append(f"overlay strip not drawn: {exc.where}: {exc.what}")
         return section
     who = f"{primary}{' + ' + tracker if tracker else ''}"
+    command = command_line("omnibench", "render", "RUN_DIR", "--clip", entry.clip_id, "--detector", primary,
+                           *(("--tracker", tracker) if tracker else ()), "--out", "overlay.mp4")
     section.images.append(ImageBlock(
         "overlay_strip", f"Overlay: {who} on {entry.clip_id}",
         "Green: detection boxes; red dots: detected centres (p_det); white crosses: estimated positions (p_est) with "
-        "track ids; small grey crosses: coasting tracks; yellow: ground-truth boxes with class. Write the full video with: omnibench render RUN_DIR "
-        f"--clip {entry.clip_id} --detector {primary}{' --tracker ' + tracker if tracker else ''} --out overlay.mp4",
-        png))
+        f"track ids; small grey crosses: coasting tracks; yellow: ground-truth boxes with class. Write the full video "
+        f"with: {command}", png))
     return section
