@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import html
 import json
-import os
 import re
 import shlex
 import shutil
 import textwrap
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -56,12 +56,8 @@ CONFIG = textwrap.dedent("""\
     """)
 
 
-def _main(argv: list[str], capsys) -> tuple[int, str, str]:
-    return run_cli(argv, capsys)
-
-
 @pytest.fixture(scope="module")
-def made(tmp_path_factory) -> dict[str, Path]:
+def made(tmp_path_factory) -> dict[str, Any]:
     """A finished run of :data:`CONFIG` (its clip under a folder named with the secret), never modified by tests."""
     root = tmp_path_factory.mktemp("contain")
     clip_root = root / f"data-{SECRET}" / "clip"
@@ -76,7 +72,7 @@ def made(tmp_path_factory) -> dict[str, Path]:
             main(["run", str(root / "c.yaml"), "--run-dir", str(root / "run"), "--workers", "1", "--quiet"])
         except SystemExit as exc:
             assert not exc.code, exc.code
-    return {"root": root, "run": root / "run", "env": env}  # type: ignore[dict-item]
+    return {"root": root, "run": root / "run", "env": env}
 
 
 @pytest.fixture
@@ -107,12 +103,13 @@ def test_no_resolved_environment_value_in_any_run_file(made):
     assert "token ${OB_SECRET} of the team" in html.unescape((run / "report.html").read_text())
 
 
+@pytest.mark.slow  # about 10 s: the resume re-combines every reading
 def test_resume_and_report_take_the_variables_again(made, env, tmp_path, capsys):
     run = tmp_path / "run"
     shutil.copytree(made["run"], run)
-    code, out, err = _main(["run", "--resume", str(run), "--workers", "1", "--quiet"], capsys)
+    code, out, err = run_cli(["run", "--resume", str(run), "--workers", "1", "--quiet"], capsys)
     assert code == 0, err
-    code, _, err = _main(["report", str(run)], capsys)
+    code, _, err = run_cli(["report", str(run)], capsys)
     assert code == 0, err
     assert "overlay strip not drawn" not in (run / "summary.md").read_text()  # the clip reopened from ${OB_ROOT}
     assert _secret_files(run) == []
@@ -124,7 +121,7 @@ def test_resume_without_the_variable_names_it(made, env, tmp_path, capsys, monke
     shutil.copytree(made["run"], run)
     monkeypatch.delenv("OB_ROOT")
     before = snapshot(tmp_path)
-    code, _, err = _main(["run", "--resume", str(run), "--workers", "1", "--quiet"], capsys)
+    code, _, err = run_cli(["run", "--resume", str(run), "--workers", "1", "--quiet"], capsys)
     check_outcome(Case("resume", lambda t, m: None, [], 2, r"manifest\.json: config\.clips\[0\]\.path$",
                        "environment variable OB_ROOT is not set"), code, err)
     check_no_partial_output(Case("resume", lambda t, m: None, []), before, snapshot(tmp_path))
@@ -160,7 +157,7 @@ def test_the_suggested_render_command_quotes_a_hostile_clip_id(made):
 
 # --- paths read from run-directory files stay in the run directory -----------------------------------------------------
 
-def _forged(edit: Callable[[Path], None], made: dict[str, Path]) -> Callable:
+def _forged(edit: Callable[[Path], None], made: dict[str, Any]) -> Callable:
     """A copy of the finished run as ``tmp/run``, a copy of its jobs beside it in ``tmp/elsewhere``, then ``edit``."""
     def build(tmp: Path, mp) -> None:
         shutil.copytree(made["run"], tmp / "run")
@@ -255,7 +252,7 @@ def test_the_forged_render_reads_fine_without_the_forgery(made, env, tmp_path, c
     """The cases above fail for their forgery only: the copied run renders."""
     shutil.copytree(made["run"], tmp_path / "run")
     argv = [a.replace("{tmp}", str(tmp_path)) for a in RENDER]
-    code, _, err = _main(argv, capsys)
+    code, _, err = run_cli(argv, capsys)
     assert code == 0, err
     assert (tmp_path / "o.mp4").stat().st_size > 0
 
@@ -439,4 +436,3 @@ def test_environment_values_of_a_manifest_use_the_one_helper():
     assert variables.expand("${A:-x}/${B}", lambda n: "?", environ={"A": "", "B": "b"}) == "x/b"
     assert variables.expand("${A}", lambda n: f"<{n}>", environ={"A": ""}, empty_is_unset=True) == "<A>"
     assert variables.expand("${A}", lambda n: f"<{n}>", environ={"A": ""}) == ""
-    assert os.environ is not None
