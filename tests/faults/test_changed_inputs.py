@@ -456,6 +456,7 @@ def test_the_converted_formats_list_their_annotation_files_and_frames(tmp_path, 
 
     src = read_native(native_clip(tmp_path / "src", num_frames=4, projection="perspective", frames="img"))
     written = convert_clip(src, tmp_path / fmt / dst, fmt)
-    clip = open_clip(tmp_path / fmt / dst if fmt in ("mot", "yolo", "voc") else written)
+    clip = open_clip(tmp_path / fmt / dst if fmt in ("mot", "yolo", "voc") else written,
+                     allow_outside=True)  # converted: the frames stay in src/
     assert [(i.role, i.path.name) for i in clip.inputs] == \
         [("annotation", name) for name in annotations] + [("frame image", f"{k:06d}.png") for k in range(4)]
