@@ -5,7 +5,9 @@ and hands them to a :class:`GroundTruthBuilder`, which enforces the invariants o
 clip model (issue 5 "Clip model"; ``docs/internals.md`` "Conventions"):
 
 * the frame index lies in ``[0, num_frames)``;
-* the box is finite with non-negative width and height;
+* the box is finite with non-negative width and height, no coordinate or size past
+  :data:`~omnibench.clips.limits.MAX_BOX_PX`;
+* a track id lies in ``0 .. 2**63-1`` (:mod:`omnibench.clips.limits`);
 * the class is canonical (:data:`~omnibench.clips.model.CANONICAL_CLASSES`);
 * a track id appears at most once per frame (or, with ``duplicate_ids="drop"``, every row
   of an id that appears twice in a frame is taken out of scoring: kept as an ignore region,
@@ -30,6 +32,7 @@ from typing import Literal
 import numpy as np
 
 from omnibench.camera.seam import Box
+from omnibench.clips.limits import MAX_BOX_PX, box_too_large, check_track_id
 from omnibench.clips.model import CANONICAL_CLASSES, GroundTruthObject
 from omnibench.errors import OmnibenchError
 
@@ -100,6 +103,7 @@ class GroundTruthBuilder:
         if obj.waiting_s is not None and not (math.isfinite(obj.waiting_s) and obj.waiting_s >= 0):
             raise OmnibenchError(where, f"waiting time {obj.waiting_s!r} s must be finite and non-negative")
         if obj.track_id is not None:
+            check_track_id(obj.track_id, where)
             if obj.track_id in self._ids[frame]:
                 if self.duplicate_ids == "error":
                     raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame} ({DUPLICATE_HINT})")
@@ -132,12 +136,14 @@ class GroundTruthBuilder:
 
 
 def check_box(box: Box, where: str, what: str = "box") -> None:
-    """Raise at ``where`` unless ``box`` is finite with non-negative width and height."""
+    """Raise at ``where`` unless ``box`` is finite with non-negative width and height, within ``MAX_BOX_PX``."""
     values = box.as_tuple()
     if not all(math.isfinite(v) for v in values):
         raise OmnibenchError(where, f"{what} {values} has a NaN or infinite coordinate")
     if box.w < 0 or box.h < 0:
         raise OmnibenchError(where, f"{what} {values} has a negative width or height")
+    if box_too_large(values):
+        raise OmnibenchError(where, f"{what} {values} has a coordinate or size past {MAX_BOX_PX:g} px")
 
 
 def outside_image(x, y, w, h, image_size: tuple[int, int], periodic: bool):

@@ -25,10 +25,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator
 
 from omnibench import storage
 from omnibench.clips.classes import ClassMap
@@ -42,6 +42,7 @@ from omnibench.clips.formats.options import ReadOptions
 from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.formats.voc import is_voc_folder, read_voc
 from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
+from omnibench.clips.limits import MAX_CLIP_FPS, MAX_IMAGE_SIDE, clip_id_problem
 from omnibench.clips.model import Clip, ClipInput
 from omnibench.containment import expand, references
 from omnibench.errors import OmnibenchError
@@ -99,7 +100,7 @@ class Manifest(BaseModel):
         the data root and the manifest's folder (default: refused; :mod:`omnibench.clips.formats.paths`).
     """
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     manifest_version: Literal[1] = 1
     id: str
     description: str = ""
@@ -109,16 +110,25 @@ class Manifest(BaseModel):
     annotation: str | None = None
     frames: str | None = None
     frame_pattern: str | None = None
-    fps: float | None = Field(default=None, gt=0)
+    fps: Annotated[float, Strict(), Field(gt=0, le=MAX_CLIP_FPS)] | None = None
     projection: Literal["dual_fisheye", "equirect", "perspective"]
-    frame_size: list[int] | None = Field(default=None, min_length=2, max_length=2)
+    frame_size: list[Annotated[int, Strict(), Field(ge=1, le=MAX_IMAGE_SIDE)]] | None = Field(
+        default=None, min_length=2, max_length=2)
     camera: dict[str, Any] = Field(default_factory=dict)
     class_map: dict[str, str | None] = Field(default_factory=dict)
-    exhaustive: bool
-    min_object_area_px: int = Field(default=25, ge=1)
+    exhaustive: Annotated[bool, Strict()]
+    min_object_area_px: Annotated[int, Strict(), Field(ge=1, le=MAX_IMAGE_SIDE**2)] = 25
     unlabelled_frames: Literal["error", "empty"] = "error"
     duplicate_ids: Literal["error", "drop"] = "error"
     allow_outside: bool = False
+
+    @field_validator("id")
+    @classmethod
+    def _clip_id(cls, value: str) -> str:
+        problem = clip_id_problem(value)
+        if problem:
+            raise ValueError(problem)
+        return value
 
 
 def open_clip(path: str | Path, format: str | None = None, clip_id: str | None = None,

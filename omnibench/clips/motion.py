@@ -146,7 +146,7 @@ def box_motion_state(frames: np.ndarray, boxes: np.ndarray, fps: float, periodic
     return moving, waiting, known
 
 
-def rows_motion_state(frames: np.ndarray, track_ids: np.ndarray, boxes: np.ndarray, fps: float,
+def rows_motion_state(frames: np.ndarray, track_ids: np.ndarray, has_id: np.ndarray, boxes: np.ndarray, fps: float,
                       periodic_width: float | None) -> tuple[np.ndarray, np.ndarray]:
     """Box rule over the object rows of a whole clip: ``(moving, waiting_s)`` per row, NaN where unknown.
 
@@ -154,8 +154,10 @@ def rows_motion_state(frames: np.ndarray, track_ids: np.ndarray, boxes: np.ndarr
     ----------
     frames : ndarray of int
         Frame of each row.
-    track_ids : ndarray of float
-        Track id of each row (NaN: no identity, state unknown).
+    track_ids : ndarray of int
+        Track id of each row (``int64``, exact; any value where ``has_id`` is false).
+    has_id : ndarray of bool
+        Whether the row has a track id (without one its state is unknown).
     boxes : ndarray, shape (n, 4)
         ``x, y, w, h`` per row.
     fps : float
@@ -170,8 +172,8 @@ def rows_motion_state(frames: np.ndarray, track_ids: np.ndarray, boxes: np.ndarr
     """
     n = len(frames)
     moving, waiting = np.full(n, np.nan), np.full(n, np.nan)
-    has_id = np.flatnonzero(~np.isnan(track_ids))
-    order = has_id[np.lexsort((frames[has_id], track_ids[has_id]))]
+    with_id = np.flatnonzero(has_id)
+    order = with_id[np.lexsort((frames[with_id], track_ids[with_id]))]
     if order.size == 0:
         return moving, waiting
     ids = track_ids[order]
@@ -199,16 +201,18 @@ def with_motion_state(info: ClipInfo, ground_truth: Mapping[int, tuple[GroundTru
     if isinstance(ground_truth, FrameTable):
         if ground_truth.has_motion_state:
             return ground_truth
-        frames, track_ids, boxes = ground_truth.row_arrays()
-        return ground_truth.with_motion_state(*rows_motion_state(frames, track_ids, boxes, info.fps, periodic_width))
+        frames, track_ids, has_id, boxes = ground_truth.row_arrays()
+        return ground_truth.with_motion_state(*rows_motion_state(frames, track_ids, has_id, boxes, info.fps,
+                                                                 periodic_width))
     if any(o.moving is not None for objs in ground_truth.values() for o in objs):
         return ground_truth
     refs = [(f, p) for f in sorted(ground_truth) for p in range(len(ground_truth[f]))]
     objs = [ground_truth[f][p] for f, p in refs]
     frames = np.array([f for f, _ in refs], dtype=np.int64)
-    track_ids = np.array([np.nan if o.track_id is None else o.track_id for o in objs], dtype=float)
+    track_ids = np.array([0 if o.track_id is None else o.track_id for o in objs], dtype=np.int64)
+    has_id = np.array([o.track_id is not None for o in objs], dtype=bool)
     boxes = np.array([o.box.as_tuple() for o in objs], dtype=float).reshape(-1, 4)
-    moving, waiting = rows_motion_state(frames, track_ids, boxes, info.fps, periodic_width)
+    moving, waiting = rows_motion_state(frames, track_ids, has_id, boxes, info.fps, periodic_width)
     out: dict[int, list[GroundTruthObject]] = {f: [] for f in sorted(ground_truth)}
     for (f, _), o, m, w in zip(refs, objs, moving.tolist(), waiting.tolist(), strict=True):
         out[f].append(o if m != m else replace(o, moving=m == 1.0, waiting_s=w))

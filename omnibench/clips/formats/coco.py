@@ -26,6 +26,7 @@ from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip
 from omnibench.clips.groundtruth import GroundTruthBuilder
+from omnibench.clips.limits import MAX_CLIP_FPS, fps_problem
 from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, GroundTruthObject
 from omnibench.clips.sources import ImageListSource
 from omnibench.errors import OmnibenchError
@@ -65,7 +66,7 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     ordered = _frame_order(images, path)
     frame_of = {img["id"]: i for i, img in enumerate(ordered)}
     try:
-        sizes = {(int(img.get("width", 0)), int(img.get("height", 0))) for img in ordered}
+        sizes = {(_integer(img.get("width", 0), "width"), _integer(img.get("height", 0), "height")) for img in ordered}
     except (TypeError, ValueError):
         raise OmnibenchError(f"{path}: images", "image width and height must be integers") from None
     if len(sizes) != 1 or min(next(iter(sizes))) <= 0:
@@ -242,26 +243,53 @@ def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> Gro
     cls = class_map.canonical(categories[cat], where)
     if cls is None:
         return None
-    track = ann.get("track_id", ann.get("instance_id"))
+    key = "track_id" if "track_id" in ann else "instance_id"
+    track = ann.get(key)
     distance = ann.get("distance_m")
     try:
         return GroundTruthObject(
-            track_id=None if track is None else int(track), cls=cls, box=box, angle_deg=angle,
-            distance_m=None if distance is None else float(distance),
-            visibility=float(ann.get("visibility", 1.0)),
-            group_id=None if ann.get("group_id") is None else int(ann["group_id"]),
-            ignore=bool(ann.get("iscrowd", 0) or ann.get("ignore", 0)),
+            track_id=None if track is None else _integer(track, key), cls=cls, box=box, angle_deg=angle,
+            distance_m=None if distance is None else _number(distance, "distance_m"),
+            visibility=_number(ann.get("visibility", 1.0), "visibility"),
+            group_id=None if ann.get("group_id") is None else _integer(ann["group_id"], "group_id"),
+            ignore=_flag(ann, "iscrowd") or _flag(ann, "ignore"),
             subclass=None if ann.get("subclass") is None else str(ann["subclass"]),
         )
     except (TypeError, ValueError) as exc:
         raise OmnibenchError(where, f"bad value: {exc}") from None
 
 
+def _flag(ann: dict, key: str) -> bool:
+    """A 0/1 flag (``iscrowd``, ``ignore``): the integers 0 and 1 or a JSON boolean; absent or null is 0."""
+    value = ann.get(key)
+    if value is None:
+        return False
+    if isinstance(value, bool) or (isinstance(value, int) and value in (0, 1)):
+        return bool(value)
+    raise ValueError(f"{key} must be 0 or 1 (or true or false), got {value!r}")
+
+
+def _integer(value: Any, key: str) -> int:
+    """A JSON integer (an integral float such as ``3.0`` too, below ``2**53`` where floats are exact)."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if isinstance(value, float) and value.is_integer() and abs(value) < 2**53:
+        return int(value)
+    raise ValueError(f"{key} must be an integer, got {value!r}")
+
+
+def _number(value: Any, key: str) -> float:
+    """A JSON number (not a boolean or a string)."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    raise ValueError(f"{key} must be a number, got {value!r}")
+
+
 def _fps(meta: dict, path: Path) -> float:
     """``info.fps`` written by :func:`write_coco`, else 30 (COCO has no frame rate)."""
     fps = meta.get("fps", 30.0)
-    if not isinstance(fps, int | float) or isinstance(fps, bool) or fps <= 0:
-        raise OmnibenchError(f"{path}: info.fps", f"must be a positive number, got {fps!r}")
+    if not isinstance(fps, int | float) or isinstance(fps, bool) or fps_problem(float(fps)):
+        raise OmnibenchError(f"{path}: info.fps", f"must be a positive number, at most {MAX_CLIP_FPS:g}, got {fps!r}")
     return float(fps)
 
 

@@ -43,6 +43,15 @@ from omnibench.camera.seam import Box
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
 from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder
+from omnibench.clips.limits import (
+    MAX_BOX_PX,
+    MAX_FRAME_INDEX,
+    MAX_IMAGE_SIDE,
+    box_too_large,
+    check_fps,
+    check_track_id,
+    parse_integer,
+)
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, GroundTruthObject
 from omnibench.clips.sources import IMAGE_SUFFIXES, VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
 from omnibench.errors import OmnibenchError
@@ -100,10 +109,16 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     extra = seqinfo.get("omnibench", {})
     seq = seqinfo.get("Sequence", {})
     source = _frames(folder, gt_file, seq, extra, options)
-    fps = options.fps or _float_key(seq, "framerate", folder / "seqinfo.ini") or source.fps
+    ini_path = folder / "seqinfo.ini"
+    rate = _float_key(seq, "framerate", ini_path)
+    if rate is not None:
+        check_fps(rate, f"{ini_path}: frameRate")
+    fps = options.fps or rate or source.fps
     if not fps:
         raise OmnibenchError(str(gt_file), "frame rate unknown: give fps (manifest or seqinfo.ini frameRate)")
-    num_frames = int(_float_key(seq, "seqlength", folder / "seqinfo.ini") or len(source))
+    length = _count_key(seq, "seqlength", ini_path, MAX_FRAME_INDEX + 1)
+    num_frames = length if length is not None else len(source)
+    _check_image_size(seq, ini_path, source.size)
     projection = options.projection or extra.get("projection") or "perspective"
     codes = extra.get("classes")
     name = options.clip_id or seq.get("name") or folder.name
@@ -309,7 +324,7 @@ def read_mot_results(path: str | Path) -> pd.DataFrame:
         conf = _number(fields[6], where, "conf") if len(fields) > 6 else 1.0
         rows.append((frame, -1 if track_id is None else track_id, box.x, box.y, box.w, box.h, conf))
     df = pd.DataFrame.from_records(rows, columns=list(RESULT_COLUMNS))
-    return df.astype({"frame": "int32", "track_id": "int32", "x": "float64", "y": "float64", "w": "float64",
+    return df.astype({"frame": "int32", "track_id": "int64", "x": "float64", "y": "float64", "w": "float64",
                       "h": "float64", "conf": "float64"})
 
 
@@ -330,14 +345,22 @@ def _lines(path: Path) -> Iterable[tuple[int, list[str]]]:
 
 
 def _frame_id_box(fields: list[str], where: str) -> tuple[int, int | None, Box]:
-    frame = _integer(fields[0], where, "frame")
+    """Frame (0-based), id (None for -1) and box of a row; ids exact, every number within its bound
+    (:mod:`omnibench.clips.limits`)."""
+    frame = parse_integer(fields[0], where, "frame")
     if frame < 1:
         raise OmnibenchError(where, f"frame {frame} < 1 (MOTChallenge frames are 1-based)")
-    track = _integer(fields[1], where, "id")
+    if frame - 1 > MAX_FRAME_INDEX:
+        raise OmnibenchError(where, f"frame {frame} is past the largest frame number {MAX_FRAME_INDEX + 1}")
+    track = parse_integer(fields[1], where, "id")
+    if track != -1:
+        check_track_id(track, where)
     box = Box(*(_number(v, where, name) for v, name in zip(fields[2:6], ("bb_left", "bb_top", "bb_width",
                                                                             "bb_height"), strict=True)))
     if not all(math.isfinite(v) for v in box.as_tuple()) or box.w < 0 or box.h < 0:
         raise OmnibenchError(where, f"box {box.as_tuple()} has a NaN, infinite or negative value")
+    if box_too_large(box.as_tuple()):
+        raise OmnibenchError(where, f"box {box.as_tuple()} has a coordinate or size past {MAX_BOX_PX:g} px")
     return frame - 1, (None if track == -1 else track), box
 
 
@@ -346,13 +369,6 @@ def _number(text: str, where: str, name: str) -> float:
         return float(text)
     except ValueError:
         raise OmnibenchError(where, f"malformed line: {name} {text!r} is not a number") from None
-
-
-def _integer(text: str, where: str, name: str) -> int:
-    v = _number(text, where, name)
-    if not v.is_integer():
-        raise OmnibenchError(where, f"malformed line: {name} {text!r} is not an integer")
-    return int(v)
 
 
 def _label(text: str) -> str:
@@ -383,7 +399,31 @@ def _float_key(section: dict[str, str], key: str, path: Path) -> float | None:
     try:
         return float(section[key])
     except ValueError:
-        raise OmnibenchError(f"{path}: {key}", f"not a number: {section[key]!r}") from None
+        raise OmnibenchError(f"{path}: {_KEY_NAMES.get(key, key)}", f"not a number: {section[key]!r}") from None
+
+
+def _count_key(section: dict[str, str], key: str, path: Path, most: int) -> int | None:
+    """A positive integer key of ``seqinfo.ini`` (at most ``most``), None when absent."""
+    value = _float_key(section, key, path)
+    if value is None:
+        return None
+    if not (value.is_integer() and 1 <= value <= most):
+        raise OmnibenchError(f"{path}: {_KEY_NAMES.get(key, key)}", f"must be a whole number in 1..{most}, "
+                             f"got {section[key]!r}")
+    return int(value)
+
+
+def _check_image_size(section: dict[str, str], path: Path, size: tuple[int, int]) -> None:
+    """``imWidth`` and ``imHeight``, when given, are those of the frames."""
+    for key, actual in (("imwidth", size[0]), ("imheight", size[1])):
+        value = _count_key(section, key, path, MAX_IMAGE_SIDE)
+        if value is not None and value != actual:
+            raise OmnibenchError(f"{path}: {_KEY_NAMES[key]}", f"{value} contradicts the frames, which are "
+                                 f"{size[0]}x{size[1]}")
+
+
+#: MOTChallenge's spelling of the ``seqinfo.ini`` keys (they are read case-insensitively).
+_KEY_NAMES = {"framerate": "frameRate", "seqlength": "seqLength", "imwidth": "imWidth", "imheight": "imHeight"}
 
 
 def _parse_codes(text: str, path: Path) -> tuple[dict[str, str], dict[str, str]]:

@@ -40,6 +40,8 @@ from typing import Any
 import cv2
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from omnibench import storage
@@ -227,7 +229,7 @@ def _read_objects(objects: dict, path: Path, info: ClipInfo) -> dict[int, tuple[
             table = pq.read_table(table_path, columns=columns)
         except Exception as exc:  # pyarrow raises several types for corrupt files
             raise OmnibenchError(str(table_path), f"cannot read Parquet sidecar: {exc}") from None
-        data = {c: table.column(c).to_numpy() for c in columns}  # nulls become NaN (numbers) or None
+        data = {c: _column(table.column(c)) for c in columns}  # nulls become NaN (numbers) or None
         row_key = f"{table_path}: row"
     else:
         rows = _key(objects, "rows", path, list, prefix="objects.")
@@ -243,6 +245,16 @@ def _read_objects(objects: dict, path: Path, info: ClipInfo) -> dict[int, tuple[
     if fast is not None:
         return fast
     return _checked_rows(data, columns, row_key, info.num_frames, periodic_width)
+
+
+def _column(column: Any) -> np.ndarray:
+    """A Parquet column as numpy (nulls: NaN or None); an integer column with nulls and values past ``2**53``
+    holds Python ints and None, as a float one would round them (track ids stay exact)."""
+    if pa.types.is_integer(column.type) and column.null_count:
+        top = pc.max(column).as_py()
+        if top is not None and top >= 2**53:
+            return np.asarray(column.to_pylist(), dtype=object)
+    return column.to_numpy()
 
 
 def _checked_rows(data: dict[str, Any], columns: list[str], row_key: str, num_frames: int,

@@ -4,8 +4,9 @@ A long clip has millions of object rows (110 min x 15 fps x 30 objects is about 
 so the native reader validates whole columns with numpy instead of checking row by row,
 and keeps them as columns (:class:`FrameTable`): a frame's objects are built when looked up. :func:`objects_from_columns` applies the same
 invariants as :class:`~omnibench.clips.groundtruth.GroundTruthBuilder` (frame range,
-finite non-negative boxes, canonical classes, visibility in ``[0, 1]``, non-negative
-distances, one track id per frame, ERP ``x`` wrapped into ``[0, W)``; motion state true,
+finite non-negative boxes within :data:`~omnibench.clips.limits.MAX_BOX_PX`, canonical classes, visibility in
+``[0, 1]``, non-negative distances, track ids in ``0 .. 2**63-1`` kept exact (an ``int64`` column beside a
+mask of the rows that have one, never a float), one track id per frame, ERP ``x`` wrapped into ``[0, W)``; motion state true,
 false or null, waiting times non-negative) and returns None
 when any row breaks one; the caller then re-reads row by row to name the offending row.
 """
@@ -18,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from omnibench.camera.seam import Box
+from omnibench.clips.limits import MAX_BOX_PX
 from omnibench.clips.model import CANONICAL_CLASSES, IGNORE_RULES, GroundTruthObject
 
 _BOX = ("x", "y", "w", "h")
@@ -45,7 +47,7 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
         return {}
     try:
         frame = np.asarray(columns["frame"], dtype=float)
-        track = np.asarray(columns["track_id"], dtype=float)  # None -> NaN
+        ids = _track_ids(columns["track_id"])
         box = np.stack([np.asarray(columns[c], dtype=float) for c in _BOX])
         numeric = {c: np.asarray(columns[c], dtype=float) for c in ("distance_m", "visibility", "group_id",
                                                                      "ground_x", "ground_z", *_FULL, *_VELOCITY,
@@ -56,11 +58,11 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
     if not (np.all(np.isfinite(frame)) and np.all(frame == np.round(frame)) and frame.min() >= 0
             and frame.max() < num_frames):
         return None
-    if not (np.all(np.isfinite(box)) and np.all(box[2:] >= 0)):
+    if not (np.all(np.isfinite(box)) and np.all(box[2:] >= 0) and np.all(np.abs(box) <= MAX_BOX_PX)):
         return None
-    has_id = np.isfinite(track)
-    if not np.all(track[has_id] == np.round(track[has_id])) or np.any(np.isinf(track)):
+    if ids is None:
         return None
+    track, has_id = ids
     try:
         if not set(columns["cls"]) <= set(CANONICAL_CLASSES):
             return None
@@ -71,11 +73,44 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
     if not _optional_ok(numeric):
         return None
     f = frame.astype(np.int64)
-    if _has_duplicate_ids(f[has_id], track[has_id].astype(np.int64)):
+    if _has_duplicate_ids(f[has_id], track[has_id]):
         return None
     if periodic_width is not None:
         box[0] = np.where((box[0] < 0) | (box[0] >= periodic_width), np.mod(box[0], periodic_width), box[0])
-    return _build(columns, defaults, f, track, box, numeric, n)
+    return _build(columns, defaults, f, (track, has_id), box, numeric, n)
+
+
+#: Integers a float holds exactly (ids at or past it are read from the values themselves).
+_EXACT_IN_FLOAT = 2**53
+
+
+def _track_ids(values: Sequence[Any]) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(ids, has_id)``: the track ids as ``int64`` (0 where none) and which rows have one; None when a value is
+    not an integer in ``0 .. 2**63-1`` (the caller then names the row).
+
+    ``values`` are the column as read: Python numbers and None (JSON rows), or a numpy array (Parquet; an
+    integer array is exact, a float one has NaN for nulls, an object array holds Python ints and None).
+    """
+    array = np.asarray(values)
+    if array.dtype.kind in "iu":
+        ids = array.astype(np.int64)
+        if array.size and (array.min() < 0 or (array.dtype.kind == "u" and array.max() > 2**63 - 1)):
+            return None
+        return ids, np.ones(array.size, bool)
+    as_float = np.asarray(values, dtype=float)  # None -> NaN; raises on text, caught by the caller
+    has_id = ~np.isnan(as_float)
+    given = as_float[has_id]
+    if not (np.all(np.isfinite(given)) and np.all(given == np.round(given)) and np.all(given >= 0)):
+        return None
+    ids = np.zeros(as_float.size, np.int64)
+    if given.size and given.max() >= _EXACT_IN_FLOAT:  # read the large ones exactly from the values
+        try:
+            ids[has_id] = [int(v) for v, h in zip(array.tolist(), has_id.tolist(), strict=True) if h]
+        except OverflowError:  # past 64 bits
+            return None
+    else:
+        ids[has_id] = given.astype(np.int64)
+    return ids, has_id
 
 
 def _optional_ok(numeric: Mapping[str, np.ndarray]) -> bool:
@@ -144,7 +179,8 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
     def __getitem__(self, frame: int) -> tuple[GroundTruthObject, ...]:
         a, b = self._starts[frame]
         c = self._c
-        tracks = [None if t != t else int(t) for t in c["track_id"][a:b].tolist()]  # NaN != NaN
+        tracks = [t if h else None for t, h in zip(c["track_id"][a:b].tolist(), c["has_track"][a:b].tolist(),
+                                                   strict=True)]
         boxes = list(map(Box, *c["box"][:, a:b].tolist()))
         distance = [None if d != d else d for d in c["distance_m"][a:b].tolist()]
         if self.geometry is not None:
@@ -176,12 +212,13 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
         """True when some row carries a motion state (``moving`` not null)."""
         return bool(np.any(~np.isnan(self._c["moving"])))
 
-    def row_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Frame, track id (NaN = none) and box ``(n, 4)`` of every row, in table order."""
+    def row_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Frame, track id (``int64``, exact), whether the row has a track id, and box ``(n, 4)`` of every row,
+        in table order."""
         frames = np.empty(self.num_objects, np.int64)
         for frame, (a, b) in self._starts.items():
             frames[a:b] = frame
-        return frames, self._c["track_id"], self._c["box"].T
+        return frames, self._c["track_id"], self._c["has_track"], self._c["box"].T
 
     def with_motion_state(self, moving: np.ndarray, waiting_s: np.ndarray) -> FrameTable:
         """The same table with the ``moving`` (1/0/NaN) and ``waiting_s`` columns replaced (rows in table order)."""
@@ -198,7 +235,7 @@ def _distance(geometry, box: Box) -> float | None:
     return None if d is None or not np.isfinite(d) else float(d)
 
 
-def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
+def _build(columns, defaults, frame, tracks, box, numeric, n) -> FrameTable:
     def floats(name: str) -> np.ndarray:
         if name in numeric:
             return numeric[name]
@@ -215,8 +252,9 @@ def _build(columns, defaults, frame, track, box, numeric, n) -> FrameTable:
     rule_code = {r: i for i, r in enumerate(IGNORE_RULES)}
     rules = np.fromiter((rule_code[v] for v in columns["ignore_rule"]), dtype=np.int8, count=n) \
         if "ignore_rule" in columns else np.full(n, rule_code[defaults.get("ignore_rule", "region")], np.int8)
+    track, has_track = tracks
     table = {
-        "track_id": track[order], "box": box[:, order],
+        "track_id": track[order], "has_track": has_track[order], "box": box[:, order],
         "cls": np.fromiter((cls_code[v] for v in columns["cls"]), dtype=np.int8, count=n)[order],
         "distance_m": floats("distance_m")[order], "ground_x": floats("ground_x")[order],
         "ground_z": floats("ground_z")[order], "visibility": floats("visibility")[order],

@@ -22,6 +22,7 @@ from omnibench.clips.distances import with_ground_distances
 from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.groundtruth import DuplicateIds
 from omnibench.clips.labels import LabelFolder
+from omnibench.clips.limits import check_clip_id, check_fps
 from omnibench.clips.model import Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject, Projection
 from omnibench.clips.motion import with_motion_state
 from omnibench.clips.sources import ImageListSource, VideoSource
@@ -96,9 +97,12 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
     Raises
     ------
     OmnibenchError
-        When the frame count or frame size of ``source`` differs from ``info`` (the readers
-        have already checked every annotated frame against ``info.num_frames``).
+        When the clip id or the frame rate is outside its bounds (:mod:`omnibench.clips.limits`), or the frame
+        count or frame size of ``source`` differs from ``info`` (the readers have already checked every annotated
+        frame against ``info.num_frames``).
     """
+    check_clip_id(info.clip_id, f"{annotation}: clip id")
+    check_fps(float(info.fps), f"{annotation}: fps")
     if len(source) != info.num_frames:
         raise OmnibenchError(str(source.path), f"frame count mismatch: the frames hold {len(source)} frames, "
                              f"the annotation {annotation.name} says {info.num_frames}")
