@@ -25,11 +25,13 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from omnibench import storage
+from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_SEED, clip_id_problem
 from omnibench.containment.variables import Reference, expand_tree, settled, unchanged, written_tree
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.params import StrictBool, StrictFloat, StrictInt
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.paper.roles import MethodRoles
 from omnibench.sweeps.expand import MAX_POINTS, SweepEntry, expand_entry
@@ -41,7 +43,17 @@ _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 MAX_SECONDS = 3600.0
 MAX_FPS = 240.0
 MIN_SIDE, MAX_SIDE = 16, 8192
-MAX_FRAMES = 10_000_000
+MAX_FRAMES = MAX_CLIP_FRAMES
+#: Longest component label, characters; its file-name form (``storage.safe_label``) is also at most
+#: :data:`MAX_LABEL_BYTES` bytes of UTF-8, so that the run's per-tracker files can be named after it.
+MAX_LABEL = 120
+MAX_LABEL_BYTES = 200
+#: Longest config ``name`` (the run directory is named ``<name>-<UTC time>-<hash>``).
+MAX_NAME = 120
+#: Most workers of an executor.
+MAX_WORKERS = 1024
+#: Most candidate values of one tuned method (each is a calibration run).
+MAX_TUNE_VALUES = 64
 
 
 def check_size(text: str) -> tuple[int, int]:
@@ -54,6 +66,34 @@ def check_size(text: str) -> tuple[int, int]:
         raise ValueError(f"size {text} is outside {MIN_SIDE}..{MAX_SIDE} pixels per side")
     return w, h
 
+
+def label_problem(label: str) -> str | None:
+    """What is wrong with a detector or tracker label (None when it is fine; see :data:`MAX_LABEL`)."""
+    if len(label) > MAX_LABEL:
+        return f"a label has at most {MAX_LABEL} characters (got {len(label)})"
+    if len(storage.safe_label(label).encode("utf-8")) > MAX_LABEL_BYTES:
+        return f"a label's file name is at most {MAX_LABEL_BYTES} bytes of UTF-8; shorten {label!r}"
+    if any(not c.isprintable() for c in label):
+        return f"label {label!r} holds a control character"
+    return None
+
+
+def _checked(problem: Any) -> Any:
+    """A pydantic after-validator raising ``problem(value)``, when there is one, as a ValueError."""
+    def check(value: Any) -> Any:
+        if value is not None:
+            what = problem(value)
+            if what:
+                raise ValueError(what)
+        return value
+    return AfterValidator(check)
+
+
+#: A component label and a clip id, checked where they are declared.
+Label = Annotated[str, _checked(label_problem)]
+ClipId = Annotated[str, _checked(clip_id_problem)]
+
+
 class ClipSpec(BaseModel):
     """One clip entry: exactly one of ``synthetic``, ``manifest`` or ``path``.
 
@@ -63,16 +103,16 @@ class ClipSpec(BaseModel):
     """
 
     model_config = _STRICT
-    id: str | None = None
+    id: ClipId | None = None
     synthetic: str | None = None
     manifest: str | None = None
     path: str | None = None
     format: str | None = None
-    seed: int = 0
-    seconds: Annotated[float, Field(gt=0, le=MAX_SECONDS)] | None = None
-    fps: Annotated[float, Field(gt=0, le=MAX_FPS)] | None = None
+    seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = 0
+    seconds: Annotated[StrictFloat, Field(gt=0, le=MAX_SECONDS)] | None = None
+    fps: Annotated[StrictFloat, Field(gt=0, le=MAX_FPS)] | None = None
     size: str | None = None
-    frames: Annotated[int, Field(gt=0, le=MAX_FRAMES)] | None = None
+    frames: Annotated[StrictInt, Field(gt=0, le=MAX_FRAMES)] | None = None
 
     @field_validator("size")
     @classmethod
@@ -96,7 +136,7 @@ class ComponentSpec(BaseModel):
     model_config = _STRICT
     name: str
     params: dict[str, Any] = Field(default_factory=dict)
-    label: str | None = None
+    label: Label | None = None
 
     @property
     def display_label(self) -> str:
@@ -137,10 +177,10 @@ class ExecutorSettings(BaseModel):
 
     model_config = _STRICT
     kind: Literal["local", "dask"] = "local"
-    workers: Annotated[int, Field(ge=1, le=1024)] | None = None
+    workers: Annotated[StrictInt, Field(ge=1, le=MAX_WORKERS)] | None = None
     address: str | None = None
-    chunk_frames: Annotated[int, Field(ge=1)] | None = None
-    chunk_warmup_frames: Annotated[int, Field(ge=0)] = 100
+    chunk_frames: Annotated[StrictInt, Field(ge=1, le=MAX_FRAMES)] | None = None
+    chunk_warmup_frames: Annotated[StrictInt, Field(ge=0, le=MAX_FRAMES)] = 100
 
 
 class TuneEntry(BaseModel):
@@ -158,7 +198,7 @@ class TuneEntry(BaseModel):
 
     model_config = _STRICT
     parameters: list[str] = Field(min_length=1)
-    values: list[Any] = Field(min_length=1)
+    values: list[Any] = Field(min_length=1, max_length=MAX_TUNE_VALUES)
 
     @field_validator("parameters", mode="before")
     @classmethod
@@ -199,7 +239,7 @@ class RobustnessSettings(BaseModel):
     """
 
     model_config = _STRICT
-    rescore: bool = True
+    rescore: StrictBool = True
     readings: list[str] = Field(default_factory=list)
     calibration: ClipSpec | None = None
     tune: TuneSettings | None = None
@@ -216,7 +256,7 @@ class Config(BaseModel):
     """A whole run configuration (see ``configs/`` for examples)."""
 
     model_config = _STRICT
-    name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.\-]+$")
+    name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.\-]+$", max_length=MAX_NAME)
     description: str = ""
     clips: list[ClipSpec] = Field(min_length=1)
     detectors: list[ComponentSpec] = Field(min_length=1)
@@ -405,6 +445,10 @@ def _expand_sweep(loaded: LoadedConfig) -> LoadedConfig:
         seen: dict[str, str] = {}
         for e in entries:
             name = storage.safe_label(e.display_label)
+            problem = label_problem(e.display_label)
+            if problem:
+                raise OmnibenchError(f"{src}: sweep", f"a point of the {section}: {problem} (sweep fewer parameters "
+                                     "at once, or give the swept entry a shorter label)")
             if name in seen:
                 raise OmnibenchError(f"{src}: sweep", f"the {section} {seen[name]!r} and {e.display_label!r} have the "
                                      f"same file name {name!r}; label them apart")
@@ -458,7 +502,37 @@ def _check_clip(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
         if value and not loaded.resolve_path(value).exists():
             raise OmnibenchError(f"{where}.{key}", f"file not found: {loaded.resolve_path(value)}")
     if clip.synthetic:
-        _check_scene(clip.synthetic, loaded, f"{where}.synthetic")
+        _check_scene(clip, loaded, where)
+
+
+def _check_scene(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
+    """A synthetic clip names a preset or a scene YAML file that exists and parses, and the clip's ``seconds``,
+    ``fps`` and ``size`` make a scene the generator renders (the checks of the run's generation, here)."""
+    from omnibench.clips.synth.generate import resolve_scene
+    from omnibench.clips.synth.presets import PRESETS, scene_for
+
+    value = clip.synthetic or ""
+    if value.endswith((".yaml", ".yml")):
+        path = loaded.resolve_path(value)
+        if not path.exists():
+            raise OmnibenchError(f"{where}.synthetic", f"scene file not found: {path}")
+        try:
+            scene = scene_for(str(path))
+        except OmnibenchError as exc:
+            raise OmnibenchError(f"{where}.synthetic", f"{exc.where}: {exc.what}") from None
+    elif value not in PRESETS:
+        close = difflib.get_close_matches(value, list(PRESETS), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else f" (presets: {', '.join(PRESETS)})"
+        raise OmnibenchError(f"{where}.synthetic", f"unknown scene preset {value!r}{hint}")
+    else:
+        scene = scene_for(value)
+    try:
+        resolve_scene(scene, clip.seconds, clip.fps, None if clip.size is None else check_size(clip.size))
+    except OmnibenchError as exc:
+        inner = exc.where.split(": ", 1)[-1]  # the scene's key: seconds, fps, frame_size.0, rig.image_size ...
+        key = inner if inner in ("seconds", "fps") else "size" if clip.size is not None and "size" in inner \
+            else "synthetic"
+        raise OmnibenchError(f"{where}.{key}", exc.what if inner == key else f"{inner}: {exc.what}") from None
 
 
 def _check_robustness(rob: RobustnessSettings, loaded: LoadedConfig) -> None:
@@ -515,24 +589,6 @@ def _check_robustness(rob: RobustnessSettings, loaded: LoadedConfig) -> None:
                                         where=f"{key}.values[{j}]")
 
 
-def _check_scene(value: str, loaded: LoadedConfig, where: str) -> None:
-    """A synthetic clip names a preset or a scene YAML file that exists and parses."""
-    from omnibench.clips.synth.presets import PRESETS, scene_for
-
-    if value.endswith((".yaml", ".yml")):
-        path = loaded.resolve_path(value)
-        if not path.exists():
-            raise OmnibenchError(where, f"scene file not found: {path}")
-        try:
-            scene_for(str(path))
-        except OmnibenchError as exc:
-            raise OmnibenchError(where, f"{exc.where}: {exc.what}") from None
-    elif value not in PRESETS:
-        close = difflib.get_close_matches(value, list(PRESETS), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else f" (presets: {', '.join(PRESETS)})"
-        raise OmnibenchError(where, f"unknown scene preset {value!r}{hint}")
-
-
 def _unique(values: list[str], src: str, section: str, key: str) -> None:
     seen: set[str] = set()
     for i, v in enumerate(values):
@@ -550,8 +606,9 @@ def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchErr
         msg = "unknown key"
     elif err["type"] == "missing":
         msg = "required key is missing"
-    elif "input" in err and err["type"] not in ("too_short",):
-        msg = f"{msg} (got {err['input']!r})"
+    elif "input" in err and err["type"] not in ("too_short", "too_long", "value_error"):
+        shown = repr(err["input"])
+        msg = f"{msg} (got {shown if len(shown) <= 80 else shown[:77] + '...'})"
     return OmnibenchError(f"{source}: {key}" if key else source, msg)
 
 

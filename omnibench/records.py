@@ -5,6 +5,7 @@ appends one row per detection, per live track and per timed stage. The tables ar
 stored as Parquet in the run directory; their columns are fixed here so that the
 runner, evaluation, reporting and notebooks agree on them.
 
+Track ids are ``int64`` (exact for every id a reader accepts, :mod:`omnibench.clips.limits`).
 Coordinates are in the detector's image (``image_w`` x ``image_h``); ``periodic`` says
 whether x wraps at ``image_w``. Frame indices are 0-based.
 """
@@ -28,7 +29,7 @@ DETECTION_COLUMNS: dict[str, str] = {
     "contour_length": "int32", "area": "float32", "score": "float32",
 }
 TRACK_COLUMNS: dict[str, str] = {
-    "frame": "int32", "track_id": "int32",
+    "frame": "int32", "track_id": "int64",
     "pred_x": "float32", "pred_y": "float32", "est_x": "float32", "est_y": "float32",
     "vx": "float32", "vy": "float32", "det": "int32",
     "var_x": "float32", "cov_xy": "float32", "var_y": "float32",

@@ -139,6 +139,20 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+class _BinaryValue(Exception):
+    def __init__(self, line: int) -> None:
+        super().__init__(line)
+        self.line = line
+
+
+def _refuse_binary(loader: yaml.SafeLoader, node: yaml.Node) -> None:
+    """A ``!!binary`` value: no omnibench YAML file holds bytes (they would pass for text or numbers)."""
+    raise _BinaryValue(node.start_mark.line + 1)
+
+
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:binary", _refuse_binary)
+
+
 #: Most values a YAML file may expand to (aliases counted each time they are used): refuses alias bombs.
 MAX_YAML_VALUES = 1_000_000
 
@@ -159,14 +173,17 @@ def _count_values(data: Any, limit: int) -> int:
 
 def read_yaml(path: str | Path, kind: str = "file") -> Any:
     """Parse a YAML file; a missing file, a syntax error (``<path>:<line>``), a key given twice in one mapping
-    (both lines named), aliases expanding past :data:`MAX_YAML_VALUES` values or binary content is an
-    OmnibenchError."""
+    (both lines named), aliases expanding past :data:`MAX_YAML_VALUES` values, a ``!!binary`` value or binary
+    content is an OmnibenchError."""
     text = read_text(path, kind)
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
     except _DuplicateKey as dup:
         raise OmnibenchError(f"{path}:{dup.second}", f"duplicate key {dup.key!r} (lines {dup.first} and "
                                                      f"{dup.second}; YAML would keep only the last)") from None
+    except _BinaryValue as binary:
+        raise OmnibenchError(f"{path}:{binary.line}", "a !!binary value is not allowed (write the value as text or "
+                                                      "a number)") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""

@@ -1,4 +1,4 @@
-"""The bounds of a clip's numbers and names, declared once for every reader (``docs/config.md``, Bounds).
+"""The bounds of a clip's numbers and names, declared once for every reader and setting (``docs/config.md``, Bounds).
 
 Every annotation reader, ``omnibench evaluate``'s prediction reader and the config use these,
 so a value is refused the same way wherever it comes from:
@@ -11,6 +11,7 @@ so a value is refused the same way wherever it comes from:
 * a box coordinate or size is at most :data:`MAX_BOX_PX` pixels in magnitude: far larger than
   any image, small enough that areas, centres and margins stay finite;
 * a frame rate is finite, positive and at most :data:`MAX_CLIP_FPS`;
+* a seed is an integer in ``0 ..`` :data:`MAX_SEED`, a frame count or warm-up at most :data:`MAX_CLIP_FRAMES`;
 * a clip id is a non-empty line of printable text of at most :data:`MAX_CLIP_ID` characters
   (no NUL, newline or other control character: it is printed in reports and messages).
 """
@@ -35,6 +36,11 @@ MAX_IMAGE_SIDE = 65_536
 MAX_CLIP_FPS = 10_000.0
 #: Longest clip id, characters.
 MAX_CLIP_ID = 200
+#: Most frames of a clip a config or evaluation setting may name (frames, warm-ups, chunks).
+MAX_CLIP_FRAMES = 10_000_000
+#: Largest seed (of a synthetic clip, a sweep's sample, the bootstrap): 32 bits, which every seeded generator
+#: takes whole (the bootstrap keeps only the low 32 bits of its seed, so larger seeds would alias smaller ones).
+MAX_SEED = 2**32 - 1
 
 
 def parse_integer(text: str, where: str, name: str) -> int:

@@ -1,4 +1,4 @@
-"""Evaluation parameters that several metric families share, each declared once (spec ``algorithms.md`` §7).
+"""Evaluation parameters that several metric families share, each declared once with its bounds (``docs/config.md``).
 
 A metric family's ``Params`` model inherits the pieces it uses, so a parameter such as
 ``classes`` or ``bootstrap`` has one type, one default and one description wherever it
@@ -8,11 +8,33 @@ appears; :mod:`omnibench.evaluation.settings` composes the families' models into
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict
 
+from omnibench.clips.limits import MAX_BOX_PX, MAX_CLIP_FRAMES, MAX_SEED
 from omnibench.evaluation.choices import MatchingName
+
+#: Most bootstrap resamples: 100 times the default (a run's bootstrap time grows linearly with it; 1e9 would not end).
+MAX_BOOTSTRAP = 100_000
+#: Largest pixel distance or margin (the bound of every box value, :data:`omnibench.clips.limits.MAX_BOX_PX`).
+MAX_PX = MAX_BOX_PX
+
+
+
+def _plain_number(value: Any) -> Any:
+    """Refuse a boolean or bytes where a number is expected (pydantic would take ``true`` as 1, YAML ``!!binary``
+    bytes as text); numbers, and YAML 1.1's unsigned-exponent floats (``1e9``, a string), pass on."""
+    if isinstance(value, bool | bytes | bytearray):
+        raise ValueError(f"expected a number, got {value!r}")
+    return value
+
+
+#: Numbers and flags of the parameter models: ``true`` is not 1 and ``1`` is not ``true``; each number is bounded
+#: where it is declared.
+StrictFloat = Annotated[float, BeforeValidator(_plain_number)]
+StrictInt = Annotated[int, BeforeValidator(_plain_number)]
+StrictBool = Annotated[bool, Strict()]
 
 #: Classes an evaluation may report (the canonical classes of ``omnibench.clips.model``).
 ClassName = Literal["vehicle", "pedestrian", "cyclist", "wheelchair", "other"]
@@ -35,9 +57,11 @@ class ScoringParams(Parameters):
     iou_threshold : float
         Minimum IoU for ``iou`` matching.
     distance_threshold_px : float or None
-        Maximum centre distance for ``centre_distance``; None = ``max(5, 0.5 * GT diagonal)``.
+        Maximum centre distance for ``centre_distance`` (at most :data:`MAX_PX`); None = ``max(5, 0.5 * GT
+        diagonal)``.
     warmup_frames : int
-        Frames at the start of each clip that are not scored (background learning), RECON.
+        Frames at the start of each clip that are not scored (background learning), RECON; at most
+        :data:`~omnibench.clips.limits.MAX_CLIP_FRAMES`.
     gt_margin_px : float
         Every ground-truth box is grown by this many pixels of the processed image on each side
         before matching, whatever the rule (clipped to the image vertically, periodic across the ERP
@@ -46,11 +70,12 @@ class ScoringParams(Parameters):
     """
 
     matching: MatchingName = Field("centre_in_box", description="matching rule of detections and tracks to ground truth")
-    iou_threshold: Annotated[float, Field(gt=0, le=1)] = Field(0.5, description="minimum IoU for iou matching")
-    distance_threshold_px: Annotated[float, Field(gt=0)] | None = Field(
+    iou_threshold: Annotated[StrictFloat, Field(gt=0, le=1)] = Field(0.5, description="minimum IoU for iou matching")
+    distance_threshold_px: Annotated[StrictFloat, Field(gt=0, le=MAX_PX)] | None = Field(
         None, description="maximum centre distance (px) for centre_distance; None = max(5, 0.5 * GT diagonal)")
-    warmup_frames: Annotated[int, Field(ge=0)] = Field(50, description="frames at the start of each clip not scored")
-    gt_margin_px: Annotated[float, Field(ge=0)] = Field(
+    warmup_frames: Annotated[StrictInt, Field(ge=0, le=MAX_CLIP_FRAMES)] = Field(
+        50, description="frames at the start of each clip not scored")
+    gt_margin_px: Annotated[StrictFloat, Field(ge=0, le=MAX_PX)] = Field(
         0.0, description="pixels every ground-truth box is grown by on each side before matching (0 = as annotated)")
 
 
@@ -77,13 +102,14 @@ class BootstrapParams(Parameters):
     Parameters
     ----------
     bootstrap : int
-        Resamples (0 = no interval).
+        Resamples (0 = no interval), at most :data:`MAX_BOOTSTRAP`.
     confidence : float
         Confidence level of the intervals.
     seed : int
-        Seed of the bootstrap (combined with each cell's name).
+        Seed of the bootstrap (combined with each cell's name), ``0 ..`` :data:`~omnibench.clips.limits.MAX_SEED`.
     """
 
-    bootstrap: Annotated[int, Field(ge=0)] = Field(1000, description="bootstrap resamples (0 = no interval)")
-    confidence: Annotated[float, Field(gt=0, lt=1)] = Field(0.95, description="confidence level of the intervals")
-    seed: int = Field(0, description="seed of the bootstrap")
+    bootstrap: Annotated[StrictInt, Field(ge=0, le=MAX_BOOTSTRAP)] = Field(
+        1000, description="bootstrap resamples (0 = no interval)")
+    confidence: Annotated[StrictFloat, Field(gt=0, lt=1)] = Field(0.95, description="confidence level of the intervals")
+    seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = Field(0, description="seed of the bootstrap")

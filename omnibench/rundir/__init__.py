@@ -91,6 +91,10 @@ UNFINISHED = "the run is not finished (status {status!r}; resume it with omniben
 ALREADY_A_RUN = "already holds a run (finish it with --resume, or choose another --run-dir)"
 
 
+#: Offset between the track ids of consecutive chunks of one clip (chunk ``k``'s ids are shifted by ``k`` times it).
+CHUNK_ID_STRIDE = 1_000_000
+
+
 def tracks_file(tracker: str) -> str:
     """File name of a tracker's track table in a detect job."""
     return f"tracks-{safe_label(tracker)}.parquet"
@@ -318,11 +322,12 @@ def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> Detec
         pixels=pd.concat([pd.read_parquet(Path(d) / PIXELS) for d in job_dirs], ignore_index=True),
         record=records[0], detect_seconds=sum(r.seconds for r in records))
     for label in tracker_labels:
-        parts = []
-        for r, d in zip(records, job_dirs, strict=True):
-            t = pd.read_parquet(Path(d) / tracks_file(label))
-            t["track_id"] = t["track_id"] + r.chunk * 1_000_000  # chunks restart ids; keep them distinct
-            parts.append(t)
+        parts = [pd.read_parquet(Path(d) / tracks_file(label)) for d in job_dirs]
+        # chunks restart ids; keep them distinct (64-bit, and a wider stride if a chunk holds a million ids)
+        top = max((int(t["track_id"].max()) for t in parts if len(t)), default=0)
+        stride = CHUNK_ID_STRIDE if top < CHUNK_ID_STRIDE else top + 1
+        for r, t in zip(records, parts, strict=True):
+            t["track_id"] = t["track_id"].astype("int64") + r.chunk * stride
         tables.tracks[label] = pd.concat(parts, ignore_index=True)
         tables.tracker_timings[label] = pd.concat(
             [pd.read_parquet(Path(d) / tracker_timings_file(label)) for d in job_dirs], ignore_index=True)

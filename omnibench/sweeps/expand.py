@@ -45,7 +45,9 @@ import numpy as np
 import pydantic
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from omnibench.clips.limits import MAX_SEED
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.params import StrictBool, StrictFloat, StrictInt
 from omnibench.registry import Registry
 from omnibench.sweeps.points import SweepPoint
 
@@ -73,9 +75,9 @@ class Dimension(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra=_range_or_list_schema)
-    low: float | None = None
-    high: float | None = None
-    log: bool = False
+    low: StrictFloat | None = None
+    high: StrictFloat | None = None
+    log: StrictBool = False
     values: list[Any] | None = None
 
     @model_validator(mode="before")
@@ -112,7 +114,7 @@ class SweepEntry(BaseModel):
     points : int or None
         Points to draw from the space.
     seed : int
-        Seed of the sample.
+        Seed of the sample, ``0 ..`` :data:`~omnibench.clips.limits.MAX_SEED`.
     space : dict or None
         Parameter name -> ``{low, high, log}`` or a list of values.
     include_base : bool
@@ -124,11 +126,11 @@ class SweepEntry(BaseModel):
     model_config = _STRICT
     grid: dict[str, Annotated[list[Any], Field(min_length=1)]] | None = None
     sample: Literal["random", "latin_hypercube"] | None = None
-    points: Annotated[int, Field(ge=1, le=MAX_POINTS)] | None = None
-    seed: int = 0
+    points: Annotated[StrictInt, Field(ge=1, le=MAX_POINTS)] | None = None
+    seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = 0
     space: dict[str, Dimension] | None = None
-    include_base: bool = False
-    trackers: bool = False
+    include_base: StrictBool = False
+    trackers: StrictBool = False
 
     @model_validator(mode="after")
     def _one_kind(self) -> SweepEntry:

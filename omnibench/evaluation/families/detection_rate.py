@@ -13,11 +13,16 @@ from omnibench.evaluation.bins import DistanceBin
 from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, RateCI, detection_rates, object_counts
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
-from omnibench.evaluation.params import BootstrapParams, ClassParams
+from omnibench.evaluation.params import BootstrapParams, ClassParams, StrictBool, StrictFloat
 from omnibench.evaluation.units import block_frames
 
 if TYPE_CHECKING:
     import pandas as pd
+
+#: Farthest distance bin edge, metres (far beyond any camera's view of the ground).
+MAX_DISTANCE_M = 100_000.0
+#: Most distance bin edges (each bin is a cell of every class, level and method).
+MAX_DISTANCE_BINS = 1_000
 
 #: Levels of the rate: ground-truth instances (frames) and objects.
 LEVELS = ("frame", "object")
@@ -29,18 +34,20 @@ class DetectionRateParams(ClassParams, BootstrapParams):
     Parameters
     ----------
     distance_bins_m : list of float
-        Edges of the ground-distance bins, metres (increasing, >= 0; 5 m to 35 m by default, RECON).
+        Edges of the ground-distance bins, metres (increasing, in ``0 ..`` :data:`MAX_DISTANCE_M`, at most
+        :data:`MAX_DISTANCE_BINS` edges; 5 m to 35 m by default, RECON).
     object_fraction : float
         Object-level detection: detected in at least this fraction of its frames in a bin.
     group_rule : bool
         [P] Sec. V-A: one detection may satisfy all members of a walking group.
     """
 
-    distance_bins_m: list[float] = Field(default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0],
-                                         description="edges of the ground-distance bins (m)")
-    object_fraction: Annotated[float, Field(gt=0, le=1)] = Field(
+    distance_bins_m: list[Annotated[StrictFloat, Field(ge=0, le=MAX_DISTANCE_M)]] = Field(
+        default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0], max_length=MAX_DISTANCE_BINS,
+        description="edges of the ground-distance bins (m)")
+    object_fraction: Annotated[StrictFloat, Field(gt=0, le=1)] = Field(
         0.5, description="object level: detected in at least this fraction of its frames in a bin")
-    group_rule: bool = Field(True, description="[P] Sec. V-A: one detection may satisfy a walking group")
+    group_rule: StrictBool = Field(True, description="[P] Sec. V-A: one detection may satisfy a walking group")
 
     @field_validator("distance_bins_m")
     @classmethod

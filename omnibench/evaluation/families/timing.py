@@ -10,9 +10,10 @@ import numpy as np
 from pydantic import Field
 
 from omnibench import registry
+from omnibench.clips.limits import MAX_CLIP_FRAMES
 from omnibench.evaluation import timing as timing_mod
 from omnibench.evaluation.family import JobInput, MetricFamily, numbers, to_plain
-from omnibench.evaluation.params import Parameters
+from omnibench.evaluation.params import Parameters, StrictInt
 from omnibench.evaluation.timing import SharedStage, StageTiming
 
 
@@ -22,10 +23,12 @@ class TimingParams(Parameters):
     Parameters
     ----------
     timing_warmup_frames : int
-        Frames at the start of each job excluded from the statistics.
+        Frames at the start of each job excluded from the statistics (at most
+        :data:`~omnibench.clips.limits.MAX_CLIP_FRAMES`).
     """
 
-    timing_warmup_frames: Annotated[int, Field(ge=0)] = Field(10, description="frames excluded from the timing statistics")
+    timing_warmup_frames: Annotated[StrictInt, Field(ge=0, le=MAX_CLIP_FRAMES)] = Field(
+        10, description="frames excluded from the timing statistics")
 
 
 @dataclass(frozen=True, slots=True)
