@@ -28,7 +28,7 @@ import pydantic
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from omnibench import storage
-from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_SEED, clip_id_problem
+from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_SEED, MAX_WORKERS, clip_id_problem
 from omnibench.containment.variables import Reference, expand_tree, settled, unchanged, written_tree
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.params import StrictBool, StrictFloat, StrictInt
@@ -50,8 +50,6 @@ MAX_LABEL = 120
 MAX_LABEL_BYTES = 200
 #: Longest config ``name`` (the run directory is named ``<name>-<UTC time>-<hash>``).
 MAX_NAME = 120
-#: Most workers of an executor.
-MAX_WORKERS = 1024
 #: Most candidate values of one tuned method (each is a calibration run).
 MAX_TUNE_VALUES = 64
 

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Annotated, TypeVar
 import typer
 
 from omnibench.cli.options import overwrite_option
+from omnibench.clips.limits import MAX_CLIP_FPS, check_clip_id, check_fps
 from omnibench.errors import OmnibenchError
 
 if TYPE_CHECKING:
@@ -85,8 +86,8 @@ def add(
     annotation: Annotated[str, typer.Argument(help="Annotation file (gt.txt, COCO .json, CVAT/DETRAC .xml) or folder.")],
     frames: Annotated[str, typer.Option("--frames", help="Video file or image folder of the clip.")],
     out: Annotated[str, typer.Option("--out", help="Manifest YAML to write.")],
-    fps: Annotated[float | None, typer.Option("--fps", min=0.001, help="Frame rate (image folders have none).")
-                   ] = None,
+    fps: Annotated[float | None, typer.Option("--fps", min=0.001, max=MAX_CLIP_FPS,
+                                              help="Frame rate (image folders have none).")] = None,
     format: Annotated[str | None, typer.Option("--format", help="mot, cdnet, coco, cvat or detrac (default: detect).")
                       ] = None,
     class_map: Annotated[list[str] | None, typer.Option(
@@ -108,6 +109,10 @@ def add(
     from omnibench.clips.register import add_clip, parse_class_map
     from omnibench.outputs import claim_output
 
+    if fps is not None:
+        check_fps(fps, "--fps")
+    if clip_id is not None:
+        check_clip_id(clip_id, "--id")
     claim_output(out, "the manifest", inputs=(annotation, frames), overwrite=overwrite)
     kind: Projection = _one_of(projection, ("perspective", "equirect", "dual_fisheye"), "--projection")
     duplicates: DuplicateIds = _one_of(duplicate_ids, ("error", "drop"), "--duplicate-ids")

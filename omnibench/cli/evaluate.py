@@ -20,6 +20,7 @@ import typer
 
 from omnibench.cli.options import overwrite_option
 from omnibench.clips.choices import Projection
+from omnibench.clips.limits import MAX_CLIP_FPS, MAX_CLIP_FRAMES, MAX_IMAGE_SIDE, check_fps
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.choices import MatchingName
 
@@ -45,12 +46,13 @@ def evaluate(
                                                            "without its frames.")] = None,
     projection: Annotated[Projection | None, typer.Option("--projection", help="Frame geometry "
                                                              "(equirect = x wraps at the width).")] = None,
-    fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (with --size; default 30).")] = None,
+    fps: Annotated[float | None, typer.Option("--fps", help=f"Frame rate, in (0, {MAX_CLIP_FPS:g}] (with --size; "
+                                                            "default 30).")] = None,
     exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
                                                     help="Whether every mover is annotated (default: what the "
                                                          "annotation says).")] = None,
     matching: Annotated[MatchingName, typer.Option("--matching", help="Matching rule.")] = "iou",
-    warmup: Annotated[int, typer.Option("--warmup", min=0, help="Leading frames not scored.")] = 0,
+    warmup: Annotated[int, typer.Option("--warmup", min=0, max=MAX_CLIP_FRAMES, help="Leading frames not scored.")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
     overwrite: Annotated[bool, overwrite_option("an existing --output file")] = False,
 ) -> None:
@@ -64,6 +66,8 @@ def evaluate(
     from omnibench.evaluation.settings import EvaluationSettings
     from omnibench.outputs import claim_output
 
+    if fps is not None:
+        check_fps(fps, "--fps")
     clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
     if output:
         claim_output(output, "the metrics", inputs=(*clip_files(clip, gt), pred), overwrite=overwrite)
@@ -96,6 +100,8 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: Pro
         m = re.fullmatch(r"(\d+)x(\d+)", size)
         if not m:
             raise OmnibenchError("--size", f"expected WxH such as 1280x720, got {size!r}")
+        if not all(len(v) <= 6 and 1 <= int(v) <= MAX_IMAGE_SIDE for v in m.groups()):
+            raise OmnibenchError("--size", f"each side must be 1 to {MAX_IMAGE_SIDE} pixels, got {size}")
         if format not in (None, "mot"):
             raise OmnibenchError("--size", "reading annotations without frames works for MOT text files only")
         return annotations_only_clip(gt, size=(int(m.group(1)), int(m.group(2))),

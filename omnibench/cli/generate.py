@@ -16,12 +16,15 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from omnibench.cli.options import overwrite_option
+from omnibench.clips.limits import MAX_SEED
 from omnibench.errors import OmnibenchError
 
 if TYPE_CHECKING:
     from omnibench.clips.synth.spec import SceneSpec
 
 _SIZE = re.compile(r"^(\d+)x(\d+)$")
+#: Most frames per preset of a contact sheet (each is a tile of the PNG).
+MAX_SHEET_FRAMES = 32
 
 
 def _parse_size(text: str, where: str = "--size") -> tuple[int, int]:
@@ -83,7 +86,7 @@ def with_rig(spec: SceneSpec, rig: str | None, height: float | None, tilt: float
 def generate(
     scene: Annotated[str, typer.Argument(help="Preset name (omnibench list presets) or scene YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output folder of the clip.")],
-    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, max=MAX_SEED, help="Seed of every random choice.")] = 0,
     seconds: Annotated[float | None, typer.Option("--seconds", help="Clip length (default: the scene's).")] = None,
     fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (default: the scene's).")] = None,
     size: Annotated[str | None, typer.Option("--size", help="Dual-fisheye and ERP reference size WxH "
@@ -139,9 +142,9 @@ def generate(
 def generate_sheet(
     out: Annotated[Path, typer.Option("--out", help="PNG file to write.")],
     preset: Annotated[list[str] | None, typer.Option("--preset", help="Preset or scene file (repeat; default: all).")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of every scene.")] = 1,
+    seed: Annotated[int, typer.Option("--seed", min=0, max=MAX_SEED, help="Seed of every scene.")] = 1,
     seconds: Annotated[float, typer.Option("--seconds", help="Stretch of each scene to sample.")] = 4.0,
-    frames: Annotated[int, typer.Option("--frames", help="Frames per preset.")] = 2,
+    frames: Annotated[int, typer.Option("--frames", min=1, max=MAX_SHEET_FRAMES, help="Frames per preset.")] = 2,
     size: Annotated[str, typer.Option("--size", help="Tile size WxH (dual-fisheye and ERP).")] = "640x320",
     overwrite: Annotated[bool, overwrite_option("an existing --out file")] = False,
 ) -> None:
@@ -154,6 +157,7 @@ def generate_sheet(
 
     if seconds <= 0:
         raise OmnibenchError("--seconds", f"must be positive, got {seconds}")
+    _check_bounds(seconds, None)
     claim_output(out, "the contact sheet", inputs=[Path(p) for p in preset or ()], overwrite=overwrite)
     path = contact_sheet(out, preset, seed=seed, seconds=seconds, frames=frames, size=_parse_size(size))
     typer.echo(str(path))
@@ -170,14 +174,17 @@ def generate_summary(
     from omnibench.clips.synth.presets import scene_for
     from omnibench.clips.synth.summary import add_summaries, format_summary, summarise
 
+    _check_bounds(seconds, None)
     parts = []
     for item in clips:
         if item.endswith(".json"):
             parts.append(summarise(read_native(item).ground_truth))
             continue
         name, _, seed = item.rpartition(":")
-        if not name or not seed.isdigit():
+        if not name or not (seed.isascii() and seed.isdigit()):
             raise OmnibenchError(item, "expected an annotation file or PRESET_OR_SCENE:SEED (for example sunny:1)")
+        if len(seed.lstrip("0")) > 10 or int(seed) > MAX_SEED:
+            raise OmnibenchError(item, f"seed {seed} is past the largest seed {MAX_SEED}")
         parts.append(summarise(scene_ground_truth(scene_for(name), int(seed), seconds=seconds)))
     typer.echo(format_summary(add_summaries(parts)))
 

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from omnibench.cli.options import overwrite_option
+from omnibench.clips.limits import MAX_FRAME_INDEX
 from omnibench.errors import OmnibenchError
 
 
@@ -61,8 +62,9 @@ def register(app: typer.Typer) -> None:
         detector: Annotated[str, typer.Option("--detector", help="Detector label.")],
         out: Annotated[Path, typer.Option("--out", help="Output .mp4 file.")],
         tracker: Annotated[str | None, typer.Option("--tracker", help="Tracker label (draws estimates and ids).")] = None,
-        start: Annotated[int, typer.Option("--start", min=0, help="First frame.")] = 0,
-        frames: Annotated[int | None, typer.Option("--frames", min=1, help="Number of frames (default: to the end).")] = None,
+        start: Annotated[int, typer.Option("--start", min=0, max=MAX_FRAME_INDEX, help="First frame.")] = 0,
+        frames: Annotated[int | None, typer.Option("--frames", min=1, max=MAX_FRAME_INDEX,
+                                                   help="Number of frames (default: to the end).")] = None,
         strip: Annotated[Path | None, typer.Option("--strip", help="Also write a PNG strip of 4 frames here.")] = None,
         clip_path: Annotated[Path | None, typer.Option("--clip-path", help="Read the clip from here instead.")] = None,
         overwrite: Annotated[bool, overwrite_option("existing --out and --strip files")] = False,

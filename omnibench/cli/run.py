@@ -7,12 +7,14 @@ from typing import Annotated
 
 import typer
 
+from omnibench.clips.limits import MAX_WORKERS
 from omnibench.errors import OmnibenchError
 
 #: The options ``run`` and ``sweep`` share.
 Resume = Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")]
 Force = Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")]
-Workers = Annotated[int | None, typer.Option("--workers", min=1, help="Worker processes (default: cores).")]
+Workers = Annotated[int | None, typer.Option("--workers", min=1, max=MAX_WORKERS,
+                                             help=f"Worker processes, 1 to {MAX_WORKERS} (default: cores).")]
 Executor = Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")]
 Address = Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")]
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")]

@@ -1,7 +1,8 @@
 """The bounds of a clip's numbers and names, declared once for every reader and setting (``docs/config.md``, Bounds).
 
-Every annotation reader, ``omnibench evaluate``'s prediction reader and the config use these,
-so a value is refused the same way wherever it comes from:
+Every annotation reader, ``omnibench evaluate``'s prediction reader, the config and the command
+line use these (the module imports nothing heavy, so the command line declares its options'
+bounds with them), and a value is refused the same way wherever it comes from:
 
 * a track id is an integer in ``0 ..`` :data:`MAX_TRACK_ID` (a signed 64-bit integer, the type of
   every id column), kept exact: ids are parsed from their text, never through a float (which
@@ -12,6 +13,7 @@ so a value is refused the same way wherever it comes from:
   any image, small enough that areas, centres and margins stay finite;
 * a frame rate is finite, positive and at most :data:`MAX_CLIP_FPS`;
 * a seed is an integer in ``0 ..`` :data:`MAX_SEED`, a frame count or warm-up at most :data:`MAX_CLIP_FRAMES`;
+* a run has ``1 ..`` :data:`MAX_WORKERS` workers;
 * a clip id is a non-empty line of printable text of at most :data:`MAX_CLIP_ID` characters
   (no NUL, newline or other control character: it is printed in reports and messages).
 """
@@ -38,6 +40,8 @@ MAX_CLIP_FPS = 10_000.0
 MAX_CLIP_ID = 200
 #: Most frames of a clip a config or evaluation setting may name (frames, warm-ups, chunks).
 MAX_CLIP_FRAMES = 10_000_000
+#: Most worker processes of a run (config ``executor.workers`` and ``--workers``; a C int would overflow far past it).
+MAX_WORKERS = 1024
 #: Largest seed (of a synthetic clip, a sweep's sample, the bootstrap): 32 bits, which every seeded generator
 #: takes whole (the bootstrap keeps only the low 32 bits of its seed, so larger seeds would alias smaller ones).
 MAX_SEED = 2**32 - 1

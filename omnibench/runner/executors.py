@@ -20,6 +20,7 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing.managers import SyncManager
 from typing import Any, Protocol, TypeAlias
 
+from omnibench.clips.limits import MAX_WORKERS
 from omnibench.errors import OmnibenchError
 
 #: Seconds between a worker's checks that the process that started it is still alive.
@@ -269,7 +270,9 @@ class DaskExecutor:
 
 def make_executor(kind: str, workers: int | None, address: str | None) -> Executor:
     """The executor for a config's ``executor`` section (``workers`` defaults to the core count)."""
-    n = workers or os.cpu_count() or 1
+    n = workers or min(os.cpu_count() or 1, MAX_WORKERS)
+    if not 1 <= n <= MAX_WORKERS:
+        raise OmnibenchError("workers", f"must be 1 to {MAX_WORKERS}, got {n}")
     if kind == "dask":
         return DaskExecutor(n, address)
     if n == 1:
