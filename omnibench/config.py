@@ -28,10 +28,10 @@ import pydantic
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from omnibench import storage
-from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_SEED, MAX_WORKERS, clip_id_problem
+from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_CLIP_ID, MAX_SEED, MAX_WORKERS, clip_id_problem
 from omnibench.containment.variables import Reference, expand_tree, settled, unchanged, written_tree
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.params import StrictBool, StrictFloat, StrictInt
+from omnibench.evaluation.params import NUMBER, StrictBool
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.paper.roles import MethodRoles
 from omnibench.sweeps.expand import MAX_POINTS, SweepEntry, expand_entry
@@ -52,6 +52,14 @@ MAX_LABEL_BYTES = 200
 MAX_NAME = 120
 #: Most candidate values of one tuned method (each is a calibration run).
 MAX_TUNE_VALUES = 64
+#: Most chunks one clip is split into (``executor.chunk_frames``): each chunk is a job of every detector.
+MAX_CHUNKS = 10_000
+
+
+def chunks_problem(clip_id: str, frames: int, chunks: int) -> str:
+    """The message of a clip split into more than :data:`MAX_CHUNKS` chunks."""
+    return (f"clip {clip_id} of {frames} frames splits into {chunks} chunks, more than the {MAX_CHUNKS} a clip may "
+            "have; give a larger chunk_frames")
 
 
 def check_size(text: str) -> tuple[int, int]:
@@ -88,8 +96,8 @@ def _checked(problem: Any) -> Any:
 
 
 #: A component label and a clip id, checked where they are declared.
-Label = Annotated[str, _checked(label_problem)]
-ClipId = Annotated[str, _checked(clip_id_problem)]
+Label = Annotated[str, Field(max_length=MAX_LABEL), _checked(label_problem)]
+ClipId = Annotated[str, Field(min_length=1, max_length=MAX_CLIP_ID), _checked(clip_id_problem)]
 
 
 class ClipSpec(BaseModel):
@@ -106,11 +114,11 @@ class ClipSpec(BaseModel):
     manifest: str | None = None
     path: str | None = None
     format: str | None = None
-    seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = 0
-    seconds: Annotated[StrictFloat, Field(gt=0, le=MAX_SECONDS)] | None = None
-    fps: Annotated[StrictFloat, Field(gt=0, le=MAX_FPS)] | None = None
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED), NUMBER] = 0
+    seconds: Annotated[float, Field(gt=0, le=MAX_SECONDS), NUMBER] | None = None
+    fps: Annotated[float, Field(gt=0, le=MAX_FPS), NUMBER] | None = None
     size: str | None = None
-    frames: Annotated[StrictInt, Field(gt=0, le=MAX_FRAMES)] | None = None
+    frames: Annotated[int, Field(gt=0, le=MAX_FRAMES), NUMBER] | None = None
 
     @field_validator("size")
     @classmethod
@@ -175,10 +183,10 @@ class ExecutorSettings(BaseModel):
 
     model_config = _STRICT
     kind: Literal["local", "dask"] = "local"
-    workers: Annotated[StrictInt, Field(ge=1, le=MAX_WORKERS)] | None = None
+    workers: Annotated[int, Field(ge=1, le=MAX_WORKERS), NUMBER] | None = None
     address: str | None = None
-    chunk_frames: Annotated[StrictInt, Field(ge=1, le=MAX_FRAMES)] | None = None
-    chunk_warmup_frames: Annotated[StrictInt, Field(ge=0, le=MAX_FRAMES)] = 100
+    chunk_frames: Annotated[int, Field(ge=1, le=MAX_FRAMES), NUMBER] | None = None
+    chunk_warmup_frames: Annotated[int, Field(ge=0, le=MAX_FRAMES), NUMBER] = 100
 
 
 class TuneEntry(BaseModel):
@@ -525,12 +533,18 @@ def _check_scene(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
     else:
         scene = scene_for(value)
     try:
-        resolve_scene(scene, clip.seconds, clip.fps, None if clip.size is None else check_size(clip.size))
+        spec = resolve_scene(scene, clip.seconds, clip.fps, None if clip.size is None else check_size(clip.size))
     except OmnibenchError as exc:
         inner = exc.where.split(": ", 1)[-1]  # the scene's key: seconds, fps, frame_size.0, rig.image_size ...
         key = inner if inner in ("seconds", "fps") else "size" if clip.size is not None and "size" in inner \
             else "synthetic"
         raise OmnibenchError(f"{where}.{key}", exc.what if inner == key else f"{inner}: {exc.what}") from None
+    chunk = loaded.config.executor.chunk_frames
+    frames = max(1, int(round(spec.seconds * spec.fps)))
+    frames = min(frames, clip.frames) if clip.frames else frames
+    if chunk and -(-frames // chunk) > MAX_CHUNKS:
+        raise OmnibenchError(f"{loaded.source}: executor.chunk_frames",
+                             chunks_problem(clip.id or f"{Path(value).stem}-s{clip.seed}", frames, -(-frames // chunk)))
 
 
 def _check_robustness(rob: RobustnessSettings, loaded: LoadedConfig) -> None:

@@ -30,10 +30,10 @@ def _plain_number(value: Any) -> Any:
     return value
 
 
-#: Numbers and flags of the parameter models: ``true`` is not 1 and ``1`` is not ``true``; each number is bounded
-#: where it is declared.
-StrictFloat = Annotated[float, BeforeValidator(_plain_number)]
-StrictInt = Annotated[int, BeforeValidator(_plain_number)]
+#: The last metadata of every number of the parameter models (``Annotated[int, Field(ge=..., le=...), NUMBER]``:
+#: after the bounds, so that the JSON Schema shows them): ``true`` is not 1.
+NUMBER = BeforeValidator(_plain_number)
+#: A flag of the parameter models: ``1`` or ``"yes"`` is not ``true``.
 StrictBool = Annotated[bool, Strict()]
 
 #: Classes an evaluation may report (the canonical classes of ``omnibench.clips.model``).
@@ -70,12 +70,12 @@ class ScoringParams(Parameters):
     """
 
     matching: MatchingName = Field("centre_in_box", description="matching rule of detections and tracks to ground truth")
-    iou_threshold: Annotated[StrictFloat, Field(gt=0, le=1)] = Field(0.5, description="minimum IoU for iou matching")
-    distance_threshold_px: Annotated[StrictFloat, Field(gt=0, le=MAX_PX)] | None = Field(
+    iou_threshold: Annotated[float, Field(gt=0, le=1), NUMBER] = Field(0.5, description="minimum IoU for iou matching")
+    distance_threshold_px: Annotated[float, Field(gt=0, le=MAX_PX), NUMBER] | None = Field(
         None, description="maximum centre distance (px) for centre_distance; None = max(5, 0.5 * GT diagonal)")
-    warmup_frames: Annotated[StrictInt, Field(ge=0, le=MAX_CLIP_FRAMES)] = Field(
+    warmup_frames: Annotated[int, Field(ge=0, le=MAX_CLIP_FRAMES), NUMBER] = Field(
         50, description="frames at the start of each clip not scored")
-    gt_margin_px: Annotated[StrictFloat, Field(ge=0, le=MAX_PX)] = Field(
+    gt_margin_px: Annotated[float, Field(ge=0, le=MAX_PX), NUMBER] = Field(
         0.0, description="pixels every ground-truth box is grown by on each side before matching (0 = as annotated)")
 
 
@@ -109,7 +109,7 @@ class BootstrapParams(Parameters):
         Seed of the bootstrap (combined with each cell's name), ``0 ..`` :data:`~omnibench.clips.limits.MAX_SEED`.
     """
 
-    bootstrap: Annotated[StrictInt, Field(ge=0, le=MAX_BOOTSTRAP)] = Field(
+    bootstrap: Annotated[int, Field(ge=0, le=MAX_BOOTSTRAP), NUMBER] = Field(
         1000, description="bootstrap resamples (0 = no interval)")
-    confidence: Annotated[StrictFloat, Field(gt=0, lt=1)] = Field(0.95, description="confidence level of the intervals")
-    seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = Field(0, description="seed of the bootstrap")
+    confidence: Annotated[float, Field(gt=0, lt=1), NUMBER] = Field(0.95, description="confidence level of the intervals")
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED), NUMBER] = Field(0, description="seed of the bootstrap")

@@ -268,11 +268,23 @@ class DaskExecutor:
             self._cluster.close()
 
 
-def make_executor(kind: str, workers: int | None, address: str | None) -> Executor:
-    """The executor for a config's ``executor`` section (``workers`` defaults to the core count)."""
+def worker_count(workers: int | None) -> int:
+    """The number of workers of an executor: ``workers``, or the core count (at most ``MAX_WORKERS``).
+
+    Raises
+    ------
+    OmnibenchError
+        For a count outside ``1 ..`` :data:`~omnibench.clips.limits.MAX_WORKERS`.
+    """
     n = workers or min(os.cpu_count() or 1, MAX_WORKERS)
     if not 1 <= n <= MAX_WORKERS:
         raise OmnibenchError("workers", f"must be 1 to {MAX_WORKERS}, got {n}")
+    return n
+
+
+def make_executor(kind: str, workers: int | None, address: str | None) -> Executor:
+    """The executor for a config's ``executor`` section (``workers`` defaults to the core count)."""
+    n = worker_count(workers)
     if kind == "dask":
         return DaskExecutor(n, address)
     if n == 1:

@@ -24,7 +24,7 @@ from typing import Any
 from pydantic import BaseModel
 
 from omnibench._version import __version__
-from omnibench.config import LoadedConfig
+from omnibench.config import MAX_CHUNKS, LoadedConfig, chunks_problem
 from omnibench.errors import OmnibenchError
 from omnibench.rundir import JOB_LAYOUT_VERSION
 from omnibench.runner.fingerprint import code_fingerprint
@@ -192,6 +192,9 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
                 for t in loaded.trackers if t.detectors is None or det.label in t.detectors
             )
             chunks = _chunks(n, cfg.executor.chunk_frames, cfg.executor.chunk_warmup_frames)
+            if len(chunks) > MAX_CHUNKS:
+                raise OmnibenchError(f"{loaded.source}: executor.chunk_frames", chunks_problem(clip.clip_id, n,
+                                                                                               len(chunks)))
             ids = []
             for ci, (start, stop, warm) in enumerate(chunks):
                 ident = {"clip": clip.key, "frames": clip.frames, "detector": det.identity(),

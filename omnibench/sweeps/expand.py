@@ -47,7 +47,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from omnibench.clips.limits import MAX_SEED
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.params import StrictBool, StrictFloat, StrictInt
+from omnibench.evaluation.params import NUMBER, StrictBool
 from omnibench.registry import Registry
 from omnibench.sweeps.points import SweepPoint
 
@@ -75,8 +75,8 @@ class Dimension(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra=_range_or_list_schema)
-    low: StrictFloat | None = None
-    high: StrictFloat | None = None
+    low: Annotated[float, NUMBER] | None = None
+    high: Annotated[float, NUMBER] | None = None
     log: StrictBool = False
     values: list[Any] | None = None
 
@@ -126,8 +126,8 @@ class SweepEntry(BaseModel):
     model_config = _STRICT
     grid: dict[str, Annotated[list[Any], Field(min_length=1)]] | None = None
     sample: Literal["random", "latin_hypercube"] | None = None
-    points: Annotated[StrictInt, Field(ge=1, le=MAX_POINTS)] | None = None
-    seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = 0
+    points: Annotated[int, Field(ge=1, le=MAX_POINTS), NUMBER] | None = None
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED), NUMBER] = 0
     space: dict[str, Dimension] | None = None
     include_base: StrictBool = False
     trackers: StrictBool = False

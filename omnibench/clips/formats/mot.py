@@ -48,6 +48,7 @@ from omnibench.clips.limits import (
     MAX_FRAME_INDEX,
     MAX_IMAGE_SIDE,
     box_too_large,
+    check_clip_id,
     check_fps,
     check_track_id,
     parse_integer,
@@ -121,6 +122,8 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     _check_image_size(seq, ini_path, source.size)
     projection = options.projection or extra.get("projection") or "perspective"
     codes = extra.get("classes")
+    if seq.get("name"):
+        check_clip_id(seq["name"], f"{ini_path}: name")
     name = options.clip_id or seq.get("name") or folder.name
     if codes:
         labels, rules = _parse_codes(codes, folder / "seqinfo.ini")

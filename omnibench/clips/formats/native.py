@@ -126,7 +126,10 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
     }
     if parquet or (parquet is None and len(rows) > PARQUET_ROWS):
         sidecar = f"{stem}.objects.parquet"
-        storage.write_parquet(base / sidecar, pd.DataFrame.from_records(rows, columns=columns))
+        table = pd.DataFrame.from_records(rows, columns=columns)
+        k = columns.index("track_id")  # nullable 64-bit integers: a float column would round ids past 2**53
+        table["track_id"] = pd.array([r[k] for r in rows], dtype="Int64")
+        storage.write_parquet(base / sidecar, table)
         doc["objects"] = {"columns": columns, "parquet": sidecar, "count": len(rows)}
     else:
         doc["objects"] = {"columns": columns, "rows": rows}

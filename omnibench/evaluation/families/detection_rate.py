@@ -13,7 +13,7 @@ from omnibench.evaluation.bins import DistanceBin
 from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, RateCI, detection_rates, object_counts
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
-from omnibench.evaluation.params import BootstrapParams, ClassParams, StrictBool, StrictFloat
+from omnibench.evaluation.params import NUMBER, BootstrapParams, ClassParams, StrictBool
 from omnibench.evaluation.units import block_frames
 
 if TYPE_CHECKING:
@@ -42,10 +42,10 @@ class DetectionRateParams(ClassParams, BootstrapParams):
         [P] Sec. V-A: one detection may satisfy all members of a walking group.
     """
 
-    distance_bins_m: list[Annotated[StrictFloat, Field(ge=0, le=MAX_DISTANCE_M)]] = Field(
+    distance_bins_m: list[Annotated[float, Field(ge=0, le=MAX_DISTANCE_M), NUMBER]] = Field(
         default_factory=lambda: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0], max_length=MAX_DISTANCE_BINS,
         description="edges of the ground-distance bins (m)")
-    object_fraction: Annotated[StrictFloat, Field(gt=0, le=1)] = Field(
+    object_fraction: Annotated[float, Field(gt=0, le=1), NUMBER] = Field(
         0.5, description="object level: detected in at least this fraction of its frames in a bin")
     group_rule: StrictBool = Field(True, description="[P] Sec. V-A: one detection may satisfy a walking group")
 

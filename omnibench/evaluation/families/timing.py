@@ -13,7 +13,7 @@ from omnibench import registry
 from omnibench.clips.limits import MAX_CLIP_FRAMES
 from omnibench.evaluation import timing as timing_mod
 from omnibench.evaluation.family import JobInput, MetricFamily, numbers, to_plain
-from omnibench.evaluation.params import Parameters, StrictInt
+from omnibench.evaluation.params import NUMBER, Parameters
 from omnibench.evaluation.timing import SharedStage, StageTiming
 
 
@@ -27,7 +27,7 @@ class TimingParams(Parameters):
         :data:`~omnibench.clips.limits.MAX_CLIP_FRAMES`).
     """
 
-    timing_warmup_frames: Annotated[StrictInt, Field(ge=0, le=MAX_CLIP_FRAMES)] = Field(
+    timing_warmup_frames: Annotated[int, Field(ge=0, le=MAX_CLIP_FRAMES), NUMBER] = Field(
         10, description="frames excluded from the timing statistics")
 
 
