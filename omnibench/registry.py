@@ -8,7 +8,11 @@ component is a class whose ``__init__`` takes typed keyword parameters (ranges a
 (the metric families), and whose numpydoc docstring documents them. The registry
 derives everything else from that: the one-line summary and the parameter table of
 ``omnibench list``, and the validation of ``params`` in a config, so a misspelt or
-out-of-range parameter is caught before anything runs.
+out-of-range parameter is caught before anything runs. Every number is taken by type (a
+boolean is not 1, a flag takes only ``true`` or ``false``), and an integer parameter without an
+upper bound of its own is at most :data:`MAX_INT_PARAMETER` (and at least its negative less one):
+components hand their integers to compiled code, where a larger one would overflow a C int
+(``docs/config.md``, Bounds).
 
 Third-party components arrive through the entry-point groups ``omnibench.detectors``
 and ``omnibench.trackers``; :meth:`Registry.load_entry_point` is the single path by
@@ -30,6 +34,22 @@ import pydantic
 from omnibench.errors import OmnibenchError
 
 T = TypeVar("T")
+
+#: Largest value of an integer parameter that declares no upper bound of its own (a C ``int``).
+MAX_INT_PARAMETER = 2**31 - 1
+
+
+def _plain_number(value: Any) -> Any:
+    """Refuse a boolean or bytes where a number is expected (pydantic would take ``true`` as 1, YAML ``!!binary``
+    bytes as text); numbers, and YAML 1.1's unsigned-exponent floats (``1e9``, a string), pass on."""
+    if isinstance(value, bool | bytes | bytearray):
+        raise ValueError(f"expected a number, got {value!r}")
+    return value
+
+
+#: The last metadata of a number (``Annotated[int, Field(ge=..., le=...), NUMBER]``: after the bounds, so that the
+#: JSON Schema shows them): ``true`` is not 1.
+NUMBER = pydantic.BeforeValidator(_plain_number)
 
 
 @dataclass(frozen=True)
@@ -158,7 +178,9 @@ class Registry(Generic[T]):
         except pydantic.ValidationError as exc:
             err = exc.errors()[0]
             loc = ".".join(str(p) for p in err["loc"])
-            raise OmnibenchError(f"{where}.{loc}" if where else loc, f"{err['msg']} (got {err.get('input')!r})") from None
+            msg = err["msg"].removeprefix("Value error, ")
+            raise OmnibenchError(f"{where}.{loc}" if where else loc,
+                                 msg if err["type"] == "value_error" else f"{msg} (got {err.get('input')!r})") from None
         return {k: getattr(model, k) for k in params}
 
     def create(self, name: str, params: dict[str, Any] | None = None, where: str = "") -> T:
@@ -191,7 +213,7 @@ def _describe(name: str, cls: type, origin: str) -> ComponentInfo:
             continue
         ann = hints.get(pname, Any)
         default = ... if p.default is inspect.Parameter.empty else p.default
-        fields[pname] = (ann, default)
+        fields[pname] = (_by_type(ann), default)
         params.append(ParamInfo(pname, _type_repr(ann), None if default is ... else default, docs.get(pname, "")))
     config = pydantic.ConfigDict(extra="forbid", arbitrary_types_allowed=True, allow_inf_nan=False)
     model = pydantic.create_model(f"{cls.__name__}Params", __config__=config, **fields)
@@ -206,6 +228,32 @@ def _describe_model(name: str, cls: type, model: type[pydantic.BaseModel], origi
                              docs.get(pname, f.description or "")) for pname, f in model.model_fields.items())
     summary = (inspect.getdoc(cls) or "").strip().splitlines()
     return ComponentInfo(name, cls, summary[0] if summary else "", params, model, origin)
+
+
+def _by_type(ann: Any) -> Any:
+    """``ann`` with its numbers taken by type and bounded (the module docstring): ``int`` and ``float`` (bare or
+    ``Annotated``, alone or in a union) get :data:`NUMBER` after their bounds, an ``int`` without an upper bound
+    :data:`MAX_INT_PARAMETER`, a ``bool`` strict validation."""
+    import types
+    import typing
+
+    origin = typing.get_origin(ann)
+    if origin in (typing.Union, types.UnionType):
+        args = tuple(_by_type(a) for a in typing.get_args(ann))
+        return typing.Union[args]  # noqa: UP007 (a union built at run time)
+    base, meta = (typing.get_args(ann)[0], typing.get_args(ann)[1:]) if origin is typing.Annotated else (ann, ())
+    if base is bool:
+        return typing.Annotated[ann, pydantic.Strict()]
+    if base is int:
+        bounds = [c for m in meta for c in getattr(m, "metadata", [m])]
+        upper = any(getattr(c, attr, None) is not None for c in bounds for attr in ("le", "lt"))
+        lower = any(getattr(c, attr, None) is not None for c in bounds for attr in ("ge", "gt"))
+        extra = ([] if upper else [pydantic.Field(le=MAX_INT_PARAMETER)]) + \
+            ([] if lower else [pydantic.Field(ge=-MAX_INT_PARAMETER - 1)])
+        return typing.Annotated[(ann, *extra, NUMBER)]
+    if base is float:
+        return typing.Annotated[ann, NUMBER]
+    return ann
 
 
 def _type_repr(ann: Any) -> str:

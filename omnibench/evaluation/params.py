@@ -8,10 +8,11 @@ appears; :mod:`omnibench.evaluation.settings` composes the families' models into
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict
+from pydantic import BaseModel, ConfigDict, Field, Strict
 
+from omnibench import registry
 from omnibench.clips.limits import MAX_BOX_PX, MAX_CLIP_FRAMES, MAX_SEED
 from omnibench.evaluation.choices import MatchingName
 
@@ -20,19 +21,9 @@ MAX_BOOTSTRAP = 100_000
 #: Largest pixel distance or margin (the bound of every box value, :data:`omnibench.clips.limits.MAX_BOX_PX`).
 MAX_PX = MAX_BOX_PX
 
-
-
-def _plain_number(value: Any) -> Any:
-    """Refuse a boolean or bytes where a number is expected (pydantic would take ``true`` as 1, YAML ``!!binary``
-    bytes as text); numbers, and YAML 1.1's unsigned-exponent floats (``1e9``, a string), pass on."""
-    if isinstance(value, bool | bytes | bytearray):
-        raise ValueError(f"expected a number, got {value!r}")
-    return value
-
-
 #: The last metadata of every number of the parameter models (``Annotated[int, Field(ge=..., le=...), NUMBER]``:
-#: after the bounds, so that the JSON Schema shows them): ``true`` is not 1.
-NUMBER = BeforeValidator(_plain_number)
+#: after the bounds, so that the JSON Schema shows them): ``true`` is not 1 (:data:`omnibench.registry.NUMBER`).
+NUMBER = registry.NUMBER
 #: A flag of the parameter models: ``1`` or ``"yes"`` is not ``true``.
 StrictBool = Annotated[bool, Strict()]
 

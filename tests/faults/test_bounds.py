@@ -146,6 +146,12 @@ CASES: list[Case] = [
     validate("sweep of 1000 points", append("sweep:\n  mog2:\n    sample: random\n    points: 1000\n"
                                             "    space: {var_threshold: {low: 8, high: 32}}\n"),
              r"sweep\.mog2\.points$", "512"),
+    validate("detector parameter past a C int", sub("processing_width: 320", "processing_width: 320, history: "
+                                                    "99999999999"), r"detectors\[0\]\.params\.history$", "2147483647"),
+    validate("detector flag 1", sub("processing_width: 320", "processing_width: 320, detect_shadows: 1"),
+             r"detectors\[0\]\.params\.detect_shadows$", "valid boolean"),
+    validate("tracker parameter true", sub("- name: paper_kalman", "- name: paper_kalman\n    params: {gate_px: true}"),
+             r"trackers\[0\]\.params\.gate_px$", "expected a number"),
     # --- config: labels, names and clip ids -------------------------------------------------------------------
     validate("tracker label of 300 characters", sub("- name: paper_kalman", "- name: paper_kalman\n    label: " + "t" * 300),
              r"trackers\[0\]\.label$", "at most 120 characters"),
@@ -443,6 +449,20 @@ def test_every_number_of_the_config_has_both_bounds():
         if not (low and high):
             loose.append(name)
     assert not loose, f"numbers without a lower and an upper bound: {loose}"
+
+
+def test_every_integer_parameter_of_every_component_has_both_bounds():
+    from omnibench import registry
+
+    loose = []
+    for reg in (registry.detectors, registry.trackers):
+        for info in reg.infos():
+            for pname, prop in info.model.model_json_schema().get("properties", {}).items():
+                for alt in prop.get("anyOf", [prop]):
+                    if alt.get("type") == "integer" and not ({"minimum", "exclusiveMinimum"} & set(alt)
+                                                             and {"maximum", "exclusiveMaximum"} & set(alt)):
+                        loose.append(f"{info.name}.{pname}")
+    assert not loose, f"integer parameters without both bounds: {loose}"
 
 
 LIMIT_CASES = [(name, place, at, past) for name, place, node in FIELDS if name not in UNBOUNDED
