@@ -46,6 +46,7 @@ from omnibench.clips.limits import MAX_CLIP_FPS, MAX_IMAGE_SIDE, clip_id_problem
 from omnibench.clips.model import Clip, ClipInput
 from omnibench.containment import expand, references
 from omnibench.errors import OmnibenchError
+from omnibench.registry import NUMBER
 
 FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc")
 
@@ -110,14 +111,14 @@ class Manifest(BaseModel):
     annotation: str | None = None
     frames: str | None = None
     frame_pattern: str | None = None
-    fps: Annotated[float, Strict(), Field(gt=0, le=MAX_CLIP_FPS)] | None = None
+    fps: Annotated[float, Field(gt=0, le=MAX_CLIP_FPS), NUMBER] | None = None
     projection: Literal["dual_fisheye", "equirect", "perspective"]
-    frame_size: list[Annotated[int, Strict(), Field(ge=1, le=MAX_IMAGE_SIDE)]] | None = Field(
+    frame_size: list[Annotated[int, Field(ge=1, le=MAX_IMAGE_SIDE), NUMBER]] | None = Field(
         default=None, min_length=2, max_length=2)
     camera: dict[str, Any] = Field(default_factory=dict)
     class_map: dict[str, str | None] = Field(default_factory=dict)
     exhaustive: Annotated[bool, Strict()]
-    min_object_area_px: Annotated[int, Strict(), Field(ge=1, le=MAX_IMAGE_SIDE**2)] = 25
+    min_object_area_px: Annotated[int, Field(ge=1, le=MAX_IMAGE_SIDE**2), NUMBER] = 25
     unlabelled_frames: Literal["error", "empty"] = "error"
     duplicate_ids: Literal["error", "drop"] = "error"
     allow_outside: bool = False

@@ -15,6 +15,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -491,12 +492,14 @@ def test_validate_and_run_agree_at_and_past_the_limit(name, place, at, past, tmp
 
 
 def _evaluate(tmp_path: Path, gt: str, pred: str, capsys) -> dict[str, Any]:
-    (tmp_path / "gt.txt").write_text(gt)
-    (tmp_path / "pred.txt").write_text(pred)
-    code, out, err = run_cli(["evaluate", "--gt", str(tmp_path / "gt.txt"), "--pred", str(tmp_path / "pred.txt"),
-                              "--size", "64x32", "-o", str(tmp_path / "m.json")], capsys)
+    """CLEAR-MOT of ``omnibench evaluate`` on a MOT ground truth and result file (64x32 images)."""
+    folder = Path(tempfile.mkdtemp(dir=tmp_path))
+    (folder / "gt.txt").write_text(gt)
+    (folder / "pred.txt").write_text(pred)
+    code, out, err = run_cli(["evaluate", "--gt", str(folder / "gt.txt"), "--pred", str(folder / "pred.txt"),
+                              "--size", "64x32", "-o", str(folder / "m.json")], capsys)
     assert code == 0, err
-    doc = json.loads((tmp_path / "m.json").read_text())
+    doc = json.loads((folder / "m.json").read_text())
     return next(iter(doc["methods"].values()))["tracking"]["clear"]
 
 
