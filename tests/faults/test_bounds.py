@@ -510,6 +510,13 @@ def test_prediction_ids_differing_above_32_bits_are_two_tracks(tmp_path, capsys)
     assert clear["idsw"] == 1 and clear["mota"] == pytest.approx(2 / 3)  # one switch, at frame 2
 
 
+def test_prediction_ids_equal_in_their_low_32_bits_are_no_duplicates(tmp_path, capsys):
+    gt = "1,1,10,10,8,8,1,1,1\n1,2,40,10,8,8,1,1,1\n"
+    pred = f"1,1,10,10,8,8,1,-1,-1,-1\n1,{2**32 + 1},40,10,8,8,1,-1,-1,-1\n"  # once refused as "id 1 twice"
+    clear = _evaluate(tmp_path, gt, pred, capsys)
+    assert clear["matches"] == 2 and clear["idsw"] == 0 and clear["mota"] == 1.0
+
+
 def test_ids_one_apart_past_2_62_stay_two_tracks(tmp_path, capsys):
     a, b = 2**62, 2**62 + 1
     gt = "".join(f"{f},{a},10,10,8,8,1,1,1\n{f},{b},40,10,8,8,1,1,1\n" for f in (1, 2, 3))
