@@ -5,9 +5,18 @@ parameter) is raised as :class:`OmnibenchError` with *where* (a file path, optio
 with ``:line`` or ``frame N``, or a dotted config key) and *what* is wrong. The CLI
 prints ``error: <where>: <what>`` to stderr and exits 2; ``--debug`` shows the
 traceback.
+
+An error of the operating system (permissions, a full disk, a file-size limit, a file
+where a folder belongs) becomes one too, through :func:`os_error`: the path that failed
+and a plain reason (:func:`os_reason`). When it hits a file or folder omnibench writes
+(the cache, a run directory, an output file) it is a :class:`StorageError`, which stops
+a run instead of failing one job (``docs/guarantees.md``, section 5).
 """
 
 from __future__ import annotations
+
+import errno
+import os
 
 
 class OmnibenchError(Exception):
@@ -27,8 +36,80 @@ class OmnibenchError(Exception):
         self.where = str(where)
         self.what = what
 
+    def __reduce__(self) -> tuple[type[OmnibenchError], tuple[str, str]]:
+        """Pickle by ``(where, what)``: a job's error crosses from a worker process to the runner whole."""
+        return type(self), (self.where, self.what)
+
     def one_line(self) -> str:
         """Return the message as printed by the CLI (newlines folded; bytes of a path that are not UTF-8 shown
         as ``\\xNN`` escapes, so the line can always be printed)."""
         line = f"error: {self.where}: {self.what}".replace("\n", " ")
         return line.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
+class StorageError(OmnibenchError):
+    """A file or folder omnibench writes could not be written (permissions, full disk, size limit, not a folder).
+
+    Nothing else can be written there either, so a run stops with this one line rather than failing
+    job after job; a job reading an input that the system refuses fails with a plain
+    :class:`OmnibenchError` instead.
+    """
+
+
+#: Plain reasons for the errors of the file system a user can meet; others use the system's own text.
+_REASONS: dict[int, str] = {
+    errno.EACCES: "permission denied",
+    errno.EPERM: "permission denied (operation not permitted)",
+    errno.EROFS: "read-only file system",
+    errno.ENOSPC: "no space left on device",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EFBIG: "file size limit exceeded",
+    errno.EISDIR: "is a directory",
+    errno.ENOTDIR: "not a folder",
+    errno.EEXIST: "already exists",
+    errno.ENOENT: "not found",
+    errno.EBUSY: "busy (a mount point or in use)",
+    errno.ETXTBSY: "busy (in use)",
+    errno.ENAMETOOLONG: "name too long",
+    errno.ELOOP: "too many levels of symbolic links",
+    errno.EMFILE: "too many open files",
+    errno.ENFILE: "too many open files in the system",
+    errno.EIO: "input/output error",
+    errno.ENOTEMPTY: "folder not empty",
+    errno.EXDEV: "on another file system",
+}
+
+
+def os_reason(exc: OSError) -> str:
+    """What an :class:`OSError` means, in a few plain words (``permission denied``, ``no space left on device``).
+
+    A file where a folder belongs (``mkdir`` through a file: ``EEXIST`` or ``ENOTDIR``) reads
+    ``not a folder``; an error the table does not know is the system's own text, lower case.
+    """
+    if isinstance(exc, FileExistsError) and exc.filename is not None and not os.path.isdir(exc.filename):
+        return "not a folder" if os.path.exists(exc.filename) else "already exists"
+    if exc.errno in _REASONS:
+        return _REASONS[exc.errno]
+    text = exc.strerror or str(exc) or type(exc).__name__
+    return text[:1].lower() + text[1:]
+
+
+def os_error(exc: OSError, where: str | os.PathLike[str] | None = None, doing: str = "",
+             kind: type[OmnibenchError] = OmnibenchError) -> OmnibenchError:
+    """The one-line error of an :class:`OSError`: ``where`` (default: the file the error names) and its reason.
+
+    Parameters
+    ----------
+    exc : OSError
+        The error the system raised.
+    where : str or path, optional
+        The path to name (a write's destination rather than its temporary file); default ``exc.filename``.
+    doing : str
+        What was being done, put before the reason (``cannot write the frame store``).
+    kind : type
+        :class:`OmnibenchError`, or :class:`StorageError` for a place omnibench writes.
+    """
+    if where is None:
+        where = exc.filename if exc.filename is not None else "(unknown path)"
+    reason = os_reason(exc)
+    return kind(os.fsdecode(where), f"{doing}: {reason}" if doing else reason)
