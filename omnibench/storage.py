@@ -7,7 +7,10 @@ killed at any moment leaves no partial file behind (issue: run directory; resume
 :func:`read_yaml` and :func:`read_json` read every config, manifest, scene, rules,
 annotation, metrics and run-directory file, so a missing file, a syntax error (with
 its line) or binary content is the same one-line :class:`~omnibench.errors.OmnibenchError`
-whatever the file.
+whatever the file. An error of the operating system while writing (permissions, a full disk, a
+file-size limit, a file where a folder belongs, a destination that is a folder) is one
+:class:`~omnibench.errors.StorageError` naming the destination, never its temporary file
+(``docs/guarantees.md``, section 5).
 """
 
 from __future__ import annotations
@@ -15,13 +18,14 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, StorageError, os_error
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -41,15 +45,44 @@ def _umask() -> int:
 _FILE_MODE = 0o666 & ~_umask()
 
 
+def make_folder(path: str | Path) -> Path:
+    """Create the folder ``path`` and its parents (nothing when it exists).
+
+    Raises
+    ------
+    StorageError
+        Naming the file in the way (``not a folder``), or the folder the system refused and why.
+    """
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        blocked = next((p for p in (path, *path.parents) if p.exists() and not p.is_dir()), None)
+        if blocked is not None:
+            raise StorageError(str(blocked), "is a file, not a folder") from None
+        raise os_error(exc, exc.filename if exc.filename is not None else path, kind=StorageError) from None
+    return path
+
+
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     """Call ``write(tmp_path)`` then move the temporary file onto ``path``.
 
     The file gets the permissions an ordinary ``open`` would give it (``0o666`` less the
     umask), not the private mode of the temporary file.
+
+    Raises
+    ------
+    StorageError
+        When ``path`` is a folder, or the system refuses the write (named by ``path``, the temporary file removed).
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    if path.is_dir():
+        raise StorageError(str(path), "is a directory (name a file to write)")
+    make_folder(path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise os_error(exc, path.parent, kind=StorageError) from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -58,10 +91,41 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
             os.fsync(fh.fileno())
         os.chmod(tmp_path, _FILE_MODE)
         os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
+    except BaseException as exc:
+        with suppress(OSError):
+            tmp_path.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise os_error(exc, path, kind=StorageError) from None
         raise
     return path
+
+
+def _moved(where: str, tmp: Path | None, final: Path) -> str:
+    """``where`` with the temporary folder ``tmp`` replaced by ``final`` (the path the user knows)."""
+    if tmp is not None and (where == str(tmp) or where.startswith(str(tmp) + os.sep)):
+        return str(final) + where[len(str(tmp)):]
+    return where
+
+
+@contextmanager
+def writing(final: str | Path, tmp: str | Path | None = None) -> Iterator[None]:
+    """Turn an OS error of the block (writing ``final``, through the temporary folder ``tmp``) into a StorageError.
+
+    The error names the file that failed, with ``tmp`` replaced by ``final``; ``final`` itself when the
+    system names no file (a full disk seen by ``write``).
+    """
+    final = Path(final)
+    tmp_path = Path(tmp) if tmp is not None else None
+    try:
+        yield
+    except StorageError as exc:
+        moved = _moved(exc.where, tmp_path, final)
+        if moved == exc.where:
+            raise
+        raise StorageError(moved, exc.what) from None
+    except OSError as exc:
+        where = _moved(os.fsdecode(exc.filename), tmp_path, final) if exc.filename is not None else str(final)
+        raise os_error(exc, where, kind=StorageError) from None
 
 
 def write_bytes(path: str | Path, data: bytes) -> Path:
@@ -111,6 +175,8 @@ def read_text(path: str | Path, kind: str = "file") -> str:
         return path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise OmnibenchError(str(path), "not a text file") from None
+    except OSError as exc:
+        raise os_error(exc, path) from None
 
 
 class _DuplicateKey(Exception):

@@ -39,7 +39,7 @@ from omnibench import storage
 from omnibench.clips.loader import open_source
 from omnibench.clips.model import Clip
 from omnibench.config import Config, LoadedConfig, validate_mapping, validation_error
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, StorageError, os_error
 from omnibench.evaluation.results import METRICS_FILE, RunEvaluation
 from omnibench.evaluation.stored import read_evaluations
 from omnibench.manifest import Manifest
@@ -211,20 +211,33 @@ def job_problem(folder: Path, record: str = JOB_META) -> str | None:
 def place_job(src: Path, dst: Path) -> None:
     """Place a finished job folder (from the cache) into a run directory as a copy, atomically.
 
-    A copy, never a hard link: editing or truncating a run's file must not change the cache.
+    A copy, never a hard link: editing or truncating a run's file must not change the cache. An error of
+    the operating system (a full disk, permissions) is a :class:`~omnibench.errors.StorageError` naming
+    ``dst``, with nothing of the copy left behind.
     """
     if dst.is_dir():
         return
-    dst.parent.mkdir(parents=True, exist_ok=True)
+    storage.make_folder(dst.parent)
     tmp = dst.parent / f".{dst.name}.tmp-{os.getpid()}"
     shutil.rmtree(tmp, ignore_errors=True)
-    shutil.copytree(src, tmp, copy_function=shutil.copy2)
     try:
-        os.rename(tmp, dst)
-    except OSError:
+        with storage.writing(dst, tmp):
+            shutil.copytree(src, tmp, copy_function=_copy_file)
+            try:
+                os.rename(tmp, dst)
+            except OSError:
+                if not dst.is_dir():
+                    raise
+    finally:
         shutil.rmtree(tmp, ignore_errors=True)
-        if not dst.is_dir():
-            raise
+
+
+def _copy_file(src: str, dst: str) -> None:
+    """``shutil.copy2``, its OS error raised at once (``copytree`` would gather it into a list)."""
+    try:
+        shutil.copy2(src, dst)
+    except OSError as exc:
+        raise os_error(exc, dst, kind=StorageError) from None
 
 
 def write_index(run_dir: Path, *, detect: list[DetectEntry], evaluate: list[EvalJobEntry], clips: list[ClipEntry],

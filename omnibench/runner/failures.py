@@ -5,11 +5,14 @@ from __future__ import annotations
 import traceback
 from pathlib import Path
 
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, os_error
 
 
 def describe(error: BaseException) -> str:
-    """One line saying what went wrong (and where, for an unexpected exception)."""
+    """One line saying what went wrong (and where, for an unexpected exception; the path and a plain reason for an
+    error of the operating system)."""
+    if isinstance(error, OSError) and error.filename is not None:
+        error = os_error(error)
     if isinstance(error, OmnibenchError):
         return f"{error.where}: {error.what}"
     tb = traceback.extract_tb(error.__traceback__)

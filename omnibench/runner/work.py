@@ -22,7 +22,7 @@ import pandas as pd
 
 from omnibench import rundir, storage
 from omnibench.clips.model import Clip
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, StorageError, os_error
 from omnibench.evaluation.pixel import PIXEL_COLUMNS
 from omnibench.evaluation.stored import write_evaluations
 from omnibench.rundir.records import DetectJobRecord, EvalJobRecord
@@ -64,15 +64,16 @@ def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
     if (final / rundir.CLIP_RECORD).is_file():
         return JobDone(ref.clip_id, "generate", 0, 0.0)
     req = ref.synthetic or {}
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(ref.key[:12]), dir=final.parent))
+    tmp = _temp_dir(final, ref.key[:12])
     try:
         size = tuple(int(v) for v in req["size"].split("x")) if req.get("size") else None
         callback = _progress_callback(progress, ref.clip_id)
-        generate_clip(scene_for(req["scene"]), tmp, seed=req["seed"], seconds=req.get("seconds"), fps=req.get("fps"),
-                      size=size, progress=callback)
-        rundir.seal_job(tmp, {"kind": "generate", "clip_id": ref.clip_id, "key": ref.key}, record=rundir.CLIP_RECORD)
-        _commit_dir(tmp, final)
+        with storage.writing(final, tmp):
+            generate_clip(scene_for(req["scene"]), tmp, seed=req["seed"], seconds=req.get("seconds"),
+                          fps=req.get("fps"), size=size, progress=callback)
+            rundir.seal_job(tmp, {"kind": "generate", "clip_id": ref.clip_id, "key": ref.key},
+                            record=rundir.CLIP_RECORD)
+            _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return JobDone(ref.clip_id, "generate", 0, time.perf_counter() - t0)
@@ -118,7 +119,8 @@ def detect_pass(unit: ClipPass, out_dirs: list[str], progress: Any = None) -> li
     -------
     list
         Per job, in ``unit.jobs`` order: :class:`JobDone`, or :class:`JobFailed` for a job that
-        raised (the others finish). An error reading the clip raises: every job fails with it.
+        raised (the others finish). An error reading the clip raises: every job fails with it; a
+        :class:`~omnibench.errors.StorageError` writing a job's folder raises too (the run stops).
     """
     import cv2
 
@@ -140,6 +142,8 @@ def detect_pass(unit: ClipPass, out_dirs: list[str], progress: Any = None) -> li
             try:
                 foreground = group_of[job.job_id] if len(group_of[job.job_id]) > 1 else []
                 _write_detect_job(member, Path(out_dir), seconds, tuple(pass_ids or ()), tuple(foreground))
+            except StorageError:  # nothing else can be written there either: the run stops
+                raise
             except Exception as exc:
                 member.fail(exc)
         if member.alive:
@@ -153,28 +157,29 @@ def _write_detect_job(member: Member, final: Path, seconds: float, shared_pass: 
                       shared_foreground: tuple[str, ...]) -> None:
     """Write one job's tables and seal its folder (atomically)."""
     job = member.job
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
+    tmp = _temp_dir(final, final.name)
     try:
-        storage.write_parquet(tmp / rundir.DETECTIONS, member.rec.detection_table())
-        storage.write_parquet(tmp / rundir.TIMINGS, member.rec.timing_table())
-        storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(member.pixel_rows, columns=list(PIXEL_COLUMNS),
-                                                                dtype="int64"))
-        for tr_ref, trec in zip(job.trackers, member.track_recs, strict=True):
-            storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
-            storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
-        size = member.meta.get("image_size")
-        periodic = member.meta.get("periodic")
-        record = DetectJobRecord(
-            job_id=job.job_id, clip_id=job.clip.clip_id, detector=job.detector.label, detector_name=job.detector.name,
-            detector_params=job.detector.params, trackers=tuple(t.label for t in job.trackers),
-            frames=(job.start, member.stop), warmup_start=job.warmup_start, chunk=job.chunk_index,
-            has_pixel_labels=member.clip.label_mask is not None, seconds=seconds, share_seconds=member.share_seconds,
-            image_size=(int(size[0]), int(size[1])) if size else None,
-            periodic=None if periodic is None else bool(periodic),
-            shared_pass=shared_pass, shared_foreground=shared_foreground)
-        rundir.seal_job(tmp, record.to_json())
-        _commit_dir(tmp, final)
+        with storage.writing(final, tmp):
+            storage.write_parquet(tmp / rundir.DETECTIONS, member.rec.detection_table())
+            storage.write_parquet(tmp / rundir.TIMINGS, member.rec.timing_table())
+            storage.write_parquet(tmp / rundir.PIXELS, pd.DataFrame(member.pixel_rows, columns=list(PIXEL_COLUMNS),
+                                                                    dtype="int64"))
+            for tr_ref, trec in zip(job.trackers, member.track_recs, strict=True):
+                storage.write_parquet(tmp / rundir.tracks_file(tr_ref.label), trec.track_table())
+                storage.write_parquet(tmp / rundir.tracker_timings_file(tr_ref.label), trec.timing_table())
+            size = member.meta.get("image_size")
+            periodic = member.meta.get("periodic")
+            record = DetectJobRecord(
+                job_id=job.job_id, clip_id=job.clip.clip_id, detector=job.detector.label,
+                detector_name=job.detector.name, detector_params=job.detector.params,
+                trackers=tuple(t.label for t in job.trackers), frames=(job.start, member.stop),
+                warmup_start=job.warmup_start, chunk=job.chunk_index,
+                has_pixel_labels=member.clip.label_mask is not None, seconds=seconds,
+                share_seconds=member.share_seconds, image_size=(int(size[0]), int(size[1])) if size else None,
+                periodic=None if periodic is None else bool(periodic),
+                shared_pass=shared_pass, shared_foreground=shared_foreground)
+            rundir.seal_job(tmp, record.to_json())
+            _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -206,24 +211,33 @@ def evaluate(job: EvalJob, detect_dirs: list[str], out_dir: str, settings: dict[
                                     detector_label=job.detector.label, tracker_label=tracker_label,
                                     detector=job.detector.name, detector_params=job.detector.params))
     final = Path(out_dir)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(final.name), dir=final.parent))
+    tmp = _temp_dir(final, final.name)
     try:
-        for k, res in enumerate(results):
-            storage.write_parquet(tmp / rundir.matches_file(k), res.match_table())
-        write_evaluations(tmp / rundir.EVALUATIONS, results)
-        rundir.seal_job(tmp, EvalJobRecord(
-            job_id=job.job_id, clip_id=job.clip.clip_id, detector=job.detector.label,
-            trackers=tuple(t.label for t in job.trackers), detect_jobs=tuple(job.detect_jobs),
-            detect_seconds=tables.detect_seconds, seconds=time.perf_counter() - t0,
-            image_size=(int(image_size[0]), int(image_size[1])), periodic=bool(periodic)).to_json())
-        _commit_dir(tmp, final)
+        with storage.writing(final, tmp):
+            for k, res in enumerate(results):
+                storage.write_parquet(tmp / rundir.matches_file(k), res.match_table())
+            write_evaluations(tmp / rundir.EVALUATIONS, results)
+            rundir.seal_job(tmp, EvalJobRecord(
+                job_id=job.job_id, clip_id=job.clip.clip_id, detector=job.detector.label,
+                trackers=tuple(t.label for t in job.trackers), detect_jobs=tuple(job.detect_jobs),
+                detect_seconds=tables.detect_seconds, seconds=time.perf_counter() - t0,
+                image_size=(int(image_size[0]), int(image_size[1])), periodic=bool(periodic)).to_json())
+            _commit_dir(tmp, final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return JobDone(job.job_id, "evaluate", 0, time.perf_counter() - t0)
 
 
 TEMP_MARK = ".tmp-"
+
+
+def _temp_dir(final: Path, name: str) -> Path:
+    """A new temporary folder beside ``final`` for a job to write into (a refusal is a StorageError naming it)."""
+    storage.make_folder(final.parent)
+    try:
+        return Path(tempfile.mkdtemp(prefix=temp_prefix(name), dir=final.parent))
+    except OSError as exc:
+        raise os_error(exc, final.parent, kind=StorageError) from None
 
 
 def temp_prefix(name: str) -> str:

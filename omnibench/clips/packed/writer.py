@@ -17,7 +17,7 @@ import numpy as np
 from omnibench.clips.packed import codec
 from omnibench.clips.packed.layout import BANK_BLOCKS, END_BYTES, INDEX_DTYPE, StoreHeader, encode_end, header_text_crc
 from omnibench.clips.packed.noise import NoiseBank, SensorFrame
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, StorageError, os_error
 
 #: A keyframe every this many frames (3 s at 10 fps).
 KEYFRAME_INTERVAL = 30
@@ -117,4 +117,4 @@ class PackedWriter:
         try:
             return call()
         except OSError as exc:
-            raise OmnibenchError(str(self.path), f"cannot write the frame store: {exc.strerror or exc}") from None
+            raise os_error(exc, self.path, "cannot write the frame store", StorageError) from None
