@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from omnibench.config import LoadedConfig
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, StorageError
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.paper.reading_record import ReadingResult, ReadingsRecord, reading_dir
 from omnibench.paper.readings import DEFAULT, READINGS, Reading, rescoring_readings
@@ -175,6 +175,8 @@ def _rerun(loaded: LoadedConfig, r: Reading, run_dir: Path, outcome: RunOutcome,
             derived = rerun_config(loaded, r)
         stages.log(f"reading {r.id}: a run of its own in {sub_dir}")
         sub = stages.run(derived.loaded, sub_dir)
+    except StorageError:  # nothing can be written: the run stops, not just this reading
+        raise
     except Exception as exc:  # a bad reading (or a bug in one) must not lose the run's own results
         return _failed(r, describe(exc), outcome, calibration=calibration, jobs_computed=computed,
                        jobs_reused=reused)

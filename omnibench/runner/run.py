@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from contextlib import suppress
 from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -24,7 +25,7 @@ from typing import Any
 from omnibench import rundir
 from omnibench.camera import bilinear
 from omnibench.config import LoadedConfig
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, StorageError
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.evaluation.short_clips import short_clip_notes
 from omnibench.manifest import Manifest, utc_now
@@ -32,6 +33,7 @@ from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.executors import make_executor
+from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.outcome import Failure, RunOutcome, describe
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress
@@ -66,23 +68,28 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     exec_cfg = loaded.config.executor
     kind = executor or exec_cfg.kind
     n_workers = workers or exec_cfg.workers
+    open_cache(cache_root())
     run_dir = Path(run_dir) if run_dir is not None else new_run_dir(loaded)
-    manifest = _open_manifest(loaded, run_dir)
+    folder = RunFolder.make(run_dir)
     progress = RunProgress(quiet=quiet, force_plain=plain)
-    pool = None
+    manifest = pool = None
     try:
+        manifest = _open_manifest(loaded, run_dir)
         pool = make_executor(kind, n_workers, address or exec_cfg.address)
         with progress:
             outcome = _execute_in(loaded, run_dir, manifest, pool, progress, force)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # resumable: the run directory stays, marked interrupted (unless it has no manifest)
         if pool is not None:
             pool.close(cancel=True)
+        if manifest is None:
+            folder.discard()
         _stop(manifest, run_dir, "interrupted")
         raise
-    except BaseException:
+    except BaseException:  # before its first job the run leaves nothing; after it, a failed run to resume
         if pool is not None:
             pool.close(cancel=True)
-        _stop(manifest, run_dir, "failed")
+        if not folder.discard():
+            _stop(manifest, run_dir, "failed")
         raise
     pool.close()
     return outcome
@@ -100,9 +107,13 @@ def _open_manifest(loaded: LoadedConfig, run_dir: Path) -> Manifest:
     return manifest
 
 
-def _stop(manifest: Manifest, run_dir: Path, status: str) -> None:
+def _stop(manifest: Manifest | None, run_dir: Path, status: str) -> None:
+    """Record how a run ended by an exception; a refusal of the system now must not hide that exception."""
+    if manifest is None:
+        return
     manifest.status, manifest.finished_utc = status, utc_now()
-    manifest.save(run_dir)
+    with suppress(OmnibenchError, OSError):
+        manifest.save(run_dir)
 
 
 def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, progress: RunProgress,
@@ -188,6 +199,7 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
         progress.job_started(ref.clip_id, f"generate {ref.clip_id}", 0)
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
+        _raise_storage(error)
         if error is not None:
             progress.job_finished(key, False, describe(error))
             raise error if isinstance(error, OmnibenchError) else OmnibenchError(f"clip {key}", describe(error))
@@ -205,7 +217,7 @@ def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress
             counts[ref.clip_id], warnings = work.frame_count(ref)
             for line in warnings:
                 progress.warn(line)
-        except OmnibenchError as exc:
+        except (OmnibenchError, OSError) as exc:  # an unreadable file is the clip's failure, not the run's
             outcome.failures.append(Failure(f"clip {ref.clip_id}", ref.clip_id, "clip reader", describe(exc)))
             progress.log(f"clip {ref.clip_id} skipped: {describe(exc)}")
             continue
@@ -265,6 +277,7 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
         pool.submit(unit.key, work.detect_pass, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
     failed: set[str] = set()
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
+        _raise_storage(error)
         unit = by_key[key]
         results = [work.JobFailed(job.job_id, "detect", describe(error)) for job in unit.jobs] if error is not None \
             else done
@@ -317,6 +330,7 @@ def _evaluate(settings: EvaluationSettings, jobs: list[EvalJob], pool, progress:
         detect_dirs = [str(rundir.job_dir(run_dir, d)) for d in job.detect_jobs]
         pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings_json)
     for key, done, error in pool.results():
+        _raise_storage(error)
         job = by_id[key]
         if error is not None:
             outcome.failures.append(Failure(key, job.clip.clip_id, f"evaluation of {job.detector.label}", describe(error)))
@@ -363,6 +377,7 @@ def _combine_readings(requests: list[CombineRequest], pool, progress: RunProgres
                     req.settings.model_dump(mode="json"), str(req.out_dir))
     errors: dict[str, str | None] = {}
     for key, seconds, error in pool.results():
+        _raise_storage(error)
         errors[key] = None if error is None else describe(error)
         progress.job_finished(key, error is None, errors[key] or "", seconds=seconds)
     return errors
@@ -400,6 +415,12 @@ def _reuse(job_id: str, jobs_cache: Path, run_dir: Path, progress: RunProgress) 
         shutil.rmtree(folder, ignore_errors=True)
     shutil.rmtree(placed, ignore_errors=True)
     return False
+
+
+def _raise_storage(error: BaseException | None) -> None:
+    """Stop the run on a job's StorageError (its outputs cannot be written: nor can the next job's)."""
+    if isinstance(error, StorageError):
+        raise error
 
 
 def _drain(queue: Any, progress: RunProgress) -> None:
