@@ -3,7 +3,9 @@
 Conventions every command follows: input problems print ONE line
 ``error: <file or key>: <what is wrong>`` to stderr and exit 2; ``--debug`` (anywhere
 on the command line) shows the traceback instead. Usage errors (a missing or unknown
-option or argument) print the command's usage line before that one line, also exit 2.
+option or argument) print the command's usage line before that one line, also exit 2. An
+error of the operating system that no command turned into its own line (permissions, a full
+disk) is printed the same way, with the path it names and a plain reason, exit 2.
 Only typer's public API is used (typer vendors its own click since 0.26, so ``click``
 is not a dependency).
 """
@@ -16,7 +18,7 @@ import traceback
 import typer
 
 from omnibench.cli.root import app
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, os_error
 
 
 def _print_usage_error(exc: typer.TyperException, args: list[str]) -> None:
@@ -34,12 +36,24 @@ def _print_usage_error(exc: typer.TyperException, args: list[str]) -> None:
     print(f"error: {where}: {exc.format_message()}", file=sys.stderr)
 
 
+#: Exit code of a command stopped by Ctrl-C (128 + SIGINT).
+INTERRUPTED = 130
+
+
+def _interrupted() -> None:
+    """Ctrl-C: the one line and its exit code (a run directory is left resumable: ``docs/guarantees.md``, section 5)."""
+    print("error: interrupted", file=sys.stderr)
+    sys.exit(INTERRUPTED)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the console script: run the app, turning errors into one line and exit 2."""
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
     try:
         code = app(args=args, prog_name="omnibench", standalone_mode=False)
+        if code == INTERRUPTED:  # typer returns a KeyboardInterrupt (Ctrl-C) as this code, without a word
+            _interrupted()
         if isinstance(code, int) and code != 0:
             sys.exit(code)
     except OmnibenchError as exc:
@@ -54,12 +68,14 @@ def main(argv: list[str] | None = None) -> None:
             traceback.print_exc()
         _print_usage_error(exc, args)
         sys.exit(2)
-    except typer.Abort:
-        print("error: interrupted", file=sys.stderr)
-        sys.exit(130)
-    except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
-        sys.exit(130)
+    except (typer.Abort, KeyboardInterrupt):
+        _interrupted()
+    except OSError as exc:  # an error of the system no place above named: the path it names and a plain reason
+        if debug:
+            traceback.print_exc()
+        where = exc.filename if exc.filename is not None else " ".join(["omnibench", *args[:1]])
+        print(os_error(exc, where).one_line(), file=sys.stderr)
+        sys.exit(2)
     except Exception as exc:  # an unexpected failure still gets one line unless --debug
         if debug:
             traceback.print_exc()

@@ -48,11 +48,14 @@ def _run(config: str | None, resume: Path | None, force: bool, workers: int | No
     from omnibench import rundir
     from omnibench.api import report
     from omnibench.config import load_config
+    from omnibench.runner.executors import check_address
     from omnibench.runner.run import execute
     from omnibench.runner.summary import print_summary
 
     if executor not in (None, "local", "dask"):
         raise OmnibenchError("--executor", f"unknown executor {executor!r} (local or dask)")
+    if address is not None:
+        check_address(address, "--address")
     if resume is not None:
         if config is not None:
             raise OmnibenchError("--resume", "give either a CONFIG or --resume RUN_DIR, not both")

@@ -5,18 +5,23 @@ results as jobs finish; :class:`Executor` is what the runner calls on them. Resu
 depend on the executor or the number of workers: each job is deterministic and
 self-contained, and the runner combines results in job order, not completion order.
 Worker processes run OpenCV single-threaded so that two workers on two cores do not fight
-over threads.
+over threads, and ignore SIGINT: on Ctrl-C only the run itself reports the interrupt (one
+``error: interrupted`` line, no worker traceback) and stops its workers (``docs/guarantees.md``,
+section 5).
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import re
+import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from multiprocessing.managers import SyncManager
 from typing import Any, Protocol, TypeAlias
 
@@ -76,8 +81,39 @@ def _init_worker(parent: int | None = None) -> None:
     import cv2
 
     cv2.setNumThreads(1)
+    ignore_interrupts()
     if parent is not None:
         exit_with_parent(parent)
+
+
+def ignore_interrupts() -> None:
+    """Ignore SIGINT in this process (a worker: the run reports Ctrl-C), then unblock it (:func:`interrupts_held`).
+
+    Only the main thread may set a signal handler; elsewhere (a dask worker's thread) nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+@contextmanager
+def interrupts_held() -> Iterator[None]:
+    """Hold SIGINT back in this thread while worker processes start.
+
+    A new process inherits the signal mask, so a Ctrl-C that comes while it is still importing stays
+    pending until its initializer ignores it (:func:`ignore_interrupts`); here it is delivered as soon
+    as the block ends.
+    """
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def exit_with_parent(parent: int) -> None:
@@ -147,7 +183,8 @@ class LocalExecutor:
         self._ctx = mp.get_context("spawn")
         self._pool = self._new_pool(workers)
         self._manager = SyncManager(ctx=self._ctx)
-        self._manager.start(_init_manager, (os.getpid(),))
+        with interrupts_held():
+            self._manager.start(_init_manager, (os.getpid(),))
         self._futures: dict[Future[Any], str] = {}
         self._calls: dict[str, tuple[Job, tuple[Any, ...]]] = {}
 
@@ -163,7 +200,9 @@ class LocalExecutor:
     def submit(self, key: str, fn: Job, *args: Any) -> None:
         """Start ``fn(*args)`` in a worker."""
         self._calls[key] = (fn, args)
-        self._futures[self._pool.submit(fn, *args)] = key
+        with interrupts_held():  # the pool starts a worker process on a submit, while it has fewer than its number
+            future = self._pool.submit(fn, *args)
+        self._futures[future] = key
 
     def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
         """Yield ``(key, result, error)`` as jobs finish (``poll`` runs between checks)."""
@@ -192,7 +231,9 @@ class LocalExecutor:
             fn, args = self._calls.pop(key)
             alone = self._new_pool(1)
             try:
-                value = alone.submit(fn, *args).result()
+                with interrupts_held():
+                    future = alone.submit(fn, *args)
+                value = future.result()
             except BrokenProcessPool:
                 yield key, None, WorkerDied("the worker process running this job died (killed by a signal or out "
                                             "of memory)")
@@ -205,8 +246,19 @@ class LocalExecutor:
         self._pool = self._new_pool(self.workers)
 
     def close(self, cancel: bool = False) -> None:
-        """Shut the pool down (cancelling queued jobs when ``cancel``)."""
-        self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
+        """Shut the pool down; with ``cancel`` (Ctrl-C, a failed run) drop the queued jobs and stop the running ones.
+
+        The workers ignore SIGINT, so a cancelled pool ends them itself rather than wait for their jobs.
+        """
+        if cancel:
+            terminate = getattr(self._pool, "terminate_workers", None)  # Python 3.14
+            if terminate is not None:
+                terminate()
+            else:
+                processes = getattr(self._pool, "_processes", None) or {}
+                for process in list(processes.values()):
+                    process.terminate()
+        self._pool.shutdown(wait=True, cancel_futures=cancel)
         self._manager.shutdown()
 
 
@@ -267,10 +319,39 @@ class DaskExecutor:
             self._cluster.close()
 
 
+#: Protocols of a dask scheduler address omnibench can reach from its worker processes.
+DASK_PROTOCOLS = ("tcp", "tls", "ws", "wss", "ucx")
+_ADDRESS = re.compile(r"(?:(?P<protocol>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]@]+)"
+                      r":(?P<port>[0-9]+)/?")
+
+
+def check_address(address: str, where: str = "executor.address") -> str:
+    """``address`` when it is a dask scheduler address ``[PROTOCOL://]HOST:PORT``, else the one-line error at ``where``.
+
+    Checked before any connection is tried, so a typo is named with its option or key, not as a
+    connection failure.
+    """
+    m = _ADDRESS.fullmatch(address)
+    if m is None:
+        raise OmnibenchError(where, f"malformed dask scheduler address {address!r} (expected tcp://HOST:PORT, "
+                                    "for example tcp://127.0.0.1:8786)")
+    protocol = (m.group("protocol") or "tcp").lower()
+    if protocol not in DASK_PROTOCOLS:
+        raise OmnibenchError(where, f"unknown protocol {protocol!r} in dask scheduler address {address!r} "
+                                    f"({', '.join(DASK_PROTOCOLS)})")
+    port = int(m.group("port"))
+    if not 1 <= port <= 65535:
+        raise OmnibenchError(where, f"port {port} of dask scheduler address {address!r} is outside 1..65535")
+    return address
+
+
 def make_executor(kind: str, workers: int | None, address: str | None) -> Executor:
-    """The executor for a config's ``executor`` section (``workers`` defaults to the core count)."""
+    """The executor for a config's ``executor`` section (``workers`` defaults to the core count; a dask address is
+    checked first, :func:`check_address`)."""
     n = workers or os.cpu_count() or 1
     if kind == "dask":
+        if address:
+            check_address(address)
         return DaskExecutor(n, address)
     if n == 1:
         return SerialExecutor()
