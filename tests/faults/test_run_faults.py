@@ -57,8 +57,11 @@ def _copy(clean: dict[str, Path], tmp: Path, monkeypatch) -> Path:
     return tmp / "cache" / "jobs"
 
 
-def _job_with(jobs: Path, name: str) -> Path:
-    (folder,) = [d for d in sorted(jobs.iterdir()) if (d / name).is_file()][:1]
+def _job_with(jobs: Path, name: str, rows: bool = False) -> Path:
+    """The first job folder holding ``name`` (with ``rows``: a table of at least one row; which folder comes first
+    follows the job ids, which change with the code)."""
+    (folder,) = [d for d in sorted(jobs.iterdir()) if (d / name).is_file()
+                 and (not rows or len(pd.read_parquet(d / name)) >= 1)][:1]
     return folder
 
 
@@ -91,7 +94,7 @@ CACHE_CASES = [(f, d) for f in STORED for d in DAMAGES
 @pytest.mark.parametrize(("name", "damage"), CACHE_CASES, ids=[f"{f} {d}" for f, d in CACHE_CASES])
 def test_damaged_cache_file_is_recomputed_with_a_warning(clean, tmp_path, monkeypatch, capsys, name, damage):
     jobs = _copy(clean, tmp_path, monkeypatch)
-    folder = _job_with(jobs, name)
+    folder = _job_with(jobs, name, rows=damage == "half its rows")
     DAMAGES[damage](folder / name)
     code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--workers", "1",
                             "--quiet"], capsys)
@@ -228,13 +231,20 @@ def test_stale_temporary_folders_are_removed_live_ones_kept(clean, tmp_path, mon
     assert not stale.exists() and live.is_dir()
 
 
-def test_missing_dask_marks_the_run_failed(clean, tmp_path, monkeypatch, capsys):
+def test_missing_dask_leaves_no_run_folder_and_fails_a_resumed_run(clean, tmp_path, monkeypatch, capsys):
+    """The executor cannot start: a new run leaves no folder (it failed before its first job), a resumed one is
+    marked failed, never stuck at running."""
     _copy(clean, tmp_path, monkeypatch)
     monkeypatch.setitem(sys.modules, "distributed", None)
+    dask = Case("dask", lambda t, m: None, [], 2, r"executor\.kind$", "dask is not installed")
     code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--executor", "dask",
                             "--quiet"], capsys)
-    check_outcome(Case("dask", lambda t, m: None, [], 2, r"executor\.kind$", "dask is not installed"), code, err)
-    assert json.loads((tmp_path / "run" / "manifest.json").read_text())["status"] == "failed"
+    check_outcome(dask, code, err)
+    assert not (tmp_path / "run").exists()
+    shutil.copytree(clean["run"], tmp_path / "old")
+    code, _, err = run_cli(["run", "--resume", str(tmp_path / "old"), "--executor", "dask", "--quiet"], capsys)
+    check_outcome(dask, code, err)
+    assert json.loads((tmp_path / "old" / "manifest.json").read_text())["status"] == "failed"
 
 
 def test_run_killed_while_reporting_is_not_finished_and_check_refuses_it(clean, tmp_path, monkeypatch, capsys):
