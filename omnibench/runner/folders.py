@@ -27,8 +27,9 @@ CACHE_NOTE = "the cache; set OMNIBENCH_CACHE to another folder"
 def open_cache(root: Path) -> Path:
     """``root`` with its folders made and writable, else the StorageError naming the path that refused.
 
-    A file where a folder belongs, a read-only folder or file system, a full disk: each is one line
-    before the run directory exists (a probe file is written and removed in each folder).
+    A file where a folder belongs, a folder that refuses new files, a read-only file system: each is one
+    line before the run directory exists (an empty probe file is made and removed in each folder; a full
+    disk shows when the first job writes).
     """
     for name in CACHE_FOLDERS:
         folder = Path(root) / name

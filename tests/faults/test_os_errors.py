@@ -464,7 +464,7 @@ def test_ctrl_c_prints_one_line_and_the_run_resumes_to_a_clean_runs_metrics(refe
         os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the run and its workers
         code = proc.wait(timeout=STEP)
     text = err_path.read_text()
-    assert code == 130, text
+    assert code == 130, f"exit {code}: {text}"
     assert "Traceback" not in text and "KeyboardInterrupt" not in text, text
     assert [line for line in text.splitlines() if line.startswith("error:")] == ["error: interrupted"], text
     assert json.loads((tmp_path / "run" / rundir.MANIFEST).read_text())["status"] == "interrupted"
