@@ -231,13 +231,20 @@ def test_stale_temporary_folders_are_removed_live_ones_kept(clean, tmp_path, mon
     assert not stale.exists() and live.is_dir()
 
 
-def test_missing_dask_marks_the_run_failed(clean, tmp_path, monkeypatch, capsys):
+def test_missing_dask_leaves_no_run_folder_and_fails_a_resumed_run(clean, tmp_path, monkeypatch, capsys):
+    """The executor cannot start: a new run leaves no folder (it failed before its first job), a resumed one is
+    marked failed, never stuck at running."""
     _copy(clean, tmp_path, monkeypatch)
     monkeypatch.setitem(sys.modules, "distributed", None)
+    dask = Case("dask", lambda t, m: None, [], 2, r"executor\.kind$", "dask is not installed")
     code, _, err = run_cli(["run", str(clean["config"]), "--run-dir", str(tmp_path / "run"), "--executor", "dask",
                             "--quiet"], capsys)
-    check_outcome(Case("dask", lambda t, m: None, [], 2, r"executor\.kind$", "dask is not installed"), code, err)
-    assert json.loads((tmp_path / "run" / "manifest.json").read_text())["status"] == "failed"
+    check_outcome(dask, code, err)
+    assert not (tmp_path / "run").exists()
+    shutil.copytree(clean["run"], tmp_path / "old")
+    code, _, err = run_cli(["run", "--resume", str(tmp_path / "old"), "--executor", "dask", "--quiet"], capsys)
+    check_outcome(dask, code, err)
+    assert json.loads((tmp_path / "old" / "manifest.json").read_text())["status"] == "failed"
 
 
 def test_run_killed_while_reporting_is_not_finished_and_check_refuses_it(clean, tmp_path, monkeypatch, capsys):
