@@ -33,8 +33,8 @@ from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.executors import make_executor
-from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.folders import RunFolder, open_cache
+from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress

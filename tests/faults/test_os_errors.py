@@ -154,11 +154,12 @@ RUNS = "output:\n  runs_dir: {tmp}/runs\n"
 
 CASES: list = [
     # --- an output path the system refuses ---------------------------------------------------------------
+    # the output-path rule (omnibench/outputs.py) names a folder before the OS would
     Case("evaluate -o a folder", both(_clip_and_pred, _folder("out")), [*EVALUATE, "{tmp}/out"], 2, r"out$",
-         "is a directory"),
-    Case("evaluate -o the current folder", _clip_and_pred, [*EVALUATE, "."], 2, r"^\.$", "is a directory"),
+         "is a folder, not a file"),
+    Case("evaluate -o the current folder", _clip_and_pred, [*EVALUATE, "."], 2, r"^\.$", "holds the input"),
     Case("evaluate -o under a file", both(_clip_and_pred, _file("afile")), [*EVALUATE, "{tmp}/afile/m.json"], 2,
-         r"afile$", "is a file, not a folder"),
+         r"afile/m\.json$", "is not a folder"),
     Case("evaluate -o into a refusing folder", both(_clip_and_pred, _refuse_temp_files("out", errno.EACCES),
                                                     _folder("out")),
          [*EVALUATE, "{tmp}/out/m.json"], 2, r"out$", "permission denied"),
