@@ -23,8 +23,11 @@ from __future__ import annotations
 import math
 import unicodedata
 from decimal import Decimal, InvalidOperation
+from typing import TypeVar
 
 from omnibench.errors import OmnibenchError
+
+T = TypeVar("T")
 
 #: Largest track id: the largest signed 64-bit integer (ids are ``int64`` in every table).
 MAX_TRACK_ID = 2**63 - 1
@@ -75,12 +78,16 @@ def track_id_problem(track_id: int) -> str | None:
     return None
 
 
-def check_track_id(track_id: int, where: str) -> int:
-    """``track_id`` when it is a valid id, else the one-line error at ``where``."""
-    problem = track_id_problem(track_id)
+def _checked(value: T, problem: str | None, where: str) -> T:
+    """``value`` when ``problem`` is None, else the one-line error at ``where``."""
     if problem:
         raise OmnibenchError(where, problem)
-    return track_id
+    return value
+
+
+def check_track_id(track_id: int, where: str) -> int:
+    """``track_id`` when it is a valid id, else the one-line error at ``where``."""
+    return _checked(track_id, track_id_problem(track_id), where)
 
 
 def box_too_large(values: tuple[float, ...]) -> bool:
@@ -97,10 +104,7 @@ def fps_problem(fps: float) -> str | None:
 
 def check_fps(fps: float, where: str) -> float:
     """``fps`` when it is a valid frame rate, else the one-line error at ``where``."""
-    problem = fps_problem(fps)
-    if problem:
-        raise OmnibenchError(where, problem)
-    return fps
+    return _checked(fps, fps_problem(fps), where)
 
 
 def clip_id_problem(clip_id: str) -> str | None:
@@ -117,7 +121,4 @@ def clip_id_problem(clip_id: str) -> str | None:
 
 def check_clip_id(clip_id: str, where: str) -> str:
     """``clip_id`` when it is a valid clip id, else the one-line error at ``where``."""
-    problem = clip_id_problem(clip_id)
-    if problem:
-        raise OmnibenchError(where, problem)
-    return clip_id
+    return _checked(clip_id, clip_id_problem(clip_id), where)

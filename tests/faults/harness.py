@@ -147,3 +147,15 @@ def check_no_partial_output(case: Case, before: dict[str, str], after: dict[str,
     changed = sorted(k for k in after if before.get(k) != after[k] and not allowed(k))
     removed = sorted(k for k in before if k not in after and not allowed(k))
     assert not changed and not removed, f"created or changed: {changed}, removed: {removed}"
+
+
+def run_case(case: Case, tmp: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """Build ``case`` in ``tmp`` (its own cache, ``tmp`` as working folder), run it, and check the shared contract."""
+    monkeypatch.setenv("OMNIBENCH_CACHE", str(tmp / "cache"))
+    monkeypatch.chdir(tmp)
+    case.build(tmp, monkeypatch)
+    before = snapshot(tmp)
+    argv = [a.replace("{tmp}", str(tmp)) for a in case.argv]
+    code, _, err = run_child(argv, tmp) if case.subprocess else run_cli(argv, capsys)
+    check_outcome(case, code, err)
+    check_no_partial_output(case, before, snapshot(tmp))

@@ -28,8 +28,8 @@ from omnibench.config import json_schema, validate_mapping
 from omnibench.errors import OmnibenchError
 from tests.clips import test_clips_bad_input as bad
 from tests.clips.clips_factory import native_clip
-from tests.faults.cases import append, both, sub, validate, write
-from tests.faults.harness import Case, check_no_partial_output, check_outcome, run_cli, snapshot
+from tests.faults.cases import _native, append, both, sub, validate, write
+from tests.faults.harness import Case, check_outcome, run_case, run_cli
 
 # --- builders -------------------------------------------------------------------------------------------------
 
@@ -51,15 +51,6 @@ def _coco(edit: Callable[[dict], None]) -> Callable:
 
 def _ann(k: int, **values: Any) -> Callable[[dict], None]:
     return lambda d: d["annotations"][k].update(values)
-
-
-def _native(edit: Callable[[dict], None]) -> Callable:
-    def build(tmp: Path, mp) -> None:
-        path = native_clip(tmp, num_frames=6)
-        doc = json.loads(path.read_text())
-        edit(doc)
-        path.write_text(json.dumps(doc, indent=1))
-    return build
 
 
 def _voc(xmax: str) -> Callable:
@@ -293,14 +284,7 @@ CASES: list[Case] = [
 
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
 def test_bound(case: Case, tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("OMNIBENCH_CACHE", str(tmp_path / "cache"))
-    monkeypatch.chdir(tmp_path)
-    case.build(tmp_path, monkeypatch)
-    before = snapshot(tmp_path)
-    argv = [a.replace("{tmp}", str(tmp_path)) for a in case.argv]
-    code, _, err = run_cli(argv, capsys)
-    check_outcome(case, code, err)
-    check_no_partial_output(case, before, snapshot(tmp_path))
+    run_case(case, tmp_path, monkeypatch, capsys)
 
 
 def test_case_ids_are_unique():

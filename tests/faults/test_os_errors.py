@@ -38,8 +38,8 @@ from omnibench.manifest import Manifest
 from omnibench.runner.executors import LocalExecutor, check_address
 from tests.clips.clips_factory import native_clip
 from tests.faults import os_jobs
-from tests.faults.cases import CONFIG
-from tests.faults.harness import Case, check_no_partial_output, check_outcome, run_cli, snapshot
+from tests.faults.cases import CONFIG, both
+from tests.faults.harness import Case, check_no_partial_output, check_outcome, run_case, run_cli, snapshot
 from tests.runner.conftest import metrics_of
 
 #: The fault config without the readings of [P] (a run of two jobs).
@@ -55,13 +55,6 @@ def config(extra: str = "", base: str = FAST) -> Callable:
     """A builder writing ``c.yaml``: ``base`` plus ``extra`` (``{tmp}`` replaced by the case folder)."""
     def build(tmp: Path, mp) -> None:
         (tmp / "c.yaml").write_text(base + extra.replace("{tmp}", str(tmp)))
-    return build
-
-
-def both(*builders: Callable) -> Callable:
-    def build(tmp: Path, mp) -> None:
-        for b in builders:
-            b(tmp, mp)
     return build
 
 
@@ -205,14 +198,7 @@ CASES: list = [
 
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
 def test_os_error(case: Case, tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("OMNIBENCH_CACHE", str(tmp_path / "cache"))
-    monkeypatch.chdir(tmp_path)
-    case.build(tmp_path, monkeypatch)
-    before = snapshot(tmp_path)
-    argv = [a.replace("{tmp}", str(tmp_path)) for a in case.argv]
-    code, _, err = run_cli(argv, capsys)
-    check_outcome(case, code, err)
-    check_no_partial_output(case, before, snapshot(tmp_path))
+    run_case(case, tmp_path, monkeypatch, capsys)
     runs = tmp_path / "runs"
     assert not runs.is_dir() or not any(runs.iterdir()), f"a half-made run folder is left: {list(runs.iterdir())}"
 
