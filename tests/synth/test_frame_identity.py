@@ -25,6 +25,7 @@ from omnibench.clips.synth.generate import SceneRun, generate_clip, resolve_scen
 from omnibench.clips.synth.presets import scene_for
 from omnibench.clips.synth.sensor import NOISE_PAD
 from omnibench.clips.synth.spec import SceneSpec
+from tests.clips.clips_factory import outside_allowed
 
 SMALL = {"seconds": 2.5, "fps": 10.0, "size": (256, 128)}
 
@@ -143,7 +144,8 @@ def test_clips_convert_points_a_native_annotation_at_the_store(tmp_path: Path) -
 
     clip = read_native(generate_clip(scene_for("sunny"), tmp_path / "clip", seed=2, seconds=1.0, fps=10,
                                      size=(128, 64)))
-    back = read_native(convert_clip(clip, tmp_path / "copy", "native"))
+    # the copy names the store in the clip's folder, outside its own: read back with that allowed
+    back = read_native(convert_clip(clip, tmp_path / "copy", "native"), outside_allowed())
     assert back.open_frames.path.resolve() == (tmp_path / "clip" / "frames.obf").resolve()
     assert all(np.array_equal(a, b) for a, b in zip(back.frames(), clip.frames(), strict=True))
     assert all(np.array_equal(back.label_mask(i), clip.label_mask(i)) for i in range(clip.info.num_frames))
