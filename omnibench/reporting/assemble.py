@@ -187,11 +187,11 @@ def _component_notes(run: RunDirectory) -> list[str]:
     for d in run.config.detectors:
         if _method_kind(d.name) == "reconstruction":
             out.append(f"Detector {d.display_label} is a reconstruction: {_display(d.name)} "
-                       "(spec section 2, RECON).")
+                       "(RECON: [P] leaves its internals out; docs/gmm.md).")
     for t in run.config.trackers:
         if _method_kind(t.name, "trackers") == "paper":
             out.append(f"Tracker {t.display_label} ({_display(t.name, 'trackers')}): gate size, noise "
-                       "model and dt are reconstructions (spec section 5, register items 8-10, RECON); tracks are "
+                       "model and dt are reconstructions (RECON: [P] does not give them; docs/metrics.md); tracks are "
                        "reported once confirmed by n_init associations and deleted after max_coast misses (RECON).")
     return out
 

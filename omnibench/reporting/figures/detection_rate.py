@@ -84,7 +84,7 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
     ax.set_title(f"Detection rate by distance: {method} ({level} level)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     caption = (f"Analogue of [P] Fig. 16 for {method} ({level}-level rates, bars: confidence intervals). "
-               f"Distance bins and the rate definition are reconstructions (spec section 7.1, RECON). "
+               f"Distance bins and the rate definition are reconstructions (RECON, docs/metrics.md). "
                f"The dotted grey line marks the paper's qualitative statement (reference, not a measurement).")
     return render(fig, f"detection_rate_{slug(method)}", f"Detection rate vs distance: {method}", caption)
 
