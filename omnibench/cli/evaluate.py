@@ -42,8 +42,8 @@ def evaluate(
     pred: Annotated[str, typer.Option("--pred", help="MOTChallenge result file (frame,id,x,y,w,h,conf,...).")],
     format: Annotated[str | None, typer.Option("--format", help="Ground-truth format (native, mot, cdnet, coco, "
                                                                "cvat, detrac, yolo, voc, manifest); auto-detected when omitted.")] = None,
-    size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
-                                                           "without its frames.")] = None,
+    size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read the annotation "
+                                                           "without its frames (any format; docs/formats.md).")] = None,
     projection: Annotated[Projection | None, typer.Option("--projection", help="Frame geometry "
                                                              "(equirect = x wraps at the width).")] = None,
     fps: Annotated[float | None, typer.Option("--fps", help=f"Frame rate, in (0, {MAX_CLIP_FPS:g}] (with --size; "
@@ -94,7 +94,7 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: Pro
                   exhaustive: bool | None) -> Clip:
     from omnibench.clips.formats.options import ReadOptions
     from omnibench.clips.loader import open_clip
-    from omnibench.evaluation.files import annotations_only_clip
+    from omnibench.evaluation.files import annotations_only_clip, is_bare_mot_text
 
     if size is not None:
         m = re.fullmatch(r"(\d+)x(\d+)", size)
@@ -102,11 +102,15 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: Pro
             raise OmnibenchError("--size", f"expected WxH such as 1280x720, got {size!r}")
         if not all(len(v) <= 6 and 1 <= int(v) <= MAX_IMAGE_SIDE for v in m.groups()):
             raise OmnibenchError("--size", f"each side must be 1 to {MAX_IMAGE_SIDE} pixels, got {size}")
-        if format not in (None, "mot"):
-            raise OmnibenchError("--size", "reading annotations without frames works for MOT text files only")
-        return annotations_only_clip(gt, size=(int(m.group(1)), int(m.group(2))),
-                                     projection=projection or "perspective", fps=fps or 30.0,
-                                     exhaustive=True if exhaustive is None else exhaustive)
+        frame_size = (int(m.group(1)), int(m.group(2)))
+        if is_bare_mot_text(gt, format):
+            return annotations_only_clip(gt, size=frame_size, projection=projection or "perspective",
+                                         fps=fps or 30.0, exhaustive=True if exhaustive is None else exhaustive)
+        options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive, without_frames=frame_size)
+        clip = open_clip(gt, format=format, options=options)
+        if exhaustive is not None and clip.info.exhaustive != exhaustive:
+            clip.info = dataclasses.replace(clip.info, exhaustive=exhaustive)
+        return clip
     options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive)
     clip = open_clip(gt, format=format, options=options)
     if exhaustive is not None and clip.info.exhaustive != exhaustive:

@@ -179,6 +179,65 @@ class ImageListSource(FrameSource):
             yield img
 
 
+class AnnotationOnlySource(ImageListSource):
+    """Frames known only by number, size and rate: an annotation scored without its images.
+
+    ``omnibench evaluate --size`` reads annotations this way (``docs/formats.md``, scoring without frames). The
+    source has a length and a size, names one file per frame (the annotation files of per-frame formats, or
+    nothing that exists), reads no file and cannot be iterated.
+
+    Parameters
+    ----------
+    files : sequence of Path
+        One name per frame, in frame order (only their stems are read).
+    size : tuple of int
+        ``(width, height)`` of the annotated images.
+    fps : float, optional
+        Frame rate; 0.0 when unknown.
+    where : str
+        What to name in errors.
+    """
+
+    def __init__(self, files: Sequence[Path], size: tuple[int, int], fps: float | None = None,
+                 where: str = "annotation") -> None:
+        if not files:
+            raise OmnibenchError(where, "no frames annotated")
+        self.files = [Path(f) for f in files]
+        self.path = Path(where)
+        self._fps = float(fps or 0.0)
+        self._size = (int(size[0]), int(size[1]))
+
+    @classmethod
+    def numbered(cls, count: int, size: tuple[int, int], fps: float | None = None,
+                 where: str = "annotation") -> AnnotationOnlySource:
+        """A source of ``count`` frames named ``000000`` ... (formats that number their frames)."""
+        return cls([Path(f"{i:06d}") for i in range(count)], size, fps, where)
+
+    def inputs(self) -> tuple[ClipInput, ...]:
+        """No files: the frames are not read."""
+        return ()
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """Refuse: there are no frames to decode.
+
+        Raises
+        ------
+        OmnibenchError
+            Always.
+        """
+        raise OmnibenchError(str(self.path), "the clip was read without its frames (--size): frames cannot be "
+                             "decoded; give the frames to detect on it")
+
+
+def annotation_order(files: Sequence[Path]) -> list[Path]:
+    """Per-frame annotation files in frame order: by the last number in the stem when every stem has one, else
+    by name (the order :class:`ImageFolderSource` gives the images they belong to)."""
+    numbers = [_NUMBER.findall(f.stem) for f in files]
+    if all(numbers):
+        return [f for _, _, f in sorted((int(n[-1]), f.name, f) for n, f in zip(numbers, files, strict=True))]
+    return sorted(files, key=lambda f: f.name)
+
+
 class ImageFolderSource(ImageListSource):
     """A folder of numbered images, one per frame.
 

@@ -55,6 +55,16 @@ def annotations_only_clip(gt_file: str | Path, *, size: tuple[int, int], project
     return Clip(info=info, open_frames=lambda: iter(()), ground_truth=gt, warnings=warnings)
 
 
+def is_bare_mot_text(gt: str | Path, format: str | None) -> bool:
+    """Whether ``gt`` is a MOTChallenge text file with no ``seqinfo.ini`` beside it (read by
+    :func:`annotations_only_clip`; every other annotation is read by its format's reader without frames)."""
+    path = Path(gt)
+    if format not in (None, "mot") or path.is_dir() or (format is None and path.suffix.lower() != ".txt"):
+        return False
+    folder = path.parent.parent if path.parent.name == "gt" else path.parent
+    return not (folder / "seqinfo.ini").is_file()
+
+
 def _check_rows(res: pd.DataFrame, pred_file: str | Path, image_size: tuple[int, int], periodic: bool,
                 num_frames: int) -> None:
     late = res["frame"].to_numpy() >= num_frames

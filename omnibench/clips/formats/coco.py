@@ -24,11 +24,11 @@ from typing import Any
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.limits import MAX_CLIP_FPS, fps_problem
 from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, GroundTruthObject
-from omnibench.clips.sources import ImageListSource
+from omnibench.clips.sources import AnnotationOnlySource, ImageListSource
 from omnibench.errors import OmnibenchError
 
 _NUMBER = re.compile(r"(\d+)")
@@ -95,11 +95,16 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     if any_id and any(o.track_id is None and not o.ignore for objs in ground_truth.values() for o in objs):
         raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other "
                              "(ignored ones, iscrowd or ignore, may have none)")
-    base = _image_base(path, ordered[0]["file_name"], options)
     meta = doc.get("info") if isinstance(doc.get("info"), dict) else {}
-    files = [options.paths.check(base / img["file_name"], f"{path}: image {img['id']!r} file_name", base=path.parent)
-             for img in ordered]
-    source = ImageListSource(files, options.fps or _fps(meta, path), str(base))
+    if options.without_frames is not None:
+        source: ImageListSource = AnnotationOnlySource(
+            [Path(str(img["file_name"])) for img in ordered], frameless_size(options, size, f"{path}: images"),
+            options.fps or _fps(meta, path), str(path))
+    else:
+        base = _image_base(path, ordered[0]["file_name"], options)
+        files = [options.paths.check(base / img["file_name"], f"{path}: image {img['id']!r} file_name",
+                                     base=path.parent) for img in ordered]
+        source = ImageListSource(files, options.fps or _fps(meta, path), str(base))
     info = ClipInfo(
         clip_id=options.clip_id or video_name or path.stem, fps=source.fps, frame_size=size,
         num_frames=len(ordered), projection=projection, camera=dict(options.camera),

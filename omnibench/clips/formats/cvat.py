@@ -40,11 +40,11 @@ from xml.sax.saxutils import quoteattr
 from omnibench import storage
 from omnibench.camera.seam import Box, wrapped_dx
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, GroundTruthObject
-from omnibench.clips.sources import VIDEO_SUFFIXES, open_source
+from omnibench.clips.sources import VIDEO_SUFFIXES, AnnotationOnlySource, ImageListSource, VideoSource, open_source
 from omnibench.errors import OmnibenchError
 
 
@@ -93,11 +93,15 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
     start = int(_child_text(task, "start_frame", path, "0"))
     size_node = task.find("original_size")
     extra = _extra(root, path)
-    source = _frames(path, options, extra)
-    size = source.size
-    if size_node is not None:
-        size = (_int(_child_text(size_node, "width", path), f"{path}:{size_node.line}", "width"),
-                _int(_child_text(size_node, "height", path), f"{path}:{size_node.line}", "height"))
+    stated = None if size_node is None else (
+        _int(_child_text(size_node, "width", path), f"{path}:{size_node.line}", "width"),
+        _int(_child_text(size_node, "height", path), f"{path}:{size_node.line}", "height"))
+    if options.without_frames is not None:
+        source: VideoSource | ImageListSource = AnnotationOnlySource.numbered(
+            num_frames, frameless_size(options, stated, f"{path}: original_size"), options.fps, str(path))
+    else:
+        source = _frames(path, options, extra)
+    size = source.size if stated is None else stated
     projection = options.projection or extra.get("projection") or "perspective"
     if projection not in ("dual_fisheye", "equirect", "perspective"):
         raise OmnibenchError(f"{path}: meta.omnibench.projection", f"unknown projection {projection!r}")

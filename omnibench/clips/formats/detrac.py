@@ -46,11 +46,11 @@ import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size
 from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
-from omnibench.clips.sources import ImageListSource, VideoSource, open_source
+from omnibench.clips.sources import AnnotationOnlySource, ImageListSource, VideoSource, open_source
 from omnibench.errors import OmnibenchError
 
 DETRAC_FPS = 25.0
@@ -100,7 +100,7 @@ def read_detrac(path: str | Path, options: ReadOptions | None = None) -> Clip:
     if root.tag != "sequence":
         raise OmnibenchError(f"{path}:{root.line}", f"root element is <{root.tag}>, expected <sequence>")
     name = root.attrs.get("name") or path.stem
-    source = _frames(path, name, options)
+    source = _frames(path, name, options, root)
     num_frames = len(source)
     projection = options.projection or "perspective"
     periodic_width = float(source.size[0]) if projection in ("dual_fisheye", "equirect") else None
@@ -198,7 +198,13 @@ def _int(text: str, where: str, name: str) -> int:
         raise OmnibenchError(where, f"{name} {text!r} is not an integer") from None
 
 
-def _frames(path: Path, name: str, options: ReadOptions) -> VideoSource | ImageListSource:
+def _frames(path: Path, name: str, options: ReadOptions, root: XmlNode) -> VideoSource | ImageListSource:
+    if options.without_frames is not None:
+        last = max((_int(node.attrs.get("num", ""), f"{path}:{node.line}", "frame num")
+                    for node in root.findall("frame")), default=0)
+        if last < 1:
+            raise OmnibenchError(str(path), "no <frame> with a positive num: the frame count is unknown")
+        return AnnotationOnlySource.numbered(last, frameless_size(options, None, str(path)), options.fps, str(path))
     if options.frames is not None:
         return open_source(options.frames, options.frame_pattern, options.fps)
     for candidate in (path.parent / name, path.parent / path.stem, path.parent / "images"):

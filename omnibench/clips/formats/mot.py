@@ -41,7 +41,7 @@ import pandas as pd
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder
 from omnibench.clips.limits import (
     MAX_BOX_PX,
@@ -54,7 +54,15 @@ from omnibench.clips.limits import (
     parse_integer,
 )
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, GroundTruthObject
-from omnibench.clips.sources import IMAGE_SUFFIXES, VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
+from omnibench.clips.sources import (
+    IMAGE_SUFFIXES,
+    VIDEO_SUFFIXES,
+    AnnotationOnlySource,
+    ImageFolderSource,
+    ImageListSource,
+    VideoSource,
+    open_source,
+)
 from omnibench.errors import OmnibenchError
 
 MOT_DEFAULT_LABELS: dict[str, str | None] = {**MOT17_LABELS, "9": "other", "10": "other", "11": "other",
@@ -444,7 +452,15 @@ def _parse_codes(text: str, path: Path) -> tuple[dict[str, str], dict[str, str]]
 
 
 def _frames(folder: Path, gt_file: Path, seq: dict[str, str], extra: dict[str, str], options: ReadOptions
-            ) -> VideoSource | ImageFolderSource:
+            ) -> VideoSource | ImageListSource:
+    if options.without_frames is not None:
+        length = _count_key(seq, "seqlength", folder / "seqinfo.ini", MAX_FRAME_INDEX + 1)
+        last = length if length is not None else max((_frame_id_box(f, f"{gt_file}:{n}")[0] + 1
+                                                      for n, f in _lines(gt_file)), default=0)
+        if last < 1:
+            raise OmnibenchError(str(gt_file), "no rows and no seqinfo.ini seqLength: the frame count is unknown")
+        return AnnotationOnlySource.numbered(last, frameless_size(options, None, str(gt_file)), options.fps,
+                                             str(gt_file))
     if options.frames is not None:
         return open_source(options.frames, options.frame_pattern, options.fps)
     seqinfo = folder / "seqinfo.ini"

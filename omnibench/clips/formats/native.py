@@ -47,12 +47,12 @@ import pyarrow.parquet as pq
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.formats.object_table import objects_from_columns
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject
-from omnibench.clips.sources import open_source
+from omnibench.clips.sources import AnnotationOnlySource, FrameSource, open_source
 from omnibench.errors import OmnibenchError
 
 FORMAT_NAME = "omnibench-clip"
@@ -160,7 +160,8 @@ def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
         where it may lie.
     """
     path = Path(path)
-    rule = (options or ReadOptions()).paths
+    options = options or ReadOptions()
+    rule = options.paths
     doc = storage.read_json(path, "annotation file")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
         raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
@@ -171,9 +172,13 @@ def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
     info = _info_from_json(_key(doc, "info", path, dict), path)
     if not info.source:
         info = replace(info, source=str(path))
-    source = open_source(_named(doc, "frames", path, rule), doc.get("frame_pattern"), info.fps)
     labels = None
-    if doc.get("labels"):
+    if options.without_frames is not None:
+        source: FrameSource = AnnotationOnlySource.numbered(
+            info.num_frames, frameless_size(options, info.frame_size, f"{path}: info.frame_size"), info.fps, str(path))
+    else:
+        source = open_source(_named(doc, "frames", path, rule), doc.get("frame_pattern"), info.fps)
+    if doc.get("labels") and options.without_frames is None:
         labels = LabelFolder(_named(doc, "labels", path, rule), info.ref_size, info.num_frames)
     roi = None
     inputs: list[ClipInput] = []

@@ -63,6 +63,10 @@ class ReadOptions:
     paths : PathRule
         Where the paths the clip's files name may lie (:mod:`omnibench.clips.formats.paths`); the default allows
         the dataset's own folder and the data root.
+    without_frames : tuple of int, optional
+        ``(width, height)`` of the annotated images: read the annotation without its frames (the frame count from
+        the annotation, :class:`~omnibench.clips.sources.AnnotationOnlySource`; ``omnibench evaluate --size``).
+        A size the annotation states must agree.
     """
 
     clip_id: str | None = None
@@ -77,6 +81,25 @@ class ReadOptions:
     unlabelled_empty: bool = False
     duplicate_ids: DuplicateIds = "error"
     paths: PathRule = field(default_factory=PathRule)
+    without_frames: tuple[int, int] | None = None
+
+
+def frameless_size(options: ReadOptions, stated: tuple[int, int] | None, where: str) -> tuple[int, int]:
+    """The image size of a clip read without frames: ``options.without_frames``, checked against the size the
+    annotation states (``stated``, None when it states none).
+
+    Raises
+    ------
+    OmnibenchError
+        When the two differ.
+    """
+    if options.without_frames is None:
+        raise ValueError("frameless_size needs options.without_frames")
+    size = (int(options.without_frames[0]), int(options.without_frames[1]))
+    if stated is not None and tuple(stated) != size:
+        raise OmnibenchError(where, f"the annotation says the images are {stated[0]}x{stated[1]}, --size says "
+                             f"{size[0]}x{size[1]}")
+    return size
 
 
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,

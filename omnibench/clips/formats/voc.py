@@ -31,11 +31,11 @@ from xml.sax.saxutils import escape
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.model import Clip, ClipInfo, ClipInput, GroundTruthObject
-from omnibench.clips.sources import ImageFolderSource, ImageListSource
+from omnibench.clips.sources import AnnotationOnlySource, ImageFolderSource, ImageListSource, annotation_order
 from omnibench.errors import OmnibenchError
 
 #: Visibility given to a ``truncated`` object (RECON, module docstring).
@@ -136,6 +136,9 @@ def _root(path: Path) -> XmlNode:
 
 
 def _frames(folder: Path, xml_files: list[Path], options: ReadOptions) -> ImageListSource:
+    if options.without_frames is not None:
+        return AnnotationOnlySource(annotation_order(xml_files), frameless_size(options, None, str(folder)),
+                                    options.fps, str(folder / "Annotations"))
     if options.frames is not None:
         return ImageFolderSource(options.frames, options.frame_pattern)
     for name in ("JPEGImages", "images"):

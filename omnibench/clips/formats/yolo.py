@@ -31,10 +31,10 @@ import yaml
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, ClipInput, GroundTruthObject
-from omnibench.clips.sources import ImageFolderSource, ImageListSource
+from omnibench.clips.sources import AnnotationOnlySource, ImageFolderSource, ImageListSource, annotation_order
 from omnibench.errors import OmnibenchError
 
 
@@ -168,6 +168,9 @@ def _names(folder: Path, config: dict) -> list[str] | None:
 
 
 def _frames(folder: Path, config: dict, options: ReadOptions) -> ImageListSource:
+    if options.without_frames is not None:
+        return AnnotationOnlySource(annotation_order(sorted((folder / "labels").glob("*.txt"))),
+                                    frameless_size(options, None, str(folder)), options.fps, str(folder / "labels"))
     if options.frames is not None:
         return ImageFolderSource(options.frames, options.frame_pattern)
     train = config.get("train")
