@@ -124,6 +124,9 @@ def skipped_predictions(dets: pd.DataFrame, frames: tuple[int, int], clip_id: st
     outside = (frame < frames[0]) | (frame >= frames[1])
     if not outside.any():
         return []
+    if frames[1] <= frames[0]:
+        return [f"{clip_id}: no frame is scored (warm-up and the annotation's evaluated range leave none): the "
+                f"{int(outside.sum())} predictions are not scored"]
     return [f"{clip_id}: {int(outside.sum())} predictions in frames outside the scored frames {frames[0] + 1}.."
             f"{frames[1]} (1-based; warm-up and the annotation's evaluated range) not scored"]
 
@@ -131,6 +134,7 @@ def skipped_predictions(dets: pd.DataFrame, frames: tuple[int, int], clip_id: st
 def summary_lines(run: RunEvaluation) -> list[str]:
     """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
     from omnibench.evaluation.detection_rate import unit_name
+    from omnibench.evaluation.families.false_positives import fp_rate_absence
     from omnibench.evaluation.intervals import rate_text
 
     lines: list[str] = []
@@ -149,7 +153,10 @@ def summary_lines(run: RunEvaluation) -> list[str]:
                 lines.append(f"  detection rate {cls}: {rate_text(f.rate, f.low, f.high, f.units, unit)} "
                              f"frame-level, {level}")
         fp = m.false_positives
-        if fp is not None:
+        absent = fp_rate_absence(fp)
+        if fp is not None and absent is not None:
+            lines.append(f"  false positives: FP/(TP+FP) not computed ({absent}; {fp.fp} FP, {fp.tp} TP)")
+        elif fp is not None:
             rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame block")
             how = {"clustered": f" (interval over {fp.fp_rate_clusters} clips and their 1 s frame blocks)",
                    "units": " (interval over 1 s frame blocks)"}.get(fp.fp_rate_interval, "")

@@ -1,4 +1,4 @@
-"""HOTA, DetA and AssA (Luiten et al., IJCV 2021; spec ``algorithms.md`` §7.3).
+"""HOTA, DetA and AssA (Luiten et al., IJCV 2021; ``docs/metrics.md``, tracking).
 
 An implementation of the published definition that reproduces TrackEval's
 ``trackeval.metrics.HOTA`` (checked to 1e-6 by the parity tests):
@@ -14,6 +14,10 @@ An implementation of the published definition that reproduces TrackEval's
 
 Sequences combine as TrackEval does: TP, FN, FP are summed; AssA, AssRe, AssPr and LocA
 are averaged weighted by TP.
+
+Where TrackEval answers a number for nothing (0 for every score of an empty sequence, LocA 1 with no true
+positive), the summary has None instead: every key when no annotated object and no track box was scored
+(:data:`NOTHING_SCORED`), AssA, AssRe, AssPr and LocA when no pair matched at any threshold (:data:`NO_MATCH`).
 """
 
 from __future__ import annotations
@@ -22,6 +26,15 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+NOTHING_SCORED = "nothing scored: no annotated object and no track box in the scored frames"
+"""Why every HOTA number is absent."""
+
+NO_MATCH = "no track box matched an annotated object at any localisation threshold"
+"""Why AssA, AssRe, AssPr and LocA are absent while HOTA and DetA are 0."""
+
+#: The summary keys that need a true positive.
+ASSOCIATION_KEYS = ("assa", "assre", "asspr", "loca")
 
 #: The 19 localisation thresholds.
 ALPHAS = np.arange(0.05, 0.99, 0.05)
@@ -57,15 +70,33 @@ class HotaCounts:
     ass_pr: np.ndarray = field(default_factory=lambda: np.zeros(len(ALPHAS)))
     loc_a: np.ndarray = field(default_factory=lambda: np.ones(len(ALPHAS)))
 
-    def summary(self) -> dict[str, float]:
-        """HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA (means over thresholds) and counts at alpha 0.5."""
+    def summary(self) -> dict[str, float | None]:
+        """HOTA, DetA, AssA, DetRe, DetPr, AssRe, AssPr, LocA (means over thresholds); None where undefined.
+
+        Every value is None when nothing was scored, the association keys (:data:`ASSOCIATION_KEYS`) when no
+        threshold has a true positive (module docstring).
+        """
         det_re = self.tp / np.maximum(1.0, self.tp + self.fn)
         det_pr = self.tp / np.maximum(1.0, self.tp + self.fp)
         det_a = self.tp / np.maximum(1.0, self.tp + self.fn + self.fp)
         hota = np.sqrt(det_a * self.ass_a)
         out = {"hota": hota, "deta": det_a, "assa": self.ass_a, "detre": det_re, "detpr": det_pr,
                "assre": self.ass_re, "asspr": self.ass_pr, "loca": self.loc_a}
-        return {k: float(np.mean(v)) for k, v in out.items()}
+        if not (self.tp + self.fn + self.fp).any():
+            return dict.fromkeys(out)
+        values: dict[str, float | None] = {k: float(np.mean(v)) for k, v in out.items()}
+        if not self.tp.any():
+            values.update(dict.fromkeys(ASSOCIATION_KEYS))
+        return values
+
+
+def absence_reason(summary: dict[str, float | None]) -> str | None:
+    """Why some numbers of a HOTA :meth:`HotaCounts.summary` are None (None when none is)."""
+    if summary.get("hota") is None and summary:
+        return NOTHING_SCORED
+    if any(summary.get(k) is None for k in ASSOCIATION_KEYS if k in summary):
+        return NO_MATCH
+    return None
 
 
 def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:

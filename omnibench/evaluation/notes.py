@@ -10,9 +10,12 @@ FRAME_BLOCK_UNITS = (f"on clips without track ids the intervals resample {BLOCK_
                      "objects, and object-level rates count only clips with track ids")
 IDENTITY_METRICS = ("ground truth has no track identities: the matching error rate, CLEAR-MOT (MOTA, MOTP, IDF1, "
                     "IDSW) and HOTA (DetA, AssA) are not computed; the mean |p_pred - p_det| and the position errors "
-                    "need no identities and are")
+                    "need no identities and are reported")
 TRACKING_NOT_EXHAUSTIVE = ("annotation is not exhaustive: CLEAR-MOT, IDF1 and HOTA score only tracks that overlap an "
                            "annotated object or ignore region (tracking_scope: annotated_only); tracks elsewhere may "
                            "follow unlabelled movers and are left out")
+NO_EXHAUSTIVE_CLIP = "no exhaustively annotated clip"
+NO_FRAME_SCORED = "no frame is scored"
+NO_DETECTIONS_SCORED = "no detection in the scored frames"
 TRACKING_ALL_CLASSES = ("tracking: CLEAR-MOT, IDF1, HOTA and the paper's tracking figures pool all classes; "
                         "per-class values are not computed because tracks carry no class")

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 from omnibench.evaluation.claims import Measured, Verdict
+from omnibench.evaluation.families.false_positives import fp_rate_absence
 from omnibench.evaluation.results import MethodEvaluation
 from omnibench.paper import quantities as q
 from omnibench.paper.quantities import FpReading, RunView
@@ -130,7 +131,8 @@ class Ordering:
             assert method is not None
             value, detail = _quantity(method, self.quantity, facts)
             if value is None:
-                what = "false-positive rate (no exhaustively annotated clip)" if self.quantity is None else \
+                what = f"false-positive rate ({fp_rate_absence(method.false_positives) or 'not reported'})" \
+                    if self.quantity is None else \
                     f"detection rate of {self.quantity.describe()} (no such object)"
                 return Decision("not_testable", f"{label} has no {what}")
             values.append(value)

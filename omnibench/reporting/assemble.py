@@ -18,6 +18,7 @@ import pandas as pd
 from omnibench import registry
 from omnibench.config import ClipSpec
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.families.false_positives import fp_rate_absence
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
 from omnibench.reporting.claims_table import claims_section
@@ -124,7 +125,7 @@ def _headline(ev: RunEvaluation, components: dict[str, str], paper: PaperReferen
         if key is None:
             continue
         fp = m.false_positives
-        ours = _pct_or(fp.fp_rate, "no detections") if fp is not None else "not computed (no exhaustively annotated clip)"
+        ours = _pct_or(fp.fp_rate if fp is not None else math.nan, f"not computed ({fp_rate_absence(fp)})")
         add(f"false-positive rate FP/(TP+FP), {label}", ours, f"{paper.fp_rate_percent[key]:.1f} %", paper.fp_section)
     for m in tidy.tracker_methods(ev):
         t = m.tracking

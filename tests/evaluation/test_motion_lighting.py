@@ -69,7 +69,7 @@ def test_motion_states_split_the_detection_rate():
 def test_without_motion_state_the_family_is_absent_and_says_why():
     m = _run(make_clip(_objects(False), num_frames=N), _detections())
     assert m.motion_detection_rate is None
-    assert any("motion state: no clip carries one" in n for n in m.notes)
+    assert any("motion state: no scored object carries one" in n for n in m.notes)
 
 
 def _lit_clip(events: slice):

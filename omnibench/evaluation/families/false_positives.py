@@ -17,7 +17,7 @@ from omnibench.evaluation.bootstrap import cell_rng
 from omnibench.evaluation.detection import DUPLICATE, FP, IGNORED, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ratio
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval, wilson_interval
-from omnibench.evaluation.notes import NOT_EXHAUSTIVE
+from omnibench.evaluation.notes import NO_DETECTIONS_SCORED, NO_EXHAUSTIVE_CLIP, NO_FRAME_SCORED, NOT_EXHAUSTIVE
 from omnibench.evaluation.params import BootstrapParams
 from omnibench.evaluation.units import frame_blocks, frames_per_block
 
@@ -245,6 +245,21 @@ class FalsePositives(MetricFamily[FalsePositiveSummary | None]):
         strict = (summary.fp_rate_one_to_one_low, summary.fp_rate_one_to_one_high)
         intervals = {"false_positives: fp_rate": (lo, hi), "false_positives: fp_rate_one_to_one": strict}
         return [(n, v, *intervals.get(n, (a, b))) for n, v, a, b in out]
+
+
+def fp_rate_absence(fp: FalsePositiveSummary | None) -> str | None:
+    """Why a method has no false-positive rate, read from its section (None when it has one).
+
+    No section: no clip is exhaustively annotated; no scored frame (a warm-up as long as the clips); no
+    detection (TP + FP = 0) in the scored frames.
+    """
+    if fp is None:
+        return NO_EXHAUSTIVE_CLIP
+    if math.isfinite(fp.fp_rate):
+        return None
+    if fp.frames == 0:
+        return NO_FRAME_SCORED
+    return NO_DETECTIONS_SCORED
 
 
 def fp_interval(fp: Any) -> tuple[float, float]:

@@ -106,6 +106,7 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         gt = job.gt_matches
         moving = gt["moving"].to_numpy(float)
         if not np.isfinite(moving).any():
+            job.notes.append(f"{job.clip.info.clip_id}: motion state: {_why_no_state(job)}")
             return None
         p = self.params
         parts = []
@@ -139,8 +140,8 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
     def method_notes(self, summary: Any) -> list[str]:
         """Say when no clip of the method carries a motion state."""
         if summary is None:
-            return ["motion state: no clip carries one (clips without track ids); moving and waiting objects are "
-                    "not scored apart"]
+            return ["motion state: no scored object carries one (each clip's note says why); moving and waiting "
+                    "objects are not scored apart"]
         return []
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
@@ -192,3 +193,14 @@ def _cell_text(cell: DetectionRateCell | None) -> str:
     f = cell.frame
     interval = "" if not (np.isfinite(f.low) and np.isfinite(f.high)) else f" [{100 * f.low:.1f}, {100 * f.high:.1f}]"
     return f"{100 * f.rate:.1f} %{interval} (n = {f.total})"
+
+
+def _why_no_state(job: JobInput) -> str:
+    """Why no scored object of ``job``'s clip has a motion state (checked against the clip, in this order)."""
+    if job.frames[1] <= job.frames[0]:
+        return "no frame is scored"
+    if job.gt_matches.empty:
+        return "no annotated object in the scored frames"
+    if not job.clip.info.has_track_ids:
+        return "the clip has no track ids (the motion rules follow an object from frame to frame)"
+    return "the annotation gives none and no scored object was followed long enough to tell (docs/formats.md)"

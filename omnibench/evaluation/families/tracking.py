@@ -86,7 +86,7 @@ class TrackingSummary:
     position_pairs: int
     position_pairs_m: int
     clear: dict[str, Any]
-    hota: dict[str, float]
+    hota: dict[str, float | None]
     skipped_clips: list[str] = field(default_factory=list)
     note: str = ""
     tracking_scope: str = "all"
@@ -157,7 +157,7 @@ class Tracking(MetricFamily[TrackingSummary | None]):
         Metric("tracking: hota.deta", "higher", abs=0.01, title="DetA", fmt=".3f"),
         Metric("tracking: hota.assa", "higher", abs=0.01, title="AssA", fmt=".3f"),
     )
-    report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
+    report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (docs/metrics.md) of each detector + "
                          "tracker pair on clips with ground-truth identities; on clips whose annotation is not "
                          "exhaustive only tracks that overlap an annotated object are scored (scope column).",
                          "mot-table",
@@ -219,7 +219,7 @@ class Tracking(MetricFamily[TrackingSummary | None]):
         scope = "all" if not partial else ("annotated_only" if len(partial) == len(identified) else "mixed")
         s = {k: sum(getattr(t, k) for t in tracked) for k in PAPER_SUMS}
         clear: dict[str, Any] = {}
-        hota: dict[str, float] = {}
+        hota: dict[str, float | None] = {}
         if identified:
             counts = clear_mod.combine([t.clear for t in identified]).summary()
             clear = {k: v for k, v in counts.items() if k not in IDENTITY_KEYS}
@@ -237,10 +237,13 @@ class Tracking(MetricFamily[TrackingSummary | None]):
             annotated_only_clips=partial, dropped_predictions=sum(t.dropped_predictions for t in tracked))
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
-        """The identity metrics (matching error, CLEAR-MOT, HOTA) of a method none of whose clips has identities."""
-        if summary is None or summary.clear:
+        """The identity metrics (matching error, CLEAR-MOT, HOTA) of a method none of whose clips has identities;
+        the HOTA numbers that nothing scored defines (:func:`omnibench.evaluation.hota.absence_reason`)."""
+        if summary is None:
             return []
-        return [(m.name, IDENTITY_METRICS) for m in self.metrics if _needs_identities(m.name)]
+        if not summary.clear:
+            return [(m.name, IDENTITY_METRICS) for m in self.metrics if _needs_identities(m.name)]
+        return [(name, reason) for name, reason in _absent(summary) if self.spec_for(name) is not None]
 
     def values(self, summary: Any) -> list[tuple[str, float, float, float]]:
         """The declared metrics, without those :meth:`withheld` names."""
@@ -248,8 +251,14 @@ class Tracking(MetricFamily[TrackingSummary | None]):
         return [v for v in super().values(summary) if not any(fnmatchcase(v[0], h) for h in held)]
 
     def method_notes(self, summary: TrackingSummary | None) -> list[str]:
-        """Tracking metrics pool all classes."""
-        return [] if summary is None else [TRACKING_ALL_CLASSES]
+        """Tracking metrics pool all classes; the CLEAR-MOT and HOTA numbers left absent, with the reason."""
+        if summary is None:
+            return []
+        absent: dict[str, list[str]] = {}
+        for name, reason in _absent(summary):
+            absent.setdefault(reason, []).append(name.removeprefix("tracking: "))
+        return [TRACKING_ALL_CLASSES, *(f"tracking: {', '.join(names)} absent: {reason}"
+                                        for reason, names in absent.items())]
 
     def direction(self, name: str, summary: Any) -> Direction:
         """MOTP improves downwards in pixels and upwards as an IoU; the rest as declared."""
@@ -273,8 +282,39 @@ class Tracking(MetricFamily[TrackingSummary | None]):
                 continue
             row: dict[str, object] = {"method": m.label}
             row.update({title: t.clear.get(key, math.nan) for key, title in CLEAR_COLUMNS})
-            row.update({title: t.hota.get(key, math.nan) for key, title in HOTA_COLUMNS})
+            row.update({title: _or_nan(t.hota.get(key)) for key, title in HOTA_COLUMNS})
             row["scope"] = SCOPE_TITLES.get(t.tracking_scope, t.tracking_scope)
             row["tracks left out"] = t.dropped_predictions
             rows.append(row)
         return pd.DataFrame(rows)
+
+
+def _missing(value: Any) -> bool:
+    return value is None or (isinstance(value, float) and math.isnan(value))
+
+
+def _or_nan(value: float | None) -> float:
+    return math.nan if value is None else value
+
+
+#: Why a CLEAR-MOT number is absent (None) although the clips have identities.
+NO_OBJECTS_SCORED = "no annotated object in the scored frames"
+NO_MATCHES = "no track box matched an annotated object"
+
+
+def _absent(summary: TrackingSummary) -> list[tuple[str, str]]:
+    """``(flat name, reason)`` of every CLEAR-MOT and HOTA number of ``summary`` that is None."""
+    if not summary.clear:
+        return []
+    out = []
+    no_objects = summary.clear.get("gt", 0) == 0
+    nothing = no_objects and summary.clear.get("predictions", 0) == 0
+    for key in ("mota", "motp", "idf1", "precision", "recall", "switch_ratio"):
+        if key in summary.clear and _missing(summary.clear[key]):
+            reason = (hota_mod.NOTHING_SCORED if nothing else
+                      NO_OBJECTS_SCORED if no_objects and key != "motp" else NO_MATCHES)
+            out.append((f"tracking: clear.{key}", reason))
+    reason = hota_mod.absence_reason(summary.hota)
+    out += [(f"tracking: hota.{key}", reason) for key, value in summary.hota.items()
+            if value is None and reason is not None]
+    return out
