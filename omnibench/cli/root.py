@@ -13,7 +13,7 @@ from typing import Annotated
 import typer
 
 from omnibench._version import __version__
-from omnibench.cli import clips, components, evaluate, gate, generate, report, run, trackers, validate
+from omnibench.cli import clips, components, evaluate, export, gate, generate, report, run, trackers, validate
 
 app = typer.Typer(
     name="omnibench",
@@ -39,5 +39,5 @@ def _root(
     """omnibench: detection and tracking benchmarks for 360-degree intersection cameras."""
 
 
-for _group in (validate, components, run, clips, generate, evaluate, report, gate, trackers):
+for _group in (validate, components, run, clips, generate, evaluate, export, report, gate, trackers):
     _group.register(app)

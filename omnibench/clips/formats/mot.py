@@ -217,7 +217,7 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
 
 
 def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
-              frames: str | Path | None = None) -> Path:
+              frames: str | Path | None = None, exact: bool = False) -> Path:
     """Write a MOTChallenge sequence folder: ``gt/gt.txt`` and ``seqinfo.ini``.
 
     Parameters
@@ -232,6 +232,8 @@ def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Ite
         The clip's video or image folder, recorded relative to ``folder`` in the
         ``[omnibench]`` section; an image folder is also MOTChallenge's ``imDir`` (with its
         ``imExt``), a video leaves both out (MOTChallenge has no video).
+    exact : bool
+        Write box values as the shortest text that reads back as the same double (default: 1e-3 px).
 
     Returns
     -------
@@ -255,8 +257,9 @@ def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Ite
             b = o.box
             code = WRITE_CODES[o.cls] + (RULE_OFFSETS.get(o.ignore_rule, 0) if o.ignore else 0)
             used.add(code)
-            lines.append(f"{frame + 1},{-1 if o.track_id is None else o.track_id},{_fmt(b.x)},{_fmt(b.y)},"
-                         f"{_fmt(b.w)},{_fmt(b.h)},{0 if o.ignore else 1},{code},{_fmt(o.visibility)}")
+            num = _exact if exact else _fmt
+            lines.append(f"{frame + 1},{-1 if o.track_id is None else o.track_id},{num(b.x)},{num(b.y)},"
+                         f"{num(b.w)},{num(b.h)},{0 if o.ignore else 1},{code},{_fmt(o.visibility)}")
     gt_path = storage.write_text(folder / "gt" / "gt.txt", "\n".join(lines) + ("\n" if lines else ""))
     ini = configparser.ConfigParser()
     ini.optionxform = str  # keep MOTChallenge's camelCase keys
@@ -284,7 +287,7 @@ def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Ite
     return gt_path
 
 
-def write_mot_results(path: str | Path, table: pd.DataFrame) -> Path:
+def write_mot_results(path: str | Path, table: pd.DataFrame, *, exact: bool = False) -> Path:
     """Write a tracker result file for TrackEval / motmetrics.
 
     Parameters
@@ -295,6 +298,8 @@ def write_mot_results(path: str | Path, table: pd.DataFrame) -> Path:
         Columns ``frame`` (0-based), ``track_id``, ``x``, ``y``, ``w``, ``h`` and optionally
         ``conf`` (default 1); rows without a box (NaN) are left out, as the format has no
         way to say "track alive without a box".
+    exact : bool
+        Write box values as the shortest text that reads back as the same double (default: 1e-3 px).
 
     Returns
     -------
@@ -306,7 +311,8 @@ def write_mot_results(path: str | Path, table: pd.DataFrame) -> Path:
         raise OmnibenchError(str(path), f"track table lacks columns {missing}")
     df = table.dropna(subset=["x", "y", "w", "h"]).sort_values(["frame", "track_id"], kind="stable")
     conf = df["conf"] if "conf" in df.columns else pd.Series(1.0, index=df.index)
-    lines = [f"{int(f) + 1},{int(t)},{_fmt(x)},{_fmt(y)},{_fmt(w)},{_fmt(h)},{_fmt(c)},-1,-1,-1"
+    num = _exact if exact else _fmt
+    lines = [f"{int(f) + 1},{int(t)},{num(x)},{num(y)},{num(w)},{num(h)},{_fmt(c)},-1,-1,-1"
              for f, t, x, y, w, h, c in zip(df["frame"], df["track_id"], df["x"], df["y"], df["w"], df["h"], conf,
                                             strict=True)]
     return storage.write_text(path, "\n".join(lines) + ("\n" if lines else ""))
@@ -485,6 +491,11 @@ def _fmt(v: float) -> str:
         return str(v)
     text = f"{v:.3f}".rstrip("0").rstrip(".")
     return "0" if text in ("-0", "") else text
+
+
+def _exact(v: float) -> str:
+    """The shortest text that reads back as the same double (``repr``)."""
+    return repr(float(v))
 
 
 def _ini_text(ini: configparser.ConfigParser) -> str:
