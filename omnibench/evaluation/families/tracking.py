@@ -314,7 +314,7 @@ def _absent(summary: TrackingSummary) -> list[tuple[str, str]]:
             reason = (hota_mod.NOTHING_SCORED if nothing else
                       NO_OBJECTS_SCORED if no_objects and key != "motp" else NO_MATCHES)
             out.append((f"tracking: clear.{key}", reason))
-    reason = hota_mod.absence_reason(summary.hota)
-    out += [(f"tracking: hota.{key}", reason) for key, value in summary.hota.items()
-            if value is None and reason is not None]
+    hota_reason = hota_mod.absence_reason(summary.hota)
+    if hota_reason is not None:
+        out += [(f"tracking: hota.{key}", hota_reason) for key, value in summary.hota.items() if value is None]
     return out
