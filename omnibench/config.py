@@ -514,8 +514,8 @@ def _check_clip(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
 def _check_scene(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
     """A synthetic clip names a preset or a scene YAML file that exists and parses, and the clip's ``seconds``,
     ``fps`` and ``size`` make a scene the generator renders (the checks of the run's generation, here)."""
-    from omnibench.clips.synth.generate import resolve_scene
     from omnibench.clips.synth.presets import PRESETS, scene_for
+    from omnibench.clips.synth.spec import resolve_scene
 
     value = clip.synthetic or ""
     if value.endswith((".yaml", ".yml")):

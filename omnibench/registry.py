@@ -190,9 +190,14 @@ class Registry(Generic[T]):
 
 
 def builtin_modules(package: str) -> list[str]:
-    """The package and every module below it, sorted (what a registry imports to find its built-ins)."""
+    """The package and every module below it, sorted (what a registry imports to find its built-ins).
+
+    Modules named ``*_kernel`` hold compiled loops and register nothing; they are left out, so that
+    listing or validating components does not import numba.
+    """
     pkg = importlib.import_module(package)
-    found = [m.name for m in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=f"{package}.")]
+    found = [m.name for m in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=f"{package}.")
+             if not m.name.endswith("_kernel")]
     return [package, *sorted(found)]
 
 

@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
-from numba import njit
 
 from omnibench.clips.model import ClipInfo
 from omnibench.errors import OmnibenchError
@@ -117,10 +116,22 @@ def pair_lut(lut: np.ndarray) -> np.ndarray:
     return lut[codes & 0xFF].astype(np.uint16) | (lut[codes >> 8].astype(np.uint16) << 8)
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
-def _lookup(src, table, dst):
+def _lookup_loop(src, table, dst):
     for i in range(src.shape[0]):
         dst[i] = table[src[i]]
+
+
+_COMPILED: list = []
+
+
+def _lookup(src, table, dst):
+    """``dst[i] = table[src[i]]``, compiled by numba on first use (importing numba costs about 0.25 s, which
+    ``omnibench validate`` and the registry should not pay)."""
+    if not _COMPILED:
+        from numba import njit
+
+        _COMPILED.append(njit(cache=True, nogil=True, boundscheck=False)(_lookup_loop))
+    _COMPILED[0](src, table, dst)
 
 
 def apply_lut(frame: np.ndarray, lut: np.ndarray, pairs: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from omnibench.detectors.zivkovic_kernel import BLOCK, update
 from omnibench.errors import OmnibenchError
 
 _F32 = np.float32
@@ -94,6 +93,8 @@ class ZivkovicGMM:
         self.variance = np.zeros((self.n_mixtures, pixels), _F32)
         self.mean = np.zeros((self.n_mixtures, channels, pixels), _F32)
         self.used = np.zeros(pixels, np.uint8)
+        from omnibench.detectors.zivkovic_kernel import BLOCK  # numba, imported when a model is first built
+
         self._full = np.empty(BLOCK, np.uint8)
         self.nframes = 0
 
@@ -133,6 +134,8 @@ class ZivkovicGMM:
         alpha = self.learning_rate(learning_rate)
         samples = np.ascontiguousarray(image).reshape(-1)
         mask = np.empty(image.shape[:2], np.uint8)  # a new array per frame, as OpenCV's apply returns
+        from omnibench.detectors.zivkovic_kernel import update
+
         update(samples, self.weight, self.variance, self.mean, self.used, mask.reshape(-1), self._full,
                _F32(alpha), _F32(-alpha * float(_F32(self.complexity_reduction))), _F32(self.var_threshold),
                _F32(self.background_ratio), _F32(self.var_threshold_gen), _F32(self.var_init),

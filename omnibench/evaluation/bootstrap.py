@@ -29,7 +29,6 @@ import zlib
 from statistics import NormalDist
 
 import numpy as np
-from scipy.stats import t as student_t
 
 #: Largest number of resample x unit entries drawn at once (memory bound).
 _CHUNK = 4_000_000
@@ -101,6 +100,8 @@ def expansion(clusters: int, confidence: float) -> float:
     if clusters < 2:
         return 1.0
     q = 0.5 + confidence / 2.0
+    from scipy.stats import t as student_t  # scipy.stats costs about a second to import; only intervals need it
+
     return math.sqrt(clusters / (clusters - 1.0)) * float(student_t.ppf(q, clusters - 1)) / NormalDist().inv_cdf(q)
 
 

@@ -63,3 +63,16 @@ def test_the_console_script_names_the_entry_point():
     assert module == "omnibench.cli" and name == "main"
     assert getattr(sys.modules[module], name) is main
 
+
+
+#: What ``validate`` may not import: the statistics, table and plotting libraries, and the compiled kernels
+#: (cv2 is allowed: the detectors' parameter models live beside their OpenCV code).
+VALIDATE_HEAVY = ("scipy.stats", "pandas", "matplotlib", "numba", "dask", "distributed")
+
+
+def test_validate_loads_no_statistics_table_plot_or_kernel_library():
+    argvs = [["validate", "configs/sunny.yaml"], ["list", "detectors"]]
+    done = _python("-c", PROBE.format(heavy=VALIDATE_HEAVY, argvs=argvs))
+    assert done.returncode == 0, done.stderr
+    loaded = json.loads(done.stdout.strip().splitlines()[-1])
+    assert loaded == {key: [] for key in loaded}, f"heavy libraries imported: {loaded}"

@@ -34,7 +34,7 @@ from omnibench.clips.synth.framestore import FrameStore
 from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.render import FrameRenderer, RenderedFrame
 from omnibench.clips.synth.rig import CameraRig
-from omnibench.clips.synth.spec import SceneSpec, scene_from_mapping
+from omnibench.clips.synth.spec import SceneSpec, resolve_scene
 from omnibench.clips.synth.traffic import Track, TrafficModel
 from omnibench.clips.synth.truth import frame_objects, label_image
 from omnibench.clips.synth.views import RayView
@@ -128,32 +128,6 @@ class SceneRun:
             has_track_ids=True,
             source=f"synthetic:{s.name}:seed={self.seed}:{GENERATOR_VERSION}:{frames_name}",
         )
-
-
-def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, fps: float | None,
-                  size: tuple[int, int] | None) -> SceneSpec:
-    """Apply the per-generation overrides.
-
-    ``size`` sets the dual-fisheye and the ERP reference size, or, for the fisheye rig, the
-    fisheye frame (any aspect; the image circle keeps its default radius ``min(W, H)/2``
-    unless the rig gives one).
-    """
-    if not isinstance(scene, SceneSpec):
-        scene = scene_from_mapping(scene, "scene")
-    changes: dict[str, Any] = {}
-    if seconds is not None:
-        changes["seconds"] = seconds
-    if fps is not None:
-        changes["fps"] = fps
-    if size is not None and scene.rig is not None:
-        changes["rig"] = {**scene.rig.model_dump(mode="json"), "image_size": tuple(int(v) for v in size)}
-    elif size is not None:
-        w, h = (int(v) for v in size)
-        if w != 2 * h:
-            raise OmnibenchError("size", f"dual-fisheye frames are 2:1 (W = 2H), got {w}x{h}")
-        changes["frame_size"] = (w, h)
-        changes["erp_size"] = (w, h)
-    return scene.with_overrides(**changes) if changes else scene
 
 
 def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, seed: int, seconds: float | None = None,

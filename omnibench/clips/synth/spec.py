@@ -236,3 +236,29 @@ def scene_from_mapping(data: Mapping[str, Any], where: str) -> SceneSpec:
         err = exc.errors()[0]
         key = ".".join(str(p) for p in err["loc"])
         raise OmnibenchError(f"{where}: {key}", err["msg"]) from None
+
+
+def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, fps: float | None,
+                  size: tuple[int, int] | None) -> SceneSpec:
+    """Apply the per-generation overrides.
+
+    ``size`` sets the dual-fisheye and the ERP reference size, or, for the fisheye rig, the
+    fisheye frame (any aspect; the image circle keeps its default radius ``min(W, H)/2``
+    unless the rig gives one).
+    """
+    if not isinstance(scene, SceneSpec):
+        scene = scene_from_mapping(scene, "scene")
+    changes: dict[str, Any] = {}
+    if seconds is not None:
+        changes["seconds"] = seconds
+    if fps is not None:
+        changes["fps"] = fps
+    if size is not None and scene.rig is not None:
+        changes["rig"] = {**scene.rig.model_dump(mode="json"), "image_size": tuple(int(v) for v in size)}
+    elif size is not None:
+        w, h = (int(v) for v in size)
+        if w != 2 * h:
+            raise OmnibenchError("size", f"dual-fisheye frames are 2:1 (W = 2H), got {w}x{h}")
+        changes["frame_size"] = (w, h)
+        changes["erp_size"] = (w, h)
+    return scene.with_overrides(**changes) if changes else scene
