@@ -1,9 +1,10 @@
 """Convert a clip's annotation to another format (``omnibench clips convert``).
 
-The frames are never re-encoded or copied: the written annotation points at the source's
-video or image folder (native, MOT, CVAT) or names its images (COCO, YOLO, VOC). The frame
-stores of synthetic clips (``frames.obf``, ``frames.npy``; ``docs/frames.md``) only omnibench
-reads, so a clip stored in one converts to native only. What each format cannot
+The frames of a video or image folder are never re-encoded or copied: the written annotation points at
+the source's video or image folder (native, MOT, CVAT) or names its images (COCO, YOLO, VOC). The frame
+stores of synthetic clips (``frames.obf``, ``frames.npy``; ``docs/frames.md``) only omnibench reads: a
+native annotation points at the store, and every other format gets the frames written as lossless PNG
+images (``FRAME_FOLDERS``; the bytes the detectors see, frame 0 = ``000001.png``). What each format cannot
 hold is lost, by design: MOT and CVAT keep boxes, ids, classes and ignore flags (MOT also
 visibility), COCO keeps every object field, CVAT requires track ids, YOLO keeps boxes and classes only and
 VOC boxes, classes, ignore (``difficult``) and partial visibility (``truncated``). CDnet label masks are
@@ -31,6 +32,9 @@ from omnibench.errors import OmnibenchError
 from omnibench.outputs import OutputTarget
 
 TARGETS: tuple[str, ...] = ("native", "mot", "coco", "cvat", "yolo", "voc")
+#: Where the frames of a frame store are written, per target format, relative to the destination: the
+#: sequence or dataset folder (MOT, YOLO, VOC), or beside the annotation file (COCO, CVAT: ``<stem>_frames``).
+FRAME_FOLDERS: dict[str, str] = {"mot": "img1", "yolo": "images", "voc": "JPEGImages"}
 
 
 def output_targets(clip: Clip, dst: str | Path, to: str) -> tuple[OutputTarget, ...]:
@@ -46,6 +50,7 @@ def output_targets(clip: Clip, dst: str | Path, to: str) -> tuple[OutputTarget, 
         For an unknown target format.
     """
     dst = Path(dst)
+    targets = _frame_targets(clip, dst, to)
     if to == "native":
         path = _native_path(dst)
         stem = path.name.removesuffix(SUFFIX)
@@ -59,14 +64,14 @@ def output_targets(clip: Clip, dst: str | Path, to: str) -> tuple[OutputTarget, 
         return tuple(targets)
     if to == "mot":
         return (OutputTarget(dst / "gt" / "gt.txt", "the MOT annotation"),
-                OutputTarget(dst / "seqinfo.ini", "the MOT sequence information"))
+                OutputTarget(dst / "seqinfo.ini", "the MOT sequence information"), *targets)
     if to in ("coco", "cvat"):
-        return (OutputTarget(dst, f"the {to.upper()} annotation"),)
+        return (OutputTarget(dst, f"the {to.upper()} annotation"), *targets)
     if to == "yolo":
         return (OutputTarget(dst / "labels", "the YOLO labels", "folder"),
-                OutputTarget(dst / "data.yaml", "the YOLO dataset file"))
+                OutputTarget(dst / "data.yaml", "the YOLO dataset file"), *targets)
     if to == "voc":
-        return (OutputTarget(dst / "Annotations", "the VOC annotations", "folder"),)
+        return (OutputTarget(dst / "Annotations", "the VOC annotations", "folder"), *targets)
     raise OmnibenchError(str(dst), f"unknown target format {to!r} (choose from {', '.join(TARGETS)})")
 
 
@@ -99,7 +104,9 @@ def convert_clip(clip: Clip, dst: str | Path, to: str) -> Path:
     dst = Path(dst)
     source = clip.open_frames
     if isinstance(source, PackedSource | ArraySource):
-        return _store_to_native(clip, source, dst, to)
+        if to == "native":
+            return _store_to_native(clip, source, dst)
+        source = _write_frames(source, _frame_folder(dst, to))
     if not isinstance(source, VideoSource | ImageListSource):
         raise OmnibenchError(str(dst), "the clip's frames are not a file-backed source; cannot point at them")
     if to == "native":
@@ -150,12 +157,32 @@ def _labels(clip: Clip, path: Path) -> Path | None:
     return labels
 
 
-def _store_to_native(clip: Clip, source: PackedSource | ArraySource, dst: Path, to: str) -> Path:
+def _frame_folder(dst: Path, to: str) -> Path:
+    """Where :func:`convert_clip` writes a frame store's frames for target ``to`` (:data:`FRAME_FOLDERS`)."""
+    if to in FRAME_FOLDERS:
+        return dst / FRAME_FOLDERS[to]
+    return dst.parent / f"{dst.stem}_frames"
+
+
+def _frame_targets(clip: Clip, dst: Path, to: str) -> list[OutputTarget]:
+    """The image folder a conversion of a frame store to ``to`` fills (none for native or other sources)."""
+    if to == "native" or to not in TARGETS or not isinstance(clip.open_frames, PackedSource | ArraySource):
+        return []
+    return [OutputTarget(_frame_folder(dst, to), "the frame images", "folder")]
+
+
+def _write_frames(source: PackedSource | ArraySource, folder: Path) -> ImageFolderSource:
+    """Write every frame of a frame store as a lossless PNG (``000001.png`` = frame 0); the folder as a source."""
+    for i, frame in enumerate(source):
+        ok, png = cv2.imencode(".png", frame)
+        if not ok:
+            raise OmnibenchError(f"{folder} frame {i + 1}", "cannot encode the frame as PNG")
+        storage.write_bytes(folder / f"{i + 1:06d}.png", png.tobytes())
+    return ImageFolderSource(folder, fps=source.fps)
+
+
+def _store_to_native(clip: Clip, source: PackedSource | ArraySource, dst: Path) -> Path:
     """A clip whose frames are an omnibench frame store: a native annotation pointing at the store."""
-    if to != "native":
-        raise OmnibenchError(str(dst), f"the frames are an omnibench frame store ({source.path}) that {to.upper()} "
-                             "tools cannot read; convert to native, or generate the clip with sensor.lossy: true "
-                             "for a video")
     path = _native_path(dst)
     return write_native(path, clip.info, clip.ground_truth, frames=source.path.resolve(), labels=_labels(clip, path),
                         roi=clip.roi, frame_conditions=clip.frame_conditions)

@@ -140,7 +140,6 @@ def test_the_same_seed_gives_the_same_store_in_any_process(tmp_path: Path) -> No
 
 def test_clips_convert_points_a_native_annotation_at_the_store(tmp_path: Path) -> None:
     from omnibench.clips.convert import convert_clip
-    from omnibench.errors import OmnibenchError
 
     clip = read_native(generate_clip(scene_for("sunny"), tmp_path / "clip", seed=2, seconds=1.0, fps=10,
                                      size=(128, 64)))
@@ -149,5 +148,3 @@ def test_clips_convert_points_a_native_annotation_at_the_store(tmp_path: Path) -
     assert back.open_frames.path.resolve() == (tmp_path / "clip" / "frames.obf").resolve()
     assert all(np.array_equal(a, b) for a, b in zip(back.frames(), clip.frames(), strict=True))
     assert all(np.array_equal(back.label_mask(i), clip.label_mask(i)) for i in range(clip.info.num_frames))
-    with pytest.raises(OmnibenchError, match="that MOT tools cannot read"):
-        convert_clip(clip, tmp_path / "mot", "mot")
