@@ -54,4 +54,4 @@ def test_a_frame_store_converts_with_its_frames_written_as_images(tmp_path: Path
 def test_native_still_points_at_the_store(tmp_path: Path, synthetic) -> None:
     assert all(t.what != "the frame images" for t in output_targets(synthetic, tmp_path / "copy", "native"))
     written = convert_clip(synthetic, tmp_path / "copy", "native")
-    assert not list(written.parent.rglob("000001.png"))
+    assert sorted(p.name for p in written.parent.iterdir() if p.is_dir()) == ["labels"]  # label masks, no frames
