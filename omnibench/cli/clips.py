@@ -36,7 +36,7 @@ def inspect_clip(
 ) -> None:
     """Print frames, size, fps, evaluated range, objects per class and distance bin, seam-crossing boxes.
 
-    The reader's warnings (``Clip.warnings``) go to stderr first, one ``warning:`` line each; among them the
+    The reader's warnings go to stderr first, one 'warning:' line each; among them the
     paths read outside the clip's folder and the data root, when allowed (docs/formats.md).
     """
     from omnibench.clips.loader import open_clip

@@ -14,6 +14,7 @@ import typer
 
 from omnibench._version import __version__
 from omnibench.cli import clips, components, evaluate, gate, generate, report, run, trackers, validate
+from omnibench.cli.helptext import SwitchesWithoutTypeGroup
 
 app = typer.Typer(
     name="omnibench",
@@ -21,6 +22,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
+    cls=SwitchesWithoutTypeGroup,
 )
 
 

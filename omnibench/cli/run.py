@@ -41,7 +41,7 @@ def register(app: typer.Typer) -> None:
         resume: Resume = None, force: Force = False, workers: Workers = None, executor: Executor = None,
         address: Address = None, quiet: Quiet = False, run_dir: RunDir = None,
     ) -> None:
-        """Run a config's parameter sweep (``omnibench run`` does the same for a config with a ``sweep:`` section)."""
+        """Run a config's parameter sweep (omnibench run does the same for a config with a sweep: section)."""
         _run(config, resume, force, workers, executor, address, quiet, run_dir, sweep_only=True)
 
 
