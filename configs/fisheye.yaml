@@ -1,4 +1,4 @@
-# A short sunny clip seen by one downward fisheye lens 8 m up (issue 21; docs/fisheye.md): the frames go to
+# A short sunny clip seen by one downward fisheye lens 8 m up (docs/fisheye.md): the frames go to
 # the detectors as they are (a perspective clip with a camera.fisheye block); ground distances come from the
 # renderer, and from omnibench/camera/fisheye.py for boxes without one. Kept cheap: 30 s at 768 x 768.
 name: fisheye

@@ -1,4 +1,4 @@
-# gmm: fast against gmm: zivkovic on the main job's scenes (issue 19, acceptance 3): the sunny clips of
+# gmm: fast against gmm: zivkovic on the main job's scenes (docs/gmm.md): the sunny clips of
 # configs/sunny.yaml through the proposed detector with each GMM, both tracked by the paper's Kalman tracker.
 name: gmm_fast_sunny
 description: "proposed with the compiled Zivkovic GMM (gmm: fast) vs OpenCV MOG2 (gmm: zivkovic) on the sunny scenes"

@@ -1,4 +1,4 @@
-# The operating-curve sweep at a larger scale, for a dask cluster (issue 20): four 60 s scenes under [P]
+# The operating-curve sweep at a larger scale, for a dask cluster (docs/sweeps.md): four 60 s scenes under [P]
 # Sec. V-A conditions (sunny and cloudy, two seeds each) and a denser sweep than configs/sweep_paper.yaml,
 # with the GMM's shadow test, Con3-R's background model and the back end's morphology besides the thresholds.
 # 336 points, 1344 detect jobs in 392 passes: grid points that differ only in T_h or m share one foreground pass

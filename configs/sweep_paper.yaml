@@ -1,4 +1,4 @@
-# Operating curves of [P]'s comparison (issue 20): the proposed method and Con1-R/Con2-R/Con3-R swept over
+# Operating curves of [P]'s comparison (docs/sweeps.md): the proposed method and Con1-R/Con2-R/Con3-R swept over
 # the knobs that trade false positives against detections, on the main job's first sunny scene ([P] Sec. V-A
 # conditions; configs/sunny.yaml, seed 1, 60 s at 10 fps, 1280x640). Each method's threshold of its
 # foreground test times T_h (min_contour_length, [P] Sec. III-C): the T_h points of one threshold differ
@@ -16,7 +16,7 @@ detectors:
   - name: con2
   - name: con3
 sweep:
-  proposed:   # Tb, the GMM's squared-distance threshold ([P] Eq. 8's th, register item 4), x T_h
+  proposed:   # Tb, the GMM's squared-distance threshold ([P] Eq. 8's th, docs/reconstructions.md#gmm-background-model), x T_h
     grid: {var_threshold: [8, 12, 16, 24, 36], min_contour_length: [7, 15, 30, 60]}
   con1:       # T_b of the background difference (T_f stays 25) x T_h
     grid: {background_threshold: [15, 25, 40, 60], min_contour_length: [7, 30]}

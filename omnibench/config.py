@@ -9,7 +9,7 @@ full key path, component parameters are validated against the component's own
 signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
 becomes one :class:`~omnibench.errors.OmnibenchError` naming the file or key.
 
-A ``sweep:`` section (issue 20; :mod:`omnibench.sweeps.expand`) is expanded here: the
+A ``sweep:`` section (``docs/sweeps.md``; :mod:`omnibench.sweeps.expand`) is expanded here: the
 run's entries (:attr:`LoadedConfig.detectors`, :attr:`LoadedConfig.trackers`) are the
 config's with each swept entry replaced by one ordinary entry per point, and
 :attr:`LoadedConfig.points` lists the points. A config without a sweep runs its own entries.
@@ -405,7 +405,7 @@ def config_hash(cfg: Config) -> str:
 
 
 def _expand_sweep(loaded: LoadedConfig) -> LoadedConfig:
-    """The run's entries with every swept entry replaced by its points (module docstring; issue 20)."""
+    """The run's entries with every swept entry replaced by its points (module docstring; ``docs/sweeps.md``)."""
     from omnibench import registry
 
     cfg, src = loaded.config, loaded.source

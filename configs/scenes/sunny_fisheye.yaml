@@ -1,4 +1,4 @@
-# The sunny scene seen by one downward fisheye lens on the THETA's pole (issue 21; docs/fisheye.md):
+# The sunny scene seen by one downward fisheye lens on the THETA's pole (docs/fisheye.md):
 # 180-degree equidistant lens, 1024 x 1024 frames, 8 m up, looking straight down, image "up" towards
 # the intersection centre. Same traffic as `sunny` for the same seed.
 base: sunny

@@ -1,4 +1,4 @@
-"""Camera geometry: lens models, dual-fisheye <-> ERP maps, ground distance, the periodic seam (spec §4)."""
+"""Camera geometry: lens models, dual-fisheye <-> ERP maps, ground distance, the periodic seam (``docs/reconstructions.md#front-end``)."""
 
 from typing import TYPE_CHECKING
 

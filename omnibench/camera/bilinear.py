@@ -1,7 +1,7 @@
 """``cv2.remap`` of 8-bit BGR images with fixed-point maps, bit for bit, in a compiled vector loop.
 
-Spec ``algorithms.md`` §4.2 (the dual-fisheye -> ERP resampling every detector's front end
-runs, [P] Sec. II-C); issue 19 (speed). :class:`FixedPointRemap` returns exactly
+``docs/reconstructions.md#lens-model`` (the dual-fisheye -> ERP resampling every detector's front end
+runs, [P] Sec. II-C); speed: ``docs/gmm.md``. :class:`FixedPointRemap` returns exactly
 ``cv2.remap(src, map1, map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)`` (border
 value 0) for ``uint8`` three-channel images and the fixed-point maps of
 ``cv2.convertMaps(..., cv2.CV_16SC2)``, with OpenCV's own arithmetic:

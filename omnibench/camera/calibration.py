@@ -1,4 +1,4 @@
-"""Per-lens and dual-fisheye calibration: the data block of a Theta-style clip (spec §4.1).
+"""Per-lens and dual-fisheye calibration: the data block of a Theta-style clip (``docs/reconstructions.md#lens-model``).
 
 A dual-fisheye frame holds two image circles side by side. Each lens is described by
 its image-circle centre ``(cx, cy)`` in source pixels, the pixel radius ``r90`` of its
@@ -19,7 +19,7 @@ falls back to the uncalibrated default for the frame size::
       rear:  {cx: 960.0, cy: 320.0, r90: 282.88, roll_deg: 0.0}
 
 Default (uncalibrated THETA S/V, [SRC: kozokomiya/opencv_theta_s:
-EquirectangularConversion/ThetaConversion.cpp] via spec §4.1): circle centres
+EquirectangularConversion/ThetaConversion.cpp] via ``docs/reconstructions.md#lens-model``): circle centres
 ``(W/4, c)`` and ``(3W/4, c)`` with ``c = min(W/4, H/2)`` (``= H/2`` for the 2:1 frames
 of a THETA V, ``W/4`` as in the 1280×720 THETA S stream of the source), 90° radius
 ``0.884·W/4``, roll 0, THETA table to 100°, front lens in the left half. The roll
@@ -47,13 +47,13 @@ from omnibench.camera.sizes import image_size
 from omnibench.errors import OmnibenchError
 
 FrontSide = Literal["left", "right"]
-#: 90° image-circle radius of an uncalibrated THETA S/V frame, as a fraction of ``W/4`` (spec §4.1, SRC).
+#: 90° image-circle radius of an uncalibrated THETA S/V frame, as a fraction of ``W/4`` (``docs/reconstructions.md#lens-model``, SRC).
 DEFAULT_R90_FRACTION = 0.884
 
 
 @dataclass(frozen=True, slots=True)
 class LensCalibration:
-    """Calibration of one fisheye lens of a dual-fisheye frame (spec §4.1).
+    """Calibration of one fisheye lens of a dual-fisheye frame (``docs/reconstructions.md#lens-model``).
 
     Parameters
     ----------
@@ -64,7 +64,7 @@ class LensCalibration:
     r90 : float
         Pixel radius of the 90° circle.
     roll_deg : float
-        In-plane roll ``ψ0`` added to the image angle (spec §4.2), degrees.
+        In-plane roll ``ψ0`` added to the image angle (``docs/reconstructions.md#lens-model``), degrees.
     k : tuple of 4 float
         Kannala–Brandt ``k1..k4`` (``kannala_brandt`` only).
     theta_max_deg : float
@@ -113,7 +113,7 @@ class LensCalibration:
 
 @dataclass(frozen=True, slots=True)
 class DualFisheyeCalibration:
-    """Both lenses of a dual-fisheye frame and the frame size they refer to (spec §4.1).
+    """Both lenses of a dual-fisheye frame and the frame size they refer to (``docs/reconstructions.md#lens-model``).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Dual-fisheye <-> equirectangular resampling for Theta-style frames (spec §4.2–§4.4).
+"""Dual-fisheye <-> equirectangular resampling for Theta-style frames (``docs/reconstructions.md#lens-model``).
 
 Forward (what detectors run every frame): for every ERP output pixel the direction
 ``d`` (level frame) is rotated into the camera frame (optional zenith correction,
@@ -9,13 +9,13 @@ Forward (what detectors run every frame): for every ERP output pixel the directi
 whole-array numpy, converted to fixed point (``cv2.convertMaps(..., CV_16SC2)``) and
 kept in a small module-level LRU keyed by (calibration, ERP size, blend, rotation).
 
-Stitching (spec §4.3): a hard seam at θ = 90° by default — the ERP is then exactly one
+Stitching (``docs/reconstructions.md#stitching-and-zenith-correction``): a hard seam at θ = 90° by default — the ERP is then exactly one
 ``cv2.remap`` of the dual-fisheye frame; with ``blend_deg = β > 0`` the overlap is
-feathered with the spec's linear ramp ``w_f = clip(0.5 + (θ_r − θ_f)/(2β), 0, 1)``
+feathered with a linear ramp ``w_f = clip(0.5 + (θ_r − θ_f)/(2β), 0, 1)``
 (the hard-seam remap, then both lenses remapped and ``cv2.blendLinear``-ed over the
 band pixels only). Pixels no lens images come out 0.
 
-Inverse (spec §4.4): :func:`fisheye_directions` gives the camera-frame ray of every
+Inverse (``docs/reconstructions.md#lens-model``): :func:`fisheye_directions` gives the camera-frame ray of every
 dual-fisheye pixel (the synthetic renderer casts them) and :func:`erp_to_fisheye`
 resamples an ERP image into a dual-fisheye frame.
 """
@@ -46,7 +46,7 @@ _BAND_COLUMNS = 1024
 def direction_to_lens_pixel(
     d: np.ndarray, lens: LensCalibration, rear: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Project camera-frame directions ``(..., 3)`` into one lens (spec §4.2).
+    """Project camera-frame directions ``(..., 3)`` into one lens (``docs/reconstructions.md#lens-model``).
 
     Parameters
     ----------
@@ -83,7 +83,7 @@ def direction_to_lens_pixel(
 def lens_pixel_to_direction(
     x: np.ndarray, y: np.ndarray, lens: LensCalibration, rear: bool
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Camera-frame unit direction of source pixels of one lens (spec §4.4).
+    """Camera-frame unit direction of source pixels of one lens (``docs/reconstructions.md#lens-model``).
 
     Returns
     -------
@@ -129,7 +129,7 @@ def fisheye_to_direction(x: np.ndarray, y: np.ndarray, calib: DualFisheyeCalibra
 
 
 def direction_to_fisheye(d: np.ndarray, calib: DualFisheyeCalibration) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Dual-fisheye pixel of camera-frame directions, hard seam at 90° (spec §4.2).
+    """Dual-fisheye pixel of camera-frame directions, hard seam at 90° (``docs/reconstructions.md#lens-model``).
 
     Returns
     -------
@@ -252,7 +252,7 @@ def _forward_maps(
 def _hard_remap(
     calib: DualFisheyeCalibration, erp_size: tuple[int, int], blend_deg: float, rot_key: tuple[float, ...] | None
 ) -> FixedPointRemap:
-    """The hard-seam ``cv2.remap`` of 8-bit BGR frames as a compiled loop (same bytes, issue 19)."""
+    """The hard-seam ``cv2.remap`` of 8-bit BGR frames as a compiled loop (same bytes, ``docs/gmm.md``)."""
     map1, map2 = _forward_maps(calib, erp_size, blend_deg, rot_key).hard
     return FixedPointRemap(map1, map2, (calib.frame_size[1], calib.frame_size[0]))
 
@@ -266,7 +266,7 @@ def _as_block(values: np.ndarray, fill: float) -> np.ndarray:
 
 
 class ErpConverter:
-    """Dual-fisheye frame -> ERP image with maps built once (spec §4.2, §4.3).
+    """Dual-fisheye frame -> ERP image with maps built once (``docs/reconstructions.md#stitching-and-zenith-correction``).
 
     Parameters
     ----------
@@ -275,7 +275,7 @@ class ErpConverter:
     erp_size : tuple of int
         ``(W, H)`` of the ERP output.
     blend_deg : float
-        Feather band ``β`` in degrees (0 = hard seam at 90°, the default, spec §8 #7).
+        Feather band ``β`` in degrees (0 = hard seam at 90°, the default, ``docs/reconstructions.md#stitching-and-zenith-correction``).
         Must satisfy ``90 + β/2 <= theta_max_deg`` of both lenses.
     rotation : ndarray or None
         Level-to-camera rotation (:func:`omnibench.camera.rotation.zenith_rotation`).
@@ -365,7 +365,7 @@ def _inverse_maps(
 def erp_to_fisheye(
     erp_image: np.ndarray, calib: DualFisheyeCalibration, rotation: np.ndarray | None = None
 ) -> np.ndarray:
-    """Resample an ERP image into a dual-fisheye frame of ``calib.frame_size`` (spec §4.4).
+    """Resample an ERP image into a dual-fisheye frame of ``calib.frame_size`` (``docs/reconstructions.md#lens-model``).
 
     The ERP is wrapped horizontally (longitude is periodic) and edge-replicated
     vertically before one bilinear remap (``cv2.remap``'s bytes; 8-bit BGR images through

@@ -1,4 +1,4 @@
-"""Equirectangular (ERP) pixel <-> (longitude, latitude) <-> unit direction (spec §1 step 2, §4.2, §4.4).
+"""Equirectangular (ERP) pixel <-> (longitude, latitude) <-> unit direction ([P] Sec. II-C, Eqs. 3-4; ``docs/reconstructions.md#lens-model``).
 
 Conventions (``docs/internals.md``): camera frame ``x`` right, ``y`` up, ``z`` = front
 optical axis; longitude ``λ ∈ [−π, π)`` with 0 straight ahead and ``+π/2`` to the
@@ -24,7 +24,7 @@ _TWO_PI = 2.0 * math.pi
 def erp_to_lonlat(
     u: np.ndarray | float, v: np.ndarray | float, erp_size: tuple[int, int]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Longitude and latitude (radians) of ERP pixel coordinates ``(u, v)`` (spec §4.2).
+    """Longitude and latitude (radians) of ERP pixel coordinates ``(u, v)`` (``docs/reconstructions.md#lens-model``).
 
     ``u`` is not wrapped: ``λ`` runs past ``±π`` for ``u`` outside ``[−0.5, W − 0.5)``.
     """
@@ -37,7 +37,7 @@ def erp_to_lonlat(
 def lonlat_to_erp(
     lon: np.ndarray | float, lat: np.ndarray | float, erp_size: tuple[int, int]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """ERP pixel coordinates ``(u, v)`` of longitude/latitude (radians) (spec §4.4).
+    """ERP pixel coordinates ``(u, v)`` of longitude/latitude (radians) (``docs/reconstructions.md#lens-model``).
 
     Longitude is wrapped into ``[−π, π)``, so ``u ∈ [−0.5, W − 0.5)``.
     """
@@ -49,7 +49,7 @@ def lonlat_to_erp(
 
 
 def lonlat_to_direction(lon: np.ndarray | float, lat: np.ndarray | float) -> np.ndarray:
-    """Unit direction ``(cos φ sin λ, sin φ, cos φ cos λ)``, shape ``(..., 3)`` (spec §4.2)."""
+    """Unit direction ``(cos φ sin λ, sin φ, cos φ cos λ)``, shape ``(..., 3)`` (``docs/reconstructions.md#lens-model``)."""
     lon = np.asarray(lon, dtype=np.float64)
     lat = np.asarray(lat, dtype=np.float64)
     cos_lat = np.cos(lat)
@@ -57,7 +57,7 @@ def lonlat_to_direction(lon: np.ndarray | float, lat: np.ndarray | float) -> np.
 
 
 def direction_to_lonlat(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Longitude ``atan2(d_x, d_z)`` and latitude ``asin(d_y)`` of directions ``(..., 3)`` (spec §4.4).
+    """Longitude ``atan2(d_x, d_z)`` and latitude ``asin(d_y)`` of directions ``(..., 3)`` (``docs/reconstructions.md#lens-model``).
 
     Directions need not be unit length (they are normalised first); a zero vector
     gives a NaN latitude.

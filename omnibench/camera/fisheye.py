@@ -1,4 +1,4 @@
-"""A single fisheye camera on a pole or a ceiling, with a flat-ground calibration (spec §4.1, §4.5; issue 21).
+"""A single fisheye camera on a pole or a ceiling, with a flat-ground calibration (``docs/reconstructions.md#lens-model``; ``docs/fisheye.md``).
 
 Intrinsics: the image-circle centre ``(cx, cy)`` (pixel ``(i, j)`` centred at ``(i, j)``),
 its pixel radius ``R`` at the rim half-angle ``θmax``, a radial model
@@ -26,9 +26,9 @@ an object seen along that radial line. (The box point nearest the nadir would be
 off the object for the slanted, axis-aligned boxes of a fisheye view.) A box containing the
 nadir stands under the camera (distance 0). For ``τ = 90°`` the nadir lies straight below
 the image centre and the rule gives a point of the bottom edge, near its centre, as the
-bottom-centre rule of the ERP and pinhole cameras (spec §4.5).
+bottom-centre rule of the ERP and pinhole cameras (``docs/reconstructions.md#ground-distance``).
 
-Re-projection (spec §4.2): :class:`FisheyeConverter` resamples fisheye frames into a
+Re-projection (``docs/reconstructions.md#lens-model``): :class:`FisheyeConverter` resamples fisheye frames into a
 level ERP image or a virtual pinhole view with one bilinear remap of fixed-point maps (``cv2.remap``'s bytes),
 built once per (camera, view) like the dual-fisheye converter's.
 """
@@ -307,7 +307,7 @@ def _remap(camera: FisheyeCamera, view: tuple) -> FixedPointRemap:
 
 
 class FisheyeConverter:
-    """Fisheye frame -> level ERP image or virtual pinhole view, maps built once (spec §4.2; issue 21).
+    """Fisheye frame -> level ERP image or virtual pinhole view, maps built once (``docs/reconstructions.md#lens-model``; ``docs/fisheye.md``).
 
     Parameters
     ----------

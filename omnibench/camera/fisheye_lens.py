@@ -1,6 +1,6 @@
-"""Radial models of a single fisheye lens: image radius as a fraction of the image-circle radius (spec §4.1).
+"""Radial models of a single fisheye lens: image radius as a fraction of the image-circle radius (``docs/reconstructions.md#lens-model``).
 
-A single fisheye lens (issue 21) images a ray at angle ``θ`` from its optical axis at the
+A single fisheye lens (``docs/fisheye.md``) images a ray at angle ``θ`` from its optical axis at the
 image radius ``r = R · g(θ) / g(θmax)``, where ``R`` is the pixel radius of the image
 circle and ``θmax`` the half-angle that circle corresponds to. The normalised radius
 ``ρ = r / R`` is therefore 1 on the rim for every model. Models (config ``fisheye.model``),

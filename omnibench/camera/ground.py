@@ -1,4 +1,4 @@
-"""Ground geometry of a level ERP image over a flat road (spec §4.5).
+"""Ground geometry of a level ERP image over a flat road (``docs/reconstructions.md#ground-distance``).
 
 For camera height ``h`` (metres) and ERP size ``(W, H)``, the depression angle of row
 ``v`` below the horizon is ``β = ((v + 0.5)/H)·π − π/2``. Rows with ``β > 0`` meet the
@@ -10,7 +10,7 @@ made-up number.
 
 Boxes are placed by their bottom centre (ground contact), not by the box centre that
 [P] Sec. III-C uses for tracking: at h = 3 m the centre of a 1.7 m pedestrian at 25 m
-reads 34.9 m (spec §4.5). A box ``(x, y, w, h)`` covers the pixel rows ``y .. y+h−1``
+reads 34.9 m (``docs/reconstructions.md#ground-distance``). A box ``(x, y, w, h)`` covers the pixel rows ``y .. y+h−1``
 (edge convention of ``cv2.boundingRect`` and MOTChallenge), so its bottom edge lies at
 the row coordinate ``v = y + h − 0.5`` of the pixel-centre convention used here.
 """
@@ -28,7 +28,7 @@ from omnibench.errors import OmnibenchError
 
 
 class GroundGeometry:
-    """Flat-ground model of a level ERP image (spec §4.5).
+    """Flat-ground model of a level ERP image (``docs/reconstructions.md#ground-distance``).
 
     Parameters
     ----------
@@ -63,7 +63,7 @@ class GroundGeometry:
         return -erp_to_lonlat(0.0, v, self.erp_size)[1]
 
     def distance_at_row(self, v: np.ndarray | float) -> float | None | np.ndarray:
-        """Horizontal ground distance ``h / tan β`` of row ``v`` (spec §4.5).
+        """Horizontal ground distance ``h / tan β`` of row ``v`` (``docs/reconstructions.md#ground-distance``).
 
         Returns
         -------
@@ -122,7 +122,7 @@ class GroundGeometry:
     def metres_per_pixel(self, distance_m: np.ndarray | float) -> float | np.ndarray:
         """Ground distance spanned by one pixel row towards the horizon at distance ``d``.
 
-        ``d(row(d) − 1) − d``: how far off the distance is for one row of error (spec §4.5
+        ``d(row(d) − 1) − d``: how far off the distance is for one row of error (``docs/reconstructions.md#ground-distance``
         sensitivity table: h = 3 m, d = 25 m gives 2.26 m at H = 320 and 1.08 m at H = 640).
         ``inf`` when that row is already at or above the horizon.
         """
@@ -142,5 +142,5 @@ class GroundGeometry:
         return self.pixel_to_ground(u - 0.5, bottom - 0.5)
 
     def box_distance(self, box: Box) -> float | None:
-        """Ground distance of a box from its bottom centre (spec §4.5), None above the horizon."""
+        """Ground distance of a box from its bottom centre (``docs/reconstructions.md#ground-distance``), None above the horizon."""
         return self.distance_at_row(box.y + box.h - 0.5)

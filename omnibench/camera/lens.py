@@ -1,4 +1,4 @@
-"""Radial lens models of a fisheye lens: normalised image radius ρ(θ) and its inverse (spec §4.1).
+"""Radial lens models of a fisheye lens: normalised image radius ρ(θ) and its inverse (``docs/reconstructions.md#lens-model``).
 
 Every model maps the angle θ between a ray and the optical axis (radians) to the
 *normalised* image radius ``ρ = r / R90``, so that ``ρ(90°) = 1`` for every model; a
@@ -18,7 +18,7 @@ Models (config ``lens.model``):
     ``ρ = θ / (π/2)``.
 ``kannala_brandt``
     ``r/f = θ (1 + k1 θ² + k2 θ⁴ + k3 θ⁶ + k4 θ⁸)``, normalised by its 90° value; the
-    default ``k`` is the spec's least-squares fit to the Ricoh table (max error 0.004 mm).
+    default ``k`` is a least-squares fit to the Ricoh table (max error 0.004 mm).
     The inverse is solved by vectorised Newton iteration.
 """
 
@@ -53,7 +53,7 @@ THETA_V_TABLE_MM: tuple[float, ...] = (
 THETA_V_FOCAL_MM = 1.30
 #: Largest half-angle the table covers (degrees); also the default image-circle limit.
 THETA_TABLE_MAX_DEG = 100.0
-#: Kannala–Brandt coefficients fitted to the THETA table by the spec (§4.1).
+#: Kannala–Brandt coefficients: a least-squares fit to the THETA table (``docs/reconstructions.md#lens-model``).
 THETA_KB_COEFFS: tuple[float, float, float, float] = (0.017177, -0.023408, 0.0079356, -0.0016148)
 
 _TABLE_THETA = np.deg2rad(np.arange(len(THETA_V_TABLE_MM), dtype=np.float64))
@@ -74,7 +74,7 @@ def _kb_derivative(theta: np.ndarray, k: tuple[float, float, float, float]) -> n
 def normalised_radius(
     theta: np.ndarray | float, model: str = "theta_table", k: tuple[float, float, float, float] = THETA_KB_COEFFS
 ) -> np.ndarray:
-    """Normalised image radius ``ρ(θ) = r(θ) / r(90°)`` (spec §4.1).
+    """Normalised image radius ``ρ(θ) = r(θ) / r(90°)`` (``docs/reconstructions.md#lens-model``).
 
     Parameters
     ----------
@@ -104,7 +104,7 @@ def normalised_radius(
 def angle_from_radius(
     rho: np.ndarray | float, model: str = "theta_table", k: tuple[float, float, float, float] = THETA_KB_COEFFS
 ) -> np.ndarray:
-    """Inverse model ``θ(ρ)``: angle from the optical axis for a normalised radius (spec §4.1, §4.4).
+    """Inverse model ``θ(ρ)``: angle from the optical axis for a normalised radius (``docs/reconstructions.md#lens-model``).
 
     Parameters
     ----------

@@ -3,7 +3,7 @@
 Issue 3 "Perspective cameras": a pinhole model with the principal point at the image
 centre and square pixels. Its ground calibration is the camera height ``h`` above a
 flat road, the downward tilt ``τ`` of the optical axis and the focal length ``f`` in
-pixels (RECON: roll 0; the spec's §4.5 flat-ground model carried over to a pinhole).
+pixels (RECON: roll 0; the flat-ground model of ``docs/reconstructions.md#ground-distance`` carried over to a pinhole).
 Without all three the camera is uncalibrated and every distance is None — never a
 guess.
 
@@ -135,6 +135,6 @@ class PinholeCamera:
         return None if point is None else math.hypot(*point)
 
     def box_distance(self, box: Box) -> float | None:
-        """Ground distance of a box's bottom centre (spec §4.5); None without a ground calibration."""
+        """Ground distance of a box's bottom centre (``docs/reconstructions.md#ground-distance``); None without a ground calibration."""
         u, bottom = box.bottom_centre
         return self.distance_at(u - 0.5, bottom - 0.5)

@@ -1,8 +1,8 @@
-"""Zenith / tilt correction: the rotation from a level ERP frame to the camera frame (spec §4.3).
+"""Zenith / tilt correction: the rotation from a level ERP frame to the camera frame (``docs/reconstructions.md#stitching-and-zenith-correction``).
 
-Ground distance (spec §4.5) needs a *level* ERP (equator = horizon). When the camera
+Ground distance (``docs/reconstructions.md#ground-distance``) needs a *level* ERP (equator = horizon). When the camera
 is tilted, directions of the level frame are rotated into the camera frame before the
-lens projection, ``d_cam = R · d_level`` (spec §4.3 "apply a rotation R ... ``d ← R d``").
+lens projection, ``d_cam = R · d_level`` (``docs/reconstructions.md#stitching-and-zenith-correction``).
 
 The camera's attitude is given by three angles (RECON convention, degrees):
 

@@ -1,7 +1,7 @@
 """The periodic ERP seam and the project's one box convention.
 
 An equirectangular (ERP) image of width ``W`` is periodic in ``x``: column ``W`` is
-column ``0`` (spec ``algorithms.md`` §1 step 7, §5.2, §7.1; register item 16, RECON).
+column ``0`` (``docs/reconstructions.md#erp-seam``, RECON).
 The whole project uses one box convention:
 
 * a box is ``(x, y, w, h)`` = left, top, width, height in pixels (MOTChallenge order);
@@ -46,7 +46,7 @@ class Box:
 
     @property
     def bottom_centre(self) -> tuple[float, float]:
-        """Bottom centre ``(x + w/2, y + h)``: the ground contact point (spec §4.5)."""
+        """Bottom centre ``(x + w/2, y + h)``: the ground contact point (``docs/reconstructions.md#ground-distance``)."""
         return (self.x + self.w / 2.0, self.y + self.h)
 
     @property

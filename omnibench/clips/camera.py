@@ -116,7 +116,7 @@ def fisheye_for(info: ClipInfo) -> FisheyeCamera | None:
 
 def fisheye_converter_for(info: ClipInfo, out_size: tuple[int, int], view: str = "erp",
                           focal_px: float | None = None, tilt_deg: float | None = None) -> FisheyeConverter:
-    """The fisheye -> ERP / pinhole converter of a single-fisheye clip (spec §4.2; issue 21)."""
+    """The fisheye -> ERP / pinhole converter of a single-fisheye clip (``docs/reconstructions.md#lens-model``; ``docs/fisheye.md``)."""
     camera = fisheye_for(info)
     if camera is None:
         raise OmnibenchError(_where(info, "fisheye"), "this clip has no fisheye camera block")
@@ -179,7 +179,7 @@ def rotation_for(info: ClipInfo) -> np.ndarray | None:
 
 
 def converter_for(info: ClipInfo, erp_size: tuple[int, int], blend_deg: float = 0.0) -> ErpConverter:
-    """The dual-fisheye -> ERP converter of a clip: its calibration and zenith rotation (spec §4.2–§4.3)."""
+    """The dual-fisheye -> ERP converter of a clip: its calibration and zenith rotation (``docs/reconstructions.md#stitching-and-zenith-correction``)."""
     return ErpConverter(
         calibration_for(info), sizes.image_size(erp_size, "erp_size"), blend_deg=blend_deg, rotation=rotation_for(info)
     )

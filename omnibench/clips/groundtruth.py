@@ -2,7 +2,7 @@
 
 Every reader turns its rows into :class:`~omnibench.clips.model.GroundTruthObject` values
 and hands them to a :class:`GroundTruthBuilder`, which enforces the invariants of the
-clip model (issue 5 "Clip model"; ``docs/internals.md`` "Conventions"):
+clip model (``docs/formats.md``; ``docs/internals.md`` "Conventions"):
 
 * the frame index lies in ``[0, num_frames)``;
 * the box is finite with non-negative width and height, no coordinate or size past
@@ -11,7 +11,7 @@ clip model (issue 5 "Clip model"; ``docs/internals.md`` "Conventions"):
 * the class is canonical (:data:`~omnibench.clips.model.CANONICAL_CLASSES`);
 * a track id appears at most once per frame (or, with ``duplicate_ids="drop"``, every row
   of an id that appears twice in a frame is taken out of scoring: kept as an ignore region,
-  neither a miss nor a false positive, counted in one warning; issue 17: real fisheye samples
+  neither a miss nor a false positive, counted in one warning, ``docs/formats.md``; real fisheye samples
   have such faults);
 * when the reader knows the annotated image size, the box overlaps the image (a box
   entirely outside it is an annotation error; a box cut by the border is fine);

@@ -1,7 +1,7 @@
 """Lazily read per-frame label masks (CDnet codes) and ROI images.
 
 CDnet label images code each pixel as 0 static, 50 hard shadow, 85 outside the ROI,
-170 unknown motion, 255 motion (spec ``algorithms.md`` §7.2). :class:`LabelFolder`
+170 unknown motion, 255 motion (``docs/formats.md``). :class:`LabelFolder`
 reads one frame's mask on demand, so a long clip never holds its masks in memory.
 """
 

@@ -1,6 +1,6 @@
 """Open a clip from any supported format, or from a clip manifest.
 
-:func:`open_clip` auto-detects the format of a path (issue 5 "Formats"):
+:func:`open_clip` auto-detects the format of a path (``docs/formats.md``):
 
 * ``*.omnibench.json``, or a folder holding ``clip.omnibench.json`` -> ``native``;
 * a folder with ``input/`` and ``groundtruth/`` -> ``cdnet``;
@@ -95,7 +95,7 @@ class Manifest(BaseModel):
     duplicate_ids : {"error", "drop"}
         MOT, COCO, CVAT, DETRAC: a track id that appears twice in one frame is refused
         (``error``), or every row of that id in that frame is taken out of scoring (kept as an
-        ignore region) and counted in one warning (``drop``; issue 17).
+        ignore region) and counted in one warning (``drop``; ``docs/formats.md``).
     allow_outside : bool
         Read ``path``, ``annotation``, ``frames`` and the paths the annotation names also when they lie outside
         the data root and the manifest's folder (default: refused; :mod:`omnibench.clips.formats.paths`).

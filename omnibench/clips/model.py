@@ -93,7 +93,7 @@ class GroundTruthObject:
 
 @dataclass(frozen=True)
 class FrameConditions:
-    """Per-frame scene conditions of a clip (the renderer's lighting record, issue 15 item 3).
+    """Per-frame scene conditions of a clip (the renderer's lighting record, ``docs/metrics.md``).
 
     [P] Sec. III-A argues that the GMM background model is robust to light that "sometimes
     changes sharply following the changes of cloud conditions"; this record marks the frames
@@ -226,7 +226,7 @@ class Clip:
     warnings : tuple of str
         What the reader changed in or doubted about the annotation, one line each
         (e.g. rows dropped by ``duplicate_ids: drop``); ``clips inspect``, ``evaluate`` and
-        ``run`` print them and a run's notes keep them (issue 17).
+        ``run`` print them and a run's notes keep them (``docs/metrics.md``).
     inputs : tuple of ClipInput
         Every file the clip is read from (manifest, annotation files, frames, label and ROI images), each once;
         the runner fingerprints them into the identity of the clip's jobs (``docs/guarantees.md``, "A changed

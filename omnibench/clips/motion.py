@@ -1,4 +1,4 @@
-"""Motion state of annotated objects: moving, or waiting and for how long (issue 15 item 2).
+"""Motion state of annotated objects: moving, or waiting and for how long (``docs/metrics.md``).
 
 [P] is about *moving* objects, and argues (Sec. III-A) that background subtraction was
 chosen because frame subtraction cannot detect pedestrians waiting at the intersection.

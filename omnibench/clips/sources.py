@@ -2,7 +2,7 @@
 
 Both sources know their length, frame rate and frame size before any frame is decoded,
 and every iteration starts a fresh decoder at frame 0, so memory does not depend on the
-clip's length (issue 5, "Frame sources"). A file that cannot be opened, an empty video,
+clip's length (``docs/formats.md``, "Frame sources"). A file that cannot be opened, an empty video,
 a video that ends early (truncated or corrupt), a gap in an image sequence or an image of
 the wrong size raises :class:`~omnibench.errors.OmnibenchError` naming the file and the
 0-based frame.

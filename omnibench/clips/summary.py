@@ -1,8 +1,8 @@
-"""What ``omnibench clips inspect`` reports about a clip (issue 5 "CLI").
+"""What ``omnibench clips inspect`` reports about a clip (``docs/formats.md``).
 
 :func:`summarize` counts the ground truth of a clip without decoding frames: objects per
 canonical class (instances = object-frames, tracks = distinct ids), per ground-distance
-bin when distances are known (5 m bins, spec ``algorithms.md`` §7.1 / register item 11),
+bin when distances are known (5 m bins, ``docs/metrics.md`` / ``docs/reconstructions.md#distance-bins``),
 and ERP boxes that cross the seam (kept whole, ``x + w > W``).
 """
 
@@ -16,7 +16,7 @@ from omnibench.clips.model import CANONICAL_CLASSES, Clip
 
 DEFAULT_BIN_M = 5.0
 
-#: What ``inspect`` says of a clip without track ids (issue 17: what is and is not scored there).
+#: What ``inspect`` says of a clip without track ids (what is and is not scored there: ``docs/metrics.md``).
 NO_IDS = ("no (identity metrics and object-level rates are not computed; detection-rate intervals resample blocks "
           "of consecutive frames)")
 

@@ -1,8 +1,8 @@
-"""Detectors: the paper's (``proposed``), the reconstructed comparison methods and the baselines (spec §2, §6).
+"""Detectors: the paper's (``proposed``), the reconstructed comparison methods and the baselines (``docs/reconstructions.md``).
 
 The paper's detector (``proposed``), the reconstructed comparison methods (``con1``,
 ``con2``, ``con3``) and the baselines (``mog2``, ``knn``, ``frame_difference``, ``mog``,
-``gmg``, ``cnt``, ``gsoc``, ``lsbp``) and the motion-field detectors of spec §6
+``gmg``, ``cnt``, ``gsoc``, ``lsbp``) and the motion-field detectors of ``docs/reconstructions.md#detectors-of-the-related-papers``
 (``s1_block_motion``, ``s2_egomotion_mog``, ``s3_horn_schunck``) all share
 :mod:`omnibench.detectors.frontend` and :mod:`omnibench.detectors.backend`. Each
 registers itself with ``@registry.detectors.register``; the registry imports every

@@ -1,11 +1,11 @@
 """The shared detector back end: morphology, contour-length filter, boxes, seam merge.
 
-[P] Secs. III-B and III-C; spec ``algorithms.md`` §1 steps 4–7. The foreground mask of
+[P] Secs. III-B and III-C; [P] Fig. 6 steps 4–7. The foreground mask of
 any detector is eroded ``m`` times and dilated ``m`` times, each blob's outer contour
 is traced (Suzuki–Abe, ``cv2.findContours(RETR_EXTERNAL, CHAIN_APPROX_NONE)``), blobs
 with ``C_p = len(contour) > T_h`` are kept and located by the centre of their
 circumscribing rectangle (``p_det``). On a periodic (ERP) image, a blob cut in two by
-the seam at ``x = 0 == W`` is one detection (register item 16, RECON).
+the seam at ``x = 0 == W`` is one detection (``docs/reconstructions.md#erp-seam``, RECON).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def structuring_element(size: int) -> np.ndarray:
 def erode_dilate(mask: np.ndarray, iterations: int, kernel: np.ndarray) -> np.ndarray:
     """Erode ``iterations`` times, then dilate as many times ([P] Sec. III-B).
 
-    Equal to an opening with ``iterations`` iterations (spec §1 step 4, §10 test 2).
+    Equal to an opening with ``iterations`` iterations ([P] Sec. III-B; a test checks it).
     ``iterations = 0`` returns the mask unchanged.
     """
     if iterations == 0:
@@ -35,7 +35,7 @@ def erode_dilate(mask: np.ndarray, iterations: int, kernel: np.ndarray) -> np.nd
 
 
 def trace_contours(mask: np.ndarray) -> list[np.ndarray]:
-    """Outer contours of the blobs of a binary mask, every border pixel kept (spec §1 step 5)."""
+    """Outer contours of the blobs of a binary mask, every border pixel kept ([P] Sec. III-C)."""
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     return list(contours)
 

@@ -37,7 +37,7 @@ class Detection:
     centre : tuple of float
         ``p_det`` of [P] Sec. III-C: the box centre, x wrapped into ``[0, W)``.
     bottom_centre : tuple of float
-        Bottom centre of the box (ground contact, spec §4.5), x wrapped into ``[0, W)``.
+        Bottom centre of the box (ground contact, ``docs/reconstructions.md#ground-distance``), x wrapped into ``[0, W)``.
     contour_length : int
         ``C_p``: number of traced outer-contour pixels ([P] Sec. III-C).
     area : float
@@ -94,12 +94,12 @@ class Detector(ABC):
 
     #: Display name used in reports (reconstructions say so).
     display_name: str = ""
-    #: What the method is: ``paper`` ([P]'s own), ``reconstruction`` (a method rebuilt from its paper, spec §2 and
-    #: §6, RECON), ``baseline`` (an off-the-shelf method); ``other`` for components from other packages.
+    #: What the method is: ``paper`` ([P]'s own), ``reconstruction`` (a method rebuilt from its paper, ``docs/reconstructions.md#comparison-methods``
+    #: and ``#detectors-of-the-related-papers``, RECON), ``baseline`` (an off-the-shelf method); ``other`` for components from other packages.
     method_kind: MethodKind = "other"
     #: Frames of look-ahead: ``process`` for frame t returns the output of frame t - latency.
     latency: int = 0
-    #: Parameters that act only after the foreground mask (issue 20, shared foreground pass): detectors of one
+    #: Parameters that act only after the foreground mask (``docs/sweeps.md``, shared foreground pass): detectors of one
     #: class whose parameters differ only in these can share one front end and foreground model per frame
     #: (:meth:`omnibench.detectors.pipeline.PipelineDetector.foreground_pass`). Empty: nothing is shared.
     backend_parameters: ClassVar[frozenset[str]] = frozenset()

@@ -1,6 +1,6 @@
 """Baseline detectors: OpenCV's subtractors and frame differencing on the shared back end.
 
-Spec ``algorithms.md`` §3.2–§3.4 and peers §4.2. Each baseline uses the same front end
+The GMM variants of ``docs/gmm.md`` and OpenCV's other subtractors. Each baseline uses the same front end
 (gamma, ERP) and back end (erode/dilate, ``C_p > T_h``, boxes, seam merge) as the
 paper's detector, so the comparison isolates the foreground model. Factory defaults
 are OpenCV's own unless stated.
@@ -32,7 +32,7 @@ Ratio = Annotated[float, Field(gt=0, le=1)]
 class Mog2Detector(SubtractorDetector):
     """OpenCV MOG2 (Zivkovic 2004/2006) with OpenCV's defaults, shadows counted as background.
 
-    Spec §3.3. Unlike ``proposed`` (no shadow model, [P] Eq. 8), this baseline keeps
+    ``docs/gmm.md``. Unlike ``proposed`` (no shadow model, [P] Eq. 8), this baseline keeps
     OpenCV's default ``detectShadows=True`` and drops the shadow label (127) from the mask.
 
     Parameters
@@ -73,7 +73,7 @@ class Mog2Detector(SubtractorDetector):
 class KnnDetector(SubtractorDetector):
     """OpenCV KNN background subtractor (Zivkovic & van der Heijden 2006), shadows counted as background.
 
-    Spec §3.4 (``gmm=knn`` extra baseline; not a GMM).
+    ``docs/reconstructions.md#gmm-background-model`` (``gmm=knn`` extra baseline; not a GMM).
 
     Parameters
     ----------
@@ -113,7 +113,7 @@ class KnnDetector(SubtractorDetector):
 class BgsegmMogDetector(SubtractorDetector):
     """OpenCV bgsegm MOG (KaewTraKulPong & Bowden 2001) with OpenCV's defaults.
 
-    Spec §3.2: diagonal covariance, fixed 2.5² match threshold, no shadow detection.
+    ``docs/gmm.md``: diagonal covariance, fixed 2.5² match threshold, no shadow detection.
 
     Parameters
     ----------
@@ -326,7 +326,7 @@ class LsbpDetector(SubtractorDetector):
 class FrameDifferenceDetector(PipelineDetector):
     """Two-frame differencing: ``|G_t - G_{t-1}| > threshold`` on the grayscale image.
 
-    The simplest temporal baseline (spec §2 notation ``bin(|G_t - G_{t-1}|, T)``); the
+    The simplest temporal baseline (``docs/reconstructions.md#comparison-methods`` notation ``bin(|G_t - G_{t-1}|, T)``); the
     first frame of a clip has an empty mask.
 
     Parameters

@@ -1,6 +1,6 @@
 """Full-search block motion estimation (SAD), its dense field and motion-compensated residuals.
 
-Spec ``algorithms.md`` §6.1 steps 1 and 4, [S1] Sec. II ("block-based motion estimation
+``docs/reconstructions.md#s1-block-motion``, [S1] Sec. II ("block-based motion estimation
 is used to obtain the coarse motion vectors ... the central pixel of the block is
 regarded as the key point"; "linear interpolation is used to make the coarse motion
 field a dense motion field"). OpenCV 5 has no block matcher, so the search is numpy,
@@ -83,7 +83,7 @@ def block_motion(previous: np.ndarray, current: np.ndarray, block: int = 16, sea
     block : int
         ``b``: block side in pixels (RECON 16, the MPEG macroblock).
     search_range : int
-        ``s``: full search over ``|dx|, |dy| <= s`` (spec: 7).
+        ``s``: full search over ``|dx|, |dy| <= s`` (default 7).
     periodic : bool
         Wrap the search in x (ERP).
     zero_bias : float
@@ -124,7 +124,7 @@ def match_blocks(previous: PaddedFrame, current: np.ndarray, block: int, zero_bi
 
 
 def dense_field(vectors: np.ndarray, block: int, image_size: tuple[int, int], periodic: bool = False) -> np.ndarray:
-    """Bilinear interpolation of block-centre vectors to every pixel ([S1] Sec. II; spec §6.1 step 4).
+    """Bilinear interpolation of block-centre vectors to every pixel ([S1] Sec. II; ``docs/reconstructions.md#s1-block-motion``).
 
     Each block's vector sits at its centre pixel ``(b/2 - 0.5 + i b)``; between
     centres the field is linear, beyond the outer centres constant, and on an ERP

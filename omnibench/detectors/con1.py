@@ -1,9 +1,9 @@
 """Con1-R: background subtraction OR frame subtraction (Xia, Ning, Shen, ICIMA 2010), reconstructed.
 
-[P] Sec. V-C compares against this method by citation only; spec ``algorithms.md``
-§2.1 reconstructs it (RECON, register item 15).
+[P] Sec. V-C compares against this method by citation only; omnibench
+reconstructs it (RECON, ``docs/reconstructions.md#con1-r``).
 
-Audit against spec §2.1 (issue 15 item 7): steps 1-6 are implemented as written (median of
+Audit against that reconstruction: its steps 1-6 are implemented as written (median of
 the first 50 frames, ``T_f = T_b = 25``, OR fusion, selective update ``a = 0.05`` where
 ``M_f = 0``, opening then closing). On a static textured scene with sensor noise sigma = 2
 the raw foreground after initialisation covers no pixel (measured; the test allows 1e-5,
@@ -47,10 +47,10 @@ GrayThreshold = Annotated[int, Field(ge=0, le=254)]
 class Con1Detector(PipelineDetector):
     """Con1-R (Xia 2010, reconstructed): median background OR frame difference, selective update.
 
-    Spec §2.1: ``B`` = median of the first ``init_frames`` grayscale frames (the
+    ``docs/reconstructions.md#con1-r``: ``B`` = median of the first ``init_frames`` grayscale frames (the
     background term is empty until then); ``M = bin(|G_t - B_t|, T_b) OR bin(|G_t - G_{t-1}|, T_f)``;
     ``B <- a G_t + (1 - a) B`` where the frame difference is 0; an opening then
-    a closing (``morph_iterations`` times each, ``kernel_size`` square; spec: 3x3 once)
+    a closing (``morph_iterations`` times each, ``kernel_size`` square; default: 3x3 once)
     replace the back end's erode/dilate; then the common ``C_p > T_h`` filter and boxes.
 
     Parameters
@@ -98,7 +98,7 @@ class Con1Detector(PipelineDetector):
         self._previous = None
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """Opening then closing (spec §2.1 step 6)."""
+        """Opening then closing (``docs/reconstructions.md#con1-r``)."""
         return open_then_close(mask, self.back.kernel, self.back.morph_iterations)
 
     def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int]:

@@ -1,11 +1,11 @@
 """Con2-R: background subtraction with three-frame differencing (Chen, Zhu, Zhu, ICFITME 2010), reconstructed.
 
-[P] Sec. V-C compares against this method by citation only; spec ``algorithms.md``
-§2.2 reconstructs it (RECON, register item 15). The symmetric three-frame difference of
+[P] Sec. V-C compares against this method by citation only; omnibench
+reconstructs it (RECON, ``docs/reconstructions.md#con2-r``). The symmetric three-frame difference of
 frame ``t`` needs frame ``t + 1``: the detector has a latency of one frame, and every
 output carries the index (and front-end times) of the frame it describes.
 
-Audit against spec §2.2 (issue 15 item 7): steps 1-4 are implemented as written. On a
+Audit against that reconstruction: its steps 1-4 are implemented as written. On a
 static textured scene with sensor noise sigma = 2 the raw foreground after initialisation
 covers no pixel (measured; the test allows 1e-5, ``tests/detectors/test_con_static_noise.py``). On the sunny scene (seed 1,
 frames 50-299) 69 % of its false positives lie within 8 px of an annotated object without
@@ -48,11 +48,11 @@ GrayThreshold = Annotated[int, Field(ge=0, le=254)]
 class Con2Detector(PipelineDetector):
     """Con2-R (Chen 2010, reconstructed): three-frame difference OR background difference, one frame late.
 
-    Spec §2.2: ``M_3 = bin(|G_t - G_{t-1}|, T) AND bin(|G_{t+1} - G_t|, T)``,
+    ``docs/reconstructions.md#con2-r``: ``M_3 = bin(|G_t - G_{t-1}|, T) AND bin(|G_{t+1} - G_t|, T)``,
     ``M_b = bin(|G_t - B_t|, T_b)`` with ``B`` the median of the first ``init_frames``
     frames (``M_b`` empty until then) updated by ``B <- a G_t + (1 - a) B`` where
     ``M_3 = 0``; ``M = M_3 OR M_b``; a closing then an opening (``morph_iterations`` times
-    each, ``kernel_size`` square; spec: 3x3 once) replace the back end's erode/dilate. The output for
+    each, ``kernel_size`` square; default: 3x3 once) replace the back end's erode/dilate. The output for
     frame ``t`` is returned when frame ``t + 1`` is fed; :meth:`flush` returns the last
     frame's, whose three-frame term is empty (no next frame), as is frame 0's.
 
@@ -102,7 +102,7 @@ class Con2Detector(PipelineDetector):
         self._pending_ms = {}
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """Closing then opening (spec §2.2 step 4)."""
+        """Closing then opening (``docs/reconstructions.md#con2-r``)."""
         return close_then_open(mask, self.back.kernel, self.back.morph_iterations)
 
     def foreground_of(self, prepared: PreparedFrame) -> Foreground | None:

@@ -2,16 +2,16 @@
 
 [P] Sec. V-C compares against this method by citation; its abstract names the parts
 (RGB background model with a sensitivity parameter, morphology, blob labelling and
-grouping), spec ``algorithms.md`` §2.3 reconstructs the formulas (RECON, register
-item 15; partly SRC).
+grouping); omnibench reconstructs the formulas (RECON, ``docs/reconstructions.md#con3-r``;
+the parts are from the abstract).
 
-Audit against spec §2.3 (issue 15 item 7): steps 1-5 are implemented as written. On a
+Audit against that reconstruction: its steps 1-5 are implemented as written. On a
 static textured scene with sensor noise sigma = 2 the raw foreground after the 8-frame
 group covers 3e-7 of the pixels (the test allows 1e-5) and nothing survives the back end
 (``tests/detectors/test_con_static_noise.py``). On the sunny scene (seed 1, frames 10-299)
 90 % of its false positives lie within 8 px of an annotated object without their centre on
 it: the short group background leaves a ghost trailing every moving object by about
-``N v`` px (spec §2.3 note), 6 % are cast shadows, 5 % the static background. Kept as
+``N v`` px (``docs/reconstructions.md#con3-r``), 6 % are cast shadows, 5 % the static background. Kept as
 reconstructed; ``model = running`` is the long-memory variant.
 """
 
@@ -42,13 +42,13 @@ BackgroundModel = Literal["mean", "minmax", "running"]
 class Con3Detector(PipelineDetector):
     """Con3-R (Kim 2011, reconstructed): RGB group background, sensitivity delta, opening/closing, blob grouping.
 
-    Spec §2.3. Background per pixel and channel from the last ``group_frames`` frames
+    ``docs/reconstructions.md#con3-r``. Background per pixel and channel from the last ``group_frames`` frames
     (the "little group"): ``mean`` (foreground if ``max_c |I_c - B_c| > delta``),
     ``minmax`` (W4 style: outside ``[min_c - delta, max_c + delta]`` in any channel), or
     the long-memory ``running`` variant (``B <- (1 - a) B + a I`` on background pixels,
     initialised from the first frame). The first frame of a clip has an empty mask.
     An opening then a closing (``morph_iterations`` times each, ``kernel_size`` square;
-    spec: 3x3 once) replace the back end's erode/dilate; blobs pass the common ``C_p > T_h`` filter (and
+    default: 3x3 once) replace the back end's erode/dilate; blobs pass the common ``C_p > T_h`` filter (and
     optionally an area filter), then blobs whose boxes, grown by ``group_gap`` px,
     overlap are merged into one group = one detection (union-find, seam-aware).
 
@@ -104,7 +104,7 @@ class Con3Detector(PipelineDetector):
         self._periodic = info.periodic
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """Opening then closing (spec §2.3 step 3)."""
+        """Opening then closing (``docs/reconstructions.md#con3-r``)."""
         return open_then_close(mask, self.back.kernel, self.back.morph_iterations)
 
     def foreground(self, image: np.ndarray, frame_index: int) -> tuple[np.ndarray, int]:
@@ -145,7 +145,7 @@ class Con3Detector(PipelineDetector):
         return mask
 
     def refine(self, detections: tuple[Detection, ...], width: int) -> tuple[Detection, ...]:
-        """Area filter, then merge blobs whose grown boxes overlap (spec §2.3 steps 4–5)."""
+        """Area filter, then merge blobs whose grown boxes overlap (``docs/reconstructions.md#con3-r``)."""
         kept = [d for d in detections if d.area >= self.min_area]
         if self.group_gap is None or len(kept) < 2:
             return tuple(kept)

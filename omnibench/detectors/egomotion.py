@@ -1,6 +1,6 @@
 """Ego-motion of [S2]: LK feature tracks and the 8-parameter bilinear motion model.
 
-Spec ``algorithms.md`` §6.2 steps 1–3. Features of ``G_{t-1}`` are tracked into
+``docs/reconstructions.md#s2-ego-motion``–3. Features of ``G_{t-1}`` are tracked into
 ``G_t`` by pyramidal Lucas–Kanade with a forward–backward check; the bilinear model
 ``x' = a0 x + a1 y + a2 + a3 x y``, ``y' = a4 x + a5 y + a6 + a7 x y`` is fitted by
 least squares and refitted on its inliers until the inlier set stops changing

@@ -1,6 +1,6 @@
 """[S1] fine boundary (Alg. 3, truncated in [S1]; RECON): filled block regions refined to pixels.
 
-Spec ``algorithms.md`` §6.1 step 5. Each filled closed curve of boundary blocks
+``docs/reconstructions.md#s1-block-motion`` step 5. Each filled closed curve of boundary blocks
 (:func:`omnibench.detectors.motion_boundary.closed_regions`) is one candidate object.
 Its motion ``v_in`` is the median vector of its blocks that move relative to the
 background motion ``v_out`` (the median vector of all blocks outside the regions:
@@ -12,7 +12,7 @@ rim, i.e. the closed curve itself, and its possible boundary blocks: where [S1]'
 margin, i.e. is foreground iff
 ``box(|G_t(x) - G_{t-1}(x - v_in)|) + margin < box(|G_t(x) - G_{t-1}(x - v_out)|)``.
 
-Modes: ``blocks`` (the above, as spec §6.1 step 5 suggests); ``dense`` (the inside
+Modes: ``blocks`` (the above, as ``docs/reconstructions.md#s1-block-motion`` suggests); ``dense`` (the inside
 candidate is the bilinear dense field of [S1] Sec. II, "this refined dense motion field
 is used to define detail boundaries in each boundary block"); ``none`` (the filled
 blocks as is).
@@ -59,7 +59,7 @@ def fine_boundary(regions: np.ndarray, possible: np.ndarray, vectors: np.ndarray
                   block: int, mode: FineBoundary = "blocks", window: int = 5, margin: float = 1.0,
                   still_px: float = 0.5,
                   periodic: bool = False) -> np.ndarray:
-    """Pixel foreground mask of the filled block regions (spec §6.1 step 5, RECON).
+    """Pixel foreground mask of the filled block regions (``docs/reconstructions.md#s1-block-motion``, RECON).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """The shared detector front end: gamma LUT, dual-fisheye -> ERP, processing size, grayscale.
 
-[P] Fig. 6, Secs. II-B and II-C; spec ``algorithms.md`` §1 steps 1–2 and §4.6. Every
+[P] Fig. 6, Secs. II-B and II-C; ``docs/reconstructions.md#front-end``. Every
 detector in omnibench (the paper's, the reconstructions and the baselines) sees its
 frames through this one front end, so that only the foreground extraction differs
 between them ([P] Sec. V-C, "similar experimental environments").
@@ -19,7 +19,7 @@ from numba import njit
 from omnibench.clips.model import ClipInfo
 from omnibench.errors import OmnibenchError
 
-#: Default ERP width of the processing image (spec §4.6, register item 2, RECON).
+#: Default ERP width of the processing image (``docs/reconstructions.md#processing-resolution``, RECON).
 DEFAULT_ERP_WIDTH = 1280
 
 #: The stages :meth:`FrontEnd.prepare` times (``grayscale`` only when it converts).
@@ -76,7 +76,7 @@ class PreparedFrame:
 def gamma_lut(gamma: float) -> np.ndarray:
     """Return the 256-entry gamma-correction table of [P] Eq. 1–2.
 
-    ``I_o = 255 (I_i / 255) ** (1 / gamma)`` (spec §1 step 1); ``gamma > 1`` brightens.
+    ``I_o = 255 (I_i / 255) ** (1 / gamma)`` ([P] Eqs. 1-2); ``gamma > 1`` brightens.
 
     Parameters
     ----------
@@ -95,7 +95,7 @@ def gamma_lut(gamma: float) -> np.ndarray:
 
 
 def pair_lut(lut: np.ndarray) -> np.ndarray:
-    """The 65536-entry table that applies a 256-entry ``uint8`` LUT to two bytes at once (issue 19).
+    """The 65536-entry table that applies a 256-entry ``uint8`` LUT to two bytes at once (``docs/gmm.md``).
 
     ``pair_lut(lut)[v]`` holds ``lut`` of both bytes of the ``uint16`` code ``v`` in place
     (``lut[v & 255] | lut[v >> 8] << 8``), so reading two neighbouring bytes as one
@@ -166,12 +166,12 @@ class FrontEnd:
       processing_width / 2`` (default 1280 x 640) through
       :class:`omnibench.camera.dualfisheye.ErpConverter`, with the clip's lens
       calibration or the default Theta layout (``cv2.remap``'s bytes; 8-bit BGR frames
-      through the compiled :class:`omnibench.camera.bilinear.FixedPointRemap`, issue 19);
+      through the compiled :class:`omnibench.camera.bilinear.FixedPointRemap`, ``docs/gmm.md``);
     * ``equirect``: resized (``INTER_AREA``) to ``processing_width x processing_width / 2``
       only when ``processing_width`` is given, else used as is;
     * ``perspective``: resized (``INTER_AREA``) to ``processing_width`` wide, keeping the
       frame's aspect ratio (height rounded), only when ``processing_width`` is given, else
-      used as is; not periodic (issue 17: the width was ignored before; evaluation scales
+      used as is; not periodic (evaluation scales
       the ground truth and the camera model to the processing size).
 
     Parameters
@@ -281,7 +281,7 @@ class FrontEnd:
 
 
 def _erp_converter(info: ClipInfo, erp_size: tuple[int, int]):
-    """The camera package's dual-fisheye -> ERP converter for a clip (spec §4.2).
+    """The camera package's dual-fisheye -> ERP converter for a clip (``docs/reconstructions.md#lens-model``).
 
     Lens calibration from ``info.camera["lens"]`` (the THETA default layout when absent)
     and the zenith rotation, both read by :func:`omnibench.clips.camera.converter_for`.

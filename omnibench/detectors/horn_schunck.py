@@ -1,6 +1,6 @@
 """Horn–Schunck (1981) dense optical flow on whole images with ``cv2.filter2D``.
 
-Spec ``algorithms.md`` §6.3 step 2 (OpenCV 5 has no Horn–Schunck). Gradients are the
+``docs/reconstructions.md#s3-horn-schunck-flow`` (OpenCV 5 has no Horn–Schunck). Gradients are the
 HS 1981 averages of first differences over the 2x2x2 cube of the two frames; the flow is
 iterated ``u = u_avg - I_x c``, ``v = v_avg - I_y c`` with
 ``c = (I_x u_avg + I_y v_avg + I_t) / (alpha^2 + I_x^2 + I_y^2)`` and the HS

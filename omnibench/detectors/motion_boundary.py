@@ -1,6 +1,6 @@
 """[S1] Alg. 1 and 2 on the block grid: boundary blocks of the motion field and their closed curves.
 
-Spec ``algorithms.md`` §6.1 steps 2–3. [S1] Proposition 1: inside one rigid moving
+``docs/reconstructions.md#s1-block-motion``–3. [S1] Proposition 1: inside one rigid moving
 object the motion vectors of collinear critical points (block centres) interpolate
 linearly, so a block whose vector breaks ``2 v_P2 = v_P1 + v_P3`` along a row or a
 column *might* contain an object boundary; a verification on runs of six critical
@@ -22,7 +22,7 @@ import numpy as np
 
 from omnibench.errors import OmnibenchError
 
-#: Verification rules of Alg. 1 step 3 (spec §6.1 step 2).
+#: Verification rules of Alg. 1 step 3 (``docs/reconstructions.md#s1-block-motion``).
 Verification = Literal["as_written", "symmetric", "none"]
 
 
@@ -98,7 +98,7 @@ def verified_boundary_blocks(possible: np.ndarray, rule: Verification = "as_writ
 
     ``as_written`` ([S1]): on six consecutive critical points ``P1..P6`` of a row or a
     column, ``P3, P4, P5`` possible and ``P1, P2, P6`` not -> ``P4`` is a boundary
-    block. ``symmetric`` (spec §6.1: the written rule is asymmetric): ``P1, P2, P6,
+    block. ``symmetric`` (``docs/reconstructions.md#s1-block-motion``: the written rule is asymmetric): ``P1, P2, P6,
     P7`` not, i.e. two non-possible points on both sides of the run of three.
     ``none``: every possible block is a boundary block (no verification).
 
@@ -132,7 +132,7 @@ def seam_column(blocks: np.ndarray) -> int:
 
 
 def closed_regions(boundary: np.ndarray, periodic: bool = False) -> np.ndarray:
-    """Alg. 2: the closed curves of the boundary blocks, filled (spec §6.1 steps 3 and 5).
+    """Alg. 2: the closed curves of the boundary blocks, filled (``docs/reconstructions.md#s1-block-motion``).
 
     8-connected outer curves of the boundary-block map (``RETR_EXTERNAL``, every block
     kept), each filled with its interior. On a periodic grid the map is first rotated

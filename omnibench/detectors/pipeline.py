@@ -1,7 +1,7 @@
 """The composition every built-in detector shares: front end -> foreground -> back end.
 
-Spec ``algorithms.md`` §1 (pipeline of [P] Fig. 6) and §2 ("only the foreground
-extraction differs"). A concrete detector implements :meth:`PipelineDetector.start`
+[P] Fig. 6 (the pipeline) and Sec. V-C ("similar experimental environments": only the
+foreground extraction differs, ``docs/reconstructions.md#comparison-methods``). A concrete detector implements :meth:`PipelineDetector.start`
 (new clip) and :meth:`PipelineDetector.foreground` (one processing image -> mask);
 everything else — gamma, ERP conversion, morphology, the ``C_p > T_h`` filter, boxes,
 seam merge and the per-stage timing — happens here, identically for all of them.
@@ -49,7 +49,7 @@ gamma : float
     Gamma of the front-end LUT ([P] Eq. 1–2; not given in [P], RECON default 1.5).
 processing_width : int or None
     Width of the processing image (ERP: height = width / 2; perspective: the frame's aspect
-    ratio); None = 1280 for dual-fisheye clips (spec §4.6, RECON) and the frame's own size
+    ratio); None = 1280 for dual-fisheye clips (``docs/reconstructions.md#processing-resolution``, RECON) and the frame's own size
     for equirect and perspective clips.
 grayscale : bool
     Convert the processing image to grayscale before foreground extraction.

@@ -1,10 +1,10 @@
 """The proposed detector of [P]: gamma + ERP front end, GMM background, erode/dilate, contours.
 
-[P] Fig. 6, Secs. II-B..III-C; spec ``algorithms.md`` §1 and §3; ambiguity register
-items 1–6 (§8). The GMM is a parameter:
+[P] Fig. 6, Secs. II-B..III-C; what [P] leaves open is in ``docs/reconstructions.md#front-end``
+and ``#the-proposed-detector``. The GMM is a parameter:
 
 * ``fast`` (default): Zivkovic's GMM ([P] refs [46], [47]) compiled with numba,
-  :class:`~omnibench.detectors.zivkovic.ZivkovicGMM` (issue 19): OpenCV MOG2's update, order
+  :class:`~omnibench.detectors.zivkovic.ZivkovicGMM` (``docs/gmm.md``): OpenCV MOG2's update, order
   of operations and float32 arithmetic, hence OpenCV's masks, on one thread;
 * ``zivkovic``: OpenCV MOG2 itself, the isotropic ``sigma^2 I`` of [P] Eq. 7;
   ``cv2.createBackgroundSubtractorMOG2(history, Tb, detectShadows)`` and
@@ -15,7 +15,7 @@ items 1–6 (§8). The GMM is a parameter:
 
 ``fast`` follows OpenCV where OpenCV departs from the papers (its variance clamps
 ``[4, 75]``, its shadow test, its in-loop pruning; see :mod:`omnibench.detectors.zivkovic_kernel`).
-It is the default since issue 19 (register entry in ``docs/gmm.md``): its masks equal MOG2's
+It is the default (why: ``docs/gmm.md``): its masks equal MOG2's
 on every pixel of every frame of the sunny and cloudy scenes and of CDnet highway, and the
 main job's metrics are identical. On one core the GMM costs 0.24-0.26x MOG2's time per frame
 on the detector benchmark's frames (0.36-0.39x on the sunny scene, where more pixels hold
@@ -44,7 +44,7 @@ from omnibench.errors import OmnibenchError
 
 GmmVariant = Literal["fast", "zivkovic", "kb2001", "sg1999"]
 
-#: Per-variant defaults of history, Tb and TB (spec §3.2–§3.4; sg1999 values RECON).
+#: Per-variant defaults of history, Tb and TB (``docs/reconstructions.md#gmm-background-model``; sg1999 values RECON).
 VARIANT_DEFAULTS: dict[str, dict[str, float]] = {
     "zivkovic": {"history": 500, "var_threshold": 16.0, "background_ratio": 0.9},
     "fast": {"history": 500, "var_threshold": 16.0, "background_ratio": 0.9},
@@ -58,7 +58,7 @@ VARIANT_DEFAULTS: dict[str, dict[str, float]] = {
 class ProposedDetector(PipelineDetector):
     """The paper's detector: gamma + ERP, a per-pixel GMM, erode/dilate ``m``, ``C_p > T_h`` ([P] Sec. III).
 
-    [P] Eq. 8's threshold ``th`` has two readings (spec §1 step 3, register item 4): the
+    [P] Eq. 8's threshold ``th`` has two readings (``docs/reconstructions.md#gmm-background-model``): the
     distance threshold ``Tb`` (``var_threshold``) or the background weight ``TB``
     (``background_ratio``); both are exposed. The mask is strictly binary (Eq. 8): with
     ``detect_shadows`` the shadow label is dropped from the foreground.

@@ -1,6 +1,6 @@
 """[S1]'s detector: block motion vectors, discontinuity test, closed boundary, fine boundary.
 
-Spec ``algorithms.md`` §6.1 (Burde & Chhabria, [S1] Sec. III), on the shared front end
+``docs/reconstructions.md#s1-block-motion`` (Burde & Chhabria, [S1] Sec. III), on the shared front end
 and back end: grayscale ``G_t`` of the processing (ERP) image ->
 full-search SAD block vectors (:mod:`omnibench.detectors.block_motion`) -> boundary
 blocks by [S1] Alg. 1 and their filled closed curves by Alg. 2
@@ -38,7 +38,7 @@ from omnibench.detectors.temporal import to_gray
 class S1BlockMotionDetector(PipelineDetector):
     """[S1] detector: SAD block motion vectors, Alg. 1 boundary blocks, Alg. 2 closed curves, filled (reconstructed).
 
-    Spec §6.1 steps 1–5 on ``G_{t-1}``, ``G_t``: one vector per ``b x b`` block by full
+    ``docs/reconstructions.md#s1-block-motion`` on ``G_{t-1}``, ``G_t``: one vector per ``b x b`` block by full
     search ``+-s`` (SAD); possible boundary blocks where ``||2 v_P2 - v_P1 - v_P3|| >
     epsilon`` along a row or a column; boundary blocks by the verification rule; their
     outer closed curves on the block grid, filled; rim blocks refined to pixels. The
@@ -50,7 +50,7 @@ class S1BlockMotionDetector(PipelineDetector):
     block_size : int
         ``b`` (RECON 16, the MPEG macroblock; [S1] gives none).
     search_range : int
-        ``s`` of the full search (spec: 7).
+        ``s`` of the full search (default 7).
     epsilon : float
         Tolerance on the second difference of the vectors, pixels (RECON; [S1] writes ``!=``).
     still_px : float
@@ -62,12 +62,12 @@ class S1BlockMotionDetector(PipelineDetector):
         also the margin by which the inside motion must explain a refined pixel better.
     verification : {"as_written", "symmetric", "none"}
         Alg. 1 step 3: ``P3..P5`` possible and ``P1, P2, P6`` not ([S1]), or also ``P7``
-        not (the symmetric variant of spec §6.1), or every possible block (no verification;
+        not (the symmetric variant of ``docs/reconstructions.md#s1-block-motion``), or every possible block (no verification;
         a step between two constant motions makes runs of two possible blocks, which
         neither written rule accepts).
     fine_boundary : {"blocks", "dense", "none"}
         Pixel refinement of the rim and possible boundary blocks of each filled curve
-        (RECON, spec §6.1 step 5): inside vs outside block vector (spec); [S1]'s dense
+        (RECON, ``docs/reconstructions.md#s1-block-motion``): inside vs outside block vector; [S1]'s dense
         field vs outside vector ("this refined dense motion field is used to define detail
         boundaries in each boundary block": higher pixel F-measure on CDnet highway, but
         the blended vectors at an uncovered edge leave small extra blobs); or none (the

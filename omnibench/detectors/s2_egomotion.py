@@ -1,6 +1,6 @@
 """[S2]'s detector: ego-motion compensation (LK + bilinear model), then a per-pixel MoG.
 
-Spec ``algorithms.md`` §6.2, variant ``per_pixel_mog`` (its default): the KB2001 model
+``docs/reconstructions.md#s2-ego-motion``, variant ``per_pixel_mog`` (its default): the KB2001 model
 (``cv2.bgsegm`` MOG, online EM in its first phase) learns the background of frames
 *stabilised* to the clip's first frame, and its mask is mapped back to the current
 frame. [S2]'s SVM and Kalman stages are not part of detection and are not used here.
@@ -29,7 +29,7 @@ from omnibench.detectors.temporal import to_gray
 class S2EgomotionMogDetector(PipelineDetector):
     """[S2] detector: LK + bilinear ego-motion, frames stabilised to the first, KB2001 MoG (reconstructed).
 
-    Spec §6.2 steps 1–5. Per frame: features of ``G_{t-1}`` tracked into ``G_t``
+    ``docs/reconstructions.md#s2-ego-motion``–5. Per frame: features of ``G_{t-1}`` tracked into ``G_t``
     (:func:`~omnibench.detectors.egomotion.track_features`), forward model ``F_t``
     (t-1 -> t) and inverse model ``T_t`` (t -> t-1) fitted with the [S2] inlier loop;
     the sampling grid from the first frame to frame t is composed as ``S_t = F_t(S_{t-1})``

@@ -1,6 +1,6 @@
 """[S3]'s detector: Horn–Schunck flow magnitude, running-mean threshold, morphology, blobs.
 
-Spec ``algorithms.md`` §6.3 (the MATLAB "track cars using optical flow" pattern that
+``docs/reconstructions.md#s3-horn-schunck-flow`` (the MATLAB "track cars using optical flow" pattern that
 [S3]'s 13 steps follow), on the shared front end and back end.
 """
 
@@ -39,7 +39,7 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
 class S3HornSchunckDetector(PipelineDetector):
     """[S3] detector: Horn–Schunck flow magnitude above half its running mean, median, erode, close, fill.
 
-    Spec §6.3: grayscale in [0, 1]; HS flow from frame ``t - ref_delay`` to ``t``
+    ``docs/reconstructions.md#s3-horn-schunck-flow``: grayscale in [0, 1]; HS flow from frame ``t - ref_delay`` to ``t``
     (:func:`~omnibench.detectors.horn_schunck.horn_schunck`); foreground where
     ``u^2 + v^2 >= threshold_factor * running_mean_t(mean(u^2 + v^2))`` and above
     ``min_flow_sq`` (RECON: without this floor, half of a static scene's noise passes a
@@ -92,7 +92,7 @@ class S3HornSchunckDetector(PipelineDetector):
         self._mean_count = 0
 
     def morphology(self, mask: np.ndarray) -> np.ndarray:
-        """3x3 median, 3x3 erosion, 5x5 closing, hole filling (spec §6.3 step 4)."""
+        """3x3 median, 3x3 erosion, 5x5 closing, hole filling (``docs/reconstructions.md#s3-horn-schunck-flow``)."""
         mask = cv2.erode(cv2.medianBlur(mask, 3), _ERODE)
         return fill_holes(cv2.morphologyEx(mask, cv2.MORPH_CLOSE, _CLOSE))
 

@@ -1,6 +1,6 @@
 """A vectorised Stauffer–Grimson (1999) per-pixel Gaussian mixture background model.
 
-[P] ref. [25]; spec ``algorithms.md`` §3.1. OpenCV 5 has no pure SG model, so this is
+[P] ref. [25]; ``docs/reconstructions.md#stauffer-grimson-gmm``. OpenCV 5 has no pure SG model, so this is
 our own implementation on whole-image numpy arrays of shape ``(H, W, K)``. Per pixel,
 K Gaussians with weight ``w``, mean ``mu`` (one value per channel) and one isotropic
 variance ``var`` (``Sigma = var I``, [P] Eq. 7). For a new value ``X``:
@@ -9,7 +9,7 @@ variance ``var`` (``Sigma = var I``, [P] Eq. 7). For a new value ``X``:
   ``var_threshold = 6.25``); the match with the largest ``w / sigma`` wins;
 * ``w <- (1 - a) w + a M`` and, for the match, ``mu <- mu + r (X - mu)``,
   ``var <- var + r (|X - mu|^2 - var)`` with ``r = a / w`` (the common practical
-  replacement of SG's ``a * eta(X)``, spec §3.1; RECON);
+  replacement of SG's ``a * eta(X)``, ``docs/reconstructions.md#stauffer-grimson-gmm``; RECON);
 * without a match, the least probable component becomes ``(X, var_init, w_init)``;
 * components sorted by ``w / sigma``; the first ones whose cumulative weight reaches
   ``background_ratio`` (SG's T) are background; ``X`` is foreground unless it matched one.

@@ -1,6 +1,6 @@
 """Detectors whose foreground step is one OpenCV ``BackgroundSubtractor``.
 
-Spec ``algorithms.md`` §3 (OpenCV 5 subtractors and their defaults). The subtractor is
+``docs/gmm.md`` (OpenCV 5 subtractors and their defaults). The subtractor is
 created anew at every :meth:`~omnibench.detectors.base.Detector.reset`, so nothing of
 one clip reaches the next.
 """

@@ -1,9 +1,9 @@
 """Building blocks of the reconstructed conventional detectors Con1-R, Con2-R, Con3-R.
 
-Spec ``algorithms.md`` §2 (common notation): grayscale ``G_t``, median-initialised
+``docs/reconstructions.md#comparison-methods`` (common notation): grayscale ``G_t``, median-initialised
 background ``B``, ``bin(X, T) = 255 [X > T]`` with a fixed ``T`` or Otsu, selective
 running-average update, and the open/close morphology of the 2010–2011 methods. All
-whole-image OpenCV/numpy calls. RECON throughout (register item 15).
+whole-image OpenCV/numpy calls. RECON throughout (``docs/reconstructions.md#comparison-methods``).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def selective_update(background: np.ndarray, gray: np.ndarray, rate: float, movi
 
 
 def open_then_close(mask: np.ndarray, kernel: np.ndarray, iterations: int) -> np.ndarray:
-    """Opening (noise) then closing (holes): Con1-R and Con3-R morphology (spec: 3x3, once)."""
+    """Opening (noise) then closing (holes): Con1-R and Con3-R morphology (3x3, once by default)."""
     if iterations == 0:
         return mask
     opened = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel, iterations=iterations)
@@ -43,7 +43,7 @@ def open_then_close(mask: np.ndarray, kernel: np.ndarray, iterations: int) -> np
 
 
 def close_then_open(mask: np.ndarray, kernel: np.ndarray, iterations: int) -> np.ndarray:
-    """Closing (holes) then opening: Con2-R morphology (spec: 3x3, once)."""
+    """Closing (holes) then opening: Con2-R morphology (3x3, once by default)."""
     if iterations == 0:
         return mask
     closed = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel, iterations=iterations)
@@ -53,7 +53,7 @@ def close_then_open(mask: np.ndarray, kernel: np.ndarray, iterations: int) -> np
 class MedianBackground:
     """Background initialised as the per-pixel temporal median of the first ``frames`` frames.
 
-    Spec §2.1 step 1. Until ``frames`` frames were added, :attr:`background` is None.
+    ``docs/reconstructions.md#con1-r`` step 1. Until ``frames`` frames were added, :attr:`background` is None.
     """
 
     def __init__(self, frames: int) -> None:

@@ -1,6 +1,6 @@
 """Zivkovic's adaptive GMM on the compiled kernel: a drop-in for OpenCV's MOG2 ``apply``.
 
-[P] refs [46], [47]; spec ``algorithms.md`` §3.3. :class:`ZivkovicGMM` holds the per-pixel
+[P] refs [46], [47]; ``docs/gmm.md``. :class:`ZivkovicGMM` holds the per-pixel
 state and the frame counter and runs :func:`omnibench.detectors.zivkovic_kernel.update`
 once per frame with OpenCV's parameters and learning-rate schedule, so that
 ``ZivkovicGMM(...).apply(image, rate)`` returns the mask of
@@ -17,7 +17,7 @@ from omnibench.errors import OmnibenchError
 
 _F32 = np.float32
 
-#: OpenCV MOG2's constants that the harness does not expose (spec §3.3, source defaults).
+#: OpenCV MOG2's constants that the harness does not expose (``docs/gmm.md``, source defaults).
 VAR_THRESHOLD_GEN = 9.0
 VAR_INIT = 15.0
 VAR_MIN = 4.0

@@ -1,6 +1,6 @@
 """Compiled per-pixel update of Zivkovic's adaptive GMM, the same arithmetic as OpenCV's MOG2.
 
-[P] refs [46], [47]; spec ``algorithms.md`` §3.3. One call of :func:`update` runs one frame
+[P] refs [46], [47]; ``docs/gmm.md``. One call of :func:`update` runs one frame
 of the recursive update of Zivkovic & van der Heijden (2006) over every pixel, in the
 order, precision and with the quirks of ``cv::BackgroundSubtractorMOG2`` (OpenCV 5,
 ``modules/video/src/bgfg_gaussmix2.cpp``, CPU path), so that its masks equal OpenCV's:
@@ -33,7 +33,7 @@ planes (one plane per mode and channel), with ``P`` pixels in row-major order, a
 ``used`` ``(P,)`` the number of modes of each pixel. The image is the flat ``(P C,)``
 array of the interleaved samples (OpenCV's own layout, no copy).
 
-Speed (issue 19): most pixels of a scene have one mode that explains the new sample.
+Speed (``docs/gmm.md``): most pixels of a scene have one mode that explains the new sample.
 For them the update above reduces to a few branch-free operations on the first plane
 of each array, which :func:`_one_mode_colour` / :func:`_one_mode_grey` run over a
 block of pixels as one branch-free loop (selects instead of branches, the same IEEE

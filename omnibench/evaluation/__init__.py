@@ -1,4 +1,4 @@
-"""Evaluation: matching, detection rate vs distance, false positives, pixel and MOT metrics, timing (spec §7).
+"""Evaluation: matching, detection rate vs distance, false positives, pixel and MOT metrics, timing (``docs/metrics.md``).
 
 The metrics come in families, one module each under :mod:`omnibench.evaluation.families`
 (contract: :mod:`omnibench.evaluation.family`); :func:`evaluate_job` scores one job and

@@ -1,4 +1,4 @@
-"""The evaluation entry points the runner calls (spec ``algorithms.md`` §7; issue 8).
+"""The evaluation entry points the runner calls (``docs/metrics.md``; ``docs/internals.md``).
 
 * :func:`evaluate_job` scores one job (a clip through one detector, optionally one
   tracker) from its record tables and returns a picklable :class:`JobEvaluation` that

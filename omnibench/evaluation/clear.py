@@ -1,4 +1,4 @@
-"""CLEAR-MOT and identity metrics from our own distance matrices (spec ``algorithms.md`` §7.3).
+"""CLEAR-MOT and identity metrics from our own distance matrices (``docs/metrics.md``).
 
 Bernardin & Stiefelhagen 2008 (CLEAR-MOT) and Ristani et al. 2016 (IDF1), computed with
 the event rules of motmetrics 1.4.0's ``MOTAccumulator`` (the parity tests check every
@@ -21,8 +21,8 @@ and its global id assignment builds a dense (objects + tracks)^2 matrix, which t
 about 21 s on the 3600-frame, 20-object benchmark run (budget 3.6 s).
 
 Distances are ``1 - IoU`` for the ``iou`` rule (MOTP reported as the mean IoU) and pixel
-centre distances for the centre rules (MOTP is the mean pixel distance, not its square:
-motmetrics issue #161). Counts sum across sequences (TrackEval's ``combine_sequences``).
+centre distances for the centre rules (MOTP is the mean pixel distance, not its
+square). Counts sum across sequences (TrackEval's ``combine_sequences``).
 """
 
 from __future__ import annotations

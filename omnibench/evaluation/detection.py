@@ -1,4 +1,4 @@
-"""Detection-to-ground-truth matching of a whole job, frame by frame (spec ``algorithms.md`` §7.1).
+"""Detection-to-ground-truth matching of a whole job, frame by frame (``docs/metrics.md``).
 
 The output is the per-frame *match table*: one row per ground-truth instance and one row
 per detection of the scored frames, saying what matched what. Detection rate, false
@@ -16,7 +16,7 @@ second detection of an object that is there (a car split into two blobs by a win
 pedestrian and its attached shadow). [P] counts false positives as detections of no
 moving object (Table 1); duplicates are therefore kept apart from false positives and
 reported on their own, and the strict one-to-one rate counts them as false (RECON,
-register item 13).
+``docs/reconstructions.md#false-positive-rate``).
 """
 
 from __future__ import annotations

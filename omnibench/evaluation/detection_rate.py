@@ -1,6 +1,6 @@
-"""Detection rate per class and ground-distance bin, frame- and object-level (spec §7.1; [P] Fig. 16).
+"""Detection rate per class and ground-distance bin, frame- and object-level (``docs/metrics.md``; [P] Fig. 16).
 
-RECON definitions ([P] gives values only in its figure; register items 11 and 12):
+RECON definitions ([P] gives values only in its figure; ``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``):
 
 * a ground-truth *instance* is (object, frame) of a reported class; its bin is that of its
   ground-truth distance (``[0, 5), [5, 10), ..., [30, 35)`` m by default, ``>=35`` beyond
@@ -17,7 +17,7 @@ RECON definitions ([P] gives values only in its figure; register items 11 and 12
   level and the exact binomial interval at object level; none below ``MIN_UNITS`` objects;
 * on a clip without track ids (every box its own "object") the units are blocks of
   consecutive frames instead (:mod:`omnibench.evaluation.units`, RECON), and its instances
-  count at frame level only: an object-level rate needs objects (issue 17 item 4).
+  count at frame level only: an object-level rate needs objects (``docs/metrics.md``).
 
 The per-unit counts (clip, unit key, unit kind, class, bin, instances, detected) are what a
 job keeps, so a run pools the units of all its clips, grouped by clip, before resampling.

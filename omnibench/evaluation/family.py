@@ -1,4 +1,4 @@
-"""The metric-family contract: one module declares everything about a family of metrics (spec ``algorithms.md`` §7).
+"""The metric-family contract: one module declares everything about a family of metrics (``docs/metrics.md``).
 
 A family is a class registered with ``@registry.metrics.register("name")`` in its own
 module under :mod:`omnibench.evaluation.families` (modules there are found without an

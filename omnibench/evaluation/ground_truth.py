@@ -1,10 +1,10 @@
-"""The ground truth of a clip as one flat table in the detector's image (spec ``algorithms.md`` §7.1).
+"""The ground truth of a clip as one flat table in the detector's image (``docs/metrics.md``).
 
 Boxes are scaled from the clip's reference frame (``ClipInfo.ref_size``) to the image the
 detector worked in (``Box.scaled``); only scored frames are kept (the clip's evaluated
 range, minus the background-learning warm-up, RECON). The ground distance of an object
 is the annotated one, else the one the camera geometry gives from the box bottom centre
-(spec §4.5) when the clip's camera is calibrated, else unknown (NaN, never invented).
+(``docs/reconstructions.md#ground-distance``) when the clip's camera is calibrated, else unknown (NaN, never invented).
 :func:`grow_boxes` widens every box by ``EvaluationSettings.gt_margin_px`` before matching
 (``docs/metrics.md``, Matching).
 """

@@ -1,4 +1,4 @@
-"""HOTA, DetA and AssA (Luiten et al., IJCV 2021; spec ``algorithms.md`` §7.3).
+"""HOTA, DetA and AssA (Luiten et al., IJCV 2021; ``docs/metrics.md``).
 
 An implementation of the published definition that reproduces TrackEval's
 ``trackeval.metrics.HOTA`` (checked to 1e-6 by the parity tests):

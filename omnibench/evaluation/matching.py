@@ -1,4 +1,4 @@
-"""Per-frame one-to-one matching of predictions to ground truth (spec ``algorithms.md`` §7.1).
+"""Per-frame one-to-one matching of predictions to ground truth (``docs/metrics.md``).
 
 Four rules (``EvaluationSettings.matching``; ``docs/metrics.md``, Matching):
 
@@ -13,7 +13,7 @@ Four rules (``EvaluationSettings.matching``; ``docs/metrics.md``, Matching):
 Pairs are assigned one-to-one with ``scipy.optimize.linear_sum_assignment`` (the number
 of valid matches is maximised first, then the total cost minimised). On periodic (ERP)
 images the prediction is shifted by a multiple of the width to the copy closest to the
-ground truth before any comparison (register item 16, RECON). Rotated ground truth
+ground truth before any comparison (``docs/reconstructions.md#erp-seam``, RECON). Rotated ground truth
 (``GroundTruthObject.angle_deg``) is compared as rotated: its IoU by polygon clipping
 (:mod:`omnibench.camera.rotated`) and "inside" in its own axes; predictions are axis-aligned.
 

@@ -38,7 +38,7 @@ class Parameters(BaseModel):
 
 
 class ScoringParams(Parameters):
-    """What every score depends on: the matching rule and the frames that are scored (spec §7.1).
+    """What every score depends on: the matching rule and the frames that are scored (``docs/metrics.md``).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""CDnet per-pixel confusion and metrics (spec ``algorithms.md`` §7.2).
+"""CDnet per-pixel confusion and metrics (``docs/metrics.md``).
 
 The rules follow the official changedetection.net utilities (``Comparator.cpp`` and
 ``Stats.py``): for every evaluated frame a foreground mask is compared with the
@@ -78,7 +78,7 @@ class CdnetMetrics:
 
 @dataclass
 class PixelConfusion:
-    """Accumulator of the CDnet pixel confusion of one clip (spec §7.2).
+    """Accumulator of the CDnet pixel confusion of one clip (``docs/metrics.md``).
 
     Feed it frame by frame with :meth:`add`; read the counts or :meth:`metrics`.
     Two accumulators add up with ``+`` (counts are summed, never rates).
@@ -172,7 +172,7 @@ class PixelConfusion:
 
 
 def cdnet_metrics(tp: int, fp: int, fn: int, tn: int) -> CdnetMetrics:
-    """Recall, Specificity, FPR, FNR, PWC, Precision and F-measure (``Stats.py`` formulas, spec §7.2)."""
+    """Recall, Specificity, FPR, FNR, PWC, Precision and F-measure (``Stats.py`` formulas, ``docs/metrics.md``)."""
     recall = _ratio(tp, tp + fn)
     precision = _ratio(tp, tp + fp)
     if math.isnan(recall) or math.isnan(precision) or recall + precision == 0:

@@ -1,4 +1,4 @@
-"""The ``evaluation`` section of a config, composed of the parameter models of the metric families (spec §7).
+"""The ``evaluation`` section of a config, composed of the parameter models of the metric families (``docs/metrics.md``).
 
 :class:`EvaluationSettings` is :class:`~omnibench.evaluation.params.ScoringParams`
 (matching rule, scored frames) joined with the ``Params`` of every built-in family
@@ -25,7 +25,7 @@ def _compose() -> type[ScoringParams]:
             bases.append(cls.Params)
     # create_model types a model made from a tuple of bases as a BaseModel; its first base is ScoringParams
     model = cast("type[ScoringParams]", create_model("EvaluationSettings", __base__=tuple(bases), __module__=__name__))
-    model.__doc__ = ("How detections and tracks are scored (spec ``algorithms.md`` §7): the matching rule, the scored "
+    model.__doc__ = ("How detections and tracks are scored (``docs/metrics.md``): the matching rule, the scored "
                      "frames and the parameters of every metric family (" +
                      ", ".join(c.__name__ for c in family_classes()) + ").")
     return model

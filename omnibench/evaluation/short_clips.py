@@ -1,13 +1,13 @@
-"""What a clip too short for its warm-ups does not give, said in words (issue 17: short clips explain nothing).
+"""What a clip too short for its warm-ups does not give, said in words (``docs/metrics.md``, ``notes``).
 
 A 9-frame clip gave "No stage times were recorded" and "-" (the timing warm-up of 10 frames
 left no frame to time), and con1 / con2 with ``init_frames`` 50 ran on 9 frames without
 ever completing their median background. Three warm-ups can exceed a clip:
 
-* ``evaluation.warmup_frames`` (background learning, spec §7.1, RECON): no frame is scored;
+* ``evaluation.warmup_frames`` (background learning, ``docs/metrics.md``, RECON): no frame is scored;
 * ``evaluation.timing_warmup_frames``: no frame is timed (no stage time, no real-time claim);
 * a detector's initialisation: a parameter in :data:`INITIALISATION` (con1 / con2's
-  ``init_frames``, spec §2.1-2.2: the median background of the first ``N0`` frames; their
+  ``init_frames``, ``docs/reconstructions.md#con1-r`` and ``#con2-r``: the median background of the first ``N0`` frames; their
   background term is empty until it is complete). RECON: the GMMs' ``history`` is not one:
   their model is used from the first frame, with learning rate ``1 / t`` while ``t <
   history`` (Zivkovic 2004), so a clip shorter than it is scored with a younger model, not an

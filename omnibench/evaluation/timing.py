@@ -1,4 +1,4 @@
-"""Per-stage timing statistics (spec ``algorithms.md`` §7.1 "Speed").
+"""Per-stage timing statistics (``docs/metrics.md``).
 
 Stage times (``gamma``, ``erp``, ``background``, ``morphology``, ``contours``,
 ``tracking`` ...) come from the timing records in milliseconds. The first

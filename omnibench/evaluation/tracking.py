@@ -1,6 +1,6 @@
-"""Tracking metrics of one job (spec ``algorithms.md`` §7.1, §7.3).
+"""Tracking metrics of one job (``docs/metrics.md``).
 
-* [P]'s figures (RECON definitions, §7.1): the mean innovation ``|p_pred - p_det|`` in
+* [P]'s figures (RECON definitions, ``docs/reconstructions.md#tracking-error-figures``): the mean innovation ``|p_pred - p_det|`` in
   pixels over (track, detection) associations (the paper's 1.67 px; a measure of the
   motion model, not of accuracy against ground truth), and the *matching error rate*:
   associations whose detection belongs to another ground-truth object than the track's
@@ -8,7 +8,7 @@
 * Position error of the estimate ``p_est`` against the ground-truth box centre, pixels;
   in metres where the clip's camera geometry exists, as the ground-plane distance
   between the ground points of the two bottom centres (the track's bottom centre is
-  ``p_est`` moved down by half its box height; spec §4.5; RECON).
+  ``p_est`` moved down by half its box height; ``docs/reconstructions.md#ground-distance``; RECON).
 * CLEAR-MOT and identity metrics (:mod:`omnibench.evaluation.clear`) and HOTA
   (:mod:`omnibench.evaluation.hota`), with tracks matched to ground truth by the
   configured rule; ignored ground truth is pre-processed as MOTChallenge does. On a clip
@@ -22,7 +22,7 @@
   identity is computed: the innovation and the position errors (each frame's one-to-one
   match of tracks to ground truth). The matching error rate needs the object behind each
   detection, CLEAR-MOT counts identity switches, IDF1 and HOTA's AssA score identities, and
-  CLEAR's and HOTA's matching depend on them: none of these is computed (issue 17 item 4).
+  CLEAR's and HOTA's matching depend on them: none of these is computed (``docs/metrics.md``).
 
 HOTA needs a similarity in ``[0, 1]``: IoU for the ``iou`` rule, else
 ``max(0, 1 - d / tau)`` with ``d`` the centre distance and ``tau`` the centre-distance

@@ -6,10 +6,10 @@ with enough clips, the clips they belong to (:mod:`omnibench.evaluation.interval
 track ids) the unit is the *object*: the frames of one object are correlated. Where it does
 not (COCO without track ids, YOLO, VOC, CDnet), every box is its own "object"; resampling
 those boxes treats the objects of one frame and of consecutive frames as independent and
-gives intervals far too narrow (issue 17: +/- 0.7 points on 177 frames). There the unit is
+gives intervals far too narrow (+/- 0.7 points on 177 frames of a real clip). There the unit is
 a *block of consecutive scored frames* instead, and object-level rates are not reported.
 
-RECON (the choice of unit is not in [P] nor the spec): non-overlapping blocks of
+RECON (the choice of unit is not in [P]): non-overlapping blocks of
 :data:`BLOCK_SECONDS` of frames, counted from the first scored frame (Carlstein's
 non-overlapping block bootstrap). A block keeps the correlation between the boxes of one
 frame (one lighting change or gust affects them all) and between consecutive frames (an object

@@ -2,7 +2,7 @@
 
 The data of [P] Figs. 17-18: for every association of a track with a detection, the
 distance ``|p_pred - p_det|`` (x taken across the ERP seam), the quantity whose mean
-``metrics.json`` reports as ``tracking.innovation_px`` (spec ``algorithms.md`` §7.1,
+``metrics.json`` reports as ``tracking.innovation_px`` (``docs/reconstructions.md#tracking-error-figures``,
 RECON). Each track is given the class of the ground-truth object its detections matched
 most often (from the evaluation's match table), ``unmatched`` when they never matched.
 """

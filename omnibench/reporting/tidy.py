@@ -49,7 +49,7 @@ def detection_rate_table(ev: RunEvaluation, level: Level = "frame") -> pd.DataFr
     ev : RunEvaluation
         The run's evaluation.
     level : {"frame", "object"}
-        Instance-level or object-level rates (spec §7.1, register item 12, RECON).
+        Instance-level or object-level rates (``docs/metrics.md``, ``docs/reconstructions.md#frame-and-object-level``, RECON).
     """
     rows = []
     for m in detector_methods(ev):

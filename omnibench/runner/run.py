@@ -247,7 +247,7 @@ def _remap_path(progress: RunProgress) -> str:
 
 
 def _warn_short_clips(loaded: LoadedConfig, plan: Plan, counts: dict[str, int], progress: RunProgress) -> None:
-    """One ``warning:`` line for each warm-up or detector initialisation a clip is too short for (issue 17)."""
+    """One ``warning:`` line for each warm-up or detector initialisation a clip is too short for (``docs/metrics.md``)."""
     settings = loaded.config.evaluation
     seen = set()
     for job in plan.eval_jobs:

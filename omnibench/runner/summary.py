@@ -30,7 +30,7 @@ def headline_rows(metrics) -> list[list[str]]:
     clips carry no motion state) and of all objects (with its CI, or with its number of
     objects when too few give none), false-positive rate, CDnet pixel F-measure,
     ms/frame, and MOTA / IDF1 / HOTA for trackers. ms/frame is
-    the median of the ``total`` stage (the per-frame sum of all stages, spec §7.1 "Speed",
+    the median of the ``total`` stage (the per-frame sum of all stages, ``docs/metrics.md``,
     ``timing.stages.total.median_ms`` of ``metrics.json``); a sum of the stage medians
     would count every stage twice, since ``total`` is one of them.
     """

@@ -1,4 +1,4 @@
-"""The ``sweep:`` section of a config and its expansion into points (issue 20).
+"""The ``sweep:`` section of a config and its expansion into points (``docs/sweeps.md``).
 
 A sweep names config entries by label and, for each, the values of some of its
 parameters: a ``grid`` (every combination of the listed values, parameters taken in the

@@ -1,4 +1,4 @@
-"""Detection rate at a given FP rate, read off a method's Pareto front in (FP rate, DR) (issue 20).
+"""Detection rate at a given FP rate, read off a method's Pareto front in (FP rate, DR) (``docs/sweeps.md``).
 
 [P] Table 1 gives each method one FP rate (Con 1 11.3 %, Con 2 10.3 %, Con 3 6.2 %, Proposed
 5.8 %, ``reporting/paper_reference.json``). A sweep gives a method a front of operating points;

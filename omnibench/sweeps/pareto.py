@@ -1,4 +1,4 @@
-"""Pareto fronts of a method's sweep points: maximise the detection rate, minimise a cost (issue 20).
+"""Pareto fronts of a method's sweep points: maximise the detection rate, minimise a cost (``docs/sweeps.md``).
 
 A point is *dominated* when another point of the same method has a cost at most its cost and
 a detection rate at least its rate, one of the two strictly. The front is every point that is

@@ -1,4 +1,4 @@
-"""The sweep results of a run directory: ``sweep.parquet`` and ``sweep.csv`` (issue 20, acceptance 1).
+"""The sweep results of a run directory: ``sweep.parquet`` and ``sweep.csv`` (``docs/sweeps.md``).
 
 A sweep run is an ordinary run directory whose ``sweep_points.json``
 (:mod:`omnibench.sweeps.points`) lists its points. After ``metrics.json`` is written, the runner

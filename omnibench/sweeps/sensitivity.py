@@ -1,4 +1,4 @@
-"""How a method's headline metrics move with one swept parameter (issue 20, the sensitivity figures).
+"""How a method's headline metrics move with one swept parameter (``docs/sweeps.md``, the sensitivity figures).
 
 With one swept parameter each point is one value. With several (a grid), the other parameters
 are *marginalised*: each value of the parameter gets the mean of the metric over the method's

@@ -1,4 +1,4 @@
-"""The tidy table of a sweep: one row per point, its swept parameter values and its headline metrics (issue 20).
+"""The tidy table of a sweep: one row per point, its swept parameter values and its headline metrics (``docs/sweeps.md``).
 
 Every number is read from the run's stored evaluation (``metrics.json``, schema in
 ``docs/metrics.md``); nothing is recomputed. The headline detection rate is the frame-level
@@ -46,7 +46,7 @@ def param_columns(table: pd.DataFrame) -> list[str]:
 
 
 def sweep_table(evaluation: RunEvaluation, points: Sequence[SweepPoint], near_m: float = NEAR_M) -> pd.DataFrame:
-    """One row per sweep point with its parameters and headline metrics (issue 20, acceptance 1).
+    """One row per sweep point with its parameters and headline metrics (``docs/sweeps.md``).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""One-to-one assignment of tracks to detections on a gated cost matrix (spec §5.2 ``global``).
+"""One-to-one assignment of tracks to detections on a gated cost matrix (``assignment: global``, ``docs/reconstructions.md#search-region``).
 
 Pairs outside the gate carry an infinite cost and are never assigned. The Hungarian
 solver (:func:`scipy.optimize.linear_sum_assignment`) needs finite entries, so forbidden

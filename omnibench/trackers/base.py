@@ -82,10 +82,10 @@ MaxCoast = Annotated[int, Field(ge=0, le=300)]
 class Lifecycle:
     """When a track is confirmed (reported) and when it is deleted (RECON; [P] Sec. IV says neither).
 
-    Spec ``algorithms.md`` §5.2 starts a track on every unassociated detection and deletes
+    The simplest reading of [P] Sec. IV starts a track on every unassociated detection and deletes
     it after ``N_miss`` misses, but reports every track from its birth: on cluttered
     foreground (noise, shadows, light changes) every false detection then shows as a
-    track that coasts for ``N_miss`` frames. Deviation from the spec (RECON): a new track
+    track that coasts for ``N_miss`` frames. omnibench instead (RECON, ``docs/reconstructions.md#track-birth-and-deletion``): a new track
     is *tentative* until it has ``n_init`` associations and is deleted at its first miss
     while tentative; only confirmed tracks are reported (and so evaluated), and they are
     deleted after more than ``max_coast`` consecutive misses. A clutter detection is

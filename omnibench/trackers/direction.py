@@ -1,4 +1,4 @@
-"""Choosing among several detections inside a track's search region ([P] Sec. IV-A, spec §5.2).
+"""Choosing among several detections inside a track's search region ([P] Sec. IV-A, ``docs/reconstructions.md#search-region``).
 
 [P] computes the track's moving direction "by following its estimated positions in a
 few previous frames" and selects the detection whose direction agrees. Two rules:

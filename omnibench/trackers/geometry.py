@@ -1,6 +1,6 @@
 """The image a tracker works in: its size, whether x wraps, and seam-aware differences.
 
-Spec ``algorithms.md`` §5.2 (register item 16, RECON): every tracker keeps its state in
+``docs/reconstructions.md#erp-seam`` (RECON): every tracker keeps its state in
 *unwrapped* x, compares positions with the short-way-round difference
 ``wrap(dx) = ((dx + W/2) mod W) - W/2`` (:func:`omnibench.camera.seam.wrapped_dx`) and
 reports ``x mod W``. Gate sizes are given for ``W = 1280`` and scale with the width.
@@ -15,7 +15,7 @@ from omnibench.camera.seam import Box, wrap_x, wrapped_dx
 from omnibench.detectors.base import DetectorOutput
 from omnibench.errors import OmnibenchError
 
-#: Image width at which the pixel sizes of the tracker parameters are given (spec §5.2).
+#: Image width at which the pixel sizes of the tracker parameters are given (``docs/reconstructions.md#search-region``).
 REFERENCE_WIDTH = 1280.0
 
 

@@ -1,4 +1,4 @@
-"""The constant-velocity Kalman filter of [P] Sec. IV-A on filterpy (spec ``algorithms.md`` §5.3).
+"""The constant-velocity Kalman filter of [P] Sec. IV-A on filterpy (``docs/reconstructions.md#kalman-noise-and-update``).
 
 State ``[x, vx, y, vy]`` in pixels and pixels per frame, ``dt`` = 1 frame (RECON, register
 item 10), ``F = [[1, dt], [0, 1]]`` per axis ([P] Eqs. 12-16 with ``u = a_t = 0``: the
@@ -84,7 +84,7 @@ def position_covariance(kf: KalmanFilter) -> tuple[float, float, float]:
 
 
 def replace_state(kf: KalmanFilter, x: float, y: float, vx: float, vy: float, sigma_z: float) -> None:
-    """[P]'s update: position set to the detection, velocity to the finite difference (spec §5.3 ``paper`` mode).
+    """[P]'s update: position set to the detection, velocity to the finite difference (``paper`` mode, ``docs/reconstructions.md#kalman-noise-and-update``).
 
     The covariance is reset to what the replacement implies (RECON: [P] keeps no
     covariance): ``sigma_z²`` on each position and ``2 sigma_z²`` on each velocity, the

@@ -1,6 +1,6 @@
-"""The Kalman noise parameters every built-in tracker shares, declared once (spec ``algorithms.md`` §5.3).
+"""The Kalman noise parameters every built-in tracker shares, declared once (``docs/reconstructions.md#kalman-noise-and-update``).
 
-``sigma_z``, ``sigma_a`` and ``sigma_v0`` (register item 9, RECON defaults 1.5 px,
+``sigma_z``, ``sigma_a`` and ``sigma_v0`` (``docs/reconstructions.md#kalman-noise-and-update``, RECON defaults 1.5 px,
 2 px/frame², 10 px/frame) mean the same in ``paper_kalman``, ``s3_multi`` and ``sort``.
 They are typed and documented here; a tracker's ``__init__`` takes its own parameters and
 hands ``**noise`` on to :func:`kalman_noise`, and the class decorator
@@ -26,9 +26,9 @@ SigmaV0 = Annotated[float, Field(gt=0)]
 NOISE_PARAMETERS_DOC = """\
 sigma_z : float
     Detection (centre measurement) noise, px: ``R = sigma_z² I`` and the initial position
-    spread (spec §5.3, RECON default 1.5).
+    spread (``docs/reconstructions.md#kalman-noise-and-update``, RECON default 1.5).
 sigma_a : float
-    White-acceleration noise of the constant-velocity model, px/frame² (``Q``; spec §5.3,
+    White-acceleration noise of the constant-velocity model, px/frame² (``Q``; ``docs/reconstructions.md#kalman-noise-and-update``,
     RECON default 2; ``paper_kalman`` in ``paper`` mode uses Q = 0, [P]'s ``w_t = 0``).
 sigma_v0 : float
     Initial velocity spread, px/frame (velocity starts at 0, [P] Sec. IV-A; RECON default 10).

@@ -1,7 +1,7 @@
 """The tracker of [P] Sec. IV: constant-velocity Kalman prediction, a rectangular search region, direction check.
 
-Spec ``algorithms.md`` §5.2 (algorithm) and §5.3 (filterpy mapping). What [P] leaves
-open is a parameter with a RECON default (register items 8-10, 16): gate size, heading
+[P] Sec. IV-A-B (algorithm) on filterpy's Kalman filter. What [P] leaves
+open is a parameter with a RECON default (``docs/reconstructions.md#search-region``, ``docs/reconstructions.md#kalman-noise-and-update``, ``docs/reconstructions.md#erp-seam``): gate size, heading
 window, noise, update style, track birth and death, conflicts between tracks, the seam.
 """
 
@@ -33,7 +33,7 @@ from omnibench.trackers.track import KalmanTrack
 class PaperKalmanTracker(TrackListTracker):
     """[P] Sec. IV tracker: filterpy constant-velocity Kalman, rectangular search region, direction check.
 
-    Per frame (spec §5.2): predict every track; gather the detections inside its search
+    Per frame (``docs/reconstructions.md#search-region``): predict every track; gather the detections inside its search
     region ``|wrap(x_i - x_pred)| <= g_x``, ``|y_i - y_pred| <= g_y``; with several
     candidates apply ``candidate_rule``; update the track from the chosen detection;
     unmatched detections start tentative tracks, reported from their ``n_init``-th
@@ -58,11 +58,11 @@ class PaperKalmanTracker(TrackListTracker):
     gate_shape : {"rectangle", "ellipse"}
         ``rectangle``: [P]'s search region (Fig. 13) with the half-sizes below; ``ellipse``:
         the Kalman validation gate ``(z - Hx)ᵀ S⁻¹ (z - Hx) <= gate_chi2``, ``S = H P⁻ Hᵀ + R``
-        (spec §5.2 alternative, not in [P]).
+        (an alternative, not in [P]: ``docs/reconstructions.md#search-region``).
     gate_chi2 : float
         Threshold of the elliptical gate (9.21: χ², 2 degrees of freedom, 99 %).
     gate_px : float
-        Half-size of the search region at W = 1280, px (RECON, register item 8).
+        Half-size of the search region at W = 1280, px (RECON, ``docs/reconstructions.md#search-region``).
     birth_gate_px : float
         Half-size of the search region of tracks with fewer than two detections, px at W = 1280 (RECON).
     heading_frames : int
@@ -73,9 +73,9 @@ class PaperKalmanTracker(TrackListTracker):
         Mean speed over the heading window below which the heading is undefined, px/frame.
     n_init : int
         Associations (birth detection included) before a track is confirmed, given an id
-        and reported (RECON, spec §5.1 leaves track birth open; 1 reports every track from its birth).
+        and reported (RECON, [P] leaves track birth open: ``docs/reconstructions.md#track-birth-and-deletion``; 1 reports every track from its birth).
     max_coast : int
-        A confirmed track is deleted after more than this many consecutive misses (spec §5.2
+        A confirmed track is deleted after more than this many consecutive misses (``docs/reconstructions.md#track-birth-and-deletion``
         ``N_miss``); a tentative one at its first miss (RECON).
     """
 
@@ -168,12 +168,12 @@ class PaperKalmanTracker(TrackListTracker):
         return gated, dist, deltas
 
     def _inside_rectangle(self, tr: KalmanTrack, dx: np.ndarray, dy: np.ndarray, geometry: FrameGeometry) -> np.ndarray:
-        """``|dx| <= g_x`` and ``|dy| <= g_y``, ``g = max(gate * W/1280, previous box size)`` (spec §5.2)."""
+        """``|dx| <= g_x`` and ``|dy| <= g_y``, ``g = max(gate * W/1280, previous box size)`` (``docs/reconstructions.md#search-region``)."""
         half = (self.birth_gate_px if tr.hits < 2 else self.gate_px) * geometry.scale
         return (np.abs(dx) <= max(half, tr.shape.w)) & (np.abs(dy) <= max(half, tr.shape.h))
 
     def _inside_ellipse(self, tr: KalmanTrack, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-        """Squared Mahalanobis distance of the innovations within ``gate_chi2`` (spec §5.2)."""
+        """Squared Mahalanobis distance of the innovations within ``gate_chi2`` (``docs/reconstructions.md#search-region``)."""
         h = tr.kf.H
         s_inv = np.linalg.inv(h @ tr.kf.P @ h.T + tr.kf.R)
         d2 = s_inv[0, 0] * dx * dx + 2.0 * s_inv[0, 1] * dx * dy + s_inv[1, 1] * dy * dy

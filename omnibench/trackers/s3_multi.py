@@ -7,8 +7,8 @@ boxes through an occlusion. How the occlusion is kept is not written (RECON): wh
 detection assigned to one track also holds the predicted centre of an unassigned track
 whose predicted box overlaps the first one's, the detection is a merge; those tracks
 coast on their predictions (no correction, no new track for the merged blob) for up to
-``max_occluded`` frames and pick up their own detections again when the blob splits. Filter as in spec §5.3 (``kalman``
-mode); positions compared across the ERP seam (spec §5.2). [S3] gives every new object an id at once; here a new
+``max_occluded`` frames and pick up their own detections again when the blob splits. Filter as in ``docs/reconstructions.md#kalman-noise-and-update`` (``kalman``
+mode); positions compared across the ERP seam (``docs/reconstructions.md#erp-seam``). [S3] gives every new object an id at once; here a new
 track is tentative until ``n_init`` associations and only confirmed tracks are reported, can hide in a merge and get
 an id (:class:`~omnibench.trackers.base.Lifecycle`, RECON).
 """

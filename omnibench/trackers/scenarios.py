@@ -1,4 +1,4 @@
-"""Detection streams with known identities, for checking trackers (spec §5.2, §10 item 7).
+"""Detection streams with known identities, for checking trackers (``docs/reconstructions.md#search-region``).
 
 Each scenario yields :class:`~omnibench.detectors.base.DetectorOutput` values whose
 detections come from point objects with known ids, plus the id of the object behind
@@ -164,7 +164,7 @@ def head_on_scene(
     seed: int, speed: float = 6.0, noise_px: float = 0.7, crossing_frame: int = 30, frames: int = 60,
     size: tuple[int, int] = (1280, 640),
 ) -> list[SyntheticFrame]:
-    """Two objects on one line meeting head-on at ``crossing_frame`` (spec §5.2 prototype scenario)."""
+    """Two objects on one line meeting head-on at ``crossing_frame`` (``docs/reconstructions.md#search-region``)."""
     x_meet, y = size[0] / 2.0, size[1] / 2.0
     paths = {
         1: lambda t: (x_meet + speed * (t - crossing_frame), y),
@@ -180,7 +180,7 @@ def identities_survive(frames: Sequence[SyntheticFrame], states: Sequence[Sequen
     Judging starts at the first frame in which every object is matched (trackers that
     confirm tracks late report nothing at first) and must start by ``before``. Frames
     strictly between ``before`` and ``after`` (the crossing itself) are not judged: only
-    lasting swaps count (spec §5.2). An unmatched object in a judged frame fails;
+    lasting swaps count (``docs/reconstructions.md#search-region``). An unmatched object in a judged frame fails;
     :data:`MERGED` detections belong to no object.
     """
     per_frame = matched_ids(frames, states)
@@ -199,7 +199,7 @@ def identities_survive(frames: Sequence[SyntheticFrame], states: Sequence[Sequen
 
 
 def head_on_survival(make_tracker: Callable[[], Tracker], runs: int = 50, first_seed: int = 0) -> int:
-    """Number of seeded head-on runs (spec §5.2) in which both identities survive the crossing."""
+    """Number of seeded head-on runs (``docs/reconstructions.md#search-region``) in which both identities survive the crossing."""
     kept = 0
     for seed in range(first_seed, first_seed + runs):
         frames = head_on_scene(seed)

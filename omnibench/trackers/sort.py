@@ -5,7 +5,7 @@ Kalman filter per track on the box centre and size, a one-to-one Hungarian assig
 of predicted boxes to detections on IoU (or centre distance), confirmation after
 ``min_hits`` matches and deletion after more than ``max_age`` misses. Noise values are
 this harness's own (RECON). The centre x is kept unwrapped and compared across the ERP
-seam (spec §5.2); IoU is seam-aware (:func:`omnibench.camera.seam.iou_matrix`).
+seam (``docs/reconstructions.md#erp-seam``); IoU is seam-aware (:func:`omnibench.camera.seam.iou_matrix`).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Bookkeeping of one constant-velocity Kalman track (shared by ``paper_kalman`` and ``s3_multi``).
 
-A track holds a filterpy filter in unwrapped x (spec §5.2), the last ``k + 1`` estimated
+A track holds a filterpy filter in unwrapped x (``docs/reconstructions.md#erp-seam``), the last ``k + 1`` estimated
 positions for the heading ([P] Sec. IV-A: "estimated positions in a few previous frames",
 pre-filled with the first detection), the shape of its last box, and the counters a
 :class:`~omnibench.trackers.base.TrackState` reports. It has no id while it is tentative

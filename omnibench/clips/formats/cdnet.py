@@ -1,6 +1,6 @@
 """CDnet 2012/2014 video folders: frames, per-pixel labels, ROI, temporal ROI, derived objects.
 
-Layout (changedetection.net; spec ``algorithms.md`` §7.2)::
+Layout (changedetection.net; ``docs/formats.md``)::
 
     input/in000001.jpg ...         frames, 1-based numbers
     groundtruth/gt000001.png ...   labels: 0 static, 50 shadow, 85 outside ROI, 170 unknown, 255 motion

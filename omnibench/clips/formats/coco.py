@@ -4,7 +4,7 @@ A COCO file lists ``images`` (``id``, ``file_name``, ``width``, ``height``), ``c
 (``id``, ``name``) and ``annotations`` (``image_id``, ``category_id``, ``bbox = [x, y, w, h]``, or the
 rotated ``[cx, cy, w, h, angle]`` of the fisheye people sets CEPDOF, HABBOF and WEPDTOF: centre, size and
 degrees clockwise, kept as ``GroundTruthObject.angle_deg``; the writer writes rotated boxes so).
-For video (issue 5 "Formats"): the frame order comes from ``frame_id`` (and ``video_id``,
+For video (``docs/formats.md``): the frame order comes from ``frame_id`` (and ``video_id``,
 COCO-VID style, with a ``videos`` list) when present, else from the number in the file
 name; track ids come from ``track_id`` or ``instance_id`` when present. ``iscrowd`` or
 ``ignore`` marks do-not-care objects. Optional per-annotation keys the writer adds and the

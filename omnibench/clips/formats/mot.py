@@ -1,6 +1,6 @@
 """MOTChallenge text files: ground truth (``gt/gt.txt`` + ``seqinfo.ini``) and tracker results.
 
-Layouts (spec ``algorithms.md`` §7.3, "MOTChallenge text format"; 1-based frames and ids,
+Layouts (``docs/formats.md``, MOTChallenge; 1-based frames and ids,
 comma-separated):
 
 * ground truth ``frame, id, bb_left, bb_top, bb_width, bb_height, flag, class, visibility``

@@ -25,7 +25,7 @@ One object per row (0-based frame), columns named once: compact for long clips. 
 ``objects`` holds ``{"columns": [...], "parquet": "<name>.objects.parquet", "count": n}``.
 Optional columns absent from ``columns`` take their defaults. Reading keeps annotations in
 memory, never frames: frames are streamed by :mod:`omnibench.clips.sources` and label masks
-read per frame (issue 5 "Formats"; ``docs/internals.md`` "Clips").
+read per frame (``docs/formats.md``; ``docs/internals.md`` "Clips").
 """
 
 from __future__ import annotations

@@ -164,7 +164,7 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
     starts : dict of int to (int, int)
         Row range ``[start, stop)`` of each frame with objects.
     geometry : object, optional
-        Ground model with ``box_distance(box)`` filling unknown distances (spec §4.5).
+        Ground model with ``box_distance(box)`` filling unknown distances (``docs/reconstructions.md#ground-distance``).
     """
 
     def __init__(self, columns: Mapping[str, np.ndarray], starts: dict[int, tuple[int, int]], geometry=None) -> None:

@@ -1,4 +1,4 @@
-"""Pascal VOC XML (one file per image), read and write (issue 21).
+"""Pascal VOC XML (one file per image), read and write (``docs/formats.md``).
 
 Layout::
 

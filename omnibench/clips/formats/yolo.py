@@ -1,4 +1,4 @@
-"""YOLO detection labels (one ``.txt`` per image), read and write (issue 21).
+"""YOLO detection labels (one ``.txt`` per image), read and write (``docs/formats.md``).
 
 Layout (Ultralytics / Darknet)::
 

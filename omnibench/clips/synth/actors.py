@@ -1,8 +1,8 @@
-"""Actor bodies, sizes, colours and speeds per class (issue 4 "Actors"; [P] Sec. V-A).
+"""Actor bodies, sizes, colours and speeds per class ([P] Sec. V-A).
 
 Sizes follow common values (RECON): cars 4.2–4.8 m long, vans ~5.2 m, buses ~11.5 m,
 pedestrians 1.5–1.85 m tall. Speeds: pedestrians 1.2–1.6 m/s, wheelchairs and strollers
-0.6–1.2 m/s (issue 4), cyclists 3–6 m/s (RECON), vehicles cruise 25–60 km/h and never
+0.6–1.2 m/s, cyclists 3–6 m/s (RECON), vehicles cruise 25–60 km/h and never
 exceed :attr:`~omnibench.clips.synth.spec.TrafficSpec.max_vehicle_kmh` (≤ 70 km/h).
 Colours vary per actor and include road-like greys (low contrast, as in [P] Sec. V).
 """

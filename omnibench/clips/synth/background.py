@@ -1,4 +1,4 @@
-"""The static background of a view, ray-traced once per clip (issue 4 "Renderer").
+"""The static background of a view, ray-traced once per clip.
 
 For every pixel ray of a :class:`~omnibench.clips.synth.views.RayView`: the nearest hit
 among the ground plane and the corner buildings (or the sky), its distance, surface kind,

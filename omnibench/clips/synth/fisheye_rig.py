@@ -1,4 +1,4 @@
-"""The lens of the synthetic downward-fisheye rig (issue 21 "Synthetic downward-fisheye scenes").
+"""The lens of the synthetic downward-fisheye rig (``docs/fisheye.md``).
 
 :func:`rig_lens` turns a scene's :class:`~omnibench.clips.synth.spec.FisheyeRigSpec` into the
 :class:`~omnibench.camera.fisheye.FisheyeCamera` whose rays the renderer traces and whose

@@ -1,4 +1,4 @@
-"""Generate a synthetic clip: frames, exact ground truth and label images (issue 4).
+"""Generate a synthetic clip: frames, exact ground truth and label images.
 
 ``generate_clip(scene, out_dir, seed)`` writes into ``out_dir``:
 

@@ -1,4 +1,4 @@
-"""The static intersection: road surface, markings, sidewalks and corner buildings (issue 4).
+"""The static intersection: road surface, markings, sidewalks and corner buildings.
 
 World frame (metres): origin at the centre of the intersection on the ground, ``x`` east,
 ``z`` north, ``y`` up; the ground is ``y = 0``. Two roads of ``2·lanes_per_direction``

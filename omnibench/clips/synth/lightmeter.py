@@ -1,4 +1,4 @@
-"""Per-frame illumination change of the ground and lighting events (issue 15 item 3).
+"""Per-frame illumination change of the ground and lighting events (``docs/metrics.md``).
 
 [P] Sec. III-A: outdoor light "slightly changes as sunlight changes. Sometimes it changes
 sharply following the changes of cloud conditions", and the GMM is claimed robust to both.

@@ -1,4 +1,4 @@
-"""Ground paths of actors: polylines parametrised by arc length (issue 4)."""
+"""Ground paths of actors: polylines parametrised by arc length."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Named scenes: the paper's conditions and stress conditions (issue 4 "Presets", issue 15 item 1).
+"""Named scenes: the paper's conditions and stress conditions (``omnibench list presets``).
 
 Paper conditions ([P] Sec. V-A), calibrated to what the paper *states* about its videos,
 never to its results:

@@ -1,4 +1,4 @@
-"""Compiled ray–solid kernels of the renderer (issue 4 "Renderer", acceptance 5: speed).
+"""Compiled ray–solid kernels of the renderer (numba, for speed).
 
 The per-ray arithmetic of :meth:`Solid.intersect <omnibench.clips.synth.shapes.Solid.intersect>`
 (slab test for boxes; side, top and bottom cap for vertical cylinders), run in one compiled

@@ -1,4 +1,4 @@
-"""Per-frame rendering: dual-fisheye pixels and the ERP ground-truth buffers (issue 4 "Renderer").
+"""Per-frame rendering: dual-fisheye pixels and the ERP ground-truth buffers.
 
 Each frame starts from the static :class:`~omnibench.clips.synth.background.Background`
 (``A + c·S``: ambient plus direct sun times the moving cloud factor), then for all actors

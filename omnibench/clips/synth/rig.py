@@ -1,4 +1,4 @@
-"""The camera on its pole: position, heading, tilt and wind sway (issue 4 "Scene"; [P] Sec. II-A).
+"""The camera on its pole: position, heading, tilt and wind sway ([P] Sec. II-A).
 
 The camera stands at the south-west corner of the intersection, ``height_m`` above the
 road (3 m in [P]), its front lens looking along ``yaw_deg`` (from north towards east; 45°

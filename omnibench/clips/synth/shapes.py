@@ -1,4 +1,4 @@
-"""Vectorised ray intersection with the solids actors are made of (issue 4 "Renderer").
+"""Vectorised ray intersection with the solids actors are made of.
 
 Actors are unions of oriented boxes and vertical cylinders standing in an actor frame:
 ``f`` forward (heading), ``r`` to the right, ``y`` up, origin on the ground at the actor's
@@ -183,7 +183,7 @@ class ActorShape:
         """Ground distance from ``foot`` ``(x, z)`` to the nearest point of the actor's footprint.
 
         The footprint is the union of the solids' ground rectangles/discs; 0 when the foot
-        is inside it (issue 4: distance to the ground contact point nearest the camera).
+        is inside it (the distance to the ground contact point nearest the camera).
         """
         fwd, right = pose.axes()
         rel = np.array((foot[0] - pose.x, 0.0, foot[1] - pose.z))

@@ -1,9 +1,9 @@
-"""Contact sheet: a few frames of each preset, dual-fisheye and ERP (issue 4 acceptance 4).
+"""Contact sheet: a few frames of each preset, dual-fisheye and ERP.
 
 Each row is one preset; each pair of columns shows one frame as the camera delivers it
 (dual-fisheye) and after the detectors' ERP conversion
 (:class:`omnibench.camera.dualfisheye.ErpConverter`), with the ground-truth boxes drawn on
-the ERP view. A scene with the downward-fisheye rig (issue 21) shows its square frame,
+the ERP view. A scene with the downward-fisheye rig (``docs/fisheye.md``) shows its square frame,
 as is and with the boxes (the detectors read it unconverted), centred in tiles of the same
 size. Frames are rendered in memory (nothing else is written).
 """

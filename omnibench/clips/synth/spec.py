@@ -1,4 +1,4 @@
-"""The scene description of a synthetic intersection clip (issue 4; [P] Sec. II-A, V-A).
+"""The scene description of a synthetic intersection clip ([P] Sec. II-A, V-A).
 
 A :class:`SceneSpec` fixes everything that is not random: intersection layout, camera
 mounting, lighting, weather, sensor and traffic rates. The random parts (which actors,
@@ -48,7 +48,7 @@ class CameraSpec(BaseModel):
 
 
 class FisheyeRigSpec(BaseModel):
-    """The single downward fisheye rig (issue 21): one lens on a pole instead of the THETA.
+    """The single downward fisheye rig (``docs/fisheye.md``): one lens on a pole instead of the THETA.
 
     The lens is a :class:`~omnibench.camera.fisheye.FisheyeCamera` with its image circle
     centred in a ``image_size`` frame, radius ``circle_radius_px`` (default ``min(W, H)/2``)
@@ -163,7 +163,7 @@ class TrafficSpec(BaseModel):
 
 
 class SceneSpec(BaseModel):
-    """A complete synthetic scene (issue 4); defaults give a sunny 60 s clip at 10 fps.
+    """A complete synthetic scene; defaults give a sunny 60 s clip at 10 fps.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Ray results of actors that stand still, kept from one frame to the next (issue 4 "Renderer").
+"""Ray results of actors that stand still, kept from one frame to the next.
 
 About a third of the actors of a preset do not move between two frames (pedestrians waiting
 at the kerb, vehicles at the stop line). With a fixed camera the pixels such an actor covers,

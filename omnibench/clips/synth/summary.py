@@ -1,4 +1,4 @@
-"""Objects per class and per 5 m distance bin (issue 4 "CLI" ``--summary``, "Sizing").
+"""Objects per class and per 5 m distance bin (``omnibench generate --summary``).
 
 An object counts once per class (distinct track ids) and once in every distance bin where
 it appears in at least one frame without ``ignore``. Counts of several clips add up (track

@@ -1,4 +1,4 @@
-"""Ray tests of all actors of one view at once (issue 4 "Renderer").
+"""Ray tests of all actors of one view at once.
 
 :meth:`ActorShape.trace <omnibench.clips.synth.shapes.ActorShape.trace>` and
 :meth:`~omnibench.clips.synth.shapes.ActorShape.blocks` test the rays of one actor; a

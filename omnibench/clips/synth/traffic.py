@@ -1,4 +1,4 @@
-"""Who moves where and when: routes, traffic signal and a small kinematic simulation (issue 4).
+"""Who moves where and when: routes, traffic signal and a small kinematic simulation.
 
 Traffic keeps to the right. A fixed-time signal alternates north-south green (phase A)
 and east-west green (phase B) with an all-red gap. Vehicles and cyclists enter at the far

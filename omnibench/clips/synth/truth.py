@@ -1,4 +1,4 @@
-"""Exact ground truth from the rendered ERP id buffer (issue 4 "Ground truth").
+"""Exact ground truth from the rendered ERP id buffer.
 
 Per actor and frame: the box of its visible pixels in the id buffer (seam-aware, periodic
 x convention of :mod:`omnibench.camera.seam`), the box of all its pixels ignoring

@@ -1,10 +1,10 @@
-"""Pixel rays of a camera image and their spatial index (issue 4 "Renderer").
+"""Pixel rays of a camera image and their spatial index.
 
 A :class:`RayView` holds the camera-frame unit ray of every pixel of one image — the
 dual-fisheye frame (rays from :func:`omnibench.camera.dualfisheye.fisheye_directions`),
 the ERP reference frame of the ground truth (rays from
 :func:`omnibench.camera.erp.erp_to_direction`) or the frame of a single fisheye lens (rays
-from :meth:`omnibench.camera.fisheye.FisheyeCamera.pixel_to_direction`, issue 21) — and buckets the pixels by ERP cell, so
+from :meth:`omnibench.camera.fisheye.FisheyeCamera.pixel_to_direction`, ``docs/fisheye.md``) — and buckets the pixels by ERP cell, so
 that an actor is ray-traced only for the pixels inside its projected footprint
 (:meth:`RayView.pixels_in`), never for the whole image.
 """

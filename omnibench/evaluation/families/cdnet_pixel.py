@@ -1,4 +1,4 @@
-"""CDnet per-pixel metrics of the foreground masks against label images, as the official scripts (spec §7.2)."""
+"""CDnet per-pixel metrics of the foreground masks against label images, as the official scripts (``docs/metrics.md``)."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ class PixelSummary:
 
 @registry.metrics.register("cdnet_pixel")
 class CdnetPixel(MetricFamily[PixelSummary | None]):
-    """CDnet per-pixel Recall, Specificity, FPR, FNR, PWC, Precision, F-measure as the official scripts (spec §7.2).
+    """CDnet per-pixel Recall, Specificity, FPR, FNR, PWC, Precision, F-measure as the official scripts (``docs/metrics.md``).
 
     The per-frame confusion (:class:`~omnibench.evaluation.pixel.PixelConfusion`: 170,
     85 and pixels outside the ROI not counted, 50 negative and a shadow error) is
@@ -44,7 +44,7 @@ class CdnetPixel(MetricFamily[PixelSummary | None]):
         Metric("pixel: pwc", "lower", rel=0.05, title="PWC"), Metric("pixel: specificity", "higher", abs=0.01),
     )
     report = ReportTable("pixel", "CDnet pixel metrics", "Per-pixel metrics against the CDnet-coded label images "
-                         "(spec 7.2); clips without label images are not included.", "cdnet-table",
+                         "(docs/metrics.md); clips without label images are not included.", "cdnet-table",
                          "CDnet metrics per detector and clip")
 
     def compute(self, job: JobInput) -> PixelConfusion | None:

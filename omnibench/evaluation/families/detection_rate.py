@@ -1,4 +1,4 @@
-"""Detection rate per class x ground-distance bin, frame and object level, with bootstrap intervals (spec §7.1)."""
+"""Detection rate per class x ground-distance bin, frame and object level, with bootstrap intervals (``docs/metrics.md``)."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ LEVELS = ("frame", "object")
 
 
 class DetectionRateParams(ClassParams, BootstrapParams):
-    """Parameters of the detection rate (register items 11 and 12, RECON).
+    """Parameters of the detection rate (``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``, RECON).
 
     Parameters
     ----------
@@ -96,15 +96,15 @@ def pooled_within(bins: Mapping[str, DetectionRateCell], max_m: float, level: Le
 
 @registry.metrics.register("detection_rate")
 class DetectionRate(MetricFamily[DetectionRateSummary]):
-    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (spec §7.1, [P] Fig. 16).
+    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (``docs/metrics.md``, [P] Fig. 16).
 
-    RECON definitions (register items 11 and 12; :mod:`omnibench.evaluation.detection_rate`):
+    RECON definitions (``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``; :mod:`omnibench.evaluation.detection_rate`):
     frame level = detected ground-truth instances / instances, object level = objects
     detected in at least ``object_fraction`` of their frames in the bin / objects; the
     intervals resample objects (their frames are correlated) and, when the units of a cell
     come from at least ``MIN_CLUSTERS`` clips, the clips first (their scenes differ;
     docs/metrics.md, Intervals). On clips without track ids the units are blocks of consecutive frames and
-    the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; issue 17).
+    the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; ``docs/metrics.md``).
     Its figures are drawn by the report's detection-rate section.
 
     Parameters

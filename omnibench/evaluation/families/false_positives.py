@@ -52,7 +52,7 @@ class FalsePositiveSummary:
 
     A detection is a true positive when it lies on an annotated object (matched one-to-one,
     or a *duplicate*: a fragment or second detection of an object already matched) and a
-    false positive when it lies on none (RECON, register item 13; see
+    false positive when it lies on none (RECON, ``docs/reconstructions.md#false-positive-rate``; see
     :mod:`omnibench.evaluation.detection`).
 
     Parameters
@@ -133,7 +133,7 @@ class FalsePositiveSummary:
 
 @registry.metrics.register("false_positives")
 class FalsePositives(MetricFamily[FalsePositiveSummary | None]):
-    """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (spec §7.1).
+    """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (``docs/metrics.md``).
 
     [P] Table 1's "false positive rate" with the RECON denominator ``TP + FP``, where a
     true positive is any detection on an annotated object (duplicates of a matched object

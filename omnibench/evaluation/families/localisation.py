@@ -1,4 +1,4 @@
-"""Recall, mean centre error and mean IoU of one-to-one matches, over every clip (spec §7.1 matching)."""
+"""Recall, mean centre error and mean IoU of one-to-one matches, over every clip (``docs/reconstructions.md#matching``)."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ class LocalisationSummary:
 
 @registry.metrics.register("localisation")
 class Localisation(MetricFamily[LocalisationSummary]):
-    """Recall, mean centre error (px) and mean IoU of one-to-one matches, every clip (spec §7.1 matching).
+    """Recall, mean centre error (px) and mean IoU of one-to-one matches, every clip (``docs/reconstructions.md#matching``).
 
     Counted over the non-ignored ground truth of the reported classes, all distances,
     without the group rule; reported for clips that are not exhaustive too (recall

@@ -1,4 +1,4 @@
-"""Detection rate of moving and of waiting objects (issue 15 item 2; [P] Figs. 16 and 19, Sec. III-A).
+"""Detection rate of moving and of waiting objects (``docs/metrics.md``; [P] Figs. 16 and 19, Sec. III-A).
 
 [P] evaluates the detection of *moving* objects, and argues (Sec. III-A) that background
 subtraction was chosen over frame subtraction because the latter cannot detect pedestrians
@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
     from omnibench.evaluation.detection_rate import RateCI
 
-#: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
+#: Waiting-time buckets (seconds stood still so far), ``docs/metrics.md``: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
 #: Ranges over which moving objects are also pooled ([P] Sec. V-B: "within 25 m", Fig. 19: to 30 m), metres.
 WITHIN_M = (25.0, 30.0)
@@ -77,7 +77,7 @@ def state_cells(summary: MotionSummary, state: str) -> DetectionRateSummary:
 
 @registry.metrics.register("motion_detection_rate")
 class MotionDetectionRate(MetricFamily[MotionSummary]):
-    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (spec §7.1, [P] Fig. 16).
+    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (``docs/metrics.md``, [P] Fig. 16).
 
     Parameters
     ----------

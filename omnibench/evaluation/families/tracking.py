@@ -1,4 +1,4 @@
-"""Tracking metrics: [P]'s figures, CLEAR-MOT, identity (IDF1) and HOTA, from one pass over a job's tracks (spec §7.1, §7.3)."""
+"""Tracking metrics: [P]'s figures, CLEAR-MOT, identity (IDF1) and HOTA, from one pass over a job's tracks (``docs/metrics.md``)."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ SCOPE_TITLES = {"all": "all tracks", "annotated_only": "annotated objects only",
 
 @dataclass(frozen=True, slots=True)
 class TrackingSummary:
-    """Tracking metrics (spec §7.1, §7.3).
+    """Tracking metrics (``docs/metrics.md``).
 
     Parameters
     ----------
@@ -101,9 +101,9 @@ def _needs_identities(name: str) -> bool:
 
 @registry.metrics.register("tracking")
 class Tracking(MetricFamily[TrackingSummary | None]):
-    """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (spec §7.1, §7.3).
+    """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (``docs/metrics.md``).
 
-    * [P] (RECON, register item 14): ``innovation_px`` is the mean innovation over
+    * [P] (RECON, ``docs/reconstructions.md#tracking-error-figures``): ``innovation_px`` is the mean innovation over
       (track, detection) associations with a prediction (the paper's 1.67 px);
       ``matching_error_rate`` the associations whose detection belongs to another
       ground-truth object than the track's majority object, over associations whose
@@ -121,7 +121,7 @@ class Tracking(MetricFamily[TrackingSummary | None]):
     Counts sum over clips (HOTA combines sequences as TrackEval does). Clips without
     ground-truth identities give the innovation and the position errors only (they need no
     identity); the matching error rate, CLEAR-MOT, identity and HOTA leave them out, with a
-    note, and are withheld when no clip of a method has identities (issue 17 item 4). On a
+    note, and are withheld when no clip of a method has identities (``docs/metrics.md``). On a
     clip whose annotation is not exhaustive, tracks that overlap no annotated object (or ignore region) of their frame
     are dropped before CLEAR-MOT, identity and HOTA (``tracking_scope: annotated_only``,
     :mod:`omnibench.evaluation.tracking`): otherwise every track of an unlabelled mover would
@@ -157,7 +157,7 @@ class Tracking(MetricFamily[TrackingSummary | None]):
         Metric("tracking: hota.deta", "higher", abs=0.01, title="DetA", fmt=".3f"),
         Metric("tracking: hota.assa", "higher", abs=0.01, title="AssA", fmt=".3f"),
     )
-    report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (spec 7.3) of each detector + "
+    report = ReportTable("mot", "MOT metrics", "CLEAR MOT, identity and HOTA metrics (docs/metrics.md) of each detector + "
                          "tracker pair on clips with ground-truth identities; on clips whose annotation is not "
                          "exhaustive only tracks that overlap an annotated object are scored (scope column).",
                          "mot-table",

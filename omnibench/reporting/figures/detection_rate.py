@@ -4,8 +4,8 @@
 (vehicle, pedestrian, cyclist, wheelchair) against the distance from the camera; Fig. 19
 compares the methods. The paper gives no numbers for either, only "very high detection
 rates at distances within 25 m" (Sec. V-B), which is drawn as a marked reference line,
-never as data. Bins and the rate definition are reconstructions (spec ``algorithms.md``
-§7.1, register items 11 and 12, RECON).
+never as data. Bins and the rate definition are reconstructions (``docs/metrics.md``,
+``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``, RECON).
 
 Input table (tidy, one row per method x class x distance bin):
 

@@ -1,7 +1,7 @@
 """False-positive rates: the analogue of [P] Table 1, with the paper's column beside ours.
 
 [P] Table 1 (Sec. V-C) gives one false-positive rate per method without a definition;
-the harness uses ``FP / (TP + FP)`` (spec ``algorithms.md`` §7.1, register item 13,
+the harness uses ``FP / (TP + FP)`` (``docs/reconstructions.md#false-positive-rate``,
 RECON). The paper's values sit in their own, marked column and as hatched grey bars.
 
 Input table (tidy, one row per method):

@@ -2,7 +2,7 @@
 
 [P] Table 1 gives each method one FP rate and no detection rate beside it (the paper's
 detection rates are Figs. 16 and 19, by distance): its four values are drawn as marked
-vertical reference lines at those FP rates, never as measured points (issue 20). Every
+vertical reference lines at those FP rates, never as measured points (``docs/sweeps.md``). Every
 method of the sweep shows all its points (filled on its Pareto front, hollow off it) and its
 front as a line (the linear interpolation :mod:`omnibench.sweeps.operating_points` reads).
 

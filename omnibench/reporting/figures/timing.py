@@ -2,8 +2,8 @@
 
 [P] Sec. V-B reports an average of 28 ms/frame for detection and tracking on 640x480
 images with a 3.40 GHz Core i7 (Sec. V-A); the line is drawn as a reference for a
-different machine and image size, never as a measurement (spec ``algorithms.md`` §7.1,
-Speed).
+different machine and image size, never as a measurement (``docs/metrics.md``,
+``timing``).
 
 Input table (tidy, one row per method x stage):
 
@@ -27,7 +27,7 @@ from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import HATCHES, REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
 TIMING_COLUMNS = ("method", "stage", "ms_per_frame")
-#: Stage order of the pipeline (spec §1); unknown stages follow, sorted.
+#: Stage order of the pipeline ([P] Fig. 6); unknown stages follow, sorted.
 STAGE_ORDER = ("read", "gamma", "erp", "resize", "grayscale", "background", "morphology", "contours", "tracking")
 _STAGE_GREYS = ("#f0f0f0", "#bdbdbd", "#969696", "#737373", "#525252", "#d9d9d9", "#a6a6a6", "#636363", "#252525")
 

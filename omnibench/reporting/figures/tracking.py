@@ -3,8 +3,8 @@
 [P] Figs. 17-18 plot, for one vehicle, cyclist, pedestrian and wheelchair, the
 difference between the tracker's position and the detected position over time; Sec.
 V-B gives the mean over all tracks, 1.67 px. The harness's definition is the innovation
-size ``|p_pred - p_det|`` over matched (track, detection) pairs (spec ``algorithms.md``
-§7.1, register item 14, RECON). The paper's mean is drawn as a marked reference line.
+size ``|p_pred - p_det|`` over matched (track, detection) pairs (``docs/metrics.md``,
+``docs/reconstructions.md#tracking-error-figures``, RECON). The paper's mean is drawn as a marked reference line.
 
 Input table (tidy, one row per matched track and frame):
 
@@ -84,7 +84,7 @@ def position_difference_over_time(diffs: pd.DataFrame, styles: MethodStyles, pap
     fig.suptitle("Estimated vs detected position, example tracks")
     fig.tight_layout()
     caption = ("Analogue of [P] Figs. 17 and 18: for each class, the longest track of every detector/tracker pair, "
-               "difference between predicted and detected position per frame (definition RECON, spec section 7.1). "
+               "difference between predicted and detected position per frame (definition RECON, docs/reconstructions.md#tracking-error-figures). "
                f"The dotted grey line is the paper's overall mean, {paper.mean_position_difference_px:g} px "
                "(reference, not measured).")
     return render(fig, "position_difference_examples", "Estimated vs detected position: example tracks", caption)
