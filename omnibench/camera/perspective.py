@@ -1,6 +1,6 @@
 """Pinhole camera with an optional flat-ground calibration, for ordinary clips (CDnet and the like).
 
-Issue 3 "Perspective cameras": a pinhole model with the principal point at the image
+A pinhole model with the principal point at the image
 centre and square pixels. Its ground calibration is the camera height ``h`` above a
 flat road, the downward tilt ``τ`` of the optical axis and the focal length ``f`` in
 pixels (RECON: roll 0; the flat-ground model of ``docs/reconstructions.md#ground-distance`` carried over to a pinhole).

@@ -1,6 +1,6 @@
 """Class maps: a dataset's labels to the canonical classes.
 
-Issue 5 ("Clip model"): every dataset label is mapped to one of
+Every dataset label (``docs/formats.md``) is mapped to one of
 :data:`~omnibench.clips.model.CANONICAL_CLASSES` (``vehicle, pedestrian, cyclist,
 wheelchair, other``) through a class map, given by a clip manifest or a format's
 default. A label that the map does not know is an error naming the file and line,

@@ -1,6 +1,6 @@
 """Ground distance of ground-truth objects: annotated, else from a calibrated camera, else unknown.
 
-Issue 5 ("Clip model"): the ground distance comes from the annotation when present, else
+The ground distance comes from the annotation when present, else
 from the camera geometry when the camera is calibrated (``docs/reconstructions.md#ground-distance``: from
 the bottom centre of the box), else it stays None — it is never invented. The camera
 geometry is :func:`omnibench.clips.camera.geometry_for`.

@@ -1,4 +1,4 @@
-"""The compiled bilinear remap returns ``cv2.remap``'s bytes (issue 19, spec §4.2).
+"""The compiled bilinear remap returns ``cv2.remap``'s bytes (``docs/gmm.md``, ``docs/reconstructions.md#lens-model``).
 
 :class:`omnibench.camera.bilinear.FixedPointRemap` must equal
 ``cv2.remap(src, map1, map2, INTER_LINEAR, BORDER_CONSTANT)`` on every pixel: every

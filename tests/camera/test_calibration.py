@@ -15,7 +15,7 @@ def test_default_layout_2to1():
     assert (calib.rear.cx, calib.rear.cy) == (960.0, 320.0)
     assert calib.front.r90 == pytest.approx(0.884 * 320)
     assert calib.front.model == "theta_table" and calib.front_side == "left"
-    # 0.884 W/4 · ρ(100°) = 0.945 W/4 (spec §4.1): the circle fits in its half
+    # 0.884 W/4 · ρ(100°) = 0.945 W/4 (``docs/reconstructions.md#lens-model``): the circle fits in its half
     assert calib.front.max_radius_px == pytest.approx(0.945 * 320, rel=1e-3)
 
 

@@ -1,4 +1,4 @@
-"""Dual-fisheye <-> ERP resampling (spec §4.2–§4.4; issue 3 acceptance 1)."""
+"""Dual-fisheye <-> ERP resampling (``docs/reconstructions.md#lens-model``)."""
 
 import math
 
@@ -231,7 +231,7 @@ def test_round_trip_on_a_real_360_frame(data_root):
 
 
 def spec_forward_map(u, v, erp_size, calib):
-    """The spec §4.2 pseudo-code, one pixel at a time with the math module (the reference)."""
+    """The ``docs/reconstructions.md#lens-model`` pseudo-code, one pixel at a time with the math module (the reference)."""
     width, height = erp_size
     lon = ((u + 0.5) / width) * 2 * math.pi - math.pi
     lat = math.pi / 2 - ((v + 0.5) / height) * math.pi

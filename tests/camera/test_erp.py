@@ -1,4 +1,4 @@
-"""ERP pixel <-> (longitude, latitude) <-> direction (spec §4.2, §4.4; docs/internals.md conventions)."""
+"""ERP pixel <-> (longitude, latitude) <-> direction (``docs/reconstructions.md#lens-model``; docs/internals.md conventions)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Single downward fisheye camera: lens models, flat-ground distance, contact point, re-projection (issue 21)."""
+"""Single downward fisheye camera: lens models, flat-ground distance, contact point, re-projection (``docs/fisheye.md``)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Ground geometry of a level ERP (spec §4.5; issue 3 acceptance 2)."""
+"""Ground geometry of a level ERP (``docs/reconstructions.md#ground-distance``)."""
 
 import math
 
@@ -16,7 +16,7 @@ GEOMETRY = GroundGeometry(3.0, (1280, 640))
 
 def test_row_of_atan_3_over_25_is_25_metres():
     beta = math.atan(3.0 / 25.0)
-    v = (math.pi / 2 + beta) / math.pi * 640 - 0.5  # spec §4.5 inverse
+    v = (math.pi / 2 + beta) / math.pi * 640 - 0.5  # ``docs/reconstructions.md#ground-distance`` inverse
     assert GEOMETRY.distance_at_row(v) == pytest.approx(25.0, abs=0.01)
     assert GEOMETRY.row_of_distance(25.0) == pytest.approx(v)
 
@@ -85,7 +85,7 @@ def test_array_ground_to_pixel_round_trip():
 
 
 def test_box_distance_uses_the_bottom_centre_not_the_centre():
-    # a 1.7 m pedestrian standing 25 m away, straight ahead (spec §4.5)
+    # a 1.7 m pedestrian standing 25 m away, straight ahead (``docs/reconstructions.md#ground-distance``)
     foot_edge = GEOMETRY.row_of_distance(25.0) + 0.5  # continuous edge coordinate of the ground contact
     head_beta = math.atan((3.0 - 1.7) / 25.0)
     head_edge = (math.pi / 2 + head_beta) / math.pi * 640

@@ -1,4 +1,4 @@
-"""Lens models (spec §4.1): known table values, normalisation, inverse round trips."""
+"""Lens models (``docs/reconstructions.md#lens-model``): known table values, normalisation, inverse round trips."""
 
 import math
 

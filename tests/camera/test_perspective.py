@@ -1,4 +1,4 @@
-"""Pinhole camera with a flat-ground calibration (issue 3 "Perspective cameras")."""
+"""Pinhole camera with a flat-ground calibration."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Zenith / tilt rotation (spec §4.3): conventions and the data block."""
+"""Zenith / tilt rotation (``docs/reconstructions.md#stitching-and-zenith-correction``): conventions and the data block."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The periodic ERP seam and its box helpers (spec §1 step 7, §8 #16; issue 3 acceptance 3)."""
+"""The periodic ERP seam and its box helpers (``docs/reconstructions.md#erp-seam``)."""
 
 import math
 

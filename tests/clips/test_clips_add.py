@@ -1,4 +1,4 @@
-"""``omnibench clips add``: a manifest for a foreign clip that ``run`` accepts (issue 17 acceptance 5)."""
+"""``omnibench clips add``: a manifest for a foreign clip that ``run`` accepts (``docs/formats.md``)."""
 
 from __future__ import annotations
 

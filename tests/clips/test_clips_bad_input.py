@@ -1,4 +1,4 @@
-"""Bad input gives one-line errors naming the file and the line, row or frame (issue 5 acceptance 3)."""
+"""Bad input gives one-line errors naming the file and the line, row or frame (``docs/formats.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""UA-DETRAC XML reader (issue 17 acceptance 1): classes, ignored regions, visibility, round trip through MOT."""
+"""UA-DETRAC XML reader (``docs/formats.md``): classes, ignored regions, visibility, round trip through MOT."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A track id twice in one frame: refused by default, or dropped and counted with a warning (issue 17, ``duplicate_ids``)."""
+"""A track id twice in one frame: refused by default, or dropped and counted with a warning (``docs/formats.md``, ``duplicate_ids``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Reading memory does not grow with clip length (issue 5 acceptance 4), measured in fresh processes."""
+"""Reading memory does not grow with clip length (``docs/formats.md``), measured in fresh processes."""
 
 from __future__ import annotations
 

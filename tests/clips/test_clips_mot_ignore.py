@@ -1,4 +1,4 @@
-"""MOTChallenge ignore rules on reading, and what the MOT writer writes (issue 17)."""
+"""MOTChallenge ignore rules on reading, and what the MOT writer writes (``docs/formats.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Motion state of annotated objects: the ground rule, the box rule and waiting times (issue 15 item 2)."""
+"""Motion state of annotated objects: the ground rule, the box rule and waiting times (``docs/formats.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The two real clips through their manifests (issue 5 acceptance 1); skipped without OMNIBENCH_DATA."""
+"""The two real clips through their manifests (``docs/formats.md``); skipped without OMNIBENCH_DATA."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Rotated boxes of an overhead fisheye clip: read from COCO, kept, converted, matched and drawn (issue 17 acceptance 3)."""
+"""Rotated boxes of an overhead fisheye clip: read from COCO, kept, converted, matched and drawn (``docs/formats.md``)."""
 
 from __future__ import annotations
 

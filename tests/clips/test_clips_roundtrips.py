@@ -1,4 +1,4 @@
-"""Round trips between formats on synthetic annotations (issue 5 acceptance 2)."""
+"""Round trips between formats on synthetic annotations (``docs/formats.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""YOLO and Pascal VOC readers and writers: read, convert both ways, evaluate, manifests (issue 21)."""
+"""YOLO and Pascal VOC readers and writers: read, convert both ways, evaluate, manifests (``docs/formats.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Con1-R, Con2-R, Con3-R on a static textured scene with sensor noise sigma = 2 (issue 15 item 7).
+"""Con1-R, Con2-R, Con3-R on a static textured scene with sensor noise sigma = 2 (the audit in their module docstrings).
 
 After its initialisation (Con1/Con2: the 50-frame median background; Con3: the 8-frame
 group) each reconstruction, at its defaults, must find almost no foreground: sensor noise

@@ -1,4 +1,4 @@
-"""Known answers of the shared back end (spec §10 tests 2–3, §1 steps 4–7)."""
+"""Known answers of the shared back end ([P] Secs. III-B and III-C, ``docs/reconstructions.md#morphology``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Behaviour of every registered detector on small synthetic equirect clips (issue 6, acceptance 2).
+"""Behaviour of every registered detector on small synthetic equirect clips.
 
 Static scene -> no detections after warm-up; one moving box -> exactly one detection
 whose box edges are within 2 px of the truth; a box crossing the ERP seam -> one
@@ -30,8 +30,8 @@ TRACK_FROM = BOX_START + 8
 TOLERANCE_PX = 2.0
 
 DETECTORS = registry.detectors.names()
-#: The detectors of issue 6, held to the 2-px box criterion. The optional motion-field
-#: detectors of spec §6 ([S1]-[S3]) see the moving box only where their flow does,
+#: The built-in detectors, held to the 2-px box criterion. The optional motion-field
+#: detectors of ``docs/reconstructions.md#detectors-of-the-related-papers`` ([S1]-[S3]) see the moving box only where their flow does,
 #: and are held to a looser location test (test_moving_box_is_found_by_flow_detectors).
 PAPER_AND_BASELINES = ["proposed", "con1", "con2", "con3", "mog2", "knn", "frame_difference",
                        "mog", "gmg", "cnt", "gsoc", "lsbp"]

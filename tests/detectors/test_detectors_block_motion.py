@@ -1,4 +1,4 @@
-"""[S1] block motion detector: block matcher, boundary-block test, closed curves, dense field (spec §6.1)."""
+"""[S1] block motion detector: block matcher, boundary-block test, closed curves, dense field (``docs/reconstructions.md#s1-block-motion``)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Pixel F-measure of ``proposed`` and ``mog2`` on the real CDnet highway clip (issue 6, acceptance 3).
+"""Pixel F-measure of ``proposed`` and ``mog2`` on the real CDnet highway clip.
 
-Official CDnet rules (spec §7.2) through :class:`omnibench.evaluation.pixel.PixelConfusion`:
+Official CDnet rules (``docs/metrics.md``) through :class:`omnibench.evaluation.pixel.PixelConfusion`:
 scored frames 470..1700 (1-based; the clip's temporal ROI), pixels outside ``ROI.bmp``
 or labelled 170 not counted, shadow (50) detected = false positive. Run with
 ``OMNIBENCH_DATA=/work/shared/data pytest -m slow -s tests/detectors/test_detectors_cdnet.py``.

@@ -1,4 +1,4 @@
-"""End to end through the front end's dual-fisheye -> ERP conversion (spec §1 step 2, §4.2)."""
+"""End to end through the front end's dual-fisheye -> ERP conversion ([P] Sec. II-C, ``docs/reconstructions.md#lens-model``)."""
 
 from __future__ import annotations
 

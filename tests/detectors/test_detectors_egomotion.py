@@ -1,4 +1,4 @@
-"""[S2] ego-motion (spec §6.2 steps 1–3): bilinear fit, LK tracks, compensation of a panning camera."""
+"""[S2] ego-motion (``docs/reconstructions.md#s2-ego-motion``): bilinear fit, LK tracks, compensation of a panning camera."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Horn–Schunck flow (spec §6.3 step 2) and the [S3] detector's morphology."""
+"""Horn–Schunck flow (``docs/reconstructions.md#s3-horn-schunck-flow``) and the [S3] detector's morphology."""
 
 from __future__ import annotations
 

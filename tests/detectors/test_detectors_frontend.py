@@ -1,4 +1,4 @@
-"""The shared front end: gamma LUT ([P] Eq. 1–2, spec §10 test 1), ERP conversion, sizes, errors."""
+"""The shared front end: gamma LUT ([P] Eqs. 1–2), ERP conversion, sizes, errors."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Foreground models: OpenCV defaults (spec §10 test 6), our Stauffer–Grimson, Con2's look-ahead, Con3's ghost."""
+"""Foreground models: OpenCV defaults (``docs/gmm.md``), our Stauffer–Grimson, Con2's look-ahead, Con3's ghost."""
 
 from __future__ import annotations
 

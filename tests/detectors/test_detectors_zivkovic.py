@@ -1,4 +1,4 @@
-"""The compiled Zivkovic GMM (``gmm: fast``) against OpenCV's MOG2 (issue 19, acceptance 2).
+"""The compiled Zivkovic GMM (``gmm: fast``) against OpenCV's MOG2 (``docs/gmm.md``).
 
 Known-answer sequences (static scene, moving square, global brightness step, modes
 pruned and replaced) in grey and colour with K = 3 and 5: the masks must be equal to

@@ -66,7 +66,7 @@ def build():
 
 @pytest.fixture
 def toy():
-    """The hand-computed 3-object, 10-frame toy of issue 8 (see test_toy.py for the expected numbers)."""
+    """The hand-computed 3-object, 10-frame toy of ``docs/internals.md`` (see test_toy.py for the expected numbers)."""
     b1, b2, b3 = Box(100, 100, 20, 40), Box(300, 100, 40, 20), Box(600, 100, 20, 40)
     fp_box = Box(800, 300, 10, 10)
     objects = {f: [GroundTruthObject(1, "pedestrian", b1, distance_m=3.0),

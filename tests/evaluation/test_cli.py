@@ -1,4 +1,4 @@
-"""``omnibench evaluate --gt GT --pred PRED`` (issue 8 acceptance 4)."""
+"""``omnibench evaluate --gt GT --pred PRED`` (``docs/internals.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Bootstrap confidence intervals over objects (issue 8 acceptance 3)."""
+"""Bootstrap confidence intervals over objects (``docs/internals.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The registered metric families (issue 2 registry of metrics) and the FP-rate interval over blocks of frames."""
+"""The registered metric families (the registry of metrics) and the FP-rate interval over blocks of frames."""
 
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ def test_list_metrics_shows_every_family_with_its_parameters(capsys):
     for info in registry.metrics.infos():
         assert any(line.startswith(info.name) for line in lines), info.name
         assert info.summary and info.summary in out.replace("\n  ", " "), info.name
-        assert "spec §7" in info.summary, info.name
+        assert "docs/metrics.md" in info.summary, info.name
         for p in info.params:
             assert any(line.startswith(p.name + " ") and repr(p.default)[:20] in line for line in lines), (info.name,
                                                                                                           p.name)

@@ -34,7 +34,7 @@ class DetectionsPerFrame:
 
 
 class DetectionsPerFrameFamily(MetricFamily[DetectionsPerFrame]):
-    """Detections per scored frame (a test-only family of the recipe in docs/internals.md, spec §7).
+    """Detections per scored frame (a test-only family of the recipe in docs/internals.md, ``docs/metrics.md``).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Intervals need enough independent units (issue 22 acceptance 3): none below the minimum, exact where units are;
+"""Intervals need enough independent units: none below the minimum, exact where units are;
 over clips with enough of them, marked how they were made."""
 
 from __future__ import annotations

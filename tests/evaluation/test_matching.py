@@ -1,4 +1,4 @@
-"""Matching rules, the ERP seam, ignored ground truth and the [P] group rule (spec §7.1)."""
+"""Matching rules, the ERP seam, ignored ground truth and the [P] group rule (``docs/metrics.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""MOTChallenge ignore rules scored as TrackEval scores them (issue 17 acceptance 2).
+"""MOTChallenge ignore rules scored as TrackEval scores them (``docs/metrics.md``).
 
 A seeded MOT17-style sequence holds scored pedestrians (class 1, flag 1) beside every kind of
 row TrackEval's ``MotChallenge2DBox`` pre-processing treats specially: a pedestrian with flag 0,

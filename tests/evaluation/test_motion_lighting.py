@@ -1,4 +1,4 @@
-"""Known answers of the motion-state and lighting families and of the strict FP reading (issue 15 items 2, 3, 5)."""
+"""Known answers of the motion-state and lighting families and of the strict FP reading (``docs/metrics.md``)."""
 
 from __future__ import annotations
 

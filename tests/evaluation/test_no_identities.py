@@ -1,9 +1,9 @@
-"""Clips without track ids (issue 17 item 4): intervals over blocks of frames, no object level, tracking without ids.
+"""Clips without track ids (``docs/metrics.md``): intervals over blocks of frames, no object level, tracking without ids.
 
 Known-variance cases: a per-box Bernoulli process independent across boxes and frames, where
 the frame bootstrap must give the binomial interval width, and a process whose hits are shared
 by every box of a run of frames, where the block bootstrap must give the width of the run-level
-binomial and the old box-level interval is several times too narrow (issue 17: +/- 0.7 points).
+binomial and the old box-level interval is several times too narrow (+/- 0.7 points on a real clip).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
-"""Parity of HOTA, MOTA, IDF1 with TrackEval 1.3.0 and of CLEAR with motmetrics (issue 8 acceptance 2).
+"""Parity of HOTA, MOTA, IDF1 with TrackEval 1.3.0 and of CLEAR with motmetrics (``docs/internals.md``).
 
 Three seeded synthetic sequences (noisy boxes, misses, false positives, identity
 switches, re-born tracks) are written in MOTChallenge layout and scored by TrackEval
-(``DO_PREPROC=False``, spec §7.3) and by :func:`omnibench.evaluation.api.evaluate_job`
+(``DO_PREPROC=False``, ``docs/metrics.md``) and by :func:`omnibench.evaluation.api.evaluate_job`
 with IoU matching; values must agree to 1e-6.
 """
 

@@ -1,4 +1,4 @@
-"""Tracking metrics on a partially annotated clip (issue 22 acceptance 2): tracks on unlabelled movers are left out."""
+"""Tracking metrics on a partially annotated clip: tracks on unlabelled movers are left out."""
 
 from __future__ import annotations
 

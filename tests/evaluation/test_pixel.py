@@ -1,4 +1,4 @@
-"""CDnet pixel confusion and metrics against hand computation (issue 8 acceptance 1, spec §7.2)."""
+"""CDnet pixel confusion and metrics against hand computation (``docs/internals.md``, ``docs/metrics.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Hand-computed known answers on the 3-object, 10-frame toy (issue 8 acceptance 1).
+"""Hand-computed known answers on the 3-object, 10-frame toy (``docs/internals.md``).
 
 Ground truth: object 1 (pedestrian, 3 m), object 2 (vehicle, 12 m), object 3
 (pedestrian, no distance) in all 10 frames. Detections miss object 1 in frames 3-4 and

@@ -1,4 +1,4 @@
-"""The notebooks run, top to bottom, on small real runs, and are committed without outputs (issue 20, acceptance 4).
+"""The notebooks run, top to bottom, on small real runs, and are committed without outputs (``docs/sweeps.md``).
 
 Each notebook reads its run directory from ``OMNIBENCH_RUN_DIR`` and is executed by nbclient
 in a fresh IPython kernel of this interpreter, from ``notebooks/`` as its working directory.

@@ -1,4 +1,4 @@
-"""The key-numbers row says why it has no detection rate within 25 m (issue 17): no calibration, or nothing that near."""
+"""The key-numbers row says why it has no detection rate within 25 m (``docs/metrics.md``): no calibration, or nothing that near."""
 
 from __future__ import annotations
 

@@ -51,7 +51,7 @@ def test_report_of_a_non_exhaustive_real_clip_explains_the_missing_fp_rate(data_
     assert "not computed (no exhaustively annotated clip)" in html
     assert 'id="tracking-table"' in html and 'id="fig-overlay_strip"' in html
     assert "mot360_demo" in (run_dir / "summary.md").read_text(encoding="utf-8")
-    # issue 22: MOT metrics on the annotated person only, and the report says so
+    # a partial annotation: MOT metrics on the annotated person only, and the report says so
     tracking = outcome.metrics.methods["proposed+paper_kalman"].tracking
     assert tracking.tracking_scope == "annotated_only" and tracking.dropped_predictions > 0
     assert 'id="mot-table"' in html and "annotated objects only" in html and "tracking_scope: annotated_only" in html

@@ -1,4 +1,4 @@
-"""A clip shorter than a warm-up or a detector's initialisation says so (issue 17: short clips explain nothing)."""
+"""A clip shorter than a warm-up or a detector's initialisation says so (the run's notes, ``docs/metrics.md``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A sweep run end to end: dask parity (issue 20, acceptance 2), the sweep command, validate's counts."""
+"""A sweep run end to end: dask parity (``docs/sweeps.md``), the sweep command, validate's counts."""
 
 from __future__ import annotations
 

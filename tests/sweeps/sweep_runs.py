@@ -2,7 +2,7 @@
 
 The run is the runner's, on the hand-made scene clip of :mod:`tests.reporting.scene_runs` (96 frames,
 480x240): the proposed detector at four contour-length thresholds ``T_h`` and Con1 at two frame-difference
-thresholds, each entry with a label of its own, as a sweep expands (issue 20). ``sweep_points.json`` is
+thresholds, each entry with a label of its own, as a sweep expands (``docs/sweeps.md``). ``sweep_points.json`` is
 written with :func:`omnibench.sweeps.points.save_points` into the run directory before the run starts.
 """
 

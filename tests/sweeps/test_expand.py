@@ -1,4 +1,4 @@
-"""The sweep: section of a config: expansion into points, sampling, labels, and one-line errors (issue 20)."""
+"""The sweep: section of a config: expansion into points, sampling, labels, and one-line errors (``docs/sweeps.md``)."""
 
 from __future__ import annotations
 

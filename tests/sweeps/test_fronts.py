@@ -1,4 +1,4 @@
-"""Pareto fronts, the DR at a given FP rate and the sensitivity tables against hand-made tables (issue 20, acc. 3)."""
+"""Pareto fronts, the DR at a given FP rate and the sensitivity tables against hand-made tables (``docs/sweeps.md``)."""
 
 from __future__ import annotations
 

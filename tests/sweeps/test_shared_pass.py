@@ -1,4 +1,4 @@
-"""Sweep points that differ only in back-end parameters share one foreground pass (issue 20, acceptance 1).
+"""Sweep points that differ only in back-end parameters share one foreground pass (``docs/sweeps.md``).
 
 The clip is the hand-made equirectangular scene of the reporting tests (96 frames, 480x240, moving objects
 with pixel labels); runs use one worker, so the jobs run in this process and the GMM can be counted.

@@ -1,4 +1,4 @@
-"""A real sweep run: the runner's sweep table, its report section, its regeneration, compare, bad input (issue 20)."""
+"""A real sweep run: the runner's sweep table, its report section, its regeneration, compare, bad input (``docs/sweeps.md``)."""
 
 from __future__ import annotations
 

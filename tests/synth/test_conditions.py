@@ -1,4 +1,4 @@
-"""Paper-condition presets, the motion state of the synthetic truth and the lighting record (issue 15 items 1-3)."""
+"""Paper-condition presets, the motion state of the synthetic truth and the lighting record (``docs/metrics.md``)."""
 
 from __future__ import annotations
 

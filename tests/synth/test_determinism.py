@@ -1,4 +1,4 @@
-"""Same preset and seed -> identical clip; another seed -> another scene (issue 4 acceptance 1)."""
+"""Same preset and seed -> identical clip; another seed -> another scene."""
 
 from __future__ import annotations
 

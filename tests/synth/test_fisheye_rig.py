@@ -1,4 +1,4 @@
-"""The synthetic downward-fisheye rig (issue 21 acceptance 1).
+"""The synthetic downward-fisheye rig (``docs/fisheye.md``).
 
 Actors placed by hand under a fisheye lens 8 m up (the rig's default) and a rendered sunny
 preset: the renderer's exact ground distances against the camera model
@@ -69,7 +69,7 @@ def _placed(body, foot: np.ndarray, distance: float, azimuth_deg: float, radial:
 @pytest.mark.parametrize("azimuth", [0.0, 90.0, 180.0, 270.0])
 @pytest.mark.parametrize("kind", ["car_end_on", "car_side_on", "pedestrian", "wheelchair"])
 def test_box_contact_distance_agrees_with_the_renderer_within_2_percent(kind: str, azimuth: float) -> None:
-    """Acceptance 1: the camera model's distance of the annotated box's contact point, within 2 % inside 25 m.
+    """The camera model's distance of the annotated box's contact point, within 2 % inside 25 m.
 
     Objects stand on the image axes through the nadir, where the contact rule's radial line
     meets the footprint's nearest point (docs/fisheye.md: off the axes an axis-aligned box
@@ -285,7 +285,7 @@ def test_tilted_lens_box_distances_forward_and_sideways(azimuth: float) -> None:
 
 
 def test_run_fills_detection_rate_by_distance(tmp_path, monkeypatch) -> None:
-    """Acceptance 1, end to end: a fisheye-rig clip through the runner gets detection rates per distance bin.
+    """End to end: a fisheye-rig clip through the runner gets detection rates per distance bin.
 
     Every bin the ground truth reaches has a cell whose counts are the ground truth's, and
     bins it does not reach have none (empty, not a zero rate).

@@ -1,4 +1,4 @@
-"""Ground-truth correctness of the synthetic renderer (issue 4 acceptance 2).
+"""Ground-truth correctness of the synthetic renderer.
 
 A single car in an otherwise empty scene, placed end-on straight ahead of the camera so
 that its nearest ground contact is exactly ``d`` metres from the camera foot.

@@ -1,4 +1,4 @@
-"""Scene specs, presets and scene files (issue 4 "Presets")."""
+"""Scene specs, presets and scene files."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Memory does not grow with clip length: frames stream to the encoder (issue 4 acceptance 5)."""
+"""Memory does not grow with clip length: frames stream to the encoder."""
 
 from __future__ import annotations
 

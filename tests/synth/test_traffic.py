@@ -1,7 +1,7 @@
 """Actor speeds, vehicle speed cap, groups, sizing and calibrated rates of the traffic model.
 
-Issue 4 acceptance 3 (behaviour, checked on the dense ``busy`` scene where every rule gets
-exercised in 60 s) and issue 15 item 1 (the ``sunny`` rates follow [P] Sec. V-A).
+Behaviour is checked on the dense ``busy`` scene, where every rule gets exercised in 60 s; the
+``sunny`` rates follow [P] Sec. V-A (``docs/reconstructions.md#synthetic-scenes``).
 """
 
 from __future__ import annotations

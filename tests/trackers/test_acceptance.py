@@ -1,4 +1,4 @@
-"""Acceptance 1 and 3 for every tracker: seam crossing, standing pedestrian, death after N misses, reset."""
+"""Every tracker: seam crossing, standing pedestrian, death after N misses, reset."""
 
 import pytest
 

@@ -1,4 +1,4 @@
-"""Assignment, direction rule and seam geometry used by the trackers (spec §5.2)."""
+"""Assignment, direction rule and seam geometry used by the trackers (``docs/reconstructions.md#search-region``)."""
 
 import itertools
 import math

@@ -1,4 +1,4 @@
-"""Acceptance 2: two targets crossing head-on (spec §5.2: 6 px/frame, 0.7 px noise, 15 px gate, 50 seeded runs)."""
+"""Two targets crossing head-on (``docs/reconstructions.md#search-region``: 6 px/frame, 0.7 px noise, 15 px gate, 50 seeded runs)."""
 
 import dataclasses
 
@@ -25,7 +25,7 @@ def test_literal_paper_direction_is_measured_and_loses_to_the_veto(mode, record_
     with capsys.disabled():
         print(f"\nhead-on, mode={mode}: paper_direction kept identities in {literal}/50 runs, direction_veto in {veto}/50")
     assert 0 <= literal <= 50
-    # spec §5.2: the other object ahead on the track's own line also lies "in the track's direction"
+    # ``docs/reconstructions.md#search-region``: the other object ahead on the track's own line also lies "in the track's direction"
     assert literal < veto
 
 

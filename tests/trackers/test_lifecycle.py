@@ -76,7 +76,7 @@ def test_live_tracks_stay_bounded_by_the_objects_plus_the_clutter_confirmation_r
 
 @pytest.mark.parametrize("name", ["paper_kalman", "s3_multi"])
 def test_reporting_every_track_from_birth_carries_every_clutter_detection(name):
-    """n_init = 1 (the spec §5.2 lifecycle): every clutter detection is a track that coasts max_coast frames."""
+    """n_init = 1 (the ``docs/reconstructions.md#search-region`` lifecycle): every clutter detection is a track that coasts max_coast frames."""
     _, _, live = _live_counts(name, n_init=1)
     excess = live[10:] - len(PATHS)
     assert excess.mean() > 0.6 * CLUTTER_PER_FRAME * (MAX_COAST + 1)

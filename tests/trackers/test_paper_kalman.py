@@ -1,4 +1,4 @@
-"""paper_kalman ([P] Sec. IV, spec §5.2-5.3): update modes, gates, candidate rules, assignment, input errors."""
+"""paper_kalman ([P] Sec. IV, ``docs/reconstructions.md#search-region``): update modes, gates, candidate rules, assignment, input errors."""
 
 import numpy as np
 import pytest
