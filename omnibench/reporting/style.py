@@ -13,11 +13,7 @@ import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-from omnibench.reporting.reference import PAPER_METHODS, paper_method_key  # noqa: E402
+from omnibench.reporting.reference import PAPER_METHODS, paper_method_key
 
 _COLOURS = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#0072B2", "#CC79A7", "#F0E442")
 _MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")

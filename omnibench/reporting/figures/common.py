@@ -14,16 +14,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
+from omnibench import storage
+from omnibench.clips.model import CANONICAL_CLASSES
+from omnibench.errors import OmnibenchError
+
+# Figures are ``Figure`` objects, never pyplot's: the library leaves the backend of its host (a notebook
+# kernel, a GUI) as it is, and saving a figure needs no backend.
 matplotlib.rcParams["svg.hashsalt"] = "omnibench"  # same figure, same SVG bytes
-
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from omnibench import storage  # noqa: E402
-from omnibench.clips.model import CANONICAL_CLASSES  # noqa: E402
-from omnibench.errors import OmnibenchError  # noqa: E402
 
 #: Dots per inch of the PNG files.
 PNG_DPI = 110
@@ -63,14 +64,17 @@ class RenderedFigure:
                 storage.write_bytes(folder / f"{self.name}.svg", self.svg))
 
 
-def render(fig: plt.Figure, name: str, title: str, caption: str) -> RenderedFigure:
-    """Rasterise and vectorise a matplotlib figure, then close it."""
+def new_figure(figsize: tuple[float, float]) -> tuple[Figure, Axes]:
+    """A figure of ``figsize`` inches with one axes, outside pyplot (no backend, nothing to close)."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots()
+
+
+def render(fig: Figure, name: str, title: str, caption: str) -> RenderedFigure:
+    """Rasterise and vectorise a matplotlib figure."""
     png, svg = io.BytesIO(), io.BytesIO()
-    try:
-        fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches="tight", metadata={"Software": None})
-        fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
-    finally:
-        plt.close(fig)
+    fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
     return RenderedFigure(name=name, title=title, caption=caption, png=png.getvalue(), svg=svg.getvalue())
 
 
@@ -88,11 +92,12 @@ def class_order(classes: Iterable[str]) -> list[str]:
     return known + sorted(c for c in present if c not in CANONICAL_CLASSES)
 
 
-def panel_grid(n: int, width_per: float = 3.6, height_per: float = 3.0) -> tuple[plt.Figure, Sequence[plt.Axes]]:
+def panel_grid(n: int, width_per: float = 3.6, height_per: float = 3.0) -> tuple[Figure, Sequence[Axes]]:
     """A figure with ``n`` panels (up to 4 per row), extra panels hidden."""
     cols = min(max(n, 1), 4)
     rows = -(-max(n, 1) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(width_per * cols, height_per * rows), squeeze=False)
+    fig = Figure(figsize=(width_per * cols, height_per * rows))
+    axes = fig.subplots(rows, cols, squeeze=False)
     flat = list(axes.ravel())
     for ax in flat[n:]:
         ax.set_visible(False)

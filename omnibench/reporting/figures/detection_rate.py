@@ -27,9 +27,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 
 from omnibench.reporting.figures.common import (
     CLASS_LINESTYLES,
@@ -37,6 +37,7 @@ from omnibench.reporting.figures.common import (
     RenderedFigure,
     class_order,
     error_bars,
+    new_figure,
     panel_grid,
     render,
     require_columns,
@@ -71,7 +72,7 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
     rows = dr[dr["method"] == method]
     classes = class_order(rows["cls"])
     colour = styles[method].colour
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig, ax = new_figure((6.4, 4.2))
     offsets = _dodge(len(classes), _bin_width(rows))
     for cls, dx in zip(classes, offsets, strict=True):
         part = rows[rows["cls"] == cls].sort_values("bin_lo_m")
@@ -133,12 +134,12 @@ def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: Pa
     return render(fig, "detection_rate_all_methods", "Detection rate vs distance: all methods", caption)
 
 
-def _paper_line(ax: plt.Axes, paper: PaperReference) -> None:
+def _paper_line(ax: Axes, paper: PaperReference) -> None:
     ax.axvline(paper.detection_rate_within_m, color=REFERENCE_COLOUR, linestyle=REFERENCE_LINESTYLE, linewidth=1.2,
                label=f"[P] reference: {paper.detection_rate_qualitative.split(';')[0]}")
 
 
-def _axes_labels(ax: plt.Axes, rows: pd.DataFrame, edges: Sequence[float] | None) -> None:
+def _axes_labels(ax: Axes, rows: pd.DataFrame, edges: Sequence[float] | None) -> None:
     edges = sorted(set(edges or ()) | set(rows["bin_lo_m"]) | set(rows["bin_hi_m"]))
     if edges:
         ax.set_xticks(edges)

@@ -22,11 +22,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, render, require_columns
+from omnibench.reporting.figures.common import RenderedFigure, new_figure, render, require_columns
 from omnibench.reporting.reference import PaperReference, paper_method_key, paper_method_label
 from omnibench.reporting.style import REFERENCE_COLOUR, MethodStyles
 
@@ -88,7 +87,7 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
     """
     require_columns(fp, FP_COLUMNS, "false-positive table")
     methods = styles.ordered(list(dict.fromkeys(fp["method"])))
-    fig, ax = plt.subplots(figsize=(max(4.5, 1.3 * len(methods) + 2), 3.8))
+    fig, ax = new_figure((max(4.5, 1.3 * len(methods) + 2), 3.8))
     x = np.arange(len(methods))
     width = 0.38
     paper_drawn = False

@@ -15,11 +15,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, error_bars, panel_grid, render, require_columns, slug
+from omnibench.reporting.figures.common import (
+    RenderedFigure,
+    error_bars,
+    new_figure,
+    panel_grid,
+    render,
+    require_columns,
+    slug,
+)
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 from omnibench.sweeps.pareto import front, pareto_mask
 
@@ -52,7 +59,7 @@ def operating_curve_figure(table: pd.DataFrame, styles: MethodStyles, name: str 
     """
     require_columns(table, SWEEP_COLUMNS, "sweep table")
     cost, xlabel, scale, stem, title = _AXES[name]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = new_figure((6.4, 4.4))
     runs = list(run_labels) or [None]
     run_styles = ("-", "--", ":", "-.")
     for k, run in enumerate(runs):

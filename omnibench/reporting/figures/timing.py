@@ -18,11 +18,10 @@ ms_per_frame mean wall time of the stage per frame, milliseconds
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, render, require_columns
+from omnibench.reporting.figures.common import RenderedFigure, new_figure, render, require_columns
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import HATCHES, REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
@@ -63,7 +62,7 @@ def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = 
     stages = stage_order(timing["stage"])
     table = timing.pivot_table(index="method", columns="stage", values="ms_per_frame", aggfunc="sum").reindex(
         index=methods, columns=stages).fillna(0.0)
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(methods) + 3), 4.2))
+    fig, ax = new_figure((max(5.0, 1.1 * len(methods) + 3), 4.2))
     x = np.arange(len(methods))
     bottom = np.zeros(len(methods))
     for i, stage in enumerate(stages):

@@ -24,11 +24,18 @@ diff_px   ``|p_pred - p_det|`` in pixels (seam-aware for ERP)
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 
-from omnibench.reporting.figures.common import RenderedFigure, class_order, panel_grid, render, require_columns
+from omnibench.reporting.figures.common import (
+    RenderedFigure,
+    class_order,
+    new_figure,
+    panel_grid,
+    render,
+    require_columns,
+)
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
@@ -97,7 +104,7 @@ def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
     Parameters are those of :func:`position_difference_over_time`.
     """
     require_columns(diffs, DIFF_COLUMNS, "position-difference table")
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, ax = new_figure((6.4, 4.0))
     many_trackers = diffs["tracker"].nunique() > 1
     methods = styles.ordered(list(dict.fromkeys(diffs["method"])))
     for method in methods:
@@ -124,7 +131,7 @@ def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
     return render(fig, "position_difference_distribution", "Estimated vs detected position: distribution", caption)
 
 
-def _reference(ax: plt.Axes, paper: PaperReference, vertical: bool = False) -> None:
+def _reference(ax: Axes, paper: PaperReference, vertical: bool = False) -> None:
     """Draw [P]'s mean position difference as a marked reference line."""
     value = paper.mean_position_difference_px
     draw = ax.axvline if vertical else ax.axhline
