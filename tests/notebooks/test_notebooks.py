@@ -52,7 +52,7 @@ def test_explore_run_runs(scene_run, monkeypatch):
 
 def test_operating_curves_runs(sweep_run, monkeypatch):
     nb = run_notebook("operating_curves.ipynb", sweep_run, monkeypatch)
-    table, _, rates, picks, sens = text_outputs(nb)
+    table, _, rates, picks, sens, _ = text_outputs(nb)
     assert "proposed-th120" in table and "con1-tf60" in table
     assert "Proposed 5.8 %" in rates and "Con 1 11.3 %" in rates
     assert "proposed-th" in picks  # a proposed point within the FP budget is picked
