@@ -25,7 +25,7 @@ class PixelSummary:
 
 @registry.metrics.register("cdnet_pixel")
 class CdnetPixel(MetricFamily[PixelSummary | None]):
-    """CDnet per-pixel Recall, Specificity, FPR, FNR, PWC, Precision, F-measure as the official scripts (``docs/metrics.md``).
+    """CDnet per-pixel Recall, Specificity, FPR, FNR, PWC, Precision, F-measure as the official scripts (docs/metrics.md).
 
     The per-frame confusion (:class:`~omnibench.evaluation.pixel.PixelConfusion`: 170,
     85 and pixels outside the ROI not counted, 50 negative and a shadow error) is

@@ -96,7 +96,7 @@ def pooled_within(bins: Mapping[str, DetectionRateCell], max_m: float, level: Le
 
 @registry.metrics.register("detection_rate")
 class DetectionRate(MetricFamily[DetectionRateSummary]):
-    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (``docs/metrics.md``, [P] Fig. 16).
+    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (docs/metrics.md, [P] Fig. 16).
 
     RECON definitions (``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``; :mod:`omnibench.evaluation.detection_rate`):
     frame level = detected ground-truth instances / instances, object level = objects

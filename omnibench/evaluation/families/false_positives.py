@@ -133,7 +133,7 @@ class FalsePositiveSummary:
 
 @registry.metrics.register("false_positives")
 class FalsePositives(MetricFamily[FalsePositiveSummary | None]):
-    """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (``docs/metrics.md``).
+    """False-positive rate FP / (TP + FP) with a bootstrap CI over frames, FP per frame and per minute (docs/metrics.md).
 
     [P] Table 1's "false positive rate" with the RECON denominator ``TP + FP``, where a
     true positive is any detection on an annotated object (duplicates of a matched object

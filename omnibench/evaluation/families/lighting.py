@@ -117,7 +117,7 @@ class LightingSummary:
 
 @registry.metrics.register("lighting")
 class Lighting(MetricFamily[LightingSummary | None]):
-    """FP rate and detection rate in steady-light and in lighting-event frames (``docs/metrics.md``, [P] Sec. III-A).
+    """FP rate and detection rate in steady-light and in lighting-event frames (docs/metrics.md, [P] Sec. III-A).
 
     Parameters
     ----------

@@ -49,7 +49,7 @@ class LocalisationSummary:
 
 @registry.metrics.register("localisation")
 class Localisation(MetricFamily[LocalisationSummary]):
-    """Recall, mean centre error (px) and mean IoU of one-to-one matches, every clip (``docs/reconstructions.md#matching``).
+    """Recall, mean centre error (px) and mean IoU of one-to-one matches, every clip (docs/metrics.md, Matching).
 
     Counted over the non-ignored ground truth of the reported classes, all distances,
     without the group rule; reported for clips that are not exhaustive too (recall

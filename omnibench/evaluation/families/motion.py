@@ -77,7 +77,7 @@ def state_cells(summary: MotionSummary, state: str) -> DetectionRateSummary:
 
 @registry.metrics.register("motion_detection_rate")
 class MotionDetectionRate(MetricFamily[MotionSummary]):
-    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (``docs/metrics.md``, [P] Fig. 16).
+    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (docs/metrics.md, [P] Fig. 16).
 
     Parameters
     ----------

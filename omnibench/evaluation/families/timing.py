@@ -57,7 +57,7 @@ class TimingSummary:
 
 @registry.metrics.register("timing")
 class Timing(MetricFamily[TimingSummary]):
-    """Per-stage ms/frame (median, p95, mean) after a warm-up, with the CPU and the processing size (``docs/metrics.md``).
+    """Per-stage ms/frame (median, p95, mean) after a warm-up, with the CPU and the processing size (docs/metrics.md).
 
     Timing depends on the machine and its load, so it declares no compared or gated
     metric; the report's timing section draws it.

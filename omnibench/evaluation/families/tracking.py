@@ -101,7 +101,7 @@ def _needs_identities(name: str) -> bool:
 
 @registry.metrics.register("tracking")
 class Tracking(MetricFamily[TrackingSummary | None]):
-    """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (``docs/metrics.md``).
+    """[P]'s tracking figures, CLEAR-MOT, identity and HOTA of detector + tracker methods (docs/metrics.md).
 
     * [P] (RECON, ``docs/reconstructions.md#tracking-error-figures``): ``innovation_px`` is the mean innovation over
       (track, detection) associations with a prediction (the paper's 1.67 px);
