@@ -2,7 +2,7 @@
 
 [P] Table 1 gives each method one FP rate and no detection rate beside it (the paper's
 detection rates are Figs. 16 and 19, by distance): its four values are drawn as marked
-vertical reference lines at those FP rates, never as measured points (issue 20). Every
+vertical reference lines at those FP rates, never as measured points (``docs/sweeps.md``). Every
 method of the sweep shows all its points (filled on its Pareto front, hollow off it) and its
 front as a line (the linear interpolation :mod:`omnibench.sweeps.operating_points` reads).
 
@@ -15,11 +15,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, error_bars, panel_grid, render, require_columns, slug
+from omnibench.reporting.figures.common import (
+    RenderedFigure,
+    error_bars,
+    new_figure,
+    panel_grid,
+    render,
+    require_columns,
+    slug,
+)
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 from omnibench.sweeps.pareto import front, pareto_mask
 
@@ -52,7 +59,7 @@ def operating_curve_figure(table: pd.DataFrame, styles: MethodStyles, name: str 
     """
     require_columns(table, SWEEP_COLUMNS, "sweep table")
     cost, xlabel, scale, stem, title = _AXES[name]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = new_figure((6.4, 4.4))
     runs = list(run_labels) or [None]
     run_styles = ("-", "--", ":", "-.")
     for k, run in enumerate(runs):

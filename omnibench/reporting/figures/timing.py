@@ -2,8 +2,8 @@
 
 [P] Sec. V-B reports an average of 28 ms/frame for detection and tracking on 640x480
 images with a 3.40 GHz Core i7 (Sec. V-A); the line is drawn as a reference for a
-different machine and image size, never as a measurement (spec ``algorithms.md`` §7.1,
-Speed).
+different machine and image size, never as a measurement (``docs/metrics.md``,
+``timing``).
 
 Input table (tidy, one row per method x stage):
 
@@ -18,16 +18,15 @@ ms_per_frame mean wall time of the stage per frame, milliseconds
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, render, require_columns
+from omnibench.reporting.figures.common import RenderedFigure, new_figure, render, require_columns
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import HATCHES, REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
 TIMING_COLUMNS = ("method", "stage", "ms_per_frame")
-#: Stage order of the pipeline (spec §1); unknown stages follow, sorted.
+#: Stage order of the pipeline ([P] Fig. 6); unknown stages follow, sorted.
 STAGE_ORDER = ("read", "gamma", "erp", "resize", "grayscale", "background", "morphology", "contours", "tracking")
 _STAGE_GREYS = ("#f0f0f0", "#bdbdbd", "#969696", "#737373", "#525252", "#d9d9d9", "#a6a6a6", "#636363", "#252525")
 
@@ -63,7 +62,7 @@ def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = 
     stages = stage_order(timing["stage"])
     table = timing.pivot_table(index="method", columns="stage", values="ms_per_frame", aggfunc="sum").reindex(
         index=methods, columns=stages).fillna(0.0)
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(methods) + 3), 4.2))
+    fig, ax = new_figure((max(5.0, 1.1 * len(methods) + 3), 4.2))
     x = np.arange(len(methods))
     bottom = np.zeros(len(methods))
     for i, stage in enumerate(stages):
