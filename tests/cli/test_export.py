@@ -1,4 +1,4 @@
-"""``omnibench export`` (issue 30, finding 13): TrackEval reads the export and gets omnibench's numbers.
+"""``omnibench export``: TrackEval reads the export and gets omnibench's numbers.
 
 A small synthetic run (the hand-made scene clip as a perspective clip whose objects stay in the image, IoU matching, the proposed detector with
 the paper's tracker) is exported in TrackEval's MOTChallenge layout; TrackEval's HOTA, CLEAR and Identity on it

@@ -1,4 +1,4 @@
-"""``omnibench evaluate --size`` reads every annotation format without its frames (issue 30, finding 8).
+"""``omnibench evaluate --size`` reads every annotation format without its frames.
 
 A crafted clip (two tracks over 8 frames, a car and a wheelchair: omnibench's own MOT class code 14) is written
 with each of omnibench's writers, or by hand for UA-DETRAC, with no frame next to it; a result file holding the

@@ -1,4 +1,4 @@
-"""Honest answers on a short clip (issue 30, finding 10): nothing scored is absent with its reason, never 0 or 1.
+"""Honest answers on a short clip: nothing scored is absent with its reason, never 0 or 1.
 
 The crafted clip: two tracked pedestrians over 9 frames, scored with a 50-frame warm-up (nothing scored) and
 without (everything scored). Each note and claim reason is checked against what the clip really is.

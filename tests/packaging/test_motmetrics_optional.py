@@ -1,4 +1,4 @@
-"""``motmetrics`` is a test dependency only (issue 30, finding 13): the base install does not declare it, and a
+"""``motmetrics`` is a test dependency only: the base install does not declare it, and a
 run's manifest records package versions without it."""
 
 from __future__ import annotations
