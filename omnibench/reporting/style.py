@@ -4,7 +4,10 @@ Each method gets a colour (Okabe-Ito, colour-blind safe), a marker and a line st
 curves stay distinguishable when printed in black and white. The paper's methods keep
 fixed slots (``proposed`` is always the first style, Con1-Con3 the next three) and
 other methods take the following slots in the order given, so a method looks the same
-in all figures of a report and in comparisons of runs with the same methods.
+in all figures of a report and in comparisons of runs with the same methods. Each
+detector + tracker pipeline gets a look of its own (:func:`pipeline_styles`), distinct from
+the other pipelines in colour, marker and line style, so two trackers on one detector are
+never drawn alike (``docs/report.md``, Figures).
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ _PAPER_SLOT = {"proposed": 0, "con1": 1, "con2": 2, "con3": 3}
 REFERENCE_COLOUR = "#7f7f7f"
 REFERENCE_LINESTYLE = (0, (2, 2))
 HATCHES = ("", "//", "\\\\", "xx", "..", "++", "--", "oo")
+#: Colours of the detector + tracker pipelines, in the order they are handed out (no yellow: thin lines vanish).
+_PIPELINE_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#000000", "#E69F00", "#56B4E9", "#882255")
 
 
 @dataclass(frozen=True)
@@ -59,8 +64,11 @@ class MethodStyles:
         methods = list(dict.fromkeys(methods))
         slots: dict[str, int] = {}
         taken: set[int] = set()
+        paper: set[str] = set()
         for label, name in methods:
             key = paper_method_key(name) or paper_method_key(label)
+            if key is not None:
+                paper.add(label)
             if key is not None and _PAPER_SLOT[key] not in taken:
                 slots[label] = _PAPER_SLOT[key]
                 taken.add(slots[label])
@@ -72,6 +80,8 @@ class MethodStyles:
                 slots[label] = next(free)
         self._slots = slots
         self.labels: tuple[str, ...] = tuple(sorted(slots, key=lambda lab: slots[lab]))
+        #: The methods that reproduce one of [P]'s (``proposed``, Con1-Con3), in style order.
+        self.paper: tuple[str, ...] = tuple(lab for lab in self.labels if lab in paper)
 
     def __getitem__(self, label: str) -> MethodStyle:
         slot = self._slots.get(label)
@@ -85,3 +95,25 @@ class MethodStyles:
         known = [lab for lab in self.labels if lab in labels]
         return known + [lab for lab in labels if lab not in self._slots]
 
+
+
+def pipeline_styles(pairs: Iterable[tuple[str, str]], styles: MethodStyles) -> dict[tuple[str, str], MethodStyle]:
+    """A distinct look for every (detector label, tracker label) pipeline.
+
+    Pipelines are ordered by their detector's style order, then by tracker label, and take the
+    colours of :data:`_PIPELINE_COLOURS` with the markers and line styles of the method slots in
+    that order, so the same pipelines look the same whatever order their rows come in.
+
+    Parameters
+    ----------
+    pairs : iterable of (str, str)
+        ``(detector label, tracker label)`` of every pipeline a figure draws.
+    styles : MethodStyles
+        The report's method styles (they give the detectors' order).
+    """
+    unique = list(dict.fromkeys(pairs))
+    order = {label: i for i, label in enumerate(styles.ordered(list(dict.fromkeys(d for d, _ in unique))))}
+    ranked = sorted(unique, key=lambda p: (order[p[0]], p[1]))
+    return {pair: MethodStyle(_PIPELINE_COLOURS[i % len(_PIPELINE_COLOURS)], _MARKERS[i % len(_MARKERS)],
+                              _LINESTYLES[i % len(_LINESTYLES)], HATCHES[i % len(HATCHES)])
+            for i, pair in enumerate(ranked)}

@@ -88,9 +88,10 @@ def class_order(classes: Iterable[str]) -> list[str]:
     return known + sorted(c for c in present if c not in CANONICAL_CLASSES)
 
 
-def panel_grid(n: int, width_per: float = 3.6, height_per: float = 3.0) -> tuple[plt.Figure, Sequence[plt.Axes]]:
-    """A figure with ``n`` panels (up to 4 per row), extra panels hidden."""
-    cols = min(max(n, 1), 4)
+def panel_grid(n: int, width_per: float = 3.6, height_per: float = 3.0,
+               max_cols: int = 4) -> tuple[plt.Figure, Sequence[plt.Axes]]:
+    """A figure with ``n`` panels (up to ``max_cols`` per row), extra panels hidden."""
+    cols = min(max(n, 1), max_cols)
     rows = -(-max(n, 1) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(width_per * cols, height_per * rows), squeeze=False)
     flat = list(axes.ravel())
@@ -121,3 +122,9 @@ def slug(text: str) -> str:
     if safe == text and safe:
         return safe
     return f"{safe}-{hashlib.sha1(text.encode()).hexdigest()[:6]}"
+
+
+def legend_right(ax: plt.Axes, fontsize: float = 8, **kwargs: object) -> None:
+    """The legend of ``ax`` to the right of its axes, outside them (never over data or an axis label)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=fontsize, **kwargs)

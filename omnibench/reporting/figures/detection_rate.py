@@ -46,6 +46,10 @@ from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
 DR_COLUMNS = ("method", "cls", "bin_lo_m", "bin_hi_m", "rate", "ci_lo", "ci_hi", "n")
+#: Most methods drawn in full in the all-methods figure (more are drawn faint).
+HIGHLIGHTED = 4
+#: Opacity of the faint lines.
+FAINT_ALPHA = 0.35
 
 
 def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyles, paper: PaperReference,
@@ -93,6 +97,11 @@ def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: Pa
                                level: str = "instance", edges: Sequence[float] | None = None) -> RenderedFigure:
     """[P] Fig. 19 analogue: detection rate vs distance, every method, one panel per class.
 
+    The methods of [P] (``proposed``, Con1-Con3; without them the first :data:`HIGHLIGHTED`
+    methods in style order) are drawn in full with their interval bars; the others as faint
+    lines without bars, so seven methods stay readable. Panels sit two per row and the legend
+    to the right of them (``docs/report.md``, Figures).
+
     Parameters
     ----------
     dr : DataFrame
@@ -109,28 +118,60 @@ def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: Pa
     require_columns(dr, DR_COLUMNS, "detection-rate table")
     classes = class_order(dr["cls"])
     methods = styles.ordered(list(dict.fromkeys(dr["method"])))
-    fig, axes = panel_grid(len(classes))
-    offsets = _dodge(len(methods), _bin_width(dr))
+    bold = highlighted(methods, styles)
+    fig, axes = panel_grid(len(classes), width_per=5.0, height_per=3.3, max_cols=2)
+    offsets = dict(zip(bold, _dodge(len(bold), _bin_width(dr)), strict=True))
     for ax, cls in zip(axes, classes, strict=False):
-        for method, dx in zip(methods, offsets, strict=True):
+        for method in [m for m in methods if m not in bold] + bold:  # faint lines underneath
             part = dr[(dr["cls"] == cls) & (dr["method"] == method)].sort_values("bin_lo_m")
             if part.empty:
                 continue
-            x = (part["bin_lo_m"] + part["bin_hi_m"]) / 2 + dx
-            ax.errorbar(x, part["rate"], yerr=error_bars(part["rate"], part["ci_lo"], part["ci_hi"]), capsize=2,
-                        label=method, **styles[method].line_kwargs())
+            x = (part["bin_lo_m"] + part["bin_hi_m"]) / 2
+            kwargs = styles[method].line_kwargs()
+            if method in bold:
+                ax.errorbar(x + offsets[method], part["rate"],
+                            yerr=error_bars(part["rate"], part["ci_lo"], part["ci_hi"]), capsize=2, label=method,
+                            zorder=3, **kwargs)
+            else:
+                kwargs.update(alpha=FAINT_ALPHA, linewidth=1.0, markersize=4)
+                ax.plot(x, part["rate"], label=f"{method} (no bars)", zorder=2, **kwargs)
         _paper_line(ax, paper)
         _axes_labels(ax, dr, edges)
         ax.set_title(cls)
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), fontsize=8,
-               bbox_to_anchor=(0.5, -0.02))
     fig.suptitle(f"Detection rate by distance, all methods ({level} level)")
-    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
-    caption = (f"Analogue of [P] Fig. 19, one panel per class ({level}-level rates, bars: confidence intervals). "
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    handles, labels = _legend_entries(axes, bold)
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0, 0.93), fontsize=8, borderaxespad=0.0)
+    faint = [m for m in methods if m not in bold]
+    caption = (f"Analogue of [P] Fig. 19, one panel per class ({level}-level rates, bars: confidence intervals"
+               + (f" of {', '.join(bold)}; {', '.join(faint)} drawn faint without bars, their intervals are in the "
+                  "table below" if faint else "") + "). "
                f"The dotted grey line marks the paper's qualitative 'very high within "
                f"{paper.detection_rate_within_m:g} m' (reference, not a measurement).")
     return render(fig, "detection_rate_all_methods", "Detection rate vs distance: all methods", caption)
+
+
+def highlighted(methods: Sequence[str], styles: MethodStyles) -> list[str]:
+    """The methods drawn in full: [P]'s methods present, else the first :data:`HIGHLIGHTED` (style order)."""
+    if len(methods) <= HIGHLIGHTED:
+        return list(methods)
+    paper = [m for m in methods if m in styles.paper]
+    return paper or list(methods[:HIGHLIGHTED])
+
+
+def _legend_entries(axes: Sequence[plt.Axes], first: Sequence[str]) -> tuple[list, list[str]]:
+    """Every labelled line of every panel once: ``first`` (in that order), the other methods, [P]'s reference last.
+
+    A method missing from the first panel still gets its entry.
+    """
+    entries: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    reference = [lab for lab in entries if lab.startswith("[P]")]
+    labels = [lab for lab in first if lab in entries]
+    labels += [lab for lab in entries if lab not in labels and lab not in reference] + reference
+    return [entries[lab] for lab in labels], labels
 
 
 def _paper_line(ax: plt.Axes, paper: PaperReference) -> None:

@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, render, require_columns
+from omnibench.reporting.figures.common import RenderedFigure, legend_right, render, require_columns
 from omnibench.reporting.reference import PaperReference, paper_method_key, paper_method_label
 from omnibench.reporting.style import REFERENCE_COLOUR, MethodStyles
 
@@ -110,7 +110,7 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
     ax.set_ylabel("false-positive rate FP/(TP+FP) (%)")
     ax.grid(True, axis="y", color="#dddddd", linewidth=0.6)
     if paper_drawn:
-        ax.legend(fontsize=8)
+        legend_right(ax)
     ax.set_title("False-positive rate per method")
     caption = ("Analogue of [P] Table 1: our FP/(TP+FP) per method (bars: confidence intervals) and, hatched grey, "
                f"the paper's reported values ({paper.fp_section}); the FP-rate denominator is a reconstruction (RECON).")

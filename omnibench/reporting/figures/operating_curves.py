@@ -19,7 +19,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, error_bars, panel_grid, render, require_columns, slug
+from omnibench.reporting.figures.common import (
+    RenderedFigure,
+    error_bars,
+    legend_right,
+    panel_grid,
+    render,
+    require_columns,
+    slug,
+)
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 from omnibench.sweeps.pareto import front, pareto_mask
 
@@ -82,8 +90,7 @@ def operating_curve_figure(table: pd.DataFrame, styles: MethodStyles, name: str 
     ax.set_ylabel("detection rate (frame level, all classes)")
     ax.set_ylim(0, 1.05)
     ax.grid(True, color="#dddddd", linewidth=0.6)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8, loc="lower right")
+    legend_right(ax)
     ax.set_title(title)
     caption = ("Sweep points of every method (filled: on its Pareto front; hollow: dominated; bars: confidence "
                "intervals) and its front (line: the linear interpolation used for the rates at given FP rates).")
@@ -122,9 +129,10 @@ def sensitivity_figure(sens: pd.DataFrame, param: str, styles: MethodStyles) -> 
         ax.set_xlabel(param)
         ax.set_ylabel(ylabel)
         ax.grid(True, color="#dddddd", linewidth=0.6)
-    axes[0].legend(fontsize=8)
     fig.suptitle(f"Sensitivity to {param}")
     fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0, 0.9), fontsize=8, borderaxespad=0.0)
     caption = (f"Mean detection rate, FP rate and time per frame of each method's points at each value of {param}; "
                "with several swept parameters the others are averaged over (each point weighs the same).")
     return render(fig, f"sensitivity_{slug(param)}", f"Sensitivity to {param}", caption)

@@ -24,18 +24,31 @@ import pandas as pd
 
 from omnibench.reporting.figures.common import RenderedFigure, render, require_columns
 from omnibench.reporting.reference import PaperReference
-from omnibench.reporting.style import HATCHES, REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
+from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
 TIMING_COLUMNS = ("method", "stage", "ms_per_frame")
 #: Stage order of the pipeline (spec §1); unknown stages follow, sorted.
 STAGE_ORDER = ("read", "gamma", "erp", "resize", "grayscale", "background", "morphology", "contours", "tracking")
-_STAGE_GREYS = ("#f0f0f0", "#bdbdbd", "#969696", "#737373", "#525252", "#d9d9d9", "#a6a6a6", "#636363", "#252525")
+#: One colour per stage of :data:`STAGE_ORDER` (Paul Tol's muted scheme, colour-blind safe; neighbours differ in
+#: lightness too); unknown stages take :data:`_EXTRA_COLOURS` in turn.
+STAGE_COLOURS = {"read": "#DDDDDD", "gamma": "#88CCEE", "erp": "#332288", "resize": "#44AA99",
+                 "grayscale": "#DDCC77", "background": "#117733", "morphology": "#CC6677", "contours": "#999933",
+                 "tracking": "#882255"}
+_EXTRA_COLOURS = ("#AA4499", "#6699CC", "#EE8866", "#000000")
 
 
 def stage_order(stages: pd.Series) -> list[str]:
     """Stages in pipeline order, unknown ones after, sorted."""
     present = set(stages)
     return [s for s in STAGE_ORDER if s in present] + sorted(present - set(STAGE_ORDER))
+
+
+def stage_colour(stage: str, stages: list[str]) -> str:
+    """The colour of ``stage``: its own (:data:`STAGE_COLOURS`), else the next extra colour among ``stages``."""
+    if stage in STAGE_COLOURS:
+        return STAGE_COLOURS[stage]
+    unknown = [s for s in stages if s not in STAGE_COLOURS]
+    return _EXTRA_COLOURS[unknown.index(stage) % len(_EXTRA_COLOURS)]
 
 
 def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = "",
@@ -66,10 +79,10 @@ def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = 
     fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(methods) + 3), 4.2))
     x = np.arange(len(methods))
     bottom = np.zeros(len(methods))
-    for i, stage in enumerate(stages):
+    for stage in stages:
         values = table[stage].to_numpy(dtype=float)
-        ax.bar(x, values, 0.6, bottom=bottom, label=stage, color=_STAGE_GREYS[i % len(_STAGE_GREYS)],
-               edgecolor="black", hatch=HATCHES[i % len(HATCHES)])
+        ax.bar(x, values, 0.6, bottom=bottom, label=stage, color=stage_colour(stage, stages), edgecolor="white",
+               linewidth=0.6)
         bottom += values
     for xi, total in zip(x, bottom, strict=True):
         ax.text(xi, total, f"{total:.1f}", ha="center", va="bottom", fontsize=8)
@@ -87,7 +100,9 @@ def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = 
     ax.set_ylabel("mean time per frame (ms)")
     ax.set_ylim(0, max(float(bottom.max(initial=0.0)), paper.ms_per_frame) * 1.2)
     ax.grid(True, axis="y", color="#dddddd", linewidth=0.6)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    handles, labels = ax.get_legend_handles_labels()
+    ax.legend(handles[::-1], labels[::-1], fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              borderaxespad=0.0)  # top stage first, as stacked
     ax.set_title("Per-frame time by stage")
     caption = (f"Mean wall time per frame, stacked by stage{f' on {cpu_model}' if cpu_model else ''}. "
                f"The dotted grey line is [P]'s reported {paper.ms_per_frame:g} ms/frame at {w}x{h} on a "

@@ -28,11 +28,20 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, class_order, panel_grid, render, require_columns
+from omnibench.reporting.figures.common import (
+    RenderedFigure,
+    class_order,
+    legend_right,
+    panel_grid,
+    render,
+    require_columns,
+)
 from omnibench.reporting.reference import PaperReference
-from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
+from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles, pipeline_styles
 
 DIFF_COLUMNS = ("method", "tracker", "clip_id", "track_id", "cls", "frame", "diff_px")
+#: Quantile of all position differences where the distribution's x axis ends.
+ECDF_QUANTILE = 0.99
 
 
 def example_tracks(diffs: pd.DataFrame) -> pd.DataFrame:
@@ -52,35 +61,41 @@ def example_tracks(diffs: pd.DataFrame) -> pd.DataFrame:
 def position_difference_over_time(diffs: pd.DataFrame, styles: MethodStyles, paper: PaperReference) -> RenderedFigure:
     """[P] Figs. 17-18 analogue: one panel per class, the example track of every pipeline over time.
 
+    Panels are stacked (time runs along a wide axis), each with its legend to the right naming
+    the clip and track of every pipeline; each pipeline keeps one look in every panel
+    (:func:`~omnibench.reporting.style.pipeline_styles`).
+
     Parameters
     ----------
     diffs : DataFrame
         Tidy position differences (columns :data:`DIFF_COLUMNS`).
     styles : MethodStyles
-        Report-wide method styles (colour by detector).
+        Report-wide method styles (they order the pipelines).
     paper : PaperReference
         Supplies the 1.67 px reference line.
     """
     examples = example_tracks(diffs)
     classes = class_order(examples["cls"])
-    fig, axes = panel_grid(len(classes), width_per=4.0)
-    many_trackers = diffs["tracker"].nunique() > 1
+    looks = pipeline_styles(_pipelines(diffs), styles)
+    fig, axes = panel_grid(len(classes), width_per=9.0, height_per=2.3, max_cols=1)
     for ax, cls in zip(axes, classes, strict=False):
         part = examples[examples["cls"] == cls]
-        for (method, tracker), track in part.groupby(["method", "tracker"], sort=False):
-            track = track.sort_values("frame")
-            label = f"{method} + {tracker}" if many_trackers else method
-            kwargs = styles[method].line_kwargs()
-            kwargs["markersize"] = 3
+        for pair, look in looks.items():
+            track = part[(part["method"] == pair[0]) & (part["tracker"] == pair[1])].sort_values("frame")
+            if track.empty:
+                continue
+            kwargs = look.line_kwargs()
+            kwargs.update(markersize=2.5, linewidth=1.2)
             first = track.iloc[0]
             ax.plot(track["frame"] - track["frame"].iloc[0], track["diff_px"],
-                    label=f"{label} (clip {first['clip_id']}, track {int(first['track_id'])})", **kwargs)
+                    label=f"{_pipeline_label(*pair)} (clip {first['clip_id']}, track {int(first['track_id'])})",
+                    **kwargs)
         _reference(ax, paper)
-        ax.set_title(cls)
+        ax.set_title(cls, loc="left", fontsize=10)
         ax.set_xlabel("frames since track start")
         ax.set_ylabel("|p_pred - p_det| (px)")
         ax.grid(True, color="#dddddd", linewidth=0.6)
-        ax.legend(fontsize=6, loc="upper right")
+        legend_right(ax, fontsize=7)
     fig.suptitle("Estimated vs detected position, example tracks")
     fig.tight_layout()
     caption = ("Analogue of [P] Figs. 17 and 18: for each class, the longest track of every detector/tracker pair, "
@@ -94,34 +109,49 @@ def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
                                      paper: PaperReference) -> RenderedFigure:
     """Distribution of ``|p_pred - p_det|`` over all matched pairs, per pipeline (empirical CDF).
 
-    Parameters are those of :func:`position_difference_over_time`.
+    The x axis is linear from 0 (the difference is a distance, never negative) to the
+    :data:`ECDF_QUANTILE` quantile of all pipelines, so the far tail does not squeeze the bulk;
+    the caption gives the largest value. Parameters are those of :func:`position_difference_over_time`.
     """
     require_columns(diffs, DIFF_COLUMNS, "position-difference table")
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    many_trackers = diffs["tracker"].nunique() > 1
-    methods = styles.ordered(list(dict.fromkeys(diffs["method"])))
-    for method in methods:
-        for tracker, part in diffs[diffs["method"] == method].groupby("tracker", sort=True):
-            values = np.sort(part["diff_px"].to_numpy(dtype=float))
-            values = values[np.isfinite(values)]
-            if values.size == 0:
-                continue
-            label = f"{method} + {tracker}" if many_trackers else method
-            kwargs = styles[method].line_kwargs()
-            kwargs.update(marker=None, drawstyle="steps-post")
-            ax.plot(values, np.arange(1, values.size + 1) / values.size,
-                    label=f"{label}: mean {values.mean():.2f} px, n={values.size}", **kwargs)
+    looks = pipeline_styles(_pipelines(diffs), styles)
+    drawn: list[np.ndarray] = []
+    for (method, tracker), look in looks.items():
+        part = diffs[(diffs["method"] == method) & (diffs["tracker"] == tracker)]
+        values = np.sort(part["diff_px"].to_numpy(dtype=float))
+        values = values[np.isfinite(values)]
+        if values.size == 0:
+            continue
+        drawn.append(values)
+        kwargs = look.line_kwargs()
+        kwargs.update(marker=None, drawstyle="steps-post")
+        ax.plot(values, np.arange(1, values.size + 1) / values.size,
+                label=f"{_pipeline_label(method, tracker)}: mean {values.mean():.2f} px, n={values.size}", **kwargs)
     _reference(ax, paper, vertical=True)
-    ax.set_xscale("symlog", linthresh=1.0)
+    everything = np.concatenate(drawn) if drawn else np.zeros(1)
+    right = max(float(np.quantile(everything, ECDF_QUANTILE)), 2 * paper.mean_position_difference_px)
+    ax.set_xlim(0, right * 1.05)
     ax.set_xlabel("|p_pred - p_det| (px)")
     ax.set_ylabel("fraction of matched pairs")
     ax.set_ylim(0, 1.02)
     ax.grid(True, color="#dddddd", linewidth=0.6)
-    ax.legend(fontsize=7, loc="lower right")
+    legend_right(ax, fontsize=7)
     ax.set_title("Distribution over all tracks")
     caption = ("Empirical distribution of the predicted-vs-detected difference over every matched pair of every track. "
+               f"Linear axis up to the {100 * ECDF_QUANTILE:g}th percentile of all pairs (largest value "
+               f"{float(everything.max()):.1f} px). "
                f"Dotted grey: [P]'s mean, {paper.mean_position_difference_px:g} px (reference, not measured).")
     return render(fig, "position_difference_distribution", "Estimated vs detected position: distribution", caption)
+
+
+def _pipelines(diffs: pd.DataFrame) -> list[tuple[str, str]]:
+    """The (detector, tracker) pairs of the table, in row order."""
+    return list(dict.fromkeys(zip(diffs["method"].astype(str), diffs["tracker"].astype(str), strict=True)))
+
+
+def _pipeline_label(method: str, tracker: str) -> str:
+    return f"{method} + {tracker}"
 
 
 def _reference(ax: plt.Axes, paper: PaperReference, vertical: bool = False) -> None:
