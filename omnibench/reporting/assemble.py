@@ -20,8 +20,9 @@ from omnibench.config import ClipSpec
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
-from omnibench.reporting.claims_table import claims_section
+from omnibench.reporting.claims_table import claims_section, verdict_items
 from omnibench.reporting.content import ReportContent, TableBlock
+from omnibench.reporting.overview import overview_table
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
 from omnibench.reporting.sections import SectionContext, report_entries
 from omnibench.reporting.sections.detection_rate import no_rate_within as _no_rate_within
@@ -63,11 +64,34 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
                          notes=notes, with_strip=with_strip)
     sections = [section for entry in report_entries() if (section := entry.hook(ctx)) is not None]
     title = run.config.report.title or f"omnibench report: {run.name}"
-    manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"}
-    return ReportContent(title=title, ran=_what_ran(run, ev), headline=_headline(ev, components, paper, primary),
+    status = final_status(run)
+    manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"} | {"status": status}
+    with_claims = bool(styles.paper)
+    return ReportContent(title=title, ran=_what_ran(run, ev, status),
+                         headline=_headline(ev, components, paper, primary),
                          notes=list(dict.fromkeys(notes)), sections=sections, config=run.config_mapping,
                          manifest=manifest,
-                         claims=claims_section(ev))
+                         claims=claims_section(ev) if with_claims else None,
+                         overview=overview_table(ev, styles, paper.detection_rate_within_m),
+                         verdicts=verdict_items(ev) if with_claims else [],
+                         claims_absent="" if with_claims else NO_PAPER_METHODS)
+
+
+#: Why a report has no claims section (``docs/report.md``, First screen).
+NO_PAPER_METHODS = ("No claims of [P] are tested: this run has none of [P]'s methods (proposed, Con1-Con3), which "
+                    "every claim compares or measures (docs/robustness.md).")
+
+
+def final_status(run: RunDirectory) -> str:
+    """The status the run's manifest records once this report is written.
+
+    While the runner writes the report the manifest says ``reporting``; the run then ends
+    ``failed`` when a job failed and ``finished`` otherwise, which is what the report records.
+    """
+    status = run.manifest.status
+    if status != "reporting":
+        return status
+    return "failed" if run.failures else "finished"
 
 
 def primary_detector(components: dict[str, str]) -> str:
@@ -78,7 +102,7 @@ def primary_detector(components: dict[str, str]) -> str:
     return next(iter(components))
 
 
-def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
+def _what_ran(run: RunDirectory, ev: RunEvaluation, status: str) -> list[tuple[str, str]]:
     cfg, man = run.config, run.manifest
     clips = [f"{entry.clip_id} ({_clip_source(entry, spec)}; {_clip_facts(run, entry.clip_id)})"
              for entry, spec in _clip_specs(run)]
@@ -96,7 +120,7 @@ def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
     machine += f", front-end remap {remap}" if remap else ""
     return [
         ("run", f"{run.name}: {cfg.description or 'no description'} (started {man.started_utc}"
-                + (f", {man.status} {man.finished_utc})" if man.finished_utc else ")")),
+                + (f", {status} {man.finished_utc})" if man.finished_utc else ")")),
         ("clips", "; ".join(clips) or "none"),
         ("detectors", "; ".join(detectors) or "none"),
         ("trackers", "; ".join(trackers) or "none"),

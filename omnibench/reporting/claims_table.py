@@ -15,10 +15,17 @@ from omnibench.evaluation.claims import VERDICTS, Claim
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.paper.quantities import run_sample, sample_text
 from omnibench.paper.readings import READINGS
-from omnibench.reporting.content import Section, TableBlock
+from omnibench.reporting.content import Section, TableBlock, VerdictItem
 
 #: Measured values listed per claim before the rest is summarised.
 SHOWN_VALUES = 4
+#: What each verdict means, in the order of :data:`VERDICTS` (the legend of the report's badges).
+VERDICT_MEANINGS = {
+    "holds": "the intervals separate in the claimed order, or clear the claimed threshold",
+    "does_not_hold": "the intervals separate the other way",
+    "inconclusive": "the intervals overlap, or a value has too few units for an interval",
+    "not_testable": "the run lacks a method or quantity the claim needs",
+}
 
 
 def claims_frame(claims: list[Claim]) -> pd.DataFrame:
@@ -66,8 +73,16 @@ def claims_section(ev: RunEvaluation) -> Section:
         "units for an interval, not_testable where the run lacks the quantity. 'very high' (90 %), 'high' (80 %) "
         "and the 2x tolerance on figures [P] gives without an interval are reconstructions (docs/robustness.md). "
         "'holds in k of n readings' counts the readings under which the claim was re-decided (table below).")
-    section.tables.append(TableBlock("claims-table", "Claims and verdicts", claims_frame(ev.claims)))
+    section.tables.append(TableBlock("claims-table", "Claims and verdicts", claims_frame(ev.claims),
+                                     badges=("verdict",)))
     if any(c.readings for c in ev.claims):
-        section.tables.append(TableBlock("readings-table", "Verdicts by reading", readings_frame(ev.claims)))
+        grid = readings_frame(ev.claims)
+        section.tables.append(TableBlock("readings-table", "Verdicts by reading", grid,
+                                         badges=tuple(str(c) for c in grid.columns if c != "claim")))
         section.tables.append(TableBlock("readings-legend", "The readings", readings_legend()))
     return section
+
+
+def verdict_items(ev: RunEvaluation) -> list[VerdictItem]:
+    """Each claim of the run with its verdict, in [P]'s order (the report's first screen)."""
+    return [VerdictItem(c.id, c.claim, c.source, c.verdict) for c in ev.claims]

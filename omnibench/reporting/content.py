@@ -27,6 +27,8 @@ class TableBlock:
     title: str
     frame: pd.DataFrame
     note: str = ""
+    #: Columns whose cells are verdicts (``holds`` ...), shown as coloured badges in HTML.
+    badges: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,28 @@ class ImageBlock:
     title: str
     caption: str
     png: bytes
+
+
+@dataclass(frozen=True)
+class VerdictItem:
+    """One claim of [P] on the report's first screen: its verdict beside the claim.
+
+    Parameters
+    ----------
+    claim_id : str
+        The claim's id in ``metrics.json`` (``claims``).
+    claim : str
+        The claim as [P] makes it.
+    source : str
+        Where [P] makes it (``[P] Table 1, Sec. V-C``).
+    verdict : str
+        One of ``holds``, ``does_not_hold``, ``inconclusive``, ``not_testable``.
+    """
+
+    claim_id: str
+    claim: str
+    source: str
+    verdict: str
 
 
 @dataclass
@@ -77,7 +101,13 @@ class ReportContent:
     manifest : dict
         The run manifest without the config (it is shown separately).
     claims : Section or None
-        [P]'s claims with their computed verdicts; the report opens with it.
+        [P]'s claims with their computed verdicts (None when the run has none of [P]'s methods).
+    overview : TableBlock or None
+        The per-method headline table the report opens with (``overview.overview_table``).
+    verdicts : list of VerdictItem
+        Each claim's verdict, shown under the overview (empty without a claims section).
+    claims_absent : str
+        Why there is no claims section (empty when there is one).
     """
 
     title: str
@@ -88,6 +118,9 @@ class ReportContent:
     config: dict[str, Any]
     manifest: dict[str, Any]
     claims: Section | None = None
+    overview: TableBlock | None = None
+    verdicts: list[VerdictItem] = field(default_factory=list)
+    claims_absent: str = ""
 
     def figures(self) -> list[RenderedFigure]:
         """Every figure of every section, in order."""

@@ -1,6 +1,7 @@
 """``summary.md``: the report's text and tables for terminals and CI logs.
 
-Same content as ``report.html`` (:class:`~omnibench.reporting.content.ReportContent`),
+Same content as ``report.html`` (:class:`~omnibench.reporting.content.ReportContent`): the
+per-method table, [P]'s claims (or why there are none), then the rest; verdicts as plain words,
 figures as links into ``figures/``; the resolved config and manifest are left to the
 HTML page and ``manifest.json``. Reference columns (the paper's values) keep their
 ``[P]`` heading.
@@ -34,8 +35,12 @@ def table_markdown(block: TableBlock) -> str:
 def render_markdown(content: ReportContent, figures_dir: str = "figures") -> str:
     """The summary as Markdown text."""
     out = [f"# {md_text(content.title)}", ""]
+    if content.overview is not None:
+        out += [table_markdown(content.overview), ""]
     if content.claims is not None and not content.claims.empty:
         out += _section_markdown(content.claims, figures_dir) + [""]
+    elif content.claims_absent:
+        out += [f"_{md_text(content.claims_absent)}_", ""]
     out += [f"- **{md_text(k)}**: {md_text(v)}" for k, v in content.ran]
     out += ["", table_markdown(content.headline), ""]
     out += [f"- {md_text(n)}" for n in content.notes]

@@ -244,7 +244,10 @@ class Lighting(MetricFamily[LightingSummary | None]):
         return out
 
     def table(self, methods: Sequence[Any]) -> pd.DataFrame:
-        """Per detector and population: frames, FP rate and detection rate with intervals."""
+        """Per detector and population: frames, FP rate and detection rate with intervals.
+
+        A population without frames (no lighting event in the run's clips) has no row.
+        """
         import pandas as pd
 
         rows = []
@@ -254,6 +257,8 @@ class Lighting(MetricFamily[LightingSummary | None]):
                 continue
             for name in CONDITIONS:
                 cell: LightingCell = getattr(summary, name)
+                if not cell.frames:
+                    continue
                 rows.append({"method": m.label, "frames": name, "n frames": cell.frames,
                              "FP rate": _rate_text(cell.fp_rate, cell.fp_rate_low, cell.fp_rate_high),
                              "detection rate": _rate_text(cell.detection_rate, cell.detection_rate_low,
