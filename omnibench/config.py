@@ -30,7 +30,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validat
 from omnibench import storage
 from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_CLIP_ID, MAX_SEED, MAX_WORKERS, clip_id_problem
 from omnibench.containment.variables import Reference, expand_tree, settled, unchanged, written_tree
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, model_keys, unknown_key
 from omnibench.evaluation.params import NUMBER, StrictBool
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.paper.roles import MethodRoles
@@ -490,6 +490,7 @@ def _check_semantics(loaded: LoadedConfig) -> None:
     for section, reg in (("detectors", registry.detectors), ("trackers", registry.trackers)):
         entries = getattr(cfg, section)
         for i, comp in enumerate(entries):
+            reg.get(comp.name, where=f"{src}: {section}[{i}].name")
             reg.validate(comp.name, comp.params, where=f"{src}: {section}[{i}].params")
         _unique([c.display_label for c in entries], src, section, "label")
     labels = {d.display_label for d in cfg.detectors}
@@ -609,13 +610,16 @@ def _unique(values: list[str], src: str, section: str, key: str) -> None:
         seen.add(v)
 
 
-def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchError:
-    """The first problem of a pydantic validation as one ``<source>: <key>: <what>`` error."""
+def validation_error(exc: pydantic.ValidationError, source: str, model: type[BaseModel] | None = None) -> OmnibenchError:
+    """The first problem of a pydantic validation as one ``<source>: <key>: <what>`` error.
+
+    An unknown key of ``model`` (default :class:`Config`) says which key was meant, or which keys the place has.
+    """
     err = exc.errors()[0]
     key = _key_path(err["loc"])
     msg = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
-        msg = "unknown key"
+        msg = unknown_key(err["loc"][-1], model_keys(Config if model is None else model, err["loc"]))
     elif err["type"] == "missing":
         msg = "required key is missing"
     elif "input" in err and err["type"] not in ("too_short", "too_long", "value_error"):

@@ -15,8 +15,13 @@ a run instead of failing one job (``docs/guarantees.md``, section 5).
 
 from __future__ import annotations
 
+import difflib
 import errno
 import os
+import types
+import typing
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 
 class OmnibenchError(Exception):
@@ -113,3 +118,78 @@ def os_error(exc: OSError, where: str | os.PathLike[str] | None = None, doing: s
         where = exc.filename if exc.filename is not None else "(unknown path)"
     reason = os_reason(exc)
     return kind(os.fsdecode(where), f"{doing}: {reason}" if doing else reason)
+
+
+def did_you_mean(key: object, known: Iterable[str]) -> str:
+    """`` (did you mean 'warmup_frames'?)`` for the closest of ``known`` to ``key``, or nothing."""
+    close = difflib.get_close_matches(str(key), sorted(str(k) for k in known), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def unknown_key(key: object, known: Iterable[str]) -> str:
+    """The *what* of an unknown key: ``unknown key (did you mean 'warmup_frames'?)``, or the keys there are.
+
+    Parameters
+    ----------
+    key : object
+        The key as written.
+    known : iterable of str
+        The keys accepted at that place.
+    """
+    names = sorted(str(k) for k in known)
+    hint = did_you_mean(key, names)
+    if hint:
+        return f"unknown key{hint}"
+    return f"unknown key (keys: {', '.join(names)})" if names else "unknown key"
+
+
+def model_keys(model: Any, loc: Sequence[object]) -> list[str]:
+    """The keys a pydantic model accepts at ``loc`` (a validation error's location, the unknown key last).
+
+    The model's fields are followed along ``loc`` through lists, dicts, ``Optional`` and unions of models; an empty
+    list when the place is not a model. Duck-typed on ``model_fields``, so this module imports no pydantic.
+    """
+    current: list[Any] = [model]
+    for part in loc[:-1]:
+        following: list[Any] = []
+        for tp in _models_in(current):
+            fields = getattr(tp, "model_fields", {})
+            field = fields.get(part) if isinstance(part, str) else None
+            if field is None:
+                field = next((f for f in fields.values() if getattr(f, "alias", None) == part), None)
+            if field is not None:
+                following.append(field.annotation)
+        if not following:  # a list index or a dict key: the element type
+            following = [arg for tp in current for arg in _element_types(tp)]
+        current = following
+    return sorted({(getattr(f, "alias", None) or name) for tp in _models_in(current)
+                   for name, f in getattr(tp, "model_fields", {}).items()})
+
+
+def _models_in(types_: list[Any]) -> list[Any]:
+    """The model classes among ``types_``, looking through ``Annotated``, ``Optional`` and unions."""
+    out: list[Any] = []
+    for tp in types_:
+        origin = typing.get_origin(tp)
+        if origin is typing.Annotated:
+            out.extend(_models_in([typing.get_args(tp)[0]]))
+        elif origin in (typing.Union, types.UnionType):
+            out.extend(_models_in(list(typing.get_args(tp))))
+        elif isinstance(tp, type) and hasattr(tp, "model_fields"):
+            out.append(tp)
+    return out
+
+
+def _element_types(tp: Any) -> list[Any]:
+    """The element types of a list, tuple or dict annotation (its values for a dict), through ``Optional``."""
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is typing.Annotated:
+        return _element_types(args[0])
+    if origin in (list, tuple, set, frozenset, Sequence) and args:
+        return [a for a in args if a is not Ellipsis]
+    if origin is dict and len(args) == 2:
+        return [args[1]]
+    if origin in (typing.Union, types.UnionType):
+        return [e for a in args for e in _element_types(a)]
+    return []

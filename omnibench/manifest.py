@@ -19,7 +19,7 @@ from typing import Any
 
 from omnibench import storage
 from omnibench._version import __version__
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, did_you_mean
 
 KEY_PACKAGES = ("numpy", "scipy", "opencv-contrib-python-headless", "numba", "llvmlite", "pandas", "pyarrow",
                 "matplotlib", "scikit-image", "filterpy", "pydantic", "motmetrics", "dask", "distributed")
@@ -89,7 +89,7 @@ class Manifest:
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - names)
         if unknown:
-            raise OmnibenchError(str(path), f"unknown key {unknown[0]!r} in the run manifest")
+            raise OmnibenchError(str(path), f"unknown key {unknown[0]!r} in the run manifest{did_you_mean(unknown[0], names)}")
         missing = [k for k in ("config", "config_hash", "config_source") if k not in data]
         if missing:
             raise OmnibenchError(str(path), f"{missing[0]}: missing from the run manifest")

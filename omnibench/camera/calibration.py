@@ -44,7 +44,7 @@ from omnibench.camera.lens import (
     normalised_radius,
 )
 from omnibench.camera.sizes import image_size
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, unknown_key
 
 FrontSide = Literal["left", "right"]
 #: 90° image-circle radius of an uncalibrated THETA S/V frame, as a fraction of ``W/4`` (spec §4.1, SRC).
@@ -210,9 +210,10 @@ class DualFisheyeCalibration:
         if mapping is not None and not isinstance(mapping, Mapping):
             raise OmnibenchError(where, f"must be a mapping, got {type(mapping).__name__}")
         mapping = dict(mapping or {})
-        unknown = set(mapping) - {"frame_size", "model", "k", "theta_max_deg", "front_side", "front", "rear"}
+        keys = {"frame_size", "model", "k", "theta_max_deg", "front_side", "front", "rear"}
+        unknown = set(mapping) - keys
         if unknown:
-            raise OmnibenchError(f"{where}.{sorted(unknown)[0]}", "unknown key")
+            raise OmnibenchError(f"{where}.{sorted(unknown)[0]}", unknown_key(sorted(unknown)[0], keys))
         own_size = mapping.get("frame_size", frame_size)
         if own_size is None:
             raise OmnibenchError(f"{where}.frame_size", "missing (no clip frame size to fall back to)")
@@ -235,7 +236,8 @@ class DualFisheyeCalibration:
                 raise OmnibenchError(f"{where}.{name}", "must be a mapping of cx, cy, r90, roll_deg")
             extra = set(block) - {"cx", "cy", "r90", "roll_deg"}
             if extra:
-                raise OmnibenchError(f"{where}.{name}.{sorted(extra)[0]}", "unknown key")
+                raise OmnibenchError(f"{where}.{name}.{sorted(extra)[0]}",
+                                     unknown_key(sorted(extra)[0], ("cx", "cy", "r90", "roll_deg")))
             values = {
                 key: _number(block.get(key, getattr(lens, key)), f"{where}.{name}.{key}") for key in lens.to_mapping()
             }

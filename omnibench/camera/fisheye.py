@@ -49,7 +49,7 @@ from omnibench.camera.erp import erp_to_direction
 from omnibench.camera.fisheye_lens import Table, check_fisheye_model, fisheye_angle, fisheye_radius
 from omnibench.camera.seam import Box
 from omnibench.camera.sizes import image_size
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, unknown_key
 
 _KEYS = {"frame_size", "cx", "cy", "radius_px", "theta_max_deg", "model", "table", "tilt_deg", "roll_deg"}
 _MAP_CACHE_SIZE = 4
@@ -135,7 +135,7 @@ class FisheyeCamera:
         block = dict(block or {})
         unknown = set(block) - _KEYS
         if unknown:
-            raise OmnibenchError(f"{where}.{sorted(unknown)[0]}", "unknown key")
+            raise OmnibenchError(f"{where}.{sorted(unknown)[0]}", unknown_key(sorted(unknown)[0], _KEYS))
         own = image_size(block.get("frame_size", frame_size), f"{where}.frame_size")
         try:
             camera = cls(

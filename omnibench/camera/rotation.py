@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, unknown_key
 
 
 def _rot_x(a: float) -> np.ndarray:
@@ -89,7 +89,8 @@ def rotation_from_mapping(mapping: Mapping[str, Any] | None, where: str = "camer
         raise OmnibenchError(where, "must be a mapping of pitch_deg, roll_deg, yaw_deg")
     unknown = set(mapping) - {"pitch_deg", "roll_deg", "yaw_deg"}
     if unknown:
-        raise OmnibenchError(f"{where}.{sorted(unknown)[0]}", "unknown key")
+        raise OmnibenchError(f"{where}.{sorted(unknown)[0]}",
+                             unknown_key(sorted(unknown)[0], ("pitch_deg", "roll_deg", "yaw_deg")))
     angles = {}
     for key in ("pitch_deg", "roll_deg", "yaw_deg"):
         value = mapping.get(key, 0.0)

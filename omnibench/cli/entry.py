@@ -46,12 +46,19 @@ def _interrupted() -> None:
     sys.exit(INTERRUPTED)
 
 
+def debug_anywhere(args: list[str]) -> tuple[list[str], bool]:
+    """``args`` without ``--debug`` (wherever it stands before a ``--`` that ends the options), and whether it was
+    there: ``omnibench run CONFIG --debug`` is ``omnibench --debug run CONFIG``."""
+    end = args.index("--") if "--" in args else len(args)
+    rest = [a for a in args[:end] if a != "--debug"] + args[end:]
+    return rest, len(rest) < len(args)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the console script: run the app, turning errors into one line and exit 2."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    debug = "--debug" in args
+    args, debug = debug_anywhere(list(sys.argv[1:] if argv is None else argv))
     try:
-        code = app(args=args, prog_name="omnibench", standalone_mode=False)
+        code = app(args=["--debug", *args] if debug else args, prog_name="omnibench", standalone_mode=False)
         if code == INTERRUPTED:  # typer returns a KeyboardInterrupt (Ctrl-C) as this code, without a word
             _interrupted()
         if isinstance(code, int) and code != 0:

@@ -34,7 +34,7 @@ def _version_callback(value: bool) -> None:
 def _root(
     version: Annotated[bool, typer.Option("--version", callback=_version_callback, is_eager=True,
                                           help="Print the version and exit.")] = False,
-    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors (accepted anywhere on the command line).")] = False,
 ) -> None:
     """omnibench: detection and tracking benchmarks for 360-degree intersection cameras."""
 

@@ -56,7 +56,7 @@ from omnibench.camera.ground import GroundGeometry
 from omnibench.camera.perspective import PinholeCamera
 from omnibench.camera.rotation import rotation_from_mapping
 from omnibench.clips.model import ClipInfo
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, unknown_key
 
 _PERSPECTIVE_KEYS = {"focal_px", "tilt_deg", "frame_size"}
 
@@ -87,7 +87,8 @@ def _pinhole(info: ClipInfo, height_m: float | None) -> PinholeCamera:
         raise OmnibenchError(_where(info, "perspective"), "must be a mapping of focal_px, tilt_deg, frame_size")
     unknown = set(block) - _PERSPECTIVE_KEYS
     if unknown:
-        raise OmnibenchError(_where(info, f"perspective.{sorted(unknown)[0]}"), "unknown key")
+        raise OmnibenchError(_where(info, f"perspective.{sorted(unknown)[0]}"),
+                             unknown_key(sorted(unknown)[0], _PERSPECTIVE_KEYS))
     size = sizes.image_size(block.get("frame_size", info.frame_size), _where(info, "perspective.frame_size"))
     try:
         return PinholeCamera(size, block.get("focal_px"), height_m, block.get("tilt_deg"))

@@ -45,7 +45,7 @@ from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
 from omnibench.clips.limits import MAX_CLIP_FPS, MAX_IMAGE_SIDE, clip_id_problem
 from omnibench.clips.model import Clip, ClipInput
 from omnibench.containment import expand, references
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, model_keys, unknown_key
 from omnibench.registry import NUMBER
 
 FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc")
@@ -224,7 +224,7 @@ def load_manifest(path: str | Path) -> tuple[Manifest, Path]:
     except pydantic.ValidationError as exc:
         err = exc.errors()[0]
         key = ".".join(str(p) for p in err["loc"])
-        msg = "unknown key" if err["type"] == "extra_forbidden" else (
+        msg = unknown_key(err["loc"][-1], model_keys(Manifest, err["loc"])) if err["type"] == "extra_forbidden" else (
             "required key is missing" if err["type"] == "missing" else f"{err['msg']} (got {err.get('input')!r})")
         raise OmnibenchError(f"{path}: {key}", msg) from None
     data = _resolve_data_path(manifest, path)

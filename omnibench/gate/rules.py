@@ -72,7 +72,7 @@ class GateRules(BaseModel):
         try:
             return cls.model_validate(raw)
         except pydantic.ValidationError as exc:
-            raise validation_error(exc, str(p)) from None
+            raise validation_error(exc, str(p), cls) from None
 
     def rule_for(self, method: str, metric: str) -> Rule:
         """The first rule of the file that applies, else the metric's default tolerance (its family's)."""

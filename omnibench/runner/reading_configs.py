@@ -56,7 +56,7 @@ def rescore_settings(base: EvaluationSettings, reading: Reading, where: str) -> 
     try:
         settings = EvaluationSettings.model_validate({**current, **dict(reading.evaluation)})
     except pydantic.ValidationError as exc:
-        raise validation_error(exc, f"{where}: reading {reading.id}") from None
+        raise validation_error(exc, f"{where}: reading {reading.id}", EvaluationSettings) from None
     changes = tuple(Change(f"evaluation.{k}", current.get(k), settings.model_dump(mode="json")[k])
                     for k in reading.evaluation)
     return settings, changes
