@@ -14,9 +14,9 @@ upper bound of its own is at most :data:`MAX_INT_PARAMETER` (and at least its ne
 components hand their integers to compiled code, where a larger one would overflow a C int
 (``docs/config.md``, Bounds).
 
-Third-party components arrive through the entry-point groups ``omnibench.detectors``
-and ``omnibench.trackers``; :meth:`Registry.load_entry_point` is the single path by
-which an entry point becomes a registered component (the tests use it directly).
+Third-party components arrive through the entry-point groups ``omnibench.detectors``,
+``omnibench.trackers`` and ``omnibench.metrics`` (``docs/plugins.md``); :meth:`Registry.load_entry_point` is
+the single path by which an entry point becomes a registered component (the tests use it directly).
 """
 
 from __future__ import annotations
@@ -308,4 +308,4 @@ def _numpydoc_params(doc: str) -> dict[str, str]:
 
 detectors: Registry = Registry("detector", "omnibench.detectors", "omnibench.detectors")
 trackers: Registry = Registry("tracker", "omnibench.trackers", "omnibench.trackers")
-metrics: Registry = Registry("metric", "omnibench.evaluation.families", None)
+metrics: Registry = Registry("metric", "omnibench.evaluation.families", "omnibench.metrics")

@@ -27,7 +27,7 @@ from omnibench._version import __version__
 from omnibench.config import MAX_CHUNKS, LoadedConfig, chunks_problem
 from omnibench.errors import OmnibenchError
 from omnibench.rundir import JOB_LAYOUT_VERSION
-from omnibench.runner.fingerprint import code_fingerprint
+from omnibench.runner.fingerprint import code_fingerprint, component_fingerprint
 
 
 def digest(obj: Any) -> str:
@@ -200,6 +200,9 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
                 ident = {"clip": clip.key, "frames": clip.frames, "detector": det.identity(),
                          "trackers": [t.identity() for t in trackers], "chunk": [start, stop, warm],
                          "version": __version__, "code": code, "format": JOB_LAYOUT_VERSION}
+                plugins = _plugin_code([("detector", det.name)] + [("tracker", t.name) for t in trackers])
+                if plugins:  # only plugins add the key: the identities of omnibench's own components stay as they were
+                    ident["plugins"] = plugins
                 job = DetectJob(digest(ident)[:20], clip, det, trackers, start, stop, warm, ci, len(chunks))
                 plan.detect_jobs.append(job)
                 ids.append(job.job_id)
@@ -214,7 +217,28 @@ def eval_job_id(detect_ids: list[str] | tuple[str, ...], settings: BaseModel, de
     ident = {"detect": list(detect_ids), "evaluation": settings.model_dump(mode="json"),
              "labels": [detector.label, [t.label for t in trackers]], "version": __version__, "code": code,
              "format": JOB_LAYOUT_VERSION}
+    plugins = _metric_plugin_code()
+    if plugins:
+        ident["plugins"] = plugins
     return digest(ident)[:20]
+
+
+def _plugin_code(components: list[tuple[str, str]]) -> dict[str, str]:
+    """``kind:name`` -> the fingerprint of each plugin among ``components`` (``docs/plugins.md``)."""
+    from omnibench import registry
+
+    regs = {"detector": registry.detectors, "tracker": registry.trackers}
+    prints = {f"{kind}:{name}": component_fingerprint(regs[kind].get(name).cls) for kind, name in components}
+    return {key: sha for key, sha in prints.items() if sha is not None}
+
+
+def _metric_plugin_code() -> dict[str, str]:
+    """``metric:name`` -> the fingerprint of each registered metric family from a plugin (every evaluation reads
+    them all)."""
+    from omnibench import registry
+
+    prints = {f"metric:{info.name}": component_fingerprint(info.cls) for info in registry.metrics.infos()}
+    return {key: sha for key, sha in prints.items() if sha is not None}
 
 
 def evaluation_jobs(plan: Plan, settings: BaseModel) -> list[EvalJob]:

@@ -37,6 +37,7 @@ from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
+from omnibench.runner.plugins import changed_plugins, plugin_prints
 from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
 from omnibench.sweeps.points import save_points
@@ -130,6 +131,9 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     recorded = _recorded_paths(loaded, clips)
     clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
     plan = build_plan(loaded, clips, counts)
+    for line in changed_plugins(plugin_prints([d.name for d in loaded.detectors], [t.name for t in loaded.trackers]),
+                                cache / "plugins"):
+        progress.log(line)
     _warn_short_clips(loaded, plan, counts, progress)
     if loaded.points:
         save_points(run_dir, loaded.points)
