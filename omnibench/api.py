@@ -8,6 +8,7 @@ typed results (metrics, per-job tables as pandas) for notebooks.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -56,17 +57,18 @@ def run(config_or_path: str | Path | dict | LoadedConfig, **overrides: Any) -> R
     return outcome
 
 
-def report(loaded: LoadedConfig, outcome: RunOutcome) -> Path | None:
+def report(loaded: LoadedConfig, outcome: RunOutcome, step: Callable[[str], None] | None = None) -> Path | None:
     """Write the report of a run that :func:`execute` finished, in the config's formats.
 
     A report that fails with an unexpected error is recorded as a failure of the run
-    (status ``failed``, exit 1) rather than raised; an input error is raised.
+    (status ``failed``, exit 1) rather than raised; an input error is raised. ``step`` is called with a few words
+    as each step of the report starts (:func:`omnibench.reporting.build_report`).
     """
     formats = loaded.config.report.formats
     if not formats:
         return None
     try:
-        paths = build_report(outcome.run_dir, formats)
+        paths = build_report(outcome.run_dir, formats, step)
     except OmnibenchError:
         raise
     except Exception as exc:

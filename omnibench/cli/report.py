@@ -22,8 +22,10 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Rebuild report.html / summary.md and figures/ of a run from its stored results (nothing is recomputed)."""
         from omnibench.reporting.report import FORMATS, build_report
+        from omnibench.runner.progress import RunProgress
 
-        for path in build_report(run_dir, format or FORMATS):
+        steps = RunProgress()
+        for path in build_report(run_dir, format or FORMATS, lambda what: steps.step("report", what)):
             typer.echo(str(path))
 
     @app.command()

@@ -51,6 +51,7 @@ def _run(config: str | None, resume: Path | None, force: bool, workers: int | No
     from omnibench.api import report
     from omnibench.config import load_config
     from omnibench.runner.executors import check_address
+    from omnibench.runner.progress import RunProgress
     from omnibench.runner.run import execute
     from omnibench.runner.summary import print_summary
 
@@ -74,7 +75,8 @@ def _run(config: str | None, resume: Path | None, force: bool, workers: int | No
         rundir.require_new(run_dir, inputs=(config,))
     outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
                       force=force, quiet=quiet)
-    report(loaded, outcome)
+    steps = RunProgress(quiet=quiet)
+    report(loaded, outcome, lambda what: steps.step("report", what))
     print_summary(outcome)
     if outcome.exit_code:
         raise typer.Exit(outcome.exit_code)

@@ -10,6 +10,7 @@ sweep run, timing, CDnet and MOT tables, an overlay strip as in [P] Fig. 14), ea
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict
 from typing import Any
 
@@ -41,7 +42,7 @@ RECON_NOTES = (
 )
 
 
-def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
+def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str], None] | None = None) -> ReportContent:
     """The report content of a run directory.
 
     Parameters
@@ -50,6 +51,8 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
         The opened run.
     with_strip : bool
         Draw the overlay strip (needs the clip's frames; skipped with a note when they are gone).
+    step : callable, optional
+        Called with ``section k/n: <hook>`` as each section hook starts (the run's progress lines).
     """
     paper = load_paper_reference()
     ev = run.evaluation
@@ -61,7 +64,14 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
     notes = list(RECON_NOTES) + _component_notes(run) + _evaluation_notes(ev) + _failure_notes(run)
     ctx = SectionContext(run=run, evaluation=ev, styles=styles, paper=paper, primary=primary, components=components,
                          notes=notes, with_strip=with_strip)
-    sections = [section for entry in report_entries() if (section := entry.hook(ctx)) is not None]
+    entries = report_entries()
+    sections = []
+    for k, entry in enumerate(entries, 1):
+        if step is not None:
+            step(f"section {k}/{len(entries)}: {getattr(entry.hook, '__name__', 'section').strip('_')}")
+        section = entry.hook(ctx)
+        if section is not None:
+            sections.append(section)
     title = run.config.report.title or f"omnibench report: {run.name}"
     manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"}
     return ReportContent(title=title, ran=_what_ran(run, ev), headline=_headline(ev, components, paper, primary),

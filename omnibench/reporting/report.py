@@ -7,7 +7,7 @@ tables), so a report can be rebuilt at any time without recomputing anything.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from omnibench import storage
@@ -23,7 +23,8 @@ REPORT_FILES = {"html": "report.html", "md": "summary.md"}
 FIGURES_DIR = "figures"
 
 
-def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[Path]:
+def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
+                 step: Callable[[str], None] | None = None) -> list[Path]:
     """Rebuild the report files of a run directory from its stored results.
 
     Parameters
@@ -33,6 +34,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[
     formats : iterable of {"html", "md"}
         Files to write: ``report.html`` and/or ``summary.md``; the figures (PNG and
         SVG) are always written to ``figures/``.
+    step : callable, optional
+        Called with a few words as each step starts (the sections and figures, the figure files, each format),
+        for the run's progress lines.
 
     Returns
     -------
@@ -48,11 +52,14 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[
     unknown = [f for f in formats if f not in FORMATS]
     if unknown:
         raise OmnibenchError("--format", f"unknown report format {unknown[0]!r} (html or md)")
+    say = step if step is not None else (lambda what: None)
     run = RunDirectory(run_dir)
-    content = assemble(run)
+    content = assemble(run, step=say)
+    say(f"writing {len(content.figures())} figures (PNG and SVG)")
     write_figures(content, run.path / FIGURES_DIR)
     written = []
     for fmt in formats:
+        say(f"writing {REPORT_FILES[fmt]}")
         text = render_html(content) if fmt == "html" else render_markdown(content, FIGURES_DIR)
         written.append(storage.write_text(run.path / REPORT_FILES[fmt], text))
     return written

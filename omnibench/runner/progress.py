@@ -1,8 +1,9 @@
 """Progress of a run: rich bars on a terminal, plain log lines elsewhere (CI), nothing with ``--quiet``.
 
-On a TTY there is an overall bar and one bar per running job (frames, frames/s, ETA).
-When standard error is not a terminal, each finished job prints one line with its
-frame rate, so CI logs show steady progress without control characters.
+On a TTY there is an overall bar and one bar per running job (frames of the job's total, frames/s, ETA; a clip
+being generated counts the frames of the clip). When standard error is not a terminal, each finished job prints
+one line with its frame rate, so CI logs show steady progress without control characters. Phases without frames
+(combining the evaluations, writing the report) print one line per step (:meth:`RunProgress.step`).
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ class RunProgress:
         self._tasks: dict[Any, tuple[TaskID | None, str, int, float]] = {}
         self._total = 0
         self._done = 0
+        self._phase: tuple[str, float] | None = None
 
     def __enter__(self) -> RunProgress:
         if self.rich:
@@ -104,6 +106,14 @@ class RunProgress:
             rate = f", {frames / seconds:.1f} frames/s" if ok and frames and seconds > 0 else ""
             self.console.print(f"[{self._done}/{self._total}] {status} {title} ({seconds:.1f} s{rate}){' ' + note if note else ''}",
                                highlight=False, markup=False)
+
+    def step(self, phase: str, what: str) -> None:
+        """One step of a phase without frames to count (combining, reporting): ``<phase> [<s> s]: <what>``, the
+        seconds since the phase's first step (suppressed with ``--quiet``)."""
+        now = time.perf_counter()
+        if self._phase is None or self._phase[0] != phase:
+            self._phase = (phase, now)
+        self.log(f"{phase} [{now - self._phase[1]:.1f} s]: {what}")
 
     def log(self, message: str) -> None:
         """A plain message on one line (suppressed with ``--quiet``)."""

@@ -145,7 +145,9 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         manifest.save(run_dir)
     _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
               failed_detect)
-    outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded)
+    outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress)
+    if loaded.points:
+        progress.step("combining", "writing the sweep table")
     write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
     stages = ReadingStages(
         evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
@@ -201,7 +203,7 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
     progress.stage("generating synthetic clips", len(todo))
     queue = pool.progress_queue()
     for ref in todo:
-        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", 0)
+        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", work.generated_frames(ref))
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         _raise_storage(error)
@@ -369,15 +371,20 @@ def _recorded_paths(loaded: LoadedConfig, clips: list[ClipRef]) -> dict[str, str
 
 
 def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome,
-             recorded: dict[str, str] | None = None) -> Any:
+             recorded: dict[str, str] | None = None, progress: RunProgress | None = None) -> Any:
     from omnibench.evaluation.api import combine
 
+    step = progress.step if progress is not None else (lambda phase, what: None)
     # plan order, never completion order: results do not depend on scheduling
+    step("combining", f"reading {len(plan.eval_jobs)} job evaluations")
     evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
+    step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
     result = combine(evaluations, loaded.config.evaluation)
+    step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
+    step("combining", "writing metrics.json")
     rundir.write_metrics(run_dir, result)
     rundir.write_index(
         run_dir,

@@ -73,6 +73,19 @@ def survey(ref: ClipRef) -> ClipSurvey:
     return ClipSurvey(min(n, ref.frames) if ref.frames else n, clip.warnings, clip.inputs)
 
 
+def generated_frames(ref: ClipRef) -> int:
+    """The number of frames :func:`generate` renders for ``ref`` (its progress total); 0 when unknown."""
+    from omnibench.clips.synth.generate import frame_count, resolve_scene
+    from omnibench.clips.synth.presets import scene_for
+
+    req = ref.synthetic or {}
+    try:
+        size = tuple(int(v) for v in req["size"].split("x")) if req.get("size") else None
+        return frame_count(resolve_scene(scene_for(req["scene"]), req.get("seconds"), req.get("fps"), size))
+    except (KeyError, ValueError, OmnibenchError):
+        return 0
+
+
 def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
     """Generate a synthetic clip into the cache (once; content-addressed by ``ref.key``)."""
     from omnibench.clips.synth.generate import generate_clip

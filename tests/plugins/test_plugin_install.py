@@ -76,7 +76,7 @@ def test_an_installed_plugin_runs_and_its_edited_code_is_recomputed(tmp_path):
 
     same = omnibench(tmp_path, "run", "cfg.yaml", "--run-dir", "r2")
     assert same.returncode == 0, same.stderr
-    assert jobs_of(tmp_path, "r2") == (0, computed)
+    assert jobs_of(tmp_path, "r2") == (0, computed - 1)  # every job reused (the clip's generation is no job now)
     assert "plugin detector" not in same.stderr
 
     helper = tmp_path / "site" / "omnibench_sample_plugin" / "background.py"
@@ -87,7 +87,7 @@ def test_an_installed_plugin_runs_and_its_edited_code_is_recomputed(tmp_path):
     assert changed == [f"plugin detector '{NAME}' (omnibench_sample_plugin.detector): its code changed since the "
                        "last run; its jobs are computed again"]
     again, kept = jobs_of(tmp_path, "r3")
-    assert again > 0 and kept > 0 and again + kept == computed  # the plugin's jobs again, frame_difference's kept
+    assert again > 0 and kept > 0 and again + kept == computed - 1  # the plugin's jobs again, the others kept
     before, after = detect_ids(tmp_path, "r1"), detect_ids(tmp_path, "r3")
     assert after["frame_difference"] == before["frame_difference"]
     assert after[NAME] != before[NAME]

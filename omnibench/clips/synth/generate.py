@@ -69,7 +69,7 @@ class SceneRun:
         render_rng = np.random.default_rng(render_seq)
         self.site = Intersection(scene.layout, layout_rng)
         sway_phase = tuple(render_rng.uniform(0, 2 * np.pi, 2))
-        self.num_frames = max(1, int(round(scene.seconds * scene.fps)))
+        self.num_frames = frame_count(scene)
         if tracks is None:
             tracks = TrafficModel(self.site, scene.traffic, traffic_rng).simulate(scene.seconds, scene.fps)
         self.tracks = sorted(tracks, key=lambda t: (t.first_frame, t.track_id))
@@ -154,6 +154,11 @@ def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, f
         changes["frame_size"] = (w, h)
         changes["erp_size"] = (w, h)
     return scene.with_overrides(**changes) if changes else scene
+
+
+def frame_count(scene: SceneSpec) -> int:
+    """The number of frames a clip of ``scene`` has (its seconds times its frame rate, at least 1)."""
+    return max(1, int(round(scene.seconds * scene.fps)))
 
 
 def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, seed: int, seconds: float | None = None,
