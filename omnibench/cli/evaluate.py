@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from omnibench.cli.options import overwrite_option
-from omnibench.clips.choices import Projection
+from omnibench.clips.choices import FORMAT_NAMES, Projection
 from omnibench.clips.limits import MAX_CLIP_FPS, MAX_CLIP_FRAMES, MAX_IMAGE_SIDE, check_fps
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.choices import MatchingName
+from omnibench.evaluation.choices import DEFAULT_MATCHING, MatchingName
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -40,8 +40,8 @@ def evaluate(
     gt: Annotated[str, typer.Option("--gt", help="Ground truth: a clip manifest, a MOT gt.txt or sequence folder, "
                                                  "or any clip omnibench reads.")],
     pred: Annotated[str, typer.Option("--pred", help="MOTChallenge result file (frame,id,x,y,w,h,conf,...).")],
-    format: Annotated[str | None, typer.Option("--format", help="Ground-truth format (native, mot, cdnet, coco, "
-                                                               "cvat, detrac, yolo, voc, manifest); auto-detected when omitted.")] = None,
+    format: Annotated[str | None, typer.Option("--format", help=f"Ground-truth format ({', '.join(FORMAT_NAMES)}, "
+                                                               "manifest); auto-detected when omitted.")] = None,
     size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
                                                            "without its frames.")] = None,
     projection: Annotated[Projection | None, typer.Option("--projection", help="Frame geometry "
@@ -51,7 +51,9 @@ def evaluate(
     exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
                                                     help="Whether every mover is annotated (default: what the "
                                                          "annotation says).")] = None,
-    matching: Annotated[MatchingName, typer.Option("--matching", help="Matching rule.")] = "iou",
+    matching: Annotated[MatchingName, typer.Option("--matching", help=(
+        "Matching rule (default centre_in_box, as a config's evaluation.matching; docs/metrics.md)."))
+                        ] = DEFAULT_MATCHING,
     warmup: Annotated[int, typer.Option("--warmup", min=0, max=MAX_CLIP_FRAMES, help="Leading frames not scored.")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
     overwrite: Annotated[bool, overwrite_option("an existing --output file")] = False,

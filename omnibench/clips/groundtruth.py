@@ -84,7 +84,7 @@ class GroundTruthBuilder:
             ``duplicate_ids`` is ``drop``).
         """
         if self.num_frames is not None and not 0 <= frame < self.num_frames:
-            raise OmnibenchError(where, f"frame {frame} is outside the clip (0-based frames 0..{self.num_frames - 1})")
+            raise OmnibenchError(where, f"frame {frame + 1} is outside the clip (frames 1..{self.num_frames})")
         check_box(obj.box, where)
         if self.image_size is not None and outside_image(
                 obj.box.x, obj.box.y, obj.box.w, obj.box.h, self.image_size, self.periodic_width is not None):
@@ -106,7 +106,7 @@ class GroundTruthBuilder:
             check_track_id(obj.track_id, where)
             if obj.track_id in self._ids[frame]:
                 if self.duplicate_ids == "error":
-                    raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame} ({DUPLICATE_HINT})")
+                    raise OmnibenchError(where, f"duplicate track id {obj.track_id} in frame {frame + 1} ({DUPLICATE_HINT})")
                 self._duplicates[frame].add(obj.track_id)
                 self._first_duplicate = self._first_duplicate or f"{where}: track id {obj.track_id}"
             self._ids[frame].add(obj.track_id)

@@ -67,9 +67,9 @@ class LabelFolder:
             size, or holds a value that is not a CDnet code.
         """
         if not 0 <= index < self.num_frames:
-            raise OmnibenchError(f"{self.folder} frame {index}", f"no such frame (clip has {self.num_frames})")
+            raise OmnibenchError(f"{self.folder} frame {index + 1}", f"no such frame (clip has {self.num_frames})")
         path = os.path.join(self.folder, self.pattern % (index + self.first_number))  # no Path: pathlib interns names
-        where = f"{path} frame {index}"
+        where = f"{path} frame {index + 1}"
         mask = read_gray(path, where, "label mask")
         check_size(mask, self.size, where, "label mask")
         if not _VALID_CODE[mask].all():

@@ -41,6 +41,8 @@ MAX_IMAGE_SIDE = 65_536
 MAX_CLIP_FPS = 10_000.0
 #: Longest clip id, characters.
 MAX_CLIP_ID = 200
+#: Longest name of an annotation key read as the track id (COCO ``--id-key``, manifest ``id_key``), characters.
+MAX_ID_KEY = 120
 #: Most frames of a clip a config or evaluation setting may name (frames, warm-ups, chunks).
 MAX_CLIP_FRAMES = 10_000_000
 #: Most worker processes of a run (config ``executor.workers`` and ``--workers``; a C int would overflow far past it).

@@ -23,6 +23,7 @@ outside carries one warning naming them.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -31,6 +32,7 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator
 
 from omnibench import storage
+from omnibench.clips.choices import FORMAT_NAMES, FormatName
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.cdnet import is_cdnet_folder, read_cdnet
 from omnibench.clips.formats.coco import read_coco
@@ -38,17 +40,25 @@ from omnibench.clips.formats.cvat import read_cvat
 from omnibench.clips.formats.detrac import is_detrac_xml, read_detrac
 from omnibench.clips.formats.mot import read_mot
 from omnibench.clips.formats.native import SUFFIX, read_native
-from omnibench.clips.formats.options import ReadOptions
+from omnibench.clips.formats.options import ReadOptions, scored_range
 from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.formats.voc import is_voc_folder, read_voc
 from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
-from omnibench.clips.limits import MAX_CLIP_FPS, MAX_IMAGE_SIDE, clip_id_problem
+from omnibench.clips.limits import (
+    MAX_CLIP_FPS,
+    MAX_CLIP_FRAMES,
+    MAX_FRAME_INDEX,
+    MAX_ID_KEY,
+    MAX_IMAGE_SIDE,
+    clip_id_problem,
+)
 from omnibench.clips.model import Clip, ClipInput
+from omnibench.clips.sources import FrameNumbering
 from omnibench.containment import expand, references
 from omnibench.errors import OmnibenchError
 from omnibench.registry import NUMBER
 
-FORMATS: tuple[str, ...] = ("native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc")
+FORMATS: tuple[str, ...] = FORMAT_NAMES
 
 
 class Manifest(BaseModel):
@@ -99,6 +109,17 @@ class Manifest(BaseModel):
     allow_outside : bool
         Read ``path``, ``annotation``, ``frames`` and the paths the annotation names also when they lie outside
         the data root and the manifest's folder (default: refused; :mod:`omnibench.clips.formats.paths`).
+    frame_range : list of int or None
+        ``[first, last]``, 1-based inclusive: the frames scored; annotation rows outside are not read (an
+        annotation longer than its frames registers so).
+    frame_numbers : {"sequence", "names"}
+        ``sequence``: the images are frames 1, 2, ... and their file numbers are consecutive; ``names``: the
+        frame numbers are the numbers in the file names (a sampled set, ``frame1000.jpg``, ``frame1010.jpg``).
+    frame_step : int
+        The step of the file numbers of a sampled set (checked: a gap names the missing file); more than 1 takes
+        the frame numbers from the names.
+    id_key : str or None
+        COCO: the annotation key holding the track id (default ``track_id``, else ``instance_id``).
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -106,7 +127,7 @@ class Manifest(BaseModel):
     id: str
     description: str = ""
     data_source: str
-    format: Literal["native", "mot", "cdnet", "coco", "cvat", "detrac", "yolo", "voc"]
+    format: FormatName
     path: str
     annotation: str | None = None
     frames: str | None = None
@@ -122,6 +143,23 @@ class Manifest(BaseModel):
     unlabelled_frames: Literal["error", "empty"] = "error"
     duplicate_ids: Literal["error", "drop"] = "error"
     allow_outside: bool = False
+    frame_range: list[Annotated[int, Field(ge=1, le=MAX_FRAME_INDEX + 1), NUMBER]] | None = Field(
+        default=None, min_length=2, max_length=2)
+    frame_numbers: Literal["sequence", "names"] = "sequence"
+    frame_step: Annotated[int, Field(ge=1, le=MAX_CLIP_FRAMES), NUMBER] = 1
+    id_key: Annotated[str, Field(min_length=1, max_length=MAX_ID_KEY)] | None = None
+
+    @field_validator("frame_range")
+    @classmethod
+    def _range(cls, value: list[int] | None) -> list[int] | None:
+        if value is not None and value[0] > value[1]:
+            raise ValueError(f"first frame {value[0]} is after the last {value[1]}")
+        return value
+
+    @property
+    def numbering(self) -> FrameNumbering:
+        """The numbering of the clip's image folder (:class:`~omnibench.clips.sources.FrameNumbering`)."""
+        return numbering(self.frame_numbers, self.frame_step)
 
     @field_validator("id")
     @classmethod
@@ -250,6 +288,8 @@ def open_manifest(path: str | Path, allow_outside: bool = False) -> Clip:
         class_map=ClassMap(manifest.class_map, f"{path}: class_map") if manifest.class_map else None,
         exhaustive=manifest.exhaustive, min_object_area_px=manifest.min_object_area_px,
         unlabelled_empty=manifest.unlabelled_frames == "empty", duplicate_ids=manifest.duplicate_ids, paths=rule,
+        frame_range=(manifest.frame_range[0] - 1, manifest.frame_range[1]) if manifest.frame_range else None,
+        numbering=manifest.numbering, id_key=manifest.id_key,
     )
     clip = _noted(_read(manifest.format, target, options), rule)
     if manifest.frame_size and tuple(manifest.frame_size) != tuple(clip.info.frame_size):
@@ -264,12 +304,32 @@ def _noted(clip: Clip, rule: PathRule) -> Clip:
     return clip if note is None else replace(clip, warnings=(*clip.warnings, note))
 
 
+def numbering(frame_numbers: str, frame_step: int) -> FrameNumbering:
+    """The numbering ``frame_numbers`` (``sequence`` or ``names``) and ``frame_step`` name: a step past 1 takes
+    the numbers from the names and checks their spacing; ``names`` alone accepts any increasing numbers."""
+    if frame_step > 1:
+        return FrameNumbering(from_names=True, step=frame_step)
+    return FrameNumbering(from_names=True, step=None) if frame_numbers == "names" else FrameNumbering()
+
+
+def _native(path: Path, options: ReadOptions) -> Clip:
+    return read_native(path / "clip.omnibench.json" if path.is_dir() else path, options)
+
+
+#: The reader of each format, by its name (:data:`omnibench.clips.choices.FORMAT_NAMES` lists the same names, for
+#: the command line's help texts; ``tests/clips/test_format_lists.py`` keeps them equal).
+READERS: dict[str, Callable[[Path, ReadOptions], Clip]] = {
+    "native": _native, "mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat,
+    "detrac": read_detrac, "yolo": read_yolo, "voc": read_voc}
+
+
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:
-    if fmt == "native":
-        return read_native(path / "clip.omnibench.json" if path.is_dir() else path, options)
-    readers = {"mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat, "detrac": read_detrac,
-               "yolo": read_yolo, "voc": read_voc}
-    return readers[fmt](path, options)
+    clip = READERS[fmt](path, options)
+    if options.frame_range is None:
+        return clip
+    info = clip.info
+    evaluated = scored_range(info.evaluated_frames, options.frame_range, info.num_frames, f"{path}: frame range")
+    return replace(clip, info=replace(info, evaluated_frames=evaluated))
 
 
 def _resolve_data_path(manifest: Manifest, manifest_path: Path) -> Path:
@@ -287,6 +347,15 @@ def _resolve_data_path(manifest: Manifest, manifest_path: Path) -> Path:
         raise OmnibenchError(f"{manifest_path}: path", f"data not found at {resolved}{via}; this clip is "
                              f"{manifest.data_source}")
     return resolved
+
+
+def manifest_id(path: str | Path) -> str | None:
+    """The ``id`` a manifest gives its clip (what ``clips add --id`` wrote), read without opening the clip: the clip
+    id of ``run`` as of ``evaluate`` and ``clips inspect``. None when the file holds no valid id (opening the clip
+    then says what is wrong)."""
+    raw = storage.read_yaml(Path(path), "manifest")
+    value = raw.get("id") if isinstance(raw, dict) else None
+    return value if isinstance(value, str) and clip_id_problem(value) is None else None
 
 
 def open_source(kind: str, path: str | Path, format: str | None, clip_id: str) -> Clip:

@@ -2,10 +2,15 @@
 
 Both sources know their length, frame rate and frame size before any frame is decoded,
 and every iteration starts a fresh decoder at frame 0, so memory does not depend on the
-clip's length (issue 5, "Frame sources"). A file that cannot be opened, an empty video,
+clip's length. A file that cannot be opened, an empty video,
 a video that ends early (truncated or corrupt), a gap in an image sequence or an image of
 the wrong size raises :class:`~omnibench.errors.OmnibenchError` naming the file and the
-0-based frame.
+frame, counted from 1 as ``clips inspect`` shows frames.
+
+An image folder is numbered by the last number in each file name. By default the numbers must be
+consecutive; a sampled set (``frame1000.jpg``, ``frame1010.jpg``, ...) is read with a
+:class:`FrameNumbering` that takes the frame numbers from the names, optionally checking their step
+(``docs/formats.md``, "Frame ranges and sampled frames").
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from __future__ import annotations
 import fnmatch
 import re
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -27,6 +33,33 @@ VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".web
 ARRAY_SUFFIX = ".npy"
 IMAGE_SUFFIXES: tuple[str, ...] = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 _NUMBER = re.compile(r"(\d+)")
+
+
+@dataclass(frozen=True)
+class FrameNumbering:
+    """How the images of a folder are numbered (manifest ``frame_numbers`` and ``frame_step``).
+
+    Parameters
+    ----------
+    from_names : bool
+        The frame numbers of the annotation are the numbers in the image file names (a sampled set:
+        ``frame1000.jpg`` is annotation frame 1000); False: the images are frames 1, 2, ... in order.
+    step : int or None
+        The spacing the file numbers must keep (a gap names the missing file); None = any increasing
+        numbers (only with ``from_names``).
+    """
+
+    from_names: bool = False
+    step: int | None = 1
+
+    @property
+    def sampled(self) -> bool:
+        """Whether the frame numbers come from the names (not consecutive positions)."""
+        return self.from_names or self.step != 1
+
+
+CONSECUTIVE = FrameNumbering()
+"""The default numbering: consecutive file numbers, frames 1, 2, ... in order."""
 
 
 class FrameSource:
@@ -110,7 +143,7 @@ class VideoSource(FrameSource):
         Raises
         ------
         OmnibenchError
-            ``<file> frame N`` when frame ``N`` cannot be decoded before the container's
+            ``<file> frame N`` (1-based) when frame ``N`` cannot be decoded before the container's
             frame count is reached (truncated or corrupt video), or has the wrong size.
         """
         cap = self._open()
@@ -118,10 +151,10 @@ class VideoSource(FrameSource):
             for i in range(self._count):
                 ok, frame = cap.read()
                 if not ok or frame is None:
-                    raise OmnibenchError(f"{self.path} frame {i}",
-                                         f"cannot decode frame {i} of {self._count} (truncated or corrupt video)")
+                    raise OmnibenchError(f"{self.path} frame {i + 1}",
+                                         f"cannot decode frame {i + 1} of {self._count} (truncated or corrupt video)")
                 if (frame.shape[1], frame.shape[0]) != self._size:
-                    raise OmnibenchError(f"{self.path} frame {i}",
+                    raise OmnibenchError(f"{self.path} frame {i + 1}",
                                          f"frame is {frame.shape[1]}x{frame.shape[0]}, expected "
                                          f"{self._size[0]}x{self._size[1]}")
                 yield frame
@@ -140,6 +173,9 @@ class ImageListSource(FrameSource):
         Frame rate (images carry none); 0.0 when unknown.
     where : str
         What to name when the list is empty.
+    numbers : sequence of int, optional
+        The annotation's frame number of each image, when they are not 1, 2, ... (a sampled set whose numbers
+        come from the file names); :meth:`frame_of` looks them up.
 
     Raises
     ------
@@ -147,17 +183,28 @@ class ImageListSource(FrameSource):
         When the list is empty or the first image cannot be read.
     """
 
-    def __init__(self, files: Sequence[Path], fps: float | None = None, where: str = "image list") -> None:
+    def __init__(self, files: Sequence[Path], fps: float | None = None, where: str = "image list",
+                 numbers: Sequence[int] | None = None) -> None:
         if not files:
             raise OmnibenchError(where, "no frame images")
         self.files = [Path(f) for f in files]
         self.path = Path(where)
+        self.numbers: tuple[int, ...] | None = tuple(numbers) if numbers is not None else None
+        self._index = {n: i for i, n in enumerate(self.numbers)} if self.numbers is not None else None
         self._fps = float(fps or 0.0)
         first = _imread(self.files[0], 0)
         self._size = (int(first.shape[1]), int(first.shape[0]))
 
     def __len__(self) -> int:
         return len(self.files)
+
+    def frame_of(self, number: int) -> int | None:
+        """The 0-based frame of the annotation's frame ``number`` (None when no image has it).
+
+        Without ``numbers`` the images are frames 1, 2, ...: ``number - 1`` (which may lie past the images:
+        the reader says so).
+        """
+        return number - 1 if self._index is None else self._index.get(number)
 
     def inputs(self) -> tuple[ClipInput, ...]:
         """The frame images, in frame order."""
@@ -169,12 +216,12 @@ class ImageListSource(FrameSource):
         Raises
         ------
         OmnibenchError
-            ``<file> frame N`` for a missing or unreadable image or one of a different size.
+            ``<file> frame N`` (1-based) for a missing or unreadable image or one of a different size.
         """
         for i, f in enumerate(self.files):
             img = _imread(f, i)
             if (img.shape[1], img.shape[0]) != self._size:
-                raise OmnibenchError(f"{f} frame {i}", f"image is {img.shape[1]}x{img.shape[0]}, expected "
+                raise OmnibenchError(f"{f} frame {i + 1}", f"image is {img.shape[1]}x{img.shape[0]}, expected "
                                      f"{self._size[0]}x{self._size[1]} like the first frame")
             yield img
 
@@ -189,23 +236,29 @@ class ImageFolderSource(ImageListSource):
     pattern : str, optional
         Which files are frames: a glob (``in*.jpg``) or a printf pattern
         (``in%06d.jpg``). Default: every image file in the folder. Frames are ordered by
-        the last number in the file name; the numbers must be consecutive.
+        the last number in the file name; the numbers must be consecutive unless ``numbering`` says otherwise.
     fps : float, optional
         Frame rate (image folders carry none); 0.0 when unknown.
+    numbering : FrameNumbering
+        Consecutive numbers (default), or frame numbers taken from the names (a sampled set), with their step.
 
     Raises
     ------
     OmnibenchError
         When the folder is missing or empty, or a frame number is missing (naming the
-        first missing file).
+        first missing file and, for consecutive numbers, the options of a sampled set).
     """
 
-    def __init__(self, path: str | Path, pattern: str | None = None, fps: float | None = None) -> None:
+    def __init__(self, path: str | Path, pattern: str | None = None, fps: float | None = None,
+                 numbering: FrameNumbering = CONSECUTIVE) -> None:
         folder = Path(path)
         self.pattern = pattern
+        self.numbering = numbering
         if not folder.is_dir():
             raise OmnibenchError(str(folder), "image folder not found")
-        super().__init__(_numbered_files(folder, pattern), fps, str(folder))
+        numbered = _numbered_files(folder, pattern, numbering)
+        super().__init__([p for _, p in numbered], fps, str(folder),
+                         [n for n, _ in numbered] if numbering.sampled else None)
 
 
 class ArraySource(FrameSource):
@@ -266,8 +319,8 @@ class ArraySource(FrameSource):
             for i in range(self._count):
                 frame = np.empty(self._shape, dtype=np.uint8)
                 if i >= self._complete or fh.readinto(memoryview(frame).cast("B")) != frame.nbytes:
-                    raise OmnibenchError(f"{self.path} frame {i}",
-                                         f"the array ends before frame {i} of {self._count} (truncated file)")
+                    raise OmnibenchError(f"{self.path} frame {i + 1}",
+                                         f"the array ends before frame {i + 1} of {self._count} (truncated file)")
                 yield frame
 
 
@@ -314,13 +367,14 @@ class PackedSource(FrameSource):
         return self._reader.frame(i)
 
 
-def open_source(path: str | Path, pattern: str | None = None,
-                fps: float | None = None) -> VideoSource | ImageFolderSource | ArraySource | PackedSource:
+def open_source(path: str | Path, pattern: str | None = None, fps: float | None = None,
+                numbering: FrameNumbering = CONSECUTIVE) -> VideoSource | ImageFolderSource | ArraySource | PackedSource:
     """A :class:`VideoSource` for a video file, an :class:`ArraySource` for a ``.npy`` frame array,
-    a :class:`PackedSource` for a packed frame store (``.obf``), an :class:`ImageFolderSource` for a folder."""
+    a :class:`PackedSource` for a packed frame store (``.obf``), an :class:`ImageFolderSource` for a folder
+    (numbered as ``numbering`` says)."""
     p = Path(path)
     if p.is_dir():
-        return ImageFolderSource(p, pattern, fps)
+        return ImageFolderSource(p, pattern, fps, numbering)
     if not p.exists():
         raise OmnibenchError(str(p), "frames not found (expected a video file, a .npy frame array, a .obf frame "
                              "store or an image folder)")
@@ -332,11 +386,11 @@ def open_source(path: str | Path, pattern: str | None = None,
 
 
 def _imread(f: Path, index: int) -> np.ndarray:
-    return read_image(f, cv2.IMREAD_COLOR, printable(f"{f} frame {index}"), "frame image")
+    return read_image(f, cv2.IMREAD_COLOR, printable(f"{f} frame {index + 1}"), "frame image")
 
 
-def _numbered_files(folder: Path, pattern: str | None) -> list[Path]:
-    """Frame files of ``folder`` in frame order, checking that the numbering has no gaps."""
+def _numbered_files(folder: Path, pattern: str | None, numbering: FrameNumbering) -> list[tuple[int, Path]]:
+    """``(number, file)`` of the frame files of ``folder`` in frame order, checking the numbering's step."""
     if pattern and "%" in pattern:
         glob = re.sub(r"%0?\d*d", "*", pattern)
     else:
@@ -352,14 +406,21 @@ def _numbered_files(folder: Path, pattern: str | None) -> list[Path]:
             raise OmnibenchError(str(p), "frame image name has no frame number")
         numbered.append((int(digits[-1]), p.name, p))
     numbered.sort()
+    step = numbering.step
     for k in range(1, len(numbered)):
         prev, cur = numbered[k - 1][0], numbered[k][0]
         if cur == prev:
             raise OmnibenchError(str(numbered[k][2]), f"frame number {cur} appears twice (also {numbered[k - 1][1]})")
-        if cur != prev + 1:
-            missing = _name_for(numbered[k - 1][1], prev, prev + 1)
-            raise OmnibenchError(str(folder / missing), f"missing frame {k} (numbers jump from {prev} to {cur})")
-    return [p for _, _, p in numbered]
+        if step is not None and cur != prev + step:
+            missing = _name_for(numbered[k - 1][1], prev, prev + step)
+            if numbering.sampled:
+                raise OmnibenchError(str(folder / missing), f"missing image after frame {k} (1-based): the file "
+                                     f"numbers jump from {prev} to {cur}, not by the frame step {step}")
+            found = cur - prev
+            raise OmnibenchError(str(folder / missing), f"missing image after frame {k} (1-based): the file numbers "
+                                 f"jump from {prev} to {cur}; for a sampled set give --frame-step {found} "
+                                 f"(or --frame-numbers names; manifest frame_step / frame_numbers)")
+    return [(n, p) for n, _, p in numbered]
 
 
 def _name_for(example: str, number: int, new_number: int) -> str:

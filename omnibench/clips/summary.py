@@ -96,6 +96,9 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         f"projection  {info.projection}" + (" (x periodic)" if info.periodic else ""),
         f"evaluated   frames {start + 1}-{stop} (1-based, inclusive; 0-based [{start}, {stop}))"
         + ("" if info.evaluated_frames else ", all frames"),
+        f"scored      {stop - start} of {info.num_frames} frames"
+        + ("" if (start, stop) == (0, info.num_frames) else
+           f" (frames {', '.join(_unscored(start, stop, info.num_frames))} are not scored)"),
         f"exhaustive  {'yes' if info.exhaustive else 'no (false-positive metrics are not computed)'}",
         f"track ids   {'yes' if info.has_track_ids else NO_IDS}",
         f"label masks {'yes' if clip.label_mask is not None else 'no'}"
@@ -116,6 +119,13 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         lines.append(f"seam        {summary.seam_crossing} boxes cross the left/right seam (kept whole, x + w > "
                      f"{info.ref_size[0]})")
     return lines
+
+
+def _unscored(start: int, stop: int, num_frames: int) -> list[str]:
+    """The 1-based inclusive runs of frames outside ``[start, stop)``."""
+    runs = [(1, start)] if start > 0 else []
+    runs += [(stop + 1, num_frames)] if stop < num_frames else []
+    return [f"{a}" if a == b else f"{a}-{b}" for a, b in runs]
 
 
 def _camera(camera) -> str:

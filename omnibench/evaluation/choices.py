@@ -10,3 +10,7 @@ from typing import Literal
 
 #: Matching rules of ground truth to detections and tracks.
 MatchingName = Literal["centre_in_box", "centre_distance", "iou", "box_overlap"]
+
+#: The matching rule of a config without ``evaluation.matching`` and of ``omnibench evaluate`` without ``--matching``
+#: (one default for both: ``docs/metrics.md``).
+DEFAULT_MATCHING: MatchingName = "centre_in_box"

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict
 
 from omnibench import registry
 from omnibench.clips.limits import MAX_BOX_PX, MAX_CLIP_FRAMES, MAX_SEED
-from omnibench.evaluation.choices import MatchingName
+from omnibench.evaluation.choices import DEFAULT_MATCHING, MatchingName
 
 #: Most bootstrap resamples: 100 times the default (a run's bootstrap time grows linearly with it; 1e9 would not end).
 MAX_BOOTSTRAP = 100_000
@@ -60,7 +60,7 @@ class ScoringParams(Parameters):
         carries a shadow and a halo ([P] Sec. V-A; :func:`omnibench.evaluation.ground_truth.grow_boxes`).
     """
 
-    matching: MatchingName = Field("centre_in_box", description="matching rule of detections and tracks to ground truth")
+    matching: MatchingName = Field(DEFAULT_MATCHING, description="matching rule of detections and tracks to ground truth")
     iou_threshold: Annotated[float, Field(gt=0, le=1), NUMBER] = Field(0.5, description="minimum IoU for iou matching")
     distance_threshold_px: Annotated[float, Field(gt=0, le=MAX_PX), NUMBER] | None = Field(
         None, description="maximum centre distance (px) for centre_distance; None = max(5, 0.5 * GT diagonal)")

@@ -121,6 +121,7 @@ class Plan:
 
 def clip_refs(loaded: LoadedConfig) -> list[ClipRef]:
     """Resolve the config's clip entries (synthetic requests are keyed, not yet generated)."""
+    from omnibench.clips.loader import manifest_id
     from omnibench.clips.synth.generate import GENERATOR_VERSION
     from omnibench.clips.synth.presets import scene_for
 
@@ -143,7 +144,7 @@ def clip_refs(loaded: LoadedConfig) -> list[ClipRef]:
             if not path.exists():
                 raise OmnibenchError(where, f"file not found: {path}")
             kind = "manifest" if spec.manifest else "path"
-            clip_id = spec.id or path.stem.replace(".omnibench", "")
+            clip_id = spec.id or (manifest_id(path) if spec.manifest else None) or path.stem.replace(".omnibench", "")
             refs.append(ClipRef(clip_id, digest({"kind": kind, "path": str(path), "format": spec.format}), kind,
                                 str(path), spec.format, None, spec.frames))
     seen: set[str] = set()

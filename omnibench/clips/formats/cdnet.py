@@ -64,7 +64,8 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
     folder = Path(path)
     if not is_cdnet_folder(folder):
         raise OmnibenchError(str(folder), "not a CDnet folder (needs input/ and groundtruth/)")
-    source = ImageFolderSource(folder / "input", options.frame_pattern or "in*.jpg", options.fps or 30.0)
+    source = ImageFolderSource(folder / "input", options.frame_pattern or "in*.jpg", options.frame_rate(None, str(folder / "input")),
+                               options.numbering)
     size = source.size
     num_frames = len(source)
     labels_folder = folder / "groundtruth"
@@ -87,7 +88,7 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
     start, stop = info.scored_range
     for i in range(start, stop) if cls is not None else ():
         for box in motion_boxes(labels(i), options.min_object_area_px):
-            builder.add(i, GroundTruthObject(None, cls, box), f"{labels.path_of(i)} frame {i}")
+            builder.add(i, GroundTruthObject(None, cls, box), f"{labels.path_of(i)} frame {i + 1}")
     inputs = [ClipInput("annotation", folder / "temporalROI.txt"), ClipInput("ROI image", folder / "ROI.bmp")]
     return assemble_clip(info, source, folder, builder.build(), label_mask=labels, roi=roi,
                          inputs=[item for item in inputs if item.path.exists()])

@@ -6,7 +6,8 @@ rotated ``[cx, cy, w, h, angle]`` of the fisheye people sets CEPDOF, HABBOF and 
 degrees clockwise, kept as ``GroundTruthObject.angle_deg``; the writer writes rotated boxes so).
 For video (issue 5 "Formats"): the frame order comes from ``frame_id`` (and ``video_id``,
 COCO-VID style, with a ``videos`` list) when present, else from the number in the file
-name; track ids come from ``track_id`` or ``instance_id`` when present. ``iscrowd`` or
+name; track ids come from ``track_id`` or ``instance_id`` when present, or from the key
+``ReadOptions.id_key`` names (``--id-key person_id``); an id-like key that is not read gives one warning. ``iscrowd`` or
 ``ignore`` marks do-not-care objects. Optional per-annotation keys the writer adds and the
 reader understands: ``visibility``, ``distance_m``, ``group_id``, ``subclass``.
 The writer also records ``info.fps`` and ``info.evaluated_frames`` (0-based half-open), which
@@ -28,7 +29,7 @@ from omnibench.clips.formats.options import ReadOptions, assemble_clip
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.limits import MAX_CLIP_FPS, fps_problem
 from omnibench.clips.model import CANONICAL_CLASSES, Clip, ClipInfo, GroundTruthObject
-from omnibench.clips.sources import ImageListSource
+from omnibench.clips.sources import FrameNumbering, ImageListSource
 from omnibench.errors import OmnibenchError
 
 _NUMBER = re.compile(r"(\d+)")
@@ -63,7 +64,7 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     categories = {c.get("id"): str(c.get("name")) for c in doc.get("categories") or [] if isinstance(c, dict)}
     all_image_ids = {img.get("id") for img in images if isinstance(img, dict)}
     images, video_name = _select_video(images, doc.get("videos") or [], options.clip_id, path)
-    ordered = _frame_order(images, path)
+    ordered = _frame_order(images, path, options.numbering)
     frame_of = {img["id"]: i for i, img in enumerate(ordered)}
     try:
         sizes = {(_integer(img.get("width", 0), "width"), _integer(img.get("height", 0), "height")) for img in ordered}
@@ -85,12 +86,15 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
                 continue  # an image of another video in the file
             raise OmnibenchError(f"{path}: annotations[{k}]", f"image_id {ann.get('image_id')!r} is not in images")
         frame = frame_of[ann["image_id"]]
-        where = f"{path}: annotations[{k}] (frame {frame})"
-        obj = _object(ann, categories, class_map, where)
+        where = f"{path}: annotations[{k}] (frame {frame + 1})"
+        obj = _object(ann, categories, class_map, where, options.id_key)
         if obj is None:
             continue
         any_id = any_id or obj.track_id is not None
         builder.add(frame, obj, where)
+    if options.id_key is not None and not any(isinstance(a, dict) and options.id_key in a for a in annotations):
+        raise OmnibenchError(f"{path}: annotations", f"no annotation has the id key {options.id_key!r} "
+                             f"(--id-key, manifest id_key){_keys_hint(annotations)}")
     ground_truth = builder.build()
     if any_id and any(o.track_id is None and not o.ignore for objs in ground_truth.values() for o in objs):
         raise OmnibenchError(str(path), "some annotations have a track_id and others none: use one or the other "
@@ -99,7 +103,7 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
     meta = doc.get("info") if isinstance(doc.get("info"), dict) else {}
     files = [options.paths.check(base / img["file_name"], f"{path}: image {img['id']!r} file_name", base=path.parent)
              for img in ordered]
-    source = ImageListSource(files, options.fps or _fps(meta, path), str(base))
+    source = ImageListSource(files, options.frame_rate(_fps(meta, path), str(base)), str(base))
     info = ClipInfo(
         clip_id=options.clip_id or video_name or path.stem, fps=source.fps, frame_size=size,
         num_frames=len(ordered), projection=projection, camera=dict(options.camera),
@@ -107,7 +111,8 @@ def read_coco(path: str | Path, options: ReadOptions | None = None) -> Clip:
         exhaustive=True if options.exhaustive is None else options.exhaustive,
         has_track_ids=any_id or not ground_truth, source=str(path),
     )
-    return assemble_clip(info, source, path, ground_truth, warnings=builder.warnings(str(path)))
+    hint = () if any_id or options.id_key is not None else _id_hint(annotations, path)
+    return assemble_clip(info, source, path, ground_truth, warnings=(*builder.warnings(str(path)), *hint))
 
 
 def write_coco(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
@@ -202,8 +207,9 @@ def _select_video(images: list, videos: list, clip_id: str | None, path: Path) -
     return [img for img in images if img.get("video_id") == chosen[0]], names.get(chosen[0], str(chosen[0]))
 
 
-def _frame_order(images: list, path: Path) -> list[dict]:
-    """Images sorted by ``frame_id`` (or the number in ``file_name``), checked for gaps and duplicates."""
+def _frame_order(images: list, path: Path, numbering: FrameNumbering) -> list[dict]:
+    """Images sorted by ``frame_id`` (or the number in ``file_name``), checked for duplicates and for gaps (a
+    sampled set: steps of ``numbering.step``, any step when it is None)."""
     for k, img in enumerate(images):
         if not isinstance(img, dict) or "id" not in img or not isinstance(img.get("file_name"), str):
             raise OmnibenchError(f"{path}: images[{k}]", "an image needs an id and a file_name")
@@ -224,12 +230,46 @@ def _frame_order(images: list, path: Path) -> list[dict]:
     for (a, _), (b, img) in zip(keyed, keyed[1:], strict=False):
         if b == a:
             raise OmnibenchError(f"{path}: image {img['file_name']}", f"{what} {b} appears twice")
-        if b != a + 1:
-            raise OmnibenchError(f"{path}: image {img['file_name']}", f"missing frames: {what} jumps from {a} to {b}")
+        if numbering.step is not None and b != a + numbering.step:
+            hint = "" if numbering.sampled else f"; for a sampled set give --frame-step {b - a} or --frame-numbers names"
+            raise OmnibenchError(f"{path}: image {img['file_name']}", f"missing frames: {what} jumps from {a} to {b}"
+                                 + (f", not by the frame step {numbering.step}" if numbering.sampled else hint))
     return [img for _, img in keyed]
 
 
-def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> GroundTruthObject | None:
+#: Annotation keys that are not track ids although they end in ``id``.
+_NOT_TRACK_IDS = frozenset({"id", "image_id", "category_id", "video_id", "group_id", "track_id", "instance_id"})
+
+
+def _id_like_keys(annotations: list) -> list[str]:
+    """Keys of the annotations that look like identities (``person_id``, ``obj_id``; integer values) in first-seen
+    order, other than those COCO or omnibench give another meaning."""
+    keys: dict[str, None] = {}
+    for ann in annotations:
+        if isinstance(ann, dict):
+            for key, value in ann.items():
+                if (key.lower().endswith("id") and key not in _NOT_TRACK_IDS and isinstance(value, int)
+                        and not isinstance(value, bool)):
+                    keys.setdefault(key)
+    return list(keys)
+
+
+def _id_hint(annotations: list, path: Path) -> tuple[str, ...]:
+    """One warning when the annotations carry an id-like key that is not read as the track id."""
+    keys = _id_like_keys(annotations)
+    if not keys:
+        return ()
+    return (f"{path}: the annotations carry {', '.join(keys)}, not read as track ids (the clip has none); to read "
+            f"tracks from it give --id-key {keys[0]} (manifest id_key: {keys[0]})",)
+
+
+def _keys_hint(annotations: list) -> str:
+    keys = _id_like_keys(annotations)
+    return f"; id-like keys present: {', '.join(keys)}" if keys else ""
+
+
+def _object(ann: dict, categories: dict, class_map: ClassMap, where: str,
+            id_key: str | None = None) -> GroundTruthObject | None:
     bbox = ann.get("bbox")
     if not isinstance(bbox, list) or len(bbox) not in (4, 5) or not all(
             isinstance(v, int | float) and not isinstance(v, bool) for v in bbox):
@@ -243,7 +283,7 @@ def _object(ann: dict, categories: dict, class_map: ClassMap, where: str) -> Gro
     cls = class_map.canonical(categories[cat], where)
     if cls is None:
         return None
-    key = "track_id" if "track_id" in ann else "instance_id"
+    key = id_key or ("track_id" if "track_id" in ann else "instance_id")
     track = ann.get(key)
     distance = ann.get("distance_m")
     try:
@@ -285,9 +325,11 @@ def _number(value: Any, key: str) -> float:
     raise ValueError(f"{key} must be a number, got {value!r}")
 
 
-def _fps(meta: dict, path: Path) -> float:
-    """``info.fps`` written by :func:`write_coco`, else 30 (COCO has no frame rate)."""
-    fps = meta.get("fps", 30.0)
+def _fps(meta: dict, path: Path) -> float | None:
+    """``info.fps`` written by :func:`write_coco`, else None (COCO has no frame rate)."""
+    fps = meta.get("fps")
+    if fps is None:
+        return None
     if not isinstance(fps, int | float) or isinstance(fps, bool) or fps_problem(float(fps)):
         raise OmnibenchError(f"{path}: info.fps", f"must be a positive number, at most {MAX_CLIP_FPS:g}, got {fps!r}")
     return float(fps)

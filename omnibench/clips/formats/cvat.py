@@ -121,11 +121,11 @@ def read_cvat(path: str | Path, options: ReadOptions | None = None) -> Clip:
             builder.add(frame, GroundTruthObject(
                 track_id, cls, box, distance_m=shape.distance_m,
                 group_id=group or None, ignore=shape.ignore, ignore_rule=shape.ignore_rule,
-                subclass=shape.subclass, angle_deg=angle), f"{path}:{shape.line} (track {track_id}, frame {frame})")
+                subclass=shape.subclass, angle_deg=angle), f"{path}:{shape.line} (track {track_id}, frame {frame + 1})")
     exhaustive = extra.get("exhaustive", "true") == "true" if options.exhaustive is None else options.exhaustive
     info = ClipInfo(
         clip_id=options.clip_id or _child_text(task, "name", path, path.stem),
-        fps=options.fps or _extra_float(extra, "fps", path) or source.fps or 30.0,
+        fps=options.frame_rate(_extra_float(extra, "fps", path) or source.fps, str(source.path)),
         frame_size=tuple(source.size), num_frames=num_frames, projection=projection,
         camera=dict(options.camera) or _extra_camera(extra, path),
         reference_size=size if size != tuple(source.size) else None,
@@ -257,7 +257,7 @@ def _shapes(track: XmlNode, path: Path, start: int, num_frames: int) -> list[_Sh
         if not 0 <= frame < num_frames:
             raise OmnibenchError(where, f"frame {frame + start} is outside the task (0..{num_frames - 1})")
         if frame in shapes:
-            raise OmnibenchError(where, f"second box of track {track.attrs.get('id')} on frame {frame}")
+            raise OmnibenchError(where, f"second box of track {track.attrs.get('id')} on frame {frame + 1}")
         xtl, ytl, xbr, ybr = (_float(node.attrs, k, where) for k in ("xtl", "ytl", "xbr", "ybr"))
         attrs = {a.attrs.get("name", ""): a.text.strip() for a in node.findall("attribute")}
         try:
@@ -351,14 +351,15 @@ def _extra_range(extra: dict[str, str], path: Path) -> tuple[int, int] | None:
 
 def _frames(path: Path, options: ReadOptions, extra: dict[str, str]):
     if options.frames is not None:
-        return open_source(options.frames, options.frame_pattern, options.fps)
+        return open_source(options.frames, options.frame_pattern, options.fps, options.numbering)
     if extra.get("frames"):
         frames = options.paths.check(path.parent / extra["frames"], f"{path}: meta.omnibench.frames", base=path.parent)
-        return open_source(frames, options.frame_pattern or extra.get("frame_pattern"), options.fps)
+        return open_source(frames, options.frame_pattern or extra.get("frame_pattern"), options.fps,
+                           options.numbering)
     candidates = sorted(p for p in path.parent.iterdir() if p.suffix.lower() in VIDEO_SUFFIXES)
     if (path.parent / "images").is_dir():
         candidates.append(path.parent / "images")
     if len(candidates) != 1:
         raise OmnibenchError(str(path), "cannot find the frames: not exactly one video or images/ folder beside it "
                              "(give frames in a manifest)")
-    return open_source(candidates[0], options.frame_pattern, options.fps)
+    return open_source(candidates[0], options.frame_pattern, options.fps, options.numbering)

@@ -23,7 +23,10 @@ Structure (the DETRAC-Train/Test-Annotations-XML files)::
 
 Mapping onto the clip model:
 
-* ``<frame num>`` is 1-based; the clip has as many frames as its image folder (``img00001.jpg``, ...).
+* ``<frame num>`` is 1-based; the clip has as many frames as its image folder (``img00001.jpg``, ...). Frames
+  after the last ``<frame>`` element are not annotated, so they are not scored (the evaluated range ends there);
+  an XML longer than its frames is read with a frame range (``ReadOptions.frame_range``), whose rows outside it
+  are not read. In a sampled image set (frame numbers from the file names) ``num`` is the file number.
 * ``vehicle_type`` (``car``, ``bus``, ``van``, ``others``) goes through the class map (default:
   every type is a ``vehicle``) and is kept as ``subclass``.
 * Each ``<ignored_region>`` box is an ignored object without identity in every frame of the clip
@@ -46,7 +49,7 @@ import numpy as np
 
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import COMMON_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, dropped_rows_warning, frame_of
 from omnibench.clips.formats.xmltree import XmlNode, parse_xml
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.model import Clip, ClipInfo, GroundTruthObject
@@ -107,13 +110,25 @@ def read_detrac(path: str | Path, options: ReadOptions | None = None) -> Clip:
     class_map = options.class_map or ClassMap(DETRAC_LABELS, "UA-DETRAC class map")
     builder = GroundTruthBuilder(num_frames, periodic_width, tuple(source.size), duplicate_ids=options.duplicate_ids)
     regions = [(_box(b, path), b.line) for node in root.findall("ignored_region") for b in node.findall("box")]
+    last = -1  # the last frame the XML declares (a <frame> element, with or without targets)
+    dropped, first_dropped = 0, None
     for node in root.findall("frame"):
         where = f"{path}:{node.line}"
-        frame = _int(node.attrs.get("num", ""), where, "frame num") - 1
-        if not 0 <= frame < num_frames:
-            raise OmnibenchError(where, f"frame num {frame + 1} is outside the image sequence (1..{num_frames})")
+        number = _int(node.attrs.get("num", ""), where, "frame num")
         targets = node.find("target_list")
-        for target in targets.findall("target") if targets is not None else ():
+        listed = targets.findall("target") if targets is not None else []
+        frame = frame_of(source, number)
+        if frame is None:  # a sampled image set without this frame's image
+            dropped, first_dropped = dropped + len(listed), first_dropped or number
+            continue
+        if not options.kept(frame):
+            continue
+        if not 0 <= frame < num_frames:
+            raise OmnibenchError(where, f"frame num {number} is outside the image sequence (1..{num_frames}); "
+                                 f"to score only the frames present give --frame-range 1-{num_frames} (clips add) "
+                                 f"or frame_range: [1, {num_frames}] in the manifest")
+        last = max(last, frame)
+        for target in listed:
             obj = _target(target, path, class_map)
             if obj is not None:
                 builder.add(frame, obj, f"{path}:{target.line} (target {obj.track_id}, frame {frame + 1})")
@@ -124,9 +139,11 @@ def read_detrac(path: str | Path, options: ReadOptions | None = None) -> Clip:
     info = ClipInfo(
         clip_id=options.clip_id or name, fps=options.fps or source.fps or DETRAC_FPS, frame_size=tuple(source.size),
         num_frames=num_frames, projection=projection, camera=dict(options.camera),
+        evaluated_frames=(0, last + 1) if 0 <= last < num_frames - 1 else None,
         exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=True, source=str(path),
     )
-    return assemble_clip(info, source, path, builder.build(), warnings=builder.warnings(str(path)))
+    warnings = (*builder.warnings(str(path)), *dropped_rows_warning(str(path), dropped, first_dropped))
+    return assemble_clip(info, source, path, builder.build(), warnings=warnings)
 
 
 def _target(node: XmlNode, path: Path, class_map: ClassMap) -> GroundTruthObject | None:
@@ -200,11 +217,11 @@ def _int(text: str, where: str, name: str) -> int:
 
 def _frames(path: Path, name: str, options: ReadOptions) -> VideoSource | ImageListSource:
     if options.frames is not None:
-        return open_source(options.frames, options.frame_pattern, options.fps)
+        return open_source(options.frames, options.frame_pattern, options.fps, options.numbering)
     for candidate in (path.parent / name, path.parent / path.stem, path.parent / "images"):
         if candidate.is_dir():
             where = f"{path}: sequence name" if candidate == path.parent / name else str(path)
             return open_source(options.paths.check(candidate, where, base=path.parent), options.frame_pattern,
-                               options.fps)
+                               options.fps, options.numbering)
     raise OmnibenchError(str(path), f"cannot find the frames: no folder {name}/, {path.stem}/ or images/ beside it "
                          "(give frames in a manifest)")

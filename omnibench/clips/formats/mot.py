@@ -33,7 +33,7 @@ import configparser
 import io
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 import pandas as pd
@@ -41,7 +41,7 @@ import pandas as pd
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, dropped_rows_warning, frame_of, relative_path
 from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder
 from omnibench.clips.limits import (
     MAX_BOX_PX,
@@ -54,7 +54,14 @@ from omnibench.clips.limits import (
     parse_integer,
 )
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, GroundTruthObject
-from omnibench.clips.sources import IMAGE_SUFFIXES, VIDEO_SUFFIXES, ImageFolderSource, VideoSource, open_source
+from omnibench.clips.sources import (
+    IMAGE_SUFFIXES,
+    VIDEO_SUFFIXES,
+    FrameSource,
+    ImageFolderSource,
+    VideoSource,
+    open_source,
+)
 from omnibench.errors import OmnibenchError
 
 MOT_DEFAULT_LABELS: dict[str, str | None] = {**MOT17_LABELS, "9": "other", "10": "other", "11": "other",
@@ -135,8 +142,12 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     size = source.size
     periodic_width = size[0] if projection in ("dual_fisheye", "equirect") else None
     ground_truth, has_ids, warnings = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size,
-                                                            rules, duplicate_ids=options.duplicate_ids)
+                                                            rules, duplicate_ids=options.duplicate_ids, source=source,
+                                                            kept=options.kept)
     evaluated = tuple(int(v) for v in extra["evaluatedframes"].split()) if extra.get("evaluatedframes") else None
+    last = max((f for f, objs in ground_truth.items() if objs), default=-1)
+    if evaluated is None and length is None and ground_truth and last < num_frames - 1:
+        evaluated = (0, last + 1)  # a gt.txt alone does not say how long it is: frames after its last row are unannotated
     info = ClipInfo(
         clip_id=name,
         fps=float(fps), frame_size=size, num_frames=num_frames, projection=projection,
@@ -158,7 +169,8 @@ def mot_rules(sequence: str) -> dict[str, str]:
 
 def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None,
                           image_size: tuple[int, int] | None = None, rules: Mapping[str, str] | None = None, *,
-                          duplicate_ids: DuplicateIds = "error"
+                          duplicate_ids: DuplicateIds = "error", source: FrameSource | None = None,
+                          kept: Callable[[int], bool] | None = None
                           ) -> tuple[dict[int, tuple[GroundTruthObject, ...]], bool, tuple[str, ...]]:
     """Parse a ground-truth text file into objects per 0-based frame.
 
@@ -172,6 +184,11 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
     duplicate_ids : {"error", "drop"}
         An id twice in one frame: refused, or its rows of that frame taken out of scoring
         (:class:`~omnibench.clips.groundtruth.GroundTruthBuilder`).
+    source : FrameSource, optional
+        The frames: in a sampled image set a row's frame number is an image's file number
+        (:func:`~omnibench.clips.formats.options.frame_of`); rows of a number no image has are counted in a warning.
+    kept : callable, optional
+        Whether a row of a 0-based frame is read (:meth:`ReadOptions.kept`, the frame range); others are skipped.
 
     Returns
     -------
@@ -185,9 +202,16 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
     rules = rules or {}
     builder = GroundTruthBuilder(num_frames, periodic_width, image_size, duplicate_ids=duplicate_ids)
     any_id = anonymous = False
+    dropped, first_dropped = 0, None
     for lineno, fields in _lines(path):
         where = f"{path}:{lineno}"
-        frame, track_id, box = _frame_id_box(fields, where)
+        number, track_id, box = _frame_id_box(fields, where)
+        frame = frame_of(source, number + 1) if source is not None else number
+        if frame is None:
+            dropped, first_dropped = dropped + 1, first_dropped or number + 1
+            continue
+        if kept is not None and not kept(frame):
+            continue
         n = len(fields)
         flag = _number(fields[6], where, "flag") if n in (7, 9) or n > 10 else 1.0
         label = _label(fields[7]) if n == 9 or n > 10 else "-1"
@@ -205,7 +229,8 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
     if any_id and anonymous:
         raise OmnibenchError(str(path), "some scored rows have id -1 (no identity) and others an id: use one or the "
                              "other (ignored rows, flag 0, may have id -1)")
-    return builder.build(), any_id or not anonymous, builder.warnings(str(path))
+    warnings = (*builder.warnings(str(path)), *dropped_rows_warning(str(path), dropped, first_dropped))
+    return builder.build(), any_id or not anonymous, warnings
 
 
 def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
@@ -446,15 +471,15 @@ def _parse_codes(text: str, path: Path) -> tuple[dict[str, str], dict[str, str]]
 def _frames(folder: Path, gt_file: Path, seq: dict[str, str], extra: dict[str, str], options: ReadOptions
             ) -> VideoSource | ImageFolderSource:
     if options.frames is not None:
-        return open_source(options.frames, options.frame_pattern, options.fps)
+        return open_source(options.frames, options.frame_pattern, options.fps, options.numbering)
     seqinfo = folder / "seqinfo.ini"
     if extra.get("frames"):
         frames = options.paths.check(folder / extra["frames"], f"{seqinfo}: omnibench.frames", base=folder)
-        return open_source(frames, options.frame_pattern, options.fps)
+        return open_source(frames, options.frame_pattern, options.fps, options.numbering)
     if seq.get("imdir") and (folder / seq["imdir"]).is_dir():
         pattern = options.frame_pattern or (f"*{seq['imext']}" if seq.get("imext") else None)
         images = options.paths.check(folder / seq["imdir"], f"{seqinfo}: Sequence.imDir", base=folder)
-        return ImageFolderSource(images, pattern, options.fps)
+        return ImageFolderSource(images, pattern, options.fps, options.numbering)
     videos = sorted(p for p in folder.iterdir() if p.suffix.lower() in VIDEO_SUFFIXES)
     if len(videos) == 1:
         return VideoSource(videos[0])

@@ -273,7 +273,7 @@ def _checked_rows(data: dict[str, Any], columns: list[str], row_key: str, num_fr
             frame, obj = _object(values, index)
         except (TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"bad value in row: {exc}") from None
-        builder.add(frame, obj, f"{where} (frame {frame})")
+        builder.add(frame, obj, f"{where} (frame {frame + 1})")
     return builder.build()
 
 

@@ -25,8 +25,11 @@ from omnibench.clips.labels import LabelFolder
 from omnibench.clips.limits import check_clip_id, check_fps
 from omnibench.clips.model import Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject, Projection
 from omnibench.clips.motion import with_motion_state
-from omnibench.clips.sources import ImageListSource, VideoSource
+from omnibench.clips.sources import CONSECUTIVE, FrameNumbering, FrameSource, ImageListSource, VideoSource
 from omnibench.errors import OmnibenchError
+
+#: The frame rate assumed for image frames when nothing gives one (a manifest or a file opened directly).
+DEFAULT_IMAGE_FPS = 30.0
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,19 @@ class ReadOptions:
     paths : PathRule
         Where the paths the clip's files name may lie (:mod:`omnibench.clips.formats.paths`); the default allows
         the dataset's own folder and the data root.
+    frame_range : tuple of int, optional
+        The frames to score, 0-based half-open ``[start, stop)`` (manifest ``frame_range``, 1-based inclusive):
+        annotation rows outside it are not read (a UA-DETRAC file longer than its frames), and the clip's
+        evaluated range is cut to it.
+    numbering : FrameNumbering
+        How an image folder is numbered: consecutive (default), or a sampled set whose frame numbers are the
+        numbers in the file names (manifest ``frame_numbers``, ``frame_step``).
+    id_key : str, optional
+        COCO: the annotation key that holds the track id (default ``track_id``, else ``instance_id``).
+    default_fps : float or None
+        The frame rate of image frames when neither ``fps`` nor the files give one (30); None refuses such a
+        clip, naming ``--fps`` (``omnibench clips add``: the rate judges the real-time claim, so it is never
+        assumed there).
     """
 
     clip_id: str | None = None
@@ -77,6 +93,64 @@ class ReadOptions:
     unlabelled_empty: bool = False
     duplicate_ids: DuplicateIds = "error"
     paths: PathRule = field(default_factory=PathRule)
+    frame_range: tuple[int, int] | None = None
+    numbering: FrameNumbering = CONSECUTIVE
+    id_key: str | None = None
+    default_fps: float | None = DEFAULT_IMAGE_FPS
+
+    def frame_rate(self, recorded: float | None, where: str) -> float:
+        """``fps``, else the rate the files record, else :attr:`default_fps`.
+
+        Raises
+        ------
+        OmnibenchError
+            At ``where`` when none is known and :attr:`default_fps` is None.
+        """
+        rate = self.fps or recorded or self.default_fps
+        if not rate:
+            raise OmnibenchError(where, "the frames are images, which carry no frame rate, and the annotation "
+                                 "records none; give --fps (or fps: in the manifest)")
+        return float(rate)
+
+    def kept(self, frame: int) -> bool:
+        """Whether an annotation row of 0-based ``frame`` is read (inside :attr:`frame_range`, or no range given)."""
+        return self.frame_range is None or self.frame_range[0] <= frame < self.frame_range[1]
+
+
+def frame_of(source: FrameSource, number: int) -> int | None:
+    """The 0-based frame of the annotation's 1-based frame ``number``: ``number - 1``, or the image whose file
+    number it is in a sampled image set (None when no image has it)."""
+    return source.frame_of(number) if isinstance(source, ImageListSource) else number - 1
+
+
+def dropped_rows_warning(where: str, rows: int, first: int | None) -> tuple[str, ...]:
+    """The warning of annotation rows whose frame number no image of a sampled set has (none when ``rows`` is 0)."""
+    if not rows:
+        return ()
+    return (f"{where}: {rows} annotation row{'' if rows == 1 else 's'} of frames without an image were not read "
+            f"(frame numbers from the file names; first: frame {first})",)
+
+
+def scored_range(evaluated: tuple[int, int] | None, frame_range: tuple[int, int] | None, num_frames: int,
+                 where: str) -> tuple[int, int] | None:
+    """The evaluated range of a clip cut to ``frame_range`` (both 0-based half-open).
+
+    Raises
+    ------
+    OmnibenchError
+        At ``where`` when ``frame_range`` ends past the frames or shares no frame with the evaluated range.
+    """
+    if frame_range is None:
+        return evaluated
+    start, stop = frame_range
+    if stop > num_frames:
+        raise OmnibenchError(where, f"frame range {start + 1}-{stop} ends past the {num_frames} frames present")
+    if evaluated is not None:
+        start, stop = max(start, evaluated[0]), min(stop, evaluated[1])
+        if start >= stop:
+            raise OmnibenchError(where, f"frame range {frame_range[0] + 1}-{frame_range[1]} shares no frame with "
+                                 f"the annotation's evaluated frames {evaluated[0] + 1}-{evaluated[1]}")
+    return (start, stop) if (start, stop) != (0, num_frames) else None
 
 
 def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path,

@@ -79,7 +79,7 @@ def read_voc(path: str | Path, options: ReadOptions | None = None) -> Clip:
         if not xml_file.is_file():
             if options.unlabelled_empty:
                 continue
-            raise OmnibenchError(str(xml_file), f"annotation missing for frame {i} ({image.name}); set "
+            raise OmnibenchError(str(xml_file), f"annotation missing for frame {i + 1} ({image.name}); set "
                                  "unlabelled_frames: empty in the manifest if unlabelled frames have no objects")
         root = _root(xml_file)
         _check_size(root, xml_file, size)
@@ -89,7 +89,7 @@ def read_voc(path: str | Path, options: ReadOptions | None = None) -> Clip:
             if obj is not None:
                 builder.add(i, obj, where)
     info = ClipInfo(
-        clip_id=options.clip_id or folder.resolve().name, fps=options.fps or 30.0, frame_size=size,
+        clip_id=options.clip_id or folder.resolve().name, fps=options.frame_rate(None, str(source.path)), frame_size=size,
         num_frames=len(source), projection=projection, camera=dict(options.camera),
         exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=False,
         source=str(folder),
@@ -137,10 +137,10 @@ def _root(path: Path) -> XmlNode:
 
 def _frames(folder: Path, xml_files: list[Path], options: ReadOptions) -> ImageListSource:
     if options.frames is not None:
-        return ImageFolderSource(options.frames, options.frame_pattern)
+        return ImageFolderSource(options.frames, options.frame_pattern, numbering=options.numbering)
     for name in ("JPEGImages", "images"):
         if (folder / name).is_dir():
-            return ImageFolderSource(folder / name, options.frame_pattern)
+            return ImageFolderSource(folder / name, options.frame_pattern, numbering=options.numbering)
     if xml_files:
         node = _root(xml_files[0]).find("path")
         if node is not None and node.text.strip():
@@ -148,7 +148,7 @@ def _frames(folder: Path, xml_files: list[Path], options: ReadOptions) -> ImageL
             image = image if image.is_absolute() else xml_files[0].parent / image
             if image.parent.is_dir():
                 images = options.paths.check(image.parent, f"{xml_files[0]}: path", base=folder)
-                return ImageFolderSource(images, options.frame_pattern)
+                return ImageFolderSource(images, options.frame_pattern, numbering=options.numbering)
     raise OmnibenchError(str(folder), "no frame images: expected JPEGImages/ or images/, an XML <path>, or frames "
                          "in a manifest")
 

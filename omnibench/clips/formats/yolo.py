@@ -79,7 +79,7 @@ def read_yolo(path: str | Path, options: ReadOptions | None = None) -> Clip:
         if not label_file.is_file():
             if options.unlabelled_empty:
                 continue
-            raise OmnibenchError(str(label_file), f"label file missing for frame {i} ({image.name}); set "
+            raise OmnibenchError(str(label_file), f"label file missing for frame {i + 1} ({image.name}); set "
                                  "unlabelled_frames: empty in the manifest if unlabelled frames have no objects")
         inputs.append(ClipInput("annotation", label_file))
         for line_no, line in enumerate(storage.read_text(label_file, "YOLO label file").splitlines(), start=1):
@@ -90,7 +90,7 @@ def read_yolo(path: str | Path, options: ReadOptions | None = None) -> Clip:
             if obj is not None:
                 builder.add(i, obj, where)
     info = ClipInfo(
-        clip_id=options.clip_id or folder.resolve().name, fps=options.fps or _fps(config, folder),
+        clip_id=options.clip_id or folder.resolve().name, fps=options.frame_rate(_fps(config, folder), str(source.path)),
         frame_size=(width, height), num_frames=len(source), projection=projection, camera=dict(options.camera),
         exhaustive=True if options.exhaustive is None else options.exhaustive, has_track_ids=False,
         source=str(folder),
@@ -169,19 +169,21 @@ def _names(folder: Path, config: dict) -> list[str] | None:
 
 def _frames(folder: Path, config: dict, options: ReadOptions) -> ImageListSource:
     if options.frames is not None:
-        return ImageFolderSource(options.frames, options.frame_pattern)
+        return ImageFolderSource(options.frames, options.frame_pattern, numbering=options.numbering)
     train = config.get("train")
     if isinstance(train, str):
         base = folder / str(config.get("path", "."))
         images = options.paths.check(base / train, f"{folder / 'data.yaml'}: path and train", base=folder)
-        return ImageFolderSource(images, options.frame_pattern)
+        return ImageFolderSource(images, options.frame_pattern, numbering=options.numbering)
     if (folder / "images").is_dir():
-        return ImageFolderSource(folder / "images", options.frame_pattern)
+        return ImageFolderSource(folder / "images", options.frame_pattern, numbering=options.numbering)
     raise OmnibenchError(str(folder), "no frame images: expected images/, data.yaml 'train', or frames in a manifest")
 
 
-def _fps(config: dict, folder: Path) -> float:
-    fps = config.get("fps", 30.0)
+def _fps(config: dict, folder: Path) -> float | None:
+    fps = config.get("fps")
+    if fps is None:
+        return None
     if isinstance(fps, bool) or not isinstance(fps, int | float) or not (math.isfinite(fps) and fps > 0):
         raise OmnibenchError(f"{folder / 'data.yaml'}: fps", f"must be a positive number, got {fps!r}")
     return float(fps)

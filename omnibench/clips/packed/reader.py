@@ -81,7 +81,7 @@ class PackedReader:
 
     def _clean(self, fh: BinaryIO, i: int, previous: np.ndarray | None) -> np.ndarray:
         """Noise-free frame ``i`` from its block and, for a difference block, frame ``i - 1``."""
-        block = self._read_block(fh, self._first + i, f"{self.path} frame {i}")
+        block = self._read_block(fh, self._first + i, f"{self.path} frame {i + 1}")
         if i % self.keyframe_interval == 0:
             return block
         return np.add(previous, block)  # uint8: modulo 256, undoes the writer's difference
