@@ -93,7 +93,7 @@ def add(
     frames: Annotated[str, typer.Option("--frames", help="Video file or image folder of the clip.")],
     out: Annotated[str, typer.Option("--out", help="Manifest YAML to write.")],
     more_pairs: Annotated[list[str] | None, typer.Argument(
-        metavar="[LABEL=CLASS]...", help="Further --class-map pairs (--class-map a=b c=d).", show_default=False)
+        metavar="LABEL=CLASS", help="Further --class-map pairs (--class-map a=b c=d).", show_default=False)
                           ] = None,
     fps: Annotated[float | None, typer.Option("--fps", min=0.001, max=MAX_CLIP_FPS, help=(
         "Frame rate; required for image frames unless the annotation records one (never assumed)."))] = None,

@@ -52,4 +52,4 @@ def test_truncated_array_names_the_missing_frame(tmp_path):
     src = ArraySource(tmp_path / "t.npy")
     with pytest.raises(OmnibenchError) as e:
         list(src)
-    assert e.value.where == f"{tmp_path / 't.npy'} frame 4" and "truncated" in e.value.what
+    assert e.value.where == f"{tmp_path / 't.npy'} frame 5" and "truncated" in e.value.what

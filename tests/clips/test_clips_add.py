@@ -55,7 +55,7 @@ def test_add_writes_manifests_for_coco_jpegs_and_mot_video_that_run_accepts(tmp_
                           "--class-map", "car=vehicle", "--id", "street", "--out", str(tmp_path / "m" / "street.yaml")],
                          capsys)
     assert code == 0, err
-    assert out.strip() == f"{tmp_path / 'm' / 'street.yaml'}: clip street (12 frames 96x64 at 10 fps)"
+    assert out.strip() == f"{tmp_path / 'm' / 'street.yaml'}: clip street (12 frames 96x64 at 10 fps; scored 12 frames, 1-12)"
     mot = mot_clip(tmp_path / "mot")
     code, _, err = cli(["clips", "add", str(mot), "--frames", str(tmp_path / "mot" / "clip.mkv"),
                         "--out", str(tmp_path / "m" / "walkers.yaml"), "--id", "walkers"], capsys)

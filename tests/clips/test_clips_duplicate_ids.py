@@ -24,7 +24,7 @@ ROWS = ["1,1,10,10,8,20,1,1,1", "1,3,40,10,8,20,1,1,1",
 
 
 def test_the_refusal_names_the_row_and_the_option(tmp_path):
-    with pytest.raises(OmnibenchError, match="duplicate track id 3 in frame 1 .*duplicate_ids: drop") as exc:
+    with pytest.raises(OmnibenchError, match="duplicate track id 3 in frame 2 .*duplicate_ids: drop") as exc:
         read_mot(mot_folder(tmp_path, ROWS))
     assert exc.value.where.endswith("gt.txt:5 (frame 2)")
 

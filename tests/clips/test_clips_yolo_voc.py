@@ -156,7 +156,7 @@ def test_manifest_with_a_fisheye_camera_fills_distances_and_allows_unlabelled_fr
     assert res.exit_code == 0, res.output
     assert "fisheye radius_px 120.0" in res.output and "distance    unknown" not in res.output
     (manifest).write_text(manifest.read_text().replace("unlabelled_frames: empty\n", ""))
-    with pytest.raises(OmnibenchError, match="label file missing for frame 9"):
+    with pytest.raises(OmnibenchError, match="label file missing for frame 10 "):
         open_manifest(manifest)
 
 

@@ -152,6 +152,6 @@ def test_a_damaged_frame_block_names_the_frame(noisy_store) -> None:
         next(frames)  # frames before the damaged one read fine
     with pytest.raises(OmnibenchError) as e:
         next(frames)
-    assert e.value.where == f"{path} frame 5" and "fails its checksum" in e.value.what
-    with pytest.raises(OmnibenchError, match="frame 5"):
+    assert e.value.where == f"{path} frame 6" and "fails its checksum" in e.value.what  # the 6th, counted from 1
+    with pytest.raises(OmnibenchError, match="frame 6"):
         src.frame(6)
