@@ -8,6 +8,7 @@ Every case is built in ``tmp_path``: a short UA-DETRAC XML, PNG frames named ``f
 
 from __future__ import annotations
 
+import inspect
 import json
 from pathlib import Path
 
@@ -262,7 +263,7 @@ def test_run_and_evaluate_share_one_matching_default():
     from omnibench.cli.evaluate import evaluate
     from omnibench.evaluation.choices import DEFAULT_MATCHING
 
-    default = evaluate.__defaults__ and next(v for v in evaluate.__defaults__ if v in ("iou", "centre_in_box"))
+    default = inspect.signature(evaluate).parameters["matching"].default
     assert DEFAULT_MATCHING == "centre_in_box" == EvaluationSettings().matching == default
 
 
@@ -321,3 +322,16 @@ def test_duplicate_id_errors_count_frames_from_one(tmp_path, capsys):
     code, _, err = cli(["clips", "inspect", str(tmp_path / "c.json")], capsys)
     line = one_error(err)
     assert code == 2 and "(frame 4)" in line and "duplicate track id 5 in frame 4 " in line
+
+
+def test_evaluate_matches_by_centre_in_box_unless_told(tmp_path, capsys):
+    gt = tmp_path / "gt.txt"
+    gt.write_text("".join(f"{f},1,10,10,40,40,1,1,1\n" for f in (1, 2)))
+    pred = tmp_path / "p.txt"  # centre inside the box, IoU 0.16
+    pred.write_text("".join(f"{f},1,20,20,16,16,1,-1,-1,-1\n" for f in (1, 2)))
+    base = ["evaluate", "--gt", str(gt), "--pred", str(pred), "--size", "160x90", "--fps", "10"]
+    code, out, err = cli(base, capsys)
+    assert code == 0, err
+    assert "recall 100.0% (2/2 instances)" in out
+    code, out, err = cli([*base, "--matching", "iou"], capsys)
+    assert code == 0 and "recall 0.0% (0/2 instances)" in out, err
