@@ -250,7 +250,7 @@ CASES: list[Case] = [
     Case("native malformed JSON", lambda t, m: bad._bad_json(t), ["clips", "inspect", NATIVE], 2,
          r"clip\.omnibench\.json:4$", "malformed JSON"),
     Case("native negative box", _native(lambda d: bad._row(d, 4, "w", -3.0)), ["clips", "inspect", NATIVE], 2,
-         r"objects\.rows\[4\] \(frame 1\)", "negative width"),
+         r"objects\.rows\[4\] \(frame 2\)", "negative width"),
     Case("native NaN box", _native(lambda d: bad._row(d, 2, "y", float("nan"))), ["clips", "inspect", NATIVE], 2,
          r"objects\.rows\[2\]", "NaN"),
     Case("native frames missing", _native(lambda d: d.update(frames="nope.mkv")), ["clips", "inspect", NATIVE], 2,
