@@ -253,6 +253,8 @@ class AnnotationOnlySource(ImageListSource):
         self.path = Path(where)
         self._fps = float(fps or 0.0)
         self._size = (int(size[0]), int(size[1]))
+        self.numbers: tuple[int, ...] | None = None  # frame n is the annotation's frame n + 1
+        self._index: dict[int, int] | None = None
 
     @classmethod
     def numbered(cls, count: int, size: tuple[int, int], fps: float | None = None,
