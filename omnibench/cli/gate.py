@@ -65,12 +65,14 @@ def register(app: typer.Typer) -> None:
         result.save(md_path.with_suffix(".json"))
         for note in result.notes:
             typer.echo(f"note: {note}")
-        for row in result.problems().itertuples(index=False):
+        problems = result.problems()
+        for row, n_units in zip(problems.itertuples(index=False), problems["units"].astype(int).tolist(), strict=True):
             if row.status == "missing":
                 typer.echo(f"  missing: {row.method}: {row.metric} (baseline {row.baseline:.4g})")
             else:
+                units = f" on {n_units} units" if n_units else ""
                 typer.echo(f"  regressed: {row.method}: {row.metric}: {row.baseline:.4g} -> {row.value:.4g} "
-                           f"({row.delta:+.4g}; {row.direction} is better, tolerance {row.allowed:.4g})")
+                           f"({row.delta:+.4g}; {row.direction} is better, tolerance {row.allowed:.4g}{units})")
         typer.echo(result.headline())
         typer.echo(str(md_path))
         if not result.passed:

@@ -138,45 +138,72 @@ def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.
     """
     hits = np.asarray(hits, dtype=float)
     totals = np.asarray(totals, dtype=float)
-    clusters = np.asarray(clusters)
     if len(hits) == 0 or resamples <= 0 or totals.sum() == 0:
         return math.nan, math.nan
-    _, code = np.unique(clusters, return_inverse=True)
+    sums = clustered_sums(np.column_stack([hits, totals]), clusters, resamples=resamples, rng=rng)
+    low, high = _percentile(_ratios(sums[:, 0], sums[:, 1]), confidence)
+    if not expand:
+        return low, high
+    estimate = hits.sum() / totals.sum()
+    factor = expansion(len(np.unique(np.asarray(clusters))), confidence)
+    low, high = estimate - factor * (estimate - low), estimate + factor * (high - estimate)
+    if (hits <= totals).all() and (hits >= 0).all():
+        low, high = max(0.0, low), min(1.0, high)
+    return float(low), float(high)
+
+
+def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
+                   rng: np.random.Generator) -> np.ndarray:
+    """Sums of ``columns`` over two-stage resamples: clusters, then units within each drawn cluster.
+
+    The resampling of :func:`clustered_ratio_interval` (module docstring), applied to every
+    column at once: each resample's weights are the same for all columns, so the columns may
+    hold the counts of two runs on the same units (a paired bootstrap,
+    :mod:`omnibench.evaluation.paired`). One cluster label for every unit gives the plain
+    bootstrap of the units.
+
+    Parameters
+    ----------
+    columns : ndarray
+        ``(units, k)`` values per unit.
+    clusters : ndarray
+        Cluster (clip) label of every unit; clusters are visited in sorted label order.
+    resamples : int
+        Number of resamples (at least 1).
+    rng : Generator
+        Random source (:func:`cell_rng`).
+
+    Returns
+    -------
+    ndarray
+        ``(resamples, k)``: the weighted column sums of every resample.
+    """
+    values = np.asarray(columns, dtype=float)
+    _, code = np.unique(np.asarray(clusters), return_inverse=True)
     code = code.reshape(-1)
     order = np.argsort(code, kind="stable")
     sizes = np.bincount(code)
-    bounds = np.cumsum(sizes)[:-1]
-    h_parts = np.split(hits[order], bounds)
-    t_parts = np.split(totals[order], bounds)
-    n_clusters = len(sizes)
+    parts = np.split(values[order], np.cumsum(sizes)[:-1])
+    n_clusters, k = len(sizes), values.shape[1]
     per_chunk = max(1, _CHUNK // int(sizes.max()))
     cluster_p = np.full(n_clusters, 1.0 / n_clusters)
-    ratios = []
+    chunks = []
     done = 0
     while done < resamples:
         b = min(per_chunk, resamples - done)
         drawn = rng.multinomial(n_clusters, cluster_p, size=b)          # (b, C): times each cluster is drawn
-        num = np.zeros(b)
-        den = np.zeros(b)
+        sums = np.zeros((b, k))
         for c, n_c in enumerate(sizes.tolist()):
             # resample r draws drawn[r, c] * n_c of the clip's units: the counts of these uniform draws
             # are its Multinomial(drawn[r, c] * n_c, uniform) weights; only their weighted sums are kept
             draws = drawn[:, c] * n_c
             unit = rng.integers(0, n_c, size=int(draws.sum()))
             owner = np.repeat(np.arange(b), draws)
-            num += np.bincount(owner, weights=h_parts[c][unit], minlength=b)
-            den += np.bincount(owner, weights=t_parts[c][unit], minlength=b)
-        ratios.append(_ratios(num, den))
+            for j in range(k):
+                sums[:, j] += np.bincount(owner, weights=parts[c][unit, j], minlength=b)
+        chunks.append(sums)
         done += b
-    low, high = _percentile(np.concatenate(ratios), confidence)
-    if not expand:
-        return low, high
-    estimate = hits.sum() / totals.sum()
-    factor = expansion(n_clusters, confidence)
-    low, high = estimate - factor * (estimate - low), estimate + factor * (high - estimate)
-    if (hits <= totals).all() and (hits >= 0).all():
-        low, high = max(0.0, low), min(1.0, high)
-    return float(low), float(high)
+    return np.concatenate(chunks)
 
 
 def _ratios(num: np.ndarray, den: np.ndarray) -> np.ndarray:

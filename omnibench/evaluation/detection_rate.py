@@ -39,6 +39,8 @@ from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
 if TYPE_CHECKING:
     import pandas as pd
 
+    from omnibench.evaluation.paired import UnitCounts
+
 ALL = "all"
 UNKNOWN = "unknown"
 OBJECT_COUNT_COLUMNS = ("clip", "object", "unit", "cls", "bin", "instances", "detected")
@@ -208,6 +210,32 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
             )
         out[cls] = cells
     return out
+
+
+def cell_units(counts: pd.DataFrame, *, cls: str, bin_label: str, level: str,
+               object_fraction: float) -> UnitCounts:
+    """The per-unit counts behind one cell and level of :func:`detection_rates` (for paired comparisons).
+
+    Frame level: each unit's detected and total instances in the cell; object level: each
+    object's 1 or 0 (detected in at least ``object_fraction`` of its frames in the cell) out of 1.
+    Keys are ``<object>|<unit kind>`` within the unit's clip.
+    """
+    from omnibench.evaluation.paired import UnitCounts
+
+    rows = counts if cls == ALL else counts[counts["cls"] == cls]
+    if bin_label != ALL:
+        rows = rows[rows["bin"] == bin_label]
+    if rows.empty:
+        return UnitCounts.empty()
+    per = rows.groupby(UNIT_COLUMNS, sort=True)[["instances", "detected"]].sum().reset_index()
+    if level == "object":
+        per = per[per["unit"] == OBJECT]
+        hits = (per["detected"].to_numpy(np.int64) >= object_fraction * per["instances"].to_numpy(np.int64))
+        hits_n, totals = hits.astype(np.int64), np.ones(len(per), np.int64)
+    else:
+        hits_n, totals = per["detected"].to_numpy(np.int64), per["instances"].to_numpy(np.int64)
+    keys = (per["object"].astype(str) + "|" + per["unit"].astype(str)).to_numpy(str)
+    return UnitCounts(per["clip"].to_numpy(str), keys, hits_n, totals)
 
 
 def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -27,7 +27,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
 from typing import TYPE_CHECKING, Any, ClassVar, Generic, Literal, Protocol, TypeVar, cast
@@ -42,6 +42,7 @@ if TYPE_CHECKING:
 
     from omnibench.clips.model import Clip
     from omnibench.evaluation.matching import MatchRule
+    from omnibench.evaluation.paired import UnitCounts
     from omnibench.evaluation.pixel import PixelConfusion
 
 Direction = Literal["higher", "lower"]
@@ -218,6 +219,22 @@ class MetricFamily(ABC, Generic[S]):
         tracker label (None for a detector alone).
         """
         return []
+
+    def units(self, summary: Any) -> dict[str, int]:
+        """Independent units behind each rate of a section (flat name -> objects or blocks of frames; none by default).
+
+        The regression gate scales a rate's tolerance by the sampling error of this count
+        (``docs/gate.md``, Tolerances); a metric without one keeps its fixed tolerance.
+        """
+        return {}
+
+    def unit_counts(self, jobs: Sequence[Any], names: Collection[str]) -> dict[str, UnitCounts]:
+        """The per-unit counts of the rates ``names`` over one method's jobs (none by default).
+
+        ``omnibench compare`` pairs them with another run's to give the paired interval of a
+        difference (:mod:`omnibench.evaluation.paired`); a metric without them has none.
+        """
+        return {}
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
         """``(section, cls, bin, metric, value)`` rows of :meth:`RunEvaluation.to_frame`: every number of the section."""

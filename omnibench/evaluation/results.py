@@ -39,7 +39,7 @@ SCHEMA = "omnibench.metrics/1"
 #: File name of a run's stored evaluation in its run directory.
 METRICS_FILE = "metrics.json"
 #: Columns of :func:`metric_table`.
-METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel", "withheld")
+METRIC_COLUMNS = ("method", "metric", "value", "ci_lo", "ci_hi", "direction", "abs", "rel", "withheld", "units")
 
 
 @dataclass(frozen=True, slots=True)
@@ -203,29 +203,32 @@ class RunEvaluation:
 
 
 def metric_table(ev: RunEvaluation) -> pd.DataFrame:
-    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel, withheld``.
+    """Every compared metric of a run: ``method, metric, value, ci_lo, ci_hi, direction, abs, rel, withheld, units``.
 
     The rows of ``omnibench compare`` and the regression gate; each family names its
     metrics and gives their direction and default tolerance. A metric a family withholds on
     the run's clips (:meth:`~omnibench.evaluation.family.MetricFamily.withheld`) is a row
     with NaN value and interval and its reason in ``withheld`` (empty for the others).
+    ``units`` is the number of independent units behind a rate (:meth:`MetricFamily.units`; 0 when
+    the family gives none).
     """
     fams = [cls() for cls in family_classes()]
     rows = []
     for label, method in ev.methods.items():
         for fam in fams:
             summary = method.sections.get(fam.section)
+            units = fam.units(summary)
             for name, value, lo, hi in fam.values(summary):
                 spec = fam.spec_for(name)
                 rows.append((label, name, value, lo, hi, fam.direction(name, summary),
-                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL, ""))
+                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL, "", units.get(name, 0)))
             for name, reason in fam.withheld(summary, method.tracker):
                 spec = fam.spec_for(name)
                 rows.append((label, name, math.nan, math.nan, math.nan, fam.direction(name, summary),
-                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL, reason))
+                             spec.abs if spec else 0.0, spec.rel if spec else FALLBACK_REL, reason, 0))
     frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
     # values before directions: a method whose sections are all empty still yields typed columns
-    return frame.astype({"value": float, "ci_lo": float, "ci_hi": float}) if not frame.empty else frame
+    return frame.astype({"value": float, "ci_lo": float, "ci_hi": float, "units": int}) if not frame.empty else frame
 
 
 def _from_plain(tp: Any, value: Any) -> Any:

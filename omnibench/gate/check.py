@@ -6,6 +6,10 @@ because a result disappeared. Metrics the run has and the baseline lacks are *ne
 pass. A metric the run *withholds* with a reason (its clips do not support it, e.g. a
 false-positive rate without exhaustive annotation) is *not testable*: it neither passes
 as a value nor fails as missing, and the gate lists it with the reason.
+
+The tolerance of a rate grows with its sampling error where few units lie behind it
+(:mod:`omnibench.gate.sampling`; ``docs/gate.md``, Tolerances): a bin of 3 objects does not
+fail because one of them was missed in a rerun.
 """
 
 from __future__ import annotations
@@ -22,12 +26,13 @@ from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.gate.baseline import Baseline, GatedValue, gated_values, run_clip_ids
 from omnibench.gate.rules import GateRules
+from omnibench.gate.sampling import allowed_worsening
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.markdown import md_text, table_markdown
 from omnibench.rundir import RunDirectory, require_complete
 
 STATUSES = ("regressed", "missing", "improved", "new", "ok", "not_testable")
-_COLUMNS = ["method", "metric", "direction", "baseline", "value", "delta", "allowed", "status", "reason"]
+_COLUMNS = ["method", "metric", "direction", "baseline", "value", "delta", "allowed", "units", "status", "reason"]
 
 
 @dataclass
@@ -40,7 +45,8 @@ class GateResult:
         The run directory and the baseline file.
     rows : DataFrame
         One row per gated metric: ``method, metric, direction, baseline, value, delta,
-        allowed`` (the tolerated worsening), ``status`` (:data:`STATUSES`) and ``reason``
+        allowed`` (the tolerated worsening), ``units`` (the units behind a rate that scaled its
+        tolerance; 0 for other metrics), ``status`` (:data:`STATUSES`) and ``reason``
         (why a metric is not testable; empty otherwise).
     skipped : int
         Metrics left out by the rules.
@@ -123,6 +129,10 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
         raise OmnibenchError("rules: methods", f"{', '.join(map(repr, unknown))} not in the baseline "
                                                f"(it has {', '.join(known)})")
     now = {(v.method, v.metric): v for v in gated_values(run.evaluation)}
+    if rules.sampling and not baseline.has_units:
+        notes.append(f"baseline {baseline_path} keeps no unit counts (an omnibench-baseline/1 file): rate tolerances "
+                     "are scaled by the run's counts; write it again with omnibench baseline RUN --out FILE "
+                     "--overwrite")
     rows, skipped, seen, used = [], 0, set(), set()
     for ref in baseline.values:
         key = (ref.method, ref.metric)
@@ -132,13 +142,16 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
         if rule.skip or not rules.gates(ref.method):
             skipped += 1
             continue
-        rows.append(_judge(ref, now.get(key), rule.abs + rule.rel * abs(ref.value) if math.isfinite(ref.value)
-                           else 0.0, rules.use_ci))
+        new = now.get(key)
+        units = ref.units if baseline.has_units else (new.units if new is not None else 0)
+        fixed = rule.abs + rule.rel * abs(ref.value) if math.isfinite(ref.value) else 0.0
+        allowed = allowed_worsening(fixed, ref.value, units, scaled=rules.sampling)
+        rows.append(_judge(ref, new, allowed, units if rules.sampling else 0, rules.use_ci))
     for key, value in now.items():
         if key not in seen and rules.gates(value.method) and not rules.rule_for(*key).skip:
             status = "not_testable" if value.withheld else "new"
-            rows.append([value.method, value.metric, value.direction, math.nan, value.value, math.nan, math.nan, status,
-                         value.withheld])
+            rows.append([value.method, value.metric, value.direction, math.nan, value.value, math.nan, math.nan,
+                         value.units, status, value.withheld])
     if not rows:
         raise OmnibenchError(str(baseline_path), "the rules leave no metric to gate")
     notes += [f"rule {k} (match {r.match!r}, method {r.method!r}) applies to no metric of the baseline"
@@ -147,12 +160,12 @@ def check_run(run_dir: str | Path, baseline_path: str | Path, rules: GateRules |
     return GateResult(str(run.path), str(baseline_path), table, skipped, notes)
 
 
-def _judge(ref: GatedValue, new: GatedValue | None, allowed: float, use_ci: bool) -> list[Any]:
+def _judge(ref: GatedValue, new: GatedValue | None, allowed: float, units: int, use_ci: bool) -> list[Any]:
     """One row of the gate table (``status``, then ``reason``)."""
     value = new.value if new is not None else math.nan
-    row = [ref.method, ref.metric, ref.direction, ref.value, value, value - ref.value, allowed]
+    row = [ref.method, ref.metric, ref.direction, ref.value, value, value - ref.value, allowed, units]
     if new is not None and new.withheld:
-        return [*row[:6], math.nan, "not_testable", new.withheld]  # nothing is allowed or judged
+        return [*row[:6], math.nan, units, "not_testable", new.withheld]  # nothing is allowed or judged
     if ref.withheld:
         return row + ["new" if new is not None else "missing", ""]
     if not math.isfinite(ref.value):
@@ -171,7 +184,7 @@ def _inside(value: float, ref: GatedValue) -> bool:
 
 
 def _printable(part: pd.DataFrame) -> pd.DataFrame:
-    out = part[["method", "metric", "baseline", "value", "delta", "allowed", "status", "reason"]].copy()
+    out = part[["method", "metric", "baseline", "value", "delta", "allowed", "units", "status", "reason"]].copy()
     for col in ("baseline", "value", "delta", "allowed"):
         out[col] = [f"{v:.4g}" if math.isfinite(v) else "" for v in out[col]]
     return out

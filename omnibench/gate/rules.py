@@ -3,13 +3,16 @@
 A metric regresses when its new value is worse than the baseline's by more than
 ``abs + rel·|baseline|`` (worse: lower for a ``higher``-is-better metric, higher for a
 ``lower``-is-better one); with ``use_ci`` it must also lie outside the baseline's
-confidence interval where the metric has one. Each metric family declares the direction
+confidence interval where the metric has one. A rate's tolerance is at least the sampling
+tolerance of the units behind it (:mod:`omnibench.gate.sampling`; ``sampling: false`` keeps
+the fixed tolerances alone). Each metric family declares the direction
 and default tolerance of its metrics (:class:`omnibench.evaluation.family.Metric`; 5 %
 for a metric no family declares). A rules file adds rules in front of those defaults:
 the first rule whose ``match`` (and ``method``) pattern fits a metric gives its
 tolerance, or ``skip`` drops the metric from the gate::
 
     use_ci: false
+    sampling: true
     methods: [proposed, proposed+paper_kalman]   # gate only these (default: every method of the baseline)
     rules:
       - match: "detection rate (frame) *"
@@ -57,6 +60,7 @@ class GateRules(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     use_ci: bool = Field(False, description="a regression must also leave the baseline's confidence interval")
+    sampling: bool = Field(True, description="a rate's tolerance is at least its sampling tolerance (docs/gate.md)")
     methods: list[str] | None = Field(None, description="gate only these method labels")
     rules: list[Rule] = Field(default_factory=list, description="rules tried before the defaults")
 

@@ -17,6 +17,7 @@ from omnibench.evaluation.family import family_classes
 from omnibench.gate.baseline import Baseline
 from omnibench.gate.check import check_run
 from omnibench.gate.rules import GateRules
+from omnibench.gate.sampling import sampling_tolerance
 
 DR_ALL = "detection rate (frame) all all"
 
@@ -38,7 +39,8 @@ def edited_copy(run: Path, folder: Path, edit) -> Path:
 
 
 def _degrade(methods):
-    methods["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"] -= 0.05  # worse by 5 points: regressed
+    # every object missed: worse by more than the sampling tolerance of its 3 objects (docs/gate.md): regressed
+    methods["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"] = 0.0
     methods["proposed"]["false_positives"]["fp_rate"] += 0.005                   # worse by 0.5 points: tolerated
     methods["mog2"]["localisation"]["recall"] += 0.2                              # better: improved
     del methods["proposed+paper_kalman"]                                          # gone: every metric missing
@@ -77,7 +79,8 @@ def test_known_regression_fails_while_tolerated_and_improved_changes_pass(degrad
     regressed = result.rows[result.rows["status"] == "regressed"]
     assert list(zip(regressed["method"], regressed["metric"], strict=True)) == [("proposed", DR_ALL)]
     row = _status(result, "proposed", DR_ALL)
-    assert row["delta"] == pytest.approx(-0.05) and row["allowed"] == pytest.approx(0.01)
+    assert row["delta"] == pytest.approx(-row["baseline"]) and row["units"] == 3
+    assert row["allowed"] == pytest.approx(sampling_tolerance(row["baseline"], 3)) and row["allowed"] > 0.01
     assert _status(result, "proposed", "false_positives: fp_rate")["status"] == "ok"
     assert _status(result, "mog2", "localisation: recall")["status"] == "improved"
     tracked = [v for v in Baseline.load(baseline_file).values if v.method == "proposed+paper_kalman"]
@@ -95,10 +98,10 @@ def test_check_command_exits_1_and_names_the_regression(degraded_run, baseline_f
 
 def test_rules_change_tolerances_skip_metrics_and_select_methods(degraded_run, baseline_file, tmp_path):
     rules = tmp_path / "rules.yaml"
-    rules.write_text(f'methods: [proposed, mog2]\nrules:\n  - match: "{DR_ALL}"\n    abs: 0.06\n'
+    rules.write_text(f'methods: [proposed, mog2]\nrules:\n  - match: "{DR_ALL}"\n    abs: 1.0\n'
                      '  - match: "pixel: *"\n    skip: true\n')
     result = check_run(degraded_run, baseline_file, GateRules.load(rules))
-    assert result.passed  # 5 points within 6; the tracker's missing metrics are not gated
+    assert result.passed  # within the rule's 100 points; the tracker's missing metrics are not gated
     assert not result.rows["metric"].str.startswith("pixel: ").any()
     assert result.skipped > 0
     assert set(result.rows["method"]) == {"proposed", "mog2"}
@@ -109,7 +112,7 @@ def test_use_ci_forgives_a_regression_inside_the_baseline_interval(degraded_run,
     rules = tmp_path / "ci.yaml"
     rules.write_text("use_ci: true\nmethods: [proposed]\n")
     result = check_run(degraded_run, baseline_file, GateRules.load(rules))
-    inside = ref.ci_lo <= ref.value - 0.05 <= ref.ci_hi
+    inside = ref.ci_lo <= 0.0 <= ref.ci_hi
     assert _status(result, "proposed", DR_ALL)["status"] == ("ok" if inside else "regressed")
 
 

@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import Field, field_validator
 
 from omnibench import registry
 from omnibench.evaluation.bins import DistanceBin
-from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, RateCI, detection_rates, object_counts
+from omnibench.evaluation.detection_rate import (
+    ALL,
+    DetectionRateCell,
+    RateCI,
+    bin_labels,
+    cell_units,
+    detection_rates,
+    object_counts,
+)
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
 from omnibench.evaluation.params import NUMBER, BootstrapParams, ClassParams, StrictBool
@@ -18,6 +26,8 @@ from omnibench.evaluation.units import block_frames
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from omnibench.evaluation.paired import UnitCounts
 
 #: Farthest distance bin edge, metres (far beyond any camera's view of the ground).
 MAX_DISTANCE_M = 100_000.0
@@ -163,6 +173,24 @@ class DetectionRate(MetricFamily[DetectionRateSummary]):
                     rc: RateCI = getattr(cell, level)
                     out.append((f"detection rate ({level}) {cls} {b}", float(rc.rate), float(rc.low), float(rc.high)))
         return out
+
+    def units(self, summary: Any) -> dict[str, int]:
+        """The objects (or blocks of frames) behind every reported rate."""
+        return {f"detection rate ({level}) {cls} {b}": int(getattr(cell, level).units)
+                for cls, bins in (summary or {}).items() for b, cell in bins.items() for level in reported_levels(cell)}
+
+    def unit_counts(self, jobs: Sequence[Any], names: Collection[str]) -> dict[str, UnitCounts]:
+        """Per-unit counts of the requested ``detection rate (<level>) <class> <bin>`` rates."""
+        import pandas as pd
+
+        p = self.params
+        parts = [j.counts[self.section] for j in jobs if j.counts.get(self.section) is not None]
+        if not parts:
+            return {}
+        counts = pd.concat(parts, ignore_index=True)
+        return {name: cell_units(counts, cls=cls, bin_label=b, level=level, object_fraction=p.object_fraction)
+                for cls in [*p.classes, ALL] for b in [*bin_labels(p.distance_bins_m), ALL] for level in LEVELS
+                if (name := f"detection rate ({level}) {cls} {b}") in names}
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
         """The object level of every cell whose instances all come from clips without track ids."""

@@ -6,9 +6,9 @@ Intervals: docs/metrics.md, Intervals; units: :mod:`omnibench.evaluation.units`.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +20,9 @@ from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, ra
 from omnibench.evaluation.notes import NOT_EXHAUSTIVE
 from omnibench.evaluation.params import BootstrapParams
 from omnibench.evaluation.units import frame_blocks, frames_per_block
+
+if TYPE_CHECKING:
+    from omnibench.evaluation.paired import UnitCounts
 
 #: Confidence level of the Wilson fallback interval (``metrics.json`` written before the bootstrap existed).
 WILSON_CONFIDENCE = 0.95
@@ -231,6 +234,35 @@ class FalsePositives(MetricFamily[FalsePositiveSummary | None]):
             fp_rate_one_to_one_high=strict.high, detections_per_match=ratio(tp + dup, tp),
             fp_rate_units=paper.units, fp_rate_clusters=paper.clusters, fp_rate_interval=paper.kind,
             fp_rate_one_to_one_interval=strict.kind)
+
+    def units(self, summary: Any) -> dict[str, int]:
+        """The blocks of 1 s with detections behind both FP rates (none in files written before they were kept)."""
+        if summary is None or not summary.fp_rate_units:
+            return {}
+        return {"false_positives: fp_rate": summary.fp_rate_units,
+                "false_positives: fp_rate_one_to_one": summary.fp_rate_units}
+
+    def unit_counts(self, jobs: Sequence[Any], names: Collection[str]) -> dict[str, UnitCounts]:
+        """Per block of 1 s of the exhaustive clips: FP (with duplicates for the strict rate) out of TP + FP."""
+        from omnibench.evaluation.paired import UnitCounts
+
+        wanted = [n for n in ("false_positives: fp_rate", "false_positives: fp_rate_one_to_one") if n in names]
+        exhaustive = [(j, j.counts[self.section]) for j in jobs if j.counts[self.section].exhaustive]
+        if not wanted or not exhaustive:
+            return {}
+        clips, keys, fp, strict, totals = [], [], [], [], []
+        for j, c in exhaustive:
+            block = frames_per_block(j.fps)
+            tp_b, fp_b, dup_b = (frame_blocks(x, block) for x in (c.tp_frames, c.fp_frames, c.dup_frames))
+            clips.append(np.full(len(tp_b), str(j.clip_id)))
+            keys.append(np.arange(len(tp_b)).astype(str))
+            fp.append(fp_b)
+            strict.append(fp_b + dup_b)
+            totals.append(tp_b + fp_b)
+        clip_of, key_of, total = np.concatenate(clips), np.concatenate(keys), np.concatenate(totals)
+        hits = {"false_positives: fp_rate": np.concatenate(fp),
+                "false_positives: fp_rate_one_to_one": np.concatenate(strict)}
+        return {n: UnitCounts(clip_of, key_of, hits[n], total) for n in wanted}
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
         """Every declared metric when no clip is exhaustively annotated (the section is None)."""

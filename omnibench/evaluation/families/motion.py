@@ -18,14 +18,27 @@ applied to the instances of each state; an object that moves and waits counts in
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from omnibench import registry
-from omnibench.evaluation.detection_rate import ALL, UNIT_COLUMNS, DetectionRateCell, detection_rates, object_counts
-from omnibench.evaluation.families.detection_rate import DetectionRateParams, DetectionRateSummary, reported_levels
+from omnibench.evaluation.detection_rate import (
+    ALL,
+    UNIT_COLUMNS,
+    DetectionRateCell,
+    bin_labels,
+    cell_units,
+    detection_rates,
+    object_counts,
+)
+from omnibench.evaluation.families.detection_rate import (
+    LEVELS,
+    DetectionRateParams,
+    DetectionRateSummary,
+    reported_levels,
+)
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
 from omnibench.evaluation.notes import NO_OBJECTS
 from omnibench.evaluation.units import block_frames
@@ -34,6 +47,7 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from omnibench.evaluation.detection_rate import RateCI
+    from omnibench.evaluation.paired import UnitCounts
 
 #: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
@@ -153,6 +167,32 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         """``motion detection rate (<level>) <state> <class> <bin>`` with its interval (withheld levels left out)."""
         return [(f"motion detection rate ({level}) {state} {cls} {b}", float(rc.rate), float(rc.low), float(rc.high))
                 for state, cls, b, level, rc in _cells(summary)]
+
+    def units(self, summary: Any) -> dict[str, int]:
+        """The objects (or blocks of frames) behind every reported rate."""
+        return {f"motion detection rate ({level}) {state} {cls} {b}": int(rc.units)
+                for state, cls, b, level, rc in _cells(summary)}
+
+    def unit_counts(self, jobs: Sequence[Any], names: Collection[str]) -> dict[str, UnitCounts]:
+        """Per-unit counts of the requested ``motion detection rate (<level>) <state> <class> <bin>`` rates."""
+        import pandas as pd
+
+        parts = [c for c in (j.counts.get(self.section) for j in jobs) if c is not None]
+        if not parts:
+            return {}
+        pooled = pd.concat(parts, ignore_index=True)
+        p = self.params
+        out = {}
+        for state in STATES:
+            sub = pooled[pooled["state"] == state]
+            for cls in [*p.classes, ALL]:
+                for b in [*bin_labels(p.distance_bins_m), ALL]:
+                    for level in LEVELS:
+                        name = f"motion detection rate ({level}) {state} {cls} {b}"
+                        if name in names:
+                            out[name] = cell_units(sub, cls=cls, bin_label=b, level=level,
+                                                   object_fraction=p.object_fraction)
+        return out
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
         """Rate, interval and counts per state, class, bin and level."""
