@@ -33,27 +33,20 @@ def register(app: typer.Typer) -> None:
         format: Annotated[str, typer.Option("--format", help="html or md.")] = "html",
         overwrite: Annotated[bool, overwrite_option("an existing output file")] = False,
     ) -> None:
-        """Compare runs: metrics side by side with deltas, deltas outside the CIs flagged, curves overlaid.
+        """Compare runs: the config diff, then the changes outside their paired interval, the rest folded away.
 
         An existing output file is refused unless --overwrite; a file of the runs is refused always.
         """
         from omnibench.outputs import claim_output
-        from omnibench.reporting.compare import compare_runs, write_comparison
+        from omnibench.reporting.compare import compare_runs, console_lines, write_comparison
 
         if format not in ("html", "md"):
             raise OmnibenchError("--format", f"unknown format {format!r} (html or md)")
         target = claim_output(out or Path(f"compare.{format}"), "the comparison", inputs=runs, overwrite=overwrite)
         comparison = compare_runs(runs)
         path = write_comparison(comparison, target, format)
-        changed, flagged = comparison.changed(), comparison.flagged()
-        typer.echo(f"{path}: {len(changed)} of {len(comparison.metrics)} metrics changed, "
-                   f"{len(flagged)} outside the baseline's confidence interval")
-        delta_columns = [f"delta {label}" for label in comparison.runs[1:]]
-        for _, row in changed.head(20).iterrows():
-            deltas = ", ".join(f"{row[c]:+.4g}" for c in delta_columns)
-            typer.echo(f"  {row['method']}: {row['metric']}: delta {deltas}")
-        if len(changed) > 20:
-            typer.echo(f"  ... {len(changed) - 20} more in {path}")
+        for line in console_lines(comparison, path):
+            typer.echo(line)
 
     @app.command()
     def render(

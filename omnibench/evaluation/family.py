@@ -272,6 +272,15 @@ def build(settings: BaseModel) -> list[MetricFamily[Any]]:
     return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in family_classes()]
 
 
+def metric_spec(name: str) -> Metric | None:
+    """The declared metric of a flat metric name (its direction, tolerance, title and format), or None."""
+    for cls in family_classes():
+        spec = cls.spec_for(name)
+        if spec is not None:
+            return spec
+    return None
+
+
 def tolerance_of(name: str) -> tuple[float, float]:
     """Default gate tolerance ``(abs, rel)`` of a flat metric name (5 % when no family declares it)."""
     for cls in family_classes():

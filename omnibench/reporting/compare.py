@@ -1,14 +1,15 @@
-"""Side-by-side comparison of runs: metrics with deltas, deltas outside the intervals, overlaid curves.
+"""Comparison of runs: what changed in the config, then the changes beyond chance, then the rest; overlaid curves.
 
-Every run is read from its stored ``metrics.json`` (nothing is recomputed); when every run has
-sweep points, their Pareto fronts are overlaid and their rates at [P]'s FP rates tabled. The first
-run is the baseline: for every other run and every metric the table gives the value,
-the delta to the baseline, and whether the run's value lies outside the baseline's
-confidence interval (detection rates: the evaluation's bootstrap interval; FP rate:
-the FP-rate interval of :func:`omnibench.evaluation.families.false_positives.fp_interval`).
-The compared metrics are those the metric families declare. Metrics without an interval are
-marked changed or unchanged only. Timing is listed apart and never flagged: it depends
-on the machine and its load, not on the method.
+Every run is read from its stored ``metrics.json`` and job evaluations (nothing is re-run); when
+every run has sweep points, their Pareto fronts are overlaid and their rates at [P]'s FP rates
+tabled. The first run is the baseline. A comparison opens with the config diff of every other
+run against it (:mod:`omnibench.reporting.config_diff`), then lists the metrics whose change lies
+outside the *paired* bootstrap interval of the difference (the same clips and units resampled
+for both runs: :mod:`omnibench.reporting.paired_changes`), largest first, and then the other
+changes (inside their interval, or without one: tracking, localisation, counts), largest
+first too (:mod:`omnibench.reporting.change_text` for the sizes and units). Metrics neither run
+has are left out. The compared metrics are those the metric families declare. Timing is listed
+apart and never flagged: it depends on the machine and its load, not on the method.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -25,9 +27,12 @@ from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import RunEvaluation, metric_table
 from omnibench.reporting import tidy
+from omnibench.reporting.change_text import change_size, change_text, interval_text, value_text
+from omnibench.reporting.config_diff import ConfigChange, config_diff
 from omnibench.reporting.content import TableBlock
 from omnibench.reporting.figures.common import RenderedFigure, class_order, error_bars, panel_grid, render
 from omnibench.reporting.figures.operating_curves import operating_curve_figure
+from omnibench.reporting.paired_changes import paired_intervals
 from omnibench.reporting.reference import load_paper_reference
 from omnibench.reporting.sections.operating_curves import levels_table, paper_levels, sweep_styles
 from omnibench.reporting.style import MethodStyles
@@ -50,9 +55,11 @@ class Comparison:
     runs : list of str
         Run labels (``A: <directory name>`` ...), baseline first.
     metrics : DataFrame
-        One row per method x metric: ``method``, ``metric``, then per run ``<label>``
-        (value), ``<label> CI`` (interval text), and for every run after the first
-        ``delta <label>``, ``outside CI <label>`` and ``changed <label>``.
+        One row per method x metric that some run has: ``method``, ``metric``, then per run
+        ``<label>`` (value) and ``<label> CI`` (interval text), and for every run after the first
+        ``delta <label>``, ``paired low <label>`` and ``paired high <label>`` (the paired interval
+        of the delta, NaN without one), ``significant <label>`` (that interval excludes zero),
+        ``changed <label>`` and ``size <label>`` (:func:`omnibench.reporting.change_text.change_size`).
     timing : DataFrame
         Mean and median ms/frame per method and run (never flagged).
     figures : list of RenderedFigure
@@ -60,6 +67,10 @@ class Comparison:
     fronts : DataFrame
         When every run has sweep points: per run and method, the detection rate at [P] Table 1's FP
         rates read off its front (``run``, ``method``, one column per level); empty otherwise.
+    config_changes : dict
+        Label of every run after the first -> the parameters its config sets otherwise than the baseline's.
+    notes : list of str
+        What could not be paired, and why.
     """
 
     runs: list[str]
@@ -67,20 +78,33 @@ class Comparison:
     timing: pd.DataFrame
     figures: list[RenderedFigure]
     fronts: pd.DataFrame = field(default_factory=pd.DataFrame)
+    config_changes: dict[str, list[ConfigChange]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
-    def changed(self) -> pd.DataFrame:
-        """Rows where any later run differs from the baseline."""
-        cols = [c for c in self.metrics.columns if c.startswith("changed ")]
+    def _any(self, prefix: str, label: str | None = None) -> pd.Series:
+        labels = self.runs[1:] if label is None else [label]
+        cols = [f"{prefix} {lab}" for lab in labels if f"{prefix} {lab}" in self.metrics.columns]
         if not cols or self.metrics.empty:
-            return self.metrics.iloc[0:0]
-        return self.metrics[self.metrics[cols].any(axis=1)]
+            return pd.Series(False, index=self.metrics.index)
+        return self.metrics[cols].astype(bool).any(axis=1)
 
-    def flagged(self) -> pd.DataFrame:
-        """Rows where any later run lies outside the baseline's interval."""
-        cols = [c for c in self.metrics.columns if c.startswith("outside CI ")]
-        if not cols or self.metrics.empty:
-            return self.metrics.iloc[0:0]
-        return self.metrics[self.metrics[cols].any(axis=1)]
+    def _largest_first(self, rows: pd.DataFrame, label: str | None) -> pd.DataFrame:
+        labels = self.runs[1:] if label is None else [label]
+        size = rows[[f"size {lab}" for lab in labels]].max(axis=1) if len(rows) else pd.Series(dtype=float)
+        return rows.assign(_size=size).sort_values("_size", ascending=False, kind="stable").drop(columns="_size")
+
+    def changed(self, label: str | None = None) -> pd.DataFrame:
+        """Rows where a later run (or run ``label``) differs from the baseline, largest change first."""
+        return self._largest_first(self.metrics[self._any("changed", label)], label)
+
+    def flagged(self, label: str | None = None) -> pd.DataFrame:
+        """Changed rows whose paired interval excludes zero (for any later run, or run ``label``), largest first."""
+        return self._largest_first(self.metrics[self._any("significant", label) & self._any("changed", label)], label)
+
+    def rest(self, label: str | None = None) -> pd.DataFrame:
+        """Changed rows that are not :meth:`flagged`: inside their paired interval or without one, largest first."""
+        keep = self._any("changed", label) & ~self._any("significant", label)
+        return self._largest_first(self.metrics[keep], label)
 
 
 def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
@@ -98,6 +122,12 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
     evaluations = [r.evaluation for r in runs]
     long = [metric_values(ev) for ev in evaluations]
     metrics = _side_by_side(long, labels)
+    notes: list[str] = []
+    for run, label in zip(runs[1:], labels[1:], strict=True):
+        changed = metrics[metrics[f"changed {label}"]]
+        paired, why = paired_intervals(runs[0], run, zip(changed["method"], changed["metric"], strict=True))
+        notes += [f"{label}: {n}" for n in why]
+        _add_paired(metrics, label, paired)
     components: dict[str, str] = {}
     for r in runs:
         for label, name in r.detector_components().items():
@@ -109,7 +139,10 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
     figures = [overlaid_detection_rates(evaluations, labels, styles)]
     fronts_figure, fronts = overlaid_fronts(runs, labels)
     figures.append(fronts_figure)
-    return Comparison(labels, metrics, _timing(evaluations, labels), [f for f in figures if f is not None], fronts)
+    changes = {label: config_diff(runs[0].config_mapping, r.config_mapping)
+               for r, label in zip(runs[1:], labels[1:], strict=True)}
+    return Comparison(labels, metrics, _timing(evaluations, labels), [f for f in figures if f is not None], fronts,
+                      changes, notes)
 
 
 def overlaid_fronts(runs: list[RunDirectory], labels: list[str]) -> tuple[RenderedFigure | None, pd.DataFrame]:
@@ -146,20 +179,33 @@ def _side_by_side(long: list[pd.DataFrame], labels: list[str]) -> pd.DataFrame:
     out = keys.copy()
     indexed = [d.set_index(["method", "metric"]) for d in long]
     base = indexed[0].reindex(pd.MultiIndex.from_frame(keys))
+    ref = base["value"].to_numpy(float)
     for label, d in zip(labels, indexed, strict=True):
         vals = d.reindex(pd.MultiIndex.from_frame(keys))
         out[label] = vals["value"].to_numpy(float)
         out[f"{label} CI"] = [_interval(lo, hi) for lo, hi in zip(vals["ci_lo"], vals["ci_hi"], strict=True)]
         if label == labels[0]:
             continue
-        value, ref = vals["value"].to_numpy(float), base["value"].to_numpy(float)
-        lo, hi = base["ci_lo"].to_numpy(float), base["ci_hi"].to_numpy(float)
+        value = vals["value"].to_numpy(float)
         out[f"delta {label}"] = value - ref
-        with np.errstate(invalid="ignore"):
-            outside = np.isfinite(lo) & np.isfinite(hi) & np.isfinite(value) & ((value < lo) | (value > hi))
-        out[f"outside CI {label}"] = outside
+        out[f"paired low {label}"] = np.nan
+        out[f"paired high {label}"] = np.nan
+        out[f"significant {label}"] = False
         out[f"changed {label}"] = ~_same(value, ref)
-    return out
+        out[f"size {label}"] = [change_size(m, a, b) for m, a, b in zip(keys["metric"], ref, value, strict=True)]
+    blank = out[labels].isna().all(axis=1)  # a row no run has a value for says nothing
+    return out[~blank].reset_index(drop=True)
+
+
+def _add_paired(metrics: pd.DataFrame, label: str, paired: dict[tuple[str, str], Any]) -> None:
+    """Fill the paired-interval columns of run ``label`` in place."""
+    for i, (method, metric) in enumerate(zip(metrics["method"], metrics["metric"], strict=True)):
+        found = paired.get((method, metric))
+        if found is None:
+            continue
+        metrics.loc[i, f"paired low {label}"] = found.low
+        metrics.loc[i, f"paired high {label}"] = found.high
+        metrics.loc[i, f"significant {label}"] = bool(found.excludes_zero)
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -193,6 +239,8 @@ def overlaid_detection_rates(evaluations: list[RunEvaluation], labels: list[str]
         return None
     classes = class_order(dr["cls"])
     fig, axes = panel_grid(len(classes))
+    # every panel spans all the bins (a class seen in one bin only would otherwise get a span of a fraction of a metre)
+    x_range = (float(dr["bin_lo_m"].min()) - 1.0, float(dr["bin_hi_m"].max()) + 1.0 + 0.25 * (len(labels) - 1))
     methods = styles.ordered(list(dict.fromkeys(dr["method"])))
     for ax, cls in zip(axes, classes, strict=False):
         for method in methods:
@@ -208,6 +256,7 @@ def overlaid_detection_rates(evaluations: list[RunEvaluation], labels: list[str]
                             marker=_RUN_MARKERS[k % len(_RUN_MARKERS)], markerfacecolor="white",
                             markeredgecolor=colour, label=f"{method} [{label.split(':')[0]}]")
         ax.set_title(cls)
+        ax.set_xlim(*x_range)
         ax.set_ylim(0, 1.05)
         ax.set_xlabel("distance from camera (m)")
         ax.set_ylabel("detection rate")
@@ -221,15 +270,53 @@ def overlaid_detection_rates(evaluations: list[RunEvaluation], labels: list[str]
                   f"Colour: method; line style and marker: run ({runs}); bars: confidence intervals.")
 
 
+#: Rows of the console summary's list of changes outside their paired interval, per run.
+CONSOLE_ROWS = 25
+
+
+def change_rows(comparison: Comparison, rows: pd.DataFrame) -> pd.DataFrame:
+    """Display rows: method, metric, the baseline's value, then per later run its value, change and paired interval."""
+    base = comparison.runs[0]
+    out = pd.DataFrame({"method": rows["method"], "metric": rows["metric"],
+                        base: [value_text(m, v) for m, v in zip(rows["metric"], rows[base], strict=True)]})
+    for label in comparison.runs[1:]:
+        metric, ref, value = rows["metric"], rows[base], rows[label]
+        out[label] = [value_text(m, v) for m, v in zip(metric, value, strict=True)]
+        out[f"change {label.split(':')[0]}"] = [change_text(m, a, b) for m, a, b in zip(metric, ref, value, strict=True)]
+        out[f"paired 95 % interval {label.split(':')[0]}"] = [
+            interval_text(m, lo, hi) for m, lo, hi in zip(metric, rows[f"paired low {label}"],
+                                                         rows[f"paired high {label}"], strict=True)]
+    return out.reset_index(drop=True)
+
+
+def config_rows(comparison: Comparison) -> pd.DataFrame:
+    """One row per differing config parameter of every later run: run, parameter, baseline value, run value."""
+    rows = [{"run": label, "parameter": c.key, "baseline": c.old, "this run": c.new}
+            for label, changes in comparison.config_changes.items() for c in changes]
+    return pd.DataFrame(rows, columns=["run", "parameter", "baseline", "this run"])
+
+
 def comparison_tables(comparison: Comparison) -> list[TableBlock]:
-    """The tables of a comparison report: changed metrics, all metrics, timing."""
-    changed = comparison.changed()
-    note = ("No metric differs between the runs." if changed.empty else
-            f"{len(changed)} metric(s) differ from the baseline {comparison.runs[0]}; "
-            f"{len(comparison.flagged())} lie outside the baseline's confidence interval.")
+    """The tables of a comparison: config diff, changes outside the paired interval, the rest (collapsed), timing."""
+    flagged, rest = comparison.flagged(), comparison.rest()
+    n_changes = sum(len(v) for v in comparison.config_changes.values())
+    config_note = ("The configs are the same." if not n_changes else
+                   "Keys by their path in the config (lists by position); (not set): the default applies.")
+    note = (f"{len(comparison.changed())} of {len(comparison.metrics)} metrics differ from the baseline "
+            f"{comparison.runs[0]}; {len(flagged)} of them lie outside the paired 95 % bootstrap interval of the "
+            "difference (the clips and units both runs scored, resampled alike for both; docs/metrics.md, Paired "
+            "intervals), largest first. Rates in percent, their changes in percentage points (pp).")
+    note += "".join(f" {n}." for n in comparison.notes)
     tables = [
-        TableBlock("changed-table", "Changed metrics (delta = run - baseline)", _display(changed), note),
-        TableBlock("metrics-table", "All compared metrics", _display(comparison.metrics)),
+        TableBlock("config-table", "What the configs set differently", config_rows(comparison), config_note),
+        TableBlock("significant-table", f"Changes outside their paired interval ({len(flagged)})",
+                   change_rows(comparison, flagged), note),
+        TableBlock("other-changes-table", f"Other changes: inside their paired interval or without one ({len(rest)})",
+                   change_rows(comparison, rest),
+                   "Sorted by size: rates by their change in points, other metrics by their relative change.",
+                   collapsed=True),
+        TableBlock("metrics-table", f"All compared metrics ({len(comparison.metrics)})",
+                   _display(comparison.metrics), collapsed=True),
         TableBlock("timing-table", "Time per frame (machine-dependent, never flagged)", comparison.timing),
     ]
     if not comparison.fronts.empty:
@@ -239,10 +326,40 @@ def comparison_tables(comparison: Comparison) -> list[TableBlock]:
     return tables
 
 
+def console_lines(comparison: Comparison, path: Path) -> list[str]:
+    """The console summary: per later run its config diff, then its changes outside the paired interval, then a count.
+
+    The count line and the rows listed agree: every change outside its interval is listed (up to
+    :data:`CONSOLE_ROWS`, then how many more are in ``path``), the others only counted.
+    """
+    base = comparison.runs[0]
+    lines = [f"{path}: {len(comparison.changed())} of {len(comparison.metrics)} metrics changed, "
+             f"{len(comparison.flagged())} outside the paired 95 % interval of the difference"]
+    for label in comparison.runs[1:]:
+        changes = comparison.config_changes.get(label, [])
+        lines.append(f"{label} against {base}: config: "
+                     + (f"{len(changes)} parameter(s) differ" if changes else "the same"))
+        lines += [f"  {c.text()}" for c in changes]
+        flagged, rest = comparison.flagged(label), comparison.rest(label)
+        lines.append(f"{len(flagged)} change(s) outside the paired 95 % interval, largest first:" if len(flagged)
+                     else "no change outside the paired 95 % interval")
+        for _, row in flagged.head(CONSOLE_ROWS).iterrows():
+            metric = str(row["metric"])
+            interval = interval_text(metric, row[f"paired low {label}"], row[f"paired high {label}"])
+            lines.append(f"  {row['method']}: {metric}: {value_text(metric, row[base])} -> "
+                         f"{value_text(metric, row[label])} ({change_text(metric, row[base], row[label])}; "
+                         f"interval {interval})")
+        if len(flagged) > CONSOLE_ROWS:
+            lines.append(f"  ... {len(flagged) - CONSOLE_ROWS} more in {path}")
+        lines.append(f"{len(rest)} other change(s) inside their paired interval or without one: in {path}")
+    lines += [f"note: {n}" for n in comparison.notes]
+    return lines
+
+
 def _display(df: pd.DataFrame) -> pd.DataFrame:
-    out = df.copy()
+    out = df.drop(columns=[c for c in df.columns if c.startswith(("size ", "paired low ", "paired high "))])
     for c in out.columns:
-        if c.startswith(("outside CI ", "changed ")):
+        if c.startswith(("significant ", "changed ")):
             out[c] = np.where(out[c].astype(bool), "yes", "")
     return out
 

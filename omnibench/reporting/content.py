@@ -20,13 +20,15 @@ class TableBlock:
     """A table with an HTML id (tests and links find it by id).
 
     Columns whose name contains ``[P]`` hold the paper's values and are marked as
-    reference columns in every format.
+    reference columns in every format. A ``collapsed`` table is folded away in HTML
+    (``<details>``, opened by a click on its title).
     """
 
     table_id: str
     title: str
     frame: pd.DataFrame
     note: str = ""
+    collapsed: bool = False
 
 
 @dataclass(frozen=True)

@@ -90,6 +90,10 @@ def table_html(block: TableBlock) -> str:
                         for v, r in zip(values, ref, strict=True))
         rows.append(f"<tr>{cells}</tr>")
     note = f'<p class="legend-ref">{esc(block.note)}</p>' if block.note else ""
+    if block.collapsed:
+        return (f"<details><summary>{esc(block.title)}</summary>"
+                f'<table id="{esc(block.table_id)}"><thead><tr>{head}</tr></thead><tbody>{"".join(rows)}</tbody>'
+                f"</table>{note}</details>")
     return (f'<table id="{esc(block.table_id)}"><caption>{esc(block.title)}</caption>'
             f"<thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>{note}")
 

@@ -29,8 +29,11 @@ OBJECTS = ((1, "vehicle", 300.0, 120.0, 40.0, 22.0, 3.0, 235, 8.0),
            (3, "cyclist", 200.0, 110.0, 14.0, 16.0, -2.0, 250, 22.0))
 
 
-def write_scene_clip(folder: Path, clip_id: str = "scene") -> Path:
-    """Write the hand-made clip (PNG frames, CDnet labels, native annotation); return the annotation path."""
+def write_scene_clip(folder: Path, clip_id: str = "scene", scene_objects: tuple = OBJECTS) -> Path:
+    """Write the hand-made clip (PNG frames, CDnet labels, native annotation); return the annotation path.
+
+    ``scene_objects`` are rows like those of :data:`OBJECTS` (the scene's three objects by default).
+    """
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "frames").mkdir(exist_ok=True)
     (folder / "labels").mkdir(exist_ok=True)
@@ -42,7 +45,7 @@ def write_scene_clip(folder: Path, clip_id: str = "scene") -> Path:
         frame = background.copy()
         label = np.zeros((H, W), np.uint8)
         objects = []
-        for track_id, cls, x0, y, w, h, speed, value, distance in OBJECTS:
+        for track_id, cls, x0, y, w, h, speed, value, distance in scene_objects:
             x = (x0 + speed * f) % W
             for dx in (0.0, -W):  # draw the part that continues at the left edge too
                 x_a, x_b = round(x + dx), round(x + dx + w)

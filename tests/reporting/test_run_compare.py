@@ -28,15 +28,15 @@ def test_changed_proposed_parameter_lists_changed_metrics_with_deltas(scene_run,
         a["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"]
     assert row[f"delta {other}"] == pytest.approx(expected)
     cell = a["proposed"]["detection_rate"]["all"]["all"]["frame"]
-    low, high = cell["low"], cell["high"]
-    value = b["proposed"]["detection_rate"]["all"]["all"]["frame"]["rate"]
-    # too few objects give no interval (null), and nothing lies outside a missing interval
-    assert (low is None) == (cell["units"] < MIN_UNITS)
-    assert bool(row[f"outside CI {other}"]) == (low is not None and not low <= value <= high)
+    # the scene's 3 objects are too few for a paired interval of the difference, and no interval flags nothing
+    assert cell["units"] == 3 < MIN_UNITS
+    assert np.isnan(row[f"paired low {other}"]) and not row[f"significant {other}"]
     html = write_comparison(comparison, tmp_path / "compare.html").read_text()
-    assert 'id="changed-table"' in html and "<img" in html and "<script" not in html
+    assert 'id="config-table"' in html and 'id="other-changes-table"' in html
+    assert "<img" in html and "<script" not in html
     md = write_comparison(comparison, tmp_path / "compare.md", "md").read_text()
-    assert f"{len(changed)} metric(s) differ" in md
+    assert f"{len(changed)} of {len(comparison.metrics)} metrics differ" in md
+    assert "detectors[0].params.morph_iterations" in md
 
 
 def test_run_compared_with_itself_shows_no_change(scene_run):
@@ -51,7 +51,7 @@ def test_compare_command(scene_run, scene_run_variant, tmp_path):
     result = CliRunner().invoke(app, ["compare", str(scene_run), str(scene_run_variant), "--out", str(out),
                                       "--format", "md"])
     assert result.exit_code == 0, result.output
-    assert "metrics changed" in result.output and "proposed: detection rate" in result.output
+    assert "metrics changed" in result.output and "detectors[0].params.morph_iterations: (not set) -> 3" in result.output
     same = CliRunner().invoke(app, ["compare", str(scene_run), str(scene_run), "--out", str(tmp_path / "s.html")])
     assert same.exit_code == 0 and ": 0 of " in same.output
 
