@@ -187,6 +187,10 @@ def table_html(block: TableBlock) -> str:
         rows.append(f"<tr{row_id}>{cells}</tr>")
     note = f'<p class="legend-ref">{esc(block.note)}</p>' if block.note else ""
     wide = ' class="wide"' if len(df.columns) > WIDE_TABLE_COLUMNS else ""
+    if block.collapsed:
+        return (f"<details><summary>{esc(block.title)}</summary>"
+                f'<div class="table-wrap"><table id="{esc(block.table_id)}"{wide}><thead><tr>{head}</tr></thead>'
+                f'<tbody>{"".join(rows)}</tbody></table></div>{note}</details>')
     return (f'<div class="table-wrap"><table id="{esc(block.table_id)}"{wide}><caption>{esc(block.title)}</caption>'
             f"<thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table></div>{note}")
 
