@@ -142,7 +142,7 @@ def test_overview_numbers_are_those_of_metrics_json(paper_run):
     assert rows["proposed"][1].startswith(f"{100 * cell['rate']:.1f} %")
     assert rows["proposed"][2].startswith(f"{100 * fp['fp_rate']:.1f} %")
     assert rows["proposed"][3].startswith(f"{100 * fp['fp_rate_one_to_one']:.1f} %")
-    assert rows["proposed"][4:7] == ["", "", ""]  # a detector alone has no tracking figures
+    assert rows["proposed"][4:7] == ["\u2013"] * 3  # a detector alone has no tracking figures: not applicable
     tracked = metrics["proposed+paper_kalman"]["tracking"]
     assert rows["proposed+paper_kalman"][4:7] == [f"{tracked['clear']['mota']:.3f}", f"{tracked['clear']['idf1']:.3f}",
                                                   f"{tracked['hota']['hota']:.3f}"]
