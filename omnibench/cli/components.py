@@ -2,6 +2,8 @@
 
 ``omnibench list KIND`` shows every component of a kind with its parameters, ``omnibench list KIND NAME`` one of
 them, and ``--json`` the same as JSON on standard output (a list, or one object with ``NAME``), for scripts.
+Summaries and parameter descriptions come from the components' docstrings and are shown as plain text, their
+reStructuredText markup taken out (:func:`omnibench.plaintext.plain_text`), in the table and in the JSON alike.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from typing import Annotated, Any
 import typer
 
 from omnibench.errors import OmnibenchError, did_you_mean
+from omnibench.plaintext import plain_text
 
 #: What ``omnibench list`` can list.
 LIST_KINDS: tuple[str, ...] = ("detectors", "trackers", "metrics", "presets")
@@ -55,10 +58,10 @@ def _component_entries(kind: str) -> dict[str, dict[str, Any]]:
     return {info.name: {
         "name": info.name,
         "display_name": info.display_name,
-        "summary": info.summary,
+        "summary": plain_text(info.summary),
         "origin": info.origin,
         "method_kind": getattr(info.cls, "method_kind", None),
-        "params": [{"name": p.name, "type": p.type_repr, "default": p.default, "description": p.doc}
+        "params": [{"name": p.name, "type": p.type_repr, "default": p.default, "description": plain_text(p.doc)}
                    for p in info.params],
     } for info in reg.infos()}
 
@@ -66,7 +69,7 @@ def _component_entries(kind: str) -> dict[str, dict[str, Any]]:
 def _preset_entries() -> dict[str, dict[str, Any]]:
     from omnibench.clips.synth import presets
 
-    return {name: {"name": name, "summary": summary} for name, summary in presets.describe().items()}
+    return {name: {"name": name, "summary": plain_text(summary)} for name, summary in presets.describe().items()}
 
 
 def _plain(value: Any) -> Any:

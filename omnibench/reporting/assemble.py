@@ -21,6 +21,7 @@ from omnibench.config import ClipSpec
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.families.false_positives import fp_rate_absence
 from omnibench.evaluation.results import RunEvaluation
+from omnibench.plaintext import plain_text
 from omnibench.reporting import tidy
 from omnibench.reporting.claims_table import claims_section, verdict_items
 from omnibench.reporting.content import ReportContent, TableBlock
@@ -247,8 +248,9 @@ def _failure_notes(run: RunDirectory) -> list[str]:
 
 
 def _display(name: str, kind: str = "detectors") -> str:
+    """The display name of a component as plain text (:func:`omnibench.plaintext.plain_text`), as ``list`` shows it."""
     try:
-        return getattr(registry, kind).get(name).display_name
+        return plain_text(getattr(registry, kind).get(name).display_name)
     except OmnibenchError:
         return name
 

@@ -13,6 +13,7 @@ from omnibench.cli import main
 from omnibench.cli.entry import debug_anywhere
 from omnibench.config import Config
 from omnibench.errors import model_keys, unknown_key
+from omnibench.plaintext import plain_text
 
 CONFIG = """
 name: t
@@ -100,7 +101,7 @@ def test_list_json_holds_every_component_with_its_parameters(capsys, kind):
     reg = getattr(registry, kind)
     assert [e["name"] for e in listed] == reg.names()
     for entry, info in zip(listed, reg.infos(), strict=True):
-        assert entry["summary"] == info.summary
+        assert entry["summary"] == plain_text(info.summary)  # the docstring's line without its RST markup
         assert [p["name"] for p in entry["params"]] == [p.name for p in info.params]
         assert [p["type"] for p in entry["params"]] == [p.type_repr for p in info.params]
 

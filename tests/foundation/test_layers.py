@@ -16,7 +16,7 @@ ROOT = Path(omnibench.__file__).parent
 #: The layers, lowest first; a module imports only from its own layer or lower ones. Each entry lists module
 #: prefixes; the command line (``omnibench.cli`` and every module below it) is the top layer.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("omnibench._version", "omnibench.errors", "omnibench._lazy"),
+    ("omnibench._version", "omnibench.errors", "omnibench._lazy", "omnibench.plaintext"),
     ("omnibench.containment",),
     ("omnibench.storage", "omnibench.outputs", "omnibench.registry", "omnibench.manifest", "omnibench.shared_parameters"),
     ("omnibench.camera",),
