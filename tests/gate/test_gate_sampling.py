@@ -45,8 +45,8 @@ def test_sampling_tolerance_shrinks_with_the_count_below_the_one_point_floor():
 
 
 def _one_object_fewer(methods):
-    """A rerun (another seed of the scene's noise) in which one of the scene's 3 objects is detected in a third fewer
-    of its frames: the 0.917 -> 0.583 of a 3-object bin."""
+    """A hand edit standing for a rerun in which one of the scene's 3 objects is detected in a third fewer of its
+    frames (the 0.917 -> 0.583 of a 3-object bin); the real reruns with another seed are in test_gate_seed_rerun.py."""
     cell = methods["proposed"]["detection_rate"]["all"]["all"]["frame"]
     cell["rate"] -= 1.0 / 3.0
 

@@ -29,10 +29,14 @@ OBJECTS = ((1, "vehicle", 300.0, 120.0, 40.0, 22.0, 3.0, 235, 8.0),
            (3, "cyclist", 200.0, 110.0, 14.0, 16.0, -2.0, 250, 22.0))
 
 
-def write_scene_clip(folder: Path, clip_id: str = "scene", scene_objects: tuple = OBJECTS) -> Path:
+def write_scene_clip(folder: Path, clip_id: str = "scene", scene_objects: tuple = OBJECTS, *,
+                     noise_seed: int | None = None, noise: int = 4) -> Path:
     """Write the hand-made clip (PNG frames, CDnet labels, native annotation); return the annotation path.
 
-    ``scene_objects`` are rows like those of :data:`OBJECTS` (the scene's three objects by default).
+    ``scene_objects`` are rows like those of :data:`OBJECTS` (the scene's three objects by default). Each frame
+    gets sensor noise, uniform in ``[0, noise)`` grey levels, drawn from the generator of the background (seed 7)
+    by default, or from its own generator seeded ``noise_seed``: the same scene (background, objects, ground truth)
+    recorded again with other noise, as a rerun with another seed.
     """
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "frames").mkdir(exist_ok=True)
@@ -40,6 +44,7 @@ def write_scene_clip(folder: Path, clip_id: str = "scene", scene_objects: tuple 
     rng = np.random.default_rng(7)
     background = cv2.GaussianBlur(rng.integers(60, 180, (H, W), dtype=np.uint8), (0, 0), 3)
     background = cv2.cvtColor(background, cv2.COLOR_GRAY2BGR)
+    noise_rng = rng if noise_seed is None else np.random.default_rng(noise_seed)
     ground_truth: dict[int, list[GroundTruthObject]] = {}
     for f in range(FRAMES):
         frame = background.copy()
@@ -55,7 +60,7 @@ def write_scene_clip(folder: Path, clip_id: str = "scene", scene_objects: tuple 
                 frame[sl] = value
                 label[sl] = 255
             objects.append(GroundTruthObject(track_id=track_id, cls=cls, box=Box(x, y, w, h), distance_m=distance))
-        frame = cv2.add(frame, rng.integers(0, 4, frame.shape, dtype=np.uint8))
+        frame = cv2.add(frame, noise_rng.integers(0, noise, frame.shape, dtype=np.uint8))
         cv2.imwrite(str(folder / "frames" / f"{f:06d}.png"), frame)
         cv2.imwrite(str(folder / "labels" / f"{f:06d}.png"), label)
         ground_truth[f] = objects
@@ -113,11 +118,15 @@ def cache_at(path: Path) -> Iterator[None]:
             os.environ["OMNIBENCH_CACHE"] = old
 
 
-def make_run(folder: Path, **config) -> Path:
-    """Run the scene config with the runner (one worker) and return the run directory."""
+def make_run(folder: Path, *, noise_seed: int | None = None, noise: int = 4, **config) -> Path:
+    """Run the scene config with the runner (one worker) and return the run directory.
+
+    ``noise_seed`` and ``noise`` are those of :func:`write_scene_clip`; ``config`` those of :func:`scene_config`.
+    """
     from omnibench.api import run
 
-    clip = write_scene_clip(folder / "clip", clip_id=config.get("clip_id", "scene"))
+    clip = write_scene_clip(folder / "clip", clip_id=config.get("clip_id", "scene"), noise_seed=noise_seed,
+                            noise=noise)
     with cache_at(folder / "cache"):
         outcome = run(scene_config(folder, clip, **config), workers=1, executor="local")
     assert outcome.status == "finished", outcome.failures
