@@ -102,7 +102,7 @@ def add(
     class_map: Annotated[list[str] | None, typer.Option(
         "--class-map", help="LABEL=CLASS pairs (several after one flag, or the flag repeated; CLASS null = not an "
                             "object); default: the format's map.")] = None,
-    projection: Annotated[str, typer.Option("--projection", help="perspective, equirect or dual_fisheye.")
+    projection: Annotated[str, typer.Option("--projection", help="Frame geometry: perspective, equirect (x wraps at the width) or dual_fisheye.")
                           ] = "perspective",
     clip_id: Annotated[str | None, typer.Option("--id", help="Clip id (default: from the annotation).")] = None,
     exhaustive: Annotated[bool | None, typer.Option(

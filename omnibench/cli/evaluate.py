@@ -54,8 +54,8 @@ def evaluate(
     matching: Annotated[MatchingName, typer.Option("--matching", help=(
         "Matching rule (default centre_in_box, as a config's evaluation.matching; docs/metrics.md)."))
                         ] = DEFAULT_MATCHING,
-    warmup: Annotated[int, typer.Option("--warmup", min=0, max=MAX_CLIP_FRAMES, help="Leading frames not scored.")] = 0,
-    output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
+    warmup: Annotated[int, typer.Option("--warmup", min=0, max=MAX_CLIP_FRAMES, help="Leading frames not scored (the detectors' warm-up).")] = 0,
+    output: Annotated[str | None, typer.Option("--output", "-o", help="Also write the metrics as JSON (metrics.json layout) to this file.")] = None,
     overwrite: Annotated[bool, overwrite_option("an existing --output file")] = False,
 ) -> None:
     """Score a result file against annotations (no config needed).

@@ -87,18 +87,18 @@ def generate(
     scene: Annotated[str, typer.Argument(help="Preset name (omnibench list presets) or scene YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output folder of the clip.")],
     seed: Annotated[int, typer.Option("--seed", min=0, max=MAX_SEED, help="Seed of every random choice.")] = 0,
-    seconds: Annotated[float | None, typer.Option("--seconds", help="Clip length (default: the scene's).")] = None,
-    fps: Annotated[float | None, typer.Option("--fps", help="Frame rate (default: the scene's).")] = None,
+    seconds: Annotated[float | None, typer.Option("--seconds", help="Clip length, seconds (default: the scene's).")] = None,
+    fps: Annotated[float | None, typer.Option("--fps", help="Frame rate, frames per second (default: the scene's).")] = None,
     size: Annotated[str | None, typer.Option("--size", help="Dual-fisheye and ERP reference size WxH "
-                                             "(the fisheye frame with --rig fisheye).")] = None,
-    summary: Annotated[bool, typer.Option("--summary", help="Print objects per class and 5 m distance bin.")] = False,
+                                             "in pixels (the fisheye frame with --rig fisheye; default: the scene's).")] = None,
+    summary: Annotated[bool, typer.Option("--summary", help="Also print the objects per class and 5 m distance bin.")] = False,
     rig: Annotated[str | None, typer.Option("--rig", help="dual_fisheye (the THETA, default) or fisheye "
                                             "(one downward lens).")] = None,
-    height: Annotated[float | None, typer.Option("--height", help="Fisheye rig: pole height, metres.")] = None,
-    tilt: Annotated[float | None, typer.Option("--tilt", help="Fisheye rig: tilt, degrees (0 = straight down).")] = None,
+    height: Annotated[float | None, typer.Option("--height", help="Fisheye rig: pole height, metres (default: 8).")] = None,
+    tilt: Annotated[float | None, typer.Option("--tilt", help="Fisheye rig: tilt, degrees (0 = straight down, the default).")] = None,
     lens: Annotated[str | None, typer.Option("--lens", help="Fisheye rig: equidistant, equisolid, stereographic "
-                                             "or orthographic.")] = None,
-    fov: Annotated[float | None, typer.Option("--fov", help="Fisheye rig: full field of view, degrees.")] = None,
+                                             "or orthographic (default: equidistant).")] = None,
+    fov: Annotated[float | None, typer.Option("--fov", help="Fisheye rig: full field of view, degrees (default: 180).")] = None,
     overwrite: Annotated[bool, overwrite_option("the clip files of a non-empty --out folder (clip.omnibench.json, "
                                                 "its sidecars, frames.*, labels/NNNNNN.png; other files are kept)")
                          ] = False,
@@ -143,9 +143,9 @@ def generate_sheet(
     out: Annotated[Path, typer.Option("--out", help="PNG file to write.")],
     preset: Annotated[list[str] | None, typer.Option("--preset", help="Preset or scene file (repeat; default: all).")] = None,
     seed: Annotated[int, typer.Option("--seed", min=0, max=MAX_SEED, help="Seed of every scene.")] = 1,
-    seconds: Annotated[float, typer.Option("--seconds", help="Stretch of each scene to sample.")] = 4.0,
+    seconds: Annotated[float, typer.Option("--seconds", help="Seconds of each scene to sample the frames from.")] = 4.0,
     frames: Annotated[int, typer.Option("--frames", min=1, max=MAX_SHEET_FRAMES, help="Frames per preset.")] = 2,
-    size: Annotated[str, typer.Option("--size", help="Tile size WxH (dual-fisheye and ERP).")] = "640x320",
+    size: Annotated[str, typer.Option("--size", help="Tile size WxH in pixels (dual-fisheye and ERP).")] = "640x320",
     overwrite: Annotated[bool, overwrite_option("an existing --out file")] = False,
 ) -> None:
     """Render a contact sheet of a few frames of each preset (dual-fisheye and ERP with GT boxes).
@@ -166,7 +166,7 @@ def generate_sheet(
 def generate_summary(
     clips: Annotated[list[str], typer.Argument(
         help="Annotation files (clip.omnibench.json) or PRESET_OR_SCENE:SEED (ground truth computed without frames).")],
-    seconds: Annotated[float | None, typer.Option("--seconds", help="Length for PRESET:SEED items.")] = None,
+    seconds: Annotated[float | None, typer.Option("--seconds", help="Length of the PRESET:SEED items, seconds (default: the scene's).")] = None,
 ) -> None:
     """Print distinct objects per class and 5 m distance bin, summed over clips or scenes."""
     from omnibench.clips.formats.native import read_native

@@ -18,7 +18,7 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def report(
         run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
-        format: Annotated[list[str] | None, typer.Option("--format", help="html and/or md (default: both).")] = None,
+        format: Annotated[list[str] | None, typer.Option("--format", help="html or md; repeat the option for both (default: both).")] = None,
     ) -> None:
         """Rebuild report.html / summary.md and figures/ of a run from its stored results (nothing is recomputed)."""
         from omnibench.reporting.report import FORMATS, build_report
@@ -31,8 +31,8 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def compare(
         runs: Annotated[list[Path], typer.Argument(help="Two or more run directories; the first is the baseline.")],
-        out: Annotated[Path | None, typer.Option("--out", help="Output file (default compare.html or compare.md).")] = None,
-        format: Annotated[str, typer.Option("--format", help="html or md.")] = "html",
+        out: Annotated[Path | None, typer.Option("--out", help="Output file (default: compare.html or compare.md in the current folder).")] = None,
+        format: Annotated[str, typer.Option("--format", help="html (a page) or md (Markdown).")] = "html",
         overwrite: Annotated[bool, overwrite_option("an existing output file")] = False,
     ) -> None:
         """Compare runs: the config diff, then the changes outside their paired interval, the rest folded away.
@@ -53,15 +53,15 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def render(
         run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
-        clip: Annotated[str, typer.Option("--clip", help="Clip id.")],
-        detector: Annotated[str, typer.Option("--detector", help="Detector label.")],
-        out: Annotated[Path, typer.Option("--out", help="Output .mp4 file.")],
+        clip: Annotated[str, typer.Option("--clip", help="Clip id (as in the run's report).")],
+        detector: Annotated[str, typer.Option("--detector", help="Detector label whose detections are drawn.")],
+        out: Annotated[Path, typer.Option("--out", help="Video file to write (.mp4).")],
         tracker: Annotated[str | None, typer.Option("--tracker", help="Tracker label (draws estimates and ids).")] = None,
-        start: Annotated[int, typer.Option("--start", min=0, max=MAX_FRAME_INDEX, help="First frame.")] = 0,
+        start: Annotated[int, typer.Option("--start", min=0, max=MAX_FRAME_INDEX, help="Index of the first frame drawn (0 = the clip's first frame).")] = 0,
         frames: Annotated[int | None, typer.Option("--frames", min=1, max=MAX_FRAME_INDEX,
                                                    help="Number of frames (default: to the end).")] = None,
         strip: Annotated[Path | None, typer.Option("--strip", help="Also write a PNG strip of 4 frames here.")] = None,
-        clip_path: Annotated[Path | None, typer.Option("--clip-path", help="Read the clip from here instead.")] = None,
+        clip_path: Annotated[Path | None, typer.Option("--clip-path", help="Read the clip from this annotation or manifest instead of the path the run recorded.")] = None,
         overwrite: Annotated[bool, overwrite_option("existing --out and --strip files")] = False,
     ) -> None:
         """Write an overlay video as in [P] Fig. 14: detections, centres, estimates, track ids, ground truth.

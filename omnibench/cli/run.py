@@ -11,13 +11,13 @@ from omnibench.clips.limits import MAX_WORKERS
 from omnibench.errors import OmnibenchError
 
 #: The options ``run`` and ``sweep`` share.
-Resume = Annotated[Path | None, typer.Option("--resume", help="Finish an interrupted run directory.")]
+Resume = Annotated[Path | None, typer.Option("--resume", help="Finish this interrupted run directory (its config is the one it recorded).")]
 Force = Annotated[bool, typer.Option("--force", help="Recompute every job, ignoring the cache.")]
 Workers = Annotated[int | None, typer.Option("--workers", min=1, max=MAX_WORKERS,
-                                             help=f"Worker processes, 1 to {MAX_WORKERS} (default: cores).")]
-Executor = Annotated[str | None, typer.Option("--executor", help="local or dask (default: the config's).")]
-Address = Annotated[str | None, typer.Option("--address", help="dask scheduler tcp://HOST:PORT.")]
-Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="Print only errors and the final summary.")]
+                                             help=f"Worker processes, 1 to {MAX_WORKERS} (default: one per CPU core).")]
+Executor = Annotated[str | None, typer.Option("--executor", help="Where jobs run: local (worker processes here) or dask (a cluster; default: the config's).")]
+Address = Annotated[str | None, typer.Option("--address", help="Address of the dask scheduler, tcp://HOST:PORT (with --executor dask; docs/cluster.md).")]
+Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="Print only warnings, errors and the final summary (no progress).")]
 RunDir = Annotated[Path | None, typer.Option("--run-dir", help="Write the run here (default: a new "
                                              "<name>-<UTC>-<hash> folder under the config's runs_dir).")]
 
