@@ -11,9 +11,10 @@ import typer
 from typer.testing import CliRunner
 
 from omnibench.cli import app
+from tests.foundation.test_no_internal_references import INTERNAL
 
-#: Markup and references a help page must not show.
-FORBIDDEN = re.compile(r"<bool>|``|:[a-z]+:`|`[^`]+`_|\bspec\s*§|\bissue \d|register item", re.IGNORECASE)
+#: Markup a help page must not show (and the references of :data:`INTERNAL`).
+MARKUP = re.compile(r"<bool>|``|:[a-z]+:`|`[^`]+`_")
 
 
 def _commands(command: click.Command, path: tuple[str, ...] = ()) -> list[tuple[tuple[str, ...], click.Command]]:
@@ -37,11 +38,11 @@ def test_help_page_is_plain_and_says_what_every_parameter_does(path, command):
     result = CliRunner().invoke(app, [*path, "--help"], terminal_width=200)
     assert result.exit_code == 0, result.output
     page = result.output
-    assert not FORBIDDEN.findall(page), FORBIDDEN.findall(page)
+    assert not MARKUP.findall(page) and not INTERNAL.findall(page), (MARKUP.findall(page), INTERNAL.findall(page))
     assert (command.help or "").strip(), path  # the command's own line
     for param in command.params:
         text = getattr(param, "help", None) or ""
         assert len(text.strip()) >= 8, (path, param.name)  # a word or two at least, not empty
-        assert not FORBIDDEN.search(text), (path, param.name, text)
+        assert not MARKUP.search(text) and not INTERNAL.search(text), (path, param.name, text)
     for name, sub in getattr(command, "commands", {}).items():
         assert (sub.help or sub.short_help or "").strip(), (path, name)
