@@ -85,6 +85,13 @@ def wrap_x(x: float, width: float) -> float:
     return 0.0 if r >= width else r
 
 
+def wrap_x_array(x: np.ndarray, width: float) -> np.ndarray:
+    """:func:`wrap_x` element-wise (the same values, bit for bit)."""
+    r = np.fmod(np.asarray(x, dtype=float), width)
+    r = np.where(r < 0, r + width, r)
+    return np.where(r >= width, 0.0, r)
+
+
 def wrapped_dx(a: float, b: float, width: float | None) -> float:
     """Signed difference ``a - b`` taken the short way round a period ``width``.
 

@@ -22,6 +22,13 @@ from omnibench.clips.model import Clip, ClipInfo
 from omnibench.errors import OmnibenchError
 from omnibench.records import DETECTION_COLUMNS, TIMING_COLUMNS, TRACK_COLUMNS
 
+#: The record columns of a result file's detections and tracks, with the box, centre and area as float64: the
+#: numbers read from the file stay exact, so IoUs (HOTA's similarities among them) are those of the file's values
+#: (a run's own records hold float32; ``docs/metrics.md``, omnibench evaluate).
+DETECTION_TYPES: dict[str, str] = {**DETECTION_COLUMNS, **dict.fromkeys(("x", "y", "w", "h", "cx", "cy", "bx", "by",
+                                                                        "area", "score"), "float64")}
+TRACK_TYPES: dict[str, str] = {**TRACK_COLUMNS, **dict.fromkeys(("est_x", "est_y", "x", "y", "w", "h"), "float64")}
+
 
 def annotations_only_clip(gt_file: str | Path, *, size: tuple[int, int], projection: Projection, fps: float,
                           exhaustive: bool, num_frames: int | None = None) -> Clip:
@@ -107,7 +114,7 @@ def prediction_tables(pred_file: str | Path, image_size: tuple[int, int], period
     dets = pd.DataFrame({
         "frame": res["frame"], "det": det_index, "x": x, "y": y, "w": w, "h": h, "cx": cx, "cy": y + h / 2.0,
         "bx": cx, "by": y + h, "contour_length": 0, "area": w * h, "score": res["conf"],
-    }).astype(DETECTION_COLUMNS)
+    }).astype(DETECTION_TYPES)
     timings = pd.DataFrame({c: pd.Series(dtype=t) for c, t in TIMING_COLUMNS.items()})
     ids = res["track_id"].to_numpy()
     if (ids < 0).all():
@@ -123,5 +130,5 @@ def prediction_tables(pred_file: str | Path, image_size: tuple[int, int], period
         "frame": res["frame"], "track_id": ids, "pred_x": np.nan, "pred_y": np.nan, "est_x": cx,
         "est_y": y + h / 2.0, "vx": 0.0, "vy": 0.0, "det": det_index, "var_x": np.nan, "cov_xy": np.nan,
         "var_y": np.nan, "age": 0, "misses": 0, "x": x, "y": y, "w": w, "h": h,
-    }).astype(TRACK_COLUMNS)
+    }).astype(TRACK_TYPES)
     return dets, tracks, timings

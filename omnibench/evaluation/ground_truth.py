@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 
+from omnibench.clips.formats.object_table import FrameTable
 from omnibench.clips.model import Clip, ClipInfo
 
 if TYPE_CHECKING:
@@ -67,6 +68,10 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
     ref_w, ref_h = clip.info.ref_size
     sx, sy = image_size[0] / ref_w, image_size[1] / ref_h
     geometry = geometry_at(clip.info, image_size)
+    if isinstance(clip.ground_truth, FrameTable) and clip.ground_truth.geometry is None:
+        table = _from_columns(clip.ground_truth, frames, (sx, sy), geometry)
+        if table is not None:
+            return table
     cols: dict[str, list[Any]] = {c: [] for c in GT_COLUMNS}
     anonymous = 0
     for f in sorted(k for k in clip.ground_truth if frames[0] <= k < frames[1]):
@@ -107,6 +112,39 @@ def ground_truth_table(clip: Clip, image_size: tuple[int, int], frames: tuple[in
         "moving": np.asarray(cols["moving"], dtype=float), "waiting_s": np.asarray(cols["waiting_s"], dtype=float),
         "ignore_rule": np.asarray(cols["ignore_rule"], dtype=object),
         "angle_deg": np.asarray(cols["angle_deg"], dtype=float),
+    })
+    df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
+    return df
+
+
+def _from_columns(table: FrameTable, frames: tuple[int, int], scale: tuple[float, float],
+                  geometry: GroundModel | None) -> pd.DataFrame | None:
+    """:func:`ground_truth_table` of a column-held ground truth, the same table without building its objects;
+    None when a distance must come from the camera (the object loop computes it box by box)."""
+    import pandas as pd
+
+    c = table.row_columns()
+    kept = (c["frame"] >= frames[0]) & (c["frame"] < frames[1])
+    distance = c["distance_m"][kept]
+    if geometry is not None and np.isnan(distance).any():
+        return None
+    frame = c["frame"][kept]
+    first = np.r_[True, frame[1:] != frame[:-1]] if frame.size else np.zeros(0, bool)
+    row = np.arange(frame.size)
+    index = row - np.maximum.accumulate(np.where(first, row, 0)) if frame.size else row
+    has_track = c["has_track"][kept]
+    track = np.where(has_track, c["track_id"][kept], -1)
+    anonymous = -np.cumsum(~has_track)
+    x, y, w, h = c["box"][:, kept]
+    group = c["group_id"][kept]
+    df = pd.DataFrame({
+        "frame": frame.astype(np.int64), "gt": index.astype(np.int64), "track_id": track.astype(np.int64),
+        "object": np.where(has_track, track, anonymous).astype(np.int64), "cls": c["cls"][kept],
+        "x": x * scale[0], "y": y * scale[1], "w": w * scale[0], "h": h * scale[1],
+        "distance_m": distance.astype(float), "group_id": np.where(np.isnan(group), -1, group).astype(np.int64),
+        "ignore": c["ignore"][kept].astype(bool), "moving": c["moving"][kept].astype(float),
+        "waiting_s": c["waiting_s"][kept].astype(float), "ignore_rule": c["ignore_rule"][kept],
+        "angle_deg": c["angle_deg"][kept].astype(float),
     })
     df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
     return df

@@ -36,13 +36,16 @@ import math
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from omnibench import storage
-from omnibench.camera.seam import Box
+from omnibench.camera.seam import Box, wrap_x_array
 from omnibench.clips.classes import MOT17_LABELS, ClassMap
+from omnibench.clips.formats.mot_text import parse_rows
+from omnibench.clips.formats.object_table import FrameTable, frame_table, has_duplicate_ids
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
-from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder
+from omnibench.clips.groundtruth import DuplicateIds, GroundTruthBuilder, outside_image
 from omnibench.clips.limits import (
     MAX_BOX_PX,
     MAX_FRAME_INDEX,
@@ -191,6 +194,9 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
         The rows dropped for duplicated ids, when any (one line).
     """
     rules = rules or {}
+    fast = _bulk_ground_truth(path, class_map, num_frames, periodic_width, image_size, rules)
+    if fast is not None:
+        return fast
     builder = GroundTruthBuilder(num_frames, periodic_width, image_size, duplicate_ids=duplicate_ids)
     any_id = anonymous = False
     for lineno, fields in _lines(path):
@@ -214,6 +220,74 @@ def read_mot_ground_truth(path: Path, class_map: ClassMap, num_frames: int | Non
         raise OmnibenchError(str(path), "some scored rows have id -1 (no identity) and others an id: use one or the "
                              "other (ignored rows, flag 0, may have id -1)")
     return builder.build(), any_id or not anonymous, builder.warnings(str(path))
+
+
+def _ground_truth_fields(n: int) -> tuple[int, ...]:
+    """The fields after the box that the ground-truth reader reads from rows of ``n`` fields (flag, class,
+    visibility)."""
+    if n == 9 or n > 10:
+        return (6, 7, 8)
+    return (6,) if n == 7 else ()
+
+
+def _bulk_ground_truth(path: Path, class_map: ClassMap, num_frames: int | None, periodic_width: float | None,
+                       image_size: tuple[int, int] | None, rules: Mapping[str, str]
+                       ) -> tuple[FrameTable | dict[int, tuple[GroundTruthObject, ...]], bool, tuple[str, ...]] | None:
+    """:func:`read_mot_ground_truth` on columns (:mod:`omnibench.clips.formats.mot_text`), or None when a row
+    breaks a rule (or needs what only the line reader does): the line reader then names it.
+
+    The result is what the line reader gives for a valid file: the same objects in the same order per frame
+    (held as a :class:`~omnibench.clips.formats.object_table.FrameTable`), without warnings (a duplicated id
+    is left to the line reader, which refuses or drops it).
+    """
+    rows = parse_rows(path, extra=_ground_truth_fields)
+    if rows is None:
+        return None
+    n = rows.fields
+    count = len(rows)
+    flag = rows.extra[6] if n in (7, 9) or n > 10 else np.ones(count)
+    if n == 9 or n > 10:
+        code, visibility = rows.extra[7], rows.extra[8]
+        if not np.all(code == np.round(code)) or np.abs(code).max(initial=0) >= 2**53:
+            return None  # a class code that is no integer keeps its text as its label: the line reader's case
+    else:
+        code, visibility = np.full(count, -1.0), np.ones(count)
+    values, inverse = np.unique(code, return_inverse=True)
+    labels = [str(int(v)) for v in values.tolist()]
+    try:
+        classes = [class_map.canonical(label, str(path)) for label in labels]
+    except OmnibenchError:
+        return None
+    frame = rows.frame - 1
+    keep = np.array([c is not None for c in classes], dtype=bool)[inverse]
+    if num_frames is not None and frame.size and frame.max() >= num_frames:
+        return None
+    box = rows.box
+    if image_size is not None and np.any(keep & outside_image(box[:, 0], box[:, 1], box[:, 2], box[:, 3], image_size,
+                                                             periodic_width is not None)):
+        return None
+    ids = rows.track_id
+    label_rule = np.array([rules.get(label, "") for label in labels], dtype=object)[inverse]
+    rule = np.where(label_rule != "", label_rule, np.where(flag == 0, "none", ""))
+    scored = keep & (rule == "")
+    has_id = ids != -1
+    any_id, anonymous = bool(np.any(scored & has_id)), bool(np.any(scored & ~has_id))
+    if any_id and anonymous:
+        return None
+    frame, ids, has_id, box, rule = frame[keep], ids[keep], has_id[keep], box[keep], rule[keep]
+    if not frame.size:
+        return {}, any_id or not anonymous, ()
+    if has_duplicate_ids(frame[has_id], ids[has_id]):
+        return None
+    x = box[:, 0].copy()
+    if periodic_width is not None:
+        out = (x < 0) | (x >= periodic_width)
+        x[out] = wrap_x_array(x[out], periodic_width)
+    cls = np.array(classes, dtype=object)[inverse][keep]
+    table = frame_table(frame, np.where(has_id, ids, 0), has_id, np.stack([x, box[:, 1], box[:, 2], box[:, 3]]),
+                        cls, visibility=np.minimum(np.maximum(visibility[keep], 0.0), 1.0), ignore=rule != "",
+                        ignore_rule=np.where(rule == "", "region", rule))
+    return table, any_id or not anonymous, ()
 
 
 def write_mot(folder: str | Path, info: ClipInfo, ground_truth: Mapping[int, Iterable[GroundTruthObject]], *,
@@ -334,6 +408,12 @@ def read_mot_results(path: str | Path) -> pd.DataFrame:
     path = Path(path)
     if not path.is_file():
         raise OmnibenchError(str(path), "tracker result file not found")
+    bulk = parse_rows(path, extra=lambda n: (6,) if n > 6 else ())
+    if bulk is not None:
+        conf = bulk.extra.get(6, np.ones(len(bulk)))
+        return pd.DataFrame({"frame": (bulk.frame - 1).astype(np.int32), "track_id": bulk.track_id,
+                             "x": bulk.box[:, 0], "y": bulk.box[:, 1], "w": bulk.box[:, 2], "h": bulk.box[:, 3],
+                             "conf": conf})
     rows = []
     for lineno, fields in _lines(path):
         where = f"{path}:{lineno}"

@@ -73,7 +73,7 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
     if not _optional_ok(numeric):
         return None
     f = frame.astype(np.int64)
-    if _has_duplicate_ids(f[has_id], track[has_id]):
+    if has_duplicate_ids(f[has_id], track[has_id]):
         return None
     if periodic_width is not None:
         box[0] = np.where((box[0] < 0) | (box[0] >= periodic_width), np.mod(box[0], periodic_width), box[0])
@@ -141,12 +141,37 @@ def _optional_ok(numeric: Mapping[str, np.ndarray]) -> bool:
     return True
 
 
-def _has_duplicate_ids(frames: np.ndarray, ids: np.ndarray) -> bool:
+def has_duplicate_ids(frames: np.ndarray, ids: np.ndarray) -> bool:
     if frames.size < 2:
         return False
     order = np.lexsort((ids, frames))
     fs, ts = frames[order], ids[order]
     return bool(np.any((fs[1:] == fs[:-1]) & (ts[1:] == ts[:-1])))
+
+
+def frame_table(frame: np.ndarray, track_id: np.ndarray, has_track: np.ndarray, box: np.ndarray,
+                classes: Sequence[str], *, visibility: np.ndarray, ignore: np.ndarray,
+                ignore_rule: Sequence[str]) -> FrameTable:
+    """A :class:`FrameTable` from rows a reader has already validated (the invariants of
+    :func:`objects_from_columns`; ``x`` already wrapped on ERP clips), rows of a frame in their given order.
+
+    Parameters
+    ----------
+    frame, track_id, has_track : ndarray
+        0-based frame, exact ``int64`` id (any value where ``has_track`` is false) and whether the row has one.
+    box : ndarray, shape (4, n)
+        ``x, y, w, h`` rows.
+    classes, ignore_rule : sequence of str
+        Canonical class and ignore rule of each row.
+    visibility, ignore : ndarray
+        Visible fraction in ``[0, 1]`` and the ignore flag of each row; every other column is absent.
+    """
+    n = int(np.asarray(frame).size)
+    columns = {"cls": classes, "ignore": ignore, "ignore_rule": ignore_rule}
+    defaults = {"angle_deg": 0.0}
+    return _build(columns, defaults, np.asarray(frame, np.int64), (np.asarray(track_id, np.int64),
+                                                                  np.asarray(has_track, bool)),
+                  np.asarray(box, dtype=float), {"visibility": np.asarray(visibility, dtype=float)}, n)
 
 
 class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
@@ -219,6 +244,22 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
         for frame, (a, b) in self._starts.items():
             frames[a:b] = frame
         return frames, self._c["track_id"], self._c["has_track"], self._c["box"].T
+
+    def row_columns(self) -> dict[str, np.ndarray]:
+        """Every row in table order (by frame, a frame's rows in their order), as the values its objects hold.
+
+        Keys ``frame``, ``track_id`` (``int64``; any value where ``has_track`` is false), ``has_track``, ``box``
+        (shape ``(4, n)``), ``cls`` and ``ignore_rule`` (str), ``distance_m``, ``group_id``, ``moving`` (1/0)
+        and ``waiting_s`` (NaN where the object has None), ``visibility``, ``ignore``, ``angle_deg``. Distances
+        are the stored ones: the ones :attr:`geometry` fills on lookup are not (the caller checks it is None).
+        """
+        frames, track_ids, has_track, _ = self.row_arrays()
+        c = self._c
+        return {"frame": frames, "track_id": track_ids, "has_track": has_track, "box": c["box"],
+                "cls": np.asarray(CANONICAL_CLASSES, dtype=object)[c["cls"]], "distance_m": c["distance_m"],
+                "group_id": c["group_id"], "ignore": c["ignore"], "moving": c["moving"], "waiting_s": c["waiting_s"],
+                "ignore_rule": np.asarray(IGNORE_RULES, dtype=object)[c["ignore_rule"]],
+                "visibility": c["visibility"], "angle_deg": c["angle_deg"]}
 
     def with_motion_state(self, moving: np.ndarray, waiting_s: np.ndarray) -> FrameTable:
         """The same table with the ``moving`` (1/0/NaN) and ``waiting_s`` columns replaced (rows in table order)."""
