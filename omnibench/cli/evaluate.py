@@ -37,8 +37,10 @@ def register(app: typer.Typer) -> None:
 
 
 def evaluate(
-    gt: Annotated[str, typer.Option("--gt", help="Ground truth: a clip manifest, a MOT gt.txt or sequence folder, "
-                                                 "or any clip omnibench reads.")],
+    gt: Annotated[str, typer.Option("--gt", help="Ground truth: a clip manifest, a MOT gt.txt or sequence folder "
+                                                 "(its frames may be absent when seqinfo.ini gives imWidth and "
+                                                 "imHeight; seqLength is the sequence length), or any clip omnibench "
+                                                 "reads.")],
     pred: Annotated[str, typer.Option("--pred", help="MOTChallenge result file (frame,id,x,y,w,h,conf,...).")],
     format: Annotated[str | None, typer.Option("--format", help="Ground-truth format (native, mot, cdnet, coco, "
                                                                "cvat, detrac, yolo, voc, manifest); auto-detected when omitted.")] = None,
@@ -92,6 +94,7 @@ def evaluate(
 
 def _ground_truth(gt: str, format: str | None, size: str | None, projection: Projection | None, fps: float | None,
                   exhaustive: bool | None) -> Clip:
+    from omnibench.clips.formats.mot import frameless_sequence_size
     from omnibench.clips.formats.options import ReadOptions
     from omnibench.clips.loader import open_clip
     from omnibench.evaluation.files import annotations_only_clip, is_bare_mot_text
@@ -111,7 +114,8 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: Pro
         if exhaustive is not None and clip.info.exhaustive != exhaustive:
             clip.info = dataclasses.replace(clip.info, exhaustive=exhaustive)
         return clip
-    options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive)
+    frameless = frameless_sequence_size(gt) if format in (None, "mot") else None
+    options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive, without_frames=frameless)
     clip = open_clip(gt, format=format, options=options)
     if exhaustive is not None and clip.info.exhaustive != exhaustive:
         clip.info = dataclasses.replace(clip.info, exhaustive=exhaustive)
@@ -154,14 +158,16 @@ def summary_lines(run: RunEvaluation) -> list[str]:
                              f"frame-level, {level}")
         fp = m.false_positives
         absent = fp_rate_absence(fp)
+        counts = (f"{fp.fp} FP on no object, {fp.tp} TP; {fp.duplicates} duplicates of a matched object not in FP, "
+                  "which CLEAR's FP counts" if fp is not None else "")
         if fp is not None and absent is not None:
-            lines.append(f"  false positives: FP/(TP+FP) not computed ({absent}; {fp.fp} FP, {fp.tp} TP)")
+            lines.append(f"  false positives: FP/(TP+FP) not computed ({absent}; {counts})")
         elif fp is not None:
             rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame block")
             how = {"clustered": f" (interval over {fp.fp_rate_clusters} clips and their 1 s frame blocks)",
                    "units": " (interval over 1 s frame blocks)"}.get(fp.fp_rate_interval, "")
             lines.append(f"  false positives: FP/(TP+FP) {rate}{how}, {fp.fp_per_frame:.3f}/frame, "
-                         f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
+                         f"{fp.fp_per_minute:.1f}/min ({counts})")
             if fp.note:
                 lines.append(f"  note: {fp.note}")
         t = m.tracking

@@ -219,15 +219,23 @@ def frame_pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points:
     return pair_scores(g, p, pts, rule, width, with_iou=with_iou, gt_angles=angles)
 
 
-class FramePairs:
-    """All same-frame (ground truth, prediction) pairs of two frame-sorted tables, scored at once.
+#: Most (ground truth, prediction) pairs :class:`FramePairs` holds scored at once (about 26 MB of scores): the
+#: frames are scored block by block, so memory does not grow with the length of a sequence.
+BLOCK_PAIRS = 1 << 20
 
-    The hot path of evaluation. Only *candidate* pairs are scored, in one vectorised
-    pass over all frames: pairs whose horizontal offset (seam-aware) is within a gate
-    that every pair able to match, or to have a positive HOTA similarity, satisfies
-    (``max(w/2, tau)`` for the centre rules, half the summed box widths for ``iou`` and ``box_overlap``);
-    the other pairs of a frame get the scores of an impossible pair (not valid,
-    distance ``inf``, IoU 0). :meth:`frames` then yields each frame's matrix as a view.
+
+class FramePairs:
+    """All same-frame (ground truth, prediction) pairs of two frame-sorted tables, scored block by block.
+
+    The hot path of evaluation. Only *candidate* pairs are scored, vectorised over a block of
+    consecutive frames: pairs whose horizontal offset (seam-aware) is within a gate that every
+    pair able to match, or to have a positive HOTA similarity, satisfies (``max(w/2, tau)`` for
+    the centre rules, half the summed box widths for ``iou`` and ``box_overlap``; the gates
+    are computed once for the whole sequence); the other pairs of a frame get the scores of an
+    impossible pair (not valid, distance ``inf``, IoU 0). :meth:`frames` yields each frame's
+    matrix as a view into its block's scores, which are computed when the block is reached:
+    a block holds at most ``block_pairs`` pairs (a frame with more is a block of its own), so
+    memory is bounded by the block, not by the sequence.
 
     Parameters
     ----------
@@ -241,63 +249,89 @@ class FramePairs:
         Image width when periodic.
     gt_angles : ndarray, optional
         Rotation of each ground-truth box in degrees (None = none is rotated).
+    block_pairs : int
+        Most pairs scored at once (:data:`BLOCK_PAIRS`).
     """
 
     def __init__(self, gt_frames: np.ndarray, pred_frames: np.ndarray, gt_boxes: np.ndarray, pred_boxes: np.ndarray,
                  pred_points: np.ndarray, rule: MatchRule, width: float | None,
-                 gt_angles: np.ndarray | None = None) -> None:
-        gt_frames = np.asarray(gt_frames, dtype=np.int64)
-        pred_frames = np.asarray(pred_frames, dtype=np.int64)
-        g = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)
-        pb = np.asarray(pred_boxes, dtype=float).reshape(-1, 4)
-        pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)
-        frames = np.union1d(gt_frames, pred_frames)
-        g_start = np.searchsorted(gt_frames, frames, side="left")
-        p_start = np.searchsorted(pred_frames, frames, side="left")
-        n = np.searchsorted(gt_frames, frames, side="right") - g_start
-        m = np.searchsorted(pred_frames, frames, side="right") - p_start
+                 gt_angles: np.ndarray | None = None, block_pairs: int = BLOCK_PAIRS) -> None:
+        self._gf = np.asarray(gt_frames, dtype=np.int64)
+        self._pf = np.asarray(pred_frames, dtype=np.int64)
+        self._gb = np.asarray(gt_boxes, dtype=float).reshape(-1, 4)
+        self._pb = np.asarray(pred_boxes, dtype=float).reshape(-1, 4)
+        self._pts = np.asarray(pred_points, dtype=float).reshape(-1, 2)
+        self._rule, self._width, self._block_pairs = rule, width, max(1, int(block_pairs))
+        frames = np.union1d(self._gf, self._pf)
+        g_start = np.searchsorted(self._gf, frames, side="left")
+        p_start = np.searchsorted(self._pf, frames, side="left")
+        n = np.searchsorted(self._gf, frames, side="right") - g_start
+        m = np.searchsorted(self._pf, frames, side="right") - p_start
         self._frames, self._g, self._p, self._n, self._m = frames, g_start, p_start, n, m
         self._off = np.concatenate([[0], np.cumsum(n * m)])
-
-        angles = None
-        gate_boxes = g
+        self._angles: np.ndarray | None = None
+        gate_boxes = self._gb
         if gt_angles is not None and np.any(np.asarray(gt_angles) != 0):
-            angles = np.asarray(gt_angles, dtype=float).reshape(-1)
+            self._angles = angles = np.asarray(gt_angles, dtype=float).reshape(-1)
+            g = self._gb
             aw, ah = rotated.aabb_size(g[:, 2], g[:, 3], angles)  # gate on the box around each rotated one
             gate_boxes = np.column_stack([g[:, 0] + (g[:, 2] - aw) / 2.0, g[:, 1] + (g[:, 3] - ah) / 2.0, aw, ah])
-        gi, pj = _candidates(gt_frames, pred_frames, gate_boxes, pb, pts, rule, width)
+        self._gate_cx = gate_boxes[:, 0] + gate_boxes[:, 2] / 2.0
+        self._gate = _gates(gate_boxes, self._pb, self._pts, rule, width)
+
+    def frames(self) -> Iterator[tuple[int, slice, slice, PairScores]]:
+        """Yield ``(frame, gt_slice, pred_slice, scores)`` for every frame with rows on either side."""
+        k, count = 0, len(self._frames)
+        while k < count:
+            stop = max(k + 1, int(np.searchsorted(self._off, self._off[k] + self._block_pairs, side="right")) - 1)
+            stop = min(stop, count)
+            scores = self._block(k, stop)
+            base = int(self._off[k])
+            for j in range(k, stop):
+                n, m = int(self._n[j]), int(self._m[j])
+                gs = slice(int(self._g[j]), int(self._g[j]) + n)
+                ps = slice(int(self._p[j]), int(self._p[j]) + m)
+                yield int(self._frames[j]), gs, ps, scores.block(slice(int(self._off[j]) - base,
+                                                                       int(self._off[j + 1]) - base), (n, m))
+            k = stop
+
+    def _block(self, k0: int, k1: int) -> PairScores:
+        """The dense scores of frames ``k0 .. k1 - 1`` (frame-major, gt rows, predictions), flat."""
+        g0, g1 = int(self._g[k0]), int(self._g[k1 - 1] + self._n[k1 - 1])
+        p0, p1 = int(self._p[k0]), int(self._p[k1 - 1] + self._m[k1 - 1])
+        gf, pf = self._gf[g0:g1], self._pf[p0:p1]
+        g, pb, pts = self._gb[g0:g1], self._pb[p0:p1], self._pts[p0:p1]
+        first = int(self._frames[k0])
+        if self._gate is None:
+            gi, pj = _all_pairs(gf, pf)
+        else:
+            gi, pj = _within_gate(gf - first, pf - first, self._gate_cx[g0:g1], self._gate[g0:g1], pts[:, 0],
+                                  self._width)
+        rule, width = self._rule, self._width
         gw, gh = g[:, 2], g[:, 3]
-        ga = None if angles is None else angles[gi]
+        ga = None if self._angles is None else self._angles[g0:g1][gi]
         iou = box_iou(g[gi], pb[pj], width, ga) if uses_iou(rule.name) else None
         cand = _scores((g[:, 0] + gw / 2.0)[gi], (g[:, 1] + gh / 2.0)[gi], gw[gi], gh[gi], pts[pj, 0], pts[pj, 1],
                        iou, rule, width, ga)
-        # scatter the candidates into the dense per-frame matrices (frame-major, gt rows, predictions)
-        k = np.searchsorted(frames, gt_frames[gi])
-        flat = self._off[k] + (gi - g_start[k]) * m[k] + (pj - p_start[k])
-        total = int(self._off[-1])
+        # scatter the candidates into the dense per-frame matrices of the block
+        frames = self._frames[k0:k1]
+        k = np.searchsorted(frames, gf[gi])
+        off = self._off[k0:k1 + 1] - self._off[k0]
+        m = self._m[k0:k1]
+        flat = off[k] + (gi - (self._g[k0:k1][k] - g0)) * m[k] + (pj - (self._p[k0:k1][k] - p0))
+        total = int(off[-1])
         dense = PairScores(np.zeros(total, bool), np.full(total, np.inf), np.full(total, np.inf),
                            None if iou is None else np.zeros(total), np.zeros(total, bool))
         for name in PairScores.__slots__:
             target = getattr(dense, name)
             if target is not None:
                 target[flat] = getattr(cand, name)
-        self.scores = dense
-
-    def frames(self) -> Iterator[tuple[int, slice, slice, PairScores]]:
-        """Yield ``(frame, gt_slice, pred_slice, scores)`` for every frame with rows on either side."""
-        for k, f in enumerate(self._frames):
-            n, m = int(self._n[k]), int(self._m[k])
-            gs = slice(int(self._g[k]), int(self._g[k]) + n)
-            ps = slice(int(self._p[k]), int(self._p[k]) + m)
-            yield int(f), gs, ps, self.scores.block(slice(int(self._off[k]), int(self._off[k + 1])), (n, m))
+        return dense
 
 
-def _candidates(gt_frames: np.ndarray, pred_frames: np.ndarray, g: np.ndarray, pb: np.ndarray, pts: np.ndarray,
-                rule: MatchRule, width: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """Same-frame (gt row, prediction row) pairs whose seam-aware x offset is within the gate."""
-    if len(gt_frames) == 0 or len(pred_frames) == 0:
-        return np.empty(0, np.int64), np.empty(0, np.int64)
-    gcx = g[:, 0] + g[:, 2] / 2.0
+def _gates(g: np.ndarray, pb: np.ndarray, pts: np.ndarray, rule: MatchRule, width: float | None) -> np.ndarray | None:
+    """Per ground-truth row, the x offset (seam-aware) within which a prediction's point may pair with it; None
+    when the gates are as wide as the periodic image (every same-frame pair is then a candidate)."""
     px = pts[:, 0]
     if uses_iou(rule.name):
         widths = pb[:, 2][np.isfinite(pb[:, 2])]
@@ -309,10 +343,18 @@ def _candidates(gt_frames: np.ndarray, pred_frames: np.ndarray, g: np.ndarray, p
                else np.maximum(5.0, 0.5 * np.hypot(g[:, 2], g[:, 3])))
         gate = np.maximum(g[:, 2] / 2.0, tau)
     gate = gate + 1e-6
+    if width is not None and len(g) and len(pts) and not np.all(gate < width / 2.0):
+        return None
+    return np.asarray(gate, dtype=float)
+
+
+def _within_gate(gt_frames: np.ndarray, pred_frames: np.ndarray, gcx: np.ndarray, gate: np.ndarray, px: np.ndarray,
+                 width: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Same-frame (gt row, prediction row) pairs whose seam-aware x offset is within the gate."""
+    if len(gt_frames) == 0 or len(pred_frames) == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64)
     finite_p = np.isfinite(px)
     if width is not None:
-        if not np.all(gate < width / 2.0):
-            return _all_pairs(gt_frames, pred_frames)  # gates as wide as the image: every pair is a candidate
         rows = np.flatnonzero(finite_p)
         # each prediction also at x - W and x + W, so that a window around any centre sees its nearest copy
         rows = np.concatenate([rows, rows, rows])
@@ -331,7 +373,7 @@ def _candidates(gt_frames: np.ndarray, pred_frames: np.ndarray, g: np.ndarray, p
     lo = np.searchsorted(keys, base + gcx - gate, side="left")
     hi = np.searchsorted(keys, base + gcx + gate, side="right")
     counts = np.where(np.isfinite(gcx), hi - lo, 0)
-    gi = np.repeat(np.arange(len(g)), counts)
+    gi = np.repeat(np.arange(len(gcx)), counts)
     start = np.concatenate([[0], np.cumsum(counts)])
     pj = rows[np.repeat(lo, counts) + np.arange(start[-1]) - np.repeat(start[:-1], counts)]
     return gi, pj

@@ -130,7 +130,7 @@ def test_evaluate_a_perturbed_copy_gives_the_analytic_recall_and_fp(tmp_path, fm
     ignored = 1 if fmt == "voc" else 0  # the difficult pedestrian of frame 0 is neither a miss nor a match
     instances = 3 * FRAMES - ignored
     assert f"({instances - 4}/{instances} instances)" in res.output
-    assert "(5 FP, " in res.output
+    assert "(5 FP on no object, " in res.output
     assert (tmp_path / "m.json").is_file()
 
 

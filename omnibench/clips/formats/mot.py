@@ -161,6 +161,30 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     return assemble_clip(info, source, gt_file, ground_truth, warnings=warnings, inputs=inputs)
 
 
+def frameless_sequence_size(path: str | Path) -> tuple[int, int] | None:
+    """``(imWidth, imHeight)`` of a MOTChallenge sequence that comes without its frames, else None.
+
+    A sequence folder (or its ``gt/gt.txt``) whose ``seqinfo.ini`` names the image size while the
+    frames are not there (no ``imDir`` folder, no ``[omnibench] frames``, no video beside it) can be
+    scored from its annotation alone (``omnibench evaluate``; ``read_mot`` with
+    ``ReadOptions(without_frames=size)``, which takes the sequence length from ``seqLength``).
+    """
+    path = Path(path)
+    folder = path if path.is_dir() else (path.parent.parent if path.parent.name == "gt" else path.parent)
+    ini_path = folder / "seqinfo.ini"
+    if not ((folder / "gt" / "gt.txt").is_file() if path.is_dir() else path.suffix.lower() == ".txt"):
+        return None
+    seqinfo = _read_seqinfo(ini_path)
+    seq, extra = seqinfo.get("Sequence", {}), seqinfo.get("omnibench", {})
+    if extra.get("frames") or (seq.get("imdir") and (folder / seq["imdir"]).is_dir()):
+        return None
+    if any(p.suffix.lower() in VIDEO_SUFFIXES for p in folder.iterdir()):
+        return None
+    width = _count_key(seq, "imwidth", ini_path, MAX_IMAGE_SIDE)
+    height = _count_key(seq, "imheight", ini_path, MAX_IMAGE_SIDE)
+    return None if width is None or height is None else (width, height)
+
+
 def mot_rules(sequence: str) -> dict[str, str]:
     """Ignore rules of the MOT17 class codes (module docstring) for a sequence of this name."""
     distractors = DISTRACTOR_CODES | ({"6"} if sequence.upper().startswith("MOT20") else set())

@@ -25,7 +25,6 @@ from pathlib import Path
 import numpy as np
 
 from omnibench.clips.limits import MAX_BOX_PX, MAX_FRAME_INDEX
-from omnibench.errors import OmnibenchError
 
 #: Bytes the fast path reads: digits, ``+ - . e E``, commas and line breaks.
 _ALLOWED = np.zeros(256, dtype=bool)
@@ -60,35 +59,39 @@ class MotRows:
         return int(self.frame.size)
 
 
-def file_bytes(path: Path) -> bytes:
-    """The file's content, refused as the line reader refuses it when it is not UTF-8 text."""
-    data = path.read_bytes()
-    try:
-        data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise OmnibenchError(str(path), "not a text file") from None
-    return data
+#: Integers a float holds exactly.
+_EXACT_IN_FLOAT = 2**53
+#: Bytes checked at once by :func:`field_count` (its working memory is a few times this).
+_CHUNK = 1 << 23
 
 
 def field_count(data: bytes) -> int | None:
     """The number of fields of every non-empty line, or None when lines differ, or a byte is one the fast path
-    does not read (0 for a file without rows)."""
-    raw = np.frombuffer(data, dtype=np.uint8)
-    if not _ALLOWED[raw].all():
-        return None
+    does not read (0 for a file without rows). Checked in chunks of whole lines, so memory stays small."""
     if b"\r" in data and data.count(b"\r") != data.count(b"\r\n"):
         return None  # a lone carriage return: a line break for the line reader, left to it
-    breaks = np.flatnonzero((raw == 10) | (raw == 13))
-    ends = np.r_[breaks, raw.size]
-    starts = np.r_[0, breaks + 1]
-    filled = ends > starts
-    if not filled.any():
-        return 0
-    commas = np.cumsum(np.r_[0, raw == 44])
-    per_line = commas[ends[filled]] - commas[starts[filled]]
-    if not np.all(per_line == per_line[0]):
-        return None
-    return int(per_line[0]) + 1
+    raw = np.frombuffer(data, dtype=np.uint8)
+    fields = 0
+    start = 0
+    while start < raw.size:
+        stop = min(raw.size, start + _CHUNK)
+        if stop < raw.size:
+            last = data.rfind(b"\n", start, stop)
+            stop = last + 1 if last >= start else data.find(b"\n", stop) + 1 or raw.size
+        chunk = raw[start:stop]
+        if not _ALLOWED[chunk].all():
+            return None
+        breaks = np.flatnonzero((chunk == 10) | (chunk == 13))
+        ends, starts = np.r_[breaks, chunk.size], np.r_[0, breaks + 1]
+        filled = ends > starts
+        if filled.any():
+            commas = np.cumsum(np.r_[0, chunk == 44], dtype=np.int32)
+            per_line = commas[ends[filled]] - commas[starts[filled]]
+            if not np.all(per_line == per_line[0]) or (fields and per_line[0] + 1 != fields):
+                return None
+            fields = int(per_line[0]) + 1
+        start = stop
+    return fields
 
 
 def parse_rows(path: Path, extra: Callable[[int], tuple[int, ...]] | None = None) -> MotRows | None:
@@ -102,14 +105,11 @@ def parse_rows(path: Path, extra: Callable[[int], tuple[int, ...]] | None = None
         The 0-based indices of the further fields to parse, given the number of fields of the rows (each must be
         a finite number on every row).
 
-    Raises
-    ------
-    OmnibenchError
-        When the file is not UTF-8 text (as the line reader).
+    A file that is not plain ASCII (not UTF-8 text among them) is left to the line reader, which refuses it.
     """
     import pandas as pd
 
-    data = file_bytes(path)
+    data = path.read_bytes()
     fields = field_count(data)
     if fields is None or (fields and fields < 6):
         return None
@@ -137,6 +137,8 @@ def parse_rows(path: Path, extra: Callable[[int], tuple[int, ...]] | None = None
         return None
     if np.any((ids < 0) & (ids != -1)):
         return None
+    if ids.size and ids.max() >= _EXACT_IN_FLOAT and any(c in data for c in (b".", b"e", b"E")):
+        return None  # pandas reads an integer written as "12.0" or "1.2e1" through a float: exact only below 2**53
     if not (np.isfinite(box).all() and (box[:, 2:] >= 0).all() and (np.abs(box) <= MAX_BOX_PX).all()):
         return None
     if not all(np.isfinite(v).all() for v in values.values()):

@@ -167,11 +167,31 @@ def frame_table(frame: np.ndarray, track_id: np.ndarray, has_track: np.ndarray, 
         Visible fraction in ``[0, 1]`` and the ignore flag of each row; every other column is absent.
     """
     n = int(np.asarray(frame).size)
-    columns = {"cls": classes, "ignore": ignore, "ignore_rule": ignore_rule}
-    defaults = {"angle_deg": 0.0}
-    return _build(columns, defaults, np.asarray(frame, np.int64), (np.asarray(track_id, np.int64),
-                                                                  np.asarray(has_track, bool)),
-                  np.asarray(box, dtype=float), {"visibility": np.asarray(visibility, dtype=float)}, n)
+    frame = np.asarray(frame, np.int64)
+    ordered = bool(np.all(frame[1:] >= frame[:-1]))
+    order = slice(None) if ordered else np.argsort(frame, kind="stable")
+    cls_code = {c: i for i, c in enumerate(CANONICAL_CLASSES)}
+    rule_code = {r: i for i, r in enumerate(IGNORE_RULES)}
+    values, inverse = np.unique(np.asarray(classes, dtype=object), return_inverse=True)
+    cls = np.array([cls_code[v] for v in values.tolist()], dtype=np.int8)[inverse.reshape(-1)]
+    values, inverse = np.unique(np.asarray(ignore_rule, dtype=object), return_inverse=True)
+    rules = np.array([rule_code[v] for v in values.tolist()], dtype=np.int8)[inverse.reshape(-1)]
+    nan = np.broadcast_to(np.nan, (n,))  # the columns MOTChallenge rows never have: no memory per row
+    table = {
+        "track_id": np.asarray(track_id, np.int64)[order], "has_track": np.asarray(has_track, bool)[order],
+        "box": np.asarray(box, dtype=float)[:, order], "cls": cls[order], "distance_m": nan, "ground_x": nan,
+        "ground_z": nan, "visibility": np.asarray(visibility, dtype=float)[order], "group_id": nan,
+        "ignore": np.asarray(ignore, bool)[order], "subclass": np.broadcast_to(np.array(None, dtype=object), (n,)),
+        "full": np.broadcast_to(np.nan, (4, n)), "velocity_x": nan, "velocity_z": nan, "moving": nan,
+        "waiting_s": nan, "ignore_rule": rules[order], "angle_deg": np.broadcast_to(0.0, (n,)),
+    }
+    sorted_frames = frame[order]
+    if n == 0:
+        return FrameTable(table, {})
+    starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])
+    stops = np.r_[starts[1:], n]
+    return FrameTable(table, {int(f): (int(a), int(b)) for f, a, b in zip(sorted_frames[starts].tolist(),
+                                                                         starts.tolist(), stops.tolist(), strict=True)})
 
 
 class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
