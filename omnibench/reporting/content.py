@@ -39,6 +39,67 @@ class ImageBlock:
     png: bytes
 
 
+@dataclass(frozen=True)
+class Link:
+    """A link to another place of the report (``#section-id``) or to a page beside it (``gallery/x.html``)."""
+
+    href: str
+    text: str
+
+
+@dataclass(frozen=True)
+class Crop:
+    """One image of a gallery page, a file of the report folder.
+
+    Parameters
+    ----------
+    file : str
+        Its path relative to the report folder (``gallery/proposed/fn-...jpg``).
+    caption : str
+        Clip, frame number and distance.
+    jpeg : bytes
+        The encoded image.
+    """
+
+    file: str
+    caption: str
+    jpeg: bytes
+
+
+@dataclass(frozen=True)
+class CropGroup:
+    """The crops of one (kind, class, distance bin) of a gallery page, under their heading."""
+
+    group_id: str
+    heading: str
+    crops: tuple[Crop, ...]
+
+
+@dataclass(frozen=True)
+class GalleryPage:
+    """A page of its own beside the report: one method's failure cases (``docs/gallery.md``).
+
+    Parameters
+    ----------
+    file : str
+        Its path relative to the report folder (``gallery/proposed.html``).
+    title : str
+        Page title.
+    intro : str
+        What the crops are and how they were chosen.
+    legend : tuple of (str, str)
+        Box colour (CSS) and its meaning.
+    kinds : tuple of (str, str, tuple of CropGroup)
+        ``(section id, heading, groups)`` per kind of failure.
+    """
+
+    file: str
+    title: str
+    intro: str
+    legend: tuple[tuple[str, str], ...]
+    kinds: tuple[tuple[str, str, tuple[CropGroup, ...]], ...]
+
+
 @dataclass
 class Section:
     """One section of the report: text, then its figures, images and tables."""
@@ -49,11 +110,15 @@ class Section:
     figures: list[RenderedFigure] = field(default_factory=list)
     images: list[ImageBlock] = field(default_factory=list)
     tables: list[TableBlock] = field(default_factory=list)
+    #: Links shown under the intro (to another section or a page beside the report).
+    links: list[Link] = field(default_factory=list)
+    #: Pages written beside the report (the failure-case galleries), linked from ``links``.
+    pages: list[GalleryPage] = field(default_factory=list)
 
     @property
     def empty(self) -> bool:
         """True when the section has nothing to show (not even a sentence saying why)."""
-        return not (self.intro or self.figures or self.images or self.tables)
+        return not (self.intro or self.figures or self.images or self.tables or self.links)
 
 
 @dataclass
@@ -92,6 +157,10 @@ class ReportContent:
     def figures(self) -> list[RenderedFigure]:
         """Every figure of every section, in order."""
         return [f for s in self.sections for f in s.figures]
+
+    def pages(self) -> list[GalleryPage]:
+        """Every page written beside the report, in order."""
+        return [p for s in self.sections for p in s.pages]
 
 
 def format_cell(value: Any) -> str:

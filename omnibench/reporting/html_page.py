@@ -66,12 +66,12 @@ def comparison_page(runs: list[str], tables: list[TableBlock], figures: list[Ren
     return page("omnibench comparison: " + " vs ".join(r.split(": ", 1)[-1] for r in runs), parts)
 
 
-def page(title: str, body: list[str]) -> str:
-    """A complete self-contained HTML document around already-escaped ``body`` parts."""
+def page(title: str, body: list[str], csp: str = CSP) -> str:
+    """A complete self-contained HTML document around already-escaped ``body`` parts, under policy ``csp``."""
     head = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
-        f'<meta http-equiv="Content-Security-Policy" content="{esc(CSP)}">',
+        f'<meta http-equiv="Content-Security-Policy" content="{esc(csp)}">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>{esc(title)}</title><style>{_STYLE}</style></head><body>",
         f"<h1>{esc(title)}</h1>",
@@ -115,6 +115,9 @@ def _section(section: Section) -> str:
     body = [f'<section id="{esc(section.section_id)}"><h2>{esc(section.title)}</h2>']
     if section.intro:
         body.append(f"<p>{esc(section.intro)}</p>")
+    if section.links:
+        body.append('<ul class="links">' + "".join(f'<li><a href="{esc(link.href)}">{esc(link.text)}</a></li>'
+                                                   for link in section.links) + "</ul>")
     body += [figure_html(f) for f in section.figures]
     body += [image_html(i) for i in section.images]
     body += [table_html(t) for t in section.tables]

@@ -52,6 +52,8 @@ def _section_markdown(section: Section, figures_dir: str) -> list[str]:
     out = [f"## {md_text(section.title)}", ""]
     if section.intro:
         out += [md_text(section.intro), ""]
+    for link in section.links:
+        out.append(f"- [{md_text(link.text)}]({link.href})")
     for fig in section.figures:
         out.append(f"- figure: [{md_text(fig.title)}]({figures_dir}/{fig.name}.png) "
                    f"([svg]({figures_dir}/{fig.name}.svg))")

@@ -1,18 +1,24 @@
 """Overlay videos of a job: what [P] Fig. 14 shows, drawn on the clip's own frames.
 
-[P] Fig. 14 (Sec. IV-B): green circumscribing rectangles of the detected objects, red
-dots at their centres (the detected positions ``p_det``) and white crosses at the
-estimated positions ``p_est``. The overlay adds the track ids and the ground-truth
-boxes (yellow, with class), so a viewer can see misses and false positives. Tracks that
-are coasting (no detection associated in that frame) get a small grey cross without id,
-so that many coasting tracks do not hide the associated ones.
+[P] Fig. 14 (Sec. IV-B): circumscribing rectangles of the detected objects, red dots at
+their centres (the detected positions ``p_det``) and white crosses at the estimated
+positions ``p_est``. The overlay adds the track ids and the ground-truth boxes with their
+class, and colours what the evaluation decided (``docs/metrics.md``, matching): a detection
+box is green when it matched an object (TP), vermilion when it matched none (FP), pale
+green when it is a second detection of a matched object (duplicate); a ground-truth box is
+yellow when its object was found and sky blue when it was missed (FN); frames before the
+scoring warm-up and ignored objects are grey. A legend in the lower left corner names the
+colours and every frame carries its number. Labels never overlap (:mod:`omnibench.reporting.labels`).
+Tracks that are coasting (no detection associated in that frame) get a small grey cross
+without id, so that many coasting tracks do not hide the associated ones.
 
 Frames are brought to the detector's processing image first: dual-fisheye frames are
 converted to ERP with the clip's :class:`omnibench.camera.dualfisheye.ErpConverter`
 (lens calibration and zenith rotation, :func:`omnibench.clips.camera.converter_for`,
 as the detectors' front end does), then every frame is resized to the job's ``image_size``. Ground-truth
 boxes are scaled from the clip's reference frame to that size. Boxes that cross the ERP
-seam are drawn at both edges.
+seam are drawn at both edges. Videos are VP8 WebM (plays in browsers) or mp4v
+(:mod:`omnibench.reporting.video`).
 """
 
 from __future__ import annotations
@@ -30,14 +36,36 @@ from omnibench import storage
 from omnibench.camera import rotated
 from omnibench.clips.model import Clip, GroundTruthObject
 from omnibench.errors import OmnibenchError
+from omnibench.reporting.labels import LabelPlacer
+from omnibench.reporting.video import format_of, open_writer
 from omnibench.rundir import EvalJobEntry, RunDirectory
 
+#: A detection that matched an object (TP); also every detection when no evaluation is given.
 DETECTION_BGR = (0, 200, 0)
+TP_BGR = DETECTION_BGR
+#: A detection that matched no object (FP): vermilion.
+FP_BGR = (0, 94, 213)
+#: A second detection of an object already matched (neither TP nor FP).
+DUPLICATE_BGR = (160, 230, 160)
+#: A ground-truth object that was found (and every one when no evaluation is given).
+GROUND_TRUTH_BGR = (0, 215, 255)
+#: A ground-truth object that no detection matched (FN): sky blue.
+FN_BGR = (233, 180, 86)
+#: Not scored: a frame of the warm-up, an ignored object or detection.
+UNSCORED_BGR = (190, 190, 190)
 CENTRE_BGR = (0, 0, 255)
 ESTIMATE_BGR = (255, 255, 255)
-GROUND_TRUTH_BGR = (0, 215, 255)
 TRACK_ID_BGR = (255, 255, 255)
 COASTING_BGR = (160, 160, 160)
+
+#: Colour of a detection by its status in the match table.
+DETECTION_STATUS_BGR = {"tp": TP_BGR, "fp": FP_BGR, "duplicate": DUPLICATE_BGR}
+#: Colour of a ground-truth object by its status in the match table.
+GROUND_TRUTH_STATUS_BGR = {"matched": GROUND_TRUTH_BGR, "missed": FN_BGR}
+#: The legend's rows: colour and meaning.
+LEGEND = ((TP_BGR, "TP: detection on an object"), (FP_BGR, "FP: detection on no object"),
+          (DUPLICATE_BGR, "duplicate detection"), (GROUND_TRUTH_BGR, "ground truth, found"),
+          (FN_BGR, "FN: ground truth, missed"), (UNSCORED_BGR, "not scored (warm-up, ignored)"))
 
 
 @dataclass(frozen=True)
@@ -54,19 +82,56 @@ class OverlayTables:
         ``(width, height)`` of the detector's image the tables refer to.
     periodic : bool
         True when that image is ERP (x wraps at the width).
+    matches : DataFrame or None
+        The detector's match table (:data:`omnibench.evaluation.api.MATCH_COLUMNS`), which colours
+        boxes TP / FP / FN; None draws every detection green and every object yellow.
     """
 
     detections: pd.DataFrame
     tracks: pd.DataFrame | None
     image_size: tuple[int, int]
     periodic: bool
+    matches: pd.DataFrame | None = None
+
+
+@dataclass(frozen=True)
+class FrameStatus:
+    """What the evaluation decided in one frame, by detection index and by ground-truth index.
+
+    Parameters
+    ----------
+    detections : mapping of int to str
+        ``det`` -> ``tp``, ``fp``, ``duplicate`` or ``ignored``.
+    ground_truth : mapping of int to str
+        ``gt`` (the object's index in the frame's ground truth) -> ``matched``, ``missed`` or ``ignored``.
+    """
+
+    detections: Mapping[int, str]
+    ground_truth: Mapping[int, str]
+
+
+#: The status of a frame that was not scored (warm-up): every box grey.
+UNSCORED = FrameStatus({}, {})
 
 
 def load_overlay_tables(run: RunDirectory, entry: EvalJobEntry, tracker: str | None) -> OverlayTables:
-    """The stored tables of one clip x detector (and tracker) of a run directory."""
+    """The stored tables of one clip x detector (and tracker) of a run directory, with its match table."""
     image_size, periodic = run.image_size(entry)
     tracks = run.tracks(entry, tracker) if tracker is not None else None
-    return OverlayTables(run.detections(entry), tracks, image_size, periodic)
+    return OverlayTables(run.detections(entry), tracks, image_size, periodic, run.matches(entry))
+
+
+def frame_statuses(matches: pd.DataFrame) -> dict[int, FrameStatus]:
+    """The :class:`FrameStatus` of every scored frame of a match table."""
+    out: dict[int, FrameStatus] = {}
+    rows = matches[matches["kind"].isin(["det", "gt"])]
+    for frame, part in rows.groupby("frame", sort=True):
+        dets = part[part["kind"] == "det"]
+        gts = part[part["kind"] == "gt"]
+        out[int(frame)] = FrameStatus(
+            {int(d): str(st) for d, st in zip(dets["det"], dets["status"], strict=True)},
+            {int(g): str(st) for g, st in zip(gts["gt"], gts["status"], strict=True)})
+    return out
 
 
 def processing_frames(clip: Clip, image_size: tuple[int, int]) -> Iterator[np.ndarray]:
@@ -86,7 +151,7 @@ def processing_frames(clip: Clip, image_size: tuple[int, int]) -> Iterator[np.nd
 
 def draw_overlay(frame: np.ndarray, detections: pd.DataFrame, tracks: pd.DataFrame | None,
                  ground_truth: tuple[GroundTruthObject, ...], gt_scale: tuple[float, float],
-                 periodic: bool) -> np.ndarray:
+                 periodic: bool, status: FrameStatus | None = None) -> np.ndarray:
     """Draw one frame's overlay on a copy of ``frame`` (BGR ``uint8``, the processing image).
 
     Parameters
@@ -103,18 +168,28 @@ def draw_overlay(frame: np.ndarray, detections: pd.DataFrame, tracks: pd.DataFra
         ``(sx, sy)`` from the reference frame to the processing image.
     periodic : bool
         Draw seam-crossing boxes at both edges.
+    status : FrameStatus, optional
+        The frame's statuses (:func:`frame_statuses`; :data:`UNSCORED` for a frame that was not
+        scored): boxes are coloured TP / FP / FN. None: detections green, objects yellow.
     """
     out = frame.copy()
     width = out.shape[1] if periodic else None
     thick = max(1, round(out.shape[1] / 640))
-    for obj in ground_truth:
-        if obj.ignore:
+    labels = LabelPlacer(out, 0.4 * thick, thick)
+    for i, obj in enumerate(ground_truth):
+        if obj.ignore and status is None:
             continue
+        colour = GROUND_TRUTH_BGR if status is None else GROUND_TRUTH_STATUS_BGR.get(status.ground_truth.get(i, ""),
+                                                                                    UNSCORED_BGR)
         b = obj.box.scaled(*gt_scale)
-        _box(out, (b.x, b.y, b.w, b.h), GROUND_TRUTH_BGR, thick, width, obj.angle_deg)
-        _label(out, obj.cls, (b.x, b.y + b.h + 12 * thick), GROUND_TRUTH_BGR, thick, width)
-    for x, y, w, h, cx, cy in _columns(detections, ("x", "y", "w", "h", "cx", "cy")):
-        _box(out, (x, y, w, h), DETECTION_BGR, thick, width)
+        _box(out, (b.x, b.y, b.w, b.h), colour, thick, width, obj.angle_deg)
+        x = b.x % width if width is not None else b.x
+        labels.draw(obj.cls, colour, (x, b.y + b.h + 2 * thick), (x, b.y - 2 * thick))
+    dets = _columns(detections, ("x", "y", "w", "h", "cx", "cy", "det"))
+    for x, y, w, h, cx, cy, det in dets:
+        colour = DETECTION_BGR if status is None else DETECTION_STATUS_BGR.get(
+            status.detections.get(int(det), ""), UNSCORED_BGR)
+        _box(out, (x, y, w, h), colour, thick, width)
         cv2.circle(out, (round(cx), round(cy)), 2 + thick, CENTRE_BGR, -1, cv2.LINE_AA)
     if tracks is not None:
         for track_id, ex, ey, det in _columns(tracks, ("track_id", "est_x", "est_y", "det")):
@@ -124,13 +199,48 @@ def draw_overlay(frame: np.ndarray, detections: pd.DataFrame, tracks: pd.DataFra
                 continue
             cv2.drawMarker(out, (round(ex), round(ey)), ESTIMATE_BGR, cv2.MARKER_CROSS, 8 + 4 * thick, thick,
                            cv2.LINE_AA)
-            _label(out, str(int(track_id)), (ex + 4 * thick, ey - 4 * thick), TRACK_ID_BGR, thick, width)
+            x = ex % width if width is not None else ex
+            labels.draw(str(int(track_id)), TRACK_ID_BGR, (x + 4 * thick, ey + 2 * thick),
+                        (x + 4 * thick, ey - 4 * thick))
     return out
+
+
+def draw_frame_number(image: np.ndarray, index: int) -> None:
+    """Write ``frame <index>`` in the upper left corner of ``image`` (in place)."""
+    scale = max(0.5, image.shape[1] / 1600)
+    thick = max(1, round(scale * 2))
+    org = (8, 8 + round(22 * scale))
+    text = f"frame {index}"
+    cv2.putText(image, text, org, cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), thick + 2, cv2.LINE_AA)
+    cv2.putText(image, text, org, cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), thick, cv2.LINE_AA)
+
+
+def draw_legend(image: np.ndarray) -> None:
+    """Draw the colour legend (:data:`LEGEND`) in the lower left corner of ``image`` (in place)."""
+    scale = max(0.35, image.shape[1] / 3200)
+    thick = 1
+    (_, text_h), base = cv2.getTextSize("Ag", cv2.FONT_HERSHEY_SIMPLEX, scale, thick)
+    row = text_h + base + 4
+    widths = [cv2.getTextSize(t, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)[0][0] for _, t in LEGEND]
+    box_w = row + 6 + max(widths) + 8
+    box_h = row * len(LEGEND) + 6
+    y0 = max(0, image.shape[0] - box_h - 6)
+    x0 = 6
+    panel = image[y0:y0 + box_h, x0:x0 + box_w]
+    panel[:] = (panel.astype(np.uint16) * 2 // 5).astype(np.uint8)  # darken behind the legend
+    for k, (colour, text) in enumerate(LEGEND):
+        top = y0 + 3 + k * row
+        cv2.rectangle(image, (x0 + 4, top + 2), (x0 + row, top + row - 2), colour, 2, cv2.LINE_8)
+        cv2.putText(image, text, (x0 + row + 6, top + text_h + 1), cv2.FONT_HERSHEY_SIMPLEX, scale,
+                    (255, 255, 255), thick, cv2.LINE_AA)
 
 
 def render_video(clip: Clip, tables: OverlayTables, out: str | Path, start: int = 0, stop: int | None = None,
                  fps: float | None = None) -> Path:
-    """Write the overlay of frames ``[start, stop)`` as an mp4 (``mp4v``), atomically.
+    """Write the overlay of frames ``[start, stop)`` as a video, atomically, each frame with its number.
+
+    A ``.webm`` file is VP8 (browsers play it); an ``.mp4`` file is ``mp4v``
+    (:mod:`omnibench.reporting.video`).
 
     Parameters
     ----------
@@ -139,7 +249,7 @@ def render_video(clip: Clip, tables: OverlayTables, out: str | Path, start: int 
     tables : OverlayTables
         The job's stored records.
     out : str or Path
-        Output ``.mp4`` file.
+        Output ``.webm`` or ``.mp4`` file.
     start, stop : int
         Frame range (``stop`` None = to the end of the clip).
     fps : float, optional
@@ -148,11 +258,10 @@ def render_video(clip: Clip, tables: OverlayTables, out: str | Path, start: int 
     Raises
     ------
     OmnibenchError
-        An empty frame range, or a video the codec cannot open.
+        Another file extension, an empty frame range, or a video the codec cannot open.
     """
     out = Path(out)
-    if out.suffix.lower() != ".mp4":
-        raise OmnibenchError(str(out), "the overlay video must be an .mp4 file")
+    fmt = format_of(out)
     stop = clip.info.num_frames if stop is None else min(stop, clip.info.num_frames)
     if not 0 <= start < stop:
         raise OmnibenchError(str(out), f"empty frame range [{start}, {stop}) for clip {clip.info.clip_id!r} "
@@ -160,13 +269,13 @@ def render_video(clip: Clip, tables: OverlayTables, out: str | Path, start: int 
     rate = float(fps or clip.info.fps or 25.0)
 
     def write(tmp: Path) -> None:
-        # the container is chosen from the file extension, so encode to a .mp4 sibling first
-        video = tmp.with_name(tmp.name + ".mp4")
-        writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), rate, tuple(tables.image_size))
+        # the container is chosen from the file extension, so encode to a sibling of that extension first
+        video = tmp.with_name(tmp.name + fmt.suffix)
+        writer = open_writer(video, fmt, rate, tuple(tables.image_size), str(out))
         try:
-            if not writer.isOpened():
-                raise OmnibenchError(str(out), "OpenCV cannot open an mp4v video writer here")
-            for _, image in _overlays(clip, tables, start, stop):
+            for index, image in _overlays(clip, tables, start, stop):
+                draw_frame_number(image, index)
+                draw_legend(image)
                 writer.write(image)
             writer.release()
             os.replace(video, tmp)
@@ -195,8 +304,9 @@ def render_strip(clip: Clip, tables: OverlayTables, frames: int = 4, start: int 
         out_w = min(width, image.shape[1])
         scale = out_w / image.shape[1]
         small = cv2.resize(image, (out_w, max(1, round(image.shape[0] * scale))), interpolation=cv2.INTER_AREA)
-        cv2.putText(small, f"frame {index}", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 2, cv2.LINE_AA)
+        draw_frame_number(small, index)
         images.append(small)
+    draw_legend(images[-1])
     ok, png = cv2.imencode(".png", np.vstack(images))
     if not ok:
         raise OmnibenchError(clip.info.clip_id, "PNG encoding of the overlay strip failed")
@@ -213,6 +323,7 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
     tracks = _by_frame(tables.tracks, start, stop) if tables.tracks is not None else {}
     empty_d = tables.detections.iloc[0:0]
     empty_t = tables.tracks.iloc[0:0] if tables.tracks is not None else None
+    statuses = frame_statuses(tables.matches) if tables.matches is not None else None
     for index, frame in enumerate(processing_frames(clip, tables.image_size)):
         if index >= stop:
             break
@@ -220,7 +331,8 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
             continue
         yield index, draw_overlay(frame, dets.get(index, empty_d),
                                   tracks.get(index, empty_t) if tables.tracks is not None else None,
-                                  clip.objects(index), scale, tables.periodic)
+                                  clip.objects(index), scale, tables.periodic,
+                                  None if statuses is None else statuses.get(index, UNSCORED))
 
 
 def _by_frame(table: pd.DataFrame, start: int, stop: int) -> Mapping[int, pd.DataFrame]:
@@ -247,16 +359,6 @@ def _box(img: np.ndarray, box: tuple[float, float, float, float], colour: tuple[
             cv2.polylines(img, [points], True, colour, thick, cv2.LINE_8)
         else:
             cv2.rectangle(img, (round(x + dx), round(y)), (round(x + dx + w), round(y + h)), colour, thick, cv2.LINE_8)
-
-
-def _label(img: np.ndarray, text: str, at: tuple[float, float], colour: tuple[int, int, int], thick: int,
-           width: int | None) -> None:
-    x, y = at
-    if width is not None:
-        x %= width
-    org = (round(x), round(y))
-    cv2.putText(img, text, org, cv2.FONT_HERSHEY_SIMPLEX, 0.4 * thick, (0, 0, 0), thick + 2, cv2.LINE_AA)
-    cv2.putText(img, text, org, cv2.FONT_HERSHEY_SIMPLEX, 0.4 * thick, colour, thick, cv2.LINE_AA)
 
 
 def _copies(x: float, w: float, width: int | None) -> tuple[float, ...]:

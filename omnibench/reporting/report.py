@@ -51,6 +51,7 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[
     run = RunDirectory(run_dir)
     content = assemble(run)
     write_figures(content, run.path / FIGURES_DIR)
+    write_pages(content, run.path)
     written = []
     for fmt in formats:
         text = render_html(content) if fmt == "html" else render_markdown(content, FIGURES_DIR)
@@ -66,4 +67,16 @@ def write_figures(content: ReportContent, folder: Path) -> list[Path]:
     for section in content.sections:
         for image in section.images:
             paths.append(storage.write_bytes(folder / f"{image.name}.png", image.png))
+    return paths
+
+
+def write_pages(content: ReportContent, run_dir: Path) -> list[Path]:
+    """Write every page beside the report (the failure-case galleries) and its crops into ``run_dir``."""
+    from omnibench.reporting.gallery_html import gallery_html
+
+    paths: list[Path] = []
+    for gallery in content.pages():
+        for group in (g for _, _, groups in gallery.kinds for g in groups):
+            paths += [storage.write_bytes(run_dir / crop.file, crop.jpeg) for crop in group.crops]
+        paths.append(storage.write_text(run_dir / gallery.file, gallery_html(gallery, REPORT_FILES["html"])))
     return paths

@@ -23,13 +23,13 @@ from omnibench.rundir import RunDirectory
 
 #: The built-in entries in report order (the order of the report before sections were hooks).
 BUILT_IN = [
-    (DetectionRate, False), (FalsePositives, False), (RunSection.OPERATING_CURVES, False), (Tracking, False),
+    (DetectionRate, False), (RunSection.FAILURE_CASES, False), (FalsePositives, False), (RunSection.OPERATING_CURVES, False), (Tracking, False),
     (Timing, False), (MotionDetectionRate, True), (Lighting, True), (Localisation, True), (CdnetPixel, True),
     (Tracking, True), (RunSection.PER_CLIP, False), (RunSection.OVERLAY, False),
 ]
 #: Sections of the scene run's report in order (no sweep: no operating curves; lighting and per clip stay empty:
 #: no lighting event, one clip).
-ALL_IDS = ["detection-rate", "false-positives", "tracking", "timing", "motion", "lighting", "localisation", "pixel",
+ALL_IDS = ["detection-rate", "failure-cases", "false-positives", "tracking", "timing", "motion", "lighting", "localisation", "pixel",
            "mot", "per-clip", "overlay"]
 SCENE_IDS = [i for i in ALL_IDS if i not in ("lighting", "per-clip")]
 

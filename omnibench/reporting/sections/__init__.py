@@ -16,7 +16,8 @@ components, the notes it may append to) and returns a
 The key is the metric family whose numbers the section shows (a class of
 :mod:`omnibench.evaluation.families`) or, for a section of the run as a whole, a
 :class:`~omnibench.reporting.sections.contract.RunSection`. ``order`` places it; the built-in
-sections are, in order: detection rate (10, [P] Figs. 16 and 19), false positives (20,
+sections are, in order: detection rate (10, [P] Figs. 16 and 19), failure cases (12,
+``docs/gallery.md``), false positives (20,
 [P] Table 1), operating curves of a sweep run (30), tracking (40, [P] Figs. 17 and 18), timing (50),
 the generic table of every family that declares one (``MetricFamily.report``, at 60 in family
 order; ``draws_table=True`` on a family's hook replaces it), per clip (70) and the overlay strip
@@ -30,6 +31,7 @@ a real run directory (``tests/reporting/test_sections.py``): it shows in ``summa
 from omnibench.evaluation.family import family_classes
 from omnibench.reporting.sections import (  # noqa: F401  (each module registers its hook)
     detection_rate,
+    failure_cases,
     false_positives,
     family_tables,
     operating_curves,

@@ -34,6 +34,8 @@ class RunSection(enum.Enum):
     PER_CLIP = "per clip"
     #: Detections, tracks and ground truth drawn on frames ([P] Fig. 14).
     OVERLAY = "overlay"
+    #: Every detector's missed objects and false detections as crops (``docs/gallery.md``).
+    FAILURE_CASES = "failure cases"
 
 
 #: What a hook is registered under: the family class whose numbers it shows, or a run-level section.

@@ -18,7 +18,7 @@ from omnibench.evaluation.detection_rate import ALL, UNKNOWN
 from omnibench.evaluation.families.detection_rate import DetectionRate, cell_at
 from omnibench.evaluation.results import MethodEvaluation
 from omnibench.reporting import tidy
-from omnibench.reporting.content import Section, TableBlock
+from omnibench.reporting.content import Link, Section, TableBlock
 from omnibench.reporting.figures.common import RenderedFigure, class_order
 from omnibench.reporting.figures.detection_rate import detection_rate_all_methods, detection_rate_one_method
 from omnibench.reporting.sections.contract import SectionContext, section_of
@@ -35,6 +35,8 @@ def detection_rate_section(ctx: SectionContext) -> Section:
         section.intro = "No ground truth with a known distance: detection rate by distance cannot be shown."
         return section
     edges = ev.settings.distance_bins_m
+    section.links.append(Link("#failure-cases", "Failure cases: which objects each detector missed and which "
+                                                "detections were false, by class and distance"))
     if primary in set(dr["method"]):
         section.figures.append(detection_rate_one_method(dr, primary, styles, paper, "instance", edges))
     section.figures.append(detection_rate_all_methods(dr, styles, paper, "instance", edges))

@@ -1,0 +1,101 @@
+"""Crops of a clip's processing images around failure cases, with context and the frame number.
+
+A crop is centred on the case's box and :data:`CONTEXT` times its larger side wide (at least
+:data:`MIN_SIDE_PX` pixels of the processing image), so the surroundings show what the
+detector saw; it is scaled to :data:`CROP_PX` pixels, the box drawn in the colour of its kind
+(the overlay's FN and FP colours, :mod:`omnibench.reporting.render`) and the frame number
+written in its corner. On an ERP image a crop continues across the seam.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Iterator
+
+import cv2
+import numpy as np
+
+from omnibench.clips.model import Clip
+from omnibench.errors import OmnibenchError
+from omnibench.reporting.failures import FN, FailureCase
+from omnibench.reporting.render import FN_BGR, FP_BGR
+
+#: The crop's side as a multiple of the box's larger side.
+CONTEXT = 4.0
+#: The smallest crop side in processing-image pixels.
+MIN_SIDE_PX = 48
+#: Side of every crop as written, pixels.
+CROP_PX = 168
+#: JPEG quality of the crops.
+JPEG_QUALITY = 88
+
+
+def frames_at(clip: Clip, image_size: tuple[int, int], indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
+    """The processing images of frames ``indices`` (ascending), converted as the detector's front end does.
+
+    A frame source with random access (``frame(i)``: the packed store of synthetic clips) is read
+    at those frames only; any other is read from the start up to the last of them.
+    """
+    wanted = sorted(set(indices))
+    if not wanted:
+        return
+    converter = None
+    if clip.info.projection == "dual_fisheye":
+        from omnibench.clips.camera import converter_for
+
+        converter = converter_for(clip.info, (int(image_size[0]), int(image_size[1])))
+
+    def prepared(frame: np.ndarray) -> np.ndarray:
+        if converter is not None:
+            frame = converter.convert(frame)
+        if (frame.shape[1], frame.shape[0]) != tuple(image_size):
+            frame = cv2.resize(frame, tuple(image_size), interpolation=cv2.INTER_AREA)
+        return frame
+
+    reader = getattr(clip.open_frames, "frame", None)
+    if callable(reader):
+        for index in wanted:
+            yield index, prepared(reader(index))
+        return
+    targets = set(wanted)
+    for index, frame in enumerate(clip.frames()):
+        if index > wanted[-1]:
+            break
+        if index in targets:
+            yield index, prepared(frame)
+
+
+def crop_case(image: np.ndarray, case: FailureCase, periodic: bool) -> np.ndarray:
+    """The crop of ``case`` from its frame's processing image (BGR ``uint8``, :data:`CROP_PX` square)."""
+    height, width = image.shape[:2]
+    x, y, w, h = case.box
+    side = max(MIN_SIDE_PX, round(CONTEXT * max(w, h)))
+    cx, cy = x + w / 2, y + h / 2
+    x0, y0 = round(cx - side / 2), round(cy - side / 2)
+    cols = np.arange(x0, x0 + side)
+    cols = np.mod(cols, width) if periodic else np.clip(cols, 0, width - 1)
+    rows = np.clip(np.arange(y0, y0 + side), 0, height - 1)
+    patch = image[np.ix_(rows, cols)]
+    scale = CROP_PX / side
+    out = cv2.resize(patch, (CROP_PX, CROP_PX), interpolation=cv2.INTER_LINEAR if scale < 2 else cv2.INTER_NEAREST)
+    colour = FN_BGR if case.kind == FN else FP_BGR
+    bx0, by0 = round((x - x0) * scale), round((y - y0) * scale)
+    bx1, by1 = round((x + w - x0) * scale), round((y + h - y0) * scale)
+    cv2.rectangle(out, (bx0 - 2, by0 - 2), (bx1 + 1, by1 + 1), colour, 2, cv2.LINE_8)
+    text = f"frame {case.frame}"
+    cv2.putText(out, text, (4, CROP_PX - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.42, (0, 0, 0), 3, cv2.LINE_AA)
+    cv2.putText(out, text, (4, CROP_PX - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.42, (255, 255, 255), 1, cv2.LINE_AA)
+    return out
+
+
+def jpeg(image: np.ndarray, where: str) -> bytes:
+    """``image`` as JPEG bytes.
+
+    Raises
+    ------
+    OmnibenchError
+        The encoder failed (named at ``where``).
+    """
+    ok, data = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])
+    if not ok:
+        raise OmnibenchError(where, "JPEG encoding of a failure-case crop failed")
+    return data.tobytes()

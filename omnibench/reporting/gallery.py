@@ -1,0 +1,197 @@
+"""The failure-case galleries of a run: one page per detector of its missed objects and false detections.
+
+For every detector of the run, :func:`build_galleries` reads the match tables of its clips,
+chooses the cases to show (:func:`omnibench.reporting.failures.failure_cases`: at most
+:data:`~omnibench.reporting.failures.MAX_PER_GROUP` per kind, class and distance bin, seeded
+by the run's bootstrap seed), crops them from the clips' frames
+(:mod:`omnibench.reporting.crops`; each clip is read once for all detectors) and returns one
+:class:`~omnibench.reporting.content.GalleryPage` per detector with a summary table. The
+report writes the pages and crops into ``gallery/`` of the run (``docs/gallery.md``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from omnibench.camera.seam import Box
+from omnibench.clips.model import Clip
+from omnibench.errors import OmnibenchError
+from omnibench.evaluation.ground_truth import geometry_at
+from omnibench.reporting.content import Crop, CropGroup, GalleryPage
+from omnibench.reporting.crops import crop_case, frames_at, jpeg
+from omnibench.reporting.failures import FN, MAX_PER_GROUP, CaseGroup, DistanceOf, FailureCase, failure_cases
+from omnibench.rundir import EvalJobEntry, RunDirectory
+from omnibench.storage import safe_label
+
+#: The folder of the galleries in a run directory.
+GALLERY_DIR = "gallery"
+#: Box colours of the gallery's legend (the overlay's FN and FP colours, as CSS).
+LEGEND = (("#56B4E9", "missed object (FN): its ground-truth box"),
+          ("#D55E00", "false detection (FP): the detection's box"))
+
+#: The opened clip of a clip id, None when it cannot be read (a note says why).
+ClipOf = Callable[[str], Clip | None]
+#: ``(detector, clip id) -> (processing size, periodic)``.
+Sizes = dict[tuple[str, str], tuple[tuple[int, int], bool]]
+
+
+@dataclass(frozen=True)
+class Galleries:
+    """The pages of a run's galleries and their summary.
+
+    Parameters
+    ----------
+    pages : list of GalleryPage
+        One per detector, in the report's method order.
+    summary : DataFrame
+        Per detector: missed instances and objects, false detections, crops shown.
+    notes : list of str
+        Clips whose frames could not be read, and why.
+    """
+
+    pages: list[GalleryPage]
+    summary: pd.DataFrame
+    notes: list[str]
+
+
+def page_file(detector: str) -> str:
+    """The gallery page of ``detector``, relative to the run directory."""
+    return f"{GALLERY_DIR}/{safe_label(detector)}.html"
+
+
+def build_galleries(run: RunDirectory, detectors: Sequence[str], edges: Sequence[float], seed: int,
+                    per_group: int = MAX_PER_GROUP) -> Galleries:
+    """The gallery page of every detector in ``detectors`` (in that order).
+
+    Parameters
+    ----------
+    run : RunDirectory
+        The finished run.
+    detectors : sequence of str
+        Detector labels, in the order of the report.
+    edges : sequence of float
+        The run's distance-bin edges.
+    seed : int
+        Seed of the choice of cases (the run's bootstrap seed).
+    per_group : int
+        The most crops per (detector, kind, class, bin).
+    """
+    entries: dict[str, list[EvalJobEntry]] = defaultdict(list)
+    for entry in run.eval_jobs():
+        entries[entry.detector].append(entry)
+    clips: dict[str, Clip | None] = {}
+    notes: list[str] = []
+
+    def clip_of(clip_id: str) -> Clip | None:
+        if clip_id not in clips:
+            try:
+                clips[clip_id] = run.open_clip(clip_id)
+            except OmnibenchError as exc:
+                clips[clip_id] = None
+                notes.append(f"failure cases of clip {clip_id} not drawn: {exc.where}: {exc.what}")
+        return clips[clip_id]
+
+    chosen: dict[str, list[CaseGroup]] = {}
+    sizes: Sizes = {}
+    for detector in detectors:
+        tables = []
+        for entry in entries.get(detector, []):
+            sizes[(detector, entry.clip_id)] = run.image_size(entry)
+            tables.append((entry.clip_id, run.matches(entry)))
+        chosen[detector] = failure_cases(tables, edges, seed=seed, method=detector, per_group=per_group,
+                                         distance_of=_distances(clip_of, sizes, detector))
+    images = _crops(chosen, sizes, clip_of)
+    pages = [_page(detector, chosen[detector], images, seed, per_group) for detector in detectors]
+    summary = pd.DataFrame([_summary_row(d, chosen[d], images) for d in detectors],
+                           columns=["method", "missed instances (FN)", "missed objects", "false detections (FP)",
+                                    "crops shown"])
+    return Galleries(pages, summary, notes)
+
+
+def _distances(clip_of: ClipOf, sizes: Sizes, detector: str) -> DistanceOf:
+    def distance_of(clip_id: str, boxes: np.ndarray) -> np.ndarray:
+        clip = clip_of(clip_id)
+        if clip is None:
+            return np.full(len(boxes), math.nan)
+        geometry = geometry_at(clip.info, sizes[(detector, clip_id)][0])
+        if geometry is None:
+            return np.full(len(boxes), math.nan)
+        out = []
+        for x, y, w, h in boxes:
+            d = geometry.box_distance(Box(float(x), float(y), float(w), float(h)))
+            out.append(math.nan if d is None or not math.isfinite(d) else float(d))
+        return np.asarray(out, dtype=float)
+
+    return distance_of
+
+
+def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf) -> dict[tuple[str, FailureCase], bytes]:
+    """The JPEG of every chosen case, reading each clip (at each processing size) once."""
+    wanted: dict[tuple[str, tuple[int, int], bool], list[tuple[str, FailureCase]]] = defaultdict(list)
+    for detector, groups in chosen.items():
+        for group in groups:
+            for case in group.cases:
+                size, periodic = sizes[(detector, case.clip_id)]
+                wanted[(case.clip_id, size, periodic)].append((detector, case))
+    out: dict[tuple[str, FailureCase], bytes] = {}
+    for (clip_id, size, periodic), cases in wanted.items():
+        clip = clip_of(clip_id)
+        if clip is None:
+            continue
+        by_frame: dict[int, list[tuple[str, FailureCase]]] = defaultdict(list)
+        for detector, case in cases:
+            by_frame[case.frame].append((detector, case))
+        for index, image in frames_at(clip, size, by_frame):
+            for detector, case in by_frame[index]:
+                out[(detector, case)] = jpeg(crop_case(image, case, periodic), clip_id)
+    return out
+
+
+def _page(detector: str, groups: list[CaseGroup], images: dict[tuple[str, FailureCase], bytes], seed: int,
+          per_group: int) -> GalleryPage:
+    folder = f"{GALLERY_DIR}/{safe_label(detector)}"
+    kinds = []
+    for kind, section_id, heading in ((FN, "missed", "Missed objects (FN)"),
+                                      ("fp", "false", "False detections (FP)")):
+        blocks = []
+        for group in (g for g in groups if g.kind == kind):
+            gid = f"{kind}-{safe_label(group.cls)}-{safe_label(group.bin)}"
+            crops = tuple(Crop(f"{folder}/{gid}-{k}.jpg", _caption(case), images[(detector, case)])
+                          for k, case in enumerate(group.cases) if (detector, case) in images)
+            blocks.append(CropGroup(gid, _heading(group, len(crops)), crops))
+        kinds.append((section_id, heading, tuple(blocks)))
+    intro = (f"Failure cases of {detector} on the scored frames of every clip it ran on, grouped by class and "
+             f"distance bin ([P] Sec. V-B's bins): at most {per_group} per group, chosen with seed {seed} (distinct "
+             f"objects first), each crop {4:g} times its box wide with the frame number; a false detection belongs "
+             "to no object, so its group is the distance of its box alone.")
+    return GalleryPage(page_file(detector), f"Failure cases: {detector}", intro, LEGEND, tuple(kinds))
+
+
+def _heading(group: CaseGroup, shown: int) -> str:
+    where = "distance unknown" if group.bin == "unknown" else f"{group.bin} m"
+    if group.kind == FN:
+        return (f"{group.cls}, {where}: {group.total} missed instance{'' if group.total == 1 else 's'} of "
+                f"{group.objects} "
+                f"object{'' if group.objects == 1 else 's'}, {shown} shown")
+    return f"{where}: {group.total} false detection{'' if group.total == 1 else 's'}, {shown} shown"
+
+
+def _caption(case: FailureCase) -> str:
+    where = "distance unknown" if not math.isfinite(case.distance_m) else f"{case.distance_m:.1f} m"
+    return f"{case.clip_id}, frame {case.frame}, {where}"
+
+
+def _summary_row(detector: str, groups: list[CaseGroup],
+                 images: dict[tuple[str, FailureCase], bytes]) -> dict[str, object]:
+    fn = [g for g in groups if g.kind == FN]
+    fp = [g for g in groups if g.kind != FN]
+    shown = sum(1 for g in groups for c in g.cases if (detector, c) in images)
+    return {"method": detector, "missed instances (FN)": sum(g.total for g in fn),
+            "missed objects": sum(g.objects for g in fn), "false detections (FP)": sum(g.total for g in fp),
+            "crops shown": shown}
