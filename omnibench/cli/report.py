@@ -60,7 +60,8 @@ def register(app: typer.Typer) -> None:
         run_dir: Annotated[Path, typer.Argument(help="A finished run directory.")],
         clip: Annotated[str, typer.Option("--clip", help="Clip id.")],
         detector: Annotated[str, typer.Option("--detector", help="Detector label.")],
-        out: Annotated[Path, typer.Option("--out", help="Output .mp4 file.")],
+        out: Annotated[Path, typer.Option(
+            "--out", help="Output video: .webm (VP8, plays in browsers) or .mp4 (mp4v, desktop players).")],
         tracker: Annotated[str | None, typer.Option("--tracker", help="Tracker label (draws estimates and ids).")] = None,
         start: Annotated[int, typer.Option("--start", min=0, max=MAX_FRAME_INDEX, help="First frame.")] = 0,
         frames: Annotated[int | None, typer.Option("--frames", min=1, max=MAX_FRAME_INDEX,
@@ -70,6 +71,8 @@ def register(app: typer.Typer) -> None:
         overwrite: Annotated[bool, overwrite_option("existing --out and --strip files")] = False,
     ) -> None:
         """Write an overlay video as in [P] Fig. 14: detections, centres, estimates, track ids, ground truth.
+
+        Boxes are coloured TP / FP / FN with a legend, and every frame carries its number (docs/gallery.md).
 
         Existing --out and --strip files are refused unless --overwrite; the run's files and the clip's are refused
         always.

@@ -148,11 +148,11 @@ def test_a_derived_config_records_the_variables_by_name_too(tmp_path, monkeypatc
 
 def test_the_suggested_render_command_quotes_a_hostile_clip_id(made):
     text = html.unescape((made["run"] / "report.html").read_text())
-    match = re.search(r"Write the full video with: (omnibench render [^<\n]*overlay\.mp4)", text)
+    match = re.search(r"Write the full video with: (omnibench render [^<\n]*overlay\.webm)", text)
     assert match, "no suggested render command in the report"
     words = shlex.split(match.group(1))
     assert words[words.index("--clip") + 1] == HOSTILE
-    assert words[:3] == ["omnibench", "render", "RUN_DIR"] and words[-2:] == ["--out", "overlay.mp4"]
+    assert words[:3] == ["omnibench", "render", "RUN_DIR"] and words[-2:] == ["--out", "overlay.webm"]
 
 
 # --- paths read from run-directory files stay in the run directory -----------------------------------------------------

@@ -39,10 +39,11 @@ def overlay_section(ctx: SectionContext) -> Section | None:
         return section
     who = f"{primary}{' + ' + tracker if tracker else ''}"
     command = command_line("omnibench", "render", "RUN_DIR", "--clip", entry.clip_id, "--detector", primary,
-                           *(("--tracker", tracker) if tracker else ()), "--out", "overlay.mp4")
+                           *(("--tracker", tracker) if tracker else ()), "--out", "overlay.webm")
     section.images.append(ImageBlock(
         "overlay_strip", f"Overlay: {who} on {entry.clip_id}",
-        "Green: detection boxes; red dots: detected centres (p_det); white crosses: estimated positions (p_est) with "
-        f"track ids; small grey crosses: coasting tracks; yellow: ground-truth boxes with class. Write the full video "
-        f"with: {command}", png))
+        "Green: detections on an object (TP); vermilion: detections on no object (FP); pale green: duplicate "
+        "detections; yellow: ground truth found; sky blue: ground truth missed (FN); grey: not scored (warm-up, "
+        "ignored). Red dots: detected centres (p_det); white crosses: estimated positions (p_est) with track ids; "
+        f"small grey crosses: coasting tracks. Write the full video with: {command}", png))
     return section
