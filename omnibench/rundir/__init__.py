@@ -15,6 +15,7 @@ A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
     job.json records the SHA-256, size and (Parquet) row count of every other file of its folder;
     a cached or placed job is verified against them before it is reused.
     report.html, summary.md, figures/   the report (omnibench.reporting)
+    gallery/                             failure-case pages and their crops (docs/gallery.md)
 
 The JSON files are typed records (:mod:`omnibench.rundir.records`): the runner builds and
 writes them through this package, reporting, the gate and resume read them back through

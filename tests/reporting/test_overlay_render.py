@@ -18,6 +18,7 @@ from omnibench.reporting.render import (
     COASTING_BGR,
     DETECTION_BGR,
     ESTIMATE_BGR,
+    FP_BGR,
     GROUND_TRUTH_BGR,
     draw_overlay,
     load_overlay_tables,
@@ -25,6 +26,8 @@ from omnibench.reporting.render import (
     render_video,
 )
 from omnibench.rundir import RunDirectory
+
+FP_BGR_ARRAY = np.array(FP_BGR)
 
 
 def _table(rows: list[dict], columns: dict[str, str]) -> pd.DataFrame:
@@ -101,8 +104,33 @@ def test_render_bad_input(scene_run, tmp_path):
     with pytest.raises(OmnibenchError, match="did not run on detector 'mog2'"):
         load_overlay_tables(run, entry, "paper_kalman")
     tables = load_overlay_tables(run, entry, None)
-    with pytest.raises(OmnibenchError, match=r"\.mp4"):
+    with pytest.raises(OmnibenchError, match=r"\.webm file .*\.mp4 file"):
         render_video(run.open_clip("scene"), tables, tmp_path / "x.avi")
     with pytest.raises(OmnibenchError, match="empty frame range"):
         render_video(run.open_clip("scene"), tables, tmp_path / "x.mp4", start=500)
     assert not (tmp_path / "x.mp4").exists()
+
+
+def test_render_writes_webm_with_frame_numbers_and_a_legend(scene_run, tmp_path):
+    run = RunDirectory(scene_run)
+    entry = run.eval_job("scene", "mog2")
+    tables = load_overlay_tables(run, entry, None)
+    clip = run.open_clip("scene")
+    path = render_video(clip, tables, tmp_path / "overlay.webm", start=10, stop=22)
+    assert path.read_bytes()[:4] == b"\x1a\x45\xdf\xa3"  # an EBML (Matroska / WebM) file
+    cap = cv2.VideoCapture(str(path))
+    assert int(cap.get(cv2.CAP_PROP_FOURCC)).to_bytes(4, "little") == b"VP80"
+    frames = []
+    while True:
+        ok, image = cap.read()
+        if not ok:
+            break
+        frames.append(image)
+    cap.release()
+    assert len(frames) == 12
+    corner = [f[:30, :110].astype(int) for f in frames]
+    # the burned-in number changes from frame 10 to 11 (the scene's background there does not move)
+    assert np.abs(corner[0] - corner[1]).max() > 100
+    assert (frames[0][:30, :110] > 200).any()  # white text on the corner
+    legend = frames[0][-90:, :150]
+    assert np.abs(legend.astype(int) - FP_BGR_ARRAY).sum(axis=2).min() < 60  # the FP swatch of the legend
