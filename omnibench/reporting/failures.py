@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import math
 import zlib
-from collections.abc import Callable, Hashable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -128,51 +128,69 @@ def failure_cases(matches: Sequence[tuple[str, pd.DataFrame]], edges: Sequence[f
     for clip_id, table in matches:
         gt = table[(table["kind"] == "gt") & (table["status"] == "missed")]
         if len(gt):
-            fn_rows.append(gt.assign(clip_id=clip_id))
+            fn_rows.append(_plain(clip_id, gt, gt["cls"].astype(str).to_numpy(object),
+                                  gt["distance_m"].to_numpy(float), gt["bin"].astype(str).to_numpy(object),
+                                  gt["object"].to_numpy(np.int64)))
         det = table[(table["kind"] == "det") & (table["status"] == "fp")]
         if len(det):
             boxes = det[["x", "y", "w", "h"]].to_numpy(float)
             distance = (distance_of(clip_id, boxes) if distance_of is not None
                         else np.full(len(det), math.nan))
-            fp_rows.append(det.assign(clip_id=clip_id, cls=NO_OBJECT, distance_m=distance,
-                                      bin=assign_bins(distance, edges), object=-1))
+            fp_rows.append(_plain(clip_id, det, np.full(len(det), NO_OBJECT, dtype=object), distance,
+                                  assign_bins(distance, edges), np.full(len(det), -1, dtype=np.int64)))
     groups = []
     order = {label: i for i, label in enumerate(_bin_order(edges))}
     for kind, parts in ((FN, fn_rows), (FP, fp_rows)):
         if not parts:
             continue
-        rows = pd.concat(parts, ignore_index=True)
-        rows["bin"] = rows["bin"].astype(str)
-        keys = sorted({(str(c), str(b)) for c, b in zip(rows["cls"], rows["bin"], strict=True)},
-                      key=lambda k: (k[0], order.get(k[1], len(order))))
+        rows = pd.concat(parts, ignore_index=True).sort_values(["clip_id", "frame", "x", "y"], kind="stable")
+        rows = rows.reset_index(drop=True)
+        positions: dict[tuple[str, str], np.ndarray] = {}
+        for key, at in rows.groupby(["cls", "bin"], sort=False).indices.items():
+            cls_of, bin_of = cast(tuple[object, object], key)
+            positions[(str(cls_of), str(bin_of))] = np.asarray(at)
+        keys = sorted(positions, key=lambda k: (k[0], order.get(k[1], len(order))))
+        owner = (rows["clip_id"] + "\0" + rows["object"].astype(str)).to_numpy(object)
         for cls, label in keys:
-            part = rows[(rows["cls"] == cls) & (rows["bin"] == label)]
+            where = positions[(cls, label)]
             rng = np.random.default_rng([seed, zlib.crc32(f"{method}|{kind}|{cls}|{label}".encode())])
-            chosen = _choose(part, kind, per_group, rng)
-            cases = tuple(_case(kind, r) for r in chosen.to_dict("records"))
-            objects = part.groupby(["clip_id", "object"]).ngroups if kind == FN else len(part)
-            groups.append(CaseGroup(kind, cls, label, len(part), int(objects),
-                                    tuple(sorted(cases, key=lambda c: (c.clip_id, c.frame)))))
+            picks = _choose(owner[where], kind, per_group, rng)
+            chosen = rows.iloc[where[np.sort(picks)]]
+            cases = tuple(_case(kind, r) for r in chosen.itertuples(index=False))
+            objects = len(set(owner[where])) if kind == FN else len(where)
+            groups.append(CaseGroup(kind, str(cls), str(label), len(where), int(objects), cases))
     return groups
 
 
-def _choose(part: pd.DataFrame, kind: str, per_group: int, rng: np.random.Generator) -> pd.DataFrame:
-    """``per_group`` rows: for FN one frame of each of up to ``per_group`` distinct objects (then more frames)."""
-    part = part.sort_values(["clip_id", "frame", "x", "y"], kind="stable").reset_index(drop=True)
-    if kind == FP or len(part) <= per_group:
-        picks = rng.permutation(len(part))[:per_group]
-        return part.iloc[np.sort(picks)]
-    # a random frame of every object in a random order, then the rest: distinct objects come first
-    shuffled = part.iloc[rng.permutation(len(part))]
-    first = ~shuffled.duplicated(["clip_id", "object"])
-    ranked = pd.concat([shuffled[first], shuffled[~first]])
-    return ranked.iloc[:per_group]
+def _plain(clip_id: str, rows: pd.DataFrame, cls: np.ndarray, distance: np.ndarray, bins: np.ndarray,
+           objects: np.ndarray) -> pd.DataFrame:
+    """The columns a case needs, in plain numpy types (fast to sort, group and read)."""
+    return pd.DataFrame({"clip_id": np.full(len(rows), clip_id, dtype=object),
+                         "frame": rows["frame"].to_numpy(np.int64), "cls": cls, "bin": np.asarray(bins, dtype=object),
+                         "x": rows["x"].to_numpy(float), "y": rows["y"].to_numpy(float),
+                         "w": rows["w"].to_numpy(float), "h": rows["h"].to_numpy(float),
+                         "distance_m": np.asarray(distance, dtype=float), "object": objects})
 
 
-def _case(kind: str, r: Mapping[Hashable, Any]) -> FailureCase:
-    return FailureCase(kind=kind, clip_id=str(r["clip_id"]), frame=int(r["frame"]), cls=str(r["cls"]),
-                       bin=str(r["bin"]), box=(float(r["x"]), float(r["y"]), float(r["w"]), float(r["h"])),
-                       distance_m=float(r["distance_m"]), object_key=int(r["object"]))
+def _choose(owners: np.ndarray, kind: str, per_group: int, rng: np.random.Generator) -> np.ndarray:
+    """Positions of ``per_group`` rows of a group (in frame order): at random, and for FN one frame of each of up
+    to ``per_group`` distinct objects (``owners``) before a second frame of any."""
+    shuffled = rng.permutation(len(owners))
+    if kind == FP or len(owners) <= per_group:
+        return shuffled[:per_group]
+    seen: set[object] = set()
+    first: list[int] = []
+    rest: list[int] = []
+    for k in shuffled:
+        (rest if owners[k] in seen else first).append(k)
+        seen.add(owners[k])
+    return np.asarray((first + rest)[:per_group])
+
+
+def _case(kind: str, r: Any) -> FailureCase:
+    return FailureCase(kind=kind, clip_id=str(r.clip_id), frame=int(r.frame), cls=str(r.cls), bin=str(r.bin),
+                       box=(float(r.x), float(r.y), float(r.w), float(r.h)), distance_m=float(r.distance_m),
+                       object_key=int(r.object))
 
 
 def _bin_order(edges: Sequence[float]) -> list[str]:
