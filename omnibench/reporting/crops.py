@@ -27,13 +27,18 @@ MIN_SIDE_PX = 48
 CROP_PX = 168
 #: JPEG quality of the crops.
 JPEG_QUALITY = 88
+#: A frame of the packed store read alone costs about this many frames read in a row (measured: 75 ms against 5 ms
+#: for a 1280 x 640 synthetic clip).
+RANDOM_ACCESS_COST = 16
 
 
 def frames_at(clip: Clip, image_size: tuple[int, int], indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
     """The processing images of frames ``indices`` (ascending), converted as the detector's front end does.
 
     A frame source with random access (``frame(i)``: the packed store of synthetic clips) is read
-    at those frames only; any other is read from the start up to the last of them.
+    at those frames only when they are few (one frame read alone costs about as much as
+    :data:`RANDOM_ACCESS_COST` frames read in a row); otherwise the clip is read from the start up to
+    the last of them.
     """
     wanted = sorted(set(indices))
     if not wanted:
@@ -52,7 +57,7 @@ def frames_at(clip: Clip, image_size: tuple[int, int], indices: Collection[int])
         return frame
 
     reader = getattr(clip.open_frames, "frame", None)
-    if callable(reader):
+    if callable(reader) and len(wanted) * RANDOM_ACCESS_COST < wanted[-1] + 1:
         for index in wanted:
             yield index, prepared(reader(index))
         return
