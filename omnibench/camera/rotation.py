@@ -1,8 +1,8 @@
-"""Zenith / tilt correction: the rotation from a level ERP frame to the camera frame (spec §4.3).
+"""Zenith / tilt correction: the rotation from a level ERP frame to the camera frame (``docs/reconstructions.md#stitching-and-zenith-correction``).
 
-Ground distance (spec §4.5) needs a *level* ERP (equator = horizon). When the camera
+Ground distance (``docs/reconstructions.md#ground-distance``) needs a *level* ERP (equator = horizon). When the camera
 is tilted, directions of the level frame are rotated into the camera frame before the
-lens projection, ``d_cam = R · d_level`` (spec §4.3 "apply a rotation R ... ``d ← R d``").
+lens projection, ``d_cam = R · d_level`` (``docs/reconstructions.md#stitching-and-zenith-correction``).
 
 The camera's attitude is given by three angles (RECON convention, degrees):
 
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, unknown_key
 
 
 def _rot_x(a: float) -> np.ndarray:
@@ -89,7 +89,8 @@ def rotation_from_mapping(mapping: Mapping[str, Any] | None, where: str = "camer
         raise OmnibenchError(where, "must be a mapping of pitch_deg, roll_deg, yaw_deg")
     unknown = set(mapping) - {"pitch_deg", "roll_deg", "yaw_deg"}
     if unknown:
-        raise OmnibenchError(f"{where}.{sorted(unknown)[0]}", "unknown key")
+        raise OmnibenchError(f"{where}.{sorted(unknown)[0]}",
+                             unknown_key(sorted(unknown)[0], ("pitch_deg", "roll_deg", "yaw_deg")))
     angles = {}
     for key in ("pitch_deg", "roll_deg", "yaw_deg"):
         value = mapping.get(key, 0.0)

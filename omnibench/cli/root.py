@@ -13,7 +13,8 @@ from typing import Annotated
 import typer
 
 from omnibench._version import __version__
-from omnibench.cli import clips, components, evaluate, gate, generate, report, run, trackers, validate
+from omnibench.cli import clips, components, evaluate, export, gate, generate, report, run, trackers, validate
+from omnibench.cli.helptext import SwitchesWithoutTypeGroup
 
 app = typer.Typer(
     name="omnibench",
@@ -21,6 +22,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
+    cls=SwitchesWithoutTypeGroup,
 )
 
 
@@ -34,10 +36,10 @@ def _version_callback(value: bool) -> None:
 def _root(
     version: Annotated[bool, typer.Option("--version", callback=_version_callback, is_eager=True,
                                           help="Print the version and exit.")] = False,
-    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors (accepted anywhere on the command line).")] = False,
 ) -> None:
     """omnibench: detection and tracking benchmarks for 360-degree intersection cameras."""
 
 
-for _group in (validate, components, run, clips, generate, evaluate, report, gate, trackers):
+for _group in (validate, components, run, clips, generate, evaluate, export, report, gate, trackers):
     _group.register(app)

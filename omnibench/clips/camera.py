@@ -56,7 +56,7 @@ from omnibench.camera.ground import GroundGeometry
 from omnibench.camera.perspective import PinholeCamera
 from omnibench.camera.rotation import rotation_from_mapping
 from omnibench.clips.model import ClipInfo
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, unknown_key
 
 _PERSPECTIVE_KEYS = {"focal_px", "tilt_deg", "frame_size"}
 
@@ -87,7 +87,8 @@ def _pinhole(info: ClipInfo, height_m: float | None) -> PinholeCamera:
         raise OmnibenchError(_where(info, "perspective"), "must be a mapping of focal_px, tilt_deg, frame_size")
     unknown = set(block) - _PERSPECTIVE_KEYS
     if unknown:
-        raise OmnibenchError(_where(info, f"perspective.{sorted(unknown)[0]}"), "unknown key")
+        raise OmnibenchError(_where(info, f"perspective.{sorted(unknown)[0]}"),
+                             unknown_key(sorted(unknown)[0], _PERSPECTIVE_KEYS))
     size = sizes.image_size(block.get("frame_size", info.frame_size), _where(info, "perspective.frame_size"))
     try:
         return PinholeCamera(size, block.get("focal_px"), height_m, block.get("tilt_deg"))
@@ -116,7 +117,7 @@ def fisheye_for(info: ClipInfo) -> FisheyeCamera | None:
 
 def fisheye_converter_for(info: ClipInfo, out_size: tuple[int, int], view: str = "erp",
                           focal_px: float | None = None, tilt_deg: float | None = None) -> FisheyeConverter:
-    """The fisheye -> ERP / pinhole converter of a single-fisheye clip (spec §4.2; issue 21)."""
+    """The fisheye -> ERP / pinhole converter of a single-fisheye clip (``docs/reconstructions.md#lens-model``; ``docs/fisheye.md``)."""
     camera = fisheye_for(info)
     if camera is None:
         raise OmnibenchError(_where(info, "fisheye"), "this clip has no fisheye camera block")
@@ -179,7 +180,7 @@ def rotation_for(info: ClipInfo) -> np.ndarray | None:
 
 
 def converter_for(info: ClipInfo, erp_size: tuple[int, int], blend_deg: float = 0.0) -> ErpConverter:
-    """The dual-fisheye -> ERP converter of a clip: its calibration and zenith rotation (spec §4.2–§4.3)."""
+    """The dual-fisheye -> ERP converter of a clip: its calibration and zenith rotation (``docs/reconstructions.md#stitching-and-zenith-correction``)."""
     return ErpConverter(
         calibration_for(info), sizes.image_size(erp_size, "erp_size"), blend_deg=blend_deg, rotation=rotation_for(info)
     )

@@ -1,8 +1,8 @@
-"""What ``omnibench clips inspect`` reports about a clip (issue 5 "CLI").
+"""What ``omnibench clips inspect`` reports about a clip (``docs/formats.md``).
 
 :func:`summarize` counts the ground truth of a clip without decoding frames: objects per
 canonical class (instances = object-frames, tracks = distinct ids), per ground-distance
-bin when distances are known (5 m bins, spec ``algorithms.md`` §7.1 / register item 11),
+bin when distances are known (5 m bins, ``docs/metrics.md`` / ``docs/reconstructions.md#distance-bins``),
 and ERP boxes that cross the seam (kept whole, ``x + w > W``).
 """
 
@@ -16,7 +16,7 @@ from omnibench.clips.model import CANONICAL_CLASSES, Clip
 
 DEFAULT_BIN_M = 5.0
 
-#: What ``inspect`` says of a clip without track ids (issue 17: what is and is not scored there).
+#: What ``inspect`` says of a clip without track ids (what is and is not scored there: ``docs/metrics.md``).
 NO_IDS = ("no (identity metrics and object-level rates are not computed; detection-rate intervals resample blocks "
           "of consecutive frames)")
 
@@ -96,6 +96,9 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         f"projection  {info.projection}" + (" (x periodic)" if info.periodic else ""),
         f"evaluated   frames {start + 1}-{stop} (1-based, inclusive; 0-based [{start}, {stop}))"
         + ("" if info.evaluated_frames else ", all frames"),
+        f"scored      {stop - start} of {info.num_frames} frames"
+        + ("" if (start, stop) == (0, info.num_frames) else
+           f" (frames {', '.join(_unscored(start, stop, info.num_frames))} are not scored)"),
         f"exhaustive  {'yes' if info.exhaustive else 'no (false-positive metrics are not computed)'}",
         f"track ids   {'yes' if info.has_track_ids else NO_IDS}",
         f"label masks {'yes' if clip.label_mask is not None else 'no'}"
@@ -116,6 +119,13 @@ def describe(clip: Clip, summary: ClipSummary) -> list[str]:
         lines.append(f"seam        {summary.seam_crossing} boxes cross the left/right seam (kept whole, x + w > "
                      f"{info.ref_size[0]})")
     return lines
+
+
+def _unscored(start: int, stop: int, num_frames: int) -> list[str]:
+    """The 1-based inclusive runs of frames outside ``[start, stop)``."""
+    runs = [(1, start)] if start > 0 else []
+    runs += [(stop + 1, num_frames)] if stop < num_frames else []
+    return [f"{a}" if a == b else f"{a}-{b}" for a, b in runs]
 
 
 def _camera(camera) -> str:

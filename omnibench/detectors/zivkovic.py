@@ -1,6 +1,6 @@
 """Zivkovic's adaptive GMM on the compiled kernel: a drop-in for OpenCV's MOG2 ``apply``.
 
-[P] refs [46], [47]; spec ``algorithms.md`` §3.3. :class:`ZivkovicGMM` holds the per-pixel
+[P] refs [46], [47]; ``docs/gmm.md``. :class:`ZivkovicGMM` holds the per-pixel
 state and the frame counter and runs :func:`omnibench.detectors.zivkovic_kernel.update`
 once per frame with OpenCV's parameters and learning-rate schedule, so that
 ``ZivkovicGMM(...).apply(image, rate)`` returns the mask of
@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from omnibench.detectors.zivkovic_kernel import BLOCK, update
 from omnibench.errors import OmnibenchError
 
 _F32 = np.float32
 
-#: OpenCV MOG2's constants that the harness does not expose (spec §3.3, source defaults).
+#: OpenCV MOG2's constants that the harness does not expose (``docs/gmm.md``, source defaults).
 VAR_THRESHOLD_GEN = 9.0
 VAR_INIT = 15.0
 VAR_MIN = 4.0
@@ -94,6 +93,8 @@ class ZivkovicGMM:
         self.variance = np.zeros((self.n_mixtures, pixels), _F32)
         self.mean = np.zeros((self.n_mixtures, channels, pixels), _F32)
         self.used = np.zeros(pixels, np.uint8)
+        from omnibench.detectors.zivkovic_kernel import BLOCK  # numba, imported when a model is first built
+
         self._full = np.empty(BLOCK, np.uint8)
         self.nframes = 0
 
@@ -133,6 +134,8 @@ class ZivkovicGMM:
         alpha = self.learning_rate(learning_rate)
         samples = np.ascontiguousarray(image).reshape(-1)
         mask = np.empty(image.shape[:2], np.uint8)  # a new array per frame, as OpenCV's apply returns
+        from omnibench.detectors.zivkovic_kernel import update
+
         update(samples, self.weight, self.variance, self.mean, self.used, mask.reshape(-1), self._full,
                _F32(alpha), _F32(-alpha * float(_F32(self.complexity_reduction))), _F32(self.var_threshold),
                _F32(self.background_ratio), _F32(self.var_threshold_gen), _F32(self.var_init),

@@ -1,6 +1,6 @@
-"""Detection rate per class and ground-distance bin, frame- and object-level (spec §7.1; [P] Fig. 16).
+"""Detection rate per class and ground-distance bin, frame- and object-level (``docs/metrics.md``; [P] Fig. 16).
 
-RECON definitions ([P] gives values only in its figure; register items 11 and 12):
+RECON definitions ([P] gives values only in its figure; ``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``):
 
 * a ground-truth *instance* is (object, frame) of a reported class; its bin is that of its
   ground-truth distance (``[0, 5), [5, 10), ..., [30, 35)`` m by default, ``>=35`` beyond
@@ -17,7 +17,7 @@ RECON definitions ([P] gives values only in its figure; register items 11 and 12
   level and the exact binomial interval at object level; none below ``MIN_UNITS`` objects;
 * on a clip without track ids (every box its own "object") the units are blocks of
   consecutive frames instead (:mod:`omnibench.evaluation.units`, RECON), and its instances
-  count at frame level only: an object-level rate needs objects (issue 17 item 4).
+  count at frame level only: an object-level rate needs objects (``docs/metrics.md``).
 
 The per-unit counts (clip, unit key, unit kind, class, bin, instances, detected) are what a
 job keeps, so a run pools the units of all its clips, grouped by clip, before resampling.
@@ -38,6 +38,8 @@ from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from omnibench.evaluation.paired import UnitCounts
 
 ALL = "all"
 UNKNOWN = "unknown"
@@ -208,6 +210,32 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
             )
         out[cls] = cells
     return out
+
+
+def cell_units(counts: pd.DataFrame, *, cls: str, bin_label: str, level: str,
+               object_fraction: float) -> UnitCounts:
+    """The per-unit counts behind one cell and level of :func:`detection_rates` (for paired comparisons).
+
+    Frame level: each unit's detected and total instances in the cell; object level: each
+    object's 1 or 0 (detected in at least ``object_fraction`` of its frames in the cell) out of 1.
+    Keys are ``<object>|<unit kind>`` within the unit's clip.
+    """
+    from omnibench.evaluation.paired import UnitCounts
+
+    rows = counts if cls == ALL else counts[counts["cls"] == cls]
+    if bin_label != ALL:
+        rows = rows[rows["bin"] == bin_label]
+    if rows.empty:
+        return UnitCounts.empty()
+    per = rows.groupby(UNIT_COLUMNS, sort=True)[["instances", "detected"]].sum().reset_index()
+    if level == "object":
+        per = per[per["unit"] == OBJECT]
+        hits = (per["detected"].to_numpy(np.int64) >= object_fraction * per["instances"].to_numpy(np.int64))
+        hits_n, totals = hits.astype(np.int64), np.ones(len(per), np.int64)
+    else:
+        hits_n, totals = per["detected"].to_numpy(np.int64), per["instances"].to_numpy(np.int64)
+    keys = (per["object"].astype(str) + "|" + per["unit"].astype(str)).to_numpy(str)
+    return UnitCounts(per["clip"].to_numpy(str), keys, hits_n, totals)
 
 
 def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

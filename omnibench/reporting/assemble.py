@@ -10,6 +10,7 @@ sweep run, timing, CDnet and MOT tables, an overlay strip as in [P] Fig. 14), ea
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict
 from typing import Any
 
@@ -18,10 +19,12 @@ import pandas as pd
 from omnibench import registry
 from omnibench.config import ClipSpec
 from omnibench.errors import OmnibenchError
+from omnibench.evaluation.families.false_positives import fp_rate_absence
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.reporting import tidy
-from omnibench.reporting.claims_table import claims_section
+from omnibench.reporting.claims_table import claims_section, verdict_items
 from omnibench.reporting.content import ReportContent, TableBlock
+from omnibench.reporting.overview import overview_table
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
 from omnibench.reporting.sections import SectionContext, report_entries
 from omnibench.reporting.sections.detection_rate import no_rate_within as _no_rate_within
@@ -41,7 +44,7 @@ RECON_NOTES = (
 )
 
 
-def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
+def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str], None] | None = None) -> ReportContent:
     """The report content of a run directory.
 
     Parameters
@@ -50,6 +53,8 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
         The opened run.
     with_strip : bool
         Draw the overlay strip (needs the clip's frames; skipped with a note when they are gone).
+    step : callable, optional
+        Called with ``section k/n: <hook>`` as each section hook starts (the run's progress lines).
     """
     paper = load_paper_reference()
     ev = run.evaluation
@@ -61,13 +66,43 @@ def assemble(run: RunDirectory, *, with_strip: bool = True) -> ReportContent:
     notes = list(RECON_NOTES) + _component_notes(run) + _evaluation_notes(ev) + _failure_notes(run)
     ctx = SectionContext(run=run, evaluation=ev, styles=styles, paper=paper, primary=primary, components=components,
                          notes=notes, with_strip=with_strip)
-    sections = [section for entry in report_entries() if (section := entry.hook(ctx)) is not None]
+    entries = report_entries()
+    sections = []
+    for k, entry in enumerate(entries, 1):
+        if step is not None:
+            step(f"section {k}/{len(entries)}: {getattr(entry.hook, '__name__', 'section').strip('_')}")
+        section = entry.hook(ctx)
+        if section is not None:
+            sections.append(section)
     title = run.config.report.title or f"omnibench report: {run.name}"
-    manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"}
-    return ReportContent(title=title, ran=_what_ran(run, ev), headline=_headline(ev, components, paper, primary),
+    status = final_status(run)
+    manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"} | {"status": status}
+    with_claims = bool(styles.paper)
+    return ReportContent(title=title, ran=_what_ran(run, ev, status),
+                         headline=_headline(ev, components, paper, primary),
                          notes=list(dict.fromkeys(notes)), sections=sections, config=run.config_mapping,
                          manifest=manifest,
-                         claims=claims_section(ev))
+                         claims=claims_section(ev) if with_claims else None,
+                         overview=overview_table(ev, styles, paper.detection_rate_within_m),
+                         verdicts=verdict_items(ev) if with_claims else [],
+                         claims_absent="" if with_claims else NO_PAPER_METHODS)
+
+
+#: Why a report has no claims section (``docs/report.md``, First screen).
+NO_PAPER_METHODS = ("No claims of [P] are tested: this run has none of [P]'s methods (proposed, Con1-Con3), which "
+                    "every claim compares or measures (docs/robustness.md).")
+
+
+def final_status(run: RunDirectory) -> str:
+    """The status the run's manifest records once this report is written.
+
+    While the runner writes the report the manifest says ``reporting``; the run then ends
+    ``failed`` when a job failed and ``finished`` otherwise, which is what the report records.
+    """
+    status = run.manifest.status
+    if status != "reporting":
+        return status
+    return "failed" if run.failures else "finished"
 
 
 def primary_detector(components: dict[str, str]) -> str:
@@ -78,7 +113,7 @@ def primary_detector(components: dict[str, str]) -> str:
     return next(iter(components))
 
 
-def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
+def _what_ran(run: RunDirectory, ev: RunEvaluation, status: str) -> list[tuple[str, str]]:
     cfg, man = run.config, run.manifest
     clips = [f"{entry.clip_id} ({_clip_source(entry, spec)}; {_clip_facts(run, entry.clip_id)})"
              for entry, spec in _clip_specs(run)]
@@ -96,7 +131,7 @@ def _what_ran(run: RunDirectory, ev: RunEvaluation) -> list[tuple[str, str]]:
     machine += f", front-end remap {remap}" if remap else ""
     return [
         ("run", f"{run.name}: {cfg.description or 'no description'} (started {man.started_utc}"
-                + (f", {man.status} {man.finished_utc})" if man.finished_utc else ")")),
+                + (f", {status} {man.finished_utc})" if man.finished_utc else ")")),
         ("clips", "; ".join(clips) or "none"),
         ("detectors", "; ".join(detectors) or "none"),
         ("trackers", "; ".join(trackers) or "none"),
@@ -124,7 +159,7 @@ def _headline(ev: RunEvaluation, components: dict[str, str], paper: PaperReferen
         if key is None:
             continue
         fp = m.false_positives
-        ours = _pct_or(fp.fp_rate, "no detections") if fp is not None else "not computed (no exhaustively annotated clip)"
+        ours = _pct_or(fp.fp_rate if fp is not None else math.nan, f"not computed ({fp_rate_absence(fp)})")
         add(f"false-positive rate FP/(TP+FP), {label}", ours, f"{paper.fp_rate_percent[key]:.1f} %", paper.fp_section)
     for m in tidy.tracker_methods(ev):
         t = m.tracking

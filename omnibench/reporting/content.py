@@ -20,13 +20,17 @@ class TableBlock:
     """A table with an HTML id (tests and links find it by id).
 
     Columns whose name contains ``[P]`` hold the paper's values and are marked as
-    reference columns in every format.
+    reference columns in every format. A ``collapsed`` table is folded away in HTML
+    (``<details>``, opened by a click on its title).
     """
 
     table_id: str
     title: str
     frame: pd.DataFrame
     note: str = ""
+    #: Columns whose cells are verdicts (``holds`` ...), shown as coloured badges in HTML.
+    badges: tuple[str, ...] = ()
+    collapsed: bool = False
 
 
 @dataclass(frozen=True)
@@ -100,6 +104,28 @@ class GalleryPage:
     kinds: tuple[tuple[str, str, tuple[CropGroup, ...]], ...]
 
 
+@dataclass(frozen=True)
+class VerdictItem:
+    """One claim of [P] on the report's first screen: its verdict beside the claim.
+
+    Parameters
+    ----------
+    claim_id : str
+        The claim's id in ``metrics.json`` (``claims``).
+    claim : str
+        The claim as [P] makes it.
+    source : str
+        Where [P] makes it (``[P] Table 1, Sec. V-C``).
+    verdict : str
+        One of ``holds``, ``does_not_hold``, ``inconclusive``, ``not_testable``.
+    """
+
+    claim_id: str
+    claim: str
+    source: str
+    verdict: str
+
+
 @dataclass
 class Section:
     """One section of the report: text, then its figures, images and tables."""
@@ -142,7 +168,13 @@ class ReportContent:
     manifest : dict
         The run manifest without the config (it is shown separately).
     claims : Section or None
-        [P]'s claims with their computed verdicts; the report opens with it.
+        [P]'s claims with their computed verdicts (None when the run has none of [P]'s methods).
+    overview : TableBlock or None
+        The per-method headline table the report opens with (``overview.overview_table``).
+    verdicts : list of VerdictItem
+        Each claim's verdict, shown under the overview (empty without a claims section).
+    claims_absent : str
+        Why there is no claims section (empty when there is one).
     """
 
     title: str
@@ -153,6 +185,9 @@ class ReportContent:
     config: dict[str, Any]
     manifest: dict[str, Any]
     claims: Section | None = None
+    overview: TableBlock | None = None
+    verdicts: list[VerdictItem] = field(default_factory=list)
+    claims_absent: str = ""
 
     def figures(self) -> list[RenderedFigure]:
         """Every figure of every section, in order."""

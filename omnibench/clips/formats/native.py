@@ -25,7 +25,7 @@ One object per row (0-based frame), columns named once: compact for long clips. 
 ``objects`` holds ``{"columns": [...], "parquet": "<name>.objects.parquet", "count": n}``.
 Optional columns absent from ``columns`` take their defaults. Reading keeps annotations in
 memory, never frames: frames are streamed by :mod:`omnibench.clips.sources` and label masks
-read per frame (issue 5 "Formats"; ``docs/internals.md`` "Clips").
+read per frame (``docs/formats.md``; ``docs/internals.md`` "Clips").
 """
 
 from __future__ import annotations
@@ -47,12 +47,12 @@ import pyarrow.parquet as pq
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.formats.object_table import objects_from_columns
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject
-from omnibench.clips.sources import open_source
+from omnibench.clips.sources import AnnotationOnlySource, FrameSource, open_source
 from omnibench.errors import OmnibenchError
 
 FORMAT_NAME = "omnibench-clip"
@@ -160,7 +160,8 @@ def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
         where it may lie.
     """
     path = Path(path)
-    rule = (options or ReadOptions()).paths
+    options = options or ReadOptions()
+    rule = options.paths
     doc = storage.read_json(path, "annotation file")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
         raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
@@ -171,9 +172,13 @@ def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
     info = _info_from_json(_key(doc, "info", path, dict), path)
     if not info.source:
         info = replace(info, source=str(path))
-    source = open_source(_named(doc, "frames", path, rule), doc.get("frame_pattern"), info.fps)
     labels = None
-    if doc.get("labels"):
+    if options.without_frames is not None:
+        source: FrameSource = AnnotationOnlySource.numbered(
+            info.num_frames, frameless_size(options, info.frame_size, f"{path}: info.frame_size"), info.fps, str(path))
+    else:
+        source = open_source(_named(doc, "frames", path, rule), doc.get("frame_pattern"), info.fps)
+    if doc.get("labels") and options.without_frames is None:
         labels = LabelFolder(_named(doc, "labels", path, rule), info.ref_size, info.num_frames)
     roi = None
     inputs: list[ClipInput] = []
@@ -273,7 +278,7 @@ def _checked_rows(data: dict[str, Any], columns: list[str], row_key: str, num_fr
             frame, obj = _object(values, index)
         except (TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"bad value in row: {exc}") from None
-        builder.add(frame, obj, f"{where} (frame {frame})")
+        builder.add(frame, obj, f"{where} (frame {frame + 1})")
     return builder.build()
 
 

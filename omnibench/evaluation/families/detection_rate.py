@@ -1,16 +1,24 @@
-"""Detection rate per class x ground-distance bin, frame and object level, with bootstrap intervals (spec §7.1)."""
+"""Detection rate per class x ground-distance bin, frame and object level, with bootstrap intervals (``docs/metrics.md``)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import Field, field_validator
 
 from omnibench import registry
 from omnibench.evaluation.bins import DistanceBin
-from omnibench.evaluation.detection_rate import ALL, DetectionRateCell, RateCI, detection_rates, object_counts
+from omnibench.evaluation.detection_rate import (
+    ALL,
+    DetectionRateCell,
+    RateCI,
+    bin_labels,
+    cell_units,
+    detection_rates,
+    object_counts,
+)
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily
 from omnibench.evaluation.notes import FRAME_BLOCK_UNITS, NO_OBJECTS
 from omnibench.evaluation.params import NUMBER, BootstrapParams, ClassParams, StrictBool
@@ -18,6 +26,8 @@ from omnibench.evaluation.units import block_frames
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from omnibench.evaluation.paired import UnitCounts
 
 #: Farthest distance bin edge, metres (far beyond any camera's view of the ground).
 MAX_DISTANCE_M = 100_000.0
@@ -29,7 +39,7 @@ LEVELS = ("frame", "object")
 
 
 class DetectionRateParams(ClassParams, BootstrapParams):
-    """Parameters of the detection rate (register items 11 and 12, RECON).
+    """Parameters of the detection rate (``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``, RECON).
 
     Parameters
     ----------
@@ -96,15 +106,15 @@ def pooled_within(bins: Mapping[str, DetectionRateCell], max_m: float, level: Le
 
 @registry.metrics.register("detection_rate")
 class DetectionRate(MetricFamily[DetectionRateSummary]):
-    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (spec §7.1, [P] Fig. 16).
+    """Detection rate per class x ground-distance bin, frame- and object-level, bootstrap CIs (docs/metrics.md, [P] Fig. 16).
 
-    RECON definitions (register items 11 and 12; :mod:`omnibench.evaluation.detection_rate`):
+    RECON definitions (``docs/reconstructions.md#distance-bins``, ``docs/reconstructions.md#frame-and-object-level``; :mod:`omnibench.evaluation.detection_rate`):
     frame level = detected ground-truth instances / instances, object level = objects
     detected in at least ``object_fraction`` of their frames in the bin / objects; the
     intervals resample objects (their frames are correlated) and, when the units of a cell
     come from at least ``MIN_CLUSTERS`` clips, the clips first (their scenes differ;
     docs/metrics.md, Intervals). On clips without track ids the units are blocks of consecutive frames and
-    the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; issue 17).
+    the object level is not reported (:mod:`omnibench.evaluation.units`, RECON; ``docs/metrics.md``).
     Its figures are drawn by the report's detection-rate section.
 
     Parameters
@@ -163,6 +173,24 @@ class DetectionRate(MetricFamily[DetectionRateSummary]):
                     rc: RateCI = getattr(cell, level)
                     out.append((f"detection rate ({level}) {cls} {b}", float(rc.rate), float(rc.low), float(rc.high)))
         return out
+
+    def units(self, summary: Any) -> dict[str, int]:
+        """The objects (or blocks of frames) behind every reported rate."""
+        return {f"detection rate ({level}) {cls} {b}": int(getattr(cell, level).units)
+                for cls, bins in (summary or {}).items() for b, cell in bins.items() for level in reported_levels(cell)}
+
+    def unit_counts(self, jobs: Sequence[Any], names: Collection[str]) -> dict[str, UnitCounts]:
+        """Per-unit counts of the requested ``detection rate (<level>) <class> <bin>`` rates."""
+        import pandas as pd
+
+        p = self.params
+        parts = [j.counts[self.section] for j in jobs if j.counts.get(self.section) is not None]
+        if not parts:
+            return {}
+        counts = pd.concat(parts, ignore_index=True)
+        return {name: cell_units(counts, cls=cls, bin_label=b, level=level, object_fraction=p.object_fraction)
+                for cls in [*p.classes, ALL] for b in [*bin_labels(p.distance_bins_m), ALL] for level in LEVELS
+                if (name := f"detection rate ({level}) {cls} {b}") in names}
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
         """The object level of every cell whose instances all come from clips without track ids."""
