@@ -21,6 +21,8 @@ from omnibench.rundir import RunDirectory
 FORMATS = ("html", "md")
 REPORT_FILES = {"html": "report.html", "md": "summary.md"}
 FIGURES_DIR = "figures"
+#: Where the failure-case pages and their crops go (``docs/gallery.md``).
+GALLERY_FOLDER = "gallery"
 
 
 def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
@@ -57,6 +59,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     content = assemble(run, step=say)
     say(f"writing {len(content.figures())} figures (PNG and SVG)")
     write_figures(content, run.path / FIGURES_DIR)
+    if content.pages():
+        say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
+    write_pages(content, run.path)
     written = []
     for fmt in formats:
         say(f"writing {REPORT_FILES[fmt]}")
@@ -73,4 +78,16 @@ def write_figures(content: ReportContent, folder: Path) -> list[Path]:
     for section in content.sections:
         for image in section.images:
             paths.append(storage.write_bytes(folder / f"{image.name}.png", image.png))
+    return paths
+
+
+def write_pages(content: ReportContent, run_dir: Path) -> list[Path]:
+    """Write every page beside the report (the failure-case galleries) and its crops into ``run_dir``."""
+    from omnibench.reporting.gallery_html import gallery_html
+
+    paths: list[Path] = []
+    for gallery in content.pages():
+        for group in (g for _, _, groups in gallery.kinds for g in groups):
+            paths += [storage.write_bytes(run_dir / crop.file, crop.jpeg) for crop in group.crops]
+        paths.append(storage.write_text(run_dir / gallery.file, gallery_html(gallery, REPORT_FILES["html"])))
     return paths
