@@ -156,6 +156,51 @@ class TrackerSpec(ComponentSpec):
     detectors: list[str] | None = None
 
 
+class ClassifierSpec(BaseModel):
+    """A classifier entry ([S2] Sec. III-C, ``docs/s2.md``): it filters one detector's detections.
+
+    Parameters
+    ----------
+    name : str
+        Registered classifier (``omnibench.registry.classifiers``: ``s2_svm``).
+    label : str
+        The classified detector's label: trackers name it in their ``detectors`` as they name a detector.
+    detector : str
+        Label of the detector whose detections it classifies.
+    params : dict
+        The classifier's parameters.
+    train, test : list of ClipSpec
+        Synthetic clips it is trained on and its accuracy is measured on; never scored clips (their
+        seeds differ from every scored clip's).
+    """
+
+    model_config = _STRICT
+    name: str
+    label: Label
+    detector: str
+    params: dict[str, Any] = Field(default_factory=dict)
+    train: list[ClipSpec] = Field(min_length=1, max_length=64)
+    test: list[ClipSpec] = Field(min_length=1, max_length=64)
+
+
+class S2Cells(BaseModel):
+    """Which clips and methods are the four cells of [S2]'s track-success tables ([S2] Sec. IV-B, ``docs/s2.md``).
+
+    Parameters
+    ----------
+    still, moving : list of str
+        Clip ids of the still and of the moving camera.
+    without_classifier, with_classifier : str
+        Method labels (``<detector>+<tracker>``) tracking without and with the classifier.
+    """
+
+    model_config = _STRICT
+    still: list[ClipId] = Field(min_length=1, max_length=64)
+    moving: list[ClipId] = Field(min_length=1, max_length=64)
+    without_classifier: str
+    with_classifier: str
+
+
 class ReportSettings(BaseModel):
     """Which report files a run writes."""
 
@@ -277,6 +322,10 @@ class Config(BaseModel):
     paper_roles: MethodRoles = Field(default_factory=MethodRoles)
     #: The readings the run makes (None: every re-scoring reading, no re-run reading).
     robustness: RobustnessSettings | None = None
+    #: Classifiers between a detector and its trackers ([S2] Sec. III-C, ``docs/s2.md``).
+    classifiers: list[ClassifierSpec] | None = None
+    #: The cells of [S2]'s track-success tables; a run with it decides [S2]'s claims (``docs/s2.md``).
+    s2: S2Cells | None = None
 
     @property
     def robustness_settings(self) -> RobustnessSettings:
@@ -397,7 +446,7 @@ def config_hash(cfg: Config) -> str:
     """SHA-256 of the resolved config (canonical JSON), hex; a config without a sweep or a robustness section hashes
     as it did before those sections existed."""
     dumped = cfg.model_dump(mode="json")
-    for optional in ("sweep", "robustness"):  # a config without them hashes as it did before they existed
+    for optional in ("sweep", "robustness", "classifiers", "s2"):  # a config without them hashes as it did before they existed
         if dumped.get(optional) is None:
             dumped.pop(optional, None)
     text = json.dumps(dumped, sort_keys=True, separators=(",", ":"))
@@ -492,13 +541,15 @@ def _check_semantics(loaded: LoadedConfig) -> None:
         for i, comp in enumerate(entries):
             reg.validate(comp.name, comp.params, where=f"{src}: {section}[{i}].params")
         _unique([c.display_label for c in entries], src, section, "label")
-    labels = {d.display_label for d in cfg.detectors}
+    labels = {d.display_label for d in cfg.detectors} | {c.label for c in cfg.classifiers or []}
     for i, tr in enumerate(cfg.trackers):
         for j, name in enumerate(tr.detectors or []):
             if name not in labels:
                 raise OmnibenchError(f"{src}: trackers[{i}].detectors[{j}]", f"no detector labelled {name!r}")
     if cfg.robustness is not None:
         _check_robustness(cfg.robustness, loaded)
+    if cfg.classifiers or cfg.s2 is not None:
+        _check_classifiers(loaded)
 
 
 def _check_clip(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
@@ -599,6 +650,52 @@ def _check_robustness(rob: RobustnessSettings, loaded: LoadedConfig) -> None:
                 raise OmnibenchError(f"{key}.values[{j}]", f"value {value!r} is listed twice")
             registry.detectors.validate(spec.name, {**spec.params, **{p: value for p in entry.parameters}},
                                         where=f"{key}.values[{j}]")
+
+
+def scored_seeds(cfg: Config) -> set[int]:
+    """The seeds of every scored synthetic clip."""
+    return {c.seed for c in cfg.clips if c.synthetic}
+
+
+def training_seeds(spec: ClassifierSpec) -> set[int]:
+    """The seeds of every clip a classifier is trained or tested on."""
+    return {c.seed for c in (*spec.train, *spec.test)}
+
+
+def _check_classifiers(loaded: LoadedConfig) -> None:
+    """Classifier entries: known names and parameters, a detector to follow, synthetic clips never scored."""
+    from omnibench import registry
+
+    cfg, src = loaded.config, loaded.source
+    detectors = [d.display_label for d in cfg.detectors]
+    scored_seed_values = scored_seeds(cfg)
+    for i, spec in enumerate(cfg.classifiers or []):
+        where = f"{src}: classifiers[{i}]"
+        registry.classifiers.validate(spec.name, spec.params, where=f"{where}.params")
+        if spec.detector not in detectors:
+            raise OmnibenchError(f"{where}.detector", f"no detector labelled {spec.detector!r}")
+        if spec.label in detectors:
+            raise OmnibenchError(f"{where}.label", f"a detector is labelled {spec.label!r} already")
+        for part in ("train", "test"):
+            for j, clip in enumerate(getattr(spec, part)):
+                if not clip.synthetic:
+                    raise OmnibenchError(f"{where}.{part}[{j}]", "classifiers learn from synthetic clips only")
+                _check_clip(clip, loaded, f"{where}.{part}[{j}]")
+                if clip.seed in scored_seed_values:
+                    raise OmnibenchError(f"{where}.{part}[{j}].seed",
+                                         f"seed {clip.seed} is a scored clip's seed: training and testing use "
+                                         "seeds no scored clip uses")
+        train = {c.seed for c in spec.train}
+        both = sorted(train & {c.seed for c in spec.test})
+        if both:
+            raise OmnibenchError(f"{where}.test", f"seed {both[0]} is a training seed as well")
+    _unique([c.label for c in cfg.classifiers or []], src, "classifiers", "label")
+    if cfg.s2 is not None:
+        ids = {c.id for c in cfg.clips if c.id}
+        for part in ("still", "moving"):
+            for j, clip_id in enumerate(getattr(cfg.s2, part)):
+                if clip_id not in ids:
+                    raise OmnibenchError(f"{src}: s2.{part}[{j}]", f"no clip has the id {clip_id!r}")
 
 
 def _unique(values: list[str], src: str, section: str, key: str) -> None:

@@ -1,4 +1,4 @@
-"""Registries of components (detectors, trackers, metrics) by name.
+"""Registries of components (detectors, trackers, metrics, classifiers) by name.
 
 Every kind of component registers the same way: ``@registry.<kind>.register("name")``
 on the class, in a module of the kind's built-in package; every module of that package
@@ -309,3 +309,5 @@ def _numpydoc_params(doc: str) -> dict[str, str]:
 detectors: Registry = Registry("detector", "omnibench.detectors", "omnibench.detectors")
 trackers: Registry = Registry("tracker", "omnibench.trackers", "omnibench.trackers")
 metrics: Registry = Registry("metric", "omnibench.evaluation.families", None)
+#: Classifiers between a detector and its trackers ([S2] Sec. III-C; ``docs/s2.md``).
+classifiers: Registry = Registry("classifier", "omnibench.classifiers", "omnibench.classifiers")

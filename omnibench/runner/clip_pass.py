@@ -58,7 +58,7 @@ class Member:
         self.trackers: list[Any] = []
         self.track_recs: list[JobRecorder] = []
         try:
-            self.detector = registry.detectors.create(job.detector.name, job.detector.params)
+            self.detector = job.detector.create()
             self.trackers = [registry.trackers.create(t.name, t.params) for t in job.trackers]
         except Exception as exc:
             self.fail(exc)

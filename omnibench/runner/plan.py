@@ -57,16 +57,43 @@ class ClipRef:
 
 
 @dataclass(frozen=True)
+class ClassifierRef:
+    """A trained classifier that filters a detector's detections ([S2] Sec. III-C, ``docs/s2.md``)."""
+
+    name: str
+    params: dict[str, Any]
+    model_path: str
+    model_sha256: str
+
+
+@dataclass(frozen=True)
 class ComponentRef:
-    """A configured component: registered name, validated params, label."""
+    """A configured component: registered name, validated params, label (and, for a classified detector, its
+    classifier)."""
 
     name: str
     params: dict[str, Any]
     label: str
+    classifier: ClassifierRef | None = None
 
     def identity(self) -> dict[str, Any]:
-        """What determines the component's behaviour (the label does not)."""
-        return {"name": self.name, "params": self.params}
+        """What determines the component's behaviour (the label and the model's path do not)."""
+        if self.classifier is None:
+            return {"name": self.name, "params": self.params}
+        return {"name": self.name, "params": self.params, "classifier": {
+            "name": self.classifier.name, "params": self.classifier.params, "model": self.classifier.model_sha256}}
+
+    def create(self) -> Any:
+        """The detector this entry names (wrapped with its classifier, whose model is verified first)."""
+        from omnibench import registry
+
+        detector = registry.detectors.create(self.name, self.params)
+        if self.classifier is None:
+            return detector
+        from omnibench.classifiers.classified import ClassifiedDetector
+        from omnibench.classifiers.model_file import load_model
+
+        return ClassifiedDetector(detector, load_model(Path(self.classifier.model_path), self.classifier.model_sha256))
 
 
 @dataclass(frozen=True)
@@ -165,7 +192,8 @@ def _scene_identity(scene: Any) -> Any:
     return repr(scene)
 
 
-def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[str, int]) -> Plan:
+def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[str, int],
+               classified: tuple[ComponentRef, ...] = ()) -> Plan:
     """Expand the config into detect and evaluation jobs.
 
     Parameters
@@ -176,12 +204,14 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
         Resolved clips (synthetic ones already generated, so their paths are set).
     frame_counts : dict
         Number of frames per clip id (for chunking).
+    classified : tuple of ComponentRef
+        The classified detectors of the run's trained classifiers (:func:`classified_refs`), after its detectors.
     """
     from omnibench import registry
 
     cfg = loaded.config
     detectors = [ComponentRef(d.name, registry.detectors.validate(d.name, d.params), d.display_label)
-                 for d in loaded.detectors]
+                 for d in loaded.detectors] + list(classified)
     plan = Plan(clips=clips)
     code = code_fingerprint()
     for clip in clips:
@@ -206,6 +236,20 @@ def build_plan(loaded: LoadedConfig, clips: list[ClipRef], frame_counts: dict[st
             plan.eval_jobs.append(EvalJob(eval_job_id(ids, cfg.evaluation, det, trackers, code), clip, det, trackers,
                                           tuple(ids)))
     return plan
+
+
+def classified_refs(loaded: LoadedConfig, trained: list[Any]) -> tuple[ComponentRef, ...]:
+    """One detector entry per trained classifier: its detector's name and parameters, its label, its model."""
+    from omnibench import registry
+
+    detectors = {d.display_label: d for d in loaded.detectors}
+    out = []
+    for t in trained:
+        det = detectors[t.spec.detector]
+        ref = ClassifierRef(t.spec.name, registry.classifiers.validate(t.spec.name, t.spec.params), t.model_path,
+                            t.record.model_sha256)
+        out.append(ComponentRef(det.name, registry.detectors.validate(det.name, det.params), t.spec.label, ref))
+    return tuple(out)
 
 
 def eval_job_id(detect_ids: list[str] | tuple[str, ...], settings: BaseModel, detector: ComponentRef,
@@ -342,6 +386,8 @@ def _front_identity(detector: ComponentRef) -> dict[str, Any] | None:
     """
     from omnibench import registry
 
+    if detector.classifier is not None:
+        return None  # a classified detector never shares its foreground (its outputs are filtered)
     info = registry.detectors.get(detector.name)
     backend = getattr(info.cls, "backend_parameters", frozenset())
     if not backend:

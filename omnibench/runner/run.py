@@ -36,9 +36,10 @@ from omnibench.runner.executors import make_executor
 from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
-from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
+from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, classified_refs, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
+from omnibench.runner.training import run_training, save_training
 from omnibench.sweeps.points import save_points
 from omnibench.sweeps.results import write_sweep_results
 
@@ -127,9 +128,13 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
         progress.log(f"removed the temporary folder of a killed job: {stale}")
     clips = _generate(loaded, pool, progress, cache / "clips", outcome)
+    trained = run_training(loaded, lambda sub: _generate(sub, pool, progress, cache / "clips", outcome), cache,
+                           progress.log)
+    if trained:
+        save_training(run_dir, [t.record for t in trained])
     recorded = _recorded_paths(loaded, clips)
     clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
-    plan = build_plan(loaded, clips, counts)
+    plan = build_plan(loaded, clips, counts, classified_refs(loaded, trained))
     _warn_short_clips(loaded, plan, counts, progress)
     if loaded.points:
         save_points(run_dir, loaded.points)

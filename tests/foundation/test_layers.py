@@ -22,6 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("omnibench.camera",),
     ("omnibench.clips",),
     ("omnibench.detectors",),
+    ("omnibench.classifiers",),
     ("omnibench.trackers",),
     ("omnibench.records",),
     ("omnibench.evaluation",),

@@ -28,6 +28,9 @@ or only asserts:
   per minute, 30 % groups), many occlusions.
 * ``wind``: the sunny scene with the camera swaying by a fraction of a degree (the
   moving-camera case of [S2]); same traffic as ``sunny`` (isolates the sway).
+* ``shaky``: the sunny scene on a vibrating mount (2.5 degrees at 1.2 Hz), a camera that moves
+  enough to make ego-motion compensation matter ([S2] Sec. IV-B, ``docs/s2.md``); same traffic as
+  ``sunny``.
 * ``rain``: streaks, haze (lower contrast), darker wet road with sky reflections ([P]
   Sec. VI future work).
 * ``dusk``: low, warm sun and little light: dark frames where gamma correction matters.
@@ -93,6 +96,14 @@ PRESETS: dict[str, dict[str, Any]] = {
         "description": "stress: the sunny scene with the camera swaying by a fraction of a degree (moving camera, [S2])",
         "lighting": _SUNNY_LIGHT,
         "camera": {"sway_deg": 0.35, "sway_hz": 0.4},
+        "sensor": _SUNNY_SENSOR,
+    },
+    "shaky": {
+        "name": "shaky",
+        "description": "stress: the sunny scene on a vibrating mount, the camera swinging by 2.5 degrees at 1.2 Hz "
+                       "(a strongly moving camera, [S2] Sec. IV-B)",
+        "lighting": _SUNNY_LIGHT,
+        "camera": {"sway_deg": 2.5, "sway_hz": 1.2},
         "sensor": _SUNNY_SENSOR,
     },
     "rain": {
