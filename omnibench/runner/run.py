@@ -39,6 +39,7 @@ from omnibench.runner.outcome import Failure, RunOutcome, describe
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, classified_refs, clip_passes, clip_refs
 from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
+from omnibench.runner.s2 import write_s2
 from omnibench.runner.training import run_training, save_training
 from omnibench.sweeps.points import save_points
 from omnibench.sweeps.results import write_sweep_results
@@ -147,6 +148,9 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
               failed_detect)
     outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded)
+    if loaded.config.s2 is not None and outcome.metrics is not None and not outcome.failures:
+        for claim in write_s2(run_dir, loaded.config):
+            progress.log(f"[S2] claim {claim.id}: {claim.verdict}")
     write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
     stages = ReadingStages(
         evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,

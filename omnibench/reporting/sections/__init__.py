@@ -35,6 +35,7 @@ from omnibench.reporting.sections import (  # noqa: F401  (each module registers
     operating_curves,
     overlay,
     per_clip,
+    s2,
     timing,
     tracking,
 )

@@ -34,6 +34,8 @@ class RunSection(enum.Enum):
     PER_CLIP = "per clip"
     #: Detections, tracks and ground truth drawn on frames ([P] Fig. 14).
     OVERLAY = "overlay"
+    #: [S2]'s classifier and track-success tables and claims (``docs/s2.md``).
+    S2 = "s2"
 
 
 #: What a hook is registered under: the family class whose numbers it shows, or a run-level section.
