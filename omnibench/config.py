@@ -195,8 +195,8 @@ class S2Cells(BaseModel):
     """
 
     model_config = _STRICT
-    still: list[ClipId] = Field(min_length=1, max_length=64)
-    moving: list[ClipId] = Field(min_length=1, max_length=64)
+    still: list[str] = Field(min_length=1, max_length=64)
+    moving: list[str] = Field(min_length=1, max_length=64)
     without_classifier: str
     with_classifier: str
 

@@ -1,8 +1,9 @@
 """[S2]'s per-object track success ([S2] Sec. IV-B, its four tables; ``docs/s2.md``, Track success).
 
 [S2] counts, per video, the moving objects tracked successfully and those that failed, without saying
-what success is. RECON: the objects are the ground-truth vehicles ([S2] tracks road vehicles) seen in
-at least :data:`MIN_FRAMES` scored frames; in each scored frame an object is followed by the live track
+what success is. RECON: the objects are the ground-truth vehicles ([S2] tracks road vehicles) seen moving in
+at least :data:`MIN_FRAMES` scored frames (a frame where the vehicle stands still is not part of the
+life of a *moving* object; unknown motion counts as moving); in each of those frames an object is followed by the live track
 whose estimated position lies in its box (the one nearest the box centre when several do); the object is
 tracked successfully when one track follows it in at least :data:`SUCCESS_SHARE` of the frames it is
 seen (most of its visible life, so a switch of track halfway through fails it).
@@ -66,7 +67,7 @@ def track_success(gt: pd.DataFrame, tracks: pd.DataFrame, width: float | None, *
     share : float
         Share of those frames one track must follow it in.
     """
-    counted = gt[(gt["cls"] == COUNTED_CLASS) & ~gt["ignore"].astype(bool)]
+    counted = gt[(gt["cls"] == COUNTED_CLASS) & ~gt["ignore"].astype(bool) & (gt["moving"] != 0.0)]
     by_frame: dict[int, pd.DataFrame] = {}
     if len(tracks):
         for f, t in tracks.groupby("frame"):

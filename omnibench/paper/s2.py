@@ -94,7 +94,7 @@ class S2View:
                                      ("average", (tpr + tnr) / 2, (draws_tp + draws_tn) / 2, c.vehicles + c.others)):
             low, high = (np.percentile(draws, q) if self.resamples else (np.nan, np.nan))
             out[key] = Measured(f"{c.label} {key.replace('_', ' ')} rate", float(value), float(low), float(high),
-                                n=n)
+                                unit="%", n=n)
         return out
 
     def success_rate(self, camera: Camera, classified: bool) -> Measured | None:
@@ -108,7 +108,8 @@ class S2View:
         interval = rate_interval(hits.astype(np.int64), np.ones(len(hits), dtype=np.int64), clips,
                                  resamples=self.resamples, confidence=self.confidence,
                                  rng=cell_rng(self.seed, f"s2 tracks {name}"))
-        return Measured(f"track success, {name}", float(hits.mean()), interval.low, interval.high, n=len(hits))
+        return Measured(f"track success, {name}", float(hits.mean()), interval.low, interval.high, unit="%",
+                        n=len(hits))
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,7 +150,7 @@ class About:
             return _not_testable("classifier with test detections of both classes")
         avg = rates["average"]
         steps = [at_least(avg, self.figure - ABOUT), at_most(avg, self.figure + ABOUT)]
-        detail = [Measured(m.what, m.value, m.low, m.high, n=m.n, role="detail")
+        detail = [Measured(m.what, m.value, m.low, m.high, m.unit, n=m.n, role="detail")
                   for k, m in rates.items() if k != "average"]
         return _decided(steps, [avg, *detail], f"RECON: about = within {100 * ABOUT:.0f} points")
 

@@ -40,7 +40,7 @@ from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, 
 from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
 from omnibench.runner.s2 import write_s2
-from omnibench.runner.training import run_training, save_training
+from omnibench.runner.training import label_job, run_training, save_training
 from omnibench.sweeps.points import save_points
 from omnibench.sweeps.results import write_sweep_results
 
@@ -129,8 +129,8 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
         progress.log(f"removed the temporary folder of a killed job: {stale}")
     clips = _generate(loaded, pool, progress, cache / "clips", outcome)
-    trained = run_training(loaded, lambda sub: _generate(sub, pool, progress, cache / "clips", outcome), cache,
-                           progress.log)
+    trained = run_training(loaded, lambda sub: _generate(sub, pool, progress, cache / "clips", outcome),
+                           lambda calls: _label_all(pool, progress, calls), cache, progress.log)
     if trained:
         save_training(run_dir, [t.record for t in trained])
     recorded = _recorded_paths(loaded, clips)
@@ -216,6 +216,23 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
         progress.job_finished(key, True, seconds=done.seconds)
         outcome.computed += 1
     return [replace(r, path=str(clips_cache / r.key / "clip.omnibench.json")) if r.kind == "synthetic" else r for r in refs]
+
+
+def _label_all(pool, progress: RunProgress, calls: list[tuple]) -> list:
+    """The labelled detections of each training or test clip of a classifier, labelled on the executor."""
+    progress.stage("labelling the classifier's clips", len(calls))
+    for k, args in enumerate(calls):
+        progress.job_started(f"label-{k}", f"label {args[0].clip_id}", 0)
+        pool.submit(f"label-{k}", label_job, *args)
+    out = {}
+    for key, done, error in pool.results():
+        _raise_storage(error)
+        if error is not None:
+            progress.job_finished(key, False, describe(error))
+            raise error if isinstance(error, OmnibenchError) else OmnibenchError("classifier training", describe(error))
+        progress.job_finished(key, True)
+        out[key] = done
+    return [out[f"label-{k}"] for k in range(len(calls))]
 
 
 def _open_clips(clips: list[ClipRef], outcome: RunOutcome, progress: RunProgress,

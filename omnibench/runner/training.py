@@ -25,7 +25,10 @@ from omnibench._version import __version__
 from omnibench.errors import OmnibenchError
 
 #: Layout version of ``training.json``.
-TRAINING_FORMAT = 1
+TRAINING_FORMAT = 2
+#: Non-vehicle detections per vehicle detection in the training set: [S2] Sec. IV-A's 100 images without
+#: vehicles per 80 with them (RECON).
+OTHERS_PER_VEHICLE = 100 / 80
 MODEL_FILE = "model.json"
 #: The run directory's record of its classifiers' training and test.
 RUN_RECORD = "classifiers.json"
@@ -58,10 +61,17 @@ class TrainingRecord:
     model_sha256: str
     train: list[ClipConfusion] = field(default_factory=list)
     test: list[ClipConfusion] = field(default_factory=list)
+    trained_vehicles: int = 0
+    trained_others: int = 0
 
     @property
     def train_size(self) -> tuple[int, int]:
-        """``(vehicles, non-vehicles)`` of the training set."""
+        """``(vehicles, non-vehicles)`` the SVM was trained on (after :func:`balanced`)."""
+        return self.trained_vehicles, self.trained_others
+
+    @property
+    def labelled_size(self) -> tuple[int, int]:
+        """``(vehicles, non-vehicles)`` labelled on the training clips."""
         return sum(c.vehicles for c in self.train), sum(c.others for c in self.train)
 
     def to_json(self) -> dict[str, Any]:
@@ -76,7 +86,8 @@ class TrainingRecord:
                 raise ValueError(f"format {data['format']!r}")
             return cls(str(data["label"]), str(data["classifier"]), dict(data["params"]), str(data["detector"]),
                        str(data["model_sha256"]), [ClipConfusion(**c) for c in data["train"]],
-                       [ClipConfusion(**c) for c in data["test"]])
+                       [ClipConfusion(**c) for c in data["test"]], int(data["trained_vehicles"]),
+                       int(data["trained_others"]))
         except (KeyError, TypeError, ValueError) as exc:
             raise OmnibenchError(where, f"not a classifier training record: {exc}") from None
 
@@ -147,7 +158,7 @@ def training_identity(spec: Any, detector_identity: dict[str, Any], clip_keys: l
     from omnibench.runner.plan import digest
 
     return digest({"classifier": {"name": spec.name, "params": spec.params}, "detector": detector_identity,
-                   "clips": clip_keys, "train": len(spec.train), "labels": {
+                   "clips": clip_keys, "train": len(spec.train), "seed": settings.seed, "labels": {
                        "warmup_frames": settings.warmup_frames, "matching": settings.matching,
                        "iou_threshold": settings.iou_threshold,
                        "distance_threshold_px": settings.distance_threshold_px},
@@ -169,27 +180,41 @@ def cached_training(folder: Path) -> TrainingRecord | None:
     return record
 
 
-def train_classifier(spec: Any, detector_spec: Any, train: list[Any], test: list[Any], settings: Any,
-                     folder: Path) -> TrainingRecord:
-    """Train ``spec`` on the ``train`` clips' detections of ``detector_spec``, test it, store both in ``folder``."""
+def label_job(ref: Any, detector: str, params: dict[str, Any], settings: Any) -> Labelled:
+    """One clip's labelled detections (a job of the run's executor): open ``ref``, run the detector, label."""
+    from omnibench import registry
+    from omnibench.runner.work import open_ref
+
+    return label_clip(open_ref(ref), registry.detectors.create(detector, params), settings)
+
+
+def balanced(features: np.ndarray, vehicle: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The training set with [S2] Sec. IV-A's class balance: at most :data:`OTHERS_PER_VEHICLE` non-vehicles per
+    vehicle (a seeded sample of them, in their order), every vehicle (RECON)."""
+    others = np.flatnonzero(~vehicle)
+    keep = max(1, int(round(OTHERS_PER_VEHICLE * int(vehicle.sum()))))
+    if len(others) <= keep:
+        return features, vehicle
+    rng = np.random.default_rng([seed, 0x5325])
+    rows = np.sort(np.concatenate([np.flatnonzero(vehicle), rng.choice(others, keep, replace=False)]))
+    return features[rows], vehicle[rows]
+
+
+def train_classifier(spec: Any, train_sets: list[Labelled], test_sets: list[Labelled], folder: Path,
+                     seed: int = 0) -> TrainingRecord:
+    """Train ``spec`` on the ``train_sets``' detections (:func:`balanced`), test it on every detection of the
+    ``test_sets``, store both in ``folder``."""
     from omnibench import registry
     from omnibench.classifiers.model_file import save_model
 
-    def labelled(clips: list[Any]) -> list[Labelled]:
-        out = []
-        for clip in clips:
-            detector = registry.detectors.create(detector_spec.name, detector_spec.params)
-            out.append(label_clip(clip, detector, settings))
-        return out
-
-    train_sets, test_sets = labelled(train), labelled(test)
-    features = np.concatenate([s.features for s in train_sets])
-    vehicle = np.concatenate([s.vehicle for s in train_sets])
+    features, vehicle = balanced(np.concatenate([s.features for s in train_sets]),
+                                 np.concatenate([s.vehicle for s in train_sets]), seed)
     model = registry.classifiers.create(spec.name, spec.params).fit(features, vehicle)
     folder.mkdir(parents=True, exist_ok=True)
     sha = save_model(folder / MODEL_FILE, model)
     record = TrainingRecord(spec.label, spec.name, dict(spec.params), spec.detector, sha,
-                            [confusion(s, model) for s in train_sets], [confusion(s, model) for s in test_sets])
+                            [confusion(s, model) for s in train_sets], [confusion(s, model) for s in test_sets],
+                            int(vehicle.sum()), int((~vehicle).sum()))
     storage.write_json(folder / RECORD_FILE, record.to_json())
     return record
 
@@ -203,15 +228,15 @@ class Trained:
     model_path: str
 
 
-def run_training(loaded: Any, generate: Any, cache: Path, log: Any) -> list[Trained]:
+def run_training(loaded: Any, generate: Any, label_all: Any, cache: Path, log: Any) -> list[Trained]:
     """Train (or reuse from the cache) every classifier of ``loaded``.
 
     ``generate(sub_loaded)`` generates the synthetic clips of a config and returns their refs (the
-    run's own generation stage); ``log`` prints one line.
+    run's own generation stage); ``label_all(calls)`` runs :func:`label_job` on each argument tuple
+    of ``calls`` (on the run's executor) and returns the results in order; ``log`` prints one line.
     """
     from omnibench import registry
     from omnibench.runner.fingerprint import code_fingerprint
-    from omnibench.runner.work import open_ref
 
     cfg = loaded.config
     out: list[Trained] = []
@@ -228,11 +253,13 @@ def run_training(loaded: Any, generate: Any, cache: Path, log: Any) -> list[Trai
         record = cached_training(folder)
         if record is None or record.label != spec.label:
             log(f"training classifier {spec.label} on {len(spec.train)} clips, testing on {len(spec.test)}")
-            opened = [open_ref(r) for r in refs]
-            record = train_classifier(spec, detector.model_copy(update={"params": params}),
-                                      opened[:len(spec.train)], opened[len(spec.train):], cfg.evaluation, folder)
+            sets = label_all([(r, detector.name, params, cfg.evaluation) for r in refs])
+            record = train_classifier(spec, sets[:len(spec.train)], sets[len(spec.train):], folder,
+                                      cfg.evaluation.seed)
         vehicles, others = record.train_size
-        log(f"classifier {spec.label}: trained on {vehicles} vehicle and {others} non-vehicle detections")
+        labelled = record.labelled_size
+        log(f"classifier {spec.label}: trained on {vehicles} vehicle and {others} non-vehicle detections (of "
+            f"{labelled[0]} and {labelled[1]} labelled)")
         out.append(Trained(spec, record, str(folder / MODEL_FILE)))
     return out
 

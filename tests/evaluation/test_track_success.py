@@ -12,7 +12,7 @@ def _gt(objects: dict[int, tuple[str, range]]) -> pd.DataFrame:
     for key, (cls, frames) in objects.items():
         for f in frames:
             rows.append({"frame": f, "object": key, "cls": cls, "ignore": False, "x": 10.0 * key + f, "y": 20.0,
-                         "w": 8.0, "h": 6.0})
+                         "w": 8.0, "h": 6.0, "moving": float("nan") if key == 3 else 1.0})
     return pd.DataFrame(rows)
 
 
@@ -44,3 +44,12 @@ def test_no_tracks_fail_every_object_and_a_position_across_the_seam_follows() ->
     wrapped["est_x"] = wrapped["est_x"] - 100.0  # the same points one period to the left
     assert track_success(gt, wrapped, 100.0) == TrackSuccess(1, 0)
     assert track_success(gt, wrapped, None) == TrackSuccess(0, 1)
+
+
+def test_frames_standing_still_are_not_part_of_a_moving_objects_life() -> None:
+    gt = _gt({1: ("vehicle", range(0, 30))})
+    gt.loc[gt["frame"] >= 12, "moving"] = 0.0  # waits from frame 12 on: 12 moving frames
+    tracks = _tracks({1: [(f, 4) for f in range(0, 8)]})  # followed in 8 of them
+    assert track_success(gt, tracks, None) == TrackSuccess(1, 0)
+    gt.loc[gt["frame"] >= 5, "moving"] = 0.0  # 5 moving frames: too few to count
+    assert track_success(gt, tracks, None) == TrackSuccess(0, 0)

@@ -304,6 +304,9 @@ BASE: dict[str, Any] = {
     "executor": {"kind": "local"},
     "sweep": {"mog2": {"sample": "random", "points": 2, "space": {"var_threshold": {"low": 8, "high": 32}}}},
     "robustness": {"calibration": {"synthetic": "sunny", "seed": 900, "seconds": 2, "size": "320x160"}},
+    "classifiers": [{"name": "s2_svm", "label": "mog2_svm", "detector": "mog2", "params": {"c": 1.0, "gamma": 0.25},
+                     "train": [{"synthetic": "sunny", "seed": 901, "seconds": 2, "size": "320x160"}],
+                     "test": [{"synthetic": "sunny", "seed": 902, "seconds": 2, "size": "320x160"}]}],
 }
 #: Where a wildcard of the schema (a mapping's values) lands in BASE.
 KEYS = {"sweep": "mog2", "space": "var_threshold"}

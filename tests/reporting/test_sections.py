@@ -23,7 +23,8 @@ from omnibench.rundir import RunDirectory
 
 #: The built-in entries in report order (the order of the report before sections were hooks).
 BUILT_IN = [
-    (DetectionRate, False), (FalsePositives, False), (RunSection.OPERATING_CURVES, False), (Tracking, False),
+    (DetectionRate, False), (FalsePositives, False), (RunSection.OPERATING_CURVES, False), (RunSection.S2, False),
+    (Tracking, False),
     (Timing, False), (MotionDetectionRate, True), (Lighting, True), (Localisation, True), (CdnetPixel, True),
     (Tracking, True), (RunSection.PER_CLIP, False), (RunSection.OVERLAY, False),
 ]
