@@ -9,7 +9,7 @@ full key path, component parameters are validated against the component's own
 signature (:mod:`omnibench.registry`), and referenced files must exist. Every problem
 becomes one :class:`~omnibench.errors.OmnibenchError` naming the file or key.
 
-A ``sweep:`` section (issue 20; :mod:`omnibench.sweeps.expand`) is expanded here: the
+A ``sweep:`` section (``docs/sweeps.md``; :mod:`omnibench.sweeps.expand`) is expanded here: the
 run's entries (:attr:`LoadedConfig.detectors`, :attr:`LoadedConfig.trackers`) are the
 config's with each swept entry replaced by one ordinary entry per point, and
 :attr:`LoadedConfig.points` lists the points. A config without a sweep runs its own entries.
@@ -30,7 +30,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validat
 from omnibench import storage
 from omnibench.clips.limits import MAX_CLIP_FRAMES, MAX_CLIP_ID, MAX_SEED, MAX_WORKERS, clip_id_problem
 from omnibench.containment.variables import Reference, expand_tree, settled, unchanged, written_tree
-from omnibench.errors import OmnibenchError
+from omnibench.errors import OmnibenchError, model_keys, unknown_key
 from omnibench.evaluation.params import NUMBER, StrictBool
 from omnibench.evaluation.settings import EvaluationSettings
 from omnibench.paper.roles import MethodRoles
@@ -454,7 +454,7 @@ def config_hash(cfg: Config) -> str:
 
 
 def _expand_sweep(loaded: LoadedConfig) -> LoadedConfig:
-    """The run's entries with every swept entry replaced by its points (module docstring; issue 20)."""
+    """The run's entries with every swept entry replaced by its points (module docstring; ``docs/sweeps.md``)."""
     from omnibench import registry
 
     cfg, src = loaded.config, loaded.source
@@ -539,6 +539,7 @@ def _check_semantics(loaded: LoadedConfig) -> None:
     for section, reg in (("detectors", registry.detectors), ("trackers", registry.trackers)):
         entries = getattr(cfg, section)
         for i, comp in enumerate(entries):
+            reg.get(comp.name, where=f"{src}: {section}[{i}].name")
             reg.validate(comp.name, comp.params, where=f"{src}: {section}[{i}].params")
         _unique([c.display_label for c in entries], src, section, "label")
     labels = {d.display_label for d in cfg.detectors} | {c.label for c in cfg.classifiers or []}
@@ -565,8 +566,8 @@ def _check_clip(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
 def _check_scene(clip: ClipSpec, loaded: LoadedConfig, where: str) -> None:
     """A synthetic clip names a preset or a scene YAML file that exists and parses, and the clip's ``seconds``,
     ``fps`` and ``size`` make a scene the generator renders (the checks of the run's generation, here)."""
-    from omnibench.clips.synth.generate import resolve_scene
     from omnibench.clips.synth.presets import PRESETS, scene_for
+    from omnibench.clips.synth.spec import resolve_scene
 
     value = clip.synthetic or ""
     if value.endswith((".yaml", ".yml")):
@@ -706,13 +707,16 @@ def _unique(values: list[str], src: str, section: str, key: str) -> None:
         seen.add(v)
 
 
-def validation_error(exc: pydantic.ValidationError, source: str) -> OmnibenchError:
-    """The first problem of a pydantic validation as one ``<source>: <key>: <what>`` error."""
+def validation_error(exc: pydantic.ValidationError, source: str, model: type[BaseModel] | None = None) -> OmnibenchError:
+    """The first problem of a pydantic validation as one ``<source>: <key>: <what>`` error.
+
+    An unknown key of ``model`` (default :class:`Config`) says which key was meant, or which keys the place has.
+    """
     err = exc.errors()[0]
     key = _key_path(err["loc"])
     msg = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
-        msg = "unknown key"
+        msg = unknown_key(err["loc"][-1], model_keys(Config if model is None else model, err["loc"]))
     elif err["type"] == "missing":
         msg = "required key is missing"
     elif "input" in err and err["type"] not in ("too_short", "too_long", "value_error"):

@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from omnibench.cli.options import overwrite_option
-from omnibench.clips.choices import Projection
+from omnibench.clips.choices import FORMAT_NAMES, Projection
 from omnibench.clips.limits import MAX_CLIP_FPS, MAX_CLIP_FRAMES, MAX_IMAGE_SIDE, check_fps
 from omnibench.errors import OmnibenchError
-from omnibench.evaluation.choices import MatchingName
+from omnibench.evaluation.choices import DEFAULT_MATCHING, MatchingName
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -37,13 +37,15 @@ def register(app: typer.Typer) -> None:
 
 
 def evaluate(
-    gt: Annotated[str, typer.Option("--gt", help="Ground truth: a clip manifest, a MOT gt.txt or sequence folder, "
-                                                 "or any clip omnibench reads.")],
+    gt: Annotated[str, typer.Option("--gt", help="Ground truth: a clip manifest, a MOT gt.txt or sequence folder "
+                                                 "(its frames may be absent when seqinfo.ini gives imWidth and "
+                                                 "imHeight; seqLength is the sequence length), or any clip omnibench "
+                                                 "reads.")],
     pred: Annotated[str, typer.Option("--pred", help="MOTChallenge result file (frame,id,x,y,w,h,conf,...).")],
-    format: Annotated[str | None, typer.Option("--format", help="Ground-truth format (native, mot, cdnet, coco, "
-                                                               "cvat, detrac, yolo, voc, manifest); auto-detected when omitted.")] = None,
-    size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read a MOT gt.txt "
-                                                           "without its frames.")] = None,
+    format: Annotated[str | None, typer.Option("--format", help=f"Ground-truth format ({', '.join(FORMAT_NAMES)}, "
+                                                               "manifest); auto-detected when omitted.")] = None,
+    size: Annotated[str | None, typer.Option("--size", help="WxH of the annotated images: read the annotation "
+                                                           "without its frames (any format; docs/formats.md).")] = None,
     projection: Annotated[Projection | None, typer.Option("--projection", help="Frame geometry "
                                                              "(equirect = x wraps at the width).")] = None,
     fps: Annotated[float | None, typer.Option("--fps", help=f"Frame rate, in (0, {MAX_CLIP_FPS:g}] (with --size; "
@@ -51,7 +53,9 @@ def evaluate(
     exhaustive: Annotated[bool | None, typer.Option("--exhaustive/--not-exhaustive",
                                                     help="Whether every mover is annotated (default: what the "
                                                          "annotation says).")] = None,
-    matching: Annotated[MatchingName, typer.Option("--matching", help="Matching rule.")] = "iou",
+    matching: Annotated[MatchingName, typer.Option("--matching", help=(
+        "Matching rule (default centre_in_box, as a config's evaluation.matching; docs/metrics.md)."))
+                        ] = DEFAULT_MATCHING,
     warmup: Annotated[int, typer.Option("--warmup", min=0, max=MAX_CLIP_FRAMES, help="Leading frames not scored.")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Write metrics.json here.")] = None,
     overwrite: Annotated[bool, overwrite_option("an existing --output file")] = False,
@@ -92,9 +96,10 @@ def evaluate(
 
 def _ground_truth(gt: str, format: str | None, size: str | None, projection: Projection | None, fps: float | None,
                   exhaustive: bool | None) -> Clip:
+    from omnibench.clips.formats.mot import frameless_sequence_size
     from omnibench.clips.formats.options import ReadOptions
     from omnibench.clips.loader import open_clip
-    from omnibench.evaluation.files import annotations_only_clip
+    from omnibench.evaluation.files import annotations_only_clip, is_bare_mot_text
 
     if size is not None:
         m = re.fullmatch(r"(\d+)x(\d+)", size)
@@ -102,12 +107,17 @@ def _ground_truth(gt: str, format: str | None, size: str | None, projection: Pro
             raise OmnibenchError("--size", f"expected WxH such as 1280x720, got {size!r}")
         if not all(len(v) <= 6 and 1 <= int(v) <= MAX_IMAGE_SIDE for v in m.groups()):
             raise OmnibenchError("--size", f"each side must be 1 to {MAX_IMAGE_SIDE} pixels, got {size}")
-        if format not in (None, "mot"):
-            raise OmnibenchError("--size", "reading annotations without frames works for MOT text files only")
-        return annotations_only_clip(gt, size=(int(m.group(1)), int(m.group(2))),
-                                     projection=projection or "perspective", fps=fps or 30.0,
-                                     exhaustive=True if exhaustive is None else exhaustive)
-    options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive)
+        frame_size = (int(m.group(1)), int(m.group(2)))
+        if is_bare_mot_text(gt, format):
+            return annotations_only_clip(gt, size=frame_size, projection=projection or "perspective",
+                                         fps=fps or 30.0, exhaustive=True if exhaustive is None else exhaustive)
+        options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive, without_frames=frame_size)
+        clip = open_clip(gt, format=format, options=options)
+        if exhaustive is not None and clip.info.exhaustive != exhaustive:
+            clip.info = dataclasses.replace(clip.info, exhaustive=exhaustive)
+        return clip
+    frameless = frameless_sequence_size(gt) if format in (None, "mot") else None
+    options = ReadOptions(projection=projection, fps=fps, exhaustive=exhaustive, without_frames=frameless)
     clip = open_clip(gt, format=format, options=options)
     if exhaustive is not None and clip.info.exhaustive != exhaustive:
         clip.info = dataclasses.replace(clip.info, exhaustive=exhaustive)
@@ -120,6 +130,9 @@ def skipped_predictions(dets: pd.DataFrame, frames: tuple[int, int], clip_id: st
     outside = (frame < frames[0]) | (frame >= frames[1])
     if not outside.any():
         return []
+    if frames[1] <= frames[0]:
+        return [f"{clip_id}: no frame is scored (warm-up and the annotation's evaluated range leave none): the "
+                f"{int(outside.sum())} predictions are not scored"]
     return [f"{clip_id}: {int(outside.sum())} predictions in frames outside the scored frames {frames[0] + 1}.."
             f"{frames[1]} (1-based; warm-up and the annotation's evaluated range) not scored"]
 
@@ -127,6 +140,7 @@ def skipped_predictions(dets: pd.DataFrame, frames: tuple[int, int], clip_id: st
 def summary_lines(run: RunEvaluation) -> list[str]:
     """Human-readable summary of a :class:`~omnibench.evaluation.results.RunEvaluation`."""
     from omnibench.evaluation.detection_rate import unit_name
+    from omnibench.evaluation.families.false_positives import fp_rate_absence
     from omnibench.evaluation.intervals import rate_text
 
     lines: list[str] = []
@@ -145,12 +159,17 @@ def summary_lines(run: RunEvaluation) -> list[str]:
                 lines.append(f"  detection rate {cls}: {rate_text(f.rate, f.low, f.high, f.units, unit)} "
                              f"frame-level, {level}")
         fp = m.false_positives
-        if fp is not None:
+        absent = fp_rate_absence(fp)
+        counts = (f"{fp.fp} FP on no object, {fp.tp} TP; {fp.duplicates} duplicates of a matched object not in FP, "
+                  "which CLEAR's FP counts" if fp is not None else "")
+        if fp is not None and absent is not None:
+            lines.append(f"  false positives: FP/(TP+FP) not computed ({absent}; {counts})")
+        elif fp is not None:
             rate = rate_text(fp.fp_rate, fp.fp_rate_low, fp.fp_rate_high, fp.fp_rate_units, "frame block")
             how = {"clustered": f" (interval over {fp.fp_rate_clusters} clips and their 1 s frame blocks)",
                    "units": " (interval over 1 s frame blocks)"}.get(fp.fp_rate_interval, "")
             lines.append(f"  false positives: FP/(TP+FP) {rate}{how}, {fp.fp_per_frame:.3f}/frame, "
-                         f"{fp.fp_per_minute:.1f}/min ({fp.fp} FP, {fp.tp} TP)")
+                         f"{fp.fp_per_minute:.1f}/min ({counts})")
             if fp.note:
                 lines.append(f"  note: {fp.note}")
         t = m.tracking
@@ -175,5 +194,5 @@ def _num(v: float, fmt: str) -> str:
     return "n/a" if v is None or not math.isfinite(v) else format(v, fmt)
 
 
-def _pct(v: float) -> str:
+def _pct(v: float | None) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{100.0 * v:.1f}%"

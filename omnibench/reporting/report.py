@@ -7,7 +7,7 @@ tables), so a report can be rebuilt at any time without recomputing anything.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from omnibench import storage
@@ -21,9 +21,12 @@ from omnibench.rundir import RunDirectory
 FORMATS = ("html", "md")
 REPORT_FILES = {"html": "report.html", "md": "summary.md"}
 FIGURES_DIR = "figures"
+#: Where the failure-case pages and their crops go (``docs/gallery.md``).
+GALLERY_FOLDER = "gallery"
 
 
-def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[Path]:
+def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
+                 step: Callable[[str], None] | None = None) -> list[Path]:
     """Rebuild the report files of a run directory from its stored results.
 
     Parameters
@@ -33,6 +36,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[
     formats : iterable of {"html", "md"}
         Files to write: ``report.html`` and/or ``summary.md``; the figures (PNG and
         SVG) are always written to ``figures/``.
+    step : callable, optional
+        Called with a few words as each step starts (the sections and figures, the figure files, each format),
+        for the run's progress lines.
 
     Returns
     -------
@@ -48,11 +54,17 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS) -> list[
     unknown = [f for f in formats if f not in FORMATS]
     if unknown:
         raise OmnibenchError("--format", f"unknown report format {unknown[0]!r} (html or md)")
+    say = step if step is not None else (lambda what: None)
     run = RunDirectory(run_dir)
-    content = assemble(run)
+    content = assemble(run, step=say)
+    say(f"writing {len(content.figures())} figures (PNG and SVG)")
     write_figures(content, run.path / FIGURES_DIR)
+    if content.pages():
+        say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
+    write_pages(content, run.path)
     written = []
     for fmt in formats:
+        say(f"writing {REPORT_FILES[fmt]}")
         text = render_html(content) if fmt == "html" else render_markdown(content, FIGURES_DIR)
         written.append(storage.write_text(run.path / REPORT_FILES[fmt], text))
     return written
@@ -66,4 +78,16 @@ def write_figures(content: ReportContent, folder: Path) -> list[Path]:
     for section in content.sections:
         for image in section.images:
             paths.append(storage.write_bytes(folder / f"{image.name}.png", image.png))
+    return paths
+
+
+def write_pages(content: ReportContent, run_dir: Path) -> list[Path]:
+    """Write every page beside the report (the failure-case galleries) and its crops into ``run_dir``."""
+    from omnibench.reporting.gallery_html import gallery_html
+
+    paths: list[Path] = []
+    for gallery in content.pages():
+        for group in (g for _, _, groups in gallery.kinds for g in groups):
+            paths += [storage.write_bytes(run_dir / crop.file, crop.jpeg) for crop in group.crops]
+        paths.append(storage.write_text(run_dir / gallery.file, gallery_html(gallery, REPORT_FILES["html"])))
     return paths

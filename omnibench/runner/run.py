@@ -37,6 +37,7 @@ from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, classified_refs, clip_passes, clip_refs
+from omnibench.runner.plugins import changed_plugins, plugin_prints
 from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
 from omnibench.runner.s2 import write_s2
@@ -136,6 +137,9 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     recorded = _recorded_paths(loaded, clips)
     clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
     plan = build_plan(loaded, clips, counts, classified_refs(loaded, trained))
+    for line in changed_plugins(plugin_prints([d.name for d in loaded.detectors], [t.name for t in loaded.trackers]),
+                                cache / "plugins"):
+        progress.log(line)
     _warn_short_clips(loaded, plan, counts, progress)
     if loaded.points:
         save_points(run_dir, loaded.points)
@@ -147,10 +151,12 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         manifest.save(run_dir)
     _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
               failed_detect)
-    outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded)
+    outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress)
     if loaded.config.s2 is not None and outcome.metrics is not None and not outcome.failures:
         for claim in write_s2(run_dir, loaded.config):
             progress.log(f"[S2] claim {claim.id}: {claim.verdict}")
+    if loaded.points:
+        progress.step("combining", "writing the sweep table")
     write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
     stages = ReadingStages(
         evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
@@ -206,7 +212,7 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
     progress.stage("generating synthetic clips", len(todo))
     queue = pool.progress_queue()
     for ref in todo:
-        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", 0)
+        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", work.generated_frames(ref))
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         _raise_storage(error)
@@ -273,7 +279,7 @@ def _remap_path(progress: RunProgress) -> str:
 
 
 def _warn_short_clips(loaded: LoadedConfig, plan: Plan, counts: dict[str, int], progress: RunProgress) -> None:
-    """One ``warning:`` line for each warm-up or detector initialisation a clip is too short for (issue 17)."""
+    """One ``warning:`` line for each warm-up or detector initialisation a clip is too short for (``docs/metrics.md``)."""
     settings = loaded.config.evaluation
     seen = set()
     for job in plan.eval_jobs:
@@ -391,15 +397,20 @@ def _recorded_paths(loaded: LoadedConfig, clips: list[ClipRef]) -> dict[str, str
 
 
 def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome,
-             recorded: dict[str, str] | None = None) -> Any:
+             recorded: dict[str, str] | None = None, progress: RunProgress | None = None) -> Any:
     from omnibench.evaluation.api import combine
 
+    step = progress.step if progress is not None else (lambda phase, what: None)
     # plan order, never completion order: results do not depend on scheduling
+    step("combining", f"reading {len(plan.eval_jobs)} job evaluations")
     evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
+    step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
     result = combine(evaluations, loaded.config.evaluation)
+    step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
+    step("combining", "writing metrics.json")
     rundir.write_metrics(run_dir, result)
     rundir.write_index(
         run_dir,

@@ -1,4 +1,4 @@
-"""YOLO and Pascal VOC readers and writers: read, convert both ways, evaluate, manifests (issue 21)."""
+"""YOLO and Pascal VOC readers and writers: read, convert both ways, evaluate, manifests (``docs/formats.md``)."""
 
 from __future__ import annotations
 
@@ -130,7 +130,7 @@ def test_evaluate_a_perturbed_copy_gives_the_analytic_recall_and_fp(tmp_path, fm
     ignored = 1 if fmt == "voc" else 0  # the difficult pedestrian of frame 0 is neither a miss nor a match
     instances = 3 * FRAMES - ignored
     assert f"({instances - 4}/{instances} instances)" in res.output
-    assert "(5 FP, " in res.output
+    assert "(5 FP on no object, " in res.output
     assert (tmp_path / "m.json").is_file()
 
 
@@ -156,7 +156,7 @@ def test_manifest_with_a_fisheye_camera_fills_distances_and_allows_unlabelled_fr
     assert res.exit_code == 0, res.output
     assert "fisheye radius_px 120.0" in res.output and "distance    unknown" not in res.output
     (manifest).write_text(manifest.read_text().replace("unlabelled_frames: empty\n", ""))
-    with pytest.raises(OmnibenchError, match="label file missing for frame 9"):
+    with pytest.raises(OmnibenchError, match="label file missing for frame 10 "):
         open_manifest(manifest)
 
 

@@ -1,4 +1,4 @@
-"""The notebooks run, top to bottom, on small real runs, and are committed without outputs (issue 20, acceptance 4).
+"""The notebooks run, top to bottom, on small real runs, and are committed without outputs (``docs/sweeps.md``).
 
 Each notebook reads its run directory from ``OMNIBENCH_RUN_DIR`` and is executed by nbclient
 in a fresh IPython kernel of this interpreter, from ``notebooks/`` as its working directory.
@@ -52,7 +52,7 @@ def test_explore_run_runs(scene_run, monkeypatch):
 
 def test_operating_curves_runs(sweep_run, monkeypatch):
     nb = run_notebook("operating_curves.ipynb", sweep_run, monkeypatch)
-    table, _, rates, picks, sens = text_outputs(nb)
+    table, _, rates, picks, sens, _ = text_outputs(nb)
     assert "proposed-th120" in table and "con1-tf60" in table
     assert "Proposed 5.8 %" in rates and "Con 1 11.3 %" in rates
     assert "proposed-th" in picks  # a proposed point within the FP budget is picked

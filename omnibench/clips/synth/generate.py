@@ -1,4 +1,4 @@
-"""Generate a synthetic clip: frames, exact ground truth and label images (issue 4).
+"""Generate a synthetic clip: frames, exact ground truth and label images.
 
 ``generate_clip(scene, out_dir, seed)`` writes into ``out_dir``:
 
@@ -34,7 +34,8 @@ from omnibench.clips.synth.framestore import FrameStore
 from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.render import FrameRenderer, RenderedFrame
 from omnibench.clips.synth.rig import CameraRig
-from omnibench.clips.synth.spec import SceneSpec, scene_from_mapping
+from omnibench.clips.synth.spec import SceneSpec
+from omnibench.clips.synth.spec import resolve_scene as resolve_scene  # re-exported: it lived here before
 from omnibench.clips.synth.traffic import Track, TrafficModel
 from omnibench.clips.synth.truth import frame_objects, label_image
 from omnibench.clips.synth.views import RayView
@@ -69,7 +70,7 @@ class SceneRun:
         render_rng = np.random.default_rng(render_seq)
         self.site = Intersection(scene.layout, layout_rng)
         sway_phase = tuple(render_rng.uniform(0, 2 * np.pi, 2))
-        self.num_frames = max(1, int(round(scene.seconds * scene.fps)))
+        self.num_frames = frame_count(scene)
         if tracks is None:
             tracks = TrafficModel(self.site, scene.traffic, traffic_rng).simulate(scene.seconds, scene.fps)
         self.tracks = sorted(tracks, key=lambda t: (t.first_frame, t.track_id))
@@ -130,30 +131,9 @@ class SceneRun:
         )
 
 
-def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, fps: float | None,
-                  size: tuple[int, int] | None) -> SceneSpec:
-    """Apply the per-generation overrides.
-
-    ``size`` sets the dual-fisheye and the ERP reference size, or, for the fisheye rig, the
-    fisheye frame (any aspect; the image circle keeps its default radius ``min(W, H)/2``
-    unless the rig gives one).
-    """
-    if not isinstance(scene, SceneSpec):
-        scene = scene_from_mapping(scene, "scene")
-    changes: dict[str, Any] = {}
-    if seconds is not None:
-        changes["seconds"] = seconds
-    if fps is not None:
-        changes["fps"] = fps
-    if size is not None and scene.rig is not None:
-        changes["rig"] = {**scene.rig.model_dump(mode="json"), "image_size": tuple(int(v) for v in size)}
-    elif size is not None:
-        w, h = (int(v) for v in size)
-        if w != 2 * h:
-            raise OmnibenchError("size", f"dual-fisheye frames are 2:1 (W = 2H), got {w}x{h}")
-        changes["frame_size"] = (w, h)
-        changes["erp_size"] = (w, h)
-    return scene.with_overrides(**changes) if changes else scene
+def frame_count(scene: SceneSpec) -> int:
+    """The number of frames a clip of ``scene`` has (its seconds times its frame rate, at least 1)."""
+    return max(1, int(round(scene.seconds * scene.fps)))
 
 
 def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, seed: int, seconds: float | None = None,

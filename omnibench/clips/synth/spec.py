@@ -1,4 +1,4 @@
-"""The scene description of a synthetic intersection clip (issue 4; [P] Sec. II-A, V-A).
+"""The scene description of a synthetic intersection clip ([P] Sec. II-A, V-A).
 
 A :class:`SceneSpec` fixes everything that is not random: intersection layout, camera
 mounting, lighting, weather, sensor and traffic rates. The random parts (which actors,
@@ -48,7 +48,7 @@ class CameraSpec(BaseModel):
 
 
 class FisheyeRigSpec(BaseModel):
-    """The single downward fisheye rig (issue 21): one lens on a pole instead of the THETA.
+    """The single downward fisheye rig (``docs/fisheye.md``): one lens on a pole instead of the THETA.
 
     The lens is a :class:`~omnibench.camera.fisheye.FisheyeCamera` with its image circle
     centred in a ``image_size`` frame, radius ``circle_radius_px`` (default ``min(W, H)/2``)
@@ -163,7 +163,7 @@ class TrafficSpec(BaseModel):
 
 
 class SceneSpec(BaseModel):
-    """A complete synthetic scene (issue 4); defaults give a sunny 60 s clip at 10 fps.
+    """A complete synthetic scene; defaults give a sunny 60 s clip at 10 fps.
 
     Parameters
     ----------
@@ -236,3 +236,29 @@ def scene_from_mapping(data: Mapping[str, Any], where: str) -> SceneSpec:
         err = exc.errors()[0]
         key = ".".join(str(p) for p in err["loc"])
         raise OmnibenchError(f"{where}: {key}", err["msg"]) from None
+
+
+def resolve_scene(scene: SceneSpec | Mapping[str, Any], seconds: float | None, fps: float | None,
+                  size: tuple[int, int] | None) -> SceneSpec:
+    """Apply the per-generation overrides.
+
+    ``size`` sets the dual-fisheye and the ERP reference size, or, for the fisheye rig, the
+    fisheye frame (any aspect; the image circle keeps its default radius ``min(W, H)/2``
+    unless the rig gives one).
+    """
+    if not isinstance(scene, SceneSpec):
+        scene = scene_from_mapping(scene, "scene")
+    changes: dict[str, Any] = {}
+    if seconds is not None:
+        changes["seconds"] = seconds
+    if fps is not None:
+        changes["fps"] = fps
+    if size is not None and scene.rig is not None:
+        changes["rig"] = {**scene.rig.model_dump(mode="json"), "image_size": tuple(int(v) for v in size)}
+    elif size is not None:
+        w, h = (int(v) for v in size)
+        if w != 2 * h:
+            raise OmnibenchError("size", f"dual-fisheye frames are 2:1 (W = 2H), got {w}x{h}")
+        changes["frame_size"] = (w, h)
+        changes["erp_size"] = (w, h)
+    return scene.with_overrides(**changes) if changes else scene

@@ -1,4 +1,4 @@
-"""Detection rate of moving and of waiting objects (issue 15 item 2; [P] Figs. 16 and 19, Sec. III-A).
+"""Detection rate of moving and of waiting objects (``docs/metrics.md``; [P] Figs. 16 and 19, Sec. III-A).
 
 [P] evaluates the detection of *moving* objects, and argues (Sec. III-A) that background
 subtraction was chosen over frame subtraction because the latter cannot detect pedestrians
@@ -18,14 +18,27 @@ applied to the instances of each state; an object that moves and waits counts in
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from omnibench import registry
-from omnibench.evaluation.detection_rate import ALL, UNIT_COLUMNS, DetectionRateCell, detection_rates, object_counts
-from omnibench.evaluation.families.detection_rate import DetectionRateParams, DetectionRateSummary, reported_levels
+from omnibench.evaluation.detection_rate import (
+    ALL,
+    UNIT_COLUMNS,
+    DetectionRateCell,
+    bin_labels,
+    cell_units,
+    detection_rates,
+    object_counts,
+)
+from omnibench.evaluation.families.detection_rate import (
+    LEVELS,
+    DetectionRateParams,
+    DetectionRateSummary,
+    reported_levels,
+)
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable
 from omnibench.evaluation.notes import NO_OBJECTS
 from omnibench.evaluation.units import block_frames
@@ -34,8 +47,9 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from omnibench.evaluation.detection_rate import RateCI
+    from omnibench.evaluation.paired import UnitCounts
 
-#: Waiting-time buckets (seconds stood still so far), issue 15 item 2: (name, lower bound, upper bound).
+#: Waiting-time buckets (seconds stood still so far), ``docs/metrics.md``: (name, lower bound, upper bound).
 WAITING_BUCKETS = (("waiting <3 s", 0.0, 3.0), ("waiting 3-10 s", 3.0, 10.0), ("waiting >10 s", 10.0, np.inf))
 #: Ranges over which moving objects are also pooled ([P] Sec. V-B: "within 25 m", Fig. 19: to 30 m), metres.
 WITHIN_M = (25.0, 30.0)
@@ -77,7 +91,7 @@ def state_cells(summary: MotionSummary, state: str) -> DetectionRateSummary:
 
 @registry.metrics.register("motion_detection_rate")
 class MotionDetectionRate(MetricFamily[MotionSummary]):
-    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (spec §7.1, [P] Fig. 16).
+    """Detection rate of moving objects per class x bin, and of waiting objects by waiting time (docs/metrics.md, [P] Fig. 16).
 
     Parameters
     ----------
@@ -106,6 +120,7 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         gt = job.gt_matches
         moving = gt["moving"].to_numpy(float)
         if not np.isfinite(moving).any():
+            job.notes.append(f"{job.clip.info.clip_id}: motion state: {_why_no_state(job)}")
             return None
         p = self.params
         parts = []
@@ -139,8 +154,8 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
     def method_notes(self, summary: Any) -> list[str]:
         """Say when no clip of the method carries a motion state."""
         if summary is None:
-            return ["motion state: no clip carries one (clips without track ids); moving and waiting objects are "
-                    "not scored apart"]
+            return ["motion state: no scored object carries one (each clip's note says why); moving and waiting "
+                    "objects are not scored apart"]
         return []
 
     def withheld(self, summary: Any, tracker: str | None) -> list[tuple[str, str]]:
@@ -153,6 +168,32 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         """``motion detection rate (<level>) <state> <class> <bin>`` with its interval (withheld levels left out)."""
         return [(f"motion detection rate ({level}) {state} {cls} {b}", float(rc.rate), float(rc.low), float(rc.high))
                 for state, cls, b, level, rc in _cells(summary)]
+
+    def units(self, summary: Any) -> dict[str, int]:
+        """The objects (or blocks of frames) behind every reported rate."""
+        return {f"motion detection rate ({level}) {state} {cls} {b}": int(rc.units)
+                for state, cls, b, level, rc in _cells(summary)}
+
+    def unit_counts(self, jobs: Sequence[Any], names: Collection[str]) -> dict[str, UnitCounts]:
+        """Per-unit counts of the requested ``motion detection rate (<level>) <state> <class> <bin>`` rates."""
+        import pandas as pd
+
+        parts = [c for c in (j.counts.get(self.section) for j in jobs) if c is not None]
+        if not parts:
+            return {}
+        pooled = pd.concat(parts, ignore_index=True)
+        p = self.params
+        out = {}
+        for state in STATES:
+            sub = pooled[pooled["state"] == state]
+            for cls in [*p.classes, ALL]:
+                for b in [*bin_labels(p.distance_bins_m), ALL]:
+                    for level in LEVELS:
+                        name = f"motion detection rate ({level}) {state} {cls} {b}"
+                        if name in names:
+                            out[name] = cell_units(sub, cls=cls, bin_label=b, level=level,
+                                                   object_fraction=p.object_fraction)
+        return out
 
     def rows(self, summary: Any) -> list[tuple[str, str, str, str, float]]:
         """Rate, interval and counts per state, class, bin and level."""
@@ -192,3 +233,14 @@ def _cell_text(cell: DetectionRateCell | None) -> str:
     f = cell.frame
     interval = "" if not (np.isfinite(f.low) and np.isfinite(f.high)) else f" [{100 * f.low:.1f}, {100 * f.high:.1f}]"
     return f"{100 * f.rate:.1f} %{interval} (n = {f.total})"
+
+
+def _why_no_state(job: JobInput) -> str:
+    """Why no scored object of ``job``'s clip has a motion state (checked against the clip, in this order)."""
+    if job.frames[1] <= job.frames[0]:
+        return "no frame is scored"
+    if job.gt_matches.empty:
+        return "no annotated object in the scored frames"
+    if not job.clip.info.has_track_ids:
+        return "the clip has no track ids (the motion rules follow an object from frame to frame)"
+    return "the annotation gives none and no scored object was followed long enough to tell (docs/formats.md)"

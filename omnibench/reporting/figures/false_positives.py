@@ -1,7 +1,7 @@
 """False-positive rates: the analogue of [P] Table 1, with the paper's column beside ours.
 
 [P] Table 1 (Sec. V-C) gives one false-positive rate per method without a definition;
-the harness uses ``FP / (TP + FP)`` (spec ``algorithms.md`` §7.1, register item 13,
+the harness uses ``FP / (TP + FP)`` (``docs/reconstructions.md#false-positive-rate``,
 RECON). The paper's values sit in their own, marked column and as hatched grey bars.
 
 Input table (tidy, one row per method):
@@ -22,11 +22,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, render, require_columns
+from omnibench.reporting.figures.common import RenderedFigure, legend_right, new_figure, render, require_columns
 from omnibench.reporting.reference import PaperReference, paper_method_key, paper_method_label
 from omnibench.reporting.style import REFERENCE_COLOUR, MethodStyles
 
@@ -88,7 +87,7 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
     """
     require_columns(fp, FP_COLUMNS, "false-positive table")
     methods = styles.ordered(list(dict.fromkeys(fp["method"])))
-    fig, ax = plt.subplots(figsize=(max(4.5, 1.3 * len(methods) + 2), 3.8))
+    fig, ax = new_figure((max(4.5, 1.3 * len(methods) + 2), 3.8))
     x = np.arange(len(methods))
     width = 0.38
     paper_drawn = False
@@ -110,7 +109,7 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
     ax.set_ylabel("false-positive rate FP/(TP+FP) (%)")
     ax.grid(True, axis="y", color="#dddddd", linewidth=0.6)
     if paper_drawn:
-        ax.legend(fontsize=8)
+        legend_right(ax)
     ax.set_title("False-positive rate per method")
     caption = ("Analogue of [P] Table 1: our FP/(TP+FP) per method (bars: confidence intervals) and, hatched grey, "
                f"the paper's reported values ({paper.fp_section}); the FP-rate denominator is a reconstruction (RECON).")

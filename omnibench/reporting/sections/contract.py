@@ -34,6 +34,8 @@ class RunSection(enum.Enum):
     PER_CLIP = "per clip"
     #: Detections, tracks and ground truth drawn on frames ([P] Fig. 14).
     OVERLAY = "overlay"
+    #: Every detector's missed objects and false detections as crops (``docs/gallery.md``).
+    FAILURE_CASES = "failure cases"
     #: [S2]'s classifier and track-success tables and claims (``docs/s2.md``).
     S2 = "s2"
 
