@@ -37,6 +37,7 @@ from omnibench.reporting.sections import (  # noqa: F401  (each module registers
     operating_curves,
     overlay,
     per_clip,
+    s2,
     timing,
     tracking,
 )
