@@ -73,7 +73,7 @@ def objects_from_columns(columns: Mapping[str, Sequence[Any]], defaults: Mapping
     if not _optional_ok(numeric):
         return None
     f = frame.astype(np.int64)
-    if _has_duplicate_ids(f[has_id], track[has_id]):
+    if has_duplicate_ids(f[has_id], track[has_id]):
         return None
     if periodic_width is not None:
         box[0] = np.where((box[0] < 0) | (box[0] >= periodic_width), np.mod(box[0], periodic_width), box[0])
@@ -141,12 +141,57 @@ def _optional_ok(numeric: Mapping[str, np.ndarray]) -> bool:
     return True
 
 
-def _has_duplicate_ids(frames: np.ndarray, ids: np.ndarray) -> bool:
+def has_duplicate_ids(frames: np.ndarray, ids: np.ndarray) -> bool:
     if frames.size < 2:
         return False
     order = np.lexsort((ids, frames))
     fs, ts = frames[order], ids[order]
     return bool(np.any((fs[1:] == fs[:-1]) & (ts[1:] == ts[:-1])))
+
+
+def frame_table(frame: np.ndarray, track_id: np.ndarray, has_track: np.ndarray, box: np.ndarray,
+                classes: Sequence[str], *, visibility: np.ndarray, ignore: np.ndarray,
+                ignore_rule: Sequence[str]) -> FrameTable:
+    """A :class:`FrameTable` from rows a reader has already validated (the invariants of
+    :func:`objects_from_columns`; ``x`` already wrapped on ERP clips), rows of a frame in their given order.
+
+    Parameters
+    ----------
+    frame, track_id, has_track : ndarray
+        0-based frame, exact ``int64`` id (any value where ``has_track`` is false) and whether the row has one.
+    box : ndarray, shape (4, n)
+        ``x, y, w, h`` rows.
+    classes, ignore_rule : sequence of str
+        Canonical class and ignore rule of each row.
+    visibility, ignore : ndarray
+        Visible fraction in ``[0, 1]`` and the ignore flag of each row; every other column is absent.
+    """
+    n = int(np.asarray(frame).size)
+    frame = np.asarray(frame, np.int64)
+    ordered = bool(np.all(frame[1:] >= frame[:-1]))
+    order = slice(None) if ordered else np.argsort(frame, kind="stable")
+    cls_code = {c: i for i, c in enumerate(CANONICAL_CLASSES)}
+    rule_code = {r: i for i, r in enumerate(IGNORE_RULES)}
+    values, inverse = np.unique(np.asarray(classes, dtype=object), return_inverse=True)
+    cls = np.array([cls_code[v] for v in values.tolist()], dtype=np.int8)[inverse.reshape(-1)]
+    values, inverse = np.unique(np.asarray(ignore_rule, dtype=object), return_inverse=True)
+    rules = np.array([rule_code[v] for v in values.tolist()], dtype=np.int8)[inverse.reshape(-1)]
+    nan = np.broadcast_to(np.nan, (n,))  # the columns MOTChallenge rows never have: no memory per row
+    table = {
+        "track_id": np.asarray(track_id, np.int64)[order], "has_track": np.asarray(has_track, bool)[order],
+        "box": np.asarray(box, dtype=float)[:, order], "cls": cls[order], "distance_m": nan, "ground_x": nan,
+        "ground_z": nan, "visibility": np.asarray(visibility, dtype=float)[order], "group_id": nan,
+        "ignore": np.asarray(ignore, bool)[order], "subclass": np.broadcast_to(np.array(None, dtype=object), (n,)),
+        "full": np.broadcast_to(np.nan, (4, n)), "velocity_x": nan, "velocity_z": nan, "moving": nan,
+        "waiting_s": nan, "ignore_rule": rules[order], "angle_deg": np.broadcast_to(0.0, (n,)),
+    }
+    sorted_frames = frame[order]
+    if n == 0:
+        return FrameTable(table, {})
+    starts = np.flatnonzero(np.r_[True, sorted_frames[1:] != sorted_frames[:-1]])
+    stops = np.r_[starts[1:], n]
+    return FrameTable(table, {int(f): (int(a), int(b)) for f, a, b in zip(sorted_frames[starts].tolist(),
+                                                                         starts.tolist(), stops.tolist(), strict=True)})
 
 
 class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
@@ -219,6 +264,22 @@ class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
         for frame, (a, b) in self._starts.items():
             frames[a:b] = frame
         return frames, self._c["track_id"], self._c["has_track"], self._c["box"].T
+
+    def row_columns(self) -> dict[str, np.ndarray]:
+        """Every row in table order (by frame, a frame's rows in their order), as the values its objects hold.
+
+        Keys ``frame``, ``track_id`` (``int64``; any value where ``has_track`` is false), ``has_track``, ``box``
+        (shape ``(4, n)``), ``cls`` and ``ignore_rule`` (str), ``distance_m``, ``group_id``, ``moving`` (1/0)
+        and ``waiting_s`` (NaN where the object has None), ``visibility``, ``ignore``, ``angle_deg``. Distances
+        are the stored ones: the ones :attr:`geometry` fills on lookup are not (the caller checks it is None).
+        """
+        frames, track_ids, has_track, _ = self.row_arrays()
+        c = self._c
+        return {"frame": frames, "track_id": track_ids, "has_track": has_track, "box": c["box"],
+                "cls": np.asarray(CANONICAL_CLASSES, dtype=object)[c["cls"]], "distance_m": c["distance_m"],
+                "group_id": c["group_id"], "ignore": c["ignore"], "moving": c["moving"], "waiting_s": c["waiting_s"],
+                "ignore_rule": np.asarray(IGNORE_RULES, dtype=object)[c["ignore_rule"]],
+                "visibility": c["visibility"], "angle_deg": c["angle_deg"]}
 
     def with_motion_state(self, moving: np.ndarray, waiting_s: np.ndarray) -> FrameTable:
         """The same table with the ``moving`` (1/0/NaN) and ``waiting_s`` columns replaced (rows in table order)."""
