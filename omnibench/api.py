@@ -22,6 +22,7 @@ from omnibench.evaluation.results import RunEvaluation
 from omnibench.manifest import Manifest
 from omnibench.reporting.report import build_report
 from omnibench.rundir import RunDirectory
+from omnibench.runner.phases import PhaseClock
 from omnibench.runner.run import Failure, RunOutcome, describe, execute, finish
 
 _EXECUTE_OPTIONS = ("run_dir", "workers", "executor", "address", "force", "quiet", "plain")
@@ -68,7 +69,8 @@ def report(loaded: LoadedConfig, outcome: RunOutcome, step: Callable[[str], None
     if not formats:
         return None
     try:
-        paths = build_report(outcome.run_dir, formats, step)
+        with PhaseClock(outcome.phases).phase("report"):
+            paths = build_report(outcome.run_dir, formats, step)
     except OmnibenchError:
         raise
     except Exception as exc:

@@ -3,7 +3,8 @@
 Written as ``manifest.json`` in every run directory (atomically); it holds the
 config as written (``${VAR}`` references kept, never their values: ``docs/guarantees.md``, Containment) and the
 hash of the resolved config, the omnibench version, the git commit when available,
-the versions of the key packages, the CPU model and core count, and start/end times.
+the versions of the key packages, the CPU model and core count, start/end times, and the wall and CPU
+seconds of each phase of the run (:class:`PhaseTime`, ``docs/internals.md``, Run directory).
 """
 
 from __future__ import annotations
@@ -23,6 +24,41 @@ from omnibench.errors import OmnibenchError, did_you_mean
 
 KEY_PACKAGES = ("numpy", "scipy", "opencv-contrib-python-headless", "numba", "llvmlite", "pandas", "pyarrow",
                 "matplotlib", "scikit-image", "filterpy", "pydantic", "motmetrics", "dask", "distributed")
+
+
+#: The phases of a run, in the order they run (``report`` is written by the caller of the runner).
+PHASES = ("generate", "open clips", "detect", "evaluate", "combine", "readings", "report")
+
+
+@dataclass(frozen=True)
+class PhaseTime:
+    """The cost of one phase of a run.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`PHASES`.
+    wall_s : float
+        Wall seconds from the phase's start to its end.
+    cpu_s : float
+        CPU seconds of the run's own process in the phase plus those the jobs it ran spent in worker processes
+        (each job measures its own; a job that raised reports none).
+    """
+
+    name: str
+    wall_s: float
+    cpu_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object stored in ``extra.phases``."""
+        return {"name": self.name, "wall_s": self.wall_s, "cpu_s": self.cpu_s}
+
+    @classmethod
+    def from_json(cls, data: Any) -> PhaseTime:
+        """A phase from its JSON object (:meth:`to_json`)."""
+        if not isinstance(data, dict) or not {"name", "wall_s", "cpu_s"} <= set(data):
+            raise OmnibenchError("manifest.json: extra.phases", "each phase is an object with name, wall_s and cpu_s")
+        return cls(str(data["name"]), float(data["wall_s"]), float(data["cpu_s"]))
 
 
 @dataclass
@@ -67,6 +103,15 @@ class Manifest:
         """The CPU count beside :attr:`load_average`."""
         value = self.extra.get("cpus")
         return None if value is None else int(value)
+
+    @property
+    def phases(self) -> tuple[PhaseTime, ...]:
+        """The wall and CPU seconds of each phase of the run's last invocation (empty in runs made before they were
+        recorded)."""
+        value = self.extra.get("phases", [])
+        if not isinstance(value, list):
+            raise OmnibenchError("manifest.json: extra.phases", "is a list of phases")
+        return tuple(PhaseTime.from_json(item) for item in value)
 
     @classmethod
     def new(cls, config: dict[str, Any], config_hash: str, config_source: str) -> Manifest:

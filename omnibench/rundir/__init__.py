@@ -2,7 +2,8 @@
 
 A run directory ``runs/<config-name>-<UTC time>-<config hash 8>/`` holds::
 
-    manifest.json          what ran, with what, where, when (omnibench.manifest.Manifest)
+    manifest.json          what ran, with what, where, when (omnibench.manifest.Manifest); extra.phases: the wall
+                           and CPU seconds of each phase of the run's last invocation (PhaseTime)
     jobs.json              the detect and evaluate jobs, the clips, the failures, the layout version
     metrics.json           the combined evaluation (omnibench.evaluation.results.RunEvaluation)
     readings.json          the readings of [P] the run made (omnibench.paper.reading_record.ReadingsRecord),

@@ -22,6 +22,7 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
+from dataclasses import dataclass
 from multiprocessing.managers import SyncManager
 from typing import Any, Protocol, TypeAlias
 
@@ -34,6 +35,29 @@ PARENT_POLL_SECONDS = 0.5
 Job: TypeAlias = Callable[..., Any]
 #: ``(key, result, error)`` of a finished job: its result and None, or None and the exception it raised.
 JobResult: TypeAlias = tuple[str, Any, BaseException | None]
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A job's value with the CPU seconds its worker process spent on it (what :func:`timed_call` returns)."""
+
+    value: Any
+    cpu_s: float
+
+
+def timed_call(fn: Job, *args: Any) -> Timed:
+    """Run ``fn(*args)`` in a worker and measure its CPU seconds there (the run's phase times add them up)."""
+    cpu0 = time.process_time()
+    value = fn(*args)
+    return Timed(value, time.process_time() - cpu0)
+
+
+def _untimed(value: Any, executor: LocalExecutor | DaskExecutor) -> Any:
+    """The job's own value of a :class:`Timed` result, its CPU seconds added to ``executor.worker_cpu_seconds``."""
+    if isinstance(value, Timed):
+        executor.worker_cpu_seconds += value.cpu_s
+        return value.value
+    return value
 
 
 class ProgressQueue(Protocol):
@@ -60,6 +84,11 @@ class Executor(Protocol):
     @property
     def workers(self) -> int:
         """How many jobs run at once."""
+
+    @property
+    def worker_cpu_seconds(self) -> float:
+        """CPU seconds the jobs that returned have spent in worker processes so far (0 for jobs run in this
+        process, whose CPU time is this process's own)."""
 
     def progress_queue(self) -> ProgressQueue | None:
         """A queue the jobs can report frame progress into, or None when progress is not streamed back."""
@@ -137,6 +166,7 @@ class SerialExecutor:
 
     name = "serial"
     workers = 1
+    worker_cpu_seconds = 0.0
 
     def __init__(self) -> None:
         self._pending: list[tuple[str, Job, tuple[Any, ...]]] = []
@@ -181,6 +211,7 @@ class LocalExecutor:
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
+        self.worker_cpu_seconds = 0.0
         self._ctx = mp.get_context("spawn")
         self._pool = self._new_pool(workers)
         self._manager = SyncManager(ctx=self._ctx)
@@ -202,7 +233,7 @@ class LocalExecutor:
         """Start ``fn(*args)`` in a worker."""
         self._calls[key] = (fn, args)
         with interrupts_held():  # the pool starts a worker process on a submit, while it has fewer than its number
-            future = self._pool.submit(fn, *args)
+            future = self._pool.submit(timed_call, fn, *args)
         self._futures[future] = key
 
     def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
@@ -219,7 +250,7 @@ class LocalExecutor:
                     broken.append(key)
                     continue
                 self._calls.pop(key, None)
-                yield key, (None if exc else fut.result()), exc
+                yield key, (None if exc else _untimed(fut.result(), self)), exc
             if broken:
                 yield from self._recover(broken)
 
@@ -233,8 +264,8 @@ class LocalExecutor:
             alone = self._new_pool(1)
             try:
                 with interrupts_held():
-                    future = alone.submit(fn, *args)
-                value = future.result()
+                    future = alone.submit(timed_call, fn, *args)
+                value = _untimed(future.result(), self)
             except BrokenProcessPool:
                 yield key, None, WorkerDied("the worker process running this job died (killed by a signal or out "
                                             "of memory)")
@@ -285,6 +316,7 @@ class DaskExecutor:
             self._client = Client(self._cluster)
         self._client.run(_init_worker)
         self.workers = len(self._client.scheduler_info().get("workers", {})) or workers
+        self.worker_cpu_seconds = 0.0
         self._futures: dict[Any, str] = {}  # distributed.Future -> key
 
     def progress_queue(self) -> None:
@@ -293,7 +325,7 @@ class DaskExecutor:
 
     def submit(self, key: str, fn: Job, *args: Any) -> None:
         """Submit ``fn(*args)`` to the cluster."""
-        fut = self._client.submit(fn, *args, pure=False)
+        fut = self._client.submit(timed_call, fn, *args, pure=False)
         self._futures[fut] = key
 
     def results(self, poll: Callable[[], None] | None = None) -> Iterator[JobResult]:
@@ -309,7 +341,7 @@ class DaskExecutor:
             if fut.status == "error":
                 yield key, None, fut.exception()
             else:
-                yield key, fut.result(), None
+                yield key, _untimed(fut.result(), self), None
 
     def close(self, cancel: bool = False) -> None:
         """Disconnect (and stop the LocalCluster this executor started)."""

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from omnibench.manifest import PhaseTime
 from omnibench.rundir.records import Failure
 from omnibench.runner.failures import describe
 
@@ -23,6 +24,8 @@ class RunOutcome:
     computed: int = 0
     metrics: Any = None
     report: Path | None = None
+    #: Wall and CPU seconds of each phase so far (``omnibench.runner.phases``; the manifest's ``extra.phases``).
+    phases: list[PhaseTime] = field(default_factory=list)
 
     @property
     def exit_code(self) -> int:

@@ -36,6 +36,7 @@ from omnibench.runner.executors import make_executor
 from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
+from omnibench.runner.phases import PhaseClock
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, clip_passes, clip_refs
 from omnibench.runner.plugins import changed_plugins, plugin_prints
 from omnibench.runner.progress import RunProgress
@@ -122,44 +123,51 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     """Every stage of a run on an executor that is already running (the run's own, or its parent's for a reading)."""
     cache = cache_root()
     outcome = RunOutcome(run_dir, "running")
+    clock = PhaseClock(outcome.phases, lambda: pool.worker_cpu_seconds)
     manifest.extra.update(executor=pool.name, workers=pool.workers)
     progress.log(f"run directory: {run_dir}")
     manifest.extra.update(remap=_remap_path(progress))
-    for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
-        progress.log(f"removed the temporary folder of a killed job: {stale}")
-    clips = _generate(loaded, pool, progress, cache / "clips", outcome)
-    recorded = _recorded_paths(loaded, clips)
-    clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
-    plan = build_plan(loaded, clips, counts)
-    for line in changed_plugins(plugin_prints([d.name for d in loaded.detectors], [t.name for t in loaded.trackers]),
-                                cache / "plugins"):
-        progress.log(line)
-    _warn_short_clips(loaded, plan, counts, progress)
-    if loaded.points:
-        save_points(run_dir, loaded.points)
-        progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
-                     f"{len(plan.eval_jobs)} evaluation jobs")
-    failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome, changed)
-    if outcome.computed:  # the load the detectors ran under (the real-time claim reports it)
-        manifest.extra.update(load_average=round(os.getloadavg()[0], 2), cpus=os.cpu_count())
-        manifest.save(run_dir)
-    _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
-              failed_detect)
-    outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress)
-    if loaded.points:
-        progress.step("combining", "writing the sweep table")
-    write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
+    with clock.phase("generate"):
+        for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
+            progress.log(f"removed the temporary folder of a killed job: {stale}")
+        clips = _generate(loaded, pool, progress, cache / "clips", outcome)
+    with clock.phase("open clips"):  # and plan the jobs
+        recorded = _recorded_paths(loaded, clips)
+        clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
+        plan = build_plan(loaded, clips, counts)
+        for line in changed_plugins(plugin_prints([d.name for d in loaded.detectors],
+                                                  [t.name for t in loaded.trackers]), cache / "plugins"):
+            progress.log(line)
+        _warn_short_clips(loaded, plan, counts, progress)
+        if loaded.points:
+            save_points(run_dir, loaded.points)
+            progress.log(f"sweep: {len(loaded.points)} points, {len(plan.detect_jobs)} detect and "
+                         f"{len(plan.eval_jobs)} evaluation jobs")
+    with clock.phase("detect"):
+        failed_detect = _detect(plan, pool, progress, cache / "jobs", run_dir, force, outcome, changed)
+        if outcome.computed:  # the load the detectors ran under (the real-time claim reports it)
+            manifest.extra.update(load_average=round(os.getloadavg()[0], 2), cpus=os.cpu_count())
+            manifest.save(run_dir)
+    with clock.phase("evaluate"):
+        _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
+                  failed_detect)
+    with clock.phase("combine"):
+        outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress)
+        if loaded.points:
+            progress.step("combining", "writing the sweep table")
+        write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
     stages = ReadingStages(
         evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
                                                                 force, into, failed_detect, title),
         combine=lambda requests: _combine_readings(requests, pool, progress, run_dir),
         run=lambda sub, sub_dir: _sub_run(sub, sub_dir, pool, progress, force),
         log=progress.log, warn=progress.warn)
-    record = make_readings(loaded, plan, run_dir, outcome, stages)
-    if record is not None and outcome.metrics is not None:
-        outcome.metrics = with_made_readings(outcome.metrics, record, run_dir, loaded.config.paper_roles,
-                                             _load_of(run_dir))
-        rundir.write_metrics(run_dir, outcome.metrics)
+    with clock.phase("readings"):
+        record = make_readings(loaded, plan, run_dir, outcome, stages)
+        if record is not None and outcome.metrics is not None:
+            outcome.metrics = with_made_readings(outcome.metrics, record, run_dir, loaded.config.paper_roles,
+                                                 _load_of(run_dir))
+            rundir.write_metrics(run_dir, outcome.metrics)
     finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
     return outcome
 
@@ -187,13 +195,15 @@ def finish(manifest: Manifest, run_dir: Path, outcome: RunOutcome, final: bool =
     """Record the run's end in its manifest.
 
     With ``final`` false (a report is still to be written) the status is ``reporting``: a run is
-    ``finished`` or ``failed`` only once every output exists (the report writer calls this again).
+    ``finished`` or ``failed`` only once every output exists (the report writer calls this again). The phases
+    measured so far (``outcome.phases``) replace those of an earlier invocation of the run.
     """
     outcome.status = "failed" if outcome.failures else "finished"
     manifest.status = outcome.status if final else "reporting"
     manifest.finished_utc = utc_now()
     manifest.extra.update(jobs_reused=outcome.reused, jobs_computed=outcome.computed,
-                          failures=[f.to_json() for f in outcome.failures])
+                          failures=[f.to_json() for f in outcome.failures],
+                          phases=[p.to_json() for p in outcome.phases])
     manifest.save(run_dir)
 
 

@@ -1,4 +1,5 @@
-"""The table ``omnibench run`` prints at the end: headline numbers per method, failures, the report path."""
+"""The table ``omnibench run`` prints at the end: headline numbers per method, failures, the phase split, the report
+path."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from omnibench.evaluation.detection_rate import unit_name
 from omnibench.evaluation.intervals import rate_text
 from omnibench.evaluation.timing import TOTAL
 from omnibench.paper.quantities import run_sample, sample_text
+from omnibench.runner.phases import phase_line
 from omnibench.runner.run import RunOutcome
 
 
@@ -100,6 +102,9 @@ def print_summary(outcome: RunOutcome, console: Console | None = None) -> None:
         console.print(f"[red]failed[/red]: clip {escape(f.clip)}, {escape(f.component)}: {escape(f.error)}",
                       highlight=False)
     console.print(f"jobs: {outcome.computed} computed, {outcome.reused} reused from the cache", highlight=False)
+    phases = phase_line(outcome.phases)
+    if phases is not None:
+        console.print(phases, highlight=False, markup=False)
     console.print(f"run directory: {outcome.run_dir}", highlight=False)
     if outcome.report is not None:
         console.print(f"report: {outcome.report}", highlight=False)
