@@ -11,7 +11,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 CONFIG ?= configs/sunny.yaml
 PYTEST_ARGS ?=
 
-.PHONY: run run-check test test-all bench install dev lint typecheck lock clean
+.PHONY: run run-check test test-all bench bench-stages install dev lint typecheck lock clean
 
 $(BIN)/python:
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
@@ -59,8 +59,15 @@ test: $(STAMP_DEV)
 test-all: $(STAMP_DEV)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
+# Every benchmark; BENCH= picks some (a file or node id under benchmarks/, e.g. BENCH=benchmarks/test_bench_stages.py).
+# The terminal summary ends with the lines the benchmarks report, among them each stage's cost per frame and the
+# main job's phase split (benchmarks/test_bench_stages.py; `make bench-stages` runs only that one).
+BENCH ?= benchmarks
 bench: $(STAMP_DEV)
-	$(BIN)/python -m pytest benchmarks --benchmark-enable --benchmark-only $(PYTEST_ARGS)
+	$(BIN)/python -m pytest $(BENCH) --benchmark-enable --benchmark-only $(PYTEST_ARGS)
+
+bench-stages: $(STAMP_DEV)
+	$(BIN)/python -m pytest benchmarks/test_bench_stages.py --benchmark-enable --benchmark-only $(PYTEST_ARGS)
 
 lint: $(STAMP_DEV)
 	$(BIN)/ruff check omnibench tests benchmarks
