@@ -5,8 +5,11 @@ truth with misses, false positives and identity switches) of 20k and 200k ground
 ``OMNIBENCH_BENCH_LARGE=1`` (minutes per tool), are scored by the three tools side by side, each in a fresh
 process: ``omnibench evaluate`` (the command as a user runs it), TrackEval and py-motmetrics
 (:mod:`benchmarks.reference_tools`). The child's wall time, CPU time and peak resident memory (``wait4``'s
-``ru_maxrss``) are measured and printed as a table. CLEAR (MOTA, MOTP, IDSW, FP, FN), IDF1 and HOTA must agree
-within 1e-9; omnibench must take less CPU time than both tools at every size (CPU time: the machine is shared, and
+``ru_maxrss``) are measured and printed as a table. Each number is checked against the tool whose rule omnibench
+follows (``docs/metrics.md``, Tracking): the CLEAR counts (IDSW, FP, FN, matches) exactly and MOTA and MOTP within
+1e-9 against py-motmetrics, HOTA (DetA, AssA) and IDF1 within 1e-9 against TrackEval. TrackEval's CLEAR favours
+only the previous frame's matches, so its counts may differ in rare cases (858 switches against its 862 at 200k
+rows): the difference is printed, not asserted; omnibench must take less CPU time than both tools at every size (CPU time: the machine is shared, and
 wall time counts the other jobs' load) and, at 1M rows, less peak memory. With ``OMNIBENCH_BENCH_LARGE=1`` a
 2-million-row file is also evaluated by omnibench alone: at most 40 s and 2 GB peak.
 """
@@ -87,12 +90,14 @@ def test_evaluate_is_ahead_of_trackeval_and_motmetrics(rows, tmp_path, bench_rep
         bench_report(line)
     ours, te, mm = (results[t].numbers for t in TOOLS)
     assert ours["idsw"] > 0 and ours["fp"] > 0 and ours["fn"] > 0
+    bench_report(f"{seq.gt_rows:>9,d} GT rows  CLEAR counts, TrackEval - omnibench: "
+                 + ", ".join(f"{k} {te[k] - ours[k]:+d}" for k in ("idsw", "fp", "fn", "matches")))
     for key in ("idsw", "fp", "fn", "matches"):
-        assert ours[key] == te[key] == mm[key], key
-    for key in ("mota", "motp", "idf1", "hota", "deta", "assa"):
-        assert abs(ours[key] - te[key]) <= TOLERANCE, (key, ours[key], te[key])
+        assert ours[key] == mm[key], (key, ours[key], mm[key])
     for key in ("mota", "idf1"):
         assert abs(ours[key] - mm[key]) <= TOLERANCE, (key, ours[key], mm[key])
+    for key in ("idf1", "hota", "deta", "assa"):
+        assert abs(ours[key] - te[key]) <= TOLERANCE, (key, ours[key], te[key])
     assert abs((1.0 - ours["motp"]) - mm["motp"]) <= TOLERANCE  # motmetrics' MOTP is the mean distance 1 - IoU
     cpu = {t: m.cpu_s for t, m in results.items()}
     assert cpu["omnibench"] < min(cpu["trackeval"], cpu["motmetrics"]), cpu

@@ -4,12 +4,17 @@ Bernardin & Stiefelhagen 2008 (CLEAR-MOT) and Ristani et al. 2016 (IDF1), comput
 the event rules of motmetrics 1.4.0's ``MOTAccumulator`` (the parity tests check every
 count against motmetrics and MOTA/IDF1 against TrackEval):
 
-1. per frame, a ground-truth object keeps the track it was last matched to when that
-   track is present and still within the matching distance (objects in input order);
+1. per frame, a ground-truth object keeps the track it was last matched to (in the
+   previous frame or before it was missed) when that track is present and still within
+   the matching distance (objects in input order);
 2. the remaining pairs are assigned by Hungarian assignment on the distances (most
    matches first, then least total distance); a match to another track than the
    object's last one is an identity switch;
 3. unmatched objects are misses, unmatched tracks false positives.
+
+TrackEval's CLEAR favours only the previous frame's matches and maximises the summed
+similarity in one assignment, so its switch and match counts can differ in rare cases
+(``docs/metrics.md``, Tracking; ``tests/evaluation/test_clear_switch_rule.py``).
 
 Fragmentations count, per object, the changes from tracked to missed between its first
 and last tracked frame; an object is mostly tracked when tracked in >= 80 % of its

@@ -155,9 +155,11 @@ def read_mot(path: str | Path, options: ReadOptions | None = None) -> Clip:
     periodic_width = size[0] if projection in ("dual_fisheye", "equirect") else None
     ground_truth, has_ids, warnings = read_mot_ground_truth(gt_file, class_map, num_frames, periodic_width, size,
                                                             rules, duplicate_ids=options.duplicate_ids, source=source,
-                                                            kept=options.kept)
+                                                            kept=None if options.frame_range is None else
+                                                            options.kept)
     evaluated = tuple(int(v) for v in extra["evaluatedframes"].split()) if extra.get("evaluatedframes") else None
-    last = max((f for f, objs in ground_truth.items() if objs), default=-1)
+    last = (max(ground_truth, default=-1) if isinstance(ground_truth, FrameTable)  # its frames all have objects
+            else max((f for f, objs in ground_truth.items() if objs), default=-1))
     if evaluated is None and length is None and ground_truth and last < num_frames - 1:
         evaluated = (0, last + 1)  # a gt.txt alone does not say how long it is: frames after its last row are unannotated
     info = ClipInfo(
