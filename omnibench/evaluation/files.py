@@ -17,7 +17,6 @@ import pandas as pd
 from omnibench.clips.choices import Projection
 from omnibench.clips.classes import ClassMap
 from omnibench.clips.formats.mot import MOT_DEFAULT_LABELS, read_mot_ground_truth, read_mot_results
-from omnibench.clips.groundtruth import outside_image
 from omnibench.clips.model import Clip, ClipInfo
 from omnibench.errors import OmnibenchError
 from omnibench.records import DETECTION_COLUMNS, TIMING_COLUMNS, TRACK_COLUMNS
@@ -72,21 +71,13 @@ def is_bare_mot_text(gt: str | Path, format: str | None) -> bool:
     return not (folder / "seqinfo.ini").is_file()
 
 
-def _check_rows(res: pd.DataFrame, pred_file: str | Path, image_size: tuple[int, int], periodic: bool,
-                num_frames: int) -> None:
+def _check_frames(res: pd.DataFrame, pred_file: str | Path, num_frames: int) -> None:
     late = res["frame"].to_numpy() >= num_frames
     if late.any():
         frames = res["frame"].to_numpy()[late] + 1
         raise OmnibenchError(str(pred_file), f"{int(late.sum())} rows are past the clip's last frame {num_frames} "
                              f"(frames {int(frames.min())}..{int(frames.max())}, 1-based): they cannot be scored; "
                              "give the ground truth's full length (seqinfo.ini seqLength) or cut the file")
-    x, y, w, h = (res[c].to_numpy(float) for c in ("x", "y", "w", "h"))
-    out = outside_image(x, y, w, h, image_size, periodic)
-    if out.any():
-        first = res.iloc[int(np.flatnonzero(out)[0])]
-        raise OmnibenchError(str(pred_file), f"{int(out.sum())} boxes lie entirely outside the {image_size[0]}x"
-                             f"{image_size[1]} image (first: frame {int(first['frame']) + 1}, box "
-                             f"{first['x']:g},{first['y']:g},{first['w']:g},{first['h']:g})")
 
 
 def prediction_tables(pred_file: str | Path, image_size: tuple[int, int], periodic: bool, num_frames: int
@@ -95,17 +86,17 @@ def prediction_tables(pred_file: str | Path, image_size: tuple[int, int], period
 
     Boxes are put in the periodic convention (``0 <= x < W``) when ``periodic``; centres
     are box centres, x wrapped likewise. Rows are never dropped quietly: a row past the
-    clip's last frame, or a box entirely outside the image, is refused (it would otherwise
-    be scored as nothing, neither a match nor a false positive).
+    clip's last frame is refused (no frame exists to score it in), while a box entirely
+    outside the image is kept and scored as ``run`` scores a detector's box: it matches
+    nothing, a false positive (``docs/metrics.md``, false_positives).
 
     Raises
     ------
     OmnibenchError
-        For a malformed file, a row past the clip's ``num_frames``, a box outside the image,
-        a mix of rows with and without ids, or an id repeated in one frame.
+        For a malformed file, a row past the clip's ``num_frames``, a mix of rows with and without ids, or an id repeated in one frame.
     """
     res = read_mot_results(pred_file).sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
-    _check_rows(res, pred_file, image_size, periodic, num_frames)
+    _check_frames(res, pred_file, num_frames)
     x, y, w, h = (res[c].to_numpy(float) for c in ("x", "y", "w", "h"))
     cx = x + w / 2.0
     if periodic:

@@ -105,8 +105,6 @@ def test_mot360_is_not_exhaustive_so_no_false_positive_rate(tmp_path, capsys, da
 
 @pytest.mark.parametrize(("extra_row", "message"), [
     ("11,1,101,100,20,40,1,-1,-1,-1", "1 rows are past the clip's last frame 10 (frames 11..11, 1-based)"),
-    ("5,1,99999,100,20,40,1,-1,-1,-1", "1 boxes lie entirely outside the 1000x500 image (first: frame 5, box 99999"),
-    ("5,1,10,-90,20,40,1,-1,-1,-1", "1 boxes lie entirely outside the 1000x500 image"),
 ])
 def test_result_rows_that_cannot_be_scored_are_refused_not_dropped(tmp_path, capsys, extra_row, message):
     """Before, such rows vanished and the metrics equalled those of a file without them."""

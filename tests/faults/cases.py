@@ -302,8 +302,8 @@ CASES: list[Case] = [
     # --- omnibench evaluate ----------------------------------------------------------------------------------
     Case("pred rows past the last frame", _gt_and_pred("1,1,2,2,8,8,1,-1,-1,-1\n40,1,2,2,8,8,1,-1,-1,-1\n"),
          ["evaluate", "--gt", NATIVE, "--pred", "{tmp}/pred.txt"], 2, r"pred\.txt$", "past the clip's last frame"),
-    Case("pred box outside the image", _gt_and_pred("1,1,2,5000,8,8,1,-1,-1,-1\n"),
-         ["evaluate", "--gt", NATIVE, "--pred", "{tmp}/pred.txt"], 2, r"pred\.txt$", "outside"),
+    Case("pred box outside the image is scored (a false positive, as in run)",
+         _gt_and_pred("1,1,2,5000,8,8,1,-1,-1,-1\n"), ["evaluate", "--gt", NATIVE, "--pred", "{tmp}/pred.txt"], 0),
     Case("pred malformed line", _gt_and_pred("1,1,2,2,8,8,1,-1,-1,-1\n1,2,3\n"),
          ["evaluate", "--gt", NATIVE, "--pred", "{tmp}/pred.txt"], 2, r"pred\.txt:2", "malformed line"),
     Case("pred not found", lambda t, m: native_clip(t, num_frames=6), ["evaluate", "--gt", NATIVE, "--pred",
