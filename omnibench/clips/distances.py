@@ -12,7 +12,6 @@ import math
 from collections.abc import Mapping
 from dataclasses import replace
 
-from omnibench.clips.camera import geometry_for
 from omnibench.clips.formats.object_table import FrameTable
 from omnibench.clips.model import ClipInfo, GroundTruthObject
 
@@ -35,6 +34,10 @@ def with_ground_distances(info: ClipInfo, ground_truth: Mapping[int, tuple[Groun
         ground distance (boxes whose bottom lies at or above the horizon stay None); a
         :class:`~omnibench.clips.formats.object_table.FrameTable` stays one and fills them on lookup.
     """
+    if not info.camera:  # no camera block: uncalibrated, no geometry (and no camera models imported)
+        return ground_truth if isinstance(ground_truth, FrameTable) else dict(ground_truth)
+    from omnibench.clips.camera import geometry_for  # the camera models load OpenCV and the compiled kernels
+
     if isinstance(ground_truth, FrameTable):
         geometry = geometry_for(info, info.ref_size)
         return ground_truth if geometry is None else ground_truth.with_geometry(geometry)

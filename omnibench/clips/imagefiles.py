@@ -11,7 +11,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from omnibench.errors import OmnibenchError
@@ -51,6 +50,8 @@ def read_image(path: str | Path, flags: int, where: str, what: str) -> np.ndarra
     if not os.path.isfile(path):
         raise OmnibenchError(where, f"{what} not found")
     data = np.fromfile(path, dtype=np.uint8)
+    import cv2  # imported where used: OpenCV costs a fraction of a second to load
+
     image = cv2.imdecode(data, flags) if data.size else None
     if image is None:
         raise OmnibenchError(where, f"cannot read {what} (corrupt or not an image)")

@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from omnibench.clips.imagefiles import read_image
@@ -80,6 +79,8 @@ class LabelFolder:
 
 def read_gray(path: str | Path, where: str, what: str) -> np.ndarray:
     """Read an image as single-channel ``uint8`` (raise at ``where`` when missing or unreadable)."""
+    import cv2  # imported where used: reading annotations without label images does not load OpenCV
+
     return read_image(path, cv2.IMREAD_GRAYSCALE, where, f"{what} file")
 
 

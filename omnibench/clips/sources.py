@@ -20,14 +20,17 @@ import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import cv2
 import numpy as np
 
 from omnibench.clips.imagefiles import opencv_path, printable, read_image
 from omnibench.clips.model import ClipInput
 from omnibench.clips.packed.layout import STORE_SUFFIX
 from omnibench.errors import OmnibenchError
+
+if TYPE_CHECKING:
+    import cv2
 
 VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
 ARRAY_SUFFIX = ".npy"
@@ -118,6 +121,8 @@ class VideoSource(FrameSource):
             raise OmnibenchError(str(self.path), "video file not found")
         cap = self._open()
         try:
+            import cv2  # imported where used: reading annotations without frames does not load OpenCV
+
             self._count = int(round(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0))
             self._fps = float(cap.get(cv2.CAP_PROP_FPS) or 0.0)
             self._size = (int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)))
@@ -131,6 +136,8 @@ class VideoSource(FrameSource):
         return (ClipInput("video", self.path),)
 
     def _open(self) -> cv2.VideoCapture:
+        import cv2
+
         cap = cv2.VideoCapture(opencv_path(self.path, "video"))
         if not cap.isOpened():
             cap.release()
@@ -447,6 +454,8 @@ def open_source(path: str | Path, pattern: str | None = None, fps: float | None 
 
 
 def _imread(f: Path, index: int) -> np.ndarray:
+    import cv2
+
     return read_image(f, cv2.IMREAD_COLOR, printable(f"{f} frame {index + 1}"), "frame image")
 
 

@@ -41,13 +41,37 @@ ALPHAS = np.arange(0.05, 0.99, 0.05)
 _EPS = np.finfo(float).eps
 
 
-@dataclass(frozen=True, slots=True)
 class HotaFrame:
-    """One frame: ground-truth ids (rows), tracker ids (columns), similarity in ``[0, 1]``."""
+    """One frame: ground-truth ids (rows), tracker ids (columns), similarity in ``[0, 1]``.
 
-    gt_ids: np.ndarray
-    tracker_ids: np.ndarray
-    similarity: np.ndarray
+    The similarity is held sparse (its positive entries and the matrix shape): a frame's boxes
+    overlap few others, so a long sequence keeps a small fraction of its dense matrices;
+    :attr:`similarity` gives the dense matrix back, value for value.
+
+    Parameters
+    ----------
+    gt_ids, tracker_ids : ndarray of int
+        Ids of the rows and columns.
+    similarity : ndarray, shape (len(gt_ids), len(tracker_ids))
+        Similarity of every pair.
+    """
+
+    __slots__ = ("_cols", "_rows", "_values", "gt_ids", "tracker_ids")
+
+    def __init__(self, gt_ids: np.ndarray, tracker_ids: np.ndarray, similarity: np.ndarray) -> None:
+        self.gt_ids = np.asarray(gt_ids)
+        self.tracker_ids = np.asarray(tracker_ids)
+        s = np.asarray(similarity, dtype=float).reshape(len(self.gt_ids), len(self.tracker_ids))
+        rows, cols = np.nonzero(s)
+        self._rows, self._cols = rows.astype(np.int32), cols.astype(np.int32)
+        self._values = s[rows, cols]
+
+    @property
+    def similarity(self) -> np.ndarray:
+        """The dense ``(len(gt_ids), len(tracker_ids))`` similarity matrix."""
+        out = np.zeros((len(self.gt_ids), len(self.tracker_ids)))
+        out[self._rows, self._cols] = self._values
+        return out
 
 
 @dataclass

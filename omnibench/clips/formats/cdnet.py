@@ -20,7 +20,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from omnibench.camera.seam import Box
@@ -96,6 +95,8 @@ def read_cdnet(path: str | Path, options: ReadOptions | None = None) -> Clip:
 
 def motion_boxes(label_mask: np.ndarray, min_area_px: int) -> list[Box]:
     """Boxes of the 8-connected components of the motion label with at least ``min_area_px`` pixels."""
+    import cv2  # imported where used: reading other formats (omnibench evaluate) does not load OpenCV
+
     count, _, stats, _ = cv2.connectedComponentsWithStats((label_mask == MOTION).astype(np.uint8), connectivity=8)
     keep = stats[1:][stats[1:, cv2.CC_STAT_AREA] >= min_area_px]
     return [Box(float(x), float(y), float(w), float(h)) for x, y, w, h, _ in keep.tolist()]
