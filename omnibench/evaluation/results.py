@@ -10,6 +10,7 @@ the JSON form is a direct mapping (NaN written as null and read back as NaN) and
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -231,6 +232,19 @@ def metric_table(ev: RunEvaluation) -> pd.DataFrame:
     return frame.astype({"value": float, "ci_lo": float, "ci_hi": float, "units": int}) if not frame.empty else frame
 
 
+@functools.cache
+def _dataclass_fields(tp: type) -> tuple[tuple[str, Any, bool], ...]:
+    """``(name, type, required)`` of every field of a dataclass, resolved once per class.
+
+    Resolving the type hints is most of the cost of reading a ``metrics.json`` (every cell of
+    every method and clip is a dataclass), so it is done once per class, not once per value.
+    """
+    hints = typing.get_type_hints(tp)
+    return tuple((f.name, hints[f.name],
+                  f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
+                 for f in dataclasses.fields(tp))
+
+
 def _from_plain(tp: Any, value: Any) -> Any:
     """Rebuild a value of type ``tp`` from its JSON form."""
     origin = typing.get_origin(tp)
@@ -240,11 +254,8 @@ def _from_plain(tp: Any, value: Any) -> Any:
             return math.nan if float in args else None
         return _from_plain(args[0], value)
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
-        hints = typing.get_type_hints(tp)
-        required = {f.name for f in dataclasses.fields(tp)
-                    if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
-        kwargs = {f.name: _from_plain(hints[f.name], value[f.name])
-                  for f in dataclasses.fields(tp) if f.name in value or f.name in required}
+        kwargs = {name: _from_plain(hint, value[name])
+                  for name, hint, required in _dataclass_fields(tp) if required or name in value}
         return tp(**kwargs)
     if origin is dict:
         _, vt = typing.get_args(tp)

@@ -30,6 +30,7 @@ from omnibench import storage
 from omnibench.camera import rotated
 from omnibench.clips.model import Clip, GroundTruthObject
 from omnibench.errors import OmnibenchError
+from omnibench.reporting.frames import frames_at
 from omnibench.rundir import EvalJobEntry, RunDirectory
 
 DETECTION_BGR = (0, 200, 0)
@@ -213,7 +214,10 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
     tracks = _by_frame(tables.tracks, start, stop) if tables.tracks is not None else {}
     empty_d = tables.detections.iloc[0:0]
     empty_t = tables.tracks.iloc[0:0] if tables.tracks is not None else None
-    for index, frame in enumerate(processing_frames(clip, tables.image_size)):
+    # a few frames (the report's strip): only those are read and converted (frames.frames_at)
+    frames = enumerate(processing_frames(clip, tables.image_size)) if only is None else \
+        frames_at(clip, tables.image_size, only)
+    for index, frame in frames:
         if index >= stop:
             break
         if index < start or (only is not None and index not in only):

@@ -39,6 +39,7 @@ def tracking_section(ctx: SectionContext) -> Section:
 
 
 def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> pd.DataFrame:
+    """The position differences of every detector + tracker on every clip, each job's tables read once."""
     parts = []
     for m in tidy.tracker_methods(ev):
         for entry in run.eval_jobs():
@@ -46,7 +47,8 @@ def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> 
                 continue
             try:
                 (w, _), periodic = run.image_size(entry)
-                diffs = position_differences(run.tracks(entry, m.tracker), run.detections(entry),
+                tables = run.detect_tables(entry, [m.tracker])  # detections and tracks in one read
+                diffs = position_differences(tables.tracks[m.tracker], tables.detections,
                                              run.matches(entry, m.tracker), float(w) if periodic else None)
             except OmnibenchError as exc:
                 notes.append(f"position differences of {m.label} on {entry.clip_id} not shown: {exc.where}: {exc.what}")
