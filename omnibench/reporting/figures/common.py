@@ -16,7 +16,9 @@ from pathlib import Path
 import matplotlib
 import pandas as pd
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import RendererAgg
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
 
 from omnibench import storage
 from omnibench.clips.model import CANONICAL_CLASSES
@@ -71,11 +73,33 @@ def new_figure(figsize: tuple[float, float]) -> tuple[Figure, Axes]:
 
 
 def render(fig: Figure, name: str, title: str, caption: str) -> RenderedFigure:
-    """Rasterise and vectorise a matplotlib figure."""
+    """Rasterise and vectorise a matplotlib figure, each cropped to its drawn content.
+
+    The PNG is cropped to :func:`tight_png_box`: the bytes of ``savefig(bbox_inches="tight")``
+    without its extra layout pass (``tests/reporting/test_figure_bytes.py``).
+    """
     png, svg = io.BytesIO(), io.BytesIO()
-    fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches=tight_png_box(fig), metadata={"Software": None})
     fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
     return RenderedFigure(name=name, title=title, caption=caption, png=png.getvalue(), svg=svg.getvalue())
+
+
+def tight_png_box(fig: Figure) -> Bbox:
+    """The box (inches) that ``savefig(format="png", dpi=PNG_DPI, bbox_inches="tight")`` crops ``fig`` to.
+
+    ``bbox_inches="tight"`` lays the figure out twice before drawing it (a draw with rendering
+    switched off, then the tight box); one layout pass with an Agg renderer at the PNG's resolution
+    gives the same box, padded by ``savefig.pad_inches``, so the PNG is drawn after a single pass.
+    """
+    dpi = fig.dpi
+    try:
+        fig.dpi = PNG_DPI
+        width, height = fig.bbox.size
+        box = fig.get_tightbbox(RendererAgg(int(width), int(height), PNG_DPI))
+    finally:
+        fig.dpi = dpi
+    pad = matplotlib.rcParams["savefig.pad_inches"]
+    return box.padded(pad, pad)
 
 
 def require_columns(df: pd.DataFrame, columns: Iterable[str], what: str) -> None:
