@@ -34,7 +34,8 @@ from omnibench.clips.synth.framestore import FrameStore
 from omnibench.clips.synth.layout import Intersection
 from omnibench.clips.synth.render import FrameRenderer, RenderedFrame
 from omnibench.clips.synth.rig import CameraRig
-from omnibench.clips.synth.spec import SceneSpec, resolve_scene
+from omnibench.clips.synth.spec import SceneSpec
+from omnibench.clips.synth.spec import resolve_scene as resolve_scene  # re-exported: it lived here before
 from omnibench.clips.synth.traffic import Track, TrafficModel
 from omnibench.clips.synth.truth import frame_objects, label_image
 from omnibench.clips.synth.views import RayView
