@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from typing import Any
 
 import pandas as pd
@@ -55,7 +55,9 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
     with_strip : bool
         Draw the overlay strip (needs the clip's frames; skipped with a note when they are gone).
     step : callable, optional
-        Called with ``section k/n: <hook>`` as each section hook starts (the run's progress lines).
+        Called with ``section k/n: <hook>`` as each section hook starts, and with ``section k/n: <hook>: <what>``
+        as a hook starts a longer sub-step (``SectionContext.step``: a figure, the tables it reads); the run's
+        progress lines.
     """
     paper = load_paper_reference()
     ev = run.evaluation
@@ -70,9 +72,10 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
     entries = report_entries()
     sections = []
     for k, entry in enumerate(entries, 1):
+        label = f"section {k}/{len(entries)}: {getattr(entry.hook, '__name__', 'section').strip('_')}"
         if step is not None:
-            step(f"section {k}/{len(entries)}: {getattr(entry.hook, '__name__', 'section').strip('_')}")
-        section = entry.hook(ctx)
+            step(label)
+        section = entry.hook(ctx if step is None else replace(ctx, step=_sub_step(step, label)))
         if section is not None:
             sections.append(section)
     title = run.config.report.title or f"omnibench report: {run.name}"
@@ -87,6 +90,11 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
                          overview=overview_table(ev, styles, paper.detection_rate_within_m),
                          verdicts=verdict_items(ev) if with_claims else [],
                          claims_absent="" if with_claims else NO_PAPER_METHODS)
+
+
+def _sub_step(step: Callable[[str], None], label: str) -> Callable[[str], None]:
+    """The ``step`` of one section's hook: its sub-steps as ``<section label>: <what>`` progress lines."""
+    return lambda what: step(f"{label}: {what}")
 
 
 #: Why a report has no claims section (``docs/report.md``, First screen).

@@ -67,7 +67,7 @@ def page_file(detector: str) -> str:
 
 
 def build_galleries(run: RunDirectory, detectors: Sequence[str], edges: Sequence[float], seed: int,
-                    per_group: int = MAX_PER_GROUP) -> Galleries:
+                    per_group: int = MAX_PER_GROUP, step: Callable[[str], None] | None = None) -> Galleries:
     """The gallery page of every detector in ``detectors`` (in that order).
 
     Parameters
@@ -82,6 +82,9 @@ def build_galleries(run: RunDirectory, detectors: Sequence[str], edges: Sequence
         Seed of the choice of cases (the run's bootstrap seed).
     per_group : int
         The most crops per (detector, kind, class, bin).
+    step : callable, optional
+        Called with a few words as the cases of each detector are chosen and as the crops of each clip are cut
+        (the report's progress lines).
     """
     entries: dict[str, list[EvalJobEntry]] = defaultdict(list)
     for entry in run.eval_jobs():
@@ -100,14 +103,16 @@ def build_galleries(run: RunDirectory, detectors: Sequence[str], edges: Sequence
 
     chosen: dict[str, list[CaseGroup]] = {}
     sizes: Sizes = {}
-    for detector in detectors:
+    say = step if step is not None else (lambda what: None)
+    for k, detector in enumerate(detectors, 1):
+        say(f"choosing the cases of {detector} ({k}/{len(detectors)})")
         tables = []
         for entry in entries.get(detector, []):
             sizes[(detector, entry.clip_id)] = run.image_size(entry)
             tables.append((entry.clip_id, run.matches(entry)))
         chosen[detector] = failure_cases(tables, edges, seed=seed, method=detector, per_group=per_group,
                                          distance_of=_distances(clip_of, sizes, detector))
-    images = _crops(chosen, sizes, clip_of)
+    images = _crops(chosen, sizes, clip_of, say)
     pages = [_page(detector, chosen[detector], images, seed, per_group) for detector in detectors]
     summary = pd.DataFrame([_summary_row(d, chosen[d], images) for d in detectors],
                            columns=["method", "missed instances (FN)", "missed objects", "false detections (FP)",
@@ -132,7 +137,8 @@ def _distances(clip_of: ClipOf, sizes: Sizes, detector: str) -> DistanceOf:
     return distance_of
 
 
-def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf) -> dict[tuple[str, FailureCase], bytes]:
+def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
+           say: Callable[[str], None]) -> dict[tuple[str, FailureCase], bytes]:
     """The JPEG of every chosen case, reading each clip (at each processing size) once."""
     wanted: dict[tuple[str, tuple[int, int], bool], list[tuple[str, FailureCase]]] = defaultdict(list)
     for detector, groups in chosen.items():
@@ -141,7 +147,8 @@ def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf) ->
                 size, periodic = sizes[(detector, case.clip_id)]
                 wanted[(case.clip_id, size, periodic)].append((detector, case))
     out: dict[tuple[str, FailureCase], bytes] = {}
-    for (clip_id, size, periodic), cases in wanted.items():
+    for k, ((clip_id, size, periodic), cases) in enumerate(wanted.items(), 1):
+        say(f"cutting {len(cases)} crops from clip {clip_id} ({k}/{len(wanted)})")
         clip = clip_of(clip_id)
         if clip is None:
             continue

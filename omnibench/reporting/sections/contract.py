@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TypeAlias
 
 from omnibench.evaluation.family import MetricFamily
@@ -66,6 +66,10 @@ class SectionContext:
         The report's notes; a hook appends what it could not show and why.
     with_strip : bool
         Draw the overlay strip (it needs the clip's frames).
+    step : callable
+        Called with a few words as each longer sub-step of the hook starts (a figure, the tables it
+        reads), shown after the section's own progress line (``report [2.1 s]: section 1/13: ...: figure 2/3``);
+        does nothing by default.
     """
 
     run: RunDirectory
@@ -76,6 +80,7 @@ class SectionContext:
     components: Mapping[str, str]
     notes: list[str]
     with_strip: bool = True
+    step: Callable[[str], None] = field(default=lambda what: None, compare=False)
 
 
 #: A report section hook: the section, or None when the run has no such section (it is then left out).

@@ -37,11 +37,16 @@ def detection_rate_section(ctx: SectionContext) -> Section:
     edges = ev.settings.distance_bins_m
     section.links.append(Link("#failure-cases", "Failure cases: which objects each detector missed and which "
                                                 "detections were false, by class and distance"))
-    if primary in set(dr["method"]):
-        section.figures.append(detection_rate_one_method(dr, primary, styles, paper, "instance", edges))
-    section.figures.append(detection_rate_all_methods(dr, styles, paper, "instance", edges))
     obj = tidy.detection_rate_table(ev, "object")
-    if not obj.empty and obj["n"].sum() > 0:
+    with_object = not obj.empty and obj["n"].sum() > 0
+    figures = 1 + (primary in set(dr["method"])) + with_object
+    if primary in set(dr["method"]):
+        ctx.step(f"figure 1/{figures}: {primary}")
+        section.figures.append(detection_rate_one_method(dr, primary, styles, paper, "instance", edges))
+    ctx.step(f"figure {len(section.figures) + 1}/{figures}: all methods, frame level")
+    section.figures.append(detection_rate_all_methods(dr, styles, paper, "instance", edges))
+    if with_object:
+        ctx.step(f"figure {figures}/{figures}: all methods, object level")
         fig = detection_rate_all_methods(obj, styles, paper, "object", edges)
         section.figures.append(_renamed(fig, "detection_rate_all_methods_object", "Detection rate vs distance: all "
                                         "methods, object level"))

@@ -30,7 +30,7 @@ def failure_cases_section(ctx: SectionContext) -> Section | None:
         return section
     from omnibench.reporting.gallery import build_galleries
 
-    galleries = build_galleries(run, detectors, ev.settings.distance_bins_m, ev.settings.seed)
+    galleries = build_galleries(run, detectors, ev.settings.distance_bins_m, ev.settings.seed, step=ctx.step)
     ctx.notes.extend(galleries.notes)
     section.intro = ("One page per detector with crops of the objects it missed and of its false detections, "
                      "grouped by class and distance bin, each with its clip and frame number (docs/gallery.md).")

@@ -31,6 +31,7 @@ def overlay_section(ctx: SectionContext) -> Section | None:
     tracker = entry.trackers[0] if entry.trackers else None
     try:
         clip = run.open_clip(entry.clip_id)
+        ctx.step(f"drawing 4 frames of {entry.clip_id}")
         tables = load_overlay_tables(run, entry, tracker)
         start = min(ev.settings.warmup_frames, max(clip.info.num_frames - 1, 0))
         png = render_strip(clip, tables, frames=4, start=start, stop=start + STRIP_SPAN_FRAMES)

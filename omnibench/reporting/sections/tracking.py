@@ -29,9 +29,12 @@ def tracking_section(ctx: SectionContext) -> Section:
     if table.empty:
         section.intro = "No tracker ran on a clip with ground-truth identities."
         return section
+    ctx.step("reading the track, detection and match tables")
     diffs = _all_differences(ctx.run, ctx.evaluation, ctx.notes)
     if not diffs.empty:
+        ctx.step("figure 1/2: example tracks")
         section.figures.append(position_difference_over_time(diffs, styles, paper))
+        ctx.step("figure 2/2: distribution")
         section.figures.append(position_difference_distribution(diffs, styles, paper))
     section.tables.append(TableBlock("tracking-table", "Tracking accuracy per detector + tracker", table,
                                      "Columns marked [P] are the paper's Sec. V-B values (reference)."))
