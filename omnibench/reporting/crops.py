@@ -9,12 +9,9 @@ written in its corner. On an ERP image a crop continues across the seam.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterator
-
 import cv2
 import numpy as np
 
-from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 from omnibench.reporting.failures import FN, FailureCase
 from omnibench.reporting.render import FN_BGR, FP_BGR
@@ -27,46 +24,6 @@ MIN_SIDE_PX = 48
 CROP_PX = 168
 #: JPEG quality of the crops.
 JPEG_QUALITY = 88
-#: A frame of the packed store read alone costs about this many frames read in a row (measured: 75 ms against 5 ms
-#: for a 1280 x 640 synthetic clip).
-RANDOM_ACCESS_COST = 16
-
-
-def frames_at(clip: Clip, image_size: tuple[int, int], indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
-    """The processing images of frames ``indices`` (ascending), converted as the detector's front end does.
-
-    A frame source with random access (``frame(i)``: the packed store of synthetic clips) is read
-    at those frames only when they are few (one frame read alone costs about as much as
-    :data:`RANDOM_ACCESS_COST` frames read in a row); otherwise the clip is read from the start up to
-    the last of them.
-    """
-    wanted = sorted(set(indices))
-    if not wanted:
-        return
-    converter = None
-    if clip.info.projection == "dual_fisheye":
-        from omnibench.clips.camera import converter_for
-
-        converter = converter_for(clip.info, (int(image_size[0]), int(image_size[1])))
-
-    def prepared(frame: np.ndarray) -> np.ndarray:
-        if converter is not None:
-            frame = converter.convert(frame)
-        if (frame.shape[1], frame.shape[0]) != tuple(image_size):
-            frame = cv2.resize(frame, tuple(image_size), interpolation=cv2.INTER_AREA)
-        return frame
-
-    reader = getattr(clip.open_frames, "frame", None)
-    if callable(reader) and len(wanted) * RANDOM_ACCESS_COST < wanted[-1] + 1:
-        for index in wanted:
-            yield index, prepared(reader(index))
-        return
-    targets = set(wanted)
-    for index, frame in enumerate(clip.frames()):
-        if index > wanted[-1]:
-            break
-        if index in targets:
-            yield index, prepared(frame)
 
 
 def crop_case(image: np.ndarray, case: FailureCase, periodic: bool) -> np.ndarray:

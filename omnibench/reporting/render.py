@@ -36,6 +36,7 @@ from omnibench import storage
 from omnibench.camera import rotated
 from omnibench.clips.model import Clip, GroundTruthObject
 from omnibench.errors import OmnibenchError
+from omnibench.reporting.frames import frames_at
 from omnibench.reporting.labels import LabelPlacer
 from omnibench.reporting.video import format_of, open_writer
 from omnibench.rundir import EvalJobEntry, RunDirectory
@@ -324,7 +325,10 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
     empty_d = tables.detections.iloc[0:0]
     empty_t = tables.tracks.iloc[0:0] if tables.tracks is not None else None
     statuses = frame_statuses(tables.matches) if tables.matches is not None else None
-    for index, frame in enumerate(processing_frames(clip, tables.image_size)):
+    # a few frames (the report's strip): only those are read and converted (frames.frames_at)
+    frames = enumerate(processing_frames(clip, tables.image_size)) if only is None else \
+        frames_at(clip, tables.image_size, only)
+    for index, frame in frames:
         if index >= stop:
             break
         if index < start or (only is not None and index not in only):

@@ -29,9 +29,12 @@ def tracking_section(ctx: SectionContext) -> Section:
     if table.empty:
         section.intro = "No tracker ran on a clip with ground-truth identities."
         return section
+    ctx.step("reading the track, detection and match tables")
     diffs = _all_differences(ctx.run, ctx.evaluation, ctx.notes)
     if not diffs.empty:
+        ctx.step("figure 1/2: example tracks")
         section.figures.append(position_difference_over_time(diffs, styles, paper))
+        ctx.step("figure 2/2: distribution")
         section.figures.append(position_difference_distribution(diffs, styles, paper))
     section.tables.append(TableBlock("tracking-table", "Tracking accuracy per detector + tracker", table,
                                      "Columns marked [P] are the paper's Sec. V-B values (reference)."))
@@ -39,6 +42,7 @@ def tracking_section(ctx: SectionContext) -> Section:
 
 
 def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> pd.DataFrame:
+    """The position differences of every detector + tracker on every clip, each job's tables read once."""
     parts = []
     for m in tidy.tracker_methods(ev):
         for entry in run.eval_jobs():
@@ -46,7 +50,8 @@ def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> 
                 continue
             try:
                 (w, _), periodic = run.image_size(entry)
-                diffs = position_differences(run.tracks(entry, m.tracker), run.detections(entry),
+                tables = run.detect_tables(entry, [m.tracker])  # detections and tracks in one read
+                diffs = position_differences(tables.tracks[m.tracker], tables.detections,
                                              run.matches(entry, m.tracker), float(w) if periodic else None)
             except OmnibenchError as exc:
                 notes.append(f"position differences of {m.label} on {entry.clip_id} not shown: {exc.where}: {exc.what}")
