@@ -22,7 +22,7 @@ from tests.reporting.scene_runs import make_run
 
 #: Rounds of each measurement (best of).
 ROUNDS = 3
-#: The most reference figures a report may cost (measured 9-10 on the shared 2-core machine).
+#: The most reference figures a report may cost (measured 4.2 once, with a CI check running beside it on 2 cores).
 MAX_RATIO = 16.0
 
 
