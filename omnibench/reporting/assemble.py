@@ -27,7 +27,7 @@ from omnibench.reporting.claims_table import claims_section, verdict_items
 from omnibench.reporting.content import ReportContent, TableBlock
 from omnibench.reporting.overview import overview_table
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
-from omnibench.reporting.sections import SectionContext, report_entries
+from omnibench.reporting.sections import RunSection, SectionContext, SectionEntry, report_entries
 from omnibench.reporting.sections.detection_rate import no_rate_within as _no_rate_within
 from omnibench.reporting.style import MethodStyles
 from omnibench.rundir import ClipEntry, RunDirectory
@@ -72,7 +72,7 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
     entries = report_entries()
     sections = []
     for k, entry in enumerate(entries, 1):
-        label = f"section {k}/{len(entries)}: {getattr(entry.hook, '__name__', 'section').strip('_')}"
+        label = f"section {k}/{len(entries)}: {_entry_name(entry)}"
         if step is not None:
             step(label)
         section = entry.hook(ctx if step is None else replace(ctx, step=_sub_step(step, label)))
@@ -90,6 +90,16 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
                          overview=overview_table(ev, styles, paper.detection_rate_within_m),
                          verdicts=verdict_items(ev) if with_claims else [],
                          claims_absent="" if with_claims else NO_PAPER_METHODS)
+
+
+def _entry_name(entry: SectionEntry) -> str:
+    """A section's name in progress lines: its hook's name, or, for a hook named only ``section``, its key (the
+    family's or the run-level section's name)."""
+    name = getattr(entry.hook, "__name__", "section").strip("_")
+    if name != "section":
+        return name
+    key = entry.key
+    return f"{key.value} section" if isinstance(key, RunSection) else f"{getattr(key, 'name', key.__name__)} table"
 
 
 def _sub_step(step: Callable[[str], None], label: str) -> Callable[[str], None]:
