@@ -18,7 +18,7 @@ def test_every_section_and_its_sub_steps_are_announced_in_order(scene_run, tmp_p
     lines: list[str] = []
     build_report(run, step=lines.append)
 
-    sections = [line for line in lines if re.fullmatch(r"section \d+/\d+: \w+", line)]
+    sections = [line for line in lines if re.fullmatch(r"section \d+/\d+: [\w ]+", line)]
     total = int(sections[0].split("/")[1].split(":")[0])
     assert [int(s.split()[1].split("/")[0]) for s in sections] == list(range(1, total + 1))
     # a sub-step follows its own section's line, before the next section starts
