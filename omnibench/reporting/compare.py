@@ -121,7 +121,7 @@ def compare_runs(run_dirs: Sequence[str | Path]) -> Comparison:
     labels = [f"{chr(ord('A') + i) if i < 26 else i}: {r.path.name}" for i, r in enumerate(runs)]
     evaluations = [r.evaluation for r in runs]
     long = [metric_values(ev) for ev in evaluations]
-    metrics = _side_by_side(long, labels)
+    metrics = _without_repeated_pipeline_rows(_side_by_side(long, labels), labels)
     notes: list[str] = []
     for run, label in zip(runs[1:], labels[1:], strict=True):
         changed = metrics[metrics[f"changed {label}"]]
@@ -195,6 +195,25 @@ def _side_by_side(long: list[pd.DataFrame], labels: list[str]) -> pd.DataFrame:
         out[f"size {label}"] = [change_size(m, a, b) for m, a, b in zip(keys["metric"], ref, value, strict=True)]
     blank = out[labels].isna().all(axis=1)  # a row no run has a value for says nothing
     return out[~blank].reset_index(drop=True)
+
+
+def _without_repeated_pipeline_rows(metrics: pd.DataFrame, labels: Sequence[str]) -> pd.DataFrame:
+    """Leave out a ``detector+tracker`` row whose values equal its detector's row of the same metric in every run.
+
+    A pipeline's detection and false-positive rows are its detector's detections (``docs/metrics.md``): listed
+    once, under the detector, so that a change is not counted and shown twice.
+    """
+    if metrics.empty:
+        return metrics
+    by_key = {(m, k): i for i, (m, k) in enumerate(zip(metrics["method"], metrics["metric"], strict=True))}
+    values = metrics[list(labels)].to_numpy(float)
+    drop = []
+    for i, (method, metric) in enumerate(zip(metrics["method"], metrics["metric"], strict=True)):
+        detector, plus, _ = str(method).partition("+")
+        j = by_key.get((detector, metric)) if plus else None
+        if j is not None and bool(np.all(_same(values[i], values[j]))):
+            drop.append(i)
+    return metrics.drop(index=metrics.index[drop]).reset_index(drop=True)
 
 
 def _add_paired(metrics: pd.DataFrame, label: str, paired: dict[tuple[str, str], Any]) -> None:

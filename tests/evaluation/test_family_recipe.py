@@ -90,7 +90,8 @@ def test_family_table_is_in_the_report(family_runs):
 def test_family_metric_is_compared(family_runs):
     comparison = compare_runs(family_runs)
     rows = comparison.metrics[comparison.metrics["metric"] == METRIC]
-    assert set(rows["method"]) == {"proposed", "proposed+paper_kalman", "mog2"}
+    # the pipeline's row equals its detector's (the same detections), so it is listed once, under the detector
+    assert set(rows["method"]) == {"proposed", "mog2"}
     assert not comparison.changed()["metric"].eq(METRIC).any()  # the same run twice: unchanged
 
 
