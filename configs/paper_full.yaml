@@ -1,9 +1,9 @@
-# The paper's scale ([P] Sec. V-A: 110 minutes of video per condition, about 400 objects per class),
-# meant for a cluster: point executor.address at a running dask scheduler, or drop it to start a
-# LocalCluster. Long clips are split into 2-minute chunks with a 100-frame warm-up each.
-# Disk: the lossless synthetic frames take 2.5 MB each, about 151 GiB per 110-minute clip at 1280x640
-# (two clips: ~302 GiB under $OMNIBENCH_CACHE, which every worker must reach). Generation refuses, in
-# one line, a clip that does not fit; a scene with `sensor: {lossy: true}` stores MPEG-4 instead.
+# The paper's scale ([P] Sec. V-A: 110 minutes of video per condition, about 400 objects per class): [P]'s four
+# methods, MOG2 and frame difference, and [P]'s tracker. Long clips are split into 2-minute chunks with a 100-frame
+# warm-up each. Disk: the packed frame store keeps a sunny or cloudy minute in 16-30 MB at 1280x640 and 10 fps
+# (docs/frames.md), a few GB for both 110-minute clips under $OMNIBENCH_CACHE. Runs on the local pool
+# (`omnibench run configs/paper_full.yaml`), or on a dask cluster with `--executor dask --address tcp://HOST:PORT`
+# (docs/cluster.md: every worker must reach the cache). Its run time on 2 cores has not been measured yet.
 name: paper_full
 description: "[P] Sec. V at full scale: 110 min sunny + 110 min cloudy"
 clips:
@@ -18,11 +18,11 @@ detectors:
   - name: con1
   - name: con2
   - name: con3
+  - name: mog2
+  - name: frame_difference
 trackers:
   - name: paper_kalman
     detectors: [proposed]
 executor:
-  kind: dask
-  address: ${OMNIBENCH_DASK_ADDRESS:-}
   chunk_frames: 1200
   chunk_warmup_frames: 100
