@@ -56,6 +56,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
         raise OmnibenchError("--format", f"unknown report format {unknown[0]!r} (html or md)")
     say = step if step is not None else (lambda what: None)
     run = RunDirectory(run_dir)
+    from omnibench.sweeps.points import load_points
+
+    load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
     content = assemble(run, step=say)
     say(f"writing {len(content.figures())} figures (PNG and SVG)")
     write_figures(content, run.path / FIGURES_DIR)

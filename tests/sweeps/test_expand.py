@@ -181,6 +181,7 @@ def test_a_config_without_sweep_hashes_and_runs_as_before(tmp_path):
     dumped = loaded.config.model_dump(mode="json")
     assert dumped.pop("sweep") is None
     assert dumped.pop("robustness") is None  # no more than a sweep does, an absent robustness section changes no hash
+    assert dumped.pop("classifiers") is None and dumped.pop("s2") is None  # nor absent classifier and [S2] sections
     text = json.dumps(dumped, sort_keys=True, separators=(",", ":"))
     assert config_hash(loaded.config) == loaded.hash == hashlib.sha256(text.encode()).hexdigest()
     assert loaded.detectors == loaded.config.detectors and loaded.trackers == loaded.config.trackers
