@@ -61,7 +61,7 @@ class OutputCase:
 WRITES: dict[str, str] = {
     "generate": "--out", "generate-sheet": "--out", "clips convert": "dst", "clips add": "--out",
     "evaluate": "--output", "baseline": "--out", "check": "--out", "compare": "--out", "render": "--out",
-    "run": "--run-dir", "sweep": "--run-dir",
+    "run": "--run-dir", "sweep": "--run-dir", "export": "--out",
 }
 #: Writing commands that offer no --overwrite: a run directory is never replaced (finish it with --resume).
 NO_OVERWRITE = {"run", "sweep"}
@@ -258,6 +258,17 @@ CASES: list[OutputCase] = [
     _c("compare", "overwrite", "--overwrite replaces the file", both(_second_run, foreign("c.md")),
        ["compare", "{tmp}/run", "{tmp}/run2", "--out", "{tmp}/c.md", "--format", "md", "--overwrite"], code=0,
        may_create=("c.md",), run=True, replaced="c.md"),
+    # --- export --out: a folder of the reference tools' layout ------------------------------------------------
+    _c("export", "foreign file", "--out an existing file", foreign("out.txt"),
+       ["export", "{tmp}/run", "--to", "mot", "--out", "{tmp}/out.txt"], r"out\.txt$",
+       "is a file, not a folder for the export", run=True),
+    _c("export", "input", "--out the run directory", lambda tmp, mp: None,
+       ["export", "{tmp}/run", "--to", "mot", "--out", "{tmp}/run", "--overwrite"], r"run$", INPUT, run=True),
+    _c("export", "foreign folder", "--out a non-empty folder", foreign("mine/x.txt"),
+       ["export", "{tmp}/run", "--to", "mot", "--out", "{tmp}/mine"], r"mine$", NON_EMPTY, run=True),
+    _c("export", "overwrite", "--overwrite writes into the folder and keeps the files it does not write",
+       foreign("mine/notes.txt"), ["export", "{tmp}/run", "--to", "mot", "--out", "{tmp}/mine", "--overwrite"],
+       code=0, may_create=("mine/*",), run=True),
     # --- render --out / --strip: a video and a PNG ------------------------------------------------------------
     _c("render", "foreign file", "--out an existing file", foreign("o.mp4"), [*RENDER, "--out", "{tmp}/o.mp4"],
        r"o\.mp4$", EXISTS, run=True),

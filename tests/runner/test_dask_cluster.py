@@ -72,8 +72,17 @@ def _wait_for_workers(address: str, count: int, timeout: float = 90.0) -> None:
 
 
 @pytest.fixture
-def cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]]]:
-    """A scheduler and two single-threaded worker processes on localhost; yields the address."""
+def own_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A cache of this test's own (the session's shared cache would hand the other runner tests these jobs)."""
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("OMNIBENCH_CACHE", str(cache))
+    return cache
+
+
+@pytest.fixture
+def cluster(tmp_path: Path, own_cache: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]]]:
+    """A scheduler and two single-threaded worker processes on localhost (with this test's cache); yields the
+    address."""
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     dask = _dask_command()
@@ -94,7 +103,7 @@ def cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]
         _stop(procs)
 
 
-def test_a_run_on_separate_scheduler_and_worker_processes_equals_the_local_run(tmp_path, shared_cache, cluster):
+def test_a_run_on_separate_scheduler_and_worker_processes_equals_the_local_run(tmp_path, cluster):
     address, procs = cluster
     cfg = tiny_config(tmp_path)
     local = omnibench.run(cfg, workers=1, output={"runs_dir": str(tmp_path / "local")})
