@@ -44,19 +44,22 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from omnibench.camera import sizes
 from omnibench.camera.calibration import DualFisheyeCalibration
-from omnibench.camera.dualfisheye import ErpConverter
-from omnibench.camera.fisheye import FisheyeCamera, FisheyeConverter
 from omnibench.camera.ground import GroundGeometry
 from omnibench.camera.perspective import PinholeCamera
 from omnibench.camera.rotation import rotation_from_mapping
 from omnibench.clips.model import ClipInfo
 from omnibench.errors import OmnibenchError, unknown_key
+
+if TYPE_CHECKING:
+    # the fisheye and ERP converters load OpenCV and the compiled remap kernels: imported where a clip needs them
+    from omnibench.camera.dualfisheye import ErpConverter
+    from omnibench.camera.fisheye import FisheyeCamera, FisheyeConverter
 
 _PERSPECTIVE_KEYS = {"focal_px", "tilt_deg", "frame_size"}
 
@@ -112,6 +115,8 @@ def fisheye_for(info: ClipInfo) -> FisheyeCamera | None:
                              f"(plain frames), not {info.projection}")
     if "perspective" in block:
         raise OmnibenchError(_where(info, "fisheye"), "give either a perspective or a fisheye block, not both")
+    from omnibench.camera.fisheye import FisheyeCamera
+
     return FisheyeCamera.from_mapping(block["fisheye"], info.frame_size, _height(info), _where(info, "fisheye"))
 
 
@@ -121,6 +126,8 @@ def fisheye_converter_for(info: ClipInfo, out_size: tuple[int, int], view: str =
     camera = fisheye_for(info)
     if camera is None:
         raise OmnibenchError(_where(info, "fisheye"), "this clip has no fisheye camera block")
+    from omnibench.camera.fisheye import FisheyeConverter
+
     return FisheyeConverter(camera, out_size, view, focal_px, tilt_deg)
 
 
@@ -181,6 +188,8 @@ def rotation_for(info: ClipInfo) -> np.ndarray | None:
 
 def converter_for(info: ClipInfo, erp_size: tuple[int, int], blend_deg: float = 0.0) -> ErpConverter:
     """The dual-fisheye -> ERP converter of a clip: its calibration and zenith rotation (``docs/reconstructions.md#stitching-and-zenith-correction``)."""
+    from omnibench.camera.dualfisheye import ErpConverter
+
     return ErpConverter(
         calibration_for(info), sizes.image_size(erp_size, "erp_size"), blend_deg=blend_deg, rotation=rotation_for(info)
     )

@@ -100,9 +100,11 @@ def expansion(clusters: int, confidence: float) -> float:
     if clusters < 2:
         return 1.0
     q = 0.5 + confidence / 2.0
-    from scipy.stats import t as student_t  # scipy.stats costs about a second to import; only intervals need it
+    # Student's t quantile as scipy.special's inverse t distribution, the value scipy.stats.t.ppf returns,
+    # without importing scipy.stats (about a second)
+    from scipy.special import stdtrit
 
-    return math.sqrt(clusters / (clusters - 1.0)) * float(student_t.ppf(q, clusters - 1)) / NormalDist().inv_cdf(q)
+    return math.sqrt(clusters / (clusters - 1.0)) * float(stdtrit(clusters - 1, q)) / NormalDist().inv_cdf(q)
 
 
 def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.ndarray, *, resamples: int,

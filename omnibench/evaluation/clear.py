@@ -131,7 +131,7 @@ class ClearAccumulator:
 
         ``frame`` must increase from call to call.
         """
-        from scipy.optimize import linear_sum_assignment
+        from omnibench.evaluation.lsap import linear_sum_assignment
 
         gid = np.asarray(gt_ids, dtype=np.int64)
         tid = np.asarray(track_ids, dtype=np.int64)
@@ -189,9 +189,10 @@ class ClearAccumulator:
         The co-occurrence graph is split into connected components and each is
         assigned on its own (same optimum, small problems even on long clips).
         """
-        from scipy.optimize import linear_sum_assignment
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import connected_components
+
+        from omnibench.evaluation.lsap import linear_sum_assignment
 
         if not self._pair_gt:
             return 0

@@ -130,7 +130,7 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
     similarity), so memory grows with the pairs that occur, not with the product of
     the id counts of a long clip.
     """
-    from scipy.optimize import linear_sum_assignment
+    from omnibench.evaluation.lsap import linear_sum_assignment
 
     n_gt = sum(len(f.gt_ids) for f in frames)
     n_tr = sum(len(f.tracker_ids) for f in frames)

@@ -394,7 +394,7 @@ def _all_pairs(gt_frames: np.ndarray, pred_frames: np.ndarray) -> tuple[np.ndarr
 
 def assign(scores: PairScores) -> tuple[np.ndarray, np.ndarray]:
     """One-to-one assignment among valid pairs: ``(gt_rows, pred_cols)``."""
-    from scipy.optimize import linear_sum_assignment
+    from omnibench.evaluation.lsap import linear_sum_assignment
 
     n, m = scores.valid.shape
     if n == 0 or m == 0 or not scores.valid.any():

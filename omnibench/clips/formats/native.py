@@ -37,7 +37,6 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-import cv2
 import numpy as np
 import pandas as pd
 import pyarrow as pa
@@ -111,6 +110,8 @@ def write_native(path: str | Path, info: ClipInfo, ground_truth: Mapping[int, It
     keep = [i for i, c in enumerate(_ALL_COLUMNS) if c in columns]
     rows = [[r[i] for i in keep] for r in rows]
     if isinstance(roi, np.ndarray):
+        import cv2  # only writing an ROI mask needs OpenCV
+
         ok, png = cv2.imencode(".png", roi.astype(np.uint8))
         if not ok:
             raise OmnibenchError(str(path), "cannot encode the ROI mask as PNG")
