@@ -82,7 +82,7 @@ def evaluate(
     dets, tracks, timings = prediction_tables(pred, image_size, clip.info.periodic, clip.info.num_frames)
     job = evaluate_job(clip, dets, tracks, timings, image_size=image_size, periodic=clip.info.periodic,
                        settings=settings, pixel=None, detector_label="pred",
-                       tracker_label=None if tracks is None else "tracks")
+                       tracker_label=None if tracks is None else "tracks", with_match_table=False)
     job.notes.extend(skipped_predictions(dets, job.frames, clip.info.clip_id))
     if tracks is not None:
         job.notes.append(f"{clip.info.clip_id}: tracking: mean |p_pred - p_det| not computed: a MOTChallenge result "

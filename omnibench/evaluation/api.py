@@ -105,7 +105,7 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
                  image_size: tuple[int, int], periodic: bool, settings: EvaluationSettings,
                  pixel: PixelConfusion | None, detector_label: str,
                  tracker_label: str | None = None, detector: str | None = None,
-                 detector_params: Mapping[str, Any] | None = None) -> JobEvaluation:
+                 detector_params: Mapping[str, Any] | None = None, with_match_table: bool = True) -> JobEvaluation:
     """Score one job from its record tables.
 
     Parameters
@@ -127,6 +127,10 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     detector, detector_params : str and mapping, optional
         Registered name and parameters of the detector, for the note on an initialisation
         longer than the clip (:mod:`omnibench.evaluation.short_clips`).
+    with_match_table : bool
+        Keep the per-frame match table (the runner stores it for the report); False leaves it empty (the columns
+        of :data:`MATCH_COLUMNS`, no row), which saves its memory when only the metrics are wanted
+        (``omnibench evaluate``). The counts are the same either way.
 
     Returns
     -------
@@ -148,11 +152,15 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
                                       detector_params=detector_params, warmup_frames=settings.warmup_frames,
                                       timing_warmup_frames=settings.timing_warmup_frames if not timings.empty else 0))
     counts = {fam.section: fam.compute(job) for fam in build(settings)}
-    track_rows = _track_rows(scored_tracks, det_m, frames) if scored_tracks is not None else pd.DataFrame()
+    if with_match_table:
+        track_rows = _track_rows(scored_tracks, det_m, frames) if scored_tracks is not None else pd.DataFrame()
+        table = _match_table(gt_m, det_m, track_rows, settings)
+    else:
+        table = _match_table(gt_m.iloc[:0], det_m.iloc[:0], pd.DataFrame(), settings)
     return JobEvaluation(
         clip_id=info.clip_id, detector_label=detector_label, tracker_label=tracker_label, image_size=job.image_size,
         periodic=periodic, exhaustive=info.exhaustive, has_track_ids=info.has_track_ids, fps=float(info.fps),
-        frames=frames, counts=counts, matches_frame=_match_table(gt_m, det_m, track_rows, settings), notes=job.notes)
+        frames=frames, counts=counts, matches_frame=table, notes=job.notes)
 
 
 def _track_rows(tracks: pd.DataFrame, det_m: pd.DataFrame, frames: tuple[int, int]) -> pd.DataFrame:

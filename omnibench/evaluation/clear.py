@@ -37,6 +37,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from omnibench.evaluation.matching import unique_pairs
+
 #: Cost of pairs that may not match (larger than any frame's total distance).
 _INVALID = 1e12
 
@@ -153,10 +155,15 @@ class ClearAccumulator:
                     self._matches += 1
                     self._distance_sum += float(d[i, j])
             free = finite & ~tracked[:, None] & ~used_t[None, :]
-            if free.any():  # 2. Hungarian assignment of the rest
-                rows, cols = linear_sum_assignment(np.where(free, d, _INVALID))
-                ok = free[rows, cols]
-                for i, j in zip(rows[ok].tolist(), cols[ok].tolist(), strict=True):
+            if free.any():  # 2. Hungarian assignment of the rest (the free pairs themselves when none competes)
+                single = unique_pairs(free)
+                if single is None:
+                    rows, cols = linear_sum_assignment(np.where(free, d, _INVALID))
+                    ok = free[rows, cols]
+                    rows, cols = rows[ok], cols[ok]
+                else:
+                    rows, cols = single
+                for i, j in zip(rows.tolist(), cols.tolist(), strict=True):
                     o, t = int(gid[i]), int(tid[j])
                     if o in self._last and self._last[o] != t:
                         self._switches += 1
@@ -189,9 +196,6 @@ class ClearAccumulator:
         The co-occurrence graph is split into connected components and each is
         assigned on its own (same optimum, small problems even on long clips).
         """
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-
         from omnibench.evaluation.lsap import linear_sum_assignment
 
         if not self._pair_gt:
@@ -201,21 +205,57 @@ class ClearAccumulator:
         gu, gi = np.unique(g, return_inverse=True)
         tu, ti = np.unique(t, return_inverse=True)
         ng, nt = len(gu), len(tu)
-        co = coo_matrix((np.ones(len(g)), (gi, ti)), shape=(ng, nt)).tocsr()
-        co.sum_duplicates()
-        graph = coo_matrix((np.ones(len(g)), (gi, ng + ti)), shape=(ng + nt, ng + nt))
-        _, label = connected_components(graph, directed=False)
-        order_g = np.argsort(label[:ng], kind="stable")
-        order_t = np.argsort(label[ng:], kind="stable")
-        comp_g = np.split(order_g, np.flatnonzero(np.diff(label[:ng][order_g])) + 1)
-        comp_t = {int(label[ng + c[0]]): c for c in np.split(order_t, np.flatnonzero(np.diff(label[ng:][order_t])) + 1)}
+        pair, count = np.unique(gi.astype(np.int64) * nt + ti, return_counts=True)  # co-occurrences per pair
+        pg, pt = pair // nt, pair % nt
+        label = _components(pg, pt, ng, nt)
+        local_g, local_t = _rank_within(label[:ng]), _rank_within(label[ng:])  # row / column within a component
+        comp = label[pg]
+        by_comp = np.argsort(comp, kind="stable")
+        bounds = np.flatnonzero(np.r_[True, comp[by_comp][1:] != comp[by_comp][:-1], True])
         total = 0
-        for rows_g in comp_g:
-            cols_t = comp_t[int(label[rows_g[0]])]
-            block = co[rows_g][:, cols_t].toarray()
+        for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True):
+            sel = by_comp[a:b]
+            if b - a == 1:
+                total += int(count[sel[0]])
+                continue
+            rows, cols = local_g[pg[sel]], local_t[pt[sel]]
+            block = np.zeros((int(rows.max()) + 1, int(cols.max()) + 1))
+            block[rows, cols] = count[sel]
             r, c = linear_sum_assignment(-block)
             total += int(block[r, c].sum())
         return total
+
+
+def _rank_within(labels: np.ndarray) -> np.ndarray:
+    """Each element's number among the elements of its label, in the order they come."""
+    if len(labels) == 0:
+        return np.empty(0, dtype=np.int64)
+    order = np.argsort(labels, kind="stable")
+    first = np.r_[True, labels[order][1:] != labels[order][:-1]]
+    start = np.maximum.accumulate(np.where(first, np.arange(len(order)), 0))
+    rank = np.empty(len(labels), dtype=np.int64)
+    rank[order] = np.arange(len(order)) - start
+    return rank
+
+
+def _components(a: np.ndarray, b: np.ndarray, n_a: int, n_b: int) -> np.ndarray:
+    """Connected component of each node of the bipartite graph with edges ``(a[k], b[k])``.
+
+    Nodes ``0 .. n_a - 1`` are the ``a`` side, ``n_a .. n_a + n_b - 1`` the ``b`` side; a component's label is its
+    smallest node. Labels are lowered along the edges, then followed to their own label, until no edge joins two
+    labels.
+    """
+    label = np.arange(n_a + n_b)
+    u, v = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64) + n_a
+    while True:
+        low = np.minimum(label[u], label[v])
+        new = label.copy()
+        np.minimum.at(new, u, low)
+        np.minimum.at(new, v, low)
+        new = new[new]
+        if np.array_equal(new, label):
+            return label
+        label = new
 
 
 def _fragmentations(objects: np.ndarray, tracked: np.ndarray) -> int:

@@ -392,6 +392,19 @@ def _all_pairs(gt_frames: np.ndarray, pred_frames: np.ndarray) -> tuple[np.ndarr
     return gi, pj
 
 
+def unique_pairs(valid: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The valid pairs of an ``(n, m)`` matrix as ``(rows, cols)`` when no row and no column has two of them, else None.
+
+    Then the valid pairs are the only assignment with the most valid pairs, which the solver returns whatever the
+    costs (an invalid pair costs more than any sum of valid ones), rows ascending as it gives them: the solver is
+    skipped, with the same result, in the frames where no two objects compete for a prediction (most of them).
+    """
+    if valid.sum(axis=0).max(initial=0) > 1 or valid.sum(axis=1).max(initial=0) > 1:
+        return None
+    rows, cols = np.nonzero(valid)
+    return rows, cols
+
+
 def assign(scores: PairScores) -> tuple[np.ndarray, np.ndarray]:
     """One-to-one assignment among valid pairs: ``(gt_rows, pred_cols)``."""
     from omnibench.evaluation.lsap import linear_sum_assignment
@@ -399,6 +412,9 @@ def assign(scores: PairScores) -> tuple[np.ndarray, np.ndarray]:
     n, m = scores.valid.shape
     if n == 0 or m == 0 or not scores.valid.any():
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
+    single = unique_pairs(scores.valid)
+    if single is not None:
+        return single
     cost = np.where(scores.valid, scores.cost, _INVALID)
     rows, cols = linear_sum_assignment(cost)
     keep = scores.valid[rows, cols]
