@@ -21,11 +21,20 @@ reported on their own, and the strict one-to-one rate counts them as false (RECO
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from omnibench.evaluation.matching import FramePairs, MatchRule, box_iou, frame_pair_scores, match_frame
+from omnibench.evaluation.matching import (
+    FramePairs,
+    MatchRule,
+    PairScores,
+    box_iou,
+    competing_frames,
+    frame_pair_scores,
+    match_frame,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -76,44 +85,89 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     d_boxes = det[["x", "y", "w", "h"]].to_numpy(float)
     d_points = det[["cx", "cy"]].to_numpy(float)
 
-    g_det = np.full(len(gt), -1, dtype=np.int64)
-    g_row = np.full(len(gt), -1, dtype=np.int64)  # matched row of the detection table
-    g_px = np.full(len(gt), np.nan)
-    g_iou = np.full(len(gt), np.nan)
-    g_group_hit = np.zeros(len(gt), dtype=bool)
-    d_gt = np.full(len(det), -1, dtype=np.int64)
-    d_object = np.full(len(det), -1, dtype=np.int64)
-    d_status = np.full(len(det), FP, dtype=object)
-    d_index = det["det"].to_numpy()
-
+    st = _JobMatch(g_ignore, g_rule, g_group, g_boxes, g_index, g_object, d_boxes, d_points, det["det"].to_numpy(),
+                   rule, width)
     g_angle = gt["angle_deg"].to_numpy(float)
     pairs = FramePairs(g_frame, det["frame"].to_numpy(), g_boxes, d_boxes, d_points, rule, width, g_angle)
-    for _, gs, ds, scores in pairs.frames():
-        if gs.stop == gs.start:
-            continue  # every detection of a frame without ground truth is a false positive
-        fm = match_frame(scores, g_ignore[gs], g_rule[gs])
-        gi, di = fm.gt_rows + gs.start, fm.pred_cols + ds.start
-        g_det[gi] = d_index[di]
-        g_row[gi] = di
-        g_px[gi] = scores.distance_px[fm.gt_rows, fm.pred_cols]
-        d_gt[di] = g_index[gi]
-        d_object[di] = g_object[gi]
-        d_status[di] = TP
-        d_status[np.flatnonzero(fm.removed) + ds.start] = IGNORED
-        groups = g_group[gs]
-        if (groups >= 0).any():
-            free = np.flatnonzero(d_status[ds] == FP)
-            g_group_hit[gs] = _group_detected(groups, g_det[gs] >= 0, g_boxes[gs], d_boxes[ds][free],
-                                              d_points[ds][free], rule, width)
-        left = np.flatnonzero(d_status[ds] == FP)
-        if len(left):
-            on_object = scores.valid[~g_ignore[gs]][:, left].any(axis=0)
-            d_status[left[on_object] + ds.start] = DUPLICATE
-    matched = np.flatnonzero(g_row >= 0)
-    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[g_row[matched]], width, g_angle[matched])
-    gt_matches = gt.assign(det=g_det, distance_px=g_px, iou=g_iou, group_detected=g_group_hit | (g_det >= 0))
-    det_matches = det.assign(gt=d_gt, object=d_object, status=pd.array(d_status, dtype="string"))
+    g_special = g_ignore | (g_group >= 0)  # rows whose frame needs the whole per-frame rules
+    for block in pairs.blocks():
+        k, gi, di, flat = block.valid_pairs()
+        plain = ~competing_frames(k, gi, di, len(block.frames))
+        g0 = int(block.gt_start[0])
+        special = g_special[g0:g0 + int(block.gt_count.sum())]
+        plain[np.repeat(np.arange(len(block.frames)), block.gt_count)[special]] = False
+        # where no two pairs compete and no object is ignored or in a group, the valid pairs are the matches (the
+        # assignment of match_frame) and no detection is left with a valid pair (no duplicate)
+        easy = plain[k]
+        st.matched(gi[easy], di[easy], block.scores.distance_px[flat[easy]])
+        for j in np.flatnonzero(~plain & (block.gt_count > 0)).tolist():
+            st.frame(*block.frame(j)[1:])  # a frame without ground truth has only false positives
+    matched = np.flatnonzero(st.g_row >= 0)
+    g_iou = np.full(len(gt), np.nan)
+    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[st.g_row[matched]], width, g_angle[matched])
+    gt_matches = gt.assign(det=st.g_det, distance_px=st.g_px, iou=g_iou,
+                           group_detected=st.g_group_hit | (st.g_det >= 0))
+    det_matches = det.assign(gt=st.d_gt, object=st.d_object, status=pd.array(st.d_status, dtype="string"))
     return gt_matches, det_matches
+
+
+@dataclass
+class _JobMatch:
+    """The ground-truth and detection columns of a job and the match arrays being filled."""
+
+    g_ignore: np.ndarray
+    g_rule: np.ndarray
+    g_group: np.ndarray
+    g_boxes: np.ndarray
+    g_index: np.ndarray
+    g_object: np.ndarray
+    d_boxes: np.ndarray
+    d_points: np.ndarray
+    d_index: np.ndarray
+    rule: MatchRule
+    width: float | None
+    g_det: np.ndarray = field(init=False)
+    g_row: np.ndarray = field(init=False)  # matched row of the detection table
+    g_px: np.ndarray = field(init=False)
+    g_group_hit: np.ndarray = field(init=False)
+    d_gt: np.ndarray = field(init=False)
+    d_object: np.ndarray = field(init=False)
+    d_status: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        n, m = len(self.g_index), len(self.d_index)
+        self.g_det = np.full(n, -1, dtype=np.int64)
+        self.g_row = np.full(n, -1, dtype=np.int64)
+        self.g_px = np.full(n, np.nan)
+        self.g_group_hit = np.zeros(n, dtype=bool)
+        self.d_gt = np.full(m, -1, dtype=np.int64)
+        self.d_object = np.full(m, -1, dtype=np.int64)
+        self.d_status = np.full(m, FP, dtype=object)
+
+    def matched(self, gi: np.ndarray, di: np.ndarray, distance_px: np.ndarray) -> None:
+        """Record the matches of ground-truth rows ``gi`` to detection rows ``di``."""
+        self.g_det[gi] = self.d_index[di]
+        self.g_row[gi] = di
+        self.g_px[gi] = distance_px
+        self.d_gt[di] = self.g_index[gi]
+        self.d_object[di] = self.g_object[gi]
+        self.d_status[di] = TP
+
+    def frame(self, gs: slice, ds: slice, scores: PairScores) -> None:
+        """One frame by the whole rules: assignment, ignored objects, walking groups, duplicates."""
+        fm = match_frame(scores, self.g_ignore[gs], self.g_rule[gs])
+        self.matched(fm.gt_rows + gs.start, fm.pred_cols + ds.start, scores.distance_px[fm.gt_rows, fm.pred_cols])
+        self.d_status[np.flatnonzero(fm.removed) + ds.start] = IGNORED
+        groups = self.g_group[gs]
+        if (groups >= 0).any():
+            free = np.flatnonzero(self.d_status[ds] == FP)
+            self.g_group_hit[gs] = _group_detected(groups, self.g_det[gs] >= 0, self.g_boxes[gs],
+                                                   self.d_boxes[ds][free], self.d_points[ds][free], self.rule,
+                                                   self.width)
+        left = np.flatnonzero(self.d_status[ds] == FP)
+        if len(left):
+            on_object = scores.valid[~self.g_ignore[gs]][:, left].any(axis=0)
+            self.d_status[left[on_object] + ds.start] = DUPLICATE
 
 
 def _group_detected(groups: np.ndarray, matched: np.ndarray, boxes: np.ndarray, free_boxes: np.ndarray,

@@ -281,18 +281,19 @@ class FramePairs:
 
     def frames(self) -> Iterator[tuple[int, slice, slice, PairScores]]:
         """Yield ``(frame, gt_slice, pred_slice, scores)`` for every frame with rows on either side."""
+        for block in self.blocks():
+            for j in range(len(block.frames)):
+                yield block.frame(j)
+
+    def blocks(self) -> Iterator[PairBlock]:
+        """Yield the blocks of consecutive frames as they are scored (:class:`PairBlock`), in frame order."""
         k, count = 0, len(self._frames)
         while k < count:
             stop = max(k + 1, int(np.searchsorted(self._off, self._off[k] + self._block_pairs, side="right")) - 1)
             stop = min(stop, count)
-            scores = self._block(k, stop)
             base = int(self._off[k])
-            for j in range(k, stop):
-                n, m = int(self._n[j]), int(self._m[j])
-                gs = slice(int(self._g[j]), int(self._g[j]) + n)
-                ps = slice(int(self._p[j]), int(self._p[j]) + m)
-                yield int(self._frames[j]), gs, ps, scores.block(slice(int(self._off[j]) - base,
-                                                                       int(self._off[j + 1]) - base), (n, m))
+            yield PairBlock(self._frames[k:stop], self._g[k:stop], self._p[k:stop], self._n[k:stop],
+                            self._m[k:stop], self._off[k:stop + 1] - base, self._block(k, stop))
             k = stop
 
     def _block(self, k0: int, k1: int) -> PairScores:
@@ -327,6 +328,65 @@ class FramePairs:
             if target is not None:
                 target[flat] = getattr(cand, name)
         return dense
+
+
+@dataclass(frozen=True, slots=True)
+class PairBlock:
+    """The scores of a block of consecutive frames (:meth:`FramePairs.blocks`), flat, frame after frame.
+
+    Parameters
+    ----------
+    frames : ndarray of int
+        The block's frames.
+    gt_start, pred_start, gt_count, pred_count : ndarray of int
+        Per frame, its first ground-truth and prediction row (in the whole tables) and their numbers ``n``, ``m``.
+    offsets : ndarray of int
+        Start of each frame's ``n x m`` pairs (row-major) in ``scores``, and the end of the last one.
+    scores : PairScores
+        The flat scores of every pair of the block.
+    """
+
+    frames: np.ndarray
+    gt_start: np.ndarray
+    pred_start: np.ndarray
+    gt_count: np.ndarray
+    pred_count: np.ndarray
+    offsets: np.ndarray
+    scores: PairScores
+
+    def frame(self, j: int) -> tuple[int, slice, slice, PairScores]:
+        """``(frame, gt_slice, pred_slice, scores)`` of the block's ``j``-th frame (its ``(n, m)`` matrix view)."""
+        n, m = int(self.gt_count[j]), int(self.pred_count[j])
+        g, p = int(self.gt_start[j]), int(self.pred_start[j])
+        sl = slice(int(self.offsets[j]), int(self.offsets[j + 1]))
+        return int(self.frames[j]), slice(g, g + n), slice(p, p + m), self.scores.block(sl, (n, m))
+
+    def valid_pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every valid pair of the block: ``(frame_position, gt_row, pred_row, flat_index)``.
+
+        ``frame_position`` indexes the block's frames; ``gt_row`` and ``pred_row`` are rows of the whole tables;
+        ``flat_index`` indexes ``scores``. Pairs come frame by frame, row-major within a frame.
+        """
+        flat = np.flatnonzero(self.scores.valid)
+        k = np.searchsorted(self.offsets, flat, side="right") - 1
+        local = flat - self.offsets[k]
+        m = self.pred_count[k]
+        return k, self.gt_start[k] + local // m, self.pred_start[k] + local % m, flat
+
+
+def competing_frames(frame_position: np.ndarray, gt_row: np.ndarray, pred_row: np.ndarray,
+                     frames: int) -> np.ndarray:
+    """Per frame of a block, whether two of its valid pairs share a ground-truth row or a prediction row.
+
+    In the other frames the valid pairs are the assignment itself (:func:`unique_pairs`).
+    """
+    out = np.zeros(frames, dtype=bool)
+    for rows in (gt_row, pred_row):
+        if len(rows) > 1:
+            order = np.argsort(rows, kind="stable")
+            twice = rows[order][1:] == rows[order][:-1]
+            out[frame_position[order][1:][twice]] = True
+    return out
 
 
 def _gates(g: np.ndarray, pb: np.ndarray, pts: np.ndarray, rule: MatchRule, width: float | None) -> np.ndarray | None:
@@ -399,9 +459,9 @@ def unique_pairs(valid: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     costs (an invalid pair costs more than any sum of valid ones), rows ascending as it gives them: the solver is
     skipped, with the same result, in the frames where no two objects compete for a prediction (most of them).
     """
-    if valid.sum(axis=0).max(initial=0) > 1 or valid.sum(axis=1).max(initial=0) > 1:
-        return None
     rows, cols = np.nonzero(valid)
+    if len(rows) > 1 and ((rows[1:] == rows[:-1]).any() or len(set(cols.tolist())) < len(cols)):
+        return None
     return rows, cols
 
 
