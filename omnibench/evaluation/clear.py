@@ -146,14 +146,27 @@ class ClearAccumulator:
             self._pair_gt.append(gid[vi])
             self._pair_tr.append(tid[vj])
             used_t = np.zeros(len(tid), dtype=bool)
-            column = {int(t): j for j, t in enumerate(tid)}
-            for i, o in enumerate(gid.tolist()):  # 1. keep established correspondences
-                prev = self._last.get(o)
-                j = column.get(prev) if prev is not None else None
-                if j is not None and not used_t[j] and finite[i, j]:
-                    tracked[i] = used_t[j] = True
-                    self._matches += 1
-                    self._distance_sum += float(d[i, j])
+            # 1. keep established correspondences: an object keeps the track it was last matched to when that track
+            # is here and may match it; of objects last matched to the same track, the first in order takes it
+            last = self._last
+            known = np.fromiter((o in last for o in gid.tolist()), dtype=bool, count=len(gid))
+            if known.any():
+                rows = np.flatnonzero(known)
+                prev = np.fromiter((last[o] for o in gid[rows].tolist()), dtype=np.int64, count=len(rows))
+                order = np.argsort(tid, kind="stable")
+                pos = np.searchsorted(tid[order], prev, side="right") - 1  # the last column of an id, as a dict's
+                here = (pos >= 0) & (tid[order][np.maximum(pos, 0)] == prev)
+                pos = np.maximum(pos, 0)
+                rows, cols = rows[here], order[pos[here]]
+                ok = finite[rows, cols]
+                rows, cols = rows[ok], cols[ok]
+                _, first = np.unique(cols, return_index=True)
+                keep = np.sort(first)
+                rows, cols = rows[keep], cols[keep]
+                tracked[rows] = used_t[cols] = True
+                self._matches += len(rows)
+                for v in d[rows, cols].tolist():  # summed in object order, as one at a time
+                    self._distance_sum += v
             free = finite & ~tracked[:, None] & ~used_t[None, :]
             if free.any():  # 2. Hungarian assignment of the rest (the free pairs themselves when none competes)
                 single = unique_pairs(free)
