@@ -35,6 +35,7 @@ from omnibench.evaluation.matching import (
     frame_pair_scores,
     match_frame,
 )
+from omnibench.evaluation.scored_rows import scored_sorted
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -72,8 +73,7 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
     """
     import pandas as pd
 
-    det = detections[(detections["frame"] >= frames[0]) & (detections["frame"] < frames[1])]
-    det = det.sort_values(["frame", "det"], kind="stable").reset_index(drop=True)
+    det = scored_sorted(detections, frames, ("frame", "det"))
     gt = gt.reset_index(drop=True)
     g_frame = gt["frame"].to_numpy()
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)

@@ -41,6 +41,7 @@ from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
 from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
 from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, box_iou, match_frame
+from omnibench.evaluation.scored_rows import scored_sorted
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -159,8 +160,7 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         The ground truth carries track ids; False computes only the innovation and the
         position errors (module docstring).
     """
-    tracks = tracks[(tracks["frame"] >= frames[0]) & (tracks["frame"] < frames[1])]
-    tracks = tracks.sort_values(["frame", "track_id"], kind="stable").reset_index(drop=True)
+    tracks = scored_sorted(tracks, frames, ("frame", "track_id"))
     out = TrackingCounts(annotated_only=annotated_only and identities, identities=identities)
     out.innovation_sum_px, out.innovation_pairs = innovation(tracks, detections, width)
     if identities:
