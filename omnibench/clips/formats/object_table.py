@@ -172,10 +172,7 @@ def frame_table(frame: np.ndarray, track_id: np.ndarray, has_track: np.ndarray, 
     order = slice(None) if ordered else np.argsort(frame, kind="stable")
     cls_code = {c: i for i, c in enumerate(CANONICAL_CLASSES)}
     rule_code = {r: i for i, r in enumerate(IGNORE_RULES)}
-    values, inverse = np.unique(np.asarray(classes, dtype=object), return_inverse=True)
-    cls = np.array([cls_code[v] for v in values.tolist()], dtype=np.int8)[inverse.reshape(-1)]
-    values, inverse = np.unique(np.asarray(ignore_rule, dtype=object), return_inverse=True)
-    rules = np.array([rule_code[v] for v in values.tolist()], dtype=np.int8)[inverse.reshape(-1)]
+    cls, rules = _codes(classes, cls_code), _codes(ignore_rule, rule_code)
     nan = np.broadcast_to(np.nan, (n,))  # the columns MOTChallenge rows never have: no memory per row
     table = {
         "track_id": np.asarray(track_id, np.int64)[order], "has_track": np.asarray(has_track, bool)[order],
@@ -192,6 +189,14 @@ def frame_table(frame: np.ndarray, track_id: np.ndarray, has_track: np.ndarray, 
     stops = np.r_[starts[1:], n]
     return FrameTable(table, {int(f): (int(a), int(b)) for f, a, b in zip(sorted_frames[starts].tolist(),
                                                                          starts.tolist(), stops.tolist(), strict=True)})
+
+
+def _codes(labels: Sequence[str], code_of: Mapping[str, int]) -> np.ndarray:
+    """The ``int8`` code of every label (hashed once per distinct label: sorting millions of strings takes seconds)."""
+    import pandas as pd
+
+    index, distinct = pd.factorize(np.asarray(labels, dtype=object).reshape(-1))
+    return np.array([code_of[v] for v in distinct.tolist()], dtype=np.int8)[index]
 
 
 class FrameTable(Mapping[int, tuple[GroundTruthObject, ...]]):
