@@ -32,11 +32,11 @@ def _solver() -> Callable[..., Any]:
         try:
             module = _load_alone()
         except (ImportError, OSError, AttributeError):
-            from scipy.optimize import linear_sum_assignment as solver
+            import scipy.optimize
 
-            return solver
-    solver = module.linear_sum_assignment
-    return solver  # type: ignore[no-any-return]
+            module = scipy.optimize
+    found: Callable[..., Any] = module.linear_sum_assignment
+    return found
 
 
 def _load_alone() -> Any:
