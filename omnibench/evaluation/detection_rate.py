@@ -119,6 +119,11 @@ def assign_bins(distance_m: np.ndarray, edges: Sequence[float]) -> np.ndarray:
     return names[idx]
 
 
+#: The columns of a ground-truth match table that :func:`object_counts` reads (select them before filtering rows, so
+#: that a filter copies only these).
+OBJECT_COUNT_INPUT = ["frame", "object", "cls", "distance_m", "ignore", "det", "group_detected"]
+
+
 def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], group_rule: bool,
                   object_prefix: str, block: int | None = None, first_frame: int = 0) -> pd.DataFrame:
     """Per (unit, bin) instance and detection counts of the reported classes.
@@ -149,6 +154,7 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     """
     import pandas as pd
 
+    gt_matches = gt_matches[OBJECT_COUNT_INPUT]
     kept = gt_matches[~gt_matches["ignore"] & gt_matches["cls"].isin(list(classes))]
     detected = kept["group_detected"] if group_rule else kept["det"] >= 0
     keys, kind = unit_keys(kept["frame"].to_numpy(np.int64), kept["object"].to_numpy(), object_prefix, block,

@@ -124,7 +124,8 @@ def _from_columns(table: FrameTable, frames: tuple[int, int], scale: tuple[float
     import pandas as pd
 
     c = table.row_columns()
-    kept = (c["frame"] >= frames[0]) & (c["frame"] < frames[1])
+    inside = (c["frame"] >= frames[0]) & (c["frame"] < frames[1])
+    kept: np.ndarray | slice = slice(None) if inside.all() else inside  # every row: views, not copies
     distance = c["distance_m"][kept]
     if geometry is not None and np.isnan(distance).any():
         return None
@@ -145,7 +146,7 @@ def _from_columns(table: FrameTable, frames: tuple[int, int], scale: tuple[float
         "ignore": c["ignore"][kept].astype(bool), "moving": c["moving"][kept].astype(float),
         "waiting_s": c["waiting_s"][kept].astype(float), "ignore_rule": c["ignore_rule"][kept],
         "angle_deg": c["angle_deg"][kept].astype(float),
-    })
+    }, copy=False)  # every column is a fresh array: no second copy
     df.loc[~np.isfinite(df["distance_m"]), "distance_m"] = np.nan
     return df
 

@@ -26,6 +26,7 @@ import numpy as np
 from omnibench import registry
 from omnibench.evaluation.detection_rate import (
     ALL,
+    OBJECT_COUNT_INPUT,
     UNIT_COLUMNS,
     DetectionRateCell,
     bin_labels,
@@ -127,7 +128,7 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         block = block_frames(job.clip.info)
         for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float),
                                                gt["distance_m"].to_numpy(float)).items():
-            counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
+            counts = object_counts(gt[OBJECT_COUNT_INPUT][mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
                                    object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
             if state != "moving":
                 counts = counts.assign(bin=_NO_BIN).groupby([*UNIT_COLUMNS, "cls", "bin"], as_index=False).sum()
