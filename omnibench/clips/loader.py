@@ -23,6 +23,7 @@ outside carries one warning naming them.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -34,16 +35,9 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator
 from omnibench import storage
 from omnibench.clips.choices import FORMAT_NAMES, FormatName
 from omnibench.clips.classes import ClassMap
-from omnibench.clips.formats.cdnet import is_cdnet_folder, read_cdnet
-from omnibench.clips.formats.coco import read_coco
-from omnibench.clips.formats.cvat import read_cvat
-from omnibench.clips.formats.detrac import is_detrac_xml, read_detrac
-from omnibench.clips.formats.mot import read_mot
-from omnibench.clips.formats.native import SUFFIX, read_native
 from omnibench.clips.formats.options import ReadOptions, scored_range
 from omnibench.clips.formats.paths import PathRule
-from omnibench.clips.formats.voc import is_voc_folder, read_voc
-from omnibench.clips.formats.yolo import is_yolo_folder, read_yolo
+from omnibench.clips.formats.suffixes import NATIVE_SUFFIX
 from omnibench.clips.limits import (
     MAX_CLIP_FPS,
     MAX_CLIP_FRAMES,
@@ -218,6 +212,10 @@ def detect_format(path: Path) -> str:
     if path.is_dir():
         if (path / "clip.omnibench.json").is_file():
             return "native"
+        from omnibench.clips.formats.cdnet import is_cdnet_folder
+        from omnibench.clips.formats.voc import is_voc_folder
+        from omnibench.clips.formats.yolo import is_yolo_folder
+
         if is_cdnet_folder(path):
             return "cdnet"
         if (path / "gt" / "gt.txt").is_file() or (path / "seqinfo.ini").is_file():
@@ -228,13 +226,15 @@ def detect_format(path: Path) -> str:
             return "voc"
         raise OmnibenchError(str(path), "cannot tell the format of this folder (no clip.omnibench.json, "
                              "input/ + groundtruth/, gt/gt.txt, labels/ or Annotations/); give --format")
-    if name.endswith(SUFFIX):
+    if name.endswith(NATIVE_SUFFIX):
         return "native"
     if name.endswith((".yaml", ".yml")):
         return "manifest"
     if name.endswith(".txt"):
         return "mot"
     if name.endswith(".xml"):
+        from omnibench.clips.formats.detrac import is_detrac_xml
+
         return "detrac" if is_detrac_xml(path) else "cvat"
     if name.endswith(".json"):
         with path.open("rb") as fh:
@@ -313,14 +313,30 @@ def numbering(frame_numbers: str, frame_step: int) -> FrameNumbering:
 
 
 def _native(path: Path, options: ReadOptions) -> Clip:
+    from omnibench.clips.formats.native import read_native
+
     return read_native(path / "clip.omnibench.json" if path.is_dir() else path, options)
+
+
+def _reader(module: str, name: str) -> Callable[[Path, ReadOptions], Clip]:
+    """The reader ``name`` of ``omnibench.clips.formats.<module>``, imported when it first reads (a MOTChallenge
+    sequence loads no XML, image-folder or Parquet reader)."""
+    def read(path: Path, options: ReadOptions) -> Clip:
+        reader: Callable[[Path, ReadOptions], Clip] = getattr(
+            importlib.import_module(f"omnibench.clips.formats.{module}"), name)
+        return reader(path, options)
+
+    read.__name__ = read.__qualname__ = name
+    return read
 
 
 #: The reader of each format, by its name (:data:`omnibench.clips.choices.FORMAT_NAMES` lists the same names, for
 #: the command line's help texts; ``tests/clips/test_format_lists.py`` keeps them equal).
 READERS: dict[str, Callable[[Path, ReadOptions], Clip]] = {
-    "native": _native, "mot": read_mot, "cdnet": read_cdnet, "coco": read_coco, "cvat": read_cvat,
-    "detrac": read_detrac, "yolo": read_yolo, "voc": read_voc}
+    "native": _native, "mot": _reader("mot", "read_mot"), "cdnet": _reader("cdnet", "read_cdnet"),
+    "coco": _reader("coco", "read_coco"), "cvat": _reader("cvat", "read_cvat"),
+    "detrac": _reader("detrac", "read_detrac"), "yolo": _reader("yolo", "read_yolo"),
+    "voc": _reader("voc", "read_voc")}
 
 
 def _read(fmt: str, path: Path, options: ReadOptions) -> Clip:

@@ -48,6 +48,7 @@ from omnibench.camera.seam import Box
 from omnibench.clips.formats.object_table import objects_from_columns
 from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
 from omnibench.clips.formats.paths import PathRule
+from omnibench.clips.formats.suffixes import NATIVE_SUFFIX
 from omnibench.clips.groundtruth import GroundTruthBuilder
 from omnibench.clips.labels import LabelFolder, check_size, read_gray
 from omnibench.clips.model import IGNORE_RULES, Clip, ClipInfo, ClipInput, FrameConditions, GroundTruthObject
@@ -56,7 +57,7 @@ from omnibench.errors import OmnibenchError
 
 FORMAT_NAME = "omnibench-clip"
 SCHEMA_VERSION = 1
-SUFFIX = ".omnibench.json"
+SUFFIX = NATIVE_SUFFIX
 PARQUET_ROWS = 200_000
 REQUIRED_COLUMNS: tuple[str, ...] = ("frame", "track_id", "cls", "x", "y", "w", "h")
 OPTIONAL_COLUMNS: dict[str, Any] = {

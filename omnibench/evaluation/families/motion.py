@@ -126,12 +126,20 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         p = self.params
         parts = []
         block = block_frames(job.clip.info)
+        empty: dict[bool, pd.DataFrame] = {}  # the counts of a state without instances, made once per kind
         for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float),
-                                               gt["distance_m"].to_numpy(float)).items():
-            counts = object_counts(gt[OBJECT_COUNT_INPUT][mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
-                                   object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
-            if state != "moving":
+                                       gt["distance_m"].to_numpy(float)).items():
+            binned = state == "moving"
+            if not mask.any() and binned in empty:
+                parts.append(empty[binned].assign(state=state))
+                continue
+            counts = object_counts(gt[OBJECT_COUNT_INPUT][mask], edges=p.distance_bins_m, classes=p.classes,
+                                   group_rule=p.group_rule, object_prefix=job.clip.info.clip_id, block=block,
+                                   first_frame=job.frames[0])
+            if not binned:
                 counts = counts.assign(bin=_NO_BIN).groupby([*UNIT_COLUMNS, "cls", "bin"], as_index=False).sum()
+            if not mask.any():
+                empty[binned] = counts
             parts.append(counts.assign(state=state))
         return pd.concat(parts, ignore_index=True)
 
