@@ -102,6 +102,14 @@ def make_readings(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunO
     return record
 
 
+def rescoring_evaluations(loaded: LoadedConfig) -> int:
+    """How many stages of evaluation jobs the re-scoring readings of ``loaded`` add (each reading that overrides
+    evaluation settings evaluates every detect job again; none with ``robustness.rescore`` false)."""
+    if not loaded.config.robustness_settings.rescore:
+        return 0
+    return sum(1 for r in rescoring_readings() if r.id != DEFAULT.id and r.evaluation)
+
+
 def _failed(reading: Reading, reason: str, outcome: RunOutcome, **known) -> ReadingResult:
     outcome.failures.append(Failure(f"reading {reading.id}", "-", f"reading {reading.id}", reason))
     return ReadingResult(reading.id, reading.kind, reading.level, "failed", reason=reason, **known)

@@ -32,6 +32,7 @@ from omnibench.manifest import Manifest, utc_now
 from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
+from omnibench.runner.eta import evaluate_work, pass_work, render_work
 from omnibench.runner.executors import make_executor
 from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
@@ -40,7 +41,7 @@ from omnibench.runner.phases import PhaseClock
 from omnibench.runner.plan import ClipPass, ClipRef, EvalJob, Plan, build_plan, classified_refs, clip_passes, clip_refs
 from omnibench.runner.plugins import changed_plugins, plugin_prints
 from omnibench.runner.progress import RunProgress
-from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings
+from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings, rescoring_evaluations
 from omnibench.runner.s2 import write_s2
 from omnibench.runner.training import label_job, run_training, save_training
 from omnibench.sweeps.points import save_points
@@ -129,6 +130,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     manifest.extra.update(executor=pool.name, workers=pool.workers)
     progress.log(f"run directory: {run_dir}")
     manifest.extra.update(remap=_remap_path(progress))
+    _plan_estimate(loaded, progress)
     with clock.phase("generate"):
         for stale in work.clean_stale_temp(cache / "clips") + work.clean_stale_temp(cache / "jobs"):
             progress.log(f"removed the temporary folder of a killed job: {stale}")
@@ -144,6 +146,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         recorded = _recorded_paths(loaded, clips)
         clips, counts, changed = _open_clips(clips, outcome, progress, cache / "inputs")
         plan = build_plan(loaded, clips, counts, classified_refs(loaded, trained))
+        progress.estimate.know_detect_jobs((j.job_id, j.stop - j.start) for j in plan.detect_jobs)
         for line in changed_plugins(plugin_prints([d.name for d in loaded.detectors],
                                                   [t.name for t in loaded.trackers]), cache / "plugins"):
             progress.log(line)
@@ -170,7 +173,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
     stages = ReadingStages(
         evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
-                                                                force, into, failed_detect, title),
+                                                                force, into, failed_detect, title, "readings"),
         combine=lambda requests: _combine_readings(requests, pool, progress, run_dir),
         run=lambda sub, sub_dir: _sub_run(sub, sub_dir, pool, progress, force),
         log=progress.log, warn=progress.warn)
@@ -182,6 +185,19 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
             rundir.write_metrics(run_dir, outcome.metrics)
     finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
     return outcome
+
+
+def _plan_estimate(loaded: LoadedConfig, progress: RunProgress) -> None:
+    """The whole run's frame work as the config gives it, before any clip is opened (:mod:`omnibench.runner.eta`):
+    synthetic clips' frames to render, one pass over them for every detector, an evaluation per detector, and as
+    many again for each re-scoring reading. Each stage replaces its part with its exact work when it starts."""
+    frames = [work.generated_frames(ref) for ref in clip_refs(loaded) if ref.kind == "synthetic"]
+    detectors = len(loaded.detectors)
+    progress.estimate.plan("generate", sum(render_work(f) for f in frames))
+    progress.estimate.plan("detect", sum(pass_work(f, detectors) for f in frames))
+    evaluations = sum(evaluate_work(f) * detectors for f in frames)
+    progress.estimate.plan("evaluate", evaluations)
+    progress.estimate.plan("readings", evaluations, stages=rescoring_evaluations(loaded))
 
 
 def _sub_run(loaded: LoadedConfig, run_dir: Path, pool, progress: RunProgress, force: bool) -> RunOutcome:
@@ -223,9 +239,11 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
     refs = clip_refs(loaded)
     todo = [r for r in refs if r.kind == "synthetic" and not _reuse_clip(r, clips_cache, progress)]
     progress.stage("generating synthetic clips", len(todo))
+    progress.estimate.begin("generate", sum(render_work(work.generated_frames(r)) for r in todo))
     queue = pool.progress_queue()
     for ref in todo:
-        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", work.generated_frames(ref))
+        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", work.generated_frames(ref),
+                             render_work(work.generated_frames(ref)))
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         _raise_storage(error)
@@ -322,6 +340,8 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
     passes = clip_passes(todo, pool.workers)  # only the jobs still to compute share passes
     unit = f"passes over the clips for {len(todo)} jobs" if len(passes) < len(todo) else "jobs"
     progress.stage("detecting and tracking", len(passes), unit)
+    frames_of = {u.key: u.jobs[0].stop - u.jobs[0].warmup_start for u in passes}
+    progress.estimate.begin("detect", sum(pass_work(frames_of[u.key], len(u.jobs)) for u in passes))
     queue = pool.progress_queue()
     by_key = {unit.key: unit for unit in passes}
     for unit in passes:
@@ -329,8 +349,7 @@ def _detect(plan: Plan, pool, progress: RunProgress, jobs_cache: Path, run_dir: 
             if force:
                 shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
                 shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
-        first = unit.jobs[0]
-        progress.job_started(unit.key, unit.title, first.stop - first.warmup_start)
+        progress.job_started(unit.key, unit.title, frames_of[unit.key], pass_work(frames_of[unit.key], len(unit.jobs)))
         pool.submit(unit.key, work.detect_pass, unit, [str(jobs_cache / j.job_id) for j in unit.jobs], queue)
     failed: set[str] = set()
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
@@ -366,8 +385,9 @@ def _pass_note(unit: ClipPass, results: list[work.JobDone | work.JobFailed]) -> 
 
 def _evaluate(settings: EvaluationSettings, jobs: list[EvalJob], pool, progress: RunProgress, jobs_cache: Path,
               run_dir: Path, force: bool, outcome: RunOutcome, failed_detect: set[str],
-              title: str = "evaluating") -> None:
-    """Evaluate ``jobs`` under ``settings`` into the run directory; counts and failures go to ``outcome``."""
+              title: str = "evaluating", part: str = "evaluate") -> None:
+    """Evaluate ``jobs`` under ``settings`` into the run directory; counts and failures go to ``outcome``;
+    ``part`` names the run's share of work they are (:mod:`omnibench.runner.eta`)."""
     settings_json = settings.model_dump(mode="json")
     todo = []
     for job in jobs:
@@ -378,12 +398,13 @@ def _evaluate(settings: EvaluationSettings, jobs: list[EvalJob], pool, progress:
         else:
             todo.append(job)
     progress.stage(title, len(todo))
+    progress.estimate.begin(part, sum(progress.estimate.evaluation_work(j.detect_jobs) for j in todo))
     by_id = {j.job_id: j for j in todo}
     for job in todo:
         if force:
             shutil.rmtree(jobs_cache / job.job_id, ignore_errors=True)
             shutil.rmtree(rundir.job_dir(run_dir, job.job_id), ignore_errors=True)
-        progress.job_started(job.job_id, job.title, 0)
+        progress.job_started(job.job_id, job.title, 0, progress.estimate.evaluation_work(job.detect_jobs))
         detect_dirs = [str(rundir.job_dir(run_dir, d)) for d in job.detect_jobs]
         pool.submit(job.job_id, work.evaluate, job, detect_dirs, str(jobs_cache / job.job_id), settings_json)
     for key, done, error in pool.results():
