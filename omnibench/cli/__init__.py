@@ -7,7 +7,8 @@ script (:mod:`omnibench.cli.entry`). Command modules: :mod:`~omnibench.cli.valid
 :mod:`~omnibench.cli.generate` (``generate``, ``generate-sheet``, ``generate-summary``),
 :mod:`~omnibench.cli.evaluate` (``evaluate``), :mod:`~omnibench.cli.report` (``report``,
 ``compare``, ``render``), :mod:`~omnibench.cli.gate` (``baseline``, ``check``) and
-:mod:`~omnibench.cli.trackers` (``tracker-head-on``). Importing the package is cheap: each
+:mod:`~omnibench.cli.trackers` (``tracker-head-on``). Importing the package is cheap: a
+command's module is imported when the command is used (:mod:`omnibench.cli.lazy`), and each
 command imports the library it needs when it runs.
 """
 

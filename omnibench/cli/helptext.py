@@ -1,14 +1,17 @@
-"""The command group class of the ``omnibench`` app: help pages without a type on switches.
+"""How the help pages of the ``omnibench`` app are written: no type on switches; the top-level page as plain text.
 
 Typer's help panels print a value type beside every option; a switch (``--force``,
 ``--help``) takes no value, so the type shown there would be ``<bool>``, which reads as
 if the switch wanted one. :class:`SwitchesWithoutTypeGroup` blanks the shown type of every
 switch of the commands it resolves, and of their own ``--help``. Options that take a value
-keep their type (``<int>``, ``<path>``).
+keep their type (``<int>``, ``<path>``). :func:`write_plain_help` writes a page as plain text
+(usage, description, options, commands) without Typer's rich formatting, which takes longer to
+import than the rest of ``omnibench --help`` together.
 """
 
 from __future__ import annotations
 
+import textwrap
 from typing import Any
 
 import typer
@@ -42,3 +45,30 @@ class SwitchesWithoutTypeGroup(typer.core.TyperGroup):
         if command is not None:
             _blank_switch_types(command, ctx)
         return command
+
+
+def write_plain_help(command: Any, ctx: Any, formatter: Any) -> None:
+    """Write ``command``'s help page into ``formatter`` as plain text: usage, description, options, commands.
+
+    The sections are the command's own ``format_*`` methods (a group's ``format_options`` writes its
+    ``Commands`` too); nothing here imports rich.
+    """
+    command.format_usage(ctx, formatter)
+    command.format_help_text(ctx, formatter)
+    command.format_options(ctx, formatter)
+    command.format_epilog(ctx, formatter)
+
+
+def write_rows(formatter: Any, rows: list[tuple[str, str]], spacing: int = 2) -> None:
+    """Write ``(name, text)`` rows as a definition list, each text whole and wrapped at spaces only.
+
+    A summary is never cut short, and a hyphenated word (``dual-fisheye``) stays on one line.
+    """
+    first = max(len(name) for name, _ in rows) + spacing
+    indent = formatter.current_indent
+    width = max(formatter.width - indent - first, 20)
+    for name, text in rows:
+        lines = textwrap.wrap(text, width, break_on_hyphens=False, break_long_words=False) or [""]
+        formatter.write(f"{'':>{indent}}{name:<{first}}{lines[0]}\n")
+        for line in lines[1:]:
+            formatter.write(f"{'':>{indent + first}}{line}\n")
