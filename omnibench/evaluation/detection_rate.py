@@ -120,7 +120,8 @@ def assign_bins(distance_m: np.ndarray, edges: Sequence[float]) -> np.ndarray:
 
 
 def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], group_rule: bool,
-                  object_prefix: str, block: int | None = None, first_frame: int = 0) -> pd.DataFrame:
+                  object_prefix: str, block: int | None = None, first_frame: int = 0,
+                  one_bin: str | None = None) -> pd.DataFrame:
     """Per (unit, bin) instance and detection counts of the reported classes.
 
     Parameters
@@ -141,6 +142,8 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
         None: the units are the objects.
     first_frame : int
         First scored frame (blocks are counted from it).
+    one_bin : str or None
+        Count every instance in this one bin instead of its distance bin (the states reported over all distances).
 
     Returns
     -------
@@ -153,15 +156,41 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     detected = kept["group_detected"] if group_rule else kept["det"] >= 0
     keys, kind = unit_keys(kept["frame"].to_numpy(np.int64), kept["object"].to_numpy(), object_prefix, block,
                            first_frame)
-    df = pd.DataFrame({
-        "clip": str(object_prefix), "object": keys, "unit": kind,
-        "cls": kept["cls"].astype(str),
-        "bin": assign_bins(kept["distance_m"].to_numpy(float), edges),
-        "detected": detected.to_numpy(bool).astype(np.int64),
-    })
-    out = df.groupby([*UNIT_COLUMNS, "cls", "bin"], sort=True).agg(instances=("detected", "size"),
-                                                                       detected=("detected", "sum")).reset_index()
-    return out.astype({"instances": "int64", "detected": "int64"})[list(OBJECT_COUNT_COLUMNS)]
+    if kept.empty:  # the empty table with a groupby's dtypes
+        empty = pd.DataFrame({"clip": str(object_prefix), "object": keys, "unit": kind, "cls": kept["cls"].astype(str),
+                              "bin": assign_bins(kept["distance_m"].to_numpy(float), edges),
+                              "detected": detected.to_numpy(bool).astype(np.int64)})
+        out = empty.groupby([*UNIT_COLUMNS, "cls", "bin"], sort=True).agg(
+            instances=("detected", "size"), detected=("detected", "sum")).reset_index()
+        out = out.astype({"instances": "int64", "detected": "int64"})[list(OBJECT_COUNT_COLUMNS)]
+        if one_bin is not None:
+            out = out.assign(bin=one_bin).groupby([*UNIT_COLUMNS, "cls", "bin"], as_index=False).sum()
+        return out
+    # One group per (object, class, bin) (clip and unit are the same for every row): each key is factorised in
+    # sorted order, so the groups come out in the order a sorted pandas groupby gives them.
+    obj_codes, obj_names = pd.factorize(np.asarray(keys, dtype=object), sort=True)
+    cls_codes, cls_names = pd.factorize(kept["cls"].astype(str).to_numpy(dtype=object), sort=True)
+    bins = assign_bins(kept["distance_m"].to_numpy(float), edges) if one_bin is None \
+        else np.full(len(kept), one_bin, dtype=object)
+    bin_codes, bin_names = pd.factorize(bins, sort=True)
+    n_cls, n_bin = max(len(cls_names), 1), max(len(bin_names), 1)
+    combined = (obj_codes.astype(np.int64) * n_cls + cls_codes) * n_bin + bin_codes
+    groups, inverse = np.unique(combined, return_inverse=True)
+    flags = detected.to_numpy(bool).astype(np.int64)
+    text = pd.Series([""]).dtype  # the dtype pandas gives strings (what the key columns of a groupby come out as)
+
+    def names(values: np.ndarray) -> pd.Series:
+        return pd.Series(np.asarray(values, dtype=object), dtype=text)
+
+    return pd.DataFrame({
+        "clip": names(np.full(len(groups), str(object_prefix), dtype=object)),
+        "object": names(np.asarray(obj_names, dtype=object)[groups // (n_cls * n_bin)]),
+        "unit": names(np.full(len(groups), kind, dtype=object)),
+        "cls": names(np.asarray(cls_names, dtype=object)[(groups // n_bin) % n_cls]),
+        "bin": names(np.asarray(bin_names, dtype=object)[groups % n_bin]),
+        "instances": np.bincount(inverse, minlength=len(groups)).astype(np.int64),
+        "detected": np.bincount(inverse, weights=flags, minlength=len(groups)).astype(np.int64),
+    }, columns=list(OBJECT_COUNT_COLUMNS))
 
 
 def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], object_fraction: float,

@@ -26,7 +26,6 @@ import numpy as np
 from omnibench import registry
 from omnibench.evaluation.detection_rate import (
     ALL,
-    UNIT_COLUMNS,
     DetectionRateCell,
     bin_labels,
     cell_units,
@@ -128,9 +127,8 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
         for state, mask in state_masks(moving, gt["waiting_s"].to_numpy(float),
                                                gt["distance_m"].to_numpy(float)).items():
             counts = object_counts(gt[mask], edges=p.distance_bins_m, classes=p.classes, group_rule=p.group_rule,
-                                   object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0])
-            if state != "moving":
-                counts = counts.assign(bin=_NO_BIN).groupby([*UNIT_COLUMNS, "cls", "bin"], as_index=False).sum()
+                                   object_prefix=job.clip.info.clip_id, block=block, first_frame=job.frames[0],
+                                   one_bin=None if state == "moving" else _NO_BIN)  # the others: all distances
             parts.append(counts.assign(state=state))
         return pd.concat(parts, ignore_index=True)
 
