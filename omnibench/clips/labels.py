@@ -17,8 +17,9 @@ from omnibench.clips.model import ClipInput
 from omnibench.errors import OmnibenchError
 
 LABEL_CODES: tuple[int, ...] = (0, 50, 85, 170, 255)
-_VALID_CODE = np.zeros(256, dtype=bool)
-_VALID_CODE[list(LABEL_CODES)] = True
+#: 255 at every byte value that is not a CDnet code (a lookup table: one pass over a mask finds them).
+_INVALID_CODE = np.full(256, 255, dtype=np.uint8)
+_INVALID_CODE[list(LABEL_CODES)] = 0
 
 
 class LabelFolder:
@@ -71,10 +72,17 @@ class LabelFolder:
         where = f"{path} frame {index + 1}"
         mask = read_gray(path, where, "label mask")
         check_size(mask, self.size, where, "label mask")
-        if not _VALID_CODE[mask].all():
+        if has_invalid_code(mask):
             bad = sorted(set(np.unique(mask).tolist()) - set(LABEL_CODES))
             raise OmnibenchError(where, f"label mask has values {bad[:5]} that are not CDnet codes {LABEL_CODES}")
         return mask
+
+
+def has_invalid_code(mask: np.ndarray) -> bool:
+    """True if a ``uint8`` label mask holds a value that is not one of :data:`LABEL_CODES`."""
+    import cv2
+
+    return bool(cv2.countNonZero(cv2.LUT(np.ascontiguousarray(mask), _INVALID_CODE)))
 
 
 def read_gray(path: str | Path, where: str, what: str) -> np.ndarray:

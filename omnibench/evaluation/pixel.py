@@ -127,24 +127,14 @@ class PixelConfusion:
             If the mask or labels are not 2-D images.
         """
         fg = _foreground(mask, where)
-        h, w = fg.shape
-        lab = _fit(_single_channel(labels, where), (w, h))
-        counted = (lab != LABEL_UNKNOWN) & (lab != LABEL_OUTSIDE_ROI)
-        if roi is not None:
-            counted &= _fit(_single_channel(roi, where), (w, h)) != 0
-        positive = lab == LABEL_MOTION
-        shadow = counted & (lab == LABEL_SHADOW)
-        fg_counted = fg & counted
-        tp = int(np.count_nonzero(fg_counted & positive))
-        n_fg = int(np.count_nonzero(fg_counted))
-        n_pos = int(np.count_nonzero(counted & positive))
-        n_counted = int(np.count_nonzero(counted))
+        scored = ScoredLabels.of(labels, roi, (fg.shape[1], fg.shape[0]), where)
+        tp, fp, fn, tn, shadow_errors, shadow_pixels = scored.counts(fg)
         self.tp += tp
-        self.fp += n_fg - tp
-        self.fn += n_pos - tp
-        self.tn += n_counted - n_fg - n_pos + tp
-        self.shadow_errors += int(np.count_nonzero(fg & shadow))
-        self.shadow_pixels += int(np.count_nonzero(shadow))
+        self.fp += fp
+        self.fn += fn
+        self.tn += tn
+        self.shadow_errors += shadow_errors
+        self.shadow_pixels += shadow_pixels
         self.frames += 1
 
     def __add__(self, other: PixelConfusion) -> PixelConfusion:
@@ -169,6 +159,92 @@ class PixelConfusion:
     def from_dict(cls, data: Mapping[str, int]) -> PixelConfusion:
         """Inverse of :meth:`to_dict`."""
         return cls(**{k: int(data[k]) for k in cls.__dataclass_fields__})
+
+
+@dataclass(frozen=True, eq=False)
+class ScoredLabels:
+    """The pixels of one label image that a mask of a given size is scored on (``docs/metrics.md``, pixel).
+
+    Everything :meth:`PixelConfusion.add` derives from the label image and the ROI alone, computed once
+    so that several masks of the same frame and size (the detectors of one pass over a clip) are
+    scored against it without repeating it. The masks are ``uint8`` 0 / 255 images of the mask size.
+
+    Parameters
+    ----------
+    counted : ndarray
+        255 where a pixel is counted (label neither 170 nor 85, inside the ROI).
+    positive : ndarray
+        255 where a counted pixel is labelled 255 (motion).
+    shadow : ndarray
+        255 where a counted pixel is labelled 50 (hard shadow).
+    n_counted, n_positive, n_shadow : int
+        The number of non-zero pixels of each mask.
+    """
+
+    counted: np.ndarray
+    positive: np.ndarray
+    shadow: np.ndarray
+    n_counted: int
+    n_positive: int
+    n_shadow: int
+
+    @classmethod
+    def of(cls, labels: np.ndarray, roi: np.ndarray | None, size: tuple[int, int], where: str) -> ScoredLabels:
+        """The scored pixels of ``labels`` (and ``roi``, both resized as in :meth:`PixelConfusion.add`) at ``size = (w, h)``.
+
+        Raises
+        ------
+        OmnibenchError
+            If the labels or the ROI are not 2-D images.
+        """
+        import cv2
+
+        lab = np.ascontiguousarray(_fit(_single_channel(labels, where), size))
+        counted = ((lab != LABEL_UNKNOWN) & (lab != LABEL_OUTSIDE_ROI))
+        if roi is not None:
+            counted &= _fit(_single_channel(roi, where), size) != 0
+        positive = counted & (lab == LABEL_MOTION)
+        shadow = counted & (lab == LABEL_SHADOW)
+        masks = [np.where(m, np.uint8(255), np.uint8(0)) for m in (counted, positive, shadow)]
+        return cls(*masks, *(int(cv2.countNonZero(m)) for m in masks))
+
+    def counts(self, foreground: np.ndarray) -> tuple[int, int, int, int, int, int]:
+        """``(tp, fp, fn, tn, shadow_errors, shadow_pixels)`` of a foreground of the mask size.
+
+        ``foreground`` is ``bool`` or ``uint8`` with non-zero = foreground (:func:`_foreground`'s
+        decision already taken).
+        """
+        import cv2
+
+        fg = np.ascontiguousarray(foreground)
+        if fg.dtype == bool:
+            fg = fg.view(np.uint8)  # 0 / 1
+        fg_counted = cv2.bitwise_and(fg, self.counted)
+        n_fg = int(cv2.countNonZero(fg_counted))
+        tp = int(cv2.countNonZero(cv2.bitwise_and(fg_counted, self.positive)))
+        shadow_errors = int(cv2.countNonZero(cv2.bitwise_and(fg, self.shadow)))
+        return (tp, n_fg - tp, self.n_positive - tp, self.n_counted - n_fg - self.n_positive + tp,
+                shadow_errors, self.n_shadow)
+
+    def confusion(self, frame: int, mask: np.ndarray, where: str) -> tuple[int, ...]:
+        """One row of the per-frame confusion table (:data:`PIXEL_COLUMNS`), as :func:`frame_confusion` gives it.
+
+        Raises
+        ------
+        OmnibenchError
+            If ``mask`` is not a 2-D image of the size these labels were fitted to.
+        """
+        mask = np.asarray(mask)
+        if mask.ndim == 2 and mask.dtype == np.uint8:  # 255 = foreground, as _foreground decides
+            import cv2
+
+            fg = cv2.compare(mask, LABEL_MOTION, cv2.CMP_EQ)
+        else:
+            fg = _foreground(mask, where)
+        if fg.shape != self.counted.shape:
+            raise OmnibenchError(where, f"foreground mask is {fg.shape[1]}x{fg.shape[0]}, the labels were fitted to "
+                                 f"{self.counted.shape[1]}x{self.counted.shape[0]}")
+        return (frame, *self.counts(fg))
 
 
 def cdnet_metrics(tp: int, fp: int, fn: int, tn: int) -> CdnetMetrics:
@@ -230,6 +306,14 @@ def _ratio(num: float, den: float) -> float:
     return float(num) / float(den) if den else math.nan
 
 
+def mask_size(mask: np.ndarray, where: str) -> tuple[int, int]:
+    """``(w, h)`` of a foreground mask (raise at ``where`` unless it is a 2-D image)."""
+    shape = np.shape(mask)
+    if len(shape) != 2:
+        raise OmnibenchError(where, f"foreground mask must be a 2-D image, got shape {tuple(shape)}")
+    return int(shape[1]), int(shape[0])
+
+
 def _foreground(mask: np.ndarray, where: str) -> np.ndarray:
     mask = np.asarray(mask)
     if mask.ndim != 2:
@@ -267,9 +351,8 @@ PIXEL_COLUMNS = ("frame", "tp", "fp", "fn", "tn", "shadow_errors", "shadow_pixel
 def frame_confusion(frame: int, mask: np.ndarray, labels: np.ndarray, roi: np.ndarray | None,
                     where: str) -> tuple[int, ...]:
     """One row of the per-frame confusion table (:data:`PIXEL_COLUMNS`): ``mask`` against ``labels`` in ``roi``."""
-    pc = PixelConfusion()
-    pc.add(mask, labels, roi, where=where)
-    return (frame, pc.tp, pc.fp, pc.fn, pc.tn, pc.shadow_errors, pc.shadow_pixels)
+    fg = _foreground(mask, where)
+    return ScoredLabels.of(labels, roi, (fg.shape[1], fg.shape[0]), where).confusion(frame, mask, where)
 
 
 def confusion_of_frames(pixels: pd.DataFrame, start: int, stop: int) -> PixelConfusion:

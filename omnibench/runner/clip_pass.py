@@ -26,6 +26,7 @@ from omnibench.clips.model import Clip
 from omnibench.detectors.base import Detector, DetectorOutput
 from omnibench.detectors.frontend import FRONT_END_STAGES, FrontEnd, FrontEndSettings, PreparedFrame
 from omnibench.detectors.pipeline import Foreground, PipelineDetector
+from omnibench.evaluation.pixel import ScoredLabels, mask_size
 from omnibench.records import JobRecorder
 from omnibench.runner.failures import describe
 from omnibench.runner.plan import ClipPass, DetectJob
@@ -84,20 +85,18 @@ class Member:
         for tr in self.trackers:
             tr.reset(self.clip.info)
 
-    def handle(self, out: DetectorOutput, shared_by: dict[str, int], label_mask: Callable[[int], Any] | None) -> None:
+    def handle(self, out: DetectorOutput, shared_by: dict[str, int], labels: PassLabels | None) -> None:
         """Record one output (in the recorded range), feed it to the trackers and record their tracks."""
-        from omnibench.evaluation.pixel import frame_confusion
-
         f = out.frame_index
         record = self.job.start <= f < self.stop
         if not self.meta:
             self.meta.update(image_size=list(out.image_size), periodic=bool(out.periodic))
         if record:
             self.rec.add_detections(out, shared_by)
-            labels = label_mask(f) if label_mask is not None else None
             if labels is not None:
-                self.pixel_rows.append(frame_confusion(f, out.mask, labels, self.clip.roi,
-                                                       f"{self.clip.info.source} frame {f}"))
+                scored = labels.at(f, mask_size(out.mask, labels.where(f)))
+                if scored is not None:
+                    self.pixel_rows.append(scored.confusion(f, out.mask, labels.where(f)))
         for tr, trec in zip(self.trackers, self.track_recs, strict=True):
             t0 = time.perf_counter()
             states = tr.update(out)
@@ -153,7 +152,7 @@ class Group:
             m.fail(reason)
 
     def step(self, frame: Any, frame_index: int, prepared: PreparedFrame | None, front_users: Callable[[int], int],
-             label_mask: Callable[[int], Any] | None) -> None:
+             labels: PassLabels | None) -> None:
         """Feed one frame (``prepared`` for a group with settings) and hand the outputs to the members.
 
         ``front_users(f)`` is the number of jobs that read the prepared frame ``f`` (an output may be
@@ -166,7 +165,7 @@ class Group:
                 out = member.detector.process(frame, frame_index) if prepared is None \
                     else member.detector.process_prepared(prepared)
                 if out is not None:
-                    member.handle(out, self._front_shared(out, front_users(out.frame_index)), label_mask)
+                    member.handle(out, self._front_shared(out, front_users(out.frame_index)), labels)
             except Exception as exc:
                 member.fail(exc)
             member.share_seconds += time.perf_counter() - t0
@@ -177,16 +176,16 @@ class Group:
         except Exception as exc:
             self.fail(exc)
             return
-        self._backends(result, time.perf_counter() - t0, front_users, label_mask)
+        self._backends(result, time.perf_counter() - t0, front_users, labels)
 
-    def flush(self, front_users: Callable[[int], int], label_mask: Callable[[int], Any] | None) -> None:
+    def flush(self, front_users: Callable[[int], int], labels: PassLabels | None) -> None:
         """Hand the outputs a look-ahead detector still holds at the end of the clip to the members."""
         if len(self.members) == 1:
             member = self.members[0]
             t0 = time.perf_counter()
             try:
                 for out in member.detector.flush():
-                    member.handle(out, self._front_shared(out, front_users(out.frame_index)), label_mask)
+                    member.handle(out, self._front_shared(out, front_users(out.frame_index)), labels)
             except Exception as exc:
                 member.fail(exc)
             member.share_seconds += time.perf_counter() - t0
@@ -199,7 +198,7 @@ class Group:
             return
         seconds = (time.perf_counter() - t0) / max(1, len(results))
         for result in results:
-            self._backends(result, seconds, front_users, label_mask)
+            self._backends(result, seconds, front_users, labels)
 
     def _foreground(self, frame: Any, frame_index: int, prepared: PreparedFrame | None) -> Foreground | None:
         primary = self.primary
@@ -208,7 +207,7 @@ class Group:
         return primary.foreground_pass(frame, frame_index)
 
     def _backends(self, result: Foreground | None, foreground_seconds: float, front_users: Callable[[int], int],
-                  label_mask: Callable[[int], Any] | None) -> None:
+                  labels: PassLabels | None) -> None:
         live = self.live
         for member in live:
             member.share_seconds += foreground_seconds / len(live)
@@ -220,7 +219,7 @@ class Group:
         for member in live:
             t0 = time.perf_counter()
             try:
-                member.handle(member.detector.backend_pass(result), shared_by, label_mask)
+                member.handle(member.detector.backend_pass(result), shared_by, labels)
             except Exception as exc:
                 member.fail(exc)
             member.share_seconds += time.perf_counter() - t0
@@ -341,11 +340,9 @@ def run_pass(unit: ClipPass, clip: Clip, stop: int, n: int, frames: Iterator[Any
     """
     groups = open_groups(unit, clip, stop, n)
     members = [m for g in groups for m in g.members]
-    label_mask = clip.label_mask
-    if label_mask is not None and len(members) > 1:
-        label_mask = _last_frame_memo(label_mask)
     warmup = unit.jobs[0].warmup_start
     lookback = max((g.primary.latency for g in groups if g.feed_stop), default=0)
+    labels = PassLabels(clip, lookback) if clip.label_mask is not None else None
     fronts = SharedFrontEnds([g for g in groups if g.feed_stop], clip, lookback)
     for g in groups:
         if g.settings in fronts.failed:
@@ -362,26 +359,60 @@ def run_pass(unit: ClipPass, clip: Clip, stop: int, n: int, frames: Iterator[Any
         for g in fed_groups:
             if g.settings is not None and g.settings not in prepared:
                 continue  # its front end failed this frame (the group failed with it)
-            g.step(frame, i, prepared.get(g.settings), partial(fronts.users, g.settings), label_mask)
+            g.step(frame, i, prepared.get(g.settings), partial(fronts.users, g.settings), labels)
         fed += 1
         if progress is not None and fed % 25 == 0:
             progress(fed)
     for g in groups:
         if g.feed_stop >= n and any(m.alive for m in g.members):
-            g.flush(partial(fronts.users, g.settings), label_mask)
+            g.flush(partial(fronts.users, g.settings), labels)
     if progress is not None:
         progress(fed)
     return members
 
 
-def _last_frame_memo(label_mask: Callable[[int], Any]) -> Callable[[int], Any]:
-    """``label_mask`` reading each frame's label image once for all the jobs of a pass."""
-    last: dict[int, Any] = {}
+class PassLabels:
+    """The scored label pixels of a pass's recent frames: each label image read and prepared once per mask size.
 
-    def read(frame: int) -> Any:
-        if frame not in last:
-            last.clear()
-            last[frame] = label_mask(frame)
-        return last[frame]
+    Every job of the pass scores its masks of frame ``f`` against the same label image and ROI
+    (:class:`~omnibench.evaluation.pixel.ScoredLabels`); a look-ahead detector's outputs trail the
+    others' by its latency, so the frames of the last ``lookback + 1`` frames are kept.
 
-    return read
+    Parameters
+    ----------
+    clip : Clip
+        The clip (its ``label_mask`` and ``roi``).
+    lookback : int
+        The largest detector latency of the pass.
+    """
+
+    def __init__(self, clip: Clip, lookback: int) -> None:
+        self.clip, self.lookback = clip, int(lookback)
+        self._scored: dict[tuple[int, tuple[int, int]], ScoredLabels | None] = {}
+
+    @property
+    def held_frames(self) -> list[int]:
+        """The frames whose scored labels are held (at most ``lookback + 1`` consecutive ones)."""
+        return sorted({frame for frame, _ in self._scored})
+
+    def where(self, frame: int) -> str:
+        """The place named by an error about the labels or masks of ``frame``."""
+        return f"{self.clip.info.source} frame {frame}"
+
+    def at(self, frame: int, size: tuple[int, int]) -> ScoredLabels | None:
+        """The scored pixels of ``frame``'s labels at mask size ``size = (w, h)``; None when it has no label image.
+
+        Raises
+        ------
+        OmnibenchError
+            When the label image cannot be read or is not a 2-D image (not cached: every job asking fails).
+        """
+        key = (frame, size)
+        if key not in self._scored:
+            label_mask = self.clip.label_mask
+            labels = label_mask(frame) if label_mask is not None else None
+            self._scored[key] = None if labels is None else ScoredLabels.of(labels, self.clip.roi, size,
+                                                                               self.where(frame))
+            for old in [k for k in self._scored if k[0] < frame - self.lookback]:
+                del self._scored[old]
+        return self._scored[key]
