@@ -115,12 +115,10 @@ class Con3Detector(PipelineDetector):
         if self._ring is None:
             self._ring = np.zeros((self.group_frames, *pixels.shape), np.uint8)
             self._sum = np.zeros(pixels.shape, np.int32)
+        if self.model == "mean":
+            return self._mean_foreground(pixels), frame_index
         if self._count == 0:
             mask = np.zeros(pixels.shape[:2], np.uint8)
-        elif self.model == "mean":
-            mean = self._sum.astype(np.float32)
-            mean *= np.float32(1.0 / min(self._count, self.group_frames))
-            mask = _any_channel_above(cv2.absdiff(pixels.astype(np.float32), mean), self.delta)
         else:
             group = self._ring[: min(self._count, self.group_frames)]
             low = group.min(axis=0).astype(np.int16) - self.delta
@@ -134,6 +132,19 @@ class Con3Detector(PipelineDetector):
         self._sum += pixels
         self._count += 1
         return mask, frame_index
+
+    def _mean_foreground(self, pixels: np.ndarray) -> np.ndarray:
+        """The ``mean`` model's mask of one frame, and the frame into the group (one compiled pass, :mod:`.con3_kernel`)."""
+        from omnibench.detectors.con3_kernel import mean_step
+
+        height, width, channels = pixels.shape
+        mask = np.empty((height, width), np.uint8)
+        seen = min(self._count, self.group_frames)
+        mean_step(np.ascontiguousarray(pixels).reshape(-1, channels), self._ring.reshape(self.group_frames, -1, channels),
+                  self._sum.reshape(-1, channels), self._count, np.float32(1.0 / seen) if seen else np.float32(0.0),
+                  np.float32(self.delta), mask.reshape(-1))
+        self._count += 1
+        return mask
 
     def _running_foreground(self, pixels: np.ndarray) -> np.ndarray:
         if self._running is None:
