@@ -44,6 +44,10 @@ _NPY_HEADER_BYTES = 128  # fixed, so the final frame count can be written over t
 PACKED_NAME = f"frames{STORE_SUFFIX}"
 RAW_NAME = "frames.npy"
 LOSSY_NAME = "frames.mp4"
+#: PNG settings of the label images: zlib level 1 without PNG row filters. A label image is a few flat regions,
+#: so the filters gain nothing (the files are the same size within 1 %) and cost two thirds of the encoding
+#: time (7.9 -> 2.6 ms per 1280x640 label image, decoding 1.3 -> 1.0 ms; ``docs/frames.md``).
+_LABEL_PNG = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE]
 #: The name of a label image the store writes (frame 0 = ``000000.png``); only such files are removed as stale.
 _LABEL_NAME = re.compile(r"\d{6,}\.png")
 
@@ -196,7 +200,7 @@ class FrameStore:
 
     @staticmethod
     def _imwrite(path: Path, image: np.ndarray) -> None:
-        if not cv2.imwrite(str(path), image, [cv2.IMWRITE_PNG_COMPRESSION, 1]):
+        if not cv2.imwrite(str(path), image, _LABEL_PNG):
             raise OmnibenchError(str(path), "cannot write PNG image")
 
     def close(self) -> None:
