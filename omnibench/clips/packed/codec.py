@@ -12,22 +12,26 @@ from functools import lru_cache
 
 import numpy as np
 
-#: Zstandard level of every block. Against the library's default (3), level 6 stores 8-12 % less
-#: and decodes the differences of a swaying camera (``wind``) faster (0.1-1.7 ms of 3-4 ms), for
-#: 5-20 ms more compression per frame on the writer thread (docs/frames.md).
+#: Zstandard level of the blocks of a swaying camera's clip. Against the library's default (3), level 6
+#: stores 8-12 % less and decodes the differences of a swaying camera (``wind``) faster (0.1-1.7 ms of
+#: 3-4 ms), for 5-20 ms more compression per frame on the writer thread (docs/frames.md).
 LEVEL = 6
+#: Zstandard level of the blocks of a fixed camera's clip: its frame differences decode as fast at
+#: level 3 as at 6 (within the rounds), store 7-14 % more, and compress in 1.6-3.1 ms instead of
+#: 7-15 ms per 1280x640 frame (docs/frames.md). Any level decodes with the same decoder.
+FIXED_CAMERA_LEVEL = 3
 
 
-@lru_cache(maxsize=1)
-def _codec():
+@lru_cache(maxsize=4)
+def _codec(level: int = LEVEL):
     import pyarrow as pa
 
-    return pa.Codec("zstd", compression_level=LEVEL)
+    return pa.Codec("zstd", compression_level=level)
 
 
-def compress(array: np.ndarray) -> bytes:
-    """The compressed bytes of a C-contiguous ``uint8`` array."""
-    return _codec().compress(np.ascontiguousarray(array, dtype=np.uint8), asbytes=True)
+def compress(array: np.ndarray, level: int = LEVEL) -> bytes:
+    """The compressed bytes of a C-contiguous ``uint8`` array at Zstandard ``level``."""
+    return _codec(level).compress(np.ascontiguousarray(array, dtype=np.uint8), asbytes=True)
 
 
 def decompress(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:

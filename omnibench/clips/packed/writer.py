@@ -54,11 +54,16 @@ class PackedWriter:
         ``(W, H)`` of the frames.
     keyframe_interval : int
         A keyframe every this many frames.
+    level : int
+        Zstandard level of the blocks (:data:`~omnibench.clips.packed.codec.LEVEL`, or
+        :data:`~omnibench.clips.packed.codec.FIXED_CAMERA_LEVEL` for a fixed camera's frames).
     """
 
-    def __init__(self, path: Path, size: tuple[int, int], keyframe_interval: int = KEYFRAME_INTERVAL) -> None:
+    def __init__(self, path: Path, size: tuple[int, int], keyframe_interval: int = KEYFRAME_INTERVAL,
+                 level: int = codec.LEVEL) -> None:
         self.path, self.size, self.count = Path(path), (int(size[0]), int(size[1])), 0
         self.keyframe_interval = int(keyframe_interval)
+        self.level = int(level)
         self._shape = (self.size[1], self.size[0], 3)
         self._rows: list[tuple[int, int, int, int, int]] = []
         self._bank: NoiseBank | None = None
@@ -83,7 +88,7 @@ class PackedWriter:
             raise OmnibenchError(f"{self.path} frame {self.count}", f"noise offset {frame.offset} lies outside the bank")
         key = self.count % self.keyframe_interval == 0
         payload = clean if key else np.subtract(clean, self._prev)  # uint8: modulo 256
-        self._block(codec.compress(payload), frame.offset)
+        self._block(codec.compress(payload, self.level), frame.offset)
         self._prev = clean
         self.count += 1
 
@@ -105,8 +110,8 @@ class PackedWriter:
         self._guard(lambda: self._fh.write(header))
         self._offset = len(header)
         if bank is not None:
-            self._block(codec.compress(bank.positive), (0, 0))
-            self._block(codec.compress(bank.negative), (0, 0))
+            self._block(codec.compress(bank.positive, self.level), (0, 0))
+            self._block(codec.compress(bank.negative, self.level), (0, 0))
 
     def _block(self, blob: bytes, offset: tuple[int, int]) -> None:
         self._guard(lambda: self._fh.write(blob))

@@ -33,6 +33,7 @@ from types import TracebackType
 import cv2
 import numpy as np
 
+from omnibench.clips.packed import codec
 from omnibench.clips.packed.layout import STORE_SUFFIX
 from omnibench.clips.packed.noise import SensorFrame
 from omnibench.clips.packed.writer import PackedWriter, estimated_store_bytes
@@ -130,11 +131,13 @@ class FrameStore:
     bank_shape : tuple of int, optional
         ``(Hb, Wb)`` of the clip's noise bank (None: no sensor noise), for the packed
         store's size estimate.
+    level : int
+        Zstandard level of the packed store (:class:`~omnibench.clips.packed.writer.PackedWriter`).
     """
 
     def __init__(self, out_dir: Path, fps: float, size: tuple[int, int], lossy: bool = False,
                  num_frames: int | None = None, raw: bool = False,
-                 bank_shape: tuple[int, int] | None = None) -> None:
+                 bank_shape: tuple[int, int] | None = None, level: int = codec.LEVEL) -> None:
         self.out_dir = Path(out_dir)
         self.size = size
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -158,7 +161,7 @@ class FrameStore:
             self._video = _ArrayWriter(self.out_dir / RAW_NAME, size)
             self.frames_name = RAW_NAME
         else:
-            self._video = PackedWriter(self.out_dir / PACKED_NAME, size)
+            self._video = PackedWriter(self.out_dir / PACKED_NAME, size, level=level)
             self.frames_name = PACKED_NAME
         self._queue: queue.Queue = queue.Queue(maxsize=_QUEUE_DEPTH)
         self._error: BaseException | None = None

@@ -29,6 +29,7 @@ import numpy as np
 from omnibench.camera.calibration import DualFisheyeCalibration
 from omnibench.clips.formats.native import write_native
 from omnibench.clips.model import ClipInfo, GroundTruthObject
+from omnibench.clips.packed import codec
 from omnibench.clips.synth.fisheye_rig import rig_lens, rig_mounting
 from omnibench.clips.synth.framestore import FrameStore
 from omnibench.clips.synth.layout import Intersection
@@ -167,8 +168,9 @@ def generate_clip(scene: SceneSpec | Mapping[str, Any], out_dir: str | Path, see
     ground_truth: dict[int, tuple[GroundTruthObject, ...]] = {}
     roi = run.renderer.roi
     bank = run.renderer.noise.bank
+    level = codec.LEVEL if run.rig.sways else codec.FIXED_CAMERA_LEVEL  # docs/frames.md
     with FrameStore(out, scene.fps, run.frame_size, lossy=scene.sensor.lossy, num_frames=run.num_frames,
-                    raw=raw_frames, bank_shape=bank.shape if bank is not None else None) as store:
+                    raw=raw_frames, bank_shape=bank.shape if bank is not None else None, level=level) as store:
         for k, rendered, objects in run.frames():
             if objects:
                 ground_truth[k] = objects
