@@ -229,9 +229,9 @@ class FrameRenderer:
             rgb = self._rgb  # reused frame to frame: the sensor step copies it into the 8-bit image
             if cloud is not None:
                 np.multiply(bg_df.sun, cloud[:, None], out=rgb)
-            else:
-                rgb[:] = bg_df.sun
-            rgb += bg_df.ambient
+                rgb += bg_df.ambient
+            else:  # the same float32 sum as copying the sun part and adding the ambient, in one pass
+                np.add(bg_df.sun, bg_df.ambient, out=rgb)
         ids = np.zeros(self.erp.size, np.int32)
         shadow = np.zeros(self.erp.size, bool)
         poses = [_pose_at(tr, frame_index) for tr in tracks]
