@@ -87,10 +87,17 @@ def generated_frames(ref: ClipRef) -> int:
 
 
 def generate(ref: ClipRef, clips_cache: str, progress: Any = None) -> JobDone:
-    """Generate a synthetic clip into the cache (once; content-addressed by ``ref.key``)."""
+    """Generate a synthetic clip into the cache (once; content-addressed by ``ref.key``).
+
+    OpenCV runs single-threaded here as in a detect pass: on a dask worker (which does not run the
+    pool's worker initialiser) its default thread pool would compete with the other workers' jobs.
+    """
+    import cv2
+
     from omnibench.clips.synth.generate import generate_clip
     from omnibench.clips.synth.presets import scene_for
 
+    cv2.setNumThreads(1)
     t0 = time.perf_counter()
     final = Path(clips_cache) / ref.key
     if (final / rundir.CLIP_RECORD).is_file():
