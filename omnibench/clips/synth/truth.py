@@ -105,8 +105,9 @@ def frame_objects(rendered: RenderedFrame, frame_index: int, rig: CameraRig, erp
 
 def label_image(rendered: RenderedFrame, roi: np.ndarray, erp_size: tuple[int, int]) -> np.ndarray:
     """CDnet-coded label image ``(H, W)`` uint8 of one frame in the reference frame ``erp_size``."""
-    labels = np.zeros(rendered.ids.shape, np.uint8)
-    labels[rendered.shadow] = LABEL_SHADOW
-    labels[rendered.ids > 0] = LABEL_OBJECT
-    labels[~roi] = LABEL_OUTSIDE_ROI
+    # object over shadow over static (255 > 50 > 0: a maximum), then outside the ROI over all: three whole-image
+    # passes instead of three masked assignments
+    labels = np.multiply(np.asarray(rendered.shadow, dtype=bool).view(np.uint8), np.uint8(LABEL_SHADOW))
+    np.maximum(labels, np.multiply((rendered.ids > 0).view(np.uint8), np.uint8(LABEL_OBJECT)), out=labels)
+    labels = np.where(np.asarray(roi, dtype=bool), labels, np.uint8(LABEL_OUTSIDE_ROI))
     return labels.reshape(erp_size[1], erp_size[0])
