@@ -205,8 +205,9 @@ class ScoredLabels:
             counted &= _fit(_single_channel(roi, where), size) != 0
         positive = counted & (lab == LABEL_MOTION)
         shadow = counted & (lab == LABEL_SHADOW)
-        masks = [np.where(m, np.uint8(255), np.uint8(0)) for m in (counted, positive, shadow)]
-        return cls(*masks, *(int(cv2.countNonZero(m)) for m in masks))
+        counted_u8, positive_u8, shadow_u8 = (np.where(m, np.uint8(255), np.uint8(0)) for m in (counted, positive, shadow))
+        return cls(counted_u8, positive_u8, shadow_u8, int(cv2.countNonZero(counted_u8)),
+                   int(cv2.countNonZero(positive_u8)), int(cv2.countNonZero(shadow_u8)))
 
     def counts(self, foreground: np.ndarray) -> tuple[int, int, int, int, int, int]:
         """``(tp, fp, fn, tn, shadow_errors, shadow_pixels)`` of a foreground of the mask size.
@@ -234,13 +235,7 @@ class ScoredLabels:
         OmnibenchError
             If ``mask`` is not a 2-D image of the size these labels were fitted to.
         """
-        mask = np.asarray(mask)
-        if mask.ndim == 2 and mask.dtype == np.uint8:  # 255 = foreground, as _foreground decides
-            import cv2
-
-            fg = cv2.compare(mask, LABEL_MOTION, cv2.CMP_EQ)
-        else:
-            fg = _foreground(mask, where)
+        fg = _foreground(mask, where)
         if fg.shape != self.counted.shape:
             raise OmnibenchError(where, f"foreground mask is {fg.shape[1]}x{fg.shape[0]}, the labels were fitted to "
                                  f"{self.counted.shape[1]}x{self.counted.shape[0]}")
