@@ -33,6 +33,7 @@ from types import TracebackType
 import cv2
 import numpy as np
 
+from omnibench.clips.packed import codec
 from omnibench.clips.packed.layout import STORE_SUFFIX
 from omnibench.clips.packed.noise import SensorFrame
 from omnibench.clips.packed.writer import PackedWriter, estimated_store_bytes
@@ -44,6 +45,10 @@ _NPY_HEADER_BYTES = 128  # fixed, so the final frame count can be written over t
 PACKED_NAME = f"frames{STORE_SUFFIX}"
 RAW_NAME = "frames.npy"
 LOSSY_NAME = "frames.mp4"
+#: PNG settings of the label images: zlib level 1 without PNG row filters. A label image is a few flat regions,
+#: so the filters gain nothing (the files are the same size within 1 %) and cost two thirds of the encoding
+#: time (7.9 -> 2.6 ms per 1280x640 label image, decoding 1.3 -> 1.0 ms; ``docs/frames.md``).
+_LABEL_PNG = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE]
 #: The name of a label image the store writes (frame 0 = ``000000.png``); only such files are removed as stale.
 _LABEL_NAME = re.compile(r"\d{6,}\.png")
 
@@ -126,11 +131,13 @@ class FrameStore:
     bank_shape : tuple of int, optional
         ``(Hb, Wb)`` of the clip's noise bank (None: no sensor noise), for the packed
         store's size estimate.
+    level : int
+        Zstandard level of the packed store (:class:`~omnibench.clips.packed.writer.PackedWriter`).
     """
 
     def __init__(self, out_dir: Path, fps: float, size: tuple[int, int], lossy: bool = False,
                  num_frames: int | None = None, raw: bool = False,
-                 bank_shape: tuple[int, int] | None = None) -> None:
+                 bank_shape: tuple[int, int] | None = None, level: int = codec.LEVEL) -> None:
         self.out_dir = Path(out_dir)
         self.size = size
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -154,7 +161,7 @@ class FrameStore:
             self._video = _ArrayWriter(self.out_dir / RAW_NAME, size)
             self.frames_name = RAW_NAME
         else:
-            self._video = PackedWriter(self.out_dir / PACKED_NAME, size)
+            self._video = PackedWriter(self.out_dir / PACKED_NAME, size, level=level)
             self.frames_name = PACKED_NAME
         self._queue: queue.Queue = queue.Queue(maxsize=_QUEUE_DEPTH)
         self._error: BaseException | None = None
@@ -196,7 +203,7 @@ class FrameStore:
 
     @staticmethod
     def _imwrite(path: Path, image: np.ndarray) -> None:
-        if not cv2.imwrite(str(path), image, [cv2.IMWRITE_PNG_COMPRESSION, 1]):
+        if not cv2.imwrite(str(path), image, _LABEL_PNG):
             raise OmnibenchError(str(path), "cannot write PNG image")
 
     def close(self) -> None:
