@@ -141,7 +141,7 @@ def linear_fit(xs: list[float], ys: list[float]) -> tuple[float, float]:
     n = len(xs)
     mx, my = sum(xs) / n, sum(ys) / n
     sxx = sum((x - mx) ** 2 for x in xs)
-    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx else 0.0
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sxx if sxx else 0.0
     return my - b * mx, b
 
 
@@ -161,7 +161,7 @@ def report(costs: list[SliceCost]) -> str:
                            ("cache MiB", "cache_mib"), ("run dir MiB", "run_dir_mib")):
             ys = [float(getattr(c, key)) for c in costs]
             a, b = linear_fit(xs, ys)
-            worst = max(abs(y - (a + b * x)) / max(abs(y), 1e-9) for x, y in zip(xs, ys))
+            worst = max(abs(y - (a + b * x)) / max(abs(y), 1e-9) for x, y in zip(xs, ys, strict=True))
             lines.append(f"  {label:<13} a = {a:10.1f}  b = {b:9.2f} per min  largest residual {worst:6.1%}  "
                          f"at {FULL_MINUTES:g} min: {a + b * FULL_MINUTES:10.1f}")
     return "\n".join(lines)
