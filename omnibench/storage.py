@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -131,6 +131,37 @@ def writing(final: str | Path, tmp: str | Path | None = None) -> Iterator[None]:
 def write_bytes(path: str | Path, data: bytes) -> Path:
     """Atomically write bytes."""
     return atomic_write(path, lambda p: p.write_bytes(data))
+
+
+#: Files :func:`write_many` writes at once (each waits mostly for the disk to confirm its ``fsync``).
+WRITE_THREADS = 8
+
+
+def write_many(files: Iterable[tuple[str | Path, bytes]]) -> list[Path]:
+    """Atomically write many small files (each as :func:`write_bytes`), several at a time.
+
+    Every file is written, synced and moved into place as :func:`write_bytes` does; up to
+    :data:`WRITE_THREADS` of them at once, since a file's ``fsync`` waits for the disk and not for
+    the processor (a report's few hundred gallery crops).
+
+    Returns
+    -------
+    list of Path
+        The paths, in the order given.
+
+    Raises
+    ------
+    StorageError
+        The first file (in the order given) that could not be written; the others are written or left out.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    items = list(files)
+    if len(items) < 2:
+        return [write_bytes(path, data) for path, data in items]
+    with ThreadPoolExecutor(WRITE_THREADS) as pool:
+        futures = [pool.submit(write_bytes, path, data) for path, data in items]
+        return [future.result() for future in futures]
 
 
 def write_text(path: str | Path, text: str) -> Path:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import fnmatch
 import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -433,6 +433,11 @@ class PackedSource(FrameSource):
     def frame(self, i: int) -> np.ndarray:
         """Frame ``i`` (0-based) alone."""
         return self._reader.frame(i)
+
+    def frames_at(self, indices: Iterable[int]) -> Iterator[tuple[int, np.ndarray]]:
+        """``(i, frame i)`` of the frames ``indices`` (ascending), each keyframe run decoded once
+        (:meth:`omnibench.clips.packed.reader.PackedReader.frames_at`)."""
+        return self._reader.frames_at(indices)
 
 
 def open_source(path: str | Path, pattern: str | None = None, fps: float | None = None,

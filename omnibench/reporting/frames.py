@@ -1,17 +1,19 @@
 """A few frames of a clip as the detector saw them, read and converted only where they are wanted.
 
-The overlay strip of the report ([P] Fig. 14) draws four frames of a clip. Reading the clip from
-its start and bringing every frame to the processing image (dual-fisheye -> ERP remap, resize)
-up to the last of them costs a remap per frame of the clip; :func:`frames_at` converts only the
-frames asked for, and reads a frame source with random access (``frame(i)``: the packed store of
-synthetic clips, ``docs/frames.md``) at those frames alone when that is cheaper than reading the
-clip in a row. The images are those of :func:`omnibench.reporting.render.processing_frames`,
-byte for byte (the store's frames do not depend on the read order).
+The overlay strip of the report ([P] Fig. 14) draws four frames of a clip, the failure-case galleries
+crop a few hundred small patches (``docs/gallery.md``). Reading the clip from its start and bringing
+every frame to the processing image (dual-fisheye -> ERP remap, resize) up to the last of them costs
+a remap per frame of the clip; :func:`frames_at` converts only the frames asked for, and
+:func:`regions_at` only the pixels of the patches asked for. Frames are read through
+:func:`raw_frames_at`: the packed store of synthetic clips (``docs/frames.md``) decodes each keyframe
+run once, up to the last frame wanted in it, and adds the sensor noise to the wanted frames alone. The
+images are those of :func:`omnibench.reporting.render.processing_frames`, byte for byte (the store's
+frames do not depend on the read order).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Iterator
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 
 import cv2
 import numpy as np
@@ -22,6 +24,8 @@ from omnibench.clips.model import Clip
 #: One frame of the packed store read alone costs about this many frames read in a row (keyframe and the
 #: differences after it; measured on a 1280x640 synthetic clip: about 75 ms against 5 ms).
 RANDOM_ACCESS_COST = 16
+#: ``(rows, cols)`` of a processing image: the pixels ``image[np.ix_(rows, cols)]`` of a patch.
+Window = tuple[np.ndarray, np.ndarray]
 
 
 def processing_image(clip: Clip, image_size: tuple[int, int]) -> Callable[[np.ndarray], np.ndarray]:
@@ -63,25 +67,83 @@ def _to_erp(converter: ErpConverter, frame: np.ndarray) -> np.ndarray:
 def frames_at(clip: Clip, image_size: tuple[int, int], indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
     """``(index, processing image)`` of the frames ``indices`` of ``clip``, in ascending order.
 
-    Only these frames are converted. A frame source with random access is read at these frames alone
-    when they are few (fewer than the frames up to the last of them over :data:`RANDOM_ACCESS_COST`);
-    otherwise the clip is read in a row from its start up to the last of them. Indices past the
-    clip's end are not yielded.
+    Only these frames are converted and only the frames they need are read (:func:`raw_frames_at`).
+    Indices past the clip's end are not yielded.
+    """
+    prepare = processing_image(clip, image_size)
+    for index, frame in raw_frames_at(clip, indices):
+        yield index, prepare(frame)
+
+
+def regions_at(clip: Clip, image_size: tuple[int, int],
+               windows: Mapping[int, Sequence[Window]]) -> Iterator[tuple[int, list[np.ndarray]]]:
+    """``(index, patches)`` of the frames in ``windows``, in ascending order: the pixels ``np.ix_(rows, cols)`` of
+    each window of that frame's processing image, byte for byte, converting only those pixels where it can
+    (:func:`processing_region`). Indices past the clip's end are not yielded."""
+    take = processing_region(clip, image_size)
+    for index, frame in raw_frames_at(clip, windows):
+        yield index, [take(frame, rows, cols) for rows, cols in windows[index]]
+
+
+def processing_region(clip: Clip, image_size: tuple[int, int]) -> Callable[[np.ndarray, np.ndarray, np.ndarray],
+                                                                           np.ndarray]:
+    """``take(frame, rows, cols)``: ``processing_image(clip, image_size)(frame)[np.ix_(rows, cols)]``.
+
+    A dual-fisheye frame converted at the processing size without a blend band is remapped at those pixels
+    alone (``cv2.remap`` computes each output pixel from its own map entries, so the patch is the same bytes
+    as the whole image's); any other clip converts the whole frame first.
+    """
+    size = (int(image_size[0]), int(image_size[1]))
+    if clip.info.projection == "dual_fisheye":
+        from omnibench.clips.camera import converter_for
+
+        converter = converter_for(clip.info, size)
+        map1, map2 = converter.maps
+        width, height = converter.calib.frame_size
+        if not converter.blend_deg and map2.shape[:2] == (size[1], size[0]):
+            def take(frame: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+                if frame.shape[:2] != (height, width):
+                    return converter.convert(frame)  # the converter's error for a frame of another size
+                return cv2.remap(frame, _window(map1, rows, cols), _window(map2, rows, cols), cv2.INTER_LINEAR,
+                                 borderMode=cv2.BORDER_CONSTANT)
+
+            return take
+    prepare = processing_image(clip, size)
+    return lambda frame, rows, cols: _window(prepare(frame), rows, cols)
+
+
+def _window(image: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """``image[np.ix_(rows, cols)]`` as a contiguous array (taken axis by axis: several times faster)."""
+    return np.ascontiguousarray(image.take(rows, axis=0).take(cols, axis=1))
+
+
+def raw_frames_at(clip: Clip, indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
+    """``(index, frame)`` of the frames ``indices`` of ``clip`` as stored, in ascending order.
+
+    A frame source that reads chosen frames itself (``frames_at``: the packed store decodes each keyframe run
+    once, up to the last frame wanted in it) does so; one with random access alone (``frame(i)``) is read at
+    these frames alone when they are few (fewer than the frames up to the last of them over
+    :data:`RANDOM_ACCESS_COST`); otherwise the clip is read in a row from its start up to the last of them.
+    Indices past the clip's end are not yielded.
     """
     wanted = sorted({int(i) for i in indices if i >= 0})
     if not wanted:
         return
-    prepare = processing_image(clip, image_size)
+    select = getattr(clip.open_frames, "frames_at", None)
+    if callable(select):
+        for index, frame in select(i for i in wanted if i < clip.info.num_frames):
+            yield int(index), frame
+        return
     reader = getattr(clip.open_frames, "frame", None)
     if callable(reader) and len(wanted) * RANDOM_ACCESS_COST < wanted[-1] + 1:
         for index in wanted:
             if index >= clip.info.num_frames:
                 return
-            yield index, prepare(reader(index))
+            yield index, reader(index)
         return
     targets = set(wanted)
     for index, frame in enumerate(clip.frames()):
         if index > wanted[-1]:
             return
         if index in targets:
-            yield index, prepare(frame)
+            yield index, frame

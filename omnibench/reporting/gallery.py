@@ -24,9 +24,9 @@ from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.ground_truth import geometry_at
 from omnibench.reporting.content import Crop, CropGroup, GalleryPage
-from omnibench.reporting.crops import crop_case, jpeg
+from omnibench.reporting.crops import crop_patch, crop_window, jpeg
 from omnibench.reporting.failures import FN, MAX_PER_GROUP, CaseGroup, DistanceOf, FailureCase, failure_cases
-from omnibench.reporting.frames import frames_at
+from omnibench.reporting.frames import regions_at
 from omnibench.rundir import EvalJobEntry, RunDirectory
 from omnibench.storage import safe_label
 
@@ -155,9 +155,11 @@ def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
         by_frame: dict[int, list[tuple[str, FailureCase]]] = defaultdict(list)
         for detector, case in cases:
             by_frame[case.frame].append((detector, case))
-        for index, image in frames_at(clip, size, by_frame):
-            for detector, case in by_frame[index]:
-                out[(detector, case)] = jpeg(crop_case(image, case, periodic), clip_id)
+        shape = (size[1], size[0])
+        windows = {frame: [crop_window(case, shape, periodic) for _, case in at] for frame, at in by_frame.items()}
+        for index, patches in regions_at(clip, size, windows):
+            for (detector, case), patch in zip(by_frame[index], patches, strict=True):
+                out[(detector, case)] = jpeg(crop_patch(patch, case), clip_id)
     return out
 
 

@@ -24,7 +24,7 @@ seam are drawn at both edges. Videos are VP8 WebM (plays in browsers) or mp4v
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Collection, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -122,10 +122,12 @@ def load_overlay_tables(run: RunDirectory, entry: EvalJobEntry, tracker: str | N
     return OverlayTables(run.detections(entry), tracks, image_size, periodic, run.matches(entry))
 
 
-def frame_statuses(matches: pd.DataFrame) -> dict[int, FrameStatus]:
-    """The :class:`FrameStatus` of every scored frame of a match table."""
+def frame_statuses(matches: pd.DataFrame, frames: Collection[int] | None = None) -> dict[int, FrameStatus]:
+    """The :class:`FrameStatus` of every scored frame of a match table (of those in ``frames`` when given)."""
     out: dict[int, FrameStatus] = {}
     rows = matches[matches["kind"].isin(["det", "gt"])]
+    if frames is not None:
+        rows = rows[rows["frame"].isin(list(frames))]
     for frame, part in rows.groupby("frame", sort=True):
         dets = part[part["kind"] == "det"]
         gts = part[part["kind"] == "gt"]
@@ -320,11 +322,11 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
     ref_w, ref_h = clip.info.ref_size
     w, h = tables.image_size
     scale = (w / ref_w, h / ref_h)
-    dets = _by_frame(tables.detections, start, stop)
-    tracks = _by_frame(tables.tracks, start, stop) if tables.tracks is not None else {}
+    dets = _by_frame(tables.detections, start, stop, only)
+    tracks = _by_frame(tables.tracks, start, stop, only) if tables.tracks is not None else {}
     empty_d = tables.detections.iloc[0:0]
     empty_t = tables.tracks.iloc[0:0] if tables.tracks is not None else None
-    statuses = frame_statuses(tables.matches) if tables.matches is not None else None
+    statuses = frame_statuses(tables.matches, only) if tables.matches is not None else None
     # a few frames (the report's strip): only those are read and converted (frames.frames_at)
     frames = enumerate(processing_frames(clip, tables.image_size)) if only is None else \
         frames_at(clip, tables.image_size, only)
@@ -339,8 +341,10 @@ def _overlays(clip: Clip, tables: OverlayTables, start: int, stop: int,
                                   None if statuses is None else statuses.get(index, UNSCORED))
 
 
-def _by_frame(table: pd.DataFrame, start: int, stop: int) -> Mapping[int, pd.DataFrame]:
+def _by_frame(table: pd.DataFrame, start: int, stop: int, only: Collection[int] | None = None) -> Mapping[int, pd.DataFrame]:
     part = table[(table["frame"] >= start) & (table["frame"] < stop)]
+    if only is not None:
+        part = part[part["frame"].isin(list(only))]
     return {int(f): rows for f, rows in part.groupby("frame", sort=True)}
 
 

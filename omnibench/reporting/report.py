@@ -90,7 +90,7 @@ def write_pages(content: ReportContent, run_dir: Path) -> list[Path]:
 
     paths: list[Path] = []
     for gallery in content.pages():
-        for group in (g for _, _, groups in gallery.kinds for g in groups):
-            paths += [storage.write_bytes(run_dir / crop.file, crop.jpeg) for crop in group.crops]
+        crops = [(run_dir / crop.file, crop.jpeg) for _, _, groups in gallery.kinds for g in groups for crop in g.crops]
+        paths += storage.write_many(crops)
         paths.append(storage.write_text(run_dir / gallery.file, gallery_html(gallery, REPORT_FILES["html"])))
     return paths

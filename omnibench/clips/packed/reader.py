@@ -8,7 +8,7 @@ reading depends on no random-number generator and on no read order (``docs/frame
 from __future__ import annotations
 
 import zlib
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import BinaryIO
 
@@ -62,6 +62,31 @@ class PackedReader:
     def frame(self, i: int) -> np.ndarray:
         """Frame ``i`` alone (decodes at most ``keyframe_interval`` blocks)."""
         return self._finish(self.clean(i), i)
+
+    def frames_at(self, indices: Iterable[int]) -> Iterator[tuple[int, np.ndarray]]:
+        """``(i, frame i)`` of the frames ``indices`` in ascending order, each keyframe run decoded once.
+
+        The blocks of a keyframe interval are decoded from its keyframe up to the last frame wanted in it and no
+        further, and the sensor noise is added to the wanted frames only: the same frames as :meth:`frame` and
+        iteration give, for at most as many blocks as reading the store in a row up to the last of them.
+        Indices outside the store are not yielded.
+        """
+        wanted = sorted({int(i) for i in indices if 0 <= int(i) < len(self)})
+        if not wanted:
+            return
+        k = self.keyframe_interval
+        with self._open() as fh:
+            clean: np.ndarray | None = None
+            at = -1  # the frame ``clean`` holds
+            for i in wanted:
+                start = i - i % k
+                if at < start:
+                    at, clean = start - 1, None
+                while at < i:
+                    at += 1
+                    clean = self._clean(fh, at, clean)
+                assert clean is not None
+                yield i, self._finish(clean, i)
 
     def clean(self, i: int) -> np.ndarray:
         """The noise-free frame ``i`` (read-only)."""
