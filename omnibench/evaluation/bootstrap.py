@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import zlib
+from functools import lru_cache
 from statistics import NormalDist
 
 import numpy as np
@@ -77,6 +78,7 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
     return _percentile(np.concatenate(ratios), confidence)
 
 
+@lru_cache(maxsize=1024)
 def expansion(clusters: int, confidence: float) -> float:
     """Factor by which the clustered interval's arms are widened: ``sqrt(C / (C - 1)) * t_(C-1) / z``.
 
@@ -88,7 +90,8 @@ def expansion(clusters: int, confidence: float) -> float:
     ``sqrt(C / (C - 1)) * t_(C-1, 1-alpha/2)``; the same factor applied to the arms about the
     estimate (as here) needs no extreme quantiles and so stays stable with a few hundred
     resamples. 1.0 when ``clusters`` is below 2. At 95 %: 1.58 for 5 clusters, 1.22 for 10,
-    1.10 for 20.
+    1.10 for 20. Each ``(clusters, confidence)`` is computed once per process (a run asks for it in
+    every cell).
 
     Parameters
     ----------

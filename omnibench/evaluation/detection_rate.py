@@ -25,6 +25,7 @@ job keeps, so a run pools the units of all its clips, grouped by clip, before re
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -178,8 +179,38 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         every unit (objects and blocks of frames); the object level only the objects
         (its ``total`` is 0 when the cell has none). Both resample the clips (``clip``) and
         their units when the cell's units come from at least ``MIN_CLUSTERS`` clips
-        (:func:`omnibench.evaluation.intervals.rate_interval`).
+        (:func:`omnibench.evaluation.intervals.rate_interval`). The same counts and settings give the same
+        cells without being bootstrapped again (:data:`RECENT_RESULTS`).
     """
+    key = (_fingerprint(counts), tuple(edges), tuple(classes), object_fraction, resamples, confidence, seed)
+    known = _RECENT.get(key)
+    if known is not None and known[0].equals(counts):
+        return {cls: dict(cells) for cls, cells in known[1].items()}
+    out = _detection_rates(counts, edges=edges, classes=classes, object_fraction=object_fraction,
+                           resamples=resamples, confidence=confidence, seed=seed)
+    _RECENT[key] = (counts.copy(), out)
+    while len(_RECENT) > RECENT_RESULTS:
+        _RECENT.popitem(last=False)
+    return {cls: dict(cells) for cls, cells in out.items()}
+
+
+#: How many results :func:`detection_rates` keeps, by their inputs: the pipelines of one detector (its trackers)
+#: pool the same detection counts, so a run's combination asks for the same cells once per pipeline.
+RECENT_RESULTS = 32
+_RECENT: OrderedDict[tuple[object, ...], tuple[pd.DataFrame, dict[str, dict[str, DetectionRateCell]]]] = OrderedDict()
+
+
+def _fingerprint(counts: pd.DataFrame) -> tuple[int, tuple[str, ...], int]:
+    """Rows, columns and a hash of the values of ``counts`` (a hit is then checked with ``DataFrame.equals``)."""
+    import pandas as pd
+
+    hashed = pd.util.hash_pandas_object(counts, index=False).to_numpy(np.uint64)
+    return len(counts), tuple(str(c) for c in counts.columns), int(hashed.sum(dtype=np.uint64))
+
+
+def _detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], object_fraction: float,
+                     resamples: int, confidence: float, seed: int) -> dict[str, dict[str, DetectionRateCell]]:
+    """:func:`detection_rates`, computed."""
     units, unit_clip, unit_kind = _unit_codes(counts)
     n_units = len(unit_kind)
     cls_of = counts["cls"].to_numpy(dtype=object)
@@ -243,17 +274,24 @@ def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
     One factorisation for all cells: a cell's per-unit sums are then counts of these indices, in
     the order a sorted ``groupby(UNIT_COLUMNS)`` gives (the bootstrap resamples units in that
-    order, so the intervals do not depend on how the sums are taken).
+    order, so the intervals do not depend on how the sums are taken). Each column is factorised
+    in sorted order on its own and the three codes are combined into one number per row whose
+    order is the lexicographic order of the keys.
     """
-    import pandas as pd
-
     if counts.empty:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=str), np.empty(0, dtype=object)
-    keys = pd.MultiIndex.from_arrays([counts[c].to_numpy(dtype=object) for c in UNIT_COLUMNS])
-    codes, uniques = pd.factorize(keys, sort=True)
+    levels, codes = [], []
+    for column in UNIT_COLUMNS:
+        values, code = np.unique(counts[column].to_numpy(dtype=object).astype(str), return_inverse=True)
+        levels.append(values)
+        codes.append(code.reshape(-1).astype(np.int64))
+    n_object, n_unit = len(levels[1]), len(levels[2])
+    combined = (codes[0] * n_object + codes[1]) * n_unit + codes[2]
+    keys, code = np.unique(combined, return_inverse=True)
     clip_at, unit_at = UNIT_COLUMNS.index("clip"), UNIT_COLUMNS.index("unit")
-    return (codes.astype(np.int64), np.asarray(uniques.get_level_values(clip_at), dtype=str),
-            np.asarray(uniques.get_level_values(unit_at), dtype=object))
+    assert (clip_at, unit_at) == (0, 2)
+    return (code.reshape(-1).astype(np.int64), np.asarray(levels[0][keys // (n_object * n_unit)], dtype=str),
+            np.asarray(levels[2][keys % n_unit].tolist(), dtype=object))
 
 
 def _rate(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray, resamples: int, confidence: float,

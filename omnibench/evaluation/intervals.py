@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from statistics import NormalDist
 from typing import Literal
 
@@ -102,6 +103,9 @@ def checked_kind(kind: str, low: float, high: float) -> IntervalKind:
 def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]:
     """Exact (Clopper-Pearson) binomial interval of ``hits / n``; ``(nan, nan)`` when ``n`` is 0.
 
+    Each ``(hits, n, confidence)`` is computed once per process (:func:`_clopper_pearson`): the cells of a
+    run's methods repeat them.
+
     Parameters
     ----------
     hits, n : int
@@ -109,6 +113,11 @@ def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]
     confidence : float
         Confidence level, e.g. 0.95.
     """
+    return _clopper_pearson(int(hits), int(n), float(confidence))
+
+
+@lru_cache(maxsize=65536)
+def _clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]:
     from scipy.stats import beta  # scipy.stats costs a second to import; only intervals need it
 
     if n <= 0:
