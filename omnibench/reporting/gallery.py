@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from omnibench.camera.ground import GroundGeometry
 from omnibench.camera.seam import Box
 from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
@@ -128,6 +129,10 @@ def _distances(clip_of: ClipOf, sizes: Sizes, detector: str) -> DistanceOf:
         geometry = geometry_at(clip.info, sizes[(detector, clip_id)][0])
         if geometry is None:
             return np.full(len(boxes), math.nan)
+        if isinstance(geometry, GroundGeometry) and len(boxes):  # an ERP ground: the bottom row alone, all at once
+            d = np.asarray(geometry.distance_at_row(np.asarray(boxes, dtype=float)[:, 1] + boxes[:, 3] - 0.5),
+                           dtype=float)
+            return np.where(np.isfinite(d), d, math.nan)
         out = []
         for x, y, w, h in boxes:
             d = geometry.box_distance(Box(float(x), float(y), float(w), float(h)))
@@ -139,27 +144,47 @@ def _distances(clip_of: ClipOf, sizes: Sizes, detector: str) -> DistanceOf:
 
 def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
            say: Callable[[str], None]) -> dict[tuple[str, FailureCase], bytes]:
-    """The JPEG of every chosen case, reading each clip (at each processing size) once."""
+    """The JPEG of every chosen case, reading each clip (at each processing size) once.
+
+    The clips are cut :data:`CROP_THREADS` at a time (decoding the frame store, the remap and the JPEG
+    encoder release the interpreter); the crops do not depend on the order.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
     wanted: dict[tuple[str, tuple[int, int], bool], list[tuple[str, FailureCase]]] = defaultdict(list)
     for detector, groups in chosen.items():
         for group in groups:
             for case in group.cases:
                 size, periodic = sizes[(detector, case.clip_id)]
                 wanted[(case.clip_id, size, periodic)].append((detector, case))
+    opened = {key: clip_of(key[0]) for key in wanted}  # in this thread: a clip that cannot be read is noted once
     out: dict[tuple[str, FailureCase], bytes] = {}
-    for k, ((clip_id, size, periodic), cases) in enumerate(wanted.items(), 1):
-        say(f"cutting {len(cases)} crops from clip {clip_id} ({k}/{len(wanted)})")
-        clip = clip_of(clip_id)
-        if clip is None:
-            continue
-        by_frame: dict[int, list[tuple[str, FailureCase]]] = defaultdict(list)
-        for detector, case in cases:
-            by_frame[case.frame].append((detector, case))
-        shape = (size[1], size[0])
-        windows = {frame: [crop_window(case, shape, periodic) for _, case in at] for frame, at in by_frame.items()}
-        for index, patches in regions_at(clip, size, windows):
-            for (detector, case), patch in zip(by_frame[index], patches, strict=True):
-                out[(detector, case)] = jpeg(crop_patch(patch, case), clip_id)
+    with ThreadPoolExecutor(CROP_THREADS) as pool:
+        futures = {key: pool.submit(_clip_crops, clip, key[1], key[2], wanted[key])
+                   for key, clip in opened.items() if clip is not None}
+        for k, (key, cases) in enumerate(wanted.items(), 1):
+            say(f"cutting {len(cases)} crops from clip {key[0]} ({k}/{len(wanted)})")
+            if key in futures:
+                out.update(futures[key].result())
+    return out
+
+
+#: Clips whose crops are cut at the same time.
+CROP_THREADS = 2
+
+
+def _clip_crops(clip: Clip, size: tuple[int, int], periodic: bool,
+                cases: list[tuple[str, FailureCase]]) -> dict[tuple[str, FailureCase], bytes]:
+    """The JPEGs of ``cases`` of one clip at one processing size: each frame read once, only the crops converted."""
+    by_frame: dict[int, list[tuple[str, FailureCase]]] = defaultdict(list)
+    for detector, case in cases:
+        by_frame[case.frame].append((detector, case))
+    shape = (size[1], size[0])
+    windows = {frame: [crop_window(case, shape, periodic) for _, case in at] for frame, at in by_frame.items()}
+    out: dict[tuple[str, FailureCase], bytes] = {}
+    for index, patches in regions_at(clip, size, windows):
+        for (detector, case), patch in zip(by_frame[index], patches, strict=True):
+            out[(detector, case)] = jpeg(crop_patch(patch, case), clip.info.clip_id)
     return out
 
 

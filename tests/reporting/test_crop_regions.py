@@ -104,3 +104,24 @@ def test_a_crop_of_its_patch_is_the_crop_of_the_whole_image(clip):
         assert np.array_equal(crop_patch(image[np.ix_(rows, cols)], case), whole)
     rows, cols = crop_window(CASES[1], (SIZE[1], SIZE[0]), periodic=True)
     assert cols.min() == 0 and cols.max() == SIZE[0] - 1  # the FP crop continues across the seam
+
+
+def test_false_detections_distances_all_at_once_are_each_boxs_distance(clip):
+    import math
+
+    from omnibench.camera.ground import GroundGeometry
+    from omnibench.camera.seam import Box
+    from omnibench.evaluation.ground_truth import geometry_at
+    from omnibench.reporting import gallery
+
+    geometry = geometry_at(clip.info, SIZE)
+    assert isinstance(geometry, GroundGeometry)  # the vectorised branch
+    rng = np.random.default_rng(2)
+    boxes = np.column_stack([rng.uniform(0, 160, 200), rng.uniform(0, 80, 200), rng.uniform(1, 30, 200),
+                             rng.uniform(1, 30, 200)])
+    boxes[:3, 1], boxes[:3, 3] = 0.0, 1.0  # above the horizon: no distance
+    got = gallery._distances(lambda clip_id: clip, {("d", "c"): (SIZE, True)}, "d")("c", boxes)
+    for (x, y, w, h), d in zip(boxes, got, strict=True):
+        each = geometry.box_distance(Box(float(x), float(y), float(w), float(h)))
+        assert (math.isnan(d) and (each is None or not math.isfinite(each))) or d == each
+    assert np.isnan(got[:3]).all() and np.isfinite(got[3:]).any()
