@@ -17,7 +17,7 @@ is that family's combination of them.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -195,7 +195,8 @@ def _match_table(gt_m: pd.DataFrame, det_m: pd.DataFrame, track_rows: pd.DataFra
 
 
 def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
-            by_clip_sections: Collection[str] | None = None) -> RunEvaluation:
+            by_clip_sections: Collection[str] | None = None,
+            step: Callable[[str], None] | None = None) -> RunEvaluation:
     """Pool jobs per method label by summing counts and pooling objects (module docstring).
 
     Every section comes from the registered metric family that declares it, built from ``settings``.
@@ -203,22 +204,30 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     every section, or only those of ``by_clip_sections`` when given (a reading of [P] needs per clip
     only what its claims read, ``omnibench.paper.quantities.BY_CLIP_SECTIONS``).
     The claims of [P] are decided on the result by :func:`omnibench.paper.engine.decide` (above evaluation).
+    ``step`` is called with a few words as each method of the run, then each clip, is combined (progress lines).
     """
+    say = step if step is not None else (lambda what: None)
     families = build(settings)
-    methods = _combine_methods(jobs, families)
+    methods = _combine_methods(jobs, families, lambda label, k, n: say(f"method {label} ({k}/{n})"))
     clips = list(dict.fromkeys(j.clip_id for j in jobs))
     per_clip = families if by_clip_sections is None else [f for f in families if f.section in by_clip_sections]
-    by_clip = {clip: _combine_methods([j for j in jobs if j.clip_id == clip], per_clip)
-               for clip in clips} if len(clips) > 1 else {}
+    by_clip = {}
+    if len(clips) > 1:
+        for k, clip in enumerate(clips, 1):
+            say(f"clip {clip} ({k}/{len(clips)})")
+            by_clip[clip] = _combine_methods([j for j in jobs if j.clip_id == clip], per_clip)
     return RunEvaluation(methods=methods, settings=settings, by_clip=by_clip)
 
 
-def _combine_methods(jobs: Sequence[JobEvaluation], families: list[MetricFamily[Any]]) -> dict[str, MethodEvaluation]:
+def _combine_methods(jobs: Sequence[JobEvaluation], families: list[MetricFamily[Any]],
+                     step: Callable[[str, int, int], None] | None = None) -> dict[str, MethodEvaluation]:
     by_label: dict[str, list[JobEvaluation]] = {}
     for job in jobs:
         by_label.setdefault(job.method_label, []).append(job)
     methods = {}
-    for label, group in by_label.items():
+    for k, (label, group) in enumerate(by_label.items(), 1):
+        if step is not None:
+            step(label, k, len(by_label))
         sections = {fam.section: fam.combine(group) for fam in families}
         notes = [n for j in group for n in j.notes]
         notes += [n for fam in families for n in fam.method_notes(sections[fam.section])]

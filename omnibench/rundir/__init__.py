@@ -515,11 +515,25 @@ class RunDirectory:
     def open_clip(self, clip_id: str, path: str | Path | None = None) -> Clip:
         """Open a clip of the run (frames and ground truth), or the clip at ``path`` under that id.
 
+        A clip of the run is read once per :class:`RunDirectory` (the report's sections share it); one at
+        ``path`` every time.
+
         Raises
         ------
         OmnibenchError
             When the clip's files are gone (a synthetic clip whose cache was cleared).
         """
+        if path is None:
+            if clip_id not in self._clips:
+                self._clips[clip_id] = self._open_clip(clip_id, None)
+            return self._clips[clip_id]
+        return self._open_clip(clip_id, path)
+
+    @cached_property
+    def _clips(self) -> dict[str, Clip]:
+        return {}
+
+    def _open_clip(self, clip_id: str, path: str | Path | None) -> Clip:
         entry = self.clip_entry(clip_id)
         target = Path(path) if path is not None else self.clip_path(entry)
         if not target.exists():

@@ -420,7 +420,8 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
     step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
-    result = combine(evaluations, loaded.config.evaluation)
+    result = combine(evaluations, loaded.config.evaluation,
+                     step=lambda what: step("combining", f"bootstrapping the intervals: {what}"))
     step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
     step("combining", "writing metrics.json")
