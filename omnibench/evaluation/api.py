@@ -196,7 +196,8 @@ def _match_table(gt_m: pd.DataFrame, det_m: pd.DataFrame, track_rows: pd.DataFra
 
 def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
             by_clip_sections: Collection[str] | None = None,
-            step: Callable[[str], None] | None = None) -> RunEvaluation:
+            step: Callable[[str], None] | None = None,
+            by_clip: Callable[[], Mapping[str, dict[str, MethodEvaluation]]] | None = None) -> RunEvaluation:
     """Pool jobs per method label by summing counts and pooling objects (module docstring).
 
     Every section comes from the registered metric family that declares it, built from ``settings``.
@@ -205,18 +206,33 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     only what its claims read, ``omnibench.paper.quantities.BY_CLIP_SECTIONS``).
     The claims of [P] are decided on the result by :func:`omnibench.paper.engine.decide` (above evaluation).
     ``step`` is called with a few words as each method of the run, then each clip, is combined (progress lines).
+    ``by_clip``, when given, is called after the run's methods are combined and returns the clip-by-clip part,
+    each clip's :func:`combine_clip` of the same jobs and settings made elsewhere (the runner has them made on its
+    executor meanwhile); it is used only when the jobs come from more than one clip.
     """
     say = step if step is not None else (lambda what: None)
     families = build(settings)
     methods = _combine_methods(jobs, families, lambda label, k, n: say(f"method {label} ({k}/{n})"))
     clips = list(dict.fromkeys(j.clip_id for j in jobs))
+    if len(clips) < 2:
+        return RunEvaluation(methods=methods, settings=settings, by_clip={})
+    if by_clip is not None:
+        made = by_clip()
+        return RunEvaluation(methods=methods, settings=settings, by_clip={clip: made[clip] for clip in clips})
+    per_clip: dict[str, dict[str, MethodEvaluation]] = {}
+    for k, clip in enumerate(clips, 1):
+        say(f"clip {clip} ({k}/{len(clips)})")
+        per_clip[clip] = combine_clip(jobs, settings, clip, by_clip_sections)
+    return RunEvaluation(methods=methods, settings=settings, by_clip=per_clip)
+
+
+def combine_clip(jobs: Sequence[JobEvaluation], settings: EvaluationSettings, clip_id: str,
+                 by_clip_sections: Collection[str] | None = None) -> dict[str, MethodEvaluation]:
+    """The methods of one clip of :func:`combine`'s clip-by-clip part: the jobs of ``clip_id`` combined on their own
+    (every section, or those of ``by_clip_sections``)."""
+    families = build(settings)
     per_clip = families if by_clip_sections is None else [f for f in families if f.section in by_clip_sections]
-    by_clip = {}
-    if len(clips) > 1:
-        for k, clip in enumerate(clips, 1):
-            say(f"clip {clip} ({k}/{len(clips)})")
-            by_clip[clip] = _combine_methods([j for j in jobs if j.clip_id == clip], per_clip)
-    return RunEvaluation(methods=methods, settings=settings, by_clip=by_clip)
+    return _combine_methods([j for j in jobs if j.clip_id == clip_id], per_clip)
 
 
 def _combine_methods(jobs: Sequence[JobEvaluation], families: list[MetricFamily[Any]],

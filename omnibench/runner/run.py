@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import replace
 from datetime import UTC, datetime
@@ -161,7 +162,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
         _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
                   failed_detect)
     with clock.phase("combine"):
-        outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress)
+        outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress, pool)
         if loaded.config.s2 is not None and outcome.metrics is not None and not outcome.failures:
             for claim in write_s2(run_dir, loaded.config):
                 progress.log(f"[S2] claim {claim.id}: {claim.verdict}")
@@ -410,7 +411,7 @@ def _recorded_paths(loaded: LoadedConfig, clips: list[ClipRef]) -> dict[str, str
 
 
 def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome,
-             recorded: dict[str, str] | None = None, progress: RunProgress | None = None) -> Any:
+             recorded: dict[str, str] | None = None, progress: RunProgress | None = None, pool=None) -> Any:
     from omnibench.evaluation.api import combine
 
     step = progress.step if progress is not None else (lambda phase, what: None)
@@ -420,8 +421,15 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     if not evaluations:
         raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
     step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
-    result = combine(evaluations, loaded.config.evaluation,
-                     step=lambda what: step("combining", f"bootstrapping the intervals: {what}"))
+    by_clip = _by_clip_on(pool, plan, run_dir, loaded.config.evaluation, evaluations, step) if pool is not None \
+        else None
+    try:
+        result = combine(evaluations, loaded.config.evaluation,
+                         step=lambda what: step("combining", f"bootstrapping the intervals: {what}"), by_clip=by_clip)
+    except BaseException:
+        for _ in pool.results() if by_clip is not None else ():  # the clips' parts still running
+            pass
+        raise
     step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
     step("combining", "writing metrics.json")
@@ -435,6 +443,31 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
         clips=[ClipEntry(c.clip_id, c.kind, (recorded or {}).get(c.clip_id, c.path), c.format) for c in plan.clips],
         failures=list(outcome.failures))
     return result
+
+
+def _by_clip_on(pool, plan: Plan, run_dir: Path, settings: EvaluationSettings, evaluations: list,
+                step) -> Callable[[], dict[str, Any]] | None:
+    """Start each clip's part of the run's combination on the executor (``work.combine_clip``) and return what
+    collects them; None with one worker or one clip (the runner's process combines them itself)."""
+    clips = list(dict.fromkeys(e.clip_id for e in evaluations))
+    if pool.workers < 2 or len(clips) < 2:
+        return None
+    settings_json = settings.model_dump(mode="json")
+    for clip in clips:  # plan order; a worker reads the finished ones among them, as the runner did
+        ids = [j.job_id for j in plan.eval_jobs if j.clip.clip_id == clip]
+        pool.submit(f"combine {clip}", work.combine_clip, str(run_dir), ids, settings_json, clip)
+
+    def collect() -> dict[str, Any]:
+        out = {}
+        for k, (key, done, error) in enumerate(pool.results(), 1):
+            _raise_storage(error)
+            if error is not None:
+                raise error
+            out[key.removeprefix("combine ")] = done
+            step("combining", f"bootstrapping the intervals: {key.removeprefix('combine ')} ({k}/{len(clips)})")
+        return out
+
+    return collect
 
 
 def _load_of(run_dir: Path) -> tuple[float | None, int | None]:

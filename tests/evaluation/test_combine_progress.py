@@ -33,3 +33,23 @@ def test_each_method_then_each_clip_is_announced_and_the_result_is_the_same(buil
     quiet = rundir.write_metrics(tmp_path / "quiet", combine(jobs, settings))
     told = rundir.write_metrics(tmp_path / "told", with_steps)
     assert told.read_bytes() == quiet.read_bytes()
+
+
+def test_clip_parts_made_elsewhere_give_the_same_combination(build, tmp_path):
+    from omnibench import rundir
+    from omnibench.evaluation.api import combine_clip
+
+    settings = EvaluationSettings(bootstrap=50)
+    jobs = _jobs(build, settings)
+    asked: list[str] = []
+
+    def made_elsewhere():
+        asked.append("by clip")
+        return {clip: combine_clip(jobs, settings, clip) for clip in ("b", "a")}
+
+    elsewhere = combine(jobs, settings, by_clip=made_elsewhere)
+    assert asked == ["by clip"] and list(elsewhere.by_clip) == ["a", "b"]  # the jobs' clip order
+    here = rundir.write_metrics(tmp_path / "here", combine(jobs, settings))
+    assert rundir.write_metrics(tmp_path / "elsewhere", elsewhere).read_bytes() == here.read_bytes()
+    one_clip = [j for j in jobs if j.clip_id == "a"]
+    assert combine(one_clip, settings, by_clip=made_elsewhere).by_clip == {} and asked == ["by clip"]
