@@ -118,13 +118,15 @@ def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]
 
 @lru_cache(maxsize=65536)
 def _clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]:
-    from scipy.stats import beta  # scipy.stats costs a second to import; only intervals need it
+    # the beta quantile as scipy.special's inverse regularised incomplete beta function, the value
+    # scipy.stats.beta.ppf returns, without importing scipy.stats (about a second)
+    from scipy.special import betaincinv
 
     if n <= 0:
         return math.nan, math.nan
     alpha = 1.0 - confidence
-    low = 0.0 if hits == 0 else float(beta.ppf(alpha / 2.0, hits, n - hits + 1))
-    high = 1.0 if hits == n else float(beta.ppf(1.0 - alpha / 2.0, hits + 1, n - hits))
+    low = 0.0 if hits == 0 else float(betaincinv(hits, n - hits + 1, alpha / 2.0))
+    high = 1.0 if hits == n else float(betaincinv(hits + 1, n - hits, 1.0 - alpha / 2.0))
     return low, high
 
 
