@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 from statistics import NormalDist
 from typing import Literal
 
@@ -103,9 +102,6 @@ def checked_kind(kind: str, low: float, high: float) -> IntervalKind:
 def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]:
     """Exact (Clopper-Pearson) binomial interval of ``hits / n``; ``(nan, nan)`` when ``n`` is 0.
 
-    Each ``(hits, n, confidence)`` is computed once per process (:func:`_clopper_pearson`): the cells of a
-    run's methods repeat them.
-
     Parameters
     ----------
     hits, n : int
@@ -113,20 +109,13 @@ def clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]
     confidence : float
         Confidence level, e.g. 0.95.
     """
-    return _clopper_pearson(int(hits), int(n), float(confidence))
-
-
-@lru_cache(maxsize=65536)
-def _clopper_pearson(hits: int, n: int, confidence: float) -> tuple[float, float]:
-    # the beta quantile as scipy.special's inverse regularised incomplete beta function, the value
-    # scipy.stats.beta.ppf returns, without importing scipy.stats (about a second)
-    from scipy.special import betaincinv
+    from scipy.stats import beta  # scipy.stats costs a second to import; only intervals need it
 
     if n <= 0:
         return math.nan, math.nan
     alpha = 1.0 - confidence
-    low = 0.0 if hits == 0 else float(betaincinv(hits, n - hits + 1, alpha / 2.0))
-    high = 1.0 if hits == n else float(betaincinv(hits + 1, n - hits, 1.0 - alpha / 2.0))
+    low = 0.0 if hits == 0 else float(beta.ppf(alpha / 2.0, hits, n - hits + 1))
+    high = 1.0 if hits == n else float(beta.ppf(1.0 - alpha / 2.0, hits + 1, n - hits))
     return low, high
 
 

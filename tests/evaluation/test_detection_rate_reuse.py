@@ -10,10 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-import pytest
-
 from omnibench.evaluation import detection_rate as dr
-from omnibench.evaluation.intervals import clopper_pearson
 
 EDGES = (0.0, 10.0, 20.0)
 SETTINGS = dict(edges=EDGES, classes=("car", "person"), object_fraction=0.5, resamples=200, confidence=0.95, seed=3)
@@ -69,17 +66,3 @@ def test_reused_cells_equal_cells_computed_afresh(monkeypatch):
     dr.detection_rates(counts, **SETTINGS)
     reused = dr.detection_rates(counts, **SETTINGS)
     assert reused == dr._detection_rates(counts, **SETTINGS)
-
-
-@pytest.mark.parametrize(("hits", "n"), [(0, 5), (3, 7), (7, 7), (0, 0), (120, 400)])
-def test_a_remembered_clopper_pearson_interval_is_the_one_computed_afresh(hits, n):
-    from omnibench.evaluation import intervals
-
-    fresh = intervals._clopper_pearson.__wrapped__(hits, n, 0.95)
-    assert intervals.clopper_pearson(hits, n, 0.95) == pytest.approx(fresh, nan_ok=True)
-    again = intervals.clopper_pearson(np.int64(hits), np.int64(n), 0.95)
-    assert again is intervals.clopper_pearson(hits, n, 0.95)  # one entry whatever the integer type
-    if n:
-        low, high = fresh
-        assert 0.0 <= low <= hits / n <= high <= 1.0
-        assert (low == 0.0) == (hits == 0) and (high == 1.0) == (hits == n)
