@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+
 from omnibench.evaluation import detection_rate as dr
 
 EDGES = (0.0, 10.0, 20.0)
