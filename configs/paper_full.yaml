@@ -3,7 +3,8 @@
 # warm-up each. Disk: the packed frame store keeps a sunny or cloudy minute in 16-30 MB at 1280x640 and 10 fps
 # (docs/frames.md), a few GB for both 110-minute clips under $OMNIBENCH_CACHE. Runs on the local pool
 # (`omnibench run configs/paper_full.yaml`), or on a dask cluster with `--executor dask --address tcp://HOST:PORT`
-# (docs/cluster.md: every worker must reach the cache). Its run time on 2 cores has not been measured yet.
+# (docs/cluster.md: every worker must reach the cache). On 2 cores, measured on slices of 5, 10 and 20 simulated
+# minutes and extrapolated (docs/scale.md): about 1 h 40 min, 14 GB of cache and run directory.
 name: paper_full
 description: "[P] Sec. V at full scale: 110 min sunny + 110 min cloudy"
 clips:

@@ -139,16 +139,33 @@ def write_evaluations(path: str | Path, evaluations: list[JobEvaluation]) -> Pat
     return storage.write_text(path, json.dumps(payload, sort_keys=True, allow_nan=False) + "\n")
 
 
-def read_evaluations(path: str | Path) -> list[JobEvaluation]:
-    """The job evaluations stored at ``path``; a file in another format or version is an OmnibenchError."""
+def read_evaluations(path: str | Path, match_tables: bool = True) -> list[JobEvaluation]:
+    """The job evaluations stored at ``path``; a file in another format or version is an OmnibenchError.
+
+    With ``match_tables`` false the per-frame match tables are not decoded: each evaluation's ``matches_frame`` is
+    an empty table. Combining needs only the families' counts, and a clip's match tables are the largest part of
+    the file (the job folder keeps them as ``matches-<k>.parquet`` too); at [P]'s scale decoding them for every
+    job at once is what bounded a combine's memory (``docs/scale.md``).
+    """
     data = storage.read_json(path, "job evaluation")
     if not isinstance(data, dict) or data.get("schema") != SCHEMA_VERSION:
         raise OmnibenchError(str(path), f"job evaluation schema {data.get('schema') if isinstance(data, dict) else None!r}"
                                         f" is not {SCHEMA_VERSION} (recompute with --force)")
+    encoded = data.get("evaluations", [])
+    skipped = []
+    if not match_tables:
+        for entry in encoded if isinstance(encoded, list) else []:
+            fields = entry.get("v") if isinstance(entry, dict) else None
+            if isinstance(fields, dict) and "matches_frame" in fields:
+                fields["matches_frame"] = None
+                skipped.append(entry)
     try:
-        out = [decode(e) for e in data.get("evaluations", [])]
+        out = [decode(e) for e in encoded]
     except StoredFormatError as exc:
         raise OmnibenchError(str(path), f"malformed job evaluation: {exc}") from None
     if not all(isinstance(e, JobEvaluation) for e in out):
         raise OmnibenchError(str(path), "malformed job evaluation: not a job evaluation")
+    if skipped:
+        for evaluation in out:
+            object.__setattr__(evaluation, "matches_frame", pd.DataFrame())
     return out

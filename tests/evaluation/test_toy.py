@@ -160,3 +160,19 @@ def test_stored_job_evaluation_round_trips_exactly(toy, tmp_path):
     assert (again.image_size, again.frames, again.notes) == (job.image_size, job.frames, job.notes)
     as_text = lambda r: json.dumps(r.to_json(), sort_keys=True)  # noqa: E731 (NaN compares equal as text)
     assert as_text(combine([again], SETTINGS)) == as_text(run)
+
+
+def test_stored_job_evaluation_without_match_tables_combines_the_same(toy, tmp_path):
+    """Read for combining (no match tables decoded): the same counts and combination, an empty match table."""
+    from omnibench.evaluation.stored import read_evaluations, write_evaluations
+
+    job, run = _run(toy)
+    path = write_evaluations(tmp_path / "evaluation.json", [job])
+    (lean,) = read_evaluations(path, match_tables=False)
+    (full,) = read_evaluations(path)
+    assert len(job.match_table()) > 0 and lean.match_table().empty
+    assert full.match_table().equals(job.match_table())
+    assert lean.counts["detection_rate"].equals(job.counts["detection_rate"])
+    assert (lean.image_size, lean.frames, lean.notes) == (job.image_size, job.frames, job.notes)
+    as_text = lambda r: json.dumps(r.to_json(), sort_keys=True)  # noqa: E731 (NaN compares equal as text)
+    assert as_text(combine([lean], SETTINGS)) == as_text(run)
