@@ -44,9 +44,10 @@ from tests.runner.conftest import metrics_of
 
 #: The fault config without the readings of [P] (a run of two jobs).
 FAST = CONFIG + "robustness:\n  rescore: false\n"
-#: Two clips, so a pool of two workers has one idle while the other still works.
+#: Two clips, the second five times as long, so a pool of two workers has one idle while the other still works
+#: (with clips of one length both are generated at once, and a Ctrl-C after the first lands as the next stage starts).
 TWO_CLIPS = FAST.replace("    size: 320x160\n", "    size: 320x160\n  - synthetic: sunny\n    seed: 4\n"
-                                                   "    seconds: 2\n    size: 320x160\n", 1)
+                                                   "    seconds: 10\n    size: 320x160\n", 1)
 AS_ROOT = pytest.mark.skipif(os.geteuid() == 0, reason="root writes through a read-only mode")
 NATIVE = "{tmp}/clip.omnibench.json"
 
