@@ -4,7 +4,7 @@
 # (docs/frames.md), a few GB for both 110-minute clips under $OMNIBENCH_CACHE. Runs on the local pool
 # (`omnibench run configs/paper_full.yaml`), or on a dask cluster with `--executor dask --address tcp://HOST:PORT`
 # (docs/cluster.md: every worker must reach the cache). On 2 cores, measured on slices of 5, 10 and 20 simulated
-# minutes and extrapolated (docs/scale.md): about 1 h 40 min, 14 GB of cache and run directory.
+# minutes and extrapolated (docs/scale.md): about 1 h 40 min, 14 GB of cache and run directory, under 3 GB of memory.
 name: paper_full
 description: "[P] Sec. V at full scale: 110 min sunny + 110 min cloudy"
 clips:
