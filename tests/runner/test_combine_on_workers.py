@@ -3,12 +3,11 @@ and gives the metrics the runner's own process gives (one worker: everything in 
 
 from __future__ import annotations
 
-import json
 import textwrap
 
 import omnibench
 from omnibench.runner import run as run_module
-from tests.runner.conftest import NO_READINGS, TIMING_KEYS
+from tests.runner.conftest import NO_READINGS, metrics_of
 
 
 def _two_clip_config(tmp_path):
@@ -37,17 +36,6 @@ def _two_clip_config(tmp_path):
     return path
 
 
-def _metrics(run_dir):
-    def strip(value):
-        if isinstance(value, dict):
-            return {k: strip(v) for k, v in value.items() if k not in TIMING_KEYS}
-        if isinstance(value, list):
-            return [strip(v) for v in value]
-        return value
-
-    return strip(json.loads((run_dir / "metrics.json").read_text()))
-
-
 def test_the_clips_parts_made_on_workers_equal_those_made_in_the_runner(tmp_path, shared_cache, monkeypatch):
     cfg = _two_clip_config(tmp_path)
     one = omnibench.run(cfg, workers=1)
@@ -62,7 +50,7 @@ def test_the_clips_parts_made_on_workers_equal_those_made_in_the_runner(tmp_path
     monkeypatch.setattr(run_module, "_by_clip_on", recording)
     two = omnibench.run(cfg, workers=2, run_dir=tmp_path / "two")
     assert submitted == [(2, True)]  # the two clips' parts went to the workers
-    metrics, alone = _metrics(two.run_dir), _metrics(one.run_dir)
+    metrics, alone = metrics_of(two.run_dir), metrics_of(one.run_dir)
     assert set(metrics["by_clip"]) == {"sunny-s3", "sunny-s4"}
     # every number but the real-time claim's load average (the second run computed no job, so it recorded none)
     assert {k: v for k, v in metrics.items() if k != "claims"} == {k: v for k, v in alone.items() if k != "claims"}
