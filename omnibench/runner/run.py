@@ -240,11 +240,11 @@ def _generate(loaded: LoadedConfig, pool, progress: RunProgress, clips_cache: Pa
     refs = clip_refs(loaded)
     todo = [r for r in refs if r.kind == "synthetic" and not _reuse_clip(r, clips_cache, progress)]
     progress.stage("generating synthetic clips", len(todo))
-    progress.estimate.begin("generate", sum(render_work(work.generated_frames(r)) for r in todo))
+    frames = {r.clip_id: work.generated_frames(r) for r in todo}  # each scene resolved once
+    progress.estimate.begin("generate", sum(render_work(n) for n in frames.values()))
     queue = pool.progress_queue()
     for ref in todo:
-        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", work.generated_frames(ref),
-                             render_work(work.generated_frames(ref)))
+        progress.job_started(ref.clip_id, f"generate {ref.clip_id}", frames[ref.clip_id], render_work(frames[ref.clip_id]))
         pool.submit(ref.clip_id, work.generate, ref, str(clips_cache), queue)
     for key, done, error in pool.results(lambda: _drain(queue, progress)):
         _raise_storage(error)
