@@ -5,6 +5,9 @@ and the result file ``trackers/<tracker>/data/<name>.txt``. Ground-truth tracks 
 back at the image border) through a 1920x1080 perspective image, about :data:`OBJECTS` at a time, each living
 :data:`LIFE` frames on average; the result is the ground truth perturbed: box noise of a few per cent of the box
 size, misses, identity switches (a track continues under a new id) and false positives scattered over the image.
+False positives come as short clutter tracks (:data:`FP_LIFE` frames, a slow drift, one id each), as a tracker's
+spurious tracks do; an id per false-positive box would give tens of thousands of result ids at 1M rows, and the
+reference tools' dense (ground-truth id x result id) tables would then need tens of gigabytes.
 Boxes are written with two decimals, so every tool reads the same float64 values.
 """
 
@@ -24,6 +27,8 @@ LIFE = (100, 500)
 MISS = 0.08
 SWITCH_PER_FRAME = 0.004
 FP_PER_FRAME = 2.0
+#: Lifetimes of the false-positive clutter tracks, frames (uniform).
+FP_LIFE = (1, 15)
 TRACKER = "bench"
 
 
@@ -109,12 +114,7 @@ def write_sequence(root: str | Path, gt_rows: int, seed: int = 0, name: str | No
     ry = y + noise[:, 1] * 0.06 * gh
     rw = gw * np.exp(noise[:, 2] * 0.06)
     rh = gh * np.exp(noise[:, 3] * 0.06)
-    n_fp = int(rng.poisson(FP_PER_FRAME * frames))
-    fp_w = rng.uniform(30, 120, n_fp)
-    fp_h = fp_w * rng.uniform(1.8, 2.8, n_fp)
-    fp_frame = rng.integers(0, frames, n_fp)
-    fp = (fp_frame, 10 * (n_tracks + 1) ** 2 + np.arange(n_fp), rng.uniform(0, SIZE[0] - fp_w),
-          rng.uniform(0, SIZE[1] - fp_h), fp_w, fp_h)
+    fp = _clutter(rng, frames, first_id=10 * (n_tracks + 1) ** 2)
     res = [np.concatenate([a[keep], b]) for a, b in zip((frame, res_ids, rx, ry, rw, rh), fp, strict=True)]
     res_order = np.lexsort((res[1], res[0]))
     res = [a[res_order] for a in res]
@@ -133,6 +133,29 @@ def write_sequence(root: str | Path, gt_rows: int, seed: int = 0, name: str | No
     _write(seq.result, (res[0] + 1, res[1], rx_, ry_, res[4], res[5], np.ones(len(res[0])), minus, minus, minus),
            "%d,%d,%.2f,%.2f,%.2f,%.2f,%d,%d,%d,%d")
     return seq
+
+
+def _clutter(rng: np.random.Generator, frames: int, first_id: int) -> tuple[np.ndarray, ...]:
+    """False-positive clutter tracks: about :data:`FP_PER_FRAME` boxes per frame, in tracks of :data:`FP_LIFE` frames.
+
+    Returns the columns ``(frame, id, x, y, w, h)``; a track ending past the last frame is cut there.
+    """
+    mean_life = (FP_LIFE[0] + FP_LIFE[1]) / 2.0
+    n = int(rng.poisson(FP_PER_FRAME * frames / mean_life))
+    life = rng.integers(FP_LIFE[0], FP_LIFE[1] + 1, n)
+    birth = rng.integers(0, frames, n)
+    w = rng.uniform(30, 120, n)
+    h = w * rng.uniform(1.8, 2.8, n)
+    x0, y0 = rng.uniform(0, SIZE[0] - w), rng.uniform(0, SIZE[1] - h)
+    vx, vy = rng.uniform(-2, 2, n), rng.uniform(-1, 1, n)
+    k = np.repeat(np.arange(n), life)
+    age = np.arange(len(k)) - np.repeat(np.cumsum(life) - life, life)
+    frame = birth[k] + age
+    inside = frame < frames
+    k, age, frame = k[inside], age[inside], frame[inside]
+    x = _fold(x0[k] + vx[k] * age, SIZE[0] - w[k])
+    y = _fold(y0[k] + vy[k] * age, SIZE[1] - h[k])
+    return frame, first_id + k, x, y, w[k], h[k]
 
 
 def _write(path: Path, columns: tuple[np.ndarray, ...], fmt: str) -> None:
