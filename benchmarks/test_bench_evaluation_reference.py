@@ -3,8 +3,10 @@
 Seeded synthetic sequences (:mod:`benchmarks.mot_sequences`: moving ground-truth tracks, results = perturbed ground
 truth with misses, false positives and identity switches) of 20k and 200k ground-truth rows, and 1M rows when
 ``OMNIBENCH_BENCH_LARGE=1`` (minutes per tool), are scored by the three tools side by side, each in a fresh
-process: ``omnibench evaluate`` (the command as a user runs it), TrackEval and py-motmetrics
-(:mod:`benchmarks.reference_tools`). The child's wall time, CPU time and peak resident memory (``wait4``'s
+process: ``omnibench evaluate --metrics tracking`` (the command as a user runs it, computing what the two tools
+compute: CLEAR-MOT, IDF1 and HOTA), TrackEval and py-motmetrics (:mod:`benchmarks.reference_tools`); the cost of
+omnibench's full evaluation (every metric family, the detection rates' intervals included) is printed beside them as
+``omnibench (all families)``, outside the verdict. The child's wall time, CPU time and peak resident memory (``wait4``'s
 ``ru_maxrss``) are measured and printed as a table. Each number is checked against the tool whose rule omnibench
 follows (``docs/metrics.md``, Tracking): the CLEAR counts (IDSW, FP, FN, matches) exactly and MOTA and MOTP within
 1e-9 against py-motmetrics, HOTA (DetA, AssA) and IDF1 within 1e-9 against TrackEval. TrackEval's CLEAR favours
@@ -59,9 +61,9 @@ def measure(argv: list[str], out: Path) -> Measured:
     return Measured(json.loads(out.read_text()), wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0)
 
 
-def run_omnibench(seq, out: Path) -> Measured:
+def run_omnibench(seq, out: Path, *, every_family: bool = False) -> Measured:
     argv = [sys.executable, "-m", "omnibench", "evaluate", "--gt", str(seq.folder), "--pred", str(seq.result),
-            "--matching", "iou", "--warmup", "0", "-o", str(out)]
+            "--matching", "iou", "--warmup", "0", "-o", str(out)] + ([] if every_family else ["--metrics", "tracking"])
     m = measure(argv, out)
     tracking = m.numbers["methods"]["pred+tracks"]["tracking"]
     c, h = tracking["clear"], tracking["hota"]
@@ -89,7 +91,10 @@ def test_evaluate_is_ahead_of_trackeval_and_motmetrics(rows, tmp_path, bench_rep
                "motmetrics": run_reference("motmetrics", seq, tmp_path / "motmetrics.json")}
     for line in table(seq.gt_rows, results):
         bench_report(line)
+    full = run_omnibench(seq, tmp_path / "omnibench-all.json", every_family=True)
+    bench_report(table(seq.gt_rows, {"omnibench": full})[0] + "  (all families, not in the verdict)")
     ours, te, mm = (results[t].numbers for t in TOOLS)
+    assert full.numbers == ours  # the tracking numbers do not depend on the other families
     assert ours["idsw"] > 0 and ours["fp"] > 0 and ours["fn"] > 0
     bench_report(f"{seq.gt_rows:>9,d} GT rows  CLEAR counts, TrackEval - omnibench: "
                  + ", ".join(f"{k} {te[k] - ours[k]:+d}" for k in ("idsw", "fp", "fn", "matches")))

@@ -31,6 +31,12 @@ if TYPE_CHECKING:
     from omnibench.evaluation.results import RunEvaluation
 
 
+#: The metric families' sections, in their declared order, for the help text (the CLI does not import the
+#: families to start; a test checks this list against :func:`omnibench.evaluation.family.section_names`).
+FAMILY_NAMES = ("detection_rate", "motion_detection_rate", "false_positives", "lighting", "localisation", "pixel",
+                "tracking", "timing")
+
+
 def register(app: typer.Typer) -> None:
     """Add ``evaluate`` to ``app``."""
     app.command("evaluate")(evaluate)
@@ -56,6 +62,9 @@ def evaluate(
     matching: Annotated[MatchingName, typer.Option("--matching", help=(
         "Matching rule (default centre_in_box, as a config's evaluation.matching; docs/metrics.md)."))
                         ] = DEFAULT_MATCHING,
+    metrics: Annotated[str | None, typer.Option("--metrics", help=(
+        f"Comma-separated metric families to compute ({', '.join(FAMILY_NAMES)}); default all. `--metrics tracking` gives CLEAR-MOT, IDF1 "
+        "and HOTA alone, as TrackEval and py-motmetrics do (docs/metrics.md)."))] = None,
     warmup: Annotated[int, typer.Option("--warmup", min=0, max=MAX_CLIP_FRAMES, help="Leading frames not scored (the detectors' warm-up).")] = 0,
     output: Annotated[str | None, typer.Option("--output", "-o", help="Also write the metrics as JSON (metrics.json layout) to this file.")] = None,
     overwrite: Annotated[bool, overwrite_option("an existing --output file")] = False,
@@ -72,6 +81,7 @@ def evaluate(
 
     if fps is not None:
         check_fps(fps, "--fps")
+    sections = _sections(metrics)
     clip = _ground_truth(gt, format, size, projection, fps, exhaustive)
     if output:
         claim_output(output, "the metrics", inputs=(*clip_files(clip, gt), pred), overwrite=overwrite)
@@ -82,16 +92,36 @@ def evaluate(
     dets, tracks, timings = prediction_tables(pred, image_size, clip.info.periodic, clip.info.num_frames)
     job = evaluate_job(clip, dets, tracks, timings, image_size=image_size, periodic=clip.info.periodic,
                        settings=settings, pixel=None, detector_label="pred",
-                       tracker_label=None if tracks is None else "tracks", with_match_table=False)
+                       tracker_label=None if tracks is None else "tracks", with_match_table=False,
+                       sections=sections)
     job.notes.extend(skipped_predictions(dets, job.frames, clip.info.clip_id))
-    if tracks is not None:
+    if sections is not None:
+        job.notes.append(f"{clip.info.clip_id}: only the metric families {', '.join(sections)} computed (--metrics)")
+    if tracks is not None and (sections is None or "tracking" in sections):
         job.notes.append(f"{clip.info.clip_id}: tracking: mean |p_pred - p_det| not computed: a MOTChallenge result "
                          "file carries no predicted positions")
-    run = combine([job], settings)
+    run = combine([job], settings, sections=sections)
     if output:
         run.save(output)
     for line in summary_lines(run):
         typer.echo(line)
+
+
+def _sections(metrics: str | None) -> list[str] | None:
+    """The metric families of ``--metrics`` in their declared order, or None for all of them."""
+    if metrics is None:
+        return None
+    from omnibench.evaluation.family import section_names
+
+    known = section_names()
+    asked = [m.strip() for m in metrics.split(",")]
+    if not all(asked):
+        raise OmnibenchError("--metrics", f"expected comma-separated family names, got {metrics!r}")
+    unknown = [m for m in asked if m not in known]
+    if unknown:
+        raise OmnibenchError("--metrics", f"no metric family {', '.join(map(repr, unknown))} (known: "
+                                          f"{', '.join(known)})")
+    return [k for k in known if k in asked]
 
 
 def _ground_truth(gt: str, format: str | None, size: str | None, projection: Projection | None, fps: float | None,
@@ -147,8 +177,9 @@ def summary_lines(run: RunEvaluation) -> list[str]:
     for label, m in run.methods.items():
         lines.append(f"{label}: clips {', '.join(m.clips)}")
         loc = m.localisation
-        lines.append(f"  recall {_pct(loc.recall)} ({loc.matches}/{loc.instances} instances); "
-                     f"mean centre error {loc.mean_centre_error_px:.2f} px; mean IoU {loc.mean_iou:.3f}")
+        if loc is not None:
+            lines.append(f"  recall {_pct(loc.recall)} ({loc.matches}/{loc.instances} instances); "
+                         f"mean centre error {loc.mean_centre_error_px:.2f} px; mean IoU {loc.mean_iou:.3f}")
         for cls, bins in m.detection_rate.items():
             cell = bins.get("all")
             if cell is not None and cell.frame.total:

@@ -105,7 +105,8 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
                  image_size: tuple[int, int], periodic: bool, settings: EvaluationSettings,
                  pixel: PixelConfusion | None, detector_label: str,
                  tracker_label: str | None = None, detector: str | None = None,
-                 detector_params: Mapping[str, Any] | None = None, with_match_table: bool = True) -> JobEvaluation:
+                 detector_params: Mapping[str, Any] | None = None, with_match_table: bool = True,
+                 sections: Collection[str] | None = None) -> JobEvaluation:
     """Score one job from its record tables.
 
     Parameters
@@ -131,6 +132,9 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
         Keep the per-frame match table (the runner stores it for the report); False leaves it empty (the columns
         of :data:`MATCH_COLUMNS`, no row), which saves its memory when only the metrics are wanted
         (``omnibench evaluate``). The counts are the same either way.
+    sections : collection of str, optional
+        Compute only the metric families of these sections (``omnibench evaluate --metrics``); default every
+        registered family. A family's numbers do not depend on which others are computed.
 
     Returns
     -------
@@ -151,7 +155,7 @@ def evaluate_job(clip: Clip, detections: pd.DataFrame, tracks: pd.DataFrame | No
     job.notes.extend(short_clip_notes(info.clip_id, processed, detector=detector, detector_label=detector_label,
                                       detector_params=detector_params, warmup_frames=settings.warmup_frames,
                                       timing_warmup_frames=settings.timing_warmup_frames if not timings.empty else 0))
-    counts = {fam.section: fam.compute(job) for fam in build(settings)}
+    counts = {fam.section: fam.compute(job) for fam in build(settings, sections)}
     if with_match_table:
         track_rows = _track_rows(scored_tracks, det_m, frames) if scored_tracks is not None else pd.DataFrame()
         table = _match_table(gt_m, det_m, track_rows, settings)
@@ -205,7 +209,8 @@ def _match_table(gt_m: pd.DataFrame, det_m: pd.DataFrame, track_rows: pd.DataFra
 def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
             by_clip_sections: Collection[str] | None = None,
             step: Callable[[str], None] | None = None,
-            by_clip: Callable[[], Mapping[str, dict[str, MethodEvaluation]]] | None = None) -> RunEvaluation:
+            by_clip: Callable[[], Mapping[str, dict[str, MethodEvaluation]]] | None = None,
+            sections: Collection[str] | None = None) -> RunEvaluation:
     """Pool jobs per method label by summing counts and pooling objects (module docstring).
 
     Every section comes from the registered metric family that declares it, built from ``settings``.
@@ -217,9 +222,10 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     ``by_clip``, when given, is called after the run's methods are combined and returns the clip-by-clip part,
     each clip's :func:`combine_clip` of the same jobs and settings made elsewhere (the runner has them made on its
     executor meanwhile); it is used only when the jobs come from more than one clip.
+    ``sections``, when given, combines only those families (the jobs must have been evaluated with at least them).
     """
     say = step if step is not None else (lambda what: None)
-    families = build(settings)
+    families = build(settings, sections)
     methods = _combine_methods(jobs, families, lambda label, k, n: say(f"method {label} ({k}/{n})"))
     clips = list(dict.fromkeys(j.clip_id for j in jobs))
     if len(clips) < 2:
@@ -227,10 +233,12 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     if by_clip is not None:
         made = by_clip()
         return RunEvaluation(methods=methods, settings=settings, by_clip={clip: made[clip] for clip in clips})
+    clip_sections = by_clip_sections if sections is None else [
+        s for s in sections if by_clip_sections is None or s in by_clip_sections]
     per_clip: dict[str, dict[str, MethodEvaluation]] = {}
     for k, clip in enumerate(clips, 1):
         say(f"clip {clip} ({k}/{len(clips)})")
-        per_clip[clip] = combine_clip(jobs, settings, clip, by_clip_sections)
+        per_clip[clip] = combine_clip(jobs, settings, clip, clip_sections)
     return RunEvaluation(methods=methods, settings=settings, by_clip=per_clip)
 
 

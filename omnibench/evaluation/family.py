@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Generic, Literal, Protocol, Typ
 from pydantic import BaseModel
 
 from omnibench import registry
+from omnibench.errors import OmnibenchError
 from omnibench.evaluation.params import Parameters
 
 if TYPE_CHECKING:
@@ -266,10 +267,26 @@ def family_classes() -> list[type[MetricFamily[Any]]]:
     return sorted(classes, key=lambda c: (c.order, c.section))
 
 
-def build(settings: BaseModel) -> list[MetricFamily[Any]]:
-    """Every registered family with its parameters taken from ``settings`` (defaults for fields it lacks)."""
+def build(settings: BaseModel, sections: Collection[str] | None = None) -> list[MetricFamily[Any]]:
+    """Every registered family with its parameters taken from ``settings`` (defaults for fields it lacks).
+
+    ``sections``, when given, keeps only the families of those sections (in their declared order); a name no family
+    declares is an :class:`~omnibench.errors.OmnibenchError` naming the known ones.
+    """
     given = settings.model_dump()
-    return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in family_classes()]
+    classes = family_classes()
+    if sections is not None:
+        unknown = sorted(set(sections) - {c.section for c in classes})
+        if unknown:
+            raise OmnibenchError("metrics", f"no metric family {', '.join(map(repr, unknown))} (known: "
+                                            f"{', '.join(section_names())})")
+        classes = [c for c in classes if c.section in sections]
+    return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in classes]
+
+
+def section_names() -> list[str]:
+    """The sections of the registered families, in their declared order."""
+    return [c.section for c in family_classes()]
 
 
 def metric_spec(name: str) -> Metric | None:
