@@ -10,7 +10,7 @@ An error of the operating system (permissions, a full disk, a file-size limit, a
 where a folder belongs) becomes one too, through :func:`os_error`: the path that failed
 and a plain reason (:func:`os_reason`). When it hits a file or folder omnibench writes
 (the cache, a run directory, an output file) it is a :class:`StorageError`, which stops
-a run instead of failing one job (``docs/guarantees.md``, section 5).
+a run instead of failing one job (``docs/guarantees.md``, section 8).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ its line) or binary content is the same one-line :class:`~omnibench.errors.Omnib
 whatever the file. An error of the operating system while writing (permissions, a full disk, a
 file-size limit, a file where a folder belongs, a destination that is a folder) is one
 :class:`~omnibench.errors.StorageError` naming the destination, never its temporary file
-(``docs/guarantees.md``, section 5).
+(``docs/guarantees.md``, section 8).
 """
 
 from __future__ import annotations

@@ -41,7 +41,7 @@ INTERRUPTED = 130
 
 
 def _interrupted() -> None:
-    """Ctrl-C: the one line and its exit code (a run directory is left resumable: ``docs/guarantees.md``, section 5)."""
+    """Ctrl-C: the one line and its exit code (a run directory is left resumable: ``docs/guarantees.md``, section 8)."""
     print("error: interrupted", file=sys.stderr)
     sys.exit(INTERRUPTED)
 

@@ -7,7 +7,7 @@ self-contained, and the runner combines results in job order, not completion ord
 Worker processes run OpenCV single-threaded so that two workers on two cores do not fight
 over threads, and ignore SIGINT: on Ctrl-C only the run itself reports the interrupt (one
 ``error: interrupted`` line, no worker traceback) and stops its workers (``docs/guarantees.md``,
-section 5).
+section 8).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The folders a run writes: the cache, checked before anything else, and the run directory it creates.
 
 Both are refused in one line naming the path when the system will not let omnibench write
-there (``docs/guarantees.md``, section 5): the cache before the run directory exists, the
+there (``docs/guarantees.md``, section 8): the cache before the run directory exists, the
 run directory as it is made. A run that fails before it placed its first job removes what it
 created of its run directory (never a folder that was there before, nor anything in it).
 """

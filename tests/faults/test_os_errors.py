@@ -439,6 +439,17 @@ def test_a_full_disk_writing_the_metrics_fails_the_run_and_resume_finishes_it(re
 CTRL_C_ATTEMPTS = 3
 
 
+def _as_a_terminal_starts_it() -> None:
+    """In the child, before ``exec``: SIGINT at its default action and not blocked, as a terminal's foreground job has it.
+
+    The test suite itself may run with SIGINT ignored (a background job of a non-interactive shell, as some CI
+    runners start their jobs): a child inherits that, and a program started with SIGINT ignored keeps ignoring it
+    (``docs/guarantees.md``, section 8), so the Ctrl-C this test sends would never be heard.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _interrupted_run(tmp_path: Path) -> tuple[int, str, Path]:
     """Start a run of two clips, send Ctrl-C once its first clip is generated; exit code, stderr, cache."""
     (tmp_path / "c.yaml").write_text(TWO_CLIPS)
@@ -447,7 +458,7 @@ def _interrupted_run(tmp_path: Path) -> tuple[int, str, Path]:
     with open(err_path, "w") as err:
         proc = subprocess.Popen([sys.executable, "-m", "omnibench", "run", "c.yaml", "--run-dir", "run", "--workers",
                                  "2"], cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True,
-                                env={**os.environ, "OMNIBENCH_CACHE": str(cache)})
+                                env={**os.environ, "OMNIBENCH_CACHE": str(cache)}, preexec_fn=_as_a_terminal_starts_it)
         deadline = time.monotonic() + STEP
         while "[1/2] done generate" not in err_path.read_text():
             assert proc.poll() is None, f"the run ended before Ctrl-C: {err_path.read_text()}"
@@ -459,8 +470,6 @@ def _interrupted_run(tmp_path: Path) -> tuple[int, str, Path]:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="open fault (docs/guarantees.md section 8): a Ctrl-C while two short clips are generated "
-                          "is now lost in most tries on a clean checkout, the run finishing with exit 0", strict=False)
 def test_ctrl_c_prints_one_line_and_the_run_resumes_to_a_clean_runs_metrics(reference, tmp_path):
     # A Ctrl-C that lands while the workers of the next stage start can go unseen (the run then finishes with
     # exit 0; an open fault, docs/guarantees.md section 8): such an attempt is made again in a fresh folder.
