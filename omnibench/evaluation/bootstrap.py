@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import math
 import zlib
-from functools import lru_cache
+from collections.abc import Callable
+from functools import lru_cache, partial
 from statistics import NormalDist
 
 import numpy as np
@@ -34,14 +35,29 @@ import numpy as np
 #: Largest number of resample x unit entries drawn at once (memory bound).
 _CHUNK = 4_000_000
 
+#: A random source, or what makes one when it is first needed (:func:`lazy_cell_rng`): most cells of a run are
+#: decided without drawing anything (too few units, every unit alike), and making a generator costs more than
+#: such a cell's interval.
+RngSource = np.random.Generator | Callable[[], np.random.Generator]
+
 
 def cell_rng(seed: int, key: str) -> np.random.Generator:
     """Generator seeded by ``seed`` and a stable hash of the cell name ``key``."""
     return np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(key.encode("utf-8"))])
 
 
+def lazy_cell_rng(seed: int, key: str) -> Callable[[], np.random.Generator]:
+    """:func:`cell_rng` of ``seed`` and ``key``, made only when called (a :data:`RngSource`); same draws."""
+    return partial(cell_rng, seed, key)
+
+
+def generator(rng: RngSource) -> np.random.Generator:
+    """The generator of a :data:`RngSource` (made now if it is a factory)."""
+    return rng if isinstance(rng, np.random.Generator) else rng()
+
+
 def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, confidence: float,
-                   rng: np.random.Generator) -> tuple[float, float]:
+                   rng: RngSource) -> tuple[float, float]:
     """Percentile bootstrap interval of ``sum(hits) / sum(totals)`` resampling units.
 
     Parameters
@@ -52,8 +68,8 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
         Bootstrap resamples; 0 gives ``(nan, nan)``.
     confidence : float
         Confidence level, e.g. 0.95.
-    rng : Generator
-        Random source (see :func:`cell_rng`).
+    rng : Generator or callable
+        Random source (see :func:`cell_rng`), or its factory (:data:`RngSource`).
 
     Returns
     -------
@@ -65,12 +81,13 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
     n = len(hits)
     if n == 0 or resamples <= 0 or totals.sum() == 0:
         return math.nan, math.nan
+    draw = generator(rng)
     per_chunk = max(1, _CHUNK // n)
     ratios = []
     done = 0
     while done < resamples:
         b = min(per_chunk, resamples - done)
-        idx = rng.integers(0, n, size=(b, n))
+        idx = draw.integers(0, n, size=(b, n))
         num = hits[idx].sum(axis=1)
         den = totals[idx].sum(axis=1)
         ratios.append(_ratios(num, den))
@@ -111,7 +128,7 @@ def expansion(clusters: int, confidence: float) -> float:
 
 
 def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.ndarray, *, resamples: int,
-                             confidence: float, rng: np.random.Generator,
+                             confidence: float, rng: RngSource,
                              expand: bool = True) -> tuple[float, float]:
     """Two-stage bootstrap interval of ``sum(hits) / sum(totals)``: clusters, then units within them.
 
@@ -131,8 +148,8 @@ def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.
         Bootstrap resamples; 0 gives ``(nan, nan)``.
     confidence : float
         Confidence level, e.g. 0.95.
-    rng : Generator
-        Random source (see :func:`cell_rng`); clusters are visited in sorted label order, so
+    rng : Generator or callable
+        Random source (see :func:`cell_rng`) or its factory; clusters are visited in sorted label order, so
         the result does not depend on the order of the units.
     expand : bool
         Apply the small-sample expansion (:func:`expansion`); False gives the plain percentile interval.
@@ -146,7 +163,7 @@ def clustered_ratio_interval(hits: np.ndarray, totals: np.ndarray, clusters: np.
     totals = np.asarray(totals, dtype=float)
     if len(hits) == 0 or resamples <= 0 or totals.sum() == 0:
         return math.nan, math.nan
-    sums = clustered_sums(np.column_stack([hits, totals]), clusters, resamples=resamples, rng=rng)
+    sums = clustered_sums(np.column_stack([hits, totals]), clusters, resamples=resamples, rng=generator(rng))
     low, high = _percentile(_ratios(sums[:, 0], sums[:, 1]), confidence)
     if not expand:
         return low, high
@@ -193,6 +210,10 @@ def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
     n_clusters, k = len(sizes), values.shape[1]
     per_chunk = max(1, _CHUNK // int(sizes.max()))
     cluster_p = np.full(n_clusters, 1.0 / n_clusters)
+    # counts (whole numbers whose sums stay exact in float64: a resample draws at most n_clusters * units values)
+    # take the faster sum below
+    whole = bool(np.array_equal(values, np.round(values))
+                 and float(np.abs(values).max(initial=0.0)) * len(values) * n_clusters < 2.0 ** 52)
     chunks = []
     done = 0
     while done < resamples:
@@ -204,6 +225,12 @@ def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
             # are its Multinomial(drawn[r, c] * n_c, uniform) weights; only their weighted sums are kept
             draws = drawn[:, c] * n_c
             unit = rng.integers(0, n_c, size=int(draws.sum()))
+            if whole:
+                # how often each resample drew each unit, (b, n_c), times the units' values: sums of whole
+                # numbers are exact in any order, so these equal the drawn values summed one by one
+                times = np.bincount(np.repeat(np.arange(b) * n_c, draws) + unit, minlength=b * n_c)
+                sums += times.reshape(b, n_c) @ parts[c]
+                continue
             owner = np.repeat(np.arange(b), draws)
             for j in range(k):
                 sums[:, j] += np.bincount(owner, weights=parts[c][unit, j], minlength=b)

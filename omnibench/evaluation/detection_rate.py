@@ -25,6 +25,7 @@ job keeps, so a run pools the units of all its clips, grouped by clip, before re
 
 from __future__ import annotations
 
+import hashlib
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -33,7 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from omnibench.evaluation.bins import bins_of
-from omnibench.evaluation.bootstrap import cell_rng
+from omnibench.evaluation.bootstrap import RngSource, lazy_cell_rng
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
 from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
 
@@ -235,12 +236,13 @@ RECENT_RESULTS = 32
 _RECENT: OrderedDict[tuple[object, ...], tuple[pd.DataFrame, dict[str, dict[str, DetectionRateCell]]]] = OrderedDict()
 
 
-def _fingerprint(counts: pd.DataFrame) -> tuple[int, tuple[str, ...], int]:
-    """Rows, columns and a hash of the values of ``counts`` (a hit is then checked with ``DataFrame.equals``)."""
-    import pandas as pd
-
-    hashed = pd.util.hash_pandas_object(counts, index=False).to_numpy(np.uint64)
-    return len(counts), tuple(str(c) for c in counts.columns), int(hashed.sum(dtype=np.uint64))
+def _fingerprint(counts: pd.DataFrame) -> tuple[int, tuple[str, ...], str]:
+    """Rows, columns and a hash of the count columns of ``counts`` (a hit is then checked with ``DataFrame.equals``,
+    which compares the key columns too; hashing those strings cost more than the cells it saved)."""
+    digest = hashlib.blake2b(digest_size=16)
+    for column in ("instances", "detected"):
+        digest.update(np.ascontiguousarray(counts[column].to_numpy(np.int64)).tobytes())
+    return len(counts), tuple(str(c) for c in counts.columns), digest.hexdigest()
 
 
 def _detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], object_fraction: float,
@@ -268,11 +270,11 @@ def _detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: S
             is_object = kind == OBJECT
             obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
-            frame = _rate(det, inst, clips, resamples, confidence, cell_rng(seed, key + "|frame"))
+            frame = _rate(det, inst, clips, resamples, confidence, lazy_cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
                 frame=replace(frame, frame_blocks=int((kind == FRAMES).sum())),
                 object=_rate(obj_hit, np.ones_like(obj_hit), clips[is_object], resamples, confidence,
-                             cell_rng(seed, key + "|object")),
+                             lazy_cell_rng(seed, key + "|object")),
             )
         out[cls] = cells
     return out
@@ -330,7 +332,7 @@ def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 def _rate(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray, resamples: int, confidence: float,
-          rng: np.random.Generator) -> RateCI:
+          rng: RngSource) -> RateCI:
     h, t = int(hits.sum()), int(totals.sum())
     ci = rate_interval(hits, totals, clips, resamples=resamples, confidence=confidence, rng=rng)
     return RateCI(h / t if t else float("nan"), ci.low, ci.high, h, t, ci.units, clusters=ci.clusters,

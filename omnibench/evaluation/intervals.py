@@ -49,7 +49,7 @@ from typing import Literal
 
 import numpy as np
 
-from omnibench.evaluation.bootstrap import clustered_ratio_interval, ratio_interval
+from omnibench.evaluation.bootstrap import RngSource, clustered_ratio_interval, ratio_interval
 
 #: Fewest independent units with which an interval is reported.
 MIN_UNITS = 5
@@ -134,7 +134,7 @@ def wilson_interval(hits: float, total: float, confidence: float) -> tuple[float
 
 
 def unit_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, confidence: float,
-                  rng: np.random.Generator) -> tuple[float, float]:
+                  rng: RngSource) -> tuple[float, float]:
     """The interval of ``sum(hits) / sum(totals)`` over independent units (module rules).
 
     Parameters
@@ -145,8 +145,9 @@ def unit_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, confi
         Bootstrap resamples; 0 gives ``(nan, nan)`` (no interval asked for).
     confidence : float
         Confidence level.
-    rng : Generator
-        Random source of the bootstrap (:func:`omnibench.evaluation.bootstrap.cell_rng`).
+    rng : Generator or callable
+        Random source of the bootstrap (:func:`omnibench.evaluation.bootstrap.cell_rng`), or its factory
+        (:func:`~omnibench.evaluation.bootstrap.lazy_cell_rng`: made only if the interval draws).
 
     Returns
     -------
@@ -177,7 +178,7 @@ def unit_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, confi
 
 
 def rate_interval(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray | None = None, *, resamples: int,
-                  confidence: float, rng: np.random.Generator) -> Interval:
+                  confidence: float, rng: RngSource) -> Interval:
     """The interval of ``sum(hits) / sum(totals)`` over clips of units (module rules), and how it was made.
 
     Parameters
@@ -190,8 +191,9 @@ def rate_interval(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray | None
         Bootstrap resamples; 0 gives no interval.
     confidence : float
         Confidence level.
-    rng : Generator
-        Random source of the bootstrap (:func:`omnibench.evaluation.bootstrap.cell_rng`).
+    rng : Generator or callable
+        Random source of the bootstrap (:func:`omnibench.evaluation.bootstrap.cell_rng`), or its factory
+        (:func:`~omnibench.evaluation.bootstrap.lazy_cell_rng`: made only if the interval draws).
 
     Returns
     -------

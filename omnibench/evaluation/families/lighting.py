@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from omnibench import registry
-from omnibench.evaluation.bootstrap import cell_rng
+from omnibench.evaluation.bootstrap import lazy_cell_rng
 from omnibench.evaluation.detection import DUPLICATE, FP, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, ratio
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
@@ -214,9 +214,9 @@ class Lighting(MetricFamily[LightingSummary | None]):
         hits, inst = per_object["hits"].to_numpy(np.int64), per_object["instances"].to_numpy(np.int64)
         name = CONDITIONS[int(event)]
         fp_ci = rate_interval(fp, tp + fp, fp_clips, resamples=p.bootstrap, confidence=p.confidence,
-                              rng=cell_rng(p.seed, f"lighting|{name}|fp_rate"))
+                              rng=lazy_cell_rng(p.seed, f"lighting|{name}|fp_rate"))
         dr_ci = rate_interval(hits, inst, per_object["clip"].to_numpy(str), resamples=p.bootstrap,
-                              confidence=p.confidence, rng=cell_rng(p.seed, f"lighting|{name}|detection_rate"))
+                              confidence=p.confidence, rng=lazy_cell_rng(p.seed, f"lighting|{name}|detection_rate"))
         n_tp, n_fp = int(tp.sum()), int(fp.sum())
         return LightingCell(frames=frames, tp=n_tp, fp=n_fp, fp_rate=ratio(n_fp, n_tp + n_fp), fp_rate_low=fp_ci.low,
                             fp_rate_high=fp_ci.high, instances=int(inst.sum()), hits=int(hits.sum()),
