@@ -14,6 +14,7 @@ import functools
 import math
 import types
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -247,26 +248,49 @@ def _dataclass_fields(tp: type) -> tuple[tuple[str, Any, bool], ...]:
 
 def _from_plain(tp: Any, value: Any) -> Any:
     """Rebuild a value of type ``tp`` from its JSON form."""
+    return _converter(tp)(value)
+
+
+@functools.cache
+def _converter(tp: Any) -> Callable[[Any], Any]:
+    """The function that rebuilds a value of type ``tp`` from its JSON form, made once per type.
+
+    Deciding what ``tp`` is (a union, a dataclass, a container, a scalar) was most of the cost of reading a
+    large ``metrics.json`` when done again for every value; the rules are those of each branch below.
+    """
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if value is None:
-            return math.nan if float in args else None
-        return _from_plain(args[0], value)
+        missing = math.nan if float in args else None
+        inner = _converter(args[0])
+        return lambda value: missing if value is None else inner(value)
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
-        kwargs = {name: _from_plain(hint, value[name])
-                  for name, hint, required in _dataclass_fields(tp) if required or name in value}
-        return tp(**kwargs)
+        return _dataclass_converter(tp)
     if origin is dict:
         _, vt = typing.get_args(tp)
-        return {k: _from_plain(vt, v) for k, v in value.items()}
+        item = _converter(vt)
+        return lambda value: {k: item(v) for k, v in value.items()}
     if origin is list:
         (vt,) = typing.get_args(tp)
-        return [_from_plain(vt, v) for v in value]
+        element = _converter(vt)
+        return lambda value: [element(v) for v in value]
     if tp is float:
-        return math.nan if value is None else float(value)
+        return lambda value: math.nan if value is None else float(value)
     if tp is int:
-        return int(value)
+        return int
     if tp is Any:
-        return math.nan if value is None else value
-    return value
+        return lambda value: math.nan if value is None else value
+    return lambda value: value
+
+
+def _dataclass_converter(tp: type) -> Callable[[Any], Any]:
+    """:func:`_converter` of a dataclass: its fields' converters are looked up on first use (a field may name
+    its own class)."""
+    fields: list[tuple[str, Callable[[Any], Any], bool]] = []
+
+    def convert(value: Any) -> Any:
+        if not fields:
+            fields.extend((name, _converter(hint), required) for name, hint, required in _dataclass_fields(tp))
+        return tp(**{name: conv(value[name]) for name, conv, required in fields if required or name in value})
+
+    return convert
