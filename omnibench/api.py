@@ -20,7 +20,7 @@ from omnibench.config import LoadedConfig, load_config, validate_mapping
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.results import RunEvaluation
 from omnibench.manifest import Manifest
-from omnibench.reporting.report import build_report
+from omnibench.reporting.report import build_report, report_processes
 from omnibench.rundir import RunDirectory
 from omnibench.runner.phases import PhaseClock
 from omnibench.runner.run import Failure, RunOutcome, describe, execute, finish
@@ -63,14 +63,15 @@ def report(loaded: LoadedConfig, outcome: RunOutcome, step: Callable[[str], None
 
     A report that fails with an unexpected error is recorded as a failure of the run
     (status ``failed``, exit 1) rather than raised; an input error is raised. ``step`` is called with a few words
-    as each step of the report starts (:func:`omnibench.reporting.build_report`).
+    as each step of the report starts (:func:`omnibench.reporting.build_report`). The figures are drawn on as many
+    processes as the run's executor had workers (:func:`report_processes`).
     """
     formats = loaded.config.report.formats
     if not formats:
         return None
     try:
         with PhaseClock(outcome.phases).phase("report"):
-            paths = build_report(outcome.run_dir, formats, step)
+            paths = build_report(outcome.run_dir, formats, step, processes=report_processes(outcome.run_dir))
     except OmnibenchError:
         raise
     except Exception as exc:

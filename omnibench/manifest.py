@@ -105,6 +105,12 @@ class Manifest:
         return None if value is None else int(value)
 
     @property
+    def workers(self) -> int | None:
+        """The executor's worker count of the run's last invocation (None in runs made before it was recorded)."""
+        value = self.extra.get("workers")
+        return None if value is None else int(value)
+
+    @property
     def phases(self) -> tuple[PhaseTime, ...]:
         """The wall and CPU seconds of each phase of the run's last invocation (empty in runs made before they were
         recorded)."""

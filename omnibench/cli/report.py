@@ -21,11 +21,13 @@ def register(app: typer.Typer) -> None:
         format: Annotated[list[str] | None, typer.Option("--format", help="html or md; repeat the option for both (default: both).")] = None,
     ) -> None:
         """Rebuild report.html / summary.md and figures/ of a run from its stored results (nothing is recomputed)."""
-        from omnibench.reporting.report import FORMATS, build_report
+        from omnibench.reporting.report import FORMATS, build_report, report_processes
+        from omnibench.rundir import RunDirectory
         from omnibench.runner.progress import RunProgress
 
         steps = RunProgress()
-        for path in build_report(run_dir, format or FORMATS, lambda what: steps.step("report", what)):
+        processes = report_processes(RunDirectory(run_dir).path)  # a directory that is not a finished run: one line
+        for path in build_report(run_dir, format or FORMATS, lambda what: steps.step("report", what), processes):
             typer.echo(str(path))
 
     @app.command()

@@ -7,6 +7,7 @@ tables), so a report can be rebuilt at any time without recomputing anything.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.reporting.assemble import assemble
 from omnibench.reporting.content import ReportContent
+from omnibench.reporting.figures.drawing import drawing_processes
 from omnibench.reporting.html_page import render_html
 from omnibench.reporting.markdown import render_markdown
 from omnibench.rundir import RunDirectory
@@ -26,7 +28,7 @@ GALLERY_FOLDER = "gallery"
 
 
 def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
-                 step: Callable[[str], None] | None = None) -> list[Path]:
+                 step: Callable[[str], None] | None = None, processes: int = 1) -> list[Path]:
     """Rebuild the report files of a run directory from its stored results.
 
     Parameters
@@ -39,6 +41,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     step : callable, optional
         Called with a few words as each step starts (the sections and figures, the figure files, each format),
         for the run's progress lines.
+    processes : int
+        With 2 or more, the figures are drawn by that many worker processes while the report assembles the
+        rest (:mod:`omnibench.reporting.figures.drawing`; the same files); 1 draws them in this process.
 
     Returns
     -------
@@ -59,9 +64,10 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     from omnibench.sweeps.points import load_points
 
     load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
-    content = assemble(run, step=say)
-    say(f"writing {len(content.figures())} figures (PNG and SVG)")
-    write_figures(content, run.path / FIGURES_DIR)
+    with drawing_processes(processes):
+        content = assemble(run, step=say)
+        say(f"writing {len(content.figures())} figures (PNG and SVG)")
+        write_figures(content, run.path / FIGURES_DIR)
     if content.pages():
         say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
     write_pages(content, run.path)
@@ -71,6 +77,15 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
         text = render_html(content) if fmt == "html" else render_markdown(content, FIGURES_DIR)
         written.append(storage.write_text(run.path / REPORT_FILES[fmt], text))
     return written
+
+
+def report_processes(run_dir: str | Path) -> int:
+    """How many processes draw the figures of a run's report (``processes`` of :func:`build_report`): the worker
+    count of the run's executor, at most 2 and the machine's CPU count; 1 when its manifest does not say."""
+    from omnibench.manifest import Manifest
+
+    workers = Manifest.load(Path(run_dir)).workers or 1
+    return max(1, min(workers, 2, os.cpu_count() or 1))
 
 
 def write_figures(content: ReportContent, folder: Path) -> list[Path]:

@@ -2,7 +2,8 @@
 
 A figure function takes tidy DataFrames (one row per observation, columns documented
 on the function) and returns a :class:`RenderedFigure` holding the PNG and SVG bytes,
-so the same figure can be written to ``figures/`` and embedded in ``report.html``.
+so the same figure can be written to ``figures/`` and embedded in ``report.html``. A report
+has its figures drawn by other processes while it assembles the rest (:mod:`.drawing`).
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import io
 from collections.abc import Iterable, Sequence
+from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,6 +37,10 @@ CLASS_MARKERS = {"vehicle": "s", "pedestrian": "o", "cyclist": "^", "wheelchair"
 CLASS_LINESTYLES = {"vehicle": "-", "pedestrian": "--", "cyclist": "-.", "wheelchair": ":", "other": (0, (1, 1))}
 
 
+#: A figure's two files, ``(png, svg)``: drawn, or being drawn in another process (:mod:`.drawing`).
+FigureFiles = tuple[bytes, bytes] | Future[tuple[bytes, bytes]]
+
+
 @dataclass(frozen=True)
 class RenderedFigure:
     """A finished figure in both file formats.
@@ -47,17 +53,28 @@ class RenderedFigure:
         Heading used in the reports.
     caption : str
         What the figure shows and which [P] figure it corresponds to.
-    png : bytes
-        PNG image.
-    svg : bytes
-        SVG image.
+    files : tuple of bytes or Future
+        ``(png, svg)``, or the future of them while another process draws the figure
+        (:func:`omnibench.reporting.figures.drawing.drawing_processes`); :attr:`png` and :attr:`svg` wait for it.
     """
 
     name: str
     title: str
     caption: str
-    png: bytes
-    svg: bytes
+    files: FigureFiles
+
+    @property
+    def png(self) -> bytes:
+        """PNG image."""
+        return self._files()[0]
+
+    @property
+    def svg(self) -> bytes:
+        """SVG image."""
+        return self._files()[1]
+
+    def _files(self) -> tuple[bytes, bytes]:
+        return self.files if isinstance(self.files, tuple) else self.files.result()
 
     def save(self, folder: str | Path) -> tuple[Path, Path]:
         """Write ``<name>.png`` and ``<name>.svg`` atomically into ``folder``."""
@@ -76,12 +93,22 @@ def render(fig: Figure, name: str, title: str, caption: str) -> RenderedFigure:
     """Rasterise and vectorise a matplotlib figure, each cropped to its drawn content.
 
     The PNG is cropped to :func:`tight_png_box`: the bytes of ``savefig(bbox_inches="tight")``
-    without its extra layout pass (``tests/reporting/test_figure_bytes.py``).
+    without its extra layout pass (``tests/reporting/test_figure_bytes.py``). Inside
+    :func:`omnibench.reporting.figures.drawing.drawing_processes` the figure is drawn by one of its processes
+    (the same bytes) and this returns at once.
     """
+    from omnibench.reporting.figures.drawing import submit
+
+    pending = submit(fig)
+    return RenderedFigure(name=name, title=title, caption=caption, files=pending if pending is not None else draw(fig))
+
+
+def draw(fig: Figure) -> tuple[bytes, bytes]:
+    """The PNG and SVG bytes of ``fig`` (:func:`render`)."""
     png, svg = io.BytesIO(), io.BytesIO()
     fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches=tight_png_box(fig), metadata={"Software": None})
     fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
-    return RenderedFigure(name=name, title=title, caption=caption, png=png.getvalue(), svg=svg.getvalue())
+    return png.getvalue(), svg.getvalue()
 
 
 def tight_png_box(fig: Figure) -> Bbox:
