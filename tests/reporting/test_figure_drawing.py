@@ -36,16 +36,15 @@ def test_one_process_draws_in_place():
         assert isinstance(render(_figure(), "f", "F", "caption").files, tuple)
 
 
-def test_a_failed_drawing_is_raised_where_the_figure_is_read(monkeypatch):
+def test_an_error_in_the_block_stops_the_processes_and_is_the_callers():
     with drawing.drawing_processes(2):
-        broken = render(_figure(), "f", "F", "caption")
-        monkeypatch.setattr(drawing, "submit", lambda fig: None)  # what follows is drawn in place again
-        assert isinstance(render(_figure(), "g", "G", "caption").files, tuple)
-    assert broken.png  # finished before the processes stopped
+        finished = render(_figure(), "f", "F", "caption")
+    assert finished.png.startswith(b"\x89PNG")  # drawn before the processes stopped
     with pytest.raises(RuntimeError, match="boom"):
         with drawing.drawing_processes(2):
             render(_figure(), "h", "H", "caption")
-            raise RuntimeError("boom")  # unfinished figures are cancelled, the error is the caller's
+            raise RuntimeError("boom")
+    assert isinstance(render(_figure(), "g", "G", "caption").files, tuple)  # outside the block: in place again
 
 
 def test_a_report_drawn_on_two_processes_equals_one_drawn_on_one(scene_run, tmp_path):

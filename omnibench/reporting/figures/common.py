@@ -9,29 +9,23 @@ has its figures drawn by other processes while it assembles the rest (:mod:`.dra
 from __future__ import annotations
 
 import hashlib
-import io
 from collections.abc import Iterable, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
 import pandas as pd
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import RendererAgg
 from matplotlib.figure import Figure
-from matplotlib.transforms import Bbox
 
 from omnibench import storage
 from omnibench.clips.model import CANONICAL_CLASSES
 from omnibench.errors import OmnibenchError
+from omnibench.reporting.figures.drawing import PNG_DPI, draw, submit, tight_png_box
 
 # Figures are ``Figure`` objects, never pyplot's: the library leaves the backend of its host (a notebook
-# kernel, a GUI) as it is, and saving a figure needs no backend.
-matplotlib.rcParams["svg.hashsalt"] = "omnibench"  # same figure, same SVG bytes
-
-#: Dots per inch of the PNG files.
-PNG_DPI = 110
+# kernel, a GUI) as it is, and saving a figure needs no backend. How they are drawn (PNG_DPI, the SVG's
+# hash salt) is :mod:`.drawing`'s.
 #: Markers and line styles of the classes in single-method figures (greyscale-readable).
 CLASS_MARKERS = {"vehicle": "s", "pedestrian": "o", "cyclist": "^", "wheelchair": "D", "other": "x"}
 CLASS_LINESTYLES = {"vehicle": "-", "pedestrian": "--", "cyclist": "-.", "wheelchair": ":", "other": (0, (1, 1))}
@@ -97,36 +91,8 @@ def render(fig: Figure, name: str, title: str, caption: str) -> RenderedFigure:
     :func:`omnibench.reporting.figures.drawing.drawing_processes` the figure is drawn by one of its processes
     (the same bytes) and this returns at once.
     """
-    from omnibench.reporting.figures.drawing import submit
-
     pending = submit(fig)
     return RenderedFigure(name=name, title=title, caption=caption, files=pending if pending is not None else draw(fig))
-
-
-def draw(fig: Figure) -> tuple[bytes, bytes]:
-    """The PNG and SVG bytes of ``fig`` (:func:`render`)."""
-    png, svg = io.BytesIO(), io.BytesIO()
-    fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches=tight_png_box(fig), metadata={"Software": None})
-    fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
-    return png.getvalue(), svg.getvalue()
-
-
-def tight_png_box(fig: Figure) -> Bbox:
-    """The box (inches) that ``savefig(format="png", dpi=PNG_DPI, bbox_inches="tight")`` crops ``fig`` to.
-
-    ``bbox_inches="tight"`` lays the figure out twice before drawing it (a draw with rendering
-    switched off, then the tight box); one layout pass with an Agg renderer at the PNG's resolution
-    gives the same box, padded by ``savefig.pad_inches``, so the PNG is drawn after a single pass.
-    """
-    dpi = fig.dpi
-    try:
-        fig.dpi = PNG_DPI
-        width, height = fig.bbox.size
-        box = fig.get_tightbbox(RendererAgg(int(width), int(height), PNG_DPI))
-    finally:
-        fig.dpi = dpi
-    pad = matplotlib.rcParams["savefig.pad_inches"]
-    return box.padded(pad, pad)
 
 
 def require_columns(df: pd.DataFrame, columns: Iterable[str], what: str) -> None:
@@ -184,3 +150,7 @@ def legend_right(ax: Axes, fontsize: float = 8, **kwargs: object) -> None:
     """The legend of ``ax`` to the right of its axes, outside them (never over data or an axis label)."""
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=fontsize, **kwargs)
+
+
+__all__ = ["PNG_DPI", "RenderedFigure", "class_order", "draw", "error_bars", "legend_right", "new_figure",
+           "panel_grid", "render", "require_columns", "slug", "tight_png_box"]

@@ -10,6 +10,7 @@ one process, figures are drawn where they are made.
 
 from __future__ import annotations
 
+import io
 import multiprocessing as mp
 import pickle
 from collections.abc import Iterator
@@ -17,7 +18,15 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from contextvars import ContextVar
 
+import matplotlib
+from matplotlib.backends.backend_agg import RendererAgg
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
+
+matplotlib.rcParams["svg.hashsalt"] = "omnibench"  # same figure, same SVG bytes (in every process that draws)
+
+#: Dots per inch of the PNG files.
+PNG_DPI = 110
 
 _POOL: ContextVar[ProcessPoolExecutor | None] = ContextVar("omnibench_figure_pool", default=None)
 
@@ -54,11 +63,34 @@ def submit(fig: Figure) -> Future[tuple[bytes, bytes]] | None:
 
 
 def _ready() -> None:
-    """Start a worker process: import matplotlib and the figure settings before the first figure comes."""
-    from omnibench.reporting.figures import common  # noqa: F401
+    """Nothing: starts a worker process (importing this module imports matplotlib and sets the figure settings)."""
 
 
 def _draw(blob: bytes) -> tuple[bytes, bytes]:
-    from omnibench.reporting.figures.common import draw
-
     return draw(pickle.loads(blob))
+
+
+def draw(fig: Figure) -> tuple[bytes, bytes]:
+    """The PNG and SVG bytes of ``fig`` (:func:`omnibench.reporting.figures.common.render`)."""
+    png, svg = io.BytesIO(), io.BytesIO()
+    fig.savefig(png, format="png", dpi=PNG_DPI, bbox_inches=tight_png_box(fig), metadata={"Software": None})
+    fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": None})
+    return png.getvalue(), svg.getvalue()
+
+
+def tight_png_box(fig: Figure) -> Bbox:
+    """The box (inches) that ``savefig(format="png", dpi=PNG_DPI, bbox_inches="tight")`` crops ``fig`` to.
+
+    ``bbox_inches="tight"`` lays the figure out twice before drawing it (a draw with rendering
+    switched off, then the tight box); one layout pass with an Agg renderer at the PNG's resolution
+    gives the same box, padded by ``savefig.pad_inches``, so the PNG is drawn after a single pass.
+    """
+    dpi = fig.dpi
+    try:
+        fig.dpi = PNG_DPI
+        width, height = fig.bbox.size
+        box = fig.get_tightbbox(RendererAgg(int(width), int(height), PNG_DPI))
+    finally:
+        fig.dpi = dpi
+    pad = matplotlib.rcParams["savefig.pad_inches"]
+    return box.padded(pad, pad)
