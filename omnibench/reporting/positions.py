@@ -46,7 +46,8 @@ def position_differences(tracks: pd.DataFrame, detections: pd.DataFrame, matches
     out = pd.DataFrame({"frame": joined["frame"].to_numpy(np.int64), "track_id": joined["track_id"].to_numpy(np.int64),
                         "diff_px": np.hypot(dx, dy)})
     classes = track_classes(matches)
-    out["cls"] = [str(classes.get(t, UNMATCHED)) for t in out["track_id"]]
+    lookup = {int(t): str(c) for t, c in zip(classes.index.tolist(), classes.tolist(), strict=True)}
+    out["cls"] = [lookup.get(t, UNMATCHED) for t in out["track_id"].tolist()]  # a dict, not Series.get per row
     return out.sort_values(["track_id", "frame"], kind="stable").reset_index(drop=True)
 
 

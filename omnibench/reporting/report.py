@@ -15,7 +15,7 @@ from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.reporting.assemble import assemble
 from omnibench.reporting.content import ReportContent
-from omnibench.reporting.figures.drawing import drawing_processes
+from omnibench.reporting.figures.later import figure_processes
 from omnibench.reporting.html_page import render_html
 from omnibench.reporting.markdown import render_markdown
 from omnibench.rundir import RunDirectory
@@ -42,8 +42,8 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
         Called with a few words as each step starts (the sections and figures, the figure files, each format),
         for the run's progress lines.
     processes : int
-        With 2 or more, the figures are drawn by that many worker processes while the report assembles the
-        rest (:mod:`omnibench.reporting.figures.drawing`; the same files); 1 draws them in this process.
+        With 2 or more, the figures are made by that many worker processes while the report assembles the
+        rest (:mod:`omnibench.reporting.figures.later`; the same files); 1 makes them in this process.
 
     Returns
     -------
@@ -64,7 +64,7 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     from omnibench.sweeps.points import load_points
 
     load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
-    with drawing_processes(processes):
+    with figure_processes(processes):
         content = assemble(run, step=say)
         say(f"writing {len(content.figures())} figures (PNG and SVG)")
         write_figures(content, run.path / FIGURES_DIR)

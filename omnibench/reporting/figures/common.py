@@ -3,15 +3,14 @@
 A figure function takes tidy DataFrames (one row per observation, columns documented
 on the function) and returns a :class:`RenderedFigure` holding the PNG and SVG bytes,
 so the same figure can be written to ``figures/`` and embedded in ``report.html``. A report
-has its figures drawn by other processes while it assembles the rest (:mod:`.drawing`).
+has its figures made by other processes while it assembles the rest (:mod:`.later`).
 """
 
 from __future__ import annotations
 
 import hashlib
 from collections.abc import Iterable, Sequence
-from concurrent.futures import Future
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pandas as pd
@@ -21,7 +20,7 @@ from matplotlib.figure import Figure
 from omnibench import storage
 from omnibench.clips.model import CANONICAL_CLASSES
 from omnibench.errors import OmnibenchError
-from omnibench.reporting.figures.drawing import PNG_DPI, draw, submit, tight_png_box
+from omnibench.reporting.figures.drawing import PNG_DPI, draw, tight_png_box
 
 # Figures are ``Figure`` objects, never pyplot's: the library leaves the backend of its host (a notebook
 # kernel, a GUI) as it is, and saving a figure needs no backend. How they are drawn (PNG_DPI, the SVG's
@@ -29,10 +28,6 @@ from omnibench.reporting.figures.drawing import PNG_DPI, draw, submit, tight_png
 #: Markers and line styles of the classes in single-method figures (greyscale-readable).
 CLASS_MARKERS = {"vehicle": "s", "pedestrian": "o", "cyclist": "^", "wheelchair": "D", "other": "x"}
 CLASS_LINESTYLES = {"vehicle": "-", "pedestrian": "--", "cyclist": "-.", "wheelchair": ":", "other": (0, (1, 1))}
-
-
-#: A figure's two files, ``(png, svg)``: drawn, or being drawn in another process (:mod:`.drawing`).
-FigureFiles = tuple[bytes, bytes] | Future[tuple[bytes, bytes]]
 
 
 @dataclass(frozen=True)
@@ -47,34 +42,27 @@ class RenderedFigure:
         Heading used in the reports.
     caption : str
         What the figure shows and which [P] figure it corresponds to.
-    files : tuple of bytes or Future
-        ``(png, svg)``, or the future of them while another process draws the figure
-        (:func:`omnibench.reporting.figures.drawing.drawing_processes`); :attr:`png` and :attr:`svg` wait for it.
+    png : bytes
+        PNG image.
+    svg : bytes
+        SVG image.
     """
 
     name: str
     title: str
     caption: str
-    files: FigureFiles
-
-    @property
-    def png(self) -> bytes:
-        """PNG image."""
-        return self._files()[0]
-
-    @property
-    def svg(self) -> bytes:
-        """SVG image."""
-        return self._files()[1]
-
-    def _files(self) -> tuple[bytes, bytes]:
-        return self.files if isinstance(self.files, tuple) else self.files.result()
+    png: bytes
+    svg: bytes
 
     def save(self, folder: str | Path) -> tuple[Path, Path]:
         """Write ``<name>.png`` and ``<name>.svg`` atomically into ``folder``."""
         folder = Path(folder)
         return (storage.write_bytes(folder / f"{self.name}.png", self.png),
                 storage.write_bytes(folder / f"{self.name}.svg", self.svg))
+
+    def renamed(self, name: str, title: str) -> RenderedFigure:
+        """The same figure under another file stem and title."""
+        return replace(self, name=name, title=title)
 
 
 def new_figure(figsize: tuple[float, float]) -> tuple[Figure, Axes]:
@@ -87,12 +75,10 @@ def render(fig: Figure, name: str, title: str, caption: str) -> RenderedFigure:
     """Rasterise and vectorise a matplotlib figure, each cropped to its drawn content.
 
     The PNG is cropped to :func:`tight_png_box`: the bytes of ``savefig(bbox_inches="tight")``
-    without its extra layout pass (``tests/reporting/test_figure_bytes.py``). Inside
-    :func:`omnibench.reporting.figures.drawing.drawing_processes` the figure is drawn by one of its processes
-    (the same bytes) and this returns at once.
+    without its extra layout pass (``tests/reporting/test_figure_bytes.py``).
     """
-    pending = submit(fig)
-    return RenderedFigure(name=name, title=title, caption=caption, files=pending if pending is not None else draw(fig))
+    png, svg = draw(fig)
+    return RenderedFigure(name=name, title=title, caption=caption, png=png, svg=svg)
 
 
 def require_columns(df: pd.DataFrame, columns: Iterable[str], what: str) -> None:

@@ -43,6 +43,7 @@ from omnibench.reporting.figures.common import (
     require_columns,
     slug,
 )
+from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
@@ -53,6 +54,7 @@ HIGHLIGHTED = 4
 FAINT_ALPHA = 0.35
 
 
+@made_elsewhere
 def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyles, paper: PaperReference,
                               level: str = "instance", edges: Sequence[float] | None = None) -> RenderedFigure:
     """[P] Fig. 16 analogue: detection rate vs distance per class for one method, with CI bars.
@@ -94,6 +96,7 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
     return render(fig, f"detection_rate_{slug(method)}", f"Detection rate vs distance: {method}", caption)
 
 
+@made_elsewhere
 def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: PaperReference,
                                level: str = "instance", edges: Sequence[float] | None = None) -> RenderedFigure:
     """[P] Fig. 19 analogue: detection rate vs distance, every method, one panel per class.

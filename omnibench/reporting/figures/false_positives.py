@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from omnibench.reporting.figures.common import RenderedFigure, legend_right, new_figure, render, require_columns
+from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.reference import PaperReference, paper_method_key, paper_method_label
 from omnibench.reporting.style import REFERENCE_COLOUR, MethodStyles
 
@@ -79,6 +80,7 @@ def false_positive_table(fp: pd.DataFrame, components: Mapping[str, str], paper:
                                        "duplicates", "one-to-one FP rate (%)", PAPER_COLUMN])
 
 
+@made_elsewhere
 def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper: PaperReference,
                           styles: MethodStyles) -> RenderedFigure:
     """Bars of our FP rate per method (CI bars) beside hatched grey bars of [P] Table 1.

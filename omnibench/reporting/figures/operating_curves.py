@@ -28,6 +28,7 @@ from omnibench.reporting.figures.common import (
     require_columns,
     slug,
 )
+from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 from omnibench.sweeps.pareto import front, pareto_mask
 
@@ -40,6 +41,7 @@ _AXES = {
 }
 
 
+@made_elsewhere
 def operating_curve_figure(table: pd.DataFrame, styles: MethodStyles, name: str = "fp",
                            references: Sequence[tuple[str, float]] = (), run_labels: Sequence[str] = ()) -> RenderedFigure:
     """Every method's sweep points and Pareto front in (cost, detection rate).
@@ -102,6 +104,7 @@ def operating_curve_figure(table: pd.DataFrame, styles: MethodStyles, name: str 
     return render(fig, stem if not run_labels else f"compare_{stem}", title, caption)
 
 
+@made_elsewhere
 def sensitivity_figure(sens: pd.DataFrame, param: str, styles: MethodStyles) -> RenderedFigure:
     """Detection rate, FP rate and ms per frame against the values of one swept parameter, one line per method.
 

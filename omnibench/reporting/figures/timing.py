@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from omnibench.reporting.figures.common import RenderedFigure, new_figure, render, require_columns
+from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
 
@@ -50,6 +51,7 @@ def stage_colour(stage: str, stages: list[str]) -> str:
     return _EXTRA_COLOURS[unknown.index(stage) % len(_EXTRA_COLOURS)]
 
 
+@made_elsewhere
 def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = "",
                   image_sizes: dict[str, tuple[int, int]] | None = None,
                   styles: MethodStyles | None = None, detector_of: dict[str, str] | None = None) -> RenderedFigure:

@@ -37,6 +37,7 @@ from omnibench.reporting.figures.common import (
     render,
     require_columns,
 )
+from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles, pipeline_styles
 
@@ -59,6 +60,7 @@ def example_tracks(diffs: pd.DataFrame) -> pd.DataFrame:
     return diffs.merge(chosen, on=keys, how="inner")
 
 
+@made_elsewhere
 def position_difference_over_time(diffs: pd.DataFrame, styles: MethodStyles, paper: PaperReference) -> RenderedFigure:
     """[P] Figs. 17-18 analogue: one panel per class, the example track of every pipeline over time.
 
@@ -106,6 +108,7 @@ def position_difference_over_time(diffs: pd.DataFrame, styles: MethodStyles, pap
     return render(fig, "position_difference_examples", "Estimated vs detected position: example tracks", caption)
 
 
+@made_elsewhere
 def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
                                      paper: PaperReference) -> RenderedFigure:
     """Distribution of ``|p_pred - p_det|`` over all matched pairs, per pipeline (empirical CDF).

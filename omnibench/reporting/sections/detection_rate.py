@@ -8,7 +8,6 @@ within [P]'s range.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Any
 
 import pandas as pd
@@ -87,4 +86,4 @@ def _cell_rate(rate: float, lo: float, hi: float, n: int, units: int, unit: str)
 
 
 def _renamed(fig: RenderedFigure, name: str, title: str) -> RenderedFigure:
-    return replace(fig, name=name, title=title)
+    return fig.renamed(name, title)

@@ -1,0 +1,112 @@
+"""A report's figures made by other processes while the report assembles the rest (``docs/report.md``).
+
+Inside :func:`figure_processes`, a figure function decorated with :func:`made_elsewhere` is called in one
+of a few worker processes (``spawn``, as the run's local executor) with the same arguments, and returns at
+once a :class:`FigureLater`: a :class:`~omnibench.reporting.figures.common.RenderedFigure` whose fields wait
+for the worker's result when first read (the report reads them when it writes its files). The worker makes
+the same figure, byte for byte (``tests/reporting/test_figure_later.py``). Outside the block, or with one
+process, the function runs where it is called. An error in a worker is raised where the figure is read.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import multiprocessing as mp
+from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ProcessPoolExecutor
+from contextlib import contextmanager
+from contextvars import ContextVar
+from typing import Any, ParamSpec
+
+from omnibench.reporting.figures.common import RenderedFigure
+
+_POOL: ContextVar[ProcessPoolExecutor | None] = ContextVar("omnibench_figure_processes", default=None)
+P = ParamSpec("P")
+
+
+@contextmanager
+def figure_processes(processes: int) -> Iterator[None]:
+    """Have the :func:`made_elsewhere` figures of this block made by ``processes`` worker processes (none below 2).
+
+    The processes start at once (each imports the figure modules while the caller reads its inputs) and are
+    stopped when the block ends, unfinished figures cancelled if it ends by an exception.
+    """
+    if processes < 2 or _POOL.get() is not None:
+        yield
+        return
+    pool = ProcessPoolExecutor(max_workers=processes, mp_context=mp.get_context("spawn"))
+    token = _POOL.set(pool)
+    done = False
+    try:
+        for _ in range(processes):  # start every process now: one is spawned per job waiting
+            pool.submit(_ready)
+        yield
+        done = True
+    finally:
+        _POOL.reset(token)
+        pool.shutdown(wait=done, cancel_futures=not done)
+
+
+def made_elsewhere(fn: Callable[P, RenderedFigure]) -> Callable[P, RenderedFigure]:
+    """Decorate a module-level figure function: inside :func:`figure_processes` it is called by a worker."""
+
+    @functools.wraps(fn)
+    def call(*args: P.args, **kwargs: P.kwargs) -> RenderedFigure:
+        pool = _POOL.get()
+        if pool is None:
+            return fn(*args, **kwargs)
+        return FigureLater(pool.submit(_call, fn.__module__, fn.__qualname__, args, kwargs))
+
+    return call
+
+
+class FigureLater(RenderedFigure):
+    """A figure a worker process is making: each field waits for it when first read (module docstring)."""
+
+    def __init__(self, made: Future[RenderedFigure], name: str | None = None, title: str | None = None) -> None:
+        object.__setattr__(self, "_made", made)
+        object.__setattr__(self, "_renamed", (name, title))
+
+    def _figure(self) -> RenderedFigure:
+        figure: RenderedFigure = self._made.result()
+        name, title = self._renamed
+        return figure if name is None or title is None else figure.renamed(name, title)
+
+    @property  # type: ignore[override]
+    def name(self) -> str:
+        """File stem."""
+        return self._renamed[0] or self._figure().name
+
+    @property  # type: ignore[override]
+    def title(self) -> str:
+        """Heading."""
+        return self._renamed[1] or self._figure().title
+
+    @property  # type: ignore[override]
+    def caption(self) -> str:
+        """Caption."""
+        return self._figure().caption
+
+    @property  # type: ignore[override]
+    def png(self) -> bytes:
+        """PNG image."""
+        return self._figure().png
+
+    @property  # type: ignore[override]
+    def svg(self) -> bytes:
+        """SVG image."""
+        return self._figure().svg
+
+    def renamed(self, name: str, title: str) -> RenderedFigure:
+        """The same figure under another file stem and title (waits for nothing)."""
+        return FigureLater(self._made, name, title)
+
+
+def _ready() -> None:
+    """Nothing: starts a worker process (importing this module imports matplotlib and the figure settings)."""
+
+
+def _call(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> RenderedFigure:
+    figure: RenderedFigure = getattr(importlib.import_module(module), name)(*args, **kwargs)  # no pool here: in place
+    return figure
