@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import importlib
 import multiprocessing as mp
+import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
@@ -35,7 +36,7 @@ def figure_processes(processes: int) -> Iterator[None]:
     if processes < 2 or _POOL.get() is not None:
         yield
         return
-    pool = ProcessPoolExecutor(max_workers=processes, mp_context=mp.get_context("spawn"))
+    pool = ProcessPoolExecutor(max_workers=processes, mp_context=mp.get_context("spawn"), initializer=_ignore_interrupts)
     token = _POOL.set(pool)
     done = False
     try:
@@ -101,6 +102,11 @@ class FigureLater(RenderedFigure):
     def renamed(self, name: str, title: str) -> RenderedFigure:
         """The same figure under another file stem and title (waits for nothing)."""
         return FigureLater(self._made, name, title)
+
+
+def _ignore_interrupts() -> None:
+    """A worker leaves Ctrl-C to the report's process, which stops it (no traceback of its own)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _ready() -> None:
