@@ -67,7 +67,7 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     with figure_processes(processes):
         content = assemble(run, step=say)
         say(f"writing {len(content.figures())} figures (PNG and SVG)")
-        write_figures(content, run.path / FIGURES_DIR)
+        write_figures(content, run.path / FIGURES_DIR, say)
     if content.pages():
         say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
     write_pages(content, run.path)
@@ -88,10 +88,14 @@ def report_processes(run_dir: str | Path) -> int:
     return max(1, min(workers, 2, os.cpu_count() or 1))
 
 
-def write_figures(content: ReportContent, folder: Path) -> list[Path]:
-    """Write every figure (PNG + SVG) and image (PNG) of the content into ``folder``."""
+def write_figures(content: ReportContent, folder: Path, step: Callable[[str], None] | None = None) -> list[Path]:
+    """Write every figure (PNG + SVG) and image (PNG) of the content into ``folder``; ``step`` is told of each
+    figure before it is written (waiting for it when another process makes it)."""
     paths: list[Path] = []
-    for fig in content.figures():
+    figures = content.figures()
+    for k, fig in enumerate(figures, 1):
+        if step is not None and len(figures) > 1:
+            step(f"writing figure {k}/{len(figures)}")
         paths += fig.save(folder)
     for section in content.sections:
         for image in section.images:

@@ -59,7 +59,10 @@ def test_a_report_made_on_two_processes_equals_one_made_on_one(scene_run, tmp_pa
     shutil.copytree(scene_run, one)
     shutil.copytree(scene_run, two)
     build_report(one, processes=1)
-    build_report(two, processes=2)
+    lines: list[str] = []
+    build_report(two, step=lines.append, processes=2)
+    waits = [line for line in lines if line.startswith("writing figure ")]
+    assert waits == [f"writing figure {k}/{len(waits)}" for k in range(1, len(waits) + 1)] and len(waits) >= 6
     figures = sorted(p.name for p in (one / "figures").iterdir())
     assert len(figures) >= 6 and figures == sorted(p.name for p in (two / "figures").iterdir())
     for name in figures:

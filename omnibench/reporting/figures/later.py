@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import importlib
 import multiprocessing as mp
+import pkgutil
 import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -110,7 +111,11 @@ def _ignore_interrupts() -> None:
 
 
 def _ready() -> None:
-    """Nothing: starts a worker process (importing this module imports matplotlib and the figure settings)."""
+    """Start a worker process: import the figure modules before the first figure comes."""
+    import omnibench.reporting.figures as package
+
+    for info in pkgutil.iter_modules(package.__path__):
+        importlib.import_module(f"{package.__name__}.{info.name}")
 
 
 def _call(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> RenderedFigure:
