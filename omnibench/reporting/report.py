@@ -7,6 +7,7 @@ tables), so a report can be rebuilt at any time without recomputing anything.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.reporting.assemble import assemble
 from omnibench.reporting.content import ReportContent
+from omnibench.reporting.figures.later import figure_processes
 from omnibench.reporting.html_page import render_html
 from omnibench.reporting.markdown import render_markdown
 from omnibench.rundir import RunDirectory
@@ -26,7 +28,7 @@ GALLERY_FOLDER = "gallery"
 
 
 def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
-                 step: Callable[[str], None] | None = None) -> list[Path]:
+                 step: Callable[[str], None] | None = None, processes: int = 1) -> list[Path]:
     """Rebuild the report files of a run directory from its stored results.
 
     Parameters
@@ -39,6 +41,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     step : callable, optional
         Called with a few words as each step starts (the sections and figures, the figure files, each format),
         for the run's progress lines.
+    processes : int
+        With 2 or more, the figures are made by that many worker processes while the report assembles the
+        rest (:mod:`omnibench.reporting.figures.later`; the same files); 1 makes them in this process.
 
     Returns
     -------
@@ -59,9 +64,10 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     from omnibench.sweeps.points import load_points
 
     load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
-    content = assemble(run, step=say)
-    say(f"writing {len(content.figures())} figures (PNG and SVG)")
-    write_figures(content, run.path / FIGURES_DIR)
+    with figure_processes(processes):
+        content = assemble(run, step=say)
+        say(f"writing {len(content.figures())} figures (PNG and SVG)")
+        write_figures(content, run.path / FIGURES_DIR, say)
     if content.pages():
         say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
     write_pages(content, run.path)
@@ -73,10 +79,23 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     return written
 
 
-def write_figures(content: ReportContent, folder: Path) -> list[Path]:
-    """Write every figure (PNG + SVG) and image (PNG) of the content into ``folder``."""
+def report_processes(run_dir: str | Path) -> int:
+    """How many processes draw the figures of a run's report (``processes`` of :func:`build_report`): the worker
+    count of the run's executor, at most 2 and the machine's CPU count; 1 when its manifest does not say."""
+    from omnibench.manifest import Manifest
+
+    workers = Manifest.load(Path(run_dir)).workers or 1
+    return max(1, min(workers, 2, os.cpu_count() or 1))
+
+
+def write_figures(content: ReportContent, folder: Path, step: Callable[[str], None] | None = None) -> list[Path]:
+    """Write every figure (PNG + SVG) and image (PNG) of the content into ``folder``; ``step`` is told of each
+    figure before it is written (waiting for it when another process makes it)."""
     paths: list[Path] = []
-    for fig in content.figures():
+    figures = content.figures()
+    for k, fig in enumerate(figures, 1):
+        if step is not None and len(figures) > 1:
+            step(f"writing figure {k}/{len(figures)}")
         paths += fig.save(folder)
     for section in content.sections:
         for image in section.images:
