@@ -187,6 +187,58 @@ class ClearAccumulator:
         self._gt_ids.append(gid)
         self._tracked.append(tracked)
 
+    def update_unique(self, gt_ids: np.ndarray, predictions: int, pair_frame: np.ndarray, pair_row: np.ndarray,
+                      pair_track: np.ndarray, pair_distance: np.ndarray) -> None:
+        """A run of consecutive frames in none of which two pairs compete: the counts of :meth:`update` on each.
+
+        In such a frame every pair within the matching distance is a match whatever the earlier frames matched, so
+        a run is added at once; ids must be unique within a frame, and frames come after those already added.
+
+        Parameters
+        ----------
+        gt_ids : ndarray of int
+            The objects of the run's frames, frame after frame.
+        predictions : int
+            Number of track boxes in the run's frames.
+        pair_frame, pair_row : ndarray of int
+            Per pair within the matching distance, its frame (non-decreasing) and its object (index into ``gt_ids``,
+            increasing within a frame).
+        pair_track, pair_distance : ndarray
+            Its track id and distance.
+        """
+        gid = np.asarray(gt_ids, dtype=np.int64)
+        tracked = np.zeros(len(gid), dtype=bool)
+        tracked[pair_row] = True
+        self._predictions += int(predictions)
+        if len(pair_row):
+            o, t = gid[pair_row], np.asarray(pair_track, dtype=np.int64)
+            self._pair_gt.append(o)
+            self._pair_tr.append(t)
+            # the track each pair's object was last matched to: its pair in an earlier frame of the run, else the
+            # one it kept from the frames added before
+            order = np.argsort(o, kind="stable")
+            so, st = o[order], t[order]
+            first = np.r_[True, so[1:] != so[:-1]]
+            last = self._last
+            starts = so[first].tolist()
+            prev_sorted = np.r_[np.int64(0), st[:-1]]
+            has_sorted = np.ones(len(o), dtype=bool)
+            has_sorted[first] = np.fromiter((x in last for x in starts), dtype=bool, count=len(starts))
+            prev_sorted[first] = np.fromiter((last.get(x, 0) for x in starts), dtype=np.int64, count=len(starts))
+            prev, has = np.empty_like(prev_sorted), np.empty_like(has_sorted)
+            prev[order], has[order] = prev_sorted, has_sorted
+            kept = has & (prev == t)  # rule 1; the others are rule 2's matches, switches where the track changed
+            self._switches += int((has & ~kept).sum())
+            self._matches += len(o)
+            # summed in the order update adds them: per frame, the kept correspondences, then the new matches
+            seq = np.lexsort((pair_row, ~kept, pair_frame))
+            d = np.asarray(pair_distance, dtype=float)[seq]
+            self._distance_sum = float(np.cumsum(np.r_[self._distance_sum, d])[-1])
+            final = order[np.r_[so[1:] != so[:-1], True]]
+            last.update(zip(o[final].tolist(), t[final].tolist(), strict=True))
+        self._gt_ids.append(gid)
+        self._tracked.append(tracked)
+
     def counts(self) -> ClearCounts:
         """The counts of everything added so far."""
         gid = np.concatenate(self._gt_ids) if self._gt_ids else np.empty(0, np.int64)

@@ -66,6 +66,10 @@ class HotaFrame:
         self._rows, self._cols = rows.astype(np.int32), cols.astype(np.int32)
         self._values = s[rows, cols]
 
+    def entries(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The non-zero similarities: ``(rows, cols, values)``, row-major."""
+        return self._rows, self._cols, self._values
+
     @property
     def similarity(self) -> np.ndarray:
         """The dense ``(len(gt_ids), len(tracker_ids))`` similarity matrix."""
@@ -123,6 +127,49 @@ def absence_reason(summary: dict[str, float | None]) -> str | None:
     return None
 
 
+@dataclass(frozen=True)
+class SparseFrames:
+    """The frames of a sequence for :func:`hota_sparse`, flat: ids and positive similarities, frame after frame.
+
+    Frame ``f`` has the ground-truth ids ``gt_ids[gt_offsets[f]:gt_offsets[f + 1]]`` (its rows), the tracker ids
+    ``tracker_ids[tracker_offsets[f]:tracker_offsets[f + 1]]`` (its columns) and the non-zero similarities
+    ``values[entry_offsets[f]:entry_offsets[f + 1]]`` at ``(rows, cols)`` within the frame, row-major, as
+    :class:`HotaFrame` holds one frame.
+
+    Parameters
+    ----------
+    gt_ids, gt_offsets : ndarray of int
+        Ground-truth ids and the start of each frame's (and the end of the last).
+    tracker_ids, tracker_offsets : ndarray of int
+        Tracker ids and their frame starts.
+    rows, cols, values, entry_offsets : ndarray
+        Non-zero similarities (frame-local row and column) and their frame starts.
+    """
+
+    gt_ids: np.ndarray
+    gt_offsets: np.ndarray
+    tracker_ids: np.ndarray
+    tracker_offsets: np.ndarray
+    rows: np.ndarray
+    cols: np.ndarray
+    values: np.ndarray
+    entry_offsets: np.ndarray
+
+    @classmethod
+    def of(cls, frames: Sequence[HotaFrame]) -> SparseFrames:
+        """The flat form of :class:`HotaFrame` objects."""
+        def flat(parts: list[np.ndarray], dtype: type) -> np.ndarray:
+            return np.concatenate(parts).astype(dtype, copy=False) if parts else np.empty(0, dtype)
+
+        def offsets(lengths: list[int]) -> np.ndarray:
+            return np.concatenate([[0], np.cumsum(lengths, dtype=np.int64)]).astype(np.int64)
+
+        return cls(flat([f.gt_ids for f in frames], np.int64), offsets([len(f.gt_ids) for f in frames]),
+                   flat([f.tracker_ids for f in frames], np.int64), offsets([len(f.tracker_ids) for f in frames]),
+                   flat([f._rows for f in frames], np.int32), flat([f._cols for f in frames], np.int32),
+                   flat([f._values for f in frames], float), offsets([len(f._values) for f in frames]))
+
+
 def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
     """HOTA counts of one sequence (ids may be any integers; they are re-indexed here).
 
@@ -130,10 +177,20 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
     similarity), so memory grows with the pairs that occur, not with the product of
     the id counts of a long clip.
     """
+    return hota_sparse(SparseFrames.of(frames))
+
+
+def hota_sparse(frames: SparseFrames) -> HotaCounts:
+    """HOTA counts of one sequence given flat (:class:`SparseFrames`); the numbers of :func:`hota_sequence`.
+
+    The frames are scored in groups of one matrix shape, stacked: each frame's row and column sums, soft IoUs and
+    threshold counts are those of its own matrix, value for value; only the assignment is solved frame by frame.
+    Sums that depend on the order of their terms (the soft IoU per pair, the localisation) are taken in frame
+    order.
+    """
     from omnibench.evaluation.lsap import linear_sum_assignment
 
-    n_gt = sum(len(f.gt_ids) for f in frames)
-    n_tr = sum(len(f.tracker_ids) for f in frames)
+    n_gt, n_tr = int(frames.gt_offsets[-1]), int(frames.tracker_offsets[-1])
     res = HotaCounts()
     if n_tr == 0:
         res.fn[:] = n_gt
@@ -141,50 +198,62 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
     if n_gt == 0:
         res.fp[:] = n_tr
         return res
-    gt_values, gt_index = _reindex([f.gt_ids for f in frames])
-    tr_values, tr_index = _reindex([f.tracker_ids for f in frames])
+    gt_values, gt_index = np.unique(frames.gt_ids, return_inverse=True)
+    tr_values, tr_index = np.unique(frames.tracker_ids, return_inverse=True)
     n_t = len(tr_values)
-    gt_count = np.bincount(np.concatenate(gt_index), minlength=len(gt_values)).astype(float)
-    tr_count = np.bincount(np.concatenate(tr_index), minlength=n_t).astype(float)
-    # pass 1: soft IoU of every frame, summed per (gt id, tracker id) pair
-    keys, values = [], []
-    for f, g, t in zip(frames, gt_index, tr_index, strict=True):
-        s = f.similarity
-        if s.size == 0:
-            continue
-        denom = s.sum(0)[None, :] + s.sum(1)[:, None] - s
-        ok = (denom > _EPS) & (s > 0)
-        i, j = np.nonzero(ok)
-        keys.append(g[i] * n_t + t[j])
-        values.append(s[i, j] / denom[i, j])
-    pair_keys, inverse = np.unique(np.concatenate(keys) if keys else np.empty(0, np.int64), return_inverse=True)
-    potential = np.bincount(inverse, weights=np.concatenate(values) if values else None, minlength=len(pair_keys))
+    gt_count = np.bincount(gt_index, minlength=len(gt_values)).astype(float)
+    tr_count = np.bincount(tr_index, minlength=n_t).astype(float)
+    n, m = np.diff(frames.gt_offsets), np.diff(frames.tracker_offsets)
+    res.fp += int(m[n == 0].sum())
+    res.fn += int(n[(m == 0) & (n > 0)].sum())
+    groups = _shape_groups(n, m)
+    # pass 1: soft IoU of every frame, summed per (gt id, tracker id) pair in frame order
+    key_parts, value_parts, frame_parts = [], [], []
+    for (gn, gm), idx in groups:
+        s, g, t, (q, i, j) = _stack(frames, idx, gn, gm, gt_index, tr_index)
+        v = s[q, i, j]
+        denom = s.sum(1)[q, j] + s.sum(2)[q, i] - v  # each frame's column sum + row sum - S, at its entries
+        ok = (denom > _EPS) & (v > 0)
+        q, i, j = q[ok], i[ok], j[ok]
+        key_parts.append(g[q, i] * n_t + t[q, j])
+        value_parts.append(v[ok] / denom[ok])
+        frame_parts.append(idx[q])
+    keys, values = _in_frame_order(frame_parts, key_parts, value_parts)
+    pair_keys, inverse = np.unique(keys, return_inverse=True)
+    potential = np.bincount(inverse, weights=values, minlength=len(pair_keys))
     pair_g, pair_t = pair_keys // n_t, pair_keys % n_t
     alignment = potential / (gt_count[pair_g] + tr_count[pair_t] - potential)
     # pass 2: per frame, Hungarian assignment on alignment x similarity, then the thresholds
-    matched_pairs, matched_ok = [], []
+    matched_pairs, matched_ok, loc_parts, loc_frames = [], [], [], []
+    thresholds = (ALPHAS - _EPS)[None, :, None]
+    for (gn, gm), idx in groups:
+        s, g, t, (q, i, j) = _stack(frames, idx, gn, gm, gt_index, tr_index)
+        # -(A * S): A is 0 off the pairs met in pass 1, and A * S is 0 where S is (-0.0 once negated)
+        cost = np.full(s.shape, -0.0)
+        entry_keys = g[q, i] * n_t + t[q, j]
+        pos = np.minimum(np.searchsorted(pair_keys, entry_keys), max(len(pair_keys) - 1, 0))
+        a = np.where(pair_keys[pos] == entry_keys, alignment[pos], 0.0) if len(pair_keys) else np.zeros(len(q))
+        cost[q, i, j] = -(a * s[q, i, j])
+        del a, pos, entry_keys
+        k = min(gn, gm)
+        rows, cols = np.empty((len(idx), k), np.int64), np.empty((len(idx), k), np.int64)
+        for f in range(len(idx)):
+            rows[f], cols[f] = linear_sum_assignment(cost[f])
+        q = np.arange(len(idx))[:, None]
+        sims = s[q, rows, cols]  # (frames, pairs)
+        ok = sims[:, None, :] >= thresholds  # (frames, alphas, pairs)
+        hits = ok.sum(axis=(0, 2))
+        res.tp += hits
+        res.fn += len(idx) * gn - hits
+        res.fp += len(idx) * gm - hits
+        loc_parts.append((ok * sims[:, None, :]).sum(axis=2))
+        loc_frames.append(idx)
+        matched_pairs.append((g[q, rows] * n_t + t[q, cols]).ravel())
+        matched_ok.append(ok.transpose(1, 0, 2).reshape(len(ALPHAS), -1))
     loc = np.zeros(len(ALPHAS))
-    for f, g, t in zip(frames, gt_index, tr_index, strict=True):
-        if len(g) == 0:
-            res.fp += len(t)
-            continue
-        if len(t) == 0:
-            res.fn += len(g)
-            continue
-        s = f.similarity
-        frame_keys = g[:, None] * n_t + t[None, :]
-        pos = np.minimum(np.searchsorted(pair_keys, frame_keys), max(len(pair_keys) - 1, 0))
-        a = np.where(pair_keys[pos] == frame_keys, alignment[pos], 0.0) if len(pair_keys) else np.zeros_like(s)
-        rows, cols = linear_sum_assignment(-(a * s))
-        sims = s[rows, cols]
-        ok = sims[None, :] >= ALPHAS[:, None] - _EPS  # (alphas, pairs)
-        n = ok.sum(axis=1)
-        res.tp += n
-        res.fn += len(g) - n
-        res.fp += len(t) - n
-        loc += (ok * sims[None, :]).sum(axis=1)
-        matched_pairs.append(frame_keys[rows, cols])
-        matched_ok.append(ok)
+    if loc_parts:
+        by_frame = np.concatenate(loc_parts)[np.argsort(np.concatenate(loc_frames), kind="stable")]
+        loc = np.cumsum(np.vstack([loc, by_frame]), axis=0)[-1]  # frame after frame, as a running sum
     if matched_pairs:
         mk = np.concatenate(matched_pairs)
         mok = np.concatenate(matched_ok, axis=1)
@@ -197,6 +266,54 @@ def hota_sequence(frames: Sequence[HotaFrame]) -> HotaCounts:
         res.ass_pr = np.sum(counts * counts / np.maximum(1.0, tc), axis=1) / tp
     res.loc_a = np.maximum(1e-10, loc) / np.maximum(1e-10, res.tp)
     return res
+
+
+def _shape_groups(n: np.ndarray, m: np.ndarray) -> list[tuple[tuple[int, int], np.ndarray]]:
+    """The frames with rows and columns, grouped by matrix shape: ``((n, m), frame indices ascending)``.
+
+    A group has at most :data:`_STACK_FRAMES` frames (a shape's frames may make several groups).
+    """
+    both = np.flatnonzero((n > 0) & (m > 0))
+    if len(both) == 0:
+        return []
+    shape = n[both].astype(np.int64) * (int(m.max()) + 1) + m[both]
+    order = np.argsort(shape, kind="stable")
+    starts = np.flatnonzero(np.r_[True, shape[order][1:] != shape[order][:-1]])
+    out = []
+    for a, b in zip(starts.tolist(), [*starts[1:].tolist(), len(order)], strict=True):
+        for c in range(a, b, _STACK_FRAMES):
+            idx = both[order[c:min(b, c + _STACK_FRAMES)]]
+            out.append(((int(n[idx[0]]), int(m[idx[0]])), idx))
+    return out
+
+
+#: Most frames of one shape stacked at once (bounds the dense stacks' memory).
+_STACK_FRAMES = 4096
+
+
+def _stack(frames: SparseFrames, idx: np.ndarray, gn: int, gm: int, gt_index: np.ndarray,
+           tr_index: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The dense similarities ``(len(idx), gn, gm)`` of frames ``idx``, their re-indexed row and column ids, and
+    where the entries are (``(frame in the group, row, column)``, in frame order, row-major)."""
+    g = gt_index[frames.gt_offsets[idx][:, None] + np.arange(gn)[None, :]]
+    t = tr_index[frames.tracker_offsets[idx][:, None] + np.arange(gm)[None, :]]
+    s = np.zeros((len(idx), gn, gm))
+    start, stop = frames.entry_offsets[idx], frames.entry_offsets[idx + 1]
+    count = stop - start
+    total = int(count.sum())
+    q = np.repeat(np.arange(len(idx)), count)
+    e = np.repeat(start - np.concatenate([[0], np.cumsum(count)[:-1]]), count) + np.arange(total)
+    i, j = frames.rows[e].astype(np.intp), frames.cols[e].astype(np.intp)
+    s[q, i, j] = frames.values[e]
+    return s, g, t, (q, i, j)
+
+
+def _in_frame_order(frame_parts: list[np.ndarray], *parts: list[np.ndarray]) -> list[np.ndarray]:
+    """Each list of ``parts`` concatenated and put in frame order (stable: a frame's own order is kept)."""
+    if not frame_parts:
+        return [np.empty(0, np.int64) if i == 0 else np.empty(0) for i in range(len(parts))]
+    order = np.argsort(np.concatenate(frame_parts), kind="stable")
+    return [np.concatenate(p)[order] for p in parts]
 
 
 def combine(parts: Iterable[HotaCounts]) -> HotaCounts:
@@ -212,10 +329,3 @@ def combine(parts: Iterable[HotaCounts]) -> HotaCounts:
         setattr(out, name, sum(getattr(p, name) * p.tp for p in parts) / np.maximum(1.0, out.tp))
     out.loc_a = np.maximum(1e-10, sum(p.loc_a * p.tp for p in parts)) / np.maximum(1e-10, out.tp)
     return out
-
-
-def _reindex(id_lists: list[np.ndarray]) -> tuple[np.ndarray, list[np.ndarray]]:
-    flat = np.concatenate([np.asarray(a, dtype=np.int64) for a in id_lists]) if id_lists else np.empty(0, np.int64)
-    values, inverse = np.unique(flat, return_inverse=True)
-    splits = np.cumsum([len(a) for a in id_lists])[:-1]
-    return values, np.split(inverse, splits)

@@ -32,6 +32,7 @@ similarity (RECON for the centre rules).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -39,8 +40,16 @@ import numpy as np
 
 from omnibench.camera.seam import wrapped_dx_array
 from omnibench.evaluation.clear import ClearAccumulator, ClearCounts
-from omnibench.evaluation.hota import HotaCounts, HotaFrame, hota_sequence
-from omnibench.evaluation.matching import FramePairs, MatchRule, PairScores, box_iou, match_frame
+from omnibench.evaluation.hota import HotaCounts, HotaFrame, SparseFrames, hota_sparse
+from omnibench.evaluation.matching import (
+    FramePairs,
+    MatchRule,
+    PairBlock,
+    PairScores,
+    box_iou,
+    competing_frames,
+    match_frame,
+)
 from omnibench.evaluation.scored_rows import scored_sorted
 
 if TYPE_CHECKING:
@@ -167,7 +176,7 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         out.wrong_associations, out.associations = matching_errors(tracks, det_matches)
 
     acc = ClearAccumulator(iou_distances=scorer.iou_distances)
-    hota_frames: list[HotaFrame] = []
+    hota = _SparseBuilder()
     g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
     g_ids = gt["track_id"].to_numpy()
     g_ignore = gt["ignore"].to_numpy(bool)
@@ -175,28 +184,56 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
     t_boxes = tracks[["x", "y", "w", "h"]].to_numpy(float)
     t_points = tracks[["est_x", "est_y"]].to_numpy(float)
     t_ids = tracks["track_id"].to_numpy()
-    matched_gt, matched_track, matched_px = [], [], []
+    # matched (frame, gt row, track row, px) pieces, put in frame order at the end
+    none = np.empty(0, np.int64)
+    matched: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = [(none, none, none, np.empty(0))]
     pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), g_boxes, t_boxes, t_points, rule, width,
                        gt["angle_deg"].to_numpy(float))
-    for f, gs, ts, sc in pairs.frames():
-        fm = match_frame(sc, g_ignore[gs], g_rule[gs])
-        if len(fm.gt_rows):
-            matched_gt.append(fm.gt_rows + gs.start)
-            matched_track.append(fm.pred_cols + ts.start)
-            matched_px.append(sc.distance_px[fm.gt_rows, fm.pred_cols])
-        if not identities:
-            continue
-        keep_g, keep_t = ~g_ignore[gs], ~fm.removed
-        if out.annotated_only:
-            outside = keep_t & ~_overlaps_annotation(g_boxes[gs], t_boxes[ts], sc, width)
-            out.dropped_predictions += int(outside.sum())
-            keep_t = keep_t & ~outside
-        kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
-        gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
-        acc.update(f, gid, tid, scorer.distances(kept))
-        hota_frames.append(HotaFrame(gid, tid, scorer.similarity(kept, g_boxes[gs][keep_g])))
-    if matched_gt:
-        mg, mt, d = np.concatenate(matched_gt), np.concatenate(matched_track), np.concatenate(matched_px)
+    base = 0  # position of the block's first frame among all frames
+    for block in pairs.blocks():
+        frames_here = len(block.frames)
+        k, gi, pj, flat = block.valid_pairs()
+        plain = (np.zeros(frames_here, dtype=bool) if out.annotated_only
+                 else _plain_frames(block, k, gi, pj, g_ignore, g_ids if identities else None, t_ids))
+        easy = plain[k]
+        matched.append((k[easy] + base, gi[easy], pj[easy], block.scores.distance_px[flat[easy]]))
+        if identities:
+            distances = scorer.distances(block.scores)
+            hota.add_plain(block, plain, base, g_ids, t_ids, g_boxes, scorer)
+        slow = np.flatnonzero(~plain)
+        run_start = 0
+        for j in [*slow.tolist(), frames_here]:
+            if identities and j > run_start:  # the plain frames run_start .. j - 1
+                g0 = int(block.gt_start[run_start])
+                g1 = int(block.gt_start[j - 1] + block.gt_count[j - 1])
+                a, b = np.searchsorted(k, [run_start, j])
+                sel = np.flatnonzero(easy[a:b]) + a
+                acc.update_unique(g_ids[g0:g1], int(block.pred_count[run_start:j].sum()), k[sel], gi[sel] - g0,
+                                  t_ids[pj[sel]], distances[flat[sel]])
+            run_start = j + 1
+            if j == frames_here:
+                break
+            f, gs, ts, sc = block.frame(j)
+            fm = match_frame(sc, g_ignore[gs], g_rule[gs])
+            if len(fm.gt_rows):
+                matched.append((np.full(len(fm.gt_rows), base + j), fm.gt_rows + gs.start, fm.pred_cols + ts.start,
+                                sc.distance_px[fm.gt_rows, fm.pred_cols]))
+            if not identities:
+                continue
+            keep_g, keep_t = ~g_ignore[gs], ~fm.removed
+            if out.annotated_only:
+                outside = keep_t & ~_overlaps_annotation(g_boxes[gs], t_boxes[ts], sc, width)
+                out.dropped_predictions += int(outside.sum())
+                keep_t = keep_t & ~outside
+            kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
+            gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
+            acc.update(f, gid, tid, scorer.distances(kept))
+            hota.add_frame(base + j, HotaFrame(gid, tid, scorer.similarity(kept, g_boxes[gs][keep_g])))
+        base += frames_here
+    order = np.argsort(np.concatenate([m[0] for m in matched]), kind="stable")  # frame by frame, as matched
+    mg, mt, d = (np.concatenate([m[i] for m in matched])[order] for i in (1, 2, 3))
+    del matched
+    if len(d):
         out.position_sum_px, out.position_pairs = float(d.sum()), len(d)
         if geometry is not None:
             gb, tb, tp = g_boxes[mg], t_boxes[mt], t_points[mt]
@@ -206,7 +243,8 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
                 np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
     if identities:
         out.clear = acc.counts()
-        out.hota = hota_sequence(hota_frames)
+        del acc
+        out.hota = hota_sparse(hota.frames(base))
     return out
 
 
@@ -227,3 +265,86 @@ def _ground_error(geometry: GroundModel, gt_bottoms: np.ndarray, track_bottoms: 
     err = np.hypot(np.asarray(gx) - np.asarray(tx), np.asarray(gz) - np.asarray(tz))
     ok = np.isfinite(err)
     return float(err[ok].sum()), int(ok.sum())
+
+
+def _plain_frames(block: PairBlock, k: np.ndarray, gi: np.ndarray, pj: np.ndarray, g_ignore: np.ndarray,
+                  g_ids: np.ndarray | None, t_ids: np.ndarray) -> np.ndarray:
+    """Per frame of a block: no two valid pairs compete, no object is ignored and (with ``g_ids``) no id is twice.
+
+    In such a frame the valid pairs are the match (:func:`~omnibench.evaluation.matching.match_frame`) and the
+    CLEAR matches (:meth:`~omnibench.evaluation.clear.ClearAccumulator.update_unique`).
+    """
+    count = len(block.frames)
+    plain = ~competing_frames(k, gi, pj, count)
+    g0, p0 = int(block.gt_start[0]), int(block.pred_start[0])
+    g1, p1 = g0 + int(block.gt_count.sum()), p0 + int(block.pred_count.sum())
+    g_frame = np.repeat(np.arange(count), block.gt_count)
+    plain[g_frame[g_ignore[g0:g1]]] = False
+    if g_ids is not None:
+        for ids, frame in ((g_ids[g0:g1], g_frame), (t_ids[p0:p1], np.repeat(np.arange(count), block.pred_count))):
+            order = np.lexsort((ids, frame))
+            twice = (ids[order][1:] == ids[order][:-1]) & (frame[order][1:] == frame[order][:-1])
+            plain[frame[order][1:][twice]] = False
+    return plain
+
+
+class _SparseBuilder:
+    """The HOTA frames of a sequence, collected block by block in any order (:class:`SparseFrames`)."""
+
+    def __init__(self) -> None:
+        self._ids: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {"gt": [], "tr": []}
+        self._entries: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def add_plain(self, block: PairBlock, plain: np.ndarray, base: int, g_ids: np.ndarray, t_ids: np.ndarray,
+                  g_boxes: np.ndarray, scorer: PairScorer) -> None:
+        """The plain frames of a block, whole (frame ``j`` of the block is frame ``base + j``)."""
+        count = len(block.frames)
+        for key, start, n, ids in (("gt", block.gt_start, block.gt_count, g_ids),
+                                   ("tr", block.pred_start, block.pred_count, t_ids)):
+            frame = np.repeat(np.arange(count), n)
+            rows = np.arange(int(start[0]), int(start[0]) + len(frame))
+            keep = plain[frame]
+            self._ids[key].append((frame[keep] + base, ids[rows[keep]]))
+        # only the scored pairs can be similar: the others have the scores of an impossible pair (IoU 0, distance
+        # inf), whose similarity is 0
+        sc = block.scores
+        cand = sc.distance_px != np.inf
+        if sc.iou is not None:
+            cand |= sc.iou != 0
+        flat = np.flatnonzero(cand)
+        frame = np.searchsorted(block.offsets, flat, side="right") - 1
+        keep = plain[frame]
+        flat, frame = flat[keep], frame[keep]
+        local = flat - block.offsets[frame]
+        m = block.pred_count[frame]
+        row, col = local // m, local % m
+        picked = PairScores(sc.valid[flat], sc.cost[flat], sc.distance_px[flat],
+                            None if sc.iou is None else sc.iou[flat], sc.inside[flat])
+        sim = scorer.similarity(picked.block(slice(None), (len(flat), 1)), g_boxes[block.gt_start[frame] + row])
+        sim = sim.reshape(-1)
+        nz = np.flatnonzero(sim != 0)
+        self._entries.append((frame[nz] + base, row[nz].astype(np.int32), col[nz].astype(np.int32), sim[nz]))
+
+    def add_frame(self, position: int, frame: HotaFrame) -> None:
+        """One frame scored on its own."""
+        self._ids["gt"].append((np.full(len(frame.gt_ids), position), np.asarray(frame.gt_ids)))
+        self._ids["tr"].append((np.full(len(frame.tracker_ids), position), np.asarray(frame.tracker_ids)))
+        rows, cols, values = frame.entries()
+        self._entries.append((np.full(len(values), position), rows, cols, values))
+
+    def frames(self, count: int) -> SparseFrames:
+        """The ``count`` frames collected, in frame order."""
+        def ordered(parts: Sequence[tuple[np.ndarray, ...]], dtypes: tuple[type, ...]) -> tuple[np.ndarray, ...]:
+            if not parts:
+                return (np.zeros(count + 1, np.int64), *(np.empty(0, d) for d in dtypes))
+            position = np.concatenate([p[0] for p in parts])
+            order = np.argsort(position, kind="stable")
+            offsets = np.concatenate([[0], np.cumsum(np.bincount(position, minlength=count))]).astype(np.int64)
+            return (offsets, *(np.concatenate([p[i + 1] for p in parts]).astype(d, copy=False)[order]
+                               for i, d in enumerate(dtypes)))
+
+        g_off, g = ordered(self._ids["gt"], (np.int64,))
+        t_off, t = ordered(self._ids["tr"], (np.int64,))
+        e_off, rows, cols, values = ordered(self._entries, (np.int32, np.int32, np.float64))
+        self._ids, self._entries = {"gt": [], "tr": []}, []
+        return SparseFrames(g, g_off, t, t_off, rows, cols, values, e_off)
