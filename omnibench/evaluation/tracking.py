@@ -177,18 +177,56 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
 
     acc = ClearAccumulator(iou_distances=scorer.iou_distances)
     hota = _SparseBuilder()
-    g_boxes = gt[["x", "y", "w", "h"]].to_numpy(float)
-    g_ids = gt["track_id"].to_numpy()
-    g_ignore = gt["ignore"].to_numpy(bool)
-    g_rule = gt["ignore_rule"].to_numpy(object)
-    t_boxes = tracks[["x", "y", "w", "h"]].to_numpy(float)
-    t_points = tracks[["est_x", "est_y"]].to_numpy(float)
-    t_ids = tracks["track_id"].to_numpy()
+    rows = _Rows(gt[["x", "y", "w", "h"]].to_numpy(float), gt["track_id"].to_numpy(), gt["ignore"].to_numpy(bool),
+                 gt["ignore_rule"].to_numpy(object), tracks[["x", "y", "w", "h"]].to_numpy(float),
+                 tracks[["est_x", "est_y"]].to_numpy(float), tracks["track_id"].to_numpy())
+    pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), rows.g_boxes, rows.t_boxes,
+                       rows.t_points, rule, width, gt["angle_deg"].to_numpy(float))
+    count, mg, mt, d = _score_blocks(pairs, rows, out, acc, hota, scorer, width, identities)
+    del pairs  # its pair scores and gates
+    g_boxes, t_boxes, t_points = rows.g_boxes, rows.t_boxes, rows.t_points
+    del rows
+    if len(d):
+        out.position_sum_px, out.position_pairs = float(d.sum()), len(d)
+        if geometry is not None:
+            gb, tb, tp = g_boxes[mg], t_boxes[mt], t_points[mt]
+            half_h = np.where(np.isfinite(tb[:, 3]), tb[:, 3], gb[:, 3]) / 2.0
+            out.position_sum_m, out.position_pairs_m = _ground_error(
+                geometry, np.column_stack([gb[:, 0] + gb[:, 2] / 2.0, gb[:, 1] + gb[:, 3]]),
+                np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
+    if identities:
+        out.clear = acc.counts()
+        del acc, g_boxes, t_boxes, t_points, mg, mt, d
+        out.hota = hota_sparse(hota.frames(count))
+    return out
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """The columns of the ground-truth and track tables that scoring a frame reads."""
+
+    g_boxes: np.ndarray
+    g_ids: np.ndarray
+    g_ignore: np.ndarray
+    g_rule: np.ndarray
+    t_boxes: np.ndarray
+    t_points: np.ndarray
+    t_ids: np.ndarray
+
+
+def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: ClearAccumulator, hota: _SparseBuilder,
+                  scorer: PairScorer, width: float | None, identities: bool
+                  ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """Match every frame, block by block, into ``acc`` (CLEAR) and ``hota``.
+
+    Returns the number of frames and the matched pairs, frame by frame: ground-truth rows, track rows and their
+    centre distances (px).
+    """
+    g_boxes, g_ids, g_ignore, g_rule = rows.g_boxes, rows.g_ids, rows.g_ignore, rows.g_rule
+    t_boxes, t_ids = rows.t_boxes, rows.t_ids
     # matched (frame, gt row, track row, px) pieces, put in frame order at the end
     none = np.empty(0, np.int64)
     matched: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = [(none, none, none, np.empty(0))]
-    pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), g_boxes, t_boxes, t_points, rule, width,
-                       gt["angle_deg"].to_numpy(float))
     base = 0  # position of the block's first frame among all frames
     for block in pairs.blocks():
         frames_here = len(block.frames)
@@ -232,20 +270,7 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
         base += frames_here
     order = np.argsort(np.concatenate([m[0] for m in matched]), kind="stable")  # frame by frame, as matched
     mg, mt, d = (np.concatenate([m[i] for m in matched])[order] for i in (1, 2, 3))
-    del matched
-    if len(d):
-        out.position_sum_px, out.position_pairs = float(d.sum()), len(d)
-        if geometry is not None:
-            gb, tb, tp = g_boxes[mg], t_boxes[mt], t_points[mt]
-            half_h = np.where(np.isfinite(tb[:, 3]), tb[:, 3], gb[:, 3]) / 2.0
-            out.position_sum_m, out.position_pairs_m = _ground_error(
-                geometry, np.column_stack([gb[:, 0] + gb[:, 2] / 2.0, gb[:, 1] + gb[:, 3]]),
-                np.column_stack([tp[:, 0], tp[:, 1] + half_h]))
-    if identities:
-        out.clear = acc.counts()
-        del acc
-        out.hota = hota_sparse(hota.frames(base))
-    return out
+    return base, mg, mt, d
 
 
 def _overlaps_annotation(gt_boxes: np.ndarray, track_boxes: np.ndarray, scores: PairScores,
