@@ -40,6 +40,9 @@ from omnibench.evaluation.scored_rows import scored_sorted
 if TYPE_CHECKING:
     import pandas as pd
 
+#: Matched pairs whose IoU is computed at once (element-wise, so the slices give the same values).
+_IOU_ROWS = 1 << 18
+
 #: Status of a detection row in the match table.
 TP, FP, IGNORED, DUPLICATE = "tp", "fp", "ignored", "duplicate"
 
@@ -104,7 +107,9 @@ def match_detections(gt: pd.DataFrame, detections: pd.DataFrame, rule: MatchRule
             st.frame(*block.frame(j)[1:])  # a frame without ground truth has only false positives
     matched = np.flatnonzero(st.g_row >= 0)
     g_iou = np.full(len(gt), np.nan)
-    g_iou[matched] = box_iou(g_boxes[matched], d_boxes[st.g_row[matched]], width, g_angle[matched])
+    for a in range(0, len(matched), _IOU_ROWS):  # in slices: box_iou's temporaries stay small on long clips
+        rows = matched[a:a + _IOU_ROWS]
+        g_iou[rows] = box_iou(g_boxes[rows], d_boxes[st.g_row[rows]], width, g_angle[rows])
     gt_matches = gt.assign(det=st.g_det, distance_px=st.g_px, iou=g_iou,
                            group_detected=st.g_group_hit | (st.g_det >= 0))
     det_matches = det.assign(gt=st.d_gt, object=st.d_object, status=pd.array(st.d_status, dtype="string"))

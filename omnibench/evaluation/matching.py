@@ -219,9 +219,9 @@ def frame_pair_scores(gt_boxes: np.ndarray, pred_boxes: np.ndarray, pred_points:
     return pair_scores(g, p, pts, rule, width, with_iou=with_iou, gt_angles=angles)
 
 
-#: Most (ground truth, prediction) pairs :class:`FramePairs` holds scored at once (about 26 MB of scores): the
+#: Most (ground truth, prediction) pairs :class:`FramePairs` holds scored at once (about 7 MB of scores): the
 #: frames are scored block by block, so memory does not grow with the length of a sequence.
-BLOCK_PAIRS = 1 << 20
+BLOCK_PAIRS = 1 << 18
 
 
 class FramePairs:

@@ -182,7 +182,8 @@ def track_metrics(gt: pd.DataFrame, tracks: pd.DataFrame, detections: pd.DataFra
                  tracks[["est_x", "est_y"]].to_numpy(float), tracks["track_id"].to_numpy())
     pairs = FramePairs(gt["frame"].to_numpy(), tracks["frame"].to_numpy(), rows.g_boxes, rows.t_boxes,
                        rows.t_points, rule, width, gt["angle_deg"].to_numpy(float))
-    count, mg, mt, d = _score_blocks(pairs, rows, out, acc, hota, scorer, width, identities)
+    count, mg, mt, d = _score_blocks(pairs, rows, out, acc, hota, scorer, width, identities,
+                                     with_rows=geometry is not None)
     del pairs  # its pair scores and gates
     g_boxes, t_boxes, t_points = rows.g_boxes, rows.t_boxes, rows.t_points
     del rows
@@ -215,18 +216,19 @@ class _Rows:
 
 
 def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: ClearAccumulator, hota: _SparseBuilder,
-                  scorer: PairScorer, width: float | None, identities: bool
+                  scorer: PairScorer, width: float | None, identities: bool, *, with_rows: bool
                   ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     """Match every frame, block by block, into ``acc`` (CLEAR) and ``hota``.
 
-    Returns the number of frames and the matched pairs, frame by frame: ground-truth rows, track rows and their
-    centre distances (px).
+    Returns the number of frames and the matched pairs, frame by frame: ground-truth rows, track rows (both empty
+    unless ``with_rows``) and their centre distances (px).
     """
     g_boxes, g_ids, g_ignore, g_rule = rows.g_boxes, rows.g_ids, rows.g_ignore, rows.g_rule
     t_boxes, t_ids = rows.t_boxes, rows.t_ids
     # matched (frame, gt row, track row, px) pieces, put in frame order at the end
     none = np.empty(0, np.int64)
-    matched: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = [(none, none, none, np.empty(0))]
+    matched: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = [(none.astype(np.int32), none, none,
+                                                                             np.empty(0))]
     base = 0  # position of the block's first frame among all frames
     for block in pairs.blocks():
         frames_here = len(block.frames)
@@ -234,7 +236,8 @@ def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: Clea
         plain = (np.zeros(frames_here, dtype=bool) if out.annotated_only
                  else _plain_frames(block, k, gi, pj, g_ignore, g_ids if identities else None, t_ids))
         easy = plain[k]
-        matched.append((k[easy] + base, gi[easy], pj[easy], block.scores.distance_px[flat[easy]]))
+        matched.append(((k[easy] + base).astype(np.int32), gi[easy] if with_rows else none,
+                        pj[easy] if with_rows else none, block.scores.distance_px[flat[easy]]))
         if identities:
             distances = scorer.distances(block.scores)
             hota.add_plain(block, plain, base, g_ids, t_ids, g_boxes, scorer)
@@ -254,7 +257,8 @@ def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: Clea
             f, gs, ts, sc = block.frame(j)
             fm = match_frame(sc, g_ignore[gs], g_rule[gs])
             if len(fm.gt_rows):
-                matched.append((np.full(len(fm.gt_rows), base + j), fm.gt_rows + gs.start, fm.pred_cols + ts.start,
+                matched.append((np.full(len(fm.gt_rows), base + j, np.int32), fm.gt_rows + gs.start if with_rows else none,
+                                fm.pred_cols + ts.start if with_rows else none,
                                 sc.distance_px[fm.gt_rows, fm.pred_cols]))
             if not identities:
                 continue
@@ -269,7 +273,10 @@ def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: Clea
             hota.add_frame(base + j, HotaFrame(gid, tid, scorer.similarity(kept, g_boxes[gs][keep_g])))
         base += frames_here
     order = np.argsort(np.concatenate([m[0] for m in matched]), kind="stable")  # frame by frame, as matched
-    mg, mt, d = (np.concatenate([m[i] for m in matched])[order] for i in (1, 2, 3))
+    d = np.concatenate([m[3] for m in matched])[order]
+    if not with_rows:
+        return base, np.empty(0, np.int64), np.empty(0, np.int64), d
+    mg, mt = (np.concatenate([m[i] for m in matched])[order] for i in (1, 2))
     return base, mg, mt, d
 
 
@@ -329,7 +336,7 @@ class _SparseBuilder:
             frame = np.repeat(np.arange(count), n)
             rows = np.arange(int(start[0]), int(start[0]) + len(frame))
             keep = plain[frame]
-            self._ids[key].append((frame[keep] + base, ids[rows[keep]]))
+            self._ids[key].append(((frame[keep] + base).astype(np.int32), ids[rows[keep]]))
         # only the scored pairs can be similar: the others have the scores of an impossible pair (IoU 0, distance
         # inf), whose similarity is 0
         sc = block.scores
@@ -348,14 +355,15 @@ class _SparseBuilder:
         sim = scorer.similarity(picked.block(slice(None), (len(flat), 1)), g_boxes[block.gt_start[frame] + row])
         sim = sim.reshape(-1)
         nz = np.flatnonzero(sim != 0)
-        self._entries.append((frame[nz] + base, row[nz].astype(np.int32), col[nz].astype(np.int32), sim[nz]))
+        self._entries.append(((frame[nz] + base).astype(np.int32), row[nz].astype(np.int32), col[nz].astype(np.int32),
+                              sim[nz]))
 
     def add_frame(self, position: int, frame: HotaFrame) -> None:
         """One frame scored on its own."""
-        self._ids["gt"].append((np.full(len(frame.gt_ids), position), np.asarray(frame.gt_ids)))
-        self._ids["tr"].append((np.full(len(frame.tracker_ids), position), np.asarray(frame.tracker_ids)))
+        self._ids["gt"].append((np.full(len(frame.gt_ids), position, np.int32), np.asarray(frame.gt_ids)))
+        self._ids["tr"].append((np.full(len(frame.tracker_ids), position, np.int32), np.asarray(frame.tracker_ids)))
         rows, cols, values = frame.entries()
-        self._entries.append((np.full(len(values), position), rows, cols, values))
+        self._entries.append((np.full(len(values), position, np.int32), rows, cols, values))
 
     def frames(self, count: int) -> SparseFrames:
         """The ``count`` frames collected, in frame order."""
