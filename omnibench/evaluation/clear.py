@@ -160,9 +160,10 @@ class ClearAccumulator:
                 rows, cols = rows[here], order[pos[here]]
                 ok = finite[rows, cols]
                 rows, cols = rows[ok], cols[ok]
-                _, first = np.unique(cols, return_index=True)
-                keep = np.sort(first)
-                rows, cols = rows[keep], cols[keep]
+                if len(cols) > 1 and len(set(cols.tolist())) < len(cols):
+                    _, first = np.unique(cols, return_index=True)
+                    keep = np.sort(first)
+                    rows, cols = rows[keep], cols[keep]
                 tracked[rows] = used_t[cols] = True
                 self._matches += len(rows)
                 for v in d[rows, cols].tolist():  # summed in object order, as one at a time
@@ -218,10 +219,12 @@ class ClearAccumulator:
             # one it kept from the frames added before
             order = np.argsort(o, kind="stable")
             so, st = o[order], t[order]
-            first = np.r_[True, so[1:] != so[:-1]]
+            first = np.empty(len(so), dtype=bool)
+            first[0], first[1:] = True, so[1:] != so[:-1]
             last = self._last
             starts = so[first].tolist()
-            prev_sorted = np.r_[np.int64(0), st[:-1]]
+            prev_sorted = np.empty(len(st), dtype=np.int64)
+            prev_sorted[0], prev_sorted[1:] = 0, st[:-1]
             has_sorted = np.ones(len(o), dtype=bool)
             has_sorted[first] = np.fromiter((x in last for x in starts), dtype=bool, count=len(starts))
             prev_sorted[first] = np.fromiter((last.get(x, 0) for x in starts), dtype=np.int64, count=len(starts))
@@ -233,8 +236,8 @@ class ClearAccumulator:
             # summed in the order update adds them: per frame, the kept correspondences, then the new matches
             seq = np.lexsort((pair_row, ~kept, pair_frame))
             d = np.asarray(pair_distance, dtype=float)[seq]
-            self._distance_sum = float(np.cumsum(np.r_[self._distance_sum, d])[-1])
-            final = order[np.r_[so[1:] != so[:-1], True]]
+            self._distance_sum = float(np.cumsum(np.concatenate([[self._distance_sum], d]))[-1])
+            final = order[np.concatenate([first[1:], [True]])]  # the last pair of each object
             last.update(zip(o[final].tolist(), t[final].tolist(), strict=True))
         self._gt_ids.append(gid)
         self._tracked.append(tracked)

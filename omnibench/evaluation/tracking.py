@@ -240,7 +240,11 @@ def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: Clea
                         pj[easy] if with_rows else none, block.scores.distance_px[flat[easy]]))
         if identities:
             distances = scorer.distances(block.scores)
-            hota.add_plain(block, plain, base, g_ids, t_ids, g_boxes, scorer)
+            # a frame without ignored objects is scored whole (nothing is removed from it): its HOTA entries and
+            # CLEAR distances are those of the block's arrays, competing pairs or not
+            whole = (np.zeros(frames_here, dtype=bool) if out.annotated_only
+                     else ~_with_ignored(block, g_ignore))
+            hota.add_frames(block, whole, base, g_ids, t_ids, g_boxes, scorer)
         slow = np.flatnonzero(~plain)
         run_start = 0
         for j in [*slow.tolist(), frames_here]:
@@ -267,6 +271,11 @@ def _score_blocks(pairs: FramePairs, rows: _Rows, out: TrackingCounts, acc: Clea
                 outside = keep_t & ~_overlaps_annotation(g_boxes[gs], t_boxes[ts], sc, width)
                 out.dropped_predictions += int(outside.sum())
                 keep_t = keep_t & ~outside
+            if whole[j]:
+                shape = (gs.stop - gs.start, ts.stop - ts.start)
+                acc.update(f, g_ids[gs], t_ids[ts],
+                           distances[int(block.offsets[j]):int(block.offsets[j + 1])].reshape(shape))
+                continue
             kept = sc if keep_g.all() and keep_t.all() else sc.subset(keep_g, keep_t)
             gid, tid = g_ids[gs][keep_g], t_ids[ts][keep_t]
             acc.update(f, gid, tid, scorer.distances(kept))
@@ -320,6 +329,14 @@ def _plain_frames(block: PairBlock, k: np.ndarray, gi: np.ndarray, pj: np.ndarra
     return plain
 
 
+def _with_ignored(block: PairBlock, g_ignore: np.ndarray) -> np.ndarray:
+    """Per frame of a block: some of its ground truth is ignored."""
+    g0 = int(block.gt_start[0])
+    out = np.zeros(len(block.frames), dtype=bool)
+    out[np.repeat(np.arange(len(block.frames)), block.gt_count)[g_ignore[g0:g0 + int(block.gt_count.sum())]]] = True
+    return out
+
+
 class _SparseBuilder:
     """The HOTA frames of a sequence, collected block by block in any order (:class:`SparseFrames`)."""
 
@@ -327,9 +344,9 @@ class _SparseBuilder:
         self._ids: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {"gt": [], "tr": []}
         self._entries: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
 
-    def add_plain(self, block: PairBlock, plain: np.ndarray, base: int, g_ids: np.ndarray, t_ids: np.ndarray,
-                  g_boxes: np.ndarray, scorer: PairScorer) -> None:
-        """The plain frames of a block, whole (frame ``j`` of the block is frame ``base + j``)."""
+    def add_frames(self, block: PairBlock, plain: np.ndarray, base: int, g_ids: np.ndarray, t_ids: np.ndarray,
+                   g_boxes: np.ndarray, scorer: PairScorer) -> None:
+        """The frames of a block where ``plain``, whole (frame ``j`` of the block is frame ``base + j``)."""
         count = len(block.frames)
         for key, start, n, ids in (("gt", block.gt_start, block.gt_count, g_ids),
                                    ("tr", block.pred_start, block.pred_count, t_ids)):

@@ -93,7 +93,9 @@ def test_block_path_equals_the_frame_by_frame_path(monkeypatch, rule, block_pair
     _assert_same(_metrics(gt, tracks, rule), fast)
     plain = np.concatenate(seen)
     assert plain.any() and not plain.all()  # the scene has frames of both kinds
+    # every frame by the frame-by-frame rules: none plain, none scored whole from the block's arrays
     monkeypatch.setattr(tracking_mod, "_plain_frames", lambda block, *a: np.zeros(len(block.frames), dtype=bool))
+    monkeypatch.setattr(tracking_mod, "_with_ignored", lambda block, *a: np.ones(len(block.frames), dtype=bool))
     slow = _metrics(gt, tracks, rule)
     _assert_same(fast, slow)
     assert fast.clear.idsw > 0 and fast.clear.fp > 0 and fast.clear.matches > 0
