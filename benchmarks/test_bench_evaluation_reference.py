@@ -10,8 +10,8 @@ omnibench's full evaluation (every metric family, the detection rates' intervals
 ``ru_maxrss``) are measured and printed as a table. Each number is checked against the tool whose rule omnibench
 follows (``docs/metrics.md``, Tracking): the CLEAR counts (IDSW, FP, FN, matches) exactly and MOTA and MOTP within
 1e-9 against py-motmetrics, HOTA (DetA, AssA) and IDF1 within 1e-9 against TrackEval. TrackEval's CLEAR favours
-only the previous frame's matches, so its counts may differ in rare cases (858 switches against its 862 at 200k
-rows): the difference is printed, not asserted. The numbers are asserted; the costs are not (a shared machine's
+only the previous frame's matches, so its counts may differ in rare cases (6 switches more than omnibench's at 200k
+rows; at 1M rows 32 more switches and 6 more false positives and misses): the difference is printed, not asserted. The numbers are asserted; the costs are not (a shared machine's
 load moves them, and a benchmark must not fail on load): a verdict line per size says whether omnibench took less
 wall time and less CPU time than both tools and, at 1M rows, less peak memory. With ``OMNIBENCH_BENCH_LARGE=1`` a
 2-million-row file is also evaluated by omnibench alone, with a verdict on its targets: at most 40 s and 2 GB peak.
