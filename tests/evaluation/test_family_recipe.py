@@ -20,6 +20,9 @@ from omnibench.gate.check import check_run
 from omnibench.reporting.compare import compare_runs
 from tests.reporting.scene_runs import make_run
 
+#: Every test reads two runs of a scene (about 17 s to make): slow.
+pytestmark = pytest.mark.slow
+
 NAME = "test_detections_per_frame"
 METRIC = "detections_per_frame: per_frame"
 

@@ -87,6 +87,7 @@ def _chromium(binary: str, profile: Path, *args: str) -> subprocess.CompletedPro
                           timeout=180)
 
 
+@pytest.mark.slow
 def test_report_in_headless_chromium(chromium, scene_run, tmp_path):
     build_report(scene_run, ["html"])
     report = scene_run / "report.html"

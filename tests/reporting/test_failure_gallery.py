@@ -9,6 +9,7 @@ import re
 import cv2
 import numpy as np
 import pandas as pd
+import pytest
 
 from omnibench.camera.seam import Box
 from omnibench.clips.model import GroundTruthObject
@@ -113,6 +114,7 @@ def test_overlay_colours_what_the_evaluation_decided():
     assert _near(grey, 120, 30, UNSCORED_BGR) and not _near(grey, 120, 30, FP_BGR)
 
 
+@pytest.mark.slow
 def test_the_report_links_the_galleries_and_their_crops_are_files(scene_run):
     build_report(scene_run, ["html", "md"])
     report = (scene_run / "report.html").read_text(encoding="utf-8")

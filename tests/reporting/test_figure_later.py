@@ -54,6 +54,7 @@ def test_a_workers_error_is_raised_where_the_figure_is_read():
     assert not isinstance(_figure(), FigureLater)  # outside the block: in place again
 
 
+@pytest.mark.slow
 def test_a_report_made_on_two_processes_equals_one_made_on_one(scene_run, tmp_path):
     one, two = tmp_path / "one", tmp_path / "two"
     shutil.copytree(scene_run, one)

@@ -49,6 +49,7 @@ def test_built_in_entries_come_in_the_previous_order():
     assert orders == sorted(orders)
 
 
+@pytest.mark.slow
 def test_built_in_sections_of_a_run_come_in_the_previous_order(scene_run):
     content = assemble(RunDirectory(scene_run))
     assert _ids(content) == SCENE_IDS
@@ -56,6 +57,7 @@ def test_built_in_sections_of_a_run_come_in_the_previous_order(scene_run):
     assert [s.section_id for s in assemble(RunDirectory(scene_run), with_strip=False).sections] == ALL_IDS[:-1]
 
 
+@pytest.mark.slow
 def test_a_hook_of_a_family_shows_in_the_report_at_its_order(scene_run):
     def throw_away(ctx: SectionContext) -> Section:
         assert ctx.primary == "proposed" and "mog2" in ctx.evaluation.methods

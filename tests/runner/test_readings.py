@@ -23,6 +23,7 @@ SETTINGS = {"box_overlap": ["matching: box_overlap"], "gt_margin_8": ["gt_margin
             "iou_0.5": ["matching: iou", "iou_threshold: 0.5"]}
 
 
+@pytest.mark.slow
 def test_rescoring_readings_equal_runs_with_their_settings_cached_and_worker_independent(tmp_path, shared_cache):
     cfg = tiny_config(tmp_path, seconds=5, readings=True)
     first = omnibench.run(cfg, workers=1)

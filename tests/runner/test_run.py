@@ -32,6 +32,7 @@ def test_run_writes_a_complete_run_directory_and_reuses_jobs(tmp_path, shared_ca
     assert metrics_of(second.run_dir) == metrics_of(run_dir)
 
 
+@pytest.mark.slow
 def test_same_metrics_with_one_and_two_workers_and_dask(tmp_path, shared_cache):
     cfg = tiny_config(tmp_path)
     one = omnibench.run(cfg, workers=1)

@@ -52,6 +52,7 @@ def sweep_config(folder: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_a_sweep_gives_the_same_metrics_serially_on_two_workers_and_on_dask(tmp_path, shared_cache):
     loaded = load_config(sweep_config(tmp_path))
     one = execute(loaded, workers=1, quiet=True)

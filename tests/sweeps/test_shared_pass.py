@@ -119,6 +119,7 @@ def test_a_sweep_of_4_back_end_x_2_gmm_variants_applies_the_gmm_twice_per_frame(
         assert CountingGMM.applied == 4 * FRAMES
 
 
+@pytest.mark.slow
 def test_the_shared_pass_gives_each_job_the_tables_it_gives_alone(tmp_path, clip):
     with cache_at(tmp_path / "cache"):
         loaded = load_config(sweep_config(tmp_path, clip, MORE))
