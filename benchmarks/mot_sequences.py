@@ -60,6 +60,18 @@ def _fold(v: np.ndarray, span: np.ndarray) -> np.ndarray:
     return np.where(r > span, period - r, r)
 
 
+def _rows_of(life: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One row per frame of each track: the track of each row and the row's age in the track (frames)."""
+    k = np.repeat(np.arange(len(life)), life)
+    return k, np.arange(len(k)) - np.repeat(np.cumsum(life) - life, life)
+
+
+def _positions(k: np.ndarray, age: np.ndarray, x0: np.ndarray, y0: np.ndarray, vx: np.ndarray, vy: np.ndarray,
+               w: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Top-left corners of the rows ``(k, age)``: constant velocity from ``(x0, y0)``, folded back at the border."""
+    return _fold(x0[k] + vx[k] * age, SIZE[0] - w[k]), _fold(y0[k] + vy[k] * age, SIZE[1] - h[k])
+
+
 def write_sequence(root: str | Path, gt_rows: int, seed: int = 0, name: str | None = None) -> Sequence:
     """Write a sequence of about ``gt_rows`` ground-truth rows under ``root`` (module docstring).
 
@@ -87,11 +99,9 @@ def write_sequence(root: str | Path, gt_rows: int, seed: int = 0, name: str | No
     x0, y0 = rng.uniform(0, SIZE[0] - w), rng.uniform(0, SIZE[1] - h)
     vx, vy = rng.uniform(-4, 4, n_tracks), rng.uniform(-1, 1, n_tracks)
 
-    k = np.repeat(np.arange(n_tracks), life)  # track of each row
-    age = np.arange(len(k)) - np.repeat(np.cumsum(life) - life, life)
+    k, age = _rows_of(life)
     frame = birth[k] + age
-    x = _fold(x0[k] + vx[k] * age, SIZE[0] - w[k])
-    y = _fold(y0[k] + vy[k] * age, SIZE[1] - h[k])
+    x, y = _positions(k, age, x0, y0, vx, vy, w, h)
     gw, gh = w[k], h[k]
     order = np.lexsort((k, frame))
     frame, k, x, y, gw, gh, age = frame[order], k[order], x[order], y[order], gw[order], gh[order], age[order]
@@ -148,13 +158,11 @@ def _clutter(rng: np.random.Generator, frames: int, first_id: int) -> tuple[np.n
     h = w * rng.uniform(1.8, 2.8, n)
     x0, y0 = rng.uniform(0, SIZE[0] - w), rng.uniform(0, SIZE[1] - h)
     vx, vy = rng.uniform(-2, 2, n), rng.uniform(-1, 1, n)
-    k = np.repeat(np.arange(n), life)
-    age = np.arange(len(k)) - np.repeat(np.cumsum(life) - life, life)
+    k, age = _rows_of(life)
     frame = birth[k] + age
     inside = frame < frames
     k, age, frame = k[inside], age[inside], frame[inside]
-    x = _fold(x0[k] + vx[k] * age, SIZE[0] - w[k])
-    y = _fold(y0[k] + vy[k] * age, SIZE[1] - h[k])
+    x, y = _positions(k, age, x0, y0, vx, vy, w, h)
     return frame, first_id + k, x, y, w[k], h[k]
 
 

@@ -111,17 +111,12 @@ def _sections(metrics: str | None) -> list[str] | None:
     """The metric families of ``--metrics`` in their declared order, or None for all of them."""
     if metrics is None:
         return None
-    from omnibench.evaluation.family import section_names
+    from omnibench.evaluation.family import known_sections
 
-    known = section_names()
     asked = [m.strip() for m in metrics.split(",")]
     if not all(asked):
         raise OmnibenchError("--metrics", f"expected comma-separated family names, got {metrics!r}")
-    unknown = [m for m in asked if m not in known]
-    if unknown:
-        raise OmnibenchError("--metrics", f"no metric family {', '.join(map(repr, unknown))} (known: "
-                                          f"{', '.join(known)})")
-    return [k for k in known if k in asked]
+    return known_sections(asked, "--metrics")
 
 
 def _ground_truth(gt: str, format: str | None, size: str | None, projection: Projection | None, fps: float | None,

@@ -276,17 +276,24 @@ def build(settings: BaseModel, sections: Collection[str] | None = None) -> list[
     given = settings.model_dump()
     classes = family_classes()
     if sections is not None:
-        unknown = sorted(set(sections) - {c.section for c in classes})
-        if unknown:
-            raise OmnibenchError("metrics", f"no metric family {', '.join(map(repr, unknown))} (known: "
-                                            f"{', '.join(section_names())})")
-        classes = [c for c in classes if c.section in sections]
+        chosen = set(known_sections(sections))
+        classes = [c for c in classes if c.section in chosen]
     return [cls(**{k: given[k] for k in cls.Params.model_fields if k in given}) for cls in classes]
 
 
 def section_names() -> list[str]:
     """The sections of the registered families, in their declared order."""
     return [c.section for c in family_classes()]
+
+
+def known_sections(asked: Collection[str], where: str = "metrics") -> list[str]:
+    """``asked`` in the families' declared order; a name no family declares is an
+    :class:`~omnibench.errors.OmnibenchError` at ``where`` naming the known ones."""
+    known = section_names()
+    unknown = [name for name in asked if name not in known]
+    if unknown:
+        raise OmnibenchError(where, f"no metric family {', '.join(map(repr, unknown))} (known: {', '.join(known)})")
+    return [name for name in known if name in asked]
 
 
 def metric_spec(name: str) -> Metric | None:
