@@ -36,7 +36,9 @@ def position_differences(tracks: pd.DataFrame, detections: pd.DataFrame, matches
     width : float or None
         Image width when periodic.
     """
+    matches = matches[["kind", "frame", "track_id", "object", "cls"]]  # rows are taken of these columns only
     scored = matches.loc[matches["kind"] == "track", ["frame", "track_id"]].drop_duplicates()
+    tracks = tracks[["frame", "track_id", "det", "pred_x", "pred_y"]]
     assoc = tracks[(tracks["det"] >= 0) & tracks["pred_x"].notna()]
     assoc = assoc.merge(scored.astype({"frame": "int64", "track_id": "int64"}),
                         on=["frame", "track_id"], how="inner") if len(scored) else assoc.iloc[0:0]
@@ -53,6 +55,7 @@ def position_differences(tracks: pd.DataFrame, detections: pd.DataFrame, matches
 
 def track_classes(matches: pd.DataFrame) -> pd.Series:
     """Track id -> class of its majority ground-truth object (ties: the lower object key)."""
+    matches = matches[["kind", "track_id", "object", "cls"]]  # rows are taken of these columns only
     tracks = matches[(matches["kind"] == "track") & (matches["object"].fillna(-1) >= 0)]
     objects = matches[matches["kind"] == "gt"][["object", "cls"]].dropna().drop_duplicates("object")
     if tracks.empty or objects.empty:

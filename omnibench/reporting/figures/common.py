@@ -74,8 +74,8 @@ def new_figure(figsize: tuple[float, float]) -> tuple[Figure, Axes]:
 def render(fig: Figure, name: str, title: str, caption: str) -> RenderedFigure:
     """Rasterise and vectorise a matplotlib figure, each cropped to its drawn content.
 
-    The PNG is cropped to :func:`tight_png_box`: the bytes of ``savefig(bbox_inches="tight")``
-    without its extra layout pass (``tests/reporting/test_figure_bytes.py``).
+    The PNG and SVG are cropped to :func:`tight_png_box` and :func:`~.drawing.tight_svg_box`: the bytes of
+    ``savefig(bbox_inches="tight")`` without its extra layout pass (``tests/reporting/test_figure_bytes.py``).
     """
     png, svg = draw(fig)
     return RenderedFigure(name=name, title=title, caption=caption, png=png, svg=svg)

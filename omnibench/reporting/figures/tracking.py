@@ -150,8 +150,9 @@ def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
 
 
 def _pipelines(diffs: pd.DataFrame) -> list[tuple[str, str]]:
-    """The (detector, tracker) pairs of the table, in row order."""
-    return list(dict.fromkeys(zip(diffs["method"].astype(str), diffs["tracker"].astype(str), strict=True)))
+    """The (detector, tracker) pairs of the table, in row order (first rows of each pair, not every row's strings)."""
+    pairs = diffs[["method", "tracker"]].drop_duplicates()
+    return list(zip(pairs["method"].astype(str), pairs["tracker"].astype(str), strict=True))
 
 
 def _pipeline_label(method: str, tracker: str) -> str:
