@@ -6,7 +6,6 @@ import io
 
 import matplotlib
 from matplotlib.backends.backend_agg import RendererAgg
-from matplotlib.backends.backend_mixed import MixedModeRenderer
 from matplotlib.backends.backend_svg import RendererSVG
 from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
@@ -38,7 +37,7 @@ def tight_png_box(fig: Figure) -> Bbox:
     try:
         fig.dpi = PNG_DPI
         width, height = fig.bbox.size
-        box = fig.get_tightbbox(RendererAgg(int(width), int(height), PNG_DPI))
+        box = fig.get_tightbbox(RendererAgg(int(width), int(height), PNG_DPI))  # type: ignore[no-untyped-call]
     finally:
         fig.dpi = dpi
     pad = matplotlib.rcParams["savefig.pad_inches"]
@@ -55,8 +54,7 @@ def tight_svg_box(fig: Figure) -> Bbox:
     try:
         fig.dpi = 72
         width, height = fig.get_size_inches()
-        svg = RendererSVG(width * 72, height * 72, io.StringIO(), image_dpi=dpi)
-        box = fig.get_tightbbox(MixedModeRenderer(fig, width, height, dpi, svg))
+        box = fig.get_tightbbox(RendererSVG(width * 72, height * 72, io.StringIO(), image_dpi=dpi))  # type: ignore[no-untyped-call]
     finally:
         fig.dpi = dpi
     pad = matplotlib.rcParams["savefig.pad_inches"]

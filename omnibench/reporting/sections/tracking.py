@@ -11,13 +11,13 @@ import pandas as pd
 
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.families.tracking import Tracking
-from omnibench.evaluation.results import RunEvaluation
+from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.reporting import tidy
 from omnibench.reporting.content import Section, TableBlock
 from omnibench.reporting.figures.tracking import position_difference_distribution, position_difference_over_time
-from omnibench.reporting.positions import position_differences, with_labels
+from omnibench.reporting.positions import MATCH_COLUMNS_USED, position_differences, with_labels
 from omnibench.reporting.sections.contract import SectionContext, section_of
-from omnibench.rundir import RunDirectory
+from omnibench.rundir import DetectTables, EvalJobEntry, RunDirectory
 
 
 @section_of(Tracking, order=40)
@@ -42,19 +42,51 @@ def tracking_section(ctx: SectionContext) -> Section:
 
 
 def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> pd.DataFrame:
-    """The position differences of every detector + tracker on every clip, each job's tables read once."""
+    """The position differences of every detector + tracker on every clip, each job's tables read once.
+
+    The detect tables of a job are read once for all the trackers shown on it (its detections are shared); the
+    rows come method by method, each method's clips in plan order.
+    """
+    methods = tidy.tracker_methods(ev)
+    read = _TablesOfJobs(run, methods)
     parts = []
-    for m in tidy.tracker_methods(ev):
+    for m in methods:
         for entry in run.eval_jobs():
             if entry.detector != m.detector or m.tracker not in entry.trackers:
                 continue
             try:
                 (w, _), periodic = run.image_size(entry)
-                tables = run.detect_tables(entry, [m.tracker])  # detections and tracks in one read
+                tables = read(entry, m.tracker)
                 diffs = position_differences(tables.tracks[m.tracker], tables.detections,
-                                             run.matches(entry, m.tracker), float(w) if periodic else None)
+                                             run.matches(entry, m.tracker, columns=list(MATCH_COLUMNS_USED)),
+                                             float(w) if periodic else None)
             except OmnibenchError as exc:
                 notes.append(f"position differences of {m.label} on {entry.clip_id} not shown: {exc.where}: {exc.what}")
                 continue
             parts.append(with_labels(diffs, m.detector, m.tracker, entry.clip_id))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+class _TablesOfJobs:
+    """A job's detect tables with the tracks of every tracker shown on it, read at its first use.
+
+    When they cannot be read together (one tracker's table is gone), each tracker's are read alone, so that the
+    error names that tracker's and the others are still shown.
+    """
+
+    def __init__(self, run: RunDirectory, methods: list[MethodEvaluation]) -> None:
+        self._run = run
+        self._methods = methods
+        self._read: dict[str, DetectTables | None] = {}
+
+    def __call__(self, entry: EvalJobEntry, tracker: str) -> DetectTables:
+        if entry.job_id not in self._read:
+            shown = list(dict.fromkeys(m.tracker for m in self._methods
+                                       if m.detector == entry.detector and m.tracker is not None
+                                       and m.tracker in entry.trackers))
+            try:
+                self._read[entry.job_id] = self._run.detect_tables(entry, shown)  # detections and tracks in one read
+            except OmnibenchError:
+                self._read[entry.job_id] = None
+        tables = self._read[entry.job_id]
+        return tables if tables is not None else self._run.detect_tables(entry, [tracker])
