@@ -102,18 +102,23 @@ class SectionEntry:
     draws_table : bool
         The hook shows its family's declared table (``MetricFamily.report``) itself, so the
         generic table of that family is left out.
+    runs_last : bool
+        The hook is called after the others (its section keeps its place): a long one, so that the figures the
+        others hand to the figure processes are made meanwhile (``docs/report.md``).
     """
 
     key: SectionKey
     order: float
     hook: SectionHook
     draws_table: bool = False
+    runs_last: bool = False
 
 
 _ENTRIES: list[SectionEntry] = []
 
 
-def section_of(key: SectionKey, *, order: float, draws_table: bool = False) -> Callable[[SectionHook], SectionHook]:
+def section_of(key: SectionKey, *, order: float, draws_table: bool = False,
+               runs_last: bool = False) -> Callable[[SectionHook], SectionHook]:
     """Register the decorated function as a report section hook of ``key`` at ``order``.
 
     Parameters
@@ -124,6 +129,8 @@ def section_of(key: SectionKey, *, order: float, draws_table: bool = False) -> C
         Position in the report; the built-in hooks use 10 to 80 (``docs/internals.md``, Reporting).
     draws_table : bool
         True when the hook replaces its family's generic table.
+    runs_last : bool
+        Call the hook after the others (:class:`SectionEntry`); its section and notes keep their places.
 
     Raises
     ------
@@ -134,7 +141,7 @@ def section_of(key: SectionKey, *, order: float, draws_table: bool = False) -> C
         raise TypeError(f"a section key is a MetricFamily class or a RunSection, not {key!r}")
 
     def register(hook: SectionHook) -> SectionHook:
-        _ENTRIES.append(SectionEntry(key, float(order), hook, draws_table))
+        _ENTRIES.append(SectionEntry(key, float(order), hook, draws_table, runs_last))
         return hook
 
     return register
