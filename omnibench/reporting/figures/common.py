@@ -12,6 +12,7 @@ import hashlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Literal
 
 import pandas as pd
 from matplotlib.axes import Axes
@@ -132,11 +133,22 @@ def slug(text: str) -> str:
     return f"{safe}-{hashlib.sha1(text.encode()).hexdigest()[:6]}"
 
 
+def axes_title(ax: Axes, text: str, *, loc: Literal["left", "center", "right"] | None = None,
+               fontsize: float | None = None) -> None:
+    """Title ``ax`` at the top of its axes, the place matplotlib finds for it when no tick labels or axis label sit
+    above the axes (none do in the report's figures): given, it is not looked for again at every layout pass
+    (the same files, fewer text layouts; ``tests/reporting/test_figure_bytes.py``)."""
+    if fontsize is None:
+        ax.set_title(text, loc=loc, y=1.0)
+    else:
+        ax.set_title(text, loc=loc, y=1.0, fontsize=fontsize)
+
+
 def legend_right(ax: Axes, fontsize: float = 8, **kwargs: object) -> None:
     """The legend of ``ax`` to the right of its axes, outside them (never over data or an axis label)."""
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=fontsize, **kwargs)
 
 
-__all__ = ["PNG_DPI", "RenderedFigure", "class_order", "draw", "error_bars", "legend_right", "new_figure",
+__all__ = ["PNG_DPI", "RenderedFigure", "axes_title", "class_order", "draw", "error_bars", "legend_right", "new_figure",
            "panel_grid", "render", "require_columns", "slug", "tight_png_box"]

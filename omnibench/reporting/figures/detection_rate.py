@@ -35,6 +35,7 @@ from omnibench.reporting.figures.common import (
     CLASS_LINESTYLES,
     CLASS_MARKERS,
     RenderedFigure,
+    axes_title,
     class_order,
     error_bars,
     new_figure,
@@ -88,7 +89,7 @@ def detection_rate_one_method(dr: pd.DataFrame, method: str, styles: MethodStyle
                     markerfacecolor="white", markeredgecolor=colour, linewidth=1.5, label=cls)
     _paper_line(ax, paper)
     _axes_labels(ax, rows, edges)
-    ax.set_title(f"Detection rate by distance: {method} ({level} level)")
+    axes_title(ax, f"Detection rate by distance: {method} ({level} level)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     caption = (f"Analogue of [P] Fig. 16 for {method} ({level}-level rates, bars: confidence intervals). "
                f"Distance bins and the rate definition are reconstructions (RECON, docs/metrics.md). "
@@ -141,7 +142,7 @@ def detection_rate_all_methods(dr: pd.DataFrame, styles: MethodStyles, paper: Pa
                 ax.plot(x, part["rate"], label=f"{method} (no bars)", zorder=2, **kwargs)
         _paper_line(ax, paper)
         _axes_labels(ax, dr, edges)
-        ax.set_title(cls)
+        axes_title(ax, cls)
     fig.suptitle(f"Detection rate by distance, all methods ({level} level)")
     fig.tight_layout(rect=(0, 0, 1, 0.97))
     handles, labels = _legend_entries(axes, bold)

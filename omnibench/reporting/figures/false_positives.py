@@ -25,7 +25,14 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, legend_right, new_figure, render, require_columns
+from omnibench.reporting.figures.common import (
+    RenderedFigure,
+    axes_title,
+    legend_right,
+    new_figure,
+    render,
+    require_columns,
+)
 from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.reference import PaperReference, paper_method_key, paper_method_label
 from omnibench.reporting.style import REFERENCE_COLOUR, MethodStyles
@@ -112,7 +119,7 @@ def false_positive_figure(fp: pd.DataFrame, components: Mapping[str, str], paper
     ax.grid(True, axis="y", color="#dddddd", linewidth=0.6)
     if paper_drawn:
         legend_right(ax)
-    ax.set_title("False-positive rate per method")
+    axes_title(ax, "False-positive rate per method")
     caption = ("Analogue of [P] Table 1: our FP/(TP+FP) per method (bars: confidence intervals) and, hatched grey, "
                f"the paper's reported values ({paper.fp_section}); the FP-rate denominator is a reconstruction (RECON).")
     return render(fig, "false_positive_rate", "False-positive rate per method", caption)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from omnibench.reporting.figures.common import RenderedFigure, new_figure, render, require_columns
+from omnibench.reporting.figures.common import RenderedFigure, axes_title, new_figure, render, require_columns
 from omnibench.reporting.figures.later import made_elsewhere
 from omnibench.reporting.reference import PaperReference
 from omnibench.reporting.style import REFERENCE_COLOUR, REFERENCE_LINESTYLE, MethodStyles
@@ -104,7 +104,7 @@ def timing_figure(timing: pd.DataFrame, paper: PaperReference, cpu_model: str = 
     handles, labels = ax.get_legend_handles_labels()
     ax.legend(handles[::-1], labels[::-1], fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
               borderaxespad=0.0)  # top stage first, as stacked
-    ax.set_title("Per-frame time by stage")
+    axes_title(ax, "Per-frame time by stage")
     caption = (f"Mean wall time per frame, stacked by stage{f' on {cpu_model}' if cpu_model else ''}. "
                f"The dotted grey line is [P]'s reported {paper.ms_per_frame:g} ms/frame at {w}x{h} on a "
                f"{paper.machine} ({paper.section('processing_time_ms_per_frame')}): another machine and image size, "

@@ -30,6 +30,7 @@ from matplotlib.axes import Axes
 
 from omnibench.reporting.figures.common import (
     RenderedFigure,
+    axes_title,
     class_order,
     legend_right,
     new_figure,
@@ -94,7 +95,7 @@ def position_difference_over_time(diffs: pd.DataFrame, styles: MethodStyles, pap
                     label=f"{_pipeline_label(*pair)} (clip {first['clip_id']}, track {int(first['track_id'])})",
                     **kwargs)
         _reference(ax, paper)
-        ax.set_title(cls, loc="left", fontsize=10)
+        axes_title(ax, cls, loc="left", fontsize=10)
         ax.set_xlabel("frames since track start")
         ax.set_ylabel("|p_pred - p_det| (px)")
         ax.grid(True, color="#dddddd", linewidth=0.6)
@@ -141,7 +142,7 @@ def position_difference_distribution(diffs: pd.DataFrame, styles: MethodStyles,
     ax.set_ylim(0, 1.02)
     ax.grid(True, color="#dddddd", linewidth=0.6)
     legend_right(ax, fontsize=7)
-    ax.set_title("Distribution over all tracks")
+    axes_title(ax, "Distribution over all tracks")
     caption = ("Empirical distribution of the predicted-vs-detected difference over every matched pair of every track. "
                f"Linear axis up to the {100 * ECDF_QUANTILE:g}th percentile of all pairs (largest value "
                f"{float(everything.max()):.1f} px). "
