@@ -380,3 +380,21 @@ def open_source(kind: str, path: str | Path, format: str | None, clip_id: str) -
     if clip.info.clip_id == clip_id:
         return clip
     return replace(clip, info=replace(clip.info, clip_id=clip_id))
+
+
+def open_source_frames(kind: str, path: str | Path, format: str | None, clip_id: str) -> Clip:
+    """:func:`open_source` without the annotation where the format allows it: the clip's info and frames.
+
+    A native clip reads the head of its annotation file alone
+    (:func:`omnibench.clips.formats.native.read_native_frames`: no ground truth, label images or ROI; the same
+    info and frames); any other clip is opened in full.
+    """
+    p = Path(path)
+    if kind == "manifest" or not p.exists() or (format or detect_format(p)) != "native":
+        return open_source(kind, path, format, clip_id)
+    from omnibench.clips.formats.native import read_native_frames
+
+    paths = ReadOptions().paths
+    rule = replace(paths, folders=(*paths.folders, p if p.is_dir() else p.parent), outside=[])
+    clip = read_native_frames(p / "clip.omnibench.json" if p.is_dir() else p, ReadOptions(paths=rule))
+    return clip if clip.info.clip_id == clip_id else replace(clip, info=replace(clip.info, clip_id=clip_id))

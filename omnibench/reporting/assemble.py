@@ -227,7 +227,7 @@ def _clip_source(entry: ClipEntry, spec: ClipSpec | None) -> str:
 def _clip_facts(run: RunDirectory, clip_id: str) -> str:
     """Projection, size, length and annotation of a clip, read from its annotation (frames are not decoded)."""
     try:
-        info = run.open_clip(clip_id).info
+        info = run.clip_info(clip_id)
     except OmnibenchError as exc:
         return f"clip files not available: {exc.what}"
     w, h = info.frame_size

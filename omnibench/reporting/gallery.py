@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,7 +97,7 @@ def build_galleries(run: RunDirectory, detectors: Sequence[str], edges: Sequence
     def clip_of(clip_id: str) -> Clip | None:
         if clip_id not in clips:
             try:
-                clips[clip_id] = run.open_clip(clip_id)
+                clips[clip_id] = run.clip_frames(clip_id)
             except OmnibenchError as exc:
                 clips[clip_id] = None
                 notes.append(f"failure cases of clip {clip_id} not drawn: {exc.where}: {exc.what}")
@@ -142,53 +143,89 @@ def _distances(clip_of: ClipOf, sizes: Sizes, detector: str) -> DistanceOf:
     return distance_of
 
 
-def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
-           say: Callable[[str], None]) -> dict[tuple[str, FailureCase], bytes]:
-    """The JPEG of every chosen case, reading each clip (at each processing size) once.
+#: A crop's key: the detector and its case.
+CropKey = tuple[str, FailureCase]
+#: Where a crop's JPEG comes from: the future JPEGs of its clip's cases (:func:`clip_crops`) and its position.
+CropOf = tuple[Future[list[bytes | None]], int]
 
-    The clips are cut :data:`CROP_THREADS` at a time (decoding the frame store, the remap and the JPEG
-    encoder release the interpreter); the crops do not depend on the order.
+
+def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
+           say: Callable[[str], None]) -> dict[CropKey, CropOf]:
+    """The future JPEGs of every chosen case that will have one, each clip (at each processing size) read once.
+
+    A case has a crop when its clip opens and its frame is one of the clip's. Inside the report's worker
+    processes (:func:`omnibench.reporting.figures.later.elsewhere`) each clip's crops are cut by a worker while
+    the report assembles the rest; otherwise here, :data:`CROP_THREADS` clips at a time (decoding the frame
+    store, the remap and the JPEG encoder release the interpreter). The crops do not depend on where or in
+    which order they are cut.
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    wanted: dict[tuple[str, tuple[int, int], bool], list[tuple[str, FailureCase]]] = defaultdict(list)
+    from omnibench.reporting.figures.later import elsewhere, in_processes
+
+    wanted: dict[tuple[str, tuple[int, int], bool], list[CropKey]] = defaultdict(list)
     for detector, groups in chosen.items():
         for group in groups:
             for case in group.cases:
                 size, periodic = sizes[(detector, case.clip_id)]
                 wanted[(case.clip_id, size, periodic)].append((detector, case))
     opened = {key: clip_of(key[0]) for key in wanted}  # in this thread: a clip that cannot be read is noted once
-    out: dict[tuple[str, FailureCase], bytes] = {}
-    with ThreadPoolExecutor(CROP_THREADS) as pool:
-        futures = {key: pool.submit(_clip_crops, clip, key[1], key[2], wanted[key])
-                   for key, clip in opened.items() if clip is not None}
+    out: dict[CropKey, CropOf] = {}
+    pool = None if in_processes() else ThreadPoolExecutor(CROP_THREADS)
+    try:
         for k, (key, cases) in enumerate(wanted.items(), 1):
+            clip = opened[key]
+            if clip is None:
+                continue
             say(f"cutting {len(cases)} crops from clip {key[0]} ({k}/{len(wanted)})")
-            if key in futures:
-                out.update(futures[key].result())
+            frames = Clip(info=clip.info, open_frames=clip.open_frames)  # the frames alone go to a worker
+            made = (pool.submit(clip_crops, frames, key[1], key[2], cases) if pool is not None
+                    else elsewhere(clip_crops, frames, key[1], key[2], cases))
+            out.update((c, (made, k)) for k, c in enumerate(cases) if 0 <= c[1].frame < clip.info.num_frames)
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True)
     return out
 
 
-#: Clips whose crops are cut at the same time.
+#: Clips whose crops are cut at the same time when the report has no worker processes.
 CROP_THREADS = 2
 
 
-def _clip_crops(clip: Clip, size: tuple[int, int], periodic: bool,
-                cases: list[tuple[str, FailureCase]]) -> dict[tuple[str, FailureCase], bytes]:
-    """The JPEGs of ``cases`` of one clip at one processing size: each frame read once, only the crops converted."""
-    by_frame: dict[int, list[tuple[str, FailureCase]]] = defaultdict(list)
-    for detector, case in cases:
-        by_frame[case.frame].append((detector, case))
+def clip_crops(clip: Clip, size: tuple[int, int], periodic: bool, cases: list[CropKey]) -> list[bytes | None]:
+    """The JPEGs of ``cases`` of one clip at one processing size, in their order: each frame read once, only the
+    crops converted. A case whose frame is not one of the clip's has None."""
+    by_frame: dict[int, list[int]] = defaultdict(list)
+    for k, (_, case) in enumerate(cases):
+        by_frame[case.frame].append(k)
     shape = (size[1], size[0])
-    windows = {frame: [crop_window(case, shape, periodic) for _, case in at] for frame, at in by_frame.items()}
-    out: dict[tuple[str, FailureCase], bytes] = {}
+    windows = {frame: [crop_window(cases[k][1], shape, periodic) for k in at] for frame, at in by_frame.items()}
+    out: list[bytes | None] = [None] * len(cases)
     for index, patches in regions_at(clip, size, windows):
-        for (detector, case), patch in zip(by_frame[index], patches, strict=True):
-            out[(detector, case)] = jpeg(crop_patch(patch, case), clip.info.clip_id)
+        for k, patch in zip(by_frame[index], patches, strict=True):
+            out[k] = jpeg(crop_patch(patch, cases[k][1]), clip.info.clip_id)
     return out
 
 
-def _page(detector: str, groups: list[CaseGroup], images: dict[tuple[str, FailureCase], bytes], seed: int,
+class CropLater(Crop):
+    """A crop cut elsewhere: its JPEG waits for the cut of its clip when first read (:func:`_crops`)."""
+
+    def __init__(self, file: str, caption: str, made: CropOf) -> None:
+        object.__setattr__(self, "file", file)
+        object.__setattr__(self, "caption", caption)
+        object.__setattr__(self, "_made", made)
+
+    @property  # type: ignore[override]
+    def jpeg(self) -> bytes:
+        """The encoded image."""
+        future, k = self._made
+        data = future.result()[k]
+        if data is None:
+            raise OmnibenchError(self.file, "the crop's frame was not read from its clip")
+        return data
+
+
+def _page(detector: str, groups: list[CaseGroup], images: dict[CropKey, CropOf], seed: int,
           per_group: int) -> GalleryPage:
     folder = f"{GALLERY_DIR}/{safe_label(detector)}"
     kinds = []
@@ -197,7 +234,7 @@ def _page(detector: str, groups: list[CaseGroup], images: dict[tuple[str, Failur
         blocks = []
         for group in (g for g in groups if g.kind == kind):
             gid = f"{kind}-{safe_label(group.cls)}-{safe_label(group.bin)}"
-            crops = tuple(Crop(f"{folder}/{gid}-{k}.jpg", _caption(case), images[(detector, case)])
+            crops = tuple(CropLater(f"{folder}/{gid}-{k}.jpg", _caption(case), images[(detector, case)])
                           for k, case in enumerate(group.cases) if (detector, case) in images)
             blocks.append(CropGroup(gid, _heading(group, len(crops)), crops))
         kinds.append((section_id, heading, tuple(blocks)))
@@ -223,7 +260,7 @@ def _caption(case: FailureCase) -> str:
 
 
 def _summary_row(detector: str, groups: list[CaseGroup],
-                 images: dict[tuple[str, FailureCase], bytes]) -> dict[str, object]:
+                 images: dict[CropKey, CropOf]) -> dict[str, object]:
     fn = [g for g in groups if g.kind == FN]
     fp = [g for g in groups if g.kind != FN]
     shown = sum(1 for g in groups for c in g.cases if (detector, c) in images)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -39,8 +39,8 @@ import pyarrow.parquet as pq
 import pydantic
 
 from omnibench import storage
-from omnibench.clips.loader import open_source
-from omnibench.clips.model import Clip
+from omnibench.clips.loader import open_source, open_source_frames
+from omnibench.clips.model import Clip, ClipInfo
 from omnibench.config import Config, LoadedConfig, validate_mapping, validation_error, with_references
 from omnibench.containment import Reference, expand, expand_tree, inside, plain_name, relative_inside
 from omnibench.errors import OmnibenchError, StorageError, os_error
@@ -530,19 +530,48 @@ class RunDirectory:
             return self._clips[clip_id]
         return self._open_clip(clip_id, path)
 
+    def clip_frames(self, clip_id: str) -> Clip:
+        """The info and frames of a clip of the run, its annotation left unread where its format allows.
+
+        The clip :meth:`open_clip` has read when it has (a :class:`RunDirectory` reads each once); else a native
+        clip's info and frames alone, from the head of its annotation file
+        (:func:`omnibench.clips.loader.open_source_frames`: empty ground truth, the same info and frames, a
+        millisecond instead of reading every object row); a clip of any other format in full. For what needs the
+        frames or the camera only (the report's failure-case crops and clip facts).
+
+        Raises
+        ------
+        OmnibenchError
+            As :meth:`open_clip`.
+        """
+        if clip_id in self._clips:
+            return self._clips[clip_id]
+        if clip_id not in self._frames:
+            self._frames[clip_id] = self._open_clip(clip_id, None, open_source_frames)
+        return self._frames[clip_id]
+
+    def clip_info(self, clip_id: str) -> ClipInfo:
+        """The info of a clip of the run (:meth:`clip_frames`: its annotation left unread where it can be)."""
+        return self.clip_frames(clip_id).info
+
     @cached_property
     def _clips(self) -> dict[str, Clip]:
         return {}
 
-    def _open_clip(self, clip_id: str, path: str | Path | None) -> Clip:
+    @cached_property
+    def _frames(self) -> dict[str, Clip]:
+        return {}
+
+    def _open_clip(self, clip_id: str, path: str | Path | None,
+                   opener: Callable[[str, str | Path, str | None, str], Clip] = open_source) -> Clip:
         entry = self.clip_entry(clip_id)
         target = Path(path) if path is not None else self.clip_path(entry)
         if not target.exists():
             raise OmnibenchError(str(target), f"the files of clip {clip_id!r} are gone (regenerate with omnibench run "
                                               f"--resume, or pass the clip's path)")
         kind = entry.kind if path is None else ("manifest" if target.suffix in (".yaml", ".yml") else "path")
-        return open_source("manifest" if kind == "manifest" else "path", target,
-                           entry.format if path is None else None, clip_id)
+        return opener("manifest" if kind == "manifest" else "path", target,
+                      entry.format if path is None else None, clip_id)
 
     def detect_tables(self, entry: EvalJobEntry, trackers: list[str]) -> DetectTables:
         """The detect-job tables of a clip x detector (:func:`load_detect_tables`)."""

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -46,7 +47,7 @@ import pyarrow.parquet as pq
 from omnibench import storage
 from omnibench.camera.seam import Box
 from omnibench.clips.formats.object_table import objects_from_columns
-from omnibench.clips.formats.options import ReadOptions, assemble_clip, frameless_size, relative_path
+from omnibench.clips.formats.options import ReadOptions, assemble_clip, check_frames, frameless_size, relative_path
 from omnibench.clips.formats.paths import PathRule
 from omnibench.clips.formats.suffixes import NATIVE_SUFFIX
 from omnibench.clips.groundtruth import GroundTruthBuilder
@@ -165,15 +166,7 @@ def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
     options = options or ReadOptions()
     rule = options.paths
     doc = storage.read_json(path, "annotation file")
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
-        raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
-    version = doc.get("schema_version")
-    if not isinstance(version, int) or version < 1 or version > SCHEMA_VERSION:
-        raise OmnibenchError(f"{path}: schema_version",
-                             f"unsupported schema version {version!r} (this omnibench reads 1..{SCHEMA_VERSION})")
-    info = _info_from_json(_key(doc, "info", path, dict), path)
-    if not info.source:
-        info = replace(info, source=str(path))
+    info = _checked_info(doc, path)
     labels = None
     if options.without_frames is not None:
         source: FrameSource = AnnotationOnlySource.numbered(
@@ -198,6 +191,79 @@ def read_native(path: str | Path, options: ReadOptions | None = None) -> Clip:
         if doc.get("frame_conditions") is not None else None
     return assemble_clip(info, source, path, ground_truth, label_mask=labels, roi=roi, frame_conditions=conditions,
                          inputs=inputs)
+
+
+def read_native_frames(path: str | Path, options: ReadOptions | None = None) -> Clip:
+    """The info and frames of a native clip, without its annotation: ground truth, labels and ROI are not read.
+
+    Only the head of the file is parsed (the keys up to ``frames`` and ``frame_pattern``, which
+    :func:`write_native` writes before the object rows), so a clip of many rows opens in about a millisecond;
+    the info, the frames and their checks (frame count and size, where the frames may lie) are those of
+    :func:`read_native`, whose clip differs only in carrying the annotation. Used where only the frames and the
+    camera are wanted (the report's failure-case crops and clip facts, ``docs/gallery.md``).
+
+    Raises
+    ------
+    OmnibenchError
+        As :func:`read_native` for the head and the frames (a defect further on in the file is not seen).
+    """
+    path = Path(path)
+    rule = (options or ReadOptions()).paths
+    doc = _head(path, ("format", "schema_version", "info", "frames", "frame_pattern"))
+    info = _checked_info(doc, path)
+    source = open_source(_named(doc, "frames", path, rule), doc.get("frame_pattern"), info.fps)
+    check_frames(info, source, path)
+    return Clip(info=info, open_frames=source)
+
+
+def _checked_info(doc: Any, path: Path) -> ClipInfo:
+    """The clip info of a parsed annotation file, after checking its format and schema version."""
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
+        raise OmnibenchError(str(path), f"not an omnibench annotation file (expected \"format\": \"{FORMAT_NAME}\")")
+    version = doc.get("schema_version")
+    if not isinstance(version, int) or version < 1 or version > SCHEMA_VERSION:
+        raise OmnibenchError(f"{path}: schema_version",
+                             f"unsupported schema version {version!r} (this omnibench reads 1..{SCHEMA_VERSION})")
+    info = _info_from_json(_key(doc, "info", path, dict), path)
+    return info if info.source else replace(info, source=str(path))
+
+
+_DECODER = json.JSONDecoder()
+_SPACE = re.compile(r"[ \t\n\r]*")
+
+
+def _head(path: Path, keys: tuple[str, ...]) -> Any:
+    """The top-level members of the JSON object in ``path`` up to the first point where all of ``keys`` are read
+    (all of them when some is missing); the values are those ``json.loads`` gives. Anything that is not a
+    well-formed head of an object is parsed in full, so the error is :func:`storage.read_json`'s."""
+    text = storage.read_text(path, "annotation file")
+    space = _SPACE.match
+    out: dict[str, Any] = {}
+    try:
+        at = space(text, 0).end()
+        if text[at:at + 1] != "{":
+            raise ValueError("not an object")
+        at = space(text, at + 1).end()
+        while text[at:at + 1] != "}":
+            key, at = _DECODER.raw_decode(text, at)
+            at = space(text, at).end()
+            if not isinstance(key, str) or text[at:at + 1] != ":":
+                raise ValueError("not a member")
+            out[key], at = _DECODER.raw_decode(text, space(text, at + 1).end())
+            if all(k in out for k in keys):
+                return out
+            at = space(text, at).end()
+            if text[at:at + 1] == ",":
+                at = space(text, at + 1).end()
+                if text[at:at + 1] == "}":
+                    raise ValueError("a comma before the end")
+            elif text[at:at + 1] != "}":
+                raise ValueError("no comma")
+        if text[space(text, at + 1).end():]:
+            raise ValueError("extra data")
+        return out
+    except ValueError:
+        return storage.read_json(path, "annotation file")
 
 
 def _named(doc: dict, key: str, path: Path, rule: PathRule, prefix: str = "") -> Path:

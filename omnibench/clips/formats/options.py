@@ -198,6 +198,22 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
         count or frame size of ``source`` differs from ``info`` (the readers have already checked every annotated
         frame against ``info.num_frames``).
     """
+    check_frames(info, source, annotation)
+    ground_truth = with_ground_distances(info, with_motion_state(info, ground_truth))
+    files = [ClipInput("annotation", annotation)] if annotation.is_file() else []
+    files += [*inputs, *source.inputs(), *(label_mask.inputs() if isinstance(label_mask, LabelFolder) else ())]
+    return Clip(info=info, open_frames=source, ground_truth=ground_truth, label_mask=label_mask, roi=roi,
+                frame_conditions=frame_conditions, warnings=tuple(warnings), inputs=unique_inputs(files))
+
+
+def check_frames(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path) -> None:
+    """The checks of :func:`assemble_clip` on the clip id, the frame rate and the frames of ``source``.
+
+    Raises
+    ------
+    OmnibenchError
+        As :func:`assemble_clip`.
+    """
     check_clip_id(info.clip_id, f"{annotation}: clip id")
     check_fps(float(info.fps), f"{annotation}: fps")
     if len(source) != info.num_frames:
@@ -206,11 +222,6 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
     if tuple(source.size) != tuple(info.frame_size):
         raise OmnibenchError(str(source.path), f"frame size {source.size[0]}x{source.size[1]} does not match the "
                              f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
-    ground_truth = with_ground_distances(info, with_motion_state(info, ground_truth))
-    files = [ClipInput("annotation", annotation)] if annotation.is_file() else []
-    files += [*inputs, *source.inputs(), *(label_mask.inputs() if isinstance(label_mask, LabelFolder) else ())]
-    return Clip(info=info, open_frames=source, ground_truth=ground_truth, label_mask=label_mask, roi=roi,
-                frame_conditions=frame_conditions, warnings=tuple(warnings), inputs=unique_inputs(files))
 
 
 def unique_inputs(inputs: Iterable[ClipInput]) -> tuple[ClipInput, ...]:

@@ -19,12 +19,13 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import Any, ParamSpec
+from typing import Any, ParamSpec, TypeVar
 
 from omnibench.reporting.figures.common import RenderedFigure
 
 _POOL: ContextVar[ProcessPoolExecutor | None] = ContextVar("omnibench_figure_processes", default=None)
 P = ParamSpec("P")
+T = TypeVar("T")
 
 
 @contextmanager
@@ -61,6 +62,29 @@ def made_elsewhere(fn: Callable[P, RenderedFigure]) -> Callable[P, RenderedFigur
         return FigureLater(pool.submit(_call, fn.__module__, fn.__qualname__, args, kwargs))
 
     return call
+
+
+def in_processes() -> bool:
+    """Whether :func:`elsewhere` runs its calls in worker processes here (inside :func:`figure_processes`)."""
+    return _POOL.get() is not None
+
+
+def elsewhere(fn: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> Future[T]:
+    """``fn(*args, **kwargs)`` in a worker process inside :func:`figure_processes`, else here and now.
+
+    ``fn`` is a module-level function (a worker imports it by name) and its arguments and result are pickled; the
+    returned future holds its result or its exception (outside the block: already finished, the error not raised
+    here but where the result is read, as in a worker).
+    """
+    pool = _POOL.get()
+    if pool is not None:
+        return pool.submit(_run, fn.__module__, fn.__qualname__, args, kwargs)
+    done: Future[T] = Future()
+    try:
+        done.set_result(fn(*args, **kwargs))
+    except Exception as exc:  # noqa: BLE001 - kept for the reader of the result, as a worker's would be
+        done.set_exception(exc)
+    return done
 
 
 class FigureLater(RenderedFigure):
@@ -121,3 +145,8 @@ def _ready() -> None:
 def _call(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> RenderedFigure:
     figure: RenderedFigure = getattr(importlib.import_module(module), name)(*args, **kwargs)  # no pool here: in place
     return figure
+
+
+def _run(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """:func:`elsewhere`'s call in a worker (no pool there: anything it calls runs in place)."""
+    return getattr(importlib.import_module(module), name)(*args, **kwargs)
