@@ -20,7 +20,7 @@ import math
 import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -95,6 +95,8 @@ class CaseGroup:
     cases: tuple[FailureCase, ...]
 
 
+#: The columns of a match table that :func:`failure_cases` reads.
+MATCH_COLUMNS = ["kind", "status", "frame", "cls", "distance_m", "bin", "object", "x", "y", "w", "h"]
 #: ``distance(clip_id, boxes) -> metres`` of the boxes' bottom centres (NaN when unknown).
 DistanceOf = Callable[[str, np.ndarray], np.ndarray]
 
@@ -124,52 +126,89 @@ def failure_cases(matches: Sequence[tuple[str, pd.DataFrame]], edges: Sequence[f
     list of CaseGroup
         FN groups first, then FP groups; within a kind by class, then by bin in distance order.
     """
-    fn_rows, fp_rows = [], []
+    fn_rows: list[_Rows] = []
+    fp_rows: list[_Rows] = []
     for clip_id, table in matches:
-        gt = table[(table["kind"] == "gt") & (table["status"] == "missed")]
-        if len(gt):
-            fn_rows.append(_plain(clip_id, gt, gt["cls"].astype(str).to_numpy(object),
-                                  gt["distance_m"].to_numpy(float), gt["bin"].astype(str).to_numpy(object),
-                                  gt["object"].to_numpy(np.int64)))
-        det = table[(table["kind"] == "det") & (table["status"] == "fp")]
-        if len(det):
-            boxes = det[["x", "y", "w", "h"]].to_numpy(float)
-            distance = (distance_of(clip_id, boxes) if distance_of is not None
-                        else np.full(len(det), math.nan))
-            fp_rows.append(_plain(clip_id, det, np.full(len(det), NO_OBJECT, dtype=object), distance,
-                                  assign_bins(distance, edges), np.full(len(det), -1, dtype=np.int64)))
+        kinds, status = table["kind"], table["status"]
+        gt = ((kinds == "gt") & (status == "missed")).to_numpy(bool)
+        if gt.any():
+            fn_rows.append(_rows(clip_id, table, gt, table["cls"][gt].astype(str).to_numpy(object),
+                                 table["distance_m"].to_numpy(float)[gt],
+                                 table["bin"][gt].astype(str).to_numpy(object),
+                                 table["object"][gt].to_numpy(np.int64)))
+        det = ((kinds == "det") & (status == "fp")).to_numpy(bool)
+        if det.any():
+            boxes = np.stack([table[c].to_numpy(float)[det] for c in ("x", "y", "w", "h")], axis=1)
+            n = len(boxes)
+            distance = distance_of(clip_id, boxes) if distance_of is not None else np.full(n, math.nan)
+            fp_rows.append(_rows(clip_id, table, det, np.full(n, NO_OBJECT, dtype=object), distance,
+                                 assign_bins(distance, edges), np.full(n, -1, dtype=np.int64)))
     groups = []
     order = {label: i for i, label in enumerate(_bin_order(edges))}
     for kind, parts in ((FN, fn_rows), (FP, fp_rows)):
         if not parts:
             continue
-        rows = pd.concat(parts, ignore_index=True).sort_values(["clip_id", "frame", "x", "y"], kind="stable")
-        rows = rows.reset_index(drop=True)
-        positions: dict[tuple[str, str], np.ndarray] = {}
-        for key, at in rows.groupby(["cls", "bin"], sort=False).indices.items():
-            cls_of, bin_of = cast(tuple[object, object], key)
-            positions[(str(cls_of), str(bin_of))] = np.asarray(at)
+        rank = {clip_id: k for k, clip_id in enumerate(sorted({str(part.clip_id[0]) for part in parts}))}
+        rows = _Rows(*(np.concatenate(column) for column in zip(*parts, strict=True)))
+        clip_code = np.concatenate([np.full(len(part.frame), rank[str(part.clip_id[0])]) for part in parts])
+        at = np.lexsort((rows.y, rows.x, rows.frame, clip_code))  # by clip id, frame, x, y; ties keep their order
+        rows, clip_code = rows.take(at), clip_code[at]
+        owner = _pair_codes(clip_code, rows.object)
+        cls_code, cls_names = pd.factorize(rows.cls)
+        bin_code, bin_names = pd.factorize(rows.bin)
+        group_of = cls_code.astype(np.int64) * len(bin_names) + bin_code
+        by_group = np.argsort(group_of, kind="stable")
+        present = np.unique(group_of)
+        bounds = np.searchsorted(group_of[by_group], np.append(present, present[-1] + 1))
+        positions = {(str(cls_names[g // len(bin_names)]), str(bin_names[g % len(bin_names)])):
+                     by_group[bounds[j]:bounds[j + 1]] for j, g in enumerate(present)}
         keys = sorted(positions, key=lambda k: (k[0], order.get(k[1], len(order))))
-        owner = (rows["clip_id"] + "\0" + rows["object"].astype(str)).to_numpy(object)
         for cls, label in keys:
             where = positions[(cls, label)]
             rng = np.random.default_rng([seed, zlib.crc32(f"{method}|{kind}|{cls}|{label}".encode())])
             picks = _choose(owner[where], kind, per_group, rng)
-            chosen = rows.iloc[where[np.sort(picks)]]
-            cases = tuple(_case(kind, r) for r in chosen.itertuples(index=False))
-            objects = len(set(owner[where])) if kind == FN else len(where)
+            cases = tuple(_case(kind, rows, k) for k in where[np.sort(picks)])
+            objects = len(np.unique(owner[where])) if kind == FN else len(where)
             groups.append(CaseGroup(kind, str(cls), str(label), len(where), int(objects), cases))
     return groups
 
 
-def _plain(clip_id: str, rows: pd.DataFrame, cls: np.ndarray, distance: np.ndarray, bins: np.ndarray,
-           objects: np.ndarray) -> pd.DataFrame:
-    """The columns a case needs, in plain numpy types (fast to sort, group and read)."""
-    return pd.DataFrame({"clip_id": np.full(len(rows), clip_id, dtype=object),
-                         "frame": rows["frame"].to_numpy(np.int64), "cls": cls, "bin": np.asarray(bins, dtype=object),
-                         "x": rows["x"].to_numpy(float), "y": rows["y"].to_numpy(float),
-                         "w": rows["w"].to_numpy(float), "h": rows["h"].to_numpy(float),
-                         "distance_m": np.asarray(distance, dtype=float), "object": objects})
+def _pair_codes(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """An integer per row, equal for two rows exactly when both their ``first`` and ``second`` are."""
+    first, second = first.astype(np.int64), second.astype(np.int64)
+    if not len(first):
+        return first
+    low, span = int(second.min()), int(second.max()) - int(second.min()) + 1
+    if span * (int(first.max()) + 1) < 2**62:
+        return first * span + (second - low)
+    return np.unique(np.stack([first, second], axis=1), axis=0, return_inverse=True)[1].reshape(-1)
+
+
+class _Rows(NamedTuple):
+    """The columns a case needs, as numpy arrays of one length (fast to sort, group and read)."""
+
+    clip_id: np.ndarray
+    frame: np.ndarray
+    cls: np.ndarray
+    bin: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    w: np.ndarray
+    h: np.ndarray
+    distance_m: np.ndarray
+    object: np.ndarray
+
+    def take(self, at: np.ndarray) -> _Rows:
+        """The rows at positions ``at``, in that order."""
+        return _Rows(*(column[at] for column in self))
+
+
+def _rows(clip_id: str, table: pd.DataFrame, keep: np.ndarray, cls: np.ndarray, distance: np.ndarray,
+          bins: np.ndarray, objects: np.ndarray) -> _Rows:
+    """The rows ``keep`` of a match table, with their class, distance, bin and object as given."""
+    x, y, w, h = (table[c].to_numpy(float)[keep] for c in ("x", "y", "w", "h"))
+    return _Rows(np.full(len(x), clip_id, dtype=object), table["frame"].to_numpy(np.int64)[keep], cls,
+                 np.asarray(bins, dtype=object), x, y, w, h, np.asarray(distance, dtype=float), objects)
 
 
 def _choose(owners: np.ndarray, kind: str, per_group: int, rng: np.random.Generator) -> np.ndarray:
@@ -178,19 +217,16 @@ def _choose(owners: np.ndarray, kind: str, per_group: int, rng: np.random.Genera
     shuffled = rng.permutation(len(owners))
     if kind == FP or len(owners) <= per_group:
         return shuffled[:per_group]
-    seen: set[object] = set()
-    first: list[int] = []
-    rest: list[int] = []
-    for k in shuffled:
-        (rest if owners[k] in seen else first).append(k)
-        seen.add(owners[k])
-    return np.asarray((first + rest)[:per_group])
+    first = np.zeros(len(shuffled), dtype=bool)
+    first[np.unique(owners[shuffled], return_index=True)[1]] = True  # each owner's first place in the shuffle
+    return np.concatenate([shuffled[first], shuffled[~first]])[:per_group]
 
 
-def _case(kind: str, r: Any) -> FailureCase:
-    return FailureCase(kind=kind, clip_id=str(r.clip_id), frame=int(r.frame), cls=str(r.cls), bin=str(r.bin),
-                       box=(float(r.x), float(r.y), float(r.w), float(r.h)), distance_m=float(r.distance_m),
-                       object_key=int(r.object))
+def _case(kind: str, rows: _Rows, k: int) -> FailureCase:
+    return FailureCase(kind=kind, clip_id=str(rows.clip_id[k]), frame=int(rows.frame[k]), cls=str(rows.cls[k]),
+                       bin=str(rows.bin[k]), box=(float(rows.x[k]), float(rows.y[k]), float(rows.w[k]),
+                                                  float(rows.h[k])),
+                       distance_m=float(rows.distance_m[k]), object_key=int(rows.object[k]))
 
 
 def _bin_order(edges: Sequence[float]) -> list[str]:

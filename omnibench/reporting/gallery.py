@@ -27,7 +27,15 @@ from omnibench.errors import OmnibenchError
 from omnibench.evaluation.ground_truth import geometry_at
 from omnibench.reporting.content import Crop, CropGroup, GalleryPage
 from omnibench.reporting.crops import crop_patch, crop_window, jpeg
-from omnibench.reporting.failures import FN, MAX_PER_GROUP, CaseGroup, DistanceOf, FailureCase, failure_cases
+from omnibench.reporting.failures import (
+    FN,
+    MATCH_COLUMNS,
+    MAX_PER_GROUP,
+    CaseGroup,
+    DistanceOf,
+    FailureCase,
+    failure_cases,
+)
 from omnibench.reporting.frames import regions_at
 from omnibench.rundir import EvalJobEntry, RunDirectory
 from omnibench.storage import safe_label
@@ -111,7 +119,7 @@ def build_galleries(run: RunDirectory, detectors: Sequence[str], edges: Sequence
         tables = []
         for entry in entries.get(detector, []):
             sizes[(detector, entry.clip_id)] = run.image_size(entry)
-            tables.append((entry.clip_id, run.matches(entry)))
+            tables.append((entry.clip_id, run.matches(entry, columns=MATCH_COLUMNS)))
         chosen[detector] = failure_cases(tables, edges, seed=seed, method=detector, per_group=per_group,
                                          distance_of=_distances(clip_of, sizes, detector))
     images = _crops(chosen, sizes, clip_of, say)

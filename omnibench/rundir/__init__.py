@@ -483,13 +483,15 @@ class RunDirectory:
                                                  f"(trackers: {', '.join(entry.trackers) or 'none'})")
         return self.detect_tables(entry, [tracker]).tracks[tracker]
 
-    def matches(self, entry: EvalJobEntry, tracker: str | None = None) -> pd.DataFrame:
-        """The evaluation's per-frame match table of the detector alone or of one of its trackers."""
+    def matches(self, entry: EvalJobEntry, tracker: str | None = None,
+                columns: list[str] | None = None) -> pd.DataFrame:
+        """The evaluation's per-frame match table of the detector alone or of one of its trackers (only
+        ``columns`` when given)."""
         k = 0 if tracker is None else 1 + entry.trackers.index(tracker)
         path = job_dir(self.path, entry.job_id) / matches_file(k)
         if not path.is_file():
             raise OmnibenchError(str(path), "match table not found")
-        return pd.read_parquet(path)
+        return pd.read_parquet(path, columns=columns)
 
     def clip_entry(self, clip_id: str) -> ClipEntry:
         """The ``jobs.json`` entry of a clip (kind, path, format)."""
