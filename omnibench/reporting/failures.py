@@ -180,8 +180,9 @@ def _pair_codes(first: np.ndarray, second: np.ndarray) -> np.ndarray:
         return first
     low, span = int(second.min()), int(second.max()) - int(second.min()) + 1
     if span * (int(first.max()) + 1) < 2**62:
-        return first * span + (second - low)
-    return np.unique(np.stack([first, second], axis=1), axis=0, return_inverse=True)[1].reshape(-1)
+        return np.asarray(first * span + (second - low), dtype=np.int64)
+    codes = np.unique(np.stack([first, second], axis=1), axis=0, return_inverse=True)[1]
+    return np.asarray(codes, dtype=np.int64).reshape(-1)
 
 
 class _Rows(NamedTuple):

@@ -218,16 +218,18 @@ def clip_crops(clip: Clip, size: tuple[int, int], periodic: bool, cases: list[Cr
 class CropLater(Crop):
     """A crop cut elsewhere: its JPEG waits for the cut of its clip when first read (:func:`_crops`)."""
 
+    _made: CropOf
+
     def __init__(self, file: str, caption: str, made: CropOf) -> None:
         object.__setattr__(self, "file", file)
         object.__setattr__(self, "caption", caption)
         object.__setattr__(self, "_made", made)
 
-    @property  # type: ignore[override]
+    @property
     def jpeg(self) -> bytes:
         """The encoded image."""
         future, k = self._made
-        data = future.result()[k]
+        data: bytes | None = future.result()[k]
         if data is None:
             raise OmnibenchError(self.file, "the crop's frame was not read from its clip")
         return data

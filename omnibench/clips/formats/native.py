@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -229,7 +228,13 @@ def _checked_info(doc: Any, path: Path) -> ClipInfo:
 
 
 _DECODER = json.JSONDecoder()
-_SPACE = re.compile(r"[ \t\n\r]*")
+
+
+def _skip(text: str, at: int) -> int:
+    """The first position from ``at`` that is not JSON white space."""
+    while text[at:at + 1] in (" ", "\t", "\n", "\r"):
+        at += 1
+    return at
 
 
 def _head(path: Path, keys: tuple[str, ...]) -> Any:
@@ -237,29 +242,28 @@ def _head(path: Path, keys: tuple[str, ...]) -> Any:
     (all of them when some is missing); the values are those ``json.loads`` gives. Anything that is not a
     well-formed head of an object is parsed in full, so the error is :func:`storage.read_json`'s."""
     text = storage.read_text(path, "annotation file")
-    space = _SPACE.match
     out: dict[str, Any] = {}
     try:
-        at = space(text, 0).end()
+        at = _skip(text, 0)
         if text[at:at + 1] != "{":
             raise ValueError("not an object")
-        at = space(text, at + 1).end()
+        at = _skip(text, at + 1)
         while text[at:at + 1] != "}":
             key, at = _DECODER.raw_decode(text, at)
-            at = space(text, at).end()
+            at = _skip(text, at)
             if not isinstance(key, str) or text[at:at + 1] != ":":
                 raise ValueError("not a member")
-            out[key], at = _DECODER.raw_decode(text, space(text, at + 1).end())
+            out[key], at = _DECODER.raw_decode(text, _skip(text, at + 1))
             if all(k in out for k in keys):
                 return out
-            at = space(text, at).end()
+            at = _skip(text, at)
             if text[at:at + 1] == ",":
-                at = space(text, at + 1).end()
+                at = _skip(text, at + 1)
                 if text[at:at + 1] == "}":
                     raise ValueError("a comma before the end")
             elif text[at:at + 1] != "}":
                 raise ValueError("no comma")
-        if text[space(text, at + 1).end():]:
+        if text[_skip(text, at + 1):]:
             raise ValueError("extra data")
         return out
     except ValueError:

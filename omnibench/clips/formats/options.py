@@ -206,7 +206,7 @@ def assemble_clip(info: ClipInfo, source: VideoSource | ImageListSource, annotat
                 frame_conditions=frame_conditions, warnings=tuple(warnings), inputs=unique_inputs(files))
 
 
-def check_frames(info: ClipInfo, source: VideoSource | ImageListSource, annotation: Path) -> None:
+def check_frames(info: ClipInfo, source: FrameSource, annotation: Path) -> None:
     """The checks of :func:`assemble_clip` on the clip id, the frame rate and the frames of ``source``.
 
     Raises
@@ -216,11 +216,12 @@ def check_frames(info: ClipInfo, source: VideoSource | ImageListSource, annotati
     """
     check_clip_id(info.clip_id, f"{annotation}: clip id")
     check_fps(float(info.fps), f"{annotation}: fps")
+    where = str(getattr(source, "path", annotation))
     if len(source) != info.num_frames:
-        raise OmnibenchError(str(source.path), f"frame count mismatch: the frames hold {len(source)} frames, "
+        raise OmnibenchError(where, f"frame count mismatch: the frames hold {len(source)} frames, "
                              f"the annotation {annotation.name} says {info.num_frames}")
     if tuple(source.size) != tuple(info.frame_size):
-        raise OmnibenchError(str(source.path), f"frame size {source.size[0]}x{source.size[1]} does not match the "
+        raise OmnibenchError(where, f"frame size {source.size[0]}x{source.size[1]} does not match the "
                              f"annotation's {info.frame_size[0]}x{info.frame_size[1]}")
 
 
