@@ -133,16 +133,20 @@ def write_bytes(path: str | Path, data: bytes) -> Path:
     return atomic_write(path, lambda p: p.write_bytes(data))
 
 
-#: Files :func:`write_many` writes at once (each waits mostly for the disk to confirm its ``fsync``).
-WRITE_THREADS = 8
+#: Files :func:`write_many` syncs at once (each waits mostly for the disk to confirm its ``fsync``; the file
+#: system commits the syncs waiting together in one go).
+WRITE_THREADS = 32
+#: Files :func:`write_many` holds open at once (written, then synced together, then moved into place).
+WRITE_BATCH = 256
 
 
 def write_many(files: Iterable[tuple[str | Path, bytes]]) -> list[Path]:
-    """Atomically write many small files (each as :func:`write_bytes`), several at a time.
+    """Atomically write many small files (each as :func:`write_bytes`), syncing them together.
 
-    Every file is written, synced and moved into place as :func:`write_bytes` does; up to
-    :data:`WRITE_THREADS` of them at once, since a file's ``fsync`` waits for the disk and not for
-    the processor (a report's few hundred gallery crops).
+    Every file is written to a temporary file beside it, synced and moved into place as :func:`write_bytes` does,
+    so each is whole or absent. They go by batches of :data:`WRITE_BATCH`: each batch's files are written, then
+    synced :data:`WRITE_THREADS` at a time (a file's ``fsync`` waits for the disk and not for the processor, and
+    syncs waiting together are committed together: a report's gallery crops), then moved into place in order.
 
     Returns
     -------
@@ -152,16 +156,87 @@ def write_many(files: Iterable[tuple[str | Path, bytes]]) -> list[Path]:
     Raises
     ------
     StorageError
-        The first file (in the order given) that could not be written; the others are written or left out.
+        The first file (in the order given) that could not be written; the files before it are written, the
+        others left out (no temporary file stays).
     """
-    from concurrent.futures import ThreadPoolExecutor
-
-    items = list(files)
+    items = [(Path(path), data) for path, data in files]
     if len(items) < 2:
         return [write_bytes(path, data) for path, data in items]
-    with ThreadPoolExecutor(WRITE_THREADS) as pool:
-        futures = [pool.submit(write_bytes, path, data) for path, data in items]
-        return [future.result() for future in futures]
+    folders: set[Path] = set()
+    for start in range(0, len(items), WRITE_BATCH):
+        _write_batch(items[start:start + WRITE_BATCH], folders)
+    return [path for path, _ in items]
+
+
+def _write_batch(items: list[tuple[Path, bytes]], folders: set[Path]) -> None:
+    """:func:`write_many` of at most :data:`WRITE_BATCH` files (``folders``: those known to exist)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    made: list[tuple[int, Path, Path]] = []  # (open descriptor, temporary file, final path)
+    error: BaseException | None = None
+    try:
+        for path, data in items:
+            try:
+                made.append(_unsynced(path, data, folders))
+            except StorageError as exc:
+                error = exc
+                break
+        with ThreadPoolExecutor(min(WRITE_THREADS, max(1, len(made)))) as pool:
+            synced = list(pool.map(_sync, [fd for fd, _, _ in made]))
+        while made:
+            fd, tmp, path = made.pop(0)
+            os.close(fd)
+            try:
+                failed = synced.pop(0)
+                if failed is not None:
+                    raise failed
+                os.replace(tmp, path)
+            except OSError as exc:
+                with suppress(OSError):
+                    tmp.unlink(missing_ok=True)
+                error = os_error(exc, path, kind=StorageError)
+                break
+    finally:
+        for fd, tmp, _ in made:
+            with suppress(OSError):
+                os.close(fd)
+            with suppress(OSError):
+                tmp.unlink(missing_ok=True)
+    if error is not None:
+        raise error
+
+
+def _unsynced(path: Path, data: bytes, folders: set[Path]) -> tuple[int, Path, Path]:
+    """A temporary file beside ``path`` holding ``data`` (with the final mode), still open and not yet synced."""
+    if path.is_dir():
+        raise StorageError(str(path), "is a directory (name a file to write)")
+    if path.parent not in folders:
+        make_folder(path.parent)
+        folders.add(path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise os_error(exc, path.parent, kind=StorageError) from None
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fchmod(fd, _FILE_MODE)
+    except OSError as exc:
+        os.close(fd)
+        with suppress(OSError):
+            os.unlink(tmp)
+        raise os_error(exc, path, kind=StorageError) from None
+    return fd, Path(tmp), path
+
+
+def _sync(fd: int) -> OSError | None:
+    """``fsync`` of an open file; its error, None when it succeeded."""
+    try:
+        os.fsync(fd)
+    except OSError as exc:
+        return exc
+    return None
 
 
 def write_text(path: str | Path, text: str) -> Path:

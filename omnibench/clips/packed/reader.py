@@ -109,7 +109,9 @@ class PackedReader:
         block = self._read_block(fh, self._first + i, f"{self.path} frame {i + 1}")
         if i % self.keyframe_interval == 0:
             return block
-        return np.add(previous, block)  # uint8: modulo 256, undoes the writer's difference
+        # uint8: modulo 256, undoes the writer's difference; into ``previous`` when it is a sum made here (never
+        # seen outside: callers receive copies or the last of the run), else into a new array
+        return np.add(previous, block, out=previous if previous is not None and previous.flags.writeable else None)
 
     def _finish(self, clean: np.ndarray, i: int) -> np.ndarray:
         bank = self._noise_bank()
