@@ -26,7 +26,6 @@ from omnibench.clips.model import Clip
 from omnibench.errors import OmnibenchError
 from omnibench.evaluation.ground_truth import geometry_at
 from omnibench.reporting.content import Crop, CropGroup, GalleryPage
-from omnibench.reporting.crops import crop_patch, crop_window, jpeg
 from omnibench.reporting.failures import (
     FN,
     MATCH_COLUMNS,
@@ -36,7 +35,6 @@ from omnibench.reporting.failures import (
     FailureCase,
     failure_cases,
 )
-from omnibench.reporting.frames import regions_at
 from omnibench.rundir import EvalJobEntry, RunDirectory
 from omnibench.storage import safe_label
 
@@ -203,6 +201,9 @@ CROP_THREADS = 2
 def clip_crops(clip: Clip, size: tuple[int, int], periodic: bool, cases: list[CropKey]) -> list[bytes | None]:
     """The JPEGs of ``cases`` of one clip at one processing size, in their order: each frame read once, only the
     crops converted. A case whose frame is not one of the clip's has None."""
+    from omnibench.reporting.crops import crop_patch, crop_window, jpeg  # OpenCV and the converter: where cut
+    from omnibench.reporting.frames import regions_at
+
     by_frame: dict[int, list[int]] = defaultdict(list)
     for k, (_, case) in enumerate(cases):
         by_frame[case.frame].append(k)
