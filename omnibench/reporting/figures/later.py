@@ -6,6 +6,8 @@ once a :class:`FigureLater`: a :class:`~omnibench.reporting.figures.common.Rende
 for the worker's result when first read (the report reads them when it writes its files). The worker makes
 the same figure, byte for byte (``tests/reporting/test_figure_later.py``). Outside the block, or with one
 process, the function runs where it is called. An error in a worker is raised where the figure is read.
+:func:`elsewhere` does the same for any module-level call (its result a :class:`~concurrent.futures.Future`):
+the failure-case crops (``docs/gallery.md``).
 """
 
 from __future__ import annotations
