@@ -180,10 +180,10 @@ def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
     pool = None if in_processes() else ThreadPoolExecutor(CROP_THREADS)
     try:
         for k, (key, cases) in enumerate(wanted.items(), 1):
+            say(f"cutting {len(cases)} crops from clip {key[0]} ({k}/{len(wanted)})")
             clip = opened[key]
             if clip is None:
                 continue
-            say(f"cutting {len(cases)} crops from clip {key[0]} ({k}/{len(wanted)})")
             frames = Clip(info=clip.info, open_frames=clip.open_frames)  # the frames alone go to a worker
             made = (pool.submit(clip_crops, frames, key[1], key[2], cases) if pool is not None
                     else elsewhere(clip_crops, frames, key[1], key[2], cases))
