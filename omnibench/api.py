@@ -9,6 +9,7 @@ typed results (metrics, per-job tables as pandas) for notebooks.
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -53,25 +54,26 @@ def run(config_or_path: str | Path | dict | LoadedConfig, **overrides: Any) -> R
         loaded = validate_mapping({**config_or_path, **overrides}, source="<mapping>", base_dir=".")
     else:
         loaded = load_config(config_or_path, overrides or None)
-    outcome = execute(loaded, **options)
-    report(loaded, outcome)
-    return outcome
+    return execute(loaded, **options, then=lambda outcome, pool: report(loaded, outcome, pool=pool))
 
 
-def report(loaded: LoadedConfig, outcome: RunOutcome, step: Callable[[str], None] | None = None) -> Path | None:
+def report(loaded: LoadedConfig, outcome: RunOutcome, step: Callable[[str], None] | None = None,
+           pool: Executor | None = None) -> Path | None:
     """Write the report of a run that :func:`execute` finished, in the config's formats.
 
     A report that fails with an unexpected error is recorded as a failure of the run
     (status ``failed``, exit 1) rather than raised; an input error is raised. ``step`` is called with a few words
     as each step of the report starts (:func:`omnibench.reporting.build_report`). The figures are drawn on as many
-    processes as the run's executor had workers (:func:`report_processes`).
+    processes as the run's executor had workers (:func:`report_processes`): on ``pool``, the run's own workers,
+    when :func:`execute` passes them (its ``then``), else on processes started for the report.
     """
     formats = loaded.config.report.formats
     if not formats:
         return None
     try:
         with PhaseClock(outcome.phases).phase("report"):
-            paths = build_report(outcome.run_dir, formats, step, processes=report_processes(outcome.run_dir))
+            paths = build_report(outcome.run_dir, formats, step, processes=report_processes(outcome.run_dir),
+                                 pool=pool)
     except OmnibenchError:
         raise
     except Exception as exc:

@@ -73,10 +73,10 @@ def _run(config: str | None, resume: Path | None, force: bool, workers: int | No
         if resume is not None:
             raise OmnibenchError("--run-dir", "give either --run-dir or --resume RUN_DIR, not both")
         rundir.require_new(run_dir, inputs=(config,))
-    outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
-                      force=force, quiet=quiet)
     steps = RunProgress(quiet=quiet)
-    report(loaded, outcome, lambda what: steps.step("report", what))
+    outcome = execute(loaded, run_dir=resume or run_dir, workers=workers, executor=executor, address=address,
+                      force=force, quiet=quiet,
+                      then=lambda done, pool: report(loaded, done, lambda what: steps.step("report", what), pool))
     print_summary(outcome)
     if outcome.exit_code:
         raise typer.Exit(outcome.exit_code)

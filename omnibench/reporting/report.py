@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable
+from concurrent.futures import Executor
 from pathlib import Path
 
 from omnibench import storage
@@ -28,7 +29,8 @@ GALLERY_FOLDER = "gallery"
 
 
 def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
-                 step: Callable[[str], None] | None = None, processes: int = 1) -> list[Path]:
+                 step: Callable[[str], None] | None = None, processes: int = 1,
+                 pool: Executor | None = None) -> list[Path]:
     """Rebuild the report files of a run directory from its stored results.
 
     Parameters
@@ -44,6 +46,9 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     processes : int
         With 2 or more, the figures are made by that many worker processes while the report assembles the
         rest (:mod:`omnibench.reporting.figures.later`; the same files); 1 makes them in this process.
+    pool : concurrent.futures.Executor, optional
+        Worker processes that are already running (the run's own, at the end of ``omnibench run``): with 2 or
+        more ``processes`` the figures are made there rather than in processes started for the report.
 
     Returns
     -------
@@ -64,7 +69,7 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     from omnibench.sweeps.points import load_points
 
     load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
-    with figure_processes(processes):
+    with figure_processes(processes, pool):
         content = assemble(run, step=say)
         say(f"writing {len(content.figures())} figures (PNG and SVG)")
         write_figures(content, run.path / FIGURES_DIR, say)

@@ -102,6 +102,10 @@ class Executor(Protocol):
     def close(self, cancel: bool = False) -> None:
         """Release the executor (dropping the jobs not started when ``cancel``)."""
 
+    def local_pool(self) -> ProcessPoolExecutor | None:
+        """The worker processes of this machine, for work outside the job model while the executor is open (the
+        report's figures, ``docs/report.md``); None when its workers are elsewhere or there are none."""
+
 
 class WorkerDied(RuntimeError):
     """The worker process running a job ended without a result (killed by a signal, out of memory)."""
@@ -198,6 +202,10 @@ class SerialExecutor:
         """Drop queued jobs."""
         self._pending.clear()
 
+    def local_pool(self) -> None:
+        """None: jobs run in this process."""
+        return None
+
 
 class LocalExecutor:
     """A pool of worker processes on this machine (``spawn`` start method).
@@ -293,6 +301,10 @@ class LocalExecutor:
         self._pool.shutdown(wait=True, cancel_futures=cancel)
         self._manager.shutdown()
 
+    def local_pool(self) -> ProcessPoolExecutor:
+        """The worker processes (already started, omnibench imported): the report draws its figures on them."""
+        return self._pool
+
 
 class DaskExecutor:
     """Jobs on a dask ``distributed`` cluster: a running scheduler, or a LocalCluster started here."""
@@ -350,6 +362,10 @@ class DaskExecutor:
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+    def local_pool(self) -> None:
+        """None: the workers are the cluster's."""
+        return None
 
 
 def worker_count(workers: int | None) -> int:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import shutil
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from contextlib import suppress
 from dataclasses import replace
 from datetime import UTC, datetime
@@ -69,9 +70,20 @@ def new_run_dir(loaded: LoadedConfig) -> Path:
     return run_dir
 
 
+#: What a run does last with its executor still open: ``(outcome, the executor's local worker pool or None)``
+#: (:func:`omnibench.api.report` writes the report there, drawing its figures on the run's warm workers).
+Then = Callable[[RunOutcome, ProcessPoolExecutor | None], object]
+
+
 def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int | None = None, executor: str | None = None,
-            address: str | None = None, force: bool = False, quiet: bool = False, plain: bool = False) -> RunOutcome:
-    """Run ``loaded`` and return the outcome (see the module docstring)."""
+            address: str | None = None, force: bool = False, quiet: bool = False, plain: bool = False,
+            then: Then | None = None) -> RunOutcome:
+    """Run ``loaded`` and return the outcome (see the module docstring).
+
+    ``then``, when given, is called with the outcome and the executor's local worker pool
+    (:meth:`~omnibench.runner.executors.Executor.local_pool`) after the run's own progress display has closed and
+    before the workers stop: the report is written there, on processes that have already imported omnibench.
+    """
     exec_cfg = loaded.config.executor
     kind = executor or exec_cfg.kind
     n_workers = workers or exec_cfg.workers
@@ -97,6 +109,12 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
             pool.close(cancel=True)
         if not folder.discard():
             _stop(manifest, run_dir, "failed")
+        raise
+    try:
+        if then is not None:
+            then(outcome, pool.local_pool())
+    except BaseException:
+        pool.close(cancel=True)
         raise
     pool.close()
     return outcome

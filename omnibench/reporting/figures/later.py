@@ -1,7 +1,8 @@
 """A report's figures made by other processes while the report assembles the rest (``docs/report.md``).
 
 Inside :func:`figure_processes`, a figure function decorated with :func:`made_elsewhere` is called in one
-of a few worker processes (``spawn``, as the run's local executor) with the same arguments, and returns at
+of a few worker processes (``spawn``, as the run's local executor; at the end of ``omnibench run``, the run's own
+workers) with the same arguments, and returns at
 once a :class:`FigureLater`: a :class:`~omnibench.reporting.figures.common.RenderedFigure` whose fields wait
 for the worker's result when first read (the report reads them when it writes its files). The worker makes
 the same figure, byte for byte (``tests/reporting/test_figure_later.py``). Outside the block, or with one
@@ -16,26 +17,37 @@ import multiprocessing as mp
 import pkgutil
 import signal
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from contextvars import ContextVar
 from typing import Any, ParamSpec
 
 from omnibench.reporting.figures.common import RenderedFigure
 
-_POOL: ContextVar[ProcessPoolExecutor | None] = ContextVar("omnibench_figure_processes", default=None)
+_POOL: ContextVar[Executor | None] = ContextVar("omnibench_figure_processes", default=None)
 P = ParamSpec("P")
 
 
 @contextmanager
-def figure_processes(processes: int) -> Iterator[None]:
+def figure_processes(processes: int, pool: Executor | None = None) -> Iterator[None]:
     """Have the :func:`made_elsewhere` figures of this block made by ``processes`` worker processes (none below 2).
 
     The processes start at once (each imports the figure modules while the caller reads its inputs) and are
-    stopped when the block ends, unfinished figures cancelled if it ends by an exception.
+    stopped when the block ends, unfinished figures cancelled if it ends by an exception. With ``pool`` (the run's
+    own worker processes, already started and with omnibench imported) the figures are made there instead and the
+    pool is left to its owner; ``processes`` is then how many of its workers are told to import the figure modules.
     """
     if processes < 2 or _POOL.get() is not None:
         yield
+        return
+    if pool is not None:
+        token = _POOL.set(pool)
+        try:
+            for _ in range(processes):
+                pool.submit(_ready)
+            yield
+        finally:
+            _POOL.reset(token)
         return
     pool = ProcessPoolExecutor(max_workers=processes, mp_context=mp.get_context("spawn"), initializer=_ignore_interrupts)
     token = _POOL.set(pool)
