@@ -1,11 +1,14 @@
 """A report's figures made by other processes while the report assembles the rest (``docs/report.md``).
 
 Inside :func:`figure_processes`, a figure function decorated with :func:`made_elsewhere` is called in one
-of a few worker processes (``spawn``, as the run's local executor) with the same arguments, and returns at
+of a few worker processes (``spawn``, as the run's local executor; at the end of ``omnibench run``, the run's own
+workers) with the same arguments, and returns at
 once a :class:`FigureLater`: a :class:`~omnibench.reporting.figures.common.RenderedFigure` whose fields wait
 for the worker's result when first read (the report reads them when it writes its files). The worker makes
 the same figure, byte for byte (``tests/reporting/test_figure_later.py``). Outside the block, or with one
 process, the function runs where it is called. An error in a worker is raised where the figure is read.
+:func:`elsewhere` does the same for any module-level call (its result a :class:`~concurrent.futures.Future`):
+the failure-case crops (``docs/gallery.md``).
 """
 
 from __future__ import annotations
@@ -16,26 +19,38 @@ import multiprocessing as mp
 import pkgutil
 import signal
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import Any, ParamSpec
+from typing import Any, ParamSpec, TypeVar
 
 from omnibench.reporting.figures.common import RenderedFigure
 
-_POOL: ContextVar[ProcessPoolExecutor | None] = ContextVar("omnibench_figure_processes", default=None)
+_POOL: ContextVar[Executor | None] = ContextVar("omnibench_figure_processes", default=None)
 P = ParamSpec("P")
+T = TypeVar("T")
 
 
 @contextmanager
-def figure_processes(processes: int) -> Iterator[None]:
+def figure_processes(processes: int, pool: Executor | None = None) -> Iterator[None]:
     """Have the :func:`made_elsewhere` figures of this block made by ``processes`` worker processes (none below 2).
 
     The processes start at once (each imports the figure modules while the caller reads its inputs) and are
-    stopped when the block ends, unfinished figures cancelled if it ends by an exception.
+    stopped when the block ends, unfinished figures cancelled if it ends by an exception. With ``pool`` (the run's
+    own worker processes, already started and with omnibench imported) the figures are made there instead and the
+    pool is left to its owner; ``processes`` is then how many of its workers are told to import the figure modules.
     """
     if processes < 2 or _POOL.get() is not None:
         yield
+        return
+    if pool is not None:
+        token = _POOL.set(pool)
+        try:
+            for _ in range(processes):
+                pool.submit(_ready)
+            yield
+        finally:
+            _POOL.reset(token)
         return
     pool = ProcessPoolExecutor(max_workers=processes, mp_context=mp.get_context("spawn"), initializer=_ignore_interrupts)
     token = _POOL.set(pool)
@@ -61,6 +76,29 @@ def made_elsewhere(fn: Callable[P, RenderedFigure]) -> Callable[P, RenderedFigur
         return FigureLater(pool.submit(_call, fn.__module__, fn.__qualname__, args, kwargs))
 
     return call
+
+
+def in_processes() -> bool:
+    """Whether :func:`elsewhere` runs its calls in worker processes here (inside :func:`figure_processes`)."""
+    return _POOL.get() is not None
+
+
+def elsewhere(fn: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> Future[T]:
+    """``fn(*args, **kwargs)`` in a worker process inside :func:`figure_processes`, else here and now.
+
+    ``fn`` is a module-level function (a worker imports it by name) and its arguments and result are pickled; the
+    returned future holds its result or its exception (outside the block: already finished, the error not raised
+    here but where the result is read, as in a worker).
+    """
+    pool = _POOL.get()
+    if pool is not None:
+        return pool.submit(_run, fn.__module__, fn.__qualname__, args, kwargs)
+    done: Future[T] = Future()
+    try:
+        done.set_result(fn(*args, **kwargs))
+    except Exception as exc:  # noqa: BLE001 - kept for the reader of the result, as a worker's would be
+        done.set_exception(exc)
+    return done
 
 
 class FigureLater(RenderedFigure):
@@ -121,3 +159,8 @@ def _ready() -> None:
 def _call(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> RenderedFigure:
     figure: RenderedFigure = getattr(importlib.import_module(module), name)(*args, **kwargs)  # no pool here: in place
     return figure
+
+
+def _run(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """:func:`elsewhere`'s call in a worker (no pool there: anything it calls runs in place)."""
+    return getattr(importlib.import_module(module), name)(*args, **kwargs)
