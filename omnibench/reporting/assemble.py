@@ -24,7 +24,7 @@ from omnibench.evaluation.results import RunEvaluation
 from omnibench.plaintext import plain_text
 from omnibench.reporting import tidy
 from omnibench.reporting.claims_table import claims_section, verdict_items
-from omnibench.reporting.content import ReportContent, Section, TableBlock
+from omnibench.reporting.content import ReportContent, TableBlock
 from omnibench.reporting.overview import overview_table
 from omnibench.reporting.reference import PaperReference, load_paper_reference, paper_method_key
 from omnibench.reporting.sections import RunSection, SectionContext, SectionEntry, report_entries
@@ -69,7 +69,15 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
     notes = list(RECON_NOTES) + _component_notes(run) + _evaluation_notes(ev) + _failure_notes(run)
     ctx = SectionContext(run=run, evaluation=ev, styles=styles, paper=paper, primary=primary, components=components,
                          notes=notes, with_strip=with_strip)
-    sections = _call_hooks(report_entries(), ctx, step)
+    entries = report_entries()
+    sections = []
+    for k, entry in enumerate(entries, 1):
+        label = f"section {k}/{len(entries)}: {_entry_name(entry)}"
+        if step is not None:
+            step(label)
+        section = entry.hook(ctx if step is None else replace(ctx, step=_sub_step(step, label)))
+        if section is not None:
+            sections.append(section)
     title = run.config.report.title or f"omnibench report: {run.name}"
     status = final_status(run)
     manifest = {k: v for k, v in asdict(run.manifest).items() if k != "config"} | {"status": status}
@@ -82,34 +90,6 @@ def assemble(run: RunDirectory, *, with_strip: bool = True, step: Callable[[str]
                          overview=overview_table(ev, styles, paper.detection_rate_within_m),
                          verdicts=verdict_items(ev) if with_claims else [],
                          claims_absent="" if with_claims else NO_PAPER_METHODS)
-
-
-def _call_hooks(entries: list[SectionEntry], ctx: SectionContext, step: Callable[[str], None] | None) -> list[Section]:
-    """The sections of ``entries``, in their order; the hooks ``runs_last`` are called after the others.
-
-    A hook called last appends its notes to a list of its own, put where they would be had it been called in its
-    place, so that the notes are in section order whatever the order of the calls.
-    """
-    calls = [i for i, e in enumerate(entries) if not e.runs_last] + [i for i, e in enumerate(entries) if e.runs_last]
-    made: dict[int, Section | None] = {}
-    notes_at: dict[int, int] = {}  # a hook called last -> where its notes go among ctx.notes
-    own_notes: dict[int, list[str]] = {}
-    for k, i in enumerate(calls, 1):
-        entry = entries[i]
-        for late in range(i) if not entry.runs_last else ():
-            if entries[late].runs_last:
-                notes_at.setdefault(late, len(ctx.notes))
-        label = f"section {k}/{len(entries)}: {_entry_name(entry)}"
-        if step is not None:
-            step(label)
-        hook_ctx = ctx if step is None else replace(ctx, step=_sub_step(step, label))
-        if entry.runs_last:
-            notes_at.setdefault(i, len(ctx.notes))
-            hook_ctx = replace(hook_ctx, notes=own_notes.setdefault(i, []))
-        made[i] = entry.hook(hook_ctx)
-    for i in sorted(own_notes, reverse=True):  # the later first: the earlier places stay where they are
-        ctx.notes[notes_at[i]:notes_at[i]] = own_notes[i]
-    return [section for i in range(len(entries)) if (section := made[i]) is not None]
 
 
 def _entry_name(entry: SectionEntry) -> str:

@@ -102,23 +102,18 @@ class SectionEntry:
     draws_table : bool
         The hook shows its family's declared table (``MetricFamily.report``) itself, so the
         generic table of that family is left out.
-    runs_last : bool
-        The hook is called after the others (its section keeps its place): a long one, so that the figures the
-        others hand to the figure processes are made meanwhile (``docs/report.md``).
     """
 
     key: SectionKey
     order: float
     hook: SectionHook
     draws_table: bool = False
-    runs_last: bool = False
 
 
 _ENTRIES: list[SectionEntry] = []
 
 
-def section_of(key: SectionKey, *, order: float, draws_table: bool = False,
-               runs_last: bool = False) -> Callable[[SectionHook], SectionHook]:
+def section_of(key: SectionKey, *, order: float, draws_table: bool = False) -> Callable[[SectionHook], SectionHook]:
     """Register the decorated function as a report section hook of ``key`` at ``order``.
 
     Parameters
@@ -129,8 +124,6 @@ def section_of(key: SectionKey, *, order: float, draws_table: bool = False,
         Position in the report; the built-in hooks use 10 to 80 (``docs/internals.md``, Reporting).
     draws_table : bool
         True when the hook replaces its family's generic table.
-    runs_last : bool
-        Call the hook after the others (:class:`SectionEntry`); its section and notes keep their places.
 
     Raises
     ------
@@ -141,7 +134,7 @@ def section_of(key: SectionKey, *, order: float, draws_table: bool = False,
         raise TypeError(f"a section key is a MetricFamily class or a RunSection, not {key!r}")
 
     def register(hook: SectionHook) -> SectionHook:
-        _ENTRIES.append(SectionEntry(key, float(order), hook, draws_table, runs_last))
+        _ENTRIES.append(SectionEntry(key, float(order), hook, draws_table))
         return hook
 
     return register

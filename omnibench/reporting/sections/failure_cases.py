@@ -17,7 +17,7 @@ SECTION_ID = "failure-cases"
 ORDER = 12
 
 
-@section_of(RunSection.FAILURE_CASES, order=ORDER, runs_last=True)  # the longest: the figures are made meanwhile
+@section_of(RunSection.FAILURE_CASES, order=ORDER)
 def failure_cases_section(ctx: SectionContext) -> Section | None:
     """The galleries of every detector; None when the run scored no detector (no match tables)."""
     run, ev = ctx.run, ctx.evaluation
