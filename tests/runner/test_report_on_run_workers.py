@@ -7,6 +7,8 @@ from __future__ import annotations
 import shutil
 from concurrent.futures import ProcessPoolExecutor
 
+import pytest
+
 import omnibench
 from omnibench import api
 from omnibench.config import load_config
@@ -28,6 +30,7 @@ def _recording(monkeypatch):
     return pools
 
 
+@pytest.mark.slow  # a run of two workers with a report, and the report again in one process: about 20 s
 def test_the_report_of_a_run_is_drawn_on_its_workers_with_the_files_of_one_process(tmp_path, shared_cache, monkeypatch):
     path = tiny_config(tmp_path, seconds=4)
     text = path.read_text()
