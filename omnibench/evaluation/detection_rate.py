@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -36,7 +36,7 @@ import numpy as np
 from omnibench.evaluation.bins import bins_of
 from omnibench.evaluation.bootstrap import RngSource, lazy_cell_rng
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
-from omnibench.evaluation.units import FRAMES, OBJECT, unit_keys
+from omnibench.evaluation.units import OBJECT, unit_keys
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -201,9 +201,16 @@ def object_counts(gt_matches: pd.DataFrame, *, edges: Sequence[float], classes: 
     }, columns=list(OBJECT_COUNT_COLUMNS))
 
 
-def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], object_fraction: float,
-                    resamples: int, confidence: float, seed: int) -> dict[str, dict[str, DetectionRateCell]]:
+def detection_rates(counts: pd.DataFrame | CountTable, *, edges: Sequence[float], classes: Sequence[str],
+                    object_fraction: float, resamples: int, confidence: float,
+                    seed: int) -> dict[str, dict[str, DetectionRateCell]]:
     """Detection rate with bootstrap intervals for every class (and ``all``) x bin (and ``all``).
+
+    Parameters
+    ----------
+    counts : DataFrame or CountTable
+        Per-unit counts (:data:`OBJECT_COUNT_COLUMNS`), or their :func:`count_table` (or a
+        :meth:`CountTable.subset` of one: a table pooled once and split, as the motion states are).
 
     Returns
     -------
@@ -218,13 +225,14 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
         (:func:`omnibench.evaluation.intervals.rate_interval`). The same counts and settings give the same
         cells without being bootstrapped again (:data:`RECENT_RESULTS`).
     """
-    key = (_fingerprint(counts), tuple(edges), tuple(classes), object_fraction, resamples, confidence, seed)
+    table = counts if isinstance(counts, CountTable) else count_table(counts)
+    key = (table.digest(), tuple(edges), tuple(classes), object_fraction, resamples, confidence, seed)
     known = _RECENT.get(key)
-    if known is not None and known[0].equals(counts):
+    if known is not None and known[0].same(table):
         return {cls: dict(cells) for cls, cells in known[1].items()}
-    out = _detection_rates(counts, edges=edges, classes=classes, object_fraction=object_fraction,
+    out = _detection_rates(table, edges=edges, classes=classes, object_fraction=object_fraction,
                            resamples=resamples, confidence=confidence, seed=seed)
-    _RECENT[key] = (counts.copy(), out)
+    _RECENT[key] = (table, out)
     while len(_RECENT) > RECENT_RESULTS:
         _RECENT.popitem(last=False)
     return {cls: dict(cells) for cls, cells in out.items()}
@@ -233,51 +241,146 @@ def detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Se
 #: How many results :func:`detection_rates` keeps, by their inputs: the pipelines of one detector (its trackers)
 #: pool the same detection counts, so a run's combination asks for the same cells once per pipeline.
 RECENT_RESULTS = 32
-_RECENT: OrderedDict[tuple[object, ...], tuple[pd.DataFrame, dict[str, dict[str, DetectionRateCell]]]] = OrderedDict()
+_RECENT: OrderedDict[tuple[object, ...], tuple[CountTable, dict[str, dict[str, DetectionRateCell]]]] = OrderedDict()
 
 
-def _fingerprint(counts: pd.DataFrame) -> tuple[int, tuple[str, ...], str]:
-    """Rows, columns and a hash of the count columns of ``counts`` (a hit is then checked with ``DataFrame.equals``,
-    which compares the key columns too; hashing those strings cost more than the cells it saved)."""
-    digest = hashlib.blake2b(digest_size=16)
-    for column in ("instances", "detected"):
-        digest.update(np.ascontiguousarray(counts[column].to_numpy(np.int64)).tobytes())
-    return len(counts), tuple(str(c) for c in counts.columns), digest.hexdigest()
+@dataclass(frozen=True, eq=False)
+class CountTable:
+    """The rows of a per-unit count table as whole-number codes (what :func:`detection_rates` reads of it).
+
+    Parameters
+    ----------
+    unit : ndarray
+        Each row's unit, an index into the units sorted by :data:`UNIT_COLUMNS` (:func:`_unit_codes`).
+    unit_clip : ndarray
+        Each unit's clip, an index into ``clips`` (sorted names, so the codes sort as the names do).
+    unit_object : ndarray
+        Each unit's kind: True for an object, False for a block of frames.
+    cls, bin : ndarray
+        Each row's class and bin, indices into ``cls_names`` and ``bin_names``.
+    instances, detected : ndarray
+        Each row's counts.
+    clips, cls_names, bin_names : tuple of str
+        The names the codes index.
+    """
+
+    unit: np.ndarray
+    unit_clip: np.ndarray
+    unit_object: np.ndarray
+    cls: np.ndarray
+    bin: np.ndarray
+    instances: np.ndarray
+    detected: np.ndarray
+    clips: tuple[str, ...]
+    cls_names: tuple[str, ...]
+    bin_names: tuple[str, ...]
+
+    def _arrays(self) -> tuple[np.ndarray, ...]:
+        return self.unit, self.unit_clip, self.unit_object, self.cls, self.bin, self.instances, self.detected
+
+    def subset(self, rows: np.ndarray) -> CountTable:
+        """The table of the rows selected by the boolean mask ``rows`` (the units and names are kept)."""
+        return replace(self, unit=self.unit[rows], cls=self.cls[rows], bin=self.bin[rows],
+                       instances=self.instances[rows], detected=self.detected[rows])
+
+    def digest(self) -> str:
+        """A hash of the codes, counts and names (the key of :data:`RECENT_RESULTS`; a hit is checked by :meth:`same`)."""
+        h = hashlib.blake2b(digest_size=16)
+        for array in self._arrays():
+            h.update(str(len(array)).encode())
+            h.update(np.ascontiguousarray(array).tobytes())
+        h.update("\0".join((*self.clips, "|", *self.cls_names, "|", *self.bin_names)).encode("utf-8"))
+        return h.hexdigest()
+
+    def same(self, other: CountTable) -> bool:
+        """True when ``other`` holds the same rows, units and names."""
+        return ((self.clips, self.cls_names, self.bin_names) == (other.clips, other.cls_names, other.bin_names)
+                and all(np.array_equal(a, b) for a, b in zip(self._arrays(), other._arrays(), strict=True)))
 
 
-def _detection_rates(counts: pd.DataFrame, *, edges: Sequence[float], classes: Sequence[str], object_fraction: float,
-                     resamples: int, confidence: float, seed: int) -> dict[str, dict[str, DetectionRateCell]]:
-    """:func:`detection_rates`, computed."""
-    units, unit_clip, unit_kind = _unit_codes(counts)
-    n_units = len(unit_kind)
-    cls_of = counts["cls"].to_numpy(dtype=object)
-    bin_of = counts["bin"].to_numpy(dtype=object)
-    instances = counts["instances"].to_numpy(np.int64)
-    detected = counts["detected"].to_numpy(np.int64)
+def count_table(counts: pd.DataFrame) -> CountTable:
+    """The :class:`CountTable` of per-unit counts (:data:`OBJECT_COUNT_COLUMNS`)."""
+    units, unit_clip, unit_kind, clips = _unit_index(counts)
+    cls_code, cls_names = _sorted_codes(counts["cls"])
+    bin_code, bin_names = _sorted_codes(counts["bin"])
+    return CountTable(unit=units, unit_clip=unit_clip, unit_object=np.asarray(unit_kind == OBJECT, dtype=bool),
+                      cls=cls_code, bin=bin_code, instances=counts["instances"].to_numpy(np.int64),
+                      detected=counts["detected"].to_numpy(np.int64), clips=clips, cls_names=cls_names,
+                      bin_names=bin_names)
+
+
+def _sorted_codes(column: pd.Series) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Each value's index into the sorted distinct values (as ``np.unique`` of the strings), and those values."""
+    import pandas as pd
+
+    codes, uniques = pd.factorize(column, use_na_sentinel=False)
+    names = np.asarray([str(u) for u in uniques], dtype=str)
+    order = np.argsort(names, kind="stable")
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order))
+    return rank[codes], tuple(names[order].tolist())
+
+
+def _detection_rates(counts: pd.DataFrame | CountTable, *, edges: Sequence[float], classes: Sequence[str],
+                     object_fraction: float, resamples: int, confidence: float,
+                     seed: int) -> dict[str, dict[str, DetectionRateCell]]:
+    """:func:`detection_rates`, computed.
+
+    Every cell's per-unit sums come from one sort of the rows by (class, bin, unit), one by (class, unit),
+    one by (bin, unit) and one by unit: sums of whole numbers, in the sorted unit order of a groupby.
+    """
+    table = counts if isinstance(counts, CountTable) else count_table(counts)
+    labels = bin_labels(edges)
+    n_cls, n_bin = len(table.cls_names), len(table.bin_names)
+    # each requested class and bin as a code of the table (-1: not in it, so no rows)
+    cls_at = {name: k for k, name in enumerate(table.cls_names)}
+    bin_at = {name: k for k, name in enumerate(table.bin_names)}
+    by_cell = _cell_sums(table, table.cls * n_bin + table.bin, n_cls * n_bin)
+    by_cls = _cell_sums(table, table.cls, n_cls)
+    by_bin = _cell_sums(table, table.bin, n_bin)
+    every = _cell_sums(table, np.zeros(len(table.unit), dtype=np.int64), 1)
     out: dict[str, dict[str, DetectionRateCell]] = {}
     for cls in [*classes, ALL]:
-        in_cls = np.ones(len(counts), dtype=bool) if cls == ALL else cls_of == cls
+        c = cls_at.get(cls, -1)
         cells: dict[str, DetectionRateCell] = {}
-        for b in [*bin_labels(edges), ALL]:
-            rows = in_cls if b == ALL else in_cls & (bin_of == b)
-            if not rows.any() and b != ALL:
-                continue
-            # the cell's units in sorted (clip, object, unit) order, as a sorted groupby gives them
-            present = np.bincount(units[rows], minlength=n_units) > 0
-            inst = np.bincount(units[rows], weights=instances[rows], minlength=n_units)[present].astype(np.int64)
-            det = np.bincount(units[rows], weights=detected[rows], minlength=n_units)[present].astype(np.int64)
-            clips, kind = unit_clip[present], unit_kind[present]
-            is_object = kind == OBJECT
+        for b in [*labels, ALL]:
+            if b == ALL:
+                part = every(0) if cls == ALL else by_cls(c)
+            else:
+                j = bin_at.get(b, -1)
+                part = by_bin(j) if cls == ALL else by_cell(c * n_bin + j if c >= 0 and j >= 0 else -1)
+                if not len(part[0]):
+                    continue
+            unit, inst, det = part
+            clips, is_object = table.unit_clip[unit], table.unit_object[unit]
             obj_hit = (det[is_object] >= object_fraction * inst[is_object]).astype(np.int64)
             key = f"{cls}|{b}"
             frame = _rate(det, inst, clips, resamples, confidence, lazy_cell_rng(seed, key + "|frame"))
             cells[b] = DetectionRateCell(
-                frame=replace(frame, frame_blocks=int((kind == FRAMES).sum())),
+                frame=replace(frame, frame_blocks=int(len(unit) - is_object.sum())),
                 object=_rate(obj_hit, np.ones_like(obj_hit), clips[is_object], resamples, confidence,
                              lazy_cell_rng(seed, key + "|object")),
             )
         out[cls] = cells
     return out
+
+
+def _cell_sums(table: CountTable, group: np.ndarray,
+               n_groups: int) -> Callable[[int], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """What gives group ``g``'s units (sorted) and their instance and detection sums, for rows grouped by ``group``."""
+    n_units = len(table.unit_clip)
+    keys, inverse = np.unique(group * max(n_units, 1) + table.unit, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    inst = np.bincount(inverse, weights=table.instances, minlength=len(keys)).astype(np.int64)
+    det = np.bincount(inverse, weights=table.detected, minlength=len(keys)).astype(np.int64)
+    units = keys % max(n_units, 1)
+    bounds = np.searchsorted(keys // max(n_units, 1), np.arange(n_groups + 1))
+
+    def of(g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        lo, hi = (0, 0) if g < 0 else (int(bounds[g]), int(bounds[g + 1]))
+        return units[lo:hi], inst[lo:hi], det[lo:hi]
+
+    return of
 
 
 def cell_units(counts: pd.DataFrame, *, cls: str, bin_label: str, level: str,
@@ -311,24 +414,34 @@ def _unit_codes(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
     One factorisation for all cells: a cell's per-unit sums are then counts of these indices, in
     the order a sorted ``groupby(UNIT_COLUMNS)`` gives (the bootstrap resamples units in that
-    order, so the intervals do not depend on how the sums are taken). Each column is factorised
-    in sorted order on its own and the three codes are combined into one number per row whose
-    order is the lexicographic order of the keys.
+    order, so the intervals do not depend on how the sums are taken). See :func:`_unit_index`.
+    """
+    code, clip_code, kinds, clips = _unit_index(counts)
+    return code, np.asarray(clips, dtype=str)[clip_code] if len(code) else np.empty(0, dtype=str), kinds
+
+
+def _unit_index(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Each row's unit (an index into the sorted units), each unit's clip (an index into the sorted clip names) and
+    kind, and the clip names.
+
+    Each column of :data:`UNIT_COLUMNS` is factorised on its own, its codes ranked in the sorted order of its
+    values, and the three codes are combined into one number per row whose order is the lexicographic order of
+    the keys.
     """
     if counts.empty:
-        return np.empty(0, dtype=np.int64), np.empty(0, dtype=str), np.empty(0, dtype=object)
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0, dtype=object), ()
     levels, codes = [], []
     for column in UNIT_COLUMNS:
-        values, code = np.unique(counts[column].to_numpy(dtype=object).astype(str), return_inverse=True)
+        code, values = _sorted_codes(counts[column])
         levels.append(values)
-        codes.append(code.reshape(-1).astype(np.int64))
+        codes.append(code)
     n_object, n_unit = len(levels[1]), len(levels[2])
     combined = (codes[0] * n_object + codes[1]) * n_unit + codes[2]
     keys, code = np.unique(combined, return_inverse=True)
     clip_at, unit_at = UNIT_COLUMNS.index("clip"), UNIT_COLUMNS.index("unit")
     assert (clip_at, unit_at) == (0, 2)
-    return (code.reshape(-1).astype(np.int64), np.asarray(levels[0][keys // (n_object * n_unit)], dtype=str),
-            np.asarray(levels[2][keys % n_unit].tolist(), dtype=object))
+    return (code.reshape(-1).astype(np.int64), (keys // (n_object * n_unit)).astype(np.int64),
+            np.asarray(levels[2], dtype=object)[keys % n_unit], levels[0])
 
 
 def _rate(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray, resamples: int, confidence: float,

@@ -30,6 +30,7 @@ from omnibench.evaluation.detection_rate import (
     DetectionRateCell,
     bin_labels,
     cell_units,
+    count_table,
     detection_rates,
     object_counts,
 )
@@ -143,12 +144,15 @@ class MotionDetectionRate(MetricFamily[MotionSummary]):
             return None
         pooled = pd.concat(counts, ignore_index=True)
         p = self.params
+        # one table of codes for all states, split by state (a state's units keep their sorted order)
+        table = count_table(pooled)
+        state = pooled["state"].to_numpy(dtype=object)
         out = {}
-        for state in STATES:
-            sub = pooled[pooled["state"] == state].drop(columns="state")
-            out[state] = detection_rates(sub, edges=p.distance_bins_m, classes=p.classes,
-                                         object_fraction=p.object_fraction, resamples=p.bootstrap,
-                                         confidence=p.confidence, seed=p.seed + STATES.index(state))
+        for state_name in STATES:
+            out[state_name] = detection_rates(table.subset(state == state_name), edges=p.distance_bins_m,
+                                              classes=p.classes,
+                                              object_fraction=p.object_fraction, resamples=p.bootstrap,
+                                              confidence=p.confidence, seed=p.seed + STATES.index(state_name))
         return out
 
     def method_notes(self, summary: Any) -> list[str]:
