@@ -83,16 +83,39 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
         return math.nan, math.nan
     draw = generator(rng)
     per_chunk = max(1, _CHUNK // n)
+    packed = _packed(hits, totals)
     ratios = []
     done = 0
     while done < resamples:
         b = min(per_chunk, resamples - done)
         idx = draw.integers(0, n, size=(b, n))
-        num = hits[idx].sum(axis=1)
-        den = totals[idx].sum(axis=1)
+        if packed is not None:
+            # both sums in one: whole numbers, exact whatever the order, so the same as the two float sums
+            both = packed[idx].sum(axis=1)
+            num, den = (both & _LOW).astype(float), (both >> _SHIFT).astype(float)
+        else:
+            num = hits[idx].sum(axis=1)
+            den = totals[idx].sum(axis=1)
         ratios.append(_ratios(num, den))
         done += b
     return _percentile(np.concatenate(ratios), confidence)
+
+
+#: Bits of the low half of a :func:`_packed` pair of counts, and its mask.
+_SHIFT = 31
+_LOW = (1 << _SHIFT) - 1
+
+
+def _packed(hits: np.ndarray, totals: np.ndarray) -> np.ndarray | None:
+    """``totals * 2**31 + hits`` as int64 when both are non-negative whole numbers whose sums over as many draws as
+    there are units stay below ``2**31`` (each half of a sum of packed values is then the sum of its half); else None."""
+    n = len(hits)
+    if not (n and (hits >= 0).all() and (totals >= 0).all()):
+        return None
+    top = max(float(hits.max()), float(totals.max())) * n
+    if top >= 2.0 ** _SHIFT or not (np.array_equal(hits, np.round(hits)) and np.array_equal(totals, np.round(totals))):
+        return None
+    return (totals.astype(np.int64) << _SHIFT) | hits.astype(np.int64)
 
 
 @lru_cache(maxsize=1024)
@@ -245,6 +268,29 @@ def _ratios(num: np.ndarray, den: np.ndarray) -> np.ndarray:
 
 
 def _percentile(ratios: np.ndarray, confidence: float) -> tuple[float, float]:
+    """The ``alpha`` and ``1 - alpha`` quantiles of the finite ``ratios`` (``alpha = (1 - confidence) / 2``).
+
+    ``np.nanquantile``'s default (linear) method computed for these two quantiles of one array: the
+    same index arithmetic and interpolation in float64, so the same values (NaN without any ratio).
+    """
     alpha = (1.0 - confidence) / 2.0
-    low, high = np.nanquantile(ratios, [alpha, 1.0 - alpha])
-    return float(low), float(high)
+    values = np.sort(ratios[~np.isnan(ratios)])
+    n = len(values)
+    if n == 0:
+        return math.nan, math.nan
+    return _quantile_of_sorted(values, alpha), _quantile_of_sorted(values, 1.0 - alpha)
+
+
+def _quantile_of_sorted(values: np.ndarray, q: float) -> float:
+    """Quantile ``q`` of sorted finite ``values`` by linear interpolation between neighbours, as NumPy takes it."""
+    n = len(values)
+    at = (n - 1) * q
+    if at >= n - 1:
+        return float(values[-1])
+    if at < 0:
+        return float(values[0])
+    below = math.floor(at)
+    gamma = at - below
+    low, high = float(values[below]), float(values[below + 1])
+    diff = high - low
+    return high - diff * (1.0 - gamma) if gamma >= 0.5 else low + diff * gamma
