@@ -115,7 +115,8 @@ def _packed(hits: np.ndarray, totals: np.ndarray) -> np.ndarray | None:
     top = max(float(hits.max()), float(totals.max())) * n
     if top >= 2.0 ** _SHIFT or not (np.array_equal(hits, np.round(hits)) and np.array_equal(totals, np.round(totals))):
         return None
-    return (totals.astype(np.int64) << _SHIFT) | hits.astype(np.int64)
+    packed: np.ndarray = (totals.astype(np.int64) << _SHIFT) | hits.astype(np.int64)
+    return packed
 
 
 @lru_cache(maxsize=1024)
