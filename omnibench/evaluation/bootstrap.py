@@ -43,7 +43,14 @@ RngSource = np.random.Generator | Callable[[], np.random.Generator]
 
 def cell_rng(seed: int, key: str) -> np.random.Generator:
     """Generator seeded by ``seed`` and a stable hash of the cell name ``key``."""
-    return np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(key.encode("utf-8"))])
+    return np.random.Generator(np.random.PCG64(_seed_sequence(int(seed) & 0xFFFFFFFF, key)))
+
+
+@lru_cache(maxsize=4096)
+def _seed_sequence(seed: int, key: str) -> np.random.SeedSequence:
+    """The seed sequence of :func:`cell_rng` (what ``np.random.default_rng([seed, crc32(key)])`` makes its generator
+    from), made once per process for each cell name: every method and clip asks for the same cells."""
+    return np.random.SeedSequence([seed, zlib.crc32(key.encode("utf-8"))])
 
 
 def lazy_cell_rng(seed: int, key: str) -> Callable[[], np.random.Generator]:
@@ -76,6 +83,7 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
     tuple of float
         ``(low, high)``; ``(nan, nan)`` without units or resamples.
     """
+    packed = _packed(np.asarray(hits), np.asarray(totals))
     hits = np.asarray(hits, dtype=float)
     totals = np.asarray(totals, dtype=float)
     n = len(hits)
@@ -83,7 +91,6 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
         return math.nan, math.nan
     draw = generator(rng)
     per_chunk = max(1, _CHUNK // n)
-    packed = _packed(hits, totals)
     ratios = []
     done = 0
     while done < resamples:
@@ -110,10 +117,12 @@ def _packed(hits: np.ndarray, totals: np.ndarray) -> np.ndarray | None:
     """``totals * 2**31 + hits`` as int64 when both are non-negative whole numbers whose sums over as many draws as
     there are units stay below ``2**31`` (each half of a sum of packed values is then the sum of its half); else None."""
     n = len(hits)
-    if not (n and (hits >= 0).all() and (totals >= 0).all()):
+    if not n or hits.shape != totals.shape or hits.ndim != 1 or int(hits.min()) < 0 or int(totals.min()) < 0:
         return None
-    top = max(float(hits.max()), float(totals.max())) * n
-    if top >= 2.0 ** _SHIFT or not (np.array_equal(hits, np.round(hits)) and np.array_equal(totals, np.round(totals))):
+    if max(float(hits.max()), float(totals.max())) * n >= 2.0 ** _SHIFT:
+        return None
+    whole = all(a.dtype.kind in "iub" or (a.dtype.kind == "f" and np.array_equal(a, np.round(a))) for a in (hits, totals))
+    if not whole:
         return None
     packed: np.ndarray = (totals.astype(np.int64) << _SHIFT) | hits.astype(np.int64)
     return packed
@@ -264,8 +273,9 @@ def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
 
 
 def _ratios(num: np.ndarray, den: np.ndarray) -> np.ndarray:
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan)
+    """``num / den`` where ``den > 0``, NaN elsewhere (no division by zero is made)."""
+    positive = den > 0
+    return np.where(positive, num / np.where(positive, den, 1.0), np.nan)
 
 
 def _percentile(ratios: np.ndarray, confidence: float) -> tuple[float, float]:

@@ -208,7 +208,7 @@ def rate_interval(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray | None
     h, t = hits[keep], totals[keep]
     c = np.zeros(len(t), dtype=np.int64) if clips is None else np.asarray(clips)[keep]
     n = len(t)
-    k = len(np.unique(c)) if n else 0
+    k = _distinct(c) if n else 0
     if resamples <= 0 or n < MIN_UNITS:
         return Interval(math.nan, math.nan, NONE, n, k)
     ratios = h / t
@@ -217,6 +217,13 @@ def rate_interval(hits: np.ndarray, totals: np.ndarray, clips: np.ndarray | None
         return Interval(low, high, CLUSTERED, n, k)
     low, high = unit_interval(h, t, resamples=resamples, confidence=confidence, rng=rng)
     return Interval(low, high, checked_kind(UNITS, low, high), n, k)
+
+
+def _distinct(labels: np.ndarray) -> int:
+    """How many distinct labels (a count of the codes when they are small non-negative whole numbers)."""
+    if labels.dtype.kind in "iu" and int(labels.min()) >= 0 and int(labels.max()) < 4 * len(labels) + 64:
+        return int(np.count_nonzero(np.bincount(labels)))
+    return len(np.unique(labels))
 
 
 def units_of(totals: np.ndarray) -> int:

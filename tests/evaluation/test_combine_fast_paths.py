@@ -150,3 +150,26 @@ def test_the_table_cache_tells_tables_apart(monkeypatch):
     changed = dr.detection_rates(other, **SETTINGS)
     assert _same(changed, _reference_cells(other, **SETTINGS))
     assert not table.same(dr.count_table(other)) and table.same(dr.count_table(counts))
+
+
+@pytest.mark.parametrize("key", ["car|0-10|frame", "lighting|event|fp_rate", ""])
+def test_cell_generators_draw_as_default_rng_of_the_seed_and_cell_name(key):
+    import zlib
+
+    for seed in (0, 7, 2 ** 40 + 3):
+        plain = np.random.default_rng([seed & 0xFFFFFFFF, zlib.crc32(key.encode("utf-8"))])
+        cached = cell_rng(seed, key)
+        assert np.array_equal(cached.integers(0, 1000, 64), plain.integers(0, 1000, 64))
+        assert np.array_equal(cell_rng(seed, key).multinomial(8, np.full(8, 0.125), size=4),
+                              np.random.default_rng([seed & 0xFFFFFFFF, zlib.crc32(key.encode())]).multinomial(
+                                  8, np.full(8, 0.125), size=4))
+
+
+def test_distinct_clip_codes_count_as_unique_does():
+    from omnibench.evaluation.intervals import _distinct
+
+    gen = np.random.default_rng(0)
+    for _ in range(20):
+        codes = np.sort(gen.integers(0, int(gen.integers(1, 30)), int(gen.integers(1, 50))))
+        assert _distinct(codes) == len(np.unique(codes)) == _distinct(codes.astype(str))
+    assert _distinct(np.array([0, 10 ** 9])) == 2
