@@ -35,6 +35,7 @@ import numpy as np
 
 from omnibench.evaluation.bins import bins_of
 from omnibench.evaluation.bootstrap import RngSource, lazy_cell_rng
+from omnibench.evaluation.codes import sorted_codes
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
 from omnibench.evaluation.units import OBJECT, unit_keys
 
@@ -301,24 +302,12 @@ class CountTable:
 def count_table(counts: pd.DataFrame) -> CountTable:
     """The :class:`CountTable` of per-unit counts (:data:`OBJECT_COUNT_COLUMNS`)."""
     units, unit_clip, unit_kind, clips = _unit_index(counts)
-    cls_code, cls_names = _sorted_codes(counts["cls"])
-    bin_code, bin_names = _sorted_codes(counts["bin"])
+    cls_code, cls_names = sorted_codes(counts["cls"])
+    bin_code, bin_names = sorted_codes(counts["bin"])
     return CountTable(unit=units, unit_clip=unit_clip, unit_object=np.asarray(unit_kind == OBJECT, dtype=bool),
                       cls=cls_code, bin=bin_code, instances=counts["instances"].to_numpy(np.int64),
                       detected=counts["detected"].to_numpy(np.int64), clips=clips, cls_names=cls_names,
                       bin_names=bin_names)
-
-
-def _sorted_codes(column: pd.Series) -> tuple[np.ndarray, tuple[str, ...]]:
-    """Each value's index into the sorted distinct values (as ``np.unique`` of the strings), and those values."""
-    import pandas as pd
-
-    codes, uniques = pd.factorize(column, use_na_sentinel=False)
-    names = np.asarray([str(u) for u in uniques], dtype=str)
-    order = np.argsort(names, kind="stable")
-    rank = np.empty(len(order), dtype=np.int64)
-    rank[order] = np.arange(len(order))
-    return rank[codes], tuple(names[order].tolist())
 
 
 def _detection_rates(counts: pd.DataFrame | CountTable, *, edges: Sequence[float], classes: Sequence[str],
@@ -432,7 +421,7 @@ def _unit_index(counts: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarra
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0, dtype=object), ()
     levels, codes = [], []
     for column in UNIT_COLUMNS:
-        code, values = _sorted_codes(counts[column])
+        code, values = sorted_codes(counts[column])
         levels.append(values)
         codes.append(code)
     n_object, n_unit = len(levels[1]), len(levels[2])

@@ -173,3 +173,39 @@ def test_distinct_clip_codes_count_as_unique_does():
         codes = np.sort(gen.integers(0, int(gen.integers(1, 30)), int(gen.integers(1, 50))))
         assert _distinct(codes) == len(np.unique(codes)) == _distinct(codes.astype(str))
     assert _distinct(np.array([0, 10 ** 9])) == 2
+
+
+def test_sorted_codes_order_as_unique_of_the_strings():
+    from omnibench.evaluation.codes import sorted_codes
+
+    gen = np.random.default_rng(4)
+    values = gen.choice(["b-s2", "a-s10", "a-s9", "c", "Z", "é"], 200).astype(object)
+    codes, names = sorted_codes(values)
+    ref_names, ref_codes = np.unique(values.astype(str), return_inverse=True)
+    assert names == tuple(ref_names.tolist()) and np.array_equal(codes, ref_codes.reshape(-1))
+    codes, names = sorted_codes(pd.Series(values, dtype="string"))  # the string dtype of stored tables
+    assert names == tuple(ref_names.tolist()) and np.array_equal(codes, ref_codes.reshape(-1))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_lighting_objects_sum_as_a_sorted_groupby(seed):
+    from omnibench.evaluation.families.lighting import LightingCounts, _per_object
+
+    gen = np.random.default_rng(seed)
+    recorded = []
+    for clip in gen.permutation([f"clip{k}" for k in range(int(gen.integers(1, 6)))]):
+        n = int(gen.integers(0, 40))
+        inst = gen.integers(1, 30, n)
+        objects = pd.DataFrame({"event": gen.random(n) < 0.4, "clip": clip,
+                                "object": [f"{clip}/{k}" for k in gen.integers(0, 9, n)],
+                                "instances": inst, "hits": gen.integers(0, inst + 1)})
+        recorded.append((None, LightingCounts(exhaustive=True, event=np.zeros(0, bool), tp=np.zeros(0, np.int64),
+                                              fp=np.zeros(0, np.int64), objects=objects)))
+    for event in (False, True):
+        pooled = pd.concat([c.objects[c.objects["event"] == event] for _, c in recorded], ignore_index=True)
+        per = pooled.groupby(["clip", "object"], sort=True)[["hits", "instances"]].sum().reset_index()
+        hits, inst, clips = _per_object(recorded, event)
+        assert np.array_equal(hits, per["hits"].to_numpy(np.int64))
+        assert np.array_equal(inst, per["instances"].to_numpy(np.int64))
+        names = np.unique(per["clip"].to_numpy(str)) if len(per) else np.zeros(0, str)
+        assert np.array_equal(names[clips], per["clip"].to_numpy(str))

@@ -27,6 +27,7 @@ import numpy as np
 
 from omnibench import registry
 from omnibench.evaluation.bootstrap import lazy_cell_rng
+from omnibench.evaluation.codes import sorted_codes
 from omnibench.evaluation.detection import DUPLICATE, FP, TP
 from omnibench.evaluation.family import JobInput, Metric, MetricFamily, ReportTable, ratio
 from omnibench.evaluation.intervals import UNITS, IntervalKind, checked_kind, rate_interval
@@ -191,11 +192,11 @@ class Lighting(MetricFamily[LightingSummary | None]):
 
     def _cell(self, recorded: list[tuple[Any, LightingCounts]], event: bool) -> LightingCell:
         """One population's cell from ``(job, counts)`` pairs; FP units are blocks of 1 s at each job's frame rate."""
-        import pandas as pd
-
         p = self.params
         frames = 0
         tp_parts, fp_parts, clip_parts = [], [], []
+        # clips as codes in the sorted order of their names (the order the clustered bootstrap visits them in)
+        clip_code = {name: k for k, name in enumerate(sorted({str(job.clip_id) for job, _ in recorded}))}
         for job, c in recorded:
             pick = c.event == event
             frames += int(pick.sum())
@@ -205,17 +206,15 @@ class Lighting(MetricFamily[LightingSummary | None]):
             n_blocks = int(block[-1]) + 1 if len(block) else 0
             tp_parts.append(np.bincount(block[pick], weights=c.tp[pick], minlength=n_blocks).astype(np.int64))
             fp_parts.append(np.bincount(block[pick], weights=c.fp[pick], minlength=n_blocks).astype(np.int64))
-            clip_parts.append(np.full(n_blocks, str(job.clip_id)))
+            clip_parts.append(np.full(n_blocks, clip_code[str(job.clip_id)], dtype=np.int64))
         tp = np.concatenate(tp_parts) if tp_parts else np.zeros(0, np.int64)
         fp = np.concatenate(fp_parts) if fp_parts else np.zeros(0, np.int64)
-        fp_clips = np.concatenate(clip_parts) if clip_parts else np.zeros(0, str)
-        objects = pd.concat([c.objects[c.objects["event"] == event] for _, c in recorded], ignore_index=True)
-        per_object = objects.groupby(["clip", "object"], sort=True)[["hits", "instances"]].sum().reset_index()
-        hits, inst = per_object["hits"].to_numpy(np.int64), per_object["instances"].to_numpy(np.int64)
+        fp_clips = np.concatenate(clip_parts) if clip_parts else np.zeros(0, np.int64)
+        hits, inst, object_clips = _per_object(recorded, event)
         name = CONDITIONS[int(event)]
         fp_ci = rate_interval(fp, tp + fp, fp_clips, resamples=p.bootstrap, confidence=p.confidence,
                               rng=lazy_cell_rng(p.seed, f"lighting|{name}|fp_rate"))
-        dr_ci = rate_interval(hits, inst, per_object["clip"].to_numpy(str), resamples=p.bootstrap,
+        dr_ci = rate_interval(hits, inst, object_clips, resamples=p.bootstrap,
                               confidence=p.confidence, rng=lazy_cell_rng(p.seed, f"lighting|{name}|detection_rate"))
         n_tp, n_fp = int(tp.sum()), int(fp.sum())
         return LightingCell(frames=frames, tp=n_tp, fp=n_fp, fp_rate=ratio(n_fp, n_tp + n_fp), fp_rate_low=fp_ci.low,
@@ -264,6 +263,23 @@ class Lighting(MetricFamily[LightingSummary | None]):
                              "detection rate": _rate_text(cell.detection_rate, cell.detection_rate_low,
                                                           cell.detection_rate_high)})
         return pd.DataFrame(rows)
+
+
+def _per_object(recorded: list[tuple[Any, LightingCounts]], event: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hits and instances of every (clip, object) in the frames of one condition, in sorted (clip, object) order (as
+    a sorted groupby gives them), and each one's clip as a code in the sorted order of the clip names."""
+    rows = [c.objects[c.objects["event"].to_numpy(bool) == event] for _, c in recorded]
+    if not any(len(r) for r in rows):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
+    clip, clips = sorted_codes(np.concatenate([r["clip"].to_numpy(dtype=object) for r in rows]))
+    obj, objects = sorted_codes(np.concatenate([r["object"].to_numpy(dtype=object) for r in rows]))
+    keys, group = np.unique(clip * len(objects) + obj, return_inverse=True)
+    group = group.reshape(-1)
+    hits = np.bincount(group, weights=np.concatenate([r["hits"].to_numpy(np.int64) for r in rows]),
+                       minlength=len(keys)).astype(np.int64)
+    inst = np.bincount(group, weights=np.concatenate([r["instances"].to_numpy(np.int64) for r in rows]),
+                       minlength=len(keys)).astype(np.int64)
+    return hits, inst, keys // len(objects)
 
 
 def _rate_text(rate: float, low: float, high: float) -> str:
