@@ -210,7 +210,8 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
             by_clip_sections: Collection[str] | None = None,
             step: Callable[[str], None] | None = None,
             by_clip: Callable[[], Mapping[str, dict[str, MethodEvaluation]]] | None = None,
-            sections: Collection[str] | None = None) -> RunEvaluation:
+            sections: Collection[str] | None = None,
+            methods: Callable[[], Mapping[str, MethodEvaluation]] | None = None) -> RunEvaluation:
     """Pool jobs per method label by summing counts and pooling objects (module docstring).
 
     Every section comes from the registered metric family that declares it, built from ``settings``.
@@ -223,10 +224,32 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     each clip's :func:`combine_clip` of the same jobs and settings made elsewhere (the runner has them made on its
     executor meanwhile); it is used only when the jobs come from more than one clip.
     ``sections``, when given, combines only those families (the jobs must have been evaluated with at least them).
+    ``methods``, when given, is called instead of combining the run's methods here and returns them, each label's
+    :func:`combine_methods` of the same jobs and settings made elsewhere (the runner has them made on its executor,
+    a detector's labels together); they are taken in the order of the jobs' labels.
     """
     say = step if step is not None else (lambda what: None)
     families = build(settings, sections)
-    methods = _combine_methods(jobs, families, lambda label, k, n: say(f"method {label} ({k}/{n})"))
+    if methods is not None:
+        made_methods = methods()
+        run_methods = {label: made_methods[label] for label in dict.fromkeys(j.method_label for j in jobs)}
+    else:
+        run_methods = _combine_methods(jobs, families, lambda label, k, n: say(f"method {label} ({k}/{n})"))
+    return _with_clips(jobs, settings, run_methods, by_clip_sections, say, by_clip, sections)
+
+
+def combine_methods(jobs: Sequence[JobEvaluation], settings: EvaluationSettings) -> dict[str, MethodEvaluation]:
+    """The run-wide part of :func:`combine` for the labels of ``jobs``: each label's jobs pooled over all their clips
+    (every section), ``method label -> MethodEvaluation`` in the order of the jobs' labels. Made on the executor for
+    a detector's labels at a time, it gives the methods the runner's process gives (a label's jobs keep their order)."""
+    return _combine_methods(jobs, build(settings))
+
+
+def _with_clips(jobs: Sequence[JobEvaluation], settings: EvaluationSettings, methods: dict[str, MethodEvaluation],
+                by_clip_sections: Collection[str] | None, say: Callable[[str], None],
+                by_clip: Callable[[], Mapping[str, dict[str, MethodEvaluation]]] | None,
+                sections: Collection[str] | None) -> RunEvaluation:
+    """:func:`combine` from the run's ``methods``: the clip-by-clip part added (made here, or by ``by_clip``)."""
     clips = list(dict.fromkeys(j.clip_id for j in jobs))
     if len(clips) < 2:
         return RunEvaluation(methods=methods, settings=settings, by_clip={})

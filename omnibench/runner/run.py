@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import shutil
-from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import replace
 from datetime import UTC, datetime
@@ -436,20 +435,22 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     from omnibench.evaluation.api import combine
 
     step = progress.step if progress is not None else (lambda phase, what: None)
-    # plan order, never completion order: results do not depend on scheduling
+    # the parts made on the executor start first (they read their own evaluations); plan order, never completion
+    # order, for the results: they do not depend on scheduling
+    elsewhere = _combine_on(pool, plan, run_dir, loaded.config.evaluation, step) if pool is not None else None
     step("combining", f"reading {len(plan.eval_jobs)} job evaluations")
-    evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
-    if not evaluations:
-        raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
-    step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
-    by_clip = _by_clip_on(pool, plan, run_dir, loaded.config.evaluation, evaluations, step) if pool is not None \
-        else None
     try:
+        evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
+        if not evaluations:
+            raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
+        step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
         result = combine(evaluations, loaded.config.evaluation,
-                         step=lambda what: step("combining", f"bootstrapping the intervals: {what}"), by_clip=by_clip)
+                         step=lambda what: step("combining", f"bootstrapping the intervals: {what}"),
+                         by_clip=elsewhere.by_clip if elsewhere is not None else None,
+                         methods=elsewhere.methods if elsewhere is not None else None)
     except BaseException:
-        for _ in pool.results() if by_clip is not None else ():  # the clips' parts still running
-            pass
+        if elsewhere is not None:
+            elsewhere.drain()  # the parts still running
         raise
     step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
@@ -466,29 +467,63 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     return result
 
 
-def _by_clip_on(pool, plan: Plan, run_dir: Path, settings: EvaluationSettings, evaluations: list,
-                step) -> Callable[[], dict[str, Any]] | None:
-    """Start each clip's part of the run's combination on the executor (``work.combine_clip``) and return what
-    collects them; None with one worker or one clip (the runner's process combines them itself)."""
-    clips = list(dict.fromkeys(e.clip_id for e in evaluations))
+class _CombinedElsewhere:
+    """The parts of a run's combination made on the executor: each detector's run-wide methods
+    (``work.combine_methods``) and each clip's part (``work.combine_clip``), collected as they finish."""
+
+    def __init__(self, pool, step, detectors: list[str], clips: list[str]) -> None:
+        self._pool, self._step = pool, step
+        self._detectors, self._clips = detectors, clips
+        self._done: dict[str, Any] | None = None
+
+    def _collect(self) -> dict[str, Any]:
+        if self._done is None:
+            done: dict[str, Any] = {}
+            total = len(self._detectors) + len(self._clips)
+            for k, (key, value, error) in enumerate(self._pool.results(), 1):
+                _raise_storage(error)
+                if error is not None:
+                    raise error
+                done[key] = value
+                what = key.removeprefix("combine ")
+                self._step("combining", f"bootstrapping the intervals: {what} ({k}/{total})")
+            self._done = done
+        return self._done
+
+    def methods(self) -> dict[str, Any]:
+        """``method label -> MethodEvaluation`` of every detector's labels (the caller orders them)."""
+        done = self._collect()
+        return {label: m for detector in self._detectors for label, m in done[f"methods of {detector}"].items()}
+
+    def by_clip(self) -> dict[str, Any]:
+        """``clip -> (method label -> MethodEvaluation)``."""
+        done = self._collect()
+        return {clip: done[f"combine {clip}"] for clip in self._clips}
+
+    def drain(self) -> None:
+        """Wait for the parts still running (after an error)."""
+        if self._done is None:
+            for _ in self._pool.results():
+                pass
+
+
+def _combine_on(pool, plan: Plan, run_dir: Path, settings: EvaluationSettings, step) -> _CombinedElsewhere | None:
+    """Start the run's combination on the executor and return what collects it: each detector's run-wide methods
+    (its labels together, so that its trackers reuse its detection-rate cells), then each clip's part; None with one
+    worker or one clip (the runner's process combines everything itself). A worker reads the finished evaluations
+    among its jobs' (plan order)."""
+    clips = list(dict.fromkeys(j.clip.clip_id for j in plan.eval_jobs))
     if pool.workers < 2 or len(clips) < 2:
         return None
     settings_json = settings.model_dump(mode="json")
-    for clip in clips:  # plan order; a worker reads the finished ones among them, as the runner did
+    detectors = list(dict.fromkeys(j.detector.label for j in plan.eval_jobs))
+    for detector in detectors:  # the larger parts first: the clips' fill in after them
+        ids = [j.job_id for j in plan.eval_jobs if j.detector.label == detector]
+        pool.submit(f"methods of {detector}", work.combine_methods, str(run_dir), ids, settings_json)
+    for clip in clips:
         ids = [j.job_id for j in plan.eval_jobs if j.clip.clip_id == clip]
         pool.submit(f"combine {clip}", work.combine_clip, str(run_dir), ids, settings_json, clip)
-
-    def collect() -> dict[str, Any]:
-        out = {}
-        for k, (key, done, error) in enumerate(pool.results(), 1):
-            _raise_storage(error)
-            if error is not None:
-                raise error
-            out[key.removeprefix("combine ")] = done
-            step("combining", f"bootstrapping the intervals: {key.removeprefix('combine ')} ({k}/{len(clips)})")
-        return out
-
-    return collect
+    return _CombinedElsewhere(pool, step, detectors, clips)
 
 
 def _load_of(run_dir: Path) -> tuple[float | None, int | None]:

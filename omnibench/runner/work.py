@@ -343,6 +343,17 @@ def combine_clip(run_dir: str, job_ids: list[str], settings: dict[str, Any], cli
     return combine_clip(evaluations, EvaluationSettings.model_validate(settings), clip_id)
 
 
+def combine_methods(run_dir: str, job_ids: list[str], settings: dict[str, Any]) -> dict[str, Any]:
+    """The run-wide part of a run's combination for the labels of ``job_ids`` (one detector's evaluate jobs over
+    all clips, plan order; ``omnibench.evaluation.api.combine_methods``): its ``method label -> MethodEvaluation``,
+    made on the executor beside the clips' parts."""
+    from omnibench.evaluation.api import combine_methods
+    from omnibench.evaluation.settings import EvaluationSettings
+
+    evaluations = rundir.job_evaluations(Path(run_dir), job_ids)
+    return combine_methods(evaluations, EvaluationSettings.model_validate(settings))
+
+
 def combine_evaluations(run_dir: str, job_ids: list[str], settings: dict[str, Any], out_dir: str) -> float:
     """Combine the stored evaluations of ``job_ids`` (plan order) under ``settings``; write ``out_dir/metrics.json``.
 

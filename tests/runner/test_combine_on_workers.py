@@ -1,5 +1,5 @@
-"""A run's clip-by-clip combination is made on the executor's workers while the runner combines the run's methods,
-and gives the metrics the runner's own process gives (one worker: everything in the runner's process)."""
+"""A run's combination is made on the executor's workers (each detector's run-wide methods, each clip's part) and
+gives the metrics the runner's own process gives (one worker: everything in the runner's process)."""
 
 from __future__ import annotations
 
@@ -40,16 +40,16 @@ def test_the_clips_parts_made_on_workers_equal_those_made_in_the_runner(tmp_path
     cfg = _two_clip_config(tmp_path)
     one = omnibench.run(cfg, workers=1)
     submitted = []
-    original = run_module._by_clip_on
+    original = run_module._combine_on
 
     def recording(pool, *args):
         collect = original(pool, *args)
         submitted.append((pool.workers, collect is not None))
         return collect
 
-    monkeypatch.setattr(run_module, "_by_clip_on", recording)
+    monkeypatch.setattr(run_module, "_combine_on", recording)
     two = omnibench.run(cfg, workers=2, run_dir=tmp_path / "two")
-    assert submitted == [(2, True)]  # the two clips' parts went to the workers
+    assert submitted == [(2, True)]  # the detector's methods and the two clips' parts went to the workers
     metrics, alone = metrics_of(two.run_dir), metrics_of(one.run_dir)
     assert set(metrics["by_clip"]) == {"sunny-s3", "sunny-s4"}
     # every number but the real-time claim's load average (the second run computed no job, so it recorded none)
