@@ -171,7 +171,99 @@ def write_text(path: str | Path, text: str) -> Path:
 
 def write_json(path: str | Path, obj: Any) -> Path:
     """Atomically write JSON (sorted keys, indented, NaN written as null)."""
-    return write_text(path, json.dumps(_jsonable(obj), indent=2, sort_keys=True, allow_nan=False) + "\n")
+    return write_text(path, json_text(obj) + "\n")
+
+
+def json_text(obj: Any) -> str:
+    """``obj`` as :func:`write_json` writes it: ``json.dumps`` of its plain values (NaN and infinities as null, NumPy
+    scalars as Python ones, paths as strings), 2-space indent, sorted keys.
+
+    The text of ``json.dumps(..., indent=2, sort_keys=True)``, made by one recursive walk instead of the standard
+    library's generator-based indented encoder (several times slower on a run's ``metrics.json``); a value of a type
+    it does not know takes the standard library's path, so that its error is the same.
+    """
+    out: list[str] = []
+    try:
+        _encode(obj, "\n", out)
+    except _Unknown:
+        return json.dumps(_jsonable(obj), indent=2, sort_keys=True, allow_nan=False)
+    return "".join(out)
+
+
+class _Unknown(Exception):
+    """A value :func:`json_text`'s walk leaves to ``json.dumps``."""
+
+
+def _encode(obj: Any, newline: str, out: list[str]) -> None:
+    """Append the indented JSON of ``obj`` to ``out``; ``newline`` is a line break and the indent of ``obj``'s line."""
+    kind = type(obj)
+    if kind is str:
+        out.append(_string(obj))
+    elif kind is float:
+        out.append(float.__repr__(obj) if obj - obj == 0.0 else "null")  # NaN and infinities give NaN
+    elif kind is int:
+        out.append(int.__repr__(obj))
+    elif kind is bool:
+        out.append("true" if obj else "false")
+    elif obj is None:
+        out.append("null")
+    elif kind is dict:
+        if not obj:
+            out.append("{}")
+            return
+        plain = {str(k): v for k, v in obj.items()}
+        inner = newline + "  "
+        lead = "{" + inner
+        for key in sorted(plain):
+            out.append(lead)
+            out.append(_string(key))
+            out.append(": ")
+            _encode(plain[key], inner, out)
+            lead = "," + inner
+        out.append(newline + "}")
+    elif kind is list or kind is tuple:
+        if not obj:
+            out.append("[]")
+            return
+        inner = newline + "  "
+        lead = "[" + inner
+        for value in obj:
+            out.append(lead)
+            _encode(value, inner, out)
+            lead = "," + inner
+        out.append(newline + "]")
+    else:
+        _encode_other(obj, newline, out)
+
+
+def _encode_other(obj: Any, newline: str, out: list[str]) -> None:
+    """:func:`_encode` of the values that are not exactly a JSON type: NumPy scalars, paths, subclasses."""
+    import numpy as np
+
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+        if type(obj) in (str, float, int, bool) or obj is None:
+            _encode(obj, newline, out)
+            return
+    if isinstance(obj, Path):
+        out.append(_string(str(obj)))
+    elif isinstance(obj, dict):
+        _encode(dict(obj), newline, out)
+    elif isinstance(obj, list | tuple):
+        _encode(list(obj), newline, out)
+    elif isinstance(obj, str):
+        out.append(_string(obj))
+    elif isinstance(obj, bool):
+        out.append("true" if obj else "false")
+    elif isinstance(obj, int):
+        out.append(int.__repr__(obj))
+    elif isinstance(obj, float):
+        out.append(float.__repr__(obj) if obj - obj == 0.0 else "null")
+    else:
+        raise _Unknown
+
+
+_string = json.encoder.encode_basestring_ascii
 
 
 def write_parquet(path: str | Path, df: pd.DataFrame) -> Path:
