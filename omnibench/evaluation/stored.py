@@ -139,13 +139,14 @@ def write_evaluations(path: str | Path, evaluations: list[JobEvaluation]) -> Pat
     return storage.write_text(path, json.dumps(payload, sort_keys=True, allow_nan=False) + "\n")
 
 
-def read_evaluations(path: str | Path, match_tables: bool = True) -> list[JobEvaluation]:
+def read_evaluations(path: str | Path, match_tables: bool = True, counts: bool = True) -> list[JobEvaluation]:
     """The job evaluations stored at ``path``; a file in another format or version is an OmnibenchError.
 
     With ``match_tables`` false the per-frame match tables are not decoded: each evaluation's ``matches_frame`` is
     an empty table. Combining needs only the families' counts, and a clip's match tables are the largest part of
     the file (the job folder keeps them as ``matches-<k>.parquet`` too); at [P]'s scale decoding them for every
-    job at once is what bounded a combine's memory (``docs/scale.md``).
+    job at once is what bounded a combine's memory (``docs/scale.md``). With ``counts`` false the families'
+    counts are not decoded either (``counts`` is empty): what the runner reads of a combination its executor makes.
     """
     data = storage.read_json(path, "job evaluation")
     if not isinstance(data, dict) or data.get("schema") != SCHEMA_VERSION:
@@ -153,10 +154,12 @@ def read_evaluations(path: str | Path, match_tables: bool = True) -> list[JobEva
                                         f" is not {SCHEMA_VERSION} (recompute with --force)")
     encoded = data.get("evaluations", [])
     skipped = []
-    if not match_tables:
+    if not match_tables or not counts:
         for entry in encoded if isinstance(encoded, list) else []:
             fields = entry.get("v") if isinstance(entry, dict) else None
-            if isinstance(fields, dict) and "matches_frame" in fields:
+            if not counts and isinstance(fields, dict) and "counts" in fields:
+                fields["counts"] = {"$": "dict", "v": []}
+            if not match_tables and isinstance(fields, dict) and "matches_frame" in fields:
                 fields["matches_frame"] = None
                 skipped.append(entry)
     try:

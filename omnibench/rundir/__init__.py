@@ -287,14 +287,15 @@ def write_metrics(run_dir: Path, evaluation: RunEvaluation) -> Path:
     return evaluation.save(Path(run_dir) / METRICS)
 
 
-def job_evaluations(run_dir: Path, job_ids: list[str], match_tables: bool = False) -> list[Any]:
+def job_evaluations(run_dir: Path, job_ids: list[str], match_tables: bool = False, counts: bool = True) -> list[Any]:
     """The stored job evaluations of the finished evaluate jobs among ``job_ids``, in that order; without their
-    per-frame match tables unless ``match_tables`` (each job folder's ``matches-<k>.parquet`` holds them)."""
+    per-frame match tables unless ``match_tables`` (each job folder's ``matches-<k>.parquet`` holds them), and
+    without their families' counts when not ``counts`` (``omnibench.evaluation.stored.read_evaluations``)."""
     out: list[Any] = []
     for job_id in job_ids:
         path = job_dir(run_dir, job_id) / EVALUATIONS
         if path.is_file():
-            out.extend(read_evaluations(path, match_tables=match_tables))
+            out.extend(read_evaluations(path, match_tables=match_tables, counts=counts))
     return out
 
 

@@ -440,7 +440,9 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     elsewhere = _combine_on(pool, plan, run_dir, loaded.config.evaluation, step) if pool is not None else None
     step("combining", f"reading {len(plan.eval_jobs)} job evaluations")
     try:
-        evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
+        # the executor combines the counts: the runner needs only each evaluation's labels and clip
+        evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs],
+                                             counts=elsewhere is None)
         if not evaluations:
             raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
         step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")

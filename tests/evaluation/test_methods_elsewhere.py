@@ -28,3 +28,15 @@ def test_methods_made_elsewhere_give_the_same_combination(build, tmp_path):
     assert asked == ["methods"] and list(elsewhere.methods) == ["d1", "d2"] and said == []
     here = rundir.write_metrics(tmp_path / "here", combine(jobs, settings))
     assert rundir.write_metrics(tmp_path / "elsewhere", elsewhere).read_bytes() == here.read_bytes()
+
+
+def test_evaluations_read_without_counts_keep_everything_else(build, tmp_path):
+    from omnibench.evaluation.stored import read_evaluations, write_evaluations
+
+    settings = EvaluationSettings(bootstrap=50)
+    jobs = _jobs(build, settings)
+    path = write_evaluations(tmp_path / "evaluations.json", jobs)
+    full, bare = read_evaluations(path, match_tables=False), read_evaluations(path, match_tables=False, counts=False)
+    assert [e.counts for e in bare] == [{}] * len(jobs) and all(e.counts for e in full)
+    for a, b in zip(full, bare, strict=True):
+        assert (a.clip_id, a.method_label, a.frames, a.notes) == (b.clip_id, b.method_label, b.frames, b.notes)
