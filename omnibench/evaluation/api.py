@@ -222,7 +222,8 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     ``step`` is called with a few words as each method of the run, then each clip, is combined (progress lines).
     ``by_clip``, when given, is called after the run's methods are combined and returns the clip-by-clip part,
     each clip's :func:`combine_clip` of the same jobs and settings made elsewhere (the runner has them made on its
-    executor meanwhile); it is used only when the jobs come from more than one clip.
+    executor, a detector's labels at a time); it is used only when the jobs come from more than one clip, and each
+    clip's methods are taken in the order of its jobs' labels.
     ``sections``, when given, combines only those families (the jobs must have been evaluated with at least them).
     ``methods``, when given, is called instead of combining the run's methods here and returns them, each label's
     :func:`combine_methods` of the same jobs and settings made elsewhere (the runner has them made on its executor,
@@ -255,7 +256,9 @@ def _with_clips(jobs: Sequence[JobEvaluation], settings: EvaluationSettings, met
         return RunEvaluation(methods=methods, settings=settings, by_clip={})
     if by_clip is not None:
         made = by_clip()
-        return RunEvaluation(methods=methods, settings=settings, by_clip={clip: made[clip] for clip in clips})
+        return RunEvaluation(methods=methods, settings=settings, by_clip={
+            clip: {label: made[clip][label] for label in dict.fromkeys(j.method_label for j in jobs if j.clip_id == clip)}
+            for clip in clips})
     clip_sections = by_clip_sections if sections is None else [
         s for s in sections if by_clip_sections is None or s in by_clip_sections]
     per_clip: dict[str, dict[str, MethodEvaluation]] = {}

@@ -470,62 +470,58 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
 
 
 class _CombinedElsewhere:
-    """The parts of a run's combination made on the executor: each detector's run-wide methods
-    (``work.combine_methods``) and each clip's part (``work.combine_clip``), collected as they finish."""
+    """A run's combination made on the executor, one job per detector (``work.combine_detector``: its labels'
+    run-wide methods and clip-by-clip parts), collected as the jobs finish."""
 
-    def __init__(self, pool, step, detectors: list[str], clips: list[str]) -> None:
-        self._pool, self._step = pool, step
-        self._detectors, self._clips = detectors, clips
-        self._done: dict[str, Any] | None = None
+    def __init__(self, pool, step, detectors: list[str]) -> None:
+        self._pool, self._step, self._detectors = pool, step, detectors
+        self._done: dict[str, work.DetectorParts] | None = None
 
-    def _collect(self) -> dict[str, Any]:
+    def _collect(self) -> dict[str, work.DetectorParts]:
         if self._done is None:
-            done: dict[str, Any] = {}
-            total = len(self._detectors) + len(self._clips)
+            done: dict[str, work.DetectorParts] = {}
             for k, (key, value, error) in enumerate(self._pool.results(), 1):
                 _raise_storage(error)
                 if error is not None:
                     raise error
                 done[key] = value
-                what = key.removeprefix("combine ")
-                self._step("combining", f"bootstrapping the intervals: {what} ({k}/{total})")
+                self._step("combining", f"bootstrapping the intervals: {key} ({k}/{len(self._detectors)})")
             self._done = done
         return self._done
 
     def methods(self) -> dict[str, Any]:
-        """``method label -> MethodEvaluation`` of every detector's labels (the caller orders them)."""
+        """``method label -> MethodEvaluation`` of every detector's labels (``combine`` orders them)."""
         done = self._collect()
-        return {label: m for detector in self._detectors for label, m in done[f"methods of {detector}"].items()}
+        return {label: m for d in self._detectors for label, m in done[f"methods of {d}"].methods.items()}
 
-    def by_clip(self) -> dict[str, Any]:
-        """``clip -> (method label -> MethodEvaluation)``."""
-        done = self._collect()
-        return {clip: done[f"combine {clip}"] for clip in self._clips}
+    def by_clip(self) -> dict[str, dict[str, Any]]:
+        """``clip -> (method label -> MethodEvaluation)`` of every detector's labels (``combine`` orders them)."""
+        out: dict[str, dict[str, Any]] = {}
+        for d in self._detectors:
+            for clip, methods in self._collect()[f"methods of {d}"].by_clip.items():
+                out.setdefault(clip, {}).update(methods)
+        return out
 
     def drain(self) -> None:
-        """Wait for the parts still running (after an error)."""
+        """Wait for the jobs still running (after an error)."""
         if self._done is None:
             for _ in self._pool.results():
                 pass
 
 
 def _combine_on(pool, plan: Plan, run_dir: Path, settings: EvaluationSettings, step) -> _CombinedElsewhere | None:
-    """Start the run's combination on the executor and return what collects it: each detector's run-wide methods
-    (its labels together, so that its trackers reuse its detection-rate cells), then each clip's part; None with one
-    worker or one clip (the runner's process combines everything itself). A worker reads the finished evaluations
-    among its jobs' (plan order)."""
+    """Start the run's combination on the executor, one job per detector (its labels over all clips and clip by
+    clip, from its evaluations read once), and return what collects it; None with one worker or one clip (the
+    runner's process combines everything itself). A worker reads the finished evaluations among its job's."""
     clips = list(dict.fromkeys(j.clip.clip_id for j in plan.eval_jobs))
     if pool.workers < 2 or len(clips) < 2:
         return None
     settings_json = settings.model_dump(mode="json")
     detectors = list(dict.fromkeys(j.detector.label for j in plan.eval_jobs))
-    for detector in detectors:  # the larger parts first: the clips' fill in after them
+    for detector in detectors:
         ids = [j.job_id for j in plan.eval_jobs if j.detector.label == detector]
-        pool.submit(f"methods of {detector}", work.combine_methods, str(run_dir), ids, settings_json)
-    for clip in clips:
-        ids = [j.job_id for j in plan.eval_jobs if j.clip.clip_id == clip]
-        pool.submit(f"combine {clip}", work.combine_clip, str(run_dir), ids, settings_json, clip)
-    return _CombinedElsewhere(pool, step, detectors, clips)
+        pool.submit(f"methods of {detector}", work.combine_detector, str(run_dir), ids, settings_json)
+    return _CombinedElsewhere(pool, step, detectors)
 
 
 def _load_of(run_dir: Path) -> tuple[float | None, int | None]:

@@ -343,15 +343,28 @@ def combine_clip(run_dir: str, job_ids: list[str], settings: dict[str, Any], cli
     return combine_clip(evaluations, EvaluationSettings.model_validate(settings), clip_id)
 
 
-def combine_methods(run_dir: str, job_ids: list[str], settings: dict[str, Any]) -> dict[str, Any]:
-    """The run-wide part of a run's combination for the labels of ``job_ids`` (one detector's evaluate jobs over
-    all clips, plan order; ``omnibench.evaluation.api.combine_methods``): its ``method label -> MethodEvaluation``,
-    made on the executor beside the clips' parts."""
-    from omnibench.evaluation.api import combine_methods
+@dataclass(frozen=True)
+class DetectorParts:
+    """A detector's part of a run's combination (:func:`combine_detector`): the run's methods of its labels, and
+    each clip's ``method label -> MethodEvaluation`` of them."""
+
+    methods: dict[str, Any]
+    by_clip: dict[str, dict[str, Any]]
+
+
+def combine_detector(run_dir: str, job_ids: list[str], settings: dict[str, Any]) -> DetectorParts:
+    """One detector's part of a run's combination from the stored evaluations of its evaluate jobs ``job_ids`` (all
+    clips, plan order), read once: its labels' run-wide methods (``omnibench.evaluation.api.combine_methods``: the
+    detector and its trackers, which reuse its detection-rate cells) and each clip's part of them
+    (``combine_clip``), made on the executor while the runner reads the evaluations' labels."""
+    from omnibench.evaluation.api import combine_clip, combine_methods
     from omnibench.evaluation.settings import EvaluationSettings
 
     evaluations = rundir.job_evaluations(Path(run_dir), job_ids)
-    return combine_methods(evaluations, EvaluationSettings.model_validate(settings))
+    parsed = EvaluationSettings.model_validate(settings)
+    clips = list(dict.fromkeys(e.clip_id for e in evaluations))
+    by_clip = {clip: combine_clip(evaluations, parsed, clip) for clip in clips}
+    return DetectorParts(combine_methods(evaluations, parsed), by_clip)
 
 
 def combine_evaluations(run_dir: str, job_ids: list[str], settings: dict[str, Any], out_dir: str) -> float:

@@ -1,5 +1,6 @@
-"""A run's combination is made on the executor's workers (each detector's run-wide methods, each clip's part) and
-gives the metrics the runner's own process gives (one worker: everything in the runner's process)."""
+"""A run's combination is made on the executor's workers (one job per detector: its run-wide methods and its
+clip-by-clip parts) and gives the metrics the runner's own process gives (one worker: everything in the runner's
+process)."""
 
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ def test_the_clips_parts_made_on_workers_equal_those_made_in_the_runner(tmp_path
 
     monkeypatch.setattr(run_module, "_combine_on", recording)
     two = omnibench.run(cfg, workers=2, run_dir=tmp_path / "two")
-    assert submitted == [(2, True)]  # the detector's methods and the two clips' parts went to the workers
+    assert submitted == [(2, True)]  # the detector's part went to the workers
     metrics, alone = metrics_of(two.run_dir), metrics_of(one.run_dir)
     assert set(metrics["by_clip"]) == {"sunny-s3", "sunny-s4"}
     # every number but the real-time claim's load average (the second run computed no job, so it recorded none)
