@@ -20,12 +20,13 @@ def test_methods_made_elsewhere_give_the_same_combination(build, tmp_path):
         parts = [combine_methods([j for j in jobs if j.method_label == label], settings) for label in ("d2", "d1")]
         return {label: m for part in parts for label, m in part.items()}  # d2 first: the order is the jobs'
 
-    def by_clip():
-        return {clip: combine_clip(jobs, settings, clip) for clip in ("a", "b")}
+    def by_clip():  # each clip's labels backwards, as parts collected detector by detector may come
+        return {clip: dict(reversed(combine_clip(jobs, settings, clip).items())) for clip in ("b", "a")}
 
     said: list[str] = []
     elsewhere = combine(jobs, settings, methods=methods_elsewhere, by_clip=by_clip, step=said.append)
     assert asked == ["methods"] and list(elsewhere.methods) == ["d1", "d2"] and said == []
+    assert list(elsewhere.by_clip) == ["a", "b"] and all(list(m) == ["d1", "d2"] for m in elsewhere.by_clip.values())
     here = rundir.write_metrics(tmp_path / "here", combine(jobs, settings))
     assert rundir.write_metrics(tmp_path / "elsewhere", elsewhere).read_bytes() == here.read_bytes()
 
