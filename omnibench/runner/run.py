@@ -35,7 +35,7 @@ from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.eta import evaluate_work, pass_work, render_work
-from omnibench.runner.executors import make_executor
+from omnibench.runner.executors import interrupts_held, make_executor
 from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
@@ -95,6 +95,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     try:
         manifest = _open_manifest(loaded, run_dir)
         pool = make_executor(kind, n_workers, address or exec_cfg.address)
+        _warm_workers(pool)
         with progress:
             outcome = _execute_in(loaded, run_dir, manifest, pool, progress, force)
     except KeyboardInterrupt:  # resumable: the run directory stays, marked interrupted (unless it has no manifest)
@@ -118,6 +119,18 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
         raise
     pool.close()
     return outcome
+
+
+def _warm_workers(pool) -> None:
+    """Start the executor's local workers now, each importing what evaluating and combining need (``work.warm``):
+    a run whose jobs all come from the cache would otherwise wait for them at its combination, the first use of its
+    workers. Nothing waits for these calls (they are not the executor's jobs)."""
+    local = pool.local_pool()
+    if local is None:
+        return
+    with interrupts_held():  # the pool starts a worker process on a submit
+        for _ in range(pool.workers):
+            local.submit(work.warm)
 
 
 def _open_manifest(loaded: LoadedConfig, run_dir: Path) -> Manifest:

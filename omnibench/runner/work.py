@@ -343,6 +343,16 @@ def combine_clip(run_dir: str, job_ids: list[str], settings: dict[str, Any], cli
     return combine_clip(evaluations, EvaluationSettings.model_validate(settings), clip_id)
 
 
+def warm() -> None:
+    """Import what a worker's evaluate and combine jobs need (the metric families and their numerical libraries)."""
+    from scipy.special import betaincinv, stdtrit  # noqa: F401  (the intervals' quantiles)
+
+    from omnibench import registry
+    from omnibench.evaluation import api  # noqa: F401
+
+    registry.metrics.infos()
+
+
 @dataclass(frozen=True)
 class DetectorParts:
     """A detector's part of a run's combination (:func:`combine_detector`): the run's methods of its labels, and
