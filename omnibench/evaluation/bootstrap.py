@@ -43,7 +43,14 @@ RngSource = np.random.Generator | Callable[[], np.random.Generator]
 
 def cell_rng(seed: int, key: str) -> np.random.Generator:
     """Generator seeded by ``seed`` and a stable hash of the cell name ``key``."""
-    return np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(key.encode("utf-8"))])
+    return np.random.Generator(np.random.PCG64(_seed_sequence(int(seed) & 0xFFFFFFFF, key)))
+
+
+@lru_cache(maxsize=4096)
+def _seed_sequence(seed: int, key: str) -> np.random.SeedSequence:
+    """The seed sequence of :func:`cell_rng` (what ``np.random.default_rng([seed, crc32(key)])`` makes its generator
+    from), made once per process for each cell name: every method and clip asks for the same cells."""
+    return np.random.SeedSequence([seed, zlib.crc32(key.encode("utf-8"))])
 
 
 def lazy_cell_rng(seed: int, key: str) -> Callable[[], np.random.Generator]:
@@ -76,6 +83,7 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
     tuple of float
         ``(low, high)``; ``(nan, nan)`` without units or resamples.
     """
+    packed = _packed(np.asarray(hits), np.asarray(totals))
     hits = np.asarray(hits, dtype=float)
     totals = np.asarray(totals, dtype=float)
     n = len(hits)
@@ -88,11 +96,36 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
     while done < resamples:
         b = min(per_chunk, resamples - done)
         idx = draw.integers(0, n, size=(b, n))
-        num = hits[idx].sum(axis=1)
-        den = totals[idx].sum(axis=1)
+        if packed is not None:
+            # both sums in one: whole numbers, exact whatever the order, so the same as the two float sums
+            both = packed[idx].sum(axis=1)
+            num, den = (both & _LOW).astype(float), (both >> _SHIFT).astype(float)
+        else:
+            num = hits[idx].sum(axis=1)
+            den = totals[idx].sum(axis=1)
         ratios.append(_ratios(num, den))
         done += b
     return _percentile(np.concatenate(ratios), confidence)
+
+
+#: Bits of the low half of a :func:`_packed` pair of counts, and its mask.
+_SHIFT = 31
+_LOW = (1 << _SHIFT) - 1
+
+
+def _packed(hits: np.ndarray, totals: np.ndarray) -> np.ndarray | None:
+    """``totals * 2**31 + hits`` as int64 when both are non-negative whole numbers whose sums over as many draws as
+    there are units stay below ``2**31`` (each half of a sum of packed values is then the sum of its half); else None."""
+    n = len(hits)
+    if not n or hits.shape != totals.shape or hits.ndim != 1 or int(hits.min()) < 0 or int(totals.min()) < 0:
+        return None
+    if max(float(hits.max()), float(totals.max())) * n >= 2.0 ** _SHIFT:
+        return None
+    whole = all(a.dtype.kind in "iub" or (a.dtype.kind == "f" and np.array_equal(a, np.round(a))) for a in (hits, totals))
+    if not whole:
+        return None
+    packed: np.ndarray = (totals.astype(np.int64) << _SHIFT) | hits.astype(np.int64)
+    return packed
 
 
 @lru_cache(maxsize=1024)
@@ -240,11 +273,35 @@ def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
 
 
 def _ratios(num: np.ndarray, den: np.ndarray) -> np.ndarray:
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan)
+    """``num / den`` where ``den > 0``, NaN elsewhere (no division by zero is made)."""
+    positive = den > 0
+    return np.where(positive, num / np.where(positive, den, 1.0), np.nan)
 
 
 def _percentile(ratios: np.ndarray, confidence: float) -> tuple[float, float]:
+    """The ``alpha`` and ``1 - alpha`` quantiles of the finite ``ratios`` (``alpha = (1 - confidence) / 2``).
+
+    ``np.nanquantile``'s default (linear) method computed for these two quantiles of one array: the
+    same index arithmetic and interpolation in float64, so the same values (NaN without any ratio).
+    """
     alpha = (1.0 - confidence) / 2.0
-    low, high = np.nanquantile(ratios, [alpha, 1.0 - alpha])
-    return float(low), float(high)
+    values = np.sort(ratios[~np.isnan(ratios)])
+    n = len(values)
+    if n == 0:
+        return math.nan, math.nan
+    return _quantile_of_sorted(values, alpha), _quantile_of_sorted(values, 1.0 - alpha)
+
+
+def _quantile_of_sorted(values: np.ndarray, q: float) -> float:
+    """Quantile ``q`` of sorted finite ``values`` by linear interpolation between neighbours, as NumPy takes it."""
+    n = len(values)
+    at = (n - 1) * q
+    if at >= n - 1:
+        return float(values[-1])
+    if at < 0:
+        return float(values[0])
+    below = math.floor(at)
+    gamma = at - below
+    low, high = float(values[below]), float(values[below + 1])
+    diff = high - low
+    return high - diff * (1.0 - gamma) if gamma >= 0.5 else low + diff * gamma

@@ -35,7 +35,7 @@ from omnibench.rundir.records import ClipEntry, DetectEntry, EvalJobEntry
 from omnibench.runner import work
 from omnibench.runner.claims import decide_claims, with_made_readings
 from omnibench.runner.eta import evaluate_work, pass_work, render_work
-from omnibench.runner.executors import make_executor
+from omnibench.runner.executors import interrupts_held, make_executor
 from omnibench.runner.folders import RunFolder, open_cache
 from omnibench.runner.inputs import keyed_ref
 from omnibench.runner.outcome import Failure, RunOutcome, describe
@@ -95,6 +95,7 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
     try:
         manifest = _open_manifest(loaded, run_dir)
         pool = make_executor(kind, n_workers, address or exec_cfg.address)
+        _warm_workers(pool)
         with progress:
             outcome = _execute_in(loaded, run_dir, manifest, pool, progress, force)
     except KeyboardInterrupt:  # resumable: the run directory stays, marked interrupted (unless it has no manifest)
@@ -118,6 +119,18 @@ def execute(loaded: LoadedConfig, *, run_dir: Path | None = None, workers: int |
         raise
     pool.close()
     return outcome
+
+
+def _warm_workers(pool) -> None:
+    """Start the executor's local workers now, each importing what evaluating and combining need (``work.warm``):
+    a run whose jobs all come from the cache would otherwise wait for them at its combination, the first use of its
+    workers. Nothing waits for these calls (they are not the executor's jobs)."""
+    local = pool.local_pool()
+    if local is None:
+        return
+    with interrupts_held():  # the pool starts a worker process on a submit
+        for _ in range(pool.workers):
+            local.submit(work.warm)
 
 
 def _open_manifest(loaded: LoadedConfig, run_dir: Path) -> Manifest:
@@ -454,20 +467,24 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     from omnibench.evaluation.api import combine
 
     step = progress.step if progress is not None else (lambda phase, what: None)
-    # plan order, never completion order: results do not depend on scheduling
+    # the parts made on the executor start first (they read their own evaluations); plan order, never completion
+    # order, for the results: they do not depend on scheduling
+    elsewhere = _combine_on(pool, plan, run_dir, loaded.config.evaluation, step) if pool is not None else None
     step("combining", f"reading {len(plan.eval_jobs)} job evaluations")
-    evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs])
-    if not evaluations:
-        raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
-    step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
-    by_clip = _by_clip_on(pool, plan, run_dir, loaded.config.evaluation, evaluations, step) if pool is not None \
-        else None
     try:
+        # the executor combines the counts: the runner needs only each evaluation's labels and clip
+        evaluations = rundir.job_evaluations(run_dir, [job.job_id for job in plan.eval_jobs],
+                                             counts=elsewhere is None)
+        if not evaluations:
+            raise OmnibenchError(loaded.source, "no job finished; nothing to evaluate")
+        step("combining", f"summing the counts of {len(evaluations)} evaluations and bootstrapping the intervals")
         result = combine(evaluations, loaded.config.evaluation,
-                         step=lambda what: step("combining", f"bootstrapping the intervals: {what}"), by_clip=by_clip)
+                         step=lambda what: step("combining", f"bootstrapping the intervals: {what}"),
+                         by_clip=elsewhere.by_clip if elsewhere is not None else None,
+                         methods=elsewhere.methods if elsewhere is not None else None)
     except BaseException:
-        for _ in pool.results() if by_clip is not None else ():  # the clips' parts still running
-            pass
+        if elsewhere is not None:
+            elsewhere.drain()  # the parts still running
         raise
     step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
@@ -484,29 +501,59 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     return result
 
 
-def _by_clip_on(pool, plan: Plan, run_dir: Path, settings: EvaluationSettings, evaluations: list,
-                step) -> Callable[[], dict[str, Any]] | None:
-    """Start each clip's part of the run's combination on the executor (``work.combine_clip``) and return what
-    collects them; None with one worker or one clip (the runner's process combines them itself)."""
-    clips = list(dict.fromkeys(e.clip_id for e in evaluations))
+class _CombinedElsewhere:
+    """A run's combination made on the executor, one job per detector (``work.combine_detector``: its labels'
+    run-wide methods and clip-by-clip parts), collected as the jobs finish."""
+
+    def __init__(self, pool, step, detectors: list[str]) -> None:
+        self._pool, self._step, self._detectors = pool, step, detectors
+        self._done: dict[str, work.DetectorParts] | None = None
+
+    def _collect(self) -> dict[str, work.DetectorParts]:
+        if self._done is None:
+            done: dict[str, work.DetectorParts] = {}
+            for k, (key, value, error) in enumerate(self._pool.results(), 1):
+                _raise_storage(error)
+                if error is not None:
+                    raise error
+                done[key] = value
+                self._step("combining", f"bootstrapping the intervals: {key} ({k}/{len(self._detectors)})")
+            self._done = done
+        return self._done
+
+    def methods(self) -> dict[str, Any]:
+        """``method label -> MethodEvaluation`` of every detector's labels (``combine`` orders them)."""
+        done = self._collect()
+        return {label: m for d in self._detectors for label, m in done[f"methods of {d}"].methods.items()}
+
+    def by_clip(self) -> dict[str, dict[str, Any]]:
+        """``clip -> (method label -> MethodEvaluation)`` of every detector's labels (``combine`` orders them)."""
+        out: dict[str, dict[str, Any]] = {}
+        for d in self._detectors:
+            for clip, methods in self._collect()[f"methods of {d}"].by_clip.items():
+                out.setdefault(clip, {}).update(methods)
+        return out
+
+    def drain(self) -> None:
+        """Wait for the jobs still running (after an error)."""
+        if self._done is None:
+            for _ in self._pool.results():
+                pass
+
+
+def _combine_on(pool, plan: Plan, run_dir: Path, settings: EvaluationSettings, step) -> _CombinedElsewhere | None:
+    """Start the run's combination on the executor, one job per detector (its labels over all clips and clip by
+    clip, from its evaluations read once), and return what collects it; None with one worker or one clip (the
+    runner's process combines everything itself). A worker reads the finished evaluations among its job's."""
+    clips = list(dict.fromkeys(j.clip.clip_id for j in plan.eval_jobs))
     if pool.workers < 2 or len(clips) < 2:
         return None
     settings_json = settings.model_dump(mode="json")
-    for clip in clips:  # plan order; a worker reads the finished ones among them, as the runner did
-        ids = [j.job_id for j in plan.eval_jobs if j.clip.clip_id == clip]
-        pool.submit(f"combine {clip}", work.combine_clip, str(run_dir), ids, settings_json, clip)
-
-    def collect() -> dict[str, Any]:
-        out = {}
-        for k, (key, done, error) in enumerate(pool.results(), 1):
-            _raise_storage(error)
-            if error is not None:
-                raise error
-            out[key.removeprefix("combine ")] = done
-            step("combining", f"bootstrapping the intervals: {key.removeprefix('combine ')} ({k}/{len(clips)})")
-        return out
-
-    return collect
+    detectors = list(dict.fromkeys(j.detector.label for j in plan.eval_jobs))
+    for detector in detectors:
+        ids = [j.job_id for j in plan.eval_jobs if j.detector.label == detector]
+        pool.submit(f"methods of {detector}", work.combine_detector, str(run_dir), ids, settings_json)
+    return _CombinedElsewhere(pool, step, detectors)
 
 
 def _load_of(run_dir: Path) -> tuple[float | None, int | None]:
