@@ -51,7 +51,7 @@ run-check:
 	echo "run-check: the base install ran configs/quick.yaml"
 
 # The README's test command. It leaves out the tests marked slow (SIGKILL-and-resume, the gate, the real-clip
-# accuracy runs: about 14 of the suite's 21 minutes on 2 cores) unless OMNIBENCH_SLOW_TESTS=1, which .ci/run
+# accuracy runs: about 16 of the suite's 24 minutes on 2 cores) unless OMNIBENCH_SLOW_TESTS=1, which .ci/run
 # sets, so CI runs every test. `make test-all` runs them all locally.
 test: $(STAMP_DEV)
 	$(BIN)/python -m pytest $(if $(filter 1,$(OMNIBENCH_SLOW_TESTS)),,-m "not slow") $(PYTEST_ARGS)
