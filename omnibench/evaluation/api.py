@@ -230,12 +230,12 @@ def combine(jobs: Sequence[JobEvaluation], settings: EvaluationSettings,
     a detector's labels together); they are taken in the order of the jobs' labels.
     """
     say = step if step is not None else (lambda what: None)
-    families = build(settings, sections)
     if methods is not None:
         made_methods = methods()
         run_methods = {label: made_methods[label] for label in dict.fromkeys(j.method_label for j in jobs)}
     else:
-        run_methods = _combine_methods(jobs, families, lambda label, k, n: say(f"method {label} ({k}/{n})"))
+        run_methods = _combine_methods(jobs, build(settings, sections),
+                                       lambda label, k, n: say(f"method {label} ({k}/{n})"))
     return _with_clips(jobs, settings, run_methods, by_clip_sections, say, by_clip, sections)
 
 

@@ -332,17 +332,6 @@ def _progress_callback(progress: Any, key: str):
     return cb
 
 
-def combine_clip(run_dir: str, job_ids: list[str], settings: dict[str, Any], clip_id: str) -> dict[str, Any]:
-    """The clip-by-clip part of a run's combination for one clip (``omnibench.evaluation.api.combine_clip``) from the
-    stored evaluations of ``job_ids`` (plan order): its ``method label -> MethodEvaluation``, made on the executor
-    while the runner combines the run's methods."""
-    from omnibench.evaluation.api import combine_clip
-    from omnibench.evaluation.settings import EvaluationSettings
-
-    evaluations = rundir.job_evaluations(Path(run_dir), job_ids)
-    return combine_clip(evaluations, EvaluationSettings.model_validate(settings), clip_id)
-
-
 def warm() -> None:
     """Import what a worker's evaluate and combine jobs need (the metric families and their numerical libraries)."""
     from scipy.special import betaincinv, stdtrit  # noqa: F401  (the intervals' quantiles)

@@ -73,7 +73,7 @@ def made_elsewhere(fn: Callable[P, RenderedFigure]) -> Callable[P, RenderedFigur
         pool = _POOL.get()
         if pool is None:
             return fn(*args, **kwargs)
-        return FigureLater(pool.submit(_call, fn.__module__, fn.__qualname__, args, kwargs))
+        return FigureLater(pool.submit(_run, fn.__module__, fn.__qualname__, args, kwargs))
 
     return call
 
@@ -156,11 +156,7 @@ def _ready() -> None:
         importlib.import_module(f"{package.__name__}.{info.name}")
 
 
-def _call(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> RenderedFigure:
-    figure: RenderedFigure = getattr(importlib.import_module(module), name)(*args, **kwargs)  # no pool here: in place
-    return figure
-
-
 def _run(module: str, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
-    """:func:`elsewhere`'s call in a worker (no pool there: anything it calls runs in place)."""
+    """A call of :func:`elsewhere` or of a :func:`made_elsewhere` figure in a worker, the function imported by name
+    (no pool there: anything it calls, a decorated figure function too, runs in place)."""
     return getattr(importlib.import_module(module), name)(*args, **kwargs)
