@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import fnmatch
 import re
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -434,10 +434,15 @@ class PackedSource(FrameSource):
         """Frame ``i`` (0-based) alone."""
         return self._reader.frame(i)
 
-    def frames_at(self, indices: Iterable[int]) -> Iterator[tuple[int, np.ndarray]]:
+    def frames_at(self, indices: Iterable[int],
+                  rows: Mapping[int, Collection[int] | np.ndarray] | None = None) -> Iterator[tuple[int, np.ndarray]]:
         """``(i, frame i)`` of the frames ``indices`` (ascending), each keyframe run decoded once
-        (:meth:`omnibench.clips.packed.reader.PackedReader.frames_at`)."""
-        return self._reader.frames_at(indices)
+        (:meth:`omnibench.clips.packed.reader.PackedReader.frames_at`).
+
+        With ``rows`` (frame index -> the rows the caller will read) only the strips of the store holding those
+        rows are decoded: a frame has the bytes of the whole frame in those strips and zeros elsewhere.
+        """
+        return self._reader.frames_at(indices, rows)
 
 
 def open_source(path: str | Path, pattern: str | None = None, fps: float | None = None,

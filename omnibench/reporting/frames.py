@@ -13,6 +13,7 @@ frames do not depend on the read order).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 
 import cv2
@@ -79,10 +80,52 @@ def regions_at(clip: Clip, image_size: tuple[int, int],
                windows: Mapping[int, Sequence[Window]]) -> Iterator[tuple[int, list[np.ndarray]]]:
     """``(index, patches)`` of the frames in ``windows``, in ascending order: the pixels ``np.ix_(rows, cols)`` of
     each window of that frame's processing image, byte for byte, converting only those pixels where it can
-    (:func:`processing_region`). Indices past the clip's end are not yielded."""
+    (:func:`processing_region`). Indices past the clip's end are not yielded.
+
+    Where the windows are remapped alone and the frame source reads chosen rows (``frames_at(indices, rows)``: the
+    packed store decodes only the strips holding them, ``docs/frames.md``), each frame is read only in the source
+    rows its windows' remap reads (:func:`source_rows`); the patches are the same bytes.
+    """
     take = processing_region(clip, image_size)
-    for index, frame in raw_frames_at(clip, windows):
-        yield index, [take(frame, rows, cols) for rows, cols in windows[index]]
+    select = getattr(clip.open_frames, "frames_at", None)
+    maps = _remap_maps(clip, image_size)
+    rows: dict[int, np.ndarray] | None = None
+    if maps is not None and callable(select) and "rows" in inspect.signature(select).parameters:
+        map1, height = maps
+        rows = {index: source_rows(map1, at, height) for index, at in windows.items()}
+    for index, frame in raw_frames_at(clip, windows, rows):
+        yield index, [take(frame, r, c) for r, c in windows[index]]
+
+
+def source_rows(map1: np.ndarray, windows: Sequence[Window], height: int) -> np.ndarray:
+    """The rows of a source frame of ``height`` rows that ``cv2.remap`` with the fixed-point map ``map1``
+    (``CV_16SC2``: integer ``x, y`` per output pixel) reads for the output pixels of ``windows``, ascending.
+
+    Bilinear interpolation reads rows ``y`` and ``y + 1`` of each output pixel; rows outside the frame are the
+    constant border and are read from nowhere.
+    """
+    need = np.zeros(height + 4, bool)  # row r at need[r + 2], for r from -2 to height + 1
+    for rows, cols in windows:
+        y = _window(map1[..., 1], rows, cols).ravel().astype(np.int64)
+        np.clip(y, -2, height, out=y)
+        need[y + 2] = True
+        need[y + 3] = True
+    return np.flatnonzero(need[2:height + 2])
+
+
+def _remap_maps(clip: Clip, image_size: tuple[int, int]) -> tuple[np.ndarray, int] | None:
+    """``(map1, source height)`` when :func:`processing_region` remaps windows alone (a dual-fisheye clip converted
+    at the processing size without a blend band), else None."""
+    if clip.info.projection != "dual_fisheye":
+        return None
+    from omnibench.clips.camera import converter_for
+
+    size = (int(image_size[0]), int(image_size[1]))
+    converter = converter_for(clip.info, size)
+    map1, map2 = converter.maps
+    if converter.blend_deg or map2.shape[:2] != (size[1], size[0]):
+        return None
+    return map1, int(converter.calib.frame_size[1])
 
 
 def processing_region(clip: Clip, image_size: tuple[int, int]) -> Callable[[np.ndarray, np.ndarray, np.ndarray],
@@ -117,8 +160,12 @@ def _window(image: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray
     return np.ascontiguousarray(image.take(rows, axis=0).take(cols, axis=1))
 
 
-def raw_frames_at(clip: Clip, indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
+def raw_frames_at(clip: Clip, indices: Collection[int],
+                  rows: Mapping[int, np.ndarray] | None = None) -> Iterator[tuple[int, np.ndarray]]:
     """``(index, frame)`` of the frames ``indices`` of ``clip`` as stored, in ascending order.
+
+    With ``rows`` (only for a source whose ``frames_at`` takes them) a frame is read only in the rows
+    ``rows[index]`` (and what the source reads with them; the rest may be zeros).
 
     A frame source that reads chosen frames itself (``frames_at``: the packed store decodes each keyframe run
     once, up to the last frame wanted in it) does so; one with random access alone (``frame(i)``) is read at
@@ -131,7 +178,8 @@ def raw_frames_at(clip: Clip, indices: Collection[int]) -> Iterator[tuple[int, n
         return
     select = getattr(clip.open_frames, "frames_at", None)
     if callable(select):
-        for index, frame in select(i for i in wanted if i < clip.info.num_frames):
+        chosen = [i for i in wanted if i < clip.info.num_frames]
+        for index, frame in (select(chosen) if rows is None else select(chosen, rows=rows)):
             yield int(index), frame
         return
     reader = getattr(clip.open_frames, "frame", None)

@@ -8,9 +8,14 @@ Compression runs with the GIL released, so the store's writer thread overlaps re
 
 from __future__ import annotations
 
+import struct
+from collections.abc import Sequence
 from functools import lru_cache
 
 import numpy as np
+
+#: Rows ``(first, end)`` of one strip of a frame.
+Strip = tuple[int, int]
 
 #: Zstandard level of the blocks of a swaying camera's clip. Against the library's default (3), level 6
 #: stores 8-12 % less and decodes the differences of a swaying camera (``wind``) faster (0.1-1.7 ms of
@@ -34,7 +39,7 @@ def compress(array: np.ndarray, level: int = LEVEL) -> bytes:
     return _codec(level).compress(np.ascontiguousarray(array, dtype=np.uint8), asbytes=True)
 
 
-def decompress(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
+def decompress(blob: bytes | memoryview, shape: tuple[int, ...]) -> np.ndarray:
     """The read-only ``uint8`` array of ``shape`` that ``blob`` holds.
 
     Raises
@@ -52,3 +57,31 @@ def decompress(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
     if buf.size != nbytes:
         raise ValueError(f"holds {buf.size} bytes, expected {nbytes}")
     return np.frombuffer(buf, np.uint8).reshape(shape)
+
+
+def compress_strips(frame: np.ndarray, strips: Sequence[Strip], level: int = LEVEL) -> bytes:
+    """A strip block of ``frame``: the compressed lengths of its ``strips`` (``uint32`` each), then each strip
+    ``frame[first:end]`` as its own Zstandard frame at ``level``, in order (``docs/frames.md``, Store layout)."""
+    parts = [compress(frame[first:end], level) for first, end in strips]
+    return struct.pack(f"<{len(parts)}I", *(len(p) for p in parts)) + b"".join(parts)
+
+
+def strip_spans(blob: bytes | memoryview, count: int) -> list[tuple[int, int]]:
+    """``(start, end)`` in ``blob`` of each of the ``count`` compressed strips of a strip block.
+
+    Raises
+    ------
+    ValueError
+        When the table of lengths does not fit ``blob`` or its lengths do not add up to the rest of it.
+    """
+    table = 4 * count
+    if len(blob) < table:
+        raise ValueError(f"the block is shorter than its table of {count} strips")
+    lengths = struct.unpack_from(f"<{count}I", blob)
+    if table + sum(lengths) != len(blob):
+        raise ValueError(f"its {count} strips' lengths do not add up to the block")
+    spans, at = [], table
+    for n in lengths:
+        spans.append((at, at + n))
+        at += n
+    return spans

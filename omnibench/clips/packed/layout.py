@@ -4,11 +4,16 @@ All integers are little-endian. In file order (``docs/frames.md``, "Store layout
 
 1. header: ``MAGIC`` (8 bytes), format version (``uint32``), length of the header text
    (``uint32``), then the header text, UTF-8 JSON: ``size`` ``[W, H]``, ``codec``,
-   ``keyframe_interval`` and ``noise_bank`` (``[Hb, Wb]``, or null for a noise-free sensor);
-2. blocks, each one compressed byte string: the noise bank's positive and negative parts
-   (when there is a bank), then one block per frame, a keyframe (the noise-free frame) every
+   ``keyframe_interval``, ``noise_bank`` (``[Hb, Wb]``, or null for a noise-free sensor) and,
+   from version 2, ``strip_rows``;
+2. blocks: the noise bank's positive and negative parts (when there is a bank), each one
+   Zstandard frame, then one block per frame, a keyframe (the noise-free frame) every
    ``keyframe_interval`` frames from frame 0 and otherwise the difference to the previous
-   noise-free frame (``uint8``, modulo 256);
+   noise-free frame (``uint8``, modulo 256). In version 2 a frame block holds the frame as
+   horizontal strips of ``strip_rows`` rows (the last one shorter), each an independent
+   Zstandard frame, after a table of their compressed lengths (one ``uint32`` per strip), so
+   that a reader decodes the strips it needs alone; in version 1 it is one Zstandard frame
+   (one strip of the whole frame);
 3. index: one :data:`INDEX_DTYPE` row per block: offset, length, CRC-32 of the compressed
    bytes, and the frame's noise offset ``(dy, dx)``;
 4. end record (:data:`END_BYTES` bytes): offset of the index, number of blocks, CRC-32 of
@@ -34,7 +39,10 @@ from omnibench.errors import OmnibenchError
 STORE_SUFFIX = ".obf"
 MAGIC = b"OBFRAMES"
 END_MAGIC = b"OBFEND\x00\x00"
-FORMAT_VERSION = 1
+#: The version the writer writes; every version from 1 up to it is read.
+FORMAT_VERSION = 2
+#: Rows of a strip of the frame blocks of a version-2 store (docs/frames.md: measured against 40, 160 and 640).
+STRIP_ROWS = 80
 CODEC = "zstd"
 _HEAD = struct.Struct("<8sII")
 _END = struct.Struct("<QQII8s")
@@ -56,6 +64,9 @@ class StoreHeader:
         A keyframe every this many frames, from frame 0.
     bank_shape : tuple of int or None
         ``(Hb, Wb)`` of the noise bank; None when the frames carry no sensor noise.
+    strip_rows : int or None
+        Rows of a strip of a frame block (version 2); None for a version-1 store, whose
+        blocks are one strip of the whole frame.
     codec : str
         Compression of every block (``zstd``).
     """
@@ -63,7 +74,20 @@ class StoreHeader:
     size: tuple[int, int]
     keyframe_interval: int
     bank_shape: tuple[int, int] | None
+    strip_rows: int | None = STRIP_ROWS
     codec: str = CODEC
+
+    @property
+    def version(self) -> int:
+        """Format version of the store: 1 without strips, else 2."""
+        return 1 if self.strip_rows is None else 2
+
+    @property
+    def strip_bounds(self) -> tuple[tuple[int, int], ...]:
+        """``(first row, end row)`` of each strip of a frame block, top to bottom."""
+        h = self.size[1]
+        r = h if self.strip_rows is None else self.strip_rows
+        return tuple((y, min(y + r, h)) for y in range(0, h, r))
 
     @property
     def frame_shape(self) -> tuple[int, int, int]:
@@ -77,11 +101,13 @@ class StoreHeader:
 
     def encode(self) -> bytes:
         """Header bytes (magic, version, text)."""
-        text = json.dumps({"format": "omnibench-frames", "size": list(self.size), "codec": self.codec,
-                           "keyframe_interval": self.keyframe_interval,
-                           "noise_bank": list(self.bank_shape) if self.bank_shape is not None else None},
-                          sort_keys=True).encode("utf-8")
-        return _HEAD.pack(MAGIC, FORMAT_VERSION, len(text)) + text
+        doc: dict[str, Any] = {"format": "omnibench-frames", "size": list(self.size), "codec": self.codec,
+                               "keyframe_interval": self.keyframe_interval,
+                               "noise_bank": list(self.bank_shape) if self.bank_shape is not None else None}
+        if self.strip_rows is not None:
+            doc["strip_rows"] = self.strip_rows
+        text = json.dumps(doc, sort_keys=True).encode("utf-8")
+        return _HEAD.pack(MAGIC, self.version, len(text)) + text
 
 
 @dataclass(frozen=True)
@@ -130,6 +156,8 @@ def read_layout(path: Path) -> StoreLayout:
             if len(head) < _HEAD.size or head[:8] != MAGIC:
                 raise OmnibenchError(where, "not an omnibench frame store (bad magic bytes)")
             _, version, text_len = _HEAD.unpack(head)
+            if version < 1:
+                raise OmnibenchError(where, f"damaged frame store: format version {version}")
             if version > FORMAT_VERSION:
                 raise OmnibenchError(where, f"frame store format version {version} is newer than this omnibench "
                                      f"reads ({FORMAT_VERSION}); upgrade omnibench or generate the clip again")
@@ -143,7 +171,7 @@ def read_layout(path: Path) -> StoreLayout:
                 raise OmnibenchError(where, "damaged frame store: no end record (truncated, or its writer was stopped)")
             if zlib.crc32(text) != text_crc:
                 raise OmnibenchError(where, "damaged frame store: the header fails its checksum")
-            header = _parse_header(text, where)
+            header = _parse_header(text, version, where)
             index_bytes = blocks * INDEX_DTYPE.itemsize
             if index_offset < header_end or index_offset + index_bytes != size - END_BYTES:
                 raise OmnibenchError(where, "damaged frame store: the end record does not match the file's length")
@@ -159,7 +187,7 @@ def read_layout(path: Path) -> StoreLayout:
     return layout
 
 
-def _parse_header(text: bytes, where: str) -> StoreHeader:
+def _parse_header(text: bytes, version: int, where: str) -> StoreHeader:
     try:
         doc: Any = json.loads(text.decode("utf-8"))
         w, h = (int(v) for v in doc["size"])
@@ -167,12 +195,13 @@ def _parse_header(text: bytes, where: str) -> StoreHeader:
         bank = doc["noise_bank"]
         bank_shape = None if bank is None else (int(bank[0]), int(bank[1]))
         codec = str(doc["codec"])
+        strip_rows = None if version == 1 else int(doc["strip_rows"])
     except (ValueError, KeyError, TypeError, IndexError, UnicodeDecodeError) as exc:
         raise OmnibenchError(where, f"damaged frame store: unreadable header ({type(exc).__name__})") from None
-    if codec != CODEC or w <= 0 or h <= 0 or interval <= 0:
+    if codec != CODEC or w <= 0 or h <= 0 or interval <= 0 or (strip_rows is not None and strip_rows <= 0):
         raise OmnibenchError(where, f"unsupported frame store header (codec {codec!r}, size {w}x{h}, "
-                             f"keyframe interval {interval})")
-    return StoreHeader((w, h), interval, bank_shape, codec)
+                             f"keyframe interval {interval}, strip rows {strip_rows})")
+    return StoreHeader((w, h), interval, bank_shape, strip_rows, codec)
 
 
 def _check_index(layout: StoreLayout, index_offset: int, where: str) -> None:

@@ -55,11 +55,16 @@ class NoiseBank:
         (h, w), (dy, dx) = frame_shape, offset
         return 0 <= dy and 0 <= dx and dy + h <= self.shape[0] and dx + w <= self.shape[1]
 
-    def add_to(self, clean: np.ndarray, offset: NoiseOffset) -> np.ndarray:
-        """``clip(clean + noise window at offset, 0, 255)`` as a new ``uint8`` array (``clean`` is not modified)."""
+    def add_to(self, clean: np.ndarray, offset: NoiseOffset, out: np.ndarray | None = None) -> np.ndarray:
+        """``clip(clean + noise window at offset, 0, 255)`` as a new ``uint8`` array (``clean`` is not modified).
+
+        With ``out`` (a C-contiguous ``uint8`` array of ``clean``'s shape, e.g. rows of a larger frame) the
+        sum is written there and ``out`` returned. Rows ``r0:r1`` of a frame at ``(dy, dx)`` are the rows
+        of ``clean[r0:r1]`` at ``(dy + r0, dx)``: the add is per pixel.
+        """
         h, w = clean.shape[:2]
         dy, dx = offset
-        out = cv2.add(clean, self.positive[dy:dy + h, dx:dx + w])
+        out = cv2.add(clean, self.positive[dy:dy + h, dx:dx + w], dst=out)
         return cv2.subtract(out, self.negative[dy:dy + h, dx:dx + w], dst=out)
 
 

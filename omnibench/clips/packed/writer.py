@@ -10,12 +10,21 @@ reading frame ``i`` alone. Measurements and the choice: ``docs/frames.md``.
 from __future__ import annotations
 
 import zlib
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from omnibench.clips.packed import codec
-from omnibench.clips.packed.layout import BANK_BLOCKS, END_BYTES, INDEX_DTYPE, StoreHeader, encode_end, header_text_crc
+from omnibench.clips.packed.layout import (
+    BANK_BLOCKS,
+    END_BYTES,
+    INDEX_DTYPE,
+    STRIP_ROWS,
+    StoreHeader,
+    encode_end,
+    header_text_crc,
+)
 from omnibench.clips.packed.noise import NoiseBank, SensorFrame
 from omnibench.errors import OmnibenchError, StorageError, os_error
 
@@ -57,13 +66,21 @@ class PackedWriter:
     level : int
         Zstandard level of the blocks (:data:`~omnibench.clips.packed.codec.LEVEL`, or
         :data:`~omnibench.clips.packed.codec.FIXED_CAMERA_LEVEL` for a fixed camera's frames).
+    strip_rows : int or None
+        Rows of each independently compressed strip of a frame block (format version 2,
+        :data:`~omnibench.clips.packed.layout.STRIP_ROWS`); None writes a version-1 store, one
+        Zstandard frame per block (for measurements and compatibility tests).
     """
 
     def __init__(self, path: Path, size: tuple[int, int], keyframe_interval: int = KEYFRAME_INTERVAL,
-                 level: int = codec.LEVEL) -> None:
+                 level: int = codec.LEVEL, strip_rows: int | None = STRIP_ROWS) -> None:
         self.path, self.size, self.count = Path(path), (int(size[0]), int(size[1])), 0
         self.keyframe_interval = int(keyframe_interval)
         self.level = int(level)
+        if strip_rows is not None and int(strip_rows) <= 0:
+            raise ValueError(f"strip_rows must be positive, got {strip_rows}")
+        self._header = StoreHeader(self.size, self.keyframe_interval, None,
+                                   None if strip_rows is None else int(strip_rows))
         self._shape = (self.size[1], self.size[0], 3)
         self._rows: list[tuple[int, int, int, int, int]] = []
         self._bank: NoiseBank | None = None
@@ -88,7 +105,10 @@ class PackedWriter:
             raise OmnibenchError(f"{self.path} frame {self.count}", f"noise offset {frame.offset} lies outside the bank")
         key = self.count % self.keyframe_interval == 0
         payload = clean if key else np.subtract(clean, self._prev)  # uint8: modulo 256
-        self._block(codec.compress(payload, self.level), frame.offset)
+        if self._header.strip_rows is None:
+            self._block(codec.compress(payload, self.level), frame.offset)
+        else:
+            self._block(codec.compress_strips(payload, self._header.strip_bounds, self.level), frame.offset)
         self._prev = clean
         self.count += 1
 
@@ -105,7 +125,7 @@ class PackedWriter:
 
     def _start(self, bank: NoiseBank | None) -> None:
         self._bank = bank
-        header = StoreHeader(self.size, self.keyframe_interval, bank.shape if bank is not None else None).encode()
+        header = replace(self._header, bank_shape=bank.shape if bank is not None else None).encode()
         self._text_crc = header_text_crc(header)
         self._guard(lambda: self._fh.write(header))
         self._offset = len(header)
