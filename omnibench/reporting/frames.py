@@ -84,33 +84,37 @@ def regions_at(clip: Clip, image_size: tuple[int, int],
 
     Where the windows are remapped alone and the frame source reads chosen rows (``frames_at(indices, rows)``: the
     packed store decodes only the strips holding them, ``docs/frames.md``), each frame is read only in the source
-    rows its windows' remap reads (:func:`source_rows`); the patches are the same bytes.
+    rows its windows' remap reads (:func:`source_rows`) and the strips holding them; the patches are the same bytes.
     """
     take = processing_region(clip, image_size)
     select = getattr(clip.open_frames, "frames_at", None)
     maps = _remap_maps(clip, image_size)
     rows: dict[int, np.ndarray] | None = None
     if maps is not None and callable(select) and "rows" in inspect.signature(select).parameters:
-        map1, height = maps
-        rows = {index: source_rows(map1, at, height) for index, at in windows.items()}
+        ys, height = np.ascontiguousarray(maps[0][..., 1]), maps[1]  # the y plane, read window by window
+        rows = {index: source_rows(ys, at, height) for index, at in windows.items()}
     for index, frame in raw_frames_at(clip, windows, rows):
         yield index, [take(frame, r, c) for r, c in windows[index]]
 
 
 def source_rows(map1: np.ndarray, windows: Sequence[Window], height: int) -> np.ndarray:
-    """The rows of a source frame of ``height`` rows that ``cv2.remap`` with the fixed-point map ``map1``
-    (``CV_16SC2``: integer ``x, y`` per output pixel) reads for the output pixels of ``windows``, ascending.
+    """Rows of a source frame of ``height`` rows, ascending, that hold every row ``cv2.remap`` with the fixed-point
+    map ``map1`` (``CV_16SC2``: integer ``x, y`` per output pixel; or its ``y`` plane alone, ``(H, W)``) reads for
+    the output pixels of ``windows``.
 
-    Bilinear interpolation reads rows ``y`` and ``y + 1`` of each output pixel; rows outside the frame are the
-    constant border and are read from nowhere.
+    Bilinear interpolation reads rows ``y`` and ``y + 1`` of each output pixel; a window takes every row from the
+    least ``y`` of its pixels to the greatest ``y + 1``, inside the frame (rows outside it are the constant
+    border). That range can hold a few rows the remap does not read (a window whose pixels come from two lenses),
+    never fewer: on the main job's crops it gives the same strips of the frame store as the rows read one by one
+    (``docs/frames.md``, Strips), for a fraction of the work.
     """
-    need = np.zeros(height + 4, bool)  # row r at need[r + 2], for r from -2 to height + 1
+    ys = map1[..., 1] if map1.ndim == 3 else map1
+    need = np.zeros(height, bool)
     for rows, cols in windows:
-        y = _window(map1[..., 1], rows, cols).ravel().astype(np.int64)
-        np.clip(y, -2, height, out=y)
-        need[y + 2] = True
-        need[y + 3] = True
-    return np.flatnonzero(need[2:height + 2])
+        y = _window(ys, rows, cols)
+        if y.size:
+            need[max(int(y.min()), 0):min(int(y.max()) + 2, height)] = True
+    return np.flatnonzero(need)
 
 
 def _remap_maps(clip: Clip, image_size: tuple[int, int]) -> tuple[np.ndarray, int] | None:

@@ -1,7 +1,7 @@
 """The galleries' crops read only the source rows their remap reads, from the strips of the packed store.
 
-``frames.source_rows`` gives the rows ``cv2.remap`` reads for a window (``y`` and ``y + 1`` of each output
-pixel, inside the frame); ``frames.regions_at`` on a clip whose store is cut in thin strips passes them to
+``frames.source_rows`` gives rows holding every row ``cv2.remap`` reads for a window (``y`` and ``y + 1`` of each
+output pixel, inside the frame); ``frames.regions_at`` on a clip whose store is cut in thin strips passes them to
 the store, which decodes fewer rows, and the patches are the bytes of the whole-frame path.
 """
 
@@ -70,13 +70,18 @@ def _windows() -> dict[int, list]:
     return out
 
 
-def test_source_rows_are_the_rows_bilinear_remap_reads() -> None:
+def test_source_rows_span_the_rows_bilinear_remap_reads_window_by_window() -> None:
     map1 = np.zeros((3, 4, 2), np.int16)
-    map1[..., 1] = [[-5, -1, 0, 3], [9, 9, 8, 3], [20, 2, 7, 0]]  # y per output pixel of a 10-row source
-    windows = [(np.array([0]), np.array([0, 1])), (np.array([1, 2]), np.array([0, 3]))]
-    # (-5, -1): rows -5, -4, -1, 0 -> 0; (9, 3), (20, 0): 9, 10, 3, 4, 20, 21, 0, 1 -> 0, 1, 3, 4, 9
-    assert source_rows(map1, windows, 10).tolist() == [0, 1, 3, 4, 9]
-    assert source_rows(map1, [], 10).tolist() == []
+    map1[..., 1] = [[-5, -1, 0, 20], [9, 9, 8, 3], [20, 2, 7, 0]]  # y per output pixel of a 10-row source
+    a = (np.array([0]), np.array([0, 1]))        # y -5, -1: rows -5, -4, -1, 0 -> 0
+    b = (np.array([1]), np.array([2, 3]))        # y 8, 3: rows 3 to 9 (9 read for y = 8; 10 is outside)
+    c = (np.array([2]), np.array([1, 2]))        # y 2, 7: rows 2 to 8
+    outside = (np.array([0]), np.array([3]))     # y 20: no row of the frame
+    assert source_rows(map1, [a], 10).tolist() == [0]
+    assert source_rows(map1, [a, c], 10).tolist() == [0, 2, 3, 4, 5, 6, 7, 8]
+    assert source_rows(map1, [b], 10).tolist() == list(range(3, 10))
+    assert source_rows(map1[..., 1].copy(), [a, b, c], 10).tolist() == [0, *range(2, 10)]  # the y plane alone
+    assert source_rows(map1, [outside], 10).tolist() == [] == source_rows(map1, [], 10).tolist()
 
 
 def test_a_windows_remap_from_its_source_rows_alone_is_its_remap_from_the_whole_frame(clips) -> None:

@@ -4,7 +4,9 @@ A synthetic clip's noise-free frames change little from one frame to the next (t
 background is static and most actors cover a small part of the image), so the
 difference of consecutive frames is mostly zeros and compresses five to ten times better than
 a frame on its own; a keyframe every :data:`KEYFRAME_INTERVAL` frames bounds the work of
-reading frame ``i`` alone. Measurements and the choice: ``docs/frames.md``.
+reading frame ``i`` alone. Each frame block holds its frame as strips of
+:data:`~omnibench.clips.packed.layout.STRIP_ROWS` rows, each its own Zstandard frame, so that a reader
+decodes the rows it needs alone (format version 2). Measurements and the choices: ``docs/frames.md``.
 """
 
 from __future__ import annotations
