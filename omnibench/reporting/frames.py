@@ -13,6 +13,7 @@ frames do not depend on the read order).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 
 import cv2
@@ -79,10 +80,56 @@ def regions_at(clip: Clip, image_size: tuple[int, int],
                windows: Mapping[int, Sequence[Window]]) -> Iterator[tuple[int, list[np.ndarray]]]:
     """``(index, patches)`` of the frames in ``windows``, in ascending order: the pixels ``np.ix_(rows, cols)`` of
     each window of that frame's processing image, byte for byte, converting only those pixels where it can
-    (:func:`processing_region`). Indices past the clip's end are not yielded."""
+    (:func:`processing_region`). Indices past the clip's end are not yielded.
+
+    Where the windows are remapped alone and the frame source reads chosen rows (``frames_at(indices, rows)``: the
+    packed store decodes only the strips holding them, ``docs/frames.md``), each frame is read only in the source
+    rows its windows' remap reads (:func:`source_rows`) and the strips holding them; the patches are the same bytes.
+    """
     take = processing_region(clip, image_size)
-    for index, frame in raw_frames_at(clip, windows):
-        yield index, [take(frame, rows, cols) for rows, cols in windows[index]]
+    select = getattr(clip.open_frames, "frames_at", None)
+    maps = _remap_maps(clip, image_size)
+    rows: dict[int, np.ndarray] | None = None
+    if maps is not None and callable(select) and "rows" in inspect.signature(select).parameters:
+        ys, height = np.ascontiguousarray(maps[0][..., 1]), maps[1]  # the y plane, read window by window
+        rows = {index: source_rows(ys, at, height) for index, at in windows.items()}
+    for index, frame in raw_frames_at(clip, windows, rows):
+        yield index, [take(frame, r, c) for r, c in windows[index]]
+
+
+def source_rows(map1: np.ndarray, windows: Sequence[Window], height: int) -> np.ndarray:
+    """Rows of a source frame of ``height`` rows, ascending, that hold every row ``cv2.remap`` with the fixed-point
+    map ``map1`` (``CV_16SC2``: integer ``x, y`` per output pixel; or its ``y`` plane alone, ``(H, W)``) reads for
+    the output pixels of ``windows``.
+
+    Bilinear interpolation reads rows ``y`` and ``y + 1`` of each output pixel; a window takes every row from the
+    least ``y`` of its pixels to the greatest ``y + 1``, inside the frame (rows outside it are the constant
+    border). That range can hold a few rows the remap does not read (a window whose pixels come from two lenses),
+    never fewer: on the main job's crops it gives the same strips of the frame store as the rows read one by one
+    (``docs/frames.md``, Strips), for a fraction of the work.
+    """
+    ys = map1[..., 1] if map1.ndim == 3 else map1
+    need = np.zeros(height, bool)
+    for rows, cols in windows:
+        y = _window(ys, rows, cols)
+        if y.size:
+            need[max(int(y.min()), 0):min(int(y.max()) + 2, height)] = True
+    return np.flatnonzero(need)
+
+
+def _remap_maps(clip: Clip, image_size: tuple[int, int]) -> tuple[np.ndarray, int] | None:
+    """``(map1, source height)`` when :func:`processing_region` remaps windows alone (a dual-fisheye clip converted
+    at the processing size without a blend band), else None."""
+    if clip.info.projection != "dual_fisheye":
+        return None
+    from omnibench.clips.camera import converter_for
+
+    size = (int(image_size[0]), int(image_size[1]))
+    converter = converter_for(clip.info, size)
+    map1, map2 = converter.maps
+    if converter.blend_deg or map2.shape[:2] != (size[1], size[0]):
+        return None
+    return map1, int(converter.calib.frame_size[1])
 
 
 def processing_region(clip: Clip, image_size: tuple[int, int]) -> Callable[[np.ndarray, np.ndarray, np.ndarray],
@@ -117,8 +164,12 @@ def _window(image: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray
     return np.ascontiguousarray(image.take(rows, axis=0).take(cols, axis=1))
 
 
-def raw_frames_at(clip: Clip, indices: Collection[int]) -> Iterator[tuple[int, np.ndarray]]:
+def raw_frames_at(clip: Clip, indices: Collection[int],
+                  rows: Mapping[int, np.ndarray] | None = None) -> Iterator[tuple[int, np.ndarray]]:
     """``(index, frame)`` of the frames ``indices`` of ``clip`` as stored, in ascending order.
+
+    With ``rows`` (only for a source whose ``frames_at`` takes them) a frame is read only in the rows
+    ``rows[index]`` (and what the source reads with them; the rest may be zeros).
 
     A frame source that reads chosen frames itself (``frames_at``: the packed store decodes each keyframe run
     once, up to the last frame wanted in it) does so; one with random access alone (``frame(i)``) is read at
@@ -131,7 +182,8 @@ def raw_frames_at(clip: Clip, indices: Collection[int]) -> Iterator[tuple[int, n
         return
     select = getattr(clip.open_frames, "frames_at", None)
     if callable(select):
-        for index, frame in select(i for i in wanted if i < clip.info.num_frames):
+        chosen = [i for i in wanted if i < clip.info.num_frames]
+        for index, frame in (select(chosen) if rows is None else select(chosen, rows=rows)):
             yield int(index), frame
         return
     reader = getattr(clip.open_frames, "frame", None)
