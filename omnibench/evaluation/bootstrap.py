@@ -26,9 +26,11 @@ from __future__ import annotations
 
 import math
 import zlib
-from collections.abc import Callable
+from collections import OrderedDict
+from collections.abc import Callable, Mapping
 from functools import lru_cache, partial
 from statistics import NormalDist
+from typing import Any
 
 import numpy as np
 
@@ -90,20 +92,17 @@ def ratio_interval(hits: np.ndarray, totals: np.ndarray, *, resamples: int, conf
     if n == 0 or resamples <= 0 or totals.sum() == 0:
         return math.nan, math.nan
     draw = generator(rng)
+    if packed is not None:
+        # both sums in one: whole numbers, exact whatever the order, so the same as the two float sums
+        both = _unit_sums(draw, n, resamples, packed)
+        return _percentile(_ratios((both & _LOW).astype(float), (both >> _SHIFT).astype(float)), confidence)
     per_chunk = max(1, _CHUNK // n)
     ratios = []
     done = 0
     while done < resamples:
         b = min(per_chunk, resamples - done)
         idx = draw.integers(0, n, size=(b, n))
-        if packed is not None:
-            # both sums in one: whole numbers, exact whatever the order, so the same as the two float sums
-            both = packed[idx].sum(axis=1)
-            num, den = (both & _LOW).astype(float), (both >> _SHIFT).astype(float)
-        else:
-            num = hits[idx].sum(axis=1)
-            den = totals[idx].sum(axis=1)
-        ratios.append(_ratios(num, den))
+        ratios.append(_ratios(hits[idx].sum(axis=1), totals[idx].sum(axis=1)))
         done += b
     return _percentile(np.concatenate(ratios), confidence)
 
@@ -239,14 +238,19 @@ def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
     code = code.reshape(-1)
     order = np.argsort(code, kind="stable")
     sizes = np.bincount(code)
-    parts = np.split(values[order], np.cumsum(sizes)[:-1])
-    n_clusters, k = len(sizes), values.shape[1]
-    per_chunk = max(1, _CHUNK // int(sizes.max()))
-    cluster_p = np.full(n_clusters, 1.0 / n_clusters)
+    n_clusters = len(sizes)
     # counts (whole numbers whose sums stay exact in float64: a resample draws at most n_clusters * units values)
     # take the faster sum below
     whole = bool(np.array_equal(values, np.round(values))
                  and float(np.abs(values).max(initial=0.0)) * len(values) * n_clusters < 2.0 ** 52)
+    if whole:
+        # sums of whole numbers are exact in any order: how often each resample drew each unit, times the units'
+        # values, equals the drawn values summed one by one
+        return _whole_sums(rng, sizes, resamples, values[order])
+    parts = np.split(values[order], np.cumsum(sizes)[:-1])
+    k = values.shape[1]
+    per_chunk = max(1, _CHUNK // int(sizes.max()))
+    cluster_p = np.full(n_clusters, 1.0 / n_clusters)
     chunks = []
     done = 0
     while done < resamples:
@@ -258,17 +262,108 @@ def clustered_sums(columns: np.ndarray, clusters: np.ndarray, *, resamples: int,
             # are its Multinomial(drawn[r, c] * n_c, uniform) weights; only their weighted sums are kept
             draws = drawn[:, c] * n_c
             unit = rng.integers(0, n_c, size=int(draws.sum()))
-            if whole:
-                # how often each resample drew each unit, (b, n_c), times the units' values: sums of whole
-                # numbers are exact in any order, so these equal the drawn values summed one by one
-                times = np.bincount(np.repeat(np.arange(b) * n_c, draws) + unit, minlength=b * n_c)
-                sums += times.reshape(b, n_c) @ parts[c]
-                continue
             owner = np.repeat(np.arange(b), draws)
             for j in range(k):
                 sums[:, j] += np.bincount(owner, weights=parts[c][unit, j], minlength=b)
         chunks.append(sums)
         done += b
+    return np.concatenate(chunks)
+
+
+#: The most bytes of two-stage draw counts :func:`_whole_sums` keeps for reuse in a process, and the most of one cell.
+DRAW_MEMO_BYTES = 64 * 2**20
+DRAW_MEMO_CELL_BYTES = 4 * 2**20
+_draw_memo: OrderedDict[tuple[object, ...], tuple[list[np.ndarray], Mapping[str, Any]]] = OrderedDict()
+_draw_memo_bytes = [0]
+
+
+def _memo_get(key: tuple[object, ...], rng: np.random.Generator) -> list[np.ndarray] | None:
+    """The draw counts kept under ``key``, the generator set to the state their draws left it in; None if none."""
+    hit = _draw_memo.get(key)
+    if hit is None:
+        return None
+    _draw_memo.move_to_end(key)
+    rng.bit_generator.state = hit[1]
+    return hit[0]
+
+
+def _memo_put(key: tuple[object, ...], rng: np.random.Generator, counts: list[np.ndarray]) -> None:
+    """Keep the draw counts of a cell (its chunks, each in the smallest unsigned type) with the generator's state
+    after their draws, when they fit :data:`DRAW_MEMO_CELL_BYTES`; the oldest go beyond :data:`DRAW_MEMO_BYTES`."""
+    small = [c.astype(np.min_scalar_type(int(c.max(initial=0)))) for c in counts]
+    size = sum(c.nbytes for c in small)
+    if size > DRAW_MEMO_CELL_BYTES:
+        return
+    _draw_memo[key] = (small, rng.bit_generator.state)
+    _draw_memo_bytes[0] += size
+    while _draw_memo_bytes[0] > DRAW_MEMO_BYTES and len(_draw_memo) > 1:
+        _, (old, _) = _draw_memo.popitem(last=False)
+        _draw_memo_bytes[0] -= sum(c.nbytes for c in old)
+
+
+def _state_key(rng: np.random.Generator, *shape: object) -> tuple[object, ...]:
+    """A memo key of draws from ``rng``'s present state whose counts have ``shape``."""
+    return (type(rng.bit_generator).__name__, repr(rng.bit_generator.state), *shape)
+
+
+def _unit_sums(rng: np.random.Generator, n: int, resamples: int, packed: np.ndarray) -> np.ndarray:
+    """``packed[idx].sum(axis=1)`` of :func:`ratio_interval`'s resamples of ``n`` units drawn from ``rng``, as how
+    often each resample drew each unit times ``packed`` (whole numbers: exact in any order); the counts of a cell
+    are kept for reuse as :func:`_whole_sums` keeps its own."""
+    key = _state_key(rng, "units", n, int(resamples))
+    kept = _memo_get(key, rng)
+    if kept is not None:
+        return np.concatenate([times @ packed for times in kept])
+    per_chunk = max(1, _CHUNK // n)
+    counts, sums = [], []
+    done = 0
+    while done < resamples:
+        b = min(per_chunk, resamples - done)
+        idx = rng.integers(0, n, size=(b, n))
+        times = np.bincount((idx + (np.arange(b) * n)[:, None]).reshape(-1), minlength=b * n).reshape(b, n)
+        sums.append(times @ packed)
+        counts.append(times)
+        done += b
+    _memo_put(key, rng, counts)
+    return np.concatenate(sums)
+
+
+def _whole_sums(rng: np.random.Generator, sizes: np.ndarray, resamples: int, values: np.ndarray) -> np.ndarray:
+    """The two-stage sums of :func:`clustered_sums` for whole-number ``values`` (units in cluster order, clusters of
+    ``sizes`` units): how often each resample drew each unit, times the units' values (sums of whole numbers are
+    exact in any order, so these equal the drawn values summed one by one); ``rng`` is left where the draws leave it.
+
+    The draws depend only on the generator's state, the cluster sizes and ``resamples``, and a run asks for the same
+    cells (the same seeds) of the same objects for every method: the draw counts of a cell (up to
+    :data:`DRAW_MEMO_CELL_BYTES`) are kept for reuse in the process (the last :data:`DRAW_MEMO_BYTES`), and a
+    repeated request sets the generator to the state the draws left it in, so that everything after is the same as
+    when they are drawn again.
+    """
+    key = _state_key(rng, "clusters", tuple(sizes.tolist()), int(resamples))
+    kept = _memo_get(key, rng)
+    if kept is not None:
+        return np.concatenate([times @ values for times in kept])
+    n_clusters, n = len(sizes), int(sizes.sum())
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int).tolist()
+    per_chunk = max(1, _CHUNK // int(sizes.max()))
+    cluster_p = np.full(n_clusters, 1.0 / n_clusters)
+    chunks, counts = [], []
+    done = 0
+    while done < resamples:
+        b = min(per_chunk, resamples - done)
+        drawn = rng.multinomial(n_clusters, cluster_p, size=b)          # (b, C): times each cluster is drawn
+        times = np.empty((b, n), dtype=np.int64)
+        for c, n_c in enumerate(sizes.tolist()):
+            # resample r draws drawn[r, c] * n_c of the clip's units: the counts of these uniform draws
+            # are its Multinomial(drawn[r, c] * n_c, uniform) weights
+            draws = drawn[:, c] * n_c
+            unit = rng.integers(0, n_c, size=int(draws.sum()))
+            part = np.bincount(np.repeat(np.arange(b) * n_c, draws) + unit, minlength=b * n_c)
+            times[:, starts[c]:starts[c] + n_c] = part.reshape(b, n_c)
+        chunks.append(times @ values)
+        counts.append(times)
+        done += b
+    _memo_put(key, rng, counts)
     return np.concatenate(chunks)
 
 
