@@ -20,6 +20,9 @@ from omnibench.reporting.figures.tracking import DIFF_COLUMNS
 UNMATCHED = "unmatched"
 #: The columns of a match table that :func:`position_differences` reads.
 MATCH_COLUMNS_USED = ("kind", "frame", "track_id", "object", "cls")
+#: The columns of the detection and track tables that :func:`position_differences` reads.
+DETECTION_COLUMNS_USED = ("frame", "det", "cx", "cy")
+TRACK_COLUMNS_USED = ("frame", "track_id", "det", "pred_x", "pred_y")
 
 
 def position_differences(tracks: pd.DataFrame, detections: pd.DataFrame, matches: pd.DataFrame,

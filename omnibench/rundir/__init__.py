@@ -63,8 +63,8 @@ from omnibench.storage import safe_label
 __all__ = ["ALREADY_A_RUN", "CLIP_RECORD", "DETECTIONS", "EVALUATIONS", "JOBS_DIR", "JOBS_INDEX", "JOB_LAYOUT_VERSION",
            "JOB_META", "LAYOUT_VERSION", "MANIFEST", "METRICS", "NOT_A_RUN", "NOT_FINISHED", "PIXELS", "TIMINGS",
            "UNFINISHED", "ClipEntry", "DetectEntry", "DetectJobRecord", "DetectTables", "EvalJobEntry",
-           "EvalJobRecord", "Failure", "JobIndex", "RunDirectory", "is_finished_job", "is_run", "job_dir",
-           "job_evaluations", "job_problem", "load_detect_tables", "matches_file", "place_job", "read_detect_record",
+           "EvalJobRecord", "Failure", "JobIndex", "RunDirectory", "TrackTables", "is_finished_job", "is_run", "job_dir",
+           "job_evaluations", "job_problem", "load_detect_tables", "load_track_tables", "matches_file", "place_job", "read_detect_record",
            "require_complete",
            "require_finished", "require_new", "require_run", "resume_config", "seal_job", "tracker_timings_file",
            "tracks_file", "write_index", "write_metrics"]
@@ -339,16 +339,53 @@ def load_detect_tables(job_dirs: list[Path], tracker_labels: list[str]) -> Detec
         pixels=pd.concat([pd.read_parquet(Path(d) / PIXELS) for d in job_dirs], ignore_index=True),
         record=records[0], detect_seconds=sum(r.seconds for r in records))
     for label in tracker_labels:
-        parts = [pd.read_parquet(Path(d) / tracks_file(label)) for d in job_dirs]
-        # chunks restart ids; keep them distinct (64-bit, and a wider stride if a chunk holds a million ids)
-        top = max((int(t["track_id"].max()) for t in parts if len(t)), default=0)
-        stride = CHUNK_ID_STRIDE if top < CHUNK_ID_STRIDE else top + 1
-        for r, t in zip(records, parts, strict=True):
-            t["track_id"] = t["track_id"].astype("int64") + r.chunk * stride
-        tables.tracks[label] = pd.concat(parts, ignore_index=True)
+        tables.tracks[label] = _track_table(job_dirs, records, label)
         tables.tracker_timings[label] = pd.concat(
             [pd.read_parquet(Path(d) / tracker_timings_file(label)) for d in job_dirs], ignore_index=True)
     return tables
+
+
+def _track_table(job_dirs: list[Path], records: list[DetectJobRecord], label: str,
+                 columns: list[str] | None = None) -> pd.DataFrame:
+    """A tracker's track table over a clip's detect chunks, chunk-distinct track ids (only ``columns`` when given,
+    among them ``track_id``)."""
+    parts = [pd.read_parquet(Path(d) / tracks_file(label), columns=columns) for d in job_dirs]
+    # chunks restart ids; keep them distinct (64-bit, and a wider stride if a chunk holds a million ids)
+    top = max((int(t["track_id"].max()) for t in parts if len(t)), default=0)
+    stride = CHUNK_ID_STRIDE if top < CHUNK_ID_STRIDE else top + 1
+    for r, t in zip(records, parts, strict=True):
+        t["track_id"] = t["track_id"].astype("int64") + r.chunk * stride
+    return pd.concat(parts, ignore_index=True)
+
+
+@dataclass(frozen=True)
+class TrackTables:
+    """The detection table and the track tables of a clip x detector's detect chunks, concatenated in chunk order,
+    with only the columns asked for (:func:`load_track_tables`).
+
+    Parameters
+    ----------
+    detections : DataFrame
+        The detector's detections.
+    tracks : dict
+        Tracker label -> its track table (chunk-distinct track ids, as :class:`DetectTables` gives them).
+    """
+
+    detections: pd.DataFrame
+    tracks: dict[str, pd.DataFrame]
+
+
+def load_track_tables(job_dirs: list[Path], tracker_labels: list[str], detection_columns: list[str],
+                      track_columns: list[str]) -> TrackTables:
+    """The detections and tracks of a clip's detect chunks (in chunk order), only the columns named: the tables of
+    :func:`load_detect_tables` without its stage-time, pixel and tracker-time tables, for what reads positions
+    alone (the report's tracking section); the track tables hold ``track_id`` too."""
+    track_columns = list(dict.fromkeys([*track_columns, "track_id"]))
+    records = [read_detect_record(Path(d)) for d in job_dirs]
+    detections = pd.concat([pd.read_parquet(Path(d) / DETECTIONS, columns=detection_columns) for d in job_dirs],
+                           ignore_index=True)
+    return TrackTables(detections, {label: _track_table(job_dirs, records, label, track_columns)
+                                    for label in tracker_labels})
 
 
 class RunDirectory:
@@ -578,8 +615,16 @@ class RunDirectory:
 
     def detect_tables(self, entry: EvalJobEntry, trackers: list[str]) -> DetectTables:
         """The detect-job tables of a clip x detector (:func:`load_detect_tables`)."""
+        return load_detect_tables(self._finished_detect_dirs(entry), trackers)
+
+    def track_tables(self, entry: EvalJobEntry, trackers: list[str], detection_columns: list[str],
+                     track_columns: list[str]) -> TrackTables:
+        """The detections and tracks of a clip x detector, only the columns named (:func:`load_track_tables`)."""
+        return load_track_tables(self._finished_detect_dirs(entry), trackers, detection_columns, track_columns)
+
+    def _finished_detect_dirs(self, entry: EvalJobEntry) -> list[Path]:
         dirs = [job_dir(self.path, j) for j in entry.detect_jobs]
         missing = [d for d in dirs if not is_finished_job(d)]
         if missing:
             raise OmnibenchError(str(missing[0]), "detect job output not found")
-        return load_detect_tables(dirs, trackers)
+        return dirs

@@ -15,9 +15,15 @@ from omnibench.evaluation.results import MethodEvaluation, RunEvaluation
 from omnibench.reporting import tidy
 from omnibench.reporting.content import Section, TableBlock
 from omnibench.reporting.figures.tracking import position_difference_distribution, position_difference_over_time
-from omnibench.reporting.positions import MATCH_COLUMNS_USED, position_differences, with_labels
+from omnibench.reporting.positions import (
+    DETECTION_COLUMNS_USED,
+    MATCH_COLUMNS_USED,
+    TRACK_COLUMNS_USED,
+    position_differences,
+    with_labels,
+)
 from omnibench.reporting.sections.contract import SectionContext, section_of
-from omnibench.rundir import DetectTables, EvalJobEntry, RunDirectory
+from omnibench.rundir import EvalJobEntry, RunDirectory, TrackTables
 
 
 @section_of(Tracking, order=40)
@@ -44,8 +50,8 @@ def tracking_section(ctx: SectionContext) -> Section:
 def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> pd.DataFrame:
     """The position differences of every detector + tracker on every clip, each job's tables read once.
 
-    The detect tables of a job are read once for all the trackers shown on it (its detections are shared); the
-    rows come method by method, each method's clips in plan order.
+    The detect tables of a job are read once for all the trackers shown on it (its detections are shared), only
+    the columns the differences read; the rows come method by method, each method's clips in plan order.
     """
     methods = tidy.tracker_methods(ev)
     read = _TablesOfJobs(run, methods)
@@ -68,7 +74,8 @@ def _all_differences(run: RunDirectory, ev: RunEvaluation, notes: list[str]) -> 
 
 
 class _TablesOfJobs:
-    """A job's detect tables with the tracks of every tracker shown on it, read at its first use.
+    """A job's detections with the tracks of every tracker shown on it, read at its first use (the columns of
+    :func:`~omnibench.reporting.positions.position_differences` alone).
 
     When they cannot be read together (one tracker's table is gone), each tracker's are read alone, so that the
     error names that tracker's and the others are still shown.
@@ -77,16 +84,19 @@ class _TablesOfJobs:
     def __init__(self, run: RunDirectory, methods: list[MethodEvaluation]) -> None:
         self._run = run
         self._methods = methods
-        self._read: dict[str, DetectTables | None] = {}
+        self._read: dict[str, TrackTables | None] = {}
 
-    def __call__(self, entry: EvalJobEntry, tracker: str) -> DetectTables:
+    def __call__(self, entry: EvalJobEntry, tracker: str) -> TrackTables:
         if entry.job_id not in self._read:
             shown = list(dict.fromkeys(m.tracker for m in self._methods
                                        if m.detector == entry.detector and m.tracker is not None
                                        and m.tracker in entry.trackers))
             try:
-                self._read[entry.job_id] = self._run.detect_tables(entry, shown)  # detections and tracks in one read
+                self._read[entry.job_id] = self._tables(entry, shown)  # detections and tracks in one read
             except OmnibenchError:
                 self._read[entry.job_id] = None
         tables = self._read[entry.job_id]
-        return tables if tables is not None else self._run.detect_tables(entry, [tracker])
+        return tables if tables is not None else self._tables(entry, [tracker])
+
+    def _tables(self, entry: EvalJobEntry, trackers: list[str]) -> TrackTables:
+        return self._run.track_tables(entry, trackers, list(DETECTION_COLUMNS_USED), list(TRACK_COLUMNS_USED))
