@@ -18,7 +18,7 @@ import os
 import shutil
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from contextlib import suppress
+from contextlib import ExitStack, suppress
 from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -195,26 +195,33 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
     with clock.phase("evaluate"):
         _evaluate(loaded.config.evaluation, plan.eval_jobs, pool, progress, cache / "jobs", run_dir, force, outcome,
                   failed_detect)
-    with clock.phase("combine"):
-        outcome.metrics = _combine(loaded, plan, run_dir, outcome, recorded, progress, pool)
-        if loaded.config.s2 is not None and outcome.metrics is not None and not outcome.failures:
-            for claim in write_s2(run_dir, loaded.config):
-                progress.log(f"[S2] claim {claim.id}: {claim.verdict}")
-        if loaded.points:
-            progress.step("combining", "writing the sweep table")
-        write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
-    stages = ReadingStages(
-        evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs", run_dir,
-                                                                force, into, failed_detect, title, "readings"),
-        combine=lambda requests: _combine_readings(requests, pool, progress, run_dir),
-        run=lambda sub, sub_dir: _sub_run(sub, sub_dir, pool, progress, force),
-        log=progress.log, warn=progress.warn)
-    with clock.phase("readings"):
-        record = make_readings(loaded, plan, run_dir, outcome, stages)
-        if record is not None and outcome.metrics is not None:
-            outcome.metrics = with_made_readings(outcome.metrics, record, run_dir, loaded.config.paper_roles,
-                                                 _load_of(run_dir))
-            rundir.write_metrics(run_dir, outcome.metrics)
+    with ExitStack() as writing:
+        with clock.phase("combine"):
+            outcome.metrics, written = _combine(loaded, plan, run_dir, outcome, recorded, progress, pool)
+            writing.enter_context(written)  # metrics.json and jobs.json, while the readings start on the workers
+            if loaded.config.s2 is not None and outcome.metrics is not None and not outcome.failures:
+                written.wait()  # [S2]'s cells are read from the run directory
+                for claim in write_s2(run_dir, loaded.config):
+                    progress.log(f"[S2] claim {claim.id}: {claim.verdict}")
+            if loaded.points:
+                progress.step("combining", "writing the sweep table")
+                written.wait()  # the sweep table is read from metrics.json
+            write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
+        stages = ReadingStages(
+            evaluate=lambda settings, jobs, title, into: _evaluate(settings, jobs, pool, progress, cache / "jobs",
+                                                                    run_dir, force, into, failed_detect, title,
+                                                                    "readings"),
+            combine=lambda requests: _combine_readings(requests, pool, progress, run_dir),
+            run=lambda sub, sub_dir: _sub_run(sub, sub_dir, pool, progress, force),
+            log=progress.log, warn=progress.warn)
+        with clock.phase("readings"):
+            record = make_readings(loaded, plan, run_dir, outcome, stages)
+            if record is not None and outcome.metrics is not None:
+                outcome.metrics = with_made_readings(outcome.metrics, record, run_dir, loaded.config.paper_roles,
+                                                     _load_of(run_dir))
+                written.wait()  # the first metrics.json is in place before it is replaced
+                rundir.write_metrics(run_dir, outcome.metrics)
+            written.wait()  # in place before the run records its end
     finish(manifest, run_dir, outcome, final=not loaded.config.report.formats)
     return outcome
 
@@ -463,7 +470,10 @@ def _recorded_paths(loaded: LoadedConfig, clips: list[ClipRef]) -> dict[str, str
 
 
 def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcome,
-             recorded: dict[str, str] | None = None, progress: RunProgress | None = None, pool=None) -> Any:
+             recorded: dict[str, str] | None = None, progress: RunProgress | None = None,
+             pool=None) -> tuple[Any, _Writing]:
+    """The run's combined evaluation with its claims, and the writing of ``metrics.json`` then ``jobs.json``
+    (started, not waited for)."""
     from omnibench.evaluation.api import combine
 
     step = progress.step if progress is not None else (lambda phase, what: None)
@@ -489,16 +499,49 @@ def _combine(loaded: LoadedConfig, plan: Plan, run_dir: Path, outcome: RunOutcom
     step("combining", "deciding the claims of [P]")
     result = decide_claims(result, loaded.config.paper_roles, _load_of(run_dir))
     step("combining", "writing metrics.json")
-    rundir.write_metrics(run_dir, result)
-    rundir.write_index(
-        run_dir,
-        detect=[DetectEntry(j.job_id, j.clip.clip_id, j.detector.label, tuple(t.label for t in j.trackers),
-                            j.chunk_index) for j in plan.detect_jobs],
-        evaluate=[EvalJobEntry(j.job_id, j.clip.clip_id, j.detector.label, j.detector.name,
-                               tuple(t.label for t in j.trackers), tuple(j.detect_jobs)) for j in plan.eval_jobs],
-        clips=[ClipEntry(c.clip_id, c.kind, (recorded or {}).get(c.clip_id, c.path), c.format) for c in plan.clips],
-        failures=list(outcome.failures))
-    return result
+    detect = [DetectEntry(j.job_id, j.clip.clip_id, j.detector.label, tuple(t.label for t in j.trackers),
+                          j.chunk_index) for j in plan.detect_jobs]
+    evaluate = [EvalJobEntry(j.job_id, j.clip.clip_id, j.detector.label, j.detector.name,
+                             tuple(t.label for t in j.trackers), tuple(j.detect_jobs)) for j in plan.eval_jobs]
+    clips = [ClipEntry(c.clip_id, c.kind, (recorded or {}).get(c.clip_id, c.path), c.format) for c in plan.clips]
+    failures = list(outcome.failures)  # those of now: the readings add theirs to the manifest
+
+    def write() -> None:
+        rundir.write_metrics(run_dir, result)
+        rundir.write_index(run_dir, detect=detect, evaluate=evaluate, clips=clips, failures=failures)
+
+    return result, _Writing(write)
+
+
+class _Writing:
+    """Files written in a thread while the run goes on: ``metrics.json`` and ``jobs.json`` after the combination
+    (about half a second of JSON for the main job), during which the readings' jobs start on the workers.
+
+    :meth:`wait` waits for the files and raises the error of their writing, if any; leaving the ``with`` block
+    waits too (raising that error unless the block itself raises), so the run's files are in place, or their
+    error raised, before the run records its end.
+    """
+
+    def __init__(self, write: Callable[[], None]) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        pool = ThreadPoolExecutor(1, thread_name_prefix="omnibench-metrics")
+        self._done = pool.submit(write)
+        pool.shutdown(wait=False)
+
+    def wait(self) -> None:
+        """Wait for the files; raise the error of their writing."""
+        self._done.result()
+
+    def __enter__(self) -> _Writing:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *_: object) -> None:
+        if kind is None:
+            self.wait()
+            return
+        with suppress(Exception):  # the block's own exception goes on
+            self.wait()
 
 
 class _CombinedElsewhere:
