@@ -87,9 +87,10 @@ def track_classes(matches: pd.DataFrame) -> pd.Series:
     is_gt = ((kind == "gt") & matches["object"].notna() & matches["cls"].notna()).to_numpy(dtype=bool, na_value=False)
     if not on_object.any() or not is_gt.any():
         return pd.Series(dtype=str)
-    cls_of: dict[int, object] = {}
-    for obj, cls in zip(matches["object"][is_gt].tolist(), matches["cls"][is_gt].astype(str).tolist(), strict=True):
-        cls_of.setdefault(int(obj), cls)  # an object's first class
+    objects, first = np.unique(matches["object"][is_gt].to_numpy(dtype=np.int64), return_index=True)
+    # an object's first class (its first ground-truth row's)
+    cls_of: dict[int, object] = dict(zip(objects.tolist(), matches["cls"][is_gt].iloc[first].astype(str).tolist(),
+                                         strict=True))
     track = matches["track_id"][on_object].to_numpy(dtype=np.int64)
     obj = matches["object"][on_object].to_numpy(dtype=np.int64)
     order = np.lexsort((obj, track))

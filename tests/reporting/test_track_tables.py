@@ -13,6 +13,7 @@ from omnibench.reporting.positions import (
     MATCH_COLUMNS_USED,
     TRACK_COLUMNS_USED,
     position_differences,
+    track_classes,
 )
 from omnibench.reporting.sections.tracking import _all_differences
 from omnibench.rundir import RunDirectory
@@ -86,3 +87,16 @@ def test_the_section_reads_the_columns_it_names(chunked_run, monkeypatch):
     monkeypatch.setattr(RunDirectory, "track_tables", spy)
     assert len(_all_differences(run, run.evaluation, [])) > 0
     assert asked and set(asked) == {(DETECTION_COLUMNS_USED, TRACK_COLUMNS_USED)}
+
+
+def test_a_tracks_class_is_its_majority_objects_first_class():
+    rows = [("gt", 0, None, 7, "cyclist"), ("gt", 0, None, 5, "vehicle"), ("gt", 1, None, 5, "pedestrian"),
+            ("gt", 1, None, 7, "vehicle"), ("gt", 2, None, 9, None),
+            ("track", 0, 1, 5, None), ("track", 1, 1, 5, None), ("track", 1, 1, 7, None),
+            ("track", 0, 2, 7, None), ("track", 1, 2, 5, None),  # a tie: the lower object
+            ("track", 2, 3, 9, None), ("track", 2, 4, -1, None)]
+    matches = pd.DataFrame(rows, columns=["kind", "frame", "track_id", "object", "cls"]).astype(
+        {"kind": "string", "track_id": "Int64", "object": "Int64", "cls": "string"})
+    classes = track_classes(matches)
+    assert classes.to_dict() == {1: "vehicle", 2: "vehicle", 3: classes[3]}  # object 5's first row says vehicle
+    assert pd.isna(classes[3])  # object 9 has no class
