@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor
-from contextlib import suppress
 from pathlib import Path
 
 from omnibench import storage
@@ -72,11 +71,11 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
     with figure_processes(processes, pool):
         content = assemble(run, step=say)
-        if content.pages():
-            say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
-        with _Meanwhile(write_pages, content, run.path):  # the pages and crops while the figures are finished
-            say(f"writing {len(content.figures())} figures (PNG and SVG)")
-            write_figures(content, run.path / FIGURES_DIR, say)
+        say(f"writing {len(content.figures())} figures (PNG and SVG)")
+        write_figures(content, run.path / FIGURES_DIR, say)
+    if content.pages():
+        say(f"writing {len(content.pages())} failure-case pages ({GALLERY_FOLDER}/)")
+    write_pages(content, run.path)
     written = []
     for fmt in formats:
         say(f"writing {REPORT_FILES[fmt]}")
@@ -119,31 +118,3 @@ def write_pages(content: ReportContent, run_dir: Path) -> list[Path]:
         paths += storage.write_many(crops)
         paths.append(storage.write_text(run_dir / gallery.file, gallery_html(gallery, REPORT_FILES["html"])))
     return paths
-
-
-class _Meanwhile:
-    """``fn(*args)`` in a thread while the ``with`` block runs: the gallery's pages and crops (their files wait for
-    the crops' clips, their syncs for the disk) while the figures are waited for and written.
-
-    Leaving the block waits for it and raises its error; when the block itself raises, its exception goes on, after
-    the thread (whose error is then dropped) or at once for an interrupt (the thread ends with the report's
-    processes).
-    """
-
-    def __init__(self, fn: Callable[..., object], *args: object) -> None:
-        from concurrent.futures import ThreadPoolExecutor
-
-        pool = ThreadPoolExecutor(1, thread_name_prefix="omnibench-pages")
-        self._done = pool.submit(fn, *args)
-        pool.shutdown(wait=False)
-
-    def __enter__(self) -> _Meanwhile:
-        return self
-
-    def __exit__(self, kind: type[BaseException] | None, *_: object) -> None:
-        if kind is None:
-            self._done.result()
-            return
-        if issubclass(kind, Exception):
-            with suppress(Exception):  # the block's own exception goes on
-                self._done.result()
