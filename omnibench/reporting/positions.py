@@ -20,6 +20,9 @@ from omnibench.reporting.figures.tracking import DIFF_COLUMNS
 UNMATCHED = "unmatched"
 #: The columns of a match table that :func:`position_differences` reads.
 MATCH_COLUMNS_USED = ("kind", "frame", "track_id", "object", "cls")
+#: The columns of the detection and track tables that :func:`position_differences` reads.
+DETECTION_COLUMNS_USED = ("frame", "det", "cx", "cy")
+TRACK_COLUMNS_USED = ("frame", "track_id", "det", "pred_x", "pred_y")
 
 
 def position_differences(tracks: pd.DataFrame, detections: pd.DataFrame, matches: pd.DataFrame,
@@ -84,9 +87,10 @@ def track_classes(matches: pd.DataFrame) -> pd.Series:
     is_gt = ((kind == "gt") & matches["object"].notna() & matches["cls"].notna()).to_numpy(dtype=bool, na_value=False)
     if not on_object.any() or not is_gt.any():
         return pd.Series(dtype=str)
-    cls_of: dict[int, object] = {}
-    for obj, cls in zip(matches["object"][is_gt].tolist(), matches["cls"][is_gt].astype(str).tolist(), strict=True):
-        cls_of.setdefault(int(obj), cls)  # an object's first class
+    objects, first = np.unique(matches["object"][is_gt].to_numpy(dtype=np.int64), return_index=True)
+    # an object's first class (its first ground-truth row's)
+    cls_of: dict[int, object] = dict(zip(objects.tolist(), matches["cls"][is_gt].iloc[first].astype(str).tolist(),
+                                         strict=True))
     track = matches["track_id"][on_object].to_numpy(dtype=np.int64)
     obj = matches["object"][on_object].to_numpy(dtype=np.int64)
     order = np.lexsort((obj, track))
