@@ -167,7 +167,7 @@ def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    from omnibench.reporting.figures.later import elsewhere, in_processes
+    from omnibench.reporting.figures.later import afterwards, in_processes
 
     wanted: dict[tuple[str, tuple[int, int], bool], list[CropKey]] = defaultdict(list)
     for detector, groups in chosen.items():
@@ -178,6 +178,7 @@ def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
     opened = {key: clip_of(key[0]) for key in wanted}  # in this thread: a clip that cannot be read is noted once
     out: dict[CropKey, CropOf] = {}
     pool = None if in_processes() else ThreadPoolExecutor(CROP_THREADS)
+    calls: list[tuple[Clip, tuple[int, int], bool, list[CropKey]]] = []
     try:
         for k, (key, cases) in enumerate(wanted.items(), 1):
             say(f"cutting {len(cases)} crops from clip {key[0]} ({k}/{len(wanted)})")
@@ -185,9 +186,13 @@ def _crops(chosen: dict[str, list[CaseGroup]], sizes: Sizes, clip_of: ClipOf,
             if clip is None:
                 continue
             frames = Clip(info=clip.info, open_frames=clip.open_frames)  # the frames alone go to a worker
-            made = (pool.submit(clip_crops, frames, key[1], key[2], cases) if pool is not None
-                    else elsewhere(clip_crops, frames, key[1], key[2], cases))
-            out.update((c, (made, k)) for k, c in enumerate(cases) if 0 <= c[1].frame < clip.info.num_frames)
+            calls.append((frames, key[1], key[2], cases))
+        # in the workers: after the figures, the clips with the most crops first (figures.later.afterwards)
+        for frames, size, periodic, cases in (calls if pool is not None else
+                                              sorted(calls, key=lambda call: -len(call[3]))):
+            made = (pool.submit(clip_crops, frames, size, periodic, cases) if pool is not None
+                    else afterwards(clip_crops, frames, size, periodic, cases))
+            out.update((c, (made, k)) for k, c in enumerate(cases) if 0 <= c[1].frame < frames.info.num_frames)
     finally:
         if pool is not None:
             pool.shutdown(wait=True)

@@ -16,7 +16,7 @@ from omnibench import storage
 from omnibench.errors import OmnibenchError
 from omnibench.reporting.assemble import assemble
 from omnibench.reporting.content import ReportContent
-from omnibench.reporting.figures.later import figure_processes
+from omnibench.reporting.figures.later import figure_processes, submit_held
 from omnibench.reporting.html_page import render_html
 from omnibench.reporting.markdown import render_markdown
 from omnibench.rundir import RunDirectory
@@ -71,6 +71,7 @@ def build_report(run_dir: str | Path, formats: Iterable[str] = FORMATS,
     load_points(run.path)  # a malformed sweep_points.json is refused in one line before any step is announced
     with figure_processes(processes, pool):
         content = assemble(run, step=say)
+        submit_held()  # the crops, held back until every figure went to the workers
         say(f"writing {len(content.figures())} figures (PNG and SVG)")
         write_figures(content, run.path / FIGURES_DIR, say)
     if content.pages():

@@ -27,6 +27,8 @@ from typing import Any, ParamSpec, TypeVar
 from omnibench.reporting.figures.common import RenderedFigure
 
 _POOL: ContextVar[Executor | None] = ContextVar("omnibench_figure_processes", default=None)
+#: The calls of :func:`afterwards` not yet handed to the workers, inside :func:`figure_processes`.
+_HELD: ContextVar[list[_Held] | None] = ContextVar("omnibench_calls_held", default=None)
 P = ParamSpec("P")
 T = TypeVar("T")
 
@@ -44,23 +46,27 @@ def figure_processes(processes: int, pool: Executor | None = None) -> Iterator[N
         yield
         return
     if pool is not None:
-        token = _POOL.set(pool)
+        token, held = _POOL.set(pool), _HELD.set([])
         try:
             for _ in range(processes):
                 pool.submit(_ready)
             yield
+            submit_held()
         finally:
+            _HELD.reset(held)
             _POOL.reset(token)
         return
     pool = ProcessPoolExecutor(max_workers=processes, mp_context=mp.get_context("spawn"), initializer=_ignore_interrupts)
-    token = _POOL.set(pool)
+    token, held = _POOL.set(pool), _HELD.set([])
     done = False
     try:
         for _ in range(processes):  # start every process now: one is spawned per job waiting
             pool.submit(_ready)
         yield
+        submit_held()
         done = True
     finally:
+        _HELD.reset(held)
         _POOL.reset(token)
         pool.shutdown(wait=done, cancel_futures=not done)
 
@@ -99,6 +105,59 @@ def elsewhere(fn: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> Future[T
     except Exception as exc:  # noqa: BLE001 - kept for the reader of the result, as a worker's would be
         done.set_exception(exc)
     return done
+
+
+def afterwards(fn: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> Future[T]:
+    """:func:`elsewhere`, but held back until :func:`submit_held` (or until its result is first waited for).
+
+    The workers take calls in the order they are handed over. The report holds back its many short calls (the
+    failure-case crops, clip by clip) until every figure has been handed over, so that the long figures start
+    first and the short calls fill the workers after them: the two workers then finish close together
+    (``docs/report.md``). Outside :func:`figure_processes` the call runs here and now, as :func:`elsewhere`'s.
+    """
+    pool, held = _POOL.get(), _HELD.get()
+    if pool is None or held is None:
+        return elsewhere(fn, *args, **kwargs)
+    call = _Held(pool, held, functools.partial(_run, fn.__module__, fn.__qualname__, args, kwargs))
+    held.append(call)
+    return call
+
+
+def submit_held() -> None:
+    """Hand every call :func:`afterwards` held back to the workers, in the order they were made."""
+    held = _HELD.get()
+    while held:
+        held[0].submit()
+
+
+class _Held(Future[Any]):
+    """A call of :func:`afterwards`: a future that gets the result of the worker's once handed over."""
+
+    def __init__(self, pool: Executor, queue: list[_Held], call: Callable[[], Any]) -> None:
+        super().__init__()
+        self._pool, self._queue, self._call = pool, queue, call
+        self._handed = False
+
+    def submit(self) -> None:
+        """Hand this call (and every call held before it) to the workers."""
+        while self._queue and not self._handed:
+            first = self._queue.pop(0)
+            first._handed = True
+            first._pool.submit(first._call).add_done_callback(first._copy)
+
+    def _copy(self, made: Future[Any]) -> None:
+        if made.cancelled():
+            self.cancel()
+        elif made.exception() is not None:
+            self.set_exception(made.exception())
+        else:
+            self.set_result(made.result())
+
+    def result(self, timeout: float | None = None) -> Any:
+        """The call's result, handing it over first when it is still held."""
+        if not self._handed:
+            self.submit()
+        return super().result(timeout)
 
 
 class FigureLater(RenderedFigure):
