@@ -46,7 +46,7 @@ from omnibench.runner.progress import RunProgress
 from omnibench.runner.readings import CombineRequest, ReadingStages, make_readings, rescoring_evaluations
 from omnibench.runner.s2 import write_s2
 from omnibench.runner.training import label_job, run_training, save_training
-from omnibench.sweeps.points import save_points
+from omnibench.sweeps.points import load_points, save_points
 from omnibench.sweeps.results import write_sweep_results
 
 __all__ = ["Failure", "RunOutcome", "cache_root", "describe", "execute", "finish", "new_run_dir"]
@@ -203,7 +203,7 @@ def _execute_in(loaded: LoadedConfig, run_dir: Path, manifest: Manifest, pool, p
                 written.wait()  # [S2]'s cells are read from the run directory
                 for claim in write_s2(run_dir, loaded.config):
                     progress.log(f"[S2] claim {claim.id}: {claim.verdict}")
-            if loaded.points:
+            if loaded.points or load_points(run_dir):  # a sweep's points may be in the run directory alone
                 progress.step("combining", "writing the sweep table")
                 written.wait()  # the sweep table is read from metrics.json
             write_sweep_results(run_dir)  # sweep.parquet / sweep.csv, only when the run has sweep points
