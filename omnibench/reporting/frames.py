@@ -88,10 +88,11 @@ def regions_at(clip: Clip, image_size: tuple[int, int],
     """
     take = processing_region(clip, image_size)
     select = getattr(clip.open_frames, "frames_at", None)
-    maps = _remap_maps(clip, image_size)
+    converter = _window_converter(clip, image_size)
     rows: dict[int, np.ndarray] | None = None
-    if maps is not None and callable(select) and "rows" in inspect.signature(select).parameters:
-        ys, height = np.ascontiguousarray(maps[0][..., 1]), maps[1]  # the y plane, read window by window
+    if converter is not None and callable(select) and "rows" in inspect.signature(select).parameters:
+        ys = np.ascontiguousarray(converter.maps[0][..., 1])  # the y plane, read window by window
+        height = int(converter.calib.frame_size[1])
         rows = {index: source_rows(ys, at, height) for index, at in windows.items()}
     for index, frame in raw_frames_at(clip, windows, rows):
         yield index, [take(frame, r, c) for r, c in windows[index]]
@@ -117,19 +118,18 @@ def source_rows(map1: np.ndarray, windows: Sequence[Window], height: int) -> np.
     return np.flatnonzero(need)
 
 
-def _remap_maps(clip: Clip, image_size: tuple[int, int]) -> tuple[np.ndarray, int] | None:
-    """``(map1, source height)`` when :func:`processing_region` remaps windows alone (a dual-fisheye clip converted
-    at the processing size without a blend band), else None."""
+def _window_converter(clip: Clip, image_size: tuple[int, int]) -> ErpConverter | None:
+    """The clip's converter when :func:`processing_region` remaps windows alone (a dual-fisheye clip converted at
+    the processing size without a blend band), else None."""
     if clip.info.projection != "dual_fisheye":
         return None
     from omnibench.clips.camera import converter_for
 
     size = (int(image_size[0]), int(image_size[1]))
     converter = converter_for(clip.info, size)
-    map1, map2 = converter.maps
-    if converter.blend_deg or map2.shape[:2] != (size[1], size[0]):
+    if converter.blend_deg or converter.maps[1].shape[:2] != (size[1], size[0]):
         return None
-    return map1, int(converter.calib.frame_size[1])
+    return converter
 
 
 def processing_region(clip: Clip, image_size: tuple[int, int]) -> Callable[[np.ndarray, np.ndarray, np.ndarray],
@@ -141,20 +141,19 @@ def processing_region(clip: Clip, image_size: tuple[int, int]) -> Callable[[np.n
     as the whole image's); any other clip converts the whole frame first.
     """
     size = (int(image_size[0]), int(image_size[1]))
-    if clip.info.projection == "dual_fisheye":
-        from omnibench.clips.camera import converter_for
-
-        converter = converter_for(clip.info, size)
+    converter = _window_converter(clip, size)
+    if converter is not None:
         map1, map2 = converter.maps
         width, height = converter.calib.frame_size
-        if not converter.blend_deg and map2.shape[:2] == (size[1], size[0]):
-            def take(frame: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-                if frame.shape[:2] != (height, width):
-                    return converter.convert(frame)  # the converter's error for a frame of another size
-                return cv2.remap(frame, _window(map1, rows, cols), _window(map2, rows, cols), cv2.INTER_LINEAR,
-                                 borderMode=cv2.BORDER_CONSTANT)
+        alone = converter
 
-            return take
+        def take(frame: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+            if frame.shape[:2] != (height, width):
+                return alone.convert(frame)  # the converter's error for a frame of another size
+            return cv2.remap(frame, _window(map1, rows, cols), _window(map2, rows, cols), cv2.INTER_LINEAR,
+                             borderMode=cv2.BORDER_CONSTANT)
+
+        return take
     prepare = processing_image(clip, size)
     return lambda frame, rows, cols: _window(prepare(frame), rows, cols)
 

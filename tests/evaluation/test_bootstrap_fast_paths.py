@@ -7,24 +7,7 @@ import pytest
 
 from omnibench.evaluation.bootstrap import cell_rng, clustered_sums, lazy_cell_rng, ratio_interval
 from omnibench.evaluation.intervals import rate_interval
-
-
-def _reference_sums(columns: np.ndarray, clusters: np.ndarray, resamples: int, rng: np.random.Generator) -> np.ndarray:
-    """The two-stage resample summed draw by draw (the formula the fast path must equal)."""
-    values = np.asarray(columns, dtype=float)
-    _, code = np.unique(np.asarray(clusters), return_inverse=True)
-    code = code.reshape(-1)
-    sizes = np.bincount(code)
-    parts = np.split(values[np.argsort(code, kind="stable")], np.cumsum(sizes)[:-1])
-    drawn = rng.multinomial(len(sizes), np.full(len(sizes), 1.0 / len(sizes)), size=resamples)
-    sums = np.zeros((resamples, values.shape[1]))
-    for c, n_c in enumerate(sizes.tolist()):
-        draws = drawn[:, c] * n_c
-        unit = rng.integers(0, n_c, size=int(draws.sum()))
-        owner = np.repeat(np.arange(resamples), draws)
-        for j in range(values.shape[1]):
-            sums[:, j] += np.bincount(owner, weights=parts[c][unit, j], minlength=resamples)
-    return sums
+from tests.evaluation.bootstrap_reference import reference_sums
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -35,7 +18,7 @@ def test_clustered_sums_of_counts_equal_the_draw_by_draw_sums(seed):
     totals = gen.integers(0, 60, size=len(clusters))
     columns = np.column_stack([gen.binomial(totals, 0.6), totals, gen.integers(0, 5, size=len(clusters))])
     fast = clustered_sums(columns, clusters, resamples=300, rng=cell_rng(seed, "cell"))
-    assert np.array_equal(fast, _reference_sums(columns, clusters, 300, cell_rng(seed, "cell")))
+    assert np.array_equal(fast, reference_sums(columns, clusters, 300, cell_rng(seed, "cell")))
 
 
 def test_clustered_sums_of_fractions_take_the_draw_by_draw_path():
@@ -43,7 +26,7 @@ def test_clustered_sums_of_fractions_take_the_draw_by_draw_path():
     clusters = np.repeat(np.arange(5), [3, 8, 2, 6, 4])
     columns = gen.random((len(clusters), 2)) * 10.0  # not whole numbers: summed draw by draw, as before
     fast = clustered_sums(columns, clusters, resamples=200, rng=cell_rng(1, "x"))
-    assert np.array_equal(fast, _reference_sums(columns, clusters, 200, cell_rng(1, "x")))
+    assert np.array_equal(fast, reference_sums(columns, clusters, 200, cell_rng(1, "x")))
 
 
 def test_a_lazy_generator_draws_what_the_generator_draws():

@@ -8,24 +8,7 @@ import pytest
 
 from omnibench.evaluation import bootstrap
 from omnibench.evaluation.bootstrap import cell_rng, clustered_sums, ratio_interval
-
-
-def _reference_sums(columns: np.ndarray, clusters: np.ndarray, resamples: int, rng: np.random.Generator) -> np.ndarray:
-    """The two-stage resample summed draw by draw (the formula every path must equal)."""
-    values = np.asarray(columns, dtype=float)
-    _, code = np.unique(np.asarray(clusters), return_inverse=True)
-    code = code.reshape(-1)
-    sizes = np.bincount(code)
-    parts = np.split(values[np.argsort(code, kind="stable")], np.cumsum(sizes)[:-1])
-    drawn = rng.multinomial(len(sizes), np.full(len(sizes), 1.0 / len(sizes)), size=resamples)
-    sums = np.zeros((resamples, values.shape[1]))
-    for c, n_c in enumerate(sizes.tolist()):
-        draws = drawn[:, c] * n_c
-        unit = rng.integers(0, n_c, size=int(draws.sum()))
-        owner = np.repeat(np.arange(resamples), draws)
-        for j in range(values.shape[1]):
-            sums[:, j] += np.bincount(owner, weights=parts[c][unit, j], minlength=resamples)
-    return sums
+from tests.evaluation.bootstrap_reference import reference_sums
 
 
 def _reference_ratio_interval(hits: np.ndarray, totals: np.ndarray, resamples: int, confidence: float,
@@ -60,8 +43,8 @@ def test_a_cell_asked_again_with_other_counts_equals_its_draws(seed):
     again = clustered_sums(other, clusters, resamples=500, rng=rng)
     assert len(bootstrap._draw_memo) == 1  # the kept counts were used
     reference_rng = cell_rng(seed, "cell")
-    assert np.array_equal(first, _reference_sums(columns, clusters, 500, cell_rng(seed, "cell")))
-    assert np.array_equal(again, _reference_sums(other, clusters, 500, reference_rng))
+    assert np.array_equal(first, reference_sums(columns, clusters, 500, cell_rng(seed, "cell")))
+    assert np.array_equal(again, reference_sums(other, clusters, 500, reference_rng))
     assert rng.bit_generator.state == reference_rng.bit_generator.state
     assert rng.random() == reference_rng.random()
 
@@ -72,7 +55,7 @@ def test_other_cluster_sizes_or_resamples_are_drawn_afresh():
     shifted = np.sort(np.random.default_rng(9).integers(0, 5, size=50))
     for cl, resamples in ((shifted, 300), (clusters, 301)):
         sums = clustered_sums(columns, cl, resamples=resamples, rng=cell_rng(1, "c"))
-        assert np.array_equal(sums, _reference_sums(columns, cl, resamples, cell_rng(1, "c")))
+        assert np.array_equal(sums, reference_sums(columns, cl, resamples, cell_rng(1, "c")))
     assert len(bootstrap._draw_memo) == 3
 
 
@@ -100,7 +83,7 @@ def test_the_memo_keeps_at_most_its_bytes(monkeypatch):
     assert bootstrap._draw_memo_bytes[0] <= bootstrap.DRAW_MEMO_BYTES
     # the cells left out are drawn again, the same
     sums = clustered_sums(columns, clusters, resamples=200, rng=cell_rng(0, "c"))
-    assert np.array_equal(sums, _reference_sums(columns, clusters, 200, cell_rng(0, "c")))
+    assert np.array_equal(sums, reference_sums(columns, clusters, 200, cell_rng(0, "c")))
 
 
 def test_a_cell_larger_than_a_cells_bytes_is_not_kept(monkeypatch):
@@ -108,4 +91,4 @@ def test_a_cell_larger_than_a_cells_bytes_is_not_kept(monkeypatch):
     columns, clusters = _counts(2, 30, 3)
     sums = clustered_sums(columns, clusters, resamples=100, rng=cell_rng(2, "c"))
     assert not bootstrap._draw_memo
-    assert np.array_equal(sums, _reference_sums(columns, clusters, 100, cell_rng(2, "c")))
+    assert np.array_equal(sums, reference_sums(columns, clusters, 100, cell_rng(2, "c")))
